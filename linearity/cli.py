@@ -1,0 +1,74 @@
+"""The ``linearity`` command line: thin; every subcommand calls the public API.
+
+Subcommands live in :mod:`linearity.commands`, one module each, and are found
+automatically: a module ``linearity/commands/<name>.py`` defines ``add_parser(sub)`` (which
+registers its parser and sets ``func``) and is listed in :data:`COMMANDS`.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import sys
+import warnings
+
+from .errors import UserError
+
+#: Subcommand modules, in the order ``--help`` lists them.
+COMMANDS = ("info", "dynamics", "index", "conditions", "equations", "baseparams",
+            "optimize", "simulate", "sweep")
+
+_NEG_VALUE = re.compile(r"^-(\d|\.\d|pi\b|pi[*/:,])")
+
+
+def _fix_negative_values(argv: list[str]) -> list[str]:
+    """``--q -0.5,1`` → ``--q=-0.5,1`` so that argparse does not take the value for an option."""
+    out: list[str] = []
+    for tok in argv:
+        if out and _NEG_VALUE.match(tok) and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="linearity",
+        description="Closed-form robot dynamics H(q)q'' + C(q)q'^2 + G(q) = tau, the Linearity "
+                    "Index, and design for linear dynamics (MODISA-4, METU 1994).")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            mod = importlib.import_module(f"linearity.commands.{name}")
+        except ModuleNotFoundError as e:
+            if e.name == f"linearity.commands.{name}":
+                continue  # not built yet
+            raise
+        mod.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("default")
+            warnings.formatwarning = lambda msg, cat, *a, **k: f"linearity: warning: {cat.__name__}: {msg}\n"
+            rc = args.func(args)
+    except UserError as e:
+        print(f"linearity: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("linearity: interrupted", file=sys.stderr)
+        return 130
+    return int(rc or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,399 @@
+"""Robot models: resolve a name or a path to a URDF, load it into Pinocchio, lock joints.
+
+A model can be named in three ways:
+
+* a model shipped in ``models/`` (``odtu_aselsan``, ``planar_3r``, ``puma560``);
+* an example-robot-data name (``ur5``, ``panda``, ``kinova``, ``z1``, ``double_pendulum``…),
+  always loaded with a fixed base;
+* a path to a URDF file.
+
+Only 1-DOF revolute and prismatic joints are kept as degrees of freedom (any axis).
+``continuous`` joints count as revolute over a full turn ``[-π, π]``; ``fixed`` joints
+merge their child links into the parent (Pinocchio does this).  Floating and planar joints,
+mimic joints, and models given directly with spherical or composite joints are refused
+with an error that names the joint.
+
+The parameter vector ``π`` of a :class:`Robot` is in the report's order and convention
+(:mod:`linearity.params`): per moving link, about the joint-frame origin, in the joint
+frame, links in Pinocchio's joint order.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from . import params as P
+from .errors import UserError
+from ._pin import pin
+
+#: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
+MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parent.parent / "models"))
+
+#: Joints locked by default for known robots, so that only the arm remains (``--lock none``
+#: keeps everything).
+DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+    "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
+    "z1": ("jointGripper",),
+}
+
+DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
+
+_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+
+
+class ModelError(UserError):
+    """A model cannot be found, read, or used; the message names the problem and the fix."""
+
+
+@dataclass
+class Robot:
+    """A serial (or tree) robot with N one-DOF joints and its 10N inertial parameters.
+
+    Attributes
+    ----------
+    model: Pinocchio model with ``nq == nv == N``; joint ``k`` (1-based in Pinocchio) is
+        the report's joint ``k``; gravity is ``model.gravity`` (base frame, m/s²).
+    joint_types: ``"revolute"`` or ``"prismatic"`` per joint.
+    continuous: True for joints that were URDF ``continuous`` (full turn).
+    lower, upper: joint limits (rad or m), the default Linearity-Index region.
+    link_names: the URDF child link of each joint (its frame is ``B_j``).
+    """
+
+    name: str
+    model: "pin.Model"
+    joint_names: list[str]
+    joint_types: list[str]
+    continuous: list[bool]
+    lower: np.ndarray
+    upper: np.ndarray
+    link_names: list[str]
+    source: str = ""
+    urdf_text: str = ""
+    locked: list[str] = field(default_factory=list)
+    consistency: dict[str, list[str]] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ basic facts
+    @property
+    def n(self) -> int:
+        """Number of joints N."""
+        return self.model.nv
+
+    @property
+    def n_params(self) -> int:
+        return P.N_PARAMS * self.n
+
+    @property
+    def param_names(self) -> list[str]:
+        """``XX1 … M1, XX2 … MN`` (report names, 1-based link numbers)."""
+        return P.param_names(self.n)
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector in the base frame (m/s²)."""
+        return np.array(self.model.gravity.linear, dtype=float)
+
+    @property
+    def is_revolute(self) -> np.ndarray:
+        return np.array([t == "revolute" for t in self.joint_types])
+
+    @property
+    def pi(self) -> np.ndarray:
+        """Stacked report-order parameters ``π`` (10N)."""
+        dp = np.concatenate([self.model.inertias[j].toDynamicParameters() for j in range(1, self.n + 1)])
+        return P.report_from_pinocchio(dp)
+
+    def limits(self) -> np.ndarray:
+        """``[[lo, hi], …]`` (N×2), rad or m."""
+        return np.column_stack([self.lower, self.upper])
+
+    # ------------------------------------------------------------------ variants
+    def with_pi(self, pi: np.ndarray, name: str | None = None) -> "Robot":
+        """A copy whose links carry the parameters ``pi`` (report order, 10N)."""
+        pi = np.asarray(pi, dtype=float).reshape(-1)
+        if pi.size != self.n_params:
+            raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} (10 per joint)")
+        model = self.model.copy()
+        dp = P.pinocchio_from_report(pi).reshape(self.n, P.N_PARAMS)
+        for j in range(self.n):
+            model.inertias[j + 1] = pin.Inertia.FromDynamicParameters(dp[j])
+        out = copy.copy(self)
+        out.model = model
+        out.name = name or self.name
+        out.consistency = {}
+        return out
+
+    def with_gravity(self, g: Sequence[float]) -> "Robot":
+        """A copy with gravity ``g`` (base frame, m/s²)."""
+        g = np.asarray(g, dtype=float).reshape(-1)
+        if g.size != 3 or not np.isfinite(g).all():
+            raise ModelError(f"gravity needs three finite numbers gx,gy,gz (m/s²), got {list(g)}")
+        model = self.model.copy()
+        model.gravity = pin.Motion(g, np.zeros(3))
+        out = copy.copy(self)
+        out.model = model
+        return out
+
+    def check_q(self, q: Sequence[float], what: str = "q") -> np.ndarray:
+        q = np.asarray(q, dtype=float).reshape(-1)
+        if q.size != self.n:
+            raise ModelError(f"{what} has {q.size} values; {self.name} has {self.n} joints "
+                             f"({', '.join(self.joint_names)})")
+        if not np.isfinite(q).all():
+            raise ModelError(f"{what} must be finite numbers, got {list(q)}")
+        return q
+
+    def summary(self) -> dict:
+        """A JSON-ready description: joints, limits, parameters, consistency."""
+        pi = self.pi.reshape(self.n, P.N_PARAMS)
+        return {
+            "name": self.name,
+            "source": self.source,
+            "n": self.n,
+            "joints": [
+                {"index": k + 1, "name": self.joint_names[k], "type": self.joint_types[k],
+                 "continuous": self.continuous[k], "link": self.link_names[k],
+                 "lower": float(self.lower[k]), "upper": float(self.upper[k])}
+                for k in range(self.n)],
+            "locked": list(self.locked),
+            "gravity": self.gravity.tolist(),
+            "parameters": {f"{p}{j + 1}": float(pi[j, i]) for j in range(self.n)
+                           for i, p in enumerate(P.PARAM_NAMES)},
+            "consistency": self.consistency,
+        }
+
+
+# ---------------------------------------------------------------------- resolving names
+def shipped_models() -> list[str]:
+    """Names of the URDFs in ``models/``."""
+    if not MODELS_DIR.is_dir():
+        return []
+    return sorted(p.stem for p in MODELS_DIR.glob("*.urdf"))
+
+
+def _erd_urdf_path(name: str) -> Path | None:
+    try:
+        import example_robot_data as erd
+        from example_robot_data.utils import getModelPath
+    except ImportError:  # pragma: no cover - dependency
+        return None
+    loader = erd.ROBOTS.get(name)
+    if loader is None:
+        return None
+    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    try:
+        root = getModelPath(sub)
+    except OSError:
+        return None
+    return Path(root) / sub
+
+
+def resolve(spec: str) -> tuple[str, Path]:
+    """A model name or path → ``(name, URDF path)``; :class:`ModelError` if not found."""
+    spec = str(spec).strip()
+    if not spec:
+        raise ModelError("no model given: name one of models/ (" + ", ".join(shipped_models())
+                         + "), an example-robot-data name such as ur5, or a path to a URDF")
+    p = Path(spec).expanduser()
+    looks_like_path = spec.endswith((".urdf", ".xml")) or os.sep in spec
+    if looks_like_path:
+        if not p.is_file():
+            raise ModelError(f"URDF file not found: {spec}")
+        return p.stem, p
+    shipped = MODELS_DIR / f"{spec}.urdf"
+    if shipped.is_file():
+        return spec, shipped
+    erd_path = _erd_urdf_path(spec)
+    if erd_path is not None and erd_path.is_file():
+        return spec, erd_path
+    if p.is_file():
+        return p.stem, p
+    try:
+        import example_robot_data as erd
+        known = ", ".join(sorted(erd.ROBOTS))
+    except ImportError:  # pragma: no cover
+        known = "(example-robot-data not installed)"
+    raise ModelError(f"unknown model '{spec}': not in models/ ({', '.join(shipped_models())}), "
+                     f"not an example-robot-data name ({known}), and not a file")
+
+
+# ---------------------------------------------------------------------- URDF preprocessing
+def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
+    """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
+    ``continuous`` joints into revolute ones over [-π, π].
+
+    Returns the rewritten XML text and the names of the joints that were continuous."""
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ModelError(f"malformed URDF {source}: {e}") from None
+    if root.tag != "robot":
+        raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
+    continuous: set[str] = set()
+    all_joints = [j.get("name", "?") for j in root.findall("joint")]
+    for jn in lock:
+        if jn not in all_joints:
+            raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
+    for j in root.findall("joint"):
+        name = j.get("name", "?")
+        if name in lock:
+            j.set("type", "fixed")
+            for tag in ("mimic", "limit", "axis"):
+                for el in j.findall(tag):
+                    j.remove(el)
+        jtype = j.get("type")
+        if jtype in ("floating", "planar"):
+            raise ModelError(f"joint '{name}' in {source} is {jtype}: only revolute, continuous, "
+                             "prismatic and fixed joints are supported; make it fixed or remove it")
+        if jtype not in ("revolute", "continuous", "prismatic", "fixed"):
+            raise ModelError(f"joint '{name}' in {source} has unsupported type '{jtype}'; "
+                             "use revolute, continuous, prismatic or fixed")
+        if j.find("mimic") is not None:
+            raise ModelError(f"joint '{name}' in {source} is a mimic joint, which closes a "
+                             f"kinematic constraint; lock it (--lock {name}) or remove the <mimic> tag")
+        if j.find("parent") is None or j.find("child") is None:
+            raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
+        if jtype == "continuous":
+            continuous.add(name)
+            j.set("type", "revolute")
+            lim = j.find("limit")
+            if lim is None:
+                lim = ET.SubElement(j, "limit", {"effort": "0", "velocity": "0"})
+            lim.set("lower", repr(-math.pi))
+            lim.set("upper", repr(math.pi))
+    # A link may be the child of at most one joint: anything else is a closed loop.
+    children: dict[str, str] = {}
+    for j in root.findall("joint"):
+        c = j.find("child").get("link")
+        if c in children:
+            raise ModelError(f"link '{c}' in {source} is the child of joints '{children[c]}' and "
+                             f"'{j.get('name')}': closed kinematic loops are not supported")
+        children[c] = j.get("name")
+    return ET.tostring(root, encoding="unicode"), continuous
+
+
+def _joint_kind(jm) -> str | None:
+    short = jm.shortname()
+    if short in _REVOLUTE:
+        return "revolute"
+    if short in _PRISMATIC:
+        return "prismatic"
+    return None
+
+
+def from_pinocchio(model: "pin.Model", name: str = "model", source: str = "", urdf_text: str = "",
+                   continuous: set[str] | None = None, strict: bool = False,
+                   locked: Sequence[str] = ()) -> Robot:
+    """Wrap a Pinocchio model of 1-DOF revolute/prismatic joints as a :class:`Robot`."""
+    continuous = continuous or set()
+    types: list[str] = []
+    for j in range(1, model.njoints):
+        kind = _joint_kind(model.joints[j])
+        if kind is None:
+            raise ModelError(f"joint '{model.names[j]}' is {model.joints[j].shortname()}: only 1-DOF "
+                             "revolute and prismatic joints are supported (continuous joints are "
+                             "read as revolute over a full turn); lock or remove it")
+        types.append(kind)
+    if model.nq != model.nv:
+        raise ModelError("the model has joints with nq != nv; only 1-DOF revolute/prismatic joints are supported")
+    n = model.nv
+    if n == 0:
+        raise ModelError(f"model '{name}' has no moving joints")
+    names = [model.names[j] for j in range(1, model.njoints)]
+    lower = np.array(model.lowerPositionLimit, dtype=float).copy()
+    upper = np.array(model.upperPositionLimit, dtype=float).copy()
+    cont = [nm in continuous for nm in names]
+    for k in range(n):
+        if cont[k]:
+            lower[k], upper[k] = -math.pi, math.pi
+        if not (np.isfinite(lower[k]) and np.isfinite(upper[k]) and upper[k] > lower[k]):
+            if types[k] == "revolute":
+                lower[k], upper[k] = -math.pi, math.pi
+            else:
+                raise ModelError(f"prismatic joint '{names[k]}' has no usable limits "
+                                 f"[{lower[k]}, {upper[k]}]; give <limit lower=… upper=…> in metres")
+    link_names = []
+    for j in range(1, model.njoints):
+        cands = [f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY]
+        link_names.append(cands[0] if cands else model.names[j])
+    robot = Robot(name=name, model=model, joint_names=names, joint_types=types, continuous=cont,
+                  lower=lower, upper=upper, link_names=link_names, source=source,
+                  urdf_text=urdf_text, locked=list(locked))
+    robot.consistency = P.check_links(robot.pi, link_names, strict=strict, context=f"{name}: ")
+    return robot
+
+
+def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
+               gravity: Sequence[float] | None = None) -> Robot:
+    """Load a robot by name or URDF path.
+
+    ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
+    robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  ``strict``: physically
+    inconsistent links raise :class:`~linearity.params.InconsistentInertiaError` instead of
+    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``."""
+    name, path = resolve(spec)
+    try:
+        raw = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ModelError(f"cannot read URDF {path}: {e}") from None
+    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
+    text, continuous = _prepare_urdf(raw, str(path), lock)
+    try:
+        model = pin.buildModelFromXML(text)
+    except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+        raise ModelError(f"Pinocchio could not build {path}: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}") from None
+    model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
+                               np.zeros(3))
+    return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
+                          continuous=continuous, strict=strict, locked=lock)
+
+
+def parse_list(text: str | Sequence[float], what: str, n: int | None = None) -> np.ndarray:
+    """``"1,-0.5,pi/2"`` → array; numbers and expressions in ``pi``; clear error if bad."""
+    if not isinstance(text, str):
+        arr = np.asarray(text, dtype=float).reshape(-1)
+    else:
+        parts = [s.strip() for s in text.split(",") if s.strip() != ""]
+        if not parts:
+            raise ModelError(f"{what}: empty list")
+        arr = np.array([parse_number(s, what) for s in parts])
+    if n is not None and arr.size != n:
+        raise ModelError(f"{what} has {arr.size} values; expected {n}")
+    return arr
+
+
+def parse_number(s: str, what: str = "value") -> float:
+    """A number or a simple expression in ``pi`` (``-pi/2``, ``3*pi/4``, ``1e-3``)."""
+    import ast
+    import operator as op
+
+    ops = {ast.Add: op.add, ast.Sub: op.sub, ast.Mult: op.mul, ast.Div: op.truediv,
+           ast.Pow: op.pow, ast.USub: op.neg, ast.UAdd: op.pos}
+
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in ops:
+            return ops[type(node.op)](ev(node.left), ev(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in ops:
+            return ops[type(node.op)](ev(node.operand))
+        raise ValueError
+    try:
+        v = ev(ast.parse(s.strip(), mode="eval"))
+    except (ValueError, SyntaxError, ZeroDivisionError, TypeError):
+        raise ModelError(f"{what}: '{s}' is not a number (numbers and expressions in pi are allowed)") from None
+    if not math.isfinite(v):
+        raise ModelError(f"{what}: '{s}' is not finite")
+    return v
