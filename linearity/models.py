@@ -80,6 +80,9 @@ class Robot:
     urdf_text: str = ""
     locked: list[str] = field(default_factory=list)
     consistency: dict[str, list[str]] = field(default_factory=dict)
+    #: Linear springs between adjacent links (:class:`linearity.springs.Spring`); their
+    #: forces enter G and do not depend on π.
+    springs: list = field(default_factory=list)
 
     # ------------------------------------------------------------------ basic facts
     @property
