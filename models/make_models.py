@@ -214,13 +214,15 @@ PUMA_LINK1_PLACEHOLDER_MASS = 1.0
 PUMA_LINK1_PLACEHOLDER_IXX_IYY = 0.35
 #: Joint limits (deg) of the Unimate PUMA 560 as used by Corke (mdl_puma560.m, from Wang &
 #: Chen, IEEE Trans. RA 7(4), 1991), given there in Paul's standard-DH angles, converted to
-#: the AKB modified-DH angles: θ2, θ3 and θ5 change sign between the two conventions
-#: (verified in tests/test_models_shipped.py by comparing the joint axes in space).
+#: the AKB modified-DH angles: θ2, θ3 and θ5 change sign between the two conventions and the
+#: zero poses coincide (with θ_akb = s·θ_std every joint axis and the tool orientation agree
+#: in space for all q; checked in tests/test_models_shipped.py).
 PUMA_LIMITS_STD_DEG = ((-160, 160), (-45, 225), (-225, 45), (-110, 170), (-100, 100), (-266, 266))
 PUMA_SIGN_AKB_FROM_STD = (1, -1, -1, 1, -1, 1)
-#: Rated limits (assumed, representative of the PUMA 560's joint torque and speed ranges).
-PUMA_EFFORT = (97.6, 186.4, 89.4, 24.2, 20.1, 21.3)
-PUMA_VELOCITY = (8.0, 10.0, 10.0, 5.0, 5.0, 5.0)
+#: Effort (N·m) and velocity (rad/s) limits: ASSUMED round values of the right order for a
+#: PUMA 560 (not from AKB); nothing in the toolkit uses them for dynamics.
+PUMA_EFFORT = (100.0, 200.0, 100.0, 25.0, 20.0, 20.0)
+PUMA_VELOCITY = (3.0, 3.0, 3.0, 5.0, 5.0, 5.0)
 
 
 def puma_limits() -> list[tuple[float, float]]:

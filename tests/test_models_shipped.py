@@ -1,0 +1,455 @@
+"""The robot models shipped in ``models/``: frames, limits, parameters, consistency, and the
+ODTÜ-ASELSAN equations printed in the report (METHOD.md §5 check 2, report appendix 4).
+
+Everything dynamic here is computed with Pinocchio directly (CRBA, RNEA, generalized
+gravity); the expected values are typed from METHOD.md / the report / the cited sources,
+not from the generator script.
+"""
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linearity._pin import pin
+from linearity.models import MODELS_DIR, load_robot
+from linearity.params import InconsistentInertiaError, PhysicalConsistencyWarning
+
+PI = math.pi
+RNG_SEED = 20261213
+
+
+# ------------------------------------------------------------------ helpers
+def _load_clean(name: str):
+    """Load a model and fail on any warning (these models must be physically consistent)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        return load_robot(name)
+
+
+def _load_odtu():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PhysicalConsistencyWarning)
+        return load_robot("odtu_aselsan")
+
+
+def _rx(a):
+    c, s = math.cos(a), math.sin(a)
+    T = np.eye(4)
+    T[1:3, 1:3] = [[c, -s], [s, c]]
+    return T
+
+
+def _rz(a):
+    c, s = math.cos(a), math.sin(a)
+    T = np.eye(4)
+    T[0:2, 0:2] = [[c, -s], [s, c]]
+    return T
+
+
+def _tx(a):
+    T = np.eye(4)
+    T[0, 3] = a
+    return T
+
+
+def _tz(a):
+    T = np.eye(4)
+    T[2, 3] = a
+    return T
+
+
+def _mdh_chain(dh, q):
+    """Frames B_1..B_N in the base: product of RotX(α)·TransX(a)·RotZ(θ)·TransZ(S)."""
+    T = np.eye(4)
+    out = []
+    for (alpha, a, S), th in zip(dh, q):
+        T = T @ _rx(alpha) @ _tx(a) @ _rz(th) @ _tz(S)
+        out.append(T.copy())
+    return out
+
+
+def _check_frames(robot, dh, n_samples=5):
+    """Pinocchio's joint frames are the modified-DH frames B_j, joint angle = θ_j."""
+    m = robot.model
+    d = m.createData()
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (n_samples, robot.n)):
+        pin.forwardKinematics(m, d, q)
+        for j, T in enumerate(_mdh_chain(dh, q), start=1):
+            np.testing.assert_allclose(d.oMi[j].homogeneous, T, atol=1e-14)
+
+
+def _H(model, q):
+    d = model.createData()
+    H = pin.crba(model, d, np.asarray(q, dtype=float))
+    return np.triu(H) + np.triu(H, 1).T
+
+
+def _G(model, q):
+    return pin.computeGeneralizedGravity(model, model.createData(), np.asarray(q, dtype=float)).copy()
+
+
+def _christoffel(model, q):
+    """Γ[r, i, j] from RNEA with q̈ = 0 and g = 0 (exact: c(q, v) is a quadratic form in v)."""
+    m0 = model.copy()
+    m0.gravity = pin.Motion.Zero()
+    d0 = m0.createData()
+    n = m0.nv
+    E = np.eye(n)
+    z = np.zeros(n)
+    q = np.asarray(q, dtype=float)
+
+    def c(v):
+        return pin.rnea(m0, d0, q, v, z).copy()
+
+    gam = np.zeros((n, n, n))
+    for i in range(n):
+        gam[:, i, i] = c(E[i])
+    for i in range(n):
+        for j in range(i + 1, n):
+            gam[:, i, j] = gam[:, j, i] = 0.5 * (c(E[i] + E[j]) - c(E[i]) - c(E[j]))
+    return gam
+
+
+def _C_report(model, q):
+    """The report's C (N × N(N+1)/2): column (i,j), i≤j; 2Γ^r_ij for i<j, Γ^r_ii for i=j."""
+    gam = _christoffel(model, q)
+    n = model.nv
+    cols = []
+    for i in range(n):
+        for j in range(i, n):
+            cols.append(gam[:, i, i] if i == j else 2 * gam[:, i, j])
+    return np.column_stack(cols), [(i + 1, j + 1) for i in range(n) for j in range(i, n)]
+
+
+def _printed_close(value, printed, scale, rel=1e-6):
+    """A number printed with ~7–9 significant digits: agree to rel × (size of its terms)."""
+    assert abs(value - printed) <= rel * scale, (value, printed, scale)
+
+
+# ------------------------------------------------------------------ generator in sync
+def test_urdfs_are_the_generator_output():
+    """The committed URDFs are exactly what models/make_models.py writes (traceability)."""
+    spec = importlib.util.spec_from_file_location("make_models", MODELS_DIR / "make_models.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod  # dataclasses look their module up while the script runs
+    try:
+        spec.loader.exec_module(mod)
+    finally:
+        sys.modules.pop(spec.name, None)
+    for name, text in mod.build_all().items():
+        assert (MODELS_DIR / f"{name}.urdf").read_text(encoding="utf-8") == text, name
+
+
+# ------------------------------------------------------------------ ODTÜ-ASELSAN
+#: METHOD.md §5 check 2 (report Table 3.1), typed independently of the generator:
+#: x, y, z (mm); m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm², about O_j in B_j).
+ODTU_TABLE = {
+    1: (-43.004, -45.763, -15.138, 5.146, 72889.35, 15855.13, 40306.13, -1420.24, 69859.09, 1934.07),
+    2: (-40.105, 0.54, 60.94, 4.327, 43147.14, 172.29, 141647.0, -75.70, 102609.79, -17018.70),
+    3: (0.74, -15.598, 7.653, 3.296, 46663.89, -723.64, 5908.76, -222.59, 45809.70, -75.23),
+}
+ODTU_DH = [(0.0, 0.0, 0.0), (-PI / 2, 0.0, 0.0815), (0.0, 0.300, 0.0)]
+
+
+def _odtu_pi_expected() -> np.ndarray:
+    out = []
+    for j in (1, 2, 3):
+        x, y, z, m, XX, XY, YY, YZ, ZZ, XZ = ODTU_TABLE[j]
+        inert = np.array([XX, XY, XZ, YY, YZ, ZZ]) * 1e-6
+        out.append(np.concatenate([inert, [m * x * 1e-3, m * y * 1e-3, m * z * 1e-3, m]]))
+    return np.concatenate(out)
+
+
+def test_odtu_joints_and_limits():
+    r = _load_odtu()
+    assert r.n == 3
+    assert r.joint_types == ["revolute"] * 3
+    assert r.continuous == [False] * 3
+    assert r.link_names == ["link1", "link2", "link3"]
+    np.testing.assert_allclose(r.limits(), [[0, 2 * PI], [-PI / 2, PI / 4], [-5 * PI / 4, PI / 4]],
+                               rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(r.gravity, [0.0, 0.0, -9.81])
+    assert np.all(r.model.effortLimit > 0) and np.all(r.model.velocityLimit > 0)
+
+
+def test_odtu_frames_are_modified_dh():
+    _check_frames(_load_odtu(), ODTU_DH)
+
+
+def test_odtu_parameters_equal_table():
+    r = _load_odtu()
+    np.testing.assert_allclose(r.pi, _odtu_pi_expected(), rtol=0, atol=1e-12)
+    assert r.param_names[:3] == ["XX1", "XY1", "XZ1"]
+
+
+def test_odtu_link1_inconsistent_others_clean():
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        r = load_robot("odtu_aselsan")
+    msgs = [str(w.message) for w in rec if issubclass(w.category, PhysicalConsistencyWarning)]
+    assert len(msgs) == 1 and "'link1'" in msgs[0]
+    assert "triangle inequality" in msgs[0]
+    assert set(r.consistency) == {"link1"}
+    with pytest.raises(InconsistentInertiaError, match="link1"):
+        load_robot("odtu_aselsan", strict=True)
+    # The broken inequality, from the table directly: principal CoM moments of link 1.
+    x, y, z, m, XX, XY, YY, YZ, ZZ, XZ = ODTU_TABLE[1]
+    c = np.array([x, y, z]) * 1e-3
+    io = np.array([[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]) * 1e-6
+    ic = io - m * (c @ c * np.eye(3) - np.outer(c, c))
+    i1, i2, i3 = np.linalg.eigvalsh(ic)
+    assert i1 > 0                      # positive definite …
+    assert i1 + i2 < i3                # … but I1 + I2 >= I3 fails
+    for j in (2, 3):                   # links 2 and 3 are physical
+        x, y, z, m, XX, XY, YY, YZ, ZZ, XZ = ODTU_TABLE[j]
+        c = np.array([x, y, z]) * 1e-3
+        io = np.array([[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]) * 1e-6
+        e = np.linalg.eigvalsh(io - m * (c @ c * np.eye(3) - np.outer(c, c)))
+        assert e[0] > 0 and e[0] + e[1] >= e[2]
+
+
+def _odtu_samples(n=6):
+    rng = np.random.default_rng(RNG_SEED)
+    qs = list(rng.uniform(-PI, PI, (n, 3)))
+    qs.append(np.zeros(3))
+    return qs
+
+
+def test_odtu_printed_H_entries():
+    """METHOD.md §5 check 2: H22, H23, H33 (1-based), and the appendix's H13 and exact H22."""
+    r = _load_odtu()
+    for q in _odtu_samples():
+        H = _H(r.model, q)
+        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
+        _printed_close(H[1, 1], 0.44505949 + 0.00146342 * c3 + 0.03084660 * s3, 0.4774)
+        _printed_close(H[1, 2], 0.0458097 + 0.000731712 * c3 + 0.0154233 * s3, 0.0619)
+        _printed_close(H[2, 2], 0.0458097, 0.0458)
+        # Appendix 4, as exact rationals.
+        _printed_close(H[1, 1], (77116512 * s3 + 3658560 * c3 + 1112648725) / 2500000000, 0.48, rel=1e-12)
+        h13 = (247962947 * s2 * s3 + 17125735 * s2 * c3 + 17125735 * s3 * c2
+               - 247962947 * c2 * c3) / 62500000000
+        _printed_close(H[0, 2], h13, 0.0043, rel=1e-12)
+        _printed_close(H[2, 2], 458097 / 10000000, 0.0458, rel=1e-12)
+
+
+def test_odtu_printed_C_entries():
+    """METHOD.md: C[2,(2,3)], C[2,(3,3)] = half of it, C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0;
+    appendix 4: C[1,(2,3)] (its C(1,5))."""
+    r = _load_odtu()
+    for q in _odtu_samples():
+        C, pairs = _C_report(r.model, q)
+        col = {p: k for k, p in enumerate(pairs)}
+        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
+        c2_23 = -0.00146342 * s3 + 0.0308466 * c3
+        _printed_close(C[1, col[(2, 3)]], c2_23, 0.0323)
+        _printed_close(C[1, col[(3, 3)]], c2_23 / 2, 0.0162)
+        _printed_close(C[2, col[(2, 2)]], -c2_23 / 2, 0.0162)
+        assert abs(C[0, col[(1, 1)]]) < 1e-15
+        # exact forms in the appendix: C(2,5), C(2,6), C(3,4), C(1,5)
+        _printed_close(C[1, col[(2, 3)]], 309 * (-370 * s3 + 7799 * c3) / 78125000, 0.0323, rel=1e-12)
+        _printed_close(C[1, col[(3, 3)]], 309 * (-370 * s3 + 7799 * c3) / 156250000, 0.0162, rel=1e-12)
+        _printed_close(C[2, col[(2, 2)]], 309 * (370 * s3 - 7799 * c3) / 156250000, 0.0162, rel=1e-12)
+        c1_23 = (-17125735 * s2 * s3 + 247962947 * s2 * c3 + 247962947 * s3 * c2
+                 + 17125735 * c2 * c3) / 31250000000
+        _printed_close(C[0, col[(2, 3)]], c1_23, 0.0085, rel=1e-12)
+        # Γ^2_22 = ½∂H22/∂θ2 = 0 and Γ^3_33 = ½∂H33/∂θ3 = 0 (H22, H33 do not depend on θ2, θ3)
+        assert abs(C[1, col[(2, 2)]]) < 1e-15 and abs(C[2, col[(3, 3)]]) < 1e-15
+
+
+def test_odtu_printed_G_entries():
+    """METHOD.md: G1 = 0 and G2 with g = 9.81 (s2 = sin θ2 …); appendix 4: G3."""
+    r = _load_odtu()
+    g = 9.81
+    for q in _odtu_samples():
+        G = _G(r.model, q)
+        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
+        g2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2
+                  - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3 - 0.815265665 * c2)
+        _printed_close(G[1], g2, g * 0.923)
+        assert abs(G[0]) < 1e-14
+        # G3 = the link-3 terms of G2 (same first moments MX3 = 0.00243904, MY3 = −0.0514110).
+        # The appendix prints G3 = g(38110 s2s3 − 803297 s2c3 − 803297 s3c2 − 38110 c2c3)/156250000;
+        # its echo of the input has MX3 = 3811/1562500 = 38110/15625000, MY3 = −803297/15625000,
+        # so the OCR denominator carries one spurious zero: compare with 15625000.
+        g3 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3)
+        _printed_close(G[2], g3, g * 0.1077)
+        g3x = g * (38110 * s2 * s3 - 803297 * s2 * c3 - 803297 * s3 * c2 - 38110 * c2 * c3) / 15625000
+        _printed_close(G[2], g3x, g * 0.1077, rel=1e-12)
+        # exact G2 of the appendix (its integers / 1e9)
+        g2x = g * (2439040 * s2 * s3 - 51411008 * s2 * c3 + 2336580 * s2 - 51411008 * s3 * c2
+                   - 2439040 * c2 * c3 - 815265665 * c2) / 1e9
+        _printed_close(G[1], g2x, g * 0.923, rel=1e-12)
+
+
+# ------------------------------------------------------------------ planar 3R
+PLANAR_A = (0.4, 0.3)          # a12, a23 (m), documented in models/README.md
+PLANAR_M = (3.0, 2.0, 1.0)      # kg
+PLANAR_COM = ((0.2, 0.01), (0.15, -0.01), (0.1, 0.005))  # (x_i, y_i) in B_i, m; z_i = 0
+PLANAR_DH = [(PI / 2, 0.0, 0.0), (0.0, 0.4, 0.0), (0.0, 0.3, 0.0)]
+
+
+def _planar_closed_form(pi, q, g=9.81):
+    """Hand-derived H, G of a planar 3R arm (parallel axes z1 = z2 = z3, horizontal) in the
+    report's parameters: ZZ_i about O_i, MX_i = m_i x_i, MY_i = m_i y_i; a12, a23 from the
+    model.  The plane's "up" is y1 at θ1 = 0 (gravity along −y1 there)."""
+    p = np.asarray(pi).reshape(3, 10)
+    ZZ = p[:, 5]
+    MX, MY, M = p[:, 6], p[:, 7], p[:, 9]
+    a12, a23 = PLANAR_A
+    q1, q2, q3 = q
+    c2, s2 = math.cos(q2), math.sin(q2)
+    c3, s3 = math.cos(q3), math.sin(q3)
+    c23, s23 = math.cos(q2 + q3), math.sin(q2 + q3)
+    k2 = a12 * (MX[1] * c2 - MY[1] * s2)           # link 2 first moment seen from O_1
+    k3 = a12 * (MX[2] * c23 - MY[2] * s23)         # link 3 from O_1
+    l3 = a23 * (MX[2] * c3 - MY[2] * s3)           # link 3 from O_2
+    m3a = a12 * a23 * M[2] * c2                    # point mass m3 at O_3 from O_1
+    H = np.empty((3, 3))
+    H[2, 2] = ZZ[2]
+    H[1, 1] = ZZ[1] + ZZ[2] + M[2] * a23 ** 2 + 2 * l3
+    H[1, 2] = ZZ[2] + l3
+    H[0, 2] = ZZ[2] + k3 + l3
+    H[0, 1] = ZZ[1] + ZZ[2] + M[2] * a23 ** 2 + k2 + k3 + 2 * l3 + m3a
+    H[0, 0] = (ZZ.sum() + (M[1] + M[2]) * a12 ** 2 + M[2] * a23 ** 2
+               + 2 * (k2 + k3 + l3 + m3a))
+    H[1, 0], H[2, 0], H[2, 1] = H[0, 1], H[0, 2], H[1, 2]
+    f1, f12, f123 = q1, q1 + q2, q1 + q2 + q3
+    G3 = g * (MX[2] * math.cos(f123) - MY[2] * math.sin(f123))
+    G2 = G3 + g * ((MX[1] + M[2] * a23) * math.cos(f12) - MY[1] * math.sin(f12))
+    G1 = G2 + g * ((MX[0] + (M[1] + M[2]) * a12) * math.cos(f1) - MY[0] * math.sin(f1))
+    return H, np.array([G1, G2, G3])
+
+
+def test_planar_joints_frames_and_plane():
+    r = _load_clean("planar_3r")
+    assert r.n == 3 and r.joint_types == ["revolute"] * 3
+    np.testing.assert_allclose(r.limits(), [[-PI, PI]] * 3, rtol=0, atol=1e-15)
+    _check_frames(r, PLANAR_DH)
+    # Joint axes horizontal; the plane of motion contains gravity.
+    d = r.model.createData()
+    pin.forwardKinematics(r.model, d, np.array([0.3, -1.0, 2.0]))
+    for j in (1, 2, 3):
+        z = d.oMi[j].rotation[:, 2]
+        assert abs(z @ r.gravity) < 1e-14  # cos(π/2) rounding in the rpy
+        np.testing.assert_allclose(np.abs(z), [0, 1, 0], atol=1e-15)
+
+
+def test_planar_parameters_as_documented():
+    r = _load_clean("planar_3r")
+    p = r.pi.reshape(3, 10)
+    np.testing.assert_allclose(p[:, 9], PLANAR_M, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(p[:, 6:8] / p[:, 9:10], PLANAR_COM, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(p[:, 8], 0, atol=1e-15)           # z_i = 0
+    np.testing.assert_allclose(p[:, 2], 0, atol=1e-15)           # XZ = YZ = 0: planar bodies
+    np.testing.assert_allclose(p[:, 4], 0, atol=1e-15)
+    assert r.consistency == {}
+
+
+def test_planar_H_G_closed_form():
+    r = _load_clean("planar_3r")
+    rng = np.random.default_rng(RNG_SEED)
+    qs = [np.zeros(3)] + list(rng.uniform(-PI, PI, (8, 3)))
+    for q in qs:
+        Hc, Gc = _planar_closed_form(r.pi, q)
+        np.testing.assert_allclose(_H(r.model, q), Hc, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(_G(r.model, q), Gc, rtol=1e-12, atol=1e-13)
+    # at q = 0 the arm is stretched horizontally: G1 = g Σ (first moments about O_1)
+    H0, G0 = _planar_closed_form(r.pi, np.zeros(3))
+    m1, m2, m3 = PLANAR_M
+    (x1, _), (x2, _), (x3, _) = PLANAR_COM
+    a12, a23 = PLANAR_A
+    assert G0[0] == pytest.approx(9.81 * (m1 * x1 + m2 * (a12 + x2) + m3 * (a12 + a23 + x3)), rel=1e-12)
+
+
+# ------------------------------------------------------------------ PUMA 560
+#: Armstrong, Khatib & Burdick (1986) in modified DH, as in Corke's mdl_puma560akb.m:
+#: (alpha_{i-1}, a_{i-1}, d_i); masses; CoM; principal inertias about the CoM.
+PUMA_DH = [(0, 0, 0), (-PI / 2, 0, 0.2435), (0, 0.4318, -0.0934), (PI / 2, -0.0203, 0.4331),
+           (-PI / 2, 0, 0), (PI / 2, 0, 0)]
+PUMA_M = (0.0, 17.4, 4.8, 0.82, 0.34, 0.09)
+PUMA_R = ((0, 0, 0), (0.068, 0.006, -0.016), (0, -0.070, 0.014), (0, 0, -0.019), (0, 0, 0), (0, 0, 0.032))
+PUMA_I = ((0, 0, 0.35), (0.13, 0.524, 0.539), (0.066, 0.0125, 0.066), (1.8e-3, 1.8e-3, 1.3e-3),
+          (0.3e-3, 0.3e-3, 0.4e-3), (0.15e-3, 0.15e-3, 0.04e-3))
+#: Corke's mdl_puma560.m limits (deg, Paul's standard-DH angles, from Wang & Chen 1991)
+PUMA_LIM_STD = ((-160, 160), (-45, 225), (-225, 45), (-110, 170), (-100, 100), (-266, 266))
+PUMA_STD_DH = [(0, 0, PI / 2), (0, 0.4318, 0), (0.15005, 0.0203, -PI / 2), (0.4318, 0, PI / 2),
+               (0, 0, -PI / 2), (0, 0, 0)]  # (d, a, alpha), standard DH
+
+
+def _puma_akb_pi(m1=0.0, ixx1=0.0):
+    out = []
+    for j in range(6):
+        m = PUMA_M[j] if j else m1
+        c = np.array(PUMA_R[j], dtype=float)
+        ic = np.diag(PUMA_I[j]).astype(float)
+        if j == 0:
+            ic[0, 0] = ic[1, 1] = ixx1
+        io = ic + m * (c @ c * np.eye(3) - np.outer(c, c))
+        out.append([io[0, 0], io[0, 1], io[0, 2], io[1, 1], io[1, 2], io[2, 2], *(m * c), m])
+    return np.concatenate(out)
+
+
+def test_puma_joints_frames_limits():
+    r = _load_clean("puma560")
+    assert r.n == 6 and r.joint_types == ["revolute"] * 6
+    _check_frames(r, PUMA_DH)
+    akb = np.array([[-160, 160], [-225, 45], [-45, 225], [-110, 170], [-100, 100], [-266, 266]])
+    np.testing.assert_allclose(r.limits(), np.radians(akb), rtol=0, atol=1e-14)
+
+
+def test_puma_limit_sign_mapping():
+    """The AKB angles are Paul's standard-DH angles with θ2, θ3, θ5 negated: with that map
+    every joint axis and the tool orientation coincide in space, so the limits map too."""
+    s = np.array([1, -1, -1, 1, -1, 1])
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (5, 6)):
+        T = np.eye(4)
+        axes_std = []
+        for (dd, a, al), th in zip(PUMA_STD_DH, q):
+            axes_std.append(T[:3, 2].copy())
+            T = T @ _rz(th) @ _tz(dd) @ _tx(a) @ _rx(al)
+        frames = _mdh_chain(PUMA_DH, s * q)
+        for j in range(6):
+            np.testing.assert_allclose(frames[j][:3, 2], s[j] * axes_std[j], atol=1e-12)
+        np.testing.assert_allclose(frames[-1][:3, :3], T[:3, :3], atol=1e-12)
+    lim = []
+    for (lo, hi), sj in zip(PUMA_LIM_STD, s):
+        lim.append(sorted((sj * lo, sj * hi)))
+    np.testing.assert_allclose(_load_clean("puma560").limits(), np.radians(lim), atol=1e-14)
+
+
+def test_puma_parameters_are_akb():
+    r = _load_clean("puma560")
+    pi = r.pi.reshape(6, 10)
+    # links 2–6 exactly AKB; link 1: ZZ1 = 0.35 about O_1 (the only link-1 number that acts)
+    np.testing.assert_allclose(pi[1:], _puma_akb_pi().reshape(6, 10)[1:], rtol=0, atol=1e-12)
+    assert pi[0, 5] == pytest.approx(0.35, abs=1e-15)
+    np.testing.assert_allclose(pi[0, 6:9], 0, atol=1e-15)        # CoM on axis 1
+    assert r.consistency == {}
+
+
+def test_puma_link1_placeholder_is_dynamically_inert():
+    """Link 1's placeholder mass and transverse inertia change no torque: the published
+    link 1 (m1 = 0, only Izz = 0.35) gives the same RNEA everywhere."""
+    r = _load_clean("puma560")
+    model_pub = r.model.copy()           # the AKB/Corke numbers: m1 = 0, Ixx1 = Iyy1 = 0
+    for j in range(6):
+        model_pub.inertias[j + 1] = pin.Inertia(PUMA_M[j], np.array(PUMA_R[j], dtype=float),
+                                                np.diag(PUMA_I[j]).astype(float))
+    rng = np.random.default_rng(RNG_SEED)
+    for _ in range(5):
+        q, v, a = rng.uniform(-PI, PI, (3, 6))
+        t1 = pin.rnea(r.model, r.model.createData(), q, v, a)
+        t2 = pin.rnea(model_pub, model_pub.createData(), q, v, a)
+        np.testing.assert_allclose(t1, t2, rtol=1e-13, atol=1e-12)
+
+
+def test_every_shipped_model_is_covered():
+    assert sorted(p.stem for p in Path(MODELS_DIR).glob("*.urdf")) == ["odtu_aselsan", "planar_3r", "puma560"]
