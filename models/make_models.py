@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
@@ -141,11 +142,17 @@ ODTU_TABLE = [
 ]
 
 
+def _si(v: float, digits: int) -> float:
+    """``v·10^−digits`` as the double nearest the exact decimal (mm → m: 3, kg·mm² → kg·m²: 6)."""
+    return float(Decimal(repr(v)).scaleb(-digits))
+
+
 def odtu_link_si(row) -> tuple[float, np.ndarray, np.ndarray]:
     """One Table 3.1 row → (mass kg, CoM m, inertia about O_j kg·m²)."""
     x, y, z, m, xx, xy, yy, yz, zz, xz = row
-    com = np.array([x, y, z]) / 1e3
-    io = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) / 1e6
+    com = np.array([_si(v, 3) for v in (x, y, z)])
+    xx, xy, yy, yz, zz, xz = (_si(v, 6) for v in (xx, xy, yy, yz, zz, xz))
+    io = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
     return m, com, io
 
 

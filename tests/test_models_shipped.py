@@ -453,3 +453,16 @@ def test_puma_link1_placeholder_is_dynamically_inert():
 
 def test_every_shipped_model_is_covered():
     assert sorted(p.stem for p in Path(MODELS_DIR).glob("*.urdf")) == ["odtu_aselsan", "planar_3r", "puma560"]
+
+
+def test_puma_has_36_base_parameters():
+    """The classic benchmark (METHOD.md §2): the 60 inertial parameters of the PUMA 560 reduce
+    to 36 base parameters = the rank of the stacked joint-torque regressor."""
+    r = _load_clean("puma560")
+    m, d = r.model, r.model.createData()
+    rng = np.random.default_rng(RNG_SEED)
+    W = np.vstack([pin.computeJointTorqueRegressor(m, d, *rng.uniform(-PI, PI, (3, 6))).copy()
+                   for _ in range(30)])
+    sv = np.linalg.svd(W, compute_uv=False)
+    assert W.shape[1] == 60
+    assert int(np.sum(sv > 1e-9 * sv[0])) == 36
