@@ -1,0 +1,126 @@
+"""``linearity simulate``: PD / PID / computed-torque step response (report ch. 3, Fig. 3.4)."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from ..errors import UserError
+from ._common import add_model_args, emit, robot_from_args, table
+
+
+def add_control_args(p: argparse.ArgumentParser) -> None:
+    """Options shared by ``simulate`` and ``sweep``: reference, gains, controller, solver."""
+    p.add_argument("--step", metavar="S1,S2,…",
+                   help="step targets from home (q = 0, at rest): degrees for revolute joints, "
+                        "metres for prismatic ones (default: 0 on every joint)")
+    p.add_argument("--kp", metavar="K1,K2,…", required=True,
+                   help="position gains, one per joint: N·m/rad (N/m); for computed-torque 1/s²")
+    p.add_argument("--kv", metavar="K1,K2,…", required=True,
+                   help="rate gains, one per joint: N·m·s/rad (N·s/m); for computed-torque 1/s")
+    p.add_argument("--ki", metavar="K1,K2,…", help="integral gains (pid only), N·m/(rad·s)")
+    p.add_argument("--controller", default="pd", choices=("pd", "pid", "computed-torque"),
+                   help="tau = Kp e + Kv e' (pd, default), + Ki ∫e (pid), or inverse dynamics "
+                        "plus PD (computed-torque)")
+    p.add_argument("--model-error", metavar="F", type=float,
+                   help="computed-torque only: the controller's model has every link's inertial "
+                        "parameters multiplied by 1+F (e.g. 0.2)")
+    p.add_argument("--time", type=float, default=5.0, metavar="T", help="run time, s (default 5)")
+    p.add_argument("--dt", type=float, default=0.1, metavar="DT",
+                   help="output interval of the CSV/plots, s (default 0.1, like OUT.DYN)")
+    p.add_argument("--method", default="LSODA",
+                   help="solve_ivp method: LSODA (default), RK45, RK23, DOP853, Radau, BDF")
+    p.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
+    p.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (default 1e-8)")
+    p.add_argument("--stop-at-limits", action="store_true",
+                   help="stop the run when a joint leaves its limits (default: record and report)")
+
+
+def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:
+    """``--step`` (deg / m) → targets in rad / m."""
+    from ..models import parse_list
+    if not args.step:
+        return np.zeros(robot.n)
+    s = parse_list(args.step, "--step", robot.n)
+    return np.where(robot.is_revolute, np.radians(s), s)
+
+
+def controller_factory(args: argparse.Namespace, n: int):
+    """Validate the gains now (errors name the option) and return ``robot ↦ Controller``."""
+    from ..simulate.controllers import check_gains, make_controller
+    kp = check_gains(args.kp, n, "--kp")
+    kv = check_gains(args.kv, n, "--kv")
+    ki = check_gains(args.ki, n, "--ki") if args.ki is not None else None
+    if args.controller == "pid" and ki is None:
+        raise UserError("--controller pid needs --ki (integral gains, N·m/(rad·s))")
+    make = lambda robot: make_controller(args.controller, robot, kp, kv, ki, args.model_error)
+    return make
+
+
+def sim_kwargs(args: argparse.Namespace) -> dict:
+    return dict(t_final=args.time, dt=args.dt, method=args.method, rtol=args.rtol, atol=args.atol,
+                stop_at_limits=args.stop_at_limits)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate a PD/PID/computed-torque step response; PI, "
+                                        "final errors, settling times, joint-limit violations")
+    add_model_args(p)
+    add_control_args(p)
+    p.add_argument("--csv", metavar="FILE", help="write t, q, q', q'', errors, torques every --dt")
+    p.add_argument("--plot", metavar="FILE", help="write positions/rates/accelerations vs time (png/pdf/svg)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..simulate import simulate
+    from ..simulate.output import write_csv
+    robot = robot_from_args(args)
+    make = controller_factory(args, robot.n)
+    steps = parse_steps(args, robot)
+    res = simulate(robot, make(robot), steps, **sim_kwargs(args))
+    if args.csv:
+        write_csv(res, args.csv)
+    if args.plot:
+        from ..simulate.plots import plot_response
+        plot_response(res, args.plot)
+    data = res.summary()
+    data["csv"], data["plot"] = args.csv, args.plot
+
+    def text() -> str:
+        rev = robot.is_revolute
+        conv = lambda x, k: float(np.degrees(x)) if rev[k] else float(x)
+        rows = []
+        for k in range(robot.n):
+            st = res.settling_time[k]
+            rows.append([k + 1, robot.joint_names[k], conv(steps[k], k), conv(res.q[-1, k], k),
+                         conv(res.final_error[k], k), float(res.ise[k]),
+                         "-" if st is None else f"{st:.3f}"])
+        out = [f"{robot.name}: {res.controller['controller']} control, {res.t_final:g} s, "
+               f"{res.solver['method']} (rtol {args.rtol:g}, atol {args.atol:g}, {res.solver['nfev']} evaluations)",
+               table(["joint", "name", "step", "final q", "final error", "ISE", "settling s"], rows),
+               "(angles in degrees, prismatic in m; ISE in rad²·s; settling: 2 % band about the "
+               "final value, '-' = not settled)",
+               f"PI = {res.PI:.6g}"]
+        if res.limit_violations:
+            out.append("joint-limit violations:")
+            for v in res.limit_violations:
+                k = v["joint"] - 1
+                out.append(f"  joint {v['joint']} ({v['name']}) past its {v['side']} limit "
+                           f"{conv(v['limit'], k):.4g} from t = {v['time']:.3f} s"
+                           + (f" to {v['exit_time']:.3f} s" if v["exit_time"] is not None else " to the end")
+                           + f", worst {conv(v['value'], k):.4g}")
+        else:
+            out.append("no joint-limit violations")
+        if args.csv:
+            out.append(f"wrote {args.csv}")
+        if args.plot:
+            out.append(f"wrote {args.plot}")
+        return "\n".join(out)
+
+    emit(args, data, text)
+    if res.stopped:
+        print(f"linearity: stopped: {res.stopped}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,90 @@
+"""``linearity sweep``: vary a parameter (or step through designs), PI and LE for each (Fig. 3.5)."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+from ..errors import UserError
+from ._common import add_model_args, emit, robot_from_args, table
+from .simulate import add_control_args, controller_factory, parse_steps, sim_kwargs
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="vary a model parameter (e.g. M3 0:10:0.5) or step through "
+                                     "designs; PI and LE for each and their rank correlation")
+    add_model_args(p)
+    p.add_argument("--param", metavar="NAME",
+                   help="M3 (mass of link 3, kg), X3/Y3/Z3 (CoM, m), XX3 … MZ3 (π entry)")
+    p.add_argument("--values", metavar="A:B:STEP|V1,V2,…", help="values of --param, e.g. 0:10:0.5")
+    p.add_argument("--rule", default="scale", choices=("scale", "com-inertia"),
+                   help="how a mass change moves the inertia: scale the whole link (default) or "
+                        "keep the CoM inertia")
+    p.add_argument("--designs", nargs="+", metavar="URDF",
+                   help="instead of --param: simulate these URDF designs (same joints as MODEL)")
+    add_control_args(p)
+    p.add_argument("--plot", metavar="FILE", help="write PI against LE (png/pdf/svg)")
+    p.set_defaults(func=run)
+
+
+def _progress(enabled: bool):
+    if not enabled:
+        return None
+
+    def show(i: int, total: int, label: str) -> None:
+        width = 30
+        done = int(width * i / max(total, 1))
+        end = "\n" if i >= total else ""
+        sys.stderr.write(f"\r[{'#' * done}{'.' * (width - done)}] {i}/{total} {label:<16}{end}")
+        sys.stderr.flush()
+    return show
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..models import load_robot
+    from ..simulate.sweep import parse_values, sweep_designs, sweep_parameter
+    robot = robot_from_args(args)
+    make = controller_factory(args, robot.n)
+    steps = parse_steps(args, robot)
+    prog = _progress(not args.json)
+    if args.designs:
+        if args.param:
+            raise UserError("give either --param/--values or --designs, not both")
+        designs = []
+        for path in args.designs:
+            d = load_robot(path, lock=[], gravity=robot.gravity)
+            if d.n != robot.n:
+                raise UserError(f"design {path} has {d.n} joints; {robot.name} has {robot.n}")
+            designs.append((d.name, d))
+        res = sweep_designs(designs, make, steps, progress=prog, **sim_kwargs(args))
+    else:
+        if not args.param or not args.values:
+            raise UserError("give --param NAME and --values A:B:STEP (or --designs URDF …)")
+        values = parse_values(args.values)
+        res = sweep_parameter(robot, args.param, values, make, steps, rule=args.rule,
+                              progress=prog, **sim_kwargs(args))
+    if args.plot:
+        from ..simulate.plots import plot_pi_le
+        plot_pi_le(res.le, res.pi, args.plot,
+                   labels=[r["label"] for r in res.rows] if args.designs else None,
+                   title=f"{robot.name}: PI against LE")
+    data = res.summary()
+    data["plot"] = args.plot
+
+    def text() -> str:
+        rows = [[r["label"], "-" if r["LE"] is None else r["LE"], "-" if r["PI"] is None else r["PI"],
+                 r["limit_violations"], r["error"] or ""] for r in res.rows]
+        c = res.correlation
+        out = [table(["variant", "LE", "PI", "limit viol.", "note"], rows)]
+        if c["rho"] is None:
+            out.append(f"Spearman rank correlation: not defined ({c['n']} usable points)")
+        else:
+            out.append(f"Spearman rank correlation of PI with LE: rho = {c['rho']:.4f} "
+                       f"(p = {c['p_value']:.3g}, {c['n']} points); "
+                       + ("PI falls as LE falls" if c["rho"] > 0 else "PI does not fall as LE falls"))
+        if args.plot:
+            out.append(f"wrote {args.plot}")
+        return "\n".join(out)
+
+    return emit(args, data, text)

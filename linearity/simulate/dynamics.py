@@ -1,0 +1,92 @@
+"""Forward dynamics of a :class:`~linearity.models.Robot` through Pinocchio's ABA.
+
+The equations of motion are the report's ``H(q) q̈ + C(q) q̇² + G(q) = τ`` (METHOD.md §3,
+report eq. 3.x / 2.x); the simulator never forms H, C, G: it asks Pinocchio's articulated-
+body algorithm (ABA) for ``q̈ = H⁻¹(τ − C q̇² − G)`` once per right-hand-side evaluation.
+
+Units: joint positions rad (revolute) or m (prismatic), rates rad/s or m/s, torques N·m or
+N; gravity is the robot's base-frame vector (m/s²). Springs on the robot (``robot.springs``)
+enter as an extra joint torque ``−∂U_spring/∂q`` (:func:`linearity.springs.spring_force`).
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .._pin import pin
+from ..errors import UserError
+
+
+class SingularInertiaError(UserError):
+    """The joint-space inertia matrix H(q) is singular (e.g. a massless last link)."""
+
+
+class ForwardDynamics:
+    """``q̈ = ABA(q, q̇, τ)`` for one robot, with a private Pinocchio ``Data``.
+
+    Parameters
+    ----------
+    robot: the robot (its ``model`` carries the inertias and gravity).
+    gravity: optional base-frame gravity (m/s²) overriding the robot's.
+    """
+
+    def __init__(self, robot, gravity: Sequence[float] | None = None):
+        self.robot = robot
+        self.model = robot.model.copy()
+        if gravity is not None:
+            self.model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+        self.data = self.model.createData()
+        self.n = int(self.model.nv)
+        self._springs = list(getattr(robot, "springs", None) or [])
+
+    # ----------------------------------------------------------------- core
+    def spring_torque(self, q: np.ndarray) -> np.ndarray:
+        """Joint torques of the robot's springs (−∂U/∂q), zero without springs."""
+        if not self._springs:
+            return np.zeros(self.n)
+        from ..springs import spring_force
+        return -np.asarray(spring_force(self.robot, self._springs, q), dtype=float)
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """Joint accelerations q̈ (rad/s² or m/s²) for actuator torques ``tau``: one ABA call."""
+        if self._springs:
+            tau = tau + self.spring_torque(q)
+        return pin.aba(self.model, self.data, q, v, tau)
+
+    def inverse(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Actuator torques τ = H q̈ + C q̇² + G (minus spring torques): one RNEA call."""
+        tau = np.array(pin.rnea(self.model, self.data, q, v, a))
+        if self._springs:
+            tau -= self.spring_torque(q)
+        return tau
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """H(q) (N×N, symmetric) from CRBA."""
+        M = np.array(pin.crba(self.model, self.data, q))
+        return np.triu(M) + np.triu(M, 1).T
+
+    def check_regular(self, q: np.ndarray) -> None:
+        """Raise :class:`SingularInertiaError` if H(q) is (numerically) singular."""
+        M = self.mass_matrix(q)
+        if not np.isfinite(M).all():
+            raise SingularInertiaError(
+                f"{self.robot.name}: the inertia matrix H(q) is not finite — a link's inertial "
+                "parameters are undefined (e.g. a zero mass with a centre of mass)")
+        w = np.linalg.eigvalsh(M)
+        scale = max(float(np.max(np.abs(w))), 1e-300)
+        if not np.isfinite(w).all() or w[0] <= 1e-12 * scale:
+            k = int(np.argmin(np.abs(np.diag(M))))
+            raise SingularInertiaError(
+                f"{self.robot.name}: the inertia matrix H(q) is singular (smallest eigenvalue "
+                f"{w[0]:.3g}, joint {k + 1} '{self.robot.joint_names[k]}' has H_kk = {M[k, k]:.3g}); "
+                "a link without mass and inertia cannot be simulated — give it some")
+
+    # ----------------------------------------------------------------- energies (tests)
+    def kinetic_energy(self, q: np.ndarray, v: np.ndarray) -> float:
+        """½ q̇ᵀ H(q) q̇ (J)."""
+        return float(pin.computeKineticEnergy(self.model, self.data, q, v))
+
+    def potential_energy(self, q: np.ndarray) -> float:
+        """Gravitational potential energy (J), zero at the base origin level."""
+        return float(pin.computePotentialEnergy(self.model, self.data, q))

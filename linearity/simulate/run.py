@@ -1,0 +1,264 @@
+"""The simulator: integrate arm + controller + performance index with SciPy's ``solve_ivp``.
+
+State vector ``x = [q (N), q̇ (N), z (controller states), J (N)]`` with
+``J̇_i = e_i² = (q_d,i − q_i)²``, so the performance index of the report (eq. 3.1, METHOD.md
+§6), ``PI = Σ_i ∫₀ᵀ e_i(t)² dt`` (rad²·s; m²·s for prismatic joints), is integrated with the
+state to the solver's accuracy, not summed from samples. The report integrated to ∞; here the
+upper limit is the run time ``T`` (the report used 5 s).
+
+LSODA (the successor of the LSODE the report used) is the default; every ``solve_ivp`` method
+(RK45, RK23, DOP853, Radau, BDF, LSODA) can be chosen, with the user's ``rtol``/``atol``.
+
+Joint limits (``robot.lower/upper``, the default LE region) are watched with solver events:
+by default every excursion is recorded (joint, entry time, worst value, limit, exit time);
+with ``stop_at_limits=True`` the first crossing ends the run with a message naming the joint
+and the time.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..errors import UserError
+from .controllers import Controller
+from .dynamics import ForwardDynamics
+from .references import JointStep, Reference
+
+METHODS = ("LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF")
+
+#: A joint counts as past its limit only beyond this margin (rad or m), so that starting
+#: exactly on a limit (ODTÜ-ASELSAN's θ1 = 0 at home) is not a violation.
+LIMIT_TOL = 1e-9
+
+
+@dataclass
+class SimResult:
+    """Outcome of :func:`simulate`. Arrays are sampled every ``dt`` (rows = times)."""
+
+    robot: str
+    joint_names: list[str]
+    joint_types: list[str]
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    q_des: np.ndarray
+    e: np.ndarray
+    e_dot: np.ndarray
+    tau: np.ndarray
+    PI: float
+    ise: np.ndarray
+    final_error: np.ndarray
+    settling_time: list
+    limit_violations: list[dict]
+    stopped: str | None
+    t_final: float
+    controller: dict
+    reference: dict
+    solver: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+    #: ``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the solver's dense output.
+    sampler: object = field(default=None, repr=False, compare=False)
+
+    def resample(self, dt: float) -> "SimResult":
+        """The same run sampled every ``dt`` s (from the dense output, no re-integration)."""
+        import copy
+        if self.sampler is None:
+            raise UserError("this result has no dense output to resample")
+        ts = _grid(self.t_final, dt)
+        out = copy.copy(self)
+        for k, v in self.sampler(ts).items():
+            setattr(out, k, v)
+        return out
+
+    def summary(self) -> dict:
+        """JSON-ready summary (SI units: rad, rad/s, N·m; PI in rad²·s)."""
+        return {
+            "robot": self.robot,
+            "PI": float(self.PI),
+            "ise": self.ise.tolist(),
+            "final_error": self.final_error.tolist(),
+            "final_q": self.q[-1].tolist(),
+            "settling_time": self.settling_time,
+            "limit_violations": self.limit_violations,
+            "stopped": self.stopped,
+            "t_final": self.t_final,
+            "controller": self.controller,
+            "reference": self.reference,
+            "solver": self.solver,
+            "wall_time_s": self.wall_time,
+        }
+
+
+def simulate(robot, controller: Controller, reference: Reference | Sequence[float],
+             t_final: float = 5.0, dt: float = 0.1, method: str = "LSODA",
+             rtol: float = 1e-6, atol: float = 1e-8, stop_at_limits: bool = False,
+             q0: Sequence[float] | None = None, v0: Sequence[float] | None = None,
+             watch_limits: bool = True, settle_band: float = 0.02,
+             max_step: float = np.inf, gravity: Sequence[float] | None = None) -> SimResult:
+    """Simulate ``robot`` under ``controller`` following ``reference`` for ``t_final`` s.
+
+    ``reference``: a :class:`Reference` or a vector of step targets (rad/m) from home.
+    ``q0``/``v0``: initial state (default ``reference.start()`` — home, q = 0 — at rest).
+    ``dt``: output interval (s) of the sampled arrays (the report printed every 0.1 s).
+    ``settle_band``: settling band as a fraction of each joint's commanded motion (2 %).
+    """
+    t0_wall = _time.perf_counter()
+    if not isinstance(reference, Reference):
+        reference = JointStep(robot.check_q(reference, "step"))
+    n = robot.n
+    if reference.n != n or controller.n != n:
+        raise UserError(f"reference ({reference.n}) and controller ({controller.n}) must match "
+                        f"the robot's {n} joints")
+    if method not in METHODS:
+        raise UserError(f"unknown integration method '{method}'; choose one of {', '.join(METHODS)}")
+    for nm, val in (("t_final", t_final), ("dt", dt), ("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(val) and val > 0):
+            raise UserError(f"{nm} must be a positive number, got {val}")
+    fd = ForwardDynamics(robot, gravity=gravity)
+    q0 = reference.start() if q0 is None else robot.check_q(q0, "q0")
+    v0 = np.zeros(n) if v0 is None else robot.check_q(v0, "v0")
+    fd.check_regular(q0)
+    nz = controller.n_states
+    x0 = np.concatenate([q0, v0, controller.initial_state(), np.zeros(n)])
+    iq, iv, iz, ij = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nz), slice(2 * n + nz, 3 * n + nz)
+    out = np.empty_like(x0)
+    ref, ctrl_tau, ctrl_rate, acc = reference, controller.torque, controller.state_rate, fd.acceleration
+
+    def rhs(t, x):
+        q, v, z = x[iq], x[iv], x[iz]
+        qd, vd, ad = ref(t)
+        a = acc(q, v, ctrl_tau(t, q, v, qd, vd, ad, z))
+        e = qd - q
+        out[iq] = v
+        out[iv] = a
+        if nz:
+            out[iz] = ctrl_rate(t, q, v, qd, vd, ad, z)
+        out[ij] = e * e
+        return out.copy()
+
+    lo, hi = robot.lower, robot.upper
+    events = []
+    if watch_limits:
+        for k in range(n):
+            for side in ("lower", "upper"):
+                if side == "lower":
+                    f = (lambda t, x, k=k: x[k] - lo[k] + LIMIT_TOL)
+                else:
+                    f = (lambda t, x, k=k: hi[k] - x[k] + LIMIT_TOL)
+                f.terminal = bool(stop_at_limits)
+                f.direction = -1 if stop_at_limits else 0
+                f.joint, f.side = k, side
+                events.append(f)
+    initial_out = [(k, "lower" if q0[k] < lo[k] - LIMIT_TOL else "upper") for k in range(n)
+                   if q0[k] < lo[k] - LIMIT_TOL or q0[k] > hi[k] + LIMIT_TOL] if watch_limits else []
+    if stop_at_limits and initial_out:
+        k, side = initial_out[0]
+        raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' starts outside its {side} limit "
+                        f"({q0[k]:.6g} vs {(lo if side == 'lower' else hi)[k]:.6g}) at t = 0; "
+                        "choose another start or run without --stop-at-limits")
+
+    sol = solve_ivp(rhs, (0.0, float(t_final)), x0, method=method, rtol=rtol, atol=atol,
+                    dense_output=True, events=events or None, max_step=max_step)
+    if sol.status == -1:
+        raise UserError(f"integration failed at t = {sol.t[-1]:.6g} s ({sol.message}); "
+                        "try a smaller --rtol/--atol or another --method")
+    t_end = float(sol.t[-1])
+    stopped = None
+    if sol.status == 1:
+        hits = [(float(te[0]), ev) for te, ev in zip(sol.t_events, events) if len(te)]
+        t_hit, ev = min(hits, key=lambda h: h[0])
+        k = ev.joint
+        lim = (lo if ev.side == "lower" else hi)[k]
+        unit = "rad" if robot.joint_types[k] == "revolute" else "m"
+        stopped = (f"joint {k + 1} '{robot.joint_names[k]}' reached its {ev.side} limit "
+                   f"{lim:.6g} {unit} at t = {t_hit:.6g} s; run stopped (--stop-at-limits)")
+
+    # ------------------------------------------------------------------ sampled output
+    y_end = sol.y[:, -1].copy()
+
+    def sampler(ts: np.ndarray) -> dict:
+        X = sol.sol(ts).T
+        X[0] = x0
+        if abs(ts[-1] - t_end) < 1e-12:
+            X[-1] = y_end
+        Q, V, Z = X[:, iq], X[:, iv], X[:, iz]
+        A, TAU, QD, VD = (np.empty_like(Q) for _ in range(4))
+        for r, t in enumerate(ts):
+            qd, vd, ad = ref(t)
+            TAU[r] = ctrl_tau(t, Q[r], V[r], qd, vd, ad, Z[r])
+            A[r] = acc(Q[r], V[r], TAU[r])
+            QD[r], VD[r] = qd, vd
+        return dict(t=ts, q=Q, v=V, a=A, q_des=QD, e=QD - Q, e_dot=VD - V, tau=TAU)
+
+    S = sampler(_grid(t_end, dt))
+    ise = np.array(y_end[ij])
+
+    # ------------------------------------------------------------------ settling times
+    nf = int(min(20001, max(2001, t_end / 1e-3)))
+    tf = np.linspace(0.0, t_end, nf)
+    qf = sol.sol(tf)[iq]
+    band = settle_band * np.abs(reference.step_size())
+    band = np.where(band > 0, band, 1e-3)
+    settling: list = []
+    for k in range(n):
+        out_k = np.abs(qf[k] - qf[k, -1]) > band[k]
+        if not out_k.any():
+            settling.append(0.0)
+            continue
+        last = int(np.nonzero(out_k)[0][-1])
+        ts_k = float(tf[min(last + 1, nf - 1)])
+        settling.append(ts_k if ts_k <= 0.9 * t_end else None)
+
+    # ------------------------------------------------------------------ limit violations
+    violations: list[dict] = []
+    if watch_limits:
+        for k in range(n):
+            for side in ("lower", "upper"):
+                ev_i = 2 * k + (0 if side == "lower" else 1)
+                crossings = sorted(float(x) for x in sol.t_events[ev_i]) if events else []
+                outside = (k, side) in initial_out
+                start = 0.0 if outside else None
+                spans = []
+                for tc in crossings:
+                    if stopped and not outside:
+                        spans.append((tc, tc))
+                        break
+                    if outside:
+                        spans.append((start, tc))
+                        outside = False
+                    else:
+                        start, outside = tc, True
+                if outside:
+                    spans.append((start, t_end))
+                lim = float((lo if side == "lower" else hi)[k])
+                for a_, b_ in spans:
+                    tt = np.linspace(a_, b_, 64) if b_ > a_ else np.array([a_])
+                    vals = sol.sol(tt)[k]
+                    worst = float(vals.min() if side == "lower" else vals.max())
+                    violations.append({"joint": k + 1, "name": robot.joint_names[k], "side": side,
+                                       "time": a_, "exit_time": None if b_ >= t_end and b_ > a_ else b_,
+                                       "value": worst, "limit": lim})
+        violations.sort(key=lambda d: (d["time"], d["joint"]))
+
+    return SimResult(
+        robot=robot.name, joint_names=list(robot.joint_names), joint_types=list(robot.joint_types),
+        **S, PI=float(ise.sum()), ise=ise, final_error=S["e"][-1].copy(), settling_time=settling,
+        limit_violations=violations, stopped=stopped, t_final=t_end,
+        controller=controller.describe(), reference=reference.describe(),
+        solver={"method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
+                "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message)},
+        wall_time=_time.perf_counter() - t0_wall, sampler=sampler)
+
+
+def _grid(t_end: float, dt: float) -> np.ndarray:
+    """0, dt, 2dt, … and ``t_end`` itself."""
+    ts = np.arange(0.0, t_end + 0.5 * dt, dt)
+    ts = ts[ts <= t_end + 1e-12]
+    if ts.size == 0 or ts[-1] < t_end - 1e-9:
+        ts = np.append(ts, t_end)
+    return ts
