@@ -1,0 +1,108 @@
+"""Symbolic equations of motion ``H(q) q̈ + C(q) q̇² + G(q) = τ`` in the report's layout.
+
+``build_dynamics(robot, engine)`` returns a :class:`Dynamics` with CasADi functions
+``H_fun(q, π)`` (N×N), ``C_fun(q, π)`` (N × N(N+1)/2, columns in :func:`pairs` order),
+``G_fun(q, π, g)`` (N), all in SI units (q in rad or m, π in the report's order and
+convention, g the gravity vector in the base frame in m/s²), and the exact coefficient
+tensors (:attr:`Dynamics.coefficients`) from which the Linearity Index is integrated.
+
+Engines:
+
+* ``casadi``: Pinocchio's CasADi mode (needs ``pinocchio.casadi``); the default when present;
+* ``regressor``: exact sums rebuilt from Pinocchio's numeric Jacobians (PyPI's ``pin``);
+* ``ld``: the native Lipkin-Duffy derivation (:mod:`linearity.ld`).
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from .._pin import HAVE_CPIN
+from ..errors import UserError
+from .coefficients import CONST, Block, DynamicsCoefficients, build_coefficients, pairs
+from .layout import qd_products
+
+ENGINES = ("casadi", "regressor", "ld")
+
+
+def default_engine() -> str:
+    """``casadi`` when ``pinocchio.casadi`` imports, else ``regressor``."""
+    return "casadi" if HAVE_CPIN else "regressor"
+
+
+class Dynamics:
+    """H, C, G of one robot from one engine (see the module docstring)."""
+
+    def __init__(self, robot, engine: str = "auto", progress=None):
+        engine = default_engine() if engine in (None, "auto") else engine
+        if engine not in ENGINES:
+            raise UserError(f"unknown engine '{engine}'; choose one of {', '.join(ENGINES)}")
+        self.robot = robot
+        self.engine = engine
+        self.n = robot.n
+        self.pairs = pairs(self.n)
+        self._progress = progress
+        if engine == "casadi":
+            from .casadi_engine import casadi_functions
+            self.H_fun, self.C_fun, self.G_fun = casadi_functions(robot)
+        elif engine == "regressor":
+            from .regressor_engine import regressor_functions
+            self.H_fun, self.C_fun, self.G_fun = regressor_functions(robot, self.coefficients)
+        else:
+            from ..ld.engine import LDDynamics
+            ld = LDDynamics(robot)
+            self.H_fun, self.C_fun, self.G_fun = ld.H_fun, ld.C_fun, ld.G_fun
+
+    @cached_property
+    def coefficients(self) -> DynamicsCoefficients:
+        """Exact raw-basis coefficients, sampled from this engine."""
+        from .samplers import CasadiSampler, PinocchioSampler
+        if self.engine == "regressor":
+            sampler = PinocchioSampler(self.robot)
+        else:
+            spring_fun = None
+            if self.robot.springs:
+                from ..springs import spring_force
+                spring_fun = lambda q: spring_force(self.robot, self.robot.springs, q)  # noqa: E731
+            sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
+        return build_coefficients(self.robot, sampler, progress=self._progress)
+
+    # ------------------------------------------------------------------ numbers
+    def _pi(self, pi) -> np.ndarray:
+        if pi is None:
+            return self.robot.pi
+        pi = np.asarray(pi, dtype=float).reshape(-1)
+        if pi.size != 10 * self.n:
+            raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {10 * self.n}")
+        return pi
+
+    def _g(self, g) -> np.ndarray:
+        return self.robot.gravity if g is None else np.asarray(g, dtype=float).reshape(3)
+
+    def H(self, q, pi=None) -> np.ndarray:
+        """Generalized inertia matrix (N×N, kg·m² / kg)."""
+        return np.array(self.H_fun(self.robot.check_q(q), self._pi(pi)))
+
+    def C(self, q, pi=None) -> np.ndarray:
+        """Centrifugal/Coriolis matrix in the report layout (N × N(N+1)/2)."""
+        return np.array(self.C_fun(self.robot.check_q(q), self._pi(pi)))
+
+    def G(self, q, pi=None, g=None) -> np.ndarray:
+        """Gravity (and spring) vector (N), N·m or N."""
+        return np.array(self.G_fun(self.robot.check_q(q), self._pi(pi), self._g(g))).reshape(-1)
+
+    def tau(self, q, qd, qdd, pi=None, g=None) -> np.ndarray:
+        """``H q̈ + C q̇² + G`` (N)."""
+        qd = self.robot.check_q(qd, "qd")
+        qdd = self.robot.check_q(qdd, "qdd")
+        return self.H(q, pi) @ qdd + self.C(q, pi) @ qd_products(qd) + self.G(q, pi, g)
+
+
+def build_dynamics(robot, engine: str = "auto", progress=None) -> Dynamics:
+    """The equations of motion of ``robot`` from ``engine`` (``auto`` = :func:`default_engine`)."""
+    return Dynamics(robot, engine, progress)
+
+
+__all__ = ["Dynamics", "build_dynamics", "default_engine", "ENGINES", "pairs", "qd_products",
+           "Block", "CONST", "DynamicsCoefficients"]
