@@ -286,17 +286,15 @@ def joint_axis(model, j: int) -> tuple[str, np.ndarray]:
 
 
 def _rodrigues(axis: np.ndarray, c, s):
-    """Rotation about unit ``axis`` by the angle with cosine ``c`` and sine ``s`` (CasADi)."""
+    """Rotation about unit ``axis`` by the angle with cosine ``c`` and sine ``s`` (CasADi,
+    same symbolic type as ``c``)."""
     import casadi as ca
 
     k = axis
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     KK = K @ K
-    R = ca.SX(3, 3)
-    for a in range(3):
-        for b in range(3):
-            R[a, b] = (1.0 if a == b else 0.0) + s * K[a, b] + (1 - c) * KK[a, b]
-    return R
+    return ca.vertcat(*[ca.horzcat(*[(1.0 if a == b else 0.0) + s * K[a, b] + (1 - c) * KK[a, b]
+                                     for b in range(3)]) for a in range(3)])
 
 
 def _relative_point_casadi(model, s: Spring, qj):
@@ -329,7 +327,7 @@ def spring_potential_casadi(robot, springs: Sequence[Spring] | None, q_sx):
     import casadi as ca
 
     springs = check_springs(robot, springs)
-    u = ca.SX(0)
+    u = 0
     for s in springs:
         d, _ = _relative_point_casadi(robot.model, s, _q_of(robot.model, s.link, q_sx))
         l2 = ca.dot(d, d)
@@ -352,7 +350,7 @@ def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
 
     springs = check_springs(robot, springs)
     model = robot.model
-    g = ca.SX.zeros(robot.n, 1)
+    terms: list = [0] * robot.n
     for s in springs:
         iq = model.joints[s.link].idx_q
         d, dd = _relative_point_casadi(model, s, q_sx[iq])
@@ -361,5 +359,37 @@ def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
         else:
             l = ca.sqrt(ca.dot(d, d))
             factor = s.stiffness * (1 - s.free_length / l)
-        g[iq] = g[iq] + factor * ca.dot(d, dd)
-    return g
+        terms[iq] = terms[iq] + factor * ca.dot(d, dd)
+    zero = q_sx[0] * 0 if robot.n else 0
+    return ca.vertcat(*[t if not isinstance(t, int) else zero for t in terms])
+
+
+def require_polynomial(springs: Iterable[Spring], what: str = "this computation") -> None:
+    """Raise :class:`SpringError` if a spring has a non-zero free length (``l0 ≠ 0`` makes
+    ``G`` irrational in ``q``, so closed-form integrals such as the exact LE do not exist)."""
+    bad = [s for s in springs if s.free_length != 0.0]
+    if bad:
+        links = ", ".join(f"link {s.link} (l0 = {s.free_length:g} m)" for s in bad)
+        raise SpringError(f"{what} needs zero-free-length springs (l0 = 0, report §2.2): the "
+                          f"spring(s) on {links} make G non-polynomial; set free_length = 0")
+
+
+def spring_trig_coefficients(robot, spring: Spring) -> tuple[str, np.ndarray]:
+    """Closed form of a zero-free-length spring's generalized force on its own joint ``j``.
+
+    Revolute: ``("revolute", [b, c])`` with ``G_j = b cos q_j + c sin q_j`` (N·m), where, with
+    ``w = R_plᵀ (t − a)`` (``a`` = ``point_prev``, ``(R_pl, t)`` the joint placement), ``e`` the
+    unit axis and ``p`` = ``point``: ``b = k wᵀ(e × p)``, ``c = −k wᵀ(p − (eᵀp) e)``.
+    Prismatic: ``("prismatic", [p0, p1])`` with ``G_j = p0 + p1 q_j`` (N),
+    ``p0 = k eᵀ(p + w)``, ``p1 = k``.  All other entries of ``G`` are zero."""
+    if spring.free_length != 0.0:
+        require_polynomial([spring], "a trigonometric-polynomial spring force")
+    check_springs(robot, [spring])
+    model = robot.model
+    kind, e = joint_axis(model, spring.link)
+    pl = model.jointPlacements[spring.link]
+    w = np.array(pl.rotation).T @ (np.array(pl.translation) - spring.point_prev)
+    p, k = spring.point, spring.stiffness
+    if kind == "revolute":
+        return kind, np.array([k * w @ np.cross(e, p), -k * w @ (p - (e @ p) * e)])
+    return kind, np.array([k * e @ (p + w), k])

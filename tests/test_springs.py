@@ -10,9 +10,10 @@ import pytest
 from linearity._pin import pin
 from linearity.errors import UserError
 from linearity.models import from_pinocchio, load_robot
-from linearity.springs import (Spring, is_polynomial, load_springs, spring_force,
-                               spring_force_casadi, spring_lengths, spring_potential,
-                               spring_potential_casadi)
+from linearity.springs import (Spring, is_polynomial, load_springs, require_polynomial,
+                               spring_force, spring_force_casadi, spring_lengths,
+                               spring_potential, spring_potential_casadi,
+                               spring_trig_coefficients)
 
 
 def random_chain(n: int, seed: int, prismatic: tuple[int, ...] = ()):
@@ -288,3 +289,34 @@ def test_load_springs_errors(tmp_path, text, word):
 def test_load_springs_missing_file(tmp_path):
     with pytest.raises(UserError, match="cannot read"):
         load_springs(tmp_path / "nope.toml")
+
+
+def test_trig_coefficients_closed_form():
+    robot = random_chain(4, seed=9, prismatic=(2,))
+    rng = np.random.default_rng(10)
+    for s in random_springs(robot, rng):
+        kind, coef = spring_trig_coefficients(robot, s)
+        assert kind == ("prismatic" if s.link == 2 else "revolute")
+        for _ in range(3):
+            q = rng.uniform(-1, 1, robot.n)
+            t = q[s.link - 1]
+            expect = coef[0] + coef[1] * t if kind == "prismatic" else coef[0] * np.cos(t) + coef[1] * np.sin(t)
+            g = spring_force(robot, [s], q)
+            assert g[s.link - 1] == pytest.approx(expect, rel=1e-12, abs=1e-12)
+            assert np.abs(np.delete(g, s.link - 1)).max() < 1e-12
+
+
+def test_require_polynomial():
+    require_polynomial([Spring(1, [0, 0, 0], [1, 0, 0], 10.0)])
+    with pytest.raises(UserError, match="link 2.*free_length = 0"):
+        require_polynomial([Spring(2, [0, 0, 0], [1, 0, 0], 10.0, 0.1)], "the exact LE")
+
+
+def test_casadi_force_accepts_mx(ur5):
+    springs = random_springs(ur5, np.random.default_rng(2), l0=0.02)
+    q_mx = ca.MX.sym("q", ur5.n)
+    f = ca.Function("g", [q_mx], [spring_force_casadi(ur5, springs, q_mx)])
+    q = np.linspace(-1, 1, ur5.n)
+    assert np.allclose(np.array(f(q)).ravel(), spring_force(ur5, springs, q), rtol=1e-12, atol=1e-12)
+    q_sx = ca.SX.sym("q", ur5.n)
+    assert spring_force_casadi(ur5, [], q_sx).shape == (ur5.n, 1)
