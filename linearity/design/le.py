@@ -1,0 +1,190 @@
+"""Where the design code gets its Linearity Index from.
+
+The exact index is :class:`linearity.index.LinearityIndex` (closed-form integrals, METHOD.md
+§5): ``LE(π) = πᵀQπ + 2bᵀπ + c``.  The design code needs only ``Q``, ``b``, ``c`` and
+``contributions(pi)``, so :func:`make_index` returns that object when it exists.
+
+:class:`QuadratureIndex` is an *independent* second computation of the same quadratic form
+by tensor-product quadrature of Pinocchio's joint-torque regressor (Gauss–Legendre on each
+joint range, or the trapezoidal rule on a full turn, which is exact for the trigonometric
+polynomials that make up H, C and G).  It exists to cross-check the exact index in the tests
+and as a fallback for robots with at most 4 joints when ``linearity.index`` is unavailable.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import params as P
+from .._pin import pin
+from ..errors import RegionError, UserError
+
+H_TARGETS = ("constant", "diagonal")
+C_TARGETS = ("zero", "constant")
+G_TARGETS = ("constant", "zero")
+
+
+def check_region(robot, region) -> np.ndarray:
+    """``region`` (N×2, rad or m) or ``None`` (the joint limits) → validated (N,2) array."""
+    r = robot.limits() if region is None else np.asarray(region, dtype=float)
+    if r.shape != (robot.n, 2):
+        raise RegionError(f"region must have one [lower, upper] pair per joint ({robot.n}), got shape {r.shape}")
+    if not np.isfinite(r).all() or (r[:, 1] <= r[:, 0]).any():
+        raise RegionError(f"region must have finite lower < upper for every joint, got {r.tolist()}")
+    return r
+
+
+def make_index(robot, region=None, weights=None, h_target="constant", c_target="zero",
+               g_target="constant", allow_quadrature: bool = True):
+    """The exact :class:`linearity.index.LinearityIndex` if available, else (N ≤ 4)
+    :class:`QuadratureIndex` with a warning."""
+    try:
+        from ..index import LinearityIndex  # type: ignore[attr-defined]
+    except ImportError:
+        LinearityIndex = None
+    if LinearityIndex is not None:
+        return LinearityIndex(robot, region=region, weights=weights, h_target=h_target,
+                              c_target=c_target, g_target=g_target)
+    if not allow_quadrature or robot.n > 4:
+        raise UserError("the exact Linearity Index (linearity.index) is not available in this "
+                        f"installation and quadrature is too slow for {robot.n} joints")
+    warnings.warn("linearity.index is not available: using the quadrature Linearity Index",
+                  RuntimeWarning, stacklevel=2)
+    return QuadratureIndex(robot, region=region, weights=weights, h_target=h_target,
+                           c_target=c_target, g_target=g_target)
+
+
+def _nodes(lo: float, hi: float, k: int, revolute: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Quadrature nodes and weights summing to 1 (the mean over [lo, hi])."""
+    if revolute and abs((hi - lo) - 2 * math.pi) < 1e-12:
+        x = lo + (hi - lo) * (np.arange(k) + 0.5) / k
+        return x, np.full(k, 1.0 / k)
+    t, w = np.polynomial.legendre.leggauss(k)
+    return lo + (hi - lo) * (t + 1) / 2, w / 2
+
+
+def _weights(weights: Any, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    nc = n * (n + 1) // 2
+    wh, wc, wg = np.ones((n, n)), np.ones((n, nc)), np.ones(n)
+    if weights:
+        if "H" in weights:
+            w = np.asarray(weights["H"], dtype=float)
+            wh = np.triu(w) + np.triu(w, 1).T  # the user gives the upper half
+        if "C" in weights:
+            wc = np.asarray(weights["C"], dtype=float).reshape(n, nc)
+        if "G" in weights:
+            wg = np.asarray(weights["G"], dtype=float).reshape(n)
+    return wh, wc, wg
+
+
+@dataclass
+class _Entry:
+    kind: str        # "H", "C" or "G"
+    index: tuple
+    weight: float
+    target: str      # "mean" or "zero"
+
+
+class QuadratureIndex:
+    """LE(π) = πᵀQπ + 2bᵀπ + c by quadrature (same attributes as ``LinearityIndex``).
+
+    ``points`` nodes per joint; the error is below 1e-12 relative for the arms in this
+    project with the default 14 (Gauss–Legendre converges exponentially on trigonometric
+    polynomials; the trapezoidal rule on a full turn is exact up to degree ``points − 1``).
+    Springs are not supported (they would add π-independent terms to G)."""
+
+    def __init__(self, robot, region=None, weights=None, h_target="constant", c_target="zero",
+                 g_target="constant", gravity=None, points: int = 14):
+        if h_target not in H_TARGETS or c_target not in C_TARGETS or g_target not in G_TARGETS:
+            raise UserError(f"unknown target: h_target in {H_TARGETS}, c_target in {C_TARGETS}, "
+                            f"g_target in {G_TARGETS}")
+        if getattr(robot, "springs", None):
+            raise UserError("the quadrature index does not support springs")
+        n = robot.n
+        self.robot = robot
+        self.region = check_region(robot, region)
+        self.volume = float(np.prod(self.region[:, 1] - self.region[:, 0]))
+        wh, wc, wg = _weights(weights, n)
+        pairs = [(i, j) for i in range(n) for j in range(i, n)]
+        self.pairs = pairs
+        g = robot.gravity if gravity is None else np.asarray(gravity, dtype=float)
+        model0 = robot.model.copy()
+        model0.gravity = pin.Motion(np.zeros(3), np.zeros(3))
+        modelg = robot.model.copy()
+        modelg.gravity = pin.Motion(np.asarray(g, dtype=float), np.zeros(3))
+        d0, dg = model0.createData(), modelg.createData()
+        perm = P.permutation_pinocchio_from_report(n)
+
+        def reg(model, data, q, v, a):
+            y = pin.computeJointTorqueRegressor(model, data, q, v, a)
+            out = np.empty_like(y)
+            out[:, perm] = y
+            return out
+
+        axes = [_nodes(lo, hi, points, rev) for (lo, hi), rev in zip(self.region, robot.is_revolute)]
+        grids = np.meshgrid(*[a[0] for a in axes], indexing="ij")
+        wgrid = np.ones_like(grids[0])
+        for k, (_, w) in enumerate(axes):
+            shape = [1] * n
+            shape[k] = -1
+            wgrid = wgrid * w.reshape(shape)
+        qs = np.stack([g_.ravel() for g_ in grids], axis=1)
+        ws = wgrid.ravel()
+        z = np.zeros(n)
+        eye = np.eye(n)
+        nc = len(pairs)
+        npar = 10 * n
+        A_H = np.empty((len(qs), n, n, npar))
+        A_C = np.empty((len(qs), n, nc, npar))
+        A_G = np.empty((len(qs), n, npar))
+        for s, q in enumerate(qs):
+            for i in range(n):
+                A_H[s, :, i] = reg(model0, d0, q, z, eye[i])
+            diag = [reg(model0, d0, q, eye[i], z) for i in range(n)]
+            for c, (i, j) in enumerate(pairs):
+                if i == j:
+                    A_C[s, :, c] = diag[i]
+                else:  # Y(e_i+e_j) = Γ_ii + Γ_jj + 2Γ_ij; C[r,(i,j)] = 2Γ_ij
+                    A_C[s, :, c] = reg(model0, d0, q, eye[i] + eye[j], z) - diag[i] - diag[j]
+            A_G[s] = reg(modelg, dg, q, z, z)
+        # centre the entries whose target is their mean
+        self._ws = ws
+        self._A = {}
+        mean = lambda A: np.tensordot(ws, A, axes=(0, 0))
+        H_c = A_H - mean(A_H)[None]
+        if h_target == "diagonal":
+            off = ~np.eye(n, dtype=bool)
+            H_c[:, off] = A_H[:, off]
+        C_c = A_C - mean(A_C)[None] if c_target == "constant" else A_C
+        G_c = A_G - mean(A_G)[None] if g_target == "constant" else A_G
+        self._A = {"H": (H_c, wh), "C": (C_c, wc), "G": (G_c, wg)}
+        Q = np.zeros((npar, npar))
+        for A, w in self._A.values():
+            Aw = A * np.sqrt(ws).reshape((-1,) + (1,) * (A.ndim - 1))
+            Aw = Aw * np.sqrt(w)[None, ..., None]
+            Aw = Aw.reshape(-1, npar)
+            Q += Aw.T @ Aw
+        self.Q = 0.5 * (Q + Q.T)
+        self.b = np.zeros(npar)
+        self.c = 0.0
+
+    def value(self, pi=None) -> float:
+        pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float)
+        return float(pi @ self.Q @ pi + 2 * self.b @ pi + self.c)
+
+    def expression(self, pi_sx):
+        import casadi as ca
+        Q = ca.DM(self.Q)
+        return ca.mtimes([pi_sx.T, Q, pi_sx]) + 2 * ca.dot(ca.DM(self.b), pi_sx) + self.c
+
+    def contributions(self, pi=None) -> dict:
+        pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float)
+        out = {}
+        for key, (A, w) in self._A.items():
+            vals = A @ pi
+            out[key] = w * np.tensordot(self._ws, vals ** 2, axes=(0, 0))
+        return out

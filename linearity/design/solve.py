@@ -1,0 +1,346 @@
+"""Solve a design with CasADi ``nlpsol``/IPOPT (exact first and second derivatives).
+
+``minimise LE(π(x)) = π(x)ᵀQπ(x) + 2bᵀπ(x) + c`` (METHOD.md §5, report eq. 2.40) subject to the
+bounds and constraints of :mod:`linearity.design.variables`.  Q is built once by the index;
+CasADi differentiates the SX graph exactly (IPOPT gets the exact Hessian of the Lagrangian;
+when every constraint is linear the Hessian is constant and IPOPT is told so).
+
+* Convex case (no free body positions): π is affine in x, LE is convex (Q ⪰ 0) and the
+  feasible set is convex (linear constraints and LMIs), so a KKT point is the global minimum.
+  With pseudo-inertia LMIs the result carries a dual certificate
+  (:func:`linearity.design.validity.dual_certificate`).
+* Free positions (rails, boxes): non-convex; ``multistart`` starts (the first from the
+  specification, the others uniformly random in the bounds, seeded) and the spread of the
+  local minima is reported.
+
+A failed or infeasible solve raises :class:`~linearity.errors.InfeasibleDesignError` naming
+the most violated constraint and what to relax.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+from .. import params as P
+from ..errors import InfeasibleDesignError
+from . import validity as V
+from .bodies import mirror_matrix
+from .variables import DesignProblem
+
+OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
+FEAS_TOL = 1e-9
+
+
+@dataclass
+class StartOutcome:
+    le: float
+    status: str
+    iterations: int
+    time_s: float
+    max_violation: float
+    x: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        return self.status in OK_STATUS and self.max_violation <= FEAS_TOL
+
+
+@dataclass
+class DesignResult:
+    """The answer: LE before/after, parameters, bodies, active constraints, solver facts."""
+
+    problem: DesignProblem
+    x: np.ndarray
+    pi_before: np.ndarray
+    pi_after: np.ndarray
+    le_before: float
+    le_after: float
+    status: str
+    iterations: int
+    time_s: float
+    starts: list[StartOutcome]
+    active: list[str]
+    certificate: dict
+    validity: list[dict]
+    max_violation: float
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def reduction_pct(self) -> float:
+        return 100.0 * (1.0 - self.le_after / self.le_before) if self.le_before > 0 else 0.0
+
+    @property
+    def convex(self) -> bool:
+        return self.problem.convex
+
+    @property
+    def variables(self) -> dict[str, float]:
+        return {nm: float(v) for nm, v, kind in zip(self.problem.names, self.x, self.problem.kinds)
+                if kind != "chol"}
+
+    @property
+    def robot_after(self):
+        return self.problem.robot.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
+
+    def bodies(self) -> list[dict]:
+        """Each bolt-on body (pair): link, shape, mass of each body (kg), position (m, link frame)."""
+        out = []
+        xs = {nm: v for nm, v in zip(self.problem.names, self.x)}
+        for bd in self.problem.bodies:
+            b = bd["spec"]
+            m = _num(bd["mass"], xs, self.problem.x)
+            p = [_num(c, xs, self.problem.x) for c in bd["position"]]
+            item = {"name": b.name, "link": bd["link"] + 1, "shape": b.shape, "count": bd["count"],
+                    "mass_each": m, "mass_total": m * bd["count"], "position": p,
+                    "mirror": b.mirror}
+            if b.position[0] == "rail":
+                item["rail_s"] = float(xs[f"{b.name}.s"])
+            if b.mirror:
+                item["mirror_position"] = list(mirror_matrix(b.mirror) @ np.array(p))
+            out.append(item)
+        return out
+
+    @property
+    def spread(self) -> dict:
+        les = np.array([s.le for s in self.starts if s.ok])
+        if les.size == 0:
+            return {}
+        best = float(les.min())
+        tol = 1e-6 * max(abs(best), 1e-12) + 1e-12
+        return {"starts": len(self.starts), "converged": int(les.size), "best": best,
+                "worst": float(les.max()), "median": float(np.median(les)),
+                "at_best": int(np.sum(les <= best + tol))}
+
+
+def _num(v, xs: dict, xsym) -> float:
+    if isinstance(v, (int, float)):
+        return float(v)
+    f = ca.Function("e", [xsym], [v])
+    return float(f(np.array(list(xs.values()), dtype=float)))
+
+
+def le_value(index, pi: np.ndarray) -> float:
+    """πᵀQπ + 2bᵀπ + c."""
+    Q, b = np.asarray(index.Q), np.asarray(index.b).reshape(-1)
+    return float(pi @ Q @ pi + 2 * b @ pi + float(index.c))
+
+
+class Solver:
+    """An IPOPT solver built once for a problem; :meth:`run` solves from a start."""
+
+    def __init__(self, problem: DesignProblem, options: dict | None = None):
+        self.problem = problem
+        pr = problem
+        Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
+        b = ca.DM(np.asarray(pr.index.b).reshape(-1))
+        pi = pr.pi_expr
+        f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
+        linear = pr.convex and not pr.psd_rows
+        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+                "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
+                "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
+                "ipopt.bound_relax_factor": 0.0, "ipopt.honor_original_bounds": "yes",
+                "ipopt.max_iter": pr.spec.max_iter, "ipopt.mu_strategy": "adaptive"}
+        if linear:
+            opts.update({"ipopt.hessian_constant": "yes", "ipopt.jac_c_constant": "yes",
+                         "ipopt.jac_d_constant": "yes"})
+        opts.update(options or {})
+        self.lbg = np.array([c.lb for c in pr.constraints], dtype=float)
+        self.ubg = np.array([c.ub for c in pr.constraints], dtype=float)
+        self.solver = ca.nlpsol("design", "ipopt", {"x": pr.x, "f": f, "g": pr.g_expr}, opts)
+        self.pi_fun, self.host_fun, self.g_fun = pr.functions()
+
+    def violation(self, x: np.ndarray) -> tuple[float, int, float]:
+        """Largest violation of bounds/constraints at ``x``: (value, constraint row or −1−var, …)."""
+        pr = self.problem
+        worst, where = 0.0, None
+        vb = np.maximum(pr.lbx - x, x - pr.ubx)
+        if vb.size and vb.max() > worst:
+            worst, where = float(vb.max()), -1 - int(vb.argmax())
+        if len(pr.constraints):
+            g = np.asarray(self.g_fun(x)).reshape(-1)
+            vg = np.maximum(self.lbg - g, g - self.ubg)
+            if vg.max() > worst:
+                worst, where = float(vg.max()), int(vg.argmax())
+        return worst, where
+
+    def run(self, x0: np.ndarray) -> tuple[StartOutcome, dict]:
+        pr = self.problem
+        t0 = time.perf_counter()
+        sol = self.solver(x0=x0, lbx=pr.lbx, ubx=pr.ubx, lbg=self.lbg, ubg=self.ubg)
+        dt = time.perf_counter() - t0
+        st = self.solver.stats()
+        x = np.clip(np.asarray(sol["x"]).reshape(-1), pr.lbx, pr.ubx)
+        viol, _ = self.violation(x)
+        le = le_value(pr.index, np.asarray(self.pi_fun(x)).reshape(-1))
+        out = StartOutcome(le=le, status=st.get("return_status", "?"), iterations=int(st.get("iter_count", -1)),
+                           time_s=dt, max_violation=viol, x=x)
+        return out, {"lam_g": np.asarray(sol["lam_g"]).reshape(-1), "lam_x": np.asarray(sol["lam_x"]).reshape(-1)}
+
+
+def _starts(problem: DesignProblem, count: int, seed: int) -> list[np.ndarray]:
+    out = [problem.x0.copy()]
+    if problem.convex:
+        return out
+    rng = np.random.default_rng(seed)
+    for _ in range(max(count, 1) - 1):
+        x = problem.x0.copy()
+        for k, kind in enumerate(problem.kinds):
+            if kind in ("position", "mass") and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k]):
+                x[k] = rng.uniform(problem.lbx[k], problem.ubx[k])
+        out.append(x)
+    return out
+
+
+def _explain(problem: DesignProblem, solver: Solver, x: np.ndarray, status: str) -> str:
+    viol, where = solver.violation(x)
+    if where is None:
+        return (f"IPOPT ended with status {status} without a violated constraint; raise solve.max_iter "
+                "or loosen solve.tol")
+    if where < 0:
+        k = -1 - where
+        return (f"IPOPT ended with status {status}; the bound on {problem.names[k]} is violated by "
+                f"{viol:.3g}; widen it")
+    c = problem.constraints[where]
+    return (f"IPOPT ended with status {status}; the most violated constraint is '{c.name}' "
+            f"(by {viol:.3g}); to relax it: {c.hint}")
+
+
+def _near_boundary(problem: DesignProblem, solver: "Solver", x: np.ndarray) -> bool:
+    host = np.asarray(solver.host_fun(x)).reshape(-1, 10)
+    for j in problem.psd_rows:
+        J = np.array(V.pseudo_inertia_expr(list(host[j])))
+        scale = max(float(np.max(np.abs(np.diag(J)))), 1e-12)
+        if V.min_eig_margin(host[j], problem.thickness) <= 1e-6 * scale:
+            return True
+    return False
+
+
+def _polish(problem: DesignProblem, solver: "Solver", outcomes: list, options):
+    need = [k for k, o in enumerate(outcomes) if not o.ok or _near_boundary(problem, solver, o.x)]
+    if not need:
+        return None
+    from .variables import build_problem
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound")
+    bsolver = Solver(bp, options)
+    diag = [k for k, nm in enumerate(problem.names) if nm.startswith("logL")]
+    new_out, new_duals = [], []
+    for k, o in enumerate(outcomes):
+        x = o.x.copy()
+        x[diag] = np.exp(x[diag])
+        if k in need:
+            o2, d2 = bsolver.run(x)
+            if o2.ok and (not o.ok or o2.le <= o.le + 1e-12 * max(1.0, abs(o.le))):
+                new_out.append(o2)
+                new_duals.append(d2)
+                continue
+        # keep the log-Cholesky answer, expressed in the bounded variables
+        new_out.append(StartOutcome(o.le, o.status, o.iterations, o.time_s, o.max_violation, x))
+        new_duals.append({"lam_g": np.zeros(len(bp.constraints)), "lam_x": np.zeros(len(x))})
+    return bp, bsolver, new_out, new_duals
+
+
+def solve_design(problem: DesignProblem, multistart: int | None = None, seed: int | None = None,
+                 options: dict | None = None, progress: Callable[[str], None] | None = None) -> DesignResult:
+    """Solve ``problem`` (all starts) and return the best feasible local minimum."""
+    t_all = time.perf_counter()
+    solver = Solver(problem, options)
+    spec = problem.spec
+    starts = _starts(problem, spec.multistart if multistart is None else multistart,
+                     spec.seed if seed is None else seed)
+    outcomes: list[StartOutcome] = []
+    duals: list[dict] = []
+    for k, x0 in enumerate(starts):
+        o, d = solver.run(x0)
+        outcomes.append(o)
+        duals.append(d)
+        if progress:
+            progress(f"start {k + 1}/{len(starts)}: LE = {o.le:.6g} ({o.status}, {o.iterations} iterations)")
+    good = [k for k, o in enumerate(outcomes) if o.ok]
+    if problem.psd_rows and problem.chol == "exp":
+        # The log-Cholesky form cannot reach the boundary of the valid set (a link at its
+        # thickness margin): polish such starts with L_aa ≥ 0, warm-started.
+        polished = _polish(problem, solver, outcomes, options)
+        if polished is not None:
+            problem, solver, outcomes, duals = polished
+            good = [k for k, o in enumerate(outcomes) if o.ok]
+    if not good:
+        k = int(np.argmin([o.max_violation for o in outcomes]))
+        raise InfeasibleDesignError(f"{spec.source}: no feasible design found "
+                                    f"({len(outcomes)} start(s)): " + _explain(problem, solver, outcomes[k].x,
+                                                                              outcomes[k].status))
+    kbest = min(good, key=lambda k: outcomes[k].le)
+    best = outcomes[kbest]
+    pi_after = np.asarray(solver.pi_fun(best.x)).reshape(-1)
+    host_after = np.asarray(solver.host_fun(best.x)).reshape(-1, 10)
+    n = problem.robot.n
+    # ------------------------------------------------------------ physical validity
+    validity = []
+    for j in range(n):
+        p = pi_after[10 * j:10 * j + 10]
+        entry = {"link": j + 1, "name": problem.robot.link_names[j], "mass": float(p[9]),
+                 "pseudo_inertia_min_eig": V.min_eig_pseudo(p),
+                 "modified": j in problem.modified_links, "problems": P.consistency_problems(p)}
+        if j in problem.psd_rows:
+            entry["margin_min_eig"] = V.min_eig_margin(host_after[j], problem.thickness)
+        validity.append(entry)
+        if entry["modified"] and (entry["pseudo_inertia_min_eig"] < -FEAS_TOL or p[9] <= 0):
+            raise InfeasibleDesignError(  # pragma: no cover - guarded by the constraints
+                f"the design of link {j + 1} is not physically consistent at the solution "
+                f"(min eig of J = {entry['pseudo_inertia_min_eig']:.3g}); report this as a bug")
+    # ------------------------------------------------------------ active constraints
+    active: list[str] = []
+    x = best.x
+    for k, nm in enumerate(problem.names):
+        if problem.kinds[k] == "chol":
+            continue
+        for bound, word in ((problem.lbx[k], "lower"), (problem.ubx[k], "upper")):
+            if np.isfinite(bound) and abs(x[k] - bound) <= 1e-7 * (1 + abs(bound)):
+                active.append(f"{nm} at its {word} bound {bound:g}")
+    if problem.constraints:
+        g = np.asarray(solver.g_fun(x)).reshape(-1)
+        for c, gv in zip(problem.constraints, g):
+            if c.kind == "psd" or c.lb == c.ub:
+                continue
+            for bound, word in ((c.lb, "lower"), (c.ub, "upper")):
+                if np.isfinite(bound) and abs(gv - bound) <= 1e-7 * (1 + abs(bound)):
+                    active.append(f"{c.name} (at {word} limit)")
+    for j in problem.psd_rows:
+        J = np.array(V.pseudo_inertia_expr(list(host_after[j])))
+        scale = max(float(np.max(np.abs(np.diag(J)))), 1e-12)
+        if V.min_eig_margin(host_after[j], problem.thickness) <= 1e-7 * scale:
+            active.append(f"link {j + 1} physical validity (pseudo-inertia at its thickness margin)")
+    # ------------------------------------------------------------ global optimality
+    cert: dict = {"convex": problem.convex}
+    if problem.convex:
+        zmin = []
+        for j, rows in problem.psd_rows.items():
+            Z = V.dual_certificate(duals[kbest]["lam_g"][rows])
+            zs = max(1.0, float(np.max(np.abs(Z))))
+            zmin.append(float(np.linalg.eigvalsh(Z)[0]) / zs)
+        cert["psd_dual_min_eig"] = min(zmin) if zmin else None
+        cert["global"] = (min(zmin) >= -1e-6) if zmin else True
+        cert["note"] = ("π is affine in the variables, LE is convex (Q ⪰ 0) and the feasible set is "
+                        "convex: the IPOPT result is the global minimum"
+                        + (" (LMI dual certificate Z ⪰ 0 verified)" if zmin and cert["global"] else "")
+                        + ("" if cert["global"] else
+                           "; WARNING: the LMI dual certificate failed, the point may be a saddle of the "
+                           "lifted problem"))
+    else:
+        cert["global"] = False
+        cert["note"] = (f"free body positions make the problem non-convex: best of {len(outcomes)} "
+                        "starts (see the spread)")
+    le_before = le_value(problem.index, problem.pi_before)
+    return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
+                        le_before=le_before, le_after=best.le, status=best.status,
+                        iterations=best.iterations, time_s=time.perf_counter() - t_all,
+                        starts=outcomes, active=active, certificate=cert, validity=validity,
+                        max_violation=best.max_violation, warnings=list(problem.warnings))

@@ -1,0 +1,381 @@
+"""The design specification (TOML), read with :mod:`tomllib` and validated.
+
+Every problem is a :class:`~linearity.errors.UserError` that names the file and the key
+(``links[2].mass``) and says what is expected.  Unknown keys are errors too, so that a typo
+never silently drops a constraint.  The format is documented with examples in
+``studies/designs/README.md``.
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+from ..errors import UserError
+from ..models import parse_number
+from ..params import PARAM_NAMES
+from .bodies import MIRRORS, SHAPES
+
+#: Names accepted in ``free``: the report's parameter names and three groups.
+GROUPS = {"mass": ("M",), "com": ("MX", "MY", "MZ"),
+          "inertia": ("XX", "XY", "XZ", "YY", "YZ", "ZZ"), "all": PARAM_NAMES}
+
+
+class DesignSpecError(UserError):
+    """A design specification is malformed; the message names the key."""
+
+
+@dataclass
+class LinkSpec:
+    """Free parameters of one link (its own parameters, without bolt-on bodies).
+
+    ``free``: report names of the free entries of π_j; ``mass``: bounds on M (kg);
+    ``com_lower/com_upper``: box for the centre of mass (m, link frame) — linear in π as
+    ``MX − lo·M ≥ 0`` etc.; ``bounds``: bounds on single entries (SI units); ``fixed``:
+    values given to entries (a modification, not a variable)."""
+
+    link: int | str
+    free: tuple[str, ...] = ()
+    mass: tuple[float, float] | None = None
+    com_lower: tuple[float, float, float] | None = None
+    com_upper: tuple[float, float, float] | None = None
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    fixed: dict[str, float] = field(default_factory=dict)
+    key: str = ""
+
+
+@dataclass
+class BodySpec:
+    """A bolt-on body (or symmetric pair) on a link.
+
+    ``position``: ``("at", p)``, ``("rail", (p0, p1))`` with the rail parameter s ∈ [0, 1],
+    or ``("box", (lo, hi))``; ``mass``: (lo, hi) kg (equal for a fixed mass) of each body of
+    a pair; ``mirror``: plane of the link for a symmetric pair (or None)."""
+
+    name: str
+    link: int | str
+    shape: str = "point"
+    radius: float = 0.0
+    length: float = 0.0
+    axis: str = "x"
+    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    mass: tuple[float, float] = (0.0, 0.0)
+    position: tuple[str, Any] = ("at", (0.0, 0.0, 0.0))
+    mirror: str | None = None
+    start: tuple[float, ...] | None = None
+    key: str = ""
+
+    @property
+    def count(self) -> int:
+        return 2 if self.mirror else 1
+
+
+@dataclass
+class DesignSpec:
+    model: str
+    name: str = "design"
+    lock: list[str] | None = None
+    gravity: tuple[float, float, float] | None = None
+    region: list[tuple[float, float]] | None = None
+    h_target: str = "constant"
+    c_target: str = "zero"
+    g_target: str = "constant"
+    weights: dict | None = None
+    links: list[LinkSpec] = field(default_factory=list)
+    bodies: list[BodySpec] = field(default_factory=list)
+    total_added_mass: tuple[float, float] | None = None
+    link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
+    multistart: int = 8
+    seed: int = 0
+    max_iter: int = 3000
+    tol: float = 1e-10
+    source: str = "<design>"
+
+
+# ---------------------------------------------------------------------------- helpers
+def _err(src: str, key: str, msg: str) -> DesignSpecError:
+    return DesignSpecError(f"{src}: {key}: {msg}")
+
+
+def _num(v: Any, src: str, key: str) -> float:
+    if isinstance(v, bool):
+        raise _err(src, key, f"expected a number, got {v!r}")
+    if isinstance(v, (int, float)):
+        x = float(v)
+    elif isinstance(v, str):
+        try:
+            x = parse_number(v, key)
+        except UserError:
+            raise _err(src, key, f"'{v}' is not a number (numbers and expressions in pi are allowed)") from None
+    else:
+        raise _err(src, key, f"expected a number, got {type(v).__name__}")
+    if not math.isfinite(x):
+        raise _err(src, key, "must be finite")
+    return x
+
+
+def _vec(v: Any, n: int, src: str, key: str) -> tuple[float, ...]:
+    if not isinstance(v, (list, tuple)) or len(v) != n:
+        raise _err(src, key, f"expected a list of {n} numbers, got {v!r}")
+    return tuple(_num(x, src, f"{key}[{i}]") for i, x in enumerate(v))
+
+
+def _interval(v: Any, src: str, key: str, nonneg: bool = False) -> tuple[float, float]:
+    """A number (fixed) or ``[lower, upper]``."""
+    if isinstance(v, (list, tuple)):
+        lo, hi = _vec(v, 2, src, key)
+    else:
+        lo = hi = _num(v, src, key)
+    if lo > hi:
+        raise _err(src, key, f"lower bound {lo:g} exceeds upper bound {hi:g}; swap or relax them")
+    if nonneg and lo < 0:
+        raise _err(src, key, f"lower bound {lo:g} is negative; a mass must be ≥ 0")
+    return lo, hi
+
+
+def _check_keys(d: dict, allowed: Sequence[str], src: str, key: str) -> None:
+    if not isinstance(d, dict):
+        raise _err(src, key, f"expected a table, got {type(d).__name__}")
+    for k in d:
+        if k not in allowed:
+            raise _err(src, f"{key}.{k}" if key else k,
+                       f"unknown key; allowed here: {', '.join(allowed)}")
+
+
+def _link_ref(v: Any, src: str, key: str) -> int | str:
+    if isinstance(v, bool) or not isinstance(v, (int, str)):
+        raise _err(src, key, "expected a joint number (1-based) or a link/joint name")
+    if isinstance(v, int) and v < 1:
+        raise _err(src, key, f"joint numbers start at 1, got {v}")
+    return v
+
+
+def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
+    if isinstance(v, str):
+        v = [v]
+    if not isinstance(v, list):
+        raise _err(src, key, "expected a list of parameter names or groups")
+    out: list[str] = []
+    for i, name in enumerate(v):
+        if not isinstance(name, str):
+            raise _err(src, f"{key}[{i}]", "expected a string")
+        if name in GROUPS:
+            out += [p for p in GROUPS[name] if p not in out]
+        elif name in PARAM_NAMES:
+            if name not in out:
+                out.append(name)
+        else:
+            raise _err(src, f"{key}[{i}]", f"unknown parameter '{name}'; use "
+                       f"{', '.join(PARAM_NAMES)} or a group ({', '.join(GROUPS)})")
+    return tuple(p for p in PARAM_NAMES if p in out)
+
+
+# ---------------------------------------------------------------------------- parsing
+def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
+    """Validate a parsed TOML table and return a :class:`DesignSpec`."""
+    src = source
+    _check_keys(data, ("model", "name", "lock", "gravity", "region", "index", "links", "bodies",
+                       "constraints", "solve"), src, "")
+    if "model" not in data or not isinstance(data["model"], str) or not data["model"].strip():
+        raise _err(src, "model", "missing: name the robot (odtu_aselsan, planar_3r, ur5, …) or a URDF path")
+    model = data["model"].strip()
+    if model.endswith((".urdf", ".xml")) and base is not None and not Path(model).is_absolute():
+        cand = (base / model)
+        if cand.is_file():
+            model = str(cand)
+    spec = DesignSpec(model=model, source=src)
+    if "name" in data:
+        if not isinstance(data["name"], str):
+            raise _err(src, "name", "expected a string")
+        spec.name = data["name"]
+    else:
+        spec.name = Path(source).stem if source != "<design>" else "design"
+    if "lock" in data:
+        v = data["lock"]
+        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
+            raise _err(src, "lock", "expected a list of joint names ([] locks nothing)")
+        spec.lock = list(v)
+    if "gravity" in data:
+        spec.gravity = _vec(data["gravity"], 3, src, "gravity")
+    if "region" in data:
+        r = data["region"]
+        _check_keys(r, ("lower", "upper"), src, "region")
+        if "lower" not in r or "upper" not in r:
+            raise _err(src, "region", "give both lower = [...] and upper = [...] (rad or m, one per joint)")
+        lo, hi = r["lower"], r["upper"]
+        if not isinstance(lo, list) or not isinstance(hi, list) or len(lo) != len(hi):
+            raise _err(src, "region", "lower and upper must be lists of the same length")
+        spec.region = []
+        for i, (a, b) in enumerate(zip(lo, hi)):
+            a, b = _num(a, src, f"region.lower[{i}]"), _num(b, src, f"region.upper[{i}]")
+            if b <= a:
+                raise _err(src, f"region.upper[{i}]", f"must exceed region.lower[{i}] ({b:g} <= {a:g})")
+            spec.region.append((a, b))
+    if "index" in data:
+        ix = data["index"]
+        _check_keys(ix, ("h_target", "c_target", "g_target", "weights"), src, "index")
+        for k, allowed in (("h_target", ("constant", "diagonal")), ("c_target", ("zero", "constant")),
+                           ("g_target", ("constant", "zero"))):
+            if k in ix:
+                if ix[k] not in allowed:
+                    raise _err(src, f"index.{k}", f"must be one of {', '.join(allowed)}, got {ix[k]!r}")
+                setattr(spec, k, ix[k])
+        if "weights" in ix:
+            w = ix["weights"]
+            _check_keys(w, ("H", "C", "G"), src, "index.weights")
+            spec.weights = dict(w)
+    for i, ld in enumerate(data.get("links", [])):
+        key = f"links[{i}]"
+        _check_keys(ld, ("link", "free", "mass", "com_lower", "com_upper", "bounds", "fixed"), src, key)
+        if "link" not in ld:
+            raise _err(src, f"{key}.link", "missing: which link (joint number or name)")
+        ls = LinkSpec(link=_link_ref(ld["link"], src, f"{key}.link"), key=key)
+        if "free" in ld:
+            ls.free = _free(ld["free"], src, f"{key}.free")
+        if "mass" in ld:
+            ls.mass = _interval(ld["mass"], src, f"{key}.mass")
+            if ls.mass[1] <= 0:
+                raise _err(src, f"{key}.mass", "the upper bound must be positive: a link needs mass > 0")
+        if ("com_lower" in ld) != ("com_upper" in ld):
+            raise _err(src, f"{key}.com_lower", "give both com_lower and com_upper (m, link frame)")
+        if "com_lower" in ld:
+            ls.com_lower = _vec(ld["com_lower"], 3, src, f"{key}.com_lower")
+            ls.com_upper = _vec(ld["com_upper"], 3, src, f"{key}.com_upper")
+            for k in range(3):
+                if ls.com_lower[k] > ls.com_upper[k]:
+                    raise _err(src, f"{key}.com_lower[{k}]",
+                               f"{ls.com_lower[k]:g} exceeds com_upper[{k}] = {ls.com_upper[k]:g}")
+        for tab, attr in (("bounds", "bounds"), ("fixed", "fixed")):
+            if tab in ld:
+                _check_keys(ld[tab], PARAM_NAMES, src, f"{key}.{tab}")
+                for pn, v in ld[tab].items():
+                    if tab == "bounds":
+                        ls.bounds[pn] = _interval(v, src, f"{key}.bounds.{pn}")
+                    else:
+                        ls.fixed[pn] = _num(v, src, f"{key}.fixed.{pn}")
+        both = set(ls.fixed) & set(ls.free)
+        if both:
+            raise _err(src, f"{key}.fixed", f"{', '.join(sorted(both))} is both free and fixed; "
+                       "remove it from one of them")
+        spec.links.append(ls)
+    names = set()
+    for i, bd in enumerate(data.get("bodies", [])):
+        key = f"bodies[{i}]"
+        _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
+                         "at", "rail", "box", "mirror", "start"), src, key)
+        if "link" not in bd:
+            raise _err(src, f"{key}.link", "missing: the link the body is bolted to")
+        name = bd.get("name", f"body{i + 1}")
+        if not isinstance(name, str) or name in names:
+            raise _err(src, f"{key}.name", f"body names must be distinct strings, got {name!r}")
+        names.add(name)
+        b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
+        b.shape = bd.get("shape", "point")
+        if b.shape not in SHAPES:
+            raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
+        if b.shape == "cylinder":
+            for k in ("radius", "length"):
+                if k not in bd:
+                    raise _err(src, f"{key}.{k}", "missing: a cylinder needs radius and length (m)")
+            b.radius = _num(bd["radius"], src, f"{key}.radius")
+            b.length = _num(bd["length"], src, f"{key}.length")
+            b.axis = bd.get("axis", "x")
+            if b.axis not in ("x", "y", "z"):
+                raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
+            if b.radius < 0 or b.length < 0:
+                raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
+        elif b.shape == "box":
+            if "size" not in bd:
+                raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
+            b.size = _vec(bd["size"], 3, src, f"{key}.size")
+            if min(b.size) < 0:
+                raise _err(src, f"{key}.size", "edges must be ≥ 0")
+        for k in ("radius", "length", "axis", "size"):
+            if k in bd and not ((b.shape == "cylinder" and k != "size") or (b.shape == "box" and k == "size")):
+                raise _err(src, f"{key}.{k}", f"does not apply to shape '{b.shape}'")
+        if "mass" not in bd:
+            raise _err(src, f"{key}.mass", "missing: a mass (kg) or bounds [lower, upper]")
+        b.mass = _interval(bd["mass"], src, f"{key}.mass", nonneg=True)
+        where = [k for k in ("at", "rail", "box") if k in bd]
+        if len(where) != 1:
+            raise _err(src, key, "give exactly one of at = [x, y, z], rail = [[x0, y0, z0], "
+                       "[x1, y1, z1]] or box = [[xlo, ylo, zlo], [xhi, yhi, zhi]] (m, link frame)")
+        w = where[0]
+        if w == "at":
+            b.position = ("at", _vec(bd["at"], 3, src, f"{key}.at"))
+        else:
+            v = bd[w]
+            if not isinstance(v, list) or len(v) != 2:
+                raise _err(src, f"{key}.{w}", "expected two points [[x, y, z], [x, y, z]] (m, link frame)")
+            p0 = _vec(v[0], 3, src, f"{key}.{w}[0]")
+            p1 = _vec(v[1], 3, src, f"{key}.{w}[1]")
+            if w == "box":
+                for k in range(3):
+                    if p0[k] > p1[k]:
+                        raise _err(src, f"{key}.box", f"lower corner exceeds upper corner on axis {'xyz'[k]}")
+            elif p0 == p1:
+                raise _err(src, f"{key}.rail", "the two ends of the rail coincide; use at = [x, y, z]")
+            b.position = (w, (p0, p1))
+        if "mirror" in bd:
+            if bd["mirror"] not in MIRRORS:
+                raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
+                           "the link frame the pair is mirrored about)")
+            b.mirror = bd["mirror"]
+        if "start" in bd:
+            n = {"at": 0, "rail": 1, "box": 3}[w]
+            if n == 0:
+                raise _err(src, f"{key}.start", "only a body with a free position (rail or box) takes a start")
+            sv = bd["start"]
+            b.start = _vec(sv if isinstance(sv, list) else [sv], n, src, f"{key}.start")
+        spec.bodies.append(b)
+    if "constraints" in data:
+        c = data["constraints"]
+        _check_keys(c, ("total_added_mass", "link_mass"), src, "constraints")
+        if "total_added_mass" in c:
+            spec.total_added_mass = _interval(c["total_added_mass"], src, "constraints.total_added_mass",
+                                              nonneg=True)
+        if "link_mass" in c:
+            if not isinstance(c["link_mass"], dict):
+                raise _err(src, "constraints.link_mass", "expected a table {link = [lo, hi]}")
+            for k, v in c["link_mass"].items():
+                spec.link_mass[k] = _interval(v, src, f"constraints.link_mass.{k}")
+    if "solve" in data:
+        s = data["solve"]
+        _check_keys(s, ("multistart", "seed", "max_iter", "tol"), src, "solve")
+        for k, typ in (("multistart", int), ("seed", int), ("max_iter", int)):
+            if k in s:
+                if not isinstance(s[k], int) or isinstance(s[k], bool) or s[k] < (0 if k == "seed" else 1):
+                    raise _err(src, f"solve.{k}", "expected a positive integer")
+                setattr(spec, k, s[k])
+        if "tol" in s:
+            spec.tol = _num(s["tol"], src, "solve.tol")
+            if not 0 < spec.tol < 1:
+                raise _err(src, "solve.tol", "expected a number in (0, 1)")
+    if not spec.links and not spec.bodies:
+        raise _err(src, "links", "nothing to design: add [[links]] with free parameters or [[bodies]]")
+    return spec
+
+
+def load_design(path: str | Path) -> DesignSpec:
+    """Read and validate a design TOML file."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise DesignSpecError(f"design file not found: {p}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise DesignSpecError(f"cannot read design file {p}: {e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
+    return parse_design(data, source=str(p), base=p.parent)
+
+
+def loads_design(text: str, source: str = "<design>", base: Path | None = None) -> DesignSpec:
+    """Parse a design from a TOML string."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise DesignSpecError(f"{source}: not valid TOML: {e}") from None
+    return parse_design(data, source=source, base=base)
