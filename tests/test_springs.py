@@ -320,3 +320,15 @@ def test_casadi_force_accepts_mx(ur5):
     assert np.allclose(np.array(f(q)).ravel(), spring_force(ur5, springs, q), rtol=1e-12, atol=1e-12)
     q_sx = ca.SX.sym("q", ur5.n)
     assert spring_force_casadi(ur5, [], q_sx).shape == (ur5.n, 1)
+
+
+@pytest.mark.parametrize("engine", ["casadi", "regressor"])
+def test_dynamics_G_includes_spring_force(ur5, engine):
+    """G of the dynamics engines = gravity part + spring_force (τ = H q̈ + C q̇² + G_g + G_sp)."""
+    import copy
+    dynamics = pytest.importorskip("linearity.dynamics")
+    r = copy.copy(ur5)
+    r.springs = [Spring(2, [0, 0.1, 0.05], [0.2, 0, 0.1], 150.0), Spring(4, [0.05, 0, 0], [0, 0.1, 0], 80.0)]
+    d0, d1 = dynamics.build_dynamics(ur5, engine), dynamics.build_dynamics(r, engine)
+    for q in np.random.default_rng(4).uniform(-3, 3, (3, ur5.n)):
+        assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)
