@@ -120,9 +120,12 @@ def report_regressor(robot, q, v, a, model=None, data=None) -> np.ndarray:
 
 def random_states(robot, n_samples: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Random ``(q, q̇, q̈)``: revolute angles uniform on a full turn, prismatic uniform within
-    the limits, rates and accelerations standard normal."""
-    lo = np.where(robot.is_revolute, -np.pi, robot.lower)
-    hi = np.where(robot.is_revolute, np.pi, robot.upper)
+    the limits (at most 2 m wide around their middle, to keep columns of similar size), rates
+    and accelerations standard normal."""
+    mid = 0.5 * (robot.lower + robot.upper)
+    half = np.minimum(0.5 * (robot.upper - robot.lower), 1.0)
+    lo = np.where(robot.is_revolute, -np.pi, mid - half)
+    hi = np.where(robot.is_revolute, np.pi, mid + half)
     return [(rng.uniform(lo, hi), rng.normal(size=robot.n), rng.normal(size=robot.n))
             for _ in range(n_samples)]
 
