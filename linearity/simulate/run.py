@@ -237,9 +237,7 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
                     spans.append((start, t_end))
                 lim = float((lo if side == "lower" else hi)[k])
                 for a_, b_ in spans:
-                    tt = np.linspace(a_, b_, 64) if b_ > a_ else np.array([a_])
-                    vals = sol.sol(tt)[k]
-                    worst = float(vals.min() if side == "lower" else vals.max())
+                    worst = _extreme(sol.sol, k, a_, b_, lower=(side == "lower"))
                     violations.append({"joint": k + 1, "name": robot.joint_names[k], "side": side,
                                        "time": a_, "exit_time": None if b_ >= t_end and b_ > a_ else b_,
                                        "value": worst, "limit": lim})
@@ -253,6 +251,25 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
         solver={"method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
                 "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message)},
         wall_time=_time.perf_counter() - t0_wall, sampler=sampler)
+
+
+def _extreme(dense, k: int, a: float, b: float, lower: bool) -> float:
+    """Worst value of state ``k`` on [a, b] from the dense output: the minimum (``lower``) or
+    maximum, located on a 257-point grid and refined by a bounded scalar search."""
+    if b <= a:
+        return float(dense(a)[k])
+    from scipy.optimize import minimize_scalar
+    sign = 1.0 if lower else -1.0
+    tt = np.linspace(a, b, 257)
+    vals = sign * dense(tt)[k]
+    i = int(np.argmin(vals))
+    lo, hi = tt[max(i - 1, 0)], tt[min(i + 1, tt.size - 1)]
+    best = float(vals[i])
+    if hi > lo:
+        r = minimize_scalar(lambda t: sign * float(dense(t)[k]), bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-10 * max(1.0, b)})
+        best = min(best, float(r.fun))
+    return sign * best
 
 
 def _grid(t_end: float, dt: float) -> np.ndarray:
