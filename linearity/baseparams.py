@@ -122,8 +122,10 @@ def random_states(robot, n_samples: int, rng: np.random.Generator) -> list[tuple
     """Random ``(q, q̇, q̈)``: revolute angles uniform on a full turn, prismatic uniform within
     the limits (at most 2 m wide around their middle, to keep columns of similar size), rates
     and accelerations standard normal."""
-    mid = 0.5 * (robot.lower + robot.upper)
-    half = np.minimum(0.5 * (robot.upper - robot.lower), 1.0)
+    rev = robot.is_revolute
+    lower, upper = np.where(rev, -1.0, robot.lower), np.where(rev, 1.0, robot.upper)
+    mid = 0.5 * lower + 0.5 * upper
+    half = np.minimum(0.5 * upper - 0.5 * lower, 1.0)
     lo = np.where(robot.is_revolute, -np.pi, mid - half)
     hi = np.where(robot.is_revolute, np.pi, mid + half)
     return [(rng.uniform(lo, hi), rng.normal(size=robot.n), rng.normal(size=robot.n))
