@@ -170,6 +170,8 @@ class LinearityIndex:
         # per-entry exact Gram matrices (P+1 × P+1 over π̃ = [π, 1])
         self._entries: list[tuple[str, tuple[int, ...], float, np.ndarray]] = []
         Qt = np.zeros((P + 1, P + 1))
+        #: mean of every entry over the region as a linear form over π̃ = [π, 1]
+        self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         todo = list(coeffs.entries(self.gravity))
         for count, (kind, idx, entry) in enumerate(todo):
             if self._progress and count % 16 == 0:
@@ -183,8 +185,9 @@ class LinearityIndex:
             else:
                 w = wt.G[idx]
                 centred = self.g_target == "constant"
-            qe = self._entry_gram(entry, centred)
+            qe, mean = self._entry_gram(entry, centred)
             self._entries.append((kind, idx, float(w), qe))
+            self.means[(kind, idx)] = mean
             if w != 0.0:
                 Qt += w * qe
         Qt = 0.5 * (Qt + Qt.T)
@@ -199,13 +202,16 @@ class LinearityIndex:
             t = Bas.apply_along(t, 1 + a, self._R[d])
         return t
 
-    def _entry_gram(self, entry: dict[int, Block], centred: bool) -> np.ndarray:
-        """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a (P+1)² matrix over π̃."""
+    def _entry_gram(self, entry: dict[int, Block], centred: bool) -> tuple[np.ndarray, np.ndarray]:
+        """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a (P+1)² matrix over π̃, and
+        ``⟨f⟩`` as a (P+1) vector."""
         P = self.P
         out = np.zeros((P + 1, P + 1))
+        mean = np.zeros(P + 1)
         items = [(k, b.dims, self._transform(b)) for k, b in entry.items()]
         for a, (ka, da, ta) in enumerate(items):
             ca_ = slice(P, P + 1) if ka == CONST else slice(10 * ka, 10 * ka + 10)
+            mean[ca_] += ta[(slice(None),) + (0,) * len(da)]
             for kb, db, tb in items[a:]:
                 cb_ = slice(P, P + 1) if kb == CONST else slice(10 * kb, 10 * kb + 10)
                 common = tuple(d for d in da if d in db)
@@ -217,7 +223,7 @@ class LinearityIndex:
                 out[ca_, cb_] += m
                 if ka != kb:
                     out[cb_, ca_] += m.T
-        return out
+        return out, mean
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:

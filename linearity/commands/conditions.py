@@ -1,0 +1,52 @@
+"""``linearity conditions MODEL --free 2,3``: the exact linear equations for LE = 0."""
+from __future__ import annotations
+
+import argparse
+
+from ..conditions import constant_equations, linear_conditions
+from ..models import ModelError
+from ._common import add_model_args, emit, robot_from_args
+from .index import add_index_args, index_from_args
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("conditions", help="exact linear conditions on free parameters for LE = 0")
+    add_model_args(p)
+    p.add_argument("--free", required=True, metavar="LINKS|NAMES",
+                   help="free links (1-based, e.g. 2,3) and/or parameter names (e.g. MX2,M3)")
+    add_index_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = robot_from_args(args)
+    links, names = [], []
+    for tok in (t.strip() for t in args.free.split(",") if t.strip()):
+        if tok.isdigit():
+            links.append(int(tok))
+        else:
+            names.append(tok)
+    if not links and not names:
+        raise ModelError("--free is empty: give links (2,3) or parameter names (MX2,M3)")
+    li = index_from_args(args, robot)
+    cond = linear_conditions(li, links, names)
+    data = cond.summary()
+    if cond.linearisable:
+        data["constant_equations"] = constant_equations(li, cond)
+
+    def text() -> str:
+        out = [f"{robot.name}: LE = {cond.le_now:.10g} now; free: {', '.join(cond.parameters)}"]
+        if cond.linearisable:
+            out.append(f"LE = 0 exactly when these {len(cond.equations)} linear equations hold:")
+            out += ["  " + e for e in cond.equations]
+            out += ["", "and then the equations of motion are linear with constant coefficients:"]
+            out += ["  " + e for e in data["constant_equations"]]
+        else:
+            out.append(f"no choice of the free parameters gives LE = 0; the least LE reachable is "
+                       f"{cond.le_min:.10g} ({100 * (1 - cond.le_min / max(cond.le_now, 1e-300)):.2f}% below now)")
+            out.append("it is reached where these equations hold:")
+            out += ["  " + e for e in cond.equations]
+        if cond.absent:
+            out.append("LE does not depend on: " + ", ".join(cond.absent))
+        return "\n".join(out)
+    return emit(args, data, text)

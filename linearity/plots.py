@@ -1,0 +1,59 @@
+"""Figures of the index (matplotlib, Agg backend; files written completely or not at all)."""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def save_figure(fig, path: str | os.PathLike) -> None:
+    """Write ``fig`` to ``path`` atomically (temp file in the same folder, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=path.suffix or ".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=130, bbox_inches="tight")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "") -> None:
+    """Three panels (H, C, G) of per-entry contributions to LE (log colour scale)."""
+    from matplotlib.colors import LogNorm
+    plt = _pyplot()
+    H, C, G = contrib["H"], contrib["C"], contrib["G"][:, None]
+    allv = np.concatenate([H.ravel(), C.ravel(), G.ravel()])
+    pos = allv[allv > 0]
+    vmax = pos.max() if pos.size else 1.0
+    vmin = max(pos.min() if pos.size else 1e-12, vmax * 1e-8)
+    n = H.shape[0]
+    fig, axes = plt.subplots(1, 3, figsize=(3 + 0.45 * (n + C.shape[1] + 1), 3 + 0.3 * n),
+                             gridspec_kw={"width_ratios": [n, C.shape[1], 1.2]})
+    pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    for ax, arr, name in zip(axes, (H, C, G), ("H", "C", "G")):
+        im = ax.imshow(np.clip(arr, vmin, None), norm=LogNorm(vmin=vmin, vmax=vmax), cmap="viridis")
+        ax.set_title(name)
+        ax.set_yticks(range(n), [str(i + 1) for i in range(n)])
+        if name == "C":
+            ax.set_xticks(range(len(pairs)), [f"{i + 1}{j + 1}" for i, j in pairs], rotation=90, fontsize=7)
+        elif name == "H":
+            ax.set_xticks(range(n), [str(i + 1) for i in range(n)])
+        else:
+            ax.set_xticks([])
+    fig.colorbar(im, ax=axes, shrink=0.8, label="contribution to LE")
+    if title:
+        fig.suptitle(title)
+    save_figure(fig, path)
+    plt.close(fig)
