@@ -1,0 +1,83 @@
+"""``linearity optimize DESIGN.toml --out DIR [--json]``: minimise the Linearity Index over a
+design specification with IPOPT; write the report (JSON), the optimised URDF and the plots."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from ._common import emit, jsonable
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("optimize", help="design for linear dynamics: minimise LE over a TOML design "
+                                        "(free link parameters, bolt-on bodies) with IPOPT")
+    p.add_argument("design", metavar="DESIGN.toml", help="design specification (see studies/designs/README.md)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="folder for report.json, the optimised URDF and the plots (default out/<design>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--multistart", type=int, default=None, metavar="K",
+                   help="number of starts when positions are free (default: the design's solve.multistart)")
+    p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..design import load_design
+    from ..design.le import make_index
+    from ..design.report import report_dict, report_text
+    from ..design.solve import solve_design
+    from ..design.urdf_out import atomic_write, write_urdf
+    from ..design.variables import build_problem
+    from ..errors import UserError
+    from ..models import load_robot
+
+    quiet = bool(args.json)
+
+    def say(msg: str) -> None:
+        if not quiet:
+            print(f"linearity optimize: {msg}", file=sys.stderr, flush=True)
+
+    spec = load_design(args.design)
+    if args.multistart is not None:
+        if args.multistart < 1:
+            raise UserError("--multistart must be a positive integer")
+        spec.multistart = args.multistart
+    out = Path(args.out) if args.out else Path("out") / spec.name
+    say(f"loading {spec.model}")
+    robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    say("building the Linearity Index")
+    index = make_index(robot, region=spec.region, weights=spec.weights, h_target=spec.h_target,
+                       c_target=spec.c_target, g_target=spec.g_target)
+    problem = build_problem(spec, robot, index)
+    say(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
+        + ("" if problem.convex else f", {spec.multistart} starts"))
+    res = solve_design(problem, progress=None if quiet else say)
+    rep = report_dict(res)
+    # the optimised URDF, and its check: reload, recompute LE
+    urdf_path = out / f"{robot.name}_{spec.name}.urdf"
+    write_urdf(robot, res.pi_after, urdf_path, name=f"{robot.name}_{spec.name}")
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        back = load_robot(str(urdf_path), lock=robot.locked, gravity=robot.gravity)
+    from ..design.solve import le_value
+    le_back = le_value(make_index(back, region=index.region, weights=spec.weights, h_target=spec.h_target,
+                                  c_target=spec.c_target, g_target=spec.g_target), back.pi)
+    rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
+                   "difference": le_back - res.le_after}
+    if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
+        raise UserError(f"the written URDF {urdf_path} gives LE = {le_back:.12g}, not the optimum "
+                        f"{res.le_after:.12g}; report this as a bug")
+    figs = []
+    if not args.no_plots:
+        from ..design.plots import contributions_plot, parameters_plot
+        for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
+            p = fn(rep, out / name)
+            if p is not None:
+                figs.append(str(p))
+    rep["figures"] = figs
+    atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
+    rep["report"] = str(out / "report.json")
+    return emit(args, rep, lambda: report_text(rep) + f"\n\nwrote {out / 'report.json'}, {urdf_path}"
+                + "".join(f", {f}" for f in figs))

@@ -1,0 +1,85 @@
+"""Figures of a design: LE contributions before/after and parameters before/after."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    import os
+    import tempfile
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=str(path.parent))
+    os.close(fd)
+    fig.savefig(tmp, dpi=120, bbox_inches="tight")
+    os.replace(tmp, path)
+    return path
+
+
+def contributions_plot(rep: dict, path: Path) -> Path | None:
+    """Bar chart of every H, C, G entry's contribution to LE, before and after."""
+    cb, ca_ = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
+    if not cb:
+        return None
+    plt = _plt()
+    labels, vb, va = [], [], []
+    n = len(cb["G"])
+    pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    for i in range(n):
+        for j in range(n):
+            labels.append(f"H{i + 1}{j + 1}")
+            vb.append(cb["H"][i][j])
+            va.append(ca_["H"][i][j])
+    for r in range(n):
+        for c, (i, j) in enumerate(pairs):
+            labels.append(f"C{r + 1},{i + 1}{j + 1}")
+            vb.append(cb["C"][r][c])
+            va.append(ca_["C"][r][c])
+    for i in range(n):
+        labels.append(f"G{i + 1}")
+        vb.append(cb["G"][i])
+        va.append(ca_["G"][i])
+    vb, va = np.array(vb), np.array(va)
+    keep = (vb > 1e-6 * max(vb.max(), 1e-300)) | (va > 1e-6 * max(vb.max(), 1e-300))
+    idx = np.nonzero(keep)[0]
+    fig, ax = plt.subplots(figsize=(max(6, 0.28 * len(idx)), 3.8))
+    x = np.arange(len(idx))
+    ax.bar(x - 0.2, vb[idx], 0.4, label=f"before (LE {rep['LE_before']:.4g})")
+    ax.bar(x + 0.2, va[idx], 0.4, label=f"after (LE {rep['LE_after']:.4g})")
+    ax.set_xticks(x)
+    ax.set_xticklabels([labels[k] for k in idx], rotation=90, fontsize=7)
+    ax.set_ylabel("contribution to LE")
+    ax.set_title(f"{rep['model']} — {rep['design']}: LE contributions")
+    ax.legend()
+    out = _save(fig, Path(path))
+    plt.close(fig)
+    return out
+
+
+def parameters_plot(rep: dict, path: Path) -> Path | None:
+    """Before/after values of the parameters that changed (SI units)."""
+    ch = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+    if not ch:
+        return None
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(max(6, 0.35 * len(ch)), 3.8))
+    x = np.arange(len(ch))
+    ax.bar(x - 0.2, [p["before"] for p in ch], 0.4, label="before")
+    ax.bar(x + 0.2, [p["after"] for p in ch], 0.4, label="after")
+    ax.set_xticks(x)
+    ax.set_xticklabels([p["name"] for p in ch], rotation=90, fontsize=8)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_ylabel("value (SI: kg·m², kg·m, kg)")
+    ax.set_title(f"{rep['model']} — {rep['design']}: parameters that changed")
+    ax.legend()
+    out = _save(fig, Path(path))
+    plt.close(fig)
+    return out

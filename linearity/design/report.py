@@ -1,0 +1,107 @@
+"""The design report: a JSON-ready dictionary and a text rendering (parameter tables before
+and after, bodies, active constraints, IPOPT status, iterations and time)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .. import params as P
+from .solve import DesignResult
+
+
+def _contrib(index, pi) -> dict:
+    try:
+        c = index.contributions(pi)
+    except Exception:  # an index without contributions
+        return {}
+    return {k: np.asarray(v).tolist() for k, v in c.items()} | {
+        "totals": {k: float(np.sum(v)) for k, v in c.items()}}
+
+
+def report_dict(res: DesignResult) -> dict:
+    """Everything about a solved design, JSON-ready (numpy → lists)."""
+    pr = res.problem
+    robot = pr.robot
+    n = robot.n
+    names = robot.param_names
+    before = res.pi_before.reshape(n, 10)
+    after = res.pi_after.reshape(n, 10)
+    links = []
+    for j in range(n):
+        lb, la = P.LinkInertia.from_report(before[j]), P.LinkInertia.from_report(after[j])
+        links.append({"link": j + 1, "name": robot.link_names[j],
+                      "mass_before": lb.mass, "mass_after": la.mass,
+                      "com_before": lb.com.tolist(), "com_after": la.com.tolist(),
+                      **{k: v for k, v in res.validity[j].items() if k not in ("link", "name")}})
+    return {
+        "design": pr.spec.name,
+        "spec": pr.spec.source,
+        "model": robot.name,
+        "model_source": robot.source,
+        "locked": list(robot.locked),
+        "region": np.asarray(getattr(pr.index, "region", robot.limits())).tolist(),
+        "options": {"h_target": pr.spec.h_target, "c_target": pr.spec.c_target, "g_target": pr.spec.g_target},
+        "index": type(pr.index).__module__ + "." + type(pr.index).__name__,
+        "LE_before": res.le_before,
+        "LE_after": res.le_after,
+        "reduction_pct": res.reduction_pct,
+        "convex": res.convex,
+        "global_optimum": bool(res.certificate.get("global")),
+        "optimality_note": res.certificate.get("note", ""),
+        "certificate": res.certificate,
+        "physical_validity": ("pseudo-inertia J = [[tr(I_O)/2·1 − I_O, h],[hᵀ, m]] ⪰ m t²·diag(1,1,1,0) "
+                              f"(t = {pr.thickness:g} m) for every link with free parameters, as "
+                              "J − m t² D = L Lᵀ with a log-Cholesky factor L; bolt-on bodies of "
+                              "positive mass are consistent by construction"),
+        "ipopt": {"status": res.status, "iterations": res.iterations, "time_s": res.time_s,
+                  "max_violation": res.max_violation, "n_variables": pr.n_vars,
+                  "n_constraints": len(pr.constraints),
+                  "starts": [{"LE": s.le, "status": s.status, "iterations": s.iterations,
+                              "time_s": s.time_s, "ok": s.ok} for s in res.starts],
+                  "spread": res.spread},
+        "variables": res.variables,
+        "bodies": res.bodies(),
+        "active_constraints": res.active,
+        "parameters": [{"name": nm, "before": float(b), "after": float(a)}
+                       for nm, b, a in zip(names, res.pi_before, res.pi_after)],
+        "links": links,
+        "contributions_before": _contrib(pr.index, res.pi_before),
+        "contributions_after": _contrib(pr.index, res.pi_after),
+        "warnings": res.warnings,
+    }
+
+
+def report_text(rep: dict) -> str:
+    """Human-readable rendering of :func:`report_dict`."""
+    from ..commands._common import table
+
+    ip = rep["ipopt"]
+    lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})",
+             f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
+             f"reduction {rep['reduction_pct']:.4g} %",
+             f"IPOPT: {ip['status']}, {ip['iterations']} iterations, {ip['time_s']:.3g} s total, "
+             f"{ip['n_variables']} variables, {ip['n_constraints']} constraints, "
+             f"max violation {ip['max_violation']:.2g}",
+             f"optimality: {rep['optimality_note']}"]
+    sp = ip.get("spread") or {}
+    if len(ip["starts"]) > 1 and sp:
+        lines.append(f"multistart: {sp['converged']}/{sp['starts']} converged; LE best {sp['best']:.10g}, "
+                     f"median {sp['median']:.10g}, worst {sp['worst']:.10g}; {sp['at_best']} at the best")
+    if rep["bodies"]:
+        lines += ["", "bolt-on bodies (mass of each body; position in the link frame, m):",
+                  table(["body", "link", "shape", "count", "mass each (kg)", "x", "y", "z", "mirror"],
+                        [[b["name"], b["link"], b["shape"], b["count"], b["mass_each"], *b["position"],
+                          b["mirror"] or "-"] for b in rep["bodies"]])]
+    lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
+                                    "min eig J"],
+                                   [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],
+                                     " ".join(f"{v:.5g}" for v in l["com_before"]),
+                                     " ".join(f"{v:.5g}" for v in l["com_after"]),
+                                     l["pseudo_inertia_min_eig"]] for l in rep["links"]])]
+    changed = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+    lines += ["", "parameters (SI, report order; changed only):",
+              table(["parameter", "before", "after"], [[p["name"], p["before"], p["after"]] for p in changed])
+              if changed else "  (none changed)"]
+    lines += ["", "active constraints:"] + [f"  {a}" for a in rep["active_constraints"] or ["(none)"]]
+    for w in rep["warnings"]:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)

@@ -1,0 +1,110 @@
+"""Write an optimised robot as a URDF (yourdfpy), so that it loads back with the same π.
+
+Pinocchio's body of moving joint k is the joint's URDF child link **plus** every link hung
+below it by fixed (or locked) joints, all expressed in the joint frame ``B_k``.  The design
+changes that body's parameters from π_k to π_k*; the writer adds the difference
+``Δ_k = π_k* − π_k`` (report order, about ``O_k``, in ``B_k``, the URDF child-link frame) to
+the child link's own inertial and leaves every other link untouched, so the merged body
+becomes exactly π_k*.  The child link's new ``<inertial>`` is written with the centre of mass
+as origin (``rpy = 0``) and the inertia about it.  Locked joints stay in the file as they were
+(load the file with the same ``lock``).  The file is written atomically (temp file + rename).
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import params as P
+from ..errors import UserError
+
+
+def _link_params(link) -> np.ndarray:
+    """Report-order parameters of a yourdfpy link's own inertial, in the link frame."""
+    ine = link.inertial
+    if ine is None or ine.mass is None:
+        return np.zeros(10)
+    T = np.eye(4) if ine.origin is None else np.asarray(ine.origin, dtype=float)
+    R, c = T[:3, :3], T[:3, 3]
+    Ic = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
+    return P.report_vector(float(ine.mass), c, R @ Ic @ R.T)
+
+
+def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) -> str:
+    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order)."""
+    import yourdfpy
+
+    pi_after = np.asarray(pi_after, dtype=float).reshape(robot.n, 10)
+    pi_before = robot.pi.reshape(robot.n, 10)
+    src = robot.source if robot.source and Path(robot.source).is_file() else None
+    try:
+        kw = dict(build_scene_graph=False, build_collision_scene_graph=False,
+                  load_meshes=False, load_collision_meshes=False)
+        if src is not None:
+            urdf = yourdfpy.URDF.load(src, **kw)
+        else:
+            import io
+            urdf = yourdfpy.URDF.load(io.StringIO(robot.urdf_text), **kw)
+    except Exception as e:  # yourdfpy raises a variety of parser errors
+        raise UserError(f"cannot read {robot.source or 'the robot URDF'} with yourdfpy: {e}") from None
+    links = {lk.name: lk for lk in urdf.robot.links}
+    for k in range(robot.n):
+        delta = pi_after[k] - pi_before[k]
+        if not np.any(delta):
+            continue
+        lname = robot.link_names[k]
+        if lname not in links:
+            raise UserError(f"link '{lname}' of joint {robot.joint_names[k]} is not in the URDF")
+        link = links[lname]
+        own = _link_params(link) + delta
+        if own[9] <= 0:
+            raise UserError(f"the optimised link '{lname}' would have mass {own[9]:g} kg in the URDF; "
+                            "its merged fixed children carry more mass than the design allows")
+        probs = P.consistency_problems(own)
+        if probs:
+            warnings.warn(f"the URDF link '{lname}' on its own (without its fixed children) is not "
+                          f"physically consistent ({'; '.join(probs)}); the merged body is",
+                          P.PhysicalConsistencyWarning, stacklevel=2)
+        li = P.LinkInertia.from_report(own)
+        T = np.eye(4)
+        T[:3, 3] = li.com
+        Ic = 0.5 * (li.inertia_com + li.inertia_com.T)
+        if link.inertial is None:
+            link.inertial = yourdfpy.Inertial(mass=float(li.mass), inertia=Ic, origin=T)
+        else:
+            link.inertial.mass = float(li.mass)
+            link.inertial.inertia = Ic
+            link.inertial.origin = T
+    if name:
+        urdf.robot.name = name
+    text = urdf.write_xml_string()
+    return text.decode("utf-8") if isinstance(text, bytes) else text
+
+
+def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None) -> Path:
+    """Write the optimised URDF to ``path`` atomically; returns the path."""
+    path = Path(path)
+    text = optimised_urdf_text(robot, pi_after, name=name)
+    atomic_write(path, text)
+    return path
+
+
+def atomic_write(path: Path, text: str | bytes) -> None:
+    """Write ``text`` to ``path`` completely or not at all (temp file in the folder + rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data = text.encode("utf-8") if isinstance(text, str) else text
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=str(path.parent))
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
