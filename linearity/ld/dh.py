@@ -1,0 +1,327 @@
+"""Modified Denavit-Hartenberg (Lipkin-Duffy) tables, and URDF / Pinocchio → DH conversion.
+
+Convention (METHOD.md §1): frame ``B_i`` is fixed to link i with z along the joint axis
+``S_i`` and x along the common normal ``a_ij`` to the next axis; the transform from
+``B_h`` (h = i−1) to ``B_i`` is ``RotX(α_hi) · TransX(a_hi) · RotZ(θ_i) · TransZ(S_ii)``.
+A revolute joint moves ``θ_i = q_i + θ_offset_i``; a prismatic joint moves
+``S_ii = q_i + S_offset_i``.  ``B_0`` is the ground frame that precedes joint 1 (the report
+calls it ``B_{N+1}``); its placement in the robot's base (world) frame is ``base_R``,
+``base_p``.  Lengths in m, angles in rad.
+
+Every kinematic entry of a :class:`DHTable` may be a number or a sympy/symengine symbol.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..errors import UserError
+
+Number = Any  # float | sympy/symengine expression
+
+
+class DHError(UserError):
+    """A model cannot be written as a modified-DH chain; the message says which joint and why."""
+
+
+@dataclass
+class DHJoint:
+    """One row of the table: joint i with the twist/length of the link before it.
+
+    ``alpha`` = α_hi (rad), ``a`` = a_hi (m), ``S`` = S_ii offset (m, for a prismatic joint
+    the constant added to q), ``theta`` = θ offset (rad, for a revolute joint the constant
+    added to q; for a prismatic joint the fixed joint angle)."""
+
+    kind: str  # "revolute" | "prismatic"
+    alpha: Number = 0.0
+    a: Number = 0.0
+    S: Number = 0.0
+    theta: Number = 0.0
+
+
+@dataclass
+class DHTable:
+    """A serial chain in modified DH, plus the placement of ``B_0`` in the base frame."""
+
+    joints: list[DHJoint]
+    name: str = "chain"
+    base_R: np.ndarray = field(default_factory=lambda: np.eye(3))
+    base_p: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    #: per link, (R, p) with x_B = R x_J + p: the Pinocchio joint frame J_j in B_j.
+    link_from_joint: list[tuple[np.ndarray, np.ndarray]] | None = None
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def kinds(self) -> list[str]:
+        return [j.kind for j in self.joints]
+
+    def is_numeric(self) -> bool:
+        return all(_is_number(v) for j in self.joints for v in (j.alpha, j.a, j.S, j.theta))
+
+    def rows(self) -> list[dict]:
+        return [{"joint": i + 1, "type": j.kind, "alpha": _show(j.alpha), "a": _show(j.a),
+                 "S": _show(j.S), "theta": _show(j.theta)} for i, j in enumerate(self.joints)]
+
+    # ------------------------------------------------------------------ numeric kinematics
+    def transforms(self, q: Sequence[float]) -> list[np.ndarray]:
+        """4×4 placements of ``B_1 … B_N`` in the base frame at joint values ``q`` (numeric)."""
+        q = np.asarray(q, dtype=float).reshape(-1)
+        T = np.eye(4)
+        T[:3, :3] = self.base_R
+        T[:3, 3] = self.base_p
+        out = []
+        for i, j in enumerate(self.joints):
+            th = float(j.theta) + (q[i] if j.kind == "revolute" else 0.0)
+            S = float(j.S) + (q[i] if j.kind == "prismatic" else 0.0)
+            T = T @ dh_step(float(j.alpha), float(j.a), th, S)
+            out.append(T.copy())
+        return out
+
+
+def _is_number(v) -> bool:
+    try:
+        float(v)
+        return True
+    except (TypeError, ValueError, RuntimeError):
+        return False
+
+
+def _show(v):
+    return float(v) if _is_number(v) else str(v)
+
+
+def dh_step(alpha: float, a: float, theta: float, S: float) -> np.ndarray:
+    """``RotX(α)·TransX(a)·RotZ(θ)·TransZ(S)`` as a 4×4 matrix (m, rad)."""
+    ca, sa, ct, st = math.cos(alpha), math.sin(alpha), math.cos(theta), math.sin(theta)
+    return np.array([[ct, -st, 0.0, a],
+                     [ca * st, ca * ct, -sa, -sa * S],
+                     [sa * st, sa * ct, ca, ca * S],
+                     [0.0, 0.0, 0.0, 1.0]])
+
+
+# ---------------------------------------------------------------------- inertial parameters
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def transform_report_params(p: np.ndarray, R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Report-order 10-vector (about the origin of frame J, in J) → the same body in frame B,
+    where ``x_B = R x_J + t``.  Linear in ``p``:
+    ``m' = m``, ``h' = R h + m t``,
+    ``I_B = R I_J Rᵀ − [Rh]×[t]× − [t]×[Rh]× − m [t]×²`` (inertia about O_B)."""
+    p = np.asarray(p, dtype=float)
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = p
+    I = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    h = np.array([mx, my, mz])
+    Rh = R @ h
+    T = _skew(t)
+    Ib = R @ I @ R.T - _skew(Rh) @ T - T @ _skew(Rh) - m * T @ T
+    hb = Rh + m * np.asarray(t, dtype=float)
+    return np.array([Ib[0, 0], Ib[0, 1], Ib[0, 2], Ib[1, 1], Ib[1, 2], Ib[2, 2], *hb, m])
+
+
+def transform_matrix(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The 10×10 matrix ``K`` with ``transform_report_params(p, R, t) = K p``."""
+    return np.column_stack([transform_report_params(e, R, t) for e in np.eye(10)])
+
+
+# ---------------------------------------------------------------------- conversion
+_TOL = 1e-9
+
+
+def _snap_angle(x: float) -> float:
+    """Snap to a multiple of π/2 (and to 0) when within 1e-10 rad."""
+    k = round(x / (math.pi / 2))
+    if abs(x - k * math.pi / 2) < 1e-10:
+        k = ((k + 2) % 4) - 2  # in {-2,-1,0,1}  → -π, -π/2, 0, π/2
+        return k * math.pi / 2 if k != -2 else math.pi
+    return x
+
+
+def _snap_len(x: float) -> float:
+    return 0.0 if abs(x) < 1e-12 else x
+
+
+def _angle_about(u: np.ndarray, v: np.ndarray, axis: np.ndarray) -> float:
+    """Angle from unit vector u to unit vector v about ``axis`` (both ⊥ axis)."""
+    return math.atan2(float(np.dot(np.cross(u, v), axis)), float(np.dot(u, v)))
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None = None) -> DHTable:
+    """Modified-DH table of a serial Pinocchio model of N one-DOF joints.
+
+    The DH frames are built from the joint axis lines at the neutral configuration:
+    where a joint frame already is a modified-DH frame it is kept (so models whose joint
+    frames are DH frames keep the report's parameters); otherwise ``x_j`` is the common
+    normal to the next axis.  ``B_0`` is the base frame when the base frame's x axis can
+    reach joint 1 in one DH step, else ``B_1`` at q = 0.  The per-link transform
+    (joint frame → ``B_j``) is stored in ``link_from_joint`` for the inertial parameters.
+
+    Raises :class:`DHError` for branched (tree) models, which DH cannot describe."""
+    from .._pin import pin
+
+    n = model.nv
+    for j in range(1, model.njoints):
+        if model.parents[j] != j - 1:
+            raise DHError(f"joint '{model.names[j]}' of {name} hangs off joint "
+                          f"'{model.names[model.parents[j]]}', not off the joint before it: a "
+                          "branched (tree) robot is not one modified-DH chain; lock the joints of "
+                          "the other branches (--lock) to keep one serial chain")
+    if kinds is None:
+        kinds = []
+        for j in range(1, model.njoints):
+            s = model.joints[j].shortname()
+            kinds.append("prismatic" if "P" in s.replace("JointModel", "")[:1] or "Prismatic" in s else "revolute")
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.forwardKinematics(model, data, q0)
+    pin.computeJointJacobians(model, data, q0)
+    J = np.array(data.J)
+    # axis lines in the base frame at q = 0
+    zs, ps, Jframes = [], [], []
+    for j in range(1, n + 1):
+        col = J[:, model.joints[j].idx_v]
+        v, w = col[:3], col[3:]
+        oM = data.oMi[j]
+        Jframes.append((np.array(oM.rotation), np.array(oM.translation)))
+        if kinds[j - 1] == "revolute":
+            z = w / np.linalg.norm(w)
+            p = np.cross(z, v)  # closest point of the axis to the origin (v = p × ω ... at O)
+            # put the reference point of the line near the joint frame origin
+            o = np.array(oM.translation)
+            p = p + np.dot(o - p, z) * z
+        else:
+            z = v / np.linalg.norm(v)
+            p = np.array(oM.translation)
+        zs.append(z)
+        ps.append(p)
+    # choose origins O_j and x axes
+    O = [None] * n
+    X = [None] * n
+    for j in range(n):
+        z, p = zs[j], ps[j]
+        RJ, oJ = Jframes[j]
+        if j + 1 < n:
+            z2, p2 = zs[j + 1], ps[j + 1]
+            d = np.cross(z, z2)
+            if np.linalg.norm(d) > 1e-9:
+                # skew or intersecting: unique common normal
+                A = np.column_stack([z, -z2, d])
+                t, u, _ = np.linalg.solve(A, p2 - p)
+                o1 = p + t * z
+                o2 = p2 + u * z2
+                dv = o2 - o1
+                if np.linalg.norm(dv) > 1e-9:
+                    x = _unit(dv)
+                else:
+                    x = _unit(d)
+                    if np.dot(x, RJ[:, 0]) < -1e-9:  # prefer the joint frame's sign
+                        x = -x
+                origin = o1
+            else:
+                # parallel axes: the normal through the foot of the previous normal (S_jj = 0),
+                # or through the joint frame origin for the first joint
+                origin = O_foot if j > 0 else p
+                dv = p2 - origin
+                dv = dv - np.dot(dv, z) * z
+                if np.linalg.norm(dv) > 1e-9:
+                    x = _unit(dv)
+                else:
+                    x = X[j - 1] - np.dot(X[j - 1], z) * z if j > 0 else RJ[:, 0] - np.dot(RJ[:, 0], z) * z
+                    if np.linalg.norm(x) < 1e-9:
+                        x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
+                    x = _unit(x)
+        else:
+            origin = O_foot if j > 0 else p
+            x = RJ[:, 0] - np.dot(RJ[:, 0], z) * z
+            if np.linalg.norm(x) < 1e-6:
+                x = X[j - 1] - np.dot(X[j - 1], z) * z if j > 0 else RJ[:, 1] - np.dot(RJ[:, 1], z) * z
+            x = _unit(x)
+        # keep the joint frame when it already is a DH frame with these choices
+        O[j], X[j] = origin, x
+        if j + 1 < n:
+            # foot of this normal on the next axis
+            z2, p2 = zs[j + 1], ps[j + 1]
+            # line origin + s x meets line p2 + u z2
+            A = np.column_stack([x, -z2])
+            sol, *_ = np.linalg.lstsq(A, p2 - origin, rcond=None)
+            O_foot = origin + sol[0] * x
+            if np.linalg.norm(origin + sol[0] * x - (p2 + sol[1] * z2)) > 1e-7:
+                raise DHError(f"internal: the common normal of joints {j + 1} and {j + 2} of {name} "
+                              "does not meet the next axis")
+        else:
+            O_foot = None
+    # the ground frame B_0
+    Rj1 = np.column_stack([X[0], np.cross(zs[0], X[0]), zs[0]])
+    base_R, base_p = np.eye(3), np.zeros(3)
+    x0 = np.array([1.0, 0.0, 0.0])
+    first_ok = abs(np.dot(x0, zs[0])) < 1e-9
+    if first_ok:
+        A = np.column_stack([x0, -zs[0]])
+        sol, *_ = np.linalg.lstsq(A, ps[0], rcond=None)
+        first_ok = np.linalg.norm(sol[0] * x0 - (ps[0] + sol[1] * zs[0])) < 1e-9
+        foot0 = sol[0] * x0
+    if not first_ok:
+        base_R, base_p = Rj1.copy(), O[0].copy()
+        foot0 = O[0].copy()
+    joints: list[DHJoint] = []
+    prevR, prevO, prev_foot = base_R, base_p, foot0
+    for j in range(n):
+        z = zs[j]
+        xprev, zprev = prevR[:, 0], prevR[:, 2]
+        alpha = _snap_angle(_angle_about(zprev, z, xprev))
+        a = _snap_len(float(np.dot(prev_foot - prevO, xprev)))
+        S = _snap_len(float(np.dot(O[j] - prev_foot, z)))
+        th = _snap_angle(_angle_about(xprev, X[j], z))
+        joints.append(DHJoint(kinds[j], alpha, a, S, th))
+        Rj = np.column_stack([X[j], np.cross(z, X[j]), z])
+        prevR, prevO = Rj, O[j]
+        prev_foot = O_feet_next(O, X, zs, ps, j) if j + 1 < n else None
+    tab = DHTable(joints, name=name, base_R=base_R, base_p=base_p)
+    # joint frame J_j → B_j (constant: both fixed to link j), from the q = 0 placements
+    lfj = []
+    for j in range(n):
+        Rj = np.column_stack([X[j], np.cross(zs[j], X[j]), zs[j]])
+        RJ, oJ = Jframes[j]
+        lfj.append((Rj.T @ RJ, Rj.T @ (oJ - O[j])))
+    tab.link_from_joint = lfj
+    return tab
+
+
+def O_feet_next(O, X, zs, ps, j):
+    """Foot on axis j+1 of the normal from O_j along x_j (0-based j)."""
+    A = np.column_stack([X[j], -zs[j + 1]])
+    sol, *_ = np.linalg.lstsq(A, ps[j + 1] - O[j], rcond=None)
+    return O[j] + sol[0] * X[j]
+
+
+def table_from_robot(robot) -> DHTable:
+    """DH table of a :class:`linearity.models.Robot` (see :func:`table_from_pinocchio`)."""
+    return table_from_pinocchio(robot.model, name=robot.name, kinds=list(robot.joint_types))
+
+
+def dh_params_from_robot(robot, table: DHTable | None = None) -> np.ndarray:
+    """The robot's π (report order, Pinocchio joint frames) re-expressed in the DH frames B_j."""
+    table = table or table_from_robot(robot)
+    pi = robot.pi.reshape(robot.n, 10)
+    return np.concatenate([transform_report_params(pi[j], *table.link_from_joint[j]) for j in range(robot.n)])
+
+
+def param_map(table: DHTable) -> np.ndarray:
+    """Block-diagonal 10N×10N ``K`` with π_DH = K π_joint-frames."""
+    n = table.n
+    K = np.zeros((10 * n, 10 * n))
+    lfj = table.link_from_joint or [(np.eye(3), np.zeros(3))] * n
+    for j in range(n):
+        K[10 * j:10 * j + 10, 10 * j:10 * j + 10] = transform_matrix(*lfj[j])
+    return K
