@@ -1,0 +1,225 @@
+#!/usr/bin/env python
+"""ODTÜ-ASELSAN under independent-joint PD control: the report's chapter-3 study, rebuilt.
+
+1. The report's run (ch. 3, Fig. 3.4): steps of 30°, 45°, 60° on joints 1–3 from home,
+   Kp = 10, 10, 10 N·m/rad, Kv = 1, 1, 1 N·m·s/rad, 5 s, output every 0.1 s (``OUT.DYN``).
+2. The m3 sweep (Fig. 3.5): link 3's mass 0 → 10 kg in 0.5 kg steps (inertia moved with the
+   mass, rule ``--rule``), PI and LE for each, and whether PI falls as LE falls (Spearman).
+3. Designs: the original, the fully linear design of report eq. 2.50 (built here), and any
+   URDFs given with ``--designs`` (e.g. the attachment-optimised design from
+   ``linearity optimize``); PI under the report's PD and under computed torque with a
+   deliberately wrong model (``--model-error``).
+
+LE is the exact Linearity Index over the shipped model's joint limits, which are the
+report's LE region (θ1 ∈ [0, 2π], θ2 ∈ [−π/2, π/4], θ3 ∈ [−5π/4, π/4]).
+
+Usage::
+
+    python studies/odtu_aselsan_control.py [--out out/odtu_aselsan_control] [--json]
+        [--designs DIR_OR_URDF …] [--rule scale|com-inertia] [--model-error 0.2]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from linearity import params as P
+from linearity.commands._common import jsonable, table
+from linearity.errors import UserError
+from linearity.models import load_robot, parse_list
+from linearity.simulate import PD, ComputedTorque, simulate
+from linearity.simulate.output import atomic_write_text, write_csv
+from linearity.simulate.plots import plot_pi_le, plot_response
+from linearity.simulate.sweep import parse_values, spearman, sweep_designs, sweep_parameter
+
+STEPS_DEG = (30.0, 45.0, 60.0)
+KP, KV = (10.0, 10.0, 10.0), (1.0, 1.0, 1.0)
+T_FINAL, DT = 5.0, 0.1
+A23 = 0.300            # m, report Table 3.1 / METHOD.md §5 check 2
+
+
+def fully_linear_design(robot, sx2: float = 1e-3, sz2: float = 1e-3):
+    """The LE = 0 design of report eq. 2.50, made physically consistent.
+
+    Kept from the original: m3, z3, ZZ3 and x2. Imposed (eq. 2.50): y2 = XY2 = YZ2 = 0,
+    XZ2 = a23 m3 z3, XX2 = a23² m3 + YY2, m2 = −a23 m3 / x2 (≈ 24.66 kg), x3 = y3 = 0,
+    XY3 = XZ3 = YZ3 = 0, XX3 = YY3. Free choices (documented, consistent):
+
+    * link 3: XX3 = YY3 = the mean of the original XX3 and YY3;
+    * link 2: z2 = z3 (then the CoM inertia of link 2 is diagonal), and link 2's mass
+      spread about its CoM is ``Σ = diag(sx2, sy2, sz2)`` (kg·m²) with ``sx2``, ``sz2`` small
+      and ``sy2`` fixed by XX2 − YY2 = a23² m3: a counterweight bar along y2 (≈ 0.4 m long).
+
+    Returns the new robot (report-order π, about the joint-frame origins)."""
+    pi = robot.pi.reshape(robot.n, P.N_PARAMS).copy()
+    l2, l3 = P.LinkInertia.from_report(pi[1]), P.LinkInertia.from_report(pi[2])
+    m3, z3 = l3.mass, l3.com[2]
+    x2 = l2.com[0]
+    m2 = -A23 * m3 / x2
+    # link 3: about O3, diag(XX3, XX3, ZZ3), CoM (0, 0, z3)
+    xx3 = 0.5 * (pi[2, 0] + pi[2, 3])
+    zz3 = pi[2, 5]
+    io3 = np.diag([xx3, xx3, zz3])
+    c3 = np.array([0.0, 0.0, z3])
+    pi[2] = P.report_vector(m3, c3, io3 - m3 * (np.dot(c3, c3) * np.eye(3) - np.outer(c3, c3)))
+    # link 2: CoM (x2, 0, z3); spread Σc = diag(sx, sy, sz) about the CoM
+    c2 = np.array([x2, 0.0, z3])
+    sy2 = A23 ** 2 * m3 + m2 * x2 ** 2 + sx2            # XX2 − YY2 = Σyy,O − Σxx,O = a23² m3
+    sig = np.diag([sx2, sy2, sz2])
+    i_com2 = np.trace(sig) * np.eye(3) - sig
+    pi[1] = P.report_vector(m2, c2, i_com2)
+    out = robot.with_pi(pi.reshape(-1), name="fully linear (eq. 2.50)")
+    # the conditions of eq. 2.50, checked on the result
+    p2, p3 = pi[1], pi[2]
+    ok = [abs(p2[7]) < 1e-12, abs(p2[1]) < 1e-12, abs(p2[4]) < 1e-12,
+          abs(p2[2] - A23 * p3[9] * p3[8] / p3[9]) < 1e-12,
+          abs(p2[0] - (A23 ** 2 * p3[9] + p2[3])) < 1e-12,
+          abs(p2[9] + A23 * p3[9] / (p2[6] / p2[9])) < 1e-9,
+          abs(p3[6]) < 1e-15, abs(p3[7]) < 1e-15, abs(p3[1]) < 1e-15, abs(p3[2]) < 1e-15,
+          abs(p3[4]) < 1e-15, abs(p3[0] - p3[3]) < 1e-15]
+    if not all(ok):
+        raise RuntimeError("the fully linear design does not satisfy eq. 2.50")
+    return out
+
+
+def design_paths(items) -> list[Path]:
+    out: list[Path] = []
+    for it in items or []:
+        p = Path(it)
+        if p.is_dir():
+            out += sorted(p.glob("*.urdf"))
+        elif p.is_file():
+            out.append(p)
+        else:
+            raise UserError(f"--designs: {it} is neither a URDF file nor a folder")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="out/odtu_aselsan_control", help="folder for figures and tables")
+    ap.add_argument("--json", action="store_true", help="print the summary as JSON")
+    ap.add_argument("--designs", nargs="*", metavar="DIR_OR_URDF", help="more designs to simulate")
+    ap.add_argument("--rule", default="scale", choices=("scale", "com-inertia"),
+                    help="how link 3's inertia moves with its mass in the sweep (default scale)")
+    ap.add_argument("--values", default="0:10:0.5", help="m3 values, kg (default 0:10:0.5)")
+    ap.add_argument("--model-error", default="0.2",
+                    help="computed-torque model error: one fraction or one per link (default 0.2)")
+    ap.add_argument("--ct-kp", type=float, default=100.0, help="computed-torque Kp, 1/s² (default 100)")
+    ap.add_argument("--ct-kv", type=float, default=20.0, help="computed-torque Kv, 1/s (default 20)")
+    args = ap.parse_args(argv)
+    try:
+        return run(args)
+    except UserError as e:
+        print(f"odtu_aselsan_control: error: {e}", file=sys.stderr)
+        return 2
+
+
+def run(args) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    say = (lambda *a: None) if args.json else print
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_robot("odtu_aselsan")
+    notes = sorted({str(w.message) for w in caught})
+    steps = np.radians(STEPS_DEG)
+    pd = lambda r: PD(KP, KV, r.n)
+    model_error = parse_list(args.model_error, "--model-error")
+    if model_error.size == 1:
+        model_error = float(model_error[0])
+    ct = lambda r: ComputedTorque(r, [args.ct_kp] * 3, [args.ct_kv] * 3, model_error=model_error)
+    from linearity.index import LinearityIndex
+    index = LinearityIndex(robot)
+
+    # ---------------------------------------------------------------- 1. the report's run
+    base = simulate(robot, pd(robot), steps, t_final=T_FINAL, dt=DT)
+    write_csv(base, out / "out_dyn.csv")
+    plot_response(base, out / "fig3_4_response.png",
+                  title="ODTÜ-ASELSAN, PD Kp=10, Kv=1: steps 30°, 45°, 60° (Fig. 3.4)")
+    say(f"ODTÜ-ASELSAN, report set-up: PD Kp = {KP}, Kv = {KV}, steps {STEPS_DEG} deg, {T_FINAL} s")
+    say(f"  LE = {index.value(robot.pi):.6g}   PI = {base.PI:.6g} rad²·s   "
+        f"final errors (deg) = {np.round(np.degrees(base.final_error), 3).tolist()}")
+    for v in base.limit_violations:
+        say(f"  joint {v['joint']} past its {v['side']} limit {np.degrees(v['limit']):.4g}° from "
+            f"t = {v['time']:.3f} s (worst {np.degrees(v['value']):.4g}°)")
+
+    # ---------------------------------------------------------------- 2. the m3 sweep
+    values = parse_values(args.values)
+    prog = None if args.json else (lambda i, n, lab: (sys.stderr.write(
+        f"\r  sweep {i}/{n} {lab:<12}" + ("\n" if i >= n else "")), sys.stderr.flush()))
+    sw = sweep_parameter(robot, "M3", values, pd, steps, le_fn=lambda r: index.value(r.pi),
+                         rule=args.rule, progress=prog, t_final=T_FINAL, dt=DT)
+    rows = [[r["value"], r["LE"] if r["LE"] is not None else "-", r["PI"] if r["PI"] is not None else "-",
+             r["limit_violations"], "not simulable (massless link)" if r["PI"] is None else ""]
+            for r in sw.rows]
+    say(f"\nm3 sweep (rule '{args.rule}'):")
+    say(table(["m3 (kg)", "LE", "PI (rad²·s)", "limit viol.", "note"], rows))
+    c = sw.correlation
+    falls = c["rho"] is not None and c["rho"] > 0
+    say(f"Spearman rank correlation (LE, PI) = {c['rho']:.4f} (p = {c['p_value']:.3g}, n = {c['n']}): "
+        + ("PI falls as LE falls, as the report found (Fig. 3.5)" if falls else
+           "PI does NOT fall as LE falls"))
+    plot_pi_le(sw.le, sw.pi, out / "fig3_5_pi_le.png",
+               labels=[f"{v:g}" for v in values], title="PI against LE, m3 = 0…10 kg (Fig. 3.5)")
+    atomic_write_text(out / "m3_sweep.csv", "m3_kg,LE,PI\n" + "".join(
+        f"{r['value']:.6g},{'' if r['LE'] is None else repr(r['LE'])},{'' if r['PI'] is None else repr(r['PI'])}\n"
+        for r in sw.rows))
+
+    # ---------------------------------------------------------------- 3. designs
+    designs = [("original (Table 3.1)", robot), ("fully linear (eq. 2.50)", fully_linear_design(robot))]
+    for p in design_paths(args.designs):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            d = load_robot(str(p), lock=[])
+        if d.n != 3:
+            raise UserError(f"design {p} has {d.n} joints; ODTÜ-ASELSAN's study needs 3")
+        designs.append((p.stem, d))
+    le_d = lambda r: LinearityIndex(r).value(r.pi)
+    res_pd = sweep_designs(designs, pd, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
+    res_ct = sweep_designs(designs, ct, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
+    drows, djson = [], []
+    for (label, d), rp, rc in zip(designs, res_pd.rows, res_ct.rows):
+        cons = {nm: P.consistency_problems(p) for nm, p in zip(d.link_names, d.pi.reshape(3, 10))}
+        bad = [nm for nm, pr in cons.items() if pr]
+        masses = d.pi.reshape(3, 10)[:, 9]
+        drows.append([label, rp["LE"], rp["PI"], rc["PI"], "ok" if not bad else "inconsistent: " + ",".join(bad),
+                      ", ".join(f"{m:.3g}" for m in masses)])
+        djson.append({"design": label, "LE": rp["LE"], "PI_pd": rp["PI"], "PI_computed_torque": rc["PI"],
+                      "final_error_pd_deg": np.degrees(rp["final_error"]).tolist() if rp["final_error"] else None,
+                      "final_error_ct_deg": np.degrees(rc["final_error"]).tolist() if rc["final_error"] else None,
+                      "limit_violations_pd": rp["limit_violations"], "masses_kg": masses.tolist(),
+                      "inconsistent_links": bad, "pi": d.pi.tolist(), "error": rp["error"] or rc["error"]})
+    say(f"\ndesigns: PD as above; computed torque Kp = {args.ct_kp:g}/s², Kv = {args.ct_kv:g}/s "
+        f"with model error {model_error}")
+    say(table(["design", "LE", "PI (PD)", "PI (CT, wrong model)", "consistency", "m1, m2, m3 (kg)"], drows))
+    plot_pi_le(res_pd.le, res_pd.pi, out / "designs_pi_le.png", labels=[d[0] for d in designs],
+               title="designs: PI (PD) against LE")
+    summary = {
+        "setup": {"steps_deg": STEPS_DEG, "kp": KP, "kv": KV, "t_final_s": T_FINAL, "dt_s": DT,
+                  "region": index.region.tolist(), "rule": args.rule},
+        "report_run": {"LE": index.value(robot.pi), **base.summary()},
+        "m3_sweep": {"rows": [{k: r[k] for k in ("value", "LE", "PI", "limit_violations", "error")}
+                              for r in sw.rows], "spearman": c, "pi_falls_as_le_falls": bool(falls)},
+        "designs": djson,
+        "computed_torque": {"kp": args.ct_kp, "kv": args.ct_kv, "model_error": model_error},
+        "model_notes": notes,
+        "files": sorted(str(p) for p in out.iterdir() if not p.name.startswith(".")),
+    }
+    atomic_write_text(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
+    if args.json:
+        json.dump(jsonable(summary), sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        say(f"\nwrote {out}/: fig3_4_response.png, out_dyn.csv, fig3_5_pi_le.png, m3_sweep.csv, "
+            "designs_pi_le.png, summary.json")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
