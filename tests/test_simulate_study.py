@@ -1,0 +1,102 @@
+"""The ODTÜ-ASELSAN control study: the eq. 2.50 design and the PI-versus-LE finding (issue 6)."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linearity._pin import pin
+from linearity.models import load_robot
+from linearity.params import consistency_problems
+from linearity.simulate import PD, simulate
+from linearity.simulate.sweep import sweep_parameter
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _study():
+    spec = importlib.util.spec_from_file_location("odtu_study", ROOT / "studies" / "odtu_aselsan_control.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def odtu():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return load_robot("odtu_aselsan")
+
+
+@pytest.fixture(scope="module")
+def linear(odtu):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return _study().fully_linear_design(odtu)
+
+
+def test_fully_linear_design_is_consistent_and_heavy(odtu, linear):
+    p = linear.pi.reshape(3, 10)
+    assert not consistency_problems(p[1]) and not consistency_problems(p[2])
+    assert p[1, 9] == pytest.approx(0.3 * 3.296 / 0.040105, rel=1e-12)      # ≈ 24.66 kg
+    assert p[1, 9] == pytest.approx(24.655, abs=1e-3)
+    assert np.allclose(p[0], odtu.pi[:10])
+
+
+def test_fully_linear_design_has_constant_eq_2_51_dynamics(linear):
+    """Eq. 2.51: τ2 = (m3 a23² + ZZ2 + ZZ3) θ̈2 + ZZ3 θ̈3, τ3 = ZZ3 (θ̈2 + θ̈3), τ1 = const·θ̈1,
+    with no velocity or gravity terms, at any configuration."""
+    p = linear.pi.reshape(3, 10)
+    zz2, zz3, m3 = p[1, 5], p[2, 5], p[2, 9]
+    model, data = linear.model, linear.model.createData()
+    rng = np.random.default_rng(0)
+    H0 = None
+    for _ in range(6):
+        q = rng.uniform(-3, 3, 3)
+        v = rng.normal(0, 2, 3)
+        H = pin.crba(model, data, q)
+        H = np.triu(H) + np.triu(H, 1).T
+        H0 = H if H0 is None else H0
+        assert np.allclose(H, H0, atol=1e-12)
+        assert np.allclose(pin.rnea(model, data, q, v, np.zeros(3)), 0, atol=1e-12)   # C q̇² + G = 0
+    assert H0[1, 1] == pytest.approx(m3 * 0.3 ** 2 + zz2 + zz3, rel=1e-12)
+    assert H0[1, 2] == pytest.approx(zz3, rel=1e-12) and H0[2, 2] == pytest.approx(zz3, rel=1e-12)
+    assert np.allclose(H0[0, 1:], 0, atol=1e-12)
+
+
+def test_fully_linear_design_has_zero_le(linear, odtu):
+    from linearity.index import LinearityIndex
+    assert abs(LinearityIndex(linear).value(linear.pi)) < 1e-9 * LinearityIndex(odtu).value(odtu.pi)
+
+
+def test_report_finding_pi_falls_as_le_falls(odtu):
+    """The report's Fig. 3.5 finding on a coarse m3 grid with the exact LE."""
+    from linearity.index import LinearityIndex
+    idx = LinearityIndex(odtu)
+    res = sweep_parameter(odtu, "M3", [1.0, 3.0, 5.0, 7.0, 9.0], lambda r: PD([10] * 3, [1] * 3, 3),
+                          np.radians([30, 45, 60]), le_fn=lambda r: idx.value(r.pi), t_final=5.0)
+    assert res.correlation["rho"] == pytest.approx(1.0)
+    assert np.all(np.diff(res.le) > 0) and np.all(np.diff(res.pi) > 0)
+
+
+def test_pd_on_linear_design_is_decoupled_and_reaches_targets(linear):
+    # with constant H and no gravity the PD loop is linear: the target is reached exactly
+    res = simulate(linear, PD([10] * 3, [1] * 3), np.radians([30, 45, 60]), t_final=40.0,
+                   watch_limits=False, rtol=1e-10, atol=1e-12)
+    assert np.max(np.abs(res.final_error)) < 1e-4
+
+
+def test_study_runs_and_writes_files(tmp_path, capsys):
+    rc = _study().main(["--out", str(tmp_path), "--json", "--values", "1:3:1"])
+    assert rc == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["m3_sweep"]["pi_falls_as_le_falls"] is True
+    names = {x["design"] for x in d["designs"]}
+    assert {"original (Table 3.1)", "fully linear (eq. 2.50)"} <= names
+    for f in ("fig3_4_response.png", "out_dyn.csv", "fig3_5_pi_le.png", "m3_sweep.csv",
+              "designs_pi_le.png", "summary.json"):
+        assert (tmp_path / f).is_file(), f
