@@ -186,7 +186,7 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)
     pin.computeJointJacobians(model, data, q0)
-    J = np.array(data.J)
+    J = np.array(data.J).reshape(6, model.nv)
     # axis lines in the base frame at q = 0
     zs, ps, Jframes = [], [], []
     for j in range(1, n + 1):
