@@ -12,6 +12,25 @@ from ..errors import UserError
 from .layout import christoffel_layout
 
 
+#: a physically valid reference π per link (unit mass and inertia at the origin)
+_PI_REF = [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+
+
+def _linear_in(expr: ca.SX, pi: ca.SX) -> ca.SX:
+    """The same expression written as ``(∂expr/∂π)(π_ref) · π``.
+
+    Pinocchio's spatial algebra stores a centre of mass ``h/m`` and combines inertias by
+    mass-weighted averages, so its expression is a *rational* function of π that equals the
+    true linear one wherever the composite masses are non-zero, and divides by zero (or
+    cancels badly) elsewhere.  Its derivative at any regular point is the exact linear
+    coefficient, so this form is exact for every π, including the non-physical ones a
+    design or an identification step may visit."""
+    n_links = pi.shape[0] // 10
+    J = ca.jacobian(ca.vec(expr), pi)
+    J = ca.substitute(J, pi, ca.DM(_PI_REF * n_links))
+    return ca.reshape(ca.mtimes(J, pi), expr.shape[0], expr.shape[1])
+
+
 def casadi_functions(robot) -> tuple[ca.Function, ca.Function, ca.Function]:
     """``H_fun(q, π)``, ``C_fun(q, π)``, ``G_fun(q, π, g)`` as SX functions."""
     if not HAVE_CPIN:
@@ -27,10 +46,10 @@ def casadi_functions(robot) -> tuple[ca.Function, ca.Function, ca.Function]:
         cmodel.inertias[j + 1] = cpin.Inertia.FromDynamicParameters(dp[10 * j:10 * j + 10])
     cdata = cmodel.createData()
     Hu = cpin.crba(cmodel, cdata, q)
-    H = ca.triu(Hu) + ca.triu(Hu, False).T
+    H = _linear_in(ca.triu(Hu) + ca.triu(Hu, False).T, pi)
     cmodel.gravity = cpin.Motion(ca.vertcat(g, ca.SX.zeros(3)))
     cdata = cmodel.createData()
-    G = cpin.computeGeneralizedGravity(cmodel, cdata, q)
+    G = _linear_in(cpin.computeGeneralizedGravity(cmodel, cdata, q), pi)
     if robot.springs:
         from ..springs import spring_force_casadi
         G = G + spring_force_casadi(robot, robot.springs, q)

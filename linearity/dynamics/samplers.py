@@ -73,7 +73,7 @@ class PinocchioSampler:
         R = np.empty((len(Q), 3, 3))
         for k, q in enumerate(Q):
             pin.forwardKinematics(m, d, q)
-            J[k] = pin.computeJointJacobian(m, d, q, n + 1)
+            J[k] = np.asarray(pin.computeJointJacobian(m, d, q, n + 1)).reshape(6, m.nv)
             R[k] = d.oMi[n + 1].rotation
         return J, R
 

@@ -1,0 +1,128 @@
+"""H, C, G of both engines against Pinocchio's RNEA, CRBA and generalized gravity."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import linearity as L
+from linearity._pin import HAVE_CPIN, pin
+from linearity.dynamics import build_dynamics, qd_products, pairs
+from linearity.params import PhysicalConsistencyWarning
+from chains import random_chain
+
+ENGINES = ["regressor"] + (["casadi"] if HAVE_CPIN else [])
+MODELS = ["odtu_aselsan", "planar_3r", "puma560", "ur5", "panda", "kinova"]
+
+_cache: dict = {}
+
+
+def dyn_for(name, engine):
+    key = (name, engine)
+    if key not in _cache:
+        with pytest.warns(PhysicalConsistencyWarning) if name == "odtu_aselsan" else _nullctx():
+            robot = L.load_robot(name)
+        _cache[key] = build_dynamics(robot, engine)
+    return _cache[key]
+
+
+class _nullctx:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        return False
+
+
+def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
+    robot = dyn.robot
+    m, d = robot.model, robot.model.createData()
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -3)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, 3)
+    co = dyn.coefficients
+    for _ in range(n_points):
+        q = rng.uniform(lo, hi)
+        qd, qdd = rng.normal(size=robot.n), rng.normal(size=robot.n)
+        tau = pin.rnea(m, d, q, qd, qdd)
+        scale = max(np.abs(tau).max(), 1e-12)
+        H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+        assert np.abs(H @ qdd + C @ qd_products(qd) + G - tau).max() <= rtol * scale
+        crba = pin.crba(m, d, q)
+        crba = np.triu(crba) + np.triu(crba, 1).T
+        assert np.abs(H - crba).max() <= rtol * max(np.abs(crba).max(), 1e-12)
+        gg = pin.computeGeneralizedGravity(m, d, q)
+        assert np.abs(G - gg).max() <= rtol * max(np.abs(gg).max(), 1e-9)
+        # the exact coefficient tensors give the same numbers
+        pi = robot.pi
+        assert np.abs(co.H_at(q, pi) - H).max() <= rtol * max(np.abs(H).max(), 1e-12)
+        assert np.abs(co.C_at(q, pi) - C).max() <= rtol * max(np.abs(C).max(), np.abs(H).max())
+        assert np.abs(co.G_at(q, pi, robot.gravity) - G).max() <= rtol * max(np.abs(G).max(), 1e-9)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("name", MODELS)
+def test_tau_matches_rnea_on_models(name, engine):
+    check_against_pinocchio(dyn_for(name, engine), np.random.default_rng(1))
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 4))
+def test_tau_matches_rnea_on_random_chains(engine, seed, n):
+    robot = random_chain(seed, n, prismatic_prob=0.35)
+    check_against_pinocchio(build_dynamics(robot, engine), np.random.default_rng(seed))
+
+
+@pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")
+@pytest.mark.parametrize("name", ["odtu_aselsan", "ur5"])
+def test_engines_give_the_same_coefficients(name):
+    a = dyn_for(name, "regressor").coefficients
+    b = dyn_for(name, "casadi").coefficients
+    for key in a.H:
+        ea, eb = a.H[key], b.H[key]
+        scale = max([np.abs(x.coef).max() for x in ea.values()] + [1e-12])
+        for link in set(ea) | set(eb):
+            ca_ = ea[link].coef if link in ea else 0 * eb[link].coef
+            cb_ = eb[link].coef if link in eb else 0 * ea[link].coef
+            assert np.abs(ca_ - cb_).max() <= 1e-10 * scale
+
+
+def test_casadi_functions_are_symbolic_in_pi():
+    """H is linear in π: H(q, 2π) = 2 H(q, π), for any π, not only the robot's."""
+    dyn = dyn_for("ur5", ENGINES[-1])
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=6)
+    pi = rng.normal(size=60)
+    assert np.allclose(dyn.H(q, 2 * pi), 2 * dyn.H(q, pi), rtol=1e-12, atol=1e-12)
+    robot2 = dyn.robot.with_pi(np.abs(pi))
+    m, d = robot2.model, robot2.model.createData()
+    crba = pin.crba(m, d, q)
+    crba = np.triu(crba) + np.triu(crba, 1).T
+    assert np.allclose(dyn.H(q, np.abs(pi)), crba, rtol=1e-10, atol=1e-12)
+
+
+def test_report_layout_of_C_pairs():
+    assert pairs(3) == [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+    assert np.allclose(qd_products(np.array([1.0, 2.0, 3.0])), [1, 2, 3, 4, 6, 9])
+
+
+def test_odtu_aselsan_entries_of_method_md():
+    """METHOD.md §5 check 2 (report appendix 4), at a random configuration."""
+    for eng in ENGINES:
+        dyn = dyn_for("odtu_aselsan", eng)
+        t1, t2, t3 = 0.3, -0.7, -1.9
+        c3, s3, c2, s2 = np.cos(t3), np.sin(t3), np.cos(t2), np.sin(t2)
+        H, C, G = dyn.H([t1, t2, t3]), dyn.C([t1, t2, t3]), dyn.G([t1, t2, t3])
+        assert H[1, 1] == pytest.approx(0.44505949 + 0.00146342 * c3 + 0.03084660 * s3, rel=1e-6)
+        assert H[1, 2] == pytest.approx(0.0458097 + 0.000731712 * c3 + 0.0154233 * s3, rel=1e-6)
+        assert H[2, 2] == pytest.approx(0.0458097, rel=1e-6)
+        c223 = -0.00146342 * s3 + 0.0308466 * c3
+        assert C[1, 4] == pytest.approx(c223, rel=1e-5)       # C[2,(2,3)]
+        assert C[1, 5] == pytest.approx(c223 / 2, rel=1e-5)   # C[2,(3,3)]
+        assert C[2, 3] == pytest.approx(-c223 / 2, rel=1e-5)  # C[3,(2,2)]
+        assert C[0, 0] == 0.0 or abs(C[0, 0]) < 1e-14
+        g = 9.81
+        G2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2 - 0.0514110 * s3 * c2
+                  - 0.00243904 * c2 * c3 - 0.815265665 * c2)
+        assert G[1] == pytest.approx(G2, rel=1e-6)
+        assert abs(G[0]) < 1e-12
