@@ -1,0 +1,140 @@
+"""LD terms: recursions vs explicit matrix products, decreasing sets, duals, derivative rules."""
+from __future__ import annotations
+
+import numpy as np
+import sympy as sp
+import symengine as se
+
+from linearity.ld.chain import general_chain
+from linearity.ld.derivatives import LDAlgebra
+from linearity.ld.terms import (D_THETA, LETTERS, dual, matmul, multi_decreasing, multi_increasing,
+                                rot_alpha, rot_theta, rotation_product)
+
+
+def _rand(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-3, 3, n + 2), rng.uniform(-3, 3, n + 2)
+
+
+def test_multi_increasing_equals_product():
+    for n in range(1, 6):
+        al, th = _rand(n, n)
+        ca, sa, ct, st = np.cos(al[:n + 1]), np.sin(al[:n + 1]), np.cos(th[:n]), np.sin(th[:n])
+        t = multi_increasing(ca, sa, ct, st)
+        M = np.array(rotation_product(ca[:n], sa[:n], ct, st))
+        M3 = M @ np.array(rot_alpha(ca[n], sa[n]))
+        for c in range(2):
+            for r in range(3):
+                assert abs(t[LETTERS[c][r]] - M[r, c]) < 1e-12
+        for r in range(3):
+            assert abs(t[LETTERS[2][r]] - M3[r, 2]) < 1e-12
+
+
+def test_multi_decreasing_is_D_frames():
+    """[M̄_{k…f}] = [D_l]ᵀ[D_f], and (X̄,Ȳ,Z̄)_{k…f} = S_{f−1} in D_l (l = k+1)."""
+    N = 6
+    al, th = _rand(N, 7)  # al[p] = α_{p−1,p}, th[p] = θ_p (p = 1…N+1)
+
+    def RX(a):
+        return np.array(rot_alpha(np.cos(a), np.sin(a)), float)
+
+    def RZ(a):
+        return np.array(rot_theta(np.cos(a), np.sin(a)), float)
+    W = [np.eye(3)]
+    for i in range(1, N + 1):
+        W.append(W[-1] @ RX(al[i]) @ RZ(th[i]))
+
+    def D(n):
+        a, S = W[n - 1][:, 0], W[n][:, 2]
+        return np.column_stack([a, np.cross(a, S), S])
+    for k, f in [(4, 2), (5, 2), (3, 3), (5, 4)]:
+        idx = list(range(k, f - 1, -1))
+        ca = [np.cos(al[p + 1]) for p in idx] + [np.cos(al[f])]
+        sa = [np.sin(al[p + 1]) for p in idx] + [np.sin(al[f])]
+        t = multi_decreasing(ca, sa, [np.cos(th[p]) for p in idx], [np.sin(th[p]) for p in idx])
+        R = D(k + 1).T @ D(f)
+        for c in range(2):
+            for r in range(3):
+                assert abs(t[LETTERS[c][r]] - R[r, c]) < 1e-12
+        s = D(k + 1).T @ W[f - 1][:, 2]
+        for r in range(3):
+            assert abs(t[LETTERS[2][r]] - s[r]) < 1e-12
+
+
+def test_dual_is_moment():
+    """Δ[M] (eq. E.9) = [t]×[M], t = O_n − O_h: the dual carries the link lengths and offsets."""
+    n = 3
+    al = sp.symbols("al1:4")
+    th = sp.symbols("t1:4")
+    a = sp.symbols("a1:4")
+    S = sp.symbols("S1:4")
+    M = sp.eye(3)
+    T = sp.eye(4)
+    for p in range(n):
+        Rp = sp.Matrix(rot_alpha(sp.cos(al[p]), sp.sin(al[p]))) * sp.Matrix(rot_theta(sp.cos(th[p]), sp.sin(th[p])))
+        M = M * Rp
+        step = sp.eye(4)
+        step[:3, :3] = Rp
+        step[:3, 3] = sp.Matrix([a[p], 0, 0]) + sp.Matrix(rot_alpha(sp.cos(al[p]), sp.sin(al[p]))) * sp.Matrix([0, 0, S[p]])
+        T = T * step
+    t = T[:3, 3]
+    tx = sp.Matrix([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+    vals = dict(zip(al + th + a + S, np.random.default_rng(1).uniform(-2, 2, 12)))
+    lhs = (tx * M).subs(vals)
+    for r in range(3):
+        for c in range(3):
+            d = dual(M[r, c], al, a, th, S).subs(vals)
+            assert abs(float(d - lhs[r, c])) < 1e-12
+
+
+def _to_sympy_full(alg, e):
+    return sp.sympify(str(alg.full(e)))
+
+
+def test_derivative_rules_against_direct_differentiation():
+    """∂[M_{c…n}]/∂θ_i = [M_{c…i}][dθ][M_{j…n}] and its dual, vs sympy diff of the expansions."""
+    ch = general_chain("RRRR")
+    alg = LDAlgebra(ch, "none")
+    th = {i: sp.Symbol(f"t{i}") for i in range(1, 5)}
+    sub = {}
+    for i in range(1, 5):
+        sub[sp.Symbol(f"C_T{i}")] = sp.cos(th[i])
+        sub[sp.Symbol(f"S_T{i}")] = sp.sin(th[i])
+    rng = np.random.default_rng(3)
+    names = [str(s) for s in ch.symbols.values()] + [f"t{i}" for i in range(1, 5)]
+    point = {sp.Symbol(nm): v for nm, v in zip(names, rng.uniform(-2, 2, len(names)))}
+    for (i0, i1) in [(1, 4), (2, 4), (1, 3), (2, 3)]:
+        for r in range(3):
+            for c in range(3):
+                for dual_ in (False, True):
+                    full = (alg.dmat if dual_ else alg.mat)(i0, i1)[r][c]
+                    ref_e = sp.sympify(str(full)).subs(sub)
+                    sym = (alg.dentry if dual_ else alg.entry)(r, c, i0, i1)
+                    for m in range(1, 5):
+                        rule = alg.diff_q(se.sympify(sym), m)
+                        got = _to_sympy_full(alg, rule).subs(sub)
+                        want = sp.diff(ref_e, th[m])
+                        val = complex((got - want).subs(point).evalf())
+                        assert abs(val) < 1e-10, (i0, i1, r, c, dual_, m)
+
+
+def test_report_rule_2_27_P():
+    """Eq. 2.27 entry by entry: ∂P_{c…n}/∂θ_i = U_{c…i} P_{j…n} − P_{c…i} Q_{j…n}."""
+    ch = general_chain("RRRR")
+    alg = LDAlgebra(ch, "semi")
+    d = alg.d_entry(0, 0, 1, 4, 2)
+    expect = alg.entry(0, 1, 1, 2) * alg.entry(0, 0, 3, 4) - alg.entry(0, 0, 1, 2) * alg.entry(1, 0, 3, 4)
+    assert se.expand(d - expect) == 0
+    assert str(alg.entry(0, 1, 1, 2)) == "U12" and str(alg.entry(1, 0, 3, 4)) == "Q34"
+
+
+def test_prismatic_dual_derivative():
+    """∂Δ[M]/∂S_ii = ∂[M]/∂θ_i for a prismatic joint (E.9)."""
+    ch = general_chain("RPR")
+    alg = LDAlgebra(ch, "none")
+    s = alg.dentry(2, 0, 1, 3)
+    got = alg.full(alg.diff_q(s, 2))
+    S22 = ch.S[2]
+    want = se.expand(alg.dmat(1, 3)[2][0].diff(S22))
+    assert se.expand(got - want) == 0
+    assert matmul(D_THETA, [[1, 0, 0], [0, 1, 0], [0, 0, 1]])[1][0] == 1
