@@ -246,3 +246,23 @@ def test_cli_sweep_with_stand_in_le(capsys, monkeypatch, tmp_path):
                    "--kv", "1,1,1", "--time", "0.2"])
     cap = capsys.readouterr()
     assert rc == 0 and "2/2" in cap.err and "Spearman" in cap.out
+
+
+def test_cli_cartesian_and_quintic_references(capsys):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rc = cli.main(["simulate", "odtu_aselsan", "--cartesian", "0.4,0.25,0.1", "--move-time", "2",
+                       "--tool-offset", "0.3,0,0", "--kp", "100,100,100", "--kv", "20,20,20",
+                       "--controller", "computed-torque", "--time", "2.5", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["PI"] < 1e-8 and d["reference"]["reference"] == "trajectory"
+    robot = load_robot("odtu_aselsan")
+    fid = tool_frame(robot)
+    assert np.allclose(tool_position(robot, np.array(d["final_q"]), fid, TOOL), [0.4, 0.25, 0.1], atol=1e-6)
+    rc = cli.main(["simulate", "odtu_aselsan", "--step", "10,10,10", "--move-time", "1", "--kp",
+                   "10,10,10", "--kv", "1,1,1", "--time", "1.5", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["reference"]["reference"] == "quintic"
+    rc = cli.main(["simulate", "odtu_aselsan", "--cartesian", "5,0,0", "--move-time", "1",
+                   "--kp", "1,1,1", "--kv", "1,1,1"])
+    assert rc == 2 and "not reached" in capsys.readouterr().err

@@ -15,6 +15,16 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--step", metavar="S1,S2,…",
                    help="step targets from home (q = 0, at rest): degrees for revolute joints, "
                         "metres for prismatic ones (default: 0 on every joint)")
+    p.add_argument("--move-time", type=float, metavar="T",
+                   help="instead of a step, a rest-to-rest quintic motion to the --step targets "
+                        "(or the --cartesian point) lasting T s")
+    p.add_argument("--cartesian", metavar="X,Y,Z",
+                   help="move the tool point on a straight line from its home position to X,Y,Z "
+                        "(base frame, m) in --move-time s, through inverse kinematics")
+    p.add_argument("--tool-frame", metavar="FRAME",
+                   help="frame of the tool point (default: tool/tcp/ee if present, else the last link)")
+    p.add_argument("--tool-offset", metavar="X,Y,Z", default="0,0,0",
+                   help="tool point in --tool-frame, m (default 0,0,0)")
     p.add_argument("--kp", metavar="K1,K2,…", required=True,
                    help="position gains, one per joint: N·m/rad (N/m); for computed-torque 1/s²")
     p.add_argument("--kv", metavar="K1,K2,…", required=True,
@@ -44,6 +54,34 @@ def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:
         return np.zeros(robot.n)
     s = parse_list(args.step, "--step", robot.n)
     return np.where(robot.is_revolute, np.radians(s), s)
+
+
+def make_reference(args: argparse.Namespace, robot):
+    """The reference from ``--step``/``--move-time``/``--cartesian``: a step (default), a
+    quintic joint motion, or a Cartesian straight line through IK."""
+    from ..models import parse_list
+    from ..simulate.references import (JointStep, QuinticJoint, cartesian_point_to_point,
+                                       tool_frame, tool_position)
+    mt = getattr(args, "move_time", None)
+    cart = getattr(args, "cartesian", None)
+    if mt is not None and not (mt > 0):
+        raise UserError(f"--move-time must be > 0 s, got {mt}")
+    if cart:
+        if args.step:
+            raise UserError("give either --step or --cartesian, not both")
+        if mt is None:
+            raise UserError("--cartesian needs --move-time (duration of the straight-line motion, s)")
+        target = parse_list(cart, "--cartesian", 3)
+        offset = parse_list(args.tool_offset, "--tool-offset", 3)
+        fid = tool_frame(robot, args.tool_frame)
+        q_home = np.zeros(robot.n)
+        start = tool_position(robot, q_home, fid, offset)
+        return cartesian_point_to_point(robot, start, target, mt, q_start=q_home,
+                                        frame=args.tool_frame, offset=offset)
+    steps = parse_steps(args, robot)
+    if mt is not None:
+        return QuinticJoint(np.zeros(robot.n), steps, mt)
+    return JointStep(steps)
 
 
 def controller_factory(args: argparse.Namespace, n: int):
@@ -78,8 +116,9 @@ def run(args: argparse.Namespace) -> int:
     from ..simulate.output import write_csv
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
-    steps = parse_steps(args, robot)
-    res = simulate(robot, make(robot), steps, **sim_kwargs(args))
+    ref = make_reference(args, robot)
+    steps = ref.step_size()
+    res = simulate(robot, make(robot), ref, **sim_kwargs(args))
     if args.csv:
         write_csv(res, args.csv)
     if args.plot:
@@ -99,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
                          "-" if st is None else f"{st:.3f}"])
         out = [f"{robot.name}: {res.controller['controller']} control, {res.t_final:g} s, "
                f"{res.solver['method']} (rtol {args.rtol:g}, atol {args.atol:g}, {res.solver['nfev']} evaluations)",
-               table(["joint", "name", "step", "final q", "final error", "ISE", "settling s"], rows),
+               table(["joint", "name", "motion", "final q", "final error", "ISE", "settling s"], rows),
                "(angles in degrees, prismatic in m; ISE in rad²·s; settling: 2 % band about the "
                "final value, '-' = not settled)",
                f"PI = {res.PI:.6g}"]

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import UserError
 from ._common import add_model_args, emit, robot_from_args, table
-from .simulate import add_control_args, controller_factory, parse_steps, sim_kwargs
+from .simulate import add_control_args, controller_factory, make_reference, sim_kwargs
 
 
 def add_parser(sub) -> None:
@@ -41,12 +41,16 @@ def _progress(enabled: bool):
     return show
 
 
+def _short(s: str, n: int = 70) -> str:
+    return s if len(s) <= n else s[: n - 1] + "…"
+
+
 def run(args: argparse.Namespace) -> int:
     from ..models import load_robot
     from ..simulate.sweep import parse_values, sweep_designs, sweep_parameter
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
-    steps = parse_steps(args, robot)
+    steps = make_reference(args, robot)
     prog = _progress(not args.json)
     if args.designs:
         if args.param:
@@ -74,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
 
     def text() -> str:
         rows = [[r["label"], "-" if r["LE"] is None else r["LE"], "-" if r["PI"] is None else r["PI"],
-                 r["limit_violations"], r["error"] or ""] for r in res.rows]
+                 r["limit_violations"], _short(r["error"] or "")] for r in res.rows]
         c = res.correlation
         out = [table(["variant", "LE", "PI", "limit viol.", "note"], rows)]
         if c["rho"] is None:
