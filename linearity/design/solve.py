@@ -125,9 +125,9 @@ def _num(v, xs: dict, xsym) -> float:
 
 
 def le_value(index, pi: np.ndarray) -> float:
-    """πᵀQπ + 2bᵀπ + c."""
+    """πᵀQπ + 2bᵀπ + c (clipped at 0 against round-off: Q̃ ⪰ 0)."""
     Q, b = np.asarray(index.Q), np.asarray(index.b).reshape(-1)
-    return float(pi @ Q @ pi + 2 * b @ pi + float(index.c))
+    return float(max(pi @ Q @ pi + 2 * b @ pi + float(index.c), 0.0))
 
 
 class Solver:
@@ -141,7 +141,7 @@ class Solver:
         pi = pr.pi_expr
         f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
         linear = pr.convex and not pr.psd_rows
-        opts = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+        opts = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                 "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
                 "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
                 "ipopt.bound_relax_factor": 0.0, "ipopt.honor_original_bounds": "yes",
