@@ -87,6 +87,22 @@ def fully_linear_design(robot, sx2: float = 1e-3, sz2: float = 1e-3):
     return out
 
 
+DEFAULT_ATTACHMENT = Path(__file__).resolve().parent / "designs" / "odtu_aselsan_attachment.toml"
+
+
+def attachment_design(spec_path: Path):
+    """The attachment-optimised design: minimise LE over the report's rail-and-slider
+    attachment (METHOD.md §8) with :func:`linearity.design.optimize`. Returns
+    ``(robot, facts)``."""
+    from linearity.design import optimize
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = optimize(spec_path)
+    facts = {"spec": str(spec_path), "status": res.status, "le_before": res.le_before,
+             "le_after": res.le_after, "bodies": res.bodies()}
+    return res.robot_after, facts
+
+
 def design_paths(items) -> list[Path]:
     out: list[Path] = []
     for it in items or []:
@@ -105,6 +121,9 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default="out/odtu_aselsan_control", help="folder for figures and tables")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     ap.add_argument("--designs", nargs="*", metavar="DIR_OR_URDF", help="more designs to simulate")
+    ap.add_argument("--attachment", default=str(DEFAULT_ATTACHMENT), metavar="TOML",
+                    help="design spec of the attachment to optimise (default studies/designs/"
+                         "odtu_aselsan_attachment.toml); 'none' to skip")
     ap.add_argument("--rule", default="scale", choices=("scale", "com-inertia"),
                     help="how link 3's inertia moves with its mass in the sweep (default scale)")
     ap.add_argument("--values", default="0:10:0.5", help="m3 values, kg (default 0:10:0.5)")
@@ -173,6 +192,14 @@ def run(args) -> int:
 
     # ---------------------------------------------------------------- 3. designs
     designs = [("original (Table 3.1)", robot), ("fully linear (eq. 2.50)", fully_linear_design(robot))]
+    attachment = None
+    if args.attachment and args.attachment.lower() != "none":
+        try:
+            d, attachment = attachment_design(Path(args.attachment))
+            designs.insert(1, ("attachment-optimised", d))
+        except (UserError, ImportError, OSError) as e:
+            attachment = {"spec": args.attachment, "error": str(e)}
+            say(f"note: attachment design skipped: {e}")
     for p in design_paths(args.designs):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -188,7 +215,9 @@ def run(args) -> int:
         cons = {nm: P.consistency_problems(p) for nm, p in zip(d.link_names, d.pi.reshape(3, 10))}
         bad = [nm for nm, pr in cons.items() if pr]
         masses = d.pi.reshape(3, 10)[:, 9]
-        drows.append([label, rp["LE"], rp["PI"], rc["PI"], "ok" if not bad else "inconsistent: " + ",".join(bad),
+        fe = np.degrees(np.max(np.abs(rp["final_error"]))) if rp["final_error"] else float("nan")
+        drows.append([label, rp["LE"], rp["PI"], fe, rc["PI"],
+                      "ok" if not bad else "inconsistent: " + ",".join(bad),
                       ", ".join(f"{m:.3g}" for m in masses)])
         djson.append({"design": label, "LE": rp["LE"], "PI_pd": rp["PI"], "PI_computed_torque": rc["PI"],
                       "final_error_pd_deg": np.degrees(rp["final_error"]).tolist() if rp["final_error"] else None,
@@ -197,7 +226,11 @@ def run(args) -> int:
                       "inconsistent_links": bad, "pi": d.pi.tolist(), "error": rp["error"] or rc["error"]})
     say(f"\ndesigns: PD as above; computed torque Kp = {args.ct_kp:g}/s², Kv = {args.ct_kv:g}/s "
         f"with model error {model_error}")
-    say(table(["design", "LE", "PI (PD)", "PI (CT, wrong model)", "consistency", "m1, m2, m3 (kg)"], drows))
+    say(table(["design", "LE", "PI (PD)", "max |e(T)| PD (deg)", "PI (CT, wrong model)", "consistency",
+               "m1, m2, m3 (kg)"], drows))
+    cd = res_pd.correlation
+    if cd["rho"] is not None:
+        say(f"designs: Spearman (LE, PI under PD) = {cd['rho']:.3f} over {cd['n']} designs")
     plot_pi_le(res_pd.le, res_pd.pi, out / "designs_pi_le.png", labels=[d[0] for d in designs],
                title="designs: PI (PD) against LE")
     summary = {
@@ -207,6 +240,8 @@ def run(args) -> int:
         "m3_sweep": {"rows": [{k: r[k] for k in ("value", "LE", "PI", "limit_violations", "error")}
                               for r in sw.rows], "spearman": c, "pi_falls_as_le_falls": bool(falls)},
         "designs": djson,
+        "designs_spearman_pd": res_pd.correlation,
+        "attachment": attachment,
         "computed_torque": {"kp": args.ct_kp, "kv": args.ct_kv, "model_error": model_error},
         "model_notes": notes,
         "files": sorted(str(p) for p in out.iterdir() if not p.name.startswith(".")),

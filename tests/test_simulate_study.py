@@ -97,6 +97,10 @@ def test_study_runs_and_writes_files(tmp_path, capsys):
     assert d["m3_sweep"]["pi_falls_as_le_falls"] is True
     names = {x["design"] for x in d["designs"]}
     assert {"original (Table 3.1)", "fully linear (eq. 2.50)"} <= names
+    if d["attachment"] and "error" not in d["attachment"]:
+        att = [x for x in d["designs"] if x["design"] == "attachment-optimised"][0]
+        assert att["LE"] == pytest.approx(d["attachment"]["le_after"], rel=1e-6)
+        assert att["LE"] < d["report_run"]["LE"]
     for f in ("fig3_4_response.png", "out_dyn.csv", "fig3_5_pi_le.png", "m3_sweep.csv",
               "designs_pi_le.png", "summary.json"):
         assert (tmp_path / f).is_file(), f
