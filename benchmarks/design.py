@@ -1,0 +1,62 @@
+"""Benchmark: IPOPT time for the ODTÜ-ASELSAN attachment design and for the UR5 counterweight
+design (48 variables).  Target: ≤ 2 s each.  Q is built once (timed separately); IPOPT gets
+exact Hessians from CasADi.
+
+Run: ``python benchmarks/design.py``.
+"""
+from __future__ import annotations
+
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from linearity.design import load_design
+from linearity.design.solve import Solver, solve_design
+from linearity.design.variables import build_problem
+from linearity.index import LinearityIndex
+from linearity.models import load_robot
+
+DESIGNS = Path(__file__).resolve().parent.parent / "studies" / "designs"
+
+
+def bench(name: str, repeats: int = 3) -> dict:
+    spec = load_design(DESIGNS / name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(spec.model, lock=spec.lock)
+        t0 = time.perf_counter()
+        ix = LinearityIndex(robot, region=spec.region)
+        t_q = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        pr = build_problem(spec, robot, ix)
+        solver = Solver(pr)
+        t_build = time.perf_counter() - t0
+    per_start, iters = [], []
+    for _ in range(repeats):
+        o, _ = solver.run(pr.x0)
+        per_start.append(o.time_s)
+        iters.append(o.iterations)
+    t0 = time.perf_counter()
+    res = solve_design(pr)
+    t_all = time.perf_counter() - t0
+    return {"design": name, "variables": pr.n_vars, "starts": len(res.starts), "Q_build_s": t_q,
+            "problem_build_s": t_build, "ipopt_one_start_s": float(np.median(per_start)),
+            "iterations": int(np.median(iters)), "ipopt_all_starts_s": t_all, "LE_before": res.le_before,
+            "LE_after": res.le_after}
+
+
+def main() -> None:
+    print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
+          f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
+    for name in ("odtu_aselsan_attachment.toml", "ur5_counterweights.toml"):
+        r = bench(name)
+        ok = "ok" if r["ipopt_all_starts_s"] <= 2.0 else "SLOW"
+        print(f"{r['design']:34s} {r['variables']:4d} {r['starts']:6d} {r['Q_build_s']:7.3f} "
+              f"{r['problem_build_s']:9.3f} {r['ipopt_one_start_s']:17.4f} {r['iterations']:5d} "
+              f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")
+
+
+if __name__ == "__main__":
+    main()
