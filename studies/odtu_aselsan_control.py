@@ -35,7 +35,7 @@ from linearity.models import load_robot, parse_list
 from linearity.simulate import PD, ComputedTorque, simulate
 from linearity.simulate.output import atomic_write_text, write_csv
 from linearity.simulate.plots import plot_pi_le, plot_response
-from linearity.simulate.sweep import parse_values, spearman, sweep_designs, sweep_parameter
+from linearity.simulate.sweep import load_design, parse_values, sweep_designs, sweep_parameter
 
 STEPS_DEG = (30.0, 45.0, 60.0)
 KP, KV = (10.0, 10.0, 10.0), (1.0, 1.0, 1.0)
@@ -108,7 +108,7 @@ def design_paths(items) -> list[Path]:
     for it in items or []:
         p = Path(it)
         if p.is_dir():
-            out += sorted(p.glob("*.urdf"))
+            out += sorted(list(p.glob("*.urdf")) + list(p.glob("*.json")))
         elif p.is_file():
             out.append(p)
         else:
@@ -120,7 +120,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="out/odtu_aselsan_control", help="folder for figures and tables")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
-    ap.add_argument("--designs", nargs="*", metavar="DIR_OR_URDF", help="more designs to simulate")
+    ap.add_argument("--designs", nargs="*", metavar="DIR_OR_FILE",
+                    help="more designs to simulate: URDFs, JSON π vectors or optimize reports, or "
+                         "folders of them")
     ap.add_argument("--attachment", default=str(DEFAULT_ATTACHMENT), metavar="TOML",
                     help="design spec of the attachment to optimise (default studies/designs/"
                          "odtu_aselsan_attachment.toml); 'none' to skip")
@@ -203,10 +205,7 @@ def run(args) -> int:
     for p in design_paths(args.designs):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            d = load_robot(str(p), lock=[])
-        if d.n != 3:
-            raise UserError(f"design {p} has {d.n} joints; ODTÜ-ASELSAN's study needs 3")
-        designs.append((p.stem, d))
+            designs.append((p.stem, load_design(p, robot)))
     le_d = lambda r: LinearityIndex(r).value(r.pi)
     res_pd = sweep_designs(designs, pd, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
     res_ct = sweep_designs(designs, ct, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)

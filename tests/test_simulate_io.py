@@ -266,3 +266,27 @@ def test_cli_cartesian_and_quintic_references(capsys):
     rc = cli.main(["simulate", "odtu_aselsan", "--cartesian", "5,0,0", "--move-time", "1",
                    "--kp", "1,1,1", "--kv", "1,1,1"])
     assert rc == 2 and "not reached" in capsys.readouterr().err
+
+
+def test_load_design_from_json_and_urdf(odtu, tmp_path):
+    heavy = S.vary(odtu, "M3", 5.0)
+    (tmp_path / "a.json").write_text(json.dumps({"pi": heavy.pi.tolist()}))
+    (tmp_path / "b.json").write_text(json.dumps(heavy.pi.tolist()))
+    (tmp_path / "c.json").write_text(json.dumps({"parameters": [{"name": nm, "before": 0, "after": v}
+                                                                 for nm, v in zip(odtu.param_names, heavy.pi)]}))
+    for f in ("a.json", "b.json", "c.json"):
+        d = S.load_design(tmp_path / f, odtu)
+        assert np.allclose(d.pi, heavy.pi)
+    (tmp_path / "d.urdf").write_text(odtu.urdf_text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        d = S.load_design(tmp_path / "d.urdf", odtu)
+    assert np.allclose(d.pi, odtu.pi)
+    (tmp_path / "e.json").write_text("{\"x\": 1}")
+    with pytest.raises(UserError):
+        S.load_design(tmp_path / "e.json", odtu)
+    with pytest.raises(UserError):
+        S.load_design(tmp_path / "missing.urdf", odtu)
+    res = S.sweep_designs([("vec", heavy.pi)], lambda r: PD([10] * 3, [1] * 3, 3), [0.1, 0.1, 0.1],
+                          le_fn=lambda r: float(r.pi[29]), base=odtu, t_final=0.2)
+    assert res.rows[0]["LE"] == pytest.approx(5.0)

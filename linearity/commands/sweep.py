@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -22,7 +23,8 @@ def add_parser(sub) -> None:
                    help="how a mass change moves the inertia: scale the whole link (default) or "
                         "keep the CoM inertia")
     p.add_argument("--designs", nargs="+", metavar="URDF",
-                   help="instead of --param: simulate these URDF designs (same joints as MODEL)")
+                   help="instead of --param: simulate these designs: URDFs with MODEL's joints, or JSON "
+                        "π vectors (a list, {\"pi\": …}, or a `linearity optimize --json` report)")
     add_control_args(p)
     p.add_argument("--plot", metavar="FILE", help="write PI against LE (png/pdf/svg)")
     p.set_defaults(func=run)
@@ -46,7 +48,6 @@ def _short(s: str, n: int = 70) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..models import load_robot
     from ..simulate.sweep import parse_values, sweep_designs, sweep_parameter
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
@@ -55,12 +56,8 @@ def run(args: argparse.Namespace) -> int:
     if args.designs:
         if args.param:
             raise UserError("give either --param/--values or --designs, not both")
-        designs = []
-        for path in args.designs:
-            d = load_robot(path, lock=[], gravity=robot.gravity)
-            if d.n != robot.n:
-                raise UserError(f"design {path} has {d.n} joints; {robot.name} has {robot.n}")
-            designs.append((d.name, d))
+        from ..simulate.sweep import load_design
+        designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
         res = sweep_designs(designs, make, steps, progress=prog, **sim_kwargs(args))
     else:
         if not args.param or not args.values:

@@ -205,12 +205,50 @@ def sweep_parameter(robot, param: str, values: Sequence[float], controller_facto
     return res
 
 
+def load_design(path, base):
+    """A design for the robot ``base`` from a file: a URDF (same joints), or JSON holding a
+    report-order π (10N numbers) as a list, as ``{"pi": […]}``, or as the ``parameters``
+    list of a ``linearity optimize --json`` report (the ``after`` values)."""
+    import json
+    from pathlib import Path
+    from ..models import load_robot
+    path = Path(path)
+    if path.suffix.lower() == ".json":
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as e:
+            raise UserError(f"cannot read design {path}: {e}") from None
+        if isinstance(data, dict) and "pi" in data:
+            pi = data["pi"]
+        elif isinstance(data, dict) and isinstance(data.get("parameters"), list):
+            pi = [p["after"] for p in data["parameters"]]
+        elif isinstance(data, list):
+            pi = data
+        else:
+            raise UserError(f"design {path}: expected a π list, {{\"pi\": […]}}, or an optimize report")
+        try:
+            pi = np.asarray(pi, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise UserError(f"design {path}: π must be numbers") from None
+        return base.with_pi(pi, name=path.stem)
+    robot = load_robot(str(path), lock=[], gravity=base.gravity)
+    if robot.n != base.n or robot.joint_types != base.joint_types:
+        raise UserError(f"design {path} has joints {robot.joint_types}; {base.name} has {base.joint_types}")
+    return robot
+
+
 def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Callable, reference,
                   le_fn: Callable | None = None,
-                  progress: Callable[[int, int, str], None] | None = None, **sim_kwargs) -> SweepResult:
-    """The same for a list of ``(label, Robot)`` designs (LE built per design unless ``le_fn``)."""
+                  progress: Callable[[int, int, str], None] | None = None, base=None,
+                  **sim_kwargs) -> SweepResult:
+    """The same for a list of ``(label, Robot)`` designs (LE built per design unless ``le_fn``);
+    an entry may also be ``(label, π)`` with a report-order 10N vector applied to ``base``."""
     rows = []
     for i, (label, robot) in enumerate(designs):
+        if not hasattr(robot, "model"):
+            if base is None:
+                raise UserError(f"design '{label}' is a parameter vector: pass base=the robot")
+            robot = base.with_pi(np.asarray(robot, dtype=float), name=str(label))
         if progress:
             progress(i, len(designs), str(label))
         fn = le_fn
