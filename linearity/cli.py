@@ -50,6 +50,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"linearity: warning: {message}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
@@ -60,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
-            warnings.formatwarning = lambda msg, cat, *a, **k: f"linearity: warning: {cat.__name__}: {msg}\n"
+            warnings.showwarning = _show_warning  # restored when the block ends
             rc = args.func(args)
     except UserError as e:
         print(f"linearity: error: {e}", file=sys.stderr)

@@ -60,3 +60,43 @@ def random_chain(seed: int, n: int, **kw):
     xml, cont = _prepare_urdf(text, "random chain")
     model = pin.buildModelFromXML(xml)
     return from_pinocchio(model, name=f"chain{seed}", urdf_text=text, continuous=cont)
+
+
+def planar_3r(seed: int):
+    """A planar 3R arm (report Fig. 2.3) with random dimensions; motion plane vertical.
+
+    Returns ``(robot, dims)`` with dims = dict(a12, a23, m, x, y) (lists of 3)."""
+    rng = np.random.default_rng(seed)
+    a12, a23 = rng.uniform(0.2, 0.8, 2)
+    links, joints = [], []
+    ms, xs, ys = [], [], []
+    origins = [(0.0, "1.5707963267948966 0 0"), (a12, "0 0 0"), (a23, "0 0 0")]
+    for k in range(3):
+        m, _, I = random_inertia(rng)
+        com = np.array([rng.uniform(-0.3, 0.5), rng.uniform(-0.1, 0.1), rng.uniform(-0.05, 0.05)])
+        ms.append(m); xs.append(com[0]); ys.append(com[1])
+        links.append(
+            f'<link name="l{k + 1}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}"/>'
+            f'<mass value="{m}"/><inertia ixx="{I[0,0]}" ixy="{I[0,1]}" ixz="{I[0,2]}" iyy="{I[1,1]}" '
+            f'iyz="{I[1,2]}" izz="{I[2,2]}"/></inertial></link>')
+        a, rpy = origins[k]
+        parent = "base" if k == 0 else f"l{k}"
+        joints.append(f'<joint name="j{k + 1}" type="continuous"><parent link="{parent}"/><child link="l{k + 1}"/>'
+                      f'<origin xyz="{a} 0 0" rpy="{rpy}"/><axis xyz="0 0 1"/></joint>')
+    text = '<robot name="p3r"><link name="base"/>' + "".join(links) + "".join(joints) + "</robot>"
+    xml, cont = _prepare_urdf(text, "planar 3R")
+    model = pin.buildModelFromXML(xml)
+    robot = from_pinocchio(model, name="planar3r", urdf_text=text, continuous=cont)
+    return robot, dict(a12=a12, a23=a23, m=ms, x=xs, y=ys)
+
+
+def le_eq_2_41(a12, a23, m, x, y):
+    """METHOD.md §5 check 1 (report eq. 2.41, OCR cleaned), g = 10, R = [0, 2π]³."""
+    m1, m2, m3 = m
+    x1, x2, x3 = x
+    y1, y2, y3 = y
+    return (a12**2 * (50*m2**2 + 100*m2*m3 + 50*m3**2 + 6*a23**2*m3**2 + 12*a23*m2*m3*x2
+                      + 6*m2**2*x2**2 + 6*m2**2*y2**2 + 12*m3**2*x3**2 + 12*m3**2*y3**2)
+            + 100*a12*m1*x1*(m2 + m3) + a23**2*(100*m3**2 + 22*m3**2*x3**2 + 22*m3**2*y3**2)
+            + 200*a23*m2*m3*x2 + 50*m1**2*(x1**2 + y1**2) + 100*m2**2*(x2**2 + y2**2)
+            + 150*m3**2*(x3**2 + y3**2))

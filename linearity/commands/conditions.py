@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..conditions import constant_equations, linear_conditions
+from ..conditions import constant_equations, free_indices, linear_conditions
 from ..models import ModelError
 from ._common import add_model_args, emit, robot_from_args
 from .index import add_index_args, index_from_args
@@ -28,6 +28,7 @@ def run(args: argparse.Namespace) -> int:
             names.append(tok)
     if not links and not names:
         raise ModelError("--free is empty: give links (2,3) or parameter names (MX2,M3)")
+    free_indices(robot, links, names)  # validate before the (possibly slow) integration
     li = index_from_args(args, robot)
     cond = linear_conditions(li, links, names)
     data = cond.summary()

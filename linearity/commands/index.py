@@ -26,13 +26,14 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
 
 def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
     region = parse_region(args.region, robot) if args.region else None
+    show = robot.n >= 5 and not args.json and sys.stderr.isatty()
+
     def progress(k, n):
-        if not args.json:
-            print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
+        print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
     li = LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
                         c_target=args.c_target, g_target=args.g_target, engine=args.engine,
-                        progress=progress if robot.n >= 5 else None)
-    if robot.n >= 5 and not args.json:
+                        progress=progress if show else None)
+    if show:
         print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
     return li
 
