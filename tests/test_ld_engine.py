@@ -172,3 +172,19 @@ def test_tree_is_refused():
     with pytest.raises(DHError, match="branched"):
         table_from_pinocchio(m, kinds=["revolute", "revolute"])
     assert a == 1
+
+
+def test_springs_enter_G():
+    """Spring energy in LD form (eq. 2.12–2.15): G = gravity + linearity.springs.spring_force."""
+    from linearity.springs import Spring, spring_force
+    robot = load_robot("planar_3r")
+    robot.springs = [Spring(2, [0.01, 0.02, 0.05], [0.1, 0.03, -0.02], 100.0, 0.0),
+                     Spring(3, [0.2, 0.0, 0.01], [0.05, 0.01, 0.0], 50.0, 0.07),
+                     Spring(1, [0.1, 0.1, 0.1], [0.02, 0.0, 0.03], 30.0, 0.0)]
+    dyn = LDDynamics(robot)
+    data = robot.model.createData()
+    rng = np.random.default_rng(6)
+    for _ in range(3):
+        q = rng.uniform(-3, 3, 3)
+        want = pin.computeGeneralizedGravity(robot.model, data, q) + spring_force(robot, robot.springs, q)
+        assert np.allclose(dyn.G(q), want, rtol=1e-12, atol=1e-12)
