@@ -290,3 +290,13 @@ def test_load_design_from_json_and_urdf(odtu, tmp_path):
     res = S.sweep_designs([("vec", heavy.pi)], lambda r: PD([10] * 3, [1] * 3, 3), [0.1, 0.1, 0.1],
                           le_fn=lambda r: float(r.pi[29]), base=odtu, t_final=0.2)
     assert res.rows[0]["LE"] == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("extra, words", [(["--model-error", "0.2"], "--model-error"),
+                                          (["--method", "Euler"], "LSODA"),
+                                          (["--time", "-1"], "t_final"),
+                                          (["--step", "1,2,3"], "--step")])
+def test_cli_bad_options(capsys, extra, words):
+    rc = cli.main(["simulate", "double_pendulum", "--kp", "1,1", "--kv", "1,1", *extra])
+    err = capsys.readouterr().err
+    assert rc == 2 and words in err and "Traceback" not in err

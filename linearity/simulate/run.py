@@ -183,7 +183,8 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
 
     def sampler(ts: np.ndarray) -> dict:
         X = sol.sol(ts).T
-        X[0] = x0
+        if ts[0] == 0.0:
+            X[0] = x0
         if abs(ts[-1] - t_end) < 1e-12:
             X[-1] = y_end
         Q, V, Z = X[:, iq], X[:, iv], X[:, iz]
