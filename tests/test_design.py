@@ -333,3 +333,50 @@ free = ["inertia"]
 def test_spec_errors_name_the_key(text, key):
     with pytest.raises(UserError, match=key.replace("[", r"\[").replace("]", r"\]").replace(".", r"\.")):
         loads_design(text)
+
+
+def test_convex_design_on_validity_boundary_matches_independent_solve(odtu):
+    """A convex design whose optimum lies on the physical-validity boundary (link 2 at its
+    thickness margin): the polished IPOPT answer is certified and equals an independent SLSQP
+    solve with the LMI written as a smallest-eigenvalue constraint."""
+    from linearity.design.validity import min_eig_margin
+    r, ix = odtu
+    text = """model = "odtu_aselsan"
+[[links]]
+link = 3
+free = ["inertia", "com"]
+com_lower = [-0.1, -0.1, -0.1]
+com_upper = [0.1, 0.1, 0.1]
+[[links]]
+link = 2
+free = ["mass", "com"]
+mass = [1, 6]
+"""
+    res = _solve(text, r, ix)
+    _check_valid(res)
+    assert res.certificate["global"]
+    assert any("link 2 physical validity" in a for a in res.active)
+    pr = res.problem
+    free = [r.param_names.index(nm) for nm in pr.names if not nm.startswith(("L", "logL"))]
+    names = [nm for nm in pr.names if not nm.startswith(("L", "logL"))]
+    assert sorted(names) == sorted(["MX2", "MY2", "MZ2", "M2", "XX3", "XY3", "XZ3", "YY3", "YZ3", "ZZ3",
+                                    "MX3", "MY3", "MZ3"])
+    pi0 = r.pi.copy()
+
+    def full(z):
+        p = pi0.copy()
+        p[free] = z
+        return p
+
+    t = pr.thickness
+    cons = [{"type": "ineq", "fun": lambda z, j=j: min_eig_margin(full(z)[10 * j:10 * j + 10], t)} for j in (1, 2)]
+    for a in range(3):  # link 3's centre-of-mass box ±0.1 m: |MX3| ≤ 0.1 M3 …
+        cons.append({"type": "ineq", "fun": lambda z, a=a: full(z)[26 + a] + 0.1 * full(z)[29]})
+        cons.append({"type": "ineq", "fun": lambda z, a=a: 0.1 * full(z)[29] - full(z)[26 + a]})
+    bounds = [(1, 6) if nm == "M2" else (None, None) for nm in names]
+    f = lambda z: le_value(ix, full(z))
+    best = min((minimize(f, pi0[free] * s, method="SLSQP", bounds=bounds, constraints=cons,
+                         options={"ftol": 1e-15, "maxiter": 1000}) for s in (1.0, 1.1)),
+               key=lambda s: s.fun)
+    assert res.le_after <= best.fun * (1 + 1e-7) + 1e-12
+    assert res.le_after == pytest.approx(best.fun, rel=1e-5)
