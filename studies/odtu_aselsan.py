@@ -98,6 +98,25 @@ def main() -> int:
     labels += [(f"C{r + 1},({i + 1},{j + 1})", ca_["C"][r][c]) for r in range(3) for c, (i, j) in enumerate(prs)]
     labels += [(f"G{i + 1}", ca_["G"][i]) for i in range(3)]
     top = sorted(labels, key=lambda t: -t[1])[:4]
+    # ---- free counterweights (4 point masses in boxes): the least added mass for LE = 0
+    cw = load_design(U.DESIGNS / "odtu_aselsan_counterweights.toml")
+    res_cw, rep_cw = U.run_design(cw, robot=robot, index=ix)
+    zero = 1e-8 * le0
+    lo, hi = 0.0, cw.total_added_mass[1]
+    hit = res_cw if res_cw.le_after <= zero else None
+    while hit is not None and hi - lo > 0.05:
+        mid = 0.5 * (lo + hi)
+        s = copy.deepcopy(cw)
+        s.total_added_mass = (0.0, mid)
+        r_, _ = U.run_design(s, robot=robot, index=ix)
+        if r_.le_after <= zero:
+            hi, hit = mid, r_
+        else:
+            lo = mid
+    cw_zero = None
+    if hit is not None:
+        cw_zero = {"budget_kg": hi, "below_kg": lo, "LE": hit.le_after,
+                   "bodies": [(b["name"], b["mass_each"], b["position"]) for b in hit.bodies()]}
     fig, ax = plt.subplots(figsize=(6, 3.6))
     ax.plot([0] + [w["budget"] for w in sweep], [le0] + [w["LE"] for w in sweep], "o-", label="sliders ≤ 5 kg each")
     ax.axhline(res_inf.le_after, color="gray", ls="--", label=f"no mass limit: {res_inf.le_after:.3g} "
@@ -116,6 +135,7 @@ def main() -> int:
                "attachment": U.design_summary(res, rep),
                "budget_sweep": sweep,
                "largest_remaining_contributions": top,
+               "free_counterweights": U.design_summary(res_cw, rep_cw) | {"LE_zero": cw_zero},
                "unlimited_sliders": U.design_summary(res_inf, rep_inf) | {"added_mass": added_inf},
                "figures": figs}
     text = "\n".join([
@@ -142,6 +162,11 @@ def main() -> int:
         f"({res_inf.reduction_pct:.2f} % reduction) with {added_inf:.4g} kg added "
         f"({'; '.join(rep_inf['active_constraints']) or 'no bound active'}): LE = 0 is out of reach for "
         "sliders on these rails, which cannot cancel the off-axis terms (MY2, MY3, XY, YZ …) of eq. 2.50",
+        "", U.design_text("free counterweights (two point masses on each of links 2, 3, in boxes, ≤ 20 kg)",
+                          res_cw, rep_cw),
+        (f"  least total added mass that makes LE = 0 (LE ≤ 1e-8·LE_before, bisection to 0.05 kg): "
+         f"{cw_zero['budget_kg']:.4g} kg (LE = {cw_zero['LE']:.2g}; {cw_zero['below_kg']:.4g} kg is not enough)"
+         if cw_zero else "  LE = 0 is not reached within the 20 kg budget"),
         f"figures: {', '.join(figs)}"])
     U.emit(args, summary, text)
     return 0
