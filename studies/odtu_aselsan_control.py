@@ -8,7 +8,8 @@
 3. Designs: the original, the fully linear design of report eq. 2.50 (built here), and any
    URDFs given with ``--designs`` (e.g. the attachment-optimised design from
    ``linearity optimize``); PI under the report's PD and under computed torque with a
-   deliberately wrong model (``--model-error``).
+   deliberately wrong model (``--model-error``), and under the same law with the best
+   constant-coefficient model ``τ = H̄ q̈_cmd + Ḡ`` (exact exactly when LE = 0).
 
 LE is the exact Linearity Index over the shipped model's joint limits, which are the
 report's LE region (θ1 ∈ [0, 2π], θ2 ∈ [−π/2, π/4], θ3 ∈ [−5π/4, π/4]).
@@ -32,7 +33,7 @@ from linearity import params as P
 from linearity.commands._common import jsonable, table
 from linearity.errors import UserError
 from linearity.models import load_robot, parse_list
-from linearity.simulate import PD, ComputedTorque, simulate
+from linearity.simulate import PD, ComputedTorque, LinearModelControl, simulate
 from linearity.simulate.output import atomic_write_text, write_csv
 from linearity.simulate.plots import plot_pi_le, plot_response
 from linearity.simulate.sweep import load_design, parse_values, sweep_designs, sweep_parameter
@@ -155,6 +156,7 @@ def run(args) -> int:
     if model_error.size == 1:
         model_error = float(model_error[0])
     ct = lambda r: ComputedTorque(r, [args.ct_kp] * 3, [args.ct_kv] * 3, model_error=model_error)
+    lin = lambda r: LinearModelControl(r, [args.ct_kp] * 3, [args.ct_kv] * 3)
     from linearity.index import LinearityIndex
     index = LinearityIndex(robot)
 
@@ -209,24 +211,27 @@ def run(args) -> int:
     le_d = lambda r: LinearityIndex(r).value(r.pi)
     res_pd = sweep_designs(designs, pd, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
     res_ct = sweep_designs(designs, ct, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
+    res_lin = sweep_designs(designs, lin, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
     drows, djson = [], []
-    for (label, d), rp, rc in zip(designs, res_pd.rows, res_ct.rows):
+    for (label, d), rp, rc, rl in zip(designs, res_pd.rows, res_ct.rows, res_lin.rows):
         cons = {nm: P.consistency_problems(p) for nm, p in zip(d.link_names, d.pi.reshape(3, 10))}
         bad = [nm for nm, pr in cons.items() if pr]
         masses = d.pi.reshape(3, 10)[:, 9]
         fe = np.degrees(np.max(np.abs(rp["final_error"]))) if rp["final_error"] else float("nan")
-        drows.append([label, rp["LE"], rp["PI"], fe, rc["PI"],
+        drows.append([label, rp["LE"], rp["PI"], fe, rc["PI"], rl["PI"],
                       "ok" if not bad else "inconsistent: " + ",".join(bad),
                       ", ".join(f"{m:.3g}" for m in masses)])
         djson.append({"design": label, "LE": rp["LE"], "PI_pd": rp["PI"], "PI_computed_torque": rc["PI"],
+                      "PI_linear_model": rl["PI"],
                       "final_error_pd_deg": np.degrees(rp["final_error"]).tolist() if rp["final_error"] else None,
                       "final_error_ct_deg": np.degrees(rc["final_error"]).tolist() if rc["final_error"] else None,
                       "limit_violations_pd": rp["limit_violations"], "masses_kg": masses.tolist(),
                       "inconsistent_links": bad, "pi": d.pi.tolist(), "error": rp["error"] or rc["error"]})
-    say(f"\ndesigns: PD as above; computed torque Kp = {args.ct_kp:g}/s², Kv = {args.ct_kv:g}/s "
-        f"with model error {model_error}")
-    say(table(["design", "LE", "PI (PD)", "max |e(T)| PD (deg)", "PI (CT, wrong model)", "consistency",
-               "m1, m2, m3 (kg)"], drows))
+    say(f"\ndesigns: PD as above; computed torque (CT) Kp = {args.ct_kp:g}/s², Kv = {args.ct_kv:g}/s "
+        f"with model error {model_error}; the same gains with the best constant model "
+        "τ = H̄ a + Ḡ (means over the LE region)")
+    say(table(["design", "LE", "PI (PD)", "max |e(T)| PD (deg)", "PI (CT, wrong model)",
+               "PI (constant model)", "consistency", "m1, m2, m3 (kg)"], drows))
     cd = res_pd.correlation
     if cd["rho"] is not None:
         say(f"designs: Spearman (LE, PI under PD) = {cd['rho']:.3f} over {cd['n']} designs")

@@ -232,3 +232,25 @@ def test_other_methods_agree_with_lsoda(odtu, method):
     assert b.solver["method"] == method
     assert b.PI == pytest.approx(a.PI, rel=1e-6)
     assert np.max(np.abs(a.q - b.q)) < 1e-6
+
+
+def test_region_means_are_exact(odtu):
+    from linearity.simulate import region_means
+    import itertools
+    H, G = region_means(odtu)
+    x, w = np.polynomial.legendre.leggauss(16)
+    fd = ForwardDynamics(odtu)
+    grids = [(0.5 * (a + b) + 0.5 * (b - a) * x, 0.5 * w) for a, b in odtu.limits()]
+    Hr, Gr, z = np.zeros((3, 3)), np.zeros(3), np.zeros(3)
+    for (q1, w1), (q2, w2), (q3, w3) in itertools.product(*[list(zip(*g)) for g in grids]):
+        q = np.array([q1, q2, q3])
+        Hr += w1 * w2 * w3 * fd.mass_matrix(q)
+        Gr += w1 * w2 * w3 * fd.inverse(q, z, z)
+    assert np.allclose(H, Hr, atol=1e-13) and np.allclose(G, Gr, atol=1e-12)
+    # the rule itself: exact for any trigonometric polynomial of degree ≤ 2
+    from linearity.simulate.dynamics import _trig_nodes
+    a, b = -0.5, 1.7
+    q, wt = _trig_nodes(a, b, 2)
+    f = lambda x: np.cos(x) * np.sin(x) + 3 * np.cos(x) ** 2 - np.sin(x)
+    F = lambda x: -0.25 * np.cos(2 * x) + 1.5 * x + 0.75 * np.sin(2 * x) + np.cos(x)
+    assert np.dot(wt, f(q)) == pytest.approx((F(b) - F(a)) / (b - a), rel=1e-13)

@@ -104,3 +104,20 @@ def test_study_runs_and_writes_files(tmp_path, capsys):
     for f in ("fig3_4_response.png", "out_dyn.csv", "fig3_5_pi_le.png", "m3_sweep.csv",
               "designs_pi_le.png", "summary.json"):
         assert (tmp_path / f).is_file(), f
+
+
+def test_linear_model_control_is_exact_only_for_the_linear_design(odtu, linear):
+    from linearity.simulate import LinearModelControl
+    kp, kv = 9.0, 1.2
+    step = np.radians([30, 45, 60])
+    wn, z = 3.0, kv / 6.0
+    wd = wn * np.sqrt(1 - z * z)
+
+    def run(robot):
+        return simulate(robot, LinearModelControl(robot, [kp] * 3, [kv] * 3), step, t_final=3.0,
+                        dt=0.05, rtol=1e-10, atol=1e-12, watch_limits=False)
+    res = run(linear)
+    e = step[None, :] * (np.exp(-z * wn * res.t) * (np.cos(wd * res.t) + z / np.sqrt(1 - z * z)
+                                                     * np.sin(wd * res.t)))[:, None]
+    assert np.max(np.abs(res.e - e)) < 1e-7
+    assert np.max(np.abs(run(odtu).e - e)) > 1e-2

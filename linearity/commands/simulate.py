@@ -26,13 +26,14 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tool-offset", metavar="X,Y,Z", default="0,0,0",
                    help="tool point in --tool-frame, m (default 0,0,0)")
     p.add_argument("--kp", metavar="K1,K2,…", required=True,
-                   help="position gains, one per joint: N·m/rad (N/m); for computed-torque 1/s²")
+                   help="position gains, one per joint: N·m/rad (N/m); 1/s² for computed-torque and linear-model")
     p.add_argument("--kv", metavar="K1,K2,…", required=True,
-                   help="rate gains, one per joint: N·m·s/rad (N·s/m); for computed-torque 1/s")
+                   help="rate gains, one per joint: N·m·s/rad (N·s/m); 1/s for computed-torque and linear-model")
     p.add_argument("--ki", metavar="K1,K2,…", help="integral gains (pid only), N·m/(rad·s)")
-    p.add_argument("--controller", default="pd", choices=("pd", "pid", "computed-torque"),
-                   help="tau = Kp e + Kv e' (pd, default), + Ki ∫e (pid), or inverse dynamics "
-                        "plus PD (computed-torque)")
+    p.add_argument("--controller", default="pd", choices=("pd", "pid", "computed-torque", "linear-model"),
+                   help="tau = Kp e + Kv e' (pd, default), + Ki ∫e (pid), inverse dynamics plus PD "
+                        "(computed-torque), or the same with the constant mean H and G over the "
+                        "joint limits (linear-model)")
     p.add_argument("--model-error", metavar="F", type=float,
                    help="computed-torque only: the controller's model has every link's inertial "
                         "parameters multiplied by 1+F (e.g. 0.2)")

@@ -7,6 +7,8 @@ Conventions (report ch. 3, METHOD.md §6): the error is ``e = q_d − q`` and it
   N·m·s/rad (N/m, N·s/m for prismatic joints); the other joints act as disturbances.
 * :class:`PID`: ``τ = Kp·e + Kv·ė + Ki·∫e dt``, Ki in N·m/(rad·s); the integral is an extra
   ODE state, integrated with the arm.
+* :class:`LinearModelControl`: the same with the best constant-coefficient model
+  ``τ = H̄(q̈_d + Kp·e + Kv·ė) + Ḡ`` (the means of H and G over the LE region).
 * :class:`ComputedTorque` (report Fig. 3.1, model-based feed-forward plus PD):
   ``τ = Ĥ(q)(q̈_d + Kp·e + Kv·ė) + Ĉ(q)q̇² + Ĝ(q)``, with ``Ĥ, Ĉ, Ĝ`` from a model that may
   be deliberately wrong; here Kp (1/s²) and Kv (1/s) are acceleration-level gains, so that
@@ -199,10 +201,37 @@ class ComputedTorque(Controller):
                 "model_error": self.model_error}
 
 
+class LinearModelControl(Controller):
+    """Model-based control with the best **constant-coefficient** model (the LE targets):
+    ``τ = H̄ (q̈_d + Kp·e + Kv·ė) + Ḡ``, with ``H̄``, ``Ḡ`` the exact means of H(q) and G(q)
+    over ``region`` (default: the joint limits, the LE region; :func:`region_means`).
+
+    This is computed torque with a *linear* model: exact when the robot's LE is 0 (report
+    eq. 2.51), and the more wrong the larger LE is — the report's argument for linear
+    designs. Gains are acceleration-level (Kp 1/s², Kv 1/s) as in :class:`ComputedTorque`."""
+
+    name = "linear-model"
+
+    def __init__(self, robot, kp, kv, region=None, model=None):
+        from .dynamics import region_means
+        super().__init__(robot.n)
+        self.kp = check_gains(kp, self.n, "kp")
+        self.kv = check_gains(kv, self.n, "kv")
+        self.H, self.G = region_means(model if model is not None else robot, region)
+
+    def torque(self, t, q, v, qd, vd, ad, z):
+        return self.H @ (ad + self.kp * (qd - q) + self.kv * (vd - v)) + self.G
+
+    def describe(self) -> dict:
+        return {"controller": self.name, "kp": self.kp.tolist(), "kv": self.kv.tolist(),
+                "H_mean": self.H.tolist(), "G_mean": self.G.tolist()}
+
+
 def make_controller(kind: str, robot, kp, kv, ki=None, model_error=None) -> Controller:
-    """Controller by name: ``pd``, ``pid`` or ``computed-torque`` (gains as for the classes)."""
+    """Controller by name: ``pd``, ``pid``, ``computed-torque`` or ``linear-model`` (gains as
+    for the classes)."""
     kind = (kind or "pd").lower()
-    if kind in ("pd", "pid") and model_error is not None:
+    if kind in ("pd", "pid", "linear-model") and model_error is not None:
         raise UserError("--model-error is only used by --controller computed-torque")
     if kind == "pd":
         if ki is not None:
@@ -216,4 +245,8 @@ def make_controller(kind: str, robot, kp, kv, ki=None, model_error=None) -> Cont
         if ki is not None:
             raise UserError("--ki is only used by --controller pid")
         return ComputedTorque(robot, kp, kv, model_error=model_error)
-    raise UserError(f"unknown controller '{kind}'; choose pd, pid or computed-torque")
+    if kind == "linear-model":
+        if ki is not None:
+            raise UserError("--ki is only used by --controller pid")
+        return LinearModelControl(robot, kp, kv)
+    raise UserError(f"unknown controller '{kind}'; choose pd, pid, computed-torque or linear-model")
