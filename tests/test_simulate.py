@@ -122,7 +122,7 @@ def test_pi_integrated_with_state_matches_fine_sampling_and_closed_form(tmp_path
     robot = load_robot(pendulum_urdf(tmp_path)).with_gravity([0, 0, 0])
     kp, kv, step = 4.0, 0.2, 0.5
     res = simulate(robot, PD([kp], [kv]), [step], t_final=40.0, rtol=1e-10, atol=1e-12)
-    fine = res.resample(1e-4)
+    fine = res.resample(1e-3)
     from scipy.integrate import simpson
     sampled = simpson(fine.e[:, 0] ** 2, x=fine.t)
     assert res.PI == pytest.approx(sampled, rel=1e-7)
