@@ -49,6 +49,14 @@ def cos_sin(angle) -> tuple[se.Basic, se.Basic]:
     return num(math.cos(a)), num(math.sin(a))
 
 
+def _is_num(v) -> bool:
+    try:
+        float(v)
+        return True
+    except (TypeError, ValueError, RuntimeError):
+        return False
+
+
 def twist_name(n: int, i: int) -> str:
     h = n + 1 if i == 1 else i - 1
     return f"{h}{i}" if max(h, i) < 10 else f"{h}_{i}"
@@ -109,28 +117,31 @@ def make_chain(table: DHTable, symbolic_kinematics: bool = False, symbolic_inert
         return syms[name]
 
     ca, sa, a, S, ct, st = [None], [None], [None], [None], [None], [None]
+
+    def symbolic(v) -> bool:
+        return symbolic_kinematics or not _is_num(v)
     for i, j in enumerate(table.joints, start=1):
         tn = twist_name(n, i)
-        if symbolic_kinematics:
+        sn = f"S{i}{i}" if i < 10 else f"S{i}_{i}"
+        if symbolic(j.alpha):
             ca.append(sym(f"C_AL{tn}"))
             sa.append(sym(f"S_AL{tn}"))
-            a.append(sym(f"A{tn}"))
         else:
-            c, s = cos_sin(j.alpha)
+            c, s_ = cos_sin(float(j.alpha))
             ca.append(c)
-            sa.append(s)
-            a.append(num(j.a) if not isinstance(j.a, se.Basic) else j.a)
+            sa.append(s_)
+        a.append(sym(f"A{tn}") if symbolic(j.a) else num(float(j.a)))
         if j.kind == "prismatic":
-            S.append(sym(f"S{i}{i}" if i < 10 else f"S{i}_{i}"))
-            if symbolic_kinematics:
+            S.append(sym(sn))
+            if symbolic(j.theta):
                 ct.append(sym(f"C_T{i}"))
                 st.append(sym(f"S_T{i}"))
             else:
-                c, s = cos_sin(j.theta)
+                c, s_ = cos_sin(float(j.theta))
                 ct.append(c)
-                st.append(s)
+                st.append(s_)
         else:
-            S.append(sym(f"S{i}{i}" if i < 10 else f"S{i}_{i}") if symbolic_kinematics else num(j.S))
+            S.append(sym(sn) if symbolic(j.S) else num(float(j.S)))
             ct.append(sym(f"C_T{i}"))
             st.append(sym(f"S_T{i}"))
     if pi_symbols is not None:

@@ -210,7 +210,42 @@ class LDAlgebra:
         """``{symbol: expansion}`` of every LD symbol registered so far."""
         return {s: self.expansion(s) for s in list(self.info)}
 
-    def full(self, e):
-        """Substitute every LD symbol by its expansion and multiply out (level ``full``)."""
+    def full(self, e, reduce: bool = True):
+        """Substitute every LD symbol by its expansion and multiply out (level ``full``);
+        with ``reduce``, ``sin² → 1 − cos²`` as in the report's REDUCE listings."""
         sub = {s: self.expansion(s) for s in e.free_symbols if s in self.info}
-        return se.expand(e.xreplace(sub)) if sub else se.expand(e)
+        out = se.expand(e.xreplace(sub)) if sub else se.expand(e)
+        return self.reduce_sin2(out) if reduce else out
+
+    def trig_pairs(self):
+        """(cos, sin) symbol pairs of the joint angles and of the symbolic twists."""
+        ch = self.ch
+        out = []
+        for i in range(1, ch.n + 1):
+            for c, s in ((ch.ct[i], ch.st[i]), (ch.ca[i], ch.sa[i])):
+                if isinstance(c, se.Symbol) and isinstance(s, se.Symbol):
+                    out.append((c, s))
+        return out
+
+    def reduce_sin2(self, e):
+        """Rewrite every ``s**k`` (k ≥ 2) as ``s**(k mod 2) (1 − c²)**(k div 2)`` and expand."""
+        pairs = {s: c for c, s in self.trig_pairs()}
+        if not pairs or e == 0:
+            return e
+        terms = e.args if isinstance(e, se.Add) else (e,)
+        out, changed = [], False
+        for t in terms:
+            pw = t.as_powers_dict()
+            hit = [s for s in pairs if pw.get(s, 0) >= 2]
+            if not hit:
+                out.append(t)
+                continue
+            changed = True
+            rest = _ONE
+            for b, k in pw.items():
+                if b in pairs and k >= 2:
+                    rest = rest * b ** (k % 2) * (1 - pairs[b] ** 2) ** (k // 2)
+                else:
+                    rest = rest * b ** k
+            out.append(rest)
+        return se.expand(se.Add(*out)) if changed else e

@@ -325,3 +325,48 @@ def param_map(table: DHTable) -> np.ndarray:
     for j in range(n):
         K[10 * j:10 * j + 10, 10 * j:10 * j + 10] = transform_matrix(*lfj[j])
     return K
+
+
+def load_dh_table(path: str) -> DHTable:
+    """A DH table from a TOML or JSON file (the report's own input form).
+
+    ``[[joint]]`` entries (TOML) or a ``"joints"`` list (JSON) with ``type`` (revolute |
+    prismatic), ``alpha`` (rad, twist from the previous axis), ``a`` (m), ``S`` (m), ``theta``
+    (rad).  A value is a number, an expression in pi (``"-pi/2"``), or ``"sym"`` / any other
+    name to keep it symbolic.  Optional ``name``."""
+    import json
+    import os
+    from ..models import parse_number
+    if not os.path.isfile(path):
+        raise DHError(f"DH table file not found: {path}")
+    try:
+        if path.endswith(".json"):
+            with open(path, encoding="utf-8") as f:
+                data = json.load(f)
+        else:
+            import tomllib
+            with open(path, "rb") as f:
+                data = tomllib.load(f)
+    except (OSError, ValueError) as e:
+        raise DHError(f"cannot read DH table {path}: {e}") from None
+    rows = data.get("joints", data.get("joint"))
+    if not isinstance(rows, list) or not rows:
+        raise DHError(f"DH table {path} has no joints: give [[joint]] entries (TOML) or a "
+                      "\"joints\" list (JSON) with type, alpha, a, S, theta")
+    joints = []
+    for k, r in enumerate(rows, start=1):
+        kind = str(r.get("type", "revolute")).lower()
+        if kind not in ("revolute", "prismatic"):
+            raise DHError(f"DH table {path}, joint {k}: type must be revolute or prismatic, not {kind!r}")
+        vals = {}
+        for key in ("alpha", "a", "S", "theta"):
+            v = r.get(key, 0.0)
+            if isinstance(v, (int, float)):
+                vals[key] = float(v)
+            else:
+                try:
+                    vals[key] = parse_number(str(v), f"joint {k} {key}")
+                except UserError:
+                    vals[key] = "sym"
+        joints.append(DHJoint(kind, **vals))
+    return DHTable(joints, name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])))

@@ -160,3 +160,19 @@ def robot_grouped_set(robot) -> list[GroupedParam]:
     kinematics), for ``linearity baseparams``."""
     from .dh import table_from_robot
     return grouped_set(table_from_robot(robot))
+
+
+def grouping_lines(robot) -> list[str]:
+    """Printable symbolic grouped set of a robot (for ``linearity baseparams``): one
+    ``NAME = combination`` line per grouped parameter that appears, then the ones that do
+    not.  Parameters are those of the DH frames ``B_j`` (= the joint frames for the shipped
+    models built in modified DH)."""
+    params = robot_grouped_set(robot)
+    shown = [p for p in params if p.appears]
+    absent = [p.name for p in params if not p.appears]
+    lines = [f"symbolic Gautier-Khalil grouping (eq. 2.18-2.19, DH frames): {len(shown)} grouped "
+             f"parameters appear"]
+    lines += ["  " + p.text() for p in shown]
+    if absent:
+        lines.append("  grouped but never appearing: " + ", ".join(absent))
+    return lines
