@@ -248,7 +248,8 @@ def run(args) -> int:
         "attachment": attachment,
         "computed_torque": {"kp": args.ct_kp, "kv": args.ct_kv, "model_error": model_error},
         "model_notes": notes,
-        "files": sorted(str(p) for p in out.iterdir() if not p.name.startswith(".")),
+        "files": sorted({str(p) for p in out.iterdir() if not p.name.startswith(".")}
+                        | {str(out / "summary.json")}),
     }
     atomic_write_text(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
     if args.json:
