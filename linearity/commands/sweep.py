@@ -22,7 +22,7 @@ def add_parser(sub) -> None:
     p.add_argument("--rule", default="scale", choices=("scale", "com-inertia"),
                    help="how a mass change moves the inertia: scale the whole link (default) or "
                         "keep the CoM inertia")
-    p.add_argument("--designs", nargs="+", metavar="URDF",
+    p.add_argument("--designs", nargs="+", metavar="FILE",
                    help="instead of --param: simulate these designs: URDFs with MODEL's joints, or JSON "
                         "π vectors (a list, {\"pi\": …}, or a `linearity optimize --json` report)")
     add_control_args(p)
