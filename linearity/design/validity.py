@@ -8,23 +8,35 @@ imposes physical consistency through the pseudo-inertia (Wensing, Kim & Slotine 
 
     J(π_j) = [[½tr(I_O)·1 − I_O, h], [hᵀ, m]]  ⪰  0,
 
-which holds exactly when some non-negative mass distribution has these parameters.  IPOPT
-needs smooth constraints, so the LMI is written with an auxiliary lower-triangular factor:
+which holds exactly when some non-negative mass distribution has these parameters.
+IPOPT needs smooth constraints, so the LMI is written with an auxiliary lower-triangular factor:
 
-    J(π_j) − m·t²·diag(1, 1, 1, 0) = L Lᵀ,   L lower-triangular, L_kk ≥ 0   (10 equations).
+    J(π_j) − m·t²·diag(1, 1, 1, 0) = L Lᵀ,   L lower-triangular   (10 equations),
 
-Every PSD matrix has such a Cholesky factor (with non-negative diagonal), so this is an
-exact, smooth description of the set, and a design at which it holds is physically
-consistent by construction.  The margin ``t`` (default 1 mm) asks the link to have an r.m.s.
-thickness of at least ``t`` about its centre of mass in every direction; it keeps the
-inertia about the centre of mass strictly positive definite (no rods or point links, which
-Pinocchio's and :mod:`linearity.params`' checks would flag) while being negligible next to
-real link inertias.  Compared with the log-Cholesky parametrisation (π as a function of an
-unconstrained L, Rucker & Wensing 2022), this keeps LE quadratic and the mass, centre-of-mass
-and inertia bounds *linear* in the variables, and it gives a convex-problem certificate: at a
-KKT point the multipliers of the 10 equations form a 4×4 matrix Z, and ``Z ⪰ 0`` (with
-``Z·J = 0``) proves the KKT conditions of the convex problem min LE s.t. J ⪰ 0, i.e. global
-optimality, whenever π is affine in the variables (:func:`dual_certificate`).
+with the diagonal of L written as ``L_kk = exp(θ_k)`` (log-Cholesky, Rucker & Wensing 2022).
+The margin ``t`` (default 1 mm) asks the link to have an r.m.s. thickness of at least ``t``
+about its centre of mass in every direction; it keeps the inertia about the centre of mass
+strictly positive definite (no rods or point links, which Pinocchio's and
+:mod:`linearity.params`' checks would flag) while being negligible next to real link inertias.
+
+Why this choice:
+
+* π stays the variable, so LE stays the quadratic πᵀQπ + 2bᵀπ + c of the variables and the
+  mass, centre-of-mass (``MX − lo·M ≥ 0``) and inertia bounds stay *linear*; π is affine in
+  the variables when no position is free, so the problem is convex in π.
+* With ``L_kk = exp(θ_k)`` the map θ ↦ L Lᵀ is a diffeomorphism onto the open PD cone, so the
+  lifted problem has no spurious stationary points: a KKT point of it is a KKT point of the
+  convex problem ``min LE s.t. J ⪰ margin``.  (The plain Cholesky lifting with ``L_kk ≥ 0``
+  has saddle points where a column of L vanishes — on the planar 3R design IPOPT stopped at
+  such a point (LE ≈ 31 instead of 0, certificate failed) or ended in a failed restoration.)
+* The open cone cannot hold a solution that lies *on* the boundary (a link exactly at its
+  thickness margin); such solutions are polished from the log-Cholesky answer with
+  ``L_kk ≥ 0`` bounds (warm start near the optimum), and the multipliers of the 10 equations
+  then form a 4×4 matrix Z; ``Z ⪰ 0`` (with ``Z·J = 0``) certifies the KKT conditions of the
+  convex problem, i.e. global optimality, whenever π is affine in the variables
+  (:func:`dual_certificate`).
+
+A design at which the equations hold is physically consistent by construction.
 
 Bolt-on bodies of positive mass are consistent by construction, and a sum of consistent
 bodies is consistent, so a link that only receives bodies needs no constraint when its own
