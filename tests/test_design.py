@@ -380,3 +380,11 @@ mass = [1, 6]
                key=lambda s: s.fun)
     assert res.le_after <= best.fun * (1 + 1e-7) + 1e-12
     assert res.le_after == pytest.approx(best.fun, rel=1e-5)
+
+
+def test_optimize_entry_point_runs_a_design_file():
+    from pathlib import Path
+
+    from linearity.design import optimize
+    res = optimize(Path(__file__).resolve().parent.parent / "studies" / "designs" / "planar_3r_free.toml")
+    assert res.le_after < 1e-9 * res.le_before and res.certificate["global"]
