@@ -35,6 +35,7 @@ class _nullctx:
 
 
 def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
+    """τ, H, G of the engine's CasADi functions, and of its exact coefficients, vs Pinocchio."""
     robot = dyn.robot
     m, d = robot.model, robot.model.createData()
     lo = np.where(np.isfinite(robot.lower), robot.lower, -3)
@@ -70,14 +71,14 @@ def test_tau_matches_rnea_on_models(name, engine):
 @given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 4))
 def test_tau_matches_rnea_on_random_chains(engine, seed, n):
     robot = random_chain(seed, n, prismatic_prob=0.35)
-    check_against_pinocchio(build_dynamics(robot, engine), np.random.default_rng(seed))
+    check_against_pinocchio(build_dynamics(robot, engine, coefficients_from="self"), np.random.default_rng(seed))
 
 
 @pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")
 @pytest.mark.parametrize("name", ["odtu_aselsan", "ur5"])
 def test_engines_give_the_same_coefficients(name):
     a = dyn_for(name, "regressor").coefficients
-    b = dyn_for(name, "casadi").coefficients
+    b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self").coefficients
     for key in a.H:
         ea, eb = a.H[key], b.H[key]
         scale = max([np.abs(x.coef).max() for x in ea.values()] + [1e-12])

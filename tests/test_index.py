@@ -32,8 +32,9 @@ def test_exact_le_agrees_with_monte_carlo_on_random_chains(seed, n):
     robot = random_chain(seed, n, prismatic_prob=0.4)
     li = LinearityIndex(robot, engine="regressor")
     mc, se = monte_carlo(robot, 6000, seed=seed)
-    # the MC estimator of a variance is biased by O(1/n); both are far below 5 standard errors
-    assert abs(li.value() - mc) <= 5 * se + 1e-9 * li.value()
+    # the MC estimator of a variance is biased by O(1/n), far below 5 standard errors; when the
+    # index is exactly 0 (e.g. one joint whose axis is vertical) both are rounding, ~1e-30
+    assert abs(li.value() - mc) <= 5 * se + 1e-9 * li.value() + 1e-20
 
 
 def _quadrature_le(robot, region, weights, h_target, c_target, g_target, nodes=24):

@@ -34,31 +34,58 @@ def default_engine() -> str:
 class Dynamics:
     """H, C, G of one robot from one engine (see the module docstring)."""
 
-    def __init__(self, robot, engine: str = "auto", progress=None):
+    def __init__(self, robot, engine: str = "auto", progress=None, coefficients_from: str = "auto"):
         engine = default_engine() if engine in (None, "auto") else engine
         if engine not in ENGINES:
             raise UserError(f"unknown engine '{engine}'; choose one of {', '.join(ENGINES)}")
+        if coefficients_from not in ("auto", "pinocchio", "self"):
+            raise UserError("coefficients_from must be auto, pinocchio or self")
+        if engine == "casadi":
+            from .casadi_engine import casadi_functions  # fails early, with a clear error, without cpin
         self.robot = robot
         self.engine = engine
         self.n = robot.n
         self.pairs = pairs(self.n)
         self._progress = progress
-        if engine == "casadi":
+        #: where the exact coefficients come from: Pinocchio's numeric Jacobians (fast) or this
+        #: engine's own CasADi functions (``self``; the default for ``ld``, whose LE must come
+        #: from its own expressions).  Both give the same numbers (tested).
+        if engine == "regressor" or coefficients_from == "auto":
+            coefficients_from = "self" if engine == "ld" else "pinocchio"
+        self.coefficients_from = coefficients_from
+
+    @cached_property
+    def _functions(self):
+        if self.engine == "casadi":
             from .casadi_engine import casadi_functions
-            self.H_fun, self.C_fun, self.G_fun = casadi_functions(robot)
-        elif engine == "regressor":
+            return casadi_functions(self.robot)
+        if self.engine == "regressor":
             from .regressor_engine import regressor_functions
-            self.H_fun, self.C_fun, self.G_fun = regressor_functions(robot, self.coefficients)
-        else:
-            from ..ld.engine import LDDynamics
-            ld = LDDynamics(robot)
-            self.H_fun, self.C_fun, self.G_fun = ld.H_fun, ld.C_fun, ld.G_fun
+            return regressor_functions(self.robot, self.coefficients)
+        from ..ld.engine import LDDynamics
+        ld = LDDynamics(self.robot)
+        return ld.H_fun, ld.C_fun, ld.G_fun
+
+    @property
+    def H_fun(self):
+        """CasADi ``H(q[N], pi[10N]) -> N×N``."""
+        return self._functions[0]
+
+    @property
+    def C_fun(self):
+        """CasADi ``C(q[N], pi[10N]) -> N × N(N+1)/2`` (report layout, :attr:`pairs` order)."""
+        return self._functions[1]
+
+    @property
+    def G_fun(self):
+        """CasADi ``G(q[N], pi[10N], g[3]) -> N`` (gravity and springs)."""
+        return self._functions[2]
 
     @cached_property
     def coefficients(self) -> DynamicsCoefficients:
-        """Exact raw-basis coefficients, sampled from this engine."""
+        """Exact raw-basis coefficients (see :attr:`coefficients_from`)."""
         from .samplers import CasadiSampler, PinocchioSampler
-        if self.engine == "regressor":
+        if self.coefficients_from == "pinocchio":
             sampler = PinocchioSampler(self.robot)
         else:
             spring_fun = None
@@ -99,9 +126,9 @@ class Dynamics:
         return self.H(q, pi) @ qdd + self.C(q, pi) @ qd_products(qd) + self.G(q, pi, g)
 
 
-def build_dynamics(robot, engine: str = "auto", progress=None) -> Dynamics:
+def build_dynamics(robot, engine: str = "auto", progress=None, coefficients_from: str = "auto") -> Dynamics:
     """The equations of motion of ``robot`` from ``engine`` (``auto`` = :func:`default_engine`)."""
-    return Dynamics(robot, engine, progress)
+    return Dynamics(robot, engine, progress, coefficients_from)
 
 
 __all__ = ["Dynamics", "build_dynamics", "default_engine", "ENGINES", "pairs", "qd_products",

@@ -1,0 +1,98 @@
+"""Benchmarks for the symbolic dynamics (issue 2) and the exact Linearity Index (issue 3).
+
+Prints, for the 7-DOF Panda arm (fingers locked):
+* the time to build H, C, G (each engine), and one evaluation of the CasADi H function next
+  to ``pin.crba``;
+* the time to build Q over the joint limits from a loaded robot (coefficients included);
+  target ≤ 5 s;
+* one LE-plus-gradient evaluation; target ≤ 50 µs;
+* the Monte-Carlo error reached in the same time as the exact build.
+
+Run: ``python benchmarks/dynamics_index.py [--json]``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import timeit
+import warnings
+
+import numpy as np
+
+warnings.filterwarnings("ignore")
+
+import linearity as L  # noqa: E402
+from linearity._pin import HAVE_CPIN, pin  # noqa: E402
+from linearity.dynamics import build_dynamics  # noqa: E402
+from linearity.index import LinearityIndex, monte_carlo  # noqa: E402
+
+
+def per_call(fn, min_time=0.5) -> float:
+    n, t = 1, 0.0
+    while t < min_time:
+        n *= 4
+        t = timeit.timeit(fn, number=n)
+    return min(timeit.repeat(fn, number=n, repeat=3)) / n
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--model", default="panda")
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    robot = L.load_robot(args.model)
+    out: dict = {"model": robot.name, "n": robot.n}
+    q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
+    m, d = robot.model, robot.model.createData()
+    out["pin_crba_us"] = per_call(lambda: pin.crba(m, d, q)) * 1e6
+    engines = ["regressor"] + (["casadi"] if HAVE_CPIN else [])
+    for eng in engines:
+        t0 = time.perf_counter()
+        dyn = build_dynamics(robot, eng)
+        dyn.H_fun, dyn.C_fun, dyn.G_fun  # built lazily: force them
+        t_build = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        build_dynamics(robot, eng, coefficients_from="self").coefficients
+        t_coef = time.perf_counter() - t0
+        Hf = dyn.H_fun
+        pi = robot.pi
+        out[eng] = {"build_HCG_s": t_build, "coefficients_from_own_functions_s": t_coef,
+                    "H_eval_us": per_call(lambda: Hf(q, pi)) * 1e6}
+        t0 = time.perf_counter()
+        li = LinearityIndex(robot, dynamics=build_dynamics(robot, eng))
+        out[eng]["build_Q_from_robot_s"] = time.perf_counter() - t0
+        out[eng]["LE"] = li.value()
+    f = li.function()
+    pi = robot.pi
+    out["LE_grad_eval_us"] = per_call(lambda: f(pi)) * 1e6
+    t_budget = out[engines[0]]["build_Q_from_robot_s"]
+    # Monte Carlo in the same time: calibrate the sample rate, then run that many samples
+    t0 = time.perf_counter()
+    monte_carlo(robot, 200, seed=1)
+    rate = 200 / (time.perf_counter() - t0)
+    n_mc = max(200, int(rate * t_budget))
+    mc, se = monte_carlo(robot, n_mc, seed=2)
+    out["monte_carlo"] = {"samples": n_mc, "estimate": mc, "standard_error": se,
+                          "relative_error": abs(mc - out[engines[0]]["LE"]) / out[engines[0]]["LE"],
+                          "relative_standard_error": se / mc}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return
+    print(f"{robot.name}: {robot.n} joints")
+    print(f"pin.crba                      {out['pin_crba_us']:10.2f} µs")
+    for eng in engines:
+        e = out[eng]
+        print(f"[{eng}] build H, C, G           {e['build_HCG_s']:10.3f} s   (exact coefficients sampled "
+              f"from its own functions: {e['coefficients_from_own_functions_s']:.3f} s)")
+        print(f"[{eng}] one H_fun evaluation     {e['H_eval_us']:10.2f} µs")
+        print(f"[{eng}] build Q from the robot   {e['build_Q_from_robot_s']:10.3f} s   (target ≤ 5 s)   LE = {e['LE']:.10g}")
+    print(f"LE + gradient evaluation      {out['LE_grad_eval_us']:10.2f} µs   (target ≤ 50 µs)")
+    mcd = out["monte_carlo"]
+    print(f"Monte Carlo in the same {t_budget:.2f} s: {mcd['samples']} samples, relative standard error "
+          f"{mcd['relative_standard_error']:.2e} (actual error {mcd['relative_error']:.2e}); the exact "
+          f"index has rounding error only")
+
+
+if __name__ == "__main__":
+    main()
