@@ -119,7 +119,7 @@ def main() -> int:
                    "bodies": [(b["name"], b["mass_each"], b["position"]) for b in hit.bodies()]}
     fig, ax = plt.subplots(figsize=(6, 3.6))
     ax.plot([0] + [w["budget"] for w in sweep], [le0] + [w["LE"] for w in sweep], "o-", label="sliders ≤ 5 kg each")
-    ax.axhline(res_inf.le_after, color="gray", ls="--", label=f"no mass limit: {res_inf.le_after:.3g} "
+    ax.axhline(res_inf.le_after, color="gray", ls="--", label=f"sliders ≤ 50 kg each, no budget: {res_inf.le_after:.3g} "
                                                              f"at {added_inf:.3g} kg")
     ax.set_xlabel("total added mass budget (kg)")
     ax.set_ylabel("LE")
