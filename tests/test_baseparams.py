@@ -252,3 +252,26 @@ def test_cli_text(capsys):
 def test_cli_bad_input(capsys):
     assert main(["baseparams", "ur5", "--samples", "0"]) == 2
     assert "samples" in capsys.readouterr().err
+
+
+def test_numeric_set_equals_symbolic_grouping_on_planar_3r():
+    """Where the symbolic Gautier-Khalil set (linearity.ld.grouping) is already minimal — the
+    shipped planar 3R, built in modified DH, all axes parallel — the numeric set is the same."""
+    grouping = pytest.importorskip("linearity.ld.grouping")
+    import sympy as sp
+    robot = load_robot("planar_3r")
+    bp = base_parameters(robot)
+    sym = {p.name: p for p in grouping.robot_grouped_set(robot) if p.appears}
+    assert set(sym) == set(bp.names)
+    for name, comb in bp.combinations.items():
+        e = sp.expand(sp.sympify(str(sym[name].expr)))
+        coeffs = {str(s): float(e.coeff(s)) for s in e.free_symbols}
+        assert coeffs == pytest.approx(comb, rel=1e-12)
+
+
+def test_cli_prints_symbolic_grouping_unless_numeric_only(capsys):
+    pytest.importorskip("linearity.ld.grouping")
+    assert main(["baseparams", "planar_3r"]) == 0
+    assert "symbolic Gautier-Khalil" in capsys.readouterr().out
+    assert main(["baseparams", "planar_3r", "--numeric-only"]) == 0
+    assert "symbolic" not in capsys.readouterr().out.split("absent:")[1]

@@ -23,25 +23,29 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
     p.add_argument("--rtol", type=float, default=1e-9,
                    help="relative singular-value tolerance of the rank decision (default 1e-9)")
+    p.add_argument("--numeric-only", action="store_true",
+                   help="skip the symbolic Gautier-Khalil grouping (printed after the numeric set)")
     p.set_defaults(func=run)
 
 
-def _symbolic(robot) -> list[str] | None:
-    """Lines of the symbolic Gautier-Khalil grouped set, when ``linearity.ld.grouping`` exists."""
+def _symbolic(robot) -> list[str]:
+    """Lines of the symbolic Gautier-Khalil grouped set (``linearity.ld.grouping``), or one
+    line saying why there are none."""
     try:
-        from ..ld import grouping  # noqa: F401
+        from ..ld import grouping
     except ImportError:
-        return None
-    fn = getattr(grouping, "grouping_lines", None) or getattr(grouping, "grouped_text", None)
+        return ["(symbolic grouping not available: linearity.ld is not installed)"]
+    fn = getattr(grouping, "grouping_lines", None)
     if fn is None:
-        return None
+        return ["(symbolic grouping not available in this version of linearity.ld)"]
     try:
         out = fn(robot)
-    except UserError:
-        return None
-    if isinstance(out, str):
-        return out.splitlines()
-    return [str(x) for x in out]
+    except UserError as e:
+        return [f"(no symbolic grouping: {e})"]
+    lines = out.splitlines() if isinstance(out, str) else [str(x) for x in out]
+    return lines + ["  (symbolic: kinematics numeric, gravity of any direction and parameters in "
+                    "the DH frames, so near the base and for URDFs not built in modified DH the "
+                    "counts and names can differ from the numeric set above)"]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     bp = base_parameters(robot, n_samples=args.samples, seed=args.seed, rtol=args.rtol)
     data = {"model": robot.name, **bp.to_dict()}
-    symbolic = None if args.json else _symbolic(robot)
+    symbolic = None if (args.json or args.numeric_only) else _symbolic(robot)
 
     def text() -> str:
         lines = [f"{robot.name}: {bp.rank} of {bp.n_full} parameters are base parameters "
@@ -62,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         lines += bp.text()
         lines += ["", "absent: " + (", ".join(bp.absent) if bp.absent else "none")]
         if symbolic:
-            lines += ["", "symbolic grouping (Gautier-Khalil):"] + ["  " + s for s in symbolic]
+            lines += [""] + symbolic
         return "\n".join(lines)
 
     return emit(args, data, text)
