@@ -332,3 +332,22 @@ def test_dynamics_G_includes_spring_force(ur5, engine):
     d0, d1 = dynamics.build_dynamics(ur5, engine), dynamics.build_dynamics(r, engine)
     for q in np.random.default_rng(4).uniform(-3, 3, (3, ur5.n)):
         assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)
+
+
+def test_ld_engine_G_includes_spring_force():
+    """The native LD derivation (springs moved into DH frames) agrees with spring_force,
+    zero and non-zero free length."""
+    import copy
+    import warnings
+    dynamics = pytest.importorskip("linearity.dynamics")
+    pytest.importorskip("linearity.ld.engine")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # ODTU link 1 is published physically inconsistent
+        robot = load_robot("odtu_aselsan")
+    r = copy.copy(robot)
+    r.springs = [Spring(1, [0.1, 0.1, 0.2], [0.05, 0.0, 0.1], 40.0),
+                 Spring(2, [0, 0.1, 0.05], [0.2, 0, 0.1], 150.0),
+                 Spring(3, [0.05, 0, 0], [0, 0.1, 0], 80.0, 0.05)]
+    d0, d1 = dynamics.build_dynamics(robot, "ld"), dynamics.build_dynamics(r, "ld")
+    for q in np.random.default_rng(6).uniform(-3, 3, (3, robot.n)):
+        assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)
