@@ -351,3 +351,33 @@ def test_ld_engine_G_includes_spring_force():
     d0, d1 = dynamics.build_dynamics(robot, "ld"), dynamics.build_dynamics(r, "ld")
     for q in np.random.default_rng(6).uniform(-3, 3, (3, robot.n)):
         assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)
+
+
+def test_exact_linearity_index_with_spring_matches_quadrature():
+    """1-DOF pendulum (H constant, C = 0) with gravity and a zero-length spring:
+    LE = (1/V)∫(G − G_av)² dq over the region, with G = G_gravity + G_spring (METHOD.md §5)."""
+    index = pytest.importorskip("linearity.index")
+    from scipy.integrate import simpson
+    robot = pendulum(axis="y", length=0.4)
+    robot.springs = [Spring(1, [0.1, 0.0, 0.3], [0.35, 0.0, 0.05], 60.0)]
+    lo, hi = -1.0, 2.0
+    le = index.LinearityIndex(robot, region=[[lo, hi]])
+    qs = np.linspace(lo, hi, 4001)
+    data = robot.model.createData()
+    G = np.array([pin.computeGeneralizedGravity(robot.model, data, np.array([q]))[0]
+                  + spring_force(robot, None, [q])[0] for q in qs])
+    mean = simpson(G, x=qs) / (hi - lo)
+    expect = simpson((G - mean) ** 2, x=qs) / (hi - lo)
+    assert le.value() == pytest.approx(expect, rel=1e-9)
+    # the spring makes b and c of LE = πᵀQπ + 2bᵀπ + c non-zero
+    assert le.c > 0 and np.abs(le.b).max() > 0
+    pi = robot.pi
+    assert pi @ le.Q @ pi + 2 * le.b @ pi + le.c == pytest.approx(le.value(), rel=1e-10)
+
+
+def test_exact_linearity_index_refuses_free_length():
+    index = pytest.importorskip("linearity.index")
+    robot = pendulum()
+    robot.springs = [Spring(1, [0.0, 0.4, 0.0], [0.3, 0.0, 0.0], 100.0, 0.2)]
+    with pytest.raises(UserError, match="free length"):
+        index.LinearityIndex(robot, region=[[0.0, 1.0]])
