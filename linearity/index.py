@@ -143,10 +143,8 @@ class LinearityIndex:
             if val not in allowed:
                 raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
         if getattr(robot, "springs", None):
-            from .springs import is_polynomial
-            if not is_polynomial(robot.springs):
-                raise UserError("a spring with non-zero free length makes G non-polynomial, so the exact "
-                                "Linearity Index does not exist; use free length 0 (as the report requires)")
+            from .springs import require_polynomial
+            require_polynomial(robot.springs, "the exact Linearity Index")
         self.robot = robot
         self.n = n = robot.n
         self.region = check_region(robot, region)

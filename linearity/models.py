@@ -317,7 +317,8 @@ def from_pinocchio(model: "pin.Model", name: str = "model", source: str = "", ur
     for k in range(n):
         if cont[k]:
             lower[k], upper[k] = -math.pi, math.pi
-        if not (np.isfinite(lower[k]) and np.isfinite(upper[k]) and upper[k] > lower[k]):
+        unbounded = not (abs(lower[k]) < 1e300 and abs(upper[k]) < 1e300)  # Pinocchio's default ±max
+        if unbounded or not upper[k] > lower[k]:
             if types[k] == "revolute":
                 lower[k], upper[k] = -math.pi, math.pi
             else:

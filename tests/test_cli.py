@@ -98,3 +98,17 @@ def test_bad_urdfs_are_named(capsys, tmp_path, body, needle):
     f.write_text(body)
     rc, out, err = run(capsys, "info", str(f))
     assert rc == 2 and needle in err and len(err.strip().splitlines()) == 1
+
+
+def test_springs_option_changes_G_and_LE(capsys, tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text("[[spring]]\nlink = 2\npoint_prev = [0.1, 0.0, 0.0]\npoint = [0.15, 0.0, 0.0]\n"
+                 "stiffness = 200.0\nfree_length = 0.0\n")
+    rc, out, _ = run(capsys, "index", "odtu_aselsan", "--json")
+    le0 = json.loads(out)["LE"]
+    rc, out, err = run(capsys, "index", "odtu_aselsan", "--springs", str(f), "--json")
+    assert rc == 0, err
+    assert json.loads(out)["LE"] < le0                    # this spring partly balances link 2
+    f.write_text(f.read_text().replace("free_length = 0.0", "free_length = 0.05"))
+    rc, out, err = run(capsys, "index", "odtu_aselsan", "--springs", str(f))
+    assert rc == 2 and "free_length = 0" in err

@@ -25,6 +25,9 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
     if gravity:
         p.add_argument("--gravity", metavar="GX,GY,GZ",
                        help="gravity vector in the base frame, m/s² (default 0,0,-9.81)")
+    p.add_argument("--springs", metavar="FILE",
+                   help="TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
+                        "linear springs between adjacent links, added to G")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -35,7 +38,11 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     g = None
     if getattr(args, "gravity", None):
         g = parse_list(args.gravity, "--gravity", 3)
-    return load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g)
+    robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g)
+    if getattr(args, "springs", None):
+        from ..springs import check_springs, load_springs
+        robot.springs = check_springs(robot, load_springs(args.springs))
+    return robot
 
 
 def jsonable(x: Any) -> Any:
