@@ -1,32 +1,9 @@
 """Figures of the index (matplotlib, Agg backend; files written completely or not at all)."""
 from __future__ import annotations
 
-import os
-import tempfile
-from pathlib import Path
-
 import numpy as np
 
-
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def save_figure(fig, path: str | os.PathLike) -> None:
-    """Write ``fig`` to ``path`` atomically (temp file in the same folder, then rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", suffix=path.suffix or ".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=130, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+from .files import pyplot as _pyplot, save_figure
 
 
 def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "") -> None:
@@ -42,8 +19,11 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
     fig, axes = plt.subplots(1, 3, figsize=(3 + 0.45 * (n + C.shape[1] + 1), 3 + 0.3 * n),
                              gridspec_kw={"width_ratios": [n, C.shape[1], 1.2]})
     pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    cmap = plt.get_cmap("viridis").copy()
+    cmap.set_bad("#dddddd")  # entries that contribute exactly nothing
     for ax, arr, name in zip(axes, (H, C, G), ("H", "C", "G")):
-        im = ax.imshow(np.clip(arr, vmin, None), norm=LogNorm(vmin=vmin, vmax=vmax), cmap="viridis")
+        shown = np.ma.masked_where(arr <= 0, np.clip(arr, vmin, None))
+        im = ax.imshow(shown, norm=LogNorm(vmin=vmin, vmax=vmax), cmap=cmap)
         ax.set_title(name)
         ax.set_yticks(range(n), [str(i + 1) for i in range(n)])
         if name == "C":
@@ -52,8 +32,7 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
             ax.set_xticks(range(n), [str(i + 1) for i in range(n)])
         else:
             ax.set_xticks([])
-    fig.colorbar(im, ax=axes, shrink=0.8, label="contribution to LE")
+    fig.colorbar(im, ax=axes, shrink=0.8, label="contribution to LE (grey: none)")
     if title:
         fig.suptitle(title)
     save_figure(fig, path)
-    plt.close(fig)

@@ -34,7 +34,8 @@ from linearity.commands._common import jsonable, table
 from linearity.errors import UserError
 from linearity.models import load_robot, parse_list
 from linearity.simulate import PD, ComputedTorque, LinearModelControl, simulate
-from linearity.simulate.output import atomic_write_text, write_csv
+from linearity.files import atomic_write
+from linearity.simulate.output import write_csv
 from linearity.simulate.plots import plot_pi_le, plot_response
 from linearity.simulate.sweep import load_design, parse_values, sweep_designs, sweep_parameter
 
@@ -190,7 +191,7 @@ def run(args) -> int:
            "PI does NOT fall as LE falls"))
     plot_pi_le(sw.le, sw.pi, out / "fig3_5_pi_le.png",
                labels=[f"{v:g}" for v in values], title="PI against LE, m3 = 0…10 kg (Fig. 3.5)")
-    atomic_write_text(out / "m3_sweep.csv", "m3_kg,LE,PI\n" + "".join(
+    atomic_write(out / "m3_sweep.csv", "m3_kg,LE,PI\n" + "".join(
         f"{r['value']:.6g},{'' if r['LE'] is None else repr(r['LE'])},{'' if r['PI'] is None else repr(r['PI'])}\n"
         for r in sw.rows))
 
@@ -251,7 +252,7 @@ def run(args) -> int:
         "files": sorted({str(p) for p in out.iterdir() if not p.name.startswith(".")}
                         | {str(out / "summary.json")}),
     }
-    atomic_write_text(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
+    atomic_write(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
     if args.json:
         json.dump(jsonable(summary), sys.stdout, indent=2)
         sys.stdout.write("\n")

@@ -27,7 +27,8 @@ def run(args) -> int:
     from ..design.le import make_index
     from ..design.report import report_dict, report_text
     from ..design.solve import solve_design
-    from ..design.urdf_out import atomic_write, write_urdf
+    from ..design.urdf_out import write_urdf
+    from ..files import atomic_write
     from ..design.variables import build_problem
     from ..errors import UserError
     from ..models import load_robot

@@ -11,8 +11,6 @@ as origin (``rpy = 0``) and the inertia about it.  Locked joints stay in the fil
 """
 from __future__ import annotations
 
-import os
-import tempfile
 import warnings
 from pathlib import Path
 
@@ -20,6 +18,7 @@ import numpy as np
 
 from .. import params as P
 from ..errors import UserError
+from ..files import atomic_write
 
 
 def _link_params(link) -> np.ndarray:
@@ -90,21 +89,3 @@ def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None =
     text = optimised_urdf_text(robot, pi_after, name=name)
     atomic_write(path, text)
     return path
-
-
-def atomic_write(path: Path, text: str | bytes) -> None:
-    """Write ``text`` to ``path`` completely or not at all (temp file in the folder + rename)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    data = text.encode("utf-8") if isinstance(text, str) else text
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=str(path.parent))
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise

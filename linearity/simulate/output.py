@@ -9,25 +9,10 @@ import csv
 import io
 import json
 import os
-import tempfile
 from pathlib import Path
 
 from ..errors import UserError
-
-
-def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically; :class:`UserError` if the folder is unusable."""
-    path = Path(path)
-    folder = path.parent if str(path.parent) else Path(".")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except OSError as e:
-        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
-    return path
+from ..files import atomic_write
 
 
 def csv_columns(result) -> list[str]:
@@ -55,10 +40,10 @@ def csv_text(result) -> str:
 
 def write_csv(result, path: str | os.PathLike) -> Path:
     """Write :func:`csv_text` to ``path``."""
-    return atomic_write_text(path, csv_text(result))
+    return atomic_write(path, csv_text(result))
 
 
 def write_json(data: dict, path: str | os.PathLike) -> Path:
     """Write a JSON-ready dict (numpy values converted) to ``path``."""
     from ..commands._common import jsonable
-    return atomic_write_text(path, json.dumps(jsonable(data), indent=2) + "\n")
+    return atomic_write(path, json.dumps(jsonable(data), indent=2) + "\n")

@@ -6,37 +6,17 @@
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from ..errors import UserError
-
-
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+from ..files import pyplot as _plt, save_figure
 
 
 def _save(fig, path) -> Path:
-    path = Path(path)
-    suffix = path.suffix or ".png"
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=suffix)
-        os.close(fd)
-        fig.savefig(tmp, dpi=120, bbox_inches="tight", format=suffix.lstrip("."))
-        os.replace(tmp, path)
-    except (OSError, ValueError) as e:
-        raise UserError(f"cannot write figure {path}: {e}") from None
-    finally:
-        _plt().close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def plot_response(result, path, title: str | None = None) -> Path:
