@@ -284,6 +284,30 @@ class LinearityIndex:
         }
 
 
+def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Exact means ``(H̄, Ḡ)`` of H(q) and G(q) (springs included) over the box ``region``
+    (default: the joint limits): the constant targets of the index and the best
+    constant-coefficient model ``τ ≈ H̄ q̈ + Ḡ``, exact when LE = 0.
+
+    Each block's mean is its coefficient tensor contracted with the closed-form means of the
+    basis functions (:func:`linearity.integrate.mean_vector`)."""
+    from .dynamics.coefficients import contract
+    from .integrate import mean_vector
+    reg = check_region(robot, region)
+    dyn = dynamics if dynamics is not None else build_dynamics(robot)
+    co = dyn.coefficients
+    p = robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
+    g = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
+    mus = [mean_vector(k, float(lo), float(hi)) for k, (lo, hi) in zip(co.kinds, reg)]
+    n = robot.n
+    H = np.zeros((n, n))
+    for (i, j), entry in co.H.items():
+        H[i, j] = H[j, i] = co._value(entry, mus, p)
+    G = np.array([co._value(co.g_entry(i, g), mus, p) for i in range(n)])
+    return H, G
+
+
 def _restrict(t: np.ndarray, dims: tuple[int, ...], keep: tuple[int, ...]) -> np.ndarray:
     idx: list = [slice(None)]
     for d in dims:

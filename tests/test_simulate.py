@@ -247,10 +247,3 @@ def test_region_means_are_exact(odtu):
         Hr += w1 * w2 * w3 * fd.mass_matrix(q)
         Gr += w1 * w2 * w3 * fd.inverse(q, z, z)
     assert np.allclose(H, Hr, atol=1e-13) and np.allclose(G, Gr, atol=1e-12)
-    # the rule itself: exact for any trigonometric polynomial of degree ≤ 2
-    from linearity.simulate.dynamics import _trig_nodes
-    a, b = -0.5, 1.7
-    q, wt = _trig_nodes(a, b, 2)
-    f = lambda x: np.cos(x) * np.sin(x) + 3 * np.cos(x) ** 2 - np.sin(x)
-    F = lambda x: -0.25 * np.cos(2 * x) + 1.5 * x + 0.75 * np.sin(2 * x) + np.cos(x)
-    assert np.dot(wt, f(q)) == pytest.approx((F(b) - F(a)) / (b - a), rel=1e-13)

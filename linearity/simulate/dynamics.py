@@ -93,54 +93,7 @@ class ForwardDynamics:
 
 
 # ----------------------------------------------------------------------- region means
-def _trig_nodes(a: float, b: float, degree: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """Nodes and weights that give the exact mean over [a, b] of any trigonometric polynomial
-    of degree ≤ ``degree`` (basis 1, cos kq, sin kq): 2·degree+1 equispaced nodes on a full
-    turn, weights from the moment equations."""
-    m = 2 * degree + 1
-    q = 0.5 * (a + b) + 2 * np.pi * (np.arange(m) - degree) / m
-    rows, mom = [np.ones(m)], [1.0]
-    L = b - a
-    for k in range(1, degree + 1):
-        rows += [np.cos(k * q), np.sin(k * q)]
-        mom += [(np.sin(k * b) - np.sin(k * a)) / (k * L), (np.cos(k * a) - np.cos(k * b)) / (k * L)]
-    w = np.linalg.solve(np.array(rows), np.array(mom))
-    return q, w
-
-
-def region_means(robot, region=None, max_points: int = 200000) -> tuple[np.ndarray, np.ndarray]:
-    """Exact means over the box ``region`` (default: the joint limits, the LE region) of the
-    inertia matrix H(q) and of the gravity vector G(q) (springs included): ``(H̄, Ḡ)``.
-
-    These are the constant targets of the Linearity Index (METHOD.md §5): ``H̄`` and ``Ḡ``
-    are the best constant-coefficient model ``τ ≈ H̄ q̈ + Ḡ``, exact when LE = 0. Entries are
-    trigonometric polynomials of degree ≤ 2 in each revolute angle and polynomials of degree
-    ≤ 2 in each prismatic displacement, so a tensor rule with 5 (revolute) or 3 (Gauss–
-    Legendre, prismatic) nodes per joint is exact."""
-    import itertools
-    reg = robot.limits() if region is None else np.asarray(region, dtype=float)
-    if reg.shape != (robot.n, 2) or not np.all(reg[:, 1] > reg[:, 0]):
-        raise UserError(f"region needs {robot.n} intervals lo < hi")
-    nodes, weights = [], []
-    for k in range(robot.n):
-        a, b = reg[k]
-        if robot.joint_types[k] == "revolute":
-            q, w = _trig_nodes(a, b, 2)
-        else:
-            x, w = np.polynomial.legendre.leggauss(3)
-            q, w = 0.5 * (a + b) + 0.5 * (b - a) * x, 0.5 * w
-        nodes.append(q)
-        weights.append(w)
-    count = int(np.prod([len(q) for q in nodes]))
-    if count > max_points:
-        raise UserError(f"region means of a {robot.n}-joint arm need {count} evaluations (> {max_points})")
-    fd = ForwardDynamics(robot)
-    z = np.zeros(robot.n)
-    H = np.zeros((robot.n, robot.n))
-    G = np.zeros(robot.n)
-    for idx in itertools.product(*[range(len(q)) for q in nodes]):
-        q = np.array([nodes[k][i] for k, i in enumerate(idx)])
-        w = float(np.prod([weights[k][i] for k, i in enumerate(idx)]))
-        H += w * fd.mass_matrix(q)
-        G += w * fd.inverse(q, z, z)
-    return H, G
+def region_means(robot, region=None) -> tuple[np.ndarray, np.ndarray]:
+    """Exact means ``(H̄, Ḡ)`` over the LE region; see :func:`linearity.index.region_means`."""
+    from ..index import region_means as _means
+    return _means(robot, region)
