@@ -19,8 +19,7 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
     fig, axes = plt.subplots(1, 3, figsize=(3 + 0.45 * (n + C.shape[1] + 1), 3 + 0.3 * n),
                              gridspec_kw={"width_ratios": [n, C.shape[1], 1.2]})
     pairs = [(i, j) for i in range(n) for j in range(i, n)]
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("#dddddd")  # entries that contribute exactly nothing
+    cmap = plt.get_cmap("viridis").with_extremes(bad="#dddddd")  # grey: entries that contribute nothing
     for ax, arr, name in zip(axes, (H, C, G), ("H", "C", "G")):
         shown = np.ma.masked_where(arr <= 0, np.clip(arr, vmin, None))
         im = ax.imshow(shown, norm=LogNorm(vmin=vmin, vmax=vmax), cmap=cmap)
