@@ -224,8 +224,11 @@ def resolve(spec: str) -> tuple[str, Path]:
         known = ", ".join(sorted(erd.ROBOTS))
     except ImportError:  # pragma: no cover
         known = "(example-robot-data not installed)"
-    raise ModelError(f"unknown model '{spec}': not in models/ ({', '.join(shipped_models())}), "
-                     f"not an example-robot-data name ({known}), and not a file")
+    where = (f"not in models/ ({', '.join(shipped_models())})" if shipped_models() else
+             f"no shipped models found at {MODELS_DIR} (install from a checkout with pip install -e ., "
+             "or set LINEARITY_MODELS to the models/ folder)")
+    raise ModelError(f"unknown model '{spec}': {where}, not an example-robot-data name ({known}), "
+                     "and not a file")
 
 
 # ---------------------------------------------------------------------- URDF preprocessing
