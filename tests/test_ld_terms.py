@@ -87,35 +87,27 @@ def test_dual_is_moment():
             assert abs(float(d - lhs[r, c])) < 1e-12
 
 
-def _to_sympy_full(alg, e):
-    return sp.sympify(str(alg.full(e)))
-
-
 def test_derivative_rules_against_direct_differentiation():
-    """∂[M_{c…n}]/∂θ_i = [M_{c…i}][dθ][M_{j…n}] and its dual, vs sympy diff of the expansions."""
+    """∂[M_{c…n}]/∂θ_i = [M_{c…i}][dθ][M_{j…n}] and its dual (LD rules, then multiplied out)
+    equal the direct derivative d/dθ_i of the multiplied-out element (cos θ, sin θ as functions)."""
     ch = general_chain("RRRR")
     alg = LDAlgebra(ch, "none")
-    th = {i: sp.Symbol(f"t{i}") for i in range(1, 5)}
+    th = {i: se.Symbol(f"t{i}") for i in range(1, 5)}
     sub = {}
     for i in range(1, 5):
-        sub[sp.Symbol(f"C_T{i}")] = sp.cos(th[i])
-        sub[sp.Symbol(f"S_T{i}")] = sp.sin(th[i])
-    rng = np.random.default_rng(3)
-    names = [str(s) for s in ch.symbols.values()] + [f"t{i}" for i in range(1, 5)]
-    point = {sp.Symbol(nm): v for nm, v in zip(names, rng.uniform(-2, 2, len(names)))}
-    for (i0, i1) in [(1, 4), (2, 4), (1, 3), (2, 3)]:
+        sub[ch.ct[i]] = se.cos(th[i])
+        sub[ch.st[i]] = se.sin(th[i])
+    for (i0, i1) in [(1, 4), (2, 4), (1, 3), (2, 3), (3, 3)]:
         for r in range(3):
             for c in range(3):
                 for dual_ in (False, True):
                     full = (alg.dmat if dual_ else alg.mat)(i0, i1)[r][c]
-                    ref_e = sp.sympify(str(full)).subs(sub)
+                    ref = full.xreplace(sub)
                     sym = (alg.dentry if dual_ else alg.entry)(r, c, i0, i1)
                     for m in range(1, 5):
-                        rule = alg.diff_q(se.sympify(sym), m)
-                        got = _to_sympy_full(alg, rule).subs(sub)
-                        want = sp.diff(ref_e, th[m])
-                        val = complex((got - want).subs(point).evalf())
-                        assert abs(val) < 1e-10, (i0, i1, r, c, dual_, m)
+                        got = alg.full(alg.diff_q(sym, m), reduce=False).xreplace(sub)
+                        want = ref.diff(th[m])
+                        assert se.expand(got - want) == 0, (i0, i1, r, c, dual_, m)
 
 
 def test_report_rule_2_27_P():

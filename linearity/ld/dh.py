@@ -247,7 +247,9 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
             if np.linalg.norm(x) < 1e-6:
                 x = X[j - 1] - np.dot(X[j - 1], z) * z if j > 0 else RJ[:, 1] - np.dot(RJ[:, 1], z) * z
             x = _unit(x)
-        # keep the joint frame when it already is a DH frame with these choices
+        # keep the joint frame when it already is a modified-DH frame
+        if _is_dh_frame(RJ, oJ, z, p, zs[j + 1] if j + 1 < n else None, ps[j + 1] if j + 1 < n else None):
+            origin, x = oJ.copy(), RJ[:, 0].copy()
         O[j], X[j] = origin, x
         if j + 1 < n:
             # foot of this normal on the next axis
@@ -296,6 +298,25 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
         lfj.append((Rj.T @ RJ, Rj.T @ (oJ - O[j])))
     tab.link_from_joint = lfj
     return tab
+
+
+def _is_dh_frame(RJ, oJ, z, p, z2, p2, tol: float = 1e-9) -> bool:
+    """Is the joint frame (RJ, oJ) a modified-DH frame for axis line (p, z) and the next
+    axis (p2, z2): z along the axis (same sense), origin on it, x along a common normal that
+    meets the next axis (any x ⊥ z for the last joint)."""
+    if np.linalg.norm(RJ[:, 2] - z) > tol:
+        return False
+    d = oJ - p
+    if np.linalg.norm(d - np.dot(d, z) * z) > tol:
+        return False
+    if z2 is None:
+        return True
+    x = RJ[:, 0]
+    if abs(np.dot(x, z2)) > tol:
+        return False
+    A = np.column_stack([x, -z2])
+    sol, *_ = np.linalg.lstsq(A, p2 - oJ, rcond=None)
+    return bool(np.linalg.norm(oJ + sol[0] * x - (p2 + sol[1] * z2)) < 1e-7)
 
 
 def O_feet_next(O, X, zs, ps, j):
