@@ -73,3 +73,20 @@ def test_joint_design_with_masses(planar):
     # IPOPT's point is a local minimum: no better point on a coarse grid around it
     best = min(planar.value([a, b], pi) for a in np.linspace(0.2, 0.6, 5) for b in np.linspace(0.2, 0.6, 5))
     assert res["LE"] <= best + 1e-9
+
+
+def test_study_on_shipped_planar_3r(capsys):
+    """The study: LE(a12, a23) at the model's lengths equals linearity.index; lengths +
+    first moments reach LE = 0 where eq. 2.47–2.49 hold."""
+    import importlib.util
+    import json
+    from pathlib import Path
+    path = Path(__file__).resolve().parent.parent / "studies" / "planar_3r_kinematic_design.py"
+    spec = importlib.util.spec_from_file_location("p3kd", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert abs(out["LE_model"] - out["LE_model_lead_index"]) <= 1e-9 * out["LE_model"]
+    assert out["lengths_and_first_moments"]["LE"] < 1e-9
+    assert all(abs(v) < 1e-6 for v in out["eq_2_47_49_residuals"].values())
