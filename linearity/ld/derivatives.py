@@ -37,6 +37,51 @@ def nterms(e) -> int:
     return len(e.args) if isinstance(e, se.Add) else 1
 
 
+def max_coefficient(e) -> float:
+    """Largest |numeric coefficient| of the terms of ``e`` (0 for 0)."""
+    if e == 0:
+        return 0.0
+    d = e.as_coefficients_dict() if isinstance(e, se.Add) else {e: 1}
+    vals = []
+    for m, c in d.items():
+        try:
+            vals.append(abs(float(c)))
+        except (TypeError, RuntimeError):
+            pass
+    return max(vals, default=0.0)
+
+
+def chop(e, rel: float = 1e-12, big: float | None = None):
+    """Drop the terms whose floating-point coefficient is below ``rel × big`` (``big``: the
+    largest coefficient of ``e``, or a scale given for a whole set of equations).  These are
+    cancellation residues of numeric chains (the report's REDUCE runs dropped terms below
+    1E-10 in ``rounded`` mode for the same reason).  Exact coefficients are never dropped."""
+    if e == 0:
+        return e
+    d = e.as_coefficients_dict() if isinstance(e, se.Add) else None
+    if d is None:
+        if big is not None:
+            c = e.as_coefficients_dict()
+            (m, k), = c.items()
+            if isinstance(k, se.RealDouble) and abs(float(k)) < rel * big:
+                return se.Integer(0)
+        return e
+    if not any(isinstance(c, se.RealDouble) for c in d.values()):
+        return e
+    big = max_coefficient(e) if big is None else big
+    keep = [c * m for m, c in d.items() if not (isinstance(c, se.RealDouble) and abs(float(c)) < rel * big)]
+    return se.Add(*keep) if len(keep) != len(d) else e
+
+
+def chop_all(H, C, G, rel: float = 1e-12):
+    """:func:`chop` every entry of H, C, G against the largest coefficient of all of them."""
+    big = max([max_coefficient(e) for row in H for e in row] + [max_coefficient(e) for row in C for e in row]
+              + [max_coefficient(e) for e in G] + [0.0])
+    n = len(H)
+    return ([[chop(H[i][j], rel, big) for j in range(n)] for i in range(n)],
+            [[chop(e, rel, big) for e in row] for row in C], [chop(e, rel, big) for e in G])
+
+
 def _mm(A, B):
     return [[se.expand(sum((A[r][k] * B[k][c] for k in range(3) if A[r][k] != 0 and B[k][c] != 0), _ZERO))
              for c in range(3)] for r in range(3)]

@@ -41,6 +41,8 @@ class GroupedParam:
 
     def text(self) -> str:
         import sympy as sp
+        if str(self.expr) == self.name:
+            return f"{self.name} (unchanged)"
         return f"{self.name} = {sp.sympify(str(self.expr))}"
 
 

@@ -23,7 +23,7 @@ from typing import Callable
 import symengine as se
 
 from .chain import SymChain
-from .derivatives import LDAlgebra, nterms
+from .derivatives import LDAlgebra, chop_all, nterms
 
 _ZERO = se.Integer(0)
 
@@ -100,6 +100,7 @@ class Equations:
             if progress:
                 progress(f"full expansion: C row {r + 1}/{n}")
         G = [conv(e) for e in self.G]
+        H, C, G = chop_all(H, C, G)
         out = Equations(self.chain, self.alg, "full", H, C, G, self.grouping, dict(self.timings))
         out.timings["full"] = time.perf_counter() - t0
         return out
@@ -240,6 +241,7 @@ def derive(chain: SymChain, level: str = "semi", springs_U=None,
     t2 = time.perf_counter()
     G = gravity_vector(alg, springs_U)
     t3 = time.perf_counter()
+    H, C, G = chop_all(H, C, G)
     eq = Equations(chain, alg, "semi" if level == "full" else level, H, C, G, grouping,
                    {"H": t1 - t0, "C": t2 - t1, "G": t3 - t2})
     if level == "full":
