@@ -147,3 +147,19 @@ def test_dh_table_file(tmp_path):
     assert main(["equations", str(f), "--expand", "semi", "-o", str(tmp_path / "o.txt")]) == 0
     txt = (tmp_path / "o.txt").read_text()
     assert "A12" in txt and "S22" in txt and "XX2" in txt
+
+
+@pytest.mark.parametrize("level,grouping,symbolic", [
+    ("full", True, "none"), ("semi", True, "all"), ("none", True, "kinematics"), ("none", False, "all"),
+    ("semi", False, "kinematics"), ("full", False, "inertia")])
+def test_option_combinations_give_the_same_dynamics(level, grouping, symbolic):
+    """Every expansion level / grouping / symbolic choice prints equations that, run with the
+    model's own values (DEFAULTS), are the model's dynamics."""
+    robot = _robot("odtu_aselsan")
+    dyn = LDDynamics(robot)
+    _, pr = robot_equations(robot, level=level, grouping=grouping, symbolic=symbolic)
+    ns = _exec(pr.python())
+    q = np.array([0.4, -0.7, 1.9])
+    assert np.allclose(ns["H"](q), dyn.H(q), rtol=1e-10, atol=1e-13)
+    assert np.allclose(ns["C"](q), dyn.C(q), rtol=1e-10, atol=1e-13)
+    assert np.allclose(ns["G"](q), dyn.G(q), rtol=1e-10, atol=1e-12)

@@ -54,18 +54,30 @@ def robot_equations(model, level: str = "semi", grouping: bool = False, symbolic
                 pass
     if grouping:
         pi_g, params = group(base)
+        import math
         env = {se.Symbol(k): v for k, v in defaults.items() if k in names}
+        kin = {}
+        for k, v in defaults.items():
+            if k.startswith("AL"):
+                kin[se.Symbol("C_" + k)] = math.cos(v)
+                kin[se.Symbol("S_" + k)] = math.sin(v)
+            elif k.startswith("t"):
+                kin[se.Symbol("C_T" + k[1:])] = math.cos(v)
+                kin[se.Symbol("S_T" + k[1:])] = math.sin(v)
+            elif k not in names:
+                kin[se.Symbol(k)] = v
         gdefaults = {}
         for p in params:
             try:
-                gdefaults[p.name] = float(p.expr.xreplace({**env, **{se.Symbol(k): v for k, v in defaults.items()}}))
+                gdefaults[p.name] = float(p.expr.xreplace({**env, **kin}))
             except (RuntimeError, TypeError):
                 pass
         defaults.update(gdefaults)
         if sym_in:
             pi = pi_g
-        else:
-            pi = [se.Integer(0) if e == 0 else se.RealDouble(gdefaults[str(e)]) for e in pi_g]
+        else:  # numeric inertia: each grouped parameter is its combination (kinematics may be symbols)
+            expr = {p.name: p.expr for p in params}
+            pi = [se.Integer(0) if e == 0 else se.expand(expr[str(e)].xreplace(env)) for e in pi_g]
     else:
         pi = base.pi if sym_in else [se.RealDouble(float(v)) if float(v) != 0 else se.Integer(0) for v in pi_dh]
     chain = make_chain(table, symbolic_kinematics=sym_kin, pi_symbols=pi)
