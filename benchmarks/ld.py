@@ -84,7 +84,7 @@ def main(argv=None) -> int:
         if r["status"] == "ok":
             print(f"  {r['level']:5s}  {r['seconds']:8.1f} s  peak RSS {r['peak_rss_mb']:8.0f} MB  "
                   f"{r['terms']:>10,d} terms  (H {r['timings']['H']:.1f} s, C {r['timings']['C']:.1f} s, "
-                  f"G {r['timings']['G']:.1f} s)")
+                  f"G {r['timings']['G']:.1f} s" + (f", full expansion {r['timings']['full']:.1f} s" if 'full' in r['timings'] else "") + ")")
         else:
             lp = r.get("last_progress")
             print(f"  {r['level']:5s}  {r['status']}" + (f"; last: {lp['progress']} at {lp['t']:.0f} s" if lp else ""))

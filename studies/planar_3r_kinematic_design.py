@@ -22,7 +22,6 @@ import sys
 import time
 import warnings
 
-import numpy as np
 
 from linearity.ld.dh import dh_params_from_robot, table_from_robot
 from linearity.ld.index_symbolic import KinematicLE

@@ -6,7 +6,6 @@ from typing import Callable
 import numpy as np
 import symengine as se
 
-from ..params import PARAM_NAMES
 from .chain import make_chain
 from .dh import DHTable, dh_params_from_robot, table_from_robot
 from .grouping import group

@@ -13,7 +13,7 @@ Every kinematic entry of a :class:`DHTable` may be a number or a sympy/symengine
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
@@ -181,7 +181,7 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
         kinds = []
         for j in range(1, model.njoints):
             s = model.joints[j].shortname()
-            kinds.append("prismatic" if "P" in s.replace("JointModel", "")[:1] or "Prismatic" in s else "revolute")
+            kinds.append("prismatic" if s.replace("JointModel", "").startswith("P") else "revolute")
     data = model.createData()
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)

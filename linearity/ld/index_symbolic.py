@@ -27,7 +27,7 @@ from ..errors import UserError
 from ..params import param_names
 from .chain import make_chain, twist_name
 from .dh import DHTable
-from .lagrange import derive, pairs
+from .lagrange import derive
 from .to_casadi import Translator, casadi_mats
 
 _FIELDS = {"alpha": "AL", "a": "A", "S": "S"}
