@@ -188,3 +188,36 @@ def test_springs_enter_G():
         q = rng.uniform(-3, 3, 3)
         want = pin.computeGeneralizedGravity(robot.model, data, q) + spring_force(robot, robot.springs, q)
         assert np.allclose(dyn.G(q), want, rtol=1e-12, atol=1e-12)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(kinds=kinds_st, seed=st.integers(0, 2 ** 31 - 1))
+def test_random_urdf_like_chains(kinds, seed):
+    """Joint frames that are NOT DH frames (random placements and axes): the conversion to
+    modified DH and the inertia transform keep H, C, G equal to Pinocchio's."""
+    rng = np.random.default_rng(seed)
+    m = pin.Model()
+    parent = 0
+    for i, k in enumerate(kinds):
+        place = pin.SE3.Random()
+        place.translation = rng.uniform(-0.4, 0.4, 3)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        if rng.random() < 0.4:  # an aligned axis, possibly negative
+            axis = np.zeros(3)
+            axis[rng.integers(3)] = rng.choice([-1.0, 1.0])
+        jm = pin.JointModelRevoluteUnaligned(axis) if k == "revolute" else pin.JointModelPrismaticUnaligned(axis)
+        jid = m.addJoint(parent, jm, place, f"j{i + 1}")
+        if k == "prismatic":
+            m.lowerPositionLimit[jid - 1] = -1.0
+            m.upperPositionLimit[jid - 1] = 1.0
+        A = rng.normal(size=(3, 3))
+        m.appendBodyToJoint(jid, pin.Inertia(rng.uniform(0.5, 4.0), rng.uniform(-0.3, 0.3, 3),
+                                             A @ A.T * 0.05 + 0.01 * np.eye(3)), pin.SE3.Identity())
+        parent = jid
+    m.gravity = pin.Motion(np.array([0.5, 0.2, -9.81]), np.zeros(3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = from_pinocchio(m, name="random_urdf")
+    dyn = LDDynamics(robot)
+    assert pin_residual(robot, dyn, rng, trials=3) < 1e-10
