@@ -221,3 +221,11 @@ def test_random_urdf_like_chains(kinds, seed):
         robot = from_pinocchio(m, name="random_urdf")
     dyn = LDDynamics(robot)
     assert pin_residual(robot, dyn, rng, trials=3) < 1e-10
+
+
+@pytest.mark.parametrize("level", ["none", "full"])
+def test_engine_levels(level):
+    """The CasADi functions built from level none (duals) and full agree with Pinocchio too."""
+    robot = load_robot("planar_3r")
+    dyn = LDDynamics(robot, level=level)
+    assert pin_residual(robot, dyn, np.random.default_rng(7)) < 1e-10
