@@ -11,7 +11,7 @@ measured (the report's case: encoder pulses) the rates are estimated by
    for q̈;
 3. the **same** filter on τ ("parallel filtering"), so that torques and regressor carry the same
    distortion;
-4. ``trim`` samples dropped at both ends (filter start-up transients).
+4. ``trim`` samples dropped at both ends (filter start-up transients; default 4/cut-off s).
 
 CSV format (:func:`read_csv`): a header row, then numbers; columns ``t, q1 … qN`` and one of
 
@@ -103,14 +103,15 @@ def lowpass(x: np.ndarray, dt: float, cutoff: float, order: int = 4) -> np.ndarr
 def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int | None = None,
                          order: int = 4) -> Measurements:
     """q̇, q̈ from positions only (module docstring, steps 1–4). ``cutoff`` Hz (default
-    :func:`default_cutoff`), ``trim`` samples per end (default: 1/cut-off seconds' worth)."""
+    :func:`default_cutoff`), ``trim`` samples per end (default: 4/cut-off seconds' worth; the start-up
+    transients of filtfilt's padding decay over about that long)."""
     dt = uniform_step(m.t)
     fc = default_cutoff(dt) if cutoff is None else float(cutoff)
     qf = lowpass(m.q, dt, fc, order)
     v = np.gradient(qf, dt, axis=0, edge_order=2)
     a = np.gradient(v, dt, axis=0, edge_order=2)
     tf = lowpass(m.tau, dt, fc, order)
-    k = int(np.ceil(1.0 / (fc * dt))) if trim is None else int(trim)
+    k = int(np.ceil(4.0 / (fc * dt))) if trim is None else int(trim)
     if 2 * k >= m.n_samples - 2:
         raise DataError(f"{m.n_samples} samples are too few for filtering at {fc:g} Hz "
                         f"(trimming {k} per end)")
