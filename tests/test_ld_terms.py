@@ -130,3 +130,15 @@ def test_prismatic_dual_derivative():
     want = se.expand(alg.dmat(1, 3)[2][0].diff(S22))
     assert se.expand(got - want) == 0
     assert matmul(D_THETA, [[1, 0, 0], [0, 1, 0], [0, 0, 1]])[1][0] == 1
+
+
+def test_full_level_two_routes_agree():
+    """Level full: multiplying out the LD-form C equals C formed from the multiplied-out H."""
+    from linearity.ld.lagrange import derive
+    for kinds in ("RRR", "RPR"):
+        eq = derive(general_chain(kinds), "semi")
+        a = eq.to_full(method="substitute")
+        b = eq.to_full(method="derivative")
+        for ra, rb in zip(a.C + [a.G], b.C + [b.G]):
+            for x, y in zip(ra, rb):
+                assert se.expand(x - y) == 0

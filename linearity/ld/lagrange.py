@@ -77,10 +77,17 @@ class Equations:
         return {s: self.alg.expansion(s) for s in sorted(used, key=str)}
 
     def to_full(self, progress: Callable[[str], None] | None = None,
-                deadline: float | None = None) -> "Equations":
-        """The same equations at level ``full`` (every LD symbol multiplied out)."""
+                deadline: float | None = None, method: str = "derivative") -> "Equations":
+        """The same equations at level ``full`` (every LD symbol multiplied out, sin² → 1 − cos²).
+
+        ``method``: ``substitute`` multiplies out the LD-form H, C and G; ``derivative``
+        (default, much cheaper for C) multiplies out H and G and forms C from the
+        multiplied-out H with the same derivative rules (∂c_i = −s_i, ∂s_i = c_i): identical
+        polynomials, since sin² → 1 − cos² gives one canonical form."""
         if self.level == "full":
             return self
+        if method not in ("derivative", "substitute"):
+            raise ValueError(method)
         t0 = time.perf_counter()
 
         def conv(e):
@@ -94,11 +101,15 @@ class Equations:
                 H[i][j] = H[j][i] = conv(self.H[i][j])
             if progress:
                 progress(f"full expansion: H row {i + 1}/{n}")
-        C = []
-        for r in range(n):
-            C.append([conv(e) for e in self.C[r]])
-            if progress:
-                progress(f"full expansion: C row {r + 1}/{n}")
+        if method == "substitute":
+            C = []
+            for r in range(n):
+                C.append([conv(e) for e in self.C[r]])
+                if progress:
+                    progress(f"full expansion: C row {r + 1}/{n}")
+        else:
+            C = coriolis_matrix(self.alg, H, progress)
+            C = [[self.alg.reduce_sin2(e) for e in row] for row in C]
         G = [conv(e) for e in self.G]
         H, C, G = chop_all(H, C, G)
         out = Equations(self.chain, self.alg, "full", H, C, G, self.grouping, dict(self.timings))
