@@ -40,3 +40,16 @@ def test_exact_LE_from_LD_equals_default(name):
     assert np.allclose(a.Q, b.Q, rtol=1e-9, atol=1e-12 * np.abs(b.Q).max())
     pi = robot.pi * np.random.default_rng(1).uniform(0.5, 1.5, robot.n_params)
     assert abs(a.value(pi) - b.value(pi)) <= 1e-9 * abs(b.value(pi))
+
+
+def test_exact_LE_with_springs_from_LD():
+    """A zero-free-length spring: LE (with its b and c) from the LD engine equals the default's."""
+    from linearity.index import LinearityIndex
+    from linearity.springs import Spring
+    robot = _robot("planar_3r")
+    robot.springs = [Spring(2, [0.01, 0.02, 0.0], [0.1, 0.03, 0.0], 100.0, 0.0)]
+    a = LinearityIndex(robot, engine="ld")
+    b = LinearityIndex(robot, engine=default_engine())
+    assert abs(a.value() - b.value()) <= 1e-9 * abs(b.value())
+    assert np.allclose(a.b, b.b, rtol=1e-9, atol=1e-12 * max(np.abs(b.b).max(), 1.0))
+    assert abs(a.c - b.c) <= 1e-9 * abs(b.c)
