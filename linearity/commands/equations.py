@@ -44,7 +44,7 @@ def _model(args):
 def run(args: argparse.Namespace) -> int:
     from ..ld.api import robot_equations
     model = _model(args)
-    quiet = bool(args.json)
+    quiet = bool(args.json) or not sys.stderr.isatty()
 
     def progress(msg: str) -> None:
         if not quiet:
