@@ -86,7 +86,7 @@ def _numbers(text: str, what: str, n: int) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..identify import (identify, read_csv, simulated_identification, synthetic, write_csv)
+    from ..identify import identify, read_csv, simulated_identification, write_csv
     from ..identify.plots import plot_parameters, plot_torques
 
     quiet = args.json
@@ -121,25 +121,11 @@ def run(args: argparse.Namespace) -> int:
         ident = identify(robot, data, bp=bp, holdout=args.holdout, weighted=args.weighted,
                          consistent=args.consistent, prior=args.prior, cutoff=args.cutoff,
                          progress=say)
+    files = []
     if args.save_data:
         if not args.simulate:
             raise UserError("--save-data is only for --simulate")
-        # the simulated data are regenerated deterministically (same seed) for the CSV
-        from ..identify import make_excitation
-        ref = ident.excitation
-        say("--save-data: regenerating the data (same seed)")
-        traj, _ = make_excitation(robot, args.excitation, bp, args.duration, harmonics=args.harmonics,
-                                  period=args.period,
-                                  vmax=None if args.vmax is None else _numbers(args.vmax, "--vmax", robot.n),
-                                  amax=None if args.amax is None else _numbers(args.amax, "--amax", robot.n),
-                                  seed=args.seed, starts=args.starts)
-        m = synthetic(robot, traj, args.duration, args.dt,
-                      noise_tau=_numbers(args.noise_tau, "--noise-tau", robot.n),
-                      noise_q=_numbers(args.noise_q, "--noise-q", robot.n), seed=args.seed,
-                      positions_only=args.positions_only, cutoff=args.cutoff)
-        write_csv(m, args.save_data)
-        del ref
-    files = []
+        files.append(str(write_csv(ident.raw, args.save_data)))
     if args.plot:
         from pathlib import Path
         if ident.test is None:
@@ -185,7 +171,9 @@ def text(ident, files=()) -> str:
     bad = [l for l in ident.implied_links if l["problems"]]
     lines.append("links implied by the estimate (unidentifiable parts from the model): "
                  + ("all physically consistent" if not bad else
-                    "; ".join(f"{l['link']} inconsistent ({l['problems'][0]})" for l in bad)))
+                    "; ".join(f"{l['link']} inconsistent"
+                              + (" (as in the model itself)" if l.get("inconsistent_in_model") else "")
+                              + f": {l['problems'][0]}" for l in bad)))
     if ident.consistent is not None:
         c = ident.consistent
         lines.append(f"consistent estimate ({c.status}): masses "

@@ -11,7 +11,11 @@ measured (the report's case: encoder pulses) the rates are estimated by
    for q̈;
 3. the **same** filter on τ ("parallel filtering"), so that torques and regressor carry the same
    distortion;
-4. ``trim`` samples dropped at both ends (filter start-up transients; default 4/cut-off s).
+4. ``trim`` samples dropped at both ends (filter start-up transients; default 4/cut-off s);
+5. decimation to about twice the cut-off frequency (every ``⌊fs/(2 f_c)⌋``-th sample): the
+   filtered noise is strongly correlated between neighbouring samples, and keeping them all
+   would make the least-squares standard deviations too optimistic (Gautier's "parallel
+   decimation").
 
 CSV format (:func:`read_csv`): a header row, then numbers; columns ``t, q1 … qN`` and one of
 
@@ -101,10 +105,11 @@ def lowpass(x: np.ndarray, dt: float, cutoff: float, order: int = 4) -> np.ndarr
 
 
 def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int | None = None,
-                         order: int = 4) -> Measurements:
-    """q̇, q̈ from positions only (module docstring, steps 1–4). ``cutoff`` Hz (default
+                         order: int = 4, decimate: int | None = None) -> Measurements:
+    """q̇, q̈ from positions only (module docstring, steps 1–5). ``cutoff`` Hz (default
     :func:`default_cutoff`), ``trim`` samples per end (default: 4/cut-off seconds' worth; the start-up
-    transients of filtfilt's padding decay over about that long)."""
+    transients of filtfilt's padding decay over about that long); ``decimate``: keep every
+    k-th sample (default ``⌊fs/(2·cutoff)⌋``: 10 at 100 Hz sampling and a 5 Hz cut-off)."""
     dt = uniform_step(m.t)
     fc = default_cutoff(dt) if cutoff is None else float(cutoff)
     qf = lowpass(m.q, dt, fc, order)
@@ -115,9 +120,10 @@ def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int
     if 2 * k >= m.n_samples - 2:
         raise DataError(f"{m.n_samples} samples are too few for filtering at {fc:g} Hz "
                         f"(trimming {k} per end)")
-    sl = slice(k, m.n_samples - k)
+    step = max(1, int(np.floor(0.5 / (fc * dt)))) if decimate is None else max(1, int(decimate))
+    sl = slice(k, m.n_samples - k, step)
     meta = dict(m.meta, derivatives={"method": "butterworth filtfilt + central differences",
-                                      "cutoff_hz": fc, "order": order, "trim": k})
+                                      "cutoff_hz": fc, "order": order, "trim": k, "decimate": step})
     return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta)
 
 

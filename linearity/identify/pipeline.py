@@ -41,6 +41,8 @@ class Identification:
     excitation: dict | None = None
     #: the held-out samples (rates completed), for plots; not serialised.
     test: Measurements | None = field(default=None, repr=False)
+    #: the data as given (before rate estimation and splitting); not serialised.
+    raw: Measurements | None = field(default=None, repr=False)
 
     @property
     def error(self) -> np.ndarray:
@@ -134,6 +136,8 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
         h_rms = prediction_rms(reg_t, est.beta)
         h_ref = prediction_rms(reg_t, ref_beta)
     implied = link_report(implied_parameters(bp, est.beta, robot.pi), robot.link_names)
+    for mine, model_link in zip(implied, link_report(robot.pi, robot.link_names)):
+        mine["inconsistent_in_model"] = bool(model_link["problems"])
     masses = full_least_squares(reg)[9::10].tolist()
     cons = None
     if consistent:
@@ -149,7 +153,7 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
                           n_test=0 if test is None else test.n_samples, implied_links=implied,
                           report_style_masses=masses, consistent=cons, consistent_holdout_rms=c_rms,
                           data_meta=dict(full.meta, source=full.source), excitation=excitation,
-                          test=test)
+                          test=test, raw=data)
 
 
 def simulated_identification(robot, excitation: str = "fourier", duration: float = 20.0,
@@ -174,6 +178,8 @@ def simulated_identification(robot, excitation: str = "fourier", duration: float
         info = {"kind": "given", **trajectory.describe()}
     if progress:
         progress(f"simulating {duration:g} s (computed torque, dt {dt:g} s)")
-    data = synthetic(robot, trajectory, duration, dt, noise_tau=noise_tau, noise_q=noise_q, seed=seed,
-                     positions_only=positions_only, cutoff=kw.get("cutoff"))
+    data = synthetic(robot, trajectory, duration, dt, noise_tau=noise_tau, noise_q=noise_q, seed=seed)
+    if positions_only:  # the rates are estimated from the noisy positions inside identify()
+        data = Measurements(data.t, data.q, data.tau, source=data.source,
+                            meta=dict(data.meta, positions_only=True))
     return identify(robot, data, bp=bp, reference_is_truth=True, excitation=info, **kw)
