@@ -269,3 +269,29 @@ def test_cli_bad_input_is_one_line(capsys, tmp_path):
     rc = main(["identify", "planar_3r", "--simulate", "--noise-tau", "0.1,0.2"])
     _, err = capsys.readouterr()
     assert rc == 2 and "--noise-tau" in err
+
+
+def test_positions_only_standard_deviations_are_honest(robots):
+    """Rates from filtered noisy positions (the report's situation): after decimation the
+    reported standard deviations still describe the errors (RMS z near 1)."""
+    from linearity.identify import simulated_identification
+    robot, bp = robots["planar_3r"]
+    tr = random_fourier(robot, seed=7, period=12.0)
+    z = []
+    for seed in range(4):
+        ident = simulated_identification(robot, trajectory=tr, duration=24.0, dt=0.01, noise_tau=0.05,
+                                         noise_q=1e-4, seed=seed, positions_only=True, bp=bp)
+        assert ident.data_meta["derivatives"]["decimate"] == 10
+        z.append(ident.z)
+    z = np.array(z)
+    assert 0.4 < np.sqrt(np.mean(z ** 2)) < 1.6
+    assert np.abs(z).max() < 5
+
+
+def test_csv_measured_rates_are_used(tmp_path, robots):
+    robot, bp = robots["planar_3r"]
+    m = synthetic(robot, random_fourier(robot, seed=1), duration=6.0, dt=0.02)
+    back = read_csv(write_csv(m, tmp_path / "m.csv"), 3)
+    assert np.array_equal(back.v, m.v) and np.array_equal(back.a, m.a)
+    ident = identify(robot, back, bp=bp)
+    assert np.max(np.abs(ident.error)) <= 1e-8 * np.max(np.abs(ident.reference_beta))

@@ -284,7 +284,15 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
         x0 = _feasible_start(rng, n, L, period, lim, Bq, Bv, Ba)
         f0 = objective(x0)
         cond_start = min(cond_start, float(np.exp(f0)))
-        res = minimize(objective, x0, method="SLSQP", constraints=cons,
+        it = [0]
+
+        def callback(xk, k=k):
+            it[0] += 1
+            if progress and it[0] % 10 == 0:
+                progress(f"excitation start {k + 1}/{starts}, iteration {it[0]}: "
+                         f"cond {np.exp(objective(xk)):.4g}")
+
+        res = minimize(objective, x0, method="SLSQP", constraints=cons, callback=callback,
                        options={"maxiter": maxiter, "ftol": 1e-6})
         x = res.x if np.all(G @ res.x + h >= -1e-7) else x0
         f = objective(x)
