@@ -46,8 +46,8 @@ from linearity.baseparams import base_parameters
 from linearity.commands._common import jsonable, table
 from linearity.errors import UserError
 from linearity.files import atomic_write, pyplot, save_figure
-from linearity.identify import (constant_velocity, joint_limits, optimise_fourier,
-                                simulated_identification, trajectory_condition)
+from linearity.identify import (build_regression, constant_velocity, joint_limits, optimise_fourier,
+                                prediction_rms, simulated_identification, trajectory_condition)
 from linearity.identify.plots import plot_torques
 from linearity.models import load_robot
 
@@ -200,6 +200,13 @@ def main(argv=None) -> int:
                "note_link1": "link 1 of the published data (Table 3.1) violates the triangle "
                              "inequality; only ZZR1 of it is identifiable, so links 2-3 are "
                              "counted in 'inconsistent_implied_links_2_3_runs'"}
+    ra, rb = runs["(a) constant velocity"][0], runs["(b) Fourier"][0]
+    reg_b = build_regression(robot, rb.test.q, rb.test.v, rb.test.a, rb.test.tau, bp)
+    summary["cross_prediction"] = {
+        "what": "RMS torque error (N·m) of case (a)'s seed-0 estimates on case (b)'s held-out data",
+        "ls": prediction_rms(reg_b, ra.estimate.beta).tolist(),
+        "consistent": prediction_rms(reg_b, ra.consistent.beta).tolist(),
+        "true": prediction_rms(reg_b, ra.reference_beta).tolist()}
     atomic_write(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
     if args.json:
         json.dump(jsonable(summary), sys.stdout, indent=2)
@@ -230,6 +237,16 @@ def main(argv=None) -> int:
         print(f"held-out torque RMS {k}: LS " + ", ".join(f"{v:.4f}" for v in s["holdout_rms"])
               + " | consistent " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_consistent"])
               + " | true " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_true"]) + " N·m")
+    r0 = runs["(a) constant velocity"][0]
+    print(f"cross-check: (a)'s estimates predicting the held-out part of (b) (an exciting motion), "
+          "seed 0: LS " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["ls"])
+          + " | consistent " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["consistent"])
+          + " | true " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["true"]) + " N·m")
+    print("\nthe report's unreduced 30-parameter regression (eq. 4.14, minimum-norm LS) on (a), seed 0, "
+          "gives masses " + ", ".join(f"{m:.3g}" for m in r0.report_style_masses) + " kg (true "
+          + ", ".join(f"{m:.4g}" for m in r0.reference_masses) + " kg); on (b): "
+          + ", ".join(f"{m:.3g}" for m in runs["(b) Fourier"][0].report_style_masses)
+          + " kg — masses are not identifiable one by one from joint torques, whatever the excitation")
     print("\nwrote " + ", ".join(str(f) for f in files) + f", {out / 'summary.json'}")
     return 0
 

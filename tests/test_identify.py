@@ -295,3 +295,13 @@ def test_csv_measured_rates_are_used(tmp_path, robots):
     assert np.array_equal(back.v, m.v) and np.array_equal(back.a, m.a)
     ident = identify(robot, back, bp=bp)
     assert np.max(np.abs(ident.error)) <= 1e-8 * np.max(np.abs(ident.reference_beta))
+
+
+def test_regressor_is_block_upper_triangular(robots):
+    """Report eq. 4.13: joint k's torque involves only the parameters of links k … N."""
+    robot, bp = robots["odtu_aselsan"]
+    q, v, a = random_fourier(robot).sample(np.linspace(0, 6, 9))
+    W = build_regression(robot, q, v, a, np.zeros_like(q), bp).W_full.reshape(9, 3, 30)
+    for k in range(3):
+        assert np.all(W[:, k, :10 * k] == 0)
+        assert np.abs(W[:, k, 10 * k:]).max() > 0

@@ -174,6 +174,12 @@ def text(ident, files=()) -> str:
                     "; ".join(f"{l['link']} inconsistent"
                               + (" (as in the model itself)" if l.get("inconsistent_in_model") else "")
                               + f": {l['problems'][0]}" for l in bad)))
+    ref_m = [float(x) for x in ident.reference_masses]
+    lines.append("the report's unreduced regression (eq. 4.14, all "
+                 f"{ident.bp.n_full} parameters, minimum-norm LS) gives masses "
+                 + ", ".join(f"{x:.4g}" for x in ident.report_style_masses) + f" kg ({ref_label}: "
+                 + ", ".join(f"{x:.4g}" for x in ref_m) + " kg): without the reduction to base "
+                 "parameters the individual masses are not identifiable from joint torques")
     if ident.consistent is not None:
         c = ident.consistent
         lines.append(f"consistent estimate ({c.status}): masses "

@@ -43,6 +43,13 @@ class Identification:
     test: Measurements | None = field(default=None, repr=False)
     #: the data as given (before rate estimation and splitting); not serialised.
     raw: Measurements | None = field(default=None, repr=False)
+    #: the model's full π (report order, SI).
+    _ref_pi: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+
+    @property
+    def reference_masses(self) -> list[float]:
+        """Link masses of the model (truth when simulated), kg."""
+        return self._ref_pi[9::10].tolist()
 
     @property
     def error(self) -> np.ndarray:
@@ -86,6 +93,7 @@ class Identification:
              "holdout_rms_reference": None if self.holdout_rms_reference is None else self.holdout_rms_reference.tolist(),
              "implied_links": self.implied_links,
              "report_style_masses": self.report_style_masses,
+             "reference_masses": self.reference_masses,
              "consistent": None if self.consistent is None else self.consistent.to_dict(),
              "consistent_holdout_rms": None if self.consistent_holdout_rms is None else self.consistent_holdout_rms.tolist(),
              "plain_physically_feasible": self.feasible(),
@@ -153,7 +161,7 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
                           n_test=0 if test is None else test.n_samples, implied_links=implied,
                           report_style_masses=masses, consistent=cons, consistent_holdout_rms=c_rms,
                           data_meta=dict(full.meta, source=full.source), excitation=excitation,
-                          test=test, raw=data)
+                          test=test, raw=data, _ref_pi=robot.pi)
 
 
 def simulated_identification(robot, excitation: str = "fourier", duration: float = 20.0,
