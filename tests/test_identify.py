@@ -305,3 +305,13 @@ def test_regressor_is_block_upper_triangular(robots):
     for k in range(3):
         assert np.all(W[:, k, :10 * k] == 0)
         assert np.abs(W[:, k, 10 * k:]).max() > 0
+
+
+def test_motionless_data_are_rank_deficient(robots):
+    robot, bp = robots["planar_3r"]
+    q = np.tile([0.1, 0.2, 0.3], (50, 1))
+    z = np.zeros_like(q)
+    tau = np.array([pin.rnea(robot.model, robot.model.createData(), qq, zz, zz) for qq, zz in zip(q, z)])
+    est = least_squares(build_regression(robot, q, z, z, tau, bp))
+    assert est.cond == np.inf and np.isinf(est.std).all()
+    assert "rank deficient" in est.flags[0] and "exciting trajectory" in est.flags[0]

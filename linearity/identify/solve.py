@@ -116,7 +116,8 @@ def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estima
         method = "wls"
     cov = s2 * inv
     std = np.sqrt(np.abs(np.diag(cov)))
-    cond = float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+    tol = s[0] * max(Ww.shape) * np.finfo(float).eps
+    cond = float(s[0] / s[-1]) if s[-1] > tol else float("inf")
     est = Estimate(names=list(reg.bp.names), beta=beta, std=std, cov=cov, cond=cond,
                    cond_scaled=condition_number(Ww, scaled=True), sigma_joint=sig_j,
                    rms_joint=np.sqrt(np.mean(rk ** 2, axis=0)), method=method, n_rows=m, dof=m - r)
