@@ -43,7 +43,8 @@ class GroupedParam:
         import sympy as sp
         if str(self.expr) == self.name:
             return f"{self.name} (unchanged)"
-        return f"{self.name} = {sp.sympify(str(self.expr))}"
+        from .printing import tidy
+        return f"{self.name} = {tidy(sp.sympify(str(self.expr)))}"
 
 
 def _skew(v):

@@ -17,6 +17,15 @@ from .lagrange import Equations, pairs
 FORMATS = ("text", "latex", "python", "c")
 
 
+def tidy(e, digits: int = 12):
+    """Round the floating-point numbers of a sympy expression to ``digits`` significant digits
+    (for reading: text and LaTeX; the code formats keep full precision)."""
+    fl = e.atoms(sp.Float)
+    if not fl:
+        return e
+    return e.xreplace({f: sp.Float(float(f"{float(f):.{digits}g}"), digits) for f in fl})
+
+
 class Printer:
     """Converts one :class:`Equations` to sympy with display names, and renders it."""
 
@@ -131,7 +140,7 @@ class Printer:
         lds = self.ld_terms()
         if lds:
             out += ["", "%***** LIPKIN-DUFFY TERMS (and duals, index 0) *****"]
-            out += [f"{s} := {sp.sstr(v)}$" for s, v in lds]
+            out += [f"{s} := {sp.sstr(tidy(v))}$" for s, v in lds]
         H = self.H()
         out += ["", "%***** INERTIAL MATRIX *****"]
         for i in range(n):
@@ -139,7 +148,7 @@ class Printer:
                 if j < i:
                     out.append(f"H({i + 1},{j + 1}) := H({j + 1},{i + 1})$")
                 else:
-                    out.append(f"H({i + 1},{j + 1}) := {sp.sstr(H[i][j])}$")
+                    out.append(f"H({i + 1},{j + 1}) := {sp.sstr(tidy(H[i][j]))}$")
         out += ["", "%***** CORIOLIS AND CENTRIFUGAL MATRIX *****",
                 "% IN THE C(I,J) TERMS BELOW, I REFERS TO THE EQUATION",
                 "% NUMBER AND J INDICATES THE Q-DOT TERMS GIVEN BELOW"]
@@ -147,13 +156,13 @@ class Printer:
             out.append(f"% J={k + 1} ..... {self.td[a]}*{self.td[b]}")
         for i, row in enumerate(self.C()):
             for k, e in enumerate(row):
-                out.append(f"C({i + 1},{k + 1}) := {sp.sstr(e)}$")
+                out.append(f"C({i + 1},{k + 1}) := {sp.sstr(tidy(e))}$")
         out += ["", "%***** GRAVITATIONAL AND SPRING FORCE VECTOR *****"]
         for i, e in enumerate(self.G()):
-            out.append(f"GRPSP({i + 1},1) := {sp.sstr(e)}$")
+            out.append(f"GRPSP({i + 1},1) := {sp.sstr(tidy(e))}$")
         out += ["", "%***** EQUATIONS OF MOTION *****"]
         for i, e in enumerate(self.equations()):
-            out.append(f"EQUATION({i + 1},1) := {sp.sstr(e)}$")
+            out.append(f"EQUATION({i + 1},1) := {sp.sstr(tidy(e))}$")
         return "\n".join(out) + "\n"
 
     def latex(self) -> str:
@@ -174,7 +183,7 @@ class Printer:
             names[self.tdd[i]] = rf"\ddot{{q}}_{{{i + 1}}}"
 
         def L(e):
-            return sp.latex(e, symbol_names=names)
+            return sp.latex(tidy(e), symbol_names=names)
         out = ["% " + s for s in self.header_lines()]
         out.append(r"\begin{align*}")
         rows = [f"{L(s)} &= {L(v)}" for s, v in self.ld_terms()]
