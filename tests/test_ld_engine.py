@@ -229,3 +229,27 @@ def test_engine_levels(level):
     robot = load_robot("planar_3r")
     dyn = LDDynamics(robot, level=level)
     assert pin_residual(robot, dyn, np.random.default_rng(7)) < 1e-10
+
+
+def test_report_C_and_G_odtu_aselsan():
+    """METHOD.md check 2: C[2,(2,3)] = −0.00146342 s3 + 0.0308466 c3, C[2,(3,3)] = half of it,
+    C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0, G1 = 0 and the printed G2 (g = 9.81)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("odtu_aselsan")
+    dyn = LDDynamics(robot)
+    col = {p: k for k, p in enumerate(dyn.pairs)}
+    rng = np.random.default_rng(8)
+    g = 9.81
+    for _ in range(3):
+        q = rng.uniform(-3, 3, 3)
+        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
+        C, G = dyn.C(q), dyn.G(q)
+        c223 = -0.00146342 * s3 + 0.0308466 * c3
+        assert abs(C[1, col[(1, 2)]] - c223) < 1e-6
+        assert abs(C[1, col[(2, 2)]] - c223 / 2) < 1e-6
+        assert abs(C[2, col[(1, 1)]] + c223 / 2) < 1e-6
+        assert abs(C[0, col[(0, 0)]]) < 1e-12 and abs(G[0]) < 1e-12
+        G2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2 - 0.0514110 * s3 * c2
+                  - 0.00243904 * c2 * c3 - 0.815265665 * c2)
+        assert abs(G[1] - G2) < 1e-5
