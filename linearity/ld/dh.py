@@ -9,6 +9,11 @@ calls it ``B_{N+1}``); its placement in the robot's base (world) frame is ``base
 ``base_p``.  Lengths in m, angles in rad.
 
 Every kinematic entry of a :class:`DHTable` may be a number or a sympy/symengine symbol.
+
+Conversion from a URDF snaps twists and joint-angle offsets within 1e-10 rad of a multiple of
+π/2 to that multiple (so that LD terms get exact zeros and the equations stay short); a URDF
+that writes π/2 as 1.57079632679 (ur5) therefore differs from its DH model by 5e-12 rad,
+about 3e-11 relative in τ.  A branched (tree) model is refused with :class:`DHError`.
 """
 from __future__ import annotations
 
