@@ -142,3 +142,24 @@ def test_full_level_two_routes_agree():
         for ra, rb in zip(a.C + [a.G], b.C + [b.G]):
             for x, y in zip(ra, rb):
                 assert se.expand(x - y) == 0
+
+
+def test_symbol_names_match_appendix_1_terms():
+    """The derivation's LD symbols (P234, X23, …) expand to the appendix-1 recursion's terms."""
+    ch = general_chain("RRRR")
+    alg = LDAlgebra(ch, "semi")
+    rng = np.random.default_rng(4)
+    vals = {s: v for s, v in zip(ch.symbols.values(), rng.uniform(-1, 1, len(ch.symbols)))}
+    ca = [ch.ca[p] for p in range(1, 5)]
+    sa = [ch.sa[p] for p in range(1, 5)]
+    ct = [ch.ct[p] for p in range(1, 5)]
+    st = [ch.st[p] for p in range(1, 5)]
+    # joints 2..4 (P, U columns) and joints 2..3 with the twist α34 (X column)
+    t = multi_increasing(ca[1:4] + [ca[3]], sa[1:4] + [sa[3]], ct[1:4], st[1:4])
+    tx = multi_increasing(ca[1:4], sa[1:4], ct[1:3], st[1:3])
+    for (r, c), name, ref in [((0, 0), "P234", t["P"]), ((1, 1), "V234", t["V"]), ((2, 0), "R234", t["R"]),
+                              ((0, 2), "X23", tx["X"]), ((2, 2), "Z23", tx["Z"])]:
+        sym = alg.entry(r, c, 2, 4)
+        assert str(sym) == name
+        diff = (alg.expansion(sym) - se.expand(ref)).xreplace(vals)
+        assert abs(float(diff)) < 1e-12, name
