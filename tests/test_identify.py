@@ -315,3 +315,18 @@ def test_motionless_data_are_rank_deficient(robots):
     est = least_squares(build_regression(robot, q, z, z, tau, bp))
     assert est.cond == np.inf and np.isinf(est.std).all()
     assert "rank deficient" in est.flags[0] and "exciting trajectory" in est.flags[0]
+
+
+def test_known_springs_are_subtracted(robots):
+    import copy
+    from linearity.springs import Spring
+    robot, bp = robots["odtu_aselsan"]
+    sprung = copy.copy(robot)
+    sprung.springs = [Spring(2, [0.1, 0.0, 0.3], [0.35, 0.0, 0.05], 60.0)]
+    m = synthetic(sprung, random_fourier(robot, seed=1), duration=6.0, dt=0.02)
+    est = least_squares(build_regression(sprung, m.q, m.v, m.a, m.tau, bp))
+    true = bp.beta(robot.pi)
+    assert np.max(np.abs(est.beta - true)) <= 1e-8 * np.max(np.abs(true))
+    # ignoring the spring would be visibly wrong
+    wrong = least_squares(build_regression(robot, m.q, m.v, m.a, m.tau, bp))
+    assert np.max(np.abs(wrong.beta - true)) > 1e-3 * np.max(np.abs(true))

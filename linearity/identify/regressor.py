@@ -16,6 +16,9 @@ parameters ``β = K π`` of :func:`linearity.baseparams.base_parameters`: ``W π
 ``W_B = W[:, base_index]``.  ``W_B`` has full column rank when the trajectory excites the
 robot enough; how well is measured by its condition number.
 
+Springs (``robot.springs``) are known, not identified: their joint torques ``∂U_spring/∂q`` are
+subtracted from the measured torques, ``y = τ − ∂U_spring/∂q``.
+
 Weighting: each joint's rows may be divided by that joint's torque-noise standard deviation
 ``σ_k`` (N·m) so that all rows have unit variance (weighted least squares, Gautier 1997).
 """
@@ -119,6 +122,11 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
         raise UserError(f"torques must be an ({Wf.shape[0] // n}, {n}) array, got {TAU.shape}")
     if not (np.isfinite(Wf).all() and np.isfinite(TAU).all()):
         raise UserError("the data contain non-finite values (NaN or inf)")
+    springs = list(getattr(robot, "springs", None) or [])
+    if springs:  # known spring torques are not identified: τ − ∂U_spring/∂q = Y π
+        from ..springs import spring_force
+        Q2 = np.atleast_2d(np.asarray(Q, dtype=float))
+        TAU = TAU - np.array([spring_force(robot, springs, qk) for qk in Q2])
     w = np.ones(n) if weights is None else check_weights(weights, n)
     return Regression(W_full=Wf, W=Wf[:, bp.base_index], y=TAU.reshape(-1),
                       joint=np.tile(np.arange(n), m), weights=w, bp=bp, n_samples=m)
