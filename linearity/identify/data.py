@@ -24,7 +24,8 @@ CSV format (:func:`read_csv`): a header row, then numbers; columns ``t, q1 … q
 * ``u1 … uN`` — voltage across a shunt resistor (V), the report's set-up (ch. 4.2: a 4.7 Ω
   resistor in each motor line): i_k = u_k / R, then as above.
 
-Optional ``dq1 … dqN`` and ``ddq1 … ddqN`` (measured rates) are used when present.
+Optional ``dq1 … dqN`` and ``ddq1 … ddqN`` (measured rates and accelerations) are used when
+both families are present; otherwise both are estimated from q.
 """
 from __future__ import annotations
 
@@ -238,7 +239,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
     else:
         kt = _per_joint(torque_constant, n, "the torque constant k_t (N·m/A)")
         gear = np.ones(n) if gear_ratio is None else _per_joint(gear_ratio, n, "the gear ratio")
-        cur = cols("i")if prefix == "i" else None
+        cur = cols("i") if prefix == "i" else None
         if prefix == "u":
             if shunt is None or not (np.isfinite(shunt) and shunt > 0):
                 raise DataError(f"{path}: shunt-voltage columns u1 … u{n} need the shunt resistance "
@@ -248,16 +249,14 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
         tau = cur * kt * gear
         meta.update(torque_constant=kt.tolist(), gear_ratio=gear.tolist())
     v = a = None
-    if family("dq") == list(range(1, n + 1)):
-        v = cols("dq")
-        if family("ddq") == list(range(1, n + 1)):
-            a = cols("ddq")
+    if family("dq") == list(range(1, n + 1)) and family("ddq") == list(range(1, n + 1)):
+        v, a = cols("dq"), cols("ddq")
     if t.size > 1:
         d = np.diff(t)
         if (d <= 0).any():
             k = int(np.argmax(d <= 0))
             raise DataError(f"{path}: times must increase strictly (row {k + 3}: t = {t[k + 1]:g} s)")
-    return Measurements(t=t, q=q, tau=tau, v=v, a=a if v is not None else None, source=str(path),
+    return Measurements(t=t, q=q, tau=tau, v=v, a=a, source=str(path),
                         meta=meta)
 
 

@@ -204,7 +204,7 @@ def constant_velocity(robot, duration: float, limits: Limits | None = None,
     lim = joint_limits(robot) if limits is None else limits
     if not duration > 0:
         raise UserError(f"duration must be > 0 s, got {duration}")
-    span = (lim.upper - lim.lower) / (1 + 0.0)
+    span = lim.upper - lim.lower
     rate = np.minimum(span / duration / (1 + abs(ripple)), lim.vmax / (1 + abs(ripple)))
     return ConstantVelocity(lim.lower, rate, ripple=ripple, ripple_period=duration / 3)
 
