@@ -379,5 +379,5 @@ def test_exact_linearity_index_refuses_free_length():
     index = pytest.importorskip("linearity.index")
     robot = pendulum()
     robot.springs = [Spring(1, [0.0, 0.4, 0.0], [0.3, 0.0, 0.0], 100.0, 0.2)]
-    with pytest.raises(UserError, match="free length"):
+    with pytest.raises(UserError, match="free_length = 0"):
         index.LinearityIndex(robot, region=[[0.0, 1.0]])
