@@ -92,10 +92,35 @@ def mean_vector(kind: str, lo: float, hi: float) -> np.ndarray:
     return gram(kind, lo, hi)[0].copy()
 
 
+def exact_rule(kind: str, lo: float, hi: float, degree: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights with ``Σ w f(x) = ∫_lo^hi f`` **exactly** for every trigonometric
+    polynomial of degree ≤ ``degree`` (revolute) or polynomial of degree ≤ 2·degree − 1
+    (prismatic) — products of two H, C or G entries have degree ≤ 4 (resp. ≤ 4).
+
+    Revolute: ``2·degree + 1`` equispaced angles centred on the interval; the weights solve
+    the moment equations with the closed-form moments ``∫ cos kθ``, ``∫ sin kθ`` (the matrix
+    is a scaled discrete Fourier transform, perfectly conditioned).  So the sum is the exact
+    integral of the trigonometric interpolant, which is the function itself: this is the
+    closed form written as a weighted sum, not an approximation.  Prismatic: Gauss–Legendre
+    with ``degree`` nodes."""
+    L = hi - lo
+    if kind == REVOLUTE:
+        m = 2 * degree + 1
+        x = 0.5 * (lo + hi) + 2.0 * math.pi * (np.arange(m) - degree) / m
+        rows, mom = [np.ones(m)], [L]
+        for k in range(1, degree + 1):
+            e = _exp_mean(k, lo, hi) * L           # ∫ e^{ikθ} = ∫cos + i∫sin
+            rows += [np.cos(k * x), np.sin(k * x)]
+            mom += [e.real, e.imag]
+        return x, np.linalg.solve(np.array(rows), np.array(mom))
+    t, w = np.polynomial.legendre.leggauss(degree)
+    return 0.5 * (hi - lo) * t + 0.5 * (hi + lo), 0.5 * (hi - lo) * w
+
+
 def box_volume(region: np.ndarray) -> float:
     """Volume of the box (rad^r · m^p)."""
     region = np.asarray(region, dtype=float)
     return float(np.prod(region[:, 1] - region[:, 0]))
 
 
-__all__ = ["gram", "orthonormal_transform", "mean_vector", "box_volume", "REVOLUTE", "PRISMATIC"]
+__all__ = ["gram", "orthonormal_transform", "mean_vector", "exact_rule", "box_volume", "REVOLUTE", "PRISMATIC"]

@@ -35,7 +35,7 @@ def table(headers, rows) -> str:
 def run_design(spec, robot=None, index=None, **overrides):
     """Solve a design (path or DesignSpec) quietly; returns (result, report dict)."""
     from linearity.design import load_design
-    from linearity.design.le import make_index
+    from linearity.index import LinearityIndex
     from linearity.design.report import report_dict
     from linearity.design.solve import solve_design
     from linearity.design.variables import build_problem
@@ -46,8 +46,7 @@ def run_design(spec, robot=None, index=None, **overrides):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = robot or quiet_load(spec.model, lock=spec.lock, gravity=spec.gravity)
-        index = index or make_index(robot, region=spec.region, weights=spec.weights, h_target=spec.h_target,
-                                    c_target=spec.c_target, g_target=spec.g_target)
+        index = index or LinearityIndex(robot, **spec.index_options())
         res = solve_design(build_problem(spec, robot, index))
     return res, report_dict(res)
 

@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     tab = table_from_robot(robot)
     pi = dh_params_from_robot(robot, tab)
     kle = KinematicLE(tab, [(2, "a"), (3, "a")], region=robot.limits(),
-                      gravity_B0=tab.base_R.T @ robot.gravity, points=6)
+                      gravity_B0=tab.base_R.T @ robot.gravity)
     a0 = [float(tab.joints[1].a), float(tab.joints[2].a)]
     le_model = kle.value(a0, pi)
     try:

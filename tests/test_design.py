@@ -10,8 +10,8 @@ from scipy.optimize import minimize
 
 from linearity.design import loads_design
 from linearity.design.bodies import body_params, pair_params, unit_inertia
-from linearity.design.le import QuadratureIndex
-from linearity.design.solve import FEAS_TOL, le_value, solve_design
+from quadrature_index import QuadratureIndex
+from linearity.design.solve import FEAS_TOL, solve_design
 from linearity.design.urdf_out import write_urdf
 from linearity.design.validity import min_eig_pseudo
 from linearity.design.variables import build_problem
@@ -171,7 +171,7 @@ total_added_mass = [0, 8]
     pr = res.problem
     import casadi as ca
     fpi = ca.Function("pi", [pr.x], [pr.pi_expr])
-    f = lambda x: le_value(ix, np.asarray(fpi(x)).ravel())
+    f = lambda x: ix.value(np.asarray(fpi(x)).ravel())
     counts = np.array([2, 1, 1])
     sol = minimize(f, np.array([0.1, 0.1, 0.1]), method="SLSQP", bounds=list(zip(pr.lbx, pr.ubx)),
                    constraints=[{"type": "ineq", "fun": lambda x: 8 - counts @ x}],
@@ -374,7 +374,7 @@ mass = [1, 6]
         cons.append({"type": "ineq", "fun": lambda z, a=a: full(z)[26 + a] + 0.1 * full(z)[29]})
         cons.append({"type": "ineq", "fun": lambda z, a=a: 0.1 * full(z)[29] - full(z)[26 + a]})
     bounds = [(1, 6) if nm == "M2" else (None, None) for nm in names]
-    f = lambda z: le_value(ix, full(z))
+    f = lambda z: ix.value(full(z))
     best = min((minimize(f, pi0[free] * s, method="SLSQP", bounds=bounds, constraints=cons,
                          options={"ftol": 1e-15, "maxiter": 1000}) for s in (1.0, 1.1)),
                key=lambda s: s.fun)

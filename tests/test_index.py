@@ -151,3 +151,16 @@ def test_odtu_aselsan_le_over_report_region_both_engines():
     assert max(vals) - min(vals) <= 1e-12 * max(vals)
     mc, se = monte_carlo(robot, 20000, seed=1)
     assert abs(vals[0] - mc) <= 5 * se
+
+
+@pytest.mark.parametrize("lo,hi", [(-0.3, 0.2), (0.0, 2 * np.pi), (-5 * np.pi / 4, np.pi / 4), (1.0, 7.5)])
+def test_exact_rule_integrates_degree_4_trig_polynomials_exactly(lo, hi):
+    from linearity.integrate import exact_rule
+    x, w = exact_rule("revolute", lo, hi)
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=9)
+    f = lambda t: a[0] + sum(a[2 * k - 1] * np.cos(k * t) + a[2 * k] * np.sin(k * t) for k in range(1, 5))
+    F = lambda t: a[0] * t + sum((a[2 * k - 1] * np.sin(k * t) - a[2 * k] * np.cos(k * t)) / k for k in range(1, 5))
+    assert w @ f(x) == pytest.approx(F(hi) - F(lo), rel=1e-12, abs=1e-13)
+    xp, wp = exact_rule("prismatic", lo, hi)
+    assert wp @ xp ** 4 == pytest.approx((hi ** 5 - lo ** 5) / 5, rel=1e-12)

@@ -35,7 +35,7 @@ def _pi(m, com, rng):
 def planar():
     tab = DHTable([DHJoint("revolute"), DHJoint("revolute", 0.0, 0.4), DHJoint("revolute", 0.0, 0.3)])
     return KinematicLE(tab, [(2, "a"), (3, "a")], region=[[0.0, 2 * math.pi]] * 3,
-                       gravity_B0=(0.0, -10.0, 0.0), points=6)
+                       gravity_B0=(0.0, -10.0, 0.0))
 
 
 def test_le_is_eq_2_41(planar):

@@ -19,7 +19,7 @@ def optimize(spec, robot=None, index=None, progress=None):
     from pathlib import Path
 
     from ..models import load_robot
-    from .le import make_index
+    from ..index import LinearityIndex
     from .solve import solve_design
     from .variables import build_problem
 
@@ -28,6 +28,5 @@ def optimize(spec, robot=None, index=None, progress=None):
     if robot is None:
         robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
     if index is None:
-        index = make_index(robot, region=spec.region, weights=spec.weights, h_target=spec.h_target,
-                           c_target=spec.c_target, g_target=spec.g_target)
+        index = LinearityIndex(robot, **spec.index_options())
     return solve_design(build_problem(spec, robot, index), progress=progress)

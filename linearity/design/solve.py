@@ -124,12 +124,6 @@ def _num(v, xs: dict, xsym) -> float:
     return float(f(np.array(list(xs.values()), dtype=float)))
 
 
-def le_value(index, pi: np.ndarray) -> float:
-    """πᵀQπ + 2bᵀπ + c (clipped at 0 against round-off: Q̃ ⪰ 0)."""
-    Q, b = np.asarray(index.Q), np.asarray(index.b).reshape(-1)
-    return float(max(pi @ Q @ pi + 2 * b @ pi + float(index.c), 0.0))
-
-
 class Solver:
     """An IPOPT solver built once for a problem; :meth:`run` solves from a start."""
 
@@ -177,7 +171,7 @@ class Solver:
         st = self.solver.stats()
         x = np.clip(np.asarray(sol["x"]).reshape(-1), pr.lbx, pr.ubx)
         viol, _ = self.violation(x)
-        le = le_value(pr.index, np.asarray(self.pi_fun(x)).reshape(-1))
+        le = pr.index.value(np.asarray(self.pi_fun(x)).reshape(-1))
         out = StartOutcome(le=le, status=st.get("return_status", "?"), iterations=int(st.get("iter_count", -1)),
                            time_s=dt, max_violation=viol, x=x)
         return out, {"lam_g": np.asarray(sol["lam_g"]).reshape(-1), "lam_x": np.asarray(sol["lam_x"]).reshape(-1)}
@@ -338,7 +332,7 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
         cert["global"] = False
         cert["note"] = (f"free body positions make the problem non-convex: best of {len(outcomes)} "
                         "starts (see the spread)")
-    le_before = le_value(problem.index, problem.pi_before)
+    le_before = problem.index.value(problem.pi_before)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
                         le_before=le_before, le_after=best.le, status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,

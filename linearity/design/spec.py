@@ -93,6 +93,11 @@ class DesignSpec:
     tol: float = 1e-10
     source: str = "<design>"
 
+    def index_options(self) -> dict:
+        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design."""
+        return {"region": self.region, "weights": self.weights, "h_target": self.h_target,
+                "c_target": self.c_target, "g_target": self.g_target}
+
 
 # ---------------------------------------------------------------------------- helpers
 def _err(src: str, key: str, msg: str) -> DesignSpecError:

@@ -6,16 +6,14 @@ derivation gives H, C, G as expressions in (q, κ, π).  The index (METHOD.md §
     LE = [Σ_ij wH E(H_ij, H_ij,av) + Σ_ik wC E(C_ik, 0 | av) + Σ_i wG E(G_i, G_i,av | 0)] / V,
     E(f, c) = ∫_R (f − c)² dV
 
-is then a polynomial in κ and π.  The integrals over the joint box R are taken by a
-tensor-product rule on each joint: the trapezoidal rule on a full turn (exact: every
-integrand is a trigonometric polynomial of degree ≤ 4 in each angle and ``points`` ≥ 5 nodes
-integrate degree ≤ points − 1 exactly), Gauss–Legendre otherwise (exact for prismatic
-polynomials, error below 1e-12 relative for trigonometric ones with the default 10 nodes).
-The result is a CasADi expression, minimised with IPOPT over κ and π within bounds.
+is then a polynomial in κ and π.  Every integrand is a trigonometric polynomial of degree
+≤ 4 in each angle (a polynomial of degree ≤ 4 in each displacement), so the box integrals are
+taken exactly by the tensor product of :func:`linearity.integrate.exact_rule` (weights from the
+closed-form moments on each joint interval): no approximation, only rounding.  The result is
+a CasADi expression, minimised with IPOPT over κ and π within bounds.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import Sequence
 
@@ -24,6 +22,7 @@ import numpy as np
 import symengine as se
 
 from ..errors import UserError
+from ..integrate import exact_rule
 from ..params import param_names
 from .chain import make_chain, twist_name
 from .dh import DHTable
@@ -38,14 +37,6 @@ def kinematic_name(table: DHTable, joint: int, field: str) -> str:
     if field == "S":
         return f"S{joint}{joint}"
     return _FIELDS[field] + twist_name(table.n, joint)
-
-
-def _nodes(lo: float, hi: float, k: int, revolute: bool):
-    if revolute and abs((hi - lo) - 2 * math.pi) < 1e-12:
-        x = lo + (hi - lo) * np.arange(k) / k
-        return x, np.full(k, (hi - lo) / k)
-    x, w = np.polynomial.legendre.leggauss(k)
-    return 0.5 * (hi - lo) * x + 0.5 * (hi + lo), 0.5 * (hi - lo) * w
 
 
 @dataclass
@@ -63,7 +54,6 @@ class KinematicLE:
     h_target: str = "constant"
     c_target: str = "zero"
     g_target: str = "constant"
-    points: int = 10
 
     def __post_init__(self):
         tab = self.table
@@ -111,9 +101,11 @@ class KinematicLE:
         C = ca.vertcat(*[tr(e) for row in self.equations.C for e in row])
         G = ca.vertcat(*[tr(e) for e in self.equations.G])
         self.HCG = ca.Function("HCG", [q, kappa, pi], [H, C, G])
-        # quadrature
+        # the box integrals, exactly
         revolute = [j.kind == "revolute" for j in sym_tab.joints]
-        axes = [_nodes(lo, hi, self.points, rv) for (lo, hi), rv in zip(self.region, revolute)]
+        # exact for the products of entries (closed-form moments; see integrate.exact_rule)
+        axes = [exact_rule("revolute" if rv else "prismatic", float(lo), float(hi))
+                for (lo, hi), rv in zip(self.region, revolute)]
         grids = np.meshgrid(*[a[0] for a in axes], indexing="ij")
         W = np.ones_like(grids[0])
         for k, (_, w) in enumerate(axes):

@@ -1,61 +1,22 @@
-"""Where the design code gets its Linearity Index from.
+"""An independent second computation of the Linearity Index's quadratic form, for tests only.
 
-The exact index is :class:`linearity.index.LinearityIndex` (closed-form integrals, METHOD.md
-§5): ``LE(π) = πᵀQπ + 2bᵀπ + c``.  The design code needs only ``Q``, ``b``, ``c`` and
-``contributions(pi)``, so :func:`make_index` returns that object when it exists.
-
-:class:`QuadratureIndex` is an *independent* second computation of the same quadratic form
-by tensor-product quadrature of Pinocchio's joint-torque regressor (Gauss–Legendre on each
-joint range, or the trapezoidal rule on a full turn, which is exact for the trigonometric
-polynomials that make up H, C and G).  It exists to cross-check the exact index in the tests
-and as a fallback for robots with at most 4 joints when ``linearity.index`` is unavailable.
+:class:`QuadratureIndex` builds ``Q`` by tensor-product quadrature of Pinocchio's joint-torque
+regressor (Gauss–Legendre on each joint range, or the trapezoidal rule on a full turn), with
+no use of the package's coefficient tensors or closed-form integrals; the tests compare it
+with :class:`linearity.index.LinearityIndex`.  It is never used for a result.
 """
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .. import params as P
-from .._pin import pin
-from ..errors import RegionError, UserError
-
-H_TARGETS = ("constant", "diagonal")
-C_TARGETS = ("zero", "constant")
-G_TARGETS = ("constant", "zero")
-
-
-def check_region(robot, region) -> np.ndarray:
-    """``region`` (N×2, rad or m) or ``None`` (the joint limits) → validated (N,2) array."""
-    r = robot.limits() if region is None else np.asarray(region, dtype=float)
-    if r.shape != (robot.n, 2):
-        raise RegionError(f"region must have one [lower, upper] pair per joint ({robot.n}), got shape {r.shape}")
-    if not np.isfinite(r).all() or (r[:, 1] <= r[:, 0]).any():
-        raise RegionError(f"region must have finite lower < upper for every joint, got {r.tolist()}")
-    return r
-
-
-def make_index(robot, region=None, weights=None, h_target="constant", c_target="zero",
-               g_target="constant", allow_quadrature: bool = True):
-    """The exact :class:`linearity.index.LinearityIndex` if available, else (N ≤ 4)
-    :class:`QuadratureIndex` with a warning."""
-    try:
-        from ..index import LinearityIndex  # type: ignore[attr-defined]
-    except ImportError:
-        LinearityIndex = None
-    if LinearityIndex is not None:
-        return LinearityIndex(robot, region=region, weights=weights, h_target=h_target,
-                              c_target=c_target, g_target=g_target)
-    if not allow_quadrature or robot.n > 4:
-        raise UserError("the exact Linearity Index (linearity.index) is not available in this "
-                        f"installation and quadrature is too slow for {robot.n} joints")
-    warnings.warn("linearity.index is not available: using the quadrature Linearity Index",
-                  RuntimeWarning, stacklevel=2)
-    return QuadratureIndex(robot, region=region, weights=weights, h_target=h_target,
-                           c_target=c_target, g_target=g_target)
+from linearity import params as P
+from linearity._pin import pin
+from linearity.errors import UserError
+from linearity.index import C_TARGETS, G_TARGETS, H_TARGETS, check_region
 
 
 def _nodes(lo: float, hi: float, k: int, revolute: bool) -> tuple[np.ndarray, np.ndarray]:
