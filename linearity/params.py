@@ -105,18 +105,23 @@ def report_vector(mass: float, com: np.ndarray, inertia_com: np.ndarray) -> np.n
                      *(mass * com), mass])
 
 
-def pseudo_inertia(p: np.ndarray) -> np.ndarray:
-    """The 4×4 pseudo-inertia ``[[Σ, h],[hᵀ, m]]`` with ``Σ = ½tr(I_O)·1 − I_O``.
+def pseudo_inertia_entries(p) -> list[list]:
+    """The 4×4 pseudo-inertia ``[[Σ, h],[hᵀ, m]]``, ``Σ = ½tr(I_O)·1 − I_O``, as nested lists
+    of the report-order entries ``p`` (floats or CasADi symbols).
 
     A link is physically consistent (a positive mass distribution can produce it) exactly
     when this matrix is positive semidefinite (Wensing, Kim & Slotine 2017)."""
-    io = inertia_about_origin(p)
-    sigma = 0.5 * np.trace(io) * np.eye(3) - io
-    out = np.zeros((4, 4))
-    out[:3, :3] = sigma
-    out[:3, 3] = out[3, :3] = p[6:9]
-    out[3, 3] = p[9]
-    return out
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = p
+    half_tr = 0.5 * (xx + yy + zz)
+    return [[half_tr - xx, -xy, -xz, mx],
+            [-xy, half_tr - yy, -yz, my],
+            [-xz, -yz, half_tr - zz, mz],
+            [mx, my, mz, m]]
+
+
+def pseudo_inertia(p: np.ndarray) -> np.ndarray:
+    """The pseudo-inertia of one link as a 4×4 array (see :func:`pseudo_inertia_entries`)."""
+    return np.array(pseudo_inertia_entries(list(np.asarray(p, dtype=float))), dtype=float)
 
 
 def consistency_problems(p: np.ndarray, rtol: float = 1e-9) -> list[str]:

@@ -46,6 +46,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..params import pseudo_inertia_entries
+
 #: Index pairs (row, col) of the upper triangle of a 4×4 matrix, in constraint order.
 TRI = [(a, b) for a in range(4) for b in range(a, 4)]
 #: Default thickness margin t (m).
@@ -54,12 +56,7 @@ DEFAULT_THICKNESS = 1e-3
 
 def pseudo_inertia_expr(p: list):
     """4×4 nested list J(π_j) for a report-order list ``p`` (floats or CasADi symbols)."""
-    xx, xy, xz, yy, yz, zz, mx, my, mz, m = p
-    half_tr = 0.5 * (xx + yy + zz)
-    return [[half_tr - xx, -xy, -xz, mx],
-            [-xy, half_tr - yy, -yz, my],
-            [-xz, -yz, half_tr - zz, mz],
-            [mx, my, mz, m]]
+    return pseudo_inertia_entries(p)
 
 
 def lower_from_vector(v: list):
