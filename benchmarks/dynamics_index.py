@@ -57,8 +57,13 @@ def main() -> None:
         t_coef = time.perf_counter() - t0
         Hf = dyn.H_fun
         pi = robot.pi
+        nb = 1000
+        Hm = Hf.map(nb)
+        Qb = np.tile(q[:, None], (1, nb))
+        Pb = np.tile(pi[:, None], (1, nb))
         out[eng] = {"build_HCG_s": t_build, "coefficients_from_own_functions_s": t_coef,
-                    "H_eval_us": per_call(lambda: Hf(q, pi)) * 1e6}
+                    "H_eval_us": per_call(lambda: Hf(q, pi)) * 1e6,
+                    "H_eval_batched_us": per_call(lambda: Hm(Qb, Pb)) / nb * 1e6}
         t0 = time.perf_counter()
         li = LinearityIndex(robot, dynamics=build_dynamics(robot, eng))
         out[eng]["build_Q_from_robot_s"] = time.perf_counter() - t0
@@ -85,7 +90,8 @@ def main() -> None:
         e = out[eng]
         print(f"[{eng}] build H, C, G           {e['build_HCG_s']:10.3f} s   (exact coefficients sampled "
               f"from its own functions: {e['coefficients_from_own_functions_s']:.3f} s)")
-        print(f"[{eng}] one H_fun evaluation     {e['H_eval_us']:10.2f} µs")
+        print(f"[{eng}] one H_fun evaluation     {e['H_eval_us']:10.2f} µs from Python "
+              f"({e['H_eval_batched_us']:.2f} µs each in a batch of 1000, without Python's call overhead)")
         print(f"[{eng}] build Q from the robot   {e['build_Q_from_robot_s']:10.3f} s   (target ≤ 5 s)   LE = {e['LE']:.10g}")
     print(f"LE + gradient evaluation      {out['LE_grad_eval_us']:10.2f} µs   (target ≤ 50 µs)")
     mcd = out["monte_carlo"]

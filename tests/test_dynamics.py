@@ -127,3 +127,31 @@ def test_odtu_aselsan_entries_of_method_md():
                   - 0.00243904 * c2 * c3 - 0.815265665 * c2)
         assert G[1] == pytest.approx(G2, rel=1e-6)
         assert abs(G[0]) < 1e-12
+
+
+@pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")
+def test_casadi_engine_equals_symbolic_crba_and_gravity():
+    """The Jacobian-sum form of the casadi engine equals Pinocchio's own symbolic CRBA and
+    generalized gravity with a symbolic cpin.Inertia per link (at physical π)."""
+    import casadi as ca
+    from linearity._pin import cpin
+    from linearity import params as P
+    robot = L.load_robot("panda")
+    n = robot.n
+    q, pi, g = ca.SX.sym("q", n), ca.SX.sym("pi", 10 * n), ca.SX.sym("g", 3)
+    dp = pi[P.permutation_pinocchio_from_report(n).tolist()]
+    cm = cpin.Model(robot.model)
+    for j in range(n):
+        cm.inertias[j + 1] = cpin.Inertia.FromDynamicParameters(dp[10 * j:10 * j + 10])
+    cm.gravity = cpin.Motion(ca.vertcat(g, ca.SX.zeros(3)))
+    cd = cm.createData()
+    Hu = cpin.crba(cm, cd, q)
+    fH = ca.Function("H", [q, pi], [ca.triu(Hu) + ca.triu(Hu, False).T])
+    fG = ca.Function("G", [q, pi, g], [cpin.computeGeneralizedGravity(cm, cm.createData(), q)])
+    dyn = build_dynamics(robot, "casadi")
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        qv = rng.uniform(robot.lower, robot.upper)
+        gv = rng.normal(size=3)
+        assert np.allclose(dyn.H(qv), np.array(fH(qv, robot.pi)), rtol=1e-12, atol=1e-14)
+        assert np.allclose(dyn.G(qv, g=gv), np.array(fG(qv, robot.pi, gv)).ravel(), rtol=1e-12, atol=1e-13)

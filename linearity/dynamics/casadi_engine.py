@@ -1,34 +1,38 @@
-"""Engine ``casadi``: Pinocchio's CasADi mode (``pinocchio.casadi``) with a symbolic
-``cpin.Inertia`` per link.  H from CRBA, G from the generalized gravity with a symbolic
-gravity vector, C from H by the Christoffel symbols.  Needs a Pinocchio built with CasADi
-support (not PyPI's ``pin``; see the README)."""
+"""Engine ``casadi``: Pinocchio's CasADi mode (``pinocchio.casadi``).
+
+Pinocchio computes the link Jacobians symbolically in q (``cpin.computeJointJacobians`` on a
+``cpin.Model`` cast to SX), and the inertial parameters enter as symbols through each link's
+spatial inertia about its frame origin, written directly in π (report order):
+
+``H(q, π) = Σ_n J_nᵀ M_n(π_n) J_n``,  ``M_n = [[m·1, −[h]×], [[h]×, I_O]]`` (linear; angular),
+``G(q, π, g) = −Σ_n J_nᵀ [m g_n; h × g_n]``,  ``g_n = R_nᵀ g`` (gravity in the link frame),
+
+and C follows from H by the Christoffel symbols.  This is the composite-rigid-body sum of
+CRBA with the inertias kept apart, so it is exactly linear in π for every π.  (A symbolic
+``cpin.Inertia`` stores ``h/m`` and Pinocchio combines inertias by mass-weighted averages,
+which makes ``cpin.crba`` a rational function of π that divides by zero where composite
+masses vanish; the tests compare both forms against numeric CRBA and RNEA.)  Needs a
+Pinocchio built with CasADi support (not PyPI's ``pin``; see the README)."""
 from __future__ import annotations
 
 import casadi as ca
 
-from .. import params as P
 from .._pin import HAVE_CPIN, cpin
 from ..errors import UserError
 from .layout import christoffel_layout
 
 
-#: a physically valid reference π per link (unit mass and inertia at the origin)
-_PI_REF = [1.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+def _skew(v) -> ca.SX:
+    return ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
 
 
-def _linear_in(expr: ca.SX, pi: ca.SX) -> ca.SX:
-    """The same expression written as ``(∂expr/∂π)(π_ref) · π``.
-
-    Pinocchio's spatial algebra stores a centre of mass ``h/m`` and combines inertias by
-    mass-weighted averages, so its expression is a *rational* function of π that equals the
-    true linear one wherever the composite masses are non-zero, and divides by zero (or
-    cancels badly) elsewhere.  Its derivative at any regular point is the exact linear
-    coefficient, so this form is exact for every π, including the non-physical ones a
-    design or an identification step may visit."""
-    n_links = pi.shape[0] // 10
-    J = ca.jacobian(ca.vec(expr), pi)
-    J = ca.substitute(J, pi, ca.DM(_PI_REF * n_links))
-    return ca.reshape(ca.mtimes(J, pi), expr.shape[0], expr.shape[1])
+def spatial_inertia(p) -> ca.SX:
+    """6×6 spatial inertia about the frame origin (Pinocchio's linear; angular order) from a
+    report-order 10-vector ``(XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M)``."""
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = [p[k] for k in range(10)]
+    hx = _skew([mx, my, mz])
+    I = ca.vertcat(ca.horzcat(xx, xy, xz), ca.horzcat(xy, yy, yz), ca.horzcat(xz, yz, zz))
+    return ca.vertcat(ca.horzcat(m * ca.SX.eye(3), -hx), ca.horzcat(hx, I))
 
 
 def casadi_functions(robot) -> tuple[ca.Function, ca.Function, ca.Function]:
@@ -40,16 +44,18 @@ def casadi_functions(robot) -> tuple[ca.Function, ca.Function, ca.Function]:
     q = ca.SX.sym("q", n)
     pi = ca.SX.sym("pi", 10 * n)
     g = ca.SX.sym("g", 3)
-    dp = pi[P.permutation_pinocchio_from_report(n).tolist()]
     cmodel = cpin.Model(robot.model)
-    for j in range(n):
-        cmodel.inertias[j + 1] = cpin.Inertia.FromDynamicParameters(dp[10 * j:10 * j + 10])
     cdata = cmodel.createData()
-    Hu = cpin.crba(cmodel, cdata, q)
-    H = _linear_in(ca.triu(Hu) + ca.triu(Hu, False).T, pi)
-    cmodel.gravity = cpin.Motion(ca.vertcat(g, ca.SX.zeros(3)))
-    cdata = cmodel.createData()
-    G = _linear_in(cpin.computeGeneralizedGravity(cmodel, cdata, q), pi)
+    cpin.computeJointJacobians(cmodel, cdata, q)     # also places every joint frame (oMi)
+    H = ca.SX.zeros(n, n)
+    G = ca.SX.zeros(n, 1)
+    for j in range(1, n + 1):
+        J = cpin.getJointJacobian(cmodel, cdata, j, cpin.ReferenceFrame.LOCAL)
+        p = pi[10 * (j - 1):10 * j]
+        H += ca.mtimes([J.T, spatial_inertia(p), J])
+        g_link = ca.mtimes(cdata.oMi[j].rotation.T, g)
+        wrench = ca.vertcat(p[9] * g_link, ca.cross(p[6:9], g_link))
+        G -= ca.mtimes(J.T, wrench)
     if robot.springs:
         from ..springs import spring_force_casadi
         G = G + spring_force_casadi(robot, robot.springs, q)
