@@ -277,12 +277,12 @@ def build_coefficients(robot, sampler, progress=None) -> DynamicsCoefficients:
 
 
 def _prune(entries: dict) -> None:
-    """Set rounding-level coefficients (< 1e-13 of the entry's largest) to exact zero and
+    """Set rounding-level coefficients (< 1e-15 of the entry's largest) to exact zero and
     drop blocks that vanish."""
     for key, entry in entries.items():
         scale = max((np.abs(b.coef).max() for b in entry.values()), default=0.0)
         for k in list(entry):
             c = entry[k].coef
-            c[np.abs(c) < 1e-13 * scale] = 0.0
+            c[np.abs(c) < 1e-15 * scale] = 0.0
             if not np.any(c):
                 del entry[k]
