@@ -9,10 +9,7 @@ from .solve import DesignResult
 
 
 def _contrib(index, pi) -> dict:
-    try:
-        c = index.contributions(pi)
-    except Exception:  # an index without contributions
-        return {}
+    c = index.contributions(pi)
     return {k: np.asarray(v).tolist() for k, v in c.items()} | {
         "totals": {k: float(np.sum(v)) for k, v in c.items()}}
 
