@@ -14,6 +14,7 @@ from linearity.springs import (Spring, is_polynomial, load_springs, require_poly
                                spring_force, spring_force_casadi, spring_lengths,
                                spring_potential, spring_potential_casadi,
                                spring_trig_coefficients)
+from support import ENGINES
 
 
 def random_chain(n: int, seed: int, prismatic: tuple[int, ...] = ()):
@@ -322,7 +323,7 @@ def test_casadi_force_accepts_mx(ur5):
     assert spring_force_casadi(ur5, [], q_sx).shape == (ur5.n, 1)
 
 
-@pytest.mark.parametrize("engine", ["casadi", "regressor"])
+@pytest.mark.parametrize("engine", ENGINES)
 def test_dynamics_G_includes_spring_force(ur5, engine):
     """G of the dynamics engines = gravity part + spring_force (τ = H q̈ + C q̇² + G_g + G_sp)."""
     import copy

@@ -9,6 +9,7 @@ import pytest
 
 from linearity.ld.dh import DHJoint, DHTable
 from linearity.ld.index_symbolic import KinematicLE
+from support import STUDIES
 
 
 def closed_form(a12, a23, m1, m2, m3, x1, y1, x2, y2, x3, y3):
@@ -81,7 +82,7 @@ def test_study_on_shipped_planar_3r(capsys):
     import importlib.util
     import json
     from pathlib import Path
-    path = Path(__file__).resolve().parent.parent / "studies" / "planar_3r_kinematic_design.py"
+    path = STUDIES / "planar_3r_kinematic_design.py"
     spec = importlib.util.spec_from_file_location("p3kd", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)

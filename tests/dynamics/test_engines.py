@@ -10,8 +10,7 @@ from linearity._pin import HAVE_CPIN, pin
 from linearity.dynamics import build_dynamics, qd_products, pairs
 from linearity.params import PhysicalConsistencyWarning
 from chains import random_chain
-
-ENGINES = ["regressor"] + (["casadi"] if HAVE_CPIN else [])
+from support import ENGINES
 MODELS = ["odtu_aselsan", "planar_3r", "puma560", "ur5", "panda", "kinova"]
 
 _cache: dict = {}

@@ -14,8 +14,8 @@ from linearity.models import load_robot
 from linearity.params import consistency_problems
 from linearity.simulate import PD, simulate
 from linearity.simulate.sweep import sweep_parameter
+from support import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def _study():

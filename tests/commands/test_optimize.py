@@ -9,9 +9,8 @@ from pathlib import Path
 import pytest
 
 from linearity.cli import main
+from support import ROOT, DESIGNS
 
-ROOT = Path(__file__).resolve().parent.parent
-DESIGNS = ROOT / "studies" / "designs"
 
 
 def test_optimize_command_writes_report_urdf_and_plots(tmp_path, capsys):

@@ -19,6 +19,7 @@ from linearity.errors import InfeasibleDesignError, UserError
 from linearity.index import LinearityIndex
 from linearity.models import load_robot
 from linearity.params import InconsistentInertiaError, consistency_problems, report_vector
+from support import DESIGNS
 
 
 @pytest.fixture(scope="module")
@@ -386,5 +387,5 @@ def test_optimize_entry_point_runs_a_design_file():
     from pathlib import Path
 
     from linearity.design import optimize
-    res = optimize(Path(__file__).resolve().parent.parent / "studies" / "designs" / "planar_3r_free.toml")
+    res = optimize(DESIGNS / "planar_3r_free.toml")
     assert res.le_after < 1e-9 * res.le_before and res.certificate["global"]

@@ -3,10 +3,11 @@ from __future__ import annotations
 
 import importlib.util
 from pathlib import Path
+from support import STUDIES
 
 
 def _study():
-    path = Path(__file__).resolve().parent.parent / "studies" / "ld_term_counts.py"
+    path = STUDIES / "ld_term_counts.py"
     spec = importlib.util.spec_from_file_location("ld_term_counts", path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
