@@ -194,34 +194,10 @@ class LinearityIndex:
         self.b = Qt[:P, P].copy()
         self.c = float(Qt[P, P])
 
-    def _transform(self, blk: Block) -> np.ndarray:
-        t = blk.coef
-        for a, d in enumerate(blk.dims):
-            t = Bas.apply_along(t, 1 + a, self._R[d])
-        return t
-
     def _entry_gram(self, entry: dict[int, Block], centred: bool) -> tuple[np.ndarray, np.ndarray]:
         """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a (P+1)² matrix over π̃, and
-        ``⟨f⟩`` as a (P+1) vector."""
-        P = self.P
-        out = np.zeros((P + 1, P + 1))
-        mean = np.zeros(P + 1)
-        items = [(k, b.dims, self._transform(b)) for k, b in entry.items()]
-        for a, (ka, da, ta) in enumerate(items):
-            ca_ = slice(P, P + 1) if ka == CONST else slice(10 * ka, 10 * ka + 10)
-            mean[ca_] += ta[(slice(None),) + (0,) * len(da)]
-            for kb, db, tb in items[a:]:
-                cb_ = slice(P, P + 1) if kb == CONST else slice(10 * kb, 10 * kb + 10)
-                common = tuple(d for d in da if d in db)
-                A = _restrict(ta, da, common).reshape(ta.shape[0], -1)
-                Bm = _restrict(tb, db, common).reshape(tb.shape[0], -1)
-                m = A @ Bm.T
-                if centred:
-                    m -= np.outer(A[:, 0], Bm[:, 0])
-                out[ca_, cb_] += m
-                if ka != kb:
-                    out[cb_, ca_] += m.T
-        return out, mean
+        ``⟨f⟩`` as a (P+1) vector (through :func:`entry_inner` and :func:`entry_mean`)."""
+        return entry_inner(entry, entry, self._R, centred), entry_mean(entry, self._R)
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
@@ -306,6 +282,63 @@ def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics |
         H[i, j] = H[j, i] = co._value(entry, mus, p)
     G = np.array([co._value(co.g_entry(i, g), mus, p) for i in range(n)])
     return H, G
+
+
+# ---------------------------------------------------------------------- the integration seam
+def _columns(key: int, P: int) -> slice:
+    """Columns of π̃ = [π, 1] that an entry's block ``key`` multiplies (link or CONST)."""
+    return slice(P, P + 1) if key == CONST else slice(10 * key, 10 * key + 10)
+
+
+def _transformed(blk: Block, transforms: Sequence[np.ndarray]) -> np.ndarray:
+    """A block's coefficients in the orthonormal basis of the box (each joint's R along its axis)."""
+    t = blk.coef
+    for a, d in enumerate(blk.dims):
+        t = Bas.apply_along(t, 1 + a, transforms[d])
+    return t
+
+
+def entry_mean(entry: dict[int, Block], transforms: Sequence[np.ndarray]) -> np.ndarray:
+    """``⟨f⟩`` over the box of one entry ``f = y(q)·π̃`` as a (P+1) vector over π̃ = [π, 1]
+    (P = 10·len(transforms)); ``transforms``: per-joint :func:`~linearity.integrate.orthonormal_transform`."""
+    P = 10 * len(transforms)
+    mean = np.zeros(P + 1)
+    for k, b in entry.items():
+        t = b.coef                      # c̃[0] = R[0, :]·c along each joint: contract the last axes first
+        for d in reversed(b.dims):
+            t = t @ transforms[d][0]
+        mean[_columns(k, P)] += t
+    return mean
+
+
+def entry_inner(a: dict[int, Block], b: dict[int, Block], transforms: Sequence[np.ndarray],
+                centred: bool = False) -> np.ndarray:
+    """The exact box average ``⟨f g⟩`` of the product of two entries (``centred``: the
+    covariance ``⟨f g⟩ − ⟨f⟩⟨g⟩``), as a (P+1)² matrix M over π̃ = [π, 1] with
+    ``π̃ᵀ M π̃ = ⟨f g⟩`` (P = 10·len(transforms)).  M is symmetric when ``a is b``; for two
+    different entries it is not (the bilinear form ⟨f g⟩ uses ``M``, a quadratic form
+    ``M + Mᵀ``).  ``transforms``: per-joint :func:`~linearity.integrate.orthonormal_transform`
+    of the box.  Every integral of the Linearity Index and of the torque index goes through
+    this one function (and :func:`entry_mean`)."""
+    P = 10 * len(transforms)
+    out = np.zeros((P + 1, P + 1))
+    ia = [(k, blk.dims, _transformed(blk, transforms)) for k, blk in a.items()]
+    same = a is b
+    ib = ia if same else [(k, blk.dims, _transformed(blk, transforms)) for k, blk in b.items()]
+    for x, (ka, da, ta) in enumerate(ia):
+        ca_ = _columns(ka, P)
+        for kb, db, tb in (ib[x:] if same else ib):
+            cb_ = _columns(kb, P)
+            common = tuple(d for d in da if d in db)
+            A = _restrict(ta, da, common).reshape(ta.shape[0], -1)
+            Bm = _restrict(tb, db, common).reshape(tb.shape[0], -1)
+            m = A @ Bm.T
+            if centred:
+                m -= np.outer(A[:, 0], Bm[:, 0])
+            out[ca_, cb_] += m
+            if same and ka != kb:
+                out[cb_, ca_] += m.T
+    return out
 
 
 def _restrict(t: np.ndarray, dims: tuple[int, ...], keep: tuple[int, ...]) -> np.ndarray:
