@@ -6,8 +6,10 @@ import numpy as np
 from .files import pyplot as _pyplot, save_figure
 
 
-def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "") -> None:
-    """Three panels (H, C, G) of per-entry contributions to LE (log colour scale)."""
+def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "",
+                          label: str = "contribution to LE (grey: none)") -> None:
+    """Three panels (H, C, G) of per-entry contributions to LE (log colour scale); ``label``
+    names the colour bar (e.g. the torque index's shares, N²·m²)."""
     from matplotlib.colors import LogNorm
     plt = _pyplot()
     H, C, G = contrib["H"], contrib["C"], contrib["G"][:, None]
@@ -31,7 +33,7 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
             ax.set_xticks(range(n), [str(i + 1) for i in range(n)])
         else:
             ax.set_xticks([])
-    fig.colorbar(im, ax=axes, shrink=0.8, label="contribution to LE (grey: none)")
+    fig.colorbar(im, ax=axes, shrink=0.8, label=label)
     if title:
         fig.suptitle(title)
     save_figure(fig, path)

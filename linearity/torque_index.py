@@ -73,13 +73,21 @@ def _units(robot, what: str) -> list[str]:
 def _per_joint(values, robot, what: str, flag: str) -> np.ndarray:
     """One number or one per joint → (N,) array of positive finite numbers (else a one-line
     error naming the joint)."""
-    from .models import parse_list
+    from .models import parse_number
     n = robot.n
     try:
-        arr = parse_list(values, flag) if isinstance(values, str) else np.asarray(values, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as e:
-        if isinstance(e, UserError):
-            raise EnvelopeError(str(e)) from None
+        if isinstance(values, str):
+            parts = [t.strip() for t in values.split(",")]
+            if len(parts) == 1:
+                arr = np.array([parse_number(parts[0], flag)])
+            else:
+                arr = np.array([parse_number(t, f"{flag} of joint {k + 1} ({robot.joint_names[k]})" if k < n else flag)
+                                for k, t in enumerate(parts)])
+        else:
+            arr = np.asarray(values, dtype=float).reshape(-1)
+    except UserError as e:
+        raise EnvelopeError(str(e)) from None
+    except (TypeError, ValueError):
         raise EnvelopeError(f"{flag} must be numbers (one, or one per joint), got {values!r}") from None
     if arr.size == 1:
         arr = np.full(n, float(arr[0]))

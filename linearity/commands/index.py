@@ -1,4 +1,5 @@
-"""``linearity index MODEL``: the exact Linearity Index, its contributions, and a heatmap."""
+"""``linearity index MODEL``: the exact Linearity Index, its contributions, and a heatmap;
+``--torque``: the torque index LE_τ (N²·m²) over a motion envelope (``docs/torque_index.md``)."""
 from __future__ import annotations
 
 import argparse
@@ -24,6 +25,46 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
     add_engine_arg(p)
 
 
+def add_torque_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--torque", action="store_true",
+                   help="the torque index LE_τ = E‖τ − τ_lin‖² (N²·m²) over q in the region, |q̇| ≤ vmax, "
+                        "|q̈| ≤ amax (uniform, independent), with the per-joint RMS torque it misses")
+    p.add_argument("--vmax", metavar="V|V1,…",
+                   help="with --torque: joint speed bound, one or one per joint (rad/s, m/s); default: "
+                        "the URDF velocity limits")
+    p.add_argument("--amax", metavar="A|A1,…",
+                   help="with --torque (required): joint acceleration bound, one or one per joint (rad/s², m/s²)")
+
+
+def check_torque_args(args: argparse.Namespace) -> None:
+    """``--vmax``/``--amax`` only with ``--torque``; ``--torque`` refuses options it has no use for."""
+    from ..errors import UserError
+    if not args.torque:
+        for flag in ("vmax", "amax"):
+            if getattr(args, flag) is not None:
+                raise UserError(f"--{flag} applies only to the torque index; add --torque")
+        return
+    if args.weights:
+        raise UserError("--weights does not apply with --torque: the torque index weighs the entries by "
+                        "the motion moments (E q̈², E q̇², E q̇⁴), in N·m")
+
+
+def torque_index_from_args(args: argparse.Namespace, robot):
+    from ..torque_index import TorqueIndex, envelope
+    region = parse_region(args.region, robot) if args.region else None
+    v, a = envelope(robot, args.vmax, args.amax, flags=("--vmax", "--amax"))   # errors name the flags
+    show = robot.n >= 5 and not args.json and sys.stderr.isatty()
+
+    def progress(k, n):
+        print(f"\rintegrating rows {k}/{n}", end="", file=sys.stderr, flush=True)
+    ti = TorqueIndex(robot, vmax=None if args.vmax is None else v, amax=a, region=region, h_target=args.h_target,
+                     c_target=args.c_target, g_target=args.g_target, engine=args.engine,
+                     progress=progress if show else None)
+    if show:
+        print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
+    return ti
+
+
 def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
@@ -42,12 +83,74 @@ def add_parser(sub) -> None:
     p = sub.add_parser("index", help="the exact Linearity Index (report eq. 2.39) over a box")
     add_model_args(p)
     add_index_args(p)
+    add_torque_args(p)
     p.add_argument("--plot", metavar="FILE.png", help="heatmap of the contributions")
     p.set_defaults(func=run)
 
 
+def _label(kind: str, idx: tuple, pairs: list) -> str:
+    if kind == "H":
+        return f"H({idx[0] + 1},{idx[1] + 1})"
+    if kind == "C":
+        i, j = pairs[idx[1]]
+        return f"C({idx[0] + 1},{i}{j})"
+    return f"G({idx[0] + 1})"
+
+
+def _largest(contrib: dict, total: float, pairs: list, head: str, pct_head: str, signed: bool = False) -> str:
+    """The 12 largest entries (by |value| when ``signed``) as a table."""
+    rows = []
+    for kind in ("H", "C", "G"):
+        arr = np.asarray(contrib[kind])
+        for idx in np.ndindex(arr.shape):
+            rows.append((float(arr[idx]), kind, idx))
+    rows.sort(key=lambda r: -abs(r[0]) if signed else -r[0])
+    top = [[_label(k, i, pairs), v, 100.0 * v / max(total, 1e-300)] for v, k, i in rows[:12] if v != 0 and (signed or v > 0)]
+    return table(["largest entries", head, pct_head], top)
+
+
+def run_torque(args: argparse.Namespace, robot) -> int:
+    ti = torque_index_from_args(args, robot)
+    data = ti.summary()
+    if args.plot:
+        from ..plots import contributions_heatmap
+        contributions_heatmap(ti.contributions(), args.plot,
+                              title=f"{robot.name}: LE_τ = {data['LE_tau']:.6g} N²·m²",
+                              label="share of LE_τ, N²·m² (grey: ≤ 0)")
+        data["plot"] = args.plot
+
+    def text() -> str:
+        env, parts, tot = data["envelope"], data["parts"], data["totals"]
+        unit = data["units"]["rms_tau"]
+        out = [f"{robot.name}: LE_τ = {data['LE_tau']:.10g} N²·m²   total RMS √(LE_τ/N) = "
+               f"{data['rms_tau_total']:.6g}   (engine {ti.dynamics.engine})",
+               "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in ti.region),
+               f"envelope: q uniform on the region; |q̇_j| ≤ vmax_j ({env['vmax_source']}), |q̈_j| ≤ amax_j, "
+               "uniform and independent",
+               f"linear model: τ_lin = {'diag(H̄)' if ti.h_target == 'diagonal' else 'H̄'} q̈"
+               + (" + C̄ q̇²" if ti.c_target == "constant" else "")
+               + (" + Ḡ" if ti.g_target == "constant" else "") + "  (region means)", ""]
+        rows = ti.row_values()
+        out.append(table(["joint", "name", "vmax", "amax", "RMS missed", "unit", "% of LE_τ"],
+                         [[k + 1, robot.joint_names[k], f"{env['vmax'][k]:.6g} {env['vmax_units'][k]}",
+                           f"{env['amax'][k]:.6g} {env['amax_units'][k]}", data["rms_tau"][k], unit[k],
+                           100.0 * rows[k] / max(data["LE_tau"], 1e-300)] for k in range(robot.n)]))
+        out += ["", f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
+                f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}",
+                f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
+        out.append(_largest(ti.contributions(), data["LE_tau"], data["pairs"], "share (N²·m²)", "% of LE_τ",
+                            signed=True))
+        if args.plot:
+            out.append(f"\nheatmap written to {args.plot}")
+        return "\n".join(out)
+    return emit(args, data, text)
+
+
 def run(args: argparse.Namespace) -> int:
+    check_torque_args(args)
     robot = robot_from_args(args)
+    if args.torque:
+        return run_torque(args, robot)
     li = index_from_args(args, robot)
     data = li.summary()
     if args.plot:
@@ -61,23 +164,7 @@ def run(args: argparse.Namespace) -> int:
                "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in li.region),
                f"options: H {li.h_target}, C {li.c_target}, G {li.g_target}",
                f"shares: H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
-        contrib = li.contributions()
-        rows = []
-        for kind in ("H", "C", "G"):
-            arr = contrib[kind]
-            for idx in np.ndindex(arr.shape):
-                rows.append((arr[idx], kind, idx))
-        rows.sort(key=lambda r: -r[0])
-        pairs = data["pairs"]
-        def label(kind, idx):
-            if kind == "H":
-                return f"H({idx[0] + 1},{idx[1] + 1})"
-            if kind == "C":
-                i, j = pairs[idx[1]]
-                return f"C({idx[0] + 1},{i}{j})"
-            return f"G({idx[0] + 1})"
-        top = [[label(k, i), float(v), 100.0 * v / max(data["LE"], 1e-300)] for v, k, i in rows[:12] if v > 0]
-        out.append(table(["largest entries", "contribution", "% of LE"], top))
+        out.append(_largest(li.contributions(), data["LE"], data["pairs"], "contribution", "% of LE"))
         if args.plot:
             out.append(f"\nheatmap written to {args.plot}")
         return "\n".join(out)
