@@ -354,6 +354,22 @@ class TorqueIndex:
         }
 
 
+def before_after(index: TorqueIndex, pi_before, pi_after) -> dict:
+    """Report fields of a design that minimised LE_τ: LE_τ, per-joint and total RMS before and
+    after, the envelope, and the report's LE (unit weights, the same region, targets and
+    gravity) before and after — so that both measures are on record."""
+    from .index import LinearityIndex
+    le = LinearityIndex(index.robot, region=index.region, h_target=index.h_target, c_target=index.c_target,
+                        g_target=index.g_target, gravity=index.gravity, dynamics=index.dynamics)
+    return {"measure": "torque", "objective": "LE_tau",
+            "LE_tau_before": index.value(pi_before), "LE_tau_after": index.value(pi_after),
+            "rms_tau_before": index.rms(pi_before).tolist(), "rms_tau_after": index.rms(pi_after).tolist(),
+            "rms_tau_total_before": index.rms_total(pi_before), "rms_tau_total_after": index.rms_total(pi_after),
+            "envelope": {"vmax": index.vmax.tolist(), "amax": index.amax.tolist(),
+                         "vmax_source": index.vmax_source},
+            "LE_before": le.value(pi_before), "LE_after": le.value(pi_after)}
+
+
 # ---------------------------------------------------------------------- independent check
 def monte_carlo(robot, n_samples: int, vmax=None, amax=None, region=None, h_target: str = "constant",
                 c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0
@@ -408,4 +424,4 @@ def monte_carlo(robot, n_samples: int, vmax=None, amax=None, region=None, h_targ
     return float(f.mean()), float(f.std(ddof=1) / math.sqrt(n_samples)), e2.mean(axis=0)
 
 
-__all__ = ["TorqueIndex", "EnvelopeError", "envelope", "velocity_limits", "monte_carlo"]
+__all__ = ["TorqueIndex", "EnvelopeError", "envelope", "velocity_limits", "before_after", "monte_carlo"]

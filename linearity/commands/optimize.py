@@ -24,7 +24,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..design import load_design
-    from ..index import LinearityIndex
+    from ..design.spec import build_index
     from ..design.report import report_dict, report_text
     from ..design.solve import solve_design
     from ..design.urdf_out import write_urdf
@@ -48,7 +48,7 @@ def run(args) -> int:
     say(f"loading {spec.model}")
     robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
     say("building the Linearity Index")
-    index = LinearityIndex(robot, **spec.index_options())
+    index = build_index(spec, robot)
     problem = build_problem(spec, robot, index)
     say(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
         + ("" if problem.convex else f", {spec.multistart} starts"))
@@ -61,7 +61,7 @@ def run(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         back = load_robot(str(urdf_path), lock=robot.locked, gravity=robot.gravity)
-    le_back = LinearityIndex(back, **{**spec.index_options(), "region": index.region}).value()
+    le_back = build_index(spec, back, region=index.region).value()
     rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
                    "difference": le_back - res.le_after}
     if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):

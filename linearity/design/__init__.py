@@ -19,8 +19,8 @@ def optimize(spec, robot=None, index=None, progress=None):
     from pathlib import Path
 
     from ..models import load_robot
-    from ..index import LinearityIndex
     from .solve import solve_design
+    from .spec import build_index
     from .variables import build_problem
 
     if isinstance(spec, (str, Path)):
@@ -28,5 +28,5 @@ def optimize(spec, robot=None, index=None, progress=None):
     if robot is None:
         robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
     if index is None:
-        index = LinearityIndex(robot, **spec.index_options())
+        index = build_index(spec, robot)
     return solve_design(build_problem(spec, robot, index), progress=progress)

@@ -29,7 +29,7 @@ def report_dict(res: DesignResult) -> dict:
                       "mass_before": lb.mass, "mass_after": la.mass,
                       "com_before": lb.com.tolist(), "com_after": la.com.tolist(),
                       **{k: v for k, v in res.validity[j].items() if k not in ("link", "name")}})
-    return {
+    rep = {
         "design": pr.spec.name,
         "spec": pr.spec.source,
         "model": robot.name,
@@ -65,6 +65,10 @@ def report_dict(res: DesignResult) -> dict:
         "contributions_after": _contrib(pr.index, res.pi_after),
         "warnings": res.warnings,
     }
+    if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
+        from ..torque_index import before_after
+        rep.update(before_after(pr.index, res.pi_before, res.pi_after))
+    return rep
 
 
 def report_text(rep: dict) -> str:
@@ -72,9 +76,18 @@ def report_text(rep: dict) -> str:
     from ..commands._common import table
 
     ip = rep["ipopt"]
-    lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})",
-             f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
-             f"reduction {rep['reduction_pct']:.4g} %",
+    lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})"]
+    if rep.get("measure") == "torque":
+        lines += [f"LE_τ before {rep['LE_tau_before']:.10g}   after {rep['LE_tau_after']:.10g} N²·m²   "
+                  f"reduction {rep['reduction_pct']:.4g} % (minimised)",
+                  "RMS torque missed per joint (N·m; N for prismatic): before "
+                  + ", ".join(f"{x:.4g}" for x in rep["rms_tau_before"]) + "; after "
+                  + ", ".join(f"{x:.4g}" for x in rep["rms_tau_after"]),
+                  f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}"]
+    else:
+        lines.append(f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
+                     f"reduction {rep['reduction_pct']:.4g} %")
+    lines += [
              f"IPOPT: {ip['status']}, {ip['iterations']} iterations, {ip['time_s']:.3g} s total, "
              f"{ip['n_variables']} variables, {ip['n_constraints']} constraints, "
              f"max violation {ip['max_violation']:.2g}",

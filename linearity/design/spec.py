@@ -83,6 +83,11 @@ class DesignSpec:
     c_target: str = "zero"
     g_target: str = "constant"
     weights: dict | None = None
+    #: what the design minimises: "le" (the report's LE) or "torque" (LE_τ, N²·m², over the
+    #: motion envelope vmax/amax: one number or one per joint, SI; vmax None = URDF limits)
+    measure: str = "le"
+    vmax: tuple[float, ...] | None = None
+    amax: tuple[float, ...] | None = None
     links: list[LinkSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
     total_added_mass: tuple[float, float] | None = None
@@ -97,6 +102,48 @@ class DesignSpec:
         """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design."""
         return {"region": self.region, "weights": self.weights, "h_target": self.h_target,
                 "c_target": self.c_target, "g_target": self.g_target}
+
+
+def build_index(spec: DesignSpec, robot, **overrides):
+    """The index a design minimises: :class:`~linearity.index.LinearityIndex`, or
+    :class:`~linearity.torque_index.TorqueIndex` for ``measure = "torque"``; ``overrides``
+    replace index options (e.g. ``region``, ``dynamics``)."""
+    opts = {**spec.index_options(), **overrides}
+    if spec.measure == "torque":
+        from ..torque_index import TorqueIndex, envelope
+        opts.pop("weights", None)
+        envelope(robot, spec.vmax, spec.amax, flags=(f"{spec.source}: index.vmax", f"{spec.source}: index.amax"))
+        return TorqueIndex(robot, vmax=spec.vmax, amax=spec.amax, **opts)
+    from ..index import LinearityIndex
+    return LinearityIndex(robot, **opts)
+
+
+def _parse_measure(ix: dict, spec: DesignSpec, src: str) -> None:
+    """``[index] measure = "le" | "torque"``, with ``vmax``/``amax`` (torque only)."""
+    m = ix.get("measure", "le")
+    if m not in ("le", "torque"):
+        raise _err(src, "index.measure", f'must be "le" or "torque", got {m!r}')
+    spec.measure = m
+    for k, unit in (("vmax", "rad/s or m/s"), ("amax", "rad/s² or m/s²")):
+        if k not in ix:
+            continue
+        if m != "torque":
+            raise _err(src, f"index.{k}", 'applies only with measure = "torque"')
+        v = ix[k]
+        vals = [_num(x, src, f"index.{k}[{i}]") for i, x in enumerate(v)] if isinstance(v, list) \
+            else [_num(v, src, f"index.{k}")]
+        for i, x in enumerate(vals):
+            if not x > 0:
+                raise _err(src, f"index.{k}" + (f"[{i}]" if isinstance(v, list) else ""),
+                           f"must be positive ({unit}), got {x:g}")
+        setattr(spec, k, tuple(vals))
+    if m == "torque":
+        if spec.amax is None:
+            raise _err(src, "index.amax", 'missing: measure = "torque" needs the joint accelerations amax '
+                       "(one number or one per joint, rad/s² or m/s²)")
+        if spec.weights is not None:
+            raise _err(src, "index.weights", 'does not apply with measure = "torque" (its weights are the '
+                       "motion moments)")
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -220,7 +267,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             spec.region.append((a, b))
     if "index" in data:
         ix = data["index"]
-        _check_keys(ix, ("h_target", "c_target", "g_target", "weights"), src, "index")
+        _check_keys(ix, ("h_target", "c_target", "g_target", "weights", "measure", "vmax", "amax"), src, "index")
         for k, allowed in (("h_target", ("constant", "diagonal")), ("c_target", ("zero", "constant")),
                            ("g_target", ("constant", "zero"))):
             if k in ix:
@@ -231,6 +278,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             w = ix["weights"]
             _check_keys(w, ("H", "C", "G"), src, "index.weights")
             spec.weights = dict(w)
+        _parse_measure(ix, spec, src)
     for i, ld in enumerate(data.get("links", [])):
         key = f"links[{i}]"
         _check_keys(ld, ("link", "free", "mass", "com_lower", "com_upper", "bounds", "fixed"), src, key)
