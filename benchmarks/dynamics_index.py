@@ -6,7 +6,10 @@ Prints, for the 7-DOF Panda arm (fingers locked):
 * the time to build Q over the joint limits from a loaded robot (coefficients included);
   target ≤ 5 s;
 * one LE-plus-gradient evaluation; target ≤ 50 µs;
-* the Monte-Carlo error reached in the same time as the exact build.
+* the Monte-Carlo error reached in the same time as the exact build;
+* the torque index LE_τ (issue 11): building Q_τ against building LE's Q from the same
+  loaded dynamics (target ratio ≤ 1.5; best of 3, CPU time and wall time), its lazily built
+  contributions, and one LE_τ-plus-gradient evaluation.
 
 Run: ``python benchmarks/dynamics_index.py [--json]``.
 """
@@ -26,6 +29,7 @@ import linearity as L  # noqa: E402
 from linearity._pin import HAVE_CPIN, pin  # noqa: E402
 from linearity.dynamics import build_dynamics  # noqa: E402
 from linearity.index import LinearityIndex, monte_carlo  # noqa: E402
+from linearity.torque_index import TorqueIndex  # noqa: E402
 
 
 def per_call(fn, min_time=0.5) -> float:
@@ -81,6 +85,7 @@ def main() -> None:
     out["monte_carlo"] = {"samples": n_mc, "estimate": mc, "standard_error": se,
                           "relative_error": abs(mc - out[engines[0]]["LE"]) / out[engines[0]]["LE"],
                           "relative_standard_error": se / mc}
+    out["torque_index"] = torque_benchmark(robot, dyn)
     if args.json:
         print(json.dumps(out, indent=2))
         return
@@ -98,6 +103,40 @@ def main() -> None:
     print(f"Monte Carlo in the same {t_budget:.2f} s: {mcd['samples']} samples, relative standard error "
           f"{mcd['relative_standard_error']:.2e} (actual error {mcd['relative_error']:.2e}); the exact "
           f"index has rounding error only")
+    ti = out["torque_index"]
+    print(f"[torque] build Q (LE) from loaded dynamics   {ti['build_Q_le_s']:8.3f} s wall, "
+          f"{ti['build_Q_le_cpu_s']:.3f} s CPU")
+    print(f"[torque] build Q_τ (LE_τ), same dynamics     {ti['build_Q_tau_s']:8.3f} s wall, "
+          f"{ti['build_Q_tau_cpu_s']:.3f} s CPU   ratio {ti['ratio_wall']:.2f} wall, {ti['ratio_cpu']:.2f} CPU "
+          f"(target ≤ 1.5)")
+    print(f"[torque] contributions (built on first use)  {ti['contributions_s']:8.3f} s")
+    print(f"[torque] LE_τ + gradient evaluation          {ti['grad_eval_us']:8.2f} µs   "
+          f"LE_τ = {ti['LE_tau']:.6g} N²·m² (amax {ti['amax']:g}, vmax = URDF limits)")
+
+
+def torque_benchmark(robot, dyn, amax: float = 5.0, repeat: int = 3) -> dict:
+    """Build Q and Q_τ from the same loaded dynamics, interleaved, best of ``repeat``."""
+    dyn.coefficients
+    LinearityIndex(robot, dynamics=dyn)            # warm caches (transforms) for both
+    wall = {"le": [], "tau": []}
+    cpu = {"le": [], "tau": []}
+    for _ in range(repeat):
+        for key, make in (("le", lambda: LinearityIndex(robot, dynamics=dyn)),
+                          ("tau", lambda: TorqueIndex(robot, amax=amax, dynamics=dyn))):
+            t0, c0 = time.perf_counter(), time.process_time()
+            ix = make()
+            wall[key].append(time.perf_counter() - t0)
+            cpu[key].append(time.process_time() - c0)
+    t0 = time.perf_counter()
+    ix.contributions()
+    t_contrib = time.perf_counter() - t0
+    f = ix.function()
+    pi = robot.pi
+    return {"build_Q_le_s": min(wall["le"]), "build_Q_tau_s": min(wall["tau"]),
+            "build_Q_le_cpu_s": min(cpu["le"]), "build_Q_tau_cpu_s": min(cpu["tau"]),
+            "ratio_wall": min(wall["tau"]) / min(wall["le"]), "ratio_cpu": min(cpu["tau"]) / min(cpu["le"]),
+            "contributions_s": t_contrib, "grad_eval_us": per_call(lambda: f(pi)) * 1e6,
+            "LE_tau": ix.value(), "amax": amax}
 
 
 if __name__ == "__main__":

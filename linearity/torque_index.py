@@ -47,7 +47,7 @@ from typing import Sequence
 import numpy as np
 
 from .dynamics import Dynamics, build_dynamics, pairs
-from .dynamics.coefficients import Entry, add_blocks
+from .dynamics.coefficients import CONST, Block, Entry, add_blocks
 from .errors import UserError
 from .index import C_TARGETS, G_TARGETS, H_TARGETS, check_region, entry_inner, entry_mean
 from .integrate import box_volume, orthonormal_transform
@@ -157,7 +157,6 @@ class TorqueIndex:
         self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
-        self._cross: list | None = None
         self._build()
 
     # ------------------------------------------------------------------ construction
@@ -173,9 +172,8 @@ class TorqueIndex:
         alpha, u, kappa = a2 / 3.0, v2 / 3.0, 4.0 * v2 ** 2 / 45.0
         self.moments = {"E_qdd2": alpha, "E_qd2": u, "E_qd4": v2 ** 2 / 5.0}
         c_cen, g_cen = self.c_target == "constant", self.g_target == "constant"
-        Z = lambda: np.zeros((P + 1, P + 1))
         rows = np.zeros((n, P + 1, P + 1))
-        parts = {"H": Z(), "C": Z(), "G": Z(), "CG": Z()}
+        acc_H, acc_C = np.zeros((P + 1, P + 1)), np.zeros((P + 1, P + 1))   # own squares of H, C terms
         #: (kind, index, weight, matrix): the squared terms of every entry (contributions)
         self._terms: list[tuple[str, tuple[int, int] | tuple[int], float, np.ndarray]] = []
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
@@ -187,11 +185,11 @@ class TorqueIndex:
                 M = entry_inner(e, e, R, self.h_target == "constant" or i == j)
                 self.means[("H", (i, j))] = self.means[("H", (j, i))] = entry_mean(e, R)
                 rows[i] += alpha[j] * M
-                parts["H"] += alpha[j] * M
+                acc_H += alpha[j] * M
                 self._terms.append(("H", (i, j), float(alpha[j]), M))
                 if i != j:
                     rows[j] += alpha[i] * M
-                    parts["H"] += alpha[i] * M
+                    acc_H += alpha[i] * M
                     self._terms.append(("H", (j, i), float(alpha[i]), M))
         # --- C and G, row by row
         pr = pairs(n)
@@ -208,7 +206,7 @@ class TorqueIndex:
                 self.means[("C", (r, k))] = m
                 w = float(v2[i] * v2[j] / 9.0) if i != j else float(kappa[i])
                 rows[r] += w * M
-                parts["C"] += w * M
+                acc_C += w * M
                 self._terms.append(("C", (r, k), w, M))
                 if i == j:
                     for key, blk in e.items():
@@ -226,35 +224,28 @@ class TorqueIndex:
                     add_blocks(T, key, blk, 1.0, sizes)
             d_T = d_S + d_g
             M_T = entry_inner(T, T, R, True) + np.outer(d_T, d_T)
-            M_S = entry_inner(S, S, R, True) + np.outer(d_S, d_S)
-            M_G = entry_inner(g, g, R, True) + np.outer(d_g, d_g)
             rows[r] += M_T
-            parts["C"] += M_S
-            parts["G"] += M_G
-            parts["CG"] += M_T - M_S - M_G
-            self._rowdata.append({"diag": diag, "g": g, "d_g": d_g, "T": T, "d_T": d_T})
+            self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
+                                  "M_T": M_T})
         sym = lambda M: 0.5 * (M + M.T)
         self._rows = np.array([sym(M) for M in rows])
-        self._parts = {k: sym(M) for k, M in parts.items()}
+        self._acc = (sym(acc_H), sym(acc_C))
+        self._parts: dict[str, np.ndarray] | None = None
         Qt = sym(rows.sum(axis=0))
         self._Qt = Qt
         self.Q = Qt[:P, :P].copy()
         self.b = Qt[:P, P].copy()
         self.c = float(Qt[P, P])
 
-    def _cross_terms(self) -> list:
-        """Per row: ``E[c_r,ii · (T_r − T*_r)]`` for each diagonal column and
-        ``E[g_r · (T_r − T*_r)]`` as matrices over π̃ (built on first use: contributions only)."""
-        if self._cross is None:
-            R = self._R
-            out = []
-            for rd in self._rowdata:
-                T, d_T = rd["T"], rd["d_T"]
-                cs = {k: entry_inner(e, T, R, True) + np.outer(d_c, d_T) for k, (e, d_c) in rd["diag"].items()}
-                gm = entry_inner(rd["g"], T, R, True) + np.outer(rd["d_g"], d_T)
-                out.append((cs, gm))
-            self._cross = out
-        return self._cross
+    def _at(self, entry: Entry, pi: np.ndarray) -> Entry:
+        """The entry with π contracted in: one π-independent block (key CONST), so that
+        :func:`entry_inner` of two such entries is ⟨f g⟩ at this π (its [P, P] element)."""
+        out: Entry = {}
+        sizes = self.dynamics.coefficients.sizes
+        for key, blk in entry.items():
+            coef = blk.coef if key == CONST else np.tensordot(pi[10 * key:10 * key + 10], blk.coef, axes=(0, 0))[None]
+            add_blocks(out, CONST, Block(blk.dims, coef), 1.0, sizes)
+        return out
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
@@ -304,6 +295,14 @@ class TorqueIndex:
         E[(c·q̇²)²]), ``G`` (static, E[g²]) and ``CG`` (2E[(c·q̇²) g], may be negative); they
         add up to :meth:`value`.  H and C do not depend on gravity, G scales with |g|², CG
         with |g|."""
+        if self._parts is None:             # built on first use: S_r and G_r Grams per row
+            R = self._R
+            acc_H, acc_C = self._acc
+            M_S = sum(entry_inner(rd["S"], rd["S"], R, True) + np.outer(rd["d_S"], rd["d_S"]) for rd in self._rowdata)
+            M_G = sum(entry_inner(rd["g"], rd["g"], R, True) + np.outer(rd["d_g"], rd["d_g"]) for rd in self._rowdata)
+            M_T = sum(rd["M_T"] for rd in self._rowdata)
+            sym = lambda M: 0.5 * (M + M.T)
+            self._parts = {"H": acc_H, "C": sym(acc_C + M_S), "G": sym(M_G), "CG": sym(M_T - M_S - M_G)}
         p = self._pit(pi)
         return {k: float(p @ M @ p) for k, M in self._parts.items()}
 
@@ -316,12 +315,17 @@ class TorqueIndex:
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
         for kind, idx, w, M in self._terms:
             out[kind][idx] = w * max(float(p @ M @ p), 0.0)
+        # the cross terms: E[c_r,ii (T_r − T*_r)] and E[g_r (T_r − T*_r)] at this π
         u = self.moments["E_qd2"]
         pr = pairs(n)
-        for r, (cs, gm) in enumerate(self._cross_terms()):
-            for k, X in cs.items():
-                out["C"][r, k] += u[pr[k][0]] * float(p @ X @ p)
-            out["G"][r] = float(p @ gm @ p)
+        R, P = self._R, self.P
+        for r, rd in enumerate(self._rowdata):
+            T = self._at(rd["T"], p[:P])
+            dT = float(rd["d_T"] @ p)
+            for k, (e, d_c) in rd["diag"].items():
+                cov = entry_inner(self._at(e, p[:P]), T, R, True)[P, P]
+                out["C"][r, k] += u[pr[k][0]] * (cov + float(d_c @ p) * dT)
+            out["G"][r] = entry_inner(self._at(rd["g"], p[:P]), T, R, True)[P, P] + float(rd["d_g"] @ p) * dT
         return out
 
     def summary(self, pi=None) -> dict:
