@@ -71,15 +71,21 @@ def _control_study():
 
 class Measures:
     """LE and LE_τ of every design of one robot (same kinematics, joint limits, gravity): one
-    Q and one Q_τ, evaluated at each design's π."""
+    Q and one Q_τ, evaluated at each design's π; a design with springs (they change G's
+    π-independent part) gets its own."""
 
     def __init__(self, robot, amax: float, vmax=None):
+        self.amax, self.vmax = amax, vmax
         self.le = _quiet(LinearityIndex, robot)
-        self.tau = _quiet(TorqueIndex, robot, vmax=vmax, amax=amax)
+        self.tau = _quiet(TorqueIndex, robot, vmax=vmax, amax=amax, dynamics=self.le.dynamics)
 
     def __call__(self, design) -> dict:
-        return {"LE": self.le.value(design.pi), "LE_tau": self.tau.value(design.pi),
-                "rms_tau": self.tau.rms(design.pi).tolist()}
+        le, tau = self.le, self.tau
+        if getattr(design, "springs", None):
+            le = _quiet(LinearityIndex, design)
+            tau = _quiet(TorqueIndex, design, vmax=self.vmax, amax=self.amax, dynamics=le.dynamics)
+        return {"LE": le.value(design.pi), "LE_tau": tau.value(design.pi), "rms_tau": tau.rms(design.pi).tolist(),
+                "springs": len(getattr(design, "springs", None) or [])}
 
 
 def _pi(robot, controller, steps) -> float | None:
@@ -217,6 +223,7 @@ def run(args) -> int:
     say = (lambda *a: None) if args.json else print
     prog = None if args.json or not sys.stderr.isatty() else (
         lambda i, n, lab: (sys.stderr.write(f"\r  {i}/{n} {lab:<28.28}"), sys.stderr.flush()))
+    extra_paths = design_paths(args.designs)       # bad paths fail before any work
     study = _control_study()
     robot = _quiet(load_robot, "odtu_aselsan")
     meas = Measures(robot, args.amax)
@@ -239,7 +246,7 @@ def run(args) -> int:
     groups["m3 sweep"] = evaluate(sweep, meas, steps, ODTU_KP, ODTU_KV, prog)
     # ---------------------------------------------------------------- 3. more designs (e.g. UR5)
     extra: dict[str, list] = {}
-    for p in design_paths(args.designs):
+    for p in extra_paths:
         key, base, design = load_extra(p)
         extra.setdefault(key, [("original", base)]).append((p.parent.name if p.name == "report.json" else p.stem,
                                                            design))
