@@ -42,14 +42,21 @@ acceleration (H), velocity (C q̇² alone), gravity (G alone) and the velocity-g
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
 from .dynamics import Dynamics, build_dynamics, pairs
 from .dynamics.coefficients import CONST, Block, Entry, add_blocks
 from .errors import UserError
-from .index import C_TARGETS, G_TARGETS, H_TARGETS, check_region, entry_inner, entry_mean
+from .index import (
+    C_TARGETS,
+    G_TARGETS,
+    H_TARGETS,
+    check_region,
+    entry_inner,
+    entry_mean,
+)
 from .integrate import box_volume, orthonormal_transform
 
 
@@ -364,7 +371,7 @@ def before_after(index: TorqueIndex, pi_before, pi_after) -> dict:
     gravity) before and after — so that both measures are on record."""
     from .index import LinearityIndex
     le = LinearityIndex(index.robot, region=index.region, h_target=index.h_target, c_target=index.c_target,
-                        g_target=index.g_target, gravity=index.gravity, dynamics=index.dynamics)
+                        g_target=index.g_target, gravity=index.gravity.tolist(), dynamics=index.dynamics)
     return {"measure": "torque", "objective": "LE_tau",
             "LE_tau_before": index.value(pi_before), "LE_tau_after": index.value(pi_after),
             "rms_tau_before": index.rms(pi_before).tolist(), "rms_tau_after": index.rms(pi_after).tolist(),
@@ -428,4 +435,4 @@ def monte_carlo(robot, n_samples: int, vmax=None, amax=None, region=None, h_targ
     return float(f.mean()), float(f.std(ddof=1) / math.sqrt(n_samples)), e2.mean(axis=0)
 
 
-__all__ = ["TorqueIndex", "EnvelopeError", "envelope", "velocity_limits", "before_after", "monte_carlo"]
+__all__ = ["EnvelopeError", "TorqueIndex", "before_after", "envelope", "monte_carlo", "velocity_limits"]

@@ -10,6 +10,8 @@ import warnings
 
 import numpy as np
 import pytest
+from chains import planar_3r, random_chain
+from support import ROOT
 
 from linearity._pin import pin
 from linearity.dynamics import pairs
@@ -18,9 +20,13 @@ from linearity.index import LinearityIndex, entry_inner, entry_mean
 from linearity.integrate import orthonormal_transform
 from linearity.models import load_robot
 from linearity.springs import Spring, spring_force
-from linearity.torque_index import EnvelopeError, TorqueIndex, envelope, monte_carlo, velocity_limits
-from chains import planar_3r, random_chain
-from support import ROOT
+from linearity.torque_index import (
+    EnvelopeError,
+    TorqueIndex,
+    envelope,
+    monte_carlo,
+    velocity_limits,
+)
 
 OPTIONS = [{}, {"h_target": "diagonal"}, {"c_target": "constant"}, {"g_target": "zero"},
            {"h_target": "diagonal", "c_target": "constant", "g_target": "zero"}]

@@ -78,11 +78,11 @@ def report_text(rep: dict) -> str:
     ip = rep["ipopt"]
     lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})"]
     if rep.get("measure") == "torque":
-        lines += [f"LE_τ before {rep['LE_tau_before']:.10g}   after {rep['LE_tau_after']:.10g} N²·m²   "
-                  f"reduction {rep['reduction_pct']:.4g} % (minimised)",
-                  "RMS torque missed per joint (N·m; N for prismatic): before "
-                  + ", ".join(f"{x:.4g}" for x in rep["rms_tau_before"]) + "; after "
-                  + ", ".join(f"{x:.4g}" for x in rep["rms_tau_after"]),
+        lines += [(f"LE_τ before {rep['LE_tau_before']:.10g}   after {rep['LE_tau_after']:.10g} N²·m²   "
+                   f"reduction {rep['reduction_pct']:.4g} % (minimised)"),
+                  ("RMS torque missed per joint (N·m; N for prismatic): before "
+                   + ", ".join(f"{x:.4g}" for x in rep["rms_tau_before"]) + "; after "
+                   + ", ".join(f"{x:.4g}" for x in rep["rms_tau_after"])),
                   f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}"]
     else:
         lines.append(f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "

@@ -7,11 +7,11 @@ import warnings
 
 import numpy as np
 import pytest
+from chains import planar_3r
 
 from linearity.cli import main
 from linearity.models import load_robot
 from linearity.torque_index import TorqueIndex
-from chains import planar_3r
 
 
 def run(capsys, *argv):

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from support import DESIGNS
 
 from linearity.cli import main
 from linearity.design import loads_design
@@ -11,7 +12,6 @@ from linearity.design.spec import DesignSpecError, build_index
 from linearity.errors import UserError
 from linearity.models import load_robot
 from linearity.torque_index import TorqueIndex
-from support import DESIGNS
 
 FREE = (DESIGNS / "planar_3r_free.toml").read_text()
 

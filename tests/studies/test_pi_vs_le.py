@@ -7,13 +7,13 @@ import warnings
 
 import numpy as np
 import pytest
+from support import DESIGNS, ROOT
 
 from linearity.cli import main
 from linearity.index import LinearityIndex
 from linearity.models import load_robot
 from linearity.springs import Spring
 from linearity.torque_index import TorqueIndex
-from support import DESIGNS, ROOT
 
 
 def _study():
