@@ -35,8 +35,8 @@ def table(headers, rows) -> str:
 def run_design(spec, robot=None, index=None, **overrides):
     """Solve a design (path or DesignSpec) quietly; returns (result, report dict)."""
     from linearity.design import load_design
-    from linearity.index import LinearityIndex
     from linearity.design.report import report_dict
+    from linearity.design.spec import build_index
     from linearity.design.solve import solve_design
     from linearity.design.variables import build_problem
     if not hasattr(spec, "bodies"):
@@ -46,7 +46,7 @@ def run_design(spec, robot=None, index=None, **overrides):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = robot or quiet_load(spec.model, lock=spec.lock, gravity=spec.gravity)
-        index = index or LinearityIndex(robot, **spec.index_options())
+        index = index or build_index(spec, robot)
         res = solve_design(build_problem(spec, robot, index))
     return res, report_dict(res)
 
