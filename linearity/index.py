@@ -133,6 +133,15 @@ class LinearityIndex:
     (:class:`Weights`, dict or file); the three targets; ``gravity`` (base frame, m/s²,
     default the robot's); ``dynamics`` (a :class:`~linearity.dynamics.Dynamics` to reuse) or
     ``engine``.
+
+    >>> from linearity import load_robot
+    >>> import math
+    >>> li = LinearityIndex(load_robot("planar_3r"), region=[[0, 2 * math.pi]] * 3)
+    >>> li.Q.shape, f"{li.value():.6g}"
+    ((30, 30), '192.462')
+    >>> pi = li.robot.pi
+    >>> math.isclose(li.value(pi), pi @ li.Q @ pi + 2 * li.b @ pi + li.c)
+    True
     """
 
     def __init__(self, robot, region=None, weights=None, h_target: str = "constant",

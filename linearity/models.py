@@ -345,7 +345,16 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
     robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  ``strict``: physically
     inconsistent links raise :class:`~linearity.params.InconsistentInertiaError` instead of
-    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``."""
+    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``.
+
+    >>> robot = load_robot("planar_3r")
+    >>> robot.n, robot.joint_types
+    (3, ['revolute', 'revolute', 'revolute'])
+    >>> robot.param_names[:10]
+    ['XX1', 'XY1', 'XZ1', 'YY1', 'YZ1', 'ZZ1', 'MX1', 'MY1', 'MZ1', 'M1']
+    >>> float(robot.pi[9])      # M1, kg
+    3.0
+    """
     name, path = resolve(spec)
     try:
         raw = path.read_text(encoding="utf-8")

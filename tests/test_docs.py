@@ -1,0 +1,84 @@
+"""The documentation runs: the front door's examples, the doctests of the main entry points,
+the README's Python block; and ``import linearity`` stays cheap."""
+import doctest
+import re
+import subprocess
+import sys
+import warnings
+
+import pytest
+
+import linearity
+from linearity.index import LinearityIndex
+from linearity.models import load_robot
+from support import ROOT
+
+#: objects whose docstring examples are part of the documentation
+DOCUMENTED = [linearity, load_robot, LinearityIndex]
+
+
+def _run_doctests(obj, monkeypatch) -> doctest.TestResults:
+    monkeypatch.chdir(ROOT)                       # examples name files relative to the checkout
+    finder = doctest.DocTestFinder(recurse=False)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    tests = finder.find(obj, getattr(obj, "__name__", None))  # globals: its module's
+    assert tests and any(t.examples for t in tests), f"{obj!r} has no examples"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for t in tests:
+            runner.run(t)
+    return runner.summarize(verbose=False)
+
+
+@pytest.mark.parametrize("obj", DOCUMENTED, ids=lambda o: getattr(o, "__qualname__", o.__name__))
+def test_docstring_examples(obj, monkeypatch):
+    res = _run_doctests(obj, monkeypatch)
+    assert res.attempted > 0 and res.failed == 0
+
+
+def _readme_python_blocks() -> list[str]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+
+
+def test_readme_python_block_runs(monkeypatch, capsys):
+    blocks = _readme_python_blocks()
+    assert blocks, "README.md has no ```python block"
+    monkeypatch.chdir(ROOT)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for code in blocks:
+            exec(compile(code, "README.md", "exec"), {"__name__": "__readme__"})
+
+
+def test_import_is_cheap():
+    """``import linearity`` loads none of the heavy dependencies; a name loads its own."""
+    code = ("import sys, linearity\n"
+            "heavy = ('casadi', 'sympy', 'symengine', 'matplotlib', 'pinocchio', 'scipy')\n"
+            "print(','.join(m for m in heavy if m in sys.modules))\n"
+            "linearity.load_robot\n"
+            "print('pinocchio' in sys.modules, 'matplotlib' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         timeout=60, check=True).stdout.split("\n")
+    assert out[0] == ""
+    assert out[1] == "True False"
+
+
+def test_catalogue_names_resolve():
+    """Every front-door name exists, and ``dir`` lists the catalogue."""
+    for name in linearity.__all__:
+        assert getattr(linearity, name) is not None, name
+    assert set(linearity.__all__) <= set(dir(linearity))
+    with pytest.raises(AttributeError):
+        linearity.no_such_name  # noqa: B018
+
+
+def test_functions_not_hidden_by_subpackages():
+    """``simulate`` and ``identify`` are both subpackages and front-door functions."""
+    import linearity.identify.pipeline  # noqa: F401  (sets the package attribute on import)
+    import linearity.simulate.run  # noqa: F401
+    from linearity.identify.pipeline import identify
+    from linearity.simulate.run import simulate
+    assert linearity.simulate is simulate and linearity.identify is identify
+    from linearity.simulate import PD
+    assert linearity.PD is PD
