@@ -81,6 +81,12 @@ class BaseParameters:
         w = name_width or max((len(n) for n in self.names), default=0)
         return [f"{n.ljust(w)} = {format_combination(self.combinations[n])}" for n in self.names]
 
+    def __repr__(self) -> str:
+        return f"BaseParameters(rank={self.rank} of {self.n_full})"
+
+    def __str__(self) -> str:
+        return f"{self.rank} base parameters of {self.n_full}:\n" + "\n".join(self.text())
+
     def to_dict(self) -> dict:
         return {"n_params": self.n_full, "rank": self.rank,
                 "base": [{"name": n, "combination": dict(self.combinations[n])} for n in self.names],

@@ -49,6 +49,18 @@ class Conditions:
         scale = max(1.0, float(np.abs(self.b).max(initial=0.0)))
         return bool(np.all(np.abs(self.A @ x - self.b) <= tol * scale))
 
+    def __repr__(self) -> str:
+        state = "linearisable" if self.linearisable else f"LE_min={self.le_min:.6g}"
+        return f"Conditions({len(self.parameters)} free, {len(self.A)} equations, {state})"
+
+    def __str__(self) -> str:
+        from .present.text import conditions_text
+        return conditions_text(self)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the equations, A and b, LE now and at best, the best free values."""
+        return self.summary()
+
     def summary(self) -> dict:
         return {"parameters": self.parameters, "A": self.A.tolist(), "b": self.b.tolist(),
                 "equations": self.equations, "linearisable": self.linearisable,
@@ -143,8 +155,8 @@ def linear_conditions(index, free_links: Sequence[int] | None = None,
     robot = index.robot
     F = free_indices(robot, free_links, free_params)
     P = index.P
-    pit = index._pit(pi)
-    Qt = index._Qt
+    pit = index.pi_tilde(pi)
+    Qt = index.Qt
     X = np.setdiff1d(np.arange(P + 1), F)
     Qff = Qt[np.ix_(F, F)]
     q = Qt[np.ix_(F, X)] @ pit[X]
@@ -176,7 +188,7 @@ def constant_equations(index, conditions: Conditions, pi: np.ndarray | None = No
     robot = index.robot
     n = robot.n
     P = index.P
-    pit = index._pit(pi)
+    pit = index.pi_tilde(pi)
     F = conditions.free_index
     names = conditions.parameters
     A, b = conditions.A, conditions.b

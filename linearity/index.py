@@ -111,6 +111,9 @@ class Weights:
         h = np.triu(out.H)
         return cls(h + np.triu(h, 1).T, out.C, out.G)
 
+    def to_dict(self) -> dict:
+        return {"H": self.H.tolist(), "C": self.C.tolist(), "G": self.G.tolist()}
+
 
 def _read_table(path: Path) -> dict:
     if not path.is_file():
@@ -233,6 +236,16 @@ class LinearityIndex:
         return out, mean
 
     # ------------------------------------------------------------------ evaluation
+    @property
+    def Qt(self) -> np.ndarray:
+        """The augmented form ``Q̃ = [[Q, b], [bᵀ, c]]`` ((P+1)², P = 10N) with
+        ``LE = π̃ᵀQ̃π̃``, ``π̃ = [π, 1]``; positive semidefinite."""
+        return np.block([[self.Q, self.b[:, None]], [self.b[None, :], np.array([[self.c]])]])
+
+    def pi_tilde(self, pi=None) -> np.ndarray:
+        """``π̃ = [π, 1]`` (P+1) for ``pi`` (default the robot's own), its size checked."""
+        return self._pit(pi)
+
     def _pit(self, pi) -> np.ndarray:
         pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
         if pi.size != self.P:
@@ -275,6 +288,18 @@ class LinearityIndex:
         for kind, idx, w, qe in self._entries:
             out[kind][idx] = w * max(float(p @ qe @ p), 0.0)
         return out
+
+    def __repr__(self) -> str:
+        return (f"LinearityIndex({self.robot.name!r}, LE={self.value():.6g}, engine={self.dynamics.engine!r}, "
+                f"h_target={self.h_target!r}, c_target={self.c_target!r}, g_target={self.g_target!r})")
+
+    def __str__(self) -> str:
+        from .present.text import index_text
+        return index_text(self)
+
+    def to_dict(self, pi=None) -> dict:
+        """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
+        return self.summary(pi)
 
     def summary(self, pi=None) -> dict:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""

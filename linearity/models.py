@@ -154,6 +154,19 @@ class Robot:
             raise ModelError(f"{what} must be finite numbers, got {list(q)}")
         return q
 
+    def __repr__(self) -> str:
+        kinds = "".join("R" if t == "revolute" else "P" for t in self.joint_types)
+        extra = f", {len(self.springs)} springs" if self.springs else ""
+        return f"Robot({self.name!r}, {self.n} joints {kinds}{extra})"
+
+    def __str__(self) -> str:
+        from .present.text import robot_text
+        return robot_text(self)
+
+    def to_dict(self) -> dict:
+        """A JSON-ready description: joints, limits, parameters, consistency."""
+        return self.summary()
+
     def summary(self) -> dict:
         """A JSON-ready description: joints, limits, parameters, consistency."""
         pi = self.pi.reshape(self.n, P.N_PARAMS)

@@ -28,7 +28,7 @@ def quiet_load(*a, **k):
 
 
 def table(headers, rows) -> str:
-    from linearity.commands._common import table as t
+    from linearity.present import table as t
     return t(headers, rows, floatfmt="{:.8g}")
 
 
@@ -62,7 +62,7 @@ def design_figures(rep: dict, out: Path, stem: str) -> list[str]:
 
 
 def emit(args, summary: dict, text: str) -> None:
-    from linearity.commands._common import jsonable
+    from linearity.present import jsonable
     if args.json:
         json.dump(jsonable(summary), sys.stdout, indent=2)
         sys.stdout.write("\n")

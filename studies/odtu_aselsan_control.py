@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from linearity import params as P
-from linearity.commands._common import jsonable, table
+from linearity.present import jsonable, table
 from linearity.errors import UserError
 from linearity.models import load_robot, parse_list
 from linearity.simulate import PD, ComputedTorque, LinearModelControl, simulate

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from linearity.baseparams import base_parameters
-from linearity.commands._common import jsonable, table
+from linearity.present import jsonable, table
 from linearity.errors import UserError
 from linearity.files import atomic_write, pyplot, save_figure
 from linearity.identify import (build_regression, constant_velocity, joint_limits, optimise_fourier,

@@ -11,10 +11,11 @@ import pytest
 import linearity
 from linearity.index import LinearityIndex
 from linearity.models import load_robot
+from linearity.present import entry_label, jsonable, table
 from support import ROOT
 
 #: objects whose docstring examples are part of the documentation
-DOCUMENTED = [linearity, load_robot, LinearityIndex]
+DOCUMENTED = [linearity, load_robot, LinearityIndex, table, jsonable, entry_label]
 
 
 def _run_doctests(obj, monkeypatch) -> doctest.TestResults:

@@ -1,15 +1,14 @@
-"""Argument and output helpers shared by the subcommands."""
+"""Argument and output helpers shared by the subcommands (formatting lives in :mod:`linearity.present`)."""
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
-from typing import Any, Callable
-
-import numpy as np
+from typing import Callable
 
 from ..models import Robot, load_robot, parse_list
+from ..present import dumps, jsonable, matrix_text, table
+
+__all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
 
 
 def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
@@ -45,57 +44,10 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     return robot
 
 
-def jsonable(x: Any) -> Any:
-    """numpy → plain Python, non-finite floats → None."""
-    if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, (np.integer,)):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
-
-
 def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
     """Print ``data`` as JSON with ``--json``, else the human text."""
     if getattr(args, "json", False):
-        json.dump(jsonable(data), sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        sys.stdout.write(dumps(data) + "\n")
     else:
         sys.stdout.write(text().rstrip("\n") + "\n")
     return 0
-
-
-def table(headers: list[str], rows: list[list[Any]], floatfmt: str = "{:.6g}") -> str:
-    """A plain fixed-width table."""
-    def fmt(v: Any) -> str:
-        if isinstance(v, (float, np.floating)):
-            return floatfmt.format(float(v))
-        return str(v)
-    cells = [[fmt(v) for v in r] for r in rows]
-    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
-    line = "  ".join(h.ljust(w) for h, w in zip(headers, widths))
-    out = [line, "  ".join("-" * w for w in widths)]
-    out += ["  ".join(c.rjust(w) if _numeric(c) else c.ljust(w) for c, w in zip(r, widths)) for r in cells]
-    return "\n".join(out)
-
-
-def _numeric(s: str) -> bool:
-    try:
-        float(s)
-        return True
-    except ValueError:
-        return False
-
-
-def matrix_text(name: str, m: np.ndarray, fmt: str = "{:12.6g}") -> str:
-    m = np.atleast_2d(m)
-    rows = [" ".join(fmt.format(v) for v in r) for r in m]
-    return f"{name} =\n" + "\n".join("  " + r for r in rows)

@@ -5,6 +5,7 @@ import argparse
 
 from ..conditions import constant_equations, free_indices, linear_conditions
 from ..models import ModelError
+from ..present.text import conditions_text
 from ._common import add_model_args, emit, robot_from_args
 from .index import add_index_args, index_from_args
 
@@ -36,18 +37,5 @@ def run(args: argparse.Namespace) -> int:
         data["constant_equations"] = constant_equations(li, cond)
 
     def text() -> str:
-        out = [f"{robot.name}: LE = {cond.le_now:.10g} now; free: {', '.join(cond.parameters)}"]
-        if cond.linearisable:
-            out.append(f"LE = 0 exactly when these {len(cond.equations)} linear equations hold:")
-            out += ["  " + e for e in cond.equations]
-            out += ["", "and then the equations of motion are linear with constant coefficients:"]
-            out += ["  " + e for e in data["constant_equations"]]
-        else:
-            out.append(f"no choice of the free parameters gives LE = 0; the least LE reachable is "
-                       f"{cond.le_min:.10g} ({100 * (1 - cond.le_min / max(cond.le_now, 1e-300)):.2f}% below now)")
-            out.append("it is reached where these equations hold:")
-            out += ["  " + e for e in cond.equations]
-        if cond.absent:
-            out.append("LE does not depend on: " + ", ".join(cond.absent))
-        return "\n".join(out)
+        return conditions_text(cond, robot.name, data.get("constant_equations", ()))
     return emit(args, data, text)

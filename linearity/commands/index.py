@@ -4,10 +4,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
 from ..index import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
-from ._common import add_model_args, emit, robot_from_args, table
+from ..present.text import index_text
+from ._common import add_model_args, emit, robot_from_args
 from .dynamics import add_engine_arg
 
 
@@ -51,34 +50,11 @@ def run(args: argparse.Namespace) -> int:
     li = index_from_args(args, robot)
     data = li.summary()
     if args.plot:
-        from ..plots import contributions_heatmap
+        from ..present.plots import contributions_heatmap
         contributions_heatmap(li.contributions(), args.plot, title=f"{robot.name}: LE = {li.value():.6g}")
         data["plot"] = args.plot
 
     def text() -> str:
-        tot = data["totals"]
-        out = [f"{robot.name}: LE = {data['LE']:.10g}   (engine {li.dynamics.engine}; volume {li.volume:.6g})",
-               "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in li.region),
-               f"options: H {li.h_target}, C {li.c_target}, G {li.g_target}",
-               f"shares: H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
-        contrib = li.contributions()
-        rows = []
-        for kind in ("H", "C", "G"):
-            arr = contrib[kind]
-            for idx in np.ndindex(arr.shape):
-                rows.append((arr[idx], kind, idx))
-        rows.sort(key=lambda r: -r[0])
-        pairs = data["pairs"]
-        def label(kind, idx):
-            if kind == "H":
-                return f"H({idx[0] + 1},{idx[1] + 1})"
-            if kind == "C":
-                i, j = pairs[idx[1]]
-                return f"C({idx[0] + 1},{i}{j})"
-            return f"G({idx[0] + 1})"
-        top = [[label(k, i), float(v), 100.0 * v / max(data["LE"], 1e-300)] for v, k, i in rows[:12] if v > 0]
-        out.append(table(["largest entries", "contribution", "% of LE"], top))
-        if args.plot:
-            out.append(f"\nheatmap written to {args.plot}")
-        return "\n".join(out)
+        out = index_text(li)
+        return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
     return emit(args, data, text)

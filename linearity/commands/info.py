@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 from ..dynamics import default_engine
-from ..params import PARAM_NAMES
-from ._common import add_model_args, emit, robot_from_args, table
+from ..present.text import robot_text
+from ._common import add_model_args, emit, robot_from_args
 
 
 def add_parser(sub) -> None:
@@ -21,22 +19,4 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     data = robot.summary()
     data["default_engine"] = default_engine()
-
-    def text() -> str:
-        out = [f"model {robot.name}: {robot.n} joints  (source {robot.source})",
-               f"default engine: {default_engine()}   gravity (base frame): {robot.gravity.tolist()} m/s²"]
-        if robot.locked:
-            out.append("locked joints: " + ", ".join(robot.locked))
-        rows = [[k + 1, robot.joint_names[k], robot.joint_types[k] + (" (continuous)" if robot.continuous[k] else ""),
-                 robot.link_names[k], float(robot.lower[k]), float(robot.upper[k])] for k in range(robot.n)]
-        out += ["", table(["#", "joint", "type", "link (frame B_j)", "lower", "upper"], rows)]
-        pi = robot.pi.reshape(robot.n, 10)
-        rows = [[f"link {j + 1}"] + [float(v) for v in pi[j]] for j in range(robot.n)]
-        out += ["", "inertial parameters (SI; about the joint-frame origin, in the joint frame):",
-                table(["", *PARAM_NAMES], rows, floatfmt="{:.6g}")]
-        if robot.consistency:
-            out.append("")
-            for link, probs in robot.consistency.items():
-                out.append(f"warning: link '{link}' is not physically consistent: " + "; ".join(probs))
-        return "\n".join(out)
-    return emit(args, data, text)
+    return emit(args, data, lambda: robot_text(robot, default_engine()))

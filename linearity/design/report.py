@@ -69,7 +69,7 @@ def report_dict(res: DesignResult) -> dict:
 
 def report_text(rep: dict) -> str:
     """Human-readable rendering of :func:`report_dict`."""
-    from ..commands._common import table
+    from ..present import table
 
     ip = rep["ipopt"]
     lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})",

@@ -95,6 +95,19 @@ class Dynamics:
             sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
         return build_coefficients(self.robot, sampler, progress=self._progress)
 
+    def __repr__(self) -> str:
+        return f"Dynamics({self.robot.name!r}, engine={self.engine!r}, n={self.n})"
+
+    def __str__(self) -> str:
+        return (f"equations of motion of {self.robot.name} ({self.n} joints, engine {self.engine}): "
+                f"H {self.n}×{self.n}, C {self.n}×{len(self.pairs)}, G {self.n}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready facts: model, engine, size, the q̇² pair order (1-based)."""
+        return {"model": self.robot.name, "engine": self.engine, "n": self.n,
+                "coefficients_from": self.coefficients_from,
+                "pairs": [[i + 1, j + 1] for i, j in self.pairs]}
+
     # ------------------------------------------------------------------ numbers
     def _pi(self, pi) -> np.ndarray:
         if pi is None:

@@ -45,5 +45,5 @@ def write_csv(result, path: str | os.PathLike) -> Path:
 
 def write_json(data: dict, path: str | os.PathLike) -> Path:
     """Write a JSON-ready dict (numpy values converted) to ``path``."""
-    from ..commands._common import jsonable
+    from ..present import jsonable
     return atomic_write(path, json.dumps(jsonable(data), indent=2) + "\n")

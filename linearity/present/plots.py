@@ -1,9 +1,10 @@
-"""Figures of the index (matplotlib, Agg backend; files written completely or not at all)."""
+"""Generic figures of the index (matplotlib, Agg backend; files written completely or not at all)."""
 from __future__ import annotations
 
 import numpy as np
 
-from .files import pyplot as _pyplot, save_figure
+from ..files import pyplot as _pyplot, save_figure
+from .labels import pair_label
 
 
 def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "") -> None:
@@ -18,7 +19,7 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
     n = H.shape[0]
     fig, axes = plt.subplots(1, 3, figsize=(3 + 0.45 * (n + C.shape[1] + 1), 3 + 0.3 * n),
                              gridspec_kw={"width_ratios": [n, C.shape[1], 1.2]})
-    pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    pairs = [(i, j) for i in range(n) for j in range(i, n)]     # the q̇² order of C's columns
     cmap = plt.get_cmap("viridis").with_extremes(bad="#dddddd")  # grey: entries that contribute nothing
     for ax, arr, name in zip(axes, (H, C, G), ("H", "C", "G")):
         shown = np.ma.masked_where(arr <= 0, np.clip(arr, vmin, None))
@@ -26,7 +27,7 @@ def contributions_heatmap(contrib: dict[str, np.ndarray], path, title: str = "")
         ax.set_title(name)
         ax.set_yticks(range(n), [str(i + 1) for i in range(n)])
         if name == "C":
-            ax.set_xticks(range(len(pairs)), [f"{i + 1}{j + 1}" for i, j in pairs], rotation=90, fontsize=7)
+            ax.set_xticks(range(len(pairs)), [pair_label(i, j, n) for i, j in pairs], rotation=90, fontsize=7)
         elif name == "H":
             ax.set_xticks(range(n), [str(i + 1) for i in range(n)])
         else:

@@ -1,0 +1,24 @@
+import json
+import math
+
+import numpy as np
+
+from linearity.present import dumps, jsonable
+
+
+class _Result:
+    def to_dict(self):
+        return {"LE": np.float64(2.5), "pi": np.arange(3.0)}
+
+
+def test_numpy_and_non_finite():
+    out = jsonable({"a": np.array([[1.0, np.nan], [np.inf, -2.0]]), "b": np.bool_(True),
+                    "c": (np.int32(4), 5.0), 7: math.inf})
+    assert out == {"a": [[1.0, None], [None, -2.0]], "b": True, "c": [4, 5.0], "7": None}
+    assert type(out["c"][0]) is int and type(out["b"]) is bool
+
+
+def test_objects_with_to_dict_and_strict_json():
+    text = dumps({"result": _Result(), "x": float("nan")})
+    assert json.loads(text) == {"result": {"LE": 2.5, "pi": [0.0, 1.0, 2.0]}, "x": None}
+    assert "NaN" not in text
