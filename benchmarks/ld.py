@@ -5,7 +5,7 @@ runs in its own child process (so that peak memory is that level's alone), with 
 and an address-space cap; ``full`` expansion of a general 6R is expected to hit a cap.
 
 Prints, per level: wall time (s), peak resident memory (MB, ``resource.getrusage``), term
-count.  Target (issue 5): ``semi`` ≤ 120 s.
+count.  Target: ``semi`` ≤ 120 s.
 
     python benchmarks/ld.py [--joints 6] [--levels semi,none,full] [--timeout 300] [--mem-gb 6] [--json]
 """

@@ -2,20 +2,20 @@
 
 The front door.  Every name below is imported on first use, so ``import linearity`` stays
 cheap (no Pinocchio, CasADi, sympy or matplotlib until a name needs them).  The catalogue
-follows the method (``docs/method.md``), in the order data flows:
+follows the method (``docs/method.md``, sections in brackets), in the order data flows:
 
-1. **Model** (§1): :func:`load_robot` → :class:`Robot` (10 inertial parameters per link,
+1. **Model** (§1–§2): :func:`load_robot` → :class:`Robot` (10 inertial parameters per link,
    :data:`PARAM_NAMES`); :class:`Spring`, :func:`load_springs`.
-2. **Dynamics** (§2–§3): :func:`build_dynamics` → :class:`Dynamics` (``H``, ``C``, ``G``);
-   :func:`robot_equations` (the Lipkin-Duffy listing); :func:`base_parameters`.
-3. **Index** (§4): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
+2. **Dynamics** (§3–§4): :func:`build_dynamics` → :class:`Dynamics` (``H``, ``C``, ``G``);
+   :func:`robot_equations` (the Lipkin-Duffy listing); :func:`base_parameters` (§2).
+3. **Index** (§5.1–§5.3): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
    :func:`region_means`.
-4. **Conditions** (§5): :func:`linear_conditions`, :func:`constant_equations`.
-5. **Design** (§6): :func:`load_design`, :func:`loads_design`, :func:`optimize`.
-6. **Simulation** (§7): :func:`simulate` with :class:`PD`, :class:`PID`,
+4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations`.
+5. **Design** (§5.5, §8): :func:`load_design`, :func:`loads_design`, :func:`optimize`.
+6. **Simulation** (§6): :func:`simulate` with :class:`PD`, :class:`PID`,
    :class:`ComputedTorque`, :class:`LinearModelControl`; references :class:`JointStep`,
    :class:`QuinticJoint`, :class:`JointTrajectory`; :func:`sweep_parameter`.
-7. **Identification** (§8): :func:`identify`, :func:`simulated_identification`.
+7. **Identification** (§7): :func:`identify`, :func:`simulated_identification`.
 8. **Errors**: :class:`UserError` (bad input; the message names the fix), :class:`ModelError`.
 
 A design, end to end (a convex problem: the global minimum, here LE = 0)::

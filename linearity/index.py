@@ -1,4 +1,4 @@
-"""The Linearity Index (report §2.5, eq. 2.39; METHOD.md §5), exactly, as a quadratic form.
+"""The Linearity Index (report §2.5, eq. 2.39; docs/method.md §5), exactly, as a quadratic form.
 
 For a box R of joint space (volume V) and weights w,
 

@@ -1,6 +1,6 @@
 """The 10 inertial parameters of a link, in the report's names and convention.
 
-Convention (METHOD.md §2, report eq. 2.9–2.11): for link j, in its own frame ``B_j``
+Convention (docs/method.md §2, report eq. 2.9–2.11): for link j, in its own frame ``B_j``
 (Pinocchio's joint frame, which is the URDF child-link frame):
 
 * ``XX YY ZZ XY XZ YZ``: inertia tensor about the frame origin ``O_j`` (kg·m²),

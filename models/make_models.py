@@ -4,7 +4,7 @@ Run ``python models/make_models.py`` from the repository root; it rewrites the t
 ``.urdf`` files next to this script.  Every number in the URDFs comes from the tables below,
 so the URDFs can be traced back to their sources (see ``models/README.md``).
 
-Conventions (METHOD.md §1–2)
+Conventions (docs/method.md §1–2)
 ----------------------------
 * Link frames ``B_j`` are Craig's modified-DH (Lipkin-Duffy) frames: z along the joint axis
   ``S_j``, x along the common normal ``a_jk`` to the next axis.
@@ -123,7 +123,7 @@ def urdf(robot_name: str, base: str, joints: list[Joint], bodies: list[Body], co
 
 
 # ---------------------------------------------------------------------------- ODTÜ-ASELSAN
-#: Modified-DH kinematics, METHOD.md §5 check 2 (report appendix 4): α41 = 0, a41 = 0,
+#: Modified-DH kinematics, docs/method.md §5.7 (report appendix 4): α41 = 0, a41 = 0,
 #: S11 = 0; α12 = −π/2, a12 = 0, S22 = 81.5 mm; α23 = 0, a23 = 300 mm, S33 = 0.
 #: Limits = the report's LE region.  Effort/velocity limits are assumed (not in the report).
 ODTU_JOINTS = [
@@ -132,7 +132,7 @@ ODTU_JOINTS = [
     Joint("joint3", 0.0, 0.300, 0.0, -5 * math.pi / 4, math.pi / 4, 30.0, 2.0),
 ]
 
-#: Report Table 3.1 [Başçuhadar 1989] exactly as printed (METHOD.md §5 check 2):
+#: Report Table 3.1 [Başçuhadar 1989] exactly as printed (docs/method.md §5.7):
 #: x, y, z (mm) of the CoM in B_j; m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm²) about O_j in B_j.
 ODTU_TABLE = [
     # x        y        z        m      XX        XY        YY         YZ        ZZ         XZ

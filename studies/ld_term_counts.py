@@ -1,4 +1,4 @@
-"""The report's size claims for the Lipkin-Duffy notation (METHOD.md §4, report §2.3), reproduced.
+"""The report's size claims for the Lipkin-Duffy notation (docs/method.md §4, report §2.3), reproduced.
 
 1. Kinetic energy of a point mass m3 at O_3 of a general 6R arm (only the ½ m v·v part,
    every kinematic dimension symbolic): terms in LD form vs fully expanded (report: 9 vs 103).
@@ -110,7 +110,7 @@ def main(argv=None) -> int:
         print()
         return 0
     w = sys.stdout.write
-    w("LD term counts vs the report (MODISA-4 §2.3, METHOD.md §4)\n\n")
+    w("LD term counts vs the report (MODISA-4 §2.3, docs/method.md §4)\n\n")
     w(f"{'claim':58s} {'ours':>10s} {'report':>10s}\n")
     w(f"{'KE of m3 at O3 (general 6R), LD form':58s} {m3['ld_form']:>10d} {9:>10d}\n")
     w(f"{'KE of m3 at O3, expanded and collected':58s} {m3['expanded_collected']:>10d} {103:>10d}\n")

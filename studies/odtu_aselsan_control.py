@@ -42,7 +42,7 @@ from linearity.simulate.sweep import load_design, parse_values, sweep_designs, s
 STEPS_DEG = (30.0, 45.0, 60.0)
 KP, KV = (10.0, 10.0, 10.0), (1.0, 1.0, 1.0)
 T_FINAL, DT = 5.0, 0.1
-A23 = 0.300            # m, report Table 3.1 / METHOD.md §5 check 2
+A23 = 0.300            # m, report Table 3.1 / docs/method.md §5.7
 
 
 def fully_linear_design(robot, sx2: float = 1e-3, sz2: float = 1e-3):
@@ -94,7 +94,7 @@ DEFAULT_ATTACHMENT = Path(__file__).resolve().parent / "designs" / "odtu_aselsan
 
 def attachment_design(spec_path: Path):
     """The attachment-optimised design: minimise LE over the report's rail-and-slider
-    attachment (METHOD.md §8) with :func:`linearity.design.optimize`. Returns
+    attachment (docs/method.md §8) with :func:`linearity.design.optimize`. Returns
     ``(robot, facts)``."""
     from linearity.design import optimize
     with warnings.catch_warnings():

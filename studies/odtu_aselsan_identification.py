@@ -1,7 +1,7 @@
 #!/usr/bin/env python
 """ODTÜ-ASELSAN identification: the report's chapter-4 lesson, reproduced in simulation.
 
-The report (ch. 4, METHOD.md §7) tried to identify the inertial parameters of the ODTÜ-ASELSAN
+The report (ch. 4, docs/method.md §7) tried to identify the inertial parameters of the ODTÜ-ASELSAN
 robot by least squares on ``τ = K Ψ`` (eq. 4.14).  Without a controller only a constant voltage
 could be applied: the joints turned at almost constant speed, the accelerations were ≈ 0, the
 regression was ill-conditioned and some identified masses came out negative.  Here, on the

@@ -15,7 +15,7 @@ import _design_util as U  # noqa: E402
 
 
 def closed_form(a12, a23, m, x, y):
-    """Eq. 2.41 (METHOD.md, g = 10, R = [0, 2π]³, unit weights)."""
+    """Eq. 2.41 (docs/method.md §5.6, g = 10, R = [0, 2π]³, unit weights)."""
     m1, m2, m3 = m
     x1, x2, x3 = x
     y1, y2, y3 = y

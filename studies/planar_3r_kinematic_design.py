@@ -1,10 +1,10 @@
-"""Kinematic design of the planar 3R for linear dynamics (issue 5 item 7, report eq. 2.40–2.49).
+"""Kinematic design of the planar 3R for linear dynamics (report eq. 2.40–2.49).
 
 With the link lengths a12, a23 left symbolic, the LD derivation gives H, C, G and hence the
 Linearity Index as an exact polynomial LE(a12, a23, π) (:class:`linearity.ld.index_symbolic.KinematicLE`).
 This study, on the shipped ``planar_3r`` model (its joint limits as the region, its gravity):
 
-1. checks LE at the model's own lengths against the lead's exact index (``linearity.index``);
+1. checks LE at the model's own lengths against the exact index (``linearity.index``);
 2. minimises LE over (a12, a23) within bounds, inertia fixed (IPOPT);
 3. minimises LE over (a12, a23) and the first moments MX_j, MY_j of all links (masses fixed:
    counterweighting), and checks the optimum against the LE = 0 conditions (eq. 2.47–2.49):

@@ -91,7 +91,7 @@ def planar_3r(seed: int):
 
 
 def le_eq_2_41(a12, a23, m, x, y):
-    """METHOD.md §5 check 1 (report eq. 2.41, OCR cleaned), g = 10, R = [0, 2π]³."""
+    """docs/method.md §5.6 (report eq. 2.41, OCR cleaned), g = 10, R = [0, 2π]³."""
     m1, m2, m3 = m
     x1, x2, x3 = x
     y1, y2, y3 = y

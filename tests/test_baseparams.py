@@ -1,4 +1,4 @@
-"""Numeric base parameters (issue 5 item 5; report eq. 2.17–2.19)."""
+"""Numeric base parameters (report eq. 2.17–2.19)."""
 from __future__ import annotations
 
 import json

@@ -83,3 +83,32 @@ def test_functions_not_hidden_by_subpackages():
     assert linearity.simulate is simulate and linearity.identify is identify
     from linearity.simulate import PD
     assert linearity.PD is PD
+
+
+_SECTION_REF = re.compile(r"docs/method\.md §(\d+(?:\.\d+)?)(?:[–-](\d+(?:\.\d+)?))?")
+
+
+def _method_sections() -> set[str]:
+    text = (ROOT / "docs" / "method.md").read_text(encoding="utf-8")
+    return set(re.findall(r"^#{2,3} (\d+(?:\.\d+)?)\.? ", text, flags=re.M))
+
+
+def test_method_sections_referenced_exist():
+    """Every ``docs/method.md §n`` in the package, studies, tests, notebooks, models and
+    benchmarks names a section that exists."""
+    sections = _method_sections()
+    assert {"1", "4", "5.4", "5.5", "8"} <= sections
+    missing = []
+    for folder in ("linearity", "studies", "tests", "notebooks", "models", "benchmarks", "docs"):
+        for path in (ROOT / folder).rglob("*"):
+            if path.suffix not in (".py", ".md", ".ipynb", ".toml") or not path.is_file():
+                continue
+            for m in _SECTION_REF.finditer(path.read_text(encoding="utf-8")):
+                missing += [f"{path.relative_to(ROOT)}: §{s}" for s in m.groups() if s and s not in sections]
+    assert not missing, missing
+
+
+def test_docs_index_lists_every_page():
+    index = (ROOT / "docs" / "README.md").read_text(encoding="utf-8")
+    pages = [p.name for p in (ROOT / "docs").glob("*.md") if p.name != "README.md"]
+    assert pages and all(f"({p})" in index for p in pages)

@@ -1,8 +1,8 @@
 """The robot models shipped in ``models/``: frames, limits, parameters, consistency, and the
-ODTÜ-ASELSAN equations printed in the report (METHOD.md §5 check 2, report appendix 4).
+ODTÜ-ASELSAN equations printed in the report (docs/method.md §5.7, report appendix 4).
 
 Everything dynamic here is computed with Pinocchio directly (CRBA, RNEA, generalized
-gravity); the expected values are typed from METHOD.md / the report / the cited sources,
+gravity); the expected values come from the report / the cited sources,
 not from the generator script.
 """
 from __future__ import annotations
@@ -148,7 +148,7 @@ def test_urdfs_are_the_generator_output():
 
 
 # ------------------------------------------------------------------ ODTÜ-ASELSAN
-#: METHOD.md §5 check 2 (report Table 3.1), typed independently of the generator:
+#: docs/method.md §5.7 (report Table 3.1), typed independently of the generator:
 #: x, y, z (mm); m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm², about O_j in B_j).
 ODTU_TABLE = {
     1: (-43.004, -45.763, -15.138, 5.146, 72889.35, 15855.13, 40306.13, -1420.24, 69859.09, 1934.07),
@@ -223,7 +223,7 @@ def _odtu_samples(n=6):
 
 
 def test_odtu_printed_H_entries():
-    """METHOD.md §5 check 2: H22, H23, H33 (1-based), and the appendix's H13 and exact H22."""
+    """docs/method.md §5.7: H22, H23, H33 (1-based), and the appendix's H13 and exact H22."""
     r = _load_odtu()
     for q in _odtu_samples():
         H = _H(r.model, q)
@@ -240,7 +240,7 @@ def test_odtu_printed_H_entries():
 
 
 def test_odtu_printed_C_entries():
-    """METHOD.md: C[2,(2,3)], C[2,(3,3)] = half of it, C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0;
+    """docs/method.md §5.7: C[2,(2,3)], C[2,(3,3)] = half of it, C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0;
     appendix 4: C[1,(2,3)] (its C(1,5))."""
     r = _load_odtu()
     for q in _odtu_samples():
@@ -264,7 +264,7 @@ def test_odtu_printed_C_entries():
 
 
 def test_odtu_printed_G_entries():
-    """METHOD.md: G1 = 0 and G2 with g = 9.81 (s2 = sin θ2 …); appendix 4: G3."""
+    """docs/method.md §5.7: G1 = 0 and G2 with g = 9.81 (s2 = sin θ2 …); appendix 4: G3."""
     r = _load_odtu()
     g = 9.81
     for q in _odtu_samples():
@@ -456,7 +456,7 @@ def test_every_shipped_model_is_covered():
 
 
 def test_puma_has_36_base_parameters():
-    """The classic benchmark (METHOD.md §2): the 60 inertial parameters of the PUMA 560 reduce
+    """The classic benchmark (docs/method.md §2): the 60 inertial parameters of the PUMA 560 reduce
     to 36 base parameters = the rank of the stacked joint-torque regressor."""
     r = _load_clean("puma560")
     m, d = r.model, r.model.createData()

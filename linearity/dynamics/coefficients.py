@@ -13,7 +13,7 @@ joints supporting n.
 The coefficients are obtained by sampling an engine (:mod:`linearity.dynamics.samplers`) on
 the grid of :func:`linearity.basis.nodes` and interpolating: exact, because each entry lies
 in the finite basis.  ``C`` follows from H's coefficients through the Christoffel symbols
-(report layout, METHOD.md §3) with no further sampling:
+(report layout, docs/method.md §3) with no further sampling:
 ``C[r,(i,j)] = 2Γ^r_ij`` (i < j), ``Γ^r_ii`` (i = j),
 ``Γ^r_ij = ½(∂H_ri/∂q_j + ∂H_rj/∂q_i − ∂H_ij/∂q_r)``.
 """

@@ -1,4 +1,4 @@
-"""The report's layout of the equations of motion (METHOD.md §3, report eq. 2.20).
+"""The report's layout of the equations of motion (docs/method.md §3, report eq. 2.20).
 
 ``H(q) q̈ + C(q) q̇² + G(q) = τ`` with ``q̇²`` the products ``q̇_i q̇_j`` (i ≤ j) in the order of
 :func:`pairs`, and ``C[r,(i,j)] = 2Γ^r_ij`` for i < j, ``Γ^r_ii`` for i = j, where

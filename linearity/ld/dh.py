@@ -1,6 +1,6 @@
 """Modified Denavit-Hartenberg (Lipkin-Duffy) tables, and URDF / Pinocchio → DH conversion.
 
-Convention (METHOD.md §1): frame ``B_i`` is fixed to link i with z along the joint axis
+Convention (docs/method.md §1): frame ``B_i`` is fixed to link i with z along the joint axis
 ``S_i`` and x along the common normal ``a_ij`` to the next axis; the transform from
 ``B_h`` (h = i−1) to ``B_i`` is ``RotX(α_hi) · TransX(a_hi) · RotZ(θ_i) · TransZ(S_ii)``.
 A revolute joint moves ``θ_i = q_i + θ_offset_i``; a prismatic joint moves

@@ -1,6 +1,6 @@
 """Gautier-Khalil grouping of the inertial parameters, symbolically (report eq. 2.18–2.19).
 
-Processing runs from the last link to the first (METHOD.md §2):
+Processing runs from the last link to the first (docs/method.md §2):
 
 * revolute joint j: the part of link j that is symmetric about ``S_j`` —
   ``YY_j·diag(1, 1, 0)`` plus ``MZ_j`` along ``S_j`` plus ``m_j`` at ``O_j`` — moves exactly as

@@ -1,7 +1,7 @@
-"""The Linearity Index with symbolic kinematics: LE(κ, π) and its minimisation (issue 5 item 7).
+"""The Linearity Index with symbolic kinematics: LE(κ, π) and its minimisation (report eq. 2.40, docs/method.md §5).
 
 With some kinematic dimensions κ (link lengths, offsets, twists) left symbolic, the LD
-derivation gives H, C, G as expressions in (q, κ, π).  The index (METHOD.md §5)
+derivation gives H, C, G as expressions in (q, κ, π).  The index (docs/method.md §5)
 
     LE = [Σ_ij wH E(H_ij, H_ij,av) + Σ_ik wC E(C_ik, 0 | av) + Σ_i wG E(G_i, G_i,av | 0)] / V,
     E(f, c) = ∫_R (f − c)² dV

@@ -1,6 +1,6 @@
 """Energies in LD form and Lagrange's equations → H, C (report layout), G.
 
-Report eq. 2.9–2.11 (METHOD.md §2–3).  For link k, with velocities in ``B_k``:
+Report eq. 2.9–2.11 (docs/method.md §2–3).  For link k, with velocities in ``B_k``:
 
 * angular velocity ``ω_k = Σ_{i≤k, revolute} q̇_i w_ik``, ``w_ik`` = ``S_i`` in ``B_k`` = the
   third row of ``[M_{i+1…k}]`` (LD terms ``R, W, Z``);

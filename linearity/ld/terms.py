@@ -1,6 +1,6 @@
 """Lipkin-Duffy (LD) terms: single- and multi-index, increasing and decreasing, and duals.
 
-Report appendix 1 (METHOD.md §4).  ``[M_ij…n] = [α_hi][θ_i][α_ij][θ_j]…[α_mn][θ_n]`` has the
+Report appendix 1 (docs/method.md §4).  ``[M_ij…n] = [α_hi][θ_i][α_ij][θ_j]…[α_mn][θ_n]`` has the
 elements ``[[P U X], [Q V Y], [R W Z]]``: columns are the images of the x, y, z axes of
 ``B_n`` in ``B_h``; the third column ``(X, Y, Z)_{i…m}`` is the third column of
 ``[M_{i…m}][α_mn]`` and so carries one more twist (eq. 2.4–2.6).

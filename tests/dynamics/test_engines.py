@@ -107,7 +107,7 @@ def test_report_layout_of_C_pairs():
 
 
 def test_odtu_aselsan_entries_of_method_md():
-    """METHOD.md §5 check 2 (report appendix 4), at a random configuration."""
+    """docs/method.md §5.7 (report appendix 4), at a random configuration."""
     for eng in ENGINES:
         dyn = dyn_for("odtu_aselsan", eng)
         t1, t2, t3 = 0.3, -0.7, -1.9

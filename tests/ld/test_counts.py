@@ -1,4 +1,4 @@
-"""The report's LD size claims (METHOD.md §4): 9 vs 103 and 45 vs 640,306 terms, exactly."""
+"""The report's LD size claims (docs/method.md §4): 9 vs 103 and 45 vs 640,306 terms, exactly."""
 from __future__ import annotations
 
 import importlib.util

@@ -100,7 +100,7 @@ def test_report_layout_of_C():
 
 
 def test_report_values_odtu_aselsan():
-    """Report appendix 4 / METHOD.md check 2: H33 = 0.0458097 and H22's constant term."""
+    """Report appendix 4 / docs/method.md §5.7: H33 = 0.0458097 and H22's constant term."""
     robot = load_robot("odtu_aselsan")
     dyn = LDDynamics(robot)
     H = dyn.H(np.zeros(3))
@@ -232,7 +232,7 @@ def test_engine_levels(level):
 
 
 def test_report_C_and_G_odtu_aselsan():
-    """METHOD.md check 2: C[2,(2,3)] = −0.00146342 s3 + 0.0308466 c3, C[2,(3,3)] = half of it,
+    """docs/method.md §5.7: C[2,(2,3)] = −0.00146342 s3 + 0.0308466 c3, C[2,(3,3)] = half of it,
     C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0, G1 = 0 and the printed G2 (g = 9.81)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

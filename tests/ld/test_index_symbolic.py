@@ -1,4 +1,4 @@
-"""The LD engine behind the lead's API: build_dynamics(engine='ld') and the exact LE agree
+"""The LD engine behind the common API: build_dynamics(engine='ld') and the exact LE agree
 with the default engine."""
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""LE with symbolic kinematics (issue 5 item 7): the planar 3R closed form (eq. 2.41) and an
+"""LE with symbolic kinematics: the planar 3R closed form (eq. 2.41) and an
 IPOPT kinematic design that reaches the LE = 0 conditions (eq. 2.47–2.49)."""
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from support import STUDIES
 
 
 def closed_form(a12, a23, m1, m2, m3, x1, y1, x2, y2, x3, y3):
-    """METHOD.md check 1 (eq. 2.41 cleaned), g = 10, R = [0, 2π]³, weights 1."""
+    """docs/method.md §5.6 (eq. 2.41 cleaned), g = 10, R = [0, 2π]³, weights 1."""
     return (a12 ** 2 * (50 * m2 ** 2 + 100 * m2 * m3 + 50 * m3 ** 2 + 6 * a23 ** 2 * m3 ** 2
                         + 12 * a23 * m2 * m3 * x2 + 6 * m2 ** 2 * x2 ** 2 + 6 * m2 ** 2 * y2 ** 2
                         + 12 * m3 ** 2 * x3 ** 2 + 12 * m3 ** 2 * y3 ** 2)

@@ -1,4 +1,4 @@
-"""The ODTÜ-ASELSAN control study: the eq. 2.50 design and the PI-versus-LE finding (issue 6)."""
+"""The ODTÜ-ASELSAN control study: the eq. 2.50 design and the PI-versus-LE finding."""
 from __future__ import annotations
 
 import importlib.util
