@@ -221,11 +221,11 @@ PUMA_LINK1_PLACEHOLDER_MASS = 1.0
 PUMA_LINK1_PLACEHOLDER_IXX_IYY = 0.35
 #: Joint limits (deg) of the Unimate PUMA 560 as used by Corke (mdl_puma560.m, from Wang &
 #: Chen, IEEE Trans. RA 7(4), 1991), given there in Paul's standard-DH angles, converted to
-#: the AKB modified-DH angles: θ2, θ3 and θ5 change sign between the two conventions and the
-#: zero poses coincide (with θ_akb = s·θ_std every joint axis and the tool orientation agree
-#: in space for all q; checked in tests/test_models_shipped.py).
+#: the AKB modified-DH angles with θ_akb = θ_std + (0, 180°, 180°, 0, 0, 0) (the AKB base
+#: yawed by π): under this map every joint axis line coincides in space; checked in
+#: tests/test_models.py.  Each interval is then moved by whole turns to contain 0.
 PUMA_LIMITS_STD_DEG = ((-160, 160), (-45, 225), (-225, 45), (-110, 170), (-100, 100), (-266, 266))
-PUMA_SIGN_AKB_FROM_STD = (1, -1, -1, 1, -1, 1)
+PUMA_OFFSET_AKB_FROM_STD_DEG = (0, 180, 180, 0, 0, 0)
 #: Effort (N·m) and velocity (rad/s) limits: ASSUMED round values of the right order for a
 #: PUMA 560 (not from AKB); nothing in the toolkit uses them for dynamics.
 PUMA_EFFORT = (100.0, 200.0, 100.0, 25.0, 20.0, 20.0)
@@ -234,8 +234,12 @@ PUMA_VELOCITY = (3.0, 3.0, 3.0, 5.0, 5.0, 5.0)
 
 def puma_limits() -> list[tuple[float, float]]:
     out = []
-    for (lo, hi), s in zip(PUMA_LIMITS_STD_DEG, PUMA_SIGN_AKB_FROM_STD):
-        a, b = sorted((s * lo, s * hi))
+    for (lo, hi), off in zip(PUMA_LIMITS_STD_DEG, PUMA_OFFSET_AKB_FROM_STD_DEG):
+        a, b = lo + off, hi + off
+        while a > 0:
+            a, b = a - 360, b - 360
+        while b < 0:
+            a, b = a + 360, b + 360
         out.append((math.radians(a), math.radians(b)))
     return out
 

@@ -404,25 +404,100 @@ def test_puma_joints_frames_limits():
     np.testing.assert_allclose(r.limits(), np.radians(akb), rtol=0, atol=1e-14)
 
 
-def test_puma_limit_sign_mapping():
-    """The AKB angles are Paul's standard-DH angles with θ2, θ3, θ5 negated: with that map
-    every joint axis and the tool orientation coincide in space, so the limits map too."""
+#: Paul's standard DH of the PUMA 560 with AKB's own dimensions (d3 = S22 + S33, a3 = −a34,
+#: d4 = S44): the same arm as PUMA_DH, written in the other convention
+PUMA_STD_DH_AKB = [(0, 0, PI / 2), (0, 0.4318, 0), (0.2435 - 0.0934, 0.0203, -PI / 2), (0.4331, 0, PI / 2),
+                   (0, 0, -PI / 2), (0, 0, 0)]
+#: θ_akb = θ_std + PUMA_AKB_OFFSET, with the AKB base yawed by π about the vertical axis 1
+PUMA_AKB_OFFSET = np.array([0, PI, PI, 0, 0, 0])
+
+
+def _std_axis_lines(std_dh, q):
+    """Joint axis lines (point, unit direction) of a standard-DH chain: axis i is z_{i−1}."""
+    T = np.eye(4)
+    lines = []
+    for (dd, a, al), th in zip(std_dh, q):
+        lines.append((T[:3, 3].copy(), T[:3, 2].copy()))
+        T = T @ _rz(th) @ _tz(dd) @ _tx(a) @ _rx(al)
+    return lines, T
+
+
+def _mdh_axis_lines(dh, q, base=np.eye(4)):
+    """Joint axis lines of a modified-DH chain: axis i is z_i through O_i."""
+    frames = [base @ F for F in _mdh_chain(dh, q)]
+    return [(F[:3, 3].copy(), F[:3, 2].copy()) for F in frames], frames[-1]
+
+
+def _line_gap(l1, l2) -> tuple[float, float]:
+    """(|u1 × u2|, distance of l2's point from line l1): both 0 when the lines coincide."""
+    (p1, u1), (p2, u2) = l1, l2
+    w = p2 - p1
+    return float(np.linalg.norm(np.cross(u1, u2))), float(np.linalg.norm(w - (w @ u1) * u1))
+
+
+def test_puma_angle_map_makes_every_axis_line_coincide():
+    """θ_akb = θ_std + (0, π, π, 0, 0, 0) with the AKB base yawed by π: all six joint axis
+    lines coincide as lines (point and direction, same sense), and the tool axis too."""
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (20, 6)):
+        std, T_std = _std_axis_lines(PUMA_STD_DH_AKB, q)
+        akb, T_akb = _mdh_axis_lines(PUMA_DH, q + PUMA_AKB_OFFSET, base=_rz(PI))
+        for (ps, us), (pa, ua) in zip(std, akb):
+            assert max(_line_gap((ps, us), (pa, ua))) < 1e-12
+            assert us @ ua == pytest.approx(1.0, abs=1e-12)         # same sense of rotation
+        np.testing.assert_allclose(T_akb[:3, 2:], T_std[:3, 2:], atol=1e-12)   # tool axis and point
+        # the flange frames differ by a half-turn about the tool axis only
+        np.testing.assert_allclose(T_akb[:3, :3], T_std[:3, :3] @ _rz(PI)[:3, :3], atol=1e-12)
+        # Corke's standard-DH numbers (d4 = 0.4318, d3 = 0.15005) differ from AKB's by ≤ 1.3 mm
+        for l_std, l_akb in zip(_std_axis_lines(PUMA_STD_DH, q)[0], akb):
+            angle, gap = _line_gap(l_std, l_akb)
+            assert angle < 1e-12 and gap < 1.4e-3
+
+
+def test_puma_sign_map_gives_a_mirror_image():
+    """The sign map θ_akb = (1, −1, −1, 1, −1, 1)·θ_std aligns the axis *directions* only: the
+    lines are up to ~0.3 m apart, because the two arms are then mirror images."""
     s = np.array([1, -1, -1, 1, -1, 1])
     rng = np.random.default_rng(RNG_SEED)
-    for q in rng.uniform(-PI, PI, (5, 6)):
-        T = np.eye(4)
-        axes_std = []
-        for (dd, a, al), th in zip(PUMA_STD_DH, q):
-            axes_std.append(T[:3, 2].copy())
-            T = T @ _rz(th) @ _tz(dd) @ _tx(a) @ _rx(al)
-        frames = _mdh_chain(PUMA_DH, s * q)
-        for j in range(6):
-            np.testing.assert_allclose(frames[j][:3, 2], s[j] * axes_std[j], atol=1e-12)
-        np.testing.assert_allclose(frames[-1][:3, :3], T[:3, :3], atol=1e-12)
-    lim = []
-    for (lo, hi), sj in zip(PUMA_LIM_STD, s):
-        lim.append(sorted((sj * lo, sj * hi)))
-    np.testing.assert_allclose(_load_clean("puma560").limits(), np.radians(lim), atol=1e-14)
+    worst = 0.0
+    for q in rng.uniform(-PI, PI, (20, 6)):
+        std, _ = _std_axis_lines(PUMA_STD_DH_AKB, q)
+        akb, _ = _mdh_axis_lines(PUMA_DH, s * q)
+        for l_std, l_akb in zip(std, akb):
+            angle, gap = _line_gap(l_std, l_akb)
+            assert angle < 1e-12
+            worst = max(worst, gap)
+    assert worst > 0.25
+
+
+def test_puma_limits_map_modulo_a_turn():
+    """Corke's standard-DH limits shifted by (0, π, π, 0, 0, 0) are the shipped AKB limits,
+    θ2's interval moved by one full turn (−2π)."""
+    shipped = _load_clean("puma560").limits()
+    mapped = np.radians(np.array(PUMA_LIM_STD, dtype=float)) + PUMA_AKB_OFFSET[:, None]
+    mapped[1] -= 2 * PI
+    np.testing.assert_allclose(shipped, mapped, atol=1e-12)
+
+
+def test_puma_le_box_unaffected_by_the_angle_map():
+    """The LE box does not depend on which map is used: every entry of H, C, G is 2π-periodic
+    in each angle (so θ2's interval may move by a turn) and independent of θ1 (so the base yaw
+    changes nothing)."""
+    from linearity.index import LinearityIndex
+    r = _load_clean("puma560")
+    li = LinearityIndex(r)
+    shifted = r.limits().copy()
+    shifted[1] += 2 * PI
+    assert LinearityIndex(r, region=shifted, dynamics=li.dynamics).value() == pytest.approx(li.value(), rel=1e-12)
+    dyn = li.dynamics
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (3, 6)):
+        q2 = q.copy()
+        q2[0] += rng.uniform(-PI, PI)
+        for f in (dyn.H, dyn.C, dyn.G):
+            np.testing.assert_allclose(f(q2), f(q), rtol=0, atol=1e-12)
+        q3 = q + 2 * PI * np.array([0, 1, -1, 0, 1, 0])
+        np.testing.assert_allclose(dyn.H(q3), dyn.H(q), rtol=0, atol=1e-11)
 
 
 def test_puma_parameters_are_akb():
