@@ -10,13 +10,17 @@ follows the method (``docs/method.md``, sections in brackets), in the order data
    :func:`robot_equations` (the Lipkin-Duffy listing); :func:`base_parameters` (§2).
 3. **Index** (§5.1–§5.3): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
    :func:`region_means`.
-4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations`.
+4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations`;
+   :func:`fully_linear_design` (the report's eq. 2.50 design, §5.7).
 5. **Design** (§5.5, §8): :func:`load_design`, :func:`loads_design`, :func:`optimize`.
 6. **Simulation** (§6): :func:`simulate` with :class:`PD`, :class:`PID`,
    :class:`ComputedTorque`, :class:`LinearModelControl`; references :class:`JointStep`,
    :class:`QuinticJoint`, :class:`JointTrajectory`; :func:`sweep_parameter`.
 7. **Identification** (§7): :func:`identify`, :func:`simulated_identification`.
 8. **Errors**: :class:`UserError` (bad input; the message names the fix), :class:`ModelError`.
+
+The report's printed values (for comparisons) are in :mod:`linearity.reference`; tables,
+JSON and figures in :mod:`linearity.present`.
 
 A design, end to end (a convex problem: the global minimum, here LE = 0)::
 
@@ -67,6 +71,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     # 4. conditions
     "linear_conditions": (".conditions", "linear_conditions"),
     "constant_equations": (".conditions", "constant_equations"),
+    "fully_linear_design": (".fully_linear", "fully_linear_design"),
     # 5. design
     "load_design": (".design", "load_design"),
     "loads_design": (".design", "loads_design"),
@@ -138,6 +143,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from .design import load_design, loads_design, optimize
     from .dynamics import Dynamics, build_dynamics
     from .errors import UserError
+    from .fully_linear import fully_linear_design
     from .identify.pipeline import identify, simulated_identification
     from .index import LinearityIndex, Weights, region_means
     from .ld.api import robot_equations

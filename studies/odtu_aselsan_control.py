@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from linearity import params as P
+from linearity import reference as ref
+from linearity.fully_linear import fully_linear_design
 from linearity.present import jsonable, table
 from linearity.errors import UserError
 from linearity.models import load_robot, parse_list
@@ -39,54 +41,9 @@ from linearity.simulate.output import write_csv
 from linearity.simulate.plots import plot_pi_le, plot_response
 from linearity.simulate.sweep import load_design, parse_values, sweep_designs, sweep_parameter
 
-STEPS_DEG = (30.0, 45.0, 60.0)
-KP, KV = (10.0, 10.0, 10.0), (1.0, 1.0, 1.0)
-T_FINAL, DT = 5.0, 0.1
-A23 = 0.300            # m, report Table 3.1 / docs/method.md §5.7
-
-
-def fully_linear_design(robot, sx2: float = 1e-3, sz2: float = 1e-3):
-    """The LE = 0 design of report eq. 2.50, made physically consistent.
-
-    Kept from the original: m3, z3, ZZ3 and x2. Imposed (eq. 2.50): y2 = XY2 = YZ2 = 0,
-    XZ2 = a23 m3 z3, XX2 = a23² m3 + YY2, m2 = −a23 m3 / x2 (≈ 24.66 kg), x3 = y3 = 0,
-    XY3 = XZ3 = YZ3 = 0, XX3 = YY3. Free choices (documented, consistent):
-
-    * link 3: XX3 = YY3 = the mean of the original XX3 and YY3;
-    * link 2: z2 = z3 (then the CoM inertia of link 2 is diagonal), and link 2's mass
-      spread about its CoM is ``Σ = diag(sx2, sy2, sz2)`` (kg·m²) with ``sx2``, ``sz2`` small
-      and ``sy2`` fixed by XX2 − YY2 = a23² m3: a counterweight bar along y2 (≈ 0.4 m long).
-
-    Returns the new robot (report-order π, about the joint-frame origins)."""
-    pi = robot.pi.reshape(robot.n, P.N_PARAMS).copy()
-    l2, l3 = P.LinkInertia.from_report(pi[1]), P.LinkInertia.from_report(pi[2])
-    m3, z3 = l3.mass, l3.com[2]
-    x2 = l2.com[0]
-    m2 = -A23 * m3 / x2
-    # link 3: about O3, diag(XX3, XX3, ZZ3), CoM (0, 0, z3)
-    xx3 = 0.5 * (pi[2, 0] + pi[2, 3])
-    zz3 = pi[2, 5]
-    io3 = np.diag([xx3, xx3, zz3])
-    c3 = np.array([0.0, 0.0, z3])
-    pi[2] = P.report_vector(m3, c3, io3 - m3 * (np.dot(c3, c3) * np.eye(3) - np.outer(c3, c3)))
-    # link 2: CoM (x2, 0, z3); spread Σc = diag(sx, sy, sz) about the CoM
-    c2 = np.array([x2, 0.0, z3])
-    sy2 = A23 ** 2 * m3 + m2 * x2 ** 2 + sx2            # XX2 − YY2 = Σyy,O − Σxx,O = a23² m3
-    sig = np.diag([sx2, sy2, sz2])
-    i_com2 = np.trace(sig) * np.eye(3) - sig
-    pi[1] = P.report_vector(m2, c2, i_com2)
-    out = robot.with_pi(pi.reshape(-1), name="fully linear (eq. 2.50)")
-    # the conditions of eq. 2.50, checked on the result
-    p2, p3 = pi[1], pi[2]
-    ok = [abs(p2[7]) < 1e-12, abs(p2[1]) < 1e-12, abs(p2[4]) < 1e-12,
-          abs(p2[2] - A23 * p3[9] * p3[8] / p3[9]) < 1e-12,
-          abs(p2[0] - (A23 ** 2 * p3[9] + p2[3])) < 1e-12,
-          abs(p2[9] + A23 * p3[9] / (p2[6] / p2[9])) < 1e-9,
-          abs(p3[6]) < 1e-15, abs(p3[7]) < 1e-15, abs(p3[1]) < 1e-15, abs(p3[2]) < 1e-15,
-          abs(p3[4]) < 1e-15, abs(p3[0] - p3[3]) < 1e-15]
-    if not all(ok):
-        raise RuntimeError("the fully linear design does not satisfy eq. 2.50")
-    return out
+STEPS_DEG = ref.STEP_DEG                       # the report's experiment (ch. 3)
+KP, KV = ref.STEP_KP, ref.STEP_KV
+T_FINAL, DT = ref.STEP_T_FINAL, ref.STEP_DT
 
 
 DEFAULT_ATTACHMENT = Path(__file__).resolve().parent / "designs" / "odtu_aselsan_attachment.toml"

@@ -10,20 +10,10 @@ from pathlib import Path
 
 import numpy as np
 
+from linearity.reference import planar_3r_le
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _design_util as U  # noqa: E402
-
-
-def closed_form(a12, a23, m, x, y):
-    """Eq. 2.41 (docs/method.md §5.6, g = 10, R = [0, 2π]³, unit weights)."""
-    m1, m2, m3 = m
-    x1, x2, x3 = x
-    y1, y2, y3 = y
-    return (a12**2 * (50*m2**2 + 100*m2*m3 + 50*m3**2 + 6*a23**2*m3**2 + 12*a23*m2*m3*x2 + 6*m2**2*x2**2
-                      + 6*m2**2*y2**2 + 12*m3**2*x3**2 + 12*m3**2*y3**2)
-            + 100*a12*m1*x1*(m2 + m3) + a23**2*(100*m3**2 + 22*m3**2*x3**2 + 22*m3**2*y3**2)
-            + 200*a23*m2*m3*x2 + 50*m1**2*(x1**2 + y1**2) + 100*m2**2*(x2**2 + y2**2)
-            + 150*m3**2*(x3**2 + y3**2))
 
 
 def with_mxy(robot, m, x, y):
@@ -54,7 +44,7 @@ def main() -> int:
         cases.append((f"random {k + 1}", rng.uniform(0.5, 5, 3), rng.uniform(-0.3, 0.4, 3), rng.uniform(-0.1, 0.1, 3)))
     for label, m, x, y in cases:
         le_exact = ix.value(with_mxy(robot, m, x, y))
-        le_cf = closed_form(a12, a23, m, x, y)
+        le_cf = planar_3r_le(a12, a23, m, x, y)
         worst = max(worst, abs(le_exact - le_cf) / le_cf)
         rows.append([label, le_cf, le_exact, le_exact - le_cf])
     # ---- conditions 2.44–2.46

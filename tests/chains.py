@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from linearity.models import from_pinocchio, _prepare_urdf
+from linearity.reference import planar_3r_le
 from linearity._pin import pin
 
 
@@ -92,11 +93,4 @@ def planar_3r(seed: int):
 
 def le_eq_2_41(a12, a23, m, x, y):
     """docs/method.md §5.6 (report eq. 2.41, OCR cleaned), g = 10, R = [0, 2π]³."""
-    m1, m2, m3 = m
-    x1, x2, x3 = x
-    y1, y2, y3 = y
-    return (a12**2 * (50*m2**2 + 100*m2*m3 + 50*m3**2 + 6*a23**2*m3**2 + 12*a23*m2*m3*x2
-                      + 6*m2**2*x2**2 + 6*m2**2*y2**2 + 12*m3**2*x3**2 + 12*m3**2*y3**2)
-            + 100*a12*m1*x1*(m2 + m3) + a23**2*(100*m3**2 + 22*m3**2*x3**2 + 22*m3**2*y3**2)
-            + 200*a23*m2*m3*x2 + 50*m1**2*(x1**2 + y1**2) + 100*m2**2*(x2**2 + y2**2)
-            + 150*m3**2*(x3**2 + y3**2))
+    return planar_3r_le(a12, a23, m, x, y)

@@ -13,6 +13,7 @@ from linearity.baseparams import (base_parameters, format_combination, report_re
 from linearity.cli import main
 from linearity.errors import UserError
 from linearity.models import from_pinocchio, load_robot, shipped_models
+from linearity.reference import PUMA560_BASE_PARAMETERS
 
 # Craig's modified DH table of the PUMA 560 (Introduction to Robotics, 3rd ed., Fig. 3.21):
 # (alpha_{i-1}, a_{i-1}, d_i)
@@ -55,17 +56,17 @@ def puma_dh():
     return dh_chain(PUMA_DH, "puma560_craig")
 
 
-# ---------------------------------------------------------------- the counts
+# ---------------------------------------------------------------- the report's counts
 def test_puma560_craig_dh_36_of_60(puma_dh):
     bp = base_parameters(puma_dh)
-    assert (bp.n_full, bp.rank) == (60, 36)
+    assert (bp.n_full, bp.rank) == PUMA560_BASE_PARAMETERS
     assert bp.check_error < 1e-10
 
 
 @pytest.mark.skipif("puma560" not in shipped_models(), reason="models/puma560.urdf not there yet")
 def test_puma560_shipped_36_of_60():
     bp = base_parameters(load_robot("puma560"))
-    assert (bp.n_full, bp.rank) == (60, 36)
+    assert (bp.n_full, bp.rank) == PUMA560_BASE_PARAMETERS
     assert bp.check_error < 1e-10
 
 

@@ -17,7 +17,9 @@ import numpy as np
 import pytest
 
 from linearity._pin import pin
+from linearity import reference as ref
 from linearity.models import MODELS_DIR, load_robot
+from linearity.present.labels import entry_labels
 from linearity.params import InconsistentInertiaError, PhysicalConsistencyWarning
 
 PI = math.pi
@@ -148,23 +150,17 @@ def test_urdfs_are_the_generator_output():
 
 
 # ------------------------------------------------------------------ ODTÜ-ASELSAN
-#: docs/method.md §5.7 (report Table 3.1), typed independently of the generator:
-#: x, y, z (mm); m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm², about O_j in B_j).
-ODTU_TABLE = {
-    1: (-43.004, -45.763, -15.138, 5.146, 72889.35, 15855.13, 40306.13, -1420.24, 69859.09, 1934.07),
-    2: (-40.105, 0.54, 60.94, 4.327, 43147.14, 172.29, 141647.0, -75.70, 102609.79, -17018.70),
-    3: (0.74, -15.598, 7.653, 3.296, 46663.89, -723.64, 5908.76, -222.59, 45809.70, -75.23),
-}
-ODTU_DH = [(0.0, 0.0, 0.0), (-PI / 2, 0.0, 0.0815), (0.0, 0.300, 0.0)]
+#: the report's Table 3.1 and appendix 4 (linearity.reference), independent of the generator
+ODTU_TABLE = ref.ODTU_TABLE_3_1
+ODTU_DH = list(ref.ODTU_DH)
+#: size of each entry's terms (sum of |coefficients|; G for g = 1): printed digits agree to
+#: ~1e-6 of it, exact rationals to ~1e-12
+ODTU_SCALE = {"H22": 0.4774, "H23": 0.0619, "H33": 0.0458, "H13": 0.0043, "C2(2,3)": 0.0323,
+              "C2(3,3)": 0.0162, "C3(2,2)": 0.0162, "C1(2,3)": 0.0085, "G2": 0.923, "G3": 0.1077}
 
 
 def _odtu_pi_expected() -> np.ndarray:
-    out = []
-    for j in (1, 2, 3):
-        x, y, z, m, XX, XY, YY, YZ, ZZ, XZ = ODTU_TABLE[j]
-        inert = np.array([XX, XY, XZ, YY, YZ, ZZ]) * 1e-6
-        out.append(np.concatenate([inert, [m * x * 1e-3, m * y * 1e-3, m * z * 1e-3, m]]))
-    return np.concatenate(out)
+    return ref.odtu_table_pi()
 
 
 def test_odtu_joints_and_limits():
@@ -222,70 +218,48 @@ def _odtu_samples(n=6):
     return qs
 
 
-def test_odtu_printed_H_entries():
-    """docs/method.md §5.7: H22, H23, H33 (1-based), and the appendix's H13 and exact H22."""
-    r = _load_odtu()
-    for q in _odtu_samples():
-        H = _H(r.model, q)
-        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        _printed_close(H[1, 1], 0.44505949 + 0.00146342 * c3 + 0.03084660 * s3, 0.4774)
-        _printed_close(H[1, 2], 0.0458097 + 0.000731712 * c3 + 0.0154233 * s3, 0.0619)
-        _printed_close(H[2, 2], 0.0458097, 0.0458)
-        # Appendix 4, as exact rationals.
-        _printed_close(H[1, 1], (77116512 * s3 + 3658560 * c3 + 1112648725) / 2500000000, 0.48, rel=1e-12)
-        h13 = (247962947 * s2 * s3 + 17125735 * s2 * c3 + 17125735 * s3 * c2
-               - 247962947 * c2 * c3) / 62500000000
-        _printed_close(H[0, 2], h13, 0.0043, rel=1e-12)
-        _printed_close(H[2, 2], 458097 / 10000000, 0.0458, rel=1e-12)
+def _scale(label: str) -> float:
+    return ODTU_SCALE[label] * (ref.ODTU_G if label.startswith("G") else 1.0)
 
 
-def test_odtu_printed_C_entries():
-    """docs/method.md §5.7: C[2,(2,3)], C[2,(3,3)] = half of it, C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0;
-    appendix 4: C[1,(2,3)] (its C(1,5))."""
+def _odtu_entries(model, q) -> dict[str, float]:
+    """Every entry of H, C, G at q from Pinocchio, by its label (``H22``, ``C2(2,3)``, ``G1``)."""
+    C, _ = _C_report(model, q)
+    mats = {"H": _H(model, q), "C": C, "G": _G(model, q)}
+    return {lab: float(mats[kind][idx]) for kind, idx, lab in entry_labels(3)}
+
+
+def test_odtu_printed_entries():
+    """docs/method.md §5.7: the report's decimal H, C, G entries to their printed digits."""
     r = _load_odtu()
     for q in _odtu_samples():
-        C, pairs = _C_report(r.model, q)
-        col = {p: k for k, p in enumerate(pairs)}
-        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        c2_23 = -0.00146342 * s3 + 0.0308466 * c3
-        _printed_close(C[1, col[(2, 3)]], c2_23, 0.0323)
-        _printed_close(C[1, col[(3, 3)]], c2_23 / 2, 0.0162)
-        _printed_close(C[2, col[(2, 2)]], -c2_23 / 2, 0.0162)
-        assert abs(C[0, col[(1, 1)]]) < 1e-15
-        # exact forms in the appendix: C(2,5), C(2,6), C(3,4), C(1,5)
-        _printed_close(C[1, col[(2, 3)]], 309 * (-370 * s3 + 7799 * c3) / 78125000, 0.0323, rel=1e-12)
-        _printed_close(C[1, col[(3, 3)]], 309 * (-370 * s3 + 7799 * c3) / 156250000, 0.0162, rel=1e-12)
-        _printed_close(C[2, col[(2, 2)]], 309 * (370 * s3 - 7799 * c3) / 156250000, 0.0162, rel=1e-12)
-        c1_23 = (-17125735 * s2 * s3 + 247962947 * s2 * c3 + 247962947 * s3 * c2
-                 + 17125735 * c2 * c3) / 31250000000
-        _printed_close(C[0, col[(2, 3)]], c1_23, 0.0085, rel=1e-12)
+        ours = _odtu_entries(r.model, q)
+        for lab, printed in ref.odtu_printed_entries(q).items():
+            if printed == 0.0:                     # C1(1,1) = G1 = 0
+                assert abs(ours[lab]) < (1e-15 if lab.startswith("C") else 1e-14), lab
+            else:
+                _printed_close(ours[lab], printed, _scale(lab))
         # Γ^2_22 = ½∂H22/∂θ2 = 0 and Γ^3_33 = ½∂H33/∂θ3 = 0 (H22, H33 do not depend on θ2, θ3)
-        assert abs(C[1, col[(2, 2)]]) < 1e-15 and abs(C[2, col[(3, 3)]]) < 1e-15
+        assert abs(ours["C2(2,2)"]) < 1e-15 and abs(ours["C3(3,3)"]) < 1e-15
 
 
-def test_odtu_printed_G_entries():
-    """docs/method.md §5.7: G1 = 0 and G2 with g = 9.81 (s2 = sin θ2 …); appendix 4: G3."""
+def test_odtu_appendix_entries_exact():
+    """Report appendix 4: the entries printed as exact rationals, to 1e-12."""
     r = _load_odtu()
-    g = 9.81
     for q in _odtu_samples():
-        G = _G(r.model, q)
+        ours = _odtu_entries(r.model, q)
+        for lab, exact in ref.odtu_appendix_entries(q).items():
+            _printed_close(ours[lab], exact, _scale(lab), rel=1e-12)
+
+
+def test_odtu_G3_from_the_printed_first_moments():
+    """G3 = the link-3 terms of G2 (the same first moments MX3 = 0.00243904, MY3 = −0.0514110)."""
+    r = _load_odtu()
+    g = ref.ODTU_G
+    for q in _odtu_samples():
         s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        g2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2
-                  - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3 - 0.815265665 * c2)
-        _printed_close(G[1], g2, g * 0.923)
-        assert abs(G[0]) < 1e-14
-        # G3 = the link-3 terms of G2 (same first moments MX3 = 0.00243904, MY3 = −0.0514110).
-        # The appendix prints G3 = g(38110 s2s3 − 803297 s2c3 − 803297 s3c2 − 38110 c2c3)/156250000;
-        # its echo of the input has MX3 = 3811/1562500 = 38110/15625000, MY3 = −803297/15625000,
-        # so the OCR denominator carries one spurious zero: compare with 15625000.
         g3 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3)
-        _printed_close(G[2], g3, g * 0.1077)
-        g3x = g * (38110 * s2 * s3 - 803297 * s2 * c3 - 803297 * s3 * c2 - 38110 * c2 * c3) / 15625000
-        _printed_close(G[2], g3x, g * 0.1077, rel=1e-12)
-        # exact G2 of the appendix (its integers / 1e9)
-        g2x = g * (2439040 * s2 * s3 - 51411008 * s2 * c3 + 2336580 * s2 - 51411008 * s3 * c2
-                   - 2439040 * c2 * c3 - 815265665 * c2) / 1e9
-        _printed_close(G[1], g2x, g * 0.923, rel=1e-12)
+        _printed_close(_odtu_entries(r.model, q)["G3"], g3, _scale("G3"))
 
 
 # ------------------------------------------------------------------ planar 3R

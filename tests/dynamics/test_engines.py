@@ -6,9 +6,11 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 import linearity as L
+from linearity import reference as ref
 from linearity._pin import HAVE_CPIN, pin
 from linearity.dynamics import build_dynamics, qd_products, pairs
 from linearity.params import PhysicalConsistencyWarning
+from linearity.present.labels import entry_labels
 from chains import random_chain
 from support import ENGINES
 MODELS = ["odtu_aselsan", "planar_3r", "puma560", "ur5", "panda", "kinova"]
@@ -108,24 +110,17 @@ def test_report_layout_of_C_pairs():
 
 def test_odtu_aselsan_entries_of_method_md():
     """docs/method.md §5.7 (report appendix 4), at a random configuration."""
+    q = [0.3, -0.7, -1.9]
+    printed = ref.odtu_printed_entries(q)
     for eng in ENGINES:
         dyn = dyn_for("odtu_aselsan", eng)
-        t1, t2, t3 = 0.3, -0.7, -1.9
-        c3, s3, c2, s2 = np.cos(t3), np.sin(t3), np.cos(t2), np.sin(t2)
-        H, C, G = dyn.H([t1, t2, t3]), dyn.C([t1, t2, t3]), dyn.G([t1, t2, t3])
-        assert H[1, 1] == pytest.approx(0.44505949 + 0.00146342 * c3 + 0.03084660 * s3, rel=1e-6)
-        assert H[1, 2] == pytest.approx(0.0458097 + 0.000731712 * c3 + 0.0154233 * s3, rel=1e-6)
-        assert H[2, 2] == pytest.approx(0.0458097, rel=1e-6)
-        c223 = -0.00146342 * s3 + 0.0308466 * c3
-        assert C[1, 4] == pytest.approx(c223, rel=1e-5)       # C[2,(2,3)]
-        assert C[1, 5] == pytest.approx(c223 / 2, rel=1e-5)   # C[2,(3,3)]
-        assert C[2, 3] == pytest.approx(-c223 / 2, rel=1e-5)  # C[3,(2,2)]
-        assert C[0, 0] == 0.0 or abs(C[0, 0]) < 1e-14
-        g = 9.81
-        G2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2 - 0.0514110 * s3 * c2
-                  - 0.00243904 * c2 * c3 - 0.815265665 * c2)
-        assert G[1] == pytest.approx(G2, rel=1e-6)
-        assert abs(G[0]) < 1e-12
+        mats = {"H": dyn.H(q), "C": dyn.C(q), "G": dyn.G(q)}
+        ours = {lab: float(mats[kind][idx]) for kind, idx, lab in entry_labels(3)}
+        for lab in ("H22", "H23", "H33", "G2"):
+            assert ours[lab] == pytest.approx(printed[lab], rel=1e-6), lab
+        for lab in ("C2(2,3)", "C2(3,3)", "C3(2,2)"):
+            assert ours[lab] == pytest.approx(printed[lab], rel=1e-5), lab
+        assert abs(ours["C1(1,1)"]) < 1e-14 and abs(ours["G1"]) < 1e-12
 
 
 @pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")

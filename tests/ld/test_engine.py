@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
+from linearity import reference as ref
 from linearity._pin import pin
 from linearity.ld.dh import DHJoint, DHTable, dh_step, table_from_robot, transform_report_params
 from linearity.ld.engine import LDDynamics
 from linearity.models import from_pinocchio, load_robot
+from linearity.present.labels import entry_labels
 
 
 def _se3(T):
@@ -100,16 +102,15 @@ def test_report_layout_of_C():
 
 
 def test_report_values_odtu_aselsan():
-    """Report appendix 4 / docs/method.md §5.7: H33 = 0.0458097 and H22's constant term."""
+    """Report appendix 4 / docs/method.md §5.7: H33 = 0.0458097 and H22 = 0.44505949 + … ."""
     robot = load_robot("odtu_aselsan")
     dyn = LDDynamics(robot)
-    H = dyn.H(np.zeros(3))
-    assert abs(dyn.H(np.array([0.3, 1.0, 2.0]))[2, 2] - 0.0458097) < 1e-6
-    # H22 = 0.44505949 + 0.00146342 c3 + 0.03084660 s3
+    q = np.array([0.3, 1.0, 2.0])
+    assert abs(dyn.H(q)[2, 2] - ref.odtu_printed_entries(q)["H33"]) < 1e-6
     for t3 in (0.0, 1.0, -2.0):
-        h22 = dyn.H(np.array([0.0, 0.0, t3]))[1, 1]
-        assert abs(h22 - (0.44505949 + 0.00146342 * math.cos(t3) + 0.03084660 * math.sin(t3))) < 1e-6
-    assert H.shape == (3, 3)
+        q = np.array([0.0, 0.0, t3])
+        assert abs(dyn.H(q)[1, 1] - ref.odtu_printed_entries(q)["H22"]) < 1e-6
+    assert dyn.H(np.zeros(3)).shape == (3, 3)
 
 
 kinds_st = st.lists(st.sampled_from(["revolute", "prismatic"]), min_size=1, max_size=4)
@@ -238,18 +239,13 @@ def test_report_C_and_G_odtu_aselsan():
         warnings.simplefilter("ignore")
         robot = load_robot("odtu_aselsan")
     dyn = LDDynamics(robot)
-    col = {p: k for k, p in enumerate(dyn.pairs)}
     rng = np.random.default_rng(8)
-    g = 9.81
     for _ in range(3):
         q = rng.uniform(-3, 3, 3)
-        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        C, G = dyn.C(q), dyn.G(q)
-        c223 = -0.00146342 * s3 + 0.0308466 * c3
-        assert abs(C[1, col[(1, 2)]] - c223) < 1e-6
-        assert abs(C[1, col[(2, 2)]] - c223 / 2) < 1e-6
-        assert abs(C[2, col[(1, 1)]] + c223 / 2) < 1e-6
-        assert abs(C[0, col[(0, 0)]]) < 1e-12 and abs(G[0]) < 1e-12
-        G2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2 - 0.0514110 * s3 * c2
-                  - 0.00243904 * c2 * c3 - 0.815265665 * c2)
-        assert abs(G[1] - G2) < 1e-5
+        mats = {"H": dyn.H(q), "C": dyn.C(q), "G": dyn.G(q)}
+        ours = {lab: float(mats[kind][idx]) for kind, idx, lab in entry_labels(3)}
+        printed = ref.odtu_printed_entries(q)
+        for lab in ("C2(2,3)", "C2(3,3)", "C3(2,2)"):
+            assert abs(ours[lab] - printed[lab]) < 1e-6, lab
+        assert abs(ours["C1(1,1)"]) < 1e-12 and abs(ours["G1"]) < 1e-12
+        assert abs(ours["G2"] - printed["G2"]) < 1e-5

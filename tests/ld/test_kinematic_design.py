@@ -9,18 +9,13 @@ import pytest
 
 from linearity.ld.dh import DHJoint, DHTable
 from linearity.ld.index_symbolic import KinematicLE
+from linearity.reference import planar_3r_le
 from support import STUDIES
 
 
 def closed_form(a12, a23, m1, m2, m3, x1, y1, x2, y2, x3, y3):
     """docs/method.md §5.6 (eq. 2.41 cleaned), g = 10, R = [0, 2π]³, weights 1."""
-    return (a12 ** 2 * (50 * m2 ** 2 + 100 * m2 * m3 + 50 * m3 ** 2 + 6 * a23 ** 2 * m3 ** 2
-                        + 12 * a23 * m2 * m3 * x2 + 6 * m2 ** 2 * x2 ** 2 + 6 * m2 ** 2 * y2 ** 2
-                        + 12 * m3 ** 2 * x3 ** 2 + 12 * m3 ** 2 * y3 ** 2)
-            + 100 * a12 * m1 * x1 * (m2 + m3) + a23 ** 2 * (100 * m3 ** 2 + 22 * m3 ** 2 * x3 ** 2 + 22 * m3 ** 2 * y3 ** 2)
-            + 200 * a23 * m2 * m3 * x2 + 50 * m1 ** 2 * (x1 ** 2 + y1 ** 2) + 100 * m2 ** 2 * (x2 ** 2 + y2 ** 2)
-            + 150 * m3 ** 2 * (x3 ** 2 + y3 ** 2))
-
+    return planar_3r_le(a12, a23, (m1, m2, m3), (x1, x2, x3), (y1, y2, y3))
 
 def _pi(m, com, rng):
     pi = np.zeros(30)
