@@ -162,6 +162,12 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+#: An axis line: (unit direction z, a point p on it), base frame, at q = 0
+Line = tuple[np.ndarray, np.ndarray]
+#: A joint frame's placement in the base frame: (rotation, origin)
+Placement = tuple[np.ndarray, np.ndarray]
+
+
 def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None = None) -> DHTable:
     """Modified-DH table of a serial Pinocchio model of N one-DOF joints.
 
@@ -172,115 +178,173 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
     reach joint 1 in one DH step, else ``B_1`` at q = 0.  The per-link transform
     (joint frame → ``B_j``) is stored in ``link_from_joint`` for the inertial parameters.
 
-    Raises :class:`DHError` for branched (tree) models, which DH cannot describe."""
-    from .._pin import pin
+    Steps: :func:`_check_serial`, :func:`_joint_kinds`, :func:`_axis_lines`,
+    :func:`_dh_frames`, :func:`_ground_frame`, :func:`_dh_joints`, :func:`_links_from_joints`.
 
-    n = model.nv
+    Raises :class:`DHError` for branched (tree) models, which DH cannot describe."""
+    _check_serial(model, name)
+    kinds = list(kinds) if kinds is not None else _joint_kinds(model)
+    lines, placements = _axis_lines(model, kinds)
+    O, X = _dh_frames(lines, placements, name)
+    base_R, base_p, foot0 = _ground_frame(lines[0], O[0], X[0])
+    joints = _dh_joints(kinds, lines, O, X, base_R, base_p, foot0)
+    tab = DHTable(joints, name=name, base_R=base_R, base_p=base_p)
+    tab.link_from_joint = _links_from_joints(lines, O, X, placements)
+    return tab
+
+
+def _check_serial(model, name: str) -> None:
+    """:class:`DHError` unless every joint hangs off the joint before it."""
     for j in range(1, model.njoints):
         if model.parents[j] != j - 1:
             raise DHError(f"joint '{model.names[j]}' of {name} hangs off joint "
                           f"'{model.names[model.parents[j]]}', not off the joint before it: a "
                           "branched (tree) robot is not one modified-DH chain; lock the joints of "
                           "the other branches (--lock) to keep one serial chain")
-    if kinds is None:
-        kinds = []
-        for j in range(1, model.njoints):
-            s = model.joints[j].shortname()
-            kinds.append("prismatic" if s.replace("JointModel", "").startswith("P") else "revolute")
+
+
+def _joint_kinds(model) -> list[str]:
+    """``"revolute"`` or ``"prismatic"`` per joint, from Pinocchio's joint model names."""
+    kinds = []
+    for j in range(1, model.njoints):
+        s = model.joints[j].shortname()
+        kinds.append("prismatic" if s.replace("JointModel", "").startswith("P") else "revolute")
+    return kinds
+
+
+def _axis_lines(model, kinds: Sequence[str]) -> tuple[list[Line], list[Placement]]:
+    """The joint axis lines and the joint frames' placements, in the base frame at q = 0.
+
+    A revolute axis's reference point is moved along the line next to its joint frame's
+    origin; a prismatic axis passes through its joint frame's origin."""
+    from .._pin import pin
+
+    n = model.nv
     data = model.createData()
     q0 = pin.neutral(model)
     pin.forwardKinematics(model, data, q0)
     pin.computeJointJacobians(model, data, q0)
     J = np.array(data.J).reshape(6, model.nv)
-    # axis lines in the base frame at q = 0
-    zs, ps, Jframes = [], [], []
+    lines, placements = [], []
     for j in range(1, n + 1):
         col = J[:, model.joints[j].idx_v]
         v, w = col[:3], col[3:]
         oM = data.oMi[j]
-        Jframes.append((np.array(oM.rotation), np.array(oM.translation)))
+        o = np.array(oM.translation)
+        placements.append((np.array(oM.rotation), o))
         if kinds[j - 1] == "revolute":
             z = w / np.linalg.norm(w)
-            p = np.cross(z, v)  # closest point of the axis to the origin (v = p × ω ... at O)
-            # put the reference point of the line near the joint frame origin
-            o = np.array(oM.translation)
-            p = p + np.dot(o - p, z) * z
+            p = np.cross(z, v)            # closest point of the axis to the origin (v = p × ω at O)
+            p = p + np.dot(o - p, z) * z  # moved along the line next to the joint frame origin
         else:
             z = v / np.linalg.norm(v)
-            p = np.array(oM.translation)
-        zs.append(z)
-        ps.append(p)
-    # choose origins O_j and x axes
-    O = [None] * n
-    X = [None] * n
+            p = o
+        lines.append((z, p))
+    return lines, placements
+
+
+def _normal_to_next(line: Line, nxt: Line, RJ: np.ndarray, foot: np.ndarray | None,
+                    x_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Origin and x axis of a DH frame on ``line`` whose x is the common normal to ``nxt``.
+
+    Skew or intersecting axes have one common normal (for intersecting ones x = z × z_next,
+    signed like the joint frame's x).  For parallel axes the normal passes through ``foot``
+    (the foot of the previous normal, so S_jj = 0) or, for the first joint, through the line's
+    reference point."""
+    z, p = line
+    z2, p2 = nxt
+    d = np.cross(z, z2)
+    if np.linalg.norm(d) > 1e-9:
+        A = np.column_stack([z, -z2, d])
+        t, u, _ = np.linalg.solve(A, p2 - p)
+        o1 = p + t * z
+        dv = p2 + u * z2 - o1
+        if np.linalg.norm(dv) > 1e-9:
+            return o1, _unit(dv)
+        x = _unit(d)
+        if np.dot(x, RJ[:, 0]) < -1e-9:  # prefer the joint frame's sign
+            x = -x
+        return o1, x
+    origin = foot if foot is not None else p
+    dv = p2 - origin
+    dv = dv - np.dot(dv, z) * z
+    if np.linalg.norm(dv) > 1e-9:
+        return origin, _unit(dv)
+    # coincident axes: keep the previous x (or the joint frame's), made perpendicular to z
+    x = x_prev - np.dot(x_prev, z) * z if x_prev is not None else RJ[:, 0] - np.dot(RJ[:, 0], z) * z
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
+    return origin, _unit(x)
+
+
+def _last_frame(line: Line, RJ: np.ndarray, foot: np.ndarray | None,
+                x_prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Origin and x axis of the last DH frame: at the foot of the previous normal, x from the
+    joint frame's x (else its y, or the previous x) made perpendicular to z."""
+    z, p = line
+    origin = foot if foot is not None else p
+    x = RJ[:, 0] - np.dot(RJ[:, 0], z) * z
+    if np.linalg.norm(x) < 1e-6:
+        x = x_prev - np.dot(x_prev, z) * z if x_prev is not None else RJ[:, 1] - np.dot(RJ[:, 1], z) * z
+    return origin, _unit(x)
+
+
+def _foot_on(origin: np.ndarray, x: np.ndarray, nxt: Line, j: int, name: str) -> np.ndarray:
+    """Where the line ``origin + s x`` meets the next axis (0-based joint j)."""
+    z2, p2 = nxt
+    A = np.column_stack([x, -z2])
+    sol, *_ = np.linalg.lstsq(A, p2 - origin, rcond=None)
+    foot = origin + sol[0] * x
+    if np.linalg.norm(foot - (p2 + sol[1] * z2)) > 1e-7:
+        raise DHError(f"internal: the common normal of joints {j + 1} and {j + 2} of {name} "
+                      "does not meet the next axis")
+    return foot
+
+
+def _dh_frames(lines: list[Line], placements: list[Placement], name: str
+               ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """Origins ``O_j`` and x axes ``x_j`` of the DH frames (base frame, q = 0).  A joint frame
+    that already is a modified-DH frame is kept."""
+    n = len(lines)
+    O: list[np.ndarray] = []
+    X: list[np.ndarray] = []
+    foot: np.ndarray | None = None
     for j in range(n):
-        z, p = zs[j], ps[j]
-        RJ, oJ = Jframes[j]
-        if j + 1 < n:
-            z2, p2 = zs[j + 1], ps[j + 1]
-            d = np.cross(z, z2)
-            if np.linalg.norm(d) > 1e-9:
-                # skew or intersecting: unique common normal
-                A = np.column_stack([z, -z2, d])
-                t, u, _ = np.linalg.solve(A, p2 - p)
-                o1 = p + t * z
-                o2 = p2 + u * z2
-                dv = o2 - o1
-                if np.linalg.norm(dv) > 1e-9:
-                    x = _unit(dv)
-                else:
-                    x = _unit(d)
-                    if np.dot(x, RJ[:, 0]) < -1e-9:  # prefer the joint frame's sign
-                        x = -x
-                origin = o1
-            else:
-                # parallel axes: the normal through the foot of the previous normal (S_jj = 0),
-                # or through the joint frame origin for the first joint
-                origin = O_foot if j > 0 else p
-                dv = p2 - origin
-                dv = dv - np.dot(dv, z) * z
-                if np.linalg.norm(dv) > 1e-9:
-                    x = _unit(dv)
-                else:
-                    x = X[j - 1] - np.dot(X[j - 1], z) * z if j > 0 else RJ[:, 0] - np.dot(RJ[:, 0], z) * z
-                    if np.linalg.norm(x) < 1e-9:
-                        x = np.cross(z, [1.0, 0, 0]) if abs(z[0]) < 0.9 else np.cross(z, [0, 1.0, 0])
-                    x = _unit(x)
+        RJ, oJ = placements[j]
+        x_prev = X[j - 1] if j > 0 else None
+        nxt = lines[j + 1] if j + 1 < n else None
+        if nxt is not None:
+            origin, x = _normal_to_next(lines[j], nxt, RJ, foot, x_prev)
         else:
-            origin = O_foot if j > 0 else p
-            x = RJ[:, 0] - np.dot(RJ[:, 0], z) * z
-            if np.linalg.norm(x) < 1e-6:
-                x = X[j - 1] - np.dot(X[j - 1], z) * z if j > 0 else RJ[:, 1] - np.dot(RJ[:, 1], z) * z
-            x = _unit(x)
-        # keep the joint frame when it already is a modified-DH frame
-        if _is_dh_frame(RJ, oJ, z, p, zs[j + 1] if j + 1 < n else None, ps[j + 1] if j + 1 < n else None):
+            origin, x = _last_frame(lines[j], RJ, foot, x_prev)
+        z, p = lines[j]
+        if _is_dh_frame(RJ, oJ, z, p, nxt[0] if nxt else None, nxt[1] if nxt else None):
             origin, x = oJ.copy(), RJ[:, 0].copy()
-        O[j], X[j] = origin, x
-        if j + 1 < n:
-            # foot of this normal on the next axis
-            z2, p2 = zs[j + 1], ps[j + 1]
-            # line origin + s x meets line p2 + u z2
-            A = np.column_stack([x, -z2])
-            sol, *_ = np.linalg.lstsq(A, p2 - origin, rcond=None)
-            O_foot = origin + sol[0] * x
-            if np.linalg.norm(origin + sol[0] * x - (p2 + sol[1] * z2)) > 1e-7:
-                raise DHError(f"internal: the common normal of joints {j + 1} and {j + 2} of {name} "
-                              "does not meet the next axis")
-        else:
-            O_foot = None
-    # the ground frame B_0
-    Rj1 = np.column_stack([X[0], np.cross(zs[0], X[0]), zs[0]])
-    base_R, base_p = np.eye(3), np.zeros(3)
+        O.append(origin)
+        X.append(x)
+        foot = _foot_on(origin, x, nxt, j, name) if nxt is not None else None
+    return O, X
+
+
+def _ground_frame(first: Line, O1: np.ndarray, X1: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``B_0``: the base frame when its x axis meets axis 1 at a right angle (one DH step),
+    else ``B_1`` at q = 0.  Returns (rotation, origin, foot of x_0 on axis 1)."""
+    z1, p1 = first
     x0 = np.array([1.0, 0.0, 0.0])
-    first_ok = abs(np.dot(x0, zs[0])) < 1e-9
-    if first_ok:
-        A = np.column_stack([x0, -zs[0]])
-        sol, *_ = np.linalg.lstsq(A, ps[0], rcond=None)
-        first_ok = np.linalg.norm(sol[0] * x0 - (ps[0] + sol[1] * zs[0])) < 1e-9
-        foot0 = sol[0] * x0
-    if not first_ok:
-        base_R, base_p = Rj1.copy(), O[0].copy()
-        foot0 = O[0].copy()
+    if abs(np.dot(x0, z1)) < 1e-9:
+        A = np.column_stack([x0, -z1])
+        sol, *_ = np.linalg.lstsq(A, p1, rcond=None)
+        if np.linalg.norm(sol[0] * x0 - (p1 + sol[1] * z1)) < 1e-9:
+            return np.eye(3), np.zeros(3), sol[0] * x0
+    return np.column_stack([X1, np.cross(z1, X1), z1]), O1.copy(), O1.copy()
+
+
+def _dh_joints(kinds: Sequence[str], lines: list[Line], O: list[np.ndarray], X: list[np.ndarray],
+               base_R: np.ndarray, base_p: np.ndarray, foot0: np.ndarray) -> list[DHJoint]:
+    """α, a, S, θ-offset of every joint from consecutive frames (snapped to exact values)."""
+    n = len(lines)
+    zs = [z for z, _ in lines]
+    ps = [p for _, p in lines]
     joints: list[DHJoint] = []
     prevR, prevO, prev_foot = base_R, base_p, foot0
     for j in range(n):
@@ -291,18 +355,20 @@ def table_from_pinocchio(model, name: str = "model", kinds: Sequence[str] | None
         S = _snap_len(float(np.dot(O[j] - prev_foot, z)))
         th = _snap_angle(_angle_about(xprev, X[j], z))
         joints.append(DHJoint(kinds[j], alpha, a, S, th))
-        Rj = np.column_stack([X[j], np.cross(z, X[j]), z])
-        prevR, prevO = Rj, O[j]
-        prev_foot = O_feet_next(O, X, zs, ps, j) if j + 1 < n else None
-    tab = DHTable(joints, name=name, base_R=base_R, base_p=base_p)
-    # joint frame J_j → B_j (constant: both fixed to link j), from the q = 0 placements
-    lfj = []
-    for j in range(n):
-        Rj = np.column_stack([X[j], np.cross(zs[j], X[j]), zs[j]])
-        RJ, oJ = Jframes[j]
-        lfj.append((Rj.T @ RJ, Rj.T @ (oJ - O[j])))
-    tab.link_from_joint = lfj
-    return tab
+        prevR, prevO = np.column_stack([X[j], np.cross(z, X[j]), z]), O[j]
+        if j + 1 < n:
+            prev_foot = O_feet_next(O, X, zs, ps, j)
+    return joints
+
+
+def _links_from_joints(lines: list[Line], O: list[np.ndarray], X: list[np.ndarray],
+                       placements: list[Placement]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Joint frame J_j → B_j per link (constant: both are fixed to link j), from q = 0."""
+    out = []
+    for (z, _), o, x, (RJ, oJ) in zip(lines, O, X, placements):
+        Rj = np.column_stack([x, np.cross(z, x), z])
+        out.append((Rj.T @ RJ, Rj.T @ (oJ - o)))
+    return out
 
 
 def _is_dh_frame(RJ, oJ, z, p, z2, p2, tol: float = 1e-9) -> bool:
