@@ -94,7 +94,13 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     "UserError": (".errors", "UserError"),
 }
 
-__all__ = list(_CATALOGUE)
+__all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsistencyWarning",
+           "InconsistentInertiaError", "Spring", "load_springs", "build_dynamics", "Dynamics",
+           "robot_equations", "base_parameters", "LinearityIndex", "Weights", "region_means",
+           "linear_conditions", "constant_equations", "fully_linear_design", "load_design",
+           "loads_design", "optimize", "simulate", "PD", "PID", "ComputedTorque",
+           "LinearModelControl", "Controller", "JointStep", "QuinticJoint", "JointTrajectory",
+           "sweep_parameter", "identify", "simulated_identification", "UserError"]
 
 
 def _load(name: str) -> Any:

@@ -22,12 +22,16 @@ only with ``g ≠ 0``; the robot's own gravity is used.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import params as P
-from .errors import UserError
 from ._pin import pin
+from .errors import UserError
+
+if TYPE_CHECKING:
+    from .models import Robot
 
 #: Significant digits kept in the cleaned combination coefficients.
 SIG_DIGITS = 10
@@ -109,7 +113,7 @@ def format_combination(comb: dict[str, float], digits: int = 10) -> str:
 
 
 # ---------------------------------------------------------------------- regressor
-def report_regressor(robot, q, v, a, model=None, data=None) -> np.ndarray:
+def report_regressor(robot: Robot, q, v, a, model=None, data=None) -> np.ndarray:
     """Joint-torque regressor ``Y`` (N, 10N) with columns in the report's order, so that
     ``τ = Y π`` with ``π = robot.pi`` (Pinocchio ``computeJointTorqueRegressor``; gravity
     from the model)."""
@@ -124,7 +128,8 @@ def report_regressor(robot, q, v, a, model=None, data=None) -> np.ndarray:
     return out
 
 
-def random_states(robot, n_samples: int, rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+def random_states(robot: Robot, n_samples: int, rng: np.random.Generator
+                  ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Random ``(q, q̇, q̈)``: revolute angles uniform on a full turn, prismatic uniform within
     the limits (at most 2 m wide around their middle, to keep columns of similar size), rates
     and accelerations standard normal."""
@@ -138,7 +143,7 @@ def random_states(robot, n_samples: int, rng: np.random.Generator) -> list[tuple
             for _ in range(n_samples)]
 
 
-def stacked_regressor(robot, n_samples: int, seed: int) -> np.ndarray:
+def stacked_regressor(robot: Robot, n_samples: int, seed: int) -> np.ndarray:
     """``Y`` stacked over ``n_samples`` random states (``n_samples·N`` × 10N)."""
     rng = np.random.default_rng(seed)
     model = robot.model
@@ -156,7 +161,7 @@ def _clean(c: float) -> float:
     return r if abs(r - c) <= SNAP_RTOL * abs(c) else float(c)
 
 
-def base_parameters(robot, n_samples: int | None = None, seed: int = 0, rtol: float = 1e-9,
+def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, rtol: float = 1e-9,
                     check_samples: int = 20) -> BaseParameters:
     """The numeric base-parameter set of ``robot`` (module docstring).
 
@@ -244,7 +249,7 @@ def base_parameters(robot, n_samples: int | None = None, seed: int = 0, rtol: fl
     return bp
 
 
-def verify(robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,
+def verify(robot: Robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,
            pis: list[np.ndarray] | None = None) -> float:
     """Max relative error of ``Y_B (K π)`` against ``Y π`` over fresh random states, for the
     robot's ``π`` and two random ``π``; relative to ``max |Y π|`` of each case."""

@@ -7,6 +7,7 @@ registers its parser and sets ``func``) and is listed in :data:`COMMANDS`.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import re
@@ -70,10 +71,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"linearity: error: {e}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into head & co.
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
-            pass
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115  (kept open: it replaces stdout)
         return 0
     except KeyboardInterrupt:
         print("linearity: interrupted", file=sys.stderr)

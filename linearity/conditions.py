@@ -13,13 +13,17 @@ parameter (``MX2 + 0.3 M3 = 0``).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import UserError
 from .params import PARAM_NAMES
+
+if TYPE_CHECKING:
+    from .models import Robot
 
 #: eigenvalues of Q_FF below this fraction of the largest count as zero
 RANK_RTOL = 1e-11
@@ -127,7 +131,7 @@ def rref(M: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarray, list[int]]:
     return A, piv
 
 
-def free_indices(robot, free_links: Sequence[int] | None = None,
+def free_indices(robot: Robot, free_links: Sequence[int] | None = None,
                  free_params: Sequence[str] | None = None) -> np.ndarray:
     """Indices into π of the free parameters: whole links (1-based) and/or names (``MX2``)."""
     names = robot.param_names
@@ -187,7 +191,6 @@ def constant_equations(index, conditions: Conditions, pi: np.ndarray | None = No
     that the conditions leave free (pivot parameters substituted), fixed ones as numbers."""
     robot = index.robot
     n = robot.n
-    P = index.P
     pit = index.pi_tilde(pi)
     F = conditions.free_index
     names = conditions.parameters

@@ -41,7 +41,7 @@ def odtu_link_length(robot: Robot) -> float:
           and np.allclose(p3.rotation, np.eye(3), atol=_TOL) and np.allclose(p3.translation[1:], 0.0, atol=_TOL)
           and np.allclose(m.jointPlacements[1].rotation, np.eye(3), atol=_TOL))
     g = robot.gravity
-    if not ok or np.linalg.norm(g[:2]) > _TOL * max(1.0, np.linalg.norm(g)):
+    if not ok or float(np.linalg.norm(g[:2])) > _TOL * max(1.0, float(np.linalg.norm(g))):
         raise UserError(f"{robot.name}: the eq. 2.50 design needs the ODTÜ-ASELSAN kinematics "
                         "(α12 = −π/2, a12 = 0, α23 = 0, S33 = 0, gravity along axis 1)")
     return float(p3.translation[0])

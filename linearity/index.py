@@ -20,9 +20,10 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import basis as Bas
 from .dynamics import CONST, Dynamics, build_dynamics, pairs
@@ -30,13 +31,16 @@ from .dynamics.coefficients import Block
 from .errors import RegionError, UserError
 from .integrate import box_volume, orthonormal_transform
 
+if TYPE_CHECKING:
+    from .models import Robot
+
 H_TARGETS = ("constant", "diagonal")
 C_TARGETS = ("zero", "constant")
 G_TARGETS = ("constant", "zero")
 
 
 # ---------------------------------------------------------------------- inputs
-def check_region(robot, region) -> np.ndarray:
+def check_region(robot: Robot, region) -> np.ndarray:
     """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default."""
     if region is None:
         return robot.limits().astype(float)
@@ -52,7 +56,7 @@ def check_region(robot, region) -> np.ndarray:
     return reg
 
 
-def parse_region(text: str, robot) -> np.ndarray:
+def parse_region(text: str, robot: Robot) -> np.ndarray:
     """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
     from .models import parse_number
     parts = [p.strip() for p in text.split(",") if p.strip()]
@@ -77,11 +81,11 @@ class Weights:
     G: np.ndarray
 
     @classmethod
-    def ones(cls, n: int) -> "Weights":
+    def ones(cls, n: int) -> Weights:
         return cls(np.ones((n, n)), np.ones((n, n * (n + 1) // 2)), np.ones(n))
 
     @classmethod
-    def from_any(cls, w, n: int) -> "Weights":
+    def from_any(cls, w, n: int) -> Weights:
         """From None, a Weights, a dict ``{"H":…, "C":…, "G":…}`` (missing parts = 1), or a
         JSON/TOML file path holding such a table."""
         if w is None:
@@ -147,8 +151,8 @@ class LinearityIndex:
     True
     """
 
-    def __init__(self, robot, region=None, weights=None, h_target: str = "constant",
-                 c_target: str = "zero", g_target: str = "constant", gravity: Sequence[float] | None = None,
+    def __init__(self, robot: Robot, region=None, weights=None, h_target: str = "constant",
+                 c_target: str = "zero", g_target: str = "constant", gravity: ArrayLike | None = None,
                  dynamics: Dynamics | None = None, engine: str = "auto", progress=None):
         for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
                                    ("g_target", g_target, G_TARGETS)):
@@ -318,7 +322,7 @@ class LinearityIndex:
         }
 
 
-def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
+def region_means(robot: Robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
     """Exact means ``(H̄, Ḡ)`` of H(q) and G(q) (springs included) over the box ``region``
     (default: the joint limits): the constant targets of the index and the best
@@ -326,7 +330,6 @@ def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics |
 
     Each block's mean is its coefficient tensor contracted with the closed-form means of the
     basis functions (:func:`linearity.integrate.mean_vector`)."""
-    from .dynamics.coefficients import contract
     from .integrate import mean_vector
     reg = check_region(robot, region)
     dyn = dynamics if dynamics is not None else build_dynamics(robot)
@@ -350,7 +353,7 @@ def _restrict(t: np.ndarray, dims: tuple[int, ...], keep: tuple[int, ...]) -> np
 
 
 # ---------------------------------------------------------------------- independent check
-def monte_carlo(robot, n_samples: int, region=None, weights=None, h_target: str = "constant",
+def monte_carlo(robot: Robot, n_samples: int, region=None, weights=None, h_target: str = "constant",
                 c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0):
     """Monte-Carlo estimate of LE (and its standard error) straight from Pinocchio's CRBA,
     RNEA and generalized gravity, with no use of this package's coefficients.

@@ -23,15 +23,16 @@ import copy
 import math
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import params as P
-from .errors import UserError
 from ._pin import pin
+from .errors import UserError
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
 MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parent.parent / "models"))
@@ -69,7 +70,7 @@ class Robot:
     """
 
     name: str
-    model: "pin.Model"
+    model: pin.Model
     joint_names: list[str]
     joint_types: list[str]
     continuous: list[bool]
@@ -119,11 +120,12 @@ class Robot:
         return np.column_stack([self.lower, self.upper])
 
     # ------------------------------------------------------------------ variants
-    def with_pi(self, pi: np.ndarray, name: str | None = None) -> "Robot":
+    def with_pi(self, pi: np.ndarray, name: str | None = None) -> Robot:
         """A copy whose links carry the parameters ``pi`` (report order, 10N)."""
         pi = np.asarray(pi, dtype=float).reshape(-1)
         if pi.size != self.n_params:
-            raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} (10 per joint)")
+            raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} "
+                             "(10 per joint)")
         model = self.model.copy()
         dp = P.pinocchio_from_report(pi).reshape(self.n, P.N_PARAMS)
         for j in range(self.n):
@@ -134,25 +136,26 @@ class Robot:
         out.consistency = {}
         return out
 
-    def with_gravity(self, g: Sequence[float]) -> "Robot":
+    def with_gravity(self, g: ArrayLike) -> Robot:
         """A copy with gravity ``g`` (base frame, m/s²)."""
-        g = np.asarray(g, dtype=float).reshape(-1)
-        if g.size != 3 or not np.isfinite(g).all():
-            raise ModelError(f"gravity needs three finite numbers gx,gy,gz (m/s²), got {list(g)}")
+        gv = np.asarray(g, dtype=float).reshape(-1)
+        if gv.size != 3 or not np.isfinite(gv).all():
+            raise ModelError(f"gravity needs three finite numbers gx,gy,gz (m/s²), got {list(gv)}")
         model = self.model.copy()
-        model.gravity = pin.Motion(g, np.zeros(3))
+        model.gravity = pin.Motion(gv, np.zeros(3))
         out = copy.copy(self)
         out.model = model
         return out
 
-    def check_q(self, q: Sequence[float], what: str = "q") -> np.ndarray:
-        q = np.asarray(q, dtype=float).reshape(-1)
-        if q.size != self.n:
-            raise ModelError(f"{what} has {q.size} values; {self.name} has {self.n} joints "
+    def check_q(self, q: ArrayLike, what: str = "q") -> np.ndarray:
+        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise."""
+        qv = np.asarray(q, dtype=float).reshape(-1)
+        if qv.size != self.n:
+            raise ModelError(f"{what} has {qv.size} values; {self.name} has {self.n} joints "
                              f"({', '.join(self.joint_names)})")
-        if not np.isfinite(q).all():
-            raise ModelError(f"{what} must be finite numbers, got {list(q)}")
-        return q
+        if not np.isfinite(qv).all():
+            raise ModelError(f"{what} must be finite numbers, got {list(qv)}")
+        return qv
 
     def __repr__(self) -> str:
         kinds = "".join("R" if t == "revolute" else "P" for t in self.joint_types)
@@ -291,11 +294,14 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
     # A link may be the child of at most one joint: anything else is a closed loop.
     children: dict[str, str] = {}
     for j in root.findall("joint"):
-        c = j.find("child").get("link")
+        child = j.find("child")
+        c = child.get("link") if child is not None else None
+        if c is None:       # Pinocchio's parser reports a joint without a child link
+            continue
         if c in children:
             raise ModelError(f"link '{c}' in {source} is the child of joints '{children[c]}' and "
                              f"'{j.get('name')}': closed kinematic loops are not supported")
-        children[c] = j.get("name")
+        children[c] = j.get("name", "")
     return ET.tostring(root, encoding="unicode"), continuous
 
 
@@ -308,7 +314,7 @@ def _joint_kind(jm) -> str | None:
     return None
 
 
-def from_pinocchio(model: "pin.Model", name: str = "model", source: str = "", urdf_text: str = "",
+def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf_text: str = "",
                    continuous: set[str] | None = None, strict: bool = False,
                    locked: Sequence[str] = ()) -> Robot:
     """Wrap a Pinocchio model of 1-DOF revolute/prismatic joints as a :class:`Robot`."""
@@ -352,7 +358,7 @@ def from_pinocchio(model: "pin.Model", name: str = "model", source: str = "", ur
 
 
 def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
-               gravity: Sequence[float] | None = None) -> Robot:
+               gravity: ArrayLike | None = None) -> Robot:
     """Load a robot by name or URDF path.
 
     ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
@@ -378,7 +384,8 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     try:
         model = pin.buildModelFromXML(text)
     except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-        raise ModelError(f"Pinocchio could not build {path}: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}") from None
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise ModelError(f"Pinocchio could not build {path}: {first}") from None
     model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
                                np.zeros(3))
     return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
@@ -404,10 +411,10 @@ def parse_number(s: str, what: str = "value") -> float:
     import ast
     import operator as op
 
-    ops = {ast.Add: op.add, ast.Sub: op.sub, ast.Mult: op.mul, ast.Div: op.truediv,
+    ops: dict[type, Callable[..., float]] = {ast.Add: op.add, ast.Sub: op.sub, ast.Mult: op.mul, ast.Div: op.truediv,
            ast.Pow: op.pow, ast.USub: op.neg, ast.UAdd: op.pos}
 
-    def ev(node):
+    def ev(node: ast.AST) -> float:
         if isinstance(node, ast.Expression):
             return ev(node.body)
         if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):

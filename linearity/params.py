@@ -74,7 +74,7 @@ class LinkInertia:
     inertia_com: np.ndarray
 
     @classmethod
-    def from_report(cls, p: np.ndarray) -> "LinkInertia":
+    def from_report(cls, p: np.ndarray) -> LinkInertia:
         p = np.asarray(p, dtype=float)
         m = p[9]
         h = p[6:9]

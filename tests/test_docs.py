@@ -112,3 +112,7 @@ def test_docs_index_lists_every_page():
     index = (ROOT / "docs" / "README.md").read_text(encoding="utf-8")
     pages = [p.name for p in (ROOT / "docs").glob("*.md") if p.name != "README.md"]
     assert pages and all(f"({p})" in index for p in pages)
+
+
+def test_all_is_the_catalogue():
+    assert sorted(linearity.__all__) == sorted(linearity._CATALOGUE)

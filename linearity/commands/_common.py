@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 from ..models import Robot, load_robot, parse_list
 from ..present import dumps, jsonable, matrix_text, table

@@ -2,10 +2,14 @@
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from ..baseparams import base_parameters
 from ..errors import UserError
 from ._common import add_model_args, emit, robot_from_args
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def add_parser(sub) -> None:
@@ -28,7 +32,7 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _symbolic(robot) -> list[str]:
+def _symbolic(robot: Robot) -> list[str]:
     """Lines of the symbolic Gautier-Khalil grouped set (``linearity.ld.grouping``), or one
     line saying why there are none."""
     try:

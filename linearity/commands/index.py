@@ -3,11 +3,15 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from ..index import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
 from ..present.text import index_text
 from ._common import add_model_args, emit, robot_from_args
 from .dynamics import add_engine_arg
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def add_index_args(p: argparse.ArgumentParser) -> None:
@@ -23,7 +27,7 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
     add_engine_arg(p)
 
 
-def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
+def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
 

@@ -5,8 +5,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import UserError
 from ._common import add_model_args, emit, robot_from_args, table
 from .simulate import add_control_args, controller_factory, make_reference, sim_kwargs

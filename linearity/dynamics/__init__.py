@@ -15,6 +15,7 @@ Engines:
 from __future__ import annotations
 
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from .._pin import HAVE_CPIN
 from ..errors import UserError
 from .coefficients import CONST, Block, DynamicsCoefficients, build_coefficients, pairs
 from .layout import qd_products
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 ENGINES = ("casadi", "regressor", "ld")
 
@@ -34,14 +38,14 @@ def default_engine() -> str:
 class Dynamics:
     """H, C, G of one robot from one engine (see the module docstring)."""
 
-    def __init__(self, robot, engine: str = "auto", progress=None, coefficients_from: str = "auto"):
+    def __init__(self, robot: Robot, engine: str = "auto", progress=None, coefficients_from: str = "auto"):
         engine = default_engine() if engine in (None, "auto") else engine
         if engine not in ENGINES:
             raise UserError(f"unknown engine '{engine}'; choose one of {', '.join(ENGINES)}")
         if coefficients_from not in ("auto", "pinocchio", "self"):
             raise UserError("coefficients_from must be auto, pinocchio or self")
         if engine == "casadi":
-            from .casadi_engine import casadi_functions  # fails early, with a clear error, without cpin
+            from .casadi_engine import casadi_functions  # noqa: F401  (fails early, with a clear error, without cpin)
         self.robot = robot
         self.engine = engine
         self.n = robot.n
@@ -85,6 +89,7 @@ class Dynamics:
     def coefficients(self) -> DynamicsCoefficients:
         """Exact raw-basis coefficients (see :attr:`coefficients_from`)."""
         from .samplers import CasadiSampler, PinocchioSampler
+        sampler: PinocchioSampler | CasadiSampler
         if self.coefficients_from == "pinocchio":
             sampler = PinocchioSampler(self.robot)
         else:
@@ -139,7 +144,7 @@ class Dynamics:
         return self.H(q, pi) @ qdd + self.C(q, pi) @ qd_products(qd) + self.G(q, pi, g)
 
 
-def build_dynamics(robot, engine: str = "auto", progress=None, coefficients_from: str = "auto") -> Dynamics:
+def build_dynamics(robot: Robot, engine: str = "auto", progress=None, coefficients_from: str = "auto") -> Dynamics:
     """The equations of motion of ``robot`` from ``engine`` (``auto`` = :func:`default_engine`)."""
     return Dynamics(robot, engine, progress, coefficients_from)
 

@@ -15,11 +15,16 @@ masses vanish; the tests compare both forms against numeric CRBA and RNEA.)  Nee
 Pinocchio built with CasADi support (not PyPI's ``pin``; see the README)."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 
 from .._pin import HAVE_CPIN, cpin
 from ..errors import UserError
 from .layout import christoffel_layout
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def _skew(v) -> ca.SX:
@@ -35,7 +40,7 @@ def spatial_inertia(p) -> ca.SX:
     return ca.vertcat(ca.horzcat(m * ca.SX.eye(3), -hx), ca.horzcat(hx, I))
 
 
-def casadi_functions(robot) -> tuple[ca.Function, ca.Function, ca.Function]:
+def casadi_functions(robot: Robot) -> tuple[ca.Function, ca.Function, ca.Function]:
     """``H_fun(q, π)``, ``C_fun(q, π)``, ``G_fun(q, π, g)`` as SX functions."""
     if not HAVE_CPIN:
         raise UserError("engine 'casadi' needs pinocchio.casadi, which PyPI's pin lacks; use "

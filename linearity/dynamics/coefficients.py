@@ -20,8 +20,8 @@ in the finite basis.  ``C`` follows from H's coefficients through the Christoffe
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Iterable
 
 import numpy as np
 

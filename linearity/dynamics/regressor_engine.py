@@ -7,6 +7,8 @@ each block); C follows from H by automatic differentiation of that exact express
 (Christoffel symbols).  Works with PyPI's ``pin``."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import numpy as np
 import scipy.sparse as sp
@@ -14,6 +16,9 @@ import scipy.sparse as sp
 from .. import basis as B
 from .coefficients import CONST, Block, DynamicsCoefficients
 from .layout import christoffel_layout
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def _contract_mx(coef: np.ndarray, phis: list) -> ca.MX:
@@ -29,7 +34,7 @@ def _contract_mx(coef: np.ndarray, phis: list) -> ca.MX:
     return ca.reshape(v, ncols, 1)
 
 
-def regressor_functions(robot, coeffs: DynamicsCoefficients) -> tuple[ca.Function, ca.Function, ca.Function]:
+def regressor_functions(robot: Robot, coeffs: DynamicsCoefficients) -> tuple[ca.Function, ca.Function, ca.Function]:
     """``H_fun(q, π)``, ``C_fun(q, π)``, ``G_fun(q, π, g)`` as MX functions of the exact sums."""
     n = robot.n
     q = ca.MX.sym("q", n)
@@ -50,7 +55,7 @@ def regressor_functions(robot, coeffs: DynamicsCoefficients) -> tuple[ca.Functio
                 acc += ca.dot(_contract_mx(blk.coef, ph), pi[10 * key:10 * key + 10])
         return acc
 
-    Hrows = [[None] * n for _ in range(n)]
+    Hrows: list[list[ca.MX]] = [[ca.MX()] * n for _ in range(n)]
     for i in range(n):
         for j in range(i, n):
             Hrows[i][j] = Hrows[j][i] = value(coeffs.H[(i, j)])

@@ -15,9 +15,14 @@ Each sampler returns, for link ``n`` (0-based) and configurations ``Q`` (npts ×
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .._pin import pin
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def _inertia_regressor(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -62,7 +67,7 @@ def g_regressor_from_jacobian(J: np.ndarray, R: np.ndarray) -> np.ndarray:
 class PinocchioSampler:
     """Per-link regressors from Pinocchio's numeric Jacobians (no CasADi needed)."""
 
-    def __init__(self, robot):
+    def __init__(self, robot: Robot):
         self.robot = robot
         self.model = robot.model
         self.data = self.model.createData()

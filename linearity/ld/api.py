@@ -1,7 +1,8 @@
 """One call from a model (Robot or DH table) to printable LD equations."""
 from __future__ import annotations
 
-from typing import Callable
+import contextlib
+from collections.abc import Callable
 
 import numpy as np
 import symengine as se
@@ -47,10 +48,8 @@ def robot_equations(model, level: str = "semi", grouping: bool = False, symbolic
         tn = twist_name(table.n, i)
         for key, nm in (("alpha", f"AL{tn}"), ("a", f"A{tn}"), ("S", f"S{i}{i}"), ("theta", f"t{i}")):
             v = getattr(j, key)
-            try:
+            with contextlib.suppress(TypeError, ValueError):
                 defaults[nm] = float(v)
-            except (TypeError, ValueError):
-                pass
     if grouping:
         pi_g, params = group(base)
         import math
@@ -67,10 +66,8 @@ def robot_equations(model, level: str = "semi", grouping: bool = False, symbolic
                 kin[se.Symbol(k)] = v
         gdefaults = {}
         for p in params:
-            try:
+            with contextlib.suppress(RuntimeError, TypeError):
                 gdefaults[p.name] = float(p.expr.xreplace({**env, **kin}))
-            except (RuntimeError, TypeError):
-                pass
         defaults.update(gdefaults)
         if sym_in:
             pi = pi_g
@@ -78,7 +75,8 @@ def robot_equations(model, level: str = "semi", grouping: bool = False, symbolic
             expr = {p.name: p.expr for p in params}
             pi = [se.Integer(0) if e == 0 else se.expand(expr[str(e)].xreplace(env)) for e in pi_g]
     else:
-        pi = base.pi if sym_in else [se.RealDouble(float(v)) if float(v) != 0 else se.Integer(0) for v in pi_dh]
+        pi = base.pi if sym_in or pi_dh is None else [se.RealDouble(float(v)) if float(v) != 0 else se.Integer(0)
+                                                      for v in pi_dh]
     chain = make_chain(table, symbolic_kinematics=sym_kin, pi_symbols=pi)
     if robot is not None and robot.springs:
         from .springs_ld import spring_energy

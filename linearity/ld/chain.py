@@ -153,8 +153,5 @@ def make_chain(table: DHTable, symbolic_kinematics: bool = False, symbolic_inert
     for v in pi:
         for s in getattr(v, "free_symbols", ()):
             syms.setdefault(str(s), s)
-    if symbolic_gravity:
-        g = [sym("G0X"), sym("G0Y"), sym("G0Z")]
-    else:
-        g = [num(v) for v in gravity_B0]
+    g = [sym("G0X"), sym("G0Y"), sym("G0Z")] if symbolic_gravity else [num(v) for v in gravity_B0]
     return SymChain(n, list(table.kinds), ca, sa, a, S, ct, st, pi, g, table, syms)

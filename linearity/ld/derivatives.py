@@ -20,6 +20,8 @@ monomial (``P_i = c_i``, zeros of numeric chains) is never given a symbol.
 """
 from __future__ import annotations
 
+import contextlib
+
 import symengine as se
 
 from .chain import SymChain
@@ -43,11 +45,9 @@ def max_coefficient(e) -> float:
         return 0.0
     d = e.as_coefficients_dict() if isinstance(e, se.Add) else {e: 1}
     vals = []
-    for m, c in d.items():
-        try:
+    for c in d.values():
+        with contextlib.suppress(TypeError, RuntimeError):
             vals.append(abs(float(c)))
-        except (TypeError, RuntimeError):
-            pass
     return max(vals, default=0.0)
 
 
@@ -288,9 +288,6 @@ class LDAlgebra:
             changed = True
             rest = _ONE
             for b, k in pw.items():
-                if b in pairs and k >= 2:
-                    rest = rest * b ** (k % 2) * (1 - pairs[b] ** 2) ** (k // 2)
-                else:
-                    rest = rest * b ** k
+                rest = rest * b ** (k % 2) * (1 - pairs[b] ** 2) ** (k // 2) if b in pairs and k >= 2 else rest * b ** k
             out.append(rest)
         return se.expand(se.Add(*out)) if changed else e

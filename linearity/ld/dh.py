@@ -18,12 +18,17 @@ about 3e-11 relative in τ.  A branched (tree) model is refused with :class:`DHE
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import UserError
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 Number = Any  # float | sympy/symengine expression
 
@@ -74,7 +79,7 @@ class DHTable:
                  "S": _show(j.S), "theta": _show(j.theta)} for i, j in enumerate(self.joints)]
 
     # ------------------------------------------------------------------ numeric kinematics
-    def transforms(self, q: Sequence[float]) -> list[np.ndarray]:
+    def transforms(self, q: ArrayLike) -> list[np.ndarray]:
         """4×4 placements of ``B_1 … B_N`` in the base frame at joint values ``q`` (numeric)."""
         q = np.asarray(q, dtype=float).reshape(-1)
         T = np.eye(4)
@@ -397,16 +402,19 @@ def O_feet_next(O, X, zs, ps, j):
     return O[j] + sol[0] * X[j]
 
 
-def table_from_robot(robot) -> DHTable:
+def table_from_robot(robot: Robot) -> DHTable:
     """DH table of a :class:`linearity.models.Robot` (see :func:`table_from_pinocchio`)."""
     return table_from_pinocchio(robot.model, name=robot.name, kinds=list(robot.joint_types))
 
 
-def dh_params_from_robot(robot, table: DHTable | None = None) -> np.ndarray:
+def dh_params_from_robot(robot: Robot, table: DHTable | None = None) -> np.ndarray:
     """The robot's π (report order, Pinocchio joint frames) re-expressed in the DH frames B_j."""
     table = table or table_from_robot(robot)
+    if table.link_from_joint is None:
+        raise DHError(f"DH table {table.name} does not come from a robot: it has no joint-frame transforms")
     pi = robot.pi.reshape(robot.n, 10)
-    return np.concatenate([transform_report_params(pi[j], *table.link_from_joint[j]) for j in range(robot.n)])
+    lfj = table.link_from_joint
+    return np.concatenate([transform_report_params(pi[j], *lfj[j]) for j in range(robot.n)])
 
 
 def param_map(table: DHTable) -> np.ndarray:
@@ -428,6 +436,7 @@ def load_dh_table(path: str) -> DHTable:
     name to keep it symbolic.  Optional ``name``."""
     import json
     import os
+
     from ..models import parse_number
     if not os.path.isfile(path):
         raise DHError(f"DH table file not found: {path}")
@@ -450,7 +459,7 @@ def load_dh_table(path: str) -> DHTable:
         kind = str(r.get("type", "revolute")).lower()
         if kind not in ("revolute", "prismatic"):
             raise DHError(f"DH table {path}, joint {k}: type must be revolute or prismatic, not {kind!r}")
-        vals = {}
+        vals: dict[str, float | str] = {}
         for key in ("alpha", "a", "S", "theta"):
             v = r.get(key, 0.0)
             if isinstance(v, (int, float)):

@@ -9,21 +9,26 @@ frame, m/s²).  Spring forces (``robot.springs``) are added to G.
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 import symengine as se
 
 from .chain import SymChain, make_chain
-from .dh import DHTable, param_map, table_from_robot
+from .dh import param_map, table_from_robot
 from .lagrange import Equations, derive, pairs
 from .to_casadi import Translator, casadi_mats
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def chain_env(eq: Equations, q, pi_dh, g0) -> dict:
     """Values (CasADi) of every symbol of a numeric-kinematics chain's equations."""
     ch: SymChain = eq.chain
-    tab: DHTable = ch.table
+    tab = ch.table
+    assert tab is not None, "a numeric-kinematics chain carries its DH table"
     env = {}
     for i in range(1, ch.n + 1):
         jt = tab.joints[i - 1]
@@ -85,7 +90,7 @@ class LDDynamics:
 
     engine = "ld"
 
-    def __init__(self, robot, level: str = "semi"):
+    def __init__(self, robot: Robot, level: str = "semi"):
         t0 = time.perf_counter()
         self.robot = robot
         self.n = robot.n

@@ -19,12 +19,16 @@ revolute) is reported by :func:`grouped_set` with ``appears = False``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import symengine as se
 
 from ..params import PARAM_NAMES
 from .chain import SymChain, make_chain
 from .dh import DHTable
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 _Z = se.Integer(0)
 
@@ -158,14 +162,14 @@ def grouped_set(table: DHTable, symbolic_kinematics: bool = False, equations=Non
     return params
 
 
-def robot_grouped_set(robot) -> list[GroupedParam]:
+def robot_grouped_set(robot: Robot) -> list[GroupedParam]:
     """Grouped parameters of a :class:`linearity.models.Robot` in its DH frames (numeric
     kinematics), for ``linearity baseparams``."""
     from .dh import table_from_robot
     return grouped_set(table_from_robot(robot))
 
 
-def grouping_lines(robot) -> list[str]:
+def grouping_lines(robot: Robot) -> list[str]:
     """Printable symbolic grouped set of a robot (for ``linearity baseparams``): one
     ``NAME = combination`` line per grouped parameter that appears, then the ones that do
     not.  Parameters are those of the DH frames ``B_j`` (= the joint frames for the shipped

@@ -14,8 +14,9 @@ a CasADi expression, minimised with IPOPT over κ and π within bounds.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Sequence
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -79,7 +80,7 @@ class KinematicLE:
         kappa = ca.SX.sym("kappa", len(self.names))
         pi = ca.SX.sym("pi", 10 * n)
         q = ca.SX.sym("q", n)
-        env = {}
+        env: dict = {}
         for k, nm in enumerate(self.names):
             if nm.startswith("AL"):
                 env[se.Symbol("C_" + nm)] = ca.cos(kappa[k])
@@ -87,12 +88,12 @@ class KinematicLE:
             else:
                 env[se.Symbol(nm)] = kappa[k]
         for i in range(1, n + 1):
-            jt = sym_tab.joints[i - 1]
-            if jt.kind == "revolute":
-                env[chain.ct[i]] = ca.cos(q[i - 1] + float(jt.theta))
-                env[chain.st[i]] = ca.sin(q[i - 1] + float(jt.theta))
+            joint = sym_tab.joints[i - 1]
+            if joint.kind == "revolute":
+                env[chain.ct[i]] = ca.cos(q[i - 1] + float(joint.theta))
+                env[chain.st[i]] = ca.sin(q[i - 1] + float(joint.theta))
             else:
-                env[chain.S[i]] = q[i - 1] + float(jt.S)
+                env[chain.S[i]] = q[i - 1] + float(joint.S)
         for k, s in enumerate(chain.pi):
             env[s] = pi[k]
         env.update(casadi_mats(self.equations.alg, env))
@@ -158,7 +159,7 @@ class KinematicLE:
         lbx = [b[0] for b in kappa_bounds] + [free_pi[k][0] for k in free_pi]
         ubx = [b[1] for b in kappa_bounds] + [free_pi[k][1] for k in free_pi]
         x0 = list(np.asarray(kappa0, float)) + [float(pi0[i]) for i in idx]
-        opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-12, "ipopt.sb": "yes"}
+        opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-12, "ipopt.sb": "yes"}
         opts.update(ipopt_options or {})
         solver = ca.nlpsol("kin_design", "ipopt", {"x": x, "f": f}, opts)
         sol = solver(x0=x0, lbx=lbx, ubx=ubx)

@@ -17,8 +17,8 @@ Report eq. 2.9–2.11 (docs/method.md §2–3).  For link k, with velocities in 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import symengine as se
 
@@ -77,7 +77,7 @@ class Equations:
         return {s: self.alg.expansion(s) for s in sorted(used, key=str)}
 
     def to_full(self, progress: Callable[[str], None] | None = None,
-                deadline: float | None = None, method: str = "derivative") -> "Equations":
+                deadline: float | None = None, method: str = "derivative") -> Equations:
         """The same equations at level ``full`` (every LD symbol multiplied out, sin² → 1 − cos²).
 
         ``method``: ``substitute`` multiplies out the LD-form H, C and G; ``derivative``
@@ -222,10 +222,7 @@ def coriolis_matrix(alg: LDAlgebra, H: list, progress=None) -> list:
     for r in range(n):
         row = []
         for i, j in pairs(n):
-            if i == j:
-                e = dH[(r, i, i)] - dH[(i, i, r)] / 2
-            else:
-                e = dH[(r, i, j)] + dH[(r, j, i)] - dH[(i, j, r)]
+            e = dH[r, i, i] - dH[i, i, r] / 2 if i == j else dH[r, i, j] + dH[r, j, i] - dH[i, j, r]
             row.append(se.expand(e))
         C.append(row)
     return C

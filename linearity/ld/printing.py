@@ -9,8 +9,8 @@ variable is its offset ``Sii``, with rates ``Sdi``, ``Sddi``.
 from __future__ import annotations
 
 import numpy as np
-import sympy as sp
 import symengine as se
+import sympy as sp
 
 from .lagrange import Equations, pairs
 
@@ -129,7 +129,8 @@ class Printer:
         for i, k in enumerate(eq.chain.kinds, start=1):
             off = self.offsets[i - 1]
             if k == "revolute":
-                lines.append(f"joint {i}: revolute, t{i} = theta_{i}" + (f" = q{i} + {off:.12g}" if off else f" = q{i}"))
+                rhs = f" = q{i} + {off:.12g}" if off else f" = q{i}"
+                lines.append(f"joint {i}: revolute, t{i} = theta_{i}" + rhs)
             else:
                 lines.append(f"joint {i}: prismatic, S{i}{i}" + (f" = q{i} + {off:.12g}" if off else f" = q{i}"))
         return lines
@@ -224,7 +225,7 @@ class Printer:
                  ]
         for i, t in enumerate(self.t):
             lines.append(f"    v[{t.name!r}] = q[{i}] + {float(self.offsets[i])!r}")
-        for s, e in self.ld_terms():
+        for s, _ in self.ld_terms():
             lines.append(f"    v[{s.name!r}] = _ld_{s.name}(v)")
         lines += ["    return v", ""]
         for s, e in self.ld_terms():
@@ -251,7 +252,8 @@ class Printer:
         lines += ["", "", "def tau(q, qd, qdd, **p):",
                   "    h, c, g = H(q, **p), C(q, **p), G(q, **p)",
                   "    q2 = [qd[i] * qd[j] for i, j in PAIRS]",
-                  "    return [sum(h[r][k] * qdd[k] for k in range(N)) + sum(c[r][k] * q2[k] for k in range(len(PAIRS))) + g[r]",
+                  "    return [sum(h[r][k] * qdd[k] for k in range(N))"
+                  " + sum(c[r][k] * q2[k] for k in range(len(PAIRS))) + g[r]",
                   "            for r in range(N)]", ""]
         return "\n".join(lines)
 

@@ -15,7 +15,8 @@ Index lists: ``ct[k], st[k]`` are cos/sin of θ for the joints of the index set 
 """
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 LETTERS = (("P", "Q", "R"), ("U", "V", "W"), ("X", "Y", "Z"))
 

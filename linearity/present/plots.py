@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..files import pyplot as _pyplot, save_figure
+from ..files import pyplot as _pyplot
+from ..files import save_figure
 from .labels import pair_label
 
 
