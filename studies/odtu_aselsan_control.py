@@ -29,17 +29,16 @@ from pathlib import Path
 
 import numpy as np
 
+from linearity import PD, ComputedTorque, LinearModelControl, fully_linear_design, load_robot, simulate, sweep_parameter
 from linearity import params as P
 from linearity import reference as ref
-from linearity.fully_linear import fully_linear_design
-from linearity.present import jsonable, table
 from linearity.errors import UserError
-from linearity.models import load_robot, parse_list
-from linearity.simulate import PD, ComputedTorque, LinearModelControl, simulate
 from linearity.files import atomic_write
+from linearity.models import parse_list
+from linearity.present import jsonable, table
 from linearity.simulate.output import write_csv
 from linearity.simulate.plots import plot_pi_le, plot_response
-from linearity.simulate.sweep import load_design, parse_values, sweep_designs, sweep_parameter
+from linearity.simulate.sweep import load_design, parse_values, sweep_designs
 
 STEPS_DEG = ref.STEP_DEG                       # the report's experiment (ch. 3)
 KP, KV = ref.STEP_KP, ref.STEP_KV
@@ -53,7 +52,7 @@ def attachment_design(spec_path: Path):
     """The attachment-optimised design: minimise LE over the report's rail-and-slider
     attachment (docs/method.md §8) with :func:`linearity.design.optimize`. Returns
     ``(robot, facts)``."""
-    from linearity.design import optimize
+    from linearity import optimize
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = optimize(spec_path)
@@ -115,7 +114,7 @@ def run(args) -> int:
         model_error = float(model_error[0])
     ct = lambda r: ComputedTorque(r, [args.ct_kp] * 3, [args.ct_kv] * 3, model_error=model_error)
     lin = lambda r: LinearModelControl(r, [args.ct_kp] * 3, [args.ct_kv] * 3)
-    from linearity.index import LinearityIndex
+    from linearity import LinearityIndex
     index = LinearityIndex(robot)
 
     # ---------------------------------------------------------------- 1. the report's run

@@ -42,14 +42,20 @@ from pathlib import Path
 
 import numpy as np
 
-from linearity.baseparams import base_parameters
-from linearity.present import jsonable, table
+from linearity import base_parameters, load_robot
 from linearity.errors import UserError
 from linearity.files import atomic_write, pyplot, save_figure
-from linearity.identify import (build_regression, constant_velocity, joint_limits, optimise_fourier,
-                                prediction_rms, simulated_identification, trajectory_condition)
+from linearity.identify import (
+    build_regression,
+    constant_velocity,
+    joint_limits,
+    optimise_fourier,
+    prediction_rms,
+    simulated_identification,
+    trajectory_condition,
+)
 from linearity.identify.plots import plot_torques
-from linearity.models import load_robot
+from linearity.present import jsonable, table
 
 #: Moments of inertia about a joint axis: positive for every physical robot.
 AXIAL = ("ZZR1", "ZZR2", "ZZ3")
@@ -238,7 +244,7 @@ def main(argv=None) -> int:
               + " | consistent " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_consistent"])
               + " | true " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_true"]) + " N·m")
     r0 = runs["(a) constant velocity"][0]
-    print(f"cross-check: (a)'s estimates predicting the held-out part of (b) (an exciting motion), "
+    print("cross-check: (a)'s estimates predicting the held-out part of (b) (an exciting motion), "
           "seed 0: LS " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["ls"])
           + " | consistent " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["consistent"])
           + " | true " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["true"]) + " N·m")

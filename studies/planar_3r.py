@@ -29,8 +29,7 @@ def with_mxy(robot, m, x, y):
 def main() -> int:
     args = U.parse_args("planar_3r", __doc__)
     out = Path(args.out)
-    from linearity.conditions import constant_equations, linear_conditions
-    from linearity.index import LinearityIndex
+    from linearity import LinearityIndex, constant_equations, linear_conditions
     robot = U.quiet_load("planar_3r", gravity=[0.0, 0.0, -10.0])   # g = 10 in the plane of motion
     region = [[0, 2 * np.pi]] * 3
     ix = LinearityIndex(robot, region=region)

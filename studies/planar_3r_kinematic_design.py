@@ -22,10 +22,10 @@ import sys
 import time
 import warnings
 
-
+from linearity import load_robot
 from linearity.ld.dh import dh_params_from_robot, table_from_robot
 from linearity.ld.index_symbolic import KinematicLE
-from linearity.models import load_robot, parse_list
+from linearity.models import parse_list
 
 
 def main(argv=None) -> int:
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     a0 = [float(tab.joints[1].a), float(tab.joints[2].a)]
     le_model = kle.value(a0, pi)
     try:
-        from linearity.index import LinearityIndex
+        from linearity import LinearityIndex
         le_lead = LinearityIndex(robot).value()
     except ImportError:  # pragma: no cover
         le_lead = None
