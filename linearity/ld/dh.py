@@ -78,6 +78,20 @@ class DHTable:
         return [{"joint": i + 1, "type": j.kind, "alpha": _show(j.alpha), "a": _show(j.a),
                  "S": _show(j.S), "theta": _show(j.theta)} for i, j in enumerate(self.joints)]
 
+    def to_dict(self) -> dict:
+        """JSON-ready: name, rows (α, a, S, θ offset; symbols as their names), base placement."""
+        return {"name": self.name, "joints": self.rows(), "base_R": self.base_R.tolist(),
+                "base_p": self.base_p.tolist()}
+
+    def __str__(self) -> str:
+        from ..present import table
+        rows = [[r["joint"], r["type"], r["alpha"], r["a"], r["S"], r["theta"]] for r in self.rows()]
+        return f"modified DH table of {self.name}:\n" + table(
+            ["joint", "type", "alpha (rad)", "a (m)", "S (m)", "theta (rad)"], rows)
+
+    def __repr__(self) -> str:
+        return f"DHTable({self.name!r}, {self.n} joints {''.join(k[0].upper() for k in self.kinds)})"
+
     # ------------------------------------------------------------------ numeric kinematics
     def transforms(self, q: ArrayLike) -> list[np.ndarray]:
         """4×4 placements of ``B_1 … B_N`` in the base frame at joint values ``q`` (numeric)."""
