@@ -53,6 +53,22 @@ class Equations:
     def n(self) -> int:
         return self.chain.n
 
+    def __repr__(self) -> str:
+        name = self.chain.table.name if self.chain.table is not None else "chain"
+        return (f"Equations({name!r}, n={self.n}, level={self.level!r}, grouping={self.grouping}, "
+                f"terms={self.term_count()})")
+
+    def __str__(self) -> str:
+        """The report-style listing (:meth:`linearity.ld.printing.Printer.text`)."""
+        from .printing import Printer
+        name = self.chain.table.name if self.chain.table is not None else "chain"
+        return Printer(self, name=name).text()
+
+    def to_dict(self) -> dict:
+        """JSON-ready: size, level, grouping, term count and every entry as text (report names)."""
+        return {"n": self.n, "level": self.level, "grouping": self.grouping, "terms": self.term_count(),
+                "entries": {name: str(e) for name, e in self.entries()}}
+
     def entries(self):
         """(name, expression) of every H (upper triangle), C and G entry, 1-based names."""
         n = self.n

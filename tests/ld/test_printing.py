@@ -163,3 +163,15 @@ def test_option_combinations_give_the_same_dynamics(level, grouping, symbolic):
     assert np.allclose(ns["H"](q), dyn.H(q), rtol=1e-10, atol=1e-13)
     assert np.allclose(ns["C"](q), dyn.C(q), rtol=1e-10, atol=1e-13)
     assert np.allclose(ns["G"](q), dyn.G(q), rtol=1e-10, atol=1e-12)
+
+
+def test_equations_repr_str_and_dict():
+    """Equations: a one-line repr, the report listing as str, JSON-ready to_dict."""
+    import json
+
+    from linearity import load_robot, robot_equations
+    eq, printer = robot_equations(load_robot("planar_3r"))
+    assert repr(eq) == f"Equations('planar_3r', n=3, level='semi', grouping=False, terms={eq.term_count()})"
+    assert str(eq).split("\n")[:2] == printer.text().split("\n")[:2]
+    d = json.loads(json.dumps(eq.to_dict()))
+    assert d["terms"] == eq.term_count() and len(d["entries"]) == 6 + 18 + 3
