@@ -16,13 +16,6 @@ from linearity.params import consistency_problems
 
 
 @pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
-
-
-@pytest.fixture(scope="module")
 def linear(odtu):
     return fully_linear_design(odtu)
 

@@ -4,20 +4,14 @@ from __future__ import annotations
 import importlib.util
 import json
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
-
-from linearity import reference as ref
-from linearity._pin import pin
-from linearity.fully_linear import fully_linear_design
-from linearity.models import load_robot
-from linearity.params import consistency_problems
-from linearity.simulate import PD, simulate
-from linearity.simulate.sweep import sweep_parameter
 from support import ROOT
 
+from linearity.fully_linear import fully_linear_design
+from linearity.simulate import PD, simulate
+from linearity.simulate.sweep import sweep_parameter
 
 
 def _study():
@@ -25,13 +19,6 @@ def _study():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
-
-
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
 
 
 @pytest.fixture(scope="module")
