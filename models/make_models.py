@@ -4,7 +4,7 @@ Run ``python models/make_models.py`` from the repository root; it rewrites the t
 ``.urdf`` files next to this script.  Every number in the URDFs comes from the tables below,
 so the URDFs can be traced back to their sources (see ``models/README.md``).
 
-Conventions (METHOD.md §1–2)
+Conventions (docs/method.md §1–2)
 ----------------------------
 * Link frames ``B_j`` are Craig's modified-DH (Lipkin-Duffy) frames: z along the joint axis
   ``S_j``, x along the common normal ``a_jk`` to the next axis.
@@ -123,7 +123,7 @@ def urdf(robot_name: str, base: str, joints: list[Joint], bodies: list[Body], co
 
 
 # ---------------------------------------------------------------------------- ODTÜ-ASELSAN
-#: Modified-DH kinematics, METHOD.md §5 check 2 (report appendix 4): α41 = 0, a41 = 0,
+#: Modified-DH kinematics, docs/method.md §5.7 (report appendix 4): α41 = 0, a41 = 0,
 #: S11 = 0; α12 = −π/2, a12 = 0, S22 = 81.5 mm; α23 = 0, a23 = 300 mm, S33 = 0.
 #: Limits = the report's LE region.  Effort/velocity limits are assumed (not in the report).
 ODTU_JOINTS = [
@@ -132,7 +132,7 @@ ODTU_JOINTS = [
     Joint("joint3", 0.0, 0.300, 0.0, -5 * math.pi / 4, math.pi / 4, 30.0, 2.0),
 ]
 
-#: Report Table 3.1 [Başçuhadar 1989] exactly as printed (METHOD.md §5 check 2):
+#: Report Table 3.1 [Başçuhadar 1989] exactly as printed (docs/method.md §5.7):
 #: x, y, z (mm) of the CoM in B_j; m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm²) about O_j in B_j.
 ODTU_TABLE = [
     # x        y        z        m      XX        XY        YY         YZ        ZZ         XZ
@@ -221,11 +221,11 @@ PUMA_LINK1_PLACEHOLDER_MASS = 1.0
 PUMA_LINK1_PLACEHOLDER_IXX_IYY = 0.35
 #: Joint limits (deg) of the Unimate PUMA 560 as used by Corke (mdl_puma560.m, from Wang &
 #: Chen, IEEE Trans. RA 7(4), 1991), given there in Paul's standard-DH angles, converted to
-#: the AKB modified-DH angles: θ2, θ3 and θ5 change sign between the two conventions and the
-#: zero poses coincide (with θ_akb = s·θ_std every joint axis and the tool orientation agree
-#: in space for all q; checked in tests/test_models_shipped.py).
+#: the AKB modified-DH angles with θ_akb = θ_std + (0, 180°, 180°, 0, 0, 0) (the AKB base
+#: yawed by π): under this map every joint axis line coincides in space; checked in
+#: tests/test_models.py.  Each interval is then moved by whole turns to contain 0.
 PUMA_LIMITS_STD_DEG = ((-160, 160), (-45, 225), (-225, 45), (-110, 170), (-100, 100), (-266, 266))
-PUMA_SIGN_AKB_FROM_STD = (1, -1, -1, 1, -1, 1)
+PUMA_OFFSET_AKB_FROM_STD_DEG = (0, 180, 180, 0, 0, 0)
 #: Effort (N·m) and velocity (rad/s) limits: ASSUMED round values of the right order for a
 #: PUMA 560 (not from AKB); nothing in the toolkit uses them for dynamics.
 PUMA_EFFORT = (100.0, 200.0, 100.0, 25.0, 20.0, 20.0)
@@ -234,8 +234,12 @@ PUMA_VELOCITY = (3.0, 3.0, 3.0, 5.0, 5.0, 5.0)
 
 def puma_limits() -> list[tuple[float, float]]:
     out = []
-    for (lo, hi), s in zip(PUMA_LIMITS_STD_DEG, PUMA_SIGN_AKB_FROM_STD):
-        a, b = sorted((s * lo, s * hi))
+    for (lo, hi), off in zip(PUMA_LIMITS_STD_DEG, PUMA_OFFSET_AKB_FROM_STD_DEG):
+        a, b = lo + off, hi + off
+        while a > 0:
+            a, b = a - 360, b - 360
+        while b < 0:
+            a, b = a + 360, b + 360
         out.append((math.radians(a), math.radians(b)))
     return out
 

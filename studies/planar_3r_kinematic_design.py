@@ -1,10 +1,10 @@
-"""Kinematic design of the planar 3R for linear dynamics (issue 5 item 7, report eq. 2.40–2.49).
+"""Kinematic design of the planar 3R for linear dynamics (report eq. 2.40–2.49).
 
 With the link lengths a12, a23 left symbolic, the LD derivation gives H, C, G and hence the
 Linearity Index as an exact polynomial LE(a12, a23, π) (:class:`linearity.ld.index_symbolic.KinematicLE`).
 This study, on the shipped ``planar_3r`` model (its joint limits as the region, its gravity):
 
-1. checks LE at the model's own lengths against the lead's exact index (``linearity.index``);
+1. checks LE at the model's own lengths against the exact index (``linearity.index``);
 2. minimises LE over (a12, a23) within bounds, inertia fixed (IPOPT);
 3. minimises LE over (a12, a23) and the first moments MX_j, MY_j of all links (masses fixed:
    counterweighting), and checks the optimum against the LE = 0 conditions (eq. 2.47–2.49):
@@ -22,10 +22,10 @@ import sys
 import time
 import warnings
 
-
+from linearity import load_robot
 from linearity.ld.dh import dh_params_from_robot, table_from_robot
 from linearity.ld.index_symbolic import KinematicLE
-from linearity.models import load_robot, parse_list
+from linearity.models import parse_list
 
 
 def main(argv=None) -> int:
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     a0 = [float(tab.joints[1].a), float(tab.joints[2].a)]
     le_model = kle.value(a0, pi)
     try:
-        from linearity.index import LinearityIndex
+        from linearity import LinearityIndex
         le_lead = LinearityIndex(robot).value()
     except ImportError:  # pragma: no cover
         le_lead = None

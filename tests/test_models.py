@@ -1,8 +1,8 @@
 """The robot models shipped in ``models/``: frames, limits, parameters, consistency, and the
-ODTÜ-ASELSAN equations printed in the report (METHOD.md §5 check 2, report appendix 4).
+ODTÜ-ASELSAN equations printed in the report (docs/method.md §5.7, report appendix 4).
 
 Everything dynamic here is computed with Pinocchio directly (CRBA, RNEA, generalized
-gravity); the expected values are typed from METHOD.md / the report / the cited sources,
+gravity); the expected values come from the report / the cited sources,
 not from the generator script.
 """
 from __future__ import annotations
@@ -17,7 +17,9 @@ import numpy as np
 import pytest
 
 from linearity._pin import pin
+from linearity import reference as ref
 from linearity.models import MODELS_DIR, load_robot
+from linearity.present.labels import entry_labels
 from linearity.params import InconsistentInertiaError, PhysicalConsistencyWarning
 
 PI = math.pi
@@ -148,23 +150,17 @@ def test_urdfs_are_the_generator_output():
 
 
 # ------------------------------------------------------------------ ODTÜ-ASELSAN
-#: METHOD.md §5 check 2 (report Table 3.1), typed independently of the generator:
-#: x, y, z (mm); m (kg); XX, XY, YY, YZ, ZZ, XZ (kg·mm², about O_j in B_j).
-ODTU_TABLE = {
-    1: (-43.004, -45.763, -15.138, 5.146, 72889.35, 15855.13, 40306.13, -1420.24, 69859.09, 1934.07),
-    2: (-40.105, 0.54, 60.94, 4.327, 43147.14, 172.29, 141647.0, -75.70, 102609.79, -17018.70),
-    3: (0.74, -15.598, 7.653, 3.296, 46663.89, -723.64, 5908.76, -222.59, 45809.70, -75.23),
-}
-ODTU_DH = [(0.0, 0.0, 0.0), (-PI / 2, 0.0, 0.0815), (0.0, 0.300, 0.0)]
+#: the report's Table 3.1 and appendix 4 (linearity.reference), independent of the generator
+ODTU_TABLE = ref.ODTU_TABLE_3_1
+ODTU_DH = list(ref.ODTU_DH)
+#: size of each entry's terms (sum of |coefficients|; G for g = 1): printed digits agree to
+#: ~1e-6 of it, exact rationals to ~1e-12
+ODTU_SCALE = {"H22": 0.4774, "H23": 0.0619, "H33": 0.0458, "H13": 0.0043, "C2(2,3)": 0.0323,
+              "C2(3,3)": 0.0162, "C3(2,2)": 0.0162, "C1(2,3)": 0.0085, "G2": 0.923, "G3": 0.1077}
 
 
 def _odtu_pi_expected() -> np.ndarray:
-    out = []
-    for j in (1, 2, 3):
-        x, y, z, m, XX, XY, YY, YZ, ZZ, XZ = ODTU_TABLE[j]
-        inert = np.array([XX, XY, XZ, YY, YZ, ZZ]) * 1e-6
-        out.append(np.concatenate([inert, [m * x * 1e-3, m * y * 1e-3, m * z * 1e-3, m]]))
-    return np.concatenate(out)
+    return ref.odtu_table_pi()
 
 
 def test_odtu_joints_and_limits():
@@ -222,70 +218,48 @@ def _odtu_samples(n=6):
     return qs
 
 
-def test_odtu_printed_H_entries():
-    """METHOD.md §5 check 2: H22, H23, H33 (1-based), and the appendix's H13 and exact H22."""
-    r = _load_odtu()
-    for q in _odtu_samples():
-        H = _H(r.model, q)
-        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        _printed_close(H[1, 1], 0.44505949 + 0.00146342 * c3 + 0.03084660 * s3, 0.4774)
-        _printed_close(H[1, 2], 0.0458097 + 0.000731712 * c3 + 0.0154233 * s3, 0.0619)
-        _printed_close(H[2, 2], 0.0458097, 0.0458)
-        # Appendix 4, as exact rationals.
-        _printed_close(H[1, 1], (77116512 * s3 + 3658560 * c3 + 1112648725) / 2500000000, 0.48, rel=1e-12)
-        h13 = (247962947 * s2 * s3 + 17125735 * s2 * c3 + 17125735 * s3 * c2
-               - 247962947 * c2 * c3) / 62500000000
-        _printed_close(H[0, 2], h13, 0.0043, rel=1e-12)
-        _printed_close(H[2, 2], 458097 / 10000000, 0.0458, rel=1e-12)
+def _scale(label: str) -> float:
+    return ODTU_SCALE[label] * (ref.ODTU_G if label.startswith("G") else 1.0)
 
 
-def test_odtu_printed_C_entries():
-    """METHOD.md: C[2,(2,3)], C[2,(3,3)] = half of it, C[3,(2,2)] = −C[2,(3,3)], C[1,(1,1)] = 0;
-    appendix 4: C[1,(2,3)] (its C(1,5))."""
+def _odtu_entries(model, q) -> dict[str, float]:
+    """Every entry of H, C, G at q from Pinocchio, by its label (``H22``, ``C2(2,3)``, ``G1``)."""
+    C, _ = _C_report(model, q)
+    mats = {"H": _H(model, q), "C": C, "G": _G(model, q)}
+    return {lab: float(mats[kind][idx]) for kind, idx, lab in entry_labels(3)}
+
+
+def test_odtu_printed_entries():
+    """docs/method.md §5.7: the report's decimal H, C, G entries to their printed digits."""
     r = _load_odtu()
     for q in _odtu_samples():
-        C, pairs = _C_report(r.model, q)
-        col = {p: k for k, p in enumerate(pairs)}
-        s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        c2_23 = -0.00146342 * s3 + 0.0308466 * c3
-        _printed_close(C[1, col[(2, 3)]], c2_23, 0.0323)
-        _printed_close(C[1, col[(3, 3)]], c2_23 / 2, 0.0162)
-        _printed_close(C[2, col[(2, 2)]], -c2_23 / 2, 0.0162)
-        assert abs(C[0, col[(1, 1)]]) < 1e-15
-        # exact forms in the appendix: C(2,5), C(2,6), C(3,4), C(1,5)
-        _printed_close(C[1, col[(2, 3)]], 309 * (-370 * s3 + 7799 * c3) / 78125000, 0.0323, rel=1e-12)
-        _printed_close(C[1, col[(3, 3)]], 309 * (-370 * s3 + 7799 * c3) / 156250000, 0.0162, rel=1e-12)
-        _printed_close(C[2, col[(2, 2)]], 309 * (370 * s3 - 7799 * c3) / 156250000, 0.0162, rel=1e-12)
-        c1_23 = (-17125735 * s2 * s3 + 247962947 * s2 * c3 + 247962947 * s3 * c2
-                 + 17125735 * c2 * c3) / 31250000000
-        _printed_close(C[0, col[(2, 3)]], c1_23, 0.0085, rel=1e-12)
+        ours = _odtu_entries(r.model, q)
+        for lab, printed in ref.odtu_printed_entries(q).items():
+            if printed == 0.0:                     # C1(1,1) = G1 = 0
+                assert abs(ours[lab]) < (1e-15 if lab.startswith("C") else 1e-14), lab
+            else:
+                _printed_close(ours[lab], printed, _scale(lab))
         # Γ^2_22 = ½∂H22/∂θ2 = 0 and Γ^3_33 = ½∂H33/∂θ3 = 0 (H22, H33 do not depend on θ2, θ3)
-        assert abs(C[1, col[(2, 2)]]) < 1e-15 and abs(C[2, col[(3, 3)]]) < 1e-15
+        assert abs(ours["C2(2,2)"]) < 1e-15 and abs(ours["C3(3,3)"]) < 1e-15
 
 
-def test_odtu_printed_G_entries():
-    """METHOD.md: G1 = 0 and G2 with g = 9.81 (s2 = sin θ2 …); appendix 4: G3."""
+def test_odtu_appendix_entries_exact():
+    """Report appendix 4: the entries printed as exact rationals, to 1e-12."""
     r = _load_odtu()
-    g = 9.81
     for q in _odtu_samples():
-        G = _G(r.model, q)
+        ours = _odtu_entries(r.model, q)
+        for lab, exact in ref.odtu_appendix_entries(q).items():
+            _printed_close(ours[lab], exact, _scale(lab), rel=1e-12)
+
+
+def test_odtu_G3_from_the_printed_first_moments():
+    """G3 = the link-3 terms of G2 (the same first moments MX3 = 0.00243904, MY3 = −0.0514110)."""
+    r = _load_odtu()
+    g = ref.ODTU_G
+    for q in _odtu_samples():
         s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
-        g2 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 + 0.00233658 * s2
-                  - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3 - 0.815265665 * c2)
-        _printed_close(G[1], g2, g * 0.923)
-        assert abs(G[0]) < 1e-14
-        # G3 = the link-3 terms of G2 (same first moments MX3 = 0.00243904, MY3 = −0.0514110).
-        # The appendix prints G3 = g(38110 s2s3 − 803297 s2c3 − 803297 s3c2 − 38110 c2c3)/156250000;
-        # its echo of the input has MX3 = 3811/1562500 = 38110/15625000, MY3 = −803297/15625000,
-        # so the OCR denominator carries one spurious zero: compare with 15625000.
         g3 = g * (0.00243904 * s2 * s3 - 0.0514110 * s2 * c3 - 0.0514110 * s3 * c2 - 0.00243904 * c2 * c3)
-        _printed_close(G[2], g3, g * 0.1077)
-        g3x = g * (38110 * s2 * s3 - 803297 * s2 * c3 - 803297 * s3 * c2 - 38110 * c2 * c3) / 15625000
-        _printed_close(G[2], g3x, g * 0.1077, rel=1e-12)
-        # exact G2 of the appendix (its integers / 1e9)
-        g2x = g * (2439040 * s2 * s3 - 51411008 * s2 * c3 + 2336580 * s2 - 51411008 * s3 * c2
-                   - 2439040 * c2 * c3 - 815265665 * c2) / 1e9
-        _printed_close(G[1], g2x, g * 0.923, rel=1e-12)
+        _printed_close(_odtu_entries(r.model, q)["G3"], g3, _scale("G3"))
 
 
 # ------------------------------------------------------------------ planar 3R
@@ -404,25 +378,100 @@ def test_puma_joints_frames_limits():
     np.testing.assert_allclose(r.limits(), np.radians(akb), rtol=0, atol=1e-14)
 
 
-def test_puma_limit_sign_mapping():
-    """The AKB angles are Paul's standard-DH angles with θ2, θ3, θ5 negated: with that map
-    every joint axis and the tool orientation coincide in space, so the limits map too."""
+#: Paul's standard DH of the PUMA 560 with AKB's own dimensions (d3 = S22 + S33, a3 = −a34,
+#: d4 = S44): the same arm as PUMA_DH, written in the other convention
+PUMA_STD_DH_AKB = [(0, 0, PI / 2), (0, 0.4318, 0), (0.2435 - 0.0934, 0.0203, -PI / 2), (0.4331, 0, PI / 2),
+                   (0, 0, -PI / 2), (0, 0, 0)]
+#: θ_akb = θ_std + PUMA_AKB_OFFSET, with the AKB base yawed by π about the vertical axis 1
+PUMA_AKB_OFFSET = np.array([0, PI, PI, 0, 0, 0])
+
+
+def _std_axis_lines(std_dh, q):
+    """Joint axis lines (point, unit direction) of a standard-DH chain: axis i is z_{i−1}."""
+    T = np.eye(4)
+    lines = []
+    for (dd, a, al), th in zip(std_dh, q):
+        lines.append((T[:3, 3].copy(), T[:3, 2].copy()))
+        T = T @ _rz(th) @ _tz(dd) @ _tx(a) @ _rx(al)
+    return lines, T
+
+
+def _mdh_axis_lines(dh, q, base=np.eye(4)):
+    """Joint axis lines of a modified-DH chain: axis i is z_i through O_i."""
+    frames = [base @ F for F in _mdh_chain(dh, q)]
+    return [(F[:3, 3].copy(), F[:3, 2].copy()) for F in frames], frames[-1]
+
+
+def _line_gap(l1, l2) -> tuple[float, float]:
+    """(|u1 × u2|, distance of l2's point from line l1): both 0 when the lines coincide."""
+    (p1, u1), (p2, u2) = l1, l2
+    w = p2 - p1
+    return float(np.linalg.norm(np.cross(u1, u2))), float(np.linalg.norm(w - (w @ u1) * u1))
+
+
+def test_puma_angle_map_makes_every_axis_line_coincide():
+    """θ_akb = θ_std + (0, π, π, 0, 0, 0) with the AKB base yawed by π: all six joint axis
+    lines coincide as lines (point and direction, same sense), and the tool axis too."""
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (20, 6)):
+        std, T_std = _std_axis_lines(PUMA_STD_DH_AKB, q)
+        akb, T_akb = _mdh_axis_lines(PUMA_DH, q + PUMA_AKB_OFFSET, base=_rz(PI))
+        for (ps, us), (pa, ua) in zip(std, akb):
+            assert max(_line_gap((ps, us), (pa, ua))) < 1e-12
+            assert us @ ua == pytest.approx(1.0, abs=1e-12)         # same sense of rotation
+        np.testing.assert_allclose(T_akb[:3, 2:], T_std[:3, 2:], atol=1e-12)   # tool axis and point
+        # the flange frames differ by a half-turn about the tool axis only
+        np.testing.assert_allclose(T_akb[:3, :3], T_std[:3, :3] @ _rz(PI)[:3, :3], atol=1e-12)
+        # Corke's standard-DH numbers (d4 = 0.4318, d3 = 0.15005) differ from AKB's by ≤ 1.3 mm
+        for l_std, l_akb in zip(_std_axis_lines(PUMA_STD_DH, q)[0], akb):
+            angle, gap = _line_gap(l_std, l_akb)
+            assert angle < 1e-12 and gap < 1.4e-3
+
+
+def test_puma_sign_map_gives_a_mirror_image():
+    """The sign map θ_akb = (1, −1, −1, 1, −1, 1)·θ_std aligns the axis *directions* only: the
+    lines are up to ~0.3 m apart, because the two arms are then mirror images."""
     s = np.array([1, -1, -1, 1, -1, 1])
     rng = np.random.default_rng(RNG_SEED)
-    for q in rng.uniform(-PI, PI, (5, 6)):
-        T = np.eye(4)
-        axes_std = []
-        for (dd, a, al), th in zip(PUMA_STD_DH, q):
-            axes_std.append(T[:3, 2].copy())
-            T = T @ _rz(th) @ _tz(dd) @ _tx(a) @ _rx(al)
-        frames = _mdh_chain(PUMA_DH, s * q)
-        for j in range(6):
-            np.testing.assert_allclose(frames[j][:3, 2], s[j] * axes_std[j], atol=1e-12)
-        np.testing.assert_allclose(frames[-1][:3, :3], T[:3, :3], atol=1e-12)
-    lim = []
-    for (lo, hi), sj in zip(PUMA_LIM_STD, s):
-        lim.append(sorted((sj * lo, sj * hi)))
-    np.testing.assert_allclose(_load_clean("puma560").limits(), np.radians(lim), atol=1e-14)
+    worst = 0.0
+    for q in rng.uniform(-PI, PI, (20, 6)):
+        std, _ = _std_axis_lines(PUMA_STD_DH_AKB, q)
+        akb, _ = _mdh_axis_lines(PUMA_DH, s * q)
+        for l_std, l_akb in zip(std, akb):
+            angle, gap = _line_gap(l_std, l_akb)
+            assert angle < 1e-12
+            worst = max(worst, gap)
+    assert worst > 0.25
+
+
+def test_puma_limits_map_modulo_a_turn():
+    """Corke's standard-DH limits shifted by (0, π, π, 0, 0, 0) are the shipped AKB limits,
+    θ2's interval moved by one full turn (−2π)."""
+    shipped = _load_clean("puma560").limits()
+    mapped = np.radians(np.array(PUMA_LIM_STD, dtype=float)) + PUMA_AKB_OFFSET[:, None]
+    mapped[1] -= 2 * PI
+    np.testing.assert_allclose(shipped, mapped, atol=1e-12)
+
+
+def test_puma_le_box_unaffected_by_the_angle_map():
+    """The LE box does not depend on which map is used: every entry of H, C, G is 2π-periodic
+    in each angle (so θ2's interval may move by a turn) and independent of θ1 (so the base yaw
+    changes nothing)."""
+    from linearity.index import LinearityIndex
+    r = _load_clean("puma560")
+    li = LinearityIndex(r)
+    shifted = r.limits().copy()
+    shifted[1] += 2 * PI
+    assert LinearityIndex(r, region=shifted, dynamics=li.dynamics).value() == pytest.approx(li.value(), rel=1e-12)
+    dyn = li.dynamics
+    rng = np.random.default_rng(RNG_SEED)
+    for q in rng.uniform(-PI, PI, (3, 6)):
+        q2 = q.copy()
+        q2[0] += rng.uniform(-PI, PI)
+        for f in (dyn.H, dyn.C, dyn.G):
+            np.testing.assert_allclose(f(q2), f(q), rtol=0, atol=1e-12)
+        q3 = q + 2 * PI * np.array([0, 1, -1, 0, 1, 0])
+        np.testing.assert_allclose(dyn.H(q3), dyn.H(q), rtol=0, atol=1e-11)
 
 
 def test_puma_parameters_are_akb():
@@ -456,7 +505,7 @@ def test_every_shipped_model_is_covered():
 
 
 def test_puma_has_36_base_parameters():
-    """The classic benchmark (METHOD.md §2): the 60 inertial parameters of the PUMA 560 reduce
+    """The classic benchmark (docs/method.md §2): the 60 inertial parameters of the PUMA 560 reduce
     to 36 base parameters = the rank of the stacked joint-torque regressor."""
     r = _load_clean("puma560")
     m, d = r.model, r.model.createData()

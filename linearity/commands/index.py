@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..index import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
-from ._common import add_model_args, emit, robot_from_args, table
+from ..present.tables import table
+from ..present.text import index_text, largest_entries
+from ._common import add_model_args, emit, robot_from_args
 from .dynamics import add_engine_arg
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 
 def add_index_args(p: argparse.ArgumentParser) -> None:
@@ -65,7 +69,7 @@ def torque_index_from_args(args: argparse.Namespace, robot):
     return ti
 
 
-def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
+def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
 
@@ -88,32 +92,11 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _label(kind: str, idx: tuple, pairs: list) -> str:
-    if kind == "H":
-        return f"H({idx[0] + 1},{idx[1] + 1})"
-    if kind == "C":
-        i, j = pairs[idx[1]]
-        return f"C({idx[0] + 1},{i}{j})"
-    return f"G({idx[0] + 1})"
-
-
-def _largest(contrib: dict, total: float, pairs: list, head: str, pct_head: str, signed: bool = False) -> str:
-    """The 12 largest entries (by |value| when ``signed``) as a table."""
-    rows = []
-    for kind in ("H", "C", "G"):
-        arr = np.asarray(contrib[kind])
-        for idx in np.ndindex(arr.shape):
-            rows.append((float(arr[idx]), kind, idx))
-    rows.sort(key=lambda r: -abs(r[0]) if signed else -r[0])
-    top = [[_label(k, i, pairs), v, 100.0 * v / max(total, 1e-300)] for v, k, i in rows[:12] if v != 0 and (signed or v > 0)]
-    return table(["largest entries", head, pct_head], top)
-
-
 def run_torque(args: argparse.Namespace, robot) -> int:
     ti = torque_index_from_args(args, robot)
     data = ti.summary()
     if args.plot:
-        from ..plots import contributions_heatmap
+        from ..present.plots import contributions_heatmap
         contributions_heatmap(ti.contributions(), args.plot,
                               title=f"{robot.name}: LE_τ = {data['LE_tau']:.6g} N²·m²",
                               label="share of LE_τ, N²·m² (grey: ≤ 0)")
@@ -139,8 +122,8 @@ def run_torque(args: argparse.Namespace, robot) -> int:
         out += ["", (f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
                      f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}"),
                 f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
-        out.append(_largest(ti.contributions(), data["LE_tau"], data["pairs"], "share (N²·m²)", "% of LE_τ",
-                            signed=True))
+        out.append(table(["largest entries", "share (N²·m²)", "% of LE_τ"],
+                         largest_entries(ti.contributions(), data["LE_tau"], signed=True)))
         if args.plot:
             out.append(f"\nheatmap written to {args.plot}")
         return "\n".join(out)
@@ -155,18 +138,11 @@ def run(args: argparse.Namespace) -> int:
     li = index_from_args(args, robot)
     data = li.summary()
     if args.plot:
-        from ..plots import contributions_heatmap
+        from ..present.plots import contributions_heatmap
         contributions_heatmap(li.contributions(), args.plot, title=f"{robot.name}: LE = {li.value():.6g}")
         data["plot"] = args.plot
 
     def text() -> str:
-        tot = data["totals"]
-        out = [f"{robot.name}: LE = {data['LE']:.10g}   (engine {li.dynamics.engine}; volume {li.volume:.6g})",
-               "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in li.region),
-               f"options: H {li.h_target}, C {li.c_target}, G {li.g_target}",
-               f"shares: H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
-        out.append(_largest(li.contributions(), data["LE"], data["pairs"], "contribution", "% of LE"))
-        if args.plot:
-            out.append(f"\nheatmap written to {args.plot}")
-        return "\n".join(out)
+        out = index_text(li)
+        return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
     return emit(args, data, text)
