@@ -10,9 +10,11 @@ import argparse
 import importlib
 import os
 import re
+import signal
 import sys
 import warnings
 
+from . import interrupts
 from .errors import UserError
 
 #: Subcommand modules, in the order ``--help`` lists them.
@@ -55,30 +57,49 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; exit status 0, 2 (bad input, one line on stderr), 130 (Ctrl-C) or
+    143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
+    rc: int | None = None
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("default")
-            warnings.showwarning = _show_warning  # restored when the block ends
-            rc = args.func(args)
-    except UserError as e:
-        print(f"linearity: error: {e}", file=sys.stderr)
-        return 2
+        with interrupts.catching():
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("default")
+                    warnings.showwarning = _show_warning  # restored when the block ends
+                    rc = int(args.func(args) or 0)
+            except UserError as e:
+                if interrupts.received() is None:   # an error caused by a swallowed Ctrl-C is one
+                    print(f"linearity: error: {e}", file=sys.stderr)
+                    return 2
     except BrokenPipeError:  # output piped into head & co.
         try:
             sys.stdout = open(os.devnull, "w")
         except OSError:
             pass
         return 0
-    except KeyboardInterrupt:
-        print("linearity: interrupted", file=sys.stderr)
-        return 130
-    return int(rc or 0)
+    except KeyboardInterrupt as e:
+        return _interrupted(signal.SIGTERM if isinstance(e, interrupts.Terminated) else signal.SIGINT)
+    except Exception:
+        # an interrupt raised inside a C extension can come out mangled (SystemError)
+        if interrupts.received() is not None:
+            return _interrupted(interrupts.received())
+        raise
+    if interrupts.received() is not None:  # swallowed by a library (CasADi) but recorded
+        return _interrupted(interrupts.received())
+    return rc or 0
+
+
+def _interrupted(signum: int) -> int:
+    sys.stderr.flush()
+    extra = " (SIGTERM)" if signum == signal.SIGTERM else ""
+    print(f"linearity: interrupted{extra}", file=sys.stderr, flush=True)
+    return interrupts.EXIT_STATUS[signum]
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from ._common import emit, jsonable
+from ._parallel import add_parallel_args
 
 
 def add_parser(sub) -> None:
@@ -19,6 +20,7 @@ def add_parser(sub) -> None:
     p.add_argument("--multistart", type=int, default=None, metavar="K",
                    help="number of starts when positions are free (default: the design's solve.multistart)")
     p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
+    add_parallel_args(p, "starts")
     p.set_defaults(func=run)
 
 
@@ -52,7 +54,8 @@ def run(args) -> int:
     problem = build_problem(spec, robot, index)
     say(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
         + ("" if problem.convex else f", {spec.multistart} starts"))
-    res = solve_design(problem, progress=None if quiet else say)
+    res = solve_design(problem, progress=None if quiet else say, jobs=args.jobs,
+                       scheduler=args.scheduler, force=args.force)
     rep = report_dict(res)
     # the optimised URDF, and its check: reload, recompute LE
     urdf_path = out / f"{robot.name}_{spec.name}.urdf"

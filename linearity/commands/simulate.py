@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 
 import numpy as np
@@ -93,8 +94,9 @@ def controller_factory(args: argparse.Namespace, n: int):
     ki = check_gains(args.ki, n, "--ki") if args.ki is not None else None
     if args.controller == "pid" and ki is None:
         raise UserError("--controller pid needs --ki (integral gains, N·m/(rad·s))")
-    make = lambda robot: make_controller(args.controller, robot, kp, kv, ki, args.model_error)
-    return make
+    # a partial, not a lambda: sweep --jobs sends the factory to worker processes
+    return functools.partial(make_controller, args.controller, kp=kp, kv=kv, ki=ki,
+                             model_error=args.model_error)
 
 
 def sim_kwargs(args: argparse.Namespace) -> dict:

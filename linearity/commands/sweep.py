@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import UserError
+from ..progress import Progress
 from ._common import add_model_args, emit, robot_from_args, table
+from ._parallel import add_parallel_args
 from .simulate import add_control_args, controller_factory, make_reference, sim_kwargs
 
 
@@ -27,20 +28,8 @@ def add_parser(sub) -> None:
                         "π vectors (a list, {\"pi\": …}, or a `linearity optimize --json` report)")
     add_control_args(p)
     p.add_argument("--plot", metavar="FILE", help="write PI against LE (png/pdf/svg)")
+    add_parallel_args(p, "points")
     p.set_defaults(func=run)
-
-
-def _progress(enabled: bool):
-    if not enabled:
-        return None
-
-    def show(i: int, total: int, label: str) -> None:
-        width = 30
-        done = int(width * i / max(total, 1))
-        end = "\n" if i >= total else ""
-        sys.stderr.write(f"\r[{'#' * done}{'.' * (width - done)}] {i}/{total} {label:<16}{end}")
-        sys.stderr.flush()
-    return show
 
 
 def _short(s: str, n: int = 70) -> str:
@@ -52,19 +41,20 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
     steps = make_reference(args, robot)
-    prog = _progress(not args.json)
-    if args.designs:
-        if args.param:
-            raise UserError("give either --param/--values or --designs, not both")
-        from ..simulate.sweep import load_design
-        designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
-        res = sweep_designs(designs, make, steps, progress=prog, **sim_kwargs(args))
-    else:
-        if not args.param or not args.values:
-            raise UserError("give --param NAME and --values A:B:STEP (or --designs URDF …)")
-        values = parse_values(args.values)
-        res = sweep_parameter(robot, args.param, values, make, steps, rule=args.rule,
-                              progress=prog, **sim_kwargs(args))
+    par = dict(jobs=args.jobs, scheduler=args.scheduler, force=args.force)
+    with Progress("sweep", enabled=None if not args.json else False) as prog:
+        if args.designs:
+            if args.param:
+                raise UserError("give either --param/--values or --designs, not both")
+            from ..simulate.sweep import load_design
+            designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
+            res = sweep_designs(designs, make, steps, progress=prog, **par, **sim_kwargs(args))
+        else:
+            if not args.param or not args.values:
+                raise UserError("give --param NAME and --values A:B:STEP (or --designs URDF …)")
+            values = parse_values(args.values)
+            res = sweep_parameter(robot, args.param, values, make, steps, rule=args.rule,
+                                  progress=prog, **par, **sim_kwargs(args))
     if args.plot:
         from ..simulate.plots import plot_pi_le
         plot_pi_le(res.le, res.pi, args.plot,

@@ -25,10 +25,12 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from .. import interrupts
 from .. import params as P
 from ..errors import InfeasibleDesignError
 from . import validity as V
 from .bodies import mirror_matrix
+from .multistart import run_starts
 from .variables import DesignProblem
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -168,7 +170,12 @@ class Solver:
         t0 = time.perf_counter()
         sol = self.solver(x0=x0, lbx=pr.lbx, ubx=pr.ubx, lbg=self.lbg, ubg=self.ubg)
         dt = time.perf_counter() - t0
-        st = self.solver.stats()
+        interrupts.check()  # CasADi turns a Ctrl-C into NonIpopt_Exception_Thrown: stop here
+        return self.outcome(sol, self.solver.stats(), dt)
+
+    def outcome(self, sol: dict, st: dict, dt: float) -> tuple[StartOutcome, dict]:
+        """IPOPT's answer (``sol``, ``stats()``, seconds) → the start's outcome and duals."""
+        pr = self.problem
         x = np.clip(np.asarray(sol["x"]).reshape(-1), pr.lbx, pr.ubx)
         viol, _ = self.violation(x)
         le = pr.index.value(np.asarray(self.pi_fun(x)).reshape(-1))
@@ -243,21 +250,20 @@ def _polish(problem: DesignProblem, solver: "Solver", outcomes: list, options):
 
 
 def solve_design(problem: DesignProblem, multistart: int | None = None, seed: int | None = None,
-                 options: dict | None = None, progress: Callable[[str], None] | None = None) -> DesignResult:
-    """Solve ``problem`` (all starts) and return the best feasible local minimum."""
+                 options: dict | None = None, progress: Callable[[str], None] | None = None, *,
+                 jobs: int | None = 1, scheduler=None, force: bool = False) -> DesignResult:
+    """Solve ``problem`` (all starts) and return the best feasible local minimum.
+
+    ``jobs``/``scheduler``: run the starts on local processes or a Dask cluster (same result,
+    see :mod:`linearity.design.multistart`); ``force``: allow more than ``MAX_STARTS`` starts."""
     t_all = time.perf_counter()
     solver = Solver(problem, options)
     spec = problem.spec
     starts = _starts(problem, spec.multistart if multistart is None else multistart,
                      spec.seed if seed is None else seed)
-    outcomes: list[StartOutcome] = []
-    duals: list[dict] = []
-    for k, x0 in enumerate(starts):
-        o, d = solver.run(x0)
-        outcomes.append(o)
-        duals.append(d)
-        if progress:
-            progress(f"start {k + 1}/{len(starts)}: LE = {o.le:.6g} ({o.status}, {o.iterations} iterations)")
+    ran = run_starts(solver, starts, jobs=jobs, scheduler=scheduler, force=force, progress=progress)
+    outcomes: list[StartOutcome] = [o for o, _ in ran]
+    duals: list[dict] = [d for _, d in ran]
     good = [k for k, o in enumerate(outcomes) if o.ok]
     if problem.psd_rows and problem.chol == "exp":
         # The log-Cholesky form cannot reach the boundary of the valid set (a link at its

@@ -36,6 +36,8 @@ from ..errors import UserError
 from .run import simulate
 
 RULES = ("scale", "com-inertia")
+#: Values a ``--values`` range may expand to at all (sweeps past :data:`MAX_POINTS` need force).
+MAX_VALUES = 1_000_000
 _PARAM = re.compile(r"^(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M|X|Y|Z)(\d+)$")
 
 
@@ -52,9 +54,11 @@ def parse_values(text: str | Sequence[float], what: str = "--values") -> np.ndar
         a, b, h = (parse_number(p, what) for p in parts)
         if h == 0 or (b - a) / h < 0:
             raise UserError(f"{what}: step {h:g} does not go from {a:g} to {b:g}")
-        k = int(math.floor((b - a) / h + 1e-9))
-        if k > 100000:
-            raise UserError(f"{what}: {k + 1} values is too many")
+        k = (b - a) / h + 1e-9
+        if not math.isfinite(k) or k >= MAX_VALUES:
+            raise UserError(f"{what}: '{text}' gives {k + 1:.3g} values; at most {MAX_VALUES} "
+                            f"(and more than {MAX_POINTS} need --force)")
+        k = int(math.floor(k))
         return a + h * np.arange(k + 1)
     vals = [parse_number(p, what) for p in s.split(",") if p.strip()]
     if not vals:
@@ -149,11 +153,27 @@ class SweepResult:
                 "spearman": self.correlation, "settings": self.settings}
 
 
+class IndexLE:
+    """``robot' ↦ LE(π')``: the index's quadratic form ``[π;1]ᵀ[[Q, b],[bᵀ, c]][π;1]`` (clipped
+    at 0 like :meth:`LinearityIndex.value`), holding only Q, b, c so that it is small to send
+    to worker processes (``--jobs``)."""
+
+    def __init__(self, index):
+        Q, b = np.asarray(index.Q, dtype=float), np.asarray(index.b, dtype=float).reshape(-1)
+        self.Qt = np.block([[Q, b[:, None]], [b[None, :], np.array([[float(index.c)]])]])
+
+    def __call__(self, robot) -> float:
+        pi = np.asarray(robot.pi, dtype=float).reshape(-1)
+        if pi.size + 1 != self.Qt.shape[0]:
+            raise UserError(f"{robot.name} has {pi.size} parameters; the index has {self.Qt.shape[0] - 1}")
+        p = np.append(pi, 1.0)
+        return float(max(p @ self.Qt @ p, 0.0))
+
+
 def default_le_fn(robot) -> Callable:
     """``robot' ↦ LE(π')`` with the index built once for ``robot``'s kinematics and limits."""
     from ..index import LinearityIndex  # lazy: the lead's module
-    idx = LinearityIndex(robot)
-    return lambda r: float(idx.value(r.pi))
+    return IndexLE(LinearityIndex(robot))
 
 
 def _one(robot, label, value, controller_factory, reference, le_fn, sim_kwargs) -> dict:
@@ -172,33 +192,89 @@ def _one(robot, label, value, controller_factory, reference, le_fn, sim_kwargs) 
     return row
 
 
+@dataclass
+class _PointTask:
+    """What every sweep point shares (sent once to each worker with ``--jobs``)."""
+
+    robot: object
+    param: str
+    rule: str
+    controller_factory: Callable
+    reference: object
+    le_fn: Callable
+    sim_kwargs: dict
+
+
+def _point_row(task: _PointTask, value: float) -> dict:
+    label = f"{task.param}={value:g}"
+    try:
+        variant = vary(task.robot, task.param, value, task.rule)
+    except UserError as e:
+        return {"label": label, "value": float(value), "LE": None, "PI": None,
+                "final_error": None, "settling_time": None, "limit_violations": 0,
+                "stopped": None, "error": str(e)}
+    return _one(variant, label, float(value), task.controller_factory, task.reference, task.le_fn,
+                task.sim_kwargs)
+
+
+#: Sweep points allowed without ``force`` (``--force``): beyond, the first point is timed and
+#: the refusal gives the estimated total.
+MAX_POINTS = 1000
+
+
+def _check_count(n: int, first: Callable[[], object], force: bool, jobs: int, what: str) -> None:
+    if n <= MAX_POINTS or force:
+        return
+    import time
+    t0 = time.perf_counter()
+    first()
+    t = time.perf_counter() - t0
+    total = t * n / max(jobs, 1)
+    est = f"{total:.0f} s" if total < 120 else (f"{total / 60:.0f} min" if total < 7200 else f"{total / 3600:.1f} h")
+    raise UserError(f"{n} {what} is past the cap of {MAX_POINTS}: the first took {t:.3g} s, so all "
+                    f"would take about {est}; use fewer values or pass --force")
+
+
+def _progress_adapter(progress, labels: list[str]):
+    """The ordered map's (done, total) and (i, row) callbacks → ``progress(done, total, label)``."""
+    if progress is None:
+        return None, None
+    state = {"label": ""}
+
+    def on_result(i: int, row) -> None:
+        state["label"] = labels[i]
+
+    def bar(done: int, total: int) -> None:
+        progress(done, total, state["label"])
+    return bar, on_result
+
+
 def sweep_parameter(robot, param: str, values: Sequence[float], controller_factory: Callable,
                     reference, le_fn: Callable | None = None, rule: str = "scale",
-                    progress: Callable[[int, int, str], None] | None = None,
+                    progress: Callable[[int, int, str], None] | None = None, *,
+                    jobs: int | None = 1, scheduler=None, force: bool = False,
                     **sim_kwargs) -> SweepResult:
     """Simulate ``robot`` with ``param`` at each of ``values`` and compute LE for each.
 
     ``controller_factory(robot) -> Controller`` builds the controller for each variant (a
     computed-torque controller must see the variant); ``reference``: a Reference or step
-    targets; ``sim_kwargs`` go to :func:`simulate` (t_final, dt, method, rtol, atol …)."""
+    targets; ``sim_kwargs`` go to :func:`simulate` (t_final, dt, method, rtol, atol …).
+    ``progress(done, total, label)`` as points finish.  ``jobs``/``scheduler``: run the points
+    on local processes or a Dask cluster (:func:`linearity.parallel.ordered_map`; the
+    factory, reference and ``le_fn`` must then be picklable); the rows are those of the serial
+    run, in the same order.  More than :data:`MAX_POINTS` points need ``force``."""
+    from ..parallel import check_jobs, ordered_map
     values = np.asarray(values, dtype=float).reshape(-1)
     parse_param(param, robot)
+    jobs = check_jobs(jobs, scheduler)
     if le_fn is None:
         le_fn = default_le_fn(robot)
-    rows = []
-    for i, v in enumerate(values):
-        if progress:
-            progress(i, values.size, f"{param}={v:g}")
-        try:
-            variant = vary(robot, param, v, rule)
-        except UserError as e:
-            rows.append({"label": f"{param}={v:g}", "value": float(v), "LE": None, "PI": None,
-                         "final_error": None, "settling_time": None, "limit_violations": 0,
-                         "stopped": None, "error": str(e)})
-            continue
-        rows.append(_one(variant, f"{param}={v:g}", float(v), controller_factory, reference, le_fn, sim_kwargs))
-    if progress:
-        progress(values.size, values.size, "done")
+    task = _PointTask(robot, param, rule, controller_factory, reference, le_fn, dict(sim_kwargs))
+    _check_count(values.size, lambda: _point_row(task, float(values[0])), force, jobs, "sweep points")
+    labels = [f"{param}={v:g}" for v in values]
+    bar, on_result = _progress_adapter(progress, labels)
+    rows = ordered_map(_point_row, [float(v) for v in values], shared=task, jobs=jobs,
+                       scheduler=scheduler, progress=bar, on_result=on_result)
     res = SweepResult(param=param, rows=rows, correlation={}, rule=rule,
                       settings={k: (v if np.isscalar(v) else None) for k, v in sim_kwargs.items()})
     res.correlation = spearman(res.le, res.pi)
@@ -231,36 +307,96 @@ def load_design(path, base):
         except (TypeError, ValueError):
             raise UserError(f"design {path}: π must be numbers") from None
         return base.with_pi(pi, name=path.stem)
-    robot = load_robot(str(path), lock=[], gravity=base.gravity)
-    if robot.n != base.n or robot.joint_types != base.joint_types:
-        raise UserError(f"design {path} has joints {robot.joint_types}; {base.name} has {base.joint_types}")
+    robot = load_robot(str(path), lock=list(base.locked), gravity=base.gravity)
+    diff = kinematic_difference(robot, base)
+    if diff:
+        raise UserError(f"design {path} is not a design of {base.name}: {diff}")
     return robot
+
+
+def kinematic_difference(robot, base, tol: float = 1e-9) -> str | None:
+    """What makes ``robot`` another robot than ``base`` (a design may change inertial
+    parameters only): joint count, names, types and axes, the tree, joint placements
+    (m, rad; to ``tol``) and limits — the first difference as text, or None."""
+    if robot.n != base.n:
+        return f"{robot.n} joints, not {base.n}"
+    if list(robot.joint_names) != list(base.joint_names):
+        k = next(i for i, (a, b) in enumerate(zip(robot.joint_names, base.joint_names)) if a != b)
+        return f"joint {k + 1} is '{robot.joint_names[k]}', not '{base.joint_names[k]}'"
+    ma, mb = robot.model, base.model
+    for k in range(1, mb.njoints):
+        name = base.joint_names[k - 1]
+        ja, jb = ma.joints[k], mb.joints[k]
+        if ja.shortname() != jb.shortname():
+            return f"joint '{name}' is {ja.shortname()}, not {jb.shortname()}"
+        for attr in ("axis",):
+            va, vb = getattr(ja, attr, None), getattr(jb, attr, None)
+            if va is not None and vb is not None and not np.allclose(va, vb, rtol=0, atol=tol):
+                return f"joint '{name}' has axis {np.round(va, 6).tolist()}, not {np.round(vb, 6).tolist()}"
+        if ma.parents[k] != mb.parents[k]:
+            return f"joint '{name}' hangs from joint {ma.parents[k]}, not {mb.parents[k]}"
+        Ha, Hb = ma.jointPlacements[k].homogeneous, mb.jointPlacements[k].homogeneous
+        if not np.allclose(Ha, Hb, rtol=0, atol=tol):
+            d = float(np.max(np.abs(Ha - Hb)))
+            return f"joint '{name}' is placed differently (by up to {d:.3g} m or rad)"
+    for what, a, b in (("lower", robot.lower, base.lower), ("upper", robot.upper, base.upper)):
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        same = (a == b) | (np.isclose(a, b, rtol=0, atol=tol))
+        if not np.all(same):
+            k = int(np.argmin(same))
+            return f"joint '{base.joint_names[k]}' has the {what} limit {a[k]:g}, not {b[k]:g}"
+    if list(robot.joint_types) != list(base.joint_types):
+        return f"joints {robot.joint_types}, not {base.joint_types}"
+    return None
+
+
+@dataclass
+class _DesignTask:
+    controller_factory: Callable
+    reference: object
+    le_fn: Callable | None
+    sim_kwargs: dict
+
+
+def _raise_le(msg: str, robot):
+    raise UserError(msg)
+
+
+def _design_row(task: _DesignTask, item: tuple[str, object]) -> dict:
+    label, robot = item
+    fn = task.le_fn
+    if fn is None:
+        try:
+            fn = default_le_fn(robot)
+        except UserError as e:
+            from functools import partial
+            fn = partial(_raise_le, str(e))
+    return _one(robot, str(label), None, task.controller_factory, task.reference, fn, task.sim_kwargs)
 
 
 def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Callable, reference,
                   le_fn: Callable | None = None,
-                  progress: Callable[[int, int, str], None] | None = None, base=None,
+                  progress: Callable[[int, int, str], None] | None = None, base=None, *,
+                  jobs: int | None = 1, scheduler=None, force: bool = False,
                   **sim_kwargs) -> SweepResult:
     """The same for a list of ``(label, Robot)`` designs (LE built per design unless ``le_fn``);
-    an entry may also be ``(label, π)`` with a report-order 10N vector applied to ``base``."""
-    rows = []
-    for i, (label, robot) in enumerate(designs):
+    an entry may also be ``(label, π)`` with a report-order 10N vector applied to ``base``.
+    ``jobs``/``scheduler``/``force`` as for :func:`sweep_parameter`."""
+    from ..parallel import check_jobs, ordered_map
+    jobs = check_jobs(jobs, scheduler)
+    items = []
+    for label, robot in designs:
         if not hasattr(robot, "model"):
             if base is None:
                 raise UserError(f"design '{label}' is a parameter vector: pass base=the robot")
             robot = base.with_pi(np.asarray(robot, dtype=float), name=str(label))
-        if progress:
-            progress(i, len(designs), str(label))
-        fn = le_fn
-        if fn is None:
-            try:
-                fn = default_le_fn(robot)
-            except UserError as e:
-                msg = str(e)
-                fn = (lambda r, msg=msg: (_ for _ in ()).throw(UserError(msg)))
-        rows.append(_one(robot, str(label), None, controller_factory, reference, fn, sim_kwargs))
-    if progress:
-        progress(len(designs), len(designs), "done")
+        items.append((str(label), robot))
+    task = _DesignTask(controller_factory, reference, le_fn, dict(sim_kwargs))
+    if items:
+        _check_count(len(items), lambda: _design_row(task, items[0]), force, jobs, "designs")
+    bar, on_result = _progress_adapter(progress, [lab for lab, _ in items])
+    rows = ordered_map(_design_row, items, shared=task, jobs=jobs, scheduler=scheduler,
+                       progress=bar, on_result=on_result)
     res = SweepResult(param=None, rows=rows, correlation={},
                       settings={k: (v if np.isscalar(v) else None) for k, v in sim_kwargs.items()})
     res.correlation = spearman(res.le, res.pi)

@@ -245,7 +245,7 @@ def test_cli_sweep_with_stand_in_le(capsys, monkeypatch, tmp_path):
     rc = cli.main(["sweep", "odtu_aselsan", "--param", "M3", "--values", "1,2", "--kp", "10,10,10",
                    "--kv", "1,1,1", "--time", "0.2"])
     cap = capsys.readouterr()
-    assert rc == 0 and "2/2" in cap.err and "Spearman" in cap.out
+    assert rc == 0 and "2/2" not in cap.err and "Spearman" in cap.out   # no bar: stderr is no TTY
 
 
 def test_cli_cartesian_and_quintic_references(capsys):

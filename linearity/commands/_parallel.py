@@ -1,0 +1,28 @@
+"""``--jobs``, ``--scheduler`` and ``--force``: the options of commands that run many
+independent tasks (sweep points, design starts).  See ``docs/parallel.md``."""
+from __future__ import annotations
+
+import argparse
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {v}")
+    return v
+
+
+def add_parallel_args(p: argparse.ArgumentParser, what: str) -> None:
+    """Register ``--jobs N``, ``--scheduler ADDRESS`` and ``--force`` for ``what`` (e.g. "points")."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--jobs", type=_positive_int, default=1, metavar="N",
+                   help=f"run the {what} on N local processes (default 1: in this process); "
+                        "the results are those of the serial run, in the same order")
+    g.add_argument("--scheduler", metavar="ADDRESS",
+                   help=f"run the {what} on an existing Dask cluster, e.g. tcp://host:8786 "
+                        "(needs the 'dask' extra)")
+    p.add_argument("--force", action="store_true",
+                   help=f"run more {what} than the documented cap (see docs/parallel.md)")

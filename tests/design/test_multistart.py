@@ -1,0 +1,71 @@
+"""Design multistarts on local processes and on a Dask cluster equal the serial run, start by
+start; past the cap they are refused with an estimate."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from linearity.design import load_design
+from linearity.design.multistart import run_starts
+from linearity.design.solve import Solver, _starts, solve_design
+from linearity.design.variables import build_problem
+from linearity.errors import UserError
+from linearity.index import LinearityIndex
+from linearity.models import load_robot
+from support import DESIGNS
+
+
+@pytest.fixture(scope="module")
+def problem():
+    spec = load_design(DESIGNS / "odtu_aselsan_attachment.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+        return build_problem(spec, robot, LinearityIndex(robot, **spec.index_options()))
+
+
+def _key(res):
+    return [(o.le, o.status, o.iterations, o.max_violation, o.x.tobytes()) for o in res.starts]
+
+
+def _solve(problem, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return solve_design(problem, multistart=6, seed=3, **kw)
+
+
+@pytest.fixture(scope="module")
+def serial(problem):
+    return _solve(problem)
+
+
+def test_jobs_equal_serial_start_by_start(problem, serial):
+    assert not problem.convex and len(serial.starts) == 6
+    par = _solve(problem, jobs=2)
+    assert _key(par) == _key(serial)
+    assert par.le_after == serial.le_after and np.array_equal(par.pi_after, serial.pi_after)
+
+
+def test_dask_cluster_equals_serial(problem, serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as c:
+        par = _solve(problem, scheduler=c.scheduler_address)
+    assert _key(par) == _key(serial)
+
+
+def test_progress_lines_in_start_order_serially(problem):
+    lines = []
+    _solve(problem, progress=lines.append)
+    assert [ln.split(":")[0] for ln in lines] == [f"start {k}/6" for k in range(1, 7)]
+
+
+def test_too_many_starts_are_refused_with_an_estimate(problem):
+    solver = Solver(problem)
+    starts = _starts(problem, 5, 0)
+    with pytest.raises(UserError, match=r"5 starts is past the cap of 3: the first took .* s, so "
+                                        r"all would take about .*--force"):
+        run_starts(solver, starts, max_starts=3)
+    assert len(run_starts(solver, starts, max_starts=3, force=True)) == 5
