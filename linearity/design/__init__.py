@@ -12,10 +12,11 @@ from __future__ import annotations
 from .spec import DesignSpec, load_design, loads_design  # noqa: F401
 
 
-def optimize(spec, robot=None, index=None, progress=None):
+def optimize(spec, robot=None, index=None, progress=None, **solve_options):
     """Load the robot and index for ``spec`` (a :class:`DesignSpec` or a path), build and solve.
 
-    Returns the :class:`~linearity.design.solve.DesignResult`."""
+    ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
+    ``scheduler``, ``force``, …).  Returns the :class:`~linearity.design.solve.DesignResult`."""
     from pathlib import Path
 
     from ..models import load_robot
@@ -29,4 +30,4 @@ def optimize(spec, robot=None, index=None, progress=None):
         robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
     if index is None:
         index = LinearityIndex(robot, **spec.index_options())
-    return solve_design(build_problem(spec, robot, index), progress=progress)
+    return solve_design(build_problem(spec, robot, index), progress=progress, **solve_options)

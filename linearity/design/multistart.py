@@ -9,8 +9,9 @@ its starts; a task is then one start vector.  The worker returns IPOPT's raw ans
 process finishes it with :meth:`Solver.outcome` (clipping, violation, LE), so a parallel
 multistart equals the serial one start by start, in the same order.
 
-More than :data:`MAX_STARTS` starts are refused unless ``force``: the first start is solved,
-timed, and the error gives the estimated total time.
+More than :data:`MAX_STARTS` starts are refused unless ``force`` (:func:`check_starts`, before
+the start vectors are drawn): the first start is solved, timed, and the error gives the
+estimated total time.
 """
 from __future__ import annotations
 
@@ -27,6 +28,8 @@ from ..parallel import check_jobs, ordered_map
 
 #: Starts allowed without ``force`` (``--force`` on the command line).
 MAX_STARTS = 1000
+#: Starts allowed at all.
+MAX_STARTS_FORCED = 1_000_000
 
 _SOLVE_LOCK = threading.Lock()   # threads of one process (a threaded Dask worker) solve in turn
 
@@ -65,8 +68,27 @@ def _duration(s: float) -> str:
     return f"{s / 3600:.1f} h"
 
 
+def check_starts(solver, x0: np.ndarray, count: int, *, jobs: int | None = 1, scheduler: Any = None,
+                 force: bool = False, max_starts: int = MAX_STARTS) -> None:
+    """Refuse ``count`` starts past ``max_starts`` unless ``force`` (never past
+    :data:`MAX_STARTS_FORCED`), before any start vector is drawn: the start ``x0`` is solved
+    and timed, and the one-line error gives the estimated total time."""
+    if count > MAX_STARTS_FORCED:
+        raise UserError(f"{count} starts: at most {MAX_STARTS_FORCED} even with --force; lower "
+                        "solve.multistart (or --multistart)")
+    if count <= max_starts or force:
+        return
+    jobs = check_jobs(jobs, scheduler)
+    with interrupts.catching():
+        t = solver.run(x0)[0].time_s
+    where = "" if jobs == 1 and scheduler is None else (
+        f" on {jobs} processes" if scheduler is None else " in one process (divide by the cluster's workers)")
+    raise UserError(f"{count} starts is past the cap of {max_starts}: the first took {t:.3g} s, so "
+                    f"all would take about {_duration(t * count / jobs)}{where}; lower "
+                    "solve.multistart (or --multistart) or pass --force")
+
+
 def run_starts(solver, starts: Sequence[np.ndarray], *, jobs: int | None = 1, scheduler: Any = None,
-               force: bool = False, max_starts: int = MAX_STARTS,
                progress: Callable[[str], None] | None = None,
                bar: Callable[[int, int], None] | None = None) -> list[tuple[Any, dict]]:
     """``[solver.run(x0) for x0 in starts]`` — ``(StartOutcome, duals)`` per start, in order —
@@ -76,16 +98,6 @@ def run_starts(solver, starts: Sequence[np.ndarray], *, jobs: int | None = 1, sc
     starts = list(starts)
     jobs = check_jobs(jobs, scheduler)
     n = len(starts)
-    first = None
-    if n > max_starts and not force:
-        with interrupts.catching():
-            first = solver.run(starts[0])
-        t = first[0].time_s
-        workers = "" if jobs == 1 and scheduler is None else (
-            f" on {jobs} processes" if scheduler is None else " on the cluster (before dividing by its workers)")
-        raise UserError(f"{n} starts is past the cap of {max_starts}: the first took {t:.3g} s, so "
-                        f"all would take about {_duration(t * n / max(jobs, 1))}{workers}; lower "
-                        "solve.multistart (or --multistart) or pass --force")
     out: list = [None] * n
 
     def done(i: int, r) -> None:

@@ -30,7 +30,7 @@ from .. import params as P
 from ..errors import InfeasibleDesignError
 from . import validity as V
 from .bodies import mirror_matrix
-from .multistart import run_starts
+from .multistart import check_starts, run_starts
 from .variables import DesignProblem
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -259,9 +259,11 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     t_all = time.perf_counter()
     solver = Solver(problem, options)
     spec = problem.spec
-    starts = _starts(problem, spec.multistart if multistart is None else multistart,
-                     spec.seed if seed is None else seed)
-    ran = run_starts(solver, starts, jobs=jobs, scheduler=scheduler, force=force, progress=progress)
+    count = spec.multistart if multistart is None else multistart
+    if not problem.convex:
+        check_starts(solver, problem.x0, count, jobs=jobs, scheduler=scheduler, force=force)
+    starts = _starts(problem, count, spec.seed if seed is None else seed)
+    ran = run_starts(solver, starts, jobs=jobs, scheduler=scheduler, progress=progress)
     outcomes: list[StartOutcome] = [o for o, _ in ran]
     duals: list[dict] = [d for _, d in ran]
     good = [k for k, o in enumerate(outcomes) if o.ok]

@@ -222,16 +222,22 @@ def _point_row(task: _PointTask, value: float) -> dict:
 MAX_POINTS = 1000
 
 
-def _check_count(n: int, first: Callable[[], object], force: bool, jobs: int, what: str) -> None:
+def _check_count(n: int, row: Callable[[int], dict], force: bool, jobs: int, what: str) -> None:
+    """Refuse ``n`` points past :data:`MAX_POINTS` unless ``force``: time the first point that
+    simulates (at most the first 5; a refused value costs nothing) for the estimate."""
     if n <= MAX_POINTS or force:
         return
     import time
-    t0 = time.perf_counter()
-    first()
-    t = time.perf_counter() - t0
+    t = 0.0
+    for i in range(min(n, 5)):
+        t0 = time.perf_counter()
+        r = row(i)
+        t = max(t, time.perf_counter() - t0)
+        if r.get("error") is None:
+            break
     total = t * n / max(jobs, 1)
     est = f"{total:.0f} s" if total < 120 else (f"{total / 60:.0f} min" if total < 7200 else f"{total / 3600:.1f} h")
-    raise UserError(f"{n} {what} is past the cap of {MAX_POINTS}: the first took {t:.3g} s, so all "
+    raise UserError(f"{n} {what} is past the cap of {MAX_POINTS}: one took {t:.3g} s, so all "
                     f"would take about {est}; use fewer values or pass --force")
 
 
@@ -270,7 +276,7 @@ def sweep_parameter(robot, param: str, values: Sequence[float], controller_facto
     if le_fn is None:
         le_fn = default_le_fn(robot)
     task = _PointTask(robot, param, rule, controller_factory, reference, le_fn, dict(sim_kwargs))
-    _check_count(values.size, lambda: _point_row(task, float(values[0])), force, jobs, "sweep points")
+    _check_count(values.size, lambda i: _point_row(task, float(values[i])), force, jobs, "sweep points")
     labels = [f"{param}={v:g}" for v in values]
     bar, on_result = _progress_adapter(progress, labels)
     rows = ordered_map(_point_row, [float(v) for v in values], shared=task, jobs=jobs,
@@ -337,8 +343,10 @@ def kinematic_difference(robot, base, tol: float = 1e-9) -> str | None:
             return f"joint '{name}' hangs from joint {ma.parents[k]}, not {mb.parents[k]}"
         Ha, Hb = ma.jointPlacements[k].homogeneous, mb.jointPlacements[k].homogeneous
         if not np.allclose(Ha, Hb, rtol=0, atol=tol):
-            d = float(np.max(np.abs(Ha - Hb)))
-            return f"joint '{name}' is placed differently (by up to {d:.3g} m or rad)"
+            dp = float(np.linalg.norm(Ha[:3, 3] - Hb[:3, 3]))
+            ang = float(np.arccos(np.clip((np.trace(Ha[:3, :3].T @ Hb[:3, :3]) - 1) / 2, -1, 1)))
+            return (f"joint '{name}' is placed differently ({dp:.3g} m and {ang:.3g} rad from "
+                    f"its place in {base.name})")
     for what, a, b in (("lower", robot.lower, base.lower), ("upper", robot.upper, base.upper)):
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
         same = (a == b) | (np.isclose(a, b, rtol=0, atol=tol))
@@ -393,7 +401,7 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
         items.append((str(label), robot))
     task = _DesignTask(controller_factory, reference, le_fn, dict(sim_kwargs))
     if items:
-        _check_count(len(items), lambda: _design_row(task, items[0]), force, jobs, "designs")
+        _check_count(len(items), lambda i: _design_row(task, items[i]), force, jobs, "designs")
     bar, on_result = _progress_adapter(progress, [lab for lab, _ in items])
     rows = ordered_map(_design_row, items, shared=task, jobs=jobs, scheduler=scheduler,
                        progress=bar, on_result=on_result)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from linearity.design import load_design
-from linearity.design.multistart import run_starts
+from linearity.design.multistart import check_starts, run_starts
 from linearity.design.solve import Solver, _starts, solve_design
 from linearity.design.variables import build_problem
 from linearity.errors import UserError
@@ -64,8 +64,25 @@ def test_progress_lines_in_start_order_serially(problem):
 
 def test_too_many_starts_are_refused_with_an_estimate(problem):
     solver = Solver(problem)
-    starts = _starts(problem, 5, 0)
     with pytest.raises(UserError, match=r"5 starts is past the cap of 3: the first took .* s, so "
                                         r"all would take about .*--force"):
-        run_starts(solver, starts, max_starts=3)
-    assert len(run_starts(solver, starts, max_starts=3, force=True)) == 5
+        check_starts(solver, problem.x0, 5, max_starts=3)
+    check_starts(solver, problem.x0, 5, max_starts=3, force=True)
+    check_starts(solver, problem.x0, 3, max_starts=3)
+    with pytest.raises(UserError, match="even with --force"):
+        check_starts(solver, problem.x0, 2 ** 63 - 1, force=True)
+
+
+def test_solve_design_refuses_a_million_starts_quickly(problem):
+    import time
+    t = time.perf_counter()
+    with pytest.raises(UserError, match="1000000 starts is past the cap of 1000"):
+        _solve_n(problem, 1_000_000)
+    assert time.perf_counter() - t < 5
+    assert len(run_starts(Solver(problem), _starts(problem, 3, 0))) == 3
+
+
+def _solve_n(problem, n):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return solve_design(problem, multistart=n)

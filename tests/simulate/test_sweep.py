@@ -66,7 +66,7 @@ def test_a_lambda_factory_with_jobs_is_a_clear_error(odtu):
 
 def test_cap_refuses_with_an_estimate_unless_forced(odtu, monkeypatch):
     monkeypatch.setattr(S, "MAX_POINTS", 2)
-    with pytest.raises(UserError, match=r"3 sweep points is past the cap of 2: the first took .* "
+    with pytest.raises(UserError, match=r"3 sweep points is past the cap of 2: one took .* "
                                         r"so all would take about .*--force"):
         S.sweep_parameter(odtu, "M3", [1.0, 2.0, 3.0], PD, STEPS, t_final=0.2)
     assert len(S.sweep_parameter(odtu, "M3", [1.0, 2.0, 3.0], PD, STEPS, t_final=0.2, force=True).rows) == 3
