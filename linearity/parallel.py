@@ -203,8 +203,9 @@ def _kill_pool(pool) -> None:
 
 
 # ------------------------------------------------------------------------------- Dask
-def dask_client(scheduler: Any):
-    """``(client, owned)`` for a scheduler address or an existing ``dask.distributed.Client``."""
+def dask_client(scheduler: Any, timeout: float = 10.0):
+    """``(client, owned)`` for a scheduler address or an existing ``dask.distributed.Client``
+    (``timeout``: seconds to wait for the scheduler)."""
     try:
         from dask.distributed import Client
     except ImportError:
@@ -215,7 +216,7 @@ def dask_client(scheduler: Any):
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise UserError(f"--scheduler: expected an address like tcp://host:8786, got {scheduler!r}")
     try:
-        return Client(scheduler.strip(), timeout="10s", set_as_default=False), True
+        return Client(scheduler.strip(), timeout=f"{timeout}s", set_as_default=False), True
     except (OSError, TimeoutError, ValueError) as e:
         raise UserError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({e})") from None
 

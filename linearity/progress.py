@@ -53,6 +53,19 @@ class Progress:
         self.stream.flush()
         self._drawn = True
 
+    def note(self, message: str) -> None:
+        """A one-line status ``label: message`` in place of the bar (same TTY and rate rules)."""
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if now - self._last < self.interval:
+            return
+        self._last = now
+        head = f"{self.label}: " if self.label else ""
+        self.stream.write(f"\r\033[K{head}{message}"[:200])
+        self.stream.flush()
+        self._drawn = True
+
     def close(self) -> None:
         """Clear the bar's line (nothing when it never drew)."""
         if self._drawn:

@@ -93,4 +93,4 @@ def test_dask_equals_serial(cluster):
 def test_unreachable_scheduler_is_a_clear_error():
     pytest.importorskip("distributed")
     with pytest.raises(UserError, match="cannot reach"):
-        dask_client("tcp://127.0.0.1:9")
+        dask_client("tcp://127.0.0.1:9", timeout=0.5)

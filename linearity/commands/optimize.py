@@ -54,8 +54,10 @@ def run(args) -> int:
     problem = build_problem(spec, robot, index)
     say(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
         + ("" if problem.convex else f", {spec.multistart} starts"))
-    res = solve_design(problem, progress=None if quiet else say, jobs=args.jobs,
-                       scheduler=args.scheduler, force=args.force)
+    from ..progress import Progress
+    with Progress("linearity optimize", enabled=False if quiet else None) as bar:  # TTY only
+        res = solve_design(problem, progress=bar.note if bar.enabled else None, jobs=args.jobs,
+                           scheduler=args.scheduler, force=args.force)
     rep = report_dict(res)
     # the optimised URDF, and its check: reload, recompute LE
     urdf_path = out / f"{robot.name}_{spec.name}.urdf"
