@@ -45,9 +45,10 @@ def _exception(signum: int | None) -> KeyboardInterrupt:
 
 
 def check() -> None:
-    """Raise the recorded interrupt again, if any: call it after a call that may have
-    swallowed one (an IPOPT solve)."""
-    if _received is not None:
+    """Raise the recorded interrupt again, if any, inside a :func:`catching` block (outside
+    one it does nothing, so a signal recorded long ago never fires later): call it after a
+    call that may have swallowed one (an IPOPT solve)."""
+    if _received is not None and _depth:
         raise _exception(_received)
 
 

@@ -69,3 +69,16 @@ def test_sigterm_during_an_atomic_write_leaves_no_temp_file(tmp_path):
     assert target.read_text() == "old"
     atomic_write(target, "fine")
     assert target.read_text() == "fine"
+
+
+def test_check_outside_catching_never_fires_a_stale_signal():
+    with pytest.raises(KeyboardInterrupt):
+        with interrupts.catching():
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(10 ** 7):
+                pass
+    assert interrupts.received() == signal.SIGINT      # still readable after the block
+    interrupts.check()                                   # but no longer raised
+    with interrupts.catching():
+        assert interrupts.received() is None            # a new block starts clean
+        interrupts.check()
