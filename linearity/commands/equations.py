@@ -44,13 +44,18 @@ def _model(args):
 def run(args: argparse.Namespace) -> int:
     from ..ld.api import robot_equations
     model = _model(args)
-    from ..progress import Progress
-    with Progress("linearity equations", enabled=False if args.json else None) as bar:  # TTY only
-        try:
-            eq, pr = robot_equations(model, level=args.expand, grouping=args.grouping,
-                                     symbolic=args.symbolic, progress=bar.note)
-        except MemoryError:
-            raise UserError("out of memory while expanding; use --expand semi or none") from None
+    quiet = bool(args.json) or not sys.stderr.isatty()
+
+    def progress(msg: str) -> None:
+        if not quiet:
+            print(f"\r\033[Klinearity equations: {msg}", end="", file=sys.stderr, flush=True)
+    try:
+        eq, pr = robot_equations(model, level=args.expand, grouping=args.grouping,
+                                 symbolic=args.symbolic, progress=progress)
+    except MemoryError:
+        raise UserError("out of memory while expanding; use --expand semi or none") from None
+    if not quiet:
+        print("\r\033[K", end="", file=sys.stderr, flush=True)
     if args.json:
         import sympy as sp
         data = {"model": pr.name, "level": eq.level, "grouping": eq.grouping,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -25,15 +26,16 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
 
 def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
     region = parse_region(args.region, robot) if args.region else None
-    from ..progress import progress_for
-    bar = progress_for(robot.n >= 5 and not args.json, "integrating entries")   # TTY only
-    try:
-        return LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
-                              c_target=args.c_target, g_target=args.g_target, engine=args.engine,
-                              progress=bar)
-    finally:
-        if bar:
-            bar.close()
+    show = robot.n >= 5 and not args.json and sys.stderr.isatty()
+
+    def progress(k, n):
+        print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
+    li = LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
+                        c_target=args.c_target, g_target=args.g_target, engine=args.engine,
+                        progress=progress if show else None)
+    if show:
+        print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
+    return li
 
 
 def add_parser(sub) -> None:
