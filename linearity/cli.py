@@ -88,10 +88,11 @@ def main(argv: list[str] | None = None) -> int:
     except Exception:
         # an interrupt raised inside a C extension can come out mangled (SystemError)
         if interrupts.received() is not None:
-            return _interrupted(interrupts.received())
+            return _interrupted(interrupts.received() or signal.SIGINT)
         raise
-    if interrupts.received() is not None:  # swallowed by a library (CasADi) but recorded
-        return _interrupted(interrupts.received())
+    got = interrupts.received()
+    if got is not None:  # swallowed by a library (CasADi) but recorded
+        return _interrupted(got)
     return rc or 0
 
 

@@ -24,11 +24,13 @@ See ``docs/parallel.md``.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import pickle
 import time
 import uuid
-from typing import Any, Callable, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from . import interrupts
 from .errors import UserError
@@ -145,7 +147,7 @@ def _process_map(fn, items, shared, jobs, progress, on_result) -> list:
             while pending:
                 interrupts.check()
                 done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
-                for f in sorted(done, key=futures.get):
+                for f in sorted(done, key=lambda g: futures[g]):
                     i = futures[f]
                     if f.cancelled():
                         continue
@@ -286,9 +288,7 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
     finally:
         with interrupts.deferred():
             if not clean and futures:
-                try:
+                with contextlib.suppress(Exception):   # best effort while stopping
                     client.cancel(futures, force=True)
-                except Exception:  # noqa: BLE001 - best effort while stopping
-                    pass
             if owned:
                 client.close()

@@ -58,7 +58,7 @@ def parse_values(text: str | Sequence[float], what: str = "--values") -> np.ndar
         if not math.isfinite(k) or k >= MAX_VALUES:
             raise UserError(f"{what}: '{text}' gives {k + 1:.3g} values; at most {MAX_VALUES} "
                             f"(and more than {MAX_POINTS} need --force)")
-        k = int(math.floor(k))
+        k = math.floor(k)
         return a + h * np.arange(k + 1)
     vals = [parse_number(p, what) for p in s.split(",") if p.strip()]
     if not vals:
