@@ -1,6 +1,7 @@
 """``--jobs`` and ``--scheduler`` on ``sweep`` and ``optimize``: the same JSON as the serial run."""
 from __future__ import annotations
 
+import importlib.util
 import json
 import warnings
 
@@ -34,23 +35,28 @@ def cluster():
         yield c.scheduler_address
 
 
-def test_sweep_jobs_and_scheduler_equal_serial(capsys, cluster):
+def test_sweep_jobs_and_scheduler_equal_serial(capsys, request):
     serial = _run(capsys, SWEEP)
     assert len(serial["rows"]) == 4
     assert _run(capsys, SWEEP + ["--jobs", "2"])["rows"] == serial["rows"]
-    assert _run(capsys, SWEEP + ["--scheduler", cluster])["rows"] == serial["rows"]
+    if importlib.util.find_spec("distributed") is None:
+        pytest.skip("dask[distributed] not installed: --jobs checked, --scheduler skipped")
+    address = request.getfixturevalue("cluster")
+    assert _run(capsys, SWEEP + ["--scheduler", address])["rows"] == serial["rows"]
 
 
-def test_optimize_jobs_and_scheduler_equal_serial(capsys, cluster, tmp_path):
+def test_optimize_jobs_and_scheduler_equal_serial(capsys, tmp_path, request):
     base = ["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--json", "--no-plots",
             "--multistart", "5"]
     serial = _run(capsys, base + ["--out", str(tmp_path / "a")])
     par = _run(capsys, base + ["--out", str(tmp_path / "b"), "--jobs", "2"])
-    dask = _run(capsys, base + ["--out", str(tmp_path / "c"), "--scheduler", cluster])
     assert len(_starts(serial)) == 5
-    assert _starts(par) == _starts(serial) == _starts(dask)
-    assert par["LE_after"] == serial["LE_after"] == dask["LE_after"]
-    assert par["variables"] == serial["variables"]
+    assert _starts(par) == _starts(serial)
+    assert par["LE_after"] == serial["LE_after"] and par["variables"] == serial["variables"]
+    if importlib.util.find_spec("distributed") is None:
+        pytest.skip("dask[distributed] not installed: --jobs checked, --scheduler skipped")
+    dask = _run(capsys, base + ["--out", str(tmp_path / "c"), "--scheduler", request.getfixturevalue("cluster")])
+    assert _starts(dask) == _starts(serial) and dask["LE_after"] == serial["LE_after"]
 
 
 @pytest.mark.parametrize("extra, words", [
