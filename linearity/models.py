@@ -83,6 +83,8 @@ class Robot:
     #: Linear springs between adjacent links (:class:`linearity.springs.Spring`); their
     #: forces enter G and do not depend on π.
     springs: list = field(default_factory=list)
+    #: Links replaced by ``load_robot(..., repair_inertia=True)`` (:class:`linearity.repair.LinkRepair`).
+    repairs: list = field(default_factory=list)
 
     # ------------------------------------------------------------------ basic facts
     @property
@@ -339,13 +341,15 @@ def from_pinocchio(model: "pin.Model", name: str = "model", source: str = "", ur
 
 
 def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
-               gravity: Sequence[float] | None = None) -> Robot:
+               gravity: Sequence[float] | None = None, repair_inertia: bool = False) -> Robot:
     """Load a robot by name or URDF path.
 
     ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
     robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  ``strict``: physically
     inconsistent links raise :class:`~linearity.params.InconsistentInertiaError` instead of
-    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``."""
+    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``.
+    ``repair_inertia``: replace each inconsistent link by the nearest consistent one with the
+    same H, C, G (:mod:`linearity.repair`; ``robot.repairs`` lists the changes)."""
     name, path = resolve(spec)
     try:
         raw = path.read_text(encoding="utf-8")
@@ -359,8 +363,16 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         raise ModelError(f"Pinocchio could not build {path}: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}") from None
     model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
                                np.zeros(3))
-    return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
-                          continuous=continuous, strict=strict, locked=lock)
+    if not repair_inertia:
+        return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
+                              continuous=continuous, strict=strict, locked=lock)
+    import warnings
+    from .repair import repair_robot
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
+        robot = from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
+                               continuous=continuous, strict=False, locked=lock)
+    return repair_robot(robot)[0]
 
 
 def parse_list(text: str | Sequence[float], what: str, n: int | None = None) -> np.ndarray:
