@@ -17,7 +17,7 @@ from .errors import UserError
 
 #: Subcommand modules, in the order ``--help`` lists them.
 COMMANDS = ("info", "dynamics", "index", "conditions", "equations", "baseparams",
-            "optimize", "simulate", "sweep", "identify")
+            "optimize", "simulate", "sweep", "identify", "view", "export")
 
 _NEG_VALUE = re.compile(r"^-(\d|\.\d|pi\b|pi[*/:,])")
 
