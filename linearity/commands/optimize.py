@@ -18,6 +18,8 @@ def add_parser(sub) -> None:
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--multistart", type=int, default=None, metavar="K",
                    help="number of starts when positions are free (default: the design's solve.multistart)")
+    p.add_argument("--html", action="store_true",
+                   help="also write DIR/report.html: tables, contributions, 3D view (one offline file)")
     p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
     p.set_defaults(func=run)
 
@@ -77,5 +79,8 @@ def run(args) -> int:
     rep["figures"] = figs
     atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
     rep["report"] = str(out / "report.json")
+    if args.html:  # presentation hook (linearity.view.design_report)
+        from ..view.design_report import write_html_report
+        figs.append(str(write_html_report(jsonable(rep), robot, res.robot_after, out / "report.html", spec=spec)))
     return emit(args, rep, lambda: report_text(rep) + f"\n\nwrote {out / 'report.json'}, {urdf_path}"
                 + "".join(f", {f}" for f in figs))
