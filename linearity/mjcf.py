@@ -60,8 +60,9 @@ def _proximal(robot, s) -> int:
     return int(robot.model.parents[s.link]) if fl is None else int(fl)
 
 
-def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02) -> str:
-    """The MJCF XML of ``robot`` (module docstring); pure XML writing, no MuJoCo needed."""
+def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, check: bool = True) -> str:
+    """The MJCF XML of ``robot`` (module docstring); pure XML writing, no MuJoCo needed.
+    ``check``: validate ``robot.springs`` (:func:`linearity.springs.check_springs`)."""
     from .springs import check_springs, joint_axis
 
     model = robot.model
@@ -105,7 +106,7 @@ def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02) -> s
 
     for j in children.get(0, []):
         add(j, world)
-    springs = check_springs(robot)
+    springs = check_springs(robot) if check else list(robot.springs)
     if springs:
         tendon = ET.SubElement(root, "tendon")
         for i, s in enumerate(springs):

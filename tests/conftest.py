@@ -1,3 +1,17 @@
 import warnings
+import pytest
 
 warnings.filterwarnings("ignore", message="to-Python converter for", category=RuntimeWarning)
+
+
+@pytest.fixture(scope="session")
+def design_dir(tmp_path_factory):
+    """The ODTÜ attachment design, solved once (one start), with report.html."""
+    from linearity.cli import main
+    from support import DESIGNS
+
+    out = tmp_path_factory.mktemp("odtu_design")
+    rc = main(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out", str(out),
+               "--multistart", "1", "--no-plots", "--html", "--json"])
+    assert rc == 0
+    return out

@@ -180,12 +180,16 @@ def _load_collada(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray
     node transforms and the file's unit applied; [] if the file has none."""
     import warnings
 
-    import collada
-
     with warnings.catch_warnings():  # pycollada uses numpy.matrix
         warnings.simplefilter("ignore")
-        c = collada.Collada(str(path), ignore=[collada.common.DaeUnsupportedError,
-                                               collada.common.DaeBrokenRefError])
+        return _collada_parts(path, default_rgba)
+
+
+def _collada_parts(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray, tuple]]:
+    import collada
+
+    c = collada.Collada(str(path), ignore=[collada.common.DaeUnsupportedError,
+                                           collada.common.DaeBrokenRefError])
     if c.scene is None:
         return []
     unit = float(getattr(c.assetInfo, "unitmeter", None) or 1.0)
