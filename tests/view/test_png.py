@@ -27,7 +27,7 @@ def test_design_png_shows_bodies(design_dir, tmp_path):
     def orange(img):
         r, g, b = img[..., 0], img[..., 1], img[..., 2]
         return int(np.sum((r > 0.5) & (g > 0.28) & (g < 0.85) & (b < 0.3) & (r - b > 0.3)))
-    assert orange(a) > 200 and orange(b) == 0
+    assert orange(a) > 2000 and orange(b) < 100   # (anti-aliased edges of red markers: a few)
     assert np.mean(np.any(np.abs(a - b) > 0.1, axis=-1)) > 0.002
 
 
@@ -37,21 +37,16 @@ def test_png_not_blank(tmp_path):
     assert img.std() > 0.05
 
 
-def test_failed_render_leaves_no_file(tmp_path, monkeypatch):
+def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
+    import os
+    from linearity.errors import UserError
     from linearity.models import load_robot
-    import linearity.view.png as vp
 
     sc = build_scene(load_robot("planar_3r"), meshes=False)
-    orig = vp.render_figure
 
-    def broken(*a, **k):
-        fig = orig(*a, **k)
-        def boom(*aa, **kk):
-            raise OSError(28, "No space left on device")
-        fig.savefig = boom
-        return fig
-    monkeypatch.setattr(vp, "render_figure", broken)
-    from linearity.errors import UserError
-    with pytest.raises(UserError):
-        vp.write_png(sc, tmp_path / "x.png")
+    def boom(src, dst):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(UserError, match="No space left"):
+        write_png(sc, tmp_path / "x.png")
     assert list(tmp_path.iterdir()) == []
