@@ -132,12 +132,19 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     parts = [f"<h1>{_e(title)}</h1><p class=\"muted\">specification {_e(rep.get('spec', ''))}; model "
              f"{_e(rep.get('model_source', ''))}"
              + (f"; locked joints {_e(', '.join(rep['locked']))}" if rep.get("locked") else "") + "</p>"]
-    parts.append('<div class="kpi">'
+    torque = rep.get("measure") == "torque"
+    tau_kpi = (f'<div>LE_τ before<b>{_num(rep.get("LE_tau_before"), "{:.6g}")}</b></div>'
+               f'<div>LE_τ after (minimised)<b>{_num(rep.get("LE_tau_after"), "{:.6g}")}</b></div>') if torque else ""
+    parts.append('<div class="kpi">' + tau_kpi +
                  f'<div>LE before<b>{_num(rep.get("LE_before"), "{:.6g}")}</b></div>'
                  f'<div>LE after<b>{_num(rep.get("LE_after"), "{:.6g}")}</b></div>'
                  f'<div>reduction<b>{_num(rep.get("reduction_pct"), "{:.4g}")} %</b></div>'
                  f'<div>IPOPT<b>{_e(ip.get("status", "?"))}</b></div>'
                  f'<div>optimum<b>{"global (certified)" if rep.get("global_optimum") else ("convex" if rep.get("convex") else "local, multistart")}</b></div></div>')
+    if torque and rep.get("rms_tau_before") is not None:
+        parts.append("<p>RMS torque missed per joint (N·m; N for prismatic joints): before "
+                     + _e(", ".join(f"{x:.4g}" for x in rep["rms_tau_before"])) + "; after "
+                     + _e(", ".join(f"{x:.4g}" for x in rep.get("rms_tau_after") or [])) + "</p>")
     # bodies
     bodies = rep.get("bodies") or []
     if bodies:
