@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import json
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from .errors import UserError
 
@@ -80,16 +81,16 @@ def load_design_folder(path: str | Path, repair_inertia: bool = False) -> Design
                                     + (f" ({name} is missing)" if name else "")
                                     + "; rerun linearity optimize with --out pointing here")
         urdf = cands[0]
-    lock: Sequence[str] = info.get("load_with_lock", rep.get("locked", [])) if isinstance(info, dict) else []
+    lock: Sequence[str] | None = info.get("load_with_lock", rep.get("locked", [])) if isinstance(info, dict) else []
     gravity = rep.get("gravity")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        after = load_robot(str(urdf), lock=list(lock), gravity=gravity, repair_inertia=repair_inertia)
+        after = load_robot(str(urdf), lock=list(lock or []), gravity=gravity, repair_inertia=repair_inertia)
         before = None
         src = rep.get("model_source") or rep.get("model")
         if src:
             try:
-                before = load_robot(src, lock=list(rep.get("locked", lock)), gravity=gravity)
+                before = load_robot(src, lock=list(rep.get("locked", lock) or []), gravity=gravity)
             except UserError:
                 before = None
     sp = folder / "springs.toml"

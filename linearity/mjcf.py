@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import UserError
 from ._pin import pin
+from .errors import UserError
 
 
 class MujocoMissingError(UserError):
@@ -40,7 +40,7 @@ class MujocoMissingError(UserError):
 def require_mujoco():
     """Import ``mujoco`` or raise a one-line :class:`MujocoMissingError` naming the extra."""
     try:
-        import mujoco
+        import mujoco  # type: ignore[import-untyped]
     except ImportError:
         raise MujocoMissingError("--mjcf needs the mujoco package: pip install -e \".[mujoco]\" "
                                  "(or pip install mujoco)") from None

@@ -127,14 +127,14 @@ def repair_link(p: np.ndarray, N: np.ndarray, thickness: float = DEFAULT_THICKNE
                        {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                         "ipopt.tol": 1e-14, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500})
     best = None
-    for start in (x0, np.concatenate([np.zeros(k), V.initial_factor(p + 0.0, thickness) * 1.5])):
+    for start in (x0, np.concatenate([np.zeros(k), V.initial_factor(p, thickness) * 1.5])):
         sol = solver(x0=start, lbx=lbx, ubx=np.full(k + 10, np.inf), lbg=0.0, ubg=0.0)
         zz = np.asarray(sol["x"]).reshape(-1)[:k]
         cand = p + N @ zz
         # the answer must pass on its own: margin LMI (to rounding) and the consistency checks
-        if V.min_eig_margin(cand, thickness) >= -1e-12 * s[0] and not P.consistency_problems(cand):
-            if best is None or np.sum(((cand - p) / s) ** 2) < np.sum(((best - p) / s) ** 2):
-                best = cand
+        ok = V.min_eig_margin(cand, thickness) >= -1e-12 * s[0] and not P.consistency_problems(cand)
+        if ok and (best is None or np.sum(((cand - p) / s) ** 2) < np.sum(((best - p) / s) ** 2)):
+            best = cand
     return best
 
 

@@ -37,7 +37,7 @@ def _run(browser: str, args: list[str], url: str, timeout: float = 90) -> subpro
            "--disable-dev-shm-usage", "--enable-logging=stderr", "--v=0", "--virtual-time-budget=4000",
            *args, url]
     try:
-        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
         pytest.skip(f"{browser} did not finish within {timeout:g} s")
 

@@ -14,13 +14,13 @@ import pytest
 from linearity import params as P
 from linearity._pin import pin
 from linearity.errors import UserError
-from linearity.models import load_robot
 from linearity.mjcf import mjcf_text, require_mujoco
+from linearity.models import load_robot
 from linearity.springs import Spring, spring_force
 
 mujoco = pytest.importorskip("mujoco", reason="mujoco not installed (pip install -e '.[mujoco]')")
 
-from linearity.mjcf import joint_order, load_mjcf, mujoco_dynamics  # noqa: E402
+from linearity.mjcf import joint_order, load_mjcf, mujoco_dynamics
 
 TOL = 1e-10
 

@@ -17,16 +17,16 @@ def add_target_args(p: argparse.ArgumentParser) -> None:
     for a in p._actions:
         if a.dest == "model":
             a.metavar = "MODEL|DESIGN_DIR"
-            a.help += ("; or a folder written by linearity optimize --out (its report.json, "
+            a.help = (a.help or "") + ("; or a folder written by linearity optimize --out (its report.json, "
                        "optimised URDF and springs.toml)")
 
 
 def load_target(args: argparse.Namespace, repair_inertia: bool = False) -> tuple[Robot, DesignFolder | None]:
     """``(robot, design folder or None)``; ``repair_inertia`` replaces inconsistent links
     (:mod:`linearity.repair`), with ``robot.repairs`` saying what changed."""
-    from ._common import robot_from_args
     from ..params import PhysicalConsistencyWarning
     from ..springs import check_springs, load_springs
+    from ._common import robot_from_args
 
     if is_design_folder(args.model):
         folder = load_design_folder(args.model, repair_inertia=repair_inertia)

@@ -2,6 +2,6 @@
 (:mod:`.meshes`), a headless PNG (:mod:`.png`) and a self-contained HTML page (:mod:`.html`)."""
 from __future__ import annotations
 
-from .scene import Scene, build_scene  # noqa: F401
-from .png import render_figure, write_png  # noqa: F401
 from .html import page_html, viewer_block, viewer_library, write_html  # noqa: F401
+from .png import render_figure, write_png  # noqa: F401
+from .scene import Scene, build_scene  # noqa: F401

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .html import CSS as VIEW_CSS, viewer_block, viewer_library
+from .html import CSS as VIEW_CSS
+from .html import viewer_block, viewer_library
 
 CSS = """
 body{font:14px/1.45 system-ui,sans-serif;margin:20px auto;max-width:1150px;color:#1d1f24;padding:0 12px}
@@ -188,18 +189,14 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     # 3D view
     view_script = ""
     if robot_after is not None:
-        try:
-            scene = build_scene(robot_after, q=q, report=rep, spec=spec, robot_before=robot_before)
-        except Exception as e:  # the report must not fail because of the picture; say why
-            parts.append(f"<h2>3D view</h2><p class=\"warn\">no 3D view: {_e(e)}</p>")
-        else:
-            markup, view_script = viewer_block(scene, "view3d", 720, 520)
-            parts.append("<h2>3D view</h2>" + markup)
+        scene = build_scene(robot_after, q=q, report=rep, spec=spec, robot_before=robot_before)
+        markup, view_script = viewer_block(scene, "view3d", 720, 520)
+        parts.append("<h2>3D view</h2>" + markup)
     # solver and optimality notes
     sp = ip.get("spread") or {}
-    notes = [f"IPOPT: {_e(ip.get('status'))}, {_e(ip.get('iterations'))} iterations, "
-             f"{_num(ip.get('time_s'), '{:.3g}')} s, {_e(ip.get('n_variables'))} variables, "
-             f"{_e(ip.get('n_constraints'))} constraints, max violation {_num(ip.get('max_violation'), '{:.2g}')}",
+    notes = [(f"IPOPT: {_e(ip.get('status'))}, {_e(ip.get('iterations'))} iterations, "
+              f"{_num(ip.get('time_s'), '{:.3g}')} s, {_e(ip.get('n_variables'))} variables, "
+              f"{_e(ip.get('n_constraints'))} constraints, max violation {_num(ip.get('max_violation'), '{:.2g}')}"),
              f"optimality: {_e(rep.get('optimality_note', ''))}"]
     if len(ip.get("starts") or []) > 1 and sp:
         notes.append(f"multistart: {sp.get('converged')}/{sp.get('starts')} converged; LE best "

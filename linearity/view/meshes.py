@@ -15,6 +15,10 @@ from pathlib import Path
 import numpy as np
 
 
+class MeshUnavailable(Exception):
+    """A URDF visual mesh cannot be found or read (the view then draws capsules, with a note)."""
+
+
 @dataclass
 class Mesh:
     frame: int                # joint frame B_j (0 = base/world)
@@ -65,14 +69,14 @@ def _axis_from_z(V: np.ndarray, axis: str) -> np.ndarray:
 
 def sphere(radius: float, n: int = 8) -> tuple[np.ndarray, np.ndarray]:
     """UV sphere with ``n`` latitude bands and ``2n`` longitudes."""
-    V = [[0, 0, radius]]
+    pts = [[0.0, 0.0, radius]]
     for i in range(1, n):
         th = math.pi * i / n
         for k in range(2 * n):
             ph = math.pi * k / n
-            V.append([radius * math.sin(th) * math.cos(ph), radius * math.sin(th) * math.sin(ph), radius * math.cos(th)])
-    V.append([0, 0, -radius])
-    V = np.array(V)
+            pts.append([radius * math.sin(th) * math.cos(ph), radius * math.sin(th) * math.sin(ph), radius * math.cos(th)])
+    pts.append([0.0, 0.0, -radius])
+    V = np.array(pts)
     F = []
     m = 2 * n
     for k in range(m):
@@ -171,7 +175,7 @@ def _color(geom, default) -> tuple:
         else:
             return default
         return tuple(float(v) / 255.0 for v in c[:4])
-    except Exception:  # trimesh materials vary; the picture stays usable without colours
+    except (AttributeError, TypeError, ValueError, IndexError):  # trimesh materials vary
         return default
 
 
@@ -186,7 +190,7 @@ def _load_collada(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray
 
 
 def _collada_parts(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray, tuple]]:
-    import collada
+    import collada  # type: ignore[import-untyped]
 
     c = collada.Collada(str(path), ignore=[collada.common.DaeUnsupportedError,
                                            collada.common.DaeBrokenRefError])
@@ -216,7 +220,7 @@ def _load_mesh_file(path: Path, scale, default_rgba) -> list[tuple[np.ndarray, n
     if path.suffix.lower() == ".dae":
         try:
             out = _load_collada(path, default_rgba)
-        except Exception:  # pycollada missing or a file it cannot read: trimesh below
+        except Exception:  # noqa: BLE001 - pycollada missing or a file it cannot parse: trimesh below
             out = []
     elif path.suffix.lower() == ".stl":
         out = [(V, F, default_rgba) for V, F in _read_stl(path)]
@@ -239,10 +243,10 @@ def _load_trimesh(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray
             g = obj.geometry[gname]
             if not hasattr(g, "faces") or len(g.faces) == 0:
                 continue
-            out.append((_transform(np.asarray(g.vertices, float), np.asarray(T, float)),
+            out.append((_transform(np.asarray(g.vertices, float), np.asarray(T, float)),  # type: ignore[attr-defined]
                         np.asarray(g.faces), _color(g, default_rgba)))
     elif hasattr(obj, "faces") and len(obj.faces):
-        out.append((np.asarray(obj.vertices, float), np.asarray(obj.faces), _color(obj, default_rgba)))
+        out.append((np.asarray(obj.vertices, float), np.asarray(obj.faces), _color(obj, default_rgba)))  # type: ignore[attr-defined]
     return out
 
 
@@ -277,17 +281,17 @@ def _read_stl(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:
             V = rec["v"].reshape(-1, 3).astype(float)
             return [(V, np.arange(len(V)).reshape(-1, 3))]
     txt = raw.decode("ascii", errors="ignore").split()
-    V = [[float(txt[k + 1]), float(txt[k + 2]), float(txt[k + 3])] for k, t in enumerate(txt) if t == "vertex"]
-    if not V:
+    pts = [[float(txt[k + 1]), float(txt[k + 2]), float(txt[k + 3])] for k, t in enumerate(txt) if t == "vertex"]
+    if not pts:
         return []
-    V = np.array(V)
-    return [(V, np.arange(len(V)).reshape(-1, 3))]
+    Va = np.array(pts)
+    return [(Va, np.arange(len(Va)).reshape(-1, 3))]
 
 
 def urdf_visual_meshes(robot, default_rgba=(0.75, 0.77, 0.8, 1.0)) -> list[Mesh]:
     """The URDF's visual geometry (meshes, boxes, cylinders, spheres) in the joint frames of
     ``robot`` (Pinocchio's BODY frames give each URDF link's joint and placement).  Empty when
-    the URDF has no visuals or a mesh file cannot be found (then the view uses capsules).
+    the URDF has no visuals; :class:`MeshUnavailable` when a mesh file cannot be found or read.
 
     The URDF is read with ElementTree (importing a URDF library costs more than the whole
     picture); COLLADA through pycollada, STL directly, other formats through trimesh."""
@@ -331,11 +335,11 @@ def urdf_visual_meshes(robot, default_rgba=(0.75, 0.77, 0.8, 1.0)) -> list[Mesh]
             if mesh is not None:
                 path = _resolve_mesh(mesh.get("filename", ""), src)
                 if path is None:
-                    return []
+                    raise MeshUnavailable(f"mesh {mesh.get('filename', '')} of link {link.get('name')} not found")
                 try:
                     parts = _load_mesh_file(path, _floats(mesh.get("scale"), 3, (1, 1, 1)), color)
-                except Exception:  # an unreadable mesh: fall back to capsules for the robot
-                    return []
+                except Exception as e:  # noqa: BLE001 - mesh readers raise many types; reported
+                    raise MeshUnavailable(f"cannot read mesh {path.name}: {type(e).__name__}: {e}") from None
             elif bx is not None:
                 parts = [(*box(_floats(bx.get("size"), 3, (0, 0, 0))), color)]
             elif cyl is not None:
@@ -344,7 +348,7 @@ def urdf_visual_meshes(robot, default_rgba=(0.75, 0.77, 0.8, 1.0)) -> list[Mesh]
                 parts = [(*sphere(float(sph.get("radius", 0))), color)]
             for V, F, c in parts:
                 out.append(Mesh(int(f.parentJoint), _transform(V, T), np.asarray(F, dtype=np.int64),
-                                tuple(c), link.get("name"), "link"))
+                                tuple(c), link.get("name") or "", "link"))
     return out
 
 

@@ -96,7 +96,7 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
     if polys:
         polys_a, cols_a, depth_a = np.concatenate(polys), np.concatenate(cols), np.concatenate(depth)
         order = np.argsort(-depth_a)
-        pc = PolyCollection(polys_a[order], facecolors=cols_a[order], edgecolors=cols_a[order], linewidths=0.3,
+        pc = PolyCollection(list(polys_a[order]), facecolors=cols_a[order], edgecolors=cols_a[order], linewidths=0.3,
                             antialiaseds=True)
         ax.add_collection(pc)
         xy.append(polys_a.reshape(-1, 2))
@@ -134,8 +134,10 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
         e = np.zeros(3)
         e[k] = 1.0
         v = np.array([e @ cam.r, e @ cam.u])
-        ax.annotate("", xy=tri_o + L * v, xytext=tri_o, arrowprops={"arrowstyle": "->", "color": col, "lw": 1.2})
-        ax.text(*(tri_o + 1.25 * L * v), name, color=col, fontsize=8, ha="center", va="center")
+        tip = tri_o + L * v
+        ax.annotate("", xy=(float(tip[0]), float(tip[1])), xytext=(float(tri_o[0]), float(tri_o[1])), arrowprops={"arrowstyle": "->", "color": col, "lw": 1.2})
+        lab = tri_o + 1.25 * L * v
+        ax.text(float(lab[0]), float(lab[1]), name, color=col, fontsize=8, ha="center", va="center")
     ax.legend(handles=handles, loc="upper left", fontsize=7, frameon=False)
     fig.suptitle(title or f"{scene.name} at q = ({', '.join(f'{v:.3g}' for v in q)})"
                  + (f"; links: {scene.mesh_source}" if scene.mesh_source else ""), fontsize=9)

@@ -14,7 +14,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .meshes import Mesh, box, cylinder, limit_faces, segment_cylinder, sphere, urdf_visual_meshes
+from .meshes import (
+    Mesh,
+    MeshUnavailable,
+    box,
+    cylinder,
+    limit_faces,
+    segment_cylinder,
+    sphere,
+    urdf_visual_meshes,
+)
 
 #: Steel, for the radius of point masses drawn as spheres (kg/m³).
 POINT_DENSITY = 7850.0
@@ -84,7 +93,7 @@ class Scene:
             T.append(T[self.parents[j]] @ self.placements[j] @ M)
         return T
 
-    def without(self, *groups: str) -> "Scene":
+    def without(self, *groups: str) -> Scene:
         """A copy without the items of the given groups (``body``, ``rail``, ``spring`` …)."""
         import copy
         s = copy.copy(self)
@@ -120,7 +129,7 @@ def capsule_meshes(robot, radius: float) -> list[Mesh]:
     for j in range(1, model.njoints):
         children.setdefault(int(model.parents[j]), []).append(j)
     coms = _coms(robot)
-    for f in range(0, model.njoints):
+    for f in range(model.njoints):
         ends = [np.asarray(model.jointPlacements[c].translation) for c in children.get(f, [])]
         if f > 0 and not children.get(f):
             c = coms[f - 1]
@@ -235,7 +244,12 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
                q=q)
     L = _scale(robot)
     radius = 0.04 * L
-    link_meshes = urdf_visual_meshes(robot) if meshes else []
+    link_meshes: list[Mesh] = []
+    if meshes:
+        try:
+            link_meshes = urdf_visual_meshes(robot)
+        except MeshUnavailable as e:
+            sc.notes.append(f"URDF visual meshes not used ({e}); links drawn as capsules")
     if link_meshes:
         sc.mesh_source = "URDF visuals"
         sc.meshes += limit_faces(link_meshes, face_budget)

@@ -9,7 +9,12 @@ import numpy as np
 import pytest
 
 from linearity.design_folder import load_design_folder
-from linearity.view.design_report import contribution_entries, contributions_svg, report_html, write_html_report
+from linearity.view.design_report import (
+    contribution_entries,
+    contributions_svg,
+    report_html,
+    write_html_report,
+)
 
 
 def test_report_sections_and_values(design_dir):
@@ -42,8 +47,9 @@ def test_contribution_bars_match_report(design_dir):
 
 
 def test_torque_measure_report_shows_le_tau(tmp_path, capsys):
-    from linearity.cli import main
     from support import DESIGNS
+
+    from linearity.cli import main
 
     text = (DESIGNS / "planar_3r_free.toml").read_text().replace(
         'name = "free_links"', 'name = "free_links_torque"\n\n[index]\nmeasure = "torque"\nvmax = 1.5\n'
@@ -59,6 +65,7 @@ def test_torque_measure_report_shows_le_tau(tmp_path, capsys):
 
 def test_write_is_atomic(design_dir, tmp_path, monkeypatch):
     import os
+
     from linearity.errors import UserError
 
     f = load_design_folder(design_dir)

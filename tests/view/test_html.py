@@ -8,8 +8,8 @@ import re
 
 import numpy as np
 import pytest
-
 from browser import dump_dom, require_browser, screenshot
+
 from linearity.models import load_robot
 from linearity.view import build_scene, write_html
 

@@ -39,6 +39,7 @@ def test_png_not_blank(tmp_path):
 
 def test_failed_write_leaves_no_file(tmp_path, monkeypatch):
     import os
+
     from linearity.errors import UserError
     from linearity.models import load_robot
 

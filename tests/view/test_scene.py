@@ -2,7 +2,6 @@
 capsules, bodies and mirror twins at the report's positions, springs between their points."""
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
@@ -35,7 +34,7 @@ def test_panda_uses_visual_meshes_within_budget():
     assert sc.mesh_source == "URDF visuals"
     faces = sum(len(m.F) for m in sc.meshes if m.group == "link")
     assert 1000 < faces <= 5600
-    assert {m.frame for m in sc.meshes} >= set(range(0, 8))   # base and every link
+    assert {m.frame for m in sc.meshes} >= set(range(8))   # base and every link
 
 
 def test_capsules_without_visuals():
@@ -63,3 +62,16 @@ def test_decimate_bounds_faces_and_keeps_shape():
     assert Fd.max() < len(Vd)
     r = np.linalg.norm(Vd, axis=1)
     assert r.max() <= 1.0 + 1e-12 and r.min() > 0.85   # cluster means stay near the sphere
+
+
+def test_missing_mesh_falls_back_to_capsules_with_a_note(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text("""<robot name="arm"><link name="base"/>
+<link name="l1"><inertial><mass value="1"/><origin xyz="0.2 0 0"/>
+<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+<visual><geometry><mesh filename="meshes/nowhere.stl"/></geometry></visual></link>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>""")
+    sc = build_scene(load_robot(str(urdf)))
+    assert sc.mesh_source == "capsules"
+    assert any("nowhere.stl" in n and "capsules" in n for n in sc.notes)
