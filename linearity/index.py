@@ -10,9 +10,10 @@ Options: ``h_target="diagonal"`` (off-diagonal H entries target 0), ``c_target="
 (C entries target their means), ``g_target="zero"`` (G entries target 0).
 
 Every entry is ``Y(q)·π + y₀(q)`` (``y₀``: springs), so ``LE(π) = πᵀQπ + 2bᵀπ + c`` with Q
-positive semidefinite.  Q, b, c are integrated in closed form (:mod:`linearity.integrate`)
-from the exact coefficient tensors (:mod:`linearity.dynamics.coefficients`): no quadrature,
-no Monte Carlo.  Q is built once per robot, region, weights, options and gravity.
+positive semidefinite.  Q, b, c are integrated in closed form from the factored (matrix-
+product) form of H, C, G (:mod:`linearity.dynamics.factored`) by joint-by-joint sweeps
+(:mod:`linearity.gram`): no quadrature, no Monte Carlo, cost polynomial in N
+(``docs/scale.md``).  Q is built once per robot, region, weights, options and gravity.
 """
 from __future__ import annotations
 
@@ -24,11 +25,9 @@ from typing import Sequence
 
 import numpy as np
 
-from . import basis as Bas
-from .dynamics import CONST, Dynamics, build_dynamics, pairs
-from .dynamics.coefficients import Block
+from .dynamics import Dynamics, build_dynamics, pairs
 from .errors import RegionError, UserError
-from .integrate import box_volume, orthonormal_transform
+from .integrate import box_volume
 
 H_TARGETS = ("constant", "diagonal")
 C_TARGETS = ("zero", "constant")
@@ -137,7 +136,8 @@ class LinearityIndex:
 
     def __init__(self, robot, region=None, weights=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: Sequence[float] | None = None,
-                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None):
+                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
+                 max_memory: float | None = None):
         for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
@@ -154,74 +154,60 @@ class LinearityIndex:
         self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
+        #: refuse builds estimated above this many bytes (default: half the machine's memory)
+        self.max_memory = max_memory
         self._build()
 
     # ------------------------------------------------------------------ construction
     def _build(self) -> None:
+        from .gram import GramBuilder, add_item, symmetrise
+        from .guard import check_index_build
         n = self.n
-        coeffs = self.dynamics.coefficients
-        kinds = coeffs.kinds
-        self._R = [orthonormal_transform(k, float(lo), float(hi)) for k, (lo, hi) in zip(kinds, self.region)]
+        check_index_build(self.robot, self.dynamics, self.max_memory)
+        fa = self.dynamics.coefficients
+        gb = GramBuilder(fa, self.region)
+        self._gram = gb
         P = 10 * n
         self.P = P
         wt = self.weights
-        # per-entry exact Gram matrices (P+1 × P+1 over π̃ = [π, 1])
-        self._entries: list[tuple[str, tuple[int, ...], float, np.ndarray]] = []
-        Qt = np.zeros((P + 1, P + 1))
+        #: per entry: (kind, index, weight, centred, items of ⟨f f⟩ for :meth:`contributions`)
+        self._entries: list[tuple[str, tuple[int, ...], float, bool, dict]] = []
         #: mean of every entry over the region as a linear form over π̃ = [π, 1]
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
-        todo = list(coeffs.entries(self.gravity))
-        for count, (kind, idx, entry) in enumerate(todo):
+        acc: dict = {}
+        mean_rows: list[np.ndarray] = []
+        h_cache: dict = {}
+        todo = list(fa.entries(self.gravity))
+        for count, (kind, idx, terms) in enumerate(todo):
             if self._progress and count % 16 == 0:
                 self._progress(count, len(todo))
             if kind == "H":
                 w = wt.H[idx]
                 centred = self.h_target == "constant" or idx[0] == idx[1]
-            elif kind == "C":
-                w = wt.C[idx]
-                centred = self.c_target == "constant"
+                hk = (min(idx), max(idx))
+                if hk not in h_cache:
+                    h_cache[hk] = (gb.entry_items(terms), gb.mean(terms))
+                items, mean = h_cache[hk]
             else:
-                w = wt.G[idx]
-                centred = self.g_target == "constant"
-            qe, mean = self._entry_gram(entry, centred)
-            self._entries.append((kind, idx, float(w), qe))
+                w = wt.C[idx] if kind == "C" else wt.G[idx]
+                centred = (self.c_target if kind == "C" else self.g_target) == "constant"
+                items, mean = gb.entry_items(terms), gb.mean(terms)
+            self._entries.append((kind, idx, float(w), centred, items))
             self.means[(kind, idx)] = mean
             if w != 0.0:
-                Qt += w * qe
-        Qt = 0.5 * (Qt + Qt.T)
+                for tgt, M in items.items():
+                    add_item(acc, tgt, w * M)
+                if centred:
+                    mean_rows.append(math.sqrt(w) * mean)
+        Qt = gb.expand(acc)
+        if mean_rows:
+            Mm = np.array(mean_rows)
+            Qt -= Mm.T @ Mm
+        Qt = _clean_psd(symmetrise(Qt))
         self._Qt = Qt
         self.Q = Qt[:P, :P].copy()
         self.b = Qt[:P, P].copy()
         self.c = float(Qt[P, P])
-
-    def _transform(self, blk: Block) -> np.ndarray:
-        t = blk.coef
-        for a, d in enumerate(blk.dims):
-            t = Bas.apply_along(t, 1 + a, self._R[d])
-        return t
-
-    def _entry_gram(self, entry: dict[int, Block], centred: bool) -> tuple[np.ndarray, np.ndarray]:
-        """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a (P+1)² matrix over π̃, and
-        ``⟨f⟩`` as a (P+1) vector."""
-        P = self.P
-        out = np.zeros((P + 1, P + 1))
-        mean = np.zeros(P + 1)
-        items = [(k, b.dims, self._transform(b)) for k, b in entry.items()]
-        for a, (ka, da, ta) in enumerate(items):
-            ca_ = slice(P, P + 1) if ka == CONST else slice(10 * ka, 10 * ka + 10)
-            mean[ca_] += ta[(slice(None),) + (0,) * len(da)]
-            for kb, db, tb in items[a:]:
-                cb_ = slice(P, P + 1) if kb == CONST else slice(10 * kb, 10 * kb + 10)
-                common = tuple(d for d in da if d in db)
-                A = _restrict(ta, da, common).reshape(ta.shape[0], -1)
-                Bm = _restrict(tb, db, common).reshape(tb.shape[0], -1)
-                m = A @ Bm.T
-                if centred:
-                    m -= np.outer(A[:, 0], Bm[:, 0])
-                out[ca_, cb_] += m
-                if ka != kb:
-                    out[cb_, ca_] += m.T
-        return out, mean
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
@@ -240,6 +226,14 @@ class LinearityIndex:
         """∂LE/∂π = 2(Qπ + b)."""
         p = self._pit(pi)
         return 2.0 * (self._Qt[:self.P] @ p)
+
+    def value_and_gradient(self, pi) -> tuple[float, np.ndarray]:
+        """``(LE, ∂LE/∂π)`` in one numpy call (no checks beyond the length; ~µs)."""
+        p = np.empty(self.P + 1)
+        p[:self.P] = pi
+        p[self.P] = 1.0
+        v = self._Qt @ p
+        return max(float(p @ v), 0.0), 2.0 * v[:self.P]
 
     def expression(self, pi):
         """LE as a CasADi expression of ``pi`` (SX/MX, 10N) — or of any design variables
@@ -262,9 +256,15 @@ class LinearityIndex:
         they add up to :meth:`value`."""
         p = self._pit(pi)
         n = self.n
+        kern = self._gram.kernels(p)
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
-        for kind, idx, w, qe in self._entries:
-            out[kind][idx] = w * max(float(p @ qe @ p), 0.0)
+        for kind, idx, w, centred, items in self._entries:
+            if w == 0.0:
+                continue
+            v = kern.value(items)
+            if centred:
+                v -= float(self.means[(kind, idx)] @ p) ** 2
+            out[kind][idx] = w * max(v, 0.0)
         return out
 
     def summary(self, pi=None) -> dict:
@@ -284,35 +284,41 @@ class LinearityIndex:
         }
 
 
+def _clean_psd(Q: np.ndarray) -> np.ndarray:
+    """Rows whose diagonal is at rounding level (≤ 1e-15 of the largest diagonal) are zero in
+    a positive semidefinite matrix (|Q_ij| ≤ √(Q_ii Q_jj)); set them to exact zeros so that
+    rounding noise off the diagonal does not make Q indefinite."""
+    d = np.diag(Q)
+    zero = np.abs(d) <= 1e-15 * max(float(np.abs(d).max(initial=0.0)), 1e-300)
+    if zero.any():
+        Q = Q.copy()
+        Q[zero, :] = 0.0
+        Q[:, zero] = 0.0
+    return Q
+
+
 def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
                  ) -> tuple[np.ndarray, np.ndarray]:
     """Exact means ``(H̄, Ḡ)`` of H(q) and G(q) (springs included) over the box ``region``
     (default: the joint limits): the constant targets of the index and the best
     constant-coefficient model ``τ ≈ H̄ q̈ + Ḡ``, exact when LE = 0.
 
-    Each block's mean is its coefficient tensor contracted with the closed-form means of the
-    basis functions (:func:`linearity.integrate.mean_vector`)."""
-    from .dynamics.coefficients import contract
-    from .integrate import mean_vector
+    Each term's mean is its product of per-joint factor means (:mod:`linearity.gram`)."""
+    from .gram import GramBuilder
     reg = check_region(robot, region)
     dyn = dynamics if dynamics is not None else build_dynamics(robot)
-    co = dyn.coefficients
+    fa = dyn.coefficients
     p = robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
+    pit = np.append(p, 1.0)
     g = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
-    mus = [mean_vector(k, float(lo), float(hi)) for k, (lo, hi) in zip(co.kinds, reg)]
+    gb = GramBuilder(fa, reg)
     n = robot.n
     H = np.zeros((n, n))
-    for (i, j), entry in co.H.items():
-        H[i, j] = H[j, i] = co._value(entry, mus, p)
-    G = np.array([co._value(co.g_entry(i, g), mus, p) for i in range(n)])
+    for i in range(n):
+        for j in range(i, n):
+            H[i, j] = H[j, i] = float(gb.mean(fa.h_entry(i, j)) @ pit)
+    G = np.array([float(gb.mean(fa.g_entry(i, g)) @ pit) for i in range(n)])
     return H, G
-
-
-def _restrict(t: np.ndarray, dims: tuple[int, ...], keep: tuple[int, ...]) -> np.ndarray:
-    idx: list = [slice(None)]
-    for d in dims:
-        idx.append(slice(None) if d in keep else 0)
-    return t[tuple(idx)]
 
 
 # ---------------------------------------------------------------------- independent check

@@ -42,6 +42,9 @@ DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
     "panda": ("panda_finger_joint1", "panda_finger_joint2"),
     "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
     "z1": ("jointGripper",),
+    # mimic grippers: locking the driving joint locks its mimic followers too
+    "baxter": ("l_gripper_l_finger_joint", "r_gripper_l_finger_joint"),
+    "talos_arm": ("gripper_left_joint",),
 }
 
 DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
@@ -248,6 +251,7 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
     for jn in lock:
         if jn not in all_joints:
             raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
+    lock = mimic_closure(root, lock)
     for j in root.findall("joint"):
         name = j.get("name", "?")
         if name in lock:
@@ -284,6 +288,24 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
                              f"'{j.get('name')}': closed kinematic loops are not supported")
         children[c] = j.get("name")
     return ET.tostring(root, encoding="unicode"), continuous
+
+
+def mimic_closure(root, lock: Sequence[str]) -> list[str]:
+    """``lock`` plus every joint that mimics a locked joint (transitively): a mimic follower
+    of a joint held at 0 is held too."""
+    out = list(lock)
+    locked = set(out)
+    changed = True
+    while changed:
+        changed = False
+        for j in root.findall("joint"):
+            m = j.find("mimic")
+            name = j.get("name", "?")
+            if m is not None and m.get("joint") in locked and name not in locked:
+                locked.add(name)
+                out.append(name)
+                changed = True
+    return out
 
 
 def _joint_kind(jm) -> str | None:
@@ -353,6 +375,10 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         raise ModelError(f"cannot read URDF {path}: {e}") from None
     lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
     text, continuous = _prepare_urdf(raw, str(path), lock)
+    try:
+        lock = mimic_closure(ET.fromstring(raw), lock)
+    except ET.ParseError:  # pragma: no cover - _prepare_urdf has already refused it
+        pass
     try:
         model = pin.buildModelFromXML(text)
     except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text

@@ -100,3 +100,34 @@ def le_eq_2_41(a12, a23, m, x, y):
             + 100*a12*m1*x1*(m2 + m3) + a23**2*(100*m3**2 + 22*m3**2*x3**2 + 22*m3**2*y3**2)
             + 200*a23*m2*m3*x2 + 50*m1**2*(x1**2 + y1**2) + 100*m2**2*(x2**2 + y2**2)
             + 150*m3**2*(x3**2 + y3**2))
+
+
+def random_tree(seed: int, parents: list[int], prismatic_prob: float = 0.3):
+    """A random fixed-base tree: joint k (0-based) hangs from joint ``parents[k]`` (−1 = the
+    base); random axes, origins and consistent inertias as in :func:`random_chain`."""
+    rng = np.random.default_rng(seed)
+    parts = ['<robot name="tree">', '<link name="base"/>']
+    for k, p in enumerate(parents):
+        m, com, I = random_inertia(rng)
+        parts.append(
+            f'<link name="l{k + 1}"><inertial><origin xyz="{com[0]} {com[1]} {com[2]}" rpy="0 0 0"/>'
+            f'<mass value="{m}"/><inertia ixx="{I[0,0]}" ixy="{I[0,1]}" ixz="{I[0,2]}" iyy="{I[1,1]}" '
+            f'iyz="{I[1,2]}" izz="{I[2,2]}"/></inertial></link>')
+        prism = rng.uniform() < prismatic_prob
+        xyz = rng.uniform(-0.4, 0.4, 3)
+        rpy = _rpy(rng)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        parent = "base" if p < 0 else f"l{p + 1}"
+        jt = "prismatic" if prism else "revolute"
+        lo, hi = (-0.3, 0.5) if prism else (-2.5, 2.0)
+        parts.append(
+            f'<joint name="j{k + 1}" type="{jt}"><parent link="{parent}"/><child link="l{k + 1}"/>'
+            f'<origin xyz="{xyz[0]} {xyz[1]} {xyz[2]}" rpy="{rpy[0]} {rpy[1]} {rpy[2]}"/>'
+            f'<axis xyz="{axis[0]} {axis[1]} {axis[2]}"/>'
+            f'<limit lower="{lo}" upper="{hi}" effort="10" velocity="1"/></joint>')
+    parts.append("</robot>")
+    text = "\n".join(parts)
+    xml, cont = _prepare_urdf(text, "random tree")
+    model = pin.buildModelFromXML(xml)
+    return from_pinocchio(model, name=f"tree{seed}", urdf_text=text, continuous=cont)

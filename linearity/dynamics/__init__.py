@@ -3,8 +3,12 @@
 ``build_dynamics(robot, engine)`` returns a :class:`Dynamics` with CasADi functions
 ``H_fun(q, π)`` (N×N), ``C_fun(q, π)`` (N × N(N+1)/2, columns in :func:`pairs` order),
 ``G_fun(q, π, g)`` (N), all in SI units (q in rad or m, π in the report's order and
-convention, g the gravity vector in the base frame in m/s²), and the exact coefficient
-tensors (:attr:`Dynamics.coefficients`) from which the Linearity Index is integrated.
+convention, g the gravity vector in the base frame in m/s²), and the exact factored form
+(:attr:`Dynamics.coefficients`, :mod:`linearity.dynamics.factored`) from which the Linearity
+Index is integrated.  Numbers at given points (:meth:`Dynamics.H`, ``C``, ``G``, ``tau``)
+come from Pinocchio's numeric CRBA, RNEA and generalized gravity (springs added) for the
+``casadi`` and ``regressor`` engines, and from the LD engine's own functions for ``ld``:
+no symbolic build and no coefficient tensors, so they cost milliseconds at any N.
 
 Engines:
 
@@ -20,7 +24,8 @@ import numpy as np
 
 from .._pin import HAVE_CPIN
 from ..errors import UserError
-from .coefficients import CONST, Block, DynamicsCoefficients, build_coefficients, pairs
+from .coefficients import Block, build_coefficients
+from .factored import CONST, Factored, factored_from_blocks, factored_from_robot, pairs
 from .layout import qd_products
 
 ENGINES = ("casadi", "regressor", "ld")
@@ -82,18 +87,22 @@ class Dynamics:
         return self._functions[2]
 
     @cached_property
-    def coefficients(self) -> DynamicsCoefficients:
-        """Exact raw-basis coefficients (see :attr:`coefficients_from`)."""
-        from .samplers import CasadiSampler, PinocchioSampler
+    def coefficients(self) -> Factored:
+        """Exact factored H, C, G (see :attr:`coefficients_from`): from Pinocchio's numeric
+        kinematics (O(N²) numbers), or, for ``self``, by sampling this engine's own CasADi
+        functions on the exact grid (exponential in N; small robots, guarded)."""
         if self.coefficients_from == "pinocchio":
-            sampler = PinocchioSampler(self.robot)
-        else:
-            spring_fun = None
-            if self.robot.springs:
-                from ..springs import spring_force
-                spring_fun = lambda q: spring_force(self.robot, self.robot.springs, q)  # noqa: E731
-            sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
-        return build_coefficients(self.robot, sampler, progress=self._progress)
+            return factored_from_robot(self.robot)
+        from ..guard import check_dense_sampling
+        from .samplers import CasadiSampler
+        check_dense_sampling(self.robot, getattr(self, "max_memory", None))
+        spring_fun = None
+        if self.robot.springs:
+            from ..springs import spring_force
+            spring_fun = lambda q: spring_force(self.robot, self.robot.springs, q)  # noqa: E731
+        sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
+        co = build_coefficients(self.robot, sampler, progress=self._progress)
+        return factored_from_blocks(self.robot, co.H, co.G)
 
     # ------------------------------------------------------------------ numbers
     def _pi(self, pi) -> np.ndarray:
@@ -107,17 +116,78 @@ class Dynamics:
     def _g(self, g) -> np.ndarray:
         return self.robot.gravity if g is None else np.asarray(g, dtype=float).reshape(3)
 
+    def _numeric(self) -> bool:
+        return self.engine != "ld"
+
+    def _regressor(self, q, qd, qdd, g=None) -> np.ndarray:
+        """Pinocchio's joint-torque regressor (N × 10N, report parameter order), linear in π
+        for every π (physical or not)."""
+        from .._pin import pin
+        m = self.robot.model if g is None else self.robot.with_gravity(self._g(g)).model
+        d = m.createData()
+        Y = np.asarray(pin.computeJointTorqueRegressor(m, d, q, qd, qdd))
+        # columns are Pinocchio's dynamic parameters; map to the report's order
+        return Y @ self._perm
+
+    @cached_property
+    def _perm(self) -> np.ndarray:
+        from ..params import pinocchio_from_report
+        return np.column_stack([pinocchio_from_report(e) for e in np.eye(10 * self.n)])
+
     def H(self, q, pi=None) -> np.ndarray:
         """Generalized inertia matrix (N×N, kg·m² / kg)."""
-        return np.array(self.H_fun(self.robot.check_q(q), self._pi(pi)))
+        q = self.robot.check_q(q)
+        if not self._numeric():
+            return np.array(self.H_fun(q, self._pi(pi)))
+        from .._pin import pin
+        if pi is None:
+            m = self.robot.model
+            h = np.asarray(pin.crba(m, m.createData(), q))
+            return np.triu(h) + np.triu(h, 1).T
+        p = self._pi(pi)
+        n, zero, eye = self.n, np.zeros(self.n), np.eye(self.n)
+        g0 = self._regressor(q, zero, zero, np.zeros(3)) @ p
+        return np.column_stack([self._regressor(q, zero, eye[k], np.zeros(3)) @ p - g0 for k in range(n)])
 
     def C(self, q, pi=None) -> np.ndarray:
-        """Centrifugal/Coriolis matrix in the report layout (N × N(N+1)/2)."""
-        return np.array(self.C_fun(self.robot.check_q(q), self._pi(pi)))
+        """Centrifugal/Coriolis matrix in the report layout (N × N(N+1)/2): column (i, j) from
+        RNEA (or its regressor, for a given π) with q̇ = e_i (+ e_j) and q̈ = 0."""
+        q = self.robot.check_q(q)
+        if not self._numeric():
+            return np.array(self.C_fun(q, self._pi(pi)))
+        from .._pin import pin
+        n = self.n
+        zero, eye = np.zeros(n), np.eye(n)
+        if pi is None:
+            m = self.robot.model
+            d = m.createData()
+            tau = lambda v: np.asarray(pin.rnea(m, d, q, v, zero)).copy()  # noqa: E731
+        else:
+            p = self._pi(pi)
+            tau = lambda v: self._regressor(q, v, zero, np.zeros(3)) @ p  # noqa: E731
+        g0 = tau(zero)
+        cv = [tau(eye[i]) - g0 for i in range(n)]
+        out = np.empty((n, len(self.pairs)))
+        for k, (i, j) in enumerate(self.pairs):
+            out[:, k] = cv[i] if i == j else tau(eye[i] + eye[j]) - g0 - cv[i] - cv[j]
+        return out
 
     def G(self, q, pi=None, g=None) -> np.ndarray:
         """Gravity (and spring) vector (N), N·m or N."""
-        return np.array(self.G_fun(self.robot.check_q(q), self._pi(pi), self._g(g))).reshape(-1)
+        q = self.robot.check_q(q)
+        if not self._numeric():
+            return np.array(self.G_fun(q, self._pi(pi), self._g(g))).reshape(-1)
+        from .._pin import pin
+        if pi is None:
+            rob = self.robot if g is None else self.robot.with_gravity(self._g(g))
+            out = np.asarray(pin.computeGeneralizedGravity(rob.model, rob.model.createData(), q)).copy()
+        else:
+            zero = np.zeros(self.n)
+            out = self._regressor(q, zero, zero, self._g(g)) @ self._pi(pi)
+        if self.robot.springs:
+            from ..springs import spring_force
+            out = out + spring_force(self.robot, self.robot.springs, q)
+        return out
 
     def tau(self, q, qd, qdd, pi=None, g=None) -> np.ndarray:
         """``H q̈ + C q̇² + G`` (N)."""
@@ -132,4 +202,4 @@ def build_dynamics(robot, engine: str = "auto", progress=None, coefficients_from
 
 
 __all__ = ["Dynamics", "build_dynamics", "default_engine", "ENGINES", "pairs", "qd_products",
-           "Block", "CONST", "DynamicsCoefficients"]
+           "Block", "CONST", "Factored"]

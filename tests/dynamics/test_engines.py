@@ -34,7 +34,8 @@ class _nullctx:
 
 
 def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
-    """τ, H, G of the engine's CasADi functions, and of its exact coefficients, vs Pinocchio."""
+    """τ, H, G at points (Pinocchio numerics, or the LD functions), of the engine's CasADi
+    functions, and of its exact factored form, vs Pinocchio."""
     robot = dyn.robot
     m, d = robot.model, robot.model.createData()
     lo = np.where(np.isfinite(robot.lower), robot.lower, -3)
@@ -52,8 +53,12 @@ def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
         assert np.abs(H - crba).max() <= rtol * max(np.abs(crba).max(), 1e-12)
         gg = pin.computeGeneralizedGravity(m, d, q)
         assert np.abs(G - gg).max() <= rtol * max(np.abs(gg).max(), 1e-9)
-        # the exact coefficient tensors give the same numbers
+        # the engine's symbolic functions give the same numbers
         pi = robot.pi
+        assert np.abs(np.array(dyn.H_fun(q, pi)) - H).max() <= rtol * max(np.abs(H).max(), 1e-12)
+        assert np.abs(np.array(dyn.C_fun(q, pi)) - C).max() <= rtol * max(np.abs(C).max(), np.abs(H).max())
+        assert np.abs(np.array(dyn.G_fun(q, pi, robot.gravity)).ravel() - G).max() <= rtol * max(np.abs(G).max(), 1e-9)
+        # the exact factored form gives the same numbers
         assert np.abs(co.H_at(q, pi) - H).max() <= rtol * max(np.abs(H).max(), 1e-12)
         assert np.abs(co.C_at(q, pi) - C).max() <= rtol * max(np.abs(C).max(), np.abs(H).max())
         assert np.abs(co.G_at(q, pi, robot.gravity) - G).max() <= rtol * max(np.abs(G).max(), 1e-9)
@@ -76,15 +81,14 @@ def test_tau_matches_rnea_on_random_chains(engine, seed, n):
 @pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")
 @pytest.mark.parametrize("name", ["odtu_aselsan", "ur5"])
 def test_engines_give_the_same_coefficients(name):
-    a = dyn_for(name, "regressor").coefficients
-    b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self").coefficients
-    for key in a.H:
-        ea, eb = a.H[key], b.H[key]
-        scale = max([np.abs(x.coef).max() for x in ea.values()] + [1e-12])
-        for link in set(ea) | set(eb):
-            ca_ = ea[link].coef if link in ea else 0 * eb[link].coef
-            cb_ = eb[link].coef if link in eb else 0 * ea[link].coef
-            assert np.abs(ca_ - cb_).max() <= 1e-10 * scale
+    """The factored form from Pinocchio's kinematics and the one sampled from the casadi
+    engine's own functions give the same exact Linearity Index."""
+    from linearity.index import LinearityIndex
+    a = dyn_for(name, "regressor")
+    b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self")
+    qa = LinearityIndex(a.robot, dynamics=a)._Qt
+    qb = LinearityIndex(b.robot, dynamics=b)._Qt
+    assert np.abs(qa - qb).max() <= 1e-10 * np.abs(qa).max()
 
 
 def test_casadi_functions_are_symbolic_in_pi():
