@@ -69,6 +69,10 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as e:
         print(f"linearity: error: {e}", file=sys.stderr)
         return 2
+    except MemoryError:  # an estimate was too low: still one line, never a traceback
+        print("linearity: error: out of memory; lock joints (--lock) or lower --max-memory so that "
+              "the size guard refuses early", file=sys.stderr)
+        return 2
     except BrokenPipeError:  # output piped into head & co.
         try:
             sys.stdout = open(os.devnull, "w")

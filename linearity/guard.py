@@ -6,9 +6,9 @@ The limit defaults to half of the machine's physical memory (``/proc/meminfo`` M
 
 Estimates (calibrated on random chains, see ``benchmarks/scale.py``):
 
-* the exact index (:mod:`linearity.gram`): its memory is the (10N+1)² result and the
-  per-entry items kept for :meth:`~linearity.index.LinearityIndex.contributions`, which grow
-  like N⁴ for a chain; its time grows like N⁵ (pair sweeps over O(N³) C terms);
+* the exact index (:mod:`linearity.gram`): its memory is dominated by one mean vector
+  (10N+1 numbers) per entry, O(N⁴) in all; its time grows like N³ (pair sweeps over O(N³)
+  C terms, each over at most the tree depth);
 * an engine's own coefficients sampled on the exact grid (``coefficients_from="self"``,
   the LD engine): 5^depth grid points per link, the only exponential build left.
 """
@@ -87,14 +87,17 @@ def _depths(robot) -> list[int]:
 
 
 def index_estimate(robot) -> tuple[float, float]:
-    """(bytes, seconds) of the exact index build (factored integration)."""
+    """(bytes, seconds) of the exact index build (factored integration).
+
+    Memory: one mean vector of 10N+1 numbers per entry (N + N² + N²(N+1)/2 entries), ~1 kB
+    of items and term headers per entry, a few copies of the (10N+1)² result, 30 MB of
+    working arrays.  Time: ~2.5e-4 s · N² · depth (measured: 1.2 s for a 20-joint chain)."""
     n = robot.n
-    depth = _depths(robot)
-    # sum over joints of (depth below / above): a chain gives ~N³/6 C terms times ~N/2 sites
-    work = float(sum(d * d * (n - d + 1) for d in depth)) * max(depth) + 1.0
+    depth = max(_depths(robot))
+    entries = n + n * n + n * n * (n + 1) // 2
     ncols = 10 * n + 1
-    mem = 8.0 * (6 * ncols * ncols) + 900.0 * work + 50e6
-    sec = 4e-5 * work * 3 + 0.05
+    mem = 8.0 * entries * ncols + 1000.0 * entries + 8.0 * 6 * ncols * ncols + 30e6
+    sec = 2.5e-4 * n * n * depth + 0.02
     return mem, sec
 
 

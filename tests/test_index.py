@@ -164,3 +164,22 @@ def test_exact_rule_integrates_degree_4_trig_polynomials_exactly(lo, hi):
     assert w @ f(x) == pytest.approx(F(hi) - F(lo), rel=1e-12, abs=1e-13)
     xp, wp = exact_rule("prismatic", lo, hi)
     assert wp @ xp ** 4 == pytest.approx((hi ** 5 - lo ** 5) / 5, rel=1e-12)
+
+
+def test_baxter_le_is_the_sum_over_its_branches():
+    """baxter's head and two arms hang from the fixed torso and share no moving joint: every
+    entry coupling two branches vanishes, so LE is the sum of the branches' LEs."""
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        full = L.load_robot("baxter")
+        default = list(full.locked)
+        head = ["head_pan"]
+        left = [j for j in full.joint_names if j.startswith("left_")]
+        right = [j for j in full.joint_names if j.startswith("right_")]
+        parts = [L.load_robot("baxter", lock=default + a + b) for a, b in ((left, right), (head, right), (head, left))]
+    le = LinearityIndex(full, engine="regressor").value()
+    branches = [LinearityIndex(p, engine="regressor").value() for p in parts]
+    assert [p.n for p in parts] == [1, 7, 7]
+    assert le == pytest.approx(sum(branches), rel=1e-12)
+    assert branches[1] > 0 and branches[2] > 0   # the head pans about the vertical: LE = 0

@@ -466,3 +466,17 @@ def test_puma_has_36_base_parameters():
     sv = np.linalg.svd(W, compute_uv=False)
     assert W.shape[1] == 60
     assert int(np.sum(sv > 1e-9 * sv[0])) == 36
+
+
+def test_mimic_grippers_are_locked_by_default():
+    """baxter and talos_arm: the gripper's driving joint and its mimic followers are locked."""
+    from linearity.models import ModelError
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bax = load_robot("baxter")
+        tal = load_robot("talos_arm")
+    assert bax.n == 15 and not any("gripper" in j for j in bax.joint_names)
+    assert {"l_gripper_r_finger_joint", "r_gripper_r_finger_joint"} <= set(bax.locked)
+    assert tal.n == 6 and "gripper_left_joint" in tal.locked
+    with pytest.raises(ModelError, match="mimic"):
+        load_robot("baxter", lock=[])

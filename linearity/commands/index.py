@@ -21,10 +21,15 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
                    help="diagonal: off-diagonal H entries target 0 instead of their mean")
     p.add_argument("--c-target", choices=C_TARGETS, default="zero")
     p.add_argument("--g-target", choices=G_TARGETS, default="constant")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="refuse builds estimated above SIZE (e.g. 4G, 500M); default: half of "
+                        "the machine's memory")
     add_engine_arg(p)
 
 
 def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
+    from ..guard import parse_memory
+    max_memory = parse_memory(getattr(args, "max_memory", None))
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
 
@@ -32,7 +37,7 @@ def index_from_args(args: argparse.Namespace, robot) -> LinearityIndex:
         print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
     li = LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
                         c_target=args.c_target, g_target=args.g_target, engine=args.engine,
-                        progress=progress if show else None)
+                        progress=progress if show else None, max_memory=max_memory)
     if show:
         print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
     return li

@@ -158,3 +158,20 @@ def test_casadi_engine_equals_symbolic_crba_and_gravity():
         gv = rng.normal(size=3)
         assert np.allclose(dyn.H(qv), np.array(fH(qv, robot.pi)), rtol=1e-12, atol=1e-14)
         assert np.allclose(dyn.G(qv, g=gv), np.array(fG(qv, robot.pi, gv)).ravel(), rtol=1e-12, atol=1e-13)
+
+
+def test_point_evaluations_build_no_coefficients_on_a_30_joint_chain():
+    """dynamics at one q: Pinocchio numerics (CRBA, RNEA, gravity, the regressor for a given
+    π), no factored or dense coefficients, no symbolic functions."""
+    robot = random_chain(30, 30, prismatic_prob=0.2)
+    dyn = build_dynamics(robot, ENGINES[-1])
+    q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
+    H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+    assert "coefficients" not in dyn.__dict__ and "_functions" not in dyn.__dict__
+    m, d = robot.model, robot.model.createData()
+    qd, qdd = np.random.default_rng(1).normal(size=(2, 30))
+    tau = pin.rnea(m, d, q, qd, qdd)
+    assert np.abs(H @ qdd + C @ qd_products(qd) + G - tau).max() <= 1e-9 * np.abs(tau).max()
+    pi2 = 2 * robot.pi
+    assert np.abs(dyn.H(q, pi2) - 2 * H).max() <= 1e-10 * np.abs(H).max()
+    assert np.abs(dyn.G(q, pi2) - 2 * G).max() <= 1e-10 * np.abs(G).max()
