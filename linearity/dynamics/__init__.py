@@ -13,7 +13,7 @@ no symbolic build and no coefficient tensors, so they cost milliseconds at any N
 Engines:
 
 * ``casadi``: Pinocchio's CasADi mode (needs ``pinocchio.casadi``); the default when present;
-* ``regressor``: exact sums rebuilt from Pinocchio's numeric Jacobians (PyPI's ``pin``);
+* ``regressor``: a symbolic CRBA of the factored form from Pinocchio's numeric kinematics (PyPI's ``pin``);
 * ``ld``: the native Lipkin-Duffy derivation (:mod:`linearity.ld`).
 """
 from __future__ import annotations

@@ -1,4 +1,12 @@
-"""Exact coefficient tensors of H, C and G in the joint basis of :mod:`linearity.basis`.
+"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.basis`,
+sampled from an engine on the exact grid.
+
+Exponential in the depth of the tree (5^depth grid points per link): used only to read an
+engine's *own* coefficients (``coefficients_from="self"``, the LD engine; guarded by
+:mod:`linearity.guard`, then split exactly into factored terms by
+:func:`linearity.dynamics.factored.factored_from_blocks`) and by the test oracle.  The index
+itself integrates the factored form (:mod:`linearity.dynamics.factored`,
+:mod:`linearity.gram`), polynomial in N.
 
 Every entry is linear in the inertial parameters π (report order, 10 per link) plus an
 optional π-independent part (springs).  The contribution of link n's 10 parameters to an
