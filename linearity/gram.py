@@ -26,6 +26,8 @@ Linearity Index sums many self-products through :class:`GramBuilder` (the same c
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .dynamics.factored import CONST, Factored, Term
@@ -73,7 +75,7 @@ class GramBuilder:
             self._wt[fid] = w
         return w
 
-    def _sites(self, t: Term, extra: list[int] = ()) -> dict[int, np.ndarray]:
+    def _sites(self, t: Term, extra: Sequence[int] = ()) -> dict[int, np.ndarray]:
         out = {self.fa.factors[fid][0]: self.wt(fid) for fid in t.sites}
         for k in extra:
             out[k] = self._lamt[k]
@@ -111,7 +113,7 @@ class GramBuilder:
         return out
 
     # ------------------------------------------------------------------ the pair sweep
-    def _sweep(self, f: Term, g: Term, fx: list[int] = (), record: list[int] = ()):
+    def _sweep(self, f: Term, g: Term, fx: Sequence[int] = (), record: Sequence[int] = ()):
         """``X = E[h_fᵀ h_g]`` (f extended by Λ factors on joints ``fx``) and the states
         frozen on f's side after each joint in ``record`` (later joints: g's mean only)."""
         fs = self._sites(f, fx)
@@ -229,7 +231,7 @@ class GramBuilder:
         return Q
 
     # ------------------------------------------------------------------ values at π
-    def kernels(self, pit: np.ndarray) -> "Kernels":
+    def kernels(self, pit: np.ndarray) -> Kernels:
         return Kernels(self, pit)
 
 

@@ -48,7 +48,7 @@ _UNITS = {"": 1, "B": 1, "K": 1024, "KB": 1024, "M": 1024 ** 2, "MB": 1024 ** 2,
           "G": 1024 ** 3, "GB": 1024 ** 3, "T": 1024 ** 4, "TB": 1024 ** 4}
 
 
-def parse_memory(text: str | float | int | None) -> int | None:
+def parse_memory(text: str | float | None) -> int | None:
     """``"4G"``, ``"500M"``, ``"2.5GB"``, ``"1e9"`` → bytes (None passes through)."""
     if text is None:
         return None

@@ -33,8 +33,11 @@ def test_exact_le_agrees_with_monte_carlo_on_random_chains(seed, n):
     li = LinearityIndex(robot, engine="regressor")
     mc, se = monte_carlo(robot, 6000, seed=seed)
     # the MC estimator of a variance is biased by O(1/n), far below 5 standard errors; when the
-    # index is exactly 0 (e.g. one joint whose axis is vertical) both are rounding, ~1e-30
-    assert abs(li.value() - mc) <= 5 * se + 1e-9 * li.value() + 1e-20
+    # index is exactly 0 (one vertical revolute axis, or one prismatic joint) the exact value is
+    # ⟨f²⟩ − ⟨f⟩² at rounding level: bounded by 1e-12 of the entries' squared means
+    pit = np.append(robot.pi, 1.0)
+    squares = sum(float(m @ pit) ** 2 for m in li.means.values())
+    assert abs(li.value() - mc) <= 5 * se + 1e-9 * li.value() + 1e-12 * squares + 1e-20
 
 
 def _quadrature_le(robot, region, weights, h_target, c_target, g_target, nodes=24):
@@ -183,3 +186,12 @@ def test_baxter_le_is_the_sum_over_its_branches():
     assert [p.n for p in parts] == [1, 7, 7]
     assert le == pytest.approx(sum(branches), rel=1e-12)
     assert branches[1] > 0 and branches[2] > 0   # the head pans about the vertical: LE = 0
+
+
+def test_value_and_gradient_is_value_and_gradient():
+    robot = random_chain(3, 4)
+    li = LinearityIndex(robot, engine="regressor")
+    pi = robot.pi * np.random.default_rng(0).uniform(0.5, 1.5, robot.n_params)
+    v, g = li.value_and_gradient(pi)
+    assert v == pytest.approx(li.value(pi), rel=1e-13)
+    assert np.abs(g - li.gradient(pi)).max() <= 1e-13 * np.abs(g).max()

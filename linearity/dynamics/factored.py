@@ -33,9 +33,9 @@ for H and G and O(N³) term headers for C; nothing grows like 5^N.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Iterable
 
 import numpy as np
 
@@ -82,7 +82,7 @@ class Term:
     mode: str
     key: int
 
-    def scaled(self, s: float) -> "Term":
+    def scaled(self, s: float) -> Term:
         return Term(s * self.v0, self.sites, self.mode, self.key)
 
 
@@ -119,9 +119,15 @@ class Factored:
         self._fid: dict = {}
         self._H: dict[tuple[int, int], list[Term]] = {}
         self._G: dict[int, list[Term]] = {}      # gravity-free part: terms with v0 = [g; 0]-linear
-        self._g_heads: dict[int, tuple[tuple[int, ...], np.ndarray]] = {}
+        self._g_heads: dict[int, tuple[int, ...]] = {}
         self._springs: dict[int, list[Term]] = {}
         self.has_kinematics = False
+        #: kinematic factors (filled by :func:`factored_from_robot`): motion subspaces S_k (6,)
+        #: and the factor ids of A_kᵀ, A_kᵀL_kᵀ and Λ_k per joint
+        self.S: list[np.ndarray] = []
+        self._A: list[int] = []
+        self._AL: list[int] = []
+        self._lam: list[int] = []
 
     # ------------------------------------------------------------------ structure
     def is_ancestor(self, a: int, b: int) -> bool:
@@ -165,12 +171,10 @@ class Factored:
         """G_i's terms for gravity ``g`` (base frame, m/s²), springs included."""
         out: list[Term] = []
         if i in self._g_heads:
-            sites, v = self._g_heads[i]
-            a = np.zeros(6)
-            a[:3] = -np.asarray(g, float)
-            v0 = a @ v if v is not None else a
+            v0 = np.zeros(6)
+            v0[:3] = -np.asarray(g, float)
             if np.any(v0):
-                out.append(Term(v0, sites, "composite", i))
+                out.append(Term(v0, self._g_heads[i], "composite", i))
         out.extend(self._G.get(i, []))
         out.extend(self._springs.get(i, []))
         return out
@@ -237,6 +241,7 @@ class Factored:
         for t in terms:
             h = self.head(t, phis)
             if t.mode == "composite":
+                assert pc is not None
                 v += float(h @ pc[t.key])
             elif t.key == CONST:
                 v += float(h[0])
@@ -315,7 +320,7 @@ def factored_from_robot(robot) -> Factored:
                 sites = tuple(fa._A[k] for k in path[:-1]) + (fa._AL[j],)
                 fa._H[(min(i, j), max(i, j))] = [Term(S[i].copy(), sites, "composite", j)]
         anc = fa.ancestors[j]
-        fa._g_heads[j] = (tuple(fa._A[k] for k in anc[:-1]) + (fa._AL[j],), None)
+        fa._g_heads[j] = tuple(fa._A[k] for k in anc[:-1]) + (fa._AL[j],)
     if getattr(robot, "springs", None):
         _add_springs(fa, robot)
     return fa
@@ -368,32 +373,38 @@ def _tt_sites(fa: Factored, dims: tuple[int, ...], coef: np.ndarray) -> tuple[np
     return np.ones(1), tuple(sites)
 
 
-def factored_from_blocks(robot, H: dict, G: dict, CONSTKEY: int = CONST) -> Factored:
+class BlockFactored(Factored):
+    """Factored form of dense raw-basis blocks: every block is one ``columns`` term."""
+
+    def __init__(self, kinds: list[str], parent: list[int], G: dict):
+        super().__init__(kinds, parent)
+        self._Gblocks = G
+        self._Gcache: dict = {}
+
+    def g_entry(self, i: int, g: np.ndarray) -> list[Term]:
+        key = (i, tuple(np.asarray(g, float)))
+        if key not in self._Gcache:
+            terms = []
+            for k, blk in self._Gblocks[i].items():
+                coef = blk.coef if k == CONST else np.tensordot(np.asarray(g, float), blk.coef, axes=(0, 0))
+                v0, sites = _tt_sites(self, blk.dims, coef)
+                terms.append(Term(v0, sites, "columns", k))
+            self._Gcache[key] = terms
+        return self._Gcache[key]
+
+
+def factored_from_blocks(robot, H: dict, G: dict) -> Factored:
     """Factored form of dense raw-basis blocks (engines sampled on the exact grid, see
-    :func:`linearity.dynamics.coefficients.sample_blocks`): every block becomes a
-    ``columns`` term by an exact tensor-train split.  Exponential in N (the grid is);
-    used for the engines' own coefficients (the LD engine), small robots only."""
+    :func:`linearity.dynamics.coefficients.build_coefficients`): every block becomes a
+    ``columns`` term by an exact tensor-train split.  Exponential in the depth (the grid
+    is); used for the engines' own coefficients (the LD engine), small robots only."""
     model = robot.model
     n = robot.n
-    fa = Factored(list(robot.joint_types), [model.parents[k + 1] - 1 for k in range(n)])
+    fa = BlockFactored(list(robot.joint_types), [model.parents[k + 1] - 1 for k in range(n)], G)
     for (i, j), entry in H.items():
         terms = []
         for key, blk in entry.items():
             v0, sites = _tt_sites(fa, blk.dims, blk.coef)
             terms.append(Term(v0, sites, "columns", key))
         fa._H[(i, j)] = terms
-    fa._Gblocks = G
-    fa._Gcache: dict = {}
-
-    def g_entry(i: int, g: np.ndarray, _fa=fa) -> list[Term]:
-        key = (i, tuple(np.asarray(g, float)))
-        if key not in _fa._Gcache:
-            terms = []
-            for k, blk in _fa._Gblocks[i].items():
-                coef = blk.coef if k == CONSTKEY else np.tensordot(np.asarray(g, float), blk.coef, axes=(0, 0))
-                v0, sites = _tt_sites(_fa, blk.dims, coef)
-                terms.append(Term(v0, sites, "columns", k))
-            _fa._Gcache[key] = terms
-        return _fa._Gcache[key]
-    fa.g_entry = g_entry  # type: ignore[method-assign]
     return fa

@@ -46,7 +46,7 @@ def regressor_functions(robot, fa: Factored | None = None) -> tuple[ca.Function,
             pc[p] = pc[p] + ca.mtimes(Lam[k], pc[k])
     H = ca.SX.zeros(n, n)
     G = ca.SX.zeros(n, 1)
-    rows: list[dict] = [None] * n          # rows[j][i]: Jacobian column i in frame j, as a row
+    rows: list[dict] = [{} for _ in range(n)]         # rows[j][i]: Jacobian column i in frame j, as a row
     grow: list = [None] * n                # −[g; 0] carried into frame j, as a row
     for j in range(n):
         p = fa.parent[j]
