@@ -209,6 +209,27 @@ class LinearityIndex:
         self.b = Qt[:P, P].copy()
         self.c = float(Qt[P, P])
 
+    # ------------------------------------------------------------------ entries
+    def entry_terms(self, kind: str, idx: tuple[int, ...]) -> list:
+        """The factored terms of one entry: ``("H", (i, j))``, ``("C", (r, k))`` (k in
+        :func:`pairs` order) or ``("G", (i,))`` (this index's gravity), 0-based."""
+        fa = self.dynamics.coefficients
+        if kind == "H":
+            return fa.h_entry(*idx)
+        if kind == "C":
+            i, j = pairs(self.n)[idx[1]]
+            return fa.c_entry(idx[0], i, j)
+        if kind == "G":
+            return fa.g_entry(idx[0], self.gravity)
+        raise UserError(f"entry kind must be H, C or G, got '{kind}'")
+
+    def cross_gram(self, a: tuple[str, tuple[int, ...]], b: tuple[str, tuple[int, ...]]) -> np.ndarray:
+        """Exact ``M`` ((P+1)², not centred, not weighted) with ``⟨f_a f_b⟩ = π̃ᵀ M π̃`` over this
+        index's box (mean over the box), for two entries ``(kind, idx)`` (see
+        :meth:`entry_terms`); :func:`linearity.gram.inner` for arbitrary term lists."""
+        gb = self._gram
+        return gb.expand(gb.cross_items(self.entry_terms(*a), self.entry_terms(*b)))
+
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
         pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)

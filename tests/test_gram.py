@@ -147,3 +147,18 @@ def test_means_are_the_region_means():
         vals = np.array([fa.value(terms, q, robot.pi) for q in Q[:1500]])
         mean = gb.mean(terms) @ pit
         assert abs(vals.mean() - mean) <= 5 * vals.std() / np.sqrt(len(vals)) + 1e-12
+
+
+def test_index_cross_gram_of_an_entry_with_itself_is_its_contribution():
+    robot = random_tree(8, [-1, 0, 1, 1])
+    li = LinearityIndex(robot, engine="regressor", g_target="zero")
+    pit = np.append(robot.pi, 1.0)
+    c = li.contributions()
+    for a in (("C", (2, 4)), ("G", (3,)), ("H", (0, 2))):
+        M = li.cross_gram(a, a)
+        v = float(pit @ M @ pit)
+        if a[0] == "H":
+            v -= float(li.means[a] @ pit) ** 2
+        assert v == pytest.approx(c[a[0]][a[1]], rel=1e-11)
+    M = li.cross_gram(("C", (2, 4)), ("G", (3,)))
+    assert np.abs(M - li.cross_gram(("G", (3,)), ("C", (2, 4))).T).max() <= 1e-13 * np.abs(M).max()
