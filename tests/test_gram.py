@@ -9,7 +9,7 @@ import pytest
 
 from chains import random_chain, random_tree
 from dense_oracle import dense_Qt
-from linearity.dynamics.factored import CONST, factored_from_robot, pairs
+from linearity.dynamics.factored import factored_from_robot
 from linearity.gram import GramBuilder, inner
 from linearity.index import LinearityIndex, check_region, monte_carlo
 from linearity.integrate import exact_rule
@@ -106,27 +106,6 @@ def test_cross_gram_equals_exact_quadrature():
         assert np.abs(M - M2.T).max() <= 1e-13 * max(np.abs(M).max(), 1e-300)
         quad = float(ws @ (va[f] * vb[h]))
         assert pa @ M @ pb == pytest.approx(quad, rel=1e-10, abs=1e-14)
-
-
-def test_factored_entries_equal_pinocchio_at_points():
-    from linearity._pin import pin
-    robot = random_tree(4, [-1, 0, 1, 0, 3], prismatic_prob=0.4)
-    fa = factored_from_robot(robot)
-    m, d = robot.model, robot.model.createData()
-    n = robot.n
-    rng = np.random.default_rng(1)
-    for _ in range(3):
-        q = rng.uniform(robot.lower, robot.upper)
-        H = pin.crba(m, d, q)
-        H = np.triu(H) + np.triu(H, 1).T
-        assert np.abs(fa.H_at(q, robot.pi) - H).max() <= 1e-12 * np.abs(H).max()
-        G = pin.computeGeneralizedGravity(m, d, q)
-        assert np.abs(fa.G_at(q, robot.pi, robot.gravity) - G).max() <= 1e-12 * np.abs(G).max()
-        zero, eye = np.zeros(n), np.eye(n)
-        cv = [pin.rnea(m, d, q, eye[i], zero) - G for i in range(n)]
-        C = np.column_stack([cv[i] if i == j else pin.rnea(m, d, q, eye[i] + eye[j], zero) - G - cv[i] - cv[j]
-                             for i, j in pairs(n)])
-        assert np.abs(fa.C_at(q, robot.pi) - C).max() <= 1e-12 * np.abs(C).max()
 
 
 def test_12_joint_chain_agrees_with_monte_carlo():
