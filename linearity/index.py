@@ -342,6 +342,29 @@ def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics |
     return H, G
 
 
+# ---------------------------------------------------------------------- the integration seam
+def entry_mean(entry: list, gram) -> np.ndarray:
+    """``⟨f⟩`` over the box of one entry (a list of factored terms) as a (P+1) vector over
+    π̃ = [π, 1]; ``gram``: the :class:`~linearity.gram.GramBuilder` of the box."""
+    return gram.mean(entry)
+
+
+def entry_inner(a: list, b: list, gram, centred: bool = False) -> np.ndarray:
+    """The exact box average ``⟨f g⟩`` of the product of two entries (``centred``: the
+    covariance ``⟨f g⟩ − ⟨f⟩⟨g⟩``), as a (P+1)² matrix M over π̃ = [π, 1] with
+    ``π̃ᵀ M π̃' = ⟨f(π) g(π')⟩``.  M is symmetric when ``a is b``; for two different entries it
+    is not (a quadratic form uses ``M + Mᵀ``).  ``gram``: the
+    :class:`~linearity.gram.GramBuilder` of the box.  Every integral of the Linearity Index
+    and of the torque index goes through :mod:`linearity.gram`."""
+    from .gram import symmetrise
+    if a is b:
+        M = symmetrise(gram.expand(gram.entry_items(a)))
+    else:
+        M = gram.expand(gram.cross_items(a, b))
+    if centred:
+        ma = gram.mean(a)
+        M = M - np.outer(ma, ma if a is b else gram.mean(b))
+    return M
 # ---------------------------------------------------------------------- independent check
 def monte_carlo(robot, n_samples: int, region=None, weights=None, h_target: str = "constant",
                 c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0):
