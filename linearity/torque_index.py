@@ -183,27 +183,46 @@ class TorqueIndex:
         alpha, u, kappa = a2 / 3.0, v2 / 3.0, 4.0 * v2 ** 2 / 45.0
         self.moments = {"E_qdd2": alpha, "E_qd2": u, "E_qd4": v2 ** 2 / 5.0}
         c_cen, g_cen = self.c_target == "constant", self.g_target == "constant"
-        rows = np.zeros((n, P + 1, P + 1))
-        acc_H, acc_C = np.zeros((P + 1, P + 1)), np.zeros((P + 1, P + 1))   # own squares of H, C terms
-        #: (kind, index, weight, matrix): the squared terms of every entry (contributions)
-        self._terms: list[tuple[str, tuple[int, int] | tuple[int], float, np.ndarray]] = []
+        from .gram import add_item, symmetrise
+        # items of the exact pair sweeps are summed per row and expanded once per row (the
+        # expansion is the (10N+1)² step); centring enters as outer products of means
+        row_items: list[dict] = [{} for _ in range(n)]
+        row_means: list[list[tuple[float, np.ndarray]]] = [[] for _ in range(n)]
+        acc_items: dict[str, dict] = {"H": {}, "C": {}}
+        acc_means: dict[str, list[tuple[float, np.ndarray]]] = {"H": [], "C": []}
+        #: (kind, index, weight, items, mean or None): the squared terms of every entry
+        self._terms: list = []
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         self._rowdata: list[dict] = []
+
+        def put(kind: str, idx, row: int, w: float, items: dict, mean: np.ndarray | None) -> None:
+            for tgt, M in items.items():
+                add_item(row_items[row], tgt, w * M)
+                add_item(acc_items[kind], tgt, w * M)
+            if mean is not None:
+                row_means[row].append((w, mean))
+                acc_means[kind].append((w, mean))
+            self._terms.append((kind, idx, w, items, mean))
+
+        def expand(items: dict, means: list[tuple[float, np.ndarray]]) -> np.ndarray:
+            M = symmetrise(R.expand(items)) if items else np.zeros((P + 1, P + 1))
+            for w, m in means:
+                M -= w * np.outer(m, m)
+            return M
+
         # --- H: E[h_rj²] weighted by α_j, for row r; the entry (i, j) serves rows i and j
         for i in range(n):
             for j in range(i, n):
                 e = co.h_entry(i, j)
-                M = entry_inner(e, e, R, self.h_target == "constant" or i == j)
-                self.means[("H", (i, j))] = self.means[("H", (j, i))] = entry_mean(e, R)
-                rows[i] += alpha[j] * M
-                acc_H += alpha[j] * M
-                self._terms.append(("H", (i, j), float(alpha[j]), M))
+                items, m = R.entry_items(e), entry_mean(e, R)
+                cen = m if (self.h_target == "constant" or i == j) else None
+                self.means[("H", (i, j))] = self.means[("H", (j, i))] = m
+                put("H", (i, j), i, float(alpha[j]), items, cen)
                 if i != j:
-                    rows[j] += alpha[i] * M
-                    acc_H += alpha[i] * M
-                    self._terms.append(("H", (j, i), float(alpha[i]), M))
+                    put("H", (j, i), j, float(alpha[i]), items, cen)
         # --- C and G, row by row
         pr = pairs(n)
+        M_Ts = []
         for r in range(n):
             if self._progress:
                 self._progress(r, n)
@@ -212,13 +231,10 @@ class TorqueIndex:
             d_S = np.zeros(P + 1)
             for k, (i, j) in enumerate(pr):
                 e = co.c_entry(r, i, j)
-                M = entry_inner(e, e, R, c_cen)
-                m = entry_mean(e, R)
+                items, m = R.entry_items(e), entry_mean(e, R)
                 self.means[("C", (r, k))] = m
                 w = float(v2[i] * v2[j] / 9.0) if i != j else float(kappa[i])
-                rows[r] += w * M
-                acc_C += w * M
-                self._terms.append(("C", (r, k), w, M))
+                put("C", (r, k), r, w, items, m if c_cen else None)
                 if i == j:
                     S.extend(t.scaled(float(u[i])) for t in e)
                     d_c = np.zeros(P + 1) if c_cen else m
@@ -231,14 +247,16 @@ class TorqueIndex:
             T: list = S + list(g)
             d_T = d_S + d_g
             M_T = entry_inner(T, T, R, True) + np.outer(d_T, d_T)
-            rows[r] += M_T
+            M_Ts.append(M_T)
             self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
                                   "M_T": M_T})
+        rows = np.array([expand(row_items[r], row_means[r]) + M_Ts[r] for r in range(n)])
         sym = lambda M: 0.5 * (M + M.T)
         self._rows = np.array([sym(M) for M in rows])
-        self._acc = (sym(acc_H), sym(acc_C))
+        self._acc = (sym(expand(acc_items["H"], acc_means["H"])), sym(expand(acc_items["C"], acc_means["C"])))
         self._parts: dict[str, np.ndarray] | None = None
-        Qt = sym(rows.sum(axis=0))
+        from .index import _clean_psd
+        Qt = _clean_psd(sym(rows.sum(axis=0)))
         self._Qt = Qt
         self.Q = Qt[:P, :P].copy()
         self.b = Qt[:P, P].copy()
@@ -315,8 +333,10 @@ class TorqueIndex:
         p = self._pit(pi)
         n = self.n
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
-        for kind, idx, w, M in self._terms:
-            out[kind][idx] = w * max(float(p @ M @ p), 0.0)
+        kern = self._R.kernels(p)
+        for kind, idx, w, items, mean in self._terms:
+            v = kern.value(items) - (float(mean @ p) ** 2 if mean is not None else 0.0)
+            out[kind][idx] = w * max(v, 0.0)
         # the cross terms: E[c_r,ii (T_r − T*_r)] and E[g_r (T_r − T*_r)] at this π
         u = self.moments["E_qd2"]
         pr = pairs(n)
