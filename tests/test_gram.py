@@ -141,3 +141,12 @@ def test_index_cross_gram_of_an_entry_with_itself_is_its_contribution():
         assert v == pytest.approx(c[a[0]][a[1]], rel=1e-11)
     M = li.cross_gram(("C", (2, 4)), ("G", (3,)))
     assert np.abs(M - li.cross_gram(("G", (3,)), ("C", (2, 4))).T).max() <= 1e-13 * np.abs(M).max()
+
+
+def test_torque_index_of_a_12_joint_chain_agrees_with_monte_carlo():
+    from linearity.torque_index import TorqueIndex
+    from linearity.torque_index import monte_carlo as mc_tau
+    robot = random_chain(21, 12, prismatic_prob=0.2)
+    ti = TorqueIndex(robot, vmax=1.0, amax=2.0, engine="regressor")
+    est, se, _ = mc_tau(robot, 3000, vmax=1.0, amax=2.0, seed=4)
+    assert abs(ti.value() - est) <= 5 * se
