@@ -78,6 +78,10 @@ def main(argv: list[str] | None = None) -> int:
                 if interrupts.received() is None:   # an error caused by a swallowed Ctrl-C is one
                     print(f"linearity: error: {e}", file=sys.stderr)
                     return 2
+            except MemoryError:  # an estimate was too low: still one line, never a traceback
+                print("linearity: error: out of memory; lock joints (--lock) or lower --max-memory so that "
+                      "the size guard refuses early", file=sys.stderr)
+                return 2
     except BrokenPipeError:  # output piped into head & co.
         with contextlib.suppress(OSError):
             sys.stdout = open(os.devnull, "w")  # noqa: SIM115  (kept open: it replaces stdout)

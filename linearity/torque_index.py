@@ -24,7 +24,8 @@ the expectations now over q alone.  The last term is the residual of the *mean-s
 torque* ``T_r = Σ_i u_i C_r,ii + G_r`` against its target ``Σ_i u_i C*_r,ii + G*_r``: it
 holds every surviving cross term (the q̇_a² against the q̇_b² columns, and C q̇² against G).
 Each expectation is a box average of a product of two entries, linear in π̃ = [π, 1],
-integrated exactly by :func:`linearity.index.entry_inner` (the same seam as LE):
+integrated exactly by :func:`linearity.index.entry_inner` (the same seam as LE,
+:mod:`linearity.gram`):
 ``E[(f − f*)(g − g*)] = π̃ᵀ(Cov(f, g) + d_f d_gᵀ)π̃`` with ``d = ⟨f⟩`` when the target is 0
 and ``d = 0`` when it is the mean.  So ``LE_τ(π) = πᵀQ_τπ + 2b_τᵀπ + c_τ`` with Q̃_τ ⪰ 0, no
 sampling, no quadrature; springs enter through G as in LE.
@@ -47,7 +48,6 @@ from collections.abc import Sequence
 import numpy as np
 
 from .dynamics import Dynamics, build_dynamics, pairs
-from .dynamics.coefficients import CONST, Block, Entry, add_blocks
 from .errors import UserError
 from .index import (
     C_TARGETS,
@@ -57,7 +57,8 @@ from .index import (
     entry_inner,
     entry_mean,
 )
-from .integrate import box_volume, orthonormal_transform
+from .gram import GramBuilder
+from .integrate import box_volume
 
 
 class EnvelopeError(UserError):
@@ -146,7 +147,9 @@ class TorqueIndex:
 
     def __init__(self, robot, vmax=None, amax=None, region=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: Sequence[float] | None = None,
-                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None):
+                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
+                 max_memory: float | None = None):
+        self.max_memory = max_memory
         for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
@@ -169,9 +172,10 @@ class TorqueIndex:
     # ------------------------------------------------------------------ construction
     def _build(self) -> None:
         n = self.n
+        from .guard import check_index_build
+        check_index_build(self.robot, self.dynamics, self.max_memory)
         co = self.dynamics.coefficients
-        sizes = co.sizes
-        R = [orthonormal_transform(k, float(lo), float(hi)) for k, (lo, hi) in zip(co.kinds, self.region)]
+        R = GramBuilder(co, self.region)
         self._R = R
         P = 10 * n
         self.P = P
@@ -179,45 +183,60 @@ class TorqueIndex:
         alpha, u, kappa = a2 / 3.0, v2 / 3.0, 4.0 * v2 ** 2 / 45.0
         self.moments = {"E_qdd2": alpha, "E_qd2": u, "E_qd4": v2 ** 2 / 5.0}
         c_cen, g_cen = self.c_target == "constant", self.g_target == "constant"
-        rows = np.zeros((n, P + 1, P + 1))
-        acc_H, acc_C = np.zeros((P + 1, P + 1)), np.zeros((P + 1, P + 1))   # own squares of H, C terms
-        #: (kind, index, weight, matrix): the squared terms of every entry (contributions)
-        self._terms: list[tuple[str, tuple[int, int] | tuple[int], float, np.ndarray]] = []
+        from .gram import add_item, symmetrise
+        # items of the exact pair sweeps are summed per row and expanded once per row (the
+        # expansion is the (10N+1)² step); centring enters as outer products of means
+        row_items: list[dict] = [{} for _ in range(n)]
+        row_means: list[list[tuple[float, np.ndarray]]] = [[] for _ in range(n)]
+        acc_items: dict[str, dict] = {"H": {}, "C": {}}
+        acc_means: dict[str, list[tuple[float, np.ndarray]]] = {"H": [], "C": []}
+        #: (kind, index, weight, items, mean or None): the squared terms of every entry
+        self._terms: list = []
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         self._rowdata: list[dict] = []
+
+        def put(kind: str, idx, row: int, w: float, items: dict, mean: np.ndarray | None) -> None:
+            for tgt, M in items.items():
+                add_item(row_items[row], tgt, w * M)
+                add_item(acc_items[kind], tgt, w * M)
+            if mean is not None:
+                row_means[row].append((w, mean))
+                acc_means[kind].append((w, mean))
+            self._terms.append((kind, idx, w, items, mean))
+
+        def expand(items: dict, means: list[tuple[float, np.ndarray]]) -> np.ndarray:
+            M = symmetrise(R.expand(items)) if items else np.zeros((P + 1, P + 1))
+            for w, m in means:
+                M -= w * np.outer(m, m)
+            return M
+
         # --- H: E[h_rj²] weighted by α_j, for row r; the entry (i, j) serves rows i and j
         for i in range(n):
             for j in range(i, n):
                 e = co.h_entry(i, j)
-                M = entry_inner(e, e, R, self.h_target == "constant" or i == j)
-                self.means[("H", (i, j))] = self.means[("H", (j, i))] = entry_mean(e, R)
-                rows[i] += alpha[j] * M
-                acc_H += alpha[j] * M
-                self._terms.append(("H", (i, j), float(alpha[j]), M))
+                items, m = R.entry_items(e), entry_mean(e, R)
+                cen = m if (self.h_target == "constant" or i == j) else None
+                self.means[("H", (i, j))] = self.means[("H", (j, i))] = m
+                put("H", (i, j), i, float(alpha[j]), items, cen)
                 if i != j:
-                    rows[j] += alpha[i] * M
-                    acc_H += alpha[i] * M
-                    self._terms.append(("H", (j, i), float(alpha[i]), M))
+                    put("H", (j, i), j, float(alpha[i]), items, cen)
         # --- C and G, row by row
         pr = pairs(n)
+        M_Ts = []
         for r in range(n):
             if self._progress:
                 self._progress(r, n)
-            S: Entry = {}
-            diag: dict[int, tuple[Entry, np.ndarray]] = {}
+            S: list = []
+            diag: dict[int, tuple[list, np.ndarray]] = {}
             d_S = np.zeros(P + 1)
             for k, (i, j) in enumerate(pr):
                 e = co.c_entry(r, i, j)
-                M = entry_inner(e, e, R, c_cen)
-                m = entry_mean(e, R)
+                items, m = R.entry_items(e), entry_mean(e, R)
                 self.means[("C", (r, k))] = m
                 w = float(v2[i] * v2[j] / 9.0) if i != j else float(kappa[i])
-                rows[r] += w * M
-                acc_C += w * M
-                self._terms.append(("C", (r, k), w, M))
+                put("C", (r, k), r, w, items, m if c_cen else None)
                 if i == j:
-                    for key, blk in e.items():
-                        add_blocks(S, key, blk, float(u[i]), sizes)
+                    S.extend(t.scaled(float(u[i])) for t in e)
                     d_c = np.zeros(P + 1) if c_cen else m
                     diag[k] = (e, d_c)
                     d_S += u[i] * d_c
@@ -225,34 +244,28 @@ class TorqueIndex:
             m_g = entry_mean(g, R)
             self.means[("G", (r,))] = m_g
             d_g = np.zeros(P + 1) if g_cen else m_g
-            T: Entry = {}
-            for src in (S, g):
-                for key, blk in src.items():
-                    add_blocks(T, key, blk, 1.0, sizes)
+            T: list = S + list(g)
             d_T = d_S + d_g
             M_T = entry_inner(T, T, R, True) + np.outer(d_T, d_T)
-            rows[r] += M_T
+            M_Ts.append(M_T)
             self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
                                   "M_T": M_T})
+        rows = np.array([expand(row_items[r], row_means[r]) + M_Ts[r] for r in range(n)])
         sym = lambda M: 0.5 * (M + M.T)
         self._rows = np.array([sym(M) for M in rows])
-        self._acc = (sym(acc_H), sym(acc_C))
+        self._acc = (sym(expand(acc_items["H"], acc_means["H"])), sym(expand(acc_items["C"], acc_means["C"])))
         self._parts: dict[str, np.ndarray] | None = None
-        Qt = sym(rows.sum(axis=0))
+        from .index import _clean_psd
+        Qt = _clean_psd(sym(rows.sum(axis=0)))
         self._Qt = Qt
         self.Q = Qt[:P, :P].copy()
         self.b = Qt[:P, P].copy()
         self.c = float(Qt[P, P])
 
-    def _at(self, entry: Entry, pi: np.ndarray) -> Entry:
-        """The entry with π contracted in: one π-independent block (key CONST), so that
-        :func:`entry_inner` of two such entries is ⟨f g⟩ at this π (its [P, P] element)."""
-        out: Entry = {}
-        sizes = self.dynamics.coefficients.sizes
-        for key, blk in entry.items():
-            coef = blk.coef if key == CONST else np.tensordot(pi[10 * key:10 * key + 10], blk.coef, axes=(0, 0))[None]
-            add_blocks(out, CONST, Block(blk.dims, coef), 1.0, sizes)
-        return out
+    def _cov_at(self, a: list, b: list, p: np.ndarray) -> float:
+        """``⟨f g⟩ − ⟨f⟩⟨g⟩`` of two entries at one π̃ (no expansion to a matrix)."""
+        gb = self._R
+        return gb.kernels(p).value(gb.cross_items(a, b)) - float(gb.mean(a) @ p) * float(gb.mean(b) @ p)
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
@@ -320,19 +333,21 @@ class TorqueIndex:
         p = self._pit(pi)
         n = self.n
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
-        for kind, idx, w, M in self._terms:
-            out[kind][idx] = w * max(float(p @ M @ p), 0.0)
+        kern = self._R.kernels(p)
+        for kind, idx, w, items, mean in self._terms:
+            v = kern.value(items) - (float(mean @ p) ** 2 if mean is not None else 0.0)
+            out[kind][idx] = w * max(v, 0.0)
         # the cross terms: E[c_r,ii (T_r − T*_r)] and E[g_r (T_r − T*_r)] at this π
         u = self.moments["E_qd2"]
         pr = pairs(n)
-        R, P = self._R, self.P
+        P = self.P
         for r, rd in enumerate(self._rowdata):
-            T = self._at(rd["T"], p[:P])
+            T = rd["T"]
             dT = float(rd["d_T"] @ p)
             for k, (e, d_c) in rd["diag"].items():
-                cov = entry_inner(self._at(e, p[:P]), T, R, True)[P, P]
+                cov = self._cov_at(e, T, p)
                 out["C"][r, k] += u[pr[k][0]] * (cov + float(d_c @ p) * dT)
-            out["G"][r] = entry_inner(self._at(rd["g"], p[:P]), T, R, True)[P, P] + float(rd["d_g"] @ p) * dT
+            out["G"][r] = self._cov_at(rd["g"], T, p) + float(rd["d_g"] @ p) * dT
         return out
 
     def summary(self, pi=None) -> dict:

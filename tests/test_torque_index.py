@@ -17,7 +17,7 @@ from linearity._pin import pin
 from linearity.dynamics import pairs
 from linearity.errors import UserError
 from linearity.index import LinearityIndex, entry_inner, entry_mean
-from linearity.integrate import orthonormal_transform
+from linearity.gram import GramBuilder
 from linearity.models import load_robot
 from linearity.springs import Spring, spring_force
 from linearity.torque_index import (
@@ -212,13 +212,13 @@ def test_entry_inner_cross_gram_is_the_product_average():
     robot = random_chain(6, 2, prismatic_prob=0.5)
     ti = TorqueIndex(robot, vmax=1.0, amax=1.0, engine="regressor")
     co = ti.dynamics.coefficients
-    R = [orthonormal_transform(k, float(lo), float(hi)) for k, (lo, hi) in zip(co.kinds, ti.region)]
+    R = GramBuilder(co, ti.region)
     a, b = co.c_entry(0, 0, 0), co.g_entry(0, robot.gravity)
     p = np.append(robot.pi, 1.0)
     x, w = np.polynomial.legendre.leggauss(24)
     pts = [0.5 * (hi - lo) * x + 0.5 * (hi + lo) for lo, hi in ti.region]
-    fa = lambda q: co._value(a, co._phis(q), robot.pi)
-    fb = lambda q: co._value(b, co._phis(q), robot.pi)
+    fa = lambda q: co.value(a, q, robot.pi)
+    fb = lambda q: co.value(b, q, robot.pi)
     vals = np.array([[fa(np.array([s, t])) * fb(np.array([s, t])) for t in pts[1]] for s in pts[0]])
     ma = np.array([[fa(np.array([s, t])) for t in pts[1]] for s in pts[0]])
     avg = 0.25 * w @ vals @ w

@@ -26,6 +26,9 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
                    help="diagonal: off-diagonal H entries target 0 instead of their mean")
     p.add_argument("--c-target", choices=C_TARGETS, default="zero")
     p.add_argument("--g-target", choices=G_TARGETS, default="constant")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="refuse builds estimated above SIZE (e.g. 4G, 500M); default: half of "
+                        "the machine's memory")
     add_engine_arg(p)
 
 
@@ -54,6 +57,7 @@ def check_torque_args(args: argparse.Namespace) -> None:
 
 
 def torque_index_from_args(args: argparse.Namespace, robot):
+    from ..guard import parse_memory
     from ..torque_index import TorqueIndex, envelope
     region = parse_region(args.region, robot) if args.region else None
     v, a = envelope(robot, args.vmax, args.amax, flags=("--vmax", "--amax"))   # errors name the flags
@@ -63,13 +67,16 @@ def torque_index_from_args(args: argparse.Namespace, robot):
         print(f"\rintegrating rows {k}/{n}", end="", file=sys.stderr, flush=True)
     ti = TorqueIndex(robot, vmax=None if args.vmax is None else v, amax=a, region=region, h_target=args.h_target,
                      c_target=args.c_target, g_target=args.g_target, engine=args.engine,
-                     progress=progress if show else None)
+                     progress=progress if show else None,
+                     max_memory=parse_memory(getattr(args, "max_memory", None)))
     if show:
         print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
     return ti
 
 
 def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
+    from ..guard import parse_memory
+    max_memory = parse_memory(getattr(args, "max_memory", None))
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
 
@@ -77,7 +84,7 @@ def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
         print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
     li = LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
                         c_target=args.c_target, g_target=args.g_target, engine=args.engine,
-                        progress=progress if show else None)
+                        progress=progress if show else None, max_memory=max_memory)
     if show:
         print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
     return li

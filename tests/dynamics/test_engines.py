@@ -36,7 +36,8 @@ class _nullctx:
 
 
 def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
-    """τ, H, G of the engine's CasADi functions, and of its exact coefficients, vs Pinocchio."""
+    """τ, H, G at points (Pinocchio numerics, or the LD functions), of the engine's CasADi
+    functions, and of its exact factored form, vs Pinocchio."""
     robot = dyn.robot
     m, d = robot.model, robot.model.createData()
     lo = np.where(np.isfinite(robot.lower), robot.lower, -3)
@@ -54,8 +55,12 @@ def check_against_pinocchio(dyn, rng, n_points=4, rtol=1e-10):
         assert np.abs(H - crba).max() <= rtol * max(np.abs(crba).max(), 1e-12)
         gg = pin.computeGeneralizedGravity(m, d, q)
         assert np.abs(G - gg).max() <= rtol * max(np.abs(gg).max(), 1e-9)
-        # the exact coefficient tensors give the same numbers
+        # the engine's symbolic functions give the same numbers
         pi = robot.pi
+        assert np.abs(np.array(dyn.H_fun(q, pi)) - H).max() <= rtol * max(np.abs(H).max(), 1e-12)
+        assert np.abs(np.array(dyn.C_fun(q, pi)) - C).max() <= rtol * max(np.abs(C).max(), np.abs(H).max())
+        assert np.abs(np.array(dyn.G_fun(q, pi, robot.gravity)).ravel() - G).max() <= rtol * max(np.abs(G).max(), 1e-9)
+        # the exact factored form gives the same numbers
         assert np.abs(co.H_at(q, pi) - H).max() <= rtol * max(np.abs(H).max(), 1e-12)
         assert np.abs(co.C_at(q, pi) - C).max() <= rtol * max(np.abs(C).max(), np.abs(H).max())
         assert np.abs(co.G_at(q, pi, robot.gravity) - G).max() <= rtol * max(np.abs(G).max(), 1e-9)
@@ -78,15 +83,14 @@ def test_tau_matches_rnea_on_random_chains(engine, seed, n):
 @pytest.mark.skipif(not HAVE_CPIN, reason="pinocchio.casadi not installed")
 @pytest.mark.parametrize("name", ["odtu_aselsan", "ur5"])
 def test_engines_give_the_same_coefficients(name):
-    a = dyn_for(name, "regressor").coefficients
-    b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self").coefficients
-    for key in a.H:
-        ea, eb = a.H[key], b.H[key]
-        scale = max([np.abs(x.coef).max() for x in ea.values()] + [1e-12])
-        for link in set(ea) | set(eb):
-            ca_ = ea[link].coef if link in ea else 0 * eb[link].coef
-            cb_ = eb[link].coef if link in eb else 0 * ea[link].coef
-            assert np.abs(ca_ - cb_).max() <= 1e-10 * scale
+    """The factored form from Pinocchio's kinematics and the one sampled from the casadi
+    engine's own functions give the same exact Linearity Index."""
+    from linearity.index import LinearityIndex
+    a = dyn_for(name, "regressor")
+    b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self")
+    qa = LinearityIndex(a.robot, dynamics=a)._Qt
+    qb = LinearityIndex(b.robot, dynamics=b)._Qt
+    assert np.abs(qa - qb).max() <= 1e-10 * np.abs(qa).max()
 
 
 def test_casadi_functions_are_symbolic_in_pi():
@@ -149,3 +153,20 @@ def test_casadi_engine_equals_symbolic_crba_and_gravity():
         gv = rng.normal(size=3)
         assert np.allclose(dyn.H(qv), np.array(fH(qv, robot.pi)), rtol=1e-12, atol=1e-14)
         assert np.allclose(dyn.G(qv, g=gv), np.array(fG(qv, robot.pi, gv)).ravel(), rtol=1e-12, atol=1e-13)
+
+
+def test_point_evaluations_build_no_coefficients_on_a_30_joint_chain():
+    """dynamics at one q: Pinocchio numerics (CRBA, RNEA, gravity, the regressor for a given
+    π), no factored or dense coefficients, no symbolic functions."""
+    robot = random_chain(30, 30, prismatic_prob=0.2)
+    dyn = build_dynamics(robot, ENGINES[-1])
+    q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
+    H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+    assert "coefficients" not in dyn.__dict__ and "_functions" not in dyn.__dict__
+    m, d = robot.model, robot.model.createData()
+    qd, qdd = np.random.default_rng(1).normal(size=(2, 30))
+    tau = pin.rnea(m, d, q, qd, qdd)
+    assert np.abs(H @ qdd + C @ qd_products(qd) + G - tau).max() <= 1e-9 * np.abs(tau).max()
+    pi2 = 2 * robot.pi
+    assert np.abs(dyn.H(q, pi2) - 2 * H).max() <= 1e-10 * np.abs(H).max()
+    assert np.abs(dyn.G(q, pi2) - 2 * G).max() <= 1e-10 * np.abs(G).max()
