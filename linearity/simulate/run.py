@@ -106,8 +106,43 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
     ``q0``/``v0``: initial state (default ``reference.start()`` — home, q = 0 — at rest).
     ``dt``: output interval (s) of the sampled arrays (the report printed every 0.1 s).
     ``settle_band``: settling band as a fraction of each joint's commanded motion (2 %).
+
+    Steps: check the inputs, build the state layout and right-hand side, the joint-limit
+    events, integrate, then derive the sampled arrays, settling times and limit excursions.
     """
     t0_wall = _time.perf_counter()
+    reference = _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
+    fd = ForwardDynamics(robot, gravity=gravity)
+    lay = _layout(robot, controller, reference, fd, q0, v0)
+    rhs = _make_rhs(lay, reference, controller, fd)
+    events, initial_out = _limit_events(robot, lay.q0, watch_limits, stop_at_limits)
+    sol = solve_ivp(rhs, (0.0, float(t_final)), lay.x0, method=method, rtol=rtol, atol=atol,
+                    dense_output=True, events=events or None, max_step=max_step)
+    if sol.status == -1:
+        raise UserError(f"integration failed at t = {sol.t[-1]:.6g} s ({sol.message}); "
+                        "try a smaller --rtol/--atol or another --method")
+    t_end = float(sol.t[-1])
+    stopped = _stop_message(robot, sol, events) if sol.status == 1 else None
+    sampler = _make_sampler(lay, sol, reference, controller, fd, t_end)
+    S = sampler(_grid(t_end, dt))
+    ise = np.array(sol.y[lay.ij, -1])
+    settling = _settling_times(sol.sol, lay, reference, t_end, settle_band)
+    violations = (_limit_violations(robot, sol, events, initial_out, stopped, t_end)
+                  if watch_limits else [])
+    return SimResult(
+        robot=robot.name, joint_names=list(robot.joint_names), joint_types=list(robot.joint_types),
+        **S, PI=float(ise.sum()), ise=ise, final_error=S["e"][-1].copy(), settling_time=settling,
+        limit_violations=violations, stopped=stopped, t_final=t_end,
+        controller=controller.describe(), reference=reference.describe(),
+        solver={"method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
+                "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message)},
+        wall_time=_time.perf_counter() - t0_wall, sampler=sampler)
+
+
+# ----------------------------------------------------------------------- the steps
+def _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol) -> Reference:
+    """The reference as a :class:`Reference`; a :class:`UserError` for mismatched sizes, an
+    unknown method or non-positive times and tolerances."""
     if not isinstance(reference, Reference):
         reference = JointStep(robot.check_q(reference, "step"))
     n = robot.n
@@ -119,15 +154,40 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
     for nm, val in (("t_final", t_final), ("dt", dt), ("rtol", rtol), ("atol", atol)):
         if not (np.isfinite(val) and val > 0):
             raise UserError(f"{nm} must be a positive number, got {val}")
-    fd = ForwardDynamics(robot, gravity=gravity)
+    return reference
+
+
+@dataclass
+class _Layout:
+    """Where the parts of the state ``x = [q, q̇, z, J]`` live, and the initial state."""
+
+    n: int
+    nz: int
+    q0: np.ndarray
+    x0: np.ndarray
+    iq: slice
+    iv: slice
+    iz: slice
+    ij: slice
+
+
+def _layout(robot, controller, reference, fd, q0, v0) -> _Layout:
+    """The state layout and ``x0`` (home at rest unless ``q0``/``v0``); H(q0) must be regular."""
+    n = robot.n
     q0 = reference.start() if q0 is None else robot.check_q(q0, "q0")
     v0 = np.zeros(n) if v0 is None else robot.check_q(v0, "v0")
     fd.check_regular(q0)
     nz = controller.n_states
     x0 = np.concatenate([q0, v0, controller.initial_state(), np.zeros(n)])
-    iq, iv, iz, ij = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nz), slice(2 * n + nz, 3 * n + nz)
-    out = np.empty_like(x0)
-    ref, ctrl_tau, ctrl_rate, acc = reference, controller.torque, controller.state_rate, fd.acceleration
+    return _Layout(n, nz, q0, x0, slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nz),
+                   slice(2 * n + nz, 3 * n + nz))
+
+
+def _make_rhs(lay: _Layout, ref, controller, fd):
+    """``ẋ = f(t, x)``: q̇, q̈ (ABA of the controller's torque), ż, and ``J̇ = e²``."""
+    iq, iv, iz, ij, nz = lay.iq, lay.iv, lay.iz, lay.ij, lay.nz
+    out = np.empty_like(lay.x0)
+    ctrl_tau, ctrl_rate, acc = controller.torque, controller.state_rate, fd.acceleration
 
     def rhs(t, x):
         q, v, z = x[iq], x[iv], x[iz]
@@ -140,46 +200,54 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
             out[iz] = ctrl_rate(t, q, v, qd, vd, ad, z)
         out[ij] = e * e
         return out.copy()
+    return rhs
 
+
+def _limit_events(robot, q0, watch_limits: bool, stop_at_limits: bool):
+    """Solver events for every joint limit (two per joint, ``ev.joint``/``ev.side`` set), and
+    the joints already outside at t = 0 (an error with ``stop_at_limits``)."""
+    n = robot.n
     lo, hi = robot.lower, robot.upper
     events = []
-    if watch_limits:
-        for k in range(n):
-            for side in ("lower", "upper"):
-                if side == "lower":
-                    f = (lambda t, x, k=k: x[k] - lo[k] + LIMIT_TOL)
-                else:
-                    f = (lambda t, x, k=k: hi[k] - x[k] + LIMIT_TOL)
-                f.terminal = bool(stop_at_limits)
-                f.direction = -1 if stop_at_limits else 0
-                f.joint, f.side = k, side
-                events.append(f)
+    if not watch_limits:
+        return events, []
+    for k in range(n):
+        for side in ("lower", "upper"):
+            if side == "lower":
+                f = (lambda t, x, k=k: x[k] - lo[k] + LIMIT_TOL)
+            else:
+                f = (lambda t, x, k=k: hi[k] - x[k] + LIMIT_TOL)
+            f.terminal = bool(stop_at_limits)
+            f.direction = -1 if stop_at_limits else 0
+            f.joint, f.side = k, side
+            events.append(f)
     initial_out = [(k, "lower" if q0[k] < lo[k] - LIMIT_TOL else "upper") for k in range(n)
-                   if q0[k] < lo[k] - LIMIT_TOL or q0[k] > hi[k] + LIMIT_TOL] if watch_limits else []
+                   if q0[k] < lo[k] - LIMIT_TOL or q0[k] > hi[k] + LIMIT_TOL]
     if stop_at_limits and initial_out:
         k, side = initial_out[0]
         raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' starts outside its {side} limit "
                         f"({q0[k]:.6g} vs {(lo if side == 'lower' else hi)[k]:.6g}) at t = 0; "
                         "choose another start or run without --stop-at-limits")
+    return events, initial_out
 
-    sol = solve_ivp(rhs, (0.0, float(t_final)), x0, method=method, rtol=rtol, atol=atol,
-                    dense_output=True, events=events or None, max_step=max_step)
-    if sol.status == -1:
-        raise UserError(f"integration failed at t = {sol.t[-1]:.6g} s ({sol.message}); "
-                        "try a smaller --rtol/--atol or another --method")
-    t_end = float(sol.t[-1])
-    stopped = None
-    if sol.status == 1:
-        hits = [(float(te[0]), ev) for te, ev in zip(sol.t_events, events) if len(te)]
-        t_hit, ev = min(hits, key=lambda h: h[0])
-        k = ev.joint
-        lim = (lo if ev.side == "lower" else hi)[k]
-        unit = "rad" if robot.joint_types[k] == "revolute" else "m"
-        stopped = (f"joint {k + 1} '{robot.joint_names[k]}' reached its {ev.side} limit "
-                   f"{lim:.6g} {unit} at t = {t_hit:.6g} s; run stopped (--stop-at-limits)")
 
-    # ------------------------------------------------------------------ sampled output
-    y_end = sol.y[:, -1].copy()
+def _stop_message(robot, sol, events) -> str:
+    """Which joint reached which limit when, for a run ended by a terminal event."""
+    hits = [(float(te[0]), ev) for te, ev in zip(sol.t_events, events) if len(te)]
+    t_hit, ev = min(hits, key=lambda h: h[0])
+    k = ev.joint
+    lim = (robot.lower if ev.side == "lower" else robot.upper)[k]
+    unit = "rad" if robot.joint_types[k] == "revolute" else "m"
+    return (f"joint {k + 1} '{robot.joint_names[k]}' reached its {ev.side} limit "
+            f"{lim:.6g} {unit} at t = {t_hit:.6g} s; run stopped (--stop-at-limits)")
+
+
+def _make_sampler(lay: _Layout, sol, ref, controller, fd, t_end: float):
+    """``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the dense output (the exact
+    initial and final states at the ends)."""
+    iq, iv, iz = lay.iq, lay.iv, lay.iz
+    x0, y_end = lay.x0, sol.y[:, -1].copy()
+    ctrl_tau, acc = controller.torque, fd.acceleration
 
     def sampler(ts: np.ndarray) -> dict:
         X = sol.sol(ts).T
@@ -195,14 +263,16 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
             A[r] = acc(Q[r], V[r], TAU[r])
             QD[r], VD[r] = qd, vd
         return dict(t=ts, q=Q, v=V, a=A, q_des=QD, e=QD - Q, e_dot=VD - V, tau=TAU)
+    return sampler
 
-    S = sampler(_grid(t_end, dt))
-    ise = np.array(y_end[ij])
 
-    # ------------------------------------------------------------------ settling times
+def _settling_times(dense, lay: _Layout, reference, t_end: float, settle_band: float) -> list:
+    """Per joint: the last time q leaves the band ``settle_band·|step|`` about its final value
+    (1 ms grid from the dense output), None when that is after 90 % of the run."""
+    n = lay.n
     nf = int(min(20001, max(2001, t_end / 1e-3)))
     tf = np.linspace(0.0, t_end, nf)
-    qf = sol.sol(tf)[iq]
+    qf = dense(tf)[lay.iq]
     band = settle_band * np.abs(reference.step_size())
     band = np.where(band > 0, band, 1e-3)
     settling: list = []
@@ -214,44 +284,39 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
         last = int(np.nonzero(out_k)[0][-1])
         ts_k = float(tf[min(last + 1, nf - 1)])
         settling.append(ts_k if ts_k <= 0.9 * t_end else None)
+    return settling
 
-    # ------------------------------------------------------------------ limit violations
+
+def _limit_violations(robot, sol, events, initial_out, stopped, t_end: float) -> list[dict]:
+    """Every excursion past a joint limit: joint, side, entry time, worst value, exit time."""
+    lo, hi = robot.lower, robot.upper
     violations: list[dict] = []
-    if watch_limits:
-        for k in range(n):
-            for side in ("lower", "upper"):
-                ev_i = 2 * k + (0 if side == "lower" else 1)
-                crossings = sorted(float(x) for x in sol.t_events[ev_i]) if events else []
-                outside = (k, side) in initial_out
-                start = 0.0 if outside else None
-                spans = []
-                for tc in crossings:
-                    if stopped and not outside:
-                        spans.append((tc, tc))
-                        break
-                    if outside:
-                        spans.append((start, tc))
-                        outside = False
-                    else:
-                        start, outside = tc, True
+    for k in range(robot.n):
+        for side in ("lower", "upper"):
+            ev_i = 2 * k + (0 if side == "lower" else 1)
+            crossings = sorted(float(x) for x in sol.t_events[ev_i]) if events else []
+            outside = (k, side) in initial_out
+            start = 0.0 if outside else None
+            spans = []
+            for tc in crossings:
+                if stopped and not outside:
+                    spans.append((tc, tc))
+                    break
                 if outside:
-                    spans.append((start, t_end))
-                lim = float((lo if side == "lower" else hi)[k])
-                for a_, b_ in spans:
-                    worst = _extreme(sol.sol, k, a_, b_, lower=(side == "lower"))
-                    violations.append({"joint": k + 1, "name": robot.joint_names[k], "side": side,
-                                       "time": a_, "exit_time": None if b_ >= t_end and b_ > a_ else b_,
-                                       "value": worst, "limit": lim})
-        violations.sort(key=lambda d: (d["time"], d["joint"]))
-
-    return SimResult(
-        robot=robot.name, joint_names=list(robot.joint_names), joint_types=list(robot.joint_types),
-        **S, PI=float(ise.sum()), ise=ise, final_error=S["e"][-1].copy(), settling_time=settling,
-        limit_violations=violations, stopped=stopped, t_final=t_end,
-        controller=controller.describe(), reference=reference.describe(),
-        solver={"method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
-                "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message)},
-        wall_time=_time.perf_counter() - t0_wall, sampler=sampler)
+                    spans.append((start, tc))
+                    outside = False
+                else:
+                    start, outside = tc, True
+            if outside:
+                spans.append((start, t_end))
+            lim = float((lo if side == "lower" else hi)[k])
+            for a_, b_ in spans:
+                worst = _extreme(sol.sol, k, a_, b_, lower=(side == "lower"))
+                violations.append({"joint": k + 1, "name": robot.joint_names[k], "side": side,
+                                   "time": a_, "exit_time": None if b_ >= t_end and b_ > a_ else b_,
+                                   "value": worst, "limit": lim})
+    violations.sort(key=lambda d: (d["time"], d["joint"]))
+    return violations
 
 
 def _extreme(dense, k: int, a: float, b: float, lower: bool) -> float:
