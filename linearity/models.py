@@ -83,6 +83,10 @@ class Robot:
     #: Linear springs between adjacent links (:class:`linearity.springs.Spring`); their
     #: forces enter G and do not depend on π.
     springs: list = field(default_factory=list)
+    #: Per-joint gearbox, rotor inertia, friction and motor constants
+    #: (:class:`linearity.actuators.Actuators`), None for ideal direct drive; used by the
+    #: simulator and identification, not by H, C, G or LE.
+    actuators: object = None
 
     # ------------------------------------------------------------------ basic facts
     @property

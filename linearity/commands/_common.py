@@ -28,6 +28,10 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
     p.add_argument("--springs", metavar="FILE",
                    help="TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
                         "linear springs between adjacent links, added to G")
+    p.add_argument("--actuators", metavar="FILE",
+                   help="per-joint gear ratio, rotor inertia, friction and motor constants: a TOML "
+                        "file (docs/actuators.md), an SRDF with <rotor_params>, or 'srdf' for the "
+                        "robot's own SRDF")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -42,6 +46,9 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     if getattr(args, "springs", None):
         from ..springs import check_springs, load_springs
         robot.springs = check_springs(robot, load_springs(args.springs))
+    if getattr(args, "actuators", None):
+        from ..actuators import actuators_from_option
+        robot.actuators = actuators_from_option(args.actuators, robot)
     return robot
 
 

@@ -21,6 +21,8 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     data = robot.summary()
     data["default_engine"] = default_engine()
+    act = robot.actuators
+    data["actuators"] = None if act is None else act.summary()
 
     def text() -> str:
         out = [f"model {robot.name}: {robot.n} joints  (source {robot.source})",
@@ -34,6 +36,17 @@ def run(args: argparse.Namespace) -> int:
         rows = [[f"link {j + 1}"] + [float(v) for v in pi[j]] for j in range(robot.n)]
         out += ["", "inertial parameters (SI; about the joint-frame origin, in the joint frame):",
                 table(["", *PARAM_NAMES], rows, floatfmt="{:.6g}")]
+        out.append("")
+        if act is None:
+            out.append("actuators: none given (ideal direct drive, no friction; --actuators FILE)")
+        else:
+            nz = lambda x: "-" if x is None else f"{x:.4g}"
+            rows = [[k + 1, r["joint"], r["gear_ratio"], r["rotor_inertia"], r["armature"], r["Fv"],
+                     r["Fc"], r["offset"], nz(r["kt"]), nz(r["ke"]), nz(r["R"])]
+                    for k, r in enumerate(act.rows())]
+            out += [f"actuators ({act.source}; armature = I_r·G², friction τ_f = Fv q' + Fc sign(q') + offset):",
+                    table(["#", "joint", "G", "I_r kg·m²", "armature", "Fv N·m·s/rad", "Fc N·m",
+                           "offset N·m", "kt N·m/A", "ke V·s/rad", "R Ω"], rows, floatfmt="{:.4g}")]
         if robot.consistency:
             out.append("")
             for link, probs in robot.consistency.items():

@@ -25,9 +25,10 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
                    help="frame of the tool point (default: tool/tcp/ee if present, else the last link)")
     p.add_argument("--tool-offset", metavar="X,Y,Z", default="0,0,0",
                    help="tool point in --tool-frame, m (default 0,0,0)")
-    p.add_argument("--kp", metavar="K1,K2,…", required=True,
-                   help="position gains, one per joint: N·m/rad (N/m); 1/s² for computed-torque and linear-model")
-    p.add_argument("--kv", metavar="K1,K2,…", required=True,
+    p.add_argument("--kp", metavar="K1,K2,…",
+                   help="position gains, one per joint: N·m/rad (N/m); 1/s² for computed-torque and "
+                        "linear-model; V/rad with --drive voltage (required unless --voltage)")
+    p.add_argument("--kv", metavar="K1,K2,…",
                    help="rate gains, one per joint: N·m·s/rad (N·s/m); 1/s for computed-torque and linear-model")
     p.add_argument("--ki", metavar="K1,K2,…", help="integral gains (pid only), N·m/(rad·s)")
     p.add_argument("--controller", default="pd", choices=("pd", "pid", "computed-torque", "linear-model"),
@@ -46,6 +47,18 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (default 1e-8)")
     p.add_argument("--stop-at-limits", action="store_true",
                    help="stop the run when a joint leaves its limits (default: record and report)")
+    p.add_argument("--drive", default="torque", choices=("torque", "voltage"),
+                   help="torque (default): the controller's output is the joint torque; voltage: it "
+                        "is the DC-motor voltage, tau = G kt (V - ke G q')/R (motor constants from --actuators)")
+    p.add_argument("--voltage", metavar="V1,V2,…",
+                   help="open loop: constant motor voltages, V (implies --drive voltage; no gains): the "
+                        "report's constant-voltage experiment")
+    p.add_argument("--saturate", action="store_true",
+                   help="clip joint torques at the URDF effort limits")
+    p.add_argument("--max-evaluations", type=int, default=1_000_000, metavar="N",
+                   help="budget of right-hand-side evaluations (default 1e6); the run stops with the cause")
+    p.add_argument("--force", action="store_true",
+                   help="run past the documented caps (output samples, step size; docs/simulate.md)")
 
 
 def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:
@@ -87,7 +100,17 @@ def make_reference(args: argparse.Namespace, robot):
 
 def controller_factory(args: argparse.Namespace, n: int):
     """Validate the gains now (errors name the option) and return ``robot ↦ Controller``."""
-    from ..simulate.controllers import check_gains, make_controller
+    from ..simulate.controllers import ConstantInput, check_gains, make_controller
+    if getattr(args, "voltage", None) is not None:
+        if args.kp is not None or args.kv is not None or args.ki is not None:
+            raise UserError("--voltage is open loop: give it without --kp/--kv/--ki")
+        if args.drive != "voltage":
+            args.drive = "voltage"
+        u = _voltages(args.voltage, n)
+        return lambda robot: ConstantInput(u, robot.n)
+    for opt in ("kp", "kv"):
+        if getattr(args, opt) is None:
+            raise UserError(f"--{opt} is required (gains, one per joint), unless --voltage is given")
     kp = check_gains(args.kp, n, "--kp")
     kv = check_gains(args.kv, n, "--kv")
     ki = check_gains(args.ki, n, "--ki") if args.ki is not None else None
@@ -97,9 +120,24 @@ def controller_factory(args: argparse.Namespace, n: int):
     return make
 
 
+def _voltages(text: str, n: int) -> np.ndarray:
+    from ..models import parse_list
+    v = parse_list(text, "--voltage")
+    if v.size == 1:
+        v = np.full(n, float(v[0]))
+    if v.size != n:
+        raise UserError(f"--voltage needs one number or {n} (one per joint), got {v.size}")
+    return v
+
+
 def sim_kwargs(args: argparse.Namespace) -> dict:
+    mev = getattr(args, "max_evaluations", 1_000_000)
+    if mev is not None and mev < 1:
+        raise UserError(f"--max-evaluations must be a positive integer, got {mev}")
     return dict(t_final=args.time, dt=args.dt, method=args.method, rtol=args.rtol, atol=args.atol,
-                stop_at_limits=args.stop_at_limits)
+                stop_at_limits=args.stop_at_limits, drive=getattr(args, "drive", "torque"),
+                saturate=getattr(args, "saturate", False), max_evaluations=mev,
+                force=getattr(args, "force", False))
 
 
 def add_parser(sub) -> None:
@@ -143,6 +181,12 @@ def run(args: argparse.Namespace) -> int:
                "(angles in degrees, prismatic in m; ISE in rad²·s; settling: 2 % band about the "
                "final value, '-' = not settled)",
                f"PI = {res.PI:.6g}"]
+        sv = res.solver
+        if sv.get("friction", "none") != "none" or sv.get("drive") != "torque" or sv.get("saturate"):
+            out.append(f"drive: {sv['drive']}{', saturated at the effort limits' if sv['saturate'] else ''}; "
+                       f"friction: {sv['friction']} ({sv['mode_changes']} stick/slip mode changes)"
+                       + (("; stuck at the end: joints " + ", ".join(map(str, sv["stuck_at_end"])))
+                          if sv["stuck_at_end"] else ""))
         if res.limit_violations:
             out.append("joint-limit violations:")
             for v in res.limit_violations:

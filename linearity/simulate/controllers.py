@@ -227,6 +227,29 @@ class LinearModelControl(Controller):
                 "H_mean": self.H.tolist(), "G_mean": self.G.tolist()}
 
 
+class ConstantInput(Controller):
+    """Open loop: the same output ``u`` on every joint at all times (N·m in torque drive,
+    volts in voltage drive: the report's constant-voltage experiment, ch. 4.2)."""
+
+    name = "constant"
+
+    def __init__(self, u, n: int | None = None):
+        u = np.asarray(u, dtype=float).reshape(-1)
+        n = u.size if n is None else n
+        if u.size == 1:
+            u = np.full(n, float(u[0]))
+        if u.size != n or not np.isfinite(u).all():
+            raise GainError(f"constant input needs {n} finite numbers, got {u.tolist()}")
+        super().__init__(n)
+        self.u = u
+
+    def torque(self, t, q, v, qd, vd, ad, z):
+        return self.u
+
+    def describe(self) -> dict:
+        return {"controller": self.name, "u": self.u.tolist()}
+
+
 def make_controller(kind: str, robot, kp, kv, ki=None, model_error=None) -> Controller:
     """Controller by name: ``pd``, ``pid``, ``computed-torque`` or ``linear-model`` (gains as
     for the classes)."""

@@ -7,6 +7,13 @@ body algorithm (ABA) for ``q̈ = H⁻¹(τ − C q̇² − G)`` once per right-h
 Units: joint positions rad (revolute) or m (prismatic), rates rad/s or m/s, torques N·m or
 N; gravity is the robot's base-frame vector (m/s²). Springs on the robot (``robot.springs``)
 enter as an extra joint torque ``−∂U_spring/∂q`` (:func:`linearity.springs.spring_force`).
+
+Actuators (``robot.actuators``, :mod:`linearity.actuators`): the reflected rotor inertia
+``I_r·G²`` is Pinocchio's ``model.armature`` (on H's diagonal, inside ABA, CRBA and RNEA);
+friction is a generalised force with an event-based stick phase
+(:mod:`linearity.simulate.friction`).  Drive modes: ``"torque"`` (the controller's output is
+the joint torque, N·m) or ``"voltage"`` (it is the motor terminal voltage V and the joint torque
+is ``G·kt·(V − ke·G·q̇)/R``).  ``saturate`` clips the joint torque at the URDF effort limits.
 """
 from __future__ import annotations
 
@@ -16,6 +23,9 @@ import numpy as np
 
 from .._pin import pin
 from ..errors import UserError
+
+
+DRIVES = ("torque", "voltage")
 
 
 class SingularInertiaError(UserError):
@@ -31,14 +41,51 @@ class ForwardDynamics:
     gravity: optional base-frame gravity (m/s²) overriding the robot's.
     """
 
-    def __init__(self, robot, gravity: Sequence[float] | None = None):
+    def __init__(self, robot, gravity: Sequence[float] | None = None, actuators=None,
+                 drive: str = "torque", saturate: bool = False):
+        from ..actuators import for_robot
+        from .friction import FrictionModel
         self.robot = robot
         self.model = robot.model.copy()
         if gravity is not None:
             self.model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+        self.act = actuators if actuators is not None else for_robot(robot)
+        if self.act.n != robot.n:
+            raise UserError(f"actuators for {self.act.n} joints; {robot.name} has {robot.n}")
+        self.model.armature = np.asarray(self.act.armature, dtype=float).copy()
         self.data = self.model.createData()
         self.n = int(self.model.nv)
         self._springs = list(getattr(robot, "springs", None) or [])
+        self.friction = FrictionModel(self.model, self.data, self.act.Fv, self.act.Fc, self.act.offset)
+        if drive not in DRIVES:
+            raise UserError(f"unknown drive '{drive}'; choose {' or '.join(DRIVES)}")
+        self.drive = drive
+        if drive == "voltage":
+            self.act.require_motor()
+        self.saturate = bool(saturate)
+        self.effort = np.array(self.model.effortLimit, dtype=float).copy()
+        if self.saturate:
+            for k in range(self.n):
+                if not (np.isfinite(self.effort[k]) and self.effort[k] > 0):
+                    raise UserError(f"--saturate: joint {k + 1} '{robot.joint_names[k]}' has no effort "
+                                    f"limit in the URDF (effort = {self.effort[k]:g}); give "
+                                    "<limit effort=...> or run without --saturate")
+
+    def joint_torque(self, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Joint torque (N·m or N) of the actuators for the controller output ``u``: ``u``
+        itself (torque drive) or the DC motors' torque at voltage ``u`` (V); clipped at the
+        effort limits with ``saturate``."""
+        tau = self.act.motor_torque(u, v) if self.drive == "voltage" else u
+        if self.saturate:
+            tau = np.clip(tau, -self.effort, self.effort)
+        return tau
+
+    def accel(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """q̈ for joint torques ``tau`` with friction in Coulomb modes ``s`` (see
+        :mod:`.friction`; springs added)."""
+        if self._springs:
+            tau = tau + self.spring_torque(q)
+        return self.friction.acceleration(q, v, tau, s)
 
     # ----------------------------------------------------------------- core
     def spring_torque(self, q: np.ndarray) -> np.ndarray:
@@ -49,14 +96,14 @@ class ForwardDynamics:
         return -np.asarray(spring_force(self.robot, self._springs, q), dtype=float)
 
     def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """Joint accelerations q̈ (rad/s² or m/s²) for actuator torques ``tau``: one ABA call."""
-        if self._springs:
-            tau = tau + self.spring_torque(q)
-        return pin.aba(self.model, self.data, q, v, tau)
+        """Joint accelerations q̈ (rad/s² or m/s²) for joint torques ``tau``, friction slipping
+        with sign(q̇) (the stick phase needs the simulator's modes): one ABA call."""
+        return self.accel(q, v, tau, np.sign(v))
 
     def inverse(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        """Actuator torques τ = H q̈ + C q̇² + G (minus spring torques): one RNEA call."""
-        tau = np.array(pin.rnea(self.model, self.data, q, v, a))
+        """Joint torques τ = H q̈ + C q̇² + G + I_a q̈ + τ_f (minus spring torques), slipping
+        friction: one RNEA call."""
+        tau = np.array(pin.rnea(self.model, self.data, q, v, a)) + self.act.friction_torque(v)
         if self._springs:
             tau -= self.spring_torque(q)
         return tau

@@ -13,6 +13,17 @@ Joint limits (``robot.lower/upper``, the default LE region) are watched with sol
 by default every excursion is recorded (joint, entry time, worst value, limit, exit time);
 with ``stop_at_limits=True`` the first crossing ends the run with a message naming the joint
 and the time.
+
+Actuators (``robot.actuators``): armature, friction with an event-based stick phase (the run is
+integrated in segments between Coulomb mode changes, :mod:`linearity.simulate.friction`),
+``drive="voltage"`` (DC motors, the controller's output in volts) and ``saturate`` (URDF effort
+limits); see ``docs/actuators.md``.
+
+Work bounds (``docs/simulate.md``): before starting, the output grid (``t_final/dt`` samples)
+and the step targets are checked against :data:`MAX_OUTPUT_SAMPLES` and :data:`MAX_STEP_TURNS`
+(``force=True`` lifts these); while running, right-hand-side evaluations are counted and the
+run stops at ``max_evaluations`` with a message naming the likely cause (the smallest time
+constant of the PD loop, or the stick–slip mode changes).
 """
 from __future__ import annotations
 
@@ -33,6 +44,24 @@ METHODS = ("LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF")
 #: A joint counts as past its limit only beyond this margin (rad or m), so that starting
 #: exactly on a limit (ODTÜ-ASELSAN's θ1 = 0 at home) is not a violation.
 LIMIT_TOL = 1e-9
+
+#: Largest number of output samples (``t_final/dt + 1``) accepted without ``force``.
+MAX_OUTPUT_SAMPLES = 1_000_000
+#: Largest revolute step target (turns) and prismatic one (m) accepted without ``force``.
+MAX_STEP_TURNS = 100.0
+MAX_STEP_METRES = 1000.0
+#: Default budget of right-hand-side evaluations per run.
+MAX_EVALUATIONS = 1_000_000
+#: Default budget of Coulomb stick/slip mode changes per run.
+MAX_MODE_CHANGES = 10_000
+
+
+class WorkLimitError(UserError):
+    """A run that would exceed a documented work cap, or ran out of its evaluation budget."""
+
+
+class _Budget(Exception):
+    """Raised inside the right-hand side when the evaluation budget is spent."""
 
 
 @dataclass
@@ -61,6 +90,8 @@ class SimResult:
     reference: dict
     solver: dict = field(default_factory=dict)
     wall_time: float = 0.0
+    #: ``(t_start, t_end, Coulomb modes)`` of each integration segment (one without Coulomb friction).
+    segments: list = field(default_factory=list, repr=False)
     #: ``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the solver's dense output.
     sampler: object = field(default=None, repr=False, compare=False)
 
@@ -99,25 +130,37 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
              rtol: float = 1e-6, atol: float = 1e-8, stop_at_limits: bool = False,
              q0: Sequence[float] | None = None, v0: Sequence[float] | None = None,
              watch_limits: bool = True, settle_band: float = 0.02,
-             max_step: float = np.inf, gravity: Sequence[float] | None = None) -> SimResult:
+             max_step: float = np.inf, gravity: Sequence[float] | None = None,
+             actuators=None, drive: str = "torque", saturate: bool = False,
+             max_evaluations: int = MAX_EVALUATIONS, max_mode_changes: int = MAX_MODE_CHANGES,
+             force: bool = False) -> SimResult:
     """Simulate ``robot`` under ``controller`` following ``reference`` for ``t_final`` s.
 
     ``reference``: a :class:`Reference` or a vector of step targets (rad/m) from home.
     ``q0``/``v0``: initial state (default ``reference.start()`` — home, q = 0 — at rest).
     ``dt``: output interval (s) of the sampled arrays (the report printed every 0.1 s).
     ``settle_band``: settling band as a fraction of each joint's commanded motion (2 %).
+    ``actuators``: default ``robot.actuators``; ``drive``: ``"torque"`` or ``"voltage"``;
+    ``saturate``: clip joint torques at the URDF effort limits; ``max_evaluations``,
+    ``max_mode_changes``, ``force``: the work bounds (module docstring).
 
-    Steps: check the inputs, build the state layout and right-hand side, the joint-limit
-    events, integrate, then derive the sampled arrays, settling times and limit excursions.
+    Steps: check the inputs and the work caps, build the state layout and right-hand side,
+    the joint-limit events, integrate (in segments between friction mode changes), then derive
+    the sampled arrays, settling times and limit excursions.
     """
     t0_wall = _time.perf_counter()
     reference = _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
-    fd = ForwardDynamics(robot, gravity=gravity)
+    _check_work(robot, reference, t_final, dt, force)
+    fd = ForwardDynamics(robot, gravity=gravity, actuators=actuators, drive=drive, saturate=saturate)
     lay = _layout(robot, controller, reference, fd, q0, v0)
-    rhs = _make_rhs(lay, reference, controller, fd)
+    counter = [0, int(max_evaluations)]
+    rhs = _make_rhs(lay, reference, controller, fd, counter)
     events, initial_out = _limit_events(robot, lay.q0, watch_limits, stop_at_limits)
-    sol = solve_ivp(rhs, (0.0, float(t_final)), lay.x0, method=method, rtol=rtol, atol=atol,
-                    dense_output=True, events=events or None, max_step=max_step)
+    try:
+        sol = _integrate(lay, rhs, fd, reference, controller, events, float(t_final), method,
+                         rtol, atol, max_step, int(max_mode_changes))
+    except _Budget:
+        raise WorkLimitError(_budget_message(robot, controller, fd, lay, counter, t_final, drive)) from None
     if sol.status == -1:
         raise UserError(f"integration failed at t = {sol.t[-1]:.6g} s ({sol.message}); "
                         "try a smaller --rtol/--atol or another --method")
@@ -135,8 +178,66 @@ def simulate(robot, controller: Controller, reference: Reference | Sequence[floa
         limit_violations=violations, stopped=stopped, t_final=t_end,
         controller=controller.describe(), reference=reference.describe(),
         solver={"method": method, "rtol": rtol, "atol": atol, "nfev": int(sol.nfev),
-                "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message)},
-        wall_time=_time.perf_counter() - t0_wall, sampler=sampler)
+                "njev": int(sol.njev), "status": int(sol.status), "message": str(sol.message),
+                "segments": len(sol.segments), "mode_changes": len(sol.segments) - 1,
+                "drive": drive, "saturate": bool(saturate),
+                "stuck_at_end": [int(k) + 1 for k in np.flatnonzero(
+                    (sol.segments[-1][2] == 0) & (fd.act.Fc > 0))],
+                "friction": "stick-slip events" if fd.friction.hybrid else
+                            ("viscous/offset" if fd.act.has_friction else "none")},
+        wall_time=_time.perf_counter() - t0_wall, sampler=sampler,
+        segments=[(a, b, m.tolist()) for a, b, m in sol.segments])
+
+
+def _check_work(robot, reference, t_final: float, dt: float, force: bool) -> None:
+    """Refuse runs past the documented caps unless ``force`` (module docstring)."""
+    if force:
+        return
+    samples = t_final / dt + 1
+    if samples > MAX_OUTPUT_SAMPLES:
+        cols = 7 * robot.n + 1
+        gb = samples * cols * 8 / 1e9
+        raise WorkLimitError(f"--time {t_final:g} s at --dt {dt:g} s gives {samples:.3g} output samples "
+                             f"(about {gb:.3g} GB); the cap is {MAX_OUTPUT_SAMPLES:g} samples: raise --dt, "
+                             "shorten --time, or pass --force")
+    step = np.asarray(reference.step_size(), dtype=float)
+    for k in range(robot.n):
+        rev = robot.joint_types[k] == "revolute"
+        cap = MAX_STEP_TURNS * 2 * np.pi if rev else MAX_STEP_METRES
+        if not abs(step[k]) <= cap:
+            shown = f"{np.degrees(step[k]):.3g} deg" if rev else f"{step[k]:.3g} m"
+            lim = f"{MAX_STEP_TURNS:g} turns" if rev else f"{MAX_STEP_METRES:g} m"
+            raise WorkLimitError(f"--step on joint {k + 1} '{robot.joint_names[k]}' is {shown}, past the "
+                                 f"cap of {lim}; give a smaller step or pass --force")
+
+
+def _budget_message(robot, controller, fd, lay, counter, t_final, drive) -> str:
+    """Why the evaluation budget ran out: the fastest time constant of the loop, if short."""
+    t_reached = counter[2] if len(counter) > 2 else float("nan")
+    msg = (f"the integrator used its budget of {counter[1]:g} right-hand-side evaluations by "
+           f"t = {t_reached:.4g} s of --time {t_final:g} s")
+    H = fd.mass_matrix(lay.q0)
+    d = np.maximum(np.diag(H), 1e-300)
+    kp = np.asarray(getattr(controller, "kp", np.zeros(robot.n)), dtype=float) * np.ones(robot.n)
+    kv = np.asarray(getattr(controller, "kv", np.zeros(robot.n)), dtype=float) * np.ones(robot.n)
+    if controller.name in ("computed-torque", "linear-model"):
+        d = np.ones(robot.n)   # acceleration-level gains
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tc = np.minimum(np.where(kp > 0, np.sqrt(d / kp), np.inf), np.where(kv > 0, d / kv, np.inf))
+    if drive == "voltage":
+        act = fd.act
+        damp = act.gear ** 2 * act.kt * act.ke / act.R
+        tc = np.minimum(tc, np.where(damp > 0, d / damp, np.inf))
+    k = int(np.argmin(tc))
+    if np.isfinite(tc[k]) and tc[k] < 1e-3 * t_final:
+        which = "Kp" if kp[k] > 0 and np.isclose(tc[k], np.sqrt(d[k] / kp[k])) else "Kv"
+        gain = kp[k] if which == "Kp" else kv[k]
+        msg += (f"; stiff: {which} {gain:.3g} on joint {k + 1} '{robot.joint_names[k]}' gives a time "
+                f"constant of {tc[k]:.2g} s; lower the gain, use --method Radau or BDF, or raise "
+                "--max-evaluations")
+    else:
+        msg += "; shorten --time, loosen --rtol/--atol, or raise --max-evaluations"
+    return msg
 
 
 # ----------------------------------------------------------------------- the steps
@@ -151,9 +252,11 @@ def _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
                         f"the robot's {n} joints")
     if method not in METHODS:
         raise UserError(f"unknown integration method '{method}'; choose one of {', '.join(METHODS)}")
-    for nm, val in (("t_final", t_final), ("dt", dt), ("rtol", rtol), ("atol", atol)):
+    for nm, val in (("--time", t_final), ("--dt", dt), ("--rtol", rtol), ("--atol", atol)):
         if not (np.isfinite(val) and val > 0):
             raise UserError(f"{nm} must be a positive number, got {val}")
+    if rtol >= 1:
+        raise UserError(f"--rtol must be below 1 (a relative tolerance), got {rtol:g}")
     return reference
 
 
@@ -183,16 +286,21 @@ def _layout(robot, controller, reference, fd, q0, v0) -> _Layout:
                    slice(2 * n + nz, 3 * n + nz))
 
 
-def _make_rhs(lay: _Layout, ref, controller, fd):
-    """``ẋ = f(t, x)``: q̇, q̈ (ABA of the controller's torque), ż, and ``J̇ = e²``."""
+def _make_rhs(lay: _Layout, ref, controller, fd, counter):
+    """``ẋ = f(t, x; s)``: q̇, q̈ (ABA of the joint torque of the controller's output, friction
+    in Coulomb modes ``s``), ż, and ``J̇ = e²``; counts evaluations against ``counter``."""
     iq, iv, iz, ij, nz = lay.iq, lay.iv, lay.iz, lay.ij, lay.nz
     out = np.empty_like(lay.x0)
-    ctrl_tau, ctrl_rate, acc = controller.torque, controller.state_rate, fd.acceleration
+    ctrl_tau, ctrl_rate, accel, jt = controller.torque, controller.state_rate, fd.accel, fd.joint_torque
 
-    def rhs(t, x):
+    def rhs(t, x, s):
+        counter[0] += 1
+        if counter[0] > counter[1]:
+            counter.append(float(t))
+            raise _Budget
         q, v, z = x[iq], x[iv], x[iz]
         qd, vd, ad = ref(t)
-        a = acc(q, v, ctrl_tau(t, q, v, qd, vd, ad, z))
+        a = accel(q, v, jt(ctrl_tau(t, q, v, qd, vd, ad, z), v), s)
         e = qd - q
         out[iq] = v
         out[iv] = a
@@ -201,6 +309,112 @@ def _make_rhs(lay: _Layout, ref, controller, fd):
         out[ij] = e * e
         return out.copy()
     return rhs
+
+
+class _Solution:
+    """The segments of a run glued together: ``t``, ``y`` (last column = final state),
+    ``sol`` (dense output over the whole run), ``t_events`` per limit event, ``status``,
+    ``message``, ``nfev``, ``njev``; ``segments``: (t0, t1, modes) per segment."""
+
+    def __init__(self):
+        self.segments: list[tuple[float, float, np.ndarray]] = []
+        self._dense: list = []
+        self.t_events = None
+        self.nfev = self.njev = 0
+        self.status, self.message = 0, ""
+        self.t = self.y = None
+
+    def add(self, sol, modes, n_limit_events: int) -> None:
+        self.segments.append((float(sol.t[0]), float(sol.t[-1]), modes.copy()))
+        self._dense.append(sol.sol)
+        te = list(sol.t_events[:n_limit_events]) if sol.t_events is not None else []
+        if self.t_events is None:
+            self.t_events = [np.asarray(x) for x in te]
+        else:
+            self.t_events = [np.concatenate([a, np.asarray(b)]) for a, b in zip(self.t_events, te)]
+        self.nfev += int(sol.nfev)
+        self.njev += int(sol.njev)
+        self.t = sol.t if self.t is None else np.concatenate([self.t, sol.t[1:]])
+        self.y = sol.y if self.y is None else np.hstack([self.y, sol.y[:, 1:]])
+
+    def segment_of(self, ts) -> np.ndarray:
+        starts = np.array([s[0] for s in self.segments])
+        return np.clip(np.searchsorted(starts, np.atleast_1d(ts), side="right") - 1, 0, len(starts) - 1)
+
+    def modes_at(self, t: float) -> np.ndarray:
+        return self.segments[int(self.segment_of(t)[0])][2]
+
+    def sol(self, ts):
+        scalar = np.ndim(ts) == 0
+        tt = np.atleast_1d(np.asarray(ts, dtype=float))
+        idx = self.segment_of(tt)
+        out = np.empty((self.y.shape[0], tt.size))
+        for i in np.unique(idx):
+            m = idx == i
+            out[:, m] = self._dense[i](tt[m])
+        return out[:, 0] if scalar else out
+
+
+def _integrate(lay: _Layout, rhs, fd, ref, controller, events, t_final, method, rtol, atol,
+               max_step, max_mode_changes) -> _Solution:
+    """solve_ivp from 0 to ``t_final``; with Coulomb friction in segments between mode changes
+    (:mod:`.friction`): terminal events when a slipping joint's rate reaches 0 or a stuck
+    joint's holding torque reaches Fc, the modes re-decided at each."""
+    fr = fd.friction
+    iq, iv, iz = lay.iq, lay.iv, lay.iz
+    ctrl_tau, jt = controller.torque, fd.joint_torque
+    n_lim = len(events)
+    out = _Solution()
+
+    def joint_torque(t, x):
+        q, v, z = x[iq], x[iv], x[iz]
+        qd, vd, ad = ref(t)
+        tau = jt(ctrl_tau(t, q, v, qd, vd, ad, z), v)
+        return tau + fd.spring_torque(q) if fd._springs else tau
+
+    x = lay.x0.copy()
+    s = np.sign(x[iv])
+    t0 = 0.0
+    release = None
+    if fr.hybrid:
+        s = fr.decide_modes(x[iq], x[iv], joint_torque(0.0, x), s)
+    while True:
+        mode_events = []
+        if fr.hybrid:
+            for k in fr.coulomb:
+                if s[k] == 0:
+                    f = (lambda t, y, k=k, s=s: fr.Fc[k] - abs(fr.held_torque(y[iq], y[iv], joint_torque(t, y), s)[k]))
+                else:
+                    f = (lambda t, y, k=k, sk=float(s[k]): sk * y[lay.n + k])
+                f.terminal, f.direction, f.joint = True, -1, k
+                mode_events.append(f)
+        evs = list(events) + mode_events
+        sol = solve_ivp(lambda t, y, s=s: rhs(t, y, s), (t0, t_final), x, method=method, rtol=rtol,
+                        atol=atol, dense_output=True, events=evs or None, max_step=max_step)
+        out.add(sol, s, n_lim)
+        out.status, out.message = sol.status, sol.message
+        if sol.status != 1:
+            return out
+        limit_hit = any(len(sol.t_events[i]) for i in range(n_lim)) and any(e.terminal for e in events)
+        t_ev = float(sol.t[-1])
+        if limit_hit or not mode_events or t_ev >= t_final:
+            return out
+        if len(out.segments) > max_mode_changes:
+            k = next((e.joint for e, te in zip(mode_events, sol.t_events[n_lim:]) if len(te)), 0)
+            raise WorkLimitError(f"stick-slip: more than {max_mode_changes} friction mode changes by "
+                                 f"t = {t_ev:.6g} s (last at joint {k + 1} "
+                                 f"'{fd.robot.joint_names[k]}'); lower Fc or raise the budget")
+        x = sol.y[:, -1].copy()
+        release = None
+        for e, te in zip(mode_events, sol.t_events[n_lim:]):
+            if len(te):
+                if s[e.joint] == 0:
+                    release = e.joint
+                else:
+                    x[lay.n + e.joint] = 0.0
+        s = fr.decide_modes(x[iq], x[iv], joint_torque(t_ev, x), s, release=release)
+        out.status = 0
+        t0 = t_ev
 
 
 def _limit_events(robot, q0, watch_limits: bool, stop_at_limits: bool):
@@ -244,10 +458,10 @@ def _stop_message(robot, sol, events) -> str:
 
 def _make_sampler(lay: _Layout, sol, ref, controller, fd, t_end: float):
     """``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the dense output (the exact
-    initial and final states at the ends)."""
+    initial and final states at the ends); ``tau`` is the actuators' joint torque."""
     iq, iv, iz = lay.iq, lay.iv, lay.iz
     x0, y_end = lay.x0, sol.y[:, -1].copy()
-    ctrl_tau, acc = controller.torque, fd.acceleration
+    ctrl_tau, accel, jt = controller.torque, fd.accel, fd.joint_torque
 
     def sampler(ts: np.ndarray) -> dict:
         X = sol.sol(ts).T
@@ -259,8 +473,8 @@ def _make_sampler(lay: _Layout, sol, ref, controller, fd, t_end: float):
         A, TAU, QD, VD = (np.empty_like(Q) for _ in range(4))
         for r, t in enumerate(ts):
             qd, vd, ad = ref(t)
-            TAU[r] = ctrl_tau(t, Q[r], V[r], qd, vd, ad, Z[r])
-            A[r] = acc(Q[r], V[r], TAU[r])
+            TAU[r] = jt(ctrl_tau(t, Q[r], V[r], qd, vd, ad, Z[r]), V[r])
+            A[r] = accel(Q[r], V[r], TAU[r], sol.modes_at(t))
             QD[r], VD[r] = qd, vd
         return dict(t=ts, q=Q, v=V, a=A, q_des=QD, e=QD - Q, e_dot=VD - V, tau=TAU)
     return sampler

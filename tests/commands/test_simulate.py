@@ -294,7 +294,7 @@ def test_load_design_from_json_and_urdf(odtu, tmp_path):
 
 @pytest.mark.parametrize("extra, words", [(["--model-error", "0.2"], "--model-error"),
                                           (["--method", "Euler"], "LSODA"),
-                                          (["--time", "-1"], "t_final"),
+                                          (["--time", "-1"], "--time"),
                                           (["--step", "1,2,3"], "--step")])
 def test_cli_bad_options(capsys, extra, words):
     rc = cli.main(["simulate", "double_pendulum", "--kp", "1,1", "--kv", "1,1", *extra])
