@@ -117,7 +117,8 @@ class Actuators:
 
     def vector(self, terms: Sequence[str]) -> np.ndarray:
         """Stacked per-joint values of ``terms`` (names of :data:`TERM_ATTR`), term by term."""
-        return np.concatenate([np.asarray(getattr(self, TERM_ATTR[t]), float) for t in terms])
+        return np.concatenate([np.zeros(0)] + [np.asarray(getattr(self, TERM_ATTR[t]), float)
+                                               for t in terms])
 
     def rows(self) -> list[dict]:
         """One dict per joint (JSON-ready; None where a motor constant is not given)."""

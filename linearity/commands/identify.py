@@ -66,6 +66,11 @@ def add_parser(sub) -> None:
                    help="also solve least squares with every link's pseudo-inertia >= 0 (IPOPT)")
     p.add_argument("--prior", default="model", choices=("model", "zero"),
                    help="consistent variant: values for the unidentifiable parameter directions")
+    p.add_argument("--friction", metavar="TERMS",
+                   help="identify joint friction too: comma list of viscous, coulomb, offset "
+                        "(tau_f = Fv q' + Fc sign(q') + offset per joint)")
+    p.add_argument("--armature", action="store_true",
+                   help="identify each joint's reflected rotor inertia (armature, I_r G²) too")
     p.add_argument("--plot", metavar="FILE",
                    help="figure of held-out torques, measured vs predicted (png/pdf/svg); a "
                         "parameter chart is written next to it (FILE stem + '_params')")
@@ -103,6 +108,15 @@ def run(args: argparse.Namespace) -> int:
         raise UserError("--harmonics and --starts must be positive integers")
     robot = robot_from_args(args)
     from ..baseparams import base_parameters
+    from ..identify.regressor import check_terms
+    terms = list(check_terms(args.friction or ""))
+    if args.friction is not None and not terms:
+        raise UserError("--friction needs terms: viscous, coulomb, offset (comma list)")
+    if any(t == "armature" for t in (args.friction or "").split(",")):
+        raise UserError("--friction takes viscous, coulomb, offset; the armature has its own flag --armature")
+    if args.armature:
+        terms.append("armature")
+    terms = check_terms(terms)
     bp = base_parameters(robot)
     if args.simulate:
         vmax = None if args.vmax is None else _numbers(args.vmax, "--vmax", robot.n)
@@ -113,14 +127,22 @@ def run(args: argparse.Namespace) -> int:
             noise_q=_numbers(args.noise_q, "--noise-q", robot.n), seed=args.seed,
             positions_only=args.positions_only, bp=bp, harmonics=args.harmonics, period=args.period,
             vmax=vmax, amax=amax, starts=args.starts, holdout=args.holdout, weighted=args.weighted,
-            consistent=args.consistent, prior=args.prior, cutoff=args.cutoff, progress=say)
+            consistent=args.consistent, prior=args.prior, cutoff=args.cutoff, progress=say,
+            terms=terms)
     else:
-        data = read_csv(args.data, robot.n, torque_constant=args.kt, gear_ratio=args.gear,
+        kt, gear = args.kt, args.gear
+        act = robot.actuators
+        if act is not None:   # motor constants from --actuators where the options are not given
+            if kt is None and np.isfinite(act.kt).all():
+                kt = act.kt
+            if gear is None:
+                gear = act.gear
+        data = read_csv(args.data, robot.n, torque_constant=kt, gear_ratio=gear,
                         shunt=args.shunt)
         say(f"read {data.n_samples} samples from {args.data}")
         ident = identify(robot, data, bp=bp, holdout=args.holdout, weighted=args.weighted,
                          consistent=args.consistent, prior=args.prior, cutoff=args.cutoff,
-                         progress=say)
+                         progress=say, terms=terms)
     files = []
     if args.save_data:
         if not args.simulate:
@@ -191,6 +213,24 @@ def text(ident, files=()) -> str:
         if ident.consistent_holdout_rms is not None:
             lines.append("held-out torque RMS error (consistent): "
                          + ", ".join(f"{s:.4g}" for s in ident.consistent_holdout_rms) + " N·m")
+    fr = ident.friction()
+    if fr:
+        num = lambda v: "-" if v is None else f"{v:.5g}"
+        rows = []
+        for r in fr:
+            row = [r["joint"]]
+            for key in ("Fv", "Fc", "offset", "armature"):
+                if r[key] is not None:
+                    row.append(f"{r[key]:.5g} ± {r[key + '_std']:.2g}")
+                elif r.get(key + "_grouped_in"):
+                    row.append(f"in {r[key + '_grouped_in']}")
+                else:
+                    row.append("-")
+            row.append(", ".join(f"{k} {num(v)}" for k, v in r["reference"].items()) or "-")
+            rows.append(row)
+        lines += ["", "friction and armature per joint (estimate ± std; 'in X': grouped into base "
+                  "parameter X; units N·m·s/rad, N·m, N·m, kg·m²):",
+                  table(["joint", "Fv", "Fc", "offset", "armature", ref_label], rows)]
     for f in est.flags:
         lines.append(f"WARNING: {f}")
     for f in files:

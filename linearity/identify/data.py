@@ -156,6 +156,9 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
         arr = np.full(n, float(arr[0]))
     if arr.size != n or not np.isfinite(arr).all():
         raise DataError(f"{what} needs one number or {n} (one per joint), got {arr.tolist()}")
+    if (arr <= 0).any():
+        k = int(np.argmax(arr <= 0))
+        raise DataError(f"{what} must be > 0, got {arr[k]:g} for joint {k + 1}")
     return arr
 
 

@@ -12,7 +12,7 @@ from ..baseparams import BaseParameters, base_parameters
 from ..errors import UserError
 from .data import Measurements, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
-from .regressor import build_regression
+from .regressor import TERM_PREFIX, build_regression, check_terms, extended_base
 from .solve import (ConsistentEstimate, Estimate, consistent_least_squares, full_least_squares,
                     implied_parameters, least_squares, link_report, prediction_rms)
 
@@ -45,6 +45,37 @@ class Identification:
     raw: Measurements | None = field(default=None, repr=False)
     #: the model's full π (report order, SI).
     _ref_pi: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    #: actuator terms identified with the inertial parameters (:data:`.regressor.TERMS`).
+    terms: tuple = ()
+    joint_names: list = field(default_factory=list)
+
+    def friction(self) -> list[dict] | None:
+        """Per joint ``{joint, Fv, Fv_std, Fc, Fc_std, offset, offset_std, armature,
+        armature_std}`` (N·m·s/rad, N·m, N·m, kg·m²) from the plain estimate, with the truth
+        (simulated) or model values under ``reference``; a term not identified, or grouped into
+        another base parameter (then ``*_grouped_in`` names it), is None.  None without terms."""
+        if not self.terms:
+            return None
+        est, bp = self.estimate, self.bp
+        keys = {"viscous": "Fv", "coulomb": "Fc", "offset": "offset", "armature": "armature"}
+        rows = []
+        for k, jn in enumerate(self.joint_names):
+            row: dict = {"joint": jn}
+            ref: dict = {}
+            for t, key in keys.items():
+                row[key] = row[f"{key}_std"] = None
+                if t not in self.terms:
+                    continue
+                nm = f"{TERM_PREFIX[t]}{k + 1}"
+                if nm in bp.names:
+                    i = bp.names.index(nm)
+                    row[key], row[f"{key}_std"] = float(est.beta[i]), float(est.std[i])
+                    ref[key] = float(self.reference_beta[i])
+                else:
+                    row[f"{key}_grouped_in"] = next((b for b, comb in bp.combinations.items() if nm in comb), None)
+            row["reference"] = ref
+            rows.append(row)
+        return rows
 
     @property
     def reference_masses(self) -> list[float]:
@@ -98,7 +129,8 @@ class Identification:
              "consistent_holdout_rms": None if self.consistent_holdout_rms is None else self.consistent_holdout_rms.tolist(),
              "plain_physically_feasible": self.feasible(),
              "chi2_increase_consistent": None if self.consistent is None else self.chi2_increase(),
-             "data": self.data_meta, "excitation": self.excitation}
+             "data": self.data_meta, "excitation": self.excitation,
+             "terms": list(self.terms), "friction": self.friction()}
         return d
 
 
@@ -122,10 +154,18 @@ def make_excitation(robot, kind: str, bp: BaseParameters, duration: float, harmo
 def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdout: float = 0.25,
              weighted: bool = False, sigma=None, consistent: bool = False, prior="model",
              reference_is_truth: bool = False, cutoff: float | None = None,
-             excitation: dict | None = None, progress=None) -> Identification:
+             excitation: dict | None = None, progress=None, terms=()) -> Identification:
     """Identify the base parameters of ``robot`` from ``data`` (rates estimated if missing),
-    holding out the last ``holdout`` fraction of the samples (in time) for validation."""
+    holding out the last ``holdout`` fraction of the samples (in time) for validation.
+
+    ``terms``: actuator terms identified alongside (``viscous``, ``coulomb``, ``offset``,
+    ``armature``); their reference values come from ``robot.actuators``."""
+    from ..actuators import for_robot
+    terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
+    if terms and bp.n_full == 10 * robot.n:
+        bp = extended_base(robot, bp, terms)
+    ref_theta = np.concatenate([robot.pi, for_robot(robot).vector(terms)])
     if data.n_joints != robot.n:
         raise UserError(f"the data have {data.n_joints} joints; {robot.name} has {robot.n}")
     full = data.complete(cutoff=cutoff)
@@ -134,19 +174,20 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
     train, test = full.split(1 - holdout) if holdout > 0 else (full, None)
     if progress:
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
-    reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp)
+    reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms)
     est = least_squares(reg, weighted=weighted, sigma=sigma)
-    ref_beta = bp.beta(robot.pi)
+    ref_beta = bp.beta(ref_theta)
     h_rms = h_ref = c_rms = None
     reg_t = None
     if test is not None:
-        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp)
+        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms)
         h_rms = prediction_rms(reg_t, est.beta)
         h_ref = prediction_rms(reg_t, ref_beta)
-    implied = link_report(implied_parameters(bp, est.beta, robot.pi), robot.link_names)
+    n_in = 10 * robot.n
+    implied = link_report(implied_parameters(bp, est.beta, ref_theta)[:n_in], robot.link_names)
     for mine, model_link in zip(implied, link_report(robot.pi, robot.link_names)):
         mine["inconsistent_in_model"] = bool(model_link["problems"])
-    masses = full_least_squares(reg)[9::10].tolist()
+    masses = full_least_squares(reg)[:n_in][9::10].tolist()
     cons = None
     if consistent:
         if progress:
@@ -161,7 +202,8 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
                           n_test=0 if test is None else test.n_samples, implied_links=implied,
                           report_style_masses=masses, consistent=cons, consistent_holdout_rms=c_rms,
                           data_meta=dict(full.meta, source=full.source), excitation=excitation,
-                          test=test, raw=data, _ref_pi=robot.pi)
+                          test=test, raw=data, _ref_pi=robot.pi, terms=terms,
+                          joint_names=list(robot.joint_names))
 
 
 def simulated_identification(robot, excitation: str = "fourier", duration: float = 20.0,

@@ -216,8 +216,10 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     from ..design.validity import initial_factor, lower_from_vector, pseudo_inertia_expr
 
     n = robot.n
-    nf = 10 * n
     bp = reg.bp
+    n_in = 10 * n
+    nf = bp.n_full                       # 10N inertial + the actuator terms of reg.terms
+    terms = tuple(getattr(reg, "terms", ()) or ())
     if weights is not None:
         reg = reg.with_weights(weights)
     w = reg.weights[reg.joint]
@@ -228,7 +230,8 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     c = Wf.T @ y / yy
     if isinstance(prior, str):
         if prior == "model":
-            pi_prior, prior_name = robot.pi, "model"
+            from ..actuators import for_robot
+            pi_prior, prior_name = np.concatenate([robot.pi, for_robot(robot).vector(terms)]), "model"
         elif prior == "zero":
             pi_prior, prior_name = np.zeros(nf), "zero"
         else:
@@ -247,6 +250,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
 
     x = ca.SX.sym("pi", nf)
     Ls = ca.SX.sym("L", 10 * n)
+    # friction and armature: Fv, Fc, Ia >= 0 (the offset has either sign)
     f = ca.mtimes([x.T, G, x]) - 2 * ca.dot(ca.DM(c), x) + 1.0
     d = ca.mtimes(ca.DM(Nk.T), x - ca.DM(pi_prior))
     f = f + lam * ca.dot(d, d)
@@ -267,6 +271,11 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     for j in range(n):
         for k in (0, 2, 5, 9):
             lbx[nf + 10 * j + k] = 0.0
+    for ti, t in enumerate(terms):
+        if t != "offset":
+            sl = slice(n_in + ti * n, n_in + (ti + 1) * n)
+            lbx[sl] = 0.0
+            pi0[sl] = np.maximum(pi0[sl], 0.0)
     solver = ca.nlpsol("consistent_ls", "ipopt", {"x": ca.vertcat(x, Ls), "f": f, "g": g},
                        {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                         "ipopt.tol": tol, "ipopt.max_iter": max_iter})
@@ -275,7 +284,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     z = np.asarray(sol["x"]).reshape(-1)
     pi = z[:nf]
     r = y - Wf @ pi
-    links = link_report(pi, robot.link_names)
+    links = link_report(pi[:n_in], robot.link_names)
     ok = bool(stats.get("success", False)) and all(l["pseudo_inertia_min_eig"] >= -1e-9 * max(1.0, abs(l["mass"]))
                                                   for l in links)
     return ConsistentEstimate(pi=pi, beta=bp.K @ pi, names=list(bp.names), links=links,

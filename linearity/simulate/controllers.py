@@ -172,7 +172,9 @@ class ComputedTorque(Controller):
     ``τ = RNEA_model(q, q̇, q̈_d + Kp·e + Kv·ė)`` — one RNEA call. ``model`` is the robot the
     controller believes in (default: the simulated robot itself); ``model_error`` scales
     it (see :func:`scaled_model`). Gains are acceleration-level: Kp in 1/s², Kv in 1/s.
-    ``gravity`` (base frame, m/s²) overrides the model's gravity."""
+    ``gravity`` (base frame, m/s²) overrides the model's gravity.  When the believed robot
+    carries actuators (``robot.actuators``) their armature is in the model and their friction
+    is fed forward at the desired rate: ``+ Fv·q̇_d + Fc·sign(q̇_d) + offset``."""
 
     name = "computed-torque"
 
@@ -190,11 +192,17 @@ class ComputedTorque(Controller):
         self._model = believed.model.copy()
         if gravity is not None:
             self._model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+        self._act = getattr(believed, "actuators", None)
+        if self._act is not None:
+            self._model.armature = np.asarray(self._act.armature, dtype=float).copy()
         self._data = self._model.createData()
 
     def torque(self, t, q, v, qd, vd, ad, z):
         a = ad + self.kp * (qd - q) + self.kv * (vd - v)
-        return pin.rnea(self._model, self._data, q, v, a)
+        tau = pin.rnea(self._model, self._data, q, v, a)
+        if self._act is not None:
+            tau = tau + self._act.friction_torque(vd)
+        return tau
 
     def describe(self) -> dict:
         return {"controller": self.name, "kp": self.kp.tolist(), "kv": self.kv.tolist(),

@@ -412,7 +412,19 @@ def _integrate(lay: _Layout, rhs, fd, ref, controller, events, t_final, method, 
                     release = e.joint
                 else:
                     x[lay.n + e.joint] = 0.0
-        s = fr.decide_modes(x[iq], x[iv], joint_torque(t_ev, x), s, release=release)
+        s_new = fr.decide_modes(x[iq], x[iv], joint_torque(t_ev, x), s, release=release)
+        if np.array_equal(s_new, s):
+            # the event sat on a jump of the applied torque in time (e.g. a feed-forward
+            # sign(q̇_d)): decide just after it, and step over it with the modes kept
+            dt_jump = 1e-9 * max(1.0, abs(t_ev))
+            s_new = fr.decide_modes(x[iq], x[iv], joint_torque(t_ev + dt_jump, x), s, release=release)
+            if np.array_equal(s_new, s) and t_ev + dt_jump < t_final:
+                hop = solve_ivp(lambda t, y, s=s: rhs(t, y, s), (t_ev, t_ev + dt_jump), x,
+                                method=method, rtol=rtol, atol=atol, dense_output=True,
+                                events=list(events) or None)
+                out.add(hop, s, n_lim)
+                x, t_ev = hop.y[:, -1].copy(), float(hop.t[-1])
+        s = s_new
         out.status = 0
         t0 = t_ev
 
