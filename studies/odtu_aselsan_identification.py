@@ -27,10 +27,23 @@ makes the problem well posed at all: masses M2, M3 only act in groups (e.g. MXR2
 and link 1 only through ZZR1, so individual masses are not identifiable from joint torques;
 the report's unreduced 30-parameter regression is ill-posed even with perfect data.
 
+(d) the experiment **with friction and motors**, as it was run: DC motors driven at constant
+    voltage (``--drive voltage`` physics, τ = G·kt·(V − ke·G·q̇)/R), gearbox friction and rotor
+    inertia.  There are no published ODTÜ-ASELSAN friction or motor values; the magnitudes here
+    are chosen and stated (:data:`FRICTION`): gear 100, rotor 5e-6 kg·m² (armature 0.05 kg·m²),
+    kt = ke = 0.05, R = 2 Ω, Fv = 0.5 N·m·s/rad, Fc = 1, 2, 3 N·m on joints 1–3.  Each motor gets
+    the no-load voltage of the report-style sweep rate (``ke·G·rate``); the run stops when a
+    joint reaches a limit.  Friction and gravity stall link 3; least squares without friction
+    (the report's model) gives wrong and negative estimates, and with friction columns the
+    problem is hopelessly ill-conditioned.  Then (e) the optimised Fourier excitation tracked
+    under computed torque, with viscous and Coulomb friction, offsets and armature identified
+    with the base parameters: everything is recovered within its standard deviations.
+
 Usage::
 
     python studies/odtu_aselsan_identification.py [--out out/odtu_aselsan_identification]
         [--json] [--seeds 20] [--noise-tau 0.05] [--noise-q 0.001] [--duration 20]
+        [--friction-seeds 5] [--only-friction]
 """
 from __future__ import annotations
 
@@ -53,6 +66,122 @@ from linearity.models import load_robot
 
 #: Moments of inertia about a joint axis: positive for every physical robot.
 AXIAL = ("ZZR1", "ZZR2", "ZZ3")
+
+#: Chosen actuator and friction magnitudes for case (d)/(e) (no published ODTÜ values).
+FRICTION = {"gear_ratio": 100.0, "rotor_inertia": 5e-6, "viscous": 0.5, "kt": 0.05, "ke": 0.05,
+            "resistance": 2.0}
+COULOMB = (1.0, 2.0, 3.0)
+ALL_TERMS = ("viscous", "coulomb", "offset", "armature")
+
+
+def with_friction(robot):
+    """``robot`` carrying the chosen actuators (:data:`FRICTION`, :data:`COULOMB`)."""
+    from linearity.actuators import from_tables
+    r = robot.with_pi(robot.pi)
+    r.actuators = from_tables(r.joint_names, {jn: dict(FRICTION, coulomb=c)
+                                              for jn, c in zip(r.joint_names, COULOMB)})
+    return r
+
+
+def friction_experiment(robot, bp, traj, duration, noise_tau, seeds, say,
+                        sweep_duration: float | None = None) -> dict:
+    """Cases (d) and (e) of the module docstring; a JSON-ready summary.  ``duration``: length
+    of the Fourier runs; ``sweep_duration`` (default ``duration``): the constant-voltage sweep's
+    nominal length, which sets its rates and so the voltages."""
+    from linearity.identify import Measurements, identify
+    from linearity.simulate import ConstantInput, simulate
+    r = with_friction(robot)
+    act = r.actuators
+    lim = joint_limits(r)
+    sweep_duration = duration if sweep_duration is None else sweep_duration
+    cv = constant_velocity(r, sweep_duration, lim)
+    volts = act.ke * act.gear * cv.rate
+    say(f"(d) constant voltages {np.round(volts, 3).tolist()} V with friction, until a joint limit")
+    run = simulate(r, ConstantInput(volts), np.zeros(r.n), q0=lim.lower, t_final=sweep_duration, dt=0.01,
+                   drive="voltage", stop_at_limits=True)
+    still = (run.v == 0).mean(axis=0)
+    stalled = [k + 1 for k in range(r.n) if still[k] > 0.05]   # stuck for more than 5 % of the run
+    out: dict = {"actuators": act.summary(), "coulomb": list(COULOMB), "voltages": volts.tolist(),
+                 "run_time": float(run.t_final), "stopped": run.stopped,
+                 "still_fraction": still.tolist(), "stalled_links": stalled,
+                 "mean_rate": run.v.mean(axis=0).tolist(), "max_abs_acc": np.abs(run.a).max(axis=0).tolist(),
+                 "note": "no published ODTÜ-ASELSAN friction or motor values: magnitudes chosen"}
+    rng = np.random.default_rng(0)
+    m = Measurements(run.t, run.q, run.tau + noise_tau * rng.normal(size=run.tau.shape), run.v, run.a,
+                     source="constant-voltage simulation")
+    cases = {}
+    for label, terms in (("no friction model (the report's)", ()), ("viscous + Coulomb identified", ("viscous", "coulomb")),
+                         ("all terms identified", ALL_TERMS)):
+        try:
+            i = identify(r, m, terms=terms, reference_is_truth=True)
+            names = i.bp.names
+            ax = [names.index(a) for a in AXIAL if a in names]
+            cases[label] = {"cond": i.estimate.cond, "names": names, "beta": i.estimate.beta.tolist(),
+                            "true": i.reference_beta.tolist(),
+                            "negative_axial_inertia": [names[k] for k in ax if i.estimate.beta[k] < 0],
+                            "max_rel_error_big6": _big6(i), "friction": i.friction(), "error": None}
+        except UserError as e:
+            cases[label] = {"error": str(e)}
+    out["constant_voltage"] = cases
+    say(f"(e) optimised Fourier with friction identified, {seeds} seeds")
+    runs = []
+    for seed in range(seeds):
+        runs.append(simulated_identification(r, trajectory=traj, duration=duration, dt=0.01,
+                                             noise_tau=noise_tau, seed=seed, terms=ALL_TERMS))
+    z = np.array([x.z for x in runs])
+    i0 = runs[0]
+    out["fourier"] = {"cond": float(np.median([x.estimate.cond for x in runs])), "names": i0.bp.names,
+                      "true": i0.reference_beta.tolist(), "beta_seed0": i0.estimate.beta.tolist(),
+                      "std_seed0": i0.estimate.std.tolist(),
+                      "rms_z": float(np.sqrt(np.mean(z ** 2))), "within_2_std": float(np.mean(np.abs(z) < 2)),
+                      "max_rel_error_big6": float(np.max([_big6(x) for x in runs])),
+                      "friction_seed0": i0.friction(),
+                      "holdout_rms": np.median([x.holdout_rms for x in runs], axis=0).tolist(),
+                      "holdout_rms_true": np.median([x.holdout_rms_reference for x in runs], axis=0).tolist()}
+    return out
+
+
+def _big6(ident) -> float:
+    true = ident.reference_beta
+    big = np.argsort(-np.abs(true))[:6]
+    return float(np.max(np.abs(ident.estimate.beta[big] - true[big]) / np.abs(true[big])))
+
+
+def print_friction(fr: dict) -> None:
+    print("\n(d) the experiment as run, with friction and DC motors at constant voltage "
+          "(no published ODTÜ friction or motor values: chosen magnitudes gear 100, rotor 5e-6 kg·m², "
+          "kt = ke = 0.05, R = 2 Ω, Fv = 0.5 N·m·s/rad, Fc = "
+          + ", ".join(f"{c:g}" for c in fr["coulomb"]) + " N·m)")
+    print(f"voltages {', '.join(f'{v:.3g}' for v in fr['voltages'])} V (no-load voltage of the sweep rate); "
+          f"run {fr['run_time']:.3g} s" + (f" ({fr['stopped']})" if fr["stopped"] else ""))
+    print("fraction of the run at rest per link: " + ", ".join(f"{x:.0%}" for x in fr["still_fraction"])
+          + "; stalled links: " + (", ".join(map(str, fr["stalled_links"])) or "none")
+          + "; mean rates " + ", ".join(f"{v:.3g}" for v in fr["mean_rate"]) + " rad/s")
+    rows = []
+    for label, c in fr["constant_voltage"].items():
+        if c.get("error"):
+            rows.append([label, "-", "-", "-", c["error"]])
+        else:
+            rows.append([label, f"{c['cond']:.3g}", f"{100 * c['max_rel_error_big6']:.3g}",
+                         ", ".join(c["negative_axial_inertia"]) or "none", ""])
+    print(table(["constant-voltage data", "cond", "max rel err % (6 largest)", "axial inertia < 0", "refused"], rows))
+    f = fr["fourier"]
+    print(f"\n(e) optimised Fourier, friction + armature identified: cond {f['cond']:.3g}, RMS z {f['rms_z']:.2f}, "
+          f"{100 * f['within_2_std']:.0f} % of errors within 2 std, max rel err of the 6 largest "
+          f"{100 * f['max_rel_error_big6']:.2g} %")
+    rows = []
+    for row in f["friction_seed0"]:
+        cells = [row["joint"]]
+        for key in ("Fv", "Fc", "offset", "armature"):
+            ref = row["reference"].get(key)
+            if row[key] is None:
+                cells.append(f"in {row.get(key + '_grouped_in')}")
+            else:
+                cells.append(f"{row[key]:.4g} ± {row[key + '_std']:.2g} (true {ref:.4g})")
+        rows.append(cells)
+    print(table(["joint", "Fv N·m·s/rad", "Fc N·m", "offset N·m", "armature kg·m²"], rows))
+    print("held-out torque RMS " + ", ".join(f"{v:.4f}" for v in f["holdout_rms"]) + " N·m (true parameters "
+          + ", ".join(f"{v:.4f}" for v in f["holdout_rms_true"]) + ")")
 
 
 def case_runs(robot, bp, traj, seeds, duration, noise_tau, noise_q=0.0, positions_only=False):
@@ -155,6 +284,9 @@ def main(argv=None) -> int:
     ap.add_argument("--noise-q", type=float, default=1e-3,
                     help="position noise std for case (b'), rad (default 0.001)")
     ap.add_argument("--duration", type=float, default=20.0, help="experiment length, s (default 20)")
+    ap.add_argument("--friction-seeds", type=int, default=5,
+                    help="noise realisations of case (e), friction identified (default 5)")
+    ap.add_argument("--only-friction", action="store_true", help="run cases (d) and (e) only")
     args = ap.parse_args(argv)
     if args.seeds < 1 or not args.duration > 0 or args.noise_tau < 0 or args.noise_q < 0:
         raise UserError("--seeds >= 1, --duration > 0 and noise levels >= 0 please")
@@ -168,6 +300,16 @@ def main(argv=None) -> int:
     say("optimising the Fourier excitation (3 starts)")
     ex = optimise_fourier(robot, bp, harmonics=5, period=10.0, limits=lim, seed=0, starts=3,
                           progress=say)
+    if args.only_friction:
+        fr = friction_experiment(robot, bp, ex.trajectory, args.duration, args.noise_tau,
+                                 args.friction_seeds, say)
+        atomic_write(out / "summary_friction.json", json.dumps(jsonable(fr), indent=2) + "\n")
+        if args.json:
+            json.dump(jsonable({"friction": fr}), sys.stdout, indent=2)
+            sys.stdout.write("\n")
+        else:
+            print_friction(fr)
+        return 0
     cv = constant_velocity(robot, args.duration, lim)
     t = np.arange(0, args.duration, 0.01)
     cond_cv = trajectory_condition(robot, cv, t, bp)
@@ -207,6 +349,8 @@ def main(argv=None) -> int:
         "ls": prediction_rms(reg_b, ra.estimate.beta).tolist(),
         "consistent": prediction_rms(reg_b, ra.consistent.beta).tolist(),
         "true": prediction_rms(reg_b, ra.reference_beta).tolist()}
+    summary["friction"] = friction_experiment(robot, bp, ex.trajectory, args.duration, args.noise_tau,
+                                              args.friction_seeds, say)
     atomic_write(out / "summary.json", json.dumps(jsonable(summary), indent=2) + "\n")
     if args.json:
         json.dump(jsonable(summary), sys.stdout, indent=2)
@@ -247,6 +391,7 @@ def main(argv=None) -> int:
           + ", ".join(f"{m:.4g}" for m in r0.reference_masses) + " kg); on (b): "
           + ", ".join(f"{m:.3g}" for m in runs["(b) Fourier"][0].report_style_masses)
           + " kg — masses are not identifiable one by one from joint torques, whatever the excitation")
+    print_friction(summary["friction"])
     print("\nwrote " + ", ".join(str(f) for f in files) + f", {out / 'summary.json'}")
     return 0
 

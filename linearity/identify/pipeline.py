@@ -180,7 +180,7 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
     h_rms = h_ref = c_rms = None
     reg_t = None
     if test is not None:
-        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms)
+        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms, check=False)
         h_rms = prediction_rms(reg_t, est.beta)
         h_ref = prediction_rms(reg_t, ref_beta)
     n_in = 10 * robot.n
