@@ -53,5 +53,6 @@ def test_panda_recovers_friction_and_armature():
         for key in ("Fv", "Fc", "offset", "armature"):
             if row[key] is not None:
                 assert abs(row[key] - row["reference"][key]) < 5 * row[f"{key}_std"]
-    noise = 0.05
-    assert np.all(np.array(res["holdout_rms"]) < 1.2 * noise)
+    noise = 0.05   # 150 samples for 69 parameters: the held-out error sits somewhat above the noise
+    assert np.all(np.array(res["holdout_rms"]) < 1.5 * noise)
+    assert np.all(np.array(res["holdout_rms_true"]) < 1.2 * noise)
