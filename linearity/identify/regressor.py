@@ -292,6 +292,8 @@ def condition_number(W: np.ndarray, scaled: bool = False) -> float:
         nrm = np.linalg.norm(W, axis=0)
         nrm[nrm == 0] = 1.0
         W = W / nrm
+    if W.shape[0] > 2 * W.shape[1]:   # same singular values, much cheaper
+        W = np.linalg.qr(W, mode="r")
     s = np.linalg.svd(W, compute_uv=False)
     if s.size == 0 or s[-1] <= s[0] * 1e-300 or s[-1] == 0:
         return float("inf")

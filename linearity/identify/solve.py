@@ -72,10 +72,23 @@ class Estimate:
                 "n_rows": self.n_rows, "dof": self.dof, "flags": list(self.flags)}
 
 
+def _reduce(W: np.ndarray, y: np.ndarray | None = None):
+    """A tall ``W`` (and ``y``) reduced by a QR factorisation to ``R`` (and ``Qᵀy``): the same
+    least-squares problem (``‖Wx − y‖² = ‖Rx − Qᵀy‖² + const``) and singular values, at a
+    fraction of the cost of an SVD of ``W``."""
+    if W.shape[0] <= 2 * W.shape[1]:
+        return W, y
+    Q, R = np.linalg.qr(W)
+    return R, (None if y is None else Q.T @ y)
+
+
 def _solve(W: np.ndarray, y: np.ndarray):
-    """LS by SVD: (β, (WᵀW)⁻¹, singular values); pseudo-inverse when rank deficient."""
+    """LS by SVD (of the QR factor): (β, (WᵀW)⁻¹, singular values); pseudo-inverse when rank
+    deficient."""
+    tol_shape = max(W.shape)
+    W, y = _reduce(W, y)
     U, s, Vt = np.linalg.svd(W, full_matrices=False)
-    tol = s[0] * max(W.shape) * np.finfo(float).eps if s.size else 0.0
+    tol = s[0] * tol_shape * np.finfo(float).eps if s.size else 0.0
     sinv = np.where(s > tol, 1.0 / np.where(s > tol, s, 1.0), 0.0)
     beta = Vt.T @ (sinv * (U.T @ y))
     inv = (Vt.T * sinv ** 2) @ Vt
@@ -179,7 +192,8 @@ def full_least_squares(reg: Regression) -> np.ndarray:
     reduction to base parameters: minimum-norm least squares (pseudo-inverse), SI units.
     Ill-posed by construction (parameters that never appear come out 0, grouped ones are split
     arbitrarily); shown only to compare with the report."""
-    pi, *_ = np.linalg.lstsq(reg.W_full, reg.y, rcond=None)
+    R, qy = _reduce(reg.W_full, reg.y)
+    pi, *_ = np.linalg.lstsq(R, qy, rcond=np.finfo(float).eps * max(reg.W_full.shape))
     return pi
 
 
