@@ -223,3 +223,20 @@ def test_force_lifts_the_output_cap(odtu, monkeypatch):
     with pytest.raises(WorkLimitError, match="101 output samples"):
         simulate(*args, t_final=1.0, dt=0.01)
     assert simulate(*args, t_final=1.0, dt=0.01, force=True).t.size == 101
+
+
+def test_cli_voltage_run_json(tmp_path, capsys):
+    p = tmp_path / "a.toml"
+    p.write_text("[defaults]\ngear_ratio = 100\nrotor_inertia = 5e-6\nviscous = 0.5\ncoulomb = 3.0\n"
+                 "kt = 0.05\nke = 0.05\nresistance = 2.0\n")
+    import json
+    rc = cli.main(["simulate", "odtu_aselsan", "--actuators", str(p), "--voltage", "1.5,0,0.2",
+                   "--time", "2", "--json"])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["solver"]["drive"] == "voltage" and d["controller"]["controller"] == "constant"
+    assert 3 in d["solver"]["stuck_at_end"]     # 0.2 V: stall torque 0.5 N·m < Fc = 3 N·m
+    assert d["final_q"][2] == 0.0
+    rc = cli.main(["simulate", "odtu_aselsan", "--voltage", "1,1,1", "--kp", "1,1,1"])
+    assert rc == 2 and "open loop" in capsys.readouterr().err
