@@ -30,8 +30,9 @@ def add_parser(sub) -> None:
     add_model_args(p)
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--data", metavar="FILE.csv",
-                     help="measurements: columns t, q1..qN and tau1..tauN (or i1..iN currents, or "
-                          "u1..uN shunt voltages); optional dq1..dqN, ddq1..ddqN")
+                     help="measurements: columns t, q1..qN and tau1..tauN (or i1..iN currents, "
+                          "u1..uN shunt voltages, or volt1..voltN motor voltages with kt, ke, "
+                          "resistance from --actuators); optional dq1..dqN, ddq1..ddqN")
     src.add_argument("--simulate", action="store_true",
                      help="simulate the experiment on the model itself (its parameters are the truth)")
     p.add_argument("--excitation", default="fourier", choices=("fourier", "constant-velocity"),
@@ -130,15 +131,17 @@ def run(args: argparse.Namespace) -> int:
             consistent=args.consistent, prior=args.prior, cutoff=args.cutoff, progress=say,
             terms=terms)
     else:
-        kt, gear = args.kt, args.gear
+        kt, gear, ke, res = args.kt, args.gear, None, None
         act = robot.actuators
         if act is not None:   # motor constants from --actuators where the options are not given
             if kt is None and np.isfinite(act.kt).all():
                 kt = act.kt
             if gear is None:
                 gear = act.gear
+            ke = act.ke if np.isfinite(act.ke).all() else None
+            res = act.R if np.isfinite(act.R).all() else None
         data = read_csv(args.data, robot.n, torque_constant=kt, gear_ratio=gear,
-                        shunt=args.shunt)
+                        shunt=args.shunt, back_emf=ke, resistance=res)
         say(f"read {data.n_samples} samples from {args.data}")
         ident = identify(robot, data, bp=bp, holdout=args.holdout, weighted=args.weighted,
                          consistent=args.consistent, prior=args.prior, cutoff=args.cutoff,

@@ -22,7 +22,11 @@ CSV format (:func:`read_csv`): a header row, then numbers; columns ``t, q1 … q
 * ``tau1 … tauN`` — joint torques (``τ1`` is accepted too);
 * ``i1 … iN`` — motor currents (A); then τ_k = gear_k · k_t,k · i_k;
 * ``u1 … uN`` — voltage across a shunt resistor (V), the report's set-up (ch. 4.2: a 4.7 Ω
-  resistor in each motor line): i_k = u_k / R, then as above.
+  resistor in each motor line): i_k = u_k / R, then as above;
+* ``volt1 … voltN`` — motor terminal voltages (V) of DC motors with winding resistance R_k and
+  back-EMF constant k_e,k (motor side): i_k = (V_k − k_e,k·G_k·q̇_k)/R_k, then as above; q̇ from
+  the ``dq`` columns when given, else from the positions (zero-phase low-pass at the default
+  cut-off and central differences).
 
 Optional ``dq1 … dqN`` and ``ddq1 … ddqN`` (measured rates and accelerations) are used when
 both families are present; otherwise both are estimated from q.
@@ -147,7 +151,7 @@ def uniform_step(t: np.ndarray, rtol: float = 1e-3) -> float:
 def _per_joint(value, n: int, what: str) -> np.ndarray:
     from ..models import parse_list
     if value is None:
-        raise DataError(f"{what} is needed to convert motor currents to torques")
+        raise DataError(f"{what} is needed to convert motor currents or voltages to torques")
     if isinstance(value, str):
         arr = parse_list(value, what)
     else:
@@ -163,12 +167,14 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
 
 
 def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
-             joint_names: list[str] | None = None) -> Measurements:
+             joint_names: list[str] | None = None, back_emf=None,
+             resistance=None) -> Measurements:
     """Read identification data for an ``n``-joint robot (module docstring for the columns).
 
     ``torque_constant`` k_t (N·m/A, motor side) and ``gear_ratio`` (motor turns per joint turn,
     default 1): one number or one per joint, needed for current or shunt-voltage columns;
-    ``shunt`` (Ω, e.g. :data:`REPORT_SHUNT_OHM`) for ``u`` columns.  Every problem (missing file
+    ``shunt`` (Ω, e.g. :data:`REPORT_SHUNT_OHM`) for ``u`` columns; ``back_emf`` k_e (V·s/rad,
+    motor side) and ``resistance`` R (Ω), one or per joint, for ``volt`` columns.  Every problem (missing file
     or column, wrong joint count, a non-number) is a one-line :class:`DataError`."""
     path = Path(path)
     try:
@@ -200,13 +206,13 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
                         + ", ".join(f"q{k}" for k in qs))
     if len(qs) != n:
         raise DataError(f"{path}: the data have {len(qs)} joints (q1 … q{len(qs)}); the robot has {n}")
-    kinds = [(p, family(p)) for p in ("tau", "i", "u")]
+    kinds = [(p, family(p)) for p in ("tau", "i", "u", "volt")]
     present = [(p, ks) for p, ks in kinds if ks]
     if not present:
         raise DataError(f"{path}: no torque columns: give tau1 … tau{n}, or motor currents "
-                        f"i1 … i{n}, or shunt voltages u1 … u{n}")
+                        f"i1 … i{n}, or shunt voltages u1 … u{n}, or motor voltages volt1 … volt{n}")
     if len(present) > 1:
-        raise DataError(f"{path}: give only one of tau*, i*, u* column families, found "
+        raise DataError(f"{path}: give only one of tau*, i*, u*, volt* column families, found "
                         + ", ".join(p for p, _ in present))
     prefix, ks = present[0]
     if ks != list(range(1, n + 1)):
@@ -249,6 +255,17 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
                                 f"in Ω (the report used {REPORT_SHUNT_OHM})")
             cur = cols("u") / float(shunt)
             meta["shunt_ohm"] = float(shunt)
+        if prefix == "volt":
+            ke = _per_joint(back_emf, n, "the back-EMF constant ke (V·s/rad, from --actuators)")
+            res = _per_joint(resistance, n, "the winding resistance R (Ω, from --actuators)")
+            if family("dq") == list(range(1, n + 1)):
+                rate = cols("dq")
+            else:
+                t_ = data[:, col["t"]]
+                dt = uniform_step(t_)
+                rate = np.gradient(lowpass(cols("q"), dt, default_cutoff(dt)), dt, axis=0, edge_order=2)
+            cur = (cols("volt") - ke * gear * rate) / res
+            meta.update(back_emf=ke.tolist(), resistance=res.tolist())
         tau = cur * kt * gear
         meta.update(torque_constant=kt.tolist(), gear_ratio=gear.tolist())
     v = a = None

@@ -275,3 +275,28 @@ def test_cli_still_joint_exit_2(tmp_path, capsys, odtu):
     rc = main(["identify", "odtu_aselsan", "--data", str(data), "--friction", "viscous,coulomb"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and "joint 3 'joint3' does not move in the data" in err[-1]
+
+
+def test_cli_motor_voltages_use_ke_and_R(tmp_path, capsys, odtu):
+    """volt1…voltN columns: τ = G kt (V − ke G q̇)/R with the constants of the --actuators file."""
+    robot, _ = odtu
+    act = _toml(tmp_path, robot, motor=True)
+    gear, kt, ke, R = np.array([50.0, 60.0, 70.0]), 0.04, 0.04, 1.5
+    p = _write(tmp_path, robot)
+    lines = p.read_text().splitlines()
+    head = lines[0].split(",")
+    rows = np.array([list(map(float, ln.split(","))) for ln in lines[1:]])
+    n = 3
+    v = rows[:, 1 + n:1 + 2 * n]
+    rows[:, -n:] = rows[:, -n:] * R / (gear * kt) + ke * gear * v   # torque → terminal voltage
+    head = head[:-n] + [f"volt{k + 1}" for k in range(n)]
+    p.write_text(",".join(head) + "\n" + "\n".join(",".join(repr(float(x)) for x in r) for r in rows) + "\n")
+    rc = main(["identify", "odtu_aselsan", "--data", str(p), "--friction", "viscous,coulomb,offset",
+               "--actuators", str(act), "--armature", "--json"])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    d = json.loads(out)
+    for k, row in enumerate(d["friction"]):
+        assert abs(row["Fc"] - robot.actuators.Fc[k]) < 1e-8 and abs(row["Fv"] - robot.actuators.Fv[k]) < 1e-8
+    rc = main(["identify", "odtu_aselsan", "--data", str(p)])
+    assert rc == 2 and "torque constant" in capsys.readouterr().err
