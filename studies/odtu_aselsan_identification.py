@@ -382,7 +382,7 @@ def main(argv=None) -> int:
               + " | consistent " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_consistent"])
               + " | true " + ", ".join(f"{v:.4f}" for v in s["holdout_rms_true"]) + " N·m")
     r0 = runs["(a) constant velocity"][0]
-    print(f"cross-check: (a)'s estimates predicting the held-out part of (b) (an exciting motion), "
+    print("cross-check: (a)'s estimates predicting the held-out part of (b) (an exciting motion), "
           "seed 0: LS " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["ls"])
           + " | consistent " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["consistent"])
           + " | true " + ", ".join(f"{v:.4f}" for v in summary["cross_prediction"]["true"]) + " N·m")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
 
 from ..dynamics import default_engine
 from ..params import PARAM_NAMES

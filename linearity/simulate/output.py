@@ -11,7 +11,6 @@ import json
 import os
 from pathlib import Path
 
-from ..errors import UserError
 from ..files import atomic_write
 
 

@@ -11,7 +11,6 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import UserError
 from ..files import pyplot as _plt, save_figure
 
 

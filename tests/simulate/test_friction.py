@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from linearity import cli
-from linearity.actuators import from_tables, neutral
+from linearity.actuators import from_tables
 from linearity.models import load_robot
 from linearity.simulate import PD, ConstantInput, Controller, WorkLimitError, simulate
 

@@ -7,7 +7,6 @@ import sys
 import warnings
 
 import numpy as np
-import pytest
 
 from linearity.baseparams import base_parameters
 from linearity.models import load_robot
