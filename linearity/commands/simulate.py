@@ -55,8 +55,8 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
                         "report's constant-voltage experiment")
     p.add_argument("--saturate", action="store_true",
                    help="clip joint torques at the URDF effort limits")
-    p.add_argument("--max-evaluations", type=int, default=1_000_000, metavar="N",
-                   help="budget of right-hand-side evaluations (default 1e6); the run stops with the cause")
+    p.add_argument("--max-evaluations", type=int, default=300_000, metavar="N",
+                   help="budget of right-hand-side evaluations (default 3e5); the run stops with the cause")
     p.add_argument("--force", action="store_true",
                    help="run past the documented caps (output samples, step size; docs/simulate.md)")
 
@@ -131,7 +131,7 @@ def _voltages(text: str, n: int) -> np.ndarray:
 
 
 def sim_kwargs(args: argparse.Namespace) -> dict:
-    mev = getattr(args, "max_evaluations", 1_000_000)
+    mev = getattr(args, "max_evaluations", 300_000)
     if mev is not None and mev < 1:
         raise UserError(f"--max-evaluations must be a positive integer, got {mev}")
     return dict(t_final=args.time, dt=args.dt, method=args.method, rtol=args.rtol, atol=args.atol,

@@ -51,7 +51,7 @@ MAX_OUTPUT_SAMPLES = 1_000_000
 MAX_STEP_TURNS = 100.0
 MAX_STEP_METRES = 1000.0
 #: Default budget of right-hand-side evaluations per run.
-MAX_EVALUATIONS = 1_000_000
+MAX_EVALUATIONS = 300_000
 #: Default budget of Coulomb stick/slip mode changes per run.
 MAX_MODE_CHANGES = 10_000
 
