@@ -242,13 +242,15 @@ def check_motion(robot, V, terms) -> None:
 
 
 def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
-                     weights=None, terms=(), check: bool = True) -> Regression:
+                     weights=None, terms=(), check: bool = True,
+                     keep_all: bool = False) -> Regression:
     """The identification problem from samples (rows of ``Q, V, A, TAU``: (M, N), SI units).
 
     ``bp``: base parameters (default :func:`base_parameters(robot)`, extended to ``terms``);
     ``weights``: per-joint row weights (e.g. ``1/σ_k``), default 1; ``terms``: actuator terms
     identified with the inertial parameters (:data:`TERMS`); ``check``: refuse data that cannot
-    determine the friction terms (:func:`check_motion`; off for validation data)."""
+    determine the friction terms (:func:`check_motion`; off for validation data); with Coulomb
+    friction samples where a joint is at rest are left out unless ``keep_all`` (plots)."""
     terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
     if terms and bp.n_full == 10 * robot.n:
@@ -259,7 +261,7 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
     TAU = np.atleast_2d(np.asarray(TAU, dtype=float))
     if terms and check:
         check_motion(robot, V, terms)
-    if "coulomb" in terms:   # at rest the static friction is unknown (|λ| ≤ Fc): leave those samples out
+    if "coulomb" in terms and not keep_all:   # at rest the static friction is unknown (|λ| ≤ Fc): leave those samples out
         Q, V, A = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (Q, V, A))
         keep = (np.abs(V) > STILL_RATE).all(axis=1)
         if keep.shape[0] == TAU.shape[0]:

@@ -234,9 +234,12 @@ def test_cli_friction_json(tmp_path, capsys, odtu):
         assert abs(row["Fc"] - robot.actuators.Fc[k]) < 1e-9
     assert d["friction"][0]["armature"] is None and d["friction"][0]["armature_grouped_in"] == "ZZR1"
     assert abs(d["friction"][2]["armature"] - robot.actuators.armature[2]) < 1e-9
-    rc = main(["identify", "odtu_aselsan", "--data", str(data), "--friction", "viscous", "--actuators", str(act)])
-    out, _ = capsys.readouterr()
-    assert rc == 0 and "friction and armature per joint" in out
+    rc = main(["identify", "odtu_aselsan", "--data", str(data), "--friction", "viscous,coulomb",
+               "--actuators", str(act), "--plot", str(tmp_path / "h.png")])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "friction and armature per joint" in out and (tmp_path / "h.png").exists()
+    assert (tmp_path / "h_params.png").exists()
 
 
 def test_cli_currents_use_actuator_constants(tmp_path, capsys, odtu):
