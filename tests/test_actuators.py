@@ -154,3 +154,18 @@ def test_armature_does_not_change_le(odtu, h_target):
     le0 = LinearityIndex(odtu, h_target=h_target).value()
     le1 = LinearityIndex(robot, h_target=h_target).value()
     assert le1 == pytest.approx(le0, rel=1e-13)
+
+
+def test_talos_arm_ships_rotor_parameters():
+    """example-robot-data's TALOS SRDF: rotor inertia 1e-5 kg·m², gear 100 → armature 0.1."""
+    import xml.etree.ElementTree as ET
+    from linearity.models import resolve
+    _, urdf = resolve("talos_arm")
+    root = ET.parse(urdf).getroot()
+    grip = [j.get("name") for j in root.findall("joint")
+            if j.find("mimic") is not None or "gripper" in j.get("name", "")]
+    robot = load_robot("talos_arm", lock=grip)
+    act = actuators_from_option("srdf", robot)
+    assert np.allclose(act.gear, 100.0) and np.allclose(act.rotor_inertia, 1e-5)
+    assert np.allclose(act.armature, 0.1)
+    assert "rotor_params" in act.source
