@@ -89,6 +89,10 @@ class Robot:
     springs: list = field(default_factory=list)
     #: Links replaced by ``load_robot(..., repair_inertia=True)`` (:class:`linearity.repair.LinkRepair`).
     repairs: list = field(default_factory=list)
+    #: Per-joint gearbox, rotor inertia, friction and motor constants
+    #: (:class:`linearity.actuators.Actuators`), None for ideal direct drive; used by the
+    #: simulator and identification, not by H, C, G or LE.
+    actuators: object = None
 
     # ------------------------------------------------------------------ basic facts
     @property

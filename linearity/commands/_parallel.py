@@ -24,5 +24,6 @@ def add_parallel_args(p: argparse.ArgumentParser, what: str) -> None:
     g.add_argument("--scheduler", metavar="ADDRESS",
                    help=f"run the {what} on an existing Dask cluster, e.g. tcp://host:8786 "
                         "(needs the 'dask' extra)")
-    p.add_argument("--force", action="store_true",
-                   help=f"run more {what} than the documented cap (see docs/parallel.md)")
+    if "--force" not in p._option_string_actions:  # sweep has it from the simulation options too
+        p.add_argument("--force", action="store_true",
+                       help=f"run more {what} than the documented caps (see docs/parallel.md, docs/simulate.md)")

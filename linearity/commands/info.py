@@ -19,4 +19,6 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     data = robot.summary()
     data["default_engine"] = default_engine()
+    act = robot.actuators
+    data["actuators"] = None if act is None else act.summary()
     return emit(args, data, lambda: robot_text(robot, default_engine()))

@@ -40,19 +40,20 @@ def run(args: argparse.Namespace) -> int:
     make = controller_factory(args, robot.n)
     steps = make_reference(args, robot)
     par = dict(jobs=args.jobs, scheduler=args.scheduler, force=args.force)
+    sim = {k: v for k, v in sim_kwargs(args).items() if k != "force"}  # one --force: par carries it
     with Progress("sweep", enabled=None if not args.json else False) as prog:
         if args.designs:
             if args.param:
                 raise UserError("give either --param/--values or --designs, not both")
             from ..simulate.sweep import load_design
             designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
-            res = sweep_designs(designs, make, steps, progress=prog, **par, **sim_kwargs(args))
+            res = sweep_designs(designs, make, steps, progress=prog, **par, **sim)
         else:
             if not args.param or not args.values:
                 raise UserError("give --param NAME and --values A:B:STEP (or --designs URDF …)")
             values = parse_values(args.values)
             res = sweep_parameter(robot, args.param, values, make, steps, rule=args.rule,
-                                  progress=prog, **par, **sim_kwargs(args))
+                                  progress=prog, **par, **sim)
     if args.plot:
         from ..simulate.plots import plot_pi_le
         plot_pi_le(res.le, res.pi, args.plot,

@@ -36,11 +36,28 @@ def robot_text(robot: Robot, default_engine: str | None = None) -> str:
     rows = [[f"link {j + 1}", *(float(v) for v in pi[j])] for j in range(robot.n)]
     out += ["", "inertial parameters (SI; about the joint-frame origin, in the joint frame):",
             table(["", *PARAM_NAMES], rows, floatfmt="{:.6g}")]
+    out += ["", actuators_text(robot)]
     if robot.consistency:
         out.append("")
         for link, probs in robot.consistency.items():
             out.append(f"warning: link '{link}' is not physically consistent: " + "; ".join(probs))
     return "\n".join(out)
+
+
+def actuators_text(robot: Robot) -> str:
+    """The per-joint gearbox, rotor, friction and motor table (or that there is none)."""
+    act = robot.actuators
+    if act is None:
+        return "actuators: none given (ideal direct drive, no friction; --actuators FILE)"
+
+    def nz(x: float | None) -> str:
+        return "-" if x is None else f"{x:.4g}"
+    rows = [[k + 1, r["joint"], r["gear_ratio"], r["rotor_inertia"], r["armature"], r["Fv"],
+             r["Fc"], r["offset"], nz(r["kt"]), nz(r["ke"]), nz(r["R"])]
+            for k, r in enumerate(act.rows())]
+    return "\n".join([f"actuators ({act.source}; armature = I_r·G², friction τ_f = Fv q' + Fc sign(q') + offset):",
+                      table(["#", "joint", "G", "I_r kg·m²", "armature", "Fv N·m·s/rad", "Fc N·m",
+                             "offset N·m", "kt N·m/A", "ke V·s/rad", "R Ω"], rows, floatfmt="{:.4g}")])
 
 
 def largest_entries(contributions: dict[str, np.ndarray], le: float, count: int = 12,

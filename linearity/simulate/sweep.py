@@ -268,14 +268,15 @@ def sweep_parameter(robot, param: str, values: Sequence[float], controller_facto
     ``progress(done, total, label)`` as points finish.  ``jobs``/``scheduler``: run the points
     on local processes or a Dask cluster (:func:`linearity.parallel.ordered_map`; the
     factory, reference and ``le_fn`` must then be picklable); the rows are those of the serial
-    run, in the same order.  More than :data:`MAX_POINTS` points need ``force``."""
+    run, in the same order.  More than :data:`MAX_POINTS` points need ``force``, which also
+    lifts each simulation's caps (:func:`linearity.simulate.simulate`)."""
     from ..parallel import check_jobs, ordered_map
     values = np.asarray(values, dtype=float).reshape(-1)
     parse_param(param, robot)
     jobs = check_jobs(jobs, scheduler)
     if le_fn is None:
         le_fn = default_le_fn(robot)
-    task = _PointTask(robot, param, rule, controller_factory, reference, le_fn, dict(sim_kwargs))
+    task = _PointTask(robot, param, rule, controller_factory, reference, le_fn, dict(sim_kwargs, force=force))
     _check_count(values.size, lambda i: _point_row(task, float(values[i])), force, jobs, "sweep points")
     labels = [f"{param}={v:g}" for v in values]
     bar, on_result = _progress_adapter(progress, labels)
@@ -399,7 +400,7 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
                 raise UserError(f"design '{label}' is a parameter vector: pass base=the robot")
             robot = base.with_pi(np.asarray(robot, dtype=float), name=str(label))
         items.append((str(label), robot))
-    task = _DesignTask(controller_factory, reference, le_fn, dict(sim_kwargs))
+    task = _DesignTask(controller_factory, reference, le_fn, dict(sim_kwargs, force=force))
     if items:
         _check_count(len(items), lambda i: _design_row(task, items[i]), force, jobs, "designs")
     bar, on_result = _progress_adapter(progress, [lab for lab, _ in items])
