@@ -54,16 +54,13 @@ def check_region(robot, region) -> np.ndarray:
 
 def parse_region(text: str, robot) -> np.ndarray:
     """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
-    from .models import parse_number
-    parts = [p.strip() for p in text.split(",") if p.strip()]
-    if len(parts) != robot.n:
-        raise RegionError(f"--region has {len(parts)} intervals; {robot.name} has {robot.n} joints")
-    out = []
-    for k, p in enumerate(parts):
-        if p.count(":") != 1:
-            raise RegionError(f"--region interval {k + 1} '{p}' is not lo:hi")
-        lo, hi = p.split(":")
-        out.append([parse_number(lo, f"--region joint {k + 1}"), parse_number(hi, f"--region joint {k + 1}")])
+    from .numbers import NumberError, parse_intervals
+    try:
+        out = parse_intervals(text, "--region")
+    except NumberError as e:
+        raise RegionError(str(e)) from None
+    if len(out) != robot.n:
+        raise RegionError(f"--region has {len(out)} intervals; {robot.name} has {robot.n} joints")
     return check_region(robot, out)
 
 

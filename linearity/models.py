@@ -31,6 +31,7 @@ import numpy as np
 
 from . import params as P
 from .errors import UserError
+from .numbers import parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from ._pin import pin
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
@@ -361,46 +362,3 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
                                np.zeros(3))
     return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
                           continuous=continuous, strict=strict, locked=lock)
-
-
-def parse_list(text: str | Sequence[float], what: str, n: int | None = None) -> np.ndarray:
-    """``"1,-0.5,pi/2"`` → array; numbers and expressions in ``pi``; clear error if bad."""
-    if not isinstance(text, str):
-        arr = np.asarray(text, dtype=float).reshape(-1)
-    else:
-        parts = [s.strip() for s in text.split(",") if s.strip() != ""]
-        if not parts:
-            raise ModelError(f"{what}: empty list")
-        arr = np.array([parse_number(s, what) for s in parts])
-    if n is not None and arr.size != n:
-        raise ModelError(f"{what} has {arr.size} values; expected {n}")
-    return arr
-
-
-def parse_number(s: str, what: str = "value") -> float:
-    """A number or a simple expression in ``pi`` (``-pi/2``, ``3*pi/4``, ``1e-3``)."""
-    import ast
-    import operator as op
-
-    ops = {ast.Add: op.add, ast.Sub: op.sub, ast.Mult: op.mul, ast.Div: op.truediv,
-           ast.Pow: op.pow, ast.USub: op.neg, ast.UAdd: op.pos}
-
-    def ev(node):
-        if isinstance(node, ast.Expression):
-            return ev(node.body)
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-            return float(node.value)
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return math.pi
-        if isinstance(node, ast.BinOp) and type(node.op) in ops:
-            return ops[type(node.op)](ev(node.left), ev(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in ops:
-            return ops[type(node.op)](ev(node.operand))
-        raise ValueError
-    try:
-        v = ev(ast.parse(s.strip(), mode="eval"))
-    except (ValueError, SyntaxError, ZeroDivisionError, TypeError):
-        raise ModelError(f"{what}: '{s}' is not a number (numbers and expressions in pi are allowed)") from None
-    if not math.isfinite(v):
-        raise ModelError(f"{what}: '{s}' is not finite")
-    return v

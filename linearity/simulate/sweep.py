@@ -56,10 +56,8 @@ def parse_values(text: str | Sequence[float], what: str = "--values") -> np.ndar
         if k > 100000:
             raise UserError(f"{what}: {k + 1} values is too many")
         return a + h * np.arange(k + 1)
-    vals = [parse_number(p, what) for p in s.split(",") if p.strip()]
-    if not vals:
-        raise UserError(f"{what}: no values")
-    return np.array(vals)
+    from ..numbers import parse_list
+    return parse_list(s, what)
 
 
 def parse_param(name: str, robot) -> tuple[str, int]:

@@ -1,0 +1,206 @@
+"""Numbers typed by people: ``1e-3``, ``-pi/2``, ``3*pi/4``, ``2**-3``, comma lists and
+``lo:hi`` intervals — parsed from the syntax tree (:mod:`ast`), never with ``eval``.
+
+Allowed: decimal literals (``1``, ``0.5``, ``1e-3``), the name ``pi``, ``+ - * / **``,
+unary ``+ -`` and parentheses.  Everything is evaluated in floating point, so no
+arbitrarily large integer is ever built.  Bounds (so that no input can make the parser
+slow, recurse deeply or run out of memory):
+
+* :data:`MAX_CHARS` characters per expression and :data:`MAX_NODES` syntax-tree nodes,
+  :data:`MAX_DEPTH` levels of nesting;
+* ``|exponent| ≤`` :data:`MAX_EXPONENT` in ``a ** b``;
+* every intermediate and the result must be a finite real number (overflow, ``1/0``,
+  ``(-8)**0.5`` are errors).
+
+Booleans (``True``, or a Python ``bool`` passed to the API), complex numbers and empty
+list entries (``0.1,,0.2``) are refused everywhere alike.  Every problem is a
+:class:`NumberError` naming the option or key (``what``) and the offending text.
+"""
+from __future__ import annotations
+
+import ast
+import math
+import numbers as _numbers
+from typing import Any, Sequence
+
+import numpy as np
+
+from .errors import UserError
+
+#: Longest accepted expression (characters, after stripping blanks at both ends).
+MAX_CHARS = 100
+#: Most syntax-tree nodes in one expression.
+MAX_NODES = 60
+#: Deepest nesting of operations.
+MAX_DEPTH = 20
+#: Largest exponent magnitude in ``a ** b``.
+MAX_EXPONENT = 1000.0
+#: Longest comma list (entries).
+MAX_ENTRIES = 10000
+
+_HINT = "numbers and expressions in pi such as -pi/2 or 1e-3 are allowed"
+
+
+class NumberError(UserError):
+    """A number, list or interval typed by a user cannot be read."""
+
+
+def parse_number(s: Any, what: str = "value") -> float:
+    """A finite float from a number or a string holding a number or an expression in ``pi``.
+
+    ``what`` names the source (``--q``, ``links[0].mass``) in the error message."""
+    if not isinstance(s, str):
+        return to_float(s, what)
+    text = s.strip()
+    if not text:
+        raise NumberError(f"{what}: empty value; {_HINT}")
+    if len(text) > MAX_CHARS:
+        raise NumberError(f"{what}: '{_short(text)}' is too long ({len(text)} characters; at most "
+                          f"{MAX_CHARS} in one number)")
+    try:
+        tree = ast.parse(text, mode="eval")
+    except (SyntaxError, ValueError, MemoryError, RecursionError):
+        raise NumberError(f"{what}: '{_short(text)}' is not a number ({_HINT})") from None
+    nodes = 0
+    for _ in ast.walk(tree):
+        nodes += 1
+        if nodes > MAX_NODES:
+            raise NumberError(f"{what}: '{_short(text)}' is too complex (more than {MAX_NODES} "
+                              "terms); give the value as a number")
+    try:
+        v = _eval(tree.body, what, text, 0)
+    except NumberError:
+        raise
+    except (OverflowError, RecursionError):
+        raise NumberError(f"{what}: '{_short(text)}' overflows (its value is beyond ±1.8e308)") from None
+    except ZeroDivisionError:
+        raise NumberError(f"{what}: '{_short(text)}' divides by zero") from None
+    except (ValueError, TypeError):  # math.pow domain: (-8)**0.5
+        raise NumberError(f"{what}: '{_short(text)}' is not a real number") from None
+    return _finite(v, what, text)
+
+
+def to_float(v: Any, what: str = "value") -> float:
+    """A finite float from a Python/numpy number (not a bool, not complex) or a string."""
+    if isinstance(v, str):
+        return parse_number(v, what)
+    if isinstance(v, (bool, np.bool_)):
+        raise NumberError(f"{what}: expected a number, got the boolean {v}")
+    if isinstance(v, _numbers.Complex) and not isinstance(v, _numbers.Real):
+        raise NumberError(f"{what}: expected a real number, got {v!r}")
+    if not isinstance(v, _numbers.Real):
+        raise NumberError(f"{what}: expected a number, got {type(v).__name__}")
+    try:
+        x = float(v)
+    except OverflowError:  # a huge int
+        raise NumberError(f"{what}: {_short(str(v))} is out of range (beyond ±1.8e308)") from None
+    return _finite(x, what, str(v))
+
+
+def parse_list(text: Any, what: str, n: int | None = None) -> np.ndarray:
+    """``"1,-0.5,pi/2"`` (or a sequence of numbers) → float array; ``n`` = required count.
+
+    Empty entries (``1,,2``, a trailing comma) are errors."""
+    if isinstance(text, str):
+        parts = [p.strip() for p in text.split(",")]
+        if len(parts) > MAX_ENTRIES:
+            raise NumberError(f"{what}: {len(parts)} entries is too many (at most {MAX_ENTRIES})")
+        if parts == [""]:
+            raise NumberError(f"{what}: empty list; give comma-separated numbers")
+        for i, p in enumerate(parts):
+            if not p:
+                raise NumberError(f"{what}: entry {i + 1} of '{_short(text)}' is empty; give "
+                                  "comma-separated numbers without empty entries")
+        vals = [parse_number(p, what) for p in parts]
+    else:
+        if isinstance(text, (bool, np.bool_)) or isinstance(text, _numbers.Number):
+            seq: Sequence = [text]
+        elif isinstance(text, np.ndarray):
+            if text.dtype == bool or text.dtype.kind == "c":
+                raise NumberError(f"{what}: expected real numbers, got an array of {text.dtype}")
+            seq = text.reshape(-1).tolist()
+        else:
+            try:
+                seq = list(text)
+            except TypeError:
+                raise NumberError(f"{what}: expected a list of numbers, got {type(text).__name__}") from None
+        vals = [to_float(v, f"{what}[{i}]") for i, v in enumerate(seq)]
+        if not vals:
+            raise NumberError(f"{what}: empty list")
+    arr = np.array(vals, dtype=float)
+    if n is not None and arr.size != n:
+        raise NumberError(f"{what} has {arr.size} values; expected {n}")
+    return arr
+
+
+def parse_intervals(text: str, what: str, n: int | None = None) -> list[tuple[float, float]]:
+    """``"0:2*pi,-pi/2:pi/4"`` → ``[(lo, hi), …]`` (one ``lo:hi`` per entry; order not checked)."""
+    if not isinstance(text, str):
+        raise NumberError(f"{what}: expected text like 0:pi,-1:1")
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) > MAX_ENTRIES:
+        raise NumberError(f"{what}: {len(parts)} entries is too many (at most {MAX_ENTRIES})")
+    for i, p in enumerate(parts):
+        if not p:
+            raise NumberError(f"{what}: interval {i + 1} of '{_short(text)}' is empty; give lo:hi per joint")
+    if n is not None and len(parts) != n:
+        raise NumberError(f"{what} has {len(parts)} intervals; expected {n} (one lo:hi per joint)")
+    out = []
+    for k, p in enumerate(parts):
+        if p.count(":") != 1:
+            raise NumberError(f"{what}: interval {k + 1} '{_short(p)}' is not lo:hi")
+        lo, hi = p.split(":")
+        out.append((parse_number(lo, f"{what} interval {k + 1}"), parse_number(hi, f"{what} interval {k + 1}")))
+    return out
+
+
+# ---------------------------------------------------------------------- internals
+def _short(text: str, n: int = 40) -> str:
+    return text if len(text) <= n else text[:n] + "…"
+
+
+def _finite(x: float, what: str, text: str) -> float:
+    if math.isnan(x):
+        raise NumberError(f"{what}: '{_short(text)}' is not a number (NaN)")
+    if not math.isfinite(x):
+        raise NumberError(f"{what}: '{_short(text)}' is not finite (beyond ±1.8e308)")
+    return x
+
+
+def _eval(node: ast.AST, what: str, text: str, depth: int) -> float:
+    if depth > MAX_DEPTH:
+        raise NumberError(f"{what}: '{_short(text)}' is nested too deeply (more than {MAX_DEPTH} levels)")
+    if isinstance(node, ast.Constant):
+        v = node.value
+        if isinstance(v, bool):
+            raise NumberError(f"{what}: '{_short(text)}' is a boolean, not a number")
+        if isinstance(v, (int, float)):
+            return _finite(float(v), what, text)  # float(int) raises OverflowError past 1.8e308
+        raise NumberError(f"{what}: '{_short(text)}' is not a real number ({_HINT})")
+    if isinstance(node, ast.Name):
+        if node.id == "pi":
+            return math.pi
+        raise NumberError(f"{what}: '{_short(text)}' is not a number: unknown name '{node.id}' ({_HINT})")
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        x = _eval(node.operand, what, text, depth + 1)
+        return -x if isinstance(node.op, ast.USub) else x
+    if isinstance(node, ast.BinOp) and isinstance(node.op, (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)):
+        a = _eval(node.left, what, text, depth + 1)
+        b = _eval(node.right, what, text, depth + 1)
+        if isinstance(node.op, ast.Add):
+            r = a + b
+        elif isinstance(node.op, ast.Sub):
+            r = a - b
+        elif isinstance(node.op, ast.Mult):
+            r = a * b
+        elif isinstance(node.op, ast.Div):
+            r = a / b
+        else:
+            if abs(b) > MAX_EXPONENT:
+                raise NumberError(f"{what}: '{_short(text)}': exponent {b:g} is too large "
+                                  f"(|exponent| ≤ {MAX_EXPONENT:g})")
+            r = math.pow(a, b)  # real only: ValueError for (-8)**0.5, OverflowError past 1.8e308
+        if not math.isfinite(r):
+            raise OverflowError
+        return r
+    raise NumberError(f"{what}: '{_short(text)}' is not a number ({_HINT})")
