@@ -19,9 +19,12 @@ frame, links in Pinocchio's joint order.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +34,7 @@ import numpy as np
 
 from . import params as P
 from .errors import UserError
+from .urdf_check import check_urdf, refuse_entities
 from .numbers import parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from ._pin import pin
 
@@ -209,8 +213,7 @@ def resolve(spec: str) -> tuple[str, Path]:
     p = Path(spec).expanduser()
     looks_like_path = spec.endswith((".urdf", ".xml")) or os.sep in spec
     if looks_like_path:
-        if not p.is_file():
-            raise ModelError(f"URDF file not found: {spec}")
+        _regular_file(p, spec)
         return p.stem, p
     shipped = MODELS_DIR / f"{spec}.urdf"
     if shipped.is_file():
@@ -220,6 +223,8 @@ def resolve(spec: str) -> tuple[str, Path]:
         return spec, erd_path
     if p.is_file():
         return p.stem, p
+    if p.exists():
+        _regular_file(p, spec)
     try:
         import example_robot_data as erd
         known = ", ".join(sorted(erd.ROBOTS))
@@ -232,18 +237,53 @@ def resolve(spec: str) -> tuple[str, Path]:
                      "and not a file")
 
 
+def _regular_file(p: Path, spec: str) -> None:
+    """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
+    if p.is_file():
+        return
+    if p.is_dir():
+        raise ModelError(f"URDF {spec} is a folder, not a regular file")
+    if p.exists():
+        raise ModelError(f"URDF {spec} is not a regular file (a FIFO, socket or device)")
+    raise ModelError(f"URDF file not found: {spec}")
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Redirect file descriptor 2 (urdfdom's C++ messages) into a buffer; yields a list that
+    holds the captured text once the block ends."""
+    out: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no usable fd 2: nothing to capture
+        yield out
+        return
+    with tempfile.TemporaryFile() as buf:
+        os.dup2(buf.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            buf.seek(0)
+            out.append(buf.read().decode("utf-8", "replace"))
+
+
 # ---------------------------------------------------------------------- URDF preprocessing
 def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
     """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
     ``continuous`` joints into revolute ones over [-π, π].
 
     Returns the rewritten XML text and the names of the joints that were continuous."""
+    refuse_entities(text, source)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as e:
         raise ModelError(f"malformed URDF {source}: {e}") from None
     if root.tag != "robot":
         raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
+    check_urdf(root, source)
     continuous: set[str] = set()
     all_joints = [j.get("name", "?") for j in root.findall("joint")]
     for jn in lock:
@@ -354,10 +394,17 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         raise ModelError(f"cannot read URDF {path}: {e}") from None
     lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
     text, continuous = _prepare_urdf(raw, str(path), lock)
-    try:
-        model = pin.buildModelFromXML(text)
-    except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-        raise ModelError(f"Pinocchio could not build {path}: {str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__}") from None
+    with _captured_stderr() as cpp:
+        try:
+            model = pin.buildModelFromXML(text)
+            failure = None
+        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+            failure = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    if failure is not None:
+        # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
+        cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
+        raise ModelError(f"Pinocchio could not build {path}: "
+                         + (f"{cause[0]} ({failure})" if cause else failure))
     model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
                                np.zeros(3))
     return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
