@@ -2,9 +2,7 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 
 from ..errors import UserError
 from ._common import add_model_args, emit, robot_from_args
@@ -42,6 +40,14 @@ def _model(args):
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files import outputs
+    with outputs("equations") as files:
+        target = files.file(args.output, "--output")  # checked (and locked) before the derivation
+        return _run(args, target, files)
+
+
+def _run(args: argparse.Namespace, target, files) -> int:
+    from ..files import atomic_write
     from ..ld.api import robot_equations
     model = _model(args)
     quiet = bool(args.json) or not sys.stderr.isatty()
@@ -64,18 +70,8 @@ def run(args: argparse.Namespace) -> int:
                 "entries": {name: sp.sstr(pr.sym(e)) for name, e in eq.entries()}}
         return emit(args, data, lambda: "")
     out = pr.render(args.format)
-    if args.output:
-        d = os.path.dirname(os.path.abspath(args.output))
-        if not os.path.isdir(d):
-            raise UserError(f"--output: folder {d} does not exist")
-        fd, tmp = tempfile.mkstemp(dir=d, prefix=".equations-")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(out)
-            os.replace(tmp, args.output)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+    if target is not None:
+        atomic_write(target, out)
         print(f"wrote {args.output} ({eq.term_count()} terms, level {eq.level})", file=sys.stderr)
     else:
         sys.stdout.write(out)

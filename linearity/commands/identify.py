@@ -86,6 +86,19 @@ def _numbers(text: str, what: str, n: int) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+    from ..files import outputs
+    with outputs("identify") as files:  # all files or none, checked before the work
+        paths = {"save_data": files.file(args.save_data, "--save-data"),
+                 "plot": files.file(args.plot, "--plot")}
+        if args.plot:
+            pp = Path(args.plot)
+            paths["params"] = files.file(pp.with_name(pp.stem + "_params" + (pp.suffix or ".png")),
+                                         "--plot (its parameter chart)")
+        return _run(args, paths, files)
+
+
+def _run(args: argparse.Namespace, paths: dict, outs) -> int:
     from ..identify import identify, read_csv, simulated_identification, write_csv
     from ..identify.plots import plot_parameters, plot_torques
 
@@ -125,14 +138,12 @@ def run(args: argparse.Namespace) -> int:
     if args.save_data:
         if not args.simulate:
             raise UserError("--save-data is only for --simulate")
-        files.append(str(write_csv(ident.raw, args.save_data)))
+        files.append(str(outs.final(write_csv(ident.raw, paths["save_data"]))))
     if args.plot:
-        from pathlib import Path
         if ident.test is None:
             raise UserError("--plot needs held-out data (--holdout > 0)")
-        files.append(str(plot_torques(robot, ident.test, ident, args.plot)))
-        pp = Path(args.plot)
-        files.append(str(plot_parameters(ident, pp.with_name(pp.stem + "_params" + (pp.suffix or ".png")))))
+        files.append(str(outs.final(plot_torques(robot, ident.test, ident, paths["plot"]))))
+        files.append(str(outs.final(plot_parameters(ident, paths["params"]))))
     data = ident.to_dict()
     data["files"] = files
     return emit(args, data, lambda: text(ident, files))

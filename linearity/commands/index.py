@@ -47,12 +47,18 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files import outputs
+    with outputs("index") as files:
+        return _run(args, files.file(args.plot, "--plot"))
+
+
+def _run(args: argparse.Namespace, plot_path) -> int:
     robot = robot_from_args(args)
     li = index_from_args(args, robot)
     data = li.summary()
     if args.plot:
         from ..plots import contributions_heatmap
-        contributions_heatmap(li.contributions(), args.plot, title=f"{robot.name}: LE = {li.value():.6g}")
+        contributions_heatmap(li.contributions(), plot_path, title=f"{robot.name}: LE = {li.value():.6g}")
         data["plot"] = args.plot
 
     def text() -> str:

@@ -24,14 +24,8 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from ..design import load_design
-    from ..index import LinearityIndex
-    from ..design.report import report_dict, report_text
-    from ..design.solve import solve_design
-    from ..design.urdf_out import write_urdf
-    from ..files import atomic_write
-    from ..design.variables import build_problem
     from ..errors import UserError
-    from ..models import load_robot
+    from ..files import output_folder
 
     quiet = bool(args.json)
 
@@ -45,6 +39,21 @@ def run(args) -> int:
             raise UserError("--multistart must be a positive integer")
         spec.multistart = args.multistart
     out = Path(args.out) if args.out else Path("out") / spec.name
+    # the folder is a unit: staged, locked against a concurrent run, moved into place at the
+    # end with a manifest; files of the previous optimize run there are replaced or removed
+    with output_folder(out, "optimize") as run:
+        return _run(args, spec, out, run, say, quiet)
+
+
+def _run(args, spec, out: Path, run, say, quiet) -> int:
+    from ..index import LinearityIndex
+    from ..design.report import report_dict, report_text
+    from ..design.solve import solve_design
+    from ..design.urdf_out import write_urdf
+    from ..files import atomic_write
+    from ..design.variables import build_problem
+    from ..errors import UserError
+    from ..models import load_robot
     say(f"loading {spec.model}")
     robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
     say("building the Linearity Index")
@@ -55,12 +64,15 @@ def run(args) -> int:
     res = solve_design(problem, progress=None if quiet else say)
     rep = report_dict(res)
     # the optimised URDF, and its check: reload, recompute LE
-    urdf_path = out / f"{robot.name}_{spec.name}.urdf"
-    write_urdf(robot, res.pi_after, urdf_path, name=f"{robot.name}_{spec.name}")
+    from ..files import safe_name
+    urdf_name = safe_name(f"{robot.name}_{spec.name}", "URDF name (model and design name)")
+    staged_urdf = run.path(f"{urdf_name}.urdf")
+    urdf_path = run.final(staged_urdf)
+    write_urdf(robot, res.pi_after, staged_urdf, name=urdf_name)
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        back = load_robot(str(urdf_path), lock=robot.locked, gravity=robot.gravity)
+        back = load_robot(str(staged_urdf), lock=robot.locked, gravity=robot.gravity)
     le_back = LinearityIndex(back, **{**spec.index_options(), "region": index.region}).value()
     rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
                    "difference": le_back - res.le_after}
@@ -71,11 +83,11 @@ def run(args) -> int:
     if not args.no_plots:
         from ..design.plots import contributions_plot, parameters_plot
         for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
-            p = fn(rep, out / name)
+            p = fn(rep, run.path(name))
             if p is not None:
-                figs.append(str(p))
+                figs.append(str(run.final(p)))
     rep["figures"] = figs
-    atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
+    atomic_write(run.path("report.json"), json.dumps(jsonable(rep), indent=2) + "\n")
     rep["report"] = str(out / "report.json")
     return emit(args, rep, lambda: report_text(rep) + f"\n\nwrote {out / 'report.json'}, {urdf_path}"
                 + "".join(f", {f}" for f in figs))

@@ -113,6 +113,12 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files import outputs
+    with outputs("simulate") as files:  # all files or none; --csv and --plot must differ
+        return _run(args, files.file(args.csv, "--csv"), files.file(args.plot, "--plot"))
+
+
+def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
     from ..simulate import simulate
     from ..simulate.output import write_csv
     robot = robot_from_args(args)
@@ -120,11 +126,11 @@ def run(args: argparse.Namespace) -> int:
     ref = make_reference(args, robot)
     steps = ref.step_size()
     res = simulate(robot, make(robot), ref, **sim_kwargs(args))
-    if args.csv:
-        write_csv(res, args.csv)
-    if args.plot:
+    if csv_path:
+        write_csv(res, csv_path)
+    if plot_path:
         from ..simulate.plots import plot_response
-        plot_response(res, args.plot)
+        plot_response(res, plot_path)
     data = res.summary()
     data["csv"], data["plot"] = args.csv, args.plot
 

@@ -48,6 +48,12 @@ def _short(s: str, n: int = 70) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..files import outputs
+    with outputs("sweep") as files:
+        return _run(args, files.file(args.plot, "--plot"))
+
+
+def _run(args: argparse.Namespace, plot_path) -> int:
     from ..simulate.sweep import parse_values, sweep_designs, sweep_parameter
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
@@ -67,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
                               progress=prog, **sim_kwargs(args))
     if args.plot:
         from ..simulate.plots import plot_pi_le
-        plot_pi_le(res.le, res.pi, args.plot,
+        plot_pi_le(res.le, res.pi, plot_path,
                    labels=[r["label"] for r in res.rows] if args.designs else None,
                    title=f"{robot.name}: PI against LE")
     data = res.summary()

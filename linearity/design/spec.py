@@ -8,12 +8,14 @@ never silently drops a constraint.  The format is documented with examples in
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
 from ..errors import UserError
+from ..files import safe_name
 from ..models import parse_number
 from ..params import PARAM_NAMES
 from .bodies import MIRRORS, SHAPES
@@ -196,7 +198,12 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             raise _err(src, "name", "expected a string")
         spec.name = data["name"]
     else:
-        spec.name = Path(source).stem if source != "<design>" else "design"
+        stem = Path(source).stem if source != "<design>" else "design"
+        spec.name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).lstrip(".") or "design"
+    try:  # it becomes a folder and file name: no path separators, no '..'
+        safe_name(spec.name, "name")
+    except UserError as e:
+        raise _err(src, "name", str(e).split(": ", 1)[1]) from None
     if "lock" in data:
         v = data["lock"]
         if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
