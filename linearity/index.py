@@ -29,6 +29,7 @@ from .dynamics import CONST, Dynamics, build_dynamics, pairs
 from .dynamics.coefficients import Block
 from .errors import RegionError, UserError
 from .integrate import box_volume, orthonormal_transform
+from .numbers import finite_array
 
 H_TARGETS = ("constant", "diagonal")
 C_TARGETS = ("zero", "constant")
@@ -94,6 +95,8 @@ class Weights:
             if unknown:
                 raise UserError(f"weights: unknown keys {sorted(unknown)}; use H, C, G")
             base = cls.ones(n)
+            if any(isinstance(v, bool) for v in _leaves(w)):
+                raise UserError("weights must be numbers, not booleans")
             try:
                 out = cls(np.asarray(w.get("H", base.H), dtype=float),
                           np.asarray(w.get("C", base.C), dtype=float),
@@ -109,15 +112,34 @@ class Weights:
         return cls(h + np.triu(h, 1).T, out.C, out.G)
 
 
+def _leaves(x):
+    if isinstance(x, dict):
+        for v in x.values():
+            yield from _leaves(v)
+    elif isinstance(x, (list, tuple)):
+        for v in x:
+            yield from _leaves(v)
+    else:
+        yield x
+
+
 def _read_table(path: Path) -> dict:
     if not path.is_file():
-        raise UserError(f"weights file not found: {path}")
-    text = path.read_text()
+        raise UserError(f"weights file {path} is not a regular file" if path.exists()
+                        else f"weights file not found: {path}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise UserError(f"weights file {path} is not text (UTF-8): give a JSON or TOML table") from None
+    except OSError as e:
+        raise UserError(f"cannot read weights file {path}: {e.strerror or e}") from None
     try:
         if path.suffix == ".toml":
             import tomllib
             return tomllib.loads(text)
         return json.loads(text)
+    except RecursionError:
+        raise UserError(f"weights file {path} is nested too deeply") from None
     except Exception as e:  # json/toml decode errors
         raise UserError(f"weights file {path} is not valid {path.suffix[1:] or 'JSON'}: {e}") from None
 
@@ -148,7 +170,8 @@ class LinearityIndex:
         self.volume = box_volume(self.region)
         self.weights = Weights.from_any(weights, n)
         self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
-        self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
+        from .models import check_gravity
+        self.gravity = robot.gravity if gravity is None else check_gravity(gravity)
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
         self._build()
@@ -222,7 +245,7 @@ class LinearityIndex:
 
     # ------------------------------------------------------------------ evaluation
     def _pit(self, pi) -> np.ndarray:
-        pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
+        pi = self.robot.pi if pi is None else finite_array(pi, "π")
         if pi.size != self.P:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
         return np.append(pi, 1.0)
@@ -294,8 +317,9 @@ def region_means(robot, region=None, pi=None, gravity=None, dynamics: Dynamics |
     reg = check_region(robot, region)
     dyn = dynamics if dynamics is not None else build_dynamics(robot)
     co = dyn.coefficients
-    p = robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
-    g = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
+    p = robot.pi if pi is None else finite_array(pi, "π")
+    from .models import check_gravity as _check_gravity
+    g = robot.gravity if gravity is None else _check_gravity(gravity)
     mus = [mean_vector(k, float(lo), float(hi)) for k, (lo, hi) in zip(co.kinds, reg)]
     n = robot.n
     H = np.zeros((n, n))

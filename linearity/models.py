@@ -35,7 +35,7 @@ import numpy as np
 from . import params as P
 from .errors import UserError
 from .urdf_check import check_urdf, refuse_entities
-from .numbers import parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
+from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from ._pin import pin
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
@@ -50,6 +50,8 @@ DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
 }
 
 DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
+#: Largest accepted gravity magnitude (m/s²): beyond it results overflow long before they mean anything.
+MAX_GRAVITY = 1000.0
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
@@ -126,7 +128,7 @@ class Robot:
     # ------------------------------------------------------------------ variants
     def with_pi(self, pi: np.ndarray, name: str | None = None) -> "Robot":
         """A copy whose links carry the parameters ``pi`` (report order, 10N)."""
-        pi = np.asarray(pi, dtype=float).reshape(-1)
+        pi = finite_array(pi, "π")
         if pi.size != self.n_params:
             raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} (10 per joint)")
         model = self.model.copy()
@@ -141,9 +143,7 @@ class Robot:
 
     def with_gravity(self, g: Sequence[float]) -> "Robot":
         """A copy with gravity ``g`` (base frame, m/s²)."""
-        g = np.asarray(g, dtype=float).reshape(-1)
-        if g.size != 3 or not np.isfinite(g).all():
-            raise ModelError(f"gravity needs three finite numbers gx,gy,gz (m/s²), got {list(g)}")
+        g = check_gravity(g)
         model = self.model.copy()
         model.gravity = pin.Motion(g, np.zeros(3))
         out = copy.copy(self)
@@ -177,6 +177,19 @@ class Robot:
                            for i, p in enumerate(P.PARAM_NAMES)},
             "consistency": self.consistency,
         }
+
+
+def check_gravity(g, what: str = "gravity") -> np.ndarray:
+    """Three finite numbers (m/s², base frame) of magnitude at most :data:`MAX_GRAVITY`."""
+    try:
+        g = finite_array(g, what, 3)
+    except UserError as e:
+        raise ModelError(f"{e} (give three numbers gx,gy,gz in m/s²)") from None
+    norm = math.hypot(*g)
+    if norm > MAX_GRAVITY:
+        raise ModelError(f"{what} ({', '.join(f'{x:g}' for x in g)}) has magnitude {norm:.3g} m/s²; "
+                         f"at most {MAX_GRAVITY:g} m/s² (about 100 g) is accepted")
+    return g
 
 
 # ---------------------------------------------------------------------- resolving names
@@ -405,7 +418,7 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
         raise ModelError(f"Pinocchio could not build {path}: "
                          + (f"{cause[0]} ({failure})" if cause else failure))
-    model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
+    model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
                                np.zeros(3))
     return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
                           continuous=continuous, strict=strict, locked=lock)

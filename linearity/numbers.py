@@ -154,6 +154,31 @@ def parse_intervals(text: str, what: str, n: int | None = None) -> list[tuple[fl
     return out
 
 
+def finite_array(x: Any, what: str, size: int | None = None) -> np.ndarray:
+    """``x`` as a flat float array of finite real numbers (``size`` entries if given); for the
+    Python API (NaN gravity or NaN π are errors, not NaN results)."""
+    if isinstance(x, str):
+        arr = parse_list(x, what)
+    else:
+        try:
+            arr = np.asarray(x)
+        except (TypeError, ValueError):
+            raise NumberError(f"{what}: expected numbers, got {type(x).__name__}") from None
+        if arr.dtype == bool or arr.dtype.kind in "cOSUV":
+            if arr.dtype.kind == "O":
+                arr = parse_list(arr.reshape(-1).tolist(), what)
+            else:
+                raise NumberError(f"{what}: expected real numbers, got an array of {arr.dtype}")
+        arr = arr.astype(float).reshape(-1)
+    if size is not None and arr.size != size:
+        raise NumberError(f"{what} has {arr.size} entries; expected {size}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise NumberError(f"{what}: entry {k + 1} is {arr[k]} (every entry must be a finite number)")
+    return arr
+
+
 # ---------------------------------------------------------------------- internals
 def _short(text: str, n: int = 40) -> str:
     return text if len(text) <= n else text[:n] + "…"

@@ -37,7 +37,8 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
         lock = [] if args.lock.strip().lower() == "none" else [s.strip() for s in args.lock.split(",") if s.strip()]
     g = None
     if getattr(args, "gravity", None):
-        g = parse_list(args.gravity, "--gravity", 3)
+        from ..models import check_gravity
+        g = check_gravity(parse_list(args.gravity, "--gravity", 3), "--gravity")
     robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g)
     if getattr(args, "springs", None):
         from ..springs import check_springs, load_springs

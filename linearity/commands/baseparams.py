@@ -8,6 +8,10 @@ from ..errors import UserError
 from ._common import add_model_args, emit, robot_from_args
 
 
+#: Most --samples without --force.
+MAX_SAMPLES = 10000
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "baseparams",
@@ -20,7 +24,9 @@ def add_parser(sub) -> None:
     add_model_args(p)
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="random (q, q', q'') samples stacked (default 40)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0; 0 ≤ seed < 2**63)")
+    p.add_argument("--force", action="store_true",
+                   help=f"allow more than {MAX_SAMPLES} samples (memory grows as samples × N × 10N)")
     p.add_argument("--rtol", type=float, default=1e-9,
                    help="relative singular-value tolerance of the rank decision (default 1e-9)")
     p.add_argument("--numeric-only", action="store_true",
@@ -51,6 +57,12 @@ def _symbolic(robot) -> list[str]:
 def run(args: argparse.Namespace) -> int:
     if args.samples is not None and args.samples < 1:
         raise UserError(f"--samples must be a positive integer, got {args.samples}")
+    if args.samples is not None and args.samples > MAX_SAMPLES and not args.force:
+        raise UserError(f"--samples {args.samples} is more than {MAX_SAMPLES} (the regressor would need "
+                        f"about {args.samples * 8e-5:.3g} MB times N²); the rank needs far fewer, "
+                        "or add --force")
+    if not 0 <= args.seed < 2 ** 63:
+        raise UserError(f"--seed must be an integer with 0 ≤ seed < 2**63, got {args.seed}")
     if not (0 < args.rtol < 1):
         raise UserError(f"--rtol must be between 0 and 1, got {args.rtol:g}")
     robot = robot_from_args(args)

@@ -99,13 +99,15 @@ class Dynamics:
     def _pi(self, pi) -> np.ndarray:
         if pi is None:
             return self.robot.pi
-        pi = np.asarray(pi, dtype=float).reshape(-1)
+        from ..numbers import finite_array
+        pi = finite_array(pi, "π")
         if pi.size != 10 * self.n:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {10 * self.n}")
         return pi
 
     def _g(self, g) -> np.ndarray:
-        return self.robot.gravity if g is None else np.asarray(g, dtype=float).reshape(3)
+        from ..models import check_gravity
+        return self.robot.gravity if g is None else check_gravity(g)
 
     def H(self, q, pi=None) -> np.ndarray:
         """Generalized inertia matrix (N×N, kg·m² / kg)."""

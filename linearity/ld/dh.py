@@ -358,13 +358,16 @@ def load_dh_table(path: str) -> DHTable:
 
     ``[[joint]]`` entries (TOML) or a ``"joints"`` list (JSON) with ``type`` (revolute |
     prismatic), ``alpha`` (rad, twist from the previous axis), ``a`` (m), ``S`` (m), ``theta``
-    (rad).  A value is a number, an expression in pi (``"-pi/2"``), or ``"sym"`` / any other
-    name to keep it symbolic.  Optional ``name``."""
+    (rad); missing entries are 0.  A value is a number, an expression in pi (``"-pi/2"``), or
+    ``"sym"`` to keep it symbolic — except the offset of the joint variable (``theta`` of a
+    revolute joint, ``S`` of a prismatic one), which must be a number.  Optional ``name``.
+    Anything else (other keys, other strings such as ``"0.3m"``, booleans, lists) is a
+    :class:`DHError` naming the joint and the key."""
     import json
     import os
-    from ..models import parse_number
     if not os.path.isfile(path):
-        raise DHError(f"DH table file not found: {path}")
+        raise DHError(f"DH table {path} is a folder, not a file" if os.path.isdir(path)
+                      else f"DH table file not found: {path}")
     try:
         if path.endswith(".json"):
             with open(path, encoding="utf-8") as f:
@@ -373,26 +376,59 @@ def load_dh_table(path: str) -> DHTable:
             import tomllib
             with open(path, "rb") as f:
                 data = tomllib.load(f)
-    except (OSError, ValueError) as e:
+    except RecursionError:
+        raise DHError(f"cannot read DH table {path}: nested too deeply") from None
+    except (OSError, ValueError) as e:  # includes JSON/TOML decode and UnicodeDecodeError
         raise DHError(f"cannot read DH table {path}: {e}") from None
+    return dh_table_from_data(data, path)
+
+
+#: Keys of one ``[[joint]]`` entry of a DH table file.
+DH_KEYS = ("type", "alpha", "a", "S", "theta")
+
+
+def dh_table_from_data(data, source: str = "<DH table>") -> DHTable:
+    """Validate a parsed DH table (see :func:`load_dh_table`)."""
+    import os
+    from ..numbers import parse_number, to_float
+    if not isinstance(data, dict):
+        raise DHError(f"DH table {source}: the top level must be a table with [[joint]] entries (TOML) "
+                      f"or {{\"joints\": [...]}} (JSON), not a {type(data).__name__}")
+    unknown = set(data) - {"name", "joint", "joints"}
+    if unknown:
+        raise DHError(f"DH table {source}: unknown key {sorted(unknown)[0]!r}; allowed: name, joint (TOML) "
+                      "or joints (JSON)")
     rows = data.get("joints", data.get("joint"))
     if not isinstance(rows, list) or not rows:
-        raise DHError(f"DH table {path} has no joints: give [[joint]] entries (TOML) or a "
+        raise DHError(f"DH table {source} has no joints: give [[joint]] entries (TOML) or a "
                       "\"joints\" list (JSON) with type, alpha, a, S, theta")
     joints = []
     for k, r in enumerate(rows, start=1):
-        kind = str(r.get("type", "revolute")).lower()
-        if kind not in ("revolute", "prismatic"):
-            raise DHError(f"DH table {path}, joint {k}: type must be revolute or prismatic, not {kind!r}")
+        where = f"DH table {source}, joint {k}"
+        if not isinstance(r, dict):
+            raise DHError(f"{where}: expected a table with type, alpha, a, S, theta, not {type(r).__name__}")
+        bad = [key for key in r if key not in DH_KEYS]
+        if bad:
+            raise DHError(f"{where}: unknown key {bad[0]!r}; allowed: {', '.join(DH_KEYS)}")
+        kind = r.get("type", "revolute")
+        if not isinstance(kind, str) or kind.lower() not in ("revolute", "prismatic"):
+            raise DHError(f"{where}: type must be revolute or prismatic, not {kind!r}")
+        kind = kind.lower()
+        variable = "theta" if kind == "revolute" else "S"
         vals = {}
         for key in ("alpha", "a", "S", "theta"):
             v = r.get(key, 0.0)
-            if isinstance(v, (int, float)):
-                vals[key] = float(v)
+            if isinstance(v, str) and v.strip() == "sym":
+                if key == variable:
+                    raise DHError(f"{where}: {key} is the offset of the {kind} joint's variable and must "
+                                  "be a number, not 'sym'")
+                vals[key] = "sym"
+            elif isinstance(v, str):
+                vals[key] = parse_number(v, f"{where} {key}")  # '0.3m' is an error, not a symbol
             else:
-                try:
-                    vals[key] = parse_number(str(v), f"joint {k} {key}")
-                except UserError:
-                    vals[key] = "sym"
+                vals[key] = to_float(v, f"{where} {key}")
         joints.append(DHJoint(kind, **vals))
-    return DHTable(joints, name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])))
+    name = data.get("name", os.path.splitext(os.path.basename(source))[0])
+    if not isinstance(name, str):
+        raise DHError(f"DH table {source}: name must be a string, not {type(name).__name__}")
+    return DHTable(joints, name=name)
