@@ -54,6 +54,17 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"linearity: warning: {message}", file=sys.stderr)
 
 
+def _error(msg: str) -> None:
+    """The error as the last stderr line (one line, whatever the message holds)."""
+    try:
+        if sys.stderr.isatty():  # clear a progress line left without its newline
+            sys.stderr.write("\r\033[K")
+    except (AttributeError, ValueError):
+        pass
+    one = " ".join(part.strip() for part in msg.splitlines() if part.strip()) or "unknown error"
+    print(f"linearity: error: {one}", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
     parser = build_parser()
@@ -67,7 +78,13 @@ def main(argv: list[str] | None = None) -> int:
             warnings.showwarning = _show_warning  # restored when the block ends
             rc = args.func(args)
     except UserError as e:
-        print(f"linearity: error: {e}", file=sys.stderr)
+        _error(str(e))
+        return 2
+    except RecursionError:  # a safety net: parsers bound their depth themselves
+        _error("the input is nested too deeply")
+        return 2
+    except MemoryError:
+        _error("out of memory: the request is too large for this machine (see docs/errors.md for the limits)")
         return 2
     except BrokenPipeError:  # output piped into head & co.
         try:

@@ -159,6 +159,10 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
     return arr
 
 
+#: Largest magnitude accepted in a data file (SI units).
+MAX_ABS_VALUE = 1e12
+
+
 def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
              joint_names: list[str] | None = None) -> Measurements:
     """Read identification data for an ``n``-joint robot (module docstring for the columns).
@@ -185,7 +189,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
 
     def family(prefix: str) -> list[int]:
         return sorted(int(h[len(prefix):]) for h in header
-                      if h.startswith(prefix) and h[len(prefix):].isdigit())
+                      if h.startswith(prefix) and h[len(prefix):].isascii() and h[len(prefix):].isdigit())
 
     if "t" not in col:
         raise DataError(f"{path}: no 't' column (time, s); columns are {', '.join(header)}")
@@ -227,6 +231,10 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
     if not np.isfinite(data).all():
         r, c = map(int, np.argwhere(~np.isfinite(data))[0])
         raise DataError(f"{path}: row {r + 2}, column '{header[c]}' is not finite")
+    if data.size and np.abs(data).max() > MAX_ABS_VALUE:  # squares would overflow in the fit
+        r, c = map(int, np.argwhere(np.abs(data) > MAX_ABS_VALUE)[0])
+        raise DataError(f"{path}: row {r + 2}, column '{header[c]}': {data[r, c]:g} is implausibly "
+                        f"large (|value| ≤ {MAX_ABS_VALUE:g}); check the units")
 
     def cols(p: str) -> np.ndarray:
         return data[:, [col[f"{p}{k}"] for k in range(1, n + 1)]]
