@@ -101,7 +101,22 @@ class DesignSpec:
                 "c_target": self.c_target, "g_target": self.g_target}
 
 
+#: Largest accepted values in [solve] (the number of starts is bounded with the solver's work).
+SOLVE_MAX = {"seed": 2 ** 63 - 1, "max_iter": 100000}
+
+
 # ---------------------------------------------------------------------------- helpers
+def _table_list(data: dict, key: str, src: str) -> list:
+    """``[[key]]`` tables: a list of tables (missing = empty)."""
+    v = data.get(key, [])
+    if not isinstance(v, list):
+        raise _err(src, key, f"expected [[{key}]] tables (a list of tables), got {type(v).__name__}")
+    for i, t in enumerate(v):
+        if not isinstance(t, dict):
+            raise _err(src, f"{key}[{i}]", f"expected a table, got {type(t).__name__}")
+    return v
+
+
 def _err(src: str, key: str, msg: str) -> DesignSpecError:
     return DesignSpecError(f"{src}: {key}: {msg}")
 
@@ -231,14 +246,14 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
         for k, allowed in (("h_target", ("constant", "diagonal")), ("c_target", ("zero", "constant")),
                            ("g_target", ("constant", "zero"))):
             if k in ix:
-                if ix[k] not in allowed:
+                if not isinstance(ix[k], str) or ix[k] not in allowed:
                     raise _err(src, f"index.{k}", f"must be one of {', '.join(allowed)}, got {ix[k]!r}")
                 setattr(spec, k, ix[k])
         if "weights" in ix:
             w = ix["weights"]
             _check_keys(w, ("H", "C", "G"), src, "index.weights")
             spec.weights = dict(w)
-    for i, ld in enumerate(data.get("links", [])):
+    for i, ld in enumerate(_table_list(data, "links", src)):
         key = f"links[{i}]"
         _check_keys(ld, ("link", "free", "mass", "com_lower", "com_upper", "bounds", "fixed"), src, key)
         if "link" not in ld:
@@ -273,7 +288,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
                        "remove it from one of them")
         spec.links.append(ls)
     names = set()
-    for i, bd in enumerate(data.get("bodies", [])):
+    for i, bd in enumerate(_table_list(data, "bodies", src)):
         key = f"bodies[{i}]"
         _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
                          "at", "rail", "box", "mirror", "start"), src, key)
@@ -285,7 +300,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
         names.add(name)
         b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
         b.shape = bd.get("shape", "point")
-        if b.shape not in SHAPES:
+        if not isinstance(b.shape, str) or b.shape not in SHAPES:
             raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
         if b.shape == "cylinder":
             for k in ("radius", "length"):
@@ -294,7 +309,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             b.radius = _num(bd["radius"], src, f"{key}.radius")
             b.length = _num(bd["length"], src, f"{key}.length")
             b.axis = bd.get("axis", "x")
-            if b.axis not in ("x", "y", "z"):
+            if not isinstance(b.axis, str) or b.axis not in ("x", "y", "z"):
                 raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
             if b.radius < 0 or b.length < 0:
                 raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
@@ -331,7 +346,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
                 raise _err(src, f"{key}.rail", "the two ends of the rail coincide; use at = [x, y, z]")
             b.position = (w, (p0, p1))
         if "mirror" in bd:
-            if bd["mirror"] not in MIRRORS:
+            if not isinstance(bd["mirror"], str) or bd["mirror"] not in MIRRORS:
                 raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
                            "the link frame the pair is mirrored about)")
             b.mirror = bd["mirror"]
@@ -341,6 +356,15 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
                 raise _err(src, f"{key}.start", "only a body with a free position (rail or box) takes a start")
             sv = bd["start"]
             b.start = _vec(sv if isinstance(sv, list) else [sv], n, src, f"{key}.start")
+            if w == "rail" and not 0.0 <= b.start[0] <= 1.0:
+                raise _err(src, f"{key}.start", f"{b.start[0]:g} is off the rail: the rail parameter "
+                           "runs from 0 (first end) to 1 (second end)")
+            if w == "box":
+                lo, hi = b.position[1]
+                for k in range(3):
+                    if not lo[k] <= b.start[k] <= hi[k]:
+                        raise _err(src, f"{key}.start[{k}]", f"{b.start[k]:g} is outside the box "
+                                   f"[{lo[k]:g}, {hi[k]:g}] on axis {'xyz'[k]}")
         spec.bodies.append(b)
     if "constraints" in data:
         c = data["constraints"]
@@ -360,6 +384,9 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             if k in s:
                 if not isinstance(s[k], int) or isinstance(s[k], bool) or s[k] < (0 if k == "seed" else 1):
                     raise _err(src, f"solve.{k}", "expected a positive integer")
+                if k in SOLVE_MAX and s[k] > SOLVE_MAX[k]:
+                    raise _err(src, f"solve.{k}", f"{s[k]} is more than {SOLVE_MAX[k]}"
+                               + ("" if k == "seed" else " (the limit of the design solver)"))
                 setattr(spec, k, s[k])
         if "tol" in s:
             spec.tol = _num(s["tol"], src, "solve.tol")
@@ -381,6 +408,8 @@ def load_design(path: str | Path) -> DesignSpec:
         raise DesignSpecError(f"cannot read design file {p}: {e}") from None
     except tomllib.TOMLDecodeError as e:
         raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
     return parse_design(data, source=str(p), base=p.parent)
 
 
@@ -390,4 +419,6 @@ def loads_design(text: str, source: str = "<design>", base: Path | None = None) 
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise DesignSpecError(f"{source}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise DesignSpecError(f"{source}: nested too deeply to be a design") from None
     return parse_design(data, source=source, base=base)
