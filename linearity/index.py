@@ -47,6 +47,10 @@ def check_region(robot, region) -> np.ndarray:
     for k, (lo, hi) in enumerate(reg):
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is not finite: [{lo}, {hi}]")
+        from .models import MAX_JOINT_VALUE
+        if max(abs(lo), abs(hi)) > MAX_JOINT_VALUE:
+            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] reaches "
+                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m)")
         if not hi > lo:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is empty or inverted: "
                               f"[{lo:g}, {hi:g}]; give lo < hi")

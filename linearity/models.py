@@ -50,6 +50,9 @@ DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
 }
 
 DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
+#: Largest accepted joint value (rad or m) in q and in Linearity-Index regions: beyond it a
+#: revolute angle has lost its precision (sin of 1e17 rad is noise) and integrals overflow.
+MAX_JOINT_VALUE = 1e4
 #: Largest accepted gravity magnitude (m/s²): beyond it results overflow long before they mean anything.
 MAX_GRAVITY = 1000.0
 
@@ -157,6 +160,10 @@ class Robot:
                              f"({', '.join(self.joint_names)})")
         if not np.isfinite(q).all():
             raise ModelError(f"{what} must be finite numbers, got {list(q)}")
+        if (np.abs(q) > MAX_JOINT_VALUE).any():
+            k = int(np.argmax(np.abs(q) > MAX_JOINT_VALUE))
+            raise ModelError(f"{what}: joint {k + 1} value {q[k]:g} is beyond ±{MAX_JOINT_VALUE:g} "
+                             "(rad or m): not a meaningful joint position")
         return q
 
     def summary(self) -> dict:

@@ -157,8 +157,8 @@ def parse_intervals(text: str, what: str, n: int | None = None) -> list[tuple[fl
 def finite_array(x: Any, what: str, size: int | None = None) -> np.ndarray:
     """``x`` as a flat float array of finite real numbers (``size`` entries if given); for the
     Python API (NaN gravity or NaN π are errors, not NaN results)."""
-    if isinstance(x, str):
-        arr = parse_list(x, what)
+    if isinstance(x, (str, list, tuple)):
+        arr = parse_list(x, what)  # entry by entry: a True among floats is an error too
     else:
         try:
             arr = np.asarray(x)

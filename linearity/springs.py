@@ -30,6 +30,7 @@ from typing import Any, Iterable, Sequence
 import numpy as np
 
 from .errors import UserError
+from .numbers import finite_array, to_float
 from ._pin import pin
 
 
@@ -71,7 +72,7 @@ class Spring:
         object.__setattr__(self, "link", link)
         for name in ("point_prev", "point"):
             try:
-                v = np.array(getattr(self, name), dtype=float).reshape(-1)
+                v = finite_array(getattr(self, name), name)
             except (TypeError, ValueError):
                 raise SpringError(f"spring on link {link}: {name} must be three numbers "
                                   f"(x, y, z in m), got {getattr(self, name)!r}") from None
@@ -83,7 +84,7 @@ class Spring:
         for name in ("stiffness", "free_length"):
             val = getattr(self, name)
             try:
-                f = float(val)
+                f = to_float(val, name)
             except (TypeError, ValueError):
                 raise SpringError(f"spring on link {link}: {name} must be a number, got {val!r}") from None
             if not math.isfinite(f) or f < 0:

@@ -21,8 +21,12 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     links, names = [], []
-    for tok in (t.strip() for t in args.free.split(",") if t.strip()):
-        if tok.isdigit():
+    toks = [t.strip() for t in args.free.split(",")]
+    if "" in toks and toks != [""]:
+        raise ModelError(f"--free: entry {toks.index('') + 1} of '{args.free}' is empty; give "
+                         "comma-separated links or names without empty entries")
+    for tok in (t for t in toks if t):
+        if tok.isascii() and tok.isdigit():
             links.append(int(tok))
         else:
             names.append(tok)
