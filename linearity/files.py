@@ -8,10 +8,13 @@
   and for an output folder a manifest ``.linearity-<command>.json`` is written last.  Files
   that an earlier run of the same command left in that folder (listed in its manifest) and
   that this run did not write again are removed.  If anything fails (an error, a full disk,
-  Ctrl-C) no new file appears and the old ones are left as they were.  Each folder written
-  into is locked (``fcntl.flock`` on ``.linearity.lock``) for the run: a second run into the
-  same folder is refused instead of mixing its files with the first one's.  The same path
-  named twice (``--csv x.png --plot x.png``) is refused.
+  Ctrl-C) no new file appears and the old ones are left as they were.  Locks
+  (``fcntl.flock``, held for the whole run): a run that owns a folder locks the folder
+  exclusively, a run writing single files locks each file (``.<name>.linearity.lock``, removed
+  afterwards) and its folder shared — so a second run into the same output folder, or writing
+  the same file, is refused instead of mixing its files with the first one's, while runs
+  writing different files into one folder go ahead.  The same path named twice
+  (``--csv x.png --plot x.png``) is refused.
 
 Modes: a new file gets the mode the umask gives (0644 under umask 022), a replaced file
 keeps its mode.  Every failure is a :class:`UserError` naming the path and the cause.
@@ -143,36 +146,53 @@ def _atomic(path: Path, write: Callable[[str], object], suffix: str = ".tmp") ->
 
 
 # ---------------------------------------------------------------------- locks
-def _lock(folder: Path) -> int:
-    """An exclusive ``flock`` on ``folder/.linearity.lock`` (created); :class:`UserError` if
-    another run holds it."""
-    lock = folder / LOCK_NAME
+def _lock_folder(folder: Path, exclusive: bool) -> int:
+    """``flock`` on the folder itself: exclusive for a run that owns the folder
+    (:func:`output_folder`), shared for runs writing single files into it."""
+    try:
+        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError as e:
+        raise UserError(f"cannot write into {folder}: {e.strerror or e}") from None
+    try:
+        fcntl.flock(fd, (fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH) | fcntl.LOCK_NB)
+    except OSError as e:
+        os.close(fd)
+        if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise UserError(f"another linearity run is writing into {folder}; wait for it to finish "
+                            "or choose another output") from None
+        raise UserError(f"cannot lock {folder}: {e.strerror or e}") from None
+    return fd
+
+
+def _lock_file(target: Path) -> tuple[Path, int]:
+    """An exclusive ``flock`` on ``.<name>.linearity.lock`` next to ``target`` (removed when
+    released): two runs writing the same file are refused."""
+    lock = target.parent / f".{target.name}{LOCK_NAME}"
     while True:
         try:
             fd = os.open(lock, os.O_RDWR | os.O_CREAT, new_file_mode())
         except OSError as e:
-            raise UserError(f"cannot write into {folder}: {e.strerror or e}") from None
+            raise UserError(f"cannot write {target}: {e.strerror or e}") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError as e:
             os.close(fd)
             if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
-                raise UserError(f"another linearity run is writing into {folder} (it holds "
-                                f"{lock}); wait for it to finish or choose another output") from None
+                raise UserError(f"another linearity run is writing {target}; wait for it to finish "
+                                "or choose another file") from None
             raise UserError(f"cannot lock {lock}: {e.strerror or e}") from None
         try:  # the file we locked may have been removed by the run that just finished
             if os.fstat(fd).st_ino == os.stat(lock).st_ino:
-                return fd
+                return lock, fd
         except OSError:
             pass
         os.close(fd)
 
 
-def _unlock(folder: Path, fd: int) -> None:
-    try:
-        os.unlink(folder / LOCK_NAME)
-    except OSError:
-        pass
+def _release(lock: Path | None, fd: int) -> None:
+    if lock is not None:
+        with contextlib.suppress(OSError):
+            os.unlink(lock)
     os.close(fd)
 
 
@@ -185,7 +205,7 @@ class Outputs:
         self.command = safe_name(command, "command")
         self.token = secrets.token_hex(4)
         self._targets: dict[Path, tuple[Path, str]] = {}  # final → (staged, what)
-        self._locks: dict[Path, int] = {}
+        self._locks: dict[Path, tuple[Path | None, int]] = {}  # folder or file → (lock file, fd)
         self._created: list[Path] = []  # folders this run created (removed again if left empty)
         self.folder: Path | None = None
         self._staging: Path | None = None
@@ -193,7 +213,7 @@ class Outputs:
             self.folder = Path(folder)
             if self.folder.exists() and not self.folder.is_dir():
                 raise UserError(f"cannot write into {self.folder}: it is a file, not a folder")
-            self._ensure_folder(self.folder)
+            self._ensure_folder(self.folder, exclusive=True)
             self._staging = self.folder / f".staging-{self.command}-{self.token}"
             try:
                 self._staging.mkdir()
@@ -242,11 +262,14 @@ class Outputs:
             staged = self._staging / target.name
         else:
             self._ensure_folder(target.parent if str(target.parent) else Path("."))
+            key_t = Path(os.path.normpath(target))
+            if key_t not in self._locks:
+                self._locks[key_t] = _lock_file(target)
             staged = target.parent / f".{target.stem}.{self.token}.part{target.suffix}"
         self._targets[target] = (staged, what)
         return staged
 
-    def _ensure_folder(self, folder: Path) -> None:
+    def _ensure_folder(self, folder: Path, exclusive: bool = False) -> None:
         folder = Path(os.path.normpath(folder))
         if folder in self._locks:
             return
@@ -260,7 +283,7 @@ class Outputs:
         except OSError as e:
             raise UserError(f"cannot create folder {folder}: {e.strerror or e}") from None
         self._created += missing
-        self._locks[folder] = _lock(folder)
+        self._locks[folder] = (None, _lock_folder(folder, exclusive))
 
     # -------------------------------------------------------------- the end
     def commit(self) -> None:
@@ -333,8 +356,8 @@ class Outputs:
             if staged.exists() and staged.parent != self._staging:
                 with contextlib.suppress(OSError):
                     os.unlink(staged)
-        for folder, fd in list(self._locks.items()):
-            _unlock(folder, fd)
+        for lock, fd in reversed(list(self._locks.values())):
+            _release(lock, fd)
         self._locks.clear()
         for p in self._created:  # deepest first
             with contextlib.suppress(OSError):

@@ -147,6 +147,20 @@ def test_two_runs_into_one_folder_do_not_mix(tmp_path):
     assert (out / "report.json").read_text() == "third" and not (out / F.LOCK_NAME).exists()
 
 
+def test_loose_files_lock_per_file(tmp_path):
+    with F.outputs("simulate") as a:
+        F.atomic_write(a.file(tmp_path / "a.csv"), "a")
+        with F.outputs("index") as b:  # another file in the same folder: fine
+            F.atomic_write(b.file(tmp_path / "b.png"), "b")
+        with pytest.raises(UserError, match="another linearity run is writing .*a.csv"):
+            with F.outputs("simulate") as c:
+                c.file(tmp_path / "a.csv")
+        with pytest.raises(UserError, match="another linearity run is writing into"):
+            with F.output_folder(tmp_path, "optimize"):  # a folder owner waits for the loose runs
+                pass
+    assert sorted(os.listdir(tmp_path)) == ["a.csv", "b.png"]
+
+
 def test_a_second_process_is_refused(tmp_path):
     import sys
     out = tmp_path / "out"
