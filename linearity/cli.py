@@ -7,6 +7,7 @@ registers its parser and sets ``func``) and is listed in :data:`COMMANDS`.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
 import re
@@ -87,10 +88,8 @@ def main(argv: list[str] | None = None) -> int:
         _error("out of memory: the request is too large for this machine (see docs/errors.md for the limits)")
         return 2
     except BrokenPipeError:  # output piped into head & co.
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
-            pass
+        with contextlib.suppress(OSError):
+            sys.stdout = open(os.devnull, "w")  # noqa: SIM115  (kept open: it replaces stdout)
         return 0
     except KeyboardInterrupt:
         print("linearity: interrupted", file=sys.stderr)

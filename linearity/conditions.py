@@ -13,13 +13,17 @@ parameter (``MX2 + 0.3 M3 = 0``).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import UserError
 from .params import PARAM_NAMES
+
+if TYPE_CHECKING:
+    from .models import Robot
 
 #: eigenvalues of Q_FF below this fraction of the largest count as zero
 RANK_RTOL = 1e-11
@@ -48,6 +52,18 @@ class Conditions:
         x = np.asarray(pi, dtype=float)[self.free_index]
         scale = max(1.0, float(np.abs(self.b).max(initial=0.0)))
         return bool(np.all(np.abs(self.A @ x - self.b) <= tol * scale))
+
+    def __repr__(self) -> str:
+        state = "linearisable" if self.linearisable else f"LE_min={self.le_min:.6g}"
+        return f"Conditions({len(self.parameters)} free, {len(self.A)} equations, {state})"
+
+    def __str__(self) -> str:
+        from .present.text import conditions_text
+        return conditions_text(self)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the equations, A and b, LE now and at best, the best free values."""
+        return self.summary()
 
     def summary(self) -> dict:
         return {"parameters": self.parameters, "A": self.A.tolist(), "b": self.b.tolist(),
@@ -115,7 +131,7 @@ def rref(M: np.ndarray, tol: float = 1e-10) -> tuple[np.ndarray, list[int]]:
     return A, piv
 
 
-def free_indices(robot, free_links: Sequence[int] | None = None,
+def free_indices(robot: Robot, free_links: Sequence[int] | None = None,
                  free_params: Sequence[str] | None = None) -> np.ndarray:
     """Indices into π of the free parameters: whole links (1-based) and/or names (``MX2``)."""
     names = robot.param_names
@@ -143,8 +159,8 @@ def linear_conditions(index, free_links: Sequence[int] | None = None,
     robot = index.robot
     F = free_indices(robot, free_links, free_params)
     P = index.P
-    pit = index._pit(pi)
-    Qt = index._Qt
+    pit = index.pi_tilde(pi)
+    Qt = index.Qt
     X = np.setdiff1d(np.arange(P + 1), F)
     Qff = Qt[np.ix_(F, F)]
     q = Qt[np.ix_(F, X)] @ pit[X]
@@ -175,8 +191,7 @@ def constant_equations(index, conditions: Conditions, pi: np.ndarray | None = No
     that the conditions leave free (pivot parameters substituted), fixed ones as numbers."""
     robot = index.robot
     n = robot.n
-    P = index.P
-    pit = index._pit(pi)
+    pit = index.pi_tilde(pi)
     F = conditions.free_index
     names = conditions.parameters
     A, b = conditions.A, conditions.b

@@ -15,6 +15,7 @@ Engines:
 from __future__ import annotations
 
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from .._pin import HAVE_CPIN
 from ..errors import UserError
 from .coefficients import CONST, Block, DynamicsCoefficients, build_coefficients, pairs
 from .layout import qd_products
+
+if TYPE_CHECKING:
+    from ..models import Robot
 
 ENGINES = ("casadi", "regressor", "ld")
 
@@ -34,14 +38,14 @@ def default_engine() -> str:
 class Dynamics:
     """H, C, G of one robot from one engine (see the module docstring)."""
 
-    def __init__(self, robot, engine: str = "auto", progress=None, coefficients_from: str = "auto"):
+    def __init__(self, robot: Robot, engine: str = "auto", progress=None, coefficients_from: str = "auto"):
         engine = default_engine() if engine in (None, "auto") else engine
         if engine not in ENGINES:
             raise UserError(f"unknown engine '{engine}'; choose one of {', '.join(ENGINES)}")
         if coefficients_from not in ("auto", "pinocchio", "self"):
             raise UserError("coefficients_from must be auto, pinocchio or self")
         if engine == "casadi":
-            from .casadi_engine import casadi_functions  # fails early, with a clear error, without cpin
+            from .casadi_engine import casadi_functions  # noqa: F401  (fails early, with a clear error, without cpin)
         self.robot = robot
         self.engine = engine
         self.n = robot.n
@@ -85,6 +89,7 @@ class Dynamics:
     def coefficients(self) -> DynamicsCoefficients:
         """Exact raw-basis coefficients (see :attr:`coefficients_from`)."""
         from .samplers import CasadiSampler, PinocchioSampler
+        sampler: PinocchioSampler | CasadiSampler
         if self.coefficients_from == "pinocchio":
             sampler = PinocchioSampler(self.robot)
         else:
@@ -94,6 +99,19 @@ class Dynamics:
                 spring_fun = lambda q: spring_force(self.robot, self.robot.springs, q)  # noqa: E731
             sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
         return build_coefficients(self.robot, sampler, progress=self._progress)
+
+    def __repr__(self) -> str:
+        return f"Dynamics({self.robot.name!r}, engine={self.engine!r}, n={self.n})"
+
+    def __str__(self) -> str:
+        return (f"equations of motion of {self.robot.name} ({self.n} joints, engine {self.engine}): "
+                f"H {self.n}×{self.n}, C {self.n}×{len(self.pairs)}, G {self.n}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready facts: model, engine, size, the q̇² pair order (1-based)."""
+        return {"model": self.robot.name, "engine": self.engine, "n": self.n,
+                "coefficients_from": self.coefficients_from,
+                "pairs": [[i + 1, j + 1] for i, j in self.pairs]}
 
     # ------------------------------------------------------------------ numbers
     def _pi(self, pi) -> np.ndarray:
@@ -128,7 +146,7 @@ class Dynamics:
         return self.H(q, pi) @ qdd + self.C(q, pi) @ qd_products(qd) + self.G(q, pi, g)
 
 
-def build_dynamics(robot, engine: str = "auto", progress=None, coefficients_from: str = "auto") -> Dynamics:
+def build_dynamics(robot: Robot, engine: str = "auto", progress=None, coefficients_from: str = "auto") -> Dynamics:
     """The equations of motion of ``robot`` from ``engine`` (``auto`` = :func:`default_engine`)."""
     return Dynamics(robot, engine, progress, coefficients_from)
 

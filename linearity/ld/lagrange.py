@@ -1,6 +1,6 @@
 """Energies in LD form and Lagrange's equations → H, C (report layout), G.
 
-Report eq. 2.9–2.11 (METHOD.md §2–3).  For link k, with velocities in ``B_k``:
+Report eq. 2.9–2.11 (docs/method.md §2–3).  For link k, with velocities in ``B_k``:
 
 * angular velocity ``ω_k = Σ_{i≤k, revolute} q̇_i w_ik``, ``w_ik`` = ``S_i`` in ``B_k`` = the
   third row of ``[M_{i+1…k}]`` (LD terms ``R, W, Z``);
@@ -17,8 +17,8 @@ Report eq. 2.9–2.11 (METHOD.md §2–3).  For link k, with velocities in ``B_k
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import symengine as se
 
@@ -53,6 +53,22 @@ class Equations:
     def n(self) -> int:
         return self.chain.n
 
+    def __repr__(self) -> str:
+        name = self.chain.table.name if self.chain.table is not None else "chain"
+        return (f"Equations({name!r}, n={self.n}, level={self.level!r}, grouping={self.grouping}, "
+                f"terms={self.term_count()})")
+
+    def __str__(self) -> str:
+        """The report-style listing (:meth:`linearity.ld.printing.Printer.text`)."""
+        from .printing import Printer
+        name = self.chain.table.name if self.chain.table is not None else "chain"
+        return Printer(self, name=name).text()
+
+    def to_dict(self) -> dict:
+        """JSON-ready: size, level, grouping, term count and every entry as text (report names)."""
+        return {"n": self.n, "level": self.level, "grouping": self.grouping, "terms": self.term_count(),
+                "entries": {name: str(e) for name, e in self.entries()}}
+
     def entries(self):
         """(name, expression) of every H (upper triangle), C and G entry, 1-based names."""
         n = self.n
@@ -77,7 +93,7 @@ class Equations:
         return {s: self.alg.expansion(s) for s in sorted(used, key=str)}
 
     def to_full(self, progress: Callable[[str], None] | None = None,
-                deadline: float | None = None, method: str = "derivative") -> "Equations":
+                deadline: float | None = None, method: str = "derivative") -> Equations:
         """The same equations at level ``full`` (every LD symbol multiplied out, sin² → 1 − cos²).
 
         ``method``: ``substitute`` multiplies out the LD-form H, C and G; ``derivative``
@@ -222,10 +238,7 @@ def coriolis_matrix(alg: LDAlgebra, H: list, progress=None) -> list:
     for r in range(n):
         row = []
         for i, j in pairs(n):
-            if i == j:
-                e = dH[(r, i, i)] - dH[(i, i, r)] / 2
-            else:
-                e = dH[(r, i, j)] + dH[(r, j, i)] - dH[(i, j, r)]
+            e = dH[r, i, i] - dH[i, i, r] / 2 if i == j else dH[r, i, j] + dH[r, j, i] - dH[i, j, r]
             row.append(se.expand(e))
         C.append(row)
     return C
