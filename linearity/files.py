@@ -44,8 +44,8 @@ import shutil
 import stat
 import tempfile
 import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Callable, Iterator
 
 from .errors import UserError
 
@@ -258,7 +258,7 @@ class Outputs:
                 if other == what:
                     return staged  # the same output asked for again
                 raise UserError(f"{what} and {other} both name {target}; give different files")
-        if self.folder is not None and target.parent == self.folder:
+        if self.folder is not None and self._staging is not None and target.parent == self.folder:
             staged = self._staging / target.name
         else:
             self._ensure_folder(target.parent if str(target.parent) else Path("."))
@@ -292,13 +292,13 @@ class Outputs:
         placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
         backups_dir = None
         try:
-            for final, (staged, what) in self._targets.items():
+            for final, (staged, _what) in self._targets.items():
                 if not staged.exists():
                     continue  # registered but not written (e.g. a plot that had nothing to show)
                 os.chmod(staged, _mode_for(final))
             backups_dir = Path(tempfile.mkdtemp(prefix=".old-", dir=self._staging)) if self._staging \
                 else None
-            for final, (staged, what) in self._targets.items():
+            for final, (staged, _what) in self._targets.items():
                 if not staged.exists():
                     continue
                 backup = None
@@ -312,7 +312,7 @@ class Outputs:
                 written = [f.name for f in self._targets if f.exists() and f.parent == self.folder]
                 for name in self._previous_files():
                     old = self.folder / name
-                    if name not in written and old.is_file():
+                    if name not in written and old.is_file() and backups_dir is not None:
                         backup = backups_dir / name
                         os.replace(old, backup)
                         placed.append((old, backup))
@@ -332,7 +332,7 @@ class Outputs:
                 raise  # an interrupt: nothing was changed
             msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
             raise UserError(f"cannot write the outputs of {self.command}: {msg}; nothing was changed") from None
-        for final, backup in placed:
+        for _final, backup in placed:
             if backup is not None:
                 with contextlib.suppress(OSError):
                     os.unlink(backup)
@@ -352,7 +352,7 @@ class Outputs:
         """Remove everything staged, folders this run created and left empty, and the locks."""
         if self._staging is not None:
             shutil.rmtree(self._staging, ignore_errors=True)
-        for final, (staged, _) in self._targets.items():
+        for _final, (staged, _) in self._targets.items():
             if staged.exists() and staged.parent != self._staging:
                 with contextlib.suppress(OSError):
                     os.unlink(staged)

@@ -34,10 +34,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import params as P
-from .urdf_check import check_urdf, refuse_entities
-from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from ._pin import pin
 from .errors import UserError
+from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
+from .urdf_check import check_urdf, refuse_entities
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
 MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parent.parent / "models"))

@@ -21,7 +21,8 @@ from __future__ import annotations
 import ast
 import math
 import numbers as _numbers
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -61,9 +62,7 @@ def parse_number(s: Any, what: str = "value") -> float:
         tree = ast.parse(text, mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError):
         raise NumberError(f"{what}: '{_short(text)}' is not a number ({_HINT})") from None
-    nodes = 0
-    for _ in ast.walk(tree):
-        nodes += 1
+    for nodes, _ in enumerate(ast.walk(tree), start=1):
         if nodes > MAX_NODES:
             raise NumberError(f"{what}: '{_short(text)}' is too complex (more than {MAX_NODES} "
                               "terms); give the value as a number")
@@ -113,7 +112,7 @@ def parse_list(text: Any, what: str, n: int | None = None) -> np.ndarray:
                                   "comma-separated numbers without empty entries")
         vals = [parse_number(p, what) for p in parts]
     else:
-        if isinstance(text, (bool, np.bool_)) or isinstance(text, _numbers.Number):
+        if isinstance(text, (bool, np.bool_, _numbers.Number)):
             seq: Sequence = [text]
         elif isinstance(text, np.ndarray):
             if text.dtype == bool or text.dtype.kind == "c":

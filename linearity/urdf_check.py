@@ -74,14 +74,14 @@ def check_urdf(root: ET.Element, source: str) -> None:
             raise URDFError(f"{source}: two joints are named '{name}'; joint names must be distinct")
         joints.add(name)
         where = f"{source}: joint '{name}'"
-        ends = {}
+        ends: dict[str, str] = {}
         for tag in ("parent", "child"):
             el = joint.find(tag)
             if el is None or not el.get("link"):
                 raise URDFError(f"{where} lacks <{tag} link=\"…\"/>")
             if el.get("link") not in links:
                 raise URDFError(f"{where}: {tag} link '{el.get('link')}' is not a <link> of the robot")
-            ends[tag] = el.get("link")
+            ends[tag] = str(el.get("link"))
         if ends["parent"] == ends["child"]:
             raise URDFError(f"{where}: parent and child are the same link '{ends['child']}'")
         if ends["child"] in parent_of:
@@ -159,7 +159,7 @@ def _check_link(link: ET.Element, where: str) -> None:
         if mass is None or mass.get("value") is None:
             raise URDFError(f"{w} lacks <mass value=\"…\"/> (kg)")
         m = number(mass, "value", w)
-        if m < 0:
+        if m is not None and m < 0:
             raise URDFError(f"{w}: <mass value=\"{mass.get('value')}\">: a mass must be ≥ 0 (kg)")
         inertia = inertial.find("inertia")
         if inertia is None:

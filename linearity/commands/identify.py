@@ -87,6 +87,7 @@ def _numbers(text: str, what: str, n: int) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
+
     from ..files import outputs
     with outputs("identify") as files:  # all files or none, checked before the work
         paths = {"save_data": files.file(args.save_data, "--save-data"),

@@ -478,6 +478,7 @@ DH_KEYS = ("type", "alpha", "a", "S", "theta")
 def dh_table_from_data(data, source: str = "<DH table>") -> DHTable:
     """Validate a parsed DH table (see :func:`load_dh_table`)."""
     import os
+
     from ..numbers import parse_number, to_float
     if not isinstance(data, dict):
         raise DHError(f"DH table {source}: the top level must be a table with [[joint]] entries (TOML) "
