@@ -57,6 +57,17 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"linearity: warning: {message}", file=sys.stderr)
 
 
+def _error(msg: str) -> None:
+    """The error as the last stderr line (one line, whatever the message holds)."""
+    try:
+        if sys.stderr.isatty():  # clear a progress line left without its newline
+            sys.stderr.write("\r\033[K")
+    except (AttributeError, ValueError):
+        pass
+    one = " ".join(part.strip() for part in msg.splitlines() if part.strip()) or "unknown error"
+    print(f"linearity: error: {one}", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0, 2 (bad input, one line on stderr), 130 (Ctrl-C) or
     143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
@@ -76,11 +87,14 @@ def main(argv: list[str] | None = None) -> int:
                     rc = int(args.func(args) or 0)
             except UserError as e:
                 if interrupts.received() is None:   # an error caused by a swallowed Ctrl-C is one
-                    print(f"linearity: error: {e}", file=sys.stderr)
+                    _error(str(e))
                     return 2
+            except RecursionError:  # a safety net: parsers bound their depth themselves
+                _error("the input is nested too deeply")
+                return 2
             except MemoryError:  # an estimate was too low: still one line, never a traceback
-                print("linearity: error: out of memory; lock joints (--lock) or lower --max-memory so that "
-                      "the size guard refuses early", file=sys.stderr)
+                _error("out of memory: the request is too large for this machine; lock joints (--lock) or "
+                       "lower --max-memory so that the size guard refuses early (docs/errors.md)")
                 return 2
     except BrokenPipeError:  # output piped into head & co.
         with contextlib.suppress(OSError):

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -29,6 +30,7 @@ from numpy.typing import ArrayLike
 from .dynamics import Dynamics, build_dynamics, pairs
 from .errors import RegionError, UserError
 from .integrate import box_volume
+from .numbers import finite_array
 
 if TYPE_CHECKING:
     from .models import Robot
@@ -49,6 +51,10 @@ def check_region(robot: Robot, region) -> np.ndarray:
     for k, (lo, hi) in enumerate(reg):
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is not finite: [{lo}, {hi}]")
+        from .models import MAX_JOINT_VALUE
+        if max(abs(lo), abs(hi)) > MAX_JOINT_VALUE:
+            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] reaches "
+                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m)")
         if not hi > lo:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is empty or inverted: "
                               f"[{lo:g}, {hi:g}]; give lo < hi")
@@ -57,16 +63,13 @@ def check_region(robot: Robot, region) -> np.ndarray:
 
 def parse_region(text: str, robot: Robot) -> np.ndarray:
     """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
-    from .models import parse_number
-    parts = [p.strip() for p in text.split(",") if p.strip()]
-    if len(parts) != robot.n:
-        raise RegionError(f"--region has {len(parts)} intervals; {robot.name} has {robot.n} joints")
-    out = []
-    for k, p in enumerate(parts):
-        if p.count(":") != 1:
-            raise RegionError(f"--region interval {k + 1} '{p}' is not lo:hi")
-        lo, hi = p.split(":")
-        out.append([parse_number(lo, f"--region joint {k + 1}"), parse_number(hi, f"--region joint {k + 1}")])
+    from .numbers import NumberError, parse_intervals
+    try:
+        out = parse_intervals(text, "--region")
+    except NumberError as e:
+        raise RegionError(str(e)) from None
+    if len(out) != robot.n:
+        raise RegionError(f"--region has {len(out)} intervals; {robot.name} has {robot.n} joints")
     return check_region(robot, out)
 
 
@@ -100,6 +103,8 @@ class Weights:
             if unknown:
                 raise UserError(f"weights: unknown keys {sorted(unknown)}; use H, C, G")
             base = cls.ones(n)
+            if any(isinstance(v, bool) for v in _leaves(w)):
+                raise UserError("weights must be numbers, not booleans")
             try:
                 out = cls(np.asarray(w.get("H", base.H), dtype=float),
                           np.asarray(w.get("C", base.C), dtype=float),
@@ -118,15 +123,34 @@ class Weights:
         return {"H": self.H.tolist(), "C": self.C.tolist(), "G": self.G.tolist()}
 
 
+def _leaves(x):
+    if isinstance(x, dict):
+        for v in x.values():
+            yield from _leaves(v)
+    elif isinstance(x, (list, tuple)):
+        for v in x:
+            yield from _leaves(v)
+    else:
+        yield x
+
+
 def _read_table(path: Path) -> dict:
     if not path.is_file():
-        raise UserError(f"weights file not found: {path}")
-    text = path.read_text()
+        raise UserError(f"weights file {path} is not a regular file" if path.exists()
+                        else f"weights file not found: {path}")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise UserError(f"weights file {path} is not text (UTF-8): give a JSON or TOML table") from None
+    except OSError as e:
+        raise UserError(f"cannot read weights file {path}: {e.strerror or e}") from None
     try:
         if path.suffix == ".toml":
             import tomllib
             return tomllib.loads(text)
         return json.loads(text)
+    except RecursionError:
+        raise UserError(f"weights file {path} is nested too deeply") from None
     except Exception as e:  # json/toml decode errors
         raise UserError(f"weights file {path} is not valid {path.suffix[1:] or 'JSON'}: {e}") from None
 
@@ -167,7 +191,8 @@ class LinearityIndex:
         self.volume = box_volume(self.region)
         self.weights = Weights.from_any(weights, n)
         self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
-        self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
+        from .models import check_gravity
+        self.gravity = robot.gravity if gravity is None else check_gravity(gravity)
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
         #: refuse builds estimated above this many bytes (default: half the machine's memory)
@@ -258,7 +283,7 @@ class LinearityIndex:
         return self._pit(pi)
 
     def _pit(self, pi) -> np.ndarray:
-        pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
+        pi = self.robot.pi if pi is None else finite_array(pi, "π")
         if pi.size != self.P:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
         return np.append(pi, 1.0)
@@ -367,9 +392,10 @@ def region_means(robot: Robot, region=None, pi=None, gravity=None, dynamics: Dyn
     reg = check_region(robot, region)
     dyn = dynamics if dynamics is not None else build_dynamics(robot)
     fa = dyn.coefficients
-    p = robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
+    p = robot.pi if pi is None else finite_array(pi, "π")
     pit = np.append(p, 1.0)
-    g = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
+    from .models import check_gravity as _check_gravity
+    g = robot.gravity if gravity is None else _check_gravity(gravity)
     gb = GramBuilder(fa, reg)
     n = robot.n
     H = np.zeros((n, n))

@@ -19,11 +19,14 @@ frame, links in Pinocchio's joint order.
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import math
 import os
+import sys
+import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +36,8 @@ from numpy.typing import ArrayLike
 from . import params as P
 from ._pin import pin
 from .errors import UserError
+from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
+from .urdf_check import check_urdf, refuse_entities
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
 MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parent.parent / "models"))
@@ -49,6 +54,11 @@ DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
 }
 
 DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
+#: Largest accepted joint value (rad or m) in q and in Linearity-Index regions: beyond it a
+#: revolute angle has lost its precision (sin of 1e17 rad is noise) and integrals overflow.
+MAX_JOINT_VALUE = 1e4
+#: Largest accepted gravity magnitude (m/s²): beyond it results overflow long before they mean anything.
+MAX_GRAVITY = 1000.0
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
@@ -131,7 +141,7 @@ class Robot:
     # ------------------------------------------------------------------ variants
     def with_pi(self, pi: np.ndarray, name: str | None = None) -> Robot:
         """A copy whose links carry the parameters ``pi`` (report order, 10N)."""
-        pi = np.asarray(pi, dtype=float).reshape(-1)
+        pi = finite_array(pi, "π")
         if pi.size != self.n_params:
             raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} "
                              "(10 per joint)")
@@ -147,9 +157,7 @@ class Robot:
 
     def with_gravity(self, g: ArrayLike) -> Robot:
         """A copy with gravity ``g`` (base frame, m/s²)."""
-        gv = np.asarray(g, dtype=float).reshape(-1)
-        if gv.size != 3 or not np.isfinite(gv).all():
-            raise ModelError(f"gravity needs three finite numbers gx,gy,gz (m/s²), got {list(gv)}")
+        gv = check_gravity(g)
         model = self.model.copy()
         model.gravity = pin.Motion(gv, np.zeros(3))
         out = copy.copy(self)
@@ -164,6 +172,10 @@ class Robot:
                              f"({', '.join(self.joint_names)})")
         if not np.isfinite(qv).all():
             raise ModelError(f"{what} must be finite numbers, got {list(qv)}")
+        if (np.abs(qv) > MAX_JOINT_VALUE).any():
+            k = int(np.argmax(np.abs(qv) > MAX_JOINT_VALUE))
+            raise ModelError(f"{what}: joint {k + 1} value {qv[k]:g} is beyond ±{MAX_JOINT_VALUE:g} "
+                             "(rad or m): not a meaningful joint position")
         return qv
 
     def __repr__(self) -> str:
@@ -197,6 +209,19 @@ class Robot:
                            for i, p in enumerate(P.PARAM_NAMES)},
             "consistency": self.consistency,
         }
+
+
+def check_gravity(g, what: str = "gravity") -> np.ndarray:
+    """Three finite numbers (m/s², base frame) of magnitude at most :data:`MAX_GRAVITY`."""
+    try:
+        g = finite_array(g, what, 3)
+    except UserError as e:
+        raise ModelError(f"{e} (give three numbers gx,gy,gz in m/s²)") from None
+    norm = math.hypot(*g)
+    if norm > MAX_GRAVITY:
+        raise ModelError(f"{what} ({', '.join(f'{x:g}' for x in g)}) has magnitude {norm:.3g} m/s²; "
+                         f"at most {MAX_GRAVITY:g} m/s² (about 100 g) is accepted")
+    return g
 
 
 # ---------------------------------------------------------------------- resolving names
@@ -233,8 +258,7 @@ def resolve(spec: str) -> tuple[str, Path]:
     p = Path(spec).expanduser()
     looks_like_path = spec.endswith((".urdf", ".xml")) or os.sep in spec
     if looks_like_path:
-        if not p.is_file():
-            raise ModelError(f"URDF file not found: {spec}")
+        _regular_file(p, spec)
         return p.stem, p
     shipped = MODELS_DIR / f"{spec}.urdf"
     if shipped.is_file():
@@ -244,6 +268,8 @@ def resolve(spec: str) -> tuple[str, Path]:
         return spec, erd_path
     if p.is_file():
         return p.stem, p
+    if p.exists():
+        _regular_file(p, spec)
     try:
         import example_robot_data as erd
         known = ", ".join(sorted(erd.ROBOTS))
@@ -256,18 +282,53 @@ def resolve(spec: str) -> tuple[str, Path]:
                      "and not a file")
 
 
+def _regular_file(p: Path, spec: str) -> None:
+    """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
+    if p.is_file():
+        return
+    if p.is_dir():
+        raise ModelError(f"URDF {spec} is a folder, not a regular file")
+    if p.exists():
+        raise ModelError(f"URDF {spec} is not a regular file (a FIFO, socket or device)")
+    raise ModelError(f"URDF file not found: {spec}")
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Redirect file descriptor 2 (urdfdom's C++ messages) into a buffer; yields a list that
+    holds the captured text once the block ends."""
+    out: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no usable fd 2: nothing to capture
+        yield out
+        return
+    with tempfile.TemporaryFile() as buf:
+        os.dup2(buf.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            buf.seek(0)
+            out.append(buf.read().decode("utf-8", "replace"))
+
+
 # ---------------------------------------------------------------------- URDF preprocessing
 def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
     """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
     ``continuous`` joints into revolute ones over [-π, π].
 
     Returns the rewritten XML text and the names of the joints that were continuous."""
+    refuse_entities(text, source)
     try:
         root = ET.fromstring(text)
     except ET.ParseError as e:
         raise ModelError(f"malformed URDF {source}: {e}") from None
     if root.tag != "robot":
         raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
+    check_urdf(root, source)
     continuous: set[str] = set()
     all_joints = [j.get("name", "?") for j in root.findall("joint")]
     for jn in lock:
@@ -415,12 +476,18 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         lock = mimic_closure(ET.fromstring(raw), lock)
     except ET.ParseError:  # pragma: no cover - _prepare_urdf has already refused it
         pass
-    try:
-        model = pin.buildModelFromXML(text)
-    except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise ModelError(f"Pinocchio could not build {path}: {first}") from None
-    model.gravity = pin.Motion(np.asarray(DEFAULT_GRAVITY if gravity is None else gravity, dtype=float),
+    with _captured_stderr() as cpp:
+        try:
+            model = pin.buildModelFromXML(text)
+            failure = None
+        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+            failure = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    if failure is not None:
+        # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
+        cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
+        raise ModelError(f"Pinocchio could not build {path}: "
+                         + (f"{cause[0]} ({failure})" if cause else failure))
+    model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
                                np.zeros(3))
     if not repair_inertia:
         return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
@@ -432,46 +499,3 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         robot = from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
                                continuous=continuous, strict=False, locked=lock)
     return repair_robot(robot)[0]
-
-
-def parse_list(text: str | Sequence[float], what: str, n: int | None = None) -> np.ndarray:
-    """``"1,-0.5,pi/2"`` → array; numbers and expressions in ``pi``; clear error if bad."""
-    if not isinstance(text, str):
-        arr = np.asarray(text, dtype=float).reshape(-1)
-    else:
-        parts = [s.strip() for s in text.split(",") if s.strip() != ""]
-        if not parts:
-            raise ModelError(f"{what}: empty list")
-        arr = np.array([parse_number(s, what) for s in parts])
-    if n is not None and arr.size != n:
-        raise ModelError(f"{what} has {arr.size} values; expected {n}")
-    return arr
-
-
-def parse_number(s: str, what: str = "value") -> float:
-    """A number or a simple expression in ``pi`` (``-pi/2``, ``3*pi/4``, ``1e-3``)."""
-    import ast
-    import operator as op
-
-    ops: dict[type, Callable[..., float]] = {ast.Add: op.add, ast.Sub: op.sub, ast.Mult: op.mul, ast.Div: op.truediv,
-           ast.Pow: op.pow, ast.USub: op.neg, ast.UAdd: op.pos}
-
-    def ev(node: ast.AST) -> float:
-        if isinstance(node, ast.Expression):
-            return ev(node.body)
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-            return float(node.value)
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return math.pi
-        if isinstance(node, ast.BinOp) and type(node.op) in ops:
-            return ops[type(node.op)](ev(node.left), ev(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in ops:
-            return ops[type(node.op)](ev(node.operand))
-        raise ValueError
-    try:
-        v = ev(ast.parse(s.strip(), mode="eval"))
-    except (ValueError, SyntaxError, ZeroDivisionError, TypeError):
-        raise ModelError(f"{what}: '{s}' is not a number (numbers and expressions in pi are allowed)") from None
-    if not math.isfinite(v):
-        raise ModelError(f"{what}: '{s}' is not finite")
-    return v

@@ -99,12 +99,12 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
-def run_torque(args: argparse.Namespace, robot) -> int:
+def run_torque(args: argparse.Namespace, robot, plot_path=None) -> int:
     ti = torque_index_from_args(args, robot)
     data = ti.summary()
     if args.plot:
         from ..present.plots import contributions_heatmap
-        contributions_heatmap(ti.contributions(), args.plot,
+        contributions_heatmap(ti.contributions(), plot_path or args.plot,
                               title=f"{robot.name}: LE_τ = {data['LE_tau']:.6g} N²·m²",
                               label="share of LE_τ, N²·m² (grey: ≤ 0)")
         data["plot"] = args.plot
@@ -139,14 +139,20 @@ def run_torque(args: argparse.Namespace, robot) -> int:
 
 def run(args: argparse.Namespace) -> int:
     check_torque_args(args)
+    from ..files import outputs
+    with outputs("index") as files:
+        return _run(args, files.file(args.plot, "--plot"))
+
+
+def _run(args: argparse.Namespace, plot_path) -> int:
     robot = robot_from_args(args)
     if args.torque:
-        return run_torque(args, robot)
+        return run_torque(args, robot, plot_path)
     li = index_from_args(args, robot)
     data = li.summary()
     if args.plot:
         from ..present.plots import contributions_heatmap
-        contributions_heatmap(li.contributions(), args.plot, title=f"{robot.name}: LE = {li.value():.6g}")
+        contributions_heatmap(li.contributions(), plot_path, title=f"{robot.name}: LE = {li.value():.6g}")
         data["plot"] = args.plot
 
     def text() -> str:
