@@ -178,11 +178,28 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 
 
 # ---------------------------------------------------------------------------- parsing
+#: top-level keys of a design file
+TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "constraints", "solve")
+
+
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
-    """Validate a parsed TOML table and return a :class:`DesignSpec`."""
+    """Validate a parsed TOML table and return a :class:`DesignSpec` (one step per table)."""
     src = source
-    _check_keys(data, ("model", "name", "lock", "gravity", "region", "index", "links", "bodies",
-                       "constraints", "solve"), src, "")
+    _check_keys(data, TOP_KEYS, src, "")
+    spec = _parse_model(data, src, base)
+    _parse_region(data, spec, src)
+    _parse_index(data, spec, src)
+    _parse_links(data, spec, src)
+    _parse_bodies(data, spec, src)
+    _parse_constraints(data, spec, src)
+    _parse_solve(data, spec, src)
+    if not spec.links and not spec.bodies:
+        raise _err(src, "links", "nothing to design: add [[links]] with free parameters or [[bodies]]")
+    return spec
+
+
+def _parse_model(data: dict, src: str, base: Path | None) -> DesignSpec:
+    """``model``, ``name``, ``lock``, ``gravity``."""
     if "model" not in data or not isinstance(data["model"], str) or not data["model"].strip():
         raise _err(src, "model", "missing: name the robot (odtu_aselsan, planar_3r, ur5, …) or a URDF path")
     model = data["model"].strip()
@@ -196,7 +213,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             raise _err(src, "name", "expected a string")
         spec.name = data["name"]
     else:
-        spec.name = Path(source).stem if source != "<design>" else "design"
+        spec.name = Path(src).stem if src != "<design>" else "design"
     if "lock" in data:
         v = data["lock"]
         if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
@@ -204,6 +221,11 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
         spec.lock = list(v)
     if "gravity" in data:
         spec.gravity = _vec(data["gravity"], 3, src, "gravity")
+    return spec
+
+
+def _parse_region(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[region]``: lower/upper per joint."""
     if "region" in data:
         r = data["region"]
         _check_keys(r, ("lower", "upper"), src, "region")
@@ -218,6 +240,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             if b <= a:
                 raise _err(src, f"region.upper[{i}]", f"must exceed region.lower[{i}] ({b:g} <= {a:g})")
             spec.region.append((a, b))
+
+
+def _parse_index(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[index]``: targets and weights."""
     if "index" in data:
         ix = data["index"]
         _check_keys(ix, ("h_target", "c_target", "g_target", "weights"), src, "index")
@@ -231,6 +257,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             w = ix["weights"]
             _check_keys(w, ("H", "C", "G"), src, "index.weights")
             spec.weights = dict(w)
+
+
+def _parse_links(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[links]]``: free, bounded and fixed link parameters."""
     for i, ld in enumerate(data.get("links", [])):
         key = f"links[{i}]"
         _check_keys(ld, ("link", "free", "mass", "com_lower", "com_upper", "bounds", "fixed"), src, key)
@@ -265,76 +295,103 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             raise _err(src, f"{key}.fixed", f"{', '.join(sorted(both))} is both free and fixed; "
                        "remove it from one of them")
         spec.links.append(ls)
-    names = set()
+
+
+def _parse_bodies(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[bodies]]``: bolt-on bodies and symmetric pairs."""
+    names: set[str] = set()
     for i, bd in enumerate(data.get("bodies", [])):
-        key = f"bodies[{i}]"
-        _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
-                         "at", "rail", "box", "mirror", "start"), src, key)
-        if "link" not in bd:
-            raise _err(src, f"{key}.link", "missing: the link the body is bolted to")
-        name = bd.get("name", f"body{i + 1}")
-        if not isinstance(name, str) or name in names:
-            raise _err(src, f"{key}.name", f"body names must be distinct strings, got {name!r}")
-        names.add(name)
-        b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
-        b.shape = bd.get("shape", "point")
-        if b.shape not in SHAPES:
-            raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
-        if b.shape == "cylinder":
-            for k in ("radius", "length"):
-                if k not in bd:
-                    raise _err(src, f"{key}.{k}", "missing: a cylinder needs radius and length (m)")
-            b.radius = _num(bd["radius"], src, f"{key}.radius")
-            b.length = _num(bd["length"], src, f"{key}.length")
-            b.axis = bd.get("axis", "x")
-            if b.axis not in ("x", "y", "z"):
-                raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
-            if b.radius < 0 or b.length < 0:
-                raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
-        elif b.shape == "box":
-            if "size" not in bd:
-                raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
-            b.size = _vec(bd["size"], 3, src, f"{key}.size")
-            if min(b.size) < 0:
-                raise _err(src, f"{key}.size", "edges must be ≥ 0")
-        for k in ("radius", "length", "axis", "size"):
-            if k in bd and not ((b.shape == "cylinder" and k != "size") or (b.shape == "box" and k == "size")):
-                raise _err(src, f"{key}.{k}", f"does not apply to shape '{b.shape}'")
-        if "mass" not in bd:
-            raise _err(src, f"{key}.mass", "missing: a mass (kg) or bounds [lower, upper]")
-        b.mass = _interval(bd["mass"], src, f"{key}.mass", nonneg=True)
-        where = [k for k in ("at", "rail", "box") if k in bd]
-        if len(where) != 1:
-            raise _err(src, key, "give exactly one of at = [x, y, z], rail = [[x0, y0, z0], "
-                       "[x1, y1, z1]] or box = [[xlo, ylo, zlo], [xhi, yhi, zhi]] (m, link frame)")
-        w = where[0]
-        if w == "at":
-            b.position = ("at", _vec(bd["at"], 3, src, f"{key}.at"))
-        else:
-            v = bd[w]
-            if not isinstance(v, list) or len(v) != 2:
-                raise _err(src, f"{key}.{w}", "expected two points [[x, y, z], [x, y, z]] (m, link frame)")
-            p0 = _vec(v[0], 3, src, f"{key}.{w}[0]")
-            p1 = _vec(v[1], 3, src, f"{key}.{w}[1]")
-            if w == "box":
-                for k in range(3):
-                    if p0[k] > p1[k]:
-                        raise _err(src, f"{key}.box", f"lower corner exceeds upper corner on axis {'xyz'[k]}")
-            elif p0 == p1:
-                raise _err(src, f"{key}.rail", "the two ends of the rail coincide; use at = [x, y, z]")
-            b.position = (w, (p0, p1))
-        if "mirror" in bd:
-            if bd["mirror"] not in MIRRORS:
-                raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
-                           "the link frame the pair is mirrored about)")
-            b.mirror = bd["mirror"]
-        if "start" in bd:
-            n = {"at": 0, "rail": 1, "box": 3}[w]
-            if n == 0:
-                raise _err(src, f"{key}.start", "only a body with a free position (rail or box) takes a start")
-            sv = bd["start"]
-            b.start = _vec(sv if isinstance(sv, list) else [sv], n, src, f"{key}.start")
-        spec.bodies.append(b)
+        spec.bodies.append(_parse_body(bd, f"bodies[{i}]", f"body{i + 1}", names, src))
+
+
+def _parse_body(bd: dict, key: str, default_name: str, names: set[str], src: str) -> BodySpec:
+    _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
+                     "at", "rail", "box", "mirror", "start"), src, key)
+    if "link" not in bd:
+        raise _err(src, f"{key}.link", "missing: the link the body is bolted to")
+    name = bd.get("name", default_name)
+    if not isinstance(name, str) or name in names:
+        raise _err(src, f"{key}.name", f"body names must be distinct strings, got {name!r}")
+    names.add(name)
+    b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
+    _parse_shape(bd, b, key, src)
+    if "mass" not in bd:
+        raise _err(src, f"{key}.mass", "missing: a mass (kg) or bounds [lower, upper]")
+    b.mass = _interval(bd["mass"], src, f"{key}.mass", nonneg=True)
+    b.position = _parse_position(bd, ("at", "rail", "box"), src, key)
+    if "mirror" in bd:
+        if bd["mirror"] not in MIRRORS:
+            raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
+                       "the link frame the pair is mirrored about)")
+        b.mirror = bd["mirror"]
+    if "start" in bd:
+        b.start = _parse_start(bd["start"], b.position[0], src, f"{key}.start")
+    return b
+
+
+def _parse_shape(bd: dict, b: BodySpec, key: str, src: str) -> None:
+    b.shape = bd.get("shape", "point")
+    if b.shape not in SHAPES:
+        raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
+    if b.shape == "cylinder":
+        for k in ("radius", "length"):
+            if k not in bd:
+                raise _err(src, f"{key}.{k}", "missing: a cylinder needs radius and length (m)")
+        b.radius = _num(bd["radius"], src, f"{key}.radius")
+        b.length = _num(bd["length"], src, f"{key}.length")
+        b.axis = bd.get("axis", "x")
+        if b.axis not in ("x", "y", "z"):
+            raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
+        if b.radius < 0 or b.length < 0:
+            raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
+    elif b.shape == "box":
+        if "size" not in bd:
+            raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
+        b.size = _vec(bd["size"], 3, src, f"{key}.size")
+        if min(b.size) < 0:
+            raise _err(src, f"{key}.size", "edges must be ≥ 0")
+    for k in ("radius", "length", "axis", "size"):
+        if k in bd and not ((b.shape == "cylinder" and k != "size") or (b.shape == "box" and k == "size")):
+            raise _err(src, f"{key}.{k}", f"does not apply to shape '{b.shape}'")
+
+
+def _parse_position(d: dict, keys: tuple[str, str, str], src: str, key: str,
+                    frame: str = "link frame") -> tuple[str, Any]:
+    """Exactly one of ``keys`` = (at, rail, box) names (e.g. ``at_to``, ``rail_to``,
+    ``box_to``): ``("at", p)``, ``("rail", (p0, p1))`` or ``("box", (lo, hi))``, m."""
+    at, rail, box = keys
+    where = [k for k in keys if k in d]
+    if len(where) != 1:
+        raise _err(src, key, f"give exactly one of {at} = [x, y, z], {rail} = [[x0, y0, z0], "
+                   f"[x1, y1, z1]] or {box} = [[xlo, ylo, zlo], [xhi, yhi, zhi]] (m, {frame})")
+    w = where[0]
+    if w == at:
+        return ("at", _vec(d[at], 3, src, f"{key}.{at}"))
+    v = d[w]
+    if not isinstance(v, list) or len(v) != 2:
+        raise _err(src, f"{key}.{w}", f"expected two points [[x, y, z], [x, y, z]] (m, {frame})")
+    p0 = _vec(v[0], 3, src, f"{key}.{w}[0]")
+    p1 = _vec(v[1], 3, src, f"{key}.{w}[1]")
+    if w == box:
+        for k in range(3):
+            if p0[k] > p1[k]:
+                raise _err(src, f"{key}.{box}", f"lower corner exceeds upper corner on axis {'xyz'[k]} "
+                           f"({p0[k]:g} > {p1[k]:g})")
+        return ("box", (p0, p1))
+    if p0 == p1:
+        raise _err(src, f"{key}.{rail}", f"the two ends of the rail coincide; use {at} = [x, y, z]")
+    return ("rail", (p0, p1))
+
+
+def _parse_start(sv: Any, kind: str, src: str, key: str) -> tuple[float, ...]:
+    n = {"at": 0, "rail": 1, "box": 3}[kind]
+    if n == 0:
+        raise _err(src, key, "only a free position (rail or box) takes a start")
+    return _vec(sv if isinstance(sv, list) else [sv], n, src, key)
+
+
+def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[constraints]``: total added mass and link masses."""
     if "constraints" in data:
         c = data["constraints"]
         _check_keys(c, ("total_added_mass", "link_mass"), src, "constraints")
@@ -346,6 +403,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
                 raise _err(src, "constraints.link_mass", "expected a table {link = [lo, hi]}")
             for k, v in c["link_mass"].items():
                 spec.link_mass[k] = _interval(v, src, f"constraints.link_mass.{k}")
+
+
+def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[solve]``: multistart, seed, max_iter, tol."""
     if "solve" in data:
         s = data["solve"]
         _check_keys(s, ("multistart", "seed", "max_iter", "tol"), src, "solve")
@@ -358,9 +419,6 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             spec.tol = _num(s["tol"], src, "solve.tol")
             if not 0 < spec.tol < 1:
                 raise _err(src, "solve.tol", "expected a number in (0, 1)")
-    if not spec.links and not spec.bodies:
-        raise _err(src, "links", "nothing to design: add [[links]] with free parameters or [[bodies]]")
-    return spec
 
 
 def load_design(path: str | Path) -> DesignSpec:
