@@ -10,7 +10,14 @@ Options: ``h_target="diagonal"`` (off-diagonal H entries target 0), ``c_target="
 (C entries target their means), ``g_target="zero"`` (G entries target 0).
 
 Every entry is ``Y(q)·π + y₀(q)`` (``y₀``: springs), so ``LE(π) = πᵀQπ + 2bᵀπ + c`` with Q
-positive semidefinite.  Q, b, c are integrated in closed form (:mod:`linearity.integrate`)
+positive semidefinite.
+
+Springs as variables (``spring_groups``): each group ``(i, j)`` (a zero-free-length spring
+from link i, 0 = ground, to link j) adds 16 columns ``σ = k (1, a, d, a ⊗ d)``
+(:func:`linearity.springs.feature_vector`) to G, ``G_spring = S(q) σ``.  The index is then a
+quadratic form in the extended vector ``z = [π; σ_1; …; σ_S; 1]`` (:attr:`LinearityIndex.Qz`,
+column slices in :attr:`LinearityIndex.layout`): ``LE = zᵀ Qz z``.  ``Q, b, c`` are its
+π-part with σ = 0 (no designed springs).  Q, b, c are integrated in closed form (:mod:`linearity.integrate`)
 from the exact coefficient tensors (:mod:`linearity.dynamics.coefficients`): no quadrature,
 no Monte Carlo.  Q is built once per robot, region, weights, options and gravity.
 """
@@ -137,7 +144,8 @@ class LinearityIndex:
 
     def __init__(self, robot, region=None, weights=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: Sequence[float] | None = None,
-                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None):
+                 dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
+                 spring_groups: Sequence[tuple[int, int]] = ()):
         for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
@@ -154,9 +162,33 @@ class LinearityIndex:
         self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
+        #: designed springs: (from link, to link) per group, 1-based (0 = ground)
+        self.spring_groups = [(int(i), int(j)) for i, j in spring_groups]
         self._build()
 
     # ------------------------------------------------------------------ construction
+    def _layout(self) -> dict:
+        """Column slice of every parameter group in ``z = [π; σ_1; …; σ_S; 1]``: link k (0-based
+        int) → its 10 parameters, ``("spring", s)`` → the 16 features of spring group s,
+        :data:`CONST` → the last column."""
+        from .springs import N_FEATURES
+        P = 10 * self.n
+        lay: dict = {k: slice(10 * k, 10 * k + 10) for k in range(self.n)}
+        for s in range(len(self.spring_groups)):
+            lay[("spring", s)] = slice(P + N_FEATURES * s, P + N_FEATURES * (s + 1))
+        Z = P + N_FEATURES * len(self.spring_groups) + 1
+        lay[CONST] = slice(Z - 1, Z)
+        return lay
+
+    def _spring_blocks(self) -> dict[int, dict]:
+        """G row → {("spring", s): feature Block} of the designed spring groups."""
+        from .dynamics.coefficients import spring_feature_blocks
+        out: dict[int, dict] = {i: {} for i in range(self.n)}
+        for s, (i, j) in enumerate(self.spring_groups):
+            for row, blk in spring_feature_blocks(self.robot, i, j).items():
+                out[row][("spring", s)] = blk
+        return out
+
     def _build(self) -> None:
         n = self.n
         coeffs = self.dynamics.coefficients
@@ -164,11 +196,15 @@ class LinearityIndex:
         self._R = [orthonormal_transform(k, float(lo), float(hi)) for k, (lo, hi) in zip(kinds, self.region)]
         P = 10 * n
         self.P = P
+        self.layout = self._layout()
+        Z = self.layout[CONST].stop
+        self.Z = Z
+        extra = self._spring_blocks() if self.spring_groups else {}
         wt = self.weights
-        # per-entry exact Gram matrices (P+1 × P+1 over π̃ = [π, 1])
+        # per-entry exact Gram matrices (Z × Z over z = [π, σ, 1])
         self._entries: list[tuple[str, tuple[int, ...], float, np.ndarray]] = []
-        Qt = np.zeros((P + 1, P + 1))
-        #: mean of every entry over the region as a linear form over π̃ = [π, 1]
+        Qt = np.zeros((Z, Z))
+        #: mean of every entry over the region as a linear form over z = [π, σ, 1]
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         todo = list(coeffs.entries(self.gravity))
         for count, (kind, idx, entry) in enumerate(todo):
@@ -183,6 +219,8 @@ class LinearityIndex:
             else:
                 w = wt.G[idx]
                 centred = self.g_target == "constant"
+                if extra.get(idx[0]):
+                    entry = {**entry, **extra[idx[0]]}
             qe, mean = self._entry_gram(entry, centred)
             self._entries.append((kind, idx, float(w), qe))
             self.means[(kind, idx)] = mean
@@ -190,9 +228,11 @@ class LinearityIndex:
                 Qt += w * qe
         Qt = 0.5 * (Qt + Qt.T)
         self._Qt = Qt
+        #: the whole form over z = [π; σ; 1] (Z × Z)
+        self.Qz = Qt
         self.Q = Qt[:P, :P].copy()
-        self.b = Qt[:P, P].copy()
-        self.c = float(Qt[P, P])
+        self.b = Qt[:P, Z - 1].copy()
+        self.c = float(Qt[Z - 1, Z - 1])
 
     def _transform(self, blk: Block) -> np.ndarray:
         t = blk.coef
@@ -201,17 +241,18 @@ class LinearityIndex:
         return t
 
     def _entry_gram(self, entry: dict[int, Block], centred: bool) -> tuple[np.ndarray, np.ndarray]:
-        """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a (P+1)² matrix over π̃, and
-        ``⟨f⟩`` as a (P+1) vector."""
-        P = self.P
-        out = np.zeros((P + 1, P + 1))
-        mean = np.zeros(P + 1)
+        """``⟨f f⟩`` (or ``⟨f f⟩ − ⟨f⟩⟨f⟩``) of one entry as a Z × Z matrix over
+        ``z = [π, σ, 1]`` (columns from :attr:`layout`), and ``⟨f⟩`` as a Z vector."""
+        Z = self.Z
+        lay = self.layout
+        out = np.zeros((Z, Z))
+        mean = np.zeros(Z)
         items = [(k, b.dims, self._transform(b)) for k, b in entry.items()]
         for a, (ka, da, ta) in enumerate(items):
-            ca_ = slice(P, P + 1) if ka == CONST else slice(10 * ka, 10 * ka + 10)
+            ca_ = lay[ka]
             mean[ca_] += ta[(slice(None),) + (0,) * len(da)]
             for kb, db, tb in items[a:]:
-                cb_ = slice(P, P + 1) if kb == CONST else slice(10 * kb, 10 * kb + 10)
+                cb_ = lay[kb]
                 common = tuple(d for d in da if d in db)
                 A = _restrict(ta, da, common).reshape(ta.shape[0], -1)
                 Bm = _restrict(tb, db, common).reshape(tb.shape[0], -1)
@@ -224,31 +265,43 @@ class LinearityIndex:
         return out, mean
 
     # ------------------------------------------------------------------ evaluation
-    def _pit(self, pi) -> np.ndarray:
+    def _pit(self, pi, sigma=None) -> np.ndarray:
+        """``z = [π, σ, 1]`` (σ = 0 when not given)."""
         pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
         if pi.size != self.P:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
-        return np.append(pi, 1.0)
+        ns = self.Z - 1 - self.P
+        sig = np.zeros(ns) if sigma is None else np.asarray(sigma, dtype=float).reshape(-1)
+        if sig.size != ns:
+            raise UserError(f"σ has {sig.size} entries; the index has {len(self.spring_groups)} spring "
+                            f"group(s), {ns} features")
+        return np.concatenate([pi, sig, [1.0]])
 
-    def value(self, pi=None) -> float:
-        """LE at ``π`` (default: the robot's own parameters).  Units: those of H², C², G²
-        combined as the report does (SI)."""
-        p = self._pit(pi)
+    def value(self, pi=None, sigma=None) -> float:
+        """LE at ``π`` (default: the robot's own parameters) and designed-spring features
+        ``σ`` (16 per group, default 0).  Units: those of H², C², G² combined as the report
+        does (SI)."""
+        p = self._pit(pi, sigma)
         return float(max(p @ self._Qt @ p, 0.0))
 
     def gradient(self, pi=None) -> np.ndarray:
-        """∂LE/∂π = 2(Qπ + b)."""
+        """∂LE/∂π = 2(Qπ + b) (σ = 0)."""
         p = self._pit(pi)
         return 2.0 * (self._Qt[:self.P] @ p)
 
-    def expression(self, pi):
-        """LE as a CasADi expression of ``pi`` (SX/MX, 10N) — or of any design variables
-        that ``pi`` is an expression of."""
+    def expression(self, pi, sigma=None):
+        """LE as a CasADi expression of ``pi`` (SX/MX, 10N) and, with spring groups, of the
+        features ``sigma`` (16 per group) — or of any design variables they are expressions of."""
         import casadi as ca
-        return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
+        if sigma is None or self.Z == self.P + 1:
+            return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
+        z = ca.vertcat(pi, sigma)
+        Z = self.Z
+        return (ca.bilin(ca.DM(self._Qt[:Z - 1, :Z - 1]), z, z) + 2 * ca.dot(ca.DM(self._Qt[:Z - 1, Z - 1]), z)
+                + self.c)
 
     def function(self):
-        """``ca.Function("LE", [pi], [LE, grad])`` with the exact gradient."""
+        """``ca.Function("LE", [pi], [LE, grad])`` with the exact gradient (σ = 0)."""
         import casadi as ca
         pi = ca.SX.sym("pi", self.P)
         Q = ca.DM(self.Q)
@@ -257,22 +310,22 @@ class LinearityIndex:
         le = ca.dot(pi, Qp) + 2 * ca.dot(b, pi) + self.c
         return ca.Function("LE", [pi], [le, 2 * (Qp + b)], ["pi"], ["LE", "grad"])
 
-    def contributions(self, pi=None) -> dict[str, np.ndarray]:
+    def contributions(self, pi=None, sigma=None) -> dict[str, np.ndarray]:
         """Weighted contribution of every entry: ``{"H": N×N, "C": N×N(N+1)/2, "G": N}``;
         they add up to :meth:`value`."""
-        p = self._pit(pi)
+        p = self._pit(pi, sigma)
         n = self.n
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
         for kind, idx, w, qe in self._entries:
             out[kind][idx] = w * max(float(p @ qe @ p), 0.0)
         return out
 
-    def summary(self, pi=None) -> dict:
+    def summary(self, pi=None, sigma=None) -> dict:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
-        contrib = self.contributions(pi)
+        contrib = self.contributions(pi, sigma)
         return {
             "model": self.robot.name,
-            "LE": self.value(pi),
+            "LE": self.value(pi, sigma),
             "volume": self.volume,
             "region": self.region.tolist(),
             "options": {"h_target": self.h_target, "c_target": self.c_target, "g_target": self.g_target},

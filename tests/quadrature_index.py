@@ -17,6 +17,7 @@ from linearity import params as P
 from linearity._pin import pin
 from linearity.errors import UserError
 from linearity.index import C_TARGETS, G_TARGETS, H_TARGETS, check_region
+from linearity.springs import spring_force
 
 
 def _nodes(lo: float, hi: float, k: int, revolute: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -56,15 +57,14 @@ class QuadratureIndex:
     ``points`` nodes per joint; the error is below 1e-12 relative for the arms in this
     project with the default 14 (Gauss–Legendre converges exponentially on trigonometric
     polynomials; the trapezoidal rule on a full turn is exact up to degree ``points − 1``).
-    Springs are not supported (they would add π-independent terms to G)."""
+    Springs (``robot.springs``, zero free length, between any two links of a branch) add the
+    π-independent term ``spring_force(q)`` to G, hence ``b`` and ``c``."""
 
     def __init__(self, robot, region=None, weights=None, h_target="constant", c_target="zero",
                  g_target="constant", gravity=None, points: int = 14):
         if h_target not in H_TARGETS or c_target not in C_TARGETS or g_target not in G_TARGETS:
             raise UserError(f"unknown target: h_target in {H_TARGETS}, c_target in {C_TARGETS}, "
                             f"g_target in {G_TARGETS}")
-        if getattr(robot, "springs", None):
-            raise UserError("the quadrature index does not support springs")
         n = robot.n
         self.robot = robot
         self.region = check_region(robot, region)
@@ -102,6 +102,8 @@ class QuadratureIndex:
         A_H = np.empty((len(qs), n, n, npar))
         A_C = np.empty((len(qs), n, nc, npar))
         A_G = np.empty((len(qs), n, npar))
+        springs = list(getattr(robot, "springs", None) or [])
+        g_sp = np.zeros((len(qs), n))
         for s, q in enumerate(qs):
             for i in range(n):
                 A_H[s, :, i] = reg(model0, d0, q, z, eye[i])
@@ -112,6 +114,8 @@ class QuadratureIndex:
                 else:  # Y(e_i+e_j) = Γ_ii + Γ_jj + 2Γ_ij; C[r,(i,j)] = 2Γ_ij
                     A_C[s, :, c] = reg(model0, d0, q, eye[i] + eye[j], z) - diag[i] - diag[j]
             A_G[s] = reg(modelg, dg, q, z, z)
+            if springs:
+                g_sp[s] = spring_force(robot, springs, q)
         # centre the entries whose target is their mean
         self._ws = ws
         self._A = {}
@@ -122,6 +126,8 @@ class QuadratureIndex:
             H_c[:, off] = A_H[:, off]
         C_c = A_C - mean(A_C)[None] if c_target == "constant" else A_C
         G_c = A_G - mean(A_G)[None] if g_target == "constant" else A_G
+        S_c = g_sp - mean(g_sp)[None] if g_target == "constant" else g_sp
+        self._gs = S_c
         self._A = {"H": (H_c, wh), "C": (C_c, wc), "G": (G_c, wg)}
         Q = np.zeros((npar, npar))
         for A, w in self._A.values():
@@ -130,8 +136,9 @@ class QuadratureIndex:
             Aw = Aw.reshape(-1, npar)
             Q += Aw.T @ Aw
         self.Q = 0.5 * (Q + Q.T)
-        self.b = np.zeros(npar)
-        self.c = 0.0
+        sw = ws[:, None] * wg[None, :]
+        self.b = np.einsum("si,sip->p", sw * S_c, G_c)
+        self.c = float(np.sum(sw * S_c ** 2))
 
     def value(self, pi=None) -> float:
         pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float)
@@ -146,6 +153,6 @@ class QuadratureIndex:
         pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float)
         out = {}
         for key, (A, w) in self._A.items():
-            vals = A @ pi
+            vals = A @ pi + (self._gs if key == "G" else 0.0)
             out[key] = w * np.tensordot(self._ws, vals ** 2, axes=(0, 0))
         return out

@@ -382,3 +382,193 @@ def test_exact_linearity_index_refuses_free_length():
     robot.springs = [Spring(1, [0.0, 0.4, 0.0], [0.3, 0.0, 0.0], 100.0, 0.2)]
     with pytest.raises(UserError, match="free_length = 0"):
         index.LinearityIndex(robot, region=[[0.0, 1.0]])
+
+
+# ---------------------------------------------------------------------- springs across several joints
+def _chain_springs(robot, rng, count: int = 4) -> list[Spring]:
+    """Random zero-length springs between random link pairs i < j (i = 0 is the ground)."""
+    out = []
+    for _ in range(count):
+        j = int(rng.integers(1, robot.n + 1))
+        i = int(rng.integers(0, j))
+        out.append(Spring(j, rng.normal(scale=0.2, size=3), rng.normal(scale=0.2, size=3),
+                          float(50 + 100 * rng.random()), from_link=i))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_nonadjacent_force_is_gradient_of_potential_random_chains(seed):
+    from chains import random_chain as urdf_chain
+    robot = urdf_chain(seed, 5, prismatic_prob=0.3)
+    rng = np.random.default_rng(100 + seed)
+    springs = _chain_springs(robot, rng) + [Spring(5, [0.1, 0, 0.2], [0, 0.1, 0], 80.0, 0.05, from_link=1)]
+    for _ in range(3):
+        q = rng.uniform(-1, 1, robot.n)
+        g = spring_force(robot, springs, q)
+        fd = _fd_grad(lambda x: spring_potential(robot, springs, x), q)
+        assert np.allclose(g, fd, rtol=1e-6, atol=1e-6 * max(1.0, np.abs(g).max()))
+
+
+@pytest.mark.parametrize("seed", [3, 4])
+def test_spring_features_times_sigma_is_force_and_casadi_agrees(seed):
+    from chains import random_chain as urdf_chain
+    from linearity.springs import feature_vector, proximal_link, spring_features
+    robot = urdf_chain(seed, 5, prismatic_prob=0.4)
+    rng = np.random.default_rng(seed)
+    springs = _chain_springs(robot, rng, 5)
+    q_sx = ca.SX.sym("q", robot.n)
+    fun = ca.Function("g", [q_sx], [spring_force_casadi(robot, springs, q_sx),
+                                    spring_potential_casadi(robot, springs, q_sx)])
+    for _ in range(3):
+        q = rng.uniform(-1, 1, robot.n)
+        g = spring_force(robot, springs, q)
+        S = sum(spring_features(robot, proximal_link(robot, s), s.link, q) @ feature_vector(s) for s in springs)
+        assert np.allclose(S, g, rtol=1e-12, atol=1e-12 * max(1, np.abs(g).max()))
+        g_ca, u_ca = fun(q)
+        assert np.allclose(np.array(g_ca).ravel(), g, rtol=1e-12, atol=1e-12 * max(1, np.abs(g).max()))
+        assert float(u_ca) == pytest.approx(spring_potential(robot, springs, q), rel=1e-12)
+
+
+def test_nonadjacent_spring_depends_only_on_its_path_with_degree_one(ur5):
+    """Spring from link 1 to link 4 of UR5: G depends on q2, q3, q4 only, and is a degree-1
+    trigonometric polynomial in q3 (the others fixed)."""
+    s = Spring(4, [0.05, 0.1, 0.0], [0.0, 0.1, 0.05], 300.0, from_link=1)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-3, 3, 6)
+    q2 = q.copy()
+    q2[[0, 4, 5]] = rng.uniform(-3, 3, 3)
+    assert np.allclose(spring_force(ur5, [s], q), spring_force(ur5, [s], q2), atol=1e-12)
+    assert abs(spring_force(ur5, [s], q)[0]) < 1e-12   # joint 1 is not on the path
+    ts = rng.uniform(-3, 3, 4)
+    G = []
+    for t in ts:
+        qq = q.copy()
+        qq[2] = t
+        G.append(spring_force(ur5, [s], qq))
+    G = np.array(G)
+    A = np.column_stack([np.ones(4), np.cos(ts), np.sin(ts)])
+    coef = np.linalg.solve(A[:3], G[:3])
+    assert np.allclose(A[3] @ coef, G[3], rtol=1e-10, atol=1e-10)
+
+
+def test_exact_index_with_nonadjacent_springs_equals_quadrature():
+    """Exact LE (springs in G's constant block) = Gauss–Legendre quadrature of Pinocchio's
+    regressor plus spring_force, on a random chain with springs across several joints."""
+    from chains import random_chain as urdf_chain
+    from quadrature_index import QuadratureIndex
+    from linearity.index import LinearityIndex
+    robot = urdf_chain(7, 3, prismatic_prob=0.0)
+    robot.springs = [Spring(3, [0.1, 0.2, 0.0], [0.0, 0.1, 0.3], 200.0, from_link=0),
+                     Spring(3, [0.0, -0.1, 0.1], [0.2, 0.0, 0.0], 120.0, from_link=1),
+                     Spring(2, [0.1, 0.0, 0.1], [0.0, 0.2, 0.0], 90.0)]
+    region = [[-1.0, 2.0], [-2.0, 0.5], [-0.5, 1.5]]
+    ex = LinearityIndex(robot, region=region, engine="regressor")
+    qd = QuadratureIndex(robot, region=region, points=14)
+    assert ex.c > 0
+    assert qd.value() == pytest.approx(ex.value(), rel=1e-10)
+    assert np.allclose(ex.b, qd.b, rtol=1e-9, atol=1e-9 * np.abs(qd.b).max())
+    assert ex.c == pytest.approx(qd.c, rel=1e-10)
+    cq, ce = qd.contributions(), ex.contributions()
+    assert np.allclose(ce["G"], cq["G"], rtol=1e-9, atol=1e-12)
+
+
+def test_index_spring_groups_equal_fixed_springs():
+    """LE with a spring group and σ = the spring's features equals LE with the spring fixed on
+    the robot; σ = 0 gives the robot without springs."""
+    import copy
+    from chains import random_chain as urdf_chain
+    from linearity.index import LinearityIndex
+    from linearity.springs import feature_vector
+    robot = urdf_chain(11, 4, prismatic_prob=0.3)
+    springs = [Spring(4, [0.1, 0.0, 0.2], [0.0, 0.1, 0.0], 150.0, from_link=1),
+               Spring(2, [0.0, 0.1, 0.0], [0.1, 0.0, 0.1], 90.0, from_link=0)]
+    r2 = copy.copy(robot)
+    r2.springs = springs
+    ix = LinearityIndex(robot, engine="regressor", spring_groups=[(1, 4), (0, 2)])
+    sig = np.concatenate([feature_vector(s) for s in springs])
+    assert ix.value(None, sig) == pytest.approx(LinearityIndex(r2, engine="regressor").value(), rel=1e-11)
+    assert ix.value() == pytest.approx(LinearityIndex(robot, engine="regressor").value(), rel=1e-12)
+    pi, sg = ca.SX.sym("pi", ix.P), ca.SX.sym("s", sig.size)
+    f = ca.Function("f", [pi, sg], [ix.expression(pi, sg)])
+    assert float(f(robot.pi, sig)) == pytest.approx(ix.value(None, sig), rel=1e-11)
+    c1, c2 = ix.contributions(None, sig), LinearityIndex(r2, engine="regressor").contributions()
+    assert np.allclose(c1["G"], c2["G"], rtol=1e-10)
+
+
+def test_ld_engine_agrees_with_default_engine_nonadjacent_spring():
+    import copy
+    import warnings
+    dynamics = pytest.importorskip("linearity.dynamics")
+    pytest.importorskip("linearity.ld.engine")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("odtu_aselsan")
+    r = copy.copy(robot)
+    r.springs = [Spring(3, [0.1, 0.1, 0.2], [0.05, 0.0, 0.1], 140.0, from_link=0),
+                 Spring(3, [0.0, 0.1, 0.05], [0.2, 0, 0.1], 150.0, from_link=1),
+                 Spring(2, [0.05, 0, 0], [0, 0.1, 0], 80.0, 0.05, from_link=0)]
+    ld, de = dynamics.build_dynamics(r, "ld"), dynamics.build_dynamics(r)
+    for q in np.random.default_rng(6).uniform(-3, 3, (3, robot.n)):
+        assert np.allclose(ld.G(q), de.G(q), rtol=1e-10, atol=1e-10)
+        assert np.allclose(ld.G(q) - dynamics.build_dynamics(robot, "ld").G(q), spring_force(r, None, q),
+                           rtol=1e-10, atol=1e-10)
+
+
+def test_ld_symbolic_equations_with_nonadjacent_spring():
+    """The LD symbolic listing carries a non-adjacent spring: G₂ of a planar 2R arm with a
+    ground-to-link-2 spring gains k·(terms in q1 and q1+q2)."""
+    import copy
+    api = pytest.importorskip("linearity.ld.api")
+    robot = load_robot("planar_3r")
+    r = copy.copy(robot)
+    r.springs = [Spring(3, [0.1, 0.0, 0.0], [0.1, 0.0, 0.0], 50.0, from_link=0)]
+    from linearity.dynamics import build_dynamics
+    d0, d1 = build_dynamics(robot, "ld"), build_dynamics(r, "ld")
+    q = np.array([0.3, -0.4, 0.8])
+    assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), atol=1e-10)
+    assert np.abs(spring_force(r, None, q)).max() > 1.0
+
+
+def test_from_must_precede_to_and_share_branch():
+    with pytest.raises(UserError, match=r"spring 3→2.*before"):
+        Spring(2, [0, 0, 0], [0, 0, 0], 1.0, from_link=3)
+    with pytest.raises(UserError, match="from"):
+        Spring(2, [0, 0, 0], [0, 0, 0], 1.0, from_link=-1)
+    # a tree: joint 1 from the base, joints 2 and 3 both off joint 1
+    model = pin.Model()
+    j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j1")
+    j2 = model.addJoint(j1, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0.1, 0, 0])), "j2")
+    j3 = model.addJoint(j1, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([-0.1, 0, 0])), "j3")
+    for j in (j1, j2, j3):
+        model.appendBodyToJoint(j, pin.Inertia(1.0, np.zeros(3), np.eye(3) * 0.01), pin.SE3.Identity())
+    tree = from_pinocchio(model, name="tree")
+    with pytest.raises(UserError, match=r"spring 2→3: links 2 and 3 are not on one branch"):
+        spring_force(tree, [Spring(3, [0, 0, 0], [0, 0, 0], 1.0, from_link=2)], np.zeros(3))
+    assert spring_force(tree, [Spring(3, [0, 0.1, 0], [0.1, 0, 0], 1.0, from_link=0)], np.zeros(3)).shape == (3,)
+
+
+def test_load_springs_from_key_and_round_trip(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text("[[spring]]\nlink = 3\nfrom = 0\npoint_prev = [0.0, 0.1, 0.0]\npoint = [0.2, 0, 0]\n"
+                 "stiffness = 100.0\n", encoding="utf-8")
+    springs = load_springs(f)
+    assert springs == [Spring(3, [0, 0.1, 0], [0.2, 0, 0], 100.0, from_link=0)]
+    assert springs[0].to_dict()["from"] == 0
+    assert load_springs([s.to_dict() for s in springs]) == springs
+    f.write_text("[[spring]]\nlink = 2\nfrom = 2\npoint_prev = [0, 0, 0]\npoint = [0, 0, 0]\nstiffness = 1\n")
+    with pytest.raises(UserError, match="spring #1.*before"):
+        load_springs(f)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_dynamics_G_with_free_length_and_nonadjacent_springs(ur5, engine):
+    """Every engine's G carries springs with a free length (not polynomial) and springs across
+    several joints exactly (the regressor engine adds the non-polynomial ones directly)."""
+    import copy
+    from linearity.dynamics import build_dynamics
+    r = copy.copy(ur5)
+    r.springs = [Spring(3, [0, 0.1, 0.05], [0.2, 0, 0.1], 150.0, 0.04, from_link=0),
+                 Spring(4, [0.05, 0, 0], [0, 0.1, 0], 80.0, from_link=1)]
+    d0, d1 = build_dynamics(ur5, engine), build_dynamics(r, engine)
+    for q in np.random.default_rng(5).uniform(-3, 3, (3, ur5.n)):
+        assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)

@@ -223,13 +223,13 @@ def _supports(model) -> list[list[int]]:
 def build_coefficients(robot, sampler, progress=None) -> DynamicsCoefficients:
     """Sample ``sampler`` on the exact grids and interpolate (see module docstring).
 
-    ``sampler`` provides ``h_link(n, Q) -> (npts, N, N, 10)``, ``g_link(n, Q) ->
-    (npts, 3, N, 10)`` and ``spring(Q) -> (npts, N) | None`` for full configurations ``Q``
-    (npts × N)."""
+    ``sampler`` provides ``h_link(n, Q) -> (npts, N, N, 10)`` and ``g_link(n, Q) ->
+    (npts, 3, N, 10)`` for full configurations ``Q`` (npts × N).  The springs of ``robot``
+    (any two links of a branch) enter G's :data:`CONST` block through
+    :func:`spring_feature_blocks` contracted with each spring's features."""
     kinds = list(robot.joint_types)
     n = len(kinds)
-    scales = np.array([max(abs(lo), abs(hi), 0.1) if k == B.PRISMATIC else 1.0
-                       for k, lo, hi in zip(kinds, robot.lower, robot.upper)])
+    scales = _scales(robot)
     sup = _supports(robot.model)
     H: dict[tuple[int, int], Entry] = {(i, j): {} for i in range(n) for j in range(i, n)}
     G: dict[int, Entry] = {i: {} for i in range(n)}
@@ -258,22 +258,57 @@ def build_coefficients(robot, sampler, progress=None) -> DynamicsCoefficients:
         coef = _interpolate(samples, mats, 3)                # 3, N, 10, *sizes
         for i in s:
             G[i][link] = Block(gdims, np.ascontiguousarray(coef[:, i]))
-    # --- springs: π-independent part of G, degree 2 along their joints
+    # --- springs: π-independent part of G (CONST), from each spring's feature blocks
     if getattr(robot, "springs", None):
-        # a spring joins links j-1 and j, so its energy depends on joint j alone
-        sdims = tuple(sorted({sp.link - 1 for sp in robot.springs}))
-        pts, mats = _grid(kinds, sdims, 2, scales)
-        Q = np.zeros((len(pts), n))
-        Q[:, list(sdims)] = pts
-        samples = sampler.spring(Q)                          # npts, N
-        coef = _interpolate(samples, mats, 1)                # N, *sizes
-        for i in range(n):
-            c = coef[i][None]
-            if np.any(c):
-                G[i][CONST] = Block(sdims, c)
+        from ..springs import check_springs, feature_vector, proximal_link
+        for sp in check_springs(robot):
+            if sp.free_length != 0.0:   # not a trigonometric polynomial (the index refuses it)
+                continue
+            blocks = spring_feature_blocks(robot, proximal_link(robot, sp), sp.link, scales)
+            sig = feature_vector(sp)
+            for i, blk in blocks.items():
+                add_blocks(G[i], CONST, Block(blk.dims, np.tensordot(sig, blk.coef, axes=(0, 0))[None]),
+                           1.0, {d: B.size(k) for d, k in enumerate(kinds)})
     _prune(H)
     _prune(G)
     return DynamicsCoefficients(kinds, H, G)
+
+
+def _scales(robot) -> np.ndarray:
+    return np.array([max(abs(lo), abs(hi), 0.1) if k == B.PRISMATIC else 1.0
+                     for k, lo, hi in zip(robot.joint_types, robot.lower, robot.upper)])
+
+
+def spring_feature_blocks(robot, from_link: int, link: int, scales: np.ndarray | None = None
+                          ) -> dict[int, Block]:
+    """Raw-basis coefficients of the spring features ``S(q)`` (:func:`linearity.springs.
+    spring_features`) of a zero-free-length spring from link ``from_link`` (0 = ground) to
+    ``link``: ``{i: Block(dims, coef (16, *sizes))}`` for every row ``i`` of G it reaches, with
+    ``G_spring,i = Σ_f coef[f]·basis · σ_f``.
+
+    The spring's energy depends on the joints of its path only, with degree ≤ 1 in each
+    revolute and ≤ 2 in each prismatic one, so ``S`` is sampled on that grid (exact)."""
+    from ..springs import N_FEATURES, path_joints, spring_features
+    kinds = list(robot.joint_types)
+    n = len(kinds)
+    scales = _scales(robot) if scales is None else scales
+    dims = tuple(j - 1 for j in path_joints(robot, from_link, link))
+    axes = [B.nodes(kinds[d], 1 if kinds[d] == B.REVOLUTE else 2, scales[d]) for d in dims]
+    mats = [B.interpolation_matrix(kinds[d], 1 if kinds[d] == B.REVOLUTE else 2, scales[d]) for d in dims]
+    pts = np.array(list(itertools.product(*axes))) if dims else np.zeros((1, 0))
+    Q = np.zeros((len(pts), n))
+    Q[:, list(dims)] = pts
+    samples = np.array([spring_features(robot, from_link, link, q) for q in Q])   # npts, N, 16
+    coef = _interpolate(np.swapaxes(samples, 1, 2), mats, 2)                      # 16, N, *sizes
+    out: dict[int, Block] = {}
+    for i in range(n):
+        c = np.ascontiguousarray(coef[:, i])
+        scale = np.abs(coef).max(initial=0.0)
+        c[np.abs(c) < 1e-15 * scale] = 0.0
+        if np.any(c):
+            out[i] = Block(dims, c)
+    assert coef.shape[0] == N_FEATURES
+    return out
 
 
 def _prune(entries: dict) -> None:

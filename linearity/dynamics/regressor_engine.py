@@ -56,6 +56,11 @@ def regressor_functions(robot, coeffs: DynamicsCoefficients) -> tuple[ca.Functio
             Hrows[i][j] = Hrows[j][i] = value(coeffs.H[(i, j)])
     H = ca.vertcat(*[ca.horzcat(*r) for r in Hrows])
     G = ca.vertcat(*[value(coeffs.G[i], gravity=True) for i in range(n)])
+    # springs with a free length are not trigonometric polynomials: not in the coefficients
+    nonpoly = [s for s in (getattr(robot, "springs", None) or []) if s.free_length != 0.0]
+    if nonpoly:
+        from ..springs import spring_force_casadi
+        G = G + spring_force_casadi(robot, nonpoly, q)
     C = christoffel_layout(H, q)
     return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),
             ca.Function("C", [q, pi], [C], ["q", "pi"], ["C"]),
