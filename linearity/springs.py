@@ -387,6 +387,63 @@ def relative_transform(robot, from_link: int, link: int, q) -> tuple[np.ndarray,
     return np.array(Mij.rotation), np.array(Mij.translation)
 
 
+def length_max(robot, from_link: int, link: int, a, d, region, points: int = 4096
+               ) -> tuple[float, np.ndarray]:
+    """Largest length ``max_R |a − p(q) − R(q) d|`` (m) of a spring from ``a`` (in ``B_i``) to ``d``
+    (in ``B_j``) over the box ``region`` ((N, 2), rad or m), and a configuration where it is
+    reached.  Only the path joints vary: a grid of about ``points`` configurations (bounds
+    included), then a bounded quasi-Newton polish (L-BFGS-B) from the three best grid points.
+    A numerical maximisation, not a certificate; the grid and the polish agree to 1e-9 on the
+    arms of the studies (tested against a 10× denser grid)."""
+    from scipy.optimize import minimize
+
+    a = np.asarray(a, float)
+    d = np.asarray(d, float)
+    region = np.asarray(region, float)
+    path = [k - 1 for k in path_joints(robot, from_link, link)]
+    base = 0.5 * (region[:, 0] + region[:, 1])
+
+    def l2(qp):
+        q = base.copy()
+        q[path] = qp
+        R, p = relative_transform(robot, from_link, link, q)
+        v = a - p - R @ d
+        return float(v @ v)
+
+    if not path:
+        return math.sqrt(l2(np.zeros(0))), base
+    m = max(3, min(25, int(round(points ** (1.0 / len(path))))))
+    axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
+    import itertools
+    grid = np.array(list(itertools.product(*axes)))
+    vals = np.array([l2(g) for g in grid])
+    best_q, best = grid[int(vals.argmax())], float(vals.max())
+    bounds = [(region[k, 0], region[k, 1]) for k in path]
+    for idx in np.argsort(-vals)[:3]:
+        r = minimize(lambda x: -l2(x), grid[idx], method="L-BFGS-B", bounds=bounds)
+        if -r.fun > best:
+            best, best_q = float(-r.fun), np.asarray(r.x)
+    q = base.copy()
+    q[path] = best_q
+    return math.sqrt(max(best, 0.0)), q
+
+
+def sample_configurations(robot, from_link: int, link: int, region, max_points: int = 243) -> np.ndarray:
+    """A tensor grid (bounds included) over the spring's path joints, the others at the
+    centre of ``region``: at most ``max_points`` configurations (N columns)."""
+    import itertools
+    region = np.asarray(region, float)
+    path = [k - 1 for k in path_joints(robot, from_link, link)]
+    base = 0.5 * (region[:, 0] + region[:, 1])
+    if not path:
+        return base[None]
+    m = max(2, min(9, int(math.floor(max_points ** (1.0 / len(path)) + 1e-9))))
+    axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
+    out = np.tile(base, (m ** len(path), 1))
+    out[:, path] = np.array(list(itertools.product(*axes)))
+    return out
+
+
 # ---------------------------------------------------------------------- CasADi
 def joint_axis(model, j: int) -> tuple[str, np.ndarray]:
     """``("revolute"|"prismatic", unit axis in B_j)`` of Pinocchio joint ``j`` (1-DOF)."""
@@ -517,3 +574,26 @@ def spring_trig_coefficients(robot, spring: Spring) -> tuple[str, np.ndarray]:
     if kind == "revolute":
         return kind, np.array([k * w @ np.cross(e, p), -k * w @ (p - (e @ p) * e)])
     return kind, np.array([k * e @ (p + w), k])
+
+
+# ---------------------------------------------------------------------- output
+def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
+    """The ``--springs`` TOML text of ``springs`` (full precision; ``from`` when given)."""
+    lines = [f"# {ln}" for ln in header.splitlines()] if header else []
+    for s in springs:
+        d = s.to_dict()
+        lines += ["", "[[spring]]"]
+        for k, v in d.items():
+            if isinstance(v, list):
+                lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
+            elif isinstance(v, float):
+                lines.append(f"{k} = {v!r}")
+            else:
+                lines.append(f"{k} = {v}")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def write_springs(path: "str | Path", springs: Iterable[Spring], header: str = "") -> Path:
+    """Write a ``--springs`` file atomically; returns the path."""
+    from .files import atomic_write
+    return atomic_write(Path(path), dumps_springs(springs, header))

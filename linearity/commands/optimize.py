@@ -1,20 +1,21 @@
 """``linearity optimize DESIGN.toml --out DIR [--json]``: minimise the Linearity Index over a
-design specification with IPOPT; write the report (JSON), the optimised URDF and the plots."""
+design specification with IPOPT; write the report (JSON), the optimised URDF, springs.toml
+(designs with springs) and the plots.  A thin caller of :func:`linearity.design.optimize`."""
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
-from ._common import emit, jsonable
+from ._common import emit
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser("optimize", help="design for linear dynamics: minimise LE over a TOML design "
-                                        "(free link parameters, bolt-on bodies) with IPOPT")
+                                        "(free link parameters, bolt-on bodies, springs) with IPOPT")
     p.add_argument("design", metavar="DESIGN.toml", help="design specification (see studies/designs/README.md)")
     p.add_argument("--out", metavar="DIR", default=None,
-                   help="folder for report.json, the optimised URDF and the plots (default out/<design>)")
+                   help="folder for report.json, the optimised URDF, springs.toml and the plots "
+                        "(default out/<design>)")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
     p.add_argument("--multistart", type=int, default=None, metavar="K",
                    help="number of starts when positions are free (default: the design's solve.multistart)")
@@ -23,15 +24,9 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from ..design import load_design
-    from ..index import LinearityIndex
-    from ..design.report import report_dict, report_text
-    from ..design.solve import solve_design
-    from ..design.urdf_out import write_urdf
-    from ..files import atomic_write
-    from ..design.variables import build_problem
+    from ..design import load_design, optimize
+    from ..design.report import report_text
     from ..errors import UserError
-    from ..models import load_robot
 
     quiet = bool(args.json)
 
@@ -40,42 +35,11 @@ def run(args) -> int:
             print(f"linearity optimize: {msg}", file=sys.stderr, flush=True)
 
     spec = load_design(args.design)
-    if args.multistart is not None:
-        if args.multistart < 1:
-            raise UserError("--multistart must be a positive integer")
-        spec.multistart = args.multistart
+    if args.multistart is not None and args.multistart < 1:
+        raise UserError("--multistart must be a positive integer")
     out = Path(args.out) if args.out else Path("out") / spec.name
-    say(f"loading {spec.model}")
-    robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
-    say("building the Linearity Index")
-    index = LinearityIndex(robot, **spec.index_options())
-    problem = build_problem(spec, robot, index)
-    say(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
-        + ("" if problem.convex else f", {spec.multistart} starts"))
-    res = solve_design(problem, progress=None if quiet else say)
-    rep = report_dict(res)
-    # the optimised URDF, and its check: reload, recompute LE
-    urdf_path = out / f"{robot.name}_{spec.name}.urdf"
-    write_urdf(robot, res.pi_after, urdf_path, name=f"{robot.name}_{spec.name}")
-    import warnings
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        back = load_robot(str(urdf_path), lock=robot.locked, gravity=robot.gravity)
-    le_back = LinearityIndex(back, **{**spec.index_options(), "region": index.region}).value()
-    rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
-                   "difference": le_back - res.le_after}
-    if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
-        raise UserError(f"the written URDF {urdf_path} gives LE = {le_back:.12g}, not the optimum "
-                        f"{res.le_after:.12g}; report this as a bug")
-    figs = []
-    if not args.no_plots:
-        from ..design.plots import contributions_plot, parameters_plot
-        for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
-            p = fn(rep, out / name)
-            if p is not None:
-                figs.append(str(p))
-    rep["figures"] = figs
-    atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
-    rep["report"] = str(out / "report.json")
-    return emit(args, rep, lambda: report_text(rep) + f"\n\nwrote {out / 'report.json'}, {urdf_path}"
-                + "".join(f", {f}" for f in figs))
+    run_ = optimize(spec, out, multistart=args.multistart, plots=not args.no_plots,
+                    progress=None if quiet else say)
+    rep = run_.report
+    written = [rep["report"], *(f for k, f in run_.files.items() if k != "report"), *rep["figures"]]
+    return emit(args, rep, lambda: report_text(rep) + "\n\nwrote " + ", ".join(written))

@@ -5,28 +5,13 @@ Pipeline: :func:`~linearity.design.spec.load_design` (TOML) →
 :func:`~linearity.design.variables.build_problem` (variables → π, constraints, physical
 validity) → :func:`~linearity.design.solve.solve_design` (CasADi/IPOPT, exact derivatives)
 → :mod:`~linearity.design.report` (JSON, tables), :mod:`~linearity.design.urdf_out` (URDF),
-:mod:`~linearity.design.plots`.  :func:`optimize` runs the whole chain.
+:mod:`~linearity.design.plots`.  :func:`optimize` (:mod:`~linearity.design.pipeline`) runs the
+whole chain, writes the files and checks them; ``[[springs]]`` tables make zero-free-length
+springs design variables (docs/springs.md).
 """
 from __future__ import annotations
 
 from .spec import DesignSpec, load_design, loads_design  # noqa: F401
 
 
-def optimize(spec, robot=None, index=None, progress=None):
-    """Load the robot and index for ``spec`` (a :class:`DesignSpec` or a path), build and solve.
-
-    Returns the :class:`~linearity.design.solve.DesignResult`."""
-    from pathlib import Path
-
-    from ..models import load_robot
-    from ..index import LinearityIndex
-    from .solve import solve_design
-    from .variables import build_problem
-
-    if isinstance(spec, (str, Path)):
-        spec = load_design(spec)
-    if robot is None:
-        robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
-    if index is None:
-        index = LinearityIndex(robot, **spec.index_options())
-    return solve_design(build_problem(spec, robot, index), progress=progress)
+from .pipeline import DesignRun, optimize, solve  # noqa: E402,F401

@@ -8,8 +8,8 @@ from .. import params as P
 from .solve import DesignResult
 
 
-def _contrib(index, pi) -> dict:
-    c = index.contributions(pi)
+def _contrib(index, pi, sigma=None) -> dict:
+    c = index.contributions(pi) if sigma is None or not len(sigma) else index.contributions(pi, sigma)
     return {k: np.asarray(v).tolist() for k, v in c.items()} | {
         "totals": {k: float(np.sum(v)) for k, v in c.items()}}
 
@@ -57,12 +57,14 @@ def report_dict(res: DesignResult) -> dict:
                   "spread": res.spread},
         "variables": res.variables,
         "bodies": res.bodies(),
+        "springs": res.springs(),
+        "added_mass": float(sum(b["mass_total"] for b in res.bodies()) + sum(sp.mass for sp in pr.spec.springs)),
         "active_constraints": res.active,
         "parameters": [{"name": nm, "before": float(b), "after": float(a)}
                        for nm, b, a in zip(names, res.pi_before, res.pi_after)],
         "links": links,
         "contributions_before": _contrib(pr.index, res.pi_before),
-        "contributions_after": _contrib(pr.index, res.pi_after),
+        "contributions_after": _contrib(pr.index, res.pi_after, res.sigma_after),
         "warnings": res.warnings,
     }
 
@@ -88,6 +90,15 @@ def report_text(rep: dict) -> str:
                   table(["body", "link", "shape", "count", "mass each (kg)", "x", "y", "z", "mirror"],
                         [[b["name"], b["link"], b["shape"], b["count"], b["mass_each"], *b["position"],
                           b["mirror"] or "-"] for b in rep["bodies"]])]
+    if rep.get("springs"):
+        lines += ["", "springs (zero free length; points in the frames of their links, m; largest length "
+                      "and force over the region):",
+                  table(["spring", "from", "to", "k (N/m)", "point on from", "point on to", "l max (m)",
+                         "force max (N)", "active"],
+                        [[s["name"], s["from"], s["to"], s["stiffness"],
+                          " ".join(f"{v:.4g}" for v in s["point_from"]),
+                          " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
+                          "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],

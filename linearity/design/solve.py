@@ -69,6 +69,8 @@ class DesignResult:
     validity: list[dict]
     max_violation: float
     warnings: list[str] = field(default_factory=list)
+    #: the designed springs' features at the optimum (16 per spring)
+    sigma_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def reduction_pct(self) -> float:
@@ -85,7 +87,10 @@ class DesignResult:
 
     @property
     def robot_after(self):
-        return self.problem.robot.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
+        """The designed robot: π after, and its springs (the robot's own + the designed ones)."""
+        r = self.problem.robot.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
+        r.springs = list(self.problem.robot.springs) + self.spring_objects()
+        return r
 
     def bodies(self) -> list[dict]:
         """Each bolt-on body (pair): link, shape, mass of each body (kg), position (m, link frame)."""
@@ -103,6 +108,47 @@ class DesignResult:
             if b.mirror:
                 item["mirror_position"] = list(mirror_matrix(b.mirror) @ np.array(p))
             out.append(item)
+        return out
+
+    def spring_objects(self) -> list:
+        """The designed springs as :class:`linearity.springs.Spring` (the ``--springs`` file)."""
+        from ..springs import Spring
+        xs = {nm: v for nm, v in zip(self.problem.names, self.x)}
+        out = []
+        for rec in self.problem.springs:
+            a = [_num(c, xs, self.problem.x) for c in rec["a"]]
+            d = [_num(c, xs, self.problem.x) for c in rec["d"]]
+            out.append(Spring(rec["to"], a, d, max(_num(rec["k"], xs, self.problem.x), 0.0),
+                              from_link=rec["from"]))
+        return out
+
+    def springs(self) -> list[dict]:
+        """Each designed spring: links, points (m), stiffness (N/m), largest length (m) and
+        force (N) over the region (:func:`linearity.springs.length_max`), active limits."""
+        from ..springs import length_max
+        region = np.asarray(self.problem.index.region, float)
+        out = []
+        for rec, s in zip(self.problem.springs, self.spring_objects()):
+            sp = rec["spec"]
+            lmax, qmax = length_max(self.problem.robot, s.from_link, s.link, s.point_prev, s.point, region)
+            fmax = s.stiffness * lmax
+            active = []
+            lo, hi = sp.stiffness
+            if hi > lo and abs(s.stiffness - hi) <= 1e-7 * (1 + hi):
+                active.append(f"stiffness at its upper bound {hi:g} N/m")
+            if hi > lo and abs(s.stiffness - lo) <= 1e-7 * (1 + abs(lo)):
+                active.append(f"stiffness at its lower bound {lo:g} N/m")
+            if sp.max_force is not None and fmax >= sp.max_force * (1 - 1e-6):
+                active.append(f"max_force {sp.max_force:g} N")
+            if sp.max_length is not None and lmax >= sp.max_length * (1 - 1e-6):
+                active.append(f"max_length {sp.max_length:g} m")
+            out.append({"name": sp.name, "from": s.from_link, "to": s.link,
+                        "point_from": s.point_prev.tolist(), "point_to": s.point.tolist(),
+                        "stiffness": s.stiffness, "mass": sp.mass, "max_length": lmax, "max_force": fmax,
+                        "q_at_max_length": qmax.tolist(), "limit_force": sp.max_force,
+                        "limit_length": sp.max_length, "active": active,
+                        "force_violation": max(0.0, fmax - sp.max_force) if sp.max_force else 0.0,
+                        "length_violation": max(0.0, lmax - sp.max_length) if sp.max_length else 0.0})
         return out
 
     @property
@@ -130,11 +176,14 @@ class Solver:
     def __init__(self, problem: DesignProblem, options: dict | None = None):
         self.problem = problem
         pr = problem
-        Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
-        b = ca.DM(np.asarray(pr.index.b).reshape(-1))
         pi = pr.pi_expr
-        f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
-        linear = pr.convex and not pr.psd_rows
+        if pr.sigma_expr.numel():
+            f = pr.index.expression(pi, pr.sigma_expr)
+        else:
+            Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
+            b = ca.DM(np.asarray(pr.index.b).reshape(-1))
+            f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
+        linear = pr.convex and not pr.psd_rows and not pr.nonlinear_constraints
         opts = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
                 "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
                 "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
@@ -148,6 +197,15 @@ class Solver:
         self.ubg = np.array([c.ub for c in pr.constraints], dtype=float)
         self.solver = ca.nlpsol("design", "ipopt", {"x": pr.x, "f": f, "g": pr.g_expr}, opts)
         self.pi_fun, self.host_fun, self.g_fun = pr.functions()
+        self.sigma_fun = pr.sigma_function()
+
+    def le(self, x: np.ndarray) -> float:
+        """LE at the design variables ``x`` (π and the springs' features σ)."""
+        pr = self.problem
+        pi = np.asarray(self.pi_fun(x)).reshape(-1)
+        if not pr.sigma_expr.numel():
+            return pr.index.value(pi)
+        return pr.index.value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))
 
     def violation(self, x: np.ndarray) -> tuple[float, int, float]:
         """Largest violation of bounds/constraints at ``x``: (value, constraint row or −1−var, …)."""
@@ -171,7 +229,7 @@ class Solver:
         st = self.solver.stats()
         x = np.clip(np.asarray(sol["x"]).reshape(-1), pr.lbx, pr.ubx)
         viol, _ = self.violation(x)
-        le = pr.index.value(np.asarray(self.pi_fun(x)).reshape(-1))
+        le = self.le(x)
         out = StartOutcome(le=le, status=st.get("return_status", "?"), iterations=int(st.get("iter_count", -1)),
                            time_s=dt, max_violation=viol, x=x)
         return out, {"lam_g": np.asarray(sol["lam_g"]).reshape(-1), "lam_x": np.asarray(sol["lam_x"]).reshape(-1)}
@@ -185,7 +243,7 @@ def _starts(problem: DesignProblem, count: int, seed: int) -> list[np.ndarray]:
     for _ in range(max(count, 1) - 1):
         x = problem.x0.copy()
         for k, kind in enumerate(problem.kinds):
-            if kind in ("position", "mass") and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k]):
+            if kind in ("position", "mass", "stiffness") and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k]):
                 x[k] = rng.uniform(problem.lbx[k], problem.ubx[k])
         out.append(x)
     return out
@@ -223,7 +281,8 @@ def _polish(problem: DesignProblem, solver: "Solver", outcomes: list, options):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound")
+        bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound",
+                           spring_samples=problem.spring_samples)
     bsolver = Solver(bp, options)
     diag = [k for k, nm in enumerate(problem.names) if nm.startswith("logL")]
     new_out, new_duals = [], []
@@ -322,7 +381,8 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
             zmin.append(float(np.linalg.eigvalsh(Z)[0]) / zs)
         cert["psd_dual_min_eig"] = min(zmin) if zmin else None
         cert["global"] = (min(zmin) >= -1e-6) if zmin else True
-        cert["note"] = ("π is affine in the variables, LE is convex (Q ⪰ 0) and the feasible set is "
+        cert["note"] = ("π" + (" and the spring features σ are" if problem.springs else " is")
+                        + " affine in the variables, LE is convex (Q ⪰ 0) and the feasible set is "
                         "convex: the IPOPT result is the global minimum"
                         + (" (LMI dual certificate Z ⪰ 0 verified)" if zmin and cert["global"] else "")
                         + ("" if cert["global"] else
@@ -330,11 +390,13 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
                            "lifted problem"))
     else:
         cert["global"] = False
-        cert["note"] = (f"free body positions make the problem non-convex: best of {len(outcomes)} "
-                        "starts (see the spread)")
+        cert["note"] = (f"free body positions or spring attachment points make the problem non-convex: best "
+                        f"of {len(outcomes)} starts (see the spread)")
     le_before = problem.index.value(problem.pi_before)
+    sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
                         le_before=le_before, le_after=best.le, status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,
                         starts=outcomes, active=active, certificate=cert, validity=validity,
-                        max_violation=best.max_violation, warnings=list(problem.warnings))
+                        max_violation=best.max_violation, warnings=list(problem.warnings),
+                        sigma_after=sigma_after)

@@ -73,6 +73,34 @@ class BodySpec:
 
 
 @dataclass
+class SpringSpec:
+    """A zero-free-length spring to design (``[[springs]]``, docs/springs.md).
+
+    ``from_link``/``to_link``: link references (0 = ground for ``from``; default ``from`` = the
+    parent of ``to``); ``stiffness``: (lo, hi) N/m (equal when fixed); ``at_from``/``at_to``:
+    attachment positions as for bodies (``("at", p)``, ``("rail", (p0, p1))``, ``("box", (lo,
+    hi))``, m, in ``B_from`` / ``B_to``); ``max_force`` (N) and ``max_length`` (m): limits over
+    the whole region; ``mass``: spring mass (kg), half added at each attachment point."""
+
+    name: str
+    to_link: int | str
+    from_link: int | str | None = None
+    stiffness: tuple[float, float] = (0.0, 0.0)
+    at_from: tuple[str, Any] = ("at", (0.0, 0.0, 0.0))
+    at_to: tuple[str, Any] = ("at", (0.0, 0.0, 0.0))
+    start_from: tuple[float, ...] | None = None
+    start_to: tuple[float, ...] | None = None
+    max_force: float | None = None
+    max_length: float | None = None
+    mass: float = 0.0
+    key: str = ""
+
+    @property
+    def label(self) -> str:
+        return f"{self.key} ('{self.name}')"
+
+
+@dataclass
 class DesignSpec:
     model: str
     name: str = "design"
@@ -85,6 +113,7 @@ class DesignSpec:
     weights: dict | None = None
     links: list[LinkSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
+    springs: list[SpringSpec] = field(default_factory=list)
     total_added_mass: tuple[float, float] | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
     multistart: int = 8
@@ -93,10 +122,20 @@ class DesignSpec:
     tol: float = 1e-10
     source: str = "<design>"
 
-    def index_options(self) -> dict:
-        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design."""
-        return {"region": self.region, "weights": self.weights, "h_target": self.h_target,
-                "c_target": self.c_target, "g_target": self.g_target}
+    def index_options(self, robot=None) -> dict:
+        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design.
+
+        With ``[[springs]]`` the index needs their link pairs (``spring_groups``), resolved on
+        ``robot`` (required then)."""
+        out = {"region": self.region, "weights": self.weights, "h_target": self.h_target,
+               "c_target": self.c_target, "g_target": self.g_target}
+        if self.springs:
+            if robot is None:
+                raise DesignSpecError(f"{self.source}: a design with [[springs]] needs the robot to build "
+                                      "its index: spec.index_options(robot)")
+            from .variables import spring_links
+            out["spring_groups"] = [spring_links(robot, sp) for sp in self.springs]
+        return out
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -179,7 +218,11 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 
 # ---------------------------------------------------------------------------- parsing
 #: top-level keys of a design file
-TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "constraints", "solve")
+TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "springs",
+            "constraints", "solve")
+#: keys of a ``[[springs]]`` table
+SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
+               "box_to", "start_from", "start_to", "max_force", "max_length", "mass")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -191,10 +234,11 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
     _parse_index(data, spec, src)
     _parse_links(data, spec, src)
     _parse_bodies(data, spec, src)
+    _parse_springs(data, spec, src)
     _parse_constraints(data, spec, src)
     _parse_solve(data, spec, src)
-    if not spec.links and not spec.bodies:
-        raise _err(src, "links", "nothing to design: add [[links]] with free parameters or [[bodies]]")
+    if not spec.links and not spec.bodies and not spec.springs:
+        raise _err(src, "links", "nothing to design: add [[links]] with free parameters, [[bodies]] or [[springs]]")
     return spec
 
 
@@ -388,6 +432,64 @@ def _parse_start(sv: Any, kind: str, src: str, key: str) -> tuple[float, ...]:
     if n == 0:
         raise _err(src, key, "only a free position (rail or box) takes a start")
     return _vec(sv if isinstance(sv, list) else [sv], n, src, key)
+
+
+def _parse_springs(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[springs]]``: zero-free-length springs between two links of a branch."""
+    items = data.get("springs", [])
+    if not isinstance(items, list):
+        raise _err(src, "springs", "write each spring as a [[springs]] table")
+    names = {b.name for b in spec.bodies}
+    for i, sd in enumerate(items):
+        spec.springs.append(_parse_spring(sd, f"springs[{i}]", f"spring{i + 1}", names, src))
+
+
+def _spring_link(v: Any, src: str, key: str) -> int | str:
+    if isinstance(v, int) and not isinstance(v, bool) and v == 0:
+        return 0
+    return _link_ref(v, src, key)
+
+
+def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: str) -> SpringSpec:
+    _check_keys(sd, SPRING_KEYS, src, key)
+    name = sd.get("name", default_name)
+    if not isinstance(name, str) or name in names:
+        raise _err(src, f"{key}.name", f"spring and body names must be distinct strings, got {name!r}")
+    names.add(name)
+    if "to" not in sd:
+        raise _err(src, f"{key}.to", f"missing: the link spring '{name}' pulls (joint number or name)")
+    sp = SpringSpec(name=name, to_link=_link_ref(sd["to"], src, f"{key}.to"), key=key)
+    lab = sp.label
+    if "from" in sd:
+        sp.from_link = _spring_link(sd["from"], src, f"{key}.from")
+        if isinstance(sp.from_link, int) and isinstance(sp.to_link, int) and sp.from_link >= sp.to_link:
+            raise _err(src, f"{key}.from", f"spring '{name}': from = {sp.from_link} is not before "
+                       f"to = {sp.to_link}; a spring runs from a link to a later link of its branch")
+    if "stiffness" not in sd:
+        raise _err(src, f"{key}.stiffness", f"missing: spring '{name}' needs a stiffness (N/m) or bounds [lo, hi]")
+    sp.stiffness = _interval(sd["stiffness"], src, f"{key}.stiffness")
+    if sp.stiffness[0] < 0:
+        raise _err(src, f"{key}.stiffness", f"spring '{name}': lower bound {sp.stiffness[0]:g} N/m is "
+                   "negative; a stiffness must be ≥ 0")
+    sp.at_from = _parse_position(sd, ("at_from", "rail_from", "box_from"), src, key,
+                                 "frame of the 'from' link, the base frame for the ground")
+    sp.at_to = _parse_position(sd, ("at_to", "rail_to", "box_to"), src, key, "frame of the 'to' link")
+    for end in ("from", "to"):
+        if f"start_{end}" in sd:
+            kind = (sp.at_from if end == "from" else sp.at_to)[0]
+            setattr(sp, f"start_{end}", _parse_start(sd[f"start_{end}"], kind, src, f"{key}.start_{end}"))
+    for k, unit in (("max_force", "N"), ("max_length", "m")):
+        if k in sd:
+            v = _num(sd[k], src, f"{key}.{k}")
+            if v <= 0:
+                raise _err(src, f"{key}.{k}", f"spring '{name}': must be positive ({unit})")
+            setattr(sp, k, v)
+    if "mass" in sd:
+        sp.mass = _num(sd["mass"], src, f"{key}.mass")
+        if sp.mass < 0:
+            raise _err(src, f"{key}.mass", f"spring '{name}': a mass must be ≥ 0 (kg)")
+    del lab
+    return sp
 
 
 def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:

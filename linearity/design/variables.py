@@ -7,11 +7,17 @@ The variables, in this order:
   pseudo-inertia (:mod:`linearity.design.validity`), named ``L2[a,b]``;
 * for every bolt-on body (or symmetric pair) with a mass range, its mass ``<name>.m`` (kg,
   each body of a pair); with a rail, the rail parameter ``<name>.s`` ∈ [0, 1]; with a box,
-  the position ``<name>.x/.y/.z`` (m, link frame).
+  the position ``<name>.x/.y/.z`` (m, link frame);
+* for every designed spring (``[[springs]]``) with a stiffness range, ``<name>.k`` (N/m), and
+  its free attachment coordinates ``<name>.from.x`` … / ``<name>.to.s`` (m, in the frames of
+  its two links).
 
 π(x) = host parameters (published, fixed or free) + the bodies' parameters
-(:mod:`linearity.design.bodies`).  π is affine in x unless a position is free, and then the
-LE minimisation is a convex problem (Q ⪰ 0, linear constraints and LMIs).
+(:mod:`linearity.design.bodies`) + the springs' masses; σ(x) = each spring's features
+``k (1, a, d, a ⊗ d)`` (:func:`linearity.springs.feature_vector`), and LE is the index's
+quadratic form in ``[π; σ; 1]``.  π and σ are affine in x unless a body position is free or
+a spring has two free attachment points, or a free stiffness and a free point; then the LE
+minimisation is a convex problem (Q ⪰ 0, linear or convex quadratic constraints and LMIs).
 """
 from __future__ import annotations
 
@@ -40,7 +46,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd" or "mass"
+    kind: str = "linear"     # "linear", "psd", "mass" or "spring"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -69,6 +75,13 @@ class DesignProblem:
     warnings: list[str] = field(default_factory=list)
     modified_links: list[int] = field(default_factory=list)
     chol: str = "exp"
+    #: designed springs' features σ(x) (16 per spring, index order) and their records
+    sigma_expr: ca.SX = field(default_factory=lambda: ca.SX(0, 1))
+    springs: list[dict] = field(default_factory=list)
+    #: True when some constraint is nonlinear (spring limits with free attachment points)
+    nonlinear_constraints: bool = False
+    #: extra configurations (per spring) where the limits are imposed (exchange method)
+    spring_samples: dict[int, list] = field(default_factory=dict)
 
     @property
     def n_vars(self) -> int:
@@ -85,6 +98,10 @@ class DesignProblem:
                 ca.Function("host", [self.x], [self.host_expr]),
                 ca.Function("g", [self.x], [self.g_expr]))
 
+    def sigma_function(self):
+        """CasADi function x → σ (the designed springs' features)."""
+        return ca.Function("sigma", [self.x], [self.sigma_expr])
+
 
 def resolve_link(robot, ref, key: str) -> int:
     """A 1-based joint number or a link/joint name → 0-based link index."""
@@ -100,6 +117,27 @@ def resolve_link(robot, ref, key: str) -> int:
             return names.index(s)
     raise UserError(f"{key}: no link or joint named '{s}'; links are "
                     + ", ".join(f"{k + 1}={nm}" for k, nm in enumerate(robot.link_names)))
+
+
+def spring_links(robot, sp) -> tuple[int, int]:
+    """``(from, to)`` links of a :class:`~linearity.design.spec.SpringSpec` (1-based, 0 = ground;
+    ``from`` defaults to the parent of ``to``), checked to lie on one branch."""
+    from ..springs import SpringError, path_joints
+    j = resolve_link(robot, sp.to_link, f"{sp.key}.to") + 1
+    if sp.from_link is None:
+        i = int(robot.model.parents[j])
+    elif sp.from_link == 0 or sp.from_link == "0":
+        i = 0
+    else:
+        i = resolve_link(robot, sp.from_link, f"{sp.key}.from") + 1
+    if i >= j:
+        raise UserError(f"{sp.label}: from = link {i} is not before to = link {j}; a spring runs from a "
+                        "link to a later link of its branch")
+    try:
+        path_joints(robot, i, j)
+    except SpringError as e:
+        raise UserError(f"{sp.label}: {e}") from None
+    return i, j
 
 
 class _Builder:
@@ -129,6 +167,9 @@ class _Builder:
         self.pi_links: list[list] = []
         self.bodies: list[dict] = []
         self.free_pos: list[int] = []
+        self.springs: list[dict] = []
+        self.sigmas: list = []
+        self.nonlinear = False
 
     def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
         s = ca.SX.sym(name)
@@ -261,24 +302,26 @@ class _Builder:
             self.add_to_link(j, pair_params(m, p, U, b.mirror))
             self.bodies.append({"spec": b, "link": j, "mass": m, "position": p, "count": b.count, "U": U})
 
-    def position(self, name: str, position: tuple, start, suffix: str = "") -> list:
+    def position(self, name: str, position: tuple, start, track: bool = True) -> list:
         """A point fixed (``at``), on a rail or in a box (m, link frame); free coordinates become
-        variables ``<name>.s`` or ``<name>.x/.y/.z`` (``suffix`` is appended to the name)."""
+        variables ``<name>.s`` or ``<name>.x/.y/.z`` (listed as non-convex when ``track``)."""
         kind, data = position
         if kind == "at":
-            return list(data)
+            return [float(v) for v in data]
         if kind == "rail":
             p0, p1 = np.array(data[0]), np.array(data[1])
-            s = self.var(f"{name}.s{suffix}", 0.0, 1.0, start[0] if start else 0.5, "position")
-            self.free_pos.append(len(self.names) - 1)
+            s = self.var(f"{name}.s", 0.0, 1.0, start[0] if start else 0.5, "position")
+            if track:
+                self.free_pos.append(len(self.names) - 1)
             return [p0[k] + s * (p1[k] - p0[k]) for k in range(3)]
         lo, hi = np.array(data[0]), np.array(data[1])
         p = []
         for k in range(3):
             if hi[k] > lo[k]:
                 st = start[k] if start else 0.5 * (lo[k] + hi[k])
-                p.append(self.var(f"{name}.{'xyz'[k]}{suffix}", lo[k], hi[k], st, "position"))
-                self.free_pos.append(len(self.names) - 1)
+                p.append(self.var(f"{name}.{'xyz'[k]}", lo[k], hi[k], st, "position"))
+                if track:
+                    self.free_pos.append(len(self.names) - 1)
             else:
                 p.append(float(lo[k]))
         return p
@@ -286,6 +329,88 @@ class _Builder:
     def add_to_link(self, j: int, params: list) -> None:
         self.pi_links[j] = [u + v for u, v in zip(self.pi_links[j], params)]
         self.modified.add(j)
+
+    # ---------------------------------------------------------------- [[springs]]
+    def designed_springs(self, samples: dict[int, list] | None = None) -> None:
+        """Stiffness and attachment variables, features σ, spring masses and realism limits."""
+        from ..springs import feature_vector_casadi, length_max, relative_transform, sample_configurations
+        robot, index = self.robot, self.index
+        groups = [spring_links(robot, sp) for sp in self.spec.springs]
+        if groups and list(getattr(index, "spring_groups", [])) != groups:
+            raise UserError(f"{self.spec.source}: the index was built without this design's springs; build it "
+                            "with LinearityIndex(robot, **spec.index_options(robot))")
+        region = np.asarray(index.region, float)
+        zero_u = np.zeros((3, 3))
+        for s_idx, (sp, (i, j)) in enumerate(zip(self.spec.springs, groups)):
+            lo, hi = sp.stiffness
+            free_k = hi > lo
+            k = self.var(f"{sp.name}.k", lo, hi, 0.5 * (lo + hi), "stiffness") if free_k else float(lo)
+            n0 = len(self.names)
+            a = self.position(f"{sp.name}.from", sp.at_from, sp.start_from, track=False)
+            na = len(self.names)
+            d = self.position(f"{sp.name}.to", sp.at_to, sp.start_to, track=False)
+            nd = len(self.names)
+            free_a, free_d = na > n0, nd > na
+            affine = not (free_a or free_d) or (not free_k and not (free_a and free_d))
+            if not affine:   # σ = k (1, a, d, a ⊗ d) is not affine in x: non-convex
+                self.free_pos += list(range(n0, nd)) + ([n0 - 1] if free_k else [])
+            self.sigmas.append(feature_vector_casadi(k, a, d))
+            if sp.mass > 0:
+                self.add_to_link(j - 1, pair_params(0.5 * sp.mass, d, zero_u, None))
+                if i > 0:
+                    self.add_to_link(i - 1, pair_params(0.5 * sp.mass, a, zero_u, None))
+            rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d, "free_points": free_a or free_d,
+                   "l_max_fixed": None, "samples": None}
+            if sp.max_force is not None or sp.max_length is not None:
+                if not (free_a or free_d):
+                    self._fixed_point_limits(sp, rec, region, length_max(robot, i, j, a, d, region)[0])
+                else:
+                    Q = sample_configurations(robot, i, j, region)
+                    extra = (samples or {}).get(s_idx, [])
+                    if len(extra):
+                        Q = np.vstack([Q, np.asarray(extra, float)])
+                    rec["samples"] = Q
+                    self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform)
+            self.springs.append(rec)
+
+    def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
+        """Fixed attachment points: the length range is known, the force limit bounds k."""
+        rec["l_max_fixed"] = lmax
+        lo, hi = sp.stiffness
+        if sp.max_length is not None and lmax > sp.max_length * (1 + 1e-12):
+            raise InfeasibleDesignError(
+                f"{sp.label}: with its fixed attachment points the spring stretches to {lmax:.4g} m over the "
+                f"region, above max_length = {sp.max_length:g} m; move the points or raise max_length")
+        if sp.max_force is not None:
+            if lo * lmax > sp.max_force * (1 + 1e-12):
+                raise InfeasibleDesignError(
+                    f"{sp.label}: max_force = {sp.max_force:g} N cannot be met at the lower stiffness bound "
+                    f"{lo:g} N/m: the spring stretches to {lmax:.4g} m over the region ({lo * lmax:.4g} N); "
+                    "lower the stiffness bound, move the points or raise max_force")
+            if hi > lo:
+                self.add(rec["k"] * lmax, Constraint(
+                    f"spring {sp.name} largest force k·l_max ≤ {sp.max_force:g} N (l_max = {lmax:.6g} m)",
+                    -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
+                    kind="spring"))
+
+    def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform) -> None:
+        """Free attachment points: ``l² ≤ L²`` and ``k² l² ≤ F²`` at the sample configurations
+        (convex quadratic in the points for a fixed k)."""
+        self.nonlinear = True
+        for s, q in enumerate(Q):
+            R, p = relative_transform(self.robot, i, j, q)
+            v = [a[m] - p[m] - sum(R[m, c] * d[c] for c in range(3)) for m in range(3)]
+            l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+            if sp.max_length is not None:
+                self.add(l2, Constraint(f"spring {sp.name} length ≤ {sp.max_length:g} m at sample {s + 1}",
+                                        -np.inf, sp.max_length ** 2,
+                                        f"raise {sp.key}.max_length or widen the attachment boxes",
+                                        kind="spring"))
+            if sp.max_force is not None:
+                self.add(k * k * l2, Constraint(f"spring {sp.name} force ≤ {sp.max_force:g} N at sample {s + 1}",
+                                                -np.inf, sp.max_force ** 2,
+                                                f"raise {sp.key}.max_force or lower its stiffness bounds",
+                                                kind="spring"))
 
     # ---------------------------------------------------------------- [constraints]
     def mass_constraints(self) -> None:
@@ -299,7 +424,9 @@ class _Builder:
                 tot = tot + bd["count"] * bd["mass"]
                 tlo += bd["count"] * bd["spec"].mass[0]
                 thi += bd["count"] * bd["spec"].mass[1]
-            if not self.bodies:
+            for sp in spec.springs:     # spring masses count as added mass
+                tot, tlo, thi = tot + sp.mass, tlo + sp.mass, thi + sp.mass
+            if not self.bodies and not any(sp.mass > 0 for sp in spec.springs):
                 raise UserError("constraints.total_added_mass: there are no [[bodies]] to add mass")
             if tlo > hi + 1e-12:
                 raise InfeasibleDesignError(
@@ -329,8 +456,8 @@ class _Builder:
     def finish(self) -> DesignProblem:
         spec, robot = self.spec, self.robot
         if not self.syms:
-            raise UserError(f"{spec.source}: the design has no free variable (every mass and position is fixed); "
-                            "give a mass range, a rail or a box, or free link parameters")
+            raise UserError(f"{spec.source}: the design has no free variable (every mass, position and stiffness "
+                            "is fixed); give a mass or stiffness range, a rail or a box, or free link parameters")
         x = ca.vertcat(*self.syms)
 
         def to_sx(rows):
@@ -338,6 +465,7 @@ class _Builder:
 
         gs = self.gs
         g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
+        sigma = ca.vertcat(*[ca.SX(v) for v in self.sigmas]) if self.sigmas else ca.SX(0, 1)
         for w in self.warnings:
             warnings.warn(w, PhysicalConsistencyWarning, stacklevel=4)
         return DesignProblem(spec=spec, robot=robot, index=self.index, x=x, names=self.names,
@@ -347,14 +475,20 @@ class _Builder:
                              constraints=self.constraints, psd_rows=self.psd_rows, bodies=self.bodies,
                              free_position_vars=self.free_pos, pi_before=robot.pi.copy(),
                              thickness=self.thickness, warnings=self.warnings,
-                             modified_links=sorted(self.modified), chol=self.chol)
+                             modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
+                             springs=self.springs, nonlinear_constraints=self.nonlinear,
+                             spring_samples=dict(self.samples))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
-                  chol: str = "exp") -> DesignProblem:
+                  chol: str = "exp", spring_samples: dict[int, list] | None = None) -> DesignProblem:
     """Turn a validated specification into symbols, bounds and constraints, one step per
     table of the specification: ``[[links]]`` → physical validity of the links → ``[[bodies]]``
-    → ``[constraints]``.
+    → ``[[springs]]`` → ``[constraints]``.
+
+    ``spring_samples``: extra configurations per spring (index in ``spec.springs``) where the
+    limits of springs with free attachment points are imposed (added by the exchange step of
+    :func:`linearity.design.pipeline.optimize`).
 
     ``chol``: ``"exp"`` (log-Cholesky diagonal, the default) or ``"bound"`` (diagonal ≥ 0, used
     to polish a solution that lies on the boundary of the physically valid set).
@@ -363,8 +497,10 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     :class:`InconsistentInertiaError` for bodies bolted onto a physically inconsistent link
     whose own parameters are not free (the result could not be a real body)."""
     b = _Builder(spec, robot, index, thickness, chol)
+    b.samples = dict(spring_samples or {})
     b.link_parameters()
     b.host_validity()
     b.bolt_on_bodies()
+    b.designed_springs(b.samples)
     b.mass_constraints()
     return b.finish()

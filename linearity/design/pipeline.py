@@ -1,0 +1,171 @@
+"""The whole design chain as one library call: ``optimize(spec, out)``.
+
+Specification → robot → Linearity Index (``spec.index_options(robot)``: region, weights,
+targets, designed springs) → problem → IPOPT → (springs with free attachment points: the
+exchange step, below) → report → files (``report.json``, the optimised URDF,
+``springs.toml``, figures), with the written files reloaded and checked to give the reported
+LE to 1e-9.  ``linearity optimize`` and the design studies are thin callers.
+
+Exchange step.  The realism limits of a spring with free attachment points (largest force
+``k·l``, largest length ``l`` over the whole region) are imposed at a grid of sample
+configurations (:func:`linearity.springs.sample_configurations`).  After each solve the
+largest length of every such spring is searched over the region
+(:func:`linearity.springs.length_max`); where a limit is exceeded by more than 1e-6
+(relative), that configuration joins the samples and the design is solved again (at most
+``MAX_EXCHANGE`` rounds).  The report gives the largest force and length found at the end.
+"""
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..errors import UserError
+
+#: rounds of the exchange step for sampled spring limits
+MAX_EXCHANGE = 6
+#: relative tolerance of the spring limits at the final check
+LIMIT_RTOL = 1e-6
+
+
+@dataclass
+class DesignRun:
+    """What :func:`optimize` did: the result, its report (JSON-ready) and the files written."""
+
+    result: object
+    report: dict
+    files: dict[str, str] = field(default_factory=dict)
+
+    def __getattr__(self, name: str):
+        # everything else is the result's (status, bodies(), springs(), robot_after, …)
+        if name in ("result", "report", "files"):
+            raise AttributeError(name)
+        return getattr(self.result, name)
+
+
+def load_spec(spec):
+    """A :class:`~linearity.design.spec.DesignSpec` from itself or a path."""
+    from .spec import load_design
+    return load_design(spec) if isinstance(spec, (str, Path)) else spec
+
+
+def solve(spec, robot=None, index=None, multistart: int | None = None,
+          progress: Callable[[str], None] | None = None):
+    """Load the robot and index for ``spec`` (unless given), build, solve, and run the exchange
+    step for sampled spring limits.  Returns the :class:`~linearity.design.solve.DesignResult`."""
+    from ..index import LinearityIndex
+    from ..models import load_robot
+    from .solve import solve_design
+    from .variables import build_problem
+
+    spec = load_spec(spec)
+    if robot is None:
+        robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    if index is None:
+        if progress:
+            progress("building the Linearity Index")
+        index = LinearityIndex(robot, **spec.index_options(robot))
+    samples: dict[int, list] = {}
+    problem = build_problem(spec, robot, index)
+    if progress:
+        progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
+                 + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
+    res = solve_design(problem, multistart=multistart, progress=progress)
+    for _ in range(MAX_EXCHANGE):
+        worst = _limit_violations(res)
+        if not worst:
+            break
+        for s_idx, q in worst:
+            samples.setdefault(s_idx, []).append(q)
+        if progress:
+            progress(f"spring limits exceeded between samples: {len(worst)} configuration(s) added, solving again")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            problem = build_problem(spec, robot, index, spring_samples=samples)
+        res = solve_design(problem, multistart=multistart, progress=progress)
+    return res
+
+
+def _limit_violations(res) -> list[tuple[int, list]]:
+    out = []
+    for s_idx, (rec, sp) in enumerate(zip(res.problem.springs, res.springs())):
+        if rec["samples"] is None:
+            continue
+        f_ok = sp["limit_force"] is None or sp["max_force"] <= sp["limit_force"] * (1 + LIMIT_RTOL)
+        l_ok = sp["limit_length"] is None or sp["max_length"] <= sp["limit_length"] * (1 + LIMIT_RTOL)
+        if not (f_ok and l_ok):
+            out.append((s_idx, sp["q_at_max_length"]))
+    return out
+
+
+def optimize(spec, out: str | Path | None = None, robot=None, index=None, multistart: int | None = None,
+             plots: bool = True, progress: Callable[[str], None] | None = None) -> DesignRun:
+    """Everything ``linearity optimize`` does: solve ``spec`` (a DesignSpec or a path) and, with
+    ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
+    design has springs) and the figures, reload the URDF (+ springs) and check that it gives
+    the reported LE to 1e-9.  Returns a :class:`DesignRun`."""
+    from ..commands._common import jsonable
+    from ..files import atomic_write
+    from .report import report_dict
+
+    spec = load_spec(spec)
+    if multistart is not None and multistart < 1:
+        raise UserError("multistart must be a positive integer")
+    if progress:
+        progress(f"loading {spec.model}")
+    res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress)
+    rep = report_dict(res)
+    run = DesignRun(res, rep)
+    if out is None:
+        return run
+    out = Path(out)
+    run.files.update(write_design_files(res, rep, out))
+    if plots:
+        from .plots import contributions_plot, parameters_plot
+        figs = []
+        for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
+            p = fn(rep, out / name)
+            if p is not None:
+                figs.append(str(p))
+        rep["figures"] = figs
+    else:
+        rep["figures"] = []
+    atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
+    rep["report"] = str(out / "report.json")
+    run.files["report"] = rep["report"]
+    return run
+
+
+def write_design_files(res, rep: dict, out: Path) -> dict[str, str]:
+    """Write the optimised URDF (and ``springs.toml``), reload them, recompute LE and record
+    the check in ``rep["urdf"]``; a mismatch above 1e-9 is an error (a bug)."""
+    from ..index import LinearityIndex
+    from ..models import load_robot
+    from ..springs import write_springs
+    from .urdf_out import write_urdf
+
+    pr = res.problem
+    robot, spec, index = pr.robot, pr.spec, pr.index
+    stem = f"{robot.name}_{spec.name}"
+    urdf_path = write_urdf(robot, res.pi_after, out / f"{stem}.urdf", name=stem)
+    files = {"urdf": str(urdf_path)}
+    springs = list(robot.springs) + res.spring_objects()
+    if springs:
+        sp_path = write_springs(out / "springs.toml", springs,
+                                header=f"springs of design '{spec.name}' of {robot.name} (linearity optimize);\n"
+                                       f"use: linearity index {urdf_path.name} --springs springs.toml")
+        files["springs"] = str(sp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        back = load_robot(str(urdf_path), lock=robot.locked, gravity=robot.gravity)
+    back.springs = springs
+    opts = {k: v for k, v in spec.index_options(robot).items() if k != "spring_groups"}
+    le_back = LinearityIndex(back, **{**opts, "region": index.region}).value()
+    rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
+                   "difference": le_back - res.le_after, "springs": files.get("springs")}
+    if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
+        raise UserError(f"the written URDF {urdf_path}{' and springs.toml' if springs else ''} give LE = "
+                        f"{le_back:.12g}, not the optimum {res.le_after:.12g}; report this as a bug")
+    return files
