@@ -387,40 +387,58 @@ def relative_transform(robot, from_link: int, link: int, q) -> tuple[np.ndarray,
     return np.array(Mij.rotation), np.array(Mij.translation)
 
 
+def points_in_from_frame(robot, from_link: int, link: int, d, Q) -> np.ndarray:
+    """Positions (npts, 3) in ``B_i`` (``from_link``; base for 0) of the point ``d`` of ``B_j``
+    (``link``) at the configurations ``Q`` (npts × N), composed along the path in numpy."""
+    model = robot.model
+    Q = np.atleast_2d(np.asarray(Q, float))
+    w = np.tile(np.asarray(d, float), (len(Q), 1))
+    for k in reversed(path_joints(robot, from_link, link)):
+        kind, e = joint_axis(model, k)
+        qk = Q[:, model.joints[k].idx_q]
+        if kind == "revolute":   # Rodrigues: w cos + (e × w) sin + e (e·w)(1 − cos)
+            c, sn = np.cos(qk)[:, None], np.sin(qk)[:, None]
+            w = w * c + np.cross(e, w) * sn + np.outer(w @ e, e) * (1 - c)
+        else:
+            w = w + qk[:, None] * e
+        pl = model.jointPlacements[k]
+        w = w @ np.asarray(pl.rotation).T + np.asarray(pl.translation)
+    return w
+
+
 def length_max(robot, from_link: int, link: int, a, d, region, points: int = 4096
                ) -> tuple[float, np.ndarray]:
-    """Largest length ``max_R |a − p(q) − R(q) d|`` (m) of a spring from ``a`` (in ``B_i``) to ``d``
+    """Largest length ``max_R |a − D(q)|`` (m) of a spring from ``a`` (in ``B_i``) to ``d``
     (in ``B_j``) over the box ``region`` ((N, 2), rad or m), and a configuration where it is
     reached.  Only the path joints vary: a grid of about ``points`` configurations (bounds
     included), then a bounded quasi-Newton polish (L-BFGS-B) from the three best grid points.
-    A numerical maximisation, not a certificate; the grid and the polish agree to 1e-9 on the
-    arms of the studies (tested against a 10× denser grid)."""
+    A numerical maximisation, not a certificate (tested against an independent denser grid)."""
+    import itertools
+
     from scipy.optimize import minimize
 
     a = np.asarray(a, float)
-    d = np.asarray(d, float)
     region = np.asarray(region, float)
     path = [k - 1 for k in path_joints(robot, from_link, link)]
     base = 0.5 * (region[:, 0] + region[:, 1])
 
     def l2(qp):
-        q = base.copy()
-        q[path] = qp
-        R, p = relative_transform(robot, from_link, link, q)
-        v = a - p - R @ d
-        return float(v @ v)
+        qp = np.atleast_2d(qp)
+        Q = np.tile(base, (len(qp), 1))
+        Q[:, path] = qp
+        v = a - points_in_from_frame(robot, from_link, link, d, Q)
+        return np.einsum("ij,ij->i", v, v)
 
     if not path:
-        return math.sqrt(l2(np.zeros(0))), base
-    m = max(3, min(25, int(round(points ** (1.0 / len(path))))))
+        return math.sqrt(float(l2(np.zeros((1, 0)))[0])), base
+    m = max(3, min(64, int(round(points ** (1.0 / len(path))))))
     axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
-    import itertools
     grid = np.array(list(itertools.product(*axes)))
-    vals = np.array([l2(g) for g in grid])
+    vals = l2(grid)
     best_q, best = grid[int(vals.argmax())], float(vals.max())
     bounds = [(region[k, 0], region[k, 1]) for k in path]
     for idx in np.argsort(-vals)[:3]:
-        r = minimize(lambda x: -l2(x), grid[idx], method="L-BFGS-B", bounds=bounds)
+        r = minimize(lambda x: -float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
         if -r.fun > best:
             best, best_q = float(-r.fun), np.asarray(r.x)
     q = base.copy()

@@ -11,8 +11,10 @@ Exchange step.  The realism limits of a spring with free attachment points (larg
 configurations (:func:`linearity.springs.sample_configurations`).  After each solve the
 largest length of every such spring is searched over the region
 (:func:`linearity.springs.length_max`); where a limit is exceeded by more than 1e-6
-(relative), that configuration joins the samples and the design is solved again (at most
-``MAX_EXCHANGE`` rounds).  The report gives the largest force and length found at the end.
+(relative), that configuration joins the samples, the limit imposed at the samples is
+tightened by the ratio found (limit / largest value), and the design is solved again (at
+most ``MAX_EXCHANGE`` rounds).  The report gives the largest force and length found at the
+end, and any violation left.
 """
 from __future__ import annotations
 
@@ -68,6 +70,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             progress("building the Linearity Index")
         index = LinearityIndex(robot, **spec.index_options(robot))
     samples: dict[int, list] = {}
+    scales: dict[int, float] = {}
     problem = build_problem(spec, robot, index)
     if progress:
         progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
@@ -77,26 +80,32 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         worst = _limit_violations(res)
         if not worst:
             break
-        for s_idx, q in worst:
+        for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
+            scales[s_idx] = scales.get(s_idx, 1.0) * ratio
         if progress:
             progress(f"spring limits exceeded between samples: {len(worst)} configuration(s) added, solving again")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            problem = build_problem(spec, robot, index, spring_samples=samples)
+            problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales)
         res = solve_design(problem, multistart=multistart, progress=progress)
     return res
 
 
-def _limit_violations(res) -> list[tuple[int, list]]:
+def _limit_violations(res) -> list[tuple[int, list, float]]:
+    """``(spring index, configuration of the largest length, limit/value ratio < 1)`` for every
+    sampled spring whose limits are exceeded over the region."""
     out = []
     for s_idx, (rec, sp) in enumerate(zip(res.problem.springs, res.springs())):
         if rec["samples"] is None:
             continue
-        f_ok = sp["limit_force"] is None or sp["max_force"] <= sp["limit_force"] * (1 + LIMIT_RTOL)
-        l_ok = sp["limit_length"] is None or sp["max_length"] <= sp["limit_length"] * (1 + LIMIT_RTOL)
-        if not (f_ok and l_ok):
-            out.append((s_idx, sp["q_at_max_length"]))
+        ratios = [1.0]
+        if sp["limit_force"] is not None and sp["max_force"] > 0:
+            ratios.append(sp["limit_force"] / sp["max_force"])
+        if sp["limit_length"] is not None and sp["max_length"] > 0:
+            ratios.append(sp["limit_length"] / sp["max_length"])
+        if min(ratios) < 1 - LIMIT_RTOL:
+            out.append((s_idx, sp["q_at_max_length"], min(ratios)))
     return out
 
 

@@ -126,6 +126,9 @@ class DesignResult:
         """Each designed spring: links, points (m), stiffness (N/m), largest length (m) and
         force (N) over the region (:func:`linearity.springs.length_max`), active limits."""
         from ..springs import length_max
+        cached = self.__dict__.get("_springs")
+        if cached is not None:
+            return [dict(s) for s in cached]
         region = np.asarray(self.problem.index.region, float)
         out = []
         for rec, s in zip(self.problem.springs, self.spring_objects()):
@@ -149,7 +152,8 @@ class DesignResult:
                         "limit_length": sp.max_length, "active": active,
                         "force_violation": max(0.0, fmax - sp.max_force) if sp.max_force else 0.0,
                         "length_violation": max(0.0, lmax - sp.max_length) if sp.max_length else 0.0})
-        return out
+        self.__dict__["_springs"] = out
+        return [dict(s) for s in out]
 
     @property
     def spread(self) -> dict:
@@ -282,7 +286,7 @@ def _polish(problem: DesignProblem, solver: "Solver", outcomes: list, options):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound",
-                           spring_samples=problem.spring_samples)
+                           spring_samples=problem.spring_samples, spring_scales=problem.spring_scales)
     bsolver = Solver(bp, options)
     diag = [k for k, nm in enumerate(problem.names) if nm.startswith("logL")]
     new_out, new_duals = [], []

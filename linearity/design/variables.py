@@ -82,6 +82,7 @@ class DesignProblem:
     nonlinear_constraints: bool = False
     #: extra configurations (per spring) where the limits are imposed (exchange method)
     spring_samples: dict[int, list] = field(default_factory=dict)
+    spring_scales: dict[int, float] = field(default_factory=dict)
 
     @property
     def n_vars(self) -> int:
@@ -170,6 +171,8 @@ class _Builder:
         self.springs: list[dict] = []
         self.sigmas: list = []
         self.nonlinear = False
+        self.samples: dict[int, list] = {}
+        self.scales: dict[int, float] = {}
 
     def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
         s = ca.SX.sym(name)
@@ -370,7 +373,8 @@ class _Builder:
                     if len(extra):
                         Q = np.vstack([Q, np.asarray(extra, float)])
                     rec["samples"] = Q
-                    self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform)
+                    self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
+                                         self.scales.get(s_idx, 1.0))
             self.springs.append(rec)
 
     def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
@@ -393,22 +397,25 @@ class _Builder:
                     -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
                     kind="spring"))
 
-    def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform) -> None:
-        """Free attachment points: ``l² ≤ L²`` and ``k² l² ≤ F²`` at the sample configurations
-        (convex quadratic in the points for a fixed k)."""
+    def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform,
+                        scale: float = 1.0) -> None:
+        """Free attachment points: ``l² ≤ (s L)²`` and ``k² l² ≤ (s F)²`` at the sample
+        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them."""
         self.nonlinear = True
+        L = None if sp.max_length is None else scale * sp.max_length
+        F = None if sp.max_force is None else scale * sp.max_force
         for s, q in enumerate(Q):
             R, p = relative_transform(self.robot, i, j, q)
             v = [a[m] - p[m] - sum(R[m, c] * d[c] for c in range(3)) for m in range(3)]
             l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
-            if sp.max_length is not None:
+            if L is not None:
                 self.add(l2, Constraint(f"spring {sp.name} length ≤ {sp.max_length:g} m at sample {s + 1}",
-                                        -np.inf, sp.max_length ** 2,
+                                        -np.inf, L ** 2,
                                         f"raise {sp.key}.max_length or widen the attachment boxes",
                                         kind="spring"))
-            if sp.max_force is not None:
+            if F is not None:
                 self.add(k * k * l2, Constraint(f"spring {sp.name} force ≤ {sp.max_force:g} N at sample {s + 1}",
-                                                -np.inf, sp.max_force ** 2,
+                                                -np.inf, F ** 2,
                                                 f"raise {sp.key}.max_force or lower its stiffness bounds",
                                                 kind="spring"))
 
@@ -477,18 +484,20 @@ class _Builder:
                              thickness=self.thickness, warnings=self.warnings,
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
-                             spring_samples=dict(self.samples))
+                             spring_samples=dict(self.samples), spring_scales=dict(self.scales))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
-                  chol: str = "exp", spring_samples: dict[int, list] | None = None) -> DesignProblem:
+                  chol: str = "exp", spring_samples: dict[int, list] | None = None,
+                  spring_scales: dict[int, float] | None = None) -> DesignProblem:
     """Turn a validated specification into symbols, bounds and constraints, one step per
     table of the specification: ``[[links]]`` → physical validity of the links → ``[[bodies]]``
     → ``[[springs]]`` → ``[constraints]``.
 
     ``spring_samples``: extra configurations per spring (index in ``spec.springs``) where the
     limits of springs with free attachment points are imposed (added by the exchange step of
-    :func:`linearity.design.pipeline.optimize`).
+    :func:`linearity.design.pipeline.optimize`); ``spring_scales``: factors (≤ 1) on the limits
+    imposed at the samples (the same step).
 
     ``chol``: ``"exp"`` (log-Cholesky diagonal, the default) or ``"bound"`` (diagonal ≥ 0, used
     to polish a solution that lies on the boundary of the physically valid set).
@@ -498,6 +507,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     whose own parameters are not free (the result could not be a real body)."""
     b = _Builder(spec, robot, index, thickness, chol)
     b.samples = dict(spring_samples or {})
+    b.scales = dict(spring_scales or {})
     b.link_parameters()
     b.host_validity()
     b.bolt_on_bodies()
