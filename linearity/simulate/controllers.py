@@ -191,10 +191,16 @@ class ComputedTorque(Controller):
         if gravity is not None:
             self._model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
         self._data = self._model.createData()
+        self._believed = believed
+        self._springs = list(getattr(believed, "springs", None) or [])
 
     def torque(self, t, q, v, qd, vd, ad, z):
         a = ad + self.kp * (qd - q) + self.kv * (vd - v)
-        return pin.rnea(self._model, self._data, q, v, a)
+        tau = pin.rnea(self._model, self._data, q, v, a)
+        if self._springs:   # the model's springs are part of its G (RNEA has gravity only)
+            from ..springs import spring_force
+            tau = tau + spring_force(self._believed, self._springs, q)
+        return tau
 
     def describe(self) -> dict:
         return {"controller": self.name, "kp": self.kp.tolist(), "kv": self.kv.tolist(),

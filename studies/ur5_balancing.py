@@ -1,0 +1,62 @@
+"""UR5: gravity balancing by design — counterweights only, springs only (adjacent links),
+springs and counterweights, and springs only between non-adjacent links (perfect static
+balance, Deepak & Ananthasuresh 2012).  Budget 20 % of the moving mass (3.40 kg, spring
+masses included); springs k ≤ 5 kN/m, force ≤ 1 kN over the joint limits, attachment points
+within 0.15 m of a joint axis (studies/designs/ur5_balance_*.toml, ur5_springs_nonadjacent.toml).
+
+Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _balancing as Bal  # noqa: E402
+import _design_util as U  # noqa: E402
+
+DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
+           ("springs", "ur5_balance_springs.toml"),
+           ("springs + counterweights", "ur5_balance_both.toml"),
+           ("springs, non-adjacent", "ur5_springs_nonadjacent.toml")]
+#: gains chosen once for UR5 (PD: N·m/rad, N·m·s/rad; computed torque: 1/s², 1/s)
+GAINS = {"kp": [200.0, 200.0, 100.0, 20.0, 20.0, 5.0], "kv": [40.0, 40.0, 20.0, 4.0, 4.0, 1.0],
+         "ct_kp": [100.0] * 6, "ct_kv": [20.0] * 6}
+STEP_DEG = [30.0, -45.0, 60.0, 30.0, 30.0, 30.0]
+
+
+def _target(summary: dict) -> str:
+    d = summary["designs"]
+    both, nd = d["springs + counterweights"], d["springs, non-adjacent"]
+    lines = ["target (issue 10): UR5 springs + counterweights with LE ≥ 90 % lower and PD PI ≥ 30 % lower"]
+    for lab, x in (("springs + counterweights (adjacent springs)", both), ("springs, non-adjacent", nd)):
+        ok = x["reduction_pct"] >= 90 and x.get("PD_reduction_pct", 100) >= 30
+        lines.append(f"  {lab}: LE −{x['reduction_pct']:.2f} %, PD PI "
+                     + (f"−{x['PD_reduction_pct']:.1f} %" if "PD_reduction_pct" in x else "(not simulated)")
+                     + (" — met" if ok else " — not met"))
+    cw = [b for b in both["bodies"] if b["mass_total"] > 1e-6]
+    lines.append("  what limits the adjacent-spring design: a spring across joint 3 gives a torque in q3 alone, "
+                 "but the forearm and wrist load G2, G3 through q2 + q3 (share of G3 in q3 alone: "
+                 f"{100 * summary['original']['share'][2]:.1f} %); only counterweights can move that load, and "
+                 f"the budget leaves {sum(b['mass_total'] for b in cw):.3g} kg of them "
+                 f"({', '.join(b['name'] + ' ' + format(b['mass_total'], '.3g') + ' kg' for b in cw)}) at the "
+                 "0.15 m limit — about 10.6 kg would be needed at 0.15 m behind the elbow. Springs from link 1 "
+                 "to link 3 reach the q2 + q3 terms without mass.")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(prog="studies/ur5_balancing.py", description=__doc__.strip().splitlines()[0])
+    p.add_argument("--out", default="out/ur5_balancing")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
+    args = p.parse_args()
+    s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
+                      target={"text": _target}, simulate_runs=not args.no_sim)
+    U.emit(args, {k: v for k, v in s.items() if k != "text"}, s["text"] + f"\nfigures: {', '.join(s['figures'])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
