@@ -1,6 +1,7 @@
 """Benchmark: IPOPT time for the ODTÜ-ASELSAN attachment design and for the UR5 counterweight
-design (48 variables).  Target: ≤ 2 s each.  Q is built once (timed separately); IPOPT gets
-exact Hessians from CasADi.
+design (48 variables), target ≤ 2 s each; and for the UR5 springs + counterweights balancing
+design (issue 10, all starts and exchange rounds), target ≤ 5 s.  Q is built once (timed
+separately); IPOPT gets exact Hessians from CasADi.
 
 Run: ``python benchmarks/design.py``.
 """
@@ -13,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from linearity.design import load_design
+from linearity.design import solve as solve_pipeline
 from linearity.design.solve import Solver, solve_design
 from linearity.design.variables import build_problem
 from linearity.index import LinearityIndex
@@ -27,7 +29,7 @@ def bench(name: str, repeats: int = 3) -> dict:
         warnings.simplefilter("ignore")
         robot = load_robot(spec.model, lock=spec.lock)
         t0 = time.perf_counter()
-        ix = LinearityIndex(robot, region=spec.region)
+        ix = LinearityIndex(robot, **spec.index_options(robot))
         t_q = time.perf_counter() - t0
         t0 = time.perf_counter()
         pr = build_problem(spec, robot, ix)
@@ -39,7 +41,9 @@ def bench(name: str, repeats: int = 3) -> dict:
         per_start.append(o.time_s)
         iters.append(o.iterations)
     t0 = time.perf_counter()
-    res = solve_design(pr)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve_pipeline(spec, robot=robot, index=ix) if spec.springs else solve_design(pr)
     t_all = time.perf_counter() - t0
     return {"design": name, "variables": pr.n_vars, "starts": len(res.starts), "Q_build_s": t_q,
             "problem_build_s": t_build, "ipopt_one_start_s": float(np.median(per_start)),
@@ -50,9 +54,10 @@ def bench(name: str, repeats: int = 3) -> dict:
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
-    for name in ("odtu_aselsan_attachment.toml", "ur5_counterweights.toml"):
+    for name, target in (("odtu_aselsan_attachment.toml", 2.0), ("ur5_counterweights.toml", 2.0),
+                         ("ur5_balance_both.toml", 5.0)):
         r = bench(name)
-        ok = "ok" if r["ipopt_all_starts_s"] <= 2.0 else "SLOW"
+        ok = "ok" if r["ipopt_all_starts_s"] <= target else "SLOW"
         print(f"{r['design']:34s} {r['variables']:4d} {r['starts']:6d} {r['Q_build_s']:7.3f} "
               f"{r['problem_build_s']:9.3f} {r['ipopt_one_start_s']:17.4f} {r['iterations']:5d} "
               f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")

@@ -32,23 +32,26 @@ def table(headers, rows) -> str:
     return t(headers, rows, floatfmt="{:.8g}")
 
 
-def run_design(spec, robot=None, index=None, **overrides):
-    """Solve a design (path or DesignSpec) quietly; returns (result, report dict)."""
-    from linearity.design import load_design
+def design_index(spec, robot):
+    """The Linearity Index of a design (its region, weights, targets and springs)."""
     from linearity.index import LinearityIndex
-    from linearity.design.report import report_dict
-    from linearity.design.solve import solve_design
-    from linearity.design.variables import build_problem
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return LinearityIndex(robot, **spec.index_options(robot))
+
+
+def run_design(spec, robot=None, index=None, **overrides):
+    """Solve a design (path or DesignSpec) quietly with the library pipeline
+    (:func:`linearity.design.optimize`); returns (result, report dict)."""
+    from linearity.design import load_design, optimize
     if not hasattr(spec, "bodies"):
         spec = load_design(spec)
     for k, v in overrides.items():
         setattr(spec, k, v)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = robot or quiet_load(spec.model, lock=spec.lock, gravity=spec.gravity)
-        index = index or LinearityIndex(robot, **spec.index_options())
-        res = solve_design(build_problem(spec, robot, index))
-    return res, report_dict(res)
+        run = optimize(spec, robot=robot, index=index)
+    return run.result, run.report
 
 
 def design_figures(rep: dict, out: Path, stem: str) -> list[str]:

@@ -45,14 +45,13 @@ def main() -> int:
     from linearity.conditions import constant_equations, linear_conditions
     from linearity.design import load_design
     from linearity.dynamics import build_dynamics
-    from linearity.index import LinearityIndex
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     robot = U.quiet_load("odtu_aselsan")
     spec = load_design(U.DESIGNS / "odtu_aselsan_attachment.toml")
-    ix = LinearityIndex(robot, region=spec.region)
+    ix = U.design_index(spec, robot)
     dyn = build_dynamics(robot)
     # ---- H, C, G entries at a few configurations
     rng = np.random.default_rng(1)

@@ -18,13 +18,12 @@ def main() -> int:
     args = U.parse_args("puma560", __doc__)
     out = Path(args.out)
     from linearity.design import load_design
-    from linearity.index import LinearityIndex
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     spec = load_design(U.DESIGNS / "puma560_counterweights.toml")
     robot = U.quiet_load("puma560", lock=spec.lock)
-    ix = LinearityIndex(robot, region=spec.region)
+    ix = U.design_index(spec, robot)
     c = ix.contributions()
     res, rep = U.run_design(spec, robot=robot, index=ix)
     figs = U.design_figures(rep, out, "puma560_counterweights")

@@ -17,10 +17,9 @@ def main() -> int:
     args = U.parse_args("ur5_counterweights", __doc__)
     out = Path(args.out)
     from linearity.design import load_design
-    from linearity.index import LinearityIndex
     spec = load_design(U.DESIGNS / "ur5_counterweights.toml")
     robot = U.quiet_load("ur5", lock=spec.lock)
-    ix = LinearityIndex(robot, region=spec.region)
+    ix = U.design_index(spec, robot)
     c = ix.contributions()
     res, rep = U.run_design(spec, robot=robot, index=ix)
     figs = U.design_figures(rep, out, "ur5_counterweights")

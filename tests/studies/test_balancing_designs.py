@@ -1,0 +1,65 @@
+"""The balancing studies' design files through the library pipeline (fast cases), and the
+computed-torque controller with a sprung model."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from linearity.design import load_design, optimize
+from support import DESIGNS
+
+
+def _axis_distance(robot, link: int, p: np.ndarray) -> float:
+    """Distance (m) from a point of link ``link`` (its frame) to the nearest joint axis on that
+    link: its own joint's (through the frame origin) or its child joint's."""
+    from linearity.springs import joint_axis
+    m = robot.model
+    out = []
+    if link >= 1:
+        _, e = joint_axis(m, link)
+        out.append(np.linalg.norm(p - (p @ e) * e))
+    for child in range(1, m.njoints):
+        if m.parents[child] == link:
+            pl = m.jointPlacements[child]
+            _, e = joint_axis(m, child)
+            e = np.asarray(pl.rotation) @ e
+            r = p - np.asarray(pl.translation)
+            out.append(np.linalg.norm(r - (r @ e) * e))
+    return min(out)
+
+
+def test_ur5_nonadjacent_springs_balance_statically(tmp_path):
+    spec = load_design(DESIGNS / "ur5_springs_nonadjacent.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(spec, out=tmp_path, plots=False)
+    rep = run.report
+    assert rep["global_optimum"] and rep["convex"]
+    assert rep["reduction_pct"] > 99.0                       # study: −99.26 %
+    assert rep["contributions_after"]["totals"]["G"] < 1e-3 * rep["contributions_before"]["totals"]["G"]
+    assert rep["added_mass"] == pytest.approx(0.6) and rep["added_mass"] <= 0.2 * 16.99
+    for s in rep["springs"]:
+        assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9)
+        assert s["max_force"] <= 1000 * (1 + 1e-9)
+        for p, link in ((s["point_from"], s["from"]), (s["point_to"], s["to"])):
+            assert _axis_distance(run.result.problem.robot, link, np.asarray(p)) <= 0.15 + 1e-9
+    assert abs(rep["urdf"]["difference"]) <= 1e-9 * rep["LE_after"]
+    assert (tmp_path / "springs.toml").is_file()
+
+
+def test_computed_torque_model_includes_springs():
+    """With an exact model, computed torque holds a sprung robot still at rest: τ = G + G_spring."""
+    from linearity.models import load_robot
+    from linearity.simulate.controllers import ComputedTorque
+    from linearity.springs import Spring, spring_force
+    from linearity._pin import pin
+    robot = load_robot("planar_3r")
+    robot.springs = [Spring(3, [0.1, 0, 0], [0.1, 0.05, 0], 300.0, from_link=0)]
+    ct = ComputedTorque(robot, [10.0] * 3, [5.0] * 3)
+    q = np.array([0.3, -0.5, 0.9])
+    z = np.zeros(3)
+    tau = ct.torque(0.0, q, z, q, z, z, None)
+    expect = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q) + spring_force(robot, None, q)
+    assert np.allclose(tau, expect, atol=1e-10)
