@@ -11,7 +11,7 @@ nbclient = pytest.importorskip("nbclient")
 
 
 
-@pytest.mark.parametrize("name", ["planar_3r.ipynb", "odtu_aselsan_design.ipynb"])
+@pytest.mark.parametrize("name", ["planar_3r.ipynb", "odtu_aselsan_design.ipynb", "ur5_balancing.ipynb"])
 def test_notebook_executes(name):
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     client = nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",

@@ -27,7 +27,7 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
                        help="gravity vector in the base frame, m/s² (default 0,0,-9.81)")
     p.add_argument("--springs", metavar="FILE",
                    help="TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
-                        "linear springs between adjacent links, added to G")
+                        "linear springs between two links of a branch (docs/springs.md), added to G")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
