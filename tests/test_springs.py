@@ -572,3 +572,21 @@ def test_dynamics_G_with_free_length_and_nonadjacent_springs(ur5, engine):
     d0, d1 = build_dynamics(ur5, engine), build_dynamics(r, engine)
     for q in np.random.default_rng(5).uniform(-3, 3, (3, ur5.n)):
         assert np.allclose(d1.G(q) - d0.G(q), spring_force(r, None, q), rtol=1e-10, atol=1e-10)
+
+
+def test_equations_command_lists_a_nonadjacent_spring(tmp_path, capsys):
+    """``linearity equations --springs`` with a ground-to-link-3 spring: G gains terms
+    without g (the spring's), in every row the spring's path reaches."""
+    from linearity.cli import main
+    f = tmp_path / "s.toml"
+    f.write_text("[[spring]]\nlink = 3\nfrom = 0\npoint_prev = [0.1, 0.0, 0.0]\npoint = [0.1, 0.0, 0.0]\n"
+                 "stiffness = 50\n")
+    assert main(["equations", "planar_3r", "--format", "text"]) == 0
+    plain = capsys.readouterr().out
+    assert main(["equations", "planar_3r", "--springs", str(f), "--format", "text"]) == 0
+    sprung = capsys.readouterr().out
+    rows = [ln for ln in sprung.splitlines() if ln.startswith("GRPSP(")]
+    assert len(rows) == 3 and sprung != plain
+    for ln in rows:   # a term free of g: the spring's
+        terms = ln.split(":=")[1].replace("- ", "+ ").split("+ ")
+        assert any(t.strip() and "g" not in t for t in terms)

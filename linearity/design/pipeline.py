@@ -115,7 +115,6 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
     design has springs) and the figures, reload the URDF (+ springs) and check that it gives
     the reported LE to 1e-9.  Returns a :class:`DesignRun`."""
-    from ..commands._common import jsonable
     from ..files import atomic_write
     from .report import report_dict
 
@@ -141,10 +140,19 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
         rep["figures"] = figs
     else:
         rep["figures"] = []
-    atomic_write(out / "report.json", json.dumps(jsonable(rep), indent=2) + "\n")
+    atomic_write(out / "report.json", json.dumps(rep, indent=2, default=_plain) + "\n")
     rep["report"] = str(out / "report.json")
     run.files["report"] = rep["report"]
     return run
+
+
+def _plain(o):
+    """JSON fallback for numpy values."""
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    if hasattr(o, "item"):
+        return o.item()
+    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
 
 
 def write_design_files(res, rep: dict, out: Path) -> dict[str, str]:

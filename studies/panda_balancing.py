@@ -1,0 +1,53 @@
+"""Panda: gravity balancing by design — counterweights only, springs only (adjacent links),
+springs and counterweights, and springs only between non-adjacent links (perfect static
+balance, Deepak & Ananthasuresh 2012).  Budget 20 % of the moving mass (3.36 kg, spring
+masses included); springs k ≤ 5 kN/m, force ≤ 1 kN over the joint limits, attachment points
+within 0.15 m of a joint axis (studies/designs/panda_balance_*.toml, panda_springs_nonadjacent.toml).
+
+Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim]``.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _balancing as Bal  # noqa: E402
+import _design_util as U  # noqa: E402
+
+DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
+           ("springs", "panda_balance_springs.toml"),
+           ("springs + counterweights", "panda_balance_both.toml"),
+           ("springs, non-adjacent", "panda_springs_nonadjacent.toml")]
+#: gains chosen once for Panda (PD: N·m/rad, N·m·s/rad; computed torque: 1/s², 1/s)
+GAINS = {"kp": [200.0, 200.0, 100.0, 100.0, 20.0, 20.0, 5.0], "kv": [40.0, 40.0, 20.0, 20.0, 4.0, 4.0, 1.0],
+         "ct_kp": [100.0] * 7, "ct_kv": [20.0] * 7}
+#: from home (q = 0; joints 4 and 6 start inside their limits: q4 = −0.07 is the upper limit, so the
+#: step on joint 4 is negative and joint 6 positive)
+STEP_DEG = [30.0, 30.0, 30.0, -60.0, 30.0, 60.0, 30.0]
+
+
+def _target(summary: dict) -> str:
+    d = summary["designs"]
+    lines = ["Panda: LE and PD PI reductions (the issue's 90 % / 30 % targets are set for UR5)"]
+    for lab, x in d.items():
+        lines.append(f"  {lab}: LE −{x['reduction_pct']:.2f} %, PD PI "
+                     + (f"−{x['PD_reduction_pct']:.1f} %" if "PD_reduction_pct" in x else "(not simulated)"))
+    return "\n".join(lines)
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(prog="studies/panda_balancing.py", description=__doc__.strip().splitlines()[0])
+    p.add_argument("--out", default="out/panda_balancing")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
+    args = p.parse_args()
+    s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
+                      target={"text": _target}, simulate_runs=not args.no_sim)
+    U.emit(args, {k: v for k, v in s.items() if k != "text"}, s["text"] + f"\nfigures: {', '.join(s['figures'])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
