@@ -12,14 +12,17 @@ configurations (:func:`linearity.springs.sample_configurations`).  After each so
 largest length of every such spring is searched over the region
 (:func:`linearity.springs.length_max`); where a limit is exceeded by more than 1e-6
 (relative), that configuration joins the samples, the limit imposed at the samples is
-tightened by the ratio found (limit / largest value), and the design is solved again (at
-most ``MAX_EXCHANGE`` rounds).  The report gives the largest force and length found at the
+tightened by the ratio found (limit / largest value), and the design is solved again from the
+best design found (one warm start; at most ``MAX_EXCHANGE`` rounds).  The starts of every
+round are kept in the result (``starts``, ``spread``).  The report gives the largest force and length found at the
 end, and any violation left.
 """
 from __future__ import annotations
 
 import json
 import warnings
+
+import numpy as np
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -88,7 +91,13 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales)
-        res = solve_design(problem, multistart=multistart, progress=progress)
+        starts = multistart
+        if res.problem.names == problem.names:   # refine the best design found: one warm start
+            problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
+            starts = 1
+        previous = res
+        res = solve_design(problem, multistart=starts, progress=progress)
+        res.starts = previous.starts + res.starts
     return res
 
 
