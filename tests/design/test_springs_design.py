@@ -95,7 +95,7 @@ def test_free_points_nonconvex_multistart_limits_and_mass(tmp_path):
         run = optimize(loads_design(PLANAR_FREE), out=tmp_path, plots=False)
     res = run.result
     assert not res.convex and not res.certificate["global"]
-    assert len(res.starts) == 3 and res.spread["converged"] >= 1
+    assert len(res.starts) >= 3 and res.spread["converged"] >= 1   # 3 starts (+ exchange refinements)
     assert res.le_after < res.le_before
     robot = res.problem.robot
     region = np.asarray(res.problem.index.region)
