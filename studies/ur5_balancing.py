@@ -26,6 +26,26 @@ GAINS = {"kp": [200.0, 200.0, 100.0, 20.0, 20.0, 5.0], "kv": [40.0, 40.0, 20.0, 
 STEP_DEG = [30.0, -45.0, 60.0, 30.0, 30.0, 30.0]
 
 
+def elbow_counterweight_needed(arm: float = 0.15) -> float:
+    """Mass (kg) that, at ``arm`` m from the elbow axis, would put the centre of mass of
+    everything beyond the elbow (links 3–6) on that axis: their first moment about the axis
+    (m·c summed in B_3 at q = 0, the component along the axis dropped) divided by ``arm``."""
+    import numpy as np
+    from linearity._pin import pin
+    robot = U.quiet_load("ur5")
+    m, d = robot.model, robot.model.createData()
+    pin.forwardKinematics(m, d, np.zeros(m.nq))
+    M3 = d.oMi[3]
+    mass, moment = 0.0, np.zeros(3)
+    for k in range(3, m.njoints):                    # links 3–6, each CoM into B_3
+        Y = m.inertias[k]
+        c = M3.rotation.T @ (d.oMi[k].act(Y.lever) - M3.translation)
+        mass += Y.mass
+        moment += Y.mass * c
+    moment[1] = 0.0                                  # the elbow axis is y of B_3
+    return float(np.linalg.norm(moment) / arm)
+
+
 def _target(summary: dict) -> str:
     d = summary["designs"]
     both, nd = d["springs + counterweights"], d["springs, non-adjacent"]
@@ -41,7 +61,8 @@ def _target(summary: dict) -> str:
                  f"{100 * summary['original']['share'][2]:.1f} %); only counterweights can move that load, and "
                  f"the budget leaves {sum(b['mass_total'] for b in cw):.3g} kg of them "
                  f"({', '.join(b['name'] + ' ' + format(b['mass_total'], '.3g') + ' kg' for b in cw)}) at the "
-                 "0.15 m limit — about 10.6 kg would be needed at 0.15 m behind the elbow. Springs from link 1 "
+                 f"0.15 m limit — {elbow_counterweight_needed():.3g} kg would be needed at 0.15 m behind the elbow to put "
+                 "the forearm-and-wrist centre of mass on the elbow axis. Springs from link 1 "
                  "to link 3 reach the q2 + q3 terms without mass.")
     return "\n".join(lines)
 
