@@ -30,6 +30,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import basis as B
 from .dynamics.factored import CONST, Factored, Term
 from .integrate import orthonormal_transform
 
@@ -42,15 +43,29 @@ Target = tuple
 class GramBuilder:
     """Exact inner products over the box ``region`` (N×2) for one :class:`Factored`.
 
-    Columns: link n occupies ``[10n, 10n+10)``, :data:`CONST` is column ``P = 10N`` (the
-    ``1`` of ``π̃ = [π, 1]``); ``ncols = P + 1``."""
+    Columns: link n occupies ``[10n, 10n+10)``; then each extra column group of ``groups``
+    (key → width, e.g. ``("spring", s)`` → 16 designed-spring features), in order; the last
+    column is :data:`CONST` (the ``1`` of ``z = [π, σ, 1]``).  Without groups ``ncols = P + 1``
+    and ``z = π̃ = [π, 1]``."""
 
-    def __init__(self, fa: Factored, region: np.ndarray):
+    def __init__(self, fa: Factored, region: np.ndarray, groups: dict | None = None,
+                 at: dict[int, float] | None = None):
+        """``at``: joints held at a value (0-based joint → rad or m) instead of averaged: then
+        :meth:`mean` gives the conditional mean ``E[f | q_j = x]`` (only the means are valid)."""
         self.fa = fa
         self.n = n = fa.n
         self.P = 10 * n
-        self.ncols = self.P + 1
+        #: column slice of every extra group (after π, before CONST)
+        self.groups: dict = {}
+        col = self.P
+        for key, width in (groups or {}).items():
+            self.groups[key] = slice(col, col + int(width))
+            col += int(width)
+        self.ncols = col + 1
         self.R = [orthonormal_transform(k, float(lo), float(hi)) for k, (lo, hi) in zip(fa.kinds, region)]
+        for j, x in (at or {}).items():   # row 0 (the mean functional) becomes evaluation at x
+            self.R[j] = np.zeros_like(self.R[j])
+            self.R[j][0] = B.evaluate(fa.kinds[j], float(x))
         self._wt: dict[int, np.ndarray] = {}
         if fa.has_kinematics:
             self._lamt = [self.wt(fid) for fid in fa._lam]
@@ -98,8 +113,13 @@ class GramBuilder:
         out[:, sel] = np.eye(sel.stop - sel.start)
         return out
 
-    def key_slice(self, key: int) -> slice:
-        return slice(self.P, self.P + 1) if key == CONST else slice(10 * key, 10 * key + 10)
+    def key_slice(self, key) -> slice:
+        """Columns of a term key: a link index, an extra group's key, or :data:`CONST`."""
+        if key == CONST:
+            return slice(self.ncols - 1, self.ncols)
+        if isinstance(key, (int, np.integer)):
+            return slice(10 * key, 10 * key + 10)
+        return self.groups[key]
 
     def mean(self, terms: list[Term]) -> np.ndarray:
         """``⟨f⟩`` of an entry as a linear form over the columns (ncols,)."""

@@ -14,6 +14,13 @@ positive semidefinite.  Q, b, c are integrated in closed form from the factored 
 product) form of H, C, G (:mod:`linearity.dynamics.factored`) by joint-by-joint sweeps
 (:mod:`linearity.gram`): no quadrature, no Monte Carlo, cost polynomial in N
 (``docs/scale.md``).  Q is built once per robot, region, weights, options and gravity.
+
+Springs as variables (``spring_groups``): each group ``(i, j)`` (a zero-free-length spring
+from link i, 0 = ground, to link j) adds 16 columns ``σ = k (1, a, d, a ⊗ d)``
+(:func:`linearity.springs.feature_vector`) to G, ``G_spring = S(q) σ``.  The index is then a
+quadratic form in the extended vector ``z = [π; σ_1; …; σ_S; 1]`` (:attr:`LinearityIndex.Qz`,
+column slices in :attr:`LinearityIndex.layout`): ``LE = zᵀ Qz z``; ``Q, b, c`` are its
+π-part with σ = 0 (no designed springs).
 """
 from __future__ import annotations
 
@@ -27,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .dynamics import Dynamics, build_dynamics, pairs
+from .dynamics import CONST, Dynamics, build_dynamics, pairs
 from .errors import RegionError, UserError
 from .integrate import box_volume
 from .numbers import finite_array
@@ -177,7 +184,7 @@ class LinearityIndex:
     def __init__(self, robot: Robot, region=None, weights=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: ArrayLike | None = None,
                  dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
-                 max_memory: float | None = None):
+                 max_memory: float | None = None, spring_groups: Sequence[tuple[int, int]] = ()):
         for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
@@ -197,6 +204,8 @@ class LinearityIndex:
         self._progress = progress
         #: refuse builds estimated above this many bytes (default: half the machine's memory)
         self.max_memory = max_memory
+        #: designed springs: (from link, to link) per group, 1-based (0 = ground)
+        self.spring_groups = [(int(i), int(j)) for i, j in spring_groups]
         self._build()
 
     # ------------------------------------------------------------------ construction
@@ -206,15 +215,32 @@ class LinearityIndex:
         n = self.n
         check_index_build(self.robot, self.dynamics, self.max_memory)
         fa = self.dynamics.coefficients
-        gb = GramBuilder(fa, self.region)
-        self._gram = gb
         P = 10 * n
         self.P = P
+        extra: dict[int, list] = {}
+        groups: dict = {}
+        if self.spring_groups:
+            from .dynamics.factored import spring_group_terms
+            from .springs import N_FEATURES
+            extra = spring_group_terms(fa, self.robot, self.spring_groups)
+            groups = {("spring", s): N_FEATURES for s in range(len(self.spring_groups))}
+        gb = GramBuilder(fa, self.region, groups)
+        self._gram = gb
+        #: column slice of every parameter group in z = [π; σ_1; …; σ_S; 1]: link k (0-based) →
+        #: its 10 parameters, ("spring", s) → the 16 features of spring group s, CONST → the last
+        self.layout: dict = {k: slice(10 * k, 10 * k + 10) for k in range(n)}
+        self.layout.update(gb.groups)
+        self.layout[CONST] = gb.key_slice(CONST)
+        #: length of z
+        self.Z = Z = gb.ncols
+        pi_cols = np.r_[0:P, Z - 1]      # the π̃ = [π, 1] columns of z
         wt = self.weights
         #: per entry: (kind, index, weight, centred, items of ⟨f f⟩ for :meth:`contributions`)
         self._entries: list[tuple[str, tuple[int, ...], float, bool, dict]] = []
-        #: mean of every entry over the region as a linear form over π̃ = [π, 1]
+        #: mean of every entry over the region as a linear form over π̃ = [π, 1] (σ = 0)
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
+        #: the same over z = [π, σ, 1] (differs from :attr:`means` only with spring groups)
+        self._zmeans: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         acc: dict = {}
         mean_rows: list[np.ndarray] = []
         h_cache: dict = {}
@@ -232,9 +258,12 @@ class LinearityIndex:
             else:
                 w = wt.C[idx] if kind == "C" else wt.G[idx]
                 centred = (self.c_target if kind == "C" else self.g_target) == "constant"
+                if kind == "G" and extra.get(idx[0]):
+                    terms = list(terms) + extra[idx[0]]
                 items, mean = gb.entry_items(terms), gb.mean(terms)
             self._entries.append((kind, idx, float(w), centred, items))
-            self.means[(kind, idx)] = mean
+            self._zmeans[(kind, idx)] = mean
+            self.means[(kind, idx)] = mean[pi_cols]
             if w != 0.0:
                 for tgt, M in items.items():
                     add_item(acc, tgt, w * M)
@@ -244,11 +273,13 @@ class LinearityIndex:
         if mean_rows:
             Mm = np.array(mean_rows)
             Qt -= Mm.T @ Mm
-        Qt = _clean_psd(symmetrise(Qt))
-        self._Qt = Qt
-        self.Q = Qt[:P, :P].copy()
-        self.b = Qt[:P, P].copy()
-        self.c = float(Qt[P, P])
+        Qz = _clean_psd(symmetrise(Qt))
+        #: the whole form over z = [π; σ; 1] (Z × Z)
+        self.Qz = Qz
+        self._Qt = Qz[np.ix_(pi_cols, pi_cols)]      # over π̃ = [π, 1]: σ = 0
+        self.Q = self._Qt[:P, :P].copy()
+        self.b = self._Qt[:P, P].copy()
+        self.c = float(self._Qt[P, P])
 
     # ------------------------------------------------------------------ entries
     def entry_terms(self, kind: str, idx: tuple[int, ...]) -> list:
@@ -288,11 +319,25 @@ class LinearityIndex:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
         return np.append(pi, 1.0)
 
-    def value(self, pi=None) -> float:
-        """LE at ``π`` (default: the robot's own parameters).  Units: those of H², C², G²
-        combined as the report does (SI)."""
+    def _z(self, pi, sigma) -> np.ndarray:
+        """``z = [π, σ, 1]`` (σ = 0 when not given; 16 features per spring group)."""
         p = self._pit(pi)
-        return float(max(p @ self._Qt @ p, 0.0))
+        ns = self.Z - 1 - self.P
+        sig = np.zeros(ns) if sigma is None else finite_array(sigma, "σ")
+        if sig.size != ns:
+            raise UserError(f"σ has {sig.size} entries; the index has {len(self.spring_groups)} spring "
+                            f"group(s), {ns} features")
+        return np.concatenate([p[:-1], sig, [1.0]])
+
+    def value(self, pi=None, sigma=None) -> float:
+        """LE at ``π`` (default: the robot's own parameters) and designed-spring features ``σ``
+        (16 per spring group, default 0).  Units: those of H², C², G² combined as the report
+        does (SI)."""
+        if sigma is None:
+            p = self._pit(pi)
+            return float(max(p @ self._Qt @ p, 0.0))
+        z = self._z(pi, sigma)
+        return float(max(z @ self.Qz @ z, 0.0))
 
     def gradient(self, pi=None) -> np.ndarray:
         """∂LE/∂π = 2(Qπ + b)."""
@@ -307,11 +352,16 @@ class LinearityIndex:
         v = self._Qt @ p
         return max(float(p @ v), 0.0), 2.0 * v[:self.P]
 
-    def expression(self, pi):
-        """LE as a CasADi expression of ``pi`` (SX/MX, 10N) — or of any design variables
-        that ``pi`` is an expression of."""
+    def expression(self, pi, sigma=None):
+        """LE as a CasADi expression of ``pi`` (SX/MX, 10N) and, with spring groups, of the
+        features ``sigma`` (16 per group) — or of any design variables they are expressions of."""
         import casadi as ca
-        return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
+        if sigma is None or self.Z == self.P + 1:
+            return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
+        z = ca.vertcat(pi, sigma)
+        Z = self.Z
+        return (ca.bilin(ca.DM(self.Qz[:Z - 1, :Z - 1]), z, z) + 2 * ca.dot(ca.DM(self.Qz[:Z - 1, Z - 1]), z)
+                + self.c)
 
     def function(self):
         """``ca.Function("LE", [pi], [LE, grad])`` with the exact gradient."""
@@ -323,10 +373,10 @@ class LinearityIndex:
         le = ca.dot(pi, Qp) + 2 * ca.dot(b, pi) + self.c
         return ca.Function("LE", [pi], [le, 2 * (Qp + b)], ["pi"], ["LE", "grad"])
 
-    def contributions(self, pi=None) -> dict[str, np.ndarray]:
+    def contributions(self, pi=None, sigma=None) -> dict[str, np.ndarray]:
         """Weighted contribution of every entry: ``{"H": N×N, "C": N×N(N+1)/2, "G": N}``;
-        they add up to :meth:`value`."""
-        p = self._pit(pi)
+        they add up to :meth:`value` (``σ``: designed-spring features, default 0)."""
+        p = self._z(pi, sigma)
         n = self.n
         kern = self._gram.kernels(p)
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
@@ -335,7 +385,7 @@ class LinearityIndex:
                 continue
             v = kern.value(items)
             if centred:
-                v -= float(self.means[(kind, idx)] @ p) ** 2
+                v -= float(self._zmeans[(kind, idx)] @ p) ** 2
             out[kind][idx] = w * max(v, 0.0)
         return out
 
@@ -351,12 +401,12 @@ class LinearityIndex:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
         return self.summary(pi)
 
-    def summary(self, pi=None) -> dict:
+    def summary(self, pi=None, sigma=None) -> dict:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
-        contrib = self.contributions(pi)
+        contrib = self.contributions(pi, sigma)
         return {
             "model": self.robot.name,
-            "LE": self.value(pi),
+            "LE": self.value(pi, sigma),
             "volume": self.volume,
             "region": self.region.tolist(),
             "options": {"h_target": self.h_target, "c_target": self.c_target, "g_target": self.g_target},

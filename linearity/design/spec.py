@@ -75,6 +75,34 @@ class BodySpec:
 
 
 @dataclass
+class SpringSpec:
+    """A zero-free-length spring to design (``[[springs]]``, docs/springs.md).
+
+    ``from_link``/``to_link``: link references (0 = ground for ``from``; default ``from`` = the
+    parent of ``to``); ``stiffness``: (lo, hi) N/m (equal when fixed); ``at_from``/``at_to``:
+    attachment positions as for bodies (``("at", p)``, ``("rail", (p0, p1))``, ``("box", (lo,
+    hi))``, m, in ``B_from`` / ``B_to``); ``max_force`` (N) and ``max_length`` (m): limits over
+    the whole region; ``mass``: spring mass (kg), half added at each attachment point."""
+
+    name: str
+    to_link: int | str
+    from_link: int | str | None = None
+    stiffness: tuple[float, float] = (0.0, 0.0)
+    at_from: tuple[str, Any] = ("at", (0.0, 0.0, 0.0))
+    at_to: tuple[str, Any] = ("at", (0.0, 0.0, 0.0))
+    start_from: tuple[float, ...] | None = None
+    start_to: tuple[float, ...] | None = None
+    max_force: float | None = None
+    max_length: float | None = None
+    mass: float = 0.0
+    key: str = ""
+
+    @property
+    def label(self) -> str:
+        return f"{self.key} ('{self.name}')"
+
+
+@dataclass
 class DesignSpec:
     model: str
     name: str = "design"
@@ -92,6 +120,7 @@ class DesignSpec:
     amax: tuple[float, ...] | None = None
     links: list[LinkSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
+    springs: list[SpringSpec] = field(default_factory=list)
     total_added_mass: tuple[float, float] | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
     multistart: int = 8
@@ -100,10 +129,20 @@ class DesignSpec:
     tol: float = 1e-10
     source: str = "<design>"
 
-    def index_options(self) -> dict:
-        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design."""
-        return {"region": self.region, "weights": self.weights, "h_target": self.h_target,
-                "c_target": self.c_target, "g_target": self.g_target}
+    def index_options(self, robot=None) -> dict:
+        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design.
+
+        With ``[[springs]]`` the index needs their link pairs (``spring_groups``), resolved on
+        ``robot`` (required then)."""
+        out = {"region": self.region, "weights": self.weights, "h_target": self.h_target,
+               "c_target": self.c_target, "g_target": self.g_target}
+        if self.springs:
+            if robot is None:
+                raise DesignSpecError(f"{self.source}: a design with [[springs]] needs the robot to build "
+                                      "its index: spec.index_options(robot)")
+            from .variables import spring_links
+            out["spring_groups"] = [spring_links(robot, sp) for sp in self.springs]
+        return out
 
 
 #: Largest accepted values in [solve] (the number of starts is bounded with the solver's work).
@@ -113,10 +152,14 @@ SOLVE_MAX = {"seed": 2 ** 63 - 1, "max_iter": 100000}
 def build_index(spec: DesignSpec, robot, **overrides):
     """The index a design minimises: :class:`~linearity.index.LinearityIndex`, or
     :class:`~linearity.torque_index.TorqueIndex` for ``measure = "torque"``; ``overrides``
-    replace index options (e.g. ``region``, ``dynamics``)."""
-    opts = {**spec.index_options(), **overrides}
+    replace index options (e.g. ``region``, ``dynamics``, ``spring_groups``)."""
+    opts = {**spec.index_options(robot), **overrides}
     if spec.measure == "torque":
         from ..torque_index import TorqueIndex, envelope
+        if opts.pop("spring_groups", None):
+            raise DesignSpecError(f"{spec.source}: index.measure: designed [[springs]] are not supported with "
+                                  'measure = "torque" yet; use measure = "le", or give the springs fixed '
+                                  "(--springs)")
         opts.pop("weights", None)
         envelope(robot, spec.vmax, spec.amax, flags=(f"{spec.source}: index.vmax", f"{spec.source}: index.amax"))
         return TorqueIndex(robot, vmax=spec.vmax, amax=spec.amax, **opts)
@@ -152,7 +195,6 @@ def _parse_measure(ix: dict, spec: DesignSpec, src: str) -> None:
                        "motion moments)")
 
 
-# ---------------------------------------------------------------------------- helpers
 def _table_list(data: dict, key: str, src: str) -> list:
     """``[[key]]`` tables: a list of tables (missing = empty)."""
     v = data.get(key, [])
@@ -164,6 +206,7 @@ def _table_list(data: dict, key: str, src: str) -> list:
     return v
 
 
+# ---------------------------------------------------------------------------- helpers
 def _err(src: str, key: str, msg: str) -> DesignSpecError:
     return DesignSpecError(f"{src}: {key}: {msg}")
 
@@ -242,11 +285,33 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 
 
 # ---------------------------------------------------------------------------- parsing
+#: top-level keys of a design file
+TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "springs",
+            "constraints", "solve")
+#: keys of a ``[[springs]]`` table
+SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
+               "box_to", "start_from", "start_to", "max_force", "max_length", "mass")
+
+
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
-    """Validate a parsed TOML table and return a :class:`DesignSpec`."""
+    """Validate a parsed TOML table and return a :class:`DesignSpec` (one step per table)."""
     src = source
-    _check_keys(data, ("model", "name", "lock", "gravity", "region", "index", "links", "bodies",
-                       "constraints", "solve"), src, "")
+    _check_keys(data, TOP_KEYS, src, "")
+    spec = _parse_model(data, src, base)
+    _parse_region(data, spec, src)
+    _parse_index(data, spec, src)
+    _parse_links(data, spec, src)
+    _parse_bodies(data, spec, src)
+    _parse_springs(data, spec, src)
+    _parse_constraints(data, spec, src)
+    _parse_solve(data, spec, src)
+    if not spec.links and not spec.bodies and not spec.springs:
+        raise _err(src, "links", "nothing to design: add [[links]] with free parameters, [[bodies]] or [[springs]]")
+    return spec
+
+
+def _parse_model(data: dict, src: str, base: Path | None) -> DesignSpec:
+    """``model``, ``name``, ``lock``, ``gravity``."""
     if "model" not in data or not isinstance(data["model"], str) or not data["model"].strip():
         raise _err(src, "model", "missing: name the robot (odtu_aselsan, planar_3r, ur5, …) or a URDF path")
     model = data["model"].strip()
@@ -260,7 +325,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             raise _err(src, "name", "expected a string")
         spec.name = data["name"]
     else:
-        stem = Path(source).stem if source != "<design>" else "design"
+        stem = Path(src).stem if src != "<design>" else "design"
         spec.name = re.sub(r"[^A-Za-z0-9._-]", "_", stem).lstrip(".") or "design"
     try:  # it becomes a folder and file name: no path separators, no '..'
         safe_name(spec.name, "name")
@@ -273,6 +338,11 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
         spec.lock = list(v)
     if "gravity" in data:
         spec.gravity = _vec(data["gravity"], 3, src, "gravity")
+    return spec
+
+
+def _parse_region(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[region]``: lower/upper per joint."""
     if "region" in data:
         r = data["region"]
         _check_keys(r, ("lower", "upper"), src, "region")
@@ -287,6 +357,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             if b <= a:
                 raise _err(src, f"region.upper[{i}]", f"must exceed region.lower[{i}] ({b:g} <= {a:g})")
             spec.region.append((a, b))
+
+
+def _parse_index(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[index]``: targets and weights."""
     if "index" in data:
         ix = data["index"]
         _check_keys(ix, ("h_target", "c_target", "g_target", "weights", "measure", "vmax", "amax"), src, "index")
@@ -301,6 +375,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             _check_keys(w, ("H", "C", "G"), src, "index.weights")
             spec.weights = dict(w)
         _parse_measure(ix, spec, src)
+
+
+def _parse_links(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[links]]``: free, bounded and fixed link parameters."""
     for i, ld in enumerate(_table_list(data, "links", src)):
         key = f"links[{i}]"
         _check_keys(ld, ("link", "free", "mass", "com_lower", "com_upper", "bounds", "fixed"), src, key)
@@ -335,85 +413,174 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             raise _err(src, f"{key}.fixed", f"{', '.join(sorted(both))} is both free and fixed; "
                        "remove it from one of them")
         spec.links.append(ls)
-    names = set()
+
+
+def _parse_bodies(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[bodies]]``: bolt-on bodies and symmetric pairs."""
+    names: set[str] = set()
     for i, bd in enumerate(_table_list(data, "bodies", src)):
-        key = f"bodies[{i}]"
-        _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
-                         "at", "rail", "box", "mirror", "start"), src, key)
-        if "link" not in bd:
-            raise _err(src, f"{key}.link", "missing: the link the body is bolted to")
-        name = bd.get("name", f"body{i + 1}")
-        if not isinstance(name, str) or name in names:
-            raise _err(src, f"{key}.name", f"body names must be distinct strings, got {name!r}")
-        names.add(name)
-        b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
-        b.shape = bd.get("shape", "point")
-        if not isinstance(b.shape, str) or b.shape not in SHAPES:
-            raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
-        if b.shape == "cylinder":
-            for k in ("radius", "length"):
-                if k not in bd:
-                    raise _err(src, f"{key}.{k}", "missing: a cylinder needs radius and length (m)")
-            b.radius = _num(bd["radius"], src, f"{key}.radius")
-            b.length = _num(bd["length"], src, f"{key}.length")
-            b.axis = bd.get("axis", "x")
-            if not isinstance(b.axis, str) or b.axis not in ("x", "y", "z"):
-                raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
-            if b.radius < 0 or b.length < 0:
-                raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
-        elif b.shape == "box":
-            if "size" not in bd:
-                raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
-            b.size = _vec(bd["size"], 3, src, f"{key}.size")
-            if min(b.size) < 0:
-                raise _err(src, f"{key}.size", "edges must be ≥ 0")
-        for k in ("radius", "length", "axis", "size"):
-            if k in bd and not ((b.shape == "cylinder" and k != "size") or (b.shape == "box" and k == "size")):
-                raise _err(src, f"{key}.{k}", f"does not apply to shape '{b.shape}'")
-        if "mass" not in bd:
-            raise _err(src, f"{key}.mass", "missing: a mass (kg) or bounds [lower, upper]")
-        b.mass = _interval(bd["mass"], src, f"{key}.mass", nonneg=True)
-        where = [k for k in ("at", "rail", "box") if k in bd]
-        if len(where) != 1:
-            raise _err(src, key, "give exactly one of at = [x, y, z], rail = [[x0, y0, z0], "
-                       "[x1, y1, z1]] or box = [[xlo, ylo, zlo], [xhi, yhi, zhi]] (m, link frame)")
-        w = where[0]
-        if w == "at":
-            b.position = ("at", _vec(bd["at"], 3, src, f"{key}.at"))
-        else:
-            v = bd[w]
-            if not isinstance(v, list) or len(v) != 2:
-                raise _err(src, f"{key}.{w}", "expected two points [[x, y, z], [x, y, z]] (m, link frame)")
-            p0 = _vec(v[0], 3, src, f"{key}.{w}[0]")
-            p1 = _vec(v[1], 3, src, f"{key}.{w}[1]")
-            if w == "box":
-                for k in range(3):
-                    if p0[k] > p1[k]:
-                        raise _err(src, f"{key}.box", f"lower corner exceeds upper corner on axis {'xyz'[k]}")
-            elif p0 == p1:
-                raise _err(src, f"{key}.rail", "the two ends of the rail coincide; use at = [x, y, z]")
-            b.position = (w, (p0, p1))
-        if "mirror" in bd:
-            if not isinstance(bd["mirror"], str) or bd["mirror"] not in MIRRORS:
-                raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
-                           "the link frame the pair is mirrored about)")
-            b.mirror = bd["mirror"]
-        if "start" in bd:
-            n = {"at": 0, "rail": 1, "box": 3}[w]
-            if n == 0:
-                raise _err(src, f"{key}.start", "only a body with a free position (rail or box) takes a start")
-            sv = bd["start"]
-            b.start = _vec(sv if isinstance(sv, list) else [sv], n, src, f"{key}.start")
-            if w == "rail" and not 0.0 <= b.start[0] <= 1.0:
-                raise _err(src, f"{key}.start", f"{b.start[0]:g} is off the rail: the rail parameter "
-                           "runs from 0 (first end) to 1 (second end)")
-            if w == "box":
-                lo, hi = b.position[1]
-                for k in range(3):
-                    if not lo[k] <= b.start[k] <= hi[k]:
-                        raise _err(src, f"{key}.start[{k}]", f"{b.start[k]:g} is outside the box "
-                                   f"[{lo[k]:g}, {hi[k]:g}] on axis {'xyz'[k]}")
-        spec.bodies.append(b)
+        spec.bodies.append(_parse_body(bd, f"bodies[{i}]", f"body{i + 1}", names, src))
+
+
+def _parse_body(bd: dict, key: str, default_name: str, names: set[str], src: str) -> BodySpec:
+    _check_keys(bd, ("name", "link", "shape", "radius", "length", "axis", "size", "mass",
+                     "at", "rail", "box", "mirror", "start"), src, key)
+    if "link" not in bd:
+        raise _err(src, f"{key}.link", "missing: the link the body is bolted to")
+    name = bd.get("name", default_name)
+    if not isinstance(name, str) or name in names:
+        raise _err(src, f"{key}.name", f"body names must be distinct strings, got {name!r}")
+    names.add(name)
+    b = BodySpec(name=name, link=_link_ref(bd["link"], src, f"{key}.link"), key=key)
+    _parse_shape(bd, b, key, src)
+    if "mass" not in bd:
+        raise _err(src, f"{key}.mass", "missing: a mass (kg) or bounds [lower, upper]")
+    b.mass = _interval(bd["mass"], src, f"{key}.mass", nonneg=True)
+    b.position = _parse_position(bd, ("at", "rail", "box"), src, key)
+    if "mirror" in bd:
+        if not isinstance(bd["mirror"], str) or bd["mirror"] not in MIRRORS:
+            raise _err(src, f"{key}.mirror", f"must be one of {', '.join(MIRRORS)} (the plane of "
+                       "the link frame the pair is mirrored about)")
+        b.mirror = bd["mirror"]
+    if "start" in bd:
+        b.start = _parse_start(bd["start"], b.position[0], src, f"{key}.start")
+        _check_start(b.start, b.position, src, f"{key}.start")
+    return b
+
+
+def _parse_shape(bd: dict, b: BodySpec, key: str, src: str) -> None:
+    b.shape = bd.get("shape", "point")
+    if not isinstance(b.shape, str) or b.shape not in SHAPES:
+        raise _err(src, f"{key}.shape", f"must be one of {', '.join(SHAPES)}, got {b.shape!r}")
+    if b.shape == "cylinder":
+        for k in ("radius", "length"):
+            if k not in bd:
+                raise _err(src, f"{key}.{k}", "missing: a cylinder needs radius and length (m)")
+        b.radius = _num(bd["radius"], src, f"{key}.radius")
+        b.length = _num(bd["length"], src, f"{key}.length")
+        b.axis = bd.get("axis", "x")
+        if not isinstance(b.axis, str) or b.axis not in ("x", "y", "z"):
+            raise _err(src, f"{key}.axis", "must be x, y or z (an axis of the link frame)")
+        if b.radius < 0 or b.length < 0:
+            raise _err(src, f"{key}.radius", "radius and length must be ≥ 0")
+    elif b.shape == "box":
+        if "size" not in bd:
+            raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
+        b.size = _vec(bd["size"], 3, src, f"{key}.size")
+        if min(b.size) < 0:
+            raise _err(src, f"{key}.size", "edges must be ≥ 0")
+    for k in ("radius", "length", "axis", "size"):
+        if k in bd and not ((b.shape == "cylinder" and k != "size") or (b.shape == "box" and k == "size")):
+            raise _err(src, f"{key}.{k}", f"does not apply to shape '{b.shape}'")
+
+
+def _parse_position(d: dict, keys: tuple[str, str, str], src: str, key: str,
+                    frame: str = "link frame") -> tuple[str, Any]:
+    """Exactly one of ``keys`` = (at, rail, box) names (e.g. ``at_to``, ``rail_to``,
+    ``box_to``): ``("at", p)``, ``("rail", (p0, p1))`` or ``("box", (lo, hi))``, m."""
+    at, rail, box = keys
+    where = [k for k in keys if k in d]
+    if len(where) != 1:
+        raise _err(src, key, f"give exactly one of {at} = [x, y, z], {rail} = [[x0, y0, z0], "
+                   f"[x1, y1, z1]] or {box} = [[xlo, ylo, zlo], [xhi, yhi, zhi]] (m, {frame})")
+    w = where[0]
+    if w == at:
+        return ("at", _vec(d[at], 3, src, f"{key}.{at}"))
+    v = d[w]
+    if not isinstance(v, list) or len(v) != 2:
+        raise _err(src, f"{key}.{w}", f"expected two points [[x, y, z], [x, y, z]] (m, {frame})")
+    p0 = _vec(v[0], 3, src, f"{key}.{w}[0]")
+    p1 = _vec(v[1], 3, src, f"{key}.{w}[1]")
+    if w == box:
+        for k in range(3):
+            if p0[k] > p1[k]:
+                raise _err(src, f"{key}.{box}", f"lower corner exceeds upper corner on axis {'xyz'[k]} "
+                           f"({p0[k]:g} > {p1[k]:g})")
+        return ("box", (p0, p1))
+    if p0 == p1:
+        raise _err(src, f"{key}.{rail}", f"the two ends of the rail coincide; use {at} = [x, y, z]")
+    return ("rail", (p0, p1))
+
+
+def _parse_start(sv: Any, kind: str, src: str, key: str) -> tuple[float, ...]:
+    n = {"at": 0, "rail": 1, "box": 3}[kind]
+    if n == 0:
+        raise _err(src, key, "only a free position (rail or box) takes a start")
+    return _vec(sv if isinstance(sv, list) else [sv], n, src, key)
+
+
+def _check_start(start: tuple[float, ...], position: tuple, src: str, key: str) -> None:
+    """A start inside its rail (parameter 0…1) or box."""
+    kind, where = position[0], position[1]
+    if kind == "rail" and not 0.0 <= start[0] <= 1.0:
+        raise _err(src, key, f"{start[0]:g} is off the rail: the rail parameter runs from 0 (first end) "
+                   "to 1 (second end)")
+    if kind == "box":
+        lo, hi = where
+        for k in range(3):
+            if not lo[k] <= start[k] <= hi[k]:
+                raise _err(src, f"{key}[{k}]", f"{start[k]:g} is outside the box [{lo[k]:g}, {hi[k]:g}] on "
+                           f"axis {'xyz'[k]}")
+
+
+def _parse_springs(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[springs]]``: zero-free-length springs between two links of a branch."""
+    items = _table_list(data, "springs", src)
+    names = {b.name for b in spec.bodies}
+    for i, sd in enumerate(items):
+        spec.springs.append(_parse_spring(sd, f"springs[{i}]", f"spring{i + 1}", names, src))
+
+
+def _spring_link(v: Any, src: str, key: str) -> int | str:
+    if isinstance(v, int) and not isinstance(v, bool) and v == 0:
+        return 0
+    return _link_ref(v, src, key)
+
+
+def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: str) -> SpringSpec:
+    _check_keys(sd, SPRING_KEYS, src, key)
+    name = sd.get("name", default_name)
+    if not isinstance(name, str) or name in names:
+        raise _err(src, f"{key}.name", f"spring and body names must be distinct strings, got {name!r}")
+    names.add(name)
+    if "to" not in sd:
+        raise _err(src, f"{key}.to", f"missing: the link spring '{name}' pulls (joint number or name)")
+    sp = SpringSpec(name=name, to_link=_link_ref(sd["to"], src, f"{key}.to"), key=key)
+    lab = sp.label
+    if "from" in sd:
+        sp.from_link = _spring_link(sd["from"], src, f"{key}.from")
+        if isinstance(sp.from_link, int) and isinstance(sp.to_link, int) and sp.from_link >= sp.to_link:
+            raise _err(src, f"{key}.from", f"spring '{name}': from = {sp.from_link} is not before "
+                       f"to = {sp.to_link}; a spring runs from a link to a later link of its branch")
+    if "stiffness" not in sd:
+        raise _err(src, f"{key}.stiffness", f"missing: spring '{name}' needs a stiffness (N/m) or bounds [lo, hi]")
+    sp.stiffness = _interval(sd["stiffness"], src, f"{key}.stiffness")
+    if sp.stiffness[0] < 0:
+        raise _err(src, f"{key}.stiffness", f"spring '{name}': lower bound {sp.stiffness[0]:g} N/m is "
+                   "negative; a stiffness must be ≥ 0")
+    sp.at_from = _parse_position(sd, ("at_from", "rail_from", "box_from"), src, key,
+                                 "frame of the 'from' link, the base frame for the ground")
+    sp.at_to = _parse_position(sd, ("at_to", "rail_to", "box_to"), src, key, "frame of the 'to' link")
+    for end in ("from", "to"):
+        if f"start_{end}" in sd:
+            kind = (sp.at_from if end == "from" else sp.at_to)[0]
+            setattr(sp, f"start_{end}", _parse_start(sd[f"start_{end}"], kind, src, f"{key}.start_{end}"))
+    for k, unit in (("max_force", "N"), ("max_length", "m")):
+        if k in sd:
+            v = _num(sd[k], src, f"{key}.{k}")
+            if v <= 0:
+                raise _err(src, f"{key}.{k}", f"spring '{name}': must be positive ({unit})")
+            setattr(sp, k, v)
+    if "mass" in sd:
+        sp.mass = _num(sd["mass"], src, f"{key}.mass")
+        if sp.mass < 0:
+            raise _err(src, f"{key}.mass", f"spring '{name}': a mass must be ≥ 0 (kg)")
+    del lab
+    return sp
+
+
+def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[constraints]``: total added mass and link masses."""
     if "constraints" in data:
         c = data["constraints"]
         _check_keys(c, ("total_added_mass", "link_mass"), src, "constraints")
@@ -425,6 +592,10 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
                 raise _err(src, "constraints.link_mass", "expected a table {link = [lo, hi]}")
             for k, v in c["link_mass"].items():
                 spec.link_mass[k] = _interval(v, src, f"constraints.link_mass.{k}")
+
+
+def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[solve]``: multistart, seed, max_iter, tol."""
     if "solve" in data:
         s = data["solve"]
         _check_keys(s, ("multistart", "seed", "max_iter", "tol"), src, "solve")
@@ -440,9 +611,6 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
             spec.tol = _num(s["tol"], src, "solve.tol")
             if not 0 < spec.tol < 1:
                 raise _err(src, "solve.tol", "expected a number in (0, 1)")
-    if not spec.links and not spec.bodies:
-        raise _err(src, "links", "nothing to design: add [[links]] with free parameters or [[bodies]]")
-    return spec
 
 
 def load_design(path: str | Path) -> DesignSpec:

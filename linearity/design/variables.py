@@ -7,11 +7,17 @@ The variables, in this order:
   pseudo-inertia (:mod:`linearity.design.validity`), named ``L2[a,b]``;
 * for every bolt-on body (or symmetric pair) with a mass range, its mass ``<name>.m`` (kg,
   each body of a pair); with a rail, the rail parameter ``<name>.s`` ∈ [0, 1]; with a box,
-  the position ``<name>.x/.y/.z`` (m, link frame).
+  the position ``<name>.x/.y/.z`` (m, link frame);
+* for every designed spring (``[[springs]]``) with a stiffness range, ``<name>.k`` (N/m), and
+  its free attachment coordinates ``<name>.from.x`` … / ``<name>.to.s`` (m, in the frames of
+  its two links).
 
 π(x) = host parameters (published, fixed or free) + the bodies' parameters
-(:mod:`linearity.design.bodies`).  π is affine in x unless a position is free, and then the
-LE minimisation is a convex problem (Q ⪰ 0, linear constraints and LMIs).
+(:mod:`linearity.design.bodies`) + the springs' masses; σ(x) = each spring's features
+``k (1, a, d, a ⊗ d)`` (:func:`linearity.springs.feature_vector`), and LE is the index's
+quadratic form in ``[π; σ; 1]``.  π and σ are affine in x unless a body position is free or
+a spring has two free attachment points, or a free stiffness and a free point; then the LE
+minimisation is a convex problem (Q ⪰ 0, linear or convex quadratic constraints and LMIs).
 """
 from __future__ import annotations
 
@@ -40,7 +46,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd" or "mass"
+    kind: str = "linear"     # "linear", "psd", "mass" or "spring"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -69,6 +75,14 @@ class DesignProblem:
     warnings: list[str] = field(default_factory=list)
     modified_links: list[int] = field(default_factory=list)
     chol: str = "exp"
+    #: designed springs' features σ(x) (16 per spring, index order) and their records
+    sigma_expr: ca.SX = field(default_factory=lambda: ca.SX(0, 1))
+    springs: list[dict] = field(default_factory=list)
+    #: True when some constraint is nonlinear (spring limits with free attachment points)
+    nonlinear_constraints: bool = False
+    #: extra configurations (per spring) where the limits are imposed (exchange method)
+    spring_samples: dict[int, list] = field(default_factory=dict)
+    spring_scales: dict[int, float] = field(default_factory=dict)
 
     @property
     def n_vars(self) -> int:
@@ -84,6 +98,10 @@ class DesignProblem:
         return (ca.Function("pi", [self.x], [self.pi_expr]),
                 ca.Function("host", [self.x], [self.host_expr]),
                 ca.Function("g", [self.x], [self.g_expr]))
+
+    def sigma_function(self):
+        """CasADi function x → σ (the designed springs' features)."""
+        return ca.Function("sigma", [self.x], [self.sigma_expr])
 
 
 def resolve_link(robot, ref, key: str) -> int:
@@ -102,9 +120,384 @@ def resolve_link(robot, ref, key: str) -> int:
                     + ", ".join(f"{k + 1}={nm}" for k, nm in enumerate(robot.link_names)))
 
 
+def spring_links(robot, sp) -> tuple[int, int]:
+    """``(from, to)`` links of a :class:`~linearity.design.spec.SpringSpec` (1-based, 0 = ground;
+    ``from`` defaults to the parent of ``to``), checked to lie on one branch."""
+    from ..springs import SpringError, path_joints
+    j = resolve_link(robot, sp.to_link, f"{sp.key}.to") + 1
+    if sp.from_link is None:
+        i = int(robot.model.parents[j])
+    elif sp.from_link == 0 or sp.from_link == "0":
+        i = 0
+    else:
+        i = resolve_link(robot, sp.from_link, f"{sp.key}.from") + 1
+    if i >= j:
+        raise UserError(f"{sp.label}: from = link {i} is not before to = link {j}; a spring runs from a "
+                        "link to a later link of its branch")
+    try:
+        path_joints(robot, i, j)
+    except SpringError as e:
+        raise UserError(f"{sp.label}: {e}") from None
+    return i, j
+
+
+class _Builder:
+    """The state shared by the steps of :func:`build_problem` (one method per concern)."""
+
+    def __init__(self, spec: DesignSpec, robot, index, thickness: float, chol: str):
+        self.spec, self.robot, self.index = spec, robot, index
+        self.thickness, self.chol = thickness, chol
+        n = robot.n
+        self.pi0 = robot.pi.reshape(n, 10).copy()
+        self.names: list[str] = []
+        self.lbx: list[float] = []
+        self.ubx: list[float] = []
+        self.x0: list[float] = []
+        self.kinds: list[str] = []
+        self.syms: list[ca.SX] = []
+        self.warnings: list[str] = []
+        #: each link's own parameters (published, fixed or free symbols), report order
+        self.host: list[list] = [list(map(float, self.pi0[j])) for j in range(n)]
+        self.constraints: list[Constraint] = []
+        self.gs: list = []
+        self.psd_rows: dict[int, list[int]] = {}
+        self.seen: dict[int, str] = {}
+        self.free_links: set[int] = set()
+        self.modified: set[int] = set()
+        self.published_bad = {j: P.consistency_problems(self.pi0[j]) for j in range(n)}
+        self.pi_links: list[list] = []
+        self.bodies: list[dict] = []
+        self.free_pos: list[int] = []
+        self.springs: list[dict] = []
+        self.sigmas: list = []
+        self.nonlinear = False
+        self.samples: dict[int, list] = {}
+        self.scales: dict[int, float] = {}
+
+    def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
+        s = ca.SX.sym(name)
+        self.syms.append(s)
+        self.names.append(name)
+        self.lbx.append(lo)
+        self.ubx.append(hi)
+        self.x0.append(float(np.clip(start, lo, hi)))
+        self.kinds.append(kind)
+        return s
+
+    def add(self, expr, c: Constraint) -> int:
+        self.gs.append(expr)
+        self.constraints.append(c)
+        return len(self.gs) - 1
+
+    # ---------------------------------------------------------------- [[links]]
+    def link_parameters(self) -> None:
+        """Free, bounded and fixed link parameters, and centre-of-mass boxes."""
+        robot, pi0, host = self.robot, self.pi0, self.host
+        for ls in self.spec.links:
+            j = resolve_link(robot, ls.link, f"{ls.key}.link")
+            if j in self.seen:
+                raise UserError(f"{ls.key}.link: link {j + 1} is already described by {self.seen[j]}; merge them")
+            self.seen[j] = ls.key
+            lab = j + 1
+            for pn, v in ls.fixed.items():
+                host[j][P.PARAM_NAMES.index(pn)] = v
+                self.modified.add(j)
+            if ls.mass is not None and "M" not in ls.free:
+                raise UserError(f"{ls.key}.mass: the mass is not free; add \"mass\" (or \"M\") to {ls.key}.free")
+            for pn in ls.bounds:
+                if pn not in ls.free:
+                    raise UserError(f"{ls.key}.bounds.{pn}: {pn} is not free; add it to {ls.key}.free")
+            for k, pn in enumerate(P.PARAM_NAMES):
+                if pn not in ls.free:
+                    continue
+                lo, hi = ls.bounds.get(pn, (-np.inf, np.inf))
+                if pn == "M":
+                    mlo, mhi = ls.mass if ls.mass is not None else (MIN_LINK_MASS, np.inf)
+                    lo, hi = max(lo, mlo, MIN_LINK_MASS), min(hi, mhi)
+                    if lo > hi:
+                        raise InfeasibleDesignError(
+                            f"{ls.key}: the mass bounds of link {lab} are contradictory ([{lo:g}, {hi:g}] kg "
+                            f"after combining mass, bounds.M and M > 0); relax {ls.key}.mass")
+                host[j][k] = self.var(f"{pn}{lab}", lo, hi, pi0[j, k], "param")
+            if ls.free:
+                self.free_links.add(j)
+                self.modified.add(j)
+            if ls.com_lower is not None:
+                self._com_box(ls, j)
+
+    def _com_box(self, ls, j: int) -> None:
+        lab = j + 1
+        m = self.host[j][9]
+        for a in range(3):
+            h = self.host[j][6 + a]
+            ax = "xyz"[a]
+            for bound, sign, word in ((ls.com_lower[a], 1, "≥"), (ls.com_upper[a], -1, "≤")):
+                expr = sign * (h - bound * m)
+                if isinstance(expr, float):
+                    if expr < -1e-12:
+                        raise InfeasibleDesignError(
+                            f"{ls.key}: the centre of mass of link {lab} is fixed at {ax} = "
+                            f"{h / m:g} m, outside com_{'lower' if sign > 0 else 'upper'}[{a}] = "
+                            f"{bound:g}; free {'MX MY MZ'.split()[a]} or widen the box")
+                    continue
+                self.add(expr, Constraint(
+                    f"link {lab} centre of mass {ax} {word} {bound:g} m", 0.0, np.inf,
+                    f"widen {ls.key}.com_{'lower' if sign > 0 else 'upper'}[{a}]"))
+
+    # ---------------------------------------------------------------- physical validity of hosts
+    def host_validity(self) -> None:
+        """Fixed values checked numerically; free links get the pseudo-inertia LMI (log-Cholesky)."""
+        robot, host, names, x0 = self.robot, self.host, self.names, self.x0
+        for j in sorted(self.modified - self.free_links):  # fixed values only: check numerically
+            probs = P.consistency_problems(np.array(host[j], dtype=float))
+            if probs:
+                raise InconsistentInertiaError(
+                    f"the fixed values of link {j + 1} make it physically inconsistent ({'; '.join(probs)}); "
+                    f"change them or free the link's inertia (free = [\"inertia\"])")
+        for j in sorted(self.free_links):
+            start = np.array([x0[names.index(f"{pn}{j + 1}")] if isinstance(v, ca.SX) else float(v)
+                              for pn, v in zip(P.PARAM_NAMES, host[j])])
+            lvec0 = V.initial_factor(start, self.thickness)
+            lv = []
+            for k in range(10):
+                a, b = [(a, b) for a in range(4) for b in range(a + 1)][k]
+                if a != b:
+                    lv.append(self.var(f"L{j + 1}[{a},{b}]", -np.inf, np.inf, lvec0[k], "chol"))
+                elif self.chol == "exp":  # log-Cholesky: L_aa = exp(θ_aa) > 0, no bound, no boundary saddles
+                    lv.append(ca.exp(self.var(f"logL{j + 1}[{a},{a}]", -np.inf, np.inf,
+                                              np.log(max(lvec0[k], 1e-150)), "chol")))
+                else:  # L_aa ≥ 0: reaches the boundary of the cone exactly (polishing)
+                    lv.append(self.var(f"L{j + 1}[{a},{a}]", 0.0, np.inf, lvec0[k], "chol"))
+            res = V.psd_residuals(host[j], lv, self.thickness)
+            rows = []
+            for (a, b), r in zip(V.TRI, res):
+                rows.append(self.add(r, Constraint(
+                    f"link {j + 1} pseudo-inertia J[{a},{b}] = (L Lᵀ)[{a},{b}]", 0.0, 0.0,
+                    f"free more parameters of link {j + 1} (e.g. its inertia) or widen its mass/centre-of-mass bounds",
+                    kind="psd", link=j)))
+            self.psd_rows[j] = rows
+            if self.published_bad[j]:
+                self.warnings.append(
+                    f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
+                    f"({'; '.join(self.published_bad[j])}); the design constrains it to be consistent")
+        for j in range(robot.n):
+            if self.published_bad[j] and j not in self.modified:
+                self.warnings.append(
+                    f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
+                    f"({'; '.join(self.published_bad[j])}); the design leaves it unchanged")
+
+    # ---------------------------------------------------------------- [[bodies]]
+    def bolt_on_bodies(self) -> None:
+        """Bodies (or symmetric pairs) with fixed or free mass and position, added to π."""
+        robot = self.robot
+        self.pi_links = [list(h) for h in self.host]
+        for b in self.spec.bodies:
+            j = resolve_link(robot, b.link, f"{b.key}.link")
+            if self.published_bad[j] and j not in self.free_links:
+                raise InconsistentInertiaError(
+                    f"{b.key}: link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
+                    f"({'; '.join(self.published_bad[j])}), so adding '{b.name}' would give an inconsistent "
+                    f"design; free its parameters ([[links]] link = {j + 1}, free = [\"all\"]) or fix the model")
+            U = unit_inertia(b.shape, b.radius, b.length, b.size, b.axis)
+            mlo, mhi = b.mass
+            m = self.var(f"{b.name}.m", mlo, mhi, 0.5 * (mlo + mhi), "mass") if mhi > mlo else mlo
+            p = self.position(b.name, b.position, b.start)
+            self.add_to_link(j, pair_params(m, p, U, b.mirror))
+            self.bodies.append({"spec": b, "link": j, "mass": m, "position": p, "count": b.count, "U": U})
+
+    def position(self, name: str, position: tuple, start, track: bool = True) -> list:
+        """A point fixed (``at``), on a rail or in a box (m, link frame); free coordinates become
+        variables ``<name>.s`` or ``<name>.x/.y/.z`` (listed as non-convex when ``track``)."""
+        kind, data = position
+        if kind == "at":
+            return [float(v) for v in data]
+        if kind == "rail":
+            p0, p1 = np.array(data[0]), np.array(data[1])
+            s = self.var(f"{name}.s", 0.0, 1.0, start[0] if start else 0.5, "position")
+            if track:
+                self.free_pos.append(len(self.names) - 1)
+            return [p0[k] + s * (p1[k] - p0[k]) for k in range(3)]
+        lo, hi = np.array(data[0]), np.array(data[1])
+        p = []
+        for k in range(3):
+            if hi[k] > lo[k]:
+                st = start[k] if start else 0.5 * (lo[k] + hi[k])
+                p.append(self.var(f"{name}.{'xyz'[k]}", lo[k], hi[k], st, "position"))
+                if track:
+                    self.free_pos.append(len(self.names) - 1)
+            else:
+                p.append(float(lo[k]))
+        return p
+
+    def add_to_link(self, j: int, params: list) -> None:
+        self.pi_links[j] = [u + v for u, v in zip(self.pi_links[j], params)]
+        self.modified.add(j)
+
+    # ---------------------------------------------------------------- [[springs]]
+    def designed_springs(self, samples: dict[int, list] | None = None) -> None:
+        """Stiffness and attachment variables, features σ, spring masses and realism limits."""
+        from ..springs import feature_vector_casadi, length_max, relative_transform, sample_configurations
+        robot, index = self.robot, self.index
+        groups = [spring_links(robot, sp) for sp in self.spec.springs]
+        if groups and list(getattr(index, "spring_groups", [])) != groups:
+            raise UserError(f"{self.spec.source}: the index was built without this design's springs; build it "
+                            "with LinearityIndex(robot, **spec.index_options(robot))")
+        region = np.asarray(index.region, float)
+        zero_u = np.zeros((3, 3))
+        for s_idx, (sp, (i, j)) in enumerate(zip(self.spec.springs, groups)):
+            lo, hi = sp.stiffness
+            free_k = hi > lo
+            k = self.var(f"{sp.name}.k", lo, hi, 0.5 * (lo + hi), "stiffness") if free_k else float(lo)
+            n0 = len(self.names)
+            a = self.position(f"{sp.name}.from", sp.at_from, sp.start_from, track=False)
+            na = len(self.names)
+            d = self.position(f"{sp.name}.to", sp.at_to, sp.start_to, track=False)
+            nd = len(self.names)
+            free_a, free_d = na > n0, nd > na
+            affine = not (free_a or free_d) or (not free_k and not (free_a and free_d))
+            if not affine:   # σ = k (1, a, d, a ⊗ d) is not affine in x: non-convex
+                self.free_pos += list(range(n0, nd)) + ([n0 - 1] if free_k else [])
+            self.sigmas.append(feature_vector_casadi(k, a, d))
+            if sp.mass > 0:
+                self.add_to_link(j - 1, pair_params(0.5 * sp.mass, d, zero_u, None))
+                if i > 0:
+                    self.add_to_link(i - 1, pair_params(0.5 * sp.mass, a, zero_u, None))
+            rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d, "free_points": free_a or free_d,
+                   "l_max_fixed": None, "samples": None}
+            if sp.max_force is not None or sp.max_length is not None:
+                if not (free_a or free_d):
+                    self._fixed_point_limits(sp, rec, region, length_max(robot, i, j, a, d, region)[0])
+                else:
+                    Q = sample_configurations(robot, i, j, region)
+                    extra = (samples or {}).get(s_idx, [])
+                    if len(extra):
+                        Q = np.vstack([Q, np.asarray(extra, float)])
+                    rec["samples"] = Q
+                    self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
+                                         self.scales.get(s_idx, 1.0))
+            self.springs.append(rec)
+
+    def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
+        """Fixed attachment points: the length range is known, the force limit bounds k."""
+        rec["l_max_fixed"] = lmax
+        lo, hi = sp.stiffness
+        if sp.max_length is not None and lmax > sp.max_length * (1 + 1e-12):
+            raise InfeasibleDesignError(
+                f"{sp.label}: with its fixed attachment points the spring stretches to {lmax:.4g} m over the "
+                f"region, above max_length = {sp.max_length:g} m; move the points or raise max_length")
+        if sp.max_force is not None:
+            if lo * lmax > sp.max_force * (1 + 1e-12):
+                raise InfeasibleDesignError(
+                    f"{sp.label}: max_force = {sp.max_force:g} N cannot be met at the lower stiffness bound "
+                    f"{lo:g} N/m: the spring stretches to {lmax:.4g} m over the region ({lo * lmax:.4g} N); "
+                    "lower the stiffness bound, move the points or raise max_force")
+            if hi > lo:
+                self.add(rec["k"] * lmax, Constraint(
+                    f"spring {sp.name} largest force k·l_max ≤ {sp.max_force:g} N (l_max = {lmax:.6g} m)",
+                    -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
+                    kind="spring"))
+
+    def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform,
+                        scale: float = 1.0) -> None:
+        """Free attachment points: ``l² ≤ (s L)²`` and ``k² l² ≤ (s F)²`` at the sample
+        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them."""
+        self.nonlinear = True
+        L = None if sp.max_length is None else scale * sp.max_length
+        F = None if sp.max_force is None else scale * sp.max_force
+        for s, q in enumerate(Q):
+            R, p = relative_transform(self.robot, i, j, q)
+            v = [a[m] - p[m] - sum(R[m, c] * d[c] for c in range(3)) for m in range(3)]
+            l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+            if L is not None:
+                self.add(l2, Constraint(f"spring {sp.name} length ≤ {sp.max_length:g} m at sample {s + 1}",
+                                        -np.inf, L ** 2,
+                                        f"raise {sp.key}.max_length or widen the attachment boxes",
+                                        kind="spring"))
+            if F is not None:
+                self.add(k * k * l2, Constraint(f"spring {sp.name} force ≤ {sp.max_force:g} N at sample {s + 1}",
+                                                -np.inf, F ** 2,
+                                                f"raise {sp.key}.max_force or lower its stiffness bounds",
+                                                kind="spring"))
+
+    # ---------------------------------------------------------------- [constraints]
+    def mass_constraints(self) -> None:
+        """``total_added_mass`` over the bodies and ``link_mass`` per link."""
+        spec, robot = self.spec, self.robot
+        if spec.total_added_mass is not None:
+            lo, hi = spec.total_added_mass
+            tot = 0
+            tlo = thi = 0.0
+            for bd in self.bodies:
+                tot = tot + bd["count"] * bd["mass"]
+                tlo += bd["count"] * bd["spec"].mass[0]
+                thi += bd["count"] * bd["spec"].mass[1]
+            for sp in spec.springs:     # spring masses count as added mass
+                tot, tlo, thi = tot + sp.mass, tlo + sp.mass, thi + sp.mass
+            if not self.bodies and not any(sp.mass > 0 for sp in spec.springs):
+                raise UserError("constraints.total_added_mass: there are no [[bodies]] to add mass")
+            if tlo > hi + 1e-12:
+                raise InfeasibleDesignError(
+                    f"constraints.total_added_mass: the bodies' lower mass bounds already add up to {tlo:g} kg, "
+                    f"above the budget {hi:g} kg; lower the bodies' mass bounds or raise the budget")
+            if thi < lo - 1e-12:
+                raise InfeasibleDesignError(
+                    f"constraints.total_added_mass: the bodies can add at most {thi:g} kg, below the required "
+                    f"{lo:g} kg; raise the bodies' upper mass bounds or lower constraints.total_added_mass")
+            if not isinstance(tot, float):
+                self.add(tot, Constraint(f"total added mass in [{lo:g}, {hi:g}] kg", lo, hi,
+                                         "change constraints.total_added_mass", kind="mass"))
+        for ref, (lo, hi) in spec.link_mass.items():
+            j = resolve_link(robot, ref, f"constraints.link_mass.{ref}")
+            expr = self.pi_links[j][9]
+            if isinstance(expr, float):
+                if not lo - 1e-12 <= expr <= hi + 1e-12:
+                    raise InfeasibleDesignError(
+                        f"constraints.link_mass.{ref}: link {j + 1} has the fixed mass {expr:g} kg, outside "
+                        f"[{lo:g}, {hi:g}]; free its mass or add bodies")
+                continue
+            self.add(expr, Constraint(f"link {j + 1} total mass in [{lo:g}, {hi:g}] kg", lo, hi,
+                                      f"change constraints.link_mass.{ref} or the mass bounds on link {j + 1}",
+                                      kind="mass"))
+
+    # ---------------------------------------------------------------- the problem
+    def finish(self) -> DesignProblem:
+        spec, robot = self.spec, self.robot
+        if not self.syms:
+            raise UserError(f"{spec.source}: the design has no free variable (every mass, position and stiffness "
+                            "is fixed); give a mass or stiffness range, a rail or a box, or free link parameters")
+        x = ca.vertcat(*self.syms)
+
+        def to_sx(rows):
+            return ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for r in rows for v in r])
+
+        gs = self.gs
+        g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
+        sigma = ca.vertcat(*[ca.SX(v) for v in self.sigmas]) if self.sigmas else ca.SX(0, 1)
+        for w in self.warnings:
+            warnings.warn(w, PhysicalConsistencyWarning, stacklevel=4)
+        return DesignProblem(spec=spec, robot=robot, index=self.index, x=x, names=self.names,
+                             lbx=np.array(self.lbx, dtype=float), ubx=np.array(self.ubx, dtype=float),
+                             x0=np.array(self.x0, dtype=float), kinds=self.kinds,
+                             pi_expr=to_sx(self.pi_links), host_expr=to_sx(self.host), g_expr=g_expr,
+                             constraints=self.constraints, psd_rows=self.psd_rows, bodies=self.bodies,
+                             free_position_vars=self.free_pos, pi_before=robot.pi.copy(),
+                             thickness=self.thickness, warnings=self.warnings,
+                             modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
+                             springs=self.springs, nonlinear_constraints=self.nonlinear,
+                             spring_samples=dict(self.samples), spring_scales=dict(self.scales))
+
+
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
-                  chol: str = "exp") -> DesignProblem:
-    """Turn a validated specification into symbols, bounds and constraints.
+                  chol: str = "exp", spring_samples: dict[int, list] | None = None,
+                  spring_scales: dict[int, float] | None = None) -> DesignProblem:
+    """Turn a validated specification into symbols, bounds and constraints, one step per
+    table of the specification: ``[[links]]`` → physical validity of the links → ``[[bodies]]``
+    → ``[[springs]]`` → ``[constraints]``.
+
+    ``spring_samples``: extra configurations per spring (index in ``spec.springs``) where the
+    limits of springs with free attachment points are imposed (added by the exchange step of
+    :func:`linearity.design.pipeline.optimize`); ``spring_scales``: factors (≤ 1) on the limits
+    imposed at the samples (the same step).
 
     ``chol``: ``"exp"`` (log-Cholesky diagonal, the default) or ``"bound"`` (diagonal ≥ 0, used
     to polish a solution that lies on the boundary of the physically valid set).
@@ -112,216 +505,12 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     Raises :class:`InfeasibleDesignError` for contradictions visible before solving and
     :class:`InconsistentInertiaError` for bodies bolted onto a physically inconsistent link
     whose own parameters are not free (the result could not be a real body)."""
-    n = robot.n
-    pi0 = robot.pi.reshape(n, 10).copy()
-    names: list[str] = []
-    lbx: list[float] = []
-    ubx: list[float] = []
-    x0: list[float] = []
-    kinds: list[str] = []
-    syms: list[ca.SX] = []
-    problem_warnings: list[str] = []
-
-    def var(name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
-        s = ca.SX.sym(name)
-        syms.append(s)
-        names.append(name)
-        lbx.append(lo)
-        ubx.append(hi)
-        x0.append(float(np.clip(start, lo, hi)))
-        kinds.append(kind)
-        return s
-
-    host: list[list] = [list(map(float, pi0[j])) for j in range(n)]
-    constraints: list[Constraint] = []
-    gs: list = []
-    psd_rows: dict[int, list[int]] = {}
-    seen: dict[int, str] = {}
-    free_links: set[int] = set()
-    modified: set[int] = set()
-
-    def add(expr, c: Constraint) -> int:
-        gs.append(expr)
-        constraints.append(c)
-        return len(gs) - 1
-
-    # ---------------------------------------------------------------- link parameters
-    for ls in spec.links:
-        j = resolve_link(robot, ls.link, f"{ls.key}.link")
-        if j in seen:
-            raise UserError(f"{ls.key}.link: link {j + 1} is already described by {seen[j]}; merge them")
-        seen[j] = ls.key
-        lab = j + 1
-        for pn, v in ls.fixed.items():
-            host[j][P.PARAM_NAMES.index(pn)] = v
-            modified.add(j)
-        if ls.mass is not None and "M" not in ls.free:
-            raise UserError(f"{ls.key}.mass: the mass is not free; add \"mass\" (or \"M\") to {ls.key}.free")
-        for pn in ls.bounds:
-            if pn not in ls.free:
-                raise UserError(f"{ls.key}.bounds.{pn}: {pn} is not free; add it to {ls.key}.free")
-        for k, pn in enumerate(P.PARAM_NAMES):
-            if pn not in ls.free:
-                continue
-            lo, hi = ls.bounds.get(pn, (-np.inf, np.inf))
-            if pn == "M":
-                mlo, mhi = ls.mass if ls.mass is not None else (MIN_LINK_MASS, np.inf)
-                lo, hi = max(lo, mlo, MIN_LINK_MASS), min(hi, mhi)
-                if lo > hi:
-                    raise InfeasibleDesignError(
-                        f"{ls.key}: the mass bounds of link {lab} are contradictory ([{lo:g}, {hi:g}] kg "
-                        f"after combining mass, bounds.M and M > 0); relax {ls.key}.mass")
-            host[j][k] = var(f"{pn}{lab}", lo, hi, pi0[j, k], "param")
-        if ls.free:
-            free_links.add(j)
-            modified.add(j)
-        if ls.com_lower is not None:
-            m = host[j][9]
-            for a in range(3):
-                h = host[j][6 + a]
-                ax = "xyz"[a]
-                for bound, sign, word in ((ls.com_lower[a], 1, "≥"), (ls.com_upper[a], -1, "≤")):
-                    expr = sign * (h - bound * m)
-                    if isinstance(expr, float):
-                        if expr < -1e-12:
-                            raise InfeasibleDesignError(
-                                f"{ls.key}: the centre of mass of link {lab} is fixed at {ax} = "
-                                f"{h / m:g} m, outside com_{'lower' if sign > 0 else 'upper'}[{a}] = "
-                                f"{bound:g}; free {'MX MY MZ'.split()[a]} or widen the box")
-                        continue
-                    add(expr, Constraint(
-                        f"link {lab} centre of mass {ax} {word} {bound:g} m", 0.0, np.inf,
-                        f"widen {ls.key}.com_{'lower' if sign > 0 else 'upper'}[{a}]"))
-
-    # ---------------------------------------------------------------- consistency of hosts
-    published_bad = {j: P.consistency_problems(pi0[j]) for j in range(n)}
-    for j in sorted(modified - free_links):  # fixed values only: check numerically
-        probs = P.consistency_problems(np.array(host[j], dtype=float))
-        if probs:
-            raise InconsistentInertiaError(
-                f"the fixed values of link {j + 1} make it physically inconsistent ({'; '.join(probs)}); "
-                f"change them or free the link's inertia (free = [\"inertia\"])")
-    for j in sorted(free_links):
-        start = np.array([x0[names.index(f"{pn}{j + 1}")] if isinstance(v, ca.SX) else float(v)
-                          for pn, v in zip(P.PARAM_NAMES, host[j])])
-        lvec0 = V.initial_factor(start, thickness)
-        lv = []
-        for k in range(10):
-            a, b = [(a, b) for a in range(4) for b in range(a + 1)][k]
-            if a != b:
-                lv.append(var(f"L{j + 1}[{a},{b}]", -np.inf, np.inf, lvec0[k], "chol"))
-            elif chol == "exp":  # log-Cholesky: L_aa = exp(θ_aa) > 0, no bound, no boundary saddles
-                lv.append(ca.exp(var(f"logL{j + 1}[{a},{a}]", -np.inf, np.inf,
-                                     np.log(max(lvec0[k], 1e-150)), "chol")))
-            else:  # L_aa ≥ 0: reaches the boundary of the cone exactly (polishing)
-                lv.append(var(f"L{j + 1}[{a},{a}]", 0.0, np.inf, lvec0[k], "chol"))
-        res = V.psd_residuals(host[j], lv, thickness)
-        rows = []
-        for (a, b), r in zip(V.TRI, res):
-            rows.append(add(r, Constraint(
-                f"link {j + 1} pseudo-inertia J[{a},{b}] = (L Lᵀ)[{a},{b}]", 0.0, 0.0,
-                f"free more parameters of link {j + 1} (e.g. its inertia) or widen its mass/centre-of-mass bounds",
-                kind="psd", link=j)))
-        psd_rows[j] = rows
-        if published_bad[j]:
-            problem_warnings.append(
-                f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
-                f"({'; '.join(published_bad[j])}); the design constrains it to be consistent")
-    for j in range(n):
-        if published_bad[j] and j not in modified:
-            msg = (f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
-                   f"({'; '.join(published_bad[j])}); the design leaves it unchanged")
-            problem_warnings.append(msg)
-
-    # ---------------------------------------------------------------- bolt-on bodies
-    pi_links = [list(h) for h in host]
-    bodies: list[dict] = []
-    free_pos: list[int] = []
-    for b in spec.bodies:
-        j = resolve_link(robot, b.link, f"{b.key}.link")
-        if published_bad[j] and j not in free_links:
-            raise InconsistentInertiaError(
-                f"{b.key}: link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
-                f"({'; '.join(published_bad[j])}), so adding '{b.name}' would give an inconsistent "
-                f"design; free its parameters ([[links]] link = {j + 1}, free = [\"all\"]) or fix the model")
-        U = unit_inertia(b.shape, b.radius, b.length, b.size, b.axis)
-        mlo, mhi = b.mass
-        m = var(f"{b.name}.m", mlo, mhi, 0.5 * (mlo + mhi), "mass") if mhi > mlo else mlo
-        kind, data = b.position
-        if kind == "at":
-            p = list(data)
-        elif kind == "rail":
-            p0, p1 = np.array(data[0]), np.array(data[1])
-            s = var(f"{b.name}.s", 0.0, 1.0, b.start[0] if b.start else 0.5, "position")
-            free_pos.append(len(names) - 1)
-            p = [p0[k] + s * (p1[k] - p0[k]) for k in range(3)]
-        else:
-            lo, hi = np.array(data[0]), np.array(data[1])
-            p = []
-            for k in range(3):
-                if hi[k] > lo[k]:
-                    st = b.start[k] if b.start else 0.5 * (lo[k] + hi[k])
-                    p.append(var(f"{b.name}.{'xyz'[k]}", lo[k], hi[k], st, "position"))
-                    free_pos.append(len(names) - 1)
-                else:
-                    p.append(float(lo[k]))
-        add_p = pair_params(m, p, U, b.mirror)
-        pi_links[j] = [u + v for u, v in zip(pi_links[j], add_p)]
-        modified.add(j)
-        bodies.append({"spec": b, "link": j, "mass": m, "position": p, "count": b.count, "U": U})
-
-    # ---------------------------------------------------------------- mass constraints
-    if spec.total_added_mass is not None:
-        lo, hi = spec.total_added_mass
-        tot = 0
-        tlo = thi = 0.0
-        for bd in bodies:
-            tot = tot + bd["count"] * bd["mass"]
-            tlo += bd["count"] * bd["spec"].mass[0]
-            thi += bd["count"] * bd["spec"].mass[1]
-        if not bodies:
-            raise UserError("constraints.total_added_mass: there are no [[bodies]] to add mass")
-        if tlo > hi + 1e-12:
-            raise InfeasibleDesignError(
-                f"constraints.total_added_mass: the bodies' lower mass bounds already add up to {tlo:g} kg, "
-                f"above the budget {hi:g} kg; lower the bodies' mass bounds or raise the budget")
-        if thi < lo - 1e-12:
-            raise InfeasibleDesignError(
-                f"constraints.total_added_mass: the bodies can add at most {thi:g} kg, below the required "
-                f"{lo:g} kg; raise the bodies' upper mass bounds or lower constraints.total_added_mass")
-        if not isinstance(tot, float):
-            add(tot, Constraint(f"total added mass in [{lo:g}, {hi:g}] kg", lo, hi,
-                                "change constraints.total_added_mass", kind="mass"))
-    for ref, (lo, hi) in spec.link_mass.items():
-        j = resolve_link(robot, ref, f"constraints.link_mass.{ref}")
-        expr = pi_links[j][9]
-        if isinstance(expr, float):
-            if not lo - 1e-12 <= expr <= hi + 1e-12:
-                raise InfeasibleDesignError(
-                    f"constraints.link_mass.{ref}: link {j + 1} has the fixed mass {expr:g} kg, outside "
-                    f"[{lo:g}, {hi:g}]; free its mass or add bodies")
-            continue
-        add(expr, Constraint(f"link {j + 1} total mass in [{lo:g}, {hi:g}] kg", lo, hi,
-                             f"change constraints.link_mass.{ref} or the mass bounds on link {j + 1}",
-                             kind="mass"))
-
-    x = ca.vertcat(*syms) if syms else ca.SX(0, 1)
-    if not syms:
-        raise UserError(f"{spec.source}: the design has no free variable (every mass and position is fixed); "
-                        "give a mass range, a rail or a box, or free link parameters")
-
-    def to_sx(rows):
-        return ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for r in rows for v in r])
-
-    pi_expr = to_sx(pi_links)
-    host_expr = to_sx(host)
-    g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
-    for w in problem_warnings:
-        warnings.warn(w, PhysicalConsistencyWarning, stacklevel=3)
-    return DesignProblem(spec=spec, robot=robot, index=index, x=x, names=names,
-                         lbx=np.array(lbx, dtype=float), ubx=np.array(ubx, dtype=float),
-                         x0=np.array(x0, dtype=float), kinds=kinds, pi_expr=pi_expr,
-                         host_expr=host_expr, g_expr=g_expr, constraints=constraints,
-                         psd_rows=psd_rows, bodies=bodies, free_position_vars=free_pos,
-                         pi_before=robot.pi.copy(), thickness=thickness, warnings=problem_warnings,
-                         modified_links=sorted(modified), chol=chol)
+    b = _Builder(spec, robot, index, thickness, chol)
+    b.samples = dict(spring_samples or {})
+    b.scales = dict(spring_scales or {})
+    b.link_parameters()
+    b.host_validity()
+    b.bolt_on_bodies()
+    b.designed_springs(b.samples)
+    b.mass_constraints()
+    return b.finish()

@@ -75,12 +75,13 @@ class Term:
 
     ``v0``: initial row (D0,); ``sites``: factor ids into :attr:`Factored.factors`, in
     topological joint order, at most one per joint; ``mode``: ``"composite"`` (``key`` = root
-    joint, 0-based) or ``"columns"`` (``key`` = link index or :data:`CONST`)."""
+    joint, 0-based) or ``"columns"`` (``key`` = link index, :data:`CONST`, or an extra column
+    group such as ``("spring", s)``, see :class:`linearity.gram.GramBuilder`)."""
 
     v0: np.ndarray
     sites: tuple[int, ...]
     mode: str
-    key: int
+    key: int | tuple
 
     def scaled(self, s: float) -> Term:
         return Term(s * self.v0, self.sites, self.mode, self.key)
@@ -332,18 +333,35 @@ def _clean(mats: list[np.ndarray]) -> None:
 
 
 def _add_springs(fa: Factored, robot) -> None:
-    """π-independent spring terms of G (zero free length: degree 1 in the spring's joint)."""
-    from ..springs import spring_trig_coefficients
+    """π-independent spring terms of G: each zero-free-length spring between links i and j
+    contributes ``S(q)·σ`` (:func:`linearity.springs.spring_features`, degree ≤ 1 in every
+    revolute and ≤ 2 in every prismatic joint of its path), split exactly into one ``columns``
+    term per G row.  Springs with a free length are not trigonometric polynomials: the
+    engines add them at points, and the exact index refuses them."""
+    from ..springs import feature_vector, proximal_link
+    from .coefficients import spring_feature_blocks
     for sp in robot.springs:
-        kind, c = spring_trig_coefficients(robot, sp)
-        j = sp.link - 1
-        W = np.zeros((B.size(kind), 1, 1))
-        if kind == B.REVOLUTE:
-            W[1, 0, 0], W[2, 0, 0] = c
-        else:
-            W[0, 0, 0], W[1, 0, 0] = c
-        fid = fa.add_factor(j, W)
-        fa._springs.setdefault(j, []).append(Term(np.ones(1), (fid,), "columns", CONST))
+        if sp.free_length != 0.0:
+            continue
+        sigma = feature_vector(sp)
+        for row, blk in spring_feature_blocks(robot, proximal_link(robot, sp), sp.link).items():
+            coef = np.tensordot(sigma, blk.coef, axes=(0, 0))[None]
+            if not np.any(coef):
+                continue
+            v0, sites = _tt_sites(fa, blk.dims, coef)
+            fa._springs.setdefault(row, []).append(Term(v0, sites, "columns", CONST))
+
+
+def spring_group_terms(fa: Factored, robot, groups: list[tuple[int, int]]) -> dict[int, list[Term]]:
+    """Designed-spring feature terms: G row → ``columns`` terms keyed ``("spring", s)`` whose
+    16 columns multiply the features ``σ_s`` of group ``s = (from link i, to link j)``."""
+    from .coefficients import spring_feature_blocks
+    out: dict[int, list[Term]] = {}
+    for s, (i, j) in enumerate(groups):
+        for row, blk in spring_feature_blocks(robot, i, j).items():
+            v0, sites = _tt_sites(fa, blk.dims, blk.coef)
+            out.setdefault(row, []).append(Term(v0, sites, "columns", ("spring", s)))
+    return out
 
 
 # ---------------------------------------------------------------------- from dense blocks

@@ -196,12 +196,17 @@ class ComputedTorque(Controller):
         if self._act is not None:
             self._model.armature = np.asarray(self._act.armature, dtype=float).copy()
         self._data = self._model.createData()
+        self._believed = believed
+        self._springs = list(getattr(believed, "springs", None) or [])
 
     def torque(self, t, q, v, qd, vd, ad, z):
         a = ad + self.kp * (qd - q) + self.kv * (vd - v)
         tau = pin.rnea(self._model, self._data, q, v, a)
         if self._act is not None:
             tau = tau + self._act.friction_torque(vd)
+        if self._springs:   # the model's springs are part of its G (RNEA has gravity only)
+            from ..springs import spring_force
+            tau = tau + spring_force(self._believed, self._springs, q)
         return tau
 
     def describe(self) -> dict:

@@ -1,0 +1,227 @@
+"""The whole design chain as one library call: ``optimize(spec, out)``.
+
+Specification → robot → Linearity Index (``spec.index_options(robot)``: region, weights,
+targets, designed springs) → problem → IPOPT → (springs with free attachment points: the
+exchange step, below) → report → files (``report.json``, the optimised URDF,
+``springs.toml``, figures), with the written files reloaded and checked to give the reported
+LE to 1e-9.  ``linearity optimize`` and the design studies are thin callers.
+
+Exchange step.  The realism limits of a spring with free attachment points (largest force
+``k·l``, largest length ``l`` over the whole region) are imposed at a grid of sample
+configurations (:func:`linearity.springs.sample_configurations`).  After each solve the
+largest length of every such spring is searched over the region
+(:func:`linearity.springs.length_max`); where a limit is exceeded by more than 1e-6
+(relative), that configuration joins the samples, the limit imposed at the samples is
+tightened by the ratio found (limit / largest value), and the design is solved again from the
+best design found (one warm start; at most ``MAX_EXCHANGE`` rounds).  The starts of every
+round are kept in the result (``starts``, ``spread``).  The report gives the largest force and length found at the
+end, and any violation left.
+"""
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from ..errors import UserError
+
+#: rounds of the exchange step for sampled spring limits
+MAX_EXCHANGE = 6
+#: relative tolerance of the spring limits at the final check
+LIMIT_RTOL = 1e-6
+
+
+@dataclass
+class DesignRun:
+    """What :func:`optimize` did: the result, its report (JSON-ready) and the files written."""
+
+    result: object
+    report: dict
+    files: dict[str, str] = field(default_factory=dict)
+
+    def __getattr__(self, name: str):
+        # everything else is the result's (status, bodies(), springs(), robot_after, …)
+        if name in ("result", "report", "files"):
+            raise AttributeError(name)
+        return getattr(self.result, name)
+
+
+def load_spec(spec):
+    """A :class:`~linearity.design.spec.DesignSpec` from itself or a path."""
+    from .spec import load_design
+    return load_design(spec) if isinstance(spec, (str, Path)) else spec
+
+
+def solve(spec, robot=None, index=None, multistart: int | None = None,
+          progress: Callable[[str], None] | None = None, *, bar=None, **solve_options):
+    """Load the robot and index for ``spec`` (unless given), build, solve, and run the exchange
+    step for sampled spring limits.  Returns the :class:`~linearity.design.solve.DesignResult`.
+
+    ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
+    ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
+    from ..models import load_robot
+    from .spec import build_index
+    from .solve import solve_design
+    from .variables import build_problem
+
+    spec = load_spec(spec)
+    if robot is None:
+        robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    if index is None:
+        if progress:
+            progress("building the Linearity Index")
+        index = build_index(spec, robot)
+    samples: dict[int, list] = {}
+    scales: dict[int, float] = {}
+    problem = build_problem(spec, robot, index)
+    if progress:
+        progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
+                 + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
+    res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
+    for _ in range(MAX_EXCHANGE):
+        worst = _limit_violations(res)
+        if not worst:
+            break
+        for s_idx, q, ratio in worst:
+            samples.setdefault(s_idx, []).append(q)
+            scales[s_idx] = scales.get(s_idx, 1.0) * ratio
+        if progress:
+            progress(f"spring limits exceeded between samples: {len(worst)} configuration(s) added, solving again")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales)
+        starts = multistart
+        if res.problem.names == problem.names:   # refine the best design found: one warm start
+            problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
+            starts = 1
+        previous = res
+        res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
+        res.starts = previous.starts + res.starts
+    return res
+
+
+def _limit_violations(res) -> list[tuple[int, list, float]]:
+    """``(spring index, configuration of the largest length, limit/value ratio < 1)`` for every
+    sampled spring whose limits are exceeded over the region."""
+    out = []
+    for s_idx, (rec, sp) in enumerate(zip(res.problem.springs, res.springs())):
+        if rec["samples"] is None:
+            continue
+        ratios = [1.0]
+        if sp["limit_force"] is not None and sp["max_force"] > 0:
+            ratios.append(sp["limit_force"] / sp["max_force"])
+        if sp["limit_length"] is not None and sp["max_length"] > 0:
+            ratios.append(sp["limit_length"] / sp["max_length"])
+        if min(ratios) < 1 - LIMIT_RTOL:
+            out.append((s_idx, sp["q_at_max_length"], min(ratios)))
+    return out
+
+
+def optimize(spec, out: str | Path | None = None, robot=None, index=None, multistart: int | None = None,
+             plots: bool = True, html: bool = False, progress: Callable[[str], None] | None = None,
+             **solve_options) -> DesignRun:
+    """Everything ``linearity optimize`` does: solve ``spec`` (a DesignSpec or a path) and, with
+    ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
+    design has springs), the figures and (``html``) ``report.html``, reload the URDF
+    (+ springs) and check that it gives the reported LE to 1e-9.  The folder is written as a
+    unit (:func:`linearity.files.output_folder`): staged, locked against a concurrent run and
+    moved into place at the end, with a manifest; files of the previous run are replaced or
+    removed.  ``solve_options``: ``jobs``, ``scheduler``, ``force``, ``bar`` (see :func:`solve`).
+    Returns a :class:`DesignRun`.
+
+    >>> import linearity as L
+    >>> run = L.optimize("studies/designs/planar_3r_free.toml")     # doctest: +SKIP
+    >>> run.le_before, run.le_after, run.convex                    # doctest: +SKIP
+    (192.46..., 1e-..., True)
+    """
+    from ..files import output_folder
+
+    spec = load_spec(spec)
+    if multistart is not None and multistart < 1:
+        raise UserError("multistart must be a positive integer")
+    if progress:
+        progress(f"loading {spec.model}")
+    if out is None:
+        res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
+        from .report import report_dict
+        return DesignRun(res, report_dict(res))
+    out = Path(out)
+    with output_folder(out, "optimize") as folder:
+        res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
+        return _write_run(res, spec, out, folder, plots, html)
+
+
+def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignRun:
+    """The files of one run, staged in ``folder`` (paths reported as they will be in ``out``)."""
+    from ..files import atomic_write
+    from ..present.jsonable import jsonable
+    from .report import report_dict
+
+    rep = report_dict(res)
+    run = DesignRun(res, rep)
+    run.files.update(write_design_files(res, rep, folder))
+    figs = []
+    if plots:
+        from .plots import contributions_plot, parameters_plot
+        for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
+            p = fn(rep, folder.path(name))
+            if p is not None:
+                figs.append(str(folder.final(p)))
+    rep["figures"] = figs
+    atomic_write(folder.path("report.json"), json.dumps(jsonable(rep), indent=2) + "\n")
+    rep["report"] = str(out / "report.json")
+    run.files["report"] = rep["report"]
+    if html:  # presentation at the end (linearity.view.design_report)
+        from ..view.design_report import write_html_report
+        staged = folder.path("report.html")
+        write_html_report(jsonable(rep), res.problem.robot, res.robot_after, staged, spec=spec)
+        run.files["html"] = str(folder.final(staged))
+    return run
+
+
+def _plain(o):
+    """JSON fallback for numpy values."""
+    if hasattr(o, "tolist"):
+        return o.tolist()
+    if hasattr(o, "item"):
+        return o.item()
+    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
+
+
+def write_design_files(res, rep: dict, folder) -> dict[str, str]:
+    """Write the optimised URDF (and ``springs.toml``) into the staged ``folder``
+    (:func:`linearity.files.output_folder`), reload them, recompute the design's index and
+    record the check in ``rep["urdf"]``; a mismatch above 1e-9 is an error (a bug)."""
+    from ..files import safe_name
+    from ..models import load_robot
+    from ..springs import write_springs
+    from .spec import build_index
+    from .urdf_out import write_urdf
+
+    pr = res.problem
+    robot, spec, index = pr.robot, pr.spec, pr.index
+    stem = safe_name(f"{robot.name}_{spec.name}", "URDF name (model and design name)")
+    staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem)
+    urdf_path = folder.final(staged)
+    files = {"urdf": str(urdf_path)}
+    springs = list(robot.springs) + res.spring_objects()
+    if springs:
+        sp_path = write_springs(folder.path("springs.toml"), springs,
+                                header=f"springs of design '{spec.name}' of {robot.name} (linearity optimize);\n"
+                                       f"use: linearity index {urdf_path.name} --springs springs.toml")
+        files["springs"] = str(folder.final(sp_path))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        back = load_robot(str(staged), lock=robot.locked, gravity=robot.gravity)
+    back.springs = springs
+    le_back = build_index(spec, back, region=index.region, spring_groups=()).value()
+    rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
+                   "difference": le_back - res.le_after, "springs": files.get("springs")}
+    if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
+        raise UserError(f"the written URDF {urdf_path}{' and springs.toml' if springs else ''} give LE = "
+                        f"{le_back:.12g}, not the optimum {res.le_after:.12g}; report this as a bug")
+    return files
