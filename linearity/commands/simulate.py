@@ -75,8 +75,7 @@ def make_reference(args: argparse.Namespace, robot):
     """The reference from ``--step``/``--move-time``/``--cartesian``: a step (default), a
     quintic joint motion, or a Cartesian straight line through IK."""
     from ..models import parse_list
-    from ..simulate.references import (JointStep, QuinticJoint, cartesian_point_to_point,
-                                       tool_frame, tool_position)
+    from ..simulate.references import JointStep, QuinticJoint, cartesian_point_to_point, tool_frame, tool_position
     mt = getattr(args, "move_time", None)
     cart = getattr(args, "cartesian", None)
     if mt is not None and not (mt > 0):
@@ -176,7 +175,9 @@ def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
 
     def text() -> str:
         rev = robot.is_revolute
-        conv = lambda x, k: float(np.degrees(x)) if rev[k] else float(x)
+        def conv(x: float, k: int) -> float:
+            return float(np.degrees(x)) if rev[k] else float(x)
+
         rows = []
         for k in range(robot.n):
             st = res.settling_time[k]

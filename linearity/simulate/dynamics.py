@@ -17,13 +17,11 @@ is ``G·kt·(V − ke·G·q̇)/R``).  ``saturate`` clips the joint torque at the
 """
 from __future__ import annotations
 
-from typing import Sequence
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._pin import pin
 from ..errors import UserError
-
 
 DRIVES = ("torque", "voltage")
 
@@ -41,7 +39,7 @@ class ForwardDynamics:
     gravity: optional base-frame gravity (m/s²) overriding the robot's.
     """
 
-    def __init__(self, robot, gravity: Sequence[float] | None = None, actuators=None,
+    def __init__(self, robot, gravity: ArrayLike | None = None, actuators=None,
                  drive: str = "torque", saturate: bool = False):
         from ..actuators import for_robot
         from .friction import FrictionModel

@@ -6,12 +6,14 @@
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..files import pyplot as _plt, save_figure
+from ..files import pyplot as _plt
+from ..files import save_figure
 
 
 def _save(fig, path) -> Path:
@@ -44,7 +46,7 @@ def plot_response(result, path, title: str | None = None) -> Path:
     return _save(fig, path)
 
 
-def plot_pi_le(le: Sequence[float], pi: Sequence[float], path, labels: Sequence | None = None,
+def plot_pi_le(le: ArrayLike, pi: ArrayLike, path, labels: Sequence | None = None,
                title: str | None = None, xlabel: str = "LE", ylabel: str = "PI (rad²·s)") -> Path:
     """PI against LE (Fig. 3.5), points joined in sweep order and optionally labelled."""
     plt = _plt()

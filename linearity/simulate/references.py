@@ -14,9 +14,10 @@ Units: rad (revolute) or m (prismatic), seconds; Cartesian positions in the base
 """
 from __future__ import annotations
 
-from typing import Callable, Sequence
+from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._pin import pin
 from ..errors import UserError
@@ -49,7 +50,7 @@ class Reference:
 class JointStep(Reference):
     """Constant target ``q_target`` (a step at t = 0 from ``q_home``, default 0)."""
 
-    def __init__(self, q_target: Sequence[float], q_home: Sequence[float] | None = None):
+    def __init__(self, q_target: ArrayLike, q_home: ArrayLike | None = None):
         self.q_target = np.asarray(q_target, dtype=float).reshape(-1)
         self.n = self.q_target.size
         self.q_home = np.zeros(self.n) if q_home is None else np.asarray(q_home, dtype=float).reshape(-1)
@@ -71,7 +72,7 @@ class JointStep(Reference):
 class QuinticJoint(Reference):
     """Rest-to-rest quintic from ``q0`` to ``q1`` in ``duration`` s (then holds ``q1``)."""
 
-    def __init__(self, q0: Sequence[float], q1: Sequence[float], duration: float, t0: float = 0.0):
+    def __init__(self, q0: ArrayLike, q1: ArrayLike, duration: float, t0: float = 0.0):
         self.q0 = np.asarray(q0, dtype=float).reshape(-1)
         self.q1 = np.asarray(q1, dtype=float).reshape(-1)
         if duration <= 0:
@@ -107,8 +108,10 @@ class JointTrajectory(Reference):
     """A joint path through waypoints ``(times, Q)`` (clamped cubic spline, rest at both
     ends; held after the last time), or from a callable ``f(t) -> (q, q̇, q̈)``."""
 
-    def __init__(self, times: Sequence[float] | None = None, Q: np.ndarray | None = None,
+    def __init__(self, times: ArrayLike | None = None, Q: np.ndarray | None = None,
                  func: Callable[[float], tuple] | None = None, n: int | None = None):
+        #: how a Cartesian path was made (set by :func:`cartesian_point_to_point`), else None
+        self.cartesian: dict | None = None
         if func is not None:
             self._f = func
             q0 = np.asarray(func(0.0)[0], dtype=float)
@@ -164,7 +167,7 @@ def tool_frame(robot, frame: str | None = None) -> int:
     return model.getFrameId(robot.link_names[-1])
 
 
-def tool_position(robot, q: np.ndarray, frame_id: int, offset: Sequence[float] = (0, 0, 0),
+def tool_position(robot, q: np.ndarray, frame_id: int, offset: ArrayLike = (0, 0, 0),
                   data=None) -> np.ndarray:
     """Base-frame position (m) of the point ``offset`` (m, in the frame) of frame ``frame_id``."""
     data = data or robot.model.createData()
@@ -173,8 +176,8 @@ def tool_position(robot, q: np.ndarray, frame_id: int, offset: Sequence[float] =
     return M.translation + M.rotation @ np.asarray(offset, dtype=float)
 
 
-def ik_position(robot, target: Sequence[float], q0: Sequence[float] | None = None,
-                frame: str | int | None = None, offset: Sequence[float] = (0, 0, 0),
+def ik_position(robot, target: ArrayLike, q0: ArrayLike | None = None,
+                frame: str | int | None = None, offset: ArrayLike = (0, 0, 0),
                 tol: float = 1e-9, max_iter: int = 200, damping: float = 1e-4,
                 respect_limits: bool = True) -> np.ndarray:
     """Position inverse kinematics by damped least squares (Levenberg–Marquardt).
@@ -224,9 +227,9 @@ def ik_position(robot, target: Sequence[float], q0: Sequence[float] | None = Non
                   "choose a reachable point or another start")
 
 
-def cartesian_point_to_point(robot, p_start: Sequence[float], p_end: Sequence[float],
-                             duration: float, q_start: Sequence[float] | None = None,
-                             frame: str | None = None, offset: Sequence[float] = (0, 0, 0),
+def cartesian_point_to_point(robot, p_start: ArrayLike, p_end: ArrayLike,
+                             duration: float, q_start: ArrayLike | None = None,
+                             frame: str | None = None, offset: ArrayLike = (0, 0, 0),
                              samples: int = 101, respect_limits: bool = True) -> JointTrajectory:
     """Straight line of the tool point from ``p_start`` to ``p_end`` (base frame, m) with a
     quintic time law over ``duration`` s, through IK at ``samples`` points (each solve

@@ -28,10 +28,11 @@ constant of the PD loop, or the stick–slip mode changes).
 from __future__ import annotations
 
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from ..errors import UserError
@@ -93,9 +94,9 @@ class SimResult:
     #: ``(t_start, t_end, Coulomb modes)`` of each integration segment (one without Coulomb friction).
     segments: list = field(default_factory=list, repr=False)
     #: ``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the solver's dense output.
-    sampler: object = field(default=None, repr=False, compare=False)
+    sampler: Callable[[np.ndarray], dict] | None = field(default=None, repr=False, compare=False)
 
-    def resample(self, dt: float) -> "SimResult":
+    def resample(self, dt: float) -> SimResult:
         """The same run sampled every ``dt`` s (from the dense output, no re-integration)."""
         import copy
         if self.sampler is None:
@@ -125,12 +126,12 @@ class SimResult:
         }
 
 
-def simulate(robot, controller: Controller, reference: Reference | Sequence[float],
+def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
              t_final: float = 5.0, dt: float = 0.1, method: str = "LSODA",
              rtol: float = 1e-6, atol: float = 1e-8, stop_at_limits: bool = False,
-             q0: Sequence[float] | None = None, v0: Sequence[float] | None = None,
+             q0: ArrayLike | None = None, v0: ArrayLike | None = None,
              watch_limits: bool = True, settle_band: float = 0.02,
-             max_step: float = np.inf, gravity: Sequence[float] | None = None,
+             max_step: float = np.inf, gravity: ArrayLike | None = None,
              actuators=None, drive: str = "torque", saturate: bool = False,
              max_evaluations: int = MAX_EVALUATIONS, max_mode_changes: int = MAX_MODE_CHANGES,
              force: bool = False) -> SimResult:
@@ -311,6 +312,21 @@ def _make_rhs(lay: _Layout, ref, controller, fd, counter):
     return rhs
 
 
+@dataclass
+class _Event:
+    """One solver event: ``fun(t, y)`` crosses zero; ``terminal`` and ``direction`` as
+    :func:`scipy.integrate.solve_ivp` reads them, and the ``joint`` (0-based) and limit
+    ``side`` ("lower"/"upper", "" for a friction mode change) it belongs to."""
+    fun: Callable[[float, np.ndarray], float]
+    terminal: bool
+    direction: int
+    joint: int
+    side: str = ""
+
+    def __call__(self, t: float, y: np.ndarray) -> float:
+        return self.fun(t, y)
+
+
 class _Solution:
     """The segments of a run glued together: ``t``, ``y`` (last column = final state),
     ``sol`` (dense output over the whole run), ``t_events`` per limit event, ``status``,
@@ -319,23 +335,25 @@ class _Solution:
     def __init__(self):
         self.segments: list[tuple[float, float, np.ndarray]] = []
         self._dense: list = []
-        self.t_events = None
+        self.t_events: list[np.ndarray] = []
         self.nfev = self.njev = 0
         self.status, self.message = 0, ""
-        self.t = self.y = None
+        self.t: np.ndarray = np.empty(0)
+        self.y: np.ndarray = np.empty((0, 0))
 
     def add(self, sol, modes, n_limit_events: int) -> None:
+        first = not self.segments
         self.segments.append((float(sol.t[0]), float(sol.t[-1]), modes.copy()))
         self._dense.append(sol.sol)
         te = list(sol.t_events[:n_limit_events]) if sol.t_events is not None else []
-        if self.t_events is None:
+        if first:
             self.t_events = [np.asarray(x) for x in te]
         else:
             self.t_events = [np.concatenate([a, np.asarray(b)]) for a, b in zip(self.t_events, te)]
         self.nfev += int(sol.nfev)
         self.njev += int(sol.njev)
-        self.t = sol.t if self.t is None else np.concatenate([self.t, sol.t[1:]])
-        self.y = sol.y if self.y is None else np.hstack([self.y, sol.y[:, 1:]])
+        self.t = sol.t if first else np.concatenate([self.t, sol.t[1:]])
+        self.y = sol.y if first else np.hstack([self.y, sol.y[:, 1:]])
 
     def segment_of(self, ts) -> np.ndarray:
         starts = np.array([s[0] for s in self.segments])
@@ -379,15 +397,18 @@ def _integrate(lay: _Layout, rhs, fd, ref, controller, events, t_final, method, 
     if fr.hybrid:
         s = fr.decide_modes(x[iq], x[iv], joint_torque(0.0, x), s)
     while True:
-        mode_events = []
+        mode_events: list[_Event] = []
         if fr.hybrid:
             for k in fr.coulomb:
-                if s[k] == 0:
-                    f = (lambda t, y, k=k, s=s: fr.Fc[k] - abs(fr.held_torque(y[iq], y[iv], joint_torque(t, y), s)[k]))
-                else:
-                    f = (lambda t, y, k=k, sk=float(s[k]): sk * y[lay.n + k])
-                f.terminal, f.direction, f.joint = True, -1, k
-                mode_events.append(f)
+                def slips(t: float, y: np.ndarray, k: int = k, s: np.ndarray = s) -> float:
+                    """> 0 while stuck joint k holds with less than its Coulomb limit."""
+                    return fr.Fc[k] - abs(fr.held_torque(y[iq], y[iv], joint_torque(t, y), s)[k])
+
+                def sticks(t: float, y: np.ndarray, k: int = k, sk: float = float(s[k])) -> float:
+                    """> 0 while slipping joint k keeps the sign of its rate."""
+                    return sk * y[lay.n + k]
+
+                mode_events.append(_Event(slips if s[k] == 0 else sticks, True, -1, k))
         evs = list(events) + mode_events
         sol = solve_ivp(lambda t, y, s=s: rhs(t, y, s), (t0, t_final), x, method=method, rtol=rtol,
                         atol=atol, dense_output=True, events=evs or None, max_step=max_step)
@@ -434,19 +455,19 @@ def _limit_events(robot, q0, watch_limits: bool, stop_at_limits: bool):
     the joints already outside at t = 0 (an error with ``stop_at_limits``)."""
     n = robot.n
     lo, hi = robot.lower, robot.upper
-    events = []
+    events: list[_Event] = []
     if not watch_limits:
         return events, []
+    terminal, direction = bool(stop_at_limits), (-1 if stop_at_limits else 0)
     for k in range(n):
-        for side in ("lower", "upper"):
-            if side == "lower":
-                f = (lambda t, x, k=k: x[k] - lo[k] + LIMIT_TOL)
-            else:
-                f = (lambda t, x, k=k: hi[k] - x[k] + LIMIT_TOL)
-            f.terminal = bool(stop_at_limits)
-            f.direction = -1 if stop_at_limits else 0
-            f.joint, f.side = k, side
-            events.append(f)
+        def above_lower(t: float, x: np.ndarray, k: int = k) -> float:
+            return x[k] - lo[k] + LIMIT_TOL
+
+        def below_upper(t: float, x: np.ndarray, k: int = k) -> float:
+            return hi[k] - x[k] + LIMIT_TOL
+
+        events.append(_Event(above_lower, terminal, direction, k, "lower"))
+        events.append(_Event(below_upper, terminal, direction, k, "upper"))
     initial_out = [(k, "lower" if q0[k] < lo[k] - LIMIT_TOL else "upper") for k in range(n)
                    if q0[k] < lo[k] - LIMIT_TOL or q0[k] > hi[k] + LIMIT_TOL]
     if stop_at_limits and initial_out:
@@ -522,8 +543,8 @@ def _limit_violations(robot, sol, events, initial_out, stopped, t_end: float) ->
             ev_i = 2 * k + (0 if side == "lower" else 1)
             crossings = sorted(float(x) for x in sol.t_events[ev_i]) if events else []
             outside = (k, side) in initial_out
-            start = 0.0 if outside else None
-            spans = []
+            start = 0.0   # where the current excursion began (read only while outside)
+            spans: list[tuple[float, float]] = []
             for tc in crossings:
                 if stopped and not outside:
                     spans.append((tc, tc))

@@ -26,10 +26,11 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import params as P
 from ..errors import UserError
@@ -41,7 +42,7 @@ MAX_VALUES = 1_000_000
 _PARAM = re.compile(r"^(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M|X|Y|Z)(\d+)$")
 
 
-def parse_values(text: str | Sequence[float], what: str = "--values") -> np.ndarray:
+def parse_values(text: str | ArrayLike, what: str = "--values") -> np.ndarray:
     """``"0:10:0.5"`` (start:stop:step, stop included) or ``"1,2,5"`` → array."""
     if not isinstance(text, str):
         return np.asarray(text, dtype=float).reshape(-1)
@@ -113,7 +114,7 @@ def vary(robot, param: str, value: float, rule: str = "scale"):
     return robot.with_pi(pi.reshape(-1), name=f"{robot.name} {param}={value:g}")
 
 
-def spearman(le: Sequence[float], pi: Sequence[float]) -> dict:
+def spearman(le: ArrayLike, pi: ArrayLike) -> dict:
     """Spearman rank correlation of the finite (LE, PI) pairs: ``{"rho", "p_value", "n"}``;
     rho > 0 means PI falls as LE falls. ``rho`` is None with fewer than 3 pairs or a constant."""
     from scipy.stats import spearmanr
@@ -253,7 +254,7 @@ def _progress_adapter(progress, labels: list[str]):
     return bar, on_result
 
 
-def sweep_parameter(robot, param: str, values: Sequence[float], controller_factory: Callable,
+def sweep_parameter(robot, param: str, values: ArrayLike, controller_factory: Callable,
                     reference, le_fn: Callable | None = None, rule: str = "scale",
                     progress: Callable[[int, int, str], None] | None = None, *,
                     jobs: int | None = 1, scheduler=None, force: bool = False,
@@ -292,6 +293,7 @@ def load_design(path, base):
     list of a ``linearity optimize --json`` report (the ``after`` values)."""
     import json
     from pathlib import Path
+
     from ..models import load_robot
     path = Path(path)
     if path.suffix.lower() == ".json":
