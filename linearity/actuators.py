@@ -28,9 +28,10 @@ identification.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 
@@ -122,7 +123,9 @@ class Actuators:
 
     def rows(self) -> list[dict]:
         """One dict per joint (JSON-ready; None where a motor constant is not given)."""
-        f = lambda x: float(x) if np.isfinite(x) else None
+        def f(x: float) -> float | None:
+            return float(x) if np.isfinite(x) else None
+
         return [{"joint": self.joint_names[k], "gear_ratio": float(self.gear[k]),
                  "rotor_inertia": float(self.rotor_inertia[k]), "armature": float(self.armature[k]),
                  "Fv": float(self.Fv[k]), "Fc": float(self.Fc[k]), "offset": float(self.offset[k]),
@@ -242,7 +245,6 @@ def from_srdf(model, srdf_path, joint_names: Sequence[str]) -> Actuators | None:
 def srdf_path(robot_name: str) -> Path | None:
     """The example-robot-data SRDF of a robot name, if it has one."""
     try:
-        import os
         import example_robot_data as erd
         from example_robot_data.utils import getModelPath
     except ImportError:  # pragma: no cover - dependency

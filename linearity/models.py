@@ -25,10 +25,12 @@ import math
 import os
 import sys
 import tempfile
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -38,6 +40,9 @@ from ._pin import pin
 from .errors import UserError
 from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from .urdf_check import check_urdf, refuse_entities
+
+if TYPE_CHECKING:
+    from .actuators import Actuators
 
 #: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
 MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parent.parent / "models"))
@@ -102,7 +107,7 @@ class Robot:
     #: Per-joint gearbox, rotor inertia, friction and motor constants
     #: (:class:`linearity.actuators.Actuators`), None for ideal direct drive; used by the
     #: simulator and identification, not by H, C, G or LE.
-    actuators: object = None
+    actuators: Actuators | None = None
 
     # ------------------------------------------------------------------ basic facts
     @property
@@ -472,10 +477,8 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         raise ModelError(f"cannot read URDF {path}: {e}") from None
     lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
     text, continuous = _prepare_urdf(raw, str(path), lock)
-    try:
+    with contextlib.suppress(ET.ParseError):  # _prepare_urdf has already refused a bad one
         lock = mimic_closure(ET.fromstring(raw), lock)
-    except ET.ParseError:  # pragma: no cover - _prepare_urdf has already refused it
-        pass
     with _captured_stderr() as cpp:
         try:
             model = pin.buildModelFromXML(text)
@@ -492,7 +495,6 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     if not repair_inertia:
         return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
                               continuous=continuous, strict=strict, locked=lock)
-    import warnings
     from .repair import repair_robot
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)

@@ -124,14 +124,14 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
     robot = robot_from_args(args)
     from ..baseparams import base_parameters
     from ..identify.regressor import check_terms
-    terms = list(check_terms(args.friction or ""))
-    if args.friction is not None and not terms:
+    requested = list(check_terms(args.friction or ""))
+    if args.friction is not None and not requested:
         raise UserError("--friction needs terms: viscous, coulomb, offset (comma list)")
     if any(t == "armature" for t in (args.friction or "").split(",")):
         raise UserError("--friction takes viscous, coulomb, offset; the armature has its own flag --armature")
     if args.armature:
-        terms.append("armature")
-    terms = check_terms(terms)
+        requested.append("armature")
+    terms = check_terms(requested)
     bp = base_parameters(robot)
     if args.simulate:
         vmax = None if args.vmax is None else _numbers(args.vmax, "--vmax", robot.n)
@@ -162,7 +162,7 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
                          progress=say, terms=terms)
     files = []
     if args.save_data:
-        if not args.simulate:
+        if not args.simulate or ident.raw is None:
             raise UserError("--save-data is only for --simulate")
         files.append(str(outs.final(write_csv(ident.raw, paths["save_data"]))))
     if args.plot:
@@ -170,9 +170,9 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
             raise UserError("--plot needs held-out data (--holdout > 0)")
         files.append(str(outs.final(plot_torques(robot, ident.test, ident, paths["plot"]))))
         files.append(str(outs.final(plot_parameters(ident, paths["params"]))))
-    data = ident.to_dict()
-    data["files"] = files
-    return emit(args, data, lambda: text(ident, files))
+    result = ident.to_dict()
+    result["files"] = files
+    return emit(args, result, lambda: text(ident, files))
 
 
 def text(ident, files=()) -> str:
@@ -230,7 +230,9 @@ def text(ident, files=()) -> str:
                          + ", ".join(f"{s:.4g}" for s in ident.consistent_holdout_rms) + " N·m")
     fr = ident.friction()
     if fr:
-        num = lambda v: "-" if v is None else f"{v:.5g}"
+        def num(v: float | None) -> str:
+            return "-" if v is None else f"{v:.5g}"
+
         rows = []
         for r in fr:
             row = [r["joint"]]

@@ -8,15 +8,30 @@
   physically consistent least squares (pseudo-inertia ⪰ 0);
 * :mod:`.pipeline` — one run end to end (:func:`identify`, :func:`simulated_identification`).
 """
-from .data import (REPORT_SHUNT_OHM, DataError, Measurements, estimate_derivatives, read_csv,
-                   synthetic, write_csv)
-from .excitation import (ConstantVelocity, ExcitationResult, FourierTrajectory, Limits,
-                         constant_velocity, joint_limits, optimise_fourier, trajectory_condition)
+from .data import REPORT_SHUNT_OHM, DataError, Measurements, estimate_derivatives, read_csv, synthetic, write_csv
+from .excitation import (
+    ConstantVelocity,
+    ExcitationResult,
+    FourierTrajectory,
+    Limits,
+    constant_velocity,
+    joint_limits,
+    optimise_fourier,
+    trajectory_condition,
+)
 from .pipeline import EXCITATIONS, Identification, identify, make_excitation, simulated_identification
 from .regressor import Regression, base_regressor, build_regression, condition_number, stacked_regressor
-from .solve import (COND_LIMIT, ConsistentEstimate, Estimate, consistent_least_squares,
-                    full_least_squares, implied_parameters, least_squares, link_report,
-                    prediction_rms)
+from .solve import (
+    COND_LIMIT,
+    ConsistentEstimate,
+    Estimate,
+    consistent_least_squares,
+    full_least_squares,
+    implied_parameters,
+    least_squares,
+    link_report,
+    prediction_rms,
+)
 
 __all__ = ["REPORT_SHUNT_OHM", "DataError", "Measurements", "estimate_derivatives", "read_csv",
            "synthetic", "write_csv", "ConstantVelocity", "ExcitationResult", "FourierTrajectory",

@@ -69,22 +69,24 @@ class Measurements:
     def n_joints(self) -> int:
         return int(self.q.shape[1])
 
-    def complete(self, cutoff: float | None = None, trim: int | None = None) -> "Measurements":
+    def complete(self, cutoff: float | None = None, trim: int | None = None) -> Measurements:
         """Rates and accelerations available: returned unchanged when measured, else estimated
         by :func:`estimate_derivatives` (τ filtered alike, ends trimmed)."""
         if self.v is not None and self.a is not None:
             return self
         return estimate_derivatives(self, cutoff=cutoff, trim=trim)
 
-    def split(self, fraction: float = 0.75) -> tuple["Measurements", "Measurements"]:
+    def split(self, fraction: float = 0.75) -> tuple[Measurements, Measurements]:
         """``(first fraction, rest)`` in time: estimation and held-out validation data."""
         k = int(round(fraction * self.n_samples))
         if k < 1 or k >= self.n_samples:
             raise DataError(f"cannot split {self.n_samples} samples at fraction {fraction}")
         return self.take(slice(0, k)), self.take(slice(k, None))
 
-    def take(self, idx) -> "Measurements":
-        pick = (lambda x: None if x is None else x[idx])
+    def take(self, idx) -> Measurements:
+        def pick(x: np.ndarray | None) -> np.ndarray | None:
+            return None if x is None else x[idx]
+
         return Measurements(self.t[idx], self.q[idx], self.tau[idx], pick(self.v), pick(self.a),
                             self.source, dict(self.meta))
 
@@ -152,10 +154,7 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
     from ..models import parse_list
     if value is None:
         raise DataError(f"{what} is needed to convert motor currents or voltages to torques")
-    if isinstance(value, str):
-        arr = parse_list(value, what)
-    else:
-        arr = np.asarray(value, dtype=float).reshape(-1)
+    arr = parse_list(value, what) if isinstance(value, str) else np.asarray(value, dtype=float).reshape(-1)
     if arr.size == 1:
         arr = np.full(n, float(arr[0]))
     if arr.size != n or not np.isfinite(arr).all():

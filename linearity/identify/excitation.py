@@ -62,7 +62,7 @@ class FourierTrajectory(Reference):
 
     # -------------------------------------------------------------- vector form
     @classmethod
-    def from_vector(cls, x: np.ndarray, n: int, L: int, period: float) -> "FourierTrajectory":
+    def from_vector(cls, x: np.ndarray, n: int, L: int, period: float) -> FourierTrajectory:
         """From ``x = [q0 (N), a (N·L), b (N·L)]``."""
         x = np.asarray(x, dtype=float)
         return cls(x[:n], x[n:n + n * L].reshape(n, L), x[n + n * L:].reshape(n, L), period)
@@ -286,7 +286,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
         cond_start = min(cond_start, float(np.exp(f0)))
         it = [0]
 
-        def callback(xk, k=k):
+        def callback(xk, k=k, it=it):
             it[0] += 1
             if progress and it[0] % 10 == 0:
                 progress(f"excitation start {k + 1}/{starts}, iteration {it[0]}: "
@@ -301,6 +301,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
             progress(f"excitation start {k + 1}/{starts}: cond {np.exp(f0):.3g} -> {np.exp(f):.3g}")
         if best is None or f < best[0]:
             best = (f, x, res)
+    assert best is not None   # the loop ran at least once
     f, x, res = best
     traj = FourierTrajectory.from_vector(x, n, L, period)
     return ExcitationResult(trajectory=traj, cond=float(np.exp(f)), cond_start=cond_start,

@@ -13,8 +13,16 @@ from ..errors import UserError
 from .data import Measurements, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
 from .regressor import TERM_PREFIX, build_regression, check_terms, extended_base
-from .solve import (ConsistentEstimate, Estimate, consistent_least_squares, full_least_squares,
-                    implied_parameters, least_squares, link_report, prediction_rms)
+from .solve import (
+    ConsistentEstimate,
+    Estimate,
+    consistent_least_squares,
+    full_least_squares,
+    implied_parameters,
+    least_squares,
+    link_report,
+    prediction_rms,
+)
 
 EXCITATIONS = ("fourier", "constant-velocity")
 
@@ -121,12 +129,14 @@ class Identification:
              "error": self.error.tolist(), "error_over_std": self.z.tolist(),
              "max_relative_error": float(np.max(np.abs(self.error)) / max(np.max(np.abs(self.reference_beta)), 1e-300)),
              "holdout_rms": None if self.holdout_rms is None else self.holdout_rms.tolist(),
-             "holdout_rms_reference": None if self.holdout_rms_reference is None else self.holdout_rms_reference.tolist(),
+             "holdout_rms_reference": (None if self.holdout_rms_reference is None
+                                       else self.holdout_rms_reference.tolist()),
              "implied_links": self.implied_links,
              "report_style_masses": self.report_style_masses,
              "reference_masses": self.reference_masses,
              "consistent": None if self.consistent is None else self.consistent.to_dict(),
-             "consistent_holdout_rms": None if self.consistent_holdout_rms is None else self.consistent_holdout_rms.tolist(),
+             "consistent_holdout_rms": (None if self.consistent_holdout_rms is None
+                                        else self.consistent_holdout_rms.tolist()),
              "plain_physically_feasible": self.feasible(),
              "chi2_increase_consistent": None if self.consistent is None else self.chi2_increase(),
              "data": self.data_meta, "excitation": self.excitation,

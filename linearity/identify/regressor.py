@@ -81,13 +81,13 @@ class Regression:
         w = self.weights[self.joint]
         return self.W * w[:, None], self.y * w
 
-    def with_weights(self, weights) -> "Regression":
+    def with_weights(self, weights) -> Regression:
         """The same problem with per-joint weights ``weights`` (N positive numbers)."""
         w = check_weights(weights, self.n_joints)
         return Regression(self.W_full, self.W, self.y, self.joint, w, self.bp, self.n_samples,
                           self.terms)
 
-    def subset(self, samples: np.ndarray) -> "Regression":
+    def subset(self, samples: np.ndarray) -> Regression:
         """The rows of the given 0-based sample indices."""
         samples = np.asarray(samples, dtype=int)
         n = self.n_joints
@@ -176,15 +176,15 @@ def extended_base(robot, bp: BaseParameters, terms, n_samples: int = 60, seed: i
     Wk = Wk / np.linalg.norm(Wk, axis=0)
     Qb, _ = np.linalg.qr(Wk)
     kept_x, dep_x = [], []
-    for c in range(nx):
-        w = X[:, c] / np.linalg.norm(X[:, c])
+    for j in range(nx):
+        w = X[:, j] / np.linalg.norm(X[:, j])
         r = w - Qb @ (Qb.T @ w)
         r = r - Qb @ (Qb.T @ r)
         if np.linalg.norm(r) > 1e-6:
-            kept_x.append(c)
+            kept_x.append(j)
             Qb = np.column_stack([Qb, r / np.linalg.norm(r)])
         else:
-            dep_x.append(c)
+            dep_x.append(j)
     xnames = term_names(terms, n)
     names_full = list(bp.param_names) + xnames
     Kin = np.hstack([bp.K, np.zeros((bp.rank, nx))])
@@ -193,9 +193,9 @@ def extended_base(robot, bp: BaseParameters, terms, n_samples: int = 60, seed: i
     K = np.vstack([Kin, Kx])
     base_cols = np.concatenate([bp.base_index, n_in + np.array(kept_x, dtype=int)]).astype(int)
     names = list(bp.names) + [xnames[c] for c in kept_x]
-    combos = {nm: dict(bp.combinations[nm]) for nm in bp.names}
-    for c in kept_x:
-        combos[xnames[c]] = {xnames[c]: 1.0}
+    combos: dict[str, dict[str, float]] = {nm: dict(bp.combinations[nm]) for nm in bp.names}
+    for j in kept_x:
+        combos[xnames[j]] = {xnames[j]: 1.0}
     if dep_x:
         Wb = np.column_stack([Y[:, bp.base_index], X[:, kept_x]])
         Cd, *_ = np.linalg.lstsq(Wb, X[:, dep_x], rcond=None)
@@ -234,11 +234,11 @@ def check_motion(robot, V, terms) -> None:
             raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' does not move in the data "
                             f"(max |q'| = {vmax:.3g}): its friction ({', '.join(fr)}) is "
                             "unidentifiable; drop --friction or use data that move it")
-        if "coulomb" in fr and "offset" in fr:
-            if not ((V[:, k] > STILL_RATE).any() and (V[:, k] < -STILL_RATE).any()):
-                raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' moves in one direction only: "
-                                "its Coulomb friction and offset act alike (sign(q') is constant) and "
-                                "cannot be separated; drop one of them or use data that reverse it")
+        reverses = (V[:, k] > STILL_RATE).any() and (V[:, k] < -STILL_RATE).any()
+        if "coulomb" in fr and "offset" in fr and not reverses:
+            raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' moves in one direction only: "
+                            "its Coulomb friction and offset act alike (sign(q') is constant) and "
+                            "cannot be separated; drop one of them or use data that reverse it")
 
 
 def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
@@ -261,7 +261,8 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
     TAU = np.atleast_2d(np.asarray(TAU, dtype=float))
     if terms and check:
         check_motion(robot, V, terms)
-    if "coulomb" in terms and not keep_all:   # at rest the static friction is unknown (|λ| ≤ Fc): leave those samples out
+    if "coulomb" in terms and not keep_all:
+        # at rest the static friction is unknown (|λ| ≤ Fc): leave those samples out
         Q, V, A = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (Q, V, A))
         keep = (np.abs(V) > STILL_RATE).all(axis=1)
         if keep.shape[0] == TAU.shape[0]:
@@ -295,7 +296,7 @@ def condition_number(W: np.ndarray, scaled: bool = False) -> float:
         nrm[nrm == 0] = 1.0
         W = W / nrm
     if W.shape[0] > 2 * W.shape[1]:   # same singular values, much cheaper
-        W = np.linalg.qr(W, mode="r")
+        W = np.linalg.qr(W, mode="r")   # type: ignore[assignment]  # stubs miss: mode "r" gives R alone
     s = np.linalg.svd(W, compute_uv=False)
     if s.size == 0 or s[-1] <= s[0] * 1e-300 or s[-1] == 0:
         return float("inf")

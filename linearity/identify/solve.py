@@ -227,6 +227,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     ``reg``); ``prior``: ``"model"`` (the robot's own π), ``"zero"`` or a 10N vector;
     ``reg_weight``: λ relative to the largest eigenvalue of the data term."""
     import casadi as ca
+
     from ..design.validity import initial_factor, lower_from_vector, pseudo_inertia_expr
 
     n = robot.n
