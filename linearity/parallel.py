@@ -193,15 +193,11 @@ def _kill_pool(pool) -> None:
         procs = list(getattr(pool, "_processes", {}) .values())
         pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
-            try:
+            with contextlib.suppress(OSError, AttributeError):
                 p.kill()
-            except (OSError, AttributeError):
-                pass
         for p in procs:
-            try:
+            with contextlib.suppress(OSError, AttributeError, AssertionError):
                 p.join(timeout=5)
-            except (OSError, AttributeError, AssertionError):
-                pass
 
 
 # ------------------------------------------------------------------------------- Dask

@@ -158,9 +158,6 @@ def repair_robot(robot, thickness: float = DEFAULT_THICKNESS):
                 "inertial data by hand")
         repairs.append(LinkRepair(j + 1, robot.link_names[j], pi[j].copy(), new, probs))
         pi[j] = new
-    if not repairs:
-        out = robot
-    else:
-        out = robot.with_pi(pi.reshape(-1))
+    out = robot if not repairs else robot.with_pi(pi.reshape(-1))
     out.repairs = repairs
     return out, repairs

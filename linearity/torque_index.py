@@ -49,6 +49,7 @@ import numpy as np
 
 from .dynamics import Dynamics, build_dynamics, pairs
 from .errors import UserError
+from .gram import GramBuilder
 from .index import (
     C_TARGETS,
     G_TARGETS,
@@ -57,7 +58,6 @@ from .index import (
     entry_inner,
     entry_mean,
 )
-from .gram import GramBuilder
 from .integrate import box_volume
 
 
@@ -251,7 +251,9 @@ class TorqueIndex:
             self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
                                   "M_T": M_T})
         rows = np.array([expand(row_items[r], row_means[r]) + M_Ts[r] for r in range(n)])
-        sym = lambda M: 0.5 * (M + M.T)
+        def sym(M: np.ndarray) -> np.ndarray:
+            return 0.5 * (M + M.T)
+
         self._rows = np.array([sym(M) for M in rows])
         self._acc = (sym(expand(acc_items["H"], acc_means["H"])), sym(expand(acc_items["C"], acc_means["C"])))
         self._parts: dict[str, np.ndarray] | None = None
@@ -321,7 +323,9 @@ class TorqueIndex:
             M_S = sum(entry_inner(rd["S"], rd["S"], R, True) + np.outer(rd["d_S"], rd["d_S"]) for rd in self._rowdata)
             M_G = sum(entry_inner(rd["g"], rd["g"], R, True) + np.outer(rd["d_g"], rd["d_g"]) for rd in self._rowdata)
             M_T = sum(rd["M_T"] for rd in self._rowdata)
-            sym = lambda M: 0.5 * (M + M.T)
+            def sym(M):   # M: a sum of n×n arrays (typed as possibly the int 0 by sum())
+                return 0.5 * (M + M.T)
+
             self._parts = {"H": acc_H, "C": sym(acc_C + M_S), "G": sym(M_G), "CG": sym(M_T - M_S - M_G)}
         p = self._pit(pi)
         return {k: float(p @ M @ p) for k, M in self._parts.items()}
@@ -340,7 +344,6 @@ class TorqueIndex:
         # the cross terms: E[c_r,ii (T_r − T*_r)] and E[g_r (T_r − T*_r)] at this π
         u = self.moments["E_qd2"]
         pr = pairs(n)
-        P = self.P
         for r, rd in enumerate(self._rowdata):
             T = rd["T"]
             dT = float(rd["d_T"] @ p)

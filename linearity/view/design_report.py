@@ -117,8 +117,10 @@ def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bo
         cx = x0 + 0.5 * bw
         out.append(f'<text x="{cx:.1f}" y="{H - bottom + 8}" transform="rotate(60 {cx:.1f} {H - bottom + 8})">'
                    f'{_e(labels[k])}</text>')
-    out.append(f'<rect x="{W - 170}" y="4" width="10" height="10" fill="#6a87b5"/><text x="{W - 156}" y="13">before</text>'
-               f'<rect x="{W - 100}" y="4" width="10" height="10" fill="#f08c1a"/><text x="{W - 86}" y="13">after</text>')
+    out.append(f'<rect x="{W - 170}" y="4" width="10" height="10" fill="#6a87b5"/>'
+               f'<text x="{W - 156}" y="13">before</text>'
+               f'<rect x="{W - 100}" y="4" width="10" height="10" fill="#f08c1a"/>'
+               f'<text x="{W - 86}" y="13">after</text>')
     out.append(f'<text x="12" y="{top + ph / 2:.0f}" transform="rotate(-90 12 {top + ph / 2:.0f})" '
                f'text-anchor="middle">contribution to LE{" (log scale)" if log else ""}</text></svg>')
     return "".join(out)
@@ -136,12 +138,14 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     torque = rep.get("measure") == "torque"
     tau_kpi = (f'<div>LE_τ before<b>{_num(rep.get("LE_tau_before"), "{:.6g}")}</b></div>'
                f'<div>LE_τ after (minimised)<b>{_num(rep.get("LE_tau_after"), "{:.6g}")}</b></div>') if torque else ""
+    optimum = ("global (certified)" if rep.get("global_optimum")
+               else "convex" if rep.get("convex") else "local, multistart")
     parts.append('<div class="kpi">' + tau_kpi +
                  f'<div>LE before<b>{_num(rep.get("LE_before"), "{:.6g}")}</b></div>'
                  f'<div>LE after<b>{_num(rep.get("LE_after"), "{:.6g}")}</b></div>'
                  f'<div>reduction<b>{_num(rep.get("reduction_pct"), "{:.4g}")} %</b></div>'
                  f'<div>IPOPT<b>{_e(ip.get("status", "?"))}</b></div>'
-                 f'<div>optimum<b>{"global (certified)" if rep.get("global_optimum") else ("convex" if rep.get("convex") else "local, multistart")}</b></div></div>')
+                 f'<div>optimum<b>{optimum}</b></div></div>')
     if torque and rep.get("rms_tau_before") is not None:
         parts.append("<p>RMS torque missed per joint (N·m; N for prismatic joints): before "
                      + _e(", ".join(f"{x:.4g}" for x in rep["rms_tau_before"])) + "; after "
@@ -185,7 +189,8 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
                      "<span class=\"muted\">(G usually dwarfs H and C)</span></p>"
                      f"<div id=\"contrib-log\">{contributions_svg(labels, vb, va, True)}</div>"
                      f"<div id=\"contrib-lin\" style=\"display:none\">{contributions_svg(labels, vb, va, False)}</div>"
-                     + _table(["part", "before", "after"], [[k, tb.get(k), ta.get(k)] for k in ("H", "C", "G")], {1, 2}))
+                     + _table(["part", "before", "after"], [[k, tb.get(k), ta.get(k)] for k in ("H", "C", "G")],
+                              {1, 2}))
     # 3D view
     view_script = ""
     if robot_after is not None:

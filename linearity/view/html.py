@@ -66,7 +66,8 @@ def viewer_block(scene: Scene, element_id: str = "lv", width: int = 760, height:
                       for g in groups)
     legend = ('<div class="lv-legend"><span style="color:#d91a1a">✕ CoM' + (" after" if "com_before" in groups else "")
               + '</span>' + ('<span style="color:#737373">● CoM before</span>' if "com_before" in groups else "")
-              + ('<span style="color:#f08c1a">■ bolt-on bodies (light: mirror twins)</span>' if "body" in groups else "")
+              + ('<span style="color:#f08c1a">■ bolt-on bodies (light: mirror twins)</span>'
+                 if "body" in groups else "")
               + ('<span style="color:#1aa633">- - springs</span>' if "spring" in groups else "")
               + '<span style="color:#1a59e6">— joint axes</span></div>')
     notes = "".join(f"<p><em>{html.escape(n)}</em></p>" for n in scene.notes)

@@ -74,7 +74,8 @@ def sphere(radius: float, n: int = 8) -> tuple[np.ndarray, np.ndarray]:
         th = math.pi * i / n
         for k in range(2 * n):
             ph = math.pi * k / n
-            pts.append([radius * math.sin(th) * math.cos(ph), radius * math.sin(th) * math.sin(ph), radius * math.cos(th)])
+            pts.append([radius * math.sin(th) * math.cos(ph), radius * math.sin(th) * math.sin(ph),
+                        radius * math.cos(th)])
     pts.append([0.0, 0.0, -radius])
     V = np.array(pts)
     F = []
@@ -243,7 +244,7 @@ def _load_trimesh(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarray
             g = obj.geometry[gname]
             if not hasattr(g, "faces") or len(g.faces) == 0:
                 continue
-            out.append((_transform(np.asarray(g.vertices, float), np.asarray(T, float)),  # type: ignore[attr-defined]
+            out.append((_transform(np.asarray(g.vertices, float), np.asarray(T, float)),
                         np.asarray(g.faces), _color(g, default_rgba)))
     elif hasattr(obj, "faces") and len(obj.faces):
         out.append((np.asarray(obj.vertices, float), np.asarray(obj.faces), _color(obj, default_rgba)))  # type: ignore[attr-defined]

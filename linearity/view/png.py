@@ -135,7 +135,8 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
         e[k] = 1.0
         v = np.array([e @ cam.r, e @ cam.u])
         tip = tri_o + L * v
-        ax.annotate("", xy=(float(tip[0]), float(tip[1])), xytext=(float(tri_o[0]), float(tri_o[1])), arrowprops={"arrowstyle": "->", "color": col, "lw": 1.2})
+        ax.annotate("", xy=(float(tip[0]), float(tip[1])), xytext=(float(tri_o[0]), float(tri_o[1])),
+                    arrowprops={"arrowstyle": "->", "color": col, "lw": 1.2})
         lab = tri_o + 1.25 * L * v
         ax.text(float(lab[0]), float(lab[1]), name, color=col, fontsize=8, ha="center", va="center")
     ax.legend(handles=handles, loc="upper left", fontsize=7, frameon=False)

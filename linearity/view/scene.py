@@ -265,8 +265,9 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
     before = _coms(robot_before) if robot_before is not None and robot_before.n == n else None
     for j in range(n):
         if before is not None:
+            xyz = ", ".join(f"{v:.4g}" for v in before[j])
             sc.markers.append(Marker(j + 1, before[j], (0.45, 0.45, 0.45, 1.0), 7.0,
-                                     f"CoM {j + 1} before: ({', '.join(f'{v:.4g}' for v in before[j])}) m", "com_before"))
+                                     f"CoM {j + 1} before: ({xyz}) m", "com_before"))
         sc.markers.append(Marker(j + 1, after[j], (0.85, 0.1, 0.1, 1.0), 8.0,
                                  f"CoM {j + 1}{' after' if before is not None else ''}: "
                                  f"({', '.join(f'{v:.4g}' for v in after[j])}) m", "com_after"))
