@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 
 
-
 def _g_variance(index, pi=None, sigma=None) -> np.ndarray:
     """``Var(G_i)`` over the region (needs an index with ``g_target = "constant"``)."""
     w = np.asarray(index.weights.G, float)

@@ -26,15 +26,16 @@ no longer trigonometric polynomials (the report insists on ``l0 = 0``).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 
+from ._pin import pin
 from .errors import UserError
 from .numbers import finite_array, to_float
-from ._pin import pin
 
 
 class SpringError(UserError):
@@ -155,7 +156,7 @@ def feature_vector_casadi(k, a, d):
 
 
 # ---------------------------------------------------------------------- input
-def load_springs(source: "str | Path | Iterable[Spring | dict] | dict | None") -> list[Spring]:
+def load_springs(source: str | Path | Iterable[Spring | dict] | dict | None) -> list[Spring]:
     """Springs from a TOML file, a TOML-like dict, or a list of dicts/``Spring``.
 
     File form (``--springs FILE``)::
@@ -205,7 +206,7 @@ def _from_table(data: dict, where: str) -> list[Spring]:
     return [_one(item, f"{where}: spring #{i + 1}") for i, item in enumerate(items)]
 
 
-def _one(item: "Spring | dict", where: str) -> Spring:
+def _one(item: Spring | dict, where: str) -> Spring:
     if isinstance(item, Spring):
         return item
     if not isinstance(item, dict):
@@ -612,7 +613,7 @@ def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
-def write_springs(path: "str | Path", springs: Iterable[Spring], header: str = "") -> Path:
+def write_springs(path: str | Path, springs: Iterable[Spring], header: str = "") -> Path:
     """Write a ``--springs`` file atomically; returns the path."""
     from .files import atomic_write
     return atomic_write(Path(path), dumps_springs(springs, header))

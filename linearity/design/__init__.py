@@ -11,7 +11,5 @@ springs design variables (docs/springs.md).
 """
 from __future__ import annotations
 
-from .spec import DesignSpec, load_design, loads_design  # noqa: F401
-
-
 from .pipeline import DesignRun, optimize, solve  # noqa: E402,F401
+from .spec import DesignSpec, load_design, loads_design  # noqa: F401

@@ -17,7 +17,7 @@ at ``p`` and ``S p``, where ``S`` mirrors about a plane of the link (``"xy"``: z
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

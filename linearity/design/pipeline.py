@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import json
 import warnings
-
-import numpy as np
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+
+import numpy as np
 
 from ..errors import UserError
 
@@ -64,8 +64,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..models import load_robot
-    from .spec import build_index
     from .solve import solve_design
+    from .spec import build_index
     from .variables import build_problem
 
     spec = load_spec(spec)

@@ -19,8 +19,8 @@ the most violated constraint and what to relax.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import casadi as ca
 import numpy as np
@@ -274,7 +274,7 @@ def _explain(problem: DesignProblem, solver: Solver, x: np.ndarray, status: str)
             f"(by {viol:.3g}); to relax it: {c.hint}")
 
 
-def _near_boundary(problem: DesignProblem, solver: "Solver", x: np.ndarray) -> bool:
+def _near_boundary(problem: DesignProblem, solver: Solver, x: np.ndarray) -> bool:
     host = np.asarray(solver.host_fun(x)).reshape(-1, 10)
     for j in problem.psd_rows:
         J = np.array(V.pseudo_inertia_expr(list(host[j])))
@@ -284,12 +284,13 @@ def _near_boundary(problem: DesignProblem, solver: "Solver", x: np.ndarray) -> b
     return False
 
 
-def _polish(problem: DesignProblem, solver: "Solver", outcomes: list, options):
+def _polish(problem: DesignProblem, solver: Solver, outcomes: list, options):
     need = [k for k, o in enumerate(outcomes) if not o.ok or _near_boundary(problem, solver, o.x)]
     if not need:
         return None
-    from .variables import build_problem
     import warnings
+
+    from .variables import build_problem
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound",

@@ -32,7 +32,7 @@ from ..errors import InfeasibleDesignError, UserError
 from ..params import InconsistentInertiaError, PhysicalConsistencyWarning
 from . import validity as V
 from .bodies import pair_params, unit_inertia
-from .spec import BodySpec, DesignSpec
+from .spec import DesignSpec
 
 #: Default lower bound on a free link mass (kg): positive mass.
 MIN_LINK_MASS = 1e-6
@@ -238,7 +238,7 @@ class _Builder:
                         raise InfeasibleDesignError(
                             f"{ls.key}: the centre of mass of link {lab} is fixed at {ax} = "
                             f"{h / m:g} m, outside com_{'lower' if sign > 0 else 'upper'}[{a}] = "
-                            f"{bound:g}; free {'MX MY MZ'.split()[a]} or widen the box")
+                            f"{bound:g}; free {['MX', 'MY', 'MZ'][a]} or widen the box")
                     continue
                 self.add(expr, Constraint(
                     f"link {lab} centre of mass {ax} {word} {bound:g} m", 0.0, np.inf,

@@ -21,7 +21,7 @@ simulator calls both at every right-hand-side evaluation with NumPy arrays of le
 """
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -149,7 +149,7 @@ class PID(PD):
         return d
 
 
-def scaled_model(robot, model_error) -> "object":
+def scaled_model(robot, model_error) -> object:
     """A copy of ``robot`` whose link ``j`` parameters are multiplied by ``1 + f_j``.
 
     ``model_error`` is one fraction ``f`` for every link or one per link (e.g. 0.2 = the
