@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 REVOLUTE, PRISMATIC = "revolute", "prismatic"
 SIZE = {REVOLUTE: 5, PRISMATIC: 3}
@@ -43,8 +44,8 @@ def nodes(kind: str, degree: int = 2, scale: float = 1.0) -> np.ndarray:
     return np.linspace(-scale, scale, degree + 1) if degree > 0 else np.zeros(1)
 
 
-def evaluate(kind: str, x: np.ndarray) -> np.ndarray:
-    """Basis values at points ``x`` (shape ``x.shape + (size,)``)."""
+def evaluate(kind: str, x: ArrayLike) -> np.ndarray:
+    """Basis values at points ``x`` (a number or an array; shape ``x.shape + (size,)``)."""
     x = np.asarray(x, dtype=float)
     if kind == REVOLUTE:
         return np.stack([np.ones_like(x), np.cos(x), np.sin(x), np.cos(2 * x), np.sin(2 * x)], axis=-1)

@@ -127,7 +127,7 @@ class GramBuilder:
         for t in terms:
             h = self.head_mean(t)
             if t.mode == "composite":
-                out += h @ self.psi[t.key]
+                out += h @ self.psi[t.index]
             else:
                 out[self.key_slice(t.key)] += h
         return out
@@ -174,9 +174,9 @@ class GramBuilder:
         """Items ``(target, M)`` whose expansion is the bilinear form ``E[f gᵀ]``."""
         fa = self.fa
         if f.mode == "composite":
-            af = f.key
+            af = f.index
             if g.mode == "composite":
-                ag = g.key
+                ag = g.index
                 if fa.is_ancestor(af, ag):
                     return self._chain(f, g, af, ag, ("D", ag), ("sub", ag))
                 if fa.is_ancestor(ag, af):

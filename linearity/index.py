@@ -471,10 +471,7 @@ def entry_inner(a: list, b: list, gram, centred: bool = False) -> np.ndarray:
     :class:`~linearity.gram.GramBuilder` of the box.  Every integral of the Linearity Index
     and of the torque index goes through :mod:`linearity.gram`."""
     from .gram import symmetrise
-    if a is b:
-        M = symmetrise(gram.expand(gram.entry_items(a)))
-    else:
-        M = gram.expand(gram.cross_items(a, b))
+    M = symmetrise(gram.expand(gram.entry_items(a))) if a is b else gram.expand(gram.cross_items(a, b))
     if centred:
         ma = gram.mean(a)
         M = M - np.outer(ma, ma if a is b else gram.mean(b))

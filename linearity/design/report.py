@@ -2,10 +2,15 @@
 and after, bodies, active constraints, IPOPT status, iterations and time)."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 import numpy as np
 
 from .. import params as P
 from .solve import DesignResult
+
+if TYPE_CHECKING:
+    from ..torque_index import TorqueIndex
 
 
 def _contrib(index, pi, sigma=None) -> dict:
@@ -69,7 +74,7 @@ def report_dict(res: DesignResult) -> dict:
     }
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..torque_index import before_after
-        rep.update(before_after(pr.index, res.pi_before, res.pi_after))
+        rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
     return rep
 
 

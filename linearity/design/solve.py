@@ -21,6 +21,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
 import numpy as np
@@ -32,6 +33,9 @@ from . import validity as V
 from .bodies import mirror_matrix
 from .multistart import check_starts, run_starts
 from .variables import DesignProblem
+
+if TYPE_CHECKING:
+    from ..index import LinearityIndex
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
@@ -183,18 +187,19 @@ class Solver:
         self.problem = problem
         pr = problem
         pi = pr.pi_expr
-        if pr.sigma_expr.numel():
-            f = pr.index.expression(pi, pr.sigma_expr)
+        if pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
+            f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
         else:
             Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
             b = ca.DM(np.asarray(pr.index.b).reshape(-1))
             f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
         linear = pr.convex and not pr.psd_rows and not pr.nonlinear_constraints
-        opts = {"print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
-                "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
-                "ipopt.bound_relax_factor": 0.0, "ipopt.honor_original_bounds": "yes",
-                "ipopt.max_iter": pr.spec.max_iter, "ipopt.mu_strategy": "adaptive"}
+        opts: dict[str, bool | float | str] = {
+            "print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
+            "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
+            "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
+            "ipopt.bound_relax_factor": 0.0, "ipopt.honor_original_bounds": "yes",
+            "ipopt.max_iter": pr.spec.max_iter, "ipopt.mu_strategy": "adaptive"}
         if linear:
             opts.update({"ipopt.hessian_constant": "yes", "ipopt.jac_c_constant": "yes",
                          "ipopt.jac_d_constant": "yes"})
@@ -211,12 +216,14 @@ class Solver:
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
         if not pr.sigma_expr.numel():
             return pr.index.value(pi)
-        return pr.index.value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))
+        return cast("LinearityIndex", pr.index).value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))
 
-    def violation(self, x: np.ndarray) -> tuple[float, int, float]:
-        """Largest violation of bounds/constraints at ``x``: (value, constraint row or −1−var, …)."""
+    def violation(self, x: np.ndarray) -> tuple[float, int | None]:
+        """Largest violation of bounds/constraints at ``x``: (value, constraint row or −1−var,
+        or None when nothing is violated)."""
         pr = self.problem
-        worst, where = 0.0, None
+        worst: float = 0.0
+        where: int | None = None
         vb = np.maximum(pr.lbx - x, x - pr.ubx)
         if vb.size and vb.max() > worst:
             worst, where = float(vb.max()), -1 - int(vb.argmax())
@@ -254,7 +261,8 @@ def _starts(problem: DesignProblem, count: int, seed: int) -> list[np.ndarray]:
     for _ in range(max(count, 1) - 1):
         x = problem.x0.copy()
         for k, kind in enumerate(problem.kinds):
-            if kind in ("position", "mass", "stiffness") and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k]):
+            if (kind in ("position", "mass", "stiffness")
+                    and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k])):
                 x[k] = rng.uniform(problem.lbx[k], problem.ubx[k])
         out.append(x)
     return out
@@ -352,9 +360,9 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     validity = []
     for j in range(n):
         p = pi_after[10 * j:10 * j + 10]
-        entry = {"link": j + 1, "name": problem.robot.link_names[j], "mass": float(p[9]),
-                 "pseudo_inertia_min_eig": V.min_eig_pseudo(p),
-                 "modified": j in problem.modified_links, "problems": P.consistency_problems(p)}
+        entry: dict[str, Any] = {"link": j + 1, "name": problem.robot.link_names[j], "mass": float(p[9]),
+                                 "pseudo_inertia_min_eig": V.min_eig_pseudo(p),
+                                 "modified": j in problem.modified_links, "problems": P.consistency_problems(p)}
         if j in problem.psd_rows:
             entry["margin_min_eig"] = V.min_eig_margin(host_after[j], problem.thickness)
         validity.append(entry)
@@ -388,7 +396,7 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     cert: dict = {"convex": problem.convex}
     if problem.convex:
         zmin = []
-        for j, rows in problem.psd_rows.items():
+        for rows in problem.psd_rows.values():
             Z = V.dual_certificate(duals[kbest]["lam_g"][rows])
             zs = max(1.0, float(np.max(np.abs(Z))))
             zmin.append(float(np.linalg.eigvalsh(Z)[0]) / zs)

@@ -235,6 +235,12 @@ def _vec(v: Any, n: int, src: str, key: str) -> tuple[float, ...]:
     return tuple(_num(x, src, f"{key}[{i}]") for i, x in enumerate(v))
 
 
+def _vec3(v: Any, src: str, key: str) -> tuple[float, float, float]:
+    """A list of 3 numbers (a point, a direction or box edges)."""
+    x, y, z = _vec(v, 3, src, key)
+    return (x, y, z)
+
+
 def _interval(v: Any, src: str, key: str, nonneg: bool = False) -> tuple[float, float]:
     """A number (fixed) or ``[lower, upper]``."""
     if isinstance(v, (list, tuple)):
@@ -338,7 +344,7 @@ def _parse_model(data: dict, src: str, base: Path | None) -> DesignSpec:
             raise _err(src, "lock", "expected a list of joint names ([] locks nothing)")
         spec.lock = list(v)
     if "gravity" in data:
-        spec.gravity = _vec(data["gravity"], 3, src, "gravity")
+        spec.gravity = _vec3(data["gravity"], src, "gravity")
     return spec
 
 
@@ -395,13 +401,13 @@ def _parse_links(data: dict, spec: DesignSpec, src: str) -> None:
         if ("com_lower" in ld) != ("com_upper" in ld):
             raise _err(src, f"{key}.com_lower", "give both com_lower and com_upper (m, link frame)")
         if "com_lower" in ld:
-            ls.com_lower = _vec(ld["com_lower"], 3, src, f"{key}.com_lower")
-            ls.com_upper = _vec(ld["com_upper"], 3, src, f"{key}.com_upper")
+            ls.com_lower = _vec3(ld["com_lower"], src, f"{key}.com_lower")
+            ls.com_upper = _vec3(ld["com_upper"], src, f"{key}.com_upper")
             for k in range(3):
                 if ls.com_lower[k] > ls.com_upper[k]:
                     raise _err(src, f"{key}.com_lower[{k}]",
                                f"{ls.com_lower[k]:g} exceeds com_upper[{k}] = {ls.com_upper[k]:g}")
-        for tab, attr in (("bounds", "bounds"), ("fixed", "fixed")):
+        for tab in ("bounds", "fixed"):
             if tab in ld:
                 _check_keys(ld[tab], PARAM_NAMES, src, f"{key}.{tab}")
                 for pn, v in ld[tab].items():
@@ -467,7 +473,7 @@ def _parse_shape(bd: dict, b: BodySpec, key: str, src: str) -> None:
     elif b.shape == "box":
         if "size" not in bd:
             raise _err(src, f"{key}.size", "missing: a box needs size = [lx, ly, lz] (m)")
-        b.size = _vec(bd["size"], 3, src, f"{key}.size")
+        b.size = _vec3(bd["size"], src, f"{key}.size")
         if min(b.size) < 0:
             raise _err(src, f"{key}.size", "edges must be ≥ 0")
     for k in ("radius", "length", "axis", "size"):
@@ -600,7 +606,7 @@ def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
     if "solve" in data:
         s = data["solve"]
         _check_keys(s, ("multistart", "seed", "max_iter", "tol"), src, "solve")
-        for k, typ in (("multistart", int), ("seed", int), ("max_iter", int)):
+        for k in ("multistart", "seed", "max_iter"):
             if k in s:
                 if not isinstance(s[k], int) or isinstance(s[k], bool) or s[k] < (0 if k == "seed" else 1):
                     raise _err(src, f"solve.{k}", "expected a positive integer")

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -33,6 +34,11 @@ from ..params import InconsistentInertiaError, PhysicalConsistencyWarning
 from . import validity as V
 from .bodies import pair_params, unit_inertia
 from .spec import DesignSpec
+
+if TYPE_CHECKING:
+    from ..index import LinearityIndex
+    from ..models import Robot
+    from ..torque_index import TorqueIndex
 
 #: Default lower bound on a free link mass (kg): positive mass.
 MIN_LINK_MASS = 1e-6
@@ -55,8 +61,8 @@ class DesignProblem:
     """Everything IPOPT needs, plus names to explain the answer."""
 
     spec: DesignSpec
-    robot: object
-    index: object
+    robot: Robot
+    index: LinearityIndex | TorqueIndex
     x: ca.SX
     names: list[str]
     lbx: np.ndarray
@@ -318,7 +324,7 @@ class _Builder:
                 self.free_pos.append(len(self.names) - 1)
             return [p0[k] + s * (p1[k] - p0[k]) for k in range(3)]
         lo, hi = np.array(data[0]), np.array(data[1])
-        p = []
+        p: list[ca.SX | float] = []
         for k in range(3):
             if hi[k] > lo[k]:
                 st = start[k] if start else 0.5 * (lo[k] + hi[k])
@@ -425,7 +431,7 @@ class _Builder:
         spec, robot = self.spec, self.robot
         if spec.total_added_mass is not None:
             lo, hi = spec.total_added_mass
-            tot = 0
+            tot: ca.SX | float = 0
             tlo = thi = 0.0
             for bd in self.bodies:
                 tot = tot + bd["count"] * bd["mass"]

@@ -202,7 +202,8 @@ class DynamicsCoefficients:
 
 
 # ---------------------------------------------------------------------- construction
-def _grid(kinds: list[str], dims: tuple[int, ...], degree: int, scales: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+def _grid(kinds: list[str], dims: tuple[int, ...], degree: int,
+          scales: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     """Grid points (npts × len(dims)) in C order, and per-joint interpolation matrices."""
     axes = [B.nodes(kinds[d], degree, scales[d]) for d in dims]
     mats = [B.interpolation_matrix(kinds[d], degree, scales[d]) for d in dims]
@@ -322,7 +323,7 @@ def spring_feature_blocks(robot, from_link: int, link: int, scales: np.ndarray |
 def _prune(entries: dict) -> None:
     """Set rounding-level coefficients (< 1e-15 of the entry's largest) to exact zero and
     drop blocks that vanish."""
-    for key, entry in entries.items():
+    for entry in entries.values():
         scale = max((np.abs(b.coef).max() for b in entry.values()), default=0.0)
         for k in list(entry):
             c = entry[k].coef

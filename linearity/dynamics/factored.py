@@ -86,6 +86,14 @@ class Term:
     def scaled(self, s: float) -> Term:
         return Term(s * self.v0, self.sites, self.mode, self.key)
 
+    @property
+    def index(self) -> int:
+        """``key`` as a joint/link index: the root joint of a ``composite`` term, or the link
+        (or :data:`CONST`) of a ``columns`` term that is not an extra column group."""
+        key = self.key
+        assert not isinstance(key, tuple), f"term key {key!r} is a column group, not a joint"
+        return key
+
 
 #: an entry is a list of terms (their sum)
 Entry = list
@@ -186,8 +194,8 @@ class Factored:
             if self.factors[fid][0] == k:
                 sites = t.sites[:s] + (self.derivative_factor(fid),) + t.sites[s + 1:]
                 return Term(t.v0, sites, t.mode, t.key)
-        if t.mode == "composite" and k != t.key and self.is_ancestor(t.key, k):
-            path = self.path(t.key, k)
+        if t.mode == "composite" and k != t.index and self.is_ancestor(t.index, k):
+            path = self.path(t.index, k)
             lam = tuple(self._lam[m] for m in path[:-1]) + (self.derivative_factor(self._lam[k]),)
             return Term(t.v0, t.sites + lam, "composite", k)
         return None
@@ -243,11 +251,11 @@ class Factored:
             h = self.head(t, phis)
             if t.mode == "composite":
                 assert pc is not None
-                v += float(h @ pc[t.key])
+                v += float(h @ pc[t.index])
             elif t.key == CONST:
                 v += float(h[0])
             else:
-                v += float(h @ pi[10 * t.key:10 * t.key + 10])
+                v += float(h @ pi[10 * t.index:10 * t.index + 10])
         return v
 
 
