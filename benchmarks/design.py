@@ -1,6 +1,6 @@
 """Benchmark: IPOPT time for the ODTÜ-ASELSAN attachment design and for the UR5 counterweight
 design (48 variables), target ≤ 2 s each; and for the UR5 springs + counterweights balancing
-design (issue 10, all starts and exchange rounds), target ≤ 5 s.  Q is built once (timed
+design (all starts and exchange rounds), target ≤ 5 s.  Q is built once (timed
 separately); IPOPT gets exact Hessians from CasADi.
 
 Run: ``python benchmarks/design.py``.

@@ -1,4 +1,4 @@
-"""Benchmarks for the symbolic dynamics (issue 2) and the exact Linearity Index (issue 3).
+"""Benchmarks for the symbolic dynamics and the exact Linearity Index.
 
 Prints, for the 7-DOF Panda arm (fingers locked):
 * the time to build H, C, G (each engine), and one evaluation of the CasADi H function next
@@ -7,7 +7,7 @@ Prints, for the 7-DOF Panda arm (fingers locked):
   target ≤ 5 s;
 * one LE-plus-gradient evaluation; target ≤ 50 µs;
 * the Monte-Carlo error reached in the same time as the exact build;
-* the torque index LE_τ (issue 11): building Q_τ against building LE's Q from the same
+* the torque index LE_τ: building Q_τ against building LE's Q from the same
   loaded dynamics (target ratio ≤ 1.5; best of 3, CPU time and wall time), its lazily built
   contributions, and one LE_τ-plus-gradient evaluation.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Wall time of identifying the panda with friction and armature (issue 14 target: ≤ 5 s for
+"""Wall time of identifying the panda with friction and armature (target: ≤ 5 s for
 2,000 samples).
 
 Data: 2,000 samples (20 s at 100 Hz) of a random feasible Fourier excitation, torques from

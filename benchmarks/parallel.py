@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Serial against ``--jobs N`` (issue 12.5): a parameter sweep and a design multistart.
+"""Serial against ``--jobs N``: a parameter sweep and a design multistart.
 
 The serial run of each workload is the reference; the parallel runs are reported in seconds
 and as ratios to it, with the worker start-up (``cold``: the first parallel map of the

@@ -1,4 +1,4 @@
-"""Benchmarks of issue 12: the exact Linearity Index at scale (factored integration).
+"""Benchmarks: the exact Linearity Index at scale (factored integration).
 
 Prints, in seconds and as ratios to a fixed reference workload measured in the same run
 (20 000 products of 10×10 matrices in a Python loop — the pair sweep's kind of work):

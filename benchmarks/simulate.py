@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Wall time of a 5 s PD simulation (issue 6 targets: ≤ 1 s for the 3-link ODTÜ-ASELSAN,
+"""Wall time of a 5 s PD simulation (targets: ≤ 1 s for the 3-link ODTÜ-ASELSAN,
 ≤ 3 s for the 7-DOF panda arm). LSODA, rtol 1e-6, atol 1e-8, joint limits watched.
 Issue 14 target: a 5 s ODTÜ-ASELSAN run with friction (Coulomb stick phase, viscous, offset),
 armature and the DC-motor voltage drive ≤ 1 s (constant voltages, and a PD loop in volts); the
@@ -51,7 +51,7 @@ def main(argv=None) -> int:
         rows.append({"robot": name, "n": robot.n, "wall_s": med, "min_s": min(times),
                      "nfev": res.solver["nfev"], "us_per_eval": 1e6 * med / max(res.solver["nfev"], 1),
                      "PI": res.PI, "target_s": target, "pass": med <= target})
-    # issue 14: friction + armature + voltage drive, constant voltages (the report's experiment)
+    # friction + armature + voltage drive, constant voltages (the report's experiment)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = load_robot("odtu_aselsan")

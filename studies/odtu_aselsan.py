@@ -20,7 +20,7 @@ G0 = 9.81
 
 
 def report_entries(q):
-    """The report's printed entries (METHOD.md §5 check 2) at q (SI)."""
+    """The report's printed entries (docs/method.md §5.7) at q (SI)."""
     s2, c2, s3, c3 = np.sin(q[1]), np.cos(q[1]), np.sin(q[2]), np.cos(q[2])
     c23 = -0.00146342 * s3 + 0.0308466 * c3
     return {"H22": 0.44505949 + 0.00146342 * c3 + 0.03084660 * s3,
@@ -139,7 +139,7 @@ def main() -> int:
                "figures": figs}
     text = "\n".join([
         "ODTÜ-ASELSAN robot, first three links (report Table 3.1)",
-        "", "H, C, G entries: report (METHOD.md §5 check 2) vs this model",
+        "", "H, C, G entries: report (docs/method.md §5.7) vs this model",
         U.table(["entry", "q", "report", "ours", "difference"], rows),
         f"  max |difference| {worst:.2e} (the report prints 6–9 digits)",
         "", f"LE over θ1 ∈ [0, 2π], θ2 ∈ [−π/2, π/4], θ3 ∈ [−5π/4, π/4]: {le0:.8g} "

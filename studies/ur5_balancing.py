@@ -49,7 +49,7 @@ def elbow_counterweight_needed(arm: float = 0.15) -> float:
 def _target(summary: dict) -> str:
     d = summary["designs"]
     both, nd = d["springs + counterweights"], d["springs, non-adjacent"]
-    lines = ["target (issue 10): UR5 springs + counterweights with LE ≥ 90 % lower and PD PI ≥ 30 % lower"]
+    lines = ["target: UR5 springs + counterweights with LE ≥ 90 % lower and PD PI ≥ 30 % lower"]
     for lab, x in (("springs + counterweights (adjacent springs)", both), ("springs, non-adjacent", nd)):
         ok = x["reduction_pct"] >= 90 and x.get("PD_reduction_pct", 100) >= 30
         lines.append(f"  {lab}: LE −{x['reduction_pct']:.2f} %, PD PI "

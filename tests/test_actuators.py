@@ -1,4 +1,4 @@
-"""Actuator files, SRDF rotor parameters, and armature versus the Linearity Index (issue 14.1)."""
+"""Actuator files, SRDF rotor parameters, and armature versus the Linearity Index."""
 from __future__ import annotations
 
 import json

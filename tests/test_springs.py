@@ -356,7 +356,7 @@ def test_ld_engine_G_includes_spring_force():
 
 def test_exact_linearity_index_with_spring_matches_quadrature():
     """1-DOF pendulum (H constant, C = 0) with gravity and a zero-length spring:
-    LE = (1/V)∫(G − G_av)² dq over the region, with G = G_gravity + G_spring (METHOD.md §5)."""
+    LE = (1/V)∫(G − G_av)² dq over the region, with G = G_gravity + G_spring (docs/method.md §5)."""
     index = pytest.importorskip("linearity.index")
     from scipy.integrate import simpson
     robot = pendulum(axis="y", length=0.4)

@@ -1,4 +1,4 @@
-"""The torque index LE_τ = E‖τ − τ_lin‖² (issue 11): Monte Carlo and exact quadrature from
+"""The torque index LE_τ = E‖τ − τ_lin‖²: Monte Carlo and exact quadrature from
 Pinocchio's RNEA, zero at the eq. 2.50 design, the conditions, gravity scaling, the gradient,
 and bad envelopes."""
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Design for linear dynamics: choose link parameters and bolt-on bodies that minimise the
-Linearity Index with IPOPT (METHOD.md §5, eq. 2.40, and the attachment of §8).
+Linearity Index with IPOPT (docs/method.md §5.5, eq. 2.40, and the attachment of §8).
 
 Pipeline: :func:`~linearity.design.spec.load_design` (TOML) →
 :func:`~linearity.design.variables.build_problem` (variables → π, constraints, physical

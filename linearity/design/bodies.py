@@ -3,7 +3,7 @@ host link frame ``B_j`` as functions of mass and position.
 
 For a body of mass ``m`` (kg) whose centre of mass sits at ``p`` (m, in ``B_j``) and whose
 inertia about its centre of mass is ``m·U`` (``U`` the unit-mass shape inertia, kg·m²/kg,
-axes of the shape along the link axes), the report-order vector is (METHOD.md §2)
+axes of the shape along the link axes), the report-order vector is (docs/method.md §2)
 
     I_O = m·U + m·((p·p)1 − p pᵀ),   (MX, MY, MZ) = m·p,   M = m.
 
@@ -11,7 +11,7 @@ The entries are polynomials in ``(m, p)`` and are written with plain arithmetic,
 function takes floats or CasADi symbols.  A positive-mass body is physically consistent by
 construction (its pseudo-inertia is m·(shape second moments) ⪰ 0).
 
-A symmetric pair (the report's rail-and-slider attachment, METHOD.md §8) is two equal bodies
+A symmetric pair (the report's rail-and-slider attachment, docs/method.md §8) is two equal bodies
 at ``p`` and ``S p``, where ``S`` mirrors about a plane of the link (``"xy"``: z → −z,
 ``"xz"``: y → −y, ``"yz"``: x → −x); the mirrored shape inertia is ``S U S``.
 """

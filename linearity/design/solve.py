@@ -1,6 +1,6 @@
 """Solve a design with CasADi ``nlpsol``/IPOPT (exact first and second derivatives).
 
-``minimise LE(π(x)) = π(x)ᵀQπ(x) + 2bᵀπ(x) + c`` (METHOD.md §5, report eq. 2.40) subject to the
+``minimise LE(π(x)) = π(x)ᵀQπ(x) + 2bᵀπ(x) + c`` (docs/method.md §5.5, report eq. 2.40) subject to the
 bounds and constraints of :mod:`linearity.design.variables`.  Q is built once by the index;
 CasADi differentiates the SX graph exactly (IPOPT gets the exact Hessian of the Lagrangian;
 when every constraint is linear the Hessian is constant and IPOPT is told so).

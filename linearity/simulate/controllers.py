@@ -1,6 +1,6 @@
 """Joint-space controllers: independent-joint PD and PID, computed torque, and a base class.
 
-Conventions (report ch. 3, METHOD.md §6): the error is ``e = q_d − q`` and its rate
+Conventions (report ch. 3, docs/method.md §6): the error is ``e = q_d − q`` and its rate
 ``ė = q̇_d − q̇`` (rad, rad/s; m, m/s for prismatic joints).
 
 * :class:`PD`  (report Fig. 3.2): ``τ = Kp·e + Kv·ė`` per joint, gains in N·m/rad and

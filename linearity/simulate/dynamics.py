@@ -1,6 +1,6 @@
 """Forward dynamics of a :class:`~linearity.models.Robot` through Pinocchio's ABA.
 
-The equations of motion are the report's ``H(q) q̈ + C(q) q̇² + G(q) = τ`` (METHOD.md §3,
+The equations of motion are the report's ``H(q) q̈ + C(q) q̇² + G(q) = τ`` (docs/method.md §3,
 report eq. 3.x / 2.x); the simulator never forms H, C, G: it asks Pinocchio's articulated-
 body algorithm (ABA) for ``q̈ = H⁻¹(τ − C q̇² − G)`` once per right-hand-side evaluation.
 

@@ -8,7 +8,7 @@
 * :func:`cartesian_point_to_point`: the tool point moves on a straight line with a quintic
   time law; positions are mapped to joint space by :func:`ik_position` (damped least
   squares over a Pinocchio frame, joint limits watched) and splined — the report's
-  "Cartesian trajectory planning → inverse kinematics" pipeline (METHOD.md §6).
+  "Cartesian trajectory planning → inverse kinematics" pipeline (docs/method.md §6).
 
 Units: rad (revolute) or m (prismatic), seconds; Cartesian positions in the base frame, m.
 """

@@ -1,7 +1,7 @@
 """The simulator: integrate arm + controller + performance index with SciPy's ``solve_ivp``.
 
 State vector ``x = [q (N), q̇ (N), z (controller states), J (N)]`` with
-``J̇_i = e_i² = (q_d,i − q_i)²``, so the performance index of the report (eq. 3.1, METHOD.md
+``J̇_i = e_i² = (q_d,i − q_i)²``, so the performance index of the report (eq. 3.1, docs/method.md
 §6), ``PI = Σ_i ∫₀ᵀ e_i(t)² dt`` (rad²·s; m²·s for prismatic joints), is integrated with the
 state to the solver's accuracy, not summed from samples. The report integrated to ∞; here the
 upper limit is the run time ``T`` (the report used 5 s).

@@ -2,7 +2,7 @@
 
 For every variant the arm is simulated (:func:`~linearity.simulate.run.simulate`) and its
 Linearity Index computed; the Spearman rank correlation of (LE, PI) says whether PI falls as
-LE falls, as the report found (ch. 3, METHOD.md §6).
+LE falls, as the report found (ch. 3, docs/method.md §6).
 
 Parameters are named in the report's way with a 1-based link number:
 
@@ -171,7 +171,7 @@ class IndexLE:
 
 def default_le_fn(robot) -> Callable:
     """``robot' ↦ LE(π')`` with the index built once for ``robot``'s kinematics and limits."""
-    from ..index import LinearityIndex  # lazy: the lead's module
+    from ..index import LinearityIndex  # lazy: keeps the sweep's import light
     return IndexLE(LinearityIndex(robot))
 
 

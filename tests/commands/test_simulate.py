@@ -1,4 +1,4 @@
-"""Gains, references and IK, sweep, CSV/JSON/plots and the CLI of the simulator (issue 6)."""
+"""Gains, references and IK, sweep, CSV/JSON/plots and the CLI of the simulator."""
 from __future__ import annotations
 
 import csv

@@ -1,4 +1,4 @@
-"""Identification with joint friction and armature (issue 14.3): exact recovery from data made by
+"""Identification with joint friction and armature: exact recovery from data made by
 plain Pinocchio RNEA plus the friction law, honest standard deviations, the base reduction of
 the actuator columns, the consistent variant's bounds, and the CLI."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Friction, armature, saturation, voltage drive and work bounds of the simulator (issue 14, 13.4)."""
+"""Friction, armature, saturation, voltage drive and work bounds of the simulator."""
 from __future__ import annotations
 
 import math

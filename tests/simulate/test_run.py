@@ -1,4 +1,4 @@
-"""Physics of the simulator against closed forms (issue 6, item 7)."""
+"""Physics of the simulator against closed forms."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""The identification studies with friction (issue 14.4-5): the ODTÜ-ASELSAN constant-voltage
+"""The identification studies with friction: the ODTÜ-ASELSAN constant-voltage
 experiment as run, and the panda with friction and armature; short runs of the same code."""
 from __future__ import annotations
 
