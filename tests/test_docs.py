@@ -12,7 +12,7 @@ import linearity
 from linearity.index import LinearityIndex
 from linearity.models import load_robot
 from linearity.present import entry_label, jsonable, table
-from support import ROOT
+from support import DESIGNS, ROOT
 
 #: objects whose docstring examples are part of the documentation
 DOCUMENTED = [linearity, load_robot, LinearityIndex, table, jsonable, entry_label]
@@ -116,3 +116,28 @@ def test_docs_index_lists_every_page():
 
 def test_all_is_the_catalogue():
     assert sorted(linearity.__all__) == sorted(linearity._CATALOGUE)
+
+
+def test_results_have_to_dict_and_text(odtu):
+    """Design, simulation, sweep and identification results: JSON-ready dicts and readable text."""
+    import json
+
+    import numpy as np
+
+    import linearity as L
+    from linearity.simulate.sweep import sweep_parameter
+
+    res = L.optimize(str(DESIGNS / "planar_3r_free.toml"))
+    d = res.result.to_dict()
+    json.dumps(d)
+    assert d["LE_after"] == res.le_after and "LE" in str(res.result)
+    run = L.simulate(odtu, L.PD([10, 10, 10], [1, 1, 1]), np.radians([30, 45, 60]), t_final=1.0)
+    json.dumps(run.to_dict())
+    assert f"{float(run.PI):.6g}" in str(run)
+    sw = sweep_parameter(odtu, "M3", [1.0, 2.0, 3.0], lambda r: L.PD([10, 10, 10], [1, 1, 1]),
+                         np.radians([30, 45, 60]), t_final=1.0)
+    json.dumps(sw.to_dict(), default=float)
+    assert "3 points" in str(sw)
+    ident = L.simulated_identification(odtu, duration=4.0, seed=1)
+    assert f"{ident.bp.rank} base parameters" in str(ident)
+    json.dumps(ident.to_dict(), default=float)

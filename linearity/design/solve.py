@@ -78,6 +78,16 @@ class DesignResult:
     #: the designed springs' features at the optimum (16 per spring)
     sigma_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
+    def to_dict(self) -> dict:
+        """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
+        from ..present.jsonable import jsonable
+        from .report import report_dict
+        return jsonable(report_dict(self))
+
+    def __str__(self) -> str:
+        from .report import report_dict, report_text
+        return report_text(report_dict(self))
+
     @property
     def reduction_pct(self) -> float:
         return 100.0 * (1.0 - self.le_after / self.le_before) if self.le_before > 0 else 0.0

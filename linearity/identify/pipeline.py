@@ -116,6 +116,13 @@ class Identification:
         s2 = c.cost_plain / dof
         return float((c.cost - c.cost_plain) / s2) if s2 > 0 else float("inf")
 
+    def __str__(self) -> str:
+        est = self.estimate
+        worst = float(np.max(np.abs(self.error)) / max(np.max(np.abs(self.reference_beta)), 1e-300))
+        return (f"identification of {self.robot}: {self.bp.rank} base parameters from {self.n_train} samples, "
+                f"condition number {est.cond:.4g}" + (" (ill-conditioned)" if est.ill_conditioned else "")
+                + f", largest error {100 * worst:.3g} % of the largest parameter")
+
     def to_dict(self) -> dict:
         est = self.estimate
         d = {"model": self.robot, "n_train_samples": self.n_train, "n_test_samples": self.n_test,

@@ -125,6 +125,16 @@ class SimResult:
             "wall_time_s": self.wall_time,
         }
 
+    def to_dict(self) -> dict:
+        """JSON-ready summary (the same as :meth:`summary`)."""
+        return self.summary()
+
+    def __str__(self) -> str:
+        err = ", ".join(f"{e:.4g}" for e in np.asarray(self.final_error, dtype=float))
+        stop = f"; stopped: {self.stopped}" if self.stopped else ""
+        return (f"simulation of {self.robot} over {self.t_final:g} s: PI = {float(self.PI):.6g} rad²·s, "
+                f"final errors [{err}] rad or m{stop}")
+
 
 def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
              t_final: float = 5.0, dt: float = 0.1, method: str = "LSODA",

@@ -151,6 +151,15 @@ class SweepResult:
         return {"param": self.param, "rule": self.rule, "rows": self.rows,
                 "spearman": self.correlation, "settings": self.settings}
 
+    def to_dict(self) -> dict:
+        """JSON-ready (the same as :meth:`summary`)."""
+        return self.summary()
+
+    def __str__(self) -> str:
+        rho = self.correlation.get("rho") if isinstance(self.correlation, dict) else None
+        what = f"sweep of {self.param}" if self.param else "design sweep"
+        return f"{what}: {len(self.rows)} points" + (f", Spearman ρ(PI, LE) = {rho:.4f}" if rho is not None else "")
+
 
 class IndexLE:
     """``robot' ↦ LE(π')``: the index's quadratic form ``[π;1]ᵀ[[Q, b],[bᵀ, c]][π;1]`` (clipped
