@@ -9,7 +9,8 @@ follows the method (``docs/method.md``, sections in brackets), in the order data
 2. **Dynamics** (§3–§4): :func:`build_dynamics` → :class:`Dynamics` (``H``, ``C``, ``G``);
    :func:`robot_equations` (the Lipkin-Duffy listing); :func:`base_parameters` (§2).
 3. **Index** (§5.1–§5.3): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
-   :func:`region_means`.
+   :func:`region_means`; :class:`TorqueIndex` (LE_τ, the same question in N²·m²,
+   ``docs/torque_index.md``).
 4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations`;
    :func:`fully_linear_design` (the report's eq. 2.50 design, §5.7).
 5. **Design** (§5.5, §8): :func:`load_design`, :func:`loads_design`, :func:`optimize`.
@@ -68,6 +69,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     "LinearityIndex": (".index", "LinearityIndex"),
     "Weights": (".index", "Weights"),
     "region_means": (".index", "region_means"),
+    "TorqueIndex": (".torque_index", "TorqueIndex"),
     # 4. conditions
     "linear_conditions": (".conditions", "linear_conditions"),
     "constant_equations": (".conditions", "constant_equations"),
@@ -97,6 +99,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
 __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsistencyWarning",
            "InconsistentInertiaError", "Spring", "load_springs", "build_dynamics", "Dynamics",
            "robot_equations", "base_parameters", "LinearityIndex", "Weights", "region_means",
+           "TorqueIndex",
            "linear_conditions", "constant_equations", "fully_linear_design", "load_design",
            "loads_design", "optimize", "simulate", "PD", "PID", "ComputedTorque",
            "LinearModelControl", "Controller", "JointStep", "QuinticJoint", "JointTrajectory",
@@ -160,3 +163,4 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from .simulate.run import simulate
     from .simulate.sweep import sweep_parameter
     from .springs import Spring, load_springs
+    from .torque_index import TorqueIndex
