@@ -415,6 +415,19 @@ def length_max(robot, from_link: int, link: int, a, d, region, points: int = 409
     reached.  Only the path joints vary: a grid of about ``points`` configurations (bounds
     included), then a bounded quasi-Newton polish (L-BFGS-B) from the three best grid points.
     A numerical maximisation, not a certificate (tested against an independent denser grid)."""
+    return _length_extreme(robot, from_link, link, a, d, region, points, 1.0)
+
+
+def length_min(robot, from_link: int, link: int, a, d, region, points: int = 4096
+               ) -> tuple[float, np.ndarray]:
+    """Shortest length ``min_R |a − D(q)|`` (m) over ``region`` and a configuration where it is
+    reached; the search of :func:`length_max`, minimising."""
+    return _length_extreme(robot, from_link, link, a, d, region, points, -1.0)
+
+
+def _length_extreme(robot, from_link: int, link: int, a, d, region, points: int, sign: float
+                    ) -> tuple[float, np.ndarray]:
+    """``sign`` = 1: the largest length; −1: the shortest (m), and where."""
     import itertools
 
     from scipy.optimize import minimize
@@ -436,16 +449,16 @@ def length_max(robot, from_link: int, link: int, a, d, region, points: int = 409
     m = max(3, min(64, int(round(points ** (1.0 / len(path))))))
     axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
     grid = np.array(list(itertools.product(*axes)))
-    vals = l2(grid)
+    vals = sign * l2(grid)
     best_q, best = grid[int(vals.argmax())], float(vals.max())
     bounds = [(region[k, 0], region[k, 1]) for k in path]
     for idx in np.argsort(-vals)[:3]:
-        r = minimize(lambda x: -float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
+        r = minimize(lambda x: -sign * float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
         if -r.fun > best:
             best, best_q = float(-r.fun), np.asarray(r.x)
     q = base.copy()
     q[path] = best_q
-    return math.sqrt(max(best, 0.0)), q
+    return math.sqrt(max(sign * best, 0.0)), q
 
 
 def sample_configurations(robot, from_link: int, link: int, region, max_points: int = 243) -> np.ndarray:

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
+from ..errors import InfeasibleDesignError, UserError
 
 #: rounds of the exchange step for sampled spring limits
 MAX_EXCHANGE = 6
@@ -64,6 +64,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..models import load_robot
+    from .geometry import geometry_violations
     from .solve import solve_design
     from .spec import build_index
     from .variables import build_problem
@@ -82,24 +83,43 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
                  + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
     res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
+    geo: dict = {"lin": {}, "samples": {}}
+    relinearise = any(rec["free_points"] and rec["spec"].clearance is not None for rec in problem.springs)
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
-        if not worst:
+        gworst = geometry_violations(res) if any(sp.geometric or sp.min_length is not None
+                                                 for sp in spec.springs) else []
+        if not worst and not gworst and not relinearise:
             break
+        relinearise = False
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
+        for s_idx, q in gworst:
+            geo["samples"].setdefault(s_idx, []).append(q)
+        geo["lin"] = res.variables
         if progress:
-            progress(f"spring limits exceeded between samples: {len(worst)} configuration(s) added, solving again")
+            progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
+                     "refreshed at the design found, solving again")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales)
+            problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales,
+                                    geometry_state=geo)
         starts = multistart
         if res.problem.names == problem.names:   # refine the best design found: one warm start
             problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
             starts = 1
         previous = res
-        res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
+        try:
+            res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
+        except InfeasibleDesignError as e:
+            if not gworst and not geo["samples"]:
+                raise
+            # the refreshed geometry planes admit no design: keep the last one (its check in the
+            # report shows what is left)
+            previous.warnings.append(f"geometry exchange stopped: {str(e).split(': ', 1)[-1]}")
+            res = previous
+            break
         res.starts = previous.starts + res.starts
     return res
 

@@ -19,6 +19,13 @@ def _contrib(index, pi, sigma=None) -> dict:
         "totals": {k: float(np.sum(v)) for k, v in c.items()}}
 
 
+def _spec_sheets(res: DesignResult) -> list[dict]:
+    if not res.problem.springs:
+        return []
+    from .geometry import spec_sheets
+    return spec_sheets(res)
+
+
 def report_dict(res: DesignResult) -> dict:
     """Everything about a solved design, JSON-ready (numpy → lists)."""
     pr = res.problem
@@ -63,6 +70,7 @@ def report_dict(res: DesignResult) -> dict:
         "variables": res.variables,
         "bodies": res.bodies(),
         "springs": res.springs(),
+        "spring_spec_sheets": _spec_sheets(res),
         "added_mass": float(sum(b["mass_total"] for b in res.bodies()) + sum(sp.mass for sp in pr.spec.springs)),
         "active_constraints": res.active,
         "parameters": [{"name": nm, "before": float(b), "after": float(a)}
@@ -117,6 +125,9 @@ def report_text(rep: dict) -> str:
                           " ".join(f"{v:.4g}" for v in s["point_from"]),
                           " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
                           "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
+    if rep.get("spring_spec_sheets"):
+        from ..present.spec_sheet import spec_sheet_text
+        lines += ["", spec_sheet_text(rep["spring_spec_sheets"])]
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],

@@ -312,7 +312,8 @@ def _polish(problem: DesignProblem, solver: Solver, outcomes: list, options):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound",
-                           spring_samples=problem.spring_samples, spring_scales=problem.spring_scales)
+                           spring_samples=problem.spring_samples, spring_scales=problem.spring_scales,
+                           geometry_state=problem.geometry_state)
     bsolver = Solver(bp, options)
     diag = [k for k, nm in enumerate(problem.names) if nm.startswith("logL")]
     new_out, new_duals = [], []

@@ -96,11 +96,24 @@ class SpringSpec:
     max_force: float | None = None
     max_length: float | None = None
     mass: float = 0.0
+    #: geometry limits (m, docs/springs.md): shortest length over the region; largest distance
+    #: of each point from its own link's collision geometry (the bracket); smallest distance of
+    #: the spring (a capsule of ``radius``) from every other link, and of each point from the
+    #: other attached link
+    min_length: float | None = None
+    max_offset: float | None = None
+    clearance: float | None = None
+    radius: float = 0.01
     key: str = ""
 
     @property
     def label(self) -> str:
         return f"{self.key} ('{self.name}')"
+
+    @property
+    def geometric(self) -> bool:
+        """True when the spring has a limit that needs the links' collision geometry."""
+        return self.max_offset is not None or self.clearance is not None
 
 
 @dataclass
@@ -297,7 +310,8 @@ TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bod
             "constraints", "solve")
 #: keys of a ``[[springs]]`` table
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
-               "box_to", "start_from", "start_to", "max_force", "max_length", "mass")
+               "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "min_length",
+               "max_offset", "clearance", "radius")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -582,8 +596,22 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
         sp.mass = _num(sd["mass"], src, f"{key}.mass")
         if sp.mass < 0:
             raise _err(src, f"{key}.mass", f"spring '{name}': a mass must be ≥ 0 (kg)")
+    _parse_spring_geometry(sd, sp, key, src)
     del lab
     return sp
+
+
+def _parse_spring_geometry(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
+    """``min_length``, ``max_offset``, ``clearance``, ``radius`` (m, each ≥ 0)."""
+    for k in ("min_length", "max_offset", "clearance", "radius"):
+        if k in sd:
+            v = _num(sd[k], src, f"{key}.{k}")
+            if v < 0:
+                raise _err(src, f"{key}.{k}", f"spring '{sp.name}': {v:g} m is negative; give a distance ≥ 0 (m)")
+            setattr(sp, k, v)
+    if sp.min_length is not None and sp.max_length is not None and sp.min_length > sp.max_length:
+        raise _err(src, f"{key}.min_length", f"spring '{sp.name}': min_length = {sp.min_length:g} m exceeds "
+                   f"max_length = {sp.max_length:g} m; lower min_length or raise max_length")
 
 
 def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:

@@ -52,7 +52,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd", "mass" or "spring"
+    kind: str = "linear"     # "linear", "psd", "mass", "spring" or "geometry"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -89,6 +89,9 @@ class DesignProblem:
     #: extra configurations (per spring) where the limits are imposed (exchange method)
     spring_samples: dict[int, list] = field(default_factory=dict)
     spring_scales: dict[int, float] = field(default_factory=dict)
+    #: the geometry exchange state (:mod:`linearity.design.geometry`): ``{"lin": {variable: value}
+    #: (the linearisation point of the clearance planes), "samples": {spring: [q, …]}}``
+    geometry_state: dict = field(default_factory=dict)
 
     @property
     def n_vars(self) -> int:
@@ -179,6 +182,7 @@ class _Builder:
         self.nonlinear = False
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
+        self.geometry: dict = {}
 
     def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
         s = ca.SX.sym(name)
@@ -381,6 +385,9 @@ class _Builder:
                     rec["samples"] = Q
                     self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
                                          self.scales.get(s_idx, 1.0))
+            if sp.min_length is not None or sp.geometric:
+                from .geometry import add_geometry_limits
+                add_geometry_limits(self, sp, rec, s_idx, self.geometry)
             self.springs.append(rec)
 
     def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
@@ -490,12 +497,14 @@ class _Builder:
                              thickness=self.thickness, warnings=self.warnings,
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
-                             spring_samples=dict(self.samples), spring_scales=dict(self.scales))
+                             spring_samples=dict(self.samples), spring_scales=dict(self.scales),
+                             geometry_state=dict(self.geometry))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
                   chol: str = "exp", spring_samples: dict[int, list] | None = None,
-                  spring_scales: dict[int, float] | None = None) -> DesignProblem:
+                  spring_scales: dict[int, float] | None = None,
+                  geometry_state: dict | None = None) -> DesignProblem:
     """Turn a validated specification into symbols, bounds and constraints, one step per
     table of the specification: ``[[links]]`` → physical validity of the links → ``[[bodies]]``
     → ``[[springs]]`` → ``[constraints]``.
@@ -503,7 +512,8 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     ``spring_samples``: extra configurations per spring (index in ``spec.springs``) where the
     limits of springs with free attachment points are imposed (added by the exchange step of
     :func:`linearity.design.pipeline.optimize`); ``spring_scales``: factors (≤ 1) on the limits
-    imposed at the samples (the same step).
+    imposed at the samples (the same step); ``geometry_state``: the linearisation point and
+    extra configurations of the geometry limits (:mod:`linearity.design.geometry`).
 
     ``chol``: ``"exp"`` (log-Cholesky diagonal, the default) or ``"bound"`` (diagonal ≥ 0, used
     to polish a solution that lies on the boundary of the physically valid set).
@@ -514,6 +524,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b = _Builder(spec, robot, index, thickness, chol)
     b.samples = dict(spring_samples or {})
     b.scales = dict(spring_scales or {})
+    b.geometry = dict(geometry_state or {})
     b.link_parameters()
     b.host_validity()
     b.bolt_on_bodies()

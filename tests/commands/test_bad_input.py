@@ -34,6 +34,10 @@ def design(extra: str, links: str = '[[links]]\nlink = 2\nfree = ["mass"]\nmass 
 RAIL = ('[[bodies]]\nname = "s"\nlink = 2\nmass = [0, 1]\nrail = [[0, 0, 0], [0.3, 0, 0]]\n')
 
 
+SPRING = ('[[springs]]\nname = "s"\nfrom = 1\nto = 2\nstiffness = [0, 100]\n'
+          'at_from = [0.2, 0, 0]\nbox_to = [[0, -0.1, 0], [0.2, 0.1, 0]]\n')
+
+
 @dataclass
 class Case:
     id: str
@@ -143,6 +147,19 @@ CASES = [
          {"d.toml": design('', RAIL + 'start = 1.5\n')}),
     Case("design-rail-start-negative", ["optimize", "d.toml"], r"bodies\[0\].start: -0.1 is off the rail",
          {"d.toml": design('', RAIL + 'start = -0.1\n')}),
+    # ---- 11. geometry limits of designed springs
+    *[Case(f"design-spring-{cid}", ["optimize", "d.toml"], needle, {"d.toml": design("", SPRING + extra)})
+      for cid, extra, needle in (
+          ("min-above-max", "max_length = 0.2\nmin_length = 0.3\n",
+           r"springs\[0\].min_length: spring 's': min_length = 0.3 m exceeds max_length = 0.2 m"),
+          ("offset-negative", "max_offset = -0.01\n", r"springs\[0\].max_offset: .*negative"),
+          ("clearance-negative", "clearance = -1e-3\n", r"springs\[0\].clearance: .*negative"),
+          ("radius-negative", "radius = -0.01\n", r"springs\[0\].radius: .*negative"),
+          ("min-length-negative", "min_length = -0.05\n", r"springs\[0\].min_length: .*negative"),
+          ("clearance-nan", "clearance = nan\n", r"springs\[0\].clearance: must be finite"),
+          ("offset-inf", "max_offset = inf\n", r"springs\[0\].max_offset: must be finite"),
+          ("radius-text", 'radius = "wide"\n', r"springs\[0\].radius: 'wide' is not a number"),
+      )],
     # ---- 6. outputs
     Case("same-path-twice", ["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1",
                              "--csv", "x.png", "--plot", "x.png"], r"--plot and --csv both name x.png"),

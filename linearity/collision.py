@@ -1,0 +1,224 @@
+"""Collision geometry of a robot's links, as convex hulls, and distances with ``coal``.
+
+The URDF's ``<collision>`` elements are loaded with Pinocchio
+(``pin.buildGeomFromUrdfString(model, urdf, GeometryType.COLLISION, package_dirs)``): meshes,
+boxes, cylinders, spheres and capsules.  Every link ``k`` (0 = the base, k = joint k's body
+``B_k``, with the links merged into it by fixed joints) gets ONE convex set: the convex hull of
+all its geometry, in ``B_k`` (m).  A link with no collision geometry gets capsules between its
+joint origin and its children's joint origins (radius :data:`DEFAULT_CAPSULE_RADIUS`), hulled
+likewise, with a :class:`CollisionGeometryWarning` naming it.
+
+The hull contains the link's real geometry, so a clearance to the hull is a clearance to the
+link (conservative); a bracket foot on the hull may lie in a concave pocket of the mesh.
+Distances are computed by ``coal`` (GJK/EPA: signed, negative inside).
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: radius (m) of the capsules that stand in for a link without collision geometry
+DEFAULT_CAPSULE_RADIUS = 0.03
+#: points on a circle when a curved primitive is replaced by a polytope (circumscribed)
+_CIRCLE = 24
+
+
+class CollisionGeometryWarning(UserWarning):
+    """A link has no collision geometry: capsules between joint origins stand in for it."""
+
+
+@dataclass
+class LinkHull:
+    """The convex hull of link ``link``'s collision geometry in ``B_link`` (m).
+
+    ``vertices``: (n, 3) hull vertices; ``faces``: (m, 3) triangles (indices into vertices);
+    ``A``, ``b``: the hull as ``A y + b ≤ 0`` (unit outward normals); ``source``: "urdf" or
+    "capsules"; ``shape``: the coal object (a ``ConvexBase``)."""
+
+    link: int
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    source: str
+    shape: Any
+
+
+@dataclass
+class CollisionModel:
+    """One :class:`LinkHull` per link, ``hulls[k]`` for link k (0 = base, 1…N)."""
+
+    hulls: list[LinkHull]
+    warnings: list[str]
+
+    def placements(self, robot, q) -> list[tuple[np.ndarray, np.ndarray]]:
+        """``(R, p)`` of every ``B_k`` (k = 0…N) in the base frame at ``q``."""
+        import pinocchio as pin
+        model = robot.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, np.asarray(q, float))
+        return [(np.asarray(data.oMi[k].rotation), np.asarray(data.oMi[k].translation))
+                for k in range(model.njoints)]
+
+
+def _package_dirs(source: str) -> list[str]:
+    """Folders where ``package://`` mesh names may resolve: every ancestor of the URDF."""
+    if not source:
+        return []
+    try:
+        return [str(p) for p in Path(source).resolve().parents]
+    except OSError:  # pragma: no cover - unreadable path
+        return []
+
+
+def _primitive_points(shape) -> np.ndarray:
+    """Points (in the shape's frame) whose hull contains a coal primitive (m)."""
+    kind = type(shape).__name__
+    t = np.linspace(0, 2 * math.pi, _CIRCLE, endpoint=False)
+    circ = np.stack([np.cos(t), np.sin(t), np.zeros_like(t)], 1) / math.cos(math.pi / _CIRCLE)
+    if kind == "Box":
+        half = np.asarray(shape.halfSide, float)
+        return np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+    if kind == "Sphere":
+        return _ball_points(float(shape.radius))
+    if kind in ("Cylinder", "Capsule"):
+        r, h = float(shape.radius), float(shape.halfLength)
+        pts = [circ * r + [0, 0, z] for z in (-h, h)]
+        if kind == "Capsule":
+            pts += [circ * r * math.cos(a) + [0, 0, s * (h + r * math.sin(a))]
+                    for a in (0.5, 1.0) for s in (-1, 1)] + [np.array([[0, 0, h + r], [0, 0, -h - r]])]
+        return np.vstack(pts) / (math.cos(0.25) if kind == "Capsule" else 1.0)
+    raise ValueError(f"collision geometry of type {kind} is not supported")
+
+
+def _geometry_points(geom) -> np.ndarray:
+    """Points of one ``pin.GeometryObject`` in its parent joint frame (m)."""
+    g = geom.geometry
+    pts = np.asarray(g.vertices(), float).reshape(-1, 3) if hasattr(g, "vertices") else _primitive_points(g)
+    R, p = np.asarray(geom.placement.rotation), np.asarray(geom.placement.translation)
+    return pts @ R.T + p
+
+
+def _capsule_points(robot, k: int, radius: float) -> np.ndarray:
+    """Capsules from joint k's origin to each child joint's origin, in ``B_k`` (a sphere if
+    the link has no child)."""
+    model = robot.model
+    ends = [np.asarray(model.jointPlacements[c].translation) for c in range(1, model.njoints)
+            if model.parents[c] == k]
+    ends = ends or [np.zeros(3)]
+    ball = _ball_points(radius)
+    return np.vstack([ball + t * e for e in ends for t in (0.0, 1.0)])
+
+
+def _ball_points(r: float) -> np.ndarray:
+    """Points whose hull contains the ball of radius ``r`` about the origin (m)."""
+    t = np.linspace(0, 2 * math.pi, _CIRCLE, endpoint=False)
+    circ = np.stack([np.cos(t), np.sin(t), np.zeros_like(t)], 1) / math.cos(math.pi / _CIRCLE)
+    rings = [circ * r * math.cos(a) + [0, 0, r * math.sin(a)] for a in np.linspace(-1.2, 1.2, 7)]
+    return np.vstack(rings + [np.array([[0, 0, r], [0, 0, -r]])]) / math.cos(0.2)
+
+
+def hull_of(points: np.ndarray, link: int, name: str, source: str) -> LinkHull:
+    """The :class:`LinkHull` of a point cloud (m, ``B_link``)."""
+    import coal
+    from scipy.spatial import ConvexHull
+    pts = np.asarray(points, float)
+    h = ConvexHull(pts)
+    verts = pts[h.vertices]
+    h2 = ConvexHull(verts)
+    eq = np.round(h2.equations, 12)
+    eq = np.unique(eq, axis=0)
+    sv = coal.StdVec_Vec3s()
+    for v in verts:
+        sv.append(np.asarray(v, float))
+    shape = coal.Convex.convexHull(sv, False, None)
+    return LinkHull(link=link, name=name, vertices=verts, faces=np.asarray(h2.simplices), A=eq[:, :3],
+                    b=eq[:, 3], source=source, shape=shape)
+
+
+def load_collision(robot, capsule_radius: float = DEFAULT_CAPSULE_RADIUS) -> CollisionModel:
+    """The :class:`CollisionModel` of ``robot`` (its URDF's collision geometry, capsules where a
+    link has none; one warning per such link).  Cached on the robot."""
+    import pinocchio as pin
+
+    from .models import _prepare_urdf
+    cached = robot.__dict__.get("_collision")
+    if cached is not None and cached[0] == capsule_radius:
+        return cached[1]
+    model = robot.model
+    per_link: dict[int, list[np.ndarray]] = {k: [] for k in range(model.njoints)}
+    if robot.urdf_text:
+        text, _ = _prepare_urdf(robot.urdf_text, robot.source or "<urdf>", robot.locked)
+        try:
+            gm = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.COLLISION,
+                                             package_dirs=_package_dirs(robot.source))
+        except ValueError as e:   # a mesh that cannot be found or read
+            from .errors import UserError
+            raise UserError(f"{robot.source}: cannot load the collision geometry: {e}; install the "
+                            "robot's meshes beside its URDF or remove its <collision> elements") from None
+        for g in gm.geometryObjects:
+            per_link[int(g.parentJoint)].append(_geometry_points(g))
+    hulls, notes = [], []
+    for k in range(model.njoints):
+        name = "base" if k == 0 else robot.link_names[k - 1]
+        if per_link[k]:
+            hulls.append(hull_of(np.vstack(per_link[k]), k, name, "urdf"))
+            continue
+        msg = (f"link {k} ({name}) has no collision geometry: using capsules of radius {capsule_radius:g} m "
+               "between its joint origins")
+        notes.append(msg)
+        warnings.warn(msg, CollisionGeometryWarning, stacklevel=2)
+        hulls.append(hull_of(_capsule_points(robot, k, capsule_radius), k, name, "capsules"))
+    out = CollisionModel(hulls=hulls, warnings=notes)
+    robot.__dict__["_collision"] = (capsule_radius, out)
+    return out
+
+
+def _tf(R: np.ndarray, p: np.ndarray):
+    import coal
+    return coal.Transform3s(np.asarray(R, float), np.asarray(p, float))
+
+
+def segment_distance(hull: LinkHull, pose, A, D, radius: float = 0.0
+                     ) -> tuple[float, np.ndarray, np.ndarray]:
+    """Signed distance (m) from the capsule of ``radius`` between the points ``A`` and ``D``
+    (base frame) to ``hull`` at ``pose`` = (R, p) of its link; and the witness point on the
+    hull and the unit normal from the hull towards the capsule (base frame)."""
+    import coal
+    A, D = np.asarray(A, float), np.asarray(D, float)
+    L = float(np.linalg.norm(D - A))
+    if L < 1e-12:
+        shape, R = coal.Sphere(radius), np.eye(3)
+    else:
+        shape, R = coal.Capsule(radius, L), _rotation_z_to(D - A)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    d = coal.distance(shape, _tf(R, 0.5 * (A + D)), hull.shape, _tf(*pose), req, res)
+    n = -np.asarray(res.normal, float)
+    nn = float(np.linalg.norm(n))
+    return float(d), np.asarray(res.getNearestPoint2(), float), n / nn if nn > 0 else n
+
+
+def point_distance(hull: LinkHull, pose, P) -> tuple[float, np.ndarray, np.ndarray]:
+    """Signed distance (m) from the point ``P`` (base frame) to ``hull`` at ``pose``; witness
+    on the hull and unit normal from the hull towards ``P``."""
+    return segment_distance(hull, pose, P, P, 0.0)
+
+
+def _rotation_z_to(v: np.ndarray) -> np.ndarray:
+    """A rotation taking the z axis to the direction of ``v``."""
+    z = v / np.linalg.norm(v)
+    t = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
+    x = np.cross(t, z)
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z], 1)
+
+
+def offset_distance(hull: LinkHull, point) -> float:
+    """Distance (m) from ``point`` (in ``B_link``) to the hull, 0 inside: the bracket length."""
+    return max(point_distance(hull, (np.eye(3), np.zeros(3)), point)[0], 0.0)

@@ -1,0 +1,139 @@
+"""Geometry limits of designed springs (min_length, max_offset, clearance) against brute force:
+coal distances called directly at 2,000 random configurations, and bracket lengths from an
+independent quadratic programme (scipy) on the hull's faces."""
+from __future__ import annotations
+
+import warnings
+
+import coal
+import numpy as np
+import pinocchio as pin
+import pytest
+from scipy.optimize import minimize
+
+from linearity.collision import CollisionGeometryWarning, load_collision
+from linearity.design.geometry import spec_sheets, spring_check
+from linearity.design.spec import SpringSpec, loads_design
+from linearity.models import load_robot
+
+N_BRUTE = 2000
+
+
+@pytest.fixture(scope="module")
+def planar():
+    robot = load_robot("planar_3r")
+    with pytest.warns(CollisionGeometryWarning, match=r"link 2 \(link2\) has no collision geometry"):
+        cm = load_collision(robot)
+    return robot, cm
+
+
+def _brute(robot, cm, i, j, a, d, radius, Q):
+    """Smallest capsule distance to each other link, and of each point to the other attached
+    link, by coal directly (a Capsule along A→D, a Sphere(0) at a point)."""
+    data = robot.model.createData()
+    out: dict[int, float] = {}
+    for q in Q:
+        pin.forwardKinematics(robot.model, data, q)
+        M = [data.oMi[k] for k in range(robot.model.njoints)]
+        A, D = M[i].act(np.asarray(a, float)), M[j].act(np.asarray(d, float))
+        u = D - A
+        L = np.linalg.norm(u)
+        z = u / L
+        x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
+        x /= np.linalg.norm(x)
+        cap_tf = coal.Transform3s(np.stack([x, np.cross(z, x), z], 1), 0.5 * (A + D))
+        for g, h in enumerate(cm.hulls):
+            tf = coal.Transform3s(M[g].rotation, M[g].translation)
+            res = coal.DistanceResult()
+            if g not in (i, j):
+                dist = coal.distance(coal.Capsule(radius, L), cap_tf, h.shape, tf, coal.DistanceRequest(), res)
+                out[g] = min(out.get(g, np.inf), dist)
+            else:
+                P = A if g == j else D
+                dist = coal.distance(coal.Sphere(0.0), coal.Transform3s(np.eye(3), P), h.shape, tf,
+                                     coal.DistanceRequest(), res)
+                key = -1 if g == j else -2
+                out[key] = min(out.get(key, np.inf), dist)
+    return out
+
+
+def _offset_qp(hull, p) -> float:
+    """Distance (m) from p to {y : A y + b ≤ 0} by SLSQP (independent of coal)."""
+    p = np.asarray(p, float)
+    if np.all(hull.A @ p + hull.b <= 0):
+        return 0.0
+    r = minimize(lambda y: float(np.sum((y - p) ** 2)), hull.vertices.mean(0), method="SLSQP",
+                 constraints=[{"type": "ineq", "fun": lambda y: -(hull.A @ y + hull.b),
+                               "jac": lambda y: -hull.A}], options={"ftol": 1e-14, "maxiter": 500})
+    return float(np.sqrt(r.fun))
+
+
+@pytest.mark.slow
+def test_search_matches_brute_force(planar):
+    robot, cm = planar
+    a, d = [0.2, 0.0, 0.06], [0.1, 0.02, 0.05]
+    sp = SpringSpec(name="s", to_link=3, from_link=1, clearance=0.005, radius=0.01)
+    region = np.asarray(robot.limits(), float)
+    chk = spring_check(robot, cm, sp, 1, 3, a, d, region)
+    Q = np.random.default_rng(3).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
+    brute = _brute(robot, cm, 1, 3, a, d, sp.radius, Q)
+    assert set(brute) == set(chk["links"])
+    for g, v in chk["links"].items():
+        # the search minimises: never above the random brute force (up to its polish tolerance)
+        assert v["distance"] <= brute[g] + 1e-4, (g, v["distance"], brute[g])
+        assert v["distance"] >= brute[g] - 0.02, (g, v["distance"], brute[g])
+        again = _brute(robot, cm, 1, 3, a, d, sp.radius, np.array([v["q"]]))[g]
+        assert again == pytest.approx(v["distance"], abs=1e-9)
+    for end, link, p in (("offset_from", 1, a), ("offset_to", 3, d)):
+        assert chk[end] == pytest.approx(_offset_qp(cm.hulls[link], p), abs=1e-6)
+
+
+DESIGN = """
+model = "planar_3r"
+name = "geom"
+[[springs]]
+name = "s"
+from = 1
+to = 3
+stiffness = 200
+box_from = [[0.1, -0.05, 0.0], [0.35, 0.05, 0.12]]
+box_to = [[-0.05, -0.05, 0.0], [0.05, 0.05, 0.12]]
+start_from = [0.25, 0.0, 0.07]
+start_to = [0.0, 0.0, 0.07]
+max_force = 100
+min_length = 0.05
+max_offset = 0.05
+clearance = 0.005
+radius = 0.01
+[solve]
+multistart = 1
+"""
+
+
+@pytest.mark.slow
+def test_design_meets_limits_under_brute_force(planar):
+    from linearity.design.pipeline import solve
+    robot, cm = planar
+    spec = loads_design(DESIGN)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve(spec)
+    assert np.isfinite(res.le_after) and res.status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    s = res.spring_objects()[0]
+    region = np.asarray(res.problem.index.region, float)
+    Q = np.random.default_rng(5).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
+    brute = _brute(robot, cm, 1, 3, s.point_prev, s.point, 0.01, Q)
+    assert min(v for g, v in brute.items() if g >= 0) >= 0.005 - 1e-6, brute
+    assert min(brute[-1], brute[-2]) >= 0.005 - 1e-6, brute
+    assert _offset_qp(cm.hulls[1], s.point_prev) <= 0.05 + 1e-6
+    assert _offset_qp(cm.hulls[3], s.point) <= 0.05 + 1e-6
+    from linearity.springs import Spring, spring_lengths
+    lengths = np.array([spring_lengths(robot, [Spring(3, s.point_prev, s.point, 1.0, from_link=1)], q)[0]
+                        for q in Q])
+    assert lengths.min() >= 0.05 - 1e-6
+    sheet = spec_sheets(res)[0]
+    assert sheet["length_min"] <= lengths.min() + 1e-9
+    assert sheet["travel"] == pytest.approx(sheet["length_max"] - sheet["length_min"])
+    assert sheet["force_max"] <= 100 * (1 + 1e-6)
+    for item in sheet["distances"]:
+        assert item["distance"] <= brute[item["link"]] + 1e-4
