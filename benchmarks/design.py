@@ -17,8 +17,8 @@ from linearity.design import load_design
 from linearity.design import solve as solve_pipeline
 from linearity.design.solve import Solver, solve_design
 from linearity.design.variables import build_problem
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
 
 DESIGNS = Path(__file__).resolve().parent.parent / "studies" / "designs"
 

@@ -26,10 +26,10 @@ import numpy as np
 warnings.filterwarnings("ignore")
 
 import linearity as L  # noqa: E402
-from linearity._pin import HAVE_CPIN, pin  # noqa: E402
+from linearity._util.pin import HAVE_CPIN, pin  # noqa: E402
 from linearity.dynamics import build_dynamics  # noqa: E402
-from linearity.index import LinearityIndex, monte_carlo  # noqa: E402
-from linearity.torque_index import TorqueIndex  # noqa: E402
+from linearity.index.le import LinearityIndex, monte_carlo  # noqa: E402
+from linearity.index.torque import TorqueIndex  # noqa: E402
 
 
 def per_call(fn, min_time=0.5) -> float:

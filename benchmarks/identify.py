@@ -4,7 +4,7 @@
 
 Data: 2,000 samples (20 s at 100 Hz) of a random feasible Fourier excitation, torques from
 Pinocchio's RNEA plus the friction law and armature (no simulation, so only identification is
-timed), 0.05 N·m noise.  Timed: :func:`linearity.identify.identify` with
+timed), 0.05 N·m noise.  Timed: :func:`linearity.identification.identify` with
 ``terms = viscous, coulomb, offset, armature`` (base parameters of the extended set, stacked
 regressor, OLS with standard deviations, held-out check), median of ``--repeat`` runs; and, as
 the reference workload in the same run, the same call without friction terms.  BLAS runs single-threaded (set OPENBLAS_NUM_THREADS to
@@ -30,9 +30,10 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "studies"))
 
-from linearity._pin import pin  # noqa: E402
-from linearity.identify import Measurements, identify  # noqa: E402
 from panda_identification import TERMS, panda_with_actuators, random_excitation  # noqa: E402
+
+from linearity._util.pin import pin  # noqa: E402
+from linearity.identification import Measurements, identify  # noqa: E402
 
 
 def data(robot, n_samples: int = 2000, dt: float = 0.01, noise: float = 0.05):

@@ -22,8 +22,8 @@ import time
 
 def child(level: str, n: int, mem_gb: float) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (int(mem_gb * 2 ** 30), int(mem_gb * 2 ** 30)))
-    from linearity.ld.chain import general_chain
-    from linearity.ld.lagrange import derive
+    from linearity.dynamics.ld.chain import general_chain
+    from linearity.dynamics.ld.lagrange import derive
     t0 = time.perf_counter()
     ch = general_chain("R" * n)
     eq = derive(ch, "semi" if level == "full" else level)

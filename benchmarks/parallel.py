@@ -24,10 +24,10 @@ import numpy as np
 from linearity.design import load_design
 from linearity.design.solve import solve_design
 from linearity.design.variables import build_problem
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.simulate import sweep as S
-from linearity.simulate.controllers import make_controller
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
+from linearity.simulation import sweep as S
+from linearity.simulation.controllers import make_controller
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -33,7 +33,7 @@ sys.path.insert(0, ROOT)
 sys.path.insert(0, os.path.join(ROOT, "tests"))
 
 import linearity as L  # noqa: E402
-from linearity.index import LinearityIndex  # noqa: E402
+from linearity.index.le import LinearityIndex  # noqa: E402
 
 
 def reference() -> float:
@@ -115,6 +115,7 @@ def main() -> None:
         out[spec] = in_subprocess(spec)
     # dynamics at one q of a 30-joint chain
     from chains import random_chain
+
     from linearity.dynamics import build_dynamics
     r30 = random_chain(30, 30, prismatic_prob=0.2)
     q = np.random.default_rng(0).uniform(r30.lower, r30.upper)

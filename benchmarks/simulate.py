@@ -19,9 +19,9 @@ import warnings
 
 import numpy as np
 
-from linearity.actuators import from_tables
-from linearity.models import load_robot
-from linearity.simulate import PD, ConstantInput, simulate
+from linearity.model.actuators import from_tables
+from linearity.model.robot import load_robot
+from linearity.simulation import PD, ConstantInput, simulate
 
 CASES = [
     # name, steps (deg), Kp (N·m/rad), Kv (N·m·s/rad), target (s)

@@ -40,7 +40,7 @@ def _wall(cmd: list[str], repeats: int) -> tuple[float, float]:
 def main(repeats: int = 3) -> None:
     py = sys.executable
     with tempfile.TemporaryDirectory() as tmp:
-        ref = _wall([py, "-c", "from linearity.models import load_robot; load_robot('panda')"], repeats)
+        ref = _wall([py, "-c", "from linearity.model.robot import load_robot; load_robot('panda')"], repeats)
         png = _wall([py, "-m", "linearity", "view", "panda", "--out", f"{tmp}/p.png"], repeats)
         html = _wall([py, "-m", "linearity", "view", "panda", "--out", f"{tmp}/p.html"], repeats)
         size = Path(f"{tmp}/p.html").stat().st_size
@@ -52,11 +52,11 @@ def main(repeats: int = 3) -> None:
               f"reference (wall)   page {size / 1e3:.0f} kB")
         ref = ref[0]
 
+        import linearity.design as D
+        from linearity.cli._common import jsonable
         from linearity.design import load_design
         from linearity.design.report import report_dict
-        from linearity.commands._common import jsonable
-        from linearity.view.design_report import write_html_report
-        import linearity.design as D
+        from linearity.present.view.design_report import write_html_report
 
         spec = load_design(ROOT / "studies" / "designs" / "odtu_aselsan_attachment.toml")
         spec.multistart = 1

@@ -20,7 +20,7 @@ follows the method (``docs/method.md``, sections in brackets), in the order data
 7. **Identification** (§7): :func:`identify`, :func:`simulated_identification`.
 8. **Errors**: :class:`UserError` (bad input; the message names the fix), :class:`ModelError`.
 
-The report's printed values (for comparisons) are in :mod:`linearity.reference`; tables,
+The report's printed values (for comparisons) are in :mod:`linearity.testing.reference`; tables,
 JSON and figures in :mod:`linearity.present`.
 
 A design, end to end (a convex problem: the global minimum, here LE = 0)::
@@ -37,63 +37,64 @@ A PD step response and its performance index ``PI = Σ ∫ e² dt`` (rad²·s)::
     >>> run.stopped is None and run.PI > 0
     True
 
-``linearity.simulate`` and ``linearity.identify`` are these functions; their subpackages are
-imported as ``from linearity.simulate import …`` and ``from linearity.identify import …``.
+The packages read as the pipeline (``docs/architecture.md``): ``model`` → ``dynamics`` →
+``index`` → ``design`` → ``simulation``, ``identification`` → ``present`` → ``cli``.
 """
 from __future__ import annotations
 
-import importlib
-import sys
-import types
-from typing import TYPE_CHECKING, Any
+import importlib as _importlib
+from typing import TYPE_CHECKING as _TYPE_CHECKING
+from typing import Any as _Any
+
+from . import _compat  # noqa: F401  (old import paths, with a DeprecationWarning)
 
 __version__ = "0.1.0"
 
 #: name → (module, attribute), grouped like the method
 _CATALOGUE: dict[str, tuple[str, str]] = {
     # 1. model
-    "load_robot": (".models", "load_robot"),
-    "Robot": (".models", "Robot"),
-    "ModelError": (".models", "ModelError"),
-    "PARAM_NAMES": (".params", "PARAM_NAMES"),
-    "PhysicalConsistencyWarning": (".params", "PhysicalConsistencyWarning"),
-    "InconsistentInertiaError": (".params", "InconsistentInertiaError"),
-    "Spring": (".springs", "Spring"),
-    "load_springs": (".springs", "load_springs"),
+    "load_robot": (".model.robot", "load_robot"),
+    "Robot": (".model.robot", "Robot"),
+    "ModelError": (".model.robot", "ModelError"),
+    "PARAM_NAMES": (".model.params", "PARAM_NAMES"),
+    "PhysicalConsistencyWarning": (".model.params", "PhysicalConsistencyWarning"),
+    "InconsistentInertiaError": (".model.params", "InconsistentInertiaError"),
+    "Spring": (".model.springs", "Spring"),
+    "load_springs": (".model.springs", "load_springs"),
     # 2. dynamics
     "build_dynamics": (".dynamics", "build_dynamics"),
     "Dynamics": (".dynamics", "Dynamics"),
-    "robot_equations": (".ld.api", "robot_equations"),
-    "base_parameters": (".baseparams", "base_parameters"),
+    "robot_equations": (".dynamics.ld.api", "robot_equations"),
+    "base_parameters": (".dynamics.baseparams", "base_parameters"),
     # 3. index
-    "LinearityIndex": (".index", "LinearityIndex"),
-    "Weights": (".index", "Weights"),
-    "region_means": (".index", "region_means"),
-    "TorqueIndex": (".torque_index", "TorqueIndex"),
+    "LinearityIndex": (".index.le", "LinearityIndex"),
+    "Weights": (".index.le", "Weights"),
+    "region_means": (".index.le", "region_means"),
+    "TorqueIndex": (".index.torque", "TorqueIndex"),
     # 4. conditions
-    "linear_conditions": (".conditions", "linear_conditions"),
-    "constant_equations": (".conditions", "constant_equations"),
-    "fully_linear_design": (".fully_linear", "fully_linear_design"),
+    "linear_conditions": (".index.conditions", "linear_conditions"),
+    "constant_equations": (".index.conditions", "constant_equations"),
+    "fully_linear_design": (".index.fully_linear", "fully_linear_design"),
     # 5. design
     "load_design": (".design", "load_design"),
     "loads_design": (".design", "loads_design"),
     "optimize": (".design", "optimize"),
     # 6. simulation
-    "simulate": (".simulate.run", "simulate"),
-    "PD": (".simulate.controllers", "PD"),
-    "PID": (".simulate.controllers", "PID"),
-    "ComputedTorque": (".simulate.controllers", "ComputedTorque"),
-    "LinearModelControl": (".simulate.controllers", "LinearModelControl"),
-    "Controller": (".simulate.controllers", "Controller"),
-    "JointStep": (".simulate.references", "JointStep"),
-    "QuinticJoint": (".simulate.references", "QuinticJoint"),
-    "JointTrajectory": (".simulate.references", "JointTrajectory"),
-    "sweep_parameter": (".simulate.sweep", "sweep_parameter"),
+    "simulate": (".simulation.run", "simulate"),
+    "PD": (".simulation.controllers", "PD"),
+    "PID": (".simulation.controllers", "PID"),
+    "ComputedTorque": (".simulation.controllers", "ComputedTorque"),
+    "LinearModelControl": (".simulation.controllers", "LinearModelControl"),
+    "Controller": (".simulation.controllers", "Controller"),
+    "JointStep": (".simulation.references", "JointStep"),
+    "QuinticJoint": (".simulation.references", "QuinticJoint"),
+    "JointTrajectory": (".simulation.references", "JointTrajectory"),
+    "sweep_parameter": (".simulation.sweep", "sweep_parameter"),
     # 7. identification
-    "identify": (".identify.pipeline", "identify"),
-    "simulated_identification": (".identify.pipeline", "simulated_identification"),
+    "identify": (".identification.pipeline", "identify"),
+    "simulated_identification": (".identification.pipeline", "simulated_identification"),
     # 8. errors
-    "UserError": (".errors", "UserError"),
+    "UserError": ("._util.errors", "UserError"),
 }
 
 __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsistencyWarning",
@@ -106,61 +107,38 @@ __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsiste
            "sweep_parameter", "identify", "simulated_identification", "UserError"]
 
 
-def _load(name: str) -> Any:
+def _load(name: str) -> _Any:
     module, attr = _CATALOGUE[name]
-    value = getattr(importlib.import_module(module, __name__), attr)
-    if name not in _SUBPACKAGE_NAMES:
-        globals()[name] = value          # later look-ups skip __getattr__
+    value = getattr(_importlib.import_module(module, __name__), attr)
+    globals()[name] = value          # later look-ups skip __getattr__
     return value
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _Any:
     if name in _CATALOGUE:
         return _load(name)
     raise AttributeError(f"module 'linearity' has no attribute '{name}'")
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+    return sorted(__all__)
 
 
-#: catalogue names that are also subpackages: importing ``linearity.simulate.run`` would set
-#: the package attribute ``simulate`` to the subpackage and hide the function
-_SUBPACKAGE_NAMES = ("simulate", "identify")
-
-
-def _function_over_subpackage(name: str) -> property:
-    def get(self: types.ModuleType) -> Any:
-        return _load(name)
-
-    def keep(self: types.ModuleType, value: Any) -> None:
-        """The import system sets the subpackage here; the catalogue's function stays."""
-
-    return property(get, keep)
-
-
-class _FrontDoor(types.ModuleType):
-    simulate = _function_over_subpackage("simulate")
-    identify = _function_over_subpackage("identify")
-
-
-sys.modules[__name__].__class__ = _FrontDoor
-
-if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from .baseparams import base_parameters
-    from .conditions import constant_equations, linear_conditions
+if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from ._util.errors import UserError
     from .design import load_design, loads_design, optimize
     from .dynamics import Dynamics, build_dynamics
-    from .errors import UserError
-    from .fully_linear import fully_linear_design
-    from .identify.pipeline import identify, simulated_identification
-    from .index import LinearityIndex, Weights, region_means
-    from .ld.api import robot_equations
-    from .models import ModelError, Robot, load_robot
-    from .params import PARAM_NAMES, InconsistentInertiaError, PhysicalConsistencyWarning
-    from .simulate.controllers import PD, PID, ComputedTorque, Controller, LinearModelControl
-    from .simulate.references import JointStep, JointTrajectory, QuinticJoint
-    from .simulate.run import simulate
-    from .simulate.sweep import sweep_parameter
-    from .springs import Spring, load_springs
-    from .torque_index import TorqueIndex
+    from .dynamics.baseparams import base_parameters
+    from .dynamics.ld.api import robot_equations
+    from .identification.pipeline import identify, simulated_identification
+    from .index.conditions import constant_equations, linear_conditions
+    from .index.fully_linear import fully_linear_design
+    from .index.le import LinearityIndex, Weights, region_means
+    from .index.torque import TorqueIndex
+    from .model.params import PARAM_NAMES, InconsistentInertiaError, PhysicalConsistencyWarning
+    from .model.robot import ModelError, Robot, load_robot
+    from .model.springs import Spring, load_springs
+    from .simulation.controllers import PD, PID, ComputedTorque, Controller, LinearModelControl
+    from .simulation.references import JointStep, JointTrajectory, QuinticJoint
+    from .simulation.run import simulate
+    from .simulation.sweep import sweep_parameter

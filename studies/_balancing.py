@@ -22,8 +22,8 @@ def parts(index, pi=None, sigma=None) -> dict:
 
 def pi_runs(robot, gains: dict, step_deg, t_final: float) -> dict:
     """PI under PD and under computed torque with a 20 % model error (heavier links)."""
-    from linearity.simulate.controllers import PD, ComputedTorque
-    from linearity.simulate.run import simulate
+    from linearity.simulation.controllers import PD, ComputedTorque
+    from linearity.simulation.run import simulate
     step = np.radians(step_deg)
     pd = simulate(robot, PD(gains["kp"], gains["kv"], robot.n), step, t_final=t_final)
     ct = simulate(robot, ComputedTorque(robot, gains["ct_kp"], gains["ct_kv"], model_error=0.2), step,
@@ -33,9 +33,9 @@ def pi_runs(robot, gains: dict, step_deg, t_final: float) -> dict:
 
 def run_study(name: str, robot_label: str, designs: list[tuple[str, str]], gains: dict, step_deg,
               t_final: float, args, target: dict | None = None, simulate_runs: bool = True) -> dict:
-    from linearity.balancing import gravity_rms, single_joint_share
     from linearity.design import load_design, optimize
-    from linearity.index import LinearityIndex
+    from linearity.index.balancing import gravity_rms, single_joint_share
+    from linearity.index.le import LinearityIndex
     out = Path(args.out)
     rows, summary = [], {"robot": robot_label, "gains": gains, "step_deg": list(step_deg), "designs": {}}
     base = None

@@ -7,8 +7,6 @@ import sys
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 HERE = Path(__file__).resolve().parent
 DESIGNS = HERE / "designs"
 
@@ -21,7 +19,7 @@ def parse_args(name: str, doc: str) -> argparse.Namespace:
 
 
 def quiet_load(*a, **k):
-    from linearity.models import load_robot
+    from linearity.model.robot import load_robot
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return load_robot(*a, **k)
@@ -94,8 +92,9 @@ def design_text(title: str, res, rep) -> str:
 
 
 def savefig(fig, path: Path) -> str:
-    from linearity.design.plots import _save
     import matplotlib.pyplot as plt
+
+    from linearity.design.plots import _save
     p = _save(fig, path)
     plt.close(fig)
     return str(p)

@@ -8,8 +8,8 @@
 3. All equations (H, C, G) of a general 3R arm with no numeric dimension: LD + grouping vs
    neither (report: 409 vs 1,229), under several counting conventions.
 
-The counters and their convention are in :mod:`linearity.ld.counts`; the report's numbers in
-:mod:`linearity.reference`.
+The counters and their convention are in :mod:`linearity.dynamics.ld.counts`; the report's numbers in
+:mod:`linearity.testing.reference`.
 
 Run: ``python studies/ld_term_counts.py [--json]``.
 """
@@ -20,8 +20,8 @@ import json
 import sys
 import time
 
-from linearity.ld.counts import general_3r_equations, point_mass_energy
-from linearity.reference import LD_TERM_COUNTS
+from linearity.dynamics.ld.counts import general_3r_equations, point_mass_energy
+from linearity.testing.reference import LD_TERM_COUNTS
 
 REPORT = {"m3": LD_TERM_COUNTS["m3_at_O3"], "m6": LD_TERM_COUNTS["m6_at_O6"], "3R": LD_TERM_COUNTS["general_3R"]}
 

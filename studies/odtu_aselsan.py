@@ -42,10 +42,11 @@ def ours(dyn, q):
 def main() -> int:
     args = U.parse_args("odtu_aselsan", __doc__)
     out = Path(args.out)
-    from linearity.conditions import constant_equations, linear_conditions
+    import matplotlib
+
     from linearity.design import load_design
     from linearity.dynamics import build_dynamics
-    import matplotlib
+    from linearity.index.conditions import constant_equations, linear_conditions
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

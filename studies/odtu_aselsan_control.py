@@ -30,15 +30,15 @@ from pathlib import Path
 import numpy as np
 
 from linearity import PD, ComputedTorque, LinearModelControl, fully_linear_design, load_robot, simulate, sweep_parameter
-from linearity import params as P
-from linearity import reference as ref
-from linearity.errors import UserError
-from linearity.files import atomic_write
-from linearity.models import parse_list
+from linearity._util.errors import UserError
+from linearity._util.files import atomic_write
+from linearity.model import params as P
+from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
-from linearity.simulate.output import write_csv
-from linearity.simulate.plots import plot_pi_le, plot_response
-from linearity.simulate.sweep import load_design, parse_values, sweep_designs
+from linearity.simulation.output import write_csv
+from linearity.simulation.plots import plot_pi_le, plot_response
+from linearity.simulation.sweep import load_design, parse_values, sweep_designs
+from linearity.testing import reference as ref
 
 STEPS_DEG = ref.STEP_DEG                       # the report's experiment (ch. 3)
 KP, KV = ref.STEP_KP, ref.STEP_KV

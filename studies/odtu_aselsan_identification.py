@@ -56,9 +56,9 @@ from pathlib import Path
 import numpy as np
 
 from linearity import base_parameters, load_robot
-from linearity.errors import UserError
-from linearity.files import atomic_write, pyplot, save_figure
-from linearity.identify import (
+from linearity._util.errors import UserError
+from linearity._util.files import atomic_write, pyplot, save_figure
+from linearity.identification import (
     build_regression,
     constant_velocity,
     joint_limits,
@@ -67,7 +67,7 @@ from linearity.identify import (
     simulated_identification,
     trajectory_condition,
 )
-from linearity.identify.plots import plot_torques
+from linearity.identification.plots import plot_torques
 from linearity.present import jsonable, table
 
 #: Moments of inertia about a joint axis: positive for every physical robot.
@@ -82,7 +82,7 @@ ALL_TERMS = ("viscous", "coulomb", "offset", "armature")
 
 def with_friction(robot):
     """``robot`` carrying the chosen actuators (:data:`FRICTION`, :data:`COULOMB`)."""
-    from linearity.actuators import from_tables
+    from linearity.model.actuators import from_tables
     r = robot.with_pi(robot.pi)
     r.actuators = from_tables(r.joint_names, {jn: dict(FRICTION, coulomb=c)
                                               for jn, c in zip(r.joint_names, COULOMB)})
@@ -94,8 +94,8 @@ def friction_experiment(robot, bp, traj, duration, noise_tau, seeds, say,
     """Cases (d) and (e) of the module docstring; a JSON-ready summary.  ``duration``: length
     of the Fourier runs; ``sweep_duration`` (default ``duration``): the constant-voltage sweep's
     nominal length, which sets its rates and so the voltages."""
-    from linearity.identify import Measurements, identify
-    from linearity.simulate import ConstantInput, simulate
+    from linearity.identification import Measurements, identify
+    from linearity.simulation import ConstantInput, simulate
     r = with_friction(robot)
     act = r.actuators
     lim = joint_limits(r)

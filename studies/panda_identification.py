@@ -30,13 +30,13 @@ import sys
 
 import numpy as np
 
-from linearity.actuators import from_tables
-from linearity.baseparams import base_parameters
-from linearity.commands._common import jsonable, table
-from linearity.errors import UserError
-from linearity.identify import FourierTrajectory, joint_limits, optimise_fourier, simulated_identification
-from linearity.identify.excitation import _feasible_start, fourier_basis
-from linearity.models import load_robot
+from linearity._util.errors import UserError
+from linearity.cli._common import jsonable, table
+from linearity.dynamics.baseparams import base_parameters
+from linearity.identification import FourierTrajectory, joint_limits, optimise_fourier, simulated_identification
+from linearity.identification.excitation import _feasible_start, fourier_basis
+from linearity.model.actuators import from_tables
+from linearity.model.robot import load_robot
 
 #: Chosen per-joint magnitudes (joint 1 … 7): Fv N·m·s/rad, Fc N·m, offset N·m, armature kg·m².
 ACTUATORS = {

@@ -38,14 +38,14 @@ from pathlib import Path
 
 import numpy as np
 
-from linearity.commands._common import jsonable, table
-from linearity.errors import UserError
-from linearity.files import atomic_write
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.simulate import PD, LinearModelControl, simulate
-from linearity.simulate.sweep import parse_values, spearman, vary
-from linearity.torque_index import TorqueIndex
+from linearity._util.errors import UserError
+from linearity._util.files import atomic_write
+from linearity.cli._common import jsonable, table
+from linearity.index.le import LinearityIndex
+from linearity.index.torque import TorqueIndex
+from linearity.model.robot import load_robot
+from linearity.simulation import PD, LinearModelControl, simulate
+from linearity.simulation.sweep import parse_values, spearman, vary
 
 HERE = Path(__file__).resolve().parent
 ODTU_STEPS_DEG = (30.0, 45.0, 60.0)          # report ch. 3
@@ -136,7 +136,7 @@ def load_extra(path: Path) -> tuple[str, object, object]:
     """``(model key, original robot, design robot)`` from a URDF or an optimize report.json.
 
     A report gives its model, locked joints and the ``after`` parameters; a ``springs`` list
-    in it (tables of :class:`linearity.springs.Spring`) is attached to the design.  A URDF is
+    in it (tables of :class:`linearity.model.springs.Spring`) is attached to the design.  A URDF is
     its own robot; its original is the longest ``_``-separated prefix of its robot name that
     names a model with as many joints, else the URDF itself."""
     if path.suffix.lower() == ".json":
@@ -151,7 +151,7 @@ def load_extra(path: Path) -> tuple[str, object, object]:
         pi = np.array([p["after"] for p in rep["parameters"]], dtype=float)
         design = base.with_pi(pi, name=rep.get("design", path.parent.name))
         if rep.get("springs"):
-            from linearity.springs import check_springs, load_springs
+            from linearity.model.springs import check_springs, load_springs
             design.springs = check_springs(design, load_springs(rep["springs"]))
         return base.name, base, design
     design = _quiet(load_robot, str(path))
@@ -167,7 +167,7 @@ def load_extra(path: Path) -> tuple[str, object, object]:
 
 
 def plot(groups: dict, path: Path) -> None:
-    from linearity.files import pyplot, save_figure
+    from linearity._util.files import pyplot, save_figure
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 8))
     for g, (name, rows) in enumerate(groups.items()):

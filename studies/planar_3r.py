@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linearity.reference import planar_3r_le
+from linearity.testing.reference import planar_3r_le
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _design_util as U  # noqa: E402
@@ -18,7 +18,7 @@ import _design_util as U  # noqa: E402
 
 def with_mxy(robot, m, x, y):
     """π with masses m and CoMs (x, y, 0) (inertia about the CoM kept)."""
-    from linearity.params import LinkInertia, report_vector
+    from linearity.model.params import LinkInertia, report_vector
     pi = robot.pi.reshape(3, 10).copy()
     for j in range(3):
         li = LinkInertia.from_report(pi[j])

@@ -1,10 +1,10 @@
 """Kinematic design of the planar 3R for linear dynamics (report eq. 2.40–2.49).
 
 With the link lengths a12, a23 left symbolic, the LD derivation gives H, C, G and hence the
-Linearity Index as an exact polynomial LE(a12, a23, π) (:class:`linearity.ld.index_symbolic.KinematicLE`).
+Linearity Index as an exact polynomial LE(a12, a23, π) (:class:`linearity.dynamics.ld.index_symbolic.KinematicLE`).
 This study, on the shipped ``planar_3r`` model (its joint limits as the region, its gravity):
 
-1. checks LE at the model's own lengths against the exact index (``linearity.index``);
+1. checks LE at the model's own lengths against the exact index (``linearity.index.le``);
 2. minimises LE over (a12, a23) within bounds, inertia fixed (IPOPT);
 3. minimises LE over (a12, a23) and the first moments MX_j, MY_j of all links (masses fixed:
    counterweighting), and checks the optimum against the LE = 0 conditions (eq. 2.47–2.49):
@@ -23,9 +23,9 @@ import time
 import warnings
 
 from linearity import load_robot
-from linearity.ld.dh import dh_params_from_robot, table_from_robot
-from linearity.ld.index_symbolic import KinematicLE
-from linearity.models import parse_list
+from linearity.dynamics.ld.dh import dh_params_from_robot, table_from_robot
+from linearity.dynamics.ld.index_symbolic import KinematicLE
+from linearity.model.robot import parse_list
 
 
 def main(argv=None) -> int:
@@ -76,7 +76,7 @@ def main(argv=None) -> int:
         return 0
     print("planar 3R: Linearity Index as a function of the link lengths (LD, symbolic a12, a23)")
     print(f"  model lengths a12 = {a0[0]:.4f} m, a23 = {a0[1]:.4f} m: LE = {le_model:.10g}"
-          + (f"  (linearity.index: {le_lead:.10g})" if le_lead is not None else ""))
+          + (f"  (linearity.index.le: {le_lead:.10g})" if le_lead is not None else ""))
     print(f"  1. lengths only, bounds [{lo:g}, {hi:g}] m: IPOPT {r_len['status']}: "
           f"LE {r_len['LE0']:.6g} -> {r_len['LE']:.6g} at a12 = {r_len['kappa']['A12']:.4f}, "
           f"a23 = {r_len['kappa']['A23']:.4f}")

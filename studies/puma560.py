@@ -17,8 +17,9 @@ import _design_util as U  # noqa: E402
 def main() -> int:
     args = U.parse_args("puma560", __doc__)
     out = Path(args.out)
-    from linearity.design import load_design
     import matplotlib
+
+    from linearity.design import load_design
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     spec = load_design(U.DESIGNS / "puma560_counterweights.toml")

@@ -31,7 +31,8 @@ def elbow_counterweight_needed(arm: float = 0.15) -> float:
     everything beyond the elbow (links 3–6) on that axis: their first moment about the axis
     (m·c summed in B_3 at q = 0, the component along the axis dropped) divided by ``arm``."""
     import numpy as np
-    from linearity._pin import pin
+
+    from linearity._util.pin import pin
     robot = U.quiet_load("ur5")
     m, d = robot.model, robot.model.createData()
     pin.forwardKinematics(m, d, np.zeros(m.nq))

@@ -8,7 +8,7 @@ warnings.filterwarnings("ignore", message="to-Python converter for", category=Ru
 @pytest.fixture(scope="session")
 def odtu():
     """The ODTÜ-ASELSAN robot (its published link 1 is inconsistent: that warning is silenced)."""
-    from linearity.models import load_robot
+    from linearity.model.robot import load_robot
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return load_robot("odtu_aselsan")
@@ -17,8 +17,9 @@ def odtu():
 @pytest.fixture(scope="session")
 def design_dir(tmp_path_factory):
     """The ODTÜ attachment design, solved once (one start), with report.html."""
-    from linearity.cli import main
-    from support import DESIGNS
+    from _support import DESIGNS
+
+    from linearity.cli.main import main
 
     out = tmp_path_factory.mktemp("odtu_design")
     rc = main(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out", str(out),

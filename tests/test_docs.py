@@ -7,12 +7,12 @@ import sys
 import warnings
 
 import pytest
+from _support import DESIGNS, ROOT
 
 import linearity
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
 from linearity.present import entry_label, jsonable, table
-from support import DESIGNS, ROOT
 
 #: objects whose docstring examples are part of the documentation
 DOCUMENTED = [linearity, load_robot, LinearityIndex, table, jsonable, entry_label]
@@ -76,12 +76,12 @@ def test_catalogue_names_resolve():
 
 def test_functions_not_hidden_by_subpackages():
     """``simulate`` and ``identify`` are both subpackages and front-door functions."""
-    import linearity.identify.pipeline  # noqa: F401  (sets the package attribute on import)
-    import linearity.simulate.run  # noqa: F401
-    from linearity.identify.pipeline import identify
-    from linearity.simulate.run import simulate
+    import linearity.identification.pipeline  # noqa: F401  (sets the package attribute on import)
+    import linearity.simulation.run  # noqa: F401
+    from linearity.identification.pipeline import identify
+    from linearity.simulation.run import simulate
     assert linearity.simulate is simulate and linearity.identify is identify
-    from linearity.simulate import PD
+    from linearity.simulation import PD
     assert linearity.PD is PD
 
 
@@ -125,7 +125,7 @@ def test_results_have_to_dict_and_text(odtu):
     import numpy as np
 
     import linearity as L
-    from linearity.simulate.sweep import sweep_parameter
+    from linearity.simulation.sweep import sweep_parameter
 
     res = L.optimize(str(DESIGNS / "planar_3r_free.toml"))
     d = res.result.to_dict()

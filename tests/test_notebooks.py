@@ -1,10 +1,8 @@
 """The design notebooks execute (so they cannot rot)."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
-from support import NOTEBOOKS
+from _support import NOTEBOOKS
 
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")

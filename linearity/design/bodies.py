@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import UserError
+from .._util.errors import UserError
 
 SHAPES = ("point", "cylinder", "box")
 MIRRORS = {"xy": np.diag([1.0, 1.0, -1.0]), "xz": np.diag([1.0, -1.0, 1.0]),

@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import interrupts
-from ..errors import UserError
-from ..parallel import check_jobs, ordered_map
+from .._util import interrupts
+from .._util.errors import UserError
+from .._util.parallel import check_jobs, ordered_map
 
 #: Starts allowed without ``force`` (``--force`` on the command line).
 MAX_STARTS = 1000

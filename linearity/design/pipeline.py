@@ -8,9 +8,9 @@ LE to 1e-9.  ``linearity optimize`` and the design studies are thin callers.
 
 Exchange step.  The realism limits of a spring with free attachment points (largest force
 ``k·l``, largest length ``l`` over the whole region) are imposed at a grid of sample
-configurations (:func:`linearity.springs.sample_configurations`).  After each solve the
+configurations (:func:`linearity.model.springs.sample_configurations`).  After each solve the
 largest length of every such spring is searched over the region
-(:func:`linearity.springs.length_max`); where a limit is exceeded by more than 1e-6
+(:func:`linearity.model.springs.length_max`); where a limit is exceeded by more than 1e-6
 (relative), that configuration joins the samples, the limit imposed at the samples is
 tightened by the ratio found (limit / largest value), and the design is solved again from the
 best design found (one warm start; at most ``MAX_EXCHANGE`` rounds).  The starts of every
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import UserError
+from .._util.errors import UserError
 
 #: rounds of the exchange step for sampled spring limits
 MAX_EXCHANGE = 6
@@ -63,7 +63,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
 
     ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
-    from ..models import load_robot
+    from ..model.robot import load_robot
     from .solve import solve_design
     from .spec import build_index
     from .variables import build_problem
@@ -128,7 +128,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
     design has springs), the figures and (``html``) ``report.html``, reload the URDF
     (+ springs) and check that it gives the reported LE to 1e-9.  The folder is written as a
-    unit (:func:`linearity.files.output_folder`): staged, locked against a concurrent run and
+    unit (:func:`linearity._util.files.output_folder`): staged, locked against a concurrent run and
     moved into place at the end, with a manifest; files of the previous run are replaced or
     removed.  ``solve_options``: ``jobs``, ``scheduler``, ``force``, ``bar`` (see :func:`solve`).
     Returns a :class:`DesignRun`.
@@ -138,7 +138,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     >>> run.le_before, run.le_after, run.convex                    # doctest: +SKIP
     (192.46..., 1e-..., True)
     """
-    from ..files import output_folder
+    from .._util.files import output_folder
 
     spec = load_spec(spec)
     if multistart is not None and multistart < 1:
@@ -157,7 +157,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
 
 def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignRun:
     """The files of one run, staged in ``folder`` (paths reported as they will be in ``out``)."""
-    from ..files import atomic_write
+    from .._util.files import atomic_write
     from ..present.jsonable import jsonable
     from .report import report_dict
 
@@ -175,8 +175,8 @@ def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignR
     atomic_write(folder.path("report.json"), json.dumps(jsonable(rep), indent=2) + "\n")
     rep["report"] = str(out / "report.json")
     run.files["report"] = rep["report"]
-    if html:  # presentation at the end (linearity.view.design_report)
-        from ..view.design_report import write_html_report
+    if html:  # presentation at the end (linearity.present.view.design_report)
+        from ..present.view.design_report import write_html_report
         staged = folder.path("report.html")
         write_html_report(jsonable(rep), res.problem.robot, res.robot_after, staged, spec=spec)
         run.files["html"] = str(folder.final(staged))
@@ -194,11 +194,11 @@ def _plain(o):
 
 def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     """Write the optimised URDF (and ``springs.toml``) into the staged ``folder``
-    (:func:`linearity.files.output_folder`), reload them, recompute the design's index and
+    (:func:`linearity._util.files.output_folder`), reload them, recompute the design's index and
     record the check in ``rep["urdf"]``; a mismatch above 1e-9 is an error (a bug)."""
-    from ..files import safe_name
-    from ..models import load_robot
-    from ..springs import write_springs
+    from .._util.files import safe_name
+    from ..model.robot import load_robot
+    from ..model.springs import write_springs
     from .spec import build_index
     from .urdf_out import write_urdf
 

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import pyplot as _plt
-from ..files import save_figure
+from .._util.files import pyplot as _plt
+from .._util.files import save_figure
 
 
 def _save(fig, path: Path) -> Path:

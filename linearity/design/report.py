@@ -6,11 +6,11 @@ from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
-from .. import params as P
+from ..model import params as P
 from .solve import DesignResult
 
 if TYPE_CHECKING:
-    from ..torque_index import TorqueIndex
+    from ..index.torque import TorqueIndex
 
 
 def _contrib(index, pi, sigma=None) -> dict:
@@ -73,7 +73,7 @@ def report_dict(res: DesignResult) -> dict:
         "warnings": res.warnings,
     }
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
-        from ..torque_index import before_after
+        from ..index.torque import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
     return rep
 

@@ -8,12 +8,12 @@ when every constraint is linear the Hessian is constant and IPOPT is told so).
 * Convex case (no free body positions): π is affine in x, LE is convex (Q ⪰ 0) and the
   feasible set is convex (linear constraints and LMIs), so a KKT point is the global minimum.
   With pseudo-inertia LMIs the result carries a dual certificate
-  (:func:`linearity.design.validity.dual_certificate`).
+  (:func:`linearity.model.validity.dual_certificate`).
 * Free positions (rails, boxes): non-convex; ``multistart`` starts (the first from the
   specification, the others uniformly random in the bounds, seeded) and the spread of the
   local minima is reported.
 
-A failed or infeasible solve raises :class:`~linearity.errors.InfeasibleDesignError` naming
+A failed or infeasible solve raises :class:`~linearity._util.errors.InfeasibleDesignError` naming
 the most violated constraint and what to relax.
 """
 from __future__ import annotations
@@ -26,16 +26,16 @@ from typing import TYPE_CHECKING, Any, cast
 import casadi as ca
 import numpy as np
 
-from .. import interrupts
-from .. import params as P
-from ..errors import InfeasibleDesignError
-from . import validity as V
+from .._util import interrupts
+from .._util.errors import InfeasibleDesignError
+from ..model import params as P
+from ..model import validity as V
 from .bodies import mirror_matrix
 from .multistart import check_starts, run_starts
 from .variables import DesignProblem
 
 if TYPE_CHECKING:
-    from ..index import LinearityIndex
+    from ..index.le import LinearityIndex
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
@@ -127,8 +127,8 @@ class DesignResult:
         return out
 
     def spring_objects(self) -> list:
-        """The designed springs as :class:`linearity.springs.Spring` (the ``--springs`` file)."""
-        from ..springs import Spring
+        """The designed springs as :class:`linearity.model.springs.Spring` (the ``--springs`` file)."""
+        from ..model.springs import Spring
         xs = {nm: v for nm, v in zip(self.problem.names, self.x)}
         out = []
         for rec in self.problem.springs:
@@ -140,8 +140,8 @@ class DesignResult:
 
     def springs(self) -> list[dict]:
         """Each designed spring: links, points (m), stiffness (N/m), largest length (m) and
-        force (N) over the region (:func:`linearity.springs.length_max`), active limits."""
-        from ..springs import length_max
+        force (N) over the region (:func:`linearity.model.springs.length_max`), active limits."""
+        from ..model.springs import length_max
         cached = self.__dict__.get("_springs")
         if cached is not None:
             return [dict(s) for s in cached]

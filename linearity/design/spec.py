@@ -1,6 +1,6 @@
 """The design specification (TOML), read with :mod:`tomllib` and validated.
 
-Every problem is a :class:`~linearity.errors.UserError` that names the file and the key
+Every problem is a :class:`~linearity._util.errors.UserError` that names the file and the key
 (``links[2].mass``) and says what is expected.  Unknown keys are errors too, so that a typo
 never silently drops a constraint.  The format is documented with examples in
 ``studies/designs/README.md``.
@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import UserError
-from ..files import safe_name
-from ..models import parse_number
-from ..params import PARAM_NAMES
+from .._util.errors import UserError
+from .._util.files import safe_name
+from ..model.params import PARAM_NAMES
+from ..model.robot import parse_number
 from .bodies import MIRRORS, SHAPES
 
 #: Names accepted in ``free``: the report's parameter names and three groups.
@@ -131,7 +131,7 @@ class DesignSpec:
     source: str = "<design>"
 
     def index_options(self, robot=None) -> dict:
-        """Keyword arguments of :class:`linearity.index.LinearityIndex` for this design.
+        """Keyword arguments of :class:`linearity.index.le.LinearityIndex` for this design.
 
         With ``[[springs]]`` the index needs their link pairs (``spring_groups``), resolved on
         ``robot`` (required then)."""
@@ -151,12 +151,12 @@ SOLVE_MAX = {"seed": 2 ** 63 - 1, "max_iter": 100000}
 
 
 def build_index(spec: DesignSpec, robot, **overrides):
-    """The index a design minimises: :class:`~linearity.index.LinearityIndex`, or
-    :class:`~linearity.torque_index.TorqueIndex` for ``measure = "torque"``; ``overrides``
+    """The index a design minimises: :class:`~linearity.index.le.LinearityIndex`, or
+    :class:`~linearity.index.torque.TorqueIndex` for ``measure = "torque"``; ``overrides``
     replace index options (e.g. ``region``, ``dynamics``, ``spring_groups``)."""
     opts = {**spec.index_options(robot), **overrides}
     if spec.measure == "torque":
-        from ..torque_index import TorqueIndex, envelope
+        from ..index.torque import TorqueIndex, envelope
         if opts.pop("spring_groups", None):
             raise DesignSpecError(f"{spec.source}: index.measure: designed [[springs]] are not supported with "
                                   'measure = "torque" yet; use measure = "le", or give the springs fixed '
@@ -164,7 +164,7 @@ def build_index(spec: DesignSpec, robot, **overrides):
         opts.pop("weights", None)
         envelope(robot, spec.vmax, spec.amax, flags=(f"{spec.source}: index.vmax", f"{spec.source}: index.amax"))
         return TorqueIndex(robot, vmax=spec.vmax, amax=spec.amax, **opts)
-    from ..index import LinearityIndex
+    from ..index.le import LinearityIndex
     return LinearityIndex(robot, **opts)
 
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import params as P
-from ..errors import UserError
-from ..files import atomic_write
+from .._util.errors import UserError
+from .._util.files import atomic_write
+from ..model import params as P
 
 
 def _link_params(link) -> np.ndarray:

@@ -4,7 +4,7 @@ The variables, in this order:
 
 * free link parameters ``XX2``, ``M2`` … (report names, SI units), with their bounds;
 * for every link whose own parameters are free, 10 entries of the Cholesky factor L of its
-  pseudo-inertia (:mod:`linearity.design.validity`), named ``L2[a,b]``;
+  pseudo-inertia (:mod:`linearity.model.validity`), named ``L2[a,b]``;
 * for every bolt-on body (or symmetric pair) with a mass range, its mass ``<name>.m`` (kg,
   each body of a pair); with a rail, the rail parameter ``<name>.s`` ∈ [0, 1]; with a box,
   the position ``<name>.x/.y/.z`` (m, link frame);
@@ -14,7 +14,7 @@ The variables, in this order:
 
 π(x) = host parameters (published, fixed or free) + the bodies' parameters
 (:mod:`linearity.design.bodies`) + the springs' masses; σ(x) = each spring's features
-``k (1, a, d, a ⊗ d)`` (:func:`linearity.springs.feature_vector`), and LE is the index's
+``k (1, a, d, a ⊗ d)`` (:func:`linearity.model.springs.feature_vector`), and LE is the index's
 quadratic form in ``[π; σ; 1]``.  π and σ are affine in x unless a body position is free or
 a spring has two free attachment points, or a free stiffness and a free point; then the LE
 minimisation is a convex problem (Q ⪰ 0, linear or convex quadratic constraints and LMIs).
@@ -28,17 +28,17 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
-from .. import params as P
-from ..errors import InfeasibleDesignError, UserError
-from ..params import InconsistentInertiaError, PhysicalConsistencyWarning
-from . import validity as V
+from .._util.errors import InfeasibleDesignError, UserError
+from ..model import params as P
+from ..model import validity as V
+from ..model.params import InconsistentInertiaError, PhysicalConsistencyWarning
 from .bodies import pair_params, unit_inertia
 from .spec import DesignSpec
 
 if TYPE_CHECKING:
-    from ..index import LinearityIndex
-    from ..models import Robot
-    from ..torque_index import TorqueIndex
+    from ..index.le import LinearityIndex
+    from ..index.torque import TorqueIndex
+    from ..model.robot import Robot
 
 #: Default lower bound on a free link mass (kg): positive mass.
 MIN_LINK_MASS = 1e-6
@@ -129,7 +129,7 @@ def resolve_link(robot, ref, key: str) -> int:
 def spring_links(robot, sp) -> tuple[int, int]:
     """``(from, to)`` links of a :class:`~linearity.design.spec.SpringSpec` (1-based, 0 = ground;
     ``from`` defaults to the parent of ``to``), checked to lie on one branch."""
-    from ..springs import SpringError, path_joints
+    from ..model.springs import SpringError, path_joints
     j = resolve_link(robot, sp.to_link, f"{sp.key}.to") + 1
     if sp.from_link is None:
         i = int(robot.model.parents[j])
@@ -342,7 +342,7 @@ class _Builder:
     # ---------------------------------------------------------------- [[springs]]
     def designed_springs(self, samples: dict[int, list] | None = None) -> None:
         """Stiffness and attachment variables, features σ, spring masses and realism limits."""
-        from ..springs import feature_vector_casadi, length_max, relative_transform, sample_configurations
+        from ..model.springs import feature_vector_casadi, length_max, relative_transform, sample_configurations
         robot, index = self.robot, self.index
         groups = [spring_links(robot, sp) for sp in self.spec.springs]
         if groups and list(getattr(index, "spring_groups", [])) != groups:

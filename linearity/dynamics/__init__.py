@@ -14,7 +14,7 @@ Engines:
 
 * ``casadi``: Pinocchio's CasADi mode (needs ``pinocchio.casadi``); the default when present;
 * ``regressor``: a symbolic CRBA of the factored form from Pinocchio's numeric kinematics (PyPI's ``pin``);
-* ``ld``: the native Lipkin-Duffy derivation (:mod:`linearity.ld`).
+* ``ld``: the native Lipkin-Duffy derivation (:mod:`linearity.dynamics.ld`).
 """
 from __future__ import annotations
 
@@ -23,14 +23,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._pin import HAVE_CPIN
-from ..errors import UserError
+from .._util.errors import UserError
+from .._util.pin import HAVE_CPIN
 from .coefficients import Block, build_coefficients
 from .factored import CONST, Factored, factored_from_blocks, factored_from_robot, pairs
 from .layout import qd_products
 
 if TYPE_CHECKING:
-    from ..models import Robot
+    from ..model.robot import Robot
 
 ENGINES = ("casadi", "regressor", "ld")
 
@@ -71,7 +71,7 @@ class Dynamics:
         if self.engine == "regressor":
             from .regressor_engine import regressor_functions
             return regressor_functions(self.robot, self.coefficients)
-        from ..ld.engine import LDDynamics
+        from .ld.engine import LDDynamics
         ld = LDDynamics(self.robot)
         return ld.H_fun, ld.C_fun, ld.G_fun
 
@@ -97,12 +97,12 @@ class Dynamics:
         functions on the exact grid (exponential in N; small robots, guarded)."""
         if self.coefficients_from == "pinocchio":
             return factored_from_robot(self.robot)
-        from ..guard import check_dense_sampling
+        from ..index.guard import check_dense_sampling
         from .samplers import CasadiSampler
         check_dense_sampling(self.robot, getattr(self, "max_memory", None))
         spring_fun = None
         if self.robot.springs:
-            from ..springs import spring_force
+            from ..model.springs import spring_force
             spring_fun = lambda q: spring_force(self.robot, self.robot.springs, q)  # noqa: E731
         sampler = CasadiSampler(self.H_fun, self.G_fun, self.n, spring_fun)
         co = build_coefficients(self.robot, sampler, progress=self._progress)
@@ -125,14 +125,14 @@ class Dynamics:
     def _pi(self, pi) -> np.ndarray:
         if pi is None:
             return self.robot.pi
-        from ..numbers import finite_array
+        from .._util.numbers import finite_array
         pi = finite_array(pi, "π")
         if pi.size != 10 * self.n:
             raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {10 * self.n}")
         return pi
 
     def _g(self, g) -> np.ndarray:
-        from ..models import check_gravity
+        from ..model.robot import check_gravity
         return self.robot.gravity if g is None else check_gravity(g)
 
     def _numeric(self) -> bool:
@@ -141,7 +141,7 @@ class Dynamics:
     def _regressor(self, q, qd, qdd, g=None) -> np.ndarray:
         """Pinocchio's joint-torque regressor (N × 10N, report parameter order), linear in π
         for every π (physical or not)."""
-        from .._pin import pin
+        from .._util.pin import pin
         m = self.robot.model if g is None else self.robot.with_gravity(self._g(g)).model
         d = m.createData()
         Y = np.asarray(pin.computeJointTorqueRegressor(m, d, q, qd, qdd))
@@ -150,7 +150,7 @@ class Dynamics:
 
     @cached_property
     def _perm(self) -> np.ndarray:
-        from ..params import pinocchio_from_report
+        from ..model.params import pinocchio_from_report
         return np.column_stack([pinocchio_from_report(e) for e in np.eye(10 * self.n)])
 
     def H(self, q, pi=None) -> np.ndarray:
@@ -158,7 +158,7 @@ class Dynamics:
         q = self.robot.check_q(q)
         if not self._numeric():
             return np.array(self.H_fun(q, self._pi(pi)))
-        from .._pin import pin
+        from .._util.pin import pin
         if pi is None:
             m = self.robot.model
             h = np.asarray(pin.crba(m, m.createData(), q))
@@ -174,7 +174,7 @@ class Dynamics:
         q = self.robot.check_q(q)
         if not self._numeric():
             return np.array(self.C_fun(q, self._pi(pi)))
-        from .._pin import pin
+        from .._util.pin import pin
         n = self.n
         zero, eye = np.zeros(n), np.eye(n)
         if pi is None:
@@ -196,7 +196,7 @@ class Dynamics:
         q = self.robot.check_q(q)
         if not self._numeric():
             return np.array(self.G_fun(q, self._pi(pi), self._g(g))).reshape(-1)
-        from .._pin import pin
+        from .._util.pin import pin
         if pi is None:
             rob = self.robot if g is None else self.robot.with_gravity(self._g(g))
             out = np.asarray(pin.computeGeneralizedGravity(rob.model, rob.model.createData(), q)).copy()
@@ -204,7 +204,7 @@ class Dynamics:
             zero = np.zeros(self.n)
             out = self._regressor(q, zero, zero, self._g(g)) @ self._pi(pi)
         if self.robot.springs:
-            from ..springs import spring_force
+            from ..model.springs import spring_force
             out = out + spring_force(self.robot, self.robot.springs, q)
         return out
 

@@ -19,12 +19,12 @@ from typing import TYPE_CHECKING
 
 import casadi as ca
 
-from .._pin import HAVE_CPIN, cpin
-from ..errors import UserError
+from .._util.errors import UserError
+from .._util.pin import HAVE_CPIN, cpin
 from .layout import christoffel_layout
 
 if TYPE_CHECKING:
-    from ..models import Robot
+    from ..model.robot import Robot
 
 
 def _skew(v) -> ca.SX:
@@ -62,7 +62,7 @@ def casadi_functions(robot: Robot) -> tuple[ca.Function, ca.Function, ca.Functio
         wrench = ca.vertcat(p[9] * g_link, ca.cross(p[6:9], g_link))
         G -= ca.mtimes(J.T, wrench)
     if robot.springs:
-        from ..springs import spring_force_casadi
+        from ..model.springs import spring_force_casadi
         G = G + spring_force_casadi(robot, robot.springs, q)
     C = christoffel_layout(H, q)
     return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),

@@ -1,12 +1,12 @@
-"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.basis`,
+"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.index.basis`,
 sampled from an engine on the exact grid.
 
 Exponential in the depth of the tree (5^depth grid points per link): used only to read an
 engine's *own* coefficients (``coefficients_from="self"``, the LD engine; guarded by
-:mod:`linearity.guard`, then split exactly into factored terms by
+:mod:`linearity.index.guard`, then split exactly into factored terms by
 :func:`linearity.dynamics.factored.factored_from_blocks`) and by the test oracle.  The index
 itself integrates the factored form (:mod:`linearity.dynamics.factored`,
-:mod:`linearity.gram`), polynomial in N.
+:mod:`linearity.index.gram`), polynomial in N.
 
 Every entry is linear in the inertial parameters π (report order, 10 per link) plus an
 optional π-independent part (springs).  The contribution of link n's 10 parameters to an
@@ -19,7 +19,7 @@ the joints between i (exclusive) and n (inclusive); link n's part of ``G_i`` dep
 joints supporting n.
 
 The coefficients are obtained by sampling an engine (:mod:`linearity.dynamics.samplers`) on
-the grid of :func:`linearity.basis.nodes` and interpolating: exact, because each entry lies
+the grid of :func:`linearity.index.basis.nodes` and interpolating: exact, because each entry lies
 in the finite basis.  ``C`` follows from H's coefficients through the Christoffel symbols
 (report layout, docs/method.md §3) with no further sampling:
 ``C[r,(i,j)] = 2Γ^r_ij`` (i < j), ``Γ^r_ii`` (i = j),
@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import basis as B
+from ..index import basis as B
 
 #: key of the π-independent (spring) part of an entry; its block has one column
 CONST = -1
@@ -269,7 +269,7 @@ def build_coefficients(robot, sampler, progress=None) -> DynamicsCoefficients:
             G[i][link] = Block(gdims, np.ascontiguousarray(coef[:, i]))
     # --- springs: π-independent part of G (CONST), from each spring's feature blocks
     if getattr(robot, "springs", None):
-        from ..springs import check_springs, feature_vector, proximal_link
+        from ..model.springs import check_springs, feature_vector, proximal_link
         for sp in check_springs(robot):
             if sp.free_length != 0.0:   # not a trigonometric polynomial (the index refuses it)
                 continue
@@ -290,14 +290,14 @@ def _scales(robot) -> np.ndarray:
 
 def spring_feature_blocks(robot, from_link: int, link: int, scales: np.ndarray | None = None
                           ) -> dict[int, Block]:
-    """Raw-basis coefficients of the spring features ``S(q)`` (:func:`linearity.springs.
+    """Raw-basis coefficients of the spring features ``S(q)`` (:func:`linearity.model.springs.
     spring_features`) of a zero-free-length spring from link ``from_link`` (0 = ground) to
     ``link``: ``{i: Block(dims, coef (16, *sizes))}`` for every row ``i`` of G it reaches, with
     ``G_spring,i = Σ_f coef[f]·basis · σ_f``.
 
     The spring's energy depends on the joints of its path only, with degree ≤ 1 in each
     revolute and ≤ 2 in each prismatic one, so ``S`` is sampled on that grid (exact)."""
-    from ..springs import N_FEATURES, path_joints, spring_features
+    from ..model.springs import N_FEATURES, path_joints, spring_features
     kinds = list(robot.joint_types)
     n = len(kinds)
     scales = _scales(robot) if scales is None else scales

@@ -5,7 +5,7 @@ joint along an ancestor chain of the kinematic tree,
 
     ``h(q) = v0 · W_{k1}(q_{k1}) · W_{k2}(q_{k2}) ⋯``,  ``W_k(q) = Σ_b φ_b(q_k) W_k[b]``,
 
-(``φ`` the raw basis of :mod:`linearity.basis`, ``W_k[b]`` small constant matrices), paired
+(``φ`` the raw basis of :mod:`linearity.index.basis`, ``W_k[b]`` small constant matrices), paired
 with the parameters in one of two ways (:attr:`Term.mode`):
 
 * ``"composite"`` at root joint ``d``: ``f = h · π^c_d(q)``, where ``π^c_d`` is the composite
@@ -28,7 +28,7 @@ frame k; ``S_k`` is joint k's motion subspace; ``L_k`` (6×10) maps u to the reg
   head factor, or ``Λ_k`` inside ``π^c``, which moves the root to k).
 
 Each joint occurs in at most one factor of a term, so box integrals of products of two
-terms factorise joint by joint (:mod:`linearity.gram`).  Storage is O(N²) small matrices
+terms factorise joint by joint (:mod:`linearity.index.gram`).  Storage is O(N²) small matrices
 for H and G and O(N³) term headers for C; nothing grows like 5^N.
 """
 from __future__ import annotations
@@ -39,8 +39,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .. import basis as B
-from .._pin import pin
+from .._util.pin import pin
+from ..index import basis as B
 
 #: column key of the π-independent (spring) part of an entry
 CONST = -1
@@ -76,7 +76,7 @@ class Term:
     ``v0``: initial row (D0,); ``sites``: factor ids into :attr:`Factored.factors`, in
     topological joint order, at most one per joint; ``mode``: ``"composite"`` (``key`` = root
     joint, 0-based) or ``"columns"`` (``key`` = link index, :data:`CONST`, or an extra column
-    group such as ``("spring", s)``, see :class:`linearity.gram.GramBuilder`)."""
+    group such as ``("spring", s)``, see :class:`linearity.index.gram.GramBuilder`)."""
 
     v0: np.ndarray
     sites: tuple[int, ...]
@@ -342,11 +342,11 @@ def _clean(mats: list[np.ndarray]) -> None:
 
 def _add_springs(fa: Factored, robot) -> None:
     """π-independent spring terms of G: each zero-free-length spring between links i and j
-    contributes ``S(q)·σ`` (:func:`linearity.springs.spring_features`, degree ≤ 1 in every
+    contributes ``S(q)·σ`` (:func:`linearity.model.springs.spring_features`, degree ≤ 1 in every
     revolute and ≤ 2 in every prismatic joint of its path), split exactly into one ``columns``
     term per G row.  Springs with a free length are not trigonometric polynomials: the
     engines add them at points, and the exact index refuses them."""
-    from ..springs import feature_vector, proximal_link
+    from ..model.springs import feature_vector, proximal_link
     from .coefficients import spring_feature_blocks
     for sp in robot.springs:
         if sp.free_length != 0.0:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .. import basis as B
+from ..index import basis as B
 from .factored import Factored, factored_from_robot
 from .layout import christoffel_layout
 
@@ -59,7 +59,7 @@ def regressor_functions(robot, fa: Factored | None = None) -> tuple[ca.Function,
             H[j, i] = H[i, j]
         G[j] = ca.mtimes(ca.mtimes(grow[j], Lt[j]), pc[j])
     if robot.springs:
-        from ..springs import spring_force_casadi
+        from ..model.springs import spring_force_casadi
         G = G + spring_force_casadi(robot, robot.springs, q)
     C = christoffel_layout(H, q)
     return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),

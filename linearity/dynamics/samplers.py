@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._pin import pin
+from .._util.pin import pin
 
 if TYPE_CHECKING:
-    from ..models import Robot
+    from ..model.robot import Robot
 
 
 def _inertia_regressor(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -91,7 +91,7 @@ class PinocchioSampler:
         return g_regressor_from_jacobian(J, R)
 
     def spring(self, Q: np.ndarray) -> np.ndarray:
-        from ..springs import spring_force
+        from ..model.springs import spring_force
         return np.array([spring_force(self.robot, self.robot.springs, q) for q in Q])
 
 

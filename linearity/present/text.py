@@ -14,14 +14,14 @@ from .labels import entry_label
 from .tables import table
 
 if TYPE_CHECKING:
-    from ..conditions import Conditions
-    from ..index import LinearityIndex
-    from ..models import Robot
+    from ..index.conditions import Conditions
+    from ..index.le import LinearityIndex
+    from ..model.robot import Robot
 
 
 def robot_text(robot: Robot, default_engine: str | None = None) -> str:
     """Joints and limits, the inertial parameters (report names), consistency warnings."""
-    from ..params import PARAM_NAMES
+    from ..model.params import PARAM_NAMES
     out = [f"model {robot.name}: {robot.n} joints  (source {robot.source})"]
     engine = f"default engine: {default_engine}   " if default_engine else ""
     out.append(f"{engine}gravity (base frame): {robot.gravity.tolist()} m/s²")

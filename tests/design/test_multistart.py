@@ -6,15 +6,15 @@ import warnings
 
 import numpy as np
 import pytest
+from _support import DESIGNS
 
+from linearity._util.errors import UserError
 from linearity.design import load_design
 from linearity.design.multistart import check_starts, run_starts
 from linearity.design.solve import Solver, _starts, solve_design
 from linearity.design.variables import build_problem
-from linearity.errors import UserError
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from support import DESIGNS
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
 
 
 @pytest.fixture(scope="module")

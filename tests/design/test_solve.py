@@ -6,20 +6,20 @@ import warnings
 
 import numpy as np
 import pytest
+from _support import DESIGNS
+from _support.quadrature_index import QuadratureIndex
 from scipy.optimize import minimize
 
+from linearity._util.errors import InfeasibleDesignError, UserError
 from linearity.design import loads_design
 from linearity.design.bodies import body_params, pair_params, unit_inertia
-from quadrature_index import QuadratureIndex
 from linearity.design.solve import FEAS_TOL, solve_design
 from linearity.design.urdf_out import write_urdf
-from linearity.design.validity import min_eig_pseudo
 from linearity.design.variables import build_problem
-from linearity.errors import InfeasibleDesignError, UserError
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.params import InconsistentInertiaError, consistency_problems, report_vector
-from support import DESIGNS
+from linearity.index.le import LinearityIndex
+from linearity.model.params import InconsistentInertiaError, consistency_problems, report_vector
+from linearity.model.robot import load_robot
+from linearity.model.validity import min_eig_pseudo
 
 
 @pytest.fixture(scope="module")
@@ -340,7 +340,7 @@ def test_convex_design_on_validity_boundary_matches_independent_solve(odtu):
     """A convex design whose optimum lies on the physical-validity boundary (link 2 at its
     thickness margin): the polished IPOPT answer is certified and equals an independent SLSQP
     solve with the LMI written as a smallest-eigenvalue constraint."""
-    from linearity.design.validity import min_eig_margin
+    from linearity.model.validity import min_eig_margin
     r, ix = odtu
     text = """model = "odtu_aselsan"
 [[links]]
@@ -384,7 +384,6 @@ mass = [1, 6]
 
 
 def test_optimize_entry_point_runs_a_design_file():
-    from pathlib import Path
 
     from linearity.design import optimize
     res = optimize(DESIGNS / "planar_3r_free.toml")

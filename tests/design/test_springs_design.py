@@ -8,12 +8,12 @@ import warnings
 import numpy as np
 import pytest
 
-from linearity.cli import main
+from linearity._util.errors import InfeasibleDesignError, UserError
+from linearity.cli.main import main
 from linearity.design import loads_design, optimize
-from linearity.errors import InfeasibleDesignError, UserError
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.springs import Spring, feature_vector, length_max, spring_lengths
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
+from linearity.model.springs import Spring, feature_vector, length_max, spring_lengths
 
 UR5_FIXED = """
 model = "ur5"
@@ -135,7 +135,7 @@ def test_springs_toml_and_urdf_reload_through_the_cli(tmp_path, capsys):
 def test_design_le_with_springs_equals_quadrature(ur5):
     """The reported LE after equals an independent Gauss–Legendre/trapezoid quadrature of the
     designed robot (URDF parameters + springs through Pinocchio)."""
-    from quadrature_index import QuadratureIndex
+    from _support.quadrature_index import QuadratureIndex
     spec = loads_design(UR5_FIXED.replace('name = "fixed"', 'name = "fixed"\nlock = ["wrist_1_joint", '
                                           '"wrist_2_joint", "wrist_3_joint"]\n[region]\nlower = [0, -1.5, -1]\n'
                                           'upper = [1, 0.5, 1]'))

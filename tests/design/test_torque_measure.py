@@ -4,14 +4,14 @@ from __future__ import annotations
 import json
 
 import pytest
-from support import DESIGNS
+from _support import DESIGNS
 
-from linearity.cli import main
+from linearity._util.errors import UserError
+from linearity.cli.main import main
 from linearity.design import loads_design
 from linearity.design.spec import DesignSpecError, build_index
-from linearity.errors import UserError
-from linearity.models import load_robot
-from linearity.torque_index import TorqueIndex
+from linearity.index.torque import TorqueIndex
+from linearity.model.robot import load_robot
 
 FREE = (DESIGNS / "planar_3r_free.toml").read_text()
 

@@ -3,16 +3,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from _support import ENGINES
+from _support.chains import random_chain
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import linearity as L
-from linearity import reference as ref
-from linearity._pin import HAVE_CPIN, pin
-from linearity.dynamics import build_dynamics, qd_products, pairs
-from linearity.params import PhysicalConsistencyWarning
+from linearity._util.pin import HAVE_CPIN, pin
+from linearity.dynamics import build_dynamics, pairs, qd_products
+from linearity.model.params import PhysicalConsistencyWarning
 from linearity.present.labels import entry_labels
-from chains import random_chain
-from support import ENGINES
+from linearity.testing import reference as ref
+
 MODELS = ["odtu_aselsan", "planar_3r", "puma560", "ur5", "panda", "kinova"]
 
 _cache: dict = {}
@@ -85,7 +87,7 @@ def test_tau_matches_rnea_on_random_chains(engine, seed, n):
 def test_engines_give_the_same_coefficients(name):
     """The factored form from Pinocchio's kinematics and the one sampled from the casadi
     engine's own functions give the same exact Linearity Index."""
-    from linearity.index import LinearityIndex
+    from linearity.index.le import LinearityIndex
     a = dyn_for(name, "regressor")
     b = build_dynamics(dyn_for(name, "casadi").robot, "casadi", coefficients_from="self")
     qa = LinearityIndex(a.robot, dynamics=a)._Qt
@@ -132,8 +134,9 @@ def test_casadi_engine_equals_symbolic_crba_and_gravity():
     """The Jacobian-sum form of the casadi engine equals Pinocchio's own symbolic CRBA and
     generalized gravity with a symbolic cpin.Inertia per link (at physical π)."""
     import casadi as ca
-    from linearity._pin import cpin
-    from linearity import params as P
+
+    from linearity._util.pin import cpin
+    from linearity.model import params as P
     robot = L.load_robot("panda")
     n = robot.n
     q, pi, g = ca.SX.sym("q", n), ca.SX.sym("pi", 10 * n), ca.SX.sym("g", 3)

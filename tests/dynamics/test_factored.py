@@ -2,9 +2,9 @@
 from __future__ import annotations
 
 import numpy as np
+from _support.chains import random_chain, random_tree
 
-from chains import random_chain, random_tree
-from linearity._pin import pin
+from linearity._util.pin import pin
 from linearity.dynamics.factored import factored_from_robot, pairs
 
 

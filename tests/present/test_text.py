@@ -69,7 +69,7 @@ def test_library_does_not_import_the_command_line():
     """Data flows one way: no module outside linearity/commands imports from it."""
     import re
 
-    from support import ROOT
+    from _support import ROOT
     offenders = []
     for path in (ROOT / "linearity").rglob("*.py"):
         rel = path.relative_to(ROOT / "linearity")

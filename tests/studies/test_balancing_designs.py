@@ -6,15 +6,15 @@ import warnings
 
 import numpy as np
 import pytest
+from _support import DESIGNS
 
 from linearity.design import load_design, optimize
-from support import DESIGNS
 
 
 def _axis_distance(robot, link: int, p: np.ndarray) -> float:
     """Distance (m) from a point of link ``link`` (its frame) to the nearest joint axis on that
     link: its own joint's (through the frame origin) or its child joint's."""
-    from linearity.springs import joint_axis
+    from linearity.model.springs import joint_axis
     m = robot.model
     out = []
     if link >= 1:
@@ -51,10 +51,10 @@ def test_ur5_nonadjacent_springs_balance_statically(tmp_path):
 
 def test_computed_torque_model_includes_springs():
     """With an exact model, computed torque holds a sprung robot still at rest: τ = G + G_spring."""
-    from linearity.models import load_robot
-    from linearity.simulate.controllers import ComputedTorque
-    from linearity.springs import Spring, spring_force
-    from linearity._pin import pin
+    from linearity._util.pin import pin
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import Spring, spring_force
+    from linearity.simulation.controllers import ComputedTorque
     robot = load_robot("planar_3r")
     robot.springs = [Spring(3, [0.1, 0, 0], [0.1, 0.05, 0], 300.0, from_link=0)]
     ct = ComputedTorque(robot, [10.0] * 3, [5.0] * 3)

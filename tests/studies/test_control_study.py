@@ -7,11 +7,11 @@ import warnings
 
 import numpy as np
 import pytest
-from support import ROOT
+from _support import ROOT
 
-from linearity.fully_linear import fully_linear_design
-from linearity.simulate import PD, simulate
-from linearity.simulate.sweep import sweep_parameter
+from linearity.index.fully_linear import fully_linear_design
+from linearity.simulation import PD, simulate
+from linearity.simulation.sweep import sweep_parameter
 
 
 def _study():
@@ -30,7 +30,7 @@ def linear(odtu):
 
 def test_report_finding_pi_falls_as_le_falls(odtu):
     """The report's Fig. 3.5 finding on a coarse m3 grid with the exact LE."""
-    from linearity.index import LinearityIndex
+    from linearity.index.le import LinearityIndex
     idx = LinearityIndex(odtu)
     res = sweep_parameter(odtu, "M3", [1.0, 3.0, 5.0, 7.0, 9.0], lambda r: PD([10] * 3, [1] * 3, 3),
                           np.radians([30, 45, 60]), le_fn=lambda r: idx.value(r.pi), t_final=5.0)
@@ -62,7 +62,7 @@ def test_study_runs_and_writes_files(tmp_path, capsys):
 
 
 def test_linear_model_control_is_exact_only_for_the_linear_design(odtu, linear):
-    from linearity.simulate import LinearModelControl
+    from linearity.simulation import LinearModelControl
     kp, kv = 9.0, 1.2
     step = np.radians([30, 45, 60])
     wn, z = 3.0, kv / 6.0

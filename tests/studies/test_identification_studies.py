@@ -7,10 +7,10 @@ import sys
 import warnings
 
 import numpy as np
+from _support import ROOT
 
-from linearity.baseparams import base_parameters
-from linearity.models import load_robot
-from support import ROOT
+from linearity.dynamics.baseparams import base_parameters
+from linearity.model.robot import load_robot
 
 
 def _load(name):

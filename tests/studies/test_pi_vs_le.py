@@ -7,13 +7,13 @@ import warnings
 
 import numpy as np
 import pytest
-from support import DESIGNS, ROOT
+from _support import DESIGNS, ROOT
 
-from linearity.cli import main
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.springs import Spring
-from linearity.torque_index import TorqueIndex
+from linearity.cli.main import main
+from linearity.index.le import LinearityIndex
+from linearity.index.torque import TorqueIndex
+from linearity.model.robot import load_robot
+from linearity.model.springs import Spring
 
 
 def _study():

@@ -1,0 +1,1 @@
+"""Infrastructure below every layer: errors, files, numbers, interrupts, progress, parallel, Pinocchio."""

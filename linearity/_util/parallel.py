@@ -1,0 +1,290 @@
+"""One ordered map for independent tasks: serial, on local processes, or on a Dask cluster.
+
+``ordered_map(fn, items, shared=S, jobs=N, scheduler=ADDRESS)`` returns
+``[fn(S, item) for item in items]`` (``[fn(item) …]`` without ``shared``) — the same values in
+the same order whichever way it runs:
+
+* serial (default, ``jobs=1``): in this process, a recorded Ctrl-C checked after every task;
+* ``jobs=N``: N local worker processes (:class:`concurrent.futures.ProcessPoolExecutor`
+  with a *forkserver* context, *spawn* where there is none: nothing is inherited from this
+  process, so CasADi and Pinocchio start clean);
+* ``scheduler="tcp://host:8786"`` (or a ``dask.distributed.Client``): an existing Dask cluster
+  (``pip install 'linearity[dask]'``).
+
+``fn`` must be a module-level function and ``shared`` and the items picklable.  ``shared``
+holds what every task needs (a robot, an index, a serialised solver …): it is pickled once
+and sent once to each worker (a process-pool initializer; a Dask ``scatter`` broadcast), so a
+worker rebuilds it once and keeps it for all its tasks.
+
+Ctrl-C (or SIGTERM) cancels the pending tasks, kills the local workers and re-raises
+:class:`KeyboardInterrupt` (the CLI then exits 130).  Tasks already running on a Dask cluster
+cannot be killed from here; they are cancelled and their results dropped.  An exception in a
+task is raised as the serial loop would raise it: the one of the lowest-numbered failing task.
+See ``docs/parallel.md``.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from . import interrupts
+from .errors import UserError
+
+_NO_SHARED = object()
+_POLL_S = 0.1   # how often a waiting parent looks for Ctrl-C (s)
+#: The shared payload of this worker process (set by the pool initializer).
+_WORKER_SHARED: Any = _NO_SHARED
+
+ProgressFn = Callable[[int, int], None]
+ResultFn = Callable[[int, Any], None]
+
+
+def check_jobs(jobs: int | None, scheduler: Any = None) -> int:
+    """Validate ``jobs`` (None → 1); ``jobs`` and ``scheduler`` exclude each other."""
+    if jobs is None:
+        return 1
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise UserError(f"--jobs must be a positive integer, got {jobs!r}")
+    if jobs > 1 and scheduler is not None:
+        raise UserError("give either --jobs N (local processes) or --scheduler ADDRESS (Dask), not both")
+    if jobs > 256:
+        raise UserError(f"--jobs {jobs}: at most 256 local processes (this machine has "
+                        f"{os.cpu_count()} cores); use --scheduler for a cluster")
+    return jobs
+
+
+def ordered_map(fn: Callable, items: Sequence, *, shared: Any = _NO_SHARED, jobs: int | None = 1,
+                scheduler: Any = None, progress: ProgressFn | None = None,
+                on_result: ResultFn | None = None) -> list:
+    """``[fn(shared, x) for x in items]`` (or ``[fn(x) …]``), serially, on ``jobs`` local
+    processes or on the Dask cluster at ``scheduler``; same results, same order.
+
+    ``progress(done, total)`` and ``on_result(i, result)`` are called in this process as
+    tasks finish (in completion order when parallel)."""
+    items = list(items)
+    jobs = check_jobs(jobs, scheduler)
+    with interrupts.catching():
+        if scheduler is not None:
+            return _dask_map(fn, items, shared, scheduler, progress, on_result)
+        if jobs == 1 or len(items) <= 1:
+            return _serial_map(fn, items, shared, progress, on_result)
+        return _process_map(fn, items, shared, min(jobs, len(items)), progress, on_result)
+
+
+# ------------------------------------------------------------------------------- serial
+def _apply(fn: Callable, shared: Any, item: Any) -> Any:
+    return fn(item) if shared is _NO_SHARED else fn(shared, item)
+
+
+def _serial_map(fn, items, shared, progress, on_result) -> list:
+    out = []
+    for i, item in enumerate(items):
+        r = _apply(fn, shared, item)
+        interrupts.check()   # a Ctrl-C swallowed inside the task (CasADi) stops here
+        out.append(r)
+        if on_result:
+            on_result(i, r)
+        if progress:
+            progress(i + 1, len(items))
+    return out
+
+
+# ------------------------------------------------------------------------------- payload
+def _dumps(obj: Any, what: str) -> bytes:
+    try:
+        return pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    except (pickle.PicklingError, TypeError, AttributeError) as e:
+        raise UserError(f"cannot send {what} to worker processes (not picklable: {e}); use "
+                        "module-level functions and plain data, or run serially") from None
+
+
+# ------------------------------------------------------------------------------- processes
+def _init_worker(blob: bytes | None) -> None:
+    global _WORKER_SHARED
+    interrupts.ignore_in_worker()
+    _WORKER_SHARED = _NO_SHARED if blob is None else pickle.loads(blob)
+
+
+def _worker_call(fn: Callable, item: Any) -> Any:
+    return _apply(fn, _WORKER_SHARED, item)
+
+
+def _context(fn: Callable):
+    """*forkserver* where there is one (POSIX): a clean server process that imports the task's
+    module once, then forks each worker from it, so workers start in milliseconds instead of
+    each importing SciPy, Pinocchio and CasADi again; *spawn* elsewhere.  Never plain *fork*
+    of this (possibly multi-threaded) process."""
+    import multiprocessing as mp
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        mod = getattr(fn, "__module__", None)
+        if mod and mod != "__main__":
+            ctx.set_forkserver_preload(["linearity._util.parallel", mod])
+        return ctx
+    return mp.get_context("spawn")
+
+
+def _process_map(fn, items, shared, jobs, progress, on_result) -> list:
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    _dumps(fn, "the task function")
+    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
+    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(fn),
+                               initializer=_init_worker, initargs=(blob,))
+    results: list = [None] * len(items)
+    clean = False
+    try:
+        with interrupts.polling():   # a signal is checked between waits, never raised inside one
+            futures = {pool.submit(_worker_call, fn, item): i for i, item in enumerate(items)}
+            pending = set(futures)
+            done_count = 0
+            failed: dict[int, BaseException] = {}
+            while pending:
+                interrupts.check()
+                done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
+                for f in sorted(done, key=lambda g: futures[g]):
+                    i = futures[f]
+                    if f.cancelled():
+                        continue
+                    err = f.exception()
+                    if err is not None:
+                        failed[i] = err
+                        continue
+                    results[i] = f.result()
+                    done_count += 1
+                    if on_result:
+                        on_result(i, results[i])
+                    if progress:
+                        progress(done_count, len(items))
+                if failed:
+                    first = min(failed)
+                    for f in pending:            # later tasks: the serial loop never reaches them
+                        if futures[f] > first:
+                            f.cancel()
+                    pending = {f for f in pending if futures[f] < first and not f.cancelled()}
+                    if not pending:
+                        raise _unpickled_error(failed[min(failed)])
+        clean = True
+        return results
+    finally:
+        if clean:
+            pool.shutdown(wait=True)
+        else:
+            _kill_pool(pool)
+
+
+def _unpickled_error(err: BaseException) -> BaseException:
+    from concurrent.futures.process import BrokenProcessPool
+    if isinstance(err, BrokenProcessPool):
+        return UserError(f"a worker process died ({err}); rerun without --jobs to see why")
+    if isinstance(err, (pickle.PicklingError, AttributeError, TypeError)) and "pickle" in str(err).lower():
+        return UserError(f"cannot send a task to worker processes (not picklable: {err})")
+    return err
+
+
+def _kill_pool(pool) -> None:
+    """Cancel what is queued, then kill the workers (they may be inside a long solve)."""
+    with interrupts.deferred():
+        procs = list(getattr(pool, "_processes", {}) .values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:
+            with contextlib.suppress(OSError, AttributeError):
+                p.kill()
+        for p in procs:
+            with contextlib.suppress(OSError, AttributeError, AssertionError):
+                p.join(timeout=5)
+
+
+# ------------------------------------------------------------------------------- Dask
+def dask_client(scheduler: Any, timeout: float = 10.0):
+    """``(client, owned)`` for a scheduler address or an existing ``dask.distributed.Client``
+    (``timeout``: seconds to wait for the scheduler)."""
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise UserError("--scheduler needs Dask's distributed scheduler: pip install "
+                        "'linearity[dask]' (the dask[distributed] extra)") from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise UserError(f"--scheduler: expected an address like tcp://host:8786, got {scheduler!r}")
+    try:
+        return Client(scheduler.strip(), timeout=f"{timeout}s", set_as_default=False), True
+    except (OSError, TimeoutError, ValueError) as e:
+        raise UserError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({e})") from None
+
+
+def _dask_call(fn: Callable, shared: Any, item: Any) -> Any:
+    return fn(shared, item)
+
+
+def _dask_call1(fn: Callable, item: Any) -> Any:
+    return fn(item)
+
+
+def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
+    from dask.distributed import as_completed
+
+    client, owned = dask_client(scheduler)
+    _dumps(fn, "the task function")
+    futures: list = []
+    clean = False
+    try:
+        with interrupts.polling():
+            s = _NO_SHARED
+            if shared is not _NO_SHARED:
+                _dumps(shared, "the shared task data")
+                s = client.scatter(shared, broadcast=True, hash=False)
+            tag = uuid.uuid4().hex[:12]
+            args = (lambda item: (_dask_call1, fn, item)) if s is _NO_SHARED else (
+                lambda item: (_dask_call, fn, s, item))   # the sentinel would not survive pickling
+            futures = [client.submit(*args(item), pure=False, key=f"linearity-{tag}-{i}")
+                       for i, item in enumerate(items)]
+            index = {f.key: i for i, f in enumerate(futures)}
+            results: list = [None] * len(items)
+            failed: dict[int, BaseException] = {}
+            pending = set(futures)
+            done_count = 0
+            ac = as_completed(futures, loop=client.loop)
+            while pending:
+                interrupts.check()
+                done = [f for f in ac.next_batch(block=False) if f in pending]
+                if not done:
+                    time.sleep(_POLL_S / 4)
+                    continue
+                pending -= set(done)
+                for f in sorted(done, key=lambda g: index[g.key]):
+                    i = index[f.key]
+                    if f.status == "cancelled":
+                        continue
+                    if f.status == "error":
+                        failed[i] = f.exception()
+                        continue
+                    results[i] = f.result()
+                    done_count += 1
+                    if on_result:
+                        on_result(i, results[i])
+                    if progress:
+                        progress(done_count, len(items))
+                if failed:   # the serial loop stops at the first failure: drop the tasks after it
+                    first = min(failed)
+                    later = [f for f in pending if index[f.key] > first]
+                    if later:
+                        client.cancel(later)
+                    pending = {f for f in pending if index[f.key] < first}
+                    if not pending:
+                        raise failed[first]
+        clean = True
+        return results
+    finally:
+        with interrupts.deferred():
+            if not clean and futures:
+                with contextlib.suppress(Exception):   # best effort while stopping
+                    client.cancel(futures, force=True)
+            if owned:
+                client.close()

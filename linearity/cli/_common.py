@@ -1,0 +1,61 @@
+"""Argument and output helpers shared by the subcommands (formatting lives in :mod:`linearity.present`)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+
+from ..model.robot import Robot, load_robot, parse_list
+from ..present import dumps, jsonable, matrix_text, table
+
+__all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
+
+
+def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
+    """MODEL, --lock, --strict, --gravity, --json."""
+    p.add_argument("model", metavar="MODEL",
+                   help="a name from models/ (odtu_aselsan, planar_3r, puma560), an "
+                        "example-robot-data name (ur5, panda, …) or a URDF path")
+    p.add_argument("--lock", metavar="J1,J2",
+                   help="joints to lock at 0 (comma list); 'none' locks nothing; default: the "
+                        "robot's own (e.g. panda's fingers)")
+    p.add_argument("--strict", action="store_true",
+                   help="physically inconsistent links are an error, not a warning")
+    if gravity:
+        p.add_argument("--gravity", metavar="GX,GY,GZ",
+                       help="gravity vector in the base frame, m/s² (default 0,0,-9.81)")
+    p.add_argument("--springs", metavar="FILE",
+                   help="TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
+                        "linear springs between two links of a branch (docs/springs.md), added to G")
+    p.add_argument("--actuators", metavar="FILE",
+                   help="per-joint gear ratio, rotor inertia, friction and motor constants: a TOML "
+                        "file (docs/actuators.md), an SRDF with <rotor_params>, or 'srdf' for the "
+                        "robot's own SRDF")
+    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+
+
+def robot_from_args(args: argparse.Namespace) -> Robot:
+    lock = None
+    if getattr(args, "lock", None):
+        lock = [] if args.lock.strip().lower() == "none" else [s.strip() for s in args.lock.split(",") if s.strip()]
+    g = None
+    if getattr(args, "gravity", None):
+        from ..model.robot import check_gravity
+        g = check_gravity(parse_list(args.gravity, "--gravity", 3), "--gravity")
+    robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g)
+    if getattr(args, "springs", None):
+        from ..model.springs import check_springs, load_springs
+        robot.springs = check_springs(robot, load_springs(args.springs))
+    if getattr(args, "actuators", None):
+        from ..model.actuators import actuators_from_option
+        robot.actuators = actuators_from_option(args.actuators, robot)
+    return robot
+
+
+def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
+    """Print ``data`` as JSON with ``--json``, else the human text."""
+    if getattr(args, "json", False):
+        sys.stdout.write(dumps(data) + "\n")
+    else:
+        sys.stdout.write(text().rstrip("\n") + "\n")
+    return 0

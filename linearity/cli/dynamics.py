@@ -1,0 +1,38 @@
+"""``linearity dynamics MODEL --q …``: H, C (report layout) and G at a configuration."""
+from __future__ import annotations
+
+import argparse
+
+from ..dynamics import ENGINES, build_dynamics
+from ..model.robot import parse_list
+from ._common import add_model_args, emit, matrix_text, robot_from_args
+
+
+def add_engine_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--engine", choices=("auto",) + ENGINES, default="auto",
+                   help="casadi (pinocchio.casadi), regressor (exact, from Pinocchio's numeric "
+                        "Jacobians) or ld (Lipkin-Duffy); auto = casadi when available")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("dynamics", help="H, C and G at a configuration, in SI units")
+    add_model_args(p)
+    p.add_argument("--q", required=True, metavar="Q1,Q2,…",
+                   help="joint positions, rad or m (numbers or expressions in pi)")
+    add_engine_arg(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    robot = robot_from_args(args)
+    q = robot.check_q(parse_list(args.q, "--q"), "--q")
+    dyn = build_dynamics(robot, args.engine)
+    H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+    pairs = [[i + 1, j + 1] for i, j in dyn.pairs]
+    data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs}
+
+    def text() -> str:
+        head = "columns of C (q̇_i q̇_j): " + " ".join(f"{i}{j}" for i, j in pairs)
+        return "\n".join([f"{robot.name} at q = {q.tolist()}  (engine {dyn.engine})",
+                          matrix_text("H", H), head, matrix_text("C", C), matrix_text("G", G[None, :].T)])
+    return emit(args, data, text)

@@ -1,0 +1,161 @@
+"""``linearity index MODEL``: the exact Linearity Index, its contributions, and a heatmap;
+``--torque``: the torque index LE_τ (N²·m²) over a motion envelope (``docs/torque_index.md``)."""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import TYPE_CHECKING
+
+from ..index.le import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
+from ..present.tables import table
+from ..present.text import index_text, largest_entries
+from ._common import add_model_args, emit, robot_from_args
+from .dynamics import add_engine_arg
+
+if TYPE_CHECKING:
+    from ..model.robot import Robot
+
+
+def add_index_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--region", metavar="LO:HI,…",
+                   help="one interval per joint (rad or m; expressions in pi allowed, e.g. -pi/2:pi/4); "
+                        "default: the joint limits")
+    p.add_argument("--weights", metavar="FILE", help="JSON or TOML table with H (N×N, upper triangle "
+                   "used), C (N×N(N+1)/2), G (N); missing parts are 1")
+    p.add_argument("--h-target", choices=H_TARGETS, default="constant",
+                   help="diagonal: off-diagonal H entries target 0 instead of their mean")
+    p.add_argument("--c-target", choices=C_TARGETS, default="zero")
+    p.add_argument("--g-target", choices=G_TARGETS, default="constant")
+    p.add_argument("--max-memory", metavar="SIZE",
+                   help="refuse builds estimated above SIZE (e.g. 4G, 500M); default: half of "
+                        "the machine's memory")
+    add_engine_arg(p)
+
+
+def add_torque_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--torque", action="store_true",
+                   help="the torque index LE_τ = E‖τ − τ_lin‖² (N²·m²) over q in the region, |q̇| ≤ vmax, "
+                        "|q̈| ≤ amax (uniform, independent), with the per-joint RMS torque it misses")
+    p.add_argument("--vmax", metavar="V|V1,…",
+                   help="with --torque: joint speed bound, one or one per joint (rad/s, m/s); default: "
+                        "the URDF velocity limits")
+    p.add_argument("--amax", metavar="A|A1,…",
+                   help="with --torque (required): joint acceleration bound, one or one per joint (rad/s², m/s²)")
+
+
+def check_torque_args(args: argparse.Namespace) -> None:
+    """``--vmax``/``--amax`` only with ``--torque``; ``--torque`` refuses options it has no use for."""
+    from .._util.errors import UserError
+    if not args.torque:
+        for flag in ("vmax", "amax"):
+            if getattr(args, flag) is not None:
+                raise UserError(f"--{flag} applies only to the torque index; add --torque")
+        return
+    if args.weights:
+        raise UserError("--weights does not apply with --torque: the torque index weighs the entries by "
+                        "the motion moments (E q̈², E q̇², E q̇⁴), in N·m")
+
+
+def torque_index_from_args(args: argparse.Namespace, robot):
+    from ..index.guard import parse_memory
+    from ..index.torque import TorqueIndex, envelope
+    region = parse_region(args.region, robot) if args.region else None
+    v, a = envelope(robot, args.vmax, args.amax, flags=("--vmax", "--amax"))   # errors name the flags
+    show = robot.n >= 5 and not args.json and sys.stderr.isatty()
+
+    def progress(k, n):
+        print(f"\rintegrating rows {k}/{n}", end="", file=sys.stderr, flush=True)
+    ti = TorqueIndex(robot, vmax=None if args.vmax is None else v, amax=a, region=region, h_target=args.h_target,
+                     c_target=args.c_target, g_target=args.g_target, engine=args.engine,
+                     progress=progress if show else None,
+                     max_memory=parse_memory(getattr(args, "max_memory", None)))
+    if show:
+        print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
+    return ti
+
+
+def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
+    from ..index.guard import parse_memory
+    max_memory = parse_memory(getattr(args, "max_memory", None))
+    region = parse_region(args.region, robot) if args.region else None
+    show = robot.n >= 5 and not args.json and sys.stderr.isatty()
+
+    def progress(k, n):
+        print(f"\rintegrating entries {k}/{n}", end="", file=sys.stderr, flush=True)
+    li = LinearityIndex(robot, region=region, weights=args.weights, h_target=args.h_target,
+                        c_target=args.c_target, g_target=args.g_target, engine=args.engine,
+                        progress=progress if show else None, max_memory=max_memory)
+    if show:
+        print("\r" + " " * 40 + "\r", end="", file=sys.stderr)
+    return li
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("index", help="the exact Linearity Index (report eq. 2.39) over a box")
+    add_model_args(p)
+    add_index_args(p)
+    add_torque_args(p)
+    p.add_argument("--plot", metavar="FILE.png", help="heatmap of the contributions")
+    p.set_defaults(func=run)
+
+
+def run_torque(args: argparse.Namespace, robot, plot_path=None) -> int:
+    ti = torque_index_from_args(args, robot)
+    data = ti.summary()
+    if args.plot:
+        from ..present.plots import contributions_heatmap
+        contributions_heatmap(ti.contributions(), plot_path or args.plot,
+                              title=f"{robot.name}: LE_τ = {data['LE_tau']:.6g} N²·m²",
+                              label="share of LE_τ, N²·m² (grey: ≤ 0)")
+        data["plot"] = args.plot
+
+    def text() -> str:
+        env, parts, tot = data["envelope"], data["parts"], data["totals"]
+        unit = data["units"]["rms_tau"]
+        model = (f"linear model: τ_lin = {'diag(H̄)' if ti.h_target == 'diagonal' else 'H̄'} q̈"
+                 + (" + C̄ q̇²" if ti.c_target == "constant" else "")
+                 + (" + Ḡ" if ti.g_target == "constant" else "") + "  (region means)")
+        out = [(f"{robot.name}: LE_τ = {data['LE_tau']:.10g} N²·m²   total RMS √(LE_τ/N) = "
+                f"{data['rms_tau_total']:.6g}   (engine {ti.dynamics.engine})"),
+               "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in ti.region),
+               (f"envelope: q uniform on the region; |q̇_j| ≤ vmax_j ({env['vmax_source']}), |q̈_j| ≤ amax_j, "
+                "uniform and independent"),
+               model, ""]
+        rows = ti.row_values()
+        out.append(table(["joint", "name", "vmax", "amax", "RMS missed", "unit", "% of LE_τ"],
+                         [[k + 1, robot.joint_names[k], f"{env['vmax'][k]:.6g} {env['vmax_units'][k]}",
+                           f"{env['amax'][k]:.6g} {env['amax_units'][k]}", data["rms_tau"][k], unit[k],
+                           100.0 * rows[k] / max(data["LE_tau"], 1e-300)] for k in range(robot.n)]))
+        out += ["", (f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
+                     f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}"),
+                f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
+        out.append(table(["largest entries", "share (N²·m²)", "% of LE_τ"],
+                         largest_entries(ti.contributions(), data["LE_tau"], signed=True)))
+        if args.plot:
+            out.append(f"\nheatmap written to {args.plot}")
+        return "\n".join(out)
+    return emit(args, data, text)
+
+
+def run(args: argparse.Namespace) -> int:
+    check_torque_args(args)
+    from .._util.files import outputs
+    with outputs("index") as files:
+        return _run(args, files.file(args.plot, "--plot"))
+
+
+def _run(args: argparse.Namespace, plot_path) -> int:
+    robot = robot_from_args(args)
+    if args.torque:
+        return run_torque(args, robot, plot_path)
+    li = index_from_args(args, robot)
+    data = li.summary()
+    if args.plot:
+        from ..present.plots import contributions_heatmap
+        contributions_heatmap(li.contributions(), plot_path, title=f"{robot.name}: LE = {li.value():.6g}")
+        data["plot"] = args.plot
+
+    def text() -> str:
+        out = index_text(li)
+        return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
+    return emit(args, data, text)

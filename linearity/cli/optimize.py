@@ -1,0 +1,53 @@
+"""``linearity optimize DESIGN.toml --out DIR [--json]``: minimise the Linearity Index (or the
+torque index) over a design specification with IPOPT; write the report (JSON), the optimised
+URDF, springs.toml (designs with springs), the plots and optionally report.html.  A thin
+caller of :func:`linearity.design.optimize`."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ._common import emit
+from ._parallel import add_parallel_args
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("optimize", help="design for linear dynamics: minimise LE over a TOML design "
+                                        "(free link parameters, bolt-on bodies, springs) with IPOPT")
+    p.add_argument("design", metavar="DESIGN.toml", help="design specification (see studies/designs/README.md)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="folder for report.json, the optimised URDF, springs.toml and the plots "
+                        "(default out/<design>)")
+    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    p.add_argument("--multistart", type=int, default=None, metavar="K",
+                   help="number of starts when positions are free (default: the design's solve.multistart)")
+    p.add_argument("--html", action="store_true",
+                   help="also write DIR/report.html: tables, contributions, 3D view (one offline file)")
+    p.add_argument("--json", action="store_true", help="machine-readable report on stdout")
+    add_parallel_args(p, "starts")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from .._util.errors import UserError
+    from .._util.progress import Progress
+    from ..design import load_design, optimize
+    from ..design.report import report_text
+
+    quiet = bool(args.json)
+
+    def say(msg: str) -> None:
+        if not quiet:
+            print(f"linearity optimize: {msg}", file=sys.stderr, flush=True)
+
+    spec = load_design(args.design)
+    if args.multistart is not None and args.multistart < 1:
+        raise UserError("--multistart must be a positive integer")
+    out = Path(args.out) if args.out else Path("out") / spec.name
+    with Progress("linearity optimize", enabled=False if quiet else None) as bar:  # TTY only
+        run_ = optimize(spec, out, multistart=args.multistart, plots=not args.no_plots, html=args.html,
+                        progress=None if quiet else say, bar=bar.note if bar.enabled else None,
+                        jobs=args.jobs, scheduler=args.scheduler, force=args.force)
+    rep = run_.report
+    written = [rep["report"], *(f for k, f in run_.files.items() if k != "report"), *rep["figures"]]
+    return emit(args, rep, lambda: report_text(rep) + "\n\nwrote " + ", ".join(written))

@@ -1,0 +1,148 @@
+"""Estimates of memory and time before builds that grow with the number of joints, and a
+refusal (one line, :class:`ResourceError`) beyond the limit instead of a MemoryError.
+
+The limit defaults to half of the machine's physical memory (``/proc/meminfo`` MemTotal, or
+``os.sysconf``); ``max_memory`` (bytes; the CLI's ``--max-memory 4G``) overrides it.
+
+Estimates (calibrated on random chains, see ``benchmarks/scale.py``):
+
+* the exact index (:mod:`linearity.index.gram`): its memory is dominated by one mean vector
+  (10N+1 numbers) per entry, O(N⁴) in all; its time grows like N³ (pair sweeps over O(N³)
+  C terms, each over at most the tree depth);
+* an engine's own coefficients sampled on the exact grid (``coefficients_from="self"``,
+  the LD engine): 5^depth grid points per link, the only exponential build left.
+"""
+from __future__ import annotations
+
+import os
+import re
+
+from .._util.errors import UserError
+
+
+class ResourceError(UserError):
+    """A build would exceed the memory limit; the message gives the estimate and the way out."""
+
+
+def machine_memory() -> int:
+    """Physical memory in bytes."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemTotal:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - exotic platforms
+        return 8 * 1024 ** 3
+
+
+def default_limit() -> int:
+    """Half of the machine's memory (bytes)."""
+    return machine_memory() // 2
+
+
+_UNITS = {"": 1, "B": 1, "K": 1024, "KB": 1024, "M": 1024 ** 2, "MB": 1024 ** 2,
+          "G": 1024 ** 3, "GB": 1024 ** 3, "T": 1024 ** 4, "TB": 1024 ** 4}
+
+
+def parse_memory(text: str | float | None) -> int | None:
+    """``"4G"``, ``"500M"``, ``"2.5GB"``, ``"1e9"`` → bytes (None passes through)."""
+    if text is None:
+        return None
+    if isinstance(text, (int, float)):
+        v = float(text)
+    else:
+        m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([A-Za-z]*)\s*", str(text))
+        if not m or m.group(2).upper() not in _UNITS:
+            raise UserError(f"--max-memory '{text}' is not a size; give e.g. 4G, 500M or 2.5GB")
+        v = float(m.group(1)) * _UNITS[m.group(2).upper()]
+    if not v > 0:
+        raise UserError(f"--max-memory must be positive, got {text}")
+    return int(v)
+
+
+def fmt_bytes(b: float) -> str:
+    for unit, s in (("TB", 1024 ** 4), ("GB", 1024 ** 3), ("MB", 1024 ** 2), ("kB", 1024)):
+        if b >= s:
+            return f"{b / s:.3g} {unit}"
+    return f"{b:.0f} B"
+
+
+def fmt_seconds(t: float) -> str:
+    if t < 120:
+        return f"{t:.2g} s"
+    if t < 7200:
+        return f"{t / 60:.3g} min"
+    if t < 2 * 86400:
+        return f"{t / 3600:.3g} h"
+    return f"{t / 86400:.3g} days"
+
+
+def _depths(robot) -> list[int]:
+    model = robot.model
+    return [len(model.supports[k + 1]) - 1 for k in range(robot.n)]
+
+
+def index_estimate(robot) -> tuple[float, float]:
+    """(bytes, seconds) of the exact index build (factored integration).
+
+    Memory: one mean vector of 10N+1 numbers per entry (N + N² + N²(N+1)/2 entries), ~1 kB
+    of items and term headers per entry, a few copies of the (10N+1)² result, 30 MB of
+    working arrays.  Time: ~2.5e-4 s · N² · depth (measured: 1.2 s for a 20-joint chain)."""
+    n = robot.n
+    depth = max(_depths(robot))
+    entries = n + n * n + n * n * (n + 1) // 2
+    ncols = 10 * n + 1
+    mem = 8.0 * entries * ncols + 1000.0 * entries + 8.0 * 6 * ncols * ncols + 30e6
+    sec = 2.5e-4 * n * n * depth + 0.02
+    return mem, sec
+
+
+def dense_sampling_estimate(robot) -> tuple[float, float]:
+    """(bytes, seconds) of sampling an engine's own functions on the exact grids."""
+    n = robot.n
+    kinds = robot.joint_types
+    model = robot.model
+    peak, total, pts = 0.0, 0.0, 0.0
+    for k in range(n):
+        sup = [s - 1 for s in model.supports[k + 1][1:]]
+        h = 1.0
+        for d in sup[1:]:
+            h *= 5 if kinds[d] == "revolute" else 3
+        g = 1.0
+        for d in sup:
+            g *= 3 if kinds[d] == "revolute" else 2
+        peak = max(peak, 8.0 * 10 * n * n * h * 3, 8.0 * 30 * n * g * 3)
+        total += 8.0 * 10 * h * len(sup) ** 2 + 8.0 * 30 * g * len(sup)
+        pts += h + g
+    return peak + total + 50e6, pts * (2e-6 * n * n + 2e-5)
+
+
+def _refuse(what: str, mem: float, sec: float, limit: int, hint: str) -> None:
+    raise ResourceError(f"{what} needs about {fmt_bytes(mem)} and {fmt_seconds(sec)}, over the limit of "
+                        f"{fmt_bytes(limit)}; {hint}, or raise the limit with --max-memory")
+
+
+def check_index_build(robot, dynamics, max_memory: float | None = None) -> tuple[float, float]:
+    """Refuse (:class:`ResourceError`) an index build estimated above the memory limit."""
+    limit = default_limit() if max_memory is None else int(max_memory)
+    mem, sec = index_estimate(robot)
+    if mem > limit:
+        _refuse(f"the exact Linearity Index of {robot.name} ({robot.n} joints)", mem, sec, limit,
+                "lock joints (--lock)")
+    if dynamics is not None and dynamics.coefficients_from == "self":
+        check_dense_sampling(robot, limit)
+    return mem, sec
+
+
+def check_dense_sampling(robot, max_memory: float | None = None) -> tuple[float, float]:
+    limit = default_limit() if max_memory is None else int(max_memory)
+    mem, sec = dense_sampling_estimate(robot)
+    if mem > limit:
+        _refuse(f"sampling the engine's own functions for {robot.name} ({robot.n} joints) on the "
+                "exact grid", mem, sec, limit, "use the default coefficients (Pinocchio kinematics), "
+                "lock joints (--lock)")
+    return mem, sec

@@ -1,0 +1,503 @@
+"""Robot models: resolve a name or a path to a URDF, load it into Pinocchio, lock joints.
+
+A model can be named in three ways:
+
+* a model shipped in ``models/`` (``odtu_aselsan``, ``planar_3r``, ``puma560``);
+* an example-robot-data name (``ur5``, ``panda``, ``kinova``, ``z1``, ``double_pendulum``…),
+  always loaded with a fixed base;
+* a path to a URDF file.
+
+Only 1-DOF revolute and prismatic joints are kept as degrees of freedom (any axis).
+``continuous`` joints count as revolute over a full turn ``[-π, π]``; ``fixed`` joints
+merge their child links into the parent (Pinocchio does this).  Floating and planar joints,
+mimic joints, and models given directly with spherical or composite joints are refused
+with an error that names the joint.
+
+The parameter vector ``π`` of a :class:`Robot` is in the report's order and convention
+(:mod:`linearity.model.params`): per moving link, about the joint-frame origin, in the joint
+frame, links in Pinocchio's joint order.
+"""
+from __future__ import annotations
+
+import contextlib
+import copy
+import math
+import os
+import sys
+import tempfile
+import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .._util.errors import UserError
+from .._util.numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
+from .._util.pin import pin
+from . import params as P
+from .urdf_check import check_urdf, refuse_entities
+
+if TYPE_CHECKING:
+    from .actuators import Actuators
+
+#: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
+MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parents[2] / "models"))
+
+#: Joints locked by default for known robots, so that only the arm remains (``--lock none``
+#: keeps everything).
+DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+    "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
+    "z1": ("jointGripper",),
+    # mimic grippers: locking the driving joint locks its mimic followers too
+    "baxter": ("l_gripper_l_finger_joint", "r_gripper_l_finger_joint"),
+    "talos_arm": ("gripper_left_joint",),
+}
+
+DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
+#: Largest accepted joint value (rad or m) in q and in Linearity-Index regions: beyond it a
+#: revolute angle has lost its precision (sin of 1e17 rad is noise) and integrals overflow.
+MAX_JOINT_VALUE = 1e4
+#: Largest accepted gravity magnitude (m/s²): beyond it results overflow long before they mean anything.
+MAX_GRAVITY = 1000.0
+
+_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+
+
+class ModelError(UserError):
+    """A model cannot be found, read, or used; the message names the problem and the fix."""
+
+
+@dataclass
+class Robot:
+    """A serial (or tree) robot with N one-DOF joints and its 10N inertial parameters.
+
+    Attributes
+    ----------
+    model: Pinocchio model with ``nq == nv == N``; joint ``k`` (1-based in Pinocchio) is
+        the report's joint ``k``; gravity is ``model.gravity`` (base frame, m/s²).
+    joint_types: ``"revolute"`` or ``"prismatic"`` per joint.
+    continuous: True for joints that were URDF ``continuous`` (full turn).
+    lower, upper: joint limits (rad or m), the default Linearity-Index region.
+    link_names: the URDF child link of each joint (its frame is ``B_j``).
+    """
+
+    name: str
+    model: pin.Model
+    joint_names: list[str]
+    joint_types: list[str]
+    continuous: list[bool]
+    lower: np.ndarray
+    upper: np.ndarray
+    link_names: list[str]
+    source: str = ""
+    urdf_text: str = ""
+    locked: list[str] = field(default_factory=list)
+    consistency: dict[str, list[str]] = field(default_factory=dict)
+    #: Linear springs between adjacent links (:class:`linearity.model.springs.Spring`); their
+    #: forces enter G and do not depend on π.
+    springs: list = field(default_factory=list)
+    #: Links replaced by ``load_robot(..., repair_inertia=True)`` (:class:`linearity.model.repair.LinkRepair`).
+    repairs: list = field(default_factory=list)
+    #: Per-joint gearbox, rotor inertia, friction and motor constants
+    #: (:class:`linearity.model.actuators.Actuators`), None for ideal direct drive; used by the
+    #: simulator and identification, not by H, C, G or LE.
+    actuators: Actuators | None = None
+
+    # ------------------------------------------------------------------ basic facts
+    @property
+    def n(self) -> int:
+        """Number of joints N."""
+        return self.model.nv
+
+    @property
+    def n_params(self) -> int:
+        return P.N_PARAMS * self.n
+
+    @property
+    def param_names(self) -> list[str]:
+        """``XX1 … M1, XX2 … MN`` (report names, 1-based link numbers)."""
+        return P.param_names(self.n)
+
+    @property
+    def gravity(self) -> np.ndarray:
+        """Gravity vector in the base frame (m/s²)."""
+        return np.array(self.model.gravity.linear, dtype=float)
+
+    @property
+    def is_revolute(self) -> np.ndarray:
+        return np.array([t == "revolute" for t in self.joint_types])
+
+    @property
+    def pi(self) -> np.ndarray:
+        """Stacked report-order parameters ``π`` (10N)."""
+        dp = np.concatenate([self.model.inertias[j].toDynamicParameters() for j in range(1, self.n + 1)])
+        return P.report_from_pinocchio(dp)
+
+    def limits(self) -> np.ndarray:
+        """``[[lo, hi], …]`` (N×2), rad or m."""
+        return np.column_stack([self.lower, self.upper])
+
+    # ------------------------------------------------------------------ variants
+    def with_pi(self, pi: np.ndarray, name: str | None = None) -> Robot:
+        """A copy whose links carry the parameters ``pi`` (report order, 10N)."""
+        pi = finite_array(pi, "π")
+        if pi.size != self.n_params:
+            raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} "
+                             "(10 per joint)")
+        model = self.model.copy()
+        dp = P.pinocchio_from_report(pi).reshape(self.n, P.N_PARAMS)
+        for j in range(self.n):
+            model.inertias[j + 1] = pin.Inertia.FromDynamicParameters(dp[j])
+        out = copy.copy(self)
+        out.model = model
+        out.name = name or self.name
+        out.consistency = {}
+        return out
+
+    def with_gravity(self, g: ArrayLike) -> Robot:
+        """A copy with gravity ``g`` (base frame, m/s²)."""
+        gv = check_gravity(g)
+        model = self.model.copy()
+        model.gravity = pin.Motion(gv, np.zeros(3))
+        out = copy.copy(self)
+        out.model = model
+        return out
+
+    def check_q(self, q: ArrayLike, what: str = "q") -> np.ndarray:
+        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise."""
+        qv = np.asarray(q, dtype=float).reshape(-1)
+        if qv.size != self.n:
+            raise ModelError(f"{what} has {qv.size} values; {self.name} has {self.n} joints "
+                             f"({', '.join(self.joint_names)})")
+        if not np.isfinite(qv).all():
+            raise ModelError(f"{what} must be finite numbers, got {list(qv)}")
+        if (np.abs(qv) > MAX_JOINT_VALUE).any():
+            k = int(np.argmax(np.abs(qv) > MAX_JOINT_VALUE))
+            raise ModelError(f"{what}: joint {k + 1} value {qv[k]:g} is beyond ±{MAX_JOINT_VALUE:g} "
+                             "(rad or m): not a meaningful joint position")
+        return qv
+
+    def __repr__(self) -> str:
+        kinds = "".join("R" if t == "revolute" else "P" for t in self.joint_types)
+        extra = f", {len(self.springs)} springs" if self.springs else ""
+        return f"Robot({self.name!r}, {self.n} joints {kinds}{extra})"
+
+    def __str__(self) -> str:
+        from ..present.text import robot_text
+        return robot_text(self)
+
+    def to_dict(self) -> dict:
+        """A JSON-ready description: joints, limits, parameters, consistency."""
+        return self.summary()
+
+    def summary(self) -> dict:
+        """A JSON-ready description: joints, limits, parameters, consistency."""
+        pi = self.pi.reshape(self.n, P.N_PARAMS)
+        return {
+            "name": self.name,
+            "source": self.source,
+            "n": self.n,
+            "joints": [
+                {"index": k + 1, "name": self.joint_names[k], "type": self.joint_types[k],
+                 "continuous": self.continuous[k], "link": self.link_names[k],
+                 "lower": float(self.lower[k]), "upper": float(self.upper[k])}
+                for k in range(self.n)],
+            "locked": list(self.locked),
+            "gravity": self.gravity.tolist(),
+            "parameters": {f"{p}{j + 1}": float(pi[j, i]) for j in range(self.n)
+                           for i, p in enumerate(P.PARAM_NAMES)},
+            "consistency": self.consistency,
+        }
+
+
+def check_gravity(g, what: str = "gravity") -> np.ndarray:
+    """Three finite numbers (m/s², base frame) of magnitude at most :data:`MAX_GRAVITY`."""
+    try:
+        g = finite_array(g, what, 3)
+    except UserError as e:
+        raise ModelError(f"{e} (give three numbers gx,gy,gz in m/s²)") from None
+    norm = math.hypot(*g)
+    if norm > MAX_GRAVITY:
+        raise ModelError(f"{what} ({', '.join(f'{x:g}' for x in g)}) has magnitude {norm:.3g} m/s²; "
+                         f"at most {MAX_GRAVITY:g} m/s² (about 100 g) is accepted")
+    return g
+
+
+# ---------------------------------------------------------------------- resolving names
+def shipped_models() -> list[str]:
+    """Names of the URDFs in ``models/``."""
+    if not MODELS_DIR.is_dir():
+        return []
+    return sorted(p.stem for p in MODELS_DIR.glob("*.urdf"))
+
+
+def _erd_urdf_path(name: str) -> Path | None:
+    try:
+        import example_robot_data as erd
+        from example_robot_data.utils import getModelPath
+    except ImportError:  # pragma: no cover - dependency
+        return None
+    loader = erd.ROBOTS.get(name)
+    if loader is None:
+        return None
+    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    try:
+        root = getModelPath(sub)
+    except OSError:
+        return None
+    return Path(root) / sub
+
+
+def resolve(spec: str) -> tuple[str, Path]:
+    """A model name or path → ``(name, URDF path)``; :class:`ModelError` if not found."""
+    spec = str(spec).strip()
+    if not spec:
+        raise ModelError("no model given: name one of models/ (" + ", ".join(shipped_models())
+                         + "), an example-robot-data name such as ur5, or a path to a URDF")
+    p = Path(spec).expanduser()
+    looks_like_path = spec.endswith((".urdf", ".xml")) or os.sep in spec
+    if looks_like_path:
+        _regular_file(p, spec)
+        return p.stem, p
+    shipped = MODELS_DIR / f"{spec}.urdf"
+    if shipped.is_file():
+        return spec, shipped
+    erd_path = _erd_urdf_path(spec)
+    if erd_path is not None and erd_path.is_file():
+        return spec, erd_path
+    if p.is_file():
+        return p.stem, p
+    if p.exists():
+        _regular_file(p, spec)
+    try:
+        import example_robot_data as erd
+        known = ", ".join(sorted(erd.ROBOTS))
+    except ImportError:  # pragma: no cover
+        known = "(example-robot-data not installed)"
+    where = (f"not in models/ ({', '.join(shipped_models())})" if shipped_models() else
+             f"no shipped models found at {MODELS_DIR} (install from a checkout with pip install -e ., "
+             "or set LINEARITY_MODELS to the models/ folder)")
+    raise ModelError(f"unknown model '{spec}': {where}, not an example-robot-data name ({known}), "
+                     "and not a file")
+
+
+def _regular_file(p: Path, spec: str) -> None:
+    """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
+    if p.is_file():
+        return
+    if p.is_dir():
+        raise ModelError(f"URDF {spec} is a folder, not a regular file")
+    if p.exists():
+        raise ModelError(f"URDF {spec} is not a regular file (a FIFO, socket or device)")
+    raise ModelError(f"URDF file not found: {spec}")
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Redirect file descriptor 2 (urdfdom's C++ messages) into a buffer; yields a list that
+    holds the captured text once the block ends."""
+    out: list[str] = []
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no usable fd 2: nothing to capture
+        yield out
+        return
+    with tempfile.TemporaryFile() as buf:
+        os.dup2(buf.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            buf.seek(0)
+            out.append(buf.read().decode("utf-8", "replace"))
+
+
+# ---------------------------------------------------------------------- URDF preprocessing
+def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
+    """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
+    ``continuous`` joints into revolute ones over [-π, π].
+
+    Returns the rewritten XML text and the names of the joints that were continuous."""
+    refuse_entities(text, source)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ModelError(f"malformed URDF {source}: {e}") from None
+    if root.tag != "robot":
+        raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
+    check_urdf(root, source)
+    continuous: set[str] = set()
+    all_joints = [j.get("name", "?") for j in root.findall("joint")]
+    for jn in lock:
+        if jn not in all_joints:
+            raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
+    lock = mimic_closure(root, lock)
+    for j in root.findall("joint"):
+        name = j.get("name", "?")
+        if name in lock:
+            j.set("type", "fixed")
+            for tag in ("mimic", "limit", "axis"):
+                for el in j.findall(tag):
+                    j.remove(el)
+        jtype = j.get("type")
+        if jtype in ("floating", "planar"):
+            raise ModelError(f"joint '{name}' in {source} is {jtype}: only revolute, continuous, "
+                             "prismatic and fixed joints are supported; make it fixed or remove it")
+        if jtype not in ("revolute", "continuous", "prismatic", "fixed"):
+            raise ModelError(f"joint '{name}' in {source} has unsupported type '{jtype}'; "
+                             "use revolute, continuous, prismatic or fixed")
+        if j.find("mimic") is not None:
+            raise ModelError(f"joint '{name}' in {source} is a mimic joint, which closes a "
+                             f"kinematic constraint; lock it (--lock {name}) or remove the <mimic> tag")
+        if j.find("parent") is None or j.find("child") is None:
+            raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
+        if jtype == "continuous":
+            continuous.add(name)
+            j.set("type", "revolute")
+            lim = j.find("limit")
+            if lim is None:
+                lim = ET.SubElement(j, "limit", {"effort": "0", "velocity": "0"})
+            lim.set("lower", repr(-math.pi))
+            lim.set("upper", repr(math.pi))
+    # A link may be the child of at most one joint: anything else is a closed loop.
+    children: dict[str, str] = {}
+    for j in root.findall("joint"):
+        child = j.find("child")
+        c = child.get("link") if child is not None else None
+        if c is None:       # Pinocchio's parser reports a joint without a child link
+            continue
+        if c in children:
+            raise ModelError(f"link '{c}' in {source} is the child of joints '{children[c]}' and "
+                             f"'{j.get('name')}': closed kinematic loops are not supported")
+        children[c] = j.get("name", "")
+    return ET.tostring(root, encoding="unicode"), continuous
+
+
+def mimic_closure(root, lock: Sequence[str]) -> list[str]:
+    """``lock`` plus every joint that mimics a locked joint (transitively): a mimic follower
+    of a joint held at 0 is held too."""
+    out = list(lock)
+    locked = set(out)
+    changed = True
+    while changed:
+        changed = False
+        for j in root.findall("joint"):
+            m = j.find("mimic")
+            name = j.get("name", "?")
+            if m is not None and m.get("joint") in locked and name not in locked:
+                locked.add(name)
+                out.append(name)
+                changed = True
+    return out
+
+
+def _joint_kind(jm) -> str | None:
+    short = jm.shortname()
+    if short in _REVOLUTE:
+        return "revolute"
+    if short in _PRISMATIC:
+        return "prismatic"
+    return None
+
+
+def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf_text: str = "",
+                   continuous: set[str] | None = None, strict: bool = False,
+                   locked: Sequence[str] = ()) -> Robot:
+    """Wrap a Pinocchio model of 1-DOF revolute/prismatic joints as a :class:`Robot`."""
+    continuous = continuous or set()
+    types: list[str] = []
+    for j in range(1, model.njoints):
+        kind = _joint_kind(model.joints[j])
+        if kind is None:
+            raise ModelError(f"joint '{model.names[j]}' is {model.joints[j].shortname()}: only 1-DOF "
+                             "revolute and prismatic joints are supported (continuous joints are "
+                             "read as revolute over a full turn); lock or remove it")
+        types.append(kind)
+    if model.nq != model.nv:
+        raise ModelError("the model has joints with nq != nv; only 1-DOF revolute/prismatic joints are supported")
+    n = model.nv
+    if n == 0:
+        raise ModelError(f"model '{name}' has no moving joints")
+    names = [model.names[j] for j in range(1, model.njoints)]
+    lower = np.array(model.lowerPositionLimit, dtype=float).copy()
+    upper = np.array(model.upperPositionLimit, dtype=float).copy()
+    cont = [nm in continuous for nm in names]
+    for k in range(n):
+        if cont[k]:
+            lower[k], upper[k] = -math.pi, math.pi
+        unbounded = not (abs(lower[k]) < 1e300 and abs(upper[k]) < 1e300)  # Pinocchio's default ±max
+        if unbounded or not upper[k] > lower[k]:
+            if types[k] == "revolute":
+                lower[k], upper[k] = -math.pi, math.pi
+            else:
+                raise ModelError(f"prismatic joint '{names[k]}' has no usable limits "
+                                 f"[{lower[k]}, {upper[k]}]; give <limit lower=… upper=…> in metres")
+    link_names = []
+    for j in range(1, model.njoints):
+        cands = [f.name for f in model.frames if f.parentJoint == j and f.type == pin.FrameType.BODY]
+        link_names.append(cands[0] if cands else model.names[j])
+    robot = Robot(name=name, model=model, joint_names=names, joint_types=types, continuous=cont,
+                  lower=lower, upper=upper, link_names=link_names, source=source,
+                  urdf_text=urdf_text, locked=list(locked))
+    robot.consistency = P.check_links(robot.pi, link_names, strict=strict, context=f"{name}: ")
+    return robot
+
+
+def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
+               gravity: ArrayLike | None = None, repair_inertia: bool = False) -> Robot:
+    """Load a robot by name or URDF path.
+
+    ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
+    robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  ``strict``: physically
+    inconsistent links raise :class:`~linearity.model.params.InconsistentInertiaError` instead of
+    warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``.
+    ``repair_inertia``: replace each inconsistent link by the nearest consistent one with the
+    same H, C, G (:mod:`linearity.model.repair`; ``robot.repairs`` lists the changes).
+
+    >>> robot = load_robot("planar_3r")
+    >>> robot.n, robot.joint_types
+    (3, ['revolute', 'revolute', 'revolute'])
+    >>> robot.param_names[:10]
+    ['XX1', 'XY1', 'XZ1', 'YY1', 'YZ1', 'ZZ1', 'MX1', 'MY1', 'MZ1', 'M1']
+    >>> float(robot.pi[9])      # M1, kg
+    3.0
+    """
+    name, path = resolve(spec)
+    try:
+        raw = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise ModelError(f"cannot read URDF {path}: {e}") from None
+    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
+    text, continuous = _prepare_urdf(raw, str(path), lock)
+    with contextlib.suppress(ET.ParseError):  # _prepare_urdf has already refused a bad one
+        lock = mimic_closure(ET.fromstring(raw), lock)
+    with _captured_stderr() as cpp:
+        try:
+            model = pin.buildModelFromXML(text)
+            failure = None
+        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+            failure = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    if failure is not None:
+        # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
+        cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
+        raise ModelError(f"Pinocchio could not build {path}: "
+                         + (f"{cause[0]} ({failure})" if cause else failure))
+    model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
+                               np.zeros(3))
+    if not repair_inertia:
+        return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
+                              continuous=continuous, strict=strict, locked=lock)
+    from .repair import repair_robot
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
+        robot = from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
+                               continuous=continuous, strict=False, locked=lock)
+    return repair_robot(robot)[0]

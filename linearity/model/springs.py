@@ -1,0 +1,619 @@
+"""Linear springs between two links of one branch (report eq. 2.11–2.15, docs/springs.md).
+
+A spring joins a point ``A`` fixed on link ``i`` (``from_link``; 0 is the ground; default the
+parent of ``j``) to a point ``D`` fixed on a later link ``j`` (``link``) of the same branch.
+With length ``l = |AD|`` and free length ``l0`` its energy is
+
+    U_sp = ½ k (l − l0)² = ½ k (l² − 2 l0 l + l0²)                      (eq. 2.12)
+
+and its generalized force ``∂U_sp/∂q`` enters ``G`` beside gravity, so that
+``τ = H q̈ + C q̇² + G_gravity + G_spring``.
+
+Frames.  ``point_prev`` is given in ``B_i``, the Pinocchio joint frame of joint ``i`` (the
+base/universe frame for ``i = 0``); ``point`` in ``B_j``, the Pinocchio joint frame of joint
+``j`` (the URDF child-link frame of joint ``j``).
+
+``l`` depends only on the joints between ``i`` (exclusive) and ``j`` (inclusive), the spring's
+*path*.  With ``l0 = 0``, ``l² = |a|² + |d|² + |p|² + 2 pᵀR d − 2 aᵀR d − 2 aᵀp`` with
+``(R, p)`` the transform ``B_i → B_j`` (``a`` = ``point_prev``, ``d`` = ``point``): a
+trigonometric polynomial of degree ≤ 1 in every revolute joint of the path (degree ≤ 2 in a
+prismatic one), which keeps H, C, G and the exact Linearity Index closed form.  Its force is
+linear in the 16 *spring features* ``σ = k (1, a, d, a ⊗ d)``: ``G_spring(q) = S(q) σ``
+(:func:`spring_features`, :func:`feature_vector`); this is what makes springs design
+variables of the index.  A non-zero free length brings in ``√(l²)`` and the equations are
+no longer trigonometric polynomials (the report insists on ``l0 = 0``).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._util.errors import UserError
+from .._util.numbers import finite_array, to_float
+from .._util.pin import pin
+
+
+class SpringError(UserError):
+    """A spring is ill-defined or does not fit the robot."""
+
+
+_KEYS = {"link", "from", "point_prev", "point", "stiffness", "free_length"}
+
+#: number of spring features σ = k (1, a, d, a ⊗ d)
+N_FEATURES = 16
+
+
+@dataclass(frozen=True)
+class Spring:
+    """A linear spring from link ``from_link`` (default ``link``'s parent) to link ``link``.
+
+    Attributes
+    ----------
+    link: distal link ``j`` (1-based).
+    point_prev: attachment on the proximal link ``i``, (3,) m, in ``B_i`` (base frame for i = 0).
+    point: attachment on link ``j``, (3,) m, in ``B_j``.
+    stiffness: ``k`` ≥ 0, N/m.
+    free_length: ``l0`` ≥ 0, m (default 0; only 0 keeps ``G`` a trigonometric polynomial).
+    from_link: proximal link ``i`` (0 = ground, 0 ≤ i < j); None = the parent of ``j``
+        (:func:`proximal_link`); ``i`` must be an ancestor of ``j`` (checked against a robot by
+        :func:`check_springs`).
+    """
+
+    link: int
+    point_prev: Any
+    point: Any
+    stiffness: float
+    free_length: float = 0.0
+    from_link: int | None = None
+
+    def __post_init__(self) -> None:
+        link = _link_number(self.link, "spring link", 1)
+        object.__setattr__(self, "link", link)
+        if self.from_link is not None:
+            i = _link_number(self.from_link, f"spring to link {link}: from", 0)
+            if i >= link:
+                raise SpringError(f"spring {i}→{link}: 'from' (link {i}) must come before 'to' (link {link}) "
+                                  "on the branch; swap them")
+            object.__setattr__(self, "from_link", i)
+        label = self.label
+        for name in ("point_prev", "point"):
+            try:
+                v = finite_array(getattr(self, name), name)
+            except (TypeError, ValueError):
+                raise SpringError(f"{label}: {name} must be three numbers "
+                                  f"(x, y, z in m), got {getattr(self, name)!r}") from None
+            if v.size != 3 or not np.isfinite(v).all():
+                raise SpringError(f"{label}: {name} must be three finite numbers "
+                                  f"(x, y, z in m), got {getattr(self, name)!r}")
+            v.setflags(write=False)
+            object.__setattr__(self, name, v)
+        for name in ("stiffness", "free_length"):
+            val = getattr(self, name)
+            try:
+                f = to_float(val, name)
+            except (TypeError, ValueError):
+                raise SpringError(f"{label}: {name} must be a number, got {val!r}") from None
+            if not math.isfinite(f) or f < 0:
+                unit = "N/m" if name == "stiffness" else "m"
+                raise SpringError(f"{label}: {name} must be finite and ≥ 0 ({unit}), got {val!r}")
+            object.__setattr__(self, name, f)
+
+    @property
+    def label(self) -> str:
+        """``spring on link j`` (default proximal link) or ``spring i→j``."""
+        return f"spring on link {self.link}" if self.from_link is None else f"spring {self.from_link}→{self.link}"
+
+    def __eq__(self, other: object) -> bool:  # arrays break the generated __eq__
+        if not isinstance(other, Spring):
+            return NotImplemented
+        return (self.link == other.link and np.array_equal(self.point_prev, other.point_prev)
+                and np.array_equal(self.point, other.point) and self.stiffness == other.stiffness
+                and self.free_length == other.free_length and self.from_link == other.from_link)
+
+    def __hash__(self) -> int:
+        return hash((self.link, tuple(self.point_prev), tuple(self.point), self.stiffness,
+                     self.free_length, self.from_link))
+
+    def to_dict(self) -> dict:
+        """The ``[[spring]]`` table of the ``--springs`` file (``from`` only when given)."""
+        out: dict = {"link": self.link}
+        if self.from_link is not None:
+            out["from"] = self.from_link
+        return out | {"point_prev": self.point_prev.tolist(), "point": self.point.tolist(),
+                      "stiffness": self.stiffness, "free_length": self.free_length}
+
+
+def _link_number(v, what: str, lowest: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) and not (
+            isinstance(v, float) and v.is_integer()):
+        raise SpringError(f"{what} must be an integer link number ≥ {lowest}, got {v!r}")
+    v = int(v)
+    if v < lowest:
+        if lowest == 1:
+            raise SpringError(f"{what} must be ≥ 1 (the distal link of the spring; 0 is the ground), got {v}")
+        raise SpringError(f"{what} must be ≥ 0 (0 is the ground), got {v}")
+    return v
+
+
+def feature_vector(spring: Spring) -> np.ndarray:
+    """``σ = k (1, a, d, vec(a dᵀ))`` (16,): the spring's features, with ``a`` = ``point_prev``
+    (m, in ``B_i``), ``d`` = ``point`` (m, in ``B_j``); ``vec`` is row-major (``a_m d_n`` at
+    ``7 + 3m + n``).  ``G_spring(q) = spring_features(…, q) @ σ``."""
+    a, d = spring.point_prev, spring.point
+    return spring.stiffness * np.concatenate([[1.0], a, d, np.outer(a, d).ravel()])
+
+
+def feature_vector_casadi(k, a, d):
+    """:func:`feature_vector` for CasADi (or float) ``k`` and 3-lists ``a``, ``d``."""
+    import casadi as ca
+    terms = [1] + list(a) + list(d) + [a[m] * d[n] for m in range(3) for n in range(3)]
+    return ca.vertcat(*[k * t for t in terms])
+
+
+# ---------------------------------------------------------------------- input
+def load_springs(source: str | Path | Iterable[Spring | dict] | dict | None) -> list[Spring]:
+    """Springs from a TOML file, a TOML-like dict, or a list of dicts/``Spring``.
+
+    File form (``--springs FILE``)::
+
+        [[spring]]
+        link = 2                       # distal link j
+        # from = 1                     # proximal link i (0 = ground; default: j's parent)
+        point_prev = [0.0, 0.1, 0.0]   # m, in B_i
+        point = [0.2, 0.0, 0.0]        # m, in B_2
+        stiffness = 100.0              # N/m
+        free_length = 0.0              # m (optional, default 0)
+    """
+    if source is None:
+        return []
+    if isinstance(source, (str, Path)):
+        import tomllib
+
+        path = Path(source).expanduser()
+        try:
+            data = tomllib.loads(path.read_text(encoding="utf-8"))
+        except OSError as e:
+            raise SpringError(f"cannot read springs file {path}: {e.strerror or e}") from None
+        except UnicodeDecodeError:
+            raise SpringError(f"springs file {path} is not UTF-8 text") from None
+        except tomllib.TOMLDecodeError as e:
+            raise SpringError(f"springs file {path} is not valid TOML: {e}") from None
+        where = str(path)
+        return _from_table(data, where)
+    if isinstance(source, dict):
+        return _from_table(source, "springs")
+    out: list[Spring] = []
+    for i, item in enumerate(source):
+        out.append(_one(item, f"spring #{i + 1}"))
+    return out
+
+
+def _from_table(data: dict, where: str) -> list[Spring]:
+    extra = set(data) - {"spring"}
+    if extra:
+        raise SpringError(f"{where}: unknown top-level key(s) {', '.join(sorted(extra))}; "
+                          "write each spring as a [[spring]] table")
+    items = data.get("spring", [])
+    if isinstance(items, dict):
+        items = [items]
+    if not isinstance(items, list):
+        raise SpringError(f"{where}: 'spring' must be a list of [[spring]] tables")
+    return [_one(item, f"{where}: spring #{i + 1}") for i, item in enumerate(items)]
+
+
+def _one(item: Spring | dict, where: str) -> Spring:
+    if isinstance(item, Spring):
+        return item
+    if not isinstance(item, dict):
+        raise SpringError(f"{where}: expected a table with keys link, point_prev, point, "
+                          f"stiffness[, from, free_length], got {type(item).__name__}")
+    missing = {"link", "point_prev", "point", "stiffness"} - set(item)
+    if missing:
+        raise SpringError(f"{where}: missing key(s) {', '.join(sorted(missing))}")
+    extra = set(item) - _KEYS
+    if extra:
+        raise SpringError(f"{where}: unknown key(s) {', '.join(sorted(extra))}; allowed: "
+                          + ", ".join(sorted(_KEYS)))
+    kw = {k: v for k, v in item.items() if k != "from"}
+    if "from" in item:
+        kw["from_link"] = item["from"]
+    try:
+        return Spring(**kw)
+    except SpringError as e:
+        raise SpringError(f"{where}: {e}") from None
+
+
+def check_springs(robot, springs: Sequence[Spring] | None = None) -> list[Spring]:
+    """The springs (default ``robot.springs``), checked against the robot: links exist and
+    ``from`` is an ancestor of ``link`` (one branch)."""
+    springs = list(robot.springs if springs is None else springs)
+    for s in springs:
+        if not isinstance(s, Spring):
+            raise SpringError(f"expected Spring objects, got {type(s).__name__}")
+        if s.link > robot.n:
+            raise SpringError(f"{s.label}: {robot.name} has only {robot.n} moving "
+                              f"links (1…{robot.n})")
+        if s.from_link is not None:
+            chain = [int(k) for k in robot.model.supports[s.link]]
+            if s.from_link not in chain:
+                raise SpringError(f"{s.label}: links {s.from_link} and {s.link} are not on one branch of "
+                                  f"{robot.name} (the chain of link {s.link} is "
+                                  f"{', '.join(map(str, chain))}); join link {s.link} to one of these")
+    return springs
+
+
+def proximal_link(robot, spring: Spring) -> int:
+    """The link ``i`` the spring starts from (1-based; 0 = ground)."""
+    return int(robot.model.parents[spring.link]) if spring.from_link is None else spring.from_link
+
+
+def path_joints(robot, from_link: int, link: int) -> list[int]:
+    """Joints (1-based, root first) between link ``from_link`` (exclusive) and ``link``
+    (inclusive): those the spring's length depends on."""
+    chain = [int(k) for k in robot.model.supports[link]]
+    if from_link not in chain:
+        raise SpringError(f"spring {from_link}→{link}: links {from_link} and {link} are not on one branch "
+                          f"of {robot.name} (the chain of link {link} is {', '.join(map(str, chain))})")
+    return chain[chain.index(from_link) + 1:]
+
+
+def is_polynomial(springs: Iterable[Spring]) -> bool:
+    """True when every spring has zero free length (``l0 = 0``), so that the spring part of
+    ``G`` is a trigonometric polynomial (report §2.2, after eq. 2.15)."""
+    return all(s.free_length == 0.0 for s in springs)
+
+
+# ---------------------------------------------------------------------- numeric (Pinocchio)
+def _point_jacobian(model, data, joint: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World position (3,) and world-frame position Jacobian (3, nv) of a point fixed in joint
+    frame ``joint`` (0 = universe).  Needs ``computeJointJacobians`` done on ``data``."""
+    if joint == 0:
+        return local.copy(), np.zeros((3, model.nv))
+    M = data.oMi[joint]
+    r = M.rotation @ local
+    J = np.asarray(pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                   ).reshape(6, model.nv)
+    # v_point = v_O + ω × r = v_O − [r]× ω
+    rx = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    return M.translation + r, J[:3, :] - rx @ J[3:, :]
+
+
+def _prepare(robot, q) -> tuple[Any, Any, np.ndarray]:
+    q = robot.check_q(q)
+    model = robot.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, q)  # also runs forward kinematics (data.oMi)
+    return model, data, q
+
+
+def spring_lengths(robot, springs: Sequence[Spring] | None, q) -> np.ndarray:
+    """Length ``l = |AD|`` of each spring at ``q`` (m)."""
+    springs = check_springs(robot, springs)
+    model, data, q = _prepare(robot, q)
+    out = []
+    for s in springs:
+        pa, _ = _point_jacobian(model, data, proximal_link(robot, s), s.point_prev)
+        pd, _ = _point_jacobian(model, data, s.link, s.point)
+        out.append(float(np.linalg.norm(pd - pa)))
+    return np.array(out)
+
+
+def spring_potential(robot, springs: Sequence[Spring] | None, q) -> float:
+    """Total spring energy ``Σ ½ k (l − l0)²`` at ``q`` (J), eq. 2.12.
+
+    ``springs=None`` uses ``robot.springs``."""
+    springs = check_springs(robot, springs)
+    if not springs:
+        return 0.0
+    lengths = spring_lengths(robot, springs, q)
+    return float(sum(0.5 * s.stiffness * (l - s.free_length) ** 2 for s, l in zip(springs, lengths)))
+
+
+def spring_force(robot, springs: Sequence[Spring] | None, q) -> np.ndarray:
+    """Generalized spring force ``∂U_sp/∂q`` (N,) at ``q`` (N·m for revolute, N for prismatic
+    joints), the spring part of ``G``.
+
+    Analytic: ``∂U/∂q = k (1 − l0/l) dᵀ (J_D − J_A)`` with ``d = D − A`` in the world frame and
+    ``J_A, J_D`` the position Jacobians of the attachment points.  At ``l = 0`` with ``l0 > 0``
+    the force is undefined; the value returned there is 0 (a subgradient)."""
+    springs = check_springs(robot, springs)
+    n = robot.n
+    if not springs:
+        return np.zeros(n)
+    model, data, q = _prepare(robot, q)
+    g = np.zeros(n)
+    for s in springs:
+        pa, Ja = _point_jacobian(model, data, proximal_link(robot, s), s.point_prev)
+        pd, Jd = _point_jacobian(model, data, s.link, s.point)
+        d = pd - pa
+        if s.free_length == 0.0:
+            factor = s.stiffness
+        else:
+            l = float(np.linalg.norm(d))
+            factor = 0.0 if l == 0.0 else s.stiffness * (1.0 - s.free_length / l)
+        g += factor * (d @ (Jd - Ja))
+    return g
+
+
+def _frame(model, data, joint: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(R, p, Jv, Jw)`` of joint frame ``joint`` (0 = universe): rotation and origin in the
+    world, and the world-aligned Jacobians of its origin velocity and angular velocity."""
+    if joint == 0:
+        z = np.zeros((3, model.nv))
+        return np.eye(3), np.zeros(3), z, z
+    M = data.oMi[joint]
+    J = np.asarray(pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                   ).reshape(6, model.nv)
+    return np.asarray(M.rotation), np.asarray(M.translation), J[:3], J[3:]
+
+
+def spring_features(robot, from_link: int, link: int, q) -> np.ndarray:
+    """``S(q)`` (N × 16) with ``G_spring(q) = S(q) σ`` for every zero-free-length spring from link
+    ``from_link`` (0 = ground) to link ``link``, ``σ`` = :func:`feature_vector`.
+
+    From ``G = k uᵀ(J_A − J_D)`` with ``u = A − D = c₀ + R_i a − R_j d`` (world frame) and
+    ``J_A − J_D = V₀ − [R_i a]× Jω_i + [R_j d]× Jω_j``: the columns are ``c₀ᵀV₀`` (1),
+    ``−(c₀ × r_m)ᵀJω_i + r_mᵀV₀`` (a_m, ``r_m = R_i e_m``), ``(c₀ × s_n)ᵀJω_j − s_nᵀV₀``
+    (d_n, ``s_n = R_j e_n``) and ``(r_m × s_n)ᵀ(Jω_j − Jω_i)`` (a_m d_n); the terms in
+    ``|a|²`` and ``|d|²`` do not depend on q."""
+    path_joints(robot, from_link, link)
+    model, data, q = _prepare(robot, q)
+    Ri, pi_, Jvi, Jwi = _frame(model, data, from_link)
+    Rj, pj, Jvj, Jwj = _frame(model, data, link)
+    c0 = pi_ - pj
+    V0 = Jvi - Jvj
+    S = np.empty((model.nv, N_FEATURES))
+    S[:, 0] = c0 @ V0
+    r, sd = Ri.T, Rj.T                          # rows: R_i e_m, R_j e_n
+    S[:, 1:4] = (-np.cross(c0, r) @ Jwi + r @ V0).T
+    S[:, 4:7] = (np.cross(c0, sd) @ Jwj - sd @ V0).T
+    dW = Jwj - Jwi
+    S[:, 7:] = (np.cross(r[:, None, :], sd[None, :, :]).reshape(9, 3) @ dW).T
+    return S
+
+
+def relative_transform(robot, from_link: int, link: int, q) -> tuple[np.ndarray, np.ndarray]:
+    """``(R, p)``: the pose of ``B_j`` (``link``) in ``B_i`` (``from_link``, 0 = base) at ``q``, so
+    that a spring from ``a`` (in ``B_i``) to ``d`` (in ``B_j``) has ``l² = |a − p − R d|²``."""
+    path_joints(robot, from_link, link)
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, robot.check_q(q))
+    Mi = pin.SE3.Identity() if from_link == 0 else data.oMi[from_link]
+    Mij = Mi.inverse() * data.oMi[link]
+    return np.array(Mij.rotation), np.array(Mij.translation)
+
+
+def points_in_from_frame(robot, from_link: int, link: int, d, Q) -> np.ndarray:
+    """Positions (npts, 3) in ``B_i`` (``from_link``; base for 0) of the point ``d`` of ``B_j``
+    (``link``) at the configurations ``Q`` (npts × N), composed along the path in numpy."""
+    model = robot.model
+    Q = np.atleast_2d(np.asarray(Q, float))
+    w = np.tile(np.asarray(d, float), (len(Q), 1))
+    for k in reversed(path_joints(robot, from_link, link)):
+        kind, e = joint_axis(model, k)
+        qk = Q[:, model.joints[k].idx_q]
+        if kind == "revolute":   # Rodrigues: w cos + (e × w) sin + e (e·w)(1 − cos)
+            c, sn = np.cos(qk)[:, None], np.sin(qk)[:, None]
+            w = w * c + np.cross(e, w) * sn + np.outer(w @ e, e) * (1 - c)
+        else:
+            w = w + qk[:, None] * e
+        pl = model.jointPlacements[k]
+        w = w @ np.asarray(pl.rotation).T + np.asarray(pl.translation)
+    return w
+
+
+def length_max(robot, from_link: int, link: int, a, d, region, points: int = 4096
+               ) -> tuple[float, np.ndarray]:
+    """Largest length ``max_R |a − D(q)|`` (m) of a spring from ``a`` (in ``B_i``) to ``d``
+    (in ``B_j``) over the box ``region`` ((N, 2), rad or m), and a configuration where it is
+    reached.  Only the path joints vary: a grid of about ``points`` configurations (bounds
+    included), then a bounded quasi-Newton polish (L-BFGS-B) from the three best grid points.
+    A numerical maximisation, not a certificate (tested against an independent denser grid)."""
+    import itertools
+
+    from scipy.optimize import minimize
+
+    a = np.asarray(a, float)
+    region = np.asarray(region, float)
+    path = [k - 1 for k in path_joints(robot, from_link, link)]
+    base = 0.5 * (region[:, 0] + region[:, 1])
+
+    def l2(qp):
+        qp = np.atleast_2d(qp)
+        Q = np.tile(base, (len(qp), 1))
+        Q[:, path] = qp
+        v = a - points_in_from_frame(robot, from_link, link, d, Q)
+        return np.einsum("ij,ij->i", v, v)
+
+    if not path:
+        return math.sqrt(float(l2(np.zeros((1, 0)))[0])), base
+    m = max(3, min(64, int(round(points ** (1.0 / len(path))))))
+    axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
+    grid = np.array(list(itertools.product(*axes)))
+    vals = l2(grid)
+    best_q, best = grid[int(vals.argmax())], float(vals.max())
+    bounds = [(region[k, 0], region[k, 1]) for k in path]
+    for idx in np.argsort(-vals)[:3]:
+        r = minimize(lambda x: -float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
+        if -r.fun > best:
+            best, best_q = float(-r.fun), np.asarray(r.x)
+    q = base.copy()
+    q[path] = best_q
+    return math.sqrt(max(best, 0.0)), q
+
+
+def sample_configurations(robot, from_link: int, link: int, region, max_points: int = 243) -> np.ndarray:
+    """A tensor grid (bounds included) over the spring's path joints, the others at the
+    centre of ``region``: at most ``max_points`` configurations (N columns)."""
+    import itertools
+    region = np.asarray(region, float)
+    path = [k - 1 for k in path_joints(robot, from_link, link)]
+    base = 0.5 * (region[:, 0] + region[:, 1])
+    if not path:
+        return base[None]
+    m = max(2, min(9, int(math.floor(max_points ** (1.0 / len(path)) + 1e-9))))
+    axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
+    out = np.tile(base, (m ** len(path), 1))
+    out[:, path] = np.array(list(itertools.product(*axes)))
+    return out
+
+
+# ---------------------------------------------------------------------- CasADi
+def joint_axis(model, j: int) -> tuple[str, np.ndarray]:
+    """``("revolute"|"prismatic", unit axis in B_j)`` of Pinocchio joint ``j`` (1-DOF)."""
+    data = model.createData()
+    q0 = pin.neutral(model)
+    pin.computeJointJacobians(model, data, q0)
+    J = np.asarray(pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)).reshape(6, model.nv)
+    col = J[:, model.joints[j].idx_v]
+    lin, ang = col[:3], col[3:]
+    if np.linalg.norm(ang) > 1e-12:
+        return "revolute", ang / np.linalg.norm(ang)
+    return "prismatic", lin / np.linalg.norm(lin)
+
+
+def _rodrigues(axis: np.ndarray, c, s):
+    """Rotation about unit ``axis`` by the angle with cosine ``c`` and sine ``s`` (CasADi,
+    same symbolic type as ``c``)."""
+    import casadi as ca
+
+    k = axis
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    KK = K @ K
+    return ca.vertcat(*[ca.horzcat(*[(1.0 if a == b else 0.0) + s * K[a, b] + (1 - c) * KK[a, b]
+                                     for b in range(3)]) for a in range(3)])
+
+
+def _relative_point_casadi(robot, s: Spring, q_sx) -> tuple[Any, dict[int, Any]]:
+    """``D − A`` in ``B_i`` (CasADi 3×1) and its derivatives by each joint of the path
+    (``{0-based q index: 3×1}``), from the joint placements and axes only.
+
+    Going from ``B_j`` down to ``B_i``: a point ``w`` of ``B_k`` is ``Pl_k (R(q_k) w)`` (revolute)
+    or ``Pl_k (w + q_k e_k)`` (prismatic) in the parent frame; ``∂/∂q_k`` is ``e_k × R(q_k) w``
+    or ``e_k`` in ``B_k``, carried down by the same rotations."""
+    import casadi as ca
+
+    model = robot.model
+    w = ca.DM(s.point)
+    derivs: dict[int, Any] = {}
+    for k in reversed(path_joints(robot, proximal_link(robot, s), s.link)):
+        kind, axis = joint_axis(model, k)
+        iq = model.joints[k].idx_q
+        qk = q_sx[iq]
+        ax = ca.DM(axis)
+        if kind == "revolute":
+            R = _rodrigues(axis, ca.cos(qk), ca.sin(qk))
+            w = ca.mtimes(R, w)
+            derivs = {i: ca.mtimes(R, v) for i, v in derivs.items()}
+            derivs[iq] = ca.cross(ax, w)
+        else:
+            w = w + qk * ax
+            derivs[iq] = ax
+        pl = model.jointPlacements[k]
+        Rpl = ca.DM(np.array(pl.rotation))
+        w = ca.mtimes(Rpl, w) + ca.DM(np.array(pl.translation))
+        derivs = {i: ca.mtimes(Rpl, v) for i, v in derivs.items()}
+    return w - ca.DM(s.point_prev), derivs
+
+
+def spring_potential_casadi(robot, springs: Sequence[Spring] | None, q_sx):
+    """Total spring energy (J) as a CasADi expression of ``q_sx`` (N×1 SX)."""
+    import casadi as ca
+
+    springs = check_springs(robot, springs)
+    u = 0
+    for s in springs:
+        d, _ = _relative_point_casadi(robot, s, q_sx)
+        l2 = ca.dot(d, d)
+        if s.free_length == 0.0:
+            u += 0.5 * s.stiffness * l2
+        else:
+            u += 0.5 * s.stiffness * (ca.sqrt(l2) - s.free_length) ** 2
+    return u
+
+
+def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
+    """``∂U_sp/∂q`` (N×1 CasADi) as an expression of ``q_sx`` (any SX/MX of length N).
+
+    Built from the joint placements and axes (``robot.model.jointPlacements``) without
+    ``pinocchio.casadi``: the spring's length depends only on the joints of its path.  With
+    ``l0 = 0`` the result is ``k dᵀ ∂d/∂q_k`` for each joint ``k`` of the path, a
+    trigonometric polynomial of degree 1 in every revolute joint of the path."""
+    import casadi as ca
+
+    springs = check_springs(robot, springs)
+    terms: list = [0] * robot.n
+    for s in springs:
+        d, dd = _relative_point_casadi(robot, s, q_sx)
+        if s.free_length == 0.0:
+            factor = s.stiffness
+        else:
+            l = ca.sqrt(ca.dot(d, d))
+            factor = s.stiffness * (1 - s.free_length / l)
+        for iq, v in dd.items():
+            terms[iq] = terms[iq] + factor * ca.dot(d, v)
+    zero = q_sx[0] * 0 if robot.n else 0
+    return ca.vertcat(*[t if not isinstance(t, int) else zero for t in terms])
+
+
+def require_polynomial(springs: Iterable[Spring], what: str = "this computation") -> None:
+    """Raise :class:`SpringError` if a spring has a non-zero free length (``l0 ≠ 0`` makes
+    ``G`` irrational in ``q``, so closed-form integrals such as the exact LE do not exist)."""
+    bad = [s for s in springs if s.free_length != 0.0]
+    if bad:
+        links = ", ".join(f"{s.label} (l0 = {s.free_length:g} m)" for s in bad)
+        raise SpringError(f"{what} needs zero-free-length springs (l0 = 0, report §2.2): "
+                          f"{links} make(s) G non-polynomial; set free_length = 0")
+
+
+def spring_trig_coefficients(robot, spring: Spring) -> tuple[str, np.ndarray]:
+    """Closed form of a zero-free-length spring's generalized force on its own joint ``j``.
+
+    Revolute: ``("revolute", [b, c])`` with ``G_j = b cos q_j + c sin q_j`` (N·m), where, with
+    ``w = R_plᵀ (t − a)`` (``a`` = ``point_prev``, ``(R_pl, t)`` the joint placement), ``e`` the
+    unit axis and ``p`` = ``point``: ``b = k wᵀ(e × p)``, ``c = −k wᵀ(p − (eᵀp) e)``.
+    Prismatic: ``("prismatic", [p0, p1])`` with ``G_j = p0 + p1 q_j`` (N),
+    ``p0 = k eᵀ(p + w)``, ``p1 = k``.  All other entries of ``G`` are zero."""
+    if spring.free_length != 0.0:
+        require_polynomial([spring], "a trigonometric-polynomial spring force")
+    check_springs(robot, [spring])
+    model = robot.model
+    if proximal_link(robot, spring) != int(model.parents[spring.link]):
+        raise SpringError(f"{spring.label}: the closed form on one joint is for springs between adjacent "
+                          "links; use spring_features for a spring across several joints")
+    kind, e = joint_axis(model, spring.link)
+    pl = model.jointPlacements[spring.link]
+    w = np.array(pl.rotation).T @ (np.array(pl.translation) - spring.point_prev)
+    p, k = spring.point, spring.stiffness
+    if kind == "revolute":
+        return kind, np.array([k * w @ np.cross(e, p), -k * w @ (p - (e @ p) * e)])
+    return kind, np.array([k * e @ (p + w), k])
+
+
+# ---------------------------------------------------------------------- output
+def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
+    """The ``--springs`` TOML text of ``springs`` (full precision; ``from`` when given)."""
+    lines = [f"# {ln}" for ln in header.splitlines()] if header else []
+    for s in springs:
+        d = s.to_dict()
+        lines += ["", "[[spring]]"]
+        for k, v in d.items():
+            if isinstance(v, list):
+                lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
+            elif isinstance(v, float):
+                lines.append(f"{k} = {v!r}")
+            else:
+                lines.append(f"{k} = {v}")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def write_springs(path: str | Path, springs: Iterable[Spring], header: str = "") -> Path:
+    """Write a ``--springs`` file atomically; returns the path."""
+    from .._util.files import atomic_write
+    return atomic_write(Path(path), dumps_springs(springs, header))

@@ -1,0 +1,232 @@
+"""URDF validation before Pinocchio (urdfdom) sees a file.
+
+urdfdom silently drops an ``<inertial>`` it cannot parse (``mass="heavy"``, ``ixx="nan"``),
+prints C++ messages on stderr, and turns a revolute joint with ``lower ≥ upper`` into a full
+turn; the toolkit would then compute for a different robot.  :func:`check_urdf` reads every
+attribute Pinocchio uses — inertial origin, mass and inertia, joint origin, axis, limits,
+dynamics, and the origins and geometry of visuals and collisions — and the tree structure,
+and raises :class:`URDFError` naming the link or joint, the element and the attribute.
+
+Rules (all are errors):
+
+* numbers: decimal literals only (``1``, ``-0.5``, ``1e-3``), finite; vectors
+  (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have exactly three;
+* ``<mass value>`` present and ≥ 0; all six ``<inertia>`` entries present;
+* ``<axis xyz>`` of a revolute, continuous or prismatic joint is not the zero vector;
+* revolute and prismatic joints have a ``<limit>`` with ``effort`` and ``velocity``; if
+  ``lower``/``upper`` are given, ``lower < upper`` — except ``lower = upper = 0`` (or both
+  left out), urdfdom's "no limits": a revolute joint is then read over a full turn
+  ``[-π, π]`` (like a continuous joint) and a prismatic joint is refused later;
+* link and joint names are non-empty and distinct; every joint names an existing parent and
+  child link, different from each other; a link is the child of at most one joint; there
+  is exactly one root link and every link is reachable from it.
+
+Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
+neither an external entity (XXE) nor an entity bomb is ever expanded.
+"""
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+
+from .._util.errors import UserError
+
+_DECIMAL = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+_ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
+_MOVING = ("revolute", "continuous", "prismatic")
+
+
+class URDFError(UserError):
+    """A URDF that Pinocchio would misread; the message names the element and attribute."""
+
+
+def refuse_entities(text: str, source: str) -> None:
+    """Raise if ``text`` declares XML entities (XXE, entity bombs)."""
+    if _ENTITY.search(text):
+        raise URDFError(f"URDF {source} declares XML entities (<!ENTITY …>); they are not allowed "
+                        "in a robot description (expand them first)")
+
+
+def check_urdf(root: ET.Element, source: str) -> None:
+    """Validate a parsed ``<robot>`` element; :class:`URDFError` on the first problem."""
+    if not (root.get("name") or "").strip():
+        raise URDFError(f"{source}: the <robot> element has no name (urdfdom needs <robot name=\"…\">)")
+    links: dict[str, ET.Element] = {}
+    for i, link in enumerate(root.findall("link")):
+        name = link.get("name")
+        if not name or not name.strip():
+            raise URDFError(f"{source}: link {i + 1} has no name")
+        if name in links:
+            raise URDFError(f"{source}: two links are named '{name}'; link names must be distinct")
+        links[name] = link
+        _check_link(link, f"{source}: link '{name}'")
+    if not links:
+        raise URDFError(f"{source}: the robot has no <link>")
+    joints: set[str] = set()
+    parent_of: dict[str, str] = {}
+    children: dict[str, list[str]] = {n: [] for n in links}
+    for i, joint in enumerate(root.findall("joint")):
+        name = joint.get("name")
+        if not name or not name.strip():
+            raise URDFError(f"{source}: joint {i + 1} has no name")
+        if name in joints:
+            raise URDFError(f"{source}: two joints are named '{name}'; joint names must be distinct")
+        joints.add(name)
+        where = f"{source}: joint '{name}'"
+        ends: dict[str, str] = {}
+        for tag in ("parent", "child"):
+            el = joint.find(tag)
+            if el is None or not el.get("link"):
+                raise URDFError(f"{where} lacks <{tag} link=\"…\"/>")
+            if el.get("link") not in links:
+                raise URDFError(f"{where}: {tag} link '{el.get('link')}' is not a <link> of the robot")
+            ends[tag] = str(el.get("link"))
+        if ends["parent"] == ends["child"]:
+            raise URDFError(f"{where}: parent and child are the same link '{ends['child']}'")
+        if ends["child"] in parent_of:
+            raise URDFError(f"{source}: link '{ends['child']}' is the child of joints "
+                            f"'{parent_of[ends['child']]}' and '{name}': closed kinematic loops are "
+                            "not supported")
+        parent_of[ends["child"]] = name
+        children[ends["parent"]].append(ends["child"])
+        _check_joint(joint, where)
+    roots = [n for n in links if n not in parent_of]
+    if len(roots) != 1:
+        if not roots:
+            raise URDFError(f"{source}: every link is the child of a joint (a closed loop): no root link")
+        raise URDFError(f"{source}: {len(roots)} root links ({', '.join(roots[:5])}"
+                        f"{', …' if len(roots) > 5 else ''}): every link but one must be the child "
+                        "of a joint; connect them or remove the extra links")
+    seen, stack = set(), [roots[0]]
+    while stack:
+        n = stack.pop()
+        seen.add(n)
+        stack += [c for c in children[n] if c not in seen]
+    if len(seen) != len(links):
+        lost = sorted(set(links) - seen)
+        raise URDFError(f"{source}: links {', '.join(lost[:5])} form a closed loop not connected to "
+                        f"the root '{roots[0]}'")
+
+
+# ---------------------------------------------------------------------- pieces
+def number(el: ET.Element, attr: str, where: str, default: float | None = None) -> float | None:
+    """The attribute ``attr`` of ``el`` as a finite float (``default`` if absent)."""
+    raw = el.get(attr)
+    if raw is None:
+        return default
+    return _num(raw.strip(), f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">")
+
+
+def vector(el: ET.Element, attr: str, where: str, n: int = 3) -> tuple[float, ...] | None:
+    raw = el.get(attr)
+    if raw is None:
+        return None
+    parts = raw.split()
+    label = f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">"
+    if len(parts) != n:
+        raise URDFError(f"{label}: expected {n} numbers separated by spaces, got {len(parts)}")
+    return tuple(_num(p, label) for p in parts)
+
+
+def _num(s: str, label: str) -> float:
+    if not _DECIMAL.match(s):
+        raise URDFError(f"{label}: '{_short(s)}' is not a number")
+    x = float(s)
+    if not math.isfinite(x):
+        raise URDFError(f"{label}: '{_short(s)}' is not finite")
+    return x
+
+
+def _short(s: str, n: int = 40) -> str:
+    return s if len(s) <= n else s[:n] + "…"
+
+
+def _origin(parent: ET.Element, where: str) -> None:
+    for o in parent.findall("origin"):
+        vector(o, "xyz", where)
+        vector(o, "rpy", where)
+
+
+def _check_link(link: ET.Element, where: str) -> None:
+    inertials = link.findall("inertial")
+    if len(inertials) > 1:
+        raise URDFError(f"{where} has {len(inertials)} <inertial> elements; give one")
+    for inertial in inertials:
+        w = f"{where} <inertial>"
+        _origin(inertial, w)
+        mass = inertial.find("mass")
+        if mass is None or mass.get("value") is None:
+            raise URDFError(f"{w} lacks <mass value=\"…\"/> (kg)")
+        m = number(mass, "value", w)
+        if m is not None and m < 0:
+            raise URDFError(f"{w}: <mass value=\"{mass.get('value')}\">: a mass must be ≥ 0 (kg)")
+        inertia = inertial.find("inertia")
+        if inertia is None:
+            raise URDFError(f"{w} lacks <inertia ixx=… ixy=… ixz=… iyy=… iyz=… izz=…/> (kg·m²)")
+        for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            if inertia.get(a) is None:
+                raise URDFError(f"{w}: <inertia> lacks {a} (kg·m², all six are needed)")
+            number(inertia, a, w)
+    for tag in ("visual", "collision"):
+        for el in link.findall(tag):
+            w = f"{where} <{tag}>"
+            _origin(el, w)
+            geo = el.find("geometry")
+            if geo is None:
+                continue
+            for g in geo:
+                if g.tag == "box":
+                    vector(g, "size", w)
+                elif g.tag in ("cylinder", "capsule"):
+                    number(g, "radius", w)
+                    number(g, "length", w)
+                elif g.tag == "sphere":
+                    number(g, "radius", w)
+                elif g.tag == "mesh":
+                    vector(g, "scale", w)
+
+
+def _check_joint(joint: ET.Element, where: str) -> None:
+    jtype = joint.get("type")
+    _origin(joint, where)
+    axis = joint.find("axis")
+    if axis is not None:
+        v = vector(axis, "xyz", where)
+        if v is not None and jtype in _MOVING and math.fsum(x * x for x in v) == 0.0:
+            raise URDFError(f"{where}: <axis xyz=\"{axis.get('xyz')}\">: the axis of a {jtype} joint "
+                            "must not be the zero vector")
+    for el in joint.findall("dynamics"):
+        number(el, "damping", where)
+        number(el, "friction", where)
+    for el in joint.findall("safety_controller"):
+        for a in ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"):
+            number(el, a, where)
+    for el in joint.findall("calibration"):
+        for a in ("rising", "falling"):
+            number(el, a, where)
+    for el in joint.findall("mimic"):
+        for a in ("multiplier", "offset"):
+            number(el, a, where)
+    lim = joint.find("limit")
+    if lim is None:
+        if jtype in ("revolute", "prismatic"):
+            raise URDFError(f"{where} is {jtype} without <limit lower=… upper=… effort=… velocity=…/>; "
+                            + ("give its range (rad), or make it continuous" if jtype == "revolute"
+                               else "give its range (m)"))
+        return
+    lo = number(lim, "lower", where)
+    hi = number(lim, "upper", where)
+    for a in ("effort", "velocity"):
+        if lim.get(a) is None and jtype in ("revolute", "prismatic"):
+            raise URDFError(f"{where}: <limit> lacks {a} (urdfdom needs it; 0 is accepted)")
+        number(lim, a, where)
+    if jtype in ("revolute", "prismatic"):
+        lo0, hi0 = (0.0 if lo is None else lo), (0.0 if hi is None else hi)
+        if (lo0, hi0) == (0.0, 0.0):
+            return  # urdfdom's "no limits"; see the module docstring
+        if not lo0 < hi0:
+            raise URDFError(f"{where}: <limit lower=\"{lim.get('lower', '0')}\" upper=\""
+                            f"{lim.get('upper', '0')}\">: lower must be below upper"
+                            + (" (rad; for a full turn make the joint continuous)" if jtype == "revolute"
+                               else " (m)"))

@@ -1,0 +1,1 @@
+"""Other simulators' formats: MuJoCo MJCF (:mod:`.mjcf`)."""

@@ -1,0 +1,202 @@
+"""MuJoCo export: a :class:`~linearity.model.robot.Robot` as an MJCF file with the same H, C, G.
+
+What is written (from the robot's Pinocchio model, so that fixed and locked joints are already
+welded: each moving joint's body carries its child link plus everything hung below it by fixed
+joints, and a design's bolt-on bodies are in the inertials as in its URDF):
+
+* one ``<body>`` per moving joint ``j``, nested as the kinematic tree, at the joint placement
+  (``pos``, ``quat`` w-x-y-z) in its parent's frame; the body frame is ``B_j``;
+* its ``<inertial>``: mass, CoM (``pos``) and the inertia about the CoM in ``B_j``
+  (``fullinertia = Ixx Iyy Izz Ixy Ixz Iyz``);
+* a ``hinge`` or ``slide`` joint along the joint axis (in ``B_j``) with its limits (``range``;
+  continuous joints unlimited), no damping, armature or friction;
+* capsules between joint origins for a picture only (no mass, no contacts:
+  ``inertiafromgeom="false"``, ``contype = conaffinity = 0``);
+* each spring (:class:`linearity.model.springs.Spring`) as a spatial tendon between two sites, the
+  attachment points on the proximal and distal links, with ``stiffness = k`` and
+  ``springlength = l0 l0`` (MuJoCo's default −1 would mean "the length at qpos0"): MuJoCo's
+  tendon spring force ``−k (l − l0)`` along the tendon is the toolkit's ``∂U/∂q`` (eq. 2.12);
+* gravity (``<option gravity>``), contacts disabled.
+
+Writing the XML needs only the standard library; loading or checking it needs the ``mujoco``
+package (``pip install -e ".[mujoco]"``).  In MuJoCo, ``mj_fullM`` is ``H(q)``; with ``q̇ = 0``
+``qfrc_bias`` is the gravity part of ``G`` and ``−qfrc_passive`` the spring part.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..._util.errors import UserError
+from ..._util.pin import pin
+
+
+class MujocoMissingError(UserError):
+    """The optional ``mujoco`` package is needed."""
+
+
+def require_mujoco():
+    """Import ``mujoco`` or raise a one-line :class:`MujocoMissingError` naming the extra."""
+    try:
+        import mujoco  # type: ignore[import-untyped]
+    except ImportError:
+        raise MujocoMissingError("--mjcf needs the mujoco package: pip install -e \".[mujoco]\" "
+                                 "(or pip install mujoco)") from None
+    return mujoco
+
+
+def _f(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(v) -> str:
+    return " ".join(_f(x) for x in np.asarray(v, dtype=float).reshape(-1))
+
+
+def _proximal(robot, s) -> int:
+    fl = getattr(s, "from_link", None)
+    return int(robot.model.parents[s.link]) if fl is None else int(fl)
+
+
+def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, check: bool = True) -> str:
+    """The MJCF XML of ``robot`` (module docstring); pure XML writing, no MuJoCo needed.
+    ``check``: validate ``robot.springs`` (:func:`linearity.model.springs.check_springs`)."""
+    from ...model.springs import check_springs, joint_axis
+
+    model = robot.model
+    root = ET.Element("mujoco", model=name or robot.name)
+    ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
+    opt = ET.SubElement(root, "option", gravity=_vec(robot.gravity))
+    ET.SubElement(opt, "flag", contact="disable")
+    ET.SubElement(root, "default").append(ET.Element("geom", contype="0", conaffinity="0",
+                                                      rgba="0.6 0.65 0.75 1"))
+    world = ET.SubElement(root, "worldbody")
+    bodies: dict[int, ET.Element] = {0: world}
+    children: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        children.setdefault(int(model.parents[j]), []).append(j)
+
+    def add(j: int, parent_el: ET.Element) -> None:
+        pl = model.jointPlacements[j]
+        quat = pin.Quaternion(np.asarray(pl.rotation)).coeffs()  # x y z w
+        b = ET.SubElement(parent_el, "body", name=robot.link_names[j - 1],
+                          pos=_vec(pl.translation), quat=_vec([quat[3], quat[0], quat[1], quat[2]]))
+        bodies[j] = b
+        ine = model.inertias[j]
+        Ic = np.asarray(ine.inertia)
+        ET.SubElement(b, "inertial", pos=_vec(ine.lever), mass=_f(ine.mass),
+                      fullinertia=_vec([Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]]))
+        kind, axis = joint_axis(model, j)
+        k = j - 1
+        jattr = {"name": robot.joint_names[k], "type": "hinge" if kind == "revolute" else "slide",
+                 "axis": _vec(axis), "damping": "0", "armature": "0", "frictionloss": "0"}
+        if not robot.continuous[k]:
+            jattr["range"] = _vec([robot.lower[k], robot.upper[k]])
+        ET.SubElement(b, "joint", **jattr)
+        for c in children.get(j, []):
+            t = np.asarray(model.jointPlacements[c].translation)
+            if np.linalg.norm(t) > 1e-6:
+                ET.SubElement(b, "geom", type="capsule", size=_f(capsule_radius), fromto=_vec([0, 0, 0, *t]))
+        if not children.get(j):
+            ET.SubElement(b, "geom", type="sphere", size=_f(capsule_radius * 1.5), pos=_vec(ine.lever))
+        for c in children.get(j, []):
+            add(c, b)
+
+    for j in children.get(0, []):
+        add(j, world)
+    springs = check_springs(robot) if check else list(robot.springs)
+    if springs:
+        tendon = ET.SubElement(root, "tendon")
+        for i, s in enumerate(springs):
+            a, d = f"spring{i + 1}_a", f"spring{i + 1}_b"
+            ET.SubElement(bodies[_proximal(robot, s)], "site", name=a, pos=_vec(s.point_prev), size="0.01")
+            ET.SubElement(bodies[s.link], "site", name=d, pos=_vec(s.point), size="0.01")
+            sp = ET.SubElement(tendon, "spatial", name=f"spring{i + 1}", stiffness=_f(s.stiffness),
+                               springlength=_vec([s.free_length, s.free_length]), damping="0",
+                               width="0.004", rgba="0.9 0.2 0.2 1")
+            ET.SubElement(sp, "site", site=a)
+            ET.SubElement(sp, "site", site=d)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
+
+
+def load_mjcf(text: str):
+    """Compile MJCF text with MuJoCo: ``(MjModel, MjData)``; MuJoCo's complaint as a
+    :class:`UserError`."""
+    mujoco = require_mujoco()
+    try:
+        m = mujoco.MjModel.from_xml_string(text)
+    except ValueError as e:
+        raise UserError(f"MuJoCo refuses the model: {str(e).strip().splitlines()[0]}") from None
+    return m, mujoco.MjData(m)
+
+
+def mujoco_dynamics(m, d, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(H, G_gravity, G_spring)`` from MuJoCo at ``q`` with ``q̇ = 0``, in MuJoCo's qpos order:
+    ``mj_fullM``, ``qfrc_bias`` and ``−qfrc_passive``."""
+    mujoco = require_mujoco()
+    d.qpos[:] = q
+    d.qvel[:] = 0.0
+    mujoco.mj_forward(m, d)
+    H = np.zeros((m.nv, m.nv))
+    try:
+        mujoco.mj_fullM(m, d, H)          # MuJoCo ≥ 4
+    except TypeError:
+        mujoco.mj_fullM(m, H, d.qM)       # MuJoCo 3: (model, dst, qM)
+    return H, np.array(d.qfrc_bias), -np.array(d.qfrc_passive)
+
+
+def joint_order(robot, m) -> np.ndarray:
+    """Index array ``p`` with MuJoCo dof ``i`` = toolkit joint ``p[i]`` (matched by name)."""
+    mujoco = require_mujoco()
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, i) for i in range(m.njnt)]
+    return np.array([robot.joint_names.index(nm) for nm in names])
+
+
+def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0) -> dict:
+    """Compile ``text`` and compare MuJoCo's H and G (gravity + springs) with Pinocchio's CRBA,
+    generalized gravity and :func:`linearity.model.springs.spring_force` at random q.  Returns the
+    largest absolute differences ``{"H": …, "G": …}`` (SI)."""
+    from ...model.springs import spring_force
+
+    m, d = load_mjcf(text)
+    if m.nv != robot.n:
+        raise UserError(f"the MJCF has {m.nv} degrees of freedom, {robot.name} has {robot.n}; report this as a bug")
+    perm = joint_order(robot, m)
+    rng = np.random.default_rng(seed)
+    data = robot.model.createData()
+    worst = {"H": 0.0, "G": 0.0}
+    for _ in range(samples):
+        q = rng.uniform(-np.pi, np.pi, robot.n)
+        q = np.clip(q, robot.lower, robot.upper)
+        Hm, gg, gs = mujoco_dynamics(m, d, q[perm])
+        H = np.asarray(pin.crba(robot.model, data, q))
+        H = np.triu(H) + np.triu(H, 1).T
+        G = np.asarray(pin.computeGeneralizedGravity(robot.model, data, q)) + spring_force(robot, None, q)
+        worst["H"] = max(worst["H"], float(np.abs(Hm - H[np.ix_(perm, perm)]).max()))
+        worst["G"] = max(worst["G"], float(np.abs(gg + gs - G[perm]).max()))
+    return worst
+
+
+def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = True) -> dict:
+    """Write ``robot`` as MJCF to ``path`` (atomically).  With ``check`` (default) MuJoCo must be
+    installed: the file is compiled and its H and G compared with the toolkit's before it is
+    written.  Returns ``{"path", "check": {...}}``."""
+    from ..._util.files import atomic_write
+
+    path = Path(path)
+    if path.suffix.lower() not in (".xml", ".mjcf"):
+        raise UserError(f"--mjcf {path}: the file name must end in .xml or .mjcf")
+    text = mjcf_text(robot, name=name)
+    info: dict = {"path": str(path)}
+    if check:
+        err = check_against_toolkit(robot, text)
+        scale = max(1.0, float(np.abs(robot.pi).max()))
+        if max(err.values()) > 1e-8 * scale:
+            raise UserError(f"the MJCF of {robot.name} disagrees with the toolkit (max |ΔH| "
+                            f"{err['H']:.3g}, |ΔG| {err['G']:.3g}); report this as a bug")
+        info["check"] = err
+    atomic_write(path, text)
+    return info

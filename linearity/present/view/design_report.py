@@ -1,0 +1,240 @@
+"""The design report as one self-contained HTML page (``linearity optimize … --html`` writes
+``DIR/report.html``): summary, bodies, links, parameters, the LE contributions before/after
+(linear or log scale), the interactive 3D view, IPOPT and optimality notes.  Presentation only:
+it reads the report dictionary of :func:`linearity.design.report.report_dict` (the content of
+``report.json``) and the robots before and after; no network access is needed to open it.
+"""
+from __future__ import annotations
+
+import html
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .html import CSS as VIEW_CSS
+from .html import viewer_block, viewer_library
+
+CSS = """
+body{font:14px/1.45 system-ui,sans-serif;margin:20px auto;max-width:1150px;color:#1d1f24;padding:0 12px}
+h1{font-size:21px;margin-bottom:2px} h2{font-size:17px;margin-top:28px;border-bottom:1px solid #dde;padding-bottom:3px}
+table{border-collapse:collapse;margin:6px 0;font-size:13px} td,th{padding:3px 9px;border-bottom:1px solid #eef}
+th{background:#f3f4f8;text-align:left} td.n{text-align:right;font-variant-numeric:tabular-nums}
+.kpi{display:flex;gap:18px;flex-wrap:wrap;margin:10px 0} .kpi div{background:#f3f5fa;border-radius:6px;padding:8px 14px}
+.kpi b{display:block;font-size:19px} .muted{color:#667} .warn{color:#a33}
+svg text{font:10px system-ui,sans-serif}
+"""
+
+
+def _e(x) -> str:
+    return html.escape(str(x))
+
+
+def _num(v, fmt: str = "{:.6g}") -> str:
+    if v is None:
+        return "–"
+    if isinstance(v, (int, float, np.floating)):
+        return fmt.format(float(v))
+    return _e(v)
+
+
+def _table(headers: list[str], rows: list[list], numeric: set[int] | None = None) -> str:
+    numeric = numeric or set()
+    out = ["<table><tr>" + "".join(f"<th>{_e(h)}</th>" for h in headers) + "</tr>"]
+    for r in rows:
+        out.append("<tr>" + "".join(
+            f"<td class=\"n\">{_num(v)}</td>" if (i in numeric and not isinstance(v, str)) else f"<td>{_e(v)}</td>"
+            for i, v in enumerate(r)) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+def contribution_entries(rep: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Labels and the before/after contributions of every H, C, G entry (report layout)."""
+    cb, ca = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
+    if not cb or "G" not in cb:
+        return [], np.zeros(0), np.zeros(0)
+    n = len(cb["G"])
+    pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    labels, vb, va = [], [], []
+    for i in range(n):
+        for j in range(n):
+            labels.append(f"H{i + 1}{j + 1}")
+            vb.append(cb["H"][i][j])
+            va.append(ca["H"][i][j])
+    for r in range(n):
+        for c, (i, j) in enumerate(pairs):
+            labels.append(f"C{r + 1},{i + 1}{j + 1}")
+            vb.append(cb["C"][r][c])
+            va.append(ca["C"][r][c])
+    for i in range(n):
+        labels.append(f"G{i + 1}")
+        vb.append(cb["G"][i])
+        va.append(ca["G"][i])
+    return labels, np.asarray(vb, float), np.asarray(va, float)
+
+
+def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bool) -> str:
+    """Grouped bar chart (before grey-blue, after orange) as inline SVG; ``log``: log10 axis
+    (entries that are 0 sit on the floor)."""
+    keep = np.nonzero((vb > 1e-9 * max(vb.max(initial=0), 1e-300)) | (va > 1e-9 * max(vb.max(initial=0), 1e-300)))[0]
+    if keep.size == 0:
+        return "<p class=\"muted\">every contribution is zero</p>"
+    W, H, left, bottom, top = max(520, 26 * keep.size + 80), 300, 62, 64, 14
+    ph = H - bottom - top
+    vals = np.concatenate([vb[keep], va[keep]])
+    if log:
+        pos = vals[vals > 0]
+        lo = math.floor(math.log10(pos.min())) if pos.size else -6
+        hi = math.ceil(math.log10(max(pos.max(), 10 ** (lo + 1)))) if pos.size else 0
+        lo = max(lo, hi - 14)
+
+        def y(v):
+            if v <= 0:
+                return H - bottom
+            t = (math.log10(max(v, 10 ** lo)) - lo) / (hi - lo)
+            return H - bottom - t * ph
+        ticks = [(10.0 ** k, f"1e{k}") for k in range(lo, hi + 1)]
+    else:
+        vmax = float(vals.max()) or 1.0
+
+        def y(v):
+            return H - bottom - (max(v, 0.0) / vmax) * ph
+        ticks = [(vmax * k / 4, f"{vmax * k / 4:.3g}") for k in range(5)]
+    out = [f'<svg width="{W}" height="{H}" viewBox="0 0 {W} {H}" xmlns="http://www.w3.org/2000/svg">']
+    for v, t in ticks:
+        yy = y(v)
+        out.append(f'<line x1="{left}" x2="{W - 10}" y1="{yy:.1f}" y2="{yy:.1f}" stroke="#e4e6ee"/>'
+                   f'<text x="{left - 4}" y="{yy + 3:.1f}" text-anchor="end">{_e(t)}</text>')
+    bw = (W - left - 20) / keep.size
+    for i, k in enumerate(keep):
+        x0 = left + i * bw
+        for off, v, col, tag in ((0.12, vb[k], "#6a87b5", "before"), (0.5, va[k], "#f08c1a", "after")):
+            yy = y(v)
+            out.append(f'<rect x="{x0 + off * bw:.1f}" y="{yy:.1f}" width="{0.38 * bw:.1f}" '
+                       f'height="{max(H - bottom - yy, 0):.1f}" fill="{col}"><title>{_e(labels[k])} {tag}: '
+                       f'{v:.6g}</title></rect>')
+        cx = x0 + 0.5 * bw
+        out.append(f'<text x="{cx:.1f}" y="{H - bottom + 8}" transform="rotate(60 {cx:.1f} {H - bottom + 8})">'
+                   f'{_e(labels[k])}</text>')
+    out.append(f'<rect x="{W - 170}" y="4" width="10" height="10" fill="#6a87b5"/>'
+               f'<text x="{W - 156}" y="13">before</text>'
+               f'<rect x="{W - 100}" y="4" width="10" height="10" fill="#f08c1a"/>'
+               f'<text x="{W - 86}" y="13">after</text>')
+    out.append(f'<text x="12" y="{top + ph / 2:.0f}" transform="rotate(-90 12 {top + ph / 2:.0f})" '
+               f'text-anchor="middle">contribution to LE{" (log scale)" if log else ""}</text></svg>')
+    return "".join(out)
+
+
+def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
+    """The page (module docstring) as a string."""
+    from .scene import build_scene
+
+    ip = rep.get("ipopt") or {}
+    title = f"Design '{rep.get('design', '?')}' of {rep.get('model', '?')}"
+    parts = [f"<h1>{_e(title)}</h1><p class=\"muted\">specification {_e(rep.get('spec', ''))}; model "
+             f"{_e(rep.get('model_source', ''))}"
+             + (f"; locked joints {_e(', '.join(rep['locked']))}" if rep.get("locked") else "") + "</p>"]
+    torque = rep.get("measure") == "torque"
+    tau_kpi = (f'<div>LE_τ before<b>{_num(rep.get("LE_tau_before"), "{:.6g}")}</b></div>'
+               f'<div>LE_τ after (minimised)<b>{_num(rep.get("LE_tau_after"), "{:.6g}")}</b></div>') if torque else ""
+    optimum = ("global (certified)" if rep.get("global_optimum")
+               else "convex" if rep.get("convex") else "local, multistart")
+    parts.append('<div class="kpi">' + tau_kpi +
+                 f'<div>LE before<b>{_num(rep.get("LE_before"), "{:.6g}")}</b></div>'
+                 f'<div>LE after<b>{_num(rep.get("LE_after"), "{:.6g}")}</b></div>'
+                 f'<div>reduction<b>{_num(rep.get("reduction_pct"), "{:.4g}")} %</b></div>'
+                 f'<div>IPOPT<b>{_e(ip.get("status", "?"))}</b></div>'
+                 f'<div>optimum<b>{optimum}</b></div></div>')
+    if torque and rep.get("rms_tau_before") is not None:
+        parts.append("<p>RMS torque missed per joint (N·m; N for prismatic joints): before "
+                     + _e(", ".join(f"{x:.4g}" for x in rep["rms_tau_before"])) + "; after "
+                     + _e(", ".join(f"{x:.4g}" for x in rep.get("rms_tau_after") or [])) + "</p>")
+    # bodies
+    bodies = rep.get("bodies") or []
+    if bodies:
+        rows = [[b["name"], b["link"], b["shape"], b["count"], b["mass_each"], *[float(v) for v in b["position"]],
+                 b.get("mirror") or "–", b.get("rail_s", "–")] for b in bodies]
+        parts.append("<h2>Bolt-on bodies</h2><p class=\"muted\">mass of each body (kg); position of its centre "
+                     "in the link frame (m); a mirrored pair counts 2</p>"
+                     + _table(["body", "link", "shape", "count", "mass each (kg)", "x", "y", "z", "mirror", "rail s"],
+                              rows, {4, 5, 6, 7, 9}))
+    # links
+    links = rep.get("links") or []
+    if links:
+        rows = [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],
+                 " ".join(f"{v:.5g}" for v in l["com_before"]), " ".join(f"{v:.5g}" for v in l["com_after"]),
+                 l.get("pseudo_inertia_min_eig"), "; ".join(l.get("problems") or []) or "–"] for l in links]
+        parts.append("<h2>Links</h2>" + _table(["link", "mass before (kg)", "mass after (kg)", "CoM before (m)",
+                                                "CoM after (m)", "min eig J", "problems"], rows, {1, 2, 5}))
+    # parameters
+    params = rep.get("parameters") or []
+    if params:
+        changed = [p for p in params if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+        parts.append("<h2>Parameters</h2><p class=\"muted\">report order, about each joint-frame origin, SI "
+                     "(kg·m², kg·m, kg); changed entries first</p>"
+                     + _table(["parameter", "before", "after", "change"],
+                              [[p["name"], p["before"], p["after"], p["after"] - p["before"]] for p in changed],
+                              {1, 2, 3})
+                     + f"<details><summary>all {len(params)} parameters</summary>"
+                     + _table(["parameter", "before", "after"], [[p["name"], p["before"], p["after"]] for p in params],
+                              {1, 2}) + "</details>")
+    # contributions
+    labels, vb, va = contribution_entries(rep)
+    if labels:
+        tb = rep.get("contributions_before", {}).get("totals", {})
+        ta = rep.get("contributions_after", {}).get("totals", {})
+        parts.append("<h2>Contributions to LE, before and after</h2>"
+                     "<p><label><input type=\"checkbox\" id=\"logscale\" checked> log scale</label> "
+                     "<span class=\"muted\">(G usually dwarfs H and C)</span></p>"
+                     f"<div id=\"contrib-log\">{contributions_svg(labels, vb, va, True)}</div>"
+                     f"<div id=\"contrib-lin\" style=\"display:none\">{contributions_svg(labels, vb, va, False)}</div>"
+                     + _table(["part", "before", "after"], [[k, tb.get(k), ta.get(k)] for k in ("H", "C", "G")],
+                              {1, 2}))
+    # 3D view
+    view_script = ""
+    if robot_after is not None:
+        scene = build_scene(robot_after, q=q, report=rep, spec=spec, robot_before=robot_before)
+        markup, view_script = viewer_block(scene, "view3d", 720, 520)
+        parts.append("<h2>3D view</h2>" + markup)
+    # solver and optimality notes
+    sp = ip.get("spread") or {}
+    notes = [(f"IPOPT: {_e(ip.get('status'))}, {_e(ip.get('iterations'))} iterations, "
+              f"{_num(ip.get('time_s'), '{:.3g}')} s, {_e(ip.get('n_variables'))} variables, "
+              f"{_e(ip.get('n_constraints'))} constraints, max violation {_num(ip.get('max_violation'), '{:.2g}')}"),
+             f"optimality: {_e(rep.get('optimality_note', ''))}"]
+    if len(ip.get("starts") or []) > 1 and sp:
+        notes.append(f"multistart: {sp.get('converged')}/{sp.get('starts')} converged; LE best "
+                     f"{_num(sp.get('best'))}, median {_num(sp.get('median'))}, worst {_num(sp.get('worst'))}; "
+                     f"{sp.get('at_best')} at the best")
+    if rep.get("physical_validity"):
+        notes.append(f"physical validity: {_e(rep['physical_validity'])}")
+    u = rep.get("urdf") or {}
+    if u:
+        notes.append(f"optimised URDF {_e(u.get('path'))} reloads to LE {_num(u.get('LE_reloaded'), '{:.10g}')} "
+                     f"(difference {_num(u.get('difference'), '{:.2g}')})")
+    parts.append("<h2>Solver and optimality</h2><ul>" + "".join(f"<li>{n}</li>" for n in notes) + "</ul>")
+    act = rep.get("active_constraints") or []
+    parts.append("<h3>Active constraints</h3><ul>" + ("".join(f"<li>{_e(a)}</li>" for a in act) or "<li>none</li>")
+                 + "</ul>")
+    if rep.get("warnings"):
+        parts.append("<h3>Warnings</h3><ul>" + "".join(f"<li class=\"warn\">{_e(w)}</li>" for w in rep["warnings"])
+                     + "</ul>")
+    js = ("document.getElementById('logscale')&&document.getElementById('logscale').addEventListener('change',"
+          "function(e){document.getElementById('contrib-log').style.display=e.target.checked?'':'none';"
+          "document.getElementById('contrib-lin').style.display=e.target.checked?'none':'';});")
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{_e(title)}</title><style>{CSS}{VIEW_CSS}</style></head><body>" + "".join(parts)
+            + f"<script>\n{viewer_library()}\n</script><script>\n{js}\n{view_script}\n</script></body></html>\n")
+
+
+def write_html_report(report: dict, robot_before, robot_after, path: str | Path, spec=None) -> Path:
+    """Write the HTML design report to ``path`` atomically (complete or not at all).
+
+    ``report``: :func:`linearity.design.report.report_dict` output (or ``report.json``);
+    ``robot_before``/``robot_after``: the robot as loaded and with the optimised parameters
+    (``DesignResult.robot_after``); ``spec``: the :class:`~linearity.design.DesignSpec`, for
+    the bodies' shapes, rails and boxes in the 3D view (optional)."""
+    from ..._util.files import atomic_write
+
+    return atomic_write(path, report_html(report, robot_before, robot_after, spec))

@@ -1,0 +1,286 @@
+"""What the 3D view draws, as data in the joint frames: the kinematic tree (so that any
+renderer can pose it at any q), link meshes (URDF visuals or capsules), joint axes, centres of
+mass before/after, bolt-on bodies with their mirror twins, rails and boxes, springs.
+
+Frames: everything attached to joint ``j`` is in ``B_j`` (Pinocchio's joint frame, 1-based;
+``0`` = base); lengths in metres.  ``Scene.world(q)`` gives the base-frame transform of each
+joint frame (the same forward kinematics as Pinocchio: ``T_j = T_parent · placement_j ·
+motion_j(q_j)``), which the HTML page repeats in JavaScript.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .meshes import (
+    Mesh,
+    MeshUnavailable,
+    box,
+    cylinder,
+    limit_faces,
+    segment_cylinder,
+    sphere,
+    urdf_visual_meshes,
+)
+
+#: Steel, for the radius of point masses drawn as spheres (kg/m³).
+POINT_DENSITY = 7850.0
+BODY_RGBA = (0.95, 0.55, 0.1, 1.0)
+TWIN_RGBA = (0.95, 0.7, 0.3, 1.0)
+CAPSULE_RGBA = (0.62, 0.68, 0.78, 1.0)
+
+
+@dataclass
+class Line:
+    """A segment from point ``a`` in frame ``fa`` to ``b`` in frame ``fb``."""
+
+    fa: int
+    a: np.ndarray
+    fb: int
+    b: np.ndarray
+    rgba: tuple
+    width: float = 1.5
+    label: str = ""
+    group: str = "axis"       # axis | rail | box | spring
+
+
+@dataclass
+class Marker:
+    """A point (CoM) in frame ``frame``."""
+
+    frame: int
+    p: np.ndarray
+    rgba: tuple
+    size: float = 6.0
+    label: str = ""
+    group: str = "com_after"  # com_before | com_after
+
+
+@dataclass
+class Scene:
+    name: str
+    joint_names: list[str]
+    parents: list[int]                 # parent frame of joint j (index j-1)
+    placements: list[np.ndarray]       # 4×4 placement of B_j in B_parent
+    axes: list[np.ndarray]             # unit axis in B_j
+    kinds: list[str]                   # revolute | prismatic
+    lower: np.ndarray
+    upper: np.ndarray
+    q: np.ndarray                      # the configuration to show first
+    meshes: list[Mesh] = field(default_factory=list)
+    lines: list[Line] = field(default_factory=list)
+    markers: list[Marker] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    mesh_source: str = "capsules"      # "URDF visuals" | "capsules"
+
+    @property
+    def n(self) -> int:
+        return len(self.joint_names)
+
+    def world(self, q) -> list[np.ndarray]:
+        """Base-frame 4×4 transforms of frames 0…N at ``q``."""
+        q = np.asarray(q, dtype=float).reshape(-1)
+        T = [np.eye(4)]
+        for j in range(self.n):
+            M = np.eye(4)
+            a = self.axes[j]
+            if self.kinds[j] == "revolute":
+                M[:3, :3] = _rot(a, q[j])
+            else:
+                M[:3, 3] = a * q[j]
+            T.append(T[self.parents[j]] @ self.placements[j] @ M)
+        return T
+
+    def without(self, *groups: str) -> Scene:
+        """A copy without the items of the given groups (``body``, ``rail``, ``spring`` …)."""
+        import copy
+        s = copy.copy(self)
+        s.meshes = [m for m in self.meshes if m.group not in groups]
+        s.lines = [ln for ln in self.lines if ln.group not in groups]
+        s.markers = [mk for mk in self.markers if mk.group not in groups]
+        return s
+
+
+def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.asarray(axis, float)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+def _coms(robot) -> list[np.ndarray]:
+    pi = robot.pi.reshape(robot.n, 10)
+    return [pi[j, 6:9] / pi[j, 9] if pi[j, 9] > 0 else np.zeros(3) for j in range(robot.n)]
+
+
+def _scale(robot) -> float:
+    """A length for drawing (m): the largest joint-to-joint distance, at least 0.1."""
+    d = [float(np.linalg.norm(robot.model.jointPlacements[j].translation)) for j in range(1, robot.model.njoints)]
+    return max([0.1] + d)
+
+
+def capsule_meshes(robot, radius: float) -> list[Mesh]:
+    """Links as cylinders between joint origins with spheres at the joints; a leaf link
+    reaches towards its centre of mass."""
+    model = robot.model
+    out: list[Mesh] = []
+    children: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        children.setdefault(int(model.parents[j]), []).append(j)
+    coms = _coms(robot)
+    for f in range(model.njoints):
+        ends = [np.asarray(model.jointPlacements[c].translation) for c in children.get(f, [])]
+        if f > 0 and not children.get(f):
+            c = coms[f - 1]
+            if np.linalg.norm(c) > 2 * radius:
+                ends = [2 * c]
+        for e in ends:
+            if np.linalg.norm(e) > 1e-6:
+                V, F = segment_cylinder(np.zeros(3), e, radius)
+                out.append(Mesh(f, V, F, CAPSULE_RGBA, f"link {f}", "link"))
+        if f > 0:
+            V, F = sphere(radius * 1.25, 6)
+            out.append(Mesh(f, V, F, CAPSULE_RGBA, f"joint {f}", "link"))
+    return out
+
+
+def _body_mesh(shape: str, dims: dict | None, mass: float, mirror: str | None) -> tuple[np.ndarray, np.ndarray]:
+    if dims and shape == "cylinder" and dims.get("radius", 0) > 0:
+        return cylinder(dims["radius"], max(dims.get("length", 0), 1e-3), dims.get("axis", "x"))
+    if dims and shape == "box" and min(dims.get("size", (0, 0, 0))) > 0:
+        return box(dims["size"])
+    r = (3 * max(mass, 1e-3) / (4 * math.pi * POINT_DENSITY)) ** (1 / 3)
+    return sphere(max(r, 0.01), 6)
+
+
+def body_items(report: dict, spec=None) -> tuple[list[Mesh], list[Line]]:
+    """Bolt-on bodies (and mirror twins) at their optimised positions, rails and boxes."""
+    shapes = {}
+    ranges = {}
+    if spec is not None:
+        for b in spec.bodies:
+            shapes[b.name] = {"radius": b.radius, "length": b.length, "axis": b.axis, "size": tuple(b.size)}
+            ranges[b.name] = (b.position, b.mirror)
+    meshes: list[Mesh] = []
+    lines: list[Line] = []
+    for b in report.get("bodies") or []:
+        link = int(b["link"])
+        m = float(b.get("mass_each", 0.0))
+        dims = shapes.get(b["name"])
+        if dims is None and any(k in b for k in ("radius", "size")):  # geometry in the report itself
+            dims = {"radius": float(b.get("radius", 0.0)), "length": float(b.get("length", 0.0)),
+                    "axis": b.get("axis", "x"), "size": tuple(b.get("size", (0.0, 0.0, 0.0)))}
+        if b["name"] not in ranges:
+            for kind in ("rail", "box"):
+                if b.get(kind) is not None:
+                    ranges[b["name"]] = ((kind, b[kind]), b.get("mirror"))
+        V, F = _body_mesh(b.get("shape", "point"), dims, m, b.get("mirror"))
+        p = np.asarray(b["position"], float)
+        label = f"{b['name']}: {m:.4g} kg at ({', '.join(f'{v:.4g}' for v in p)}) m in B{link}"
+        meshes.append(Mesh(link, V + p, F, BODY_RGBA, label, "body"))
+        if b.get("mirror") and b.get("mirror_position") is not None:
+            from ...design.bodies import mirror_matrix
+            S = mirror_matrix(b["mirror"])
+            Vt = V @ S.T  # the mirrored shape (axis-aligned shapes are their own mirror images)
+            meshes.append(Mesh(link, Vt + np.asarray(b["mirror_position"], float), F[:, ::-1], TWIN_RGBA,
+                               label + f" (mirror twin, {b['mirror']} plane)", "body"))
+        if b["name"] in ranges:
+            (kind, where), mirror = ranges[b["name"]]
+            sets = [np.eye(3)]
+            if mirror:
+                from ...design.bodies import mirror_matrix
+                sets.append(mirror_matrix(mirror))
+            for S in sets:
+                if kind == "rail":
+                    p0, p1 = (S @ np.asarray(w, float) for w in where)
+                    lines.append(Line(link, p0, link, p1, (0.2, 0.2, 0.2, 1.0), 2.0, f"rail of {b['name']}", "rail"))
+                elif kind == "box":
+                    lo, hi = np.asarray(where[0], float), np.asarray(where[1], float)
+                    for a, c in _box_edges(lo, hi):
+                        lines.append(Line(link, S @ a, link, S @ c, (0.3, 0.3, 0.3, 1.0), 1.0,
+                                          f"box of {b['name']}", "box"))
+    return meshes, lines
+
+
+def _box_edges(lo: np.ndarray, hi: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    out = []
+    corners = [np.array([x, y, z]) for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    for i in range(8):
+        for k in range(i + 1, 8):
+            if int(np.sum(corners[i] != corners[k])) == 1:
+                out.append((corners[i], corners[k]))
+    return out
+
+
+def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: int = 6000,
+                report: dict | None = None, spec=None, robot_before=None) -> Scene:
+    """The scene of ``robot`` at ``q`` (default: mid-range for bounded joints, 0 for full turns).
+
+    A design (``folder``, a :class:`~linearity.design.folder.DesignFolder`, or ``report`` — the
+    design report dict — with ``spec`` and ``robot_before``) adds its bodies, rails and boxes
+    and the CoMs before and after; ``robot.springs`` are drawn as lines."""
+    from ...model.springs import joint_axis
+
+    if folder is not None:
+        report, spec, robot_before = folder.report, folder.spec, folder.robot_before
+
+    model = robot.model
+    n = robot.n
+    if q is None:
+        q = np.where(np.asarray(robot.continuous) | (robot.upper - robot.lower > 2 * math.pi - 1e-9),
+                     0.0, 0.5 * (robot.lower + robot.upper))
+        q = np.clip(q, robot.lower, robot.upper)
+    q = robot.check_q(q, "--q")
+    axes, kinds = [], []
+    for j in range(1, n + 1):
+        kind, a = joint_axis(model, j)
+        axes.append(np.asarray(a, float))
+        kinds.append(kind)
+    sc = Scene(name=robot.name, joint_names=list(robot.joint_names),
+               parents=[int(model.parents[j]) for j in range(1, n + 1)],
+               placements=[np.asarray(model.jointPlacements[j].homogeneous) for j in range(1, n + 1)],
+               axes=axes, kinds=kinds, lower=np.asarray(robot.lower, float), upper=np.asarray(robot.upper, float),
+               q=q)
+    L = _scale(robot)
+    radius = 0.04 * L
+    link_meshes: list[Mesh] = []
+    if meshes:
+        try:
+            link_meshes = urdf_visual_meshes(robot)
+        except MeshUnavailable as e:
+            sc.notes.append(f"URDF visual meshes not used ({e}); links drawn as capsules")
+    if link_meshes:
+        sc.mesh_source = "URDF visuals"
+        sc.meshes += limit_faces(link_meshes, face_budget)
+    else:
+        sc.meshes += capsule_meshes(robot, radius)
+    # joint axes: a segment through the joint origin along the axis
+    for j in range(n):
+        a = axes[j] * 0.18 * L
+        sc.lines.append(Line(j + 1, -a, j + 1, a, (0.1, 0.35, 0.9, 1.0), 2.0,
+                             f"axis of {robot.joint_names[j]}", "axis"))
+    # centres of mass
+    after = _coms(robot)
+    before = _coms(robot_before) if robot_before is not None and robot_before.n == n else None
+    for j in range(n):
+        if before is not None:
+            xyz = ", ".join(f"{v:.4g}" for v in before[j])
+            sc.markers.append(Marker(j + 1, before[j], (0.45, 0.45, 0.45, 1.0), 7.0,
+                                     f"CoM {j + 1} before: ({xyz}) m", "com_before"))
+        sc.markers.append(Marker(j + 1, after[j], (0.85, 0.1, 0.1, 1.0), 8.0,
+                                 f"CoM {j + 1}{' after' if before is not None else ''}: "
+                                 f"({', '.join(f'{v:.4g}' for v in after[j])}) m", "com_after"))
+    if report is not None:
+        bm, bl = body_items(report, spec)
+        sc.meshes += bm
+        sc.lines += bl
+        if spec is None and report.get("bodies") and not any(k in report["bodies"][0] for k in ("radius", "size")):
+            sc.notes.append("the design specification was not found: bodies drawn as spheres, no rails or boxes")
+    for i, s in enumerate(robot.springs):
+        fl = getattr(s, "from_link", None)
+        frm = int(model.parents[s.link]) if fl is None else int(fl)
+        sc.lines.append(Line(frm, np.asarray(s.point_prev, float), s.link, np.asarray(s.point, float),
+                             (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
+                             f"link {frm} → {s.link}", "spring"))
+    return sc

@@ -1,0 +1,1 @@
+"""What tests and studies compare against: the report's printed values (:mod:`.reference`)."""

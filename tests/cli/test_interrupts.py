@@ -1,0 +1,91 @@
+"""Ctrl-C and SIGTERM stop a running command: exit 130 (SIGINT) or 143 (SIGTERM), the last
+stderr line says so, no temporary file is left, no worker process survives."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from _support import DESIGNS, ROOT
+
+pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+
+
+def _run_and_signal(args: list[str], sig: int, after: float = 1.5) -> tuple[int, list[str], list[int]]:
+    """Start ``linearity ARGS``, wait for its first stderr line (the model's load warning),
+    let it run ``after`` seconds more, send ``sig``; return (exit status, stderr lines, the
+    processes it had started)."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen([sys.executable, "-m", "linearity", *args], cwd=ROOT, env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        first = p.stderr.readline()            # blocks until the command has loaded the model
+        assert first, "the command ended before printing anything"
+        time.sleep(after)
+        assert p.poll() is None, "the command finished before the signal: make it longer"
+        kids = _descendants(p.pid)
+        p.send_signal(sig)
+        _, rest = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    return p.returncode, (first + rest).strip().splitlines(), kids
+
+
+def _descendants(pid: int) -> list[int]:
+    try:
+        out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    except FileNotFoundError:   # no pgrep: nothing to check
+        return []
+    kids = [int(x) for x in out.split()]
+    return kids + [g for k in kids for g in _descendants(k)]
+
+
+def _alive(pids: list[int], wait: float = 5.0) -> list[int]:
+    t = time.monotonic() + wait
+    while True:
+        left = []
+        for q in pids:
+            try:
+                os.kill(q, 0)
+                with open(f"/proc/{q}/stat") as f:          # a zombie is dead
+                    if f.read().split(")")[-1].split()[0] == "Z":
+                        continue
+                left.append(q)
+            except (ProcessLookupError, FileNotFoundError):
+                pass
+        if not left or time.monotonic() > t:
+            return left
+        time.sleep(0.1)
+
+
+def _files(folder) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*")) if folder.exists() else []
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
+    out = tmp_path / "o"
+    rc, err, kids = _run_and_signal(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out",
+                               str(out), "--json", "--no-plots", "--multistart", "20000", "--force",
+                               "--jobs", jobs], signal.SIGINT)
+    assert rc == 130, err[-5:]
+    assert err[-1] == "linearity: interrupted"
+    assert _files(out) == []                   # nothing written, no hidden temp file
+    if jobs == "2":
+        assert kids, "no worker process was running"
+    assert _alive(kids) == []
+
+
+def test_sigterm_stops_a_sweep_and_cleans_up(tmp_path):
+    rc, err, kids = _run_and_signal(["sweep", "odtu_aselsan", "--param", "M3", "--values", "0.5:10:0.001",
+                               "--force", "--kp", "10,10,10", "--kv", "1,1,1", "--time", "2",
+                               "--plot", str(tmp_path / "pi.png"), "--jobs", "2"], signal.SIGTERM)
+    assert rc == 143, err[-5:]
+    assert err[-1] == "linearity: interrupted (SIGTERM)"
+    assert _files(tmp_path) == []
+    assert kids and _alive(kids) == []

@@ -1,0 +1,45 @@
+"""Outputs of the commands through linearity._util.files: umask modes, kept modes, a locked folder,
+no escape from the output folder."""
+from __future__ import annotations
+
+import os
+
+from linearity._util import files as F
+from linearity.cli.main import main
+
+
+def test_equations_output_mode_follows_umask_and_is_kept(tmp_path, capsys):
+    out = tmp_path / "eq.txt"
+    old = os.umask(0o022)
+    try:
+        assert main(["equations", "planar_3r", "--expand", "semi", "-o", str(out)]) == 0
+        assert os.stat(out).st_mode & 0o777 == 0o644
+        os.chmod(out, 0o600)
+        assert main(["equations", "planar_3r", "--expand", "semi", "-o", str(out)]) == 0
+        assert os.stat(out).st_mode & 0o777 == 0o600
+    finally:
+        os.umask(old)
+    assert sorted(os.listdir(tmp_path)) == ["eq.txt"]  # no temporary or lock file left
+
+
+def test_a_run_into_a_locked_folder_is_refused(tmp_path, capsys):
+    busy = tmp_path / "busy"
+    with F.output_folder(busy, "optimize") as run:
+        F.atomic_write(run.path("report.json"), "{}")
+        rc = main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1",
+                   "--csv", str(busy / "run.csv")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and "another linearity run is writing into" in err[-1]
+    assert sorted(os.listdir(busy)) == [".linearity-optimize.json", "report.json"]
+
+
+def test_design_name_cannot_escape(tmp_path, monkeypatch, capsys):
+    work = tmp_path / "a" / "b"
+    work.mkdir(parents=True)
+    monkeypatch.chdir(work)
+    (work / "d.toml").write_text('model = "planar_3r"\nname = "x/../../../ESCAPED"\n'
+                                 '[[links]]\nlink = 2\nfree = ["mass"]\nmass = [0.1, 5]\n')
+    assert main(["optimize", "d.toml"]) == 2
+    assert "not a usable name" in capsys.readouterr().err.splitlines()[-1]
+    assert not any(p.name.startswith("ESCAPED") for p in tmp_path.rglob("*"))
+    assert sorted(os.listdir(work)) == ["d.toml"]

@@ -1,0 +1,130 @@
+"""The number parser: values against Python's own arithmetic, and bad input always a
+NumberError (never a traceback, never a non-finite or complex value)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from linearity._util.errors import UserError
+from linearity._util.numbers import NumberError, parse_intervals, parse_list, parse_number, to_float
+
+
+@pytest.mark.parametrize("text, value", [
+    ("1", 1.0), ("-0.5", -0.5), ("1e-3", 1e-3), ("pi", math.pi), ("-pi/2", -math.pi / 2),
+    ("3*pi/4", 3 * math.pi / 4), ("2**-3", 0.125), ("(1+2)*3", 9.0), ("  +4 ", 4.0),
+    ("2**3**2", 2.0 ** 9), ("9" * 99, 1e99), ("1_000", 1000.0), ("1e308", 1e308),
+])
+def test_values(text, value):
+    assert parse_number(text) == pytest.approx(value, rel=1e-15)
+
+
+@pytest.mark.parametrize("text, cause", [
+    ("9**9**9", "exponent"), ("(9**9)**90", "overflows"), ("10**400", "overflows"), ("1" * 400, "too long"),
+    ("(-8)**0.5", "not a real number"), ("+".join(["1"] * 5000), "too long"),
+    ("True", "boolean"), ("False", "boolean"), ("1j", "not a real number"), ("1e400", "not finite"),
+    ("nan", "unknown name"), ("inf", "unknown name"), ("1/0", "divides by zero"),
+    ("__import__('os')", "not a number"), ("x", "unknown name"), ("", "empty"), ("2**2000", "exponent"),
+    ("1e300*1e300", "overflows"), ("((((((((((((((((((((((1))))))))))))))))))))))", ""),
+    ("-" * 25 + "1", "nested too deeply"), ("+".join(["1"] * 40), "too complex"),
+    ("'1'", "not a real number"), ("[1]", "not a number"), ("1 if 1 else 2", "not a number"),
+    ("0.1.2", "not a number"), ("1e", "not a number"),
+])
+def test_bad_text_is_a_clear_error(text, cause):
+    if cause == "":  # parentheses alone add no depth: accepted
+        assert parse_number(text) == 1.0
+        return
+    with pytest.raises(NumberError, match=cause) as e:
+        parse_number(text, "--q")
+    assert str(e.value).startswith("--q: ")
+
+
+@pytest.mark.parametrize("v", [True, False, np.bool_(True), 1 + 2j, float("nan"), float("inf"), 10 ** 400,
+                               None, [1.0], object()])
+def test_bad_python_values(v):
+    with pytest.raises(NumberError):
+        to_float(v, "x")
+
+
+def test_lists():
+    assert parse_list("1,-0.5,pi/2", "--q").tolist() == [1.0, -0.5, math.pi / 2]
+    assert parse_list([1, 2.5], "w").tolist() == [1.0, 2.5]
+    for bad in ("0.1,,0.2", "1,2,", ",1", "", " , "):
+        with pytest.raises(NumberError, match="empty"):
+            parse_list(bad, "--q")
+    with pytest.raises(NumberError, match="expected 3"):
+        parse_list("1,2", "--gravity", 3)
+    with pytest.raises(NumberError, match="boolean"):
+        parse_list([1.0, True], "g")
+    with pytest.raises(NumberError, match="NaN"):
+        parse_list(np.array([0.0, np.nan]), "g")
+    with pytest.raises(NumberError, match="too many"):
+        parse_list(",".join(["1"] * 20000), "--q")
+
+
+def test_intervals():
+    assert parse_intervals("0:2*pi,-1:1", "--region", 2) == [(0.0, 2 * math.pi), (-1.0, 1.0)]
+    for bad, cause in (("0:1,,0:1", "empty"), ("0:1", "expected 2"), ("0:1:2,0:1", "not lo:hi"),
+                       ("0:True,0:1", "boolean")):
+        with pytest.raises(NumberError, match=cause):
+            parse_intervals(bad, "--region", 2)
+
+
+# ---------------------------------------------------------------------- properties
+finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@given(finite)
+def test_repr_of_any_float_parses_back_exactly(x):
+    assert parse_number(repr(x)) == x
+    assert parse_number(f"-({x!r})") == -x
+
+
+_exprs = st.recursive(
+    st.one_of(st.integers(-1000, 1000).map(lambda i: f"{i}.0"),
+              st.floats(-1e3, 1e3, allow_nan=False).map(repr), st.just("pi")),
+    lambda inner: st.one_of(
+        st.tuples(inner, st.sampled_from("+-*/"), inner).map(lambda t: f"({t[0]}){t[1]}({t[2]})"),
+        inner.map(lambda s: f"-({s})")),
+    max_leaves=6)
+
+
+@given(_exprs)
+@settings(max_examples=300, deadline=None)
+def test_expressions_match_python_float_arithmetic_or_fail_cleanly(text):
+    # the reference: Python's own float arithmetic (same IEEE operations in the same order)
+    try:
+        expected = float(eval(text, {"__builtins__": {}}, {"pi": math.pi}))  # test only
+    except ZeroDivisionError:
+        expected = None
+    try:
+        got = parse_number(text)
+    except NumberError as e:
+        bounded = any(k in str(e) for k in ("too long", "too complex", "nested too deeply"))
+        assert bounded or expected is None or not math.isfinite(expected), (text, str(e))
+        return
+    assert got == expected
+
+
+@given(st.text(max_size=300))
+@settings(max_examples=500, deadline=None)
+def test_any_text_is_a_finite_float_or_a_user_error(text):
+    try:
+        v = parse_number(text)
+    except UserError:
+        return
+    assert isinstance(v, float) and math.isfinite(v)
+
+
+@given(st.text(alphabet="0123456789.e+-*/()pi ,:", max_size=200))
+@settings(max_examples=500, deadline=None)
+def test_operator_soup_lists_and_intervals_never_crash(text):
+    for fn in (lambda: parse_list(text, "--q"), lambda: parse_intervals(text, "--region")):
+        try:
+            out = fn()
+        except UserError:
+            continue
+        assert np.isfinite(np.asarray(out, dtype=float)).all()

@@ -1,0 +1,96 @@
+"""The ordered map: serial, local processes and Dask give the same results in the same order;
+errors as the serial loop raises them; Ctrl-C stops it."""
+from __future__ import annotations
+
+import builtins
+
+import _support.parallel_tasks as T
+import pytest
+
+from linearity._util import interrupts
+from linearity._util.errors import UserError
+from linearity._util.parallel import check_jobs, dask_client, ordered_map
+
+
+def test_serial_and_processes_equal_the_loop():
+    xs = [0.5 * k - 3 for k in range(13)]
+    want = [T.square(x) for x in xs]
+    assert ordered_map(T.square, xs) == want
+    assert ordered_map(T.square, xs, jobs=2) == want
+    shared = (2.0, -1.0)
+    got = ordered_map(T.affine, xs, shared=shared, jobs=2)
+    assert [v for _, v in got] == [2.0 * x - 1.0 for x in xs]
+    assert len({pid for pid, _ in got}) >= 1
+    assert ordered_map(T.square, [], jobs=2) == []
+
+
+def test_progress_and_results_are_reported_in_this_process():
+    seen, bar = {}, []
+    out = ordered_map(T.square, range(6), jobs=2, on_result=lambda i, r: seen.__setitem__(i, r),
+                      progress=lambda d, n: bar.append((d, n)))
+    assert out == [k * k for k in range(6)]
+    assert seen == {k: k * k for k in range(6)}
+    assert [d for d, _ in bar] == list(range(1, 7)) and {n for _, n in bar} == {6}
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_first_failure_in_order_is_raised(jobs):
+    with pytest.raises(UserError, match="task 3 failed"):
+        ordered_map(T.fail_from, range(8), shared=3, jobs=jobs)
+
+
+def test_unpicklable_task_is_a_clear_error():
+    with pytest.raises(UserError, match="not picklable"):
+        ordered_map(lambda x: x, range(3), jobs=2)
+    with pytest.raises(UserError, match="not picklable"):
+        ordered_map(T.affine, range(3), shared=lambda: 0, jobs=2)
+
+
+@pytest.mark.parametrize("jobs, scheduler", [(0, None), (-1, None), (True, None), (2.5, None), (2, "tcp://x:1")])
+def test_bad_jobs(jobs, scheduler):
+    with pytest.raises(UserError):
+        check_jobs(jobs, scheduler)
+
+
+def test_a_swallowed_interrupt_stops_the_serial_map():
+    ran = []
+    with pytest.raises(KeyboardInterrupt):
+        ordered_map(T.swallow_sigint, range(5), on_result=lambda i, r: ran.append(i))
+    assert ran == []                       # stopped right after the first task
+    assert interrupts.received() is not None
+
+
+def test_missing_dask_names_the_extra(monkeypatch):
+    real = builtins.__import__
+
+    def fake(name, *a, **k):
+        if name.startswith(("dask", "distributed")):
+            raise ImportError(name)
+        return real(name, *a, **k)
+    monkeypatch.setattr(builtins, "__import__", fake)
+    with pytest.raises(UserError, match=r"linearity\[dask\]"):
+        dask_client("tcp://127.0.0.1:1")
+
+
+# ----------------------------------------------------------------------------- Dask
+@pytest.fixture(scope="module")
+def cluster():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as c:
+        yield c
+
+
+def test_dask_equals_serial(cluster):
+    xs = list(range(-4, 9))
+    assert ordered_map(T.square, xs, scheduler=cluster.scheduler_address) == [x * x for x in xs]
+    got = ordered_map(T.affine, xs, shared=(3.0, 1.0), scheduler=cluster.scheduler_address)
+    assert [v for _, v in got] == [3.0 * x + 1.0 for x in xs]
+    with pytest.raises(UserError, match="task 3 failed"):
+        ordered_map(T.fail_from, range(8), shared=3, scheduler=cluster.scheduler_address)
+
+
+def test_unreachable_scheduler_is_a_clear_error():
+    pytest.importorskip("distributed")
+    with pytest.raises(UserError, match="cannot reach"):
+        dask_client("tcp://127.0.0.1:9", timeout=0.5)
