@@ -1,6 +1,6 @@
 """Geometry limits of designed springs: ``min_length``, ``max_offset``, ``clearance``/``radius``.
 
-The links' collision geometry is one convex hull per link (:mod:`linearity.collision`).
+The links' collision geometry is one convex hull per link (:mod:`linearity.model.collision`).
 
 * ``max_offset`` (exact, convex): each free attachment point ``a`` (in ``B_i``) gets a bracket
   foot ``y`` (three variables ``<spring>.from.foot.x`` …) with ``A_i y + b_i ≤ 0`` (``y`` on
@@ -26,7 +26,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..collision import CollisionModel, load_collision, point_distance, segment_distance
+from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance
 
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
 CLEARANCE_SAMPLES = 64
@@ -65,7 +65,7 @@ def other_links(cm: CollisionModel, i: int, j: int) -> list[int]:
 def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel, start) -> None:
     """``max_offset`` for one attachment point: a fixed point is checked, a free one gets a
     bracket foot on its link's hull (exact, convex)."""
-    from ..errors import InfeasibleDesignError
+    from .._util.errors import InfeasibleDesignError
     from .variables import Constraint
     hull = cm.hulls[link]
     if all(isinstance(v, float) for v in point):
@@ -101,8 +101,9 @@ def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.n
         P = cm.placements(b.robot, q)
         A_num, D_num = _world(P[i], a0), _world(P[j], d0)
         A_sx, D_sx = _world(P[i], a), _world(P[j], d)
-        tests: list[tuple[int, float, tuple, tuple]] = [(g, c + r, (A_sx, D_sx), segment_distance(cm.hulls[g], P[g], A_num, D_num, 0.0))
-                 for g in other_links(cm, i, j)]
+        tests: list[tuple[int, float, tuple, tuple]] = [
+            (g, c + r, (A_sx, D_sx), segment_distance(cm.hulls[g], P[g], A_num, D_num, 0.0))
+            for g in other_links(cm, i, j)]
         tests += [(j, c, (A_sx,), point_distance(cm.hulls[j], P[j], A_num)),
                   (i, c, (D_sx,), point_distance(cm.hulls[i], P[i], D_num))]
         for g, need, ends, (dist, p, m) in tests:
@@ -123,7 +124,7 @@ def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.n
 
 def add_min_length_rows(b, sp, rec: dict, Q: np.ndarray) -> None:
     """``l(q)² ≥ min_length²`` at the configurations ``Q`` (free points)."""
-    from ..springs import relative_transform
+    from ..model.springs import relative_transform
     from .variables import Constraint
     i, j, a, d = rec["from"], rec["to"], rec["a"], rec["d"]
     for s, q in enumerate(Q):
@@ -148,21 +149,21 @@ def start_point(b, point: list, lin: dict[str, float] | None) -> np.ndarray:
 def add_geometry_limits(b, sp, rec: dict, s_idx: int, state: dict | None) -> None:
     """All geometry limits of one designed spring (``rec`` from the builder); ``state``: the
     exchange state ``{"lin": {name: value}, "samples": {s_idx: [q, …]}}``."""
-    from ..errors import InfeasibleDesignError
+    from .._util.errors import InfeasibleDesignError
     state = state or {}
     extra = np.asarray(state.get("samples", {}).get(s_idx, []), float).reshape(-1, b.robot.n)
     a, d, i, j = rec["a"], rec["d"], rec["from"], rec["to"]
     a0, d0 = start_point(b, a, state.get("lin")), start_point(b, d, state.get("lin"))
     if sp.min_length is not None:
         if not rec["free_points"]:
-            from ..springs import length_min
+            from ..model.springs import length_min
             lmin, q = length_min(b.robot, i, j, a0, d0, np.asarray(b.index.region, float))
             if lmin < sp.min_length * (1 - 1e-12):
                 raise InfeasibleDesignError(
                     f"{sp.label}: with its fixed points the spring shortens to {lmin:.4g} m over the region, "
                     f"below min_length = {sp.min_length:g} m; move the points or lower min_length")
         else:
-            from ..springs import sample_configurations
+            from ..model.springs import sample_configurations
             add_min_length_rows(b, sp, rec, np.vstack([sample_configurations(
                 b.robot, i, j, np.asarray(b.index.region, float)), extra]))
             b.nonlinear = True
@@ -251,7 +252,7 @@ def geometry_checks(res) -> list[dict]:
     cached = res.__dict__.get("_geometry_checks")
     if cached is not None:
         return cached
-    from ..springs import length_min
+    from ..model.springs import length_min
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     out: list[dict] = []

@@ -11,10 +11,10 @@ import pinocchio as pin
 import pytest
 from scipy.optimize import minimize
 
-from linearity.collision import CollisionGeometryWarning, load_collision
 from linearity.design.geometry import spec_sheets, spring_check
 from linearity.design.spec import SpringSpec, loads_design
-from linearity.models import load_robot
+from linearity.model.collision import CollisionGeometryWarning, load_collision
+from linearity.model.robot import load_robot
 
 N_BRUTE = 2000
 
@@ -127,7 +127,7 @@ def test_design_meets_limits_under_brute_force(planar):
     assert min(brute[-1], brute[-2]) >= 0.005 - 1e-6, brute
     assert _offset_qp(cm.hulls[1], s.point_prev) <= 0.05 + 1e-6
     assert _offset_qp(cm.hulls[3], s.point) <= 0.05 + 1e-6
-    from linearity.springs import Spring, spring_lengths
+    from linearity.model.springs import Spring, spring_lengths
     lengths = np.array([spring_lengths(robot, [Spring(3, s.point_prev, s.point, 1.0, from_link=1)], q)[0]
                         for q in Q])
     assert lengths.min() >= 0.05 - 1e-6
