@@ -18,6 +18,9 @@ def add_parser(sub) -> None:
     p.add_argument("--out", metavar="FILE.png|FILE.html", default=None,
                    help="output file (default <model>.png in the current folder)")
     p.add_argument("--no-meshes", action="store_true", help="capsules instead of the URDF's visual meshes")
+    p.add_argument("--collision", action="store_true",
+                   help="draw the links' collision geometry (convex hulls); an HTML view of a design with "
+                        "geometry limits has it, hidden, behind a checkbox")
     p.add_argument("--elev", type=float, default=22.0, help="PNG camera elevation (deg)")
     p.add_argument("--azim", type=float, default=-60.0, help="PNG camera azimuth (deg)")
     p.set_defaults(func=run)
@@ -35,9 +38,10 @@ def run(args) -> int:
         raise UserError(f"--out {out}: unknown output type '{out.suffix or '(none)'}'; use .png or .html")
     robot, folder = load_target(args)
     q = parse_list(args.q, "--q") if args.q else None
-    scene = build_scene(robot, folder, q=q, meshes=not args.no_meshes)
     if out is None:
         out = Path(f"{robot.name}.png")
+    collision = True if args.collision else (None if out.suffix.lower() != ".png" else False)
+    scene = build_scene(robot, folder, q=q, meshes=not args.no_meshes, collision=collision)
     if out.suffix.lower() == ".png":
         write_png(scene, out, elev=args.elev, azim=args.azim)
     else:
@@ -45,7 +49,8 @@ def run(args) -> int:
     data = {"model": robot.name, "out": str(out), "q": scene.q.tolist(), "links": scene.mesh_source,
             "triangles": int(sum(len(m.F) for m in scene.meshes)),
             "bodies": sum(1 for m in scene.meshes if m.group == "body"),
-            "springs": len(robot.springs), "notes": scene.notes}
+            "springs": len(robot.springs), "notes": scene.notes,
+            "collision_hulls": sum(1 for m in scene.meshes if m.group == "collision")}
     return emit(args, data, lambda: f"wrote {out} ({robot.name}; links from {scene.mesh_source}, "
                 f"{data['triangles']} triangles, {data['bodies']} bolt-on bodies, {data['springs']} springs)"
                 + "".join(f"\nnote: {n}" for n in scene.notes))

@@ -43,7 +43,8 @@ def scene_data(scene: Scene) -> dict:
         "meshes": [{"frame": m.frame, "V": _r(m.V), "F": np.asarray(m.F, dtype=int).reshape(-1).tolist(),
                     "rgba": _r(m.rgba, 3), "group": m.group, "label": m.label} for m in scene.meshes],
         "lines": [{"fa": ln.fa, "a": _r(ln.a), "fb": ln.fb, "b": _r(ln.b), "rgba": _r(ln.rgba, 3),
-                   "width": ln.width, "group": ln.group, "label": ln.label} for ln in scene.lines],
+                   "width": ln.width, "group": ln.group, "label": ln.label, "radius": ln.radius}
+                  for ln in scene.lines],
         "markers": [{"frame": m.frame, "p": _r(m.p), "rgba": _r(m.rgba, 3), "size": m.size,
                      "group": m.group, "label": m.label} for m in scene.markers],
     }
@@ -60,15 +61,17 @@ def viewer_block(scene: Scene, element_id: str = "lv", width: int = 760, height:
     groups = sorted({m.group for m in scene.meshes} | {ln.group for ln in scene.lines}
                     | {m.group for m in scene.markers})
     names = {"link": "links", "body": "bolt-on bodies", "axis": "joint axes", "rail": "rails", "box": "boxes",
-             "spring": "springs", "com_before": "CoM before", "com_after": "CoM" + (
+             "spring": "springs", "collision": "collision geometry (convex hulls)",
+             "com_before": "CoM before", "com_after": "CoM" + (
                  " after" if "com_before" in groups else "")}
-    toggles = "".join(f'<label><input type="checkbox" checked data-group="{g}"> {html.escape(names.get(g, g))}</label> '
-                      for g in groups)
+    toggles = "".join(f'<label><input type="checkbox"{"" if g == "collision" else " checked"} data-group="{g}"> '
+                      f'{html.escape(names.get(g, g))}</label> ' for g in groups)
     legend = ('<div class="lv-legend"><span style="color:#d91a1a">✕ CoM' + (" after" if "com_before" in groups else "")
               + '</span>' + ('<span style="color:#737373">● CoM before</span>' if "com_before" in groups else "")
               + ('<span style="color:#f08c1a">■ bolt-on bodies (light: mirror twins)</span>'
                  if "body" in groups else "")
-              + ('<span style="color:#1aa633">- - springs</span>' if "spring" in groups else "")
+              + ('<span style="color:#1aa633">- - springs (designed: capsules of their radius)</span>'
+                 if "spring" in groups else "")
               + '<span style="color:#1a59e6">— joint axes</span></div>')
     notes = "".join(f"<p><em>{html.escape(n)}</em></p>" for n in scene.notes)
     markup = (f'<div class="lv-wrap" id="{element_id}"><canvas width="{width}" height="{height}"></canvas>'

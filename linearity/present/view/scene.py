@@ -30,6 +30,7 @@ POINT_DENSITY = 7850.0
 BODY_RGBA = (0.95, 0.55, 0.1, 1.0)
 TWIN_RGBA = (0.95, 0.7, 0.3, 1.0)
 CAPSULE_RGBA = (0.62, 0.68, 0.78, 1.0)
+COLLISION_RGBA = (0.55, 0.8, 0.95, 1.0)
 
 
 @dataclass
@@ -44,6 +45,8 @@ class Line:
     width: float = 1.5
     label: str = ""
     group: str = "axis"       # axis | rail | box | spring
+    #: drawn as a capsule of this radius (m) when > 0 (a designed spring with its radius)
+    radius: float = 0.0
 
 
 @dataclass
@@ -214,12 +217,15 @@ def _box_edges(lo: np.ndarray, hi: np.ndarray) -> list[tuple[np.ndarray, np.ndar
 
 
 def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: int = 6000,
-                report: dict | None = None, spec=None, robot_before=None) -> Scene:
+                report: dict | None = None, spec=None, robot_before=None, collision: bool | None = None) -> Scene:
     """The scene of ``robot`` at ``q`` (default: mid-range for bounded joints, 0 for full turns).
 
     A design (``folder``, a :class:`~linearity.design.folder.DesignFolder`, or ``report`` — the
     design report dict — with ``spec`` and ``robot_before``) adds its bodies, rails and boxes
-    and the CoMs before and after; ``robot.springs`` are drawn as lines."""
+    and the CoMs before and after; ``robot.springs`` are drawn as lines, designed springs with a
+    ``radius`` (the report's spring spec sheets) as capsules.  ``collision``: add the links'
+    collision geometry (convex hulls, :mod:`linearity.model.collision`, group "collision");
+    default: when the design has geometry limits."""
     from ...model.springs import joint_axis
 
     if folder is not None:
@@ -277,10 +283,39 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         sc.lines += bl
         if spec is None and report.get("bodies") and not any(k in report["bodies"][0] for k in ("radius", "size")):
             sc.notes.append("the design specification was not found: bodies drawn as spheres, no rails or boxes")
+    sheets = (report or {}).get("spring_spec_sheets") or []
     for i, s in enumerate(robot.springs):
         fl = getattr(s, "from_link", None)
         frm = int(model.parents[s.link]) if fl is None else int(fl)
+        r = _spring_radius(sheets, frm, s)
         sc.lines.append(Line(frm, np.asarray(s.point_prev, float), s.link, np.asarray(s.point, float),
                              (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
-                             f"link {frm} → {s.link}", "spring"))
+                             f"link {frm} → {s.link}" + (f", capsule r = {r:g} m" if r else ""), "spring",
+                             radius=r))
+    if collision is None:
+        collision = any("distances" in sh for sh in sheets)
+    if collision:
+        sc.meshes += collision_meshes(robot)
     return sc
+
+
+def _spring_radius(sheets: list[dict], frm: int, s) -> float:
+    """The capsule radius (m) of spring ``s`` in the report's spec sheets (0 if not there)."""
+    for sh in sheets:
+        if (sh["from"], sh["to"]) == (frm, s.link) and np.allclose(sh["point_from"], s.point_prev, atol=1e-12) \
+                and np.allclose(sh["point_to"], s.point, atol=1e-12):
+            return float(sh.get("radius") or 0.0)
+    return 0.0
+
+
+def collision_meshes(robot) -> list[Mesh]:
+    """The links' collision geometry as drawn meshes: one convex hull per link (group
+    "collision"; the base is frame 0)."""
+    import warnings
+
+    from ...model.collision import load_collision
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cm = load_collision(robot)
+    return [Mesh(h.link, h.vertices, h.faces, COLLISION_RGBA,
+                 f"collision hull of link {h.link} ({h.name}, {h.source})", "collision") for h in cm.hulls]

@@ -39,7 +39,7 @@
   function Viewer(root, D) {
     var self = this;
     this.D = D; this.q = D.q.slice(); this.az = -60; this.el = 22; this.zoom = 1;
-    this.hidden = {};
+    this.hidden = {collision: true};
     var canvas = root.querySelector("canvas"), ctx = canvas.getContext("2d");
     var state = root.querySelector(".lv-state");
     var sliders = [];
@@ -108,9 +108,13 @@
         if (self.hidden[l.group]) return;
         var a = proj(xf(T[l.fa], l.a)), b = proj(xf(T[l.fb], l.b));
         if (a[2] <= 0 || b[2] <= 0) return;
-        ctx.setLineDash(l.group === "spring" ? [6, 4] : []);
-        ctx.strokeStyle = rgb(l.rgba, 1); ctx.lineWidth = l.width;
+        var cap = l.radius > 0;   // a capsule: a round-capped stroke of the projected diameter
+        ctx.setLineDash(l.group === "spring" && !cap ? [6, 4] : []);
+        ctx.strokeStyle = rgb(l.rgba, 1);
+        ctx.lineWidth = cap ? Math.max(l.width, 4 * focal * l.radius / (a[2] + b[2])) : l.width;
+        ctx.lineCap = cap ? "round" : "butt";
         ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
+        ctx.lineCap = "butt";
       });
       ctx.setLineDash([]);
       D.markers.forEach(function (m) {
