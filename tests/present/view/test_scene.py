@@ -75,3 +75,28 @@ def test_missing_mesh_falls_back_to_capsules_with_a_note(tmp_path):
     sc = build_scene(load_robot(str(urdf)))
     assert sc.mesh_source == "capsules"
     assert any("nowhere.stl" in n and "capsules" in n for n in sc.notes)
+
+
+def test_designed_springs_are_capsules_and_collision_hulls_move_with_their_links():
+    from linearity.model.collision import load_collision
+    from linearity.present.view.html import scene_data
+    r = load_robot("ur5")
+    r.springs = [Spring(3, [0.0, 0.03, 0.1], [0.07, 0.0, 0.1], 900.0, from_link=1),
+                 Spring(2, [0.0, 0.1, 0.0], [0.0, 0.0, 0.2], 50.0, from_link=1)]
+    sheets = [{"from": 1, "to": 3, "point_from": [0.0, 0.03, 0.1], "point_to": [0.07, 0.0, 0.1], "radius": 0.012,
+               "distances": []}]
+    sc = build_scene(r, meshes=False, report={"spring_spec_sheets": sheets, "bodies": []})
+    springs = [ln for ln in sc.lines if ln.group == "spring"]
+    assert [ln.radius for ln in springs] == [0.012, 0.0]      # only the designed one has a radius
+    hulls = [m for m in sc.meshes if m.group == "collision"]
+    cm = load_collision(r)
+    assert [m.frame for m in hulls] == list(range(r.n + 1))
+    q = np.random.default_rng(2).uniform(r.lower, r.upper)
+    T = sc.world(q)
+    P = cm.placements(r, q)
+    for m, h in zip(hulls, cm.hulls):     # drawn hull vertices = the collision hull at q
+        np.testing.assert_allclose(m.V @ T[m.frame][:3, :3].T + T[m.frame][:3, 3],
+                                   h.vertices @ P[h.link][0].T + P[h.link][1], atol=1e-12)
+    data = scene_data(sc)
+    assert [ln["radius"] for ln in data["lines"] if ln["group"] == "spring"] == [0.012, 0.0]
+    assert not any(m.group == "collision" for m in build_scene(r, meshes=False, collision=False).meshes)
