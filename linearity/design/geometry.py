@@ -29,7 +29,7 @@ import numpy as np
 from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance
 
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
-CLEARANCE_SAMPLES = 64
+CLEARANCE_SAMPLES = 128
 #: planes farther than this beyond the limit (m) at the linearisation point are left out
 PLANE_BAND = 0.1
 #: configurations of the search in :func:`geometry_check`
@@ -188,20 +188,22 @@ def add_geometry_limits(b, sp, rec: dict, s_idx: int, state: dict | None) -> Non
 
 
 # ---------------------------------------------------------------------------- checking
-def _distances(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray
-               ) -> dict[int, np.ndarray]:
+def _distances(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
+               only: int | None = None) -> dict[int, np.ndarray]:
     """Per link g ≠ i, j: the spring capsule's distance (m) to g's hull at each row of Q; and
-    under keys ``-1``/``-2`` the from/to point's distance to link j/i."""
-    out: dict[int, np.ndarray] = {g: np.empty(len(Q)) for g in other_links(cm, i, j)}
-    out[-1], out[-2] = np.empty(len(Q)), np.empty(len(Q))
+    under keys ``-1``/``-2`` the from/to point's distance to link j/i (``only``: that key)."""
+    keys = other_links(cm, i, j) + [-1, -2] if only is None else [only]
+    out: dict[int, np.ndarray] = {g: np.empty(len(Q)) for g in keys}
     for s, q in enumerate(Q):
         P = cm.placements(robot, q)
-        A, D = _world(P[i], a), _world(P[j], d)
-        for g in out:
+        A, D = np.array(_world(P[i], a)), np.array(_world(P[j], d))
+        for g in keys:
             if g >= 0:
                 out[g][s] = segment_distance(cm.hulls[g], P[g], A, D, radius)[0]
-        out[-1][s] = point_distance(cm.hulls[j], P[j], A)[0]
-        out[-2][s] = point_distance(cm.hulls[i], P[i], D)[0]
+            elif g == -1:
+                out[g][s] = point_distance(cm.hulls[j], P[j], A)[0]
+            else:
+                out[g][s] = point_distance(cm.hulls[i], P[i], D)[0]
     return out
 
 
@@ -227,7 +229,7 @@ def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np
         k = int(np.argmin(vals))
 
         def fun(qq, g=g):
-            return _distances(robot, cm, i, j, a, d, sp.radius, qq)[g]
+            return _distances(robot, cm, i, j, a, d, sp.radius, qq, only=g)[g]
         val, q = _polish(fun, Q[k], region)
         links[g] = {"distance": val, "q": q.tolist()}
     lim = sp.clearance

@@ -61,7 +61,10 @@ class CollisionModel:
         """``(R, p)`` of every ``B_k`` (k = 0…N) in the base frame at ``q``."""
         import pinocchio as pin
         model = robot.model
-        data = model.createData()
+        data = self.__dict__.get("_data")
+        if data is None or self.__dict__.get("_model") is not model:   # one Data per model, reused
+            data = model.createData()
+            self.__dict__["_data"], self.__dict__["_model"] = data, model
         pin.forwardKinematics(model, data, np.asarray(q, float))
         return [(np.asarray(data.oMi[k].rotation), np.asarray(data.oMi[k].translation))
                 for k in range(model.njoints)]

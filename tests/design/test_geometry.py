@@ -137,3 +137,58 @@ def test_design_meets_limits_under_brute_force(planar):
     assert sheet["force_max"] <= 100 * (1 + 1e-6)
     for item in sheet["distances"]:
         assert item["distance"] <= brute[item["link"]] + 1e-4
+
+
+@pytest.mark.slow
+def test_ur5_buildable_design_meets_its_limits():
+    """studies/designs/ur5_springs_buildable.toml: every spring at least 5 mm from the other
+    links and each point 5 mm from the other attached link, brackets ≤ 0.05 m, springs never
+    shorter than 0.05 m — checked by coal at 2,000 random configurations of the region."""
+    from linearity.design.pipeline import solve
+    from linearity.model.springs import Spring, spring_lengths
+    from _support import DESIGNS
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve(DESIGNS / "ur5_springs_buildable.toml")
+        robot = res.problem.robot
+        cm = load_collision(robot)
+    assert not [w for w in res.warnings if "geometry exchange stopped" in w], res.warnings
+    region = np.asarray(res.problem.index.region, float)
+    Q = np.random.default_rng(7).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
+    for s in res.spring_objects():
+        i, j = s.from_link, s.link
+        brute = _brute(robot, cm, i, j, s.point_prev, s.point, 0.01, Q)
+        assert min(brute.values()) >= 0.005 - 1e-6, (i, j, brute)
+        assert _offset_qp(cm.hulls[i], s.point_prev) <= 0.05 + 1e-6
+        assert _offset_qp(cm.hulls[j], s.point) <= 0.05 + 1e-6
+        lengths = [spring_lengths(robot, [Spring(j, s.point_prev, s.point, 1.0, from_link=i)], q)[0] for q in Q]
+        assert min(lengths) >= 0.05 - 1e-6
+        assert s.stiffness <= 5000 * (1 + 1e-9)
+    assert res.le_after < 0.05 * res.le_before
+
+
+def test_hulls_contain_the_urdf_collision_geometry():
+    """Every vertex of UR5's collision meshes (loaded here by Pinocchio directly) lies in its
+    link's hull, and a point beyond a hull face is as far from it as coal says."""
+    from pathlib import Path
+
+    from linearity.model.collision import point_distance
+    robot = load_robot("ur5")
+    cm = load_collision(robot)
+    gm = pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.COLLISION,
+                               package_dirs=[str(p) for p in Path(robot.source).resolve().parents])
+    seen = set()
+    for g in gm.geometryObjects:
+        if not hasattr(g.geometry, "vertices"):
+            continue
+        V = np.asarray(g.geometry.vertices()) @ g.placement.rotation.T + g.placement.translation
+        h = cm.hulls[g.parentJoint]
+        assert np.max(V @ h.A.T + h.b) <= 1e-9
+        seen.add(g.parentJoint)
+    assert seen == set(range(robot.n + 1))
+    h = cm.hulls[3]
+    k = int(np.argmax(h.A[:, 2]))           # a face looking along +z of the forearm
+    foot = h.vertices[np.argmin(np.abs(h.vertices @ h.A[k] + h.b[k]))]
+    p = foot + 0.03 * h.A[k]
+    d = point_distance(h, (np.eye(3), np.zeros(3)), p)[0]
+    assert d <= 0.03 + 1e-9 and d == pytest.approx(_offset_qp(h, p), abs=1e-6)
