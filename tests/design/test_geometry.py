@@ -144,9 +144,10 @@ def test_ur5_buildable_design_meets_its_limits():
     """studies/designs/ur5_springs_buildable.toml: every spring at least 5 mm from the other
     links and each point 5 mm from the other attached link, brackets ≤ 0.05 m, springs never
     shorter than 0.05 m — checked by coal at 2,000 random configurations of the region."""
+    from _support import DESIGNS
+
     from linearity.design.pipeline import solve
     from linearity.model.springs import Spring, spring_lengths
-    from _support import DESIGNS
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = solve(DESIGNS / "ur5_springs_buildable.toml")
