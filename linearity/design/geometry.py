@@ -31,7 +31,7 @@ from ..model.collision import CollisionModel, load_collision, point_distance, se
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
 CLEARANCE_SAMPLES = 128
 #: planes farther than this beyond the limit (m) at the linearisation point are left out
-PLANE_BAND = 0.1
+PLANE_BAND = 0.3
 #: configurations of the search in :func:`geometry_check`
 SEARCH_POINTS = 1024
 #: tolerance (m) of the geometry limits at the final check
