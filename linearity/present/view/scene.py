@@ -284,19 +284,25 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         if spec is None and report.get("bodies") and not any(k in report["bodies"][0] for k in ("radius", "size")):
             sc.notes.append("the design specification was not found: bodies drawn as spheres, no rails or boxes")
     sheets = (report or {}).get("spring_spec_sheets") or []
-    for i, s in enumerate(robot.springs):
-        fl = getattr(s, "from_link", None)
-        frm = int(model.parents[s.link]) if fl is None else int(fl)
-        r = _spring_radius(sheets, frm, s)
-        sc.lines.append(Line(frm, np.asarray(s.point_prev, float), s.link, np.asarray(s.point, float),
-                             (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
-                             f"link {frm} → {s.link}" + (f", capsule r = {r:g} m" if r else ""), "spring",
-                             radius=r))
+    sc.lines += _spring_lines(robot, sheets)
     if collision is None:
         collision = any("distances" in sh for sh in sheets)
     if collision:
         sc.meshes += collision_meshes(robot)
     return sc
+
+
+def _spring_lines(robot, sheets: list[dict]) -> list[Line]:
+    """``robot.springs`` as lines (capsules of their radius when the spec sheets give one)."""
+    out = []
+    for i, s in enumerate(robot.springs):
+        fl = getattr(s, "from_link", None)
+        frm = int(robot.model.parents[s.link]) if fl is None else int(fl)
+        r = _spring_radius(sheets, frm, s)
+        out.append(Line(frm, np.asarray(s.point_prev, float), s.link, np.asarray(s.point, float),
+                        (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
+                        f"link {frm} → {s.link}" + (f", capsule r = {r:g} m" if r else ""), "spring", radius=r))
+    return out
 
 
 def _spring_radius(sheets: list[dict], frm: int, s) -> float:
