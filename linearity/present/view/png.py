@@ -22,6 +22,23 @@ def _world_points(T: list[np.ndarray], frame: int, P: np.ndarray) -> np.ndarray:
     return P @ M[:3, :3].T + M[:3, 3]
 
 
+def _capsules(scene: Scene, T: list[np.ndarray]) -> list:
+    """Lines with a radius (designed springs) as capsule meshes in the base frame at ``T``."""
+    from .meshes import Mesh, segment_cylinder, sphere
+    out = []
+    for ln in scene.lines:
+        if ln.radius <= 0:
+            continue
+        a = _world_points(T, ln.fa, ln.a[None, :])[0]
+        b = _world_points(T, ln.fb, ln.b[None, :])[0]
+        parts = [sphere(ln.radius)]
+        parts = [(V + a, F) for V, F in parts] + [(V + b, F) for V, F in parts]
+        if np.linalg.norm(b - a) > 1e-9:
+            parts.append(segment_cylinder(a, b, ln.radius))
+        out += [Mesh(0, V, F, ln.rgba, ln.label, "spring") for V, F in parts]
+    return out
+
+
 class Camera:
     """Perspective camera looking at ``target`` from azimuth/elevation (deg), the HTML viewer's
     convention (z up)."""
@@ -57,7 +74,8 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
     T = scene.world(q)
     pts = [np.zeros((1, 3))]
     worlds = []
-    for m in scene.meshes:
+    meshes = list(scene.meshes) + _capsules(scene, T)
+    for m in meshes:
         W = _world_points(T, m.frame, m.V)
         worlds.append(W)
         pts.append(W)
@@ -79,7 +97,7 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
     ax.set_axis_off()
     ax.set_aspect("equal")
     polys, cols, depth = [], [], []
-    for m, W in zip(scene.meshes, worlds):
+    for m, W in zip(meshes, worlds):
         if len(m.F) == 0:
             continue
         S = cam.project(W)
@@ -101,6 +119,8 @@ def render_figure(scene: Scene, q=None, elev: float = 22.0, azim: float = -60.0,
         ax.add_collection(pc)
         xy.append(polys_a.reshape(-1, 2))
     for ln_, (a, b) in zip(scene.lines, seg_world):
+        if ln_.radius > 0:     # drawn as a capsule mesh
+            continue
         S = cam.project(np.vstack([a, b]))
         xy.append(S[:, :2])
         lc = LineCollection([S[:, :2]], colors=[ln_.rgba[:3]], linewidths=ln_.width,
