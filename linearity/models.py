@@ -160,6 +160,23 @@ class Robot:
         out.consistency = {}
         return out
 
+    def with_joint_origins(self, shifts: dict[int, ArrayLike], name: str | None = None) -> Robot:
+        """A copy whose joint origins move: ``shifts[k]`` (0-based joint) is added to the
+        translation of joint k's placement, in its parent's frame ``B_parent`` (m).  Every
+        link keeps its parameters in its own frame; the URDF text is the published one."""
+        model = self.model.copy()
+        for k, v in shifts.items():
+            d = finite_array(v, "joint origin shift").reshape(-1)
+            if d.size != 3 or not 0 <= int(k) < self.n:
+                raise ModelError(f"a joint origin shift needs a joint 0…{self.n - 1} and 3 numbers (m)")
+            M = model.jointPlacements[int(k) + 1]
+            model.jointPlacements[int(k) + 1] = pin.SE3(M.rotation, M.translation + d)
+        out = copy.copy(self)
+        out.model = model
+        out.name = name or self.name
+        out.consistency = {}
+        return out
+
     def with_gravity(self, g: ArrayLike) -> Robot:
         """A copy with gravity ``g`` (base frame, m/s²)."""
         gv = check_gravity(g)

@@ -205,7 +205,8 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     pr = res.problem
     robot, spec, index = pr.robot, pr.spec, pr.index
     stem = safe_name(f"{robot.name}_{spec.name}", "URDF name (model and design name)")
-    staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem)
+    shifts = index.shifts(res.lengths_after) if pr.lengths else None
+    staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem, shifts=shifts)
     urdf_path = folder.final(staged)
     files = {"urdf": str(urdf_path)}
     springs = list(robot.springs) + res.spring_objects()
@@ -218,7 +219,7 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
         warnings.simplefilter("ignore")
         back = load_robot(str(staged), lock=robot.locked, gravity=robot.gravity)
     back.springs = springs
-    le_back = build_index(spec, back, region=index.region, spring_groups=()).value()
+    le_back = build_index(spec, back, lengths=False, region=index.region, spring_groups=()).value()
     rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
                    "difference": le_back - res.le_after, "springs": files.get("springs")}
     if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):

@@ -14,6 +14,7 @@ if TYPE_CHECKING:
 
 
 def _contrib(index, pi, sigma=None) -> dict:
+    """Per-entry contributions (``index``: the exact index of the robot concerned)."""
     c = index.contributions(pi) if sigma is None or not len(sigma) else index.contributions(pi, sigma)
     return {k: np.asarray(v).tolist() for k, v in c.items()} | {
         "totals": {k: float(np.sum(v)) for k, v in c.items()}}
@@ -68,10 +69,15 @@ def report_dict(res: DesignResult) -> dict:
         "parameters": [{"name": nm, "before": float(b), "after": float(a)}
                        for nm, b, a in zip(names, res.pi_before, res.pi_after)],
         "links": links,
-        "contributions_before": _contrib(pr.index, res.pi_before),
-        "contributions_after": _contrib(pr.index, res.pi_after, res.sigma_after),
+        "contributions_before": _contrib(getattr(pr.index, "base", pr.index), res.pi_before),
+        "contributions_after": _contrib(res.index_after, res.pi_after, res.sigma_after),
         "warnings": res.warnings,
     }
+    if pr.lengths:
+        rep["lengths"] = res.lengths()
+        rep["total_length"] = res.total_length()
+        rep["LE_after_exact"] = res.index_after.value(res.pi_after, res.sigma_after if len(res.sigma_after)
+                                                      else None)
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..torque_index import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
@@ -117,6 +123,16 @@ def report_text(rep: dict) -> str:
                           " ".join(f"{v:.4g}" for v in s["point_from"]),
                           " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
                           "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
+    if rep.get("lengths"):
+        tl = rep["total_length"]
+        lines += ["", "lengths (joint origins in the parent link's frame, m; mass change of the parent link, kg):",
+                  table(["length", "joint", "offset (m)", "origin before", "origin after", "|origin| after",
+                         "mass change (kg)"],
+                        [[r["name"], r["joint"], r["offset"], " ".join(f"{v:.5g}" for v in r["origin_before"]),
+                          " ".join(f"{v:.5g}" for v in r["origin_after"]), r["length_after"], r["mass_change"]]
+                         for r in rep["lengths"]]),
+                  f"total length {tl['before']:.6g} m -> {tl['after']:.6g} m"
+                  + (f" (bounds [{tl['bounds'][0]:g}, {tl['bounds'][1]:g}] m)" if tl["bounds"] else "")]
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],

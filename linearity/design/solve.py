@@ -77,6 +77,26 @@ class DesignResult:
     warnings: list[str] = field(default_factory=list)
     #: the designed springs' features at the optimum (16 per spring)
     sigma_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the joint-origin offsets at the optimum (m, one per [[lengths]] table)
+    lengths_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def index_after(self):
+        """The exact index of the designed robot (moved joint origins, if any)."""
+        ix = self.problem.index
+        return ix.at(self.lengths_after) if self.problem.lengths else ix
+
+    def lengths(self) -> list[dict]:
+        """Each [[lengths]] table: offset, origin before/after (parent frame, m), mass change."""
+        from .lengths import length_rows
+        pr = self.problem
+        return length_rows(pr.lengths, [0.0] * len(pr.lengths), self.lengths_after)
+
+    def total_length(self) -> dict:
+        """Σ of the moved origins' norms before and after (m), and the bound."""
+        rows = self.lengths()
+        return {"before": sum(r["length_before"] for r in rows), "after": sum(r["length_after"] for r in rows),
+                "bounds": None if self.problem.spec.total_length is None else list(self.problem.spec.total_length)}
 
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
@@ -104,7 +124,10 @@ class DesignResult:
     @property
     def robot_after(self):
         """The designed robot: π after, and its springs (the robot's own + the designed ones)."""
-        r = self.problem.robot.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
+        base = self.problem.robot
+        if self.problem.lengths:
+            base = self.problem.index.moved_robot(self.lengths_after)
+        r = base.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
         r.springs = list(self.problem.robot.springs) + self.spring_objects()
         return r
 
@@ -197,7 +220,9 @@ class Solver:
         self.problem = problem
         pr = problem
         pi = pr.pi_expr
-        if pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
+        if pr.lengths:              # joint-origin offsets: the index is a polynomial in them
+            f = pr.index.expression(pi, pr.sigma_expr, pr.length_expr)
+        elif pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
             f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
         else:
             Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
@@ -219,11 +244,15 @@ class Solver:
         self.solver = ca.nlpsol("design", "ipopt", {"x": pr.x, "f": f, "g": pr.g_expr}, opts)
         self.pi_fun, self.host_fun, self.g_fun = pr.functions()
         self.sigma_fun = pr.sigma_function()
+        self.length_fun = pr.length_function()
 
     def le(self, x: np.ndarray) -> float:
-        """LE at the design variables ``x`` (π and the springs' features σ)."""
+        """LE at the design variables ``x`` (π, the springs' features σ, the offsets s)."""
         pr = self.problem
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
+        if pr.lengths:
+            sig = np.asarray(self.sigma_fun(x)).reshape(-1) if pr.sigma_expr.numel() else None
+            return pr.index.value(pi, sig, np.asarray(self.length_fun(x)).reshape(-1))
         if not pr.sigma_expr.numel():
             return pr.index.value(pi)
         return cast("LinearityIndex", pr.index).value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))
@@ -271,7 +300,7 @@ def _starts(problem: DesignProblem, count: int, seed: int) -> list[np.ndarray]:
     for _ in range(max(count, 1) - 1):
         x = problem.x0.copy()
         for k, kind in enumerate(problem.kinds):
-            if (kind in ("position", "mass", "stiffness")
+            if (kind in ("position", "mass", "stiffness", "length")
                     and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k])):
                 x[k] = rng.uniform(problem.lbx[k], problem.ubx[k])
         out.append(x)
@@ -421,13 +450,14 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
                            "lifted problem"))
     else:
         cert["global"] = False
-        cert["note"] = (f"free body positions or spring attachment points make the problem non-convex: best "
-                        f"of {len(outcomes)} starts (see the spread)")
+        cert["note"] = (f"free body positions, spring attachment points or lengths make the problem non-convex: "
+                        f"best of {len(outcomes)} starts (see the spread)")
     le_before = problem.index.value(problem.pi_before)
     sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
+    lengths_after = np.asarray(solver.length_fun(best.x)).reshape(-1)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
                         le_before=le_before, le_after=best.le, status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,
                         starts=outcomes, active=active, certificate=cert, validity=validity,
                         max_violation=best.max_violation, warnings=list(problem.warnings),
-                        sigma_after=sigma_after)
+                        sigma_after=sigma_after, lengths_after=lengths_after)

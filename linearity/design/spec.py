@@ -104,6 +104,25 @@ class SpringSpec:
 
 
 @dataclass
+class LengthSpec:
+    """A joint origin that moves (``[[lengths]]``, docs/method.md §5.8).
+
+    ``joint``: the joint (1-based number or name) whose origin, in its parent link's frame,
+    moves along ``direction`` (unit after parsing; None = the published origin's direction) by
+    an ``offset`` in (lo, hi) m (equal: fixed); ``link_model``: ``"fixed"`` (the parent link's
+    inertia unchanged) or ``"rod"`` (a uniform thin rod of ``density`` kg/m added along the
+    change, removed when shorter)."""
+
+    name: str
+    joint: int | str
+    direction: tuple[float, float, float] | None = None
+    offset: tuple[float, float] = (0.0, 0.0)
+    link_model: str = "fixed"
+    density: float = 0.0
+    key: str = ""
+
+
+@dataclass
 class DesignSpec:
     model: str
     name: str = "design"
@@ -122,6 +141,9 @@ class DesignSpec:
     links: list[LinkSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
     springs: list[SpringSpec] = field(default_factory=list)
+    lengths: list[LengthSpec] = field(default_factory=list)
+    #: bounds (m) on the sum over [[lengths]] of the norms of the resulting origin vectors
+    total_length: tuple[float, float] | None = None
     total_added_mass: tuple[float, float] | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
     multistart: int = 8
@@ -150,11 +172,21 @@ class DesignSpec:
 SOLVE_MAX = {"seed": 2 ** 63 - 1, "max_iter": 100000}
 
 
-def build_index(spec: DesignSpec, robot, **overrides):
+def build_index(spec: DesignSpec, robot, lengths: bool = True, **overrides):
     """The index a design minimises: :class:`~linearity.index.LinearityIndex`, or
-    :class:`~linearity.torque_index.TorqueIndex` for ``measure = "torque"``; ``overrides``
-    replace index options (e.g. ``region``, ``dynamics``, ``spring_groups``)."""
+    :class:`~linearity.torque_index.TorqueIndex` for ``measure = "torque"``, or with
+    ``[[lengths]]`` (and ``lengths``) the exact index as a function of the joint-origin
+    offsets (:class:`~linearity.design.lengths_index.LengthIndex`); ``overrides`` replace
+    index options (e.g. ``region``, ``dynamics``, ``spring_groups``)."""
     opts = {**spec.index_options(robot), **overrides}
+    if spec.lengths and lengths and spec.measure != "torque":
+        from .lengths import check_total_length, resolve_lengths
+        from .lengths_index import LengthIndex
+        res = resolve_lengths(spec, robot)
+        check_total_length(spec, res)
+        opts.pop("dynamics", None)
+        return LengthIndex(robot, [r.joint for r in res], [r.direction for r in res],
+                           [(r.lo, r.hi) for r in res], **opts)
     if spec.measure == "torque":
         from ..torque_index import TorqueIndex, envelope
         if opts.pop("spring_groups", None):
@@ -294,7 +326,9 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------- parsing
 #: top-level keys of a design file
 TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "springs",
-            "constraints", "solve")
+            "lengths", "constraints", "solve")
+#: keys of a ``[[lengths]]`` table
+LENGTH_KEYS = ("name", "joint", "direction", "offset", "link_model", "density")
 #: keys of a ``[[springs]]`` table
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
                "box_to", "start_from", "start_to", "max_force", "max_length", "mass")
@@ -310,10 +344,15 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
     _parse_links(data, spec, src)
     _parse_bodies(data, spec, src)
     _parse_springs(data, spec, src)
+    _parse_lengths(data, spec, src)
     _parse_constraints(data, spec, src)
     _parse_solve(data, spec, src)
-    if not spec.links and not spec.bodies and not spec.springs:
-        raise _err(src, "links", "nothing to design: add [[links]] with free parameters, [[bodies]] or [[springs]]")
+    if not spec.links and not spec.bodies and not spec.springs and not spec.lengths:
+        raise _err(src, "links", "nothing to design: add [[links]] with free parameters, [[bodies]], "
+                   "[[springs]] or [[lengths]]")
+    if spec.lengths and spec.measure == "torque":
+        raise _err(src, "index.measure", 'designed [[lengths]] are not supported with measure = "torque" yet; '
+                   'use measure = "le"')
     return spec
 
 
@@ -586,11 +625,57 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
     return sp
 
 
+def _parse_lengths(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[[lengths]]``: joint origins that move along a direction (docs/method.md §5.8)."""
+    names = {b.name for b in spec.bodies} | {sp.name for sp in spec.springs}
+    for i, ld in enumerate(_table_list(data, "lengths", src)):
+        key = f"lengths[{i}]"
+        _check_keys(ld, LENGTH_KEYS, src, key)
+        name = ld.get("name", f"length{i + 1}")
+        if not isinstance(name, str) or name in names:
+            raise _err(src, f"{key}.name", f"length, spring and body names must be distinct strings, got {name!r}")
+        names.add(name)
+        if "joint" not in ld:
+            raise _err(src, f"{key}.joint", "missing: the joint whose origin moves (joint number or name)")
+        ls = LengthSpec(name=name, joint=_link_ref(ld["joint"], src, f"{key}.joint"), key=key)
+        if "direction" in ld:
+            d = _vec3(ld["direction"], src, f"{key}.direction")
+            nrm = math.sqrt(sum(v * v for v in d))
+            if not nrm > 1e-12:
+                raise _err(src, f"{key}.direction", "is zero; give a non-zero vector in the parent link's frame "
+                           "(or leave it out: the published origin's own direction)")
+            ls.direction = (d[0] / nrm, d[1] / nrm, d[2] / nrm)
+        if "offset" not in ld:
+            raise _err(src, f"{key}.offset", "missing: the change of the origin along direction, m "
+                       "([lower, upper] or a number)")
+        ls.offset = _interval(ld["offset"], src, f"{key}.offset")
+        model = ld.get("link_model", "fixed")
+        if model not in ("fixed", "rod"):
+            raise _err(src, f"{key}.link_model", f'must be "fixed" or "rod", got {model!r}')
+        ls.link_model = model
+        if model == "rod":
+            if "density" not in ld:
+                raise _err(src, f"{key}.density", 'missing: link_model = "rod" needs the rod\'s density (kg/m)')
+            ls.density = _num(ld["density"], src, f"{key}.density")
+            if not ls.density > 0:
+                raise _err(src, f"{key}.density", f"must be positive (kg/m), got {ls.density:g}")
+        elif "density" in ld:
+            raise _err(src, f"{key}.density", 'applies only with link_model = "rod"')
+        spec.lengths.append(ls)
+
+
 def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:
-    """``[constraints]``: total added mass and link masses."""
+    """``[constraints]``: total added mass, link masses and the total length."""
     if "constraints" in data:
         c = data["constraints"]
-        _check_keys(c, ("total_added_mass", "link_mass"), src, "constraints")
+        _check_keys(c, ("total_added_mass", "link_mass", "total_length"), src, "constraints")
+        if "total_length" in c:
+            if not spec.lengths:
+                raise _err(src, "constraints.total_length", "there are no [[lengths]] to constrain")
+            spec.total_length = _interval(c["total_length"], src, "constraints.total_length")
+            if spec.total_length[0] < 0:
+                raise _err(src, "constraints.total_length", f"lower bound {spec.total_length[0]:g} is negative; "
+                           "a sum of lengths is ≥ 0 (m)")
         if "total_added_mass" in c:
             spec.total_added_mass = _interval(c["total_added_mass"], src, "constraints.total_added_mass",
                                               nonneg=True)

@@ -32,8 +32,26 @@ def _link_params(link) -> np.ndarray:
     return P.report_vector(float(ine.mass), c, R @ Ic @ R.T)
 
 
-def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) -> str:
-    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order)."""
+def _move_origins(urdf, robot, shifts: dict[int, np.ndarray]) -> None:
+    """Move the URDF origins of joints ``k`` (0-based) by ``shifts[k]`` (m, in Pinocchio's
+    parent frame ``B_parent``).  Pinocchio's placement is ``T_pf · origin`` (``T_pf``: the fixed
+    joints between ``B_parent`` and the URDF parent link), so the URDF translation moves by
+    ``R_pfᵀ shift``."""
+    joints = {jt.name: jt for jt in urdf.robot.joints}
+    for k, shift in shifts.items():
+        jt = joints.get(robot.joint_names[k])
+        if jt is None:
+            raise UserError(f"joint '{robot.joint_names[k]}' is not in the URDF")
+        T = np.eye(4) if jt.origin is None else np.asarray(jt.origin, dtype=float).copy()
+        R_pf = np.asarray(robot.model.jointPlacements[k + 1].rotation) @ T[:3, :3].T
+        T[:3, 3] = T[:3, 3] + R_pf.T @ np.asarray(shift, float)
+        jt.origin = T
+
+
+def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None,
+                        shifts: dict[int, np.ndarray] | None = None) -> str:
+    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order)
+    and the origins of joints ``k`` (0-based) moved by ``shifts[k]`` (m, parent frame)."""
     import yourdfpy
 
     pi_after = np.asarray(pi_after, dtype=float).reshape(robot.n, 10)
@@ -77,15 +95,19 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) ->
             link.inertial.mass = float(li.mass)
             link.inertial.inertia = Ic
             link.inertial.origin = T
+    if shifts:
+        _move_origins(urdf, robot, shifts)
     if name:
         urdf.robot.name = name
     text = urdf.write_xml_string()
     return text.decode("utf-8") if isinstance(text, bytes) else text
 
 
-def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None) -> Path:
-    """Write the optimised URDF to ``path`` atomically; returns the path."""
+def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None,
+               shifts: dict[int, np.ndarray] | None = None) -> Path:
+    """Write the optimised URDF to ``path`` atomically (joint origins moved by ``shifts``,
+    see :func:`optimised_urdf_text`); returns the path."""
     path = Path(path)
-    text = optimised_urdf_text(robot, pi_after, name=name)
+    text = optimised_urdf_text(robot, pi_after, name=name, shifts=shifts)
     atomic_write(path, text)
     return path

@@ -52,7 +52,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd", "mass" or "spring"
+    kind: str = "linear"     # "linear", "psd", "mass", "spring" or "length"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -89,6 +89,9 @@ class DesignProblem:
     #: extra configurations (per spring) where the limits are imposed (exchange method)
     spring_samples: dict[int, list] = field(default_factory=dict)
     spring_scales: dict[int, float] = field(default_factory=dict)
+    #: offsets s (m, one per [[lengths]] table, SX; fixed ones constant) and their resolution
+    length_expr: ca.SX = field(default_factory=lambda: ca.SX(0, 1))
+    lengths: list = field(default_factory=list)
 
     @property
     def n_vars(self) -> int:
@@ -96,7 +99,7 @@ class DesignProblem:
 
     @property
     def convex(self) -> bool:
-        """π affine in x (no free body positions): LE is convex on a convex set."""
+        """π affine in x (no free body positions, no free lengths): LE is convex on a convex set."""
         return not self.free_position_vars
 
     def functions(self):
@@ -108,6 +111,10 @@ class DesignProblem:
     def sigma_function(self):
         """CasADi function x → σ (the designed springs' features)."""
         return ca.Function("sigma", [self.x], [self.sigma_expr])
+
+    def length_function(self):
+        """CasADi function x → s (the joint-origin offsets, m)."""
+        return ca.Function("lengths", [self.x], [self.length_expr])
 
 
 def resolve_link(robot, ref, key: str) -> int:
@@ -179,6 +186,9 @@ class _Builder:
         self.nonlinear = False
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
+        self.rod_links: set[int] = set()
+        self.offsets: list = []
+        self.lengths: list = []
 
     def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
         s = ca.SX.sym(name)
@@ -254,15 +264,14 @@ class _Builder:
     def host_validity(self) -> None:
         """Fixed values checked numerically; free links get the pseudo-inertia LMI (log-Cholesky)."""
         robot, host, names, x0 = self.robot, self.host, self.names, self.x0
-        for j in sorted(self.modified - self.free_links):  # fixed values only: check numerically
+        for j in sorted(self.modified - self.free_links - self.rod_links):  # fixed values: check numerically
             probs = P.consistency_problems(np.array(host[j], dtype=float))
             if probs:
                 raise InconsistentInertiaError(
                     f"the fixed values of link {j + 1} make it physically inconsistent ({'; '.join(probs)}); "
                     f"change them or free the link's inertia (free = [\"inertia\"])")
-        for j in sorted(self.free_links):
-            start = np.array([x0[names.index(f"{pn}{j + 1}")] if isinstance(v, ca.SX) else float(v)
-                              for pn, v in zip(P.PARAM_NAMES, host[j])])
+        for j in sorted(self.free_links | self.rod_links):
+            start = self._value_at_start(host[j])
             lvec0 = V.initial_factor(start, self.thickness)
             lv = []
             for k in range(10):
@@ -291,6 +300,43 @@ class _Builder:
                 self.warnings.append(
                     f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
                     f"({'; '.join(self.published_bad[j])}); the design leaves it unchanged")
+
+    def _value_at_start(self, exprs: list) -> np.ndarray:
+        """Numbers or SX expressions of the variables made so far, at their starts."""
+        f = ca.Function("v", [ca.vertcat(*self.syms)], [ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v
+                                                                     for v in exprs])])
+        return np.asarray(f(np.array(self.x0, float))).reshape(-1)
+
+    # ---------------------------------------------------------------- [[lengths]]
+    def designed_lengths(self) -> None:
+        """Joint-origin offsets (``<name>.offset``, m), rods on the parent links, ``total_length``."""
+        from .lengths import resolve_lengths, rod_params
+        from .lengths_index import LengthIndex
+        if not self.spec.lengths:
+            return
+        if not isinstance(self.index, LengthIndex):
+            raise UserError(f"{self.spec.source}: a design with [[lengths]] needs the index as a function of the "
+                            "lengths; build it with linearity.design.spec.build_index(spec, robot)")
+        total: ca.SX | float = 0.0
+        for r in resolve_lengths(self.spec, self.robot):
+            s = (self.var(f"{r.spec.name}.offset", r.lo, r.hi, float(np.clip(0.0, r.lo, r.hi)), "length")
+                 if r.free else r.lo)
+            if r.free:
+                self.free_pos.append(len(self.names) - 1)
+            self.offsets.append(s)
+            self.lengths.append(r)
+            if r.spec.link_model == "rod":
+                rod = rod_params(r.spec.density, r.origin, r.direction, s)
+                self.host[r.parent] = [u + v for u, v in zip(self.host[r.parent], rod)]
+                self.modified.add(r.parent)
+                if r.free:
+                    self.rod_links.add(r.parent)
+            o = [float(r.origin[a]) + s * float(r.direction[a]) for a in range(3)]
+            total = total + ca.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2])
+        if self.spec.total_length is not None and not isinstance(total, float):
+            lo, hi = self.spec.total_length
+            self.add(total, Constraint(f"total length (sum of the moved origins' norms) in [{lo:g}, {hi:g}] m",
+                                       lo, hi, "widen constraints.total_length or the offsets", kind="length"))
 
     # ---------------------------------------------------------------- [[bodies]]
     def bolt_on_bodies(self) -> None:
@@ -479,6 +525,7 @@ class _Builder:
         gs = self.gs
         g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
         sigma = ca.vertcat(*[ca.SX(v) for v in self.sigmas]) if self.sigmas else ca.SX(0, 1)
+        svec = ca.vertcat(*[ca.SX(v) for v in self.offsets]) if self.offsets else ca.SX(0, 1)
         for w in self.warnings:
             warnings.warn(w, PhysicalConsistencyWarning, stacklevel=4)
         return DesignProblem(spec=spec, robot=robot, index=self.index, x=x, names=self.names,
@@ -490,7 +537,8 @@ class _Builder:
                              thickness=self.thickness, warnings=self.warnings,
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
-                             spring_samples=dict(self.samples), spring_scales=dict(self.scales))
+                             spring_samples=dict(self.samples), spring_scales=dict(self.scales),
+                             length_expr=svec, lengths=list(self.lengths))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
@@ -515,6 +563,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b.samples = dict(spring_samples or {})
     b.scales = dict(spring_scales or {})
     b.link_parameters()
+    b.designed_lengths()
     b.host_validity()
     b.bolt_on_bodies()
     b.designed_springs(b.samples)
