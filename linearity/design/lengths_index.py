@@ -31,6 +31,8 @@ from ..index import LinearityIndex
 DEGREE = 4
 #: nodes per offset, in [-1, 1] (distinct; the order makes the lower set well conditioned)
 NODES_1D = np.array([-1.0, 1.0, 0.0, -0.5, 0.5])
+#: coefficients below this fraction of their rows' scale are rounding noise (see _fit)
+ROUND_REL = 1e-13
 
 
 def monomials(n_free: int, degree: int = DEGREE) -> list[tuple[int, ...]]:
@@ -83,8 +85,13 @@ class LengthIndex:
             data.append(self.at(self.mid + self.half * t, cache=False).Qz.reshape(-1))
         coef = np.linalg.solve(V, np.array(data))
         Z = self.Z
+        coefs = [0.5 * (c.reshape(Z, Z) + c.reshape(Z, Z).T) for c in coef]
+        # Rounding noise of the solve: |Q_ij(t)| ≤ √(Q_ii Q_jj) (Q ⪰ 0), so an entry below
+        # ROUND_REL of √(D_i D_j), D_i = Σ_α |C_α,ii| ≥ max_t Q_ii(t), is set to an exact zero.
+        D = np.sqrt(sum(np.abs(np.diag(C)) for C in coefs))
+        floor = ROUND_REL * np.outer(D, D)
         #: Qz(t) = Σ_α t^α coefs[α], t = (s − mid)/half on the free offsets
-        self.coefs = [0.5 * (c.reshape(Z, Z) + c.reshape(Z, Z).T) for c in coef]
+        self.coefs = [np.where(np.abs(C) > floor, C, 0.0) for C in coefs]
         self.condition = float(np.linalg.cond(V))
 
     def shifts(self, s: ArrayLike) -> dict[int, np.ndarray]:
@@ -129,8 +136,9 @@ class LengthIndex:
 
     def expression(self, pi, sigma, s):
         """LE as a CasADi expression of π (SX, 10N), σ (SX, 16 per spring group, or empty) and
-        the offsets ``s`` (SX, one per length, m)."""
+        the offsets ``s`` (SX, one per length, m); sparse in the coefficients."""
         import casadi as ca
+        from scipy import sparse
         z = ca.vertcat(pi, sigma if sigma is not None else ca.SX(0, 1), ca.SX(1.0))
         t = [(s[k] - self.mid[k]) / self.half[k] for k in self.free]
         const = [k for k in range(z.numel()) if z[k].is_constant()]
@@ -145,8 +153,9 @@ class LengthIndex:
                     mono = mono * t[k] ** e
             part = float(zc @ C[np.ix_(const, const)] @ zc)
             if var:
-                part = (part + ca.bilin(ca.DM(C[np.ix_(var, var)]), zv, zv)
-                        + 2 * ca.dot(ca.DM(C[np.ix_(var, const)] @ zc), zv))
+                lin = C[np.ix_(var, const)] @ zc
+                part = (part + ca.bilin(ca.DM(sparse.csc_matrix(C[np.ix_(var, var)])), zv, zv)
+                        + 2 * ca.dot(ca.DM(sparse.csc_matrix(lin[:, None])), zv))
             total = total + mono * part
         return total
 

@@ -172,7 +172,9 @@ class DesignResult:
         out = []
         for rec, s in zip(self.problem.springs, self.spring_objects()):
             sp = rec["spec"]
-            lmax, qmax = length_max(self.problem.robot, s.from_link, s.link, s.point_prev, s.point, region)
+            robot = (self.problem.index.moved_robot(self.lengths_after) if self.problem.lengths
+                     else self.problem.robot)
+            lmax, qmax = length_max(robot, s.from_link, s.link, s.point_prev, s.point, region)
             fmax = s.stiffness * lmax
             active = []
             lo, hi = sp.stiffness

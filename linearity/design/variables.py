@@ -416,8 +416,9 @@ class _Builder:
                     self.add_to_link(i - 1, pair_params(0.5 * sp.mass, a, zero_u, None))
             rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d, "free_points": free_a or free_d,
                    "l_max_fixed": None, "samples": None}
+            moved = self._moved_on_path(i, j)
             if sp.max_force is not None or sp.max_length is not None:
-                if not (free_a or free_d):
+                if not (free_a or free_d or moved):
                     self._fixed_point_limits(sp, rec, region, length_max(robot, i, j, a, d, region)[0])
                 else:
                     Q = sample_configurations(robot, i, j, region)
@@ -426,7 +427,7 @@ class _Builder:
                         Q = np.vstack([Q, np.asarray(extra, float)])
                     rec["samples"] = Q
                     self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
-                                         self.scales.get(s_idx, 1.0))
+                                         self.scales.get(s_idx, 1.0), moved)
             self.springs.append(rec)
 
     def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
@@ -449,15 +450,28 @@ class _Builder:
                     -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
                     kind="spring"))
 
+    def _moved_on_path(self, i: int, j: int) -> list:
+        """The [[lengths]] moving a joint between links i and j (1-based): ``(record, offset)``."""
+        from ..springs import path_joints
+        path = path_joints(self.robot, i, j)
+        return [(r, s) for r, s in zip(self.lengths, self.offsets) if r.joint + 1 in path]
+
     def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform,
-                        scale: float = 1.0) -> None:
+                        scale: float = 1.0, moved: list | None = None) -> None:
         """Free attachment points: ``l² ≤ (s L)²`` and ``k² l² ≤ (s F)²`` at the sample
-        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them."""
+        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them.
+        A moved joint origin on the spring's path (``moved``) shifts ``B_j`` in ``B_i`` by
+        ``R_{i,parent}(q) s d``."""
         self.nonlinear = True
         L = None if sp.max_length is None else scale * sp.max_length
         F = None if sp.max_force is None else scale * sp.max_force
         for s, q in enumerate(Q):
-            R, p = relative_transform(self.robot, i, j, q)
+            R, p0 = relative_transform(self.robot, i, j, q)
+            p: list = [float(v) for v in p0]
+            for r, off in moved or []:
+                Rp = np.eye(3) if r.parent + 1 == i else relative_transform(self.robot, i, r.parent + 1, q)[0]
+                shift = Rp @ r.direction
+                p = [p[m] + off * float(shift[m]) for m in range(3)]
             v = [a[m] - p[m] - sum(R[m, c] * d[c] for c in range(3)) for m in range(3)]
             l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
             if L is not None:
