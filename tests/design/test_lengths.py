@@ -141,7 +141,9 @@ def test_planar_3r_design_file_equals_the_ld_kinematic_study():
     kle = KinematicLE(tab, [(2, "a"), (3, "a")], region=robot.limits(), gravity_B0=tab.base_R.T @ robot.gravity)
     r = kle.minimize([0.4, 0.3], pi, [(0.1, 1.0), (0.1, 1.0)])
     run = optimize(DESIGNS / "planar_3r_lengths.toml")
-    assert run.le_after == pytest.approx(r["LE"], rel=1e-8)
+    # the LD study's IPOPT relaxes bounds by its default 1e-8 (relative): its optimum sits that far
+    # outside the bounds, at a slightly lower LE; the design module keeps the bounds exactly
+    assert run.le_after == pytest.approx(r["LE"], rel=1e-6)
     lens = [x["length_after"] for x in run.report["lengths"]]
     assert lens == pytest.approx([r["kappa"]["A12"], r["kappa"]["A23"]], abs=1e-6)
     # and at the design's own lengths the LD polynomial equals the design's LE
