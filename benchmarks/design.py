@@ -3,6 +3,11 @@ design (48 variables), target ≤ 2 s each; and for the UR5 springs + counterwei
 design (all starts and exchange rounds), target ≤ 5 s.  Q is built once (timed
 separately); IPOPT gets exact Hessians from CasADi.
 
+Kinematic designs (``[[lengths]]``): the whole ``solve`` (robot, the index as a polynomial in
+the offsets from its exact builds, problem, all starts, exchange rounds), wall seconds and the
+ratio to the same design with the lengths fixed (the reference workload, the fixed-length
+file, measured in the same run): UR5's two-length designs ≤ 20 s each, the planar 3R ≤ 2 s.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -51,6 +56,36 @@ def bench(name: str, repeats: int = 3) -> dict:
             "LE_after": res.le_after}
 
 
+def bench_lengths(name: str, reference: str) -> dict:
+    """Wall time of the whole solve of a lengths design and of its fixed-length reference."""
+    out = {}
+    for key, file in (("lengths", name), ("reference", reference)):
+        spec = load_design(DESIGNS / file)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            res = solve_pipeline(spec)
+            out[key] = {"s": time.perf_counter() - t0, "starts": len(res.starts), "LE": res.le_after}
+    out["ratio"] = out["lengths"]["s"] / out["reference"]["s"]
+    return out
+
+
+LENGTH_DESIGNS = (("planar_3r_lengths.toml", "planar_3r_free.toml", 2.0),
+                  ("planar_3r_lengths_moments.toml", "planar_3r_free.toml", 2.0),
+                  ("ur5_lengths_counterweights.toml", "ur5_balance_counterweights.toml", 20.0),
+                  ("ur5_lengths_springs.toml", "ur5_balance_springs.toml", 20.0))
+
+
+def main_lengths() -> None:
+    print(f"\n{'lengths design':34s} {'starts':>6s} {'wall (s)':>8s} {'reference':34s} {'ref (s)':>7s} "
+          f"{'ratio':>6s} {'target':>7s}")
+    for name, ref, target in LENGTH_DESIGNS:
+        r = bench_lengths(name, ref)
+        ok = "ok" if r["lengths"]["s"] <= target else "SLOW"
+        print(f"{name:34s} {r['lengths']['starts']:6d} {r['lengths']['s']:8.2f} {ref:34s} "
+              f"{r['reference']['s']:7.2f} {r['ratio']:6.2f} {ok:>4s} ≤ {target:g} s   LE {r['lengths']['LE']:.6g}")
+
+
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
@@ -61,6 +96,7 @@ def main() -> None:
         print(f"{r['design']:34s} {r['variables']:4d} {r['starts']:6d} {r['Q_build_s']:7.3f} "
               f"{r['problem_build_s']:9.3f} {r['ipopt_one_start_s']:17.4f} {r['iterations']:5d} "
               f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")
+    main_lengths()
 
 
 if __name__ == "__main__":
