@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -145,13 +146,13 @@ class LengthIndex:
         var = [k for k in range(z.numel()) if k not in const]
         zc = np.array([float(z[k]) for k in const])
         zv = z[var] if var else ca.SX(0, 1)
-        total = 0
+        total: Any = 0
         for al, C in zip(self.exponents, self.coefs):
-            mono = 1
+            mono: Any = 1
             for k, e in enumerate(al):
                 if e:
                     mono = mono * t[k] ** e
-            part = float(zc @ C[np.ix_(const, const)] @ zc)
+            part: Any = float(zc @ C[np.ix_(const, const)] @ zc)
             if var:
                 lin = C[np.ix_(var, const)] @ zc
                 part = (part + ca.bilin(ca.DM(sparse.csc_matrix(C[np.ix_(var, var)])), zv, zv)

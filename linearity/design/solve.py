@@ -36,6 +36,8 @@ from .variables import DesignProblem
 
 if TYPE_CHECKING:
     from ..index import LinearityIndex
+    from ..torque_index import TorqueIndex
+    from .lengths_index import LengthIndex
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
@@ -84,7 +86,7 @@ class DesignResult:
     def index_after(self):
         """The exact index of the designed robot (moved joint origins, if any)."""
         ix = self.problem.index
-        return ix.at(self.lengths_after) if self.problem.lengths else ix
+        return _length_index(self.problem).at(self.lengths_after) if self.problem.lengths else ix
 
     def lengths(self) -> list[dict]:
         """Each [[lengths]] table: offset, origin before/after (parent frame, m), mass change."""
@@ -126,7 +128,7 @@ class DesignResult:
         """The designed robot: π after, and its springs (the robot's own + the designed ones)."""
         base = self.problem.robot
         if self.problem.lengths:
-            base = self.problem.index.moved_robot(self.lengths_after)
+            base = _length_index(self.problem).moved_robot(self.lengths_after)
         r = base.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
         r.springs = list(self.problem.robot.springs) + self.spring_objects()
         return r
@@ -172,7 +174,7 @@ class DesignResult:
         out = []
         for rec, s in zip(self.problem.springs, self.spring_objects()):
             sp = rec["spec"]
-            robot = (self.problem.index.moved_robot(self.lengths_after) if self.problem.lengths
+            robot = (_length_index(self.problem).moved_robot(self.lengths_after) if self.problem.lengths
                      else self.problem.robot)
             lmax, qmax = length_max(robot, s.from_link, s.link, s.point_prev, s.point, region)
             fmax = s.stiffness * lmax
@@ -208,6 +210,11 @@ class DesignResult:
                 "at_best": int(np.sum(les <= best + tol))}
 
 
+def _length_index(problem: DesignProblem) -> LengthIndex:
+    """The index of a design with [[lengths]] (a polynomial in the offsets)."""
+    return cast("LengthIndex", problem.index)
+
+
 def _num(v, xs: dict, xsym) -> float:
     if isinstance(v, (int, float)):
         return float(v)
@@ -223,13 +230,14 @@ class Solver:
         pr = problem
         pi = pr.pi_expr
         if pr.lengths:              # joint-origin offsets: the index is a polynomial in them
-            f = pr.index.expression(pi, pr.sigma_expr, pr.length_expr)
+            f = _length_index(pr).expression(pi, pr.sigma_expr, pr.length_expr)
         elif pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
             f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
         else:
-            Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
-            b = ca.DM(np.asarray(pr.index.b).reshape(-1))
-            f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
+            ix = cast("LinearityIndex | TorqueIndex", pr.index)
+            Q = ca.DM(0.5 * (np.asarray(ix.Q) + np.asarray(ix.Q).T))
+            b = ca.DM(np.asarray(ix.b).reshape(-1))
+            f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(ix.c)
         linear = pr.convex and not pr.psd_rows and not pr.nonlinear_constraints
         opts: dict[str, bool | float | str] = {
             "print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -254,7 +262,7 @@ class Solver:
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
         if pr.lengths:
             sig = np.asarray(self.sigma_fun(x)).reshape(-1) if pr.sigma_expr.numel() else None
-            return pr.index.value(pi, sig, np.asarray(self.length_fun(x)).reshape(-1))
+            return _length_index(pr).value(pi, sig, np.asarray(self.length_fun(x)).reshape(-1))
         if not pr.sigma_expr.numel():
             return pr.index.value(pi)
         return cast("LinearityIndex", pr.index).value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))

@@ -39,6 +39,7 @@ if TYPE_CHECKING:
     from ..index import LinearityIndex
     from ..models import Robot
     from ..torque_index import TorqueIndex
+    from .lengths_index import LengthIndex
 
 #: Default lower bound on a free link mass (kg): positive mass.
 MIN_LINK_MASS = 1e-6
@@ -62,7 +63,7 @@ class DesignProblem:
 
     spec: DesignSpec
     robot: Robot
-    index: LinearityIndex | TorqueIndex
+    index: LinearityIndex | TorqueIndex | LengthIndex
     x: ca.SX
     names: list[str]
     lbx: np.ndarray
@@ -263,7 +264,7 @@ class _Builder:
     # ---------------------------------------------------------------- physical validity of hosts
     def host_validity(self) -> None:
         """Fixed values checked numerically; free links get the pseudo-inertia LMI (log-Cholesky)."""
-        robot, host, names, x0 = self.robot, self.host, self.names, self.x0
+        robot, host = self.robot, self.host
         for j in sorted(self.modified - self.free_links - self.rod_links):  # fixed values: check numerically
             probs = P.consistency_problems(np.array(host[j], dtype=float))
             if probs:
