@@ -188,7 +188,8 @@ density = 2.0
     (("joint = 2", "joint = 7"), "lengths[0].joint: joint 7 does not exist"),
     (("joint = 2", 'joint = "elbow"'), "lengths[0].joint: no moving joint named 'elbow'"),
     (("joint = 2", "joint = 1"), "lengths[0].joint: joint 1 (joint1) hangs from the base"),
-    (("joint = 2", 'joint = "joint3"\n[solve]\nmultistart = 1\n[x]'), "unknown key"),
+    (("link_model", "colour = 1\nlink_model"), "lengths[0].colour: unknown key"),
+    (("link_model = \"rod\"", "link_model = \"tube\""), 'lengths[0].link_model: must be "fixed" or "rod"'),
     (("joint = 2", "joint = 2\ndirection = [0, 0, 0]"), "lengths[0].direction: is zero"),
     (("offset = [-0.3, 0.6]", "offset = [0.6, -0.3]"), "lengths[0].offset: lower bound 0.6 exceeds upper bound"),
     (("density = 2.0", ""), "lengths[0].density: missing"),
@@ -213,3 +214,27 @@ def test_locked_joint_is_refused():
     spec = loads_design('model = "ur5"\n[[lengths]]\njoint = "wrist_3_joint"\noffset = [0, 0.1]\n')
     with pytest.raises(Exception, match=r"lengths\[0\]\.joint: joint 'wrist_3_joint' is locked"):
         resolve_lengths(spec, robot)
+
+
+def test_fixed_offset_with_free_lengths_and_links_reloads(tmp_path):
+    """A fixed offset (a number) with a rod, a free length and free link parameters together."""
+    text = (BASE.replace("offset = [-0.3, 0.6]", "offset = -0.1")
+            + '[[lengths]]\nname = "a23"\njoint = 3\noffset = [-0.2, 0.2]\n'
+            + '[[links]]\nlink = 3\nfree = ["com", "inertia"]\n[solve]\nmultistart = 2\n')
+    run = optimize(loads_design(text), out=tmp_path / "o", plots=False)
+    rows = {r["name"]: r for r in run.report["lengths"]}
+    assert rows["a12"]["offset"] == pytest.approx(-0.1, abs=1e-15)
+    assert rows["a12"]["mass_change"] == pytest.approx(-0.2, rel=1e-12)
+    assert run.report["urdf"]["LE_reloaded"] == pytest.approx(run.le_after, rel=1e-9, abs=1e-12)
+    assert run.le_after < run.le_before
+
+
+@pytest.mark.slow
+def test_ur5_lengths_with_springs_reload_and_limits(tmp_path):
+    """Springs across moved joints: the files reload to the reported LE and the force limit
+    holds with the moved kinematics."""
+    run = optimize(DESIGNS / "ur5_lengths_springs.toml", out=tmp_path / "o", plots=False)
+    assert run.report["urdf"]["LE_reloaded"] == pytest.approx(run.le_after, rel=1e-9)
+    for sp in run.report["springs"]:
+        assert sp["max_force"] <= 1000 * (1 + 1e-6)
+    assert run.le_after < 0.8 * 272.95
