@@ -55,8 +55,10 @@ def _verdict(name: str, fixed: dict, moved: dict) -> str:
     rms_gain = 100 * (1 - np.linalg.norm(rms_m) / np.linalg.norm(rms_f))
     dm = moved["moving_mass"] - fixed["moving_mass"]
     pays = le_gain > 0 and rms_gain > 0
+    tl = moved["total_length"]
     return (f"  {name}: lengths change LE by {-le_gain:+.1f} % and the RMS gravity torque of joints 2-3 by "
-            f"{-rms_gain:+.1f} % against the fixed-length design, moving mass {dm:+.3f} kg: "
+            f"{-rms_gain:+.1f} % against the fixed-length design, moving mass {dm:+.3f} kg, total length "
+            f"{tl['before']:.4f} -> {tl['after']:.4f} m (reach {100 * (tl['after'] / tl['before'] - 1):+.1f} %): "
             + ("pays for itself" if pays else "does not pay for itself" if le_gain <= 0 and rms_gain <= 0
                else "mixed (" + ("LE better" if le_gain > 0 else "LE worse") + ", "
                + ("torque better" if rms_gain > 0 else "torque worse") + ")"))
