@@ -9,7 +9,8 @@ removed when shorter); the sum of the two origins' norms (0.834 m published) sta
 (``studies/designs/ur5_lengths_*.toml`` against ``ur5_balance_*.toml``).  For each design:
 LE, the RMS gravity torque per joint over the joint limits (:func:`linearity.balancing.gravity_rms`,
 springs included) and the mass change; the last line says whether changing the lengths pays
-for itself (LE and the RMS torque of joints 2 and 3, the ones that carry the arm).
+for itself (LE and the RMS torque of joints 2 and 3, the ones that carry the arm), also with
+the total length held at the published one (lengths redistributed, same reach).
 
 Run: ``python studies/ur5_kinematic_design.py [--json]``.
 """
@@ -30,14 +31,19 @@ PAIRS = [("counterweights", "ur5_balance_counterweights.toml", "ur5_lengths_coun
          ("springs", "ur5_balance_springs.toml", "ur5_lengths_springs.toml")]
 
 
-def _evaluate(file: str) -> dict:
-    """Solve one design file; LE, RMS gravity torque (N·m) of the designed robot, lengths."""
+def _evaluate(file: str, same_reach: bool = False) -> dict:
+    """Solve one design file; LE, RMS gravity torque (N·m) of the designed robot, lengths.
+    ``same_reach``: the total length held at the published one (a redistribution only)."""
     from linearity.balancing import gravity_rms
     from linearity.design import load_design, optimize
+    from linearity.design.lengths import resolve_lengths
     from linearity.index import LinearityIndex
     spec = load_design(DESIGNS / file)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        if same_reach:
+            published = sum(float(np.linalg.norm(r.origin)) for r in resolve_lengths(spec, U.quiet_load(spec.model)))
+            spec.total_length = (published, published)
         run = optimize(spec)
         after = run.robot_after
         ix = LinearityIndex(after, region=spec.region, weights=spec.weights)
@@ -79,8 +85,9 @@ def main() -> int:
                  " ".join(f"{v:.3g}" for v in summary["original"]["rms"]), summary["original"]["moving_mass"], "-"])
     for name, fixed_file, moved_file in PAIRS:
         fixed, moved = _evaluate(fixed_file), _evaluate(moved_file)
-        summary["designs"][name] = {"fixed_lengths": fixed, "lengths": moved}
-        for lab, d in (("fixed lengths", fixed), ("lengths free", moved)):
+        same = _evaluate(moved_file, same_reach=True)
+        summary["designs"][name] = {"fixed_lengths": fixed, "lengths": moved, "lengths_same_reach": same}
+        for lab, d in (("fixed lengths", fixed), ("lengths free", moved), ("lengths, same reach", same)):
             rows.append([f"{name}, {lab}", d["file"], d["LE_after"], f"{d['reduction_pct']:.2f}",
                          " ".join(f"{v:.3g}" for v in d["rms_after"]), d["moving_mass"], f"{d['time_s']:.2f}"])
         for r in moved["lengths"]:
@@ -88,6 +95,7 @@ def main() -> int:
                                 r["length_after"], r["mass_change"]])
         length_rows.append([name, "total", "-", "-", moved["total_length"]["after"], "-"])
         verdicts.append(_verdict(name, fixed, moved))
+        verdicts.append(_verdict(name + " (same reach)", fixed, same))
     text = "\n".join([
         "UR5: upper arm and forearm lengths ±0.08 m (tube links), total length 0.834 ± 0.015 m",
         U.table(["design", "file", "LE", "reduction %", "RMS gravity torque per joint (N·m)", "moving mass (kg)",
