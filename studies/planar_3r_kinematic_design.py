@@ -11,7 +11,7 @@ On the shipped ``planar_3r`` model (its joint limits as the region, its gravity)
    y_j = 0, x3 = 0, m2 = m1 x1 a23 / (a12 (x2 − a23)), m3 = −m1 x1 x2 / (a12 (x2 − a23)).
 
 The figures of the earlier version of this study (the LD engine's symbolic lengths,
-:class:`linearity.ld.index_symbolic.KinematicLE`, no physical-consistency constraint) are
+:class:`linearity.dynamics.ld.index_symbolic.KinematicLE`, no physical-consistency constraint) are
 printed next to them; ``--ld`` recomputes them (slow: the symbolic derivation).
 
 Run: ``python studies/planar_3r_kinematic_design.py [--json] [--ld]``.
@@ -35,8 +35,8 @@ PREVIOUS = {"lengths_only": {"LE": 55.9154, "A12": 0.1000, "A23": 0.1000},
 
 def _ld(robot) -> dict:
     """The LD engine's minimisations (the earlier study), for comparison."""
-    from linearity.ld.dh import dh_params_from_robot, table_from_robot
-    from linearity.ld.index_symbolic import KinematicLE
+    from linearity.dynamics.ld.dh import dh_params_from_robot, table_from_robot
+    from linearity.dynamics.ld.index_symbolic import KinematicLE
     tab = table_from_robot(robot)
     pi = dh_params_from_robot(robot, tab)
     kle = KinematicLE(tab, [(2, "a"), (3, "a")], region=robot.limits(), gravity_B0=tab.base_R.T @ robot.gravity)

@@ -7,7 +7,7 @@ The elbow's origin moves along z of ``B_2`` and the wrist-1 origin along z of ``
 removed when shorter); the sum of the two origins' norms (0.834 m published) stays within
 ±0.015 m.  Counterweights and springs have the budgets and limits of the balancing study
 (``studies/designs/ur5_lengths_*.toml`` against ``ur5_balance_*.toml``).  For each design:
-LE, the RMS gravity torque per joint over the joint limits (:func:`linearity.balancing.gravity_rms`,
+LE, the RMS gravity torque per joint over the joint limits (:func:`linearity.index.balancing.gravity_rms`,
 springs included) and the mass change; the last line says whether changing the lengths pays
 for itself (LE and the RMS torque of joints 2 and 3, the ones that carry the arm), also with
 the total length held at the published one (lengths redistributed, same reach).
@@ -34,10 +34,10 @@ PAIRS = [("counterweights", "ur5_balance_counterweights.toml", "ur5_lengths_coun
 def _evaluate(file: str, same_reach: bool = False) -> dict:
     """Solve one design file; LE, RMS gravity torque (N·m) of the designed robot, lengths.
     ``same_reach``: the total length held at the published one (a redistribution only)."""
-    from linearity.balancing import gravity_rms
+    from linearity.index.balancing import gravity_rms
     from linearity.design import load_design, optimize
     from linearity.design.lengths import resolve_lengths
-    from linearity.index import LinearityIndex
+    from linearity.index.le import LinearityIndex
     spec = load_design(DESIGNS / file)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -74,8 +74,8 @@ def main() -> int:
     p = argparse.ArgumentParser(prog="studies/ur5_kinematic_design.py", description=__doc__.strip().splitlines()[0])
     p.add_argument("--json", action="store_true")
     args = p.parse_args()
-    from linearity.balancing import gravity_rms
-    from linearity.index import LinearityIndex
+    from linearity.index.balancing import gravity_rms
+    from linearity.index.le import LinearityIndex
     robot = U.quiet_load("ur5")
     ix0 = LinearityIndex(robot)
     summary: dict = {"original": {"LE": ix0.value(), "rms": gravity_rms(ix0).tolist(),

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InfeasibleDesignError, UserError
+from .._util.errors import InfeasibleDesignError, UserError
 from .spec import DesignSpec, LengthSpec
 
 

@@ -9,15 +9,15 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
+from _support.chains import random_chain
 
-from chains import random_chain
-from linearity.cli import main
+from linearity.cli.main import main
 from linearity.design import load_design, loads_design, optimize
 from linearity.design.lengths import rod_params
-from linearity.design.lengths_index import LengthIndex
 from linearity.design.urdf_out import optimised_urdf_text
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
+from linearity.index.le import LinearityIndex
+from linearity.index.lengths import LengthIndex
+from linearity.model.robot import load_robot
 
 DESIGNS = Path(__file__).resolve().parents[2] / "studies" / "designs"
 
@@ -131,8 +131,8 @@ def test_planar_3r_lengths_and_first_moments_reach_le_zero_with_eq_2_47_49(tmp_p
 @pytest.mark.slow
 def test_planar_3r_design_file_equals_the_ld_kinematic_study():
     """The design module's optimum and the LD engine's symbolic-length minimisation agree."""
-    from linearity.ld.dh import dh_params_from_robot, table_from_robot
-    from linearity.ld.index_symbolic import KinematicLE
+    from linearity.dynamics.ld.dh import dh_params_from_robot, table_from_robot
+    from linearity.dynamics.ld.index_symbolic import KinematicLE
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         robot = load_robot("planar_3r")
