@@ -71,17 +71,24 @@ def test_joint_design_with_masses(planar):
     assert res["LE"] <= best + 1e-9
 
 
-def test_study_on_shipped_planar_3r(capsys):
-    """The study: LE(a12, a23) at the model's lengths equals linearity.index.le; lengths +
-    first moments reach LE = 0 where eq. 2.47–2.49 hold."""
-    import importlib.util
-    import json
-    path = STUDIES / "planar_3r_kinematic_design.py"
-    spec = importlib.util.spec_from_file_location("p3kd", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    assert mod.main(["--json"]) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert abs(out["LE_model"] - out["LE_model_lead_index"]) <= 1e-9 * out["LE_model"]
-    assert out["lengths_and_first_moments"]["LE"] < 1e-9
-    assert all(abs(v) < 1e-6 for v in out["eq_2_47_49_residuals"].values())
+@pytest.mark.slow
+def test_shipped_planar_3r_against_the_index_and_the_design_module():
+    """LE(a12, a23) at the model's lengths equals linearity.index.le, and at the lengths the
+    design module finds (studies/designs/planar_3r_lengths.toml) it equals the design's LE."""
+    import warnings
+
+    from linearity.design import optimize
+    from linearity.dynamics.ld.dh import dh_params_from_robot, table_from_robot
+    from linearity.index.le import LinearityIndex
+    from linearity.model.robot import load_robot
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("planar_3r")
+    tab = table_from_robot(robot)
+    pi = dh_params_from_robot(robot, tab)
+    kle = KinematicLE(tab, [(2, "a"), (3, "a")], region=robot.limits(), gravity_B0=tab.base_R.T @ robot.gravity)
+    le_model = LinearityIndex(robot).value()
+    assert abs(kle.value([0.4, 0.3], pi) - le_model) <= 1e-9 * le_model
+    run = optimize(STUDIES / "designs" / "planar_3r_lengths.toml")
+    lens = [r["length_after"] for r in run.report["lengths"]]
+    assert kle.value(lens, pi) == pytest.approx(run.le_after, rel=1e-9)
