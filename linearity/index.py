@@ -48,10 +48,25 @@ G_TARGETS = ("constant", "zero")
 
 
 # ---------------------------------------------------------------------- inputs
+#: A joint range wider than this (rad or m) is a placeholder (``±999999`` on a mobile base),
+#: not a workspace: integrating over it gives meaningless numbers (LE ~ 1e27).
+MAX_DEFAULT_RANGE = 1e3
+
+
 def check_region(robot: Robot, region) -> np.ndarray:
-    """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default."""
+    """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default.
+    Limits wider than :data:`MAX_DEFAULT_RANGE` are refused as a default region (the error
+    names the joint): give the region."""
     if region is None:
-        return robot.limits().astype(float)
+        lim = robot.limits().astype(float)
+        for k, (lo, hi) in enumerate(lim):
+            if hi - lo > MAX_DEFAULT_RANGE:
+                unit = "rad" if robot.joint_types[k] == "revolute" else "m"
+                raise RegionError(f"joint {k + 1} ({robot.joint_names[k]}) has limits [{lo:g}, {hi:g}] {unit}, "
+                                  f"wider than {MAX_DEFAULT_RANGE:g}: a placeholder, not a workspace; give the "
+                                  "region to integrate over (--region lo:hi,… one per joint, or [region] in a "
+                                  "design)")
+        return lim
     reg = np.asarray(region, dtype=float)
     if reg.shape != (robot.n, 2):
         raise RegionError(f"region needs {robot.n} intervals lo:hi (one per joint), got shape {reg.shape}")
@@ -189,6 +204,8 @@ class LinearityIndex:
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
                 raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
+        if getattr(robot, "coupling", None) is not None:
+            robot.require_uncoupled("the exact Linearity Index")
         if getattr(robot, "springs", None):
             from .springs import require_polynomial
             require_polynomial(robot.springs, "the exact Linearity Index")

@@ -10,8 +10,14 @@ A model can be named in three ways:
 Only 1-DOF revolute and prismatic joints are kept as degrees of freedom (any axis).
 ``continuous`` joints count as revolute over a full turn ``[-π, π]``; ``fixed`` joints
 merge their child links into the parent (Pinocchio does this).  Floating and planar joints,
-mimic joints, and models given directly with spherical or composite joints are refused
-with an error that names the joint.
+and models given directly with spherical or composite joints are refused with an error that
+names the joint.  Mimic joints: a group (a joint and the joints that mimic it) that moves a
+leaf sub-tree — a gripper — is locked at its reference position by default, with one note;
+``mimic="couple"`` keeps them as coupled coordinates ``q = A q_r + b`` (:class:`Coupling`,
+supported by ``dynamics`` and ``info``).  urdfdom's requirements with an obvious value (a
+``<limit>`` without ``effort`` or ``velocity``, a ``<robot>`` without ``name``) are filled
+in with a warning.  ``.xacro`` files are expanded with the ``xacro`` package
+(:mod:`linearity.model.packages`).
 
 The parameter vector ``π`` of a :class:`Robot` is in the report's order and convention
 (:mod:`linearity.params`): per moving link, about the joint-frame origin, in the joint
@@ -39,7 +45,7 @@ from . import params as P
 from ._pin import pin
 from .errors import UserError
 from .numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
-from .urdf_check import check_urdf, refuse_entities
+from .urdf_check import check_urdf, fill_urdfdom_defaults, refuse_entities
 
 if TYPE_CHECKING:
     from .actuators import Actuators
@@ -108,6 +114,18 @@ class Robot:
     #: (:class:`linearity.actuators.Actuators`), None for ideal direct drive; used by the
     #: simulator and identification, not by H, C, G or LE.
     actuators: Actuators | None = None
+    #: ``--mimic couple``: the full joints as ``q = A q_r + b`` (:class:`Coupling`), else None.
+    coupling: Coupling | None = None
+    #: Package search folders given at load time (``--package-path``), for ``package://`` meshes.
+    package_path: list[str] = field(default_factory=list)
+
+    def require_uncoupled(self, what: str) -> None:
+        """Raise :class:`ModelError` if the robot keeps coupled mimic joints (``what`` names
+        the computation that does not support them)."""
+        if self.coupling is not None:
+            raise ModelError(f"{what} does not support coupled mimic joints ("
+                             + "; ".join(self.coupling.describe()) + "): only dynamics and info do; "
+                             "lock the gripper instead (the default, without --mimic couple)")
 
     # ------------------------------------------------------------------ basic facts
     @property
@@ -209,6 +227,8 @@ class Robot:
                  "lower": float(self.lower[k]), "upper": float(self.upper[k])}
                 for k in range(self.n)],
             "locked": list(self.locked),
+            "coupling": None if self.coupling is None else {
+                "independent": list(self.coupling.names), "mimics": self.coupling.describe()},
             "gravity": self.gravity.tolist(),
             "parameters": {f"{p}{j + 1}": float(pi[j, i]) for j in range(self.n)
                            for i, p in enumerate(P.PARAM_NAMES)},
@@ -261,10 +281,10 @@ def resolve(spec: str) -> tuple[str, Path]:
         raise ModelError("no model given: name one of models/ (" + ", ".join(shipped_models())
                          + "), an example-robot-data name such as ur5, or a path to a URDF")
     p = Path(spec).expanduser()
-    looks_like_path = spec.endswith((".urdf", ".xml")) or os.sep in spec
+    looks_like_path = spec.endswith((".urdf", ".xml", ".xacro")) or os.sep in spec
     if looks_like_path:
         _regular_file(p, spec)
-        return p.stem, p
+        return _stem(p), p
     shipped = MODELS_DIR / f"{spec}.urdf"
     if shipped.is_file():
         return spec, shipped
@@ -285,6 +305,15 @@ def resolve(spec: str) -> tuple[str, Path]:
              "or set LINEARITY_MODELS to the models/ folder)")
     raise ModelError(f"unknown model '{spec}': {where}, not an example-robot-data name ({known}), "
                      "and not a file")
+
+
+def _stem(p: Path) -> str:
+    """``arm.urdf.xacro`` → ``arm``; ``arm.urdf`` → ``arm``."""
+    name = p.name
+    for ext in (".xacro", ".urdf", ".xml"):
+        if name.lower().endswith(ext):
+            name = name[: -len(ext)]
+    return name or p.stem
 
 
 def _regular_file(p: Path, spec: str) -> None:
@@ -321,11 +350,176 @@ def _captured_stderr():
 
 
 # ---------------------------------------------------------------------- URDF preprocessing
-def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
-    """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
-    ``continuous`` joints into revolute ones over [-π, π].
+class ModelNote(UserWarning):
+    """Something the loader did on the user's behalf (locked a mimic gripper, dropped a
+    coupling); the message names the joints and the option that undoes it."""
 
-    Returns the rewritten XML text and the names of the joints that were continuous."""
+
+@dataclass
+class Mimic:
+    """A mimic follower ``q_joint = multiplier · q_driver + offset``, with ``driver`` the root
+    of the mimic chain (a joint that mimics no other)."""
+
+    joint: str
+    driver: str
+    multiplier: float
+    offset: float
+
+
+@dataclass
+class Coupling:
+    """Coupled coordinates of ``--mimic couple``: the full joint vector (the Pinocchio
+    model's N joints) is ``q = A q_r + b`` in terms of the ``n_r`` independent joints
+    ``names`` (rad or m); velocities are ``q̇ = A q̇_r``.  Generalized forces reduce by ``Aᵀ``."""
+
+    A: np.ndarray
+    b: np.ndarray
+    names: list[str]
+    mimics: list[Mimic]
+
+    @property
+    def n(self) -> int:
+        """Number of independent joints n_r."""
+        return int(self.A.shape[1])
+
+    def full_q(self, q_r: ArrayLike) -> np.ndarray:
+        return self.A @ np.asarray(q_r, dtype=float) + self.b
+
+    def reduce_H(self, H: np.ndarray) -> np.ndarray:
+        """``Aᵀ H A`` (n_r × n_r)."""
+        return self.A.T @ np.asarray(H) @ self.A
+
+    def reduce_G(self, G: np.ndarray) -> np.ndarray:
+        """``Aᵀ G`` (n_r)."""
+        return self.A.T @ np.asarray(G)
+
+    def reduce_C(self, C: np.ndarray) -> np.ndarray:
+        """The report-layout velocity-product matrix (N × N(N+1)/2, pairs ``i ≤ j``) of the
+        reduced coordinates: ``Aᵀ c(q, A q̇_r)`` as n_r × n_r(n_r+1)/2 coefficients of
+        ``q̇_ra q̇_rb`` (a ≤ b)."""
+        N, n = self.A.shape
+        full = [(i, j) for i in range(N) for j in range(i, N)]
+        T = np.zeros((N, n, n))
+        for p, (i, j) in enumerate(full):
+            T += np.asarray(C)[:, p][:, None, None] * np.outer(self.A[i], self.A[j])[None]
+        S = T + np.transpose(T, (0, 2, 1))   # 2 × the symmetric part
+        cols = [S[:, a, a] / 2 if a == b else S[:, a, b] for a in range(n) for b in range(a, n)]
+        return self.A.T @ np.column_stack(cols)
+
+    def describe(self) -> list[str]:
+        return [f"{m.joint} = {m.multiplier:g}·{m.driver} + {m.offset:g}" for m in self.mimics]
+
+
+def mimic_chains(root, source: str) -> dict[str, Mimic]:
+    """Every ``<mimic>`` follower, resolved to the root of its chain (``a`` mimics ``b``
+    mimics ``c`` → ``a`` in terms of ``c``); an unknown or circular target is an error."""
+    direct: dict[str, tuple[str, float, float]] = {}
+    names = {j.get("name", "?") for j in root.findall("joint")}
+    for j in root.findall("joint"):
+        m = j.find("mimic")
+        if m is None:
+            continue
+        name, target = j.get("name", "?"), m.get("joint")
+        if target not in names:
+            raise ModelError(f"joint '{name}' in {source} mimics '{target}', which is not a joint of the robot")
+        direct[name] = (str(target), float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0)))
+    out: dict[str, Mimic] = {}
+    for name in direct:
+        mult, off, cur, seen = 1.0, 0.0, name, {name}
+        while cur in direct:
+            t, m_, o_ = direct[cur]
+            mult, off = mult * m_, mult * o_ + off
+            if t in seen:
+                raise ModelError(f"joint '{name}' in {source}: its <mimic> chain is circular; break it")
+            seen.add(t)
+            cur = t
+        out[name] = Mimic(name, cur, mult, off)
+    return out
+
+
+def _is_leaf_group(root, group: set[str]) -> bool:
+    """True when every moving joint below the joints of ``group`` belongs to it: the group
+    moves a leaf sub-tree of links (a gripper)."""
+    below: dict[str, list] = {}
+    for j in root.findall("joint"):
+        parent = j.find("parent")
+        below.setdefault(parent.get("link") if parent is not None else "", []).append(j)
+    joints = {j.get("name"): j for j in root.findall("joint")}
+    stack = [joints[g] for g in group if g in joints]
+    while stack:
+        j = stack.pop()
+        if j.get("name") not in group and j.get("type") != "fixed":
+            return False
+        child = j.find("child")
+        stack += below.get(child.get("link") if child is not None else "", [])
+    return True
+
+
+def _bake_joint_value(j, value: float) -> None:
+    """Make joint element ``j`` fixed at ``value`` (rad or m): its motion is folded into the
+    origin, ``T_origin · T_joint(value)``."""
+    if value != 0.0:
+        o = j.find("origin")
+        if o is None:
+            o = ET.SubElement(j, "origin")
+        xyz = np.array([float(x) for x in (o.get("xyz") or "0 0 0").split()])
+        R = pin.rpy.rpyToMatrix(*[float(x) for x in (o.get("rpy") or "0 0 0").split()])
+        ax_el = j.find("axis")
+        axis = np.array([float(x) for x in ((ax_el.get("xyz") if ax_el is not None else None) or "1 0 0").split()])
+        axis = axis / np.linalg.norm(axis)
+        if j.get("type") == "prismatic":
+            xyz = xyz + R @ axis * value
+        else:
+            R = R @ pin.AngleAxis(value, axis).matrix()
+        o.set("xyz", " ".join(repr(float(x)) for x in xyz))
+        o.set("rpy", " ".join(repr(float(x)) for x in pin.rpy.matrixToRpy(R)))
+    j.set("type", "fixed")
+    for tag in ("mimic", "limit", "axis"):
+        for el in j.findall(tag):
+            j.remove(el)
+
+
+def _lock_values(lock: Sequence[str], mimics: dict[str, Mimic]) -> dict[str, float]:
+    """Locked joint → its value: 0 for named joints, ``multiplier · 0 + offset`` for the
+    followers of a locked driver (the mimic's reference position)."""
+    values = {jn: 0.0 for jn in lock}
+    for m in mimics.values():
+        if m.driver in values and m.joint not in values:
+            values[m.joint] = m.multiplier * values[m.driver] + m.offset
+    return values
+
+
+@dataclass
+class _Prepared:
+    text: str
+    continuous: set[str]
+    locked: list[str]
+    mimics: list[Mimic]
+
+
+def _gripper_locks(root, source: str, mimics: dict[str, Mimic], lock: list[str]) -> list[str]:
+    """Drivers of mimic groups to lock by default: every group that moves a leaf sub-tree
+    (a gripper); a group inside the arm is an error naming the option to use."""
+    out: list[str] = []
+    for driver in dict.fromkeys(m.driver for m in mimics.values()):
+        group = {driver} | {m.joint for m in mimics.values() if m.driver == driver}
+        if group <= set(lock) or driver in lock:
+            continue
+        if not _is_leaf_group(root, group):
+            follower = next(m.joint for m in mimics.values() if m.driver == driver)
+            raise ModelError(f"joint '{follower}' in {source} mimics '{driver}', which moves more than a "
+                             f"gripper; lock them (--lock {driver}) or keep the coupling (--mimic couple)")
+        out.append(driver)
+    return out
+
+
+def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "lock",
+             auto_lock: bool = False, name: str = "robot") -> _Prepared:
+    """Validate a URDF (urdfdom's requirements filled in with warnings), lock joints (named
+    ones at 0, mimic followers at their reference), handle the remaining mimic joints
+    (``mimic``: ``"lock"`` locks leaf mimic groups when ``auto_lock``, ``"couple"`` keeps them
+    as coupled coordinates, kept joints otherwise become independent with a warning), and turn
+    ``continuous`` joints into revolute ones over [-π, π]."""
     refuse_entities(text, source)
     try:
         root = ET.fromstring(text)
@@ -333,20 +527,41 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
         raise ModelError(f"malformed URDF {source}: {e}") from None
     if root.tag != "robot":
         raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
+    fill_urdfdom_defaults(root, source, name)
     check_urdf(root, source)
-    continuous: set[str] = set()
     all_joints = [j.get("name", "?") for j in root.findall("joint")]
     for jn in lock:
         if jn not in all_joints:
             raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
-    lock = mimic_closure(root, lock)
+    mimics = mimic_chains(root, source)
+    lock = list(lock)
+    if auto_lock and mimic == "lock" and mimics:
+        extra = _gripper_locks(root, source, mimics, lock)
+        if extra:
+            values = _lock_values(extra, mimics)
+            warnings.warn(f"{name}: locked mimic gripper joints at their reference position: "
+                          f"{', '.join(values)} (--lock none keeps them)", ModelNote, stacklevel=4)
+            lock += extra
+    values = _lock_values(lock, mimics)
+    kept = [m for jn, m in mimics.items() if jn not in values]
+    if kept and mimic != "couple":
+        warnings.warn(f"{name}: mimic joints {', '.join(m.joint for m in kept)} are kept as independent "
+                      "joints (--mimic couple keeps the coupling)", ModelNote, stacklevel=4)
+    continuous = _rewrite_joints(root, source, values)
+    return _Prepared(ET.tostring(root, encoding="unicode"), continuous, list(values),
+                     kept if mimic == "couple" else [])
+
+
+def _rewrite_joints(root, source: str, values: dict[str, float]) -> set[str]:
+    """Lock the joints in ``values``, drop remaining ``<mimic>`` tags, refuse unsupported
+    joint types and closed loops; returns the names of the continuous joints (made revolute)."""
+    continuous: set[str] = set()
     for j in root.findall("joint"):
         name = j.get("name", "?")
-        if name in lock:
-            j.set("type", "fixed")
-            for tag in ("mimic", "limit", "axis"):
-                for el in j.findall(tag):
-                    j.remove(el)
+        if name in values:
+            _bake_joint_value(j, values[name])
+        for el in j.findall("mimic"):
+            j.remove(el)
         jtype = j.get("type")
         if jtype in ("floating", "planar"):
             raise ModelError(f"joint '{name}' in {source} is {jtype}: only revolute, continuous, "
@@ -354,9 +569,6 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
         if jtype not in ("revolute", "continuous", "prismatic", "fixed"):
             raise ModelError(f"joint '{name}' in {source} has unsupported type '{jtype}'; "
                              "use revolute, continuous, prismatic or fixed")
-        if j.find("mimic") is not None:
-            raise ModelError(f"joint '{name}' in {source} is a mimic joint, which closes a "
-                             f"kinematic constraint; lock it (--lock {name}) or remove the <mimic> tag")
         if j.find("parent") is None or j.find("child") is None:
             raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
         if jtype == "continuous":
@@ -378,25 +590,37 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
             raise ModelError(f"link '{c}' in {source} is the child of joints '{children[c]}' and "
                              f"'{j.get('name')}': closed kinematic loops are not supported")
         children[c] = j.get("name", "")
-    return ET.tostring(root, encoding="unicode"), continuous
+    return continuous
+
+
+def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
+    """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
+    ``continuous`` joints into revolute ones over [-π, π] (:func:`_prepare` without the
+    mimic defaults).  Returns the rewritten XML text and the names of the continuous joints."""
+    p = _prepare(text, source, lock)
+    return p.text, p.continuous
 
 
 def mimic_closure(root, lock: Sequence[str]) -> list[str]:
     """``lock`` plus every joint that mimics a locked joint (transitively): a mimic follower
-    of a joint held at 0 is held too."""
-    out = list(lock)
-    locked = set(out)
-    changed = True
-    while changed:
-        changed = False
-        for j in root.findall("joint"):
-            m = j.find("mimic")
-            name = j.get("name", "?")
-            if m is not None and m.get("joint") in locked and name not in locked:
-                locked.add(name)
-                out.append(name)
-                changed = True
-    return out
+    of a locked joint is held too (at its reference position)."""
+    return list(_lock_values(lock, mimic_chains(root, "URDF")))
+
+
+def coupling_for(names: Sequence[str], mimics: Sequence[Mimic]) -> Coupling:
+    """``q = A q_r + b`` for the model's joints ``names`` (Pinocchio order) given the kept mimics."""
+    follow = {m.joint: m for m in mimics}
+    free = [nm for nm in names if nm not in follow]
+    A = np.zeros((len(names), len(free)))
+    b = np.zeros(len(names))
+    for i, nm in enumerate(names):
+        if nm in follow:
+            m = follow[nm]
+            A[i, free.index(m.driver)] = m.multiplier
+            b[i] = m.offset
+        else:
+            A[i, free.index(nm)] = 1.0
+    return Coupling(A, b, free, list(mimics))
 
 
 def _joint_kind(jm) -> str | None:
@@ -425,7 +649,8 @@ def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf
         raise ModelError("the model has joints with nq != nv; only 1-DOF revolute/prismatic joints are supported")
     n = model.nv
     if n == 0:
-        raise ModelError(f"model '{name}' has no moving joints")
+        held = f" (locked: {', '.join(locked)}; --lock none keeps them)" if locked else ""
+        raise ModelError(f"model '{name}' has no moving joints{held}")
     names = [model.names[j] for j in range(1, model.njoints)]
     lower = np.array(model.lowerPositionLimit, dtype=float).copy()
     upper = np.array(model.upperPositionLimit, dtype=float).copy()
@@ -452,15 +677,22 @@ def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf
 
 
 def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
-               gravity: ArrayLike | None = None, repair_inertia: bool = False) -> Robot:
-    """Load a robot by name or URDF path.
+               gravity: ArrayLike | None = None, repair_inertia: bool = False, mimic: str = "lock",
+               xacro_args: dict[str, str] | None = None,
+               package_path: Sequence[str | os.PathLike] | None = None) -> Robot:
+    """Load a robot by name or URDF (or ``.xacro``) path.
 
     ``lock``: joint names to lock at 0 (their links merge into the parent); ``None`` uses the
-    robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  ``strict``: physically
+    robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  Unless ``lock == []``,
+    every mimic group that moves a leaf sub-tree (a gripper) is locked too, at its reference
+    position, with one :class:`ModelNote`.  ``mimic="couple"`` keeps mimic joints as coupled
+    coordinates instead (``robot.coupling``; :class:`Coupling`).  ``strict``: physically
     inconsistent links raise :class:`~linearity.params.InconsistentInertiaError` instead of
     warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``.
     ``repair_inertia``: replace each inconsistent link by the nearest consistent one with the
     same H, C, G (:mod:`linearity.repair`; ``robot.repairs`` lists the changes).
+    ``xacro_args``: ``name → value`` for a ``.xacro`` file; ``package_path``: folders holding
+    ROS packages for ``package://`` and ``$(find …)`` (``ROS_PACKAGE_PATH`` is searched too).
 
     >>> robot = load_robot("planar_3r")
     >>> robot.n, robot.joint_types
@@ -470,15 +702,47 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     >>> float(robot.pi[9])      # M1, kg
     3.0
     """
+    if mimic not in ("lock", "couple"):
+        raise ModelError(f"mimic mode '{mimic}': use lock (grippers locked) or couple (coupled coordinates)")
     name, path = resolve(spec)
+    raw = _read_description(path, xacro_args, package_path)
+    auto = lock is None or list(lock) != []
+    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
+    prep = _prepare(raw, str(path), lock, mimic=mimic, auto_lock=auto, name=name)
+    model = _build_model(prep.text, path)
+    model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
+                               np.zeros(3))
+    kw = dict(name=name, source=str(path), urdf_text=raw, continuous=prep.continuous, locked=prep.locked)
+    if not repair_inertia:
+        robot = from_pinocchio(model, strict=strict, **kw)  # type: ignore[arg-type]
+    else:
+        from .repair import repair_robot
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
+            robot = from_pinocchio(model, strict=False, **kw)  # type: ignore[arg-type]
+        robot = repair_robot(robot)[0]
+    robot.package_path = [str(p) for p in (package_path or ())]
+    if prep.mimics:
+        robot.coupling = coupling_for(robot.joint_names, prep.mimics)
+    return robot
+
+
+def _read_description(path: Path, xacro_args: dict[str, str] | None,
+                      package_path: Sequence[str | os.PathLike] | None) -> str:
+    """The URDF text of ``path`` (a ``.xacro`` file is expanded first)."""
+    if path.suffix.lower() == ".xacro":
+        from .model.packages import expand_xacro
+        return expand_xacro(path, xacro_args, package_path)
+    if xacro_args:
+        raise ModelError(f"--xacro-arg applies to .xacro files; {path.name} is not one")
     try:
-        raw = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise ModelError(f"cannot read URDF {path}: {e}") from None
-    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
-    text, continuous = _prepare_urdf(raw, str(path), lock)
-    with contextlib.suppress(ET.ParseError):  # _prepare_urdf has already refused a bad one
-        lock = mimic_closure(ET.fromstring(raw), lock)
+
+
+def _build_model(text: str, path: Path) -> pin.Model:
+    """Pinocchio's model of the prepared URDF text; urdfdom's own message on failure."""
     with _captured_stderr() as cpp:
         try:
             model = pin.buildModelFromXML(text)
@@ -490,14 +754,4 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
         cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
         raise ModelError(f"Pinocchio could not build {path}: "
                          + (f"{cause[0]} ({failure})" if cause else failure))
-    model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
-                               np.zeros(3))
-    if not repair_inertia:
-        return from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
-                              continuous=continuous, strict=strict, locked=lock)
-    from .repair import repair_robot
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
-        robot = from_pinocchio(model, name=name, source=str(path), urdf_text=raw,
-                               continuous=continuous, strict=False, locked=lock)
-    return repair_robot(robot)[0]
+    return model

@@ -154,6 +154,8 @@ class TorqueIndex:
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
                 raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
+        if getattr(robot, "coupling", None) is not None:
+            robot.require_uncoupled("the exact torque index")
         if getattr(robot, "springs", None):
             from .springs import require_polynomial
             require_polynomial(robot.springs, "the exact torque index")

@@ -13,13 +13,19 @@ Rules (all are errors):
   (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have exactly three;
 * ``<mass value>`` present and ≥ 0; all six ``<inertia>`` entries present;
 * ``<axis xyz>`` of a revolute, continuous or prismatic joint is not the zero vector;
-* revolute and prismatic joints have a ``<limit>`` with ``effort`` and ``velocity``; if
+* revolute and prismatic joints have a ``<limit>`` (``effort`` and ``velocity`` may be left
+  out: :func:`fill_urdfdom_defaults` gives them 0, with a warning); if
   ``lower``/``upper`` are given, ``lower < upper`` — except ``lower = upper = 0`` (or both
   left out), urdfdom's "no limits": a revolute joint is then read over a full turn
   ``[-π, π]`` (like a continuous joint) and a prismatic joint is refused later;
 * link and joint names are non-empty and distinct; every joint names an existing parent and
   child link, different from each other; a link is the child of at most one joint; there
   is exactly one root link and every link is reachable from it.
+
+urdfdom's own requirements that have an obvious value are met on the user's behalf by
+:func:`fill_urdfdom_defaults` before the checks, each with a :class:`URDFFixWarning` naming
+the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a ``<robot>`` without
+``name`` gets the file name.
 
 Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
 neither an external entity (XXE) nor an entity bomb is ever expanded.
@@ -39,6 +45,35 @@ _MOVING = ("revolute", "continuous", "prismatic")
 
 class URDFError(UserError):
     """A URDF that Pinocchio would misread; the message names the element and attribute."""
+
+
+class URDFFixWarning(UserWarning):
+    """A urdfdom requirement was met on the user's behalf (the message names the element)."""
+
+
+def fill_urdfdom_defaults(root: ET.Element, source: str, name: str) -> list[str]:
+    """Give urdfdom what it needs and the file omits, in place: ``effort="0"`` and
+    ``velocity="0"`` on a ``<limit>`` of a revolute or prismatic joint, ``<robot name>`` =
+    ``name`` (the file name).  Returns one message per change (also warned as
+    :class:`URDFFixWarning`)."""
+    import warnings
+
+    notes: list[str] = []
+    if not (root.get("name") or "").strip():
+        root.set("name", name)
+        notes.append(f"{source}: <robot> has no name; using '{name}' (urdfdom needs one)")
+    for joint in root.findall("joint"):
+        lim = joint.find("limit")
+        if lim is None or joint.get("type") not in ("revolute", "prismatic"):
+            continue
+        for a in ("effort", "velocity"):
+            if lim.get(a) is None:
+                lim.set(a, "0")
+                notes.append(f"{source}: joint '{joint.get('name')}' <limit> has no {a}; using 0 "
+                             "(urdfdom needs it)")
+    for msg in notes:
+        warnings.warn(msg, URDFFixWarning, stacklevel=3)
+    return notes
 
 
 def refuse_entities(text: str, source: str) -> None:

@@ -19,6 +19,15 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
     p.add_argument("--lock", metavar="J1,J2",
                    help="joints to lock at 0 (comma list); 'none' locks nothing; default: the "
                         "robot's own (e.g. panda's fingers)")
+    p.add_argument("--mimic", choices=("lock", "couple"), default="lock",
+                   help="mimic joints: lock (default: every mimic gripper is locked at its reference "
+                        "position, with a note) or couple (kept as coupled coordinates q = A q_r + b; "
+                        "dynamics and info only)")
+    p.add_argument("--xacro-arg", action="append", metavar="NAME:=VALUE", default=None,
+                   help="argument of a .xacro model (repeatable); needs the xacro extra")
+    p.add_argument("--package-path", action="append", metavar="DIR", default=None,
+                   help="folder holding ROS packages, for package:// files and $(find …) (repeatable; "
+                        "ROS_PACKAGE_PATH is searched too)")
     p.add_argument("--strict", action="store_true",
                    help="physically inconsistent links are an error, not a warning")
     if gravity:
@@ -34,7 +43,10 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
-def robot_from_args(args: argparse.Namespace) -> Robot:
+def robot_from_args(args: argparse.Namespace, coupled_ok: bool = False) -> Robot:
+    """The robot the model options name; ``coupled_ok``: the command supports ``--mimic couple``."""
+    from ..model.packages import parse_xacro_args
+
     lock = None
     if getattr(args, "lock", None):
         lock = [] if args.lock.strip().lower() == "none" else [s.strip() for s in args.lock.split(",") if s.strip()]
@@ -42,7 +54,12 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     if getattr(args, "gravity", None):
         from ..models import check_gravity
         g = check_gravity(parse_list(args.gravity, "--gravity", 3), "--gravity")
-    robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g)
+    robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g,
+                       mimic=getattr(args, "mimic", "lock") or "lock",
+                       xacro_args=parse_xacro_args(getattr(args, "xacro_arg", None)),
+                       package_path=getattr(args, "package_path", None))
+    if not coupled_ok:
+        robot.require_uncoupled(f"linearity {getattr(args, 'command', None) or 'this command'}")
     if getattr(args, "springs", None):
         from ..springs import check_springs, load_springs
         robot.springs = check_springs(robot, load_springs(args.springs))

@@ -24,15 +24,36 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    robot = robot_from_args(args)
-    q = robot.check_q(parse_list(args.q, "--q"), "--q")
-    dyn = build_dynamics(robot, args.engine)
-    H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
-    pairs = [[i + 1, j + 1] for i, j in dyn.pairs]
-    data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs}
+    robot = robot_from_args(args, coupled_ok=True)
+    cp = robot.coupling
+    if cp is None:
+        q = robot.check_q(parse_list(args.q, "--q"), "--q")
+        dyn = build_dynamics(robot, args.engine)
+        H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+        pairs = [[i + 1, j + 1] for i, j in dyn.pairs]
+        data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs}
+    else:
+        q, H, C, G, pairs, dyn = _coupled(robot, args)
+        data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs,
+                "joints": cp.names, "coupling": cp.describe()}
 
     def text() -> str:
         head = "columns of C (q̇_i q̇_j): " + " ".join(f"{i}{j}" for i, j in pairs)
         return "\n".join([f"{robot.name} at q = {q.tolist()}  (engine {dyn.engine})",
                           matrix_text("H", H), head, matrix_text("C", C), matrix_text("G", G[None, :].T)])
     return emit(args, data, text)
+
+
+def _coupled(robot, args: argparse.Namespace):
+    """H, C, G in the independent coordinates of ``--mimic couple`` (q = A q_r + b)."""
+    from ..models import ModelError
+    cp = robot.coupling
+    q = parse_list(args.q, "--q")
+    if len(q) != cp.n:
+        raise ModelError(f"--q has {len(q)} values; {robot.name} with coupled mimic joints has {cp.n} "
+                         f"independent joints ({', '.join(cp.names)})")
+    qf = robot.check_q(cp.full_q(q), "--q (expanded to all joints)")
+    dyn = build_dynamics(robot, args.engine)
+    n = cp.n
+    pairs = [[a + 1, b + 1] for a in range(n) for b in range(a, n)]
+    return (q, cp.reduce_H(dyn.H(qf)), cp.reduce_C(dyn.C(qf)), cp.reduce_G(dyn.G(qf)), pairs, dyn)

@@ -16,7 +16,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    robot = robot_from_args(args)
+    robot = robot_from_args(args, coupled_ok=True)
     data = robot.summary()
     data["default_engine"] = default_engine()
     act = robot.actuators

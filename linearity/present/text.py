@@ -29,6 +29,8 @@ def robot_text(robot: Robot, default_engine: str | None = None) -> str:
         out.append("locked joints: " + ", ".join(robot.locked))
     if robot.springs:
         out.append(f"springs: {len(robot.springs)}")
+    if robot.coupling is not None:
+        out.append(f"coupled mimic joints ({robot.coupling.n} independent): " + "; ".join(robot.coupling.describe()))
     rows = [[k + 1, robot.joint_names[k], robot.joint_types[k] + (" (continuous)" if robot.continuous[k] else ""),
              robot.link_names[k], float(robot.lower[k]), float(robot.upper[k])] for k in range(robot.n)]
     out += ["", table(["#", "joint", "type", "link (frame B_j)", "lower", "upper"], rows)]

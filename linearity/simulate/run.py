@@ -160,6 +160,8 @@ def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
     the sampled arrays, settling times and limit excursions.
     """
     t0_wall = _time.perf_counter()
+    if getattr(robot, "coupling", None) is not None:
+        robot.require_uncoupled("simulation")
     reference = _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
     _check_work(robot, reference, t_final, dt, force)
     fd = ForwardDynamics(robot, gravity=gravity, actuators=actuators, drive=drive, saturate=saturate)
