@@ -9,14 +9,28 @@ joints, and a design's bolt-on bodies are in the inertials as in its URDF):
 * its ``<inertial>``: mass, CoM (``pos``) and the inertia about the CoM in ``B_j``
   (``fullinertia = Ixx Iyy Izz Ixy Ixz Iyz``);
 * a ``hinge`` or ``slide`` joint along the joint axis (in ``B_j``) with its limits (``range``;
-  continuous joints unlimited), no damping, armature or friction;
-* capsules between joint origins for a picture only (no mass, no contacts:
-  ``inertiafromgeom="false"``, ``contype = conaffinity = 0``);
+  continuous joints unlimited); ``armature`` = the actuators' reflected rotor inertia
+  ``I_r G²``, ``damping`` = viscous ``Fv``, ``frictionloss`` = Coulomb ``Fc``
+  (:mod:`linearity.actuators`; 0 without ``--actuators``);
+* one ``<motor>`` actuator per joint: ``gear`` = the gear ratio G (1 without actuators), so
+  that ``ctrl`` is the motor-side torque and the joint torque is ``G·ctrl``; ``ctrlrange`` =
+  ``±effort/G`` from the URDF effort limit (unlimited where the URDF gives 0);
+* the URDF's visual geometry (``group 1``, no contacts) and collision geometry (``group 3``,
+  ``contype = conaffinity = 1``): boxes, cylinders, spheres and meshes, placed by Pinocchio's
+  body frames; every mesh is written as binary STL into ``<name>_meshes/`` beside the MJCF
+  (COLLADA and other formats converted, the URDF scale kept as the mesh ``scale``), so the
+  output set is self-contained.  ``package://`` files resolve through
+  :func:`linearity.model.packages.resolve_uri`; a mesh that cannot be found or read is a
+  :class:`~linearity.view.meshes.MeshWarning` (visuals fall back to capsules, the collision
+  geom is left out);
+* capsules between joint origins when the URDF has no visual geometry (a picture only;
+  ``inertiafromgeom="false"`` — geometry never changes the inertias);
 * each spring (:class:`linearity.springs.Spring`) as a spatial tendon between two sites, the
   attachment points on the proximal and distal links, with ``stiffness = k`` and
   ``springlength = l0 l0`` (MuJoCo's default −1 would mean "the length at qpos0"): MuJoCo's
   tendon spring force ``−k (l − l0)`` along the tendon is the toolkit's ``∂U/∂q`` (eq. 2.12);
-* gravity (``<option gravity>``), contacts disabled.
+* gravity (``<option gravity>``); contacts on, with every parent–child body pair excluded
+  (``<contact><exclude>``), so that only non-adjacent links (and the base) can collide.
 
 Writing the XML needs only the standard library; loading or checking it needs the ``mujoco``
 package (``pip install -e ".[mujoco]"``).  In MuJoCo, ``mj_fullM`` is ``H(q)``; with ``q̇ = 0``
@@ -26,6 +40,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -60,18 +75,27 @@ def _proximal(robot, s) -> int:
     return int(robot.model.parents[s.link]) if fl is None else int(fl)
 
 
-def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, check: bool = True) -> str:
-    """The MJCF XML of ``robot`` (module docstring); pure XML writing, no MuJoCo needed.
-    ``check``: validate ``robot.springs`` (:func:`linearity.springs.check_springs`)."""
+def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, check: bool = True,
+              meshes: bool = False) -> str:
+    """The MJCF XML of ``robot`` (module docstring) without the mesh files (``meshes=False``
+    leaves URDF meshes out); pure XML writing, no MuJoCo needed.  ``check``: validate
+    ``robot.springs`` (:func:`linearity.springs.check_springs`)."""
+    return mjcf_files(robot, name=name, capsule_radius=capsule_radius, check=check, meshes=meshes)[0]
+
+
+def mjcf_files(robot, name: str | None = None, capsule_radius: float = 0.02, check: bool = True,
+               meshes: bool = True, mesh_dir: str = "meshes") -> tuple[str, dict[str, bytes]]:
+    """``(MJCF text, {relative file name: bytes})``: the model and its mesh files (binary
+    STL under ``mesh_dir/``, referenced relative to the MJCF's folder)."""
     from .springs import check_springs, joint_axis
 
     model = robot.model
     root = ET.Element("mujoco", model=name or robot.name)
     ET.SubElement(root, "compiler", angle="radian", inertiafromgeom="false", autolimits="true")
-    opt = ET.SubElement(root, "option", gravity=_vec(robot.gravity))
-    ET.SubElement(opt, "flag", contact="disable")
+    ET.SubElement(root, "option", gravity=_vec(robot.gravity))
     ET.SubElement(root, "default").append(ET.Element("geom", contype="0", conaffinity="0",
                                                       rgba="0.6 0.65 0.75 1"))
+    asset = ET.SubElement(root, "asset")
     world = ET.SubElement(root, "worldbody")
     bodies: dict[int, ET.Element] = {0: world}
     children: dict[int, list[int]] = {}
@@ -91,21 +115,41 @@ def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, chec
         kind, axis = joint_axis(model, j)
         k = j - 1
         jattr = {"name": robot.joint_names[k], "type": "hinge" if kind == "revolute" else "slide",
-                 "axis": _vec(axis), "damping": "0", "armature": "0", "frictionloss": "0"}
+                 "axis": _vec(axis), "damping": _f(drive["damping"][k]), "armature": _f(drive["armature"][k]),
+                 "frictionloss": _f(drive["frictionloss"][k])}
         if not robot.continuous[k]:
             jattr["range"] = _vec([robot.lower[k], robot.upper[k]])
         ET.SubElement(b, "joint", **jattr)
-        for c in children.get(j, []):
-            t = np.asarray(model.jointPlacements[c].translation)
-            if np.linalg.norm(t) > 1e-6:
-                ET.SubElement(b, "geom", type="capsule", size=_f(capsule_radius), fromto=_vec([0, 0, 0, *t]))
-        if not children.get(j):
-            ET.SubElement(b, "geom", type="sphere", size=_f(capsule_radius * 1.5), pos=_vec(ine.lever))
+        if not geoms.visual:
+            for c in children.get(j, []):
+                t = np.asarray(model.jointPlacements[c].translation)
+                if np.linalg.norm(t) > 1e-6:
+                    ET.SubElement(b, "geom", type="capsule", size=_f(capsule_radius), fromto=_vec([0, 0, 0, *t]))
+            if not children.get(j):
+                ET.SubElement(b, "geom", type="sphere", size=_f(capsule_radius * 1.5), pos=_vec(ine.lever))
         for c in children.get(j, []):
             add(c, b)
 
+    drive = _drive(robot)
+    from .present.mjcf_geometry import urdf_geometry
+    geoms: Any = urdf_geometry(robot, mesh_dir) if meshes else _NoGeometry()
     for j in children.get(0, []):
         add(j, world)
+    geoms.attach(bodies, asset)
+    if not len(asset):
+        root.remove(asset)
+    contact = ET.SubElement(root, "contact")
+    for j in range(1, model.njoints):
+        ET.SubElement(contact, "exclude", body1="world" if model.parents[j] == 0 else robot.link_names[
+            int(model.parents[j]) - 1], body2=robot.link_names[j - 1])
+    act = ET.SubElement(root, "actuator")
+    for k in range(robot.n):
+        mattr = {"name": f"motor_{robot.joint_names[k]}", "joint": robot.joint_names[k],
+                 "gear": _f(drive["gear"][k])}
+        if drive["effort"][k] > 0:
+            lim = drive["effort"][k] / drive["gear"][k]
+            mattr["ctrlrange"] = _vec([-lim, lim])
+        ET.SubElement(act, "motor", **mattr)
     springs = check_springs(robot) if check else list(robot.springs)
     if springs:
         tendon = ET.SubElement(root, "tendon")
@@ -119,15 +163,37 @@ def mjcf_text(robot, name: str | None = None, capsule_radius: float = 0.02, chec
             ET.SubElement(sp, "site", site=a)
             ET.SubElement(sp, "site", site=d)
     ET.indent(root)
-    return ET.tostring(root, encoding="unicode") + "\n"
+    return ET.tostring(root, encoding="unicode") + "\n", geoms.files
 
 
-def load_mjcf(text: str):
-    """Compile MJCF text with MuJoCo: ``(MjModel, MjData)``; MuJoCo's complaint as a
-    :class:`UserError`."""
+class _NoGeometry:
+    visual: bool = False
+    files: dict[str, bytes] = {}
+
+    def attach(self, bodies, asset) -> None:
+        return None
+
+
+def _drive(robot) -> dict[str, np.ndarray]:
+    """Per joint: gear, armature (kg·m²), damping (viscous Fv), frictionloss (Coulomb Fc) from
+    ``robot.actuators`` (1, 0, 0, 0 without), and the URDF effort limit (joint side)."""
+    n = robot.n
+    act = robot.actuators
+    effort = np.asarray(robot.model.effortLimit, dtype=float).reshape(-1)[:n]
+    effort = np.where(np.isfinite(effort) & (effort < 1e300), effort, 0.0)
+    if act is None:
+        return {"gear": np.ones(n), "armature": np.zeros(n), "damping": np.zeros(n),
+                "frictionloss": np.zeros(n), "effort": effort}
+    return {"gear": np.asarray(act.gear, float), "armature": np.asarray(act.armature, float),
+            "damping": np.asarray(act.Fv, float), "frictionloss": np.asarray(act.Fc, float), "effort": effort}
+
+
+def load_mjcf(text: str, assets: dict[str, bytes] | None = None):
+    """Compile MJCF text (with its mesh files ``assets``) with MuJoCo: ``(MjModel, MjData)``;
+    MuJoCo's complaint as a :class:`UserError`."""
     mujoco = require_mujoco()
     try:
-        m = mujoco.MjModel.from_xml_string(text)
+        m = mujoco.MjModel.from_xml_string(text, assets or {})
     except ValueError as e:
         raise UserError(f"MuJoCo refuses the model: {str(e).strip().splitlines()[0]}") from None
     return m, mujoco.MjData(m)
@@ -155,13 +221,14 @@ def joint_order(robot, m) -> np.ndarray:
     return np.array([robot.joint_names.index(nm) for nm in names])
 
 
-def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0) -> dict:
+def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0,
+                          assets: dict[str, bytes] | None = None) -> dict:
     """Compile ``text`` and compare MuJoCo's H and G (gravity + springs) with Pinocchio's CRBA,
     generalized gravity and :func:`linearity.springs.spring_force` at random q.  Returns the
     largest absolute differences ``{"H": …, "G": …}`` (SI)."""
     from .springs import spring_force
 
-    m, d = load_mjcf(text)
+    m, d = load_mjcf(text, assets)
     if m.nv != robot.n:
         raise UserError(f"the MJCF has {m.nv} degrees of freedom, {robot.name} has {robot.n}; report this as a bug")
     perm = joint_order(robot, m)
@@ -173,30 +240,39 @@ def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0) -> 
         q = np.clip(q, robot.lower, robot.upper)
         Hm, gg, gs = mujoco_dynamics(m, d, q[perm])
         H = np.asarray(pin.crba(robot.model, data, q))
-        H = np.triu(H) + np.triu(H, 1).T
+        H = np.triu(H) + np.triu(H, 1).T + np.diag(_drive(robot)["armature"])
         G = np.asarray(pin.computeGeneralizedGravity(robot.model, data, q)) + spring_force(robot, None, q)
         worst["H"] = max(worst["H"], float(np.abs(Hm - H[np.ix_(perm, perm)]).max()))
         worst["G"] = max(worst["G"], float(np.abs(gg + gs - G[perm]).max()))
     return worst
 
 
-def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = True) -> dict:
-    """Write ``robot`` as MJCF to ``path`` (atomically).  With ``check`` (default) MuJoCo must be
-    installed: the file is compiled and its H and G compared with the toolkit's before it is
-    written.  Returns ``{"path", "check": {...}}``."""
-    from .files import atomic_write
+def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = True,
+               meshes: bool = True) -> dict:
+    """Write ``robot`` as MJCF to ``path`` with its mesh files in ``<stem>_meshes/`` beside it
+    (all or nothing).  With ``check`` (default) MuJoCo must be installed: the model is
+    compiled and its H (armature included) and G compared with the toolkit's before anything
+    is written.  Returns ``{"path", "meshes": [files], "check": {...}}``."""
+    from .files import outputs
 
     path = Path(path)
     if path.suffix.lower() not in (".xml", ".mjcf"):
         raise UserError(f"--mjcf {path}: the file name must end in .xml or .mjcf")
-    text = mjcf_text(robot, name=name)
-    info: dict = {"path": str(path)}
+    text, files = mjcf_files(robot, name=name, meshes=meshes, mesh_dir=f"{path.stem}_meshes")
+    info: dict = {"path": str(path), "meshes": [str(path.parent / k) for k in files]}
     if check:
-        err = check_against_toolkit(robot, text)
+        err = check_against_toolkit(robot, text, assets=files)
         scale = max(1.0, float(np.abs(robot.pi).max()))
         if max(err.values()) > 1e-8 * scale:
             raise UserError(f"the MJCF of {robot.name} disagrees with the toolkit (max |ΔH| "
                             f"{err['H']:.3g}, |ΔG| {err['G']:.3g}); report this as a bug")
         info["check"] = err
-    atomic_write(path, text)
+    with outputs("export") as run:
+        for rel, data in files.items():
+            staged = run.file(path.parent / rel, "--mjcf mesh")
+            assert staged is not None
+            staged.write_bytes(data)
+        staged = run.file(path, "--mjcf")
+        assert staged is not None
+        staged.write_text(text, encoding="utf-8")
     return info

@@ -527,5 +527,8 @@ def test_mimic_grippers_are_locked_by_default():
     assert bax.n == 15 and not any("gripper" in j for j in bax.joint_names)
     assert {"l_gripper_r_finger_joint", "r_gripper_r_finger_joint"} <= set(bax.locked)
     assert tal.n == 6 and "gripper_left_joint" in tal.locked
+    from linearity.models import ModelNote
+    with pytest.warns(ModelNote, match="kept as independent joints"):
+        assert load_robot("baxter", lock=[]).n == 19    # --lock none keeps every joint
     with pytest.raises(ModelError, match="mimic"):
-        load_robot("baxter", lock=[])
+        load_robot("baxter", lock=[], mimic="couple").require_uncoupled("the index")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 
+import numpy as np
 import pytest
 
 import linearity as L
@@ -52,7 +53,6 @@ CASES = {
     "limit text": (mutate(J2_LIMIT, J2_LIMIT.replace('upper="3.141592653589793"', 'upper="pi"')),
                    ["joint2", "upper", "pi"]),
     "limit missing": (mutate(J2_LIMIT, ""), ["joint2", "revolute", "<limit"]),
-    "effort missing": (mutate(J2_LIMIT, J2_LIMIT.replace('effort="30.0" ', '')), ["joint2", "effort"]),
     "duplicate link": (mutate('<link name="link3">', '<link name="link2">'), ["two links", "link2"]),
     "duplicate joint": (mutate('<joint name="joint2"', '<joint name="joint1"'), ["two joints", "joint1"]),
     "two roots": (mutate('</robot>', '<link name="stray"/>\n</robot>'), ["2 root links", "stray"]),
@@ -108,11 +108,32 @@ def test_folder_and_fifo_are_not_regular_files(tmp_path):
         L.load_robot(str(f))
 
 
-def test_robot_without_name(tmp_path):
+def test_robot_without_name_gets_the_file_name_with_a_warning(tmp_path):
+    from linearity.urdf_check import URDFFixWarning
     p = tmp_path / "odd.urdf"
     p.write_text(BASE.replace('<robot name="planar_3r">', '<robot>'))
-    with pytest.raises(UserError, match="<robot> element has no name"):
-        L.load_robot(str(p))
+    with pytest.warns(URDFFixWarning, match="<robot> has no name; using 'odd'"):
+        robot = L.load_robot(str(p))
+    assert robot.n == 3
+
+
+@pytest.mark.parametrize("attr", ["effort", "velocity"])
+def test_missing_effort_or_velocity_is_zero_with_a_warning(tmp_path, attr):
+    """urdfdom needs effort and velocity on every <limit>: 0 is filled in, the warning names
+    the joint and the attribute, and the robot is the same as with an explicit 0."""
+    from linearity.urdf_check import URDFFixWarning
+    value = {"effort": 'effort="30.0" ', "velocity": ' velocity="3.0"'}[attr]
+    p = tmp_path / "fix.urdf"
+    p.write_text(mutate(J2_LIMIT, J2_LIMIT.replace(value, "")))
+    with pytest.warns(URDFFixWarning, match=f"joint 'joint2' <limit> has no {attr}; using 0"):
+        robot = L.load_robot(str(p))
+    q = [(0.3), (-0.7), (1.1)]
+    ref = L.load_robot("planar_3r")
+    assert robot.n == 3
+    assert np.allclose(L.build_dynamics(robot).G(q), L.build_dynamics(ref).G(q), atol=1e-12)
+    k = 1
+    lim = robot.model.effortLimit if attr == "effort" else robot.model.velocityLimit
+    assert float(lim[k]) == 0.0
 
 
 def test_cpp_stderr_is_captured_at_the_descriptor(capfd):

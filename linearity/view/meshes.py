@@ -8,7 +8,6 @@ base), faces (m, 3) vertex indices, counter-clockwise seen from outside.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -144,26 +143,15 @@ def decimate(V: np.ndarray, F: np.ndarray, max_faces: int) -> tuple[np.ndarray, 
 
 
 # ---------------------------------------------------------------------- URDF visuals
-def _resolve_mesh(filename: str, urdf_path: Path) -> Path | None:
-    if filename.startswith("file://"):
-        p = Path(filename[7:])
-        return p if p.is_file() else None
-    if filename.startswith("package://"):
-        rest = filename[len("package://"):]
-        pkg, _, sub = rest.partition("/")
-        for parent in urdf_path.resolve().parents:
-            if parent.name == pkg and (parent / sub).is_file():
-                return parent / sub
-            if (parent / pkg / sub).is_file():
-                return parent / pkg / sub
-        for root in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
-            if root and (Path(root) / pkg / sub).is_file():
-                return Path(root) / pkg / sub
-        return None
-    p = Path(filename)
-    if not p.is_absolute():
-        p = urdf_path.parent / p
-    return p if p.is_file() else None
+def _resolve_mesh(filename: str, urdf_path: Path, package_path=None) -> Path | None:
+    """The mesh file a URDF names (``package://``, ``file://``, relative or absolute), through
+    :func:`linearity.model.packages.resolve_uri`; ``None`` if it is not there."""
+    from ..model.packages import resolve_uri
+    return resolve_uri(filename, package_path, urdf_path)
+
+
+class MeshWarning(UserWarning):
+    """A mesh could not be found or read; capsules are drawn or exported instead."""
 
 
 def _color(geom, default) -> tuple:
@@ -334,7 +322,7 @@ def urdf_visual_meshes(robot, default_rgba=(0.75, 0.77, 0.8, 1.0)) -> list[Mesh]
             parts: list = []
             mesh, bx, cyl, sph = g.find("mesh"), g.find("box"), g.find("cylinder"), g.find("sphere")
             if mesh is not None:
-                path = _resolve_mesh(mesh.get("filename", ""), src)
+                path = _resolve_mesh(mesh.get("filename", ""), src, getattr(robot, "package_path", None))
                 if path is None:
                     raise MeshUnavailable(f"mesh {mesh.get('filename', '')} of link {link.get('name')} not found")
                 try:

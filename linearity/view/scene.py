@@ -249,7 +249,13 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         try:
             link_meshes = urdf_visual_meshes(robot)
         except MeshUnavailable as e:
-            sc.notes.append(f"URDF visual meshes not used ({e}); links drawn as capsules")
+            import warnings
+
+            from .meshes import MeshWarning
+            note = f"URDF visual meshes not used ({e}); links drawn as capsules"
+            sc.notes.append(note)
+            warnings.warn(f"{robot.name}: {note} (--package-path DIR finds package:// files)", MeshWarning,
+                          stacklevel=2)
     if link_meshes:
         sc.mesh_source = "URDF visuals"
         sc.meshes += limit_faces(link_meshes, face_budget)

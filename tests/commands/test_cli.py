@@ -91,7 +91,9 @@ def test_bad_input_is_one_line_and_status_2(capsys, argv, needle):
     ("<robot name='x'><link name='a'/><link name='b'/><link name='c'/><joint name='j1' type='revolute'>"
      "<parent link='a'/><child link='b'/><axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1' velocity='1'/>"
      "</joint><joint name='j2' type='revolute'><parent link='a'/><child link='c'/><axis xyz='0 0 1'/>"
-     "<mimic joint='j1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>", "mimic"),
+     "<mimic joint='j1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint><link name='d'/>"
+     "<joint name='j3' type='revolute'><parent link='c'/><child link='d'/><axis xyz='0 0 1'/>"
+     "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>", "mimic"),  # not a gripper
 ])
 def test_bad_urdfs_are_named(capsys, tmp_path, body, needle):
     f = tmp_path / "bad.urdf"
