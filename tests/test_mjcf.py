@@ -23,6 +23,7 @@ mujoco = pytest.importorskip("mujoco", reason="mujoco not installed (pip install
 from linearity.mjcf import joint_order, load_mjcf, mujoco_dynamics
 
 TOL = 1e-10
+ROOT_MODELS = __import__('pathlib').Path(__file__).resolve().parent.parent / "models"
 
 
 def _compare(robot, n_q: int = 6, seed: int = 11, dyn=None):
@@ -184,3 +185,135 @@ def test_cli_mjcf_without_mujoco(monkeypatch, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("linearity: error:") and "[mujoco]" in err[-1]
     assert not (tmp_path / "u.xml").exists()
+
+
+# ---------------------------------------------------------------------- a MuJoCo model that runs
+#: PD gains and steps (deg from home) of studies/ur5_balancing.py and studies/panda_balancing.py
+PD_CASES = {
+    "ur5": ([200.0, 200.0, 100.0, 20.0, 20.0, 5.0], [40.0, 40.0, 20.0, 4.0, 4.0, 1.0],
+            [30.0, -45.0, 60.0, 30.0, 30.0, 30.0]),
+    "panda": ([200.0, 200.0, 100.0, 100.0, 20.0, 20.0, 5.0], [40.0, 40.0, 20.0, 20.0, 4.0, 4.0, 1.0],
+              [30.0, 30.0, 30.0, -60.0, 30.0, 60.0, 30.0]),
+}
+
+
+def _mujoco_pi(m, d, perm, kp, kv, qd, t_final: float, dt: float) -> float:
+    """PI = Σ ∫ e² dt of a PD run in MuJoCo: the control is written to ``data.ctrl`` (motor side,
+    ``τ/gear``) from a control callback, which MuJoCo calls at every RK4 stage, so the PD law
+    acts continuously as in the toolkit's ODE; e² is integrated by the trapezoidal rule."""
+    kpm, kvm, qdm = np.asarray(kp)[perm], np.asarray(kv)[perm], np.asarray(qd)[perm]
+    gear = m.actuator_gear[:, 0].copy()
+
+    def ctrl(m_, d_):
+        d_.ctrl[:] = (kpm * (qdm - d_.qpos) - kvm * d_.qvel) / gear
+    n = int(round(t_final / dt))
+    e2 = np.empty(n + 1)
+    e2[0] = np.sum((qdm - d.qpos) ** 2)
+    mujoco.set_mjcb_control(ctrl)
+    try:
+        for i in range(n):
+            mujoco.mj_step(m, d)
+            e2[i + 1] = np.sum((qdm - d.qpos) ** 2)
+    finally:
+        mujoco.set_mjcb_control(None)
+    return float(np.sum(0.5 * (e2[1:] + e2[:-1])) * dt)
+
+
+@pytest.mark.parametrize("name,actuated", [("ur5", False), ("panda", False), ("panda", True)])
+def test_exported_model_driven_through_ctrl_gives_the_toolkit_pi(name, actuated, tmp_path):
+    """The exported MJCF (written with its meshes) driven by the toolkit's PD gains through
+    data.ctrl reproduces ``linearity simulate``'s PI to 1e-3 relative (measured: 2e-9 ur5,
+    2e-7 panda).  Contacts are switched off in MuJoCo for this comparison (the toolkit has
+    none; at home panda's convex hulls of links 5 and 7 touch) and so is control clamping (the
+    toolkit run is unsaturated); RK4 at 1 ms against LSODA at rtol 1e-10.  With actuators the
+    MJCF carries gear, armature and damping, and the toolkit simulates the same drive."""
+    from linearity.actuators import from_tables
+    from linearity.mjcf import write_mjcf
+    from linearity.simulate import PD, simulate
+
+    kp, kv, step = PD_CASES[name]
+    robot = load_robot(name)
+    if actuated:
+        robot.actuators = from_tables(robot.joint_names, {
+            jn: {"gear_ratio": 100.0, "rotor_inertia": 2e-5, "viscous": 0.5} for jn in robot.joint_names})
+    qd = np.radians(step)
+    ref = simulate(robot, PD(kp, kv), qd, t_final=2.0, rtol=1e-10, atol=1e-12, watch_limits=False)
+    path = tmp_path / f"{name}.xml"
+    write_mjcf(robot, path)
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    assert m.nu == robot.n
+    if actuated:
+        np.testing.assert_allclose(m.dof_armature, 2e-5 * 100.0 ** 2)
+        np.testing.assert_allclose(m.dof_damping, 0.5)
+        np.testing.assert_allclose(m.actuator_gear[:, 0], 100.0)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CLAMPCTRL
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    m.opt.timestep = 1e-3
+    pi = _mujoco_pi(m, d, joint_order(robot, m), kp, kv, qd, 2.0, 1e-3)
+    assert abs(pi - ref.PI) <= 1e-3 * ref.PI, (pi, ref.PI)
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "planar_3r", "double_pendulum"])
+def test_every_exported_mjcf_loads_and_steps(name, tmp_path):
+    """The written output set (MJCF + meshes) compiles from its file, has one motor per joint
+    with ctrlrange = ±effort where the URDF gives one, meshes where the URDF has them, adjacent
+    bodies excluded from contacts, contacts enabled, and steps without NaN."""
+    from linearity.mjcf import write_mjcf
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(name)
+    path = tmp_path / "out" / f"{name}.xml"
+    info = write_mjcf(robot, path)
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    assert m.nu == robot.n and m.njnt == robot.n
+    assert not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    effort = np.asarray(robot.model.effortLimit)
+    for k in range(robot.n):
+        if effort[k] > 0:
+            np.testing.assert_allclose(m.actuator_ctrlrange[k], [-effort[k], effort[k]])
+    assert m.nexclude == robot.n
+    assert m.nmesh == len(info["meshes"]) and all(p.startswith(str(path.parent)) for p in info["meshes"])
+    if name in ("ur5", "panda"):
+        assert m.nmesh > 0 and (m.geom_contype > 0).any()
+    d.qpos[:] = np.clip(0.0, m.jnt_range[:, 0], m.jnt_range[:, 1]) if m.jnt_limited.any() else 0.0
+    for _ in range(50):
+        mujoco.mj_step(m, d)
+    assert np.isfinite(d.qpos).all() and np.isfinite(d.qacc).all()
+
+
+def test_missing_mesh_is_a_warning_with_capsules(tmp_path):
+    from linearity.view.meshes import MeshWarning
+    text = (ROOT_MODELS / "planar_3r.urdf").read_text()
+    text = text.replace('<link name="link2">', '<link name="link2"><visual><geometry><mesh filename='
+                        '"package://nowhere/link2.dae"/></geometry></visual>'
+                        '<collision><geometry><mesh filename="gone.stl"/></geometry></collision>', 1)
+    f = tmp_path / "m.urdf"
+    f.write_text(text)
+    robot = load_robot(str(f))
+    with pytest.warns(MeshWarning, match="package://nowhere/link2.dae not found"):
+        text_x = mjcf_text(robot, meshes=True)
+    root = ET.fromstring(text_x)
+    assert root.find("asset") is None
+    assert any(g.get("type") == "capsule" for g in root.iter("geom"))
+    m, d = load_mjcf(text_x)
+    mujoco.mj_step(m, d)
+
+
+def test_primitive_collision_geometry_and_exclusions(tmp_path):
+    """A box collision on link 3 becomes a colliding box at its URDF pose; links 1 and 3 (not
+    adjacent) may touch, links 2 and 3 may not."""
+    text = (ROOT_MODELS / "planar_3r.urdf").read_text()
+    text = text.replace('<link name="link3">', '<link name="link3"><collision><origin xyz="0.1 0 0" rpy="0 0 0.5"/>'
+                        '<geometry><box size="0.2 0.04 0.02"/></geometry></collision>', 1)
+    f = tmp_path / "b.urdf"
+    f.write_text(text)
+    robot = load_robot(str(f))
+    m, d = load_mjcf(mjcf_text(robot, meshes=True))
+    box = [g for g in range(m.ngeom) if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX]
+    assert len(box) == 1 and m.geom_contype[box[0]] == 1
+    np.testing.assert_allclose(m.geom_size[box[0]], [0.1, 0.02, 0.01])
+    pairs = {(int(m.exclude_signature[i]) >> 16, int(m.exclude_signature[i]) & 0xFFFF) for i in range(m.nexclude)}
+    assert (2, 3) in pairs and (1, 3) not in pairs
