@@ -481,10 +481,10 @@ def _bake_joint_value(j, value: float) -> None:
 
 def _lock_values(lock: Sequence[str], mimics: dict[str, Mimic]) -> dict[str, float]:
     """Locked joint → its value: 0 for named joints, ``multiplier · 0 + offset`` for the
-    followers of a locked driver (the mimic's reference position)."""
+    followers of a locked driver, named or not (the mimic's reference position)."""
     values = {jn: 0.0 for jn in lock}
     for m in mimics.values():
-        if m.driver in values and m.joint not in values:
+        if m.driver in values:
             values[m.joint] = m.multiplier * values[m.driver] + m.offset
     return values
 
