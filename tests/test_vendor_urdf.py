@@ -4,7 +4,6 @@ model, placeholder ranges refused, xacro files and package paths."""
 from __future__ import annotations
 
 import sys
-import warnings
 
 import numpy as np
 import pytest
@@ -106,7 +105,8 @@ def test_mimic_inside_the_arm_is_refused_by_default_naming_the_options(tmp_path)
 
 def _mimic_chain(tmp_path):
     """4R chain where j3 mimics j1 (multiplier −1, offset 0.3 rad) and j4 hangs below j3."""
-    text = ('<robot name="chain">' + _link("base") + "".join(_link(f"l{k}", 1.0 + 0.3 * k, 0.05 * k) for k in range(1, 5))
+    links = "".join(_link(f"l{k}", 1.0 + 0.3 * k, 0.05 * k) for k in range(1, 5))
+    text = ('<robot name="chain">' + _link("base") + links
             + _joint("j1", "base", "l1", axis="0 0 1") + _joint("j2", "l1", "l2", rpy="0.4 0 0")
             + _joint("j3", "l2", "l3", extra='<mimic joint="j1" multiplier="-1" offset="0.3"/>', axis="1 0 0")
             + _joint("j4", "l3", "l4", xyz="0.1 0 0.2") + "</robot>")
@@ -184,3 +184,146 @@ def test_placeholder_range_in_a_design_is_refused(tmp_path):
     spec.write_text(f'model = "{f}"\nname = "m"\n[[links]]\nlink = 2\nfree = ["M"]\nmass = [0.1, 5.0]\n')
     with pytest.raises(UserError, match=r"base_x.*placeholder.*\[region\]"):
         L.optimize(str(spec), out=str(tmp_path / "out"))
+
+
+# ---------------------------------------------------------------------- xacro and packages
+XACRO = '''<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="tiny">
+  <xacro:arg name="m2" default="2.0"/>
+  <xacro:property name="link_len" value="0.4"/>
+  <xacro:include filename="$(find tiny_description)/urdf/link.xacro"/>
+  <xacro:include filename="package://tiny_description/urdf/joint.xacro"/>
+  <xacro:link_m name="base" m="1.0"/>
+  <xacro:link_m name="l1" m="3.0"/>
+  <xacro:link_m name="l2" m="$(arg m2)"/>
+  <xacro:rev name="j1" parent="base" child="l1" z="0"/>
+  <xacro:rev name="j2" parent="l1" child="l2" z="${link_len}"/>
+</robot>
+'''
+LINK_XACRO = '''<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:macro name="link_m" params="name m">
+    <link name="${name}">
+      <visual><geometry><mesh filename="package://tiny_description/meshes/${name}.stl"/></geometry></visual>
+      <inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="${m}"/>
+        <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    </link>
+  </xacro:macro>
+</robot>
+'''
+JOINT_XACRO = '''<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:macro name="rev" params="name parent child z">
+    <joint name="${name}" type="revolute"><parent link="${parent}"/><child link="${child}"/>
+      <origin xyz="0 0 ${z}" rpy="0 0 0"/><axis xyz="0 1 0"/>
+      <limit lower="-2" upper="2" effort="5" velocity="1"/></joint>
+  </xacro:macro>
+</robot>
+'''
+
+
+def _package(tmp_path):
+    """``tmp/ws/tiny_description/{urdf,meshes}`` and the robot file outside the package."""
+    pkg = tmp_path / "ws" / "tiny_description"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    (pkg / "urdf" / "link.xacro").write_text(LINK_XACRO)
+    (pkg / "urdf" / "joint.xacro").write_text(JOINT_XACRO)
+    from linearity.present.mjcf_geometry import stl_bytes
+    from linearity.view.meshes import box
+    for name in ("base", "l1", "l2"):
+        (pkg / "meshes" / f"{name}.stl").write_bytes(stl_bytes(*box([0.05, 0.05, 0.2])))
+    f = tmp_path / "elsewhere" / "tiny.urdf.xacro"
+    f.parent.mkdir()
+    f.write_text(XACRO)
+    return f, tmp_path / "ws"
+
+
+def test_xacro_with_args_find_and_package_includes(tmp_path):
+    pytest.importorskip("xacro")
+    f, ws = _package(tmp_path)
+    r = load_robot(str(f), package_path=[ws])
+    assert r.name == "tiny" and r.n == 2 and r.joint_names == ["j1", "j2"]
+    assert float(r.pi[19]) == pytest.approx(2.0)                 # M2 from the default of m2
+    r3 = load_robot(str(f), package_path=[ws], xacro_args={"m2": "3.5"})
+    assert float(r3.pi[19]) == pytest.approx(3.5)
+    np.testing.assert_allclose(np.asarray(r.model.jointPlacements[2].translation), [0, 0, 0.4])
+
+
+def test_xacro_through_ros_package_path_and_the_cli(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("xacro")
+    f, ws = _package(tmp_path)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(ws))
+    assert main(["info", str(f), "--xacro-arg", "m2:=4", "--json"]) == 0
+    import json
+    assert json.loads(capsys.readouterr().out)["parameters"]["M2"] == pytest.approx(4.0)
+
+
+def test_package_path_resolves_meshes_for_view_and_export(tmp_path):
+    pytest.importorskip("xacro")
+    from linearity.mjcf import mjcf_files
+    from linearity.view.meshes import urdf_visual_meshes
+    f, ws = _package(tmp_path)
+    r = load_robot(str(f), package_path=[ws])
+    assert len(urdf_visual_meshes(r)) == 3
+    _, files = mjcf_files(r)
+    assert len(files) == 3 and all(k.endswith(".stl") for k in files)
+
+
+def test_resolve_uri(tmp_path, monkeypatch):
+    from linearity.model.packages import resolve_uri
+    pkg = tmp_path / "a" / "pkg_x"
+    (pkg / "m").mkdir(parents=True)
+    (pkg / "m" / "f.stl").write_bytes(b"x")
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    assert resolve_uri("package://pkg_x/m/f.stl", [tmp_path / "a"]) == pkg / "m" / "f.stl"
+    assert resolve_uri("package://pkg_x/m/f.stl", [pkg]) == pkg / "m" / "f.stl"      # the package folder itself
+    assert resolve_uri("package://pkg_x/m/f.stl", []) is None
+    assert resolve_uri("package://pkg_x/m/f.stl", [], base=pkg / "urdf" / "r.urdf") == pkg / "m" / "f.stl"
+    monkeypatch.setenv("ROS_PACKAGE_PATH", f"{tmp_path / 'nothing'}:{tmp_path / 'a'}")
+    assert resolve_uri("package://pkg_x/m/f.stl") == pkg / "m" / "f.stl"
+    assert resolve_uri("package://pkg_x/m/missing.stl") is None
+    assert resolve_uri(f"file://{pkg / 'm' / 'f.stl'}") == pkg / "m" / "f.stl"
+    assert resolve_uri("m/f.stl", base=pkg / "r.urdf") == pkg / "m" / "f.stl"
+
+
+def test_missing_package_mesh_in_view_is_a_warning_with_capsules(tmp_path):
+    pytest.importorskip("xacro")
+    from linearity.view.meshes import MeshWarning
+    from linearity.view.scene import build_scene
+    f, ws = _package(tmp_path)
+    (ws / "tiny_description" / "meshes" / "l1.stl").unlink()
+    r = load_robot(str(f), package_path=[ws])
+    with pytest.warns(MeshWarning, match="l1.stl"):
+        sc = build_scene(r)
+    assert sc.mesh_source != "URDF visuals" and sc.meshes
+
+
+def test_xacro_without_the_package_is_one_line_naming_the_extra(tmp_path, capsys, monkeypatch):
+    f, _ = _package(tmp_path)
+    monkeypatch.setitem(sys.modules, "xacro", None)      # import xacro fails
+    with pytest.raises(UserError, match=r'needs the xacro package: pip install -e "\.\[xacro\]"'):
+        load_robot(str(f))
+    assert main(["info", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "[xacro]" in err[0]
+
+
+def test_unresolved_package_include_is_one_line(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("xacro")
+    f, ws = _package(tmp_path)
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    assert main(["info", str(f)]) == 2                   # no --package-path: $(find …) fails first
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "tiny_description" in err[0] and "--package-path" in err[0]
+    f.write_text(XACRO.replace('  <xacro:include filename="$(find tiny_description)/urdf/link.xacro"/>\n', ""))
+    assert main(["info", str(f), "--package-path", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cannot resolve package://tiny_description/urdf/joint.xacro" in err[0]
+
+
+def test_xacro_arg_on_a_plain_urdf_is_refused(tmp_path):
+    f = tmp_path / "arm.urdf"
+    f.write_text(gripper_arm())
+    with pytest.raises(UserError, match="--xacro-arg applies to .xacro files"):
+        load_robot(str(f), xacro_args={"a": "1"})

@@ -14,7 +14,9 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
+import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -89,7 +91,7 @@ def parse_xacro_args(items: Sequence[str] | None) -> dict[str, str]:
 
 def _require_xacro():
     try:
-        import xacro  # type: ignore[import-untyped]
+        import xacro
     except ImportError:
         raise UserError("reading .xacro files needs the xacro package: pip install -e \".[xacro]\" "
                         "(or pip install xacro)") from None
@@ -100,7 +102,7 @@ def _require_xacro():
 def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
     """Within the block, ``$(find pkg)`` and ``package://`` includes resolve through
     :func:`find_package` (no ROS installation needed)."""
-    from xacro import substitution_args as sa  # type: ignore[import-untyped]
+    from xacro import substitution_args as sa
 
     def find(pkg: str) -> str:
         root = find_package(pkg, paths, near)
@@ -134,7 +136,8 @@ def expand_xacro(path: str | os.PathLike, args: dict[str, str] | None = None,
     xacro = _require_xacro()
     p = Path(path)
     search = package_paths(paths)
-    with _xacro_search(xacro, search, p):
+    said = io.StringIO()     # xacro prints its warnings and error locations on sys.stderr
+    with _xacro_search(xacro, search, p), contextlib.redirect_stderr(said):
         try:
             doc = xacro.process_file(str(p), mappings=dict(args or {}))
         except UserError:
@@ -142,4 +145,11 @@ def expand_xacro(path: str | os.PathLike, args: dict[str, str] | None = None,
         except Exception as e:  # noqa: BLE001 - xacro raises many types; one line with its text
             msg = " ".join(str(e).split()) or type(e).__name__
             raise UserError(f"xacro could not expand {p}: {msg}") from None
+    for line in said.getvalue().splitlines():
+        if line.strip():
+            warnings.warn(f"xacro ({p.name}): {line.strip()}", XacroWarning, stacklevel=2)
     return doc.toprettyxml(indent="  ")
+
+
+class XacroWarning(UserWarning):
+    """A message xacro printed while expanding a file."""
