@@ -138,18 +138,7 @@ def mjcf_files(robot, name: str | None = None, capsule_radius: float = 0.02, che
     geoms.attach(bodies, asset)
     if not len(asset):
         root.remove(asset)
-    contact = ET.SubElement(root, "contact")
-    for j in range(1, model.njoints):
-        ET.SubElement(contact, "exclude", body1="world" if model.parents[j] == 0 else robot.link_names[
-            int(model.parents[j]) - 1], body2=robot.link_names[j - 1])
-    act = ET.SubElement(root, "actuator")
-    for k in range(robot.n):
-        mattr = {"name": f"motor_{robot.joint_names[k]}", "joint": robot.joint_names[k],
-                 "gear": _f(drive["gear"][k])}
-        if drive["effort"][k] > 0:
-            lim = drive["effort"][k] / drive["gear"][k]
-            mattr["ctrlrange"] = _vec([-lim, lim])
-        ET.SubElement(act, "motor", **mattr)
+    _contacts_and_motors(robot, root, drive)
     springs = check_springs(robot) if check else list(robot.springs)
     if springs:
         tendon = ET.SubElement(root, "tendon")
@@ -164,6 +153,25 @@ def mjcf_files(robot, name: str | None = None, capsule_radius: float = 0.02, che
             ET.SubElement(sp, "site", site=d)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n", geoms.files
+
+
+def _contacts_and_motors(robot, root: ET.Element, drive: dict[str, np.ndarray]) -> None:
+    """``<contact>``: every parent–child body pair excluded; ``<actuator>``: one motor per joint
+    (``gear`` G, ``ctrlrange`` ±effort/G where the URDF gives an effort limit)."""
+    model = robot.model
+    contact = ET.SubElement(root, "contact")
+    for j in range(1, model.njoints):
+        parent = int(model.parents[j])
+        ET.SubElement(contact, "exclude", body1="world" if parent == 0 else robot.link_names[parent - 1],
+                      body2=robot.link_names[j - 1])
+    act = ET.SubElement(root, "actuator")
+    for k in range(robot.n):
+        mattr = {"name": f"motor_{robot.joint_names[k]}", "joint": robot.joint_names[k],
+                 "gear": _f(drive["gear"][k])}
+        if drive["effort"][k] > 0:
+            lim = drive["effort"][k] / drive["gear"][k]
+            mattr["ctrlrange"] = _vec([-lim, lim])
+        ET.SubElement(act, "motor", **mattr)
 
 
 class _NoGeometry:

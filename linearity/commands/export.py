@@ -1,6 +1,8 @@
-"""``linearity export MODEL|DESIGN_DIR --mjcf FILE [--repair-inertia]``: write the robot (or a
-design's optimised robot, springs included) as a MuJoCo MJCF file, checked against the
-toolkit's H and G in MuJoCo before it is written (docs/view_export.md)."""
+"""``linearity export MODEL|DESIGN_DIR --mjcf FILE [--repair-inertia] [--no-meshes]``: write the
+robot (or a design's optimised robot, springs included) as a MuJoCo MJCF file that runs — a
+motor per joint, the URDF's visual and collision meshes in ``<stem>_meshes/`` beside it,
+contacts between non-adjacent links, armature and damping from ``--actuators`` — checked
+against the toolkit's H and G in MuJoCo before it is written (docs/view_export.md)."""
 from __future__ import annotations
 
 from ._common import emit, table
@@ -16,6 +18,9 @@ def add_parser(sub) -> None:
     p.add_argument("--repair-inertia", action="store_true",
                    help="replace physically inconsistent links by the nearest consistent ones with "
                         "the same H, C, G (MuJoCo refuses inconsistent inertias)")
+    p.add_argument("--no-meshes", action="store_true",
+                   help="leave the URDF's visual and collision geometry out (capsules for a picture, no "
+                        "collisions)")
     p.set_defaults(func=run)
 
 
@@ -34,15 +39,17 @@ def run(args) -> int:
         nm, pr = next(iter(bad.items()))
         raise UserError(f"link '{nm}' of {robot.name} is physically inconsistent ({pr[0]}); MuJoCo "
                         "refuses it: add --repair-inertia to replace it by an equivalent consistent link")
-    info = write_mjcf(robot, args.mjcf)
+    info = write_mjcf(robot, args.mjcf, meshes=not args.no_meshes)
     repairs = [r.to_dict() for r in getattr(robot, "repairs", [])]
     data = {"model": robot.name, "mjcf": info["path"], "joints": robot.joint_names,
             "springs": [s.to_dict() for s in robot.springs], "gravity": robot.gravity.tolist(),
-            "check": info.get("check"), "repairs": repairs,
+            "check": info.get("check"), "repairs": repairs, "meshes": info["meshes"],
+            "actuators": robot.actuators is not None,
             "design_folder": str(folder.path) if folder else None}
 
     def text() -> str:
-        lines = [f"wrote {info['path']}: {robot.name}, {robot.n} joints, {len(robot.springs)} springs"]
+        lines = [f"wrote {info['path']}: {robot.name}, {robot.n} joints with motors, {len(robot.springs)} springs, "
+                 f"{len(info['meshes'])} mesh files"]
         ck = info.get("check")
         if ck:
             lines.append(f"MuJoCo agrees with the toolkit at random q: max |ΔH| {ck['H']:.2g}, "
