@@ -411,13 +411,15 @@ class Coupling:
 
 
 def mimic_chains(root, source: str) -> dict[str, Mimic]:
-    """Every ``<mimic>`` follower, resolved to the root of its chain (``a`` mimics ``b``
-    mimics ``c`` → ``a`` in terms of ``c``); an unknown or circular target is an error."""
+    """Every ``<mimic>`` follower that can move, resolved to the root of its chain (``a``
+    mimics ``b`` mimics ``c`` → ``a`` in terms of ``c``); an unknown or circular target is an
+    error.  ``<mimic>`` on a fixed joint is ignored; the followers of a fixed joint are held at
+    their offset (:func:`_prepare`)."""
     direct: dict[str, tuple[str, float, float]] = {}
     names = {j.get("name", "?") for j in root.findall("joint")}
     for j in root.findall("joint"):
         m = j.find("mimic")
-        if m is None:
+        if m is None or j.get("type") == "fixed":   # a fixed joint does not move: its <mimic> is void
             continue
         name, target = j.get("name", "?"), m.get("joint")
         if target not in names:
@@ -542,7 +544,10 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "loc
             warnings.warn(f"{name}: locked mimic gripper joints at their reference position: "
                           f"{', '.join(values)} (--lock none keeps them)", ModelNote, stacklevel=4)
             lock += extra
-    values = _lock_values(lock, mimics)
+    fixed = [j.get("name", "?") for j in root.findall("joint") if j.get("type") == "fixed"]
+    values = _lock_values(lock + [d for d in dict.fromkeys(m.driver for m in mimics.values()) if d in fixed],
+                          mimics)
+    values = {jn: v for jn, v in values.items() if jn not in fixed}
     kept = [m for jn, m in mimics.items() if jn not in values]
     if kept and mimic != "couple":
         warnings.warn(f"{name}: mimic joints {', '.join(m.joint for m in kept)} are kept as independent "

@@ -327,3 +327,13 @@ def test_xacro_arg_on_a_plain_urdf_is_refused(tmp_path):
     f.write_text(gripper_arm())
     with pytest.raises(UserError, match="--xacro-arg applies to .xacro files"):
         load_robot(str(f), xacro_args={"a": "1"})
+
+
+def test_relative_package_path_and_file(tmp_path, monkeypatch):
+    """``$(find pkg)`` gives an absolute folder, so relative --package-path and file names work."""
+    pytest.importorskip("xacro")
+    _package(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    r = load_robot("elsewhere/tiny.urdf.xacro", package_path=["ws"])
+    assert r.n == 2

@@ -109,7 +109,7 @@ def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
         if root is None:
             raise UserError(f"{near.name}: $(find {pkg}): package '{pkg}' not found; give its parent "
                             "folder with --package-path DIR (or ROS_PACKAGE_PATH)")
-        return str(root)
+        return str(root.resolve())
 
     old_abs, old_find, old_dict = xacro.abs_filename_spec, sa._eval_find, sa._eval_dict.get("find")
 
@@ -119,7 +119,7 @@ def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
             if hit is None:
                 raise UserError(f"{near.name}: cannot resolve {spec} (an included file is needed); give "
                                 "the folder that holds the package with --package-path DIR")
-            return str(hit)
+            return str(hit.resolve())
         return old_abs(spec)
 
     xacro.abs_filename_spec, sa._eval_find, sa._eval_dict["find"] = abs_filename, find, find
