@@ -223,10 +223,12 @@ def _mujoco_pi(m, d, perm, kp, kv, qd, t_final: float, dt: float) -> float:
 def test_exported_model_driven_through_ctrl_gives_the_toolkit_pi(name, actuated, tmp_path):
     """The exported MJCF (written with its meshes) driven by the toolkit's PD gains through
     data.ctrl reproduces ``linearity simulate``'s PI to 1e-3 relative (measured: 2e-9 ur5,
-    2e-7 panda).  Contacts are switched off in MuJoCo for this comparison (the toolkit has
-    none; at home panda's convex hulls of links 5 and 7 touch) and so is control clamping (the
-    toolkit run is unsaturated); RK4 at 1 ms against LSODA at rtol 1e-10.  With actuators the
-    MJCF carries gear, armature and damping, and the toolkit simulates the same drive."""
+    2e-7 panda, 5e-10 and 3e-10 with actuators).  Switched off in MuJoCo for this comparison,
+    because the toolkit's run has none of them: contacts (at home panda's convex hulls of
+    links 5 and 7 touch), control clamping (the run is unsaturated) and joint-limit forces
+    (panda starts at q4 = 0, above its upper limit −0.07; the toolkit only watches limits).
+    RK4 at 1 ms against LSODA at rtol 1e-10.  With actuators the MJCF carries gear, armature
+    and damping, and the toolkit simulates the same drive."""
     from linearity.actuators import from_tables
     from linearity.mjcf import write_mjcf
     from linearity.simulate import PD, simulate
@@ -247,7 +249,8 @@ def test_exported_model_driven_through_ctrl_gives_the_toolkit_pi(name, actuated,
         np.testing.assert_allclose(m.dof_armature, 2e-5 * 100.0 ** 2)
         np.testing.assert_allclose(m.dof_damping, 0.5)
         np.testing.assert_allclose(m.actuator_gear[:, 0], 100.0)
-    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_CLAMPCTRL
+    off = mujoco.mjtDisableBit
+    m.opt.disableflags |= off.mjDSBL_CONTACT | off.mjDSBL_CLAMPCTRL | off.mjDSBL_LIMIT
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     m.opt.timestep = 1e-3
     pi = _mujoco_pi(m, d, joint_order(robot, m), kp, kv, qd, 2.0, 1e-3)
