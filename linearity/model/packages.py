@@ -20,7 +20,7 @@ import warnings
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-from ..errors import UserError
+from .._util.errors import UserError
 
 
 def package_paths(extra: Sequence[str | os.PathLike] | None = None) -> list[Path]:
