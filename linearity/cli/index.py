@@ -18,8 +18,9 @@ if TYPE_CHECKING:
 
 def add_index_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--region", metavar="LO:HI,…",
-                   help="one interval per joint (rad or m; expressions in pi allowed, e.g. -pi/2:pi/4); "
-                        "default: the joint limits")
+                   help="one interval per joint (rad or m; expressions in pi allowed, e.g. -pi/2:pi/4; * for "
+                        "the joint's own limits); default: the joint limits (refused if one is a placeholder "
+                        "wider than 1e3)")
     p.add_argument("--weights", metavar="FILE", help="JSON or TOML table with H (N×N, upper triangle "
                    "used), C (N×N(N+1)/2), G (N); missing parts are 1")
     p.add_argument("--h-target", choices=H_TARGETS, default="constant",

@@ -53,6 +53,13 @@ G_TARGETS = ("constant", "zero")
 MAX_DEFAULT_RANGE = 1e3
 
 
+def _placeholder_error(robot: Robot, k: int, lo: float, hi: float) -> RegionError:
+    unit = "rad" if robot.joint_types[k] == "revolute" else "m"
+    return RegionError(f"joint {k + 1} ({robot.joint_names[k]}) has limits [{lo:g}, {hi:g}] {unit}, wider than "
+                       f"{MAX_DEFAULT_RANGE:g}: a placeholder, not a workspace; give the region to integrate over "
+                       "(--region lo:hi,… one per joint, * for a joint's own limits; or [region] in a design)")
+
+
 def check_region(robot: Robot, region) -> np.ndarray:
     """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default.
     Limits wider than :data:`MAX_DEFAULT_RANGE` are refused as a default region (the error
@@ -61,11 +68,7 @@ def check_region(robot: Robot, region) -> np.ndarray:
         lim = robot.limits().astype(float)
         for k, (lo, hi) in enumerate(lim):
             if hi - lo > MAX_DEFAULT_RANGE:
-                unit = "rad" if robot.joint_types[k] == "revolute" else "m"
-                raise RegionError(f"joint {k + 1} ({robot.joint_names[k]}) has limits [{lo:g}, {hi:g}] {unit}, "
-                                  f"wider than {MAX_DEFAULT_RANGE:g}: a placeholder, not a workspace; give the "
-                                  "region to integrate over (--region lo:hi,… one per joint, or [region] in a "
-                                  "design)")
+                raise _placeholder_error(robot, k, lo, hi)
         return lim
     reg = np.asarray(region, dtype=float)
     if reg.shape != (robot.n, 2):
@@ -84,14 +87,24 @@ def check_region(robot: Robot, region) -> np.ndarray:
 
 
 def parse_region(text: str, robot: Robot) -> np.ndarray:
-    """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
+    """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint, or ``*`` for the
+    joint's own limits (refused if they are a placeholder wider than :data:`MAX_DEFAULT_RANGE`)."""
     from .._util.numbers import NumberError, parse_intervals
-    try:
-        out = parse_intervals(text, "--region")
+    parts = text.split(",") if isinstance(text, str) else []
+    star = [p.strip() == "*" for p in parts]
+    try:   # '*' parsed as a stand-in interval, so that errors number the entries as given
+        out = parse_intervals(",".join("0:1" if st else p for p, st in zip(parts, star)) if parts else text,
+                              "--region")
     except NumberError as e:
         raise RegionError(str(e)) from None
     if len(out) != robot.n:
         raise RegionError(f"--region has {len(out)} intervals; {robot.name} has {robot.n} joints")
+    for k, st in enumerate(star):
+        if st:
+            lo, hi = float(robot.lower[k]), float(robot.upper[k])
+            if hi - lo > MAX_DEFAULT_RANGE:
+                raise _placeholder_error(robot, k, lo, hi)
+            out[k] = (lo, hi)
     return check_region(robot, out)
 
 

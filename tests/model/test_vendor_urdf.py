@@ -176,6 +176,22 @@ def test_placeholder_range_is_refused_naming_the_joint(tmp_path, capsys, cmd):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "base_x" in err[0] and "placeholder" in err[0] and "--region" in err[0]
     assert main([cmd[0], str(f), *cmd[1:], "--region", "-1:1,-2:2", "--json"]) == 0
+    capsys.readouterr()
+    assert main([cmd[0], str(f), *cmd[1:], "--region", "-1:1,*", "--json"]) == 0   # * = j1's own limits
+    capsys.readouterr()
+    assert main([cmd[0], str(f), *cmd[1:], "--region", "*,*"]) == 2                # base_x's are a placeholder
+    assert "base_x" in capsys.readouterr().err
+
+
+def test_region_star_keeps_the_joint_limits_and_numbers_entries_as_given():
+    from linearity.index.le import RegionError, parse_region
+    r = load_robot("planar_3r")
+    np.testing.assert_array_equal(parse_region("*,-1:1,*", r), [[r.lower[0], r.upper[0]], [-1, 1],
+                                                                 [r.lower[2], r.upper[2]]])
+    with pytest.raises(RegionError, match="interval 3 'x' is not lo:hi"):
+        parse_region("*,-1:1,x", r)
+    with pytest.raises(RegionError, match="has 2 intervals"):
+        parse_region("*,*", r)
 
 
 def test_placeholder_range_in_a_design_is_refused(tmp_path):
