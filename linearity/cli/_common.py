@@ -17,8 +17,9 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
                    help="a name from models/ (odtu_aselsan, planar_3r, puma560), an "
                         "example-robot-data name (ur5, panda, …) or a URDF path")
     p.add_argument("--lock", metavar="J1,J2",
-                   help="joints to lock at 0 (comma list); 'none' locks nothing; default: the "
-                        "robot's own (e.g. panda's fingers)")
+                   help="joints to lock at 0 (comma list; their mimic followers are locked too); 'none' "
+                        "locks nothing; default: the robot's own (e.g. panda's fingers) and every mimic "
+                        "gripper, with a note")
     p.add_argument("--mimic", choices=("lock", "couple"), default="lock",
                    help="mimic joints: lock (default: every mimic gripper is locked at its reference "
                         "position, with a note) or couple (kept as coupled coordinates q = A q_r + b; "
