@@ -149,7 +149,10 @@ def start_point(b, point: list, lin: dict[str, float] | None) -> np.ndarray:
 def add_geometry_limits(b, sp, rec: dict, s_idx: int, state: dict | None) -> None:
     """All geometry limits of one designed spring (``rec`` from the builder); ``state``: the
     exchange state ``{"lin": {name: value}, "samples": {s_idx: [q, …]}}``."""
-    from .._util.errors import InfeasibleDesignError
+    from .._util.errors import InfeasibleDesignError, UserError
+    if getattr(b.spec, "lengths", None):
+        raise UserError(f"{sp.label}: geometry limits (min_length, max_offset, clearance) with [[lengths]] are "
+                        "not supported yet (the links' geometry would move); drop one of them")
     state = state or {}
     extra = np.asarray(state.get("samples", {}).get(s_idx, []), float).reshape(-1, b.robot.n)
     a, d, i, j = rec["a"], rec["d"], rec["from"], rec["to"]

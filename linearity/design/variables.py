@@ -37,6 +37,7 @@ from .spec import DesignSpec
 
 if TYPE_CHECKING:
     from ..index.le import LinearityIndex
+    from ..index.lengths import LengthIndex
     from ..index.torque import TorqueIndex
     from ..model.robot import Robot
 
@@ -52,7 +53,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd", "mass", "spring" or "geometry"
+    kind: str = "linear"     # "linear", "psd", "mass", "spring", "geometry" or "length"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -62,7 +63,7 @@ class DesignProblem:
 
     spec: DesignSpec
     robot: Robot
-    index: LinearityIndex | TorqueIndex
+    index: LinearityIndex | TorqueIndex | LengthIndex
     x: ca.SX
     names: list[str]
     lbx: np.ndarray
@@ -92,6 +93,9 @@ class DesignProblem:
     #: the geometry exchange state (:mod:`linearity.design.geometry`): ``{"lin": {variable: value}
     #: (the linearisation point of the clearance planes), "samples": {spring: [q, …]}}``
     geometry_state: dict = field(default_factory=dict)
+    #: offsets s (m, one per [[lengths]] table, SX; fixed ones constant) and their resolution
+    length_expr: ca.SX = field(default_factory=lambda: ca.SX(0, 1))
+    lengths: list = field(default_factory=list)
 
     @property
     def n_vars(self) -> int:
@@ -99,7 +103,7 @@ class DesignProblem:
 
     @property
     def convex(self) -> bool:
-        """π affine in x (no free body positions): LE is convex on a convex set."""
+        """π affine in x (no free body positions, no free lengths): LE is convex on a convex set."""
         return not self.free_position_vars
 
     def functions(self):
@@ -111,6 +115,10 @@ class DesignProblem:
     def sigma_function(self):
         """CasADi function x → σ (the designed springs' features)."""
         return ca.Function("sigma", [self.x], [self.sigma_expr])
+
+    def length_function(self):
+        """CasADi function x → s (the joint-origin offsets, m)."""
+        return ca.Function("lengths", [self.x], [self.length_expr])
 
 
 def resolve_link(robot, ref, key: str) -> int:
@@ -183,6 +191,9 @@ class _Builder:
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
         self.geometry: dict = {}
+        self.rod_links: set[int] = set()
+        self.offsets: list = []
+        self.lengths: list = []
 
     def var(self, name: str, lo: float, hi: float, start: float, kind: str) -> ca.SX:
         s = ca.SX.sym(name)
@@ -257,16 +268,15 @@ class _Builder:
     # ---------------------------------------------------------------- physical validity of hosts
     def host_validity(self) -> None:
         """Fixed values checked numerically; free links get the pseudo-inertia LMI (log-Cholesky)."""
-        robot, host, names, x0 = self.robot, self.host, self.names, self.x0
-        for j in sorted(self.modified - self.free_links):  # fixed values only: check numerically
+        robot, host = self.robot, self.host
+        for j in sorted(self.modified - self.free_links - self.rod_links):  # fixed values: check numerically
             probs = P.consistency_problems(np.array(host[j], dtype=float))
             if probs:
                 raise InconsistentInertiaError(
                     f"the fixed values of link {j + 1} make it physically inconsistent ({'; '.join(probs)}); "
                     f"change them or free the link's inertia (free = [\"inertia\"])")
-        for j in sorted(self.free_links):
-            start = np.array([x0[names.index(f"{pn}{j + 1}")] if isinstance(v, ca.SX) else float(v)
-                              for pn, v in zip(P.PARAM_NAMES, host[j])])
+        for j in sorted(self.free_links | self.rod_links):
+            start = self._value_at_start(host[j])
             lvec0 = V.initial_factor(start, self.thickness)
             lv = []
             for k in range(10):
@@ -295,6 +305,43 @@ class _Builder:
                 self.warnings.append(
                     f"link {j + 1} ({robot.link_names[j]}) is physically inconsistent as published "
                     f"({'; '.join(self.published_bad[j])}); the design leaves it unchanged")
+
+    def _value_at_start(self, exprs: list) -> np.ndarray:
+        """Numbers or SX expressions of the variables made so far, at their starts."""
+        f = ca.Function("v", [ca.vertcat(*self.syms)], [ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v
+                                                                     for v in exprs])])
+        return np.asarray(f(np.array(self.x0, float))).reshape(-1)
+
+    # ---------------------------------------------------------------- [[lengths]]
+    def designed_lengths(self) -> None:
+        """Joint-origin offsets (``<name>.offset``, m), rods on the parent links, ``total_length``."""
+        from ..index.lengths import LengthIndex
+        from .lengths import resolve_lengths, rod_params
+        if not self.spec.lengths:
+            return
+        if not isinstance(self.index, LengthIndex):
+            raise UserError(f"{self.spec.source}: a design with [[lengths]] needs the index as a function of the "
+                            "lengths; build it with linearity.design.spec.build_index(spec, robot)")
+        total: ca.SX | float = 0.0
+        for r in resolve_lengths(self.spec, self.robot):
+            s = (self.var(f"{r.spec.name}.offset", r.lo, r.hi, float(np.clip(0.0, r.lo, r.hi)), "length")
+                 if r.free else r.lo)
+            if r.free:
+                self.free_pos.append(len(self.names) - 1)
+            self.offsets.append(s)
+            self.lengths.append(r)
+            if r.spec.link_model == "rod":
+                rod = rod_params(r.spec.density, r.origin, r.direction, s)
+                self.host[r.parent] = [u + v for u, v in zip(self.host[r.parent], rod)]
+                self.modified.add(r.parent)
+                if r.free:
+                    self.rod_links.add(r.parent)
+            o = [float(r.origin[a]) + s * float(r.direction[a]) for a in range(3)]
+            total = total + ca.sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2])
+        if self.spec.total_length is not None and not isinstance(total, float):
+            lo, hi = self.spec.total_length
+            self.add(total, Constraint(f"total length (sum of the moved origins' norms) in [{lo:g}, {hi:g}] m",
+                                       lo, hi, "widen constraints.total_length or the offsets", kind="length"))
 
     # ---------------------------------------------------------------- [[bodies]]
     def bolt_on_bodies(self) -> None:
@@ -374,8 +421,9 @@ class _Builder:
                     self.add_to_link(i - 1, pair_params(0.5 * sp.mass, a, zero_u, None))
             rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d, "free_points": free_a or free_d,
                    "l_max_fixed": None, "samples": None}
+            moved = self._moved_on_path(i, j)
             if sp.max_force is not None or sp.max_length is not None:
-                if not (free_a or free_d):
+                if not (free_a or free_d or moved):
                     self._fixed_point_limits(sp, rec, region, length_max(robot, i, j, a, d, region)[0])
                 else:
                     Q = sample_configurations(robot, i, j, region)
@@ -384,7 +432,7 @@ class _Builder:
                         Q = np.vstack([Q, np.asarray(extra, float)])
                     rec["samples"] = Q
                     self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
-                                         self.scales.get(s_idx, 1.0))
+                                         self.scales.get(s_idx, 1.0), moved)
             if sp.min_length is not None or sp.geometric:
                 from .geometry import add_geometry_limits
                 add_geometry_limits(self, sp, rec, s_idx, self.geometry)
@@ -410,15 +458,28 @@ class _Builder:
                     -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
                     kind="spring"))
 
+    def _moved_on_path(self, i: int, j: int) -> list:
+        """The [[lengths]] moving a joint between links i and j (1-based): ``(record, offset)``."""
+        from ..model.springs import path_joints
+        path = path_joints(self.robot, i, j)
+        return [(r, s) for r, s in zip(self.lengths, self.offsets) if r.joint + 1 in path]
+
     def _sampled_limits(self, sp, k, a, d, i: int, j: int, Q: np.ndarray, relative_transform,
-                        scale: float = 1.0) -> None:
+                        scale: float = 1.0, moved: list | None = None) -> None:
         """Free attachment points: ``l² ≤ (s L)²`` and ``k² l² ≤ (s F)²`` at the sample
-        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them."""
+        configurations (convex quadratic in the points for a fixed k); ``s`` ≤ 1 tightens them.
+        A moved joint origin on the spring's path (``moved``) shifts ``B_j`` in ``B_i`` by
+        ``R_{i,parent}(q) s d``."""
         self.nonlinear = True
         L = None if sp.max_length is None else scale * sp.max_length
         F = None if sp.max_force is None else scale * sp.max_force
         for s, q in enumerate(Q):
-            R, p = relative_transform(self.robot, i, j, q)
+            R, p0 = relative_transform(self.robot, i, j, q)
+            p: list = [float(v) for v in p0]
+            for r, off in moved or []:
+                Rp = np.eye(3) if r.parent + 1 == i else relative_transform(self.robot, i, r.parent + 1, q)[0]
+                shift = Rp @ r.direction
+                p = [p[m] + off * float(shift[m]) for m in range(3)]
             v = [a[m] - p[m] - sum(R[m, c] * d[c] for c in range(3)) for m in range(3)]
             l2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
             if L is not None:
@@ -486,6 +547,7 @@ class _Builder:
         gs = self.gs
         g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
         sigma = ca.vertcat(*[ca.SX(v) for v in self.sigmas]) if self.sigmas else ca.SX(0, 1)
+        svec = ca.vertcat(*[ca.SX(v) for v in self.offsets]) if self.offsets else ca.SX(0, 1)
         for w in self.warnings:
             warnings.warn(w, PhysicalConsistencyWarning, stacklevel=4)
         return DesignProblem(spec=spec, robot=robot, index=self.index, x=x, names=self.names,
@@ -498,7 +560,7 @@ class _Builder:
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
                              spring_samples=dict(self.samples), spring_scales=dict(self.scales),
-                             geometry_state=dict(self.geometry))
+                             length_expr=svec, lengths=list(self.lengths), geometry_state=dict(self.geometry))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
@@ -526,6 +588,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b.scales = dict(spring_scales or {})
     b.geometry = dict(geometry_state or {})
     b.link_parameters()
+    b.designed_lengths()
     b.host_validity()
     b.bolt_on_bodies()
     b.designed_springs(b.samples)
