@@ -29,10 +29,12 @@ def add_parser(sub) -> None:
                     "torque error, and optionally a physically consistent estimate.")
     add_model_args(p)
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--data", metavar="FILE.csv",
-                     help="measurements: columns t, q1..qN and tau1..tauN (or i1..iN currents, "
-                          "u1..uN shunt voltages, or volt1..voltN motor voltages with kt, ke, "
-                          "resistance from --actuators); optional dq1..dqN, ddq1..ddqN")
+    src.add_argument("--data", metavar="FILE", nargs="+",
+                     help="measurements (CSV, whitespace-separated text or NumPy .npz): columns t, "
+                          "q1..qN and tau1..tauN (or i1..iN currents, u1..uN shunt voltages, or "
+                          "volt1..voltN motor voltages with kt, ke, resistance from --actuators); "
+                          "optional dq1..dqN, ddq1..ddqN; several files are separate experiments, "
+                          "each filtered on its own, then stacked")
     src.add_argument("--simulate", action="store_true",
                      help="simulate the experiment on the model itself (its parameters are the truth)")
     p.add_argument("--excitation", default="fourier", choices=("fourier", "constant-velocity"),
@@ -59,6 +61,17 @@ def add_parser(sub) -> None:
                    help="shunt resistance for u1..uN columns, Ω (the report used 4.7)")
     p.add_argument("--cutoff", type=float, metavar="HZ",
                    help="low-pass cut-off for estimating rates from positions (default min(5 Hz, fs/10))")
+    p.add_argument("--validate", metavar="FILE",
+                   help="another experiment with the same columns as --data: its torques are "
+                        "predicted by the estimates (RMS and mean square error per joint)")
+    p.add_argument("--rate", type=float, metavar="HZ",
+                   help="resample the data onto a uniform grid of HZ before filtering (default: "
+                        "irregular time stamps are resampled at one over the median step)")
+    p.add_argument("--max-gap", type=float, default=10.0, metavar="STEPS",
+                   help="longest time step accepted, in median steps (default 10); a longer gap is "
+                        "an error: split the file there")
+    p.add_argument("--drop-nan", action="store_true",
+                   help="drop rows with missing (empty or NaN) values instead of refusing the file")
     p.add_argument("--holdout", type=float, default=0.25,
                    help="fraction of the samples (the last, in time) held out for validation (default 0.25)")
     p.add_argument("--weighted", action="store_true",
@@ -91,6 +104,52 @@ def _numbers(text: str, what: str, n: int) -> np.ndarray:
     return arr
 
 
+def _check_log_options(args: argparse.Namespace) -> None:
+    """``--rate``, ``--max-gap``, ``--validate`` checked before any work."""
+    if args.rate is not None and not (np.isfinite(args.rate) and args.rate > 0):
+        raise UserError(f"--rate must be a positive number of Hz, got {args.rate:g}")
+    if not (np.isfinite(args.max_gap) and args.max_gap >= 1):
+        raise UserError(f"--max-gap must be a number of median steps >= 1, got {args.max_gap:g}")
+    if args.simulate and args.rate is not None:
+        raise UserError("--rate is for --data files; a simulation is sampled every --dt")
+
+
+def _read_options(args: argparse.Namespace, robot) -> dict:
+    """Keywords of ``read_csv``: motor constants from the options, else from ``--actuators``."""
+    kt, gear, ke, res = args.kt, args.gear, None, None
+    act = robot.actuators
+    if act is not None:   # motor constants from --actuators where the options are not given
+        if kt is None and np.isfinite(act.kt).all():
+            kt = act.kt
+        if gear is None:
+            gear = act.gear
+        ke = act.ke if np.isfinite(act.ke).all() else None
+        res = act.R if np.isfinite(act.R).all() else None
+    return {"torque_constant": kt, "gear_ratio": gear, "shunt": args.shunt, "back_emf": ke,
+            "resistance": res, "drop_nan": args.drop_nan, "max_gap": args.max_gap}
+
+
+def _validation_data(args: argparse.Namespace, robot, read: dict, first):
+    """The ``--validate`` experiment, with the same used columns as the first --data file (a
+    one-line error naming the difference otherwise); None without ``--validate``."""
+    from ..identify import read_csv
+    if args.validate is None:
+        return None
+    val = read_csv(args.validate, robot.n, **read)
+    if first is None:
+        return val
+    mine, theirs = val.meta["used_columns"], first.meta["used_columns"]
+    if set(mine) != set(theirs):
+        missing = [c for c in theirs if c not in mine]
+        extra = [c for c in mine if c not in theirs]
+        raise UserError(f"--validate {args.validate}: its columns differ from those of --data "
+                        f"{first.source} ("
+                        + "; ".join(w for w in (("missing " + ", ".join(missing)) if missing else "",
+                                                ("other " + ", ".join(extra)) if extra else "") if w)
+                        + "): give the same columns (t, q*, the same torque family, rates alike)")
+    return val
+
+
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -115,6 +174,7 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
         if not quiet:
             print(f"linearity identify: {msg}", file=sys.stderr, flush=True)
 
+    _check_log_options(args)
     for nm in ("duration", "dt", "period"):
         v = getattr(args, nm)
         if not (np.isfinite(v) and v > 0):
@@ -133,6 +193,7 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
         requested.append("armature")
     terms = check_terms(requested)
     bp = base_parameters(robot)
+    read = _read_options(args, robot)
     if args.simulate:
         vmax = None if args.vmax is None else _numbers(args.vmax, "--vmax", robot.n)
         amax = None if args.amax is None else _numbers(args.amax, "--amax", robot.n)
@@ -143,23 +204,18 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
             positions_only=args.positions_only, bp=bp, harmonics=args.harmonics, period=args.period,
             vmax=vmax, amax=amax, starts=args.starts, holdout=args.holdout, weighted=args.weighted,
             consistent=args.consistent, prior=args.prior, cutoff=args.cutoff, progress=say,
-            terms=terms)
+            terms=terms, max_gap=args.max_gap, validate=_validation_data(args, robot, read, None))
     else:
-        kt, gear, ke, res = args.kt, args.gear, None, None
-        act = robot.actuators
-        if act is not None:   # motor constants from --actuators where the options are not given
-            if kt is None and np.isfinite(act.kt).all():
-                kt = act.kt
-            if gear is None:
-                gear = act.gear
-            ke = act.ke if np.isfinite(act.ke).all() else None
-            res = act.R if np.isfinite(act.R).all() else None
-        data = read_csv(args.data, robot.n, torque_constant=kt, gear_ratio=gear,
-                        shunt=args.shunt, back_emf=ke, resistance=res)
-        say(f"read {data.n_samples} samples from {args.data}")
+        data = [read_csv(f, robot.n, **read) for f in args.data]
+        for f, m in zip(args.data, data):
+            say(f"read {m.n_samples} samples from {f}"
+                + (f" ({m.meta['dropped_nan_rows']} rows with missing values dropped)"
+                   if m.meta.get("dropped_nan_rows") else ""))
+        validate = _validation_data(args, robot, read, data[0])
         ident = identify(robot, data, bp=bp, holdout=args.holdout, weighted=args.weighted,
                          consistent=args.consistent, prior=args.prior, cutoff=args.cutoff,
-                         progress=say, terms=terms)
+                         progress=say, terms=terms, rate=args.rate, max_gap=args.max_gap,
+                         validate=validate)
     files = []
     if args.save_data:
         if not args.simulate or ident.raw is None:
@@ -200,6 +256,7 @@ def text(ident, files=()) -> str:
              f"({est.method.upper()}, {src}); {ident.n_test} samples held out",
              f"condition number of the base regressor: {est.cond:.4g} (column-scaled {est.cond_scaled:.4g})",
              "", table(headers, rows, floatfmt="{:.6g}"), ""]
+    lines += _log_lines(ident)
     lines.append("noise level per joint (residual std): " + ", ".join(f"{s:.4g}" for s in est.sigma_joint) + " N·m")
     if ident.holdout_rms is not None:
         lines.append("held-out torque RMS error: " + ", ".join(f"{s:.4g}" for s in ident.holdout_rms)
@@ -253,3 +310,30 @@ def text(ident, files=()) -> str:
     for f in files:
         lines.append(f"wrote {f}")
     return "\n".join(lines)
+
+
+def _log_lines(ident) -> list[str]:
+    """The report's lines on resampling and on the --validate experiment."""
+    out = []
+    for e in ident.data_meta.get("experiments", []):
+        r = e.get("resampled")
+        if r:
+            out.append(f"resampled {e['source'] or 'the data'}: irregular time stamps (steps "
+                       f"{1e3 * r['step_min_s']:.3g} … {1e3 * r['step_max_s']:.3g} ms, median "
+                       f"{1e3 * r['step_median_s']:.3g} ms) interpolated linearly onto a uniform "
+                       f"{r['rate_hz']:.6g} Hz grid ({r['n_in']} → {r['n_out']} samples) before filtering")
+        if e.get("dropped_nan_rows"):
+            out.append(f"dropped {e['dropped_nan_rows']} rows with missing values from {e['source']}")
+    v = ident.validation
+    ref = "true" if ident.reference_is_truth else "model"
+    if v:
+        def nums(key: str) -> str:
+            return ", ".join(f"{x:.4g}" for x in v[key])
+
+        out.append(f"validation on {v['source']} ({v['n_samples']} samples): torque RMS error "
+                   f"{nums('rms')} N·m, mean square {nums('mse')} N²·m² ({ref}: {nums('reference_rms')} N·m)")
+        if v.get("consistent_rms"):
+            out.append(f"validation, consistent estimate: RMS {nums('consistent_rms')} N·m, mean "
+                       f"square {nums('consistent_mse')} N²·m²")
+    return out
+

@@ -29,7 +29,17 @@ CSV format (:func:`read_csv`): a header row, then numbers; columns ``t, q1 … q
   cut-off and central differences).
 
 Optional ``dq1 … dqN`` and ``ddq1 … ddqN`` (measured rates and accelerations) are used when
-both families are present; otherwise both are estimated from q.
+both families are present; otherwise both are estimated from q.  Other spellings are read too
+(:data:`COLUMN_ALIASES`: ``t_s``, ``qdot1``, ``qddot1`` as written by ``simulate --csv``).  The
+same columns may come as whitespace-separated text (a header line, ``#`` optional) or as a
+NumPy ``.npz`` (one array per column, or (M, N) arrays ``q``, ``tau`` …).
+
+Logs as recorded (:func:`read_csv`, :func:`resample`): time stamps may jitter; they must
+increase strictly and no step may exceed ``max_gap`` median steps (a gap: split the file).
+Before filtering, irregular samples are interpolated linearly onto a uniform grid (one over
+the median step, or a given rate); uniform ones pass through untouched.  Missing values (an
+empty cell or NaN) are an error naming the row, or their rows are dropped (``drop_nan``).
+Several experiments are filtered one by one and then stacked (:func:`stack`).
 """
 from __future__ import annotations
 
@@ -43,6 +53,10 @@ from ..errors import UserError
 
 #: The report's shunt resistor (Ω), ch. 4.2.
 REPORT_SHUNT_OHM = 4.7
+#: Default ``max_gap``: the longest step accepted, in median steps.
+DEFAULT_MAX_GAP = 10.0
+#: Steps within this fraction of the median step count as uniform sampling.
+UNIFORM_RTOL = 1e-3
 
 
 class DataError(UserError):
@@ -69,12 +83,18 @@ class Measurements:
     def n_joints(self) -> int:
         return int(self.q.shape[1])
 
-    def complete(self, cutoff: float | None = None, trim: int | None = None) -> Measurements:
-        """Rates and accelerations available: returned unchanged when measured, else estimated
-        by :func:`estimate_derivatives` (τ filtered alike, ends trimmed)."""
-        if self.v is not None and self.a is not None:
+    def complete(self, cutoff: float | None = None, trim: int | None = None,
+                 rate: float | None = None, max_gap: float | None = DEFAULT_MAX_GAP) -> Measurements:
+        """Rates and accelerations available: returned unchanged when measured (and no
+        ``rate`` asked for), else estimated by :func:`estimate_derivatives` (τ filtered alike,
+        ends trimmed) after :func:`resample` onto a uniform grid (``rate`` Hz, default one
+        over the median step; uniformly sampled data pass through unchanged)."""
+        if self.v is not None and self.a is not None and rate is None:
             return self
-        return estimate_derivatives(self, cutoff=cutoff, trim=trim)
+        m = resample(self, rate=rate, max_gap=max_gap)
+        if m.v is not None and m.a is not None:
+            return m
+        return estimate_derivatives(m, cutoff=cutoff, trim=trim)
 
     def split(self, fraction: float = 0.75) -> tuple[Measurements, Measurements]:
         """``(first fraction, rest)`` in time: estimation and held-out validation data."""
@@ -144,12 +164,234 @@ def uniform_step(t: np.ndarray, rtol: float = 1e-3) -> float:
         raise DataError(f"times must increase strictly (row {k + 2} of the data: t = {t[k + 1]:g} s)")
     dt = float(np.median(d))
     if np.max(np.abs(d - dt)) > rtol * dt:
-        raise DataError(f"sampling is not uniform (steps {d.min():g} … {d.max():g} s); positions-only "
-                        "data must be sampled at a constant rate (resample them first)")
+        raise DataError(f"sampling is not uniform (steps {d.min():g} … {d.max():g} s); filtering "
+                        "needs a constant rate (resample() first)")
     return dt
 
 
-# --------------------------------------------------------------------------- CSV
+# --------------------------------------------------------------------------- time stamps
+
+
+def _sample_label(k: int) -> str:
+    return f"sample {k}"
+
+
+def check_times(t: np.ndarray, max_gap: float | None = DEFAULT_MAX_GAP, where=_sample_label,
+                what: str = "the data") -> float:
+    """The median step of the time stamps ``t`` (s), after checking that they increase strictly
+    and that no step exceeds ``max_gap`` median steps (``None``: any).  ``where(k)`` names the
+    k-th sample in errors (a file row, say)."""
+    t = np.asarray(t, dtype=float)
+    d = np.diff(t)
+    if d.size == 0:
+        raise DataError(f"{what}: need at least two samples")
+    bad = np.flatnonzero(~(d > 0))
+    if bad.size:
+        k = int(bad[0])
+        how = "repeats" if d[k] == 0 else "goes backwards"
+        raise DataError(f"{what}: time {how} at {where(k + 1)} (t = {t[k + 1]:.9g} s after "
+                        f"{t[k]:.9g} s); times must increase strictly: sort the rows or drop duplicates")
+    med = float(np.median(d))
+    if max_gap is not None:
+        if not (np.isfinite(max_gap) and max_gap >= 1):
+            raise DataError(f"--max-gap must be a number of median steps >= 1, got {max_gap:g}")
+        gaps = np.flatnonzero(d > max_gap * med)
+        if gaps.size:
+            k = int(gaps[0])
+            more = f" (and {gaps.size - 1} more)" if gaps.size > 1 else ""
+            raise DataError(f"{what}: gap of {d[k]:.4g} s between {where(k)} (t = {t[k]:.9g} s) and "
+                            f"{where(k + 1)} (t = {t[k + 1]:.9g} s){more}, {d[k] / med:.3g} median steps "
+                            f"of {med:.4g} s, longer than --max-gap {max_gap:g}: split the data at the "
+                            "gap into separate --data files, or raise --max-gap")
+    return med
+
+
+def is_uniform(t: np.ndarray, rtol: float = UNIFORM_RTOL) -> bool:
+    """Are the steps of ``t`` all within ``rtol`` of their median?"""
+    d = np.diff(np.asarray(t, dtype=float))
+    return bool(d.size) and bool(np.max(np.abs(d - np.median(d))) <= rtol * np.median(d))
+
+
+def resample(m: Measurements, rate: float | None = None,
+             max_gap: float | None = DEFAULT_MAX_GAP) -> Measurements:
+    """``m`` on a uniform time grid, for filtering: ``rate`` Hz (default: one over the median
+    step), from the first time stamp on, every column linearly interpolated (``numpy.interp``).
+
+    Uniformly sampled data (steps within :data:`UNIFORM_RTOL` of the median) at that rate are
+    returned unchanged, the same object.  Time that does not increase, or a step longer than
+    ``max_gap`` median steps, is a :class:`DataError` (:func:`check_times`).  The result's
+    ``meta["resampled"]`` records the rates and sample counts."""
+    what = m.source or "the data"
+    med = check_times(m.t, max_gap, what=what)
+    if rate is not None and not (np.isfinite(rate) and rate > 0):
+        raise DataError(f"--rate must be a positive number of Hz, got {rate:g}")
+    step = med if rate is None else 1.0 / float(rate)
+    if is_uniform(m.t) and abs(step - med) <= UNIFORM_RTOL * med:
+        return m
+    n_out = int(np.floor((m.t[-1] - m.t[0]) / step * (1 + 1e-12))) + 1
+    if n_out < 2:
+        raise DataError(f"{what}: {m.t[-1] - m.t[0]:g} s of data give fewer than two samples at "
+                        f"{1 / step:g} Hz; raise --rate")
+    grid = m.t[0] + step * np.arange(n_out)
+
+    def on_grid(x: np.ndarray | None) -> np.ndarray | None:
+        if x is None:
+            return None
+        return np.column_stack([np.interp(grid, m.t, x[:, k]) for k in range(x.shape[1])])
+
+    d = np.diff(m.t)
+    info = {"method": "linear interpolation onto a uniform grid", "rate_hz": 1.0 / step,
+            "n_in": m.n_samples, "n_out": n_out, "step_min_s": float(d.min()),
+            "step_median_s": med, "step_max_s": float(d.max()), "source": m.source}
+    return Measurements(grid, on_grid(m.q), on_grid(m.tau), on_grid(m.v), on_grid(m.a),  # type: ignore[arg-type]
+                        m.source, dict(m.meta, resampled=info))
+
+
+def stack(parts) -> Measurements:
+    """Several experiments (each already filtered, rates present or not) as one data set: rows
+    concatenated in order, each experiment's times shifted to continue after the previous one
+    (one median step later), so that ``t`` still increases.  ``meta["experiments"]`` keeps the
+    experiments' own metadata."""
+    parts = list(parts)
+    if len(parts) == 1:
+        return parts[0]
+    if not parts:
+        raise DataError("no data")
+    if len({p.n_joints for p in parts}) != 1:
+        raise DataError("the experiments have different numbers of joints: "
+                        + ", ".join(f"{p.source or k}: {p.n_joints}" for k, p in enumerate(parts)))
+    ts, t_end = [], None
+    for p in parts:
+        step = float(np.median(np.diff(p.t))) if p.n_samples > 1 else 0.0
+        tk = p.t - p.t[0] + (0.0 if t_end is None else t_end + step)
+        ts.append(tk)
+        t_end = float(tk[-1])
+    rates = all(p.v is not None and p.a is not None for p in parts)
+
+    def cat(get) -> np.ndarray | None:
+        return np.vstack([get(p) for p in parts]) if rates else None
+
+    return Measurements(np.concatenate(ts), np.vstack([p.q for p in parts]),
+                        np.vstack([p.tau for p in parts]), cat(lambda p: p.v), cat(lambda p: p.a),
+                        ", ".join(p.source for p in parts),
+                        {"experiments": [dict(p.meta, source=p.source, n_samples=p.n_samples)
+                                         for p in parts]})
+
+
+# --------------------------------------------------------------------------- files
+#: Other spellings of the column names (``simulate --csv`` writes ``t_s``, ``qdot``, ``qddot``).
+COLUMN_ALIASES = {"t_s": "t", "time": "t", "qdot": "dq", "qddot": "ddq", "qd": "dq", "qdd": "ddq",
+                  "torque": "tau"}
+#: 2-D arrays accepted in ``.npz`` files, expanded to columns ``name1 … nameN``.
+NPZ_FAMILIES = ("q", "dq", "ddq", "tau", "i", "u", "volt", "qdot", "qddot")
+
+
+def canonical_column(name: str) -> str:
+    """A column name as the reader uses it: stripped, lower case, ``τ`` → ``tau``, and
+    :data:`COLUMN_ALIASES` applied to the name or to its stem before the joint number."""
+    h = name.strip().lower().replace("τ", "tau")
+    if h in COLUMN_ALIASES:
+        return COLUMN_ALIASES[h]
+    stem = h.rstrip("0123456789")
+    digits = h[len(stem):]
+    if digits and digits.isascii() and stem in COLUMN_ALIASES:
+        return COLUMN_ALIASES[stem] + digits
+    return h
+
+
+def _cells_to_numbers(header: list[str], body: list[list[str]], row_no: np.ndarray,
+                      path: Path) -> np.ndarray:
+    """(rows, columns) floats from text cells; an empty cell or ``nan`` is NaN (missing)."""
+    for r, row in enumerate(body):
+        if len(row) != len(header):
+            raise DataError(f"{path}: row {row_no[r]} has {len(row)} fields, the header has "
+                            f"{len(header)}")
+    try:
+        return np.array(body, dtype=float).reshape(len(body), len(header))
+    except ValueError:
+        pass
+    data = np.empty((len(body), len(header)))
+    for r, row in enumerate(body):
+        for c, cell in enumerate(row):
+            s = cell.strip()
+            try:
+                data[r, c] = float(s) if s else np.nan
+            except ValueError:
+                raise DataError(f"{path}: row {row_no[r]}, column '{header[c]}': '{s}' is "
+                                "not a number") from None
+    return data
+
+
+def _read_text(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
+    """Header, numbers, file row of each data row and the label 'row': comma-separated (the
+    first line has a comma) or whitespace-separated (a leading ``#`` on the header is dropped,
+    later ``#`` lines are comments)."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise DataError(f"data file {path} not found") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise DataError(f"cannot read data file {path}: {e}") from None
+    lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
+    if not lines:
+        raise DataError(f"{path}: needs a header row and at least one row of numbers")
+    if "," in lines[0][1]:
+        rows = list(csv.reader([ln for _, ln in lines]))
+        numbers = [k for k, _ in lines]
+    else:
+        first = lines[0][1].strip().lstrip("#")
+        rest = [(k, ln) for k, ln in lines[1:] if not ln.lstrip().startswith("#")]
+        rows = [first.split()] + [ln.split() for _, ln in rest]
+        numbers = [lines[0][0]] + [k for k, _ in rest]
+    if len(rows) < 2:
+        raise DataError(f"{path}: needs a header row and at least one row of numbers")
+    header = [h.strip() for h in rows[0]]
+    row_no = np.asarray(numbers[1:], dtype=int)
+    return header, _cells_to_numbers(header, rows[1:], row_no, path), row_no, "row"
+
+
+def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
+    """Header, numbers, sample indices and the label 'sample' of a NumPy ``.npz``: one 1-D
+    array per column (``t``, ``q1`` …), or 2-D (M, N) arrays of :data:`NPZ_FAMILIES`."""
+    import zipfile
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: np.asarray(z[k]) for k in z.files}
+    except FileNotFoundError:
+        raise DataError(f"data file {path} not found") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
+        raise DataError(f"cannot read {path} as a NumPy .npz file: {e}") from None
+    header, columns = [], []
+    for key, a in arrays.items():
+        if a.dtype.kind not in "iuf":
+            raise DataError(f"{path}: array '{key}' holds {a.dtype} values, not numbers")
+        if a.ndim == 2 and key.strip().lower() in NPZ_FAMILIES:
+            header += [f"{key}{k + 1}" for k in range(a.shape[1])]
+            columns += [a[:, k] for k in range(a.shape[1])]
+        elif a.ndim == 1:
+            header.append(key)
+            columns.append(a)
+        else:
+            raise DataError(f"{path}: array '{key}' has shape {a.shape}; give 1-D columns (t, q1, …) "
+                            "or 2-D (samples, joints) arrays q, dq, ddq, tau")
+    sizes = {c.size for c in columns}
+    if len(sizes) != 1:
+        raise DataError(f"{path}: the arrays have different lengths: "
+                        + ", ".join(f"{h} {c.size}" for h, c in zip(header, columns)))
+    m = sizes.pop()
+    return header, np.column_stack(columns).astype(float), np.arange(m), "sample"
+
+
+def read_table(path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
+    """``(header, data, row numbers, row label)`` of a data file: ``.npz`` (NumPy), else text,
+    comma- or whitespace-separated.  Missing numbers are NaN."""
+    path = Path(path)
+    if path.suffix.lower() == ".npz":
+        return _read_npz(path)
+    return _read_text(path)
+
+
 def _per_joint(value, n: int, what: str) -> np.ndarray:
     from ..models import parse_list
     if value is None:
@@ -169,28 +411,11 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
 MAX_ABS_VALUE = 1e12
 
 
-def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
-             joint_names: list[str] | None = None, back_emf=None,
-             resistance=None) -> Measurements:
-    """Read identification data for an ``n``-joint robot (module docstring for the columns).
-
-    ``torque_constant`` k_t (N·m/A, motor side) and ``gear_ratio`` (motor turns per joint turn,
-    default 1): one number or one per joint, needed for current or shunt-voltage columns;
-    ``shunt`` (Ω, e.g. :data:`REPORT_SHUNT_OHM`) for ``u`` columns; ``back_emf`` k_e (V·s/rad,
-    motor side) and ``resistance`` R (Ω), one or per joint, for ``volt`` columns.  Every problem (missing file
-    or column, wrong joint count, a non-number) is a one-line :class:`DataError`."""
-    path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except FileNotFoundError:
-        raise DataError(f"data file {path} not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise DataError(f"cannot read data file {path}: {e}") from None
-    if len(rows) < 2:
-        raise DataError(f"{path}: needs a header row and at least one row of numbers")
-    header = [h.strip().lower().replace("τ", "tau") for h in rows[0]]
-    col = {h: k for k, h in enumerate(header)}
+def _columns(header: list[str], n: int, path: Path) -> tuple[str, list[str]]:
+    """The torque family (``tau``, ``i``, ``u`` or ``volt``) and the columns used, in order
+    (``t``, ``q*``, the torque family, then ``dq*``, ``ddq*`` when given); a
+    :class:`DataError` naming what is missing or ambiguous."""
+    col = set(header)
     if len(col) != len(header):
         dup = sorted({h for h in header if header.count(h) > 1})
         raise DataError(f"{path}: duplicate column(s) {', '.join(dup)}")
@@ -198,6 +423,9 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
     def family(prefix: str) -> list[int]:
         return sorted(int(h[len(prefix):]) for h in header
                       if h.startswith(prefix) and h[len(prefix):].isascii() and h[len(prefix):].isdigit())
+
+    def names(p: str) -> list[str]:
+        return [f"{p}{k}" for k in range(1, n + 1)]
 
     if "t" not in col:
         raise DataError(f"{path}: no 't' column (time, s); columns are {', '.join(header)}")
@@ -209,8 +437,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
                         + ", ".join(f"q{k}" for k in qs))
     if len(qs) != n:
         raise DataError(f"{path}: the data have {len(qs)} joints (q1 … q{len(qs)}); the robot has {n}")
-    kinds = [(p, family(p)) for p in ("tau", "i", "u", "volt")]
-    present = [(p, ks) for p, ks in kinds if ks]
+    present = [(p, ks) for p, ks in ((p, family(p)) for p in ("tau", "i", "u", "volt")) if ks]
     if not present:
         raise DataError(f"{path}: no torque columns: give tau1 … tau{n}, or motor currents "
                         f"i1 … i{n}, or shunt voltages u1 … u{n}, or motor voltages volt1 … volt{n}")
@@ -224,67 +451,112 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
         what = (f"missing {', '.join(f'{prefix}{k}' for k in missing)}" if missing
                 else f"extra {', '.join(f'{prefix}{k}' for k in extra)}")
         raise DataError(f"{path}: torque columns must be {prefix}1 … {prefix}{n} ({what})")
+    used = ["t"] + names("q") + names(prefix)
+    full = list(range(1, n + 1))
+    if family("dq") == full and (family("ddq") == full or prefix == "volt"):
+        used += names("dq")
+    if family("dq") == full and family("ddq") == full:
+        used += names("ddq")
+    return prefix, used
 
-    body = rows[1:]
-    data = np.empty((len(body), len(header)))
-    for r, row in enumerate(body):
-        if len(row) != len(header):
-            raise DataError(f"{path}: row {r + 2} has {len(row)} fields, the header has {len(header)}")
-        for c, cell in enumerate(row):
-            try:
-                data[r, c] = float(cell)
-            except ValueError:
-                raise DataError(f"{path}: row {r + 2}, column '{header[c]}': '{cell.strip()}' is "
-                                "not a number") from None
-    if not np.isfinite(data).all():
-        r, c = map(int, np.argwhere(~np.isfinite(data))[0])
-        raise DataError(f"{path}: row {r + 2}, column '{header[c]}' is not finite")
+
+def _check_numbers(data: np.ndarray, used: list[str], row_no: np.ndarray, label: str, path: Path,
+                   drop_nan: bool) -> tuple[np.ndarray, np.ndarray, int]:
+    """The used columns (``data`` holds exactly them) checked: no inf, no implausible size, and
+    NaN (missing) values an error naming the row, or, with ``drop_nan``, their rows dropped.
+    Returns ``(data, row numbers, number of rows dropped)``."""
+    inf = np.isinf(data)
+    if inf.any():
+        r, c = map(int, np.argwhere(inf)[0])
+        raise DataError(f"{path}: {label} {row_no[r]}, column '{used[c]}' is not finite ({data[r, c]:g})")
+    nan_rows = np.isnan(data).any(axis=1)
+    dropped = int(nan_rows.sum())
+    if dropped and not drop_nan:
+        r = int(np.argmax(nan_rows))
+        c = int(np.argmax(np.isnan(data[r])))
+        more = f" (and {dropped - 1} more rows with missing values)" if dropped > 1 else ""
+        raise DataError(f"{path}: {label} {row_no[r]}, column '{used[c]}' is missing (NaN){more}; "
+                        "drop such rows with --drop-nan, or fill them in")
+    if dropped:
+        data, row_no = data[~nan_rows], row_no[~nan_rows]
+        if data.shape[0] < 2:
+            raise DataError(f"{path}: fewer than two rows are left after dropping {dropped} with "
+                            "missing values")
     if data.size and np.abs(data).max() > MAX_ABS_VALUE:  # squares would overflow in the fit
         r, c = map(int, np.argwhere(np.abs(data) > MAX_ABS_VALUE)[0])
-        raise DataError(f"{path}: row {r + 2}, column '{header[c]}': {data[r, c]:g} is implausibly "
-                        f"large (|value| ≤ {MAX_ABS_VALUE:g}); check the units")
+        raise DataError(f"{path}: {label} {row_no[r]}, column '{used[c]}': {data[r, c]:g} is "
+                        f"implausibly large (|value| ≤ {MAX_ABS_VALUE:g}); check the units")
+    return data, row_no, dropped
 
-    def cols(p: str) -> np.ndarray:
-        return data[:, [col[f"{p}{k}"] for k in range(1, n + 1)]]
 
-    t = data[:, col["t"]]
-    q = cols("q")
-    meta: dict = {"columns": header, "torque_from": prefix}
+def _to_torque(prefix: str, cols, t: np.ndarray, path: Path, n: int, torque_constant, gear_ratio,
+               shunt, back_emf, resistance, meta: dict) -> np.ndarray:
+    """Joint torques (M, N) from the torque family ``prefix`` (module docstring); the motor
+    constants used are recorded in ``meta``.  ``cols(p)`` gives the (M, N) columns p1 … pN."""
     if prefix == "tau":
-        tau = cols("tau")
-    else:
-        kt = _per_joint(torque_constant, n, "the torque constant k_t (N·m/A)")
-        gear = np.ones(n) if gear_ratio is None else _per_joint(gear_ratio, n, "the gear ratio")
-        cur = cols("i") if prefix == "i" else None
-        if prefix == "u":
-            if shunt is None or not (np.isfinite(shunt) and shunt > 0):
-                raise DataError(f"{path}: shunt-voltage columns u1 … u{n} need the shunt resistance "
-                                f"in Ω (the report used {REPORT_SHUNT_OHM})")
-            cur = cols("u") / float(shunt)
-            meta["shunt_ohm"] = float(shunt)
-        if prefix == "volt":
-            ke = _per_joint(back_emf, n, "the back-EMF constant ke (V·s/rad, from --actuators)")
-            res = _per_joint(resistance, n, "the winding resistance R (Ω, from --actuators)")
-            if family("dq") == list(range(1, n + 1)):
-                rate = cols("dq")
-            else:
-                t_ = data[:, col["t"]]
-                dt = uniform_step(t_)
-                rate = np.gradient(lowpass(cols("q"), dt, default_cutoff(dt)), dt, axis=0, edge_order=2)
-            cur = (cols("volt") - ke * gear * rate) / res
-            meta.update(back_emf=ke.tolist(), resistance=res.tolist())
-        tau = cur * kt * gear
-        meta.update(torque_constant=kt.tolist(), gear_ratio=gear.tolist())
-    v = a = None
-    if family("dq") == list(range(1, n + 1)) and family("ddq") == list(range(1, n + 1)):
-        v, a = cols("dq"), cols("ddq")
+        return cols("tau")
+    kt = _per_joint(torque_constant, n, "the torque constant k_t (N·m/A)")
+    gear = np.ones(n) if gear_ratio is None else _per_joint(gear_ratio, n, "the gear ratio")
+    cur = cols("i") if prefix == "i" else None
+    if prefix == "u":
+        if shunt is None or not (np.isfinite(shunt) and shunt > 0):
+            raise DataError(f"{path}: shunt-voltage columns u1 … u{n} need the shunt resistance "
+                            f"in Ω (the report used {REPORT_SHUNT_OHM})")
+        cur = cols("u") / float(shunt)
+        meta["shunt_ohm"] = float(shunt)
+    if prefix == "volt":
+        ke = _per_joint(back_emf, n, "the back-EMF constant ke (V·s/rad, from --actuators)")
+        res = _per_joint(resistance, n, "the winding resistance R (Ω, from --actuators)")
+        rate = cols("dq")
+        if rate is None:
+            if not is_uniform(t):
+                raise DataError(f"{path}: motor-voltage columns without measured rates dq1 … dq{n} "
+                                "need uniformly sampled time stamps; add the rates or resample")
+            dt = uniform_step(t)
+            rate = np.gradient(lowpass(cols("q"), dt, default_cutoff(dt)), dt, axis=0, edge_order=2)
+        cur = (cols("volt") - ke * gear * rate) / res
+        meta.update(back_emf=ke.tolist(), resistance=res.tolist())
+    meta.update(torque_constant=kt.tolist(), gear_ratio=gear.tolist())
+    return cur * kt * gear
+
+
+def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
+             joint_names: list[str] | None = None, back_emf=None, resistance=None,
+             drop_nan: bool = False, max_gap: float | None = DEFAULT_MAX_GAP) -> Measurements:
+    """Read identification data for an ``n``-joint robot (module docstring for the columns):
+    CSV, whitespace-separated text or NumPy ``.npz`` (:func:`read_table`).
+
+    ``torque_constant`` k_t (N·m/A, motor side) and ``gear_ratio`` (motor turns per joint turn,
+    default 1): one number or one per joint, needed for current or shunt-voltage columns;
+    ``shunt`` (Ω, e.g. :data:`REPORT_SHUNT_OHM`) for ``u`` columns; ``back_emf`` k_e (V·s/rad,
+    motor side) and ``resistance`` R (Ω), one or per joint, for ``volt`` columns.  Rows with a
+    missing value (empty or NaN) are an error, or dropped with ``drop_nan``; times must
+    increase, with no step longer than ``max_gap`` median steps (:func:`check_times`; irregular
+    steps are fine, :func:`resample`).  Every problem (missing file or column, wrong joint
+    count, a non-number) is a one-line :class:`DataError` naming the row."""
+    path = Path(path)
+    raw_header, table, row_no, label = read_table(path)
+    header = [canonical_column(h) for h in raw_header]
+    prefix, used = _columns(header, n, path)
+    index = {h: k for k, h in enumerate(header)}
+    data, row_no, dropped = _check_numbers(table[:, [index[h] for h in used]], used, row_no,
+                                           label, path, drop_nan)
+    at = {h: k for k, h in enumerate(used)}
+
+    def cols(p: str) -> np.ndarray | None:
+        if f"{p}1" not in at:
+            return None
+        return data[:, [at[f"{p}{k}"] for k in range(1, n + 1)]]
+
+    t = data[:, at["t"]]
+    meta: dict = {"columns": header, "used_columns": used, "torque_from": prefix,
+                  "dropped_nan_rows": dropped}
+    tau = _to_torque(prefix, cols, t, path, n, torque_constant, gear_ratio, shunt, back_emf,
+                     resistance, meta)
     if t.size > 1:
-        d = np.diff(t)
-        if (d <= 0).any():
-            k = int(np.argmax(d <= 0))
-            raise DataError(f"{path}: times must increase strictly (row {k + 3}: t = {t[k + 1]:g} s)")
-    return Measurements(t=t, q=q, tau=tau, v=v, a=a, source=str(path),
-                        meta=meta)
+        check_times(t, max_gap, where=lambda k: f"{label} {row_no[k]}", what=str(path))
+    return Measurements(t=t, q=cols("q"), tau=tau, v=cols("dq") if "ddq1" in at else None,  # type: ignore[arg-type]
+                        a=cols("ddq"), source=str(path), meta=meta)
 
 
 def write_csv(m: Measurements, path) -> Path:

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..baseparams import BaseParameters, base_parameters
 from ..errors import UserError
-from .data import Measurements, synthetic
+from .data import DEFAULT_MAX_GAP, Measurements, stack, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
 from .regressor import TERM_PREFIX, build_regression, check_terms, extended_base
 from .solve import (
@@ -47,6 +47,8 @@ class Identification:
     consistent_holdout_rms: np.ndarray | None = None
     data_meta: dict = field(default_factory=dict)
     excitation: dict | None = None
+    #: torque errors on a separate validation experiment (:func:`validation_errors`), or None.
+    validation: dict | None = None
     #: the held-out samples (rates completed), for plots; not serialised.
     test: Measurements | None = field(default=None, repr=False)
     #: the data as given (before rate estimation and splitting); not serialised.
@@ -146,7 +148,7 @@ class Identification:
                                         else self.consistent_holdout_rms.tolist()),
              "plain_physically_feasible": self.feasible(),
              "chi2_increase_consistent": None if self.consistent is None else self.chi2_increase(),
-             "data": self.data_meta, "excitation": self.excitation,
+             "data": self.data_meta, "excitation": self.excitation, "validation": self.validation,
              "terms": list(self.terms), "friction": self.friction()}
         return d
 
@@ -168,27 +170,40 @@ def make_excitation(robot, kind: str, bp: BaseParameters, duration: float, harmo
     raise UserError(f"unknown excitation '{kind}'; choose {' or '.join(EXCITATIONS)}")
 
 
-def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdout: float = 0.25,
+def identify(robot, data, bp: BaseParameters | None = None, holdout: float = 0.25,
              weighted: bool = False, sigma=None, consistent: bool = False, prior="model",
              reference_is_truth: bool = False, cutoff: float | None = None,
-             excitation: dict | None = None, progress=None, terms=()) -> Identification:
-    """Identify the base parameters of ``robot`` from ``data`` (rates estimated if missing),
-    holding out the last ``holdout`` fraction of the samples (in time) for validation.
+             excitation: dict | None = None, progress=None, terms=(), rate: float | None = None,
+             max_gap: float | None = DEFAULT_MAX_GAP,
+             validate: Measurements | None = None) -> Identification:
+    """Identify the base parameters of ``robot`` from ``data`` (one :class:`Measurements` or a
+    sequence of experiments), holding out the last ``holdout`` fraction of each experiment's
+    samples (in time) for validation.
 
-    ``terms``: actuator terms identified alongside (``viscous``, ``coulomb``, ``offset``,
-    ``armature``); their reference values come from ``robot.actuators``."""
+    Each experiment is completed on its own (:meth:`Measurements.complete`: resampled onto a
+    uniform grid of ``rate`` Hz when its time stamps are irregular, refused for a step longer
+    than ``max_gap`` median steps, rates estimated by filtering when missing), then they are
+    stacked.  ``validate``: a further experiment whose torques are predicted
+    (:attr:`Identification.validation`).  ``terms``: actuator terms identified alongside
+    (``viscous``, ``coulomb``, ``offset``, ``armature``); their reference values come from
+    ``robot.actuators``."""
     from ..actuators import for_robot
     terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
     if terms and bp.n_full == 10 * robot.n:
         bp = extended_base(robot, bp, terms)
     ref_theta = np.concatenate([robot.pi, for_robot(robot).vector(terms)])
-    if data.n_joints != robot.n:
-        raise UserError(f"the data have {data.n_joints} joints; {robot.name} has {robot.n}")
-    full = data.complete(cutoff=cutoff)
+    experiments = [data] if isinstance(data, Measurements) else list(data)
+    for m in experiments + ([] if validate is None else [validate]):
+        if m.n_joints != robot.n:
+            raise UserError(f"the data{' of ' + m.source if m.source else ''} have {m.n_joints} "
+                            f"joints; {robot.name} has {robot.n}")
     if not 0 <= holdout < 1:
         raise UserError(f"--holdout must be in [0, 1), got {holdout}")
-    train, test = full.split(1 - holdout) if holdout > 0 else (full, None)
+    fulls = [m.complete(cutoff=cutoff, rate=rate, max_gap=max_gap) for m in experiments]
+    parts = [f.split(1 - holdout) if holdout > 0 else (f, None) for f in fulls]
+    train = stack([p[0] for p in parts])
+    test = stack([p[1] for p in parts]) if holdout > 0 else None
     if progress:
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
     reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms)
@@ -213,14 +228,51 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
         cons = consistent_least_squares(reg, robot, weights=w, prior=prior)
         if reg_t is not None:
             c_rms = prediction_rms(reg_t, cons.beta)
+    val = None
+    if validate is not None:
+        vfull = validate.complete(cutoff=cutoff, rate=rate, max_gap=max_gap)
+        val = validation_errors(robot, vfull, bp, terms, est.beta, ref_beta,
+                                None if cons is None else cons.beta)
     return Identification(robot=robot.name, bp=bp, estimate=est, reference_beta=ref_beta,
                           reference_is_truth=reference_is_truth, holdout_rms=h_rms,
                           holdout_rms_reference=h_ref, n_train=train.n_samples,
                           n_test=0 if test is None else test.n_samples, implied_links=implied,
                           report_style_masses=masses, consistent=cons, consistent_holdout_rms=c_rms,
-                          data_meta=dict(full.meta, source=full.source), excitation=excitation,
-                          test=test, raw=data, _ref_pi=robot.pi, terms=terms,
-                          joint_names=list(robot.joint_names))
+                          data_meta=data_meta(fulls), excitation=excitation, validation=val,
+                          test=test, raw=experiments[0] if len(experiments) == 1 else stack(experiments),
+                          _ref_pi=robot.pi, terms=terms, joint_names=list(robot.joint_names))
+
+
+def data_meta(fulls: list[Measurements]) -> dict:
+    """The ``data`` entry of the JSON: the (single) experiment's metadata, its ``source``
+    (several joined by commas), ``experiments`` (one metadata dict each) and ``resampled``
+    (None, or the grid rate of the first resampled experiment and every resampling)."""
+    exps = [dict(f.meta, source=f.source, n_samples=f.n_samples) for f in fulls]
+    for e in exps:
+        e.setdefault("resampled", None)
+    res = [e["resampled"] for e in exps if e["resampled"]]
+    out = dict(exps[0]) if len(exps) == 1 else {}
+    out.update(source=", ".join(f.source for f in fulls), experiments=exps,
+               resampled=None if not res else {"method": res[0]["method"], "rate_hz": res[0]["rate_hz"],
+                                               "experiments": res})
+    return out
+
+
+def validation_errors(robot, data: Measurements, bp: BaseParameters, terms, beta: np.ndarray,
+                      ref_beta: np.ndarray, consistent_beta: np.ndarray | None = None) -> dict:
+    """Per-joint torque errors (N·m) on a validation experiment (rates complete): RMS and mean
+    square (``mse``, N²·m²) of measured minus predicted torques for the estimate ``beta``, the
+    reference (model or true) parameters and, when given, the consistent estimate."""
+    reg = build_regression(robot, data.q, data.v, data.a, data.tau, bp, terms=terms, check=False)
+    out: dict = {"source": data.source, "n_samples": reg.n_samples}
+    for key, b in (("", beta), ("reference_", ref_beta), ("consistent_", consistent_beta)):
+        if b is None:
+            out[f"{key}rms"] = out[f"{key}mse"] = None
+            continue
+        rms = prediction_rms(reg, b)
+        out[f"{key}rms"], out[f"{key}mse"] = rms.tolist(), (rms ** 2).tolist()
+    out["resampled"] = data.meta.get("resampled")
+    return out
 
 
 def simulated_identification(robot, excitation: str = "fourier", duration: float = 20.0,
