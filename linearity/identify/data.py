@@ -10,7 +10,8 @@ measured (the report's case: encoder pulses) the rates are estimated by
 2. central differences (``numpy.gradient``, second order) of the filtered q for q̇, and of q̇
    for q̈;
 3. the **same** filter on τ ("parallel filtering"), so that torques and regressor carry the same
-   distortion;
+   distortion; likewise on sign(q̇), the Coulomb-friction column, which (unlike q̇, q̈) does not
+   commute with the filter: the filtered τ holds a filtered friction step, not a sharp one;
 4. ``trim`` samples dropped at both ends (filter start-up transients; default 4/cut-off s);
 5. decimation to about twice the cut-off frequency (every ``⌊fs/(2 f_c)⌋``-th sample): the
    filtered noise is strongly correlated between neighbouring samples, and keeping them all
@@ -74,6 +75,9 @@ class Measurements:
     a: np.ndarray | None = None
     source: str = ""
     meta: dict = field(default_factory=dict)
+    #: sign(q̇) low-passed like τ (M, N), for the Coulomb-friction column when the rates were
+    #: estimated by filtering (:func:`estimate_derivatives`); None: sign(v) is used.
+    sign_v: np.ndarray | None = None
 
     @property
     def n_samples(self) -> int:
@@ -108,7 +112,7 @@ class Measurements:
             return None if x is None else x[idx]
 
         return Measurements(self.t[idx], self.q[idx], self.tau[idx], pick(self.v), pick(self.a),
-                            self.source, dict(self.meta))
+                            self.source, dict(self.meta), pick(self.sign_v))
 
 
 # --------------------------------------------------------------------------- derivatives
@@ -143,6 +147,7 @@ def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int
     v = np.gradient(qf, dt, axis=0, edge_order=2)
     a = np.gradient(v, dt, axis=0, edge_order=2)
     tf = lowpass(m.tau, dt, fc, order)
+    sf = lowpass(np.sign(v), dt, fc, order)   # parallel filtering of the Coulomb column
     k = int(np.ceil(4.0 / (fc * dt))) if trim is None else int(trim)
     if 2 * k >= m.n_samples - 2:
         raise DataError(f"{m.n_samples} samples are too few for filtering at {fc:g} Hz "
@@ -150,8 +155,9 @@ def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int
     step = max(1, int(np.floor(0.5 / (fc * dt)))) if decimate is None else max(1, int(decimate))
     sl = slice(k, m.n_samples - k, step)
     meta = dict(m.meta, derivatives={"method": "butterworth filtfilt + central differences",
-                                      "cutoff_hz": fc, "order": order, "trim": k, "decimate": step})
-    return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta)
+                                      "cutoff_hz": fc, "order": order, "trim": k, "decimate": step,
+                                      "coulomb_column": "sign(q') filtered like tau"})
+    return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta, sf[sl])
 
 
 def uniform_step(t: np.ndarray, rtol: float = 1e-3) -> float:
@@ -271,11 +277,14 @@ def stack(parts) -> Measurements:
     def cat(get) -> np.ndarray | None:
         return np.vstack([get(p) for p in parts]) if rates else None
 
+    signs = (np.vstack([p.sign_v if p.sign_v is not None else np.sign(p.v) for p in parts])
+             if rates and any(p.sign_v is not None for p in parts) else None)
+
     return Measurements(np.concatenate(ts), np.vstack([p.q for p in parts]),
                         np.vstack([p.tau for p in parts]), cat(lambda p: p.v), cat(lambda p: p.a),
                         ", ".join(p.source for p in parts),
                         {"experiments": [dict(p.meta, source=p.source, n_samples=p.n_samples)
-                                         for p in parts]})
+                                         for p in parts]}, signs)
 
 
 # --------------------------------------------------------------------------- files

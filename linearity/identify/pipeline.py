@@ -206,13 +206,15 @@ def identify(robot, data, bp: BaseParameters | None = None, holdout: float = 0.2
     test = stack([p[1] for p in parts]) if holdout > 0 else None
     if progress:
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
-    reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms)
+    reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms,
+                           sign_v=train.sign_v)
     est = least_squares(reg, weighted=weighted, sigma=sigma)
     ref_beta = bp.beta(ref_theta)
     h_rms = h_ref = c_rms = None
     reg_t = None
     if test is not None:
-        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms, check=False)
+        reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms, check=False,
+                                 sign_v=test.sign_v)
         h_rms = prediction_rms(reg_t, est.beta)
         h_ref = prediction_rms(reg_t, ref_beta)
     n_in = 10 * robot.n
@@ -263,7 +265,8 @@ def validation_errors(robot, data: Measurements, bp: BaseParameters, terms, beta
     """Per-joint torque errors (N·m) on a validation experiment (rates complete): RMS and mean
     square (``mse``, N²·m²) of measured minus predicted torques for the estimate ``beta``, the
     reference (model or true) parameters and, when given, the consistent estimate."""
-    reg = build_regression(robot, data.q, data.v, data.a, data.tau, bp, terms=terms, check=False)
+    reg = build_regression(robot, data.q, data.v, data.a, data.tau, bp, terms=terms, check=False,
+                           sign_v=data.sign_v)
     out: dict = {"source": data.source, "n_samples": reg.n_samples}
     for key, b in (("", beta), ("reference_", ref_beta), ("consistent_", consistent_beta)):
         if b is None:

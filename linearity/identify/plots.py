@@ -36,7 +36,8 @@ def plot_torques(robot, data_test, ident, path, title: str | None = None) -> Pat
     from .solve import predict
     plt = pyplot()
     reg = build_regression(robot, data_test.q, data_test.v, data_test.a, data_test.tau, ident.bp,
-                           terms=getattr(ident, "terms", ()), check=False, keep_all=True)
+                           terms=getattr(ident, "terms", ()), check=False, keep_all=True,
+                           sign_v=data_test.sign_v)
     pred = predict(reg, ident.estimate.beta)
     n = robot.n
     fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 0.6), sharex=True, squeeze=False)

@@ -143,14 +143,16 @@ def term_names(terms, n: int) -> list[str]:
     return [f"{TERM_PREFIX[t]}{k + 1}" for t in terms for k in range(n)]
 
 
-def actuator_columns(V, A, terms) -> np.ndarray:
-    """(M·N, T·N) columns of the actuator terms (module docstring), rows sample by sample."""
+def actuator_columns(V, A, terms, sign_v=None) -> np.ndarray:
+    """(M·N, T·N) columns of the actuator terms (module docstring), rows sample by sample.
+    ``sign_v``: the Coulomb column's values (M, N) when not ``sign(V)`` (filtered data)."""
     V, A = np.atleast_2d(np.asarray(V, float)), np.atleast_2d(np.asarray(A, float))
     m, n = V.shape
     out = np.zeros((m * n, len(terms) * n))
     rows = np.arange(m)[:, None] * n + np.arange(n)[None, :]
+    sv = np.sign(V) if sign_v is None else np.atleast_2d(np.asarray(sign_v, float)).reshape(V.shape)
     for ti, t in enumerate(terms):
-        val = {"viscous": V, "coulomb": np.sign(V), "offset": np.ones_like(V), "armature": A}[t]
+        val = {"viscous": V, "coulomb": sv, "offset": np.ones_like(V), "armature": A}[t]
         for k in range(n):
             out[rows[:, k], ti * n + k] = val[:, k]
     return out
@@ -243,14 +245,15 @@ def check_motion(robot, V, terms) -> None:
 
 def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
                      weights=None, terms=(), check: bool = True,
-                     keep_all: bool = False) -> Regression:
+                     keep_all: bool = False, sign_v=None) -> Regression:
     """The identification problem from samples (rows of ``Q, V, A, TAU``: (M, N), SI units).
 
     ``bp``: base parameters (default :func:`base_parameters(robot)`, extended to ``terms``);
     ``weights``: per-joint row weights (e.g. ``1/σ_k``), default 1; ``terms``: actuator terms
     identified with the inertial parameters (:data:`TERMS`); ``check``: refuse data that cannot
     determine the friction terms (:func:`check_motion`; off for validation data); with Coulomb
-    friction samples where a joint is at rest are left out unless ``keep_all`` (plots)."""
+    friction samples where a joint is at rest are left out unless ``keep_all`` (plots);
+    ``sign_v``: the Coulomb column (M, N) when not sign(q̇) (:attr:`.data.Measurements.sign_v`)."""
     terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
     if terms and bp.n_full == 10 * robot.n:
@@ -267,9 +270,10 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
         keep = (np.abs(V) > STILL_RATE).all(axis=1)
         if keep.shape[0] == TAU.shape[0]:
             Q, V, A, TAU = Q[keep], V[keep], A[keep], TAU[keep]
+            sign_v = None if sign_v is None else np.atleast_2d(np.asarray(sign_v, float))[keep]
     Wf = stacked_regressor(robot, Q, V, A)
     if terms:
-        Wf = np.hstack([Wf, actuator_columns(V, A, terms)])
+        Wf = np.hstack([Wf, actuator_columns(V, A, terms, sign_v)])
     m, n = TAU.shape[0], robot.n
     if TAU.shape != (Wf.shape[0] // n, n):
         raise UserError(f"torques must be an ({Wf.shape[0] // n}, {n}) array, got {TAU.shape}")
