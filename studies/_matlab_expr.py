@@ -182,7 +182,7 @@ def evaluate(path, result: str, inputs: dict) -> np.ndarray:
     path = Path(path)
     stmts = statements(path.read_text(encoding="utf-8", errors="replace"))
     parsed: list[tuple[str, ast.Expression]] = []
-    for k, (left, right) in enumerate(stmts):
+    for left, right in stmts:
         if not _NAME.match(left):
             parsed.append((left, None))  # type: ignore[arg-type]  # unsupported; fine if unused
             continue
