@@ -93,6 +93,40 @@ def to_python(expr: str) -> str:
     return "".join(out)
 
 
+def parse(text: str) -> ast.Expression:
+    """``ast.parse(text, mode="eval")``; a long generated sum nests one level per term, beyond
+    the parser's default depth, so a too-deep expression is parsed again in a thread with a
+    large stack and a raised recursion limit."""
+    try:
+        return ast.parse(text, mode="eval")
+    except RecursionError:
+        pass
+    import sys
+    import threading
+    box: dict = {}
+
+    def work() -> None:
+        old = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(old, 400_000))
+        try:
+            box["tree"] = ast.parse(text, mode="eval")
+        except (RecursionError, SyntaxError, MemoryError) as e:
+            box["error"] = e
+        finally:
+            sys.setrecursionlimit(old)
+
+    size = threading.stack_size(512 * 2 ** 20)
+    try:
+        th = threading.Thread(target=work)
+        th.start()
+        th.join()
+    finally:
+        threading.stack_size(size)
+    if "error" in box:
+        raise MatlabError(f"expression too deeply nested to read ({box['error']})")
+    return box["tree"]
+
+
 def _names(node: ast.AST) -> set[str]:
     return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
 
@@ -187,7 +221,7 @@ def evaluate(path, result: str, inputs: dict) -> np.ndarray:
             parsed.append((left, None))  # type: ignore[arg-type]  # unsupported; fine if unused
             continue
         try:
-            tree = ast.parse(to_python(right), mode="eval")
+            tree = parse(to_python(right))
         except (SyntaxError, MatlabError):
             tree = None  # type: ignore[assignment]
         parsed.append((left, tree))

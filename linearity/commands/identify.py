@@ -133,12 +133,12 @@ def _validation_data(args: argparse.Namespace, robot, read: dict, first):
     """The ``--validate`` experiment, with the same used columns as the first --data file (a
     one-line error naming the difference otherwise); None without ``--validate``."""
     from ..identify import read_csv
+    from ..identify.data import used_columns
     if args.validate is None:
         return None
-    val = read_csv(args.validate, robot.n, **read)
     if first is None:
-        return val
-    mine, theirs = val.meta["used_columns"], first.meta["used_columns"]
+        return read_csv(args.validate, robot.n, **read)
+    mine, theirs = used_columns(args.validate, robot.n), first.meta["used_columns"]
     if set(mine) != set(theirs):
         missing = [c for c in theirs if c not in mine]
         extra = [c for c in mine if c not in theirs]
@@ -147,7 +147,7 @@ def _validation_data(args: argparse.Namespace, robot, read: dict, first):
                         + "; ".join(w for w in (("missing " + ", ".join(missing)) if missing else "",
                                                 ("other " + ", ".join(extra)) if extra else "") if w)
                         + "): give the same columns (t, q*, the same torque family, rates alike)")
-    return val
+    return read_csv(args.validate, robot.n, **read)
 
 
 def run(args: argparse.Namespace) -> int:

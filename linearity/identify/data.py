@@ -498,6 +498,13 @@ def _check_numbers(data: np.ndarray, used: list[str], row_no: np.ndarray, label:
     return data, row_no, dropped
 
 
+def used_columns(path, n: int) -> list[str]:
+    """The columns :func:`read_csv` would use from ``path`` for an ``n``-joint robot (canonical
+    names: ``t``, ``q*``, the torque family, ``dq*``/``ddq*``), without converting anything."""
+    header, *_ = read_table(path)
+    return _columns([canonical_column(h) for h in header], n, Path(path))[1]
+
+
 def _to_torque(prefix: str, cols, t: np.ndarray, path: Path, n: int, torque_constant, gear_ratio,
                shunt, back_emf, resistance, meta: dict) -> np.ndarray:
     """Joint torques (M, N) from the torque family ``prefix`` (module docstring); the motor

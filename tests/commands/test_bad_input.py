@@ -31,6 +31,7 @@ def design(extra: str, links: str = '[[links]]\nlink = 2\nfree = ["mass"]\nmass 
     return head + extra + "\n" + links
 
 
+LOG_HEAD = "t,q1,q2,q3,tau1,tau2,tau3\n"
 RAIL = ('[[bodies]]\nname = "s"\nlink = 2\nmass = [0, 1]\nrail = [[0, 0, 0], [0.3, 0, 0]]\n')
 
 
@@ -121,6 +122,28 @@ CASES = [
          {"d.csv": "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,1e308,1,1\n0.1,0,0,0,1,1,1\n"}),
     Case("identify-superscript-column", ["identify", "planar_3r", "--data", "d.csv"], r"the data have 2 joints",
          {"d.csv": "t,q1,q2,q²,tau1,tau2,tau3\n0,0,0,0,1,1,1\n0.1,0,0,0,1,1,1\n"}),
+    # ---- identification logs: real faults only (irregular steps are resampled)
+    Case("identify-time-backwards", ["identify", "planar_3r", "--data", "d.csv"],
+         r"d.csv: time goes backwards at row 5 \(t = 0.015 s after 0.02 s\)",
+         {"d.csv": LOG_HEAD + "0,0,0,0,1,1,1\n0.01,0,0,0,1,1,1\n0.02,0,0,0,1,1,1\n0.015,0,0,0,1,1,1\n"}),
+    Case("identify-gap", ["identify", "planar_3r", "--data", "d.csv"],
+         r"gap of 2 s between row 6 \(t = 0.04 s\) and row 7 \(t = 2.04 s\).*--max-gap 10",
+         {"d.csv": LOG_HEAD + "".join(f"{0.01 * k:g},0,0,0,1,1,1\n" for k in range(5))
+          + "".join(f"{2.04 + 0.01 * k:g},0,0,0,1,1,1\n" for k in range(5))}),
+    Case("identify-nan", ["identify", "planar_3r", "--data", "d.csv"],
+         r"d.csv: row 3, column 'tau2' is missing \(NaN\); drop such rows with --drop-nan",
+         {"d.csv": LOG_HEAD + "0,0,0,0,1,1,1\n0.01,0,0,0,1,nan,1\n0.02,0,0,0,1,1,1\n"}),
+    Case("identify-validate-columns", ["identify", "planar_3r", "--data", "d.csv", "--validate", "v.csv"],
+         r"--validate v.csv: its columns differ from those of --data d.csv \(missing tau1, tau2, tau3; "
+         r"other i1, i2, i3\)",
+         {"d.csv": LOG_HEAD + "0,0,0,0,1,1,1\n0.01,0,0,0,1,1,1\n",
+          "v.csv": "t,q1,q2,q3,i1,i2,i3\n0,0,0,0,1,1,1\n0.01,0,0,0,1,1,1\n"}),
+    Case("identify-rate", ["identify", "planar_3r", "--data", "d.csv", "--rate", "-5"], r"--rate must be a positive",
+         {"d.csv": LOG_HEAD + "0,0,0,0,1,1,1\n0.01,0,0,0,1,1,1\n"}),
+    Case("identify-max-gap", ["identify", "planar_3r", "--data", "d.csv", "--max-gap", "0.5"],
+         r"--max-gap must be a number of median steps >= 1", {"d.csv": LOG_HEAD + "0,0,0,0,1,1,1\n"}),
+    Case("identify-npz-not-zip", ["identify", "planar_3r", "--data", "d.npz"], r"cannot read d.npz as a NumPy .npz",
+         {"d.npz": LOG_HEAD}),
     # ---- 3. design TOML structure
     Case("design-links-int", ["optimize", "d.toml"], r"links: expected \[\[links\]\] tables",
          {"d.toml": 'model = "planar_3r"\nlinks = 5\n'}),
