@@ -11,7 +11,7 @@ positions and measured joint torques, one value a line, 7 per sample; 20,544 sam
 Nothing of it is shipped here: the study reads a local copy at run time (``--data-dir``) and
 skips, with a note on how to get one, when it is absent.
 
-What it does, with the toolkit's own front door (:func:`linearity.identify.identify`, as
+What it does, with the toolkit's own front door (:func:`linearity.identification.identify`, as
 ``linearity identify panda --data LOG --friction viscous,coulomb,offset --consistent``):
 
 1. the log as recorded: irregular time stamps resampled onto a uniform 1 kHz grid, rates from
@@ -47,12 +47,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from linearity.commands._common import jsonable, table  # noqa: E402
-from linearity.errors import UserError  # noqa: E402
-from linearity.identify import Measurements, identify  # noqa: E402
-from linearity.identify.regressor import build_regression  # noqa: E402
-from linearity.identify.solve import predict  # noqa: E402
-from linearity.models import load_robot  # noqa: E402
+from linearity.cli._common import jsonable, table  # noqa: E402
+from linearity._util.errors import UserError  # noqa: E402
+from linearity.identification import Measurements, identify  # noqa: E402
+from linearity.identification.regressor import build_regression  # noqa: E402
+from linearity.identification.solve import predict  # noqa: E402
+from linearity.model.robot import load_robot  # noqa: E402
 
 REPOSITORY = "marcocognetti/FrankaEmikaPandaDynModel"
 HOW_TO_GET = f"git clone https://github.com/{REPOSITORY} DIR"
@@ -114,7 +114,7 @@ def published_torques(data_dir, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> 
 def linearity_indices(robot, pi: np.ndarray) -> dict:
     """LE of ``robot`` (example-robot-data's Panda) and of the same kinematics with the
     identified ``pi`` (70, report order), default region (the joint limits) and weights."""
-    from linearity.index import LinearityIndex
+    from linearity.index.le import LinearityIndex
     li = LinearityIndex(robot)
     le_model, le_ident = li.value(robot.pi), li.value(pi)
     return {"LE_example_robot_data": le_model, "LE_identified": le_ident,
@@ -187,7 +187,7 @@ def write_identified_urdf(robot, pi: np.ndarray, path) -> Path:
 
 def plot_torques(T: Measurements, pred: dict, path) -> Path:
     """Measured against predicted held-out torques, one panel per joint."""
-    from linearity.files import pyplot, save_figure
+    from linearity._util.files import pyplot, save_figure
     plt = pyplot()
     fig, axes = plt.subplots(4, 2, figsize=(11, 10), sharex=True)
     for k, ax in enumerate(axes.flat[:N]):

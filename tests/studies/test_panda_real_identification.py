@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from support import ROOT
+from _support import ROOT
 
 
 def _load(name):
