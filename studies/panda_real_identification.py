@@ -165,6 +165,7 @@ def write_identified_urdf(robot, pi: np.ndarray, path) -> Path:
     """``robot``'s URDF with each moving body carrying the identified ``pi`` (70, report order)
     on its joint's child link, and the links merged into it (the hand and fingers on link 7,
     the base) massless: the identified link 7 is whatever the experiment carried."""
+    import logging
     import tempfile
     import warnings
     import xml.etree.ElementTree as ET
@@ -179,10 +180,16 @@ def write_identified_urdf(robot, pi: np.ndarray, path) -> Path:
     with tempfile.TemporaryDirectory(dir=path.parent) as tmp:
         bare = Path(tmp) / "bare.urdf"
         bare.write_text(ET.tostring(root, encoding="unicode"), encoding="utf-8")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the bare links are consistent; only noise here
-            base = load_robot(str(bare), lock=robot.locked)
-            return write_urdf(base, pi, path, name="panda_identified")
+        quiet = logging.getLogger("yourdfpy")   # meshes are not needed (nor resolvable) here
+        level = quiet.level
+        quiet.setLevel(logging.ERROR)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the bare links are consistent; only noise here
+                base = load_robot(str(bare), lock=robot.locked)
+                return write_urdf(base, pi, path, name="panda_identified")
+        finally:
+            quiet.setLevel(level)
 
 
 def plot_torques(T: Measurements, pred: dict, path) -> Path:
