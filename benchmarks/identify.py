@@ -9,6 +9,14 @@ timed), 0.05 N·m noise.  Timed: :func:`linearity.identification.identify` with
 regressor, OLS with standard deviations, held-out check), median of ``--repeat`` runs; and, as
 the reference workload in the same run, the same call without friction terms.  BLAS runs single-threaded (set OPENBLAS_NUM_THREADS to
 override).
+
+Second workload (target: ≤ 10 s wall): a Panda log as recorded, 20,544 samples over 21 s at a
+jittered 1 kHz (steps 0.7–1.3 ms, a few of 8 ms) — the published real log with ``--log-dir``
+(a local copy of the Gaz et al. repository, see ``studies/panda_real_identification.py``),
+else a synthetic one of that size (RNEA + friction + 0.05 N·m noise) — identified end to end
+by the command ``linearity identify panda --data LOG.npz --friction viscous,coulomb,offset
+--consistent --holdout 0.4`` in a fresh process (imports, reading, resampling, filtering,
+64 base parameters, IPOPT), median of ``--repeat``; its ratio is to the reference above.
 """
 from __future__ import annotations
 
@@ -48,10 +56,56 @@ def data(robot, n_samples: int = 2000, dt: float = 0.01, noise: float = 0.05):
     return Measurements(t, Q, tau, V, A, source="benchmark")
 
 
+def jittered_log(robot, n_samples: int = 20544, noise: float = 0.05, seed: int = 0) -> Measurements:
+    """A synthetic Panda log shaped like the real one: positions and measured torques only."""
+    rng = np.random.default_rng(seed)
+    d = 1e-3 * rng.uniform(0.7, 1.3, n_samples - 1)
+    d[rng.choice(n_samples - 1, 4, replace=False)] = 8e-3
+    t = np.concatenate([[0.0], np.cumsum(d)])
+    Q, V, A = random_excitation(robot, seed).sample(t)
+    model = robot.model.copy()
+    dm = model.createData()
+    act = robot.actuators
+    tau = np.array([pin.rnea(model, dm, Q[i], V[i], A[i]) for i in range(t.size)])
+    tau = tau + act.friction_torque(V) + noise * rng.normal(size=(t.size, robot.n))
+    return Measurements(t, Q, tau, source="synthetic log")
+
+
+def time_log_command(robot, log_dir, repeat: int) -> dict:
+    """Wall time of ``linearity identify`` on the 20,544-sample log in a fresh process."""
+    import subprocess
+    import tempfile
+    if log_dir:
+        from panda_real_identification import read_log
+        m, kind = read_log(log_dir), "real (Gaz et al. 2019)"
+    else:
+        m, kind = jittered_log(robot), "synthetic, jittered 1 kHz"
+    with tempfile.TemporaryDirectory() as tmp:
+        f = Path(tmp) / "log.npz"
+        np.savez(f, t=m.t, q=m.q, tau=m.tau)
+        cmd = [sys.executable, "-m", "linearity", "identify", "panda", "--data", str(f), "--friction",
+               "viscous,coulomb,offset", "--consistent", "--holdout", "0.4", "--json"]
+        times, res = [], {}
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            run = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ))
+            times.append(time.perf_counter() - t0)
+            if run.returncode != 0:
+                raise SystemExit(f"identify failed: {run.stderr.strip().splitlines()[-1]}")
+            res = json.loads(run.stdout)
+    c = res["consistent_holdout_rms"]
+    return {"wall_s": statistics.median(times), "min_s": min(times), "log": kind,
+            "n_samples": m.n_samples, "n_base": res["n_base_parameters"],
+            "cond": res["condition_number"], "resampled": res["data"]["resampled"] is not None,
+            "consistent": res["consistent"]["status"], "consistent_holdout_rms_max": max(c)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--samples", type=int, default=2000)
+    ap.add_argument("--log-dir", metavar="DIR",
+                    help="local copy of the Gaz et al. repository (default: a synthetic log)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
     robot = panda_with_actuators()
@@ -69,17 +123,23 @@ def main(argv=None) -> int:
     fr = out["friction + armature"]
     fr["ratio_to_reference"] = fr["wall_s"] / out["inertial only (reference)"]["wall_s"]
     fr["target_s"], fr["pass"] = 5.0, fr["wall_s"] <= 5.0
+    lg = out["log, 20,544 samples, --consistent (CLI)"] = time_log_command(robot, args.log_dir, args.repeat)
+    lg["ratio_to_reference"] = lg["wall_s"] / out["inertial only (reference)"]["wall_s"]
+    lg["target_s"], lg["pass"] = 10.0, lg["wall_s"] <= 10.0
     if args.json:
         json.dump(out, sys.stdout, indent=2)
         print()
     else:
         print(f"panda identification from {args.samples} samples, median of {args.repeat}")
         for label, r in out.items():
-            print(f"  {label:<27} {r['wall_s']:6.2f} s (min {r['min_s']:.2f} s), {r['n_base']} base "
-                  f"parameters, cond {r['cond']:.4g}, max |z| {r['max_abs_z']:.2f}"
-                  + (f"  ratio {r['ratio_to_reference']:.2f}; target ≤ 5 s: {'PASS' if r['pass'] else 'FAIL'}"
-                     if "pass" in r else ""))
-    return 0 if fr["pass"] else 1
+            extra = (f"max |z| {r['max_abs_z']:.2f}" if "max_abs_z" in r else
+                     f"{r['log']} log, consistent {r['consistent']}, held-out RMS ≤ "
+                     f"{r['consistent_holdout_rms_max']:.3g} N·m")
+            print(f"  {label:<40} {r['wall_s']:6.2f} s (min {r['min_s']:.2f} s), {r['n_base']} base "
+                  f"parameters, cond {r['cond']:.4g}, {extra}"
+                  + (f"  ratio {r['ratio_to_reference']:.2f}; target ≤ {r['target_s']:g} s: "
+                     f"{'PASS' if r['pass'] else 'FAIL'}" if "pass" in r else ""))
+    return 0 if fr["pass"] and lg["pass"] else 1
 
 
 if __name__ == "__main__":
