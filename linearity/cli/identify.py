@@ -318,7 +318,8 @@ def _log_lines(ident) -> list[str]:
     for e in ident.data_meta.get("experiments", []):
         r = e.get("resampled")
         if r:
-            out.append(f"resampled {e['source'] or 'the data'}: irregular time stamps (steps "
+            how = "irregular" if r.get("irregular", True) else "uniform"
+            out.append(f"resampled {e['source'] or 'the data'}: {how} time stamps (steps "
                        f"{1e3 * r['step_min_s']:.3g} … {1e3 * r['step_max_s']:.3g} ms, median "
                        f"{1e3 * r['step_median_s']:.3g} ms) interpolated linearly onto a uniform "
                        f"{r['rate_hz']:.6g} Hz grid ({r['n_in']} → {r['n_out']} samples) before filtering")

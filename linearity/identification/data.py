@@ -232,7 +232,8 @@ def resample(m: Measurements, rate: float | None = None,
     if rate is not None and not (np.isfinite(rate) and rate > 0):
         raise DataError(f"--rate must be a positive number of Hz, got {rate:g}")
     step = med if rate is None else 1.0 / float(rate)
-    if is_uniform(m.t) and abs(step - med) <= UNIFORM_RTOL * med:
+    uniform = is_uniform(m.t)
+    if uniform and abs(step - med) <= UNIFORM_RTOL * med:
         return m
     n_out = int(np.floor((m.t[-1] - m.t[0]) / step * (1 + 1e-12))) + 1
     if n_out < 2:
@@ -247,6 +248,7 @@ def resample(m: Measurements, rate: float | None = None,
 
     d = np.diff(m.t)
     info = {"method": "linear interpolation onto a uniform grid", "rate_hz": 1.0 / step,
+            "irregular": not uniform,
             "n_in": m.n_samples, "n_out": n_out, "step_min_s": float(d.min()),
             "step_median_s": med, "step_max_s": float(d.max()), "source": m.source}
     return Measurements(grid, on_grid(m.q), on_grid(m.tau), on_grid(m.v), on_grid(m.a),  # type: ignore[arg-type]
