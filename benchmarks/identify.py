@@ -7,8 +7,8 @@ Pinocchio's RNEA plus the friction law and armature (no simulation, so only iden
 timed), 0.05 N·m noise.  Timed: :func:`linearity.identification.identify` with
 ``terms = viscous, coulomb, offset, armature`` (base parameters of the extended set, stacked
 regressor, OLS with standard deviations, held-out check), median of ``--repeat`` runs; and, as
-the reference workload in the same run, the same call without friction terms.  BLAS runs single-threaded (set OPENBLAS_NUM_THREADS to
-override).
+the reference workload in the same run, the same call without friction terms.  BLAS runs
+single-threaded (set OPENBLAS_NUM_THREADS to override).
 
 Second workload (target: ≤ 10 s wall): a Panda log as recorded, 20,544 samples over 21 s at a
 jittered 1 kHz (steps 0.7–1.3 ms, a few of 8 ms) — the published real log with ``--log-dir``
