@@ -4,9 +4,13 @@ Either measured data (``--data FILE.csv``: t, q1…qN and tau1…tauN, or motor 
 i1…iN with ``--kt``/``--gear``, or shunt voltages u1…uN with ``--shunt`` ohms as in the
 report) or a simulated experiment (``--simulate``: the robot tracks an optimised Fourier
 excitation, or the report's constant-voltage sweep, under computed torque; Gaussian noise on
-τ and q).  Prints the base parameters next to the true (simulated) or model values, standard
-deviations, the condition number with a warning when it is large, the held-out torque RMS,
-and, with ``--consistent``, the physically consistent estimate.
+τ and q).  Logs are taken as recorded (``docs/identification.md``): CSV, whitespace text or
+``.npz``; irregular time stamps resampled before filtering (``--rate``), gaps (``--max-gap``)
+and missing values (``--drop-nan``) refused or dropped; several ``--data`` files are separate
+experiments; ``--validate`` predicts another one.  Prints the base parameters next to the true
+(simulated) or model values, standard deviations, the condition number with a warning when it
+is large, the held-out torque RMS, and, with ``--consistent``, the physically consistent
+estimate.
 """
 from __future__ import annotations
 
