@@ -100,6 +100,8 @@ def test_jittered_log_identifies_like_clean(p3r):
     truth = np.concatenate([FV, FC, OFF])
     got = np.array([fr[f"{p}{k}"] for p in ("Fv", "Fc", "off") for k in (1, 2, 3)])
     assert np.allclose(got, truth, atol=0.03)
+    inertial = [k for k, nm in enumerate(jit.bp.names) if not nm.startswith(("Fv", "Fc", "off"))]
+    assert len(inertial) == bp.rank and np.abs(jit.z[inertial]).max() < 4   # the truth, within noise
 
 
 def test_coulomb_column_is_filtered_like_tau(p3r):
