@@ -48,10 +48,28 @@ G_TARGETS = ("constant", "zero")
 
 
 # ---------------------------------------------------------------------- inputs
+#: A joint range wider than this (rad or m) is a placeholder (``±999999`` on a mobile base),
+#: not a workspace: integrating over it gives meaningless numbers (LE ~ 1e27).
+MAX_DEFAULT_RANGE = 1e3
+
+
+def _placeholder_error(robot: Robot, k: int, lo: float, hi: float) -> RegionError:
+    unit = "rad" if robot.joint_types[k] == "revolute" else "m"
+    return RegionError(f"joint {k + 1} ({robot.joint_names[k]}) has limits [{lo:g}, {hi:g}] {unit}, wider than "
+                       f"{MAX_DEFAULT_RANGE:g}: a placeholder, not a workspace; give the region to integrate over "
+                       "(--region lo:hi,… one per joint, * for a joint's own limits; or [region] in a design)")
+
+
 def check_region(robot: Robot, region) -> np.ndarray:
-    """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default."""
+    """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default.
+    Limits wider than :data:`MAX_DEFAULT_RANGE` are refused as a default region (the error
+    names the joint): give the region."""
     if region is None:
-        return robot.limits().astype(float)
+        lim = robot.limits().astype(float)
+        for k, (lo, hi) in enumerate(lim):
+            if hi - lo > MAX_DEFAULT_RANGE:
+                raise _placeholder_error(robot, k, lo, hi)
+        return lim
     reg = np.asarray(region, dtype=float)
     if reg.shape != (robot.n, 2):
         raise RegionError(f"region needs {robot.n} intervals lo:hi (one per joint), got shape {reg.shape}")
@@ -69,14 +87,24 @@ def check_region(robot: Robot, region) -> np.ndarray:
 
 
 def parse_region(text: str, robot: Robot) -> np.ndarray:
-    """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
+    """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint, or ``*`` for the
+    joint's own limits (refused if they are a placeholder wider than :data:`MAX_DEFAULT_RANGE`)."""
     from .._util.numbers import NumberError, parse_intervals
-    try:
-        out = parse_intervals(text, "--region")
+    parts = text.split(",") if isinstance(text, str) else []
+    star = [p.strip() == "*" for p in parts]
+    try:   # '*' parsed as a stand-in interval, so that errors number the entries as given
+        out = parse_intervals(",".join("0:1" if st else p for p, st in zip(parts, star)) if parts else text,
+                              "--region")
     except NumberError as e:
         raise RegionError(str(e)) from None
     if len(out) != robot.n:
         raise RegionError(f"--region has {len(out)} intervals; {robot.name} has {robot.n} joints")
+    for k, st in enumerate(star):
+        if st:
+            lo, hi = float(robot.lower[k]), float(robot.upper[k])
+            if hi - lo > MAX_DEFAULT_RANGE:
+                raise _placeholder_error(robot, k, lo, hi)
+            out[k] = (lo, hi)
     return check_region(robot, out)
 
 
@@ -189,6 +217,8 @@ class LinearityIndex:
                                    ("g_target", g_target, G_TARGETS)):
             if val not in allowed:
                 raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
+        if getattr(robot, "coupling", None) is not None:
+            robot.require_uncoupled("the exact Linearity Index")
         if getattr(robot, "springs", None):
             from ..model.springs import require_polynomial
             require_polynomial(robot.springs, "the exact Linearity Index")
