@@ -11,8 +11,8 @@ from ..present import dumps, jsonable, matrix_text, table
 __all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
 
 
-def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
-    """MODEL, --lock, --strict, --gravity, --json."""
+def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bool = False) -> None:
+    """MODEL, --lock, --strict, --gravity, --springs, --actuators (``payload``: --payload), --json."""
     p.add_argument("model", metavar="MODEL",
                    help="a name from models/ (odtu_aselsan, planar_3r, puma560), an "
                         "example-robot-data name (ur5, panda, …) or a URDF path")
@@ -31,6 +31,10 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True) -> None:
                    help="per-joint gear ratio, rotor inertia, friction and motor constants: a TOML "
                         "file (docs/actuators.md), an SRDF with <rotor_params>, or 'srdf' for the "
                         "robot's own SRDF")
+    if payload:
+        p.add_argument("--payload", metavar="MASS[@LINK[:X,Y,Z]]",
+                       help="a point mass (kg) carried by LINK (joint number or link name; default the "
+                            "last link) at X,Y,Z (m, in that link's frame; default its origin), added to π")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
@@ -49,6 +53,9 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
     if getattr(args, "actuators", None):
         from ..actuators import actuators_from_option
         robot.actuators = actuators_from_option(args.actuators, robot)
+    if getattr(args, "payload", None):
+        from ..payload import parse_payload, with_payload
+        robot = with_payload(robot, parse_payload(args.payload, robot))
     return robot
 
 

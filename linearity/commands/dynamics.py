@@ -16,7 +16,7 @@ def add_engine_arg(p: argparse.ArgumentParser) -> None:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("dynamics", help="H, C and G at a configuration, in SI units")
-    add_model_args(p)
+    add_model_args(p, payload=True)
     p.add_argument("--q", required=True, metavar="Q1,Q2,…",
                    help="joint positions, rad or m (numbers or expressions in pi)")
     add_engine_arg(p)

@@ -92,7 +92,7 @@ def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
 
 def add_parser(sub) -> None:
     p = sub.add_parser("index", help="the exact Linearity Index (report eq. 2.39) over a box")
-    add_model_args(p)
+    add_model_args(p, payload=True)
     add_index_args(p)
     add_torque_args(p)
     p.add_argument("--plot", metavar="FILE.png", help="heatmap of the contributions")

@@ -144,7 +144,7 @@ def sim_kwargs(args: argparse.Namespace) -> dict:
 def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="simulate a PD/PID/computed-torque step response; PI, "
                                         "final errors, settling times, joint-limit violations")
-    add_model_args(p)
+    add_model_args(p, payload=True)
     add_control_args(p)
     p.add_argument("--csv", metavar="FILE", help="write t, q, q', q'', errors, torques every --dt")
     p.add_argument("--plot", metavar="FILE", help="write positions/rates/accelerations vs time (png/pdf/svg)")

@@ -14,7 +14,7 @@ from .simulate import add_control_args, controller_factory, make_reference, sim_
 def add_parser(sub) -> None:
     p = sub.add_parser("sweep", help="vary a model parameter (e.g. M3 0:10:0.5) or step through "
                                      "designs; PI and LE for each and their rank correlation")
-    add_model_args(p)
+    add_model_args(p, payload=True)
     p.add_argument("--param", metavar="NAME",
                    help="M3 (mass of link 3, kg), X3/Y3/Z3 (CoM, m), XX3 … MZ3 (π entry)")
     p.add_argument("--values", metavar="A:B:STEP|V1,V2,…", help="values of --param, e.g. 0:10:0.5")
@@ -32,6 +32,14 @@ def add_parser(sub) -> None:
 
 def _short(s: str, n: int = 70) -> str:
     return s if len(s) <= n else s[: n - 1] + "…"
+
+
+def _carry_payload(design, args: argparse.Namespace):
+    """A design robot with the ``--payload`` of the command (the base robot already carries it)."""
+    if not getattr(args, "payload", None):
+        return design
+    from ..payload import parse_payload, with_payload
+    return with_payload(design, parse_payload(args.payload, design))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +60,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
             if args.param:
                 raise UserError("give either --param/--values or --designs, not both")
             from ..simulate.sweep import load_design
-            designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
+            designs = [(Path(p).stem, _carry_payload(load_design(p, robot), args)) for p in args.designs]
             res = sweep_designs(designs, make, steps, progress=prog, **par, **sim)
         else:
             if not args.param or not args.values:

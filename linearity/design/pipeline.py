@@ -107,18 +107,21 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
 def _limit_violations(res) -> list[tuple[int, list, float]]:
     """``(spring index, configuration of the largest length, limit/value ratio < 1)`` for every
     sampled spring whose limits are exceeded over the region."""
-    out = []
-    for s_idx, (rec, sp) in enumerate(zip(res.problem.springs, res.springs())):
-        if rec["samples"] is None:
-            continue
-        ratios = [1.0]
-        if sp["limit_force"] is not None and sp["max_force"] > 0:
-            ratios.append(sp["limit_force"] / sp["max_force"])
-        if sp["limit_length"] is not None and sp["max_length"] > 0:
-            ratios.append(sp["limit_length"] / sp["max_length"])
-        if min(ratios) < 1 - LIMIT_RTOL:
-            out.append((s_idx, sp["q_at_max_length"], min(ratios)))
-    return out
+    worst: dict[int, tuple[int, list, float]] = {}
+    pr = res.problem
+    for lev in range(len(pr.level_sigma) if pr.adjusted else 1):   # every payload level's springs
+        for s_idx, (rec, sp) in enumerate(zip(pr.springs, res.springs(lev))):
+            if rec["samples"] is None:
+                continue
+            ratios = [1.0]
+            if sp["limit_force"] is not None and sp["max_force"] > 0:
+                ratios.append(sp["limit_force"] / sp["max_force"])
+            if sp["limit_length"] is not None and sp["max_length"] > 0:
+                ratios.append(sp["limit_length"] / sp["max_length"])
+            r = min(ratios)
+            if r < 1 - LIMIT_RTOL and (s_idx not in worst or r < worst[s_idx][2]):
+                worst[s_idx] = (s_idx, sp["q_at_max_length"], r)
+    return list(worst.values())
 
 
 def optimize(spec, out: str | Path | None = None, robot=None, index=None, multistart: int | None = None,
@@ -224,4 +227,42 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
         raise UserError(f"the written URDF {urdf_path}{' and springs.toml' if springs else ''} give LE = "
                         f"{le_back:.12g}, not the optimum {res.le_after:.12g}; report this as a bug")
+    if rep.get("payload"):
+        files.update(write_level_files(res, rep, folder, back, urdf_path.name))
+    return files
+
+
+def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str, str]:
+    """``springs_<i>.toml`` for every payload level i = 1…levels (the level's springs; the same
+    as ``springs.toml`` unless a spring is adjusted), each reloaded with the written URDF and the
+    level's payload (:func:`linearity.payload.with_payload`) and checked to give the level's
+    reported LE to 1e-9; the file names go into ``rep["payload"]["levels"]``."""
+    from ..payload import Payload, with_payload
+    from ..springs import load_springs, write_springs
+    from .spec import build_index
+
+    pr = res.problem
+    pl = rep["payload"]
+    files: dict[str, str] = {}
+    indexes: dict[str, object] = {}
+    for lev, item in enumerate(pl["levels"]):
+        name = f"springs_{lev + 1}.toml"
+        springs = list(pr.robot.springs) + res.spring_objects(lev)
+        payload = f"{item['mass']!r}@{pl['link']}:{','.join(repr(float(v)) for v in pl['point'])}"
+        staged = write_springs(folder.path(name), springs,
+                               header=f"springs of design '{pr.spec.name}' of {pr.robot.name} at payload level "
+                                      f"{lev + 1} ({item['mass']:g} kg);\nuse: linearity index {urdf_name} "
+                                      f"--springs {name} --payload {payload}")
+        files[f"springs_{lev + 1}"] = str(folder.final(staged))
+        item["springs"] = name
+        text = staged.read_text(encoding="utf-8").split("\n", 2)[-1]   # without the header
+        if text not in indexes:
+            back.springs = load_springs(staged)
+            indexes[text] = build_index(pr.spec, back, region=pr.index.region, spring_groups=())
+        loaded = with_payload(back, Payload(item["mass"], pl["link"], tuple(pl["point"])))
+        le = indexes[text].value(loaded.pi)
+        item["LE_reloaded"] = le
+        if abs(le - item["LE_after"]) > 1e-9 * max(1.0, abs(item["LE_after"])):
+            raise UserError(f"the written URDF and {name} with a {item['mass']:g} kg payload give LE = {le:.12g}, "
+                            f"not the reported {item['LE_after']:.12g}; report this as a bug")
     return files

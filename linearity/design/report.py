@@ -72,10 +72,51 @@ def report_dict(res: DesignResult) -> dict:
         "contributions_after": _contrib(pr.index, res.pi_after, res.sigma_after),
         "warnings": res.warnings,
     }
+    _robust_sections(res, rep)
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..torque_index import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
     return rep
+
+
+def _robust_sections(res: DesignResult, rep: dict) -> None:
+    """``payload`` and ``tolerance`` (:mod:`linearity.design.robust`) and the minimised value."""
+    from .robust import payload_report, tolerance_report
+    pl, tol = payload_report(res), tolerance_report(res)
+    if pl is not None:
+        rep["payload"] = pl
+    if tol is not None:
+        if pl is not None:
+            terms = [lv["tolerance_term"] for lv in tol["levels"]]
+            extra = float(np.mean(terms)) if res.problem.adjusted else terms[0]
+            tol["LE_expected_payload"] = pl["LE_expected_after"] + extra
+        rep["tolerance"] = tol
+    if pl is not None or tol is not None:
+        rep["objective"] = res.objective
+
+
+def robust_text(rep: dict) -> list[str]:
+    """The payload table and the tolerance lines of :func:`report_text`."""
+    from ..present import table
+    lines: list[str] = []
+    pl = rep.get("payload")
+    if pl:
+        lo, hi = pl["mass"]
+        lines += ["", f"payload {lo:g}–{hi:g} kg on link {pl['link']} ({pl['link_name']}) at "
+                      f"({', '.join(f'{v:.4g}' for v in pl['point'])}) m: expected LE before "
+                      f"{pl['LE_expected_before']:.10g}, after {pl['LE_expected_after']:.10g} "
+                      f"({pl['reduction_pct']:.4g} % lower)",
+                  table(["level", "mass (kg)", "LE before", "LE after", "reduction %", "springs"],
+                        [[i + 1, lv["mass"], lv["LE_before"], lv["LE_after"], lv["reduction_pct"],
+                          lv["springs"] or "-"] for i, lv in enumerate(pl["levels"])])]
+    tol = rep.get("tolerance")
+    if tol:
+        lines += ["", f"tolerances ±{100 * tol['stiffness']:g} % stiffness, ±{1000 * tol['point']:g} mm points "
+                      f"({'minimised' if tol['robust'] else 'not minimised'}): expected LE "
+                      f"{tol['LE_expected']:.10g} (nominal {tol['LE_nominal']:.10g})"
+                  + (f"; over the payload {tol['LE_expected_payload']:.10g}" if "LE_expected_payload" in tol
+                     else "")]
+    return lines
 
 
 def report_text(rep: dict) -> str:
@@ -117,6 +158,7 @@ def report_text(rep: dict) -> str:
                           " ".join(f"{v:.4g}" for v in s["point_from"]),
                           " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
                           "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
+    lines += robust_text(rep)
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],

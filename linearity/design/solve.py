@@ -77,6 +77,8 @@ class DesignResult:
     warnings: list[str] = field(default_factory=list)
     #: the designed springs' features at the optimum (16 per spring)
     sigma_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the minimised value: LE, or the expected LE with a payload or ``robust`` tolerances
+    objective: float | None = None
 
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
@@ -126,28 +128,31 @@ class DesignResult:
             out.append(item)
         return out
 
-    def spring_objects(self) -> list:
-        """The designed springs as :class:`linearity.springs.Spring` (the ``--springs`` file)."""
+    def spring_objects(self, level: int = 0) -> list:
+        """The designed springs as :class:`linearity.springs.Spring` (the ``--springs`` file), at
+        payload level ``level`` (0-based; the same at every level unless a spring is adjusted)."""
         from ..springs import Spring
         xs = {nm: v for nm, v in zip(self.problem.names, self.x)}
         out = []
         for rec in self.problem.springs:
-            a = [_num(c, xs, self.problem.x) for c in rec["a"]]
-            d = [_num(c, xs, self.problem.x) for c in rec["d"]]
-            out.append(Spring(rec["to"], a, d, max(_num(rec["k"], xs, self.problem.x), 0.0),
+            k, a, d = rec["levels"][level] if rec.get("levels") else (rec["k"], rec["a"], rec["d"])
+            a = [_num(c, xs, self.problem.x) for c in a]
+            d = [_num(c, xs, self.problem.x) for c in d]
+            out.append(Spring(rec["to"], a, d, max(_num(k, xs, self.problem.x), 0.0),
                               from_link=rec["from"]))
         return out
 
-    def springs(self) -> list[dict]:
+    def springs(self, level: int = 0) -> list[dict]:
         """Each designed spring: links, points (m), stiffness (N/m), largest length (m) and
-        force (N) over the region (:func:`linearity.springs.length_max`), active limits."""
+        force (N) over the region (:func:`linearity.springs.length_max`), active limits; at
+        payload level ``level`` (0-based)."""
         from ..springs import length_max
-        cached = self.__dict__.get("_springs")
+        cached = self.__dict__.get(f"_springs{level}")
         if cached is not None:
             return [dict(s) for s in cached]
         region = np.asarray(self.problem.index.region, float)
         out = []
-        for rec, s in zip(self.problem.springs, self.spring_objects()):
+        for rec, s in zip(self.problem.springs, self.spring_objects(level)):
             sp = rec["spec"]
             lmax, qmax = length_max(self.problem.robot, s.from_link, s.link, s.point_prev, s.point, region)
             fmax = s.stiffness * lmax
@@ -168,7 +173,7 @@ class DesignResult:
                         "limit_length": sp.max_length, "active": active,
                         "force_violation": max(0.0, fmax - sp.max_force) if sp.max_force else 0.0,
                         "length_violation": max(0.0, lmax - sp.max_length) if sp.max_length else 0.0})
-        self.__dict__["_springs"] = out
+        self.__dict__[f"_springs{level}"] = out
         return [dict(s) for s in out]
 
     @property
@@ -197,7 +202,13 @@ class Solver:
         self.problem = problem
         pr = problem
         pi = pr.pi_expr
-        if pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
+        from .robust import needs_objective, objective
+        #: x → the objective when it is not the nominal LE (payload, tolerances), else None
+        self.objective_fun = None
+        if needs_objective(pr):
+            f = objective(pr)
+            self.objective_fun = ca.Function("objective", [pr.x], [f])
+        elif pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
             f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
         else:
             Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
@@ -221,7 +232,14 @@ class Solver:
         self.sigma_fun = pr.sigma_function()
 
     def le(self, x: np.ndarray) -> float:
-        """LE at the design variables ``x`` (π and the springs' features σ)."""
+        """The objective at the design variables ``x``: LE (π and the springs' features σ), or
+        the expected LE of a design with a payload or tolerances (:mod:`linearity.design.robust`)."""
+        if self.objective_fun is not None:
+            return max(float(self.objective_fun(x)), 0.0)
+        return self.nominal_le(x)
+
+    def nominal_le(self, x: np.ndarray) -> float:
+        """LE at ``x`` without payload, the springs at their nominal values (the first level)."""
         pr = self.problem
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
         if not pr.sigma_expr.numel():
@@ -426,8 +444,8 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     le_before = problem.index.value(problem.pi_before)
     sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
-                        le_before=le_before, le_after=best.le, status=best.status,
+                        le_before=le_before, le_after=solver.nominal_le(best.x), status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,
                         starts=outcomes, active=active, certificate=cert, validity=validity,
                         max_violation=best.max_violation, warnings=list(problem.warnings),
-                        sigma_after=sigma_after)
+                        sigma_after=sigma_after, objective=best.le)

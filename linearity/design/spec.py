@@ -97,6 +97,9 @@ class SpringSpec:
     max_length: float | None = None
     mass: float = 0.0
     key: str = ""
+    #: re-set per payload level: "from", "to" (the point on its rail or in its box) or
+    #: "stiffness"; None = shared by every level (docs/payload.md)
+    adjust: str | None = None
 
     @property
     def label(self) -> str:
@@ -124,6 +127,9 @@ class DesignSpec:
     springs: list[SpringSpec] = field(default_factory=list)
     total_added_mass: tuple[float, float] | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: ``[payload]`` and ``[tolerance]`` (:mod:`linearity.design.robust`), None when absent
+    payload: Any = None
+    tolerance: Any = None
     multistart: int = 8
     seed: int = 0
     max_iter: int = 3000
@@ -294,10 +300,10 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------- parsing
 #: top-level keys of a design file
 TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "springs",
-            "constraints", "solve")
+            "constraints", "solve", "payload", "tolerance")
 #: keys of a ``[[springs]]`` table
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
-               "box_to", "start_from", "start_to", "max_force", "max_length", "mass")
+               "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "adjust")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -310,6 +316,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
     _parse_links(data, spec, src)
     _parse_bodies(data, spec, src)
     _parse_springs(data, spec, src)
+    _parse_robust(data, spec, src)
     _parse_constraints(data, spec, src)
     _parse_solve(data, spec, src)
     if not spec.links and not spec.bodies and not spec.springs:
@@ -578,12 +585,24 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
             if v <= 0:
                 raise _err(src, f"{key}.{k}", f"spring '{name}': must be positive ({unit})")
             setattr(sp, k, v)
+    if "adjust" in sd:
+        if not isinstance(sd["adjust"], str):
+            raise _err(src, f"{key}.adjust", 'expected "from", "to" or "stiffness"')
+        sp.adjust = sd["adjust"]
     if "mass" in sd:
         sp.mass = _num(sd["mass"], src, f"{key}.mass")
         if sp.mass < 0:
             raise _err(src, f"{key}.mass", f"spring '{name}': a mass must be ≥ 0 (kg)")
     del lab
     return sp
+
+
+def _parse_robust(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[payload]``, ``[tolerance]`` and the springs' ``adjust`` (:mod:`linearity.design.robust`)."""
+    from .robust import check_adjust, parse_payload_table, parse_tolerance_table
+    parse_payload_table(data, spec, src)
+    parse_tolerance_table(data, spec, src)
+    check_adjust(spec, src)
 
 
 def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:

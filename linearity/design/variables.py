@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -89,6 +89,17 @@ class DesignProblem:
     #: extra configurations (per spring) where the limits are imposed (exchange method)
     spring_samples: dict[int, list] = field(default_factory=dict)
     spring_scales: dict[int, float] = field(default_factory=dict)
+    #: ``[payload]`` resolved on the robot (link 1-based, point in B_link, level masses, mean,
+    #: variance, direction f in π) or None; σ(x) per payload level (equal to ``sigma_expr``
+    #: for every level unless a spring is adjusted); the ``[tolerance]`` spec or None
+    payload: dict | None = None
+    level_sigma: list = field(default_factory=list)
+    tolerance: Any = None
+
+    @property
+    def adjusted(self) -> bool:
+        """Some spring has a separate value per payload level."""
+        return any(sp.adjust for sp in self.spec.springs)
 
     @property
     def n_vars(self) -> int:
@@ -176,6 +187,10 @@ class _Builder:
         self.free_pos: list[int] = []
         self.springs: list[dict] = []
         self.sigmas: list = []
+        #: payload masses per level (kg; empty without [payload]) and each level's features σ
+        self.level_masses: list[float] = []
+        self.level_sigmas: list[list] = []
+        self.payload: dict | None = None
         self.nonlinear = False
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
@@ -341,49 +356,101 @@ class _Builder:
 
     # ---------------------------------------------------------------- [[springs]]
     def designed_springs(self, samples: dict[int, list] | None = None) -> None:
-        """Stiffness and attachment variables, features σ, spring masses and realism limits."""
-        from ..springs import feature_vector_casadi, length_max, relative_transform, sample_configurations
+        """Stiffness and attachment variables, features σ (one set per payload level for an
+        adjusted spring), spring masses and realism limits (at every level)."""
         robot, index = self.robot, self.index
         groups = [spring_links(robot, sp) for sp in self.spec.springs]
         if groups and list(getattr(index, "spring_groups", [])) != groups:
             raise UserError(f"{self.spec.source}: the index was built without this design's springs; build it "
                             "with LinearityIndex(robot, **spec.index_options(robot))")
         region = np.asarray(index.region, float)
-        zero_u = np.zeros((3, 3))
+        n_levels = max(len(self.level_masses), 1)
+        self.level_sigmas = [[] for _ in range(n_levels)]
         for s_idx, (sp, (i, j)) in enumerate(zip(self.spec.springs, groups)):
-            lo, hi = sp.stiffness
-            free_k = hi > lo
-            k = self.var(f"{sp.name}.k", lo, hi, 0.5 * (lo + hi), "stiffness") if free_k else float(lo)
-            n0 = len(self.names)
-            a = self.position(f"{sp.name}.from", sp.at_from, sp.start_from, track=False)
-            na = len(self.names)
-            d = self.position(f"{sp.name}.to", sp.at_to, sp.start_to, track=False)
-            nd = len(self.names)
-            free_a, free_d = na > n0, nd > na
-            affine = not (free_a or free_d) or (not free_k and not (free_a and free_d))
-            if not affine:   # σ = k (1, a, d, a ⊗ d) is not affine in x: non-convex
-                self.free_pos += list(range(n0, nd)) + ([n0 - 1] if free_k else [])
-            self.sigmas.append(feature_vector_casadi(k, a, d))
-            if sp.mass > 0:
-                self.add_to_link(j - 1, pair_params(0.5 * sp.mass, d, zero_u, None))
-                if i > 0:
-                    self.add_to_link(i - 1, pair_params(0.5 * sp.mass, a, zero_u, None))
-            rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d, "free_points": free_a or free_d,
-                   "l_max_fixed": None, "samples": None}
+            levels = self._spring_levels(sp, n_levels)
+            k, a, d = levels[0]
+            for lev, (kl, al, dl) in enumerate(levels):
+                self.level_sigmas[lev].append(self._features(kl, al, dl))
+            self.sigmas.append(self.level_sigmas[0][-1])
+            self._spring_mass(sp, i, j, a, d)
+            rec = {"spec": sp, "from": i, "to": j, "k": k, "a": a, "d": d,
+                   "free_points": any(_free(al) or _free(dl) for _, al, dl in levels),
+                   "l_max_fixed": None, "samples": None, "levels": levels if sp.adjust else None}
             if sp.max_force is not None or sp.max_length is not None:
-                if not (free_a or free_d):
-                    self._fixed_point_limits(sp, rec, region, length_max(robot, i, j, a, d, region)[0])
-                else:
-                    Q = sample_configurations(robot, i, j, region)
-                    extra = (samples or {}).get(s_idx, [])
-                    if len(extra):
-                        Q = np.vstack([Q, np.asarray(extra, float)])
-                    rec["samples"] = Q
-                    self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
-                                         self.scales.get(s_idx, 1.0))
+                self._spring_limits(sp, rec, levels, s_idx, region, (samples or {}).get(s_idx, []))
             self.springs.append(rec)
 
-    def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
+    def _spring_levels(self, sp, n_levels: int) -> list[tuple]:
+        """``(k, a, d)`` per payload level: shared values, and a separate variable per level for the
+        adjusted quantity (``<name>.k@i``, ``<name>.to@i.s`` …, i = 1…levels)."""
+        lo, hi = sp.stiffness
+        adj = sp.adjust
+
+        def stiff(tag: str):
+            return self.var(f"{sp.name}.k{tag}", lo, hi, 0.5 * (lo + hi), "stiffness") if hi > lo else float(lo)
+
+        def point(end: str, tag: str):
+            where, start = (sp.at_from, sp.start_from) if end == "from" else (sp.at_to, sp.start_to)
+            return self.position(f"{sp.name}.{end}{tag}", where, start, track=False)
+        k = None if adj == "stiffness" else stiff("")
+        a = None if adj == "from" else point("from", "")
+        d = None if adj == "to" else point("to", "")
+        out = []
+        for lev in range(n_levels if adj else 1):
+            tag = f"@{lev + 1}"
+            n0 = len(self.names)
+            kl = stiff(tag) if adj == "stiffness" else k
+            al = point("from", tag) if adj == "from" else a
+            dl = point("to", tag) if adj == "to" else d
+            free_k, free_a, free_d = _free([kl]), _free(al), _free(dl)
+            if free_k and (free_a or free_d) or (free_a and free_d):   # σ not affine in x: non-convex
+                self.free_pos += [m for m in range(len(self.names)) if m >= n0 or self._is_var(m, kl, al, dl)]
+            out.append((kl, al, dl))
+        if not adj:
+            out = out * max(n_levels, 1)
+        return out
+
+    def _is_var(self, m: int, k, a, d) -> bool:
+        """Variable ``m`` appears in ``k``, ``a`` or ``d``."""
+        sym = self.syms[m]
+        return any(isinstance(v, ca.SX) and ca.depends_on(v, sym) for v in [k, *a, *d])
+
+    @staticmethod
+    def _features(k, a, d):
+        from ..springs import feature_vector_casadi
+        return feature_vector_casadi(k, a, d)
+
+    def _spring_mass(self, sp, i: int, j: int, a, d) -> None:
+        """Half the spring's mass at each attachment point on a moving link; an adjusted point's
+        half sits at the middle of its rail or box (the adjuster), the same at every level."""
+        if sp.mass <= 0:
+            return
+        zero_u = np.zeros((3, 3))
+        pa = _middle(sp.at_from) if sp.adjust == "from" else a
+        pd = _middle(sp.at_to) if sp.adjust == "to" else d
+        self.add_to_link(j - 1, pair_params(0.5 * sp.mass, pd, zero_u, None))
+        if i > 0:
+            self.add_to_link(i - 1, pair_params(0.5 * sp.mass, pa, zero_u, None))
+
+    def _spring_limits(self, sp, rec: dict, levels: list[tuple], s_idx: int, region: np.ndarray,
+                       extra: list) -> None:
+        """Force and length limits over the region, at every distinct level."""
+        from ..springs import length_max, relative_transform, sample_configurations
+        robot, i, j = self.robot, rec["from"], rec["to"]
+        distinct = levels if sp.adjust else levels[:1]
+        if not rec["free_points"]:
+            lmax = length_max(robot, i, j, rec["a"], rec["d"], region)[0]
+            for kl, _, _ in distinct:
+                self._fixed_point_limits(sp, rec, region, lmax, kl)
+            return
+        Q = sample_configurations(robot, i, j, region)
+        if len(extra):
+            Q = np.vstack([Q, np.asarray(extra, float)])
+        rec["samples"] = Q
+        for kl, al, dl in distinct:
+            self._sampled_limits(sp, kl, al, dl, i, j, Q, relative_transform, self.scales.get(s_idx, 1.0))
+
+    def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float, k=None) -> None:
         """Fixed attachment points: the length range is known, the force limit bounds k."""
         rec["l_max_fixed"] = lmax
         lo, hi = sp.stiffness
@@ -398,7 +465,7 @@ class _Builder:
                     f"{lo:g} N/m: the spring stretches to {lmax:.4g} m over the region ({lo * lmax:.4g} N); "
                     "lower the stiffness bound, move the points or raise max_force")
             if hi > lo:
-                self.add(rec["k"] * lmax, Constraint(
+                self.add((rec["k"] if k is None else k) * lmax, Constraint(
                     f"spring {sp.name} largest force k·l_max ≤ {sp.max_force:g} N (l_max = {lmax:.6g} m)",
                     -np.inf, sp.max_force, f"raise {sp.key}.max_force or move the attachment points",
                     kind="spring"))
@@ -424,6 +491,23 @@ class _Builder:
                                                 -np.inf, F ** 2,
                                                 f"raise {sp.key}.max_force or lower its stiffness bounds",
                                                 kind="spring"))
+
+    # ---------------------------------------------------------------- [payload]
+    def payload_levels(self) -> None:
+        """The payload's link and point (checked on the robot), its levels and direction f."""
+        ps = self.spec.payload
+        if ps is None:
+            return
+        from ..payload import PayloadError, payload_direction, resolve_payload_link
+        try:
+            j, p = resolve_payload_link(self.robot, ps.link, ps.point, "payload.link")
+        except PayloadError as e:
+            raise UserError(f"{self.spec.source}: {e}") from None
+        self.level_masses = ps.masses
+        f = payload_direction(self.robot, j, p)
+        self.payload = {"mass": list(ps.mass), "link": j, "link_name": self.robot.link_names[j - 1],
+                        "point": list(p), "levels": list(self.level_masses), "mean": ps.mean,
+                        "variance": ps.variance, "direction": f}
 
     # ---------------------------------------------------------------- [constraints]
     def mass_constraints(self) -> None:
@@ -479,6 +563,7 @@ class _Builder:
         gs = self.gs
         g_expr = ca.vertcat(*[ca.SX(v) if isinstance(v, (int, float)) else v for v in gs]) if gs else ca.SX(0, 1)
         sigma = ca.vertcat(*[ca.SX(v) for v in self.sigmas]) if self.sigmas else ca.SX(0, 1)
+        level_sigma = [ca.vertcat(*[ca.SX(v) for v in lev]) if lev else ca.SX(0, 1) for lev in self.level_sigmas]
         for w in self.warnings:
             warnings.warn(w, PhysicalConsistencyWarning, stacklevel=4)
         return DesignProblem(spec=spec, robot=robot, index=self.index, x=x, names=self.names,
@@ -486,11 +571,25 @@ class _Builder:
                              x0=np.array(self.x0, dtype=float), kinds=self.kinds,
                              pi_expr=to_sx(self.pi_links), host_expr=to_sx(self.host), g_expr=g_expr,
                              constraints=self.constraints, psd_rows=self.psd_rows, bodies=self.bodies,
-                             free_position_vars=self.free_pos, pi_before=robot.pi.copy(),
+                             free_position_vars=sorted(set(self.free_pos)), pi_before=robot.pi.copy(),
                              thickness=self.thickness, warnings=self.warnings,
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
-                             spring_samples=dict(self.samples), spring_scales=dict(self.scales))
+                             spring_samples=dict(self.samples), spring_scales=dict(self.scales),
+                             payload=self.payload, level_sigma=level_sigma, tolerance=spec.tolerance)
+
+
+def _free(vals) -> bool:
+    """Some entry of ``vals`` (a point or ``[k]``) is a CasADi expression (a variable)."""
+    return any(isinstance(v, ca.SX) for v in vals)
+
+
+def _middle(position: tuple) -> list[float]:
+    """The middle of a rail or box (m), the point itself for ``at``."""
+    kind, data = position
+    if kind == "at":
+        return [float(v) for v in data]
+    return [0.5 * (float(u) + float(v)) for u, v in zip(data[0], data[1])]
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
@@ -517,6 +616,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b.link_parameters()
     b.host_validity()
     b.bolt_on_bodies()
+    b.payload_levels()
     b.designed_springs(b.samples)
     b.mass_constraints()
     return b.finish()
