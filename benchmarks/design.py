@@ -3,6 +3,12 @@ design (48 variables), target ≤ 2 s each; and for the UR5 springs + counterwei
 design (all starts and exchange rounds), target ≤ 5 s.  Q is built once (timed
 separately); IPOPT gets exact Hessians from CasADi.
 
+Payload designs (docs/payload.md): the UR5 designs over its rated payload, fixed and adjustable
+(``ur5_payload_fixed.toml``, ``ur5_payload_adjustable.toml``), timed whole — loading, the index,
+every start and exchange round — in seconds and as a ratio to the reference workload measured
+in the same run, the same pipeline on ``ur5_springs_nonadjacent.toml`` (no payload); target
+≤ 30 s each.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -51,6 +57,28 @@ def bench(name: str, repeats: int = 3) -> dict:
             "LE_after": res.le_after}
 
 
+def bench_whole(name: str) -> tuple[float, object]:
+    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts)."""
+    from linearity.design import optimize
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / name), plots=False)
+    return time.perf_counter() - t0, run
+
+
+def payload_table() -> None:
+    ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
+    print(f"\n{'payload design':34s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s}  "
+          f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
+    for name in ("ur5_payload_fixed.toml", "ur5_payload_adjustable.toml"):
+        t, run = bench_whole(name)
+        pl = run.report["payload"]
+        ok = "ok" if t <= 30.0 else "SLOW"
+        print(f"{name:34s} {t:9.2f} {t / ref:6.2f} {ok:>7s}   expected LE {pl['LE_expected_before']:.6g} -> "
+              f"{pl['LE_expected_after']:.6g} ({pl['reduction_pct']:.2f} % lower)")
+
+
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
@@ -61,6 +89,7 @@ def main() -> None:
         print(f"{r['design']:34s} {r['variables']:4d} {r['starts']:6d} {r['Q_build_s']:7.3f} "
               f"{r['problem_build_s']:9.3f} {r['ipopt_one_start_s']:17.4f} {r['iterations']:5d} "
               f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")
+    payload_table()
 
 
 if __name__ == "__main__":

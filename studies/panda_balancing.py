@@ -14,8 +14,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
+import _payload as Pay  # noqa: E402
 import _design_util as U  # noqa: E402
 
+#: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
+PAYLOAD_DESIGNS = [("fixed", "panda_payload_fixed.toml"), ("adjustable", "panda_payload_adjustable.toml")]
 DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
            ("springs", "panda_balance_springs.toml"),
            ("springs + counterweights", "panda_balance_both.toml"),
@@ -42,10 +45,16 @@ def main() -> int:
     p.add_argument("--out", default="out/panda_balancing")
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
+    p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     args = p.parse_args()
     s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
-    U.emit(args, {k: v for k, v in s.items() if k != "text"}, s["text"] + f"\nfigures: {', '.join(s['figures'])}")
+    text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"
+    if not args.no_payload:
+        pay = Pay.run_payload(PAYLOAD_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
+        text += "\n" + pay["text"]
+        s["payload"] = {k: v for k, v in pay.items() if k != "text"}
+    U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)
     return 0
 
 

@@ -14,8 +14,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
+import _payload as Pay  # noqa: E402
 import _design_util as U  # noqa: E402
 
+#: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
+PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
            ("springs", "ur5_balance_springs.toml"),
            ("springs + counterweights", "ur5_balance_both.toml"),
@@ -72,10 +75,18 @@ def main() -> int:
     p.add_argument("--out", default="out/ur5_balancing")
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
+    p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     args = p.parse_args()
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
-    U.emit(args, {k: v for k, v in s.items() if k != "text"}, s["text"] + f"\nfigures: {', '.join(s['figures'])}")
+    text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"
+    if not args.no_payload:
+        pay = Pay.run_payload(PAYLOAD_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
+        text += "\n" + pay["text"]
+        pay["targets"] = Pay.payload_targets(pay, "fixed", "adjustable")
+        text += "\n" + pay["targets"]
+        s["payload"] = {k: v for k, v in pay.items() if k != "text"}
+    U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)
     return 0
 
 

@@ -24,6 +24,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -244,7 +245,7 @@ def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str,
     pr = res.problem
     pl = rep["payload"]
     files: dict[str, str] = {}
-    indexes: dict[str, object] = {}
+    indexes: dict[str, Any] = {}
     for lev, item in enumerate(pl["levels"]):
         name = f"springs_{lev + 1}.toml"
         springs = list(pr.robot.springs) + res.spring_objects(lev)

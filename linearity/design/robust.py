@@ -181,7 +181,7 @@ def feature_covariance(a, d, v: float) -> dict[tuple[int, int], Any]:
                     c = 7 + 3 * m2 + n2
                     if c < r:
                         continue
-                    val = 0
+                    val: Any = 0
                     if m == m2:
                         val = val + v * d[n] * d[n2]
                     if n == n2:
@@ -212,7 +212,7 @@ def tolerance_term(Qss: np.ndarray, k, a, d, sigma, stiffness: float, point: flo
 
 def _bilin(Q: np.ndarray, s):
     import casadi as ca
-    if isinstance(s, (ca.SX, ca.MX)):
+    if isinstance(s, ca.SX):
         return ca.bilin(ca.DM(Q), s, s)
     s = np.asarray(s, dtype=float)
     return float(s @ Q @ s)

@@ -1,0 +1,141 @@
+"""Shared body of the payload part of the balancing studies (ur5_balancing.py, panda_balancing.py):
+designs over the rated payload, fixed and adjustable, through the library pipeline; LE per payload
+level and its expectation next to the original arm's; PD PI at 0, half and full payload in the
+toolkit's simulator and in MuJoCo from the exported MJCF (springs as tendons), which must agree."""
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _design_util as U  # noqa: E402
+
+#: MuJoCo's RK4 step (s) for the PI runs
+MJ_DT = 2e-4
+
+
+def mujoco_pd_pi(robot, gains: dict, step, t_final: float) -> float | None:
+    """PI = Σ∫e² dt of the PD step response in MuJoCo (RK4, step :data:`MJ_DT`, trapezoid
+    for the integral), from the robot's exported MJCF; None without the mujoco package."""
+    try:
+        import mujoco
+    except ImportError:
+        return None
+    from linearity.mjcf import joint_order, load_mjcf, mjcf_text
+    m, d = load_mjcf(mjcf_text(robot))
+    m.opt.timestep = MJ_DT
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    perm = joint_order(robot, m)
+    kp, kv = np.asarray(gains["kp"])[perm], np.asarray(gains["kv"])[perm]
+    target = np.asarray(step, float)[perm]
+    pi = 0.0
+    e_prev = float(np.sum(target ** 2))
+    for _ in range(int(round(t_final / MJ_DT))):
+        d.qfrc_applied[:] = kp * (target - d.qpos) - kv * d.qvel
+        mujoco.mj_step(m, d)
+        e_now = float(np.sum((target - d.qpos) ** 2))
+        pi += 0.5 * (e_prev + e_now) * MJ_DT
+        e_prev = e_now
+    return pi
+
+
+def toolkit_pd_pi(robot, gains: dict, step, t_final: float) -> float:
+    from linearity.simulate.controllers import PD
+    from linearity.simulate.run import simulate
+    return simulate(robot, PD(gains["kp"], gains["kv"], robot.n), step, t_final=t_final, rtol=1e-9,
+                    atol=1e-11).PI
+
+
+def level_robot(res, level: int, mass: float):
+    """The designed robot with the springs of payload level ``level`` carrying ``mass`` kg."""
+    from linearity.payload import Payload, with_payload
+    pl = res.problem.payload
+    r = res.robot_after
+    r.springs = list(res.problem.robot.springs) + res.spring_objects(level)
+    return with_payload(r, Payload(mass, pl["link"], tuple(pl["point"])))
+
+
+def _pi_rows(res0, runs: dict, gains: dict, step, t_final: float) -> list[list]:
+    """PD PI at 0, half and full payload: original, then each design (its nearest level)."""
+    from linearity.payload import Payload, with_payload
+    pl = res0.problem.payload
+    masses = pl["levels"]
+    rows = []
+    for frac in (0.0, 0.5, 1.0):
+        m = masses[0] + frac * (masses[-1] - masses[0])
+        lev = int(np.argmin([abs(x - m) for x in masses]))
+        robots = [("original", with_payload(res0.problem.robot, Payload(m, pl["link"], tuple(pl["point"]))))]
+        robots += [(lab, level_robot(run.result, lev, m)) for lab, run in runs.items()]
+        for lab, r in robots:
+            tk = toolkit_pd_pi(r, gains, step, t_final)
+            mj = mujoco_pd_pi(r, gains, step, t_final)
+            rows.append([f"{m:g}", lab, tk, "-" if mj is None else mj,
+                         "-" if mj is None else abs(mj - tk) / tk])
+    return rows
+
+
+def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: float, out: Path,
+                simulate_runs: bool = True) -> dict:
+    """Optimise each payload design (label, file); the per-level table, expectations and PI runs."""
+    from linearity.design import load_design, optimize
+    runs = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for label, file in designs:
+            spec = load_design(U.DESIGNS / file)
+            runs[label] = optimize(spec, out=out / spec.name, plots=False)
+    first = next(iter(runs.values()))
+    pls = {lab: run.report["payload"] for lab, run in runs.items()}
+    p0 = pls[next(iter(pls))]
+    head = ["payload (kg)", "LE original"] + [f"LE {lab}" for lab in runs] + [f"{lab} −%" for lab in runs]
+    rows = []
+    for i, lv in enumerate(p0["levels"]):
+        rows.append([lv["mass"], lv["LE_before"]] + [pls[lab]["levels"][i]["LE_after"] for lab in runs]
+                    + [pls[lab]["levels"][i]["reduction_pct"] for lab in runs])
+    rows.append(["expected", p0["LE_expected_before"]] + [pls[lab]["LE_expected_after"] for lab in runs]
+                + [pls[lab]["reduction_pct"] for lab in runs])
+    lo, hi = p0["mass"]
+    lines = ["", f"payload {lo:g}–{hi:g} kg at the origin of link {p0['link']} ({p0['link_name']}): LE per level "
+                 "and its exact expectation over a uniform mass (adjustable: the mean over the levels, each at "
+                 "its own setting)", U.table(head, rows)]
+    summary: dict = {"designs": {lab: {"file": f, "payload": pls[lab], "springs": runs[lab].report["springs"],
+                                       "time_s": runs[lab].result.time_s, "files": runs[lab].files}
+                                 for lab, f in designs}}
+    for lab, run in runs.items():
+        lines.append(f"springs of '{lab}' at level 1 (points in the frames of their links, m): " + "; ".join(
+            f"{s['name']} {s['from']}→{s['to']} k {s['stiffness']:.5g} N/m, from "
+            f"({', '.join(f'{v:.4g}' for v in s['point_from'])}), force ≤ {s['max_force']:.4g} N"
+            for s in run.report["springs"]))
+    if simulate_runs:
+        step = np.radians(step_deg)
+        pr = _pi_rows(first.result, runs, gains, step, t_final)
+        summary["PI"] = [{"mass": float(r[0]), "design": r[1], "toolkit": r[2], "mujoco": r[3]} for r in pr]
+        lines += ["", "PD PI (rad²·s) at 0, half and full payload: the toolkit's simulator (LSODA, rtol 1e-9) "
+                      f"and MuJoCo from the exported MJCF (RK4, {MJ_DT:g} s), relative difference",
+                  U.table(["payload (kg)", "design", "PI toolkit", "PI MuJoCo", "rel. diff"], pr)]
+    summary["text"] = "\n".join(lines)
+    return summary
+
+
+def payload_targets(summary: dict, fixed: str, adjustable: str) -> str:
+    """The UR5 targets: fixed ≥ 95 % below in expectation, adjustable ≥ 97 % at every level, PD PI
+    lower than the original at every level simulated."""
+    d = summary["designs"]
+    fx, ad = d[fixed]["payload"], d[adjustable]["payload"]
+    worst = min(lv["reduction_pct"] for lv in ad["levels"])
+    lines = [f"target: fixed design expected LE ≥ 95 % below the original's: {fx['reduction_pct']:.2f} % — "
+             + ("met" if fx["reduction_pct"] >= 95 else "not met"),
+             f"target: adjustable design ≥ 97 % below at every level: worst level {worst:.2f} % — "
+             + ("met" if worst >= 97 else "not met")]
+    if "PI" in summary:
+        orig = {r["mass"]: r["toolkit"] for r in summary["PI"] if r["design"] == "original"}
+        ok = all(r["toolkit"] < orig[r["mass"]] for r in summary["PI"] if r["design"] != "original")
+        agree = max((abs(r["mujoco"] - r["toolkit"]) / r["toolkit"] for r in summary["PI"]
+                     if isinstance(r["mujoco"], float)), default=None)
+        lines.append("target: PD PI lower than the original's at 0, half and full payload: "
+                     + ("met" if ok else "not met")
+                     + ("" if agree is None else f"; MuJoCo and the toolkit agree to {agree:.1e} (relative)"))
+    return "\n".join(lines)
