@@ -18,23 +18,31 @@ MJ_DT = 2e-4
 
 
 def mujoco_pd_pi(robot, gains: dict, step, t_final: float) -> float | None:
-    """PI = Σ∫e² dt of the PD step response in MuJoCo (RK4, step :data:`MJ_DT`, trapezoid
-    for the integral), from the robot's exported MJCF; None without the mujoco package."""
+    """PI = Σ∫e² dt of the PD step response in MuJoCo from the robot's exported MJCF, the PD law
+    as position actuators (``kp``, ``kv``: evaluated at every RK4 stage, like the toolkit's
+    continuous controller), RK4 with step :data:`MJ_DT`, the integral by the trapezoid rule;
+    None without the mujoco package."""
     try:
         import mujoco
     except ImportError:
         return None
+    import xml.etree.ElementTree as ET
+
     from linearity.mjcf import joint_order, load_mjcf, mjcf_text
-    m, d = load_mjcf(mjcf_text(robot))
+    root = ET.fromstring(mjcf_text(robot))
+    act = ET.SubElement(root, "actuator")
+    for k, name in enumerate(robot.joint_names):
+        ET.SubElement(act, "position", name=f"pd_{name}", joint=name, kp=repr(float(gains["kp"][k])),
+                      kv=repr(float(gains["kv"][k])))
+    m, d = load_mjcf(ET.tostring(root, encoding="unicode"))
     m.opt.timestep = MJ_DT
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     perm = joint_order(robot, m)
-    kp, kv = np.asarray(gains["kp"])[perm], np.asarray(gains["kv"])[perm]
     target = np.asarray(step, float)[perm]
+    d.ctrl[:] = np.asarray(step, float)   # actuators in the toolkit's joint order
     pi = 0.0
     e_prev = float(np.sum(target ** 2))
     for _ in range(int(round(t_final / MJ_DT))):
-        d.qfrc_applied[:] = kp * (target - d.qpos) - kv * d.qvel
         mujoco.mj_step(m, d)
         e_now = float(np.sum((target - d.qpos) ** 2))
         pi += 0.5 * (e_prev + e_now) * MJ_DT

@@ -63,3 +63,25 @@ def test_computed_torque_model_includes_springs():
     tau = ct.torque(0.0, q, z, q, z, z, None)
     expect = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q) + spring_force(robot, None, q)
     assert np.allclose(tau, expect, atol=1e-10)
+
+
+@pytest.mark.parametrize("file, kind", [("ur5_payload_fixed.toml", "fixed"),
+                                        ("ur5_payload_adjustable.toml", "adjustable")])
+def test_ur5_payload_designs_meet_their_targets(tmp_path, file, kind):
+    """UR5 over 0–5 kg: the fixed design's expected LE ≥ 95 % below the original arm's, the
+    adjustable one ≥ 97 % below at every level; limits hold at every level; files reload."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / file), out=tmp_path, plots=False)
+    pl = run.report["payload"]
+    if kind == "fixed":
+        assert pl["reduction_pct"] >= 95.0                    # study: −96.24 %
+    else:
+        assert min(lv["reduction_pct"] for lv in pl["levels"]) >= 97.0   # study: worst level −97.88 %
+    for lev in range(len(pl["levels"])):
+        for s in run.result.springs(lev):
+            assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9) and s["max_force"] <= 1000 * (1 + 1e-6)
+    assert run.report["added_mass"] <= 0.2 * 16.99
+    for lv in pl["levels"]:
+        assert (tmp_path / lv["springs"]).is_file()
+        assert lv["LE_reloaded"] == pytest.approx(lv["LE_after"], rel=1e-9, abs=1e-9)
