@@ -14,8 +14,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
-import _payload as Pay  # noqa: E402
 import _design_util as U  # noqa: E402
+import _payload as Pay  # noqa: E402
 
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]

@@ -80,6 +80,8 @@ def parse_payload_table(data: dict, spec, src: str) -> None:
         return
     t = data["payload"]
     _check_keys(t, ("mass", "link", "point", "levels"), src, "payload")
+    if spec.measure != "le":
+        raise _err(src, "payload", 'a payload design needs measure = "le" (the torque index is not supported yet)')
     if "mass" not in t:
         raise _err(src, "payload.mass", "missing: a mass (kg) or a range [lo, hi]")
     lo, hi = _interval(t["mass"], src, "payload.mass", nonneg=True)
