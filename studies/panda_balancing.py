@@ -4,7 +4,10 @@ balance, Deepak & Ananthasuresh 2012).  Budget 20 % of the moving mass (3.36 kg,
 masses included); springs k ≤ 5 kN/m, force ≤ 1 kN over the joint limits, attachment points
 within 0.15 m of a joint axis (studies/designs/panda_balance_*.toml, panda_springs_nonadjacent.toml).
 
-Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim]``.
+Then the rated payload, 0–3 kg at the last link (docs/payload.md), fixed and adjustable designs
+(studies/designs/panda_payload_*.toml), as in ur5_balancing.py; several minutes (non-convex, boxes).
+
+Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload]``.
 """
 from __future__ import annotations
 

@@ -4,7 +4,12 @@ balance, Deepak & Ananthasuresh 2012).  Budget 20 % of the moving mass (3.40 kg,
 masses included); springs k ≤ 5 kN/m, force ≤ 1 kN over the joint limits, attachment points
 within 0.15 m of a joint axis (studies/designs/ur5_balance_*.toml, ur5_springs_nonadjacent.toml).
 
-Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim]``.
+Then the rated payload, 0–5 kg at the last link (docs/payload.md): a fixed design (one for every
+payload, its expected LE minimised) and an adjustable one (the shoulder springs' points re-set per
+level), LE per level and its expectation next to the original arm's, and PD PI at 0, 2.5 and 5 kg
+in the toolkit's simulator and in MuJoCo from the exported MJCF (studies/designs/ur5_payload_*.toml).
+
+Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload]``.
 """
 from __future__ import annotations
 
