@@ -85,3 +85,27 @@ def test_ur5_payload_designs_meet_their_targets(tmp_path, file, kind):
     for lv in pl["levels"]:
         assert (tmp_path / lv["springs"]).is_file()
         assert lv["LE_reloaded"] == pytest.approx(lv["LE_after"], rel=1e-9, abs=1e-9)
+
+
+def test_study_pd_pi_agrees_with_mujoco_with_payload_and_springs():
+    """The payload study's MuJoCo PD run (exported MJCF, springs as tendons, PD as position
+    actuators) gives the toolkit's PI, with a payload and a spring."""
+    pytest.importorskip("mujoco")
+    import importlib.util
+    import sys
+
+    from linearity.models import load_robot
+    from linearity.payload import with_payload
+    from linearity.springs import Spring
+    from support import STUDIES
+    sys.path.insert(0, str(STUDIES))
+    spec = importlib.util.spec_from_file_location("_payload", STUDIES / "_payload.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    r = load_robot("planar_3r")
+    r.springs = [Spring(2, [0.0, 0.0, 0.1], [0.1, 0.0, 0.0], 300.0, from_link=0)]
+    r = with_payload(r, 1.5, 3, (0.3, 0.0, 0.0))
+    gains = {"kp": [60.0, 40.0, 20.0], "kv": [6.0, 4.0, 2.0]}
+    step = np.radians([20.0, -30.0, 40.0])
+    tk, mj = mod.toolkit_pd_pi(r, gains, step, 1.0), mod.mujoco_pd_pi(r, gains, step, 1.0)
+    assert mj == pytest.approx(tk, rel=1e-6)
