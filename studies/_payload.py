@@ -117,6 +117,14 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
             f"{s['name']} {s['from']}→{s['to']} k {s['stiffness']:.5g} N/m, from "
             f"({', '.join(f'{v:.4g}' for v in s['point_from'])}), force ≤ {s['max_force']:.4g} N"
             for s in run.report["springs"]))
+    for lab, run in runs.items():
+        t = run.report.get("tolerance")
+        if t:
+            lines.append(f"'{lab}' under tolerances ±{100 * t['stiffness']:g} % stiffness, ±{1000 * t['point']:g} mm "
+                         f"points (exact expectation): LE at 0 kg {t['LE_nominal']:.6g} → {t['LE_expected']:.6g}; "
+                         f"over the payload {pls[lab]['LE_expected_after']:.6g} → {t['LE_expected_payload']:.6g} "
+                         f"({100 * (1 - t['LE_expected_payload'] / pls[lab]['LE_expected_before']):.2f} % below "
+                         "the original arm's)")
     if simulate_runs:
         step = np.radians(step_deg)
         pr = _pi_rows(first.result, runs, gains, step, t_final)
