@@ -28,7 +28,7 @@ def mujoco_pd_pi(robot, gains: dict, step, t_final: float) -> float | None:
         return None
     import xml.etree.ElementTree as ET
 
-    from linearity.mjcf import joint_order, load_mjcf, mjcf_text
+    from linearity.present.export.mjcf import joint_order, load_mjcf, mjcf_text
     root = ET.fromstring(mjcf_text(robot))
     act = ET.SubElement(root, "actuator")
     for k, name in enumerate(robot.joint_names):
@@ -51,15 +51,15 @@ def mujoco_pd_pi(robot, gains: dict, step, t_final: float) -> float | None:
 
 
 def toolkit_pd_pi(robot, gains: dict, step, t_final: float) -> float:
-    from linearity.simulate.controllers import PD
-    from linearity.simulate.run import simulate
+    from linearity.simulation.controllers import PD
+    from linearity.simulation.run import simulate
     return simulate(robot, PD(gains["kp"], gains["kv"], robot.n), step, t_final=t_final, rtol=1e-9,
                     atol=1e-11).PI
 
 
 def level_robot(res, level: int, mass: float):
     """The designed robot with the springs of payload level ``level`` carrying ``mass`` kg."""
-    from linearity.payload import Payload, with_payload
+    from linearity.model.payload import Payload, with_payload
     pl = res.problem.payload
     r = res.robot_after
     r.springs = list(res.problem.robot.springs) + res.spring_objects(level)
@@ -68,7 +68,7 @@ def level_robot(res, level: int, mass: float):
 
 def _pi_rows(res0, runs: dict, gains: dict, step, t_final: float) -> list[list]:
     """PD PI at 0, half and full payload: original, then each design (its nearest level)."""
-    from linearity.payload import Payload, with_payload
+    from linearity.model.payload import Payload, with_payload
     pl = res0.problem.payload
     masses = pl["levels"]
     rows = []

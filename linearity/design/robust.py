@@ -2,7 +2,7 @@
 ``adjust`` in ``[[springs]]``; docs/payload.md).
 
 **Payload.**  A point mass ``m`` at ``p`` on link ``j`` enters π linearly, ``π(m) = π + m f``
-(:func:`linearity.payload.payload_direction`).  With ``LE(z) = zᵀ Q_z z`` over
+(:func:`linearity.model.payload.payload_direction`).  With ``LE(z) = zᵀ Q_z z`` over
 ``z = [π; σ; 1]`` and ``z(m) = z + m f``, for ``m`` uniform on ``[lo, hi]``
 
     E[LE] = LE(z + E[m] f) + Var(m) · fᵀ Q f,     E[m] = (lo + hi)/2,  Var(m) = (hi − lo)²/12,
@@ -160,7 +160,7 @@ def feature_covariance(a, d, v: float) -> dict[tuple[int, int], Any]:
     """Non-zero entries ``{(r, c): value}`` of ``Cov u`` (16 × 16, both triangles) for
     ``u = (1, a', d', a' ⊗ d')`` with ``a' = a + δa``, ``d' = d + δd`` and independent
     zero-mean coordinate errors of variance ``v`` (m²).  ``a``, ``d``: floats or CasADi
-    symbols (row-major ``a_m d_n`` at ``7 + 3m + n``, as :func:`linearity.springs.feature_vector`)."""
+    symbols (row-major ``a_m d_n`` at ``7 + 3m + n``, as :func:`linearity.model.springs.feature_vector`)."""
     out: dict[tuple[int, int], Any] = {}
     if v == 0:
         return out
@@ -227,9 +227,9 @@ def spring_blocks(index) -> list[np.ndarray]:
 
 
 def expected_tolerance(index, springs: list, stiffness: float, point: float) -> float:
-    """``Σ_s tr(Q_ss Cov σ_s)`` (numbers) for ``springs``: one :class:`linearity.springs.Spring`
+    """``Σ_s tr(Q_ss Cov σ_s)`` (numbers) for ``springs``: one :class:`linearity.model.springs.Spring`
     per spring group of ``index``, in order."""
-    from ..springs import feature_vector
+    from ..model.springs import feature_vector
     blocks = spring_blocks(index)
     return float(sum(tolerance_term(Q, s.stiffness, s.point_prev, s.point, feature_vector(s), stiffness, point)
                      for Q, s in zip(blocks, springs)))

@@ -11,14 +11,14 @@ import warnings
 import numpy as np
 import pytest
 
-from linearity.cli import main
+from linearity.cli.main import main
 from linearity.design import loads_design, optimize
 from linearity.design.robust import expected_tolerance, payload_constant
-from linearity.errors import UserError
-from linearity.index import LinearityIndex
-from linearity.models import load_robot
-from linearity.payload import Payload, make_payload, parse_payload, payload_direction, with_payload
-from linearity.springs import Spring, feature_vector
+from linearity._util.errors import UserError
+from linearity.index.le import LinearityIndex
+from linearity.model.robot import load_robot
+from linearity.model.payload import Payload, make_payload, parse_payload, payload_direction, with_payload
+from linearity.model.springs import Spring, feature_vector
 
 PLANAR = """
 model = "planar_3r"
@@ -56,7 +56,7 @@ def ur5q():
 
 def test_payload_gravity_equals_pinocchio_point_mass(ur5q):
     """G with the payload = G without it − m J_pᵀ g (the point's Jacobian, Pinocchio)."""
-    from linearity._pin import pin
+    from linearity._util.pin import pin
     pl = make_payload(ur5q, 3.0, "wrist_3_link", (0.01, 0.02, 0.05))
     r = with_payload(ur5q, pl)
     q = np.array([0.3, -0.7, 1.1, 0.2, -0.4, 0.9])
@@ -200,9 +200,9 @@ def test_mujoco_and_toolkit_agree_on_g_with_payload_and_springs(ur5q):
     pytest.importorskip("mujoco")
     import xml.etree.ElementTree as ET
 
-    from linearity._pin import pin
-    from linearity.mjcf import load_mjcf, mjcf_text, mujoco_dynamics
-    from linearity.springs import spring_force
+    from linearity._util.pin import pin
+    from linearity.present.export.mjcf import load_mjcf, mjcf_text, mujoco_dynamics
+    from linearity.model.springs import spring_force
     r = ur5q.with_pi(ur5q.pi)
     r.springs = [Spring(3, [0.0, 0.13585, 0.15], [0.0, 0.0, 0.15], 900.0, from_link=1),
                  Spring(2, [0.0, 0.13585, 0.15], [0.0, 0.0, 0.15], 400.0, from_link=1)]
@@ -277,7 +277,7 @@ def test_payload_option_on_dynamics_simulate_and_sweep(capsys):
 
 
 def _dyn(robot, capsys) -> str:
-    from linearity._pin import pin
+    from linearity._util.pin import pin
     q = np.array([0.1, 0.2, 0.3])
     return json.dumps(pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q).tolist())
 
