@@ -5,7 +5,8 @@ cheap (no Pinocchio, CasADi, sympy or matplotlib until a name needs them).  The 
 follows the method (``docs/method.md``, sections in brackets), in the order data flows:
 
 1. **Model** (§1–§2): :func:`load_robot` → :class:`Robot` (10 inertial parameters per link,
-   :data:`PARAM_NAMES`); :class:`Spring`, :func:`load_springs`.
+   :data:`PARAM_NAMES`); :class:`Spring`, :func:`load_springs`; :func:`with_payload` (a point
+   mass carried by a link, docs/payload.md).
 2. **Dynamics** (§3–§4): :func:`build_dynamics` → :class:`Dynamics` (``H``, ``C``, ``G``);
    :func:`robot_equations` (the Lipkin-Duffy listing); :func:`base_parameters` (§2).
 3. **Index** (§5.1–§5.3): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
@@ -61,6 +62,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     "InconsistentInertiaError": (".model.params", "InconsistentInertiaError"),
     "Spring": (".model.springs", "Spring"),
     "load_springs": (".model.springs", "load_springs"),
+    "with_payload": (".model.payload", "with_payload"),
     # 2. dynamics
     "build_dynamics": (".dynamics", "build_dynamics"),
     "Dynamics": (".dynamics", "Dynamics"),
@@ -98,7 +100,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
 }
 
 __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsistencyWarning",
-           "InconsistentInertiaError", "Spring", "load_springs", "build_dynamics", "Dynamics",
+           "InconsistentInertiaError", "Spring", "load_springs", "with_payload", "build_dynamics", "Dynamics",
            "robot_equations", "base_parameters", "LinearityIndex", "Weights", "region_means",
            "TorqueIndex",
            "linear_conditions", "constant_equations", "fully_linear_design", "load_design",
@@ -136,6 +138,7 @@ if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported ea
     from .index.le import LinearityIndex, Weights, region_means
     from .index.torque import TorqueIndex
     from .model.params import PARAM_NAMES, InconsistentInertiaError, PhysicalConsistencyWarning
+    from .model.payload import with_payload
     from .model.robot import ModelError, Robot, load_robot
     from .model.springs import Spring, load_springs
     from .simulation.controllers import PD, PID, ComputedTorque, Controller, LinearModelControl
