@@ -18,35 +18,39 @@ MJ_DT = 2e-4
 
 
 def mujoco_pd_pi(robot, gains: dict, step, t_final: float) -> float | None:
-    """PI = Σ∫e² dt of the PD step response in MuJoCo from the robot's exported MJCF, the PD law
-    as position actuators (``kp``, ``kv``: evaluated at every RK4 stage, like the toolkit's
-    continuous controller), RK4 with step :data:`MJ_DT`, the integral by the trapezoid rule;
-    None without the mujoco package."""
+    """PI = Σ∫e² dt of the PD step response in MuJoCo from the robot's exported MJCF (springs as
+    tendons, one motor per joint): the PD torque goes to ``data.ctrl`` from a control callback,
+    which MuJoCo calls at every RK4 stage (a continuous PD law, as in the toolkit's ODE); RK4 with
+    step :data:`MJ_DT`, the integral by the trapezoid rule.  Contacts, control clamping and
+    joint-limit forces are off (the toolkit's run has none).  None without the mujoco package."""
     try:
         import mujoco
     except ImportError:
         return None
-    import xml.etree.ElementTree as ET
-
     from linearity.present.export.mjcf import joint_order, load_mjcf, mjcf_text
-    root = ET.fromstring(mjcf_text(robot))
-    act = ET.SubElement(root, "actuator")
-    for k, name in enumerate(robot.joint_names):
-        ET.SubElement(act, "position", name=f"pd_{name}", joint=name, kp=repr(float(gains["kp"][k])),
-                      kv=repr(float(gains["kv"][k])))
-    m, d = load_mjcf(ET.tostring(root, encoding="unicode"))
+    m, d = load_mjcf(mjcf_text(robot))
+    off = mujoco.mjtDisableBit
+    m.opt.disableflags |= off.mjDSBL_CONTACT | off.mjDSBL_CLAMPCTRL | off.mjDSBL_LIMIT
     m.opt.timestep = MJ_DT
     m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
     perm = joint_order(robot, m)
+    kp, kv = np.asarray(gains["kp"], float)[perm], np.asarray(gains["kv"], float)[perm]
     target = np.asarray(step, float)[perm]
-    d.ctrl[:] = np.asarray(step, float)   # actuators in the toolkit's joint order
+    gear = m.actuator_gear[:, 0].copy()
+
+    def ctrl(m_, d_):
+        d_.ctrl[:] = (kp * (target - d_.qpos) - kv * d_.qvel) / gear
     pi = 0.0
     e_prev = float(np.sum(target ** 2))
-    for _ in range(int(round(t_final / MJ_DT))):
-        mujoco.mj_step(m, d)
-        e_now = float(np.sum((target - d.qpos) ** 2))
-        pi += 0.5 * (e_prev + e_now) * MJ_DT
-        e_prev = e_now
+    mujoco.set_mjcb_control(ctrl)
+    try:
+        for _ in range(int(round(t_final / MJ_DT))):
+            mujoco.mj_step(m, d)
+            e_now = float(np.sum((target - d.qpos) ** 2))
+            pi += 0.5 * (e_prev + e_now) * MJ_DT
+            e_prev = e_now
+    finally:
+        mujoco.set_mjcb_control(None)
     return pi
 
 
@@ -130,7 +134,8 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
         pr = _pi_rows(first.result, runs, gains, step, t_final)
         summary["PI"] = [{"mass": float(r[0]), "design": r[1], "toolkit": r[2], "mujoco": r[3]} for r in pr]
         lines += ["", "PD PI (rad²·s) at 0, half and full payload: the toolkit's simulator (LSODA, rtol 1e-9) "
-                      f"and MuJoCo from the exported MJCF (RK4, {MJ_DT:g} s), relative difference",
+                      f"and MuJoCo from the exported MJCF (RK4, {MJ_DT:g} s, PD through the motors), relative "
+                      "difference",
                   U.table(["payload (kg)", "design", "PI toolkit", "PI MuJoCo", "rel. diff"], pr)]
     summary["text"] = "\n".join(lines)
     return summary

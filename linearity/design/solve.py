@@ -36,6 +36,8 @@ from .variables import DesignProblem
 
 if TYPE_CHECKING:
     from ..index.le import LinearityIndex
+    from ..index.lengths import LengthIndex
+    from ..index.torque import TorqueIndex
 
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
@@ -77,6 +79,26 @@ class DesignResult:
     warnings: list[str] = field(default_factory=list)
     #: the designed springs' features at the optimum (16 per spring)
     sigma_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    #: the joint-origin offsets at the optimum (m, one per [[lengths]] table)
+    lengths_after: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def index_after(self):
+        """The exact index of the designed robot (moved joint origins, if any)."""
+        ix = self.problem.index
+        return _length_index(self.problem).at(self.lengths_after) if self.problem.lengths else ix
+
+    def lengths(self) -> list[dict]:
+        """Each [[lengths]] table: offset, origin before/after (parent frame, m), mass change."""
+        from .lengths import length_rows
+        pr = self.problem
+        return length_rows(pr.lengths, [0.0] * len(pr.lengths), self.lengths_after)
+
+    def total_length(self) -> dict:
+        """Σ of the moved origins' norms before and after (m), and the bound."""
+        rows = self.lengths()
+        return {"before": sum(r["length_before"] for r in rows), "after": sum(r["length_after"] for r in rows),
+                "bounds": None if self.problem.spec.total_length is None else list(self.problem.spec.total_length)}
     #: the minimised value: LE, or the expected LE with a payload or ``robust`` tolerances
     objective: float | None = None
 
@@ -106,7 +128,10 @@ class DesignResult:
     @property
     def robot_after(self):
         """The designed robot: π after, and its springs (the robot's own + the designed ones)."""
-        r = self.problem.robot.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
+        base = self.problem.robot
+        if self.problem.lengths:
+            base = _length_index(self.problem).moved_robot(self.lengths_after)
+        r = base.with_pi(self.pi_after, name=f"{self.problem.robot.name}_{self.problem.spec.name}")
         r.springs = list(self.problem.robot.springs) + self.spring_objects()
         return r
 
@@ -154,7 +179,9 @@ class DesignResult:
         out = []
         for rec, s in zip(self.problem.springs, self.spring_objects(level)):
             sp = rec["spec"]
-            lmax, qmax = length_max(self.problem.robot, s.from_link, s.link, s.point_prev, s.point, region)
+            robot = (_length_index(self.problem).moved_robot(self.lengths_after) if self.problem.lengths
+                     else self.problem.robot)
+            lmax, qmax = length_max(robot, s.from_link, s.link, s.point_prev, s.point, region)
             fmax = s.stiffness * lmax
             active = []
             lo, hi = sp.stiffness
@@ -188,6 +215,11 @@ class DesignResult:
                 "at_best": int(np.sum(les <= best + tol))}
 
 
+def _length_index(problem: DesignProblem) -> LengthIndex:
+    """The index of a design with [[lengths]] (a polynomial in the offsets)."""
+    return cast("LengthIndex", problem.index)
+
+
 def _num(v, xs: dict, xsym) -> float:
     if isinstance(v, (int, float)):
         return float(v)
@@ -208,12 +240,15 @@ class Solver:
         if needs_objective(pr):
             f = objective(pr)
             self.objective_fun = ca.Function("objective", [pr.x], [f])
+        elif pr.lengths:              # joint-origin offsets: the index is a polynomial in them
+            f = _length_index(pr).expression(pi, pr.sigma_expr, pr.length_expr)
         elif pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
             f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
         else:
-            Q = ca.DM(0.5 * (np.asarray(pr.index.Q) + np.asarray(pr.index.Q).T))
-            b = ca.DM(np.asarray(pr.index.b).reshape(-1))
-            f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(pr.index.c)
+            ix = cast("LinearityIndex | TorqueIndex", pr.index)
+            Q = ca.DM(0.5 * (np.asarray(ix.Q) + np.asarray(ix.Q).T))
+            b = ca.DM(np.asarray(ix.b).reshape(-1))
+            f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(ix.c)
         linear = pr.convex and not pr.psd_rows and not pr.nonlinear_constraints
         opts: dict[str, bool | float | str] = {
             "print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
@@ -230,6 +265,7 @@ class Solver:
         self.solver = ca.nlpsol("design", "ipopt", {"x": pr.x, "f": f, "g": pr.g_expr}, opts)
         self.pi_fun, self.host_fun, self.g_fun = pr.functions()
         self.sigma_fun = pr.sigma_function()
+        self.length_fun = pr.length_function()
 
     def le(self, x: np.ndarray) -> float:
         """The objective at the design variables ``x``: LE (π and the springs' features σ), or
@@ -239,9 +275,13 @@ class Solver:
         return self.nominal_le(x)
 
     def nominal_le(self, x: np.ndarray) -> float:
-        """LE at ``x`` without payload, the springs at their nominal values (the first level)."""
+        """LE at ``x`` (π, the springs' features σ, the offsets s) without payload, the springs at
+        their nominal values (the first level)."""
         pr = self.problem
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
+        if pr.lengths:
+            sig = np.asarray(self.sigma_fun(x)).reshape(-1) if pr.sigma_expr.numel() else None
+            return _length_index(pr).value(pi, sig, np.asarray(self.length_fun(x)).reshape(-1))
         if not pr.sigma_expr.numel():
             return pr.index.value(pi)
         return cast("LinearityIndex", pr.index).value(pi, np.asarray(self.sigma_fun(x)).reshape(-1))
@@ -289,7 +329,7 @@ def _starts(problem: DesignProblem, count: int, seed: int) -> list[np.ndarray]:
     for _ in range(max(count, 1) - 1):
         x = problem.x0.copy()
         for k, kind in enumerate(problem.kinds):
-            if (kind in ("position", "mass", "stiffness")
+            if (kind in ("position", "mass", "stiffness", "length")
                     and np.isfinite(problem.lbx[k]) and np.isfinite(problem.ubx[k])):
                 x[k] = rng.uniform(problem.lbx[k], problem.ubx[k])
         out.append(x)
@@ -439,13 +479,14 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
                            "lifted problem"))
     else:
         cert["global"] = False
-        cert["note"] = (f"free body positions or spring attachment points make the problem non-convex: best "
-                        f"of {len(outcomes)} starts (see the spread)")
+        cert["note"] = (f"free body positions, spring attachment points or lengths make the problem non-convex: "
+                        f"best of {len(outcomes)} starts (see the spread)")
     le_before = problem.index.value(problem.pi_before)
     sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
+    lengths_after = np.asarray(solver.length_fun(best.x)).reshape(-1)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
                         le_before=le_before, le_after=solver.nominal_le(best.x), status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,
                         starts=outcomes, active=active, certificate=cert, validity=validity,
                         max_violation=best.max_violation, warnings=list(problem.warnings),
-                        sigma_after=sigma_after, objective=best.le)
+                        sigma_after=sigma_after, lengths_after=lengths_after, objective=best.le)
