@@ -8,6 +8,12 @@ the offsets from its exact builds, problem, all starts, exchange rounds), wall s
 ratio to the same design with the lengths fixed (the reference workload, the fixed-length
 file, measured in the same run): UR5's two-length designs ≤ 20 s each, the planar 3R ≤ 2 s.
 
+Payload designs (docs/payload.md): the UR5 designs over its rated payload, fixed and adjustable
+(``ur5_payload_fixed.toml``, ``ur5_payload_adjustable.toml``), timed whole — loading, the index,
+every start and exchange round — in seconds and as a ratio to the reference workload measured
+in the same run, the same pipeline on ``ur5_springs_nonadjacent.toml`` (no payload); target
+≤ 30 s each.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -86,6 +92,28 @@ def main_lengths() -> None:
               f"{r['reference']['s']:7.2f} {r['ratio']:6.2f} {ok:>4s} ≤ {target:g} s   LE {r['lengths']['LE']:.6g}")
 
 
+def bench_whole(name: str) -> tuple[float, object]:
+    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts)."""
+    from linearity.design import optimize
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / name), plots=False)
+    return time.perf_counter() - t0, run
+
+
+def payload_table() -> None:
+    ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
+    print(f"\n{'payload design':34s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s}  "
+          f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
+    for name in ("ur5_payload_fixed.toml", "ur5_payload_adjustable.toml"):
+        t, run = bench_whole(name)
+        pl = run.report["payload"]
+        ok = "ok" if t <= 30.0 else "SLOW"
+        print(f"{name:34s} {t:9.2f} {t / ref:6.2f} {ok:>7s}   expected LE {pl['LE_expected_before']:.6g} -> "
+              f"{pl['LE_expected_after']:.6g} ({pl['reduction_pct']:.2f} % lower)")
+
+
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
@@ -97,6 +125,7 @@ def main() -> None:
               f"{r['problem_build_s']:9.3f} {r['ipopt_one_start_s']:17.4f} {r['iterations']:5d} "
               f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")
     main_lengths()
+    payload_table()
 
 
 if __name__ == "__main__":
