@@ -28,7 +28,8 @@ warnings.filterwarnings("ignore")
 import linearity as L  # noqa: E402
 from linearity._util.pin import HAVE_CPIN, pin  # noqa: E402
 from linearity.dynamics import build_dynamics  # noqa: E402
-from linearity.index.le import LinearityIndex, monte_carlo  # noqa: E402
+from linearity.index.le import LinearityIndex  # noqa: E402
+from linearity.testing.oracles import le_monte_carlo as monte_carlo  # noqa: E402
 from linearity.index.torque import TorqueIndex  # noqa: E402
 
 

@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING as _TYPE_CHECKING
 from typing import Any as _Any
 
 from . import _compat  # noqa: F401  (old import paths, with a DeprecationWarning)
+from .present import text as _text  # noqa: F401  (registers the str() of the result classes)
 
 __version__ = "0.1.0"
 

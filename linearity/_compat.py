@@ -23,7 +23,7 @@ MOVED: dict[str, str] = {
     "linearity.actuators": "linearity.model.actuators",
     "linearity.balancing": "linearity.index.balancing",
     "linearity.baseparams": "linearity.dynamics.baseparams",
-    "linearity.basis": "linearity.index.basis",
+    "linearity.basis": "linearity.dynamics.basis",
     "linearity.commands": "linearity.cli",
     "linearity.conditions": "linearity.index.conditions",
     "linearity.design.validity": "linearity.model.validity",
@@ -32,8 +32,11 @@ MOVED: dict[str, str] = {
     "linearity.files": "linearity._util.files",
     "linearity.fully_linear": "linearity.index.fully_linear",
     "linearity.gram": "linearity.index.gram",
-    "linearity.guard": "linearity.index.guard",
-    "linearity.integrate": "linearity.index.integrate",
+    "linearity.guard": "linearity.dynamics.guard",
+    "linearity.integrate": "linearity.dynamics.integrate",
+    "linearity.index.basis": "linearity.dynamics.basis",
+    "linearity.index.guard": "linearity.dynamics.guard",
+    "linearity.index.integrate": "linearity.dynamics.integrate",
     "linearity.interrupts": "linearity._util.interrupts",
     "linearity.ld": "linearity.dynamics.ld",
     "linearity.mjcf": "linearity.present.export.mjcf",
@@ -50,6 +53,23 @@ MOVED: dict[str, str] = {
     "linearity.view": "linearity.present.view",
 
 }
+
+#: (old module, name) → (new module, new name): functions that moved out of a module
+MOVED_NAMES: dict[tuple[str, str], tuple[str, str]] = {
+    ("linearity.index.le", "monte_carlo"): ("linearity.testing.oracles", "le_monte_carlo"),
+    ("linearity.index.torque", "monte_carlo"): ("linearity.testing.oracles", "torque_monte_carlo"),
+    ("linearity.simulation.sweep", "load_design"): ("linearity.simulation.sweep", "load_design_robot"),
+}
+
+
+def moved_attribute(module: str, name: str) -> object:
+    """``module.name`` for a name that moved (with a DeprecationWarning); AttributeError otherwise.
+    A module's ``__getattr__`` calls this: the one import of this module from below."""
+    new = MOVED_NAMES.get((module, name))
+    if new is None:
+        raise AttributeError(f"module '{module}' has no attribute '{name}'")
+    warnings.warn(f"{module}.{name} is deprecated: use {new[0]}.{new[1]}", DeprecationWarning, stacklevel=3)
+    return getattr(importlib.import_module(new[0]), new[1])
 
 
 def new_name(old: str) -> str | None:

@@ -197,7 +197,7 @@ def run(args) -> int:
     summary = {
         "setup": {"steps_deg": STEPS_DEG, "kp": KP, "kv": KV, "t_final_s": T_FINAL, "dt_s": DT,
                   "region": index.region.tolist(), "rule": args.rule},
-        "report_run": {"LE": index.value(robot.pi), **base.summary()},
+        "report_run": {"LE": index.value(robot.pi), **base.to_dict()},
         "m3_sweep": {"rows": [{k: r[k] for k in ("value", "LE", "PI", "limit_violations", "error")}
                               for r in sw.rows], "spearman": c, "pi_falls_as_le_falls": bool(falls)},
         "designs": djson,

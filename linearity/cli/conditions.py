@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     free_indices(robot, links, names)  # validate before the (possibly slow) integration
     li = index_from_args(args, robot)
     cond = linear_conditions(li, links, names)
-    data = cond.summary()
+    data = cond.to_dict()
     if cond.linearisable:
         data["constant_equations"] = constant_equations(li, cond)
 

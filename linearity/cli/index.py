@@ -57,7 +57,7 @@ def check_torque_args(args: argparse.Namespace) -> None:
 
 
 def torque_index_from_args(args: argparse.Namespace, robot):
-    from ..index.guard import parse_memory
+    from ..dynamics.guard import parse_memory
     from ..index.torque import TorqueIndex, envelope
     region = parse_region(args.region, robot) if args.region else None
     v, a = envelope(robot, args.vmax, args.amax, flags=("--vmax", "--amax"))   # errors name the flags
@@ -75,7 +75,7 @@ def torque_index_from_args(args: argparse.Namespace, robot):
 
 
 def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
-    from ..index.guard import parse_memory
+    from ..dynamics.guard import parse_memory
     max_memory = parse_memory(getattr(args, "max_memory", None))
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
@@ -101,7 +101,7 @@ def add_parser(sub) -> None:
 
 def run_torque(args: argparse.Namespace, robot, plot_path=None) -> int:
     ti = torque_index_from_args(args, robot)
-    data = ti.summary()
+    data = ti.to_dict()
     if args.plot:
         from ..present.plots import contributions_heatmap
         contributions_heatmap(ti.contributions(), plot_path or args.plot,
@@ -149,7 +149,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
     if args.torque:
         return run_torque(args, robot, plot_path)
     li = index_from_args(args, robot)
-    data = li.summary()
+    data = li.to_dict()
     if args.plot:
         from ..present.plots import contributions_heatmap
         contributions_heatmap(li.contributions(), plot_path, title=f"{robot.name}: LE = {li.value():.6g}")

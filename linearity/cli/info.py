@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
-    data = robot.summary()
+    data = robot.to_dict()
     data["default_engine"] = default_engine()
     act = robot.actuators
     data["actuators"] = None if act is None else act.summary()

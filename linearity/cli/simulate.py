@@ -170,7 +170,7 @@ def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
     if plot_path:
         from ..simulation.plots import plot_response
         plot_response(res, plot_path)
-    data = res.summary()
+    data = res.to_dict()
     data["csv"], data["plot"] = args.csv, args.plot
 
     def text() -> str:

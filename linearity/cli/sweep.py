@@ -65,7 +65,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
         plot_pi_le(res.le, res.pi, plot_path,
                    labels=[r["label"] for r in res.rows] if args.designs else None,
                    title=f"{robot.name}: PI against LE")
-    data = res.summary()
+    data = res.to_dict()
     data["plot"] = args.plot
 
     def text() -> str:

@@ -28,6 +28,7 @@ import numpy as np
 
 from .._util import interrupts
 from .._util.errors import InfeasibleDesignError
+from .._util.result import Result
 from ..model import params as P
 from ..model import validity as V
 from .bodies import mirror_matrix
@@ -57,7 +58,7 @@ class StartOutcome:
 
 
 @dataclass
-class DesignResult:
+class DesignResult(Result):
     """The answer: LE before/after, parameters, bodies, active constraints, solver facts."""
 
     problem: DesignProblem
@@ -80,13 +81,9 @@ class DesignResult:
 
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
-        from ..present.jsonable import jsonable
+        from .._util.jsonable import jsonable
         from .report import report_dict
         return jsonable(report_dict(self))
-
-    def __str__(self) -> str:
-        from .report import report_dict, report_text
-        return report_text(report_dict(self))
 
     @property
     def reduction_pct(self) -> float:

@@ -97,7 +97,7 @@ class Dynamics:
         functions on the exact grid (exponential in N; small robots, guarded)."""
         if self.coefficients_from == "pinocchio":
             return factored_from_robot(self.robot)
-        from ..index.guard import check_dense_sampling
+        from .guard import check_dense_sampling
         from .samplers import CasadiSampler
         check_dense_sampling(self.robot, getattr(self, "max_memory", None))
         spring_fun = None
@@ -174,22 +174,12 @@ class Dynamics:
         q = self.robot.check_q(q)
         if not self._numeric():
             return np.array(self.C_fun(q, self._pi(pi)))
-        from .._util.pin import pin
-        n = self.n
-        zero, eye = np.zeros(n), np.eye(n)
+        from .rnea import c_columns, rnea_c
         if pi is None:
             m = self.robot.model
-            d = m.createData()
-            tau = lambda v: np.asarray(pin.rnea(m, d, q, v, zero)).copy()  # noqa: E731
-        else:
-            p = self._pi(pi)
-            tau = lambda v: self._regressor(q, v, zero, np.zeros(3)) @ p  # noqa: E731
-        g0 = tau(zero)
-        cv = [tau(eye[i]) - g0 for i in range(n)]
-        out = np.empty((n, len(self.pairs)))
-        for k, (i, j) in enumerate(self.pairs):
-            out[:, k] = cv[i] if i == j else tau(eye[i] + eye[j]) - g0 - cv[i] - cv[j]
-        return out
+            return rnea_c(m, m.createData(), q)
+        p, zero = self._pi(pi), np.zeros(self.n)
+        return c_columns(lambda v: self._regressor(q, v, zero, np.zeros(3)) @ p, self.n)
 
     def G(self, q, pi=None, g=None) -> np.ndarray:
         """Gravity (and spring) vector (N), N·m or N."""

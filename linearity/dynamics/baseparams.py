@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._util.errors import UserError
-from .._util.pin import pin
 from ..model import params as P
+from ..model.regressor import random_regressor
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -112,46 +112,6 @@ def format_combination(comb: dict[str, float], digits: int = 10) -> str:
     return out
 
 
-# ---------------------------------------------------------------------- regressor
-def report_regressor(robot: Robot, q, v, a, model=None, data=None) -> np.ndarray:
-    """Joint-torque regressor ``Y`` (N, 10N) with columns in the report's order, so that
-    ``τ = Y π`` with ``π = robot.pi`` (Pinocchio ``computeJointTorqueRegressor``; gravity
-    from the model)."""
-    model = robot.model if model is None else model
-    data = model.createData() if data is None else data
-    Y = pin.computeJointTorqueRegressor(model, data, np.asarray(q, float), np.asarray(v, float),
-                                        np.asarray(a, float))
-    Y = np.asarray(Y).reshape(model.nv, -1)
-    perm = P.permutation_pinocchio_from_report(model.nv)  # pinocchio col i = report col perm[i]
-    out = np.empty_like(Y)
-    out[:, perm] = Y
-    return out
-
-
-def random_states(robot: Robot, n_samples: int, rng: np.random.Generator
-                  ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Random ``(q, q̇, q̈)``: revolute angles uniform on a full turn, prismatic uniform within
-    the limits (at most 2 m wide around their middle, to keep columns of similar size), rates
-    and accelerations standard normal."""
-    rev = robot.is_revolute
-    lower, upper = np.where(rev, -1.0, robot.lower), np.where(rev, 1.0, robot.upper)
-    mid = 0.5 * lower + 0.5 * upper
-    half = np.minimum(0.5 * upper - 0.5 * lower, 1.0)
-    lo = np.where(robot.is_revolute, -np.pi, mid - half)
-    hi = np.where(robot.is_revolute, np.pi, mid + half)
-    return [(rng.uniform(lo, hi), rng.normal(size=robot.n), rng.normal(size=robot.n))
-            for _ in range(n_samples)]
-
-
-def stacked_regressor(robot: Robot, n_samples: int, seed: int) -> np.ndarray:
-    """``Y`` stacked over ``n_samples`` random states (``n_samples·N`` × 10N)."""
-    rng = np.random.default_rng(seed)
-    model = robot.model
-    data = model.createData()
-    return np.vstack([report_regressor(robot, q, v, a, model, data)
-                      for q, v, a in random_states(robot, n_samples, rng)])
-
-
 # ---------------------------------------------------------------------- base parameters
 def _clean(c: float) -> float:
     """Snap ``c`` to ``SIG_DIGITS`` significant digits when that moves it by less than
@@ -175,7 +135,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     if n_samples * n < n_full:
         raise UserError(f"{n_samples} samples give {n_samples * n} equations for {n_full} parameters; "
                         f"use at least {int(np.ceil(n_full / n))}")
-    W = stacked_regressor(robot, n_samples, seed)
+    W = random_regressor(robot, n_samples, seed)
     norms = np.linalg.norm(W, axis=0)
     scale = float(norms.max()) if norms.size else 0.0
     if scale == 0.0:
@@ -254,7 +214,7 @@ def verify(robot: Robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,
     """Max relative error of ``Y_B (K π)`` against ``Y π`` over fresh random states, for the
     robot's ``π`` and two random ``π``; relative to ``max |Y π|`` of each case."""
     rng = np.random.default_rng(seed)
-    W = stacked_regressor(robot, n_samples, seed)
+    W = random_regressor(robot, n_samples, seed)
     if pis is None:
         pis = [robot.pi, rng.normal(size=bp.n_full), rng.uniform(0.1, 2.0, bp.n_full)]
     worst = 0.0

@@ -1,9 +1,9 @@
-"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.index.basis`,
+"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.dynamics.basis`,
 sampled from an engine on the exact grid.
 
 Exponential in the depth of the tree (5^depth grid points per link): used only to read an
 engine's *own* coefficients (``coefficients_from="self"``, the LD engine; guarded by
-:mod:`linearity.index.guard`, then split exactly into factored terms by
+:mod:`linearity.dynamics.guard`, then split exactly into factored terms by
 :func:`linearity.dynamics.factored.factored_from_blocks`) and by the test oracle.  The index
 itself integrates the factored form (:mod:`linearity.dynamics.factored`,
 :mod:`linearity.index.gram`), polynomial in N.
@@ -19,7 +19,7 @@ the joints between i (exclusive) and n (inclusive); link n's part of ``G_i`` dep
 joints supporting n.
 
 The coefficients are obtained by sampling an engine (:mod:`linearity.dynamics.samplers`) on
-the grid of :func:`linearity.index.basis.nodes` and interpolating: exact, because each entry lies
+the grid of :func:`linearity.dynamics.basis.nodes` and interpolating: exact, because each entry lies
 in the finite basis.  ``C`` follows from H's coefficients through the Christoffel symbols
 (report layout, docs/method.md §3) with no further sampling:
 ``C[r,(i,j)] = 2Γ^r_ij`` (i < j), ``Γ^r_ii`` (i = j),
@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..index import basis as B
+from . import basis as B
 
 #: key of the π-independent (spring) part of an entry; its block has one column
 CONST = -1

@@ -5,7 +5,7 @@ joint along an ancestor chain of the kinematic tree,
 
     ``h(q) = v0 · W_{k1}(q_{k1}) · W_{k2}(q_{k2}) ⋯``,  ``W_k(q) = Σ_b φ_b(q_k) W_k[b]``,
 
-(``φ`` the raw basis of :mod:`linearity.index.basis`, ``W_k[b]`` small constant matrices), paired
+(``φ`` the raw basis of :mod:`linearity.dynamics.basis`, ``W_k[b]`` small constant matrices), paired
 with the parameters in one of two ways (:attr:`Term.mode`):
 
 * ``"composite"`` at root joint ``d``: ``f = h · π^c_d(q)``, where ``π^c_d`` is the composite
@@ -40,7 +40,7 @@ from functools import cached_property
 import numpy as np
 
 from .._util.pin import pin
-from ..index import basis as B
+from . import basis as B
 
 #: column key of the π-independent (spring) part of an entry
 CONST = -1

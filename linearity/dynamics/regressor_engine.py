@@ -12,7 +12,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..index import basis as B
+from . import basis as B
 from .factored import Factored, factored_from_robot
 from .layout import christoffel_layout
 

@@ -265,7 +265,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
     cons = [{"type": "ineq", "fun": lambda x: G @ x + h, "jac": lambda x: G}]
     model = robot.model
     data = model.createData()
-    from ..dynamics.baseparams import report_regressor
+    from ..model.regressor import report_regressor
     cols = bp.base_index
 
     def objective(x):

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.result import Result
 from ..dynamics.baseparams import BaseParameters, base_parameters
 from .data import Measurements, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
@@ -28,7 +29,7 @@ EXCITATIONS = ("fourier", "constant-velocity")
 
 
 @dataclass
-class Identification:
+class Identification(Result):
     """Result of :func:`identify`. ``reference_beta``: the model's own base parameters (the
     truth for simulated data, the CAD prior for measured data)."""
 
@@ -115,13 +116,6 @@ class Identification:
         dof = max(self.estimate.dof, 1)
         s2 = c.cost_plain / dof
         return float((c.cost - c.cost_plain) / s2) if s2 > 0 else float("inf")
-
-    def __str__(self) -> str:
-        est = self.estimate
-        worst = float(np.max(np.abs(self.error)) / max(np.max(np.abs(self.reference_beta)), 1e-300))
-        return (f"identification of {self.robot}: {self.bp.rank} base parameters from {self.n_train} samples, "
-                f"condition number {est.cond:.4g}" + (" (ill-conditioned)" if est.ill_conditioned else "")
-                + f", largest error {100 * worst:.3g} % of the largest parameter")
 
     def to_dict(self) -> dict:
         est = self.estimate

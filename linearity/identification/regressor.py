@@ -3,7 +3,7 @@
 The report (ch. 4, after Atkeson, An & Hollerbach 1986) writes the Newton–Euler equations
 linear in the 10 parameters of each link, ``w_kk = A_k Φ_k`` (eq. 4.7), propagates them to
 every joint (eq. 4.12–4.13) and keeps only the joint-axis components, ``τ = K Ψ`` (eq. 4.14).
-Here the same joint-axis rows come from :func:`linearity.dynamics.baseparams.report_regressor`
+Here the same joint-axis rows come from :func:`linearity.model.regressor.report_regressor`
 (``τ = Y(q, q̇, q̈) π``, π in report order), stacked over the M samples:
 
     y = [τ(t_1); …; τ(t_M)]  (M·N),     W = [Y(t_1); …; Y(t_M)]  (M·N × 10N),
@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._util.errors import UserError
-from ..dynamics.baseparams import BaseParameters, base_parameters, random_states, report_regressor
+from ..dynamics.baseparams import BaseParameters, base_parameters
+from ..model.regressor import random_states, report_regressor
 
 #: Actuator terms that can be identified, in column order, with their parameter-name prefixes.
 TERMS = ("viscous", "coulomb", "offset", "armature")

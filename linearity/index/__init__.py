@@ -3,12 +3,16 @@
 * :mod:`.le` — :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
   :func:`region_means`, regions;
 * :mod:`.torque` — :class:`TorqueIndex` (LE_τ in N²·m²);
-* :mod:`.gram`, :mod:`.integrate`, :mod:`.basis` — exact joint-by-joint integration;
-* :mod:`.guard` — memory and time estimates before a build;
+* :mod:`.quadratic` — the quadratic-form core both indices build on;
+* :mod:`.gram` — exact joint-by-joint integration (the joint basis and its 1-D integrals are
+  :mod:`linearity.dynamics.basis` and :mod:`linearity.dynamics.integrate`; memory and time
+  estimates before a build, :mod:`linearity.dynamics.guard`);
 * :mod:`.conditions`, :mod:`.fully_linear`, :mod:`.balancing` — what the index implies.
 
 ``from linearity.index import X`` (the module of the old layout) keeps working: names are
-looked up in :mod:`.le` on first use, so importing a sibling such as :mod:`.gram` stays cheap.
+looked up in :mod:`.le` on first use, so importing a sibling such as :mod:`.gram` stays cheap;
+``linearity.index.basis``, ``.integrate`` and ``.guard`` (now in :mod:`linearity.dynamics`) and
+``monte_carlo`` (now :mod:`linearity.testing.oracles`) keep working with a DeprecationWarning.
 """
 from __future__ import annotations
 

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.result import Result
 from ..model.params import PARAM_NAMES
 
 if TYPE_CHECKING:
@@ -30,7 +31,7 @@ RANK_RTOL = 1e-11
 
 
 @dataclass
-class Conditions:
+class Conditions(Result):
     """``A π_free = b`` ⇔ LE = 0 (when ``linearisable``); else the least LE reachable."""
 
     parameters: list[str]
@@ -57,15 +58,8 @@ class Conditions:
         state = "linearisable" if self.linearisable else f"LE_min={self.le_min:.6g}"
         return f"Conditions({len(self.parameters)} free, {len(self.A)} equations, {state})"
 
-    def __str__(self) -> str:
-        from ..present.text import conditions_text
-        return conditions_text(self)
-
     def to_dict(self) -> dict:
         """JSON-ready: the equations, A and b, LE now and at best, the best free values."""
-        return self.summary()
-
-    def summary(self) -> dict:
         return {"parameters": self.parameters, "A": self.A.tolist(), "b": self.b.tolist(),
                 "equations": self.equations, "linearisable": self.linearisable,
                 "LE_min": self.le_min, "LE_now": self.le_now, "not_in_LE": self.absent,

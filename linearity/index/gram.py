@@ -6,7 +6,7 @@ small matrix factor per joint along an ancestor chain, paired with composite par
 ``π^c_d`` (the CRBA recursion) or directly with a column group.
 
 Algorithm.  Over the box, each joint's raw basis has an orthonormal transform ``R_k``
-(:func:`linearity.index.integrate.orthonormal_transform`, first function the constant 1); a factor
+(:func:`linearity.dynamics.integrate.orthonormal_transform`, first function the constant 1); a factor
 becomes ``W̃_k[b] = Σ_c R_k[b,c] W_k[c]`` and, because every joint occurs at most once in a
 term, for two terms the integral of a product of factors is a product of per-joint integrals:
 
@@ -30,9 +30,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ..dynamics import basis as B
 from ..dynamics.factored import CONST, Factored, Term
-from . import basis as B
-from .integrate import orthonormal_transform
+from ..dynamics.integrate import orthonormal_transform
 
 #: targets of pair items: ("D", x) for the paired state at node x (expanded over sub(x)²),
 #: or (rowop, colop) with ops ("sub", d) = Ψ_d, ("excl", c) = Ψ_{parent(c)} − Λ̄_c Ψ_c,

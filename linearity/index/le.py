@@ -34,51 +34,21 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._util.errors import RegionError, UserError
+from .._util.errors import UserError
 from .._util.numbers import finite_array
 from ..dynamics import CONST, Dynamics, build_dynamics, pairs
-from .integrate import box_volume
+from .quadratic import (  # noqa: F401  (the targets are re-exported)
+    C_TARGETS,
+    G_TARGETS,
+    H_TARGETS,
+    QuadraticIndex,
+    check_targets,
+    clean_psd,
+)
+from .region import check_region, parse_region  # noqa: F401  (re-exported: the region of an index)
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
-
-H_TARGETS = ("constant", "diagonal")
-C_TARGETS = ("zero", "constant")
-G_TARGETS = ("constant", "zero")
-
-
-# ---------------------------------------------------------------------- inputs
-def check_region(robot: Robot, region) -> np.ndarray:
-    """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default."""
-    if region is None:
-        return robot.limits().astype(float)
-    reg = np.asarray(region, dtype=float)
-    if reg.shape != (robot.n, 2):
-        raise RegionError(f"region needs {robot.n} intervals lo:hi (one per joint), got shape {reg.shape}")
-    for k, (lo, hi) in enumerate(reg):
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is not finite: [{lo}, {hi}]")
-        from ..model.robot import MAX_JOINT_VALUE
-        if max(abs(lo), abs(hi)) > MAX_JOINT_VALUE:
-            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] reaches "
-                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m)")
-        if not hi > lo:
-            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is empty or inverted: "
-                              f"[{lo:g}, {hi:g}]; give lo < hi")
-    return reg
-
-
-def parse_region(text: str, robot: Robot) -> np.ndarray:
-    """``"0:2*pi,-pi/2:pi/4,…"`` → (N, 2) array; one ``lo:hi`` per joint."""
-    from .._util.numbers import NumberError, parse_intervals
-    try:
-        out = parse_intervals(text, "--region")
-    except NumberError as e:
-        raise RegionError(str(e)) from None
-    if len(out) != robot.n:
-        raise RegionError(f"--region has {len(out)} intervals; {robot.name} has {robot.n} joints")
-    return check_region(robot, out)
-
 
 @dataclass
 class Weights:
@@ -163,7 +133,7 @@ def _read_table(path: Path) -> dict:
 
 
 # ---------------------------------------------------------------------- the index
-class LinearityIndex:
+class LinearityIndex(QuadraticIndex):
     """``LE(π) = πᵀQπ + 2bᵀπ + c`` over a box, exactly (see the module docstring).
 
     Parameters: ``robot``; ``region`` ((N,2) lo/hi, default the joint limits); ``weights``
@@ -181,29 +151,17 @@ class LinearityIndex:
     True
     """
 
+    name = "LE"
+    what = "the exact Linearity Index"
+
     def __init__(self, robot: Robot, region=None, weights=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: ArrayLike | None = None,
                  dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
                  max_memory: float | None = None, spring_groups: Sequence[tuple[int, int]] = ()):
-        for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
-                                   ("g_target", g_target, G_TARGETS)):
-            if val not in allowed:
-                raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
-        if getattr(robot, "springs", None):
-            from ..model.springs import require_polynomial
-            require_polynomial(robot.springs, "the exact Linearity Index")
-        self.robot = robot
-        self.n = n = robot.n
-        self.region = check_region(robot, region)
-        self.volume = box_volume(self.region)
-        self.weights = Weights.from_any(weights, n)
-        self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
-        from ..model.robot import check_gravity
-        self.gravity = robot.gravity if gravity is None else check_gravity(gravity)
-        self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
-        self._progress = progress
-        #: refuse builds estimated above this many bytes (default: half the machine's memory)
-        self.max_memory = max_memory
+        check_targets(h_target, c_target, g_target)
+        self.weights = Weights.from_any(weights, robot.n)
+        self._setup(robot, region, h_target, c_target, g_target, gravity, dynamics, engine, progress,
+                    max_memory)
         #: designed springs: (from link, to link) per group, 1-based (0 = ground)
         self.spring_groups = [(int(i), int(j)) for i, j in spring_groups]
         self._build()
@@ -211,12 +169,9 @@ class LinearityIndex:
     # ------------------------------------------------------------------ construction
     def _build(self) -> None:
         from .gram import GramBuilder, add_item, symmetrise
-        from .guard import check_index_build
-        n = self.n
-        check_index_build(self.robot, self.dynamics, self.max_memory)
+        n, P = self.n, self.P
+        self._check_build()
         fa = self.dynamics.coefficients
-        P = 10 * n
-        self.P = P
         extra: dict[int, list] = {}
         groups: dict = {}
         if self.spring_groups:
@@ -273,13 +228,10 @@ class LinearityIndex:
         if mean_rows:
             Mm = np.array(mean_rows)
             Qt -= Mm.T @ Mm
-        Qz = _clean_psd(symmetrise(Qt))
+        Qz = clean_psd(symmetrise(Qt))
         #: the whole form over z = [π; σ; 1] (Z × Z)
         self.Qz = Qz
-        self._Qt = Qz[np.ix_(pi_cols, pi_cols)]      # over π̃ = [π, 1]: σ = 0
-        self.Q = self._Qt[:P, :P].copy()
-        self.b = self._Qt[:P, P].copy()
-        self.c = float(self._Qt[P, P])
+        self._set_form(Qz[np.ix_(pi_cols, pi_cols)])      # over π̃ = [π, 1]: σ = 0
 
     # ------------------------------------------------------------------ entries
     def entry_terms(self, kind: str, idx: tuple[int, ...]) -> list:
@@ -303,22 +255,6 @@ class LinearityIndex:
         return gb.expand(gb.cross_items(self.entry_terms(*a), self.entry_terms(*b)))
 
     # ------------------------------------------------------------------ evaluation
-    @property
-    def Qt(self) -> np.ndarray:
-        """The augmented form ``Q̃ = [[Q, b], [bᵀ, c]]`` ((P+1)², P = 10N) with
-        ``LE = π̃ᵀQ̃π̃``, ``π̃ = [π, 1]``; positive semidefinite."""
-        return np.block([[self.Q, self.b[:, None]], [self.b[None, :], np.array([[self.c]])]])
-
-    def pi_tilde(self, pi=None) -> np.ndarray:
-        """``π̃ = [π, 1]`` (P+1) for ``pi`` (default the robot's own), its size checked."""
-        return self._pit(pi)
-
-    def _pit(self, pi) -> np.ndarray:
-        pi = self.robot.pi if pi is None else finite_array(pi, "π")
-        if pi.size != self.P:
-            raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
-        return np.append(pi, 1.0)
-
     def _z(self, pi, sigma) -> np.ndarray:
         """``z = [π, σ, 1]`` (σ = 0 when not given; 16 features per spring group)."""
         p = self._pit(pi)
@@ -334,44 +270,20 @@ class LinearityIndex:
         (16 per spring group, default 0).  Units: those of H², C², G² combined as the report
         does (SI)."""
         if sigma is None:
-            p = self._pit(pi)
-            return float(max(p @ self._Qt @ p, 0.0))
+            return super().value(pi)
         z = self._z(pi, sigma)
         return float(max(z @ self.Qz @ z, 0.0))
-
-    def gradient(self, pi=None) -> np.ndarray:
-        """∂LE/∂π = 2(Qπ + b)."""
-        p = self._pit(pi)
-        return 2.0 * (self._Qt[:self.P] @ p)
-
-    def value_and_gradient(self, pi) -> tuple[float, np.ndarray]:
-        """``(LE, ∂LE/∂π)`` in one numpy call (no checks beyond the length; ~µs)."""
-        p = np.empty(self.P + 1)
-        p[:self.P] = pi
-        p[self.P] = 1.0
-        v = self._Qt @ p
-        return max(float(p @ v), 0.0), 2.0 * v[:self.P]
 
     def expression(self, pi, sigma=None):
         """LE as a CasADi expression of ``pi`` (SX/MX, 10N) and, with spring groups, of the
         features ``sigma`` (16 per group) — or of any design variables they are expressions of."""
         import casadi as ca
         if sigma is None or self.Z == self.P + 1:
-            return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
+            return super().expression(pi)
         z = ca.vertcat(pi, sigma)
         Z = self.Z
         return (ca.bilin(ca.DM(self.Qz[:Z - 1, :Z - 1]), z, z) + 2 * ca.dot(ca.DM(self.Qz[:Z - 1, Z - 1]), z)
                 + self.c)
-
-    def function(self):
-        """``ca.Function("LE", [pi], [LE, grad])`` with the exact gradient."""
-        import casadi as ca
-        pi = ca.SX.sym("pi", self.P)
-        Q = ca.DM(self.Q)
-        b = ca.DM(self.b)
-        Qp = ca.mtimes(Q, pi)
-        le = ca.dot(pi, Qp) + 2 * ca.dot(b, pi) + self.c
-        return ca.Function("LE", [pi], [le, 2 * (Qp + b)], ["pi"], ["LE", "grad"])
 
     def contributions(self, pi=None, sigma=None) -> dict[str, np.ndarray]:
         """Weighted contribution of every entry: ``{"H": N×N, "C": N×N(N+1)/2, "G": N}``;
@@ -393,42 +305,10 @@ class LinearityIndex:
         return (f"LinearityIndex({self.robot.name!r}, LE={self.value():.6g}, engine={self.dynamics.engine!r}, "
                 f"h_target={self.h_target!r}, c_target={self.c_target!r}, g_target={self.g_target!r})")
 
-    def __str__(self) -> str:
-        from ..present.text import index_text
-        return index_text(self)
-
-    def to_dict(self, pi=None) -> dict:
+    def to_dict(self, pi=None, sigma=None) -> dict:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
-        return self.summary(pi)
-
-    def summary(self, pi=None, sigma=None) -> dict:
-        """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
-        contrib = self.contributions(pi, sigma)
-        return {
-            "model": self.robot.name,
-            "LE": self.value(pi, sigma),
-            "volume": self.volume,
-            "region": self.region.tolist(),
-            "options": {"h_target": self.h_target, "c_target": self.c_target, "g_target": self.g_target},
-            "gravity": self.gravity.tolist(),
-            "engine": self.dynamics.engine,
-            "contributions": {k: v.tolist() for k, v in contrib.items()},
-            "totals": {k: float(v.sum()) for k, v in contrib.items()},
-            "pairs": [[i + 1, j + 1] for i, j in pairs(self.n)],
-        }
-
-
-def _clean_psd(Q: np.ndarray) -> np.ndarray:
-    """Rows whose diagonal is at rounding level (≤ 1e-15 of the largest diagonal) are zero in
-    a positive semidefinite matrix (|Q_ij| ≤ √(Q_ii Q_jj)); set them to exact zeros so that
-    rounding noise off the diagonal does not make Q indefinite."""
-    d = np.diag(Q)
-    zero = np.abs(d) <= 1e-15 * max(float(np.abs(d).max(initial=0.0)), 1e-300)
-    if zero.any():
-        Q = Q.copy()
-        Q[zero, :] = 0.0
-        Q[:, zero] = 0.0
-    return Q
+        common = self._common_dict(self.contributions(pi, sigma))
+        return {"model": common.pop("model"), "LE": self.value(pi, sigma), **common}
 
 
 def region_means(robot: Robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
@@ -476,41 +356,9 @@ def entry_inner(a: list, b: list, gram, centred: bool = False) -> np.ndarray:
         ma = gram.mean(a)
         M = M - np.outer(ma, ma if a is b else gram.mean(b))
     return M
-# ---------------------------------------------------------------------- independent check
-def monte_carlo(robot: Robot, n_samples: int, region=None, weights=None, h_target: str = "constant",
-                c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0):
-    """Monte-Carlo estimate of LE (and its standard error) straight from Pinocchio's CRBA,
-    RNEA and generalized gravity, with no use of this package's coefficients.
 
-    For checking only: it converges as 1/√n and is never used for a result."""
-    from .._util.pin import pin
-    reg = check_region(robot, region)
-    w = Weights.from_any(weights, robot.n)
-    rob = robot if pi is None else robot.with_pi(pi)
-    m, d = rob.model, rob.model.createData()
-    n = robot.n
-    pr = pairs(n)
-    rng = np.random.default_rng(seed)
-    Q = rng.uniform(reg[:, 0], reg[:, 1], size=(n_samples, n))
-    zero = np.zeros(n)
-    eye = np.eye(n)
-    Hs = np.empty((n_samples, n, n))
-    Cs = np.empty((n_samples, n, len(pr)))
-    Gs = np.empty((n_samples, n))
-    for s, q in enumerate(Q):
-        h = pin.crba(m, d, q)
-        Hs[s] = np.triu(h) + np.triu(h, 1).T
-        g = pin.computeGeneralizedGravity(m, d, q)
-        Gs[s] = g
-        cv = [pin.rnea(m, d, q, eye[i], zero) - g for i in range(n)]
-        for k, (i, j) in enumerate(pr):
-            Cs[s, :, k] = cv[i] if i == j else pin.rnea(m, d, q, eye[i] + eye[j], zero) - g - cv[i] - cv[j]
-    # per-sample integrand f(q) = Σ w (entry − target)²; targets that are means use sample means
-    def dev(x, centred):
-        return x - x.mean(axis=0) if centred else x
-    hc = np.where(np.eye(n, dtype=bool) | (h_target == "constant"), 1, 0).astype(bool)
-    Hd = np.where(hc[None], dev(Hs, True), Hs)
-    f = (w.H[None] * Hd ** 2).sum(axis=(1, 2))
-    f += (w.C[None] * dev(Cs, c_target == "constant") ** 2).sum(axis=(1, 2))
-    f += (w.G[None] * dev(Gs, g_target == "constant") ** 2).sum(axis=1)
-    return float(f.mean()), float(f.std(ddof=1) / math.sqrt(n_samples))
+
+def __getattr__(name: str):
+    """``monte_carlo`` moved to :mod:`linearity.testing.oracles` (``le_monte_carlo``)."""
+    from .._compat import moved_attribute
+    return moved_attribute(__name__, name)

@@ -48,17 +48,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._util.errors import UserError
-from ..dynamics import Dynamics, build_dynamics, pairs
+from ..dynamics import Dynamics, pairs
 from .gram import GramBuilder
-from .integrate import box_volume
-from .le import (
-    C_TARGETS,
-    G_TARGETS,
-    H_TARGETS,
-    check_region,
-    entry_inner,
-    entry_mean,
-)
+from .le import entry_inner, entry_mean
+from .quadratic import QuadraticIndex, check_targets, clean_psd
 
 
 class EnvelopeError(UserError):
@@ -130,7 +123,42 @@ def envelope(robot, vmax=None, amax=None, flags: tuple[str, str] = ("vmax", "ama
 
 
 # ---------------------------------------------------------------------- the index
-class TorqueIndex:
+def _sym(M: np.ndarray) -> np.ndarray:
+    return 0.5 * (M + M.T)
+
+
+class _Sums:
+    """The items of the exact pair sweeps, summed per row and per matrix (H, C) and expanded
+    once each (the expansion is the (10N+1)² step); centring enters as outer products of means."""
+
+    def __init__(self, gram: GramBuilder, n: int, P: int):
+        self.gram, self.P = gram, P
+        self.row_items: list[dict] = [{} for _ in range(n)]
+        self.row_means: list[list[tuple[float, np.ndarray]]] = [[] for _ in range(n)]
+        self.acc_items: dict[str, dict] = {"H": {}, "C": {}}
+        self.acc_means: dict[str, list[tuple[float, np.ndarray]]] = {"H": [], "C": []}
+        #: (kind, index, weight, items, mean or None): the squared terms of every entry
+        self.terms: list = []
+
+    def put(self, kind: str, idx, row: int, w: float, items: dict, mean: np.ndarray | None) -> None:
+        from .gram import add_item
+        for tgt, M in items.items():
+            add_item(self.row_items[row], tgt, w * M)
+            add_item(self.acc_items[kind], tgt, w * M)
+        if mean is not None:
+            self.row_means[row].append((w, mean))
+            self.acc_means[kind].append((w, mean))
+        self.terms.append((kind, idx, w, items, mean))
+
+    def expand(self, items: dict, means: list[tuple[float, np.ndarray]]) -> np.ndarray:
+        from .gram import symmetrise
+        M = symmetrise(self.gram.expand(items)) if items else np.zeros((self.P + 1, self.P + 1))
+        for w, m in means:
+            M -= w * np.outer(m, m)
+        return M
+
+
+class TorqueIndex(QuadraticIndex):
     """``LE_τ(π) = E‖τ − τ_lin‖² = πᵀQ_τπ + 2b_τᵀπ + c_τ`` over the motion envelope, exactly
     (see the module docstring).  N²·m² (N² for prismatic rows).
 
@@ -138,131 +166,97 @@ class TorqueIndex:
     (required): one number or one per joint, SI; ``region`` ((N,2) lo/hi, default the joint
     limits); the three targets as in :class:`~linearity.index.le.LinearityIndex`; ``gravity``
     (base frame, m/s², default the robot's); ``dynamics`` (to reuse) or ``engine``.
-    The same API as :class:`~linearity.index.le.LinearityIndex`: ``Q``, ``b``, ``c``,
-    :meth:`value`, :meth:`gradient`, :meth:`expression`, :meth:`function`,
-    :meth:`contributions`, :meth:`summary`.
+    The same API as :class:`~linearity.index.le.LinearityIndex` (the core
+    :class:`~linearity.index.quadratic.QuadraticIndex`): ``Q``, ``b``, ``c``, :meth:`value`,
+    :meth:`gradient`, :meth:`expression`, :meth:`function`, :meth:`contributions`,
+    :meth:`to_dict`; and :meth:`rms`, :meth:`row_values`, :meth:`parts`.
     """
 
     measure = "torque"
+    name = "LE_tau"
+    what = "the exact torque index"
 
     def __init__(self, robot, vmax=None, amax=None, region=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: Sequence[float] | None = None,
                  dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
                  max_memory: float | None = None):
-        self.max_memory = max_memory
-        for name, val, allowed in (("h_target", h_target, H_TARGETS), ("c_target", c_target, C_TARGETS),
-                                   ("g_target", g_target, G_TARGETS)):
-            if val not in allowed:
-                raise UserError(f"{name} must be one of {', '.join(allowed)}, got '{val}'")
-        if getattr(robot, "springs", None):
-            from ..model.springs import require_polynomial
-            require_polynomial(robot.springs, "the exact torque index")
-        self.robot = robot
-        self.n = robot.n
+        check_targets(h_target, c_target, g_target)
         self.vmax, self.amax = envelope(robot, vmax, amax)
         self.vmax_source = "URDF velocity limits" if vmax is None else "given"
-        self.region = check_region(robot, region)
-        self.volume = box_volume(self.region)
-        self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
-        self.gravity = robot.gravity if gravity is None else np.asarray(gravity, dtype=float).reshape(3)
-        self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
-        self._progress = progress
+        self._setup(robot, region, h_target, c_target, g_target, gravity, dynamics, engine, progress,
+                    max_memory)
         self._build()
 
     # ------------------------------------------------------------------ construction
     def _build(self) -> None:
-        n = self.n
-        from .guard import check_index_build
-        check_index_build(self.robot, self.dynamics, self.max_memory)
+        self._check_build()
         co = self.dynamics.coefficients
         R = GramBuilder(co, self.region)
         self._R = R
-        P = 10 * n
-        self.P = P
+        n, P = self.n, self.P
         v2, a2 = self.vmax ** 2, self.amax ** 2
-        alpha, u, kappa = a2 / 3.0, v2 / 3.0, 4.0 * v2 ** 2 / 45.0
-        self.moments = {"E_qdd2": alpha, "E_qd2": u, "E_qd4": v2 ** 2 / 5.0}
-        c_cen, g_cen = self.c_target == "constant", self.g_target == "constant"
-        from .gram import add_item, symmetrise
-        # items of the exact pair sweeps are summed per row and expanded once per row (the
-        # expansion is the (10N+1)² step); centring enters as outer products of means
-        row_items: list[dict] = [{} for _ in range(n)]
-        row_means: list[list[tuple[float, np.ndarray]]] = [[] for _ in range(n)]
-        acc_items: dict[str, dict] = {"H": {}, "C": {}}
-        acc_means: dict[str, list[tuple[float, np.ndarray]]] = {"H": [], "C": []}
-        #: (kind, index, weight, items, mean or None): the squared terms of every entry
-        self._terms: list = []
+        self.moments = {"E_qdd2": a2 / 3.0, "E_qd2": v2 / 3.0, "E_qd4": v2 ** 2 / 5.0}
+        sums = _Sums(R, n, P)
         self.means: dict[tuple[str, tuple[int, ...]], np.ndarray] = {}
         self._rowdata: list[dict] = []
-
-        def put(kind: str, idx, row: int, w: float, items: dict, mean: np.ndarray | None) -> None:
-            for tgt, M in items.items():
-                add_item(row_items[row], tgt, w * M)
-                add_item(acc_items[kind], tgt, w * M)
-            if mean is not None:
-                row_means[row].append((w, mean))
-                acc_means[kind].append((w, mean))
-            self._terms.append((kind, idx, w, items, mean))
-
-        def expand(items: dict, means: list[tuple[float, np.ndarray]]) -> np.ndarray:
-            M = symmetrise(R.expand(items)) if items else np.zeros((P + 1, P + 1))
-            for w, m in means:
-                M -= w * np.outer(m, m)
-            return M
-
-        # --- H: E[h_rj²] weighted by α_j, for row r; the entry (i, j) serves rows i and j
-        for i in range(n):
-            for j in range(i, n):
-                e = co.h_entry(i, j)
-                items, m = R.entry_items(e), entry_mean(e, R)
-                cen = m if (self.h_target == "constant" or i == j) else None
-                self.means[("H", (i, j))] = self.means[("H", (j, i))] = m
-                put("H", (i, j), i, float(alpha[j]), items, cen)
-                if i != j:
-                    put("H", (j, i), j, float(alpha[i]), items, cen)
-        # --- C and G, row by row
-        pr = pairs(n)
+        self._put_h(co, sums)
         M_Ts = []
         for r in range(n):
             if self._progress:
                 self._progress(r, n)
-            S: list = []
-            diag: dict[int, tuple[list, np.ndarray]] = {}
-            d_S = np.zeros(P + 1)
-            for k, (i, j) in enumerate(pr):
-                e = co.c_entry(r, i, j)
-                items, m = R.entry_items(e), entry_mean(e, R)
-                self.means[("C", (r, k))] = m
-                w = float(v2[i] * v2[j] / 9.0) if i != j else float(kappa[i])
-                put("C", (r, k), r, w, items, m if c_cen else None)
-                if i == j:
-                    S.extend(t.scaled(float(u[i])) for t in e)
-                    d_c = np.zeros(P + 1) if c_cen else m
-                    diag[k] = (e, d_c)
-                    d_S += u[i] * d_c
-            g = co.g_entry(r, self.gravity)
-            m_g = entry_mean(g, R)
-            self.means[("G", (r,))] = m_g
-            d_g = np.zeros(P + 1) if g_cen else m_g
-            T: list = S + list(g)
-            d_T = d_S + d_g
-            M_T = entry_inner(T, T, R, True) + np.outer(d_T, d_T)
-            M_Ts.append(M_T)
-            self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
-                                  "M_T": M_T})
-        rows = np.array([expand(row_items[r], row_means[r]) + M_Ts[r] for r in range(n)])
-        def sym(M: np.ndarray) -> np.ndarray:
-            return 0.5 * (M + M.T)
-
-        self._rows = np.array([sym(M) for M in rows])
-        self._acc = (sym(expand(acc_items["H"], acc_means["H"])), sym(expand(acc_items["C"], acc_means["C"])))
+            M_Ts.append(self._put_row(co, sums, r))
+        rows = np.array([sums.expand(sums.row_items[r], sums.row_means[r]) + M_Ts[r] for r in range(n)])
+        self._rows = np.array([_sym(M) for M in rows])
+        self._acc = (_sym(sums.expand(sums.acc_items["H"], sums.acc_means["H"])),
+                     _sym(sums.expand(sums.acc_items["C"], sums.acc_means["C"])))
+        self._terms = sums.terms
         self._parts: dict[str, np.ndarray] | None = None
-        from .le import _clean_psd
-        Qt = _clean_psd(sym(rows.sum(axis=0)))
-        self._Qt = Qt
-        self.Q = Qt[:P, :P].copy()
-        self.b = Qt[:P, P].copy()
-        self.c = float(Qt[P, P])
+        self._set_form(clean_psd(_sym(rows.sum(axis=0))))
+
+    def _put_h(self, co, sums: _Sums) -> None:
+        """E[h_rj²] weighted by α_j, for row r; the entry (i, j) serves rows i and j."""
+        R, alpha = self._R, self.moments["E_qdd2"]
+        for i in range(self.n):
+            for j in range(i, self.n):
+                e = co.h_entry(i, j)
+                items, m = R.entry_items(e), entry_mean(e, R)
+                cen = m if (self.h_target == "constant" or i == j) else None
+                self.means[("H", (i, j))] = self.means[("H", (j, i))] = m
+                sums.put("H", (i, j), i, float(alpha[j]), items, cen)
+                if i != j:
+                    sums.put("H", (j, i), j, float(alpha[i]), items, cen)
+
+    def _put_row(self, co, sums: _Sums, r: int) -> np.ndarray:
+        """Row r's C entries and G: their squared terms, and ``M_T`` of the mean-speed static
+        torque ``T_r = Σ_i u_i C_r,ii + G_r`` (which holds every surviving cross term)."""
+        R, P = self._R, self.P
+        v2, u = self.vmax ** 2, self.moments["E_qd2"]
+        kappa = 4.0 * v2 ** 2 / 45.0
+        c_cen, g_cen = self.c_target == "constant", self.g_target == "constant"
+        S: list = []
+        diag: dict[int, tuple[list, np.ndarray]] = {}
+        d_S = np.zeros(P + 1)
+        for k, (i, j) in enumerate(pairs(self.n)):
+            e = co.c_entry(r, i, j)
+            items, m = R.entry_items(e), entry_mean(e, R)
+            self.means[("C", (r, k))] = m
+            w = float(v2[i] * v2[j] / 9.0) if i != j else float(kappa[i])
+            sums.put("C", (r, k), r, w, items, m if c_cen else None)
+            if i == j:
+                S.extend(t.scaled(float(u[i])) for t in e)
+                d_c = np.zeros(P + 1) if c_cen else m
+                diag[k] = (e, d_c)
+                d_S += u[i] * d_c
+        g = co.g_entry(r, self.gravity)
+        m_g = entry_mean(g, R)
+        self.means[("G", (r,))] = m_g
+        d_g = np.zeros(P + 1) if g_cen else m_g
+        T: list = S + list(g)
+        d_T = d_S + d_g
+        M_T = entry_inner(T, T, R, True) + np.outer(d_T, d_T)
+        self._rowdata.append({"diag": diag, "S": S, "d_S": d_S, "g": g, "d_g": d_g, "T": T, "d_T": d_T,
+                              "M_T": M_T})
+        return M_T
 
     def _cov_at(self, a: list, b: list, p: np.ndarray) -> float:
         """``⟨f g⟩ − ⟨f⟩⟨g⟩`` of two entries at one π̃ (no expansion to a matrix)."""
@@ -270,35 +264,6 @@ class TorqueIndex:
         return gb.kernels(p).value(gb.cross_items(a, b)) - float(gb.mean(a) @ p) * float(gb.mean(b) @ p)
 
     # ------------------------------------------------------------------ evaluation
-    def _pit(self, pi) -> np.ndarray:
-        pi = self.robot.pi if pi is None else np.asarray(pi, dtype=float).reshape(-1)
-        if pi.size != self.P:
-            raise UserError(f"π has {pi.size} entries; {self.robot.name} needs {self.P}")
-        return np.append(pi, 1.0)
-
-    def value(self, pi=None) -> float:
-        """LE_τ = E‖τ − τ_lin‖² at ``π`` (default: the robot's own), N²·m²."""
-        p = self._pit(pi)
-        return float(max(p @ self._Qt @ p, 0.0))
-
-    def gradient(self, pi=None) -> np.ndarray:
-        """∂LE_τ/∂π = 2(Q_τπ + b_τ)."""
-        p = self._pit(pi)
-        return 2.0 * (self._Qt[:self.P] @ p)
-
-    def expression(self, pi):
-        """LE_τ as a CasADi expression of ``pi`` (SX/MX, 10N) or of what ``pi`` depends on."""
-        import casadi as ca
-        return ca.bilin(ca.DM(self.Q), pi, pi) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
-
-    def function(self):
-        """``ca.Function("LE_tau", [pi], [LE_tau, grad])`` with the exact gradient."""
-        import casadi as ca
-        pi = ca.SX.sym("pi", self.P)
-        Qp = ca.mtimes(ca.DM(self.Q), pi)
-        le = ca.dot(pi, Qp) + 2 * ca.dot(ca.DM(self.b), pi) + self.c
-        return ca.Function("LE_tau", [pi], [le, 2 * (Qp + ca.DM(self.b))], ["pi"], ["LE_tau", "grad"])
-
     def row_values(self, pi=None) -> np.ndarray:
         """``E[e_r²]`` per joint r (N), N²·m² (N² for a prismatic joint)."""
         p = self._pit(pi)
@@ -323,10 +288,7 @@ class TorqueIndex:
             M_S = sum(entry_inner(rd["S"], rd["S"], R, True) + np.outer(rd["d_S"], rd["d_S"]) for rd in self._rowdata)
             M_G = sum(entry_inner(rd["g"], rd["g"], R, True) + np.outer(rd["d_g"], rd["d_g"]) for rd in self._rowdata)
             M_T = sum(rd["M_T"] for rd in self._rowdata)
-            def sym(M):   # M: a sum of n×n arrays (typed as possibly the int 0 by sum())
-                return 0.5 * (M + M.T)
-
-            self._parts = {"H": acc_H, "C": sym(acc_C + M_S), "G": sym(M_G), "CG": sym(M_T - M_S - M_G)}
+            self._parts = {"H": acc_H, "C": _sym(acc_C + M_S), "G": _sym(M_G), "CG": _sym(M_T - M_S - M_G)}
         p = self._pit(pi)
         return {k: float(p @ M @ p) for k, M in self._parts.items()}
 
@@ -353,13 +315,13 @@ class TorqueIndex:
             out["G"][r] = self._cov_at(rd["g"], T, p) + float(rd["d_g"] @ p) * dT
         return out
 
-    def summary(self, pi=None) -> dict:
+    def to_dict(self, pi=None) -> dict:
         """JSON-ready: LE_tau, rms_tau (per joint), rms_tau_total, envelope, contributions,
         totals, parts, region, options."""
-        contrib = self.contributions(pi)
+        common = self._common_dict(self.contributions(pi))
         units = ["N·m" if t == "revolute" else "N" for t in self.robot.joint_types]
         return {
-            "model": self.robot.name,
+            "model": common.pop("model"),
             "measure": "torque",
             "LE_tau": self.value(pi),
             "rms_tau": self.rms(pi).tolist(),
@@ -370,16 +332,9 @@ class TorqueIndex:
                          "vmax_source": self.vmax_source,
                          "distribution": "q uniform on the region; q̇_j, q̈_j uniform on [−vmax_j, vmax_j], "
                                          "[−amax_j, amax_j]; independent"},
-            "contributions": {k: v.tolist() for k, v in contrib.items()},
-            "totals": {k: float(v.sum()) for k, v in contrib.items()},
             "parts": self.parts(pi),
-            "region": self.region.tolist(),
-            "volume": self.volume,
-            "options": {"h_target": self.h_target, "c_target": self.c_target, "g_target": self.g_target},
-            "gravity": self.gravity.tolist(),
-            "engine": self.dynamics.engine,
             "joints": list(self.robot.joint_names),
-            "pairs": [[i + 1, j + 1] for i, j in pairs(self.n)],
+            **common,
         }
 
 
@@ -399,58 +354,10 @@ def before_after(index: TorqueIndex, pi_before, pi_after) -> dict:
             "LE_before": le.value(pi_before), "LE_after": le.value(pi_after)}
 
 
-# ---------------------------------------------------------------------- independent check
-def monte_carlo(robot, n_samples: int, vmax=None, amax=None, region=None, h_target: str = "constant",
-                c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0
-                ) -> tuple[float, float, np.ndarray]:
-    """Monte-Carlo estimate of LE_τ straight from Pinocchio (RNEA for τ, CRBA, generalized
-    gravity and unit-velocity RNEA for the targets' sample means; springs through
-    :func:`linearity.model.springs.spring_force`), with no use of this package's coefficients.
-
-    Returns ``(estimate, standard error, per-joint E[e_r²] estimates)``.  For checking only:
-    it converges as 1/√n and is never used for a result."""
-    from .._util.pin import pin
-    from ..model.springs import spring_force
-    reg = check_region(robot, region)
-    v, a = envelope(robot, vmax, amax)
-    rob = robot if pi is None else robot.with_pi(pi)
-    m, d = rob.model, rob.model.createData()
-    n = robot.n
-    pr = pairs(n)
-    rng = np.random.default_rng(seed)
-    Q = rng.uniform(reg[:, 0], reg[:, 1], size=(n_samples, n))
-    V = rng.uniform(-v, v, size=(n_samples, n))
-    A = rng.uniform(-a, a, size=(n_samples, n))
-    W = np.stack([V[:, i] * V[:, j] for i, j in pr], axis=1)
-    zero, eye = np.zeros(n), np.eye(n)
-    springs = getattr(rob, "springs", None)
-    tau = np.empty((n_samples, n))
-    Hs = np.empty((n_samples, n, n))
-    Gs = np.empty((n_samples, n))
-    Cs = np.empty((n_samples, n, len(pr))) if c_target == "constant" else None
-    for s in range(n_samples):
-        q = Q[s]
-        sp = spring_force(rob, springs, q) if springs else 0.0
-        tau[s] = pin.rnea(m, d, q, V[s], A[s]) + sp
-        h = pin.crba(m, d, q)
-        Hs[s] = np.triu(h) + np.triu(h, 1).T
-        g = pin.computeGeneralizedGravity(m, d, q)
-        Gs[s] = g + sp
-        if Cs is not None:
-            cv = [pin.rnea(m, d, q, eye[i], zero) - g for i in range(n)]
-            for k, (i, j) in enumerate(pr):
-                Cs[s, :, k] = cv[i] if i == j else pin.rnea(m, d, q, eye[i] + eye[j], zero) - g - cv[i] - cv[j]
-    Hbar = Hs.mean(axis=0)
-    if h_target == "diagonal":
-        Hbar = np.diag(np.diag(Hbar))
-    lin = A @ Hbar.T
-    if Cs is not None:
-        lin += W @ Cs.mean(axis=0).T
-    if g_target == "constant":
-        lin += Gs.mean(axis=0)
-    e2 = (tau - lin) ** 2
-    f = e2.sum(axis=1)
-    return float(f.mean()), float(f.std(ddof=1) / math.sqrt(n_samples)), e2.mean(axis=0)
+__all__ = ["EnvelopeError", "TorqueIndex", "before_after", "envelope", "velocity_limits"]
 
 
-__all__ = ["EnvelopeError", "TorqueIndex", "before_after", "envelope", "monte_carlo", "velocity_limits"]
+def __getattr__(name: str):
+    """``monte_carlo`` moved to :mod:`linearity.testing.oracles` (``torque_monte_carlo``)."""
+    from .._compat import moved_attribute
+    return moved_attribute(__name__, name)

@@ -9,7 +9,7 @@ link; an equivalent consistent one usually exists.
 
 Method, per inconsistent link ``j`` (report order π_j, about ``O_j``, in ``B_j``):
 
-1. the joint-torque regressor ``Y`` (:func:`linearity.dynamics.baseparams.stacked_regressor`, random
+1. the joint-torque regressor ``Y`` (:func:`linearity.model.regressor.random_regressor`, random
    states, the robot's gravity) restricted to link j's 10 columns gives the directions
    ``δ`` with ``Y_j δ = 0`` at every state — the changes of π_j that no torque can see
    (the regressor null space of the link, from the SVD of the column-normalised block);
@@ -76,9 +76,9 @@ class LinkRepair:
 def link_null_space(robot, j: int, n_samples: int = 40, seed: int = 0) -> np.ndarray:
     """Orthonormal basis (10, k) of the changes of link ``j``'s (0-based) parameters that leave
     every joint torque unchanged (the null space of the link's regressor columns)."""
-    from ..dynamics.baseparams import stacked_regressor
+    from .regressor import random_regressor
 
-    W = stacked_regressor(robot, n_samples, seed)[:, P.N_PARAMS * j:P.N_PARAMS * (j + 1)]
+    W = random_regressor(robot, n_samples, seed)[:, P.N_PARAMS * j:P.N_PARAMS * (j + 1)]
     norms = np.linalg.norm(W, axis=0)
     scale = float(norms.max()) if norms.size else 0.0
     if scale == 0.0:

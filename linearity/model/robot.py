@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike
 from .._util.errors import UserError
 from .._util.numbers import finite_array, parse_list, parse_number  # noqa: F401  (re-exported; the parser lives in numbers.py)
 from .._util.pin import pin
+from .._util.result import Result
 from . import params as P
 from .urdf_check import check_urdf, refuse_entities
 
@@ -74,7 +75,7 @@ class ModelError(UserError):
 
 
 @dataclass
-class Robot:
+class Robot(Result):
     """A serial (or tree) robot with N one-DOF joints and its 10N inertial parameters.
 
     Attributes
@@ -188,15 +189,7 @@ class Robot:
         extra = f", {len(self.springs)} springs" if self.springs else ""
         return f"Robot({self.name!r}, {self.n} joints {kinds}{extra})"
 
-    def __str__(self) -> str:
-        from ..present.text import robot_text
-        return robot_text(self)
-
     def to_dict(self) -> dict:
-        """A JSON-ready description: joints, limits, parameters, consistency."""
-        return self.summary()
-
-    def summary(self) -> dict:
         """A JSON-ready description: joints, limits, parameters, consistency."""
         pi = self.pi.reshape(self.n, P.N_PARAMS)
         return {

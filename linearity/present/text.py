@@ -1,7 +1,8 @@
 """Readable text of the library's objects (what ``str()`` of them and the CLI print).
 
 Each function takes the object (or its ``to_dict()``) and returns lines joined by newlines;
-units are SI and indices 1-based, as in the report.
+units are SI and indices 1-based, as in the report.  Importing this module registers them as
+the ``str()`` of the result classes (:mod:`linearity._util.result`); :mod:`linearity` imports it.
 """
 from __future__ import annotations
 
@@ -10,13 +11,19 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._util.result import register_text
 from .labels import entry_label
 from .tables import table
 
 if TYPE_CHECKING:
+    from ..design.solve import DesignResult
+    from ..dynamics.ld.dh import DHTable
+    from ..identification.pipeline import Identification
     from ..index.conditions import Conditions
     from ..index.le import LinearityIndex
     from ..model.robot import Robot
+    from ..simulation.run import SimResult
+    from ..simulation.sweep import SweepResult
 
 
 def robot_text(robot: Robot, default_engine: str | None = None) -> str:
@@ -106,3 +113,48 @@ def conditions_text(cond: Conditions, robot_name: str = "", constant_equations: 
     if cond.absent:
         out.append("LE does not depend on: " + ", ".join(cond.absent))
     return "\n".join(out)
+
+
+def dh_text(dh: DHTable) -> str:
+    """The modified DH table (α, a, S, θ offset per joint)."""
+    rows = [[r["joint"], r["type"], r["alpha"], r["a"], r["S"], r["theta"]] for r in dh.rows()]
+    return f"modified DH table of {dh.name}:\n" + table(
+        ["joint", "type", "alpha (rad)", "a (m)", "S (m)", "theta (rad)"], rows)
+
+
+def simulation_text(res: SimResult) -> str:
+    """One line: the robot, the time span, PI and the final errors."""
+    err = ", ".join(f"{e:.4g}" for e in np.asarray(res.final_error, dtype=float))
+    stop = f"; stopped: {res.stopped}" if res.stopped else ""
+    return (f"simulation of {res.robot} over {res.t_final:g} s: PI = {float(res.PI):.6g} rad²·s, "
+            f"final errors [{err}] rad or m{stop}")
+
+
+def sweep_text(res: SweepResult) -> str:
+    """One line: what was swept, how many points, Spearman ρ(PI, LE)."""
+    rho = res.correlation.get("rho") if isinstance(res.correlation, dict) else None
+    what = f"sweep of {res.param}" if res.param else "design sweep"
+    return f"{what}: {len(res.rows)} points" + (f", Spearman ρ(PI, LE) = {rho:.4f}" if rho is not None else "")
+
+
+def identification_text(ident: Identification) -> str:
+    """One line: base parameters, samples, conditioning, the largest error."""
+    est = ident.estimate
+    worst = float(np.max(np.abs(ident.error)) / max(np.max(np.abs(ident.reference_beta)), 1e-300))
+    return (f"identification of {ident.robot}: {ident.bp.rank} base parameters from {ident.n_train} samples, "
+            f"condition number {est.cond:.4g}" + (" (ill-conditioned)" if est.ill_conditioned else "")
+            + f", largest error {100 * worst:.3g} % of the largest parameter")
+
+
+def design_text(res: DesignResult) -> str:
+    """The design report (:func:`linearity.design.report.report_text`)."""
+    from ..design.report import report_dict, report_text
+    return report_text(report_dict(res))
+
+
+for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityIndex", index_text),
+                      ("index.conditions.Conditions", conditions_text), ("dynamics.ld.dh.DHTable", dh_text),
+                      ("simulation.run.SimResult", simulation_text), ("simulation.sweep.SweepResult", sweep_text),
+                      ("identification.pipeline.Identification", identification_text),
+                      ("design.solve.DesignResult", design_text)):
+    register_text(f"linearity.{_key}", _render)

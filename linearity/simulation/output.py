@@ -44,5 +44,5 @@ def write_csv(result, path: str | os.PathLike) -> Path:
 
 def write_json(data: dict, path: str | os.PathLike) -> Path:
     """Write a JSON-ready dict (numpy values converted) to ``path``."""
-    from ..present import jsonable
+    from .._util.jsonable import jsonable
     return atomic_write(path, json.dumps(jsonable(data), indent=2) + "\n")

@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from .._util.errors import UserError
+from .._util.result import Result
 from .controllers import Controller
 from .forward import ForwardDynamics
 from .references import JointStep, Reference
@@ -66,7 +67,7 @@ class _Budget(Exception):
 
 
 @dataclass
-class SimResult:
+class SimResult(Result):
     """Outcome of :func:`simulate`. Arrays are sampled every ``dt`` (rows = times)."""
 
     robot: str
@@ -107,7 +108,7 @@ class SimResult:
             setattr(out, k, v)
         return out
 
-    def summary(self) -> dict:
+    def to_dict(self) -> dict:
         """JSON-ready summary (SI units: rad, rad/s, N·m; PI in rad²·s)."""
         return {
             "robot": self.robot,
@@ -125,15 +126,6 @@ class SimResult:
             "wall_time_s": self.wall_time,
         }
 
-    def to_dict(self) -> dict:
-        """JSON-ready summary (the same as :meth:`summary`)."""
-        return self.summary()
-
-    def __str__(self) -> str:
-        err = ", ".join(f"{e:.4g}" for e in np.asarray(self.final_error, dtype=float))
-        stop = f"; stopped: {self.stopped}" if self.stopped else ""
-        return (f"simulation of {self.robot} over {self.t_final:g} s: PI = {float(self.PI):.6g} rad²·s, "
-                f"final errors [{err}] rad or m{stop}")
 
 
 def simulate(robot, controller: Controller, reference: Reference | ArrayLike,

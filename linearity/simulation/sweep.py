@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._util.errors import UserError
+from .._util.result import Result
 from ..model import params as P
 from .run import simulate
 
@@ -129,7 +130,7 @@ def spearman(le: ArrayLike, pi: ArrayLike) -> dict:
 
 
 @dataclass
-class SweepResult:
+class SweepResult(Result):
     """Rows of ``{label, value, LE, PI, final_error, limit_violations, error}`` and the
     Spearman correlation of LE and PI."""
 
@@ -147,18 +148,11 @@ class SweepResult:
     def pi(self) -> np.ndarray:
         return np.array([np.nan if r["PI"] is None else r["PI"] for r in self.rows], dtype=float)
 
-    def summary(self) -> dict:
+    def to_dict(self) -> dict:
+        """JSON-ready: the swept parameter, the rule, one row per point, Spearman ρ, settings."""
         return {"param": self.param, "rule": self.rule, "rows": self.rows,
                 "spearman": self.correlation, "settings": self.settings}
 
-    def to_dict(self) -> dict:
-        """JSON-ready (the same as :meth:`summary`)."""
-        return self.summary()
-
-    def __str__(self) -> str:
-        rho = self.correlation.get("rho") if isinstance(self.correlation, dict) else None
-        what = f"sweep of {self.param}" if self.param else "design sweep"
-        return f"{what}: {len(self.rows)} points" + (f", Spearman ρ(PI, LE) = {rho:.4f}" if rho is not None else "")
 
 
 class IndexLE:

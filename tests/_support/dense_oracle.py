@@ -10,8 +10,8 @@ import numpy as np
 
 from linearity.dynamics.coefficients import CONST, build_coefficients
 from linearity.dynamics.samplers import PinocchioSampler
-from linearity.index import basis as Bas
-from linearity.index.integrate import orthonormal_transform
+from linearity.dynamics import basis as Bas
+from linearity.dynamics.integrate import orthonormal_transform
 from linearity.index.le import Weights, check_region
 
 MAX_JOINTS = 7

@@ -175,7 +175,7 @@ def test_sweep_with_stand_in_le(odtu):
     assert res.rows[2]["PI"] == pytest.approx(direct.PI, rel=1e-12)
     c = S.spearman(res.le, res.pi)
     assert c == res.correlation and c["n"] == 3
-    assert json.dumps(res.summary())
+    assert json.dumps(res.to_dict())
 
 
 def test_spearman_sign():

@@ -10,7 +10,8 @@ import pytest
 from linearity._util.errors import UserError
 from linearity._util.pin import pin
 from linearity.cli.main import main
-from linearity.dynamics.baseparams import base_parameters, format_combination, report_regressor, stacked_regressor
+from linearity.dynamics.baseparams import base_parameters, format_combination, report_regressor
+from linearity.model.regressor import random_regressor
 from linearity.model.robot import from_pinocchio, load_robot, shipped_models
 from linearity.testing.reference import PUMA560_BASE_PARAMETERS
 
@@ -90,7 +91,7 @@ def _rank(W, tol=1e-10):
 def test_rank_matches_svd_of_raw_regressor(ur5, panda, puma_dh):
     """Rank of the plain (unscaled, SI units) stacked regressor, with a clear gap."""
     for robot, r in ((ur5, 36), (panda, 43), (puma_dh, 36)):
-        rank, s = _rank(stacked_regressor(robot, 60, seed=123))
+        rank, s = _rank(random_regressor(robot, 60, seed=123))
         assert rank == r
         assert s[r - 1] > 1e-4 and s[r] < 1e-13  # a gap, not a tolerance artefact
 
@@ -130,7 +131,7 @@ def test_partition_and_K(ur5):
     assert np.all(bp.K[:, bp.absent_index] == 0)
     # every dependent parameter acts through some base parameter
     assert np.all(np.abs(bp.K[:, bp.dependent_index]).sum(axis=0) > 0)
-    W = stacked_regressor(ur5, 30, seed=8)
+    W = random_regressor(ur5, 30, seed=8)
     assert np.all(np.linalg.norm(W[:, bp.absent_index], axis=0) == 0)
     # combinations and K agree
     for i, name in enumerate(bp.names):
@@ -193,7 +194,7 @@ def test_gravity_matters(ur5, panda, puma_dh):
         r_g = base_parameters(robot).rank
         r_0 = base_parameters(robot.with_gravity([0, 0, 0])).rank
         assert r_0 < r_g
-        W0 = stacked_regressor(robot.with_gravity([0, 0, 0]), 40, seed=1)
+        W0 = random_regressor(robot.with_gravity([0, 0, 0]), 40, seed=1)
         rng = np.random.default_rng(2)
         data = robot.model.createData()
         Ws = np.vstack([report_regressor(robot, rng.uniform(-3, 3, robot.n), np.zeros(robot.n),

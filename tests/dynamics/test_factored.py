@@ -6,13 +6,13 @@ from _support.chains import random_chain, random_tree
 
 from linearity._util.pin import pin
 from linearity.dynamics.factored import factored_from_robot, pairs
+from linearity.dynamics.rnea import rnea_c
 
 
 def test_factored_entries_equal_pinocchio_at_points():
     robot = random_tree(4, [-1, 0, 1, 0, 3], prismatic_prob=0.4)
     fa = factored_from_robot(robot)
     m, d = robot.model, robot.model.createData()
-    n = robot.n
     rng = np.random.default_rng(1)
     for _ in range(3):
         q = rng.uniform(robot.lower, robot.upper)
@@ -21,10 +21,7 @@ def test_factored_entries_equal_pinocchio_at_points():
         assert np.abs(fa.H_at(q, robot.pi) - H).max() <= 1e-12 * np.abs(H).max()
         G = pin.computeGeneralizedGravity(m, d, q)
         assert np.abs(fa.G_at(q, robot.pi, robot.gravity) - G).max() <= 1e-12 * np.abs(G).max()
-        zero, eye = np.zeros(n), np.eye(n)
-        cv = [pin.rnea(m, d, q, eye[i], zero) - G for i in range(n)]
-        C = np.column_stack([cv[i] if i == j else pin.rnea(m, d, q, eye[i] + eye[j], zero) - G - cv[i] - cv[j]
-                             for i, j in pairs(n)])
+        C = rnea_c(m, d, q, G)
         assert np.abs(fa.C_at(q, robot.pi) - C).max() <= 1e-12 * np.abs(C).max()
 
 

@@ -11,8 +11,9 @@ from _support.dense_oracle import dense_Qt
 
 from linearity.dynamics.factored import factored_from_robot
 from linearity.index.gram import GramBuilder, inner
-from linearity.index.integrate import exact_rule
-from linearity.index.le import LinearityIndex, check_region, monte_carlo
+from linearity.dynamics.integrate import exact_rule
+from linearity.index.le import LinearityIndex, check_region
+from linearity.testing.oracles import le_monte_carlo as monte_carlo
 from linearity.model.springs import Spring
 
 
@@ -145,7 +146,7 @@ def test_index_cross_gram_of_an_entry_with_itself_is_its_contribution():
 
 def test_torque_index_of_a_12_joint_chain_agrees_with_monte_carlo():
     from linearity.index.torque import TorqueIndex
-    from linearity.index.torque import monte_carlo as mc_tau
+    from linearity.testing.oracles import torque_monte_carlo as mc_tau
     robot = random_chain(21, 12, prismatic_prob=0.2)
     ti = TorqueIndex(robot, vmax=1.0, amax=2.0, engine="regressor")
     est, se, _ = mc_tau(robot, 3000, vmax=1.0, amax=2.0, seed=4)

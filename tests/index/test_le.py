@@ -13,8 +13,9 @@ from hypothesis import strategies as st
 import linearity as L
 from linearity._util.errors import RegionError, UserError
 from linearity._util.pin import HAVE_CPIN, pin
-from linearity.dynamics import pairs
-from linearity.index.le import LinearityIndex, Weights, monte_carlo, parse_region
+from linearity.dynamics.rnea import rnea_c
+from linearity.index.le import LinearityIndex, Weights, parse_region
+from linearity.testing.oracles import le_monte_carlo as monte_carlo
 
 FULL3 = [[0.0, 2 * np.pi]] * 3
 
@@ -50,8 +51,6 @@ def _quadrature_le(robot, region, weights, h_target, c_target, g_target, nodes=2
     for lo, hi in region:
         pts.append(0.5 * (hi - lo) * x + 0.5 * (hi + lo))
         wts.append(0.5 * (hi - lo) * w)
-    pr = pairs(n)
-    eye, zero = np.eye(n), np.zeros(n)
     vals = {"H": [], "C": [], "G": []}
     W = []
     for idx in itertools.product(range(nodes), repeat=n):
@@ -61,11 +60,7 @@ def _quadrature_le(robot, region, weights, h_target, c_target, g_target, nodes=2
         vals["H"].append(np.triu(h) + np.triu(h, 1).T)
         g = pin.computeGeneralizedGravity(m, d, q)
         vals["G"].append(g)
-        cv = [pin.rnea(m, d, q, eye[i], zero) - g for i in range(n)]
-        c = np.empty((n, len(pr)))
-        for k, (i, j) in enumerate(pr):
-            c[:, k] = cv[i] if i == j else pin.rnea(m, d, q, eye[i] + eye[j], zero) - g - cv[i] - cv[j]
-        vals["C"].append(c)
+        vals["C"].append(rnea_c(m, d, q, g))
     W = np.array(W)
     V = W.sum()
 
@@ -159,7 +154,7 @@ def test_odtu_aselsan_le_over_report_region_both_engines():
 
 @pytest.mark.parametrize("lo,hi", [(-0.3, 0.2), (0.0, 2 * np.pi), (-5 * np.pi / 4, np.pi / 4), (1.0, 7.5)])
 def test_exact_rule_integrates_degree_4_trig_polynomials_exactly(lo, hi):
-    from linearity.index.integrate import exact_rule
+    from linearity.dynamics.integrate import exact_rule
     x, w = exact_rule("revolute", lo, hi)
     rng = np.random.default_rng(0)
     a = rng.normal(size=9)

@@ -22,11 +22,11 @@ from linearity.index.torque import (
     EnvelopeError,
     TorqueIndex,
     envelope,
-    monte_carlo,
     velocity_limits,
 )
 from linearity.model.robot import load_robot
 from linearity.model.springs import Spring, spring_force
+from linearity.testing.oracles import torque_monte_carlo as monte_carlo
 
 OPTIONS = [{}, {"h_target": "diagonal"}, {"c_target": "constant"}, {"g_target": "zero"},
            {"h_target": "diagonal", "c_target": "constant", "g_target": "zero"}]
@@ -182,7 +182,7 @@ def test_parts_and_contributions_add_up_and_match_le(odtu):
     for r in range(odtu.n):
         assert c["H"][r].sum() + c["C"][r].sum() + c["G"][r] == pytest.approx(ti.row_values()[r], rel=1e-10)
     le = LinearityIndex(odtu)
-    tot = le.summary()["totals"]
+    tot = le.to_dict()["totals"]
     # with one amax, the acceleration part is (a²/3)·(LE's H share), the gravity part LE's G share
     assert ti.parts()["H"] == pytest.approx(a * a / 3 * tot["H"], rel=1e-12)
     assert ti.parts()["G"] == pytest.approx(tot["G"], rel=1e-12)
@@ -233,7 +233,7 @@ def test_default_speeds_are_the_urdf_limits(odtu):
     assert np.allclose(velocity_limits(odtu), 2.0)
     ti = TorqueIndex(odtu, amax=[1, 2, 3])
     assert np.allclose(ti.vmax, 2.0) and np.allclose(ti.amax, [1, 2, 3])
-    assert ti.summary()["envelope"]["vmax_source"] == "URDF velocity limits"
+    assert ti.to_dict()["envelope"]["vmax_source"] == "URDF velocity limits"
 
 
 @pytest.mark.parametrize("vmax,amax,needle", [
@@ -260,6 +260,6 @@ def test_missing_velocity_limit_needs_vmax():
 
 
 def test_summary_keys_and_pairs(odtu):
-    s = TorqueIndex(odtu, amax=2.0).summary()
+    s = TorqueIndex(odtu, amax=2.0).to_dict()
     assert {"LE_tau", "rms_tau", "rms_tau_total", "envelope", "contributions", "parts"} <= set(s)
     assert len(s["rms_tau"]) == 3 and s["pairs"] == [[i + 1, j + 1] for i, j in pairs(3)]

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..._util.errors import UserError
+from ..._util.result import Result
 
 if TYPE_CHECKING:
     from ...model.robot import Robot
@@ -53,7 +54,7 @@ class DHJoint:
 
 
 @dataclass
-class DHTable:
+class DHTable(Result):
     """A serial chain in modified DH, plus the placement of ``B_0`` in the base frame."""
 
     joints: list[DHJoint]
@@ -82,12 +83,6 @@ class DHTable:
         """JSON-ready: name, rows (α, a, S, θ offset; symbols as their names), base placement."""
         return {"name": self.name, "joints": self.rows(), "base_R": self.base_R.tolist(),
                 "base_p": self.base_p.tolist()}
-
-    def __str__(self) -> str:
-        from ...present import table
-        rows = [[r["joint"], r["type"], r["alpha"], r["a"], r["S"], r["theta"]] for r in self.rows()]
-        return f"modified DH table of {self.name}:\n" + table(
-            ["joint", "type", "alpha (rad)", "a (m)", "S (m)", "theta (rad)"], rows)
 
     def __repr__(self) -> str:
         return f"DHTable({self.name!r}, {self.n} joints {''.join(k[0].upper() for k in self.kinds)})"

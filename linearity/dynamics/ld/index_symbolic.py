@@ -8,7 +8,7 @@ derivation gives H, C, G as expressions in (q, κ, π).  The index (docs/method.
 
 is then a polynomial in κ and π.  Every integrand is a trigonometric polynomial of degree
 ≤ 4 in each angle (a polynomial of degree ≤ 4 in each displacement), so the box integrals are
-taken exactly by the tensor product of :func:`linearity.index.integrate.exact_rule` (weights from the
+taken exactly by the tensor product of :func:`linearity.dynamics.integrate.exact_rule` (weights from the
 closed-form moments on each joint interval): no approximation, only rounding.  The result is
 a CasADi expression, minimised with IPOPT over κ and π within bounds.
 """
@@ -23,8 +23,8 @@ import numpy as np
 import symengine as se
 
 from ..._util.errors import UserError
-from ...index.integrate import exact_rule
 from ...model.params import param_names
+from ..integrate import exact_rule
 from .chain import make_chain, twist_name
 from .dh import DHTable
 from .lagrange import derive

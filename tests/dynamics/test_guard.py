@@ -6,7 +6,7 @@ from _support.chains import random_chain
 
 from linearity._util.errors import UserError
 from linearity.cli.main import main
-from linearity.index.guard import (
+from linearity.dynamics.guard import (
     ResourceError,
     check_dense_sampling,
     default_limit,

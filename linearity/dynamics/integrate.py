@@ -1,7 +1,7 @@
 """Closed-form box integrals of the joint basis: no quadrature, no sampling.
 
 Algorithm.  Over one joint interval ``[lo, hi]`` (length L), the averages
-``⟨φ_k φ_l⟩ = (1/L)∫ φ_k φ_l`` of products of two basis functions (:mod:`linearity.index.basis`)
+``⟨φ_k φ_l⟩ = (1/L)∫ φ_k φ_l`` of products of two basis functions (:mod:`linearity.dynamics.basis`)
 are exact closed forms: writing each revolute basis function as a sum of ``e^{imθ}``
 (|m| ≤ 2), a product is a sum of ``e^{imθ}`` (|m| ≤ 4) and
 ``∫_lo^hi e^{imθ}dθ = e^{im(lo+hi)/2}·2 sin(mL/2)/m`` (``L`` for m = 0), a form without
