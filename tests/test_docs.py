@@ -118,6 +118,51 @@ def test_all_is_the_catalogue():
     assert sorted(linearity.__all__) == sorted(linearity._CATALOGUE)
 
 
+def test_every_result_class_has_to_dict_and_registered_text():
+    """Every Result subclass of the library gives its own to_dict() and has its str() rendered
+    by linearity.present.text (cheap: no result is computed)."""
+    import importlib
+
+    import linearity  # noqa: F401  (registers the renderers)
+    from linearity._util.result import _RENDERERS, Result, class_key
+
+    for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.conditions", "design.solve",
+                "simulation.run", "simulation.sweep", "identification.pipeline"):
+        importlib.import_module(f"linearity.{mod}")
+    todo, seen = [Result], []
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            todo.append(sub)
+            seen.append(sub)
+    names = {c.__name__ for c in seen}
+    assert {"Robot", "LinearityIndex", "TorqueIndex", "Conditions", "DesignResult", "SimResult", "SweepResult",
+            "Identification", "DHTable"} <= names
+    for cls in seen:
+        if cls.__name__ == "QuadraticIndex":
+            continue
+        assert cls.to_dict is not Result.to_dict, cls
+        assert "summary" not in vars(cls), f"{cls.__name__}.summary: use to_dict()"
+        assert class_key(cls) in _RENDERERS, f"no text registered for {class_key(cls)}"
+
+
+def test_results_to_dict_is_json_and_text_is_registered(odtu):
+    """A simulation result and the index of the ODTÜ robot: to_dict() is strict JSON, str() the
+    registered text (a short run; the end-to-end variant is slow)."""
+    import json
+
+    import numpy as np
+
+    import linearity as L
+
+    run = L.simulate(odtu, L.PD([10, 10, 10], [1, 1, 1]), np.radians([30, 45, 60]), t_final=0.2)
+    from linearity.present import jsonable
+    json.dumps(jsonable(run.to_dict()), allow_nan=False)
+    assert f"{float(run.PI):.6g}" in str(run) and str(run).startswith("simulation of")
+    assert str(odtu).startswith(f"model {odtu.name}") and "LE =" in str(L.LinearityIndex(odtu))
+    json.dumps(odtu.to_dict(), default=float)
+
+
+@pytest.mark.slow
 def test_results_have_to_dict_and_text(odtu):
     """Design, simulation, sweep and identification results: JSON-ready dicts and readable text."""
     import json

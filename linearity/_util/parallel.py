@@ -44,6 +44,28 @@ ProgressFn = Callable[[int, int], None]
 ResultFn = Callable[[int, Any], None]
 
 
+class _Collector:
+    """Results by task index, failures by task index, and the callbacks (``on_result(i, r)``,
+    ``progress(done, total)``) in task order within a batch."""
+
+    def __init__(self, total: int, on_result, progress):
+        self.results: list = [None] * total
+        self.failed: dict[int, BaseException] = {}
+        self.total, self.done = total, 0
+        self.on_result, self.progress = on_result, progress
+
+    def add(self, i: int, error: BaseException | None, result) -> None:
+        """Task ``i`` finished: with ``error``, or with ``result()`` as its value."""
+        if error is not None:
+            self.failed[i] = error
+            return
+        self.results[i] = result()
+        self.done += 1
+        if self.on_result:
+            self.on_result(i, self.results[i])
+        if self.progress:
+            self.progress(self.done, self.total)
+
 def check_jobs(jobs: int | None, scheduler: Any = None) -> int:
     """Validate ``jobs`` (None → 1); ``jobs`` and ``scheduler`` exclude each other."""
     if jobs is None:
@@ -136,31 +158,19 @@ def _process_map(fn, items, shared, jobs, progress, on_result) -> list:
     blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
     pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(fn),
                                initializer=_init_worker, initargs=(blob,))
-    results: list = [None] * len(items)
+    col = _Collector(len(items), on_result, progress)
+    results, failed = col.results, col.failed
     clean = False
     try:
         with interrupts.polling():   # a signal is checked between waits, never raised inside one
             futures = {pool.submit(_worker_call, fn, item): i for i, item in enumerate(items)}
             pending = set(futures)
-            done_count = 0
-            failed: dict[int, BaseException] = {}
             while pending:
                 interrupts.check()
                 done, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
                 for f in sorted(done, key=lambda g: futures[g]):
-                    i = futures[f]
-                    if f.cancelled():
-                        continue
-                    err = f.exception()
-                    if err is not None:
-                        failed[i] = err
-                        continue
-                    results[i] = f.result()
-                    done_count += 1
-                    if on_result:
-                        on_result(i, results[i])
-                    if progress:
-                        progress(done_count, len(items))
+                    if not f.cancelled():
+                        col.add(futures[f], f.exception(), f.result)
                 if failed:
                     first = min(failed)
                     for f in pending:            # later tasks: the serial loop never reaches them
@@ -246,10 +256,9 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
             futures = [client.submit(*args(item), pure=False, key=f"linearity-{tag}-{i}")
                        for i, item in enumerate(items)]
             index = {f.key: i for i, f in enumerate(futures)}
-            results: list = [None] * len(items)
-            failed: dict[int, BaseException] = {}
+            col = _Collector(len(items), on_result, progress)
+            results, failed = col.results, col.failed
             pending = set(futures)
-            done_count = 0
             ac = as_completed(futures, loop=client.loop)
             while pending:
                 interrupts.check()
@@ -259,18 +268,8 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
                     continue
                 pending -= set(done)
                 for f in sorted(done, key=lambda g: index[g.key]):
-                    i = index[f.key]
-                    if f.status == "cancelled":
-                        continue
-                    if f.status == "error":
-                        failed[i] = f.exception()
-                        continue
-                    results[i] = f.result()
-                    done_count += 1
-                    if on_result:
-                        on_result(i, results[i])
-                    if progress:
-                        progress(done_count, len(items))
+                    if f.status != "cancelled":
+                        col.add(index[f.key], f.exception() if f.status == "error" else None, f.result)
                 if failed:   # the serial loop stops at the first failure: drop the tasks after it
                     first = min(failed)
                     later = [f for f in pending if index[f.key] > first]

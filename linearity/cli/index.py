@@ -7,8 +7,7 @@ import sys
 from typing import TYPE_CHECKING
 
 from ..index.le import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
-from ..present.tables import table
-from ..present.text import index_text, largest_entries
+from ..present.text import index_text
 from ._common import add_model_args, emit, robot_from_args
 from .dynamics import add_engine_arg
 
@@ -110,30 +109,9 @@ def run_torque(args: argparse.Namespace, robot, plot_path=None) -> int:
         data["plot"] = args.plot
 
     def text() -> str:
-        env, parts, tot = data["envelope"], data["parts"], data["totals"]
-        unit = data["units"]["rms_tau"]
-        model = (f"linear model: τ_lin = {'diag(H̄)' if ti.h_target == 'diagonal' else 'H̄'} q̈"
-                 + (" + C̄ q̇²" if ti.c_target == "constant" else "")
-                 + (" + Ḡ" if ti.g_target == "constant" else "") + "  (region means)")
-        out = [(f"{robot.name}: LE_τ = {data['LE_tau']:.10g} N²·m²   total RMS √(LE_τ/N) = "
-                f"{data['rms_tau_total']:.6g}   (engine {ti.dynamics.engine})"),
-               "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in ti.region),
-               (f"envelope: q uniform on the region; |q̇_j| ≤ vmax_j ({env['vmax_source']}), |q̈_j| ≤ amax_j, "
-                "uniform and independent"),
-               model, ""]
-        rows = ti.row_values()
-        out.append(table(["joint", "name", "vmax", "amax", "RMS missed", "unit", "% of LE_τ"],
-                         [[k + 1, robot.joint_names[k], f"{env['vmax'][k]:.6g} {env['vmax_units'][k]}",
-                           f"{env['amax'][k]:.6g} {env['amax_units'][k]}", data["rms_tau"][k], unit[k],
-                           100.0 * rows[k] / max(data["LE_tau"], 1e-300)] for k in range(robot.n)]))
-        out += ["", (f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
-                     f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}"),
-                f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
-        out.append(table(["largest entries", "share (N²·m²)", "% of LE_τ"],
-                         largest_entries(ti.contributions(), data["LE_tau"], signed=True)))
-        if args.plot:
-            out.append(f"\nheatmap written to {args.plot}")
-        return "\n".join(out)
+        from ..present.text import torque_index_text
+        out = torque_index_text(ti, data)
+        return out + (f"\n\nheatmap written to {args.plot}" if args.plot else "")
     return emit(args, data, text)
 
 

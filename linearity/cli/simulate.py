@@ -10,56 +10,60 @@ import numpy as np
 from .._util.errors import UserError
 from ._common import add_model_args, emit, robot_from_args, table
 
+#: the options of ``simulate`` and ``sweep``: (flag, argparse keywords)
+_CONTROL_OPTIONS: list[tuple[str, dict]] = [
+    ("--step", {"metavar": "S1,S2,…", "help": "step targets from home (q = 0, at rest): degrees for revolute joints, "
+                                              "metres for prismatic ones (default: 0 on every joint)"}),
+    ("--move-time", {"type": float, "metavar": "T",
+                     "help": "instead of a step, a rest-to-rest quintic motion to the --step targets "
+                             "(or the --cartesian point) lasting T s"}),
+    ("--cartesian", {"metavar": "X,Y,Z",
+                     "help": "move the tool point on a straight line from its home position to X,Y,Z "
+                             "(base frame, m) in --move-time s, through inverse kinematics"}),
+    ("--tool-frame", {"metavar": "FRAME",
+                      "help": "frame of the tool point (default: tool/tcp/ee if present, else the last link)"}),
+    ("--tool-offset", {"metavar": "X,Y,Z", "default": "0,0,0",
+                       "help": "tool point in --tool-frame, m (default 0,0,0)"}),
+    ("--kp", {"metavar": "K1,K2,…",
+              "help": "position gains, one per joint: N·m/rad (N/m); 1/s² for computed-torque and "
+                      "linear-model; V/rad with --drive voltage (required unless --voltage)"}),
+    ("--kv", {"metavar": "K1,K2,…",
+              "help": "rate gains, one per joint: N·m·s/rad (N·s/m); 1/s for computed-torque and linear-model"}),
+    ("--ki", {"metavar": "K1,K2,…", "help": "integral gains (pid only), N·m/(rad·s)"}),
+    ("--controller", {"default": "pd", "choices": ("pd", "pid", "computed-torque", "linear-model"),
+                      "help": "tau = Kp e + Kv e' (pd, default), + Ki ∫e (pid), inverse dynamics plus PD "
+                              "(computed-torque), or the same with the constant mean H and G over the "
+                              "joint limits (linear-model)"}),
+    ("--model-error", {"metavar": "F", "type": float,
+                       "help": "computed-torque only: the controller's model has every link's inertial "
+                               "parameters multiplied by 1+F (e.g. 0.2)"}),
+    ("--time", {"type": float, "default": 5.0, "metavar": "T", "help": "run time, s (default 5)"}),
+    ("--dt", {"type": float, "default": 0.1, "metavar": "DT",
+              "help": "output interval of the CSV/plots, s (default 0.1, like OUT.DYN)"}),
+    ("--method", {"default": "LSODA", "help": "solve_ivp method: LSODA (default), RK45, RK23, DOP853, Radau, BDF"}),
+    ("--rtol", {"type": float, "default": 1e-6, "help": "relative tolerance (default 1e-6)"}),
+    ("--atol", {"type": float, "default": 1e-8, "help": "absolute tolerance (default 1e-8)"}),
+    ("--stop-at-limits", {"action": "store_true",
+                          "help": "stop the run when a joint leaves its limits (default: record and report)"}),
+    ("--drive", {"default": "torque", "choices": ("torque", "voltage"),
+                 "help": "torque (default): the controller's output is the joint torque; voltage: it "
+                         "is the DC-motor voltage, tau = G kt (V - ke G q')/R (motor constants from --actuators)"}),
+    ("--voltage", {"metavar": "V1,V2,…",
+                   "help": "open loop: constant motor voltages, V (implies --drive voltage; no gains): the "
+                           "report's constant-voltage experiment"}),
+    ("--saturate", {"action": "store_true", "help": "clip joint torques at the URDF effort limits"}),
+    ("--max-evaluations", {"type": int, "default": 300_000, "metavar": "N",
+                           "help": "budget of right-hand-side evaluations (default 3e5); the run stops with "
+                                   "the cause"}),
+    ("--force", {"action": "store_true",
+                 "help": "run past the documented caps (output samples, step size; docs/simulate.md)"}),
+]
+
 
 def add_control_args(p: argparse.ArgumentParser) -> None:
     """Options shared by ``simulate`` and ``sweep``: reference, gains, controller, solver."""
-    p.add_argument("--step", metavar="S1,S2,…",
-                   help="step targets from home (q = 0, at rest): degrees for revolute joints, "
-                        "metres for prismatic ones (default: 0 on every joint)")
-    p.add_argument("--move-time", type=float, metavar="T",
-                   help="instead of a step, a rest-to-rest quintic motion to the --step targets "
-                        "(or the --cartesian point) lasting T s")
-    p.add_argument("--cartesian", metavar="X,Y,Z",
-                   help="move the tool point on a straight line from its home position to X,Y,Z "
-                        "(base frame, m) in --move-time s, through inverse kinematics")
-    p.add_argument("--tool-frame", metavar="FRAME",
-                   help="frame of the tool point (default: tool/tcp/ee if present, else the last link)")
-    p.add_argument("--tool-offset", metavar="X,Y,Z", default="0,0,0",
-                   help="tool point in --tool-frame, m (default 0,0,0)")
-    p.add_argument("--kp", metavar="K1,K2,…",
-                   help="position gains, one per joint: N·m/rad (N/m); 1/s² for computed-torque and "
-                        "linear-model; V/rad with --drive voltage (required unless --voltage)")
-    p.add_argument("--kv", metavar="K1,K2,…",
-                   help="rate gains, one per joint: N·m·s/rad (N·s/m); 1/s for computed-torque and linear-model")
-    p.add_argument("--ki", metavar="K1,K2,…", help="integral gains (pid only), N·m/(rad·s)")
-    p.add_argument("--controller", default="pd", choices=("pd", "pid", "computed-torque", "linear-model"),
-                   help="tau = Kp e + Kv e' (pd, default), + Ki ∫e (pid), inverse dynamics plus PD "
-                        "(computed-torque), or the same with the constant mean H and G over the "
-                        "joint limits (linear-model)")
-    p.add_argument("--model-error", metavar="F", type=float,
-                   help="computed-torque only: the controller's model has every link's inertial "
-                        "parameters multiplied by 1+F (e.g. 0.2)")
-    p.add_argument("--time", type=float, default=5.0, metavar="T", help="run time, s (default 5)")
-    p.add_argument("--dt", type=float, default=0.1, metavar="DT",
-                   help="output interval of the CSV/plots, s (default 0.1, like OUT.DYN)")
-    p.add_argument("--method", default="LSODA",
-                   help="solve_ivp method: LSODA (default), RK45, RK23, DOP853, Radau, BDF")
-    p.add_argument("--rtol", type=float, default=1e-6, help="relative tolerance (default 1e-6)")
-    p.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance (default 1e-8)")
-    p.add_argument("--stop-at-limits", action="store_true",
-                   help="stop the run when a joint leaves its limits (default: record and report)")
-    p.add_argument("--drive", default="torque", choices=("torque", "voltage"),
-                   help="torque (default): the controller's output is the joint torque; voltage: it "
-                        "is the DC-motor voltage, tau = G kt (V - ke G q')/R (motor constants from --actuators)")
-    p.add_argument("--voltage", metavar="V1,V2,…",
-                   help="open loop: constant motor voltages, V (implies --drive voltage; no gains): the "
-                        "report's constant-voltage experiment")
-    p.add_argument("--saturate", action="store_true",
-                   help="clip joint torques at the URDF effort limits")
-    p.add_argument("--max-evaluations", type=int, default=300_000, metavar="N",
-                   help="budget of right-hand-side evaluations (default 3e5); the run stops with the cause")
-    p.add_argument("--force", action="store_true",
-                   help="run past the documented caps (output samples, step size; docs/simulate.md)")
+    for flag, kw in _CONTROL_OPTIONS:
+        p.add_argument(flag, **kw)
 
 
 def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:

@@ -51,8 +51,8 @@ def _run(args: argparse.Namespace, plot_path) -> int:
         if args.designs:
             if args.param:
                 raise UserError("give either --param/--values or --designs, not both")
-            from ..simulation.sweep import load_design
-            designs = [(Path(p).stem, load_design(p, robot)) for p in args.designs]
+            from ..simulation.sweep import load_design_robot
+            designs = [(Path(p).stem, load_design_robot(p, robot)) for p in args.designs]
             res = sweep_designs(designs, make, steps, progress=prog, **par, **sim)
         else:
             if not args.param or not args.values:

@@ -13,30 +13,37 @@ def _save(fig, path: Path) -> Path:
     return save_figure(fig, path, dpi=120)
 
 
-def contributions_plot(rep: dict, path: Path) -> Path | None:
-    """Bar chart of every H, C, G entry's contribution to LE, before and after."""
-    cb, ca_ = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
-    if not cb:
-        return None
-    plt = _plt()
-    labels, vb, va = [], [], []
+def contribution_entries(rep: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """Labels and the before/after contributions of every H, C, G entry (report layout)."""
+    cb, ca = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
+    if not cb or "G" not in cb:
+        return [], np.zeros(0), np.zeros(0)
     n = len(cb["G"])
     pairs = [(i, j) for i in range(n) for j in range(i, n)]
+    labels, vb, va = [], [], []
     for i in range(n):
         for j in range(n):
             labels.append(f"H{i + 1}{j + 1}")
             vb.append(cb["H"][i][j])
-            va.append(ca_["H"][i][j])
+            va.append(ca["H"][i][j])
     for r in range(n):
         for c, (i, j) in enumerate(pairs):
             labels.append(f"C{r + 1},{i + 1}{j + 1}")
             vb.append(cb["C"][r][c])
-            va.append(ca_["C"][r][c])
+            va.append(ca["C"][r][c])
     for i in range(n):
         labels.append(f"G{i + 1}")
         vb.append(cb["G"][i])
-        va.append(ca_["G"][i])
-    bv, av = np.array(vb), np.array(va)
+        va.append(ca["G"][i])
+    return labels, np.asarray(vb, float), np.asarray(va, float)
+
+
+def contributions_plot(rep: dict, path: Path) -> Path | None:
+    """Bar chart of every H, C, G entry's contribution to LE, before and after."""
+    if not rep.get("contributions_before"):
+        return None
+    plt = _plt()
+    labels, bv, av = contribution_entries(rep)
     big = max(np.abs(bv).max(), 1e-300)     # torque-index shares may be negative (cross terms)
     keep = (np.abs(bv) > 1e-6 * big) | (np.abs(av) > 1e-6 * big)
     idx = np.nonzero(keep)[0]

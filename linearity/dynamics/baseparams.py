@@ -28,7 +28,7 @@ import numpy as np
 
 from .._util.errors import UserError
 from ..model import params as P
-from ..model.regressor import random_regressor
+from ..model.regressor import random_regressor, random_states, report_regressor  # noqa: F401  (re-exported)
 
 if TYPE_CHECKING:
     from ..model.robot import Robot

@@ -21,7 +21,7 @@ import casadi as ca
 
 from .._util.errors import UserError
 from .._util.pin import HAVE_CPIN, cpin
-from .layout import christoffel_layout
+from .layout import hcg_functions
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -61,10 +61,4 @@ def casadi_functions(robot: Robot) -> tuple[ca.Function, ca.Function, ca.Functio
         g_link = ca.mtimes(cdata.oMi[j].rotation.T, g)
         wrench = ca.vertcat(p[9] * g_link, ca.cross(p[6:9], g_link))
         G -= ca.mtimes(J.T, wrench)
-    if robot.springs:
-        from ..model.springs import spring_force_casadi
-        G = G + spring_force_casadi(robot, robot.springs, q)
-    C = christoffel_layout(H, q)
-    return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),
-            ca.Function("C", [q, pi], [C], ["q", "pi"], ["C"]),
-            ca.Function("G", [q, pi, g], [G], ["q", "pi", "g"], ["G"]))
+    return hcg_functions(robot, H, G, q, pi, g)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -78,6 +79,21 @@ Entry = dict[int, Block]
 def pairs(n: int) -> list[tuple[int, int]]:
     """Columns of C, 0-based: (0,0), (0,1), …, (0,n-1), (1,1), …, (n-1,n-1)."""
     return [(i, j) for i in range(n) for j in range(i, n)]
+
+
+def all_entries(co, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], Any]]:
+    """``(kind, index, entry)`` of every entry the Linearity Index sums, in its order: H (both
+    triangles), C (:func:`pairs` columns), G at gravity ``g``; ``co`` has ``n`` and
+    ``h_entry``, ``c_entry``, ``g_entry`` (dense coefficients or the factored form)."""
+    n = co.n
+    for i in range(n):
+        for j in range(n):
+            yield "H", (i, j), co.h_entry(i, j)
+    for r in range(n):
+        for k, (i, j) in enumerate(pairs(n)):
+            yield "C", (r, k), co.c_entry(r, i, j)
+    for i in range(n):
+        yield "G", (i,), co.g_entry(i, g)
 
 
 def add_blocks(entry: Entry, key: int, block: Block, scale: float, sizes: dict[int, int]) -> None:
@@ -158,15 +174,7 @@ class DynamicsCoefficients:
 
     def entries(self, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], Entry]]:
         """Every entry the Linearity Index sums: H (both triangles), C, G."""
-        n = self.n
-        for i in range(n):
-            for j in range(n):
-                yield "H", (i, j), self.h_entry(i, j)
-        for r in range(n):
-            for k, (i, j) in enumerate(pairs(n)):
-                yield "C", (r, k), self.c_entry(r, i, j)
-        for i in range(n):
-            yield "G", (i,), self.g_entry(i, g)
+        return all_entries(self, g)
 
     # ------------------------------------------------------------------ evaluation
     def _phis(self, q: np.ndarray) -> list[np.ndarray]:

@@ -41,6 +41,7 @@ import numpy as np
 
 from .._util.pin import pin
 from . import basis as B
+from .coefficients import all_entries, pairs
 
 #: column key of the π-independent (spring) part of an entry
 CONST = -1
@@ -97,11 +98,6 @@ class Term:
 
 #: an entry is a list of terms (their sum)
 Entry = list
-
-
-def pairs(n: int) -> list[tuple[int, int]]:
-    """Columns of C, 0-based: (0,0), (0,1), …, (0,n-1), (1,1), …, (n-1,n-1)."""
-    return [(i, j) for i in range(n) for j in range(i, n)]
 
 
 class Factored:
@@ -213,15 +209,7 @@ class Factored:
 
     def entries(self, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], list[Term]]]:
         """Every entry the Linearity Index sums: H (both triangles), C, G."""
-        n = self.n
-        for i in range(n):
-            for j in range(n):
-                yield "H", (i, j), self.h_entry(i, j)
-        for r in range(n):
-            for k, (i, j) in enumerate(pairs(n)):
-                yield "C", (r, k), self.c_entry(r, i, j)
-        for i in range(n):
-            yield "G", (i,), self.g_entry(i, g)
+        return all_entries(self, g)
 
     # ------------------------------------------------------------------ evaluation (checks)
     def _site_value(self, fid: int, phis: list[np.ndarray]) -> np.ndarray:

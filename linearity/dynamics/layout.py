@@ -10,7 +10,7 @@ import numpy as np
 
 from .coefficients import pairs
 
-__all__ = ["pairs", "qd_products", "christoffel_layout"]
+__all__ = ["pairs", "qd_products", "christoffel_layout", "hcg_functions"]
 
 
 def qd_products(qd: np.ndarray) -> np.ndarray:
@@ -33,3 +33,16 @@ def christoffel_layout(H, q):
         fac = 1.0 if i < j else 0.5
         cols.append(ca.vertcat(*[fac * (d(r, i, j) + d(r, j, i) - d(i, j, r)) for r in range(n)]))
     return ca.horzcat(*cols)
+
+
+def hcg_functions(robot, H, G, q, pi, g) -> tuple:
+    """The engines' CasADi functions ``H(q, π)``, ``C(q, π)`` (Christoffel layout of H) and
+    ``G(q, π, g)``, the robot's springs added to G (symbolic ``q``, ``pi``, ``g``)."""
+    import casadi as ca
+    if robot.springs:
+        from ..model.springs import spring_force_casadi
+        G = G + spring_force_casadi(robot, robot.springs, q)
+    C = christoffel_layout(H, q)
+    return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),
+            ca.Function("C", [q, pi], [C], ["q", "pi"], ["C"]),
+            ca.Function("G", [q, pi, g], [G], ["q", "pi", "g"], ["G"]))

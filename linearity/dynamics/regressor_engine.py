@@ -14,7 +14,7 @@ import numpy as np
 
 from . import basis as B
 from .factored import Factored, factored_from_robot
-from .layout import christoffel_layout
+from .layout import hcg_functions
 
 
 def _value(W: np.ndarray, phi) -> ca.SX:
@@ -58,10 +58,4 @@ def regressor_functions(robot, fa: Factored | None = None) -> tuple[ca.Function,
             H[i, j] = ca.mtimes(ca.mtimes(r, Lt[j]), pc[j])
             H[j, i] = H[i, j]
         G[j] = ca.mtimes(ca.mtimes(grow[j], Lt[j]), pc[j])
-    if robot.springs:
-        from ..model.springs import spring_force_casadi
-        G = G + spring_force_casadi(robot, robot.springs, q)
-    C = christoffel_layout(H, q)
-    return (ca.Function("H", [q, pi], [H], ["q", "pi"], ["H"]),
-            ca.Function("C", [q, pi], [C], ["q", "pi"], ["C"]),
-            ca.Function("G", [q, pi, g], [G], ["q", "pi", "g"], ["G"]))
+    return hcg_functions(robot, H, G, q, pi, g)

@@ -11,19 +11,10 @@ import numpy as np
 from .._util.errors import UserError
 from .._util.result import Result
 from ..dynamics.baseparams import BaseParameters, base_parameters
+from . import solve as S
 from .data import Measurements, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
 from .regressor import TERM_PREFIX, build_regression, check_terms, extended_base
-from .solve import (
-    ConsistentEstimate,
-    Estimate,
-    consistent_least_squares,
-    full_least_squares,
-    implied_parameters,
-    least_squares,
-    link_report,
-    prediction_rms,
-)
 
 EXCITATIONS = ("fourier", "constant-velocity")
 
@@ -35,7 +26,7 @@ class Identification(Result):
 
     robot: str
     bp: BaseParameters
-    estimate: Estimate
+    estimate: S.Estimate
     reference_beta: np.ndarray
     reference_is_truth: bool
     holdout_rms: np.ndarray | None
@@ -44,7 +35,7 @@ class Identification(Result):
     n_test: int
     implied_links: list[dict]
     report_style_masses: list[float]
-    consistent: ConsistentEstimate | None = None
+    consistent: S.ConsistentEstimate | None = None
     consistent_holdout_rms: np.ndarray | None = None
     data_meta: dict = field(default_factory=dict)
     excitation: dict | None = None
@@ -186,27 +177,27 @@ def identify(robot, data: Measurements, bp: BaseParameters | None = None, holdou
     if progress:
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
     reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms)
-    est = least_squares(reg, weighted=weighted, sigma=sigma)
+    est = S.least_squares(reg, weighted=weighted, sigma=sigma)
     ref_beta = bp.beta(ref_theta)
     h_rms = h_ref = c_rms = None
     reg_t = None
     if test is not None:
         reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms, check=False)
-        h_rms = prediction_rms(reg_t, est.beta)
-        h_ref = prediction_rms(reg_t, ref_beta)
+        h_rms = S.prediction_rms(reg_t, est.beta)
+        h_ref = S.prediction_rms(reg_t, ref_beta)
     n_in = 10 * robot.n
-    implied = link_report(implied_parameters(bp, est.beta, ref_theta)[:n_in], robot.link_names)
-    for mine, model_link in zip(implied, link_report(robot.pi, robot.link_names)):
+    implied = S.link_report(S.implied_parameters(bp, est.beta, ref_theta)[:n_in], robot.link_names)
+    for mine, model_link in zip(implied, S.link_report(robot.pi, robot.link_names)):
         mine["inconsistent_in_model"] = bool(model_link["problems"])
-    masses = full_least_squares(reg)[:n_in][9::10].tolist()
+    masses = S.full_least_squares(reg)[:n_in][9::10].tolist()
     cons = None
     if consistent:
         if progress:
             progress("consistent least squares (IPOPT, pseudo-inertia >= 0 per link)")
         w = 1.0 / est.sigma_joint if weighted else None
-        cons = consistent_least_squares(reg, robot, weights=w, prior=prior)
+        cons = S.consistent_least_squares(reg, robot, weights=w, prior=prior)
         if reg_t is not None:
-            c_rms = prediction_rms(reg_t, cons.beta)
+            c_rms = S.prediction_rms(reg_t, cons.beta)
     return Identification(robot=robot.name, bp=bp, estimate=est, reference_beta=ref_beta,
                           reference_is_truth=reference_is_truth, holdout_rms=h_rms,
                           holdout_rms_reference=h_ref, n_train=train.n_samples,

@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from ..identification.pipeline import Identification
     from ..index.conditions import Conditions
     from ..index.le import LinearityIndex
+    from ..index.torque import TorqueIndex
     from ..model.robot import Robot
     from ..simulation.run import SimResult
     from ..simulation.sweep import SweepResult
@@ -94,6 +95,35 @@ def index_text(index: LinearityIndex, pi: np.ndarray | None = None, count: int =
     return "\n".join(out)
 
 
+def torque_index_text(ti: TorqueIndex, data: dict | None = None) -> str:
+    """LE_τ, region, envelope, the linear model, RMS missed per joint, the split by motion and
+    the largest shares (``data``: ``ti.to_dict()`` when already computed)."""
+    data = ti.to_dict() if data is None else data
+    names = ti.robot.joint_names
+    env, parts, tot = data["envelope"], data["parts"], data["totals"]
+    unit = data["units"]["rms_tau"]
+    model = (f"linear model: τ_lin = {'diag(H̄)' if ti.h_target == 'diagonal' else 'H̄'} q̈"
+             + (" + C̄ q̇²" if ti.c_target == "constant" else "")
+             + (" + Ḡ" if ti.g_target == "constant" else "") + "  (region means)")
+    out = [(f"{ti.robot.name}: LE_τ = {data['LE_tau']:.10g} N²·m²   total RMS √(LE_τ/N) = "
+            f"{data['rms_tau_total']:.6g}   (engine {ti.dynamics.engine})"),
+           "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in ti.region),
+           (f"envelope: q uniform on the region; |q̇_j| ≤ vmax_j ({env['vmax_source']}), |q̈_j| ≤ amax_j, "
+            "uniform and independent"),
+           model, ""]
+    rows = ti.row_values()
+    out.append(table(["joint", "name", "vmax", "amax", "RMS missed", "unit", "% of LE_τ"],
+                     [[k + 1, names[k], f"{env['vmax'][k]:.6g} {env['vmax_units'][k]}",
+                       f"{env['amax'][k]:.6g} {env['amax_units'][k]}", data["rms_tau"][k], unit[k],
+                       100.0 * rows[k] / max(data["LE_tau"], 1e-300)] for k in range(ti.n)]))
+    out += ["", (f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
+                 f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}"),
+            f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
+    out.append(table(["largest entries", "share (N²·m²)", "% of LE_τ"],
+                     largest_entries(ti.contributions(), data["LE_tau"], signed=True)))
+    return "\n".join(out)
+
+
 def conditions_text(cond: Conditions, robot_name: str = "", constant_equations: Sequence[str] = ()) -> str:
     """The equations for LE = 0 (or the least LE and where it is reached), and the constant
     equations of motion they leave when given."""
@@ -153,6 +183,7 @@ def design_text(res: DesignResult) -> str:
 
 
 for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityIndex", index_text),
+                      ("index.torque.TorqueIndex", torque_index_text),
                       ("index.conditions.Conditions", conditions_text), ("dynamics.ld.dh.DHTable", dh_text),
                       ("simulation.run.SimResult", simulation_text), ("simulation.sweep.SweepResult", sweep_text),
                       ("identification.pipeline.Identification", identification_text),

@@ -290,7 +290,7 @@ def sweep_parameter(robot, param: str, values: ArrayLike, controller_factory: Ca
     return res
 
 
-def load_design(path, base):
+def load_design_robot(path, base):
     """A design for the robot ``base`` from a file: a URDF (same joints), or JSON holding a
     report-order π (10N numbers) as a list, as ``{"pi": […]}``, or as the ``parameters``
     list of a ``linearity optimize --json`` report (the ``after`` values)."""
@@ -413,3 +413,9 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
                       settings={k: (v if np.isscalar(v) else None) for k, v in sim_kwargs.items()})
     res.correlation = spearman(res.le, res.pi)
     return res
+
+
+def __getattr__(name: str):
+    """``load_design`` (a Robot from a design file) is now :func:`load_design_robot`."""
+    from .._compat import moved_attribute
+    return moved_attribute(__name__, name)

@@ -20,20 +20,25 @@ from ..model.robot import Robot
 from ..model.springs import spring_force
 
 
+def _start(robot: Robot, region, pi, seed: int, n_samples: int) -> tuple:
+    """The robot at ``pi``, its Pinocchio model and data, N, the C columns, the generator and
+    ``n_samples`` configurations uniform on the region."""
+    reg = check_region(robot, region)
+    rob = robot if pi is None else robot.with_pi(pi)
+    n = robot.n
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(reg[:, 0], reg[:, 1], size=(n_samples, n))
+    return rob, rob.model, rob.model.createData(), n, pairs(n), rng, Q
+
+
 def le_monte_carlo(robot: Robot, n_samples: int, region=None, weights=None, h_target: str = "constant",
                    c_target: str = "zero", g_target: str = "constant", pi=None, seed: int = 0):
     """Monte-Carlo estimate of LE (and its standard error) straight from Pinocchio's CRBA,
     RNEA and generalized gravity, with no use of this package's coefficients.
 
     For checking only: it converges as 1/√n and is never used for a result."""
-    reg = check_region(robot, region)
     w = Weights.from_any(weights, robot.n)
-    rob = robot if pi is None else robot.with_pi(pi)
-    m, d = rob.model, rob.model.createData()
-    n = robot.n
-    pr = pairs(n)
-    rng = np.random.default_rng(seed)
-    Q = rng.uniform(reg[:, 0], reg[:, 1], size=(n_samples, n))
+    rob, m, d, n, pr, rng, Q = _start(robot, region, pi, seed, n_samples)
     Hs = np.empty((n_samples, n, n))
     Cs = np.empty((n_samples, n, len(pr)))
     Gs = np.empty((n_samples, n))
@@ -63,14 +68,8 @@ def torque_monte_carlo(robot: Robot, n_samples: int, vmax=None, amax=None, regio
 
     Returns ``(estimate, standard error, per-joint E[e_r²] estimates)``.  For checking only:
     it converges as 1/√n and is never used for a result."""
-    reg = check_region(robot, region)
     v, a = envelope(robot, vmax, amax)
-    rob = robot if pi is None else robot.with_pi(pi)
-    m, d = rob.model, rob.model.createData()
-    n = robot.n
-    pr = pairs(n)
-    rng = np.random.default_rng(seed)
-    Q = rng.uniform(reg[:, 0], reg[:, 1], size=(n_samples, n))
+    rob, m, d, n, pr, rng, Q = _start(robot, region, pi, seed, n_samples)
     V = rng.uniform(-v, v, size=(n_samples, n))
     A = rng.uniform(-a, a, size=(n_samples, n))
     W = np.stack([V[:, i] * V[:, j] for i, j in pr], axis=1)

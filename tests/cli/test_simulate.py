@@ -30,13 +30,6 @@ from linearity.simulation.plots import plot_pi_le, plot_response
 TOOL = (0.3, 0.0, 0.0)   # an assumed tool point on link 3 of ODTÜ-ASELSAN (m, frame B_3)
 
 
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
-
-
 # ------------------------------------------------------------------ gains
 @pytest.mark.parametrize("bad, words", [("10,10", "has 2 values"), ("10,-1,1", "negative"),
                                         ("10,abc,1", "'abc' is not a number"), ("10,,1", "empty"),
@@ -284,18 +277,18 @@ def test_load_design_from_json_and_urdf(odtu, tmp_path):
     (tmp_path / "c.json").write_text(json.dumps({"parameters": [{"name": nm, "before": 0, "after": v}
                                                                  for nm, v in zip(odtu.param_names, heavy.pi)]}))
     for f in ("a.json", "b.json", "c.json"):
-        d = S.load_design(tmp_path / f, odtu)
+        d = S.load_design_robot(tmp_path / f, odtu)
         assert np.allclose(d.pi, heavy.pi)
     (tmp_path / "d.urdf").write_text(odtu.urdf_text)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        d = S.load_design(tmp_path / "d.urdf", odtu)
+        d = S.load_design_robot(tmp_path / "d.urdf", odtu)
     assert np.allclose(d.pi, odtu.pi)
     (tmp_path / "e.json").write_text("{\"x\": 1}")
     with pytest.raises(UserError):
-        S.load_design(tmp_path / "e.json", odtu)
+        S.load_design_robot(tmp_path / "e.json", odtu)
     with pytest.raises(UserError):
-        S.load_design(tmp_path / "missing.urdf", odtu)
+        S.load_design_robot(tmp_path / "missing.urdf", odtu)
     res = S.sweep_designs([("vec", heavy.pi)], lambda r: PD([10] * 3, [1] * 3, 3), [0.1, 0.1, 0.1],
                           le_fn=lambda r: float(r.pi[29]), base=odtu, t_final=0.2)
     assert res.rows[0]["LE"] == pytest.approx(5.0)

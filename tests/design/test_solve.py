@@ -29,11 +29,8 @@ def planar():
 
 
 @pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        r = load_robot("odtu_aselsan")
-    return r, LinearityIndex(r)
+def odtu_li(odtu):
+    return odtu, LinearityIndex(odtu)
 
 
 def _solve(text, robot, index, **kw):
@@ -60,9 +57,9 @@ mass = [1, 10]
 """
 
 
-def test_quadrature_index_matches_exact_index(planar, odtu):
+def test_quadrature_index_matches_exact_index(planar, odtu_li):
     """Two independent computations of Q (closed form vs regressor quadrature) agree."""
-    for r, ix in (planar, odtu):
+    for r, ix in (planar, odtu_li):
         q = QuadratureIndex(r, region=ix.region)
         assert np.allclose(q.Q, ix.Q, rtol=0, atol=1e-11 * np.abs(ix.Q).max())
         assert q.value() == pytest.approx(ix.value(), rel=1e-12)
@@ -140,9 +137,9 @@ com_upper = [0.2, 0.05, 0.01]
     assert res.active  # something binds
 
 
-def test_convex_counterweights_match_independent_solve(odtu):
+def test_convex_counterweights_match_independent_solve(odtu_li):
     """Bolt-on masses at fixed places: a convex QP; scipy (SLSQP) from another start agrees."""
-    r, ix = odtu
+    r, ix = odtu_li
     text = """
 model = "odtu_aselsan"
 [[bodies]]
@@ -182,10 +179,10 @@ total_added_mass = [0, 8]
     assert res.le_after == pytest.approx(sol.fun, rel=1e-7)
 
 
-def test_rail_design_multistart_and_urdf_round_trip(odtu, tmp_path):
+def test_rail_design_multistart_and_urdf_round_trip(odtu_li, tmp_path):
     """Sliders on rails (non-convex): multistart spread reported; the written URDF loads back and
     its recomputed LE equals the optimum to 1e-9."""
-    r, ix = odtu
+    r, ix = odtu_li
     text = """
 model = "odtu_aselsan"
 [[bodies]]
@@ -271,8 +268,8 @@ com_upper = [0.2, 0, 0.1]
 link_mass = { 2 = [3, 4] }
 """, ["link 2 total mass", "link_mass"]),
 ])
-def test_infeasible_specification_is_a_clear_error(planar, odtu, text, words):
-    r, ix = odtu if "odtu" in text else planar
+def test_infeasible_specification_is_a_clear_error(planar, odtu_li, text, words):
+    r, ix = odtu_li if "odtu_li" in text else planar
     with pytest.raises(UserError) as e:
         _solve(text, r, ix)
     msg = str(e.value)
@@ -294,8 +291,8 @@ link_mass = { 2 = [3, 4] }
         _solve(text, r, ix)
 
 
-def test_bodies_on_inconsistent_link_are_an_error_but_untouched_link_warns(odtu):
-    r, ix = odtu
+def test_bodies_on_inconsistent_link_are_an_error_but_untouched_link_warns(odtu_li):
+    r, ix = odtu_li
     text = """model = "odtu_aselsan"
 [[bodies]]
 name = "a"
@@ -310,8 +307,8 @@ at = [0.1, 0, 0]
         build_problem(loads_design(text2), r, ix)
 
 
-def test_free_inconsistent_link_becomes_consistent(odtu):
-    r, ix = odtu
+def test_free_inconsistent_link_becomes_consistent(odtu_li):
+    r, ix = odtu_li
     text = """model = "odtu_aselsan"
 [[links]]
 link = 1
@@ -336,12 +333,12 @@ def test_spec_errors_name_the_key(text, key):
         loads_design(text)
 
 
-def test_convex_design_on_validity_boundary_matches_independent_solve(odtu):
+def test_convex_design_on_validity_boundary_matches_independent_solve(odtu_li):
     """A convex design whose optimum lies on the physical-validity boundary (link 2 at its
     thickness margin): the polished IPOPT answer is certified and equals an independent SLSQP
     solve with the LMI written as a smallest-eigenvalue constraint."""
     from linearity.model.validity import min_eig_margin
-    r, ix = odtu
+    r, ix = odtu_li
     text = """model = "odtu_aselsan"
 [[links]]
 link = 3

@@ -4,7 +4,6 @@ the actuator columns, the consistent variant's bounds, and the CLI."""
 from __future__ import annotations
 
 import json
-import warnings
 
 import numpy as np
 import pytest
@@ -62,11 +61,8 @@ def rnea_data(robot, traj, t):
 
 
 @pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        r = load_robot("odtu_aselsan")
-    return actuated(r), base_parameters(r)
+def odtu_act(odtu):
+    return actuated(odtu), base_parameters(odtu)
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +75,7 @@ def truth(robot, bp):
     return bp.beta(np.concatenate([robot.pi, robot.actuators.vector(ALL)]))
 
 
-@pytest.mark.parametrize("name", ["odtu", "ur5"])
+@pytest.mark.parametrize("name", ["odtu_act", "ur5"])
 def test_noise_free_recovered_to_1e9(request, name):
     robot, bp0 = request.getfixturevalue(name)
     bp = extended_base(robot, bp0, ALL)
@@ -101,8 +97,8 @@ def test_noise_free_recovered_to_1e9(request, name):
     assert np.all(ident.holdout_rms <= 1e-9 * np.abs(tau).max())
 
 
-def test_extended_base_groups_first_armature_into_zzr1(odtu):
-    robot, bp0 = odtu
+def test_extended_base_groups_first_armature_into_zzr1(odtu_act):
+    robot, bp0 = odtu_act
     bp = extended_base(robot, bp0, ALL)
     assert "Ia1" in bp.dependent and bp.combinations["ZZR1"]["Ia1"] == 1.0
     assert all(f"Fv{k}" in bp.names and f"Fc{k}" in bp.names and f"off{k}" in bp.names for k in (1, 2, 3))
@@ -116,10 +112,10 @@ def test_extended_base_groups_first_armature_into_zzr1(odtu):
         assert np.allclose(W @ th, W[:, bp.base_index] @ (bp.K @ th), atol=1e-11 * np.abs(W @ th).max())
 
 
-def test_errors_within_reported_std(odtu):
+def test_errors_within_reported_std(odtu_act):
     """Gaussian noise on the torques: z = error/std is standard normal (95 % within 1.96) and
     the χ² of the errors matches its degrees of freedom."""
-    robot, bp0 = odtu
+    robot, bp0 = odtu_act
     bp = extended_base(robot, bp0, ALL)
     t = np.arange(400) * 0.015
     Q, V, A, tau0 = rnea_data(robot, fourier(robot, seed=4), t)
@@ -139,10 +135,10 @@ def test_errors_within_reported_std(odtu):
     assert abs(chi2 - dof) < 4 * np.sqrt(2 * dof)
 
 
-def test_consistent_keeps_friction_and_armature_non_negative(odtu):
+def test_consistent_keeps_friction_and_armature_non_negative(odtu_act):
     """True Fc3 = 0 and Ia3 = 0 with noise: the plain estimate may go negative, the consistent
     one stays ≥ 0 (and ≥ 0 for every Fv, Fc, Ia)."""
-    robot, bp0 = odtu
+    robot, bp0 = odtu_act
     r = robot.with_pi(robot.pi)
     r.actuators = from_tables(r.joint_names, {jn: {"viscous": 0.1, "coulomb": 0.3 if k < 2 else 0.0,
                                                    "armature": 0.02 if k < 2 else 0.0}
@@ -179,8 +175,8 @@ def test_consistent_noise_free_recovers_friction(ur5):
     assert np.all(cons.pi[60:66] >= 0) and np.all(cons.pi[66:72] >= 0) and np.all(cons.pi[78:] >= 0)
 
 
-def test_still_joint_is_named(odtu):
-    robot, bp0 = odtu
+def test_still_joint_is_named(odtu_act):
+    robot, bp0 = odtu_act
     t = np.arange(200) * 0.02
     Q, V, A, tau = rnea_data(robot, fourier(robot, seed=1), t)
     Q[:, 1], V[:, 1], A[:, 1] = 0.3, 0.0, 0.0
@@ -224,8 +220,8 @@ def _toml(tmp_path, robot, motor=False):
     return p
 
 
-def test_cli_friction_json(tmp_path, capsys, odtu):
-    robot, _ = odtu
+def test_cli_friction_json(tmp_path, capsys, odtu_act):
+    robot, _ = odtu_act
     data = _write(tmp_path, robot)
     act = _toml(tmp_path, robot)
     rc = main(["identify", "odtu_aselsan", "--data", str(data), "--friction", "viscous,coulomb,offset",
@@ -249,8 +245,8 @@ def test_cli_friction_json(tmp_path, capsys, odtu):
     assert (tmp_path / "h_params.png").exists()
 
 
-def test_cli_currents_use_actuator_constants(tmp_path, capsys, odtu):
-    robot, _ = odtu
+def test_cli_currents_use_actuator_constants(tmp_path, capsys, odtu_act):
+    robot, _ = odtu_act
     act = _toml(tmp_path, robot, motor=True)
     gear, kt = [50.0, 60.0, 70.0], [0.04] * 3
     data = _write(tmp_path, robot, currents=(gear, kt))
@@ -268,8 +264,8 @@ def test_cli_currents_use_actuator_constants(tmp_path, capsys, odtu):
     (["--friction", "armature"], "its own flag --armature"),
     (["--gear", "0", "--kt", "0.1"], "gear ratio must be > 0"),
 ])
-def test_cli_bad_terms(tmp_path, capsys, odtu, extra, msg):
-    robot, _ = odtu
+def test_cli_bad_terms(tmp_path, capsys, odtu_act, extra, msg):
+    robot, _ = odtu_act
     data = _write(tmp_path, robot)
     if "--gear" in extra:
         lines = data.read_text().replace("tau", "i")
@@ -279,17 +275,17 @@ def test_cli_bad_terms(tmp_path, capsys, odtu, extra, msg):
     assert rc == 2 and msg in err[-1]
 
 
-def test_cli_still_joint_exit_2(tmp_path, capsys, odtu):
-    robot, _ = odtu
+def test_cli_still_joint_exit_2(tmp_path, capsys, odtu_act):
+    robot, _ = odtu_act
     data = _write(tmp_path, robot, freeze=2)
     rc = main(["identify", "odtu_aselsan", "--data", str(data), "--friction", "viscous,coulomb"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and "joint 3 'joint3' does not move in the data" in err[-1]
 
 
-def test_cli_motor_voltages_use_ke_and_R(tmp_path, capsys, odtu):
+def test_cli_motor_voltages_use_ke_and_R(tmp_path, capsys, odtu_act):
     """volt1…voltN columns: τ = G kt (V − ke G q̇)/R with the constants of the --actuators file."""
-    robot, _ = odtu
+    robot, _ = odtu_act
     act = _toml(tmp_path, robot, motor=True)
     gear, kt, ke, R = np.array([50.0, 60.0, 70.0]), 0.04, 0.04, 1.5
     p = _write(tmp_path, robot)

@@ -24,19 +24,11 @@ from linearity.index.torque import (
     envelope,
     velocity_limits,
 )
-from linearity.model.robot import load_robot
 from linearity.model.springs import Spring, spring_force
 from linearity.testing.oracles import torque_monte_carlo as monte_carlo
 
 OPTIONS = [{}, {"h_target": "diagonal"}, {"c_target": "constant"}, {"g_target": "zero"},
            {"h_target": "diagonal", "c_target": "constant", "g_target": "zero"}]
-
-
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
 
 
 # ---------------------------------------------------------------------- Monte Carlo (RNEA)

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -12,13 +11,6 @@ from linearity import cli
 from linearity.index.le import LinearityIndex
 from linearity.model.actuators import ActuatorError, actuators_from_option, from_srdf, load_actuators, neutral
 from linearity.model.robot import load_robot
-
-
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
 
 
 GOOD = """

@@ -1,7 +1,6 @@
 """Readable text and JSON of the library's objects: short reprs, complete to_dict."""
 import json
 import math
-import warnings
 
 import pytest
 
@@ -10,15 +9,12 @@ from linearity.present import dumps
 
 
 @pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        robot = L.load_robot("odtu_aselsan")
-    return robot, L.LinearityIndex(robot)
+def odtu_li(odtu):
+    return odtu, L.LinearityIndex(odtu)
 
 
-def test_robot_repr_is_short_and_str_is_the_info_table(odtu):
-    robot, _ = odtu
+def test_robot_repr_is_short_and_str_is_the_info_table(odtu_li):
+    robot, _ = odtu_li
     assert repr(robot) == "Robot('odtu_aselsan', 3 joints RRR)"
     text = str(robot)
     assert "joint1" in text and "inertial parameters" in text and "not physically consistent" in text
@@ -27,8 +23,8 @@ def test_robot_repr_is_short_and_str_is_the_info_table(odtu):
     assert d["n"] == 3 and d["parameters"]["M3"] == pytest.approx(float(robot.pi[29]))
 
 
-def test_index_text_names_the_largest_entries(odtu):
-    robot, li = odtu
+def test_index_text_names_the_largest_entries(odtu_li):
+    robot, li = odtu_li
     text = str(li)
     assert text.startswith(f"odtu_aselsan: LE = {li.value():.10g}")
     contrib = li.contributions()
@@ -39,8 +35,8 @@ def test_index_text_names_the_largest_entries(odtu):
     assert repr(li).startswith("LinearityIndex('odtu_aselsan', LE=5.30")
 
 
-def test_conditions_text_and_dict(odtu):
-    _, li = odtu
+def test_conditions_text_and_dict(odtu_li):
+    _, li = odtu_li
     cond = L.linear_conditions(li, free_links=[2, 3])
     text = str(cond)
     assert "LE = 0 exactly when these 12 linear equations hold:" in text
@@ -49,15 +45,15 @@ def test_conditions_text_and_dict(odtu):
     assert repr(cond) == "Conditions(20 free, 12 equations, linearisable)"
 
 
-def test_index_augmented_form_is_public(odtu):
-    robot, li = odtu
+def test_index_augmented_form_is_public(odtu_li):
+    robot, li = odtu_li
     pt = li.pi_tilde()
     assert li.Qt.shape == (31, 31)
     assert math.isclose(float(pt @ li.Qt @ pt), li.value(), rel_tol=1e-12)
 
 
-def test_dynamics_and_base_parameters_text(odtu):
-    robot, li = odtu
+def test_dynamics_and_base_parameters_text(odtu_li):
+    robot, li = odtu_li
     assert repr(li.dynamics) == f"Dynamics('odtu_aselsan', engine={li.dynamics.engine!r}, n=3)"
     assert li.dynamics.to_dict()["pairs"][1] == [1, 2]
     bp = L.base_parameters(robot)

@@ -116,7 +116,7 @@ def test_kinematic_difference(odtu, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         with pytest.raises(UserError, match="placed differently"):
-            S.load_design(f, odtu)
+            S.load_design_robot(f, odtu)
         same = tmp_path / "same.urdf"
         same.write_text(text)
-        assert S.load_design(same, odtu).n == 3
+        assert S.load_design_robot(same, odtu).n == 3

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import symengine as se
 
 from ...model.params import PARAM_NAMES
-from .dh import DHTable
+from .dh import DHTable, _is_number
 
 
 def num(x) -> se.Basic:
@@ -49,12 +49,7 @@ def cos_sin(angle) -> tuple[se.Basic, se.Basic]:
     return num(math.cos(a)), num(math.sin(a))
 
 
-def _is_num(v) -> bool:
-    try:
-        float(v)
-        return True
-    except (TypeError, ValueError, RuntimeError):
-        return False
+_is_num = _is_number
 
 
 def twist_name(n: int, i: int) -> str:
@@ -120,26 +115,20 @@ def make_chain(table: DHTable, symbolic_kinematics: bool = False, symbolic_inert
 
     def symbolic(v) -> bool:
         return symbolic_kinematics or not _is_num(v)
+
+    def angle(v, c_name: str, s_name: str, cs: list, ss: list) -> None:
+        """cos and sin of an angle: symbols, or exact numbers of a numeric angle."""
+        c, s_ = (sym(c_name), sym(s_name)) if symbolic(v) else cos_sin(float(v))
+        cs.append(c)
+        ss.append(s_)
     for i, j in enumerate(table.joints, start=1):
         tn = twist_name(n, i)
         sn = f"S{i}{i}" if i < 10 else f"S{i}_{i}"
-        if symbolic(j.alpha):
-            ca.append(sym(f"C_AL{tn}"))
-            sa.append(sym(f"S_AL{tn}"))
-        else:
-            c, s_ = cos_sin(float(j.alpha))
-            ca.append(c)
-            sa.append(s_)
+        angle(j.alpha, f"C_AL{tn}", f"S_AL{tn}", ca, sa)
         a.append(sym(f"A{tn}") if symbolic(j.a) else num(float(j.a)))
         if j.kind == "prismatic":
             S.append(sym(sn))
-            if symbolic(j.theta):
-                ct.append(sym(f"C_T{i}"))
-                st.append(sym(f"S_T{i}"))
-            else:
-                c, s_ = cos_sin(float(j.theta))
-                ct.append(c)
-                st.append(s_)
+            angle(j.theta, f"C_T{i}", f"S_T{i}", ct, st)
         else:
             S.append(sym(sn) if symbolic(j.S) else num(float(j.S)))
             ct.append(sym(f"C_T{i}"))

@@ -69,6 +69,13 @@ def multi_increasing(ca: Sequence, sa: Sequence, ct: Sequence, st: Sequence) -> 
     keys P Q R U V W X Y Z and the starred P* U* X*."""
     n = len(ct)
     base = single_increasing(ca[n - 1], sa[n - 1], ct[n - 1], st[n - 1], ca[n], sa[n])
+    return _multi(base, ca, sa, ct, st)
+
+
+def _multi(base: dict[str, Any], ca: Sequence, sa: Sequence, ct: Sequence, st: Sequence) -> dict[str, Any]:
+    """Apply the recursion of appendix 1 from the last joint's single terms ``base`` back to the
+    first joint: the keys P Q R U V W X Y Z and the starred P* U* X*."""
+    n = len(ct)
     cols = {k: (base[a], base[b], base[c]) for k, (a, b, c) in zip("PUX", LETTERS)}
     star = {"P": None, "U": None, "X": None}
     for p in range(n - 2, -1, -1):
@@ -95,20 +102,7 @@ def multi_decreasing(ca: Sequence, sa: Sequence, ct: Sequence, st: Sequence) -> 
     ``[D_n] = (a_mn, a_mn × S_n, S_n)``."""
     n = len(ct)
     base = single_decreasing(ca[n], sa[n], ct[n - 1], st[n - 1], ca[n - 1], sa[n - 1])
-    cols = {k: (base[a], base[b], base[c]) for k, (a, b, c) in zip("PUX", LETTERS)}
-    star = {"P": None, "U": None, "X": None}
-    for p in range(n - 2, -1, -1):
-        for k in cols:
-            E, Es, F, G = _step(*cols[k], ct[p], st[p], ca[p], sa[p])
-            cols[k] = (E, F, G)
-            star[k] = Es
-    out = {}
-    for k, letters in zip("PUX", LETTERS):
-        for name, v in zip(letters, cols[k]):
-            out[name] = v
-        if star[k] is not None:
-            out[k + "*"] = star[k]
-    return out
+    return _multi(base, ca, sa, ct, st)
 
 
 def rotation_product(ca: Sequence, sa: Sequence, ct: Sequence, st: Sequence):

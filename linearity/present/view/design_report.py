@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ...design.plots import contribution_entries  # noqa: F401  (re-exported)
 from .html import CSS as VIEW_CSS
 from .html import viewer_block, viewer_library
 
@@ -47,31 +48,6 @@ def _table(headers: list[str], rows: list[list], numeric: set[int] | None = None
             for i, v in enumerate(r)) + "</tr>")
     out.append("</table>")
     return "".join(out)
-
-
-def contribution_entries(rep: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
-    """Labels and the before/after contributions of every H, C, G entry (report layout)."""
-    cb, ca = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
-    if not cb or "G" not in cb:
-        return [], np.zeros(0), np.zeros(0)
-    n = len(cb["G"])
-    pairs = [(i, j) for i in range(n) for j in range(i, n)]
-    labels, vb, va = [], [], []
-    for i in range(n):
-        for j in range(n):
-            labels.append(f"H{i + 1}{j + 1}")
-            vb.append(cb["H"][i][j])
-            va.append(ca["H"][i][j])
-    for r in range(n):
-        for c, (i, j) in enumerate(pairs):
-            labels.append(f"C{r + 1},{i + 1}{j + 1}")
-            vb.append(cb["C"][r][c])
-            va.append(ca["C"][r][c])
-    for i in range(n):
-        labels.append(f"G{i + 1}")
-        vb.append(cb["G"][i])
-        va.append(ca["G"][i])
-    return labels, np.asarray(vb, float), np.asarray(va, float)
 
 
 def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bool) -> str:

@@ -2,21 +2,17 @@
 from __future__ import annotations
 
 import json
-import warnings
 
 import pytest
 
 from linearity.dynamics.ld.dh import DHJoint, DHTable, table_from_robot
-from linearity.model.robot import load_robot
 from linearity.present import dumps
 from linearity.testing import reference as ref
 
 
 @pytest.fixture(scope="module")
-def odtu_table():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return table_from_robot(load_robot("odtu_aselsan"))
+def odtu_table(odtu):
+    return table_from_robot(odtu)
 
 
 def test_odtu_table_is_the_reports(odtu_table):

@@ -1,0 +1,123 @@
+"""The import rules of docs/architecture.md: no module imports from a layer above its own.
+
+Every module of ``linearity/`` is parsed with ``ast``; every ``import`` and ``from … import``
+(at module level or inside a function, absolute or relative) is resolved to a dotted name and
+its layer compared with the importing module's.  Presentation reaches the lower layers only
+through :class:`linearity._util.result.Result` (renderers registered by ``present``), and the
+deprecated names reach :mod:`linearity._compat` only from a module's ``__getattr__``."""
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1] / "linearity"
+
+#: lowest first; a module may import its own layer and the layers before it
+LAYERS: list[tuple[str, ...]] = [("_util",), ("model",), ("dynamics",), ("index",), ("design",),
+                                 ("simulation", "identification"), ("present",), ("testing",), ("cli",)]
+RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
+TOP = len(LAYERS)          # linearity/__init__.py, __main__.py, _compat.py: the front door
+
+#: imports that still break the rules, in modules other sessions were editing when the rules
+#: came in; the list may only shrink (a test fails when an entry no longer occurs)
+KNOWN: set[tuple[str, str]] = {
+    ("linearity.design.pipeline", "linearity.present.jsonable"),
+    ("linearity.design.pipeline", "linearity.present.view.design_report"),
+    ("linearity.design.report", "linearity.present"),
+}
+
+
+def layer_of(dotted: str) -> int:
+    """The rank of a dotted module name inside linearity (TOP for the package's own root)."""
+    parts = dotted.split(".")
+    if len(parts) < 2 or parts[1] not in RANK:
+        return TOP
+    return RANK[parts[1]]
+
+
+def module_name(path: Path, root: Path = ROOT) -> tuple[str, str]:
+    """``(module, package)`` dotted names of a file under ``root`` (the linearity/ folder)."""
+    rel = path.relative_to(root.parent).with_suffix("")
+    name = ".".join(rel.parts)
+    if rel.name == "__init__":
+        pkg = name[: -len(".__init__")]
+        return pkg, pkg
+    return name, name.rsplit(".", 1)[0]
+
+
+def imports(path: Path, root: Path = ROOT) -> list[tuple[int, str, str | None]]:
+    """``(line, imported module, enclosing function)`` of every import in a file."""
+    _, pkg = module_name(path, root)
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out: list[tuple[int, str, str | None]] = []
+
+    def visit(node: ast.AST, func: str | None) -> None:
+        for child in ast.iter_child_nodes(node):
+            f = child.name if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)) else func
+            if isinstance(child, ast.Import):
+                out.extend((child.lineno, a.name, func) for a in child.names)
+            elif isinstance(child, ast.ImportFrom):
+                if child.level:
+                    base = pkg.split(".")[: len(pkg.split(".")) - (child.level - 1)]
+                    full = ".".join(base + ([child.module] if child.module else []))
+                else:
+                    full = child.module or ""
+                if child.module is None or full.count(".") == 0:   # from . import x / from linearity import x
+                    out.extend((child.lineno, f"{full}.{a.name}", func) for a in child.names)
+                else:
+                    out.append((child.lineno, full, func))
+            visit(child, f)
+    visit(tree, None)
+    return out
+
+
+def violations(root: Path = ROOT) -> list[tuple[str, int, str]]:
+    """``(module, line, imported module)`` of every import from a layer above."""
+    bad = []
+    for path in sorted(root.rglob("*.py")):
+        name, _ = module_name(path, root)
+        mine = layer_of(name)
+        for line, target, func in imports(path, root):
+            if not target.startswith("linearity"):
+                continue
+            if target == "linearity._compat" and (func == "__getattr__" or mine == TOP):
+                continue
+            if layer_of(target) > mine:
+                bad.append((name, line, target))
+    return bad
+
+
+def test_no_module_imports_from_a_layer_above_its_own():
+    bad = [f"{m}:{line} imports {t}" for m, line, t in violations() if (m, t) not in KNOWN]
+    assert not bad, "imports against docs/architecture.md:\n" + "\n".join(bad)
+
+
+def test_the_list_of_known_exceptions_only_shrinks():
+    found = {(m, t) for m, _, t in violations()}
+    assert not KNOWN - found, f"fixed: remove {sorted(KNOWN - found)} from KNOWN"
+
+
+def test_every_package_is_a_layer():
+    packages = {p.name for p in ROOT.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert packages == set(RANK), packages ^ set(RANK)
+    assert {p.name for p in ROOT.glob("*.py")} <= {"__init__.py", "__main__.py", "_compat.py"}
+
+
+@pytest.mark.parametrize("source, target, ok", [
+    ("from ..present import text\n", "linearity.index.le", False),
+    ("def f():\n    from ...present.text import x\n", "linearity.dynamics.ld.dh", False),
+    ("import linearity.cli.main\n", "linearity.model.robot", False),
+    ("from .._util.errors import UserError\n", "linearity.index.le", True),
+    ("def __getattr__(name):\n    from .._compat import moved_attribute\n", "linearity.index.le", True),
+    ("def g():\n    from .._compat import moved_attribute\n", "linearity.index.le", False),
+])
+def test_the_check_sees_relative_and_lazy_imports(tmp_path, source, target, ok):
+    """The checker itself: a lazy or relative upward import is caught, a downward one is not."""
+    parts = target.split(".")
+    root = tmp_path / "linearity"
+    path = root.joinpath(*parts[1:-1], parts[-1] + ".py")
+    path.parent.mkdir(parents=True)
+    path.write_text(source, encoding="utf-8")
+    assert (not violations(root)) == ok
