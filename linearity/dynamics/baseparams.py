@@ -149,20 +149,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     lo = sv[rank] if rank < sv.size else 1e-3 * sv[rank - 1]
     tau = float(np.sqrt(sv[rank - 1] * max(lo, 1e-300)) / sv[0])
 
-    # Greedy pass in the report's order with a growing orthonormal basis (two-pass Gram-Schmidt).
-    Q = np.zeros((W.shape[0], 0))
-    kept: list[int] = []
-    dependent: list[int] = []
-    for c in cols:
-        w = W[:, c] / norms[c]
-        r = w - Q @ (Q.T @ w)
-        r = r - Q @ (Q.T @ r)
-        nr = np.linalg.norm(r)
-        if nr > tau:
-            kept.append(int(c))
-            Q = np.column_stack([Q, r / nr])
-        else:
-            dependent.append(int(c))
+    kept, dependent = _greedy_columns(W, norms, cols, tau)
     if len(kept) != rank:
         raise UserError(f"{robot.name}: the regressor has no clear rank gap (greedy selection kept "
                         f"{len(kept)} columns, the SVD rank at rtol={rtol:g} is {rank}; relative "
@@ -189,6 +176,40 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     K[np.arange(rank), kept_a] = 1.0
     if dep_a.size:
         K[:, dep_a] = C
+    base_names, combos = _combinations(names, kept_a, dep_a, C)
+    bp = BaseParameters(
+        n_full=n_full, rank=rank, names=base_names, base=[names[k] for k in kept_a],
+        combinations=combos, absent=[names[k] for k in np.flatnonzero(absent_mask)],
+        dependent=[names[d] for d in dep_a], K=K, base_index=kept_a, dependent_index=dep_a,
+        absent_index=np.flatnonzero(absent_mask), param_names=names, singular_values=sv)
+    bp.check_error = verify(robot, bp, n_samples=check_samples, seed=seed + 1)
+    return bp
+
+
+def _greedy_columns(W: np.ndarray, norms: np.ndarray, cols, tau: float) -> tuple[list[int], list[int]]:
+    """Greedy pass in the report's order with a growing orthonormal basis (two-pass
+    Gram-Schmidt): ``(kept, dependent)`` column indices; a column is kept when its unit
+    residual exceeds ``tau``."""
+    Q = np.zeros((W.shape[0], 0))
+    kept: list[int] = []
+    dependent: list[int] = []
+    for c in cols:
+        w = W[:, c] / norms[c]
+        r = w - Q @ (Q.T @ w)
+        r = r - Q @ (Q.T @ r)
+        nr = np.linalg.norm(r)
+        if nr > tau:
+            kept.append(int(c))
+            Q = np.column_stack([Q, r / nr])
+        else:
+            dependent.append(int(c))
+    return kept, dependent
+
+
+def _combinations(names: list[str], kept_a: np.ndarray, dep_a: np.ndarray, C: np.ndarray
+                  ) -> tuple[list[str], dict[str, dict[str, float]]]:
+    """Base parameter names (``XXR1`` for a group, the parameter's own name when alone) and
+    each one's combination ``{name: coefficient}``."""
     base_names, combos = [], {}
     for ki, k in enumerate(kept_a):
         comb = {names[k]: 1.0}
@@ -200,13 +221,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
         bname = names[k] if len(comb) == 1 else f"{p}R{link}"
         base_names.append(bname)
         combos[bname] = comb
-    bp = BaseParameters(
-        n_full=n_full, rank=rank, names=base_names, base=[names[k] for k in kept_a],
-        combinations=combos, absent=[names[k] for k in np.flatnonzero(absent_mask)],
-        dependent=[names[d] for d in dep_a], K=K, base_index=kept_a, dependent_index=dep_a,
-        absent_index=np.flatnonzero(absent_mask), param_names=names, singular_values=sv)
-    bp.check_error = verify(robot, bp, n_samples=check_samples, seed=seed + 1)
-    return bp
+    return base_names, combos
 
 
 def verify(robot: Robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,

@@ -218,6 +218,36 @@ class ConsistentEstimate:
                 "status": self.status, "success": self.success, "prior": self.prior}
 
 
+def _prior(prior: str | np.ndarray, robot, terms: tuple, nf: int) -> tuple[np.ndarray, str]:
+    """The prior π (inertial and actuator terms, nf) and its name: "model", "zero" or "given"."""
+    if isinstance(prior, str):
+        if prior == "model":
+            from ..model.actuators import for_robot
+            return np.concatenate([robot.pi, for_robot(robot).vector(terms)]), "model"
+        if prior == "zero":
+            return np.zeros(nf), "zero"
+        raise UserError(f"unknown prior '{prior}'; use 'model' or 'zero'")
+    return np.asarray(prior, float).reshape(nf), "given"
+
+
+def _factor_constraints(x, Ls, n: int):
+    """``J_j(π) − L_j L_jᵀ = 0`` for every link j (the upper triangle of the 4×4 pseudo-inertia
+    against its Cholesky-type factor ``L_j``, so ``J_j ⪰ 0``), as one CasADi column."""
+    import casadi as ca
+
+    from ..model.validity import lower_from_vector, pseudo_inertia_expr
+    g = []
+    for j in range(n):
+        p = [x[10 * j + k] for k in range(10)]
+        L = lower_from_vector([Ls[10 * j + k] for k in range(10)])
+        J = pseudo_inertia_expr(p)
+        for a in range(4):
+            for b in range(a, 4):
+                llt = sum(L[a][k] * L[b][k] for k in range(4) if k <= min(a, b))
+                g.append(J[a][b] - llt)
+    return ca.vertcat(*g)
+
+
 def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | np.ndarray = "model",
                              reg_weight: float = 1e-6, tol: float = 1e-10,
                              max_iter: int = 500) -> ConsistentEstimate:
@@ -228,7 +258,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     ``reg_weight``: λ relative to the largest eigenvalue of the data term."""
     import casadi as ca
 
-    from ..model.validity import initial_factor, lower_from_vector, pseudo_inertia_expr
+    from ..model.validity import initial_factor
 
     n = robot.n
     bp = reg.bp
@@ -243,16 +273,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     yy = float(y @ y) or 1.0
     G = Wf.T @ Wf / yy
     c = Wf.T @ y / yy
-    if isinstance(prior, str):
-        if prior == "model":
-            from ..model.actuators import for_robot
-            pi_prior, prior_name = np.concatenate([robot.pi, for_robot(robot).vector(terms)]), "model"
-        elif prior == "zero":
-            pi_prior, prior_name = np.zeros(nf), "zero"
-        else:
-            raise UserError(f"unknown prior '{prior}'; use 'model' or 'zero'")
-    else:
-        pi_prior, prior_name = np.asarray(prior, float).reshape(nf), "given"
+    pi_prior, prior_name = _prior(prior, robot, terms, nf)
     # Null space of K (directions the data never see).
     _, sk, Vt = np.linalg.svd(bp.K)
     rank = int(np.sum(sk > 1e-10 * sk[0]))
@@ -269,16 +290,7 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     f = ca.mtimes([x.T, G, x]) - 2 * ca.dot(ca.DM(c), x) + 1.0
     d = ca.mtimes(ca.DM(Nk.T), x - ca.DM(pi_prior))
     f = f + lam * ca.dot(d, d)
-    g = []
-    for j in range(n):
-        p = [x[10 * j + k] for k in range(10)]
-        L = lower_from_vector([Ls[10 * j + k] for k in range(10)])
-        J = pseudo_inertia_expr(p)
-        for a in range(4):
-            for b in range(a, 4):
-                llt = sum(L[a][k] * L[b][k] for k in range(4) if k <= min(a, b))
-                g.append(J[a][b] - llt)
-    g = ca.vertcat(*g)
+    g = _factor_constraints(x, Ls, n)
     # start: the plain estimate with the prior's null-space part, factors regularised
     pi0 = implied_parameters(bp, beta0, pi_prior)
     l0 = np.concatenate([initial_factor(pi0[10 * j:10 * j + 10], 0.0) for j in range(n)])

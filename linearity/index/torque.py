@@ -123,7 +123,8 @@ def envelope(robot, vmax=None, amax=None, flags: tuple[str, str] = ("vmax", "ama
 
 
 # ---------------------------------------------------------------------- the index
-def _sym(M: np.ndarray) -> np.ndarray:
+def _sym(M) -> np.ndarray:
+    """``(M + Mᵀ)/2``; ``M`` an array (or a ``sum()`` of arrays, typed as possibly the int 0)."""
     return 0.5 * (M + M.T)
 
 

@@ -102,15 +102,12 @@ def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bo
     return "".join(out)
 
 
-def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
-    """The page (module docstring) as a string."""
-    from .scene import build_scene
-
-    ip = rep.get("ipopt") or {}
-    title = f"Design '{rep.get('design', '?')}' of {rep.get('model', '?')}"
-    parts = [f"<h1>{_e(title)}</h1><p class=\"muted\">specification {_e(rep.get('spec', ''))}; model "
-             f"{_e(rep.get('model_source', ''))}"
-             + (f"; locked joints {_e(', '.join(rep['locked']))}" if rep.get("locked") else "") + "</p>"]
+def _summary_html(rep: dict, ip: dict, title: str) -> list[str]:
+    """Title, key figures (LE before/after, reduction, IPOPT status, optimum) and RMS missed."""
+    parts: list[str] = []
+    parts.append(f"<h1>{_e(title)}</h1><p class=\"muted\">specification {_e(rep.get('spec', ''))}; model "
+                 f"{_e(rep.get('model_source', ''))}"
+                 + (f"; locked joints {_e(', '.join(rep['locked']))}" if rep.get("locked") else "") + "</p>")
     torque = rep.get("measure") == "torque"
     tau_kpi = (f'<div>LE_τ before<b>{_num(rep.get("LE_tau_before"), "{:.6g}")}</b></div>'
                f'<div>LE_τ after (minimised)<b>{_num(rep.get("LE_tau_after"), "{:.6g}")}</b></div>') if torque else ""
@@ -126,6 +123,12 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
         parts.append("<p>RMS torque missed per joint (N·m; N for prismatic joints): before "
                      + _e(", ".join(f"{x:.4g}" for x in rep["rms_tau_before"])) + "; after "
                      + _e(", ".join(f"{x:.4g}" for x in rep.get("rms_tau_after") or [])) + "</p>")
+    return parts
+
+
+def _tables_html(rep: dict) -> list[str]:
+    """Bolt-on bodies, links and parameters tables."""
+    parts: list[str] = []
     # bodies
     bodies = rep.get("bodies") or []
     if bodies:
@@ -155,6 +158,12 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
                      + f"<details><summary>all {len(params)} parameters</summary>"
                      + _table(["parameter", "before", "after"], [[p["name"], p["before"], p["after"]] for p in params],
                               {1, 2}) + "</details>")
+    return parts
+
+
+def _contributions_html(rep: dict) -> list[str]:
+    """The contributions to LE before and after (SVG, log and linear) and their totals."""
+    parts: list[str] = []
     # contributions
     labels, vb, va = contribution_entries(rep)
     if labels:
@@ -167,12 +176,12 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
                      f"<div id=\"contrib-lin\" style=\"display:none\">{contributions_svg(labels, vb, va, False)}</div>"
                      + _table(["part", "before", "after"], [[k, tb.get(k), ta.get(k)] for k in ("H", "C", "G")],
                               {1, 2}))
-    # 3D view
-    view_script = ""
-    if robot_after is not None:
-        scene = build_scene(robot_after, q=q, report=rep, spec=spec, robot_before=robot_before)
-        markup, view_script = viewer_block(scene, "view3d", 720, 520)
-        parts.append("<h2>3D view</h2>" + markup)
+    return parts
+
+
+def _notes_html(rep: dict, ip: dict) -> list[str]:
+    """Solver and optimality notes, active constraints, warnings."""
+    parts: list[str] = []
     # solver and optimality notes
     sp = ip.get("spread") or {}
     notes = [(f"IPOPT: {_e(ip.get('status'))}, {_e(ip.get('iterations'))} iterations, "
@@ -196,6 +205,23 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     if rep.get("warnings"):
         parts.append("<h3>Warnings</h3><ul>" + "".join(f"<li class=\"warn\">{_e(w)}</li>" for w in rep["warnings"])
                      + "</ul>")
+    return parts
+
+
+def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
+    """The page (module docstring) as a string."""
+    from .scene import build_scene
+
+    ip = rep.get("ipopt") or {}
+    title = f"Design '{rep.get('design', '?')}' of {rep.get('model', '?')}"
+    parts = _summary_html(rep, ip, title) + _tables_html(rep) + _contributions_html(rep)
+    # 3D view
+    view_script = ""
+    if robot_after is not None:
+        scene = build_scene(robot_after, q=q, report=rep, spec=spec, robot_before=robot_before)
+        markup, view_script = viewer_block(scene, "view3d", 720, 520)
+        parts.append("<h2>3D view</h2>" + markup)
+    parts += _notes_html(rep, ip)
     js = ("document.getElementById('logscale')&&document.getElementById('logscale').addEventListener('change',"
           "function(e){document.getElementById('contrib-log').style.display=e.target.checked?'':'none';"
           "document.getElementById('contrib-lin').style.display=e.target.checked?'none':'';});")
