@@ -9,6 +9,7 @@ nbclient = pytest.importorskip("nbclient")
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["planar_3r.ipynb", "odtu_aselsan_design.ipynb", "ur5_balancing.ipynb"])
 def test_notebook_executes(name):
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)

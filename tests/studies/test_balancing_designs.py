@@ -30,6 +30,7 @@ def _axis_distance(robot, link: int, p: np.ndarray) -> float:
     return min(out)
 
 
+@pytest.mark.slow
 def test_ur5_nonadjacent_springs_balance_statically(tmp_path):
     spec = load_design(DESIGNS / "ur5_springs_nonadjacent.toml")
     with warnings.catch_warnings():

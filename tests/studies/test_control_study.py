@@ -45,6 +45,7 @@ def test_pd_on_linear_design_is_decoupled_and_reaches_targets(linear):
     assert np.max(np.abs(res.final_error)) < 1e-4
 
 
+@pytest.mark.slow
 def test_study_runs_and_writes_files(tmp_path, capsys):
     rc = _study().main(["--out", str(tmp_path), "--json", "--values", "1:3:1"])
     assert rc == 0

@@ -7,6 +7,7 @@ import sys
 import warnings
 
 import numpy as np
+import pytest
 from _support import ROOT
 
 from linearity.dynamics.baseparams import base_parameters
@@ -21,6 +22,7 @@ def _load(name):
     return mod
 
 
+@pytest.mark.slow
 def test_odtu_constant_voltage_stalls_and_fourier_recovers():
     study = _load("odtu_aselsan_identification")
     panda = _load("panda_identification")
@@ -44,6 +46,7 @@ def test_odtu_constant_voltage_stalls_and_fourier_recovers():
             assert abs(row[key] - row["reference"][key]) < 5 * row[f"{key}_std"] + 1e-9
 
 
+@pytest.mark.slow
 def test_panda_recovers_friction_and_armature():
     panda = _load("panda_identification")
     res = panda.run(duration=5.0, dt=0.025, noise_tau=0.05, period=3.5)

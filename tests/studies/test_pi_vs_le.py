@@ -23,6 +23,7 @@ def _study():
     return mod
 
 
+@pytest.mark.slow
 def test_study_runs_with_extra_designs(tmp_path, capsys):
     # a planar 3R design from `linearity optimize` (report.json + URDF), and one with a spring
     assert main(["optimize", str(DESIGNS / "planar_3r_free.toml"), "--out", str(tmp_path / "p3"),
