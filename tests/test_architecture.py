@@ -121,3 +121,34 @@ def test_the_check_sees_relative_and_lazy_imports(tmp_path, source, target, ok):
     path.parent.mkdir(parents=True)
     path.write_text(source, encoding="utf-8")
     assert (not violations(root)) == ok
+
+
+@pytest.mark.parametrize("old, new", [
+    ("linearity.index.basis", "linearity.dynamics.basis"),
+    ("linearity.index.integrate", "linearity.dynamics.integrate"),
+    ("linearity.index.guard", "linearity.dynamics.guard"),
+    ("linearity.torque_index", "linearity.index.torque"),
+    ("linearity.models", "linearity.model.robot"),
+])
+def test_old_module_paths_warn_and_are_the_new_modules(old, new):
+    import importlib
+    import sys
+    sys.modules.pop(old, None)
+    with pytest.warns(DeprecationWarning, match=new.replace(".", r"\.")):
+        mod = importlib.import_module(old)
+    assert mod is importlib.import_module(new)
+
+
+@pytest.mark.parametrize("module, name, new", [
+    ("linearity.index.le", "monte_carlo", "le_monte_carlo"),
+    ("linearity.index.torque", "monte_carlo", "torque_monte_carlo"),
+    ("linearity.simulation.sweep", "load_design", "load_design_robot"),
+])
+def test_moved_names_warn_and_are_the_new_functions(module, name, new):
+    import importlib
+    mod = importlib.import_module(module)
+    with pytest.warns(DeprecationWarning, match=new):
+        old = getattr(mod, name)
+    assert old.__name__ == new
+    with pytest.raises(AttributeError):
+        getattr(mod, "no_such_name")

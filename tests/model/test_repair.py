@@ -14,28 +14,22 @@ from linearity.model.repair import RepairError, link_null_space, repair_robot
 from linearity.model.robot import load_robot
 
 
-def _odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
-        return load_robot("odtu_aselsan")
-
-
 def _triangle_ok(p) -> bool:
     li = P.LinkInertia.from_report(p)
     e = np.linalg.eigvalsh(0.5 * (li.inertia_com + li.inertia_com.T))
     return bool(e[0] > 0 and e[0] + e[1] >= e[2] and e[0] + e[2] >= e[1] and e[1] + e[2] >= e[0])
 
 
-def test_odtu_link1_null_space_is_everything_but_zz1():
-    r = _odtu()
+def test_odtu_link1_null_space_is_everything_but_zz1(odtu):
+    r = odtu
     N = link_null_space(r, 0)
     assert N.shape == (10, 9)
     # ZZ1 (index 5) is the only combination the torques see: orthogonal to every null direction
     assert np.abs(N[5]).max() < 1e-12
 
 
-def test_repaired_odtu_is_consistent_and_dynamically_identical():
-    r0 = _odtu()
+def test_repaired_odtu_is_consistent_and_dynamically_identical(odtu):
+    r0 = odtu
     assert not _triangle_ok(r0.pi[:10])
     r, reps = repair_robot(r0)
     assert [x.link for x in reps] == [1]
@@ -58,10 +52,10 @@ def test_repaired_odtu_is_consistent_and_dynamically_identical():
                                    atol=1e-12, rtol=0)
 
 
-def test_repaired_odtu_same_closed_form_H_C_G():
+def test_repaired_odtu_same_closed_form_H_C_G(odtu):
     from linearity.dynamics import build_dynamics
 
-    r0 = _odtu()
+    r0 = odtu
     r, _ = repair_robot(r0)
     d0, d1 = build_dynamics(r0, engine="regressor"), build_dynamics(r, engine="regressor")
     rng = np.random.default_rng(3)
@@ -81,8 +75,8 @@ def test_load_robot_repair_option_reports_changes():
     assert ok.repairs == []
 
 
-def test_no_equivalent_link_is_an_error():
-    r0 = _odtu()
+def test_no_equivalent_link_is_an_error(odtu):
+    r0 = odtu
     pi = r0.pi.copy()
     pi[5] = -0.01   # ZZ about the joint axis < 0: no mass distribution has it, and it is what the torques see
     bad = r0.with_pi(pi)

@@ -34,12 +34,6 @@ def _load_clean(name: str):
         return load_robot(name)
 
 
-def _load_odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PhysicalConsistencyWarning)
-        return load_robot("odtu_aselsan")
-
-
 def _rx(a):
     c, s = math.cos(a), math.sin(a)
     T = np.eye(4)
@@ -163,8 +157,8 @@ def _odtu_pi_expected() -> np.ndarray:
     return ref.odtu_table_pi()
 
 
-def test_odtu_joints_and_limits():
-    r = _load_odtu()
+def test_odtu_joints_and_limits(odtu):
+    r = odtu
     assert r.n == 3
     assert r.joint_types == ["revolute"] * 3
     assert r.continuous == [False] * 3
@@ -175,12 +169,12 @@ def test_odtu_joints_and_limits():
     assert np.all(r.model.effortLimit > 0) and np.all(r.model.velocityLimit > 0)
 
 
-def test_odtu_frames_are_modified_dh():
-    _check_frames(_load_odtu(), ODTU_DH)
+def test_odtu_frames_are_modified_dh(odtu):
+    _check_frames(odtu, ODTU_DH)
 
 
-def test_odtu_parameters_equal_table():
-    r = _load_odtu()
+def test_odtu_parameters_equal_table(odtu):
+    r = odtu
     np.testing.assert_allclose(r.pi, _odtu_pi_expected(), rtol=0, atol=1e-12)
     assert r.param_names[:3] == ["XX1", "XY1", "XZ1"]
 
@@ -229,9 +223,9 @@ def _odtu_entries(model, q) -> dict[str, float]:
     return {lab: float(mats[kind][idx]) for kind, idx, lab in entry_labels(3)}
 
 
-def test_odtu_printed_entries():
+def test_odtu_printed_entries(odtu):
     """docs/method.md §5.7: the report's decimal H, C, G entries to their printed digits."""
-    r = _load_odtu()
+    r = odtu
     for q in _odtu_samples():
         ours = _odtu_entries(r.model, q)
         for lab, printed in ref.odtu_printed_entries(q).items():
@@ -243,18 +237,18 @@ def test_odtu_printed_entries():
         assert abs(ours["C2(2,2)"]) < 1e-15 and abs(ours["C3(3,3)"]) < 1e-15
 
 
-def test_odtu_appendix_entries_exact():
+def test_odtu_appendix_entries_exact(odtu):
     """Report appendix 4: the entries printed as exact rationals, to 1e-12."""
-    r = _load_odtu()
+    r = odtu
     for q in _odtu_samples():
         ours = _odtu_entries(r.model, q)
         for lab, exact in ref.odtu_appendix_entries(q).items():
             _printed_close(ours[lab], exact, _scale(lab), rel=1e-12)
 
 
-def test_odtu_G3_from_the_printed_first_moments():
+def test_odtu_G3_from_the_printed_first_moments(odtu):
     """G3 = the link-3 terms of G2 (the same first moments MX3 = 0.00243904, MY3 = −0.0514110)."""
-    r = _load_odtu()
+    r = odtu
     g = ref.ODTU_G
     for q in _odtu_samples():
         s2, c2, s3, c3 = math.sin(q[1]), math.cos(q[1]), math.sin(q[2]), math.cos(q[2])
