@@ -37,7 +37,7 @@ from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
 from linearity.simulation.output import write_csv
 from linearity.simulation.plots import plot_pi_le, plot_response
-from linearity.simulation.sweep import load_design, parse_values, sweep_designs
+from linearity.simulation.sweep import load_design_robot, parse_values, sweep_designs
 from linearity.testing import reference as ref
 
 STEPS_DEG = ref.STEP_DEG                       # the report's experiment (ch. 3)
@@ -164,7 +164,7 @@ def run(args) -> int:
     for p in design_paths(args.designs):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            designs.append((p.stem, load_design(p, robot)))
+            designs.append((p.stem, load_design_robot(p, robot)))
     le_d = lambda r: LinearityIndex(r).value(r.pi)
     res_pd = sweep_designs(designs, pd, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
     res_ct = sweep_designs(designs, ct, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)

@@ -73,6 +73,8 @@ class QuadraticIndex(Result):
                max_memory: float | None) -> None:
         """Check and store the inputs every index has (before the build)."""
         check_targets(h_target, c_target, g_target)
+        if getattr(robot, "coupling", None) is not None:
+            robot.require_uncoupled(self.what)
         if getattr(robot, "springs", None):
             from ..model.springs import require_polynomial
             require_polynomial(robot.springs, self.what)
