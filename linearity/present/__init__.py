@@ -11,7 +11,7 @@ line, the studies and the notebooks print with them.
 """
 from __future__ import annotations
 
-from .._util.jsonable import dumps, jsonable
+from .jsonable import dumps, jsonable  # (the functions of linearity._util.jsonable)
 from .labels import entry_label, entry_labels, pair_label
 from .tables import matrix_text, table
 

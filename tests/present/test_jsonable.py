@@ -22,3 +22,13 @@ def test_objects_with_to_dict_and_strict_json():
     text = dumps({"result": _Result(), "x": float("nan")})
     assert json.loads(text) == {"result": {"LE": 2.5, "pi": [0.0, 1.0, 2.0]}, "x": None}
     assert "NaN" not in text
+
+
+def test_the_package_name_stays_the_function_after_the_submodule_is_imported():
+    import importlib
+    import inspect
+
+    importlib.import_module("linearity.present.jsonable")
+    from linearity.present import dumps, jsonable
+    assert inspect.isfunction(jsonable) and inspect.isfunction(dumps)
+    assert jsonable({"x": np.float64(1.5)}) == {"x": 1.5}
