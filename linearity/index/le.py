@@ -45,7 +45,7 @@ from .quadratic import (  # noqa: F401  (the targets are re-exported)
     check_targets,
     clean_psd,
 )
-from .region import check_region, parse_region  # noqa: F401  (re-exported: the region of an index)
+from .region import MAX_DEFAULT_RANGE, RegionError, check_region, parse_region  # noqa: F401  (re-exported)
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
