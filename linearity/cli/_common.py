@@ -11,41 +11,46 @@ from ..present import dumps, jsonable, matrix_text, table
 __all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
 
 
-def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bool = False) -> None:
-    """MODEL, --lock, --strict, --gravity, --springs, --actuators (``payload``: --payload), --json."""
-    p.add_argument("model", metavar="MODEL",
-                   help="a name from models/ (odtu_aselsan, planar_3r, puma560), an "
-                        "example-robot-data name (ur5, panda, …) or a URDF path")
-    p.add_argument("--lock", metavar="J1,J2",
-                   help="joints to lock at 0 (comma list; their mimic followers are locked too); 'none' "
+#: the model options of every command: (flag, argparse keywords); ``--gravity`` is optional
+_MODEL_OPTIONS: list[tuple[str, dict]] = [
+    ("model", {"metavar": "MODEL", "help": "a name from models/ (odtu_aselsan, planar_3r, puma560), an "
+                                           "example-robot-data name (ur5, panda, …) or a URDF path"}),
+    ("--lock", {"metavar": "J1,J2",
+                "help": "joints to lock at 0 (comma list; their mimic followers are locked too); 'none' "
                         "locks nothing; default: the robot's own (e.g. panda's fingers) and every mimic "
-                        "gripper, with a note")
-    p.add_argument("--mimic", choices=("lock", "couple"), default="lock",
-                   help="mimic joints: lock (default: every mimic gripper is locked at its reference "
-                        "position, with a note) or couple (kept as coupled coordinates q = A q_r + b; "
-                        "dynamics and info only)")
-    p.add_argument("--xacro-arg", action="append", metavar="NAME:=VALUE", default=None,
-                   help="argument of a .xacro model (repeatable); needs the xacro extra")
-    p.add_argument("--package-path", action="append", metavar="DIR", default=None,
-                   help="folder holding ROS packages, for package:// files and $(find …) (repeatable; "
-                        "ROS_PACKAGE_PATH is searched too)")
-    p.add_argument("--strict", action="store_true",
-                   help="physically inconsistent links are an error, not a warning")
-    if gravity:
-        p.add_argument("--gravity", metavar="GX,GY,GZ",
-                       help="gravity vector in the base frame, m/s² (default 0,0,-9.81)")
-    p.add_argument("--springs", metavar="FILE",
-                   help="TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
-                        "linear springs between two links of a branch (docs/springs.md), added to G")
-    p.add_argument("--actuators", metavar="FILE",
-                   help="per-joint gear ratio, rotor inertia, friction and motor constants: a TOML "
-                        "file (docs/actuators.md), an SRDF with <rotor_params>, or 'srdf' for the "
-                        "robot's own SRDF")
+                        "gripper, with a note"}),
+    ("--mimic", {"choices": ("lock", "couple"), "default": "lock",
+                 "help": "mimic joints: lock (default: every mimic gripper is locked at its reference "
+                         "position, with a note) or couple (kept as coupled coordinates q = A q_r + b; "
+                         "dynamics and info only)"}),
+    ("--xacro-arg", {"action": "append", "metavar": "NAME:=VALUE", "default": None,
+                     "help": "argument of a .xacro model (repeatable); needs the xacro extra"}),
+    ("--package-path", {"action": "append", "metavar": "DIR", "default": None,
+                        "help": "folder holding ROS packages, for package:// files and $(find …) (repeatable; "
+                                "ROS_PACKAGE_PATH is searched too)"}),
+    ("--strict", {"action": "store_true", "help": "physically inconsistent links are an error, not a warning"}),
+    ("--gravity", {"metavar": "GX,GY,GZ", "help": "gravity vector in the base frame, m/s² (default 0,0,-9.81)"}),
+    ("--springs", {"metavar": "FILE",
+                   "help": "TOML [[spring]] tables (link, point_prev, point, stiffness, free_length): "
+                           "linear springs between two links of a branch (docs/springs.md), added to G"}),
+    ("--actuators", {"metavar": "FILE",
+                     "help": "per-joint gear ratio, rotor inertia, friction and motor constants: a TOML "
+                             "file (docs/actuators.md), an SRDF with <rotor_params>, or 'srdf' for the "
+                             "robot's own SRDF"}),
+    ("--json", {"action": "store_true", "help": "machine-readable output on stdout"}),
+]
+
+
+def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bool = False) -> None:
+    """MODEL, --lock, --mimic, --xacro-arg, --package-path, --strict, --gravity, --springs,
+    --actuators, --json (``payload``: --payload)."""
+    for flag, kw in _MODEL_OPTIONS:
+        if gravity or flag != "--gravity":
+            p.add_argument(flag, **kw)
     if payload:
         p.add_argument("--payload", metavar="MASS[@LINK[:X,Y,Z]]",
                        help="a point mass (kg) carried by LINK (joint number or link name; default the "
                             "last link) at X,Y,Z (m, in that link's frame; default its origin), added to π")
-    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
 
 
 def robot_from_args(args: argparse.Namespace, coupled_ok: bool = False) -> Robot:

@@ -59,8 +59,8 @@ def _run(args: argparse.Namespace, plot_path) -> int:
         if args.designs:
             if args.param:
                 raise UserError("give either --param/--values or --designs, not both")
-            from ..simulation.sweep import load_design
-            designs = [(Path(p).stem, _carry_payload(load_design(p, robot), args)) for p in args.designs]
+            from ..simulation.sweep import load_design_robot
+            designs = [(Path(p).stem, _carry_payload(load_design_robot(p, robot), args)) for p in args.designs]
             res = sweep_designs(designs, make, steps, progress=prog, **par, **sim)
         else:
             if not args.param or not args.values:
@@ -73,7 +73,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
         plot_pi_le(res.le, res.pi, plot_path,
                    labels=[r["label"] for r in res.rows] if args.designs else None,
                    title=f"{robot.name}: PI against LE")
-    data = res.summary()
+    data = res.to_dict()
     data["plot"] = args.plot
 
     def text() -> str:

@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._util.errors import UserError
-from .._util.pin import pin
 from ..model import params as P
+from ..model.regressor import random_regressor, random_states, report_regressor  # noqa: F401  (re-exported)
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -112,46 +112,6 @@ def format_combination(comb: dict[str, float], digits: int = 10) -> str:
     return out
 
 
-# ---------------------------------------------------------------------- regressor
-def report_regressor(robot: Robot, q, v, a, model=None, data=None) -> np.ndarray:
-    """Joint-torque regressor ``Y`` (N, 10N) with columns in the report's order, so that
-    ``τ = Y π`` with ``π = robot.pi`` (Pinocchio ``computeJointTorqueRegressor``; gravity
-    from the model)."""
-    model = robot.model if model is None else model
-    data = model.createData() if data is None else data
-    Y = pin.computeJointTorqueRegressor(model, data, np.asarray(q, float), np.asarray(v, float),
-                                        np.asarray(a, float))
-    Y = np.asarray(Y).reshape(model.nv, -1)
-    perm = P.permutation_pinocchio_from_report(model.nv)  # pinocchio col i = report col perm[i]
-    out = np.empty_like(Y)
-    out[:, perm] = Y
-    return out
-
-
-def random_states(robot: Robot, n_samples: int, rng: np.random.Generator
-                  ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """Random ``(q, q̇, q̈)``: revolute angles uniform on a full turn, prismatic uniform within
-    the limits (at most 2 m wide around their middle, to keep columns of similar size), rates
-    and accelerations standard normal."""
-    rev = robot.is_revolute
-    lower, upper = np.where(rev, -1.0, robot.lower), np.where(rev, 1.0, robot.upper)
-    mid = 0.5 * lower + 0.5 * upper
-    half = np.minimum(0.5 * upper - 0.5 * lower, 1.0)
-    lo = np.where(robot.is_revolute, -np.pi, mid - half)
-    hi = np.where(robot.is_revolute, np.pi, mid + half)
-    return [(rng.uniform(lo, hi), rng.normal(size=robot.n), rng.normal(size=robot.n))
-            for _ in range(n_samples)]
-
-
-def stacked_regressor(robot: Robot, n_samples: int, seed: int) -> np.ndarray:
-    """``Y`` stacked over ``n_samples`` random states (``n_samples·N`` × 10N)."""
-    rng = np.random.default_rng(seed)
-    model = robot.model
-    data = model.createData()
-    return np.vstack([report_regressor(robot, q, v, a, model, data)
-                      for q, v, a in random_states(robot, n_samples, rng)])
-
-
 # ---------------------------------------------------------------------- base parameters
 def _clean(c: float) -> float:
     """Snap ``c`` to ``SIG_DIGITS`` significant digits when that moves it by less than
@@ -175,7 +135,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     if n_samples * n < n_full:
         raise UserError(f"{n_samples} samples give {n_samples * n} equations for {n_full} parameters; "
                         f"use at least {int(np.ceil(n_full / n))}")
-    W = stacked_regressor(robot, n_samples, seed)
+    W = random_regressor(robot, n_samples, seed)
     norms = np.linalg.norm(W, axis=0)
     scale = float(norms.max()) if norms.size else 0.0
     if scale == 0.0:
@@ -189,20 +149,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     lo = sv[rank] if rank < sv.size else 1e-3 * sv[rank - 1]
     tau = float(np.sqrt(sv[rank - 1] * max(lo, 1e-300)) / sv[0])
 
-    # Greedy pass in the report's order with a growing orthonormal basis (two-pass Gram-Schmidt).
-    Q = np.zeros((W.shape[0], 0))
-    kept: list[int] = []
-    dependent: list[int] = []
-    for c in cols:
-        w = W[:, c] / norms[c]
-        r = w - Q @ (Q.T @ w)
-        r = r - Q @ (Q.T @ r)
-        nr = np.linalg.norm(r)
-        if nr > tau:
-            kept.append(int(c))
-            Q = np.column_stack([Q, r / nr])
-        else:
-            dependent.append(int(c))
+    kept, dependent = _greedy_columns(W, norms, cols, tau)
     if len(kept) != rank:
         raise UserError(f"{robot.name}: the regressor has no clear rank gap (greedy selection kept "
                         f"{len(kept)} columns, the SVD rank at rtol={rtol:g} is {rank}; relative "
@@ -229,6 +176,40 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
     K[np.arange(rank), kept_a] = 1.0
     if dep_a.size:
         K[:, dep_a] = C
+    base_names, combos = _combinations(names, kept_a, dep_a, C)
+    bp = BaseParameters(
+        n_full=n_full, rank=rank, names=base_names, base=[names[k] for k in kept_a],
+        combinations=combos, absent=[names[k] for k in np.flatnonzero(absent_mask)],
+        dependent=[names[d] for d in dep_a], K=K, base_index=kept_a, dependent_index=dep_a,
+        absent_index=np.flatnonzero(absent_mask), param_names=names, singular_values=sv)
+    bp.check_error = verify(robot, bp, n_samples=check_samples, seed=seed + 1)
+    return bp
+
+
+def _greedy_columns(W: np.ndarray, norms: np.ndarray, cols, tau: float) -> tuple[list[int], list[int]]:
+    """Greedy pass in the report's order with a growing orthonormal basis (two-pass
+    Gram-Schmidt): ``(kept, dependent)`` column indices; a column is kept when its unit
+    residual exceeds ``tau``."""
+    Q = np.zeros((W.shape[0], 0))
+    kept: list[int] = []
+    dependent: list[int] = []
+    for c in cols:
+        w = W[:, c] / norms[c]
+        r = w - Q @ (Q.T @ w)
+        r = r - Q @ (Q.T @ r)
+        nr = np.linalg.norm(r)
+        if nr > tau:
+            kept.append(int(c))
+            Q = np.column_stack([Q, r / nr])
+        else:
+            dependent.append(int(c))
+    return kept, dependent
+
+
+def _combinations(names: list[str], kept_a: np.ndarray, dep_a: np.ndarray, C: np.ndarray
+                  ) -> tuple[list[str], dict[str, dict[str, float]]]:
+    """Base parameter names (``XXR1`` for a group, the parameter's own name when alone) and
+    each one's combination ``{name: coefficient}``."""
     base_names, combos = [], {}
     for ki, k in enumerate(kept_a):
         comb = {names[k]: 1.0}
@@ -240,13 +221,7 @@ def base_parameters(robot: Robot, n_samples: int | None = None, seed: int = 0, r
         bname = names[k] if len(comb) == 1 else f"{p}R{link}"
         base_names.append(bname)
         combos[bname] = comb
-    bp = BaseParameters(
-        n_full=n_full, rank=rank, names=base_names, base=[names[k] for k in kept_a],
-        combinations=combos, absent=[names[k] for k in np.flatnonzero(absent_mask)],
-        dependent=[names[d] for d in dep_a], K=K, base_index=kept_a, dependent_index=dep_a,
-        absent_index=np.flatnonzero(absent_mask), param_names=names, singular_values=sv)
-    bp.check_error = verify(robot, bp, n_samples=check_samples, seed=seed + 1)
-    return bp
+    return base_names, combos
 
 
 def verify(robot: Robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,
@@ -254,7 +229,7 @@ def verify(robot: Robot, bp: BaseParameters, n_samples: int = 20, seed: int = 1,
     """Max relative error of ``Y_B (K π)`` against ``Y π`` over fresh random states, for the
     robot's ``π`` and two random ``π``; relative to ``max |Y π|`` of each case."""
     rng = np.random.default_rng(seed)
-    W = stacked_regressor(robot, n_samples, seed)
+    W = random_regressor(robot, n_samples, seed)
     if pis is None:
         pis = [robot.pi, rng.normal(size=bp.n_full), rng.uniform(0.1, 2.0, bp.n_full)]
     worst = 0.0

@@ -1,9 +1,9 @@
-"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.index.basis`,
+"""Dense coefficient tensors of H, C and G in the joint basis of :mod:`linearity.dynamics.basis`,
 sampled from an engine on the exact grid.
 
 Exponential in the depth of the tree (5^depth grid points per link): used only to read an
 engine's *own* coefficients (``coefficients_from="self"``, the LD engine; guarded by
-:mod:`linearity.index.guard`, then split exactly into factored terms by
+:mod:`linearity.dynamics.guard`, then split exactly into factored terms by
 :func:`linearity.dynamics.factored.factored_from_blocks`) and by the test oracle.  The index
 itself integrates the factored form (:mod:`linearity.dynamics.factored`,
 :mod:`linearity.index.gram`), polynomial in N.
@@ -19,7 +19,7 @@ the joints between i (exclusive) and n (inclusive); link n's part of ``G_i`` dep
 joints supporting n.
 
 The coefficients are obtained by sampling an engine (:mod:`linearity.dynamics.samplers`) on
-the grid of :func:`linearity.index.basis.nodes` and interpolating: exact, because each entry lies
+the grid of :func:`linearity.dynamics.basis.nodes` and interpolating: exact, because each entry lies
 in the finite basis.  ``C`` follows from H's coefficients through the Christoffel symbols
 (report layout, docs/method.md §3) with no further sampling:
 ``C[r,(i,j)] = 2Γ^r_ij`` (i < j), ``Γ^r_ii`` (i = j),
@@ -30,10 +30,11 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from ..index import basis as B
+from . import basis as B
 
 #: key of the π-independent (spring) part of an entry; its block has one column
 CONST = -1
@@ -78,6 +79,21 @@ Entry = dict[int, Block]
 def pairs(n: int) -> list[tuple[int, int]]:
     """Columns of C, 0-based: (0,0), (0,1), …, (0,n-1), (1,1), …, (n-1,n-1)."""
     return [(i, j) for i in range(n) for j in range(i, n)]
+
+
+def all_entries(co, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], Any]]:
+    """``(kind, index, entry)`` of every entry the Linearity Index sums, in its order: H (both
+    triangles), C (:func:`pairs` columns), G at gravity ``g``; ``co`` has ``n`` and
+    ``h_entry``, ``c_entry``, ``g_entry`` (dense coefficients or the factored form)."""
+    n = co.n
+    for i in range(n):
+        for j in range(n):
+            yield "H", (i, j), co.h_entry(i, j)
+    for r in range(n):
+        for k, (i, j) in enumerate(pairs(n)):
+            yield "C", (r, k), co.c_entry(r, i, j)
+    for i in range(n):
+        yield "G", (i,), co.g_entry(i, g)
 
 
 def add_blocks(entry: Entry, key: int, block: Block, scale: float, sizes: dict[int, int]) -> None:
@@ -158,15 +174,7 @@ class DynamicsCoefficients:
 
     def entries(self, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], Entry]]:
         """Every entry the Linearity Index sums: H (both triangles), C, G."""
-        n = self.n
-        for i in range(n):
-            for j in range(n):
-                yield "H", (i, j), self.h_entry(i, j)
-        for r in range(n):
-            for k, (i, j) in enumerate(pairs(n)):
-                yield "C", (r, k), self.c_entry(r, i, j)
-        for i in range(n):
-            yield "G", (i,), self.g_entry(i, g)
+        return all_entries(self, g)
 
     # ------------------------------------------------------------------ evaluation
     def _phis(self, q: np.ndarray) -> list[np.ndarray]:

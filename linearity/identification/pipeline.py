@@ -9,32 +9,24 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.result import Result
 from ..dynamics.baseparams import BaseParameters, base_parameters
+from . import solve as S
 from .data import DEFAULT_MAX_GAP, Measurements, stack, synthetic
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
 from .regressor import TERM_PREFIX, build_regression, check_terms, extended_base
-from .solve import (
-    ConsistentEstimate,
-    Estimate,
-    consistent_least_squares,
-    full_least_squares,
-    implied_parameters,
-    least_squares,
-    link_report,
-    prediction_rms,
-)
 
 EXCITATIONS = ("fourier", "constant-velocity")
 
 
 @dataclass
-class Identification:
+class Identification(Result):
     """Result of :func:`identify`. ``reference_beta``: the model's own base parameters (the
     truth for simulated data, the CAD prior for measured data)."""
 
     robot: str
     bp: BaseParameters
-    estimate: Estimate
+    estimate: S.Estimate
     reference_beta: np.ndarray
     reference_is_truth: bool
     holdout_rms: np.ndarray | None
@@ -43,7 +35,7 @@ class Identification:
     n_test: int
     implied_links: list[dict]
     report_style_masses: list[float]
-    consistent: ConsistentEstimate | None = None
+    consistent: S.ConsistentEstimate | None = None
     consistent_holdout_rms: np.ndarray | None = None
     data_meta: dict = field(default_factory=dict)
     excitation: dict | None = None
@@ -117,13 +109,6 @@ class Identification:
         dof = max(self.estimate.dof, 1)
         s2 = c.cost_plain / dof
         return float((c.cost - c.cost_plain) / s2) if s2 > 0 else float("inf")
-
-    def __str__(self) -> str:
-        est = self.estimate
-        worst = float(np.max(np.abs(self.error)) / max(np.max(np.abs(self.reference_beta)), 1e-300))
-        return (f"identification of {self.robot}: {self.bp.rank} base parameters from {self.n_train} samples, "
-                f"condition number {est.cond:.4g}" + (" (ill-conditioned)" if est.ill_conditioned else "")
-                + f", largest error {100 * worst:.3g} % of the largest parameter")
 
     def to_dict(self) -> dict:
         est = self.estimate
@@ -208,28 +193,28 @@ def identify(robot, data, bp: BaseParameters | None = None, holdout: float = 0.2
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
     reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms,
                            sign_v=train.sign_v)
-    est = least_squares(reg, weighted=weighted, sigma=sigma)
+    est = S.least_squares(reg, weighted=weighted, sigma=sigma)
     ref_beta = bp.beta(ref_theta)
     h_rms = h_ref = c_rms = None
     reg_t = None
     if test is not None:
         reg_t = build_regression(robot, test.q, test.v, test.a, test.tau, bp, terms=terms, check=False,
                                  sign_v=test.sign_v)
-        h_rms = prediction_rms(reg_t, est.beta)
-        h_ref = prediction_rms(reg_t, ref_beta)
+        h_rms = S.prediction_rms(reg_t, est.beta)
+        h_ref = S.prediction_rms(reg_t, ref_beta)
     n_in = 10 * robot.n
-    implied = link_report(implied_parameters(bp, est.beta, ref_theta)[:n_in], robot.link_names)
-    for mine, model_link in zip(implied, link_report(robot.pi, robot.link_names)):
+    implied = S.link_report(S.implied_parameters(bp, est.beta, ref_theta)[:n_in], robot.link_names)
+    for mine, model_link in zip(implied, S.link_report(robot.pi, robot.link_names)):
         mine["inconsistent_in_model"] = bool(model_link["problems"])
-    masses = full_least_squares(reg)[:n_in][9::10].tolist()
+    masses = S.full_least_squares(reg)[:n_in][9::10].tolist()
     cons = None
     if consistent:
         if progress:
             progress("consistent least squares (IPOPT, pseudo-inertia >= 0 per link)")
         w = 1.0 / est.sigma_joint if weighted else None
-        cons = consistent_least_squares(reg, robot, weights=w, prior=prior)
+        cons = S.consistent_least_squares(reg, robot, weights=w, prior=prior)
         if reg_t is not None:
-            c_rms = prediction_rms(reg_t, cons.beta)
+            c_rms = S.prediction_rms(reg_t, cons.beta)
     val = None
     if validate is not None:
         vfull = validate.complete(cutoff=cutoff, rate=rate, max_gap=max_gap)
@@ -272,7 +257,7 @@ def validation_errors(robot, data: Measurements, bp: BaseParameters, terms, beta
         if b is None:
             out[f"{key}rms"] = out[f"{key}mse"] = None
             continue
-        rms = prediction_rms(reg, b)
+        rms = S.prediction_rms(reg, b)
         out[f"{key}rms"], out[f"{key}mse"] = rms.tolist(), (rms ** 2).tolist()
     out["resampled"] = data.meta.get("resampled")
     return out
