@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from linearity._pin import pin
+from support import assert_same_numbers
 from linearity import reference as ref
 from linearity.models import MODELS_DIR, load_robot
 from linearity.present.labels import entry_labels
@@ -137,7 +138,8 @@ def _printed_close(value, printed, scale, rel=1e-6):
 
 # ------------------------------------------------------------------ generator in sync
 def test_urdfs_are_the_generator_output():
-    """The committed URDFs are exactly what models/make_models.py writes (traceability)."""
+    """The committed URDFs are what models/make_models.py writes (traceability): the same text,
+    and the same numbers to 1e-12 relative (their last digit depends on the machine)."""
     spec = importlib.util.spec_from_file_location("make_models", MODELS_DIR / "make_models.py")
     mod = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = mod  # dataclasses look their module up while the script runs
@@ -146,7 +148,17 @@ def test_urdfs_are_the_generator_output():
     finally:
         sys.modules.pop(spec.name, None)
     for name, text in mod.build_all().items():
-        assert (MODELS_DIR / f"{name}.urdf").read_text(encoding="utf-8") == text, name
+        assert_same_numbers(text, (MODELS_DIR / f"{name}.urdf").read_text(encoding="utf-8"),
+                            rtol=1e-12, atol=1e-15, name=name)
+
+
+def test_same_numbers_tolerates_the_last_digit_only():
+    """The comparison above accepts machine-dependent last digits and nothing more."""
+    assert_same_numbers('iyy="0.11861829655762499"', 'iyy="0.118618296557625"')
+    with pytest.raises(AssertionError):
+        assert_same_numbers('iyy="0.1186182966"', 'iyy="0.118618296557625"')
+    with pytest.raises(AssertionError):
+        assert_same_numbers('ixx="0.118618296557625"', 'iyy="0.118618296557625"')
 
 
 # ------------------------------------------------------------------ ODTÜ-ASELSAN
