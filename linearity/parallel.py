@@ -288,3 +288,16 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
                     client.cancel(futures, force=True)
             if owned:
                 client.close()
+
+
+def single_threaded_blas() -> contextlib.AbstractContextManager:
+    """A context in which BLAS/LAPACK run on one thread.
+
+    For loops over many small factorisations (an SVD of a 350 × 50 matrix per objective call):
+    on a busy machine OpenBLAS's threads cost more than they save — 0.13 s per SVD instead of
+    1.5 ms on 2 shared cores.  Without ``threadpoolctl`` this is a no-op."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:   # pragma: no cover - a declared dependency
+        return contextlib.nullcontext()
+    return threadpool_limits(limits=1, user_api="blas")

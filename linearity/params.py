@@ -16,6 +16,7 @@ numbers in the order ``[m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]``.
 """
 from __future__ import annotations
 
+import functools
 import warnings
 from dataclasses import dataclass
 
@@ -60,8 +61,16 @@ def pinocchio_from_report(pi: np.ndarray) -> np.ndarray:
 
 
 def permutation_pinocchio_from_report(n_links: int) -> np.ndarray:
-    """Index array ``p`` with ``dp = pi[p]`` for ``n_links`` stacked links."""
-    return np.concatenate([_REPORT_INDEX_OF_PIN + N_PARAMS * j for j in range(n_links)])
+    """Index array ``p`` with ``dp = pi[p]`` for ``n_links`` stacked links (read-only, cached:
+    the regressor loops call this once per sample)."""
+    return _permutation(int(n_links))
+
+
+@functools.lru_cache(maxsize=64)
+def _permutation(n_links: int) -> np.ndarray:
+    p = np.concatenate([_REPORT_INDEX_OF_PIN + N_PARAMS * j for j in range(n_links)])
+    p.flags.writeable = False
+    return p
 
 
 @dataclass(frozen=True)

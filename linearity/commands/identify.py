@@ -52,7 +52,9 @@ def add_parser(sub) -> None:
     p.add_argument("--period", type=float, default=10.0, help="Fourier period, s (default 10)")
     p.add_argument("--vmax", metavar="V", help="joint rate limit(s), rad/s (default 1.5)")
     p.add_argument("--amax", metavar="A", help="joint acceleration limit(s), rad/s² (default 6)")
-    p.add_argument("--starts", type=int, default=3, help="random starts of the excitation search (default 3)")
+    p.add_argument("--starts", type=int, default=1,
+                   help="random starts of the excitation search (default 1; each start is about "
+                        "80 SLSQP iterations, ~20 s on Panda; more may find a better-conditioned motion)")
     p.add_argument("--kt", metavar="KT", help="motor torque constant(s), N·m/A (current or shunt data)")
     p.add_argument("--gear", metavar="G", help="gear ratio(s), motor turns per joint turn (default 1)")
     p.add_argument("--shunt", type=float, metavar="OHM",
@@ -102,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
             pp = Path(args.plot)
             paths["params"] = files.file(pp.with_name(pp.stem + "_params" + (pp.suffix or ".png")),
                                          "--plot (its parameter chart)")
-        return _run(args, paths, files)
+        from ..parallel import single_threaded_blas
+        with single_threaded_blas():   # many small factorisations: BLAS threads only cost
+            return _run(args, paths, files)
 
 
 def _run(args: argparse.Namespace, paths: dict, outs) -> int:

@@ -169,6 +169,21 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
 MAX_ABS_VALUE = 1e12
 
 
+#: Older or other column names → the joint-data dialect (docs/data.md): ``t``, ``q<k>``,
+#: ``dq<k>``, ``ddq<k>``, ``tau<k>``.  ``t_s``/``qdot``/``qddot`` are what ``simulate --csv``
+#: wrote before the dialect was shared.
+COLUMN_ALIASES = {"t_s": "t", "time": "t", "qdot": "dq", "qddot": "ddq",
+                  "τ": "tau"}   # not "qd": it also means "q desired"
+
+
+def canonical_column(name: str) -> str:
+    """A CSV header cell in the dialect's spelling: lower case, and an aliased prefix (the part
+    before the joint number) or whole name replaced by :data:`COLUMN_ALIASES`."""
+    h = name.strip().lower()
+    stem = h.rstrip("0123456789")
+    return COLUMN_ALIASES.get(stem, stem) + h[len(stem):]
+
+
 def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
              joint_names: list[str] | None = None, back_emf=None,
              resistance=None) -> Measurements:
@@ -189,7 +204,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
         raise DataError(f"cannot read data file {path}: {e}") from None
     if len(rows) < 2:
         raise DataError(f"{path}: needs a header row and at least one row of numbers")
-    header = [h.strip().lower().replace("τ", "tau") for h in rows[0]]
+    header = [canonical_column(h) for h in rows[0]]
     col = {h: k for k, h in enumerate(header)}
     if len(col) != len(header):
         dup = sorted({h for h in header if header.count(h) > 1})

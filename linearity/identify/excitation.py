@@ -32,6 +32,7 @@ import numpy as np
 
 from ..baseparams import BaseParameters, base_parameters
 from ..errors import UserError
+from ..parallel import single_threaded_blas
 from ..simulate.references import Reference
 from .regressor import condition_number, stacked_regressor
 
@@ -265,18 +266,36 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
     cons = [{"type": "ineq", "fun": lambda x: G @ x + h, "jac": lambda x: G}]
     model = robot.model
     data = model.createData()
-    from ..baseparams import report_regressor
-    cols = bp.base_index
+    from .._pin import pin
+    from ..params import permutation_pinocchio_from_report
+    # report column c is Pinocchio column inv[c]: pick the base columns straight from Pinocchio
+    inv = np.argsort(permutation_pinocchio_from_report(model.nv))
+    cols = inv[np.asarray(bp.base_index)]
+    regressor = pin.computeJointTorqueRegressor
 
     def objective(x):
         tr = FourierTrajectory.from_vector(x, n, L, period)
         Q, V, A = tr.sample(t_eval)
-        W = np.vstack([report_regressor(robot, Q[k], V[k], A[k], model, data)[:, cols]
+        W = np.vstack([np.asarray(regressor(model, data, Q[k], V[k], A[k]))[:, cols]
                        for k in range(n_eval)])
         s = np.linalg.svd(W, compute_uv=False)
         return float(np.log(s[0]) - np.log(max(s[-1], 1e-300)))
 
     rng = np.random.default_rng(seed)
+    with single_threaded_blas():   # thousands of small SVDs: threads only cost here
+        best, cond_start, total_it = _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h,
+                                             cons, starts, maxiter, progress, minimize)
+    f, x, res = best
+    traj = FourierTrajectory.from_vector(x, n, L, period)
+    return ExcitationResult(trajectory=traj, cond=float(np.exp(f)), cond_start=cond_start,
+                            limits=lim, n_eval=n_eval, iterations=total_it,
+                            success=bool(res.success), message=str(res.message))
+
+
+def _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h, cons, starts, maxiter, progress,
+            minimize):
+    """The multistart SLSQP loop of :func:`optimise_fourier`: ``(best (f, x, res), the best
+    starting condition number, total iterations)``."""
     best = None
     cond_start = np.inf
     total_it = 0
@@ -302,11 +321,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
         if best is None or f < best[0]:
             best = (f, x, res)
     assert best is not None   # the loop ran at least once
-    f, x, res = best
-    traj = FourierTrajectory.from_vector(x, n, L, period)
-    return ExcitationResult(trajectory=traj, cond=float(np.exp(f)), cond_start=cond_start,
-                            limits=lim, n_eval=n_eval, iterations=total_it,
-                            success=bool(res.success), message=str(res.message))
+    return best, cond_start, total_it
 
 
 def _feasible_start(rng, n, L, period, lim: Limits, Bq, Bv, Ba) -> np.ndarray:

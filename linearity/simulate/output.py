@@ -15,11 +15,12 @@ from ..files import atomic_write
 
 
 def csv_columns(result) -> list[str]:
-    """Column names: ``t``, then per joint ``q``, ``qd`` (rate), ``qdd``, ``e``, ``e_dot``,
-    ``tau``, suffixed with the 1-based joint number, and a units hint."""
+    """Column names in the joint-data dialect that ``identify --data`` reads (docs/data.md):
+    ``t`` (s), then per joint ``q``, ``dq`` (rate), ``ddq``, ``q_des``, ``e``, ``e_dot``,
+    ``tau``, suffixed with the 1-based joint number."""
     n = len(result.joint_names)
-    cols = ["t_s"]
-    for base in ("q", "qdot", "qddot", "q_des", "e", "e_dot", "tau"):
+    cols = ["t"]
+    for base in ("q", "dq", "ddq", "q_des", "e", "e_dot", "tau"):
         cols += [f"{base}{k + 1}" for k in range(n)]
     return cols
 

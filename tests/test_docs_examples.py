@@ -1,0 +1,152 @@
+"""The docs run as written: every ``linearity …`` line in the README tour and in the docs'
+bash blocks runs in a temporary copy of the checkout (errors.md's error examples aside), and
+every TOML and CSV example in the docs is read by the toolkit's own loaders."""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import textwrap
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from support import ROOT
+
+DOC_PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "studies" / "designs" / "README.md",
+                                                    ROOT / "models" / "README.md"]
+#: pages whose bash blocks are not run: errors.md shows commands that fail on purpose
+NOT_RUN = {"errors.md"}
+
+
+def _blocks(text: str, lang: str) -> list[str]:
+    return [textwrap.dedent(b) for b in re.findall(rf"^[ \t]*```{lang}\n(.*?)^[ \t]*```", text,
+                                                   flags=re.S | re.M)]
+
+
+def _linearity_lines(text: str) -> list[str]:
+    return [ln.strip() for b in _blocks(text, "bash") for ln in b.splitlines()
+            if ln.strip().startswith("linearity ")]
+
+
+def _readme_tour() -> list[str]:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    tour = text.split("## A short tour", 1)[1].split("\n## ", 1)[0]
+    return _linearity_lines(tour)
+
+
+def _readme_setup_job() -> str:
+    """The ``linearity …`` part of the README's first set-up command (the main job)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    setup = text.split("## Set up", 1)[1].split("\n## ", 1)[0]
+    first = _blocks(setup, "bash")[0].strip()
+    return "linearity " + first.split("&& linearity ", 1)[1]
+
+
+def _checkout_copy(dest: Path) -> Path:
+    """The checkout's files as git sees them (tracked and new, not ignored), as a fresh clone
+    of the working tree would have them."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT,
+                           capture_output=True, check=True).stdout.decode().split("\0")
+    for rel in filter(None, files):
+        src = ROOT / rel
+        if src.is_file() and not rel.startswith(("out/", ".venv/")):
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+    return dest
+
+
+def _run_lines(lines: list[str], cwd: Path, timeout: float = 900) -> None:
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
+    for line in lines:
+        p = subprocess.run(["bash", "-c", line], cwd=cwd, env=env, capture_output=True, text=True,
+                           timeout=timeout, stdin=subprocess.DEVNULL)
+        last = (p.stderr.strip().splitlines() or [""])[-1]
+        assert p.returncode == 0, f"{line}\n  exit {p.returncode}: {last}"
+
+
+def test_the_tour_and_the_docs_have_commands():
+    """The extraction below finds what it should (a test of the tests)."""
+    tour = _readme_tour()
+    assert len(tour) >= 15 and tour[0].startswith("linearity info")
+    assert _readme_setup_job().startswith("linearity optimize studies/designs/")
+    assert any(_linearity_lines(p.read_text(encoding="utf-8")) for p in DOC_PAGES)
+
+
+@pytest.mark.slow
+def test_readme_tour_runs_as_written(tmp_path):
+    """The set-up job, then every tour line in order, in a copy of the checkout."""
+    work = _checkout_copy(tmp_path / "clone")
+    _run_lines([_readme_setup_job()] + _readme_tour(), work)
+
+
+@pytest.mark.slow
+def test_docs_commands_run_as_written(tmp_path):
+    """Every ``linearity …`` line of the docs' bash blocks, page by page, in a copy of the
+    checkout where the README's set-up job and tour have made their design folders."""
+    work = _checkout_copy(tmp_path / "clone")
+    tour = _readme_tour()
+    _run_lines([_readme_setup_job()] + [ln for ln in tour if ln.startswith("linearity optimize")], work)
+    for page in DOC_PAGES:
+        if page.name not in NOT_RUN:
+            _run_lines(_linearity_lines(page.read_text(encoding="utf-8")), work)
+
+
+# ------------------------------------------------------------------ TOML and CSV examples
+def _examples(lang: str) -> list[tuple[str, str]]:
+    return [(f"{p.relative_to(ROOT)}#{k}", b) for p in DOC_PAGES
+            for k, b in enumerate(_blocks(p.read_text(encoding="utf-8"), lang))]
+
+
+def _load_toml_example(name: str, text: str) -> None:
+    """Load a TOML example with the loader of its kind: a design file (or a design fragment,
+    on the robot its numbers are for), a ``--springs`` file, an ``--actuators`` file."""
+    from linearity.actuators import load_actuators
+    from linearity.design.spec import parse_design
+    from linearity.models import load_robot
+    from linearity.springs import check_springs, load_springs
+
+    data = tomllib.loads(text)
+    if "spring" in data:
+        check_springs(load_robot("ur5"), load_springs(data))
+    elif "joint" in data or "defaults" in data:
+        robot = load_robot("odtu_aselsan")
+        act = _load_actuators_text(text, robot, load_actuators)
+        assert len(act.gear) == robot.n
+    else:
+        if "model" not in data:
+            data["model"] = "ur5" if "springs" in data else "odtu_aselsan"
+            data.setdefault("links", [{"link": 2, "free": ["mass"], "mass": [1, 20]}])
+        parse_design(data, source=name, base=ROOT / "studies" / "designs")
+
+
+def _load_actuators_text(text: str, robot, loader):
+    import tempfile
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "act.toml"
+        p.write_text(text, encoding="utf-8")
+        return loader(p, robot.joint_names)
+
+
+@pytest.mark.parametrize("name,text", _examples("toml"), ids=[n for n, _ in _examples("toml")])
+def test_docs_toml_examples_load(name, text, recwarn):
+    _load_toml_example(name, text)
+
+
+@pytest.mark.parametrize("name,text", _examples("csv"), ids=[n for n, _ in _examples("csv")])
+def test_docs_csv_examples_read(name, text, tmp_path):
+    from linearity.identify import read_csv
+    p = tmp_path / "example.csv"
+    p.write_text(text, encoding="utf-8")
+    n = len([h for h in text.split("\n", 1)[0].split(",") if re.fullmatch(r"q\d+", h.strip())])
+    m = read_csv(p, n)
+    assert m.n_samples == len(text.strip().splitlines()) - 1 and m.n_joints == n
+
+
+def test_every_docs_example_kind_is_checked():
+    """TOML and CSV examples exist and are all collected (none silently skipped)."""
+    assert len(_examples("toml")) >= 6 and len(_examples("csv")) >= 1
