@@ -13,7 +13,6 @@ import tomllib
 from pathlib import Path
 
 import pytest
-
 from support import ROOT
 
 DOC_PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "studies" / "designs" / "README.md",

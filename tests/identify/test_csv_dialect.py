@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from linearity import cli
-from linearity.identify import Measurements, read_csv, write_csv as write_data
+from linearity.identify import Measurements, read_csv
+from linearity.identify import write_csv as write_data
 from linearity.identify.data import canonical_column
 from linearity.models import load_robot
 from linearity.simulate import PD, simulate
