@@ -392,19 +392,35 @@ def relative_transform(robot, from_link: int, link: int, q) -> tuple[np.ndarray,
 def points_in_from_frame(robot, from_link: int, link: int, d, Q) -> np.ndarray:
     """Positions (npts, 3) in ``B_i`` (``from_link``; base for 0) of the point ``d`` of ``B_j``
     (``link``) at the configurations ``Q`` (npts × N), composed along the path in numpy."""
+    return _chain_points(_path_chain(robot, from_link, link), d, Q)
+
+
+def _path_chain(robot, from_link: int, link: int) -> list[tuple[bool, np.ndarray, int, np.ndarray, np.ndarray]]:
+    """The joints from ``link`` back to ``from_link``: ``(revolute, unit axis e, q index,
+    placement rotation, placement translation)`` each, for :func:`_chain_points`."""
     model = robot.model
-    Q = np.atleast_2d(np.asarray(Q, float))
-    w = np.tile(np.asarray(d, float), (len(Q), 1))
+    out = []
     for k in reversed(path_joints(robot, from_link, link)):
         kind, e = joint_axis(model, k)
-        qk = Q[:, model.joints[k].idx_q]
-        if kind == "revolute":   # Rodrigues: w cos + (e × w) sin + e (e·w)(1 − cos)
+        pl = model.jointPlacements[k]
+        out.append((kind == "revolute", e, int(model.joints[k].idx_q), np.array(pl.rotation),
+                    np.array(pl.translation)))
+    return out
+
+
+def _chain_points(chain, d, Q) -> np.ndarray:
+    Q = np.atleast_2d(np.asarray(Q, float))
+    w = np.tile(np.asarray(d, float), (len(Q), 1))
+    for revolute, e, iq, R, t in chain:
+        qk = Q[:, iq]
+        if revolute:   # Rodrigues: w cos + (e × w) sin + e (e·w)(1 − cos)
             c, sn = np.cos(qk)[:, None], np.sin(qk)[:, None]
-            w = w * c + np.cross(e, w) * sn + np.outer(w @ e, e) * (1 - c)
+            exw = np.stack([e[1] * w[:, 2] - e[2] * w[:, 1], e[2] * w[:, 0] - e[0] * w[:, 2],
+                            e[0] * w[:, 1] - e[1] * w[:, 0]], axis=1)
+            w = w * c + exw * sn + np.outer(w @ e, e) * (1 - c)
         else:
             w = w + qk[:, None] * e
-        pl = model.jointPlacements[k]
-        w = w @ np.asarray(pl.rotation).T + np.asarray(pl.translation)
+        w = w @ R.T + t
     return w
 
 
@@ -413,22 +429,28 @@ def length_max(robot, from_link: int, link: int, a, d, region, points: int = 409
     """Largest length ``max_R |a − D(q)|`` (m) of a spring from ``a`` (in ``B_i``) to ``d``
     (in ``B_j``) over the box ``region`` ((N, 2), rad or m), and a configuration where it is
     reached.  Only the path joints vary: a grid of about ``points`` configurations (bounds
-    included), then a bounded quasi-Newton polish (L-BFGS-B) from the three best grid points.
-    A numerical maximisation, not a certificate (tested against an independent denser grid)."""
-    import itertools
+    included), then exact coordinate ascent from the best grid points, vectorised.
 
-    from scipy.optimize import minimize
+    Along one joint, the others fixed, ``D`` moves on a circle (revolute) or a line
+    (prismatic), so ``l² = c0 + c1 cos q + c2 sin q`` or a convex quadratic in q: three
+    evaluations give its coefficients and its maximum over the interval in closed form.
+    Exact for a spring across one joint; across several, a coordinate-wise maximum no lower
+    than the grid's (a numerical maximisation, not a certificate: tested against an
+    independent denser grid)."""
+    import itertools
 
     a = np.asarray(a, float)
     region = np.asarray(region, float)
     path = [k - 1 for k in path_joints(robot, from_link, link)]
     base = 0.5 * (region[:, 0] + region[:, 1])
 
+    chain = _path_chain(robot, from_link, link)
+
     def l2(qp):
         qp = np.atleast_2d(qp)
         Q = np.tile(base, (len(qp), 1))
         Q[:, path] = qp
-        v = a - points_in_from_frame(robot, from_link, link, d, Q)
+        v = a - _chain_points(chain, d, Q)
         return np.einsum("ij,ij->i", v, v)
 
     if not path:
@@ -437,15 +459,45 @@ def length_max(robot, from_link: int, link: int, a, d, region, points: int = 409
     axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
     grid = np.array(list(itertools.product(*axes)))
     vals = l2(grid)
-    best_q, best = grid[int(vals.argmax())], float(vals.max())
-    bounds = [(region[k, 0], region[k, 1]) for k in path]
-    for idx in np.argsort(-vals)[:3]:
-        r = minimize(lambda x: -float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
-        if -r.fun > best:
-            best, best_q = float(-r.fun), np.asarray(r.x)
+    top = np.argsort(-vals)[:8]
+    X, f = _coordinate_ascent(l2, grid[top].copy(), vals[top].copy(), region[path],
+                              np.asarray(robot.is_revolute, bool)[path])
+    b = int(np.argmax(f))
     q = base.copy()
-    q[path] = best_q
-    return math.sqrt(max(best, 0.0)), q
+    q[path] = X[b]
+    return math.sqrt(max(float(f[b]), 0.0)), q
+
+
+def _coordinate_ascent(l2, X: np.ndarray, f: np.ndarray, box: np.ndarray, revolute: np.ndarray,
+                       sweeps: int = 60, rtol: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+    """Maximise ``l2`` over ``box`` ((P, 2)) from the rows of ``X`` ((S, P), values ``f``) one
+    coordinate at a time, each exactly (see :func:`length_max`); never decreases ``f``.  One
+    vectorised ``l2`` call per coordinate and sweep; stops when a sweep gains < ``rtol``."""
+    S, rows = len(X), np.arange(len(X))
+    for _ in range(sweeps):
+        f_start = f.copy()
+        for j in range(X.shape[1]):
+            lo, hi = box[j]
+            probe = (0.0, 0.5 * np.pi, np.pi) if revolute[j] else (lo, hi)
+            Y = np.tile(X, (len(probe), 1))
+            Y[:, j] = np.repeat(probe, S)
+            v = l2(Y).reshape(len(probe), S)
+            if revolute[j]:   # c0 + c1 cos q + c2 sin q = c0 + r cos(q − φ)
+                c0, c1 = 0.5 * (v[0] + v[2]), 0.5 * (v[0] - v[2])
+                c2 = v[1] - c0
+                phi = np.arctan2(c2, c1)
+                top = phi + 2 * np.pi * np.ceil((lo - phi) / (2 * np.pi))
+                C = np.stack([np.full(S, lo), np.full(S, hi), np.where(top <= hi, top, lo)])
+                V = c0 + c1 * np.cos(C) + c2 * np.sin(C)
+            else:   # along the axis l² is a convex quadratic: its maximum is at an end
+                C, V = np.repeat(np.array([[lo], [hi]]), S, axis=1), v
+            k = V.argmax(axis=0)
+            better = V[k, rows] > f
+            X[better, j] = C[k, rows][better]
+            f = np.where(better, V[k, rows], f)
+        if np.all(f - f_start <= rtol * np.maximum(np.abs(f), 1e-300)):
+            break
+    return X, l2(X)   # the values at the final points, evaluated directly
 
 
 def sample_configurations(robot, from_link: int, link: int, region, max_points: int = 243) -> np.ndarray:

@@ -5,12 +5,16 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import pyplot as _plt
-from ..files import save_figure
+from ..files import figure, save_figure
 
 
-def _save(fig, path: Path) -> Path:
-    return save_figure(fig, path, dpi=120)
+def _save(fig, path: Path, label_chars: int) -> Path:
+    """Save at 120 dpi with margins set from the longest tick label (one draw: no
+    ``bbox_inches="tight"``, which draws the figure twice)."""
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=0.7 / w, right=1 - 0.2 / w, top=1 - 0.35 / h,
+                        bottom=min(0.6, (0.25 + 0.075 * label_chars) / h))
+    return save_figure(fig, path, dpi=120, tight=False)
 
 
 def contributions_plot(rep: dict, path: Path) -> Path | None:
@@ -18,7 +22,6 @@ def contributions_plot(rep: dict, path: Path) -> Path | None:
     cb, ca_ = rep.get("contributions_before") or {}, rep.get("contributions_after") or {}
     if not cb:
         return None
-    plt = _plt()
     labels, vb, va = [], [], []
     n = len(cb["G"])
     pairs = [(i, j) for i in range(n) for j in range(i, n)]
@@ -40,7 +43,8 @@ def contributions_plot(rep: dict, path: Path) -> Path | None:
     big = max(np.abs(bv).max(), 1e-300)     # torque-index shares may be negative (cross terms)
     keep = (np.abs(bv) > 1e-6 * big) | (np.abs(av) > 1e-6 * big)
     idx = np.nonzero(keep)[0]
-    fig, ax = plt.subplots(figsize=(max(6, 0.28 * len(idx)), 3.8))
+    fig = figure((max(6, 0.28 * len(idx)), 3.8))
+    ax = fig.subplots()
     x = np.arange(len(idx))
     key, name = ("LE_tau", "LE_τ") if rep.get("measure") == "torque" else ("LE", "LE")
     ax.bar(x - 0.2, bv[idx], 0.4, label=f"before ({name} {rep[key + '_before']:.4g})")
@@ -50,9 +54,7 @@ def contributions_plot(rep: dict, path: Path) -> Path | None:
     ax.set_ylabel("share of LE_τ (N²·m²)" if key == "LE_tau" else "contribution to LE")
     ax.set_title(f"{rep['model']} — {rep['design']}: {name} contributions")
     ax.legend()
-    out = _save(fig, Path(path))
-    plt.close(fig)
-    return out
+    return _save(fig, Path(path), max(len(labels[k]) for k in idx))
 
 
 def parameters_plot(rep: dict, path: Path) -> Path | None:
@@ -60,8 +62,8 @@ def parameters_plot(rep: dict, path: Path) -> Path | None:
     ch = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
     if not ch:
         return None
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(max(6, 0.35 * len(ch)), 3.8))
+    fig = figure((max(6, 0.35 * len(ch)), 3.8))
+    ax = fig.subplots()
     x = np.arange(len(ch))
     ax.bar(x - 0.2, [p["before"] for p in ch], 0.4, label="before")
     ax.bar(x + 0.2, [p["after"] for p in ch], 0.4, label="after")
@@ -71,6 +73,4 @@ def parameters_plot(rep: dict, path: Path) -> Path | None:
     ax.set_ylabel("value (SI: kg·m², kg·m, kg)")
     ax.set_title(f"{rep['model']} — {rep['design']}: parameters that changed")
     ax.legend()
-    out = _save(fig, Path(path))
-    plt.close(fig)
-    return out
+    return _save(fig, Path(path), max(len(p["name"]) for p in ch))

@@ -1,4 +1,4 @@
-"""Write an optimised robot as a URDF (yourdfpy), so that it loads back with the same π.
+"""Write an optimised robot as a URDF (edited as XML), so that it loads back with the same π.
 
 Pinocchio's body of moving joint k is the joint's URDF child link **plus** every link hung
 below it by fixed (or locked) joints, all expressed in the joint frame ``B_k``.  The design
@@ -21,35 +21,71 @@ from ..errors import UserError
 from ..files import atomic_write
 
 
+def _floats(el, attr: str, default: str) -> np.ndarray:
+    text = el.get(attr) if el is not None else None
+    return np.array([float(x) for x in (text or default).split()])
+
+
+def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+    """URDF ``rpy`` (fixed axes x, y, z): ``R = Rz(y) Ry(p) Rx(r)``."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
 def _link_params(link) -> np.ndarray:
-    """Report-order parameters of a yourdfpy link's own inertial, in the link frame."""
-    ine = link.inertial
-    if ine is None or ine.mass is None:
+    """Report-order parameters of a URDF ``<link>`` element's own inertial, in the link frame."""
+    ine = link.find("inertial")
+    mass = None if ine is None else ine.find("mass")
+    if mass is None or mass.get("value") is None:
         return np.zeros(10)
-    T = np.eye(4) if ine.origin is None else np.asarray(ine.origin, dtype=float)
-    R, c = T[:3, :3], T[:3, 3]
-    Ic = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, dtype=float)
-    return P.report_vector(float(ine.mass), c, R @ Ic @ R.T)
+    origin = ine.find("origin")
+    c = _floats(origin, "xyz", "0 0 0")
+    R = _rpy_matrix(_floats(origin, "rpy", "0 0 0"))
+    el = ine.find("inertia")
+    v = [0.0] * 6 if el is None else [float(el.get(k, "0")) for k in _INERTIA_KEYS]
+    Ic = np.array([[v[0], v[1], v[2]], [v[1], v[3], v[4]], [v[2], v[4], v[5]]])
+    return P.report_vector(float(mass.get("value")), c, R @ Ic @ R.T)
+
+
+def _set_inertial(link, mass: float, com: np.ndarray, Ic: np.ndarray) -> None:
+    """Replace the ``<inertial>`` of a ``<link>`` element: origin at the CoM, ``rpy = 0``."""
+    import xml.etree.ElementTree as ET
+    old = link.find("inertial")
+    ine = ET.Element("inertial")
+    ine.text, ine.tail = "\n      ", "\n    " if old is None else old.tail
+    ET.SubElement(ine, "origin", xyz=" ".join(repr(float(x)) for x in com), rpy="0 0 0").tail = "\n      "
+    ET.SubElement(ine, "mass", value=repr(float(mass))).tail = "\n      "
+    vals = (Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2], Ic[2, 2])
+    ET.SubElement(ine, "inertia", {k: repr(float(x)) for k, x in zip(_INERTIA_KEYS, vals)}).tail = "\n    "
+    if old is None:
+        link.insert(0, ine)
+    else:
+        link[list(link).index(old)] = ine
 
 
 def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) -> str:
-    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order)."""
-    import yourdfpy
+    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order).
+
+    The robot's URDF is edited as XML (standard library): only the ``<inertial>`` of the
+    changed links is replaced, every other element stays as it was."""
+    import xml.etree.ElementTree as ET
 
     pi_after = np.asarray(pi_after, dtype=float).reshape(robot.n, 10)
     pi_before = robot.pi.reshape(robot.n, 10)
     src = robot.source if robot.source and Path(robot.source).is_file() else None
     try:
-        kw = dict(build_scene_graph=False, build_collision_scene_graph=False,
-                  load_meshes=False, load_collision_meshes=False)
-        if src is not None:
-            urdf = yourdfpy.URDF.load(src, **kw)
-        else:
-            import io
-            urdf = yourdfpy.URDF.load(io.StringIO(robot.urdf_text), **kw)
-    except Exception as e:  # yourdfpy raises a variety of parser errors
-        raise UserError(f"cannot read {robot.source or 'the robot URDF'} with yourdfpy: {e}") from None
-    links = {lk.name: lk for lk in urdf.robot.links}
+        text = Path(src).read_text(encoding="utf-8") if src is not None else robot.urdf_text
+        parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))   # keep the comments
+        root = ET.fromstring(text, parser=parser)
+    except (OSError, UnicodeDecodeError, ET.ParseError) as e:
+        raise UserError(f"cannot read {robot.source or 'the robot URDF'} as XML: {e}") from None
+    links = {lk.get("name"): lk for lk in root.iter("link")}
     for k in range(robot.n):
         delta = pi_after[k] - pi_before[k]
         if not np.any(delta):
@@ -57,8 +93,7 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) ->
         lname = robot.link_names[k]
         if lname not in links:
             raise UserError(f"link '{lname}' of joint {robot.joint_names[k]} is not in the URDF")
-        link = links[lname]
-        own = _link_params(link) + delta
+        own = _link_params(links[lname]) + delta
         if own[9] <= 0:
             raise UserError(f"the optimised link '{lname}' would have mass {own[9]:g} kg in the URDF; "
                             "its merged fixed children carry more mass than the design allows")
@@ -68,19 +103,10 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) ->
                           f"physically consistent ({'; '.join(probs)}); the merged body is",
                           P.PhysicalConsistencyWarning, stacklevel=2)
         li = P.LinkInertia.from_report(own)
-        T = np.eye(4)
-        T[:3, 3] = li.com
-        Ic = 0.5 * (li.inertia_com + li.inertia_com.T)
-        if link.inertial is None:
-            link.inertial = yourdfpy.Inertial(mass=float(li.mass), inertia=Ic, origin=T)
-        else:
-            link.inertial.mass = float(li.mass)
-            link.inertial.inertia = Ic
-            link.inertial.origin = T
+        _set_inertial(links[lname], li.mass, li.com, 0.5 * (li.inertia_com + li.inertia_com.T))
     if name:
-        urdf.robot.name = name
-    text = urdf.write_xml_string()
-    return text.decode("utf-8") if isinstance(text, bytes) else text
+        root.set("name", name)
+    return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
 def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None) -> Path:
