@@ -13,7 +13,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from support import ROOT
+from _support import ROOT
 
 DOC_PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "studies" / "designs" / "README.md",
                                                     ROOT / "models" / "README.md"]
@@ -104,10 +104,10 @@ def _examples(lang: str) -> list[tuple[str, str]]:
 def _load_toml_example(name: str, text: str) -> None:
     """Load a TOML example with the loader of its kind: a design file (or a design fragment,
     on the robot its numbers are for), a ``--springs`` file, an ``--actuators`` file."""
-    from linearity.actuators import load_actuators
+    from linearity.model.actuators import load_actuators
     from linearity.design.spec import parse_design
-    from linearity.models import load_robot
-    from linearity.springs import check_springs, load_springs
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import check_springs, load_springs
 
     data = tomllib.loads(text)
     if "spring" in data:
@@ -138,7 +138,7 @@ def test_docs_toml_examples_load(name, text, recwarn):
 
 @pytest.mark.parametrize("name,text", _examples("csv"), ids=[n for n, _ in _examples("csv")])
 def test_docs_csv_examples_read(name, text, tmp_path):
-    from linearity.identify import read_csv
+    from linearity.identification import read_csv
     p = tmp_path / "example.csv"
     p.write_text(text, encoding="utf-8")
     n = len([h for h in text.split("\n", 1)[0].split(",") if re.fullmatch(r"q\d+", h.strip())])
