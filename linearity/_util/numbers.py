@@ -2,7 +2,8 @@
 ``lo:hi`` intervals — parsed from the syntax tree (:mod:`ast`), never with ``eval``.
 
 Allowed: decimal literals (``1``, ``0.5``, ``1e-3``), the name ``pi``, ``+ - * / **``,
-unary ``+ -`` and parentheses.  Everything is evaluated in floating point, so no
+unary ``+ -`` and parentheses; an angle may end in a unit, ``deg`` or ``rad`` (``30deg``,
+``-pi/4rad``), and is then in radians.  Everything is evaluated in floating point, so no
 arbitrarily large integer is ever built.  Bounds (so that no input can make the parser
 slow, recurse deeply or run out of memory):
 
@@ -39,7 +40,8 @@ MAX_EXPONENT = 1000.0
 #: Longest comma list (entries).
 MAX_ENTRIES = 10000
 
-_HINT = "numbers and expressions in pi such as -pi/2 or 1e-3 are allowed"
+_HINT = ("numbers and expressions in pi such as -pi/2 or 1e-3 are allowed, angles with a unit "
+         "suffix such as 30deg or 0.5rad")
 
 
 class NumberError(UserError):
@@ -52,7 +54,11 @@ def parse_number(s: Any, what: str = "value") -> float:
     ``what`` names the source (``--q``, ``links[0].mass``) in the error message."""
     if not isinstance(s, str):
         return to_float(s, what)
-    text = s.strip()
+    text, factor = split_angle_unit(s.strip())
+    if factor is not None:   # 30deg, 0.5rad: an angle, in radians
+        if split_angle_unit(text)[1] is not None:
+            raise NumberError(f"{what}: '{_short(s.strip())}' has two units; give one (30deg or 0.5rad)")
+        return _finite(parse_number(text, what) * factor, what, s.strip())
     if not text:
         raise NumberError(f"{what}: empty value; {_HINT}")
     if len(text) > MAX_CHARS:
@@ -77,6 +83,19 @@ def parse_number(s: Any, what: str = "value") -> float:
     except (ValueError, TypeError):  # math.pow domain: (-8)**0.5
         raise NumberError(f"{what}: '{_short(text)}' is not a real number") from None
     return _finite(v, what, text)
+
+
+#: Angle unit suffixes (``30deg``, ``-pi/4rad``) and their factor to radians.
+ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+
+
+def split_angle_unit(text: str) -> tuple[str, float | None]:
+    """``"30deg"`` → ``("30", π/180)``; ``"0.5 rad"`` → ``("0.5", 1.0)``; text without a unit
+    suffix → ``(text, None)``."""
+    for unit, factor in ANGLE_UNITS.items():
+        if text.endswith(unit) and text[:-len(unit)].strip():
+            return text[:-len(unit)].strip(), factor
+    return text, None
 
 
 def to_float(v: Any, what: str = "value") -> float:

@@ -14,8 +14,9 @@ from ._common import add_model_args, emit, robot_from_args, table
 def add_control_args(p: argparse.ArgumentParser) -> None:
     """Options shared by ``simulate`` and ``sweep``: reference, gains, controller, solver."""
     p.add_argument("--step", metavar="S1,S2,…",
-                   help="step targets from home (q = 0, at rest): degrees for revolute joints, "
-                        "metres for prismatic ones (default: 0 on every joint)")
+                   help="step targets from home (q = 0): DEGREES for revolute joints (unlike --q, "
+                        "--q0 and --region, which are radians; kept for compatibility), metres for "
+                        "prismatic ones (default: 0 on every joint)")
     p.add_argument("--move-time", type=float, metavar="T",
                    help="instead of a step, a rest-to-rest quintic motion to the --step targets "
                         "(or the --cartesian point) lasting T s")
@@ -67,13 +68,17 @@ def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:
     from ..model.robot import parse_list
     if not args.step:
         return np.zeros(robot.n)
+    from .._util.numbers import split_angle_unit
     s = parse_list(args.step, "--step", robot.n)
-    return np.where(robot.is_revolute, np.radians(s), s)
+    # plain numbers are degrees (compatibility); 30deg / 0.5rad are already radians
+    suffixed = np.array([split_angle_unit(p.strip())[1] is not None for p in str(args.step).split(",")])
+    return np.where(robot.is_revolute & ~suffixed, np.radians(s), s)
 
 
-def make_reference(args: argparse.Namespace, robot):
+def make_reference(args: argparse.Namespace, robot, q0: np.ndarray | None = None):
     """The reference from ``--step``/``--move-time``/``--cartesian``: a step (default), a
-    quintic joint motion, or a Cartesian straight line through IK."""
+    quintic joint motion, or a Cartesian straight line through IK; motions start at ``q0``
+    (default home)."""
     from ..model.robot import parse_list
     from ..simulation.references import JointStep, QuinticJoint, cartesian_point_to_point, tool_frame, tool_position
     mt = getattr(args, "move_time", None)
@@ -88,13 +93,13 @@ def make_reference(args: argparse.Namespace, robot):
         target = parse_list(cart, "--cartesian", 3)
         offset = parse_list(args.tool_offset, "--tool-offset", 3)
         fid = tool_frame(robot, args.tool_frame)
-        q_home = np.zeros(robot.n)
+        q_home = np.zeros(robot.n) if q0 is None else q0
         start = tool_position(robot, q_home, fid, offset)
         return cartesian_point_to_point(robot, start, target, mt, q_start=q_home,
                                         frame=args.tool_frame, offset=offset)
     steps = parse_steps(args, robot)
     if mt is not None:
-        return QuinticJoint(np.zeros(robot.n), steps, mt)
+        return QuinticJoint(np.zeros(robot.n) if q0 is None else q0, steps, mt)
     return JointStep(steps)
 
 
@@ -146,7 +151,12 @@ def add_parser(sub) -> None:
                                         "final errors, settling times, joint-limit violations")
     add_model_args(p)
     add_control_args(p)
-    p.add_argument("--csv", metavar="FILE", help="write t, q, q', q'', errors, torques every --dt")
+    p.add_argument("--q0", metavar="Q1,Q2,…",
+                   help="initial configuration, rad (m for prismatic joints), at rest; numbers take "
+                        "a unit suffix (30deg, 0.5rad) (default: home, q = 0; a home outside the "
+                        "joint limits is a warning naming the nearest valid pose)")
+    p.add_argument("--csv", metavar="FILE", help="write t, q, dq, ddq, q_des, e, e_dot, tau every --dt "
+                                                   "(the joint-data CSV dialect, docs/data.md)")
     p.add_argument("--plot", metavar="FILE", help="write positions/rates/accelerations vs time (png/pdf/svg)")
     p.set_defaults(func=run)
 
@@ -162,14 +172,18 @@ def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
     from ..simulation.output import write_csv
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
-    ref = make_reference(args, robot)
+    q0 = None
+    if getattr(args, "q0", None):
+        from .._util.numbers import parse_list
+        q0 = parse_list(args.q0, "--q0", robot.n)
+    ref = make_reference(args, robot, q0)
     steps = ref.step_size()
-    res = simulate(robot, make(robot), ref, **sim_kwargs(args))
+    res = simulate(robot, make(robot), ref, q0=q0, **sim_kwargs(args))
     if csv_path:
         write_csv(res, csv_path)
     if plot_path:
         from ..simulation.plots import plot_response
-        plot_response(res, plot_path)
+        plot_response(res, plot_path, limits=(robot.lower, robot.upper))
     data = res.summary()
     data["csv"], data["plot"] = args.csv, args.plot
 

@@ -20,8 +20,11 @@ def _save(fig, path) -> Path:
     return save_figure(fig, path, dpi=120)
 
 
-def plot_response(result, path, title: str | None = None) -> Path:
-    """Positions, rates and accelerations vs time (Fig. 3.4 a–c) to ``path`` (png/pdf/svg)."""
+def plot_response(result, path, title: str | None = None, limits: tuple[ArrayLike, ArrayLike] | None = None
+                  ) -> Path:
+    """Positions, rates and accelerations vs time (Fig. 3.4 a–c) to ``path`` (png/pdf/svg).
+    ``limits``: ``(lower, upper)`` joint limits (rad or m), drawn as dashed lines on the
+    position panel in each joint's colour (infinite ones are left out)."""
     plt = _plt()
     fine = result.t_final / 1000.0
     if getattr(result, "sampler", None) is not None and result.t.size > 1 and result.t[1] - result.t[0] > fine:
@@ -36,6 +39,8 @@ def plot_response(result, path, title: str | None = None) -> Path:
         if what == "position":
             for k in range(arr.shape[1]):
                 ax.plot(result.t, result.q_des[:, k] * scale[k], ls=":", color=f"C{k}", lw=1)
+            if limits is not None:
+                _draw_limits(ax, limits, scale)
         unit = ur if rev.all() else (up if not rev.any() else f"{ur} or {up}")
         ax.set_ylabel(f"{what} ({unit})")
         ax.grid(alpha=0.3)
@@ -44,6 +49,22 @@ def plot_response(result, path, title: str | None = None) -> Path:
     axes[0].set_title(title or f"{result.robot}: {result.controller.get('controller', '')}, "
                       f"PI = {result.PI:.4g}")
     return _save(fig, path)
+
+
+def _draw_limits(ax, limits, scale: np.ndarray) -> None:
+    """Dashed lines at each joint's finite lower and upper limit; the y range shows the data
+    and the limits within one data range of it (a joint limit at ±360° does not flatten a
+    10° motion)."""
+    lo, hi = (np.asarray(v, float) * scale for v in limits)
+    y0, y1 = ax.get_ylim()
+    span = y1 - y0
+    near = [v for v in np.concatenate([lo, hi]) if np.isfinite(v) and y0 - span <= v <= y1 + span]
+    for k in range(lo.size):
+        for v in (lo[k], hi[k]):
+            if np.isfinite(v):
+                ax.axhline(v, ls="--", lw=0.8, color=f"C{k}", alpha=0.6)
+    ax.set_ylim(min([y0, *near]) - 0.03 * span, max([y1, *near]) + 0.03 * span)
+    ax.plot([], [], ls="--", lw=0.8, color="0.4", label="joint limits")
 
 
 def plot_pi_le(le: ArrayLike, pi: ArrayLike, path, labels: Sequence | None = None,

@@ -28,6 +28,7 @@ constant of the PD loop, or the stick–slip mode changes).
 from __future__ import annotations
 
 import time as _time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -288,13 +289,30 @@ class _Layout:
 def _layout(robot, controller, reference, fd, q0, v0) -> _Layout:
     """The state layout and ``x0`` (home at rest unless ``q0``/``v0``); H(q0) must be regular."""
     n = robot.n
-    q0 = reference.start() if q0 is None else robot.check_q(q0, "q0")
+    if q0 is None:
+        q0 = reference.start()
+        _warn_if_outside(robot, q0)
+    else:
+        q0 = robot.check_q(q0, "q0")
     v0 = np.zeros(n) if v0 is None else robot.check_q(v0, "v0")
     fd.check_regular(q0)
     nz = controller.n_states
     x0 = np.concatenate([q0, v0, controller.initial_state(), np.zeros(n)])
     return _Layout(n, nz, q0, x0, slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + nz),
                    slice(2 * n + nz, 3 * n + nz))
+
+
+def _warn_if_outside(robot, q0: np.ndarray) -> None:
+    """A warning when the default start (home) is outside the joint limits, naming the joints
+    and the nearest valid pose (home clipped into the limits)."""
+    lo, hi = np.asarray(robot.lower, float), np.asarray(robot.upper, float)
+    out = np.flatnonzero((q0 < lo - LIMIT_TOL) | (q0 > hi + LIMIT_TOL))
+    if out.size:
+        near = np.clip(q0, lo, hi)
+        names = ", ".join(f"{k + 1} '{robot.joint_names[k]}' [{lo[k]:.4g}, {hi[k]:.4g}]" for k in out)
+        warnings.warn(f"{robot.name}: the start (home, q = 0) is outside the limits of joint(s) {names}; "
+                      f"the nearest valid pose is q0 = {','.join(f'{v:.6g}' for v in near)} "
+                      "(--q0, or q0= in simulate())", UserWarning, stacklevel=4)
 
 
 def _make_rhs(lay: _Layout, ref, controller, fd, counter):

@@ -128,3 +128,30 @@ def test_operator_soup_lists_and_intervals_never_crash(text):
         except UserError:
             continue
         assert np.isfinite(np.asarray(out, dtype=float)).all()
+
+
+# ------------------------------------------------------------------ angle unit suffixes
+@pytest.mark.parametrize("text,value", [("30deg", math.pi / 6), ("-90 deg", -math.pi / 2), ("0.5rad", 0.5),
+                                        ("-pi/4rad", -math.pi / 4), ("3*pi/4", 3 * math.pi / 4),
+                                        ("180deg", math.pi)])
+def test_angle_suffix_gives_radians(text, value):
+    assert parse_number(text) == pytest.approx(value, rel=1e-15)
+
+
+@pytest.mark.parametrize("text", ["deg", "rad", "30degdeg", "1degg", "30 grad", "30°"])
+def test_angle_suffix_errors(text):
+    with pytest.raises(NumberError):
+        parse_number(text, "--q")
+
+
+def test_step_stays_degrees_unless_suffixed():
+    import argparse
+
+    from linearity.cli.simulate import parse_steps
+    from linearity.model.robot import load_robot
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("odtu_aselsan")
+    got = parse_steps(argparse.Namespace(step="30,0.5rad,-45deg"), robot)
+    assert got == pytest.approx([math.pi / 6, 0.5, -math.pi / 4], rel=1e-15)
