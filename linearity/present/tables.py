@@ -39,8 +39,22 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[Any]], floatfmt: str =
     return "\n".join(out)
 
 
+#: Relative size below which a printed entry is rounding noise and shows as 0.
+DISPLAY_ZERO = 1e-12
+
+
+def display_zeros(m: Any, rel: float = DISPLAY_ZERO) -> np.ndarray:
+    """``m`` with entries below ``rel`` × its largest magnitude set to 0 (for display only)."""
+    a = np.array(m, dtype=float)
+    finite = a[np.isfinite(a)]
+    big = float(np.abs(finite).max()) if finite.size else 0.0
+    a[np.abs(a) < rel * big] = 0.0
+    return a
+
+
 def matrix_text(name: str, m: Any, fmt: str = "{:12.6g}") -> str:
-    """``name =`` followed by the rows of ``m`` (a vector is printed as one row)."""
-    m = np.atleast_2d(np.asarray(m, dtype=float))
+    """``name =`` followed by the rows of ``m`` (a vector is printed as one row).  Entries
+    below :data:`DISPLAY_ZERO` of the largest entry print as 0 (rounding noise, not a value)."""
+    m = display_zeros(np.atleast_2d(np.asarray(m, dtype=float)))
     rows = [" ".join(fmt.format(v) for v in r) for r in m]
     return f"{name} =\n" + "\n".join("  " + r for r in rows)
