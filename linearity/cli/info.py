@@ -21,4 +21,4 @@ def run(args: argparse.Namespace) -> int:
     data["default_engine"] = default_engine()
     act = robot.actuators
     data["actuators"] = None if act is None else act.summary()
-    return emit(args, data, lambda: robot_text(robot, default_engine()))
+    return emit(args, data, lambda: robot_text(robot, default_engine(), consistency=False))   # warned once, on stderr

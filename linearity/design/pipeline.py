@@ -208,7 +208,9 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem)
     urdf_path = folder.final(staged)
     files = {"urdf": str(urdf_path)}
-    springs = list(robot.springs) + res.spring_objects()
+    designed = [sp for sp, d in zip(res.spring_objects(), res.springs()) if d["used"]]
+    dropped = len(res.problem.springs) - len(designed)
+    springs = list(robot.springs) + designed
     if springs:
         sp_path = write_springs(folder.path("springs.toml"), springs,
                                 header=f"springs of design '{spec.name}' of {robot.name} (linearity optimize);\n"
@@ -219,9 +221,15 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
         back = load_robot(str(staged), lock=robot.locked, gravity=robot.gravity)
     back.springs = springs
     le_back = build_index(spec, back, region=index.region, spring_groups=()).value()
+    le_files = res.le_after
+    if dropped:   # the files hold the design without its unused springs: its own LE
+        r = robot.with_pi(res.pi_after)
+        r.springs = springs
+        le_files = build_index(spec, r, region=index.region, spring_groups=()).value()
     rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
-                   "difference": le_back - res.le_after, "springs": files.get("springs")}
-    if abs(le_back - res.le_after) > 1e-9 * max(1.0, abs(res.le_after)):
+                   "difference": le_back - le_files, "springs": files.get("springs"),
+                   "unused_springs_left_out": dropped, "LE_without_unused_springs": le_files}
+    if abs(le_back - le_files) > 1e-9 * max(1.0, abs(le_files)):
         raise UserError(f"the written URDF {urdf_path}{' and springs.toml' if springs else ''} give LE = "
                         f"{le_back:.12g}, not the optimum {res.le_after:.12g}; report this as a bug")
     return files

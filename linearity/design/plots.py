@@ -59,7 +59,8 @@ def contributions_plot(rep: dict, path: Path) -> Path | None:
 
 def parameters_plot(rep: dict, path: Path) -> Path | None:
     """Before/after values of the parameters that changed (SI units)."""
-    ch = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+    from .report import changed_parameters
+    ch = changed_parameters(rep["parameters"])
     if not ch:
         return None
     fig = figure((max(6, 0.35 * len(ch)), 3.8))

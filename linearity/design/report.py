@@ -78,6 +78,15 @@ def report_dict(res: DesignResult) -> dict:
     return rep
 
 
+def changed_parameters(params: list[dict], rtol: float = 1e-9) -> list[dict]:
+    """The entries of ``report["parameters"]`` that changed: ``|after − before|`` above ``rtol``
+    of the larger of the two values and above 1e-12 of the largest parameter (so that solver
+    rounding, 1e-16 on a zero product of inertia or 1e-12 on a mass, is not a change)."""
+    big = max((max(abs(p["before"]), abs(p["after"])) for p in params), default=0.0)
+    return [p for p in params
+            if abs(p["after"] - p["before"]) > max(rtol * max(abs(p["before"]), abs(p["after"])), 1e-12 * big)]
+
+
 def report_text(rep: dict) -> str:
     """Human-readable rendering of :func:`report_dict`."""
     from ..present import table

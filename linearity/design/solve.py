@@ -40,6 +40,10 @@ if TYPE_CHECKING:
 OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 #: Feasibility tolerance at the solution (bounds, constraints, pseudo-inertia), SI units.
 FEAS_TOL = 1e-9
+#: A designed spring whose stiffness ends below this fraction of its upper bound is unused
+#: (rounding noise of the solver, e.g. k = 9e-9 N/m for a bound of 5000): reported as such and
+#: left out of ``springs.toml``.
+UNUSED_SPRING = 1e-6
 
 
 @dataclass
@@ -153,6 +157,9 @@ class DesignResult:
             fmax = s.stiffness * lmax
             active = []
             lo, hi = sp.stiffness
+            used = not (hi > 0 and s.stiffness < UNUSED_SPRING * hi)
+            if not used:
+                active.append(f"unused: k below {UNUSED_SPRING:g} of its upper bound (left out of springs.toml)")
             if hi > lo and abs(s.stiffness - hi) <= 1e-7 * (1 + hi):
                 active.append(f"stiffness at its upper bound {hi:g} N/m")
             if hi > lo and abs(s.stiffness - lo) <= 1e-7 * (1 + abs(lo)):
@@ -163,7 +170,7 @@ class DesignResult:
                 active.append(f"max_length {sp.max_length:g} m")
             out.append({"name": sp.name, "from": s.from_link, "to": s.link,
                         "point_from": s.point_prev.tolist(), "point_to": s.point.tolist(),
-                        "stiffness": s.stiffness, "mass": sp.mass, "max_length": lmax, "max_force": fmax,
+                        "stiffness": s.stiffness, "used": used, "mass": sp.mass, "max_length": lmax, "max_force": fmax,
                         "q_at_max_length": qmax.tolist(), "limit_force": sp.max_force,
                         "limit_length": sp.max_length, "active": active,
                         "force_violation": max(0.0, fmax - sp.max_force) if sp.max_force else 0.0,

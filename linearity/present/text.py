@@ -19,8 +19,9 @@ if TYPE_CHECKING:
     from ..model.robot import Robot
 
 
-def robot_text(robot: Robot, default_engine: str | None = None) -> str:
-    """Joints and limits, the inertial parameters (report names), consistency warnings."""
+def robot_text(robot: Robot, default_engine: str | None = None, consistency: bool = True) -> str:
+    """Joints and limits, the inertial parameters (report names), consistency warnings
+    (``consistency=False``: left out, when they were already given as warnings on stderr)."""
     from ..model.params import PARAM_NAMES
     out = [f"model {robot.name}: {robot.n} joints  (source {robot.source})"]
     engine = f"default engine: {default_engine}   " if default_engine else ""
@@ -37,7 +38,7 @@ def robot_text(robot: Robot, default_engine: str | None = None) -> str:
     out += ["", "inertial parameters (SI; about the joint-frame origin, in the joint frame):",
             table(["", *PARAM_NAMES], rows, floatfmt="{:.6g}")]
     out += ["", actuators_text(robot)]
-    if robot.consistency:
+    if robot.consistency and consistency:
         out.append("")
         for link, probs in robot.consistency.items():
             out.append(f"warning: link '{link}' is not physically consistent: " + "; ".join(probs))

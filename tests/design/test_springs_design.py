@@ -3,6 +3,7 @@ limits over the region, spring mass, the files written and reloaded, bad input."
 from __future__ import annotations
 
 import json
+import tomllib
 import warnings
 
 import numpy as np
@@ -176,3 +177,23 @@ def test_fixed_points_length_limit_infeasible(ur5):
     spec = loads_design(UR5_FIXED + "max_length = 0.2\n")
     with pytest.raises(InfeasibleDesignError, match="sh.*0.3 m.*max_length = 0.2"):
         optimize(spec, robot=ur5)
+
+
+def test_unused_spring_is_reported_and_left_out(tmp_path, capsys):
+    """UR5's non-adjacent design ends with spring 'sh' at k ≈ 1e-8 N/m (its bound is 5000):
+    reported as unused, not written to springs.toml, and the files still reload to their LE."""
+    from _support import DESIGNS
+    assert main(["optimize", str(DESIGNS / "ur5_springs_nonadjacent.toml"), "--out", str(tmp_path / "o"),
+                 "--json", "--no-plots"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    by_name = {s["name"]: s for s in rep["springs"]}
+    assert by_name["sh"]["stiffness"] < 1e-6 * 5000 and not by_name["sh"]["used"]
+    assert by_name["fa"]["used"] and by_name["el"]["used"]
+    assert any("unused" in a for a in by_name["sh"]["active"])
+    written = tomllib.loads((tmp_path / "o" / "springs.toml").read_text())["spring"]
+    assert sorted(s["stiffness"] for s in written) == pytest.approx(
+        sorted([by_name["fa"]["stiffness"], by_name["el"]["stiffness"]]), rel=1e-15)
+    u = rep["urdf"]
+    assert u["unused_springs_left_out"] == 1
+    assert abs(u["difference"]) <= 1e-9 * max(1.0, u["LE_without_unused_springs"])
+    assert u["LE_without_unused_springs"] == pytest.approx(rep["LE_after"], rel=1e-6)

@@ -74,13 +74,20 @@ def contribution_entries(rep: dict) -> tuple[list[str], np.ndarray, np.ndarray]:
     return labels, np.asarray(vb, float), np.asarray(va, float)
 
 
+#: Width of the contributions chart's drawing (SVG units; scaled to the page).
+SVG_WIDTH = 1100
+
+
 def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bool) -> str:
     """Grouped bar chart (before grey-blue, after orange) as inline SVG; ``log``: log10 axis
     (entries that are 0 sit on the floor)."""
     keep = np.nonzero((vb > 1e-9 * max(vb.max(initial=0), 1e-300)) | (va > 1e-9 * max(vb.max(initial=0), 1e-300)))[0]
     if keep.size == 0:
         return "<p class=\"muted\">every contribution is zero</p>"
-    W, H, left, bottom, top = max(520, 26 * keep.size + 80), 300, 62, 64, 14
+    # a fixed 1100-unit-wide drawing scaled to the page (width 100 %): fits 1,280 px whatever
+    # the number of bars; labels shrink with the bars, and only every m-th is written when
+    # they would overlap (each bar keeps its label as a tooltip)
+    W, H, left, bottom, top = SVG_WIDTH, 300, 62, 64, 14
     ph = H - bottom - top
     vals = np.concatenate([vb[keep], va[keep]])
     if log:
@@ -101,12 +108,15 @@ def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bo
         def y(v):
             return H - bottom - (max(v, 0.0) / vmax) * ph
         ticks = [(vmax * k / 4, f"{vmax * k / 4:.3g}") for k in range(5)]
-    out = [f'<svg width="{W}" height="{H}" viewBox="0 0 {W} {H}" xmlns="http://www.w3.org/2000/svg">']
+    out = [f'<svg width="100%" viewBox="0 0 {W} {H}" preserveAspectRatio="xMinYMin meet" '
+           f'style="max-width:{W}px" xmlns="http://www.w3.org/2000/svg">']
     for v, t in ticks:
         yy = y(v)
         out.append(f'<line x1="{left}" x2="{W - 10}" y1="{yy:.1f}" y2="{yy:.1f}" stroke="#e4e6ee"/>'
                    f'<text x="{left - 4}" y="{yy + 3:.1f}" text-anchor="end">{_e(t)}</text>')
     bw = (W - left - 20) / keep.size
+    font = min(11.0, max(6.0, 1.1 * bw))
+    every = max(1, math.ceil(8.0 / bw))   # a label needs about 8 units across at 60°
     for i, k in enumerate(keep):
         x0 = left + i * bw
         for off, v, col, tag in ((0.12, vb[k], "#6a87b5", "before"), (0.5, va[k], "#f08c1a", "after")):
@@ -115,8 +125,9 @@ def contributions_svg(labels: list[str], vb: np.ndarray, va: np.ndarray, log: bo
                        f'height="{max(H - bottom - yy, 0):.1f}" fill="{col}"><title>{_e(labels[k])} {tag}: '
                        f'{v:.6g}</title></rect>')
         cx = x0 + 0.5 * bw
-        out.append(f'<text x="{cx:.1f}" y="{H - bottom + 8}" transform="rotate(60 {cx:.1f} {H - bottom + 8})">'
-                   f'{_e(labels[k])}</text>')
+        if i % every == 0:
+            out.append(f'<text x="{cx:.1f}" y="{H - bottom + 8}" font-size="{font:.1f}" '
+                       f'transform="rotate(60 {cx:.1f} {H - bottom + 8})">{_e(labels[k])}</text>')
     out.append(f'<rect x="{W - 170}" y="4" width="10" height="10" fill="#6a87b5"/>'
                f'<text x="{W - 156}" y="13">before</text>'
                f'<rect x="{W - 100}" y="4" width="10" height="10" fill="#f08c1a"/>'
@@ -170,7 +181,8 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     # parameters
     params = rep.get("parameters") or []
     if params:
-        changed = [p for p in params if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+        from ...design.report import changed_parameters
+        changed = changed_parameters(params)
         parts.append("<h2>Parameters</h2><p class=\"muted\">report order, about each joint-frame origin, SI "
                      "(kg·m², kg·m, kg); changed entries first</p>"
                      + _table(["parameter", "before", "after", "change"],
