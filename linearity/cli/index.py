@@ -24,8 +24,12 @@ def add_index_args(p: argparse.ArgumentParser) -> None:
                    "used), C (N×N(N+1)/2), G (N); missing parts are 1")
     p.add_argument("--h-target", choices=H_TARGETS, default="constant",
                    help="diagonal: off-diagonal H entries target 0 instead of their mean")
-    p.add_argument("--c-target", choices=C_TARGETS, default="zero")
-    p.add_argument("--g-target", choices=G_TARGETS, default="constant")
+    p.add_argument("--c-target", choices=C_TARGETS, default="zero",
+                   help="what the C (Coriolis/centrifugal) entries are compared with: zero (default, the "
+                        "report's eq. 2.39: any C is a nonlinearity) or constant (their mean over the region)")
+    p.add_argument("--g-target", choices=G_TARGETS, default="constant",
+                   help="what the G (gravity) entries are compared with: constant (default: their mean "
+                        "over the region) or zero (any gravity torque counts)")
     p.add_argument("--max-memory", metavar="SIZE",
                    help="refuse builds estimated above SIZE (e.g. 4G, 500M); default: half of "
                         "the machine's memory")
@@ -91,7 +95,12 @@ def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("index", help="the exact Linearity Index (report eq. 2.39) over a box")
+    p = sub.add_parser("index", help="the exact Linearity Index (report eq. 2.39) over a box",
+                       description="The exact Linearity Index LE (report eq. 2.39): how far H, C, G are "
+                                   "from constants over a box of joint space (default: the joint limits), "
+                                   "in closed form, with its largest contributions; or with --torque the "
+                                   "torque index LE_τ (N²·m²) and the RMS torque per joint a constant "
+                                   "model misses.  docs/method.md §5, docs/torque_index.md.")
     add_model_args(p)
     add_index_args(p)
     add_torque_args(p)

@@ -22,6 +22,14 @@ from .._util.errors import UserError
 COMMANDS = ("info", "dynamics", "index", "conditions", "equations", "baseparams",
             "optimize", "simulate", "sweep", "identify", "view", "export")
 
+EPILOG = """examples:
+  linearity info odtu_aselsan                      joints, limits, parameters, consistency
+  linearity index ur5 --json                       the exact Linearity Index, for scripts
+  linearity optimize studies/designs/ur5_springs_nonadjacent.toml --out out/ur5_springs --html
+
+'linearity COMMAND --help' describes a command.  Documentation: README.md and docs/ in the
+source tree (docs/README.md lists the pages)."""
+
 _NEG_VALUE = re.compile(r"^-(\d|\.\d|pi\b|pi[*/:,])")
 
 
@@ -40,7 +48,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="linearity",
         description="Closed-form robot dynamics H(q)q'' + C(q)q'^2 + G(q) = tau, the Linearity "
-                    "Index, and design for linear dynamics (MODISA-4, METU 1994).")
+                    "Index, and design for linear dynamics (MODISA-4, METU 1994).",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"linearity {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
@@ -50,7 +60,20 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # not built yet
             raise
         mod.add_parser(sub)
+    for act in sub._choices_actions:   # a command without its own description shows its help line
+        cmd = sub.choices[act.dest]
+        if not cmd.description and act.help:
+            cmd.description = act.help[0].upper() + act.help[1:] + "."
     return parser
+
+
+def _version() -> str:
+    """The installed distribution's version (pyproject.toml)."""
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return version("linearity")
+    except PackageNotFoundError:   # run from a source tree without an install
+        return "unknown (not installed)"
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
