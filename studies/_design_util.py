@@ -13,7 +13,7 @@ DESIGNS = HERE / "designs"
 
 def parse_args(name: str, doc: str) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog=f"studies/{name}.py", description=doc.strip().splitlines()[0])
-    p.add_argument("--out", default=f"out/{name}", help=f"folder for the figures (default out/{name})")
+    p.add_argument("--out", default=f"out/studies/{name}", help=f"folder for the figures (default out/studies/{name})")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
     return p.parse_args()
 

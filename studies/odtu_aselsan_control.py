@@ -16,7 +16,7 @@ report's LE region (θ1 ∈ [0, 2π], θ2 ∈ [−π/2, π/4], θ3 ∈ [−5π/4
 
 Usage::
 
-    python studies/odtu_aselsan_control.py [--out out/odtu_aselsan_control] [--json]
+    python studies/odtu_aselsan_control.py [--out out/studies/odtu_aselsan_control] [--json]
         [--designs DIR_OR_URDF …] [--rule scale|com-inertia] [--model-error 0.2]
 """
 from __future__ import annotations
@@ -32,6 +32,7 @@ import numpy as np
 from linearity import PD, ComputedTorque, LinearModelControl, fully_linear_design, load_robot, simulate, sweep_parameter
 from linearity._util.errors import UserError
 from linearity._util.files import atomic_write
+from linearity._util.progress import is_tty
 from linearity.model import params as P
 from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
@@ -76,7 +77,7 @@ def design_paths(items) -> list[Path]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="out/odtu_aselsan_control", help="folder for figures and tables")
+    ap.add_argument("--out", default="out/studies/odtu_aselsan_control", help="folder for figures and tables")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     ap.add_argument("--designs", nargs="*", metavar="DIR_OR_FILE",
                     help="more designs to simulate: URDFs, JSON π vectors or optimize reports, or "
@@ -131,7 +132,7 @@ def run(args) -> int:
 
     # ---------------------------------------------------------------- 2. the m3 sweep
     values = parse_values(args.values)
-    prog = None if args.json else (lambda i, n, lab: (sys.stderr.write(
+    prog = None if args.json or not is_tty(sys.stderr) else (lambda i, n, lab: (sys.stderr.write(
         f"\r  sweep {i}/{n} {lab:<12}" + ("\n" if i >= n else "")), sys.stderr.flush()))
     sw = sweep_parameter(robot, "M3", values, pd, steps, le_fn=lambda r: index.value(r.pi),
                          rule=args.rule, progress=prog, t_final=T_FINAL, dt=DT)

@@ -41,7 +41,7 @@ the report's unreduced 30-parameter regression is ill-posed even with perfect da
 
 Usage::
 
-    python studies/odtu_aselsan_identification.py [--out out/odtu_aselsan_identification]
+    python studies/odtu_aselsan_identification.py [--out out/studies/odtu_aselsan_identification]
         [--json] [--seeds 20] [--noise-tau 0.05] [--noise-q 0.001] [--duration 20]
         [--friction-seeds 5] [--only-friction]
 """
@@ -283,7 +283,7 @@ def plot_z_histogram(runs_by_case, path):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="out/odtu_aselsan_identification")
+    ap.add_argument("--out", default="out/studies/odtu_aselsan_identification")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     ap.add_argument("--seeds", type=int, default=20, help="noise realisations per case (default 20)")
     ap.add_argument("--noise-tau", type=float, default=0.05, help="torque noise std, N·m (default 0.05)")

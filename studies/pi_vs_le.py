@@ -24,7 +24,7 @@ LE_τ, and draws PI against both.  It reports whichever way the numbers fall.
 
 Usage::
 
-    python studies/pi_vs_le.py [--out out/pi_vs_le] [--json] [--values 0:10:0.5] [--amax 5]
+    python studies/pi_vs_le.py [--out out/studies/pi_vs_le] [--json] [--values 0:10:0.5] [--amax 5]
         [--attachment TOML|none] [--designs DIR_OR_FILE …] [--step-deg 20] [--kp 200] [--kv 20]
 """
 from __future__ import annotations
@@ -196,7 +196,7 @@ def plot(groups: dict, path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="out/pi_vs_le", help="folder for the figure and summary.json")
+    ap.add_argument("--out", default="out/studies/pi_vs_le", help="folder for the figure and summary.json")
     ap.add_argument("--json", action="store_true", help="print the summary as JSON")
     ap.add_argument("--values", default="0:10:0.5", help="m3 values of the sweep, kg (default 0:10:0.5)")
     ap.add_argument("--amax", type=float, default=5.0,

@@ -70,7 +70,7 @@ def _target(summary: dict) -> str:
 
 def main() -> int:
     p = argparse.ArgumentParser(prog="studies/ur5_balancing.py", description=__doc__.strip().splitlines()[0])
-    p.add_argument("--out", default="out/ur5_balancing")
+    p.add_argument("--out", default="out/studies/ur5_balancing")
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     args = p.parse_args()

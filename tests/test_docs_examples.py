@@ -149,3 +149,10 @@ def test_docs_csv_examples_read(name, text, tmp_path):
 def test_every_docs_example_kind_is_checked():
     """TOML and CSV examples exist and are all collected (none silently skipped)."""
     assert len(_examples("toml")) >= 6 and len(_examples("csv")) >= 1
+
+
+def test_dir_of_the_front_door_is_clean():
+    """``dir(linearity)``: the catalogue, not the module's own imports."""
+    import linearity
+    names = [n for n in dir(linearity) if not n.startswith("_")]
+    assert not {"Any", "sys", "importlib", "TYPE_CHECKING", "annotations", "np"} & set(names)
