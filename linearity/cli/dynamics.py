@@ -74,19 +74,19 @@ def run(args: argparse.Namespace) -> int:
             "units": {"H": "kg·m²", "C": "kg·m²", "C_matrix": "kg·m²/s", "G": "N·m", "tau": "N·m",
                       "prismatic": "kg, N, m"}}
     torques = dq is not None or ddq is not None
+    v = np.zeros(robot.n) if dq is None else dq
+    acc = np.zeros(robot.n) if ddq is None else ddq
     if torques:
-        dq = np.zeros(robot.n) if dq is None else dq
-        ddq = np.zeros(robot.n) if ddq is None else ddq
-        t = rnea_terms(robot, q, dq, ddq)
+        t = rnea_terms(robot, q, v, acc)
         tau = t["tau"] + (G - t["gravity_pinocchio"])   # the springs' torques (zero without springs)
-        data.update(dq=dq, ddq=ddq, tau=tau, velocity_torque=t["velocity_torque"])
+        data.update(dq=v, ddq=acc, tau=tau, velocity_torque=t["velocity_torque"])
         if args.coriolis == "matrix":
             data["C_matrix"] = t["coriolis_matrix"]
 
     def text() -> str:
         out = [f"{robot.name} at q = {q.tolist()} rad  (engine {dyn.engine})", matrix_text("H", H)]
         if args.coriolis == "matrix":
-            out.append(f"C(q, q') at q' = {dq.tolist()} rad/s (standard Coriolis matrix, C(q, q') q' = "
+            out.append(f"C(q, q') at q' = {v.tolist()} rad/s (standard Coriolis matrix, C(q, q') q' = "
                        "velocity torques):")
             out.append(matrix_text("C", data["C_matrix"]))
         else:
@@ -94,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
             out.append(matrix_text("C", C))
         out.append(matrix_text("G", G[None, :].T))
         if torques:
-            out.append(f"tau = RNEA(q, q', q'') at q' = {dq.tolist()} rad/s, q'' = {ddq.tolist()} rad/s² (N·m):")
+            out.append(f"tau = RNEA(q, q', q'') at q' = {v.tolist()} rad/s, q'' = "
+                       f"{acc.tolist()} rad/s² (N·m):")
             out.append(matrix_text("tau", tau[None, :].T))
         out.append(UNITS)
         return "\n".join(out)
