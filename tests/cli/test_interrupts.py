@@ -14,7 +14,8 @@ from _support import DESIGNS, ROOT
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 
 
-def _run_and_signal(args: list[str], sig: int, after: float = 1.5) -> tuple[int, list[str], list[int]]:
+def _run_and_signal(args: list[str], sig: int, after: float = 1.5, wait_for_workers: bool = False
+                    ) -> tuple[int, list[str], list[int]]:
     """Start ``linearity ARGS``, wait for its first stderr line (the model's load warning),
     let it run ``after`` seconds more, send ``sig``; return (exit status, stderr lines, the
     processes it had started)."""
@@ -25,8 +26,12 @@ def _run_and_signal(args: list[str], sig: int, after: float = 1.5) -> tuple[int,
         first = p.stderr.readline()            # blocks until the command has loaded the model
         assert first, "the command ended before printing anything"
         time.sleep(after)
-        assert p.poll() is None, "the command finished before the signal: make it longer"
         kids = _descendants(p.pid)
+        deadline = time.monotonic() + 30   # on a busy machine the workers may take longer to start
+        while wait_for_workers and len(kids) < 3 and time.monotonic() < deadline:   # tracker, server, a worker
+            time.sleep(0.1)
+            kids = _descendants(p.pid)
+        assert p.poll() is None, "the command finished before the signal: make it longer"
         p.send_signal(sig)
         _, rest = p.communicate(timeout=60)
     finally:
@@ -72,7 +77,7 @@ def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
     out = tmp_path / "o"
     rc, err, kids = _run_and_signal(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out",
                                str(out), "--json", "--no-plots", "--multistart", "20000", "--force",
-                               "--jobs", jobs], signal.SIGINT)
+                               "--jobs", jobs], signal.SIGINT, wait_for_workers=jobs == "2")
     assert rc == 130, err[-5:]
     assert err[-1] == "linearity: interrupted"
     assert _files(out) == []                   # nothing written, no hidden temp file
