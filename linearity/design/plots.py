@@ -8,9 +8,12 @@ import numpy as np
 from .._util.files import figure, save_figure
 
 
-def _save(fig, path: Path, label_chars: int) -> Path:
-    """Save at 120 dpi with margins set from the longest tick label (one draw: no
-    ``bbox_inches="tight"``, which draws the figure twice)."""
+def _save(fig, path: Path, label_chars: int | None = None) -> Path:
+    """Save at 120 dpi; with ``label_chars`` (the longest rotated tick label) the margins are
+    set from it and the figure is drawn once (``bbox_inches="tight"``, used otherwise, draws
+    it twice)."""
+    if label_chars is None:
+        return save_figure(fig, path, dpi=120)
     w, h = fig.get_size_inches()
     fig.subplots_adjust(left=0.7 / w, right=1 - 0.2 / w, top=1 - 0.35 / h,
                         bottom=min(0.6, (0.25 + 0.075 * label_chars) / h))
