@@ -61,18 +61,29 @@ def rnea_terms(robot, q, dq, ddq) -> dict:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
-    robot = robot_from_args(args)
-    q = robot.check_q(parse_list(args.q, "--q"), "--q")
+    robot = robot_from_args(args, coupled_ok=True)
+    cp = robot.coupling
+    wants_rates = args.dq is not None or args.ddq is not None or args.coriolis == "matrix"
+    if cp is not None and wants_rates:
+        raise UserError("--dq, --ddq and --coriolis matrix are for independent joints: give them without "
+                        "--mimic couple")
+    units = {"H": "kg·m²", "C": "kg·m²", "C_matrix": "kg·m²/s", "G": "N·m", "tau": "N·m",
+             "prismatic": "kg, N, m"}
+    if cp is None:
+        q = robot.check_q(parse_list(args.q, "--q"), "--q")
+        dyn = build_dynamics(robot, args.engine)
+        H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
+        pairs = [[i + 1, j + 1] for i, j in dyn.pairs]
+        data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs,
+                "units": units}
+    else:
+        q, H, C, G, pairs, dyn = _coupled(robot, args)
+        data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs,
+                "joints": cp.names, "coupling": cp.describe(), "units": units}
     dq = None if args.dq is None else robot.check_q(parse_list(args.dq, "--dq"), "--dq")
     ddq = None if args.ddq is None else robot.check_q(parse_list(args.ddq, "--ddq"), "--ddq")
     if args.coriolis == "matrix" and dq is None:
         raise UserError("--coriolis matrix needs --dq (C(q, q') depends on the rates); give --dq V1,V2,…")
-    dyn = build_dynamics(robot, args.engine)
-    H, C, G = dyn.H(q), dyn.C(q), dyn.G(q)
-    pairs = [[i + 1, j + 1] for i, j in dyn.pairs]
-    data = {"model": robot.name, "engine": dyn.engine, "q": q, "H": H, "C": C, "G": G, "pairs": pairs,
-            "units": {"H": "kg·m²", "C": "kg·m²", "C_matrix": "kg·m²/s", "G": "N·m", "tau": "N·m",
-                      "prismatic": "kg, N, m"}}
     torques = dq is not None or ddq is not None
     v = np.zeros(robot.n) if dq is None else dq
     acc = np.zeros(robot.n) if ddq is None else ddq
@@ -100,3 +111,18 @@ def run(args: argparse.Namespace) -> int:
         out.append(UNITS)
         return "\n".join(out)
     return emit(args, data, text)
+
+
+def _coupled(robot, args: argparse.Namespace):
+    """H, C, G in the independent coordinates of ``--mimic couple`` (q = A q_r + b)."""
+    from ..model.robot import ModelError
+    cp = robot.coupling
+    q = parse_list(args.q, "--q")
+    if len(q) != cp.n:
+        raise ModelError(f"--q has {len(q)} values; {robot.name} with coupled mimic joints has {cp.n} "
+                         f"independent joints ({', '.join(cp.names)})")
+    qf = robot.check_q(cp.full_q(q), "--q (expanded to all joints)")
+    dyn = build_dynamics(robot, args.engine)
+    n = cp.n
+    pairs = [[a + 1, b + 1] for a in range(n) for b in range(a, n)]
+    return (q, cp.reduce_H(dyn.H(qf)), cp.reduce_C(dyn.C(qf)), cp.reduce_G(dyn.G(qf)), pairs, dyn)

@@ -205,7 +205,8 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     pr = res.problem
     robot, spec, index = pr.robot, pr.spec, pr.index
     stem = safe_name(f"{robot.name}_{spec.name}", "URDF name (model and design name)")
-    staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem)
+    shifts = index.shifts(res.lengths_after) if pr.lengths else None
+    staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem, shifts=shifts)
     urdf_path = folder.final(staged)
     files = {"urdf": str(urdf_path)}
     designed = [sp for sp, d in zip(res.spring_objects(), res.springs()) if d["used"]]
@@ -220,12 +221,12 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
         warnings.simplefilter("ignore")
         back = load_robot(str(staged), lock=robot.locked, gravity=robot.gravity)
     back.springs = springs
-    le_back = build_index(spec, back, region=index.region, spring_groups=()).value()
+    le_back = build_index(spec, back, lengths=False, region=index.region, spring_groups=()).value()
     le_files = res.le_after
-    if dropped:   # the files hold the design without its unused springs: its own LE
+    if dropped and not pr.lengths:   # the files hold the design without its unused springs: its own LE
         r = robot.with_pi(res.pi_after)
         r.springs = springs
-        le_files = build_index(spec, r, region=index.region, spring_groups=()).value()
+        le_files = build_index(spec, r, lengths=False, region=index.region, spring_groups=()).value()
     rep["urdf"] = {"path": str(urdf_path), "load_with_lock": list(robot.locked), "LE_reloaded": le_back,
                    "difference": le_back - le_files, "springs": files.get("springs"),
                    "unused_springs_left_out": dropped, "LE_without_unused_springs": le_files}

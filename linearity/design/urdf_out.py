@@ -69,11 +69,33 @@ def _set_inertial(link, mass: float, com: np.ndarray, Ic: np.ndarray) -> None:
         link[list(link).index(old)] = ine
 
 
-def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) -> str:
-    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order).
+def _move_origins(root, robot, shifts: dict[int, np.ndarray]) -> None:
+    """Move the URDF origins of joints ``k`` (0-based) by ``shifts[k]`` (m, in Pinocchio's
+    parent frame ``B_parent``).  Pinocchio's placement is ``T_pf · origin`` (``T_pf``: the fixed
+    joints between ``B_parent`` and the URDF parent link), so the URDF translation moves by
+    ``R_pfᵀ shift``."""
+    import xml.etree.ElementTree as ET
+    joints = {jt.get("name"): jt for jt in root.iter("joint")}
+    for k, shift in shifts.items():
+        jt = joints.get(robot.joint_names[k])
+        if jt is None:
+            raise UserError(f"joint '{robot.joint_names[k]}' is not in the URDF")
+        origin = jt.find("origin")
+        if origin is None:
+            origin = ET.SubElement(jt, "origin", xyz="0 0 0", rpy="0 0 0")
+        xyz = _floats(origin, "xyz", "0 0 0")
+        R = _rpy_matrix(_floats(origin, "rpy", "0 0 0"))
+        R_pf = np.asarray(robot.model.jointPlacements[k + 1].rotation) @ R.T
+        origin.set("xyz", " ".join(repr(float(x)) for x in xyz + R_pf.T @ np.asarray(shift, float)))
+
+
+def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None,
+                        shifts: dict[int, np.ndarray] | None = None) -> str:
+    """URDF text of ``robot`` with its moving bodies carrying ``pi_after`` (10N, report order)
+    and the origins of joints ``k`` (0-based) moved by ``shifts[k]`` (m, parent frame).
 
     The robot's URDF is edited as XML (standard library): only the ``<inertial>`` of the
-    changed links is replaced, every other element stays as it was."""
+    changed links and the moved joint origins change, every other element stays as it was."""
     import xml.etree.ElementTree as ET
 
     pi_after = np.asarray(pi_after, dtype=float).reshape(robot.n, 10)
@@ -104,14 +126,18 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None) ->
                           P.PhysicalConsistencyWarning, stacklevel=2)
         li = P.LinkInertia.from_report(own)
         _set_inertial(links[lname], li.mass, li.com, 0.5 * (li.inertia_com + li.inertia_com.T))
+    if shifts:
+        _move_origins(root, robot, shifts)
     if name:
         root.set("name", name)
     return '<?xml version="1.0" encoding="utf-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None) -> Path:
-    """Write the optimised URDF to ``path`` atomically; returns the path."""
+def write_urdf(robot, pi_after: np.ndarray, path: str | Path, name: str | None = None,
+               shifts: dict[int, np.ndarray] | None = None) -> Path:
+    """Write the optimised URDF to ``path`` atomically (joint origins moved by ``shifts``,
+    see :func:`optimised_urdf_text`); returns the path."""
     path = Path(path)
-    text = optimised_urdf_text(robot, pi_after, name=name)
+    text = optimised_urdf_text(robot, pi_after, name=name, shifts=shifts)
     atomic_write(path, text)
     return path
