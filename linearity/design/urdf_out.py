@@ -75,7 +75,7 @@ def _move_origins(root, robot, shifts: dict[int, np.ndarray]) -> None:
     joints between ``B_parent`` and the URDF parent link), so the URDF translation moves by
     ``R_pfᵀ shift``."""
     import xml.etree.ElementTree as ET
-    joints = {jt.get("name"): jt for jt in root.iter("joint")}
+    joints = {jt.get("name"): jt for jt in root.findall("joint")}   # not <transmission><joint>
     for k, shift in shifts.items():
         jt = joints.get(robot.joint_names[k])
         if jt is None:
@@ -107,7 +107,7 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None,
         root = ET.fromstring(text, parser=parser)
     except (OSError, UnicodeDecodeError, ET.ParseError) as e:
         raise UserError(f"cannot read {robot.source or 'the robot URDF'} as XML: {e}") from None
-    links = {lk.get("name"): lk for lk in root.iter("link")}
+    links = {lk.get("name"): lk for lk in root.findall("link")}
     for k in range(robot.n):
         delta = pi_after[k] - pi_before[k]
         if not np.any(delta):
