@@ -296,7 +296,7 @@ def single_threaded_blas() -> contextlib.AbstractContextManager:
     on a busy machine OpenBLAS's threads cost more than they save — 0.13 s per SVD instead of
     1.5 ms on 2 shared cores.  Without ``threadpoolctl`` this is a no-op."""
     try:
-        from threadpoolctl import threadpool_limits  # type: ignore[import-untyped]
+        from threadpoolctl import threadpool_limits
     except ImportError:   # pragma: no cover - a declared dependency
         return contextlib.nullcontext()
     return threadpool_limits(limits=1, user_api="blas")

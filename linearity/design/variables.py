@@ -491,9 +491,11 @@ class _Builder:
         points: an adjusted point moves per level, and each position must be buildable."""
         from .geometry import add_geometry_limits
         add_geometry_limits(self, sp, rec, s_idx, self.geometry)
-        if sp.adjust in ("from", "to"):
-            for _, al, dl in levels[1:]:
-                add_geometry_limits(self, sp, {**rec, "a": al, "d": dl}, s_idx, self.geometry)
+        if sp.adjust in ("from", "to"):   # each level's own bracket feet: names tagged @level
+            from dataclasses import replace
+            for lev, (_, al, dl) in enumerate(levels[1:], start=2):
+                add_geometry_limits(self, replace(sp, name=f"{sp.name}@{lev}"), {**rec, "a": al, "d": dl},
+                                    s_idx, self.geometry)
 
     def _spring_limits(self, sp, rec: dict, levels: list[tuple], s_idx: int, region: np.ndarray,
                        extra: list, moved: list | None = None) -> None:
