@@ -53,7 +53,7 @@ def run_design(spec, robot=None, index=None, **overrides):
 
 
 def design_figures(rep: dict, out: Path, stem: str) -> list[str]:
-    from linearity.design.plots import contributions_plot, parameters_plot
+    from linearity.present.design_plots import contributions_plot, parameters_plot
     figs = []
     for fn, suffix in ((contributions_plot, "contributions"), (parameters_plot, "parameters")):
         p = fn(rep, out / f"{stem}_{suffix}.png")
@@ -94,7 +94,7 @@ def design_text(title: str, res, rep) -> str:
 def savefig(fig, path: Path) -> str:
     import matplotlib.pyplot as plt
 
-    from linearity.design.plots import _save
+    from linearity.present.design_plots import _save
     p = _save(fig, path)
     plt.close(fig)
     return str(p)

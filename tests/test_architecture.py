@@ -20,13 +20,9 @@ LAYERS: list[tuple[str, ...]] = [("_util",), ("model",), ("dynamics",), ("index"
 RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
 TOP = len(LAYERS)          # linearity/__init__.py, __main__.py, _compat.py: the front door
 
-#: imports that still break the rules, in modules other sessions were editing when the rules
-#: came in; the list may only shrink (a test fails when an entry no longer occurs)
-KNOWN: set[tuple[str, str]] = {
-    ("linearity.design.pipeline", "linearity.present.jsonable"),
-    ("linearity.design.pipeline", "linearity.present.view.design_report"),
-    ("linearity.design.report", "linearity.present"),
-}
+#: imports that still break the rules; the list may only shrink (a test fails when an entry
+#: no longer occurs)
+KNOWN: set[tuple[str, str]] = set()
 
 
 def layer_of(dotted: str) -> int:

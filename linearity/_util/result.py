@@ -47,3 +47,21 @@ class Result:
 
     def __str__(self) -> str:
         return text_of(self)
+
+
+#: name → a function of :mod:`linearity.present` that a pipeline below it calls to write its
+#: figures or pages (``"design.figures"``, ``"design.html"``), registered like the renderers
+_WRITERS: dict[str, Callable[..., Any]] = {}
+
+
+def register_writer(name: str, write: Callable[..., Any]) -> None:
+    """Make ``write`` the writer called :func:`writer` ``(name)`` (registered by ``present``)."""
+    _WRITERS[name] = write
+
+
+def writer(name: str) -> Callable[..., Any]:
+    """The writer registered under ``name``; importing :mod:`linearity` registers them all."""
+    try:
+        return _WRITERS[name]
+    except KeyError:
+        raise RuntimeError(f"no writer '{name}' is registered: import linearity first") from None

@@ -32,7 +32,7 @@ def run(args) -> int:
     from .._util.errors import UserError
     from .._util.progress import Progress
     from ..design import load_design, optimize
-    from ..design.report import report_text
+    from ..present.design_text import report_text
 
     quiet = bool(args.json)
 

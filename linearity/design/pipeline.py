@@ -182,27 +182,21 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
 def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignRun:
     """The files of one run, staged in ``folder`` (paths reported as they will be in ``out``)."""
     from .._util.files import atomic_write
-    from ..present.jsonable import jsonable
+    from .._util.jsonable import jsonable
+    from .._util.result import writer
     from .report import report_dict
 
     rep = report_dict(res)
     run = DesignRun(res, rep)
     run.files.update(write_design_files(res, rep, folder))
-    figs = []
-    if plots:
-        from .plots import contributions_plot, parameters_plot
-        for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
-            p = fn(rep, folder.path(name))
-            if p is not None:
-                figs.append(str(folder.final(p)))
-    rep["figures"] = figs
+    figs = writer("design.figures")(rep, folder.path) if plots else []   # presentation, registered by present
+    rep["figures"] = [str(folder.final(p)) for p in figs]
     atomic_write(folder.path("report.json"), json.dumps(jsonable(rep), indent=2) + "\n")
     rep["report"] = str(out / "report.json")
     run.files["report"] = rep["report"]
-    if html:  # presentation at the end (linearity.present.view.design_report)
-        from ..present.view.design_report import write_html_report
+    if html:
         staged = folder.path("report.html")
-        write_html_report(jsonable(rep), res.problem.robot, res.robot_after, staged, spec=spec)
+        writer("design.html")(jsonable(rep), res.problem.robot, res.robot_after, staged, spec=spec)
         run.files["html"] = str(folder.final(staged))
     return run
 

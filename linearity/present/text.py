@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._util.result import register_text
+from .._util.result import register_text, register_writer
 from .labels import entry_label
 from .tables import table
 
@@ -181,7 +181,8 @@ def identification_text(ident: Identification) -> str:
 
 def design_text(res: DesignResult) -> str:
     """The design report (:func:`linearity.design.report.report_text`)."""
-    from ..design.report import report_dict, report_text
+    from ..design.report import report_dict
+    from .design_text import report_text
     return report_text(report_dict(res))
 
 
@@ -192,3 +193,25 @@ for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityInd
                       ("identification.pipeline.Identification", identification_text),
                       ("design.solve.DesignResult", design_text)):
     register_text(f"linearity.{_key}", _render)
+
+
+def _design_figures(rep: dict, path_of) -> list:
+    """The two design figures (contributions, changed parameters) at ``path_of(name)``; the
+    paths written (:mod:`linearity.present.design_plots`)."""
+    from .design_plots import contributions_plot, parameters_plot
+    out = []
+    for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
+        p = fn(rep, path_of(name))
+        if p is not None:
+            out.append(p)
+    return out
+
+
+def _design_html(rep: dict, robot, robot_after, path, spec=None):
+    """The design's HTML report (:mod:`linearity.present.view.design_report`)."""
+    from .view.design_report import write_html_report
+    return write_html_report(rep, robot, robot_after, path, spec=spec)
+
+
+register_writer("design.figures", _design_figures)
+register_writer("design.html", _design_html)

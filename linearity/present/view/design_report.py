@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ...design.plots import contribution_entries  # noqa: F401  (re-exported)
+from ..design_plots import contribution_entries  # noqa: F401  (re-exported)
 from .html import CSS as VIEW_CSS
 from .html import viewer_block, viewer_library
 

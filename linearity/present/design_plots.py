@@ -69,7 +69,7 @@ def contributions_plot(rep: dict, path: Path) -> Path | None:
 
 def parameters_plot(rep: dict, path: Path) -> Path | None:
     """Before/after values of the parameters that changed (SI units)."""
-    from .report import changed_parameters
+    from ..design.report import changed_parameters
     ch = changed_parameters(rep["parameters"])
     if not ch:
         return None

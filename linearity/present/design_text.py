@@ -1,0 +1,96 @@
+"""Text of a design run (:func:`linearity.design.report.report_dict`): LE before and after, IPOPT,
+bodies, springs and their spec sheets, lengths, payload levels and tolerances, parameters."""
+from __future__ import annotations
+
+from .spec_sheet import spec_sheet_text
+from .tables import table
+
+
+def robust_text(rep: dict) -> list[str]:
+    """The payload table and the tolerance lines of :func:`report_text`."""
+    lines: list[str] = []
+    pl = rep.get("payload")
+    if pl:
+        lo, hi = pl["mass"]
+        lines += ["", f"payload {lo:g}–{hi:g} kg on link {pl['link']} ({pl['link_name']}) at "
+                      f"({', '.join(f'{v:.4g}' for v in pl['point'])}) m: expected LE before "
+                      f"{pl['LE_expected_before']:.10g}, after {pl['LE_expected_after']:.10g} "
+                      f"({pl['reduction_pct']:.4g} % lower)",
+                  table(["level", "mass (kg)", "LE before", "LE after", "reduction %", "springs"],
+                        [[i + 1, lv["mass"], lv["LE_before"], lv["LE_after"], lv["reduction_pct"],
+                          lv["springs"] or "-"] for i, lv in enumerate(pl["levels"])])]
+    tol = rep.get("tolerance")
+    if tol:
+        lines += ["", f"tolerances ±{100 * tol['stiffness']:g} % stiffness, ±{1000 * tol['point']:g} mm points "
+                      f"({'minimised' if tol['robust'] else 'not minimised'}): expected LE "
+                      f"{tol['LE_expected']:.10g} (nominal {tol['LE_nominal']:.10g})"
+                  + (f"; over the payload {tol['LE_expected_payload']:.10g}" if "LE_expected_payload" in tol
+                     else "")]
+    return lines
+
+
+def report_text(rep: dict) -> str:
+    """Human-readable rendering of :func:`report_dict`."""
+
+    ip = rep["ipopt"]
+    lines = [f"design '{rep['design']}' of {rep['model']} ({rep['spec']})"]
+    if rep.get("measure") == "torque":
+        lines += [(f"LE_τ before {rep['LE_tau_before']:.10g}   after {rep['LE_tau_after']:.10g} N²·m²   "
+                   f"reduction {rep['reduction_pct']:.4g} % (minimised)"),
+                  ("RMS torque missed per joint (N·m; N for prismatic): before "
+                   + ", ".join(f"{x:.4g}" for x in rep["rms_tau_before"]) + "; after "
+                   + ", ".join(f"{x:.4g}" for x in rep["rms_tau_after"])),
+                  f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}"]
+    else:
+        lines.append(f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
+                     f"reduction {rep['reduction_pct']:.4g} %")
+    lines += [
+             f"IPOPT: {ip['status']}, {ip['iterations']} iterations, {ip['time_s']:.3g} s total, "
+             f"{ip['n_variables']} variables, {ip['n_constraints']} constraints, "
+             f"max violation {ip['max_violation']:.2g}",
+             f"optimality: {rep['optimality_note']}"]
+    sp = ip.get("spread") or {}
+    if len(ip["starts"]) > 1 and sp:
+        lines.append(f"multistart: {sp['converged']}/{sp['starts']} converged; LE best {sp['best']:.10g}, "
+                     f"median {sp['median']:.10g}, worst {sp['worst']:.10g}; {sp['at_best']} at the best")
+    if rep["bodies"]:
+        lines += ["", "bolt-on bodies (mass of each body; position in the link frame, m):",
+                  table(["body", "link", "shape", "count", "mass each (kg)", "x", "y", "z", "mirror"],
+                        [[b["name"], b["link"], b["shape"], b["count"], b["mass_each"], *b["position"],
+                          b["mirror"] or "-"] for b in rep["bodies"]])]
+    if rep.get("springs"):
+        lines += ["", "springs (zero free length; points in the frames of their links, m; largest length "
+                      "and force over the region):",
+                  table(["spring", "from", "to", "k (N/m)", "point on from", "point on to", "l max (m)",
+                         "force max (N)", "active"],
+                        [[s["name"], s["from"], s["to"], s["stiffness"],
+                          " ".join(f"{v:.4g}" for v in s["point_from"]),
+                          " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
+                          "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
+    if rep.get("spring_spec_sheets"):
+        lines += ["", spec_sheet_text(rep["spring_spec_sheets"])]
+    if rep.get("lengths"):
+        tl = rep["total_length"]
+        lines += ["", "lengths (joint origins in the parent link's frame, m; mass change of the parent link, kg):",
+                  table(["length", "joint", "offset (m)", "origin before", "origin after", "|origin| after",
+                         "mass change (kg)"],
+                        [[r["name"], r["joint"], r["offset"], " ".join(f"{v:.5g}" for v in r["origin_before"]),
+                          " ".join(f"{v:.5g}" for v in r["origin_after"]), r["length_after"], r["mass_change"]]
+                         for r in rep["lengths"]]),
+                  f"total length {tl['before']:.6g} m -> {tl['after']:.6g} m"
+                  + (f" (bounds [{tl['bounds'][0]:g}, {tl['bounds'][1]:g}] m)" if tl["bounds"] else "")]
+    lines += robust_text(rep)
+    lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
+                                    "min eig J"],
+                                   [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],
+                                     " ".join(f"{v:.5g}" for v in l["com_before"]),
+                                     " ".join(f"{v:.5g}" for v in l["com_after"]),
+                                     l["pseudo_inertia_min_eig"]] for l in rep["links"]])]
+    changed = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+    lines += ["", "parameters (SI, report order; changed only):",
+              table(["parameter", "before", "after"], [[p["name"], p["before"], p["after"]] for p in changed])
+              if changed else "  (none changed)"]
+    lines += ["", "active constraints:"] + [f"  {a}" for a in rep["active_constraints"] or ["(none)"]]
+    for w in rep["warnings"]:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)
