@@ -428,8 +428,25 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     best = outcomes[kbest]
     pi_after = np.asarray(solver.pi_fun(best.x)).reshape(-1)
     host_after = np.asarray(solver.host_fun(best.x)).reshape(-1, 10)
+    validity = _validity(problem, pi_after, host_after)
+    x = best.x
+    active = _active_constraints(problem, solver, x, host_after)
+    cert = _certificate(problem, duals[kbest], len(outcomes))
+    le_before = problem.index.value(problem.pi_before)
+    sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
+    lengths_after = np.asarray(solver.length_fun(best.x)).reshape(-1)
+    return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
+                        le_before=le_before, le_after=solver.nominal_le(best.x), status=best.status,
+                        iterations=best.iterations, time_s=time.perf_counter() - t_all,
+                        starts=outcomes, active=active, certificate=cert, validity=validity,
+                        max_violation=best.max_violation, warnings=list(problem.warnings),
+                        sigma_after=sigma_after, lengths_after=lengths_after, objective=best.le)
+
+
+def _validity(problem: DesignProblem, pi_after: np.ndarray, host_after: np.ndarray) -> list[dict]:
+    """Per link at the solution: mass, the smallest pseudo-inertia eigenvalue, the consistency
+    problems, and for hosts of bodies the thickness margin."""
     n = problem.robot.n
-    # ------------------------------------------------------------ physical validity
     validity = []
     for j in range(n):
         p = pi_after[10 * j:10 * j + 10]
@@ -443,9 +460,12 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
             raise InfeasibleDesignError(  # pragma: no cover - guarded by the constraints
                 f"the design of link {j + 1} is not physically consistent at the solution "
                 f"(min eig of J = {entry['pseudo_inertia_min_eig']:.3g}); report this as a bug")
-    # ------------------------------------------------------------ active constraints
+    return validity
+
+
+def _active_constraints(problem: DesignProblem, solver, x: np.ndarray, host_after: np.ndarray) -> list[str]:
+    """The bounds and constraints active at ``x`` (within 1e-7 relative), as sentences."""
     active: list[str] = []
-    x = best.x
     for k, nm in enumerate(problem.names):
         if problem.kinds[k] == "chol":
             continue
@@ -465,12 +485,16 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
         scale = max(float(np.max(np.abs(np.diag(J)))), 1e-12)
         if V.min_eig_margin(host_after[j], problem.thickness) <= 1e-7 * scale:
             active.append(f"link {j + 1} physical validity (pseudo-inertia at its thickness margin)")
-    # ------------------------------------------------------------ global optimality
+    return active
+
+
+def _certificate(problem: DesignProblem, duals: dict, n_starts: int) -> dict:
+    """Global optimality: for a convex problem the LMI dual certificate of the best start."""
     cert: dict = {"convex": problem.convex}
     if problem.convex:
         zmin = []
         for rows in problem.psd_rows.values():
-            Z = V.dual_certificate(duals[kbest]["lam_g"][rows])
+            Z = V.dual_certificate(duals["lam_g"][rows])
             zs = max(1.0, float(np.max(np.abs(Z))))
             zmin.append(float(np.linalg.eigvalsh(Z)[0]) / zs)
         cert["psd_dual_min_eig"] = min(zmin) if zmin else None
@@ -485,13 +509,5 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     else:
         cert["global"] = False
         cert["note"] = (f"free body positions, spring attachment points or lengths make the problem non-convex: "
-                        f"best of {len(outcomes)} starts (see the spread)")
-    le_before = problem.index.value(problem.pi_before)
-    sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
-    lengths_after = np.asarray(solver.length_fun(best.x)).reshape(-1)
-    return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
-                        le_before=le_before, le_after=solver.nominal_le(best.x), status=best.status,
-                        iterations=best.iterations, time_s=time.perf_counter() - t_all,
-                        starts=outcomes, active=active, certificate=cert, validity=validity,
-                        max_violation=best.max_violation, warnings=list(problem.warnings),
-                        sigma_after=sigma_after, lengths_after=lengths_after, objective=best.le)
+                        f"best of {n_starts} starts (see the spread)")
+    return cert
