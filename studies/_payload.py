@@ -129,6 +129,13 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
                          f"over the payload {pls[lab]['LE_expected_after']:.6g} → {t['LE_expected_payload']:.6g} "
                          f"({100 * (1 - t['LE_expected_payload'] / pls[lab]['LE_expected_before']):.2f} % below "
                          "the original arm's)")
+    for lab, run in runs.items():
+        if run.report.get("spring_spec_sheets"):
+            from linearity.present.spec_sheet import spec_sheet_text
+            lines += ["", f"spec sheet of '{lab}':", spec_sheet_text(run.report["spring_spec_sheets"])]
+        for w in run.report.get("warnings", []):
+            if "geometry" in w:
+                lines.append(f"'{lab}': {w}")
     if simulate_runs:
         step = np.radians(step_deg)
         pr = _pi_rows(first.result, runs, gains, step, t_final)

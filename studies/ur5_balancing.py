@@ -9,7 +9,7 @@ payload, its expected LE minimised) and an adjustable one (the shoulder springs'
 level), LE per level and its expectation next to the original arm's, and PD PI at 0, 2.5 and 5 kg
 in the toolkit's simulator and in MuJoCo from the exported MJCF (studies/designs/ur5_payload_*.toml).
 
-Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload]``.
+Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]``.
 """
 from __future__ import annotations
 
@@ -24,6 +24,10 @@ import _payload as Pay  # noqa: E402
 
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
+#: the same over the rated payload, buildable: brackets ≤ 0.05 m, springs ≥ 0.05 m long, 5 mm from
+#: the links (docs/springs.md); minutes each, so only with --buildable
+BUILDABLE_DESIGNS = [("buildable fixed", "ur5_payload_buildable_fixed.toml"),
+                     ("buildable adjustable", "ur5_payload_buildable_adjustable.toml")]
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
            ("springs", "ur5_balance_springs.toml"),
            ("springs + counterweights", "ur5_balance_both.toml"),
@@ -82,6 +86,8 @@ def main() -> int:
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
+    p.add_argument("--buildable", action="store_true",
+                   help="also the buildable designs over the rated payload (geometry limits; minutes)")
     args = p.parse_args()
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
@@ -92,6 +98,11 @@ def main() -> int:
         pay["targets"] = Pay.payload_targets(pay, "fixed", "adjustable")
         text += "\n" + pay["targets"]
         s["payload"] = {k: v for k, v in pay.items() if k != "text"}
+    if args.buildable:
+        bld = Pay.run_payload(BUILDABLE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
+        bld["targets"] = Pay.payload_targets(bld, "buildable fixed", "buildable adjustable")
+        text += "\n" + bld["text"] + "\n" + bld["targets"]
+        s["buildable"] = {k: v for k, v in bld.items() if k != "text"}
     U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)
     return 0
 

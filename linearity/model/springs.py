@@ -449,9 +449,9 @@ def _length_extreme(robot, from_link: int, link: int, a, d, region, points: int,
     line (prismatic), so ``l² = c0 + c1 cos q + c2 sin q`` or a convex quadratic in q: three
     evaluations give its coefficients and its maximum over the interval in closed form.  Exact
     for a spring across one joint; across several, a coordinate-wise maximum no lower than the
-    grid's.  The shortest (a convex quadratic has interior minima): the grid, then a bounded
-    L-BFGS-B polish from the three best points.  Numerical searches, not certificates (tested
-    against an independent denser grid)."""
+    grid's.  The shortest the same way on −l² (along a prismatic joint its maximum may be the
+    vertex of the quadratic).  Numerical searches, not certificates (tested against an
+    independent denser grid)."""
     import itertools
 
     a = np.asarray(a, float)
@@ -473,27 +473,17 @@ def _length_extreme(robot, from_link: int, link: int, a, d, region, points: int,
     m = max(3, min(64, int(round(points ** (1.0 / len(path))))))
     axes = [np.linspace(region[k, 0], region[k, 1], m) for k in path]
     grid = np.array(list(itertools.product(*axes)))
-    if sign > 0:    # the largest length: exact coordinate ascent (see _coordinate_ascent)
-        vals = l2(grid)
-        top = np.argsort(-vals)[:8]
-        X, f = _coordinate_ascent(l2, grid[top].copy(), vals[top].copy(), region[path],
-                                  np.asarray(robot.is_revolute, bool)[path])
-        b = int(np.argmax(f))
-        q = base.copy()
-        q[path] = X[b]
-        return math.sqrt(max(float(f[b]), 0.0)), q
-    from scipy.optimize import minimize
+    def f(qp):       # the quantity maximised: l² for the largest length, −l² for the shortest
+        return sign * l2(qp)
 
-    vals = sign * l2(grid)
-    best_q, best = grid[int(vals.argmax())], float(vals.max())
-    bounds = [(region[k, 0], region[k, 1]) for k in path]
-    for idx in np.argsort(-vals)[:3]:
-        r = minimize(lambda x: -sign * float(l2(x)[0]), grid[idx], method="L-BFGS-B", bounds=bounds)
-        if -r.fun > best:
-            best, best_q = float(-r.fun), np.asarray(r.x)
+    vals = f(grid)
+    top = np.argsort(-vals)[:8]
+    X, fv = _coordinate_ascent(f, grid[top].copy(), vals[top].copy(), region[path],
+                               np.asarray(robot.is_revolute, bool)[path])
+    b = int(np.argmax(fv))
     q = base.copy()
-    q[path] = best_q
-    return math.sqrt(max(sign * best, 0.0)), q
+    q[path] = X[b]
+    return math.sqrt(max(sign * float(fv[b]), 0.0)), q
 
 
 def _coordinate_ascent(l2, X: np.ndarray, f: np.ndarray, box: np.ndarray, revolute: np.ndarray,
@@ -506,7 +496,7 @@ def _coordinate_ascent(l2, X: np.ndarray, f: np.ndarray, box: np.ndarray, revolu
         f_start = f.copy()
         for j in range(X.shape[1]):
             lo, hi = box[j]
-            probe = (0.0, 0.5 * np.pi, np.pi) if revolute[j] else (lo, hi)
+            probe = (0.0, 0.5 * np.pi, np.pi) if revolute[j] else (lo, 0.5 * (lo + hi), hi)
             Y = np.tile(X, (len(probe), 1))
             Y[:, j] = np.repeat(probe, S)
             v = l2(Y).reshape(len(probe), S)
@@ -517,8 +507,15 @@ def _coordinate_ascent(l2, X: np.ndarray, f: np.ndarray, box: np.ndarray, revolu
                 top = phi + 2 * np.pi * np.ceil((lo - phi) / (2 * np.pi))
                 C = np.stack([np.full(S, lo), np.full(S, hi), np.where(top <= hi, top, lo)])
                 V = c0 + c1 * np.cos(C) + c2 * np.sin(C)
-            else:   # along the axis l² is a convex quadratic: its maximum is at an end
-                C, V = np.repeat(np.array([[lo], [hi]]), S, axis=1), v
+            else:   # along the axis ±l² is a quadratic: the ends and its clipped vertex
+                h = 0.5 * (hi - lo)
+                a2 = (v[0] - 2 * v[1] + v[2]) / (2 * h * h)
+                a1 = (v[2] - v[0]) / (2 * h)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    vert = np.where(a2 < 0, np.clip(0.5 * (lo + hi) - a1 / (2 * a2), lo, hi), lo)
+                u = vert - 0.5 * (lo + hi)
+                C = np.stack([np.full(S, lo), np.full(S, hi), vert])
+                V = np.stack([v[0], v[2], v[1] + a1 * u + a2 * u * u])
             k = V.argmax(axis=0)
             better = V[k, rows] > f
             X[better, j] = C[k, rows][better]

@@ -603,3 +603,31 @@ def test_equations_command_lists_a_nonadjacent_spring(tmp_path, capsys):
     for ln in rows:   # a term free of g: the spring's
         terms = ln.split(":=")[1].replace("- ", "+ ").split("+ ")
         assert any(t.strip() and "g" not in t for t in terms)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_length_extremes_bound_a_dense_sample(seed):
+    """length_max / length_min on random 3-joint chains (revolute and prismatic): never inside
+    the range of 20,000 random configurations and the box's corners; the configurations
+    reported reach the lengths reported, and no small move inside the box improves on them
+    (the search is a grid plus exact coordinate steps, the sample an independent check)."""
+    import itertools
+
+    from _support.chains import random_chain
+
+    from linearity.model.springs import Spring, length_max, length_min, spring_lengths
+    robot = random_chain(seed, 3, prismatic_prob=0.5)
+    rng = np.random.default_rng(seed)
+    a, d = rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.2, 0.2, 3)
+    region = np.column_stack([np.where(robot.is_revolute, -2.0, -0.3), np.where(robot.is_revolute, 2.5, 0.4)])
+    corners = np.array(list(itertools.product(*region)))
+    Q = np.vstack([rng.uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
+    ls = np.array([spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], q)[0] for q in Q])
+    lmax, qmax = length_max(robot, 0, 3, a, d, region)
+    lmin, qmin = length_min(robot, 0, 3, a, d, region)
+    assert lmax >= ls.max() - 1e-12 and lmin <= ls.min() + 1e-12
+    for sign, l_, q in ((1, lmax, qmax), (-1, lmin, qmin)):
+        assert spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], q)[0] == pytest.approx(l_, rel=1e-12)
+        near = np.clip(q + rng.uniform(-1e-3, 1e-3, (200, robot.n)), region[:, 0], region[:, 1])
+        ln = np.array([spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], x)[0] for x in near])
+        assert np.all(sign * (ln - l_) <= 1e-9 * l_)
