@@ -114,7 +114,9 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
                  "and its exact expectation over a uniform mass (adjustable: the mean over the levels, each at "
                  "its own setting)", U.table(head, rows)]
     summary: dict = {"designs": {lab: {"file": f, "payload": pls[lab], "springs": runs[lab].report["springs"],
-                                       "time_s": runs[lab].result.time_s, "files": runs[lab].files}
+                                       "time_s": runs[lab].result.time_s, "files": runs[lab].files,
+                                       "spec_sheets": runs[lab].report.get("spring_spec_sheets"),
+                                       "warnings": runs[lab].report.get("warnings", [])}
                                  for lab, f in designs}}
     for lab, run in runs.items():
         lines.append(f"springs of '{lab}' at level 1 (points in the frames of their links, m): " + "; ".join(
@@ -158,6 +160,7 @@ def payload_targets(summary: dict, fixed: str, adjustable: str) -> str:
              + ("met" if fx["reduction_pct"] >= 95 else "not met"),
              f"target: adjustable design ≥ 97 % below at every level: worst level {worst:.2f} % — "
              + ("met" if worst >= 97 else "not met")]
+    lines += [ln for lab in (fixed, adjustable) for ln in geometry_verdict(lab, d[lab])]
     if "PI" in summary:
         orig = {r["mass"]: r["toolkit"] for r in summary["PI"] if r["design"] == "original"}
         ok = all(r["toolkit"] < orig[r["mass"]] for r in summary["PI"] if r["design"] != "original")
@@ -167,3 +170,22 @@ def payload_targets(summary: dict, fixed: str, adjustable: str) -> str:
                      + ("met" if ok else "not met")
                      + ("" if agree is None else f"; MuJoCo and the toolkit agree to {agree:.1e} (relative)"))
     return "\n".join(lines)
+
+
+def geometry_verdict(label: str, design: dict) -> list[str]:
+    """For a design with geometry limits: the smallest clearance margin of its springs (the spec
+    sheets, at the first payload level) and whether the exchange found a feasible design."""
+    sheets = design.get("spec_sheets") or []
+    if not any((s.get("limits") or {}).get("clearance") is not None for s in sheets):
+        return []
+    margins = [(dd["distance"] - s["limits"]["clearance"], s["name"], dd["name"]) for s in sheets
+               if (s.get("limits") or {}).get("clearance") is not None for dd in s["distances"]]
+    worst = min(margins)
+    stopped = [w for w in design.get("warnings", []) if "geometry exchange stopped" in w]
+    ok = worst[0] >= -1e-6 and not stopped
+    line = (f"geometry of '{label}': smallest clearance margin {1000 * worst[0]:+.1f} mm ({worst[1]} to "
+            f"{worst[2]}) — " + ("every limit holds (numerical check, docs/springs.md)" if ok else "NOT buildable"))
+    out = [line]
+    if stopped:
+        out.append(f"  why: {stopped[0]}")
+    return out
