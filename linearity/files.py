@@ -17,7 +17,20 @@
   (``--csv x.png --plot x.png``) is refused.
 
 Modes: a new file gets the mode the umask gives (0644 under umask 022), a replaced file
-keeps its mode.  Every failure is a :class:`UserError` naming the path and the cause.
+keeps its mode, without setuid/setgid bits.  Every failure is a :class:`UserError` naming the
+path and the cause.
+
+Every output is checked first (:func:`check_output`): it must not be an input of the same run
+(:func:`run_scope` remembers the inputs read through :func:`read_input`, resolved through
+symbolic links; checked again when the run commits), an existing non-regular file (a device,
+FIFO, socket or folder is never replaced), or a name too long for the file system.  ``-``
+names standard output for text outputs (``Outputs.file(…, stdout=True)``).
+
+Inputs: :func:`read_input` reads regular files only, non-blocking (a FIFO is refused, never
+waited on), within a size cap (:data:`MAX_TABLE_BYTES` for models and tables,
+:data:`MAX_DATA_BYTES` for data, after a memory estimate); ``--force`` (:func:`run_scope`)
+lifts the caps.  A missing file, a symbolic-link loop, a folder, a FIFO and a device each get
+their own message.
 
 Usage from a command::
 
@@ -36,12 +49,14 @@ from __future__ import annotations
 import contextlib
 import errno
 import fcntl
+import hashlib
 import json
 import os
 import re
 import secrets
 import shutil
 import stat
+import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator
@@ -53,6 +68,195 @@ from .errors import UserError
 SAFE_NAME = re.compile(r"^[A-Za-z0-9._-]+$")
 LOCK_NAME = ".linearity.lock"
 MANIFEST = ".linearity-{command}.json"
+#: Longest file name (bytes) and path (bytes) an output may have.
+NAME_MAX = 255
+PATH_MAX = 4096
+#: Size caps of inputs (bytes), lifted by ``--force``: models and tables (URDF, TOML, JSON,
+#: DH, SRDF, weights, designs) and data (identification CSV).
+MAX_TABLE_BYTES = 50 * 1024 ** 2
+MAX_DATA_BYTES = 2 * 1024 ** 3
+STDOUT = "-"
+
+
+# ---------------------------------------------------------------------- one run's inputs
+class _Run:
+    def __init__(self, force: bool) -> None:
+        self.force = force
+        self.inputs: dict[str, str] = {}  # resolved path → what it was read as
+        self.stdout_taken = False
+
+
+_run: _Run | None = None
+
+
+@contextlib.contextmanager
+def run_scope(force: bool = False) -> Iterator[None]:
+    """One command run (the CLI wraps every command in it): inputs read in it are remembered
+    and no output of the run may replace one; ``force`` lifts the input size caps."""
+    global _run
+    old, _run = _run, _Run(force)
+    try:
+        yield
+    finally:
+        _run = old
+
+
+def note_input(path: str | os.PathLike, what: str = "input") -> None:
+    """Remember ``path`` as an input of the current run (outside :func:`run_scope`: nothing)."""
+    if _run is not None:
+        _run.inputs.setdefault(os.path.realpath(path), what)
+
+
+def forced() -> bool:
+    """Whether the current run was given ``--force``."""
+    return bool(_run and _run.force)
+
+
+def stdout_taken() -> bool:
+    """Whether an output of the current run is standard output (``-``): summaries then go to
+    stderr."""
+    return bool(_run and _run.stdout_taken)
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a special file"
+
+
+def _stat_input(p: Path, what: str) -> None:
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        if os.path.islink(p):
+            raise UserError(f"{what} {p} is a symbolic link to a missing file") from None
+        raise UserError(f"{what} not found: {p}") from None
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            raise UserError(f"{what} {p} is a symbolic link loop; point it at a file") from None
+        if e.errno == errno.ENAMETOOLONG:
+            raise UserError(f"{what}: the file name {_short(str(p))} is too long") from None
+        raise UserError(f"cannot read {what} {p}: {e.strerror or e}") from None
+    if not stat.S_ISREG(st.st_mode):
+        how = ("; give the file inside it" if stat.S_ISDIR(st.st_mode) else
+               "; save the data to a regular file first" if stat.S_ISFIFO(st.st_mode) else "")
+        raise UserError(f"{what} {p} is {_kind(st.st_mode)}, not a regular file{how}")
+
+
+def read_input(path: str | os.PathLike, what: str, data: bool = False,
+               estimate: Callable[[int], object] | None = None) -> bytes:
+    """The bytes of the input file ``path`` (``what`` names it in errors: "design file",
+    "--springs file"), checked first: a regular file (never a FIFO, device, folder; opened
+    non-blocking), at most :data:`MAX_TABLE_BYTES` (``data``: :data:`MAX_DATA_BYTES`) unless
+    ``--force``; ``estimate(size)`` (bytes) may refuse before the file is read (a memory
+    estimate).  Remembered as an input of the run."""
+    p = Path(path)
+    _stat_input(p, what)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(p, flags)
+    except OSError as e:
+        raise UserError(f"cannot read {what} {p}: {e.strerror or e}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):  # swapped after the check
+            raise UserError(f"{what} {p} is {_kind(st.st_mode)}, not a regular file")
+        _check_size(p, what, st.st_size, data)
+        if estimate is not None:
+            estimate(st.st_size)
+        with os.fdopen(os.dup(fd), "rb") as f:
+            raw = f.read()
+    except OSError as e:
+        raise UserError(f"cannot read {what} {p}: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+    note_input(p, what)
+    return raw
+
+
+def read_input_text(path: str | os.PathLike, what: str, data: bool = False,
+                    estimate: Callable[[int], object] | None = None) -> str:
+    """:func:`read_input` decoded as UTF-8 (a byte-order mark is dropped)."""
+    raw = read_input(path, what, data, estimate)
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise UserError(f"cannot read {what} {path}: it is not UTF-8 text") from None
+
+
+def _check_size(p: Path, what: str, size: int, data: bool) -> None:
+    if forced():
+        return
+    cap = MAX_DATA_BYTES if data else MAX_TABLE_BYTES
+    if size > cap:
+        raise UserError(f"{what} {p} is {_mb(size)}, over the cap of {_mb(cap)} for "
+                        f"{'data' if data else 'models and tables'}; add --force to read it anyway")
+
+
+def _mb(b: float) -> str:
+    return f"{b / 1024 ** 2:.3g} MB" if b < 1024 ** 3 else f"{b / 1024 ** 3:.3g} GB"
+
+
+def _short(s: str, n: int = 60) -> str:
+    return s if len(s) <= n else s[:n] + "…"
+
+
+# ---------------------------------------------------------------------- output checks
+def check_output(path: str | os.PathLike, what: str | None = None) -> Path:
+    """Refuse (:class:`UserError`) an output path that is too long, an existing non-regular
+    file (device, FIFO, socket, folder) or an input of the current run."""
+    p = Path(path)
+    label = f"{what}: " if what else ""
+    raw = os.fsencode(str(p))
+    if len(raw) > PATH_MAX or any(len(os.fsencode(part)) > NAME_MAX for part in p.parts):
+        raise UserError(f"{label}cannot write {_short(str(p))}: the file name is too long (at most "
+                        f"{NAME_MAX} bytes per name, {PATH_MAX} in all)")
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            raise UserError(f"{label}cannot write {p}: it is a symbolic link loop") from None
+        if e.errno == errno.ENAMETOOLONG:
+            raise UserError(f"{label}cannot write {_short(str(p))}: the file name is too long") from None
+        st = None  # e.g. a parent that is a file: the write reports it
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise UserError(f"{label}cannot write {p}: it is a folder; give a file name")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise UserError(f"{label}cannot write {p}: it is {_kind(st.st_mode)}, not a regular file; "
+                        "give a file name (it is never replaced)")
+    _refuse_input(p, label)
+    return p
+
+
+def _refuse_input(p: Path, label: str) -> None:
+    if _run is None:
+        return
+    src = _run.inputs.get(os.path.realpath(p))
+    if src is not None:
+        raise UserError(f"{label}cannot write {p}: it is an input of this run ({src}); writing it "
+                        "would destroy the input: give another file name")
+
+
+def _hidden(name: str, tag: str) -> str:
+    """A hidden sibling name ``.NAME.TAG`` that stays within :data:`NAME_MAX`."""
+    if len(os.fsencode(name)) > NAME_MAX - 40 - len(tag):
+        name = hashlib.sha1(os.fsencode(name)).hexdigest()[:16]
+    return f".{name}.{tag}"
+
+
+_displayed: dict[str, Path] = {}  # staged path → final path (for messages)
+
+
+def _shown(path: Path) -> Path:
+    return _displayed.get(os.path.normpath(path), path)
 
 
 # ---------------------------------------------------------------------- single files
@@ -114,31 +318,27 @@ def _umask() -> int:
 
 
 def _mode_for(target: Path) -> int:
+    """The mode of the file that ``target`` replaces (without setuid/setgid), or a new one's."""
     try:
-        return stat.S_IMODE(os.stat(target).st_mode)
+        return stat.S_IMODE(os.stat(target).st_mode) & ~(stat.S_ISUID | stat.S_ISGID)
     except OSError:
         return new_file_mode()
 
 
-def _refuse_folder(path: Path, what: str | None = None) -> None:
-    if path.is_dir():
-        raise UserError(f"{what + ': ' if what else ''}cannot write {path}: it is a folder; give a file name")
-
-
 def _atomic(path: Path, write: Callable[[str], object], suffix: str = ".tmp") -> Path:
-    _refuse_folder(path)
+    check_output(path)
     folder = path.parent if str(path.parent) else Path(".")
     tmp = None
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=suffix)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=_hidden(path.name, ""), suffix=suffix[:16])
         os.close(fd)
         write(tmp)
         os.chmod(tmp, _mode_for(path))
         os.replace(tmp, path)
         tmp = None
     except OSError as e:
-        raise UserError(f"cannot write {path}: {e.strerror or e}") from None
+        raise UserError(f"cannot write {_shown(path)}: {e.strerror or e}") from None
     finally:
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
@@ -167,7 +367,7 @@ def _lock_folder(folder: Path, exclusive: bool) -> int:
 def _lock_file(target: Path) -> tuple[Path, int]:
     """An exclusive ``flock`` on ``.<name>.linearity.lock`` next to ``target`` (removed when
     released): two runs writing the same file are refused."""
-    lock = target.parent / f".{target.name}{LOCK_NAME}"
+    lock = target.parent / _hidden(target.name, LOCK_NAME[1:])
     while True:
         try:
             fd = os.open(lock, os.O_RDWR | os.O_CREAT, new_file_mode())
@@ -209,11 +409,13 @@ class Outputs:
         self._created: list[Path] = []  # folders this run created (removed again if left empty)
         self.folder: Path | None = None
         self._staging: Path | None = None
+        self._stdout: tuple[Path, str] | None = None  # (staged file, what) for "-"
         if folder is not None:
             self.folder = Path(folder)
             if self.folder.exists() and not self.folder.is_dir():
                 raise UserError(f"cannot write into {self.folder}: it is a file, not a folder")
             self._ensure_folder(self.folder, exclusive=True)
+            self._remove_stale_staging()
             self._staging = self.folder / f".staging-{self.command}-{self.token}"
             try:
                 self._staging.mkdir()
@@ -228,12 +430,34 @@ class Outputs:
             raise TypeError("path() needs an output folder; use file() for loose files")
         return self._register(self.folder / safe_name(name, "output file name"), name)
 
-    def file(self, target: str | os.PathLike | None, what: str = "output") -> Path | None:
+    def file(self, target: str | os.PathLike | None, what: str = "output",
+             stdout: bool = False) -> Path | None:
         """The staged path to write instead of ``target`` (``None`` passes through); ``what``
-        (the option, e.g. ``--csv``) names it in errors."""
+        (the option, e.g. ``--csv``) names it in errors.  ``-`` is standard output if
+        ``stdout`` (a text output; written when the run commits), an error otherwise."""
         if target is None:
             return None
+        if str(target) == STDOUT:
+            if not stdout:
+                raise UserError(f"{what}: '-' (standard output) is not possible for this output; "
+                                "give a file name")
+            if self._stdout is not None:
+                raise UserError(f"{what} and {self._stdout[1]} both name standard output ('-')")
+            tmpdir = Path(tempfile.mkdtemp(prefix="linearity-stdout-"))
+            self._stdout = (tmpdir / "out", what)
+            if _run is not None:
+                _run.stdout_taken = True
+            return self._stdout[0]
         return self._register(Path(target), what)
+
+    def _remove_stale_staging(self) -> None:
+        """Staging folders left by a killed run of this command (we hold the folder's
+        exclusive lock, so no other run is using them)."""
+        assert self.folder is not None
+        with contextlib.suppress(OSError):
+            for old in self.folder.glob(f".staging-{self.command}-*"):
+                if old.is_dir() and not old.is_symlink():
+                    shutil.rmtree(old, ignore_errors=True)
 
     def final(self, staged: str | os.PathLike) -> Path:
         """The final path of a staged path (for messages and reports)."""
@@ -251,7 +475,7 @@ class Outputs:
     def _register(self, target: Path, what: str) -> Path:
         if not target.name or target.name in (".", ".."):
             raise UserError(f"{what}: {target} is not a file name")
-        _refuse_folder(target, what)
+        check_output(target, what)
         key = Path(os.path.realpath(target))
         for final, (staged, other) in self._targets.items():
             if Path(os.path.realpath(final)) == key:
@@ -265,8 +489,9 @@ class Outputs:
             key_t = Path(os.path.normpath(target))
             if key_t not in self._locks:
                 self._locks[key_t] = _lock_file(target)
-            staged = target.parent / f".{target.stem}.{self.token}.part{target.suffix}"
+            staged = target.parent / _hidden(target.stem, f"{self.token}.part{target.suffix[:16]}")
         self._targets[target] = (staged, what)
+        _displayed[os.path.normpath(staged)] = target
         return staged
 
     def _ensure_folder(self, folder: Path, exclusive: bool = False) -> None:
@@ -292,6 +517,8 @@ class Outputs:
         placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
         backups_dir = None
         try:
+            for final, (_staged, what) in self._targets.items():
+                check_output(final, what)  # inputs read after the outputs were registered
             for final, (staged, _what) in self._targets.items():
                 if not staged.exists():
                     continue  # registered but not written (e.g. a plot that had nothing to show)
@@ -336,7 +563,16 @@ class Outputs:
             if backup is not None:
                 with contextlib.suppress(OSError):
                     os.unlink(backup)
+        self._write_stdout()
         self.abort()  # removes staging, releases locks
+
+    def _write_stdout(self) -> None:
+        if self._stdout is None or not self._stdout[0].exists():
+            return
+        sys.stdout.flush()
+        with open(self._stdout[0], "rb") as f:
+            shutil.copyfileobj(f, sys.stdout.buffer)
+        sys.stdout.buffer.flush()
 
     def _previous_files(self) -> list[str]:
         if self.folder is None:
@@ -353,9 +589,13 @@ class Outputs:
         if self._staging is not None:
             shutil.rmtree(self._staging, ignore_errors=True)
         for _final, (staged, _) in self._targets.items():
+            _displayed.pop(os.path.normpath(staged), None)
             if staged.exists() and staged.parent != self._staging:
                 with contextlib.suppress(OSError):
                     os.unlink(staged)
+        if self._stdout is not None:
+            shutil.rmtree(self._stdout[0].parent, ignore_errors=True)
+            self._stdout = None
         for lock, fd in reversed(list(self._locks.values())):
             _release(lock, fd)
         self._locks.clear()

@@ -320,6 +320,60 @@ def _captured_stderr():
             out.append(buf.read().decode("utf-8", "replace"))
 
 
+#: Above this many bytes of URDF, Pinocchio parses in a child process, so that Ctrl-C and
+#: SIGTERM stop it at once (its C++ parser does not return to Python until it is done).
+WORKER_BYTES = 2 * 1024 ** 2
+
+
+def _build_model(text: str):
+    """``(model, failure, captured stderr)``: Pinocchio's model of the URDF text."""
+    if len(text) > WORKER_BYTES and hasattr(os, "fork"):
+        return _build_in_child(text)
+    return _build_model_here(text)
+
+
+def _build_in_child(text: str):
+    """:func:`_build_model` in a forked child; the parent waits interruptibly and kills the
+    child on a signal."""
+    import multiprocessing as mp
+    import pickle
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child_build, args=(text, send), daemon=True)
+    proc.start()
+    send.close()
+    try:
+        while not recv.poll(0.05):
+            if not proc.is_alive() and not recv.poll(0):
+                raise ModelError(f"Pinocchio's URDF parser stopped (exit status {proc.exitcode}); "
+                                 "the model is probably too large for this machine")
+        payload, failure, cpp = recv.recv()
+        return (pickle.loads(payload) if payload is not None else None), failure, cpp
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join(1)
+        recv.close()
+
+
+def _child_build(text: str, send) -> None:  # pragma: no cover - runs in the child process
+    import pickle
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    model, failure, cpp = _build_model_here(text)
+    send.send((pickle.dumps(model) if model is not None else None, failure, cpp))
+    send.close()
+
+
+def _build_model_here(text: str):
+    with _captured_stderr() as cpp:
+        try:
+            return pin.buildModelFromXML(text), None, cpp
+        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+            return None, (str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__), cpp
+
+
 # ---------------------------------------------------------------------- URDF preprocessing
 def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
     """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
@@ -327,8 +381,10 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
 
     Returns the rewritten XML text and the names of the joints that were continuous."""
     refuse_entities(text, source)
+    from .files import forced
+    from .urdf_check import normalized_axis, parse_urdf_xml, vector
     try:
-        root = ET.fromstring(text)
+        root = parse_urdf_xml(text, source, force=forced())
     except ET.ParseError as e:
         raise ModelError(f"malformed URDF {source}: {e}") from None
     if root.tag != "robot":
@@ -359,6 +415,10 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
                              f"kinematic constraint; lock it (--lock {name}) or remove the <mimic> tag")
         if j.find("parent") is None or j.find("child") is None:
             raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
+        for ax in j.findall("axis"):  # urdfdom's own normalisation overflows for 1e200
+            v = vector(ax, "xyz", f"{source}: joint '{name}'")
+            if v is not None and any(v):
+                ax.set("xyz", " ".join(repr(x) for x in normalized_axis(v)))
         if jtype == "continuous":
             continuous.add(name)
             j.set("type", "revolute")
@@ -471,20 +531,16 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     3.0
     """
     name, path = resolve(spec)
+    from .files import read_input_text
     try:
-        raw = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ModelError(f"cannot read URDF {path}: {e}") from None
+        raw = read_input_text(path, "URDF")
+    except UserError as e:
+        raise ModelError(str(e)) from None
     lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
     text, continuous = _prepare_urdf(raw, str(path), lock)
     with contextlib.suppress(ET.ParseError):  # _prepare_urdf has already refused a bad one
         lock = mimic_closure(ET.fromstring(raw), lock)
-    with _captured_stderr() as cpp:
-        try:
-            model = pin.buildModelFromXML(text)
-            failure = None
-        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-            failure = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    model, failure, cpp = _build_model(text)
     if failure is not None:
         # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
         cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]

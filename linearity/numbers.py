@@ -12,8 +12,12 @@ slow, recurse deeply or run out of memory):
 * every intermediate and the result must be a finite real number (overflow, ``1/0``,
   ``(-8)**0.5`` are errors).
 
-Booleans (``True``, or a Python ``bool`` passed to the API), complex numbers and empty
-list entries (``0.1,,0.2``) are refused everywhere alike.  Every problem is a
+Digits are ASCII decimal digits only: no hexadecimal, octal or binary literals (``0x10``,
+``0o17``), no underscores (``1_0``) and no other Unicode digits (``２``, ``٣``) — Python's own
+``float()``/``int()`` accept the last two, so every reader of numbers (command line, TOML and
+JSON strings, CSV cells, URDF attributes) goes through :func:`parse_number`,
+:func:`parse_decimal` or :func:`parse_int`.  Booleans (``True``, or a Python ``bool`` passed to
+the API), complex numbers and empty list entries (``0.1,,0.2``) are refused everywhere alike.  Every problem is a
 :class:`NumberError` naming the option or key (``what``) and the offending text.
 """
 from __future__ import annotations
@@ -21,6 +25,7 @@ from __future__ import annotations
 import ast
 import math
 import numbers as _numbers
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -39,7 +44,15 @@ MAX_EXPONENT = 1000.0
 #: Longest comma list (entries).
 MAX_ENTRIES = 10000
 
+_BLANKS = " \t\r\n\f\v"  # ASCII blanks only: a no-break space is not stripped, it is refused
 _HINT = "numbers and expressions in pi such as -pi/2 or 1e-3 are allowed"
+#: A decimal literal with ASCII digits (no sign): ``1``, ``0.5``, ``.5``, ``1e-3``.
+_LITERAL = r"([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?"
+DECIMAL = re.compile(rf"^[+-]?{_LITERAL}$", re.ASCII)
+_LITERAL_RE = re.compile(rf"^{_LITERAL}$", re.ASCII)
+_INT = re.compile(r"^[+-]?[0-9]+$", re.ASCII)
+#: Longest integer accepted as text (digits).
+MAX_INT_DIGITS = 20
 
 
 class NumberError(UserError):
@@ -52,16 +65,24 @@ def parse_number(s: Any, what: str = "value") -> float:
     ``what`` names the source (``--q``, ``links[0].mass``) in the error message."""
     if not isinstance(s, str):
         return to_float(s, what)
-    text = s.strip()
+    text = s.strip(_BLANKS)
     if not text:
         raise NumberError(f"{what}: empty value; {_HINT}")
     if len(text) > MAX_CHARS:
         raise NumberError(f"{what}: '{_short(text)}' is too long ({len(text)} characters; at most "
                           f"{MAX_CHARS} in one number)")
+    _ascii_digits(text, what)
     try:
         tree = ast.parse(text, mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError):
         raise NumberError(f"{what}: '{_short(text)}' is not a number ({_HINT})") from None
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) \
+                and not isinstance(node.value, bool):
+            lit = ast.get_source_segment(text, node) or ""
+            if not _LITERAL_RE.match(lit):
+                raise NumberError(f"{what}: '{_short(text)}': '{_short(lit)}' is not a decimal number "
+                                  "(hexadecimal, octal and binary literals are not accepted)")
     for nodes, _ in enumerate(ast.walk(tree), start=1):
         if nodes > MAX_NODES:
             raise NumberError(f"{what}: '{_short(text)}' is too complex (more than {MAX_NODES} "
@@ -77,6 +98,54 @@ def parse_number(s: Any, what: str = "value") -> float:
     except (ValueError, TypeError):  # math.pow domain: (-8)**0.5
         raise NumberError(f"{what}: '{_short(text)}' is not a real number") from None
     return _finite(v, what, text)
+
+
+def parse_decimal(s: Any, what: str = "value") -> float:
+    """A finite float from a plain decimal literal (``-0.5``, ``1e-3``; no expressions), as in
+    CSV cells and URDF attributes; ASCII digits only."""
+    text = s.strip(_BLANKS) if isinstance(s, str) else s
+    if not isinstance(text, str) or not DECIMAL.match(text):
+        if isinstance(text, str):
+            _ascii_digits(text, what)
+        raise NumberError(f"{what}: '{_short(str(s))}' is not a decimal number")
+    return _finite(float(text), what, text)
+
+
+def parse_int(s: Any, what: str = "value", lo: int | None = None, hi: int | None = None) -> int:
+    """An integer from ASCII decimal digits (``-3``, ``42``; at most :data:`MAX_INT_DIGITS`
+    digits), within ``lo ≤ v ≤ hi`` if given; or from a Python ``int`` (not a bool)."""
+    if isinstance(s, (bool, np.bool_)):
+        raise NumberError(f"{what}: expected an integer, got the boolean {s}")
+    if isinstance(s, (int, np.integer)):
+        v = int(s)
+    elif isinstance(s, str):
+        text = s.strip(_BLANKS)
+        if not text:
+            raise NumberError(f"{what}: empty value; give an integer")
+        _ascii_digits(text, what)
+        if not _INT.match(text):
+            raise NumberError(f"{what}: '{_short(text)}' is not an integer (decimal digits only)")
+        if len(text.lstrip("+-")) > MAX_INT_DIGITS:
+            raise NumberError(f"{what}: '{_short(text)}' is too large ({len(text.lstrip('+-'))} digits)")
+        v = int(text)
+    else:
+        raise NumberError(f"{what}: expected an integer, got {type(s).__name__}")
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        rng = f"{'' if lo is None else f'{lo} ≤ '}{what}{'' if hi is None else f' ≤ {hi}'}"
+        raise NumberError(f"{what} must be {rng}, got {_short(str(v))}")
+    return v
+
+
+def _ascii_digits(text: str, what: str) -> None:
+    """Refuse non-ASCII characters and underscores in a number."""
+    for ch in text:
+        if not ch.isascii():
+            kind = "digit" if ch.isdigit() else "character"
+            raise NumberError(f"{what}: '{_short(text)}' contains the non-ASCII {kind} '{ch}' "
+                              f"(U+{ord(ch):04X}); numbers take the ASCII digits 0-9 only")
+    if "_" in text:
+        raise NumberError(f"{what}: '{_short(text)}' is not a number: underscores are not accepted "
+                          "(write 1000, not 1_000)")
 
 
 def to_float(v: Any, what: str = "value") -> float:
@@ -228,3 +297,26 @@ def _eval(node: ast.AST, what: str, text: str, depth: int) -> float:
             raise OverflowError
         return r
     raise NumberError(f"{what}: '{_short(text)}' is not a number ({_HINT})")
+
+
+# ---------------------------------------------------------------------- plausible magnitudes
+#: Plausible ranges of the numbers that enter the physics (SI); beyond them squares and
+#: products overflow or lose all precision, and the value is almost surely a unit mistake.
+MAX_LENGTH = 1e3        # m: positions, lengths, CoMs, spring points, origins
+MAX_MASS = 1e6          # kg
+MAX_INERTIA = 1e6       # kg·m²
+MAX_STIFFNESS = 1e9     # N/m
+MAX_WEIGHT = 1e12       # Linearity-Index weights
+MIN_REGION_WIDTH = 1e-9  # rad or m: the narrowest Linearity-Index interval
+
+
+def check_magnitude(x: Any, what: str, bound: float, unit: str = "") -> np.ndarray:
+    """Refuse (:class:`NumberError`) an entry of ``x`` with ``|x| > bound``, naming the value
+    and the range; returns ``x`` as a float array."""
+    arr = np.asarray(x, dtype=float).reshape(-1)
+    bad = ~(np.abs(arr) <= bound)
+    if bad.any():
+        v = arr[int(np.argmax(bad))]
+        raise NumberError(f"{what}: {v:g} is outside the plausible range ±{bound:g}"
+                          f"{' ' + unit if unit else ''}; check the units")
+    return arr

@@ -9,9 +9,13 @@ and raises :class:`URDFError` naming the link or joint, the element and the attr
 
 Rules (all are errors):
 
-* numbers: decimal literals only (``1``, ``-0.5``, ``1e-3``), finite; vectors
-  (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have exactly three;
-* ``<mass value>`` present and ≥ 0; all six ``<inertia>`` entries present;
+* numbers: decimal literals with ASCII digits only (``1``, ``-0.5``, ``1e-3``; not ``２``,
+  ``0x10``, ``1_0``), finite; vectors (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have
+  exactly three;
+* plausible magnitudes (:mod:`linearity.numbers`): joint and inertial origins within
+  ±1e3 m, ``<mass value>`` present, ≥ 0 and ≤ 1e6 kg, all six ``<inertia>`` entries present
+  and within ±1e6 kg·m², joint limits ``lower``/``upper`` within ±1e4 (rad or m, the bound
+  of every joint value);
 * ``<axis xyz>`` of a revolute, continuous or prismatic joint is not the zero vector;
 * revolute and prismatic joints have a ``<limit>`` with ``effort`` and ``velocity``; if
   ``lower``/``upper`` are given, ``lower < upper`` — except ``lower = upper = 0`` (or both
@@ -29,10 +33,16 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 
 from .errors import UserError
+from .numbers import DECIMAL as _DECIMAL
+from .numbers import MAX_INERTIA, MAX_LENGTH, MAX_MASS
 
-_DECIMAL = re.compile(r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$")
+#: Joint limits beyond this (rad or m) are refused, like every joint value and index region.
+MAX_LIMIT = 1e4
+#: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
+MAX_ELEMENTS = 10000
 _ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
 _MOVING = ("revolute", "continuous", "prismatic")
 
@@ -131,21 +141,35 @@ def vector(el: ET.Element, attr: str, where: str, n: int = 3) -> tuple[float, ..
 
 def _num(s: str, label: str) -> float:
     if not _DECIMAL.match(s):
-        raise URDFError(f"{label}: '{_short(s)}' is not a number")
+        bad = next((c for c in s if not c.isascii()), None)
+        raise URDFError(f"{label}: '{_short(s)}' is not a number"
+                        + (f" (the non-ASCII character '{bad}', U+{ord(bad):04X}; use the digits 0-9)"
+                           if bad else ""))
     x = float(s)
     if not math.isfinite(x):
         raise URDFError(f"{label}: '{_short(s)}' is not finite")
     return x
 
 
+def _bounded(values: float | tuple[float, ...] | None, bound: float, label: str, unit: str) -> None:
+    if values is None:
+        return
+    for x in (values if isinstance(values, tuple) else (values,)):
+        if abs(x) > bound:
+            raise URDFError(f"{label}: {x:g} is outside the plausible range ±{bound:g} {unit}; "
+                            "check the units")
+
+
 def _short(s: str, n: int = 40) -> str:
     return s if len(s) <= n else s[:n] + "…"
 
 
-def _origin(parent: ET.Element, where: str) -> None:
+def _origin(parent: ET.Element, where: str, bounded: bool = False) -> None:
     for o in parent.findall("origin"):
-        vector(o, "xyz", where)
+        xyz = vector(o, "xyz", where)
         vector(o, "rpy", where)
+        if bounded:
+            _bounded(xyz, MAX_LENGTH, f"{where}: <origin xyz=\"{_short(o.get('xyz') or '')}\">", "m")
 
 
 def _check_link(link: ET.Element, where: str) -> None:
@@ -154,20 +178,22 @@ def _check_link(link: ET.Element, where: str) -> None:
         raise URDFError(f"{where} has {len(inertials)} <inertial> elements; give one")
     for inertial in inertials:
         w = f"{where} <inertial>"
-        _origin(inertial, w)
+        _origin(inertial, w, bounded=True)
         mass = inertial.find("mass")
         if mass is None or mass.get("value") is None:
             raise URDFError(f"{w} lacks <mass value=\"…\"/> (kg)")
         m = number(mass, "value", w)
         if m is not None and m < 0:
             raise URDFError(f"{w}: <mass value=\"{mass.get('value')}\">: a mass must be ≥ 0 (kg)")
+        _bounded(m, MAX_MASS, f"{w}: <mass value=\"{_short(mass.get('value') or '')}\">", "kg")
         inertia = inertial.find("inertia")
         if inertia is None:
             raise URDFError(f"{w} lacks <inertia ixx=… ixy=… ixz=… iyy=… iyz=… izz=…/> (kg·m²)")
         for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
             if inertia.get(a) is None:
                 raise URDFError(f"{w}: <inertia> lacks {a} (kg·m², all six are needed)")
-            number(inertia, a, w)
+            _bounded(number(inertia, a, w), MAX_INERTIA, f"{w}: <inertia {a}=\"{_short(inertia.get(a) or '')}\">",
+                     "kg·m²")
     for tag in ("visual", "collision"):
         for el in link.findall(tag):
             w = f"{where} <{tag}>"
@@ -189,7 +215,7 @@ def _check_link(link: ET.Element, where: str) -> None:
 
 def _check_joint(joint: ET.Element, where: str) -> None:
     jtype = joint.get("type")
-    _origin(joint, where)
+    _origin(joint, where, bounded=True)
     axis = joint.find("axis")
     if axis is not None:
         v = vector(axis, "xyz", where)
@@ -217,6 +243,13 @@ def _check_joint(joint: ET.Element, where: str) -> None:
         return
     lo = number(lim, "lower", where)
     hi = number(lim, "upper", where)
+    if jtype in ("revolute", "prismatic"):
+        for a, x in (("lower", lo), ("upper", hi)):
+            if x is not None and abs(x) > MAX_LIMIT:
+                raise URDFError(f"{where}: <limit {a}=\"{_short(lim.get(a) or '')}\">: {x:g} is beyond "
+                                f"±{MAX_LIMIT:g} ({'rad' if jtype == 'revolute' else 'm'}), the bound of "
+                                "every joint value; give the real range"
+                                + (" or make the joint continuous" if jtype == "revolute" else ""))
     for a in ("effort", "velocity"):
         if lim.get(a) is None and jtype in ("revolute", "prismatic"):
             raise URDFError(f"{where}: <limit> lacks {a} (urdfdom needs it; 0 is accepted)")
@@ -230,3 +263,60 @@ def _check_joint(joint: ET.Element, where: str) -> None:
                             f"{lim.get('upper', '0')}\">: lower must be below upper"
                             + (" (rad; for a full turn make the joint continuous)" if jtype == "revolute"
                                else " (m)"))
+
+
+# ---------------------------------------------------------------------- parsing
+#: Bytes fed to the XML parser at a time: Ctrl-C and SIGTERM are handled between chunks.
+CHUNK = 1 << 20
+
+
+def parse_urdf_xml(text: str, source: str, force: bool = False) -> ET.Element:
+    """Parse URDF text in chunks (so that a signal stops a long parse within a fraction of a
+    second), counting the links and joints on the way: more than :data:`MAX_ELEMENTS` is
+    refused (:class:`URDFError`, before any more work) unless ``force``.  ``ET.ParseError``
+    for malformed XML."""
+    parser = ET.XMLPullParser(events=("start", "end"))
+    root: ET.Element | None = None
+    depth, count, fed = 0, 0, 0
+    for chunk in _chunks(text):
+        parser.feed(chunk)
+        fed += len(chunk)
+        for event, el in parser.read_events():
+            if event == "start":
+                depth += 1
+                if root is None:
+                    root = el
+                elif depth == 2 and el.tag in ("link", "joint"):
+                    count += 1
+            else:
+                depth -= 1
+        if count > MAX_ELEMENTS and not force:
+            raise URDFError(f"URDF {source} has more than {MAX_ELEMENTS:,} links and joints ({count:,} in "
+                            f"its first {fed / len(text):.0%}); parsing and the dynamics grow quickly "
+                            "with the size (minutes for 100,000): merge fixed links, or add --force")
+    parser.close()
+    for _ in parser.read_events():
+        pass
+    if root is None:
+        raise ET.ParseError("no element found")
+    return root
+
+
+def count_elements(root: ET.Element) -> int:
+    """Links plus joints of a parsed ``<robot>``."""
+    return len(root.findall("link")) + len(root.findall("joint"))
+
+
+def _chunks(text: str) -> Iterator[str]:
+    for i in range(0, len(text), CHUNK):
+        yield text[i:i + CHUNK]
+
+
+def normalized_axis(v: tuple[float, ...]) -> tuple[float, ...]:
+    """``v / |v|`` computed without overflow or underflow, whatever the scale of ``v``."""
+    s = max(abs(x) for x in v)
+    if s == 0.0:
+        return tuple(v)
+    w = [x / s for x in v]
+    n = math.sqrt(math.fsum(x * x for x in w))
+    return tuple(x / n for x in w)

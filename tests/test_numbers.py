@@ -9,14 +9,14 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from linearity.errors import UserError
-from linearity.numbers import (MAX_CHARS, NumberError, parse_intervals, parse_list,
-                               parse_number, to_float)
+from linearity.numbers import (MAX_CHARS, NumberError, check_magnitude, parse_decimal,
+                               parse_int, parse_intervals, parse_list, parse_number, to_float)
 
 
 @pytest.mark.parametrize("text, value", [
     ("1", 1.0), ("-0.5", -0.5), ("1e-3", 1e-3), ("pi", math.pi), ("-pi/2", -math.pi / 2),
     ("3*pi/4", 3 * math.pi / 4), ("2**-3", 0.125), ("(1+2)*3", 9.0), ("  +4 ", 4.0),
-    ("2**3**2", 2.0 ** 9), ("9" * 99, 1e99), ("1_000", 1000.0), ("1e308", 1e308),
+    ("2**3**2", 2.0 ** 9), ("9" * 99, 1e99), ("1e308", 1e308), (".5", 0.5), ("5.", 5.0),
 ])
 def test_values(text, value):
     assert parse_number(text) == pytest.approx(value, rel=1e-15)
@@ -128,3 +128,64 @@ def test_operator_soup_lists_and_intervals_never_crash(text):
         except UserError:
             continue
         assert np.isfinite(np.asarray(out, dtype=float)).all()
+
+
+# ---------------------------------------------------------------------- ASCII decimals only
+@pytest.mark.parametrize("text, cause", [
+    ("0x10", "not a decimal number"), ("0o17", "not a decimal number"), ("0b1", "not a decimal number"),
+    ("1_0", "underscores"), ("1_000", "underscores"), ("２.0", "non-ASCII digit '２'"),
+    ("٣", "non-ASCII digit"), ("1e-３", "non-ASCII"), ("π/2", "non-ASCII character 'π'"),
+    ("0X1p3", "not a"), ("1\u00a0", "non-ASCII"),
+])
+def test_only_ascii_decimal_digits(text, cause):
+    for parse in (parse_number, parse_decimal):
+        with pytest.raises(NumberError, match=cause if parse is parse_number or "decimal" not in cause
+                           else "not a decimal number"):
+            parse(text, "--q")
+
+
+def test_decimal_and_int():
+    assert parse_decimal(" -1.5e3 ", "x") == -1500.0
+    for bad in ("pi", "1+1", "", "nan", "inf", "1e400", "0x1", "１"):
+        with pytest.raises(NumberError):
+            parse_decimal(bad, "x")
+    assert parse_int("42", "--seed", 0, 2 ** 32 - 1) == 42
+    for bad, cause in (("-1", "must be 0 ≤ --seed"), ("4294967296", "must be"), ("1" * 400, "too large"),
+                       ("1.0", "not an integer"), ("１", "non-ASCII"), ("1_0", "underscores"),
+                       ("0x1", "not an integer"), ("", "empty"), (True, "boolean")):
+        with pytest.raises(NumberError, match=cause):
+            parse_int(bad, "--seed", 0, 2 ** 32 - 1)
+
+
+def test_magnitudes():
+    assert check_magnitude([1, -2], "x", 10).tolist() == [1.0, -2.0]
+    for bad in ([0, 11], [float("nan")], [float("inf")]):
+        with pytest.raises(NumberError, match="plausible range ±10"):
+            check_magnitude(bad, "x", 10)
+
+
+_ASCII_NUM = "0123456789.eE+-"
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(min_size=1, max_size=12))
+def test_arbitrary_unicode_refused_or_parsed_as_ascii(text):
+    """Any text in a numeric field is refused, or it is ASCII and parses exactly as float()."""
+    for parse in (parse_number, parse_decimal):
+        try:
+            v = parse(text, "x")
+        except NumberError:
+            continue
+        assert text.isascii() and "_" not in text
+        if parse is parse_decimal or all(c in _ASCII_NUM + " " for c in text.strip()):
+            try:
+                ref = float(text)
+            except ValueError:
+                ref = None  # an expression such as 1+2
+            if ref is not None:
+                assert v == ref
+    try:
+        k = parse_int(text, "x")
+    except NumberError:
+        return
+    assert text.isascii() and k == int(text)
