@@ -201,13 +201,14 @@ def from_tables(joint_names: Sequence[str], joints: dict, defaults: dict | None 
 def load_actuators(path, joint_names: Sequence[str]) -> Actuators:
     """Read a sidecar TOML actuator file (``docs/actuators.md``) for the given joints."""
     import tomllib
+    from .files import read_input_text
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ActuatorError(f"actuator file {p} not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise ActuatorError(f"cannot read actuator file {p}: {e}") from None
+        data = tomllib.loads(read_input_text(p, "actuator file"))
+    except UserError as e:
+        raise ActuatorError(str(e)) from None
+    except RecursionError:
+        raise ActuatorError(f"actuator file {p} is nested too deeply") from None
     except tomllib.TOMLDecodeError as e:
         raise ActuatorError(f"actuator file {p} is not valid TOML: {e}") from None
     for key in data:
@@ -220,7 +221,8 @@ def from_srdf(model, srdf_path, joint_names: Sequence[str]) -> Actuators | None:
     """Rotor inertia and gear ratio from an SRDF's ``<rotor_params>`` (Pinocchio
     ``loadRotorParameters``, on a copy of ``model``); None when the file has none."""
     from ._pin import pin
-    text = Path(srdf_path).read_text(encoding="utf-8", errors="replace")
+    from .files import read_input
+    text = read_input(srdf_path, "SRDF").decode("utf-8", errors="replace")
     if "rotor_params" not in text:
         return None
     m = model.copy()

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
 import importlib
 import os
 import re
@@ -50,7 +51,53 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # not built yet
             raise
         mod.add_parser(sub)
+    for p in sub.choices.values():
+        if "--force" not in p._option_string_actions:
+            p.add_argument("--force", action="store_true",
+                           help="lift the size caps of input files and the work estimates "
+                                "(docs/errors.md)")
+        _strict_types(p)
     return parser
+
+
+#: Seeds (``--seed``) of every command: what numpy's generators take.
+SEED_RANGE = (0, 2 ** 32 - 1)
+
+
+def _strict_types(p: argparse.ArgumentParser) -> None:
+    """Options declared ``type=int`` / ``type=float`` read ASCII decimal numbers only (Python's
+    ``int``/``float`` accept ``１``, ``1_0``, ``nan``, ``inf``); ``--seed`` is 0 ≤ seed < 2**32;
+    an empty value is an error."""
+    from .numbers import NumberError, parse_decimal, parse_int
+
+    def typed(parse, name):
+        def conv(text: str):
+            try:
+                return parse(text)
+            except NumberError as e:  # argparse prefixes "argument --opt: "
+                msg = str(e)
+                raise argparse.ArgumentTypeError(msg.split(": ", 1)[1] if ": " in msg else msg) from None
+        conv.__name__ = name
+        return conv
+
+    for a in p._actions:
+        opt = a.option_strings[-1] if a.option_strings else a.dest
+        if a.dest == "seed" and a.type in (int, None):
+            a.type = typed(lambda t, o=opt: parse_int(t, o, *SEED_RANGE), "seed")
+        elif a.type is int:
+            a.type = typed(lambda t, o=opt: parse_int(t, o), "int")
+        elif a.type is float:
+            a.type = typed(lambda t, o=opt: parse_decimal(t, o), "float")
+        elif a.type is None and a.nargs is None and a.option_strings and not a.const and \
+                isinstance(a, argparse._StoreAction):
+            a.type = typed(lambda t, o=opt: _nonempty(t, o), "value")
+
+
+def _nonempty(text: str, opt: str) -> str:
+    if not text.strip():
+        from .numbers import NumberError
+        raise NumberError(f"{opt}: empty value; give a value or leave the option out")
+    return text
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
@@ -72,14 +119,57 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0, 2 (bad input, one line on stderr), 130 (Ctrl-C) or
     143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
+    if not _stdout_usable():
+        _error("standard output is closed; run with an output (e.g. > FILE)")
+        return 1
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
+        parser.print_usage(sys.stderr)
+        _error("no command given; choose one of " + ", ".join(COMMANDS) + " (linearity --help)")
         return 2
+    rc = _run(args)
+    if rc in (0, 1):
+        rc = _flush_stdout(rc)
+    return rc
+
+
+def _stdout_usable() -> bool:
+    try:
+        return sys.stdout is not None and os.fstat(sys.stdout.fileno()) is not None
+    except (OSError, ValueError, AttributeError):
+        return False
+    except Exception:  # a replaced stdout without a file descriptor (tests): usable
+        return True
+
+
+def _flush_stdout(rc: int) -> int:
+    """Flush stdout; a full or failing stdout (``> /dev/full``) is exit 1 with one line."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
+    except OSError as e:
+        _silence_stdout()
+        _error(f"cannot write to standard output: {e.strerror or e}")
+        return 1
+    return rc
+
+
+def _silence_stdout() -> None:
+    """Point file descriptor 1 at /dev/null so that the interpreter's last flush is silent."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        fd = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(fd, sys.stdout.fileno())
+        os.close(fd)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The command, with its exit status (see :func:`main`)."""
+    from .files import run_scope
     rc: int | None = None
     try:
-        with interrupts.catching():
+        with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False))):
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("default")
@@ -96,10 +186,19 @@ def main(argv: list[str] | None = None) -> int:
                 _error("out of memory: the request is too large for this machine; lock joints (--lock) or "
                        "lower --max-memory so that the size guard refuses early (docs/errors.md)")
                 return 2
+            except OverflowError:  # a safety net: inputs are bounded (docs/errors.md) before the work
+                _error("a number is out of range (overflow): an input is far outside its plausible "
+                       "range (docs/errors.md lists them)")
+                return 2
     except BrokenPipeError:  # output piped into head & co.
-        with contextlib.suppress(OSError):
-            sys.stdout = open(os.devnull, "w")  # noqa: SIM115  (kept open: it replaces stdout)
+        _silence_stdout()
         return 0
+    except OSError as e:
+        if e.errno in (errno.ENOSPC, errno.EBADF, errno.EIO) and _is_stdout_error(e):
+            _silence_stdout()
+            _error(f"cannot write to standard output: {e.strerror or e}")
+            return 1
+        raise
     except KeyboardInterrupt as e:
         return _interrupted(signal.SIGTERM if isinstance(e, interrupts.Terminated) else signal.SIGINT)
     except Exception:
@@ -111,6 +210,12 @@ def main(argv: list[str] | None = None) -> int:
     if got is not None:  # swallowed by a library (CasADi) but recorded
         return _interrupted(got)
     return rc or 0
+
+
+def _is_stdout_error(e: OSError) -> bool:
+    """Whether ``e`` came from writing stdout (an output file's error is a UserError with
+    the file's name; an OSError without a file name is the stream's)."""
+    return e.filename is None
 
 
 def _interrupted(signum: int) -> int:

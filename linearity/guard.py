@@ -44,6 +44,9 @@ def default_limit() -> int:
     return machine_memory() // 2
 
 
+#: The largest --max-memory accepted (bytes).
+MAX_MEMORY = 1024 ** 5
+
 _UNITS = {"": 1, "B": 1, "K": 1024, "KB": 1024, "M": 1024 ** 2, "MB": 1024 ** 2,
           "G": 1024 ** 3, "GB": 1024 ** 3, "T": 1024 ** 4, "TB": 1024 ** 4}
 
@@ -61,11 +64,13 @@ def parse_memory(text: str | float | None) -> int | None:
         v = float(m.group(1)) * _UNITS[m.group(2).upper()]
     if not v > 0:
         raise UserError(f"--max-memory must be positive, got {text}")
+    if not v <= MAX_MEMORY:
+        raise UserError(f"--max-memory {text} is more than {fmt_bytes(MAX_MEMORY)}; give e.g. 4G")
     return int(v)
 
 
 def fmt_bytes(b: float) -> str:
-    for unit, s in (("TB", 1024 ** 4), ("GB", 1024 ** 3), ("MB", 1024 ** 2), ("kB", 1024)):
+    for unit, s in (("PB", 1024 ** 5), ("TB", 1024 ** 4), ("GB", 1024 ** 3), ("MB", 1024 ** 2), ("kB", 1024)):
         if b >= s:
             return f"{b / s:.3g} {unit}"
     return f"{b:.0f} B"
@@ -146,3 +151,85 @@ def check_dense_sampling(robot, max_memory: float | None = None) -> tuple[float,
                 "exact grid", mem, sec, limit, "use the default coefficients (Pinocchio kinematics), "
                 "lock joints (--lock)")
     return mem, sec
+
+
+# ---------------------------------------------------------------------- work estimates
+#: Estimated seconds above which a request is refused without ``--force``.
+MAX_WORK_SECONDS = 3600.0
+
+
+def _forced(force: bool | None) -> bool:
+    if force is not None:
+        return force
+    from .files import forced
+    return forced()
+
+
+def _refuse_work(what: str, mem: float, sec: float, limit: float, hint: str, force: bool | None) -> None:
+    if _forced(force):
+        return
+    if mem > limit or sec > MAX_WORK_SECONDS:
+        over = (f"over the memory limit of {fmt_bytes(limit)}" if mem > limit
+                else f"over the cap of {fmt_seconds(MAX_WORK_SECONDS)}")
+        raise ResourceError(f"{what} needs about {fmt_bytes(mem)} and {fmt_seconds(sec)}, {over}; "
+                            f"{hint}, or add --force")
+
+
+def excitation_estimate(n: int, harmonics: int, starts: int, n_eval: int = 50, n_check: int = 200,
+                        maxiter: int = 80) -> tuple[float, float]:
+    """(bytes, seconds) of the Fourier excitation search (SLSQP over n(2L+1) coefficients with
+    6·n_check·n linear constraints, finite-difference gradients, ``n_eval`` regressor samples
+    per objective).  Time calibrated on planar_3r (13 s per start for L = 5) and puma560."""
+    nvar = float(n) * (2 * harmonics + 1) + 1
+    m = 6.0 * n_check * n
+    mem = 8.0 * (4 * m * nvar + 4 * nvar * nvar + 3 * m * nvar) + 50e6
+    sec = float(starts) * maxiter * nvar * n_eval * 1e-5 * n ** 2.5
+    return mem, sec
+
+
+def check_excitation(n: int, harmonics: int, starts: int, max_memory: float | None = None,
+                     force: bool | None = None, **kw) -> tuple[float, float]:
+    """Refuse a Fourier excitation search estimated above the memory limit or an hour."""
+    limit = default_limit() if max_memory is None else int(max_memory)
+    mem, sec = excitation_estimate(n, harmonics, starts, **kw)
+    _refuse_work(f"the excitation search ({harmonics} harmonics × {starts} starts, {n} joints)", mem, sec,
+                 limit, "lower --harmonics or --starts", force)
+    return mem, sec
+
+
+def equations_estimate(n: int, level: str = "full") -> tuple[float, float]:
+    """(bytes, seconds) of the closed-form derivation of ``n`` joints: the symbolic expansion
+    grows about 5.5× per joint fully multiplied out (3 joints 5 s, 5 joints 170 s on a spatial
+    chain), about 3× per joint in LD terms."""
+    g, c = (5.5, 1.0) if level == "full" else (3.0, 0.5)
+    sec = c * g ** max(n - 2, 0)
+    return 150e6 + 2e4 * sec, sec
+
+
+def check_equations(n: int, level: str = "full", force: bool | None = None) -> tuple[float, float]:
+    mem, sec = equations_estimate(n, level)
+    _refuse_work(f"the closed-form equations of {n} joints (--expand {level})", mem, sec, default_limit(),
+                 "lock joints (--lock)" + (" or use --expand semi" if level == "full" else ""), force)
+    return mem, sec
+
+
+#: Most springs plus bolt-on bodies in one design (each adds variables and terms to the index).
+MAX_DESIGN_ITEMS = 200
+
+
+def check_design_size(springs: int, bodies: int, force: bool | None = None) -> None:
+    """Refuse a design with more than :data:`MAX_DESIGN_ITEMS` springs and bodies."""
+    if springs + bodies > MAX_DESIGN_ITEMS and not _forced(force):
+        raise ResourceError(f"the design has {springs} springs and {bodies} bodies, more than "
+                            f"{MAX_DESIGN_ITEMS} in all: every one adds variables to the solve and terms "
+                            "to the index (minutes each at this size); split the design, or add --force")
+
+
+def check_csv_read(path, size: int, max_memory: float | None = None, force: bool | None = None) -> None:
+    """Refuse reading a CSV file whose parsed rows are estimated above the memory limit: about
+    60 bytes per field once split into Python strings, a field every 10 bytes or so."""
+    limit = default_limit() if max_memory is None else int(max_memory)
+    mem = 8.0 * size + 30e6
+    sec = size / 20e6
+    _refuse_work(f"reading data file {path} ({fmt_bytes(size)})", mem, sec, limit,
+                 "give fewer rows (resample the data)", force)

@@ -142,15 +142,8 @@ def _leaves(x):
 
 
 def _read_table(path: Path) -> dict:
-    if not path.is_file():
-        raise UserError(f"weights file {path} is not a regular file" if path.exists()
-                        else f"weights file not found: {path}")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise UserError(f"weights file {path} is not text (UTF-8): give a JSON or TOML table") from None
-    except OSError as e:
-        raise UserError(f"cannot read weights file {path}: {e.strerror or e}") from None
+    from .files import read_input_text
+    text = read_input_text(path, "weights file")
     try:
         if path.suffix == ".toml":
             import tomllib

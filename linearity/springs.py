@@ -174,13 +174,14 @@ def load_springs(source: str | Path | Iterable[Spring | dict] | dict | None) -> 
     if isinstance(source, (str, Path)):
         import tomllib
 
+        from .files import read_input_text
         path = Path(source).expanduser()
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as e:
-            raise SpringError(f"cannot read springs file {path}: {e.strerror or e}") from None
-        except UnicodeDecodeError:
-            raise SpringError(f"springs file {path} is not UTF-8 text") from None
+            data = tomllib.loads(read_input_text(path, "springs file"))
+        except UserError as e:
+            raise SpringError(str(e)) from None
+        except RecursionError:
+            raise SpringError(f"springs file {path} is nested too deeply") from None
         except tomllib.TOMLDecodeError as e:
             raise SpringError(f"springs file {path} is not valid TOML: {e}") from None
         where = str(path)

@@ -42,14 +42,16 @@ def _model(args):
 def run(args: argparse.Namespace) -> int:
     from ..files import outputs
     with outputs("equations") as files:
-        target = files.file(args.output, "--output")  # checked (and locked) before the derivation
+        target = files.file(args.output, "--output", stdout=True)  # checked (and locked) before the derivation
         return _run(args, target, files)
 
 
 def _run(args: argparse.Namespace, target, files) -> int:
     from ..files import atomic_write
     from ..ld.api import robot_equations
+    from ..guard import check_equations
     model = _model(args)
+    check_equations(int(model.n), args.expand)
     quiet = bool(args.json) or not sys.stderr.isatty()
 
     def progress(msg: str) -> None:

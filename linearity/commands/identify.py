@@ -88,6 +88,8 @@ def _numbers(text: str, what: str, n: int) -> np.ndarray:
         raise UserError(f"{what} needs one number or {n} (one per joint), got {arr.size}")
     if (arr < 0).any():
         raise UserError(f"{what} must be >= 0, got {arr.tolist()}")
+    from ..numbers import MAX_LENGTH, check_magnitude
+    check_magnitude(arr, what, MAX_LENGTH)  # noise levels and rate limits: beyond, the fit is noise
     return arr
 
 
@@ -121,7 +123,14 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
             raise UserError(f"--{nm} must be a positive number, got {v}")
     if args.harmonics < 1 or args.starts < 1:
         raise UserError("--harmonics and --starts must be positive integers")
+    if args.simulate and not args.force and args.duration / args.dt + 1 > 1e6:
+        raise UserError(f"--duration {args.duration:g} s at --dt {args.dt:g} s gives "
+                        f"{args.duration / args.dt + 1:.3g} samples, over the cap of 1e+06: raise --dt, "
+                        "shorten --duration, or add --force")
     robot = robot_from_args(args)
+    if args.simulate and args.excitation == "fourier":
+        from ..guard import check_excitation
+        check_excitation(robot.n, args.harmonics, args.starts)
     from ..baseparams import base_parameters
     from ..identify.regressor import check_terms
     requested = list(check_terms(args.friction or ""))

@@ -622,18 +622,20 @@ def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
 
 def load_design(path: str | Path) -> DesignSpec:
     """Read and validate a design TOML file."""
+    from ..files import read_input_text
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DesignSpecError(f"design file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise DesignSpecError(f"cannot read design file {p}: {e}") from None
+        data = tomllib.loads(read_input_text(p, "design file"))
+    except UserError as e:
+        raise DesignSpecError(str(e)) from None
     except tomllib.TOMLDecodeError as e:
         raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
     except RecursionError:
         raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
-    return parse_design(data, source=str(p), base=p.parent)
+    spec = parse_design(data, source=str(p), base=p.parent)
+    from ..guard import check_design_size
+    check_design_size(len(spec.springs), len(spec.bodies))
+    return spec
 
 
 def loads_design(text: str, source: str = "<design>", base: Path | None = None) -> DesignSpec:

@@ -169,6 +169,22 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
 MAX_ABS_VALUE = 1e12
 
 
+def _csv_rows(path: Path) -> list[list[str]]:
+    """The non-blank rows of a CSV file, read through the input opener (regular files, size
+    cap, a memory estimate first)."""
+    import io
+
+    from ..files import read_input_text
+    from ..guard import check_csv_read
+    try:
+        text = read_input_text(path, "data file", data=True, estimate=lambda size: check_csv_read(path, size))
+        return [r for r in csv.reader(io.StringIO(text, newline="")) if r and any(c.strip() for c in r)]
+    except UserError as e:
+        raise DataError(str(e)) from None
+    except csv.Error as e:  # a field over csv.field_size_limit(), a NUL byte
+        raise DataError(f"data file {path} is not a readable CSV table: {e}") from None
+
+
 def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
              joint_names: list[str] | None = None, back_emf=None,
              resistance=None) -> Measurements:
@@ -180,13 +196,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
     motor side) and ``resistance`` R (Ω), one or per joint, for ``volt`` columns.  Every problem (missing file
     or column, wrong joint count, a non-number) is a one-line :class:`DataError`."""
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
-    except FileNotFoundError:
-        raise DataError(f"data file {path} not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise DataError(f"cannot read data file {path}: {e}") from None
+    rows = _csv_rows(path)
     if len(rows) < 2:
         raise DataError(f"{path}: needs a header row and at least one row of numbers")
     header = [h.strip().lower().replace("τ", "tau") for h in rows[0]]
@@ -231,7 +241,9 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
         if len(row) != len(header):
             raise DataError(f"{path}: row {r + 2} has {len(row)} fields, the header has {len(header)}")
         for c, cell in enumerate(row):
-            try:
+            try:  # ASCII decimal digits only: float() also takes '１' and '1_0'
+                if not cell.isascii() or "_" in cell:
+                    raise ValueError
                 data[r, c] = float(cell)
             except ValueError:
                 raise DataError(f"{path}: row {r + 2}, column '{header[c]}': '{cell.strip()}' is "

@@ -254,6 +254,8 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
         raise UserError(f"harmonics must be >= 1, got {harmonics}")
     if not period > 0:
         raise UserError(f"period must be > 0 s, got {period}")
+    from ..guard import check_excitation
+    check_excitation(n, L, max(1, int(starts)), n_eval=n_eval, n_check=n_check, maxiter=maxiter)
     t_eval = np.arange(n_eval) * period / n_eval
     t_chk = np.arange(n_check) * period / n_check
     Bq, Bv, Ba = fourier_basis(t_chk, n, L, period)

@@ -452,18 +452,19 @@ def load_dh_table(path: str) -> DHTable:
     Anything else (other keys, other strings such as ``"0.3m"``, booleans, lists) is a
     :class:`DHError` naming the joint and the key."""
     import json
-    import os
-    if not os.path.isfile(path):
-        raise DHError(f"DH table {path} is a folder, not a file" if os.path.isdir(path)
-                      else f"DH table file not found: {path}")
+
+    from ..errors import UserError
+    from ..files import read_input_text
+    try:
+        text = read_input_text(path, "DH table")
+    except UserError as e:
+        raise DHError(str(e)) from None
     try:
         if path.endswith(".json"):
-            with open(path, encoding="utf-8") as f:
-                data = json.load(f)
+            data = json.loads(text)
         else:
             import tomllib
-            with open(path, "rb") as f:
-                data = tomllib.load(f)
+            data = tomllib.loads(text)
     except RecursionError:
         raise DHError(f"cannot read DH table {path}: nested too deeply") from None
     except (OSError, ValueError) as e:  # includes JSON/TOML decode and UnicodeDecodeError

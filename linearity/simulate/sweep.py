@@ -306,10 +306,13 @@ def load_design(path, base):
     from ..models import load_robot
     path = Path(path)
     if path.suffix.lower() == ".json":
+        from ..files import read_input_text
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as e:
-            raise UserError(f"cannot read design {path}: {e}") from None
+            data = json.loads(read_input_text(path, "design"))
+        except RecursionError:
+            raise UserError(f"design {path} is nested too deeply") from None
+        except ValueError as e:  # UserError included
+            raise UserError(str(e) if isinstance(e, UserError) else f"cannot read design {path}: {e}") from None
         if isinstance(data, dict) and "pi" in data:
             pi = data["pi"]
         elif isinstance(data, dict) and isinstance(data.get("parameters"), list):
