@@ -135,12 +135,19 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _stdout_usable() -> bool:
-    try:
-        return sys.stdout is not None and os.fstat(sys.stdout.fileno()) is not None
-    except (OSError, ValueError, AttributeError):
+    """False when stdout is closed (``>&-``); a stdout without a file descriptor (a test's
+    capture) is usable."""
+    if sys.stdout is None:
         return False
-    except Exception:  # a replaced stdout without a file descriptor (tests): usable
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError, AttributeError):
         return True
+    try:
+        os.fstat(fd)
+    except OSError:
+        return False
+    return True
 
 
 def _flush_stdout(rc: int) -> int:

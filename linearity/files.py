@@ -130,7 +130,9 @@ def _kind(mode: int) -> str:
     return "a special file"
 
 
-def _stat_input(p: Path, what: str) -> None:
+def check_input(p: Path, what: str) -> None:
+    """Refuse (:class:`UserError`) an input path that is missing, a symbolic-link loop, a
+    folder, a FIFO, a device or a socket, each with its own message."""
     try:
         st = os.stat(p)
     except FileNotFoundError:
@@ -157,7 +159,7 @@ def read_input(path: str | os.PathLike, what: str, data: bool = False,
     ``--force``; ``estimate(size)`` (bytes) may refuse before the file is read (a memory
     estimate).  Remembered as an input of the run."""
     p = Path(path)
-    _stat_input(p, what)
+    check_input(p, what)
     flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
         fd = os.open(p, flags)

@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike
 from .dynamics import CONST, Dynamics, build_dynamics, pairs
 from .errors import RegionError, UserError
 from .integrate import box_volume
-from .numbers import finite_array
+from .numbers import MAX_WEIGHT, MIN_REGION_WIDTH, finite_array
 
 if TYPE_CHECKING:
     from .models import Robot
@@ -50,9 +50,12 @@ G_TARGETS = ("constant", "zero")
 # ---------------------------------------------------------------------- inputs
 def check_region(robot: Robot, region) -> np.ndarray:
     """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default."""
-    if region is None:
-        return robot.limits().astype(float)
-    reg = np.asarray(region, dtype=float)
+    src = "" if region is not None else " (the joint limits, the default region; give a region)"
+    try:
+        reg = robot.limits().astype(float) if region is None else np.asarray(region, dtype=float)
+    except (TypeError, ValueError):
+        raise RegionError(f"region: expected {robot.n} intervals lo:hi (numbers), got {type(region).__name__}") \
+            from None
     if reg.shape != (robot.n, 2):
         raise RegionError(f"region needs {robot.n} intervals lo:hi (one per joint), got shape {reg.shape}")
     for k, (lo, hi) in enumerate(reg):
@@ -61,10 +64,14 @@ def check_region(robot: Robot, region) -> np.ndarray:
         from .models import MAX_JOINT_VALUE
         if max(abs(lo), abs(hi)) > MAX_JOINT_VALUE:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] reaches "
-                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m)")
+                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m){src}")
         if not hi > lo:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is empty or inverted: "
                               f"[{lo:g}, {hi:g}]; give lo < hi")
+        if not hi - lo >= MIN_REGION_WIDTH:
+            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] is "
+                              f"{hi - lo:.3g} wide, below the narrowest {MIN_REGION_WIDTH:g} (rad or m); "
+                              "widen it")
     return reg
 
 
@@ -123,6 +130,9 @@ class Weights:
                 raise UserError(f"weights {name} must have shape {shape}, got {arr.shape}")
             if not np.isfinite(arr).all() or (arr < 0).any():
                 raise UserError(f"weights {name} must be finite and non-negative")
+            if (arr > MAX_WEIGHT).any():
+                raise UserError(f"weights {name}: {arr.max():g} is outside the plausible range "
+                                f"0…{MAX_WEIGHT:g}; scale the weights down")
         h = np.triu(out.H)
         return cls(h + np.triu(h, 1).T, out.C, out.G)
 

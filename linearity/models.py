@@ -273,7 +273,7 @@ def resolve(spec: str) -> tuple[str, Path]:
         return spec, erd_path
     if p.is_file():
         return p.stem, p
-    if p.exists():
+    if p.exists() or p.is_symlink():
         _regular_file(p, spec)
     try:
         import example_robot_data as erd
@@ -289,13 +289,11 @@ def resolve(spec: str) -> tuple[str, Path]:
 
 def _regular_file(p: Path, spec: str) -> None:
     """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
-    if p.is_file():
-        return
-    if p.is_dir():
-        raise ModelError(f"URDF {spec} is a folder, not a regular file")
-    if p.exists():
-        raise ModelError(f"URDF {spec} is not a regular file (a FIFO, socket or device)")
-    raise ModelError(f"URDF file not found: {spec}")
+    from .files import check_input
+    try:
+        check_input(p, "URDF")
+    except UserError as e:
+        raise ModelError(str(e)) from None
 
 
 @contextlib.contextmanager

@@ -35,7 +35,7 @@ import numpy as np
 
 from ._pin import pin
 from .errors import UserError
-from .numbers import finite_array, to_float
+from .numbers import MAX_LENGTH, MAX_STIFFNESS, finite_array, to_float
 
 
 class SpringError(UserError):
@@ -90,6 +90,9 @@ class Spring:
             if v.size != 3 or not np.isfinite(v).all():
                 raise SpringError(f"{label}: {name} must be three finite numbers "
                                   f"(x, y, z in m), got {getattr(self, name)!r}")
+            if not (np.abs(v) <= MAX_LENGTH).all():
+                raise SpringError(f"{label}: {name} {v.tolist()} is outside the plausible range "
+                                  f"±{MAX_LENGTH:g} m; check the units")
             v.setflags(write=False)
             object.__setattr__(self, name, v)
         for name in ("stiffness", "free_length"):
@@ -101,6 +104,11 @@ class Spring:
             if not math.isfinite(f) or f < 0:
                 unit = "N/m" if name == "stiffness" else "m"
                 raise SpringError(f"{label}: {name} must be finite and ≥ 0 ({unit}), got {val!r}")
+            bound = MAX_STIFFNESS if name == "stiffness" else MAX_LENGTH
+            if f > bound:
+                unit = "N/m" if name == "stiffness" else "m"
+                raise SpringError(f"{label}: {name} {f:g} is outside the plausible range 0…{bound:g} {unit}; "
+                                  "check the units")
             object.__setattr__(self, name, f)
 
     @property

@@ -288,7 +288,7 @@ def test_load_springs_errors(tmp_path, text, word):
 
 
 def test_load_springs_missing_file(tmp_path):
-    with pytest.raises(UserError, match="cannot read"):
+    with pytest.raises(UserError, match="springs file not found"):
         load_springs(tmp_path / "nope.toml")
 
 

@@ -107,7 +107,7 @@ CASES = [
     Case("dh-list-value", ["equations", "t.toml"], r"joint 1 S: expected a number", {"t.toml": '[[joint]]\nS = [1]\n'}),
     Case("dh-type", ["equations", "t.toml"], r"type must be revolute or prismatic", {"t.toml": '[[joint]]\ntype = 3\n'}),
     Case("dh-unknown-key", ["equations", "t.toml"], r"unknown key 'lenght'", {"t.toml": '[[joint]]\nlenght = 3\n'}),
-    Case("weights-binary", ["index", "planar_3r", "--weights", "w.json"], r"weights file w.json is not text",
+    Case("weights-binary", ["index", "planar_3r", "--weights", "w.json"], r"weights file w.json: it is not UTF-8 text",
          {"w.json": bytes(range(256))}),
     Case("weights-folder", ["index", "planar_3r", "--weights", "w.json"], r"not a regular file", {"w.json": DIR}),
     Case("weights-deep", ["index", "planar_3r", "--weights", "w.json"], r"nested too deeply",
