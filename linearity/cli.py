@@ -134,6 +134,19 @@ def main(argv: list[str] | None = None) -> int:
     return rc
 
 
+#: Options (argparse ``dest``) naming input files: remembered as inputs of the run at once, so
+#: that an output naming one is refused before the work.
+INPUT_OPTIONS = ("model", "design", "springs", "actuators", "data", "weights", "designs", "target")
+
+
+def _values(v) -> list[str]:
+    if isinstance(v, str):
+        return [s for s in ([v] + v.split(",")) if s]
+    if isinstance(v, (list, tuple)):
+        return [s for s in v if isinstance(s, str)]
+    return []
+
+
 def _stdout_usable() -> bool:
     """False when stdout is closed (``>&-``); a stdout without a file descriptor (a test's
     capture) is usable."""
@@ -173,11 +186,18 @@ def _silence_stdout() -> None:
 
 def _run(args: argparse.Namespace) -> int:
     """The command, with its exit status (see :func:`main`)."""
-    from .files import run_scope
+    from .files import note_input, run_scope
     rc: int | None = None
     try:
         with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False))):
+            for dest in INPUT_OPTIONS:  # known before any output is opened
+                for v in _values(getattr(args, dest, None)):
+                    if os.path.isfile(v):
+                        note_input(v, dest)
             try:
+                if isinstance(getattr(args, "scheduler", None), str):
+                    from .parallel import check_scheduler
+                    check_scheduler(args.scheduler)  # before any work, never a 20 s connect
                 with warnings.catch_warnings():
                     warnings.simplefilter("default")
                     warnings.showwarning = _show_warning  # restored when the block ends

@@ -52,6 +52,8 @@ def check_jobs(jobs: int | None, scheduler: Any = None) -> int:
         raise UserError(f"--jobs must be a positive integer, got {jobs!r}")
     if jobs > 1 and scheduler is not None:
         raise UserError("give either --jobs N (local processes) or --scheduler ADDRESS (Dask), not both")
+    if isinstance(scheduler, str):
+        check_scheduler(scheduler)
     if jobs > 256:
         raise UserError(f"--jobs {jobs}: at most 256 local processes (this machine has "
                         f"{os.cpu_count()} cores); use --scheduler for a cluster")
@@ -201,6 +203,35 @@ def _kill_pool(pool) -> None:
 
 
 # ------------------------------------------------------------------------------- Dask
+#: Address schemes of a Dask scheduler.
+SCHEDULER_SCHEMES = ("tcp", "tls", "ucx", "ws", "wss")
+
+
+def check_scheduler(address: str) -> str:
+    """A scheduler address ``tcp://host:port`` (or tls/ucx/ws/wss) or the path of a scheduler
+    file (JSON written by ``dask scheduler --scheduler-file``); :class:`UserError` otherwise,
+    before anything connects."""
+    from urllib.parse import urlsplit
+    text = address.strip()
+    if not text:
+        raise UserError("--scheduler: empty address; give e.g. tcp://host:8786 or a scheduler file")
+    if "://" not in text:
+        if os.path.isfile(text):
+            return text
+        raise UserError(f"--scheduler: '{text[:60]}' is neither an address like tcp://host:8786 nor an "
+                        "existing scheduler file")
+    try:
+        parts = urlsplit(text)
+        port = parts.port
+    except ValueError:
+        port, parts = -1, None
+    if parts is None or parts.scheme not in SCHEDULER_SCHEMES or not parts.hostname or port is None \
+            or not 0 < port < 65536 or parts.path not in ("", "/") or parts.query or not text.isascii():
+        raise UserError(f"--scheduler: '{text[:60]}' is not a scheduler address; give "
+                        f"{'|'.join(SCHEDULER_SCHEMES)}://host:port, e.g. tcp://host:8786")
+    return text
+
+
 def dask_client(scheduler: Any, timeout: float = 10.0):
     """``(client, owned)`` for a scheduler address or an existing ``dask.distributed.Client``
     (``timeout``: seconds to wait for the scheduler)."""
@@ -213,8 +244,11 @@ def dask_client(scheduler: Any, timeout: float = 10.0):
         return scheduler, False
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise UserError(f"--scheduler: expected an address like tcp://host:8786, got {scheduler!r}")
+    address = check_scheduler(scheduler)
     try:
-        return Client(scheduler.strip(), timeout=f"{timeout}s", set_as_default=False), True
+        if "://" not in address:  # a scheduler file
+            return Client(scheduler_file=address, timeout=f"{timeout}s", set_as_default=False), True
+        return Client(address, timeout=f"{timeout}s", set_as_default=False), True
     except (OSError, TimeoutError, ValueError) as e:
         raise UserError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({e})") from None
 

@@ -5,6 +5,8 @@ import argparse
 import sys
 from collections.abc import Callable
 
+from ..errors import UserError
+from ..files import stdout_taken
 from ..models import Robot, load_robot, parse_list
 from ..present import dumps, jsonable, matrix_text, table
 
@@ -53,9 +55,46 @@ def robot_from_args(args: argparse.Namespace) -> Robot:
 
 
 def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
-    """Print ``data`` as JSON with ``--json``, else the human text."""
+    """Print ``data`` as JSON with ``--json``, else the human text — on stderr when an output
+    of the run is standard output (``--csv -``).  A NaN or infinite number in ``data`` is an
+    error (:func:`check_finite`), never printed."""
+    check_finite(data)
+    out = sys.stderr if stdout_taken() else sys.stdout
     if getattr(args, "json", False):
-        sys.stdout.write(dumps(data) + "\n")
+        out.write(dumps(data) + "\n")
     else:
-        sys.stdout.write(text().rstrip("\n") + "\n")
+        out.write(text().rstrip("\n") + "\n")
     return 0
+
+
+def check_finite(data, path: str = "") -> None:
+    """Refuse (:class:`UserError`) a result holding NaN or ±inf (an LE, a parameter): the
+    inputs are outside their plausible ranges; the message names the entry."""
+    import math
+
+    import numpy as np
+    stack = [(path, data)]
+    while stack:
+        where, x = stack.pop()
+        if isinstance(x, dict):
+            stack += [(f"{where}.{k}" if where else str(k), v) for k, v in x.items()]
+        elif isinstance(x, (list, tuple)):
+            stack += [(f"{where}[{i}]", v) for i, v in enumerate(x)]
+        elif isinstance(x, np.ndarray) and x.dtype.kind == "f":
+            if not np.isfinite(x).all():
+                raise UserError(f"the result {where} is not finite: an input (model, --region, --weights, "
+                                "springs, gravity) is outside its plausible range (docs/errors.md)")
+        elif isinstance(x, float) and not math.isfinite(x) and not _allowed_inf(where):
+            raise UserError(f"the result {where} is {x}: an input (model, --region, --weights, springs, "
+                            "gravity) is outside its plausible range (docs/errors.md)")
+
+
+def _allowed_inf(where: str) -> bool:
+    """Entries where inf is a documented value (an unidentifiable parameter's relative std, a
+    condition number of a rank-deficient problem), not a broken result."""
+    last = where.rsplit(".", 1)[-1].split("[", 1)[0]
+    return last in ALLOWED_INF
+
+
+#: Result keys whose value may be infinite by definition.
+ALLOWED_INF = {"rel_std", "cond", "condition", "condition_number", "z", "std", "kappa", "ratio"}

@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..files import outputs
     with outputs("identify") as files:  # all files or none, checked before the work
-        paths = {"save_data": files.file(args.save_data, "--save-data"),
+        paths = {"save_data": files.file(args.save_data, "--save-data", stdout=True),
                  "plot": files.file(args.plot, "--plot")}
         if args.plot:
             pp = Path(args.plot)

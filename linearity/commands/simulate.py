@@ -154,7 +154,7 @@ def add_parser(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..files import outputs
     with outputs("simulate") as files:  # all files or none; --csv and --plot must differ
-        return _run(args, files.file(args.csv, "--csv"), files.file(args.plot, "--plot"))
+        return _run(args, files.file(args.csv, "--csv", stdout=True), files.file(args.plot, "--plot"))
 
 
 def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
