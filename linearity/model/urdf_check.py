@@ -1,0 +1,324 @@
+"""URDF validation before Pinocchio (urdfdom) sees a file.
+
+urdfdom silently drops an ``<inertial>`` it cannot parse (``mass="heavy"``, ``ixx="nan"``),
+prints C++ messages on stderr, and turns a revolute joint with ``lower ≥ upper`` into a full
+turn; the toolkit would then compute for a different robot.  :func:`check_urdf` reads every
+attribute Pinocchio uses — inertial origin, mass and inertia, joint origin, axis, limits,
+dynamics, and the origins and geometry of visuals and collisions — and the tree structure,
+and raises :class:`URDFError` naming the link or joint, the element and the attribute.
+
+Rules (all are errors):
+
+* numbers: decimal literals with ASCII digits only (``1``, ``-0.5``, ``1e-3``; not ``２``,
+  ``0x10``, ``1_0``), finite; vectors (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have
+  exactly three;
+* plausible magnitudes (:mod:`linearity.numbers`): joint and inertial origins within
+  ±1e3 m, ``<mass value>`` present, ≥ 0 and ≤ 1e6 kg, all six ``<inertia>`` entries present
+  and within ±1e6 kg·m², joint limits ``lower``/``upper`` within ±1e4 (rad or m, the bound
+  of every joint value);
+* ``<axis xyz>`` of a revolute, continuous or prismatic joint is not the zero vector;
+* revolute and prismatic joints have a ``<limit>`` with ``effort`` and ``velocity``; if
+  ``lower``/``upper`` are given, ``lower < upper`` — except ``lower = upper = 0`` (or both
+  left out), urdfdom's "no limits": a revolute joint is then read over a full turn
+  ``[-π, π]`` (like a continuous joint) and a prismatic joint is refused later;
+* link and joint names are non-empty and distinct; every joint names an existing parent and
+  child link, different from each other; a link is the child of at most one joint; there
+  is exactly one root link and every link is reachable from it.
+
+Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
+neither an external entity (XXE) nor an entity bomb is ever expanded.
+"""
+from __future__ import annotations
+
+import math
+import re
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from typing import cast
+
+from .._util.errors import UserError
+from .._util.numbers import DECIMAL as _DECIMAL
+from .._util.numbers import MAX_INERTIA, MAX_LENGTH, MAX_MASS
+
+#: Joint limits beyond this (rad or m) are refused, like every joint value and index region.
+MAX_LIMIT = 1e4
+#: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
+MAX_ELEMENTS = 10000
+_ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
+_MOVING = ("revolute", "continuous", "prismatic")
+
+
+class URDFError(UserError):
+    """A URDF that Pinocchio would misread; the message names the element and attribute."""
+
+
+def refuse_entities(text: str, source: str) -> None:
+    """Raise if ``text`` declares XML entities (XXE, entity bombs)."""
+    if _ENTITY.search(text):
+        raise URDFError(f"URDF {source} declares XML entities (<!ENTITY …>); they are not allowed "
+                        "in a robot description (expand them first)")
+
+
+def check_urdf(root: ET.Element, source: str) -> None:
+    """Validate a parsed ``<robot>`` element; :class:`URDFError` on the first problem."""
+    if not (root.get("name") or "").strip():
+        raise URDFError(f"{source}: the <robot> element has no name (urdfdom needs <robot name=\"…\">)")
+    links: dict[str, ET.Element] = {}
+    for i, link in enumerate(root.findall("link")):
+        name = link.get("name")
+        if not name or not name.strip():
+            raise URDFError(f"{source}: link {i + 1} has no name")
+        if name in links:
+            raise URDFError(f"{source}: two links are named '{name}'; link names must be distinct")
+        links[name] = link
+        _check_link(link, f"{source}: link '{name}'")
+    if not links:
+        raise URDFError(f"{source}: the robot has no <link>")
+    joints: set[str] = set()
+    parent_of: dict[str, str] = {}
+    children: dict[str, list[str]] = {n: [] for n in links}
+    for i, joint in enumerate(root.findall("joint")):
+        name = joint.get("name")
+        if not name or not name.strip():
+            raise URDFError(f"{source}: joint {i + 1} has no name")
+        if name in joints:
+            raise URDFError(f"{source}: two joints are named '{name}'; joint names must be distinct")
+        joints.add(name)
+        where = f"{source}: joint '{name}'"
+        ends: dict[str, str] = {}
+        for tag in ("parent", "child"):
+            el = joint.find(tag)
+            if el is None or not el.get("link"):
+                raise URDFError(f"{where} lacks <{tag} link=\"…\"/>")
+            if el.get("link") not in links:
+                raise URDFError(f"{where}: {tag} link '{el.get('link')}' is not a <link> of the robot")
+            ends[tag] = str(el.get("link"))
+        if ends["parent"] == ends["child"]:
+            raise URDFError(f"{where}: parent and child are the same link '{ends['child']}'")
+        if ends["child"] in parent_of:
+            raise URDFError(f"{source}: link '{ends['child']}' is the child of joints "
+                            f"'{parent_of[ends['child']]}' and '{name}': closed kinematic loops are "
+                            "not supported")
+        parent_of[ends["child"]] = name
+        children[ends["parent"]].append(ends["child"])
+        _check_joint(joint, where)
+    roots = [n for n in links if n not in parent_of]
+    if len(roots) != 1:
+        if not roots:
+            raise URDFError(f"{source}: every link is the child of a joint (a closed loop): no root link")
+        raise URDFError(f"{source}: {len(roots)} root links ({', '.join(roots[:5])}"
+                        f"{', …' if len(roots) > 5 else ''}): every link but one must be the child "
+                        "of a joint; connect them or remove the extra links")
+    seen, stack = set(), [roots[0]]
+    while stack:
+        n = stack.pop()
+        seen.add(n)
+        stack += [c for c in children[n] if c not in seen]
+    if len(seen) != len(links):
+        lost = sorted(set(links) - seen)
+        raise URDFError(f"{source}: links {', '.join(lost[:5])} form a closed loop not connected to "
+                        f"the root '{roots[0]}'")
+
+
+# ---------------------------------------------------------------------- pieces
+def number(el: ET.Element, attr: str, where: str, default: float | None = None) -> float | None:
+    """The attribute ``attr`` of ``el`` as a finite float (``default`` if absent)."""
+    raw = el.get(attr)
+    if raw is None:
+        return default
+    return _num(raw.strip(), f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">")
+
+
+def vector(el: ET.Element, attr: str, where: str, n: int = 3) -> tuple[float, ...] | None:
+    raw = el.get(attr)
+    if raw is None:
+        return None
+    parts = raw.split()
+    label = f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">"
+    if len(parts) != n:
+        raise URDFError(f"{label}: expected {n} numbers separated by spaces, got {len(parts)}")
+    return tuple(_num(p, label) for p in parts)
+
+
+def _num(s: str, label: str) -> float:
+    if not _DECIMAL.match(s):
+        bad = next((c for c in s if not c.isascii()), None)
+        raise URDFError(f"{label}: '{_short(s)}' is not a number"
+                        + (f" (the non-ASCII character '{bad}', U+{ord(bad):04X}; use the digits 0-9)"
+                           if bad else ""))
+    x = float(s)
+    if not math.isfinite(x):
+        raise URDFError(f"{label}: '{_short(s)}' is not finite")
+    return x
+
+
+def _bounded(values: float | tuple[float, ...] | None, bound: float, label: str, unit: str) -> None:
+    if values is None:
+        return
+    for x in (values if isinstance(values, tuple) else (values,)):
+        if abs(x) > bound:
+            raise URDFError(f"{label}: {x:g} is outside the plausible range ±{bound:g} {unit}; "
+                            "check the units")
+
+
+def _short(s: str, n: int = 40) -> str:
+    return s if len(s) <= n else s[:n] + "…"
+
+
+def _origin(parent: ET.Element, where: str, bounded: bool = False) -> None:
+    for o in parent.findall("origin"):
+        xyz = vector(o, "xyz", where)
+        vector(o, "rpy", where)
+        if bounded:
+            _bounded(xyz, MAX_LENGTH, f"{where}: <origin xyz=\"{_short(o.get('xyz') or '')}\">", "m")
+
+
+def _check_link(link: ET.Element, where: str) -> None:
+    inertials = link.findall("inertial")
+    if len(inertials) > 1:
+        raise URDFError(f"{where} has {len(inertials)} <inertial> elements; give one")
+    for inertial in inertials:
+        w = f"{where} <inertial>"
+        _origin(inertial, w, bounded=True)
+        mass = inertial.find("mass")
+        if mass is None or mass.get("value") is None:
+            raise URDFError(f"{w} lacks <mass value=\"…\"/> (kg)")
+        m = number(mass, "value", w)
+        if m is not None and m < 0:
+            raise URDFError(f"{w}: <mass value=\"{mass.get('value')}\">: a mass must be ≥ 0 (kg)")
+        _bounded(m, MAX_MASS, f"{w}: <mass value=\"{_short(mass.get('value') or '')}\">", "kg")
+        inertia = inertial.find("inertia")
+        if inertia is None:
+            raise URDFError(f"{w} lacks <inertia ixx=… ixy=… ixz=… iyy=… iyz=… izz=…/> (kg·m²)")
+        for a in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            if inertia.get(a) is None:
+                raise URDFError(f"{w}: <inertia> lacks {a} (kg·m², all six are needed)")
+            _bounded(number(inertia, a, w), MAX_INERTIA, f"{w}: <inertia {a}=\"{_short(inertia.get(a) or '')}\">",
+                     "kg·m²")
+    for tag in ("visual", "collision"):
+        for el in link.findall(tag):
+            w = f"{where} <{tag}>"
+            _origin(el, w)
+            geo = el.find("geometry")
+            if geo is None:
+                continue
+            for g in geo:
+                if g.tag == "box":
+                    vector(g, "size", w)
+                elif g.tag in ("cylinder", "capsule"):
+                    number(g, "radius", w)
+                    number(g, "length", w)
+                elif g.tag == "sphere":
+                    number(g, "radius", w)
+                elif g.tag == "mesh":
+                    vector(g, "scale", w)
+
+
+def _check_joint(joint: ET.Element, where: str) -> None:
+    jtype = joint.get("type")
+    _origin(joint, where, bounded=True)
+    axis = joint.find("axis")
+    if axis is not None:
+        v = vector(axis, "xyz", where)
+        if v is not None and jtype in _MOVING and math.fsum(x * x for x in v) == 0.0:
+            raise URDFError(f"{where}: <axis xyz=\"{axis.get('xyz')}\">: the axis of a {jtype} joint "
+                            "must not be the zero vector")
+    for el in joint.findall("dynamics"):
+        number(el, "damping", where)
+        number(el, "friction", where)
+    for el in joint.findall("safety_controller"):
+        for a in ("soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"):
+            number(el, a, where)
+    for el in joint.findall("calibration"):
+        for a in ("rising", "falling"):
+            number(el, a, where)
+    for el in joint.findall("mimic"):
+        for a in ("multiplier", "offset"):
+            number(el, a, where)
+    lim = joint.find("limit")
+    if lim is None:
+        if jtype in ("revolute", "prismatic"):
+            raise URDFError(f"{where} is {jtype} without <limit lower=… upper=… effort=… velocity=…/>; "
+                            + ("give its range (rad), or make it continuous" if jtype == "revolute"
+                               else "give its range (m)"))
+        return
+    lo = number(lim, "lower", where)
+    hi = number(lim, "upper", where)
+    if jtype in ("revolute", "prismatic"):
+        for a, x in (("lower", lo), ("upper", hi)):
+            if x is not None and abs(x) > MAX_LIMIT:
+                raise URDFError(f"{where}: <limit {a}=\"{_short(lim.get(a) or '')}\">: {x:g} is beyond "
+                                f"±{MAX_LIMIT:g} ({'rad' if jtype == 'revolute' else 'm'}), the bound of "
+                                "every joint value; give the real range"
+                                + (" or make the joint continuous" if jtype == "revolute" else ""))
+    for a in ("effort", "velocity"):
+        if lim.get(a) is None and jtype in ("revolute", "prismatic"):
+            raise URDFError(f"{where}: <limit> lacks {a} (urdfdom needs it; 0 is accepted)")
+        number(lim, a, where)
+    if jtype in ("revolute", "prismatic"):
+        lo0, hi0 = (0.0 if lo is None else lo), (0.0 if hi is None else hi)
+        if (lo0, hi0) == (0.0, 0.0):
+            return  # urdfdom's "no limits"; see the module docstring
+        if not lo0 < hi0:
+            raise URDFError(f"{where}: <limit lower=\"{lim.get('lower', '0')}\" upper=\""
+                            f"{lim.get('upper', '0')}\">: lower must be below upper"
+                            + (" (rad; for a full turn make the joint continuous)" if jtype == "revolute"
+                               else " (m)"))
+
+
+# ---------------------------------------------------------------------- parsing
+#: Bytes fed to the XML parser at a time: Ctrl-C and SIGTERM are handled between chunks.
+CHUNK = 1 << 20
+
+
+def parse_urdf_xml(text: str, source: str, force: bool = False) -> ET.Element:
+    """Parse URDF text in chunks (so that a signal stops a long parse within a fraction of a
+    second), counting the links and joints on the way: more than :data:`MAX_ELEMENTS` is
+    refused (:class:`URDFError`, before any more work) unless ``force``.  ``ET.ParseError``
+    for malformed XML."""
+    parser: ET.XMLPullParser = ET.XMLPullParser(events=("start", "end"))
+    root: ET.Element | None = None
+    depth, count, fed = 0, 0, 0
+    for chunk in _chunks(text):
+        parser.feed(chunk)
+        fed += len(chunk)
+        for pair in parser.read_events():
+            event, el = cast("tuple[str, ET.Element]", pair)
+            if event == "start":
+                depth += 1
+                if root is None:
+                    root = el
+                elif depth == 2 and el.tag in ("link", "joint"):
+                    count += 1
+            else:
+                depth -= 1
+        if count > MAX_ELEMENTS and not force:
+            raise URDFError(f"URDF {source} has more than {MAX_ELEMENTS:,} links and joints ({count:,} in "
+                            f"its first {fed / len(text):.0%}); parsing and the dynamics grow quickly "
+                            "with the size (minutes for 100,000): merge fixed links, or add --force")
+    parser.close()
+    for _ in parser.read_events():
+        pass
+    if root is None:
+        raise ET.ParseError("no element found")
+    return root
+
+
+def count_elements(root: ET.Element) -> int:
+    """Links plus joints of a parsed ``<robot>``."""
+    return len(root.findall("link")) + len(root.findall("joint"))
+
+
+def _chunks(text: str) -> Iterator[str]:
+    for i in range(0, len(text), CHUNK):
+        yield text[i:i + CHUNK]
+
+
+def normalized_axis(v: tuple[float, ...]) -> tuple[float, ...]:
+    """``v / |v|`` computed without overflow or underflow, whatever the scale of ``v``."""
+    s = max(abs(x) for x in v)
+    if s == 0.0:
+        return tuple(v)
+    w = [x / s for x in v]
+    n = math.sqrt(math.fsum(x * x for x in w))
+    return tuple(x / n for x in w)
