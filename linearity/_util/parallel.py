@@ -215,6 +215,8 @@ def check_scheduler(address: str) -> str:
     text = address.strip()
     if not text:
         raise UserError("--scheduler: empty address; give e.g. tcp://host:8786 or a scheduler file")
+    if text.startswith("inproc://"):  # an in-process cluster (LocalCluster(processes=False))
+        return text
     if "://" not in text:
         if os.path.isfile(text):
             return text

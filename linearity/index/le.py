@@ -125,6 +125,9 @@ class Weights:
                           np.asarray(w.get("G", base.G), dtype=float))
             except (TypeError, ValueError):
                 raise UserError("weights must be numbers") from None
+            except OverflowError:  # a 400-digit integer
+                raise UserError(f"weights: a number is beyond ±1.8e308; the plausible range is "
+                                f"0…{MAX_WEIGHT:g}") from None
         for name, arr, shape in (("H", out.H, (n, n)), ("C", out.C, (n, n * (n + 1) // 2)), ("G", out.G, (n,))):
             if arr.shape != shape:
                 raise UserError(f"weights {name} must have shape {shape}, got {arr.shape}")

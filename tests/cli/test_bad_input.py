@@ -7,8 +7,10 @@ scratch folder (the working directory of the run) and names files from ``files``
 expression searched in the last stderr line.  Runs are in-process (``linearity.cli.main.main``)."""
 from __future__ import annotations
 
+import hashlib
 import os
 import re
+import stat
 from dataclasses import dataclass, field
 
 import pytest
@@ -16,7 +18,15 @@ from _support import ROOT
 
 from linearity.cli.main import main
 
-DIR, FIFO = object(), object()
+DIR, FIFO, DEV = object(), object(), object()  # DEV: a character device (a copy of /dev/full; root only)
+
+
+class Sparse(int):
+    """A sparse file of this many bytes (a size cap without writing the bytes)."""
+
+
+class Link(str):
+    """A symbolic link to this target."""
 P3R = (ROOT / "models" / "planar_3r.urdf").read_text()
 J2_LIMIT = 'lower="-3.141592653589793" upper="3.141592653589793" effort="30.0"'
 
@@ -154,6 +164,142 @@ CASES = [
 ]
 
 
+# ---- round two (issue 23): outputs, inputs, magnitudes, estimates, the last tracebacks
+SIM = ["--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1"]
+SPRING = '[[spring]]\nlink = 2\npoint_prev = [0, 0, 0]\npoint = [0.1, 0, 0]\nstiffness = 1\n'
+CSV = "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,1,1,1\n0.1,0,0,0,1,1,1\n"
+CHAIN7 = '[[joint]]\ntype = "revolute"\nalpha = 1.5\na = 0.3\nS = 0.1\ntheta = 0\n' * 7
+LONG = "a" * 300
+
+
+def _fixed_chain(n: int) -> str:
+    links = "".join(f'<link name="l{k}"/>' for k in range(n + 1))
+    joints = "".join(f'<joint name="j{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/></joint>'
+                     for k in range(n))
+    return f'<?xml version="1.0"?><robot name="big">{links}{joints}</robot>'
+
+
+CASES += [
+    # 1. one output opener: inputs of the run, special files, long names, '-'
+    Case("out-is-input-simulate", ["simulate", "r.urdf", *SIM, "--csv", "r.urdf"], r"r.urdf: it is an input of this run",
+         {"r.urdf": P3R}),
+    Case("out-is-input-equations", ["equations", "r.urdf", "-o", "r.urdf"], r"r.urdf: it is an input of this run",
+         {"r.urdf": P3R}),
+    Case("out-is-input-identify", ["identify", "r.urdf", "--simulate", "--excitation", "constant-velocity",
+                                   "--duration", "1", "--save-data", "r.urdf"], r"it is an input of this run",
+         {"r.urdf": P3R}),
+    Case("out-is-input-symlink", ["simulate", "r.urdf", *SIM, "--csv", "l.csv"], r"l.csv: it is an input of this run",
+         {"r.urdf": P3R, "l.csv": Link("r.urdf")}),
+    Case("out-is-input-springs", ["simulate", "planar_3r", "--springs", "s.toml", *SIM, "--csv", "s.toml"],
+         r"s.toml: it is an input of this run", {"s.toml": SPRING}),
+    Case("out-is-input-dh", ["equations", "t.toml", "-o", "t.toml"], r"t.toml: it is an input of this run",
+         {"t.toml": '[[joint]]\na = 0.3\n'}),
+    Case("out-fifo", ["simulate", "planar_3r", *SIM, "--csv", "p"], r"cannot write p: it is a FIFO", {"p": FIFO}),
+    Case("out-device", ["simulate", "planar_3r", *SIM, "--csv", "full"], r"cannot write full: it is a device",
+         {"full": DEV}),
+    Case("out-device-plot", ["index", "planar_3r", "--plot", "full"], r"cannot write full: it is a device",
+         {"full": DEV}),
+    Case("out-folder", ["simulate", "planar_3r", *SIM, "--csv", "d"], r"cannot write d: it is a folder", {"d": DIR}),
+    Case("out-symlink-loop", ["simulate", "planar_3r", *SIM, "--csv", "a"], r"symbolic link loop",
+         {"a": Link("b"), "b": Link("a")}),
+    Case("out-long-name", ["equations", "planar_3r", "-o", LONG + ".txt"], r"file name is too long"),
+    Case("out-plot-stdout", ["index", "planar_3r", "--plot", "-"], r"--plot: '-' \(standard output\) is not possible"),
+    Case("design-name-long", ["optimize", "d.toml", "--out", "o"], r"file name is too long",
+         {"d.toml": design(f'name = "{LONG}"')}),
+    # 2. one input opener: FIFOs never block, devices, loops, size caps
+    Case("in-springs-fifo", ["info", "planar_3r", "--springs", "p"], r"springs file p is a FIFO", {"p": FIFO}),
+    Case("in-actuators-fifo", ["info", "planar_3r", "--actuators", "p.toml"], r"actuator file p.toml is a FIFO",
+         {"p.toml": FIFO}),
+    Case("in-data-fifo", ["identify", "planar_3r", "--data", "p"], r"data file p is a FIFO", {"p": FIFO}),
+    Case("in-design-fifo", ["optimize", "p.toml"], r"design file p.toml is a FIFO", {"p.toml": FIFO}),
+    Case("in-sweep-designs-fifo", ["sweep", "planar_3r", "--designs", "p.json", *SIM[:4]], r"p.json is a FIFO",
+         {"p.json": FIFO}),
+    Case("in-weights-fifo", ["index", "planar_3r", "--weights", "p.json"], r"weights file p.json is a FIFO",
+         {"p.json": FIFO}),
+    Case("in-dh-fifo", ["equations", "p.toml"], r"DH table p.toml is a FIFO", {"p.toml": FIFO}),
+    Case("in-springs-dev-zero", ["info", "planar_3r", "--springs", "/dev/zero"], r"/dev/zero is a device"),
+    Case("in-data-dev-zero", ["identify", "planar_3r", "--data", "/dev/zero"], r"/dev/zero is a device"),
+    Case("in-urdf-loop", ["info", "a.urdf"], r"a.urdf is a symbolic link loop", {"a.urdf": Link("b.urdf"),
+                                                                                 "b.urdf": Link("a.urdf")}),
+    Case("in-dh-loop", ["equations", "a.toml"], r"a.toml is a symbolic link loop", {"a.toml": Link("a.toml")}),
+    Case("in-dangling", ["info", "planar_3r", "--springs", "s.toml"], r"symbolic link to a missing file",
+         {"s.toml": Link("nowhere.toml")}),
+    Case("in-design-too-big", ["optimize", "d.toml"], r"d.toml is 51 MB, over the cap of 50 MB.*--force",
+         {"d.toml": Sparse(51 * 1024 ** 2)}),
+    Case("in-urdf-too-big", ["info", "r.urdf"], r"over the cap of 50 MB", {"r.urdf": Sparse(51 * 1024 ** 2)}),
+    # 3. magnitudes and ASCII digits
+    Case("urdf-fullwidth-mass", ["index", "bad.urdf"], r"link 'link2'.*'２.0' is not a number.*U\+FF12",
+         {"bad.urdf": urdf('<mass value="2.0"/>', '<mass value="２.0"/>')}),
+    Case("urdf-arabic-indic", ["info", "bad.urdf"], r"link 'link2'.*not a number.*U\+0663",
+         {"bad.urdf": urdf('<mass value="2.0"/>', '<mass value="٣"/>')}),
+    Case("urdf-hex", ["info", "bad.urdf"], r"'0x2' is not a number", {"bad.urdf": urdf('<mass value="2.0"/>',
+                                                                                      '<mass value="0x2"/>')}),
+    Case("urdf-origin-huge", ["index", "bad.urdf"], r"joint 'joint2'.*1e\+200 is outside the plausible range ±1000 m",
+         {"bad.urdf": urdf('<origin xyz="0.4 0.0 0.0"', '<origin xyz="1e200 0.0 0.0"')}),
+    Case("urdf-mass-huge", ["info", "bad.urdf"], r"link 'link2'.*1e\+300 is outside the plausible range ±1e\+06 kg",
+         {"bad.urdf": urdf('<mass value="2.0"/>', '<mass value="1e300"/>')}),
+    Case("urdf-inertia-huge", ["info", "bad.urdf"], r"ixx.*outside the plausible range ±1e\+06 kg·m²",
+         {"bad.urdf": urdf('ixx="0.0008333333333333335"', 'ixx="1e7"')}),
+    Case("urdf-limit-9e299", ["index", "bad.urdf"], r"joint 'joint2'.*<limit lower.*beyond ±10000",
+         {"bad.urdf": urdf(J2_LIMIT, 'lower="-9e299" upper="9e299" effort="30.0"')}),
+    Case("urdf-limit-1e5", ["index", "bad.urdf"], r"joint 'joint2'.*beyond ±10000",
+         {"bad.urdf": urdf(J2_LIMIT, 'lower="-1e5" upper="1e5" effort="30.0"')}),
+    Case("urdf-too-many-links", ["info", "big.urdf"], r"more than 10,000 links and joints.*--force",
+         {"big.urdf": _fixed_chain(6000)}),
+    Case("springs-stiffness-huge", ["index", "planar_3r", "--springs", "s.toml"], r"stiffness 1e\+300 is outside",
+         {"s.toml": SPRING.replace("stiffness = 1", "stiffness = 1e300")}),
+    Case("springs-point-huge", ["index", "planar_3r", "--springs", "s.toml"], r"point .*outside the plausible range",
+         {"s.toml": SPRING.replace("[0.1, 0, 0]", "[1e200, 0, 0]")}),
+    Case("weights-huge", ["index", "planar_3r", "--weights", "w.json"], r"weights G: 1e\+308 is outside",
+         {"w.json": '{"G": [1e308, 1, 1]}'}),
+    Case("weights-400-digits", ["index", "planar_3r", "--weights", "w.json"], r"weights: a number is beyond ±1.8e308",
+         {"w.json": '{"G": [' + "9" * 400 + ', 1, 1]}'}),
+    Case("region-subnormal", ["index", "planar_3r", "--region", "0:5e-324,0:1,0:1"], r"below the narrowest 1e-09"),
+    Case("region-1e-300", ["index", "planar_3r", "--region", "0:1e-300,0:1,0:1"], r"below the narrowest 1e-09"),
+    Case("q-hex", ["dynamics", "planar_3r", "--q", "0x10,0,0"], r"'0x10' is not a decimal number"),
+    Case("q-octal", ["dynamics", "planar_3r", "--q", "0o17,0,0"], r"'0o17' is not a decimal number"),
+    Case("q-underscore", ["dynamics", "planar_3r", "--q", "1_0,0,0"], r"underscores are not accepted"),
+    Case("q-fullwidth", ["dynamics", "planar_3r", "--q", "１,0,0"], r"non-ASCII digit '１'"),
+    Case("int-option-fullwidth", ["baseparams", "planar_3r", "--samples", "１0"], r"--samples: .*non-ASCII digit"),
+    Case("int-option-underscore", ["baseparams", "planar_3r", "--samples", "1_0"], r"--samples: .*underscores"),
+    Case("design-string-hex", ["optimize", "d.toml"], r"mass\[0\]: '0x1' is not a number",
+         {"d.toml": design('', '[[links]]\nlink = 2\nfree = ["mass"]\nmass = ["0x1", 5]\n')}),
+    Case("csv-fullwidth", ["identify", "planar_3r", "--data", "d.csv"], r"row 2, column 'q1': '１' is not a number",
+         {"d.csv": CSV.replace("0,0,0,0,1", "0,１,0,0,1", 1)}),
+    Case("csv-underscore", ["identify", "planar_3r", "--data", "d.csv"], r"'1_0' is not a number",
+         {"d.csv": CSV.replace("1,1,1\n0.1", "1_0,1,1\n0.1", 1)}),
+    # 4. estimates before work
+    Case("harmonics-huge", ["identify", "planar_3r", "--simulate", "--harmonics", "100000"],
+         r"excitation search .* needs about .* TB .*lower --harmonics or --starts, or add --force"),
+    Case("starts-huge", ["identify", "planar_3r", "--simulate", "--starts", "100000"],
+         r"excitation search .* days, over the cap of 60 min"),
+    Case("equations-long-chain", ["equations", "c.toml"], r"closed-form equations of 7 joints .* or add --force",
+         {"c.toml": CHAIN7}),
+    Case("identify-dt-tiny", ["identify", "planar_3r", "--simulate", "--dt", "1e-9"], r"at --dt 1e-09 s .* raise --dt"),
+    # 5. the last tracebacks
+    Case("max-memory-1e999", ["index", "planar_3r", "--max-memory", "1e999"], r"--max-memory 1e999 is more than"),
+    Case("design-seed-400-digits", ["optimize", "d.toml"], r"solve.seed",
+         {"d.toml": design('[solve]\nseed = ' + "9" * 400 + '\n')}),
+    Case("csv-field-huge", ["identify", "planar_3r", "--data", "d.csv"], r"d.csv is not a readable CSV table",
+         {"d.csv": 't,q1,q2,q3,tau1,tau2,tau3\n"' + "1" * 200000 + '",0,0,0,1,1,1\n'}),
+    Case("identify-seed-negative", ["identify", "planar_3r", "--simulate", "--seed", "-1"], r"--seed must be 0 ≤"),
+    Case("baseparams-seed-2-32", ["baseparams", "planar_3r", "--seed", str(2 ** 32)], r"--seed must be"),
+    Case("noise-tau-huge", ["identify", "planar_3r", "--simulate", "--noise-tau", "1e300"],
+         r"--noise-tau: 1e\+300 is outside the plausible range"),
+    Case("scheduler-not-url", ["sweep", "planar_3r", "--scheduler", "not a url", *SIM[:4]],
+         r"--scheduler: 'not a url' is neither an address"),
+    Case("scheduler-bad-port", ["sweep", "planar_3r", "--scheduler", "tcp://host:99999", *SIM[:4]],
+         r"is not a scheduler address"),
+    Case("view-elev-nan", ["view", "planar_3r", "--elev", "nan"], r"--elev: 'nan' is not a decimal number"),
+    Case("view-azim-inf", ["view", "planar_3r", "--azim", "inf"], r"--azim: 'inf' is not a decimal number"),
+    # 6. minor
+    Case("gravity-empty-value", ["index", "planar_3r", "--gravity", ""], r"--gravity: empty value"),
+    Case("region-empty-value", ["index", "planar_3r", "--region", ""], r"--region: empty value"),
+    Case("lock-empty-value", ["index", "planar_3r", "--lock", ""], r"--lock: empty value"),
+    Case("bare-linearity", [], r"no command given"),
+]
+
+
 def _setup(tmp_path, files: dict) -> None:
     for name, content in files.items():
         p = tmp_path / name
@@ -164,17 +310,34 @@ def _setup(tmp_path, files: dict) -> None:
             if not hasattr(os, "mkfifo"):
                 pytest.skip("no FIFOs here")
             os.mkfifo(p)
+        elif content is DEV:
+            if os.geteuid() != 0:
+                pytest.skip("mknod needs root")
+            os.mknod(p, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
+        elif isinstance(content, Sparse):
+            with open(p, "wb") as f:
+                f.truncate(int(content))
+        elif isinstance(content, Link):
+            os.symlink(str(content), p)
         elif isinstance(content, bytes):
             p.write_bytes(content)
         else:
             p.write_text(content)
 
 
-def _tree(root) -> set[str]:
-    out = set()
+def _tree(root) -> dict[str, tuple]:
+    """Every path under ``root`` → (file type, mode, content hash of a regular file): inputs
+    unchanged, special files intact, nothing added."""
+    out = {}
     for dirpath, dirnames, filenames in os.walk(root):
         for n in dirnames + filenames:
-            out.add(os.path.relpath(os.path.join(dirpath, n), root))
+            p = os.path.join(dirpath, n)
+            st = os.lstat(p)
+            digest = None
+            if stat.S_ISREG(st.st_mode) and st.st_size < 1 << 20:
+                with open(p, "rb") as f:
+                    digest = hashlib.sha1(f.read()).hexdigest()
+            out[os.path.relpath(p, root)] = (stat.S_IFMT(st.st_mode), stat.S_IMODE(st.st_mode), digest)
     return out
 
 
@@ -198,4 +361,7 @@ def test_bad_input(case: Case, tmp_path, monkeypatch, capsys):
     assert re.match(r"linearity( \w+)?: error: ", last), last
     assert re.search(case.needle, last), (case.needle, last)
     assert "Traceback" not in err
-    assert _tree(tmp_path) == before, "files were left: " + ", ".join(sorted(_tree(tmp_path) - before))
+    after = _tree(tmp_path)
+    assert after.keys() == before.keys(), "files were left: " + ", ".join(sorted(after.keys() - before.keys()))
+    changed = [k for k in before if before[k] != after[k]]
+    assert not changed, "files were changed: " + ", ".join(changed)
