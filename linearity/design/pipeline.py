@@ -51,9 +51,17 @@ class DesignRun:
 
 
 def load_spec(spec):
-    """A :class:`~linearity.design.spec.DesignSpec` from itself or a path."""
-    from .spec import load_design
-    return load_design(spec) if isinstance(spec, (str, Path)) else spec
+    """A :class:`~linearity.design.spec.DesignSpec` from itself, a path, or a dict holding the
+    design file's tables; :class:`UserError` for anything else."""
+    from .spec import DesignSpec, load_design, parse_design
+    if isinstance(spec, (str, Path)):
+        return load_design(spec)
+    if isinstance(spec, dict):
+        return parse_design(spec, source="<design dict>")
+    if not isinstance(spec, DesignSpec):
+        raise UserError(f"expected a design (a DesignSpec, a design file path or a dict of its tables), "
+                        f"got {type(spec).__name__}")
+    return spec
 
 
 def solve(spec, robot=None, index=None, multistart: int | None = None,

@@ -136,8 +136,10 @@ def free_indices(robot: Robot, free_links: Sequence[int] | None = None,
     """Indices into π of the free parameters: whole links (1-based) and/or names (``MX2``)."""
     names = robot.param_names
     idx: set[int] = set()
+    from .._util.numbers import parse_int
     for L in free_links or ():
-        if not 1 <= int(L) <= robot.n:
+        L = parse_int(L, "free link")
+        if not 1 <= L <= robot.n:
             raise UserError(f"--free link {L} does not exist; {robot.name} has links 1..{robot.n}")
         idx.update(range(10 * (int(L) - 1), 10 * int(L)))
     for nm in free_params or ():

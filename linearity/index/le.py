@@ -353,8 +353,14 @@ class LinearityIndex:
     def value_and_gradient(self, pi) -> tuple[float, np.ndarray]:
         """``(LE, ∂LE/∂π)`` in one numpy call (no checks beyond the length; ~µs)."""
         p = np.empty(self.P + 1)
-        p[:self.P] = pi
+        try:
+            p[:self.P] = pi
+        except (TypeError, ValueError):
+            self._pit(pi)  # the error value() gives
+            raise
         p[self.P] = 1.0
+        if not np.isfinite(p).all():
+            self._pit(pi)  # raises as value() does
         v = self._Qt @ p
         return max(float(p @ v), 0.0), 2.0 * v[:self.P]
 

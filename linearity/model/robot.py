@@ -150,6 +150,16 @@ class Robot:
         if pi.size != self.n_params:
             raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} "
                              "(10 per joint)")
+        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
+        if (masses < 0).any():
+            k = int(np.argmax(masses < 0))
+            raise ModelError(f"π: the mass of link {k + 1} ({self.link_names[k]}) is {masses[k]:g} kg; "
+                             "a mass must be ≥ 0")
+        from .._util.numbers import MAX_MASS
+        if (masses > MAX_MASS).any():
+            k = int(np.argmax(masses > MAX_MASS))
+            raise ModelError(f"π: the mass of link {k + 1} is {masses[k]:g} kg, outside the plausible range "
+                             f"0…{MAX_MASS:g} kg")
         model = self.model.copy()
         dp = P.pinocchio_from_report(pi).reshape(self.n, P.N_PARAMS)
         for j in range(self.n):
@@ -157,7 +167,9 @@ class Robot:
         out = copy.copy(self)
         out.model = model
         out.name = name or self.name
-        out.consistency = {}
+        with warnings.catch_warnings():  # the record is kept up to date, silently
+            warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
+            out.consistency = P.check_links(pi, self.link_names, strict=False, context=f"{out.name}: ")
         return out
 
     def with_joint_origins(self, shifts: dict[int, ArrayLike], name: str | None = None) -> Robot:
@@ -187,8 +199,14 @@ class Robot:
         return out
 
     def check_q(self, q: ArrayLike, what: str = "q") -> np.ndarray:
-        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise."""
-        qv = np.asarray(q, dtype=float).reshape(-1)
+        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise
+        (a string, complex or boolean entries included)."""
+        if isinstance(q, (str, bytes)):
+            raise ModelError(f"{what}: expected {self.n} numbers (a list or array), got the text {q!r:.40}")
+        try:
+            qv = finite_array(q, what)
+        except UserError as e:
+            raise ModelError(str(e)) from None
         if qv.size != self.n:
             raise ModelError(f"{what} has {qv.size} values; {self.name} has {self.n} joints "
                              f"({', '.join(self.joint_names)})")

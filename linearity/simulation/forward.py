@@ -46,7 +46,8 @@ class ForwardDynamics:
         self.robot = robot
         self.model = robot.model.copy()
         if gravity is not None:
-            self.model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+            from ..model.robot import check_gravity
+            self.model.gravity = pin.Motion(check_gravity(gravity), np.zeros(3))
         self.act = actuators if actuators is not None else for_robot(robot)
         if self.act.n != robot.n:
             raise UserError(f"actuators for {self.act.n} joints; {robot.name} has {robot.n}")

@@ -161,6 +161,11 @@ def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
     """
     t0_wall = _time.perf_counter()
     reference = _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
+    if not (isinstance(max_step, (int, float)) and not isinstance(max_step, bool) and max_step > 0):
+        raise UserError(f"max_step must be a positive number of seconds (or inf), got {max_step!r}")
+    if gravity is not None:
+        from ..model.robot import check_gravity
+        gravity = check_gravity(gravity)
     _check_work(robot, reference, t_final, dt, force)
     fd = ForwardDynamics(robot, gravity=gravity, actuators=actuators, drive=drive, saturate=saturate)
     lay = _layout(robot, controller, reference, fd, q0, v0)
