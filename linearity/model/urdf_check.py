@@ -220,7 +220,7 @@ def _check_joint(joint: ET.Element, where: str) -> None:
     axis = joint.find("axis")
     if axis is not None:
         v = vector(axis, "xyz", where)
-        if v is not None and jtype in _MOVING and math.fsum(x * x for x in v) == 0.0:
+        if v is not None and jtype in _MOVING and not any(v):
             raise URDFError(f"{where}: <axis xyz=\"{axis.get('xyz')}\">: the axis of a {jtype} joint "
                             "must not be the zero vector")
     for el in joint.findall("dynamics"):

@@ -1,0 +1,97 @@
+"""Issue 23 end to end: stdout closed or full, '-' as stdout, an axis at any scale, and signals
+during the parse of a huge URDF."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from _support import ROOT
+from linearity.cli.main import main
+
+P3R = (ROOT / "models" / "planar_3r.urdf").read_text()
+CMD = [sys.executable, "-m", "linearity"]
+
+
+def _run(args, **kw):
+    return subprocess.run(CMD + args, capture_output=True, text=True, timeout=120, **kw)
+
+
+def _big_urdf(path, n: int) -> None:
+    links = "".join(f'<link name="l{k}"/>' for k in range(n + 1))
+    joints = "".join(f'<joint name="j{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/>'
+                     f'<origin xyz="0 0 0.001"/></joint>' for k in range(n))
+    path.write_text(f'<?xml version="1.0"?><robot name="big">{links}{joints}</robot>')
+
+
+@pytest.mark.slow
+def test_full_or_closed_stdout_is_exit_1_with_one_line():
+    with open("/dev/full", "w") as full:
+        r = subprocess.run(CMD + ["info", "planar_3r"], stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1, r.stderr
+    assert lines[0].startswith("linearity: error: cannot write to standard output")
+    r = subprocess.run(CMD + ["info", "planar_3r"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                       text=True, timeout=120, preexec_fn=lambda: os.close(1))
+    assert r.returncode == 1 and r.stderr.strip().splitlines() == [
+        "linearity: error: standard output is closed; run with an output (e.g. > FILE)"], r.stderr
+
+
+def test_dash_is_stdout_for_text_outputs(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.2", "--csv", "-"]) == 0
+    out, err = capsys.readouterr()
+    rows = out.strip().splitlines()
+    assert rows[0].startswith("t_s,q1,q2,q3") and len(rows) == 4  # header + 3 samples, no summary
+    assert "planar_3r" in err  # the summary went to stderr
+    assert os.listdir(tmp_path) == []  # no file named '-'
+
+
+def test_bare_linearity_prints_usage_and_one_error(capsys):
+    assert main([]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("usage: linearity") and err[-1].startswith("linearity: error: no command given")
+
+
+@pytest.mark.slow
+def test_axis_at_any_scale_gives_the_same_index(tmp_path):
+    """urdfdom normalises 0 0 1e200 to 0 (overflow): H22 = G2 = 0 and LE 68.37 before."""
+    import linearity as L
+    ref = L.LinearityIndex(L.load_robot("planar_3r")).value()
+    for axis in ("0 0 1e200", "0 0 1e-200", "0 0 7"):
+        p = tmp_path / "a.urdf"
+        p.write_text(P3R.replace('<axis xyz="0 0 1"/>', f'<axis xyz="{axis}"/>'))
+        le = L.LinearityIndex(L.load_robot(str(p))).value()
+        assert le == pytest.approx(ref, rel=1e-12), axis
+    assert ref == pytest.approx(192.46, abs=0.01)
+
+
+def test_too_many_links_are_refused_quickly(tmp_path, capsys):
+    p = tmp_path / "big.urdf"
+    _big_urdf(p, 100_000)
+    t0 = time.perf_counter()
+    assert main(["info", str(p)]) == 2
+    assert time.perf_counter() - t0 < 5
+    assert "more than 10,000 links and joints" in capsys.readouterr().err.strip().splitlines()[-1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
+    p = tmp_path / "big.urdf"
+    _big_urdf(p, 100_000)
+    proc = subprocess.Popen(CMD + ["info", str(p), "--force"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(4.0)  # imports done, inside the parse (it takes minutes)
+    assert proc.poll() is None, proc.communicate()
+    t0 = time.perf_counter()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    elapsed = time.perf_counter() - t0
+    assert proc.returncode == status, err[-2000:]
+    assert elapsed < 1.0, elapsed
+    assert err.strip().splitlines()[-1].startswith("linearity: interrupted")
