@@ -181,8 +181,8 @@ def _fixed_chain(n: int) -> str:
 
 CASES += [
     # 1. one output opener: inputs of the run, special files, long names, '-'
-    Case("out-is-input-simulate", ["simulate", "r.urdf", *SIM, "--csv", "r.urdf"], r"r.urdf: it is an input of this run",
-         {"r.urdf": P3R}),
+    Case("out-is-input-simulate", ["simulate", "r.urdf", *SIM, "--csv", "r.urdf"],
+         r"r.urdf: it is an input of this run", {"r.urdf": P3R}),
     Case("out-is-input-equations", ["equations", "r.urdf", "-o", "r.urdf"], r"r.urdf: it is an input of this run",
          {"r.urdf": P3R}),
     Case("out-is-input-identify", ["identify", "r.urdf", "--simulate", "--excitation", "constant-velocity",

@@ -9,8 +9,8 @@ import sys
 import time
 
 import pytest
-
 from _support import ROOT
+
 from linearity.cli.main import main
 
 P3R = (ROOT / "models" / "planar_3r.urdf").read_text()

@@ -58,10 +58,9 @@ def test_inputs_of_the_run_are_never_outputs(tmp_path):
             with pytest.raises(UserError, match="it is an input of this run"):
                 F.atomic_write(target, "x")
     # registered before the input was read: refused when the run commits, nothing written
-    with F.run_scope(), pytest.raises(UserError, match="input of this run"):
-        with F.outputs("t") as run:
-            run.file(src, "--csv").write_text("overwritten")
-            F.read_input(src, "URDF")
+    with F.run_scope(), pytest.raises(UserError, match="input of this run"), F.outputs("t") as run:
+        run.file(src, "--csv").write_text("overwritten")
+        F.read_input(src, "URDF")
     assert src.read_text() == "<robot/>"
     F.atomic_write(tmp_path / "other.csv", "x")  # outside a run scope nothing is remembered
 

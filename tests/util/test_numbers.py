@@ -10,8 +10,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from linearity._util.errors import UserError
-from linearity._util.numbers import (NumberError, check_magnitude, parse_decimal,
-                                     parse_int, parse_intervals, parse_list, parse_number, to_float)
+from linearity._util.numbers import (
+    NumberError,
+    check_magnitude,
+    parse_decimal,
+    parse_int,
+    parse_intervals,
+    parse_list,
+    parse_number,
+    to_float,
+)
 
 
 @pytest.mark.parametrize("text, value", [
