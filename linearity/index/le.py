@@ -198,6 +198,7 @@ class LinearityIndex:
         if getattr(robot, "springs", None):
             from ..model.springs import require_polynomial
             require_polynomial(robot.springs, "the exact Linearity Index")
+        robot.recheck("the Linearity Index")
         self.robot = robot
         self.n = n = robot.n
         self.region = check_region(robot, region)

@@ -139,6 +139,29 @@ class Robot:
         dp = np.concatenate([self.model.inertias[j].toDynamicParameters() for j in range(1, self.n + 1)])
         return P.report_from_pinocchio(dp)
 
+    def recheck(self, where: str = "") -> None:
+        """Check the robot as it is now (its model may have been changed after loading):
+        finite parameters, masses in 0…1e6 kg, finite gravity within bounds, springs that fit;
+        :class:`ModelError` naming what is wrong.  Called where a robot is used (the index,
+        simulations)."""
+        from .._util.numbers import MAX_MASS
+        ctx = f"{where}: " if where else ""
+        pi = self.pi
+        if not np.isfinite(pi).all():
+            k = int(np.argmax(~np.isfinite(pi)))
+            raise ModelError(f"{ctx}{self.name}: parameter {self.param_names[k]} is {pi[k]} (changed after "
+                             "loading?); every parameter must be finite")
+        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
+        bad = (masses < 0) | (masses > MAX_MASS)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ModelError(f"{ctx}{self.name}: the mass of link {k + 1} is {masses[k]:g} kg, outside "
+                             f"0…{MAX_MASS:g} kg")
+        check_gravity(self.gravity, f"{ctx}gravity of {self.name}")
+        if self.springs:
+            from .springs import check_springs
+            check_springs(self, self.springs)
+
     def limits(self) -> np.ndarray:
         """``[[lo, hi], …]`` (N×2), rad or m."""
         return np.column_stack([self.lower, self.upper])

@@ -160,6 +160,7 @@ def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
     the sampled arrays, settling times and limit excursions.
     """
     t0_wall = _time.perf_counter()
+    robot.recheck("simulate")
     reference = _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
     if not (isinstance(max_step, (int, float)) and not isinstance(max_step, bool) and max_step > 0):
         raise UserError(f"max_step must be a positive number of seconds (or inf), got {max_step!r}")
