@@ -717,10 +717,13 @@ def load_design(path: str | Path) -> DesignSpec:
         raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
     except RecursionError:
         raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
-    spec = parse_design(data, source=str(p), base=p.parent)
     from ..index.guard import check_design_size
-    check_design_size(len(spec.springs), len(spec.bodies))
-    return spec
+
+    def count(key: str) -> int:
+        v = data.get(key) if isinstance(data, dict) else None
+        return len(v) if isinstance(v, list) else 0
+    check_design_size(count("springs"), count("bodies"))  # before the tables are read one by one
+    return parse_design(data, source=str(p), base=p.parent)
 
 
 def loads_design(text: str, source: str = "<design>", base: Path | None = None) -> DesignSpec:

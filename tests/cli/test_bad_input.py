@@ -275,6 +275,9 @@ CASES += [
          r"excitation search .* days, over the cap of 60 min"),
     Case("equations-long-chain", ["equations", "c.toml"], r"closed-form equations of 7 joints .* or add --force",
          {"c.toml": CHAIN7}),
+    Case("design-1000-springs", ["optimize", "d.toml"], r"1000 springs and 0 bodies, more than 200 .*--force",
+         {"d.toml": 'model = "planar_3r"\n' + "".join(
+             f'[[springs]]\nname = "s{k}"\nto = 2\nstiffness = [0, 10]\n' for k in range(1000))}),
     Case("identify-dt-tiny", ["identify", "planar_3r", "--simulate", "--dt", "1e-9"], r"at --dt 1e-09 s .* raise --dt"),
     # 5. the last tracebacks
     Case("max-memory-1e999", ["index", "planar_3r", "--max-memory", "1e999"], r"--max-memory 1e999 is more than"),

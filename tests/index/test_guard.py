@@ -58,3 +58,21 @@ def test_cli_refusal_exits_2(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and err[-1].startswith("linearity: error:") and "--max-memory" in err[-1]
     assert main(["index", "panda", "--max-memory", "12Q"]) == 2
+
+
+def test_round_two_estimates_refuse_with_the_way_out():
+    """Issue 23: excitation search, equations, design size and CSV reads are estimated first."""
+    from linearity.index import guard as G
+    mem, sec = G.excitation_estimate(3, 5, 3)
+    assert mem < 1e9 and 1 < sec < 3600  # the default run goes ahead (about 13 s per start measured)
+    with pytest.raises(G.ResourceError, match="lower --harmonics or --starts, or add --force"):
+        G.check_excitation(3, 100000, 3, force=False)
+    G.check_excitation(3, 100000, 3, force=True)  # --force lifts it
+    assert G.equations_estimate(5)[1] == pytest.approx(166, rel=0.01)
+    with pytest.raises(G.ResourceError, match="--expand semi"):
+        G.check_equations(200, force=False)
+    with pytest.raises(G.ResourceError, match="200 in all"):
+        G.check_design_size(1000, 0, force=False)
+    G.check_csv_read("d.csv", 10 ** 6, max_memory=10 ** 9, force=False)
+    with pytest.raises(G.ResourceError, match="reading data file d.csv"):
+        G.check_csv_read("d.csv", 10 ** 9, max_memory=10 ** 9, force=False)

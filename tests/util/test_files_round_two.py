@@ -133,3 +133,17 @@ def test_stale_staging_folders_are_removed(tmp_path):
         run.path("report.json").write_text("{}")
     assert not stale.exists() and other.exists()
     assert (out / "report.json").read_text() == "{}"
+
+
+def test_a_full_disk_names_the_real_file(tmp_path, monkeypatch):
+    real_replace = os.replace
+
+    def full(src, dst, *a, **kw):
+        if ".part" in str(dst):
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst, *a, **kw)
+    monkeypatch.setattr(os, "replace", full)
+    with pytest.raises(UserError) as e, F.outputs("t") as run:
+        F.atomic_write(run.file(tmp_path / "x.csv", "--csv"), "data")
+    assert "x.csv" in str(e.value) and ".part" not in str(e.value)
+    assert os.listdir(tmp_path) == []
