@@ -121,3 +121,31 @@ def test_cpp_stderr_is_captured_at_the_descriptor(capfd):
     assert got == ["Error: something from C++\n"]
     os.write(2, b"after\n")
     assert capfd.readouterr().err == "after\n"
+
+
+# ---------------------------------------------------------------------- issue 23
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(min_size=1, max_size=10))
+def test_urdf_numbers_are_ascii_decimals_or_refused(text):
+    """Arbitrary Unicode in a URDF number: refused, or ASCII and read exactly as float()."""
+    import xml.etree.ElementTree as ET
+
+    from linearity.model.urdf_check import URDFError, number
+    el = ET.Element("mass", {"value": text})
+    try:
+        v = number(el, "value", "link 'x'")
+    except URDFError:
+        return
+    assert text.strip().isascii() and "_" not in text and v == float(text)
+
+
+def test_axis_normalised_at_any_scale():
+    from linearity.model.urdf_check import normalized_axis
+    for v in ((0, 0, 1e200), (0, 0, 1e-300), (3e300, 4e300, 0), (1, 1, 1)):
+        u = normalized_axis(tuple(float(x) for x in v))
+        assert abs(sum(x * x for x in u) - 1.0) < 1e-15
+    assert normalized_axis((3e300, 4e300, 0.0)) == pytest.approx((0.6, 0.8, 0.0), rel=1e-15)
