@@ -248,12 +248,16 @@ def _num(v: Any, src: str, key: str) -> float:
     if isinstance(v, bool):
         raise _err(src, key, f"expected a number, got {v!r}")
     if isinstance(v, (int, float)):
-        x = float(v)
+        try:
+            x = float(v)
+        except OverflowError:  # an integer of hundreds of digits
+            raise _err(src, key, f"{str(v)[:20]}… is out of range (beyond ±1.8e308)") from None
     elif isinstance(v, str):
         try:
             x = parse_number(v, key)
         except UserError:
-            raise _err(src, key, f"'{v}' is not a number (numbers and expressions in pi are allowed)") from None
+            raise _err(src, key, f"'{v[:40]}' is not a number (numbers and expressions in pi are allowed)") \
+                from None
     else:
         raise _err(src, key, f"expected a number, got {type(v).__name__}")
     if not math.isfinite(x):

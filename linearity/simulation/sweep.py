@@ -325,6 +325,8 @@ def load_design(path, base):
             pi = np.asarray(pi, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise UserError(f"design {path}: π must be numbers") from None
+        except OverflowError:  # an integer of hundreds of digits
+            raise UserError(f"design {path}: a number of π is beyond ±1.8e308") from None
         return base.with_pi(pi, name=path.stem)
     robot = load_robot(str(path), lock=list(base.locked), gravity=base.gravity)
     diff = kinematic_difference(robot, base)
