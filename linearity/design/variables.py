@@ -53,7 +53,7 @@ class Constraint:
     lb: float
     ub: float
     hint: str
-    kind: str = "linear"     # "linear", "psd", "mass", "spring" or "length"
+    kind: str = "linear"     # "linear", "psd", "mass", "spring", "geometry" or "length"
     link: int | None = None  # 0-based link for "psd" rows
 
 
@@ -90,6 +90,9 @@ class DesignProblem:
     #: extra configurations (per spring) where the limits are imposed (exchange method)
     spring_samples: dict[int, list] = field(default_factory=dict)
     spring_scales: dict[int, float] = field(default_factory=dict)
+    #: the geometry exchange state (:mod:`linearity.design.geometry`): ``{"lin": {variable: value}
+    #: (the linearisation point of the clearance planes), "samples": {spring: [q, …]}}``
+    geometry_state: dict = field(default_factory=dict)
     #: offsets s (m, one per [[lengths]] table, SX; fixed ones constant) and their resolution
     length_expr: ca.SX = field(default_factory=lambda: ca.SX(0, 1))
     lengths: list = field(default_factory=list)
@@ -187,6 +190,7 @@ class _Builder:
         self.nonlinear = False
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
+        self.geometry: dict = {}
         self.rod_links: set[int] = set()
         self.offsets: list = []
         self.lengths: list = []
@@ -429,6 +433,9 @@ class _Builder:
                     rec["samples"] = Q
                     self._sampled_limits(sp, k, a, d, i, j, Q, relative_transform,
                                          self.scales.get(s_idx, 1.0), moved)
+            if sp.min_length is not None or sp.geometric:
+                from .geometry import add_geometry_limits
+                add_geometry_limits(self, sp, rec, s_idx, self.geometry)
             self.springs.append(rec)
 
     def _fixed_point_limits(self, sp, rec: dict, region: np.ndarray, lmax: float) -> None:
@@ -553,12 +560,13 @@ class _Builder:
                              modified_links=sorted(self.modified), chol=self.chol, sigma_expr=sigma,
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
                              spring_samples=dict(self.samples), spring_scales=dict(self.scales),
-                             length_expr=svec, lengths=list(self.lengths))
+                             length_expr=svec, lengths=list(self.lengths), geometry_state=dict(self.geometry))
 
 
 def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_THICKNESS,
                   chol: str = "exp", spring_samples: dict[int, list] | None = None,
-                  spring_scales: dict[int, float] | None = None) -> DesignProblem:
+                  spring_scales: dict[int, float] | None = None,
+                  geometry_state: dict | None = None) -> DesignProblem:
     """Turn a validated specification into symbols, bounds and constraints, one step per
     table of the specification: ``[[links]]`` → physical validity of the links → ``[[bodies]]``
     → ``[[springs]]`` → ``[constraints]``.
@@ -566,7 +574,8 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     ``spring_samples``: extra configurations per spring (index in ``spec.springs``) where the
     limits of springs with free attachment points are imposed (added by the exchange step of
     :func:`linearity.design.pipeline.optimize`); ``spring_scales``: factors (≤ 1) on the limits
-    imposed at the samples (the same step).
+    imposed at the samples (the same step); ``geometry_state``: the linearisation point and
+    extra configurations of the geometry limits (:mod:`linearity.design.geometry`).
 
     ``chol``: ``"exp"`` (log-Cholesky diagonal, the default) or ``"bound"`` (diagonal ≥ 0, used
     to polish a solution that lies on the boundary of the physically valid set).
@@ -577,6 +586,7 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b = _Builder(spec, robot, index, thickness, chol)
     b.samples = dict(spring_samples or {})
     b.scales = dict(spring_scales or {})
+    b.geometry = dict(geometry_state or {})
     b.link_parameters()
     b.designed_lengths()
     b.host_validity()
