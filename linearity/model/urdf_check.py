@@ -14,8 +14,8 @@ Rules (all are errors):
   exactly three;
 * plausible magnitudes (:mod:`linearity.numbers`): joint and inertial origins within
   ±1e3 m, ``<mass value>`` present, ≥ 0 and ≤ 1e6 kg, all six ``<inertia>`` entries present
-  and within ±1e6 kg·m², joint limits ``lower``/``upper`` within ±1e4 (rad or m, the bound
-  of every joint value);
+  and within ±1e6 kg·m² (joint limits are judged where they are used: as the default index
+  region they obey the rules of ``--region``);
 * ``<axis xyz>`` of a revolute, continuous or prismatic joint is not the zero vector;
 * revolute and prismatic joints have a ``<limit>`` (``effort`` and ``velocity`` may be left
   out: :func:`fill_urdfdom_defaults` gives them 0, with a warning); if
@@ -46,8 +46,6 @@ from .._util.errors import UserError
 from .._util.numbers import DECIMAL as _DECIMAL
 from .._util.numbers import MAX_INERTIA, MAX_LENGTH, MAX_MASS
 
-#: Joint limits beyond this (rad or m) are refused, like every joint value and index region.
-MAX_LIMIT = 1e4
 #: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
 MAX_ELEMENTS = 10000
 _ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
@@ -279,13 +277,6 @@ def _check_joint(joint: ET.Element, where: str) -> None:
         return
     lo = number(lim, "lower", where)
     hi = number(lim, "upper", where)
-    if jtype in ("revolute", "prismatic"):
-        for a, x in (("lower", lo), ("upper", hi)):
-            if x is not None and abs(x) > MAX_LIMIT:
-                raise URDFError(f"{where}: <limit {a}=\"{_short(lim.get(a) or '')}\">: {x:g} is beyond "
-                                f"±{MAX_LIMIT:g} ({'rad' if jtype == 'revolute' else 'm'}), the bound of "
-                                "every joint value; give the real range"
-                                + (" or make the joint continuous" if jtype == "revolute" else ""))
     for a in ("effort", "velocity"):
         if lim.get(a) is None and jtype in ("revolute", "prismatic"):
             raise URDFError(f"{where}: <limit> lacks {a} (urdfdom needs it; 0 is accepted)")
