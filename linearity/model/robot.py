@@ -431,9 +431,14 @@ def _build_in_child(text: str):
     try:
         while not recv.poll(0.05):
             if not proc.is_alive() and not recv.poll(0):
-                raise ModelError(f"Pinocchio's URDF parser stopped (exit status {proc.exitcode}); "
-                                 "the model is probably too large for this machine")
-        payload, failure, cpp = recv.recv()
+                break
+        try:
+            payload, failure, cpp = recv.recv()
+        except EOFError:  # the child died: urdfdom recurses once per link and overflows its stack
+            proc.join(5)
+            raise ModelError(f"Pinocchio's URDF parser crashed (exit status {proc.exitcode}) on this "
+                             f"{len(text) / 1e6:.3g} MB description: the kinematic tree is too large or too "
+                             "deep for it; merge fixed links") from None
         return (pickle.loads(payload) if payload is not None else None), failure, cpp
     finally:
         if proc.is_alive():
@@ -448,7 +453,11 @@ def _child_build(text: str, send) -> None:  # pragma: no cover - runs in the chi
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     model, failure, cpp = _build_model_here(text)
-    send.send((pickle.dumps(model) if model is not None else None, failure, cpp))
+    try:
+        payload = pickle.dumps(model) if model is not None else None
+    except Exception as e:  # a model Pinocchio cannot serialise
+        payload, failure = None, f"the model cannot be passed back from the parser ({e})"
+    send.send((payload, failure, cpp))
     send.close()
 
 

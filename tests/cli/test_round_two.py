@@ -21,9 +21,11 @@ def _run(args, **kw):
     return subprocess.run(CMD + args, capture_output=True, text=True, timeout=120, **kw)
 
 
-def _big_urdf(path, n: int) -> None:
+def _big_urdf(path, n: int, star: bool = False) -> None:
+    """``n`` fixed links in a chain, or all on the root (``star``: Pinocchio's parser then takes
+    minutes, quadratically; a chain that deep crashes it, which the child process contains)."""
     links = "".join(f'<link name="l{k}"/>' for k in range(n + 1))
-    joints = "".join(f'<joint name="j{k}" type="fixed"><parent link="l{k}"/><child link="l{k + 1}"/>'
+    joints = "".join(f'<joint name="j{k}" type="fixed"><parent link="l{0 if star else k}"/><child link="l{k + 1}"/>'
                      f'<origin xyz="0 0 0.001"/></joint>' for k in range(n))
     path.write_text(f'<?xml version="1.0"?><robot name="big">{links}{joints}</robot>')
 
@@ -83,7 +85,7 @@ def test_too_many_links_are_refused_quickly(tmp_path, capsys):
 @pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
     p = tmp_path / "big.urdf"
-    _big_urdf(p, 100_000)
+    _big_urdf(p, 100_000, star=True)
     proc = subprocess.Popen(CMD + ["info", str(p), "--force"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     time.sleep(4.0)  # imports done, inside the parse (it takes minutes)
@@ -95,3 +97,14 @@ def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
     assert proc.returncode == status, err[-2000:]
     assert elapsed < 1.0, elapsed
     assert err.strip().splitlines()[-1].startswith("linearity: interrupted")
+
+
+@pytest.mark.slow
+def test_a_crash_of_the_urdf_parser_is_one_line(tmp_path):
+    """A 100 000-deep chain overflows urdfdom's recursion (a segfault in-process before)."""
+    p = tmp_path / "deep.urdf"
+    _big_urdf(p, 100_000)
+    r = _run(["info", str(p), "--force"])
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines()[-1].startswith("linearity: error: Pinocchio's URDF parser crashed")
