@@ -165,12 +165,14 @@ class Robot:
         from .._util.numbers import MAX_MASS
         ctx = f"{where}: " if where else ""
         pi = self.pi
-        if not np.isfinite(pi).all():
-            k = int(np.argmax(~np.isfinite(pi)))
+        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
+        massive = np.repeat(masses != 0, P.N_PARAMS)  # a massless link's π reads back as 0/0
+        bad_pi = massive & ~np.isfinite(pi)
+        if bad_pi.any():
+            k = int(np.argmax(bad_pi))
             raise ModelError(f"{ctx}{self.name}: parameter {self.param_names[k]} is {pi[k]} (changed after "
                              "loading?); every parameter must be finite")
-        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
-        bad = (masses < 0) | (masses > MAX_MASS)
+        bad = ~((masses >= 0) & (masses <= MAX_MASS))
         if bad.any():
             k = int(np.argmax(bad))
             raise ModelError(f"{ctx}{self.name}: the mass of link {k + 1} is {masses[k]:g} kg, outside "
