@@ -37,7 +37,7 @@ from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
 from linearity.simulation.output import write_csv
 from linearity.simulation.plots import plot_pi_le, plot_response
-from linearity.simulation.sweep import load_design, parse_values, sweep_designs
+from linearity.simulation.sweep import load_design_robot, parse_values, sweep_designs
 from linearity.testing import reference as ref
 
 STEPS_DEG = ref.STEP_DEG                       # the report's experiment (ch. 3)
@@ -164,7 +164,7 @@ def run(args) -> int:
     for p in design_paths(args.designs):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            designs.append((p.stem, load_design(p, robot)))
+            designs.append((p.stem, load_design_robot(p, robot)))
     le_d = lambda r: LinearityIndex(r).value(r.pi)
     res_pd = sweep_designs(designs, pd, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
     res_ct = sweep_designs(designs, ct, steps, le_fn=le_d, t_final=T_FINAL, dt=DT)
@@ -197,7 +197,7 @@ def run(args) -> int:
     summary = {
         "setup": {"steps_deg": STEPS_DEG, "kp": KP, "kv": KV, "t_final_s": T_FINAL, "dt_s": DT,
                   "region": index.region.tolist(), "rule": args.rule},
-        "report_run": {"LE": index.value(robot.pi), **base.summary()},
+        "report_run": {"LE": index.value(robot.pi), **base.to_dict()},
         "m3_sweep": {"rows": [{k: r[k] for k in ("value", "LE", "PI", "limit_violations", "error")}
                               for r in sw.rows], "spearman": c, "pi_falls_as_le_falls": bool(falls)},
         "designs": djson,

@@ -4,7 +4,12 @@ balance, Deepak & Ananthasuresh 2012).  Budget 20 % of the moving mass (3.40 kg,
 masses included); springs k ≤ 5 kN/m, force ≤ 1 kN over the joint limits, attachment points
 within 0.15 m of a joint axis (studies/designs/ur5_balance_*.toml, ur5_springs_nonadjacent.toml).
 
-Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim]``.
+Then the rated payload, 0–5 kg at the last link (docs/payload.md): a fixed design (one for every
+payload, its expected LE minimised) and an adjustable one (the shoulder springs' points re-set per
+level), LE per level and its expectation next to the original arm's, and PD PI at 0, 2.5 and 5 kg
+in the toolkit's simulator and in MuJoCo from the exported MJCF (studies/designs/ur5_payload_*.toml).
+
+Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload]``.
 """
 from __future__ import annotations
 
@@ -15,7 +20,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
 import _design_util as U  # noqa: E402
+import _payload as Pay  # noqa: E402
 
+#: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
+PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
            ("springs", "ur5_balance_springs.toml"),
            ("springs + counterweights", "ur5_balance_both.toml"),
@@ -73,10 +81,18 @@ def main() -> int:
     p.add_argument("--out", default="out/ur5_balancing")
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
+    p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     args = p.parse_args()
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
-    U.emit(args, {k: v for k, v in s.items() if k != "text"}, s["text"] + f"\nfigures: {', '.join(s['figures'])}")
+    text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"
+    if not args.no_payload:
+        pay = Pay.run_payload(PAYLOAD_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
+        text += "\n" + pay["text"]
+        pay["targets"] = Pay.payload_targets(pay, "fixed", "adjustable")
+        text += "\n" + pay["targets"]
+        s["payload"] = {k: v for k, v in pay.items() if k != "text"}
+    U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)
     return 0
 
 

@@ -48,8 +48,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace, target, files) -> int:
     from .._util.files import atomic_write
+    from ..dynamics.guard import check_equations
     from ..dynamics.ld.api import robot_equations
-    from ..index.guard import check_equations
     model = _model(args)
     check_equations(int(model.n), args.expand)
     quiet = bool(args.json) or not sys.stderr.isatty()

@@ -28,6 +28,7 @@ import numpy as np
 
 from .._util import interrupts
 from .._util.errors import InfeasibleDesignError
+from .._util.result import Result
 from ..model import params as P
 from ..model import validity as V
 from .bodies import mirror_matrix
@@ -59,7 +60,7 @@ class StartOutcome:
 
 
 @dataclass
-class DesignResult:
+class DesignResult(Result):
     """The answer: LE before/after, parameters, bodies, active constraints, solver facts."""
 
     problem: DesignProblem
@@ -99,16 +100,14 @@ class DesignResult:
         rows = self.lengths()
         return {"before": sum(r["length_before"] for r in rows), "after": sum(r["length_after"] for r in rows),
                 "bounds": None if self.problem.spec.total_length is None else list(self.problem.spec.total_length)}
+    #: the minimised value: LE, or the expected LE with a payload or ``robust`` tolerances
+    objective: float | None = None
 
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
-        from ..present.jsonable import jsonable
+        from .._util.jsonable import jsonable
         from .report import report_dict
         return jsonable(report_dict(self))
-
-    def __str__(self) -> str:
-        from .report import report_dict, report_text
-        return report_text(report_dict(self))
 
     @property
     def reduction_pct(self) -> float:
@@ -151,28 +150,31 @@ class DesignResult:
             out.append(item)
         return out
 
-    def spring_objects(self) -> list:
-        """The designed springs as :class:`linearity.model.springs.Spring` (the ``--springs`` file)."""
+    def spring_objects(self, level: int = 0) -> list:
+        """The designed springs as :class:`linearity.model.springs.Spring` (the ``--springs`` file), at
+        payload level ``level`` (0-based; the same at every level unless a spring is adjusted)."""
         from ..model.springs import Spring
         xs = {nm: v for nm, v in zip(self.problem.names, self.x)}
         out = []
         for rec in self.problem.springs:
-            a = [_num(c, xs, self.problem.x) for c in rec["a"]]
-            d = [_num(c, xs, self.problem.x) for c in rec["d"]]
-            out.append(Spring(rec["to"], a, d, max(_num(rec["k"], xs, self.problem.x), 0.0),
+            k, a, d = rec["levels"][level] if rec.get("levels") else (rec["k"], rec["a"], rec["d"])
+            a = [_num(c, xs, self.problem.x) for c in a]
+            d = [_num(c, xs, self.problem.x) for c in d]
+            out.append(Spring(rec["to"], a, d, max(_num(k, xs, self.problem.x), 0.0),
                               from_link=rec["from"]))
         return out
 
-    def springs(self) -> list[dict]:
+    def springs(self, level: int = 0) -> list[dict]:
         """Each designed spring: links, points (m), stiffness (N/m), largest length (m) and
-        force (N) over the region (:func:`linearity.model.springs.length_max`), active limits."""
+        force (N) over the region (:func:`linearity.model.springs.length_max`), active limits; at
+        payload level ``level`` (0-based)."""
         from ..model.springs import length_max
-        cached = self.__dict__.get("_springs")
+        cached = self.__dict__.get(f"_springs{level}")
         if cached is not None:
             return [dict(s) for s in cached]
         region = np.asarray(self.problem.index.region, float)
         out = []
-        for rec, s in zip(self.problem.springs, self.spring_objects()):
+        for rec, s in zip(self.problem.springs, self.spring_objects(level)):
             sp = rec["spec"]
             robot = (_length_index(self.problem).moved_robot(self.lengths_after) if self.problem.lengths
                      else self.problem.robot)
@@ -195,7 +197,7 @@ class DesignResult:
                         "limit_length": sp.max_length, "active": active,
                         "force_violation": max(0.0, fmax - sp.max_force) if sp.max_force else 0.0,
                         "length_violation": max(0.0, lmax - sp.max_length) if sp.max_length else 0.0})
-        self.__dict__["_springs"] = out
+        self.__dict__[f"_springs{level}"] = out
         return [dict(s) for s in out]
 
     @property
@@ -229,7 +231,13 @@ class Solver:
         self.problem = problem
         pr = problem
         pi = pr.pi_expr
-        if pr.lengths:              # joint-origin offsets: the index is a polynomial in them
+        from .robust import needs_objective, objective
+        #: x → the objective when it is not the nominal LE (payload, tolerances), else None
+        self.objective_fun = None
+        if needs_objective(pr):
+            f = objective(pr)
+            self.objective_fun = ca.Function("objective", [pr.x], [f])
+        elif pr.lengths:              # joint-origin offsets: the index is a polynomial in them
             f = _length_index(pr).expression(pi, pr.sigma_expr, pr.length_expr)
         elif pr.sigma_expr.numel():   # designed springs: only the LE index has their columns σ
             f = cast("LinearityIndex", pr.index).expression(pi, pr.sigma_expr)
@@ -257,7 +265,15 @@ class Solver:
         self.length_fun = pr.length_function()
 
     def le(self, x: np.ndarray) -> float:
-        """LE at the design variables ``x`` (π, the springs' features σ, the offsets s)."""
+        """The objective at the design variables ``x``: LE (π and the springs' features σ), or
+        the expected LE of a design with a payload or tolerances (:mod:`linearity.design.robust`)."""
+        if self.objective_fun is not None:
+            return max(float(self.objective_fun(x)), 0.0)
+        return self.nominal_le(x)
+
+    def nominal_le(self, x: np.ndarray) -> float:
+        """LE at ``x`` (π, the springs' features σ, the offsets s) without payload, the springs at
+        their nominal values (the first level)."""
         pr = self.problem
         pi = np.asarray(self.pi_fun(x)).reshape(-1)
         if pr.lengths:
@@ -467,8 +483,8 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
     sigma_after = np.asarray(solver.sigma_fun(best.x)).reshape(-1)
     lengths_after = np.asarray(solver.length_fun(best.x)).reshape(-1)
     return DesignResult(problem=problem, x=x, pi_before=problem.pi_before.copy(), pi_after=pi_after,
-                        le_before=le_before, le_after=best.le, status=best.status,
+                        le_before=le_before, le_after=solver.nominal_le(best.x), status=best.status,
                         iterations=best.iterations, time_s=time.perf_counter() - t_all,
                         starts=outcomes, active=active, certificate=cert, validity=validity,
                         max_violation=best.max_violation, warnings=list(problem.warnings),
-                        sigma_after=sigma_after, lengths_after=lengths_after)
+                        sigma_after=sigma_after, lengths_after=lengths_after, objective=best.le)

@@ -105,6 +105,9 @@ class SpringSpec:
     clearance: float | None = None
     radius: float = 0.01
     key: str = ""
+    #: re-set per payload level: "from", "to" (the point on its rail or in its box) or
+    #: "stiffness"; None = shared by every level (docs/payload.md)
+    adjust: str | None = None
 
     @property
     def label(self) -> str:
@@ -159,6 +162,9 @@ class DesignSpec:
     total_length: tuple[float, float] | None = None
     total_added_mass: tuple[float, float] | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: ``[payload]`` and ``[tolerance]`` (:mod:`linearity.design.robust`), None when absent
+    payload: Any = None
+    tolerance: Any = None
     multistart: int = 8
     seed: int = 0
     max_iter: int = 3000
@@ -343,13 +349,13 @@ def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
 # ---------------------------------------------------------------------------- parsing
 #: top-level keys of a design file
 TOP_KEYS = ("model", "name", "lock", "gravity", "region", "index", "links", "bodies", "springs",
-            "lengths", "constraints", "solve")
+            "lengths", "constraints", "solve", "payload", "tolerance")
 #: keys of a ``[[lengths]]`` table
 LENGTH_KEYS = ("name", "joint", "direction", "offset", "link_model", "density")
 #: keys of a ``[[springs]]`` table
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
                "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "min_length",
-               "max_offset", "clearance", "radius")
+               "max_offset", "clearance", "radius", "adjust")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -363,6 +369,7 @@ def parse_design(data: dict, source: str = "<design>", base: Path | None = None)
     _parse_bodies(data, spec, src)
     _parse_springs(data, spec, src)
     _parse_lengths(data, spec, src)
+    _parse_robust(data, spec, src)
     _parse_constraints(data, spec, src)
     _parse_solve(data, spec, src)
     if not spec.links and not spec.bodies and not spec.springs and not spec.lengths:
@@ -635,6 +642,10 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
             if v <= 0:
                 raise _err(src, f"{key}.{k}", f"spring '{name}': must be positive ({unit})")
             setattr(sp, k, v)
+    if "adjust" in sd:
+        if not isinstance(sd["adjust"], str):
+            raise _err(src, f"{key}.adjust", 'expected "from", "to" or "stiffness"')
+        sp.adjust = sd["adjust"]
     if "mass" in sd:
         sp.mass = _num(sd["mass"], src, f"{key}.mass")
         if sp.mass < 0:
@@ -655,6 +666,18 @@ def _parse_spring_geometry(sd: dict, sp: SpringSpec, key: str, src: str) -> None
     if sp.min_length is not None and sp.max_length is not None and sp.min_length > sp.max_length:
         raise _err(src, f"{key}.min_length", f"spring '{sp.name}': min_length = {sp.min_length:g} m exceeds "
                    f"max_length = {sp.max_length:g} m; lower min_length or raise max_length")
+
+
+def _parse_robust(data: dict, spec: DesignSpec, src: str) -> None:
+    """``[payload]``, ``[tolerance]`` and the springs' ``adjust`` (:mod:`linearity.design.robust`)."""
+    from .robust import check_adjust, parse_payload_table, parse_tolerance_table
+    parse_payload_table(data, spec, src)
+    parse_tolerance_table(data, spec, src)
+    check_adjust(spec, src)
+    if spec.lengths and (spec.payload is not None or spec.tolerance is not None):
+        raise _err(src, "payload" if spec.payload is not None else "tolerance",
+                   "is not supported together with [[lengths]] yet; design the lengths first, then the springs "
+                   "for the payload with the lengths fixed")
 
 
 def _parse_lengths(data: dict, spec: DesignSpec, src: str) -> None:
@@ -749,7 +772,7 @@ def load_design(path: str | Path) -> DesignSpec:
         raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
     except RecursionError:
         raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
-    from ..index.guard import check_design_size
+    from ..dynamics.guard import check_design_size
 
     def count(key: str) -> int:
         v = data.get(key) if isinstance(data, dict) else None

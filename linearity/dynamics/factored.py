@@ -5,7 +5,7 @@ joint along an ancestor chain of the kinematic tree,
 
     ``h(q) = v0 · W_{k1}(q_{k1}) · W_{k2}(q_{k2}) ⋯``,  ``W_k(q) = Σ_b φ_b(q_k) W_k[b]``,
 
-(``φ`` the raw basis of :mod:`linearity.index.basis`, ``W_k[b]`` small constant matrices), paired
+(``φ`` the raw basis of :mod:`linearity.dynamics.basis`, ``W_k[b]`` small constant matrices), paired
 with the parameters in one of two ways (:attr:`Term.mode`):
 
 * ``"composite"`` at root joint ``d``: ``f = h · π^c_d(q)``, where ``π^c_d`` is the composite
@@ -40,7 +40,8 @@ from functools import cached_property
 import numpy as np
 
 from .._util.pin import pin
-from ..index import basis as B
+from . import basis as B
+from .coefficients import all_entries, pairs
 
 #: column key of the π-independent (spring) part of an entry
 CONST = -1
@@ -97,11 +98,6 @@ class Term:
 
 #: an entry is a list of terms (their sum)
 Entry = list
-
-
-def pairs(n: int) -> list[tuple[int, int]]:
-    """Columns of C, 0-based: (0,0), (0,1), …, (0,n-1), (1,1), …, (n-1,n-1)."""
-    return [(i, j) for i in range(n) for j in range(i, n)]
 
 
 class Factored:
@@ -213,15 +209,7 @@ class Factored:
 
     def entries(self, g: np.ndarray) -> Iterable[tuple[str, tuple[int, ...], list[Term]]]:
         """Every entry the Linearity Index sums: H (both triangles), C, G."""
-        n = self.n
-        for i in range(n):
-            for j in range(n):
-                yield "H", (i, j), self.h_entry(i, j)
-        for r in range(n):
-            for k, (i, j) in enumerate(pairs(n)):
-                yield "C", (r, k), self.c_entry(r, i, j)
-        for i in range(n):
-            yield "G", (i,), self.g_entry(i, g)
+        return all_entries(self, g)
 
     # ------------------------------------------------------------------ evaluation (checks)
     def _site_value(self, fid: int, phis: list[np.ndarray]) -> np.ndarray:

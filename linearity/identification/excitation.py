@@ -254,7 +254,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
         raise UserError(f"harmonics must be >= 1, got {harmonics}")
     if not period > 0:
         raise UserError(f"period must be > 0 s, got {period}")
-    from ..index.guard import check_excitation
+    from ..dynamics.guard import check_excitation
     check_excitation(n, L, max(1, int(starts)), n_eval=n_eval, n_check=n_check, maxiter=maxiter)
     t_eval = np.arange(n_eval) * period / n_eval
     t_chk = np.arange(n_check) * period / n_check
@@ -267,7 +267,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
     cons = [{"type": "ineq", "fun": lambda x: G @ x + h, "jac": lambda x: G}]
     model = robot.model
     data = model.createData()
-    from ..dynamics.baseparams import report_regressor
+    from ..model.regressor import report_regressor
     cols = bp.base_index
 
     def objective(x):

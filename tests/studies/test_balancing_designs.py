@@ -30,6 +30,7 @@ def _axis_distance(robot, link: int, p: np.ndarray) -> float:
     return min(out)
 
 
+@pytest.mark.slow
 def test_ur5_nonadjacent_springs_balance_statically(tmp_path):
     spec = load_design(DESIGNS / "ur5_springs_nonadjacent.toml")
     with warnings.catch_warnings():
@@ -63,3 +64,49 @@ def test_computed_torque_model_includes_springs():
     tau = ct.torque(0.0, q, z, q, z, z, None)
     expect = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q) + spring_force(robot, None, q)
     assert np.allclose(tau, expect, atol=1e-10)
+
+
+@pytest.mark.parametrize("file, kind", [("ur5_payload_fixed.toml", "fixed"),
+                                        ("ur5_payload_adjustable.toml", "adjustable")])
+def test_ur5_payload_designs_meet_their_targets(tmp_path, file, kind):
+    """UR5 over 0–5 kg: the fixed design's expected LE ≥ 95 % below the original arm's, the
+    adjustable one ≥ 97 % below at every level; limits hold at every level; files reload."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / file), out=tmp_path, plots=False)
+    pl = run.report["payload"]
+    if kind == "fixed":
+        assert pl["reduction_pct"] >= 95.0                    # study: −96.24 %
+    else:
+        assert min(lv["reduction_pct"] for lv in pl["levels"]) >= 97.0   # study: worst level −97.88 %
+    for lev in range(len(pl["levels"])):
+        for s in run.result.springs(lev):
+            assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9) and s["max_force"] <= 1000 * (1 + 1e-6)
+    assert run.report["added_mass"] <= 0.2 * 16.99
+    for lv in pl["levels"]:
+        assert (tmp_path / lv["springs"]).is_file()
+        assert lv["LE_reloaded"] == pytest.approx(lv["LE_after"], rel=1e-9, abs=1e-9)
+
+
+def test_study_pd_pi_agrees_with_mujoco_with_payload_and_springs():
+    """The payload study's MuJoCo PD run (exported MJCF, springs as tendons, PD as position
+    actuators) gives the toolkit's PI, with a payload and a spring."""
+    pytest.importorskip("mujoco")
+    import importlib.util
+    import sys
+
+    from linearity.model.robot import load_robot
+    from linearity.model.payload import with_payload
+    from linearity.model.springs import Spring
+    from _support import STUDIES
+    sys.path.insert(0, str(STUDIES))
+    spec = importlib.util.spec_from_file_location("_payload", STUDIES / "_payload.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    r = load_robot("planar_3r")
+    r.springs = [Spring(2, [0.0, 0.0, 0.1], [0.1, 0.0, 0.0], 300.0, from_link=0)]
+    r = with_payload(r, 1.5, 3, (0.3, 0.0, 0.0))
+    gains = {"kp": [60.0, 40.0, 20.0], "kv": [6.0, 4.0, 2.0]}
+    step = np.radians([20.0, -30.0, 40.0])
+    tk, mj = mod.toolkit_pd_pi(r, gains, step, 1.0), mod.mujoco_pd_pi(r, gains, step, 1.0)
+    assert mj == pytest.approx(tk, rel=1e-6)

@@ -6,7 +6,7 @@ from _support.chains import random_chain
 
 from linearity._util.errors import UserError
 from linearity.cli.main import main
-from linearity.index.guard import (
+from linearity.dynamics.guard import (
     ResourceError,
     check_dense_sampling,
     default_limit,
@@ -62,7 +62,7 @@ def test_cli_refusal_exits_2(capsys):
 
 def test_round_two_estimates_refuse_with_the_way_out():
     """Issue 23: excitation search, equations, design size and CSV reads are estimated first."""
-    from linearity.index import guard as G
+    from linearity.dynamics import guard as G
     mem, sec = G.excitation_estimate(3, 5, 3)
     assert mem < 1e9 and 1 < sec < 3600  # the default run goes ahead (about 13 s per start measured)
     with pytest.raises(G.ResourceError, match="lower --harmonics or --starts, or add --force"):
