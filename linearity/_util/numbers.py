@@ -2,7 +2,8 @@
 ``lo:hi`` intervals — parsed from the syntax tree (:mod:`ast`), never with ``eval``.
 
 Allowed: decimal literals (``1``, ``0.5``, ``1e-3``), the name ``pi``, ``+ - * / **``,
-unary ``+ -`` and parentheses.  Everything is evaluated in floating point, so no
+unary ``+ -`` and parentheses; an angle may end in a unit, ``deg`` or ``rad`` (``30deg``,
+``-pi/4rad``), and is then in radians.  Everything is evaluated in floating point, so no
 arbitrarily large integer is ever built.  Bounds (so that no input can make the parser
 slow, recurse deeply or run out of memory):
 
@@ -45,7 +46,6 @@ MAX_EXPONENT = 1000.0
 MAX_ENTRIES = 10000
 
 _BLANKS = " \t\r\n\f\v"  # ASCII blanks only: a no-break space is not stripped, it is refused
-_HINT = "numbers and expressions in pi such as -pi/2 or 1e-3 are allowed"
 #: A decimal literal with ASCII digits (no sign): ``1``, ``0.5``, ``.5``, ``1e-3``.
 _LITERAL = r"([0-9]+(\.[0-9]*)?|\.[0-9]+)([eE][+-]?[0-9]+)?"
 DECIMAL = re.compile(rf"^[+-]?{_LITERAL}$", re.ASCII)
@@ -53,6 +53,8 @@ _LITERAL_RE = re.compile(rf"^{_LITERAL}$", re.ASCII)
 _INT = re.compile(r"^[+-]?[0-9]+$", re.ASCII)
 #: Longest integer accepted as text (digits).
 MAX_INT_DIGITS = 20
+_HINT = ("numbers and expressions in pi such as -pi/2 or 1e-3 are allowed, angles with a unit "
+         "suffix such as 30deg or 0.5rad")
 
 
 class NumberError(UserError):
@@ -65,7 +67,11 @@ def parse_number(s: Any, what: str = "value") -> float:
     ``what`` names the source (``--q``, ``links[0].mass``) in the error message."""
     if not isinstance(s, str):
         return to_float(s, what)
-    text = s.strip(_BLANKS)
+    text, factor = split_angle_unit(s.strip(_BLANKS))
+    if factor is not None:   # 30deg, 0.5rad: an angle, in radians
+        if split_angle_unit(text)[1] is not None:
+            raise NumberError(f"{what}: '{_short(s.strip(_BLANKS))}' has two units; give one (30deg or 0.5rad)")
+        return _finite(parse_number(text, what) * factor, what, s.strip(_BLANKS))
     if not text:
         raise NumberError(f"{what}: empty value; {_HINT}")
     if len(text) > MAX_CHARS:
@@ -146,6 +152,19 @@ def _ascii_digits(text: str, what: str) -> None:
     if "_" in text:
         raise NumberError(f"{what}: '{_short(text)}' is not a number: underscores are not accepted "
                           "(write 1000, not 1_000)")
+
+
+#: Angle unit suffixes (``30deg``, ``-pi/4rad``) and their factor to radians.
+ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+
+
+def split_angle_unit(text: str) -> tuple[str, float | None]:
+    """``"30deg"`` → ``("30", π/180)``; ``"0.5 rad"`` → ``("0.5", 1.0)``; text without a unit
+    suffix → ``(text, None)``."""
+    for unit, factor in ANGLE_UNITS.items():
+        if text.endswith(unit) and text[:-len(unit)].strip():
+            return text[:-len(unit)].strip(), factor
+    return text, None
 
 
 def to_float(v: Any, what: str = "value") -> float:
