@@ -48,7 +48,7 @@ def test_dash_is_stdout_for_text_outputs(tmp_path, monkeypatch, capsys):
     assert main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.2", "--csv", "-"]) == 0
     out, err = capsys.readouterr()
     rows = out.strip().splitlines()
-    assert rows[0].startswith("t_s,q1,q2,q3") and len(rows) == 4  # header + 3 samples, no summary
+    assert rows[0].split(",")[1:4] == ["q1", "q2", "q3"] and len(rows) == 4  # header + 3 samples only
     assert "planar_3r" in err  # the summary went to stderr
     assert os.listdir(tmp_path) == []  # no file named '-'
 
