@@ -267,12 +267,16 @@ def _num(v: Any, src: str, key: str) -> float:
     if isinstance(v, bool):
         raise _err(src, key, f"expected a number, got {v!r}")
     if isinstance(v, (int, float)):
-        x = float(v)
+        try:
+            x = float(v)
+        except OverflowError:  # an integer of hundreds of digits
+            raise _err(src, key, f"{str(v)[:20]}… is out of range (beyond ±1.8e308)") from None
     elif isinstance(v, str):
         try:
             x = parse_number(v, key)
         except UserError:
-            raise _err(src, key, f"'{v}' is not a number (numbers and expressions in pi are allowed)") from None
+            raise _err(src, key, f"'{v[:40]}' is not a number (numbers and expressions in pi are allowed)") \
+                from None
     else:
         raise _err(src, key, f"expected a number, got {type(v).__name__}")
     if not math.isfinite(x):
@@ -758,17 +762,22 @@ def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
 
 def load_design(path: str | Path) -> DesignSpec:
     """Read and validate a design TOML file."""
+    from .._util.files import read_input_text
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise DesignSpecError(f"design file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise DesignSpecError(f"cannot read design file {p}: {e}") from None
+        data = tomllib.loads(read_input_text(p, "design file"))
+    except UserError as e:
+        raise DesignSpecError(str(e)) from None
     except tomllib.TOMLDecodeError as e:
         raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
     except RecursionError:
         raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
+    from ..dynamics.guard import check_design_size
+
+    def count(key: str) -> int:
+        v = data.get(key) if isinstance(data, dict) else None
+        return len(v) if isinstance(v, list) else 0
+    check_design_size(count("springs"), count("bodies"))  # before the tables are read one by one
     return parse_design(data, source=str(p), base=p.parent)
 
 

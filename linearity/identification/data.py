@@ -317,15 +317,19 @@ def _cells_to_numbers(header: list[str], body: list[list[str]], row_no: np.ndarr
         if len(row) != len(header):
             raise DataError(f"{path}: row {row_no[r]} has {len(row)} fields, the header has "
                             f"{len(header)}")
-    try:
-        return np.array(body, dtype=float).reshape(len(body), len(header))
-    except ValueError:
-        pass
+    ascii_only = all(c.isascii() and "_" not in c for row in body for c in row)
+    if ascii_only:  # numpy's float() takes '１', '٣' and '1_0' too: only plain ASCII goes fast
+        try:
+            return np.array(body, dtype=float).reshape(len(body), len(header))
+        except ValueError:
+            pass
     data = np.empty((len(body), len(header)))
     for r, row in enumerate(body):
         for c, cell in enumerate(row):
             s = cell.strip()
             try:
+                if not s.isascii() or "_" in s:  # ASCII decimal digits only
+                    raise ValueError
                 data[r, c] = float(s) if s else np.nan
             except ValueError:
                 raise DataError(f"{path}: row {row_no[r]}, column '{header[c]}': '{s}' is "
@@ -337,18 +341,20 @@ def _read_text(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     """Header, numbers, file row of each data row and the label 'row': comma-separated (the
     first line has a comma) or whitespace-separated (a leading ``#`` on the header is dropped,
     later ``#`` lines are comments)."""
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise DataError(f"data file {path} not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise DataError(f"cannot read data file {path}: {e}") from None
+    from .._util.files import read_input_text
+    from ..dynamics.guard import check_csv_read
+    try:  # regular files only, size cap, a memory estimate before the bytes are read
+        text = read_input_text(path, "data file", data=True, estimate=lambda size: check_csv_read(path, size))
+    except UserError as e:
+        raise DataError(str(e)) from None
     lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
     if not lines:
         raise DataError(f"{path}: needs a header row and at least one row of numbers")
     if "," in lines[0][1]:
-        rows = list(csv.reader([ln for _, ln in lines]))
+        try:
+            rows = list(csv.reader([ln for _, ln in lines]))
+        except csv.Error as e:  # a field over csv.field_size_limit(), a NUL byte
+            raise DataError(f"data file {path} is not a readable CSV table: {e}") from None
         numbers = [k for k, _ in lines]
     else:
         first = lines[0][1].strip().lstrip("#")
@@ -365,9 +371,16 @@ def _read_text(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
 def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     """Header, numbers, sample indices and the label 'sample' of a NumPy ``.npz``: one 1-D
     array per column (``t``, ``q1`` …), or 2-D (M, N) arrays of :data:`NPZ_FAMILIES`."""
+    import io
     import zipfile
+
+    from .._util.files import read_input
     try:
-        with np.load(path, allow_pickle=False) as z:
+        raw = read_input(path, "data file", data=True)
+    except UserError as e:
+        raise DataError(str(e)) from None
+    try:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as z:
             arrays = {k: np.asarray(z[k]) for k in z.files}
     except FileNotFoundError:
         raise DataError(f"data file {path} not found") from None

@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._util.errors import UserError
-from .._util.numbers import finite_array
+from .._util.numbers import MAX_WEIGHT, finite_array
 from ..dynamics import CONST, Dynamics, build_dynamics, pairs
 from .quadratic import (  # noqa: F401  (the targets are re-exported)
     C_TARGETS,
@@ -88,11 +88,17 @@ class Weights:
                           np.asarray(w.get("G", base.G), dtype=float))
             except (TypeError, ValueError):
                 raise UserError("weights must be numbers") from None
+            except OverflowError:  # a 400-digit integer
+                raise UserError(f"weights: a number is beyond ±1.8e308; the plausible range is "
+                                f"0…{MAX_WEIGHT:g}") from None
         for name, arr, shape in (("H", out.H, (n, n)), ("C", out.C, (n, n * (n + 1) // 2)), ("G", out.G, (n,))):
             if arr.shape != shape:
                 raise UserError(f"weights {name} must have shape {shape}, got {arr.shape}")
             if not np.isfinite(arr).all() or (arr < 0).any():
                 raise UserError(f"weights {name} must be finite and non-negative")
+            if (arr > MAX_WEIGHT).any():
+                raise UserError(f"weights {name}: {arr.max():g} is outside the plausible range "
+                                f"0…{MAX_WEIGHT:g}; scale the weights down")
         h = np.triu(out.H)
         return cls(h + np.triu(h, 1).T, out.C, out.G)
 
@@ -112,15 +118,8 @@ def _leaves(x):
 
 
 def _read_table(path: Path) -> dict:
-    if not path.is_file():
-        raise UserError(f"weights file {path} is not a regular file" if path.exists()
-                        else f"weights file not found: {path}")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise UserError(f"weights file {path} is not text (UTF-8): give a JSON or TOML table") from None
-    except OSError as e:
-        raise UserError(f"cannot read weights file {path}: {e.strerror or e}") from None
+    from .._util.files import read_input_text
+    text = read_input_text(path, "weights file")
     try:
         if path.suffix == ".toml":
             import tomllib

@@ -78,6 +78,7 @@ class QuadraticIndex(Result):
         if getattr(robot, "springs", None):
             from ..model.springs import require_polynomial
             require_polynomial(robot.springs, self.what)
+        robot.recheck(self.what)  # the robot may have been changed after loading
         self.robot = robot
         self.n = robot.n
         self.P = 10 * robot.n
@@ -136,7 +137,11 @@ class QuadraticIndex(Result):
     def value_and_gradient(self, pi) -> tuple[float, np.ndarray]:
         """``(I, ∂I/∂π)`` in one numpy call (~µs: π is checked for length and finiteness only)."""
         p = np.empty(self.P + 1)
-        x = np.asarray(pi, dtype=float).reshape(-1)
+        try:
+            x = np.asarray(pi, dtype=float).reshape(-1)
+        except (TypeError, ValueError):  # text, ragged lists: the error value() gives
+            self._pit(pi)
+            raise
         if x.size != self.P or not np.isfinite(x).all():
             self._pit(pi)           # the one-line error naming the problem
         p[:self.P] = x

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._util.errors import RegionError
+from .._util.numbers import MIN_REGION_WIDTH
 
 if TYPE_CHECKING:
     from ..model.robot import Robot
@@ -27,14 +28,20 @@ def _placeholder_error(robot: Robot, k: int, lo: float, hi: float) -> RegionErro
 def check_region(robot: Robot, region) -> np.ndarray:
     """The region as an (N, 2) array of ``[lo, hi]`` (rad or m); joint limits by default.
     Limits wider than :data:`MAX_DEFAULT_RANGE` are refused as a default region (the error
-    names the joint): give the region."""
+    names the joint): give the region.  The default region obeys the same rules as a given
+    one (within ±1e4, at least :data:`~linearity._util.numbers.MIN_REGION_WIDTH` wide)."""
+    src = "" if region is not None else " (the joint limits, the default region; give a region)"
     if region is None:
-        lim = robot.limits().astype(float)
-        for k, (lo, hi) in enumerate(lim):
+        reg = robot.limits().astype(float)
+        for k, (lo, hi) in enumerate(reg):
             if hi - lo > MAX_DEFAULT_RANGE:
                 raise _placeholder_error(robot, k, lo, hi)
-        return lim
-    reg = np.asarray(region, dtype=float)
+    else:
+        try:
+            reg = np.asarray(region, dtype=float)
+        except (TypeError, ValueError):
+            raise RegionError(f"region: expected {robot.n} intervals lo:hi (numbers), got "
+                              f"{type(region).__name__}") from None
     if reg.shape != (robot.n, 2):
         raise RegionError(f"region needs {robot.n} intervals lo:hi (one per joint), got shape {reg.shape}")
     for k, (lo, hi) in enumerate(reg):
@@ -43,10 +50,14 @@ def check_region(robot: Robot, region) -> np.ndarray:
         from ..model.robot import MAX_JOINT_VALUE
         if max(abs(lo), abs(hi)) > MAX_JOINT_VALUE:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] reaches "
-                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m)")
+                              f"beyond ±{MAX_JOINT_VALUE:g} (rad or m){src}")
         if not hi > lo:
             raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) is empty or inverted: "
                               f"[{lo:g}, {hi:g}]; give lo < hi")
+        if not hi - lo >= MIN_REGION_WIDTH:
+            raise RegionError(f"region of joint {k + 1} ({robot.joint_names[k]}) [{lo:g}, {hi:g}] is "
+                              f"{hi - lo:.3g} wide, below the narrowest {MIN_REGION_WIDTH:g} (rad or m); "
+                              "widen it")
     return reg
 
 

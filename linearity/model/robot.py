@@ -158,6 +158,31 @@ class Robot(Result):
         dp = np.concatenate([self.model.inertias[j].toDynamicParameters() for j in range(1, self.n + 1)])
         return P.report_from_pinocchio(dp)
 
+    def recheck(self, where: str = "") -> None:
+        """Check the robot as it is now (its model may have been changed after loading):
+        finite parameters, masses in 0…1e6 kg, finite gravity within bounds, springs that fit;
+        :class:`ModelError` naming what is wrong.  Called where a robot is used (the index,
+        simulations)."""
+        from .._util.numbers import MAX_MASS
+        ctx = f"{where}: " if where else ""
+        pi = self.pi
+        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
+        massive = np.repeat(masses != 0, P.N_PARAMS)  # a massless link's π reads back as 0/0
+        bad_pi = massive & ~np.isfinite(pi)
+        if bad_pi.any():
+            k = int(np.argmax(bad_pi))
+            raise ModelError(f"{ctx}{self.name}: parameter {self.param_names[k]} is {pi[k]} (changed after "
+                             "loading?); every parameter must be finite")
+        bad = ~((masses >= 0) & (masses <= MAX_MASS))
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ModelError(f"{ctx}{self.name}: the mass of link {k + 1} is {masses[k]:g} kg, outside "
+                             f"0…{MAX_MASS:g} kg")
+        check_gravity(self.gravity, f"{ctx}gravity of {self.name}")
+        if self.springs:
+            from .springs import check_springs
+            check_springs(self, self.springs)
+
     def limits(self) -> np.ndarray:
         """``[[lo, hi], …]`` (N×2), rad or m."""
         return np.column_stack([self.lower, self.upper])
@@ -169,6 +194,16 @@ class Robot(Result):
         if pi.size != self.n_params:
             raise ModelError(f"parameter vector has {pi.size} entries; {self.name} needs {self.n_params} "
                              "(10 per joint)")
+        masses = pi[P.N_PARAMS - 1::P.N_PARAMS]
+        if (masses < 0).any():
+            k = int(np.argmax(masses < 0))
+            raise ModelError(f"π: the mass of link {k + 1} ({self.link_names[k]}) is {masses[k]:g} kg; "
+                             "a mass must be ≥ 0")
+        from .._util.numbers import MAX_MASS
+        if (masses > MAX_MASS).any():
+            k = int(np.argmax(masses > MAX_MASS))
+            raise ModelError(f"π: the mass of link {k + 1} is {masses[k]:g} kg, outside the plausible range "
+                             f"0…{MAX_MASS:g} kg")
         model = self.model.copy()
         dp = P.pinocchio_from_report(pi).reshape(self.n, P.N_PARAMS)
         for j in range(self.n):
@@ -176,7 +211,9 @@ class Robot(Result):
         out = copy.copy(self)
         out.model = model
         out.name = name or self.name
-        out.consistency = {}
+        with warnings.catch_warnings():  # the record is kept up to date, silently
+            warnings.simplefilter("ignore", P.PhysicalConsistencyWarning)
+            out.consistency = P.check_links(pi, self.link_names, strict=False, context=f"{out.name}: ")
         return out
 
     def with_joint_origins(self, shifts: dict[int, ArrayLike], name: str | None = None) -> Robot:
@@ -206,8 +243,14 @@ class Robot(Result):
         return out
 
     def check_q(self, q: ArrayLike, what: str = "q") -> np.ndarray:
-        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise."""
-        qv = np.asarray(q, dtype=float).reshape(-1)
+        """``q`` as a float vector of N finite values (rad or m); :class:`ModelError` otherwise
+        (a string, complex or boolean entries included)."""
+        if isinstance(q, (str, bytes)):
+            raise ModelError(f"{what}: expected {self.n} numbers (a list or array), got the text {q!r:.40}")
+        try:
+            qv = finite_array(q, what)
+        except UserError as e:
+            raise ModelError(str(e)) from None
         if qv.size != self.n:
             raise ModelError(f"{what} has {qv.size} values; {self.name} has {self.n} joints "
                              f"({', '.join(self.joint_names)})")
@@ -303,7 +346,7 @@ def resolve(spec: str) -> tuple[str, Path]:
         return spec, erd_path
     if p.is_file():
         return p.stem, p
-    if p.exists():
+    if p.exists() or p.is_symlink():
         _regular_file(p, spec)
     try:
         import example_robot_data as erd
@@ -328,13 +371,11 @@ def _stem(p: Path) -> str:
 
 def _regular_file(p: Path, spec: str) -> None:
     """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
-    if p.is_file():
-        return
-    if p.is_dir():
-        raise ModelError(f"URDF {spec} is a folder, not a regular file")
-    if p.exists():
-        raise ModelError(f"URDF {spec} is not a regular file (a FIFO, socket or device)")
-    raise ModelError(f"URDF file not found: {spec}")
+    from .._util.files import check_input
+    try:
+        check_input(p, "URDF")
+    except UserError as e:
+        raise ModelError(str(e)) from None
 
 
 @contextlib.contextmanager
@@ -357,6 +398,70 @@ def _captured_stderr():
             os.close(saved)
             buf.seek(0)
             out.append(buf.read().decode("utf-8", "replace"))
+
+
+#: Above this many bytes of URDF, Pinocchio parses in a child process, so that Ctrl-C and
+#: SIGTERM stop it at once (its C++ parser does not return to Python until it is done).
+WORKER_BYTES = 2 * 1024 ** 2
+
+
+def _build_model_any(text: str):
+    """``(model, failure, captured stderr)``: Pinocchio's model of the URDF text (in a child
+    process above :data:`WORKER_BYTES`)."""
+    if len(text) > WORKER_BYTES and hasattr(os, "fork"):
+        return _build_in_child(text)
+    return _build_model_here(text)
+
+
+def _build_in_child(text: str):
+    """:func:`_build_model` in a forked child; the parent waits interruptibly and kills the
+    child on a signal."""
+    import multiprocessing as mp
+    import pickle
+    ctx = mp.get_context("fork")
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child_build, args=(text, send), daemon=True)
+    proc.start()
+    send.close()
+    try:
+        while not recv.poll(0.05):
+            if not proc.is_alive() and not recv.poll(0):
+                break
+        try:
+            payload, failure, cpp = recv.recv()
+        except EOFError:  # the child died: urdfdom recurses once per link and overflows its stack
+            proc.join(5)
+            raise ModelError(f"Pinocchio's URDF parser crashed (exit status {proc.exitcode}) on this "
+                             f"{len(text) / 1e6:.3g} MB description: the kinematic tree is too large or too "
+                             "deep for it; merge fixed links") from None
+        return (pickle.loads(payload) if payload is not None else None), failure, cpp
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join(1)
+        recv.close()
+
+
+def _child_build(text: str, send) -> None:  # pragma: no cover - runs in the child process
+    import pickle
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    model, failure, cpp = _build_model_here(text)
+    try:
+        payload = pickle.dumps(model) if model is not None else None
+    except Exception as e:  # a model Pinocchio cannot serialise
+        payload, failure = None, f"the model cannot be passed back from the parser ({e})"
+    send.send((payload, failure, cpp))
+    send.close()
+
+
+def _build_model_here(text: str):
+    with _captured_stderr() as cpp:
+        try:
+            return pin.buildModelFromXML(text), None, cpp
+        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
+            return None, (str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__), cpp
 
 
 # ---------------------------------------------------------------------- URDF preprocessing
@@ -533,8 +638,10 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "loc
     as coupled coordinates, kept joints otherwise become independent with a warning), and turn
     ``continuous`` joints into revolute ones over [-π, π]."""
     refuse_entities(text, source)
+    from .._util.files import forced
+    from .urdf_check import parse_urdf_xml
     try:
-        root = ET.fromstring(text)
+        root = parse_urdf_xml(text, source, force=forced())
     except ET.ParseError as e:
         raise ModelError(f"malformed URDF {source}: {e}") from None
     if root.tag != "robot":
@@ -570,6 +677,7 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "loc
 def _rewrite_joints(root, source: str, values: dict[str, float]) -> set[str]:
     """Lock the joints in ``values``, drop remaining ``<mimic>`` tags, refuse unsupported
     joint types and closed loops; returns the names of the continuous joints (made revolute)."""
+    from .urdf_check import normalized_axis, vector
     continuous: set[str] = set()
     for j in root.findall("joint"):
         name = j.get("name", "?")
@@ -586,6 +694,10 @@ def _rewrite_joints(root, source: str, values: dict[str, float]) -> set[str]:
                              "use revolute, continuous, prismatic or fixed")
         if j.find("parent") is None or j.find("child") is None:
             raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
+        for ax in j.findall("axis"):  # urdfdom's own normalisation overflows for 1e200
+            v = vector(ax, "xyz", f"{source}: joint '{name}'")
+            if v is not None and any(v):
+                ax.set("xyz", " ".join(repr(x) for x in normalized_axis(v)))
         if jtype == "continuous":
             continuous.add(name)
             j.set("type", "revolute")
@@ -746,24 +858,26 @@ def _read_description(path: Path, xacro_args: dict[str, str] | None,
                       package_path: Sequence[str | os.PathLike] | None) -> str:
     """The URDF text of ``path`` (a ``.xacro`` file is expanded first)."""
     if path.suffix.lower() == ".xacro":
+        from .._util.files import check_input, note_input
         from .packages import expand_xacro
+        try:
+            check_input(path, "xacro file")  # a FIFO or device is refused, never read
+        except UserError as e:
+            raise ModelError(str(e)) from None
+        note_input(path, "xacro file")
         return expand_xacro(path, xacro_args, package_path)
     if xacro_args:
         raise ModelError(f"--xacro-arg applies to .xacro files; {path.name} is not one")
+    from .._util.files import read_input_text
     try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ModelError(f"cannot read URDF {path}: {e}") from None
+        return read_input_text(path, "URDF")
+    except UserError as e:
+        raise ModelError(str(e)) from None
 
 
 def _build_model(text: str, path: Path) -> pin.Model:
     """Pinocchio's model of the prepared URDF text; urdfdom's own message on failure."""
-    with _captured_stderr() as cpp:
-        try:
-            model = pin.buildModelFromXML(text)
-            failure = None
-        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-            failure = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+    model, failure, cpp = _build_model_any(text)
     if failure is not None:
         # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
         cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
-from .._util.numbers import finite_array, to_float
+from .._util.numbers import MAX_LENGTH, MAX_STIFFNESS, finite_array, to_float
 from .._util.pin import pin
 
 
@@ -90,6 +90,9 @@ class Spring:
             if v.size != 3 or not np.isfinite(v).all():
                 raise SpringError(f"{label}: {name} must be three finite numbers "
                                   f"(x, y, z in m), got {getattr(self, name)!r}")
+            if not (np.abs(v) <= MAX_LENGTH).all():
+                raise SpringError(f"{label}: {name} {v.tolist()} is outside the plausible range "
+                                  f"±{MAX_LENGTH:g} m; check the units")
             v.setflags(write=False)
             object.__setattr__(self, name, v)
         for name in ("stiffness", "free_length"):
@@ -101,6 +104,11 @@ class Spring:
             if not math.isfinite(f) or f < 0:
                 unit = "N/m" if name == "stiffness" else "m"
                 raise SpringError(f"{label}: {name} must be finite and ≥ 0 ({unit}), got {val!r}")
+            bound = MAX_STIFFNESS if name == "stiffness" else MAX_LENGTH
+            if f > bound:
+                unit = "N/m" if name == "stiffness" else "m"
+                raise SpringError(f"{label}: {name} {f:g} is outside the plausible range 0…{bound:g} {unit}; "
+                                  "check the units")
             object.__setattr__(self, name, f)
 
     @property
@@ -174,13 +182,14 @@ def load_springs(source: str | Path | Iterable[Spring | dict] | dict | None) -> 
     if isinstance(source, (str, Path)):
         import tomllib
 
+        from .._util.files import read_input_text
         path = Path(source).expanduser()
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except OSError as e:
-            raise SpringError(f"cannot read springs file {path}: {e.strerror or e}") from None
-        except UnicodeDecodeError:
-            raise SpringError(f"springs file {path} is not UTF-8 text") from None
+            data = tomllib.loads(read_input_text(path, "springs file"))
+        except UserError as e:
+            raise SpringError(str(e)) from None
+        except RecursionError:
+            raise SpringError(f"springs file {path} is nested too deeply") from None
         except tomllib.TOMLDecodeError as e:
             raise SpringError(f"springs file {path} is not valid TOML: {e}") from None
         where = str(path)

@@ -300,10 +300,13 @@ def load_design_robot(path, base):
     from ..model.robot import load_robot
     path = Path(path)
     if path.suffix.lower() == ".json":
+        from .._util.files import read_input_text
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError) as e:
-            raise UserError(f"cannot read design {path}: {e}") from None
+            data = json.loads(read_input_text(path, "design"))
+        except RecursionError:
+            raise UserError(f"design {path} is nested too deeply") from None
+        except ValueError as e:  # UserError included
+            raise UserError(str(e) if isinstance(e, UserError) else f"cannot read design {path}: {e}") from None
         if isinstance(data, dict) and "pi" in data:
             pi = data["pi"]
         elif isinstance(data, dict) and isinstance(data.get("parameters"), list):
@@ -316,6 +319,8 @@ def load_design_robot(path, base):
             pi = np.asarray(pi, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise UserError(f"design {path}: π must be numbers") from None
+        except OverflowError:  # an integer of hundreds of digits
+            raise UserError(f"design {path}: a number of π is beyond ±1.8e308") from None
         return base.with_pi(pi, name=path.stem)
     robot = load_robot(str(path), lock=list(base.locked), gravity=base.gravity)
     diff = kinematic_difference(robot, base)
