@@ -1,3 +1,22 @@
+"""Fixtures shared by the whole suite, and one setting for its speed.
+
+**Bytecode cache.** Where ``PYTHONDONTWRITEBYTECODE`` is set (some CI images set it), every
+Python the suite starts (each ``linearity …`` command it runs, notebook kernels, process pools)
+would compile numpy, scipy, Pinocchio's and the toolkit's sources again: about 2.5 s of CPU each.
+The suite therefore keeps one bytecode cache of its own in ``.pytest_cache/bytecode`` (ignored
+by git) and hands it to those processes through ``PYTHONPYCACHEPREFIX``.  Nothing outside the
+checkout is written, and bytecode is checked against its source as usual, so this changes how
+fast the tests run, not what they run."""
+import os
+import sys
+from pathlib import Path
+
+if os.environ.get("PYTHONDONTWRITEBYTECODE") and "PYTHONPYCACHEPREFIX" not in os.environ:
+    _prefix = Path(__file__).resolve().parents[1] / ".pytest_cache" / "bytecode"
+    os.environ["PYTHONPYCACHEPREFIX"] = str(_prefix)
+    del os.environ["PYTHONDONTWRITEBYTECODE"]
+    sys.pycache_prefix, sys.dont_write_bytecode = str(_prefix), False
+
 import warnings
 
 import pytest

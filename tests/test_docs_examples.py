@@ -76,6 +76,21 @@ def test_the_tour_and_the_docs_have_commands():
     assert any(_linearity_lines(p.read_text(encoding="utf-8")) for p in DOC_PAGES)
 
 
+def _command(line: str) -> str:
+    """A docs line without its trailing ``# comment`` (no docs command quotes a ``#``)."""
+    return re.sub(r"\s+#.*$", "", line).strip()
+
+
+def _docs_lines_beyond_the_tour() -> list[str]:
+    """Every ``linearity …`` line of the docs' bash blocks, page by page, except those that
+    are, command for command, the set-up job or a tour line: the tour test runs those (in order,
+    with what they need before them), so they are not run twice."""
+    done = {_command(ln) for ln in [_readme_setup_job()] + _readme_tour()}
+    lines = [ln for page in DOC_PAGES if page.name not in NOT_RUN
+             for ln in _linearity_lines(page.read_text(encoding="utf-8"))]
+    return [ln for ln in lines if _command(ln) not in done]
+
+
 @pytest.mark.slow
 def test_readme_tour_runs_as_written(tmp_path):
     """The set-up job, then every tour line in order, in a copy of the checkout."""
@@ -85,14 +100,21 @@ def test_readme_tour_runs_as_written(tmp_path):
 
 @pytest.mark.slow
 def test_docs_commands_run_as_written(tmp_path):
-    """Every ``linearity …`` line of the docs' bash blocks, page by page, in a copy of the
-    checkout where the README's set-up job and tour have made their design folders."""
+    """Every docs line the tour test does not run, page by page, in a copy of the checkout
+    where the README's set-up job has made its design folder."""
     work = _checkout_copy(tmp_path / "clone")
-    tour = _readme_tour()
-    _run_lines([_readme_setup_job()] + [ln for ln in tour if ln.startswith("linearity optimize")], work)
+    _run_lines([_readme_setup_job()] + _docs_lines_beyond_the_tour(), work)
+
+
+def test_docs_lines_left_to_the_tour_are_tour_lines():
+    """The split above leaves nothing out: each docs line is run by one of the two tests."""
+    tour = {_command(ln) for ln in [_readme_setup_job()] + _readme_tour()}
+    beyond = set(_docs_lines_beyond_the_tour())
     for page in DOC_PAGES:
         if page.name not in NOT_RUN:
-            _run_lines(_linearity_lines(page.read_text(encoding="utf-8")), work)
+            for ln in _linearity_lines(page.read_text(encoding="utf-8")):
+                assert ln in beyond or _command(ln) in tour, ln
+    assert len(beyond) >= 20
 
 
 # ------------------------------------------------------------------ TOML and CSV examples
