@@ -4,11 +4,14 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from .._util.errors import UserError
 from .._util.files import stdout_taken
-from ..model.robot import Robot, load_robot, parse_list
 from ..present import dumps, jsonable, matrix_text, table
+
+if TYPE_CHECKING:   # the model (Pinocchio) is imported when a command runs, not to parse its options
+    from ..model.robot import Robot
 
 __all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
 
@@ -58,6 +61,7 @@ def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bo
 def robot_from_args(args: argparse.Namespace, coupled_ok: bool = False) -> Robot:
     """The robot the model options name; ``coupled_ok``: the command supports ``--mimic couple``."""
     from ..model.packages import parse_xacro_args
+    from ..model.robot import load_robot, parse_list
 
     lock = None
     if getattr(args, "lock", None):

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import warnings
+from typing import TYPE_CHECKING
 
-from ..design.folder import DesignFolder, is_design_folder, load_design_folder
-from ..model.robot import Robot
+if TYPE_CHECKING:   # imported when the command runs, not to parse its options
+    from ..design.folder import DesignFolder
+    from ..model.robot import Robot
 
 
 def add_target_args(p: argparse.ArgumentParser) -> None:
@@ -24,6 +26,7 @@ def add_target_args(p: argparse.ArgumentParser) -> None:
 def load_target(args: argparse.Namespace, repair_inertia: bool = False) -> tuple[Robot, DesignFolder | None]:
     """``(robot, design folder or None)``; ``repair_inertia`` replaces inconsistent links
     (:mod:`linearity.model.repair`), with ``robot.repairs`` saying what changed."""
+    from ..design.folder import is_design_folder, load_design_folder
     from ..model.params import PhysicalConsistencyWarning
     from ..model.springs import check_springs, load_springs
     from ._common import robot_from_args

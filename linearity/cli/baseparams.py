@@ -5,7 +5,6 @@ import argparse
 from typing import TYPE_CHECKING
 
 from .._util.errors import UserError
-from ..dynamics.baseparams import base_parameters
 from ._common import add_model_args, emit, robot_from_args
 
 if TYPE_CHECKING:
@@ -69,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--seed must be an integer with 0 ≤ seed < 2**63, got {args.seed}")
     if not (0 < args.rtol < 1):
         raise UserError(f"--rtol must be between 0 and 1, got {args.rtol:g}")
+    from ..dynamics.baseparams import base_parameters
     robot = robot_from_args(args)
     bp = base_parameters(robot, n_samples=args.samples, seed=args.seed, rtol=args.rtol)
     data = {"model": robot.name, **bp.to_dict()}

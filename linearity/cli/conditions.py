@@ -3,9 +3,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..index.conditions import constant_equations, free_indices, linear_conditions
-from ..model.robot import ModelError
-from ..present.text import conditions_text
 from ._common import add_model_args, emit, robot_from_args
 from .index import add_index_args, index_from_args
 
@@ -20,6 +17,9 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..index.conditions import constant_equations, free_indices, linear_conditions
+    from ..model.robot import ModelError
+    from ..present.text import conditions_text
     robot = robot_from_args(args)
     links, names = [], []
     toks = [t.strip() for t in args.free.split(",")]

@@ -4,13 +4,15 @@ from __future__ import annotations
 import argparse
 
 from .._util.errors import UserError
-from ..dynamics import ENGINES, build_dynamics
-from ..model.robot import parse_list
 from ._common import add_model_args, emit, matrix_text, robot_from_args
+
+#: ``--engine`` values: ``auto`` and :data:`linearity.dynamics.ENGINES` (written out: the options are
+#: parsed without importing the dynamics and Pinocchio; a test checks that they agree)
+ENGINE_CHOICES = ("auto", "casadi", "regressor", "ld")
 
 
 def add_engine_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--engine", choices=("auto",) + ENGINES, default="auto",
+    p.add_argument("--engine", choices=ENGINE_CHOICES, default="auto",
                    help="casadi (pinocchio.casadi), regressor (exact, from Pinocchio's numeric "
                         "Jacobians) or ld (Lipkin-Duffy); auto = casadi when available")
 
@@ -61,6 +63,8 @@ def rnea_terms(robot, q, dq, ddq) -> dict:
 def run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from ..dynamics import build_dynamics
+    from ..model.robot import parse_list
     robot = robot_from_args(args, coupled_ok=True)
     cp = robot.coupling
     wants_rates = args.dq is not None or args.ddq is not None or args.coriolis == "matrix"
@@ -115,7 +119,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _coupled(robot, args: argparse.Namespace):
     """H, C, G in the independent coordinates of ``--mimic couple`` (q = A q_r + b)."""
-    from ..model.robot import ModelError
+    from ..dynamics import build_dynamics
+    from ..model.robot import ModelError, parse_list
     cp = robot.coupling
     q = parse_list(args.q, "--q")
     if len(q) != cp.n:

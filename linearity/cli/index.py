@@ -6,13 +6,18 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-from ..index.le import C_TARGETS, G_TARGETS, H_TARGETS, LinearityIndex, parse_region
-from ..present.text import index_text
 from ._common import add_model_args, emit, robot_from_args
 from .dynamics import add_engine_arg
 
 if TYPE_CHECKING:
+    from ..index.le import LinearityIndex
     from ..model.robot import Robot
+
+#: the target choices of :mod:`linearity.index.quadratic` (written out: the options are parsed
+#: without importing the index, the dynamics and Pinocchio; a test checks that they agree)
+H_TARGETS = ("constant", "diagonal")
+C_TARGETS = ("zero", "constant")
+G_TARGETS = ("constant", "zero")
 
 
 def add_index_args(p: argparse.ArgumentParser) -> None:
@@ -62,6 +67,7 @@ def check_torque_args(args: argparse.Namespace) -> None:
 
 def torque_index_from_args(args: argparse.Namespace, robot):
     from ..dynamics.guard import parse_memory
+    from ..index.le import parse_region
     from ..index.torque import TorqueIndex, envelope
     region = parse_region(args.region, robot) if args.region else None
     v, a = envelope(robot, args.vmax, args.amax, flags=("--vmax", "--amax"))   # errors name the flags
@@ -80,6 +86,7 @@ def torque_index_from_args(args: argparse.Namespace, robot):
 
 def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
     from ..dynamics.guard import parse_memory
+    from ..index.le import LinearityIndex, parse_region
     max_memory = parse_memory(getattr(args, "max_memory", None))
     region = parse_region(args.region, robot) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
@@ -144,6 +151,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
         data["plot"] = args.plot
 
     def text() -> str:
+        from ..present.text import index_text
         out = index_text(li)
         return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
     return emit(args, data, text)

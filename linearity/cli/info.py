@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..dynamics import default_engine
 from ..present.text import robot_text
 from ._common import add_model_args, emit, robot_from_args
 
@@ -16,6 +15,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..dynamics import default_engine
     robot = robot_from_args(args, coupled_ok=True)
     data = robot.to_dict()
     data["default_engine"] = default_engine()

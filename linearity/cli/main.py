@@ -51,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Closed-form robot dynamics H(q)q'' + C(q)q'^2 + G(q) = tau, the Linearity "
                     "Index, and design for linear dynamics (MODISA-4, METU 1994).",
         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"linearity {_version()}")
+    parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMANDS:
         try:
@@ -113,6 +113,18 @@ def _nonempty(text: str, opt: str) -> str:
         raise NumberError(f"{opt}: empty value; give a value or leave the option out")
     return text
 
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: the version is read (importlib.metadata, 30–70 ms) only when asked."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings=option_strings, dest=dest, default=default, nargs=0,
+                         help=help or "show program's version number and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser._print_message(f"linearity {_version()}\n", sys.stdout)
+        parser.exit()
 
 
 def _version() -> str:

@@ -4,6 +4,7 @@ URDF, springs.toml (designs with springs), the plots and optionally report.html.
 caller of :func:`linearity.design.optimize`."""
 from __future__ import annotations
 
+import contextlib
 import sys
 from pathlib import Path
 
@@ -29,6 +30,15 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from ..present.plot_worker import FigureWorker
+
+    with contextlib.ExitStack() as stack:
+        # first of all: the figures' process imports matplotlib while this one loads the model and solves
+        plots = False if args.no_plots else stack.enter_context(FigureWorker())
+        return _run(args, plots)
+
+
+def _run(args, plots) -> int:
     from .._util.errors import UserError
     from .._util.progress import Progress
     from ..design import load_design, optimize
@@ -45,7 +55,7 @@ def run(args) -> int:
         raise UserError("--multistart must be a positive integer")
     out = Path(args.out) if args.out else Path("out") / spec.name
     with Progress("linearity optimize", enabled=False if quiet else None) as bar:  # TTY only
-        run_ = optimize(spec, out, multistart=args.multistart, plots=not args.no_plots, html=args.html,
+        run_ = optimize(spec, out, multistart=args.multistart, plots=plots, html=args.html,
                         progress=None if quiet else say, bar=bar.note if bar.enabled else None,
                         jobs=args.jobs, scheduler=args.scheduler, force=args.force)
     rep = run_.report

@@ -154,7 +154,7 @@ def _limit_violations(res) -> list[tuple[int, list, float]]:
 
 
 def optimize(spec, out: str | Path | None = None, robot=None, index=None, multistart: int | None = None,
-             plots: bool = True, html: bool = False, progress: Callable[[str], None] | None = None,
+             plots: Any = True, html: bool = False, progress: Callable[[str], None] | None = None,
              **solve_options) -> DesignRun:
     """Everything ``linearity optimize`` does: solve ``spec`` (a DesignSpec or a path) and, with
     ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
@@ -162,8 +162,10 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     (+ springs) and check that it gives the reported LE to 1e-9.  The folder is written as a
     unit (:func:`linearity._util.files.output_folder`): staged, locked against a concurrent run and
     moved into place at the end, with a manifest; files of the previous run are replaced or
-    removed.  ``solve_options``: ``jobs``, ``scheduler``, ``force``, ``bar`` (see :func:`solve`).
-    Returns a :class:`DesignRun`.
+    removed.  ``plots``: ``True`` draws the figures in this process, ``False`` skips them, a
+    :class:`linearity.present.plot_worker.FigureWorker` draws them in its child process while
+    the files are written.  ``solve_options``: ``jobs``, ``scheduler``, ``force``, ``bar`` (see
+    :func:`solve`).  Returns a :class:`DesignRun`.
 
     >>> import linearity as L
     >>> run = L.optimize("studies/designs/planar_3r_free.toml")     # doctest: +SKIP
@@ -187,7 +189,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
         return _write_run(res, spec, out, folder, plots, html)
 
 
-def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignRun:
+def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRun:
     """The files of one run, staged in ``folder`` (paths reported as they will be in ``out``)."""
     from .._util.files import atomic_write
     from .._util.jsonable import jsonable
@@ -196,9 +198,14 @@ def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignR
 
     rep = report_dict(res)
     run = DesignRun(res, rep)
-    run.files.update(write_design_files(res, rep, folder))
-    figs = writer("design.figures")(rep, folder.path) if plots else []   # presentation, registered by present
-    rep["figures"] = [str(folder.final(p)) for p in figs]
+    figures = _start_figures(plots, rep, folder.path)   # a worker draws them while the files are checked
+    try:
+        run.files.update(write_design_files(res, rep, folder))
+        rep["figures"] = [str(folder.final(p)) for p in figures()]
+    except BaseException:
+        if callable(getattr(plots, "close", None)):
+            plots.close()   # the worker stops before the staged folder is removed
+        raise
     atomic_write(folder.path("report.json"), json.dumps(jsonable(rep), indent=2) + "\n")
     rep["report"] = str(out / "report.json")
     run.files["report"] = rep["report"]
@@ -207,6 +214,20 @@ def _write_run(res, spec, out: Path, folder, plots: bool, html: bool) -> DesignR
         writer("design.html")(jsonable(rep), res.problem.robot, res.robot_after, staged, spec=spec)
         run.files["html"] = str(folder.final(staged))
     return run
+
+
+def _start_figures(plots, rep: dict, path_of: Callable[[str], Path]) -> Callable[[], list]:
+    """The design figures: none (``plots`` false), drawn now in this process (``True``: the
+    ``design.figures`` writer that :mod:`linearity.present` registers), or handed to a worker
+    with ``submit(rep, path_of)`` (:class:`linearity.present.plot_worker.FigureWorker`); returns
+    the function giving the paths written (it waits for a worker)."""
+    from .._util.result import writer
+    if not plots:
+        return list
+    if hasattr(plots, "submit"):
+        return plots.submit(rep, path_of)
+    figs = writer("design.figures")(rep, path_of)
+    return lambda: figs
 
 
 def _plain(o):

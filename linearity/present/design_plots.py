@@ -85,3 +85,7 @@ def parameters_plot(rep: dict, path: Path) -> Path | None:
     ax.set_title(f"{rep['model']} — {rep['design']}: parameters that changed")
     ax.legend()
     return _save(fig, Path(path), max(len(p["name"]) for p in ch))
+
+
+#: the design figures, in order: (function of the report and the path, file name)
+FIGURES = ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png"))

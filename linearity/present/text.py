@@ -198,9 +198,9 @@ for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityInd
 def _design_figures(rep: dict, path_of) -> list:
     """The two design figures (contributions, changed parameters) at ``path_of(name)``; the
     paths written (:mod:`linearity.present.design_plots`)."""
-    from .design_plots import contributions_plot, parameters_plot
+    from .design_plots import FIGURES
     out = []
-    for fn, name in ((contributions_plot, "contributions.png"), (parameters_plot, "parameters.png")):
+    for fn, name in FIGURES:
         p = fn(rep, path_of(name))
         if p is not None:
             out.append(p)
