@@ -94,3 +94,23 @@ def test_sigterm_stops_a_sweep_and_cleans_up(tmp_path):
     assert err[-1] == "linearity: interrupted (SIGTERM)"
     assert _files(tmp_path) == []
     assert kids and _alive(kids) == []
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_stops_optimize_and_its_figure_process(tmp_path, sig):
+    """The figure process (started first, importing matplotlib) dies with the command: the
+    signal goes to the command alone, which kills it; nothing is written."""
+    out = tmp_path / "o"
+    rc, err, kids = _run_and_signal(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out",
+                                     str(out), "--json", "--multistart", "20000", "--force", "--jobs", "1"],
+                                    sig, after=0.5)
+    assert rc == interrupts_status(sig), err[-5:]
+    assert err[-1].startswith("linearity: interrupted")
+    assert kids, "no figure process was running"
+    assert _alive(kids) == []
+    assert _files(out) == []
+
+
+def interrupts_status(sig: int) -> int:
+    from linearity._util.interrupts import EXIT_STATUS
+    return EXIT_STATUS[sig]
