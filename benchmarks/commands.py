@@ -10,14 +10,27 @@ included), against the laptop targets:
 The reference workload, measured in the same run, is a process that imports numpy and
 Pinocchio and does nothing else (``python -c "import numpy, pinocchio"``): every ratio is
 ``seconds / reference``, so a busy or slow machine shows as a larger reference, not as a
-regression.  Prints the median over ``--repeat`` runs (identify: once); ``--json`` for
-machine output; ``--skip-identify`` for a quick run.
+regression.  The load average is printed with the results (the machine may be shared).
+
+Each command runs from a copy of the package, twice over:
+
+* **first run**: the copy has no bytecode and none is written (``PYTHONDONTWRITEBYTECODE``),
+  so every run compiles the package's modules, as the first run after ``pip install -e .`` does;
+* **repeat run**: the bytecode written by an untimed run is used.
+
+No result is cached between runs either way.  The installed dependencies are used as they
+are; a warning says when numpy has no compiled bytecode (an install with bytecode writing
+off: every run then compiles numpy too, about 1 s; ``python -m compileall`` on the
+environment fixes it).  Prints the median and the minimum over ``--repeat`` runs (identify:
+once), the CPU seconds of all processes of a run, and whether each target is met by the
+median of the first run; ``--json`` for machine output; ``--skip-identify`` for a quick run.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -28,13 +41,104 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 LINEARITY = [sys.executable, "-m", "linearity"]
+REFERENCE = [sys.executable, "-c", "import numpy, pinocchio"]
 
 
-def _wall(cmd: list[str], cwd: Path) -> float:
-    env = dict(os.environ, MPLBACKEND="Agg")
-    t0 = time.perf_counter()
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _wall(cmd: list[str], cwd: Path, env: dict) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of the process and its children)."""
+    c0, t0 = _children_cpu(), time.perf_counter()
     subprocess.run(cmd, cwd=cwd, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, _children_cpu() - c0
+
+
+def _copy_package(dest: Path) -> Path:
+    """``linearity/`` and ``models/`` without bytecode, in ``dest`` (the commands run there)."""
+    skip = shutil.ignore_patterns("__pycache__", "*.pyc")
+    shutil.copytree(ROOT / "linearity", dest / "linearity", ignore=skip)
+    shutil.copytree(ROOT / "models", dest / "models", ignore=skip)
+    return dest
+
+
+def _numpy_bytecode() -> bool:
+    import numpy
+    return (Path(numpy.__file__).parent / "__pycache__").is_dir()
+
+
+def _stats(samples: list[tuple[float, float]]) -> dict:
+    walls = [w for w, _ in samples]
+    return {"median_s": statistics.median(walls), "min_s": min(walls),
+            "cpu_s": statistics.median(c for _, c in samples), "runs": len(walls)}
+
+
+def _cases(args, out: Path) -> list[tuple[str, list[str], float, int]]:
+    design = str(ROOT / "studies" / "designs" / "ur5_springs_nonadjacent.toml")
+    cases = [("optimize ur5_springs_nonadjacent", LINEARITY + ["optimize", design, "--out", str(out)], 1.5,
+              args.repeat),
+             ("index ur5", LINEARITY + ["index", "ur5"], 1.0, args.repeat)]
+    if not args.skip_identify:
+        cases.append(("identify panda --simulate", LINEARITY + ["identify", "panda", "--simulate"], 60.0, 1))
+    return cases
+
+
+def measure(args) -> dict:
+    work = Path(tempfile.mkdtemp(prefix="linearity-bench-"))
+    base = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PYTHONPATH")}
+    base["MPLBACKEND"] = "Agg"
+    first_env = dict(base, PYTHONDONTWRITEBYTECODE="1")
+    try:
+        cold = _copy_package(work / "cold")     # never gets bytecode
+        warm = _copy_package(work / "warm")     # gets it from the untimed run below
+        out = work / "out"
+        load = [os.getloadavg()[0]]
+        refs: list[tuple[float, float]] = []
+        rows = []
+        for name, cmd, target, reps in _cases(args, out):
+            shutil.rmtree(out, ignore_errors=True)
+            _wall(cmd, warm, base)             # writes the copy's bytecode (untimed)
+            first, repeat = [], []
+            for _ in range(reps):               # interleaved, so that a load change hits all alike
+                refs.append(_wall(REFERENCE, work, base))
+                for samples, cwd, env in ((first, cold, first_env), (repeat, warm, base)):
+                    shutil.rmtree(out, ignore_errors=True)
+                    samples.append(_wall(cmd, cwd, env))
+            rows.append({"command": name, "target_s": target, "first_run": _stats(first),
+                         "repeat_run": _stats(repeat)})
+        load.append(os.getloadavg()[0])
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    ref = _stats(refs)
+    for r in rows:
+        for k in ("first_run", "repeat_run"):
+            r[k]["ratio_to_reference"] = r[k]["median_s"] / ref["median_s"]
+        r["pass"] = r["first_run"]["median_s"] <= r["target_s"]
+    return {"reference": "python -c 'import numpy, pinocchio'", "reference_s": ref, "rows": rows,
+            "load_average_1min": {"start": load[0], "end": load[-1]}, "cpus": os.cpu_count(),
+            "numpy_bytecode": _numpy_bytecode()}
+
+
+def report_text(res: dict) -> str:
+    ref = res["reference_s"]
+    lines = [f"reference (python -c 'import numpy, pinocchio'): median {ref['median_s']:.3f} s, "
+             f"min {ref['min_s']:.3f} s; load average {res['load_average_1min']['start']:.2f} → "
+             f"{res['load_average_1min']['end']:.2f} on {res['cpus']} CPUs"]
+    if not res["numpy_bytecode"]:
+        lines.append("warning: numpy has no compiled bytecode here (installed with bytecode writing off): "
+                     "every run compiles it (~1 s); python -m compileall on the environment fixes it")
+    lines.append(f"{'command':34s} {'run':7s} {'median':>8s} {'min':>7s} {'CPU':>7s} {'× ref':>7s}  target")
+    for r in res["rows"]:
+        for k, label in (("first_run", "first"), ("repeat_run", "repeat")):
+            s = r[k]
+            verdict = ""
+            if k == "first_run":
+                verdict = f"≤ {r['target_s']:g} s: {'PASS' if r['pass'] else 'FAIL'}"
+            lines.append(f"{r['command'] if k == 'first_run' else '':34s} {label:7s} {s['median_s']:7.2f}s "
+                         f"{s['min_s']:6.2f}s {s['cpu_s']:6.2f}s {s['ratio_to_reference']:7.2f}  {verdict}")
+    return "\n".join(lines)
 
 
 def main(argv=None) -> int:
@@ -43,36 +147,8 @@ def main(argv=None) -> int:
     ap.add_argument("--skip-identify", action="store_true")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
-    work = Path(tempfile.mkdtemp(prefix="linearity-bench-"))
-    try:
-        ref = statistics.median(_wall([sys.executable, "-c", "import numpy, pinocchio"], work)
-                                for _ in range(args.repeat))
-        cases = [("index ur5", LINEARITY + ["index", "ur5"], 1.0, args.repeat)]
-        out = work / "ur5_springs"
-        design = str(ROOT / "studies" / "designs" / "ur5_springs_nonadjacent.toml")
-        cases.insert(0, ("optimize ur5_springs_nonadjacent", LINEARITY + ["optimize", design, "--out", str(out)],
-                         1.5, args.repeat))
-        if not args.skip_identify:
-            cases.append(("identify panda --simulate", LINEARITY + ["identify", "panda", "--simulate"], 60.0, 1))
-        rows = []
-        for name, cmd, target, reps in cases:
-            times = []
-            for _ in range(reps):
-                shutil.rmtree(out, ignore_errors=True)
-                times.append(_wall(cmd, work))
-            med = statistics.median(times)
-            rows.append({"command": name, "wall_s": med, "ratio_to_reference": med / ref,
-                         "target_s": target, "pass": med <= target})
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    if args.json:
-        print(json.dumps({"reference_s": ref, "reference": "python -c 'import numpy, pinocchio'",
-                          "rows": rows}, indent=2))
-    else:
-        print(f"reference (python -c 'import numpy, pinocchio'): {ref:.3f} s")
-        for r in rows:
-            print(f"{r['command']:36s} {r['wall_s']:8.2f} s  {r['ratio_to_reference']:7.2f} × reference  "
-                  f"target ≤ {r['target_s']:g} s: {'PASS' if r['pass'] else 'FAIL'}")
+    res = measure(args)
+    print(json.dumps(res, indent=2) if args.json else report_text(res))
     return 0
 
 
