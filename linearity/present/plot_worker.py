@@ -36,7 +36,7 @@ import tempfile
 import threading
 from collections.abc import Callable
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from .._util.errors import UserError
 
@@ -219,18 +219,26 @@ def _serve(job: IO[bytes], reply_to: IO[bytes], parallel: bool = False) -> None:
     (a forked child on Linux): every figure but the first is drawn by a fork of this process,
     which shares the imported matplotlib, at the same time as the first."""
     sys.stdout = sys.stderr      # anything a library prints goes to the captured stderr
-    _skip_set_docstrings()
-    _warm_up()                   # while the caller works: matplotlib, a font, the PNG writer
-    from .design_plots import FIGURES
+    failed = None
+    try:
+        _skip_set_docstrings()
+        _warm_up()               # while the caller works: matplotlib, a font, the PNG writer
+        from .design_plots import FIGURES
+    except Exception as e:      # noqa: BLE001  (e.g. no matplotlib: the caller's one-line error)
+        failed = _one_line(e)
     try:
         rep, paths = pickle.load(job)
     except EOFError:             # the caller stopped before sending a job
         return
-    forked = [_fork_draw(fn, rep, paths[name]) for fn, name in FIGURES[1:]] if parallel else []
-    done = [_draw(fn, rep, paths[name]) for fn, name in (FIGURES[:1] if parallel else FIGURES)]
-    done += [_collect(*k) for k in forked]
-    errors = [msg for kind, msg in done if kind == "error"]
-    reply = {"error": errors[0]} if errors else {"figures": [p for _, p in done if p is not None]}
+    reply: dict[str, Any]
+    if failed is not None:
+        reply = {"error": failed}
+    else:
+        forked = [_fork_draw(fn, rep, paths[name]) for fn, name in FIGURES[1:]] if parallel else []
+        done = [_draw(fn, rep, paths[name]) for fn, name in (FIGURES[:1] if parallel else FIGURES)]
+        done += [_collect(*k) for k in forked]
+        errors = [msg for kind, msg in done if kind == "error"]
+        reply = {"error": errors[0]} if errors else {"figures": [p for _, p in done if p is not None]}
     reply_to.write(pickle.dumps(reply))
     reply_to.flush()
 
@@ -259,10 +267,14 @@ def _draw(fn: Callable[[dict, Path], Path | None], rep: dict, path: str) -> tupl
     try:
         p = fn(rep, Path(path))
         return "ok", None if p is None else str(p)
-    except UserError as e:
-        return "error", str(e)
     except Exception as e:      # noqa: BLE001
-        return "error", f"{type(e).__name__}: {e}"
+        return "error", _one_line(e)
+
+
+def _one_line(e: Exception) -> str:
+    """A user error's message, or the exception's type and message (never a traceback)."""
+    msg = " ".join(str(e).split())
+    return msg if isinstance(e, UserError) else f"{type(e).__name__}: {msg}"
 
 
 def _fork_draw(fn, rep: dict, path: str) -> tuple[int, int]:

@@ -134,3 +134,13 @@ def test_optimize_with_a_failing_figure_writes_nothing(tmp_path, monkeypatch, ca
     assert rc == 2
     assert err[-1] == "linearity: error: cannot draw the figures: ValueError: no figure today"
     assert not out.exists()
+
+
+@pytest.mark.skipif(not FORK, reason="the patch reaches a forked child only")
+def test_a_child_without_matplotlib_is_one_line(report, tmp_path, monkeypatch):
+    def no_matplotlib():
+        raise ModuleNotFoundError("No module named 'matplotlib'")
+    monkeypatch.setattr("linearity.present.plot_worker._warm_up", no_matplotlib)
+    with FigureWorker("fork") as w, pytest.raises(UserError) as e:
+        w.submit(report, lambda name: tmp_path / name)()
+    assert str(e.value) == "cannot draw the figures: ModuleNotFoundError: No module named 'matplotlib'"
