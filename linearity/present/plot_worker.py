@@ -155,20 +155,23 @@ class FigureWorker:
 
     def _wait(self) -> list[Path]:
         assert self._reply is not None
-        raw = self._reply.read()
-        rc = self._reap()
-        if self._writer is not None:
-            self._writer.join()
         try:
-            reply = pickle.loads(raw) if raw else None
-        except Exception:   # noqa: BLE001  (a truncated reply: the child died while writing)
-            reply = None
-        if not isinstance(reply, dict) or rc != 0:
-            raise UserError(f"the process drawing the figures stopped (exit status {rc}): "
-                            f"{self._last_stderr_line() or 'no message'}; use --no-plots to skip the figures")
-        if "error" in reply:
-            raise UserError(f"cannot draw the figures: {reply['error']}")
-        return [Path(p) for p in reply["figures"]]
+            raw = self._reply.read()
+            rc = self._reap()
+            if self._writer is not None:
+                self._writer.join()
+            try:
+                reply = pickle.loads(raw) if raw else None
+            except Exception:   # noqa: BLE001  (a truncated reply: the child died while writing)
+                reply = None
+            if not isinstance(reply, dict) or rc != 0:
+                raise UserError(f"the process drawing the figures stopped (exit status {rc}): "
+                                f"{self._last_stderr_line() or 'no message'}; use --no-plots to skip the figures")
+            if "error" in reply:
+                raise UserError(f"cannot draw the figures: {reply['error']}")
+            return [Path(p) for p in reply["figures"]]
+        finally:
+            self.close()   # the child is done: the worker can start another one for the next job
 
     def _reap(self, kill: bool = False) -> int | None:
         """Wait for the child (killing it first with ``kill``); its exit status (−signal when a

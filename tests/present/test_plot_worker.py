@@ -144,3 +144,11 @@ def test_a_child_without_matplotlib_is_one_line(report, tmp_path, monkeypatch):
     with FigureWorker("fork") as w, pytest.raises(UserError) as e:
         w.submit(report, lambda name: tmp_path / name)()
     assert str(e.value) == "cannot draw the figures: ModuleNotFoundError: No module named 'matplotlib'"
+
+
+def test_a_worker_serves_one_job_per_child_and_can_be_reused(report, tmp_path):
+    with FigureWorker() as w:
+        for k in range(2):
+            (tmp_path / str(k)).mkdir()
+            got = w.submit(report, lambda name, k=k: tmp_path / str(k) / name)()
+            assert {p.name for p in got} == set(FIGURE_NAMES) and w.started is None
