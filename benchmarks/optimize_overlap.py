@@ -11,7 +11,8 @@ estimate is ``max(caller at hand-over, fork + child ready) + max(draws)``, or th
 work if that is longer, plus the caller's work after the wait; interpreter start-up before
 ``main`` is included in the caller's CPU.  The in-process cost (the same command drawing in
 one process) is the caller's CPU plus the child's, for comparison.  ``--repeat`` runs; prints
-the median.
+the median.  ``--first-run``: from a copy of the package without bytecode, none written (the
+first run after ``pip install -e .``; see ``benchmarks/commands.py``).
 """
 from __future__ import annotations
 
@@ -84,22 +85,33 @@ def estimate(rows: list[list]) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--first-run", action="store_true", help="no bytecode of the package")
     args = ap.parse_args(argv)
     if not sys.platform.startswith("linux"):
         raise SystemExit("the estimate needs the fork start method (Linux)")
+    import shutil
+    import subprocess
     est = []
+    src = Path(tempfile.mkdtemp(prefix="linearity-overlap-"))
+    env = dict(os.environ, MPLBACKEND="Agg")
+    if args.first_run:
+        skip = shutil.ignore_patterns("__pycache__", "*.pyc")
+        for name in ("linearity", "models"):
+            shutil.copytree(ROOT / name, src / name, ignore=skip)
+        env.update(PYTHONPATH=str(src), PYTHONDONTWRITEBYTECODE="1")
     for _ in range(args.repeat):   # each run in a fresh interpreter: imports count
         with tempfile.TemporaryDirectory() as d:
-            import subprocess
             code = (f"import sys; sys.path.insert(0, {str(ROOT / 'benchmarks')!r}); import optimize_overlap as o; "
                     f"import json; print(json.dumps(o.estimate(o._traced_run(__import__('pathlib').Path({d!r}) "
                     f"/ 'o', __import__('pathlib').Path({d!r}) / 'log'))))")
-            p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True,
-                               env=dict(os.environ, MPLBACKEND="Agg"))
+            p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                               cwd=src if args.first_run else ROOT, check=True, env=env)
             est.append(json.loads(p.stdout.strip().splitlines()[-1]))
+    shutil.rmtree(src, ignore_errors=True)
     idle = statistics.median(e["idle_2_cores_s"] for e in est)
     one = statistics.median(e["one_process_s"] for e in est)
-    print(f"optimize ur5_springs_nonadjacent, from CPU seconds (median of {len(est)}; load average "
+    print(f"optimize ur5_springs_nonadjacent{' (first run)' if args.first_run else ''}, from CPU seconds "
+          f"(median of {len(est)}; load average "
           f"{os.getloadavg()[0]:.2f}):\n  idle 2 cores, figure process: {idle:.2f} s  (target ≤ 1.5 s: "
           f"{'PASS' if idle <= 1.5 else 'FAIL'})\n  all in one process:           {one:.2f} s")
     return 0
