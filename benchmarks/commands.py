@@ -16,18 +16,20 @@ Each command runs from a copy of the package, twice over:
 
 * **first run**: the copy has no bytecode and none is written (``PYTHONDONTWRITEBYTECODE``),
   so every run compiles the package's modules, as the first run after ``pip install -e .`` does;
-* **repeat run**: the bytecode written by an untimed run is used.
+* **repeat run**: the copy's modules are compiled first (``compileall``), as a later run
+  finds them.
 
 No result is cached between runs either way.  The installed dependencies are used as they
 are; a warning says when numpy has no compiled bytecode (an install with bytecode writing
-off: every run then compiles numpy too, about 1 s; ``python -m compileall`` on the
-environment fixes it).  Prints the median and the minimum over ``--repeat`` runs (identify:
+off: every run then compiles numpy and matplotlib too, about 1 s; ``python -m compileall``
+on the environment fixes it).  Prints the median and the minimum over ``--repeat`` runs (identify:
 once), the CPU seconds of all processes of a run, and whether each target is met by the
 median of the first run; ``--json`` for machine output; ``--skip-identify`` for a quick run.
 """
 from __future__ import annotations
 
 import argparse
+import compileall
 import json
 import os
 import resource
@@ -64,9 +66,16 @@ def _copy_package(dest: Path) -> Path:
     return dest
 
 
-def _numpy_bytecode() -> bool:
-    import numpy
-    return (Path(numpy.__file__).parent / "__pycache__").is_dir()
+def _without_bytecode() -> list[str]:
+    """The dependencies installed without compiled bytecode (``__pycache__`` next to their
+    ``__init__.py``): each run compiles their modules again while bytecode writing is off."""
+    import importlib.util
+    missing = []
+    for name in ("numpy", "matplotlib", "casadi", "scipy"):
+        spec = importlib.util.find_spec(name)
+        if spec is not None and spec.origin and not (Path(spec.origin).parent / "__pycache__").is_dir():
+            missing.append(name)
+    return missing
 
 
 def _stats(samples: list[tuple[float, float]]) -> dict:
@@ -87,19 +96,20 @@ def _cases(args, out: Path) -> list[tuple[str, list[str], float, int]]:
 
 def measure(args) -> dict:
     work = Path(tempfile.mkdtemp(prefix="linearity-bench-"))
-    base = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PYTHONPATH")}
+    base = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}   # the environment is left as it is
     base["MPLBACKEND"] = "Agg"
     first_env = dict(base, PYTHONDONTWRITEBYTECODE="1")
     try:
         cold = _copy_package(work / "cold")     # never gets bytecode
-        warm = _copy_package(work / "warm")     # gets it from the untimed run below
+        warm = _copy_package(work / "warm")
+        compileall.compile_dir(str(warm / "linearity"), quiet=1)
         out = work / "out"
         load = [os.getloadavg()[0]]
         refs: list[tuple[float, float]] = []
         rows = []
         for name, cmd, target, reps in _cases(args, out):
             shutil.rmtree(out, ignore_errors=True)
-            _wall(cmd, warm, base)             # writes the copy's bytecode (untimed)
+            _wall(cmd, warm, base)             # untimed: caches of the libraries (fonts, models)
             first, repeat = [], []
             for _ in range(reps):               # interleaved, so that a load change hits all alike
                 refs.append(_wall(REFERENCE, work, base))
@@ -118,7 +128,7 @@ def measure(args) -> dict:
         r["pass"] = r["first_run"]["median_s"] <= r["target_s"]
     return {"reference": "python -c 'import numpy, pinocchio'", "reference_s": ref, "rows": rows,
             "load_average_1min": {"start": load[0], "end": load[-1]}, "cpus": os.cpu_count(),
-            "numpy_bytecode": _numpy_bytecode()}
+            "without_bytecode": _without_bytecode(), "bytecode_writing": not os.environ.get("PYTHONDONTWRITEBYTECODE")}
 
 
 def report_text(res: dict) -> str:
@@ -126,9 +136,11 @@ def report_text(res: dict) -> str:
     lines = [f"reference (python -c 'import numpy, pinocchio'): median {ref['median_s']:.3f} s, "
              f"min {ref['min_s']:.3f} s; load average {res['load_average_1min']['start']:.2f} → "
              f"{res['load_average_1min']['end']:.2f} on {res['cpus']} CPUs"]
-    if not res["numpy_bytecode"]:
-        lines.append("warning: numpy has no compiled bytecode here (installed with bytecode writing off): "
-                     "every run compiles it (~1 s); python -m compileall on the environment fixes it")
+    if res["without_bytecode"]:
+        lines.append(f"warning: {', '.join(res['without_bytecode'])} installed without compiled bytecode"
+                     + (" and bytecode writing is off (PYTHONDONTWRITEBYTECODE)" if not res["bytecode_writing"] else "")
+                     + ": every run compiles their modules (numpy ~0.2 s, matplotlib ~1 s of CPU); a pip install "
+                     "compiles them once, as python -m compileall -q on the environment's site-packages does")
     lines.append(f"{'command':34s} {'run':7s} {'median':>8s} {'min':>7s} {'CPU':>7s} {'× ref':>7s}  target")
     for r in res["rows"]:
         for k, label in (("first_run", "first"), ("repeat_run", "repeat")):

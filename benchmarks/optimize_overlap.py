@@ -82,6 +82,18 @@ def estimate(rows: list[list]) -> dict:
             "draws_s": draws}
 
 
+def _cpu_of(cmd: list[str]) -> float:
+    import resource
+    import subprocess
+
+    def cpu() -> float:
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+    c0 = cpu()
+    subprocess.run(cmd, check=True)
+    return cpu() - c0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -110,10 +122,14 @@ def main(argv=None) -> int:
     shutil.rmtree(src, ignore_errors=True)
     idle = statistics.median(e["idle_2_cores_s"] for e in est)
     one = statistics.median(e["one_process_s"] for e in est)
+    ref = statistics.median(_cpu_of([sys.executable, "-c", "import numpy, pinocchio"]) for _ in range(args.repeat))
     print(f"optimize ur5_springs_nonadjacent{' (first run)' if args.first_run else ''}, from CPU seconds "
-          f"(median of {len(est)}; load average "
-          f"{os.getloadavg()[0]:.2f}):\n  idle 2 cores, figure process: {idle:.2f} s  (target ≤ 1.5 s: "
-          f"{'PASS' if idle <= 1.5 else 'FAIL'})\n  all in one process:           {one:.2f} s")
+          f"(median of {len(est)}; load average {os.getloadavg()[0]:.2f}; a busy virtual machine inflates CPU "
+          f"seconds too, hence the ratio):\n"
+          f"  reference (python -c 'import numpy, pinocchio'): {ref:.2f} s CPU\n"
+          f"  idle 2 cores, figure process: {idle:.2f} s  ({idle / ref:.2f} × reference; target ≤ 1.5 s: "
+          f"{'PASS' if idle <= 1.5 else 'FAIL'})\n"
+          f"  all in one process:           {one:.2f} s  ({one / ref:.2f} × reference)")
     return 0
 
 
