@@ -42,9 +42,6 @@ from .._util.errors import UserError
 
 #: the files the design figures may be written to (``path_of(name)`` of the writer)
 FIGURE_NAMES = ("contributions.png", "parameters.png")
-#: the report entries the figures read (the child gets only these)
-FIGURE_KEYS = ("model", "design", "measure", "LE_before", "LE_after", "LE_tau_before", "LE_tau_after",
-               "contributions_before", "contributions_after", "parameters")
 METHODS = ("auto", "fork", "spawn")
 
 #: the spawned child's program: default signals first (Ctrl-C kills it quietly), then matplotlib
@@ -136,14 +133,18 @@ class FigureWorker:
         self._job, self._reply = os.fdopen(job_w, "wb"), os.fdopen(reply_r, "rb")
 
     def submit(self, rep: dict, path_of: Callable[[str], Path]) -> Callable[[], list[Path]]:
-        """Send the figures' part of ``rep`` and their staged paths; returns ``wait()``, which
-        gives the paths written (as the in-process writer does) or raises :class:`UserError`."""
+        """Send ``rep`` (pickled: the child sees what the in-process writer would) and the staged
+        paths; returns ``wait()``, which gives the paths written (as the in-process writer does)
+        or raises :class:`UserError`."""
         self.start()
         job = self._job
         assert job is not None
         paths = {name: str(path_of(name)) for name in FIGURE_NAMES}
-        data = pickle.dumps(({k: rep[k] for k in FIGURE_KEYS if k in rep}, paths),
-                            protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            data = pickle.dumps((rep, paths), protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as e:   # noqa: BLE001  (a report that cannot be pickled is a bug: say so in one line)
+            raise UserError(f"cannot hand the report to the process drawing the figures: {e}; "
+                            "use --no-plots") from None
 
         def send() -> None:   # in a thread: the child reads only once matplotlib is imported
             with contextlib.suppress(OSError, ValueError):
