@@ -114,3 +114,31 @@ def test_a_signal_stops_optimize_and_its_figure_process(tmp_path, sig):
 def interrupts_status(sig: int) -> int:
     from linearity._util.interrupts import EXIT_STATUS
     return EXIT_STATUS[sig]
+
+
+def test_ctrl_c_to_the_process_group_stops_optimize_and_its_figure_processes(tmp_path):
+    """Ctrl-C in a terminal signals the whole foreground group: the command and its figure
+    processes; it still exits 130 with one line, and nothing survives or is written."""
+    out = tmp_path / "o"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen([sys.executable, "-m", "linearity", "optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"),
+                          "--out", str(out), "--json", "--multistart", "20000", "--force", "--jobs", "1"],
+                         cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    try:
+        first = p.stderr.readline()
+        assert first, "the command ended before printing anything"
+        time.sleep(0.5)
+        kids = _descendants(p.pid)
+        assert p.poll() is None and kids
+        os.killpg(p.pid, signal.SIGINT)
+        _, rest = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+    err = (first + rest).strip().splitlines()
+    assert p.returncode == 130, err[-5:]
+    assert err[-1] == "linearity: interrupted"
+    assert _alive(kids) == []
+    assert _files(out) == []
