@@ -26,7 +26,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance
+from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance, segment_lower_bound
 
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
 CLEARANCE_SAMPLES = 128
@@ -36,15 +36,30 @@ PLANE_BAND = 0.3
 SEARCH_POINTS = 1024
 #: tolerance (m) of the geometry limits at the final check
 GEOMETRY_TOL = 1e-6
+#: in the exchange step, distances farther than this (m) beyond the clearance are not polished
+EXCHANGE_POLISH_MARGIN = 0.02
+
+
+_SOBOL: dict[tuple, np.ndarray] = {}   # (dimension, count, seed) → unit points, reused
 
 
 def sobol(region: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
     """``count`` scrambled Sobol configurations in the box ``region`` ((N, 2), rad or m)."""
     from scipy.stats import qmc
     region = np.asarray(region, float)
-    m = int(np.ceil(np.log2(max(count, 2))))
-    u = qmc.Sobol(len(region), scramble=True, seed=seed).random_base2(m)[:count]
-    return region[:, 0] + u * (region[:, 1] - region[:, 0])
+    key = (len(region), count, seed)
+    if key not in _SOBOL:
+        m = int(np.ceil(np.log2(max(count, 2))))
+        _SOBOL[key] = qmc.Sobol(len(region), scramble=True, seed=seed).random_base2(m)[:count]
+    return region[:, 0] + _SOBOL[key] * (region[:, 1] - region[:, 0])
+
+
+def clearance_samples(region: np.ndarray, s_idx: int, extra) -> np.ndarray:
+    """The configurations where spring ``s_idx``'s clearance rows are imposed: a seeded Sobol
+    set over ``region`` and the exchange step's ``extra`` configurations."""
+    region = np.asarray(region, float)
+    extra = np.asarray(extra if extra is not None else [], float).reshape(-1, len(region))
+    return np.vstack([sobol(region, CLEARANCE_SAMPLES, seed=s_idx), extra])
 
 
 def _world(pose, p) -> list:
@@ -78,8 +93,9 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
     d0, w, _ = point_distance(hull, (np.eye(3), np.zeros(3)), np.asarray(start, float))
     y0 = np.asarray(start, float) if d0 <= 0 else w
     y = [b.var(f"{sp.name}.{end}.foot.{'xyz'[k]}", -np.inf, np.inf, y0[k], "foot") for k in range(3)]
+    faces = ca.mtimes(ca.DM(hull.A), ca.vertcat(*y)) + ca.DM(hull.b)   # one product for every face
     for r in range(len(hull.b)):
-        b.add(sum(hull.A[r, c] * y[c] for c in range(3)) + hull.b[r], Constraint(
+        b.add(faces[r], Constraint(
             f"spring {sp.name} bracket foot on link {link} ({hull.name}), face {r + 1}", -np.inf, 0.0,
             f"raise {sp.key}.max_offset or move the {end} attachment box nearer the link", kind="geometry"))
     v = [point[k] - y[k] for k in range(3)]
@@ -89,37 +105,64 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
         kind="geometry"))
 
 
+def poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every link's pose at every row of ``Q``: ``R`` (N+1, S, 3, 3) and ``p`` (N+1, S, 3), base frame."""
+    Q = np.asarray(Q, float).reshape(-1, robot.n)
+    n = robot.model.njoints
+    R, p = np.empty((n, len(Q), 3, 3)), np.empty((n, len(Q), 3))
+    for s, q in enumerate(Q):
+        for k, (Rk, pk) in enumerate(cm.placements(robot, q)):
+            R[k, s], p[k, s] = Rk, pk
+    return R, p
+
+
+def _world_many(R: np.ndarray, p: np.ndarray, point) -> np.ndarray:
+    """A point of a link (numbers, in ``B_link``) at the poses ``R`` (S, 3, 3), ``p`` (S, 3)."""
+    return np.einsum("sij,j->si", R, _numeric(point)) + p
+
+
+def _clearance_tests(cm: CollisionModel, i: int, j: int, c: float, r: float) -> list[tuple[int, float, str]]:
+    """``(link, distance needed, ends)`` of a spring's clearance limits: the segment (ends
+    ``"ad"``) from every other link, each point from the other attached link."""
+    return [(g, c + r, "ad") for g in other_links(cm, i, j)] + [(j, c, "a"), (i, c, "d")]
+
+
 def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.ndarray,
                        cm: CollisionModel) -> int:
     """Linearised clearance rows at the configurations ``Q``, planes computed with coal at the
-    points ``a0``/``d0``; returns the number of rows."""
+    points ``a0``/``d0``; returns the number of rows.  Planes farther than
+    :data:`PLANE_BAND` beyond the limit are left out; the face bound
+    (:func:`~linearity.model.collision.segment_lower_bound`) skips coal where it shows that."""
     from .variables import Constraint
     i, j, a, d = rec["from"], rec["to"], rec["a"], rec["d"]
-    c, r = sp.clearance, sp.radius
-    rows = 0
-    for s, q in enumerate(Q):
-        P = cm.placements(b.robot, q)
-        A_num, D_num = _world(P[i], a0), _world(P[j], d0)
-        A_sx, D_sx = _world(P[i], a), _world(P[j], d)
-        tests: list[tuple[int, float, tuple, tuple]] = [
-            (g, c + r, (A_sx, D_sx), segment_distance(cm.hulls[g], P[g], A_num, D_num, 0.0))
-            for g in other_links(cm, i, j)]
-        tests += [(j, c, (A_sx,), point_distance(cm.hulls[j], P[j], A_num)),
-                  (i, c, (D_sx,), point_distance(cm.hulls[i], P[i], D_num))]
-        for g, need, ends, (dist, p, m) in tests:
+    R, t = poses(b.robot, cm, Q)
+    ends = {"a": (a, R[i], t[i], _world_many(R[i], t[i], a0)), "d": (d, R[j], t[j], _world_many(R[j], t[j], d0))}
+    rows: dict[str, list] = {"a": [], "d": []}
+    for g, need, which in _clearance_tests(cm, i, j, sp.clearance, sp.radius):
+        A_num, D_num = ends[which[0]][3], ends[which[-1]][3]
+        lb = segment_lower_bound(cm.hulls[g], R[g], t[g], A_num, D_num)
+        what = "spring" if len(which) == 2 else ("from point" if which == "a" else "to point")
+        for s in np.nonzero(lb <= need + PLANE_BAND + 1e-9)[0]:
+            dist, p, m = segment_distance(cm.hulls[g], (R[g][s], t[g][s]), A_num[s], D_num[s], 0.0)
             if dist > need + PLANE_BAND or not np.any(m):
                 continue
-            what = "spring" if len(ends) == 2 else ("from point" if ends[0] is A_sx else "to point")
-            for e in ends:
-                expr = sum(m[k] * (e[k] - p[k]) for k in range(3))
-                if isinstance(expr, float):
-                    continue
-                b.add(expr, Constraint(
-                    f"spring {sp.name} {what} clearance ≥ {c:g} m from link {g} ({cm.hulls[g].name}) at "
-                    f"geometry sample {s + 1}", need, np.inf,
-                    f"lower {sp.key}.clearance or widen the attachment boxes", kind="geometry"))
-                rows += 1
-    return rows
+            for e in which:
+                Re, te = ends[e][1][s], ends[e][2][s]   # m·(R e + t − p) = (Rᵀm)·e + m·(t − p)
+                rows[e].append((Re.T @ m, float(m @ (te - p)), need,
+                                f"spring {sp.name} {what} clearance ≥ {sp.clearance:g} m from link {g} "
+                                f"({cm.hulls[g].name}) at geometry sample {s + 1}"))
+    count = 0
+    for e, items in rows.items():
+        point = ends[e][0]
+        if not items or all(isinstance(v, float) for v in point):
+            continue
+        x = ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for v in point])
+        expr = ca.mtimes(ca.DM(np.array([it[0] for it in items])), x) + ca.DM([it[1] for it in items])
+        for k, (_, _, need, name) in enumerate(items):
+            b.add(expr[k], Constraint(name, need, np.inf, f"lower {sp.key}.clearance or widen the attachment boxes",
+                                      kind="geometry"))
+            count += 1
+    return count
 
 
 def add_min_length_rows(b, sp, rec: dict, Q: np.ndarray) -> None:
@@ -186,7 +229,7 @@ def add_geometry_limits(b, sp, rec: dict, s_idx: int, state: dict | None) -> Non
                     f"link {chk['clearance_link']}, below clearance = {sp.clearance:g} m; move the points or "
                     "lower clearance")
             return
-        Q = np.vstack([sobol(np.asarray(b.index.region, float), CLEARANCE_SAMPLES, seed=s_idx), extra])
+        Q = clearance_samples(b.index.region, s_idx, extra)
         rec["geometry_rows"] = add_clearance_rows(b, sp, rec, a0, d0, Q, cm)
 
 
@@ -218,18 +261,49 @@ def _polish(fun, q0: np.ndarray, region: np.ndarray) -> tuple[float, np.ndarray]
     return (float(r.fun), np.asarray(r.x)) if r.fun < fun(q0[None])[0] else (float(fun(q0[None])[0]), q0)
 
 
+def _key_link(key: int, i: int, j: int) -> int:
+    """The link whose hull a distance key measures against (``-1``: link j, ``-2``: link i)."""
+    return key if key >= 0 else (j if key == -1 else i)
+
+
+def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray
+                    ) -> dict[int, tuple[float, int]]:
+    """Per distance key of :func:`_distances`: the smallest distance (m) over the rows of ``Q``
+    and its row, equal to the minimum of coal's distances at every row: the face bound
+    (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is called
+    until the bound passes the smallest distance found."""
+    R, t = poses(robot, cm, Q)
+    A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
+    out: dict[int, tuple[float, int]] = {}
+    for g in other_links(cm, i, j) + [-1, -2]:
+        h = _key_link(g, i, j)
+        X, Y, rad = (A, D, radius) if g >= 0 else ((A, A, 0.0) if g == -1 else (D, D, 0.0))
+        lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y, rad)
+        best, kbest = np.inf, 0
+        for s in np.argsort(lb):
+            if lb[s] > best + 1e-9:
+                break
+            v = segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], rad)[0]
+            if v < best:
+                best, kbest = v, int(s)
+        out[g] = (float(best), kbest)
+    return out
+
+
 def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np.ndarray,
-                 points: int = SEARCH_POINTS) -> dict[str, Any]:
+                 points: int = SEARCH_POINTS, polish_margin: float | None = None) -> dict[str, Any]:
     """Smallest distances of one spring over ``region``: to each other link (capsule of
     ``sp.radius``), of each point to the other attached link, the offsets of its points from
     their own links, and the worst clearance found (with its configuration).  Numerical: Sobol
-    points, then a local polish of the worst of each."""
+    points (:func:`screened_minima`), then a local polish of the worst of each (with
+    ``polish_margin``, m: only of those within that of the clearance, as in the exchange step)."""
     a, d = _numeric(a), _numeric(d)
     Q = sobol(region, points, seed=12345)
-    dist = _distances(robot, cm, i, j, a, d, sp.radius, Q)
     links: dict[int, dict] = {}
-    for g, vals in dist.items():
-        k = int(np.argmin(vals))
+    for g, (v0, k) in screened_minima(robot, cm, i, j, a, d, sp.radius, Q).items():
+        if polish_margin is not None and v0 > (sp.clearance or 0.0) + polish_margin:
+            links[g] = {"distance": v0, "q": Q[k].tolist()}
+            continue
 
         def fun(qq, g=g):
             return _distances(robot, cm, i, j, a, d, sp.radius, qq, only=g)[g]
@@ -251,40 +325,83 @@ def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np
             "clearance_q": links[vg]["q"]}
 
 
-def geometry_checks(res) -> list[dict]:
-    """:func:`spring_check` of every designed spring of a design result that has geometry
-    limits (None for the others), plus its shortest length; cached on the result."""
-    cached = res.__dict__.get("_geometry_checks")
+def _adjusts_points(sp) -> bool:
+    return sp.adjust in ("from", "to")
+
+
+def _levels(res) -> range:
+    pr = res.problem
+    return range(len(pr.level_sigma) if pr.adjusted else 1)
+
+
+def geometry_checks(res, level: int = 0, full: bool = True) -> list[dict]:
+    """:func:`spring_check` of every designed spring of a design result at payload level
+    ``level`` (0-based) that has geometry limits, plus its shortest length; cached on the
+    result.  ``full = False``: polish only the distances near their limit (the exchange step)."""
+    key = f"_geometry_checks{level}"
+    cached = res.__dict__.get(key) or (None if full else res.__dict__.get(key + "q"))
     if cached is not None:
         return cached
     from ..model.springs import length_min
     pr = res.problem
     region = np.asarray(pr.index.region, float)
+    base = geometry_checks(res, 0, full) if level else None
     out: list[dict] = []
-    for rec, s in zip(pr.springs, res.spring_objects()):
+    for s_idx, (rec, s) in enumerate(zip(pr.springs, res.spring_objects(level))):
         sp = rec["spec"]
+        if base is not None and not _adjusts_points(sp):   # the same points at every level
+            out.append(base[s_idx])
+            continue
         lmin, qmin = length_min(pr.robot, s.from_link, s.link, s.point_prev, s.point, region)
         item: dict[str, Any] = {"min_length": lmin, "q_at_min_length": qmin.tolist()}
         if sp.geometric:
             cm = load_collision(pr.robot)
-            item |= spring_check(pr.robot, cm, sp, s.from_link, s.link, s.point_prev, s.point, region)
+            item |= spring_check(pr.robot, cm, sp, s.from_link, s.link, s.point_prev, s.point, region,
+                                 polish_margin=None if full else EXCHANGE_POLISH_MARGIN)
         out.append(item)
-    res.__dict__["_geometry_checks"] = out
+    res.__dict__[key if full else key + "q"] = out
     return out
 
 
-def geometry_violations(res) -> list[tuple[int, list]]:
-    """``(spring index, configuration)`` for every free-point spring whose min_length or
-    clearance is not met over the region (by more than :data:`GEOMETRY_TOL`)."""
+def sample_violations(res, level: int = 0) -> list[dict]:
+    """Clearance limits violated (by more than :data:`GEOMETRY_TOL`) at the clearance sample
+    configurations themselves (rows left out by :data:`PLANE_BAND`): per spring and distance
+    key the worst, ``{"spring": s_idx, "key", "distance", "q"}``."""
+    pr = res.problem
     out = []
-    for s_idx, (rec, chk) in enumerate(zip(res.problem.springs, geometry_checks(res))):
+    cm = None
+    for s_idx, (rec, s) in enumerate(zip(pr.springs, res.spring_objects(level))):
         sp = rec["spec"]
-        if not rec["free_points"]:
+        if sp.clearance is None or not rec["free_points"] or (level and not _adjusts_points(sp)):
             continue
-        if sp.min_length is not None and chk["min_length"] < sp.min_length - GEOMETRY_TOL:
-            out.append((s_idx, chk["q_at_min_length"]))
-        if sp.clearance is not None and chk.get("clearance_violation", 0.0) > GEOMETRY_TOL:
-            out.append((s_idx, chk["clearance_q"]))
+        cm = cm or load_collision(pr.robot)
+        Q = clearance_samples(pr.index.region, s_idx, (pr.geometry_state.get("samples") or {}).get(s_idx))
+        for g, (v, k) in screened_minima(pr.robot, cm, s.from_link, s.link, s.point_prev, s.point, sp.radius,
+                                         Q).items():
+            if v < sp.clearance - GEOMETRY_TOL:
+                out.append({"spring": s_idx, "key": g, "distance": v, "q": Q[k].tolist()})
+    return out
+
+
+def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]:
+    """``(spring index, configuration)`` for every free-point spring whose min_length or
+    clearance is not met over the region (by more than :data:`GEOMETRY_TOL`), at every payload
+    level: each violated distance's worst configuration (found by :func:`spring_check`), and
+    ``(spring index, None)`` where a clearance sample itself is violated (its row joins when
+    the planes are refreshed).  ``full = False``: the exchange step's quicker search
+    (:func:`geometry_checks`)."""
+    out: list[tuple[int, list | None]] = []
+    for lev in _levels(res):
+        for s_idx, (rec, chk) in enumerate(zip(res.problem.springs, geometry_checks(res, lev, full=full))):
+            sp = rec["spec"]
+            if not rec["free_points"] or (lev and not _adjusts_points(sp)):
+                continue
+            if sp.min_length is not None and chk["min_length"] < sp.min_length - GEOMETRY_TOL:
+                out.append((s_idx, chk["q_at_min_length"]))
+            if sp.clearance is not None:
+                out += [(s_idx, v["q"]) for v in chk.get("links", {}).values()
+                        if v["distance"] < sp.clearance - GEOMETRY_TOL]
+        out += [(v["spring"], None) for v in sample_violations(res, lev)]
     return out
 
 
@@ -313,3 +430,103 @@ def spec_sheets(res) -> list[dict]:
             sheet["point_to_to_link_from"] = chk["links"][-2]["distance"]
         out.append(sheet)
     return out
+
+
+def _violation(sp, rec: dict, level: int, mass, limit: str, value: float, required: float, *,
+               link: int | None = None, link_name: str | None = None, what: str = "spring",
+               q=None, hint: str) -> dict:
+    by = abs(value - required)
+    return {"spring": sp.name, "from": rec["from"], "to": rec["to"], "level": level + 1, "mass": mass,
+            "limit": limit, "what": what, "link": link, "link_name": link_name, "value": value,
+            "required": required, "by": by, "q": q, "hint": hint}
+
+
+def _clearance_violations(sp, rec: dict, chk: dict, lev: int, mass, cm: CollisionModel) -> list[dict]:
+    """The clearance distances of one spring's check that are below the limit."""
+    out = []
+    i, j = rec["from"], rec["to"]
+    for g, v in sorted(chk.get("links", {}).items()):
+        if sp.clearance is None or v["distance"] >= sp.clearance - GEOMETRY_TOL:
+            continue
+        link = _key_link(g, i, j)
+        what = "spring" if g >= 0 else ("from point" if g == -1 else "to point")
+        out.append(_violation(
+            sp, rec, lev, mass, "clearance", v["distance"], sp.clearance, link=link,
+            link_name=cm.hulls[link].name, what=what, q=v["q"],
+            hint=f"it needs {sp.clearance - v['distance']:.4g} m more room from link {link} "
+                 f"({cm.hulls[link].name}): move or shrink the attachment boxes away from it, or lower "
+                 f"clearance to {max(v['distance'], 0.0):.4g} m"))
+    return out
+
+
+def _spring_level_violations(res, s_idx: int, lev: int, chk: dict, spring: dict, cm) -> list[dict]:
+    """Every limit of one designed spring at one payload level that the checks find violated."""
+    rec = res.problem.springs[s_idx]
+    sp = rec["spec"]
+    pl = res.problem.payload
+    mass = pl["levels"][lev] if pl else None
+    out = []
+    if sp.min_length is not None and chk["min_length"] < sp.min_length - GEOMETRY_TOL:
+        out.append(_violation(sp, rec, lev, mass, "min_length", chk["min_length"], sp.min_length,
+                              q=chk["q_at_min_length"], what="length",
+                              hint="widen the attachment boxes apart or lower min_length to "
+                                   f"{chk['min_length']:.4g} m"))
+    out += _clearance_violations(sp, rec, chk, lev, mass, cm)
+    for end, link in (("from", rec["from"]), ("to", rec["to"])):
+        off = chk.get(f"offset_{end}")
+        if sp.max_offset is not None and off is not None and off > sp.max_offset + GEOMETRY_TOL:
+            out.append(_violation(sp, rec, lev, mass, "max_offset", off, sp.max_offset, link=link,
+                                  link_name=cm.hulls[link].name, what=f"{end} point",
+                                  hint=f"a bracket of {off:.4g} m: raise max_offset or move the {end} box"))
+    for lim, key, unit in (("max_force", "force", "N"), ("max_length", "length", "m")):
+        viol = spring.get(f"{key}_violation", 0.0)
+        bound = spring.get(f"limit_{key}")
+        if bound and viol > 1e-6 * bound:
+            out.append(_violation(sp, rec, lev, mass, lim, bound + viol, bound, what=key,
+                                  q=spring.get("q_at_max_length"),
+                                  hint=f"raise {lim} to {bound + viol:.4g} {unit} or lower the stiffness bound"))
+    return out
+
+
+def limits_verdict(res) -> dict | None:
+    """Whether every limit of the designed springs holds — min_length, max_offset, clearance,
+    max_force, max_length — at every payload level, by the final checks (numerical:
+    :func:`spring_check` over the region, and the clearance samples themselves), and, when not,
+    each violated limit: spring, level, link, value, required value, by how much, where, and
+    what it would take.  None for a design without springs."""
+    pr = res.problem
+    if not pr.springs:
+        return None
+    cm = load_collision(pr.robot) if any(rec["spec"].geometric for rec in pr.springs) else None
+    out: list[dict] = []
+    margins = []
+    for lev in _levels(res):
+        for s_idx, (rec, chk, spring) in enumerate(zip(pr.springs, geometry_checks(res, lev), res.springs(lev))):
+            sp = rec["spec"]
+            if lev and not sp.adjust:      # the same spring at every level
+                continue
+            out += _spring_level_violations(res, s_idx, lev, chk, spring, cm)
+            if sp.clearance is not None:
+                margins += [v["distance"] - sp.clearance for v in chk.get("links", {}).values()]
+        for v in sample_violations(res, lev):
+            rec = pr.springs[v["spring"]]
+            sp, link = rec["spec"], _key_link(v["key"], rec["from"], rec["to"])
+            mass = pr.payload["levels"][lev] if pr.payload else None
+            out.append(_violation(sp, rec, lev, mass, "clearance", v["distance"], sp.clearance, link=link,
+                                  link_name=cm.hulls[link].name if cm else None, q=v["q"],
+                                  what="at a clearance sample", hint="a bug: the sampled rows should hold"))
+    ok = not out
+    if ok:
+        verdict = "buildable: every spring limit holds at every level (numerical check over the region)"
+    else:
+        w = max(out, key=lambda v: v["by"] / max(abs(v["required"]), 1e-9))
+        where = f" from link {w['link']} ({w['link_name']})" if w["link"] is not None else ""
+        lvl = f" at level {w['level']} ({w['mass']:g} kg)" if w["mass"] is not None else ""
+        verdict = (f"NOT buildable: {len(out)} limit(s) violated; worst: spring {w['spring']} {w['what']} "
+                   f"{w['limit']}{where}{lvl}: {w['value']:.4g} against {w['required']:.4g} "
+                   f"(by {w['by']:.4g}); {w['hint']}")
+    return {"all_hold": ok, "verdict": verdict, "violations": out,
+            "smallest_clearance_margin": min(margins) if margins else None,
+            "exchange": dict(res.exchange),
+            "method": "numerical: Sobol search over the region polished locally, and the clearance samples "
+                      "(not a certificate)"}

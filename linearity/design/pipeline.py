@@ -93,19 +93,21 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
                  + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
     res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
     geo: dict = {"lin": {}, "samples": {}}
+    geometric = any(sp.geometric or sp.min_length is not None for sp in spec.springs)
     relinearise = any(rec["free_points"] and rec["spec"].clearance is not None for rec in problem.springs)
+    rounds, stopped = 0, None
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
-        gworst = geometry_violations(res) if any(sp.geometric or sp.min_length is not None
-                                                 for sp in spec.springs) else []
+        gworst = (geometry_violations(res, full=False) or geometry_violations(res)) if geometric else []
         if not worst and not gworst and not relinearise:
             break
         relinearise = False
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
-        for s_idx, q in gworst:
-            geo["samples"].setdefault(s_idx, []).append(q)
+        for s_idx, qg in gworst:
+            if qg is not None:
+                geo["samples"].setdefault(s_idx, []).append(qg)
         geo["lin"] = res.variables
         if progress:
             progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
@@ -119,6 +121,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
             starts = 1
         previous = res
+        rounds += 1
         try:
             res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
         except InfeasibleDesignError as e:
@@ -126,10 +129,16 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
                 raise
             # the refreshed geometry planes admit no design: keep the last one (its check in the
             # report shows what is left)
-            previous.warnings.append(f"geometry exchange stopped: {str(e).split(': ', 1)[-1]}")
+            stopped = f"geometry exchange stopped: {str(e).split(': ', 1)[-1]}"
+            previous.warnings.append(stopped)
             res = previous
             break
         res.starts = previous.starts + res.starts
+    else:
+        if _limit_violations(res) or (geometric and geometry_violations(res)):
+            stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
+            res.warnings.append(stopped)
+    res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
     return res
 
 

@@ -87,6 +87,7 @@ def report_dict(res: DesignResult) -> dict:
         rep["LE_after_exact"] = res.index_after.value(res.pi_after, res.sigma_after if len(res.sigma_after)
                                                       else None)
     _robust_sections(res, rep)
+    _limits_section(res, rep)
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..index.torque import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
@@ -107,6 +108,18 @@ def _robust_sections(res: DesignResult, rep: dict) -> None:
         rep["tolerance"] = tol
     if pl is not None or tol is not None:
         rep["objective"] = res.objective
+
+
+def _limits_section(res: DesignResult, rep: dict) -> None:
+    """``limits_check`` (:func:`linearity.design.geometry.limits_verdict`): whether every spring
+    limit holds; a design that is not buildable leads its warnings with the verdict."""
+    if not res.problem.springs:
+        return
+    from .geometry import limits_verdict
+    v = limits_verdict(res)
+    rep["limits_check"] = v
+    if v is not None and not v["all_hold"]:
+        rep["warnings"] = [v["verdict"]] + [w for w in rep["warnings"] if w != v["verdict"]]
 
 
 def changed_parameters(params: list[dict], rtol: float = 1e-9) -> list[dict]:

@@ -106,6 +106,8 @@ class DesignResult(Result):
                 "bounds": None if self.problem.spec.total_length is None else list(self.problem.spec.total_length)}
     #: the minimised value: LE, or the expected LE with a payload or ``robust`` tolerances
     objective: float | None = None
+    #: the exchange step of :func:`linearity.design.pipeline.solve`: rounds run, and why it stopped early
+    exchange: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""

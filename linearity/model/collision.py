@@ -188,6 +188,9 @@ def _tf(R: np.ndarray, p: np.ndarray):
     return coal.Transform3s(np.asarray(R, float), np.asarray(p, float))
 
 
+_REQUEST: list = []   # one coal.DistanceRequest, reused (it holds only options)
+
+
 def segment_distance(hull: LinkHull, pose, A, D, radius: float = 0.0
                      ) -> tuple[float, np.ndarray, np.ndarray]:
     """Signed distance (m) from the capsule of ``radius`` between the points ``A`` and ``D``
@@ -195,16 +198,35 @@ def segment_distance(hull: LinkHull, pose, A, D, radius: float = 0.0
     hull and the unit normal from the hull towards the capsule (base frame)."""
     import coal
     A, D = np.asarray(A, float), np.asarray(D, float)
-    L = float(np.linalg.norm(D - A))
+    v = D - A
+    L = math.sqrt(float(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]))
     if L < 1e-12:
         shape, R = coal.Sphere(radius), np.eye(3)
     else:
-        shape, R = coal.Capsule(radius, L), _rotation_z_to(D - A)
-    req, res = coal.DistanceRequest(), coal.DistanceResult()
-    d = coal.distance(shape, _tf(R, 0.5 * (A + D)), hull.shape, _tf(*pose), req, res)
+        shape, R = coal.Capsule(radius, L), _rotation_z_to(v, L)
+    if not _REQUEST:
+        _REQUEST.append(coal.DistanceRequest())
+    res = coal.DistanceResult()
+    d = coal.distance(shape, coal.Transform3s(R, 0.5 * (A + D)), hull.shape,
+                      coal.Transform3s(np.asarray(pose[0], float), np.asarray(pose[1], float)), _REQUEST[0], res)
     n = -np.asarray(res.normal, float)
-    nn = float(np.linalg.norm(n))
+    nn = math.sqrt(float(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]))
     return float(d), np.asarray(res.getNearestPoint2(), float), n / nn if nn > 0 else n
+
+
+def segment_lower_bound(hull: LinkHull, R: np.ndarray, p: np.ndarray, A: np.ndarray, D: np.ndarray,
+                        radius: float = 0.0) -> np.ndarray:
+    """A lower bound (m) on :func:`segment_distance` at many configurations at once, from the
+    hull's faces ``A_h y + b_h ≤ 0`` (unit normals): ``max_r min(f_r(A), f_r(D)) − radius`` with
+    ``f_r`` the signed distance to face r's plane.  ``R`` (S, 3, 3), ``p`` (S, 3): the link's
+    poses; ``A``, ``D`` (S, 3): the segment ends (base frame).  Valid for the signed distance:
+    outside, a face's plane separates at most as far as the hull; inside (or overlapping), the
+    overlap along a face normal bounds the penetration depth."""
+    a_loc = np.einsum("sji,sj->si", R, A - p)     # R^T (A - p): the ends in B_link
+    d_loc = np.einsum("sji,sj->si", R, D - p)
+    fa = a_loc @ hull.A.T + hull.b
+    fd = d_loc @ hull.A.T + hull.b
+    return np.max(np.minimum(fa, fd), axis=1) - radius
 
 
 def point_distance(hull: LinkHull, pose, P) -> tuple[float, np.ndarray, np.ndarray]:
@@ -213,13 +235,18 @@ def point_distance(hull: LinkHull, pose, P) -> tuple[float, np.ndarray, np.ndarr
     return segment_distance(hull, pose, P, P, 0.0)
 
 
-def _rotation_z_to(v: np.ndarray) -> np.ndarray:
-    """A rotation taking the z axis to the direction of ``v``."""
-    z = v / np.linalg.norm(v)
-    t = np.array([1.0, 0, 0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0])
-    x = np.cross(t, z)
-    x /= np.linalg.norm(x)
-    return np.stack([x, np.cross(z, x), z], 1)
+def _rotation_z_to(v: np.ndarray, norm: float | None = None) -> np.ndarray:
+    """A rotation taking the z axis to the direction of ``v`` (``norm``: ``|v|`` if known)."""
+    n = math.sqrt(float(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])) if norm is None else norm
+    z0, z1, z2 = float(v[0]) / n, float(v[1]) / n, float(v[2]) / n
+    if abs(z0) < 0.9:     # x = e_x × z, normalised
+        x0, x1, x2 = 0.0, -z2, z1
+    else:                 # x = e_y × z
+        x0, x1, x2 = z2, 0.0, -z0
+    m = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+    x0, x1, x2 = x0 / m, x1 / m, x2 / m
+    y0, y1, y2 = z1 * x2 - z2 * x1, z2 * x0 - z0 * x2, z0 * x1 - z1 * x0
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
 
 
 def offset_distance(hull: LinkHull, point) -> float:

@@ -29,6 +29,24 @@ def robust_text(rep: dict) -> list[str]:
     return lines
 
 
+def limits_text(rep: dict) -> list[str]:
+    """The verdict of ``limits_check``: one line when every spring limit holds; otherwise a
+    banner and one line per violated limit (spring, level, link, value, required, by how much)."""
+    lim = rep.get("limits_check")
+    if not lim:
+        return []
+    if lim["all_hold"]:
+        m = lim.get("smallest_clearance_margin")
+        return [lim["verdict"] + (f"; smallest clearance margin {m:.4g} m" if m is not None else "")]
+    lines = ["!" * 78, "!!! " + lim["verdict"]]
+    for v in lim["violations"]:
+        lvl = f" level {v['level']} ({v['mass']:g} kg)" if v["mass"] is not None else ""
+        link = f" vs link {v['link']} ({v['link_name']})" if v["link"] is not None else ""
+        lines.append(f"!!!   spring {v['spring']}{lvl} {v['what']} {v['limit']}{link}: {v['value']:.4g} "
+                     f"against {v['required']:.4g}, by {v['by']:.4g}")
+    return lines + ["!" * 78]
+
+
 def report_text(rep: dict) -> str:
     """Human-readable rendering of :func:`report_dict`."""
 
@@ -44,6 +62,7 @@ def report_text(rep: dict) -> str:
     else:
         lines.append(f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
                      f"reduction {rep['reduction_pct']:.4g} %")
+    lines += limits_text(rep)
     lines += [
              f"IPOPT: {ip['status']}, {ip['iterations']} iterations, {ip['time_s']:.3g} s total, "
              f"{ip['n_variables']} variables, {ip['n_constraints']} constraints, "
