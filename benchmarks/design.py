@@ -14,6 +14,11 @@ every start and exchange round — in seconds and as a ratio to the reference wo
 in the same run, the same pipeline on ``ur5_springs_nonadjacent.toml`` (no payload); target
 ≤ 30 s each.
 
+Buildable designs (geometry limits, docs/springs.md): ``ur5_springs_buildable.toml`` and the
+buildable payload designs, fixed and adjustable, timed whole in the same way (all starts and
+exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
+them: ``python benchmarks/design.py --buildable``.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -114,6 +119,30 @@ def payload_table() -> None:
               f"{pl['LE_expected_after']:.6g} ({pl['reduction_pct']:.2f} % lower)")
 
 
+BUILDABLE = ("ur5_springs_buildable.toml", "ur5_payload_buildable_fixed.toml",
+             "ur5_payload_buildable_adjustable.toml")
+
+
+def buildable_table() -> None:
+    """The UR5 buildable designs (geometry limits: docs/springs.md), timed whole — loading, the
+    index, every start and exchange round, the report and its checks — against the reference
+    workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each."""
+    ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
+    print(f"\n{'buildable design':38s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
+          f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
+    for name in BUILDABLE:
+        t, run = bench_whole(name)
+        rep = run.report
+        pl, lim = rep.get("payload"), rep["limits_check"]
+        le = (f"expected LE {pl['LE_expected_before']:.6g} -> {pl['LE_expected_after']:.6g} "
+              f"({pl['reduction_pct']:.2f} % lower; worst level "
+              f"{min(lv['reduction_pct'] for lv in pl['levels']):.2f} %)" if pl else
+              f"LE {rep['LE_before']:.6g} -> {rep['LE_after']:.6g} ({rep['reduction_pct']:.2f} % lower)")
+        ok = "ok" if t <= 30.0 else "SLOW"
+        print(f"{name:38s} {t:9.2f} {t / ref:6.2f} {ok:>7s} {lim['exchange'].get('rounds', 0):6d}  {le}; "
+              f"{'buildable' if lim['all_hold'] else 'NOT buildable'}")
+
+
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
@@ -126,7 +155,12 @@ def main() -> None:
               f"{r['ipopt_all_starts_s']:14.3f} {ok:>7s}   LE {r['LE_before']:.6g} -> {r['LE_after']:.6g}")
     main_lengths()
     payload_table()
+    buildable_table()
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+    if "--buildable" in sys.argv[1:]:
+        buildable_table()
+    else:
+        main()

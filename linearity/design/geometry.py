@@ -32,6 +32,9 @@ from ..model.collision import CollisionModel, load_collision, point_distance, se
 CLEARANCE_SAMPLES = 128
 #: planes farther than this beyond the limit (m) at the linearisation point are left out
 PLANE_BAND = 0.3
+#: the clearance rows ask this much (m) more than the limit, so that the region between the
+#: samples keeps the limit too (the checks use the limit itself)
+ROW_MARGIN = 5e-4
 #: configurations of the search in :func:`geometry_check`
 SEARCH_POINTS = 1024
 #: tolerance (m) of the geometry limits at the final check
@@ -93,7 +96,8 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
     d0, w, _ = point_distance(hull, (np.eye(3), np.zeros(3)), np.asarray(start, float))
     y0 = np.asarray(start, float) if d0 <= 0 else w
     y = [b.var(f"{sp.name}.{end}.foot.{'xyz'[k]}", -np.inf, np.inf, y0[k], "foot") for k in range(3)]
-    faces = ca.mtimes(ca.DM(hull.A), ca.vertcat(*y)) + ca.DM(hull.b)   # one product for every face
+    b.feet.append(([f"{sp.name}.{end}.foot.{'xyz'[k]}" for k in range(3)], link))
+    faces = ca.mtimes(ca.DM(hull.A), ca.vertcat(*y)) + ca.DM(hull.b)   # every face: one product
     for r in range(len(hull.b)):
         b.add(faces[r], Constraint(
             f"spring {sp.name} bracket foot on link {link} ({hull.name}), face {r + 1}", -np.inf, 0.0,
@@ -128,27 +132,28 @@ def _clearance_tests(cm: CollisionModel, i: int, j: int, c: float, r: float) -> 
 
 
 def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.ndarray,
-                       cm: CollisionModel) -> int:
+                       cm: CollisionModel, band: np.ndarray | None = None) -> int:
     """Linearised clearance rows at the configurations ``Q``, planes computed with coal at the
-    points ``a0``/``d0``; returns the number of rows.  Planes farther than
-    :data:`PLANE_BAND` beyond the limit are left out; the face bound
+    points ``a0``/``d0``; returns the number of rows.  Planes farther than ``band`` (m, per row
+    of Q; default :data:`PLANE_BAND`) beyond the limit are left out; the face bound
     (:func:`~linearity.model.collision.segment_lower_bound`) skips coal where it shows that."""
     from .variables import Constraint
     i, j, a, d = rec["from"], rec["to"], rec["a"], rec["d"]
     R, t = poses(b.robot, cm, Q)
     ends = {"a": (a, R[i], t[i], _world_many(R[i], t[i], a0)), "d": (d, R[j], t[j], _world_many(R[j], t[j], d0))}
     rows: dict[str, list] = {"a": [], "d": []}
+    band = np.full(len(Q), PLANE_BAND) if band is None else np.asarray(band, float)
     for g, need, which in _clearance_tests(cm, i, j, sp.clearance, sp.radius):
         A_num, D_num = ends[which[0]][3], ends[which[-1]][3]
         lb = segment_lower_bound(cm.hulls[g], R[g], t[g], A_num, D_num)
         what = "spring" if len(which) == 2 else ("from point" if which == "a" else "to point")
-        for s in np.nonzero(lb <= need + PLANE_BAND + 1e-9)[0]:
+        for s in np.nonzero(lb <= need + band + 1e-9)[0]:
             dist, p, m = segment_distance(cm.hulls[g], (R[g][s], t[g][s]), A_num[s], D_num[s], 0.0)
-            if dist > need + PLANE_BAND or not np.any(m):
+            if dist > need + band[s] or not np.any(m):
                 continue
             for e in which:
                 Re, te = ends[e][1][s], ends[e][2][s]   # m·(R e + t − p) = (Rᵀm)·e + m·(t − p)
-                rows[e].append((Re.T @ m, float(m @ (te - p)), need,
+                rows[e].append((Re.T @ m, float(m @ (te - p)), need + ROW_MARGIN,
                                 f"spring {sp.name} {what} clearance ≥ {sp.clearance:g} m from link {g} "
                                 f"({cm.hulls[g].name}) at geometry sample {s + 1}"))
     count = 0
@@ -290,6 +295,23 @@ def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: flo
     return out
 
 
+def violated_rows(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, need: float,
+                  Q: np.ndarray, most: int = 4) -> list[int]:
+    """Rows of ``Q`` where some distance key is below ``need`` (m): per key the ``most`` worst
+    (coal where the face bound does not already show the distance is enough)."""
+    R, t = poses(robot, cm, Q)
+    A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
+    rows: set[int] = set()
+    for g in other_links(cm, i, j) + [-1, -2]:
+        h = _key_link(g, i, j)
+        X, Y, rad = (A, D, radius) if g >= 0 else ((A, A, 0.0) if g == -1 else (D, D, 0.0))
+        lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y, rad)
+        cand = np.nonzero(lb < need)[0]
+        vals = [(segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], rad)[0], int(s)) for s in cand]
+        rows |= {s for v, s in sorted(vals)[:most] if v < need}
+    return sorted(rows)
+
+
 def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np.ndarray,
                  points: int = SEARCH_POINTS, polish_margin: float | None = None) -> dict[str, Any]:
     """Smallest distances of one spring over ``region``: to each other link (capsule of
@@ -383,6 +405,22 @@ def sample_violations(res, level: int = 0) -> list[dict]:
     return out
 
 
+def foot_violations(res) -> list[tuple[str, int, float]]:
+    """Bracket feet outside their link's hull (by more than :data:`GEOMETRY_TOL`; a guard, the
+    faces are rows): ``(first variable name, link, distance outside in m)``."""
+    xs = res.variables
+    cm = None
+    out = []
+    for names, link in res.problem.feet:
+        cm = cm or load_collision(res.problem.robot)
+        h = cm.hulls[link]
+        y = np.array([xs[nm] for nm in names])
+        worst = float(np.max(h.A @ y + h.b))
+        if worst > GEOMETRY_TOL:
+            out.append((names[0], link, worst))
+    return out
+
+
 def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]:
     """``(spring index, configuration)`` for every free-point spring whose min_length or
     clearance is not met over the region (by more than :data:`GEOMETRY_TOL`), at every payload
@@ -399,10 +437,17 @@ def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]
             if sp.min_length is not None and chk["min_length"] < sp.min_length - GEOMETRY_TOL:
                 out.append((s_idx, chk["q_at_min_length"]))
             if sp.clearance is not None:
-                out += [(s_idx, v["q"]) for v in chk.get("links", {}).values()
-                        if v["distance"] < sp.clearance - GEOMETRY_TOL]
+                bad = [(s_idx, v["q"]) for v in chk.get("links", {}).values()
+                       if v["distance"] < sp.clearance - GEOMETRY_TOL]
+                if bad:   # and the worst violated search points of each distance: fewer rounds
+                    s = res.spring_objects(lev)[s_idx]
+                    Q = sobol(np.asarray(res.problem.index.region, float), SEARCH_POINTS, seed=12345)
+                    bad += [(s_idx, Q[k].tolist()) for k in violated_rows(
+                        res.problem.robot, load_collision(res.problem.robot), s.from_link, s.link, s.point_prev,
+                        s.point, sp.radius, sp.clearance - GEOMETRY_TOL, Q)]
+                out += bad
         out += [(v["spring"], None) for v in sample_violations(res, lev)]
-    return out
+    return out + [(-1, None) for _ in foot_violations(res)]
 
 
 def spec_sheets(res) -> list[dict]:

@@ -117,13 +117,14 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales,
                                     geometry_state=geo)
         starts = multistart
+        problem.spec_x0 = problem.x0.copy()
         if res.problem.names == problem.names:   # refine the best design found: one warm start
             problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
             starts = 1
         previous = res
         rounds += 1
         try:
-            res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
+            res = _solve_round(problem, starts, multistart, bar, solve_options)
         except InfeasibleDesignError as e:
             if not gworst and not geo["samples"]:
                 raise
@@ -140,6 +141,19 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
     return res
+
+
+def _solve_round(problem, starts, multistart, bar, solve_options):
+    """One exchange round: the warm start from the last design; when IPOPT finds that start's
+    problem infeasible (a refreshed plane far from it), the design file's starts again."""
+    from .solve import solve_design
+    try:
+        return solve_design(problem, multistart=starts, progress=bar, **solve_options)
+    except InfeasibleDesignError:
+        if starts != 1:
+            raise
+    problem.x0 = problem.spec_x0.copy()
+    return solve_design(problem, multistart=multistart, progress=bar, **solve_options)
 
 
 def _limit_violations(res) -> list[tuple[int, list, float]]:

@@ -93,6 +93,10 @@ class DesignProblem:
     #: the geometry exchange state (:mod:`linearity.design.geometry`): ``{"lin": {variable: value}
     #: (the linearisation point of the clearance planes), "samples": {spring: [q, …]}}``
     geometry_state: dict = field(default_factory=dict)
+    #: bracket feet (:func:`linearity.design.geometry.add_offset_limit`): ``(variable names, link)``
+    feet: list = field(default_factory=list)
+    #: the starting point of the design file (``x0`` may be replaced by a warm start)
+    spec_x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: ``[payload]`` resolved on the robot (link 1-based, point in B_link, level masses, mean,
     #: variance, direction f in π) or None; σ(x) per payload level (equal to ``sigma_expr``
     #: for every level unless a spring is adjusted); the ``[tolerance]`` spec or None
@@ -206,6 +210,7 @@ class _Builder:
         self.samples: dict[int, list] = {}
         self.scales: dict[int, float] = {}
         self.geometry: dict = {}
+        self.feet: list = []
         self.rod_links: set[int] = set()
         self.offsets: list = []
         self.lengths: list = []
@@ -658,7 +663,8 @@ class _Builder:
                              springs=self.springs, nonlinear_constraints=self.nonlinear,
                              spring_samples=dict(self.samples), spring_scales=dict(self.scales),
                              payload=self.payload, level_sigma=level_sigma, tolerance=spec.tolerance,
-                             length_expr=svec, lengths=list(self.lengths), geometry_state=dict(self.geometry))
+                             length_expr=svec, lengths=list(self.lengths), geometry_state=dict(self.geometry),
+                             feet=list(self.feet))
 
 
 def _free(vals) -> bool:

@@ -13,7 +13,7 @@ from scipy.optimize import minimize
 
 from linearity.design.geometry import spec_sheets, spring_check
 from linearity.design.spec import SpringSpec, loads_design
-from linearity.model.collision import CollisionGeometryWarning, load_collision
+from linearity.model.collision import CollisionGeometryWarning, load_collision, segment_distance
 from linearity.model.robot import load_robot
 
 N_BRUTE = 2000
@@ -197,3 +197,103 @@ def test_hulls_contain_the_urdf_collision_geometry():
     p = foot + 0.03 * h.A[k]
     d = point_distance(h, (np.eye(3), np.zeros(3)), p)[0]
     assert d <= 0.03 + 1e-9 and d == pytest.approx(_offset_qp(h, p), abs=1e-6)
+
+
+def test_screened_minima_equal_coal_at_every_sample():
+    """The face-bound screening finds the same smallest distance (and row) as coal at every
+    one of 600 configurations, for each link and each point, on UR5's meshes."""
+    from linearity.design.geometry import _distances, screened_minima
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("ur5")
+        cm = load_collision(robot)
+    Q = np.random.default_rng(4).uniform(-3, 3, (600, robot.n))
+    for i, j, a, d in ((1, 2, [0.05, 0.1, 0.05], [0.1, 0.0, 0.15]), (1, 3, [0.0, 0.05, 0.1], [0.0, 0.02, 0.1])):
+        full = _distances(robot, cm, i, j, a, d, 0.01, Q)
+        fast = screened_minima(robot, cm, i, j, a, d, 0.01, Q)
+        assert set(full) == set(fast)
+        for g, vals in full.items():
+            assert fast[g][0] == pytest.approx(float(vals.min()), abs=1e-12)
+            assert vals[fast[g][1]] == pytest.approx(float(vals.min()), abs=1e-12)
+
+
+def _planar_problem():
+    from linearity.design.spec import build_index
+    from linearity.design.variables import build_problem
+    spec = loads_design(DESIGN)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(spec.model)
+        return build_problem(spec, robot, build_index(spec, robot)), robot
+
+
+def test_clearance_rows_are_the_separating_planes():
+    """Every clearance row of the planar design, at the linearisation point (the starts), from
+    coal directly: a point's row is its distance to the other attached link; for the spring,
+    the smaller of its two end rows is the segment's distance to that link (the plane through
+    the nearest point supports the hull); the rows ask the limit plus ROW_MARGIN; and no
+    (sample, link) within PLANE_BAND of its limit is missing."""
+    import re
+
+    import casadi as ca
+
+    from linearity.design.geometry import CLEARANCE_SAMPLES, PLANE_BAND, ROW_MARGIN, sobol
+    pr, robot = _planar_problem()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cm = load_collision(robot)
+    g = np.asarray(ca.Function("g", [pr.x], [pr.g_expr])(pr.x0)).reshape(-1)
+    rows: dict[tuple, list] = {}
+    for k, c in enumerate(pr.constraints):
+        m = re.search(r"(spring|from point|to point) clearance .* from link (\d+) .* sample (\d+)$", c.name)
+        if m:
+            assert c.lb == pytest.approx(0.005 + (0.01 if m.group(1) == "spring" else 0.0) + ROW_MARGIN)
+            rows.setdefault((m.group(1), int(m.group(2)), int(m.group(3)) - 1), []).append(g[k])
+    assert rows
+    a, d = np.array([0.25, 0.0, 0.07]), np.array([0.0, 0.0, 0.07])
+    Q = sobol(np.asarray(pr.index.region, float), CLEARANCE_SAMPLES, seed=0)
+    seen = set()
+    for s, q in enumerate(Q):
+        P = cm.placements(robot, q)
+        A, D = P[1][0] @ a + P[1][1], P[3][0] @ d + P[3][1]
+        for what, link, X, Y, need in [("spring", 0, A, D, 0.015), ("spring", 2, A, D, 0.015),
+                                       ("from point", 3, A, A, 0.005), ("to point", 1, D, D, 0.005)]:
+            dist = segment_distance(cm.hulls[link], P[link], X, Y, 0.0)[0]
+            if dist <= need + PLANE_BAND - 1e-9:
+                seen.add((what, link, s))
+                assert min(rows[(what, link, s)]) == pytest.approx(dist, abs=1e-6)   # coal GJK tolerance
+    assert seen == set(rows)
+
+
+def test_verdict_names_the_violated_limit():
+    """limits_check: every limit holds for the solved planar design; the same design judged
+    against a clearance of 0.3 m is NOT buildable, with the spring, link, value, required value
+    and by how much, and the text says so first."""
+    from dataclasses import replace
+
+    from linearity.design.geometry import limits_verdict
+    from linearity.design.pipeline import solve
+    from linearity.present.design_text import report_text
+    spec = loads_design(DESIGN)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve(spec)
+        rep = res.to_dict()
+    lim = rep["limits_check"]
+    assert lim["all_hold"] and lim["violations"] == [] and lim["smallest_clearance_margin"] >= -1e-6
+    assert lim["exchange"]["rounds"] >= 1 and lim["exchange"]["stopped"] is None
+    assert "buildable: every spring limit holds" in report_text(rep)
+    rec = res.problem.springs[0]
+    rec["spec"] = replace(rec["spec"], clearance=0.3)
+    for key in [k for k in res.__dict__ if k.startswith("_geometry_checks")]:
+        del res.__dict__[key]
+    bad = limits_verdict(res)
+    assert not bad["all_hold"] and bad["verdict"].startswith("NOT buildable")
+    v = bad["violations"][0]
+    assert v["spring"] == "s" and v["limit"] == "clearance" and v["level"] == 1 and v["mass"] is None
+    assert v["by"] == pytest.approx(0.3 - v["value"], abs=1e-12) and v["value"] < 0.3
+    assert v["link_name"] and v["q"] is not None and "lower clearance" in v["hint"]
+    rep2 = res.to_dict()
+    assert rep2["warnings"][0] == rep2["limits_check"]["verdict"]
+    text = report_text(rep2)
+    assert text.splitlines()[3].startswith("!!! NOT buildable")

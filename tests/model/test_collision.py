@@ -1,0 +1,47 @@
+"""Collision hulls and distances (:mod:`linearity.model.collision`): the face bound that screens
+coal calls is a lower bound on coal's signed distance, and the capsule frame is a rotation."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from linearity.model.collision import _rotation_z_to, load_collision, segment_distance, segment_lower_bound
+from linearity.model.robot import load_robot
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("ur5")
+        return robot, load_collision(robot)
+
+
+def test_face_bound_is_below_coal_distance(ur5):
+    """At 400 random configurations and segments (some crossing the links): the bound never
+    exceeds coal's signed distance (capsule of radius 0.01), and it is tight somewhere."""
+    robot, cm = ur5
+    rng = np.random.default_rng(11)
+    Q = rng.uniform(-3, 3, (400, robot.n))
+    P = [cm.placements(robot, q) for q in Q]
+    A = rng.uniform(-0.6, 0.6, (400, 3))
+    D = A + rng.uniform(-0.3, 0.3, (400, 3))
+    D[:50] = A[:50]                                   # points too
+    for g, h in enumerate(cm.hulls):
+        R = np.array([p[g][0] for p in P])
+        t = np.array([p[g][1] for p in P])
+        lb = segment_lower_bound(h, R, t, A, D, 0.01)
+        exact = np.array([segment_distance(h, p[g], a, d, 0.01)[0] for p, a, d in zip(P, A, D)])
+        assert np.all(lb <= exact + 1e-9), (g, float(np.max(lb - exact)))
+        assert np.min(exact - lb) < 1e-3               # not vacuous: close where a face is nearest
+
+
+def test_capsule_frame_is_a_rotation_onto_the_segment():
+    rng = np.random.default_rng(2)
+    for v in [*rng.normal(size=(50, 3)), np.array([1.0, 0, 0]), np.array([0, 0, -2.0])]:
+        R = _rotation_z_to(v)
+        assert R.T @ R == pytest.approx(np.eye(3), abs=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+        assert R[:, 2] == pytest.approx(v / np.linalg.norm(v), abs=1e-12)
