@@ -297,3 +297,33 @@ def test_verdict_names_the_violated_limit():
     assert rep2["warnings"][0] == rep2["limits_check"]["verdict"]
     text = report_text(rep2)
     assert text.splitlines()[3].startswith("!!! NOT buildable")
+
+
+@pytest.mark.slow
+def test_adjusted_points_are_checked_at_every_level(planar):
+    """With ``adjust = "from"`` each payload level has its own point: the checks (and the
+    verdict) are per level, each level's spring keeps its limits under brute-force coal, and
+    the report says so."""
+    from linearity.design.geometry import geometry_checks
+    from linearity.design.pipeline import solve
+    robot, cm = planar
+    text = DESIGN.replace('radius = 0.01\n', 'radius = 0.01\nadjust = "from"\n') + \
+        "[payload]\nmass = [0, 1]\nlevels = 2\n"
+    spec = loads_design(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve(spec)
+        rep = res.to_dict()
+    region = np.asarray(res.problem.index.region, float)
+    Q = np.random.default_rng(9).uniform(region[:, 0], region[:, 1], (N_BRUTE // 2, robot.n))
+    for lev in range(2):
+        s = res.spring_objects(lev)[0]
+        chk = geometry_checks(res, lev)[0]
+        direct = spring_check(robot, cm, res.problem.springs[0]["spec"], 1, 3, s.point_prev, s.point, region)
+        assert chk["offset_from"] == pytest.approx(direct["offset_from"], abs=1e-12)
+        for g, v in direct["links"].items():
+            assert chk["links"][g]["distance"] == pytest.approx(v["distance"], abs=1e-12)
+        if rep["limits_check"]["all_hold"]:
+            brute = _brute(robot, cm, 1, 3, s.point_prev, s.point, 0.01, Q)
+            assert min(brute.values()) >= 0.005 - 1e-6, (lev, brute)
+    assert {v["level"] for v in rep["limits_check"]["violations"]} <= {1, 2}
