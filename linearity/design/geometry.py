@@ -271,28 +271,34 @@ def _key_link(key: int, i: int, j: int) -> int:
     return key if key >= 0 else (j if key == -1 else i)
 
 
-def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray
-                    ) -> dict[int, tuple[float, int]]:
-    """Per distance key of :func:`_distances`: the smallest distance (m) over the rows of ``Q``
-    and its row, equal to the minimum of coal's distances at every row: the face bound
-    (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is called
-    until the bound passes the smallest distance found."""
+def screened_nearest(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
+                     k: int = 1) -> dict[int, list[tuple[float, int]]]:
+    """Per distance key of :func:`_distances`: the ``k`` smallest distances (m) over the rows of
+    ``Q`` with their rows, ascending, equal to those of coal's distances at every row: the face
+    bound (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is
+    called until the bound passes the k-th smallest distance found."""
     R, t = poses(robot, cm, Q)
     A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
-    out: dict[int, tuple[float, int]] = {}
+    out: dict[int, list[tuple[float, int]]] = {}
     for g in other_links(cm, i, j) + [-1, -2]:
         h = _key_link(g, i, j)
         X, Y, rad = (A, D, radius) if g >= 0 else ((A, A, 0.0) if g == -1 else (D, D, 0.0))
         lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y, rad)
-        best, kbest = np.inf, 0
+        best: list[tuple[float, int]] = []
         for s in np.argsort(lb):
-            if lb[s] > best + 1e-9:
+            if len(best) >= k and lb[s] > best[k - 1][0] + 1e-9:
                 break
-            v = segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], rad)[0]
-            if v < best:
-                best, kbest = v, int(s)
-        out[g] = (float(best), kbest)
+            best = sorted(best + [(segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], rad)[0],
+                                   int(s))])[:k]
+        out[g] = [(float(v), s) for v, s in best]
     return out
+
+
+def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray
+                    ) -> dict[int, tuple[float, int]]:
+    """Per distance key of :func:`_distances`: the smallest distance (m) over the rows of ``Q``
+    and its row (:func:`screened_nearest`)."""
+    return {g: v[0] for g, v in screened_nearest(robot, cm, i, j, a, d, radius, Q).items()}
 
 
 def violated_rows(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, need: float,
