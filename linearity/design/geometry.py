@@ -16,8 +16,13 @@ The links' collision geometry is one convex hull per link (:mod:`linearity.model
 * ``min_length``: ``l(q)² ≥ L²`` at the spring's sample grid (nonlinear, as for max_length),
   plus the exchange's worst configurations; fixed points are checked once over the region.
 
-:func:`geometry_check` searches the region (Sobol points, then a bounded local polish) for
+:func:`spring_check` searches the region (Sobol points, then a bounded local polish) for
 the shortest length and the smallest distances; the exchange step and the spec sheet use it.
+Coal is screened by a bound from the hull's faces
+(:func:`~linearity.model.collision.segment_lower_bound`): it is called only where the bound
+does not already show a distance larger than the smallest found, which gives the same minima.
+The rows ask :data:`ROW_MARGIN` beyond the limit; :func:`limits_verdict` says whether every
+limit holds at the end, and which does not, by how much.
 """
 from __future__ import annotations
 
@@ -35,7 +40,7 @@ PLANE_BAND = 0.3
 #: the clearance rows ask this much (m) more than the limit, so that the region between the
 #: samples keeps the limit too (the checks use the limit itself)
 ROW_MARGIN = 5e-4
-#: configurations of the search in :func:`geometry_check`
+#: configurations of the search in :func:`spring_check`
 SEARCH_POINTS = 1024
 #: tolerance (m) of the geometry limits at the final check
 GEOMETRY_TOL = 1e-6

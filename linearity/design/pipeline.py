@@ -16,6 +16,13 @@ tightened by the ratio found (limit / largest value), and the design is solved a
 best design found (one warm start; at most ``MAX_EXCHANGE`` rounds).  The starts of every
 round are kept in the result (``starts``, ``spread``).  The report gives the largest force and length found at the
 end, and any violation left.
+
+Geometry limits (:mod:`linearity.design.geometry`) join the same loop: the configurations of
+every violated distance found by the region search (at every payload level) join the clearance
+samples, the planes are refreshed at the design found, and a warm-started round that IPOPT finds
+infeasible is solved again from the design file's starts.  ``res.exchange`` records the rounds
+and why the loop stopped early; ``report["limits_check"]`` (:func:`~linearity.design.geometry.limits_verdict`)
+says whether every limit holds.
 """
 from __future__ import annotations
 
