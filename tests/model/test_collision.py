@@ -42,6 +42,6 @@ def test_capsule_frame_is_a_rotation_onto_the_segment():
     rng = np.random.default_rng(2)
     for v in [*rng.normal(size=(50, 3)), np.array([1.0, 0, 0]), np.array([0, 0, -2.0])]:
         R = _rotation_z_to(v)
-        assert R.T @ R == pytest.approx(np.eye(3), abs=1e-12)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), rtol=0, atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
         assert R[:, 2] == pytest.approx(v / np.linalg.norm(v), abs=1e-12)
