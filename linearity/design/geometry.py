@@ -572,8 +572,10 @@ def limits_verdict(res) -> dict | None:
                                   link_name=cm.hulls[link].name if cm else None, q=v["q"],
                                   what="at a clearance sample", hint="a bug: the sampled rows should hold"))
     ok = not out
-    if ok:
+    if ok and any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs):
         verdict = "buildable: every spring limit holds at every level (numerical check over the region)"
+    elif ok:
+        verdict = "every spring limit holds (no geometry limits given: min_length, max_offset, clearance)"
     else:
         w = max(out, key=lambda v: v["by"] / max(abs(v["required"]), 1e-9))
         where = f" from link {w['link']} ({w['link_name']})" if w["link"] is not None else ""
