@@ -16,6 +16,13 @@ tightened by the ratio found (limit / largest value), and the design is solved a
 best design found (one warm start; at most ``MAX_EXCHANGE`` rounds).  The starts of every
 round are kept in the result (``starts``, ``spread``).  The report gives the largest force and length found at the
 end, and any violation left.
+
+Geometry limits (:mod:`linearity.design.geometry`) join the same loop: the configurations of
+every violated distance found by the region search (at every payload level) join the clearance
+samples, the planes are refreshed at the design found, and a warm-started round that IPOPT finds
+infeasible is solved again from the design file's starts.  ``res.exchange`` records the rounds
+and why the loop stopped early; ``report["limits_check"]`` (:func:`~linearity.design.geometry.limits_verdict`)
+says whether every limit holds.
 """
 from __future__ import annotations
 
@@ -93,19 +100,21 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
                  + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
     res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
     geo: dict = {"lin": {}, "samples": {}}
+    geometric = any(sp.geometric or sp.min_length is not None for sp in spec.springs)
     relinearise = any(rec["free_points"] and rec["spec"].clearance is not None for rec in problem.springs)
+    rounds, stopped = 0, None
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
-        gworst = geometry_violations(res) if any(sp.geometric or sp.min_length is not None
-                                                 for sp in spec.springs) else []
+        gworst = (geometry_violations(res, full=False) or geometry_violations(res)) if geometric else []
         if not worst and not gworst and not relinearise:
             break
         relinearise = False
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
-        for s_idx, q in gworst:
-            geo["samples"].setdefault(s_idx, []).append(q)
+        for s_idx, qg in gworst:
+            if qg is not None:
+                geo["samples"].setdefault(s_idx, []).append(qg)
         geo["lin"] = res.variables
         if progress:
             progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
@@ -115,22 +124,43 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales,
                                     geometry_state=geo)
         starts = multistart
+        problem.spec_x0 = problem.x0.copy()
         if res.problem.names == problem.names:   # refine the best design found: one warm start
             problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
             starts = 1
         previous = res
+        rounds += 1
         try:
-            res = solve_design(problem, multistart=starts, progress=bar, **solve_options)
+            res = _solve_round(problem, starts, multistart, bar, solve_options)
         except InfeasibleDesignError as e:
             if not gworst and not geo["samples"]:
                 raise
             # the refreshed geometry planes admit no design: keep the last one (its check in the
             # report shows what is left)
-            previous.warnings.append(f"geometry exchange stopped: {str(e).split(': ', 1)[-1]}")
+            stopped = f"geometry exchange stopped: {str(e).split(': ', 1)[-1]}"
+            previous.warnings.append(stopped)
             res = previous
             break
         res.starts = previous.starts + res.starts
+    else:
+        if _limit_violations(res) or (geometric and geometry_violations(res)):
+            stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
+            res.warnings.append(stopped)
+    res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
     return res
+
+
+def _solve_round(problem, starts, multistart, bar, solve_options):
+    """One exchange round: the warm start from the last design; when IPOPT finds that start's
+    problem infeasible (a refreshed plane far from it), the design file's starts again."""
+    from .solve import solve_design
+    try:
+        return solve_design(problem, multistart=starts, progress=bar, **solve_options)
+    except InfeasibleDesignError:
+        if starts != 1:
+            raise
+    problem.x0 = problem.spec_x0.copy()
+    return solve_design(problem, multistart=multistart, progress=bar, **solve_options)
 
 
 def _limit_violations(res) -> list[tuple[int, list, float]]:
