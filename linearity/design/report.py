@@ -99,6 +99,7 @@ def _robust_sections(res: DesignResult, rep: dict) -> None:
     pl, tol = payload_report(res), tolerance_report(res)
     if pl is not None:
         rep["payload"] = pl
+        _level_sections(res, pl, rep.get("spring_spec_sheets") or [])
     if tol is not None:
         if pl is not None:
             terms = [lv["tolerance_term"] for lv in tol["levels"]]
@@ -107,6 +108,19 @@ def _robust_sections(res: DesignResult, rep: dict) -> None:
         rep["tolerance"] = tol
     if pl is not None or tol is not None:
         rep["objective"] = res.objective
+
+
+def _level_sections(res: DesignResult, pl: dict, first: list[dict]) -> None:
+    """Per payload level the adjusted springs' settings and, for an adjusted design, every
+    level's spec sheets and their envelope (:mod:`linearity.design.levels`)."""
+    from .levels import adjusted_values, level_spec_sheets, spec_envelope
+    for lev, lv in enumerate(pl["levels"]):
+        lv["adjusted_values"] = adjusted_values(res, lev) if res.problem.adjusted else []
+    if res.problem.adjusted and first:
+        sheets = level_spec_sheets(res, first)
+        for lv, sh in zip(pl["levels"], sheets):
+            lv["spring_spec_sheets"] = sh
+        pl["spec_envelope"] = spec_envelope(sheets)
 
 
 def changed_parameters(params: list[dict], rtol: float = 1e-9) -> list[dict]:

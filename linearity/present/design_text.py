@@ -2,23 +2,51 @@
 bodies, springs and their spec sheets, lengths, payload levels and tolerances, parameters."""
 from __future__ import annotations
 
-from .spec_sheet import spec_sheet_text
+from .spec_sheet import level_spec_sheet_text, spec_sheet_text
 from .tables import table
+
+#: columns of the per-payload table (text, report.html and the view)
+PAYLOAD_HEADERS = ["level", "mass (kg)", "LE before", "LE after", "change %", "adjusted", "springs file"]
+
+
+def adjusted_text(values: list[dict]) -> str:
+    """One level's adjusted settings: ``sh.from (x, y, z) m in B_1; el.k 1234 N/m`` (``-``: none)."""
+    parts = []
+    for v in values:
+        if v["adjust"] == "stiffness":
+            parts.append(f"{v['spring']}.k {v['value']:.6g} N/m")
+        else:
+            parts.append(f"{v['spring']}.{v['adjust']} ({', '.join(f'{c:.4g}' for c in v['value'])}) m"
+                         + (f" in {v['frame']}" if v.get("frame") else ""))
+    return "; ".join(parts) or "-"
+
+
+def payload_rows(pl: dict) -> list[list]:
+    """Rows of the per-payload table (:data:`PAYLOAD_HEADERS`) from ``report["payload"]``:
+    level (1-based), mass (kg), LE of the original arm and of the design at that mass, the
+    change (%, negative: lower), the adjusted settings and the level's springs file."""
+    return [[i + 1, float(lv["mass"]), float(lv["LE_before"]), float(lv["LE_after"]), -float(lv["reduction_pct"]),
+             adjusted_text(lv.get("adjusted_values") or []), lv.get("springs") or "-"]
+            for i, lv in enumerate(pl["levels"])]
+
+
+def payload_summary(pl: dict) -> str:
+    """One line: the payload range, where it sits and the expected LE before and after."""
+    lo, hi = pl["mass"]
+    return (f"payload {lo:g}–{hi:g} kg on link {pl['link']} ({pl['link_name']}) at "
+            f"({', '.join(f'{v:.4g}' for v in pl['point'])}) m: expected LE before "
+            f"{pl['LE_expected_before']:.10g}, after {pl['LE_expected_after']:.10g} "
+            f"({pl['reduction_pct']:.4g} % lower)")
 
 
 def robust_text(rep: dict) -> list[str]:
-    """The payload table and the tolerance lines of :func:`report_text`."""
+    """The payload table, the per-level spec sheets and the tolerance lines of :func:`report_text`."""
     lines: list[str] = []
     pl = rep.get("payload")
     if pl:
-        lo, hi = pl["mass"]
-        lines += ["", f"payload {lo:g}–{hi:g} kg on link {pl['link']} ({pl['link_name']}) at "
-                      f"({', '.join(f'{v:.4g}' for v in pl['point'])}) m: expected LE before "
-                      f"{pl['LE_expected_before']:.10g}, after {pl['LE_expected_after']:.10g} "
-                      f"({pl['reduction_pct']:.4g} % lower)",
-                  table(["level", "mass (kg)", "LE before", "LE after", "reduction %", "springs"],
-                        [[i + 1, lv["mass"], lv["LE_before"], lv["LE_after"], lv["reduction_pct"],
-                          lv["springs"] or "-"] for i, lv in enumerate(pl["levels"])])]
+        lines += ["", payload_summary(pl), table(PAYLOAD_HEADERS, payload_rows(pl))]
+        if pl.get("spec_envelope"):
+            lines += ["", level_spec_sheet_text(pl)]
     tol = rep.get("tolerance")
     if tol:
         lines += ["", f"tolerances ±{100 * tol['stiffness']:g} % stiffness, ±{1000 * tol['point']:g} mm points "
@@ -68,7 +96,8 @@ def report_text(rep: dict) -> str:
                           " ".join(f"{v:.4g}" for v in s["point_to"]), s["max_length"], s["max_force"],
                           "; ".join(s["active"]) or "-"] for s in rep["springs"]])]
     if rep.get("spring_spec_sheets"):
-        lines += ["", spec_sheet_text(rep["spring_spec_sheets"])]
+        adjusted = bool((rep.get("payload") or {}).get("spec_envelope"))
+        lines += ["", spec_sheet_text(rep["spring_spec_sheets"], " at payload level 1" if adjusted else "")]
     if rep.get("lengths"):
         tl = rep["total_length"]
         lines += ["", "lengths (joint origins in the parent link's frame, m; mass change of the parent link, kg):",

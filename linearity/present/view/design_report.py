@@ -23,7 +23,7 @@ table{border-collapse:collapse;margin:6px 0;font-size:13px} td,th{padding:3px 9p
 th{background:#f3f4f8;text-align:left} td.n{text-align:right;font-variant-numeric:tabular-nums}
 .kpi{display:flex;gap:18px;flex-wrap:wrap;margin:10px 0} .kpi div{background:#f3f5fa;border-radius:6px;padding:8px 14px}
 .kpi b{display:block;font-size:19px} .muted{color:#667} .warn{color:#a33}
-svg text{font:10px system-ui,sans-serif}
+svg text{font:10px system-ui,sans-serif} .wide{max-width:100%;overflow-x:auto}
 """
 
 
@@ -137,6 +137,56 @@ def _summary_html(rep: dict, ip: dict, title: str) -> list[str]:
     return parts
 
 
+def _wide(table_html: str, ident: str = "") -> str:
+    """A table in a box that scrolls sideways by itself, so the page never does."""
+    idattr = f' id="{ident}"' if ident else ""
+    return f'<div class="wide"{idattr}>{table_html}</div>'
+
+
+def payload_html(pl: dict) -> str:
+    """The per-payload table (``report["payload"]``): level, mass (kg), LE before and after,
+    change (%), the adjusted settings and the level's springs file (``id="payload-levels"``)."""
+    from ..design_text import PAYLOAD_HEADERS, payload_rows, payload_summary
+    return (f"<p>{_e(payload_summary(pl))}</p>"
+            + _wide(_table(PAYLOAD_HEADERS, payload_rows(pl), {1, 2, 3, 4}), "payload-levels")
+            + f"<p class=\"muted\">LE before: the original arm carrying the level's payload; change: LE after "
+              f"against it (negative: lower). {_e(pl.get('note', ''))}</p>")
+
+
+def _springs_html(rep: dict) -> list[str]:
+    """The springs' spec sheet (level 1) and, for an adjustable design, per level and the envelope."""
+    from ..spec_sheet import (
+        ENVELOPE_HEADERS,
+        LEVEL_HEADERS,
+        SHEET_HEADERS,
+        envelope_rows,
+        level_sheet_rows,
+        sheet_rows,
+    )
+    sheets = rep.get("spring_spec_sheets") or []
+    if not sheets:
+        return []
+    pl = rep.get("payload") or {}
+    adjusted = bool(pl.get("spec_envelope"))
+    parts = ["<h2>Springs: spec sheet</h2><p class=\"muted\">over the region (numerical search, not a "
+             "certificate); m, N/m, N" + ("; at payload level 1" if adjusted else "") + "</p>",
+             _wide(_table(SHEET_HEADERS, sheet_rows(sheets), {2, 3, 4, 5, 6, 7, 8}), "spec-sheet")]
+    dist = [f"{s['name']}: " + "; ".join(f"link {d['link']} ({d['name']}) {d['distance']:.4g} m"
+                                         for d in s["distances"]) for s in sheets if s.get("distances")]
+    if dist:
+        parts.append("<p>smallest distance of each spring (capsule) to each link:</p><ul>"
+                     + "".join(f"<li>{_e(d)}</li>" for d in dist) + "</ul>")
+    if adjusted:
+        rows = level_sheet_rows(pl)
+        if rows:
+            parts.append("<h3>Per payload level</h3><p class=\"muted\">the springs whose sheet changes "
+                         "between levels, each level at its own adjusted setting</p>"
+                         + _wide(_table(LEVEL_HEADERS, rows, {1, 3, 4, 5, 6, 7, 8, 9}), "spec-levels"))
+        parts.append("<h3>Envelope over the levels</h3>"
+                     + _wide(_table(ENVELOPE_HEADERS, envelope_rows(pl), {2, 3, 4, 5, 6, 7}), "spec-envelope"))
+    return parts
+
+
 def _tables_html(rep: dict) -> list[str]:
     """Bolt-on bodies, links and parameters tables."""
     parts: list[str] = []
@@ -226,7 +276,10 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
 
     ip = rep.get("ipopt") or {}
     title = f"Design '{rep.get('design', '?')}' of {rep.get('model', '?')}"
-    parts = _summary_html(rep, ip, title) + _tables_html(rep) + _contributions_html(rep)
+    parts = _summary_html(rep, ip, title)
+    if rep.get("payload"):
+        parts.append("<h2>Payload levels</h2>" + payload_html(rep["payload"]))
+    parts += _springs_html(rep) + _tables_html(rep) + _contributions_html(rep)
     # 3D view
     view_script = ""
     if robot_after is not None:

@@ -25,6 +25,9 @@ CSS = """
 .lv-val{width:70px;text-align:right;font-variant-numeric:tabular-nums}
 .lv-legend span{display:inline-block;margin-right:10px}
 .lv-state{display:none}
+.lv-table{max-width:100%;overflow-x:auto;font:13px system-ui,sans-serif}
+.lv-table table{border-collapse:collapse} .lv-table td,.lv-table th{padding:3px 9px;border-bottom:1px solid #eef}
+.lv-table th{background:#f3f4f8;text-align:left} .lv-table td.n{text-align:right;font-variant-numeric:tabular-nums}
 """
 
 
@@ -89,10 +92,30 @@ def viewer_library() -> str:
     return _JS.read_text(encoding="utf-8")
 
 
+def _cell(v, numeric: bool) -> str:
+    if numeric and isinstance(v, (int, float, np.floating)) and not isinstance(v, bool):
+        return f'<td class="n">{float(v):.6g}</td>'
+    return f"<td>{html.escape(str(v))}</td>"
+
+
+def tables_html(scene: Scene) -> str:
+    """The scene's tables (:attr:`Scene.tables`, e.g. a design's payload levels) as HTML."""
+    out = []
+    for t in scene.tables:
+        num = set(t.get("numeric") or [])
+        head = "".join(f"<th>{html.escape(h)}</th>" for h in t["headers"])
+        body = "".join("<tr>" + "".join(_cell(v, i in num) for i, v in enumerate(r)) + "</tr>" for r in t["rows"])
+        note = f'<p>{html.escape(t["note"])}</p>' if t.get("note") else ""
+        out.append(f'<h3>{html.escape(t["title"])}</h3>{note}<div class="lv-table" id="{html.escape(t["id"])}">'
+                   f"<table><tr>{head}</tr>{body}</table></div>")
+    return "".join(out)
+
+
 def page_html(scene: Scene, title: str | None = None) -> str:
-    """The standalone page."""
+    """The standalone page (the view, then the scene's tables)."""
     title = title or f"{scene.name}: 3D view (linearity)"
     markup, script = viewer_block(scene)
+    markup += tables_html(scene)
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{html.escape(title)}</title><style>body{{margin:16px}}{CSS}</style></head><body>"
             f"<h2 style=\"font:600 16px system-ui,sans-serif\">{html.escape(title)}</h2>{markup}"

@@ -31,6 +31,8 @@ BODY_RGBA = (0.95, 0.55, 0.1, 1.0)
 TWIN_RGBA = (0.95, 0.7, 0.3, 1.0)
 CAPSULE_RGBA = (0.62, 0.68, 0.78, 1.0)
 COLLISION_RGBA = (0.55, 0.8, 0.95, 1.0)
+#: bolt-on bodies lighter than this (kg, each) are solver noise, not a body: not drawn
+MIN_DRAWN_MASS = 1e-6
 
 
 @dataclass
@@ -77,6 +79,8 @@ class Scene:
     markers: list[Marker] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     mesh_source: str = "capsules"      # "URDF visuals" | "capsules"
+    #: tables shown beside the view (not drawn): ``{"id", "title", "headers", "rows", "numeric", "note"}``
+    tables: list[dict] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -170,6 +174,8 @@ def body_items(report: dict, spec=None) -> tuple[list[Mesh], list[Line]]:
     for b in report.get("bodies") or []:
         link = int(b["link"])
         m = float(b.get("mass_each", 0.0))
+        if m < MIN_DRAWN_MASS:
+            continue
         dims = shapes.get(b["name"])
         if dims is None and any(k in b for k in ("radius", "size")):  # geometry in the report itself
             dims = {"radius": float(b.get("radius", 0.0)), "length": float(b.get("length", 0.0)),
@@ -283,19 +289,38 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         sc.markers.append(Marker(j + 1, after[j], (0.85, 0.1, 0.1, 1.0), 8.0,
                                  f"CoM {j + 1}{' after' if before is not None else ''}: "
                                  f"({', '.join(f'{v:.4g}' for v in after[j])}) m", "com_after"))
+    _design_items(sc, robot, report, spec, collision)
+    return sc
+
+
+def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool | None) -> None:
+    """A design's bodies (those of at least :data:`MIN_DRAWN_MASS`), rails, boxes, the payload
+    table, the springs and (``collision``, default: with geometry limits) the collision hulls."""
     if report is not None:
         bm, bl = body_items(report, spec)
         sc.meshes += bm
         sc.lines += bl
+        light = [b["name"] for b in report.get("bodies") or [] if float(b.get("mass_each", 0.0)) < MIN_DRAWN_MASS]
+        if light:
+            sc.notes.append(f"bolt-on bodies below {MIN_DRAWN_MASS:g} kg not drawn: {', '.join(light)}")
         if spec is None and report.get("bodies") and not any(k in report["bodies"][0] for k in ("radius", "size")):
             sc.notes.append("the design specification was not found: bodies drawn as spheres, no rails or boxes")
+        if report.get("payload"):
+            sc.tables.append(payload_table(report["payload"]))
     sheets = (report or {}).get("spring_spec_sheets") or []
     sc.lines += _spring_lines(robot, sheets)
     if collision is None:
         collision = any("distances" in sh for sh in sheets)
     if collision:
         sc.meshes += collision_meshes(robot)
-    return sc
+
+
+def payload_table(pl: dict) -> dict:
+    """The per-payload table of a design (``report["payload"]``) as a scene table."""
+    from ..design_text import PAYLOAD_HEADERS, payload_rows, payload_summary
+    return {"id": "payload-levels", "title": "Payload levels", "headers": PAYLOAD_HEADERS,
+            "rows": payload_rows(pl), "numeric": [1, 2, 3, 4],
+            "note": payload_summary(pl) + "; the springs drawn are level 1's"}
 
 
 def _spring_lines(robot, sheets: list[dict]) -> list[Line]:

@@ -1,0 +1,157 @@
+"""The per-payload table (levels: mass, LE before and after, change, adjusted settings, springs
+file) in the design text, report.html and the ``view`` page, read back from the HTML and
+compared with report.json; bodies below 1e-6 kg are not drawn; the payload report fits 1,280 px."""
+from __future__ import annotations
+
+import html as H
+import json
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+from linearity.cli.main import main
+
+ADJUSTABLE = """
+model = "planar_3r"
+name = "lv"
+[payload]
+mass = [0, 2]
+link = 3
+point = [0.3, 0.0, 0.0]
+levels = 3
+[[springs]]
+name = "s01"
+from = 0
+to = 1
+stiffness = [0, 5000]
+at_from = [0.0, 0.0, 0.1]
+at_to = [0.1, 0.0, 0.0]
+adjust = "stiffness"
+[[springs]]
+name = "s13"
+from = 1
+to = 3
+stiffness = [0, 5000]
+rail_from = [[0.3, -0.1, 0.0], [0.3, 0.1, 0.0]]
+at_to = [0.1, 0.0, 0.0]
+adjust = "from"
+"""
+
+
+@pytest.fixture(scope="module")
+def payload_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("payload") / "o"
+    spec = out.parent / "lv.toml"
+    spec.write_text(ADJUSTABLE)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["optimize", str(spec), "--out", str(out), "--html", "--no-plots", "--json"]) == 0
+    return out
+
+
+def _table(page: str, ident: str) -> list[list[str]]:
+    """The cells (text) of the table inside the element with id ``ident``, header row first."""
+    m = re.search(rf'id="{ident}"[^>]*>(.*?)</table>', page, re.S)
+    assert m, f"no table {ident}"
+    rows = re.findall(r"<tr>(.*?)</tr>", m.group(1), re.S)
+    return [[H.unescape(re.sub(r"<[^>]+>", "", c)) for c in re.findall(r"<t[hd][^>]*>(.*?)</t[hd]>", r, re.S)]
+            for r in rows]
+
+
+def _check_levels(rows: list[list[str]], rep: dict) -> None:
+    head, body = rows[0], rows[1:]
+    assert head == ["level", "mass (kg)", "LE before", "LE after", "change %", "adjusted", "springs file"]
+    levels = rep["payload"]["levels"]
+    assert len(body) == len(levels) == 3
+    for i, (r, lv) in enumerate(zip(body, levels)):
+        assert int(r[0]) == i + 1
+        assert float(r[1]) == pytest.approx(lv["mass"], abs=1e-12)
+        assert float(r[2]) == pytest.approx(lv["LE_before"], rel=1e-5)
+        assert float(r[3]) == pytest.approx(lv["LE_after"], rel=1e-5)
+        assert float(r[4]) == pytest.approx(100 * (lv["LE_after"] / lv["LE_before"] - 1), rel=1e-5)
+        k = next(v["value"] for v in lv["adjusted_values"] if v["spring"] == "s01")
+        got = float(re.search(r"s01\.k ([-0-9.e+]+) N/m", r[5]).group(1))
+        assert got == pytest.approx(k, rel=1e-5)
+        p = next(v["value"] for v in lv["adjusted_values"] if v["spring"] == "s13")
+        xyz = re.search(r"s13\.from \(([^)]*)\) m in B_1", r[5]).group(1)
+        np.testing.assert_allclose([float(c) for c in xyz.split(",")], p, rtol=1e-3, atol=1e-6)
+        assert r[6] == f"springs_{i + 1}.toml"
+
+
+def test_report_html_has_the_payload_table(payload_dir):
+    rep = json.loads((payload_dir / "report.json").read_text())
+    page = (payload_dir / "report.html").read_text()
+    assert "Payload levels" in page
+    _check_levels(_table(page, "payload-levels"), rep)
+    # the spec sheet per level and its envelope
+    env = _table(page, "spec-envelope")
+    s01 = next(r for r in env[1:] if r[0] == "s01")
+    rates = [lv["spring_spec_sheets"][0]["rate"] for lv in rep["payload"]["levels"]]
+    assert float(s01[2]) == pytest.approx(min(rates), rel=1e-5)
+    assert float(s01[3]) == pytest.approx(max(rates), rel=1e-5)
+    per = _table(page, "spec-levels")
+    forces = {int(r[0]): float(r[4]) for r in per[1:] if r[2] == "s01"}
+    for i, lv in enumerate(rep["payload"]["levels"]):
+        assert forces[i + 1] == pytest.approx(lv["spring_spec_sheets"][0]["force_max"], rel=1e-5)
+
+
+def test_view_page_has_the_payload_table(payload_dir, tmp_path, capsys):
+    rep = json.loads((payload_dir / "report.json").read_text())
+    out = tmp_path / "view.html"
+    assert main(["view", str(payload_dir), "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    page = out.read_text()
+    assert page.count("new LinearityViewer(") == 1
+    _check_levels(_table(page, "payload-levels"), rep)
+
+
+def test_text_has_the_payload_table_and_level_sheets(payload_dir):
+    from linearity.present.design_text import report_text
+    rep = json.loads((payload_dir / "report.json").read_text())
+    text = report_text(rep)
+    assert "change %" in text and "springs_3.toml" in text
+    assert "spring spec sheet per payload level" in text and "envelope over the levels" in text
+    assert "spring spec sheet at payload level 1" in text
+
+
+def test_bodies_below_a_microgram_are_not_drawn():
+    from linearity.model.robot import load_robot
+    from linearity.present.view.scene import MIN_DRAWN_MASS, build_scene
+    robot = load_robot("planar_3r")
+    bodies = [{"name": "real", "link": 2, "shape": "point", "count": 1, "mass_each": 0.5,
+               "position": [0.1, 0.0, 0.0], "mirror": None},
+              {"name": "noise", "link": 3, "shape": "point", "count": 1, "mass_each": 8e-11,
+               "position": [0.2, 0.0, 0.0], "mirror": None, "rail": [[0.0, 0, 0], [0.3, 0, 0]]}]
+    sc = build_scene(robot, meshes=False, report={"bodies": bodies})
+    drawn = [m for m in sc.meshes if m.group == "body"]
+    assert len(drawn) == 1 and drawn[0].frame == 2 and drawn[0].label.startswith("real")
+    assert not [ln for ln in sc.lines if ln.group == "rail"]          # nor its rail
+    assert any("noise" in n and "not drawn" in n for n in sc.notes)
+    bodies[1]["mass_each"] = 2 * MIN_DRAWN_MASS
+    sc = build_scene(robot, meshes=False, report={"bodies": bodies})
+    assert len([m for m in sc.meshes if m.group == "body"]) == 2
+
+
+def test_payload_report_fits_1280_px(payload_dir, tmp_path):
+    """The page with the payload table and the per-level spec sheets does not scroll sideways
+    at 1,280 px, and every payload table cell is inside the window."""
+    from _support.browser import _run, require_browser
+    browser = require_browser()
+    measure = """<script>window.addEventListener('load', () => {
+      const out = [];
+      for (const c of document.querySelectorAll('#payload-levels td, #payload-levels th')) {
+        const b = c.getBoundingClientRect(); out.push([b.left, b.right]); }
+      const pre = document.createElement('pre'); pre.id = 'boxes';
+      pre.textContent = JSON.stringify({scroll: document.documentElement.scrollWidth, cells: out});
+      document.body.appendChild(pre); });</script>"""
+    page = tmp_path / "report.html"
+    page.write_text((payload_dir / "report.html").read_text().replace("</body>", measure + "</body>"))
+    cp = _run(browser, ["--dump-dom", "--window-size=1280,900"], page.as_uri())
+    m = re.search(r'<pre id="boxes">(.*?)</pre>', cp.stdout, re.S)
+    assert m, cp.stderr[-500:]
+    got = json.loads(H.unescape(m.group(1)))
+    assert got["scroll"] <= 1280
+    assert len(got["cells"]) == 7 * 4
+    assert all(left >= 0 and right <= 1280 for left, right in got["cells"])
