@@ -7,6 +7,7 @@ import pytest
 
 from linearity.design.folder import load_design_folder
 from linearity.present.view import build_scene, write_png
+from linearity.present.view.scene import MIN_DRAWN_MASS
 
 
 def _read(path):
@@ -17,8 +18,11 @@ def _read(path):
 def test_design_png_shows_bodies(design_dir, tmp_path):
     f = load_design_folder(design_dir)
     sc = build_scene(f.robot_after, f)
-    assert len([m for m in sc.meshes if m.group == "body"]) == 4          # two mirrored pairs
-    assert len([ln for ln in sc.lines if ln.group == "rail"]) == 4         # each rail and its twin
+    # slider3 ends at 1e-10 kg (solver noise): not drawn, nor its rail
+    real = [b for b in f.report["bodies"] if b["mass_each"] >= MIN_DRAWN_MASS]
+    assert [b["name"] for b in real] == ["slider2"]
+    assert len([m for m in sc.meshes if m.group == "body"]) == 2 * len(real)   # each body and its mirror twin
+    assert len([ln for ln in sc.lines if ln.group == "rail"]) == 2 * len(real)  # each rail and its twin
     assert len([m for m in sc.markers if m.group == "com_before"]) == 3
     a = _read(write_png(sc, tmp_path / "with.png"))
     b = _read(write_png(sc.without("body"), tmp_path / "without.png"))
