@@ -46,8 +46,9 @@ def scene_data(scene: Scene) -> dict:
         "meshes": [{"frame": m.frame, "V": _r(m.V), "F": np.asarray(m.F, dtype=int).reshape(-1).tolist(),
                     "rgba": _r(m.rgba, 3), "group": m.group, "label": m.label} for m in scene.meshes],
         "lines": [{"fa": ln.fa, "a": _r(ln.a), "fb": ln.fb, "b": _r(ln.b), "rgba": _r(ln.rgba, 3),
-                   "width": ln.width, "group": ln.group, "label": ln.label, "radius": ln.radius}
-                  for ln in scene.lines],
+                   "width": ln.width, "group": ln.group, "label": ln.label, "radius": ln.radius,
+                   "level": ln.level} for ln in scene.lines],
+        "levels": scene.levels,
         "markers": [{"frame": m.frame, "p": _r(m.p), "rgba": _r(m.rgba, 3), "size": m.size,
                      "group": m.group, "label": m.label} for m in scene.markers],
     }
@@ -77,6 +78,9 @@ def viewer_block(scene: Scene, element_id: str = "lv", width: int = 760, height:
                  if "spring" in groups else "")
               + '<span style="color:#1a59e6">— joint axes</span></div>')
     notes = "".join(f"<p><em>{html.escape(n)}</em></p>" for n in scene.notes)
+    if scene.levels:   # an adjustable design: the springs of one payload level at a time
+        opts = "".join(f'<option value="{i + 1}">{html.escape(lab)}</option>' for i, lab in enumerate(scene.levels))
+        toggles += f'<br><label>springs at payload <select class="lv-level">{opts}</select></label>'
     markup = (f'<div class="lv-wrap" id="{element_id}"><canvas width="{width}" height="{height}"></canvas>'
               f'<div class="lv-panel"><div class="lv-sliders"></div><p>{toggles}</p>{legend}'
               f'<p>links: {html.escape(scene.mesh_source)}; drag to orbit, wheel to zoom. '

@@ -49,6 +49,8 @@ class Line:
     group: str = "axis"       # axis | rail | box | spring
     #: drawn as a capsule of this radius (m) when > 0 (a designed spring with its radius)
     radius: float = 0.0
+    #: payload level (1-based) this line belongs to: drawn only when that level is shown (0: always)
+    level: int = 0
 
 
 @dataclass
@@ -81,6 +83,8 @@ class Scene:
     mesh_source: str = "capsules"      # "URDF visuals" | "capsules"
     #: tables shown beside the view (not drawn): ``{"id", "title", "headers", "rows", "numeric", "note"}``
     tables: list[dict] = field(default_factory=list)
+    #: payload levels the view can show (labels; empty: one set of springs), level 1 first
+    levels: list[str] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -309,6 +313,8 @@ def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool |
             sc.tables.append(payload_table(report["payload"]))
     sheets = (report or {}).get("spring_spec_sheets") or []
     sc.lines += _spring_lines(robot, sheets)
+    _level_springs(sc, (report or {}).get("payload") or {}, [s.get("used", True) for s in (report or {}).get(
+        "springs") or []])
     if collision is None:
         collision = any("distances" in sh for sh in sheets)
     if collision:
@@ -320,7 +326,8 @@ def payload_table(pl: dict) -> dict:
     from ..design_text import PAYLOAD_HEADERS, payload_rows, payload_summary
     return {"id": "payload-levels", "title": "Payload levels", "headers": PAYLOAD_HEADERS,
             "rows": payload_rows(pl), "numeric": [1, 2, 3, 4],
-            "note": payload_summary(pl) + "; the springs drawn are level 1's"}
+            "note": payload_summary(pl) + ("; the springs drawn are those of the level chosen beside the view"
+                                           if pl.get("spec_envelope") else "")}
 
 
 def _spring_lines(robot, sheets: list[dict]) -> list[Line]:
@@ -334,6 +341,34 @@ def _spring_lines(robot, sheets: list[dict]) -> list[Line]:
                         (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
                         f"link {frm} → {s.link}" + (f", capsule r = {r:g} m" if r else ""), "spring", radius=r))
     return out
+
+
+def _level_springs(sc: Scene, pl: dict, used: list[bool]) -> None:
+    """An adjustable design: the (used) springs that move between payload levels, once per
+    level (``Line.level``), from each level's spec sheets; the level-1 lines of those springs
+    are tagged level 1, so the view shows one level at a time (:attr:`Scene.levels`)."""
+    levels = [lv.get("spring_spec_sheets") for lv in pl.get("levels") or []]
+    if len(levels) < 2 or not all(levels):
+        return
+    moved = {i for i, sh in enumerate(levels[0]) if (i >= len(used) or used[i]) and any(
+        not (np.allclose(lv[i]["point_from"], sh["point_from"], atol=1e-9)
+             and np.allclose(lv[i]["point_to"], sh["point_to"], atol=1e-9)) for lv in levels[1:])}
+    if not moved:
+        return
+    first = {(sh["from"], sh["to"], *np.round(sh["point_from"], 9), *np.round(sh["point_to"], 9)): i
+             for i, sh in enumerate(levels[0]) if i in moved}
+    for ln in sc.lines:
+        if ln.group == "spring" and (ln.fa, ln.fb, *np.round(ln.a, 9), *np.round(ln.b, 9)) in first:
+            ln.level = 1
+    for lev, sheets in enumerate(levels[1:], start=2):
+        for i in sorted(moved):
+            sh = sheets[i]
+            sc.lines.append(Line(sh["from"], np.asarray(sh["point_from"], float), sh["to"],
+                                 np.asarray(sh["point_to"], float), (0.1, 0.65, 0.2, 1.0), 3.0,
+                                 f"spring {sh['name']} at payload level {lev}: k = {sh['rate']:g} N/m, "
+                                 f"link {sh['from']} → {sh['to']}", "spring", radius=float(sh.get("radius") or 0.0),
+                                 level=lev))
+    sc.levels = [f"level {i + 1}: {float(lv['mass']):g} kg" for i, lv in enumerate(pl["levels"])]
 
 
 def _spring_radius(sheets: list[dict], frm: int, s) -> float:

@@ -3,7 +3,8 @@
    joint frames (see linearity/view/scene.py).  Forward kinematics as Pinocchio's:
    T_j = T_parent * placement_j * motion_j(q_j).  Painter's algorithm with flat shading.
    URL fragment: #q=0.1,0.2,...&az=-60&el=22  sets the joints (rad or m) and the view (deg);
-   #slide=J:VALUE moves slider J (0-based) to VALUE through its input event (used by tests). */
+   #slide=J:VALUE moves slider J (0-based) to VALUE through its input event (used by tests);
+   #level=I shows the springs of payload level I (1-based) of an adjustable design. */
 (function () {
   "use strict";
   function mul(A, B) {  // 4x4 row-major
@@ -38,7 +39,7 @@
 
   function Viewer(root, D) {
     var self = this;
-    this.D = D; this.q = D.q.slice(); this.az = -60; this.el = 22; this.zoom = 1;
+    this.D = D; this.q = D.q.slice(); this.az = -60; this.el = 22; this.zoom = 1; this.level = 1;
     this.hidden = {collision: true};
     var canvas = root.querySelector("canvas"), ctx = canvas.getContext("2d");
     var state = root.querySelector(".lv-state");
@@ -54,6 +55,8 @@
       row.appendChild(span); row.appendChild(inp); row.appendChild(val); box.appendChild(row);
       sliders.push([inp, val]);
     });
+    var levelSel = root.querySelector(".lv-level");   // adjustable designs: springs of one payload level
+    if (levelSel) levelSel.addEventListener("change", function () { self.level = parseInt(levelSel.value, 10); self.draw(); });
     root.querySelectorAll("input[data-group]").forEach(function (cb) {
       cb.addEventListener("change", function () { self.hidden[cb.dataset.group] = !cb.checked; self.draw(); });
     });
@@ -103,9 +106,9 @@
         ctx.beginPath(); ctx.moveTo(tr[1][0], tr[1][1]); ctx.lineTo(tr[2][0], tr[2][1]); ctx.lineTo(tr[3][0], tr[3][1]);
         ctx.closePath(); ctx.fillStyle = tr[4]; ctx.strokeStyle = tr[4]; ctx.fill(); ctx.stroke();
       }
-      var origins = [];
+      var origins = [], springs = 0;
       D.lines.forEach(function (l) {
-        if (self.hidden[l.group]) return;
+        if (self.hidden[l.group] || (l.level && l.level !== self.level)) return;
         var a = proj(xf(T[l.fa], l.a)), b = proj(xf(T[l.fb], l.b));
         if (a[2] <= 0 || b[2] <= 0) return;
         var cap = l.radius > 0;   // a capsule: a round-capped stroke of the projected diameter
@@ -115,6 +118,7 @@
         ctx.lineCap = cap ? "round" : "butt";
         ctx.beginPath(); ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]); ctx.stroke();
         ctx.lineCap = "butt";
+        if (l.group === "spring") springs++;
       });
       ctx.setLineDash([]);
       D.markers.forEach(function (m) {
@@ -131,7 +135,8 @@
         s[0].value = self.q[j];
         s[1].textContent = D.kinds[j] === "revolute" ? (self.q[j] * 180 / Math.PI).toFixed(1) + "°" : self.q[j].toFixed(4) + " m";
       });
-      if (state) state.textContent = JSON.stringify({q: self.q, origins: origins, triangles: tris.length});
+      if (state) state.textContent = JSON.stringify({q: self.q, origins: origins, triangles: tris.length,
+                                                     level: self.level, springs: springs});
     };
     var drag = null;
     canvas.addEventListener("mousedown", function (e) { drag = [e.clientX, e.clientY]; });
@@ -159,6 +164,9 @@
         if (k === "q") { v.split(",").forEach(function (x, j) { var n = parseFloat(x); if (j < self.q.length && isFinite(n)) self.q[j] = n; }); }
         if (k === "az" && isFinite(parseFloat(v))) self.az = parseFloat(v);
         if (k === "el" && isFinite(parseFloat(v))) self.el = parseFloat(v);
+        if (k === "level" && levelSel && isFinite(parseInt(v, 10))) {
+          levelSel.value = v; levelSel.dispatchEvent(new Event("change"));
+        }
         if (k === "slide") {
           var jv = v.split(":"), j = parseInt(jv[0], 10), n = parseFloat(jv[1]);
           if (sliders[j] && isFinite(n)) {

@@ -155,3 +155,48 @@ def test_payload_report_fits_1280_px(payload_dir, tmp_path):
     assert got["scroll"] <= 1280
     assert len(got["cells"]) == 7 * 4
     assert all(left >= 0 and right <= 1280 for left, right in got["cells"])
+
+
+def _levels_scene():
+    """UR5 with two designed springs, the first re-set per payload level (a synthetic report)."""
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import Spring
+    from linearity.present.view.scene import build_scene
+    r = load_robot("ur5")
+    r.springs = [Spring(3, [0.0, 0.03, 0.1], [0.07, 0.0, 0.1], 900.0, from_link=1),
+                 Spring(2, [0.0, 0.1, 0.0], [0.0, 0.0, 0.2], 50.0, from_link=1)]
+
+    def sheet(name, s, a):
+        return {"name": name, "from": s.from_link, "to": s.link, "point_from": a, "point_to": list(s.point),
+                "radius": 0.01, "rate": s.stiffness}
+    moved = [[0.0, 0.03, 0.1], [0.0, 0.05, 0.12], [0.0, 0.07, 0.14]]
+    levels = [{"mass": m, "LE_before": 10.0 + m, "LE_after": 1.0, "reduction_pct": 50.0, "springs": f"springs_{i}.toml",
+               "adjusted_values": [], "spring_spec_sheets": [sheet("fa", r.springs[0], a),
+                                                             sheet("sh", r.springs[1], list(r.springs[1].point_prev))]}
+              for i, (m, a) in enumerate(zip((0.0, 2.5, 5.0), moved), start=1)]
+    pl = {"mass": [0.0, 5.0], "link": 6, "link_name": "wrist_3_link", "point": [0, 0, 0], "LE_expected_before": 12.5,
+          "LE_expected_after": 1.0, "reduction_pct": 92.0, "levels": levels, "spec_envelope": [{"name": "fa"}]}
+    rep = {"bodies": [], "spring_spec_sheets": levels[0]["spring_spec_sheets"], "payload": pl,
+           "springs": [{"used": True}, {"used": True}]}
+    return build_scene(r, meshes=False, report=rep, collision=False), moved
+
+
+def test_view_shows_the_springs_of_one_payload_level_at_a_time(tmp_path):
+    from _support.browser import dump_dom, require_browser
+    from linearity.present.view.html import write_html
+    sc, moved = _levels_scene()
+    springs = [ln for ln in sc.lines if ln.group == "spring"]
+    fa = [ln for ln in springs if ln.fb == 3]
+    assert [ln.level for ln in fa] == [1, 2, 3]                   # the moved spring, once per level
+    for ln, a in zip(fa, moved):
+        np.testing.assert_allclose(ln.a, a, atol=1e-12)
+    assert [ln.level for ln in springs if ln.fb == 2] == [0]      # the other: at every level
+    assert sc.levels == ["level 1: 0 kg", "level 2: 2.5 kg", "level 3: 5 kg"]
+    page = write_html(sc, tmp_path / "v.html")
+    assert page.read_text().count('<option value="') == 3
+    browser = require_browser()
+    for level in (1, 3):
+        dom, console = dump_dom(browser, page.as_uri() + f"#level={level}")
+        assert console == []
+        state = json.loads(H.unescape(re.search(r'<pre class="lv-state">(.*?)</pre>', dom, re.S).group(1)))
+        assert state["level"] == level and state["springs"] == 2     # one of the moved, plus the other
