@@ -133,8 +133,15 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
                          "the original arm's)")
     for lab, run in runs.items():
         if run.report.get("spring_spec_sheets"):
-            from linearity.present.spec_sheet import spec_sheet_text
-            lines += ["", f"spec sheet of '{lab}':", spec_sheet_text(run.report["spring_spec_sheets"])]
+            from linearity.present.spec_sheet import level_spec_sheet_text, spec_sheet_text
+            adjusted = bool(run.report["payload"].get("spec_envelope"))
+            lines += ["", f"spec sheet of '{lab}':", spec_sheet_text(run.report["spring_spec_sheets"],
+                                                                     " at payload level 1" if adjusted else "")]
+            if adjusted:
+                lines.append(level_spec_sheet_text(run.report["payload"]))
+        active = [a for a in run.report.get("active_constraints", []) if "at its" in a or "max_force" in a]
+        if active:
+            lines.append(f"'{lab}': bounds reached: " + "; ".join(active))
         for w in run.report.get("warnings", []):
             if "geometry" in w:
                 lines.append(f"'{lab}': {w}")
@@ -174,17 +181,22 @@ def payload_targets(summary: dict, fixed: str, adjustable: str) -> str:
 
 def geometry_verdict(label: str, design: dict) -> list[str]:
     """For a design with geometry limits: the smallest clearance margin of its springs (the spec
-    sheets, at the first payload level) and whether the exchange found a feasible design."""
-    sheets = design.get("spec_sheets") or []
-    if not any((s.get("limits") or {}).get("clearance") is not None for s in sheets):
+    sheets; of an adjustable design, every payload level's) and whether the exchange found a
+    feasible design."""
+    levels = [lv["spring_spec_sheets"] for lv in (design.get("payload") or {}).get("levels", [])
+              if lv.get("spring_spec_sheets")] or [design.get("spec_sheets") or []]
+    if not any((s.get("limits") or {}).get("clearance") is not None for s in levels[0]):
         return []
-    margins = [(dd["distance"] - s["limits"]["clearance"], s["name"], dd["name"]) for s in sheets
+    margins = [(dd["distance"] - s["limits"]["clearance"], s["name"], dd["name"], i + 1)
+               for i, sheets in enumerate(levels) for s in sheets
                if (s.get("limits") or {}).get("clearance") is not None for dd in s["distances"]]
     worst = min(margins)
     stopped = [w for w in design.get("warnings", []) if "geometry exchange stopped" in w]
     ok = worst[0] >= -1e-6 and not stopped
+    where = f", level {worst[3]}" if len(levels) > 1 else ""
     line = (f"geometry of '{label}': smallest clearance margin {1000 * worst[0]:+.1f} mm ({worst[1]} to "
-            f"{worst[2]}) — " + ("every limit holds (numerical check, docs/springs.md)" if ok else "NOT buildable"))
+            f"{worst[2]}{where}) — "
+            + ("every limit holds (numerical check, docs/springs.md)" if ok else "NOT buildable"))
     out = [line]
     if stopped:
         out.append(f"  why: {stopped[0]}")

@@ -7,7 +7,10 @@ within 0.15 m of a joint axis (studies/designs/panda_balance_*.toml, panda_sprin
 Then the rated payload, 0–3 kg at the last link (docs/payload.md), fixed and adjustable designs
 (studies/designs/panda_payload_*.toml), as in ur5_balancing.py; several minutes (non-convex, boxes).
 
-Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload]``.
+With ``--buildable`` also buildable designs over the same payload, fixed and adjustable: brackets,
+minimum lengths and clearances from the links (studies/designs/panda_payload_buildable_*.toml).
+
+Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]``.
 """
 from __future__ import annotations
 
@@ -22,6 +25,10 @@ import _payload as Pay  # noqa: E402
 
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "panda_payload_fixed.toml"), ("adjustable", "panda_payload_adjustable.toml")]
+#: the same over the rated payload, buildable: brackets ≤ 0.05 m, springs ≥ 0.05 m long, 5 mm from
+#: the links (docs/springs.md); a minute or more each, so only with --buildable
+BUILDABLE_DESIGNS = [("buildable fixed", "panda_payload_buildable_fixed.toml"),
+                     ("buildable adjustable", "panda_payload_buildable_adjustable.toml")]
 DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
            ("springs", "panda_balance_springs.toml"),
            ("springs + counterweights", "panda_balance_both.toml"),
@@ -49,6 +56,8 @@ def main() -> int:
     p.add_argument("--json", action="store_true")
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
+    p.add_argument("--buildable", action="store_true",
+                   help="also the buildable designs over the rated payload (geometry limits; minutes)")
     args = p.parse_args()
     s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
@@ -57,6 +66,12 @@ def main() -> int:
         pay = Pay.run_payload(PAYLOAD_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
         text += "\n" + pay["text"]
         s["payload"] = {k: v for k, v in pay.items() if k != "text"}
+    if args.buildable:
+        bld = Pay.run_payload(BUILDABLE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
+        bld["targets"] = ("(the issue's targets are set for UR5; Panda's buildable designs measured against them)\n"
+                          + Pay.payload_targets(bld, "buildable fixed", "buildable adjustable"))
+        text += "\n" + bld["text"] + "\n" + bld["targets"]
+        s["buildable"] = {k: v for k, v in bld.items() if k != "text"}
     U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)
     return 0
 

@@ -183,6 +183,7 @@ def _levels_scene():
 
 def test_view_shows_the_springs_of_one_payload_level_at_a_time(tmp_path):
     from _support.browser import dump_dom, require_browser
+
     from linearity.present.view.html import write_html
     sc, moved = _levels_scene()
     springs = [ln for ln in sc.lines if ln.group == "spring"]
