@@ -261,9 +261,16 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
     L = _scale(robot)
     radius = 0.04 * L
     link_meshes: list[Mesh] = []
+    same = robot_before is not None and robot_before.n == n and list(robot_before.link_names) == list(robot.link_names)
     if meshes:
         try:
-            link_meshes = urdf_visual_meshes(robot)
+            try:
+                link_meshes = urdf_visual_meshes(robot)
+            except MeshUnavailable:
+                if not same:
+                    raise
+                # a design folder's URDF names the model's package:// meshes: they are the model's
+                link_meshes = urdf_visual_meshes(robot_before)
         except MeshUnavailable as e:
             import warnings
 
@@ -293,13 +300,14 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         sc.markers.append(Marker(j + 1, after[j], (0.85, 0.1, 0.1, 1.0), 8.0,
                                  f"CoM {j + 1}{' after' if before is not None else ''}: "
                                  f"({', '.join(f'{v:.4g}' for v in after[j])}) m", "com_after"))
-    _design_items(sc, robot, report, spec, collision)
+    _design_items(sc, robot, report, spec, collision, robot_before if same else None)
     return sc
 
 
-def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool | None) -> None:
+def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool | None, model=None) -> None:
     """A design's bodies (those of at least :data:`MIN_DRAWN_MASS`), rails, boxes, the payload
-    table, the springs and (``collision``, default: with geometry limits) the collision hulls."""
+    table, the springs and (``collision``, default: with geometry limits) the collision hulls
+    (``model``: the robot as loaded, whose collision meshes the design's URDF names)."""
     if report is not None:
         bm, bl = body_items(report, spec)
         sc.meshes += bm
@@ -318,7 +326,13 @@ def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool |
     if collision is None:
         collision = any("distances" in sh for sh in sheets)
     if collision:
-        sc.meshes += collision_meshes(robot)
+        from ..._util.errors import UserError
+        try:
+            sc.meshes += collision_meshes(robot)
+        except UserError:
+            if model is None:
+                raise
+            sc.meshes += collision_meshes(model)   # the same links, found beside the model's URDF
 
 
 def payload_table(pl: dict) -> dict:

@@ -201,3 +201,20 @@ def test_view_shows_the_springs_of_one_payload_level_at_a_time(tmp_path):
         assert console == []
         state = json.loads(H.unescape(re.search(r'<pre class="lv-state">(.*?)</pre>', dom, re.S).group(1)))
         assert state["level"] == level and state["springs"] == 2     # one of the moved, plus the other
+
+
+def test_view_of_a_design_folder_finds_the_models_meshes(tmp_path, capsys):
+    """A design folder's URDF names the model's package:// meshes, which are not beside it: the
+    view takes the model's own visual and collision meshes (the same links)."""
+    spec = tmp_path / "s.toml"
+    spec.write_text('model = "ur5"\nname = "one_spring"\n[[springs]]\nname = "s"\nfrom = 1\nto = 2\n'
+                    'stiffness = [0, 5000]\nat_from = [0.0, 0.0, 0.15]\nat_to = [0.0, 0.0, 0.15]\n')
+    out = tmp_path / "o"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main(["optimize", str(spec), "--out", str(out), "--no-plots", "--json"]) == 0
+    assert "package://" in next(out.glob("*.urdf")).read_text()
+    capsys.readouterr()
+    assert main(["view", str(out), "--collision", "--out", str(tmp_path / "v.html"), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["links"] == "URDF visuals" and data["collision_hulls"] == 7
