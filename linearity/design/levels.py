@@ -47,7 +47,11 @@ def _key(s: dict) -> tuple:
 
 def level_spec_sheets(res, first: list[dict]) -> list[list[dict]]:
     """The spec sheets of every payload level (0-based list; ``first``: level 1's sheets,
-    :func:`~linearity.design.geometry.spec_sheets`), for a design with an adjusted spring."""
+    :func:`~linearity.design.geometry.spec_sheets`), for a design with an adjusted spring;
+    cached on the result (the geometry searches take seconds each)."""
+    cached = res.__dict__.get("_level_spec_sheets")
+    if cached is not None:
+        return [[dict(sh) for sh in lv] for lv in cached]
     from ..model.collision import load_collision
     from ..model.springs import length_min
     from .geometry import spring_check
@@ -75,7 +79,8 @@ def level_spec_sheets(res, first: list[dict]) -> list[list[dict]]:
             sheet["travel"] = sheet["length_max"] - sheet["length_min"]
             sheets.append(sheet)
         out.append(sheets)
-    return out
+    res.__dict__["_level_spec_sheets"] = out
+    return [[dict(sh) for sh in lv] for lv in out]
 
 
 def _geometry_fields(chk: dict) -> dict[str, Any]:

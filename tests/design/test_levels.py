@@ -115,3 +115,14 @@ def test_fixed_design_has_no_level_sheets():
         rep = optimize(loads_design(text)).report
     assert "spec_envelope" not in rep["payload"]
     assert all(lv["adjusted_values"] == [] and "spring_spec_sheets" not in lv for lv in rep["payload"]["levels"])
+
+
+def test_level_sheets_are_computed_once(run, monkeypatch):
+    """report_dict (and str(result)) again: the level sheets come from the result's cache."""
+    import linearity.design.geometry as G
+    from linearity.design.report import report_dict
+    monkeypatch.setattr(G, "spring_check", lambda *a, **k: pytest.fail("searched again"))
+    import linearity.model.springs as S
+    monkeypatch.setattr(S, "length_min", lambda *a, **k: pytest.fail("searched again"))
+    again = report_dict(run.result)["payload"]
+    assert again["spec_envelope"] == run.report["payload"]["spec_envelope"]
