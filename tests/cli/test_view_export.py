@@ -30,7 +30,9 @@ def test_view_png_and_html(tmp_path, capsys):
 def test_view_design_folder(design_dir, tmp_path, capsys):
     assert main(["view", str(design_dir), "--out", str(tmp_path / "d.png"), "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
-    assert rep["bodies"] == 4
+    # the two mirrored sliders, less slider3, which ends at 1e-10 kg (noise: not drawn, a note says so)
+    assert rep["bodies"] == 2
+    assert any("slider3" in n and "not drawn" in n for n in rep["notes"])
 
 
 @pytest.mark.parametrize("argv, needle", [
