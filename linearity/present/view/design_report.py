@@ -149,8 +149,9 @@ def payload_html(pl: dict) -> str:
     from ..design_text import PAYLOAD_HEADERS, payload_rows, payload_summary
     return (f"<p>{_e(payload_summary(pl))}</p>"
             + _wide(_table(PAYLOAD_HEADERS, payload_rows(pl), {1, 2, 3, 4}), "payload-levels")
-            + f"<p class=\"muted\">LE before: the original arm carrying the level's payload; change: LE after "
-              f"against it (negative: lower). {_e(pl.get('note', ''))}</p>")
+            + "<p class=\"muted\">LE before: the original arm carrying the level's payload; change: LE after "
+              "against it (negative: lower).</p>"
+            + (f"<p class=\"muted\">Expectation: {_e(pl['note'])}</p>" if pl.get("note") else ""))
 
 
 def _springs_html(rep: dict) -> list[str]:
