@@ -31,6 +31,8 @@ BODY_RGBA = (0.95, 0.55, 0.1, 1.0)
 TWIN_RGBA = (0.95, 0.7, 0.3, 1.0)
 CAPSULE_RGBA = (0.62, 0.68, 0.78, 1.0)
 COLLISION_RGBA = (0.55, 0.8, 0.95, 1.0)
+#: bolt-on bodies lighter than this (kg, each) are solver noise, not a body: not drawn
+MIN_DRAWN_MASS = 1e-6
 
 
 @dataclass
@@ -47,6 +49,8 @@ class Line:
     group: str = "axis"       # axis | rail | box | spring
     #: drawn as a capsule of this radius (m) when > 0 (a designed spring with its radius)
     radius: float = 0.0
+    #: payload level (1-based) this line belongs to: drawn only when that level is shown (0: always)
+    level: int = 0
 
 
 @dataclass
@@ -77,6 +81,10 @@ class Scene:
     markers: list[Marker] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     mesh_source: str = "capsules"      # "URDF visuals" | "capsules"
+    #: tables shown beside the view (not drawn): ``{"id", "title", "headers", "rows", "numeric", "note"}``
+    tables: list[dict] = field(default_factory=list)
+    #: payload levels the view can show (labels; empty: one set of springs), level 1 first
+    levels: list[str] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -170,6 +178,8 @@ def body_items(report: dict, spec=None) -> tuple[list[Mesh], list[Line]]:
     for b in report.get("bodies") or []:
         link = int(b["link"])
         m = float(b.get("mass_each", 0.0))
+        if m < MIN_DRAWN_MASS:
+            continue
         dims = shapes.get(b["name"])
         if dims is None and any(k in b for k in ("radius", "size")):  # geometry in the report itself
             dims = {"radius": float(b.get("radius", 0.0)), "length": float(b.get("length", 0.0)),
@@ -251,9 +261,16 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
     L = _scale(robot)
     radius = 0.04 * L
     link_meshes: list[Mesh] = []
+    same = robot_before is not None and robot_before.n == n and list(robot_before.link_names) == list(robot.link_names)
     if meshes:
         try:
-            link_meshes = urdf_visual_meshes(robot)
+            try:
+                link_meshes = urdf_visual_meshes(robot)
+            except MeshUnavailable:
+                if not same:
+                    raise
+                # a design folder's URDF names the model's package:// meshes: they are the model's
+                link_meshes = urdf_visual_meshes(robot_before)
         except MeshUnavailable as e:
             import warnings
 
@@ -283,19 +300,48 @@ def build_scene(robot, folder=None, q=None, meshes: bool = True, face_budget: in
         sc.markers.append(Marker(j + 1, after[j], (0.85, 0.1, 0.1, 1.0), 8.0,
                                  f"CoM {j + 1}{' after' if before is not None else ''}: "
                                  f"({', '.join(f'{v:.4g}' for v in after[j])}) m", "com_after"))
+    _design_items(sc, robot, report, spec, collision, robot_before if same else None)
+    return sc
+
+
+def _design_items(sc: Scene, robot, report: dict | None, spec, collision: bool | None, model=None) -> None:
+    """A design's bodies (those of at least :data:`MIN_DRAWN_MASS`), rails, boxes, the payload
+    table, the springs and (``collision``, default: with geometry limits) the collision hulls
+    (``model``: the robot as loaded, whose collision meshes the design's URDF names)."""
     if report is not None:
         bm, bl = body_items(report, spec)
         sc.meshes += bm
         sc.lines += bl
+        light = [b["name"] for b in report.get("bodies") or [] if float(b.get("mass_each", 0.0)) < MIN_DRAWN_MASS]
+        if light:
+            sc.notes.append(f"bolt-on bodies below {MIN_DRAWN_MASS:g} kg not drawn: {', '.join(light)}")
         if spec is None and report.get("bodies") and not any(k in report["bodies"][0] for k in ("radius", "size")):
             sc.notes.append("the design specification was not found: bodies drawn as spheres, no rails or boxes")
+        if report.get("payload"):
+            sc.tables.append(payload_table(report["payload"]))
     sheets = (report or {}).get("spring_spec_sheets") or []
     sc.lines += _spring_lines(robot, sheets)
+    _level_springs(sc, (report or {}).get("payload") or {}, [s.get("used", True) for s in (report or {}).get(
+        "springs") or []])
     if collision is None:
         collision = any("distances" in sh for sh in sheets)
     if collision:
-        sc.meshes += collision_meshes(robot)
-    return sc
+        from ..._util.errors import UserError
+        try:
+            sc.meshes += collision_meshes(robot)
+        except UserError:
+            if model is None:
+                raise
+            sc.meshes += collision_meshes(model)   # the same links, found beside the model's URDF
+
+
+def payload_table(pl: dict) -> dict:
+    """The per-payload table of a design (``report["payload"]``) as a scene table."""
+    from ..design_text import PAYLOAD_HEADERS, payload_rows, payload_summary
+    return {"id": "payload-levels", "title": "Payload levels", "headers": PAYLOAD_HEADERS,
+            "rows": payload_rows(pl), "numeric": [1, 2, 3, 4],
+            "note": payload_summary(pl) + ("; the springs drawn are those of the level chosen beside the view"
+                                           if pl.get("spec_envelope") else "")}
 
 
 def _spring_lines(robot, sheets: list[dict]) -> list[Line]:
@@ -309,6 +355,34 @@ def _spring_lines(robot, sheets: list[dict]) -> list[Line]:
                         (0.1, 0.65, 0.2, 1.0), 3.0, f"spring {i + 1}: k = {s.stiffness:g} N/m, "
                         f"link {frm} → {s.link}" + (f", capsule r = {r:g} m" if r else ""), "spring", radius=r))
     return out
+
+
+def _level_springs(sc: Scene, pl: dict, used: list[bool]) -> None:
+    """An adjustable design: the (used) springs that move between payload levels, once per
+    level (``Line.level``), from each level's spec sheets; the level-1 lines of those springs
+    are tagged level 1, so the view shows one level at a time (:attr:`Scene.levels`)."""
+    levels = [lv.get("spring_spec_sheets") for lv in pl.get("levels") or []]
+    if len(levels) < 2 or not all(levels):
+        return
+    moved = {i for i, sh in enumerate(levels[0]) if (i >= len(used) or used[i]) and any(
+        not (np.allclose(lv[i]["point_from"], sh["point_from"], atol=1e-9)
+             and np.allclose(lv[i]["point_to"], sh["point_to"], atol=1e-9)) for lv in levels[1:])}
+    if not moved:
+        return
+    first = {(sh["from"], sh["to"], *np.round(sh["point_from"], 9), *np.round(sh["point_to"], 9)): i
+             for i, sh in enumerate(levels[0]) if i in moved}
+    for ln in sc.lines:
+        if ln.group == "spring" and (ln.fa, ln.fb, *np.round(ln.a, 9), *np.round(ln.b, 9)) in first:
+            ln.level = 1
+    for lev, sheets in enumerate(levels[1:], start=2):
+        for i in sorted(moved):
+            sh = sheets[i]
+            sc.lines.append(Line(sh["from"], np.asarray(sh["point_from"], float), sh["to"],
+                                 np.asarray(sh["point_to"], float), (0.1, 0.65, 0.2, 1.0), 3.0,
+                                 f"spring {sh['name']} at payload level {lev}: k = {sh['rate']:g} N/m, "
+                                 f"link {sh['from']} → {sh['to']}", "spring", radius=float(sh.get("radius") or 0.0),
+                                 level=lev))
+    sc.levels = [f"level {i + 1}: {float(lv['mass']):g} kg" for i, lv in enumerate(pl["levels"])]
 
 
 def _spring_radius(sheets: list[dict], frm: int, s) -> float:
