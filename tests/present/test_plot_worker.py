@@ -79,7 +79,10 @@ def test_a_dead_child_is_one_line(report, tmp_path):
 
 
 def _slow_plot(rep, path):
-    Path(os.environ["PIDFILE"]).write_text(str(os.getpid()))
+    pidfile = Path(os.environ["PIDFILE"])
+    tmp = pidfile.with_suffix(".tmp")
+    tmp.write_text(str(os.getpid()))
+    tmp.replace(pidfile)   # whole or absent: the test polls for it
     time.sleep(30)
 
 
