@@ -24,6 +24,13 @@ import pytest
 warnings.filterwarnings("ignore", message="to-Python converter for", category=RuntimeWarning)
 
 
+def pytest_collection_modifyitems(config, items):
+    """The end-to-end (``slow``) tests first, in their order, then the rest: the suite runs on
+    every core (``-n auto`` in pyproject.toml), and the longest tests starting at once, rather
+    than last on one core, is what keeps its wall time short."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 @pytest.fixture(scope="session")
 def odtu():
     """The ODTÜ-ASELSAN robot (its published link 1 is inconsistent: that warning is silenced)."""

@@ -183,6 +183,6 @@ def test_results_have_to_dict_and_text(odtu):
                          np.radians([30, 45, 60]), t_final=1.0)
     json.dumps(sw.to_dict(), default=float)
     assert "3 points" in str(sw)
-    ident = L.simulated_identification(odtu, duration=4.0, seed=1)
+    ident = L.simulated_identification(odtu, duration=4.0, seed=1, starts=1, maxiter=10)   # a short excitation search
     assert f"{ident.bp.rank} base parameters" in str(ident)
     json.dumps(ident.to_dict(), default=float)
