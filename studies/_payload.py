@@ -157,17 +157,43 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
     return summary
 
 
-def payload_targets(summary: dict, fixed: str, adjustable: str) -> str:
+def _worst_level(payload: dict) -> float:
+    return min(lv["reduction_pct"] for lv in payload["levels"])
+
+
+def force_bound_levels(payload: dict, rtol: float = 1e-3) -> list[str]:
+    """The levels below 97 % at which a spring's largest force sits at its ``max_force`` (from the
+    per-level spec sheets): 'level (kg): spring force/limit N, …'."""
+    out = []
+    for i, lv in enumerate(payload["levels"]):
+        at = [f"{s['name']} {s['force_max']:.4g}/{s['limits']['max_force']:.4g} N"
+              for s in lv.get("spring_spec_sheets") or []
+              if s["limits"].get("max_force") and s["force_max"] >= (1 - rtol) * s["limits"]["max_force"]]
+        if at and lv["reduction_pct"] < 97:
+            out.append(f"level {i + 1} ({lv['mass']:g} kg, {lv['reduction_pct']:.2f} %): " + ", ".join(at))
+    return out
+
+
+def payload_targets(summary: dict, fixed: str, adjustable: str, relaxed: str | None = None) -> str:
     """The UR5 targets: fixed ≥ 95 % below in expectation, adjustable ≥ 97 % at every level, PD PI
-    lower than the original at every level simulated."""
+    lower than the original at every level simulated.  When the adjustable design misses its
+    target, the levels where a spring force sits at ``max_force`` are named, and ``relaxed`` (the
+    same design with a larger force limit) says what that limit would take."""
     d = summary["designs"]
     fx, ad = d[fixed]["payload"], d[adjustable]["payload"]
-    worst = min(lv["reduction_pct"] for lv in ad["levels"])
+    worst = _worst_level(ad)
     lines = [f"target: fixed design expected LE ≥ 95 % below the original's: {fx['reduction_pct']:.2f} % — "
              + ("met" if fx["reduction_pct"] >= 95 else "not met"),
              f"target: adjustable design ≥ 97 % below at every level: worst level {worst:.2f} % — "
              + ("met" if worst >= 97 else "not met")]
-    lines += [ln for lab in (fixed, adjustable) for ln in geometry_verdict(lab, d[lab])]
+    if worst < 97:
+        bound = force_bound_levels(ad)
+        if bound:
+            lines.append("  the binding limit is max_force: " + "; ".join(bound))
+        if relaxed in d:
+            lines.append(f"  '{relaxed}' ({d[relaxed]['file']}): worst level {_worst_level(d[relaxed]['payload']):.2f} % "
+                         + ("— every level ≥ 97 %" if _worst_level(d[relaxed]["payload"]) >= 97 else "— still short"))
+    lines += [ln for lab in (fixed, adjustable) + ((relaxed,) if relaxed in d else ()) for ln in geometry_verdict(lab, d[lab])]
     if "PI" in summary:
         orig = {r["mass"]: r["toolkit"] for r in summary["PI"] if r["design"] == "original"}
         ok = all(r["toolkit"] < orig[r["mass"]] for r in summary["PI"] if r["design"] != "original")

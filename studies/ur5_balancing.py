@@ -25,9 +25,11 @@ import _payload as Pay  # noqa: E402
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
 #: the same over the rated payload, buildable: brackets ≤ 0.05 m, springs ≥ 0.05 m long, 5 mm from
-#: the links (docs/springs.md); minutes each, so only with --buildable
+#: the links (docs/springs.md), and the adjustable one with a 1.2 kN force limit; about a minute
+#: in all, so only with --buildable
 BUILDABLE_DESIGNS = [("buildable fixed", "ur5_payload_buildable_fixed.toml"),
-                     ("buildable adjustable", "ur5_payload_buildable_adjustable.toml")]
+                     ("buildable adjustable", "ur5_payload_buildable_adjustable.toml"),
+                     ("adjustable 1.2 kN", "ur5_payload_buildable_adjustable_force.toml")]
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
            ("springs", "ur5_balance_springs.toml"),
            ("springs + counterweights", "ur5_balance_both.toml"),
@@ -87,7 +89,7 @@ def main() -> int:
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     p.add_argument("--buildable", action="store_true",
-                   help="also the buildable designs over the rated payload (geometry limits; minutes)")
+                   help="also the buildable designs over the rated payload (geometry limits; about a minute)")
     args = p.parse_args()
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
@@ -100,7 +102,7 @@ def main() -> int:
         s["payload"] = {k: v for k, v in pay.items() if k != "text"}
     if args.buildable:
         bld = Pay.run_payload(BUILDABLE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)
-        bld["targets"] = Pay.payload_targets(bld, "buildable fixed", "buildable adjustable")
+        bld["targets"] = Pay.payload_targets(bld, "buildable fixed", "buildable adjustable", "adjustable 1.2 kN")
         text += "\n" + bld["text"] + "\n" + bld["targets"]
         s["buildable"] = {k: v for k, v in bld.items() if k != "text"}
     U.emit(args, {k: v for k, v in s.items() if k != "text"}, text)

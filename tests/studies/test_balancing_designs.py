@@ -110,3 +110,31 @@ def test_study_pd_pi_agrees_with_mujoco_with_payload_and_springs():
     step = np.radians([20.0, -30.0, 40.0])
     tk, mj = mod.toolkit_pd_pi(r, gains, step, 1.0), mod.mujoco_pd_pi(r, gains, step, 1.0)
     assert mj == pytest.approx(tk, rel=1e-6)
+
+
+@pytest.mark.slow
+def test_ur5_buildable_adjustable_is_bound_by_the_force_limit(tmp_path):
+    """The UR5 buildable adjustable design misses 97 % at its heavy levels because two springs
+    sit at max_force there (their per-level spec sheets, searched independently of the solve,
+    reach the limit), and the same design with 1.2 kN clears 97 % at every level."""
+    import importlib.util
+    import sys
+
+    from _support import ROOT
+    sys.path.insert(0, str(ROOT / "studies"))
+    spec = importlib.util.spec_from_file_location("_payload", ROOT / "studies" / "_payload.py")
+    pay = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pay)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        runs = {f: optimize(load_design(DESIGNS / f), out=tmp_path / f, plots=False).report["payload"]
+                for f in ("ur5_payload_buildable_adjustable.toml", "ur5_payload_buildable_adjustable_force.toml")}
+    base, relaxed = runs.values()
+    short = [i for i, lv in enumerate(base["levels"]) if lv["reduction_pct"] < 97]
+    bound = pay.force_bound_levels(base)
+    assert short and len(bound) == len(short)      # every short level is a force-bound level
+    for i in short:
+        sheets = base["levels"][i]["spring_spec_sheets"]
+        assert max(s["force_max"] / s["limits"]["max_force"] for s in sheets) == pytest.approx(1, abs=1e-3)
+        assert all(s["force_max"] <= s["limits"]["max_force"] * (1 + 1e-6) for s in sheets)
+    assert min(lv["reduction_pct"] for lv in relaxed["levels"]) >= 97
