@@ -605,6 +605,32 @@ def test_equations_command_lists_a_nonadjacent_spring(tmp_path, capsys):
         assert any(t.strip() and "g" not in t for t in terms)
 
 
+def _rotation(e: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Rotations about the unit axis ``e`` by each angle (Rodrigues), shape (N, 3, 3)."""
+    K = np.array([[0, -e[2], e[1]], [e[2], 0, -e[0]], [-e[1], e[0], 0]])
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def _chain_points(robot, link: int, point, Q: np.ndarray) -> np.ndarray:
+    """World position (m) of ``point`` (frame B_link) of a serial chain at each row of ``Q``: the
+    joint placements and axes composed as batched rotations and translations, an oracle apart
+    from the library's (Pinocchio's) forward kinematics."""
+    from linearity.model.springs import joint_axis
+    m = robot.model
+    R, p = np.broadcast_to(np.eye(3), (len(Q), 3, 3)), np.zeros((len(Q), 3))
+    for j in range(1, link + 1):
+        pl = m.jointPlacements[j]
+        p, R = p + R @ np.asarray(pl.translation), R @ np.asarray(pl.rotation)
+        kind, e = joint_axis(m, j)
+        qj = Q[:, m.joints[j].idx_q]
+        if kind == "revolute":
+            R = R @ _rotation(e, qj)
+        else:
+            p = p + (R @ e) * qj[:, None]
+    return p + R @ np.asarray(point, dtype=float)
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_length_extremes_bound_a_dense_sample(seed):
     """length_max / length_min on random 3-joint chains (revolute and prismatic): never inside
@@ -622,7 +648,9 @@ def test_length_extremes_bound_a_dense_sample(seed):
     region = np.column_stack([np.where(robot.is_revolute, -2.0, -0.3), np.where(robot.is_revolute, 2.5, 0.4)])
     corners = np.array(list(itertools.product(*region)))
     Q = np.vstack([rng.uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
-    ls = np.array([spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], q)[0] for q in Q])
+    ls = np.linalg.norm(_chain_points(robot, 3, d, Q) - a, axis=1)
+    assert ls[:5] == pytest.approx([spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], q)[0]
+                                    for q in Q[:5]], rel=1e-12)   # the oracle is the same geometry
     lmax, qmax = length_max(robot, 0, 3, a, d, region)
     lmin, qmin = length_min(robot, 0, 3, a, d, region)
     assert lmax >= ls.max() - 1e-12 and lmin <= ls.min() + 1e-12
