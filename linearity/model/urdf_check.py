@@ -46,6 +46,10 @@ from .._util.errors import UserError
 from .._util.numbers import DECIMAL as _DECIMAL
 from .._util.numbers import MAX_INERTIA, MAX_LENGTH, MAX_MASS
 
+#: XML's white space (space, tab, CR, LF): what may surround or separate numbers in an
+#: attribute; other characters Python counts as space (U+001F, U+2003, …) make it not a number
+XML_SPACE = " \t\r\n"
+
 #: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
 MAX_ELEMENTS = 10000
 _ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
@@ -159,14 +163,14 @@ def number(el: ET.Element, attr: str, where: str, default: float | None = None) 
     raw = el.get(attr)
     if raw is None:
         return default
-    return _num(raw.strip(), f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">")
+    return _num(raw.strip(XML_SPACE), f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">")
 
 
 def vector(el: ET.Element, attr: str, where: str, n: int = 3) -> tuple[float, ...] | None:
     raw = el.get(attr)
     if raw is None:
         return None
-    parts = raw.split()
+    parts = [p for p in re.split(f"[{XML_SPACE}]+", raw.strip(XML_SPACE)) if p]
     label = f"{where}: <{el.tag} {attr}=\"{_short(raw)}\">"
     if len(parts) != n:
         raise URDFError(f"{label}: expected {n} numbers separated by spaces, got {len(parts)}")
@@ -175,10 +179,11 @@ def vector(el: ET.Element, attr: str, where: str, n: int = 3) -> tuple[float, ..
 
 def _num(s: str, label: str) -> float:
     if not _DECIMAL.match(s):
-        bad = next((c for c in s if not c.isascii()), None)
-        raise URDFError(f"{label}: '{_short(s)}' is not a number"
-                        + (f" (the non-ASCII character '{bad}', U+{ord(bad):04X}; use the digits 0-9)"
-                           if bad else ""))
+        bad = next((c for c in s if not c.isascii() or not c.isprintable()), None)
+        shown = f"'{bad}', " if bad is not None and bad.isprintable() else ""
+        kind = "non-ASCII" if bad is not None and bad.isprintable() else "unprintable"
+        what = "" if bad is None else f" (the {kind} character {shown}U+{ord(bad):04X}; use the digits 0-9)"
+        raise URDFError(f"{label}: '{_short(s)}' is not a number{what}")
     x = float(s)
     if not math.isfinite(x):
         raise URDFError(f"{label}: '{_short(s)}' is not finite")

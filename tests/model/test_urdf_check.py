@@ -145,12 +145,14 @@ def test_cpp_stderr_is_captured_at_the_descriptor(capfd):
 
 
 # ---------------------------------------------------------------------- issue 23
-from hypothesis import given, settings  # noqa: E402
+from hypothesis import example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.text(min_size=1, max_size=10))
+@example("0\x1f")        # str.strip() takes U+001F for space, float() does not: it was read as 0
+@example("1\u2003")
 def test_urdf_numbers_are_ascii_decimals_or_refused(text):
     """Arbitrary Unicode in a URDF number: refused, or ASCII and read exactly as float()."""
     import xml.etree.ElementTree as ET
@@ -162,6 +164,17 @@ def test_urdf_numbers_are_ascii_decimals_or_refused(text):
     except URDFError:
         return
     assert text.strip().isascii() and "_" not in text and v == float(text)
+
+
+def test_urdf_vectors_are_separated_by_xml_space_only():
+    """Tabs and newlines separate numbers (XML white space); U+001F or an em space does not."""
+    import xml.etree.ElementTree as ET
+
+    from linearity.model.urdf_check import URDFError, vector
+    assert vector(ET.Element("origin", {"xyz": " 0\t0.5\n1 "}), "xyz", "joint 'j'") == (0.0, 0.5, 1.0)
+    for raw in ("0\x1f0 1", "0\u20030 1", "0 0 1\x1f"):
+        with pytest.raises(URDFError, match="joint 'j'"):
+            vector(ET.Element("origin", {"xyz": raw}), "xyz", "joint 'j'")
 
 
 def test_axis_normalised_at_any_scale():
