@@ -30,6 +30,33 @@ def _big_urdf(path, n: int, star: bool = False) -> None:
     path.write_text(f'<?xml version="1.0"?><robot name="big">{links}{joints}</robot>')
 
 
+def _children(pid: int) -> list[int]:
+    """The child processes of ``pid`` (Linux ``/proc``)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as f:
+                    stat = f.read()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d))
+    return out
+
+
+def _wait_for_the_parser(pid: int, timeout: float = 30.0) -> None:
+    """Until the command ``pid`` has forked its URDF parser (a child process; a large file is
+    parsed in one) and a moment more; without ``/proc``, 4 s (the imports take less)."""
+    if not os.path.isdir("/proc"):
+        time.sleep(4.0)
+        return
+    t = time.monotonic() + timeout
+    while not _children(pid) and time.monotonic() < t:
+        time.sleep(0.05)
+    time.sleep(0.3)
+
+
 @pytest.mark.slow
 def test_full_or_closed_stdout_is_exit_1_with_one_line():
     with open("/dev/full", "w") as full:
@@ -88,7 +115,7 @@ def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
     _big_urdf(p, 100_000, star=True)
     proc = subprocess.Popen(CMD + ["info", str(p), "--force"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    time.sleep(4.0)  # imports done, inside the parse (it takes minutes)
+    _wait_for_the_parser(proc.pid)  # imports done, inside the parse (it takes minutes)
     assert proc.poll() is None, proc.communicate()
     t0 = time.perf_counter()
     proc.send_signal(sig)
