@@ -23,7 +23,7 @@ def _run(args, **kw):
 
 def _big_urdf(path, n: int, star: bool = False) -> None:
     """``n`` fixed links in a chain, or all on the root (``star``: Pinocchio's parser then takes
-    minutes, quadratically; a chain that deep crashes it, which the child process contains)."""
+    long, quadratically in ``n``; a chain deep enough crashes it, which the child process contains)."""
     links = "".join(f'<link name="l{k}"/>' for k in range(n + 1))
     joints = "".join(f'<joint name="j{k}" type="fixed"><parent link="l{0 if star else k}"/><child link="l{k + 1}"/>'
                      f'<origin xyz="0 0 0.001"/></joint>' for k in range(n))
@@ -112,10 +112,10 @@ def test_too_many_links_are_refused_quickly(tmp_path, capsys):
 @pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
     p = tmp_path / "big.urdf"
-    _big_urdf(p, 100_000, star=True)
+    _big_urdf(p, 30_000, star=True)   # Pinocchio parses it for about 10 s
     proc = subprocess.Popen(CMD + ["info", str(p), "--force"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    _wait_for_the_parser(proc.pid)  # imports done, inside the parse (it takes minutes)
+    _wait_for_the_parser(proc.pid)  # the checks done, inside the parser process
     assert proc.poll() is None, proc.communicate()
     t0 = time.perf_counter()
     proc.send_signal(sig)
@@ -127,11 +127,21 @@ def test_signals_during_the_parse_of_a_huge_urdf(tmp_path, sig, status):
 
 
 @pytest.mark.slow
+def _small_stack() -> None:
+    """A 2 MB stack (soft limit) for the command: urdfdom's recursion then overflows at the
+    same depth on every machine, whatever its default (8 MB, or unlimited)."""
+    import resource
+    hard = resource.getrlimit(resource.RLIMIT_STACK)[1]
+    soft = 2 << 20 if hard == resource.RLIM_INFINITY else min(2 << 20, hard)
+    resource.setrlimit(resource.RLIMIT_STACK, (soft, hard))
+
+
 def test_a_crash_of_the_urdf_parser_is_one_line(tmp_path):
-    """A 100 000-deep chain overflows urdfdom's recursion (a segfault in-process before)."""
+    """A 25 000-deep chain overflows urdfdom's recursion on a 2 MB stack (a segfault in-process
+    before; 100 000 links do it on the usual 8 MB)."""
     p = tmp_path / "deep.urdf"
-    _big_urdf(p, 100_000)
-    r = _run(["info", str(p), "--force"])
+    _big_urdf(p, 25_000)
+    r = _run(["info", str(p), "--force"], preexec_fn=_small_stack)
     assert r.returncode == 2, r.stderr[-2000:]
     assert "Traceback" not in r.stderr
     assert r.stderr.strip().splitlines()[-1].startswith("linearity: error: Pinocchio's URDF parser crashed")
