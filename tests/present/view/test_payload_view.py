@@ -13,31 +13,7 @@ import pytest
 
 from linearity.cli.main import main
 
-ADJUSTABLE = """
-model = "planar_3r"
-name = "lv"
-[payload]
-mass = [0, 2]
-link = 3
-point = [0.3, 0.0, 0.0]
-levels = 3
-[[springs]]
-name = "s01"
-from = 0
-to = 1
-stiffness = [0, 5000]
-at_from = [0.0, 0.0, 0.1]
-at_to = [0.1, 0.0, 0.0]
-adjust = "stiffness"
-[[springs]]
-name = "s13"
-from = 1
-to = 3
-stiffness = [0, 5000]
-rail_from = [[0.3, -0.1, 0.0], [0.3, 0.1, 0.0]]
-at_to = [0.1, 0.0, 0.0]
-adjust = "from"
-"""
+from _support.designs import ADJUSTABLE
 
 
 @pytest.fixture(scope="module")
