@@ -6,7 +6,12 @@ would compile numpy, scipy, Pinocchio's and the toolkit's sources again: about 2
 The suite therefore keeps one bytecode cache of its own in ``.pytest_cache/bytecode`` (ignored
 by git) and hands it to those processes through ``PYTHONPYCACHEPREFIX``.  Nothing outside the
 checkout is written, and bytecode is checked against its source as usual, so this changes how
-fast the tests run, not what they run."""
+fast the tests run, not what they run.
+
+**Property tests** (hypothesis) draw the same examples on every run, so the suite passes or
+fails the same way each time and on every machine.  ``HYPOTHESIS_PROFILE=explore`` draws new
+random examples on each run, to look for new failures; a failure found that way becomes
+a regular example in the test file."""
 import os
 import sys
 from pathlib import Path
@@ -20,6 +25,11 @@ if os.environ.get("PYTHONDONTWRITEBYTECODE") and "PYTHONPYCACHEPREFIX" not in os
 import warnings
 
 import pytest
+from hypothesis import settings
+
+settings.register_profile("suite", derandomize=True, print_blob=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "suite"))
 
 warnings.filterwarnings("ignore", message="to-Python converter for", category=RuntimeWarning)
 

@@ -101,21 +101,58 @@ _exprs = st.recursive(
     max_leaves=6)
 
 
+def _python_float_value(text: str) -> tuple[float | None, bool]:
+    """The reference: Python's own float arithmetic on the expression's tree (the same IEEE
+    operations in the same order), and whether some intermediate value was not finite
+    (``None`` for a division by zero)."""
+    import ast
+    import operator
+    ops = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv}
+    inf_seen = False
+
+    def ev(node: ast.AST) -> float:
+        nonlocal inf_seen
+        if isinstance(node, ast.Constant):
+            v = float(node.value)
+        elif isinstance(node, ast.Name):
+            v = math.pi
+        elif isinstance(node, ast.UnaryOp):
+            v = -ev(node.operand) if isinstance(node.op, ast.USub) else ev(node.operand)
+        else:
+            assert isinstance(node, ast.BinOp)
+            v = ops[type(node.op)](ev(node.left), ev(node.right))
+        inf_seen |= not math.isfinite(v)
+        return v
+
+    try:
+        return ev(ast.parse(text, mode="eval").body), inf_seen
+    except ZeroDivisionError:
+        return None, inf_seen
+
+
 @given(_exprs)
 @settings(max_examples=300, deadline=None)
 def test_expressions_match_python_float_arithmetic_or_fail_cleanly(text):
-    # the reference: Python's own float arithmetic (same IEEE operations in the same order)
-    try:
-        expected = float(eval(text, {"__builtins__": {}}, {"pi": math.pi}))  # test only
-    except ZeroDivisionError:
-        expected = None
+    expected, inf_seen = _python_float_value(text)
     try:
         got = parse_number(text)
     except NumberError as e:
         bounded = any(k in str(e) for k in ("too long", "too complex", "nested too deeply"))
-        assert bounded or expected is None or not math.isfinite(expected), (text, str(e))
+        # refused: too big to parse, a division by zero, or a value (the result or an
+        # intermediate, such as pi/(pi/2.2e-309), which Python silently takes to 0) beyond ±1.8e308
+        assert bounded or expected is None or (inf_seen and "overflows" in str(e)), (text, str(e))
         return
-    assert got == expected
+    assert not inf_seen and got == expected
+
+
+@pytest.mark.parametrize("text", ["(pi)/((pi)/(2.225073858507203e-309))", "(1e308)*(10.0)",
+                                  "(1e308)*(10.0)-(1e308)*(10.0)"])
+def test_an_intermediate_overflow_is_refused_not_taken_to_zero_or_nan(text):
+    """Python's floats give 0.0, inf and nan here; the parser names the overflow."""
+    assert _python_float_value(text)[1]
+    with pytest.raises(NumberError, match="overflows"):
+        parse_number(text)
 
 
 @given(st.text(max_size=300))
