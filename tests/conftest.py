@@ -34,6 +34,20 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "suite"))
 warnings.filterwarnings("ignore", message="to-Python converter for", category=RuntimeWarning)
 
 
+def pytest_configure(config):
+    """In the controller, before any worker starts: fill a cold bytecode cache once
+    (``tests/_support/bytecode.py``, loaded by path: ``_support`` itself imports Pinocchio)."""
+    if hasattr(config, "workerinput") or not sys.pycache_prefix:
+        return
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "_support_bytecode", Path(__file__).parent / "_support" / "bytecode.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.warm_up()
+
+
 def pytest_collection_modifyitems(config, items):
     """The end-to-end (``slow``) tests first, in their order, then the rest: the suite runs on
     every core (``-n auto`` in pyproject.toml), and the longest tests starting at once, rather
