@@ -16,7 +16,7 @@ stacked base regressor ``W_B`` (:mod:`linearity.identification.regressor`).
   q, q̇, q̈ are linear in the coefficients, so joint position/velocity/acceleration limits on a
   time grid are *linear* constraints.
 * :func:`optimise_fourier` — chooses the coefficients to minimise ``log cond(W_B)`` over one
-  period (SciPy SLSQP, finite-difference gradient, a few seeded starts), subject to those
+  period (SciPy SLSQP, exact gradient from RNEA derivatives, a few seeded starts), subject to those
   limits.
 * :class:`ConstantVelocity` — the report's constant-voltage motion: every joint sweeps its range
   at a nearly constant rate (``ripple`` = relative speed variation), so ``q̈ ≈ 0``.
@@ -266,23 +266,7 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
     G = np.vstack([Bq, -Bq, Bv, -Bv, Ba, -Ba])
     h = np.concatenate([-lo_r, hi_r, vm, vm, am, am])
     cons = [{"type": "ineq", "fun": lambda x: G @ x + h, "jac": lambda x: G}]
-    model = robot.model
-    data = model.createData()
-    from .._util.pin import pin
-    from ..model.params import permutation_pinocchio_from_report
-    # report column c is Pinocchio column inv[c]: pick the base columns straight from Pinocchio
-    inv = np.argsort(permutation_pinocchio_from_report(model.nv))
-    cols = inv[np.asarray(bp.base_index)]
-    regressor = pin.computeJointTorqueRegressor
-
-    def objective(x):
-        tr = FourierTrajectory.from_vector(x, n, L, period)
-        Q, V, A = tr.sample(t_eval)
-        W = np.vstack([np.asarray(regressor(model, data, Q[k], V[k], A[k]))[:, cols]
-                       for k in range(n_eval)])
-        s = np.linalg.svd(W, compute_uv=False)
-        return float(np.log(s[0]) - np.log(max(s[-1], 1e-300)))
-
+    objective = _LogCondition(robot, bp, t_eval, n, L, period)
     rng = np.random.default_rng(seed)
     with single_threaded_blas():   # thousands of small SVDs: threads only cost here
         best, cond_start, total_it = _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h,
@@ -292,6 +276,77 @@ def optimise_fourier(robot, bp: BaseParameters | None = None, harmonics: int = 5
     return ExcitationResult(trajectory=traj, cond=float(np.exp(f)), cond_start=cond_start,
                             limits=lim, n_eval=n_eval, iterations=total_it,
                             success=bool(res.success), message=str(res.message))
+
+
+class _LogCondition:
+    """``f(x) = log cond(W_B(x))`` of a Fourier trajectory sampled at ``t_eval``, and its exact
+    gradient.  With ``W = U Σ Vᵀ``, ``dσ_i = u_iᵀ dW v_i``, and the block of ``W v_i`` of sample
+    k is the inverse-dynamics torque ``τ(q_k, q̇_k, q̈_k)`` of the parameters ``v_i`` (zero off
+    the base columns): Pinocchio's RNEA derivatives with those parameters give its derivative,
+    and the basis matrices carry it to ``x``.  Parameters need not be physical, but a Pinocchio
+    inertia needs a mass: each link gets a mass shift ``S`` that is subtracted again
+    (``τ(p) = τ(p + S) − τ(S)``, RNEA being linear in the parameters; the difference also
+    cancels what is not, such as the model's armature)."""
+
+    def __init__(self, robot, bp: BaseParameters, t_eval: np.ndarray, n: int, L: int,
+                 period: float):
+        from .._util.pin import pin
+        from ..model.params import permutation_pinocchio_from_report
+        self.pin, self.n, self.L, self.period, self.t = pin, n, L, period, t_eval
+        self.model = robot.model
+        self.data = self.model.createData()
+        # report column c is Pinocchio column inv[c]: pick the base columns straight from Pinocchio
+        inv = np.argsort(permutation_pinocchio_from_report(self.model.nv))
+        self.cols = inv[np.asarray(bp.base_index)]
+        self.B = fourier_basis(t_eval, n, L, period)
+        self.dmodel = pin.Model(self.model)          # a copy, for RNEA with given parameters
+        self.ddata = self.dmodel.createData()
+        self._x: np.ndarray | None = None
+
+    def _svd(self, x: np.ndarray):
+        """``(Q, V, A, U, s, Vt)`` at ``x``, kept for the gradient at the same point."""
+        if self._x is None or not np.array_equal(x, self._x):
+            tr = FourierTrajectory.from_vector(x, self.n, self.L, self.period)
+            Q, V, A = tr.sample(self.t)
+            reg = self.pin.computeJointTorqueRegressor
+            W = np.vstack([np.asarray(reg(self.model, self.data, Q[k], V[k], A[k]))[:, self.cols]
+                           for k in range(len(self.t))])
+            self._x, self._last = x.copy(), (Q, V, A, *np.linalg.svd(W, full_matrices=False))
+        return self._last
+
+    def __call__(self, x: np.ndarray) -> float:
+        s = self._svd(x)[4]
+        return float(np.log(s[0]) - np.log(max(s[-1], 1e-300)))
+
+    def _set_parameters(self, p: np.ndarray) -> None:
+        """The derivative model's link parameters (Pinocchio order, 10 per joint)."""
+        Inertia = self.pin.Inertia.FromDynamicParameters
+        for j in range(1, self.dmodel.njoints):
+            self.dmodel.inertias[j] = Inertia(p[10 * (j - 1):10 * j])
+
+    def _torque_jacobians(self, p: np.ndarray, Q, V, A) -> np.ndarray:
+        """``[∂τ/∂q, ∂τ/∂q̇, ∂τ/∂q̈]`` (M, 3, N, N) of parameters ``p`` at each sample."""
+        self._set_parameters(p)
+        out = np.empty((len(Q), 3, self.n, self.n))
+        for k in range(len(Q)):
+            self.pin.computeRNEADerivatives(self.dmodel, self.ddata, Q[k], V[k], A[k])
+            out[k, 0], out[k, 1] = self.ddata.dtau_dq, self.ddata.dtau_dv
+            out[k, 2] = np.triu(self.ddata.M) + np.triu(self.ddata.M, 1).T
+        return out
+
+    def gradient(self, x: np.ndarray) -> np.ndarray:
+        """``∂f/∂x`` (class docstring)."""
+        Q, V, A, U, s, Vt = self._svd(x)
+        nt, N = len(self.t), self.n
+        full = np.zeros((2, 10 * (self.model.njoints - 1)))
+        full[:, self.cols] = Vt[[0, -1]]
+        shift = np.zeros(full.shape[1])
+        shift[0::10] = 1.0 + np.abs(full[:, 0::10]).max(axis=0)
+        J0 = self._torque_jacobians(shift, Q, V, A)
+        w = (U[:, 0] / s[0]).reshape(nt, N), (-U[:, -1] / max(s[-1], 1e-300)).reshape(nt, N)
+        R = sum(np.einsum("ki,kdij->kdj", wi, self._torque_jacobians(full[i] + shift, Q, V, A) - J0)
+                for i, wi in enumerate(w))                # (M, 3, N): rows uᵀ ∂τ/∂(q, q̇, q̈)
+        return sum(R[:, d].reshape(-1) @ self.B[d] for d in range(3))
 
 
 def _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h, cons, starts, maxiter, progress,
@@ -313,8 +368,8 @@ def _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h, cons, starts, m
                 progress(f"excitation start {k + 1}/{starts}, iteration {it[0]}: "
                          f"cond {np.exp(objective(xk)):.4g}")
 
-        res = minimize(objective, x0, method="SLSQP", constraints=cons, callback=callback,
-                       options={"maxiter": maxiter, "ftol": 1e-6})
+        res = minimize(objective, x0, jac=objective.gradient, method="SLSQP", constraints=cons,
+                       callback=callback, options={"maxiter": maxiter, "ftol": 1e-6})
         x = res.x if np.all(G @ res.x + h >= -1e-7) else x0
         f = objective(x)
         total_it += int(res.nit)

@@ -32,7 +32,7 @@ from linearity.identification import (
     write_csv,
 )
 from linearity.identification.data import DataError
-from linearity.identification.excitation import _feasible_start, fourier_basis
+from linearity.identification.excitation import _feasible_start, _LogCondition, fourier_basis
 from linearity.model.robot import load_robot
 
 
@@ -149,6 +149,28 @@ def test_optimised_excitation_beats_constant_velocity(robots):
     cond_cv = trajectory_condition(robot, cv, t, bp)
     assert np.abs(cv.sample(t)[2]).max() < 0.02 * np.abs(cv.sample(t)[1]).max()
     assert res.cond < 30 and cond_cv > 100 * res.cond
+
+
+@pytest.mark.parametrize("name", ["odtu_aselsan", "panda"])   # panda: armature, 7 joints
+def test_log_condition_gradient_equals_central_differences(robots, name):
+    """The exact gradient of log cond(W_B) (RNEA derivatives with the singular vectors as
+    parameters) against central differences of the objective, at a random feasible start."""
+    if name in robots:
+        robot, bp = robots[name]
+    else:
+        robot = load_robot(name)
+        robot.model.armature[:] = 0.1   # rotor inertia: in RNEA, not in W; it must cancel
+        bp = base_parameters(robot)
+    n, L, T = robot.n, 3, 6.0
+    f = _LogCondition(robot, bp, np.arange(24) * T / 24, n, L, T)
+    lim = joint_limits(robot)
+    x = _feasible_start(np.random.default_rng(3), n, L, T, lim, *fourier_basis(np.arange(60) * T / 60, n, L, T))
+    g = f.gradient(x)
+    h = 1e-6
+    fd = np.array([(f(x + h * e) - f(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+    assert np.abs(g - fd).max() <= 1e-6 * np.abs(fd).max()
+    assert f(x) == pytest.approx(np.log(trajectory_condition(
+        robot, FourierTrajectory.from_vector(x, n, L, T), np.arange(24) * T / 24, bp)), rel=1e-12)
 
 
 def test_constant_velocity_is_flagged_ill_conditioned(robots):
