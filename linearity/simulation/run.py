@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
 
 from .._util.errors import UserError
 from .._util.result import Result
@@ -406,6 +405,7 @@ def _integrate(lay: _Layout, rhs, fd, ref, controller, events, t_final, method, 
     """solve_ivp from 0 to ``t_final``; with Coulomb friction in segments between mode changes
     (:mod:`.friction`): terminal events when a slipping joint's rate reaches 0 or a stuck
     joint's holding torque reaches Fc, the modes re-decided at each."""
+    from scipy.integrate import solve_ivp  # here: importing it costs 0.5 s, and identify --data never needs it
     fr = fd.friction
     iq, iv, iz = lay.iq, lay.iv, lay.iz
     ctrl_tau, jt = controller.torque, fd.joint_torque

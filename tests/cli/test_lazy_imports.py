@@ -1,5 +1,5 @@
-"""``linearity index`` loads nothing it does not use (matplotlib, SciPy's optimiser, the design
-package: benchmarks/commands.py times it against 1.0 s), and the options of every command are
+"""``linearity index`` loads nothing it does not use (matplotlib, SciPy's optimiser and
+integrator, the design package: benchmarks/commands.py times it against 1.0 s), and the options of every command are
 parsed without importing Pinocchio, so that ``optimize`` starts its figure process first."""
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ SCRIPT = """
 import sys
 from linearity.cli.main import main
 rc = main(sys.argv[1:])
-heavy = [m for m in ("matplotlib", "scipy.optimize", "linearity.design", "importlib.metadata",
-                     "yourdfpy", "trimesh") if m in sys.modules]
+heavy = [m for m in ("matplotlib", "scipy.optimize", "scipy.integrate", "linearity.design",
+                     "importlib.metadata", "yourdfpy", "trimesh") if m in sys.modules]
 print(rc, ",".join(heavy) or "-")
 """
 
@@ -23,6 +23,24 @@ def _run(*argv: str) -> str:
 
 def test_index_imports_no_matplotlib_scipy_optimize_or_design():
     assert _run("index", "ur5", "--json") == "0 -"
+
+
+def test_identify_from_data_imports_no_integrator(tmp_path):
+    """Identification from a log needs no simulator's integrator (SciPy's, 0.5 s to import)."""
+    import numpy as np
+
+    from linearity._util.pin import pin
+    from linearity.identification.data import Measurements, write_csv
+    from linearity.model.robot import load_robot
+    model = load_robot("planar_3r").model
+    t = np.arange(400) * 0.01
+    w = np.array([1.0, 1.7, 2.3])
+    q, v, a = np.sin(np.outer(t, w)), np.cos(np.outer(t, w)) * w, -np.sin(np.outer(t, w)) * w ** 2
+    data = model.createData()
+    tau = np.array([pin.rnea(model, data, *x) for x in zip(q, v, a)])
+    log = write_csv(Measurements(t=t, q=q, tau=tau, v=v, a=a), tmp_path / "log.csv")
+    out = _run("identify", "planar_3r", "--data", str(tmp_path / "log.csv"), "--json")
+    assert out.startswith("0 ") and "scipy.integrate" not in out, out
 
 
 def test_index_plot_still_draws(tmp_path):
