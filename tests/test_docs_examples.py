@@ -3,6 +3,7 @@ bash blocks runs in a temporary copy of the checkout (errors.md's error examples
 every TOML and CSV example in the docs is read by the toolkit's own loaders."""
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import shutil
@@ -14,6 +15,7 @@ from pathlib import Path
 
 import pytest
 from _support import ROOT
+from _support.cli_fork import ForkedCli, bash_words, can_fork
 
 DOC_PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "studies" / "designs" / "README.md",
                                                     ROOT / "models" / "README.md"]
@@ -59,13 +61,26 @@ def _checkout_copy(dest: Path) -> Path:
 
 
 def _run_lines(lines: list[str], cwd: Path, timeout: float = 900) -> None:
+    """Each line, in order, in ``cwd``: the first (the set-up job) through bash and the
+    ``linearity`` script; the rest as written, each in its own process forked from one with
+    the toolkit imported (``_support/cli_fork.py``: bash's words, the script's entry point),
+    or through bash where forking is not available or the line is not one simple command."""
     env = dict(os.environ, MPLBACKEND="Agg",
                PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
-    for line in lines:
-        p = subprocess.run(["bash", "-c", line], cwd=cwd, env=env, capture_output=True, text=True,
-                           timeout=timeout, stdin=subprocess.DEVNULL)
-        last = (p.stderr.strip().splitlines() or [""])[-1]
-        assert p.returncode == 0, f"{line}\n  exit {p.returncode}: {last}"
+    with contextlib.ExitStack() as stack:
+        forks = stack.enter_context(ForkedCli(env, timeout)) if can_fork() and len(lines) > 1 else None
+        for k, line in enumerate(lines):
+            argv = bash_words(line, cwd, env) if forks and k else None
+            if argv is not None:
+                out, err = cwd / ".docs_line.out", cwd / ".docs_line.err"
+                rc = forks.run(argv, cwd, out, err)
+                stderr = err.read_text(errors="replace")
+            else:
+                p = subprocess.run(["bash", "-c", line], cwd=cwd, env=env, capture_output=True,
+                                   text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+                rc, stderr = p.returncode, p.stderr
+            last = (stderr.strip().splitlines() or [""])[-1]
+            assert rc == 0, f"{line}\n  exit {rc}: {last}"
 
 
 def test_the_tour_and_the_docs_have_commands():
@@ -104,6 +119,47 @@ def test_docs_commands_run_as_written(tmp_path):
     where the README's set-up job has made its design folder."""
     work = _checkout_copy(tmp_path / "clone")
     _run_lines([_readme_setup_job()] + _docs_lines_beyond_the_tour(), work)
+
+
+def _numbers_close(a, b) -> bool:
+    """Two JSON values equal, numbers to 1e-12 relative."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_numbers_close(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(map(_numbers_close, a, b))
+    if isinstance(a, float) or isinstance(b, float):
+        return a == pytest.approx(b, rel=1e-12, abs=1e-300)
+    return a == b
+
+
+@pytest.mark.skipif(not can_fork(), reason="forking is the fast path on Linux only")
+def test_a_forked_line_behaves_as_the_script(tmp_path):
+    """The fast path of ``_run_lines`` against the installed script through bash: the same
+    words (quotes, globs), exit status, last stderr line and JSON output."""
+    import json
+    (tmp_path / "a.toml").write_text("")
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
+    assert bash_words('linearity index planar_3r --region "*,-pi/2:pi/2,*"  # a # comment', tmp_path, env) \
+        == ["index", "planar_3r", "--region", "*,-pi/2:pi/2,*"]
+    assert bash_words("linearity info *.toml", tmp_path, env) == ["info", "a.toml"]
+    assert bash_words("linearity info ur5 | head", tmp_path, env) is None
+    assert bash_words("linearity info ur5 && linearity info ur5", tmp_path, env) is None
+    lines = ['linearity index planar_3r --region "*,-pi/2:pi/2,*" --json',
+             "linearity dynamics ur5 --q 0,-1,1,0,0,0 --payload 2@tool0:0,0,0.05 --json",
+             "linearity index no_such_robot"]
+    with ForkedCli(env) as forks:
+        for line in lines:
+            script = subprocess.run(["bash", "-c", line], cwd=tmp_path, env=env, capture_output=True,
+                                    text=True, stdin=subprocess.DEVNULL, timeout=300)
+            rc = forks.run(bash_words(line, tmp_path, env), tmp_path, tmp_path / "o", tmp_path / "e")
+            out, err = (tmp_path / "o").read_text(), (tmp_path / "e").read_text()
+            assert rc == script.returncode and rc in (0, 2), line
+            assert err.strip().splitlines()[-1:] == script.stderr.strip().splitlines()[-1:], line
+            if rc == 0:
+                assert _numbers_close(json.loads(out), json.loads(script.stdout)), line
+            else:
+                assert "no_such_robot" in err and not out
 
 
 def test_docs_lines_left_to_the_tour_are_tour_lines():
