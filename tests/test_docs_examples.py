@@ -182,8 +182,8 @@ def _examples(lang: str) -> list[tuple[str, str]]:
 def _load_toml_example(name: str, text: str) -> None:
     """Load a TOML example with the loader of its kind: a design file (or a design fragment,
     on the robot its numbers are for), a ``--springs`` file, an ``--actuators`` file."""
-    from linearity.model.actuators import load_actuators
     from linearity.design.spec import parse_design
+    from linearity.model.actuators import load_actuators
     from linearity.model.robot import load_robot
     from linearity.model.springs import check_springs, load_springs
 
