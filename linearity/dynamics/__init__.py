@@ -158,11 +158,11 @@ class Dynamics:
         q = self.robot.check_q(q)
         if not self._numeric():
             return np.array(self.H_fun(q, self._pi(pi)))
-        from .._util.pin import pin
+        from .._util.pin import pin, symmetric
         if pi is None:
             m = self.robot.model
             h = np.asarray(pin.crba(m, m.createData(), q))
-            return np.triu(h) + np.triu(h, 1).T
+            return symmetric(h)
         p = self._pi(pi)
         n, zero, eye = self.n, np.zeros(self.n), np.eye(self.n)
         g0 = self._regressor(q, zero, zero, np.zeros(3)) @ p

@@ -32,6 +32,7 @@ import numpy as np
 
 from .._util.errors import UserError
 from .._util.parallel import single_threaded_blas
+from .._util.pin import symmetric
 from ..dynamics.baseparams import BaseParameters, base_parameters
 from ..simulation.references import Reference
 from .regressor import condition_number, stacked_regressor
@@ -331,7 +332,7 @@ class _LogCondition:
         for k in range(len(Q)):
             self.pin.computeRNEADerivatives(self.dmodel, self.ddata, Q[k], V[k], A[k])
             out[k, 0], out[k, 1] = self.ddata.dtau_dq, self.ddata.dtau_dv
-            out[k, 2] = np.triu(self.ddata.M) + np.triu(self.ddata.M, 1).T
+            out[k, 2] = symmetric(self.ddata.M)
         return out
 
     def gradient(self, x: np.ndarray) -> np.ndarray:

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._util.errors import UserError
-from .._util.pin import pin
+from .._util.pin import pin, symmetric
 
 DRIVES = ("torque", "voltage")
 
@@ -109,8 +109,7 @@ class ForwardDynamics:
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """H(q) (N×N, symmetric) from CRBA."""
-        M = np.array(pin.crba(self.model, self.data, q))
-        return np.triu(M) + np.triu(M, 1).T
+        return symmetric(pin.crba(self.model, self.data, q))
 
     def check_regular(self, q: np.ndarray) -> None:
         """Raise :class:`SingularInertiaError` if H(q) is (numerically) singular."""

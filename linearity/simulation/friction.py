@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._util.pin import pin
+from .._util.pin import pin, symmetric
 
 #: A joint counts as at rest below this rate (rad/s or m/s) when a mode is decided.
 REST_RATE = 1e-12
@@ -77,8 +77,7 @@ class FrictionModel:
         return lam
 
     def _constrained(self, q, v, tau, s, stuck):
-        H = np.array(pin.crba(self.model, self.data, q))
-        H = np.triu(H) + np.triu(H, 1).T
+        H = symmetric(pin.crba(self.model, self.data, q))
         h = np.array(pin.nonLinearEffects(self.model, self.data, q, v))
         free = np.setdiff1d(np.arange(self.n), stuck)
         rhs = tau - h + self.slip_torque(v, s)

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from .._util.pin import pin
+from .._util.pin import pin, symmetric
 from ..dynamics import pairs
 from ..dynamics.rnea import rnea_c
 from ..index.le import Weights, check_region
@@ -43,8 +43,7 @@ def le_monte_carlo(robot: Robot, n_samples: int, region=None, weights=None, h_ta
     Cs = np.empty((n_samples, n, len(pr)))
     Gs = np.empty((n_samples, n))
     for s, q in enumerate(Q):
-        h = pin.crba(m, d, q)
-        Hs[s] = np.triu(h) + np.triu(h, 1).T
+        Hs[s] = symmetric(pin.crba(m, d, q))
         g = pin.computeGeneralizedGravity(m, d, q)
         Gs[s] = g
         Cs[s] = rnea_c(m, d, q, g)
@@ -82,8 +81,7 @@ def torque_monte_carlo(robot: Robot, n_samples: int, vmax=None, amax=None, regio
         q = Q[s]
         sp = spring_force(rob, springs, q) if springs else 0.0
         tau[s] = pin.rnea(m, d, q, V[s], A[s]) + sp
-        h = pin.crba(m, d, q)
-        Hs[s] = np.triu(h) + np.triu(h, 1).T
+        Hs[s] = symmetric(pin.crba(m, d, q))
         g = pin.computeGeneralizedGravity(m, d, q)
         Gs[s] = g + sp
         if Cs is not None:
