@@ -15,20 +15,21 @@ import subprocess
 import sys
 from pathlib import Path
 
-#: what the two warm-up processes import: the toolkit (which brings numpy, SciPy, Pinocchio,
-#: CasADi, coal, yourdfpy), and what the tests, views and notebook kernels bring besides
+#: what the two warm-up processes import, in halves of about the same compile time (8 s each
+#: here): the toolkit (numpy, SciPy, Pinocchio, CasADi, coal, yourdfpy) and MuJoCo; what the
+#: tests, views and notebook kernels bring besides
 _HALVES = (
     "import importlib, pkgutil, warnings\n"
     "warnings.simplefilter('ignore')\n"
     "import linearity\n"
-    "for m in pkgutil.walk_packages(linearity.__path__, 'linearity.'):\n"
+    "names = [m.name for m in pkgutil.walk_packages(linearity.__path__, 'linearity.')]\n"
+    "for m in names + ['scipy.signal', 'scipy.stats', 'mujoco']:\n"
     "    try:\n"
-    "        importlib.import_module(m.name)\n"
+    "        importlib.import_module(m)\n"
     "    except Exception:\n"
     "        pass\n",
     "import importlib\n"
-    "for m in ('matplotlib.pyplot', 'mujoco', 'dask', 'trimesh', 'hypothesis', 'ipykernel.kernelapp',\n"
-    "          'nbclient', 'scipy.signal', 'scipy.stats'):\n"
+    "for m in ('matplotlib.pyplot', 'trimesh', 'dask', 'hypothesis', 'ipykernel.kernelapp', 'nbclient'):\n"
     "    try:\n"
     "        importlib.import_module(m)\n"
     "    except Exception:\n"
