@@ -72,7 +72,7 @@ def _run_lines(lines: list[str], cwd: Path, timeout: float = 900) -> None:
         for k, line in enumerate(lines):
             argv = bash_words(line, cwd, env) if forks and k else None
             if argv is not None:
-                out, err = cwd / ".docs_line.out", cwd / ".docs_line.err"
+                out, err = cwd.parent / "docs_line.out", cwd.parent / "docs_line.err"   # beside the copy
                 rc = forks.run(argv, cwd, out, err)
                 stderr = err.read_text(errors="replace")
             else:
