@@ -51,8 +51,21 @@ from .urdf_check import check_urdf, fill_urdfdom_defaults, refuse_entities
 if TYPE_CHECKING:
     from .actuators import Actuators
 
-#: Where the shipped URDFs live (the repository's ``models/``); override with LINEARITY_MODELS.
-MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS", Path(__file__).resolve().parents[2] / "models"))
+
+
+def _models_dir() -> Path:
+    """The shipped models: the repository's ``models/``, installed as the package data of
+    ``linearity._models`` (a checkout's editable install maps it to the folder itself)."""
+    import importlib.util
+    spec = importlib.util.find_spec("linearity._models")
+    for where in (spec.submodule_search_locations or []) if spec is not None else []:
+        if Path(where, "planar_3r.urdf").is_file():
+            return Path(where)
+    return Path(__file__).resolve().parents[2] / "models"
+
+
+#: Where the shipped URDFs live (``models/``, package data); override with LINEARITY_MODELS.
+MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS") or _models_dir())
 
 #: Joints locked by default for known robots, so that only the arm remains (``--lock none``
 #: keeps everything).

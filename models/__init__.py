@@ -1,0 +1,1 @@
+"""The built-in robot models, installed as package data (``linearity._models``); see README.md here."""
