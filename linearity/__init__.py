@@ -48,7 +48,11 @@ from typing import TYPE_CHECKING as _TYPE_CHECKING
 from typing import Any as _Any
 
 from . import _compat  # noqa: F401  (old import paths, with a DeprecationWarning)
-from .present import text as _text  # noqa: F401  (registers the str() of the result classes)
+from ._util import result as _result
+
+# the str() of the result classes and the design's writers, registered on first use by
+# present/text.py (so that ``import linearity`` loads no numpy)
+_result.set_loader(lambda: _importlib.import_module(".present.text", __name__))
 
 __version__ = "0.1.0"
 

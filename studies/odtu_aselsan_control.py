@@ -37,7 +37,7 @@ from linearity.model import params as P
 from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
 from linearity.simulation.output import write_csv
-from linearity.simulation.plots import plot_pi_le, plot_response
+from linearity.present.simulation_plots import plot_pi_le, plot_response
 from linearity.simulation.sweep import load_design_robot, parse_values, sweep_designs
 from linearity.testing import reference as ref
 

@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[1] / "linearity"
 
 #: lowest first; a module may import its own layer and the layers before it
 LAYERS: list[tuple[str, ...]] = [("_util",), ("model",), ("dynamics",), ("index",), ("design",),
-                                 ("simulation", "identification"), ("present",), ("testing",), ("cli",)]
+                                 ("simulation",), ("identification",), ("present",), ("testing",), ("cli",)]
 RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
 TOP = len(LAYERS)          # linearity/__init__.py, __main__.py, _compat.py: the front door
 
@@ -148,3 +148,147 @@ def test_moved_names_warn_and_are_the_new_functions(module, name, new):
     assert old.__name__ == new
     with pytest.raises(AttributeError):
         getattr(mod, "no_such_name")
+
+
+# ---------------------------------------------------------------- cycles inside a package
+#: import cycles (strongly connected sets of modules, module-level or lazy imports) that still
+#: exist inside a package; the list may only shrink, and a new cycle fails
+KNOWN_CYCLES: list[frozenset[str]] = [
+    frozenset({"linearity.design.geometry", "linearity.design.lengths", "linearity.design.robust",
+               "linearity.design.spec", "linearity.design.variables"}),
+    frozenset({"linearity.design.report", "linearity.design.solve"}),
+    frozenset({"linearity.dynamics.ld.lagrange", "linearity.dynamics.ld.printing"}),
+    frozenset({"linearity.model.regressor", "linearity.model.repair", "linearity.model.robot"}),
+]
+
+
+def import_graph(root: Path = ROOT) -> dict[str, set[str]]:
+    """Module → the linearity modules it imports (a package's import counts as its __init__)."""
+    names = {module_name(p, root)[0] for p in root.rglob("*.py")}
+    graph: dict[str, set[str]] = {}
+    for path in sorted(root.rglob("*.py")):
+        name, _ = module_name(path, root)
+        out = graph.setdefault(name, set())
+        for _, target, _ in imports(path, root):
+            while target and target not in names:      # from .pkg import name → pkg (or pkg.name)
+                target = target.rpartition(".")[0]
+            if target and target != name:
+                out.add(target)
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[frozenset[str]]:
+    """The strongly connected components with more than one module (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    found: list[frozenset[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(frozenset(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def _package_cycles(root: Path = ROOT) -> list[frozenset[str]]:
+    """Cycles between modules of one package (edges to a package's own ``__init__`` left out:
+    a package re-exporting its modules is not a cycle of its design)."""
+    graph = import_graph(root)
+    inner = {m: {t for t in ts if t.rpartition(".")[0] == m.rpartition(".")[0]
+                 and not _is_package_init(t, root)} for m, ts in graph.items()}
+    return cycles(inner)
+
+
+def _is_package_init(name: str, root: Path) -> bool:
+    return root.parent.joinpath(*name.split("."), "__init__.py").is_file()
+
+
+def test_no_new_import_cycle_inside_a_package():
+    new = [sorted(c) for c in _package_cycles() if not any(c <= k for k in KNOWN_CYCLES)]
+    assert not new, "import cycles inside a package (break them: move the shared piece down):\n" + \
+        "\n".join(" <-> ".join(c) for c in new)
+
+
+def test_the_known_cycles_only_shrink():
+    found = _package_cycles()
+    gone = [sorted(k) for k in KNOWN_CYCLES if not any(c == k for c in found)]
+    assert not gone, f"a known cycle changed or is gone: update KNOWN_CYCLES to what remains: {gone}"
+
+
+def test_the_cycle_check_sees_a_lazy_cycle(tmp_path):
+    root = tmp_path / "linearity"
+    (root / "design").mkdir(parents=True)
+    (root / "design" / "__init__.py").write_text("", encoding="utf-8")
+    (root / "design" / "a.py").write_text("from .b import x\n", encoding="utf-8")
+    (root / "design" / "b.py").write_text("def f():\n    from .a import y\n", encoding="utf-8")
+    (root / "design" / "c.py").write_text("from . import a\n", encoding="utf-8")
+    assert _package_cycles(root) == [frozenset({"linearity.design.a", "linearity.design.b"})]
+
+
+# ---------------------------------------------------------------- presentation at the end
+#: modules outside present/ and cli/ that still draw (matplotlib, or the figure helpers of
+#: _util.files); the list may only shrink
+KNOWN_DRAWING: set[str] = {"linearity._util.files", "linearity.identification.plots"}
+DRAWING = ("matplotlib", "linearity._util.files.pyplot", "linearity._util.files.save_figure",
+           "linearity._util.files.agg_figure")
+
+
+def drawing_modules(root: Path = ROOT) -> set[str]:
+    """Modules outside ``present/`` and ``cli/`` that import matplotlib or a figure helper."""
+    out = set()
+    for path in sorted(root.rglob("*.py")):
+        name, _ = module_name(path, root)
+        if layer_of(name) in (RANK["present"], RANK["cli"]):
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            mods = []
+            if isinstance(node, ast.Import):
+                mods = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module:
+                mods = [f"{node.module}.{a.name}" for a in node.names]
+                mods = [m.replace("_util.files", "linearity._util.files") if node.level else m for m in mods]
+            if any(m.startswith(d) for m in mods for d in DRAWING):
+                out.add(name)
+    return out
+
+
+def test_presentation_libraries_only_in_present_and_cli():
+    new = drawing_modules() - KNOWN_DRAWING
+    assert not new, f"figures are drawn in present/ (the CLI calls them): {sorted(new)}"
+    gone = KNOWN_DRAWING - drawing_modules()
+    assert not gone, f"fixed: remove {sorted(gone)} from KNOWN_DRAWING"
+
+
+def test_simulation_does_not_import_identification():
+    """identification may simulate an experiment; simulation never needs identification."""
+    bad = [f"{m}:{line}" for m, line, t in violations() if m.startswith("linearity.simulation")
+           and t.startswith("linearity.identification")]
+    assert not bad and RANK["simulation"] < RANK["identification"], bad
+
+
+def test_import_linearity_loads_no_numpy():
+    import subprocess
+    import sys
+    code = "import sys, linearity; print(sorted(m for m in ('numpy', 'pinocchio', 'casadi') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout + out.stderr

@@ -123,7 +123,7 @@ def test_every_result_class_has_to_dict_and_registered_text():
     by linearity.present.text (cheap: no result is computed)."""
     import importlib
 
-    import linearity  # noqa: F401  (registers the renderers)
+    import linearity.present.text  # noqa: F401  (registers the renderers)
     from linearity._util.result import _RENDERERS, Result, class_key
 
     for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.conditions", "design.solve",

@@ -5,7 +5,8 @@ identification) computes in its own layer and knows nothing of presentation.  ``
 gives its JSON-ready content (numbers in SI units, lists instead of arrays); ``str()`` gives
 readable text through the renderer that :mod:`linearity.present.text` registers for its class
 (``register_text``), so presentation stays at the end of the data flow and no layer imports
-one above it (``docs/architecture.md``).  Importing :mod:`linearity` registers the renderers.
+one above it (``docs/architecture.md``).  Importing :mod:`linearity` hands this module a
+loader that registers the renderers at the first look-up (:func:`set_loader`).
 """
 from __future__ import annotations
 
@@ -27,9 +28,29 @@ def register_text(key: str, render: Callable[[Any], str]) -> None:
     _RENDERERS[key] = render
 
 
+#: called once, before the first look-up, to register the renderers and writers; the front
+#: door (:mod:`linearity`) sets it to import :mod:`linearity.present.text`, so that importing
+#: the package stays free of numpy and no layer below ``present`` imports it
+_loader: Callable[[], Any] | None = None
+
+
+def set_loader(load: Callable[[], Any]) -> None:
+    """Make ``load()`` run before the first renderer or writer look-up."""
+    global _loader
+    _loader = load
+
+
+def _load_renderers() -> None:
+    global _loader
+    load, _loader = _loader, None
+    if load is not None:
+        load()
+
+
 def text_of(obj: Any) -> str:
     """The registered text of ``obj`` (its class's, else the nearest base class's renderer);
     ``repr(obj)`` when none is registered."""
+    _load_renderers()
     for cls in type(obj).__mro__:
         render = _RENDERERS.get(class_key(cls))
         if render is not None:
@@ -61,6 +82,7 @@ def register_writer(name: str, write: Callable[..., Any]) -> None:
 
 def writer(name: str) -> Callable[..., Any]:
     """The writer registered under ``name``; importing :mod:`linearity` registers them all."""
+    _load_renderers()
     try:
         return _WRITERS[name]
     except KeyError:

@@ -187,7 +187,7 @@ def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
     if csv_path:
         write_csv(res, csv_path)
     if plot_path:
-        from ..simulation.plots import plot_response
+        from ..present.simulation_plots import plot_response
         plot_response(res, plot_path, limits=(robot.lower, robot.upper))
     data = res.to_dict()
     data["csv"], data["plot"] = args.csv, args.plot

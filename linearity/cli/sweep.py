@@ -69,7 +69,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
             res = sweep_parameter(robot, args.param, values, make, steps, rule=args.rule,
                                   progress=prog, **par, **sim)
     if args.plot:
-        from ..simulation.plots import plot_pi_le
+        from ..present.simulation_plots import plot_pi_le
         plot_pi_le(res.le, res.pi, plot_path,
                    labels=[r["label"] for r in res.rows] if args.designs else None,
                    title=f"{robot.name}: PI against LE")

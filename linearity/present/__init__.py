@@ -4,7 +4,8 @@
 * :mod:`.jsonable` — numpy values and result objects → JSON-ready Python;
 * :mod:`.labels` — names of the entries of H, C, G (``H12``, ``C2(1,3)``, ``G1``);
 * :mod:`.text` — readable text of a robot, an index, a set of conditions;
-* :mod:`.plots` — generic figures of the index (matplotlib, imported when a figure is drawn).
+* :mod:`.plots` — generic figures of the index (matplotlib, imported when a figure is drawn);
+* :mod:`.simulation_plots` — the simulation study's figures (Fig. 3.4, Fig. 3.5).
 
 The library's result objects call these from their ``__str__`` and ``to_dict``; the command
 line, the studies and the notebooks print with them.

@@ -25,7 +25,7 @@ from linearity.simulation import (
 )
 from linearity.simulation import sweep as S
 from linearity.simulation.output import csv_columns, write_csv
-from linearity.simulation.plots import plot_pi_le, plot_response
+from linearity.present.simulation_plots import plot_pi_le, plot_response
 
 TOOL = (0.3, 0.0, 0.0)   # an assumed tool point on link 3 of ODTÜ-ASELSAN (m, frame B_3)
 

@@ -59,19 +59,3 @@ def test_dynamics_and_base_parameters_text(odtu_li):
     bp = L.base_parameters(robot)
     assert repr(bp) == f"BaseParameters(rank={bp.rank} of 30)"
     assert str(bp).split("\n")[1:] == bp.text()
-
-
-def test_library_does_not_import_the_command_line():
-    """Data flows one way: no module outside linearity/commands imports from it."""
-    import re
-
-    from _support import ROOT
-    offenders = []
-    for path in (ROOT / "linearity").rglob("*.py"):
-        rel = path.relative_to(ROOT / "linearity")
-        if rel.parts[0] == "commands" or rel.name in ("cli.py", "__main__.py"):
-            continue
-        text = path.read_text(encoding="utf-8")
-        if re.search(r"^\s*(from\s+(\.+|linearity\.)commands\b|import\s+linearity\.commands\b)", text, flags=re.M):
-            offenders.append(str(rel))
-    assert not offenders, offenders

@@ -52,7 +52,7 @@ def test_plot_draws_the_limits(odtu, tmp_path):
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    from linearity.simulation import plots
+    from linearity.present import simulation_plots as plots
     res = simulate(odtu, PD([10] * 3, [1] * 3), np.radians([30, -45, -60]), t_final=0.5)
     seen = {}
     orig = Figure.savefig
