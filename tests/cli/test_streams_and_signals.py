@@ -1,5 +1,5 @@
-"""Issue 23 end to end: stdout closed or full, '-' as stdout, an axis at any scale, and signals
-during the parse of a huge URDF."""
+"""The command line's streams and signals, end to end: stdout closed or full, '-' as stdout,
+an axis at any scale, and signals during the parse of a huge URDF."""
 from __future__ import annotations
 
 import os

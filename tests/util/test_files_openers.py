@@ -1,4 +1,4 @@
-"""Issue 23's output and input openers (:mod:`linearity._util.files`): special files are never
+"""The output and input openers (:mod:`linearity._util.files`): special files are never
 replaced, inputs of a run are never overwritten, setuid/setgid bits are dropped, '-' is
 stdout, stale staging folders go, FIFOs never block, size caps."""
 from __future__ import annotations
