@@ -1,5 +1,6 @@
-"""The Python API (:mod:`linearity.model.robot` and the pipelines it feeds): wrong types,
-shapes and values are UserError, never another exception and never a NaN result; a robot changed after loading is checked where it is used."""
+"""The Python API (:mod:`linearity.model.robot` and the pipelines it feeds): wrong types, shapes
+and values are UserError, never another exception and never a NaN result; a robot changed after
+loading is checked where it is used."""
 from __future__ import annotations
 
 import numpy as np
