@@ -47,6 +47,7 @@ Usage from a command::
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import errno
 import fcntl
 import hashlib
@@ -86,36 +87,40 @@ class _Run:
         self.stdout_taken = False
 
 
-_run: _Run | None = None
+#: the current run: a context variable, not a module global, so that a run is explicit state of
+#: the caller's context (a thread started inside a run starts without one, as a Dask worker does)
+_RUN: contextvars.ContextVar[_Run | None] = contextvars.ContextVar("linearity_run", default=None)
 
 
 @contextlib.contextmanager
 def run_scope(force: bool = False) -> Iterator[None]:
     """One command run (the CLI wraps every command in it): inputs read in it are remembered
     and no output of the run may replace one; ``force`` lifts the input size caps."""
-    global _run
-    old, _run = _run, _Run(force)
+    token = _RUN.set(_Run(force))
     try:
         yield
     finally:
-        _run = old
+        _RUN.reset(token)
 
 
 def note_input(path: str | os.PathLike, what: str = "input") -> None:
     """Remember ``path`` as an input of the current run (outside :func:`run_scope`: nothing)."""
-    if _run is not None:
-        _run.inputs.setdefault(os.path.realpath(path), what)
+    run = _RUN.get()
+    if run is not None:
+        run.inputs.setdefault(os.path.realpath(path), what)
 
 
 def forced() -> bool:
     """Whether the current run was given ``--force``."""
-    return bool(_run and _run.force)
+    run = _RUN.get()
+    return bool(run and run.force)
 
 
 def stdout_taken() -> bool:
     """Whether an output of the current run is standard output (``-``): summaries then go to
     stderr."""
-    return bool(_run and _run.stdout_taken)
+    run = _RUN.get()
+    return bool(run and run.stdout_taken)
 
 
 def _kind(mode: int) -> str:
@@ -239,9 +244,10 @@ def check_output(path: str | os.PathLike, what: str | None = None) -> Path:
 
 
 def _refuse_input(p: Path, label: str) -> None:
-    if _run is None:
+    run = _RUN.get()
+    if run is None:
         return
-    src = _run.inputs.get(os.path.realpath(p))
+    src = run.inputs.get(os.path.realpath(p))
     if src is not None:
         raise UserError(f"{label}cannot write {p}: it is an input of this run ({src}); writing it "
                         "would destroy the input: give another file name")
@@ -459,8 +465,9 @@ class Outputs:
                 raise UserError(f"{what} and {self._stdout[1]} both name standard output ('-')")
             tmpdir = Path(tempfile.mkdtemp(prefix="linearity-stdout-"))
             self._stdout = (tmpdir / "out", what)
-            if _run is not None:
-                _run.stdout_taken = True
+            run = _RUN.get()
+            if run is not None:
+                run.stdout_taken = True
             return self._stdout[0]
         return self._register(Path(target), what)
 
