@@ -43,14 +43,22 @@ def module_name(path: Path, root: Path = ROOT) -> tuple[str, str]:
     return name, name.rsplit(".", 1)[0]
 
 
-def imports(path: Path, root: Path = ROOT) -> list[tuple[int, str, str | None]]:
-    """``(line, imported module, enclosing function)`` of every import in a file."""
+def _type_checking_only(node: ast.AST) -> bool:
+    """``if TYPE_CHECKING:`` (imports for type checkers, never run)."""
+    return isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING"
+
+
+def imports(path: Path, root: Path = ROOT, typing: bool = True) -> list[tuple[int, str, str | None]]:
+    """``(line, imported module, enclosing function)`` of every import in a file (``typing=False``:
+    without those under ``if TYPE_CHECKING:``)."""
     _, pkg = module_name(path, root)
     tree = ast.parse(path.read_text(encoding="utf-8"))
     out: list[tuple[int, str, str | None]] = []
 
     def visit(node: ast.AST, func: str | None) -> None:
         for child in ast.iter_child_nodes(node):
+            if not typing and _type_checking_only(child):
+                continue
             f = child.name if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)) else func
             if isinstance(child, ast.Import):
                 out.extend((child.lineno, a.name, func) for a in child.names)
@@ -157,19 +165,18 @@ KNOWN_CYCLES: list[frozenset[str]] = [
     frozenset({"linearity.design.geometry", "linearity.design.lengths", "linearity.design.robust",
                "linearity.design.spec", "linearity.design.variables"}),
     frozenset({"linearity.design.report", "linearity.design.solve"}),
-    frozenset({"linearity.dynamics.ld.lagrange", "linearity.dynamics.ld.printing"}),
-    frozenset({"linearity.model.regressor", "linearity.model.repair", "linearity.model.robot"}),
 ]
 
 
 def import_graph(root: Path = ROOT) -> dict[str, set[str]]:
-    """Module → the linearity modules it imports (a package's import counts as its __init__)."""
+    """Module → the linearity modules it imports when it runs (a package's import counts as its
+    __init__; imports for type checkers only are left out)."""
     names = {module_name(p, root)[0] for p in root.rglob("*.py")}
     graph: dict[str, set[str]] = {}
     for path in sorted(root.rglob("*.py")):
         name, _ = module_name(path, root)
         out = graph.setdefault(name, set())
-        for _, target, _ in imports(path, root):
+        for _, target, _ in imports(path, root, typing=False):
             while target and target not in names:      # from .pkg import name → pkg (or pkg.name)
                 target = target.rpartition(".")[0]
             if target and target != name:

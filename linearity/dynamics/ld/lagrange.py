@@ -22,15 +22,11 @@ from dataclasses import dataclass, field
 
 import symengine as se
 
+from ..coefficients import pairs  # 0-based (i, j), i ≤ j, in the report's q̇² order
 from .chain import SymChain
 from .derivatives import LDAlgebra, chop_all, nterms
 
 _ZERO = se.Integer(0)
-
-
-def pairs(n: int) -> list[tuple[int, int]]:
-    """0-based (i, j), i ≤ j, in the report's q̇² order."""
-    return [(i, j) for i in range(n) for j in range(i, n)]
 
 
 @dataclass

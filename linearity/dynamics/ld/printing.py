@@ -8,11 +8,16 @@ variable is its offset ``Sii``, with rates ``Sdi``, ``Sddi``.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import symengine as se
 import sympy as sp
 
-from .lagrange import Equations, pairs
+from ..coefficients import pairs
+
+if TYPE_CHECKING:
+    from .lagrange import Equations
 
 FORMATS = ("text", "latex", "python", "c")
 
