@@ -60,16 +60,37 @@ def _checkout_copy(dest: Path) -> Path:
     return dest
 
 
+def _files_outside_out(cwd: Path) -> dict[str, int]:
+    """Every file of ``cwd`` outside ``out/`` (bytecode caches aside), with its mtime in ns."""
+    found = {}
+    for folder, dirs, files in os.walk(cwd):
+        if Path(folder) == cwd:
+            dirs[:] = [d for d in dirs if d != "out"]
+        dirs[:] = [d for d in dirs if d not in ("__pycache__", ".pytest_cache")]
+        for f in files:
+            path = os.path.join(folder, f)
+            found[os.path.relpath(path, cwd)] = os.lstat(path).st_mtime_ns
+    return found
+
+
+def _written_outside_out(before: dict[str, int], cwd: Path) -> list[str]:
+    """Files created or changed outside ``out/`` since ``before``."""
+    after = _files_outside_out(cwd)
+    return sorted(f for f, t in after.items() if before.get(f) != t)
+
+
 def _run_lines(lines: list[str], cwd: Path, timeout: float = 900) -> None:
     """Each line, in order, in ``cwd``: the first (the set-up job) through bash and the
     ``linearity`` script; the rest as written, each in its own process forked from one with
     the toolkit imported (``_support/cli_fork.py``: bash's words, the script's entry point),
-    or through bash where forking is not available or the line is not one simple command."""
+    or through bash where forking is not available or the line is not one simple command.
+    A line that writes a file outside ``cwd/out/`` fails (docs/cli.md: outputs go under out/)."""
     env = dict(os.environ, MPLBACKEND="Agg",
                PATH=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
     with contextlib.ExitStack() as stack:
         forks = stack.enter_context(ForkedCli(env, timeout)) if can_fork() and len(lines) > 1 else None
         for k, line in enumerate(lines):
+            before = _files_outside_out(cwd)
             argv = bash_words(line, cwd, env) if forks and k else None
             if argv is not None:
                 out, err = cwd.parent / "docs_line.out", cwd.parent / "docs_line.err"   # beside the copy
@@ -81,6 +102,8 @@ def _run_lines(lines: list[str], cwd: Path, timeout: float = 900) -> None:
                 rc, stderr = p.returncode, p.stderr
             last = (stderr.strip().splitlines() or [""])[-1]
             assert rc == 0, f"{line}\n  exit {rc}: {last}"
+            stray = _written_outside_out(before, cwd)
+            assert not stray, f"{line}\n  wrote outside out/: {', '.join(stray[:5])}"
 
 
 def test_the_tour_and_the_docs_have_commands():
@@ -234,3 +257,18 @@ def test_dir_of_the_front_door_is_clean():
     import linearity
     names = [n for n in dir(linearity) if not n.startswith("_")]
     assert not {"Any", "sys", "importlib", "TYPE_CHECKING", "annotations", "np"} & set(names)
+
+
+def test_a_write_outside_out_is_found(tmp_path):
+    """The tour check above (a test of the tests): a new or changed file outside ``out/`` is
+    reported, one under ``out/`` or in a bytecode cache is not."""
+    (tmp_path / "kept.txt").write_text("a")
+    (tmp_path / "out").mkdir()
+    before = _files_outside_out(tmp_path)
+    (tmp_path / "out" / "fine.png").write_text("x")
+    (tmp_path / "__pycache__").mkdir()
+    (tmp_path / "__pycache__" / "m.pyc").write_text("x")
+    assert _written_outside_out(before, tmp_path) == []
+    (tmp_path / "eq.py").write_text("x")
+    os.utime(tmp_path / "kept.txt", ns=(1, 1))
+    assert _written_outside_out(before, tmp_path) == ["eq.py", "kept.txt"]

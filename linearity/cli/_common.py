@@ -13,7 +13,8 @@ from ..present import dumps, jsonable, matrix_text, table
 if TYPE_CHECKING:   # the model (Pinocchio) is imported when a command runs, not to parse its options
     from ..model.robot import Robot
 
-__all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text"]
+__all__ = ["add_model_args", "robot_from_args", "emit", "jsonable", "table", "matrix_text",
+           "add_deprecated_alias", "DeprecatedAlias"]
 
 
 #: the model options of every command: (flag, argparse keywords); ``--gravity`` is optional
@@ -44,6 +45,27 @@ _MODEL_OPTIONS: list[tuple[str, dict]] = [
                              "robot's own SRDF"}),
     ("--json", {"action": "store_true", "help": "machine-readable output on stdout"}),
 ]
+
+
+class DeprecatedAlias(argparse._StoreAction):
+    """An old spelling of an option (docs/cli.md): it stores into the new option's value and
+    prints ``linearity: note: OLD is deprecated; use NEW`` on stderr; hidden from ``--help``."""
+
+    def __init__(self, option_strings, dest, new: str = "", **kw):
+        self.new = new
+        super().__init__(option_strings, dest, **kw)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(f"linearity: note: {option_string} is deprecated; use {self.new}", file=sys.stderr)
+        super().__call__(parser, namespace, values, option_string)
+
+
+def add_deprecated_alias(p: argparse.ArgumentParser, old: str, new: str) -> None:
+    """``old`` keeps working for one release as a spelling of the already registered ``new``
+    (same value, type and checks), with a one-line note when used."""
+    act = p._option_string_actions[new]
+    p.add_argument(old, action=DeprecatedAlias, new=new, dest=act.dest, type=act.type, choices=act.choices,
+                   metavar=act.metavar, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
 
 
 def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bool = False) -> None:

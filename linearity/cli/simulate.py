@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from .._util.errors import UserError
-from ._common import add_model_args, emit, robot_from_args, table
+from ._common import add_deprecated_alias, add_model_args, emit, robot_from_args, table
 
 #: the options of ``simulate`` and ``sweep``: (flag, argparse keywords)
 _CONTROL_OPTIONS: list[tuple[str, dict]] = [
@@ -39,7 +39,8 @@ _CONTROL_OPTIONS: list[tuple[str, dict]] = [
     ("--model-error", {"metavar": "F", "type": float,
                        "help": "computed-torque only: the controller's model has every link's inertial "
                                "parameters multiplied by 1+F (e.g. 0.2)"}),
-    ("--time", {"type": float, "default": 5.0, "metavar": "T", "help": "run time, s (default 5)"}),
+    ("--duration", {"type": float, "default": 5.0, "metavar": "T",
+                    "help": "run length, s (default 5; was --time)"}),
     ("--dt", {"type": float, "default": 0.1, "metavar": "DT",
               "help": "output interval of the CSV/plots, s (default 0.1, like OUT.DYN)"}),
     ("--method", {"default": "LSODA", "help": "solve_ivp method: LSODA (default), RK45, RK23, DOP853, Radau, BDF"}),
@@ -66,6 +67,7 @@ def add_control_args(p: argparse.ArgumentParser) -> None:
     """Options shared by ``simulate`` and ``sweep``: reference, gains, controller, solver."""
     for flag, kw in _CONTROL_OPTIONS:
         p.add_argument(flag, **kw)
+    add_deprecated_alias(p, "--time", "--duration")
 
 
 def parse_steps(args: argparse.Namespace, robot) -> np.ndarray:
@@ -145,7 +147,7 @@ def sim_kwargs(args: argparse.Namespace) -> dict:
     mev = getattr(args, "max_evaluations", 300_000)
     if mev is not None and mev < 1:
         raise UserError(f"--max-evaluations must be a positive integer, got {mev}")
-    return dict(t_final=args.time, dt=args.dt, method=args.method, rtol=args.rtol, atol=args.atol,
+    return dict(t_final=args.duration, dt=args.dt, method=args.method, rtol=args.rtol, atol=args.atol,
                 stop_at_limits=args.stop_at_limits, drive=getattr(args, "drive", "torque"),
                 saturate=getattr(args, "saturate", False), max_evaluations=mev,
                 force=getattr(args, "force", False))

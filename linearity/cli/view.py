@@ -1,9 +1,9 @@
-"""``linearity view MODEL|DESIGN_DIR [--q …] [--out FILE.png|FILE.html]``: a 3D picture of a
+"""``linearity view MODEL|DESIGN_DIR [--q …] [-o FILE.png|FILE.html]``: a 3D picture of a
 robot or of a design (bodies, rails, springs, CoMs before/after) — a PNG rendered headless, or
 a self-contained interactive HTML page (docs/view_export.md)."""
 from __future__ import annotations
 
-from ._common import emit
+from ._common import add_deprecated_alias, emit
 from ._target import add_target_args, load_target
 
 OUT_TYPES = (".png", ".html", ".htm")
@@ -15,8 +15,9 @@ def add_parser(sub) -> None:
     add_target_args(p)
     p.add_argument("--q", metavar="Q1,Q2,…", help="joint values (rad or m; expressions in pi); "
                                                    "default mid-range (0 for full turns)")
-    p.add_argument("--out", metavar="FILE.png|FILE.html", default=None,
-                   help="output file (default <model>.png in the current folder)")
+    p.add_argument("-o", "--output", metavar="FILE.png|FILE.html", default=None,
+                   help="output file (default <model>.png in the current folder; was --out)")
+    add_deprecated_alias(p, "--out", "--output")
     p.add_argument("--no-meshes", action="store_true", help="capsules instead of the URDF's visual meshes")
     p.add_argument("--collision", action="store_true",
                    help="draw the links' collision geometry (convex hulls); an HTML view of a design with "
@@ -33,9 +34,9 @@ def run(args) -> int:
     from ..model.robot import parse_list
     from ..present.view import build_scene, write_html, write_png
 
-    out = Path(args.out) if args.out else None
+    out = Path(args.output) if args.output else None
     if out is not None and out.suffix.lower() not in OUT_TYPES:
-        raise UserError(f"--out {out}: unknown output type '{out.suffix or '(none)'}'; use .png or .html")
+        raise UserError(f"--output {out}: unknown output type '{out.suffix or '(none)'}'; use .png or .html")
     robot, folder = load_target(args)
     q = parse_list(args.q, "--q") if args.q else None
     if out is None:

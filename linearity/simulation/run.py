@@ -208,9 +208,9 @@ def _check_work(robot, reference, t_final: float, dt: float, force: bool) -> Non
     if samples > MAX_OUTPUT_SAMPLES:
         cols = 7 * robot.n + 1
         gb = samples * cols * 8 / 1e9
-        raise WorkLimitError(f"--time {t_final:g} s at --dt {dt:g} s gives {samples:.3g} output samples "
+        raise WorkLimitError(f"--duration {t_final:g} s at --dt {dt:g} s gives {samples:.3g} output samples "
                              f"(about {gb:.3g} GB); the cap is {MAX_OUTPUT_SAMPLES:g} samples: raise --dt, "
-                             "shorten --time, or pass --force")
+                             "shorten --duration, or pass --force")
     step = np.asarray(reference.step_size(), dtype=float)
     for k in range(robot.n):
         rev = robot.joint_types[k] == "revolute"
@@ -226,7 +226,7 @@ def _budget_message(robot, controller, fd, lay, counter, t_final, drive) -> str:
     """Why the evaluation budget ran out: the fastest time constant of the loop, if short."""
     t_reached = counter[2] if len(counter) > 2 else float("nan")
     msg = (f"the integrator used its budget of {counter[1]:g} right-hand-side evaluations by "
-           f"t = {t_reached:.4g} s of --time {t_final:g} s")
+           f"t = {t_reached:.4g} s of --duration {t_final:g} s")
     H = fd.mass_matrix(lay.q0)
     d = np.maximum(np.diag(H), 1e-300)
     kp = np.asarray(getattr(controller, "kp", np.zeros(robot.n)), dtype=float) * np.ones(robot.n)
@@ -247,7 +247,7 @@ def _budget_message(robot, controller, fd, lay, counter, t_final, drive) -> str:
                 f"constant of {tc[k]:.2g} s; lower the gain, use --method Radau or BDF, or raise "
                 "--max-evaluations")
     else:
-        msg += "; shorten --time, loosen --rtol/--atol, or raise --max-evaluations"
+        msg += "; shorten --duration, loosen --rtol/--atol, or raise --max-evaluations"
     return msg
 
 
@@ -263,7 +263,7 @@ def _check_inputs(robot, controller, reference, method, t_final, dt, rtol, atol)
                         f"the robot's {n} joints")
     if method not in METHODS:
         raise UserError(f"unknown integration method '{method}'; choose one of {', '.join(METHODS)}")
-    for nm, val in (("--time", t_final), ("--dt", dt), ("--rtol", rtol), ("--atol", atol)):
+    for nm, val in (("--duration", t_final), ("--dt", dt), ("--rtol", rtol), ("--atol", atol)):
         if not (np.isfinite(val) and val > 0):
             raise UserError(f"{nm} must be a positive number, got {val}")
     if rtol >= 1:

@@ -194,7 +194,7 @@ CASES = [
           ("radius-text", 'radius = "wide"\n', r"springs\[0\].radius: 'wide' is not a number"),
       )],
     # ---- 6. outputs
-    Case("same-path-twice", ["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1",
+    Case("same-path-twice", ["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--duration", "0.1",
                              "--csv", "x.png", "--plot", "x.png"], r"--plot and --csv both name x.png"),
     # ---- 8. security: a design name that would escape the output folder
     Case("design-name-traversal", ["optimize", "d.toml", "--out", "o"], r"name: 'x/\.\./\.\./\.\./ESCAPED' is not a usable name",
@@ -205,7 +205,7 @@ CASES = [
 
 
 # ---- round two (issue 23): outputs, inputs, magnitudes, estimates, the last tracebacks
-SIM = ["--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1"]
+SIM = ["--kp", "1,1,1", "--kv", "1,1,1", "--duration", "0.1"]
 SPRING = '[[spring]]\nlink = 2\npoint_prev = [0, 0, 0]\npoint = [0.1, 0, 0]\nstiffness = 1\n'
 CSV = "t,q1,q2,q3,tau1,tau2,tau3\n0,0,0,0,1,1,1\n0.1,0,0,0,1,1,1\n"
 CHAIN7 = '[[joint]]\ntype = "revolute"\nalpha = 1.5\na = 0.3\nS = 0.1\ntheta = 0\n' * 7

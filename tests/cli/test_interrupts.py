@@ -88,7 +88,7 @@ def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
 
 def test_sigterm_stops_a_sweep_and_cleans_up(tmp_path):
     rc, err, kids = _run_and_signal(["sweep", "odtu_aselsan", "--param", "M3", "--values", "0.5:10:0.001",
-                               "--force", "--kp", "10,10,10", "--kv", "1,1,1", "--time", "2",
+                               "--force", "--kp", "10,10,10", "--kv", "1,1,1", "--duration", "2",
                                "--plot", str(tmp_path / "pi.png"), "--jobs", "2"], signal.SIGTERM)
     assert rc == 143, err[-5:]
     assert err[-1] == "linearity: interrupted (SIGTERM)"

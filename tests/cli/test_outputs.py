@@ -26,7 +26,7 @@ def test_a_run_into_a_locked_folder_is_refused(tmp_path, capsys):
     busy = tmp_path / "busy"
     with F.output_folder(busy, "optimize") as run:
         F.atomic_write(run.path("report.json"), "{}")
-        rc = main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1",
+        rc = main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--duration", "0.1",
                    "--csv", str(busy / "run.csv")])
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == 2 and "another linearity run is writing into" in err[-1]

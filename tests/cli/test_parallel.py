@@ -11,7 +11,7 @@ from _support import DESIGNS
 from linearity.cli.main import main
 
 SWEEP = ["sweep", "odtu_aselsan", "--param", "M3", "--values", "0.5:2:0.5", "--step", "30,45,60",
-         "--kp", "10,10,10", "--kv", "1,1,1", "--time", "0.2", "--json"]
+         "--kp", "10,10,10", "--kv", "1,1,1", "--duration", "0.2", "--json"]
 
 
 def _run(capsys, argv) -> dict:

@@ -72,7 +72,7 @@ def test_full_or_closed_stdout_is_exit_1_with_one_line():
 
 def test_dash_is_stdout_for_text_outputs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    assert main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.2", "--csv", "-"]) == 0
+    assert main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--duration", "0.2", "--csv", "-"]) == 0
     out, err = capsys.readouterr()
     rows = out.strip().splitlines()
     assert rows[0].split(",")[1:4] == ["q1", "q2", "q3"] and len(rows) == 4  # header + 3 samples only

@@ -51,7 +51,7 @@ def test_gains_in_api_broadcast_and_validate():
 @pytest.mark.parametrize("opt, val", [("--kp", "10,10"), ("--kv", "1,-1,1"), ("--kp", "x,1,1")])
 def test_cli_bad_gains_exit_2_with_one_line(capsys, opt, val):
     argv = ["simulate", "odtu_aselsan", "--step", "30,45,60", "--kp", "10,10,10", "--kv", "1,1,1",
-            "--time", "0.1"]
+            "--duration", "0.1"]
     argv[argv.index(opt) + 1] = val
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -213,7 +213,7 @@ def test_cli_simulate_json_csv(tmp_path, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rc = cli.main(["simulate", "odtu_aselsan", "--step", "30,45,60", "--kp", "10,10,10",
-                       "--kv", "1,1,1", "--time", "5", "--json", "--csv", str(out)])
+                       "--kv", "1,1,1", "--duration", "5", "--json", "--csv", str(out)])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
     assert isinstance(d["PI"], float) and len(d["final_error"]) == 3
@@ -237,7 +237,7 @@ def test_cli_sweep_with_stand_in_le(capsys, monkeypatch, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rc = cli.main(["sweep", "odtu_aselsan", "--param", "M3", "--values", "1:3:1", "--step",
-                       "30,45,60", "--kp", "10,10,10", "--kv", "1,1,1", "--time", "1", "--json",
+                       "30,45,60", "--kp", "10,10,10", "--kv", "1,1,1", "--duration", "1", "--json",
                        "--plot", str(tmp_path / "f.png")])
     cap = capsys.readouterr()
     assert rc == 0 and cap.err.count("[") == 0            # no progress bar with --json
@@ -245,7 +245,7 @@ def test_cli_sweep_with_stand_in_le(capsys, monkeypatch, tmp_path):
     assert [r["value"] for r in d["rows"]] == [1, 2, 3] and d["spearman"]["n"] == 3
     assert (tmp_path / "f.png").is_file()
     rc = cli.main(["sweep", "odtu_aselsan", "--param", "M3", "--values", "1,2", "--kp", "10,10,10",
-                   "--kv", "1,1,1", "--time", "0.2"])
+                   "--kv", "1,1,1", "--duration", "0.2"])
     cap = capsys.readouterr()
     assert rc == 0 and "2/2" not in cap.err and "Spearman" in cap.out   # no bar: stderr is no TTY
 
@@ -255,14 +255,14 @@ def test_cli_cartesian_and_quintic_references(capsys):
         warnings.simplefilter("ignore")
         rc = cli.main(["simulate", "odtu_aselsan", "--cartesian", "0.4,0.25,0.1", "--move-time", "2",
                        "--tool-offset", "0.3,0,0", "--kp", "100,100,100", "--kv", "20,20,20",
-                       "--controller", "computed-torque", "--time", "2.5", "--json"])
+                       "--controller", "computed-torque", "--duration", "2.5", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["PI"] < 1e-8 and d["reference"]["reference"] == "trajectory"
     robot = load_robot("odtu_aselsan")
     fid = tool_frame(robot)
     assert np.allclose(tool_position(robot, np.array(d["final_q"]), fid, TOOL), [0.4, 0.25, 0.1], atol=1e-6)
     rc = cli.main(["simulate", "odtu_aselsan", "--step", "10,10,10", "--move-time", "1", "--kp",
-                   "10,10,10", "--kv", "1,1,1", "--time", "1.5", "--json"])
+                   "10,10,10", "--kv", "1,1,1", "--duration", "1.5", "--json"])
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["reference"]["reference"] == "quintic"
     rc = cli.main(["simulate", "odtu_aselsan", "--cartesian", "5,0,0", "--move-time", "1",
@@ -296,7 +296,7 @@ def test_load_design_from_json_and_urdf(odtu, tmp_path):
 
 @pytest.mark.parametrize("extra, words", [(["--model-error", "0.2"], "--model-error"),
                                           (["--method", "Euler"], "LSODA"),
-                                          (["--time", "-1"], "--time"),
+                                          (["--duration", "-1"], "--duration"),
                                           (["--step", "1,2,3"], "--step")])
 def test_cli_bad_options(capsys, extra, words):
     rc = cli.main(["simulate", "double_pendulum", "--kp", "1,1", "--kv", "1,1", *extra])

@@ -102,7 +102,7 @@ def test_payload_option_on_dynamics_simulate_and_sweep(capsys):
     g2 = np.array(json.loads(_dyn(with_payload(r, 1.5, 3, (0.3, 0, 0)), capsys)))
     np.testing.assert_allclose(g1, g2, atol=1e-12)
     assert np.abs(g1 - g0).max() > 0.1
-    args = ["--step", "10,10,10", "--kp", "50,50,50", "--kv", "5,5,5", "--time", "0.5", "--json"]
+    args = ["--step", "10,10,10", "--kp", "50,50,50", "--kv", "5,5,5", "--duration", "0.5", "--json"]
     assert main(["simulate", "planar_3r", *args]) == 0
     pi0 = json.loads(capsys.readouterr().out)["PI"]
     assert main(["simulate", "planar_3r", "--payload", "2@3:0.3,0,0", *args]) == 0

@@ -136,10 +136,10 @@ def test_design_folder_with_springs_cli(design_dir, tmp_path, capsys):
     shutil.copytree(design_dir, out)
     (out / "springs.toml").write_text("[[spring]]\nlink = 3\npoint_prev = [0.1, 0.0, 0.05]\n"
                                       "point = [0.1, 0.0, 0.0]\nstiffness = 150.0\n")
-    assert main(["export", str(out), "--mjcf", str(tmp_path / "a.xml")]) == 2   # link 1 needs the repair
+    assert main(["export", str(out), "--output", str(tmp_path / "a.xml")]) == 2   # link 1 needs the repair
     assert "--repair-inertia" in capsys.readouterr().err.strip().splitlines()[-1]
     assert not (tmp_path / "a.xml").exists()
-    assert main(["export", str(out), "--mjcf", str(tmp_path / "a.xml"), "--repair-inertia", "--json"]) == 0
+    assert main(["export", str(out), "--output", str(tmp_path / "a.xml"), "--repair-inertia", "--json"]) == 0
     import json
     rep = json.loads(capsys.readouterr().out)
     assert rep["check"]["H"] < TOL and rep["check"]["G"] < TOL and len(rep["springs"]) == 1
@@ -181,7 +181,7 @@ def test_missing_mujoco_is_one_line_error(monkeypatch):
 def test_cli_mjcf_without_mujoco(monkeypatch, tmp_path, capsys):
     from linearity.cli.main import main
     monkeypatch.setitem(sys.modules, "mujoco", None)
-    assert main(["export", "ur5", "--mjcf", str(tmp_path / "u.xml")]) == 2
+    assert main(["export", "ur5", "--output", str(tmp_path / "u.xml")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("linearity: error:") and "[mujoco]" in err[-1]
     assert not (tmp_path / "u.xml").exists()

@@ -196,7 +196,7 @@ def test_budget_names_the_stiff_gain(odtu):
 
 
 @pytest.mark.parametrize("extra, words", [
-    (["--time", "1e9"], "--time 1e+09 s at --dt 0.1 s gives 1e+10 output samples"),
+    (["--duration", "1e9"], "--duration 1e+09 s at --dt 0.1 s gives 1e+10 output samples"),
     (["--dt", "1e-7"], "output samples"),
     (["--step", "1e300,0,0"], "past the cap of 100 turns"),
     (["--rtol", "1"], "--rtol must be below 1"),
@@ -231,7 +231,7 @@ def test_cli_voltage_run_json(tmp_path, capsys):
                  "kt = 0.05\nke = 0.05\nresistance = 2.0\n")
     import json
     rc = cli.main(["simulate", "odtu_aselsan", "--actuators", str(p), "--voltage", "1.5,0,0.2",
-                   "--time", "2", "--json"])
+                   "--duration", "2", "--json"])
     out, err = capsys.readouterr()
     assert rc == 0, err
     d = json.loads(out)

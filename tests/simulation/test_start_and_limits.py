@@ -35,7 +35,7 @@ def test_cli_q0_with_units_and_limits_kept(tmp_path, capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rc = main(["simulate", "odtu_aselsan", "--actuators", str(ROOT / "models" / "odtu_aselsan_actuators.toml"),
-                   "--voltage", "1.5,0.5,1.1", "--q0", "0,-90deg,-225deg", "--time", "2", "--json"])
+                   "--voltage", "1.5,0.5,1.1", "--q0", "0,-90deg,-225deg", "--duration", "2", "--json"])
     assert rc == 0
     d = json.loads(capsys.readouterr().out)
     assert d["limit_violations"] == []

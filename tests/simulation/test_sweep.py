@@ -82,7 +82,7 @@ def test_values_range_limits():
 
 def test_cli_values_past_the_cap_is_one_line_with_estimate(capsys):
     rc = main(["sweep", "odtu_aselsan", "--param", "M3", "--values", "0.1:10:1e-3", "--kp", "10,10,10",
-               "--kv", "1,1,1", "--time", "0.1"])
+               "--kv", "1,1,1", "--duration", "0.1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and err[-1].startswith("linearity: error: 9901 sweep points is past the cap")
     assert "would take about" in err[-1]
@@ -92,7 +92,7 @@ def test_cli_designs_of_another_robot_with_as_many_joints_are_refused(tmp_path, 
     from linearity.model.robot import resolve
     planar = str(resolve("planar_3r")[1])
     rc = main(["sweep", "odtu_aselsan", "--designs", planar, "--kp", "10,10,10", "--kv", "1,1,1",
-               "--time", "0.1"])
+               "--duration", "0.1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and err[-1].startswith("linearity: error: design ") and "not a design of" in err[-1]
 

@@ -57,7 +57,7 @@ def require_mujoco():
     try:
         import mujoco  # type: ignore[import-untyped]
     except ImportError:
-        raise MujocoMissingError("--mjcf needs the mujoco package: pip install -e \".[mujoco]\" "
+        raise MujocoMissingError("export needs the mujoco package: pip install -e \".[mujoco]\" "
                                  "(or pip install mujoco)") from None
     return mujoco
 
@@ -265,7 +265,7 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
 
     path = Path(path)
     if path.suffix.lower() not in (".xml", ".mjcf"):
-        raise UserError(f"--mjcf {path}: the file name must end in .xml or .mjcf")
+        raise UserError(f"--output {path}: the file name must end in .xml or .mjcf")
     text, files = mjcf_files(robot, name=name, meshes=meshes, mesh_dir=f"{path.stem}_meshes")
     info: dict = {"path": str(path), "meshes": [str(path.parent / k) for k in files]}
     if check:
@@ -277,10 +277,10 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
         info["check"] = err
     with outputs("export") as run:
         for rel, data in files.items():
-            staged = run.file(path.parent / rel, "--mjcf mesh")
+            staged = run.file(path.parent / rel, "--output mesh")
             assert staged is not None
             staged.write_bytes(data)
-        staged = run.file(path, "--mjcf")
+        staged = run.file(path, "--output")
         assert staged is not None
         staged.write_text(text, encoding="utf-8")
     return info

@@ -76,7 +76,7 @@ def test_report_html_has_the_payload_table(payload_dir):
 def test_view_page_has_the_payload_table(payload_dir, tmp_path, capsys):
     rep = json.loads((payload_dir / "report.json").read_text())
     out = tmp_path / "view.html"
-    assert main(["view", str(payload_dir), "--out", str(out), "--json"]) == 0
+    assert main(["view", str(payload_dir), "--output", str(out), "--json"]) == 0
     capsys.readouterr()
     page = out.read_text()
     assert page.count("new LinearityViewer(") == 1
@@ -191,6 +191,6 @@ def test_view_of_a_design_folder_finds_the_models_meshes(tmp_path, capsys):
         assert main(["optimize", str(spec), "--out", str(out), "--no-plots", "--json"]) == 0
     assert "package://" in next(out.glob("*.urdf")).read_text()
     capsys.readouterr()
-    assert main(["view", str(out), "--collision", "--out", str(tmp_path / "v.html"), "--json"]) == 0
+    assert main(["view", str(out), "--collision", "--output", str(tmp_path / "v.html"), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["links"] == "URDF visuals" and data["collision_hulls"] == 7
