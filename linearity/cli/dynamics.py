@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 
 from .._util.errors import UserError
+from ..present.tables import DISPLAY_ZERO
 from ._common import add_model_args, emit, matrix_text, robot_from_args
 
 #: ``--engine`` values: ``auto`` and :data:`linearity.dynamics.ENGINES` (written out: the options are
@@ -40,8 +41,8 @@ def add_parser(sub) -> None:
 
 
 UNITS = ("units: H in kg·m²; C in kg·m² (report layout, multiplies q'_i q'_j) or kg·m²/s (matrix, "
-         "multiplies q'); G and tau in N·m (kg, N and m for prismatic joints); entries below 1e-12 "
-         "of a matrix's largest print as 0")
+         "multiplies q'); G and tau in N·m (kg, N and m for prismatic joints); entries below "
+         f"{DISPLAY_ZERO:g} of a matrix's largest print as 0 (--json: every digit)")
 
 
 def rnea_terms(robot, q, dq, ddq) -> dict:

@@ -2,8 +2,10 @@
 bodies, springs and their spec sheets, lengths, payload levels and tolerances, parameters."""
 from __future__ import annotations
 
+import re
+
 from .spec_sheet import level_spec_sheet_text, spec_sheet_text
-from .tables import table
+from .tables import DISPLAY_ZERO, table
 
 #: columns of the per-payload table (text, report.html and the view)
 PAYLOAD_HEADERS = ["level", "mass (kg)", "LE before", "LE after", "change %", "adjusted", "springs file"]
@@ -75,6 +77,36 @@ def limits_text(rep: dict) -> list[str]:
     return lines + ["!" * 78]
 
 
+def _kind(name: str) -> str:
+    """The quantity of a parameter name: ``inertia`` (``XX2`` … ``ZZ2``, kg·m²), ``moment``
+    (``MX2``, kg·m), ``mass`` (``M2``), else its letters."""
+    if re.fullmatch(r"[XYZ]{2}\d+", name):
+        return "inertia"
+    if re.fullmatch(r"M[XYZ]\d+", name):
+        return "moment"
+    m = re.match(r"\D*", name)
+    return m.group(0) if m else name
+
+
+def changed_parameters(params: list[dict], rel: float = DISPLAY_ZERO) -> list[dict]:
+    """The parameters that changed by more than the noise floor (docs/cli.md): ``rel`` of the
+    larger of before and after, and ``rel`` of the largest value of the same quantity (inertias,
+    first moments, masses, over the links), so that solver rounding is not a change."""
+    big: dict[str, float] = {}
+    for p in params:
+        k = _kind(p["name"])
+        big[k] = max(big.get(k, 0.0), abs(p["before"]), abs(p["after"]))
+    return [p for p in params if abs(p["after"] - p["before"]) > rel * max(abs(p["before"]), abs(p["after"]))
+            and abs(p["after"] - p["before"]) > rel * big[_kind(p["name"])]]
+
+
+def _body_mass(body: dict, rep: dict):
+    """A body's mass each (kg), or ``0 (unused)`` below the mass floor: ``DISPLAY_ZERO`` of the
+    largest mass of the report (links after the design, bodies), e.g. 8e-11 kg at a 0 kg bound."""
+    masses = [abs(b["mass_each"]) for b in rep["bodies"]] + [abs(lk["mass_after"]) for lk in rep.get("links", [])]
+    return "0 (unused)" if abs(body["mass_each"]) < DISPLAY_ZERO * max(masses, default=0.0) else body["mass_each"]
+
+
 def report_text(rep: dict) -> str:
     """Human-readable rendering of :func:`report_dict`."""
 
@@ -103,7 +135,7 @@ def report_text(rep: dict) -> str:
     if rep["bodies"]:
         lines += ["", "bolt-on bodies (mass of each body; position in the link frame, m):",
                   table(["body", "link", "shape", "count", "mass each (kg)", "x", "y", "z", "mirror"],
-                        [[b["name"], b["link"], b["shape"], b["count"], b["mass_each"], *b["position"],
+                        [[b["name"], b["link"], b["shape"], b["count"], _body_mass(b, rep), *b["position"],
                           b["mirror"] or "-"] for b in rep["bodies"]])]
     if rep.get("springs"):
         lines += ["", "springs (zero free length; points in the frames of their links, m; largest length "
@@ -134,7 +166,7 @@ def report_text(rep: dict) -> str:
                                      " ".join(f"{v:.5g}" for v in l["com_before"]),
                                      " ".join(f"{v:.5g}" for v in l["com_after"]),
                                      l["pseudo_inertia_min_eig"]] for l in rep["links"]])]
-    changed = [p for p in rep["parameters"] if abs(p["after"] - p["before"]) > 1e-12 * max(1, abs(p["before"]))]
+    changed = changed_parameters(rep["parameters"])
     lines += ["", "parameters (SI, report order; changed only):",
               table(["parameter", "before", "after"], [[p["name"], p["before"], p["after"]] for p in changed])
               if changed else "  (none changed)"]

@@ -39,8 +39,9 @@ def table(headers: Sequence[str], rows: Sequence[Sequence[Any]], floatfmt: str =
     return "\n".join(out)
 
 
-#: Relative size below which a printed entry is rounding noise and shows as 0.
-DISPLAY_ZERO = 1e-12
+#: Relative size below which a printed entry is rounding noise and shows as 0 (docs/cli.md):
+#: an entry below 1e-9 of the largest magnitude of its table or matrix.  JSON keeps every digit.
+DISPLAY_ZERO = 1e-9
 
 
 def display_zeros(m: Any, rel: float = DISPLAY_ZERO) -> np.ndarray:
@@ -50,6 +51,13 @@ def display_zeros(m: Any, rel: float = DISPLAY_ZERO) -> np.ndarray:
     big = float(np.abs(finite).max()) if finite.size else 0.0
     a[np.abs(a) < rel * big] = 0.0
     return a
+
+
+def display_zero_map(values: dict[str, float], rel: float = DISPLAY_ZERO) -> dict[str, float]:
+    """``values`` (one quantity, e.g. the parts of an index) with those below ``rel`` × the
+    largest magnitude set to 0, for display."""
+    shown = display_zeros(list(values.values()), rel) if values else []
+    return dict(zip(values, (float(v) for v in shown)))
 
 
 def matrix_text(name: str, m: Any, fmt: str = "{:12.6g}") -> str:

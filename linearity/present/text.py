@@ -13,7 +13,7 @@ import numpy as np
 
 from .._util.result import register_text, register_writer
 from .labels import entry_label
-from .tables import table
+from .tables import display_zero_map, table
 
 if TYPE_CHECKING:
     from ..design.solve import DesignResult
@@ -93,7 +93,9 @@ def index_text(index: LinearityIndex, pi: np.ndarray | None = None, count: int =
     out = [f"{index.robot.name}: LE = {le:.10g}   (engine {index.dynamics.engine}; volume {index.volume:.6g})",
            "region: " + ", ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in index.region),
            f"options: H {index.h_target}, C {index.c_target}, G {index.g_target}",
-           f"shares: H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
+           "shares: " + ", ".join(f"{k} {v:.6g}"
+                                  for k, v in display_zero_map({k: float(tot[k]) for k in "HCG"}).items()),
+           ""]
     out.append(table(["largest entries", "contribution", "% of LE"], largest_entries(contrib, le, count)))
     return "\n".join(out)
 
@@ -119,6 +121,8 @@ def torque_index_text(ti: TorqueIndex, data: dict | None = None) -> str:
                      [[k + 1, names[k], f"{env['vmax'][k]:.6g} {env['vmax_units'][k]}",
                        f"{env['amax'][k]:.6g} {env['amax_units'][k]}", data["rms_tau"][k], unit[k],
                        100.0 * rows[k] / max(data["LE_tau"], 1e-300)] for k in range(ti.n)]))
+    parts = display_zero_map({k: float(parts[k]) for k in ("H", "C", "G", "CG")})  # rounding shows as 0
+    tot = display_zero_map({k: float(tot[k]) for k in ("H", "C", "G")})
     out += ["", (f"by motion (N²·m²): acceleration H {parts['H']:.6g}, velocity C {parts['C']:.6g}, "
                  f"gravity G {parts['G']:.6g}, velocity×gravity {parts['CG']:.6g}"),
             f"shares by matrix (N²·m²): H {tot['H']:.6g}, C {tot['C']:.6g}, G {tot['G']:.6g}", ""]
