@@ -136,8 +136,17 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"linearity: warning: {message}", file=sys.stderr)
+def _warning_printer():
+    """``warnings.showwarning`` for one command: each distinct message once, on stderr, as
+    ``linearity: warning: MESSAGE`` on one line, never with Python's source line (docs/cli.md)."""
+    seen: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = " ".join(str(message).split())
+        if text not in seen:
+            seen.add(text)
+            print(f"linearity: warning: {text}", file=sys.stderr)
+    return show
 
 
 def _error(msg: str) -> None:
@@ -235,8 +244,8 @@ def _run(args: argparse.Namespace) -> int:
                     from .._util.parallel import check_scheduler
                     check_scheduler(args.scheduler)  # before any work, never a 20 s connect
                 with warnings.catch_warnings():
-                    warnings.simplefilter("default")
-                    warnings.showwarning = _show_warning  # restored when the block ends
+                    warnings.simplefilter("always")        # the printer keeps one of each message
+                    warnings.showwarning = _warning_printer()  # restored when the block ends
                     rc = int(args.func(args) or 0)
             except UserError as e:
                 if interrupts.received() is None:   # an error caused by a swallowed Ctrl-C is one

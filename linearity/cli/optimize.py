@@ -5,7 +5,9 @@ caller of :func:`linearity.design.optimize`."""
 from __future__ import annotations
 
 import contextlib
+import re
 import sys
+import warnings
 from pathlib import Path
 
 from ._common import emit
@@ -38,6 +40,24 @@ def run(args) -> int:
         return _run(args, plots)
 
 
+#: the load-time consistency warning (model.params): "NAME: link 'L' is not physically consistent: DETAIL"
+_LOAD_WARNING = re.compile(r"link '(?P<link>[^']+)' is not physically consistent: (?P<detail>.+)$")
+
+
+def _replay(caught: list, rep: dict | None, in_report: bool) -> None:
+    """The run's warnings on stderr, each once (docs/cli.md): leaving out those the text report
+    prints (``in_report``) and a link's load-time consistency warning when the design's own
+    warning about that link (what the design does with it) says the same."""
+    texts = [str(w.message) for w in caught] + list((rep or {}).get("warnings", []))
+    reported = set((rep or {}).get("warnings", [])) if in_report else set()
+    for w in caught:
+        msg = str(w.message)
+        m = _LOAD_WARNING.search(msg)
+        if msg in reported or (m and any(t != msg and f"({m['link']})" in t and m["detail"] in t for t in texts)):
+            continue
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
 def _run(args, plots) -> int:
     from .._util.errors import UserError
     from .._util.progress import Progress
@@ -50,14 +70,21 @@ def _run(args, plots) -> int:
         if not quiet:
             print(f"linearity optimize: {msg}", file=sys.stderr, flush=True)
 
-    spec = load_design(args.design)
     if args.multistart is not None and args.multistart < 1:
         raise UserError("--multistart must be a positive integer")
-    out = Path(args.out) if args.out else Path("out") / spec.name
-    with Progress("linearity optimize", enabled=False if quiet else None) as bar:  # TTY only
-        run_ = optimize(spec, out, multistart=args.multistart, plots=plots, html=args.html,
-                        progress=None if quiet else say, bar=bar.note if bar.enabled else None,
-                        jobs=args.jobs, scheduler=args.scheduler, force=args.force)
-    rep = run_.report
+    caught: list[warnings.WarningMessage] = []
+    rep: dict | None = None
+    try:
+        with warnings.catch_warnings(record=True) as caught:   # replayed once each, below
+            warnings.simplefilter("always")
+            spec = load_design(args.design)
+            out = Path(args.out) if args.out else Path("out") / spec.name
+            with Progress("linearity optimize", enabled=False if quiet else None) as bar:  # TTY only
+                run_ = optimize(spec, out, multistart=args.multistart, plots=plots, html=args.html,
+                                progress=None if quiet else say, bar=bar.note if bar.enabled else None,
+                                jobs=args.jobs, scheduler=args.scheduler, force=args.force)
+        rep = run_.report
+    finally:
+        _replay(caught, rep, in_report=not quiet)
     written = [rep["report"], *(f for k, f in run_.files.items() if k != "report"), *rep["figures"]]
     return emit(args, rep, lambda: report_text(rep) + "\n\nwrote " + ", ".join(written))

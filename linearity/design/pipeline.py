@@ -27,6 +27,7 @@ says whether every limit holds.
 from __future__ import annotations
 
 import json
+import re
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -147,7 +148,16 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
+    _count_every_start(res, rounds)
     return res
+
+
+def _count_every_start(res, rounds: int) -> None:
+    """The optimality note counts the starts of every exchange round, as the spread does (the
+    last round alone is one warm start): one start count in the report."""
+    if rounds and not res.certificate.get("convex", True):
+        res.certificate["note"] = re.sub(r"best of \d+ starts", f"best of {len(res.starts)} starts over "
+                                         f"{rounds + 1} solves", res.certificate.get("note", ""))
 
 
 def _solve_round(problem, starts, multistart, bar, solve_options):
