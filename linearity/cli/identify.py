@@ -31,7 +31,7 @@ def add_parser(sub) -> None:
                     "report eq. 4.14 reduced to base parameters) from measured CSV data or a "
                     "simulated experiment, with condition number, standard deviations, held-out "
                     "torque error, and optionally a physically consistent estimate.")
-    add_model_args(p)
+    add_model_args(p, payload=True)
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--data", metavar="FILE", nargs="+",
                      help="measurements (CSV, whitespace-separated text or NumPy .npz): columns t, "
@@ -67,9 +67,32 @@ def add_parser(sub) -> None:
                    help="shunt resistance for u1..uN columns, Ω (the report used 4.7)")
     p.add_argument("--cutoff", type=float, metavar="HZ",
                    help="low-pass cut-off for estimating rates from positions (default min(5 Hz, fs/10))")
-    p.add_argument("--validate", metavar="FILE",
-                   help="another experiment with the same columns as --data: its torques are "
-                        "predicted by the estimates (RMS and mean square error per joint)")
+    p.add_argument("--validate", metavar="FILE", action="append",
+                   help="another experiment with the same columns as --data (repeatable, each "
+                        "reported on its own): its torques are predicted by the estimates, every "
+                        "sample counted; per joint RMS error, NRMSE, R², largest error")
+    p.add_argument("--columns", metavar="MAP",
+                   help="names of the file's columns, for headerless or foreign logs: comma list of "
+                        "names, stemA:B ranges and skip[:K], e.g. t,q1:6,dq1:6,i1:6,skip:12 "
+                        "(docs/data.md)")
+    p.add_argument("--time-unit", choices=("s", "ms", "us"),
+                   help="unit of the t column (default s; a median step outside 10 µs … 0.1 s is "
+                        "then an error)")
+    p.add_argument("--decimate", type=int, metavar="K",
+                   help="keep every K-th filtered sample (default 1, all): the filtered noise is "
+                        "correlated, so with all samples the standard deviations are optimistic; "
+                        "K = fs/(2 cut-off) makes them honest and drops most of the data")
+    p.add_argument("--friction-width", type=float, metavar="V",
+                   help="smooth friction: the tanh width v_s, rad/s (default: a 1-D search on the data)")
+    p.add_argument("--deadband-rate", type=float, metavar="V",
+                   help="deadband friction: |q'| below this (rad/s, default 0.01) counts as at rest")
+    p.add_argument("--payload-estimate", metavar="LINK",
+                   help="estimate a payload on LINK (name or number) from --data, keeping MODEL "
+                        "and --actuators fixed: mass, centre of mass and, where excited, inertia, "
+                        "with standard deviations")
+    p.add_argument("--out", metavar="DIR",
+                   help="write the identified robot: DIR/identified.urdf (consistent estimate), "
+                        "DIR/actuators.toml (friction, armature, kt), DIR/report.json, figures")
     p.add_argument("--rate", type=float, metavar="HZ",
                    help="resample the data onto a uniform grid of HZ before filtering (default: "
                         "irregular time stamps are resampled at one over the median step)")
@@ -87,14 +110,17 @@ def add_parser(sub) -> None:
     p.add_argument("--prior", default="model", choices=("model", "zero"),
                    help="consistent variant: values for the unidentifiable parameter directions")
     p.add_argument("--friction", metavar="TERMS",
-                   help="identify joint friction too: comma list of viscous, coulomb, offset "
-                        "(tau_f = Fv q' + Fc sign(q') + offset per joint)")
+                   help="identify joint friction too: comma list of viscous, coulomb, smooth "
+                        "(Fc tanh(q'/v_s) for sign), stribeck (static level above Coulomb, "
+                        "decaying with |q'|), offset, deadband (stiction rule at rest), or all "
+                        "(docs/identification.md)")
     p.add_argument("--armature", action="store_true",
                    help="identify each joint's reflected rotor inertia (armature, I_r G²) too")
     p.add_argument("--plot", metavar="FILE",
                    help="figure of held-out torques, measured vs predicted (png/pdf/svg); a "
                         "parameter chart is written next to it (FILE stem + '_params')")
-    p.add_argument("--save-data", metavar="FILE.csv", help="simulated: write the data used as CSV")
+    p.add_argument("--csv", metavar="FILE", help="simulated: write the data used as CSV")
+    p.add_argument("--save-data", metavar="FILE.csv", help=argparse.SUPPRESS)
     p.set_defaults(func=run)
 
 
@@ -134,49 +160,101 @@ def _read_options(args: argparse.Namespace, robot) -> dict:
         ke = act.ke if np.isfinite(act.ke).all() else None
         res = act.R if np.isfinite(act.R).all() else None
     return {"torque_constant": kt, "gear_ratio": gear, "shunt": args.shunt, "back_emf": ke,
-            "resistance": res, "drop_nan": args.drop_nan, "max_gap": args.max_gap}
+            "resistance": res, "drop_nan": args.drop_nan, "max_gap": args.max_gap,
+            "columns": args.columns, "time_unit": args.time_unit}
 
 
-def _validation_data(args: argparse.Namespace, robot, read: dict, first):
-    """The ``--validate`` experiment, with the same used columns as the first --data file (a
-    one-line error naming the difference otherwise); None without ``--validate``."""
+def _validation_data(args: argparse.Namespace, robot, read: dict, first) -> list:
+    """The ``--validate`` experiments, each with the same used columns as the first --data
+    file (a one-line error naming the file and the difference otherwise)."""
     from ..identification import read_csv
-    from ..identification.data import used_columns
-    if args.validate is None:
-        return None
-    if first is None:
-        return read_csv(args.validate, robot.n, **read)
-    mine, theirs = used_columns(args.validate, robot.n), first.meta["used_columns"]
-    if set(mine) != set(theirs):
-        missing = [c for c in theirs if c not in mine]
-        extra = [c for c in mine if c not in theirs]
-        raise UserError(f"--validate {args.validate}: its columns differ from those of --data "
-                        f"{first.source} ("
-                        + "; ".join(w for w in (("missing " + ", ".join(missing)) if missing else "",
-                                                ("other " + ", ".join(extra)) if extra else "") if w)
-                        + "): give the same columns (t, q*, the same torque family, rates alike)")
-    return read_csv(args.validate, robot.n, **read)
+    from ..identification.data import parse_columns, used_columns
+    out = []
+    cmap = None if args.columns is None else parse_columns(args.columns)
+    for f in args.validate or []:
+        if first is not None:
+            mine = used_columns(f, robot.n, cmap, read["torque_constant"] is not None)
+            theirs = first.meta["used_columns"]
+            if set(mine) != set(theirs):
+                missing = [c for c in theirs if c not in mine]
+                extra = [c for c in mine if c not in theirs]
+                raise UserError(f"--validate {f}: its columns differ from those of --data "
+                                f"{first.source} ("
+                                + "; ".join(w for w in (("missing " + ", ".join(missing)) if missing else "",
+                                                        ("other " + ", ".join(extra)) if extra else "") if w)
+                                + "): give the same columns (t, q*, the same torque family, rates alike)")
+        out.append(read_csv(f, robot.n, **read))
+    return out
 
 
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .._util.files import outputs
+    if args.save_data is not None:
+        print("linearity: note: --save-data is deprecated; use --csv", file=sys.stderr)
+        if args.csv is not None and args.csv != args.save_data:
+            raise UserError("--csv and --save-data both name the CSV output; give only --csv")
+        args.csv = args.save_data
     with outputs("identify") as files:  # all files or none, checked before the work
-        paths = {"save_data": files.file(args.save_data, "--save-data", stdout=True),
+        paths = {"save_data": files.file(args.csv, "--csv", stdout=True),
                  "plot": files.file(args.plot, "--plot")}
         if args.plot:
             pp = Path(args.plot)
             paths["params"] = files.file(pp.with_name(pp.stem + "_params" + (pp.suffix or ".png")),
                                          "--plot (its parameter chart)")
+            for k, _ in enumerate(args.validate or []):
+                paths[f"validate{k}"] = files.file(pp.with_name(f"{pp.stem}_validate{k + 1}{pp.suffix or '.png'}"),
+                                                   f"--plot (validation figure {k + 1})")
+        if args.out:
+            d = Path(args.out)
+            for name in OUT_FILES:
+                if name != "torques.png" or args.holdout > 0:
+                    paths[f"out:{name}"] = files.file(d / name, "--out")
+            for k, _ in enumerate(args.validate or []):
+                paths[f"out:validate{k}"] = files.file(d / f"validate{k + 1}.png", "--out")
         from .._util.parallel import single_threaded_blas
         with single_threaded_blas():   # many small factorisations: BLAS threads only cost
             return _run(args, paths, files)
 
 
+#: The files of ``--out DIR``.
+OUT_FILES = ("identified.urdf", "actuators.toml", "report.json", "torques.png")
+
+
+def _friction_options(args: argparse.Namespace, robot):
+    """(terms, FrictionShape or None, smooth?, width given?) from --friction, --armature,
+    --friction-width, --deadband-rate."""
+    from ..identification.friction import DEADBAND_RATE, check_width, parse_friction
+    from ..identification.regressor import FrictionShape, check_terms
+    requested, smooth, deadband = parse_friction(args.friction)
+    if args.friction is not None and not requested:
+        raise UserError("--friction needs terms: viscous, coulomb, smooth, stribeck, offset, deadband or all")
+    width = check_width(args.friction_width)
+    rate = check_width(args.deadband_rate, "--deadband-rate")
+    if width is not None and not smooth:
+        raise UserError("--friction-width is the width of the smooth Coulomb law: add smooth (or all) to --friction")
+    if rate is not None and not deadband:
+        raise UserError("--deadband-rate needs deadband (or all) in --friction")
+    if args.armature:
+        requested.append("armature")
+    terms = check_terms(requested)
+    shape = None
+    if terms:
+        shape = FrictionShape(width=width if width is not None else (1e-2 if smooth else None),
+                              deadband=(rate or DEADBAND_RATE) if deadband else None)
+    return terms, shape, smooth, width is not None
+
+
+def _payload_options(args: argparse.Namespace):
+    """Take --payload off ``args`` before the model is loaded (it is subtracted as known,
+    not added to the prior); returns the text."""
+    text, args.payload = args.payload, None
+    return text
+
+
 def _run(args: argparse.Namespace, paths: dict, outs) -> int:
     from ..identification import identify, read_csv, simulated_identification, write_csv
-    from ..identification.plots import plot_parameters, plot_torques
 
     quiet = args.json
 
@@ -191,26 +269,31 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
             raise UserError(f"--{nm} must be a positive number, got {v}")
     if args.harmonics < 1 or args.starts < 1:
         raise UserError("--harmonics and --starts must be positive integers")
+    if args.decimate is not None and args.decimate < 1:
+        raise UserError(f"--decimate must be a whole number >= 1, got {args.decimate}")
     if args.simulate and not args.force and args.duration / args.dt + 1 > 1e6:
         raise UserError(f"--duration {args.duration:g} s at --dt {args.dt:g} s gives "
                         f"{args.duration / args.dt + 1:.3g} samples, over the cap of 1e+06: raise --dt, "
                         "shorten --duration, or add --force")
+    payload_text = _payload_options(args)
     robot = robot_from_args(args)
+    known_pi, payload = None, None
+    if payload_text:
+        from ..model.payload import parse_payload, payload_direction
+        pl = parse_payload(payload_text, robot)
+        known_pi = pl.mass * payload_direction(robot, pl.link, pl.point)
+        payload = {"declared": pl.to_dict(), "link_name": robot.link_names[pl.link - 1]}
+    if args.payload_estimate is not None:
+        return _payload_run(args, robot, known_pi, say)
     if args.simulate and args.excitation == "fourier":
         from ..dynamics.guard import check_excitation
         check_excitation(robot.n, args.harmonics, args.starts)
     from ..dynamics.baseparams import base_parameters
-    from ..identification.regressor import check_terms
-    requested = list(check_terms(args.friction or ""))
-    if args.friction is not None and not requested:
-        raise UserError("--friction needs terms: viscous, coulomb, offset (comma list)")
-    if any(t == "armature" for t in (args.friction or "").split(",")):
-        raise UserError("--friction takes viscous, coulomb, offset; the armature has its own flag --armature")
-    if args.armature:
-        requested.append("armature")
-    terms = check_terms(requested)
+    terms, shape, smooth, width_given = _friction_options(args, robot)
     bp = base_parameters(robot)
     read = _read_options(args, robot)
+    fkw = {"shape": shape, "smooth": smooth, "width_given": width_given, "decimate": args.decimate,
+           "known_pi": known_pi}
     if args.simulate:
         vmax = None if args.vmax is None else _numbers(args.vmax, "--vmax", robot.n)
         amax = None if args.amax is None else _numbers(args.amax, "--amax", robot.n)
@@ -221,31 +304,83 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
             positions_only=args.positions_only, bp=bp, harmonics=args.harmonics, period=args.period,
             vmax=vmax, amax=amax, starts=args.starts, holdout=args.holdout, weighted=args.weighted,
             consistent=args.consistent, prior=args.prior, cutoff=args.cutoff, progress=say,
-            terms=terms, max_gap=args.max_gap, validate=_validation_data(args, robot, read, None))
+            terms=terms, max_gap=args.max_gap, validate=_validation_data(args, robot, read, None), **fkw)
     else:
         data = [read_csv(f, robot.n, **read) for f in args.data]
         for f, m in zip(args.data, data):
             say(f"read {m.n_samples} samples from {f}"
                 + (f" ({m.meta['dropped_nan_rows']} rows with missing values dropped)"
                    if m.meta.get("dropped_nan_rows") else ""))
+            for note in m.meta.get("notes", []):
+                say(f"note: {note}")
         validate = _validation_data(args, robot, read, data[0])
         ident = identify(robot, data, bp=bp, holdout=args.holdout, weighted=args.weighted,
                          consistent=args.consistent, prior=args.prior, cutoff=args.cutoff,
                          progress=say, terms=terms, rate=args.rate, max_gap=args.max_gap,
-                         validate=validate)
+                         validate=validate, **fkw)
+    ident.payload = payload
+    return _finish(args, robot, ident, paths, outs, write_csv)
+
+
+def _finish(args: argparse.Namespace, robot, ident, paths: dict, outs, write_csv) -> int:
+    """The output files (CSV, figures, --out set) and the report."""
+    from ..identification.plots import plot_parameters, plot_torques, plot_validation
     files = []
-    if args.save_data:
+    if args.csv:
         if not args.simulate or ident.raw is None:
-            raise UserError("--save-data is only for --simulate")
+            raise UserError("--csv is only for --simulate (the data used)")
         files.append(str(outs.final(write_csv(ident.raw, paths["save_data"]))))
     if args.plot:
         if ident.test is None:
             raise UserError("--plot needs held-out data (--holdout > 0)")
         files.append(str(outs.final(plot_torques(robot, ident.test, ident, paths["plot"]))))
         files.append(str(outs.final(plot_parameters(ident, paths["params"]))))
+        for k, v in enumerate(ident.validation_data):
+            files.append(str(outs.final(plot_validation(robot, v, ident, paths[f"validate{k}"]))))
     result = ident.to_dict()
+    if args.out:
+        from .._util.files import atomic_write
+        from ..identification.export import write_identified
+        from ..present.jsonable import dumps
+        files += [str(outs.final(p)) for p in write_identified(robot, ident, paths)]
+        files.append(str(outs.final(paths["out:report.json"])))
+        result["files"] = files
+        atomic_write(paths["out:report.json"], dumps(result) + "\n")
     result["files"] = files
     return emit(args, result, lambda: text(ident, files))
+
+
+def _payload_run(args: argparse.Namespace, robot, known_pi, say) -> int:
+    """``--payload-estimate LINK``: the payload from --data with MODEL and --actuators fixed."""
+    from ..identification import read_csv
+    from ..identification.payload import estimate_payload
+    if not args.data:
+        raise UserError("--payload-estimate needs --data (a log with the payload)")
+    read = _read_options(args, robot)
+    data = [read_csv(f, robot.n, **read).complete(cutoff=args.cutoff, rate=args.rate, max_gap=args.max_gap,
+                                                  decimate=args.decimate) for f in args.data]
+    from ..identification.data import stack
+    res = estimate_payload(robot, stack(data), args.payload_estimate)
+    say(f"payload on {res['link']}: {res['mass']:.4g} ± {res['std']['mass']:.2g} kg")
+    out = {"model": robot.name, "data": [d.source for d in data], "payload": res, "files": []}
+    return emit(args, out, lambda: payload_text(res))
+
+
+def payload_text(res: dict) -> str:
+    """The report of ``--payload-estimate``."""
+    sd = res["std"]
+    lines = [f"payload on {res['link']} from {res['samples']} samples (MODEL and --actuators fixed):",
+             f"  mass {res['mass']:.5g} ± {sd['mass']:.2g} kg",
+             "  centre of mass " + ", ".join(f"{c:.4g} ± {e:.2g}" for c, e in zip(res["com"], sd["com"]))
+             + f" m (in {res['link']}'s frame)"]
+    if res["inertia"] is not None:
+        lines.append("  inertia about the CoM (xx, xy, xz, yy, yz, zz) "
+                     + ", ".join(f"{c:.4g} ± {e:.2g}" for c, e in zip(res["inertia"], sd["inertia"])) + " kg·m²")
+    else:
+        lines.append(f"  inertia not excited (condition number {res['condition_number_inertia']:.3g} "
+                     "with it): taken as a point mass")
+    lines.append(f"  condition number (mass, first moments, column-scaled): {res['condition_number']:.3g}")
+    return "\n".join(lines)
 
 
 def text(ident, files=()) -> str:
@@ -275,10 +410,9 @@ def text(ident, files=()) -> str:
              "", table(headers, rows, floatfmt="{:.6g}"), ""]
     lines += _log_lines(ident)
     lines.append("noise level per joint (residual std): " + ", ".join(f"{s:.4g}" for s in est.sigma_joint) + " N·m")
-    if ident.holdout_rms is not None:
-        lines.append("held-out torque RMS error: " + ", ".join(f"{s:.4g}" for s in ident.holdout_rms)
-                     + f" N·m  ({ref_label} parameters: "
-                     + ", ".join(f"{s:.4g}" for s in ident.holdout_rms_reference) + ")")
+    if ident.holdout is not None:
+        lines += ["", f"held out: the last {ident.n_test} samples"]
+        lines.append(metrics_table(ident.holdout, ident.joint_names, ref_label))
     bad = [l for l in ident.implied_links if l["problems"]]
     lines.append("links implied by the estimate (unidentifiable parts from the model): "
                  + ("all physically consistent" if not bad else
@@ -299,9 +433,6 @@ def text(ident, files=()) -> str:
                      + f"; chi² increase over the plain fit {ident.chi2_increase():.3g}"
                      + (" (plain estimate is physically feasible)" if ident.feasible()
                         else " (plain estimate is NOT physically feasible)"))
-        if ident.consistent_holdout_rms is not None:
-            lines.append("held-out torque RMS error (consistent): "
-                         + ", ".join(f"{s:.4g}" for s in ident.consistent_holdout_rms) + " N·m")
     fr = ident.friction()
     if fr:
         def num(v: float | None) -> str:
@@ -342,16 +473,55 @@ def _log_lines(ident) -> list[str]:
                        f"{r['rate_hz']:.6g} Hz grid ({r['n_in']} → {r['n_out']} samples) before filtering")
         if e.get("dropped_nan_rows"):
             out.append(f"dropped {e['dropped_nan_rows']} rows with missing values from {e['source']}")
-    v = ident.validation
-    ref = "true" if ident.reference_is_truth else "model"
-    if v:
-        def nums(key: str) -> str:
-            return ", ".join(f"{x:.4g}" for x in v[key])
-
-        out.append(f"validation on {v['source']} ({v['n_samples']} samples): torque RMS error "
-                   f"{nums('rms')} N·m, mean square {nums('mse')} N²·m² ({ref}: {nums('reference_rms')} N·m)")
-        if v.get("consistent_rms"):
-            out.append(f"validation, consistent estimate: RMS {nums('consistent_rms')} N·m, mean "
-                       f"square {nums('consistent_mse')} N²·m²")
+    out += validation_lines(ident)
     return out
 
+
+
+def metrics_table(v: dict, joints, ref_label: str) -> str:
+    """Per joint and estimate: RMS error (N·m), NRMSE (%), R², largest error (N·m)."""
+    rows = []
+    for label, name in (("ols", "LS"), ("consistent", "consistent"), ("reference", ref_label)):
+        if label not in v:
+            continue
+        m = v[label]
+        for k, jn in enumerate(joints):
+            rows.append([name if k == 0 else "", jn, f"{m['rms'][k]:.4g}", f"{100 * m['nrmse'][k]:.3g}",
+                         f"{m['r2'][k]:.3f}", f"{m['max_abs'][k]:.4g}"])
+    return table(["estimate", "joint", "RMS N·m", "NRMSE %", "R²", "max |err| N·m"], rows)
+
+
+def validation_lines(ident) -> list[str]:
+    """A table per --validate file, the friction shape and the friction models compared."""
+    ref = "true" if ident.reference_is_truth else "model"
+    out = []
+    for v in ident.validation or []:
+        out += ["", f"validation on {v['file']}: {v['samples']} samples used of {v['samples_read']} read "
+                "(every filtered sample; the filter's start-up transients trimmed at both ends)",
+                metrics_table(v, ident.joint_names, ref)]
+    fs = ident.friction_shape
+    if fs:
+        bits = []
+        if fs.get("smooth_width") is not None:
+            bits.append(f"smooth Coulomb width v_s {fs['smooth_width']:.4g} rad/s"
+                        + (" (1-D search on the data)" if "smooth_width" in fs["searched"] else " (given)"))
+        if "stribeck" in ident.terms:
+            bits.append(f"Stribeck velocity {fs['stribeck_velocity']:.4g} rad/s (1-D search)")
+        if fs.get("deadband_rate") is not None:
+            bits.append(f"deadband below {fs['deadband_rate']:.3g} rad/s")
+        if bits:
+            out += ["", "friction shape: " + "; ".join(bits)]
+    comp = ident.friction_comparison
+    if comp:
+        names = [f["file"] for f in comp[0]["files"]]
+        rows = []
+        for c in comp:
+            for i, f in enumerate(c["files"]):
+                rows.append([c["model"] if i == 0 else "", names[i]] + [f"{100 * x:.3g}" for x in f["nrmse"]])
+        out += ["", "friction models compared (least squares on the same training data), NRMSE % per joint:",
+                table(["friction", "file"] + list(ident.joint_names), rows)]
+    if ident.payload:
+        d = ident.payload["declared"]
+        out.append(f"declared payload {d['mass']:g} kg on {ident.payload['link_name']} at "
+                   + ", ".join(f"{x:g}" for x in d["point"]) + " m: its torques subtracted as known")
+    return out

@@ -88,17 +88,20 @@ class Measurements:
         return int(self.q.shape[1])
 
     def complete(self, cutoff: float | None = None, trim: int | None = None,
-                 rate: float | None = None, max_gap: float | None = DEFAULT_MAX_GAP) -> Measurements:
+                 rate: float | None = None, max_gap: float | None = DEFAULT_MAX_GAP,
+                 decimate: int | None = None) -> Measurements:
         """Rates and accelerations available: returned unchanged when measured (and no
         ``rate`` asked for), else estimated by :func:`estimate_derivatives` (τ filtered alike,
-        ends trimmed) after :func:`resample` onto a uniform grid (``rate`` Hz, default one
-        over the median step; uniformly sampled data pass through unchanged)."""
+        ends trimmed; measured q̇ filtered and differentiated for q̈) after :func:`resample`
+        onto a uniform grid (``rate`` Hz, default one over the median step; uniformly sampled
+        data pass through unchanged).  ``decimate``: keep every k-th filtered sample (default
+        1, every sample)."""
         if self.v is not None and self.a is not None and rate is None:
             return self
         m = resample(self, rate=rate, max_gap=max_gap)
         if m.v is not None and m.a is not None:
             return m
-        return estimate_derivatives(m, cutoff=cutoff, trim=trim)
+        return estimate_derivatives(m, cutoff=cutoff, trim=trim, decimate=decimate)
 
     def split(self, fraction: float = 0.75) -> tuple[Measurements, Measurements]:
         """``(first fraction, rest)`` in time: estimation and held-out validation data."""
@@ -137,27 +140,42 @@ def lowpass(x: np.ndarray, dt: float, cutoff: float, order: int = 4) -> np.ndarr
 
 def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int | None = None,
                          order: int = 4, decimate: int | None = None) -> Measurements:
-    """q̇, q̈ from positions only (module docstring, steps 1–5). ``cutoff`` Hz (default
-    :func:`default_cutoff`), ``trim`` samples per end (default: 4/cut-off seconds' worth; the start-up
-    transients of filtfilt's padding decay over about that long); ``decimate``: keep every
-    k-th sample (default ``⌊fs/(2·cutoff)⌋``: 10 at 100 Hz sampling and a 5 Hz cut-off)."""
+    """q̇, q̈ from positions (module docstring, steps 1–5), or q̈ from measured q̇ when ``m.v``
+    is given (q̇ low-passed like τ, then differentiated).  ``cutoff`` Hz (default
+    :func:`default_cutoff`), ``trim`` samples per end (default: 4/cut-off seconds' worth; the
+    start-up transients of filtfilt's padding decay over about that long); ``decimate``: keep
+    every k-th sample (default 1, every sample; :data:`DECIMATE_REASON` for why one may)."""
     dt = uniform_step(m.t)
     fc = default_cutoff(dt) if cutoff is None else float(cutoff)
     qf = lowpass(m.q, dt, fc, order)
-    v = np.gradient(qf, dt, axis=0, edge_order=2)
+    measured = m.v is not None
+    v = np.gradient(qf, dt, axis=0, edge_order=2) if m.v is None else lowpass(m.v, dt, fc, order)
     a = np.gradient(v, dt, axis=0, edge_order=2)
     tf = lowpass(m.tau, dt, fc, order)
-    sf = lowpass(np.sign(v), dt, fc, order)   # parallel filtering of the Coulomb column
+    raw_v = v if m.v is None else m.v
+    sf = lowpass(np.sign(raw_v), dt, fc, order)   # parallel filtering of the Coulomb column
     k = int(np.ceil(4.0 / (fc * dt))) if trim is None else int(trim)
     if 2 * k >= m.n_samples - 2:
         raise DataError(f"{m.n_samples} samples are too few for filtering at {fc:g} Hz "
                         f"(trimming {k} per end)")
-    step = max(1, int(np.floor(0.5 / (fc * dt)))) if decimate is None else max(1, int(decimate))
+    step = 1 if decimate is None else int(decimate)
+    if step < 1:
+        raise DataError(f"--decimate must be a whole number >= 1, got {decimate}")
     sl = slice(k, m.n_samples - k, step)
-    meta = dict(m.meta, derivatives={"method": "butterworth filtfilt + central differences",
+    meta = dict(m.meta, derivatives={"method": ("measured q' filtered, q'' by central differences"
+                                                if measured else
+                                                "butterworth filtfilt + central differences"),
                                       "cutoff_hz": fc, "order": order, "trim": k, "decimate": step,
+                                      "n_in": m.n_samples, "n_out": len(range(*sl.indices(m.n_samples))),
                                       "coulomb_column": "sign(q') filtered like tau"})
     return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta, sf[sl])
+
+
+#: Why one might decimate (``--decimate``): the statement printed with it.
+DECIMATE_REASON = ("the filtered samples are correlated over about 1/(2 cut-off) s, so keeping "
+                   "them all makes the least-squares standard deviations optimistic by about "
+                   "sqrt(fs / (2 cut-off)); decimating to twice the cut-off (Gautier's parallel "
+                   "decimation) makes them honest but throws most of the data away")
 
 
 def uniform_step(t: np.ndarray, rtol: float = 1e-3) -> float:
@@ -297,10 +315,20 @@ COLUMN_ALIASES = {"t_s": "t", "time": "t", "qdot": "dq", "qddot": "ddq", "qd": "
 NPZ_FAMILIES = ("q", "dq", "ddq", "tau", "i", "u", "volt", "qdot", "qddot")
 
 
+#: UR RTDE recorder names (0-based joint index) → the reader's families.
+RTDE_FAMILIES = {"actual_q": "q", "actual_qd": "dq", "actual_current": "i", "target_moment": "tau"}
+
+
 def canonical_column(name: str) -> str:
-    """A column name as the reader uses it: stripped, lower case, ``τ`` → ``tau``, and
-    :data:`COLUMN_ALIASES` applied to the name or to its stem before the joint number."""
+    """A column name as the reader uses it: stripped, lower case, ``τ`` → ``tau``,
+    :data:`COLUMN_ALIASES` applied to the name or to its stem before the joint number, and
+    UR RTDE names (``timestamp``, ``actual_q_0`` …, :data:`RTDE_FAMILIES`) to 1-based ones."""
     h = name.strip().lower().replace("τ", "tau")
+    if h == "timestamp":
+        return "t"
+    stem, _, idx = h.rpartition("_")
+    if stem in RTDE_FAMILIES and idx.isascii() and idx.isdigit():
+        return f"{RTDE_FAMILIES[stem]}{int(idx) + 1}"
     if h in COLUMN_ALIASES:
         return COLUMN_ALIASES[h]
     stem = h.rstrip("0123456789")
@@ -310,17 +338,64 @@ def canonical_column(name: str) -> str:
     return h
 
 
+def parse_columns(spec: str) -> list[str]:
+    """A ``--columns`` map → one name per file column: comma items ``name`` (``t``, ``q1``),
+    ``stemA:B`` (``q1:6`` = q1 … q6) or ``skip[:K]`` (K columns ignored)."""
+    out: list[str] = []
+    for raw in spec.split(","):
+        item = raw.strip().lower()
+        if not item:
+            raise DataError(f"--columns {spec!r}: an empty item; the form is e.g. t,q1:6,dq1:6,i1:6,skip:12")
+        name, colon, count = item.partition(":")
+        if name == "skip":
+            k = int(count) if count.isascii() and count.isdigit() else (1 if not colon else -1)
+            if k < 1:
+                raise DataError(f"--columns {spec!r}: 'skip:{count}' needs a whole number of columns >= 1")
+            out += ["skip"] * k
+            continue
+        if not colon:
+            out.append(name)
+            continue
+        stem = name.rstrip("0123456789")
+        first = name[len(stem):]
+        if not (stem and first.isascii() and first.isdigit() and count.isascii() and count.isdigit()
+                and int(count) >= int(first)):
+            raise DataError(f"--columns {spec!r}: '{item}' is not of the form stemA:B (e.g. q1:6)")
+        out += [f"{stem}{k}" for k in range(int(first), int(count) + 1)]
+    named = [c for c in out if c != "skip"]
+    dup = sorted({c for c in named if named.count(c) > 1})
+    if dup:
+        raise DataError(f"--columns {spec!r} names {', '.join(dup)} twice")
+    return out
+
+
+def _is_number_row(cells: list[str]) -> bool:
+    try:
+        [float(c) for c in cells if c.strip()]
+    except ValueError:
+        return False
+    return bool(cells)
+
+
 def _cells_to_numbers(header: list[str], body: list[list[str]], row_no: np.ndarray,
-                      path: Path) -> np.ndarray:
-    """(rows, columns) floats from text cells; an empty cell or ``nan`` is NaN (missing)."""
+                      path: Path, notes: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) floats from text cells and the row numbers kept; an empty cell or
+    ``nan`` is NaN (missing).  A short or long last row (a logger cut off) is dropped, with a
+    note in ``notes``; such a row elsewhere is an error."""
+    if body and len(body[-1]) != len(header) and len(body) > 1:
+        if notes is not None:
+            notes.append(f"{path}: dropped the last row {row_no[-1]} ({len(body[-1])} fields, "
+                         f"the others have {len(header)}): a cut-off line")
+        body, row_no = body[:-1], row_no[:-1]
     for r, row in enumerate(body):
         if len(row) != len(header):
             raise DataError(f"{path}: row {row_no[r]} has {len(row)} fields, the header has "
                             f"{len(header)}")
-    ascii_only = all(c.isascii() and "_" not in c for row in body for c in row)
+    joined = "".join("".join(row) for row in body)
+    ascii_only = joined.isascii() and "_" not in joined
     if ascii_only:  # numpy's float() takes '１', '٣' and '1_0' too: only plain ASCII goes fast
         try:
-            return np.array(body, dtype=float).reshape(len(body), len(header))
+            return np.array(body, dtype=float).reshape(len(body), len(header)), row_no
         except ValueError:
             pass
     data = np.empty((len(body), len(header)))
@@ -334,38 +409,62 @@ def _cells_to_numbers(header: list[str], body: list[list[str]], row_no: np.ndarr
             except ValueError:
                 raise DataError(f"{path}: row {row_no[r]}, column '{header[c]}': '{s}' is "
                                 "not a number") from None
-    return data
+    return data, row_no
 
 
-def _read_text(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
+def _split_rows(path: Path, lines: list[tuple[int, str]]) -> list[list[str]]:
+    """The fields of each line: comma-separated (the first line has a comma) or whitespace."""
+    if "," in lines[0][1]:
+        try:
+            return list(csv.reader([ln for _, ln in lines]))
+        except csv.Error as e:  # a field over csv.field_size_limit(), a NUL byte
+            raise DataError(f"data file {path} is not a readable CSV table: {e}") from None
+    return [ln.split() for _, ln in lines]
+
+
+def _read_text(path: Path, columns: list[str] | None = None,
+               notes: list[str] | None = None) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     """Header, numbers, file row of each data row and the label 'row': comma-separated (the
-    first line has a comma) or whitespace-separated (a leading ``#`` on the header is dropped,
-    later ``#`` lines are comments)."""
+    first line has a comma) or whitespace-separated.  Lines starting with ``#`` are comments
+    (the last one before the numbers is the header when the file has no other and its field
+    count fits); a file whose first row is numbers has no header: ``columns`` names them."""
     from .._util.files import read_input_text
     from ..dynamics.guard import check_csv_read
     try:  # regular files only, size cap, a memory estimate before the bytes are read
         text = read_input_text(path, "data file", data=True, estimate=lambda size: check_csv_read(path, size))
     except UserError as e:
         raise DataError(str(e)) from None
-    lines = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
+    every = [(k + 1, ln) for k, ln in enumerate(text.splitlines()) if ln.strip()]
+    lines = [(k, ln) for k, ln in every if not ln.lstrip().startswith("#")]
+    comments = [(k, ln.lstrip()[1:]) for k, ln in every if ln.lstrip().startswith("#")]
     if not lines:
         raise DataError(f"{path}: needs a header row and at least one row of numbers")
-    if "," in lines[0][1]:
-        try:
-            rows = list(csv.reader([ln for _, ln in lines]))
-        except csv.Error as e:  # a field over csv.field_size_limit(), a NUL byte
-            raise DataError(f"data file {path} is not a readable CSV table: {e}") from None
-        numbers = [k for k, _ in lines]
+    rows = _split_rows(path, lines)
+    numbers = [k for k, _ in lines]
+    headerless = _is_number_row(rows[0])
+    if headerless and columns is None:
+        for k, ln in reversed([c for c in comments if c[0] < numbers[0]]):
+            cand = _split_rows(path, [(k, ln)])[0]
+            if len(cand) == len(rows[0]) and not _is_number_row(cand):   # a '#'-prefixed header
+                rows, numbers, headerless = [cand] + rows, [k] + numbers, False
+                break
+    if columns is not None:
+        width = len(rows[0])
+        if len(columns) != width:
+            raise DataError(f"{path}: --columns names {len(columns)} columns, the file's rows have "
+                            f"{width}: give one name (or skip) per column")
+        header = list(columns)
+        body, row_no = (rows if headerless else rows[1:]), np.asarray(numbers if headerless else numbers[1:], dtype=int)
+    elif headerless:
+        raise DataError(f"{path}: no header row (the first row is numbers): name the columns with "
+                        f"--columns, e.g. --columns t,q1:6,dq1:6,i1:6,skip:12 for {len(rows[0])} columns")
     else:
-        first = lines[0][1].strip().lstrip("#")
-        rest = [(k, ln) for k, ln in lines[1:] if not ln.lstrip().startswith("#")]
-        rows = [first.split()] + [ln.split() for _, ln in rest]
-        numbers = [lines[0][0]] + [k for k, _ in rest]
-    if len(rows) < 2:
+        header = [h.strip() for h in rows[0]]
+        body, row_no = rows[1:], np.asarray(numbers[1:], dtype=int)
+    if not body:
         raise DataError(f"{path}: needs a header row and at least one row of numbers")
-    header = [h.strip() for h in rows[0]]
-    row_no = np.asarray(numbers[1:], dtype=int)
-    return header, _cells_to_numbers(header, rows[1:], row_no, path), row_no, "row"
+    data, row_no = _cells_to_numbers(header, body, row_no, path, notes)
+    return header, data, row_no, "row"
 
 
 def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
@@ -407,13 +506,20 @@ def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     return header, np.column_stack(columns).astype(float), np.arange(m), "sample"
 
 
-def read_table(path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
+def read_table(path, columns: list[str] | None = None,
+               notes: list[str] | None = None) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     """``(header, data, row numbers, row label)`` of a data file: ``.npz`` (NumPy), else text,
-    comma- or whitespace-separated.  Missing numbers are NaN."""
+    comma- or whitespace-separated (:func:`_read_text`; ``columns`` names a headerless file's
+    columns, ``notes`` collects what was dropped).  Missing numbers are NaN."""
     path = Path(path)
     if path.suffix.lower() == ".npz":
-        return _read_npz(path)
-    return _read_text(path)
+        header, data, row_no, label = _read_npz(path)
+        if columns is not None:
+            if len(columns) != len(header):
+                raise DataError(f"{path}: --columns names {len(columns)} columns, the file has {len(header)}")
+            header = list(columns)
+        return header, data, row_no, label
+    return _read_text(path, columns, notes)
 
 
 def _per_joint(value, n: int, what: str) -> np.ndarray:
@@ -435,13 +541,16 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
 MAX_ABS_VALUE = 1e12
 
 
-def _columns(header: list[str], n: int, path: Path) -> tuple[str, list[str]]:
+def _columns(header: list[str], n: int, path: Path, currents: bool = False) -> tuple[str, list[str]]:
     """The torque family (``tau``, ``i``, ``u`` or ``volt``) and the columns used, in order
     (``t``, ``q*``, the torque family, then ``dq*``, ``ddq*`` when given); a
-    :class:`DataError` naming what is missing or ambiguous."""
-    col = set(header)
-    if len(col) != len(header):
-        dup = sorted({h for h in header if header.count(h) > 1})
+    :class:`DataError` naming what is missing or ambiguous.  Both currents and torques (a UR
+    RTDE log: ``actual_current``, ``target_moment``): the currents when ``currents`` (a
+    torque constant is given), else the torques."""
+    named = [h for h in header if h != "skip"]
+    col = set(named)
+    if len(col) != len(named):
+        dup = sorted({h for h in named if named.count(h) > 1})
         raise DataError(f"{path}: duplicate column(s) {', '.join(dup)}")
 
     def family(prefix: str) -> list[int]:
@@ -465,6 +574,8 @@ def _columns(header: list[str], n: int, path: Path) -> tuple[str, list[str]]:
     if not present:
         raise DataError(f"{path}: no torque columns: give tau1 … tau{n}, or motor currents "
                         f"i1 … i{n}, or shunt voltages u1 … u{n}, or motor voltages volt1 … volt{n}")
+    if len(present) == 2 and {p for p, _ in present} == {"i", "tau"}:
+        present = [pk for pk in present if pk[0] == ("i" if currents else "tau")]
     if len(present) > 1:
         raise DataError(f"{path}: give only one of tau*, i*, u*, volt* column families, found "
                         + ", ".join(p for p, _ in present))
@@ -477,7 +588,7 @@ def _columns(header: list[str], n: int, path: Path) -> tuple[str, list[str]]:
         raise DataError(f"{path}: torque columns must be {prefix}1 … {prefix}{n} ({what})")
     used = ["t"] + names("q") + names(prefix)
     full = list(range(1, n + 1))
-    if family("dq") == full and (family("ddq") == full or prefix == "volt"):
+    if family("dq") == full:
         used += names("dq")
     if family("dq") == full and family("ddq") == full:
         used += names("ddq")
@@ -513,11 +624,32 @@ def _check_numbers(data: np.ndarray, used: list[str], row_no: np.ndarray, label:
     return data, row_no, dropped
 
 
-def used_columns(path, n: int) -> list[str]:
+def used_columns(path, n: int, columns: list[str] | None = None, currents: bool = False) -> list[str]:
     """The columns :func:`read_csv` would use from ``path`` for an ``n``-joint robot (canonical
     names: ``t``, ``q*``, the torque family, ``dq*``/``ddq*``), without converting anything."""
-    header, *_ = read_table(path)
-    return _columns([canonical_column(h) for h in header], n, Path(path))[1]
+    header, *_ = read_table(path, columns)
+    return _columns([canonical_column(h) for h in header], n, Path(path), currents)[1]
+
+
+#: ``--time-unit`` → seconds per unit.
+TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6}
+#: Median sampling steps outside this range (s) are implausible for a controller log.
+PLAUSIBLE_STEP = (1e-5, 0.1)
+
+
+def check_step(t: np.ndarray, path, unit: str) -> None:
+    """A :class:`DataError` naming ``--time-unit`` when the median step of ``t`` (s) is
+    outside :data:`PLAUSIBLE_STEP` (time stamps in ms or µs read as seconds, say)."""
+    if t.size < 2:
+        return
+    med = float(np.median(np.diff(t)))
+    lo, hi = PLAUSIBLE_STEP
+    if not lo <= med <= hi:
+        guess = "ms" if med > hi and med / 1e3 <= hi else ("us" if med > hi else "s")
+        raise DataError(f"{path}: the median time step is {med:.4g} s ({1 / med:.4g} Hz if the time "
+                        f"stamps are in {unit}), implausible for a controller log (between "
+                        f"{lo * 1e6:g} µs and {hi:g} s); give the unit of the t column with "
+                        f"--time-unit ms|us|s (perhaps --time-unit {guess})")
 
 
 def _to_torque(prefix: str, cols, t: np.ndarray, path: Path, n: int, torque_constant, gear_ratio,
@@ -526,6 +658,10 @@ def _to_torque(prefix: str, cols, t: np.ndarray, path: Path, n: int, torque_cons
     constants used are recorded in ``meta``.  ``cols(p)`` gives the (M, N) columns p1 … pN."""
     if prefix == "tau":
         return cols("tau")
+    if torque_constant is None:
+        what = {"i": "motor-current", "u": "shunt-voltage", "volt": "motor-voltage"}[prefix]
+        raise DataError(f"{path}: {what} columns {prefix}1 … {prefix}{n} need the motor torque "
+                        "constant: give --kt (N·m/A, one number or one per joint), or kt in --actuators")
     kt = _per_joint(torque_constant, n, "the torque constant k_t (N·m/A)")
     gear = np.ones(n) if gear_ratio is None else _per_joint(gear_ratio, n, "the gear ratio")
     cur = cols("i") if prefix == "i" else None
@@ -553,7 +689,8 @@ def _to_torque(prefix: str, cols, t: np.ndarray, path: Path, n: int, torque_cons
 
 def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float | None = None,
              joint_names: list[str] | None = None, back_emf=None, resistance=None,
-             drop_nan: bool = False, max_gap: float | None = DEFAULT_MAX_GAP) -> Measurements:
+             drop_nan: bool = False, max_gap: float | None = DEFAULT_MAX_GAP,
+             columns: str | list[str] | None = None, time_unit: str | None = None) -> Measurements:
     """Read identification data for an ``n``-joint robot (module docstring for the columns):
     CSV, whitespace-separated text or NumPy ``.npz`` (:func:`read_table`).
 
@@ -564,11 +701,18 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
     missing value (empty or NaN) are an error, or dropped with ``drop_nan``; times must
     increase, with no step longer than ``max_gap`` median steps (:func:`check_times`; irregular
     steps are fine, :func:`resample`).  Every problem (missing file or column, wrong joint
-    count, a non-number) is a one-line :class:`DataError` naming the row."""
+    count, a non-number) is a one-line :class:`DataError` naming the row.
+
+    ``columns``: a ``--columns`` map (:func:`parse_columns`) naming the file's columns (a
+    headerless log); ``time_unit``: ``s``, ``ms`` or ``us`` for the ``t`` column (default s,
+    then a median step outside :data:`PLAUSIBLE_STEP` is an error naming ``--time-unit``).
+    A cut-off last row is dropped (``meta["notes"]``)."""
     path = Path(path)
-    raw_header, table, row_no, label = read_table(path)
+    cmap = parse_columns(columns) if isinstance(columns, str) else columns
+    notes: list[str] = []
+    raw_header, table, row_no, label = read_table(path, cmap, notes)
     header = [canonical_column(h) for h in raw_header]
-    prefix, used = _columns(header, n, path)
+    prefix, used = _columns(header, n, path, currents=torque_constant is not None)
     index = {h: k for k, h in enumerate(header)}
     data, row_no, dropped = _check_numbers(table[:, [index[h] for h in used]], used, row_no,
                                            label, path, drop_nan)
@@ -579,15 +723,20 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
             return None
         return data[:, [at[f"{p}{k}"] for k in range(1, n + 1)]]
 
-    t = data[:, at["t"]]
+    if time_unit is not None and time_unit not in TIME_UNITS:
+        raise DataError(f"--time-unit must be one of {', '.join(TIME_UNITS)}, got {time_unit!r}")
+    t = data[:, at["t"]] * TIME_UNITS[time_unit or "s"]
     meta: dict = {"columns": header, "used_columns": used, "torque_from": prefix,
-                  "dropped_nan_rows": dropped}
+                  "dropped_nan_rows": dropped, "n_rows_read": int(table.shape[0]), "notes": notes,
+                  "time_unit": time_unit or "s"}
     tau = _to_torque(prefix, cols, t, path, n, torque_constant, gear_ratio, shunt, back_emf,
                      resistance, meta)
     if t.size > 1:
         check_times(t, max_gap, where=lambda k: f"{label} {row_no[k]}", what=str(path))
-    return Measurements(t=t, q=cols("q"), tau=tau, v=cols("dq") if "ddq1" in at else None,  # type: ignore[arg-type]
-                        a=cols("ddq"), source=str(path), meta=meta)
+        if time_unit is None:
+            check_step(t, path, "s")
+    return Measurements(t=t, q=cols("q"), tau=tau, v=cols("dq"),  # type: ignore[arg-type]
+                        a=cols("ddq") if "dq1" in at else None, source=str(path), meta=meta)
 
 
 def write_csv(m: Measurements, path) -> Path:

@@ -32,24 +32,36 @@ def plot_parameters(ident, path, title: str | None = None) -> Path:
 
 def plot_torques(robot, data_test, ident, path, title: str | None = None) -> Path:
     """Held-out torques: measured, predicted by the estimate (and the consistent one)."""
-    from .regressor import build_regression
-    from .solve import predict
+    return plot_validation(robot, data_test, ident, path,
+                           title or f"{ident.robot}: held-out torques")
+
+
+def plot_validation(robot, data, ident, path, title: str | None = None) -> Path:
+    """One experiment (rates complete): per joint, measured and predicted torques (left) and
+    the residual measured − predicted (right), every sample, for the LS and consistent
+    estimates (:func:`.validation.predict`, deadband rule included)."""
+    from .validation import predict
     plt = pyplot()
-    reg = build_regression(robot, data_test.q, data_test.v, data_test.a, data_test.tau, ident.bp,
-                           terms=getattr(ident, "terms", ()), check=False, keep_all=True,
-                           sign_v=data_test.sign_v)
-    pred = predict(reg, ident.estimate.beta)
+    preds = {"LS": predict(robot, data, ident.bp, ident.terms, ident.estimate.beta, ident.shape,
+                           ident.known_pi)}
+    if ident.consistent is not None:
+        preds["consistent"] = predict(robot, data, ident.bp, ident.terms, ident.consistent.beta,
+                                      ident.shape, ident.known_pi)
     n = robot.n
-    fig, axes = plt.subplots(n, 1, figsize=(7, 1.9 * n + 0.6), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n, 2, figsize=(11, 1.9 * n + 0.6), sharex=True, squeeze=False)
+    styles = {"LS": ("tab:blue", "-"), "consistent": ("tab:green", "--")}
     for k in range(n):
-        ax = axes[k, 0]
-        ax.plot(data_test.t, data_test.tau[:, k], color="0.6", lw=0.8, label="measured")
-        ax.plot(data_test.t, pred[:, k], color="tab:blue", lw=1.2, label="predicted (LS)")
-        if ident.consistent is not None:
-            ax.plot(data_test.t, predict(reg, ident.consistent.beta)[:, k], "--", color="tab:green",
-                    lw=1.0, label="predicted (consistent)")
+        ax, ar = axes[k, 0], axes[k, 1]
+        ax.plot(data.t, data.tau[:, k], color="0.6", lw=0.8, label="measured")
+        for name, p in preds.items():
+            c, ls = styles[name]
+            ax.plot(data.t, p[:, k], ls, color=c, lw=1.0, label=f"predicted ({name})")
+            ar.plot(data.t, data.tau[:, k] - p[:, k], ls, color=c, lw=0.8, label=name)
         ax.set_ylabel(f"τ{k + 1} (N·m)")
+        ar.set_ylabel(f"residual {k + 1} (N·m)")
+        ar.axhline(0.0, color="0.3", lw=0.5)
     axes[0, 0].legend(fontsize=7, loc="upper right")
     axes[-1, 0].set_xlabel("t (s)")
-    fig.suptitle(title or f"{ident.robot}: held-out torques")
+    axes[-1, 1].set_xlabel("t (s)")
+    fig.suptitle(title or f"{ident.robot}: {data.source or 'validation'}, measured vs predicted")
     return save_figure(fig, path)

@@ -42,10 +42,32 @@ from ..dynamics.baseparams import BaseParameters, base_parameters
 from ..model.regressor import random_states, report_regressor
 
 #: Actuator terms that can be identified, in column order, with their parameter-name prefixes.
-TERMS = ("viscous", "coulomb", "offset", "armature")
-TERM_PREFIX = {"viscous": "Fv", "coulomb": "Fc", "offset": "off", "armature": "Ia"}
+TERMS = ("viscous", "coulomb", "stribeck", "offset", "armature")
+TERM_PREFIX = {"viscous": "Fv", "coulomb": "Fc", "stribeck": "Fst", "offset": "off", "armature": "Ia"}
+#: Default Stribeck velocity (rad/s) before the search (:func:`.friction.search_widths`).
+STRIBECK_VELOCITY = 0.05
 #: A joint counts as not moving when max |q̇_k| is below this (rad/s or m/s).
 STILL_RATE = 1e-9
+
+
+@dataclass(frozen=True)
+class FrictionShape:
+    """The nonlinear shape of the friction columns (:func:`actuator_columns`).
+
+    ``width``: v_s (rad/s) of the smooth Coulomb law ``Fc·tanh(q̇/v_s)``; None: ``Fc·sign(q̇)``
+    (or its filtered version).  ``stribeck``: v_st (rad/s) of the Stribeck column
+    ``s(q̇)·exp(−(q̇/v_st)²)`` (s the Coulomb column), whose coefficient ``Fst`` is the static
+    level above Coulomb.  ``deadband``: below this |q̇| (rad/s) the friction takes whatever the
+    static balance needs within ±(Fc + Fst) (a rule of the prediction, :mod:`.validation`);
+    None: no such rule."""
+
+    width: float | None = None
+    stribeck: float = STRIBECK_VELOCITY
+    deadband: float | None = None
+
+    def to_dict(self) -> dict:
+        return {"smooth_width": self.width, "stribeck_velocity": self.stribeck,
+                "deadband_rate": self.deadband}
 
 
 @dataclass
@@ -72,6 +94,8 @@ class Regression:
     n_samples: int
     #: actuator terms whose columns follow the 10N inertial ones in ``W_full``.
     terms: tuple = ()
+    #: the friction columns' shape (None: sign, default Stribeck velocity).
+    shape: FrictionShape | None = None
 
     @property
     def n_joints(self) -> int:
@@ -86,7 +110,7 @@ class Regression:
         """The same problem with per-joint weights ``weights`` (N positive numbers)."""
         w = check_weights(weights, self.n_joints)
         return Regression(self.W_full, self.W, self.y, self.joint, w, self.bp, self.n_samples,
-                          self.terms)
+                          self.terms, self.shape)
 
     def subset(self, samples: np.ndarray) -> Regression:
         """The rows of the given 0-based sample indices."""
@@ -94,7 +118,7 @@ class Regression:
         n = self.n_joints
         rows = (samples[:, None] * n + np.arange(n)[None, :]).reshape(-1)
         return Regression(self.W_full[rows], self.W[rows], self.y[rows], self.joint[rows],
-                          self.weights, self.bp, int(samples.size), self.terms)
+                          self.weights, self.bp, int(samples.size), self.terms, self.shape)
 
 
 def check_weights(weights, n: int) -> np.ndarray:
@@ -113,12 +137,41 @@ def stacked_regressor(robot, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.
     if not (Q.shape == V.shape == A.shape) or Q.shape[1] != n:
         raise UserError(f"q, q̇, q̈ must be (M, {n}) arrays of the same shape, got "
                         f"{Q.shape}, {V.shape}, {A.shape}")
+    key = _cache_key(robot, Q, V, A)
+    hit = _CACHE.get(key)
+    if hit is not None:
+        return hit.copy()
     model = robot.model
     data = model.createData()
     out = np.empty((Q.shape[0] * n, 10 * n))
     for k in range(Q.shape[0]):
         out[k * n:(k + 1) * n] = report_regressor(robot, Q[k], V[k], A[k], model, data)
+    _CACHE[key] = out.copy()
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.pop(next(iter(_CACHE)))
     return out
+
+
+#: The last few stacked regressors, keyed by the robot's kinematics and a digest of the
+#: samples: one identification builds the same experiment's regressor for every friction
+#: model and estimate it scores.
+_CACHE: dict = {}
+_CACHE_SIZE = 8
+
+
+def _cache_key(robot, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> tuple:
+    """A key that changes with the samples' values (SHA-1 of their bytes) and with the model
+    (its kinematics and gravity, the link parameters not being used by the regressor)."""
+    import hashlib
+    h = hashlib.sha1()
+    for x in (Q, V, A):
+        h.update(np.ascontiguousarray(x, dtype=float).tobytes())
+    model = robot.model
+    for jp in model.jointPlacements:
+        h.update(np.asarray(jp.homogeneous, float).tobytes())
+    h.update(np.asarray(model.gravity.linear, float).tobytes())
+    h.update(str(model).encode())                                 # joint types and axes
+    return (Q.shape, h.hexdigest())
 
 
 def base_regressor(robot, Q, V, A, bp: BaseParameters | None = None) -> np.ndarray:
@@ -139,21 +192,51 @@ def check_terms(terms) -> tuple[str, ...]:
     return tuple(t for t in TERMS if t in terms)
 
 
+def reference_terms(robot, terms) -> np.ndarray:
+    """The model's values of the actuator ``terms`` (``robot.actuators``; the Stribeck excess,
+    which no actuator file holds, is 0)."""
+    from ..model.actuators import for_robot
+    act = for_robot(robot)
+    return np.concatenate([np.zeros(0)] + [np.zeros(robot.n) if t == "stribeck" else act.vector([t])
+                                           for t in terms])
+
+
 def term_names(terms, n: int) -> list[str]:
     """``Fv1 … FvN, Fc1 …`` for the given terms."""
     return [f"{TERM_PREFIX[t]}{k + 1}" for t in terms for k in range(n)]
 
 
-def actuator_columns(V, A, terms, sign_v=None) -> np.ndarray:
+def coulomb_column(V, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
+    """(M, N) values of the Coulomb column: ``tanh(q̇/v_s)`` with a smooth width, else
+    ``sign_v`` (filtered sign) when given, else ``sign(q̇)``."""
+    V = np.atleast_2d(np.asarray(V, float))
+    if shape is not None and shape.width is not None:
+        return np.tanh(V / shape.width)
+    return np.sign(V) if sign_v is None else np.atleast_2d(np.asarray(sign_v, float)).reshape(V.shape)
+
+
+def stribeck_column(V, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
+    """(M, N) values of the Stribeck column ``s(q̇)·exp(−(q̇/v_st)²)`` (:class:`FrictionShape`)."""
+    V = np.atleast_2d(np.asarray(V, float))
+    vst = STRIBECK_VELOCITY if shape is None else shape.stribeck
+    return coulomb_column(V, sign_v, shape) * np.exp(-np.square(V / vst))
+
+
+def actuator_columns(V, A, terms, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
     """(M·N, T·N) columns of the actuator terms (module docstring), rows sample by sample.
-    ``sign_v``: the Coulomb column's values (M, N) when not ``sign(V)`` (filtered data)."""
+    ``sign_v``: the Coulomb column's values (M, N) when not ``sign(V)`` (filtered data);
+    ``shape``: smooth Coulomb width and Stribeck velocity (:class:`FrictionShape`)."""
     V, A = np.atleast_2d(np.asarray(V, float)), np.atleast_2d(np.asarray(A, float))
     m, n = V.shape
     out = np.zeros((m * n, len(terms) * n))
     rows = np.arange(m)[:, None] * n + np.arange(n)[None, :]
-    sv = np.sign(V) if sign_v is None else np.atleast_2d(np.asarray(sign_v, float)).reshape(V.shape)
     for ti, t in enumerate(terms):
-        val = {"viscous": V, "coulomb": sv, "offset": np.ones_like(V), "armature": A}[t]
+        if t == "coulomb":
+            val = coulomb_column(V, sign_v, shape)
+        elif t == "stribeck":
+            val = stribeck_column(V, sign_v, shape)
+        else:
+            val = {"viscous": V, "offset": np.ones_like(V), "armature": A}[t]
         for k in range(n):
             out[rows[:, k], ti * n + k] = val[:, k]
     return out
@@ -227,7 +310,7 @@ def check_motion(robot, V, terms) -> None:
     """A :class:`UserError` naming the first joint whose friction terms the data cannot
     determine: a joint that never moves (all friction columns ≈ 0 or constant), or, for
     Coulomb friction together with an offset, one that moves in one direction only."""
-    fr = [t for t in terms if t in ("viscous", "coulomb", "offset")]
+    fr = [t for t in terms if t in ("viscous", "coulomb", "stribeck", "offset")]
     if not fr:
         return
     V = np.atleast_2d(np.asarray(V, float))
@@ -238,7 +321,7 @@ def check_motion(robot, V, terms) -> None:
                             f"(max |q'| = {vmax:.3g}): its friction ({', '.join(fr)}) is "
                             "unidentifiable; drop --friction or use data that move it")
         reverses = (V[:, k] > STILL_RATE).any() and (V[:, k] < -STILL_RATE).any()
-        if "coulomb" in fr and "offset" in fr and not reverses:
+        if ("coulomb" in fr or "stribeck" in fr) and "offset" in fr and not reverses:
             raise UserError(f"joint {k + 1} '{robot.joint_names[k]}' moves in one direction only: "
                             "its Coulomb friction and offset act alike (sign(q') is constant) and "
                             "cannot be separated; drop one of them or use data that reverse it")
@@ -246,15 +329,19 @@ def check_motion(robot, V, terms) -> None:
 
 def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
                      weights=None, terms=(), check: bool = True,
-                     keep_all: bool = False, sign_v=None) -> Regression:
+                     keep_all: bool = True, sign_v=None, shape: FrictionShape | None = None,
+                     known_pi=None) -> Regression:
     """The identification problem from samples (rows of ``Q, V, A, TAU``: (M, N), SI units).
 
     ``bp``: base parameters (default :func:`base_parameters(robot)`, extended to ``terms``);
     ``weights``: per-joint row weights (e.g. ``1/σ_k``), default 1; ``terms``: actuator terms
     identified with the inertial parameters (:data:`TERMS`); ``check``: refuse data that cannot
-    determine the friction terms (:func:`check_motion`; off for validation data); with Coulomb
-    friction samples where a joint is at rest are left out unless ``keep_all`` (plots);
-    ``sign_v``: the Coulomb column (M, N) when not sign(q̇) (:attr:`.data.Measurements.sign_v`)."""
+    determine the friction terms (:func:`check_motion`; off for validation data); every
+    sample is kept, at rest too (``keep_all`` is accepted for old callers and ignored: the
+    Coulomb column is 0 at rest, and the deadband rule of :mod:`.validation` covers
+    stiction); ``sign_v``: the Coulomb column (M, N) when not sign(q̇)
+    (:attr:`.data.Measurements.sign_v`); ``shape``: :class:`FrictionShape`; ``known_pi``: a
+    known 10N π (a declared payload) whose torques are subtracted from ``TAU``."""
     terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
     if terms and bp.n_full == 10 * robot.n:
@@ -265,16 +352,9 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
     TAU = np.atleast_2d(np.asarray(TAU, dtype=float))
     if terms and check:
         check_motion(robot, V, terms)
-    if "coulomb" in terms and not keep_all:
-        # at rest the static friction is unknown (|λ| ≤ Fc): leave those samples out
-        Q, V, A = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (Q, V, A))
-        keep = (np.abs(V) > STILL_RATE).all(axis=1)
-        if keep.shape[0] == TAU.shape[0]:
-            Q, V, A, TAU = Q[keep], V[keep], A[keep], TAU[keep]
-            sign_v = None if sign_v is None else np.atleast_2d(np.asarray(sign_v, float))[keep]
     Wf = stacked_regressor(robot, Q, V, A)
     if terms:
-        Wf = np.hstack([Wf, actuator_columns(V, A, terms, sign_v)])
+        Wf = np.hstack([Wf, actuator_columns(V, A, terms, sign_v, shape)])
     m, n = TAU.shape[0], robot.n
     if TAU.shape != (Wf.shape[0] // n, n):
         raise UserError(f"torques must be an ({Wf.shape[0] // n}, {n}) array, got {TAU.shape}")
@@ -283,11 +363,14 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
     springs = list(getattr(robot, "springs", None) or [])
     if springs:  # known spring torques are not identified: τ − ∂U_spring/∂q = Y π
         from ..model.springs import spring_force
-        Q2 = np.atleast_2d(np.asarray(Q, dtype=float))  # (samples at rest already left out)
+        Q2 = np.atleast_2d(np.asarray(Q, dtype=float))
         TAU = TAU - np.array([spring_force(robot, springs, qk) for qk in Q2])
+    if known_pi is not None:   # a declared payload: its torques are known, not identified
+        TAU = TAU - (Wf[:, :10 * n] @ np.asarray(known_pi, float)).reshape(m, n)
     w = np.ones(n) if weights is None else check_weights(weights, n)
     return Regression(W_full=Wf, W=Wf[:, bp.base_index], y=TAU.reshape(-1),
-                      joint=np.tile(np.arange(n), m), weights=w, bp=bp, n_samples=m, terms=terms)
+                      joint=np.tile(np.arange(n), m), weights=w, bp=bp, n_samples=m, terms=terms,
+                      shape=shape)
 
 
 def condition_number(W: np.ndarray, scaled: bool = False) -> float:

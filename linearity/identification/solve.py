@@ -222,8 +222,8 @@ def _prior(prior: str | np.ndarray, robot, terms: tuple, nf: int) -> tuple[np.nd
     """The prior π (inertial and actuator terms, nf) and its name: "model", "zero" or "given"."""
     if isinstance(prior, str):
         if prior == "model":
-            from ..model.actuators import for_robot
-            return np.concatenate([robot.pi, for_robot(robot).vector(terms)]), "model"
+            from .regressor import reference_terms
+            return np.concatenate([robot.pi, reference_terms(robot, terms)]), "model"
         if prior == "zero":
             return np.zeros(nf), "zero"
         raise UserError(f"unknown prior '{prior}'; use 'model' or 'zero'")

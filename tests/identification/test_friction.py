@@ -260,7 +260,7 @@ def test_cli_currents_use_actuator_constants(tmp_path, capsys, odtu_act):
 
 
 @pytest.mark.parametrize("extra, msg", [
-    (["--friction", "viscous,stiction"], "unknown friction/actuator term 'stiction'"),
+    (["--friction", "viscous,stiction"], "unknown --friction term 'stiction'"),
     (["--friction", "armature"], "its own flag --armature"),
     (["--gear", "0", "--kt", "0.1"], "gear ratio must be > 0"),
 ])

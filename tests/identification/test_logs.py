@@ -85,13 +85,14 @@ def test_resampled_grid_interpolates(p3r):
 
 def test_jittered_log_identifies_like_clean(p3r):
     """The same experiment logged at a uniform and at a jittered 1 kHz: both estimates agree
-    within their standard deviations (noise), and both are near the truth."""
+    within their standard deviations (noise), and both are near the truth.  Decimated to twice
+    the 5 Hz cut-off (every 100th sample), so that the standard deviations are honest."""
     robot, bp = p3r
     traj = excitation(robot, seed=3)
     clean = identify(robot, log(robot, np.arange(16000) * 1e-3, seed=0, traj=traj), bp=bp,
-                     terms=TERMS, reference_is_truth=True)
+                     terms=TERMS, reference_is_truth=True, decimate=100)
     jit = identify(robot, log(robot, jittered_times(16000, seed=2), seed=1, traj=traj), bp=bp,
-                   terms=TERMS, reference_is_truth=True)
+                   terms=TERMS, reference_is_truth=True, decimate=100)
     assert clean.data_meta["resampled"] is None and jit.data_meta["resampled"]["rate_hz"] > 900
     s = np.hypot(clean.estimate.std, jit.estimate.std)
     z = (jit.estimate.beta - clean.estimate.beta) / s
@@ -210,11 +211,12 @@ def test_cli_several_files_and_validation(p3r, tmp_path, capsys):
     exps = d["data"]["experiments"]
     assert len(exps) == 2 and exps[0]["resampled"] and exps[1]["resampled"] is None
     assert d["data"]["resampled"]["experiments"][0]["source"] == files[0]
-    v = d["validation"]
-    assert v["source"] == files[2] and len(v["rms"]) == len(v["mse"]) == 3
-    assert np.allclose(np.square(v["rms"]), v["mse"]) and np.allclose(np.square(v["consistent_rms"]), v["consistent_mse"])
-    assert max(v["rms"]) < 0.05   # the noise is 0.02 N·m; the friction-free model is far off
-    assert min(v["reference_rms"]) > 0.05
+    v = d["validation"][0]
+    assert v["file"] == files[2] and len(v["ols"]["rms"]) == len(v["consistent"]["nrmse"]) == 3
+    assert d["estimate"]["validation"][0]["rms"] == v["ols"]["rms"]
+    assert d["consistent"]["validation"][0]["rms"] == v["consistent"]["rms"]
+    assert max(v["ols"]["rms"]) < 0.05   # the noise is 0.02 N·m; the friction-free model is far off
+    assert min(v["reference"]["rms"]) > 0.05
     rc = main(["identify", "planar_3r", "--data", files[0], "--validate", files[2], "--rate", "500"])
     out, err = capsys.readouterr()
     assert rc == 0, err

@@ -307,15 +307,17 @@ def test_cli_bad_input_is_one_line(capsys, tmp_path):
 
 
 def test_positions_only_standard_deviations_are_honest(robots):
-    """Rates from filtered noisy positions (the report's situation): after decimation the
-    reported standard deviations still describe the errors (RMS z near 1)."""
+    """Rates from filtered noisy positions (the report's situation): after decimation (to twice
+    the cut-off, ``decimate=10`` here; the default keeps every sample, whose correlated noise
+    makes the standard deviations optimistic) the reported standard deviations still describe
+    the errors (RMS z near 1)."""
     from linearity.identification import simulated_identification
     robot, bp = robots["planar_3r"]
     tr = random_fourier(robot, seed=7, period=12.0)
     z = []
     for seed in range(4):
         ident = simulated_identification(robot, trajectory=tr, duration=24.0, dt=0.01, noise_tau=0.05,
-                                         noise_q=1e-4, seed=seed, positions_only=True, bp=bp)
+                                         noise_q=1e-4, seed=seed, positions_only=True, bp=bp, decimate=10)
         assert ident.data_meta["derivatives"]["decimate"] == 10
         z.append(ident.z)
     z = np.array(z)

@@ -1,0 +1,115 @@
+"""A payload estimated from a log with the robot's model held fixed (``--payload-estimate``).
+
+The torques the model explains (rigid body with its π, friction and armature of
+``--actuators``, or any other prediction ``base``) are taken from the measured ones; what is
+left is linear in the payload's 10 inertial parameters φ on link ``l`` (report order, about
+the link origin, :mod:`linearity.model.params`): ``τ − τ_model = Y_l(q, q̇, q̈) φ``, Y_l the
+regressor's columns of that link.
+
+1. Mass and first moments (m, m·c) by least squares, the inertia taken as that of a point
+   mass at c (iterated three times, it depends on m and c); their columns must be excited:
+   a column-scaled condition number above :data:`COND_LIMIT` is an error naming it.
+2. When the 10 columns are excited too (condition number ≤ :data:`COND_LIMIT`), all ten, and
+   the inertia about the centre of mass ``I_c = I_O − m S(c)ᵀS(c)``.
+
+Standard deviations: ``σ̂² (YᵀY)⁻¹`` for the linear parameters (independent noise, so
+optimistic for filtered data), and for c and I_c from 2000 draws of that Gaussian.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .._util.errors import UserError
+from .regressor import condition_number, stacked_regressor
+
+#: Column-scaled condition number above which a payload parameter group counts as not excited.
+COND_LIMIT = 1.0e3
+
+
+def model_torques(robot, data) -> np.ndarray:
+    """(M, N) torques of ``robot``'s model on ``data`` (rates complete): rigid body (π, springs
+    left out) plus the friction and armature of ``robot.actuators`` (Coulomb column filtered
+    like τ when the rates were)."""
+    from ..model.actuators import for_robot
+    act = for_robot(robot)
+    W = stacked_regressor(robot, data.q, data.v, data.a)
+    m, n = data.n_samples, robot.n
+    tau = (W @ robot.pi).reshape(m, n)
+    sv = np.sign(data.v) if data.sign_v is None else data.sign_v
+    return tau + act.Fv * data.v + act.Fc * sv + act.offset + act.armature * data.a
+
+
+def _lsq(Y: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    x, *_ = np.linalg.lstsq(Y, r, rcond=None)
+    res = r - Y @ x
+    dof = max(Y.shape[0] - Y.shape[1], 1)
+    cov = float(res @ res) / dof * np.linalg.inv(Y.T @ Y)
+    return x, cov
+
+
+def _point_inertia(h: np.ndarray, m: float) -> np.ndarray:
+    """(XX, XY, XZ, YY, YZ, ZZ) about the origin of a point mass m with first moment h = m·c."""
+    if m <= 0:
+        return np.zeros(6)
+    J = (h @ h * np.eye(3) - np.outer(h, h)) / m
+    return np.array([J[0, 0], J[0, 1], J[0, 2], J[1, 1], J[1, 2], J[2, 2]])
+
+
+def _com_inertia(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(c, I_c as xx, xy, xz, yy, yz, zz) from report-order φ."""
+    m, h = phi[9], phi[6:9]
+    c = h / m
+    Io = np.array([[phi[0], phi[1], phi[2]], [phi[1], phi[3], phi[4]], [phi[2], phi[4], phi[5]]])
+    Ic = Io - m * (c @ c * np.eye(3) - np.outer(c, c))
+    return c, np.array([Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2], Ic[2, 2]])
+
+
+def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: int = 0) -> dict:
+    """The payload on ``link`` (name or 1-based number, :func:`linearity.model.payload.resolve_payload_link`)
+    from ``data`` (rates complete); ``base``: the (M, N) torques already explained (default
+    :func:`model_torques`).  Returns ``{link, mass, com, inertia, std: {mass, com, inertia},
+    samples, condition_number, condition_number_inertia}`` (kg, m in the link frame, kg·m²
+    about the CoM; inertia None when not excited)."""
+    from ..model.payload import resolve_payload_link
+    j, _ = resolve_payload_link(robot, link, what="--payload-estimate link")
+    base = model_torques(robot, data) if base is None else np.asarray(base, float)
+    r = (np.asarray(data.tau, float) - base).reshape(-1)
+    Y = stacked_regressor(robot, data.q, data.v, data.a)[:, 10 * (j - 1):10 * j]
+    c4 = condition_number(Y[:, 6:10], scaled=True)
+    if not c4 <= COND_LIMIT:
+        raise UserError(f"--payload-estimate {link}: the data do not excite the payload's mass and "
+                        f"centre of mass (condition number {c4:.3g} > {COND_LIMIT:g}); use a log that "
+                        "moves the joints before the payload through varied poses")
+    c10 = condition_number(Y, scaled=True)
+    full = bool(c10 <= COND_LIMIT)
+    if full:
+        phi, cov = _lsq(Y, r)
+    else:
+        phi = np.zeros(10)
+        for _ in range(3):
+            phi[:6] = _point_inertia(phi[6:9], phi[9])
+            x4, cov4 = _lsq(Y[:, 6:10], r - Y[:, :6] @ phi[:6])
+            phi[6:10] = x4
+        cov = np.zeros((10, 10))
+        cov[6:, 6:] = cov4
+    m = float(phi[9])
+    if not m > 0:
+        raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not positive): "
+                        "the log carries no payload there, or the model does not fit the log")
+    c, Ic = _com_inertia(phi)
+    rng = np.random.default_rng(seed)
+    idx = slice(0, 10) if full else slice(6, 10)
+    draws = rng.multivariate_normal(phi[idx], cov[idx, idx], size=2000)
+    sims = []
+    for d in draws:
+        p = phi.copy()
+        p[idx] = d
+        if p[9] > 0:
+            sims.append(np.concatenate(_com_inertia(p)))
+    S = np.std(np.array(sims), axis=0) if sims else np.full(9, np.inf)
+    return {"link": robot.link_names[j - 1], "mass": m, "com": c.tolist(),
+            "inertia": Ic.tolist() if full else None,
+            "std": {"mass": float(np.sqrt(cov[9, 9])), "com": S[:3].tolist(),
+                    "inertia": S[3:].tolist() if full else None},
+            "samples": int(data.n_samples), "condition_number": float(c4),
+            "condition_number_inertia": float(c10)}
