@@ -17,6 +17,14 @@ else a synthetic one of that size (RNEA + friction + 0.05 N·m noise) — identi
 by the command ``linearity identify panda --data LOG.npz --friction viscous,coulomb,offset
 --consistent --holdout 0.4`` in a fresh process (imports, reading, resampling, filtering,
 64 base parameters, IPOPT), median of ``--repeat``; its ratio is to the reference above.
+
+Third workload (target: ≤ 10 s wall on 2 cores, issue 30): a 6-joint log (example-robot-data's
+UR5) of 50 s at 100 Hz with jittered time stamps, measured q̇ and torques (RNEA + viscous,
+smooth Coulomb and Stribeck friction + 0.05 N·m noise), and three validation logs of other
+motions; the command ``linearity identify ur5 --data LOG --validate V1 --validate V2 --validate
+V3 --friction all --consistent --holdout 0.2 --json`` in a fresh process (reading, resampling,
+filtering every sample, the 1-D width searches, the friction models compared, IPOPT, every
+validation sample predicted), median of ``--repeat``.
 """
 from __future__ import annotations
 
@@ -100,6 +108,55 @@ def time_log_command(robot, log_dir, repeat: int) -> dict:
             "consistent": res["consistent"]["status"], "consistent_holdout_rms_max": max(c)}
 
 
+def ur_log(robot, seed: int, duration: float = 50.0, dt: float = 0.01, noise: float = 0.05) -> Measurements:
+    """A 6-joint controller-like log: jittered 100 Hz stamps, q, measured q̇, τ with smooth
+    Coulomb (width 0.02 rad/s) and Stribeck (0.2 rad/s) friction."""
+    from linearity.identification import FourierTrajectory, joint_limits
+    from linearity.identification.excitation import _feasible_start, fourier_basis
+    rng = np.random.default_rng(seed)
+    n = int(duration / dt)
+    t = np.concatenate([[0.0], np.cumsum(dt * rng.uniform(0.8, 1.2, n - 1))])
+    lim = joint_limits(robot)
+    tt = np.arange(100) * 0.1
+    Bq, Bv, Ba = fourier_basis(tt, robot.n, 5, 10.0)
+    x = _feasible_start(rng, robot.n, 5, 10.0, lim, Bq, Bv, Ba)
+    Q, V, A = FourierTrajectory.from_vector(x, robot.n, 5, 10.0).sample(t)
+    d = robot.model.createData()
+    tau = np.array([pin.rnea(robot.model, d, Q[i], V[i], A[i]) for i in range(n)])
+    s = np.tanh(V / 0.02)
+    tau += 0.5 * V + 2.0 * s + 1.0 * s * np.exp(-(V / 0.2) ** 2) + noise * rng.normal(size=tau.shape)
+    return Measurements(t, Q, tau, V, source=f"ur5 log {seed}")
+
+
+def time_six_joint_command(repeat: int) -> dict:
+    """Wall time of the third workload (module docstring) in a fresh process."""
+    import subprocess
+    import tempfile
+
+    from linearity.identification import write_csv
+    from linearity.model.robot import load_robot
+    robot = load_robot("ur5")
+    with tempfile.TemporaryDirectory() as tmp:
+        files = [str(write_csv(ur_log(robot, k), Path(tmp) / f"log{k}.csv")) for k in range(4)]
+        cmd = [sys.executable, "-m", "linearity", "identify", "ur5", "--data", files[0]]
+        for f in files[1:]:
+            cmd += ["--validate", f]
+        cmd += ["--friction", "all", "--consistent", "--holdout", "0.2", "--json"]
+        times, res = [], {}
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            run = subprocess.run(cmd, capture_output=True, text=True, env=dict(os.environ))
+            times.append(time.perf_counter() - t0)
+            if run.returncode != 0:
+                raise SystemExit(f"identify failed: {run.stderr.strip().splitlines()[-1]}")
+            res = json.loads(run.stdout)
+    worst = max(max(v["nrmse"]) for v in res["consistent"]["validation"])
+    return {"wall_s": statistics.median(times), "min_s": min(times), "log": "synthetic 6-joint, 50 s at 100 Hz",
+            "n_samples": res["n_train_samples"], "n_base": res["n_base_parameters"],
+            "cond": res["condition_number"], "consistent": res["consistent"]["status"],
+            "consistent_holdout_rms_max": max(res["consistent_holdout_rms"]), "worst_validation_nrmse": worst}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -126,6 +183,10 @@ def main(argv=None) -> int:
     lg = out["log, 20,544 samples, --consistent (CLI)"] = time_log_command(robot, args.log_dir, args.repeat)
     lg["ratio_to_reference"] = lg["wall_s"] / out["inertial only (reference)"]["wall_s"]
     lg["target_s"], lg["pass"] = 10.0, lg["wall_s"] <= 10.0
+    six = out["6-joint 50 s log, --friction all --consistent, 3 validation files (CLI)"] = \
+        time_six_joint_command(args.repeat)
+    six["ratio_to_reference"] = six["wall_s"] / out["inertial only (reference)"]["wall_s"]
+    six["target_s"], six["pass"] = 10.0, six["wall_s"] <= 10.0
     if args.json:
         json.dump(out, sys.stdout, indent=2)
         print()
@@ -139,7 +200,7 @@ def main(argv=None) -> int:
                   f"parameters, cond {r['cond']:.4g}, {extra}"
                   + (f"  ratio {r['ratio_to_reference']:.2f}; target ≤ {r['target_s']:g} s: "
                      f"{'PASS' if r['pass'] else 'FAIL'}" if "pass" in r else ""))
-    return 0 if fr["pass"] and lg["pass"] else 1
+    return 0 if fr["pass"] and lg["pass"] and six["pass"] else 1
 
 
 if __name__ == "__main__":

@@ -101,12 +101,14 @@ def pipeline(robot, train, groups: dict, loaded=None, loaded_val=None, friction:
                      validate=logs, progress=progress)
     rows, k = [], 0
     for g, vs in groups.items():
-        for v in vs:
+        for _ in vs:
             rep, vf = ident.validation[k], ident.validation_data[k]
             k += 1
             row = {"group": g, "file": rep["file"], "samples": rep["samples"], "samples_read": rep["samples_read"],
-                   "identified": rep["consistent"]["nrmse"], "identified_ols": rep["ols"]["nrmse"],
-                   "cad": rep["reference"]["nrmse"]}
+                   "grid": rep.get("grid"), "identified": rep["consistent"]["nrmse"],
+                   "identified_ols": rep["ols"]["nrmse"], "cad": rep["reference"]["nrmse"],
+                   "identified_no_deadband": rep["consistent"].get("no_deadband", rep["consistent"])["nrmse"],
+                   "identified_rms": rep["consistent"]["rms"], "identified_r2": rep["consistent"]["r2"]}
             if published is not None:
                 row["published"] = metrics(vf.tau, published(vf))["nrmse"]
             rows.append(row)
@@ -129,7 +131,8 @@ def payload_step(robot, ident, loaded, loaded_val, published, link: str) -> dict
     no_band = FrictionShape(width=ident.shape.width, stribeck=ident.shape.stribeck) if ident.shape else None
     lf = loaded.complete()
     base = predict(robot, lf, ident.bp, ident.terms, beta, no_band)
-    est = estimate_payload(robot, lf, link, base=base)
+    est = estimate_payload(robot, lf, link, base=base, weights=1.0 / ident.estimate.sigma_joint,
+                           rest_rate=DEADBAND_RATE)
     out = {"estimate": est, "target_kg": PAYLOAD_KG,
            "relative_error": (est["mass"] - PAYLOAD_KG) / PAYLOAD_KG}
     if loaded_val is not None:
@@ -212,7 +215,10 @@ def report(res: dict) -> str:
     rows = []
     for r in res["validation"]:
         name = Path(r["file"]).name
-        rows.append([r["group"], name, f"{r['samples']}/{r['samples_read']}", "identified"] + [pc(x) for x in r["identified"]])
+        rows.append([r["group"], name, f"{r['samples']}/{r['samples_read']}", "identified"]
+                    + [pc(x) for x in r["identified"]])
+        if r["identified_no_deadband"] != r["identified"]:
+            rows.append(["", "", "", "  no deadband"] + [pc(x) for x in r["identified_no_deadband"]])
         if "published" in r:
             rows.append(["", "", "", "published"] + [pc(x) for x in r["published"]])
         rows.append(["", "", "", "CAD (URDF)"] + [pc(x) for x in r["cad"]])
@@ -222,7 +228,10 @@ def report(res: dict) -> str:
              + (f", tanh width {fs['smooth_width']:.3g} rad/s" if fs.get("smooth_width") else "")
              + (f", Stribeck velocity {fs['stribeck_velocity']:.3g} rad/s" if "stribeck" in res["terms"] else "")
              + f"; consistent LS {res['consistent_status']}", "",
-             "NRMSE % per joint (RMS error / RMS measured torque), every sample counted:",
+             "NRMSE % per joint (RMS error / RMS measured torque), every sample counted (samples: "
+             "used / rows read; the logs are resampled onto a uniform 100 Hz grid, then the filter's "
+             "transients trimmed); 'identified' with the deadband rule at rest (a stiction band), "
+             "'no deadband' the point prediction:",
              table(["logs", "file", "samples", "model", "j1", "j2", "j3", "j4", "j5", "j6"], rows)]
     for g, t in res["targets"].items():
         if isinstance(t, dict):
@@ -235,7 +244,7 @@ def report(res: dict) -> str:
     p = res.get("payload")
     if p:
         e = p["estimate"]
-        lines.append(f"payload from {Path(res.get('loaded', LOADED)).name}: {e['mass']:.4g} ± {e['std']['mass']:.2g} kg "
+        lines.append(f"payload from {Path(LOADED).name}: {e['mass']:.4g} ± {e['std']['mass']:.2g} kg "
                      f"(target {PAYLOAD_KG} kg, {100 * p['relative_error']:+.1f} %), CoM "
                      + ", ".join(f"{c:.3g}" for c in e["com"]) + " m")
         v = p.get("validation")

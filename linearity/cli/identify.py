@@ -376,6 +376,8 @@ def payload_text(res: dict) -> str:
     if res["inertia"] is not None:
         lines.append("  inertia about the CoM (xx, xy, xz, yy, yz, zz) "
                      + ", ".join(f"{c:.4g} ± {e:.2g}" for c, e in zip(res["inertia"], sd["inertia"])) + " kg·m²")
+    elif res.get("inertia_note"):
+        lines.append(f"  {res['inertia_note']}")
     else:
         lines.append(f"  inertia not excited (condition number {res['condition_number_inertia']:.3g} "
                      "with it): taken as a point mass")
@@ -471,6 +473,12 @@ def _log_lines(ident) -> list[str]:
                        f"{1e3 * r['step_min_s']:.3g} … {1e3 * r['step_max_s']:.3g} ms, median "
                        f"{1e3 * r['step_median_s']:.3g} ms) interpolated linearly onto a uniform "
                        f"{r['rate_hz']:.6g} Hz grid ({r['n_in']} → {r['n_out']} samples) before filtering")
+        if e.get("n_rows_read") is not None:
+            d = e.get("derivatives") or {}
+            out.append(f"{e['source']}: {e['n_samples']} samples used of {e['n_rows_read']} rows read"
+                       + (f" ({r['n_out']} on the uniform grid)" if r else "")
+                       + (f"; filter trim {d['trim']} per end" if d else "")
+                       + (f", every {d['decimate']}th kept" if d.get("decimate", 1) > 1 else ""))
         if e.get("dropped_nan_rows"):
             out.append(f"dropped {e['dropped_nan_rows']} rows with missing values from {e['source']}")
     out += validation_lines(ident)
@@ -496,8 +504,9 @@ def validation_lines(ident) -> list[str]:
     ref = "true" if ident.reference_is_truth else "model"
     out = []
     for v in ident.validation or []:
-        out += ["", f"validation on {v['file']}: {v['samples']} samples used of {v['samples_read']} read "
-                "(every filtered sample; the filter's start-up transients trimmed at both ends)",
+        grid = f", resampled onto a uniform grid of {v['grid']}" if v.get("grid") else ""
+        out += ["", f"validation on {v['file']}: {v['samples']} samples used of {v['samples_read']} rows read"
+                f"{grid} (every filtered sample; the filter's start-up transients trimmed at both ends)",
                 metrics_table(v, ident.joint_names, ref)]
     fs = ident.friction_shape
     if fs:

@@ -66,19 +66,23 @@ def check_width(width: float | None, what: str = "--friction-width") -> float | 
 
 def _residual_fn(reg: Regression, data, terms: tuple, cols: list[int]):
     """``f(shape) → residual sum of squares`` of ``reg`` with the width-dependent base
-    columns ``cols`` recomputed for ``shape``."""
+    columns ``cols`` recomputed for ``shape`` (normal equations: the Gram blocks of the fixed
+    columns are formed once, each call adds those of the recomputed ones)."""
     fixed = [j for j in range(reg.W.shape[1]) if j not in cols]
-    Qf, _ = np.linalg.qr(reg.W[:, fixed])
-    y = reg.y - Qf @ (Qf.T @ reg.y)
+    Wf = reg.W[:, fixed]
+    Gff, bf, yy = Wf.T @ Wf, Wf.T @ reg.y, float(reg.y @ reg.y)
     n_in = 10 * reg.n_joints
     pos = [int(reg.bp.base_index[j]) - n_in for j in cols]
 
     def f(shape: FrictionShape) -> float:
         X = actuator_columns(data.v, data.a, terms, data.sign_v, shape)[:, pos]
-        X = X - Qf @ (Qf.T @ X)
-        c, *_ = np.linalg.lstsq(X, y, rcond=None)
-        r = y - X @ c
-        return float(r @ r)
+        Gfx = Wf.T @ X
+        G = np.block([[Gff, Gfx], [Gfx.T, X.T @ X]])
+        b = np.concatenate([bf, X.T @ reg.y])
+        d = np.sqrt(np.diag(G))
+        d[d == 0] = 1.0
+        c = np.linalg.lstsq(G / np.outer(d, d), b / d, rcond=None)[0] / d
+        return float(yy - b @ c)
     return f
 
 

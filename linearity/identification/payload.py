@@ -64,17 +64,26 @@ def _com_inertia(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return c, np.array([Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2], Ic[2, 2]])
 
 
-def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: int = 0) -> dict:
+def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: int = 0,
+                     weights=None, rest_rate: float | None = None) -> dict:
     """The payload on ``link`` (name or 1-based number, :func:`linearity.model.payload.resolve_payload_link`)
     from ``data`` (rates complete); ``base``: the (M, N) torques already explained (default
     :func:`model_torques`).  Returns ``{link, mass, com, inertia, std: {mass, com, inertia},
     samples, condition_number, condition_number_inertia}`` (kg, m in the link frame, kg·m²
-    about the CoM; inertia None when not excited)."""
+    about the CoM; inertia None when not excited).  ``weights``: per-joint row weights (e.g.
+    1/σ_k of the model's residuals); ``rest_rate``: leave out the samples where a joint moves
+    slower than this (rad/s), where stiction makes the friction unknown (they are counted in
+    ``samples_at_rest``)."""
     from ..model.payload import resolve_payload_link
     j, _ = resolve_payload_link(robot, link, what="--payload-estimate link")
     base = model_torques(robot, data) if base is None else np.asarray(base, float)
-    r = (np.asarray(data.tau, float) - base).reshape(-1)
-    Y = stacked_regressor(robot, data.q, data.v, data.a)[:, 10 * (j - 1):10 * j]
+    n = robot.n
+    moving = np.ones(data.n_samples, bool) if rest_rate is None else (np.abs(data.v) >= rest_rate).all(axis=1)
+    r = (np.asarray(data.tau, float) - base)[moving]
+    w = np.ones(n) if weights is None else np.broadcast_to(np.asarray(weights, float), (n,))
+    r = (r * w).reshape(-1)
+    Y = stacked_regressor(robot, data.q[moving], data.v[moving], data.a[moving])[:, 10 * (j - 1):10 * j]
+    Y = Y * np.tile(w, int(moving.sum()))[:, None]
     c4 = condition_number(Y[:, 6:10], scaled=True)
     if not c4 <= COND_LIMIT:
         raise UserError(f"--payload-estimate {link}: the data do not excite the payload's mass and "
@@ -97,6 +106,21 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
         raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not positive): "
                         "the log carries no payload there, or the model does not fit the log")
     c, Ic = _com_inertia(phi)
+    inertia_note = None
+    if full:
+        J = np.array([[Ic[0], Ic[1], Ic[2]], [Ic[1], Ic[3], Ic[4]], [Ic[2], Ic[4], Ic[5]]])
+        lam = np.linalg.eigvalsh(J)
+        if lam[0] < 0 or lam[2] > lam[0] + lam[1] + 1e-12:   # no rigid body has it: a point mass
+            inertia_note = ("the estimated inertia is not that of a rigid body (principal moments "
+                            + ", ".join(f"{x:.3g}" for x in lam) + " kg·m²): taken as a point mass")
+            full = False
+            phi[:6] = _point_inertia(phi[6:9], phi[9])
+            x4, cov4 = _lsq(Y[:, 6:10], r - Y[:, :6] @ phi[:6])
+            phi[6:10] = x4
+            cov = np.zeros((10, 10))
+            cov[6:, 6:] = cov4
+            m = float(phi[9])
+            c, Ic = _com_inertia(phi)
     rng = np.random.default_rng(seed)
     idx = slice(0, 10) if full else slice(6, 10)
     draws = rng.multivariate_normal(phi[idx], cov[idx, idx], size=2000)
@@ -111,5 +135,6 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
             "inertia": Ic.tolist() if full else None,
             "std": {"mass": float(np.sqrt(cov[9, 9])), "com": S[:3].tolist(),
                     "inertia": S[3:].tolist() if full else None},
-            "samples": int(data.n_samples), "condition_number": float(c4),
-            "condition_number_inertia": float(c10)}
+            "samples": int(moving.sum()), "samples_at_rest": int((~moving).sum()),
+            "condition_number": float(c4),
+            "condition_number_inertia": float(c10), "inertia_note": inertia_note}

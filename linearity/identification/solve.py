@@ -78,13 +78,16 @@ def _reduce(W: np.ndarray, y: np.ndarray | None = None):
     fraction of the cost of an SVD of ``W``."""
     if W.shape[0] <= 2 * W.shape[1]:
         return W, y
-    Q, R = np.linalg.qr(W)
-    return R, (None if y is None else Q.T @ y)
+    if y is None:
+        return np.linalg.qr(W, mode="r"), None
+    p = W.shape[1]   # the R of [W | y] holds R and Qᵀy (no explicit Q: half the work)
+    Ra = np.linalg.qr(np.column_stack([W, y]), mode="r")
+    return Ra[:p, :p], Ra[:p, p]
 
 
 def _solve(W: np.ndarray, y: np.ndarray):
-    """LS by SVD (of the QR factor): (β, (WᵀW)⁻¹, singular values); pseudo-inverse when rank
-    deficient."""
+    """LS by SVD (of the QR factor): (β, (WᵀW)⁻¹, singular values, the reduced W); pseudo-inverse
+    when rank deficient."""
     tol_shape = max(W.shape)
     W, y = _reduce(W, y)
     U, s, Vt = np.linalg.svd(W, full_matrices=False)
@@ -94,7 +97,7 @@ def _solve(W: np.ndarray, y: np.ndarray):
     inv = (Vt.T * sinv ** 2) @ Vt
     if np.any(s <= tol):
         inv = np.full_like(inv, np.inf)
-    return beta, inv, s
+    return beta, inv, s, W
 
 
 def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estimate:
@@ -106,7 +109,7 @@ def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estima
     M = reg.n_samples
     if m <= r:
         raise UserError(f"{M} samples give {m} equations for {r} base parameters; use more data")
-    beta, inv, s = _solve(reg.W, reg.y)
+    beta, inv, s, Rf = _solve(reg.W, reg.y)
     res = reg.y - reg.W @ beta
     s2 = float(res @ res) / (m - r)
     rk = res.reshape(M, n)
@@ -121,7 +124,7 @@ def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estima
         w = 1.0 / np.maximum(sig_j, 1e-12 * max(float(np.abs(reg.y).max()), 1e-300))
         reg_w = reg.with_weights(w)
         Ww, yw = reg_w.weighted()
-        beta, inv, s = _solve(Ww, yw)
+        beta, inv, s, Rf = _solve(Ww, yw)
         resw = yw - Ww @ beta
         s2 = float(resw @ resw) / (m - r)
         res = reg.y - reg.W @ beta
@@ -132,7 +135,7 @@ def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estima
     tol = s[0] * max(Ww.shape) * np.finfo(float).eps
     cond = float(s[0] / s[-1]) if s[-1] > tol else float("inf")
     est = Estimate(names=list(reg.bp.names), beta=beta, std=std, cov=cov, cond=cond,
-                   cond_scaled=condition_number(Ww, scaled=True), sigma_joint=sig_j,
+                   cond_scaled=condition_number(Rf, scaled=True), sigma_joint=sig_j,  # W = QR: same columns' norms
                    rms_joint=np.sqrt(np.mean(rk ** 2, axis=0)), method=method, n_rows=m, dof=m - r)
     est.flags = flags(est)
     return est
@@ -280,7 +283,8 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
     Nk = Vt[rank:].T
     lam = reg_weight * max(float(np.linalg.eigvalsh(G)[-1]), 1e-300)
     # Plain LS cost (lower bound for the constrained one).
-    beta0, *_ = np.linalg.lstsq(Wf[:, bp.base_index], y, rcond=None)
+    Rb, qb = _reduce(Wf[:, bp.base_index], y)
+    beta0, *_ = np.linalg.lstsq(Rb, qb, rcond=None)
     r0 = y - Wf[:, bp.base_index] @ beta0
     cost_plain = float(r0 @ r0) / yy
 
