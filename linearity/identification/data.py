@@ -78,6 +78,18 @@ class Measurements:
     #: sign(q̇) low-passed like τ (M, N), for the Coulomb-friction column when the rates were
     #: estimated by filtering (:func:`estimate_derivatives`); None: sign(v) is used.
     sign_v: np.ndarray | None = None
+    #: how τ was filtered, for friction columns f(q̇) filtered alike (:meth:`filter_column`):
+    #: segments ``(unfiltered q̇ on the uniform grid (M0, N), dt, cut-off, order, indices of the
+    #: kept samples)``, one per experiment; None: not filtered.
+    filtering: list | None = field(default=None, repr=False)
+
+    def filter_column(self, fn) -> np.ndarray | None:
+        """``fn(q̇)`` (an (M, N) friction column) computed on the unfiltered rates and low-passed
+        like τ ("parallel filtering": a nonlinear f does not commute with the filter), at the
+        kept samples; None when the data were not filtered."""
+        if not self.filtering:
+            return None
+        return np.vstack([lowpass(fn(v0), dt, fc, order)[idx] for v0, dt, fc, order, idx in self.filtering])
 
     @property
     def n_samples(self) -> int:
@@ -114,8 +126,12 @@ class Measurements:
         def pick(x: np.ndarray | None) -> np.ndarray | None:
             return None if x is None else x[idx]
 
+        filt = None
+        if self.filtering is not None and len(self.filtering) == 1:
+            v0, dt, fc, order, ix = self.filtering[0]
+            filt = [(v0, dt, fc, order, ix[idx])]
         return Measurements(self.t[idx], self.q[idx], self.tau[idx], pick(self.v), pick(self.a),
-                            self.source, dict(self.meta), pick(self.sign_v))
+                            self.source, dict(self.meta), pick(self.sign_v), filt)
 
 
 # --------------------------------------------------------------------------- derivatives
@@ -168,7 +184,8 @@ def estimate_derivatives(m: Measurements, cutoff: float | None = None, trim: int
                                       "cutoff_hz": fc, "order": order, "trim": k, "decimate": step,
                                       "n_in": m.n_samples, "n_out": len(range(*sl.indices(m.n_samples))),
                                       "coulomb_column": "sign(q') filtered like tau"})
-    return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta, sf[sl])
+    return Measurements(m.t[sl], qf[sl], tf[sl], v[sl], a[sl], m.source, meta, sf[sl],
+                        [(raw_v, dt, fc, order, np.arange(m.n_samples)[sl])])
 
 
 #: Why one might decimate (``--decimate``): the statement printed with it.
@@ -300,11 +317,13 @@ def stack(parts) -> Measurements:
     signs = (np.vstack([p.sign_v if p.sign_v is not None else np.sign(p.v) for p in parts])
              if rates and any(p.sign_v is not None for p in parts) else None)
 
+    filt = ([seg for p in parts for seg in p.filtering]   # type: ignore[union-attr]
+            if all(p.filtering for p in parts) else None)
     return Measurements(np.concatenate(ts), np.vstack([p.q for p in parts]),
                         np.vstack([p.tau for p in parts]), cat(lambda p: p.v), cat(lambda p: p.a),
                         ", ".join(p.source for p in parts),
                         {"experiments": [dict(p.meta, source=p.source, n_samples=p.n_samples)
-                                         for p in parts]}, signs)
+                                         for p in parts]}, signs, filt)
 
 
 # --------------------------------------------------------------------------- files

@@ -73,9 +73,10 @@ def _residual_fn(reg: Regression, data, terms: tuple, cols: list[int]):
     Gff, bf, yy = Wf.T @ Wf, Wf.T @ reg.y, float(reg.y @ reg.y)
     n_in = 10 * reg.n_joints
     pos = [int(reg.bp.base_index[j]) - n_in for j in cols]
+    cf = data.filter_column if data.filtering else None
 
     def f(shape: FrictionShape) -> float:
-        X = actuator_columns(data.v, data.a, terms, data.sign_v, shape)[:, pos]
+        X = actuator_columns(data.v, data.a, terms, data.sign_v, shape, cf)[:, pos]
         Gfx = Wf.T @ X
         G = np.block([[Gff, Gfx], [Gfx.T, X.T @ X]])
         b = np.concatenate([bf, X.T @ reg.y])

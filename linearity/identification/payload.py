@@ -105,7 +105,7 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
     if not m > 0:
         raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not positive): "
                         "the log carries no payload there, or the model does not fit the log")
-    c, Ic = _com_inertia(phi)
+    c, Ic = _com_inertia(phi)   # (a non-rigid inertia is replaced by a point mass below)
     inertia_note = None
     if full:
         J = np.array([[Ic[0], Ic[1], Ic[2]], [Ic[1], Ic[3], Ic[4]], [Ic[2], Ic[4], Ic[5]]])
@@ -120,6 +120,9 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
             cov = np.zeros((10, 10))
             cov[6:, 6:] = cov4
             m = float(phi[9])
+            if not m > 0:
+                raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not "
+                                "positive): the log carries no payload there, or the model does not fit")
             c, Ic = _com_inertia(phi)
     rng = np.random.default_rng(seed)
     idx = slice(0, 10) if full else slice(6, 10)

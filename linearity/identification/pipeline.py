@@ -228,7 +228,8 @@ def identify(robot, data, bp: BaseParameters | None = None, holdout: float = 0.2
     if progress:
         progress(f"regressor: {train.n_samples} samples x {robot.n} joints, {bp.rank} base parameters")
     reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms,
-                           sign_v=train.sign_v, shape=shape, known_pi=known_pi)
+                           sign_v=train.sign_v, shape=shape, known_pi=known_pi,
+                           column_filter=column_filter(train))
     shape_info = None
     if shape is not None and terms:
         from .friction import search_widths
@@ -238,7 +239,8 @@ def identify(robot, data, bp: BaseParameters | None = None, holdout: float = 0.2
                 progress("friction widths from the data: " + ", ".join(
                     f"{k} {shape_info[k]:.4g} rad/s" for k in shape_info["searched"]))
             reg = build_regression(robot, train.q, train.v, train.a, train.tau, bp, terms=terms,
-                                   sign_v=train.sign_v, shape=shape, known_pi=known_pi)
+                                   sign_v=train.sign_v, shape=shape, known_pi=known_pi,
+                           column_filter=column_filter(train))
     est = S.least_squares(reg, weighted=weighted, sigma=sigma)
     ref_beta = bp.beta(ref_theta)
     n_in = 10 * robot.n
@@ -302,11 +304,13 @@ def compare_friction(robot, train: Measurements, vfulls: list, terms, shape, kno
         shp = FrictionShape(width=width if smooth else None,
                             stribeck=shape.stribeck if shape is not None else FrictionShape().stribeck)
         reg = build_regression(robot, train.q, train.v, train.a, train.tau, bpk, terms=tms,
-                               sign_v=train.sign_v, shape=shp, known_pi=known_pi, check=False)
+                               sign_v=train.sign_v, shape=shp, known_pi=known_pi, check=False,
+                               column_filter=column_filter(train))
         if not reuse and (smooth or "stribeck" in tms):
             shp, _ = search_widths(reg, train, shp, smooth, False)
             reg = build_regression(robot, train.q, train.v, train.a, train.tau, bpk, terms=tms,
-                                   sign_v=train.sign_v, shape=shp, known_pi=known_pi, check=False)
+                                   sign_v=train.sign_v, shape=shp, known_pi=known_pi, check=False,
+                               column_filter=column_filter(train))
         beta = S.least_squares(reg).beta
         out.append({"model": label, "files": [
             {"file": v.source, "nrmse": validation_report(robot, v, bpk, tms, {"m": beta}, shp,
@@ -317,6 +321,12 @@ def compare_friction(robot, train: Measurements, vfulls: list, terms, shape, kno
                     robot, v, bp_chosen, terms, {"m": chosen["chosen"]}, shape, known_pi)["m"]["nrmse"]}
                     for v in vfulls]})
     return out
+
+
+def column_filter(m: Measurements):
+    """``m.filter_column`` when ``m`` was filtered (the nonlinear friction columns are then
+    filtered like τ), else None."""
+    return m.filter_column if m.filtering else None
 
 
 def data_meta(fulls: list[Measurements]) -> dict:

@@ -206,23 +206,35 @@ def term_names(terms, n: int) -> list[str]:
     return [f"{TERM_PREFIX[t]}{k + 1}" for t in terms for k in range(n)]
 
 
-def coulomb_column(V, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
+def _smooth(width: float | None):
+    return np.sign if width is None else (lambda v: np.tanh(v / width))
+
+
+def coulomb_column(V, sign_v=None, shape: FrictionShape | None = None, column_filter=None) -> np.ndarray:
     """(M, N) values of the Coulomb column: ``tanh(q̇/v_s)`` with a smooth width, else
-    ``sign_v`` (filtered sign) when given, else ``sign(q̇)``."""
+    ``sign_v`` (filtered sign) when given, else ``sign(q̇)``.  ``column_filter(f)``: f of the
+    unfiltered rates, filtered like τ (:meth:`.data.Measurements.filter_column`)."""
     V = np.atleast_2d(np.asarray(V, float))
     if shape is not None and shape.width is not None:
+        if column_filter is not None:
+            return column_filter(_smooth(shape.width))
         return np.tanh(V / shape.width)
     return np.sign(V) if sign_v is None else np.atleast_2d(np.asarray(sign_v, float)).reshape(V.shape)
 
 
-def stribeck_column(V, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
-    """(M, N) values of the Stribeck column ``s(q̇)·exp(−(q̇/v_st)²)`` (:class:`FrictionShape`)."""
+def stribeck_column(V, sign_v=None, shape: FrictionShape | None = None, column_filter=None) -> np.ndarray:
+    """(M, N) values of the Stribeck column ``s(q̇)·exp(−(q̇/v_st)²)`` (:class:`FrictionShape`),
+    filtered like τ when ``column_filter`` is given."""
     V = np.atleast_2d(np.asarray(V, float))
     vst = STRIBECK_VELOCITY if shape is None else shape.stribeck
+    if column_filter is not None:
+        s = _smooth(None if shape is None else shape.width)
+        return column_filter(lambda v: s(v) * np.exp(-np.square(v / vst)))
     return coulomb_column(V, sign_v, shape) * np.exp(-np.square(V / vst))
 
 
-def actuator_columns(V, A, terms, sign_v=None, shape: FrictionShape | None = None) -> np.ndarray:
+def actuator_columns(V, A, terms, sign_v=None, shape: FrictionShape | None = None,
+                     column_filter=None) -> np.ndarray:
     """(M·N, T·N) columns of the actuator terms (module docstring), rows sample by sample.
     ``sign_v``: the Coulomb column's values (M, N) when not ``sign(V)`` (filtered data);
     ``shape``: smooth Coulomb width and Stribeck velocity (:class:`FrictionShape`)."""
@@ -232,9 +244,9 @@ def actuator_columns(V, A, terms, sign_v=None, shape: FrictionShape | None = Non
     rows = np.arange(m)[:, None] * n + np.arange(n)[None, :]
     for ti, t in enumerate(terms):
         if t == "coulomb":
-            val = coulomb_column(V, sign_v, shape)
+            val = coulomb_column(V, sign_v, shape, column_filter)
         elif t == "stribeck":
-            val = stribeck_column(V, sign_v, shape)
+            val = stribeck_column(V, sign_v, shape, column_filter)
         else:
             val = {"viscous": V, "offset": np.ones_like(V), "armature": A}[t]
         for k in range(n):
@@ -330,7 +342,7 @@ def check_motion(robot, V, terms) -> None:
 def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
                      weights=None, terms=(), check: bool = True,
                      keep_all: bool = True, sign_v=None, shape: FrictionShape | None = None,
-                     known_pi=None) -> Regression:
+                     known_pi=None, column_filter=None) -> Regression:
     """The identification problem from samples (rows of ``Q, V, A, TAU``: (M, N), SI units).
 
     ``bp``: base parameters (default :func:`base_parameters(robot)`, extended to ``terms``);
@@ -341,7 +353,9 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
     Coulomb column is 0 at rest, and the deadband rule of :mod:`.validation` covers
     stiction); ``sign_v``: the Coulomb column (M, N) when not sign(q̇)
     (:attr:`.data.Measurements.sign_v`); ``shape``: :class:`FrictionShape`; ``known_pi``: a
-    known 10N π (a declared payload) whose torques are subtracted from ``TAU``."""
+    known 10N π (a declared payload) whose torques are subtracted from ``TAU``;
+    ``column_filter``: the nonlinear friction columns filtered like τ
+    (:meth:`.data.Measurements.filter_column`)."""
     terms = check_terms(terms)
     bp = base_parameters(robot) if bp is None else bp
     if terms and bp.n_full == 10 * robot.n:
@@ -354,7 +368,7 @@ def build_regression(robot, Q, V, A, TAU, bp: BaseParameters | None = None,
         check_motion(robot, V, terms)
     Wf = stacked_regressor(robot, Q, V, A)
     if terms:
-        Wf = np.hstack([Wf, actuator_columns(V, A, terms, sign_v, shape)])
+        Wf = np.hstack([Wf, actuator_columns(V, A, terms, sign_v, shape, column_filter)])
     m, n = TAU.shape[0], robot.n
     if TAU.shape != (Wf.shape[0] // n, n):
         raise UserError(f"torques must be an ({Wf.shape[0] // n}, {n}) array, got {TAU.shape}")

@@ -53,7 +53,8 @@ def predict(robot, data, bp, terms, beta: np.ndarray, shape: FrictionShape | Non
     torques are added; ``reg``: the regression of ``data`` when already built."""
     if reg is None:
         reg = build_regression(robot, data.q, data.v, data.a, data.tau, bp, terms=terms, check=False,
-                               sign_v=data.sign_v, shape=shape, known_pi=known_pi)
+                               sign_v=data.sign_v, shape=shape, known_pi=known_pi,
+                               column_filter=data.filter_column if data.filtering else None)
     m, n = reg.n_samples, robot.n
     tau = np.atleast_2d(np.asarray(data.tau, float))
     known = tau - reg.y.reshape(m, n)          # springs and a declared payload: known torques
@@ -63,7 +64,9 @@ def predict(robot, data, bp, terms, beta: np.ndarray, shape: FrictionShape | Non
     fc = np.array([_coefficient(bp, beta, f"Fc{k + 1}") for k in range(n)]) if "coulomb" in terms else np.zeros(n)
     fst = (np.array([_coefficient(bp, beta, f"Fst{k + 1}") for k in range(n)])
            if "stribeck" in terms else np.zeros(n))
-    sticky = fc * coulomb_column(data.v, data.sign_v, shape) + fst * stribeck_column(data.v, data.sign_v, shape)
+    cf = data.filter_column if data.filtering else None
+    sticky = (fc * coulomb_column(data.v, data.sign_v, shape, cf)
+              + fst * stribeck_column(data.v, data.sign_v, shape, cf))
     no_stick = pred - sticky
     fs = np.maximum(fc + fst, 0.0)
     band = no_stick + np.clip(tau - no_stick, -fs, fs)
@@ -79,7 +82,8 @@ def validation_report(robot, data, bp, terms, estimates: dict, shape: FrictionSh
                  "samples_read": data.n_samples if n_read is None else int(n_read),
                  "grid": (data.meta.get("resampled") or {}).get("n_out")}
     reg = build_regression(robot, data.q, data.v, data.a, data.tau, bp, terms=terms, check=False,
-                           sign_v=data.sign_v, shape=shape, known_pi=known_pi)
+                           sign_v=data.sign_v, shape=shape, known_pi=known_pi,
+                               column_filter=data.filter_column if data.filtering else None)
     for label, beta in estimates.items():
         if beta is None:
             continue
