@@ -90,6 +90,10 @@ def add_parser(sub) -> None:
                    help="estimate a payload on LINK (name or number) from --data, keeping MODEL "
                         "and --actuators fixed: mass, centre of mass and, where excited, inertia, "
                         "with standard deviations")
+    p.add_argument("--kt-estimate", metavar="LOADED",
+                   help="estimate the drive gains (N·m/A, per joint) from --data (one unloaded "
+                        "current log) and LOADED (the same robot carrying the known --payload "
+                        "mass), least squares with positive gains (Gautier & Briot)")
     p.add_argument("--out", metavar="DIR",
                    help="write the identified robot: DIR/identified.urdf (consistent estimate), "
                         "DIR/actuators.toml (friction, armature, kt), DIR/report.json, figures")
@@ -277,12 +281,14 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
                         "shorten --duration, or add --force")
     payload_text = _payload_options(args)
     robot = robot_from_args(args)
-    known_pi, payload = None, None
+    known_pi, payload, pl = None, None, None
     if payload_text:
         from ..model.payload import parse_payload, payload_direction
         pl = parse_payload(payload_text, robot)
         known_pi = pl.mass * payload_direction(robot, pl.link, pl.point)
         payload = {"declared": pl.to_dict(), "link_name": robot.link_names[pl.link - 1]}
+    if args.kt_estimate is not None:
+        return _kt_run(args, robot, pl, say)
     if args.payload_estimate is not None:
         return _payload_run(args, robot, known_pi, say)
     if args.simulate and args.excitation == "fourier":
@@ -366,6 +372,35 @@ def _payload_run(args: argparse.Namespace, robot, known_pi, say) -> int:
     return emit(args, out, lambda: payload_text(res))
 
 
+def _kt_run(args: argparse.Namespace, robot, pl, say) -> int:
+    """``--kt-estimate LOADED``: drive gains from an unloaded (--data) and a loaded log."""
+    from ..identification import read_csv
+    from ..identification.payload import estimate_drive_gains
+    if pl is None or not args.data or len(args.data) != 1:
+        raise UserError("--kt-estimate needs a loaded and an unloaded file and the payload: --data "
+                        "UNLOADED.csv --kt-estimate LOADED.csv --payload MASS@LINK")
+    if args.kt is not None:
+        raise UserError("--kt-estimate estimates the torque constants: drop --kt")
+    terms, shape, _, _ = _friction_options(args, robot)
+    read = dict(_read_options(args, robot), torque_constant=1.0)
+    logs = []
+    for f in (args.data[0], args.kt_estimate):
+        m = read_csv(f, robot.n, **read)
+        if m.meta["torque_from"] != "i":
+            raise UserError(f"--kt-estimate: {f} has no motor-current columns i1 … i{robot.n}")
+        logs.append(m.complete(cutoff=args.cutoff, rate=args.rate, max_gap=args.max_gap, decimate=args.decimate))
+    res = estimate_drive_gains(robot, logs[0], logs[1], pl.mass, pl.link, terms, shape)
+    say("drive gains " + ", ".join(f"{k:.4g} ± {e:.2g}" for k, e in zip(res["kt"], res["std"])) + " N·m/A")
+    out = {"model": robot.name, "data": [m.source for m in logs], "kt_estimate": res, "files": []}
+
+    def text() -> str:
+        return ("drive gains (joint torque per A of logged current, unloaded " + logs[0].source + ", loaded "
+                + logs[1].source + f", payload {pl.mass:g} kg):\n"
+                + table(["joint", "k_t N·m/A", "std"],
+                        [[jn, f"{k:.5g}", f"{e:.2g}"] for jn, k, e in zip(robot.joint_names, res["kt"], res["std"])]))
+    return emit(args, out, text)
+
+
 def payload_text(res: dict) -> str:
     """The report of ``--payload-estimate``."""
     sd = res["std"]
@@ -443,7 +478,7 @@ def text(ident, files=()) -> str:
         rows = []
         for r in fr:
             row = [r["joint"]]
-            for key in ("Fv", "Fc", "offset", "armature"):
+            for key in ("Fv", "Fc", "Fst", "offset", "armature"):
                 if r[key] is not None:
                     row.append(f"{r[key]:.5g} ± {r[key + '_std']:.2g}")
                 elif r.get(key + "_grouped_in"):
@@ -453,8 +488,8 @@ def text(ident, files=()) -> str:
             row.append(", ".join(f"{k} {num(v)}" for k, v in r["reference"].items()) or "-")
             rows.append(row)
         lines += ["", "friction and armature per joint (estimate ± std; 'in X': grouped into base "
-                  "parameter X; units N·m·s/rad, N·m, N·m, kg·m²):",
-                  table(["joint", "Fv", "Fc", "offset", "armature", ref_label], rows)]
+                  "parameter X; Fst the Stribeck excess; units N·m·s/rad, N·m, N·m, N·m, kg·m²):",
+                  table(["joint", "Fv", "Fc", "Fst", "offset", "armature", ref_label], rows)]
     for f in est.flags:
         lines.append(f"WARNING: {f}")
     for f in files:

@@ -141,3 +141,54 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
             "samples": int(moving.sum()), "samples_at_rest": int((~moving).sum()),
             "condition_number": float(c4),
             "condition_number_inertia": float(c10), "inertia_note": inertia_note}
+
+
+def estimate_drive_gains(robot, unloaded, loaded, mass: float, link, terms=(), shape=None) -> dict:
+    """Drive gains K (joint torque per unit of the logged current, per joint) from an unloaded
+    and a loaded log of the robot and the payload's known ``mass`` (kg) on ``link`` (Gautier &
+    Briot's method): both logs (rates complete, ``tau`` holding the currents times the gear
+    ratio) satisfy ``K_k i_k = Y_B β + F ξ`` (robot base parameters and the friction
+    ``terms``), the loaded one plus the payload's ``Y_l φ``; with φ's mass known, and its first
+    moments and inertia unknown, that is linear in (K, β, ξ, m·c, I) with the known mass
+    column on the right.  Least squares with K > 0 (scipy ``lsq_linear``); standard deviations
+    ``σ̂² (AᵀA)⁻¹``.  Returns ``{kt, std, samples, condition_number, payload_com}``."""
+    from scipy.optimize import lsq_linear
+
+    from ..dynamics.baseparams import base_parameters
+    from ..model.payload import check_mass, resolve_payload_link
+    from .regressor import build_regression, check_terms, extended_base
+    m_kg = check_mass(mass, "--kt-estimate payload mass")
+    if not m_kg > 0:
+        raise UserError("--kt-estimate needs a payload mass > 0 kg (--payload MASS@LINK)")
+    j, _ = resolve_payload_link(robot, link, what="--kt-estimate payload link")
+    terms = check_terms(terms)
+    bp = base_parameters(robot)
+    bp = extended_base(robot, bp, terms) if terms else bp
+    n = robot.n
+    blocks, rhs = [], []
+    for data, carried in ((unloaded, False), (loaded, True)):
+        cf = data.filter_column if data.filtering else None
+        reg = build_regression(robot, data.q, data.v, data.a, np.zeros_like(data.tau), bp, terms=terms,
+                               check=False, sign_v=data.sign_v, shape=shape, column_filter=cf)
+        M = data.n_samples
+        cur = np.zeros((M * n, n))
+        cur[np.arange(M * n), np.tile(np.arange(n), M)] = np.asarray(data.tau, float).reshape(-1)
+        Yl = reg.W_full[:, 10 * (j - 1):10 * j] if carried else np.zeros((M * n, 10))
+        blocks.append(np.hstack([cur, -reg.W, -Yl[:, :9]]))
+        rhs.append(m_kg * Yl[:, 9])
+    A, b = np.vstack(blocks), np.concatenate(rhs)
+    cond = condition_number(A, scaled=True)
+    if not np.isfinite(cond) or cond > 1e8:
+        raise UserError(f"--kt-estimate: the two logs do not determine the drive gains (condition "
+                        f"number {cond:.3g}); use logs with the payload moved through varied poses")
+    lo = np.full(A.shape[1], -np.inf)
+    lo[:n] = 1e-9
+    sol = lsq_linear(A, b, bounds=(lo, np.full(A.shape[1], np.inf)), method="bvls")
+    x = sol.x
+    res = b - A @ x
+    dof = max(A.shape[0] - A.shape[1], 1)
+    cov = float(res @ res) / dof * np.linalg.pinv(A.T @ A)
+    std = np.sqrt(np.abs(np.diag(cov)))
+    h = x[n + bp.rank + 6:n + bp.rank + 9]
+    return {"kt": x[:n].tolist(), "std": std[:n].tolist(), "samples": int(unloaded.n_samples + loaded.n_samples),
+            "condition_number": float(cond), "payload_com": (h / m_kg).tolist(), "link": robot.link_names[j - 1]}

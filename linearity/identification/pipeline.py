@@ -67,14 +67,14 @@ class Identification(Result):
     joint_names: list = field(default_factory=list)
 
     def friction(self) -> list[dict] | None:
-        """Per joint ``{joint, Fv, Fv_std, Fc, Fc_std, offset, offset_std, armature,
-        armature_std}`` (N·m·s/rad, N·m, N·m, kg·m²) from the plain estimate, with the truth
-        (simulated) or model values under ``reference``; a term not identified, or grouped into
+        """Per joint ``{joint, Fv, Fv_std, Fc, Fc_std, Fst, Fst_std, offset, offset_std, armature,
+        armature_std}`` (N·m·s/rad, N·m, N·m, N·m, kg·m²; Fst the Stribeck excess) from the plain
+        estimate, with the truth (simulated) or model values under ``reference``; a term not identified, or grouped into
         another base parameter (then ``*_grouped_in`` names it), is None.  None without terms."""
         if not self.terms:
             return None
         est, bp = self.estimate, self.bp
-        keys = {"viscous": "Fv", "coulomb": "Fc", "offset": "offset", "armature": "armature"}
+        keys = {"viscous": "Fv", "coulomb": "Fc", "stribeck": "Fst", "offset": "offset", "armature": "armature"}
         rows = []
         for k, jn in enumerate(self.joint_names):
             row: dict = {"joint": jn}

@@ -80,3 +80,24 @@ def test_payload_errors(ur5, tmp_path, capsys):
     rc = main(["identify", "ur5", "--data", str(f), "--payload-estimate", "nowhere"])
     _, err = capsys.readouterr()
     assert rc == 2 and "no link named 'nowhere'" in err.strip().splitlines()[-1]
+
+
+def test_drive_gains_from_loaded_and_unloaded(ur5, tmp_path, capsys):
+    """Currents = τ / K: the gains come back (positive least squares) to 0.5 %, from an
+    unloaded and a loaded log and the payload's mass alone (its CoM estimated alongside).
+    Their standard deviations are positive but optimistic on the wrists (errors up to 4 σ:
+    the current noise sits in the regressor, which the LS formula ignores), so they are only
+    checked to be of the right order."""
+    from linearity.identification.payload import estimate_drive_gains
+    K = np.array([14.87, 13.26, 11.13, 10.62, 11.03, 11.47])
+    pl = make_payload(ur5, MASS, ur5.n, POINT)
+    un, lo = log(ur5, ur5, seed=2, noise=0.01), log(ur5, with_payload(ur5, pl), seed=3, noise=0.01)
+    cur = [Measurements(m.t, m.q, m.tau / K, m.v, m.a) for m in (un, lo)]
+    res = estimate_drive_gains(ur5, cur[0], cur[1], MASS, ur5.n)
+    err, std = np.abs(np.array(res["kt"]) - K), np.array(res["std"])
+    assert np.allclose(res["kt"], K, rtol=5e-3) and np.all(std > 0) and np.all(err <= 10 * std)
+    assert np.allclose(res["payload_com"], POINT, atol=0.01)
+    f = write_csv(un, tmp_path / "u.csv")
+    rc = main(["identify", "ur5", "--data", str(f), "--kt-estimate", str(f)])
+    _, err = capsys.readouterr()
+    assert rc == 2 and "needs a loaded and an unloaded file and the payload" in err.strip().splitlines()[-1]
