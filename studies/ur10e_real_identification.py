@@ -154,6 +154,20 @@ def payload_step(robot, ident, loaded, loaded_val, published, link: str) -> dict
     return out
 
 
+def kt_step(robot, d: Path, res: dict, par: dict | None) -> dict:
+    """Drive gains from the unloaded training log and its loaded twin with the 2.805 kg payload
+    (:func:`linearity.identification.payload.estimate_drive_gains`), next to the two published
+    sets."""
+    from linearity.identification.payload import estimate_drive_gains
+    shape = FrictionShape(width=res["friction_shape"]["smooth_width"],
+                          stribeck=res["friction_shape"]["stribeck_velocity"])
+    logs = [read_csv(d / f, robot.n, torque_constant=1.0, columns=COLUMNS).complete() for f in (TRAIN, LOADED)]
+    k = estimate_drive_gains(robot, logs[0], logs[1], PAYLOAD_KG, PAYLOAD_LINK, tuple(res["terms"]), shape)
+    k["de_luca"] = KT.tolist()
+    k["published_file"] = None if par is None else par["drvGains"].tolist()
+    return k
+
+
 def targets(rows: list) -> dict:
     """Worst NRMSE per group (joints 1-3, wrists) against :data:`TARGETS`, and whether the
     identified model beats the published one on every joint of every log."""
@@ -201,6 +215,7 @@ def run(data_dir, friction: str = "all", progress=None) -> dict:
     pub = None if par is None else (lambda m: published_torques(robot, m, par))
     res = pipeline(robot, read(TRAIN), groups, read(LOADED),
                    read(LOADED_VALIDATION, LOADED_VALIDATION_FIRST_ROW), friction, pub, progress)
+    res["drive_gains"] = kt_step(robot, d, res, par)
     res.update(model=str(urdf), train=str(d / TRAIN), published_source=None if par is None else
                str(repo / "UR10E_parameters.txt"))
     return res
@@ -247,6 +262,13 @@ def report(res: dict) -> str:
         lines.append(f"payload from {Path(LOADED).name}: {e['mass']:.4g} ± {e['std']['mass']:.2g} kg "
                      f"(target {PAYLOAD_KG} kg, {100 * p['relative_error']:+.1f} %), CoM "
                      + ", ".join(f"{c:.3g}" for c in e["com"]) + " m")
+        k = res.get("drive_gains")
+        if k:
+            lines.append("drive gains from the unloaded and loaded 14harm logs and the 2.805 kg payload (N·m/A): "
+                         + ", ".join(f"{x:.3g} ± {e:.2g}" for x, e in zip(k["kt"], k["std"]))
+                         + "; De Luca's " + ", ".join(f"{x:.4g}" for x in k["de_luca"])
+                         + ("; the authors' file " + ", ".join(f"{x:.4g}" for x in k["published_file"])
+                            if k.get("published_file") else ""))
         v = p.get("validation")
         if v:
             lines.append(f"loaded validation {Path(v['file']).name}: NRMSE % with payload "

@@ -382,7 +382,8 @@ def _kt_run(args: argparse.Namespace, robot, pl, say) -> int:
     if args.kt is not None:
         raise UserError("--kt-estimate estimates the torque constants: drop --kt")
     terms, shape, _, _ = _friction_options(args, robot)
-    read = dict(_read_options(args, robot), torque_constant=1.0)
+    read = _read_options(args, robot)
+    read["torque_constant"] = 1.0
     logs = []
     for f in (args.data[0], args.kt_estimate):
         m = read_csv(f, robot.n, **read)

@@ -317,7 +317,7 @@ def stack(parts) -> Measurements:
     signs = (np.vstack([p.sign_v if p.sign_v is not None else np.sign(p.v) for p in parts])
              if rates and any(p.sign_v is not None for p in parts) else None)
 
-    filt = ([seg for p in parts for seg in p.filtering]   # type: ignore[union-attr]
+    filt = ([seg for p in parts for seg in (p.filtering or [])]
             if all(p.filtering for p in parts) else None)
     return Measurements(np.concatenate(ts), np.vstack([p.q for p in parts]),
                         np.vstack([p.tau for p in parts]), cat(lambda p: p.v), cat(lambda p: p.a),

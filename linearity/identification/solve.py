@@ -79,9 +79,9 @@ def _reduce(W: np.ndarray, y: np.ndarray | None = None):
     if W.shape[0] <= 2 * W.shape[1]:
         return W, y
     if y is None:
-        return np.linalg.qr(W, mode="r"), None
+        return np.asarray(np.linalg.qr(W, mode="r")), None
     p = W.shape[1]   # the R of [W | y] holds R and Qᵀy (no explicit Q: half the work)
-    Ra = np.linalg.qr(np.column_stack([W, y]), mode="r")
+    Ra = np.asarray(np.linalg.qr(np.column_stack([W, y]), mode="r"))
     return Ra[:p, :p], Ra[:p, p]
 
 
