@@ -22,9 +22,6 @@ NOT_OUTPUTS = {"--no-plots", "--html", "--json", "--format", "--no-meshes"}
 DEPRECATED = {("simulate", "--time"): "--duration", ("sweep", "--time"): "--duration",
               ("export", "--mjcf"): "--output", ("view", "--out"): "--output",
               ("identify", "--save-data"): "--csv"}
-#: identify's --save-data → --csv is the identification work's own change (cli/identify.py);
-#: until it lands, --save-data may still be identify's primary spelling
-PENDING = {("identify", "--save-data")}
 _OUTPUT_WORDS = {"out", "output", "outfile", "outdir", "save", "write", "plot", "plots", "csv", "fig", "figure",
                  "png", "dump", "export", "mjcf", "file", "dir"}
 
@@ -50,12 +47,12 @@ def test_no_new_synonym():
         if isinstance(act, DeprecatedAlias):
             assert DEPRECATED.get((name, flag)) == act.new, (name, flag, act.new)
             continue
-        if flag in SYNONYMS and (name, flag) not in PENDING:
+        if flag in SYNONYMS:
             bad.append(f"{name} {flag}: a synonym; use {DEPRECATED.get((name, flag), 'the canonical name')}")
         elif flag in CANONICAL and act.metavar not in CANONICAL[flag]:
             bad.append(f"{name} {flag} takes {act.metavar}, not {CANONICAL[flag]}")
         elif flag.startswith("--") and flag not in CANONICAL and flag not in NOT_OUTPUTS \
-                and (name, flag) not in PENDING and _OUTPUT_WORDS & set(flag[2:].split("-")):
+                and _OUTPUT_WORDS & set(flag[2:].split("-")):
             bad.append(f"{name} {flag}: an output option outside the vocabulary (docs/cli.md)")
     assert not bad, bad
 
