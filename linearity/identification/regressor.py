@@ -112,14 +112,6 @@ class Regression:
         return Regression(self.W_full, self.W, self.y, self.joint, w, self.bp, self.n_samples,
                           self.terms, self.shape)
 
-    def subset(self, samples: np.ndarray) -> Regression:
-        """The rows of the given 0-based sample indices."""
-        samples = np.asarray(samples, dtype=int)
-        n = self.n_joints
-        rows = (samples[:, None] * n + np.arange(n)[None, :]).reshape(-1)
-        return Regression(self.W_full[rows], self.W[rows], self.y[rows], self.joint[rows],
-                          self.weights, self.bp, int(samples.size), self.terms, self.shape)
-
 
 def check_weights(weights, n: int) -> np.ndarray:
     w = np.asarray(weights, dtype=float).reshape(-1)

@@ -90,9 +90,6 @@ class LinkInertia:
         c = h / m if m != 0 else np.zeros(3)
         return cls(m, c, inertia_about_origin(p) - m * _shift(c))
 
-    def to_report(self) -> np.ndarray:
-        return report_vector(self.mass, self.com, self.inertia_com)
-
 
 def _shift(c: np.ndarray) -> np.ndarray:
     """Parallel-axis term ``[c]×ᵀ[c]× = (c·c)I − c cᵀ`` (per unit mass)."""

@@ -335,11 +335,6 @@ def parse_urdf_xml(text: str, source: str, force: bool = False) -> ET.Element:
     return root
 
 
-def count_elements(root: ET.Element) -> int:
-    """Links plus joints of a parsed ``<robot>``."""
-    return len(root.findall("link")) + len(root.findall("joint"))
-
-
 def _chunks(text: str) -> Iterator[str]:
     for i in range(0, len(text), CHUNK):
         yield text[i:i + CHUNK]

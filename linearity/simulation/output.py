@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import os
 from pathlib import Path
 
@@ -41,9 +40,3 @@ def csv_text(result) -> str:
 def write_csv(result, path: str | os.PathLike) -> Path:
     """Write :func:`csv_text` to ``path``."""
     return atomic_write(path, csv_text(result))
-
-
-def write_json(data: dict, path: str | os.PathLike) -> Path:
-    """Write a JSON-ready dict (numpy values converted) to ``path``."""
-    from .._util.jsonable import jsonable
-    return atomic_write(path, json.dumps(jsonable(data), indent=2) + "\n")

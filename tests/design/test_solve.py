@@ -20,6 +20,7 @@ from linearity.index.le import LinearityIndex
 from linearity.model.params import InconsistentInertiaError, consistency_problems, report_vector
 from linearity.model.robot import load_robot
 from linearity.model.validity import min_eig_pseudo
+from linearity.testing.reference import planar_3r_linear_masses
 
 
 @pytest.fixture(scope="module")
@@ -91,8 +92,7 @@ def test_planar_3r_known_optimum_LE_zero_at_report_conditions(planar):
     x, y = p[:, 6] / m, p[:, 7] / m
     a12, a23 = 0.4, 0.3
     assert np.allclose([y[0], y[1], x[2], y[2]], 0, atol=1e-5)
-    assert m[1] == pytest.approx(m[0] * x[0] * a23 / (a12 * (x[1] - a23)), rel=1e-5)
-    assert m[2] == pytest.approx(-m[0] * x[0] * x[1] / (a12 * (x[1] - a23)), rel=1e-5)
+    assert m[1:] == pytest.approx(planar_3r_linear_masses(a12, a23, m[0], x[0], x[1]), rel=1e-5)
     _check_valid(res)
 
 

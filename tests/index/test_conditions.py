@@ -9,6 +9,7 @@ import linearity as L
 from linearity._util.errors import UserError
 from linearity.index.conditions import constant_equations, linear_conditions
 from linearity.index.le import LinearityIndex
+from linearity.testing.reference import planar_3r_linear_masses
 
 
 def _point_on(cond, rng, base):
@@ -55,7 +56,7 @@ def test_planar_3r_conditions_are_eq_2_44_to_2_46(seed):
     assert li.value(off) > 1e-8 * scale
     # the report's m2, m3 (eq. 2.46) satisfy them: m2 = m1x1a23/(a12(x2−a23)), m3 = −m1x1x2/(a12(x2−a23))
     m1, x1, x2 = dims["m"][0], dims["x"][0], 0.3 * dims["a23"]
-    m2 = m1 * x1 * a23 / (a12 * (x2 - a23)); m3 = -m1 * x1 * x2 / (a12 * (x2 - a23))
+    m2, m3 = planar_3r_linear_masses(a12, a23, m1, x1, x2)
     p = robot.pi.copy(); nm = robot.param_names
     for k, v in {"MX1": m1 * x1, "M1": m1, "MX2": m2 * x2, "M2": m2, "M3": m3, "MY1": 0, "MY2": 0,
                  "MX3": 0, "MY3": 0}.items():

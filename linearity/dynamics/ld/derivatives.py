@@ -251,10 +251,6 @@ class LDAlgebra:
         k, r, c, i0, i1 = self.info[s]
         return self.mat(i0, i1)[r][c] if k == "ent" else self.dmat(i0, i1)[r][c]
 
-    def definitions(self):
-        """``{symbol: expansion}`` of every LD symbol registered so far."""
-        return {s: self.expansion(s) for s in list(self.info)}
-
     def full(self, e, reduce: bool = True):
         """Substitute every LD symbol by its expansion and multiply out (level ``full``);
         with ``reduce``, ``sin² → 1 − cos²`` as in the report's REDUCE listings."""
