@@ -64,6 +64,13 @@ def odtu():
         return load_robot("odtu_aselsan")
 
 
+@pytest.fixture(scope="module")
+def ur5():
+    """The UR5 of example-robot-data (a fresh one per module: tests may change its parameters)."""
+    from linearity.model.robot import load_robot
+    return load_robot("ur5")
+
+
 @pytest.fixture(scope="session")
 def design_dir(tmp_path_factory):
     """The ODTÜ attachment design, solved once (one start), with report.html."""

@@ -5,11 +5,9 @@ import json
 import warnings
 
 import numpy as np
-import pytest
 
 from linearity._util.pin import pin
 from linearity.cli import main
-from linearity.model.robot import load_robot
 
 Q = [0.3, -0.7, 1.1, 0.4, -0.2, 0.9]
 DQ = [0.5, -1.0, 0.8, 1.5, -0.3, 0.7]
@@ -21,11 +19,6 @@ def _run(capsys, *argv) -> dict:
         warnings.simplefilter("ignore")
         assert main(["dynamics", *argv, "--json"]) == 0
     return json.loads(capsys.readouterr().out)
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return load_robot("ur5")
 
 
 def test_tau_is_the_equations_of_motion(capsys):

@@ -24,7 +24,7 @@ from linearity.testing.reference import planar_3r_linear_masses
 
 
 @pytest.fixture(scope="module")
-def planar():
+def planar_index():
     r = load_robot("planar_3r")
     return r, LinearityIndex(r)
 
@@ -58,9 +58,9 @@ mass = [1, 10]
 """
 
 
-def test_quadrature_index_matches_exact_index(planar, odtu_li):
+def test_quadrature_index_matches_exact_index(planar_index, odtu_li):
     """Two independent computations of Q (closed form vs regressor quadrature) agree."""
-    for r, ix in (planar, odtu_li):
+    for r, ix in (planar_index, odtu_li):
         q = QuadratureIndex(r, region=ix.region)
         assert np.allclose(q.Q, ix.Q, rtol=0, atol=1e-11 * np.abs(ix.Q).max())
         assert q.value() == pytest.approx(ix.value(), rel=1e-12)
@@ -79,10 +79,10 @@ def test_body_parameters_match_report_vector():
     assert not consistency_problems(np.array(body_params(1.0, p, unit_inertia("box", size=(0.1, 0.2, 0.3)))))
 
 
-def test_planar_3r_known_optimum_LE_zero_at_report_conditions(planar):
+def test_planar_3r_known_optimum_LE_zero_at_report_conditions(planar_index):
     """Free masses, CoMs and inertias: LE reaches 0, at eq. 2.44–2.46 (y1=y2=x3=y3=0 and the
     mass relations), and IPOPT's answer is certified global (convex problem)."""
-    r, ix = planar
+    r, ix = planar_index
     res = _solve(PLANAR_FREE, r, ix)
     assert res.le_before > 100
     assert res.le_after < 1e-9 * res.le_before
@@ -109,9 +109,9 @@ def _check_valid(res):
             assert entry["problems"] == []
 
 
-def test_bounded_design_satisfies_constraints_and_validity(planar):
+def test_bounded_design_satisfies_constraints_and_validity(planar_index):
     """CoM boxes and mass bounds that bind; the link inertia fixed, so validity binds too."""
-    r, ix = planar
+    r, ix = planar_index
     text = """
 model = "planar_3r"
 [[links]]
@@ -268,8 +268,8 @@ com_upper = [0.2, 0, 0.1]
 link_mass = { 2 = [3, 4] }
 """, ["link 2 total mass", "link_mass"]),
 ])
-def test_infeasible_specification_is_a_clear_error(planar, odtu_li, text, words):
-    r, ix = odtu_li if "odtu_li" in text else planar
+def test_infeasible_specification_is_a_clear_error(planar_index, odtu_li, text, words):
+    r, ix = odtu_li if "odtu_li" in text else planar_index
     with pytest.raises(UserError) as e:
         _solve(text, r, ix)
     msg = str(e.value)
@@ -277,8 +277,8 @@ def test_infeasible_specification_is_a_clear_error(planar, odtu_li, text, words)
         assert w in msg
 
 
-def test_link_mass_infeasible_after_ipopt_names_constraint(planar):
-    r, ix = planar
+def test_link_mass_infeasible_after_ipopt_names_constraint(planar_index):
+    r, ix = planar_index
     text = """model = "planar_3r"
 [[links]]
 link = 2

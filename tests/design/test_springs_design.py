@@ -13,7 +13,6 @@ from linearity._util.errors import InfeasibleDesignError, UserError
 from linearity.cli.main import main
 from linearity.design import loads_design, optimize
 from linearity.index.le import LinearityIndex
-from linearity.model.robot import load_robot
 from linearity.model.springs import Spring, feature_vector, length_max, spring_lengths
 
 UR5_FIXED = """
@@ -52,11 +51,6 @@ at_from = [0.1, 0.05, 0.0]
 multistart = 3
 seed = 2
 """
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return load_robot("ur5")
 
 
 def test_fixed_points_convex_certificate_and_closed_form_optimum(ur5):

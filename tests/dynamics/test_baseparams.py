@@ -42,11 +42,6 @@ def dh_chain(dh, name="dh", prismatic=(), seed=0):
 
 
 @pytest.fixture(scope="module")
-def ur5():
-    return load_robot("ur5")
-
-
-@pytest.fixture(scope="module")
 def panda():
     return load_robot("panda")
 

@@ -66,7 +66,7 @@ def odtu_act(odtu):
 
 
 @pytest.fixture(scope="module")
-def ur5():
+def ur5_actuated():
     r = load_robot("ur5")
     return actuated(r), base_parameters(r)
 
@@ -75,7 +75,7 @@ def truth(robot, bp):
     return bp.beta(np.concatenate([robot.pi, robot.actuators.vector(ALL)]))
 
 
-@pytest.mark.parametrize("name", ["odtu_act", "ur5"])
+@pytest.mark.parametrize("name", ["odtu_act", "ur5_actuated"])
 def test_noise_free_recovered_to_1e9(request, name):
     robot, bp0 = request.getfixturevalue(name)
     bp = extended_base(robot, bp0, ALL)
@@ -160,10 +160,10 @@ def test_consistent_keeps_friction_and_armature_non_negative(odtu_act):
     assert negative_seen
 
 
-def test_consistent_noise_free_recovers_friction(ur5):
+def test_consistent_noise_free_recovers_friction(ur5_actuated):
     """UR5's links are physically consistent, so the truth is feasible and is recovered (to the
     accuracy of the null-space regulariser, as without friction: 1.4e-5 there)."""
-    robot, bp0 = ur5
+    robot, bp0 = ur5_actuated
     bp = extended_base(robot, bp0, ALL)
     t = np.arange(300) * 0.02
     Q, V, A, tau = rnea_data(robot, fourier(robot, seed=2), t)

@@ -34,11 +34,6 @@ def log(robot, carried, n=2500, dt=8e-3, seed=0, noise=0.02) -> Measurements:
     return Measurements(t, Q, tau, V, A, source="loaded")
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return load_robot("ur5")
-
-
 def test_payload_estimate_recovers_simulated(ur5):
     pl = make_payload(ur5, MASS, ur5.n, POINT)
     m = log(ur5, with_payload(ur5, pl))

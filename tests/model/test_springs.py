@@ -55,11 +55,6 @@ def random_springs(robot, rng, l0: float = 0.0, count: int | None = None) -> lis
                    float(50 + 100 * rng.random()), l0) for j in links]
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return load_robot("ur5")
-
-
 def _fd_grad(f, q, h=1e-6):
     g = np.zeros_like(q)
     for i in range(q.size):

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -46,13 +45,6 @@ class Const(Controller):
 
     def torque(self, t, q, v, qd, vd, ad, z):
         return self.u
-
-
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
 
 
 def odtu_actuators(robot):

@@ -44,13 +44,6 @@ class Zero(Controller):
         return np.zeros(self.n)
 
 
-@pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
-
-
 def test_energy_conserved_unactuated_without_gravity(odtu):
     robot = odtu.with_gravity([0, 0, 0])
     q0, v0 = np.array([0.3, -0.4, -1.0]), np.array([1.5, -2.0, 3.0])

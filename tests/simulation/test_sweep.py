@@ -19,13 +19,6 @@ STEPS = np.radians([30, 45, 60])
 
 
 @pytest.fixture(scope="module")
-def odtu():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return load_robot("odtu_aselsan")
-
-
-@pytest.fixture(scope="module")
 def serial(odtu):
     return S.sweep_parameter(odtu, "M3", [0.0, 0.5, 1.0, 2.0, 4.0], PD, STEPS, t_final=0.5)
 

@@ -28,46 +28,46 @@ def _pi(m, com, rng):
 
 
 @pytest.fixture(scope="module")
-def planar():
+def planar_kle():
     tab = DHTable([DHJoint("revolute"), DHJoint("revolute", 0.0, 0.4), DHJoint("revolute", 0.0, 0.3)])
     return KinematicLE(tab, [(2, "a"), (3, "a")], region=[[0.0, 2 * math.pi]] * 3,
                        gravity_B0=(0.0, -10.0, 0.0))
 
 
-def test_le_is_eq_2_41(planar):
+def test_le_is_eq_2_41(planar_kle):
     rng = np.random.default_rng(0)
     for _ in range(4):
         a12, a23 = rng.uniform(0.1, 1.0, 2)
         m = rng.uniform(0.5, 3.0, 3)
         com = rng.uniform(-0.3, 0.3, (3, 2))
-        got = planar.value([a12, a23], _pi(m, com, rng))
+        got = planar_kle.value([a12, a23], _pi(m, com, rng))
         want = closed_form(a12, a23, *m, *com.ravel())
         assert abs(got - want) <= 1e-10 * want
 
 
-def test_ipopt_finds_linearising_lengths(planar):
+def test_ipopt_finds_linearising_lengths(planar_kle):
     """m1 = 3, x1 = −0.2, m2 = 2, x2 = −0.1, m3 = 1, y = x3 = 0: eq. 2.47–2.49 give
     a23 = −x2 m2/m3 = 0.2, a12 = −m1 x1 x2 / (m3 (x2 − a23)) = 0.2, where LE = 0."""
     rng = np.random.default_rng(1)
     pi = _pi([3.0, 2.0, 1.0], [(-0.2, 0.0), (-0.1, 0.0), (0.0, 0.0)], rng)
-    res = planar.minimize([0.7, 0.6], pi, [(0.05, 1.0), (0.05, 1.0)])
+    res = planar_kle.minimize([0.7, 0.6], pi, [(0.05, 1.0), (0.05, 1.0)])
     assert res["success"], res["status"]
     assert res["LE0"] > 1.0
     assert res["LE"] < 1e-9
     assert abs(res["kappa"]["A12"] - 0.2) < 1e-5 and abs(res["kappa"]["A23"] - 0.2) < 1e-5
 
 
-def test_joint_design_with_masses(planar):
+def test_joint_design_with_masses(planar_kle):
     """Lengths and masses together, with bounds: LE drops and bounds hold."""
     rng = np.random.default_rng(2)
     pi = _pi([3.0, 2.0, 1.0], [(-0.2, 0.05), (0.1, 0.0), (0.05, 0.02)], rng)
-    res = planar.minimize([0.4, 0.3], pi, [(0.2, 0.6), (0.2, 0.6)], free_pi={"M2": (0.5, 5.0), "M3": (0.5, 5.0)})
+    res = planar_kle.minimize([0.4, 0.3], pi, [(0.2, 0.6), (0.2, 0.6)], free_pi={"M2": (0.5, 5.0), "M3": (0.5, 5.0)})
     assert res["success"]
     assert res["LE"] < res["LE0"]
     assert 0.2 - 1e-8 <= res["kappa"]["A12"] <= 0.6 + 1e-8
     assert 0.5 - 1e-8 <= res["pi_free"]["M2"] <= 5.0 + 1e-8
     # IPOPT's point is a local minimum: no better point on a coarse grid around it
-    best = min(planar.value([a, b], pi) for a in np.linspace(0.2, 0.6, 5) for b in np.linspace(0.2, 0.6, 5))
+    best = min(planar_kle.value([a, b], pi) for a in np.linspace(0.2, 0.6, 5) for b in np.linspace(0.2, 0.6, 5))
     assert res["LE"] <= best + 1e-9
 
 
