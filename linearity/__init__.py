@@ -19,7 +19,10 @@ follows the method (``docs/method.md``, sections in brackets), in the order data
    :class:`ComputedTorque`, :class:`LinearModelControl`; references :class:`JointStep`,
    :class:`QuinticJoint`, :class:`JointTrajectory`; :func:`sweep_parameter`.
 7. **Identification** (§7): :func:`identify`, :func:`simulated_identification`.
-8. **Errors**: :class:`UserError` (bad input; the message names the fix), :class:`ModelError`.
+8. **Results and errors**: :class:`Result` (``to_dict()``, ``str()``) and its kinds
+   (:class:`Conditions`, :class:`DesignResult` in a :class:`DesignRun`, :class:`SimResult`,
+   :class:`SweepResult`, :class:`Identification`); :class:`UserError` (bad input; the message names
+   the fix), :class:`RegionError`, :class:`InfeasibleDesignError`, :class:`ModelError`.
 
 The report's printed values (for comparisons) are in :mod:`linearity.testing.reference`; tables,
 JSON and figures in :mod:`linearity.present`.
@@ -100,18 +103,31 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     # 7. identification
     "identify": (".identification.pipeline", "identify"),
     "simulated_identification": (".identification.pipeline", "simulated_identification"),
-    # 8. errors
+    # 8. results (``to_dict()`` and ``str()``) and errors
+    "Result": ("._util.result", "Result"),
+    "Conditions": (".index.conditions", "Conditions"),
+    "DesignResult": (".design.solve", "DesignResult"),
+    "DesignRun": (".design.pipeline", "DesignRun"),
+    "SimResult": (".simulation.run", "SimResult"),
+    "SweepResult": (".simulation.sweep", "SweepResult"),
+    "Identification": (".identification.pipeline", "Identification"),
     "UserError": ("._util.errors", "UserError"),
+    "RegionError": ("._util.errors", "RegionError"),
+    "InfeasibleDesignError": ("._util.errors", "InfeasibleDesignError"),
 }
 
+#: the front door's names: the catalogue's, in its order (ruff reads a literal list; a test holds
+#: the two equal)
 __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsistencyWarning",
-           "InconsistentInertiaError", "Spring", "load_springs", "with_payload", "build_dynamics", "Dynamics",
-           "robot_equations", "base_parameters", "LinearityIndex", "Weights", "region_means",
-           "TorqueIndex",
-           "linear_conditions", "constant_equations", "fully_linear_design", "load_design",
-           "loads_design", "optimize", "simulate", "PD", "PID", "ComputedTorque",
-           "LinearModelControl", "Controller", "JointStep", "QuinticJoint", "JointTrajectory",
-           "sweep_parameter", "identify", "simulated_identification", "UserError"]
+           "InconsistentInertiaError", "Spring", "load_springs", "with_payload",
+           "build_dynamics", "Dynamics", "robot_equations", "base_parameters", "LinearityIndex",
+           "Weights", "region_means", "TorqueIndex", "linear_conditions", "constant_equations",
+           "fully_linear_design", "load_design", "loads_design", "optimize", "simulate", "PD",
+           "PID", "ComputedTorque", "LinearModelControl", "Controller", "JointStep",
+           "QuinticJoint", "JointTrajectory", "sweep_parameter", "identify",
+           "simulated_identification", "Result", "Conditions", "DesignResult", "DesignRun",
+           "SimResult", "SweepResult", "Identification", "UserError", "RegionError",
+           "InfeasibleDesignError"]
 
 
 def _load(name: str) -> _Any:
@@ -132,13 +148,16 @@ def __dir__() -> list[str]:
 
 
 if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from ._util.errors import UserError
+    from ._util.errors import InfeasibleDesignError, RegionError, UserError
+    from ._util.result import Result
     from .design import load_design, loads_design, optimize
+    from .design.pipeline import DesignRun
+    from .design.solve import DesignResult
     from .dynamics import Dynamics, build_dynamics
     from .dynamics.baseparams import base_parameters
     from .dynamics.ld.api import robot_equations
-    from .identification.pipeline import identify, simulated_identification
-    from .index.conditions import constant_equations, linear_conditions
+    from .identification.pipeline import Identification, identify, simulated_identification
+    from .index.conditions import Conditions, constant_equations, linear_conditions
     from .index.fully_linear import fully_linear_design
     from .index.le import LinearityIndex, Weights, region_means
     from .index.torque import TorqueIndex
@@ -148,5 +167,5 @@ if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported ea
     from .model.springs import Spring, load_springs
     from .simulation.controllers import PD, PID, ComputedTorque, Controller, LinearModelControl
     from .simulation.references import JointStep, JointTrajectory, QuinticJoint
-    from .simulation.run import simulate
-    from .simulation.sweep import sweep_parameter
+    from .simulation.run import SimResult, simulate
+    from .simulation.sweep import SweepResult, sweep_parameter

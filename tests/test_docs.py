@@ -115,7 +115,14 @@ def test_docs_index_lists_every_page():
 
 
 def test_all_is_the_catalogue():
-    assert sorted(linearity.__all__) == sorted(linearity._CATALOGUE)
+    """``__all__`` is the catalogue in its order, and the result and error types are in it."""
+    assert linearity.__all__ == list(linearity._CATALOGUE)
+    from linearity._util.errors import UserError
+    from linearity._util.result import Result
+    kinds = {"Result", "Conditions", "DesignResult", "DesignRun", "SimResult", "SweepResult", "Identification",
+             "UserError", "RegionError", "InfeasibleDesignError", "ModelError"}
+    assert kinds <= set(linearity.__all__)
+    assert issubclass(linearity.SimResult, Result) and issubclass(linearity.RegionError, UserError)
 
 
 def test_every_result_class_has_to_dict_and_registered_text():
