@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._util import ipopt
 from .._util.errors import UserError
 from ..model import params as P
 from .regressor import Regression, condition_number
@@ -307,17 +308,15 @@ def consistent_least_squares(reg: Regression, robot, weights=None, prior: str | 
             sl = slice(n_in + ti * n, n_in + (ti + 1) * n)
             lbx[sl] = 0.0
             pi0[sl] = np.maximum(pi0[sl], 0.0)
-    solver = ca.nlpsol("consistent_ls", "ipopt", {"x": ca.vertcat(x, Ls), "f": f, "g": g},
-                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                        "ipopt.tol": tol, "ipopt.max_iter": max_iter})
-    sol = solver(x0=np.concatenate([pi0, l0]), lbx=lbx, ubx=np.inf, lbg=0.0, ubg=0.0)
-    stats = solver.stats()
+    solver = ipopt.nlp_solver("consistent_ls", ca.vertcat(x, Ls), f, g,
+                              {"ipopt.tol": tol, "ipopt.max_iter": max_iter})
+    sol, info = ipopt.run(solver, x0=np.concatenate([pi0, l0]), lbx=lbx, ubx=np.inf, lbg=0.0, ubg=0.0)
     z = np.asarray(sol["x"]).reshape(-1)
     pi = z[:nf]
     r = y - Wf @ pi
     links = link_report(pi[:n_in], robot.link_names)
-    ok = bool(stats.get("success", False)) and all(l["pseudo_inertia_min_eig"] >= -1e-9 * max(1.0, abs(l["mass"]))
+    ok = info.success and all(l["pseudo_inertia_min_eig"] >= -1e-9 * max(1.0, abs(l["mass"]))
                                                   for l in links)
     return ConsistentEstimate(pi=pi, beta=bp.K @ pi, names=list(bp.names), links=links,
                               cost=float(r @ r) / yy, cost_plain=cost_plain,
-                              status=str(stats.get("return_status", "")), success=ok, prior=prior_name)
+                              status=info.status, success=ok, prior=prior_name)

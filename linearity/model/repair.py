@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._util import ipopt
 from .._util.errors import UserError
 from . import params as P
 
@@ -123,12 +124,11 @@ def repair_link(p: np.ndarray, N: np.ndarray, thickness: float = DEFAULT_THICKNE
     for i in V.DIAG:
         lbx[k + i] = 0.0
     x0 = np.concatenate([np.zeros(k), V.initial_factor(p, thickness)])
-    solver = ca.nlpsol("repair", "ipopt", {"x": ca.vertcat(z, lv), "f": f, "g": g},
-                       {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-                        "ipopt.tol": 1e-14, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500})
+    solver = ipopt.nlp_solver("repair", ca.vertcat(z, lv), f, g,
+                              {"ipopt.tol": 1e-14, "ipopt.constr_viol_tol": 1e-13, "ipopt.max_iter": 500})
     best = None
     for start in (x0, np.concatenate([np.zeros(k), V.initial_factor(p, thickness) * 1.5])):
-        sol = solver(x0=start, lbx=lbx, ubx=np.full(k + 10, np.inf), lbg=0.0, ubg=0.0)
+        sol, _ = ipopt.run(solver, x0=start, lbx=lbx, ubx=np.full(k + 10, np.inf), lbg=0.0, ubg=0.0)
         zz = np.asarray(sol["x"]).reshape(-1)[:k]
         cand = p + N @ zz
         # the answer must pass on its own: margin LMI (to rounding) and the consistency checks

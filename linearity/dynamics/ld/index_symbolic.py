@@ -16,12 +16,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Any
 
 import casadi as ca
 import numpy as np
 import symengine as se
 
+from ..._util import ipopt
 from ..._util.errors import UserError
 from ...model.params import param_names
 from ..integrate import exact_rule
@@ -159,14 +159,11 @@ class KinematicLE:
         lbx = [b[0] for b in kappa_bounds] + [free_pi[k][0] for k in free_pi]
         ubx = [b[1] for b in kappa_bounds] + [free_pi[k][1] for k in free_pi]
         x0 = list(np.asarray(kappa0, float)) + [float(pi0[i]) for i in idx]
-        opts: dict[str, Any] = {"ipopt.print_level": 0, "print_time": 0, "ipopt.tol": 1e-12, "ipopt.sb": "yes"}
-        opts.update(ipopt_options or {})
-        solver = ca.nlpsol("kin_design", "ipopt", {"x": x, "f": f}, opts)
-        sol = solver(x0=x0, lbx=lbx, ubx=ubx)
+        solver = ipopt.nlp_solver("kin_design", x, f, options={"ipopt.tol": 1e-12, **(ipopt_options or {})})
+        sol, info = ipopt.run(solver, x0=x0, lbx=lbx, ubx=ubx)
         xs = np.array(sol["x"]).ravel()
-        stats = solver.stats()
         pi_opt = np.array(ca.DM(ca.Function("p", [x], [pi])(xs))).ravel()
-        return {"status": stats.get("return_status"), "success": bool(stats.get("success")),
+        return {"status": info.status, "success": info.success,
                 "LE": float(sol["f"]), "LE0": float(ca.Function("f", [x], [f])(x0)),
                 "kappa": dict(zip(self.names, xs[:nk].tolist())),
                 "pi_free": dict(zip(free_pi, xs[nk:].tolist())), "pi": pi_opt}
