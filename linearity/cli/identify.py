@@ -20,6 +20,7 @@ import sys
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from ._common import add_deprecated_alias, add_model_args, emit, robot_from_args, table
 
 
@@ -130,13 +131,7 @@ def add_parser(sub) -> None:
 
 def _numbers(text: str, what: str, n: int) -> np.ndarray:
     from ..model.robot import parse_list
-    arr = parse_list(text, what)
-    if arr.size == 1:
-        arr = np.full(n, float(arr[0]))
-    if arr.size != n:
-        raise UserError(f"{what} needs one number or {n} (one per joint), got {arr.size}")
-    if (arr < 0).any():
-        raise UserError(f"{what} must be >= 0, got {arr.tolist()}")
+    arr = per_joint(parse_list(text, what), n, what, lower=0.0)
     from .._util.numbers import MAX_LENGTH, check_magnitude
     check_magnitude(arr, what, MAX_LENGTH)  # noise levels and rate limits: beyond, the fit is noise
     return arr

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from ._common import add_deprecated_alias, add_model_args, emit, robot_from_args, table
 
 #: the options of ``simulate`` and ``sweep``: (flag, argparse keywords)
@@ -135,12 +136,7 @@ def controller_factory(args: argparse.Namespace, n: int):
 
 def _voltages(text: str, n: int) -> np.ndarray:
     from ..model.robot import parse_list
-    v = parse_list(text, "--voltage")
-    if v.size == 1:
-        v = np.full(n, float(v[0]))
-    if v.size != n:
-        raise UserError(f"--voltage needs one number or {n} (one per joint), got {v.size}")
-    return v
+    return per_joint(parse_list(text, "--voltage"), n, "--voltage")
 
 
 def sim_kwargs(args: argparse.Namespace) -> dict:

@@ -51,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 
 #: The report's shunt resistor (Ω), ch. 4.2.
 REPORT_SHUNT_OHM = 4.7
@@ -545,15 +546,8 @@ def _per_joint(value, n: int, what: str) -> np.ndarray:
     from ..model.robot import parse_list
     if value is None:
         raise DataError(f"{what} is needed to convert motor currents or voltages to torques")
-    arr = parse_list(value, what) if isinstance(value, str) else np.asarray(value, dtype=float).reshape(-1)
-    if arr.size == 1:
-        arr = np.full(n, float(arr[0]))
-    if arr.size != n or not np.isfinite(arr).all():
-        raise DataError(f"{what} needs one number or {n} (one per joint), got {arr.tolist()}")
-    if (arr <= 0).any():
-        k = int(np.argmax(arr <= 0))
-        raise DataError(f"{what} must be > 0, got {arr[k]:g} for joint {k + 1}")
-    return arr
+    arr = parse_list(value, what) if isinstance(value, str) else value
+    return per_joint(arr, n, what, lower=0.0, strict=True, error=DataError)
 
 
 #: Largest magnitude accepted in a data file (SI units).
@@ -800,10 +794,8 @@ def synthetic(robot, reference, duration: float, dt: float = 0.01, noise_tau=0.0
     res = simulate(robot, ctrl, reference, t_final=float(duration), dt=float(dt), q0=q0, v0=v0,
                    rtol=rtol, atol=atol, watch_limits=False)
     rng = np.random.default_rng(seed)
-    s_tau = np.broadcast_to(np.asarray(noise_tau, float), (n,))
-    s_q = np.broadcast_to(np.asarray(noise_q, float), (n,))
-    if (s_tau < 0).any() or (s_q < 0).any():
-        raise UserError("noise levels must be >= 0")
+    s_tau = per_joint(noise_tau, n, "the torque noise level", lower=0.0)
+    s_q = per_joint(noise_q, n, "the position noise level", lower=0.0)
     tau = res.tau + rng.normal(size=res.tau.shape) * s_tau
     q = res.q + rng.normal(size=res.q.shape) * s_q
     meta = {"simulated": True, "controller": ctrl.describe(), "reference": reference.describe(),

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from .regressor import condition_number, stacked_regressor
 
 #: Column-scaled condition number above which a payload parameter group counts as not excited.
@@ -80,7 +81,7 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
     n = robot.n
     moving = np.ones(data.n_samples, bool) if rest_rate is None else (np.abs(data.v) >= rest_rate).all(axis=1)
     r = (np.asarray(data.tau, float) - base)[moving]
-    w = np.ones(n) if weights is None else np.broadcast_to(np.asarray(weights, float), (n,))
+    w = np.ones(n) if weights is None else per_joint(weights, n, "joint weights", lower=0.0)
     r = (r * w).reshape(-1)
     Y = stacked_regressor(robot, data.q[moving], data.v[moving], data.a[moving])[:, 10 * (j - 1):10 * j]
     Y = Y * np.tile(w, int(moving.sum()))[:, None]

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from ..dynamics.baseparams import BaseParameters, base_parameters
 from ..model.regressor import random_states, report_regressor
 
@@ -114,12 +115,8 @@ class Regression:
 
 
 def check_weights(weights, n: int) -> np.ndarray:
-    w = np.asarray(weights, dtype=float).reshape(-1)
-    if w.size == 1:
-        w = np.full(n, float(w[0]))
-    if w.size != n or not np.isfinite(w).all() or (w <= 0).any():
-        raise UserError(f"joint weights must be {n} positive finite numbers, got {w.tolist()}")
-    return w
+    """Joint weights: one number or one per joint, each > 0."""
+    return per_joint(weights, n, "joint weights", lower=0.0, strict=True)
 
 
 def stacked_regressor(robot, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:

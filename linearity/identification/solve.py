@@ -32,6 +32,7 @@ import numpy as np
 
 from .._util import ipopt
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from ..model import params as P
 from .regressor import Regression, condition_number
 
@@ -119,9 +120,7 @@ def least_squares(reg: Regression, weighted: bool = False, sigma=None) -> Estima
     Ww, yw = reg.W, reg.y
     if weighted:
         if sigma is not None:
-            sig_j = np.broadcast_to(np.asarray(sigma, float), (n,)).copy()
-            if not (np.isfinite(sig_j).all() and (sig_j > 0).all()):
-                raise UserError(f"noise levels for weighting must be positive, got {sig_j.tolist()}")
+            sig_j = per_joint(sigma, n, "noise levels for weighting", lower=0.0, strict=True)
         w = 1.0 / np.maximum(sig_j, 1e-12 * max(float(np.abs(reg.y).max()), 1e-300))
         reg_w = reg.with_weights(w)
         Ww, yw = reg_w.weighted()

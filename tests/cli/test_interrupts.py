@@ -16,15 +16,20 @@ pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 
 def _run_and_signal(args: list[str], sig: int, after: float = 1.5, wait_for_workers: bool = False
                     ) -> tuple[int, list[str], list[int]]:
-    """Start ``linearity ARGS``, wait for its first stderr line (the model's load warning),
-    let it run ``after`` seconds more, send ``sig``; return (exit status, stderr lines, the
-    processes it had started)."""
+    """Start ``linearity ARGS``, wait until it is at work (an optimize has loaded IPOPT; any other
+    command has printed its first stderr line, the model's load warning), let it run ``after``
+    seconds more, send ``sig``; return (exit status, stderr lines, the processes it had started)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.Popen([sys.executable, "-m", "linearity", *args], cwd=ROOT, env=env,
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        first = p.stderr.readline()            # blocks until the command has loaded the model
-        assert first, "the command ended before printing anything"
+        if args[0] == "optimize":
+            # optimize prints its warnings with the report, at the end: wait for the solver instead
+            assert _wait_for_library(p, "ipopt"), "the command ended before it solved anything"
+            first = ""
+        else:
+            first = p.stderr.readline()            # blocks until the command has loaded the model
+            assert first, "the command ended before printing anything"
         time.sleep(after)
         kids = _descendants(p.pid)
         deadline = time.monotonic() + 30   # on a busy machine the workers may take longer to start
@@ -39,6 +44,24 @@ def _run_and_signal(args: list[str], sig: int, after: float = 1.5, wait_for_work
             p.kill()
             p.wait()
     return p.returncode, (first + rest).strip().splitlines(), kids
+
+
+def _wait_for_library(p: subprocess.Popen, name: str, timeout: float = 120.0) -> bool:
+    """Wait until process ``p`` has mapped a shared library whose path holds ``name``
+    (``/proc/PID/maps``; without /proc, five seconds); False if it ended or the time ran out first."""
+    if not os.path.exists(f"/proc/{p.pid}/maps"):
+        time.sleep(5.0)
+        return p.poll() is None
+    deadline = time.monotonic() + timeout
+    while p.poll() is None and time.monotonic() < deadline:
+        try:
+            with open(f"/proc/{p.pid}/maps") as f:
+                if name in f.read():
+                    return True
+        except OSError:
+            return False
+        time.sleep(0.05)
+    return False
 
 
 def _descendants(pid: int) -> list[int]:
@@ -126,8 +149,7 @@ def test_ctrl_c_to_the_process_group_stops_optimize_and_its_figure_processes(tmp
                          cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                          start_new_session=True)
     try:
-        first = p.stderr.readline()
-        assert first, "the command ended before printing anything"
+        assert _wait_for_library(p, "ipopt"), "the command ended before it solved anything"
         time.sleep(0.5)
         kids = _descendants(p.pid)
         assert p.poll() is None and kids
@@ -137,7 +159,7 @@ def test_ctrl_c_to_the_process_group_stops_optimize_and_its_figure_processes(tmp
         if p.poll() is None:
             os.killpg(p.pid, signal.SIGKILL)
             p.wait()
-    err = (first + rest).strip().splitlines()
+    err = rest.strip().splitlines()
     assert p.returncode == 130, err[-5:]
     assert err[-1] == "linearity: interrupted"
     assert _alive(kids) == []
