@@ -1,28 +1,37 @@
 """Geometry limits of designed springs: ``min_length``, ``max_offset``, ``clearance``/``radius``.
 
-The links' collision geometry is one convex hull per link (:mod:`linearity.model.collision`).
+The links' collision geometry (:mod:`linearity.model.collision`): one convex hull per link for
+the clearances (conservative: the hull contains the link), the collision mesh itself for the
+brackets.
 
-* ``max_offset`` (exact, convex): each free attachment point ``a`` (in ``B_i``) gets a bracket
-  foot ``y`` (three variables ``<spring>.from.foot.x`` …) with ``A_i y + b_i ≤ 0`` (``y`` on
-  its link's hull, in the same frame, so independent of q) and ``|a − y|² ≤ max_offset²``.
+* ``max_offset``: each free attachment point ``a`` (in ``B_i``) gets a bracket foot ``y``
+  (three variables ``<spring>.from.foot.x`` …) on the link's collision-mesh triangle nearest to
+  the linearisation point (in its plane, inside its edges: linear rows) with
+  ``|a − y|² ≤ max_offset²``; the exchange step moves the foot to the nearest triangle of the
+  design found.  The check measures the distance to the mesh surface itself (0 inside).
 * ``clearance`` (numerical): at sample configurations (a seeded Sobol set over the whole region,
-  plus the worst configurations added by the exchange step) the spring segment ``A(q)D(q)`` is
-  kept on the far side of the separating plane of every other link's hull, computed with
-  ``coal`` at the current design: ``m·(A(q) − p) ≥ c + r`` and ``m·(D(q) − p) ≥ c + r`` (``p``
-  the witness on the hull, ``m`` the unit normal towards the spring).  Both ends beyond the
-  plane put the whole capsule at least ``c`` from the hull: each row is sufficient at its
-  sample, and linear in the points.  Each point keeps ``c`` from the other attached link the
-  same way.  The planes are refreshed at each exchange round (sequential linearisation).
+  plus the worst configurations added by the exchange step) the spring capsule keeps
+  ``clearance`` from every link: the whole segment ``A(q)D(q)`` from every other link's hull,
+  and from its own two links all but the bracket stretch, the ``max_offset`` next to each
+  anchor, measured along the segment (:func:`key_segment`).  Rows: both ends of the measured
+  part on the far side of the separating plane computed with ``coal`` at the current design,
+  ``m·(X(q) − p) ≥ c + r`` (``p`` the witness on the hull, ``m`` the unit normal towards the
+  spring): each row is sufficient at its sample, and linear in the points (the fraction along
+  the segment frozen at the linearisation point).  Springs keep ``clearance`` from each other
+  the same way (:func:`add_pair_rows`: the plane through the middle of the two segments'
+  closest points).  The planes are refreshed at each exchange round (sequential linearisation).
 * ``min_length``: ``l(q)² ≥ L²`` at the spring's sample grid (nonlinear, as for max_length),
   plus the exchange's worst configurations; fixed points are checked once over the region.
 
-:func:`spring_check` searches the region (Sobol points, then a bounded local polish) for
-the shortest length and the smallest distances; the exchange step and the spec sheet use it.
-Coal is screened by a bound from the hull's faces
-(:func:`~linearity.model.collision.segment_lower_bound`): it is called only where the bound
-does not already show a distance larger than the smallest found, which gives the same minima.
-The rows ask :data:`ROW_MARGIN` beyond the limit; :func:`limits_verdict` says whether every
-limit holds at the end, and which does not, by how much.
+:func:`spring_check` and :func:`pair_check` search the region for the shortest length and the
+smallest distances: the exchange step's quick search (:data:`SEARCH_POINTS` Sobol points, one
+polish) and the final check (:data:`FINAL_POINTS` Sobol points plus the region's corners, each
+distance polished from its :data:`POLISH_STARTS` worst).  Coal is screened by a bound from the
+hull's faces (:func:`~linearity.model.collision.segment_lower_bound`): it is called only where
+the bound does not already show a distance larger than the smallest found, which gives the
+same minima; spring-to-spring distances are exact closed forms.  The rows ask
+:data:`ROW_MARGIN` beyond the limit; :func:`limits_verdict` says whether every limit holds at
+the end by the final check, which does not by how much, and the smallest margin and where.
 """
 from __future__ import annotations
 
@@ -40,8 +49,12 @@ PLANE_BAND = 0.3
 #: the clearance rows ask this much (m) more than the limit, so that the region between the
 #: samples keeps the limit too (the checks use the limit itself)
 ROW_MARGIN = 5e-4
-#: configurations of the search in :func:`spring_check`
+#: configurations of the exchange step's quick search in :func:`spring_check`
 SEARCH_POINTS = 1024
+#: configurations (Sobol, plus the region's corners) of the final check in :func:`spring_check`
+FINAL_POINTS = 16384
+#: the final check polishes each distance from this many of its worst search points
+POLISH_STARTS = 4
 #: tolerance (m) of the geometry limits at the final check
 GEOMETRY_TOL = 1e-6
 #: in the exchange step, distances farther than this (m) beyond the clearance are not polished
@@ -86,32 +99,58 @@ def other_links(cm: CollisionModel, i: int, j: int) -> list[int]:
 
 
 def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel, start) -> None:
-    """``max_offset`` for one attachment point: a fixed point is checked, a free one gets a
-    bracket foot on its link's hull (exact, convex)."""
+    """``max_offset`` for one attachment point: a fixed point is checked against the link's
+    collision surface; a free one gets a bracket foot ``y`` with ``|a − y| ≤ max_offset``, on
+    the link's hull (convex: the foot slides freely), or, once the check has found the point
+    farther than ``max_offset`` from the mesh surface itself (a concave pocket of the mesh; the
+    exchange state's ``mesh_feet``), on the surface triangle nearest to the linearisation point
+    ``start`` (in its plane and inside its edges: linear rows, re-chosen every round)."""
     from .._util.errors import InfeasibleDesignError
+    from ..model.collision import closest_on_triangles, nearest_triangle, surface_distance
     from .variables import Constraint
     hull = cm.hulls[link]
     if all(isinstance(v, float) for v in point):
-        off = max(point_distance(hull, (np.eye(3), np.zeros(3)), _numeric(point))[0], 0.0)
+        off = surface_distance(hull, _numeric(point))
         if off > sp.max_offset + 1e-9:
             raise InfeasibleDesignError(
                 f"{sp.label}: its fixed point on link {link} ({hull.name}) lies {off:.4g} m from the link's "
                 f"collision geometry, beyond max_offset = {sp.max_offset:g} m; move the point or raise max_offset")
         return
-    d0, w, _ = point_distance(hull, (np.eye(3), np.zeros(3)), np.asarray(start, float))
-    y0 = np.asarray(start, float) if d0 <= 0 else w
+    p0 = np.asarray(start, float)
+    on_mesh = f"{sp.name}.{end}" in (getattr(b, "geometry", {}).get("mesh_feet") or ())
+    tri = nearest_triangle(hull, p0) if on_mesh else None
+    hint = f"raise {sp.key}.max_offset or move the {end} attachment box nearer the link"
+    if tri is None:
+        d0, w, _ = point_distance(hull, (np.eye(3), np.zeros(3)), p0)
+        A_f, b_f, y0, eq = hull.A, hull.b, (p0 if d0 <= 0 else w), None
+    else:
+        n = np.cross(tri[1] - tri[0], tri[2] - tri[0])
+        n = n / max(np.linalg.norm(n), 1e-300)
+        rows = []
+        for k in range(3):
+            vi, vj, vk = tri[k], tri[(k + 1) % 3], tri[(k + 2) % 3]
+            e = np.cross(n, vj - vi)
+            e = -e if e @ (vk - vi) > 0 else e
+            e = e / max(np.linalg.norm(e), 1e-300)
+            rows.append((e, -float(e @ vi)))
+        A_f, b_f = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+        y0, eq = closest_on_triangles(p0, tri, np.array([[0, 1, 2]]))[0][0], (n, -float(n @ tri[0]))
     y = [b.var(f"{sp.name}.{end}.foot.{'xyz'[k]}", -np.inf, np.inf, y0[k], "foot") for k in range(3)]
     b.feet.append(([f"{sp.name}.{end}.foot.{'xyz'[k]}" for k in range(3)], link))
-    faces = ca.mtimes(ca.DM(hull.A), ca.vertcat(*y)) + ca.DM(hull.b)   # every face: one product
-    for r in range(len(hull.b)):
-        b.add(faces[r], Constraint(
-            f"spring {sp.name} bracket foot on link {link} ({hull.name}), face {r + 1}", -np.inf, 0.0,
-            f"raise {sp.key}.max_offset or move the {end} attachment box nearer the link", kind="geometry"))
+    yv = ca.vertcat(*y)
+    faces = ca.mtimes(ca.DM(A_f), yv) + ca.DM(b_f)   # every face or edge: one product
+    what = "face" if tri is None else "surface triangle edge"
+    for r in range(len(b_f)):
+        b.add(faces[r], Constraint(f"spring {sp.name} bracket foot on link {link} ({hull.name}), {what} {r + 1}",
+                                   -np.inf, 0.0, hint, kind="geometry"))
+    if eq is not None:
+        b.add(ca.dot(ca.DM(eq[0]), yv) + eq[1], Constraint(
+            f"spring {sp.name} bracket foot on link {link} ({hull.name}), surface triangle plane", 0.0, 0.0, hint,
+            kind="geometry"))
     v = [point[k] - y[k] for k in range(3)]
     b.add(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], Constraint(
         f"spring {sp.name} {end} point within max_offset = {sp.max_offset:g} m of link {link} ({hull.name})",
-        -np.inf, sp.max_offset ** 2, f"raise {sp.key}.max_offset or move the {end} attachment box nearer the link",
-        kind="geometry"))
+        -np.inf, sp.max_offset ** 2, hint, kind="geometry"))
 
 
 def poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -130,48 +169,89 @@ def _world_many(R: np.ndarray, p: np.ndarray, point) -> np.ndarray:
     return np.einsum("sij,j->si", R, _numeric(point)) + p
 
 
-def _clearance_tests(cm: CollisionModel, i: int, j: int, c: float, r: float) -> list[tuple[int, float, str]]:
-    """``(link, distance needed, ends)`` of a spring's clearance limits: the segment (ends
-    ``"ad"``) from every other link, each point from the other attached link."""
-    return [(g, c + r, "ad") for g in other_links(cm, i, j)] + [(j, c, "a"), (i, c, "d")]
+def bracket_stretch(sp) -> float:
+    """The stretch (m) of a spring next to each anchor that is its bracket, left out of the
+    clearance to its own link: ``max_offset`` (0 without one: the whole spring keeps clear)."""
+    return float(sp.max_offset or 0.0)
+
+
+def key_segment(g: int, A: np.ndarray, D: np.ndarray, trim: float) -> tuple[np.ndarray, np.ndarray]:
+    """The part of the spring segment ``A``→``D`` (base frame, (S, 3) or (3,)) that distance key
+    ``g`` measures: the whole segment against another link (``g ≥ 0``); against its own link j
+    (``g = −1``) all but the last ``trim`` m (the to bracket); against its own link i (``g = −2``)
+    all but the first ``trim`` m (the from bracket), measured along the segment; a spring
+    shorter than ``trim`` leaves its other anchor point."""
+    if g >= 0:
+        return A, D
+    v = D - A
+    L = np.linalg.norm(v, axis=-1, keepdims=True)
+    t = np.minimum(trim / np.maximum(L, 1e-15), 1.0)
+    return (A, A + (1.0 - t) * v) if g == -1 else (A + t * v, D)
+
+
+def _clearance_tests(cm: CollisionModel, i: int, j: int) -> list[int]:
+    """The distance keys of a spring's clearance limits: every other link (the whole segment),
+    and its own links j (``-1``) and i (``-2``) beyond the brackets (:func:`key_segment`)."""
+    return other_links(cm, i, j) + [-1, -2]
+
+
+def _row_terms(alpha: float, Ri, ti, Rj, tj, m, p) -> tuple[np.ndarray, np.ndarray, float]:
+    """``m·(X − p)`` for ``X = (1 − α) A + α D`` (A = Ri a + ti, D = Rj d + tj) as
+    ``ca·a + cd·d + c0``."""
+    return (1 - alpha) * (Ri.T @ m), alpha * (Rj.T @ m), float(m @ ((1 - alpha) * ti + alpha * tj - p))
 
 
 def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.ndarray,
                        cm: CollisionModel, band: np.ndarray | None = None) -> int:
     """Linearised clearance rows at the configurations ``Q``, planes computed with coal at the
-    points ``a0``/``d0``; returns the number of rows.  Planes farther than ``band`` (m, per row
-    of Q; default :data:`PLANE_BAND`) beyond the limit are left out; the face bound
-    (:func:`~linearity.model.collision.segment_lower_bound`) skips coal where it shows that."""
-    from .variables import Constraint
-    i, j, a, d = rec["from"], rec["to"], rec["a"], rec["d"]
+    points ``a0``/``d0``; returns the number of rows.  Per distance key, both ends ``X``, ``Y`` of
+    the measured part (:func:`key_segment`, the fraction along the segment frozen at the
+    linearisation point) keep ``clearance + radius`` beyond the plane.  Planes farther than
+    ``band`` (m, per row of Q; default :data:`PLANE_BAND`) beyond the limit are left out; the
+    face bound (:func:`~linearity.model.collision.segment_lower_bound`) skips coal where it
+    shows that."""
+    i, j = rec["from"], rec["to"]
     R, t = poses(b.robot, cm, Q)
-    ends = {"a": (a, R[i], t[i], _world_many(R[i], t[i], a0)), "d": (d, R[j], t[j], _world_many(R[j], t[j], d0))}
-    rows: dict[str, list] = {"a": [], "d": []}
+    A0, D0 = _world_many(R[i], t[i], a0), _world_many(R[j], t[j], d0)
+    L0 = np.maximum(np.linalg.norm(D0 - A0, axis=1), 1e-15)
+    trim = bracket_stretch(sp)
     band = np.full(len(Q), PLANE_BAND) if band is None else np.asarray(band, float)
-    for g, need, which in _clearance_tests(cm, i, j, sp.clearance, sp.radius):
-        A_num, D_num = ends[which[0]][3], ends[which[-1]][3]
-        lb = segment_lower_bound(cm.hulls[g], R[g], t[g], A_num, D_num)
-        what = "spring" if len(which) == 2 else ("from point" if which == "a" else "to point")
+    need = sp.clearance + sp.radius
+    items = []
+    for g in _clearance_tests(cm, i, j):
+        h = _key_link(g, i, j)
+        X, Y = key_segment(g, A0, D0, trim)
+        lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y)
+        tt = np.minimum(trim / L0, 1.0)
+        what = "spring" if g >= 0 else ("spring beyond its brackets")
         for s in np.nonzero(lb <= need + band + 1e-9)[0]:
-            dist, p, m = segment_distance(cm.hulls[g], (R[g][s], t[g][s]), A_num[s], D_num[s], 0.0)
+            dist, p, m = segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], 0.0)
             if dist > need + band[s] or not np.any(m):
                 continue
-            for e in which:
-                Re, te = ends[e][1][s], ends[e][2][s]   # m·(R e + t − p) = (Rᵀm)·e + m·(t − p)
-                rows[e].append((Re.T @ m, float(m @ (te - p)), need + ROW_MARGIN,
-                                f"spring {sp.name} {what} clearance ≥ {sp.clearance:g} m from link {g} "
-                                f"({cm.hulls[g].name}) at geometry sample {s + 1}"))
+            ends = (0.0, 1.0) if g >= 0 else ((0.0, 1.0 - tt[s]) if g == -1 else (tt[s], 1.0))
+            for alpha in ends:
+                items.append((*_row_terms(alpha, R[i][s], t[i][s], R[j][s], t[j][s], m, p), need + ROW_MARGIN,
+                              f"spring {sp.name} {what} clearance ≥ {sp.clearance:g} m from link {h} "
+                              f"({cm.hulls[h].name}) at geometry sample {s + 1}"))
+    return add_point_rows(b, [rec["a"], rec["d"]], [(it[:2], it[2], it[3], it[4]) for it in items],
+                          f"lower {sp.key}.clearance or widen the attachment boxes")
+
+
+def add_point_rows(b, points: list, items: list, hint: str) -> int:
+    """Rows ``Σ_k c_k·points[k] + c0 ≥ need`` (``items``: ``(coefficients per point, c0, need,
+    name)``; points: lists of numbers or SX); rows that depend on no variable are left out."""
+    from .variables import Constraint
+    if not items:
+        return 0
+    x = ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for pt in points for v in pt])
+    C = np.array([np.concatenate(it[0]) for it in items])
+    expr = ca.mtimes(ca.DM(C), x) + ca.DM([it[1] for it in items])
     count = 0
-    for e, items in rows.items():
-        point = ends[e][0]
-        if not items or all(isinstance(v, float) for v in point):
+    for k, (_, _, need, name) in enumerate(items):
+        if expr[k].is_constant():
             continue
-        x = ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for v in point])
-        expr = ca.mtimes(ca.DM(np.array([it[0] for it in items])), x) + ca.DM([it[1] for it in items])
-        for k, (_, _, need, name) in enumerate(items):
-            b.add(expr[k], Constraint(name, need, np.inf, f"lower {sp.key}.clearance or widen the attachment boxes",
-                                      kind="geometry"))
-            count += 1
+        b.add(expr[k], Constraint(name, need, np.inf, hint, kind="geometry"))
+        count += 1
     return count
 
 
@@ -245,21 +325,19 @@ def add_geometry_limits(b, sp, rec: dict, s_idx: int, state: dict | None) -> Non
 
 # ---------------------------------------------------------------------------- checking
 def _distances(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
-               only: int | None = None) -> dict[int, np.ndarray]:
+               only: int | None = None, trim: float = 0.0) -> dict[int, np.ndarray]:
     """Per link g ≠ i, j: the spring capsule's distance (m) to g's hull at each row of Q; and
-    under keys ``-1``/``-2`` the from/to point's distance to link j/i (``only``: that key)."""
+    under keys ``-1``/``-2`` the capsule's distance to its own link j/i beyond the bracket
+    stretch ``trim`` (m) next to that link's anchor (:func:`key_segment`; ``only``: that key)."""
     keys = other_links(cm, i, j) + [-1, -2] if only is None else [only]
-    out: dict[int, np.ndarray] = {g: np.empty(len(Q)) for g in keys}
-    for s, q in enumerate(Q):
-        P = cm.placements(robot, q)
-        A, D = np.array(_world(P[i], a)), np.array(_world(P[j], d))
-        for g in keys:
-            if g >= 0:
-                out[g][s] = segment_distance(cm.hulls[g], P[g], A, D, radius)[0]
-            elif g == -1:
-                out[g][s] = point_distance(cm.hulls[j], P[j], A)[0]
-            else:
-                out[g][s] = point_distance(cm.hulls[i], P[i], D)[0]
+    R, t = poses(robot, cm, Q)
+    A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
+    out: dict[int, np.ndarray] = {}
+    for g in keys:
+        h = _key_link(g, i, j)
+        X, Y = key_segment(g, A, D, trim)
+        out[g] = np.array([segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], radius)[0]
+                           for s in range(len(Q))])
     return out
 
 
@@ -277,7 +355,7 @@ def _key_link(key: int, i: int, j: int) -> int:
 
 
 def screened_nearest(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
-                     k: int = 1) -> dict[int, list[tuple[float, int]]]:
+                     k: int = 1, trim: float = 0.0) -> dict[int, list[tuple[float, int]]]:
     """Per distance key of :func:`_distances`: the ``k`` smallest distances (m) over the rows of
     ``Q`` with their rows, ascending, equal to those of coal's distances at every row: the face
     bound (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is
@@ -287,7 +365,8 @@ def screened_nearest(robot, cm: CollisionModel, i: int, j: int, a, d, radius: fl
     out: dict[int, list[tuple[float, int]]] = {}
     for g in other_links(cm, i, j) + [-1, -2]:
         h = _key_link(g, i, j)
-        X, Y, rad = (A, D, radius) if g >= 0 else ((A, A, 0.0) if g == -1 else (D, D, 0.0))
+        X, Y = key_segment(g, A, D, trim)
+        rad = radius
         lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y, rad)
         best: list[tuple[float, int]] = []
         for s in np.argsort(lb):
@@ -299,15 +378,15 @@ def screened_nearest(robot, cm: CollisionModel, i: int, j: int, a, d, radius: fl
     return out
 
 
-def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray
-                    ) -> dict[int, tuple[float, int]]:
+def screened_minima(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
+                    trim: float = 0.0) -> dict[int, tuple[float, int]]:
     """Per distance key of :func:`_distances`: the smallest distance (m) over the rows of ``Q``
     and its row (:func:`screened_nearest`)."""
-    return {g: v[0] for g, v in screened_nearest(robot, cm, i, j, a, d, radius, Q).items()}
+    return {g: v[0] for g, v in screened_nearest(robot, cm, i, j, a, d, radius, Q, trim=trim).items()}
 
 
 def violated_rows(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, need: float,
-                  Q: np.ndarray, most: int = 4) -> list[int]:
+                  Q: np.ndarray, most: int = 4, trim: float = 0.0) -> list[int]:
     """Rows of ``Q`` where some distance key is below ``need`` (m): per key the ``most`` worst
     (coal where the face bound does not already show the distance is enough)."""
     R, t = poses(robot, cm, Q)
@@ -315,7 +394,8 @@ def violated_rows(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float
     rows: set[int] = set()
     for g in other_links(cm, i, j) + [-1, -2]:
         h = _key_link(g, i, j)
-        X, Y, rad = (A, D, radius) if g >= 0 else ((A, A, 0.0) if g == -1 else (D, D, 0.0))
+        X, Y = key_segment(g, A, D, trim)
+        rad = radius
         lb = segment_lower_bound(cm.hulls[h], R[h], t[h], X, Y, rad)
         cand = np.nonzero(lb < need)[0]
         vals = [(segment_distance(cm.hulls[h], (R[h][s], t[h][s]), X[s], Y[s], rad)[0], int(s)) for s in cand]
@@ -323,39 +403,66 @@ def violated_rows(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float
     return sorted(rows)
 
 
-def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np.ndarray,
-                 points: int = SEARCH_POINTS, polish_margin: float | None = None) -> dict[str, Any]:
-    """Smallest distances of one spring over ``region``: to each other link (capsule of
-    ``sp.radius``), of each point to the other attached link, the offsets of its points from
-    their own links, and the worst clearance found (with its configuration).  Numerical: Sobol
-    points (:func:`screened_minima`), then a local polish of the worst of each (with
-    ``polish_margin``, m: only of those within that of the clearance, as in the exchange step)."""
-    a, d = _numeric(a), _numeric(d)
+def search_set(region: np.ndarray, points: int, final: bool = False) -> np.ndarray:
+    """The configurations of a region search: ``points`` seeded Sobol points, and for the final
+    check (``final``) the region's ``2^n`` corners too."""
     Q = sobol(region, points, seed=12345)
+    if not final:
+        return Q
+    region = np.asarray(region, float)
+    n = len(region)
+    corners = np.array([[region[k, (c >> k) & 1] for k in range(n)] for c in range(2 ** n)]) if n <= 10 else \
+        np.empty((0, n))
+    return np.vstack([Q, corners])
+
+
+def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np.ndarray,
+                 points: int = SEARCH_POINTS, polish_margin: float | None = None,
+                 final: bool = False) -> dict[str, Any]:
+    """Smallest distances of one spring over ``region``: to each other link (capsule of
+    ``sp.radius``), to its own two links beyond the brackets (:func:`key_segment`), the offsets
+    of its points from their own links, and the worst clearance found (with its configuration).
+    Numerical: Sobol points (:func:`screened_nearest`), then a local polish of the worst of each
+    (with ``polish_margin``, m: only of those within that of the clearance, as in the exchange
+    step); ``final``: :data:`FINAL_POINTS` points plus the corners, each distance polished from
+    its :data:`POLISH_STARTS` worst points."""
+    a, d = _numeric(a), _numeric(d)
+    if final:
+        points = max(points, FINAL_POINTS)
+    Q = search_set(region, points, final)
+    trim = bracket_stretch(sp)
     links: dict[int, dict] = {}
-    for g, (v0, k) in screened_minima(robot, cm, i, j, a, d, sp.radius, Q).items():
+    for g, best in screened_nearest(robot, cm, i, j, a, d, sp.radius, Q, k=POLISH_STARTS if final else 1,
+                                    trim=trim).items():
+        v0, k = best[0]
         if polish_margin is not None and v0 > (sp.clearance or 0.0) + polish_margin:
             links[g] = {"distance": v0, "q": Q[k].tolist()}
             continue
 
         def fun(qq, g=g):
-            return _distances(robot, cm, i, j, a, d, sp.radius, qq, only=g)[g]
-        val, q = _polish(fun, Q[k], region)
+            return _distances(robot, cm, i, j, a, d, sp.radius, qq, only=g, trim=trim)[g]
+        val, q = min((_polish(fun, Q[kk], region) for _, kk in best), key=lambda r: r[0])
         links[g] = {"distance": val, "q": q.tolist()}
     lim = sp.clearance
-    worst_g = min((g for g in links), key=lambda g: links[g]["distance"] - (0.0 if g >= 0 else sp.radius))
-    viol = {g: (lim - v["distance"] if g >= 0 else lim - v["distance"]) for g, v in links.items()} \
-        if lim is not None else {}
+    worst_g = min(links, key=lambda g: links[g]["distance"])
+    viol = {g: lim - v["distance"] for g, v in links.items()} if lim is not None else {}
     vg = max(viol, key=lambda g: viol[g]) if viol else worst_g
-    name = {g: cm.hulls[g].name for g in links if g >= 0} | {-1: f"point on {i} to link {j}",
-                                                              -2: f"point on {j} to link {i}"}
-    ident = np.eye(3), np.zeros(3)
+    name = {g: cm.hulls[g].name for g in links if g >= 0} | {
+        -1: f"{cm.hulls[j].name} (own link, beyond the bracket)",
+        -2: f"{cm.hulls[i].name} (own link, beyond the bracket)"}
     return {"links": {g: {**v, "name": name[g]} for g, v in links.items()},
-            "offset_from": max(point_distance(cm.hulls[i], ident, a)[0], 0.0),
-            "offset_to": max(point_distance(cm.hulls[j], ident, d)[0], 0.0),
+            "offset_from": bracket_length(cm.hulls[i], a),
+            "offset_to": bracket_length(cm.hulls[j], d),
             "clearance_violation": max(viol.values()) if viol else 0.0,
-            "clearance_worst": links[vg]["distance"], "clearance_link": vg if vg >= 0 else (j if vg == -1 else i),
+            "clearance_worst": links[vg]["distance"], "clearance_link": _key_link(vg, i, j),
             "clearance_q": links[vg]["q"]}
+
+
+def bracket_length(hull, point) -> float:
+    """Distance (m) from an attachment point (in ``B_link``) to its link's collision surface
+    (the mesh, not its hull; 0 inside the solid)."""
+    from ..model.collision import surface_distance
+    return surface_distance(hull, _numeric(point))
 
 
 def _adjusts_points(sp) -> bool:
@@ -390,7 +497,7 @@ def geometry_checks(res, level: int = 0, full: bool = True) -> list[dict]:
         if sp.geometric:
             cm = load_collision(pr.robot)
             item |= spring_check(pr.robot, cm, sp, s.from_link, s.link, s.point_prev, s.point, region,
-                                 polish_margin=None if full else EXCHANGE_POLISH_MARGIN)
+                                 polish_margin=None if full else EXCHANGE_POLISH_MARGIN, final=full)
         out.append(item)
     res.__dict__[key if full else key + "q"] = out
     return out
@@ -410,7 +517,7 @@ def sample_violations(res, level: int = 0) -> list[dict]:
         cm = cm or load_collision(pr.robot)
         Q = clearance_samples(pr.index.region, s_idx, (pr.geometry_state.get("samples") or {}).get(s_idx))
         for g, (v, k) in screened_minima(pr.robot, cm, s.from_link, s.link, s.point_prev, s.point, sp.radius,
-                                         Q).items():
+                                         Q, trim=bracket_stretch(sp)).items():
             if v < sp.clearance - GEOMETRY_TOL:
                 out.append({"spring": s_idx, "key": g, "distance": v, "q": Q[k].tolist()})
     return out
@@ -432,14 +539,29 @@ def foot_violations(res) -> list[tuple[str, int, float]]:
     return out
 
 
-def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]:
+def _bracket_violations(res, rec: dict, chk: dict, lev: int) -> list[tuple[str, None]]:
+    """``("foot:<spring>.<end>", None)`` for each free point of a spring farther than
+    ``max_offset`` from its link's mesh surface at level ``lev``: its foot moves to the mesh."""
+    sp = rec["spec"]
+    if sp.max_offset is None:
+        return []
+    name = sp.name if not lev or not _adjusts_points(sp) else f"{sp.name}@{lev + 1}"
+    pts = rec["levels"][lev][1:] if rec.get("levels") else (rec["a"], rec["d"])
+    out: list[tuple[str, None]] = []
+    for end, pt in zip(("from", "to"), pts):
+        if not all(isinstance(v, float) for v in pt) and chk.get(f"offset_{end}", 0.0) > sp.max_offset + GEOMETRY_TOL:
+            out.append((f"foot:{name}.{end}", None))
+    return out
+
+
+def geometry_violations(res, full: bool = True) -> list[tuple[int | str, list | None]]:
     """``(spring index, configuration)`` for every free-point spring whose min_length or
     clearance is not met over the region (by more than :data:`GEOMETRY_TOL`), at every payload
     level: each violated distance's worst configuration (found by :func:`spring_check`), and
     ``(spring index, None)`` where a clearance sample itself is violated (its row joins when
     the planes are refreshed).  ``full = False``: the exchange step's quicker search
     (:func:`geometry_checks`)."""
-    out: list[tuple[int, list | None]] = []
+    out: list[tuple[int | str, list | None]] = []
     for lev in _levels(res):
         for s_idx, (rec, chk) in enumerate(zip(res.problem.springs, geometry_checks(res, lev, full=full))):
             sp = rec["spec"]
@@ -447,6 +569,7 @@ def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]
                 continue
             if sp.min_length is not None and chk["min_length"] < sp.min_length - GEOMETRY_TOL:
                 out.append((s_idx, chk["q_at_min_length"]))
+            out += _bracket_violations(res, rec, chk, lev)
             if sp.clearance is not None:
                 bad = [(s_idx, v["q"]) for v in chk.get("links", {}).values()
                        if v["distance"] < sp.clearance - GEOMETRY_TOL]
@@ -455,18 +578,19 @@ def geometry_violations(res, full: bool = True) -> list[tuple[int, list | None]]
                     Q = sobol(np.asarray(res.problem.index.region, float), SEARCH_POINTS, seed=12345)
                     bad += [(s_idx, Q[k].tolist()) for k in violated_rows(
                         res.problem.robot, load_collision(res.problem.robot), s.from_link, s.link, s.point_prev,
-                        s.point, sp.radius, sp.clearance - GEOMETRY_TOL, Q)]
+                        s.point, sp.radius, sp.clearance - GEOMETRY_TOL, Q, trim=bracket_stretch(sp))]
                 out += bad
         out += [(v["spring"], None) for v in sample_violations(res, lev)]
+        out += pair_violations(res, lev, full)
     return out + [(-1, None) for _ in foot_violations(res)]
 
 
 def spec_sheets(res) -> list[dict]:
     """The spec sheet of every designed spring: rate ``k`` (N/m), largest force (N), shortest
     and longest length and travel (m) over the region, the points (m, own link frames), and,
-    for springs with geometry limits, the bracket lengths (m) and the smallest distance (m) to
-    each other link (capsule of ``radius``) and of each point to the other attached link, each
-    with a configuration where it occurs.  Numerical searches (:func:`spring_check`)."""
+    for springs with geometry limits, the bracket lengths (m) and the smallest distance (m) of
+    the capsule of ``radius`` to each other link and to its own two links beyond the brackets
+    (``own_link_from``, ``own_link_to``), each with a configuration where it occurs.  Numerical searches (:func:`spring_check`)."""
     out = []
     for s, chk in zip(res.springs(), geometry_checks(res)):
         sp = next(r["spec"] for r in res.problem.springs if r["spec"].name == s["name"])
@@ -482,8 +606,8 @@ def spec_sheets(res) -> list[dict]:
             sheet["offset_from"], sheet["offset_to"] = chk["offset_from"], chk["offset_to"]
             sheet["distances"] = [{"link": g, "name": v["name"], "distance": v["distance"], "q": v["q"]}
                                   for g, v in sorted(chk["links"].items()) if g >= 0]
-            sheet["point_from_to_link_to"] = chk["links"][-1]["distance"]
-            sheet["point_to_to_link_from"] = chk["links"][-2]["distance"]
+            sheet["own_link_to"] = chk["links"][-1]["distance"]
+            sheet["own_link_from"] = chk["links"][-2]["distance"]
         out.append(sheet)
     return out
 
@@ -544,18 +668,54 @@ def _spring_level_violations(res, s_idx: int, lev: int, chk: dict, spring: dict,
     return out
 
 
+def _pair_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
+    """The springs' mutual clearance at one payload level: violations and margins."""
+    pr = res.problem
+    out, margins = [], []
+    mass = pr.payload["levels"][lev] if pr.payload else None
+    for item in pair_checks(res, lev):
+        s1, s2 = item["springs"]
+        sp1, sp2 = pr.springs[s1]["spec"], pr.springs[s2]["spec"]
+        if lev and not (_adjusts_points(sp1) or _adjusts_points(sp2) or sp1.adjust or sp2.adjust):
+            continue
+        margins.append((item["distance"] - item["clearance"], sp1.name, f"spring {sp2.name}", lev, item["q"]))
+        if item["distance"] < item["clearance"] - GEOMETRY_TOL:
+            out.append(_violation(sp1, pr.springs[s1], lev, mass, "clearance", item["distance"], item["clearance"],
+                                  what=f"spring to spring {sp2.name}", q=item["q"],
+                                  hint=f"it needs {item['clearance'] - item['distance']:.4g} m more room from spring "
+                                       f"{sp2.name}: move their attachment boxes apart"))
+    return out, margins
+
+
+def _verdict_sentence(ok: bool, out: list[dict], geometric: bool) -> str:
+    """The verdict's one sentence."""
+    if ok and geometric:
+        return "buildable: every spring limit holds at every level (numerical check over the region)"
+    if ok:
+        return ("geometry not checked (no geometry limits given: min_length, max_offset, clearance); "
+                "the force and length limits hold")
+    w = max(out, key=lambda v: v["by"] / max(abs(v["required"]), 1e-9))
+    where = f" from link {w['link']} ({w['link_name']})" if w["link"] is not None else ""
+    lvl = f" at level {w['level']} ({w['mass']:g} kg)" if w["mass"] is not None else ""
+    return (f"NOT buildable: {len(out)} limit(s) violated; worst: spring {w['spring']} {w['what']} "
+            f"{w['limit']}{where}{lvl}: {w['value']:.4g} against {w['required']:.4g} "
+            f"(by {w['by']:.4g}); {w['hint']}")
+
+
 def limits_verdict(res) -> dict | None:
-    """Whether every limit of the designed springs holds — min_length, max_offset, clearance,
+    """Whether every limit of the designed springs holds — min_length, max_offset, clearance
+    (from the other links, from its own links beyond the brackets, and from the other springs),
     max_force, max_length — at every payload level, by the final checks (numerical:
-    :func:`spring_check` over the region, and the clearance samples themselves), and, when not,
-    each violated limit: spring, level, link, value, required value, by how much, where, and
-    what it would take.  None for a design without springs."""
+    :func:`spring_check` and :func:`pair_check` over the region, and the clearance samples
+    themselves), and, when not, each violated limit: spring, level, link, value, required value,
+    by how much, where, and what it would take; ``smallest_margin``: the smallest clearance
+    margin found (m) and where.  None for a design without springs."""
     pr = res.problem
     if not pr.springs:
         return None
     cm = load_collision(pr.robot) if any(rec["spec"].geometric for rec in pr.springs) else None
     out: list[dict] = []
-    margins = []
+    margins: list[tuple] = []
     for lev in _levels(res):
         for s_idx, (rec, chk, spring) in enumerate(zip(pr.springs, geometry_checks(res, lev), res.springs(lev))):
             sp = rec["spec"]
@@ -563,7 +723,8 @@ def limits_verdict(res) -> dict | None:
                 continue
             out += _spring_level_violations(res, s_idx, lev, chk, spring, cm)
             if sp.clearance is not None:
-                margins += [v["distance"] - sp.clearance for v in chk.get("links", {}).values()]
+                margins += [(v["distance"] - sp.clearance, sp.name, f"link {_key_link(g, rec['from'], rec['to'])} "
+                             f"({v['name']})", lev, v["q"]) for g, v in chk.get("links", {}).items()]
         for v in sample_violations(res, lev):
             rec = pr.springs[v["spring"]]
             sp, link = rec["spec"], _key_link(v["key"], rec["from"], rec["to"])
@@ -571,20 +732,164 @@ def limits_verdict(res) -> dict | None:
             out.append(_violation(sp, rec, lev, mass, "clearance", v["distance"], sp.clearance, link=link,
                                   link_name=cm.hulls[link].name if cm else None, q=v["q"],
                                   what="at a clearance sample", hint="a bug: the sampled rows should hold"))
+        pv, pm = _pair_level_violations(res, lev)
+        out, margins = out + pv, margins + pm
     ok = not out
-    if ok and any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs):
-        verdict = "buildable: every spring limit holds at every level (numerical check over the region)"
-    elif ok:
-        verdict = "every spring limit holds (no geometry limits given: min_length, max_offset, clearance)"
-    else:
-        w = max(out, key=lambda v: v["by"] / max(abs(v["required"]), 1e-9))
-        where = f" from link {w['link']} ({w['link_name']})" if w["link"] is not None else ""
-        lvl = f" at level {w['level']} ({w['mass']:g} kg)" if w["mass"] is not None else ""
-        verdict = (f"NOT buildable: {len(out)} limit(s) violated; worst: spring {w['spring']} {w['what']} "
-                   f"{w['limit']}{where}{lvl}: {w['value']:.4g} against {w['required']:.4g} "
-                   f"(by {w['by']:.4g}); {w['hint']}")
-    return {"all_hold": ok, "verdict": verdict, "violations": out,
-            "smallest_clearance_margin": min(margins) if margins else None,
+    geometric = any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs)
+    small = min(margins, key=lambda m: m[0]) if margins else None
+    return {"all_hold": ok, "verdict": _verdict_sentence(ok, out, geometric), "violations": out,
+            "geometry_checked": geometric,
+            "smallest_clearance_margin": small[0] if small else None,
+            "smallest_margin": {"margin": small[0], "spring": small[1], "against": small[2], "level": small[3] + 1,
+                                "q": small[4]} if small else None,
             "exchange": dict(res.exchange),
-            "method": "numerical: Sobol search over the region polished locally, and the clearance samples "
-                      "(not a certificate)"}
+            "method": (f"numerical: {FINAL_POINTS} Sobol configurations and the region's corners, each distance "
+                       f"polished locally from its {POLISH_STARTS} worst, and the clearance samples (not a "
+                       "certificate; tested against 20,000 random configurations)")}
+
+
+# ---------------------------------------------------------------------------- spring ↔ spring
+def spring_pairs(specs: list) -> list[tuple[int, int, float]]:
+    """``(s1, s2, clearance)`` for every two designed springs that must keep clear of each
+    other: each pair where either has a ``clearance`` (m; the larger of the two)."""
+    out = []
+    for s1 in range(len(specs)):
+        for s2 in range(s1 + 1, len(specs)):
+            cs = [c for c in (specs[s1].clearance, specs[s2].clearance) if c is not None]
+            if cs:
+                out.append((s1, s2, max(cs)))
+    return out
+
+
+def pair_key(s1: int, s2: int) -> str:
+    """The exchange state's key of the samples of a pair of springs."""
+    return f"pair{s1}-{s2}"
+
+
+def _ends(R, t, spring) -> tuple[np.ndarray, np.ndarray]:
+    """A spring's end points (base frame, (S, 3)) at the poses ``R``, ``t``; ``spring`` =
+    ``(from link, to link, point on from, point on to)``."""
+    i, j, a, d = spring
+    return _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
+
+
+def pair_distances(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, Q: np.ndarray) -> np.ndarray:
+    """Distance (m) between the capsules of two springs (radii ``r1``, ``r2``) at each row of
+    ``Q``; a spring is ``(from link, to link, point on from, point on to)`` (exact closed form,
+    :func:`~linearity.model.collision.segment_segment`)."""
+    from ..model.collision import segment_segment
+    R, t = poses(robot, cm, Q)
+    A1, D1 = _ends(R, t, sp1)
+    A2, D2 = _ends(R, t, sp2)
+    return segment_segment(A1, D1, A2, D2)[0] - r1 - r2
+
+
+def pair_check(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, region: np.ndarray,
+               points: int = SEARCH_POINTS, final: bool = False) -> dict[str, Any]:
+    """The smallest distance (m) between two springs' capsules over ``region`` and a
+    configuration where it occurs: every search point (:func:`search_set`), then a local polish
+    from the worst (``final``: :data:`POLISH_STARTS` of them)."""
+    Q = search_set(region, max(points, FINAL_POINTS) if final else points, final)
+    v = pair_distances(robot, cm, sp1, sp2, r1, r2, Q)
+    order = np.argsort(v)[:POLISH_STARTS if final else 1]
+
+    def fun(qq):
+        return pair_distances(robot, cm, sp1, sp2, r1, r2, qq)
+    val, q = min((_polish(fun, Q[k], region) for k in order), key=lambda r: r[0])
+    return {"distance": val, "q": q.tolist()}
+
+
+def add_pair_rows(b, recs: list[dict], state: dict | None) -> None:
+    """Clearance rows between designed springs (:func:`spring_pairs`) at the configurations of
+    each pair's sample set (Sobol and the exchange's), at every distinct payload level: at the
+    linearisation point the closest points ``u``, ``w`` of the two segments give the plane
+    through their middle, normal ``n = (u − w)/|u − w|``; both ends of spring 1 keep half the
+    needed distance (``clearance + r1 + r2``, plus :data:`ROW_MARGIN`) on its side and both ends
+    of spring 2 on the other (sufficient: the segments are then that far apart)."""
+    from ..model.collision import segment_segment
+    state = state or {}
+    region = np.asarray(b.index.region, float)
+    specs = [rec["spec"] for rec in recs]
+    for s1, s2, c in spring_pairs(specs):
+        r1, r2 = recs[s1], recs[s2]
+        if not (r1["free_points"] or r2["free_points"]):
+            continue
+        key = pair_key(s1, s2)
+        Q = np.vstack([sobol(region, CLEARANCE_SAMPLES, seed=1000 + 31 * s1 + s2),
+                       np.asarray(state.get("samples", {}).get(key, []), float).reshape(-1, b.robot.n)])
+        R, t = poses(b.robot, load_collision(b.robot), Q)
+        need = c + specs[s1].radius + specs[s2].radius
+        n_lev = len(r1["levels"] or r2["levels"] or [None])
+        for lev in range(n_lev):
+            if lev and not (_adjusts_points(specs[s1]) or _adjusts_points(specs[s2])):
+                break
+            pts = [(rec["levels"][lev][1], rec["levels"][lev][2]) if rec["levels"] else (rec["a"], rec["d"])
+                   for rec in (r1, r2)]
+            num = [tuple(start_point(b, p, state.get("lin")) for p in pp) for pp in pts]
+            A1, D1 = _ends(R, t, (r1["from"], r1["to"], *num[0]))
+            A2, D2 = _ends(R, t, (r2["from"], r2["to"], *num[1]))
+            dist, u, w = segment_segment(A1, D1, A2, D2)
+            items = []
+            for s in np.nonzero(dist <= need + PLANE_BAND)[0]:
+                P1, P2 = A1[s] + u[s] * (D1[s] - A1[s]), A2[s] + w[s] * (D2[s] - A2[s])
+                n = P1 - P2 if dist[s] > 1e-9 else np.cross(D1[s] - A1[s], D2[s] - A2[s])
+                if not np.linalg.norm(n) > 1e-12:
+                    continue
+                n = n / np.linalg.norm(n)
+                mid = 0.5 * (P1 + P2)
+                name = (f"springs {specs[s1].name} and {specs[s2].name} clearance ≥ {c:g} m"
+                        f"{f' at level {lev + 1}' if lev else ''} at geometry sample {s + 1}")
+                for k, (rec, sign) in enumerate(((r1, 1.0), (r2, -1.0))):
+                    for e, link in ((0, rec["from"]), (1, rec["to"])):
+                        coef = [np.zeros(3)] * 4
+                        coef[2 * k + e] = sign * (R[link][s].T @ n)
+                        items.append((coef, float(sign * n @ (t[link][s] - mid)), 0.5 * (need + ROW_MARGIN),
+                                      name))
+            add_point_rows(b, [*pts[0], *pts[1]], items,
+                           f"lower {specs[s1].key}.clearance or move the two springs' attachment boxes apart")
+            b.nonlinear = True
+
+
+def _spring_tuple(s) -> tuple:
+    """``(from link, to link, point on from, point on to)`` of a :class:`~linearity.model.springs.Spring`."""
+    return s.from_link, s.link, _numeric(s.point_prev), _numeric(s.point)
+
+
+def pair_checks(res, level: int = 0, full: bool = True) -> list[dict]:
+    """:func:`pair_check` of every pair of designed springs that keep clear of each other
+    (:func:`spring_pairs`) at payload level ``level`` (0-based): ``{"springs": (s1, s2),
+    "clearance", "distance", "q"}``; cached on the result.  Springs left unused (k ≈ 0, not
+    built) are left out."""
+    key = f"_pair_checks{level}{'' if full else 'q'}"
+    if key in res.__dict__:
+        return res.__dict__[key]
+    pr = res.problem
+    specs = [rec["spec"] for rec in pr.springs]
+    pairs = spring_pairs(specs)
+    out: list[dict] = []
+    if pairs:
+        objs, info = res.spring_objects(level), res.springs(level)
+        region = np.asarray(pr.index.region, float)
+        cm = load_collision(pr.robot)
+        for s1, s2, c in pairs:
+            if not (info[s1]["used"] and info[s2]["used"]):
+                continue
+            chk = pair_check(pr.robot, cm, _spring_tuple(objs[s1]), _spring_tuple(objs[s2]), specs[s1].radius,
+                             specs[s2].radius, region, final=full)
+            out.append({"springs": (s1, s2), "clearance": c, **chk})
+    res.__dict__[key] = out
+    return out
+
+
+def pair_violations(res, level: int, full: bool = True) -> list[tuple[str, list | None]]:
+    """The exchange step's configurations for the springs' mutual clearance at ``level``: the
+    worst of each violated pair (and of its sample set: ``None``, the planes are refreshed)."""
+    pr = res.problem
+    out: list[tuple[str, list | None]] = []
+    for item in pair_checks(res, level, full):
+        s1, s2 = item["springs"]
+        if level and not (_adjusts_points(pr.springs[s1]["spec"]) or _adjusts_points(pr.springs[s2]["spec"])):
+            continue
+        if item["distance"] < item["clearance"] - GEOMETRY_TOL:
+            out.append((pair_key(s1, s2), item["q"]))
+    return out

@@ -19,8 +19,8 @@ import numpy as np
 SAME = 1e-6
 #: quantities of a spec sheet and how the envelope over the levels takes them
 ENVELOPE = {"rate": "range", "force_max": "max", "length_min": "min", "length_max": "max", "travel": "max",
-            "offset_from": "max", "offset_to": "max", "point_from_to_link_to": "min",
-            "point_to_to_link_from": "min"}
+            "offset_from": "max", "offset_to": "max", "own_link_to": "min",
+            "own_link_from": "min"}
 
 
 def adjusted_values(res, level: int) -> list[dict]:
@@ -52,16 +52,15 @@ def level_spec_sheets(res, first: list[dict]) -> list[list[dict]]:
     cached = res.__dict__.get("_level_spec_sheets")
     if cached is not None:
         return [[dict(sh) for sh in lv] for lv in cached]
-    from ..model.collision import load_collision
     from ..model.springs import length_min
-    from .geometry import spring_check
+    from .geometry import geometry_checks
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     known = {_key(sh): sh for sh in first}        # geometry searches done, by spring and points
     out = [first]
     for lev in range(1, len(pr.payload["levels"])):
         sheets = []
-        for rec, s, s0 in zip(pr.springs, res.springs(lev), first):
+        for s_idx, (rec, s, s0) in enumerate(zip(pr.springs, res.springs(lev), first)):
             sp = rec["spec"]
             done = known.get(_key(s))
             if done is None:
@@ -71,8 +70,7 @@ def level_spec_sheets(res, first: list[dict]) -> list[list[dict]]:
                         "length_min": lmin, "q_at_length_min": qmin.tolist(), "point_from": s["point_from"],
                         "point_to": s["point_to"]}
                 if sp.geometric:
-                    chk = spring_check(pr.robot, load_collision(pr.robot), sp, s["from"], s["to"],
-                                       s["point_from"], s["point_to"], region)
+                    chk = geometry_checks(res, lev)[s_idx]   # the verdict's own final check
                     done |= _geometry_fields(chk)
                 known[_key(s)] = done
             sheet = {**done, "rate": s["stiffness"], "force_max": s["max_force"], "length_max": s["max_length"]}
@@ -88,8 +86,8 @@ def _geometry_fields(chk: dict) -> dict[str, Any]:
     return {"offset_from": chk["offset_from"], "offset_to": chk["offset_to"],
             "distances": [{"link": g, "name": v["name"], "distance": v["distance"], "q": v["q"]}
                           for g, v in sorted(chk["links"].items()) if g >= 0],
-            "point_from_to_link_to": chk["links"][-1]["distance"],
-            "point_to_to_link_from": chk["links"][-2]["distance"]}
+            "own_link_to": chk["links"][-1]["distance"],
+            "own_link_from": chk["links"][-2]["distance"]}
 
 
 def spec_envelope(levels: list[list[dict]]) -> list[dict]:

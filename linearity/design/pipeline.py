@@ -113,7 +113,9 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
         for s_idx, qg in gworst:
-            if qg is not None:
+            if isinstance(s_idx, str) and s_idx.startswith("foot:"):   # a bracket over a pocket of the mesh
+                geo.setdefault("mesh_feet", set()).add(s_idx[5:])
+            elif qg is not None:
                 geo["samples"].setdefault(s_idx, []).append(qg)
         geo["lin"] = res.variables
         if progress:
@@ -147,7 +149,42 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
-    return res
+    return _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options)
+
+
+def _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options):
+    """A spring left unused (k ≈ 0 at every level: not built, left out of springs.toml) adds no
+    mass: the design is solved again without its mass (warm start from the design found)."""
+    from dataclasses import replace
+
+    from .variables import build_problem
+    pr = res.problem
+    n_lev = len(pr.level_sigma) if pr.adjusted else 1
+    unused = [k for k, rec in enumerate(pr.springs)
+              if rec["spec"].mass > 0 and not any(res.springs(lev)[k]["used"] for lev in range(n_lev))]
+    if not unused:
+        return res
+    names = [pr.springs[k]["spec"].name for k in unused]
+    spec2 = replace(spec, springs=[replace(sp, mass=0.0) if k in unused else sp for k, sp in enumerate(spec.springs)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        problem = build_problem(spec2, robot, index, spring_samples=samples, spring_scales=scales,
+                                geometry_state=geo)
+    if problem.names != pr.names:   # pragma: no cover - only masses changed
+        return res
+    problem.spec_x0 = problem.x0.copy()
+    problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
+    try:
+        out = _solve_round(problem, 1, 1, bar, solve_options)
+    except InfeasibleDesignError:
+        res.warnings.append(f"spring(s) {', '.join(names)} unused, but the design without their mass is "
+                            "infeasible: their mass is kept")
+        return res
+    out.starts = res.starts + out.starts
+    out.exchange = dict(res.exchange)
+    out.warnings.append(f"spring(s) {', '.join(names)} unused (k ≈ 0, not built): solved again without their "
+                        f"mass (LE {res.le_after:.6g} with it)")
+    return out
 
 
 def _solve_round(problem, starts, multistart, bar, solve_options):

@@ -27,6 +27,11 @@ def _spec_sheets(res: DesignResult) -> list[dict]:
     return spec_sheets(res)
 
 
+def _static_torque(res: DesignResult) -> dict:
+    from .torques import static_torques
+    return static_torques(res)
+
+
 def report_dict(res: DesignResult) -> dict:
     """Everything about a solved design, JSON-ready (numpy → lists)."""
     pr = res.problem
@@ -80,6 +85,7 @@ def report_dict(res: DesignResult) -> dict:
         "contributions_before": _contrib(getattr(pr.index, "base", pr.index), res.pi_before),
         "contributions_after": _contrib(res.index_after, res.pi_after, res.sigma_after),
         "warnings": res.warnings,
+        "static_torque": _static_torque(res),
     }
     if pr.lengths:
         rep["lengths"] = res.lengths()

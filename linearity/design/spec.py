@@ -663,6 +663,11 @@ def _parse_spring_geometry(sd: dict, sp: SpringSpec, key: str, src: str) -> None
             if v < 0:
                 raise _err(src, f"{key}.{k}", f"spring '{sp.name}': {v:g} m is negative; give a distance ≥ 0 (m)")
             setattr(sp, k, v)
+    need = (sp.clearance or 0.0) + sp.radius
+    if sp.clearance is not None and sp.max_offset is not None and need > 2 * sp.max_offset:
+        raise _err(src, f"{key}.clearance", f"spring '{sp.name}': clearance + radius = {need:g} m exceeds twice "
+                   f"max_offset ({2 * sp.max_offset:g} m): the spring cannot leave its own bracket (it must be "
+                   "that far from its link max_offset along it); lower clearance or radius, or raise max_offset")
     if sp.min_length is not None and sp.max_length is not None and sp.min_length > sp.max_length:
         raise _err(src, f"{key}.min_length", f"spring '{sp.name}': min_length = {sp.min_length:g} m exceeds "
                    f"max_length = {sp.max_length:g} m; lower min_length or raise max_length")

@@ -438,6 +438,9 @@ class _Builder:
             if sp.min_length is not None or sp.geometric:
                 self._geometry_limits(sp, rec, levels, s_idx)
             self.springs.append(rec)
+        if sum(sp.clearance is not None for sp in self.spec.springs) and len(self.springs) > 1:
+            from .geometry import add_pair_rows
+            add_pair_rows(self, self.springs, self.geometry)   # springs keep clear of each other
 
     def _spring_levels(self, sp, n_levels: int) -> list[tuple]:
         """``(k, a, d)`` per payload level: shared values, and a separate variable per level for the

@@ -38,7 +38,8 @@ class LinkHull:
 
     ``vertices``: (n, 3) hull vertices; ``faces``: (m, 3) triangles (indices into vertices);
     ``A``, ``b``: the hull as ``A y + b ≤ 0`` (unit outward normals); ``source``: "urdf" or
-    "capsules"; ``shape``: the coal object (a ``ConvexBase``)."""
+    "capsules"; ``shape``: the coal object (a ``ConvexBase``); ``mesh``: the link's collision
+    surface itself, ``(vertices (n, 3), triangles (m, 3))`` in ``B_link`` (None for capsules)."""
 
     link: int
     name: str
@@ -48,6 +49,7 @@ class LinkHull:
     b: np.ndarray
     source: str
     shape: Any
+    mesh: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass
@@ -98,6 +100,35 @@ def _primitive_points(shape) -> np.ndarray:
                     for a in (0.5, 1.0) for s in (-1, 1)] + [np.array([[0, 0, h + r], [0, 0, -h - r]])]
         return np.vstack(pts) / (math.cos(0.25) if kind == "Capsule" else 1.0)
     raise ValueError(f"collision geometry of type {kind} is not supported")
+
+
+def _geometry_mesh(geom) -> tuple[np.ndarray, np.ndarray]:
+    """The surface of one ``pin.GeometryObject`` in its parent joint frame: ``(vertices (n, 3),
+    triangles (m, 3))`` (m); a primitive's surface is the hull of its points (convex)."""
+    from scipy.spatial import ConvexHull
+    g = geom.geometry
+    R, p = np.asarray(geom.placement.rotation), np.asarray(geom.placement.translation)
+    if hasattr(g, "vertices") and hasattr(g, "num_tris") and g.num_tris > 0:
+        V = np.asarray(g.vertices(), float).reshape(-1, 3)
+        F = np.array([[int(v) for v in _triangle(g.tri_indices(k))] for k in range(g.num_tris)], dtype=int)
+        return V @ R.T + p, F
+    V = _geometry_points(geom)
+    return V, np.asarray(ConvexHull(V).simplices, dtype=int)
+
+
+def _triangle(t) -> tuple[int, int, int]:
+    """The three vertex indices of a coal ``Triangle``."""
+    return t[0], t[1], t[2]
+
+
+def _merge_meshes(parts: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """One vertex array and one triangle array for several surfaces."""
+    V, F, off = [], [], 0
+    for v, f in parts:
+        V.append(v)
+        F.append(f + off)
+        off += len(v)
+    return np.vstack(V), np.vstack(F)
 
 
 def _geometry_points(geom) -> np.ndarray:
@@ -156,6 +187,7 @@ def load_collision(robot, capsule_radius: float = DEFAULT_CAPSULE_RADIUS) -> Col
         return cached[1]
     model = robot.model
     per_link: dict[int, list[np.ndarray]] = {k: [] for k in range(model.njoints)}
+    meshes: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
     if robot.urdf_text:
         text, _ = _prepare_urdf(robot.urdf_text, robot.source or "<urdf>", robot.locked)
         try:
@@ -167,11 +199,13 @@ def load_collision(robot, capsule_radius: float = DEFAULT_CAPSULE_RADIUS) -> Col
                             "robot's meshes beside its URDF or remove its <collision> elements") from None
         for g in gm.geometryObjects:
             per_link[int(g.parentJoint)].append(_geometry_points(g))
+            meshes.setdefault(int(g.parentJoint), []).append(_geometry_mesh(g))
     hulls, notes = [], []
     for k in range(model.njoints):
         name = "base" if k == 0 else robot.link_names[k - 1]
         if per_link[k]:
             hulls.append(hull_of(np.vstack(per_link[k]), k, name, "urdf"))
+            hulls[-1].mesh = _merge_meshes(meshes[k])
             continue
         msg = (f"link {k} ({name}) has no collision geometry: using capsules of radius {capsule_radius:g} m "
                "between its joint origins")
@@ -252,3 +286,91 @@ def _rotation_z_to(v: np.ndarray, norm: float | None = None) -> np.ndarray:
 def offset_distance(hull: LinkHull, point) -> float:
     """Distance (m) from ``point`` (in ``B_link``) to the hull, 0 inside: the bracket length."""
     return max(point_distance(hull, (np.eye(3), np.zeros(3)), point)[0], 0.0)
+
+
+def segment_segment(P0: np.ndarray, P1: np.ndarray, Q0: np.ndarray, Q1: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact distance (m) between the segments ``P0P1`` and ``Q0Q1`` (rows of (S, 3) arrays, or
+    single points (3,)), and the closest points' parameters ``s``, ``t`` in [0, 1] (closed form:
+    the clamped minimiser of ``|P(s) − Q(t)|²``, Ericson, Real-Time Collision Detection §5.1.9)."""
+    P0, P1, Q0, Q1 = (np.atleast_2d(np.asarray(v, float)) for v in (P0, P1, Q0, Q1))
+    d1, d2, r = P1 - P0, Q1 - Q0, P0 - Q0
+    a, e = np.einsum("si,si->s", d1, d1), np.einsum("si,si->s", d2, d2)
+    b, c, f = np.einsum("si,si->s", d1, d2), np.einsum("si,si->s", d1, r), np.einsum("si,si->s", d2, r)
+    tiny = 1e-18
+    pa, pe = a > tiny, e > tiny                     # segment, not a point
+    sa, se = np.where(pa, a, 1.0), np.where(pe, e, 1.0)
+    den = a * e - b * b
+    s = np.where(den > 1e-12 * np.maximum(a * e, tiny), np.clip((b * f - c * e) / np.where(den > 0, den, 1.0), 0, 1),
+                 0.0)
+    t = (b * s + f) / se
+    s = np.where(t < 0, np.clip(-c / sa, 0, 1), np.where(t > 1, np.clip((b - c) / sa, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    # a point on either side
+    s = np.where(pe, s, np.clip(-c / sa, 0, 1))
+    t = np.where(pe, t, 0.0)
+    s = np.where(pa, s, 0.0)
+    t = np.where(pa, t, np.where(pe, np.clip(f / se, 0, 1), 0.0))
+    gap = (P0 + s[:, None] * d1) - (Q0 + t[:, None] * d2)
+    return np.sqrt(np.einsum("si,si->s", gap, gap)), s, t
+
+
+def closest_on_triangles(p: np.ndarray, V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The closest point of each triangle ``V[F[k]]`` to the point ``p`` ((T, 3), m) and its
+    distance ((T,), m); Ericson, Real-Time Collision Detection §5.1.5 (Voronoi regions)."""
+    p = np.asarray(p, float)
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    ab, ac, ap = b - a, c - a, p - a
+    d1, d2 = np.einsum("ti,ti->t", ab, ap), np.einsum("ti,ti->t", ac, ap)
+    bp, cp = p - b, p - c
+    d3, d4 = np.einsum("ti,ti->t", ab, bp), np.einsum("ti,ti->t", ac, bp)
+    d5, d6 = np.einsum("ti,ti->t", ab, cp), np.einsum("ti,ti->t", ac, cp)
+    va, vb, vc = d3 * d6 - d5 * d4, d5 * d2 - d1 * d6, d1 * d4 - d3 * d2
+
+    def safe(x):
+        return np.where(np.abs(x) > 1e-300, x, 1e-300)
+    den = safe(va + vb + vc)
+    v, w = vb / den, vc / den
+    out = a + v[:, None] * ab + w[:, None] * ac                                   # inside the face
+    regions = [
+        ((va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0),                               # edge bc
+         b + ((d4 - d3) / safe((d4 - d3) + (d5 - d6)))[:, None] * (c - b)),
+        ((vb <= 0) & (d2 >= 0) & (d6 <= 0), a + (d2 / safe(d2 - d6))[:, None] * ac),   # edge ac
+        ((vc <= 0) & (d1 >= 0) & (d3 <= 0), a + (d1 / safe(d1 - d3))[:, None] * ab),   # edge ab
+        ((d6 >= 0) & (d5 <= d6), c), ((d3 >= 0) & (d4 <= d3), b), ((d1 <= 0) & (d2 <= 0), a)]
+    for mask, pt in regions:                        # the vertex regions last: they take precedence
+        out = np.where(mask[:, None], pt, out)
+    return out, np.linalg.norm(out - p, axis=1)
+
+
+def winding_number(p: np.ndarray, V: np.ndarray, F: np.ndarray) -> float:
+    """The generalized winding number of a closed triangle mesh about ``p`` (1 inside, 0
+    outside): the sum of the triangles' signed solid angles / 4π (Van Oosterom–Strackee)."""
+    a, b, c = V[F[:, 0]] - p, V[F[:, 1]] - p, V[F[:, 2]] - p
+    la, lb, lc = np.linalg.norm(a, axis=1), np.linalg.norm(b, axis=1), np.linalg.norm(c, axis=1)
+    num = np.einsum("ti,ti->t", a, np.cross(b, c))
+    den = (la * lb * lc + np.einsum("ti,ti->t", a, b) * lc + np.einsum("ti,ti->t", b, c) * la
+           + np.einsum("ti,ti->t", c, a) * lb)
+    return float(np.sum(2.0 * np.arctan2(num, den)) / (4.0 * math.pi))
+
+
+def surface_distance(hull: LinkHull, point) -> float:
+    """Distance (m) from ``point`` (in ``B_link``) to the link's collision surface (its mesh
+    triangles; 0 inside the solid): the bracket length.  Links without triangles (capsules that
+    stand in for missing geometry) use their hull."""
+    if hull.mesh is None:
+        return offset_distance(hull, point)
+    V, F = hull.mesh
+    p = np.asarray(point, float)
+    if winding_number(p, V, F) > 0.5:
+        return 0.0
+    return float(np.min(closest_on_triangles(p, V, F)[1]))
+
+
+def nearest_triangle(hull: LinkHull, point) -> np.ndarray | None:
+    """The vertices (3, 3) of the collision-mesh triangle nearest to ``point`` (``B_link``)."""
+    if hull.mesh is None:
+        return None
+    V, F = hull.mesh
+    k = int(np.argmin(closest_on_triangles(np.asarray(point, float), V, F)[1]))
+    return V[F[k]]

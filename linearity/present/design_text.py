@@ -64,8 +64,10 @@ def limits_text(rep: dict) -> list[str]:
     if not lim:
         return []
     if lim["all_hold"]:
-        m = lim.get("smallest_clearance_margin")
-        return [lim["verdict"] + (f"; smallest clearance margin {m:.4g} m" if m is not None else "")]
+        m = lim.get("smallest_margin")
+        return [lim["verdict"] + (f"; smallest clearance margin {m['margin']:.4g} m (spring {m['spring']} to "
+                                  f"{m['against']}, level {m['level']}, at q = "
+                                  f"[{', '.join(f'{v:.3g}' for v in m['q'])}])" if m else "")]
     lines = ["!" * 78, "!!! " + lim["verdict"]]
     for v in lim["violations"]:
         lvl = f" level {v['level']} ({v['mass']:g} kg)" if v["mass"] is not None else ""
@@ -73,6 +75,40 @@ def limits_text(rep: dict) -> list[str]:
         lines.append(f"!!!   spring {v['spring']}{lvl} {v['what']} {v['limit']}{link}: {v['value']:.4g} "
                      f"against {v['required']:.4g}, by {v['by']:.4g}")
     return lines + ["!" * 78]
+
+
+def headline_text(rep: dict) -> list[str]:
+    """The LE line(s): for a payload design the expected LE over the payload that was minimised,
+    with the range of the per-level reductions beside it, then the first level's LE."""
+    pl = rep.get("payload")
+    line = (f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
+            f"reduction {rep['reduction_pct']:.4g} %")
+    if not pl:
+        return [line]
+    red = [float(lv["reduction_pct"]) for lv in pl["levels"]]
+    return [f"expected LE over the payload (minimised) before {pl['LE_expected_before']:.10g}   after "
+            f"{pl['LE_expected_after']:.10g}   reduction {pl['reduction_pct']:.4g} %   (per level "
+            f"{min(red):.4g} … {max(red):.4g} % lower)",
+            f"at level 1 ({float(pl['levels'][0]['mass']):g} kg): " + line]
+
+
+def _joints(v: list) -> str:
+    return " ".join(f"{x:.3g}" for x in v)
+
+
+def torque_text(rep: dict) -> list[str]:
+    """The static torque (gravity + springs) per joint before → after (N·m), per payload level."""
+    st = rep.get("static_torque")
+    if not st:
+        return []
+    lines = ["static torque (gravity + springs, N·m per joint 1…N; "
+             f"{st['configurations']} configurations over the region): RMS and peak before -> after"]
+    for lv in st["levels"]:
+        tag = f"  {float(lv['mass']):g} kg: " if lv["mass"] is not None else "  "
+        lines.append(f"{tag}RMS {_joints(lv['rms_before'])} -> {_joints(lv['rms_after'])} "
+                     f"({lv['rms_change_pct']:+.3g} % overall); peak {_joints(lv['peak_before'])} -> "
+                     f"{_joints(lv['peak_after'])}")
+    return lines
 
 
 def report_text(rep: dict) -> str:
@@ -88,9 +124,9 @@ def report_text(rep: dict) -> str:
                    + ", ".join(f"{x:.4g}" for x in rep["rms_tau_after"])),
                   f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}"]
     else:
-        lines.append(f"LE before {rep['LE_before']:.10g}   after {rep['LE_after']:.10g}   "
-                     f"reduction {rep['reduction_pct']:.4g} %")
+        lines += headline_text(rep)
     lines += limits_text(rep)
+    lines += torque_text(rep)
     lines += [
              f"IPOPT: {ip['status']}, {ip['iterations']} iterations, {ip['time_s']:.3g} s total, "
              f"{ip['n_variables']} variables, {ip['n_constraints']} constraints, "

@@ -74,8 +74,8 @@ def spec_sheet_text(sheets: list[dict], level_note: str = "") -> str:
         if "distances" not in s:
             continue
         parts = [f"link {d['link']} ({d['name']}) {d['distance']:.4g}" for d in s["distances"]]
-        parts += [f"from point to link {s['to']} {s['point_from_to_link_to']:.4g}",
-                  f"to point to link {s['from']} {s['point_to_to_link_from']:.4g}"]
+        parts += [f"own link {s['from']} beyond the bracket {s['own_link_from']:.4g}",
+                  f"own link {s['to']} beyond the bracket {s['own_link_to']:.4g}"]
         lines.append(f"  {s['name']}: smallest distance (capsule r = {s['radius']:g} m): " + "; ".join(parts))
     return "\n".join(lines)
 

@@ -192,6 +192,9 @@ CASES = [
           ("clearance-nan", "clearance = nan\n", r"springs\[0\].clearance: must be finite"),
           ("offset-inf", "max_offset = inf\n", r"springs\[0\].max_offset: must be finite"),
           ("radius-text", 'radius = "wide"\n', r"springs\[0\].radius: 'wide' is not a number"),
+          ("cannot-leave-bracket", "max_offset = 0.01\nclearance = 0.015\nradius = 0.01\n",
+           r"springs\[0\].clearance: spring 's': clearance \+ radius = 0.025 m exceeds twice max_offset .*"
+           r"cannot leave its own bracket"),
       )],
     # ---- 6. outputs
     Case("same-path-twice", ["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--time", "0.1",

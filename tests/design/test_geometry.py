@@ -27,34 +27,55 @@ def planar():
     return robot, cm
 
 
-def _brute(robot, cm, i, j, a, d, radius, Q):
-    """Smallest capsule distance to each other link, and of each point to the other attached
-    link, by coal directly (a Capsule along A→D, a Sphere(0) at a point)."""
+def _capsule(radius, A, D):
+    """A coal capsule (or sphere at a point) from A to D and its placement."""
+    u = D - A
+    L = np.linalg.norm(u)
+    if L < 1e-12:
+        return coal.Sphere(radius), coal.Transform3s(np.eye(3), A)
+    z = u / L
+    x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return coal.Capsule(radius, L), coal.Transform3s(np.stack([x, np.cross(z, x), z], 1), 0.5 * (A + D))
+
+
+def _brute(robot, cm, i, j, a, d, radius, Q, trim=0.05):
+    """Smallest capsule distance to each other link, and to its own links j (key -1) and i
+    (key -2) leaving out the ``trim`` m next to that link's anchor, by coal directly."""
     data = robot.model.createData()
     out: dict[int, float] = {}
     for q in Q:
         pin.forwardKinematics(robot.model, data, q)
         M = [data.oMi[k] for k in range(robot.model.njoints)]
         A, D = M[i].act(np.asarray(a, float)), M[j].act(np.asarray(d, float))
-        u = D - A
-        L = np.linalg.norm(u)
-        z = u / L
-        x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
-        x /= np.linalg.norm(x)
-        cap_tf = coal.Transform3s(np.stack([x, np.cross(z, x), z], 1), 0.5 * (A + D))
+        L = np.linalg.norm(D - A)
+        f = min(trim / L, 1.0) if L > 0 else 1.0
         for g, h in enumerate(cm.hulls):
             tf = coal.Transform3s(M[g].rotation, M[g].translation)
-            res = coal.DistanceResult()
-            if g not in (i, j):
-                dist = coal.distance(coal.Capsule(radius, L), cap_tf, h.shape, tf, coal.DistanceRequest(), res)
-                out[g] = min(out.get(g, np.inf), dist)
-            else:
-                P = A if g == j else D
-                dist = coal.distance(coal.Sphere(0.0), coal.Transform3s(np.eye(3), P), h.shape, tf,
-                                     coal.DistanceRequest(), res)
-                key = -1 if g == j else -2
+            keys = [(g, A, D)] if g not in (i, j) else []
+            if g == j:
+                keys.append((-1, A, A + (1 - f) * (D - A)))
+            if g == i:
+                keys.append((-2, A + f * (D - A), D))
+            for key, X, Y in keys:
+                shape, ctf = _capsule(radius, X, Y)
+                dist = coal.distance(shape, ctf, h.shape, tf, coal.DistanceRequest(), coal.DistanceResult())
                 out[key] = min(out.get(key, np.inf), dist)
     return out
+
+
+def _brute_pair(robot, s1, s2, r1, r2, Q):
+    """Smallest distance between two springs' capsules by coal directly (capsule vs capsule)."""
+    data = robot.model.createData()
+    best = np.inf
+    for q in Q:
+        pin.forwardKinematics(robot.model, data, q)
+        ends = [(data.oMi[i].act(np.asarray(a, float)), data.oMi[j].act(np.asarray(d, float)))
+                for i, j, a, d in (s1, s2)]
+        c1, t1 = _capsule(r1, *ends[0])
+        c2, t2 = _capsule(r2, *ends[1])
+        best = min(best, coal.distance(c1, t1, c2, t2, coal.DistanceRequest(), coal.DistanceResult()))
+    return best
 
 
 def _offset_qp(hull, p) -> float:
@@ -76,13 +97,13 @@ def test_search_matches_brute_force(planar):
     region = np.asarray(robot.limits(), float)
     chk = spring_check(robot, cm, sp, 1, 3, a, d, region)
     Q = np.random.default_rng(3).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
-    brute = _brute(robot, cm, 1, 3, a, d, sp.radius, Q)
+    brute = _brute(robot, cm, 1, 3, a, d, sp.radius, Q, trim=0.0)
     assert set(brute) == set(chk["links"])
     for g, v in chk["links"].items():
         # the search minimises: never above the random brute force (up to its polish tolerance)
         assert v["distance"] <= brute[g] + 1e-4, (g, v["distance"], brute[g])
         assert v["distance"] >= brute[g] - 0.02, (g, v["distance"], brute[g])
-        again = _brute(robot, cm, 1, 3, a, d, sp.radius, np.array([v["q"]]))[g]
+        again = _brute(robot, cm, 1, 3, a, d, sp.radius, np.array([v["q"]]), trim=0.0)[g]
         assert again == pytest.approx(v["distance"], abs=1e-9)
     for end, link, p in (("offset_from", 1, a), ("offset_to", 3, d)):
         assert chk[end] == pytest.approx(_offset_qp(cm.hulls[link], p), abs=1e-6)
@@ -229,10 +250,11 @@ def _planar_problem():
 
 def test_clearance_rows_are_the_separating_planes():
     """Every clearance row of the planar design, at the linearisation point (the starts), from
-    coal directly: a point's row is its distance to the other attached link; for the spring,
-    the smaller of its two end rows is the segment's distance to that link (the plane through
-    the nearest point supports the hull); the rows ask the limit plus ROW_MARGIN; and no
-    (sample, link) within PLANE_BAND of its limit is missing."""
+    coal directly: for each measured segment (the whole spring against another link, the
+    spring beyond the 0.05 m bracket against its own links) the smaller of its two end rows is
+    the segment's distance to that link (the plane through the nearest point supports the
+    hull); the rows ask clearance + radius plus ROW_MARGIN; and no (sample, link) within
+    PLANE_BAND of its limit is missing."""
     import re
 
     import casadi as ca
@@ -245,9 +267,10 @@ def test_clearance_rows_are_the_separating_planes():
     g = np.asarray(ca.Function("g", [pr.x], [pr.g_expr])(pr.x0)).reshape(-1)
     rows: dict[tuple, list] = {}
     for k, c in enumerate(pr.constraints):
-        m = re.search(r"(spring|from point|to point) clearance .* from link (\d+) .* sample (\d+)$", c.name)
+        m = re.search(r"spring s (spring|spring beyond its brackets) clearance .* from link (\d+) .* sample (\d+)$",
+                      c.name)
         if m:
-            assert c.lb == pytest.approx(0.005 + (0.01 if m.group(1) == "spring" else 0.0) + ROW_MARGIN)
+            assert c.lb == pytest.approx(0.005 + 0.01 + ROW_MARGIN)
             rows.setdefault((m.group(1), int(m.group(2)), int(m.group(3)) - 1), []).append(g[k])
     assert rows
     a, d = np.array([0.25, 0.0, 0.07]), np.array([0.0, 0.0, 0.07])
@@ -256,10 +279,12 @@ def test_clearance_rows_are_the_separating_planes():
     for s, q in enumerate(Q):
         P = cm.placements(robot, q)
         A, D = P[1][0] @ a + P[1][1], P[3][0] @ d + P[3][1]
-        for what, link, X, Y, need in [("spring", 0, A, D, 0.015), ("spring", 2, A, D, 0.015),
-                                       ("from point", 3, A, A, 0.005), ("to point", 1, D, D, 0.005)]:
+        f = min(0.05 / np.linalg.norm(D - A), 1.0)
+        own = "spring beyond its brackets"
+        for what, link, X, Y in [("spring", 0, A, D), ("spring", 2, A, D), (own, 3, A, A + (1 - f) * (D - A)),
+                                 (own, 1, A + f * (D - A), D)]:
             dist = segment_distance(cm.hulls[link], P[link], X, Y, 0.0)[0]
-            if dist <= need + PLANE_BAND - 1e-9:
+            if dist <= 0.015 + PLANE_BAND - 1e-9:
                 seen.add((what, link, s))
                 assert min(rows[(what, link, s)]) == pytest.approx(dist, abs=1e-6)   # coal GJK tolerance
     assert seen == set(rows)
@@ -327,3 +352,67 @@ def test_adjusted_points_are_checked_at_every_level(planar):
             brute = _brute(robot, cm, 1, 3, s.point_prev, s.point, 0.01, Q)
             assert min(brute.values()) >= 0.005 - 1e-6, (lev, brute)
     assert {v["level"] for v in rep["limits_check"]["violations"]} <= {1, 2}
+
+
+UR5_SPRINGS = ((1, 2, [0.05, 0.1, 0.05], [0.1, 0.0, 0.15]), (1, 3, [0.0, 0.05, 0.1], [0.0, 0.02, 0.1]),
+               (2, 3, [0.07, -0.03, 0.45], [0.07, 0.0, 0.12]))
+
+
+@pytest.fixture(scope="module")
+def ur5():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("ur5")
+        return robot, load_collision(robot)
+
+
+def test_own_link_and_spring_distances_equal_coal(ur5):
+    """At 2,000 random configurations, every distance key of the checks (other links, the own
+    links beyond the 0.05 m brackets) and the spring-to-spring distance (closed form) equal coal
+    called directly, configuration by configuration."""
+    from linearity.design.geometry import _distances, pair_distances
+    robot, cm = ur5
+    Q = np.random.default_rng(21).uniform(-3, 3, (N_BRUTE, robot.n))
+    for i, j, a, d in UR5_SPRINGS:
+        mine = _distances(robot, cm, i, j, a, d, 0.01, Q, trim=0.05)
+        for s in range(0, N_BRUTE, 5):      # coal per configuration (every fifth: the test's time)
+            brute = _brute(robot, cm, i, j, a, d, 0.01, Q[s:s + 1], trim=0.05)
+            for g, v in brute.items():
+                assert mine[g][s] == pytest.approx(v, abs=1e-6), (i, j, g, s)
+        assert min(mine[-1].min(), mine[-2].min()) < 0.005    # the own links are really measured
+    (i1, j1, a1, d1), (i2, j2, a2, d2) = UR5_SPRINGS[0], UR5_SPRINGS[1]
+    mine = pair_distances(robot, cm, (i1, j1, np.array(a1), np.array(d1)), (i2, j2, np.array(a2), np.array(d2)),
+                          0.01, 0.01, Q)
+    for s in range(N_BRUTE):
+        assert mine[s] == pytest.approx(_brute_pair(robot, UR5_SPRINGS[0], UR5_SPRINGS[1], 0.01, 0.01, Q[s:s + 1]),
+                                        abs=1e-6), s
+
+
+@pytest.mark.slow
+def test_final_check_agrees_with_a_dense_independent_check(ur5):
+    """The final check (Sobol + corners + polish) against an independent oracle, coal at 20,000
+    random configurations plus the region's corners: for every distance of three UR5 springs
+    (other links, own links beyond the brackets) and every pair of springs, the final check
+    finds a distance at least as small (so a verdict "holds" is never contradicted by the
+    oracle), and its configuration reproduces its value."""
+    from itertools import product
+
+    from linearity.design.geometry import pair_check
+    robot, cm = ur5
+    region = np.array([[-np.pi, np.pi], [-np.pi, 0.0], [-2.5, 2.5], [-np.pi, np.pi], [-np.pi, np.pi],
+                       [-np.pi, np.pi]])
+    corners = np.array(list(product(*region)))
+    Q = np.vstack([np.random.default_rng(28).uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
+    sp = SpringSpec(name="s", to_link=2, clearance=0.005, radius=0.01, max_offset=0.05)
+    for i, j, a, d in UR5_SPRINGS:
+        chk = spring_check(robot, cm, sp, i, j, a, d, region, final=True)
+        oracle = _brute(robot, cm, i, j, a, d, 0.01, Q, trim=0.05)
+        for g, v in chk["links"].items():
+            assert v["distance"] <= oracle[g] + 1e-6, (i, j, g, v["distance"], oracle[g])
+            again = _brute(robot, cm, i, j, a, d, 0.01, np.array([v["q"]]), trim=0.05)[g]
+            assert again == pytest.approx(v["distance"], abs=1e-6)
+    for s1, s2 in ((0, 1), (0, 2), (1, 2)):
+        t1, t2 = [(i, j, np.array(a), np.array(d)) for i, j, a, d in (UR5_SPRINGS[s1], UR5_SPRINGS[s2])]
+        chk = pair_check(robot, cm, t1, t2, 0.01, 0.01, region, final=True)
+        oracle = _brute_pair(robot, UR5_SPRINGS[s1], UR5_SPRINGS[s2], 0.01, 0.01, Q)
+        assert chk["distance"] <= oracle + 1e-6, (s1, s2, chk["distance"], oracle)

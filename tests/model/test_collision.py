@@ -45,3 +45,35 @@ def test_capsule_frame_is_a_rotation_onto_the_segment():
         np.testing.assert_allclose(R.T @ R, np.eye(3), rtol=0, atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
         assert R[:, 2] == pytest.approx(v / np.linalg.norm(v), abs=1e-12)
+
+
+def test_segment_segment_distance_is_exact():
+    """The closed-form segment distance against coal (two capsules of radius 0) on 2,000 random
+    pairs, points, parallel and crossing segments included; the parameters give points that
+    are that far apart."""
+    import coal
+
+    from linearity.model.collision import segment_segment
+    rng = np.random.default_rng(5)
+    n = 2000
+    P0, Q0 = rng.uniform(-1, 1, (n, 3)), rng.uniform(-1, 1, (n, 3))
+    P1, Q1 = P0 + rng.uniform(-0.6, 0.6, (n, 3)), Q0 + rng.uniform(-0.6, 0.6, (n, 3))
+    P1[:100] = P0[:100]                                       # a point
+    Q1[50:150] = Q0[50:150]
+    Q1[200:300] = Q0[200:300] + 0.7 * (P1[200:300] - P0[200:300])   # parallel
+    Q0[300:400] = 0.5 * (P0[300:400] + P1[300:400])                 # crossing at P's middle
+    d, s, t = segment_segment(P0, P1, Q0, Q1)
+    assert np.all((0 <= s) & (s <= 1) & (0 <= t) & (t <= 1))
+    gap = (P0 + s[:, None] * (P1 - P0)) - (Q0 + t[:, None] * (Q1 - Q0))
+    np.testing.assert_allclose(np.linalg.norm(gap, axis=1), d, rtol=0, atol=1e-12)
+    assert np.all(d[300:400] < 1e-12)                          # crossing
+    for k in range(n):
+        shapes = []
+        for A, B in ((P0[k], P1[k]), (Q0[k], Q1[k])):
+            L = np.linalg.norm(B - A)
+            if L < 1e-12:
+                shapes.append((coal.Sphere(0.0), coal.Transform3s(np.eye(3), A)))
+            else:
+                shapes.append((coal.Capsule(0.0, L), coal.Transform3s(_rotation_z_to(B - A), 0.5 * (A + B))))
+        ref = coal.distance(*shapes[0], *shapes[1], coal.DistanceRequest(), coal.DistanceResult())
+        assert d[k] == pytest.approx(max(ref, 0.0), abs=1e-6), k

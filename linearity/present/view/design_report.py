@@ -124,12 +124,28 @@ def _summary_html(rep: dict, ip: dict, title: str) -> list[str]:
                f'<div>LE_τ after (minimised)<b>{_num(rep.get("LE_tau_after"), "{:.6g}")}</b></div>') if torque else ""
     optimum = ("global (certified)" if rep.get("global_optimum")
                else "convex" if rep.get("convex") else "local, multistart")
-    parts.append('<div class="kpi">' + tau_kpi +
-                 f'<div>LE before<b>{_num(rep.get("LE_before"), "{:.6g}")}</b></div>'
-                 f'<div>LE after<b>{_num(rep.get("LE_after"), "{:.6g}")}</b></div>'
-                 f'<div>reduction<b>{_num(rep.get("reduction_pct"), "{:.4g}")} %</b></div>'
+    pl = rep.get("payload")
+    if pl:   # the expected LE that was minimised, the per-level range beside it
+        red = [float(lv["reduction_pct"]) for lv in pl["levels"]]
+        le_kpi = (f'<div>expected LE before<b>{_num(pl.get("LE_expected_before"), "{:.6g}")}</b></div>'
+                  f'<div>expected LE after (minimised)<b>{_num(pl.get("LE_expected_after"), "{:.6g}")}</b></div>'
+                  f'<div>reduction<b>{_num(pl.get("reduction_pct"), "{:.4g}")} %</b></div>'
+                  f'<div>per level<b>{min(red):.4g} … {max(red):.4g} %</b></div>')
+    else:
+        le_kpi = (f'<div>LE before<b>{_num(rep.get("LE_before"), "{:.6g}")}</b></div>'
+                  f'<div>LE after<b>{_num(rep.get("LE_after"), "{:.6g}")}</b></div>'
+                  f'<div>reduction<b>{_num(rep.get("reduction_pct"), "{:.4g}")} %</b></div>')
+    parts.append('<div class="kpi">' + tau_kpi + le_kpi +
                  f'<div>IPOPT<b>{_e(ip.get("status", "?"))}</b></div>'
                  f'<div>optimum<b>{optimum}</b></div></div>')
+    st = rep.get("static_torque")
+    if st:
+        rows = [[f"{float(lv['mass']):g} kg" if lv["mass"] is not None else "-", j + 1, lv["rms_before"][j],
+                 lv["rms_after"][j], lv["peak_before"][j], lv["peak_after"][j]]
+                for lv in st["levels"] for j in range(len(lv["rms_before"]))]
+        parts.append("<h2>Static torque (gravity + springs)</h2><p class=\"muted\">" + _e(st["method"]) + "</p>"
+                     + _wide(_table(["payload", "joint", "RMS before (N·m)", "RMS after (N·m)", "peak before (N·m)",
+                                     "peak after (N·m)"], rows, {2, 3, 4, 5}), "static-torque"))
     if torque and rep.get("rms_tau_before") is not None:
         parts.append("<p>RMS torque missed per joint (N·m; N for prismatic joints): before "
                      + _e(", ".join(f"{x:.4g}" for x in rep["rms_tau_before"])) + "; after "

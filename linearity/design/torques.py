@@ -1,0 +1,88 @@
+"""Static torque of a design over its region: what the motors must hold, beside LE.
+
+``τ_s(q) = G_gravity(q) + G_springs(q)`` (N·m; N for a prismatic joint), the torque that holds
+the arm still at ``q``, before (the original arm, its own springs) and after (the design: π
+after, its own and the designed springs), at every payload level (the payload's mass at its
+point on the payload link, :mod:`linearity.design.robust`).  Per joint the RMS over the region
+and the peak ``max |τ_s,i|`` with a configuration where it occurs.
+
+Numerical: :data:`TORQUE_POINTS` scrambled Sobol configurations over the region plus its
+corners (the same set for before and after, every level).  ``G`` is linear in the parameters:
+``G_gravity = Y(q) π`` (Pinocchio's joint-torque regressor at q̇ = q̈ = 0, report order) and
+``G_spring = S(q) σ`` per designed spring (:func:`linearity.model.springs.spring_features`), so
+the sample is evaluated once and every level is a matrix product.  Tested against RNEA and
+the springs' own forces at 20,000 random configurations (Monte Carlo).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: Sobol configurations of the static-torque figures (plus the region's corners)
+TORQUE_POINTS = 4096
+
+
+def _regressor(robot, Q: np.ndarray) -> np.ndarray:
+    """``Y`` (S, N, 10N) with ``G_gravity(q_s) = Y[s] π`` (report order, N·m)."""
+    import pinocchio as pin
+
+    from ..model import params as P
+    model, n = robot.model, robot.n
+    data = model.createData()
+    perm = P.permutation_pinocchio_from_report(n)
+    zero = np.zeros(model.nv)
+    Y = np.empty((len(Q), n, P.N_PARAMS * n))
+    for s, q in enumerate(Q):
+        Y[s][:, perm] = pin.computeJointTorqueRegressor(model, data, q, zero, zero)
+    return Y
+
+
+def _own_springs(robot, Q: np.ndarray) -> np.ndarray:
+    """The robot's own springs' generalized force at each row of ``Q`` ((S, N), N·m)."""
+    from ..model.springs import spring_force
+    if not robot.springs:
+        return np.zeros((len(Q), robot.n))
+    return np.array([spring_force(robot, robot.springs, q) for q in Q])
+
+
+def _stats(tau: np.ndarray, Q: np.ndarray) -> dict:
+    """RMS and peak ``|τ|`` per joint over the rows (N·m) and where each peak occurs."""
+    k = np.argmax(np.abs(tau), axis=0)
+    return {"rms": np.sqrt(np.mean(tau ** 2, axis=0)).tolist(),
+            "peak": np.abs(tau[k, np.arange(tau.shape[1])]).tolist(),
+            "q_peak": [Q[i].tolist() for i in k]}
+
+
+def static_torques(res) -> dict:
+    """``report["static_torque"]``: per payload level (one level, mass None, without a payload)
+    the RMS and peak static torque per joint before and after (N·m), and the change of the
+    RMS over all joints (%)."""
+    from ..model.springs import feature_vector, spring_features
+    from .geometry import search_set
+    pr = res.problem
+    robot = pr.robot
+    region = np.asarray(pr.index.region, float)
+    Q = search_set(region, TORQUE_POINTS, final=True)
+    after_robot = res.robot_after
+    Yb = _regressor(robot, Q)
+    Ya = Yb if not pr.lengths else _regressor(after_robot, Q)
+    own = _own_springs(robot, Q)
+    S = [np.array([spring_features(after_robot, rec["from"], rec["to"], q) for q in Q]) for rec in pr.springs]
+    pl = pr.payload
+    masses = list(pl["levels"]) if pl else [None]
+    levels = []
+    for lev, m in enumerate(masses):
+        extra = (m * np.asarray(pl["direction"], float)) if m is not None else 0.0
+        tb = Yb @ (res.pi_before + extra) + own
+        ta = Ya @ (res.pi_after + extra) + own
+        objs = res.spring_objects(lev if pr.adjusted else 0)
+        for Sk, s in zip(S, objs):
+            ta = ta + Sk @ feature_vector(s)
+        b, a = _stats(tb, Q), _stats(ta, Q)
+        tot_b, tot_a = float(np.sqrt(np.mean(tb ** 2))), float(np.sqrt(np.mean(ta ** 2)))
+        levels.append({"mass": m, "rms_before": b["rms"], "rms_after": a["rms"], "peak_before": b["peak"],
+                       "peak_after": a["peak"], "q_peak_before": b["q_peak"], "q_peak_after": a["q_peak"],
+                       "rms_all_before": tot_b, "rms_all_after": tot_a,
+                       "rms_change_pct": 100.0 * (tot_a / tot_b - 1.0) if tot_b > 0 else 0.0})
+    return {"levels": levels, "configurations": len(Q),
+            "method": (f"gravity + springs at q̇ = q̈ = 0 over {TORQUE_POINTS} Sobol configurations and the "
+                       "region's corners: RMS per joint and the largest |τ| (N·m; N for prismatic joints)")}
