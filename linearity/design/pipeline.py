@@ -98,8 +98,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     if progress:
         progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
                  + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
-    res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
     geo: dict = {"lin": {}, "samples": {}}
+    res = _first_solve(problem, spec, robot, index, geo, multistart, bar, solve_options, progress)
     geometric = any(sp.geometric or sp.min_length is not None for sp in spec.springs)
     relinearise = any(rec["free_points"] and rec["spec"].clearance is not None for rec in problem.springs)
     rounds, stopped = 0, None
@@ -185,6 +185,47 @@ def _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, s
     out.warnings.append(f"spring(s) {', '.join(names)} unused (k ≈ 0, not built): solved again without their "
                         f"mass (LE {res.le_after:.6g} with it)")
     return out
+
+
+#: times the geometry planes are recomputed at IPOPT's least infeasible point before a design
+#: is given up as infeasible
+REFINE_ROUNDS = 2
+
+
+def _first_solve(problem, spec, robot, index, geo: dict, multistart, bar, solve_options, progress):
+    """The first solve; when IPOPT finds no feasible design and the problem has linearised
+    geometry rows (planes computed at the design file's starts), the planes are recomputed at
+    IPOPT's least infeasible point and the design solved again from it (≤ :data:`REFINE_ROUNDS`
+    times; the exchange state ``geo`` keeps that linearisation point) before giving up."""
+    from .solve import solve_design
+    from .variables import build_problem
+    try:
+        return solve_design(problem, multistart=multistart, progress=bar, **solve_options)
+    except InfeasibleDesignError as e:
+        first, x = e, getattr(e, "x", None)
+    if x is None or not any(c.kind == "geometry" for c in problem.constraints):
+        raise first
+    for attempt in range(REFINE_ROUNDS):
+        if progress:
+            progress(f"no feasible design with the planes at the starts: recomputing them at IPOPT's least "
+                     f"infeasible point ({attempt + 1}/{REFINE_ROUNDS})")
+        geo["lin"] = {nm: float(v) for nm, v in zip(problem.names, x)}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            refined = build_problem(spec, robot, index, geometry_state=geo)
+        if refined.names != problem.names:   # pragma: no cover - the same variables
+            raise first
+        refined.x0 = np.clip(x, refined.lbx, refined.ubx)
+        try:
+            res = solve_design(refined, multistart=1, progress=bar, **solve_options)
+        except InfeasibleDesignError as e:
+            x = getattr(e, "x", x)
+            continue
+        res.warnings.append(f"the first solve found no feasible design (planes at the starts); refined: the "
+                            f"planes recomputed at IPOPT's least infeasible point ({attempt + 1} time(s))")
+        return res
+    raise InfeasibleDesignError(f"{first}; refined: the geometry planes recomputed {REFINE_ROUNDS} times at "
+                                "IPOPT's least infeasible point, still no feasible design") from None
 
 
 def _solve_round(problem, starts, multistart, bar, solve_options):

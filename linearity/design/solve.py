@@ -423,9 +423,11 @@ def solve_design(problem: DesignProblem, multistart: int | None = None, seed: in
             good = [k for k, o in enumerate(outcomes) if o.ok]
     if not good:
         k = int(np.argmin([o.max_violation for o in outcomes]))
-        raise InfeasibleDesignError(f"{spec.source}: no feasible design found "
+        err = InfeasibleDesignError(f"{spec.source}: no feasible design found "
                                     f"({len(outcomes)} start(s)): " + _explain(problem, solver, outcomes[k].x,
                                                                               outcomes[k].status))
+        err.x = np.asarray(outcomes[k].x, float)   # type: ignore[attr-defined]  # IPOPT's least infeasible point
+        raise err
     kbest = min(good, key=lambda k: outcomes[k].le)
     best = outcomes[kbest]
     pi_after = np.asarray(solver.pi_fun(best.x)).reshape(-1)

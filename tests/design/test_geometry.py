@@ -416,3 +416,42 @@ def test_final_check_agrees_with_a_dense_independent_check(ur5):
         chk = pair_check(robot, cm, t1, t2, 0.01, 0.01, region, final=True)
         oracle = _brute_pair(robot, UR5_SPRINGS[s1], UR5_SPRINGS[s2], 0.01, 0.01, Q)
         assert chk["distance"] <= oracle + 1e-6, (s1, s2, chk["distance"], oracle)
+
+
+def test_design_without_geometry_limits_says_geometry_not_checked():
+    """Springs without min_length, max_offset or clearance: the verdict and the text say
+    "geometry not checked", never that every limit holds."""
+    from linearity.design.pipeline import solve
+    from linearity.present.design_text import report_text
+    text = "\n".join(line for line in DESIGN.splitlines()
+                     if not line.startswith(("min_length", "max_offset", "clearance", "radius")))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        rep = solve(loads_design(text)).to_dict()
+    lim = rep["limits_check"]
+    assert lim["all_hold"] and not lim["geometry_checked"]
+    assert lim["verdict"].startswith("geometry not checked")
+    out = report_text(rep)
+    assert "geometry not checked" in out and "every spring limit holds" not in out
+
+
+@pytest.mark.slow
+def test_unused_spring_adds_no_mass():
+    """The README's design: spring sh ends unused (k ≈ 0, left out of springs.toml); the
+    design is solved again without its mass, so the links carry only the used springs' halves
+    and added_mass counts only them."""
+    from _support import DESIGNS
+
+    from linearity.design.pipeline import solve
+    from linearity.design.spec import load_design
+    spec = load_design(DESIGNS / "ur5_springs_nonadjacent.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = solve(spec)
+        rep = res.to_dict()
+    used = {s["name"]: s["used"] for s in rep["springs"]}
+    assert not used["sh"] and used["fa"] and used["el"]
+    assert rep["added_mass"] == pytest.approx(0.4, abs=1e-12)
+    gained = sum(link["mass_after"] - link["mass_before"] for link in rep["links"])
+    assert gained == pytest.approx(0.4, abs=1e-9)        # fa and el: 0.1 kg at each moving end
+    assert any("sh unused" in w for w in rep["warnings"])

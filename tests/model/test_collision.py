@@ -77,3 +77,43 @@ def test_segment_segment_distance_is_exact():
                 shapes.append((coal.Capsule(0.0, L), coal.Transform3s(_rotation_z_to(B - A), 0.5 * (A + B))))
         ref = coal.distance(*shapes[0], *shapes[1], coal.DistanceRequest(), coal.DistanceResult())
         assert d[k] == pytest.approx(max(ref, 0.0), abs=1e-6), k
+
+
+def test_bracket_length_is_the_distance_to_the_mesh_surface(ur5):
+    """``surface_distance`` (the bracket length) against trimesh on UR5's collision meshes loaded
+    from their files: at points around each link, outside the solid the distance to the
+    nearest triangle equals trimesh's; inside (trimesh's ``contains``, where the mesh is
+    watertight) it is 0; and it is never below the distance to the hull."""
+    from pathlib import Path
+
+    import pinocchio as pin
+    import trimesh
+
+    from linearity.model.collision import offset_distance, surface_distance
+    robot, cm = ur5
+    gm = pin.buildGeomFromUrdf(robot.model, robot.source, pin.GeometryType.COLLISION,
+                               package_dirs=[str(p) for p in Path(robot.source).resolve().parents])
+    rng = np.random.default_rng(8)
+    pocket = 0
+    for g in gm.geometryObjects:
+        if not Path(g.meshPath).is_file():       # a primitive: its surface is its hull
+            continue
+        mesh = trimesh.load(g.meshPath, force="mesh")
+        mesh.apply_scale(np.asarray(g.meshScale, float))
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = g.placement.rotation, g.placement.translation
+        mesh.apply_transform(T)
+        h = cm.hulls[g.parentJoint]
+        lo, hi = h.vertices.min(0) - 0.06, h.vertices.max(0) + 0.06
+        P = rng.uniform(lo, hi, (150, 3))
+        ref = trimesh.proximity.closest_point(mesh, P)[1]
+        inside = mesh.contains(P) if mesh.is_watertight else np.zeros(len(P), bool)
+        for p, r, ins in zip(P, ref, inside):
+            d = surface_distance(h, p)
+            assert d >= offset_distance(h, p) - 1e-6      # coal GJK tolerance on the hull
+            if ins:
+                assert d == 0.0
+            elif mesh.is_watertight or offset_distance(h, p) > 0:
+                assert d == pytest.approx(r, abs=1e-9)
+                pocket += int(d > offset_distance(h, p) + 1e-3)
+    assert pocket > 0         # not vacuous: the mesh is farther than its hull somewhere
