@@ -130,8 +130,15 @@ def buildable_table() -> None:
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
     print(f"\n{'buildable design':38s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
           f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
+    from linearity._util.errors import InfeasibleDesignError
     for name in BUILDABLE:
-        t, run = bench_whole(name)
+        t0 = time.perf_counter()
+        try:
+            t, run = bench_whole(name)
+        except InfeasibleDesignError as e:   # the corrected geometry (issue 28) may admit no design
+            print(f"{name:38s} {time.perf_counter() - t0:9.2f} {'':6s} {'':>7s} {'':6s}  no feasible design: "
+                  f"{str(e).split(': ', 2)[-1][:160]}")
+            continue
         rep = run.report
         pl, lim = rep.get("payload"), rep["limits_check"]
         le = (f"expected LE {pl['LE_expected_before']:.6g} -> {pl['LE_expected_after']:.6g} "

@@ -341,11 +341,13 @@ def _distances(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q
     return out
 
 
-def _polish(fun, q0: np.ndarray, region: np.ndarray) -> tuple[float, np.ndarray]:
-    """Bounded local minimisation of a (non-smooth) distance from ``q0`` (Powell)."""
+def _polish(fun, q0: np.ndarray, region: np.ndarray, tight: bool = False) -> tuple[float, np.ndarray]:
+    """Bounded local minimisation of a (non-smooth) distance from ``q0`` (Powell; ``tight``:
+    to 1e-7 rad, for the final check's distances near their limit)."""
     from scipy.optimize import minimize
     r = minimize(lambda q: float(fun(np.atleast_2d(q))[0]), q0, method="Powell",
-                 bounds=[tuple(b) for b in region], options={"maxfev": 300, "xtol": 1e-4})
+                 bounds=[tuple(b) for b in region],
+                 options={"maxfev": 3000, "xtol": 1e-7, "ftol": 1e-12} if tight else {"maxfev": 300, "xtol": 1e-4})
     return (float(r.fun), np.asarray(r.x)) if r.fun < fun(q0[None])[0] else (float(fun(q0[None])[0]), q0)
 
 
@@ -441,7 +443,8 @@ def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np
 
         def fun(qq, g=g):
             return _distances(robot, cm, i, j, a, d, sp.radius, qq, only=g, trim=trim)[g]
-        val, q = min((_polish(fun, Q[kk], region) for _, kk in best), key=lambda r: r[0])
+        tight = final and v0 < (sp.clearance or 0.0) + EXCHANGE_POLISH_MARGIN
+        val, q = min((_polish(fun, Q[kk], region, tight) for _, kk in best), key=lambda r: r[0])
         links[g] = {"distance": val, "q": q.tolist()}
     lim = sp.clearance
     worst_g = min(links, key=lambda g: links[g]["distance"])
@@ -590,7 +593,8 @@ def spec_sheets(res) -> list[dict]:
     and longest length and travel (m) over the region, the points (m, own link frames), and,
     for springs with geometry limits, the bracket lengths (m) and the smallest distance (m) of
     the capsule of ``radius`` to each other link and to its own two links beyond the brackets
-    (``own_link_from``, ``own_link_to``), each with a configuration where it occurs.  Numerical searches (:func:`spring_check`)."""
+    (``own_link_from``, ``own_link_to``), each with a configuration where it occurs.  Numerical
+    searches (:func:`spring_check`)."""
     out = []
     for s, chk in zip(res.springs(), geometry_checks(res)):
         sp = next(r["spec"] for r in res.problem.springs if r["spec"].name == s["name"])
@@ -785,17 +789,19 @@ def pair_distances(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, Q:
 
 
 def pair_check(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, region: np.ndarray,
-               points: int = SEARCH_POINTS, final: bool = False) -> dict[str, Any]:
+               points: int = SEARCH_POINTS, final: bool = False, clearance: float = 0.0) -> dict[str, Any]:
     """The smallest distance (m) between two springs' capsules over ``region`` and a
     configuration where it occurs: every search point (:func:`search_set`), then a local polish
-    from the worst (``final``: :data:`POLISH_STARTS` of them)."""
+    from the worst (``final``: :data:`POLISH_STARTS` of them, tight within
+    :data:`EXCHANGE_POLISH_MARGIN` of ``clearance``)."""
     Q = search_set(region, max(points, FINAL_POINTS) if final else points, final)
     v = pair_distances(robot, cm, sp1, sp2, r1, r2, Q)
     order = np.argsort(v)[:POLISH_STARTS if final else 1]
 
     def fun(qq):
         return pair_distances(robot, cm, sp1, sp2, r1, r2, qq)
-    val, q = min((_polish(fun, Q[k], region) for k in order), key=lambda r: r[0])
+    tight = final and float(v[order[0]]) < clearance + EXCHANGE_POLISH_MARGIN
+    val, q = min((_polish(fun, Q[k], region, tight) for k in order), key=lambda r: r[0])
     return {"distance": val, "q": q.tolist()}
 
 
@@ -875,7 +881,7 @@ def pair_checks(res, level: int = 0, full: bool = True) -> list[dict]:
             if not (info[s1]["used"] and info[s2]["used"]):
                 continue
             chk = pair_check(pr.robot, cm, _spring_tuple(objs[s1]), _spring_tuple(objs[s2]), specs[s1].radius,
-                             specs[s2].radius, region, final=full)
+                             specs[s2].radius, region, final=full, clearance=c)
             out.append({"springs": (s1, s2), "clearance": c, **chk})
     res.__dict__[key] = out
     return out

@@ -81,7 +81,6 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
     from .geometry import geometry_violations
-    from .solve import solve_design
     from .spec import build_index
     from .variables import build_problem
 
@@ -112,11 +111,11 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
-        for s_idx, qg in gworst:
-            if isinstance(s_idx, str) and s_idx.startswith("foot:"):   # a bracket over a pocket of the mesh
-                geo.setdefault("mesh_feet", set()).add(s_idx[5:])
+        for key, qg in gworst:
+            if isinstance(key, str) and key.startswith("foot:"):   # a bracket over a pocket of the mesh
+                geo.setdefault("mesh_feet", set()).add(key[5:])
             elif qg is not None:
-                geo["samples"].setdefault(s_idx, []).append(qg)
+                geo["samples"].setdefault(key, []).append(qg)
         geo["lin"] = res.variables
         if progress:
             progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "

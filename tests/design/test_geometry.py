@@ -160,19 +160,19 @@ def test_design_meets_limits_under_brute_force(planar):
         assert item["distance"] <= brute[item["link"]] + 1e-4
 
 
-def test_ur5_buildable_design_meets_its_limits():
-    """The solved springs of studies/designs/ur5_springs_buildable.toml (shipped in
-    tests/design/data; the solve itself takes minutes and is timed in benchmarks/design.py):
-    every spring at least 5 mm from the other links and each point 5 mm from the other
-    attached link, brackets ≤ 0.05 m, springs never shorter than 0.05 m — checked by coal at
-    2,000 random configurations of the design's region."""
+def test_former_ur5_buildable_springs_fail_the_corrected_check():
+    """The springs that studies/designs/ur5_springs_buildable.toml gave before the own links,
+    the other springs and the mesh surfaces were checked (shipped in tests/design/data): every
+    one meets its other-link clearance under brute-force coal at 2,000 random configurations,
+    as reported then, but each passes through one of its own links beyond its bracket, and the
+    corrected check says so (its distance at most the brute force's, both below the limit)."""
     from pathlib import Path
 
     from _support import DESIGNS
 
     from linearity.design.spec import load_design
     from linearity.index.le import check_region
-    from linearity.model.springs import Spring, load_springs, spring_lengths
+    from linearity.model.springs import load_springs
     spec = load_design(DESIGNS / "ur5_springs_buildable.toml")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -182,15 +182,15 @@ def test_ur5_buildable_design_meets_its_limits():
     assert len(springs) == len(spec.springs) == 3
     region = check_region(robot, spec.region)
     Q = np.random.default_rng(7).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
-    for s in springs:
+    for s, sp in zip(springs, spec.springs):
         i, j = s.from_link, s.link
         brute = _brute(robot, cm, i, j, s.point_prev, s.point, 0.01, Q)
-        assert min(brute.values()) >= 0.005 - 1e-6, (i, j, brute)
-        assert _offset_qp(cm.hulls[i], s.point_prev) <= 0.05 + 1e-6
-        assert _offset_qp(cm.hulls[j], s.point) <= 0.05 + 1e-6
-        lengths = [spring_lengths(robot, [Spring(j, s.point_prev, s.point, 1.0, from_link=i)], q)[0] for q in Q]
-        assert min(lengths) >= 0.05 - 1e-6
-        assert s.stiffness <= 5000 * (1 + 1e-9)
+        assert min(v for g, v in brute.items() if g >= 0) >= 0.005 - 1e-6, (i, j, brute)
+        own = min(brute[-1], brute[-2])
+        assert own < 0.0, (i, j, brute)                           # inside its own link
+        chk = spring_check(robot, cm, sp, i, j, s.point_prev, s.point, region)
+        assert min(chk["links"][-1]["distance"], chk["links"][-2]["distance"]) <= own + 1e-4   # polish tolerance
+        assert chk["clearance_violation"] > 0.005
 
 
 def test_hulls_contain_the_urdf_collision_geometry():
@@ -394,7 +394,9 @@ def test_final_check_agrees_with_a_dense_independent_check(ur5):
     random configurations plus the region's corners: for every distance of three UR5 springs
     (other links, own links beyond the brackets) and every pair of springs, the final check
     finds a distance at least as small (so a verdict "holds" is never contradicted by the
-    oracle), and its configuration reproduces its value."""
+    oracle, up to the local polish's tolerance: 0.01 mm within 20 mm of the limit, where the
+    verdict is decided; 1 mm beyond, where it is polished loosely), and its configuration
+    reproduces its value."""
     from itertools import product
 
     from linearity.design.geometry import pair_check
@@ -408,14 +410,15 @@ def test_final_check_agrees_with_a_dense_independent_check(ur5):
         chk = spring_check(robot, cm, sp, i, j, a, d, region, final=True)
         oracle = _brute(robot, cm, i, j, a, d, 0.01, Q, trim=0.05)
         for g, v in chk["links"].items():
-            assert v["distance"] <= oracle[g] + 1e-6, (i, j, g, v["distance"], oracle[g])
+            tol = 1e-5 if oracle[g] < 0.025 else 1e-3     # the polish: tight near the limit (0.005 + 0.02 m)
+            assert v["distance"] <= oracle[g] + tol, (i, j, g, v["distance"], oracle[g])
             again = _brute(robot, cm, i, j, a, d, 0.01, np.array([v["q"]]), trim=0.05)[g]
             assert again == pytest.approx(v["distance"], abs=1e-6)
     for s1, s2 in ((0, 1), (0, 2), (1, 2)):
         t1, t2 = [(i, j, np.array(a), np.array(d)) for i, j, a, d in (UR5_SPRINGS[s1], UR5_SPRINGS[s2])]
-        chk = pair_check(robot, cm, t1, t2, 0.01, 0.01, region, final=True)
+        chk = pair_check(robot, cm, t1, t2, 0.01, 0.01, region, final=True, clearance=0.005)
         oracle = _brute_pair(robot, UR5_SPRINGS[s1], UR5_SPRINGS[s2], 0.01, 0.01, Q)
-        assert chk["distance"] <= oracle + 1e-6, (s1, s2, chk["distance"], oracle)
+        assert chk["distance"] <= oracle + (1e-5 if oracle < 0.025 else 1e-3), (s1, s2, chk["distance"], oracle)
 
 
 def test_design_without_geometry_limits_says_geometry_not_checked():

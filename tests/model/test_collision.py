@@ -63,7 +63,7 @@ def test_segment_segment_distance_is_exact():
     Q1[200:300] = Q0[200:300] + 0.7 * (P1[200:300] - P0[200:300])   # parallel
     Q0[300:400] = 0.5 * (P0[300:400] + P1[300:400])                 # crossing at P's middle
     d, s, t = segment_segment(P0, P1, Q0, Q1)
-    assert np.all((0 <= s) & (s <= 1) & (0 <= t) & (t <= 1))
+    assert np.all((s >= 0) & (s <= 1) & (t >= 0) & (t <= 1))
     gap = (P0 + s[:, None] * (P1 - P0)) - (Q0 + t[:, None] * (Q1 - Q0))
     np.testing.assert_allclose(np.linalg.norm(gap, axis=1), d, rtol=0, atol=1e-12)
     assert np.all(d[300:400] < 1e-12)                          # crossing
