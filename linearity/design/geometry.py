@@ -735,7 +735,9 @@ def limits_verdict(res) -> dict | None:
             mass = pr.payload["levels"][lev] if pr.payload else None
             out.append(_violation(sp, rec, lev, mass, "clearance", v["distance"], sp.clearance, link=link,
                                   link_name=cm.hulls[link].name if cm else None, q=v["q"],
-                                  what="at a clearance sample", hint="a bug: the sampled rows should hold"))
+                                  what="at a clearance sample",
+                                  hint="its linearised row held, the distance at the design found does not (the "
+                                       "planes moved): more exchange rounds, or wider attachment boxes"))
         pv, pm = _pair_level_violations(res, lev)
         out, margins = out + pv, margins + pm
     ok = not out

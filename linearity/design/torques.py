@@ -6,7 +6,7 @@ after, its own and the designed springs), at every payload level (the payload's 
 point on the payload link, :mod:`linearity.design.robust`).  Per joint the RMS over the region
 and the peak ``max |τ_s,i|`` with a configuration where it occurs.
 
-Numerical: :data:`TORQUE_POINTS` scrambled Sobol configurations over the region plus its
+Numerical: :data:`TORQUE_POINTS` seeded uniform random configurations over the region plus its
 corners (the same set for before and after, every level).  ``G`` is linear in the parameters:
 ``G_gravity = Y(q) π`` (Pinocchio's joint-torque regressor at q̇ = q̈ = 0, report order) and
 ``G_spring = S(q) σ`` per designed spring (:func:`linearity.model.springs.spring_features`), so
@@ -17,8 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Sobol configurations of the static-torque figures (plus the region's corners)
+#: random configurations of the static-torque figures (plus the region's corners)
 TORQUE_POINTS = 4096
+
+
+def torque_configurations(region: np.ndarray, count: int = TORQUE_POINTS) -> np.ndarray:
+    """``count`` seeded uniform random configurations in the box ``region`` ((N, 2)) and its
+    ``2^N`` corners (N ≤ 10); NumPy only (no SciPy import on this path)."""
+    region = np.asarray(region, float)
+    n = len(region)
+    Q = np.random.default_rng(20261224).uniform(region[:, 0], region[:, 1], (count, n))
+    if n <= 10:
+        Q = np.vstack([Q, [[region[k, (c >> k) & 1] for k in range(n)] for c in range(2 ** n)]])
+    return Q
 
 
 def _regressor(robot, Q: np.ndarray) -> np.ndarray:
@@ -57,11 +68,10 @@ def static_torques(res) -> dict:
     the RMS and peak static torque per joint before and after (N·m), and the change of the
     RMS over all joints (%)."""
     from ..model.springs import feature_vector, spring_features
-    from .geometry import search_set
     pr = res.problem
     robot = pr.robot
     region = np.asarray(pr.index.region, float)
-    Q = search_set(region, TORQUE_POINTS, final=True)
+    Q = torque_configurations(region)
     after_robot = res.robot_after
     Yb = _regressor(robot, Q)
     Ya = Yb if not pr.lengths else _regressor(after_robot, Q)
@@ -84,5 +94,5 @@ def static_torques(res) -> dict:
                        "rms_all_before": tot_b, "rms_all_after": tot_a,
                        "rms_change_pct": 100.0 * (tot_a / tot_b - 1.0) if tot_b > 0 else 0.0})
     return {"levels": levels, "configurations": len(Q),
-            "method": (f"gravity + springs at q̇ = q̈ = 0 over {TORQUE_POINTS} Sobol configurations and the "
+            "method": (f"gravity + springs at q̇ = q̈ = 0 over {TORQUE_POINTS} seeded random configurations and the "
                        "region's corners: RMS per joint and the largest |τ| (N·m; N for prismatic joints)")}

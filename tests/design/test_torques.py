@@ -1,6 +1,8 @@
 """Static torque figures of a design (:mod:`linearity.design.torques`) against Monte Carlo:
 Pinocchio's RNEA at q̇ = q̈ = 0 plus the springs' own generalized forces at 20,000 random
-configurations, before and after, at every payload level."""
+configurations, before and after, at every payload level.  The spring runs from the base to link
+2: one from link 1 is left unused (k ≈ 0) here, since over the whole q1 range gravity on the
+arm depends on the absolute angles, which a spring across joints 2–3 alone cannot follow."""
 from __future__ import annotations
 
 import warnings
@@ -17,8 +19,8 @@ model = "planar_3r"
 name = "torques"
 [[springs]]
 name = "s"
-from = 1
-to = 3
+from = 0
+to = 2
 stiffness = [0, 400]
 box_to = [[-0.05, -0.05, 0.0], [0.05, 0.05, 0.12]]
 at_from = [0.25, 0.0, 0.07]
@@ -44,6 +46,7 @@ def test_static_torque_matches_rnea_monte_carlo():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = solve(loads_design(DESIGN))
+    assert res.spring_objects(0)[0].stiffness > 1.0     # a spring that acts: its forces are tested
     st = static_torques(res)
     pr = res.problem
     region = np.asarray(pr.index.region, float)

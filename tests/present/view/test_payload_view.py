@@ -194,3 +194,25 @@ def test_view_of_a_design_folder_finds_the_models_meshes(tmp_path, capsys):
     assert main(["view", str(out), "--collision", "--out", str(tmp_path / "v.html"), "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["links"] == "URDF visuals" and data["collision_hulls"] == 7
+
+
+def test_payload_headline_is_the_expected_le_with_the_level_range(payload_dir):
+    """The text's and report.html's headline is the expected LE that was minimised, with the
+    per-level range beside it; the static torque table gives RMS and peak per joint and level,
+    as report.json has them."""
+    from linearity.present.design_text import report_text
+    rep = json.loads((payload_dir / "report.json").read_text())
+    pl = rep["payload"]
+    red = [lv["reduction_pct"] for lv in pl["levels"]]
+    line = report_text(rep).splitlines()[1]
+    assert line.startswith("expected LE over the payload (minimised)")
+    assert f"{pl['LE_expected_after']:.10g}" in line and f"{min(red):.4g} … {max(red):.4g} %" in line
+    page = (payload_dir / "report.html").read_text()
+    assert "expected LE after (minimised)" in page and f"{min(red):.4g} … {max(red):.4g} %" in page
+    rows = _table(page, "static-torque")
+    st = rep["static_torque"]["levels"]
+    assert len(rows) - 1 == len(st) * len(st[0]["rms_before"])
+    cells = [(level, j) for level in st for j in range(len(level["rms_before"]))]
+    for r, (lv, j) in zip(rows[1:], cells):
+        for cell, key in zip(r[2:], ("rms_before", "rms_after", "peak_before", "peak_after")):
+            assert float(cell) == pytest.approx(lv[key][j], rel=1e-5, abs=1e-9)
