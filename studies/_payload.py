@@ -116,7 +116,8 @@ def run_payload(designs: list[tuple[str, str]], gains: dict, step_deg, t_final: 
     summary: dict = {"designs": {lab: {"file": f, "payload": pls[lab], "springs": runs[lab].report["springs"],
                                        "time_s": runs[lab].result.time_s, "files": runs[lab].files,
                                        "spec_sheets": runs[lab].report.get("spring_spec_sheets"),
-                                       "warnings": runs[lab].report.get("warnings", [])}
+                                       "warnings": runs[lab].report.get("warnings", []),
+                                       "limits_check": runs[lab].report.get("limits_check")}
                                  for lab, f in designs}}
     for lab, run in runs.items():
         lines.append(f"springs of '{lab}' at level 1 (points in the frames of their links, m): " + "; ".join(
@@ -206,9 +207,25 @@ def payload_targets(summary: dict, fixed: str, adjustable: str, relaxed: str | N
 
 
 def geometry_verdict(label: str, design: dict) -> list[str]:
-    """For a design with geometry limits: the smallest clearance margin of its springs (the spec
-    sheets; of an adjustable design, every payload level's) and whether the exchange found a
-    feasible design."""
+    """For a design with geometry limits: the design's own verdict (``limits_check`` of its
+    report: own links beyond the brackets, the other springs, brackets to the mesh surface, the
+    dense final check), with its smallest margin; without one (an older summary), the smallest
+    clearance margin of the spec sheets (of an adjustable design, every payload level's) and
+    whether the exchange found a feasible design."""
+    lim = design.get("limits_check")
+    if lim is not None:
+        if not lim.get("geometry_checked"):
+            return []
+        sm = lim.get("smallest_margin")
+        where = ""
+        if sm:
+            lvl = f", level {sm['level']}" if len((design.get("payload") or {}).get("levels", [])) > 1 else ""
+            where = f"smallest margin {1000 * sm['margin']:+.1f} mm ({sm['spring']} to {sm['against']}{lvl}) — "
+        out = [f"geometry of '{label}': {where}"
+               + ("every limit holds (numerical check, docs/springs.md)" if lim["all_hold"] else "NOT buildable")]
+        if not lim["all_hold"]:
+            out.append(f"  why: {lim['verdict']}")
+        return out
     levels = [lv["spring_spec_sheets"] for lv in (design.get("payload") or {}).get("levels", [])
               if lv.get("spring_spec_sheets")] or [design.get("spec_sheets") or []]
     if not any((s.get("limits") or {}).get("clearance") is not None for s in levels[0]):

@@ -112,11 +112,7 @@ def test_study_pd_pi_agrees_with_mujoco_with_payload_and_springs():
     assert mj == pytest.approx(tk, rel=1e-6)
 
 
-@pytest.mark.slow
-def test_ur5_buildable_adjustable_is_bound_by_the_force_limit(tmp_path):
-    """The UR5 buildable adjustable design misses 97 % at its heavy levels because two springs
-    sit at max_force there (their per-level spec sheets, searched independently of the solve,
-    reach the limit), and the same design with 1.2 kN clears 97 % at every level."""
+def _payload_module():
     import importlib.util
     import sys
 
@@ -125,16 +121,42 @@ def test_ur5_buildable_adjustable_is_bound_by_the_force_limit(tmp_path):
     spec = importlib.util.spec_from_file_location("_payload", ROOT / "studies" / "_payload.py")
     pay = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(pay)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        runs = {f: optimize(load_design(DESIGNS / f), out=tmp_path / f, plots=False).report["payload"]
-                for f in ("ur5_payload_buildable_adjustable.toml", "ur5_payload_buildable_adjustable_force.toml")}
-    base, relaxed = runs.values()
-    short = [i for i, lv in enumerate(base["levels"]) if lv["reduction_pct"] < 97]
-    bound = pay.force_bound_levels(base)
-    assert short and len(bound) == len(short)      # every short level is a force-bound level
-    for i in short:
-        sheets = base["levels"][i]["spring_spec_sheets"]
-        assert max(s["force_max"] / s["limits"]["max_force"] for s in sheets) == pytest.approx(1, abs=1e-3)
-        assert all(s["force_max"] <= s["limits"]["max_force"] * (1 + 1e-6) for s in sheets)
-    assert min(lv["reduction_pct"] for lv in relaxed["levels"]) >= 97
+    return pay
+
+
+@pytest.mark.parametrize("file", ["ur5_payload_buildable_adjustable.toml",
+                                  "ur5_payload_buildable_adjustable_force.toml"])
+def test_ur5_buildable_adjustable_files_are_refused_by_the_corrected_geometry(file, tmp_path, capsys):
+    """With brackets measured to the mesh surface (issue 28) the UR5 adjustable buildable files
+    are refused before solving: their fixed ``sh`` point on the shoulder is 50.7 mm from its
+    mesh, beyond max_offset = 50 mm (it was on the hull).  Exit 2, the last stderr line says so.  (Under
+    the old check they solved, short of 97 % at the levels where fa and el sit at max_force:
+    studies/designs/README.md keeps those numbers for the record.)"""
+    from linearity.cli.main import main
+    assert main(["optimize", str(DESIGNS / file), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert "Traceback" not in err and last.startswith("linearity: error: springs[0] ('sh')")
+    assert "shoulder_link" in last and "max_offset = 0.05 m" in last
+    assert float(last.split(" lies ")[1].split(" m ")[0]) == pytest.approx(0.0507, abs=1e-4)
+    assert not (tmp_path / "o" / "report.json").exists()
+
+
+def test_study_geometry_verdict_is_the_designs_own():
+    """The study's geometry line repeats the design's ``limits_check``: the spec sheets' link
+    distances can all clear while the own links, the other springs or the brackets do not."""
+    pay = _payload_module()
+    sheets = [{"name": "sh", "limits": {"clearance": 0.005},
+               "distances": [{"name": "wrist_3_link", "distance": 0.03}]}]
+    refused = {"geometry_checked": True, "all_hold": False,
+               "verdict": "NOT buildable: 1 limit(s) violated; worst: spring sh clearance from its own link 1",
+               "smallest_margin": {"margin": -0.012, "spring": "sh", "against": "link 1 (own)", "level": 1}}
+    lines = pay.geometry_verdict("x", {"spec_sheets": sheets, "limits_check": refused})
+    assert lines[0] == "geometry of 'x': smallest margin -12.0 mm (sh to link 1 (own)) — NOT buildable"
+    assert lines[1] == "  why: " + refused["verdict"]
+    held = dict(refused, all_hold=True, smallest_margin=dict(refused["smallest_margin"], margin=0.0004))
+    assert pay.geometry_verdict("x", {"spec_sheets": sheets, "limits_check": held}) == [
+        "geometry of 'x': smallest margin +0.4 mm (sh to link 1 (own)) — every limit holds (numerical check, "
+        "docs/springs.md)"]
+    unchecked = {"geometry_checked": False, "all_hold": True, "verdict": "geometry not checked"}
+    assert pay.geometry_verdict("x", {"spec_sheets": sheets, "limits_check": unchecked}) == []
