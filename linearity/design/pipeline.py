@@ -82,7 +82,6 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
     from .geometry import geometry_violations
-    from .solve import solve_design
     from .spec import build_index
     from .variables import build_problem
 
@@ -99,8 +98,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     if progress:
         progress(f"solving: {problem.n_vars} variables, {len(problem.constraints)} constraints"
                  + ("" if problem.convex else f", {multistart or spec.multistart} starts"))
-    res = solve_design(problem, multistart=multistart, progress=bar, **solve_options)
     geo: dict = {"lin": {}, "samples": {}}
+    res = _first_solve(problem, spec, robot, index, geo, multistart, bar, solve_options, progress)
     geometric = any(sp.geometric or sp.min_length is not None for sp in spec.springs)
     relinearise = any(rec["free_points"] and rec["spec"].clearance is not None for rec in problem.springs)
     rounds, stopped = 0, None
@@ -113,9 +112,11 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
-        for s_idx, qg in gworst:
-            if qg is not None:
-                geo["samples"].setdefault(s_idx, []).append(qg)
+        for key, qg in gworst:
+            if isinstance(key, str) and key.startswith("foot:"):   # a bracket over a pocket of the mesh
+                geo.setdefault("mesh_feet", set()).add(key[5:])
+            elif qg is not None:
+                geo["samples"].setdefault(key, []).append(qg)
         geo["lin"] = res.variables
         if progress:
             progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
@@ -148,8 +149,85 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
-    _count_every_start(res, rounds)
-    return res
+    out = _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options)
+    _count_every_start(out, rounds if out is res else rounds + 1)
+    return out
+
+
+def _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options):
+    """A spring left unused (k ≈ 0 at every level: not built, left out of springs.toml) adds no
+    mass: the design is solved again without its mass (warm start from the design found)."""
+    from dataclasses import replace
+
+    from .variables import build_problem
+    pr = res.problem
+    n_lev = len(pr.level_sigma) if pr.adjusted else 1
+    unused = [k for k, rec in enumerate(pr.springs)
+              if rec["spec"].mass > 0 and not any(res.springs(lev)[k]["used"] for lev in range(n_lev))]
+    if not unused:
+        return res
+    names = [pr.springs[k]["spec"].name for k in unused]
+    spec2 = replace(spec, springs=[replace(sp, mass=0.0) if k in unused else sp for k, sp in enumerate(spec.springs)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        problem = build_problem(spec2, robot, index, spring_samples=samples, spring_scales=scales,
+                                geometry_state=geo)
+    if problem.names != pr.names:   # pragma: no cover - only masses changed
+        return res
+    problem.spec_x0 = problem.x0.copy()
+    problem.x0 = np.clip(res.x, problem.lbx, problem.ubx)
+    try:
+        out = _solve_round(problem, 1, 1, bar, solve_options)
+    except InfeasibleDesignError:
+        res.warnings.append(f"spring(s) {', '.join(names)} unused, but the design without their mass is "
+                            "infeasible: their mass is kept")
+        return res
+    out.starts = res.starts + out.starts
+    out.exchange = dict(res.exchange)
+    out.warnings.append(f"spring(s) {', '.join(names)} unused (k ≈ 0, not built): solved again without their "
+                        f"mass (LE {res.le_after:.6g} with it)")
+    return out
+
+
+#: times the geometry planes are recomputed at IPOPT's least infeasible point before a design
+#: is given up as infeasible
+REFINE_ROUNDS = 2
+
+
+def _first_solve(problem, spec, robot, index, geo: dict, multistart, bar, solve_options, progress):
+    """The first solve; when IPOPT finds no feasible design and the problem has linearised
+    geometry rows (planes computed at the design file's starts), the planes are recomputed at
+    IPOPT's least infeasible point and the design solved again from it (≤ :data:`REFINE_ROUNDS`
+    times; the exchange state ``geo`` keeps that linearisation point) before giving up."""
+    from .solve import solve_design
+    from .variables import build_problem
+    try:
+        return solve_design(problem, multistart=multistart, progress=bar, **solve_options)
+    except InfeasibleDesignError as e:
+        first, x = e, getattr(e, "x", None)
+    if x is None or not any(c.kind == "geometry" for c in problem.constraints):
+        raise first
+    for attempt in range(REFINE_ROUNDS):
+        if progress:
+            progress(f"no feasible design with the planes at the starts: recomputing them at IPOPT's least "
+                     f"infeasible point ({attempt + 1}/{REFINE_ROUNDS})")
+        geo["lin"] = {nm: float(v) for nm, v in zip(problem.names, x)}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            refined = build_problem(spec, robot, index, geometry_state=geo)
+        if refined.names != problem.names:   # pragma: no cover - the same variables
+            raise first
+        refined.x0 = np.clip(x, refined.lbx, refined.ubx)
+        try:
+            res = solve_design(refined, multistart=1, progress=bar, **solve_options)
+        except InfeasibleDesignError as e:
+            x = getattr(e, "x", x)
+            continue
+        res.warnings.append(f"the first solve found no feasible design (planes at the starts); refined: the "
+                            f"planes recomputed at IPOPT's least infeasible point ({attempt + 1} time(s))")
+        return res
+    raise InfeasibleDesignError(f"{first}; refined: the geometry planes recomputed {REFINE_ROUNDS} times at "
+                                "IPOPT's least infeasible point, still no feasible design") from None
 
 
 def _count_every_start(res, rounds: int) -> None:
