@@ -143,6 +143,8 @@ def _run(args: argparse.Namespace, plot_path) -> int:
     robot = robot_from_args(args)
     if args.torque:
         return run_torque(args, robot, plot_path)
+    if any(not sp.polynomial for sp in getattr(robot, "springs", None) or []):
+        return _run_real_springs(args, robot, plot_path)
     li = index_from_args(args, robot)
     data = li.to_dict()
     if args.plot:
@@ -153,5 +155,34 @@ def _run(args: argparse.Namespace, plot_path) -> int:
     def text() -> str:
         from ..present.text import index_text
         out = index_text(li)
+        return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
+    return emit(args, data, text)
+
+
+def _run_real_springs(args: argparse.Namespace, robot, plot_path) -> int:
+    """Springs with a free length or real parts: exact where their pull is k_eff·l over the
+    region, else with a numerical correction and its error estimate (index/real_springs.py)."""
+    from ..dynamics.guard import parse_memory
+    from ..index.le import parse_region
+    from ..index.real_springs import spring_index
+    region = parse_region(args.region, robot) if args.region else None
+    res = spring_index(robot, region=region, weights=args.weights, h_target=args.h_target,
+                       c_target=args.c_target, g_target=args.g_target, engine=args.engine,
+                       max_memory=parse_memory(getattr(args, "max_memory", None)))
+    data = res.to_dict()
+    if args.plot:
+        from ..present.plots import contributions_heatmap
+        contributions_heatmap(res.exact.contributions(), plot_path,
+                              title=f"{robot.name}: LE = {res.value:.6g} (exact part shown)")
+        data["plot"] = args.plot
+
+    def text() -> str:
+        from ..present.text import index_text
+        head = [f"LE = {res.value:.6g}" + ("" if res.is_exact else f" ± {res.error:.2g}") + f"  ({res.method})"]
+        head += [f"  {n}" for n in res.notes]
+        if not res.is_exact:
+            head.append(f"  the exact part below ({res.exact.value():.6g}) leaves out the G terms of "
+                        + ", ".join(res.numeric_springs))
+        out = "\n".join(head) + "\n\n" + index_text(res.exact)
         return out + (f"\nheatmap written to {args.plot}" if args.plot else "")
     return emit(args, data, text)

@@ -279,7 +279,7 @@ def build_coefficients(robot, sampler, progress=None) -> DynamicsCoefficients:
     if getattr(robot, "springs", None):
         from ..model.springs import check_springs, feature_vector, proximal_link
         for sp in check_springs(robot):
-            if sp.free_length != 0.0:   # not a trigonometric polynomial (the index refuses it)
+            if not sp.polynomial:   # not a trigonometric polynomial (the index refuses it)
                 continue
             blocks = spring_feature_blocks(robot, proximal_link(robot, sp), sp.link, scales)
             sig = feature_vector(sp)

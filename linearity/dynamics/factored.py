@@ -337,7 +337,7 @@ def _add_springs(fa: Factored, robot) -> None:
     from ..model.springs import feature_vector, proximal_link
     from .coefficients import spring_feature_blocks
     for sp in robot.springs:
-        if sp.free_length != 0.0:
+        if not sp.polynomial:
             continue
         sigma = feature_vector(sp)
         for row, blk in spring_feature_blocks(robot, proximal_link(robot, sp), sp.link).items():

@@ -42,26 +42,55 @@ class SpringError(UserError):
     """A spring is ill-defined or does not fit the robot."""
 
 
-_KEYS = {"link", "from", "point_prev", "point", "stiffness", "free_length"}
+_KEYS = {"link", "from", "point_prev", "point", "stiffness", "free_length", "initial_tension", "mount",
+         "count", "ratio", "body", "hook", "pulley_radius", "cable_length", "max_load", "max_length",
+         "outer_diameter", "wire_diameter", "mass", "rate_tolerance", "tension_tolerance", "part",
+         "pulley_axis"}
 
 #: number of spring features σ = k (1, a, d, a ⊗ d)
 N_FEATURES = 16
 
+#: mounts of a real spring: hooks at the two points, or the body on a link behind a pulley
+MOUNTS = ("direct", "pulley")
+
+#: default pulley radius (m)
+PULLEY_RADIUS = 0.015
+
 
 @dataclass(frozen=True)
 class Spring:
-    """A linear spring from link ``from_link`` (default ``link``'s parent) to link ``link``.
+    """A spring from link ``from_link`` (default ``link``'s parent) to link ``link``.
 
     Attributes
     ----------
     link: distal link ``j`` (1-based).
     point_prev: attachment on the proximal link ``i``, (3,) m, in ``B_i`` (base frame for i = 0).
     point: attachment on link ``j``, (3,) m, in ``B_j``.
-    stiffness: ``k`` ≥ 0, N/m.
+    stiffness: ``k`` ≥ 0, N/m (per part with ``count`` parts in parallel).
     free_length: ``l0`` ≥ 0, m (default 0; only 0 keeps ``G`` a trigonometric polynomial).
     from_link: proximal link ``i`` (0 = ground, 0 ≤ i < j); None = the parent of ``j``
         (:func:`proximal_link`); ``i`` must be an ancestor of ``j`` (checked against a robot by
         :func:`check_springs`).
+    initial_tension: ``F0`` ≥ 0 (N) of a real extension spring (``mount`` given).
+    mount: None (an ideal linear spring, ``T = k (l − l0)`` both ways), ``"direct"`` (a real
+        extension spring hooked at the two points: ``T = count (F0 + k (l − l0))`` for
+        ``l > l0``, 0 below) or ``"pulley"`` (the body on link ``body`` from ``hook`` H to a
+        pulley at that link's point P, a cable over the pulley to the other point A).
+    count, ratio: identical parts in parallel; block-and-tackle ratio (the spring travels
+        ``1/ratio`` of the cable and pulls with ``ratio`` × its tension).
+    body: ``"from"`` (P = ``point_prev``, H in ``B_i``) or ``"to"`` (P = ``point``, H in ``B_j``).
+    hook: H, (3,) m, in the body link's frame (pulley mount).
+    pulley_radius: m (> 0).
+    cable_length: m, the cable from the spring's end to A (times ``ratio``), or None: the
+        preset that nulls the initial tension, ``ratio (|H − P| − l0 + F0/k)``.
+    max_load, max_length, outer_diameter, wire_diameter, mass: the part's largest load (N),
+        largest length (m), diameters (m) and mass (kg, of all ``count`` parts), data only
+        (the design puts the mass into the URDF).
+    rate_tolerance, tension_tolerance: relative tolerances of k and F0 (default 0.1 and 0.2).
+    part: the catalogue part number, or None.
+    pulley_axis: the pulley's axis (3,), in the body link's frame, or None: normal to H, P and
+        A at the centre of the joint limits (:func:`linearity.model.pulley.pulley_axis`); the
+        cable wraps it counter-clockwise.
     """
 
     link: int
@@ -70,6 +99,23 @@ class Spring:
     stiffness: float
     free_length: float = 0.0
     from_link: int | None = None
+    initial_tension: float = 0.0
+    mount: str | None = None
+    count: int = 1
+    ratio: float = 1.0
+    body: str = "from"
+    hook: Any = None
+    pulley_radius: float = PULLEY_RADIUS
+    cable_length: float | None = None
+    max_load: float | None = None
+    max_length: float | None = None
+    outer_diameter: float | None = None
+    wire_diameter: float | None = None
+    mass: float | None = None
+    rate_tolerance: float = 0.1
+    tension_tolerance: float = 0.2
+    part: str | None = None
+    pulley_axis: Any = None
 
     def __post_init__(self) -> None:
         link = _link_number(self.link, "spring link", 1)
@@ -81,59 +127,210 @@ class Spring:
                                   "on the branch; swap them")
             object.__setattr__(self, "from_link", i)
         label = self.label
-        for name in ("point_prev", "point"):
-            try:
-                v = finite_array(getattr(self, name), name)
-            except (TypeError, ValueError):
-                raise SpringError(f"{label}: {name} must be three numbers "
-                                  f"(x, y, z in m), got {getattr(self, name)!r}") from None
-            if v.size != 3 or not np.isfinite(v).all():
-                raise SpringError(f"{label}: {name} must be three finite numbers "
-                                  f"(x, y, z in m), got {getattr(self, name)!r}")
-            if not (np.abs(v) <= MAX_LENGTH).all():
-                raise SpringError(f"{label}: {name} {v.tolist()} is outside the plausible range "
-                                  f"±{MAX_LENGTH:g} m; check the units")
-            v.setflags(write=False)
-            object.__setattr__(self, name, v)
+        for name in ("point_prev", "point", "hook", "pulley_axis"):
+            if name in ("hook", "pulley_axis") and getattr(self, name) is None:
+                continue
+            object.__setattr__(self, name, _point(getattr(self, name), name, label))
+        if self.pulley_axis is not None:
+            nrm = float(np.linalg.norm(self.pulley_axis))
+            if nrm < 1e-9:
+                raise SpringError(f"{label}: pulley_axis must be a non-zero direction, got {self.pulley_axis.tolist()}")
+            object.__setattr__(self, "pulley_axis", _point(self.pulley_axis / nrm, "pulley_axis", label))
         for name in ("stiffness", "free_length"):
-            val = getattr(self, name)
-            try:
-                f = to_float(val, name)
-            except (TypeError, ValueError):
-                raise SpringError(f"{label}: {name} must be a number, got {val!r}") from None
-            if not math.isfinite(f) or f < 0:
-                unit = "N/m" if name == "stiffness" else "m"
-                raise SpringError(f"{label}: {name} must be finite and ≥ 0 ({unit}), got {val!r}")
             bound = MAX_STIFFNESS if name == "stiffness" else MAX_LENGTH
-            if f > bound:
-                unit = "N/m" if name == "stiffness" else "m"
-                raise SpringError(f"{label}: {name} {f:g} is outside the plausible range 0…{bound:g} {unit}; "
-                                  "check the units")
-            object.__setattr__(self, name, f)
+            unit = "N/m" if name == "stiffness" else "m"
+            object.__setattr__(self, name, _number(getattr(self, name), name, label, unit, bound))
+        self._check_part(label)
+
+    def _check_part(self, label: str) -> None:
+        """The real-spring fields: types, signs, and what a mount needs."""
+        if self.mount is not None and self.mount not in MOUNTS:
+            raise SpringError(f"{label}: mount must be one of {', '.join(MOUNTS)} (or left out for an ideal "
+                              f"spring), got {self.mount!r}")
+        if self.body not in ("from", "to"):
+            raise SpringError(f"{label}: body must be 'from' or 'to', got {self.body!r}")
+        c = self.count
+        if isinstance(c, bool) or not isinstance(c, (int, np.integer)) or c < 1:
+            raise SpringError(f"{label}: count must be an integer ≥ 1 (parts in parallel), got {c!r}")
+        object.__setattr__(self, "count", int(c))
+        units = {"initial_tension": "N", "max_load": "N", "max_length": "m", "outer_diameter": "m",
+                 "wire_diameter": "m", "mass": "kg", "cable_length": "m", "rate_tolerance": "",
+                 "tension_tolerance": ""}
+        for name, unit in units.items():
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _number(getattr(self, name), name, label, unit, 1e7))
+        for name in ("ratio", "pulley_radius"):
+            v = _number(getattr(self, name), name, label, "" if name == "ratio" else "m", MAX_LENGTH)
+            if v <= 0:
+                raise SpringError(f"{label}: {name} must be > 0, got {v:g}")
+            object.__setattr__(self, name, v)
+        if self.part is not None:
+            object.__setattr__(self, "part", str(self.part))
+        if self.mount is None and (self.initial_tension or self.count != 1 or self.ratio != 1.0):
+            raise SpringError(f"{label}: initial_tension, count and ratio describe a real part; "
+                              "give mount = \"direct\" or \"pulley\"")
+        if self.mount == "pulley" and self.hook is None:
+            raise SpringError(f"{label}: mount = \"pulley\" needs hook = [x, y, z], the spring body's far "
+                              f"end on link '{self.body}' of the spring, in that link's frame")
+        if self.mount == "direct" and self.ratio != 1.0:
+            raise SpringError(f"{label}: ratio (a block and tackle) needs mount = \"pulley\"")
+        if self.mount is not None and self.stiffness <= 0:
+            raise SpringError(f"{label}: a real part needs stiffness > 0 (N/m), got {self.stiffness:g}")
 
     @property
     def label(self) -> str:
         """``spring on link j`` (default proximal link) or ``spring i→j``."""
         return f"spring on link {self.link}" if self.from_link is None else f"spring {self.from_link}→{self.link}"
 
+    def _key(self) -> tuple:
+        arr = (tuple(self.point_prev), tuple(self.point), None if self.hook is None else tuple(self.hook),
+               None if self.pulley_axis is None else tuple(self.pulley_axis))
+        rest = tuple(getattr(self, f) for f in _SCALARS)
+        return (self.link, self.from_link, *arr, *rest)
+
     def __eq__(self, other: object) -> bool:  # arrays break the generated __eq__
         if not isinstance(other, Spring):
             return NotImplemented
-        return (self.link == other.link and np.array_equal(self.point_prev, other.point_prev)
-                and np.array_equal(self.point, other.point) and self.stiffness == other.stiffness
-                and self.free_length == other.free_length and self.from_link == other.from_link)
+        return self._key() == other._key()
 
     def __hash__(self) -> int:
-        return hash((self.link, tuple(self.point_prev), tuple(self.point), self.stiffness,
-                     self.free_length, self.from_link))
+        return hash(self._key())
+
+    # ------------------------------------------------------------------ the force law
+    @property
+    def polynomial(self) -> bool:
+        """An ideal zero-free-length spring: ``G`` stays a trigonometric polynomial."""
+        return self.mount is None and self.free_length == 0.0
+
+    @property
+    def body_link(self) -> int | None:
+        """The link carrying a pulley mount's body (None before ``from`` is resolved: the parent)."""
+        return self.from_link if self.body == "from" else self.link
+
+    @property
+    def pulley(self) -> np.ndarray:
+        """P: the pulley point (a pulley mount), in the body link's frame."""
+        return self.point_prev if self.body == "from" else self.point
+
+    @property
+    def effective_rate(self) -> float:
+        """The pull per metre of the line between the two points: ``count k / ratio²`` (N/m)."""
+        return self.count * self.stiffness / (self.ratio ** 2 if self.mount == "pulley" else 1.0)
+
+    @property
+    def extension_offset(self) -> float:
+        """The spring's extension ``e = l − l0`` when the line between the two points has zero
+        length (m): ``−l0`` (direct), ``|H − P| − cable/ratio − l0`` (pulley; the nulling preset
+        gives ``−F0/k``); the ideal law: ``−l0``."""
+        if self.mount != "pulley":
+            return -self.free_length
+        if self.cable_length is None:
+            return -self.initial_tension / self.stiffness
+        return float(np.linalg.norm(self.hook - self.pulley)) - self.cable_length / self.ratio - self.free_length
+
+    @property
+    def slack_length(self) -> float:
+        """The line length (m) below which a real part exerts no pull (−inf: ideal law)."""
+        if self.mount is None:
+            return -math.inf
+        return -self.extension_offset * (self.ratio if self.mount == "pulley" else 1.0)
+
+    @property
+    def effective_free_length(self) -> float:
+        """λ (m) with pull ``effective_rate · (l − λ)`` while stretched (l > :attr:`slack_length`)."""
+        if self.mount is None:
+            return self.free_length
+        r = self.ratio if self.mount == "pulley" else 1.0
+        return -r * (self.extension_offset + self.initial_tension / self.stiffness)
+
+    def extension(self, l):
+        """The part's extension ``s − l0`` (m) at line length ``l`` (m), may be < 0 (slack)."""
+        r = self.ratio if self.mount == "pulley" else 1.0
+        return self.extension_offset + np.asarray(l, float) / r
+
+    def tension(self, l):
+        """The pull (N) along the line between the two points at its length ``l`` (m):
+        ideal ``k (l − l0)``; a real part ``count (F0 + k e) / ratio`` while ``e > 0``, else 0."""
+        l = np.asarray(l, float)
+        if self.mount is None:
+            return self.stiffness * (l - self.free_length)
+        e = self.extension(l)
+        r = self.ratio if self.mount == "pulley" else 1.0
+        return np.where(e > 0, self.count * (self.initial_tension + self.stiffness * e) / r, 0.0)
+
+    def energy(self, l):
+        """The stored energy (J) at line length ``l`` (m): ``∫ tension dl``, 0 when slack."""
+        l = np.asarray(l, float)
+        if self.mount is None:
+            return 0.5 * self.stiffness * (l - self.free_length) ** 2
+        e = np.maximum(self.extension(l), 0.0)
+        return self.count * (self.initial_tension * e + 0.5 * self.stiffness * e * e)
+
+    def ideal(self) -> Spring:
+        """The ideal spring with the same pull while stretched: rate :attr:`effective_rate`,
+        free length :attr:`effective_free_length` (0 for a pulley mount with the nulling preset)."""
+        lam = self.effective_free_length
+        lam = 0.0 if abs(lam) < 1e-12 else lam
+        if lam < 0:
+            raise SpringError(f"{self.label}: its pull k (l − λ) while stretched has λ = {lam:g} m < 0 (more "
+                              "initial tension than rate × free length): no ideal spring has it")
+        return Spring(self.link, self.point_prev, self.point, self.effective_rate, lam, self.from_link)
 
     def to_dict(self) -> dict:
-        """The ``[[spring]]`` table of the ``--springs`` file (``from`` only when given)."""
+        """The ``[[spring]]`` table of the ``--springs`` file (``from`` and the real-part keys
+        only when given)."""
         out: dict = {"link": self.link}
         if self.from_link is not None:
             out["from"] = self.from_link
-        return out | {"point_prev": self.point_prev.tolist(), "point": self.point.tolist(),
-                      "stiffness": self.stiffness, "free_length": self.free_length}
+        out |= {"point_prev": self.point_prev.tolist(), "point": self.point.tolist(),
+                "stiffness": self.stiffness, "free_length": self.free_length}
+        if self.mount is None:
+            return out
+        out |= {"mount": self.mount, "initial_tension": self.initial_tension, "count": self.count}
+        if self.mount == "pulley":
+            out |= {"ratio": self.ratio, "body": self.body, "hook": self.hook.tolist(),
+                    "pulley_radius": self.pulley_radius}
+            if self.pulley_axis is not None:
+                out["pulley_axis"] = self.pulley_axis.tolist()
+        for name in ("cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass",
+                     "part"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        return out | {"rate_tolerance": self.rate_tolerance, "tension_tolerance": self.tension_tolerance}
+
+
+_SCALARS = ("stiffness", "free_length", "initial_tension", "mount", "count", "ratio", "body", "pulley_radius",
+            "cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass", "rate_tolerance",
+            "tension_tolerance", "part")
+
+
+def _point(v, name: str, label: str) -> np.ndarray:
+    try:
+        a = finite_array(v, name)
+    except (TypeError, ValueError):
+        raise SpringError(f"{label}: {name} must be three numbers (x, y, z in m), got {v!r}") from None
+    if a.size != 3 or not np.isfinite(a).all():
+        raise SpringError(f"{label}: {name} must be three finite numbers (x, y, z in m), got {v!r}")
+    if not (np.abs(a) <= MAX_LENGTH).all():
+        raise SpringError(f"{label}: {name} {a.tolist()} is outside the plausible range "
+                          f"±{MAX_LENGTH:g} m; check the units")
+    a = a.reshape(3).copy()
+    a.setflags(write=False)
+    return a
+
+
+def _number(val, name: str, label: str, unit: str, bound: float) -> float:
+    try:
+        f = to_float(val, name)
+    except (TypeError, ValueError):
+        raise SpringError(f"{label}: {name} must be a number, got {val!r}") from None
+    u = f" ({unit})" if unit else ""
+    if not math.isfinite(f) or f < 0:
+        raise SpringError(f"{label}: {name} must be finite and ≥ 0{u}, got {val!r}")
+    if f > bound:
+        raise SpringError(f"{label}: {name} {f:g} is outside the plausible range 0…{bound:g}{u}; "
+                          "check the units")
+    return f
 
 
 def _link_number(v, what: str, lowest: int) -> int:
@@ -274,7 +471,7 @@ def path_joints(robot, from_link: int, link: int) -> list[int]:
 def is_polynomial(springs: Iterable[Spring]) -> bool:
     """True when every spring has zero free length (``l0 = 0``), so that the spring part of
     ``G`` is a trigonometric polynomial (report §2.2, after eq. 2.15)."""
-    return all(s.free_length == 0.0 for s in springs)
+    return all(s.polynomial for s in springs)
 
 
 # ---------------------------------------------------------------------- numeric (Pinocchio)
@@ -320,7 +517,7 @@ def spring_potential(robot, springs: Sequence[Spring] | None, q) -> float:
     if not springs:
         return 0.0
     lengths = spring_lengths(robot, springs, q)
-    return float(sum(0.5 * s.stiffness * (l - s.free_length) ** 2 for s, l in zip(springs, lengths)))
+    return float(sum(float(s.energy(l)) for s, l in zip(springs, lengths)))
 
 
 def spring_force(robot, springs: Sequence[Spring] | None, q) -> np.ndarray:
@@ -340,11 +537,11 @@ def spring_force(robot, springs: Sequence[Spring] | None, q) -> np.ndarray:
         pa, Ja = _point_jacobian(model, data, proximal_link(robot, s), s.point_prev)
         pd, Jd = _point_jacobian(model, data, s.link, s.point)
         d = pd - pa
-        if s.free_length == 0.0:
+        if s.polynomial:
             factor = s.stiffness
         else:
             l = float(np.linalg.norm(d))
-            factor = 0.0 if l == 0.0 else s.stiffness * (1.0 - s.free_length / l)
+            factor = 0.0 if l == 0.0 else float(s.tension(l)) / l
         g += factor * (d @ (Jd - Ja))
     return g
 
@@ -617,11 +814,20 @@ def spring_potential_casadi(robot, springs: Sequence[Spring] | None, q_sx):
     for s in springs:
         d, _ = _relative_point_casadi(robot, s, q_sx)
         l2 = ca.dot(d, d)
-        if s.free_length == 0.0:
+        if s.polynomial:
             u += 0.5 * s.stiffness * l2
-        else:
+        elif s.mount is None:
             u += 0.5 * s.stiffness * (ca.sqrt(l2) - s.free_length) ** 2
+        else:
+            e = ca.fmax(_extension_casadi(s, ca.sqrt(l2)), 0)
+            u += s.count * (s.initial_tension * e + 0.5 * s.stiffness * e * e)
     return u
+
+
+def _extension_casadi(s: Spring, l):
+    """:meth:`Spring.extension` of a CasADi length ``l``."""
+    r = s.ratio if s.mount == "pulley" else 1.0
+    return s.extension_offset + l / r
 
 
 def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
@@ -637,11 +843,16 @@ def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
     terms: list = [0] * robot.n
     for s in springs:
         d, dd = _relative_point_casadi(robot, s, q_sx)
-        if s.free_length == 0.0:
+        if s.polynomial:
             factor = s.stiffness
-        else:
+        elif s.mount is None:
             l = ca.sqrt(ca.dot(d, d))
             factor = s.stiffness * (1 - s.free_length / l)
+        else:
+            l = ca.sqrt(ca.dot(d, d))
+            e = _extension_casadi(s, l)
+            r = s.ratio if s.mount == "pulley" else 1.0
+            factor = ca.if_else(e > 0, s.count * (s.initial_tension + s.stiffness * e) / (r * l), 0)
         for iq, v in dd.items():
             terms[iq] = terms[iq] + factor * ca.dot(d, v)
     zero = q_sx[0] * 0 if robot.n else 0
@@ -651,9 +862,10 @@ def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
 def require_polynomial(springs: Iterable[Spring], what: str = "this computation") -> None:
     """Raise :class:`SpringError` if a spring has a non-zero free length (``l0 ≠ 0`` makes
     ``G`` irrational in ``q``, so closed-form integrals such as the exact LE do not exist)."""
-    bad = [s for s in springs if s.free_length != 0.0]
+    bad = [s for s in springs if not s.polynomial]
     if bad:
-        links = ", ".join(f"{s.label} (l0 = {s.free_length:g} m)" for s in bad)
+        links = ", ".join(f"{s.label} (l0 = {s.free_length:g} m)" if s.mount is None else
+                          f"{s.label} (a real part, mount = {s.mount})" for s in bad)
         raise SpringError(f"{what} needs zero-free-length springs (l0 = 0, report §2.2): "
                           f"{links} make(s) G non-polynomial; set free_length = 0")
 
@@ -666,7 +878,7 @@ def spring_trig_coefficients(robot, spring: Spring) -> tuple[str, np.ndarray]:
     unit axis and ``p`` = ``point``: ``b = k wᵀ(e × p)``, ``c = −k wᵀ(p − (eᵀp) e)``.
     Prismatic: ``("prismatic", [p0, p1])`` with ``G_j = p0 + p1 q_j`` (N),
     ``p0 = k eᵀ(p + w)``, ``p1 = k``.  All other entries of ``G`` are zero."""
-    if spring.free_length != 0.0:
+    if not spring.polynomial:
         require_polynomial([spring], "a trigonometric-polynomial spring force")
     check_springs(robot, [spring])
     model = robot.model

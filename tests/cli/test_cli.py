@@ -112,5 +112,7 @@ def test_springs_option_changes_G_and_LE(capsys, tmp_path):
     assert rc == 0, err
     assert json.loads(out)["LE"] < le0                    # this spring partly balances link 2
     f.write_text(f.read_text().replace("free_length = 0.0", "free_length = 0.05"))
-    rc, out, err = run(capsys, "index", "odtu_aselsan", "--springs", str(f))
-    assert rc == 2 and "free_length = 0" in err
+    rc, out, err = run(capsys, "index", "odtu_aselsan", "--springs", str(f), "--json")
+    assert rc == 0, err               # a free length: numerically, with the method and an error estimate
+    ev = json.loads(out)["springs_evaluation"]
+    assert not ev["exact"] and ev["error_estimate"] > 0 and "quasi-Monte Carlo" in ev["method"]

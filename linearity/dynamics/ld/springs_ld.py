@@ -50,6 +50,10 @@ def spring_energy(chain: SymChain, table: DHTable, springs) -> se.Basic:
             from ...model.springs import SpringError
             raise SpringError(f"{s.label}: the robot has links 1…{chain.n}")
         l2 = spring_length_squared(chain, j, _to_dh(table, i, s.point_prev), _to_dh(table, j, s.point), i)
+        if getattr(s, "mount", None) is not None:
+            from ...model.springs import SpringError
+            raise SpringError(f"{s.label}: the LD engine derives ideal springs only; a real part (mount = "
+                              f"{s.mount}) goes slack below its free length: use --engine pinocchio")
         k = num(s.stiffness)
         l0 = float(s.free_length)
         if l0 == 0.0:

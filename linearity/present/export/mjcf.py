@@ -141,18 +141,73 @@ def mjcf_files(robot, name: str | None = None, capsule_radius: float = 0.02, che
     _contacts_and_motors(robot, root, drive)
     springs = check_springs(robot) if check else list(robot.springs)
     if springs:
-        tendon = ET.SubElement(root, "tendon")
-        for i, s in enumerate(springs):
-            a, d = f"spring{i + 1}_a", f"spring{i + 1}_b"
-            ET.SubElement(bodies[_proximal(robot, s)], "site", name=a, pos=_vec(s.point_prev), size="0.01")
-            ET.SubElement(bodies[s.link], "site", name=d, pos=_vec(s.point), size="0.01")
-            sp = ET.SubElement(tendon, "spatial", name=f"spring{i + 1}", stiffness=_f(s.stiffness),
-                               springlength=_vec([s.free_length, s.free_length]), damping="0",
-                               width="0.004", rgba="0.9 0.2 0.2 1")
-            ET.SubElement(sp, "site", site=a)
-            ET.SubElement(sp, "site", site=d)
+        _spring_tendons(robot, springs, bodies, ET.SubElement(root, "tendon"))
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n", geoms.files
+
+
+def _spring_tendons(robot, springs, bodies: dict[int, ET.Element], tendon: ET.Element) -> None:
+    """One spatial tendon per spring.  Ideal: ``springlength = l0 l0``.  A direct part:
+    stiffness ``count k``, ``springlength = 0 λ`` (λ = l0 − F0/k: the pull ``count k (l − λ)``,
+    exact while the part is stretched beyond l0; MuJoCo has no jump to F0 at l0).  A pulley
+    mount: site H on the body link, a cylinder of the pulley's radius at P (axis normal to the
+    plane H, P, A at the centre of the joint limits) wrapped on the outer side, site A;
+    stiffness ``count k / ratio²``, ``springlength = 0 (h + w0 + λ)`` (h = |H − P|, w0 the
+    wrap allowance of :func:`linearity.model.pulley.pulley_summary` over the joint limits)."""
+    for i, s in enumerate(springs):
+        a, d = f"spring{i + 1}_a", f"spring{i + 1}_b"
+        ET.SubElement(bodies[_proximal(robot, s)], "site", name=a, pos=_vec(s.point_prev), size="0.01")
+        ET.SubElement(bodies[s.link], "site", name=d, pos=_vec(s.point), size="0.01")
+        mount = getattr(s, "mount", None)
+        attr: dict[str, Any] = {"name": f"spring{i + 1}", "damping": "0", "width": "0.004",
+                                "rgba": "0.9 0.2 0.2 1"}
+        if mount is None:
+            sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.stiffness),
+                               springlength=_vec([s.free_length, s.free_length]), **attr)
+            ET.SubElement(sp, "site", site=a)
+            ET.SubElement(sp, "site", site=d)
+            continue
+        lam = s.effective_free_length
+        if lam < -1e-12:
+            raise UserError(f"{s.label}: its pull k (l − λ) has λ = {lam:g} m < 0 (more initial tension than "
+                            "k·l0); MuJoCo's tendon spring cannot pull at zero length: export it behind a pulley")
+        if mount == "direct":
+            sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.effective_rate),
+                               springlength=_vec([0.0, max(lam, 0.0)]), **attr)
+            ET.SubElement(sp, "site", site=a)
+            ET.SubElement(sp, "site", site=d)
+            continue
+        _pulley_tendon(robot, s, i, bodies, tendon, attr, (a, d), max(lam, 0.0))
+
+
+def _pulley_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[str, str], lam: float) -> None:
+    """The tendon H → pulley cylinder at P → A of a pulley mount (see :func:`_spring_tendons`)."""
+    from ...index.region import check_region
+    from ...model.pulley import anchor_positions, body_link, pulley_axis, pulley_summary
+    region = check_region(robot, None)
+    summ = pulley_summary(robot, s, region)
+    bl = body_link(robot, s)
+    lim = np.column_stack([np.clip(robot.lower, -np.pi, np.pi), np.clip(robot.upper, -np.pi, np.pi)])
+    av = anchor_positions(robot, s, (0.5 * (lim[:, 0] + lim[:, 1]))[None])[0]
+    hv = s.hook - s.pulley
+    n = pulley_axis(robot, s)
+    side = -(hv / np.linalg.norm(hv) + av / np.linalg.norm(av))
+    side -= (side @ n) * n
+    if np.linalg.norm(side) < 1e-9:
+        side = np.cross(n, hv)
+    side = side / np.linalg.norm(side)
+    hook, wrap, sidesite = f"spring{i + 1}_hook", f"spring{i + 1}_pulley", f"spring{i + 1}_side"
+    rho = s.pulley_radius
+    ET.SubElement(bodies[bl], "site", name=hook, pos=_vec(s.hook), size="0.01")
+    ET.SubElement(bodies[bl], "site", name=sidesite, pos=_vec(s.pulley + 2.0 * rho * side), size="0.002")
+    ET.SubElement(bodies[bl], "geom", name=wrap, type="cylinder", size=_vec([rho, 0.5 * rho]),
+                  pos=_vec(s.pulley), zaxis=_vec(n), rgba="0.3 0.3 0.3 1")
+    length = float(np.linalg.norm(hv)) + summ["wrap_allowance"] + lam
+    sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.effective_rate), springlength=_vec([0.0, length]), **attr)
+    anchor = sites[1] if s.body == "from" else sites[0]
+    ET.SubElement(sp, "site", site=hook)
+    ET.SubElement(sp, "geom", geom=wrap, sidesite=sidesite)
+    ET.SubElement(sp, "site", site=anchor)
 
 
 def _contacts_and_motors(robot, root: ET.Element, drive: dict[str, np.ndarray]) -> None:
@@ -229,11 +284,36 @@ def joint_order(robot, m) -> np.ndarray:
     return np.array([robot.joint_names.index(nm) for nm in names])
 
 
+def tendon_spring_forces(m, d) -> np.ndarray:
+    """Each tendon's spring part of ``G`` ((ntendon, nv), MuJoCo dof order) after ``mj_forward``:
+    ``−J_i f_i`` with ``f_i = k (lo − L)`` below ``lo``, ``k (hi − L)`` above ``hi``, else 0."""
+    nt, nv = m.ntendon, m.nv
+    J = np.asarray(d.ten_J).reshape(nt, nv) if np.asarray(d.ten_J).size == nt * nv else _dense_ten_J(m, d)
+    L = np.asarray(d.ten_length)
+    lo, hi = np.asarray(m.tendon_lengthspring).reshape(nt, 2).T
+    k = np.asarray(m.tendon_stiffness)
+    f = np.where(lo > L, k * (lo - L), np.where(hi < L, k * (hi - L), 0.0))
+    return -J * f[:, None]
+
+
+def _dense_ten_J(m, d) -> np.ndarray:
+    """``ten_J`` in MuJoCo's sparse rows (its structure in the model from MuJoCo 4, in the data before)."""
+    src = m if hasattr(m, "ten_J_rowadr") else d
+    J = np.zeros((m.ntendon, m.nv))
+    vals = np.asarray(d.ten_J).reshape(-1)
+    for i in range(m.ntendon):
+        adr, nnz = int(src.ten_J_rowadr[i]), int(src.ten_J_rownnz[i])
+        J[i, np.asarray(src.ten_J_colind)[adr:adr + nnz]] = vals[adr:adr + nnz]
+    return J
+
+
 def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0,
                           assets: dict[str, bytes] | None = None) -> dict:
     """Compile ``text`` and compare MuJoCo's H and G (gravity + springs) with Pinocchio's CRBA,
     generalized gravity and :func:`linearity.model.springs.spring_force` at random q.  Returns the
-    largest absolute differences ``{"H": …, "G": …}`` (SI)."""
+    largest absolute differences ``{"H": …, "G": …}`` (SI).  Pulley mounts are left out of
+    ``G`` and compared apart: ``pulley`` (MuJoCo's cylinder wrap against the ideal pull
+    ``k_eff |P − A|``, the pulley's force-law error; N·m or N), or absent without one."""
     from ...model.springs import spring_force
 
     m, d = load_mjcf(text, assets)
@@ -242,14 +322,24 @@ def check_against_toolkit(robot, text: str, samples: int = 3, seed: int = 0,
     perm = joint_order(robot, m)
     rng = np.random.default_rng(seed)
     data = robot.model.createData()
-    worst = {"H": 0.0, "G": 0.0}
+    springs = list(robot.springs)
+    pul = [i for i, s in enumerate(springs) if getattr(s, "mount", None) == "pulley"]
+    # a direct part as MuJoCo has it: its pull while stretched (the real part is slack below l0)
+    rest = [s.ideal() if getattr(s, "mount", None) == "direct" else s for i, s in enumerate(springs) if i not in pul]
+    worst = {"H": 0.0, "G": 0.0} | ({"pulley": 0.0} if pul else {})
     for _ in range(samples):
         q = rng.uniform(-np.pi, np.pi, robot.n)
         q = np.clip(q, robot.lower, robot.upper)
         Hm, gg, gs = mujoco_dynamics(m, d, q[perm])
+        if pul:
+            per = tendon_spring_forces(m, d)
+            gs = gs - per[pul].sum(axis=0)
+            ideal = spring_force(robot, [springs[i].ideal() for i in pul], q)
+            worst["pulley"] = max(worst["pulley"], float(np.abs(per[pul].sum(axis=0) - ideal[perm]).max()))
         H = np.asarray(pin.crba(robot.model, data, q))
         H = np.triu(H) + np.triu(H, 1).T + np.diag(_drive(robot)["armature"])
-        G = np.asarray(pin.computeGeneralizedGravity(robot.model, data, q)) + spring_force(robot, None, q)
+        G = np.asarray(pin.computeGeneralizedGravity(robot.model, data, q)) + (
+            spring_force(robot, rest, q) if rest else 0.0)
         worst["H"] = max(worst["H"], float(np.abs(Hm - H[np.ix_(perm, perm)]).max()))
         worst["G"] = max(worst["G"], float(np.abs(gg + gs - G[perm]).max()))
     return worst
@@ -271,7 +361,7 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
     if check:
         err = check_against_toolkit(robot, text, assets=files)
         scale = max(1.0, float(np.abs(robot.pi).max()))
-        if max(err.values()) > 1e-8 * scale:
+        if max(err["H"], err["G"]) > 1e-8 * scale:
             raise UserError(f"the MJCF of {robot.name} disagrees with the toolkit (max |ΔH| "
                             f"{err['H']:.3g}, |ΔG| {err['G']:.3g}); report this as a bug")
         info["check"] = err

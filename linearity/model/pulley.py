@@ -1,0 +1,224 @@
+"""A real spring mounted behind a pulley (docs/springs.md, "Real parts"): its body, its cable,
+and the force-law error of a pulley of radius ρ.
+
+Geometry, in the frame of the body link (``Spring.body``): the body lies along the mount line
+from the hook H towards the pulley at P; the cable leaves the spring's end, runs over the
+pulley and on to the anchor A on the other link.  With a pulley of radius 0 the cable's
+length beyond P is ``d = |A − P|`` and the pull is exactly ``effective_rate · d`` (the nulling
+preset).  With radius ρ > 0 the cable wraps the pulley and leaves it tangentially: in the plane
+of H, P and A (a swivelling pulley) the path from H to A is
+
+    L = √(h² − ρ²) + √(d² − ρ²) + ρ (2π − γ − acos(ρ/h) − acos(ρ/d))     (h = |H − P|, γ = ∠HPA)
+
+(the straight ``|H − A|`` where that arc is negative: the cable misses the pulley), so the pull
+is ``effective_rate · (L − h − w0)`` with ``w0`` the wrap allowance built into the cable, and it
+acts along the tangent, ``∂L/∂A = (√(d² − ρ²) â + ρ ê⊥) / d``.  The pulley's axis is fixed on its
+link (:func:`pulley_axis`); an anchor out of the plane normal to it adds a helix (MuJoCo's
+cylinder wrap, the same law), so a spring whose anchor leaves that plane gets a larger error.
+An anchor that crosses the line H P to the side the cable wraps lifts the cable off the pulley
+(:func:`pulley_summary` counts those configurations).  :func:`pulley_force` gives the
+generalized force of that law exactly, :func:`pulley_summary` its largest difference from the
+ideal ``k d`` over a region.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .springs import Spring, SpringError, _frame, _prepare, check_springs, proximal_link
+
+
+@dataclass(frozen=True)
+class SpringBody:
+    """A spring body as a static capsule fixed on one link (for the geometry checks and the
+    mass): ``link`` (1-based, 0 = ground), ``ends`` ((2, 3) m, in that link's frame: the hook H
+    and the body's far end at its longest), ``radius`` (m, half the outer diameter), ``mass``
+    (kg, all parts), ``centre`` ((3,) m, where the mass is put: the body's centre at mid-travel)."""
+
+    spring: str
+    link: int
+    ends: np.ndarray
+    radius: float
+    mass: float
+    centre: np.ndarray
+
+
+def body_link(robot, spring: Spring) -> int:
+    """The link (1-based, 0 = ground) that carries a pulley mount's body, hook and pulley."""
+    return proximal_link(robot, spring) if spring.body == "from" else spring.link
+
+
+def anchor_link(robot, spring: Spring) -> int:
+    """The link of the cable's anchor A (the other end)."""
+    return spring.link if spring.body == "from" else proximal_link(robot, spring)
+
+
+def _anchor(spring: Spring) -> np.ndarray:
+    return spring.point if spring.body == "from" else spring.point_prev
+
+
+def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> tuple[np.ndarray, np.ndarray]:
+    """Cable path length H → pulley (radius ``rho``, centre at the origin, unit ``axis``) → A
+    and its gradient with respect to A.
+
+    ``h_vec`` (3,) = H − P, ``a_vec`` (n, 3) = A − P, m.  The cable wraps the pulley
+    counter-clockwise about ``axis`` (default ``â₀ × ĥ`` at the first row: round the outside of
+    the angle H P A).  In the plane normal to the axis the path is two tangents and the arc
+    between them, ``arc = ψ_A − acos(ρ/d) − ψ_H − acos(ρ/h)`` (mod 2π, in (−π/2, 3π/2]); a
+    negative arc means the cable misses the pulley (straight ``H → A``).  The axial offset adds
+    as a helix: ``L = √(L_plane² + Δz²)`` (MuJoCo's cylinder wrap).  Returns ``(L (n,), dL/dA (n, 3))``."""
+    a_vec = np.atleast_2d(np.asarray(a_vec, float))
+    n = _axis(h_vec, a_vec[0]) if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
+    zh, za = float(h_vec @ n), a_vec @ n
+    hp = h_vec - zh * n
+    ap = a_vec - za[:, None] * n
+    h, d = float(np.linalg.norm(hp)), np.linalg.norm(ap, axis=1)
+    if h <= rho or np.any(d <= rho):
+        raise SpringError(f"the cable's anchor or hook is within the pulley radius {rho:g} m of the pulley axis")
+    e1 = hp / h
+    e2 = np.cross(n, e1)
+    psi = np.arctan2(ap @ e2, ap @ e1)                     # ψ_H = 0
+    arc = psi - np.arccos(rho / d) - math.acos(rho / h)
+    arc = np.mod(arc + 0.5 * math.pi, 2 * math.pi) - 0.5 * math.pi
+    sd = np.sqrt(d * d - rho * rho)
+    Lp = math.sqrt(h * h - rho * rho) + sd + rho * arc
+    au = ap / d[:, None]
+    grad_p = (sd[:, None] * au + rho * np.cross(n, au)) / d[:, None]
+    dz = za - zh
+    L = np.sqrt(Lp * Lp + dz * dz)
+    grad = (Lp[:, None] * grad_p + dz[:, None] * n) / L[:, None]
+    straight = arc < 0
+    if straight.any():
+        ha = a_vec[straight] - h_vec
+        L[straight] = np.linalg.norm(ha, axis=1)
+        grad[straight] = ha / L[straight][:, None]
+    return L, grad
+
+
+def _axis(h_vec: np.ndarray, a_vec: np.ndarray) -> np.ndarray:
+    """``â × ĥ`` normalised (any normal of ``h`` if they are parallel)."""
+    n = np.cross(a_vec / np.linalg.norm(a_vec), h_vec / np.linalg.norm(h_vec))
+    if np.linalg.norm(n) < 1e-9:
+        t = np.array([1.0, 0.0, 0.0]) if abs(h_vec[0]) < 0.9 * np.linalg.norm(h_vec) else np.array([0.0, 1.0, 0.0])
+        n = np.cross(h_vec, t)
+    return n / np.linalg.norm(n)
+
+
+def pulley_axis(robot, spring: Spring, region=None) -> np.ndarray:
+    """The pulley's axis (unit, body link frame): ``spring.pulley_axis`` if given, else
+    ``â × ĥ`` at the centre of ``region`` (default the joint limits)."""
+    if spring.pulley_axis is not None:
+        return np.asarray(spring.pulley_axis, float)
+    if region is None:
+        region = np.column_stack([np.clip(robot.lower, -math.pi, math.pi), np.clip(robot.upper, -math.pi, math.pi)])
+    region = np.asarray(region, float)
+    centre = 0.5 * (region[:, 0] + region[:, 1])
+    return _axis(spring.hook - spring.pulley, anchor_positions(robot, spring, centre[None])[0])
+
+
+def _relative_jacobian(model, data, on: int, rel: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Position of a point fixed on joint frame ``on`` (``local`` in it) in frame ``rel``, and
+    the Jacobian (3, nv) of its velocity relative to frame ``rel``, expressed in frame ``rel``."""
+    Ro, po, Jvo, Jwo = _frame(model, data, on)
+    Rr, pr, Jvr, Jwr = _frame(model, data, rel)
+    w = Ro @ local + po
+
+    def skew(r):
+        return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    J = (Jvo - skew(w - po) @ Jwo) - (Jvr - skew(w - pr) @ Jwr)
+    return Rr.T @ (w - pr), Rr.T @ J
+
+
+def pulley_force(robot, spring: Spring, q, w0: float = 0.0) -> np.ndarray:
+    """Generalized force (N,) of a pulley-mounted spring with its pulley's radius: the pull
+    ``effective_rate · (L − h − w0)`` (0 when slack) times ``∂L/∂q`` (see the module docstring).
+    ``w0``: the wrap allowance in the cable (m).  With ``pulley_radius → 0`` and ``w0 = 0`` this
+    is :func:`linearity.model.springs.spring_force` of the spring."""
+    if spring.mount != "pulley":
+        raise SpringError(f"{spring.label}: pulley_force needs mount = \"pulley\"")
+    check_springs(robot, [spring])
+    model, data, q = _prepare(robot, q)
+    bl, al = body_link(robot, spring), anchor_link(robot, spring)
+    a, J = _relative_jacobian(model, data, al, bl, _anchor(spring))
+    P, H = spring.pulley, spring.hook
+    L, grad = path_length(H - P, (a - P)[None], spring.pulley_radius, pulley_axis(robot, spring))
+    h = float(np.linalg.norm(H - P))
+    t = float(spring.tension(L[0] - h - w0))
+    return t * (grad[0] @ J)
+
+
+def region_samples(robot, region, n: int = 512, seed: int = 7) -> np.ndarray:
+    """``n`` scrambled-Sobol configurations over ``region`` ((N, 2)) plus its centre."""
+    from scipy.stats import qmc
+    region = np.asarray(region, float)
+    u = qmc.Sobol(robot.n, scramble=True, seed=seed).random(n)
+    Q = region[:, 0] + u * (region[:, 1] - region[:, 0])
+    return np.vstack([0.5 * (region[:, 0] + region[:, 1]), Q])
+
+
+def anchor_positions(robot, spring: Spring, Q) -> np.ndarray:
+    """A − P (npts, 3) in the body link's frame at the configurations ``Q``."""
+    from .springs import points_in_from_frame, relative_transform
+    bl, al = body_link(robot, spring), anchor_link(robot, spring)
+    if spring.body == "from":
+        return points_in_from_frame(robot, bl, al, _anchor(spring), Q) - spring.pulley
+    out = []
+    for q in np.atleast_2d(Q):       # A on the proximal link, seen from the distal one
+        R, p = relative_transform(robot, al, bl, q)
+        out.append(R.T @ (_anchor(spring) - p) - spring.pulley)
+    return np.array(out)
+
+
+def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
+    """The pulley's force-law error over ``region`` at the sample configurations ``Q``
+    (default :func:`region_samples`): the wrap allowance ``w0`` (m) that centres the length
+    error, the largest length error (m), force error ``|F − F_ideal|`` at A (N), and
+    generalized-force error per joint (N·m or N), each the largest over the samples."""
+    Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
+    A = anchor_positions(robot, spring, Q)
+    P, H = spring.pulley, spring.hook
+    h = float(np.linalg.norm(H - P))
+    L, grad = path_length(H - P, A, spring.pulley_radius, pulley_axis(robot, spring))
+    d = np.linalg.norm(A, axis=1)
+    err = L - h - d
+    off = np.linalg.norm(A - (H - P), axis=1) == L      # the straight path: the cable left the pulley
+    w0 = 0.5 * float(err.max() + err.min())
+    k = spring.effective_rate
+    ideal = spring.tension(d)[:, None] * (A / d[:, None])
+    real = spring.tension(L - h - w0)[:, None] * grad
+    f_err = np.linalg.norm(real - ideal, axis=1)
+    ideal_spring = spring.ideal()
+    from .springs import spring_force
+    g_err = np.zeros(robot.n)
+    for q in Q:
+        diff = pulley_force(robot, spring, q, w0) - spring_force(robot, [ideal_spring], q)
+        g_err = np.maximum(g_err, np.abs(diff))
+    return {"wrap_allowance": w0, "axis": pulley_axis(robot, spring).tolist(),
+            "length_error": float(np.abs(err - w0).max()),
+            "force_error": float(f_err.max()), "force_error_share": float(f_err.max() / max(k * d.max(), 1e-300)),
+            "generalized_force_error": g_err.tolist(), "samples": len(Q), "cable_off_pulley": int(off.sum()),
+            "method": "largest over scrambled-Sobol configurations of the region (numerical, not a bound "
+                      "certificate)"}
+
+
+def spring_body(robot, spring: Spring, region, Q=None) -> SpringBody:
+    """The body of a pulley-mounted spring as a static capsule on its link: from H along
+    the mount line to the body's far end at its longest over ``region``; the mass at the
+    body's centre at mid-travel (it moves ±(s_max − s_min)/4 about it)."""
+    if spring.mount != "pulley":
+        raise SpringError(f"{spring.label}: only a pulley mount has a body on a link")
+    Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
+    d = np.linalg.norm(anchor_positions(robot, spring, Q), axis=1)
+    s = spring.free_length + np.maximum(spring.extension(d), 0.0)
+    H, P = spring.hook, spring.pulley
+    u = (P - H) / np.linalg.norm(P - H)
+    ends = np.array([H, H + float(s.max()) * u])
+    centre = H + 0.25 * float(s.min() + s.max()) * u
+    return SpringBody(spring.label, body_link(robot, spring), ends, 0.5 * (spring.outer_diameter or 0.0),
+                      float(spring.mass or 0.0), centre)
+
+
+__all__ = ["SpringBody", "anchor_link", "anchor_positions", "body_link", "path_length", "pulley_axis", "pulley_force",
+           "pulley_summary", "region_samples", "spring_body"]
