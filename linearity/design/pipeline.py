@@ -210,13 +210,34 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     if progress:
         progress(f"loading {spec.model}")
     if out is None:
-        res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
+        res = solve_with_parts(spec, robot, index, multistart, progress, **solve_options)
         from .report import report_dict
         return DesignRun(res, report_dict(res))
     out = Path(out)
     with output_folder(out, "optimize") as folder:
-        res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
+        res = solve_with_parts(spec, robot, index, multistart, progress, **solve_options)
         return _write_run(res, spec, out, folder, plots, html)
+
+
+def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None, progress=None, **solve_options):
+    """:func:`solve`, then (``[[springs]]`` with a ``catalogue``) catalogue parts for the
+    continuous rates and the design solved again with those rates fixed and the parts' bodies
+    on their links (:mod:`linearity.design.parts`); ``res.parts`` holds the choices and
+    ``res.continuous`` the continuous optimum's LE."""
+    res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
+    if not any(sp.catalogue for sp in spec.springs):
+        return res
+    from .parts import choose, fixed_rate_spec
+    choices = choose(res)
+    if progress:
+        progress("catalogue parts: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count}" for c in choices)
+                 + "; solving again with the rates fixed")
+    spec2 = fixed_rate_spec(spec, res, choices)
+    res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart, progress=progress,
+                 **solve_options)
+    res2.parts = choices
+    res2.continuous = {"LE_after": res.le_after, "reduction_pct": res.reduction_pct}
+    return res2
 
 
 def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRun:
@@ -286,7 +307,8 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem, shifts=shifts)
     urdf_path = folder.final(staged)
     files = {"urdf": str(urdf_path)}
-    designed = [sp for sp, d in zip(res.spring_objects(), res.springs()) if d["used"]]
+    from .parts import realise_springs
+    designed = [sp for sp, d in zip(realise_springs(res), res.springs()) if d["used"]]
     dropped = len(res.problem.springs) - len(designed)
     springs = list(robot.springs) + designed
     if springs:
@@ -312,6 +334,9 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
                         f"{le_back:.12g}, not the optimum {res.le_after:.12g}; report this as a bug")
     if rep.get("payload"):
         files.update(write_level_files(res, rep, folder, back, urdf_path.name))
+    if rep.get("bom"):
+        from .parts import write_bom_csv
+        files["bom"] = str(folder.final(write_bom_csv(folder.path("bom.csv"), rep["bom"])))
     return files
 
 
@@ -322,6 +347,7 @@ def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str,
     reported LE to 1e-9; the file names go into ``rep["payload"]["levels"]``."""
     from ..model.payload import Payload, with_payload
     from ..model.springs import load_springs, write_springs
+    from .parts import realise_springs
     from .spec import build_index
 
     pr = res.problem
@@ -330,7 +356,7 @@ def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str,
     indexes: dict[str, Any] = {}
     for lev, item in enumerate(pl["levels"]):
         name = f"springs_{lev + 1}.toml"
-        designed = [sp for sp, d in zip(res.spring_objects(lev), res.springs(lev)) if d["used"]]
+        designed = [sp for sp, d in zip(realise_springs(res, lev), res.springs(lev)) if d["used"]]
         dropped = len(pr.springs) - len(designed)
         springs = list(pr.robot.springs) + designed
         payload = f"{item['mass']!r}@{pl['link']}:{','.join(repr(float(v)) for v in pl['point'])}"

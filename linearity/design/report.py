@@ -88,10 +88,28 @@ def report_dict(res: DesignResult) -> dict:
                                                       else None)
     _robust_sections(res, rep)
     _limits_section(res, rep)
+    _parts_section(res, rep)
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..index.torque import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
     return rep
+
+
+def _parts_section(res: DesignResult, rep: dict) -> None:
+    """``parts``, ``bom``, ``joint_loads`` (:mod:`linearity.design.parts`) and every payload level's bom."""
+    from .parts import level_boms, parts_report
+    pt = parts_report(res)
+    if pt is None:
+        return
+    warn = pt.pop("part_warnings")
+    rep.update(pt)
+    rep["continuous"] = getattr(res, "continuous", None)
+    rep["added_mass"] = float(rep["added_mass"])
+    rep["warnings"] = list(rep["warnings"]) + warn
+    pl = rep.get("payload")
+    if pl is not None:
+        for lv, bom in zip(pl["levels"], level_boms(res, len(pl["levels"]))):
+            lv["bom"] = bom
 
 
 def _robust_sections(res: DesignResult, rep: dict) -> None:

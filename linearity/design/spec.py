@@ -108,6 +108,18 @@ class SpringSpec:
     #: re-set per payload level: "from", "to" (the point on its rail or in its box) or
     #: "stiffness"; None = shared by every level (docs/payload.md)
     adjust: str | None = None
+    #: a real part (docs/springs.md, "Catalogue parts"): the catalogue ("builtin" or a CSV
+    #: path), parts in parallel (lo, hi), block-and-tackle ratios tried, the mount, the body's
+    #: link ("from" or "to"), the hook H (a position as for the points, in the body link's
+    #: frame), the pulley radius (m) and the slack margin (m)
+    catalogue: str | None = None
+    count: tuple[int, int] = (1, 1)
+    ratio: tuple[float, ...] = (1.0,)
+    mount: str | None = None
+    body: str = "from"
+    hook: tuple[str, Any] | None = None
+    pulley_radius: float = 0.015
+    slack_margin: float = 0.005
 
     @property
     def label(self) -> str:
@@ -197,6 +209,11 @@ def build_index(spec: DesignSpec, robot, lengths: bool = True, **overrides):
     ``[[lengths]]`` (and ``lengths``) the exact index as a function of the joint-origin
     offsets (:class:`~linearity.index.lengths.LengthIndex`); ``overrides`` replace index
     options (e.g. ``region``, ``dynamics``, ``spring_groups``)."""
+    if any(getattr(sp, "mount", None) == "pulley" for sp in getattr(robot, "springs", None) or []):
+        import copy
+
+        robot = copy.copy(robot)   # a realised pulley mount, stretched over the region by its choice: its ideal pull
+        robot.springs = [sp.ideal() if sp.mount == "pulley" else sp for sp in robot.springs]
     opts = {**spec.index_options(robot), **overrides}
     if spec.lengths and lengths and spec.measure != "torque":
         from ..index.lengths import LengthIndex
@@ -355,7 +372,8 @@ LENGTH_KEYS = ("name", "joint", "direction", "offset", "link_model", "density")
 #: keys of a ``[[springs]]`` table
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
                "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "min_length",
-               "max_offset", "clearance", "radius", "adjust")
+               "max_offset", "clearance", "radius", "adjust", "catalogue", "count", "ratio", "mount", "body",
+               "hook", "rail_hook", "box_hook", "pulley_radius", "slack_margin")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -651,8 +669,57 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
         if sp.mass < 0:
             raise _err(src, f"{key}.mass", f"spring '{name}': a mass must be ≥ 0 (kg)")
     _parse_spring_geometry(sd, sp, key, src)
+    _parse_spring_part(sd, sp, key, src)
     del lab
     return sp
+
+
+def _parse_spring_part(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
+    """``catalogue``, ``count``, ``ratio``, ``mount``, ``body``, ``hook``/``rail_hook``/``box_hook``,
+    ``pulley_radius``, ``slack_margin`` (docs/springs.md, "Catalogue parts")."""
+    nm = sp.name
+    if "catalogue" in sd:
+        if not isinstance(sd["catalogue"], str) or not sd["catalogue"]:
+            raise _err(src, f"{key}.catalogue", f'spring \'{nm}\': "builtin" or the path of a catalogue CSV')
+        sp.catalogue = sd["catalogue"]
+        sp.mount = "pulley"
+    if "mount" in sd:
+        if sd["mount"] not in ("pulley", "direct"):
+            raise _err(src, f"{key}.mount", f'spring \'{nm}\': "pulley" or "direct", got {sd["mount"]!r}')
+        sp.mount = sd["mount"]
+    if "count" in sd:
+        c = sd["count"]
+        lo, hi = (c, c) if isinstance(c, int) and not isinstance(c, bool) else tuple(c) if isinstance(c, list) \
+            and len(c) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in c) else (None, None)
+        if lo is None or hi is None or lo < 1 or hi < lo:
+            raise _err(src, f"{key}.count", f"spring '{nm}': parts in parallel, an integer ≥ 1 or a range "
+                       f"[lo, hi] with 1 ≤ lo ≤ hi, got {c!r}")
+        sp.count = (int(lo), int(hi))
+    if "ratio" in sd:
+        r = sd["ratio"] if isinstance(sd["ratio"], list) else [sd["ratio"]]
+        vals = tuple(_num(x, src, f"{key}.ratio") for x in r)
+        if not vals or min(vals) < 1:
+            raise _err(src, f"{key}.ratio", f"spring '{nm}': block-and-tackle ratios are ≥ 1, got {sd['ratio']!r}")
+        sp.ratio = vals
+    if "body" in sd:
+        if sd["body"] not in ("from", "to"):
+            raise _err(src, f"{key}.body", f"spring '{nm}': \"from\" or \"to\" (the link that carries the body)")
+        sp.body = sd["body"]
+    for k in ("pulley_radius", "slack_margin"):
+        if k in sd:
+            v = _num(sd[k], src, f"{key}.{k}")
+            if v <= 0 if k == "pulley_radius" else v < 0:
+                raise _err(src, f"{key}.{k}", f"spring '{nm}': {k} must be {'> 0' if k == 'pulley_radius' else '≥ 0'}"
+                           f" (m), got {v:g}")
+            setattr(sp, k, v)
+    if any(k in sd for k in ("hook", "rail_hook", "box_hook")):
+        sp.hook = _parse_position(sd, ("hook", "rail_hook", "box_hook"), src, key, f"frame of the '{sp.body}' link")
+    if sp.mount == "pulley" and sp.hook is None:
+        raise _err(src, f"{key}.hook", f"spring '{nm}': mount = \"pulley\" needs a place for the body: hook = "
+                   f"[x, y, z], rail_hook or box_hook (m, frame of the '{sp.body}' link)")
+    if sp.mount is not None and sp.catalogue is None:
+        raise _err(src, f"{key}.catalogue", f"spring '{nm}': a {sp.mount} mount picks its part from a catalogue: "
+                   'catalogue = "builtin" or a CSV path')
 
 
 def _parse_spring_geometry(sd: dict, sp: SpringSpec, key: str, src: str) -> None:

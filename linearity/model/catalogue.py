@@ -221,7 +221,8 @@ def choose_parts(parts: list[Part], rate_target: float, d_min: float, d_max: flo
     lo, hi = int(counts[0]), int(counts[1])
     if lo < 1 or hi < lo:
         raise CatalogueError(f"{label}: count = [{lo}, {hi}] must be a range of integers ≥ 1")
-    fits, near = [], []
+    fits: list[Candidate] = []
+    near: list[Candidate] = []
     for p in parts:
         for c in range(lo, hi + 1):
             for r in ratios:

@@ -25,6 +25,7 @@ no longer trigonometric polynomials (the report insists on ``l0 = 0``).
 """
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -906,6 +907,8 @@ def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
                 lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
             elif isinstance(v, float):
                 lines.append(f"{k} = {v!r}")
+            elif isinstance(v, str):
+                lines.append(f"{k} = {json.dumps(v)}")
             else:
                 lines.append(f"{k} = {v}")
     return "\n".join(lines).lstrip("\n") + "\n"

@@ -1,0 +1,335 @@
+"""Catalogue parts for designed springs, the bill of materials and the loads on the joints
+(docs/springs.md, "Catalogue parts").
+
+After the continuous optimum each ``[[springs]]`` with a ``catalogue`` gets a part: the
+candidates whose rate × count / ratio² is within 30 % of the continuous rate and whose load,
+extension, slack margin and stretched body fit over the region (at every payload level), the
+nearest rate first (:func:`linearity.model.catalogue.choose_parts`).  The design is then solved
+again with those rates fixed and each part's body as a point mass on its link at the body's
+centre at mid-travel (the spring's ``mass`` key is replaced by the part's); the alternatives'
+LE is the exact LE of the re-solved design with only that spring's rate and body mass swapped
+(its points and everything else kept), so they compare parts, not designs.
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._util.errors import UserError
+
+#: rate window of the candidates, relative to the continuous rate
+RATE_WINDOW = 0.3
+#: alternatives listed per spring
+ALTERNATIVES = 4
+
+
+@dataclass
+class Choice:
+    """The part chosen for one designed spring, its hook and alternatives."""
+
+    index: int
+    name: str
+    catalogue: str
+    chosen: Any            # linearity.model.catalogue.Candidate
+    alternatives: list
+    hook: np.ndarray
+    rate_continuous: float
+    d_range: tuple[float, float]
+
+
+def _hook_point(sp, pulley: np.ndarray) -> np.ndarray:
+    """H: the fixed hook, or the end of its rail / the corner of its box farthest from the pulley
+    (the longest mount line)."""
+    kind, where = sp.hook
+    if kind == "at":
+        return np.asarray(where, float)
+    if kind == "rail":
+        pts = [np.asarray(p, float) for p in where]
+    else:
+        lo, hi = (np.asarray(p, float) for p in where)
+        pts = [np.array([(lo, hi)[b >> k & 1][k] for k in range(3)]) for b in range(8)]
+    return max(pts, key=lambda p: float(np.linalg.norm(p - pulley)))
+
+
+def _line_range(robot, springs, region) -> tuple[float, float]:
+    """Shortest and longest ``|P − A|`` over ``region`` of the same spring at every level."""
+    from ..model.springs import length_max, length_min, proximal_link
+    lo, hi = math.inf, 0.0
+    for s in springs:
+        i = proximal_link(robot, s)
+        lo = min(lo, length_min(robot, i, s.link, s.point_prev, s.point, region)[0])
+        hi = max(hi, length_max(robot, i, s.link, s.point_prev, s.point, region)[0])
+    return lo, hi
+
+
+def choose(res) -> list[Choice]:
+    """A part for every designed spring with a ``catalogue`` (module docstring); a one-line
+    error naming the spring when none fits."""
+    from ..model.catalogue import choose_parts, read_catalogue
+    pr = res.problem
+    region = np.asarray(pr.index.region, float)
+    levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
+    per_level = [res.spring_objects(lev) for lev in range(levels)]
+    used = [d["used"] for d in res.springs()]
+    out = []
+    for i, rec in enumerate(pr.springs):
+        sp = rec["spec"]
+        if sp.catalogue is None or not used[i]:   # an unused spring (k = 0) gets no part
+            continue
+        if sp.adjust == "stiffness":
+            raise UserError(f"{sp.label}: a catalogue part has a fixed rate; adjust a point instead of the stiffness")
+        parts = read_catalogue(sp.catalogue if sp.catalogue == "builtin" else _resolve(pr.spec, sp.catalogue))
+        s0 = per_level[0][i]
+        pulley = s0.point_prev if sp.body == "from" else s0.point
+        hook = _hook_point(sp, pulley)
+        room = float(np.linalg.norm(hook - pulley)) - sp.pulley_radius
+        shortest = min(parts, key=lambda p: p.free_length)
+        if room < shortest.free_length:
+            raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "
+                            f"than the shortest part ({shortest.part}, free length {shortest.free_length:.3g} m); "
+                            "move the hook farther from the pulley")
+        d_lo, d_hi = _line_range(pr.robot, [lv[i] for lv in per_level], region)
+        fits, near = choose_parts(parts, s0.stiffness, d_lo, d_hi, sp.count, sp.ratio, room, sp.slack_margin,
+                                  RATE_WINDOW, sp.label)
+        if not fits:
+            why = (f"the nearest, {near.part.part} × {near.count} (ratio {near.ratio:g}, {near.rate:.4g} N/m): "
+                   f"{near.breaks}") if near else f"no part within ±{RATE_WINDOW:.0%} of the rate"
+            raise UserError(f"{sp.label}: no part of catalogue '{sp.catalogue}' fits {s0.stiffness:.4g} N/m over "
+                            f"lines {d_lo:.3g}…{d_hi:.3g} m; {why}; widen count or ratio, or move the points")
+        out.append(Choice(i, sp.name, sp.catalogue, fits[0], fits[1:1 + ALTERNATIVES], hook, s0.stiffness,
+                          (d_lo, d_hi)))
+    return out
+
+
+def _resolve(spec, path: str) -> str:
+    from pathlib import Path
+    p = Path(path).expanduser()
+    if not p.is_absolute() and spec.source and Path(spec.source).exists():
+        q = Path(spec.source).parent / p
+        return str(q if q.exists() else p)
+    return str(p)
+
+
+def body_centre(choice: Choice, spring, body: str = "from") -> np.ndarray:
+    """The body's centre at mid-travel (body link frame): ``H + (s_min + s_max)/4 · u``."""
+    c, d_lo, d_hi = choice.chosen, *choice.d_range
+    k, f0, l0, r = c.part.rate, c.part.initial_tension, c.part.free_length, c.ratio
+    s_lo, s_hi = l0 + max(d_lo / r - f0 / k, 0.0), l0 + d_hi / r - f0 / k
+    pulley = spring.point_prev if body == "from" else spring.point
+    u = (pulley - choice.hook) / np.linalg.norm(pulley - choice.hook)
+    return choice.hook + 0.25 * (s_lo + s_hi) * u
+
+
+def fixed_rate_spec(spec, res, choices: list[Choice]):
+    """``spec`` with each chosen spring's rate fixed and its body as a point mass on its link."""
+    from .spec import BodySpec
+    new = copy.deepcopy(spec)
+    springs = res.spring_objects(0)
+    for ch in choices:
+        sp = new.springs[ch.index]
+        # [k, k (1 + 1e-12)]: a variable still, so that a design with nothing else free is evaluated
+        # by the same solve (the LE moves by ~1e-12 relative at most; the files carry k exactly)
+        sp.stiffness = (ch.chosen.rate, ch.chosen.rate * (1.0 + 1e-12))
+        sp.mass = 0.0
+        s = springs[ch.index]
+        link = s.from_link if sp.body == "from" else s.link
+        if link == 0:
+            continue       # a body on the ground does not move
+        centre = body_centre(ch, s, sp.body)
+        new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
+                                   position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
+    return new
+
+
+def realise_springs(res, level: int = 0) -> list:
+    """The designed springs at ``level`` as built: a chosen part behind its pulley (the nulling
+    cable preset), the others as designed."""
+    from ..model.springs import Spring
+    out = list(res.spring_objects(level))
+    for ch in getattr(res, "parts", None) or []:
+        s = out[ch.index]
+        sp = res.problem.springs[ch.index]["spec"]
+        c = ch.chosen
+        p = c.part
+        out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
+                               "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
+                               p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
+                               p.tension_tolerance, p.part)
+    return out
+
+
+# ---------------------------------------------------------------------- bill of materials
+#: the keys of every ``report.json → bom`` entry (SI; points in their link's URDF frame)
+BOM_KEYS = ("spring", "part", "count", "rate", "free_length", "initial_tension", "max_load", "max_length",
+            "outer_diameter", "wire_diameter", "mass", "mount", "ratio", "body_link", "hook", "pulley",
+            "anchor_link", "anchor", "cable_length", "pulley_radius")
+
+
+def bom_entry(robot, spring, name: str, region, cost: float | None = None) -> dict:
+    """One ``bom`` entry of a realised pulley-mounted spring (:data:`BOM_KEYS`, then the
+    details: cost, line, load and extension ranges, body length, the preset, the pulley error).
+
+    ``cable_length``: the cable from the spring's end over a point pulley to A (times the
+    ratio) that nulls the initial tension, ``ratio (|H − P| − l0 + F0/k)``; with the pulley's
+    radius the cable is ``ratio · wrap_allowance`` longer (``cable_length_with_wrap``)."""
+    from ..model.pulley import anchor_link, body_link, pulley_summary
+    from ..model.springs import length_max, length_min, proximal_link
+    s = spring
+    k, f0, l0, r = s.stiffness, s.initial_tension, s.free_length, s.ratio
+    i = proximal_link(robot, s)
+    d_lo = length_min(robot, i, s.link, s.point_prev, s.point, region)[0]
+    d_hi = length_max(robot, i, s.link, s.point_prev, s.point, region)[0]
+    h = float(np.linalg.norm(s.hook - s.pulley))
+    cable = r * (h - l0 + f0 / k)
+    summ = pulley_summary(robot, s, region)
+    centre = 0.5 * (np.asarray(region)[:, 0] + np.asarray(region)[:, 1])
+    e_lo, e_hi = float(s.extension(d_lo)), float(s.extension(d_hi))
+    anchor = s.point if s.body == "from" else s.point_prev
+    out = {"spring": name, "part": s.part, "count": s.count, "rate": k, "free_length": l0, "initial_tension": f0,
+           "max_load": s.max_load, "max_length": s.max_length, "outer_diameter": s.outer_diameter,
+           "wire_diameter": s.wire_diameter, "mass": s.mass, "mount": s.mount, "ratio": r,
+           "body_link": body_link(robot, s), "hook": s.hook.tolist(), "pulley": s.pulley.tolist(),
+           "anchor_link": anchor_link(robot, s), "anchor": anchor.tolist(), "cable_length": cable,
+           "pulley_radius": s.pulley_radius}
+    out["details"] = {
+        "cost": cost, "effective_rate": s.effective_rate, "line_range": [d_lo, d_hi],
+        "load_range_per_part": [float(s.tension(d_lo)) * r / s.count, float(s.tension(d_hi)) * r / s.count],
+        "extension_range": [e_lo, e_hi], "body_length_range": [l0 + e_lo, l0 + e_hi],
+        "mount_line": h, "slack_margin": d_lo - s.slack_length,
+        "cable_length_with_wrap": cable + r * summ["wrap_allowance"],
+        "preset": {"how": "a turnbuckle in the cable: pose the arm at the centre of the region and set the "
+                          "turnbuckle so that the spring measures the length below from hook to hook",
+                   "body_length_at_centre": l0 + float(s.extension(_line_at(robot, s, centre))),
+                   "initial_tension_shift": r * s.tension_tolerance * f0 / k,
+                   "note": f"±{s.tension_tolerance:.0%} initial tension moves the pull's zero by ±ratio·ΔF0/k; "
+                           "measuring the body length at a known pose sets the zero whatever F0 is"},
+        "pulley": summ}
+    return out
+
+
+def _line_at(robot, s, q) -> float:
+    from ..model.springs import spring_lengths
+    return float(spring_lengths(robot, [s], q)[0])
+
+
+def joint_loads(robot, springs, region, samples: int = 256) -> list[dict]:
+    """Per joint, the largest force (N) and tilting moment (N·m, about the joint origin, the
+    part normal to its axis) the springs add to the joint over ``region`` (scrambled-Sobol
+    configurations and the centre; numerical).  A spring from link i to link j loads every
+    joint of its path with its pull at its point on the distal side."""
+    from .._util.pin import pin
+    from ..model.pulley import region_samples
+    from ..model.springs import joint_axis, path_joints, proximal_link
+    model = robot.model
+    data = model.createData()
+    Q = region_samples(robot, region, samples)
+    n = robot.n
+    fmax, mmax = np.zeros(n), np.zeros(n)
+    axes = [joint_axis(model, k)[1] for k in range(1, n + 1)]
+    paths = [path_joints(robot, proximal_link(robot, s), s.link) for s in springs]
+    for q in Q:
+        pin.forwardKinematics(model, data, q)
+        F = np.zeros((n, 3))
+        M = np.zeros((n, 3))
+        for s, path in zip(springs, paths):
+            i = proximal_link(robot, s)
+            Mi = pin.SE3.Identity() if i == 0 else data.oMi[i]
+            y, x = Mi.act(s.point_prev), data.oMi[s.link].act(s.point)
+            l = float(np.linalg.norm(y - x))
+            f = float(s.tension(l)) * (y - x) / l if l > 0 else np.zeros(3)
+            for k in path:
+                F[k - 1] += f
+                M[k - 1] += np.cross(x - data.oMi[k].translation, f)
+        for k in range(n):
+            z = data.oMi[k + 1].rotation @ axes[k]
+            fmax[k] = max(fmax[k], float(np.linalg.norm(F[k])))
+            mmax[k] = max(mmax[k], float(np.linalg.norm(M[k] - (M[k] @ z) * z)))
+    return [{"joint": k + 1, "name": robot.joint_names[k], "max_force": float(fmax[k]),
+             "max_tilting_moment": float(mmax[k])} for k in range(n)]
+
+
+def write_bom_csv(path, entries: list[dict]):
+    """``bom.csv``: one row per spring (the :data:`BOM_KEYS`, points as ``x y z``, then cost)."""
+    import csv
+    import io
+
+    from .._util.files import atomic_write
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow([*BOM_KEYS, "cost"])
+    for e in entries:
+        w.writerow([" ".join(repr(float(v)) for v in e[k]) if isinstance(e[k], list) else
+                    ("" if e[k] is None else e[k]) for k in BOM_KEYS] + [e["details"]["cost"] or ""])
+    return atomic_write(path, buf.getvalue())
+
+
+def _le_swapped(res, ch: Choice, alt) -> float:
+    """The exact LE of the design with spring ``ch`` as ``alt`` (rate and body mass swapped)."""
+    from .bodies import body_params
+    from .spec import build_index
+    pr = res.problem
+    springs = realise_springs(res, 0)
+    s = springs[ch.index]
+    sp = pr.springs[ch.index]["spec"]
+    pi = np.array(res.pi_after, float)
+    link = s.from_link if sp.body == "from" else s.link
+    if link:
+        dm = alt.mass - ch.chosen.mass
+        pi[10 * (link - 1):10 * link] += body_params(dm, body_centre(ch, s, sp.body).tolist(), np.zeros((3, 3)))
+    robot = pr.robot.with_pi(pi)
+    ideal = [x.ideal() if x.mount == "pulley" else x for x in springs]
+    ideal[ch.index] = type(s)(s.link, s.point_prev, s.point, alt.rate, 0.0, s.from_link)
+    robot.springs = list(pr.robot.springs) + ideal
+    return float(build_index(pr.spec, robot, lengths=False, region=pr.index.region, spring_groups=()).value())
+
+
+def parts_report(res) -> dict | None:
+    """``parts`` (per spring: chosen part, alternatives with LE, mass and cost), ``bom`` and
+    ``joint_loads`` of a design with catalogue parts (None without)."""
+    choices = getattr(res, "parts", None)
+    if not choices:
+        return None
+    pr = res.problem
+    region = np.asarray(pr.index.region, float)
+    springs = realise_springs(res, 0)
+    parts = []
+    for ch in choices:
+        def row(c, le):
+            return {"part": c.part.part, "count": c.count, "ratio": c.ratio, "rate": c.part.rate,
+                    "effective_rate": c.rate, "rate_error": c.rate_error, "mass": c.mass, "cost": c.cost,
+                    "LE": le, "load": c.load, "extension": c.extension, "body_length": c.body_length,
+                    "slack_margin": c.slack_margin, "mass_from": c.part.mass_from}
+        alts = [row(a, _le_swapped(res, ch, a)) for a in ch.alternatives]
+        parts.append({"spring": ch.name, "catalogue": ch.catalogue, "rate_continuous": ch.rate_continuous,
+                      "line_range_continuous": list(ch.d_range), "chosen": row(ch.chosen, res.le_after),
+                      "alternatives": alts,
+                      "alternatives_note": "LE with only this spring's rate and body mass swapped (points kept)",
+                      "body_mass_at": "the body's centre at mid-travel, fixed on its link (it moves ±(s_max − "
+                                      "s_min)/4 along the mount line)"})
+    bom = [bom_entry(pr.robot, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
+    fits = []
+    for ch, e in zip(choices, bom):
+        lo, hi = e["details"]["line_range"]
+        from ..model.catalogue import candidate
+        c = candidate(ch.chosen.part, ch.chosen.count, ch.chosen.ratio, ch.chosen.rate, lo, hi,
+                      e["details"]["mount_line"] - e["pulley_radius"], pr.springs[ch.index]["spec"].slack_margin)
+        if c.breaks:
+            fits.append(f"spring '{ch.name}' after the re-solve: {c.breaks}")
+    loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, region)
+    return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits,
+            "added_mass_parts": float(sum(c.chosen.mass for c in choices))}
+
+
+def level_boms(res, levels: int) -> list[list[dict]]:
+    """The bom of every payload level (adjusted points differ by level)."""
+    region = np.asarray(res.problem.index.region, float)
+    out = []
+    for lev in range(levels):
+        springs = realise_springs(res, lev)
+        out.append([bom_entry(res.problem.robot, springs[ch.index], ch.name, region, ch.chosen.cost)
+                    for ch in res.parts])
+    return out

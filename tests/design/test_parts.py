@@ -1,0 +1,107 @@
+"""Catalogue parts for designed springs: choice, re-solve with the rates fixed, bill of
+materials, joint loads, the realised springs file, bad input."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linearity._util.errors import UserError
+from linearity.design.parts import BOM_KEYS
+from linearity.design.pipeline import optimize
+from linearity.design.spec import loads_design
+from linearity.model.springs import load_springs
+
+DESIGN = Path(__file__).resolve().parents[2] / "studies" / "designs" / "planar_3r_catalogue.toml"
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cat") / "o"
+    return optimize(DESIGN, out=out, plots=False), out
+
+
+def test_parts_chosen_and_design_resolved_with_their_rates(run):
+    r, out = run
+    rep = r.report
+    assert [p["spring"] for p in rep["parts"]] == ["shoulder", "elbow"]
+    for p, sp in zip(rep["parts"], rep["springs"]):
+        ch = p["chosen"]
+        assert abs(ch["effective_rate"] / p["rate_continuous"] - 1) <= 0.3
+        assert sp["stiffness"] == pytest.approx(ch["effective_rate"], rel=1e-11)   # the re-solve's rate
+        assert ch["effective_rate"] == pytest.approx(ch["count"] * ch["rate"] / ch["ratio"] ** 2, rel=1e-14)
+        assert all(a["LE"] > 0 for a in p["alternatives"])
+    assert rep["continuous"]["LE_after"] <= rep["LE_after"] * (1 + 1e-9)   # a part cannot beat the optimum
+
+
+def test_bom_keys_and_numbers_reproduce_the_report(run):
+    r, out = run
+    rep = r.report
+    springs = load_springs(out / "springs.toml")
+    assert len(rep["bom"]) == len(springs) == 2
+    rows = list(csv.DictReader((out / "bom.csv").open()))
+    for e, s, row, p in zip(rep["bom"], springs, rows, rep["parts"]):
+        assert set(BOM_KEYS) <= set(e) and list(e)[:len(BOM_KEYS)] == list(BOM_KEYS)
+        assert s.mount == "pulley" and s.part == e["part"] == p["chosen"]["part"] == row["part"]
+        assert (s.stiffness, s.count, s.ratio, s.initial_tension) == (e["rate"], e["count"], e["ratio"],
+                                                                       e["initial_tension"])
+        assert e["pulley"] == s.pulley.tolist() and e["hook"] == s.hook.tolist()
+        assert float(row["rate"]) == e["rate"] and float(row["cable_length"]) == pytest.approx(e["cable_length"])
+        # the cable preset nulls F0: spring length l0 + d/r − F0/k, so the pull is k_eff·d
+        h = float(np.linalg.norm(s.hook - s.pulley))
+        assert e["cable_length"] == pytest.approx(s.ratio * (h - s.free_length + s.initial_tension / s.stiffness))
+        assert s.effective_free_length == pytest.approx(0.0, abs=1e-15)
+        lo, hi = e["details"]["line_range"]
+        assert e["details"]["slack_margin"] >= 0.005 - 1e-12
+        assert s.ratio * hi / s.ratio * s.stiffness / s.ratio <= s.max_load * (1 + 1e-12)
+        assert e["details"]["body_length_range"][1] <= h - s.pulley_radius + 1e-12
+    assert rep["bom"][1]["body_link"] == 1 and rep["bom"][0]["body_link"] == 0
+
+
+def test_springs_file_reloads_to_the_reported_LE_through_the_cli(run, capsys):
+    from linearity.cli.main import main
+    r, out = run
+    urdf = next(out.glob("*.urdf"))
+    assert main(["index", str(urdf), "--springs", str(out / "springs.toml"), "--region", "-1:1,-1:1,-1:1",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["springs_evaluation"]["exact"]
+    assert d["LE"] == pytest.approx(r.report["LE_after"], rel=1e-9)
+
+
+def test_joint_loads_against_the_shoulder_springs_pull(run):
+    """Joint 1 carries the ground spring's pull k_eff·|P − A| (nothing else crosses it) at most
+    over the region: its largest length is at the region's edge q1 = −1."""
+    r, _ = run
+    rep = r.report
+    k = rep["parts"][0]["chosen"]["effective_rate"]
+    P, A = np.array([0.0, 0.2]), 0.2 * np.array([math.cos(-1.0), math.sin(-1.0)])  # B_1 x-y → base x-z
+    d_max = float(np.linalg.norm(A - P))
+    j1 = rep["joint_loads"][0]
+    assert j1["max_force"] == pytest.approx(k * d_max, rel=0.02) and j1["max_force"] <= k * d_max * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("edit, words", [
+    ('count = [1, 4]\nhook = [0.0, 0.0, 0.9]', ('count = [0, 4]\nhook = [0.0, 0.0, 0.9]', "count")),
+    ('hook = [0.0, 0.0, 0.9]', ('pulley_radius = 0\nhook = [0.0, 0.0, 0.9]', "pulley_radius")),
+    ('hook = [0.0, 0.0, 0.9]           # the body on the ground: 0.7 m of mount line', ('', "place for the body")),
+])
+def test_bad_part_keys_are_one_line_errors(edit, words):
+    text = DESIGN.read_text().replace(edit, words[0], 1)
+    with pytest.raises(UserError, match=words[1]):
+        loads_design(text)
+
+
+def test_short_mount_line_and_no_fitting_part_name_the_spring(tmp_path):
+    text = DESIGN.read_text().replace("hook = [0.0, 0.0, 0.9]", "hook = [0.0, 0.0, 0.21]", 1)
+    with pytest.raises(UserError, match="shoulder.*mount line.*shortest part"):
+        optimize(loads_design(text), plots=False)
+    text = DESIGN.read_text().replace("stiffness = [0, 3000]\nat_from = [0.0, 0.0, 0.2]",
+                                      "stiffness = 60000\nat_from = [0.0, 0.0, 0.2]", 1)
+    with pytest.raises(UserError, match="shoulder.*no part.*nearest"):
+        optimize(loads_design(text), plots=False)
+    assert not (tmp_path / "o").exists()
