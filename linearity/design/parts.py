@@ -320,7 +320,10 @@ def parts_report(res) -> dict | None:
         if c.breaks:
             fits.append(f"spring '{ch.name}' after the re-solve: {c.breaks}")
     loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, region)
-    return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits,
+    tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
+           "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
+                                   "turnbuckle by the body length at a known pose (bom preset) removes it"}
+    return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
             "added_mass_parts": float(sum(c.chosen.mass for c in choices))}
 
 
@@ -332,4 +335,65 @@ def level_boms(res, levels: int) -> list[list[dict]]:
         springs = realise_springs(res, lev)
         out.append([bom_entry(res.problem.robot, springs[ch.index], ch.name, region, ch.chosen.cost)
                     for ch in res.parts])
+    return out
+
+
+def rate_tolerance(res) -> dict | None:
+    """The exact expected LE when each part's rate is off by an independent error uniform on
+    ±``rate_tolerance`` (variance tol²/3): LE is quadratic in each spring's features
+    σ_s = k_s f_s, so ``E[LE] = LE + Σ_s q_s tol_s²/3`` with ``q_s`` the exact curvature along
+    σ_s, ``(LE(2σ_s) + LE(0) − 2 LE)/2``; with the design's index (design region and payload)."""
+    choices = getattr(res, "parts", None)
+    sig = np.asarray(res.sigma_after, float)
+    if not choices or not len(sig):
+        return None
+    ix = res.index_after
+    try:
+        base = float(ix.value(res.pi_after, sig))
+    except TypeError:
+        return None
+    extra, per = 0.0, []
+    for ch in choices:
+        sl = slice(16 * ch.index, 16 * ch.index + 16)
+        vals = []
+        for f in (2.0, 0.0):
+            s2 = sig.copy()
+            s2[sl] *= f
+            vals.append(float(ix.value(res.pi_after, s2)))
+        q = 0.5 * (vals[0] + vals[1] - 2.0 * base)
+        tol = ch.chosen.part.rate_tolerance
+        extra += q * tol * tol / 3.0
+        per.append({"spring": ch.name, "rate_tolerance": tol, "curvature": q, "term": q * tol * tol / 3.0})
+    return {"LE": base, "LE_expected": base + extra, "springs": per,
+            "model": "independent rate errors, uniform on ±rate_tolerance (variance tol²/3); exact"}
+
+
+def tension_tolerance(res, springs: list) -> list[dict]:
+    """LE with each part's initial tension at ±``tension_tolerance`` while the cable keeps the
+    nominal preset (the pull's zero moves by ratio·ΔF0/k): numerical
+    (:func:`linearity.index.real_springs.spring_index`, with its error estimate).  Setting the
+    turnbuckle by the body length at a known pose (the bom's preset) removes this error."""
+    import dataclasses
+
+    from ..index.real_springs import spring_index
+    pr = res.problem
+    spec = pr.spec
+    out = []
+    robot = pr.robot.with_pi(res.pi_after)
+    for sign in (-1.0, 1.0):
+        real = []
+        for s in springs:
+            if s.mount != "pulley":
+                real.append(s)
+                continue
+            h = float(np.linalg.norm(s.hook - s.pulley))
+            cable = s.ratio * (h - s.free_length + s.initial_tension / s.stiffness)
+            real.append(dataclasses.replace(s, cable_length=cable,
+                                            initial_tension=s.initial_tension * (1 + sign * s.tension_tolerance)))
+        robot.springs = list(pr.robot.springs) + real
+        r = spring_index(robot, region=pr.index.region, weights=spec.weights, h_target=spec.h_target,
+                         c_target=spec.c_target, g_target=spec.g_target, points=256, scramblings=8)
+        out.append({"initial_tension": "F0 × (1 − tension_tolerance)" if sign < 0 else "F0 × (1 + tension_tolerance)",
+                    "LE": r.value,
+                    "error_estimate": r.error, "method": r.method})
     return out

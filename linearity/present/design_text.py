@@ -57,6 +57,64 @@ def robust_text(rep: dict) -> list[str]:
     return lines
 
 
+#: columns of the bill-of-materials table (text and report.html)
+BOM_HEADERS = ["spring", "part", "count", "ratio", "k (N/m)", "L0 (m)", "F0 (N)", "load (N)", "extension (m)",
+               "body (m)", "mass (kg)", "cost", "body link", "hook (m)", "pulley (m)", "anchor link", "anchor (m)",
+               "cable (m)", "set length (m)", "pulley Ø (m)"]
+
+
+def _xyz(v) -> str:
+    return "(" + ", ".join(f"{c:.4g}" for c in v) + ")"
+
+
+def bom_rows(bom: list[dict]) -> list[list]:
+    """Rows of :data:`BOM_HEADERS` from ``report["bom"]``: load and extension at the longest
+    line, stretched body length, the body length to set with the turnbuckle at the region's centre."""
+    rows = []
+    for e in bom:
+        d = e["details"]
+        rows.append([e["spring"], e["part"], e["count"], f"{e['ratio']:g}", e["rate"], e["free_length"],
+                     e["initial_tension"], d["load_range_per_part"][1], d["extension_range"][1],
+                     d["body_length_range"][1], e["mass"], "-" if d["cost"] is None else f"{d['cost']:.2f}",
+                     e["body_link"], _xyz(e["hook"]), _xyz(e["pulley"]), e["anchor_link"], _xyz(e["anchor"]),
+                     e["cable_length"], d["preset"]["body_length_at_centre"], 2 * e["pulley_radius"]])
+    return rows
+
+
+def parts_text(rep: dict) -> list[str]:
+    """Catalogue parts: the bill of materials, each spring's alternatives, joint loads, tolerances."""
+    if not rep.get("bom"):
+        return []
+    lines = ["", "bill of materials (catalogue parts behind pulleys; points in their link's URDF frame, "
+                 "load and extension per part at the longest line; set length: hook to hook at the "
+                 "region's centre, with the turnbuckle):", table(BOM_HEADERS, bom_rows(rep["bom"]))]
+    cont = rep.get("continuous") or {}
+    if cont:
+        lines.append(f"continuous optimum LE {cont['LE_after']:.10g} ({cont['reduction_pct']:.4g} % lower); with the "
+                     f"parts {rep['LE_after']:.10g} ({rep['reduction_pct']:.4g} % lower); parts' mass "
+                     f"{rep['added_mass_parts']:.4g} kg")
+    for p in rep["parts"]:
+        alts = "; ".join(f"{a['part']} × {a['count']} (ratio {a['ratio']:g}): LE {a['LE']:.6g}, {a['mass']:.3g} kg"
+                         + ("" if a["cost"] is None else f", {a['cost']:.2f}") for a in p["alternatives"]) or "none"
+        lines.append(f"  {p['spring']}: continuous {p['rate_continuous']:.5g} N/m → {p['chosen']['part']} × "
+                     f"{p['chosen']['count']} = {p['chosen']['effective_rate']:.5g} N/m; alternatives: {alts}")
+    for e in rep["bom"]:
+        pe = e["details"]["pulley"]
+        lines.append(f"  {e['spring']}: pulley force-law error ≤ {pe['force_error']:.3g} N "
+                     f"({100 * pe['force_error_share']:.3g} % of the largest pull; {pe['samples']} configurations)")
+    lines += ["", "loads the springs add to the joints (largest over the region):",
+              table(["joint", "name", "force (N)", "tilting moment (N·m)"],
+                    [[j["joint"], j["name"], j["max_force"], j["max_tilting_moment"]] for j in rep["joint_loads"]])]
+    tol = rep.get("part_tolerance") or {}
+    if tol.get("rate"):
+        lines.append(f"expected LE under the parts' rate tolerances: {tol['rate']['LE_expected']:.10g} "
+                     f"({tol['rate']['model']})")
+    for t in tol.get("initial_tension") or []:
+        lines.append(f"LE with {t['initial_tension']} (cable preset from the nominal F0): {t['LE']:.6g} ± "
+                     f"{t['error_estimate']:.2g}")
+    return lines
+
+
 def limits_text(rep: dict) -> list[str]:
     """The verdict of ``limits_check``: one line when every spring limit holds; otherwise a
     banner and one line per violated limit (spring, level, link, value, required, by how much)."""
@@ -128,6 +186,7 @@ def report_text(rep: dict) -> str:
                   f"total length {tl['before']:.6g} m -> {tl['after']:.6g} m"
                   + (f" (bounds [{tl['bounds'][0]:g}, {tl['bounds'][1]:g}] m)" if tl["bounds"] else "")]
     lines += robust_text(rep)
+    lines += parts_text(rep)
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],

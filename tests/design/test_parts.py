@@ -105,3 +105,23 @@ def test_short_mount_line_and_no_fitting_part_name_the_spring(tmp_path):
     with pytest.raises(UserError, match="shoulder.*no part.*nearest"):
         optimize(loads_design(text), plots=False)
     assert not (tmp_path / "o").exists()
+
+
+def test_expected_LE_under_rate_tolerance_by_gauss_rule(run):
+    """E[LE] over independent uniform ±10 % rate errors: a 3-point Gauss-Legendre rule per spring
+    (exact for LE, quadratic in each rate) against the reported curvature formula."""
+    import itertools
+    r, _ = run
+    res = r.result
+    tol = r.report["part_tolerance"]["rate"]
+    nodes, weights = np.polynomial.legendre.leggauss(3)
+    sig = np.asarray(res.sigma_after, float)
+    total = 0.0
+    for (x1, w1), (x2, w2) in itertools.product(zip(nodes, weights), repeat=2):
+        s = sig.copy()
+        s[0:16] *= 1 + 0.1 * x1
+        s[16:32] *= 1 + 0.1 * x2
+        total += 0.25 * w1 * w2 * res.index_after.value(res.pi_after, s)
+    assert tol["LE_expected"] == pytest.approx(total, rel=1e-10)
+    lo, hi = r.report["part_tolerance"]["initial_tension"]
+    assert lo["error_estimate"] > 0 and hi["LE"] > 0
