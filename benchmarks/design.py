@@ -143,6 +143,26 @@ def buildable_table() -> None:
               f"{'buildable' if lim['all_hold'] else 'NOT buildable'}")
 
 
+CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml")
+
+
+def catalogue_table() -> None:
+    """The catalogue designs (docs/springs.md, "Catalogue parts"), timed whole: the continuous
+    solve, the part search, the re-solve with the rates fixed, the bom and the tolerances;
+    target ≤ 15 s each (issue 29)."""
+    print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'target':>7s}")
+    for name in CATALOGUE:
+        t, run = bench_whole(name)
+        rep = run.report
+        pl = rep.get("payload")
+        le = (f"expected LE {pl['LE_expected_before']:.6g} -> {pl['LE_expected_after']:.6g} "
+              f"({pl['reduction_pct']:.2f} % lower)" if pl else
+              f"LE {rep['LE_before']:.6g} -> {rep['LE_after']:.6g} ({rep['reduction_pct']:.2f} % lower)")
+        parts = ", ".join(f"{p['spring']} {p['chosen']['part']} × {p['chosen']['count']}" for p in rep["parts"])
+        print(f"{name:38s} {t:9.2f} {'ok' if t <= 15.0 else 'SLOW':>7s}  {le}; parts {parts}; "
+              f"{rep['added_mass_parts']:.3g} kg")
+
+
 def main() -> None:
     print(f"{'design':34s} {'vars':>4s} {'starts':>6s} {'Q (s)':>7s} {'build (s)':>9s} "
           f"{'IPOPT 1 start (s)':>17s} {'iter':>5s} {'all starts (s)':>14s} {'target':>7s}")
@@ -156,6 +176,7 @@ def main() -> None:
     main_lengths()
     payload_table()
     buildable_table()
+    catalogue_table()
 
 
 if __name__ == "__main__":

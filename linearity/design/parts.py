@@ -69,7 +69,7 @@ def _line_range(robot, springs, region) -> tuple[float, float]:
 def choose(res) -> list[Choice]:
     """A part for every designed spring with a ``catalogue`` (module docstring); a one-line
     error naming the spring when none fits."""
-    from ..model.catalogue import choose_parts, read_catalogue
+    from ..model.catalogue import choose_parts
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
@@ -82,7 +82,7 @@ def choose(res) -> list[Choice]:
             continue
         if sp.adjust == "stiffness":
             raise UserError(f"{sp.label}: a catalogue part has a fixed rate; adjust a point instead of the stiffness")
-        parts = read_catalogue(sp.catalogue if sp.catalogue == "builtin" else _resolve(pr.spec, sp.catalogue))
+        parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
         pulley = s0.point_prev if sp.body == "from" else s0.point
         hook = _hook_point(sp, pulley)
@@ -103,6 +103,15 @@ def choose(res) -> list[Choice]:
         out.append(Choice(i, sp.name, sp.catalogue, fits[0], fits[1:1 + ALTERNATIVES], hook, s0.stiffness,
                           (d_lo, d_hi)))
     return out
+
+
+def spring_catalogue(spec, sp) -> list:
+    """The parts of ``sp``'s catalogue; a bad catalogue is a one-line error naming the spring."""
+    from ..model.catalogue import CatalogueError, read_catalogue
+    try:
+        return read_catalogue(sp.catalogue if sp.catalogue == "builtin" else _resolve(spec, sp.catalogue))
+    except CatalogueError as e:
+        raise CatalogueError(f"{sp.label}: {e}") from None
 
 
 def _resolve(spec, path: str) -> str:

@@ -224,10 +224,13 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     continuous rates and the design solved again with those rates fixed and the parts' bodies
     on their links (:mod:`linearity.design.parts`); ``res.parts`` holds the choices and
     ``res.continuous`` the continuous optimum's LE."""
+    from .parts import choose, fixed_rate_spec, spring_catalogue
+    for sp in spec.springs:
+        if sp.catalogue:
+            spring_catalogue(spec, sp)      # a bad catalogue fails before the solve
     res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
     if not any(sp.catalogue for sp in spec.springs):
         return res
-    from .parts import choose, fixed_rate_spec
     choices = choose(res)
     if progress:
         progress("catalogue parts: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count}" for c in choices)

@@ -125,3 +125,14 @@ def test_expected_LE_under_rate_tolerance_by_gauss_rule(run):
     assert tol["LE_expected"] == pytest.approx(total, rel=1e-10)
     lo, hi = r.report["part_tolerance"]["initial_tension"]
     assert lo["error_estimate"] > 0 and hi["LE"] > 0
+
+
+def test_bad_catalogue_through_the_cli_is_one_line_exit_2_nothing_written(tmp_path, capsys):
+    from linearity.cli.main import main
+    (tmp_path / "cat.csv").write_text("part,rate\nX,1\n", encoding="utf-8")
+    design = tmp_path / "d.toml"
+    design.write_text(DESIGN.read_text().replace('catalogue = "builtin"', 'catalogue = "cat.csv"'), encoding="utf-8")
+    assert main(["optimize", str(design), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "shoulder" in err[-1] and "missing column(s) free_length" in err[-1]
+    assert not (tmp_path / "o").exists()
