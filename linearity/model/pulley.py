@@ -67,7 +67,8 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
     counter-clockwise about ``axis`` (default ``â₀ × ĥ`` at the first row: round the outside of
     the angle H P A).  In the plane normal to the axis the path is two tangents and the arc
     between them, ``arc = ψ_A − acos(ρ/d) − ψ_H − acos(ρ/h)`` (mod 2π, in (−π/2, 3π/2]); a
-    negative arc means the cable misses the pulley (straight ``H → A``).  The axial offset adds
+    negative arc means the cable misses the pulley (straight ``H → A``, as for an anchor inside
+    the pulley's radius, a collision).  The axial offset adds
     as a helix: ``L = √(L_plane² + Δz²)`` (MuJoCo's cylinder wrap).  Returns ``(L (n,), dL/dA (n, 3))``."""
     a_vec = np.atleast_2d(np.asarray(a_vec, float))
     n = _axis(h_vec, a_vec[0]) if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
@@ -75,8 +76,10 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
     hp = h_vec - zh * n
     ap = a_vec - za[:, None] * n
     h, d = float(np.linalg.norm(hp)), np.linalg.norm(ap, axis=1)
-    if h <= rho or np.any(d <= rho):
-        raise SpringError(f"the cable's anchor or hook is within the pulley radius {rho:g} m of the pulley axis")
+    if h <= rho:
+        raise SpringError(f"the hook is within the pulley radius {rho:g} m of the pulley axis")
+    inside = d <= rho * (1 + 1e-9)          # the anchor inside the pulley: no wrap (a collision)
+    d = np.where(inside, 2 * rho, d)
     e1 = hp / h
     e2 = np.cross(n, e1)
     psi = np.arctan2(ap @ e2, ap @ e1)                     # ψ_H = 0
@@ -89,7 +92,7 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
     dz = za - zh
     L = np.sqrt(Lp * Lp + dz * dz)
     grad = (Lp[:, None] * grad_p + dz[:, None] * n) / L[:, None]
-    straight = arc < 0
+    straight = (arc < 0) | inside
     if straight.any():
         ha = a_vec[straight] - h_vec
         L[straight] = np.linalg.norm(ha, axis=1)
