@@ -236,8 +236,12 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
         progress("catalogue parts: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count}" for c in choices)
                  + "; solving again with the rates fixed")
     spec2 = fixed_rate_spec(spec, res, choices)
-    res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart, progress=progress,
-                 **solve_options)
+    try:
+        res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart,
+                     progress=progress, **solve_options)
+    except UserError as e:
+        parts = ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} ({c.chosen.mass:.3g} kg)" for c in choices)
+        raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
     res2.parts = choices
     res2.continuous = {"LE_after": res.le_after, "reduction_pct": res.reduction_pct}
     return res2

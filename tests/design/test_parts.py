@@ -136,3 +136,10 @@ def test_bad_catalogue_through_the_cli_is_one_line_exit_2_nothing_written(tmp_pa
     err = capsys.readouterr().err.strip().splitlines()
     assert "shoulder" in err[-1] and "missing column(s) free_length" in err[-1]
     assert not (tmp_path / "o").exists()
+
+
+def test_report_html_has_the_bom_table(run):
+    from linearity.present.view.design_report import report_html
+    r, _ = run
+    page = report_html(r.report, None, None)
+    assert 'id="bom"' in page and r.report["bom"][0]["part"] in page and 'id="joint-loads"' in page

@@ -154,6 +154,20 @@ def payload_html(pl: dict) -> str:
             + (f"<p class=\"muted\">Expectation: {_e(pl['note'])}</p>" if pl.get("note") else ""))
 
 
+def _bom_html(rep: dict) -> list[str]:
+    """The bill of materials of catalogue parts (``report["bom"]``, ``id="bom"``) and the joint loads."""
+    if not rep.get("bom"):
+        return []
+    from ..design_text import BOM_HEADERS, bom_rows
+    loads = [[j["joint"], j["name"], j["max_force"], j["max_tilting_moment"]] for j in rep.get("joint_loads") or []]
+    return ["<h2>Bill of materials</h2><p class=\"muted\">catalogue parts behind pulleys; points in their link's "
+            "URDF frame (m); load and extension per part at the longest line; set length: hook to hook at the "
+            "region's centre, with the turnbuckle (docs/springs.md)</p>",
+            _wide(_table(BOM_HEADERS, bom_rows(rep["bom"]), set(range(4, 11)) | {17, 18, 19}), "bom"),
+            "<h3>Loads the springs add to the joints</h3>",
+            _wide(_table(["joint", "name", "force (N)", "tilting moment (N·m)"], loads, {2, 3}), "joint-loads")]
+
+
 def _springs_html(rep: dict) -> list[str]:
     """The springs' spec sheet (level 1) and, for an adjustable design, per level and the envelope."""
     from ..spec_sheet import (
@@ -280,7 +294,7 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     parts = _summary_html(rep, ip, title)
     if rep.get("payload"):
         parts.append("<h2>Payload levels</h2>" + payload_html(rep["payload"]))
-    parts += _springs_html(rep) + _tables_html(rep) + _contributions_html(rep)
+    parts += _springs_html(rep) + _bom_html(rep) + _tables_html(rep) + _contributions_html(rep)
     # 3D view
     view_script = ""
     if robot_after is not None:
