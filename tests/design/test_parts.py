@@ -143,3 +143,31 @@ def test_report_html_has_the_bom_table(run):
     r, _ = run
     page = report_html(r.report, None, None)
     assert 'id="bom"' in page and r.report["bom"][0]["part"] in page and 'id="joint-loads"' in page
+
+
+def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, capsys):
+    """The shoulder spring's anchor on link 1 slides on a rail per payload level: each level's bom
+    has its own anchor, and each level's springs file reloads to the level's LE (the pipeline
+    checks it to 1e-9; here again through the CLI)."""
+    from linearity.cli.main import main
+    text = DESIGN.read_text().replace("at_to = [0.2, 0.0, 0.0]          # the anchor on link 1",
+                                      'rail_to = [[0.15, 0.0, 0.0], [0.3, 0.0, 0.0]]\nadjust = "to"', 1)
+    text = text.replace("[[springs]]", "[payload]\nmass = [0, 1]\nlevels = 3\n\n[[springs]]", 1)
+    design = tmp_path / "adj.toml"
+    design.write_text(text, encoding="utf-8")
+    r = optimize(design, out=tmp_path / "o", plots=False)
+    levels = r.report["payload"]["levels"]
+    assert len(levels) == 3 and all(len(lv["bom"]) == 2 for lv in levels)
+    anchors = [lv["bom"][0]["anchor"] for lv in levels]
+    assert anchors[0] != anchors[-1]
+    assert all(set(BOM_KEYS) <= set(lv["bom"][0]) for lv in levels)
+    urdf = next((tmp_path / "o").glob("*.urdf"))
+    for i, lv in enumerate(levels):
+        springs = load_springs(tmp_path / "o" / lv["springs"])
+        assert springs[0].mount == "pulley" and springs[0].point.tolist() == lv["bom"][0]["anchor"]
+        pl = r.report["payload"]
+        payload = f"{lv['mass']!r}@{pl['link']}:{','.join(repr(float(v)) for v in pl['point'])}"
+        assert main(["index", str(urdf), "--springs", str(tmp_path / "o" / lv["springs"]), "--payload", payload,
+                     "--region=-1:1,-1:1,-1:1", "--json"]) == 0
+        d = json.loads(capsys.readouterr().out)
+        assert d["springs_evaluation"]["exact"] and d["LE"] == pytest.approx(lv["LE_after"], rel=1e-9)
