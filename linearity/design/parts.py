@@ -406,3 +406,18 @@ def tension_tolerance(res, springs: list) -> list[dict]:
                     "LE": r.value,
                     "error_estimate": r.error, "method": r.method})
     return out
+
+
+def joint_load_check(res, loads: list[dict] | None = None) -> tuple[list[dict], list[str]]:
+    """The joint loads of the design's springs (:func:`joint_loads`, computed unless given) and a
+    warning per joint above ``[constraints] max_joint_load`` (a check after the solve, not a
+    constraint of it)."""
+    pr = res.problem
+    if loads is None:
+        springs = [s for s, d in zip(realise_springs(res), res.springs()) if d["used"]]
+        loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, np.asarray(pr.index.region, float))
+    lim = getattr(pr.spec, "max_joint_load", None)
+    warn = [] if lim is None else [
+        f"joint {j['joint']} ({j['name']}) carries up to {j['max_force']:.4g} N from the springs, above "
+        f"max_joint_load = {lim:g} N (checked after the solve)" for j in loads if j["max_force"] > lim]
+    return loads, warn

@@ -97,12 +97,16 @@ def report_dict(res: DesignResult) -> dict:
 
 def _parts_section(res: DesignResult, rep: dict) -> None:
     """``parts``, ``bom``, ``joint_loads`` (:mod:`linearity.design.parts`) and every payload level's bom."""
-    from .parts import level_boms, parts_report
+    from .parts import joint_load_check, level_boms, parts_report
     pt = parts_report(res)
     if pt is None:
+        if res.problem.springs:
+            rep["joint_loads"], warn = joint_load_check(res)
+            rep["warnings"] = list(rep["warnings"]) + warn
         return
     warn = pt.pop("part_warnings")
     rep.update(pt)
+    warn += joint_load_check(res, pt["joint_loads"])[1]
     rep["continuous"] = getattr(res, "continuous", None)
     rep["added_mass"] = float(rep["added_mass"])
     rep["warnings"] = list(rep["warnings"]) + warn

@@ -173,6 +173,9 @@ class DesignSpec:
     #: bounds (m) on the sum over [[lengths]] of the norms of the resulting origin vectors
     total_length: tuple[float, float] | None = None
     total_added_mass: tuple[float, float] | None = None
+    #: N: the largest force the springs may add to any joint over the region (checked after the
+    #: solve, docs/springs.md "Loads on the arm"; None: not checked)
+    max_joint_load: float | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: ``[payload]`` and ``[tolerance]`` (:mod:`linearity.design.robust`), None when absent
     payload: Any = None
@@ -790,7 +793,11 @@ def _parse_constraints(data: dict, spec: DesignSpec, src: str) -> None:
     """``[constraints]``: total added mass, link masses and the total length."""
     if "constraints" in data:
         c = data["constraints"]
-        _check_keys(c, ("total_added_mass", "link_mass", "total_length"), src, "constraints")
+        _check_keys(c, ("total_added_mass", "link_mass", "total_length", "max_joint_load"), src, "constraints")
+        if "max_joint_load" in c:
+            spec.max_joint_load = _num(c["max_joint_load"], src, "constraints.max_joint_load")
+            if spec.max_joint_load <= 0:
+                raise _err(src, "constraints.max_joint_load", "must be positive (N)")
         if "total_length" in c:
             if not spec.lengths:
                 raise _err(src, "constraints.total_length", "there are no [[lengths]] to constrain")

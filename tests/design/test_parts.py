@@ -171,3 +171,11 @@ def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, cap
                      "--region=-1:1,-1:1,-1:1", "--json"]) == 0
         d = json.loads(capsys.readouterr().out)
         assert d["springs_evaluation"]["exact"] and d["LE"] == pytest.approx(lv["LE_after"], rel=1e-9)
+
+
+def test_max_joint_load_is_checked(tmp_path):
+    text = DESIGN.read_text() + "\n[constraints]\nmax_joint_load = 50\n"
+    r = optimize(loads_design(text), plots=False)
+    assert any("max_joint_load = 50 N" in w and "joint 1" in w for w in r.report["warnings"])
+    with pytest.raises(UserError, match="max_joint_load"):
+        loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = -1\n")
