@@ -84,9 +84,9 @@ def choose(res) -> list[Choice]:
             raise UserError(f"{sp.label}: a catalogue part has a fixed rate; adjust a point instead of the stiffness")
         parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
-        pulley = s0.point_prev if sp.body == "from" else s0.point
-        hook = _hook_point(sp, pulley)
-        room = float(np.linalg.norm(hook - pulley)) - sp.pulley_radius
+        pulleys = [lv[i].point_prev if sp.body == "from" else lv[i].point for lv in per_level]
+        hook = _hook_point(sp, pulleys[0])
+        room = min(float(np.linalg.norm(hook - p)) for p in pulleys) - sp.pulley_radius   # at every level
         shortest = min(parts, key=lambda p: p.free_length)
         if room < shortest.free_length:
             raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "

@@ -867,8 +867,11 @@ def require_polynomial(springs: Iterable[Spring], what: str = "this computation"
     if bad:
         links = ", ".join(f"{s.label} (l0 = {s.free_length:g} m)" if s.mount is None else
                           f"{s.label} (a real part, mount = {s.mount})" for s in bad)
+        fix = ("set free_length = 0" if all(s.mount is None for s in bad) else
+               "set free_length = 0, or evaluate real parts with `linearity index` (exact for a stretched "
+               "pulley mount, numerical otherwise)")
         raise SpringError(f"{what} needs zero-free-length springs (l0 = 0, report §2.2): "
-                          f"{links} make(s) G non-polynomial; set free_length = 0")
+                          f"{links} make(s) G non-polynomial; {fix}")
 
 
 def spring_trig_coefficients(robot, spring: Spring) -> tuple[str, np.ndarray]:
