@@ -133,7 +133,7 @@ def test_every_result_class_has_to_dict_and_registered_text():
     import linearity.present.text  # noqa: F401  (registers the renderers)
     from linearity._util.result import _RENDERERS, Result, class_key
 
-    for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.conditions", "design.solve",
+    for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.real_springs", "index.conditions", "design.solve",
                 "simulation.run", "simulation.sweep", "identification.pipeline"):
         importlib.import_module(f"linearity.{mod}")
     todo, seen = [Result], []

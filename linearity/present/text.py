@@ -21,6 +21,7 @@ if TYPE_CHECKING:
     from ..identification.pipeline import Identification
     from ..index.conditions import Conditions
     from ..index.le import LinearityIndex
+    from ..index.real_springs import SpringIndex
     from ..index.torque import TorqueIndex
     from ..model.robot import Robot
     from ..simulation.run import SimResult
@@ -98,6 +99,17 @@ def index_text(index: LinearityIndex, pi: np.ndarray | None = None, count: int =
            ""]
     out.append(table(["largest entries", "contribution", "% of LE"], largest_entries(contrib, le, count)))
     return "\n".join(out)
+
+
+def spring_index_text(res: SpringIndex) -> str:
+    """LE of a robot with real springs (± the error of its numerical part, the method), the
+    notes, and the exact part's index text."""
+    head = [f"LE = {res.value:.6g}" + ("" if res.is_exact else f" ± {res.error:.2g}") + f"  ({res.method})"]
+    head += [f"  {n}" for n in res.notes]
+    if not res.is_exact:
+        head.append(f"  the exact part below ({res.exact.value():.6g}) leaves out the G terms of "
+                    + ", ".join(res.numeric_springs))
+    return "\n".join(head) + "\n\n" + index_text(res.exact)
 
 
 def torque_index_text(ti: TorqueIndex, data: dict | None = None) -> str:
@@ -192,6 +204,7 @@ def design_text(res: DesignResult) -> str:
 
 for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityIndex", index_text),
                       ("index.torque.TorqueIndex", torque_index_text),
+                      ("index.real_springs.SpringIndex", spring_index_text),
                       ("index.conditions.Conditions", conditions_text), ("dynamics.ld.dh.DHTable", dh_text),
                       ("simulation.run.SimResult", simulation_text), ("simulation.sweep.SweepResult", sweep_text),
                       ("identification.pipeline.Identification", identification_text),
