@@ -64,8 +64,9 @@ def add_deprecated_alias(p: argparse.ArgumentParser, old: str, new: str) -> None
     """``old`` keeps working for one release as a spelling of the already registered ``new``
     (same value, type and checks), with a one-line note when used."""
     act = p._option_string_actions[new]
-    p.add_argument(old, action=DeprecatedAlias, new=new, dest=act.dest, type=act.type, choices=act.choices,
-                   metavar=act.metavar, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    kw: dict = {"type": act.type} if act.type is not None else {}
+    p.add_argument(old, action=DeprecatedAlias, new=new, dest=act.dest, choices=act.choices,
+                   metavar=act.metavar, default=argparse.SUPPRESS, help=argparse.SUPPRESS, **kw)
 
 
 def add_model_args(p: argparse.ArgumentParser, gravity: bool = True, payload: bool = False) -> None:
@@ -106,20 +107,40 @@ def robot_from_args(args: argparse.Namespace, coupled_ok: bool = False) -> Robot
         robot.actuators = actuators_from_option(args.actuators, robot)
     if getattr(args, "payload", None):
         from ..model.payload import parse_payload, with_payload
-        robot = with_payload(robot, parse_payload(args.payload, robot))
+        pl = parse_payload(args.payload, robot)
+        robot = with_payload(robot, pl)
+        args.payload_used = {**pl.to_dict(), "link_name": robot.link_names[pl.link - 1]}   # echoed by emit
     return robot
+
+
+def payload_line(used: dict) -> str:
+    """The payload a command used, one line: ``payload: 5 kg on link 6 (wrist_3_link) at (0, 0,
+    0.05) m in that link's frame``."""
+    from ..present.tables import display_zeros
+    point = display_zeros(used["point"])     # 2e-13 m from merging a fixed frame is 0
+    return (f"payload: {used['mass']:g} kg on link {used['link']} ({used['link_name']}) at "
+            f"({', '.join(f'{v:g}' for v in point)}) m in that link's frame")
 
 
 def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
     """Print ``data`` as JSON with ``--json``, else the human text — on stderr when an output
-    of the run is standard output (``--csv -``).  A NaN or infinite number in ``data`` is an
+    of the run is standard output (``--csv -``); the ``--payload`` used is echoed (a line
+    after the first, ``payload`` in the JSON).  A NaN or infinite number in ``data`` is an
     error (:func:`check_finite`), never printed."""
     check_finite(data)
     out = sys.stderr if stdout_taken() else sys.stdout
+    used = getattr(args, "payload_used", None)
+    if used is not None and isinstance(data, dict):   # every command taking --payload echoes it
+        data.setdefault("payload", used)
     if getattr(args, "json", False):
         out.write(dumps(data) + "\n")
     else:
-        out.write(text().rstrip("\n") + "\n")
+        body = text().rstrip("\n")
+        if used is not None:   # after the headline; before a table that opens the text
+            lines = body.split("\n")
+            at = 0 if len(lines) > 1 and set(lines[1]) <= {"-", " "} else 1
+            body = "\n".join(lines[:at] + [payload_line(used)] + lines[at:])
+        out.write(body + "\n")
     return 0
 
 

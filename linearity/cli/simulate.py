@@ -168,6 +168,31 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def summary_table(res, robot, steps, conv) -> list[str]:
+    """The per-joint table and its legend (docs/cli.md): with a target, motion, final q and
+    error, ISE and settling ("not settled" when the joint ends outside its band); open loop
+    under constant voltages, final q and rate, peak current and stall instead."""
+    names, m = robot.joint_names, res.motor
+    if res.controller.get("controller") == "constant" and m is not None:
+        rows = [[k + 1, names[k], conv(res.q[-1, k], k), conv(m["final_rate"][k], k), m["peak_current"][k],
+                 "stalled" if m["stalled"][k] else "-"] for k in range(robot.n)]
+        return [table(["joint", "name", "final q", "final rate /s", "peak current A", "stall"], rows),
+                "(angles in degrees, rates in deg/s, prismatic in m and m/s; peak current: largest "
+                "|(V − ke·G·q̇)/R|, signed; stalled: not turning at the end)"]
+    rows = []
+    for k in range(robot.n):
+        st = res.settling_time[k]
+        row = [k + 1, names[k], conv(steps[k], k), conv(res.q[-1, k], k), conv(res.final_error[k], k),
+               float(res.ise[k]), "not settled" if st is None else f"{st:.3f}"]
+        if m is not None:
+            row += [m["peak_current"][k], "stalled" if m["stalled"][k] else "-"]
+        rows.append(row)
+    head = ["joint", "name", "motion", "final q", "final error", "ISE", "settling s"]
+    return [table(head + (["peak current A", "stall"] if m is not None else []), rows),
+            "(angles in degrees, prismatic in m; ISE in rad²·s; settling: the last entry into the 2 % band "
+            "about the target; 'not settled': outside it at the end, or after 90 % of the run)"]
+
+
 def run(args: argparse.Namespace) -> int:
     from .._util.files import outputs
     with outputs("simulate") as files:  # all files or none; --csv and --plot must differ
@@ -199,18 +224,10 @@ def _run(args: argparse.Namespace, csv_path, plot_path) -> int:
         def conv(x: float, k: int) -> float:
             return float(np.degrees(x)) if rev[k] else float(x)
 
-        rows = []
-        for k in range(robot.n):
-            st = res.settling_time[k]
-            rows.append([k + 1, robot.joint_names[k], conv(steps[k], k), conv(res.q[-1, k], k),
-                         conv(res.final_error[k], k), float(res.ise[k]),
-                         "-" if st is None else f"{st:.3f}"])
         out = [f"{robot.name}: {res.controller['controller']} control, {res.t_final:g} s, "
-               f"{res.solver['method']} (rtol {args.rtol:g}, atol {args.atol:g}, {res.solver['nfev']} evaluations)",
-               table(["joint", "name", "motion", "final q", "final error", "ISE", "settling s"], rows),
-               "(angles in degrees, prismatic in m; ISE in rad²·s; settling: 2 % band about the "
-               "final value, '-' = not settled)",
-               f"PI = {res.PI:.6g}"]
+               f"{res.solver['method']} (rtol {args.rtol:g}, atol {args.atol:g}, {res.solver['nfev']} evaluations)"]
+        out += summary_table(res, robot, steps, conv)
+        out.append(f"PI = {res.PI:.6g}")
         sv = res.solver
         if sv.get("friction", "none") != "none" or sv.get("drive") != "torque" or sv.get("saturate"):
             out.append(f"drive: {sv['drive']}{', saturated at the effort limits' if sv['saturate'] else ''}; "

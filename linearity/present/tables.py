@@ -56,7 +56,7 @@ def display_zeros(m: Any, rel: float = DISPLAY_ZERO) -> np.ndarray:
 def display_zero_map(values: dict[str, float], rel: float = DISPLAY_ZERO) -> dict[str, float]:
     """``values`` (one quantity, e.g. the parts of an index) with those below ``rel`` × the
     largest magnitude set to 0, for display."""
-    shown = display_zeros(list(values.values()), rel) if values else []
+    shown = display_zeros(list(values.values()), rel).tolist() if values else []
     return dict(zip(values, (float(v) for v in shown)))
 
 

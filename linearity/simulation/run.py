@@ -92,6 +92,9 @@ class SimResult(Result):
     reference: dict
     solver: dict = field(default_factory=dict)
     wall_time: float = 0.0
+    #: voltage drive: per joint ``final_rate`` (rad/s, m/s), ``peak_current`` (A, the largest in
+    #: magnitude, signed), ``stalled`` (not turning at the end under a voltage); None otherwise
+    motor: dict | None = None
     #: ``(t_start, t_end, Coulomb modes)`` of each integration segment (one without Coulomb friction).
     segments: list = field(default_factory=list, repr=False)
     #: ``ts ↦ dict(t, q, v, a, q_des, e, e_dot, tau)`` from the solver's dense output.
@@ -124,6 +127,7 @@ class SimResult(Result):
             "reference": self.reference,
             "solver": self.solver,
             "wall_time_s": self.wall_time,
+            "motor": self.motor,
         }
 
 
@@ -181,6 +185,7 @@ def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
     S = sampler(_grid(t_end, dt))
     ise = np.array(sol.y[lay.ij, -1])
     settling = _settling_times(sol.sol, lay, reference, t_end, settle_band)
+    motor = _motor_summary(sol, lay, reference, controller, fd, t_end)
     violations = (_limit_violations(robot, sol, events, initial_out, stopped, t_end)
                   if watch_limits else [])
     return SimResult(
@@ -196,7 +201,7 @@ def simulate(robot, controller: Controller, reference: Reference | ArrayLike,
                     (sol.segments[-1][2] == 0) & (fd.act.Fc > 0))],
                 "friction": "stick-slip events" if fd.friction.hybrid else
                             ("viscous/offset" if fd.act.has_friction else "none")},
-        wall_time=_time.perf_counter() - t0_wall, sampler=sampler,
+        wall_time=_time.perf_counter() - t0_wall, sampler=sampler, motor=motor,
         segments=[(a, b, m.tolist()) for a, b, m in sol.segments])
 
 
@@ -541,18 +546,49 @@ def _make_sampler(lay: _Layout, sol, ref, controller, fd, t_end: float):
     return sampler
 
 
+#: a motor whose rate at the end is below this (rad/s, m/s) under a voltage has stalled
+STALL_RATE = 1e-3
+
+
+def _motor_summary(sol, lay: _Layout, reference, controller, fd, t_end: float) -> dict | None:
+    """Voltage drive only: per joint the final rate q̇(T), the peak winding current
+    ``(V − ke·G·q̇)/R`` (A; largest magnitude on a 2001-point grid with both ends, signed) and
+    whether the motor stalled (|q̇(T)| < :data:`STALL_RATE` with a non-zero voltage at the end)."""
+    if fd.drive != "voltage":
+        return None
+    act = fd.act
+    ts = np.linspace(0.0, t_end, 2001)
+    X = sol.sol(ts).T
+    X[0], X[-1] = lay.x0, sol.y[:, -1]
+    cur = np.empty((ts.size, lay.n))
+    u = np.zeros(lay.n)
+    for r, t in enumerate(ts):
+        qd, vd, ad = reference(t)
+        u = controller.torque(t, X[r, lay.iq], X[r, lay.iv], qd, vd, ad, X[r, lay.iz])
+        cur[r] = (u - act.ke * act.gear * X[r, lay.iv]) / act.R
+    peak = cur[np.abs(cur).argmax(axis=0), np.arange(lay.n)]
+    rate = X[-1, lay.iv]
+    return {"final_rate": rate.tolist(), "peak_current": peak.tolist(),
+            "stalled": [bool(abs(w) < STALL_RATE and abs(v) > 0) for w, v in zip(rate, u)]}
+
+
 def _settling_times(dense, lay: _Layout, reference, t_end: float, settle_band: float) -> list:
-    """Per joint: the last time q leaves the band ``settle_band·|step|`` about its final value
-    (1 ms grid from the dense output), None when that is after 90 % of the run."""
+    """Per joint: the last time q leaves the band ``settle_band·|step|`` about its target (the
+    reference at the end; 1 ms grid from the dense output); None (not settled) when the joint
+    ends outside the band or that time is after 90 % of the run."""
     n = lay.n
     nf = int(min(20001, max(2001, t_end / 1e-3)))
     tf = np.linspace(0.0, t_end, nf)
     qf = dense(tf)[lay.iq]
+    target = np.asarray(reference(t_end)[0], dtype=float)
     band = settle_band * np.abs(reference.step_size())
     band = np.where(band > 0, band, 1e-3)
     settling: list = []
     for k in range(n):
-        out_k = np.abs(qf[k] - qf[k, -1]) > band[k]
+        if abs(qf[k, -1] - target[k]) > band[k]:   # never reaches its band: not settled
+            settling.append(None)
+            continue
+        out_k = np.abs(qf[k] - target[k]) > band[k]
         if not out_k.any():
             settling.append(0.0)
             continue
