@@ -61,7 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # not built yet
             raise
         mod.add_parser(sub)
-    for p in sub.choices.values():
+    from ._examples import add_examples
+    for name, p in sub.choices.items():
+        add_examples(name, p)
         if "--force" not in p._option_string_actions:
             p.add_argument("--force", action="store_true",
                            help="lift the size caps of input files and the work estimates "

@@ -350,14 +350,28 @@ def resolve(spec: str) -> tuple[str, Path]:
         _regular_file(p, spec)
     try:
         import example_robot_data as erd
-        known = ", ".join(sorted(erd.ROBOTS))
+        names = sorted(erd.ROBOTS)
+        known = ", ".join(names)
     except ImportError:  # pragma: no cover
-        known = "(example-robot-data not installed)"
+        names, known = [], "(example-robot-data not installed)"
     where = (f"not in models/ ({', '.join(shipped_models())})" if shipped_models() else
              f"no shipped models found at {MODELS_DIR} (install from a checkout with pip install -e ., "
              "or set LINEARITY_MODELS to the models/ folder)")
-    raise ModelError(f"unknown model '{spec}': {where}, not an example-robot-data name ({known}), "
-                     "and not a file")
+    raise ModelError(f"unknown model '{spec}'{did_you_mean(spec, [*shipped_models(), *names])}: {where}, "
+                     f"not an example-robot-data name ({known}), and not a file")
+
+
+def did_you_mean(spec: str, names: Sequence[str]) -> str:
+    """`` (did you mean 'ur5'?)``: the known name equal to ``spec`` but for case, else the
+    nearest known names (case-insensitive); empty when none is near."""
+    import difflib
+    low = {n.lower(): n for n in names}
+    key = spec.strip().lower()
+    if key in low:
+        return f" (did you mean {low[key]!r}?)"
+    near = [low[m] for m in difflib.get_close_matches(key, list(low), n=3, cutoff=0.6)]
+    near += [n for n in names if len(key) >= 3 and n.lower().startswith(key) and n not in near]
+    return f" (did you mean {' or '.join(repr(n) for n in near[:3])}?)" if near else ""
 
 
 def _stem(p: Path) -> str:
