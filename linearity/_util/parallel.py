@@ -25,6 +25,7 @@ See ``docs/parallel.md``.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import pickle
 import time
@@ -244,25 +245,128 @@ def check_scheduler(address: str) -> str:
     return text
 
 
-def dask_client(scheduler: Any, timeout: float = 10.0):
-    """``(client, owned)`` for a scheduler address or an existing ``dask.distributed.Client``
-    (``timeout``: seconds to wait for the scheduler)."""
+#: Seconds to wait for a scheduler: its connection, handshake and answer, and its first worker.
+SCHEDULER_TIMEOUT = 10.0
+#: Addresses that answered as a Dask scheduler with workers in this process (probed once).
+_PROBED: set[str] = set()
+
+
+def _require_distributed():
     try:
-        from dask.distributed import Client
+        import distributed
     except ImportError:
         raise UserError("--scheduler needs Dask's distributed scheduler: pip install "
                         "'linearity[dask]' (the dask[distributed] extra)") from None
+    return distributed
+
+
+def scheduler_address(scheduler: str) -> str:
+    """The address of ``--scheduler``: the text itself, or the ``address`` of a scheduler file
+    (JSON written by ``dask scheduler --scheduler-file``), read and checked here (at most 1 MB;
+    a file that is not such JSON is a :class:`UserError`)."""
+    text = check_scheduler(scheduler)
+    if "://" in text:
+        return text
+    what = (f"--scheduler {text[:60]}: not a Dask scheduler file (JSON with an \"address\" such as "
+            "tcp://host:8786, written by dask scheduler --scheduler-file FILE)")
+    try:
+        with open(text, "rb") as f:
+            raw = f.read((1 << 20) + 1)
+        data = json.loads(raw.decode("utf-8")) if len(raw) <= 1 << 20 else None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as e:
+        raise UserError(f"{what}: {type(e).__name__}") from None
+    address = data.get("address") if isinstance(data, dict) else None
+    if not isinstance(address, str) or "://" not in address:
+        raise UserError(f"{what}: its \"address\" is {'missing' if address is None else repr(address)[:40]}")
+    return check_scheduler(address)
+
+
+async def _identity(address: str, timeout: float):
+    """The scheduler's ``identity`` reply (a dict) over one connection, handshake included."""
+    from distributed.comm import connect
+    comm = await connect(address, timeout=timeout)
+    try:
+        await comm.write({"op": "identity", "n_workers": 0, "reply": True})
+        return await comm.read()
+    finally:
+        with contextlib.suppress(Exception):
+            comm.abort()
+
+
+def _ask_identity(address: str, timeout: float):
+    """:func:`_identity` on its own event loop in a daemon thread, bounded by ``timeout`` s
+    whatever the other end does (accept and stay silent, send garbage): ``(reply, error)``."""
+    import asyncio
+    import threading
+    box: dict = {}
+
+    def run() -> None:
+        try:
+            box["reply"] = asyncio.run(asyncio.wait_for(_identity(address, timeout), timeout))
+        except BaseException as e:   # reported by the caller, one line
+            box["error"] = e
+    t = threading.Thread(target=run, name="linearity-dask-probe", daemon=True)
+    t.start()
+    t.join(timeout + 1.0)
+    if t.is_alive():
+        return None, TimeoutError(f"no answer in {timeout:g} s")
+    return box.get("reply"), box.get("error")
+
+
+def probe_scheduler(scheduler: str, timeout: float = SCHEDULER_TIMEOUT) -> str:
+    """Check that a Dask scheduler with at least one worker answers at ``scheduler`` (an address
+    or a scheduler file), within ``timeout`` s for the answer and ``timeout`` s more for a
+    first worker; its address, or a one-line :class:`UserError` naming what is wrong."""
+    _require_distributed()
+    address = scheduler_address(scheduler)
+    if address in _PROBED or address.startswith("inproc://"):
+        return address
+    deadline = time.monotonic() + timeout
+    while True:
+        reply, err = _ask_identity(address, timeout)
+        if err is not None:
+            timed_out = isinstance(err, (TimeoutError, OSError)) and not isinstance(err, ConnectionResetError)
+            if timed_out or "Timed out" in str(err):
+                raise UserError(f"--scheduler: cannot reach a Dask scheduler at {address} (no answer within "
+                                f"{timeout:g} s: {_short(err)}); is it running, and is the address right?")
+            raise UserError(f"--scheduler: {address} answered, but not in Dask's protocol ({type(err).__name__}); "
+                            "give the address that `dask scheduler` prints (tcp://host:8786)")
+        if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+            kind = reply.get("type") if isinstance(reply, dict) else type(reply).__name__
+            raise UserError(f"--scheduler: {address} is not a Dask scheduler (it answered as {str(kind)[:40]}); "
+                            "give the address that `dask scheduler` prints")
+        if reply.get("n_workers", 0):
+            _PROBED.add(address)
+            return address
+        if time.monotonic() >= deadline:
+            raise UserError(f"--scheduler: the Dask scheduler at {address} has no workers (waited {timeout:g} s); "
+                            f"start some with: dask worker {address}")
+        interrupts.check()
+        time.sleep(0.25)
+
+
+def _short(err: BaseException) -> str:
+    text = " ".join(str(err).split()) or type(err).__name__
+    return f"{type(err).__name__}: {text[:120]}" if type(err).__name__ not in text else text[:120]
+
+
+def dask_client(scheduler: Any, timeout: float = SCHEDULER_TIMEOUT):
+    """``(client, owned)`` for a scheduler address or file, or an existing
+    ``dask.distributed.Client``; the scheduler is probed first (:func:`probe_scheduler`), and
+    every connection of the client times out after ``timeout`` s."""
+    _require_distributed()
+    import dask
+    from dask.distributed import Client
     if isinstance(scheduler, Client):
         return scheduler, False
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise UserError(f"--scheduler: expected an address like tcp://host:8786, got {scheduler!r}")
-    address = check_scheduler(scheduler)
+    address = probe_scheduler(scheduler, timeout)
     try:
-        if "://" not in address:  # a scheduler file
-            return Client(scheduler_file=address, timeout=f"{timeout}s", set_as_default=False), True
-        return Client(address, timeout=f"{timeout}s", set_as_default=False), True
-    except (OSError, TimeoutError, ValueError) as e:
-        raise UserError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({e})") from None
+        with dask.config.set({"distributed.comm.timeouts.connect": f"{timeout}s"}):
+            return Client(address, timeout=f"{timeout}s", set_as_default=False), True
+    except Exception as e:   # the probe answered: a failure now is the cluster's, said in one line
+        raise UserError(f"--scheduler: cannot use the Dask scheduler at {address} ({_short(e)})") from None
 
 
 def _dask_call(fn: Callable, shared: Any, item: Any) -> Any:
@@ -322,7 +426,8 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
                 with contextlib.suppress(Exception):   # best effort while stopping
                     client.cancel(futures, force=True)
             if owned:
-                client.close()
+                with contextlib.suppress(Exception):   # a vanished scheduler: nothing left to close
+                    client.close(timeout=SCHEDULER_TIMEOUT)
 
 
 def single_threaded_blas() -> contextlib.AbstractContextManager:

@@ -243,8 +243,8 @@ def _run(args: argparse.Namespace) -> int:
                         note_input(v, dest)
             try:
                 if isinstance(getattr(args, "scheduler", None), str):
-                    from .._util.parallel import check_scheduler
-                    check_scheduler(args.scheduler)  # before any work, never a 20 s connect
+                    from .._util.parallel import probe_scheduler
+                    probe_scheduler(args.scheduler)  # before any work: an answer within 10 s, with workers
                 with warnings.catch_warnings():
                     warnings.simplefilter("always")        # the printer keeps one of each message
                     warnings.showwarning = _warning_printer()  # restored when the block ends
