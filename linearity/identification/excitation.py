@@ -345,9 +345,13 @@ class _LogCondition:
         shift[0::10] = 1.0 + np.abs(full[:, 0::10]).max(axis=0)
         J0 = self._torque_jacobians(shift, Q, V, A)
         w = (U[:, 0] / s[0]).reshape(nt, N), (-U[:, -1] / max(s[-1], 1e-300)).reshape(nt, N)
-        R = sum(np.einsum("ki,kdij->kdj", wi, self._torque_jacobians(full[i] + shift, Q, V, A) - J0)
-                for i, wi in enumerate(w))                # (M, 3, N): rows uᵀ ∂τ/∂(q, q̇, q̈)
-        return sum(R[:, d].reshape(-1) @ self.B[d] for d in range(3))
+        R: np.ndarray = np.zeros(())                     # (M, 3, N): rows uᵀ ∂τ/∂(q, q̇, q̈)
+        for i, wi in enumerate(w):
+            R = R + np.einsum("ki,kdij->kdj", wi, self._torque_jacobians(full[i] + shift, Q, V, A) - J0)
+        g: np.ndarray = np.zeros(())
+        for d in range(3):
+            g = g + R[:, d].reshape(-1) @ self.B[d]
+        return g
 
 
 def _search(objective, rng, n, L, period, lim, Bq, Bv, Ba, G, h, cons, starts, maxiter, progress,

@@ -5,6 +5,7 @@ Shared by ``linearity identify`` and ``studies/odtu_aselsan_identification.py``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -234,7 +235,7 @@ def data_meta(fulls: list[Measurements]) -> dict:
     """The ``data`` entry of the JSON: the (single) experiment's metadata, its ``source``
     (several joined by commas), ``experiments`` (one metadata dict each) and ``resampled``
     (None, or the grid rate of the first resampled experiment and every resampling)."""
-    exps = [dict(f.meta, source=f.source, n_samples=f.n_samples) for f in fulls]
+    exps: list[dict[str, Any]] = [dict(f.meta, source=f.source, n_samples=f.n_samples) for f in fulls]
     for e in exps:
         e.setdefault("resampled", None)
     res = [e["resampled"] for e in exps if e["resampled"]]

@@ -125,7 +125,10 @@ class LengthIndex:
     def Qz_at(self, s: ArrayLike) -> np.ndarray:
         """``Qz(s)`` (Z × Z) from the polynomial."""
         t = self._t(s)
-        return sum(np.prod(t ** np.array(al)) * C for al, C in zip(self.exponents, self.coefs))
+        Qz: np.ndarray = np.zeros(())
+        for al, C in zip(self.exponents, self.coefs):
+            Qz = Qz + np.prod(t ** np.array(al)) * C
+        return Qz
 
     def value(self, pi=None, sigma=None, s=None) -> float:
         """LE at π (default the robot's), spring features σ (default 0) and offsets ``s``
