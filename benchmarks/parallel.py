@@ -1,26 +1,38 @@
 #!/usr/bin/env python
-"""Serial against ``--jobs N``: a parameter sweep and a design multistart.
+"""Serial against ``--jobs 2`` and Dask: a 200-point parameter sweep and a 32-start design.
 
-The serial run of each workload is the reference; the parallel runs are reported in seconds
-and as ratios to it, with the worker start-up (``cold``: the first parallel map of the
-process, which starts the forkserver and imports the task's module once) and without it
-(``warm``: the same map again).  Also checks that every parallel result equals the serial
-one.  On a machine with N free cores expect a warm ratio near 1/N for tasks of more than
-about 0.1 s each; on a busy or 2-core machine the ratio tells how much contention there is.
+Each workload runs four ways, and each parallel way is reported in seconds, as its speed-up
+over the serial run (serial / parallel: 2 on two free cores is the ideal) and with the
+overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
+
+* serial (in this process);
+* ``jobs=2``: two local worker processes (the forkserver and its imports included);
+* a ``dask.distributed.LocalCluster`` with 2 worker processes of 1 thread each;
+* a ``dask scheduler`` and a ``dask worker --nworkers 2 --nthreads 1`` started here as
+  separate processes and reached through their scheduler file, as on a real cluster.
+
+Sweep points and design starts are batched into tasks of at least about 0.1 s
+(``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
+machine shared with other work are inflated: the load average is printed with them.
 ``--json`` for machine output.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import functools
 import json
 import os
+import subprocess
 import sys
+import tempfile
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
+from linearity._util.parallel import parallel_stats
 from linearity.design import load_design
 from linearity.design.solve import solve_design
 from linearity.design.variables import build_problem
@@ -29,58 +41,105 @@ from linearity.model.robot import load_robot
 from linearity.simulation import sweep as S
 from linearity.simulation.controllers import make_controller
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def _time(fn):
+@contextlib.contextmanager
+def local_cluster(n: int):
+    """The address of a LocalCluster with ``n`` single-threaded worker processes."""
+    import distributed
+    with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as c:
+        yield c.scheduler_address
+
+
+@contextlib.contextmanager
+def scheduler_and_worker(n: int):
+    """A ``dask scheduler`` and a ``dask worker`` with ``n`` processes, as separate commands;
+    yields the scheduler file, stops both at the end."""
+    with tempfile.TemporaryDirectory() as d:
+        sf = os.path.join(d, "scheduler.json")
+        dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+        procs = [subprocess.Popen(dask + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                          "--scheduler-file", sf], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)]
+        try:
+            while not (os.path.isfile(sf) and os.path.getsize(sf)):
+                time.sleep(0.1)
+            procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker",
+                                           "--scheduler-file", sf, "--nworkers", str(n), "--nthreads", "1",
+                                           "--no-dashboard"], stdout=subprocess.DEVNULL,
+                                          stderr=subprocess.DEVNULL))
+            from distributed import Client
+            with Client(scheduler_file=sf, timeout="30s") as c:
+                c.wait_for_workers(n, timeout=120)
+            yield sf
+        finally:
+            for p in reversed(procs):
+                p.terminate()
+            for p in procs:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.wait(20)
+
+
+def _timed(fn, **kw):
+    parallel_stats(reset=True)
     t = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t, out
+    out = fn(**kw)
+    return time.perf_counter() - t, out, parallel_stats()
+
+
+def workloads(points: int, duration: float, starts: int):
+    robot = load_robot("odtu_aselsan")
+    make = functools.partial(make_controller, "pd", kp=[10.0] * 3, kv=[1.0] * 3)
+    values = np.linspace(0.0, 10.0, points)
+    steps = np.radians([30, -45, -60])
+
+    def sweep(**kw):
+        return S.sweep_parameter(robot, "M3", values, make, steps, t_final=duration, force=True, **kw).rows
+
+    spec = load_design(str(ROOT / "studies" / "designs" / "odtu_aselsan_attachment.toml"))
+    problem = build_problem(spec, robot, LinearityIndex(robot, **spec.index_options()))
+
+    def design(**kw):
+        res = solve_design(problem, multistart=starts, seed=1, **kw)
+        return [(o.le, o.status, o.iterations, o.x.tobytes()) for o in res.starts]
+    return [(f"sweep: {points} points x {duration:g} s PD, odtu_aselsan", sweep),
+            (f"design: {starts} starts, odtu_aselsan_attachment", design)]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--points", type=int, default=20, help="sweep points (default 20)")
-    ap.add_argument("--time", type=float, default=20.0, help="simulated seconds per point")
-    ap.add_argument("--starts", type=int, default=200, help="design starts (default 200)")
+    ap.add_argument("--points", type=int, default=200, help="sweep points (default 200)")
+    ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per point (default 5)")
+    ap.add_argument("--starts", type=int, default=32, help="design starts (default 32)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore")
-    robot = load_robot("odtu_aselsan")
-    make = functools.partial(make_controller, "pd", kp=[10.0] * 3, kv=[1.0] * 3)
-    values = 0.5 * np.arange(1, a.points + 1)
-    steps = np.radians([30, 45, 60])
-
-    def sweep(jobs):
-        return S.sweep_parameter(robot, "M3", values, make, steps, t_final=a.time, jobs=jobs).rows
-
-    spec = load_design(os.path.join(ROOT, "studies", "designs", "odtu_aselsan_attachment.toml"))
-    problem = build_problem(spec, robot, LinearityIndex(robot, **spec.index_options()))
-
-    def starts(jobs):
-        res = solve_design(problem, multistart=a.starts, seed=1, jobs=jobs)
-        return [(o.le, o.status, o.iterations, o.x.tobytes()) for o in res.starts]
-
-    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "jobs": a.jobs, "cases": []}
-    for name, fn, size in ((f"sweep: {a.points} points x {a.time:g} s PD, odtu_aselsan", sweep, a.points),
-                           (f"optimize: {a.starts} starts, odtu_aselsan_attachment", starts, a.starts)):
-        t1, r1 = _time(lambda: fn(1))
-        tc, rc = _time(lambda: fn(a.jobs))
-        tw, rw = _time(lambda: fn(a.jobs))
-        out["cases"].append({"case": name, "tasks": size, "serial_s": t1, "parallel_cold_s": tc,
-                             "parallel_warm_s": tw, "ratio_cold": tc / t1, "ratio_warm": tw / t1,
-                             "equal": r1 == rc == rw})
+    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "cases": []}
+    cases = workloads(a.points, a.duration, a.starts)
+    with local_cluster(2) as local, scheduler_and_worker(2) as sfile:
+        for name, fn in cases:
+            t1, r1, _ = _timed(fn)
+            row = {"case": name, "serial_s": t1, "ways": {}}
+            for way, kw in (("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
+                            ("scheduler + worker", {"scheduler": sfile})):
+                t, r, st = _timed(fn, **kw)
+                row["ways"][way] = {"s": t, "speedup": t1 / t, "equal": r == r1, "tasks": st and st["tasks"],
+                                    "overhead_per_task_s": st and st["overhead_per_task_s"]}
+            out["cases"].append(row)
     if a.json:
         json.dump(out, sys.stdout, indent=2)
         print()
-        return 0
-    print(f"{out['cores']} cores, load average {out['load_average']:.1f}, --jobs {a.jobs}")
-    print(f"{'case':<52} {'serial':>8} {'cold':>8} {'warm':>8} {'cold/ser':>9} {'warm/ser':>9}  equal")
-    for c in out["cases"]:
-        print(f"{c['case']:<52} {c['serial_s']:>7.2f}s {c['parallel_cold_s']:>7.2f}s "
-              f"{c['parallel_warm_s']:>7.2f}s {c['ratio_cold']:>9.2f} {c['ratio_warm']:>9.2f}  {c['equal']}")
-    return 0 if all(c["equal"] for c in out["cases"]) else 1
+    else:
+        print(f"{out['cores']} cores, load average {out['load_average']:.1f} (timings on a busy machine are inflated)")
+        print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8}  equal")
+        for c in out["cases"]:
+            print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
+            for way, w in c["ways"].items():
+                print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
+                      f"{1e3 * w['overhead_per_task_s']:>8.1f}  {w['equal']}")
+    return 0 if all(w["equal"] for c in out["cases"] for w in c["ways"].values()) else 1
 
 
 if __name__ == "__main__":

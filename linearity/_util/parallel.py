@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import pickle
 import time
@@ -94,11 +95,107 @@ def ordered_map(fn: Callable, items: Sequence, *, shared: Any = _NO_SHARED, jobs
     items = list(items)
     jobs = check_jobs(jobs, scheduler)
     with interrupts.catching():
-        if scheduler is not None:
-            return _dask_map(fn, items, shared, scheduler, progress, on_result)
-        if jobs == 1 or len(items) <= 1:
+        if scheduler is None and (jobs == 1 or len(items) <= 1):
             return _serial_map(fn, items, shared, progress, on_result)
-        return _process_map(fn, items, shared, min(jobs, len(items)), progress, on_result)
+        return _batched_map(fn, items, shared, jobs, scheduler, progress, on_result)
+
+
+# ------------------------------------------------------------------------------- batches
+#: A parallel task should run at least this long (s): Dask's own overhead is 0.2–1 ms a task and
+#: a process pool's about as much, so shorter items are sent in batches (docs/parallel.md).
+MIN_TASK_S = 0.1
+#: One record per parallel map of this command (:func:`parallel_stats`).
+_STATS: list[dict] = []
+
+
+def batch_size(first_s: float, n: int, workers: int) -> int:
+    """Items per task: enough for :data:`MIN_TASK_S` at the first item's time ``first_s``, but
+    at most ``n / (2 workers)`` (rounded up) so that every worker gets work to balance."""
+    by_time = math.ceil(MIN_TASK_S / max(first_s, 1e-6))
+    by_balance = math.ceil(n / (2 * max(workers, 1)))
+    return max(1, min(by_time, by_balance))
+
+
+def _batch_shared(fn: Callable, shared: Any, batch: list) -> tuple[list, float]:
+    t = time.perf_counter()
+    return [fn(shared, x) for x in batch], time.perf_counter() - t
+
+
+def _batch_plain(fn: Callable, batch: list) -> tuple[list, float]:
+    t = time.perf_counter()
+    return [fn(x) for x in batch], time.perf_counter() - t
+
+
+def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> list:
+    """The first item here, timed; the rest in batches of :func:`batch_size` on the processes or
+    the cluster; the same results, callbacks per item (index, done count), a record in
+    :func:`parallel_stats`."""
+    import functools
+    _dumps(fn, "the task function")   # refused before any work, as the serial loop would not be
+    if shared is not _NO_SHARED:
+        _dumps(shared, "the shared task data")
+    client, owned = dask_client(scheduler) if scheduler is not None else (None, False)  # probed first
+    try:
+        if not items:
+            return []
+        t0 = time.perf_counter()
+        first = _apply(fn, shared, items[0])
+        first_s = time.perf_counter() - t0
+        interrupts.check()
+        if on_result:
+            on_result(0, first)
+        if progress:
+            progress(1, len(items))
+        rest = items[1:]
+        workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
+        size = batch_size(first_s, len(rest), workers)
+        batches = [rest[k:k + size] for k in range(0, len(rest), size)]
+        done = [1]
+
+        def got(b: int, r) -> None:
+            for j, v in enumerate(r[0]):
+                if on_result:
+                    on_result(1 + b * size + j, v)
+                done[0] += 1
+                if progress:
+                    progress(done[0], len(items))
+        task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
+        t1 = time.perf_counter()
+        if not batches:
+            out: list = []
+        elif client is not None:
+            out = _dask_map(task, batches, shared, client, None, got)
+        else:
+            out = _process_map(task, batches, shared, workers, None, got)
+        wall = time.perf_counter() - t1
+    finally:
+        if client is not None and owned:
+            with contextlib.suppress(Exception):
+                client.close(timeout=SCHEDULER_TIMEOUT)
+    work = sum(r[1] for r in out)
+    _STATS.append({"mode": "dask" if client is not None else "processes", "workers": workers,
+                   "items": len(items), "tasks": len(batches), "batch": size, "first_s": first_s,
+                   "wall_s": first_s + wall, "work_s": first_s + work,
+                   "overhead_per_task_s": max(0.0, (wall * workers - work) / max(len(batches), 1))})
+    return [first] + [v for r in out for v in r[0]]
+
+
+def parallel_stats(reset: bool = False) -> dict | None:
+    """The parallel maps of this command so far, summed: workers, items, tasks, batch size,
+    wall and work seconds, ``speedup`` (work / wall: against the serial loop) and the
+    overhead per task (worker-seconds not spent on the work, per task); None when none ran.
+    ``reset``: forget them (a new command)."""
+    if reset:
+        _STATS.clear()
+        return None
+    if not _STATS:
+        return None
+    tasks = sum(r["tasks"] for r in _STATS)
+    wall, work = sum(r["wall_s"] for r in _STATS), sum(r["work_s"] for r in _STATS)
+    return {"mode": _STATS[-1]["mode"], "workers": max(r["workers"] for r in _STATS),
+            "items": sum(r["items"] for r in _STATS), "tasks": tasks, "batch": max(r["batch"] for r in _STATS),
+            "wall_s": wall, "work_s": work, "speedup": work / wall if wall > 0 else None,
+            "overhead_per_task_s": sum(r["overhead_per_task_s"] * r["tasks"] for r in _STATS) / max(tasks, 1)}
 
 
 # ------------------------------------------------------------------------------- serial
@@ -378,6 +475,7 @@ def _dask_call1(fn: Callable, item: Any) -> Any:
 
 
 def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
+    """The tasks on the cluster at ``scheduler`` (an address, or a ``Client``: not closed here)."""
     from dask.distributed import as_completed
 
     client, owned = dask_client(scheduler)

@@ -27,3 +27,17 @@ def add_parallel_args(p: argparse.ArgumentParser, what: str) -> None:
     if "--force" not in p._option_string_actions:  # sweep has it from the simulation options too
         p.add_argument("--force", action="store_true",
                        help=f"run more {what} than the documented caps (see docs/parallel.md, docs/simulate.md)")
+
+
+def parallel_text(stats: dict | None) -> str:
+    """One line on a parallel run (docs/parallel.md): workers, tasks and batch size, the
+    speed-up against the serial loop and the overhead per task; empty for a serial run."""
+    if not stats:
+        return ""
+    where = f"{stats['workers']} Dask worker threads" if stats["mode"] == "dask" else \
+        f"{stats['workers']} local processes"
+    sp = stats["speedup"]
+    return (f"parallel: {stats['items']} items on {where} in {stats['tasks']} tasks of up to "
+            f"{stats['batch']} (the first in this process); {stats['work_s']:.3g} s of work in "
+            f"{stats['wall_s']:.3g} s: {sp:.2f}x the serial loop; overhead {1e3 * stats['overhead_per_task_s']:.3g} "
+            "ms per task" if sp is not None else "")

@@ -11,7 +11,7 @@ import warnings
 from pathlib import Path
 
 from ._common import emit
-from ._parallel import add_parallel_args
+from ._parallel import add_parallel_args, parallel_text
 
 
 def add_parser(sub) -> None:
@@ -72,6 +72,8 @@ def _run(args, plots) -> int:
 
     if args.multistart is not None and args.multistart < 1:
         raise UserError("--multistart must be a positive integer")
+    from .._util.parallel import parallel_stats
+    parallel_stats(reset=True)
     caught: list[warnings.WarningMessage] = []
     rep: dict | None = None
     try:
@@ -87,4 +89,7 @@ def _run(args, plots) -> int:
     finally:
         _replay(caught, rep, in_report=not quiet)
     written = [rep["report"], *(f for k, f in run_.files.items() if k != "report"), *rep["figures"]]
-    return emit(args, rep, lambda: report_text(rep) + "\n\nwrote " + ", ".join(written))
+    par = parallel_stats()
+    data = {**rep, "parallel": par} if par else rep
+    return emit(args, data, lambda: report_text(rep) + ("\n" + parallel_text(par) if par else "")
+                + "\n\nwrote " + ", ".join(written))

@@ -7,7 +7,7 @@ from pathlib import Path
 from .._util.errors import UserError
 from .._util.progress import Progress
 from ._common import add_model_args, emit, robot_from_args, table
-from ._parallel import add_parallel_args
+from ._parallel import add_parallel_args, parallel_text
 from .simulate import add_control_args, controller_factory, make_reference, sim_kwargs
 
 
@@ -49,7 +49,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, plot_path) -> int:
+    from .._util.parallel import parallel_stats
     from ..simulation.sweep import parse_values, sweep_designs, sweep_parameter
+    parallel_stats(reset=True)
     robot = robot_from_args(args)
     make = controller_factory(args, robot.n)
     steps = make_reference(args, robot)
@@ -75,6 +77,7 @@ def _run(args: argparse.Namespace, plot_path) -> int:
                    title=f"{robot.name}: PI against LE")
     data = res.to_dict()
     data["plot"] = args.plot
+    data["parallel"] = parallel_stats()
 
     def text() -> str:
         rows = [[r["label"], "-" if r["LE"] is None else r["LE"], "-" if r["PI"] is None else r["PI"],
@@ -87,6 +90,8 @@ def _run(args: argparse.Namespace, plot_path) -> int:
             out.append(f"Spearman rank correlation of PI with LE: rho = {c['rho']:.4f} "
                        f"(p = {c['p_value']:.3g}, {c['n']} points); "
                        + ("PI falls as LE falls" if c["rho"] > 0 else "PI does not fall as LE falls"))
+        if data["parallel"]:
+            out.append(parallel_text(data["parallel"]))
         if args.plot:
             out.append(f"wrote {args.plot}")
         return "\n".join(out)
