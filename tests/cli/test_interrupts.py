@@ -16,7 +16,7 @@ pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 
 def _run_and_signal(args: list[str], sig: int, after: float = 1.5, wait_for_workers: bool = False
                     ) -> tuple[int, list[str], list[int]]:
-    """Start ``linearity ARGS``, wait for its first stderr line (the model's load warning),
+    """Start ``linearity ARGS``, wait for its first stderr line (a progress line: no --json),
     let it run ``after`` seconds more, send ``sig``; return (exit status, stderr lines, the
     processes it had started)."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -76,7 +76,7 @@ def _files(folder) -> list[str]:
 def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
     out = tmp_path / "o"
     rc, err, kids = _run_and_signal(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out",
-                               str(out), "--json", "--no-plots", "--multistart", "20000", "--force",
+                               str(out), "--no-plots", "--multistart", "20000", "--force",
                                "--jobs", jobs], signal.SIGINT, wait_for_workers=jobs == "2")
     assert rc == 130, err[-5:]
     assert err[-1] == "linearity: interrupted"
@@ -102,7 +102,7 @@ def test_a_signal_stops_optimize_and_its_figure_process(tmp_path, sig):
     signal goes to the command alone, which kills it; nothing is written."""
     out = tmp_path / "o"
     rc, err, kids = _run_and_signal(["optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"), "--out",
-                                     str(out), "--json", "--multistart", "20000", "--force", "--jobs", "1"],
+                                     str(out), "--multistart", "20000", "--force", "--jobs", "1"],
                                     sig, after=0.5)
     assert rc == interrupts_status(sig), err[-5:]
     assert err[-1].startswith("linearity: interrupted")
@@ -122,7 +122,7 @@ def test_ctrl_c_to_the_process_group_stops_optimize_and_its_figure_processes(tmp
     out = tmp_path / "o"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.Popen([sys.executable, "-m", "linearity", "optimize", str(DESIGNS / "odtu_aselsan_attachment.toml"),
-                          "--out", str(out), "--json", "--multistart", "20000", "--force", "--jobs", "1"],
+                          "--out", str(out), "--multistart", "20000", "--force", "--jobs", "1"],
                          cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                          start_new_session=True)
     try:
