@@ -108,10 +108,10 @@ MIN_TASK_S = 0.1
 _STATS: list[dict] = []
 
 
-def batch_size(first_s: float, n: int, workers: int) -> int:
-    """Items per task: enough for :data:`MIN_TASK_S` at the first item's time ``first_s``, but
+def batch_size(item_s: float, n: int, workers: int) -> int:
+    """Items per task: enough for :data:`MIN_TASK_S` at ``item_s`` seconds an item, but
     at most ``n / (2 workers)`` (rounded up) so that every worker gets work to balance."""
-    by_time = math.ceil(MIN_TASK_S / max(first_s, 1e-6))
+    by_time = math.ceil(MIN_TASK_S / max(item_s, 1e-6))
     by_balance = math.ceil(n / (2 * max(workers, 1)))
     return max(1, min(by_time, by_balance))
 
@@ -127,9 +127,9 @@ def _batch_plain(fn: Callable, batch: list) -> tuple[list, float]:
 
 
 def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> list:
-    """The first item here, timed; the rest in batches of :func:`batch_size` on the processes or
-    the cluster; the same results, callbacks per item (index, done count), a record in
-    :func:`parallel_stats`."""
+    """The first item (two of more than three) here, timed; the rest in batches of
+    :func:`batch_size` on the processes or the cluster; the same results, callbacks per item
+    (index, done count), a record in :func:`parallel_stats`."""
     import functools
     _dumps(fn, "the task function")   # refused before any work, as the serial loop would not be
     if shared is not _NO_SHARED:
@@ -138,24 +138,30 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
     try:
         if not items:
             return []
-        t0 = time.perf_counter()
-        first = _apply(fn, shared, items[0])
-        first_s = time.perf_counter() - t0
-        interrupts.check()
-        if on_result:
-            on_result(0, first)
-        if progress:
-            progress(1, len(items))
-        rest = items[1:]
+        # the first item (two when there are more than three: the first pays one-off costs such
+        # as a model's compilation, the second is the time an item takes) run here, timed
+        head: list = []
+        item_s = local_s = 0.0
+        for i in range(2 if len(items) > 3 else 1):
+            t0 = time.perf_counter()
+            head.append(_apply(fn, shared, items[i]))
+            item_s = time.perf_counter() - t0
+            local_s += item_s
+            interrupts.check()
+            if on_result:
+                on_result(i, head[-1])
+            if progress:
+                progress(i + 1, len(items))
+        rest = items[len(head):]
         workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
-        size = batch_size(first_s, len(rest), workers)
+        size = batch_size(item_s, len(rest), workers)
         batches = [rest[k:k + size] for k in range(0, len(rest), size)]
-        done = [1]
+        done = [len(head)]
 
         def got(b: int, r) -> None:
             for j, v in enumerate(r[0]):
                 if on_result:
-                    on_result(1 + b * size + j, v)
+                    on_result(len(head) + b * size + j, v)
                 done[0] += 1
                 if progress:
                     progress(done[0], len(items))
@@ -174,10 +180,10 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 client.close(timeout=SCHEDULER_TIMEOUT)
     work = sum(r[1] for r in out)
     _STATS.append({"mode": "dask" if client is not None else "processes", "workers": workers,
-                   "items": len(items), "tasks": len(batches), "batch": size, "first_s": first_s,
-                   "wall_s": first_s + wall, "work_s": first_s + work,
+                   "items": len(items), "tasks": len(batches), "batch": size, "local_s": local_s,
+                   "wall_s": local_s + wall, "work_s": local_s + work,
                    "overhead_per_task_s": max(0.0, (wall * workers - work) / max(len(batches), 1))})
-    return [first] + [v for r in out for v in r[0]]
+    return head + [v for r in out for v in r[0]]
 
 
 def parallel_stats(reset: bool = False) -> dict | None:

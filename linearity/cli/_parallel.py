@@ -38,6 +38,6 @@ def parallel_text(stats: dict | None) -> str:
         f"{stats['workers']} local processes"
     sp = stats["speedup"]
     return (f"parallel: {stats['items']} items on {where} in {stats['tasks']} tasks of up to "
-            f"{stats['batch']} (the first in this process); {stats['work_s']:.3g} s of work in "
+            f"{stats['batch']} (the first one or two in this process); {stats['work_s']:.3g} s of work in "
             f"{stats['wall_s']:.3g} s: {sp:.2f}x the serial loop; overhead {1e3 * stats['overhead_per_task_s']:.3g} "
             "ms per task" if sp is not None else "")

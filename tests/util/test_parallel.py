@@ -9,7 +9,7 @@ import pytest
 
 from linearity._util import interrupts
 from linearity._util.errors import UserError
-from linearity._util.parallel import check_jobs, dask_client, ordered_map
+from linearity._util.parallel import batch_size, check_jobs, dask_client, ordered_map, parallel_stats
 
 
 def test_serial_and_processes_equal_the_loop():
@@ -31,6 +31,25 @@ def test_progress_and_results_are_reported_in_this_process():
     assert out == [k * k for k in range(6)]
     assert seen == {k: k * k for k in range(6)}
     assert [d for d, _ in bar] == list(range(1, 7)) and {n for _, n in bar} == {6}
+
+
+def test_batch_size_aims_at_a_tenth_of_a_second_and_keeps_workers_busy():
+    assert batch_size(0.001, 1000, 2) == 100        # 100 items of 1 ms: 0.1 s a task
+    assert batch_size(0.001, 100, 2) == 25          # but at least two tasks a worker
+    assert batch_size(0.5, 1000, 2) == 1            # slow items go one by one
+    assert batch_size(0.0, 0, 2) == 1
+
+
+def test_fast_items_go_in_batches_with_the_same_results_and_callbacks():
+    xs = list(range(400))
+    seen: dict = {}
+    parallel_stats(reset=True)
+    out = ordered_map(T.square, xs, jobs=2, on_result=lambda i, r: seen.__setitem__(i, r))
+    assert out == [x * x for x in xs] and seen == {x: x * x for x in xs}
+    st = parallel_stats()
+    assert st is not None and st["items"] == 400 and st["workers"] == 2
+    assert st["tasks"] == 4 and st["batch"] == 100   # 398 sent: at most 398 / (2 x 2) a task
+    assert parallel_stats(reset=True) is None and parallel_stats() is None
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
