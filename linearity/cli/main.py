@@ -61,7 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
                 continue  # not built yet
             raise
         mod.add_parser(sub)
-    for p in sub.choices.values():
+    from ._examples import add_examples
+    for name, p in sub.choices.items():
+        add_examples(name, p)
         if "--force" not in p._option_string_actions:
             p.add_argument("--force", action="store_true",
                            help="lift the size caps of input files and the work estimates "
@@ -241,8 +243,8 @@ def _run(args: argparse.Namespace) -> int:
                         note_input(v, dest)
             try:
                 if isinstance(getattr(args, "scheduler", None), str):
-                    from .._util.parallel import check_scheduler
-                    check_scheduler(args.scheduler)  # before any work, never a 20 s connect
+                    from .._util.parallel import probe_scheduler
+                    probe_scheduler(args.scheduler)  # before any work: an answer within 10 s, with workers
                 with warnings.catch_warnings():
                     warnings.simplefilter("always")        # the printer keeps one of each message
                     warnings.showwarning = _warning_printer()  # restored when the block ends
