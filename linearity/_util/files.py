@@ -80,8 +80,9 @@ STDOUT = "-"
 
 # ---------------------------------------------------------------------- one run's inputs
 class _Run:
-    def __init__(self, force: bool) -> None:
+    def __init__(self, force: bool, trust_xacro: bool = False) -> None:
         self.force = force
+        self.trust_xacro = trust_xacro
         self.inputs: dict[str, str] = {}  # resolved path → what it was read as
         self.stdout_taken = False
 
@@ -90,11 +91,12 @@ _run: _Run | None = None
 
 
 @contextlib.contextmanager
-def run_scope(force: bool = False) -> Iterator[None]:
+def run_scope(force: bool = False, trust_xacro: bool = False) -> Iterator[None]:
     """One command run (the CLI wraps every command in it): inputs read in it are remembered
-    and no output of the run may replace one; ``force`` lifts the input size caps."""
+    and no output of the run may replace one; ``force`` lifts the input size caps;
+    ``trust_xacro`` expands ``.xacro`` files with xacro's own Python (``--trust-xacro``)."""
     global _run
-    old, _run = _run, _Run(force)
+    old, _run = _run, _Run(force, trust_xacro)
     try:
         yield
     finally:
@@ -110,6 +112,11 @@ def note_input(path: str | os.PathLike, what: str = "input") -> None:
 def forced() -> bool:
     """Whether the current run was given ``--force``."""
     return bool(_run and _run.force)
+
+
+def trusted_xacro() -> bool:
+    """Whether the current run was given ``--trust-xacro``."""
+    return bool(_run and _run.trust_xacro)
 
 
 def stdout_taken() -> bool:

@@ -66,6 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--force", action="store_true",
                            help="lift the size caps of input files and the work estimates "
                                 "(docs/errors.md)")
+        if "--trust-xacro" not in p._option_string_actions:
+            p.add_argument("--trust-xacro", action="store_true",
+                           help="expand .xacro models with xacro's own Python evaluation: a .xacro is "
+                                "a program, so only for files whose author you trust (docs/models.md)")
         _strict_types(p)
     for act in sub._choices_actions:   # a command without its own description shows its help line
         cmd = sub.choices[act.dest]
@@ -225,7 +229,8 @@ def _run(args: argparse.Namespace) -> int:
     from .._util.files import note_input, run_scope
     rc: int | None = None
     try:
-        with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False))):
+        with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False)),
+                                                   trust_xacro=bool(getattr(args, "trust_xacro", False))):
             for dest in INPUT_OPTIONS:  # known before any output is opened
                 for v in _values(getattr(args, dest, None)):
                     if os.path.isfile(v):

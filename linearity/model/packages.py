@@ -17,7 +17,7 @@ import contextlib
 import io
 import os
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 
 from .._util.errors import UserError
@@ -99,9 +99,11 @@ def _require_xacro():
 
 
 @contextlib.contextmanager
-def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
+def _xacro_search(xacro, paths: list[Path], near: Path,
+                  found: Callable[[Path], None] | None = None) -> Iterator[None]:
     """Within the block, ``$(find pkg)`` and ``package://`` includes resolve through
-    :func:`find_package` (no ROS installation needed)."""
+    :func:`find_package` (no ROS installation needed); ``found(folder)`` hears of each
+    package that ``$(find …)`` names."""
     from xacro import substitution_args as sa
 
     def find(pkg: str) -> str:
@@ -109,6 +111,8 @@ def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
         if root is None:
             raise UserError(f"{near.name}: $(find {pkg}): package '{pkg}' not found; give its parent "
                             "folder with --package-path DIR (or ROS_PACKAGE_PATH)")
+        if found is not None:
+            found(root)
         return str(root.resolve())
 
     old_abs, old_find, old_dict = xacro.abs_filename_spec, sa._eval_find, sa._eval_dict.get("find")
@@ -131,24 +135,42 @@ def _xacro_search(xacro, paths: list[Path], near: Path) -> Iterator[None]:
 
 
 def expand_xacro(path: str | os.PathLike, args: dict[str, str] | None = None,
-                 paths: Sequence[str | os.PathLike] | None = None) -> str:
-    """The URDF text of the xacro file ``path`` with ``args`` (``name → value``)."""
+                 paths: Sequence[str | os.PathLike] | None = None, trust: bool | None = None) -> str:
+    """The URDF text of the xacro file ``path`` with ``args`` (``name → value``).
+
+    ``trust``: run xacro's own Python evaluation (``--trust-xacro``); by default (``None``: the
+    run's ``--trust-xacro``) the allow-list evaluator and the folder rule of
+    :mod:`linearity.model.xacro_safe` apply.  Caps apply either way (``--force`` lifts them)."""
+    from .._util.files import forced, trusted_xacro
+    from .xacro_safe import Guard, model_root
     xacro = _require_xacro()
     p = Path(path)
     search = package_paths(paths)
+    trusted = trusted_xacro() if trust is None else bool(trust)
+    guard = Guard(xacro, p, [model_root(p), *search], trusted=trusted, force=forced())
     said = io.StringIO()     # xacro prints its warnings and error locations on sys.stderr
-    with _xacro_search(xacro, search, p), contextlib.redirect_stderr(said):
+    with _xacro_search(xacro, search, p, guard.add_root), guard, contextlib.redirect_stderr(said):
         try:
             doc = xacro.process_file(str(p), mappings=dict(args or {}))
-        except UserError:
-            raise
         except Exception as e:  # noqa: BLE001 - xacro raises many types; one line with its text
+            if guard.failure is not None:
+                raise guard.failure from None
+            if isinstance(e, UserError):
+                raise
+            if isinstance(e, RecursionError):
+                raise UserError(f"xacro could not expand {p}: it is nested too deeply") from None
             msg = " ".join(str(e).split()) or type(e).__name__
-            raise UserError(f"xacro could not expand {p}: {msg}") from None
+            raise UserError(f"xacro could not expand {p}: {_printable(msg)}") from None
     for line in said.getvalue().splitlines():
         if line.strip():
             warnings.warn(f"xacro ({p.name}): {line.strip()}", XacroWarning, stacklevel=2)
     return doc.toprettyxml(indent="  ")
+
+
+def _printable(s: str, n: int = 300) -> str:
+    """``s`` with control characters escaped, at most ``n`` characters."""
+    from .xacro_safe import _shown
+    return _shown(s, n)
 
 
 class XacroWarning(UserWarning):
