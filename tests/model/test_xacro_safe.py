@@ -259,3 +259,43 @@ def test_allow_list_gives_the_urdf_xacro_gives(path):
             else:
                 assert x == y
     assert len(re.findall("<link", safe)) == len(re.findall("<link", trusted))
+
+
+RICH = HEAD + """
+  <xacro:arg name="use_tool" default="true"/>
+  <xacro:property name="L" value="${0.3 + 0.05*2}"/>
+  <xacro:property name="limits" value="${dict(lo=-radians(170), hi=math.radians(170))}"/>
+  <xacro:property name="cfg" value="${xacro.load_yaml('cfg.yaml')}"/>
+  <xacro:macro name="seg" params="name parent *origin mass:=1.5 ln:=0.2">
+    <link name="${name}"><inertial><origin xyz="0 0 ${ln/2}" rpy="0 ${pi/2 if mass &gt; 1 else 0} 0"/>
+      <mass value="${mass}"/><inertia ixx="${mass*ln**2/12}" ixy="0" ixz="0" iyy="${mass*ln**2/12}"
+      iyz="0" izz="${1e-4*mass}"/></inertial></link>
+    <joint name="${name}_joint" type="revolute"><parent link="${parent}"/><child link="${name}"/>
+      <xacro:insert_block name="origin"/><axis xyz="0 0 1"/>
+      <limit lower="${limits['lo']}" upper="${limits['hi']}" effort="${cfg.effort[0]}" velocity="${cfg['vel']}"/>
+    </joint>
+  </xacro:macro>
+  <link name="base"/>
+  <xacro:seg name="a" parent="base"><origin xyz="0 0 ${L}" rpy="0 0 ${math.atan2(1, 1)}"/></xacro:seg>
+  <xacro:seg name="b" parent="a" mass="${2.5 * cfg.scale}" ln="${L*0.75}"><origin xyz="0 0 ${L}"/></xacro:seg>
+  <xacro:if value="$(arg use_tool)">
+    <xacro:seg name="tool" parent="b" mass="0.5"><origin xyz="0 0 ${round(L*0.75, 3)}"/></xacro:seg>
+  </xacro:if>
+  <xacro:unless value="${len('ab') == 2}"><link name="never"/></xacro:unless>
+</robot>
+"""
+
+
+def test_allow_list_matches_xacro_on_a_feature_rich_file(tmp_path):
+    from linearity.model.packages import expand_xacro
+    (tmp_path / "cfg.yaml").write_text("effort: [12.5, 3]\nvel: 2.0\nscale: !millimeters 1000\n")
+    f = tmp_path / "rich.urdf.xacro"
+    f.write_text(RICH)
+    a, b = (_numbers(expand_xacro(f, trust=t)) for t in (True, False))
+    assert a.keys() == b.keys() and len(a["link.name"]) == 4
+    for k in a:
+        for x, y in zip(a[k], b[k], strict=True):
+            if isinstance(x, list):
+                np.testing.assert_allclose(x, y, rtol=1e-12, atol=1e-15)
+            else:
+                assert x == y
