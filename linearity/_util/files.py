@@ -142,6 +142,8 @@ def check_input(p: Path, what: str) -> None:
     folder, a FIFO, a device or a socket, each with its own message."""
     try:
         st = os.stat(p)
+    except ValueError:  # an embedded NUL byte
+        raise UserError(f"{what}: the file name {_short(repr(str(p)))} holds a NUL byte") from None
     except FileNotFoundError:
         if os.path.islink(p):
             raise UserError(f"{what} {p} is a symbolic link to a missing file") from None

@@ -11,6 +11,8 @@ import sys
 import time
 from typing import Self, TextIO
 
+from .text import printable
+
 
 def is_tty(stream: TextIO | None = None) -> bool:
     """True when ``stream`` (default stderr) is an interactive terminal."""
@@ -48,7 +50,7 @@ class Progress:
         k = int(self.width * done / max(total, 1))
         bar = "#" * k + "." * (self.width - k)
         head = f"{self.label} " if self.label else ""
-        line = f"{head}[{bar}] {done}/{total} {note}"[:200]
+        line = f"{head}[{bar}] {done}/{total} {printable(note)}"[:200]
         self.stream.write(f"\r\033[K{line}")
         self.stream.flush()
         self._drawn = True
@@ -62,7 +64,7 @@ class Progress:
             return
         self._last = now
         head = f"{self.label}: " if self.label else ""
-        self.stream.write(f"\r\033[K{head}{message}"[:200])
+        self.stream.write(f"\r\033[K{head}{printable(message)}"[:200])
         self.stream.flush()
         self._drawn = True
 

@@ -94,10 +94,11 @@ def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
     error (:func:`check_finite`), never printed."""
     check_finite(data)
     out = sys.stderr if stdout_taken() else sys.stdout
+    from .._util.text import printable
     if getattr(args, "json", False):
         out.write(dumps(data) + "\n")
     else:
-        out.write(text().rstrip("\n") + "\n")
+        out.write(printable(text().rstrip("\n"), lines=True) + "\n")
     return 0
 
 

@@ -141,7 +141,8 @@ def _version() -> str:
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    print(f"linearity: warning: {message}", file=sys.stderr)
+    from .._util.text import printable
+    _print_err(f"linearity: warning: {printable(message)}")
 
 
 def _error(msg: str) -> None:
@@ -151,14 +152,25 @@ def _error(msg: str) -> None:
             sys.stderr.write("\r\033[K")
     except (AttributeError, ValueError):
         pass
+    from .._util.text import printable
     one = " ".join(part.strip() for part in msg.splitlines() if part.strip()) or "unknown error"
-    print(f"linearity: error: {one}", file=sys.stderr, flush=True)
+    _print_err(f"linearity: error: {printable(one)}")
+
+
+def _print_err(line: str) -> None:
+    """``line`` on stderr; characters its encoding cannot hold are replaced, not an error."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except UnicodeEncodeError:
+        enc = getattr(sys.stderr, "encoding", None) or "ascii"
+        print(line.encode(enc, "backslashreplace").decode(enc, "replace"), file=sys.stderr, flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0, 2 (bad input, one line on stderr), 130 (Ctrl-C) or
     143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
+    _replace_unencodable()
     if not _stdout_usable():
         _error("standard output is closed; run with an output (e.g. > FILE)")
         return 1
@@ -172,6 +184,15 @@ def main(argv: list[str] | None = None) -> int:
     if rc in (0, 1):
         rc = _flush_stdout(rc)
     return rc
+
+
+def _replace_unencodable() -> None:
+    """A terminal that cannot encode a character (``LC_ALL=C``, ``PYTHONIOENCODING=latin-1``)
+    gets a replacement character (``?``) instead of a ``UnicodeEncodeError``."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, ValueError, OSError):
+            if (getattr(stream, "errors", None) or "strict") in ("strict", "surrogateescape"):
+                stream.reconfigure(errors="replace")  # type: ignore[union-attr]
 
 
 #: Options (argparse ``dest``) naming input files: remembered as inputs of the run at once, so

@@ -73,9 +73,8 @@ class XacroRefused(UserError):
 
 
 def _shown(s: str, n: int = 80) -> str:
-    s = " ".join(str(s).split())
-    s = "".join(c if c.isprintable() else f"\\x{ord(c):02x}" if ord(c) < 256 else f"\\u{ord(c):04x}"
-                for c in s)
+    from .._util.text import printable
+    s = printable(" ".join(str(s).split()))
     return s if len(s) <= n else s[:n] + "…"
 
 
