@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -128,3 +129,102 @@ def test_a_terminal_that_cannot_encode_gets_replacement_characters(env):
         p = subprocess.run([sys.executable, "-m", "linearity", *argv], capture_output=True, env=e, timeout=120)
         assert b"Traceback" not in p.stderr and b"UnicodeEncodeError" not in p.stderr
         assert p.returncode in (0, 2)
+
+
+# ---------------------------------------------------------------------- generated code and pages
+PY_PAYLOAD = 'q"""[:0]+str(__import__("os").system("touch {m}"))[:0]+"""\\'
+
+
+def _planar(tmp_path: Path, name: str, joint: str = "joint1", link: str | None = None) -> Path:
+    text = (ROOT / "models" / "planar_3r.urdf").read_text()
+    import html as h
+    text = text.replace('"joint1"', f'"{h.escape(joint, quote=True)}"')
+    if link is not None:
+        text = text.replace('"link1"', f'"{h.escape(link, quote=True)}"')
+    f = tmp_path / f"{name}.urdf"
+    f.write_text(text)
+    return f
+
+
+def test_generated_python_and_c_hold_hostile_names_as_text(tmp_path, capsys):
+    import ast
+    marker = tmp_path / "MARKER"
+    from linearity.dynamics.ld.printing import c_comment_text, c_identifier, py_doc_text
+    for name in (PY_PAYLOAD.format(m=marker), "a\\N{x}\"\"\"", "x\x00\x1b\u2028y'''", '"""'):
+        src = f'"""H of {py_doc_text(name)} (x)."""\nimport math\n'
+        tree = ast.parse(src)
+        assert ast.get_docstring(tree, clean=False) == f"H of {name} (x)."
+        comment = f"/* {c_comment_text(name + '*/ system(1); /*')} */"
+        assert comment.count("*/") == 1 and comment.isascii()
+        assert re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", c_identifier(name))
+    f = _planar(tmp_path, PY_PAYLOAD.format(m=marker).replace("/", "_"))
+    out = tmp_path / "eq.py"
+    assert main(["equations", str(f), "--format", "python", "-o", str(out)]) == 0
+    code = out.read_text()
+    ast.parse(code)
+    exec(compile(code, str(out), "exec"), {})          # importing the module runs nothing else
+    assert not marker.exists()
+
+
+def _scripts(page: str) -> list[str]:
+    from html.parser import HTMLParser
+
+    class P(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.scripts, self.inside = [], False
+
+        def handle_starttag(self, tag, attrs):
+            if tag == "script":
+                self.inside = True
+                self.scripts.append("")
+
+        def handle_endtag(self, tag):
+            if tag == "script":
+                self.inside = False
+
+        def handle_data(self, data):
+            if self.inside:
+                self.scripts[-1] += data
+    p = P()
+    p.feed(page)
+    return p.scripts
+
+
+@pytest.mark.parametrize("joint", ["<!--<script>", "</script><script>alert(1)</script>", "a&amp;b\u2028c",
+                                   "]]></x>", "'\"`${x}`"])
+def test_the_html_view_keeps_its_script_with_hostile_names(tmp_path, capsys, joint):
+    f = _planar(tmp_path, "r", joint=joint, link=joint + "L")
+    out = tmp_path / "v.html"
+    assert main(["view", str(f), "--out", str(out), "--no-meshes"]) == 0
+    scripts = _scripts(out.read_text())
+    assert len(scripts) == 2 and scripts[1].strip().startswith("new LinearityViewer(")
+    assert scripts[1].strip().endswith(");")
+    data = scripts[1].strip()[len("new LinearityViewer(document.getElementById(\"lv\"), "):-2]
+    assert json.loads(data)["joints"][0] == joint
+
+
+def test_springs_toml_comments_hold_hostile_names(tmp_path):
+    import tomllib
+
+    import numpy as np
+
+    from linearity.design.pipeline import springs_header
+    from linearity.model.springs import Spring, dumps_springs
+    sp = Spring(link=2, point_prev=np.array([0.0, 0.1, 0.0]), point=np.array([0.0, 0.0, 0.2]),
+                stiffness=100.0, free_length=0.05)
+    for name in ("a\x7fb\x1b[2J", "x\ny = 1\n[evil]", "q\r\"\"\"", "\u009b2J"):
+        text = dumps_springs([sp], header=springs_header(name, name, f"{name}.urdf"))
+        data = tomllib.loads(text)
+        assert list(data) == ["spring"] and data["spring"][0]["link"] == 2
+
+
+def test_mjcf_holds_hostile_names(tmp_path, capsys):
+    mujoco = pytest.importorskip("mujoco")
+    name = "a\"<b>&'c\u009b"
+    f = _planar(tmp_path, "r", joint=name, link=name + "L")
+    out = tmp_path / "r.xml"
+    assert main(["export", str(f), "--mjcf", str(out), "--no-meshes"]) == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) >= 0
+    assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name + "L") >= 0

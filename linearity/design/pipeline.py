@@ -291,8 +291,7 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     springs = list(robot.springs) + designed
     if springs:
         sp_path = write_springs(folder.path("springs.toml"), springs,
-                                header=f"springs of design '{spec.name}' of {robot.name} (linearity optimize);\n"
-                                       f"use: linearity index {urdf_path.name} --springs springs.toml")
+                                header=springs_header(spec.name, robot.name, urdf_path.name))
         files["springs"] = str(folder.final(sp_path))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -354,3 +353,12 @@ def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str,
             raise UserError(f"the written URDF and {name} with a {item['mass']:g} kg payload give LE = {le:.12g}, "
                             f"not the reported {item['LE_after']:.12g}; report this as a bug")
     return files
+
+
+def springs_header(design: str, model: str, urdf: str) -> str:
+    """The comment lines of a design's ``springs.toml``; the names are escaped
+    (:func:`~linearity._util.text.printable`) so that a comment holds no control character."""
+    from .._util.text import printable
+    return (f"springs of design '{printable(design)}' of {printable(model)} (linearity optimize);\n"
+            f"use: linearity index {printable(urdf)} --springs springs.toml")
+

@@ -206,7 +206,7 @@ class Printer:
         from sympy.printing.pycode import pycode
         n = self.n
         ps, defaults = self._params()
-        lines = [f'"""H, C, G of {self.name} (linearity equations, level {self.eq.level}).',
+        lines = [f'"""H, C, G of {py_doc_text(self.name)} (linearity equations, level {self.eq.level}).',
                  "",
                  "Generated code.  Each function takes q (N joint values; revolute rad, prismatic m)",
                  "and optional keyword values of the free parameters (PARAMETERS; DEFAULTS are the",
@@ -265,8 +265,8 @@ class Printer:
         from sympy.printing.c import ccode
         n = self.n
         ps, defaults = self._params()
-        cname = "".join(ch if ch.isalnum() else "_" for ch in self.name)
-        lines = [f"/* H, C, G of {self.name} (linearity equations, level {self.eq.level}).",
+        cname = c_identifier(self.name)
+        lines = [f"/* H, C, G of {c_comment_text(self.name)} (linearity equations, level {self.eq.level}).",
                  " * Generated code.  q: N joint values (rad or m); p: the free parameters in this order:",
                  " *   " + (", ".join(p.name for p in ps) or "(none)"),
                  f" * Outputs are row-major: H N×N, C N×{n * (n + 1) // 2} (report layout), G N. */",
@@ -293,3 +293,23 @@ class Printer:
         if fmt not in FORMATS:
             raise ValueError(fmt)
         return getattr(self, fmt)()
+
+
+def py_doc_text(name: str) -> str:
+    """``name`` for the inside of a generated triple-quoted docstring: backslashes, quotes and
+    control characters escaped, so that the docstring holds ``name`` and nothing runs."""
+    return name.encode("unicode_escape").decode("ascii").replace('"', '\\"')
+
+
+def c_comment_text(name: str) -> str:
+    """``name`` for the inside of a C ``/* comment */``: ASCII, printable, no ``*/``, no ``??``
+    (trigraphs) and no backslash."""
+    out = "".join(ch if 32 <= ord(ch) < 127 and ch != "\\" else f"<U+{ord(ch):04X}>" for ch in name)
+    return out.replace("*/", "*_/").replace("/*", "/_*").replace("??", "?_?")
+
+
+def c_identifier(name: str) -> str:
+    """``name`` as a C identifier: ASCII letters, digits and ``_``, not starting with a digit."""
+    out = "".join(ch if (ch.isascii() and ch.isalnum()) else "_" for ch in name) or "robot"
+    return "_" + out if out[0].isdigit() else out
+

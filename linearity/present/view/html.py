@@ -55,8 +55,11 @@ def scene_data(scene: Scene) -> dict:
 
 
 def _json_for_script(data) -> str:
-    # "</" cannot appear inside a <script> element
-    return json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    """JSON for the inside of a ``<script>`` element: ``<``, ``>`` and ``&`` as ``\\u`` escapes,
+    so that no name (``</script>``, ``<!--<script>``) can end the element or change how the
+    HTML parser reads it; ``ensure_ascii`` escapes U+2028/2029 and every control character."""
+    text = json.dumps(data, separators=(",", ":"), ensure_ascii=True)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
 def viewer_block(scene: Scene, element_id: str = "lv", width: int = 760, height: int = 560) -> tuple[str, str]:
@@ -86,7 +89,7 @@ def viewer_block(scene: Scene, element_id: str = "lv", width: int = 760, height:
               f'<p>links: {html.escape(scene.mesh_source)}; drag to orbit, wheel to zoom. '
               f'<button class="lv-reset" type="button">reset</button></p>{notes}'
               f'<pre class="lv-state"></pre></div></div>')
-    script = (f"new LinearityViewer(document.getElementById({json.dumps(element_id)}), "
+    script = (f"new LinearityViewer(document.getElementById({_json_for_script(element_id)}), "
               f"{_json_for_script(scene_data(scene))});")
     return markup, script
 
