@@ -228,3 +228,145 @@ def test_mjcf_holds_hostile_names(tmp_path, capsys):
     m = mujoco.MjModel.from_xml_path(str(out))
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name) >= 0
     assert mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name + "L") >= 0
+
+
+# ---------------------------------------------------------------------- bounded work
+def _npz_bomb(path: Path, rows: int) -> Path:
+    """A small .npz whose arrays inflate to ``rows`` × 8 bytes each (zeros compress well)."""
+    import zipfile
+
+    import numpy as np
+    header = {"descr": "<f8", "fortran_order": False, "shape": (rows,)}
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for name in ("t", "q1", "tau1"):
+            with z.open(f"{name}.npy", "w", force_zip64=True) as f:
+                np.lib.format.write_array_header_1_0(f, header)
+                chunk = bytes(8 * 1024 * 1024)
+                for _ in range(rows * 8 // len(chunk)):
+                    f.write(chunk)
+    return path
+
+
+def test_an_npz_bomb_is_refused_from_its_headers(tmp_path, capsys, monkeypatch):
+    from linearity.dynamics import guard
+    from linearity.identification.data import read_table
+    f = _npz_bomb(tmp_path / "bomb.npz", 64 * 1024 * 1024)     # 3 × 512 MB inflated, about 1.5 MB on disk
+    assert f.stat().st_size < 5e6
+    raw = f.read_bytes()
+    assert guard.npz_bytes(raw, f) == 3 * 8 * 64 * 1024 * 1024
+    monkeypatch.setattr(guard, "default_limit", lambda: 1024 ** 3)   # 1 GB: the estimate is 6 GB
+    with pytest.raises(guard.ResourceError, match=r"bomb\.npz .*holding 1\.5 GB of arrays.*--force"):
+        read_table(f)
+    line = _one_line(capsys, ["identify", "planar_3r", "--data", str(f)])
+    assert "bomb.npz" in line and "--force" in line
+
+
+@pytest.mark.parametrize("text", ["a" + ".a" * 120_000 + " = 1", "x = " + "[" * 5000 + "]" * 5000,
+                                  "x = " + "{a = " * 200 + "1" + "}" * 200, "[t" + ".u" * 500 + "]"])
+def test_deep_toml_is_refused_before_parsing(tmp_path, capsys, text):
+    import time
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    t = time.perf_counter()
+    for argv in (["info", "planar_3r", "--springs", str(f)], ["optimize", str(f)]):
+        line = _one_line(capsys, argv)
+        assert "nested more than 64 levels" in line and "s.toml" in line
+    assert time.perf_counter() - t < 10
+
+
+def test_a_large_toml_is_refused_without_force(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text("# x\n" * (1_200_000))
+    line = _one_line(capsys, ["info", "planar_3r", "--springs", str(f)])
+    assert "over the cap of 4 MB for TOML" in line
+
+
+def test_a_huge_or_special_mesh_is_a_warning_naming_it(tmp_path, capsys, monkeypatch):
+    from linearity.present.view import meshes
+    monkeypatch.setattr(meshes, "MAX_MESH_BYTES", 1000)
+    text = (ROOT / "models" / "planar_3r.urdf").read_text()
+    from linearity.present.export.geometry import stl_bytes
+    (tmp_path / "big.stl").write_bytes(stl_bytes(*meshes.box([0.1, 0.1, 0.1])) * 10)
+    os.mkfifo(tmp_path / "fifo.stl")
+    for mesh in ("big.stl", "fifo.stl"):
+        f = tmp_path / f"r_{mesh}.urdf"
+        f.write_text(text.replace('<link name="link1">',
+                                  f'<link name="link1"><visual><geometry><mesh filename="{mesh}"/></geometry>'
+                                  "</visual>", 1))
+        assert main(["view", str(f), "--out", str(tmp_path / "v.png")]) == 0     # a FIFO would hang
+        err = capsys.readouterr().err
+        assert mesh in err and ("over the cap" in err or "not found" in err)
+
+
+@pytest.mark.parametrize("geom,what", [('<mesh filename="nan.stl"/>', "nan.stl"),
+                                       ('<mesh filename="ok.stl" scale="1e300 1e300 1e300"/>', "ok.stl"),
+                                       ('<box size="1e300 1 1"/>', "box"), ('<sphere radius="1e300"/>', "sphere")])
+def test_non_finite_or_huge_geometry_is_left_out_of_pictures(tmp_path, capsys, geom, what):
+    stl = ("solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex {x} 0 0\nvertex 0 1 0\nendloop\n"
+           "endfacet\nendsolid x\n")
+    (tmp_path / "nan.stl").write_text(stl.format(x="nan"))
+    (tmp_path / "ok.stl").write_text(stl.format(x="0.5"))
+    text = (ROOT / "models" / "planar_3r.urdf").read_text()
+    f = tmp_path / "r.urdf"
+    f.write_text(text.replace('<link name="link1">', f'<link name="link1"><visual><geometry>{geom}</geometry>'
+                              "</visual>", 1))
+    for out in ("v.png", "v.html"):
+        assert main(["view", str(f), "--out", str(tmp_path / out)]) == 0
+        err = capsys.readouterr().err
+        assert "link link1" in err and what in err and "left out of the picture" in err
+    assert "Infinity" not in (tmp_path / "v.html").read_text() and "NaN" not in (tmp_path / "v.html").read_text()
+
+
+# ---------------------------------------------------------------------- failing writes, environment
+def test_a_write_past_ulimit_f_names_the_output(tmp_path):
+    # no bytecode is written by the child: a cache file cut at the limit would break later imports
+    code = ("import sys; sys.dont_write_bytecode = True; import resource; "
+            "resource.setrlimit(resource.RLIMIT_FSIZE, (2000, 2000)); "
+            "from linearity.cli.main import main; sys.exit(main(sys.argv[1:]))")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPYCACHEPREFIX"} | {"PYTHONDONTWRITEBYTECODE": "1"}
+    for argv, name in ((["export", "planar_3r", "--mjcf", str(tmp_path / "a.xml")], "a.xml"),
+                       (["view", "planar_3r", "--out", str(tmp_path / "v.png")], "v.png")):
+        p = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=300,
+                           env=env)
+        err = p.stderr.strip().splitlines()
+        assert p.returncode == 2 and err[-1].startswith("linearity: error: cannot write") and name in err[-1], err
+        assert "Traceback" not in p.stderr and not (tmp_path / name).exists()
+
+
+def test_a_full_disk_on_an_export_mesh_names_it(tmp_path, capsys, monkeypatch):
+    import errno
+    real = Path.write_bytes
+
+    def full(self, data):
+        if self.suffix == ".stl":
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, data)
+    f = _planar(tmp_path, "m")
+    from linearity.present.export.geometry import stl_bytes
+    from linearity.present.view.meshes import box
+    (tmp_path / "m.stl").write_bytes(stl_bytes(*box([0.05, 0.05, 0.2])))
+    f.write_text(f.read_text().replace('<link name="link1">', '<link name="link1"><visual><geometry>'
+                                       '<mesh filename="m.stl"/></geometry></visual>', 1))
+    monkeypatch.setattr(Path, "write_bytes", full)
+    line = _one_line(capsys, ["export", str(f), "--mjcf", str(tmp_path / "a.xml")])
+    assert "cannot write --mjcf mesh" in line and "m.stl" in line and "No space left" in line
+    assert not (tmp_path / "a.xml").exists() and not (tmp_path / "a_meshes").exists()
+
+
+def test_a_bogus_mpl_backend_falls_back_to_agg(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "linearity", "view", "planar_3r", "--out", str(tmp_path / "v.png")],
+                       capture_output=True, text=True, timeout=300, env={**os.environ, "MPLBACKEND": "bogus"})
+    assert p.returncode == 0 and "MPLBACKEND=bogus is not a matplotlib backend; using Agg" in p.stderr
+    assert (tmp_path / "v.png").is_file()
+
+
+def test_no_temporary_folder_is_needed_to_load_a_model(tmp_path, monkeypatch):
+    import tempfile
+
+    from linearity.model.robot import load_robot
+
+    def none(*a, **k):
+        raise FileNotFoundError("No usable temporary directory found")
+    monkeypatch.setattr(tempfile, "TemporaryFile", none)
+    monkeypatch.setattr(tempfile, "mkstemp", none)
+    assert load_robot("planar_3r").n == 3

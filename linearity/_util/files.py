@@ -196,9 +196,60 @@ def read_input_text(path: str | os.PathLike, what: str, data: bool = False,
     """:func:`read_input` decoded as UTF-8 (a byte-order mark is dropped)."""
     raw = read_input(path, what, data, estimate)
     try:
-        return raw.decode("utf-8-sig")
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise UserError(f"cannot read {what} {path}: it is not UTF-8 text") from None
+    if str(path).lower().endswith(".toml"):
+        check_toml_text(text, f"{what} {path}")
+    return text
+
+
+#: TOML inputs: the largest file (bytes) and the deepest nesting (brackets, or the parts of a
+#: dotted key) read; ``tomllib`` takes quadratic time in a key's depth.  ``--force`` lifts both.
+MAX_TOML_BYTES = 4 * 1024 ** 2
+MAX_TOML_DEPTH = 64
+_TOML_TOKEN = re.compile(r'"""|\'\'\'|\\.|["\'#\n\[\]{}.=,]')
+
+
+def check_toml_text(text: str, what: str) -> None:
+    """Refuse (:class:`UserError`) TOML text over :data:`MAX_TOML_BYTES` or nested deeper than
+    :data:`MAX_TOML_DEPTH` (tables, arrays, dotted keys), before ``tomllib`` parses it; one
+    pass over its punctuation, strings and comments skipped."""
+    if forced():
+        return
+    if len(text) > MAX_TOML_BYTES:
+        raise UserError(f"{what} is {_mb(len(text))}, over the cap of {_mb(MAX_TOML_BYTES)} for TOML "
+                        "files; add --force to read it anyway")
+    depth = deepest = dots = 0
+    quote: str | None = None
+    comment = value = False
+    for m in _TOML_TOKEN.finditer(text):
+        t = m.group(0)
+        if comment:
+            comment = t != "\n"
+            continue
+        if quote is not None:
+            if t == quote or (t == "\n" and len(quote) == 1):
+                quote = None
+            continue
+        if t in ('"', "'", '"""', "\'\'\'"):
+            quote = t
+        elif t == "#":
+            comment = True
+        elif t in "[{":
+            depth += 1
+        elif t in "]}":
+            depth = max(depth - 1, 0)
+        elif t == "." and not value:
+            dots += 1
+        elif t == "=":
+            value = True
+        if t in ("\n", ",", "{"):
+            value, dots = False, 0
+        deepest = max(deepest, depth + dots)
+        if deepest > MAX_TOML_DEPTH:
+            raise UserError(f"{what} is nested more than {MAX_TOML_DEPTH} levels deep (tables, arrays or "
+                            "dotted keys); flatten it, or add --force to read it anyway")
 
 
 def _check_size(p: Path, what: str, size: int, data: bool) -> None:
@@ -276,6 +327,20 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> Path:
     path = Path(path)
     raw = data.encode("utf-8") if isinstance(data, str) else data
     return _atomic(path, lambda tmp: Path(tmp).write_bytes(raw))
+
+
+def write_output(path: str | os.PathLike, data: str | bytes, what: str) -> Path:
+    """Write ``data`` to the (staged) output ``path``; a write error (a full disk, ``ulimit -f``,
+    a quota) is a :class:`UserError` naming ``what`` and the path."""
+    p = Path(path)
+    try:
+        if isinstance(data, bytes):
+            p.write_bytes(data)
+        else:
+            p.write_text(data, encoding="utf-8")
+    except OSError as e:
+        raise UserError(f"cannot write {what} {_shown(p)}: {e.strerror or e}") from None
+    return p
 
 
 def save_figure(fig, path: str | os.PathLike, dpi: int = 130, tight: bool = True) -> Path:

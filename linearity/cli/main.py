@@ -171,6 +171,10 @@ def main(argv: list[str] | None = None) -> int:
     143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
     _replace_unencodable()
+    _check_mpl_backend()
+    if hasattr(signal, "SIGXFSZ"):   # ulimit -f: a write past the limit is an OSError (EFBIG), one line
+        with contextlib.suppress(ValueError, OSError):   # not the main thread
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     if not _stdout_usable():
         _error("standard output is closed; run with an output (e.g. > FILE)")
         return 1
@@ -193,6 +197,23 @@ def _replace_unencodable() -> None:
         with contextlib.suppress(AttributeError, ValueError, OSError):
             if (getattr(stream, "errors", None) or "strict") in ("strict", "surrogateescape"):
                 stream.reconfigure(errors="replace")  # type: ignore[union-attr]
+
+
+#: matplotlib's built-in backends (``MPLBACKEND`` may also be ``module://…``).
+MPL_BACKENDS = {"gtk3agg", "gtk3cairo", "gtk4agg", "gtk4cairo", "macosx", "nbagg", "notebook", "qtagg",
+                "qtcairo", "qt5agg", "qt5cairo", "tkagg", "tkcairo", "webagg", "wx", "wxagg", "wxcairo",
+                "agg", "cairo", "pdf", "pgf", "ps", "svg", "template", "inline"}
+
+
+def _check_mpl_backend() -> None:
+    """An ``MPLBACKEND`` matplotlib does not know would stop its import: Agg instead, with a note
+    (the toolkit draws with Agg anyway)."""
+    value = os.environ.get("MPLBACKEND")
+    if value is None or value.lower() in MPL_BACKENDS or value.startswith("module://"):
+        return
+    from .._util.text import printable
+    os.environ["MPLBACKEND"] = "Agg"
+    _print_err(f"linearity: note: MPLBACKEND={printable(value)!s} is not a matplotlib backend; using Agg")
 
 
 #: Options (argparse ``dest``) naming input files: remembered as inputs of the run at once, so

@@ -233,3 +233,40 @@ def check_csv_read(path, size: int, max_memory: float | None = None, force: bool
     sec = size / 20e6
     _refuse_work(f"reading data file {path} ({fmt_bytes(size)})", mem, sec, limit,
                  "give fewer rows (resample the data)", force)
+
+
+def npz_bytes(raw: bytes, path) -> int:
+    """The bytes the arrays of the ``.npz`` archive ``raw`` take once loaded, from the
+    ``.npy`` headers of its members alone (nothing is inflated); :class:`ResourceError` for a
+    member that is not a plain numeric ``.npy`` array."""
+    import io
+    import math
+    import zipfile
+
+    import numpy as np
+    total = 0
+    try:
+        with zipfile.ZipFile(io.BytesIO(raw)) as z:
+            for info in z.infolist():
+                with z.open(info) as f:
+                    version = np.lib.format.read_magic(f)
+                    if version == (1, 0):
+                        shape, _, dtype = np.lib.format.read_array_header_1_0(f, max_header_size=10_000)
+                    else:
+                        shape, _, dtype = np.lib.format.read_array_header_2_0(f, max_header_size=10_000)
+                if dtype.hasobject:
+                    raise ResourceError(f"data file {path}: array {info.filename} holds Python objects; "
+                                        "save numbers only (allow_pickle is never used)")
+                total += math.prod(shape) * dtype.itemsize
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as e:
+        raise ResourceError(f"cannot read {path} as a NumPy .npz file: {e}") from None
+    return total
+
+
+def check_npz_read(path, raw: bytes, max_memory: float | None = None, force: bool | None = None) -> None:
+    """Refuse loading an ``.npz`` whose arrays, estimated from their headers (:func:`npz_bytes`),
+    exceed the memory limit: the arrays, their columns and the float copies, about 4× their size."""
+    limit = default_limit() if max_memory is None else int(max_memory)
+    size = npz_bytes(raw, path)
+    _refuse_work(f"loading data file {path} ({fmt_bytes(len(raw))} holding {fmt_bytes(size)} of arrays)",
+                 4.0 * size + 30e6, size / 200e6, limit, "give fewer samples", force)

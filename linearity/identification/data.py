@@ -379,6 +379,8 @@ def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
         raw = read_input(path, "data file", data=True)
     except UserError as e:
         raise DataError(str(e)) from None
+    from ..dynamics.guard import check_npz_read
+    check_npz_read(path, raw)   # from the .npy headers, before anything is inflated
     try:
         with np.load(io.BytesIO(raw), allow_pickle=False) as z:
             arrays = {k: np.asarray(z[k]) for k in z.files}

@@ -389,7 +389,13 @@ def _captured_stderr():
     except (OSError, ValueError):  # no usable fd 2: nothing to capture
         yield out
         return
-    with tempfile.TemporaryFile() as buf:
+    try:
+        buf = _capture_file()
+    except OSError:  # no memory file and no writable temporary folder: nothing is captured
+        os.close(saved)
+        yield out
+        return
+    with buf:
         os.dup2(buf.fileno(), 2)
         try:
             yield out
@@ -398,6 +404,15 @@ def _captured_stderr():
             os.close(saved)
             buf.seek(0)
             out.append(buf.read().decode("utf-8", "replace"))
+
+
+def _capture_file():
+    """A file for urdfdom's messages: an anonymous memory file (Linux, no temporary folder
+    needed), else a temporary file."""
+    if hasattr(os, "memfd_create"):
+        with contextlib.suppress(OSError):
+            return os.fdopen(os.memfd_create("linearity-urdfdom", getattr(os, "MFD_CLOEXEC", 0)), "w+b")
+    return tempfile.TemporaryFile()
 
 
 #: Above this many bytes of URDF, Pinocchio parses in a child process, so that Ctrl-C and

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..._util.errors import UserError
 from ..._util.pin import pin
 
 
@@ -42,13 +43,20 @@ def stl_bytes(V: np.ndarray, F: np.ndarray) -> bytes:
 
 def _mesh_stl(path: Path) -> bytes:
     """The mesh file as binary STL bytes, all its parts merged (vertices in metres)."""
-    from ..view.meshes import _load_mesh_file
+    from ..view.meshes import _load_mesh_file, check_mesh_file
 
+    check_mesh_file(path)
     if path.suffix.lower() == ".stl":
-        return path.read_bytes()
+        raw = path.read_bytes()
+        n = int.from_bytes(raw[80:84], "little") if len(raw) >= 84 else -1
+        if 84 + 50 * n == len(raw) and np.isfinite(np.frombuffer(raw[84:], dtype=np.dtype(
+                [("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]))["v"]).all():
+            return raw          # binary STL with finite vertices: as it is
     parts = _load_mesh_file(path, None, (1, 1, 1, 1))
     if not parts:
         raise ValueError("no triangles")
+    if not all(np.isfinite(V).all() for V, _, _ in parts):
+        raise ValueError("non-finite vertices")
     offs = np.cumsum([0] + [len(V) for V, _, _ in parts[:-1]])
     V = np.vstack([V for V, _, _ in parts])
     F = np.vstack([np.asarray(F, np.int64) + o for (_, F, _), o in zip(parts, offs)])
@@ -164,7 +172,7 @@ def _shape(g, src, robot, names, out: Geometry, missing: list, mesh_dir: str, fl
         try:
             data = _mesh_stl(path)
         except Exception as e:  # noqa: BLE001 - mesh readers raise many types; reported
-            missing.append(f"{path.name}: {type(e).__name__}")
+            missing.append(f"{path.name}: {type(e).__name__}" + (f" ({e})" if isinstance(e, UserError) else ""))
             return None
         base = re.sub(r"[^A-Za-z0-9_.-]", "_", path.stem) or "mesh"
         name = base

@@ -261,7 +261,7 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
     (all or nothing).  With ``check`` (default) MuJoCo must be installed: the model is
     compiled and its H (armature included) and G compared with the toolkit's before anything
     is written.  Returns ``{"path", "meshes": [files], "check": {...}}``."""
-    from ..._util.files import outputs
+    from ..._util.files import outputs, write_output
 
     path = Path(path)
     if path.suffix.lower() not in (".xml", ".mjcf"):
@@ -279,8 +279,8 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
         for rel, data in files.items():
             staged = run.file(path.parent / rel, "--mjcf mesh")
             assert staged is not None
-            staged.write_bytes(data)
+            write_output(staged, data, "--mjcf mesh")
         staged = run.file(path, "--mjcf")
         assert staged is not None
-        staged.write_text(text, encoding="utf-8")
+        write_output(staged, text, "--mjcf")
     return info

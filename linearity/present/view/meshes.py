@@ -205,6 +205,7 @@ def _collada_parts(path: Path, default_rgba) -> list[tuple[np.ndarray, np.ndarra
 
 
 def _load_mesh_file(path: Path, scale, default_rgba) -> list[tuple[np.ndarray, np.ndarray, tuple]]:
+    check_mesh_file(path)
     out = []
     if path.suffix.lower() == ".dae":
         try:
@@ -335,10 +336,50 @@ def urdf_visual_meshes(robot, default_rgba=(0.75, 0.77, 0.8, 1.0)) -> list[Mesh]
                 parts = [(*cylinder(float(cyl.get("radius", 0)), float(cyl.get("length", 0)), "z"), color)]
             elif sph is not None:
                 parts = [(*sphere(float(sph.get("radius", 0))), color)]
+            what = (f"mesh {mesh.get('filename', '')}" if mesh is not None else
+                    "box" if bx is not None else "cylinder" if cyl is not None else "sphere")
             for V, F, c in parts:
-                out.append(Mesh(int(f.parentJoint), _transform(V, T), np.asarray(F, dtype=np.int64),
+                Vt = _transform(V, T)
+                if not _drawable(Vt, link.get("name") or "", what):
+                    continue
+                out.append(Mesh(int(f.parentJoint), Vt, np.asarray(F, dtype=np.int64),
                                 tuple(c), link.get("name") or "", "link"))
     return out
+
+
+#: Vertices farther than this from the base (m) are not drawn: a scale or size of 1e300.
+MAX_DRAWN_COORD = 1e4
+#: Mesh files larger than this (bytes) are not read without ``--force``.
+MAX_MESH_BYTES = 200 * 1024 ** 2
+
+
+def _drawable(V: np.ndarray, link: str, what: str) -> bool:
+    """Whether the vertices ``V`` (m, base frame) are finite and within
+    :data:`MAX_DRAWN_COORD`; otherwise a :class:`MeshWarning` names the link and the mesh."""
+    import warnings
+
+    from ..._util.text import printable
+    V = np.asarray(V, dtype=float)
+    if V.size and np.isfinite(V).all() and float(np.abs(V).max()) <= MAX_DRAWN_COORD:
+        return True
+    why = "non-finite vertices" if not np.isfinite(V).all() else f"vertices beyond {MAX_DRAWN_COORD:g} m"
+    if V.size == 0:
+        return False
+    warnings.warn(f"link {printable(link)}: {printable(what)} has {why} (a NaN, inf or huge scale or size); "
+                  "it is left out of the picture", MeshWarning, stacklevel=3)
+    return False
+
+
+def check_mesh_file(path: Path) -> None:
+    """Refuse (:class:`~linearity._util.errors.UserError`) a mesh that is not a regular file (a
+    FIFO is never opened) or is over :data:`MAX_MESH_BYTES` without ``--force``."""
+    from ..._util.errors import UserError
+    from ..._util.files import check_input, forced
+    check_input(path, "mesh file")
+    size = path.stat().st_size
+    if size > MAX_MESH_BYTES and not forced():
+        raise UserError(f"mesh file {path.name} is {size / 1024 ** 2:.0f} MB, over the cap of "
+                        f"{MAX_MESH_BYTES // 1024 ** 2} MB; add --force to read it anyway")
 
 
 def robot_body_type():
