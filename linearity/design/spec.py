@@ -386,7 +386,7 @@ def _parse_model(data: dict, src: str, base: Path | None) -> DesignSpec:
     if "model" not in data or not isinstance(data["model"], str) or not data["model"].strip():
         raise _err(src, "model", "missing: name the robot (odtu_aselsan, planar_3r, ur5, …) or a URDF path")
     model = data["model"].strip()
-    if model.endswith((".urdf", ".xml")) and base is not None and not Path(model).is_absolute():
+    if model.endswith((".urdf", ".xml", ".xacro")) and base is not None and not Path(model).is_absolute():
         cand = (base / model)
         if cand.is_file():
             model = str(cand)

@@ -102,7 +102,8 @@ def optimised_urdf_text(robot, pi_after: np.ndarray, name: str | None = None,
     pi_before = robot.pi.reshape(robot.n, 10)
     src = robot.source if robot.source and Path(robot.source).is_file() else None
     try:
-        text = Path(src).read_text(encoding="utf-8") if src is not None else robot.urdf_text
+        # the text the robot was loaded from (a .xacro expanded), else its file
+        text = robot.urdf_text or (Path(src).read_text(encoding="utf-8") if src is not None else "")
         parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))   # keep the comments
         root = ET.fromstring(text, parser=parser)
     except (OSError, UnicodeDecodeError, ET.ParseError) as e:
