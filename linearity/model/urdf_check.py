@@ -32,7 +32,9 @@ the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a ``<robot
 ``name`` gets the file name.
 
 Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
-neither an external entity (XXE) nor an entity bomb is ever expanded.
+neither an external entity (XXE) nor an entity bomb is ever expanded.  An entity can be
+declared only inside a ``<!DOCTYPE``: a file without one whose ``<!ENTITY`` text sits only in
+comments (a commented-out example) declares nothing and is read.
 """
 from __future__ import annotations
 
@@ -53,6 +55,7 @@ XML_SPACE = " \t\r\n"
 #: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
 MAX_ELEMENTS = 10000
 _ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
+_DOCTYPE = re.compile(r"<!\s*DOCTYPE", re.IGNORECASE)
 _MOVING = ("revolute", "continuous", "prismatic")
 
 
@@ -90,10 +93,25 @@ def fill_urdfdom_defaults(root: ET.Element, source: str, name: str) -> list[str]
 
 
 def refuse_entities(text: str, source: str) -> None:
-    """Raise if ``text`` declares XML entities (XXE, entity bombs)."""
-    if _ENTITY.search(text):
+    """Raise if ``text`` declares XML entities (XXE, entity bombs).
+
+    With a ``<!DOCTYPE`` anywhere, any ``<!ENTITY`` is refused (a quoted ``<!--`` inside the
+    declaration could hide one from a comment scan); without one, only an ``<!ENTITY``
+    outside comments is."""
+    if _ENTITY.search(text) and (_DOCTYPE.search(text) or _ENTITY.search(_outside_comments(text))):
         raise URDFError(f"URDF {source} declares XML entities (<!ENTITY …>); they are not allowed "
                         "in a robot description (expand them first)")
+
+
+def _outside_comments(text: str) -> str:
+    """``text`` without its ``<!-- … -->`` comments (one linear pass; an unterminated comment
+    is kept)."""
+    out, i = [], 0
+    while (a := text.find("<!--", i)) >= 0 and (b := text.find("-->", a + 4)) >= 0:
+        out.append(text[i:a])
+        i = b + 3
+    out.append(text[i:])
+    return " ".join(out)
 
 
 def check_urdf(root: ET.Element, source: str) -> None:

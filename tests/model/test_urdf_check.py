@@ -64,6 +64,10 @@ CASES = {
                                '  <joint name="joint1"'), ["link1", "visual", "size"]),
     "entity": ('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">]>\n' + BASE.split("?>", 1)[1],
                ["entities"]),
+    # a quoted '<!--' in the DOCTYPE must not hide the entity from the comment scan
+    "xxe behind a quoted comment": ('<?xml version="1.0"?>\n<!DOCTYPE r SYSTEM "<!--" [<!ENTITY x SYSTEM '
+                                    '"file:///etc/passwd">]>\n' + BASE.split("?>", 1)[1] + "<!-- -->\n",
+                                    ["entities"]),
     "xxe": ('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]>\n'
             + BASE.split("?>", 1)[1].replace('name="planar_3r"', 'name="&x;"'), ["entities"]),
 }
@@ -92,6 +96,16 @@ def test_the_unchanged_file_loads_and_limits_zero_zero_mean_a_full_turn(tmp_path
                         .replace('upper="3.141592653589793"', 'upper="0"')))
     r = L.load_robot(str(p))
     assert r.lower[1] == pytest.approx(-3.141592653589793) and r.upper[1] == pytest.approx(3.141592653589793)
+
+
+def test_a_comment_that_mentions_an_entity_is_no_declaration(tmp_path):
+    p = tmp_path / "ok.urdf"
+    p.write_text(mutate("</robot>", "<!-- an example: <!ENTITY len \"0.4\"> -->\n</robot>"))
+    r = L.load_robot(str(p))
+    assert r.n == 3 and float(r.pi[19]) == pytest.approx(2.0)     # M2, kg
+    p.write_text(mutate("</robot>", "<!-- a note --><!ENTITY len \"0.4\">\n</robot>"))
+    with pytest.raises(UserError, match="entities"):
+        L.load_robot(str(p))
 
 
 def test_folder_and_fifo_are_not_regular_files(tmp_path):
