@@ -169,7 +169,7 @@ CASES = [
          {"d.toml": design('', RAIL + 'shape = ["box"]\n')}),
     Case("design-target-list", ["optimize", "d.toml"], r"index.h_target: must be one of",
          {"d.toml": design('[index]\nh_target = ["constant"]\n')}),
-    Case("design-deep", ["optimize", "d.toml"], r"nested too deeply",
+    Case("design-deep", ["optimize", "d.toml"], r"d.toml is nested more than 64 levels deep.*--force",
          {"d.toml": 'model = "planar_3r"\nx = ' + "[" * 5000 + "]" * 5000 + "\n"}),
     Case("design-max-iter", ["optimize", "d.toml"], r"solve.max_iter: 9223372036854775807 is more than",
          {"d.toml": design('[solve]\nmax_iter = 9223372036854775807\n')}),
