@@ -370,3 +370,63 @@ def test_no_temporary_folder_is_needed_to_load_a_model(tmp_path, monkeypatch):
     monkeypatch.setattr(tempfile, "TemporaryFile", none)
     monkeypatch.setattr(tempfile, "mkstemp", none)
     assert load_robot("planar_3r").n == 3
+
+
+# ---------------------------------------------------------------------- non-Dask addresses
+def _fake_server(mode: str) -> str:
+    """A local TCP server that accepts and then stays silent, answers HTTP or sends garbage."""
+    import socket
+    import threading
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen(8)
+    held = []
+
+    def run():
+        while True:
+            c, _ = s.accept()
+            held.append(c)                     # kept open: the peer never hears a close
+            if mode == "http":
+                c.sendall(b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\nok")
+            elif mode == "garbage":
+                c.sendall(b"\x00\xff" * 5000)
+    threading.Thread(target=run, daemon=True).start()
+    return f"tcp://127.0.0.1:{s.getsockname()[1]}"
+
+
+@pytest.mark.parametrize("mode,words", [("silent", "did not answer as a Dask scheduler within 1 s"),
+                                        ("http", "is not a Dask scheduler"),
+                                        ("garbage", "is not a Dask scheduler")])
+def test_a_peer_that_is_no_dask_scheduler_is_one_line_within_the_timeout(mode, words):
+    import time
+
+    from linearity._util.errors import UserError
+    from linearity._util.parallel import dask_client
+    pytest.importorskip("distributed")
+    addr = _fake_server(mode)
+    t = time.perf_counter()
+    with pytest.raises(UserError, match=words) as e:
+        dask_client(addr, timeout=1.0)
+    assert time.perf_counter() - t < 8 and "\n" not in str(e.value)        # s; was past 90 s
+
+
+@pytest.mark.parametrize("content,words", [(b"{}", 'no "address"'), (b'{"address": 5}', 'no "address"'),
+                                           (b"[1, 2]", 'no "address"'), (b"\x00\xff\xfe garbage", "not UTF-8"),
+                                           (b"not json", "not JSON"),
+                                           (b'{"address": "http://x:80/"}', "not a scheduler address")])
+def test_a_bad_scheduler_file_is_one_line(tmp_path, capsys, content, words):
+    pytest.importorskip("distributed")
+    f = tmp_path / "scheduler.json"
+    f.write_bytes(content)
+    line = _one_line(capsys, ["sweep", "planar_3r", "--param", "M3", "--values", "0:1:0.5", "--kp", "1,1,1",
+                              "--kv", "1,1,1", "--time", "0.1", "--scheduler", str(f)])
+    assert words in line and "scheduler" in line
+
+
+def test_a_garbage_server_and_a_scheduler_without_workers_through_the_cli(capsys):
+    distributed = pytest.importorskip("distributed")
+    argv = ["sweep", "planar_3r", "--param", "M3", "--values", "0:1:0.5", "--kp", "1,1,1", "--kv", "1,1,1",
+            "--time", "0.1", "--scheduler"]
+    assert "is not a Dask scheduler" in _one_line(capsys, [*argv, _fake_server("garbage")])
+    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as c:
+        assert "has no workers" in _one_line(capsys, [*argv, c.scheduler_address])

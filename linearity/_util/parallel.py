@@ -34,6 +34,7 @@ from typing import Any
 
 from . import interrupts
 from .errors import UserError
+from .text import printable
 
 _NO_SHARED = object()
 _POLL_S = 0.1   # how often a waiting parent looks for Ctrl-C (s)
@@ -257,12 +258,76 @@ def dask_client(scheduler: Any, timeout: float = 10.0):
     if not isinstance(scheduler, str) or not scheduler.strip():
         raise UserError(f"--scheduler: expected an address like tcp://host:8786, got {scheduler!r}")
     address = check_scheduler(scheduler)
+    if "://" not in address:  # a scheduler file: its address, checked like one given directly
+        address = _scheduler_file_address(address)
+    _probe_scheduler(address, timeout)
     try:
-        if "://" not in address:  # a scheduler file
-            return Client(scheduler_file=address, timeout=f"{timeout}s", set_as_default=False), True
         return Client(address, timeout=f"{timeout}s", set_as_default=False), True
     except (OSError, TimeoutError, ValueError) as e:
-        raise UserError(f"--scheduler: cannot reach a Dask scheduler at {scheduler} ({e})") from None
+        raise UserError(f"--scheduler: cannot reach a Dask scheduler at {printable(scheduler)} "
+                        f"({printable(str(e))})") from None
+
+
+def _scheduler_file_address(path: str) -> str:
+    """The ``address`` of a Dask scheduler file (JSON written by ``dask scheduler
+    --scheduler-file``); anything else is a one-line error naming the file."""
+    import json
+
+    from .files import read_input_text
+    text = read_input_text(path, "scheduler file")
+    try:
+        data = json.loads(text)
+    except ValueError as e:
+        raise UserError(f"--scheduler: {printable(path)} is not a Dask scheduler file (not JSON: {e}); "
+                        "give the file that dask scheduler --scheduler-file wrote, or tcp://host:port") from None
+    address = data.get("address") if isinstance(data, dict) else None
+    if not isinstance(address, str) or "://" not in address:
+        raise UserError(f"--scheduler: {printable(path)} is not a Dask scheduler file (no \"address\" "
+                        "string like tcp://host:8786); give the file that dask scheduler --scheduler-file "
+                        "wrote, or tcp://host:port")
+    return check_scheduler(address)
+
+
+def _probe_scheduler(address: str, timeout: float) -> None:
+    """Connect to ``address`` and ask its identity, all within ``timeout`` seconds: a host that
+    accepts and never answers, an HTTP server or one that sends garbage is a one-line error
+    here, never a hang or a traceback from inside ``Client``.  Skipped inside a running event
+    loop (the caller's own asynchronous Dask)."""
+    import asyncio
+    try:
+        asyncio.get_running_loop()
+        return
+    except RuntimeError:
+        pass
+    from distributed.comm import connect
+
+    async def identity() -> Any:
+        # connect() bounds its own handshake (OSError after ``timeout``); the outer waits are
+        # the backstop, so that nothing here can outlast about twice the timeout
+        comm = await asyncio.wait_for(connect(address, timeout=timeout), timeout + 1.0)
+        try:
+            await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), timeout)
+            return await asyncio.wait_for(comm.read(), timeout)
+        finally:
+            comm.abort()
+
+    try:
+        reply = asyncio.run(identity())
+    except TimeoutError:
+        raise UserError(f"--scheduler: {printable(address)} did not answer as a Dask scheduler within "
+                        f"{timeout:g} s (is it a Dask scheduler, and reachable?)") from None
+    except OSError as e:
+        raise UserError(f"--scheduler: cannot reach a Dask scheduler at {printable(address)} "
+                        f"({printable(str(e))})") from None
+    except Exception as e:  # noqa: BLE001 - whatever a non-Dask peer makes Dask's comm raise
+        raise UserError(f"--scheduler: {printable(address)} is not a Dask scheduler ({type(e).__name__}: "
+                        f"{printable(str(e)[:200])})") from None
+    if not isinstance(reply, dict) or reply.get("type") != "Scheduler":
+        raise UserError(f"--scheduler: {printable(address)} answered, but not as a Dask scheduler "
+                        f"(identity: {printable(repr(reply)[:120])})")
+    if not reply.get("workers"):
+        raise UserError(f"--scheduler: the Dask scheduler at {printable(address)} has no workers; start "
+                        f"some (dask worker {printable(address)}) and run again")
 
 
 def _dask_call(fn: Callable, shared: Any, item: Any) -> Any:
