@@ -310,6 +310,21 @@ def shipped_models() -> list[str]:
     return sorted(p.stem for p in MODELS_DIR.glob("*.urdf"))
 
 
+def default_lock(name: str, path: Path) -> tuple[str, ...]:
+    """The joints :data:`DEFAULT_LOCK` locks for the known robot ``name``, if ``path`` is that
+    robot's own file (shipped or example-robot-data); nothing for another URDF that happens to
+    have the same name (an OEM ``baxter.urdf`` lacks example-robot-data's gripper joints)."""
+    joints = DEFAULT_LOCK.get(name, ())
+    if not joints:
+        return ()
+    shipped = MODELS_DIR / f"{name}.urdf"
+    own = shipped if shipped.is_file() else _erd_urdf_path(name)
+    try:
+        return joints if own is not None and os.path.samefile(own, path) else ()
+    except OSError:
+        return ()
+
+
 def _erd_urdf_path(name: str) -> Path | None:
     try:
         import example_robot_data as erd
@@ -849,7 +864,7 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     name, path = resolve(spec)
     raw = _read_description(path, xacro_args, package_path)
     auto = lock is None or list(lock) != []
-    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
+    lock = list(default_lock(name, path) if lock is None else lock)
     prep = _prepare(raw, str(path), lock, mimic=mimic, auto_lock=auto, name=name)
     model = _build_model(prep.text, path)
     model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),

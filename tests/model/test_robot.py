@@ -538,3 +538,18 @@ def test_mimic_grippers_are_locked_by_default():
         assert load_robot("baxter", lock=[]).n == 19    # --lock none keeps every joint
     with pytest.raises(ModelError, match="mimic"):
         load_robot("baxter", lock=[], mimic="couple").require_uncoupled("the index")
+
+
+def test_known_robot_locks_apply_only_to_its_own_file(tmp_path):
+    """An OEM baxter.urdf without example-robot-data's gripper joints loads with nothing
+    locked; the known robot, by name or by the path of its own file, keeps its default."""
+    from linearity.model.robot import default_lock, resolve
+    other = tmp_path / "baxter.urdf"
+    other.write_text((MODELS_DIR / "planar_3r.urdf").read_text())
+    r = load_robot(str(other))
+    assert r.n == 3 and r.locked == []
+    name, own = resolve("baxter")
+    assert default_lock("baxter", own) and default_lock("baxter", other) == ()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert load_robot(str(own)).n == load_robot("baxter").n == 15
