@@ -28,8 +28,9 @@ Rules (all are errors):
 
 urdfdom's own requirements that have an obvious value are met on the user's behalf by
 :func:`fill_urdfdom_defaults` before the checks, each with a :class:`URDFFixWarning` naming
-the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a ``<robot>`` without
-``name`` gets the file name.
+the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a negative ``effort`` or
+``velocity`` (Pinocchio's bound ± the value would have its lower end above the upper) its
+absolute value, a ``<robot>`` without ``name`` gets the file name.
 
 Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
 neither an external entity (XXE) nor an entity bomb is ever expanded.  An entity can be
@@ -80,7 +81,17 @@ def fill_urdfdom_defaults(root: ET.Element, source: str, name: str) -> list[str]
         notes.append(f"{source}: <robot> has no name; using '{name}' (urdfdom needs one)")
     for joint in root.findall("joint"):
         lim = joint.find("limit")
-        if lim is None or joint.get("type") not in ("revolute", "prismatic"):
+        if lim is None:
+            continue
+        for a in ("effort", "velocity"):
+            raw = (lim.get(a) or "").strip(XML_SPACE)
+            if _DECIMAL.match(raw) and math.isfinite(float(raw)) and float(raw) < 0:
+                # Pinocchio reads [-effort, effort]: a negative one is a lower bound above the upper
+                lim.set(a, repr(-float(raw)))
+                notes.append(f"{source}: joint '{joint.get('name')}' <limit {a}=\"{raw}\"> is negative "
+                             f"(a bound, ± the value); using {-float(raw):g}; fix the file with "
+                             f"{a}=\"{-float(raw):g}\"")
+        if joint.get("type") not in ("revolute", "prismatic"):
             continue
         for a in ("effort", "velocity"):
             if lim.get(a) is None:

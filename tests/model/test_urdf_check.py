@@ -98,6 +98,21 @@ def test_the_unchanged_file_loads_and_limits_zero_zero_mean_a_full_turn(tmp_path
     assert r.lower[1] == pytest.approx(-3.141592653589793) and r.upper[1] == pytest.approx(3.141592653589793)
 
 
+@pytest.mark.parametrize("attr", ["effort", "velocity"])
+def test_a_negative_effort_or_velocity_is_a_warning_with_the_fix(tmp_path, attr):
+    """eve_r3's files: Pinocchio reads ±effort, so a negative one stopped it; the bound is the
+    absolute value, with a warning naming the joint and the fix."""
+    from linearity.model.urdf_check import URDFFixWarning
+    old = {"effort": 'effort="30.0"', "velocity": 'velocity="3.0"'}[attr]
+    p = tmp_path / "neg.urdf"
+    p.write_text(mutate(J2_LIMIT, J2_LIMIT.replace(old, old.replace('="', '="-'))))
+    with pytest.warns(URDFFixWarning, match=rf"joint 'joint2' <limit {attr}=\"-[0-9.]+\"> is negative.*"
+                                            rf"fix the file with {attr}=\"[0-9.]+\""):
+        r = L.load_robot(str(p))
+    limit = r.model.effortLimit if attr == "effort" else r.model.velocityLimit
+    assert float(limit[1]) == pytest.approx(30.0 if attr == "effort" else 3.0)
+
+
 def test_a_comment_that_mentions_an_entity_is_no_declaration(tmp_path):
     p = tmp_path / "ok.urdf"
     p.write_text(mutate("</robot>", "<!-- an example: <!ENTITY len \"0.4\"> -->\n</robot>"))
