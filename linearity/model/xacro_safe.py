@@ -469,7 +469,13 @@ class Guard:
             if inner == "cwd":
                 raise _Refusal("$(cwd)")
             if inner.startswith("eval ") or inner == "eval":
-                return str(self.eval_substitution(inner[4:]))
+                try:
+                    return str(self.eval_substitution(inner[4:]))
+                except NameError as e:    # name the substitution, not only the name
+                    return self.fail(f"{self.current()}: the xacro substitution '{_shown(s)}': {_shown(str(e))} "
+                                     "(only the arguments, arg(), true, false and math are defined in $(eval)); if "
+                                     "you trust the file's author, add --trust-xacro to expand it with xacro's full "
+                                     "Python (docs/models.md)")
             check_substitution(s, sa._collect_args)
         except _Refusal as r:
             return self.refuse(s, r)

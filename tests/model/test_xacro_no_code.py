@@ -126,5 +126,5 @@ def test_every_command_that_opens_a_xacro_runs_nothing(tmp_path, capsys):
                  ["optimize", str(design), "--out", str(tmp_path / "o"), "--no-plots"]):
         line = _refused(capsys, argv)
         assert not marker.exists(), argv
-        assert "x.urdf.xacro" in line and ("--trust-xacro" in line or "not defined" in line), (argv, line)
+        assert "x.urdf.xacro" in line and "'$(eval open(" in line and "--trust-xacro" in line, (argv, line)
     assert not any((tmp_path / n).exists() for n in ("eq.py", "v.html", "x.xml", "o"))
