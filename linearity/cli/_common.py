@@ -129,6 +129,7 @@ def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
     error (:func:`check_finite`), never printed."""
     check_finite(data)
     out = sys.stderr if stdout_taken() else sys.stdout
+    from .._util.text import printable
     used = getattr(args, "payload_used", None)
     if used is not None and isinstance(data, dict):   # every command taking --payload echoes it
         data.setdefault("payload", used)
@@ -140,7 +141,7 @@ def emit(args: argparse.Namespace, data: dict, text: Callable[[], str]) -> int:
             lines = body.split("\n")
             at = 0 if len(lines) > 1 and set(lines[1]) <= {"-", " "} else 1
             body = "\n".join(lines[:at] + [payload_line(used)] + lines[at:])
-        out.write(body + "\n")
+        out.write(printable(body, lines=True) + "\n")
     return 0
 
 

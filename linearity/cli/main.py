@@ -68,6 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--force", action="store_true",
                            help="lift the size caps of input files and the work estimates "
                                 "(docs/errors.md)")
+        if "--trust-xacro" not in p._option_string_actions:
+            p.add_argument("--trust-xacro", action="store_true",
+                           help="expand .xacro models with xacro's own Python evaluation: a .xacro is "
+                                "a program, so only for files whose author you trust (docs/models.md)")
         _strict_types(p)
     for act in sub._choices_actions:   # a command without its own description shows its help line
         cmd = sub.choices[act.dest]
@@ -141,13 +145,14 @@ def _version() -> str:
 def _warning_printer():
     """``warnings.showwarning`` for one command: each distinct message once, on stderr, as
     ``linearity: warning: MESSAGE`` on one line, never with Python's source line (docs/cli.md)."""
+    from .._util.text import printable
     seen: set[str] = set()
 
     def show(message, category, filename, lineno, file=None, line=None) -> None:
         text = " ".join(str(message).split())
         if text not in seen:
             seen.add(text)
-            print(f"linearity: warning: {text}", file=sys.stderr)
+            _print_err(f"linearity: warning: {printable(text)}")
     return show
 
 
@@ -158,14 +163,29 @@ def _error(msg: str) -> None:
             sys.stderr.write("\r\033[K")
     except (AttributeError, ValueError):
         pass
+    from .._util.text import printable
     one = " ".join(part.strip() for part in msg.splitlines() if part.strip()) or "unknown error"
-    print(f"linearity: error: {one}", file=sys.stderr, flush=True)
+    _print_err(f"linearity: error: {printable(one)}")
+
+
+def _print_err(line: str) -> None:
+    """``line`` on stderr; characters its encoding cannot hold are replaced, not an error."""
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except UnicodeEncodeError:
+        enc = getattr(sys.stderr, "encoding", None) or "ascii"
+        print(line.encode(enc, "backslashreplace").decode(enc, "replace"), file=sys.stderr, flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; exit status 0, 2 (bad input, one line on stderr), 130 (Ctrl-C) or
     143 (SIGTERM), with ``linearity: interrupted`` as the last stderr line on a signal."""
     argv = _fix_negative_values(list(sys.argv[1:] if argv is None else argv))
+    _replace_unencodable()
+    _check_mpl_backend()
+    if hasattr(signal, "SIGXFSZ"):   # ulimit -f: a write past the limit is an OSError (EFBIG), one line
+        with contextlib.suppress(ValueError, OSError):   # not the main thread
+            signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     if not _stdout_usable():
         _error("standard output is closed; run with an output (e.g. > FILE)")
         return 1
@@ -179,6 +199,32 @@ def main(argv: list[str] | None = None) -> int:
     if rc in (0, 1):
         rc = _flush_stdout(rc)
     return rc
+
+
+def _replace_unencodable() -> None:
+    """A terminal that cannot encode a character (``LC_ALL=C``, ``PYTHONIOENCODING=latin-1``)
+    gets a replacement character (``?``) instead of a ``UnicodeEncodeError``."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(AttributeError, ValueError, OSError):
+            if (getattr(stream, "errors", None) or "strict") in ("strict", "surrogateescape"):
+                stream.reconfigure(errors="replace")  # type: ignore[union-attr]
+
+
+#: matplotlib's built-in backends (``MPLBACKEND`` may also be ``module://…``).
+MPL_BACKENDS = {"gtk3agg", "gtk3cairo", "gtk4agg", "gtk4cairo", "macosx", "nbagg", "notebook", "qtagg",
+                "qtcairo", "qt5agg", "qt5cairo", "tkagg", "tkcairo", "webagg", "wx", "wxagg", "wxcairo",
+                "agg", "cairo", "pdf", "pgf", "ps", "svg", "template", "inline"}
+
+
+def _check_mpl_backend() -> None:
+    """An ``MPLBACKEND`` matplotlib does not know would stop its import: Agg instead, with a note
+    (the toolkit draws with Agg anyway)."""
+    value = os.environ.get("MPLBACKEND")
+    if value is None or value.lower() in MPL_BACKENDS or value.startswith("module://"):
+        return
+    from .._util.text import printable
+    os.environ["MPLBACKEND"] = "Agg"
+    _print_err(f"linearity: note: MPLBACKEND={printable(value)!s} is not a matplotlib backend; using Agg")
 
 
 #: Options (argparse ``dest``) naming input files: remembered as inputs of the run at once, so
@@ -236,7 +282,8 @@ def _run(args: argparse.Namespace) -> int:
     from .._util.files import note_input, run_scope
     rc: int | None = None
     try:
-        with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False))):
+        with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False)),
+                                                   trust_xacro=bool(getattr(args, "trust_xacro", False))):
             for dest in INPUT_OPTIONS:  # known before any output is opened
                 for v in _values(getattr(args, dest, None)):
                     if os.path.isfile(v):

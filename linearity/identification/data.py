@@ -498,6 +498,13 @@ def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
         raw = read_input(path, "data file", data=True)
     except UserError as e:
         raise DataError(str(e)) from None
+    from ..dynamics.guard import ResourceError, check_npz_read
+    try:
+        check_npz_read(path, raw)   # from the .npy headers, before anything is inflated
+    except ResourceError:
+        raise
+    except UserError as e:          # not an archive of numeric arrays
+        raise DataError(str(e)) from None
     try:
         with np.load(io.BytesIO(raw), allow_pickle=False) as z:
             arrays = {k: np.asarray(z[k]) for k in z.files}

@@ -323,6 +323,21 @@ def shipped_models() -> list[str]:
     return sorted(p.stem for p in MODELS_DIR.glob("*.urdf"))
 
 
+def default_lock(name: str, path: Path) -> tuple[str, ...]:
+    """The joints :data:`DEFAULT_LOCK` locks for the known robot ``name``, if ``path`` is that
+    robot's own file (shipped or example-robot-data); nothing for another URDF that happens to
+    have the same name (an OEM ``baxter.urdf`` lacks example-robot-data's gripper joints)."""
+    joints = DEFAULT_LOCK.get(name, ())
+    if not joints:
+        return ()
+    shipped = MODELS_DIR / f"{name}.urdf"
+    own = shipped if shipped.is_file() else _erd_urdf_path(name)
+    try:
+        return joints if own is not None and os.path.samefile(own, path) else ()
+    except OSError:
+        return ()
+
+
 def _erd_urdf_path(name: str) -> Path | None:
     try:
         import example_robot_data as erd
@@ -416,7 +431,13 @@ def _captured_stderr():
     except (OSError, ValueError):  # no usable fd 2: nothing to capture
         yield out
         return
-    with tempfile.TemporaryFile() as buf:
+    try:
+        buf = _capture_file()
+    except OSError:  # no memory file and no writable temporary folder: nothing is captured
+        os.close(saved)
+        yield out
+        return
+    with buf:
         os.dup2(buf.fileno(), 2)
         try:
             yield out
@@ -425,6 +446,15 @@ def _captured_stderr():
             os.close(saved)
             buf.seek(0)
             out.append(buf.read().decode("utf-8", "replace"))
+
+
+def _capture_file():
+    """A file for urdfdom's messages: an anonymous memory file (Linux, no temporary folder
+    needed), else a temporary file."""
+    if hasattr(os, "memfd_create"):
+        with contextlib.suppress(OSError):
+            return os.fdopen(os.memfd_create("linearity-urdfdom", getattr(os, "MFD_CLOEXEC", 0)), "w+b")
+    return tempfile.TemporaryFile()
 
 
 #: Above this many bytes of URDF, Pinocchio parses in a child process, so that Ctrl-C and
@@ -861,7 +891,7 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     name, path = resolve(spec)
     raw = _read_description(path, xacro_args, package_path)
     auto = lock is None or list(lock) != []
-    lock = list(DEFAULT_LOCK.get(name, ()) if lock is None else lock)
+    lock = list(default_lock(name, path) if lock is None else lock)
     prep = _prepare(raw, str(path), lock, mimic=mimic, auto_lock=auto, name=name)
     model = _build_model(prep.text, path)
     model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),

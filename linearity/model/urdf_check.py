@@ -28,11 +28,14 @@ Rules (all are errors):
 
 urdfdom's own requirements that have an obvious value are met on the user's behalf by
 :func:`fill_urdfdom_defaults` before the checks, each with a :class:`URDFFixWarning` naming
-the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a ``<robot>`` without
-``name`` gets the file name.
+the element: a ``<limit>`` without ``effort`` or ``velocity`` gets 0, a negative ``effort`` or
+``velocity`` (Pinocchio's bound ± the value would have its lower end above the upper) its
+absolute value, a ``<robot>`` without ``name`` gets the file name.
 
 Document type declarations with entities (``<!ENTITY``) are refused before parsing, so that
-neither an external entity (XXE) nor an entity bomb is ever expanded.
+neither an external entity (XXE) nor an entity bomb is ever expanded.  An entity can be
+declared only inside a ``<!DOCTYPE``: a file without one whose ``<!ENTITY`` text sits only in
+comments (a commented-out example) declares nothing and is read.
 """
 from __future__ import annotations
 
@@ -53,6 +56,7 @@ XML_SPACE = " \t\r\n"
 #: Links plus joints above which a URDF is refused without ``--force`` (counted before parsing).
 MAX_ELEMENTS = 10000
 _ENTITY = re.compile(r"<!\s*ENTITY", re.IGNORECASE)
+_DOCTYPE = re.compile(r"<!\s*DOCTYPE", re.IGNORECASE)
 _MOVING = ("revolute", "continuous", "prismatic")
 
 
@@ -77,7 +81,17 @@ def fill_urdfdom_defaults(root: ET.Element, source: str, name: str) -> list[str]
         notes.append(f"{source}: <robot> has no name; using '{name}' (urdfdom needs one)")
     for joint in root.findall("joint"):
         lim = joint.find("limit")
-        if lim is None or joint.get("type") not in ("revolute", "prismatic"):
+        if lim is None:
+            continue
+        for a in ("effort", "velocity"):
+            raw = (lim.get(a) or "").strip(XML_SPACE)
+            if _DECIMAL.match(raw) and math.isfinite(float(raw)) and float(raw) < 0:
+                # Pinocchio reads [-effort, effort]: a negative one is a lower bound above the upper
+                lim.set(a, repr(-float(raw)))
+                notes.append(f"{source}: joint '{joint.get('name')}' <limit {a}=\"{raw}\"> is negative "
+                             f"(a bound, ± the value); using {-float(raw):g}; fix the file with "
+                             f"{a}=\"{-float(raw):g}\"")
+        if joint.get("type") not in ("revolute", "prismatic"):
             continue
         for a in ("effort", "velocity"):
             if lim.get(a) is None:
@@ -90,10 +104,25 @@ def fill_urdfdom_defaults(root: ET.Element, source: str, name: str) -> list[str]
 
 
 def refuse_entities(text: str, source: str) -> None:
-    """Raise if ``text`` declares XML entities (XXE, entity bombs)."""
-    if _ENTITY.search(text):
+    """Raise if ``text`` declares XML entities (XXE, entity bombs).
+
+    With a ``<!DOCTYPE`` anywhere, any ``<!ENTITY`` is refused (a quoted ``<!--`` inside the
+    declaration could hide one from a comment scan); without one, only an ``<!ENTITY``
+    outside comments is."""
+    if _ENTITY.search(text) and (_DOCTYPE.search(text) or _ENTITY.search(_outside_comments(text))):
         raise URDFError(f"URDF {source} declares XML entities (<!ENTITY …>); they are not allowed "
                         "in a robot description (expand them first)")
+
+
+def _outside_comments(text: str) -> str:
+    """``text`` without its ``<!-- … -->`` comments (one linear pass; an unterminated comment
+    is kept)."""
+    out, i = [], 0
+    while (a := text.find("<!--", i)) >= 0 and (b := text.find("-->", a + 4)) >= 0:
+        out.append(text[i:a])
+        i = b + 3
+    out.append(text[i:])
+    return " ".join(out)
 
 
 def check_urdf(root: ET.Element, source: str) -> None:

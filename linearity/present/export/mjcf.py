@@ -351,7 +351,7 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
     (all or nothing).  With ``check`` (default) MuJoCo must be installed: the model is
     compiled and its H (armature included) and G compared with the toolkit's before anything
     is written.  Returns ``{"path", "meshes": [files], "check": {...}}``."""
-    from ..._util.files import outputs
+    from ..._util.files import outputs, write_output
 
     path = Path(path)
     if path.suffix.lower() not in (".xml", ".mjcf"):
@@ -369,8 +369,8 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
         for rel, data in files.items():
             staged = run.file(path.parent / rel, "--output mesh")
             assert staged is not None
-            staged.write_bytes(data)
+            write_output(staged, data, "--output mesh")
         staged = run.file(path, "--output")
         assert staged is not None
-        staged.write_text(text, encoding="utf-8")
+        write_output(staged, text, "--output")
     return info
