@@ -344,7 +344,8 @@ def test_adjusted_points_are_checked_at_every_level(planar):
     for lev in range(2):
         s = res.spring_objects(lev)[0]
         chk = geometry_checks(res, lev)[0]
-        direct = spring_check(robot, cm, res.problem.springs[0]["spec"], 1, 3, s.point_prev, s.point, region)
+        direct = spring_check(robot, cm, res.problem.springs[0]["spec"], 1, 3, s.point_prev, s.point, region,
+                              final=True)   # the report's check is the dense final one
         assert chk["offset_from"] == pytest.approx(direct["offset_from"], abs=1e-12)
         for g, v in direct["links"].items():
             assert chk["links"][g]["distance"] == pytest.approx(v["distance"], abs=1e-12)

@@ -40,7 +40,9 @@ def test_ur5_nonadjacent_springs_balance_statically(tmp_path):
     assert rep["global_optimum"] and rep["convex"]
     assert rep["reduction_pct"] > 99.0                       # study: −99.26 %
     assert rep["contributions_after"]["totals"]["G"] < 1e-3 * rep["contributions_before"]["totals"]["G"]
-    assert rep["added_mass"] == pytest.approx(0.6) and rep["added_mass"] <= 0.2 * 16.99
+    # three 0.2 kg springs, one unused (k ≈ 0: not built, solved again without its mass)
+    assert rep["urdf"]["unused_springs_left_out"] == 1
+    assert rep["added_mass"] == pytest.approx(0.4) and rep["added_mass"] <= 0.2 * 16.99
     for s in rep["springs"]:
         assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9)
         assert s["max_force"] <= 1000 * (1 + 1e-9)
