@@ -161,11 +161,7 @@ def test_moved_names_warn_and_are_the_new_functions(module, name, new):
 # ---------------------------------------------------------------- cycles inside a package
 #: import cycles (strongly connected sets of modules, module-level or lazy imports) that still
 #: exist inside a package; the list may only shrink, and a new cycle fails
-KNOWN_CYCLES: list[frozenset[str]] = [
-    frozenset({"linearity.design.geometry", "linearity.design.lengths", "linearity.design.robust",
-               "linearity.design.spec", "linearity.design.variables"}),
-    frozenset({"linearity.design.report", "linearity.design.solve"}),
-]
+KNOWN_CYCLES: list[frozenset[str]] = []
 
 
 def import_graph(root: Path = ROOT) -> dict[str, set[str]]:

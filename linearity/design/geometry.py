@@ -41,6 +41,7 @@ import casadi as ca
 import numpy as np
 
 from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance, segment_lower_bound
+from .constraints import Constraint
 
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
 CLEARANCE_SAMPLES = 128
@@ -107,7 +108,6 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
     ``start`` (in its plane and inside its edges: linear rows, re-chosen every round)."""
     from .._util.errors import InfeasibleDesignError
     from ..model.collision import closest_on_triangles, nearest_triangle, surface_distance
-    from .variables import Constraint
     hull = cm.hulls[link]
     if all(isinstance(v, float) for v in point):
         off = surface_distance(hull, _numeric(point))
@@ -240,7 +240,6 @@ def add_clearance_rows(b, sp, rec: dict, a0: np.ndarray, d0: np.ndarray, Q: np.n
 def add_point_rows(b, points: list, items: list, hint: str) -> int:
     """Rows ``Σ_k c_k·points[k] + c0 ≥ need`` (``items``: ``(coefficients per point, c0, need,
     name)``; points: lists of numbers or SX); rows that depend on no variable are left out."""
-    from .variables import Constraint
     if not items:
         return 0
     x = ca.vertcat(*[ca.SX(v) if isinstance(v, float) else v for pt in points for v in pt])
@@ -258,7 +257,6 @@ def add_point_rows(b, points: list, items: list, hint: str) -> int:
 def add_min_length_rows(b, sp, rec: dict, Q: np.ndarray) -> None:
     """``l(q)² ≥ min_length²`` at the configurations ``Q`` (free points)."""
     from ..model.springs import relative_transform
-    from .variables import Constraint
     i, j, a, d = rec["from"], rec["to"], rec["a"], rec["d"]
     for s, q in enumerate(Q):
         R, p = relative_transform(b.robot, i, j, q)

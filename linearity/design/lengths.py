@@ -9,11 +9,14 @@ rod from ``p + s d`` to ``p`` is removed): :func:`rod_params`.  ``total_length``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .._util.errors import InfeasibleDesignError, UserError
-from .spec import DesignSpec, LengthSpec
+
+if TYPE_CHECKING:
+    from .spec import DesignSpec, LengthSpec
 
 
 @dataclass

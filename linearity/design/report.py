@@ -7,10 +7,10 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from ..model import params as P
-from .solve import DesignResult
 
 if TYPE_CHECKING:
     from ..index.torque import TorqueIndex
+    from .solve import DesignResult
 
 
 def _contrib(index, pi, sigma=None) -> dict:

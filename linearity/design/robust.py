@@ -32,6 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from .fields import _check_keys, _err, _interval, _link_ref, _num, _vec3
+
 #: what ``adjust`` may re-set per payload level
 ADJUST = ("from", "to", "stiffness")
 
@@ -75,7 +77,6 @@ class ToleranceSpec:
 # ---------------------------------------------------------------------------- parsing
 def parse_payload_table(data: dict, spec, src: str) -> None:
     """``[payload]`` → ``spec.payload`` (checked; the link is resolved on the robot later)."""
-    from .spec import _check_keys, _err, _interval, _link_ref, _vec3
     if "payload" not in data:
         return
     t = data["payload"]
@@ -105,7 +106,6 @@ def parse_payload_table(data: dict, spec, src: str) -> None:
 
 def parse_tolerance_table(data: dict, spec, src: str) -> None:
     """``[tolerance]`` → ``spec.tolerance``."""
-    from .spec import _check_keys, _err, _num
     if "tolerance" not in data:
         return
     t = data["tolerance"]
@@ -132,7 +132,6 @@ def parse_tolerance_table(data: dict, spec, src: str) -> None:
 
 def check_adjust(spec, src: str) -> None:
     """``adjust`` in ``[[springs]]``: a free quantity, and a payload with ≥ 2 levels."""
-    from .spec import _err
     adjusted = [sp for sp in spec.springs if sp.adjust is not None]
     for sp in adjusted:
         key = f"{sp.key}.adjust"

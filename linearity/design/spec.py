@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,16 +17,15 @@ from typing import Any
 from .._util.errors import UserError
 from .._util.files import safe_name
 from ..model.params import PARAM_NAMES
-from ..model.robot import parse_number
 from .bodies import MIRRORS, SHAPES
+from .fields import DesignSpecError, _check_keys, _err, _interval, _link_ref, _num, _vec, _vec3
+from .links import spring_links
 
 #: Names accepted in ``free``: the report's parameter names and three groups.
 GROUPS = {"mass": ("M",), "com": ("MX", "MY", "MZ"),
           "inertia": ("XX", "XY", "XZ", "YY", "YZ", "ZZ"), "all": PARAM_NAMES}
 
 
-class DesignSpecError(UserError):
-    """A design specification is malformed; the message names the key."""
 
 
 @dataclass
@@ -197,7 +195,6 @@ class DesignSpec:
             if robot is None:
                 raise DesignSpecError(f"{self.source}: a design with [[springs]] needs the robot to build "
                                       "its index: spec.index_options(robot)")
-            from .variables import spring_links
             out["spring_groups"] = [spring_links(robot, sp) for sp in self.springs]
         return out
 
@@ -279,73 +276,6 @@ def _table_list(data: dict, key: str, src: str) -> list:
 
 
 # ---------------------------------------------------------------------------- helpers
-def _err(src: str, key: str, msg: str) -> DesignSpecError:
-    return DesignSpecError(f"{src}: {key}: {msg}")
-
-
-def _num(v: Any, src: str, key: str) -> float:
-    if isinstance(v, bool):
-        raise _err(src, key, f"expected a number, got {v!r}")
-    if isinstance(v, (int, float)):
-        try:
-            x = float(v)
-        except OverflowError:  # an integer of hundreds of digits
-            raise _err(src, key, f"{str(v)[:20]}… is out of range (beyond ±1.8e308)") from None
-    elif isinstance(v, str):
-        try:
-            x = parse_number(v, key)
-        except UserError:
-            raise _err(src, key, f"'{v[:40]}' is not a number (numbers and expressions in pi are allowed)") \
-                from None
-    else:
-        raise _err(src, key, f"expected a number, got {type(v).__name__}")
-    if not math.isfinite(x):
-        raise _err(src, key, "must be finite")
-    return x
-
-
-def _vec(v: Any, n: int, src: str, key: str) -> tuple[float, ...]:
-    if not isinstance(v, (list, tuple)) or len(v) != n:
-        raise _err(src, key, f"expected a list of {n} numbers, got {v!r}")
-    return tuple(_num(x, src, f"{key}[{i}]") for i, x in enumerate(v))
-
-
-def _vec3(v: Any, src: str, key: str) -> tuple[float, float, float]:
-    """A list of 3 numbers (a point, a direction or box edges)."""
-    x, y, z = _vec(v, 3, src, key)
-    return (x, y, z)
-
-
-def _interval(v: Any, src: str, key: str, nonneg: bool = False) -> tuple[float, float]:
-    """A number (fixed) or ``[lower, upper]``."""
-    if isinstance(v, (list, tuple)):
-        lo, hi = _vec(v, 2, src, key)
-    else:
-        lo = hi = _num(v, src, key)
-    if lo > hi:
-        raise _err(src, key, f"lower bound {lo:g} exceeds upper bound {hi:g}; swap or relax them")
-    if nonneg and lo < 0:
-        raise _err(src, key, f"lower bound {lo:g} is negative; a mass must be ≥ 0")
-    return lo, hi
-
-
-def _check_keys(d: dict, allowed: Sequence[str], src: str, key: str) -> None:
-    if not isinstance(d, dict):
-        raise _err(src, key, f"expected a table, got {type(d).__name__}")
-    for k in d:
-        if k not in allowed:
-            raise _err(src, f"{key}.{k}" if key else k,
-                       f"unknown key; allowed here: {', '.join(allowed)}")
-
-
-def _link_ref(v: Any, src: str, key: str) -> int | str:
-    if isinstance(v, bool) or not isinstance(v, (int, str)):
-        raise _err(src, key, "expected a joint number (1-based) or a link/joint name")
-    if isinstance(v, int) and v < 1:
-        raise _err(src, key, f"joint numbers start at 1, got {v}")
-    return v
-
-
 def _free(v: Any, src: str, key: str) -> tuple[str, ...]:
     if isinstance(v, str):
         v = [v]

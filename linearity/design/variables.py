@@ -33,28 +33,18 @@ from ..model import params as P
 from ..model import validity as V
 from ..model.params import InconsistentInertiaError, PhysicalConsistencyWarning
 from .bodies import pair_params, unit_inertia
-from .spec import DesignSpec
+from .constraints import Constraint
+from .links import resolve_link, spring_links
 
 if TYPE_CHECKING:
     from ..index.le import LinearityIndex
     from ..index.lengths import LengthIndex
     from ..index.torque import TorqueIndex
     from ..model.robot import Robot
+    from .spec import DesignSpec
 
 #: Default lower bound on a free link mass (kg): positive mass.
 MIN_LINK_MASS = 1e-6
-
-
-@dataclass
-class Constraint:
-    """A named constraint ``lb ≤ g ≤ ub`` and what to relax if it blocks."""
-
-    name: str
-    lb: float
-    ub: float
-    hint: str
-    kind: str = "linear"     # "linear", "psd", "mass", "spring", "geometry" or "length"
-    link: int | None = None  # 0-based link for "psd" rows
 
 
 @dataclass
@@ -136,41 +126,8 @@ class DesignProblem:
         return ca.Function("lengths", [self.x], [self.length_expr])
 
 
-def resolve_link(robot, ref, key: str) -> int:
-    """A 1-based joint number or a link/joint name → 0-based link index."""
-    if isinstance(ref, int):
-        if not 1 <= ref <= robot.n:
-            raise UserError(f"{key}: link {ref} does not exist; {robot.name} has links 1…{robot.n}")
-        return ref - 1
-    s = str(ref)
-    if s.isdigit():
-        return resolve_link(robot, int(s), key)
-    for names in (robot.link_names, robot.joint_names):
-        if s in names:
-            return names.index(s)
-    raise UserError(f"{key}: no link or joint named '{s}'; links are "
-                    + ", ".join(f"{k + 1}={nm}" for k, nm in enumerate(robot.link_names)))
 
 
-def spring_links(robot, sp) -> tuple[int, int]:
-    """``(from, to)`` links of a :class:`~linearity.design.spec.SpringSpec` (1-based, 0 = ground;
-    ``from`` defaults to the parent of ``to``), checked to lie on one branch."""
-    from ..model.springs import SpringError, path_joints
-    j = resolve_link(robot, sp.to_link, f"{sp.key}.to") + 1
-    if sp.from_link is None:
-        i = int(robot.model.parents[j])
-    elif sp.from_link == 0 or sp.from_link == "0":
-        i = 0
-    else:
-        i = resolve_link(robot, sp.from_link, f"{sp.key}.from") + 1
-    if i >= j:
-        raise UserError(f"{sp.label}: from = link {i} is not before to = link {j}; a spring runs from a "
-                        "link to a later link of its branch")
-    try:
-        path_joints(robot, i, j)
-    except SpringError as e:
-        raise UserError(f"{sp.label}: {e}") from None
-    return i, j
 
 
 class _Builder:
