@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, cast
 import casadi as ca
 import numpy as np
 
-from .._util import interrupts
+from .._util import ipopt
 from .._util.errors import InfeasibleDesignError
 from .._util.result import Result
 from ..model import params as P
@@ -257,8 +257,7 @@ class Solver:
             f = ca.mtimes([pi.T, Q, pi]) + 2 * ca.dot(b, pi) + float(ix.c)
         linear = pr.convex and not pr.psd_rows and not pr.nonlinear_constraints
         opts: dict[str, bool | float | str] = {
-            "print_time": False, "show_eval_warnings": False, "ipopt.print_level": 0, "ipopt.sb": "yes",
-            "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
+            "show_eval_warnings": False, "ipopt.tol": pr.spec.tol, "ipopt.acceptable_tol": max(pr.spec.tol * 100, 1e-9),
             "ipopt.constr_viol_tol": 1e-11, "ipopt.acceptable_constr_viol_tol": 1e-10,
             "ipopt.bound_relax_factor": 0.0, "ipopt.honor_original_bounds": "yes",
             "ipopt.max_iter": pr.spec.max_iter, "ipopt.mu_strategy": "adaptive"}
@@ -268,7 +267,7 @@ class Solver:
         opts.update(options or {})
         self.lbg = np.array([c.lb for c in pr.constraints], dtype=float)
         self.ubg = np.array([c.ub for c in pr.constraints], dtype=float)
-        self.solver = ca.nlpsol("design", "ipopt", {"x": pr.x, "f": f, "g": pr.g_expr}, opts)
+        self.solver = ipopt.nlp_solver("design", pr.x, f, pr.g_expr, opts)
         self.pi_fun, self.host_fun, self.g_fun = pr.functions()
         self.sigma_fun = pr.sigma_function()
         self.length_fun = pr.length_function()
@@ -310,11 +309,8 @@ class Solver:
 
     def run(self, x0: np.ndarray) -> tuple[StartOutcome, dict]:
         pr = self.problem
-        t0 = time.perf_counter()
-        sol = self.solver(x0=x0, lbx=pr.lbx, ubx=pr.ubx, lbg=self.lbg, ubg=self.ubg)
-        dt = time.perf_counter() - t0
-        interrupts.check()  # CasADi turns a Ctrl-C into NonIpopt_Exception_Thrown: stop here
-        return self.outcome(sol, self.solver.stats(), dt)
+        sol, info = ipopt.run(self.solver, x0=x0, lbx=pr.lbx, ubx=pr.ubx, lbg=self.lbg, ubg=self.ubg)
+        return self.outcome(sol, {"return_status": info.status, "iter_count": info.iterations}, info.seconds)
 
     def outcome(self, sol: dict, st: dict, dt: float) -> tuple[StartOutcome, dict]:
         """IPOPT's answer (``sol``, ``stats()``, seconds) → the start's outcome and duals."""

@@ -12,8 +12,8 @@ import pytest
 from linearity._util import ipopt
 
 ROOT = Path(__file__).resolve().parents[2] / "linearity"
-#: design/solve.py sets its own options on the same wrapper once the design work lands
-KNOWN = {"design/solve.py"}
+#: none left: every solver is made by ipopt.nlp_solver
+KNOWN: set[str] = set()
 
 
 def test_closed_form_optimum_and_info():
