@@ -63,7 +63,7 @@ def main(repeats: int = 3) -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             t0 = time.perf_counter()
-            res = D.optimize(spec)
+            res = D.optimize(spec).result
             rep = jsonable(report_dict(res))
             t_opt = time.perf_counter() - t0
             ts = []

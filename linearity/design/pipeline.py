@@ -32,11 +32,12 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._util.errors import InfeasibleDesignError, UserError
+from .._util.result import Result
 
 #: rounds of the exchange step for sampled spring limits
 MAX_EXCHANGE = 6
@@ -44,19 +45,76 @@ MAX_EXCHANGE = 6
 LIMIT_RTOL = 1e-6
 
 
-@dataclass
-class DesignRun:
-    """What :func:`optimize` did: the result, its report (JSON-ready) and the files written."""
+if TYPE_CHECKING:
+    from .solve import DesignResult
 
-    result: object
+
+@dataclass
+class DesignRun(Result):
+    """What :func:`optimize` did: the :class:`~linearity.design.solve.DesignResult`, its report
+    (JSON-ready, ``to_dict()``) and the files written (``{kind: path}``).  The result's figures a
+    caller reads most are properties here; everything else is ``run.result``'s."""
+
+    result: DesignResult
     report: dict
     files: dict[str, str] = field(default_factory=dict)
 
-    def __getattr__(self, name: str):
-        # everything else is the result's (status, bodies(), springs(), robot_after, …)
-        if name in ("result", "report", "files"):
-            raise AttributeError(name)
-        return getattr(self.result, name)
+    def to_dict(self) -> dict:
+        """The design report (``report.json``)."""
+        return self.report
+
+    @property
+    def status(self) -> str:
+        """IPOPT's status of the best start."""
+        return self.result.status
+
+    @property
+    def le_before(self) -> float:
+        """LE of the robot as published (or the objective before: expected LE with a payload)."""
+        return self.result.le_before
+
+    @property
+    def le_after(self) -> float:
+        """LE of the design found."""
+        return self.result.le_after
+
+    @property
+    def reduction_pct(self) -> float:
+        """How much lower LE is after the design (%)."""
+        return self.result.reduction_pct
+
+    @property
+    def pi_after(self) -> np.ndarray:
+        """The inertial parameters after the design (report order, 10 per link)."""
+        return self.result.pi_after
+
+    @property
+    def robot_after(self):
+        """The robot with the design applied."""
+        return self.result.robot_after
+
+    @property
+    def time_s(self) -> float:
+        """IPOPT's wall time over all starts (s)."""
+        return self.result.time_s
+
+    @property
+    def spread(self) -> dict:
+        """The starts' spread (best, worst, median LE, how many reached the best)."""
+        return self.result.spread
+
+    @property
+    def certificate(self) -> dict:
+        """The optimality certificate (convex or not, global or best of the starts)."""
+        return self.result.certificate
+
+    def bodies(self) -> list[dict]:
+        """The bolt-on bodies found (:meth:`DesignResult.bodies`)."""
+        return self.result.bodies()
+
+    def springs(self, level: int = 0) -> list[dict]:
+        """The springs found at payload level ``level`` (:meth:`DesignResult.springs`)."""
+        return self.result.springs(level)
 
 
 def load_spec(spec):

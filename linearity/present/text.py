@@ -16,6 +16,7 @@ from .labels import entry_label
 from .tables import display_zero_map, table
 
 if TYPE_CHECKING:
+    from ..design.pipeline import DesignRun
     from ..design.solve import DesignResult
     from ..dynamics.ld.dh import DHTable
     from ..identification.pipeline import Identification
@@ -195,6 +196,12 @@ def identification_text(ident: Identification) -> str:
             + f", largest error {100 * worst:.3g} % of the largest parameter")
 
 
+def design_run_text(run: DesignRun) -> str:
+    """The design report of an :func:`~linearity.optimize` run (its ``report.json``)."""
+    from .design_text import report_text
+    return report_text(run.report)
+
+
 def design_text(res: DesignResult) -> str:
     """The design report (:func:`linearity.design.report.report_text`)."""
     from ..design.report import report_dict
@@ -208,7 +215,8 @@ for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityInd
                       ("index.conditions.Conditions", conditions_text), ("dynamics.ld.dh.DHTable", dh_text),
                       ("simulation.run.SimResult", simulation_text), ("simulation.sweep.SweepResult", sweep_text),
                       ("identification.pipeline.Identification", identification_text),
-                      ("design.solve.DesignResult", design_text)):
+                      ("design.solve.DesignResult", design_text),
+                      ("design.pipeline.DesignRun", design_run_text)):
     register_text(f"linearity.{_key}", _render)
 
 
