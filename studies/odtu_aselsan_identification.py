@@ -67,7 +67,7 @@ from linearity.identification import (
     simulated_identification,
     trajectory_condition,
 )
-from linearity.identification.plots import plot_torques
+from linearity.present.identification_plots import plot_torques
 from linearity.present import jsonable, table
 
 #: Moments of inertia about a joint axis: positive for every physical robot.

@@ -320,7 +320,7 @@ def _run(args: argparse.Namespace, paths: dict, outs) -> int:
 
 def _finish(args: argparse.Namespace, robot, ident, paths: dict, outs, write_csv) -> int:
     """The output files (CSV, figures, --out set) and the report."""
-    from ..identification.plots import plot_parameters, plot_torques, plot_validation
+    from ..present.identification_plots import plot_parameters, plot_torques, plot_validation
     files = []
     if args.csv:
         if not args.simulate or ident.raw is None:
@@ -339,6 +339,10 @@ def _finish(args: argparse.Namespace, robot, ident, paths: dict, outs, write_csv
         from ..identification.export import write_identified
         from ..present.jsonable import dumps
         files += [str(outs.final(p)) for p in write_identified(robot, ident, paths)]
+        if ident.test is not None:
+            files.append(str(outs.final(plot_torques(robot, ident.test, ident, paths["out:torques.png"]))))
+        for k, v in enumerate(ident.validation_data):
+            files.append(str(outs.final(plot_validation(robot, v, ident, paths[f"out:validate{k}"]))))
         files.append(str(outs.final(paths["out:report.json"])))
         result["files"] = files
         atomic_write(paths["out:report.json"], dumps(result) + "\n")

@@ -67,10 +67,10 @@ def actuators_toml_text(robot, ident, theta: np.ndarray) -> str:
 
 
 def write_identified(robot, ident, paths: dict) -> list[Path]:
-    """Write the ``--out`` set but the report (the command writes ``report.json``) to the
-    staged ``paths`` (``out:NAME`` keys); returns them."""
+    """Write the ``--out`` set's model files (``identified.urdf``, ``actuators.toml``) to the
+    staged ``paths`` (``out:NAME`` keys); returns them.  The command writes its figures
+    (:mod:`linearity.present.identification_plots`) and ``report.json``."""
     from .._util.files import atomic_write
-    from .plots import plot_torques, plot_validation
     cons = ident.consistent
     if cons is None:
         raise UserError("--out writes the physically consistent estimate as a URDF: add --consistent")
@@ -81,8 +81,4 @@ def write_identified(robot, ident, paths: dict) -> list[Path]:
     p = paths["out:actuators.toml"]
     atomic_write(p, actuators_toml_text(robot, ident, cons.pi))
     out.append(p)
-    if ident.test is not None:
-        out.append(plot_torques(robot, ident.test, ident, paths["out:torques.png"]))
-    for k, v in enumerate(ident.validation_data):
-        out.append(plot_validation(robot, v, ident, paths[f"out:validate{k}"]))
     return out

@@ -40,7 +40,7 @@ def plot_validation(robot, data, ident, path, title: str | None = None) -> Path:
     """One experiment (rates complete): per joint, measured and predicted torques (left) and
     the residual measured − predicted (right), every sample, for the LS and consistent
     estimates (:func:`.validation.predict`, deadband rule included)."""
-    from .validation import predict
+    from ..identification.validation import predict
     plt = pyplot()
     preds = {"LS": predict(robot, data, ident.bp, ident.terms, ident.estimate.beta, ident.shape,
                            ident.known_pi)}
