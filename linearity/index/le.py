@@ -152,13 +152,15 @@ class LinearityIndex(QuadraticIndex):
 
     name = "LE"
     what = "the exact Linearity Index"
+    coupled_ok = True
 
     def __init__(self, robot: Robot, region=None, weights=None, h_target: str = "constant",
                  c_target: str = "zero", g_target: str = "constant", gravity: ArrayLike | None = None,
                  dynamics: Dynamics | None = None, engine: str = "auto", progress=None,
                  max_memory: float | None = None, spring_groups: Sequence[tuple[int, int]] = ()):
         check_targets(h_target, c_target, g_target)
-        self.weights = Weights.from_any(weights, robot.n)
+        cp = getattr(robot, "coupling", None)
+        self.weights = Weights.from_any(weights, robot.n if cp is None else cp.n)
         self._setup(robot, region, h_target, c_target, g_target, gravity, dynamics, engine, progress,
                     max_memory)
         #: designed springs: (from link, to link) per group, 1-based (0 = ground)
@@ -167,6 +169,8 @@ class LinearityIndex(QuadraticIndex):
 
     # ------------------------------------------------------------------ construction
     def _build(self) -> None:
+        if self.robot.coupling is not None:
+            return self._build_coupled()
         from .gram import GramBuilder, add_item, symmetrise
         n, P = self.n, self.P
         self._check_build()
@@ -232,10 +236,58 @@ class LinearityIndex(QuadraticIndex):
         self.Qz = Qz
         self._set_form(Qz[np.ix_(pi_cols, pi_cols)])      # over π̃ = [π, 1]: σ = 0
 
+    def _build_coupled(self) -> None:
+        """Q̃ on coupled mimic coordinates: exact grid sums (:mod:`linearity.index.coupled`)."""
+        from .coupled import coupled_moments, entry_keys
+        if self.spring_groups:
+            raise UserError("designed springs (spring groups) are not supported on coupled mimic joints; "
+                            "lock the gripper (--mimic lock)")
+        n, P = self.n, self.P
+        Y, W, means, rules = coupled_moments(self.robot, self.dynamics, self.gravity, self.region,
+                                             self.max_memory)
+        #: the 1-D rule of every independent joint ("exact" or "Gauss-Legendre")
+        self.rules = rules
+        self._grid = (Y, W)
+        self.layout = {k: slice(10 * k, 10 * k + 10) for k in range(self.robot.n)}
+        self.layout[CONST] = slice(P, P + 1)
+        self.Z = P + 1
+        wt = self.weights
+        self._entries = []
+        self.means = {}
+        self._zmeans = {}
+        scale = np.zeros(len(means))
+        mean_rows = []
+        for e, (kind, idx) in enumerate(entry_keys(n)):
+            w = float(wt.H[idx] if kind == "H" else wt.C[idx] if kind == "C" else wt.G[idx])
+            if kind == "H":
+                centred = self.h_target == "constant" or idx[0] == idx[1]
+            else:
+                centred = (self.c_target if kind == "C" else self.g_target) == "constant"
+            self._entries.append((kind, idx, w, centred, {"row": e}))
+            self.means[(kind, idx)] = self._zmeans[(kind, idx)] = means[e]
+            scale[e] = w
+            if w != 0.0 and centred:
+                mean_rows.append(math.sqrt(w) * means[e])
+        # Σ_nodes W Σ_e w_e Y_eᵀY_e (the exact rules' weights may be negative: no square roots)
+        Yw = (Y * (W[:, None] * scale[None, :])[:, :, None]).reshape(-1, P + 1)
+        Qt = Yw.T @ Y.reshape(-1, P + 1)
+        if mean_rows:
+            Mm = np.array(mean_rows)
+            Qt -= Mm.T @ Mm
+        from .gram import symmetrise
+        self.Qz = clean_psd(symmetrise(Qt))
+        self._set_form(self.Qz)
+
+    def _require_factored(self, what: str) -> None:
+        if self.robot.coupling is not None:
+            raise UserError(f"{what} is for uncoupled joints: this index is on coupled mimic coordinates "
+                            "(--mimic couple); lock the gripper (--mimic lock)")
+
     # ------------------------------------------------------------------ entries
     def entry_terms(self, kind: str, idx: tuple[int, ...]) -> list:
         """The factored terms of one entry: ``("H", (i, j))``, ``("C", (r, k))`` (k in
         :func:`pairs` order) or ``("G", (i,))`` (this index's gravity), 0-based."""
+        self._require_factored("entry_terms")
         fa = self.dynamics.coefficients
         if kind == "H":
             return fa.h_entry(*idx)
@@ -250,6 +302,7 @@ class LinearityIndex(QuadraticIndex):
         """Exact ``M`` ((P+1)², not centred, not weighted) with ``⟨f_a f_b⟩ = π̃ᵀ M π̃`` over this
         index's box (mean over the box), for two entries ``(kind, idx)`` (see
         :meth:`entry_terms`); :func:`linearity.index.gram.inner` for arbitrary term lists."""
+        self._require_factored("cross_gram")
         gb = self._gram
         return gb.expand(gb.cross_items(self.entry_terms(*a), self.entry_terms(*b)))
 
@@ -289,12 +342,16 @@ class LinearityIndex(QuadraticIndex):
         they add up to :meth:`value` (``σ``: designed-spring features, default 0)."""
         p = self._z(pi, sigma)
         n = self.n
-        kern = self._gram.kernels(p)
         out = {"H": np.zeros((n, n)), "C": np.zeros((n, n * (n + 1) // 2)), "G": np.zeros(n)}
+        if self.robot.coupling is not None:
+            Y, W = self._grid
+            second = W @ (Y @ p) ** 2         # ⟨f²⟩ of every entry
+        else:
+            kern = self._gram.kernels(p)
         for kind, idx, w, centred, items in self._entries:
             if w == 0.0:
                 continue
-            v = kern.value(items)
+            v = float(second[items["row"]]) if self.robot.coupling is not None else kern.value(items)
             if centred:
                 v -= float(self._zmeans[(kind, idx)] @ p) ** 2
             out[kind][idx] = w * max(v, 0.0)
@@ -307,7 +364,11 @@ class LinearityIndex(QuadraticIndex):
     def to_dict(self, pi=None, sigma=None) -> dict:
         """JSON-ready: LE, volume, region, options, contributions, totals per matrix."""
         common = self._common_dict(self.contributions(pi, sigma))
-        return {"model": common.pop("model"), "LE": self.value(pi, sigma), **common}
+        out = {"model": common.pop("model"), "LE": self.value(pi, sigma), **common}
+        cp = self.robot.coupling
+        if cp is not None:
+            out.update(joints=list(cp.names), coupling=cp.describe(), rules=self.rules)
+        return out
 
 
 def region_means(robot: Robot, region=None, pi=None, gravity=None, dynamics: Dynamics | None = None
@@ -318,6 +379,8 @@ def region_means(robot: Robot, region=None, pi=None, gravity=None, dynamics: Dyn
 
     Each term's mean is its product of per-joint factor means (:mod:`linearity.index.gram`)."""
     from .gram import GramBuilder
+    if getattr(robot, "coupling", None) is not None:
+        robot.require_uncoupled("region_means")
     reg = check_region(robot, region)
     dyn = dynamics if dynamics is not None else build_dynamics(robot)
     fa = dyn.coefficients

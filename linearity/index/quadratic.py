@@ -60,6 +60,8 @@ class QuadraticIndex(Result):
     name: ClassVar[str] = "I"
     #: how messages name the index
     what: ClassVar[str] = "the index"
+    #: the index supports coupled mimic coordinates (``--mimic couple``, :mod:`linearity.index.coupled`)
+    coupled_ok: ClassVar[bool] = False
     robot: Robot
     n: int
     P: int
@@ -73,16 +75,26 @@ class QuadraticIndex(Result):
                max_memory: float | None) -> None:
         """Check and store the inputs every index has (before the build)."""
         check_targets(h_target, c_target, g_target)
-        if getattr(robot, "coupling", None) is not None:
+        cp = getattr(robot, "coupling", None)
+        coupled = cp is not None
+        if coupled and not self.coupled_ok:
             robot.require_uncoupled(self.what)
+        if coupled and getattr(robot, "springs", None):
+            raise UserError(f"{self.what} on coupled mimic joints does not take springs; lock the gripper "
+                            "(--mimic lock) or leave out --springs")
         if getattr(robot, "springs", None):
             from ..model.springs import require_polynomial
             require_polynomial(robot.springs, self.what)
         robot.recheck(self.what)  # the robot may have been changed after loading
         self.robot = robot
-        self.n = robot.n
-        self.P = 10 * robot.n
-        self.region = check_region(robot, region)
+        #: the coordinates the index is over: the joints, or the independent joints of a coupling
+        self.n = robot.n if cp is None else cp.n
+        self.P = 10 * robot.n       # parameters of every link, followers included
+        if coupled:
+            from .coupled import CoupledCoordinates
+            self.region = check_region(CoupledCoordinates(robot), region)  # type: ignore[arg-type]
+        else:
+            self.region = check_region(robot, region)
         self.volume = box_volume(self.region)
         self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
         from ..model.robot import check_gravity
