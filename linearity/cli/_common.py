@@ -25,10 +25,11 @@ _MODEL_OPTIONS: list[tuple[str, dict]] = [
                 "help": "joints to lock at 0 (comma list; their mimic followers are locked too); 'none' "
                         "locks nothing; default: the robot's own (e.g. panda's fingers) and every mimic "
                         "gripper, with a note"}),
-    ("--mimic", {"choices": ("lock", "couple"), "default": "lock",
-                 "help": "mimic joints: lock (default: every mimic gripper is locked at its reference "
-                         "position, with a note) or couple (kept as coupled coordinates q = A q_r + b; "
-                         "dynamics and info only)"}),
+    ("--mimic", {"choices": ("lock", "couple"), "default": None,
+                 "help": "mimic joints: lock (every mimic gripper is locked at its reference position, "
+                         "with a note) or couple (kept as coupled coordinates q = A q_r + b; index, "
+                         "dynamics and info only); default: lock, except a URDF where only a mimic "
+                         "gripper moves, which stays coupled"}),
     ("--xacro-arg", {"action": "append", "metavar": "NAME:=VALUE", "default": None,
                      "help": "argument of a .xacro model (repeatable); needs the xacro extra"}),
     ("--package-path", {"action": "append", "metavar": "DIR", "default": None,
@@ -94,7 +95,7 @@ def robot_from_args(args: argparse.Namespace, coupled_ok: bool = False) -> Robot
         from ..model.robot import check_gravity
         g = check_gravity(parse_list(args.gravity, "--gravity", 3), "--gravity")
     robot = load_robot(args.model, lock=lock, strict=getattr(args, "strict", False), gravity=g,
-                       mimic=getattr(args, "mimic", "lock") or "lock",
+                       mimic=getattr(args, "mimic", None),
                        xacro_args=parse_xacro_args(getattr(args, "xacro_arg", None)),
                        package_path=getattr(args, "package_path", None))
     if not coupled_ok:

@@ -88,7 +88,11 @@ def index_from_args(args: argparse.Namespace, robot: Robot) -> LinearityIndex:
     from ..dynamics.guard import parse_memory
     from ..index.le import LinearityIndex, parse_region
     max_memory = parse_memory(getattr(args, "max_memory", None))
-    region = parse_region(args.region, robot) if args.region else None
+    coords = robot
+    if robot.coupling is not None:   # the region is over the independent joints
+        from ..index.coupled import CoupledCoordinates
+        coords = CoupledCoordinates(robot)  # type: ignore[assignment]
+    region = parse_region(args.region, coords) if args.region else None
     show = robot.n >= 5 and not args.json and sys.stderr.isatty()
 
     def progress(k, n):
@@ -140,7 +144,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace, plot_path) -> int:
-    robot = robot_from_args(args)
+    robot = robot_from_args(args, coupled_ok=True)
+    if robot.coupling is not None and (args.torque or getattr(robot, "springs", None)):
+        robot.require_uncoupled("linearity index --torque" if args.torque else "linearity index --springs")
     if args.torque:
         return run_torque(args, robot, plot_path)
     if any(not sp.polynomial for sp in getattr(robot, "springs", None) or []):

@@ -14,7 +14,8 @@ and models given directly with spherical or composite joints are refused with an
 names the joint.  Mimic joints: a group (a joint and the joints that mimic it) that moves a
 leaf sub-tree — a gripper — is locked at its reference position by default, with one note;
 ``mimic="couple"`` keeps them as coupled coordinates ``q = A q_r + b`` (:class:`Coupling`,
-supported by ``dynamics`` and ``info``).  urdfdom's requirements with an obvious value (a
+supported by ``index``, ``dynamics`` and ``info``); a URDF in which only mimic grippers move
+keeps them coupled by default (locking would leave no joint).  urdfdom's requirements with an obvious value (a
 ``<limit>`` without ``effort`` or ``velocity``, a ``<robot>`` without ``name``) are filled
 in with a warning.  ``.xacro`` files are expanded with the ``xacro`` package
 (:mod:`linearity.model.packages`).
@@ -138,8 +139,8 @@ class Robot(Result):
         the computation that does not support them)."""
         if self.coupling is not None:
             raise ModelError(f"{what} does not support coupled mimic joints ("
-                             + "; ".join(self.coupling.describe()) + "): only dynamics and info do; "
-                             "lock the gripper instead (the default, without --mimic couple)")
+                             + "; ".join(self.coupling.describe()) + "): only index (the Linearity "
+                             "Index), dynamics and info do; lock the gripper instead (--mimic lock)")
 
     # ------------------------------------------------------------------ basic facts
     @property
@@ -669,6 +670,8 @@ class _Prepared:
     continuous: set[str]
     locked: list[str]
     mimics: list[Mimic]
+    #: locked joints that are mimic followers or drivers (named by the no-joint error)
+    mimic_locked: list[str] = field(default_factory=list)
 
 
 def _gripper_locks(root, source: str, mimics: dict[str, Mimic], lock: list[str]) -> list[str]:
@@ -687,12 +690,13 @@ def _gripper_locks(root, source: str, mimics: dict[str, Mimic], lock: list[str])
     return out
 
 
-def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "lock",
+def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str | None = "lock",
              auto_lock: bool = False, name: str = "robot") -> _Prepared:
     """Validate a URDF (urdfdom's requirements filled in with warnings), lock joints (named
     ones at 0, mimic followers at their reference), handle the remaining mimic joints
     (``mimic``: ``"lock"`` locks leaf mimic groups when ``auto_lock``, ``"couple"`` keeps them
-    as coupled coordinates, kept joints otherwise become independent with a warning), and turn
+    as coupled coordinates, ``None`` locks them unless nothing else moves, then couples them,
+    with a note; kept joints otherwise become independent with a warning), and turn
     ``continuous`` joints into revolute ones over [-π, π]."""
     refuse_entities(text, source)
     from .._util.files import forced
@@ -711,6 +715,16 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "loc
             raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
     mimics = mimic_chains(root, source)
     lock = list(lock)
+    if mimic is None:   # the default: lock mimic grippers, unless that leaves nothing that moves
+        mimic = "lock"
+        if auto_lock and mimics:
+            extra = _gripper_locks(root, source, mimics, lock)
+            moving = {j.get("name", "?") for j in root.findall("joint") if j.get("type") != "fixed"}
+            if extra and moving <= set(_lock_values(lock + extra, mimics)):
+                mimic = "couple"
+                warnings.warn(f"{name}: only a mimic gripper moves: kept as coupled coordinates "
+                              f"({', '.join(extra)} independent; --mimic lock locks it and leaves no joint)",
+                              ModelNote, stacklevel=4)
     if auto_lock and mimic == "lock" and mimics:
         extra = _gripper_locks(root, source, mimics, lock)
         if extra:
@@ -727,8 +741,9 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str = "loc
         warnings.warn(f"{name}: mimic joints {', '.join(m.joint for m in kept)} are kept as independent "
                       "joints (--mimic couple keeps the coupling)", ModelNote, stacklevel=4)
     continuous = _rewrite_joints(root, source, values)
+    in_groups = set(mimics) | {m.driver for m in mimics.values()}
     return _Prepared(ET.tostring(root, encoding="unicode"), continuous, list(values),
-                     kept if mimic == "couple" else [])
+                     kept if mimic == "couple" else [], [jn for jn in values if jn in in_groups])
 
 
 def _rewrite_joints(root, source: str, values: dict[str, float]) -> set[str]:
@@ -818,7 +833,7 @@ def _joint_kind(jm) -> str | None:
 
 def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf_text: str = "",
                    continuous: set[str] | None = None, strict: bool = False,
-                   locked: Sequence[str] = ()) -> Robot:
+                   locked: Sequence[str] = (), mimic_locked: Sequence[str] = ()) -> Robot:
     """Wrap a Pinocchio model of 1-DOF revolute/prismatic joints as a :class:`Robot`."""
     continuous = continuous or set()
     types: list[str] = []
@@ -834,6 +849,9 @@ def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf
     n = model.nv
     if n == 0:
         held = f" (locked: {', '.join(locked)}; --lock none keeps them)" if locked else ""
+        if mimic_locked:
+            held = (f" once its mimic gripper is locked ({', '.join(mimic_locked)}); --mimic couple keeps "
+                    "the gripper's coupled coordinate")
         raise ModelError(f"model '{name}' has no moving joints{held}")
     names = [model.names[j] for j in range(1, model.njoints)]
     lower = np.array(model.lowerPositionLimit, dtype=float).copy()
@@ -861,7 +879,7 @@ def from_pinocchio(model: pin.Model, name: str = "model", source: str = "", urdf
 
 
 def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = False,
-               gravity: ArrayLike | None = None, repair_inertia: bool = False, mimic: str = "lock",
+               gravity: ArrayLike | None = None, repair_inertia: bool = False, mimic: str | None = None,
                xacro_args: dict[str, str] | None = None,
                package_path: Sequence[str | os.PathLike] | None = None) -> Robot:
     """Load a robot by name or URDF (or ``.xacro``) path.
@@ -870,7 +888,10 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     robot's default (:data:`DEFAULT_LOCK`), ``[]`` locks nothing.  Unless ``lock == []``,
     every mimic group that moves a leaf sub-tree (a gripper) is locked too, at its reference
     position, with one :class:`ModelNote`.  ``mimic="couple"`` keeps mimic joints as coupled
-    coordinates instead (``robot.coupling``; :class:`Coupling`).  ``strict``: physically
+    coordinates instead (``robot.coupling``; :class:`Coupling`); ``mimic=None`` (the default)
+    locks them, except in a URDF where only mimic grippers move (a standalone gripper): there
+    locking would leave no joint, so they are coupled, with a note; ``mimic="lock"`` always
+    locks.  ``strict``: physically
     inconsistent links raise :class:`~linearity.model.params.InconsistentInertiaError` instead of
     warning.  ``gravity``: base-frame vector (m/s²), default ``(0, 0, -9.81)``.
     ``repair_inertia``: replace each inconsistent link by the nearest consistent one with the
@@ -886,7 +907,7 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     >>> float(robot.pi[9])      # M1, kg
     3.0
     """
-    if mimic not in ("lock", "couple"):
+    if mimic not in (None, "lock", "couple"):
         raise ModelError(f"mimic mode '{mimic}': use lock (grippers locked) or couple (coupled coordinates)")
     name, path = resolve(spec)
     raw = _read_description(path, xacro_args, package_path)
@@ -896,7 +917,8 @@ def load_robot(spec: str, lock: Sequence[str] | None = None, strict: bool = Fals
     model = _build_model(prep.text, path)
     model.gravity = pin.Motion(DEFAULT_GRAVITY.copy() if gravity is None else check_gravity(gravity),
                                np.zeros(3))
-    kw = dict(name=name, source=str(path), urdf_text=raw, continuous=prep.continuous, locked=prep.locked)
+    kw = dict(name=name, source=str(path), urdf_text=raw, continuous=prep.continuous, locked=prep.locked,
+              mimic_locked=prep.mimic_locked)
     if not repair_inertia:
         robot = from_pinocchio(model, strict=strict, **kw)  # type: ignore[arg-type]
     else:
