@@ -141,7 +141,7 @@ def test_coupled_reduction_equals_pinocchio_mimic_model(tmp_path):
         np.testing.assert_allclose(C_r @ prods, cp_, atol=1e-12, rtol=0)
 
 
-def test_coupled_cli_dynamics_info_and_refusal_elsewhere(tmp_path, capsys):
+def test_coupled_cli_dynamics_info_index_and_refusal_elsewhere(tmp_path, capsys):
     f, _ = _mimic_chain(tmp_path)
     assert main(["dynamics", str(f), "--mimic", "couple", "--q", "0.1,0.2,0.3", "--json"]) == 0
     out = capsys.readouterr().out
@@ -151,11 +151,17 @@ def test_coupled_cli_dynamics_info_and_refusal_elsewhere(tmp_path, capsys):
     assert data["coupling"] == ["j3 = -1·j1 + 0.3"]
     assert main(["info", str(f), "--mimic", "couple"]) == 0
     assert "coupled mimic joints (3 independent): j3 = -1·j1 + 0.3" in capsys.readouterr().out
-    assert main(["index", str(f), "--mimic", "couple"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "linearity index does not support coupled mimic joints" in err[0]
-    with pytest.raises(ModelError, match="exact Linearity Index does not support coupled"):
-        L.LinearityIndex(load_robot(str(f), mimic="couple"))
+    assert main(["index", str(f), "--mimic", "couple", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["joints"] == ["j1", "j2", "j4"] and np.asarray(data["contributions"]["C"]).shape == (3, 6)
+    assert data["LE"] == pytest.approx(L.LinearityIndex(load_robot(str(f), mimic="couple")).value(), rel=1e-12)
+    for cmd in (["index", str(f), "--mimic", "couple", "--torque", "--amax", "1"],
+                ["conditions", str(f), "--mimic", "couple", "--free", "1"]):
+        assert main(cmd) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "does not support coupled mimic joints" in err[0] and "--mimic lock" in err[0]
+    with pytest.raises(ModelError, match="torque index does not support coupled"):
+        L.TorqueIndex(load_robot(str(f), mimic="couple"), amax=1.0)
 
 
 # ---------------------------------------------------------------------- placeholder ranges
