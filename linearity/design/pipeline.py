@@ -88,6 +88,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     spec = load_spec(spec)
     if robot is None:
         robot = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    if robot.coupling is not None:       # a standalone mimic gripper stays coupled by default
+        robot.require_uncoupled("a design")
     if index is None:
         if progress:
             progress("building the Linearity Index")
