@@ -238,3 +238,28 @@ def test_mimic_group_in_an_arm_is_unchanged_by_the_default(tmp_path):
     with pytest.warns(ModelNote, match="locked mimic gripper joints"):
         r = load_robot(str(g))
     assert r.n == 4 and r.coupling is None and set(r.locked) == {"fa", "fb"}
+
+
+def test_shipped_example_gripper_loads_coupled_and_its_le_equals_the_mimic_model():
+    """models/mimic/two_finger_gripper.urdf (docs/models.md): one coordinate, LE equal to a
+    Gauss–Legendre integral of Pinocchio's mimic model of the same file."""
+    from _support import ROOT
+    path = ROOT / "models" / "mimic" / "two_finger_gripper.urdf"
+    with pytest.warns(ModelNote, match="only a mimic gripper moves"):
+        robot = load_robot(str(path))
+    assert robot.coupling is not None and robot.coupling.names == ["finger_joint"]
+    li = L.LinearityIndex(robot)
+    np.testing.assert_allclose(li.region, [[0.0, 0.8]])
+    X, W = _gauss_grid(li.region, [80])
+    ref, _ = _le_from_samples(_samples(pin.buildModelFromXML(path.read_text(), True), X), W, 1)
+    assert li.value() == pytest.approx(ref, rel=1e-10)
+
+
+def test_a_design_on_a_standalone_gripper_is_one_line(tmp_path, capsys):
+    f = tmp_path / "grip.urdf"
+    f.write_text(gripper())
+    spec = tmp_path / "d.toml"
+    spec.write_text(f'model = "{f}"\n[[links]]\nlink = 1\nfree = ["mass"]\nmass = [0.05, 0.2]\n')
+    assert main(["optimize", str(spec), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "a design does not support coupled mimic joints" in err[-1] and "Traceback" not in "".join(err)
