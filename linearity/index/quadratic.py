@@ -99,6 +99,13 @@ class QuadraticIndex(Result):
         self.h_target, self.c_target, self.g_target = h_target, c_target, g_target
         from ..model.robot import check_gravity
         self.gravity = robot.gravity if gravity is None else check_gravity(gravity)
+        if coupled:   # the coupled index samples Pinocchio's regressor (linearity.index.coupled)
+            asked = dynamics.engine if dynamics is not None else engine
+            if asked not in (None, "auto", "regressor", "casadi"):
+                raise UserError(f"{self.what} on coupled mimic joints uses Pinocchio's regressor, not the "
+                                f"{asked} engine; give --engine regressor (or leave --engine out)")
+            dynamics = dynamics if dynamics is not None and dynamics.engine == "regressor" else None
+            engine = "regressor"
         self.dynamics = dynamics if dynamics is not None else build_dynamics(robot, engine)
         self._progress = progress
         #: refuse builds estimated above this many bytes (default: half the machine's memory)

@@ -263,3 +263,18 @@ def test_a_design_on_a_standalone_gripper_is_one_line(tmp_path, capsys):
     assert main(["optimize", str(spec), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert "a design does not support coupled mimic joints" in err[-1] and "Traceback" not in "".join(err)
+
+
+def test_coupled_index_weights_have_the_reduced_shapes_and_ld_is_refused(tmp_path):
+    f = tmp_path / "chain.urdf"
+    f.write_text(chain())
+    robot = load_robot(str(f), mimic="couple")
+    region = [[-1.0, 0.5], [-0.5, 1.2], [0.0, 1.0]]
+    li = L.LinearityIndex(robot, region=region)
+    w = L.LinearityIndex(robot, region=region, weights={"G": [2.0, 0.0, 1.0]})
+    c = li.contributions()
+    assert w.value() == pytest.approx(li.value() + c["G"][0] - c["G"][1], rel=1e-10)
+    with pytest.raises(L.UserError, match="weights G must have shape"):
+        L.LinearityIndex(robot, region=region, weights={"G": [1.0] * 4})
+    with pytest.raises(L.UserError, match="uses Pinocchio.s regressor, not the ld engine"):
+        L.LinearityIndex(robot, region=region, engine="ld")
