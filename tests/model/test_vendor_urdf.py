@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import linearity as L
+from linearity._util.errors import UserError
 from linearity._util.pin import pin
 from linearity.cli.main import main
-from linearity._util.errors import UserError
 from linearity.model.robot import ModelError, ModelNote, load_robot
 
 INERTIAL = ('<inertial><origin xyz="{c} 0.01 0.02" rpy="0 0 0"/><mass value="{m}"/>'
