@@ -28,11 +28,14 @@ spring masses stay at their nominal points (the tolerances act on the spring for
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .fields import _check_keys, _err, _interval, _link_ref, _num, _vec3
+
+if TYPE_CHECKING:
+    from ..model.payload import Payload
 
 #: what ``adjust`` may re-set per payload level
 ADJUST = ("from", "to", "stiffness")
@@ -60,6 +63,13 @@ class PayloadSpec:
     @property
     def variance(self) -> float:
         return (self.mass[1] - self.mass[0]) ** 2 / 12.0
+
+    def resolve(self, robot) -> list[Payload]:
+        """The payload at each level as a :class:`~linearity.model.payload.Payload` (its moving
+        link and the point in that link's frame, checked on ``robot``)."""
+        from ..model.payload import Payload, resolve_payload_link
+        j, p = resolve_payload_link(robot, self.link, self.point, "payload.link")
+        return [Payload(m, j, p) for m in self.masses]
 
 
 @dataclass

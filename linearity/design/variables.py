@@ -543,12 +543,13 @@ class _Builder:
         ps = self.spec.payload
         if ps is None:
             return
-        from ..model.payload import PayloadError, payload_direction, resolve_payload_link
+        from ..model.payload import PayloadError, payload_direction
         try:
-            j, p = resolve_payload_link(self.robot, ps.link, ps.point, "payload.link")
+            levels = ps.resolve(self.robot)
         except PayloadError as e:
             raise UserError(f"{self.spec.source}: {e}") from None
-        self.level_masses = ps.masses
+        j, p = levels[0].link, levels[0].point
+        self.level_masses = [pl.mass for pl in levels]
         f = payload_direction(self.robot, j, p)
         self.payload = {"mass": list(ps.mass), "link": j, "link_name": self.robot.link_names[j - 1],
                         "point": list(p), "levels": list(self.level_masses), "mean": ps.mean,
