@@ -773,9 +773,8 @@ def write_csv(m: Measurements, path) -> Path:
             blocks.append(m.a)
     names += [f"tau{k}" for k in range(1, n + 1)]
     blocks.append(m.tau)
-    arr = np.hstack(blocks)
-    lines = [",".join(names)] + [",".join(repr(float(x)) for x in row) for row in arr]
-    return atomic_write(path, "\n".join(lines) + "\n")
+    from .._util.csvtext import numeric_csv
+    return atomic_write(path, numeric_csv(names, np.hstack(blocks)))
 
 
 # --------------------------------------------------------------------------- synthetic

@@ -5,11 +5,12 @@ Both are written completely or not at all (temporary file in the same folder, th
 """
 from __future__ import annotations
 
-import csv
-import io
 import os
 from pathlib import Path
 
+import numpy as np
+
+from .._util.csvtext import numeric_csv
 from .._util.files import atomic_write
 
 
@@ -25,16 +26,12 @@ def csv_columns(result) -> list[str]:
 
 
 def csv_text(result) -> str:
-    """The sampled run as CSV text (SI: rad, rad/s, rad/s², N·m; m, m/s, N for prismatic)."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(csv_columns(result))
-    for r in range(result.t.size):
-        row = [result.t[r]]
-        for arr in (result.q, result.v, result.a, result.q_des, result.e, result.e_dot, result.tau):
-            row += list(arr[r])
-        w.writerow([f"{x:.10g}" for x in row])
-    return buf.getvalue()
+    """The sampled run as CSV text (SI: rad, rad/s, rad/s², N·m; m, m/s, N for prismatic), ten
+    significant digits."""
+    table = np.hstack([np.asarray(result.t, float).reshape(-1, 1)]
+                      + [np.asarray(a, float) for a in (result.q, result.v, result.a, result.q_des, result.e,
+                                                         result.e_dot, result.tau)])
+    return numeric_csv(csv_columns(result), table, fmt=lambda x: f"{x:.10g}")
 
 
 def write_csv(result, path: str | os.PathLike) -> Path:
