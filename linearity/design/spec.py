@@ -16,6 +16,7 @@ from typing import Any
 
 from .._util.errors import UserError
 from .._util.files import safe_name
+from .._util.numbers import MAX_STIFFNESS
 from ..model.params import PARAM_NAMES
 from .bodies import MIRRORS, SHAPES
 from .fields import DesignSpecError, _check_keys, _err, _interval, _link_ref, _num, _vec, _vec3
@@ -580,6 +581,9 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
     if sp.stiffness[0] < 0:
         raise _err(src, f"{key}.stiffness", f"spring '{name}': lower bound {sp.stiffness[0]:g} N/m is "
                    "negative; a stiffness must be ≥ 0")
+    if sp.stiffness[1] > MAX_STIFFNESS:     # the springs file's limit too (model.springs)
+        raise _err(src, f"{key}.stiffness", f"spring '{name}': {sp.stiffness[1]:g} N/m is above "
+                   f"{MAX_STIFFNESS:g} N/m; give a physical stiffness")
     sp.at_from = _parse_position(sd, ("at_from", "rail_from", "box_from"), src, key,
                                  "frame of the 'from' link, the base frame for the ground")
     sp.at_to = _parse_position(sd, ("at_to", "rail_to", "box_to"), src, key, "frame of the 'to' link")

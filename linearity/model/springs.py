@@ -413,12 +413,29 @@ def _from_table(data: dict, where: str) -> list[Spring]:
     return [_one(item, f"{where}: spring #{i + 1}") for i, item in enumerate(items)]
 
 
+#: the design file's ``[[springs]]`` names for the same things, read here too
+DESIGN_NAMES = {"to": "link", "at_from": "point_prev", "at_to": "point"}
+
+
+def _design_names(item: dict, where: str) -> dict:
+    """``item`` with the design file's key names (``to``, ``at_from``, ``at_to``) as the springs
+    file's (``link``, ``point_prev``, ``point``); both spellings of one key is an error."""
+    out = dict(item)
+    for new, old in DESIGN_NAMES.items():
+        if new in out:
+            if old in out:
+                raise SpringError(f"{where}: give either '{new}' or '{old}' (the same key), not both")
+            out[old] = out.pop(new)
+    return out
+
+
 def _one(item: Spring | dict, where: str) -> Spring:
     if isinstance(item, Spring):
         return item
     if not isinstance(item, dict):
         raise SpringError(f"{where}: expected a table with keys link, point_prev, point, "
                           f"stiffness[, from, free_length], got {type(item).__name__}")
+    item = _design_names(item, where)
     missing = {"link", "point_prev", "point", "stiffness"} - set(item)
     if missing:
         raise SpringError(f"{where}: missing key(s) {', '.join(sorted(missing))}")

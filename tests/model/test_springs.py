@@ -654,3 +654,35 @@ def test_length_extremes_bound_a_dense_sample(seed):
         near = np.clip(q + rng.uniform(-1e-3, 1e-3, (200, robot.n)), region[:, 0], region[:, 1])
         ln = np.array([spring_lengths(robot, [Spring(3, a, d, 1.0, from_link=0)], x)[0] for x in near])
         assert np.all(sign * (ln - l_) <= 1e-9 * l_)
+
+
+def test_springs_file_reads_the_design_files_key_names(tmp_path):
+    """``to``/``at_from``/``at_to`` (the design file's [[springs]] names) read as
+    ``link``/``point_prev``/``point``: the same spring; both spellings of one key is an error."""
+    from linearity.model.springs import SpringError, load_springs
+    old = tmp_path / "old.toml"
+    old.write_text("[[spring]]\nlink = 3\nfrom = 1\npoint_prev = [0, 0.1, 0.2]\npoint = [0.3, 0, 0]\n"
+                   "stiffness = 50.0\n")
+    new = tmp_path / "new.toml"
+    new.write_text("[[spring]]\nto = 3\nfrom = 1\nat_from = [0, 0.1, 0.2]\nat_to = [0.3, 0, 0]\n"
+                   "stiffness = 50.0\n")
+    a, b = load_springs(old)[0], load_springs(new)[0]
+    assert (a.link, a.from_link, a.stiffness) == (b.link, b.from_link, b.stiffness) == (3, 1, 50.0)
+    assert np.array_equal(a.point_prev, b.point_prev) and np.array_equal(a.point, b.point)
+    both = tmp_path / "both.toml"
+    both.write_text("[[spring]]\nto = 3\nlink = 3\nat_from = [0, 0, 0]\nat_to = [0, 0, 0]\nstiffness = 1.0\n")
+    with pytest.raises(SpringError, match="either 'to' or 'link'"):
+        load_springs(both)
+
+
+def test_one_stiffness_limit_in_both_file_formats(tmp_path):
+    """Above 1e9 N/m is refused by the springs file and by a design's bounds alike."""
+    from linearity.design import loads_design
+    from linearity.model.springs import SpringError, load_springs
+    f = tmp_path / "s.toml"
+    f.write_text("[[spring]]\nlink = 2\npoint_prev = [0, 0, 0]\npoint = [0, 0, 0]\nstiffness = 2e9\n")
+    with pytest.raises(SpringError, match="1e"):
+        load_springs(f)
+    with pytest.raises(UserError, match=r"springs\[0\]\.stiffness.*above 1e\+09 N/m"):
+        loads_design('model = "planar_3r"\n[[springs]]\nto = 2\nstiffness = [0, 2e9]\nat_from = [0, 0, 0]\n'
+                     'at_to = [0, 0, 0]\n')
