@@ -2,19 +2,33 @@
 
 * :func:`atomic_write` / :func:`save_figure`: one file — a temporary file in the same folder,
   then an atomic rename.
-* :func:`outputs` / :func:`output_folder`: the files of one run as a unit.  Every file is
-  written into a staging place first (a hidden sibling file, or a hidden staging folder
-  inside the output folder); only when the whole run succeeded are they moved into place,
-  and for an output folder a manifest ``.linearity-<command>.json`` is written last.  Files
-  that an earlier run of the same command left in that folder (listed in its manifest) and
-  that this run did not write again are removed.  If anything fails (an error, a full disk,
-  Ctrl-C) no new file appears and the old ones are left as they were.  Locks
-  (``fcntl.flock``, held for the whole run): a run that owns a folder locks the folder
-  exclusively, a run writing single files locks each file (``.<name>.linearity.lock``, removed
-  afterwards) and its folder shared — so a second run into the same output folder, or writing
-  the same file, is refused instead of mixing its files with the first one's, while runs
-  writing different files into one folder go ahead.  The same path named twice
-  (``--csv x.png --plot x.png``) is refused.
+* :func:`outputs`: the loose files of one run (each named by an option) as a unit.  Every file
+  is written to a hidden sibling (``.NAME.<token>.part``) first; only when the whole run
+  succeeded are they moved into place, the old ones set aside and restored if a move fails.
+  If anything fails (an error, a full disk, Ctrl-C) no new file appears and the old ones are
+  left as they were.
+* :func:`output_folder`: a folder of its own (``optimize --out DIR``), which appears at once.
+  The run builds it in a hidden sibling folder ``.DIR.tmp-XXXX`` (same file system), writes a
+  manifest ``.linearity-<command>.json`` last, fsyncs it, and then renames it to DIR (a new
+  DIR) or swaps it with the old DIR in one step (Linux ``renameat2(RENAME_EXCHANGE)``; where
+  that is missing, two renames: old DIR → ``.DIR.old-XXXX``, new → DIR, with signals held in
+  between) and removes the old folder.  A reader sees the old folder or the new one, never a
+  mixture (a run killed between the two renames leaves the old folder as ``.DIR.old-XXXX``:
+  the next run puts it back first).  An existing DIR is replaced only if it is empty or written by linearity (it has
+  ``report.json`` or the manifest); the entries of the old folder that are neither written by
+  this run nor listed in the old manifest (the user's own files) are carried over as hard
+  links.  DIR must not be a symbolic link, a file or a special file, nor hold the current
+  folder or an input of the run that would not be carried over.  The folder's mode: ``mkdir``'s
+  (umask) for a new folder, the old one's for a replaced folder.  Leftover ``.DIR.tmp-*`` and
+  ``.DIR.old-*`` folders of a killed run are removed by the next run into DIR.
+
+Locks (``fcntl.flock``, held for the whole run): a folder run locks ``.DIR.linearity.lock``
+beside DIR and DIR itself (if it exists) exclusively; a run writing single files locks each
+file (``.<name>.linearity.lock``, removed afterwards) and its folder shared, and is refused
+while a folder run builds that folder — so a second run into the same output folder, or
+writing the same file, is refused instead of mixing its files with the first one's, while
+runs writing different files into one folder go ahead.  The same path named twice
+(``--csv x.png --plot x.png``) is refused.
 
 Modes: a new file gets the mode the umask gives (0644 under umask 022), a replaced file
 keeps its mode, without setuid/setgid bits.  Every failure is a :class:`UserError` naming the
@@ -38,7 +52,7 @@ Usage from a command::
         write_urdf(robot, pi, run.path("robot.urdf"))    # write to the staged path
         atomic_write(run.path("report.json"), text)
         shown = run.final(run.path("report.json"))       # the path it will have
-    # here every file is in place, with the manifest written last
+    # here the whole folder is in place, swapped in at once
 
     with outputs("simulate") as run:                     # loose files named by options
         csv = run.file(args.csv, "--csv")                # None stays None
@@ -459,9 +473,10 @@ def _lock_folder(folder: Path, exclusive: bool) -> int:
     return fd
 
 
-def _lock_file(target: Path) -> tuple[Path, int]:
+def _lock_file(target: Path, folder: bool = False) -> tuple[Path, int]:
     """An exclusive ``flock`` on ``.<name>.linearity.lock`` next to ``target`` (removed when
-    released): two runs writing the same file are refused."""
+    released): two runs writing the same file (or ``folder``: into the same output folder, which
+    is swapped, so its own inode cannot carry the lock) are refused."""
     lock = target.parent / _hidden(target.name, LOCK_NAME[1:])
     while True:
         try:
@@ -473,6 +488,9 @@ def _lock_file(target: Path) -> tuple[Path, int]:
         except OSError as e:
             os.close(fd)
             if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                if folder:
+                    raise UserError(f"another linearity run is writing into {target}; wait for it to "
+                                    "finish or choose another output") from None
                 raise UserError(f"another linearity run is writing {target}; wait for it to finish "
                                 "or choose another file") from None
             raise UserError(f"cannot lock {lock}: {e.strerror or e}") from None
@@ -491,6 +509,207 @@ def _release(lock: Path | None, fd: int) -> None:
     os.close(fd)
 
 
+# ---------------------------------------------------------------------- output folders
+#: names inside an old output folder that are never carried into the new one: earlier
+#: versions' staging folders and lock file
+def _not_carried(name: str, command: str) -> bool:
+    return name.startswith(f".staging-{command}-") or name == LOCK_NAME
+
+
+#: hidden entries of linearity's own that do not make a folder "not empty"
+_OWN_HIDDEN = (".staging-", ".linearity")
+
+
+def _check_folder_target(out: Path) -> None:
+    """Refuse an output folder that is a symbolic link, a file or a special file."""
+    try:
+        st = os.lstat(out)
+    except FileNotFoundError:
+        return
+    except OSError as e:
+        raise UserError(f"cannot write into {out}: {e.strerror or e}") from None
+    if stat.S_ISLNK(st.st_mode):
+        raise UserError(f"cannot write into {out}: it is a symbolic link (never replaced); give the "
+                        "folder it points to, or another output folder (--out)")
+    if stat.S_ISREG(st.st_mode):
+        raise UserError(f"cannot write into {out}: it is a file, not a folder; give another output "
+                        "folder (--out)")
+    if not stat.S_ISDIR(st.st_mode):
+        raise UserError(f"cannot write into {out}: it is {_kind(st.st_mode)}, not a folder (never "
+                        "replaced); give another output folder (--out)")
+
+
+def _check_replaceable(out: Path, command: str) -> None:
+    """An existing output folder is replaced only if it is empty or was written by linearity
+    (it has ``report.json`` or the command's manifest)."""
+    try:
+        names = os.listdir(out)
+    except OSError as e:
+        raise UserError(f"cannot write into {out}: {e.strerror or e}") from None
+    if "report.json" in names or MANIFEST.format(command=command) in names \
+            or all(n.startswith(_OWN_HIDDEN) for n in names):
+        return
+    raise UserError(f"cannot write into {out}: it is not empty and not a folder written by linearity "
+                    f"{command} (it has no report.json); give another output folder (--out) or "
+                    "remove it")
+
+
+def _probe_folder_run(folder: Path) -> None:
+    """Refuse a single-file output into ``folder`` while a folder run is building ``folder``
+    (it holds ``.<folder>.linearity.lock`` beside it; before it swaps, ``folder`` may not exist
+    or be the old one)."""
+    absf = Path(os.path.abspath(folder))
+    if not absf.name:
+        return
+    lock = absf.parent / _hidden(absf.name, LOCK_NAME[1:])
+    try:
+        fd = os.open(lock, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return   # no folder run (the lock file is removed when the run ends)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)
+    except OSError as e:
+        if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise UserError(f"another linearity run is writing into {folder}; wait for it to finish "
+                            "or choose another output") from None
+    finally:
+        os.close(fd)
+
+
+def _recover(out: Path) -> None:
+    """A run killed between the two renames of the fallback left no DIR and the old folder as
+    ``.DIR.old-*``: put it back (we hold the folder's lock)."""
+    if os.path.lexists(out):
+        return
+    old = [p for p in _stale_siblings(out) if p.name.startswith(_hidden(Path(os.path.abspath(out)).name, "old-"))]
+    if old:
+        newest = max(old, key=lambda p: p.stat().st_mtime)
+        with contextlib.suppress(OSError):
+            os.rename(newest, out)
+
+
+def _stale_siblings(out: Path) -> list[Path]:
+    """Hidden staging and set-aside folders of ``out`` left by a killed run."""
+    parent = Path(os.path.dirname(os.path.abspath(out)))
+    base = _hidden(Path(os.path.abspath(out)).name, "")
+    found = []
+    with contextlib.suppress(OSError):
+        for e in os.scandir(parent):
+            if (e.name.startswith(base + "tmp-") or e.name.startswith(base + "old-")) \
+                    and e.is_dir(follow_symlinks=False):
+                found.append(Path(e.path))
+    return found
+
+
+def _carry_over(out: Path, staging: Path, runs: set[str], command: str) -> None:
+    """Hard-link (or copy, where links are refused) the entries of the old folder ``out`` that
+    are not linearity's — not written by this run, not listed in the previous run's manifest
+    (``runs``), not the manifest — into ``staging``, folders recursively, symbolic links as
+    links."""
+    skip = runs | {MANIFEST.format(command=command)}
+
+    def link(src: str, dst: str) -> None:
+        try:
+            os.link(src, dst, follow_symlinks=False)
+        except OSError:
+            shutil.copy2(src, dst, follow_symlinks=False)
+
+    def copy(src: Path, dst: Path, top: bool) -> None:
+        for e in os.scandir(src):
+            if top and (e.name in skip or _not_carried(e.name, command)):
+                continue
+            target = dst / e.name
+            st = e.stat(follow_symlinks=False)
+            if stat.S_ISLNK(st.st_mode):
+                os.symlink(os.readlink(e.path), target)
+            elif stat.S_ISDIR(st.st_mode):
+                os.mkdir(target)
+                copy(Path(e.path), target, False)
+                os.chmod(target, stat.S_IMODE(st.st_mode))
+            elif stat.S_ISREG(st.st_mode):
+                link(e.path, str(target))
+            else:
+                raise UserError(f"cannot replace {out}: it holds {e.path}, {_kind(st.st_mode)}, which "
+                                "a new run cannot carry over; move it out of the folder")
+    copy(out, staging, True)
+
+
+def _fsync_tree(root: Path) -> None:
+    """fsync every regular file and folder under ``root`` (``root`` last)."""
+    for dirpath, _dirs, names in os.walk(root, topdown=False):
+        for n in names:
+            p = os.path.join(dirpath, n)
+            if os.path.isfile(p) and not os.path.islink(p):
+                fd = os.open(p, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+                try:
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+        _fsync_dir(Path(dirpath))
+
+
+def _fsync_dir(folder: Path) -> None:
+    """fsync a folder (its entries); ignored where folders cannot be synced."""
+    with contextlib.suppress(OSError):
+        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _folder_mode(folder: Path) -> int:
+    """The mode of the folder a run replaces (kept, without setuid), or ``mkdir``'s."""
+    try:
+        return stat.S_IMODE(os.stat(folder).st_mode) & ~stat.S_ISUID
+    except OSError:
+        return 0o777 & ~_umask()
+
+
+#: ``renameat2`` flag: exchange the two names atomically (Linux ≥ 3.15, glibc ≥ 2.28)
+RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap the folders ``a`` and ``b`` in one step (Linux ``renameat2(RENAME_EXCHANGE)``).
+    False where that is not available (another system, an old C library or kernel, a file
+    system without it): the caller then renames twice."""
+    if not sys.platform.startswith("linux"):
+        return False
+    import ctypes
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    fn.restype = ctypes.c_int
+    if fn(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), RENAME_EXCHANGE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP, getattr(errno, "ENOTSUP", errno.EOPNOTSUPP)):
+        return False
+    raise OSError(err, os.strerror(err), str(b))
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP (delivered afterwards) while folders are swapped, so that
+    Ctrl-C cannot fall between the two renames of the fallback."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 # ---------------------------------------------------------------------- runs
 class Outputs:
     """The output files of one run; see the module docstring.  Use :func:`outputs` or
@@ -507,16 +726,11 @@ class Outputs:
         self._stdout: tuple[Path, str] | None = None  # (staged file, what) for "-"
         if folder is not None:
             self.folder = Path(folder)
-            if self.folder.exists() and not self.folder.is_dir():
-                raise UserError(f"cannot write into {self.folder}: it is a file, not a folder")
-            self._ensure_folder(self.folder, exclusive=True)
-            self._remove_stale_staging()
-            self._staging = self.folder / f".staging-{self.command}-{self.token}"
             try:
-                self._staging.mkdir()
-            except OSError as e:
+                self._open_folder()
+            except BaseException:
                 self.abort()
-                raise UserError(f"cannot write into {self.folder}: {e.strerror or e}") from None
+                raise
 
     # -------------------------------------------------------------- registering files
     def path(self, name: str) -> Path:
@@ -544,16 +758,55 @@ class Outputs:
             if run is not None:
                 run.stdout_taken = True
             return self._stdout[0]
+        if self.folder is not None and os.path.normpath(Path(target).parent) != os.path.normpath(self.folder):
+            raise TypeError("an output folder run writes only into its folder; use outputs() for loose files")
         return self._register(Path(target), what)
 
-    def _remove_stale_staging(self) -> None:
-        """Staging folders left by a killed run of this command (we hold the folder's
-        exclusive lock, so no other run is using them)."""
+    # -------------------------------------------------------------- an output folder
+    def _open_folder(self) -> None:
+        """Check the output folder, lock it and make its hidden sibling staging folder."""
         assert self.folder is not None
-        with contextlib.suppress(OSError):
-            for old in self.folder.glob(f".staging-{self.command}-*"):
-                if old.is_dir() and not old.is_symlink():
-                    shutil.rmtree(old, ignore_errors=True)
+        out = self.folder
+        name = Path(os.path.abspath(out)).name
+        if not name:
+            raise UserError(f"cannot write into {out}: give a folder with a name (not the root)")
+        _check_folder_target(out)
+        parent = Path(os.path.dirname(os.path.abspath(out)))
+        self._ensure_folder(parent, exclusive=False)
+        key = Path(os.path.normpath(out))
+        self._locks[Path(str(key) + os.sep + ".sibling-lock")] = _lock_file(out, folder=True)
+        _recover(out)
+        if os.path.isdir(out):   # single-file runs inside it hold a shared lock on it
+            self._locks[key] = (None, _lock_folder(out, exclusive=True))
+            _check_replaceable(out, self.command)
+        self._refuse_inputs_inside()
+        for old in _stale_siblings(out):   # left by a killed run (we hold the lock)
+            shutil.rmtree(old, ignore_errors=True)
+        try:
+            self._staging = Path(tempfile.mkdtemp(prefix=_hidden(name, "tmp-"), dir=parent))
+        except OSError as e:
+            raise UserError(f"cannot write into {out}: {e.strerror or e}") from None
+
+    def _refuse_inputs_inside(self, replaced: set[str] | None = None) -> None:
+        """Refuse an existing folder that is (or holds) the current folder, or whose entry
+        ``replaced`` (written by this run or the previous one: not carried over) holds an input
+        of this run — replacing the folder would remove it."""
+        assert self.folder is not None
+        if not os.path.isdir(self.folder):
+            return
+        root = os.path.realpath(self.folder)
+        prefix = root.rstrip(os.sep) + os.sep
+        cwd = os.path.realpath(os.getcwd())
+        if cwd == root or cwd.startswith(prefix):
+            raise UserError(f"cannot replace {self.folder}: it is (or holds) the current folder; run "
+                            "from another folder or give another output folder (--out)")
+        replaced = set(replaced or ()) | set(self._previous_files()) | {MANIFEST.format(command=self.command)}
+        run = _RUN.get()
+        for src, what in (run.inputs.items() if run is not None else ()):
+            if src.startswith(prefix) and src[len(prefix):].split(os.sep)[0] in replaced:
+                raise UserError(f"cannot replace {self.folder}: it holds an input of this run ({what} "
+                                f"{src}), which the new folder would not keep; give another output "
+                                "folder (--out) or move the input out")
 
     def final(self, staged: str | os.PathLike) -> Path:
         """The final path of a staged path (for messages and reports)."""
@@ -578,9 +831,10 @@ class Outputs:
                 if other == what:
                     return staged  # the same output asked for again
                 raise UserError(f"{what} and {other} both name {target}; give different files")
-        if self.folder is not None and self._staging is not None and target.parent == self.folder:
+        if self.folder is not None and self._staging is not None:
             staged = self._staging / target.name
         else:
+            _probe_folder_run(target.parent if str(target.parent) else Path("."))
             self._ensure_folder(target.parent if str(target.parent) else Path("."))
             key_t = Path(os.path.normpath(target))
             if key_t not in self._locks:
@@ -608,10 +862,65 @@ class Outputs:
 
     # -------------------------------------------------------------- the end
     def commit(self) -> None:
-        """Move every staged file into place (old ones set aside, restored if this fails),
-        remove the previous run's leftovers, write the manifest last."""
+        """Put the run's outputs in place: an output folder at once (:meth:`_commit_folder`),
+        loose files one by one with the old ones restored if a move fails."""
+        if self.folder is not None:
+            self._commit_folder()
+        else:
+            self._commit_files()
+
+    def _commit_folder(self) -> None:
+        """Complete the staged folder (modes, manifest, the user's own files carried over,
+        fsync) and swap it with the output folder in one step; the old folder is removed."""
+        assert self.folder is not None and self._staging is not None
+        out, staging = self.folder, self._staging
+        old: Path | None = None
+        try:
+            for final, (_staged, what) in self._targets.items():
+                check_output(final, what)  # inputs read after the outputs were registered
+            _check_folder_target(out)
+            written = [f.name for f, (st, _) in self._targets.items() if st.exists()]
+            self._refuse_inputs_inside(set(written))
+            for final, (staged, _what) in self._targets.items():
+                if staged.exists():
+                    os.chmod(staged, _mode_for(final))
+            manifest = {"command": self.command, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                        "files": written}
+            atomic_write(staging / MANIFEST.format(command=self.command), json.dumps(manifest, indent=2) + "\n")
+            exists = os.path.isdir(out)
+            if exists:
+                _check_replaceable(out, self.command)
+                _carry_over(out, staging, set(written) | set(self._previous_files()), self.command)
+            _fsync_tree(staging)
+            os.chmod(staging, _folder_mode(out) if exists else 0o777 & ~_umask())
+            with _signals_held():
+                if not exists:
+                    os.rename(staging, out)   # atomic; fails if a non-empty out appeared meanwhile
+                elif _exchange(staging, out):
+                    old = staging           # the old folder now has the staging name
+                else:                       # no renameat2: two renames, the old one set aside first
+                    old = staging.parent / _hidden(Path(os.path.abspath(out)).name, f"old-{self.token}")
+                    os.rename(out, old)
+                    try:
+                        os.rename(staging, out)
+                    except BaseException:
+                        os.rename(old, out)
+                        raise
+                self._staging = None
+        except BaseException as e:
+            self.abort()
+            if not isinstance(e, (OSError, UserError)):
+                raise  # an interrupt: nothing was changed
+            msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+            raise UserError(f"cannot write the outputs of {self.command}: {msg}; nothing was changed") from None
+        _fsync_dir(Path(os.path.dirname(os.path.abspath(out))))
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        self.abort()  # releases locks
+
+    def _commit_files(self) -> None:
+        """Move every staged file into place (old ones set aside, restored if this fails)."""
         placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
-        backups_dir = None
         try:
             for final, (_staged, what) in self._targets.items():
                 check_output(final, what)  # inputs read after the outputs were registered
@@ -619,30 +928,15 @@ class Outputs:
                 if not staged.exists():
                     continue  # registered but not written (e.g. a plot that had nothing to show)
                 os.chmod(staged, _mode_for(final))
-            backups_dir = Path(tempfile.mkdtemp(prefix=".old-", dir=self._staging)) if self._staging \
-                else None
             for final, (staged, _what) in self._targets.items():
                 if not staged.exists():
                     continue
                 backup = None
                 if final.exists():
-                    backup = (backups_dir or final.parent) / (f".{final.name}.{self.token}.old"
-                                                              if backups_dir is None else final.name)
+                    backup = final.parent / f".{final.name}.{self.token}.old"
                     os.replace(final, backup)
                 placed.append((final, backup))
                 os.replace(staged, final)
-            if self.folder is not None:
-                written = [f.name for f in self._targets if f.exists() and f.parent == self.folder]
-                for name in self._previous_files():
-                    old = self.folder / name
-                    if name not in written and old.is_file() and backups_dir is not None:
-                        backup = backups_dir / name
-                        os.replace(old, backup)
-                        placed.append((old, backup))
-                manifest = {"command": self.command, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                            "files": written}
-                atomic_write(self.folder / MANIFEST.format(command=self.command),
-                             json.dumps(manifest, indent=2) + "\n")
         except BaseException as e:  # roll back: old files return, new ones go
             for final, backup in reversed(placed):
                 with contextlib.suppress(OSError):
@@ -715,8 +1009,8 @@ def outputs(command: str) -> Iterator[Outputs]:
 
 @contextlib.contextmanager
 def output_folder(folder: str | os.PathLike, command: str) -> Iterator[Outputs]:
-    """A run writing a folder of its own: ``run.path(name)``; a manifest is written last and
-    the previous run's other files are removed."""
+    """A run writing a folder of its own: ``run.path(name)``; the folder is built beside
+    ``folder`` and appears (or replaces the old one) at once, see the module docstring."""
     run = Outputs(command, folder)
     try:
         yield run

@@ -104,6 +104,7 @@ def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
     assert rc == 130, err[-5:]
     assert err[-1] == "linearity: interrupted"
     assert _files(out) == []                   # nothing written, no hidden temp file
+    assert _files(tmp_path) == []              # nor a staging folder beside it (.o.tmp-*)
     if jobs == "2":
         assert kids, "no worker process was running"
     assert _alive(kids) == []
@@ -131,7 +132,7 @@ def test_a_signal_stops_optimize_and_its_figure_process(tmp_path, sig):
     assert err[-1].startswith("linearity: interrupted")
     assert kids, "no figure process was running"
     assert _alive(kids) == []
-    assert _files(out) == []
+    assert _files(out) == [] and _files(tmp_path) == []   # no staging folder beside it either
 
 
 def interrupts_status(sig: int) -> int:
@@ -163,4 +164,4 @@ def test_ctrl_c_to_the_process_group_stops_optimize_and_its_figure_processes(tmp
     assert p.returncode == 130, err[-5:]
     assert err[-1] == "linearity: interrupted"
     assert _alive(kids) == []
-    assert _files(out) == []
+    assert _files(out) == [] and _files(tmp_path) == []   # no staging folder beside it either

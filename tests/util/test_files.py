@@ -107,10 +107,9 @@ def test_a_failed_run_changes_nothing(tmp_path):
 
 
 def test_commit_failure_rolls_back(tmp_path, monkeypatch):
-    out = tmp_path / "out"
-    with F.output_folder(out, "optimize") as run:
-        for name in ("a.txt", "b.txt", "c.txt"):
-            F.atomic_write(run.path(name), "old " + name)
+    """A failure while loose files are moved into place: the old ones return."""
+    for name in ("a.txt", "b.txt", "c.txt"):
+        (tmp_path / name).write_text("old " + name)
     real = os.replace
     calls = {"n": 0}
 
@@ -121,13 +120,13 @@ def test_commit_failure_rolls_back(tmp_path, monkeypatch):
         return real(src, dst)
 
     with pytest.raises(UserError, match="No space left on device; nothing was changed"):
-        with F.output_folder(out, "optimize") as run:
+        with F.outputs("simulate") as run:
             for name in ("a.txt", "b.txt", "c.txt"):
-                F.atomic_write(run.path(name), "new " + name)
+                F.atomic_write(run.file(tmp_path / name), "new " + name)
             monkeypatch.setattr(os, "replace", flaky)
     monkeypatch.setattr(os, "replace", real)
-    assert listing(out) == [".linearity-optimize.json", "a.txt", "b.txt", "c.txt"]
-    assert all((out / n).read_text() == "old " + n for n in ("a.txt", "b.txt", "c.txt"))
+    assert listing(tmp_path) == ["a.txt", "b.txt", "c.txt"]
+    assert all((tmp_path / n).read_text() == "old " + n for n in ("a.txt", "b.txt", "c.txt"))
 
 
 def test_two_runs_into_one_folder_do_not_mix(tmp_path):
