@@ -277,10 +277,11 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     """Everything ``linearity optimize`` does: solve ``spec`` (a DesignSpec or a path) and, with
     ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
     design has springs), the figures and (``html``) ``report.html``, reload the URDF
-    (+ springs) and check that it gives the reported LE to 1e-9.  The folder is written as a
-    unit (:func:`linearity._util.files.output_folder`): staged, locked against a concurrent run and
-    moved into place at the end, with a manifest; files of the previous run are replaced or
-    removed.  ``plots``: ``True`` draws the figures in this process, ``False`` skips them, a
+    (+ springs) and check that it gives the reported LE to 1e-9.  The folder appears at once
+    (:func:`linearity._util.files.output_folder`): built in a hidden sibling ``.OUT.tmp-*``,
+    locked against a concurrent run, then renamed to ``out`` or swapped with the previous
+    run's folder in one step (the user's own files in it are carried over).  ``plots``:
+    ``True`` draws the figures in this process, ``False`` skips them, a
     :class:`linearity.present.plot_worker.FigureWorker` draws them in its child process while
     the files are written.  ``solve_options``: ``jobs``, ``scheduler``, ``force``, ``bar`` (see
     :func:`solve`).  Returns a :class:`DesignRun`.

@@ -43,3 +43,33 @@ def test_design_name_cannot_escape(tmp_path, monkeypatch, capsys):
     assert "not a usable name" in capsys.readouterr().err.splitlines()[-1]
     assert not any(p.name.startswith("ESCAPED") for p in tmp_path.rglob("*"))
     assert sorted(os.listdir(work)) == ["d.toml"]
+
+
+def test_optimize_out_swaps_its_folder_and_refuses_what_it_would_destroy(tmp_path, capsys):
+    """``optimize --out DIR``: a rerun gives a new folder in one step (the old one's inode is
+    gone, nothing hidden is left beside it); a symbolic link, a file, a FIFO or a folder of the
+    user's as DIR is one line, exit 2, and left as it was."""
+    from pathlib import Path
+    design = str(Path(__file__).parents[2] / "studies" / "designs" / "planar_3r_free.toml")
+    out = tmp_path / "o"
+    assert main(["optimize", design, "--out", str(out), "--no-plots", "--json"]) == 0
+    first = os.stat(out).st_ino
+    (out / "notes.txt").write_text("mine")
+    assert main(["optimize", design, "--out", str(out), "--no-plots", "--json"]) == 0
+    assert os.stat(out).st_ino != first
+    assert sorted(os.listdir(out)) == [".linearity-optimize.json", "notes.txt", "planar_3r_free_links.urdf",
+                                       "report.json"]
+    assert sorted(n for n in os.listdir(tmp_path) if n.startswith(".")) == []
+    capsys.readouterr()
+    (tmp_path / "link").symlink_to("o")
+    (tmp_path / "file").write_text("")
+    os.mkfifo(tmp_path / "fifo")
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "thesis.tex").write_text("")
+    for name, why in (("link", "it is a symbolic link"), ("file", "it is a file, not a folder"),
+                      ("fifo", "it is a FIFO"), ("mine", "not empty and not a folder written by linearity")):
+        rc = main(["optimize", design, "--out", str(tmp_path / name), "--no-plots"])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == 2 and why in err[-1] and "Traceback" not in "\n".join(err), err
+    assert sorted(os.listdir(tmp_path)) == ["fifo", "file", "link", "mine", "o"]
+    assert os.listdir(tmp_path / "mine") == ["thesis.tex"]
