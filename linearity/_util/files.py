@@ -732,6 +732,17 @@ class Outputs:
                 self.abort()
                 raise
 
+    def own_folder(self, folder: str | os.PathLike) -> Path:
+        """Make ``folder`` this run's output folder (a run of loose files that also writes a
+        folder of its own, ``identify --out``): files registered into it from now on are
+        staged in its sibling staging folder and it appears at once, as with
+        :func:`output_folder`.  Call it before registering files into ``folder``."""
+        if self.folder is not None:
+            raise TypeError("a run has one output folder")
+        self.folder = Path(folder)
+        self._open_folder()
+        return self.folder
+
     # -------------------------------------------------------------- registering files
     def path(self, name: str) -> Path:
         """The staged path of ``name`` (a plain file name) in the output folder."""
@@ -758,8 +769,6 @@ class Outputs:
             if run is not None:
                 run.stdout_taken = True
             return self._stdout[0]
-        if self.folder is not None and os.path.normpath(Path(target).parent) != os.path.normpath(self.folder):
-            raise TypeError("an output folder run writes only into its folder; use outputs() for loose files")
         return self._register(Path(target), what)
 
     # -------------------------------------------------------------- an output folder
@@ -831,7 +840,7 @@ class Outputs:
                 if other == what:
                     return staged  # the same output asked for again
                 raise UserError(f"{what} and {other} both name {target}; give different files")
-        if self.folder is not None and self._staging is not None:
+        if self._staging is not None and self._in_folder(target):
             staged = self._staging / target.name
         else:
             _probe_folder_run(target.parent if str(target.parent) else Path("."))
@@ -862,74 +871,22 @@ class Outputs:
 
     # -------------------------------------------------------------- the end
     def commit(self) -> None:
-        """Put the run's outputs in place: an output folder at once (:meth:`_commit_folder`),
-        loose files one by one with the old ones restored if a move fails."""
-        if self.folder is not None:
-            self._commit_folder()
-        else:
-            self._commit_files()
-
-    def _commit_folder(self) -> None:
-        """Complete the staged folder (modes, manifest, the user's own files carried over,
-        fsync) and swap it with the output folder in one step; the old folder is removed."""
-        assert self.folder is not None and self._staging is not None
-        out, staging = self.folder, self._staging
+        """Put the run's outputs in place: the loose files one by one (the old ones set aside,
+        restored if a move fails), then the output folder, if any, at once
+        (:meth:`_prepare_folder`, :meth:`_swap_folder`); if that fails the loose files are
+        rolled back too."""
+        placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
         old: Path | None = None
         try:
             for final, (_staged, what) in self._targets.items():
                 check_output(final, what)  # inputs read after the outputs were registered
-            _check_folder_target(out)
-            written = [f.name for f, (st, _) in self._targets.items() if st.exists()]
-            self._refuse_inputs_inside(set(written))
+            exists = self._prepare_folder() if self.folder is not None else False
             for final, (staged, _what) in self._targets.items():
-                if staged.exists():
-                    os.chmod(staged, _mode_for(final))
-            manifest = {"command": self.command, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                        "files": written}
-            atomic_write(staging / MANIFEST.format(command=self.command), json.dumps(manifest, indent=2) + "\n")
-            exists = os.path.isdir(out)
-            if exists:
-                _check_replaceable(out, self.command)
-                _carry_over(out, staging, set(written) | set(self._previous_files()), self.command)
-            _fsync_tree(staging)
-            os.chmod(staging, _folder_mode(out) if exists else 0o777 & ~_umask())
-            with _signals_held():
-                if not exists:
-                    os.rename(staging, out)   # atomic; fails if a non-empty out appeared meanwhile
-                elif _exchange(staging, out):
-                    old = staging           # the old folder now has the staging name
-                else:                       # no renameat2: two renames, the old one set aside first
-                    old = staging.parent / _hidden(Path(os.path.abspath(out)).name, f"old-{self.token}")
-                    os.rename(out, old)
-                    try:
-                        os.rename(staging, out)
-                    except BaseException:
-                        os.rename(old, out)
-                        raise
-                self._staging = None
-        except BaseException as e:
-            self.abort()
-            if not isinstance(e, (OSError, UserError)):
-                raise  # an interrupt: nothing was changed
-            msg = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
-            raise UserError(f"cannot write the outputs of {self.command}: {msg}; nothing was changed") from None
-        _fsync_dir(Path(os.path.dirname(os.path.abspath(out))))
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        self.abort()  # releases locks
-
-    def _commit_files(self) -> None:
-        """Move every staged file into place (old ones set aside, restored if this fails)."""
-        placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
-        try:
-            for final, (_staged, what) in self._targets.items():
-                check_output(final, what)  # inputs read after the outputs were registered
-            for final, (staged, _what) in self._targets.items():
-                if not staged.exists():
+                if not staged.exists() or self._in_folder(final):
                     continue  # registered but not written (e.g. a plot that had nothing to show)
                 os.chmod(staged, _mode_for(final))
             for final, (staged, _what) in self._targets.items():
-                if not staged.exists():
+                if not staged.exists() or self._in_folder(final):
                     continue
                 backup = None
                 if final.exists():
@@ -937,6 +894,8 @@ class Outputs:
                     os.replace(final, backup)
                 placed.append((final, backup))
                 os.replace(staged, final)
+            if self.folder is not None:
+                old = self._swap_folder(exists)
         except BaseException as e:  # roll back: old files return, new ones go
             for final, backup in reversed(placed):
                 with contextlib.suppress(OSError):
@@ -953,8 +912,59 @@ class Outputs:
             if backup is not None:
                 with contextlib.suppress(OSError):
                     os.unlink(backup)
+        if self.folder is not None:
+            _fsync_dir(Path(os.path.dirname(os.path.abspath(self.folder))))
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
         self._write_stdout()
         self.abort()  # removes staging, releases locks
+
+    def _in_folder(self, final: Path) -> bool:
+        return self.folder is not None and os.path.normpath(final.parent) == os.path.normpath(self.folder)
+
+    def _prepare_folder(self) -> bool:
+        """Complete the staged folder: modes, the manifest, the user's own files carried over
+        from the old folder, fsync.  Whether the output folder exists (to be swapped)."""
+        assert self.folder is not None and self._staging is not None
+        out, staging = self.folder, self._staging
+        _check_folder_target(out)
+        written = [f.name for f, (st, _) in self._targets.items() if st.exists() and self._in_folder(f)]
+        self._refuse_inputs_inside(set(written))
+        for final, (staged, _what) in self._targets.items():
+            if staged.exists() and self._in_folder(final):
+                os.chmod(staged, _mode_for(final))
+        manifest = {"command": self.command, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                    "files": written}
+        atomic_write(staging / MANIFEST.format(command=self.command), json.dumps(manifest, indent=2) + "\n")
+        exists = os.path.isdir(out)
+        if exists:
+            _check_replaceable(out, self.command)
+            _carry_over(out, staging, set(written) | set(self._previous_files()), self.command)
+        _fsync_tree(staging)
+        os.chmod(staging, _folder_mode(out) if exists else 0o777 & ~_umask())
+        return exists
+
+    def _swap_folder(self, exists: bool) -> Path | None:
+        """Rename the staged folder to the output folder, or swap the two (the old folder, to
+        be removed, is returned)."""
+        assert self.folder is not None and self._staging is not None
+        out, staging = self.folder, self._staging
+        old = None
+        with _signals_held():
+            if not exists:
+                os.rename(staging, out)   # atomic; fails if a non-empty out appeared meanwhile
+            elif _exchange(staging, out):
+                old = staging           # the old folder now has the staging name
+            else:                       # no renameat2: two renames, the old one set aside first
+                old = staging.parent / _hidden(Path(os.path.abspath(out)).name, f"old-{self.token}")
+                os.rename(out, old)
+                try:
+                    os.rename(staging, out)
+                except BaseException:
+                    os.rename(old, out)
+                    raise
+            self._staging = None
+        return old
 
     def _write_stdout(self) -> None:
         if self._stdout is None or not self._stdout[0].exists():

@@ -191,6 +191,8 @@ def run(args: argparse.Namespace) -> int:
 
     from .._util.files import outputs
     with outputs("identify") as files:  # all files or none, checked before the work
+        if args.out:
+            files.own_folder(args.out)   # --out DIR appears at once, swapped with an old one
         paths = {"save_data": files.file(args.csv, "--csv", stdout=True),
                  "plot": files.file(args.plot, "--plot")}
         if args.plot:

@@ -4,6 +4,7 @@ consistent estimate's torques (1e-9), actuators.toml reads back as the identifie
 from __future__ import annotations
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -43,7 +44,9 @@ def test_out_dir_round_trip(tmp_path, capsys):
     assert rc == 0, err
     d = json.loads(o)
     names = sorted(p.name for p in out.iterdir())
-    assert names[:4] == ["actuators.toml", "identified.urdf", "report.json", "torques.png"]
+    assert names[1:5] == ["actuators.toml", "identified.urdf", "report.json", "torques.png"]
+    assert names[0] == ".linearity-identify.json"   # the folder's manifest, written last
+    assert not [n for n in os.listdir(tmp_path) if n.startswith(".")]   # no staging folder left
     assert json.loads((out / "report.json").read_text())["consistent"]["pi"] == d["consistent"]["pi"]
     text = (out / "identified.urdf").read_text()
     assert "null space of K" in text and "from the prior" in text

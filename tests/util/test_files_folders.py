@@ -276,3 +276,30 @@ def test_a_run_killed_between_the_two_renames_is_recovered(tmp_path):
         assert (out / "report.json").read_text() == "first"   # put back before anything else
         F.atomic_write(run.path("report.json"), "second")
     assert (out / "report.json").read_text() == "second" and siblings(tmp_path) == []
+
+
+def test_a_run_of_loose_files_with_a_folder_of_its_own(tmp_path, monkeypatch):
+    """``identify --out DIR --plot FILE``: the folder swaps in at once after the loose files
+    are in place; if the swap fails the loose files are rolled back too."""
+    out, plot = tmp_path / "ident", tmp_path / "fit.png"
+
+    def run(tag: str) -> None:
+        with F.outputs("identify") as r:
+            r.own_folder(out)
+            F.atomic_write(r.file(plot, "--plot"), tag)
+            for name in ("report.json", "identified.urdf"):
+                F.atomic_write(r.file(out / name, "--out"), tag)
+            assert not out.exists() or (out / "report.json").read_text() != tag
+
+    run("first")
+    assert sorted(os.listdir(out)) == [".linearity-identify.json", "identified.urdf", "report.json"]
+    run("second")
+    assert plot.read_text() == "second" and (out / "report.json").read_text() == "second"
+
+    def fail(*a, **kw):
+        raise OSError(errno.EIO, "Input/output error")
+    monkeypatch.setattr(F, "_exchange", fail)
+    with pytest.raises(UserError, match="Input/output error; nothing was changed"):
+        run("third")
+    assert plot.read_text() == "second" and (out / "report.json").read_text() == "second"
+    assert sorted(os.listdir(tmp_path)) == ["fit.png", "ident"]
