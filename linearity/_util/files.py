@@ -695,19 +695,30 @@ def _exchange(a: Path, b: Path) -> bool:
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """Hold SIGINT, SIGTERM and SIGHUP (delivered afterwards) while folders are swapped, so that
-    Ctrl-C cannot fall between the two renames of the fallback."""
+    """Hold SIGINT, SIGTERM and SIGHUP while folders are swapped: a signal that arrives is
+    noted and raised again (to the handlers that were in place) when the block ends, so that
+    Ctrl-C cannot fall between the two renames of the fallback.  Python runs signal handlers
+    in the main thread only, so this works there (elsewhere it does nothing); a thread mask
+    (``pthread_sigmask``) would not do, as another thread may take the signal."""
     import signal
     import threading
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    pending: list[int] = []
+    saved: dict[int, object] = {}
+    for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+        if sig is None:
+            continue
+        with contextlib.suppress(ValueError, OSError):
+            saved[sig] = signal.signal(sig, lambda signum, frame: pending.append(signum))
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in saved.items():
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)  # type: ignore[arg-type]
+        for sig in dict.fromkeys(pending):
+            signal.raise_signal(sig)
 
 
 # ---------------------------------------------------------------------- runs
@@ -875,6 +886,10 @@ class Outputs:
         restored if a move fails), then the output folder, if any, at once
         (:meth:`_prepare_folder`, :meth:`_swap_folder`); if that fails the loose files are
         rolled back too."""
+        with contextlib.ExitStack() as held:  # signals held from the swap on: see below
+            self._commit(held)
+
+    def _commit(self, held: contextlib.ExitStack) -> None:
         placed: list[tuple[Path, Path | None]] = []  # (final, backup or None)
         old: Path | None = None
         try:
@@ -895,6 +910,9 @@ class Outputs:
                 placed.append((final, backup))
                 os.replace(staged, final)
             if self.folder is not None:
+                # Ctrl-C or SIGTERM from here on comes after the commit (rolled back or done),
+                # never between the two renames of the fallback or between the swap and the end
+                held.enter_context(_signals_held())
                 old = self._swap_folder(exists)
         except BaseException as e:  # roll back: old files return, new ones go
             for final, backup in reversed(placed):
@@ -950,20 +968,19 @@ class Outputs:
         assert self.folder is not None and self._staging is not None
         out, staging = self.folder, self._staging
         old = None
-        with _signals_held():
-            if not exists:
-                os.rename(staging, out)   # atomic; fails if a non-empty out appeared meanwhile
-            elif _exchange(staging, out):
-                old = staging           # the old folder now has the staging name
-            else:                       # no renameat2: two renames, the old one set aside first
-                old = staging.parent / _hidden(Path(os.path.abspath(out)).name, f"old-{self.token}")
-                os.rename(out, old)
-                try:
-                    os.rename(staging, out)
-                except BaseException:
-                    os.rename(old, out)
-                    raise
-            self._staging = None
+        if not exists:
+            os.rename(staging, out)   # atomic; fails if a non-empty out appeared meanwhile
+        elif _exchange(staging, out):
+            old = staging           # the old folder now has the staging name
+        else:                       # no renameat2: two renames, the old one set aside first
+            old = staging.parent / _hidden(Path(os.path.abspath(out)).name, f"old-{self.token}")
+            os.rename(out, old)
+            try:
+                os.rename(staging, out)
+            except BaseException:
+                os.rename(old, out)
+                raise
+        self._staging = None
         return old
 
     def _write_stdout(self) -> None:

@@ -303,3 +303,34 @@ def test_a_run_of_loose_files_with_a_folder_of_its_own(tmp_path, monkeypatch):
         run("third")
     assert plot.read_text() == "second" and (out / "report.json").read_text() == "second"
     assert sorted(os.listdir(tmp_path)) == ["fit.png", "ident"]
+
+
+@pytest.mark.parametrize("fallback", [False, True])
+def test_a_signal_during_the_swap_comes_after_it(tmp_path, monkeypatch, fallback):
+    """Ctrl-C while the folders are swapped is held until the commit is done: DIR is the new
+    folder, whole, and nothing is left beside it; then the interrupt is raised."""
+    import signal
+
+    class Stop(BaseException):
+        pass
+
+    def handler(signum, frame):
+        raise Stop
+
+    out = tmp_path / "out"
+    write_run(out, "first")
+    real = F._exchange
+
+    def exchange(a, b):
+        os.kill(os.getpid(), signal.SIGINT)
+        return False if fallback else real(a, b)
+
+    monkeypatch.setattr(F, "_exchange", exchange)
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        with pytest.raises(Stop):
+            write_run(out, "second")
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert (out / "report.json").read_text() == "second"
+    assert sorted(os.listdir(out)) == sorted([*SET, ".linearity-optimize.json"]) and siblings(tmp_path) == []
