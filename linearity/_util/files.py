@@ -793,11 +793,11 @@ class Outputs:
         _check_folder_target(out)
         parent = Path(os.path.dirname(os.path.abspath(out)))
         self._ensure_folder(parent, exclusive=False)
-        key = Path(os.path.normpath(out))
-        self._locks[Path(str(key) + os.sep + ".sibling-lock")] = _lock_file(out, folder=True)
+        lock, fd = _lock_file(out, folder=True)   # .DIR.linearity.lock beside DIR
+        self._locks[lock] = (lock, fd)
         _recover(out)
         if os.path.isdir(out):   # single-file runs inside it hold a shared lock on it
-            self._locks[key] = (None, _lock_folder(out, exclusive=True))
+            self._locks[Path(os.path.normpath(out))] = (None, _lock_folder(out, exclusive=True))
             _check_replaceable(out, self.command)
         self._refuse_inputs_inside()
         for old in _stale_siblings(out):   # left by a killed run (we hold the lock)
