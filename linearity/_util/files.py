@@ -510,9 +510,9 @@ def _release(lock: Path | None, fd: int) -> None:
 
 
 # ---------------------------------------------------------------------- output folders
-#: names inside an old output folder that are never carried into the new one: earlier
-#: versions' staging folders and lock file
 def _not_carried(name: str, command: str) -> bool:
+    """Names inside an old output folder never carried into the new one: earlier versions'
+    staging folders of ``command`` and their lock file."""
     return name.startswith(f".staging-{command}-") or name == LOCK_NAME
 
 
@@ -634,17 +634,16 @@ def _carry_over(out: Path, staging: Path, runs: set[str], command: str) -> None:
     copy(out, staging, True)
 
 
-def _fsync_tree(root: Path) -> None:
-    """fsync every regular file and folder under ``root`` (``root`` last)."""
-    for dirpath, _dirs, names in os.walk(root, topdown=False):
-        for n in names:
-            p = os.path.join(dirpath, n)
-            if os.path.isfile(p) and not os.path.islink(p):
-                fd = os.open(p, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
-                try:
-                    os.fsync(fd)
-                finally:
-                    os.close(fd)
+def _fsync_tree(root: Path, files: list[str]) -> None:
+    """fsync the run's ``files`` in ``root`` and every folder under ``root`` (``root`` last);
+    files carried over are links to data already on disk."""
+    for n in files:
+        fd = os.open(root / n, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+    for dirpath, _dirs, _names in os.walk(root, topdown=False):
         _fsync_dir(Path(dirpath))
 
 
@@ -958,7 +957,7 @@ class Outputs:
         if exists:
             _check_replaceable(out, self.command)
             _carry_over(out, staging, set(written) | set(self._previous_files()), self.command)
-        _fsync_tree(staging)
+        _fsync_tree(staging, [*written, MANIFEST.format(command=self.command)])
         os.chmod(staging, _folder_mode(out) if exists else 0o777 & ~_umask())
         return exists
 
