@@ -194,7 +194,7 @@ def write_identified_urdf(robot, pi: np.ndarray, path) -> Path:
 
 def plot_torques(T: Measurements, pred: dict, path) -> Path:
     """Measured against predicted held-out torques, one panel per joint."""
-    from linearity._util.files import pyplot, save_figure
+    from linearity.present.figures import pyplot, save_figure
     plt = pyplot()
     fig, axes = plt.subplots(4, 2, figsize=(11, 10), sharex=True)
     for k, ax in enumerate(axes.flat[:N]):

@@ -167,7 +167,7 @@ def load_extra(path: Path) -> tuple[str, object, object]:
 
 
 def plot(groups: dict, path: Path) -> None:
-    from linearity._util.files import pyplot, save_figure
+    from linearity.present.figures import pyplot, save_figure
     plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 8))
     for g, (name, rows) in enumerate(groups.items()):

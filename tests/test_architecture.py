@@ -249,10 +249,9 @@ def test_the_cycle_check_sees_a_lazy_cycle(tmp_path):
 
 # ---------------------------------------------------------------- presentation at the end
 #: modules outside present/ and cli/ that still draw (matplotlib, or the figure helpers of
-#: _util.files); the list may only shrink
-KNOWN_DRAWING: set[str] = {"linearity._util.files"}
-DRAWING = ("matplotlib", "linearity._util.files.pyplot", "linearity._util.files.save_figure",
-           "linearity._util.files.agg_figure")
+#: present.figures); none is left, and the list may only shrink
+KNOWN_DRAWING: set[str] = set()
+DRAWING = ("matplotlib", "linearity.present.figures")
 
 
 def drawing_modules(root: Path = ROOT) -> set[str]:

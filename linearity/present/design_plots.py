@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._util.files import figure, save_figure
+from .figures import figure, save_figure
 
 
 def _save(fig, path: Path, label_chars: int | None = None) -> Path:

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._util.files import pyplot, save_figure
+from .figures import pyplot, save_figure
 
 
 def plot_parameters(ident, path, title: str | None = None) -> Path:

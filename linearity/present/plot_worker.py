@@ -253,8 +253,8 @@ def _warm_up() -> None:
     legend loads on first use, the font, the PNG writer, and the design report's helpers."""
     import io
 
-    from .._util.files import figure
     from ..design import report  # noqa: F401  (parameters_plot reads changed_parameters)
+    from .figures import figure
     fig = figure((1.0, 1.0))
     ax = fig.subplots()
     ax.bar([0.0], [1.0], 0.4, label="a")

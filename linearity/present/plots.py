@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._util.files import pyplot as _pyplot
-from .._util.files import save_figure
+from .figures import pyplot as _pyplot
+from .figures import save_figure
 from .labels import pair_label
 
 

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._util.files import pyplot as _plt
-from .._util.files import save_figure
+from .figures import pyplot as _plt
+from .figures import save_figure
 
 
 def _save(fig, path) -> Path:
