@@ -7,6 +7,7 @@ option or key (``what``), what it needs and what it got.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -33,3 +34,37 @@ def per_joint(values, n: int, what: str, *, lower: float | None = None, strict: 
             k = int(np.argmax(bad))
             raise error(f"{what} must be {'>' if strict else '>='} {lower:g}, got {arr[k]:g} for joint {k + 1}")
     return arr
+
+
+def parse_table(text: str, source: str, what: str, *, json_format: bool = False,
+                error: Callable[[str], Exception] = UserError) -> Any:
+    """The parsed TOML (a dict) or JSON ``text`` read from ``source``; ``error(message)``
+    naming ``what`` and ``source`` for text that is not one, or nested too deeply."""
+    import json
+    import tomllib
+    kind = "JSON" if json_format else "TOML"
+    try:
+        data = json.loads(text) if json_format else tomllib.loads(text)
+    except RecursionError:
+        raise error(f"{what} {source} is nested too deeply") from None
+    except ValueError as e:                 # TOMLDecodeError and JSONDecodeError are ValueErrors
+        raise error(f"{what} {source} is not valid {kind}: {e}") from None
+    return data
+
+
+def read_table(path, what: str, *, json_format: bool | None = None,
+               error: Callable[[str], Exception] = UserError) -> Any:
+    """The TOML (or JSON: ``json_format``, default for a ``.json`` name) file at ``path`` as a dict: read as an input
+    of the run (:func:`linearity._util.files.read_input_text`: regular files, size and nesting
+    caps), every problem one ``error(message)`` naming ``what`` and the file."""
+    from pathlib import Path
+
+    from .files import read_input_text
+    p = Path(path)
+    try:
+        text = read_input_text(p, what)
+    except UserError as e:
+        raise (e if error is UserError else error(str(e))) from None
+    if json_format is None:
+        json_format = p.suffix.lower() == ".json"
+    return parse_table(text, str(p), what, json_format=json_format, error=error)

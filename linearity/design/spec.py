@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -775,16 +774,9 @@ def _parse_solve(data: dict, spec: DesignSpec, src: str) -> None:
 
 def load_design(path: str | Path) -> DesignSpec:
     """Read and validate a design TOML file."""
-    from .._util.files import read_input_text
+    from .._util.inputs import read_table
     p = Path(path)
-    try:
-        data = tomllib.loads(read_input_text(p, "design file"))
-    except UserError as e:
-        raise DesignSpecError(str(e)) from None
-    except tomllib.TOMLDecodeError as e:
-        raise DesignSpecError(f"{p}: not valid TOML: {e}") from None
-    except RecursionError:
-        raise DesignSpecError(f"{p}: nested too deeply to be a design") from None
+    data = read_table(p, "design file", json_format=False, error=DesignSpecError)
     from ..dynamics.guard import check_design_size
 
     def count(key: str) -> int:
@@ -796,10 +788,6 @@ def load_design(path: str | Path) -> DesignSpec:
 
 def loads_design(text: str, source: str = "<design>", base: Path | None = None) -> DesignSpec:
     """Parse a design from a TOML string."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as e:
-        raise DesignSpecError(f"{source}: not valid TOML: {e}") from None
-    except RecursionError:
-        raise DesignSpecError(f"{source}: nested too deeply to be a design") from None
+    from .._util.inputs import parse_table
+    data = parse_table(text, source, "design", error=DesignSpecError)
     return parse_design(data, source=source, base=base)

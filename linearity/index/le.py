@@ -24,7 +24,6 @@ column slices in :attr:`LinearityIndex.layout`): ``LE = zᵀ Qz z``; ``Q, b, c``
 """
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -119,16 +118,9 @@ def _leaves(x):
 
 def _read_table(path: Path) -> dict:
     from .._util.files import read_input_text
+    from .._util.inputs import parse_table
     text = read_input_text(path, "weights file")
-    try:
-        if path.suffix == ".toml":
-            import tomllib
-            return tomllib.loads(text)
-        return json.loads(text)
-    except RecursionError:
-        raise UserError(f"weights file {path} is nested too deeply") from None
-    except Exception as e:  # json/toml decode errors
-        raise UserError(f"weights file {path} is not valid {path.suffix[1:] or 'JSON'}: {e}") from None
+    return parse_table(text, str(path), "weights file", json_format=path.suffix != ".toml")
 
 
 # ---------------------------------------------------------------------- the index

@@ -200,18 +200,9 @@ def from_tables(joint_names: Sequence[str], joints: dict, defaults: dict | None 
 
 def load_actuators(path, joint_names: Sequence[str]) -> Actuators:
     """Read a sidecar TOML actuator file (``docs/actuators.md``) for the given joints."""
-    import tomllib
-
-    from .._util.files import read_input_text
+    from .._util.inputs import read_table
     p = Path(path)
-    try:
-        data = tomllib.loads(read_input_text(p, "actuator file"))
-    except UserError as e:
-        raise ActuatorError(str(e)) from None
-    except RecursionError:
-        raise ActuatorError(f"actuator file {p} is nested too deeply") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ActuatorError(f"actuator file {p} is not valid TOML: {e}") from None
+    data = read_table(p, "actuator file", error=ActuatorError)
     for key in data:
         if key not in ("joint", "defaults"):
             raise ActuatorError(f"{p}: unknown top-level key '{key}'; use [defaults] and [joint.NAME] tables")

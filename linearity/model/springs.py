@@ -378,18 +378,9 @@ def load_springs(source: str | Path | Iterable[Spring | dict] | dict | None) -> 
     if source is None:
         return []
     if isinstance(source, (str, Path)):
-        import tomllib
-
-        from .._util.files import read_input_text
+        from .._util.inputs import read_table
         path = Path(source).expanduser()
-        try:
-            data = tomllib.loads(read_input_text(path, "springs file"))
-        except UserError as e:
-            raise SpringError(str(e)) from None
-        except RecursionError:
-            raise SpringError(f"springs file {path} is nested too deeply") from None
-        except tomllib.TOMLDecodeError as e:
-            raise SpringError(f"springs file {path} is not valid TOML: {e}") from None
+        data = read_table(path, "springs file", error=SpringError)
         where = str(path)
         return _from_table(data, where)
     if isinstance(source, dict):

@@ -48,9 +48,10 @@ def test_new_files_get_the_umask_mode(tmp_path, mask, expected):
 
 
 def test_figures_get_the_umask_mode(tmp_path):
-    plt = F.pyplot()
+    from linearity.present.figures import pyplot, save_figure
+    plt = pyplot()
     with umask(0o022):
-        F.save_figure(plt.figure(), tmp_path / "f.png")
+        save_figure(plt.figure(), tmp_path / "f.png")
     assert mode(tmp_path / "f.png") == 0o644
 
 

@@ -446,7 +446,6 @@ def load_dh_table(path: str) -> DHTable:
     revolute joint, ``S`` of a prismatic one), which must be a number.  Optional ``name``.
     Anything else (other keys, other strings such as ``"0.3m"``, booleans, lists) is a
     :class:`DHError` naming the joint and the key."""
-    import json
 
     from ..._util.errors import UserError
     from ..._util.files import read_input_text
@@ -454,16 +453,8 @@ def load_dh_table(path: str) -> DHTable:
         text = read_input_text(path, "DH table")
     except UserError as e:
         raise DHError(str(e)) from None
-    try:
-        if path.endswith(".json"):
-            data = json.loads(text)
-        else:
-            import tomllib
-            data = tomllib.loads(text)
-    except RecursionError:
-        raise DHError(f"cannot read DH table {path}: nested too deeply") from None
-    except (OSError, ValueError) as e:  # includes JSON/TOML decode and UnicodeDecodeError
-        raise DHError(f"cannot read DH table {path}: {e}") from None
+    from ..._util.inputs import parse_table
+    data = parse_table(text, path, "DH table", json_format=path.endswith(".json"), error=DHError)
     return dh_table_from_data(data, path)
 
 
