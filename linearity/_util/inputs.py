@@ -68,3 +68,12 @@ def read_table(path, what: str, *, json_format: bool | None = None,
     if json_format is None:
         json_format = p.suffix.lower() == ".json"
     return parse_table(text, str(p), what, json_format=json_format, error=error)
+
+
+def check_keys(table: dict, allowed, where: str, *, error: Callable[[str], Exception] = UserError) -> None:
+    """Every key of ``table`` is in ``allowed``; else ``error`` with the one message style
+    ``WHERE: unknown key 'K'; allowed: A, B, C`` (the first unknown key, in the table's order)."""
+    allowed = tuple(allowed)
+    for key in table:
+        if key not in allowed:
+            raise error(f"{where}: unknown key {str(key)!r}; allowed: {', '.join(allowed)}")

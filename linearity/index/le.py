@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._util.errors import UserError
+from .._util.inputs import check_keys
 from .._util.numbers import MAX_WEIGHT, finite_array
 from ..dynamics import CONST, Dynamics, build_dynamics, pairs
 from .quadratic import (  # noqa: F401  (the targets are re-exported)
@@ -75,9 +76,7 @@ class Weights:
                 w = _read_table(Path(w))
             if not isinstance(w, dict):
                 raise UserError("weights must be a table with keys H, C, G")
-            unknown = set(w) - {"H", "C", "G"}
-            if unknown:
-                raise UserError(f"weights: unknown keys {sorted(unknown)}; use H, C, G")
+            check_keys(w, ("H", "C", "G"), "weights")
             base = cls.ones(n)
             if any(isinstance(v, bool) for v in _leaves(w)):
                 raise UserError("weights must be numbers, not booleans")

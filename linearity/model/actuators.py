@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import check_keys
 
 
 class ActuatorError(UserError):
@@ -184,9 +185,8 @@ def from_tables(joint_names: Sequence[str], joints: dict, defaults: dict | None 
         for where, tab in ((f"{source} [defaults]", defaults or {}), (f"{source} [joint.{jn}]", joints.get(jn, {}))):
             if not isinstance(tab, dict):
                 raise ActuatorError(f"{where}: expected a table of keys")
+            check_keys(tab, KEYS, where, error=ActuatorError)
             for key, val in tab.items():
-                if key not in KEYS:
-                    raise ActuatorError(f"{where}: unknown key '{key}'; allowed: " + ", ".join(KEYS))
                 merged[key] = (_check_value(key, val, where), where)
         if "rotor_inertia" in merged and "armature" in merged:
             raise ActuatorError(f"{merged['armature'][1]}: give rotor_inertia (motor side) or "

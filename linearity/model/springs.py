@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import check_keys
 from .._util.numbers import MAX_LENGTH, MAX_STIFFNESS, finite_array, to_float
 from .._util.pin import pin
 
@@ -430,10 +431,7 @@ def _one(item: Spring | dict, where: str) -> Spring:
     missing = {"link", "point_prev", "point", "stiffness"} - set(item)
     if missing:
         raise SpringError(f"{where}: missing key(s) {', '.join(sorted(missing))}")
-    extra = set(item) - _KEYS
-    if extra:
-        raise SpringError(f"{where}: unknown key(s) {', '.join(sorted(extra))}; allowed: "
-                          + ", ".join(sorted(_KEYS)))
+    check_keys(item, sorted(_KEYS), where, error=SpringError)
     kw = {k: v for k, v in item.items() if k != "from"}
     if "from" in item:
         kw["from_link"] = item["from"]

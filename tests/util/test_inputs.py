@@ -29,3 +29,23 @@ def test_bad_values_name_the_option_and_the_joint(values, kw, words):
     with pytest.raises(_Mine) as err:
         per_joint(values, 3, "--x", error=_Mine, **kw)
     assert words in str(err.value)
+
+
+def test_read_table_and_check_keys_one_message_style(tmp_path):
+    from linearity._util.inputs import check_keys, read_table
+    good = tmp_path / "a.toml"
+    good.write_text("x = 1\n[t]\ny = 2\n")
+    assert read_table(good, "test file") == {"x": 1, "t": {"y": 2}}
+    js = tmp_path / "a.json"
+    js.write_text('{"x": [1, 2]}')
+    assert read_table(js, "test file") == {"x": [1, 2]}
+    bad = tmp_path / "b.toml"
+    bad.write_text("x = = 1\n")
+    with pytest.raises(_Mine, match=r"test file .*b\.toml is not valid TOML"):
+        read_table(bad, "test file", error=_Mine)
+    deep = tmp_path / "d.json"
+    deep.write_text("[" * 100000 + "]" * 100000)
+    with pytest.raises(UserError, match="nested too deeply|not valid JSON|nesting"):
+        read_table(deep, "test file")
+    with pytest.raises(_Mine, match=r"^here: unknown key 'zz'; allowed: a, b$"):
+        check_keys({"a": 1, "zz": 2}, ("a", "b"), "here", error=_Mine)

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..._util.errors import UserError
+from ..._util.inputs import check_keys
 from ..._util.result import Result
 
 if TYPE_CHECKING:
@@ -470,10 +471,7 @@ def dh_table_from_data(data, source: str = "<DH table>") -> DHTable:
     if not isinstance(data, dict):
         raise DHError(f"DH table {source}: the top level must be a table with [[joint]] entries (TOML) "
                       f"or {{\"joints\": [...]}} (JSON), not a {type(data).__name__}")
-    unknown = set(data) - {"name", "joint", "joints"}
-    if unknown:
-        raise DHError(f"DH table {source}: unknown key {sorted(unknown)[0]!r}; allowed: name, joint (TOML) "
-                      "or joints (JSON)")
+    check_keys(data, ("name", "joint", "joints"), f"DH table {source}", error=DHError)
     rows = data.get("joints", data.get("joint"))
     if not isinstance(rows, list) or not rows:
         raise DHError(f"DH table {source} has no joints: give [[joint]] entries (TOML) or a "
@@ -483,9 +481,7 @@ def dh_table_from_data(data, source: str = "<DH table>") -> DHTable:
         where = f"DH table {source}, joint {k}"
         if not isinstance(r, dict):
             raise DHError(f"{where}: expected a table with type, alpha, a, S, theta, not {type(r).__name__}")
-        bad = [key for key in r if key not in DH_KEYS]
-        if bad:
-            raise DHError(f"{where}: unknown key {bad[0]!r}; allowed: {', '.join(DH_KEYS)}")
+        check_keys(r, DH_KEYS, where, error=DHError)
         kind = r.get("type", "revolute")
         if not isinstance(kind, str) or kind.lower() not in ("revolute", "prismatic"):
             raise DHError(f"{where}: type must be revolute or prismatic, not {kind!r}")
