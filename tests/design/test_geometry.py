@@ -162,27 +162,27 @@ def test_design_meets_limits_under_brute_force(planar):
 
 def test_former_ur5_buildable_springs_fail_the_corrected_check():
     """The springs that studies/designs/ur5_springs_buildable.toml gave before the own links,
-    the other springs and the mesh surfaces were checked (shipped in tests/design/data): every
-    one meets its other-link clearance under brute-force coal at 2,000 random configurations,
-    as reported then, but each passes through one of its own links beyond its bracket, and the
-    corrected check says so (its distance at most the brute force's, both below the limit)."""
+    the other springs and the mesh surfaces were checked (shipped in tests/design/data, with the
+    former file's limits and region here: brackets <= 0.05 m, 5 mm clearance, capsules of 0.01 m,
+    |q3| <= 2.5 rad): every one meets its other-link clearance under brute-force coal at 2,000
+    random configurations, as reported then, but each passes through one of its own links beyond
+    its bracket, and the corrected check says so (its distance at most the brute force's, both
+    below the limit).  (The file itself has since been re-designed, studies/designs/README.md.)"""
     from pathlib import Path
 
-    from _support import DESIGNS
-
-    from linearity.design.spec import load_design
-    from linearity.index.le import check_region
     from linearity.model.springs import load_springs
-    spec = load_design(DESIGNS / "ur5_springs_buildable.toml")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = load_robot(spec.model)
+        robot = load_robot("ur5")
         cm = load_collision(robot)
     springs = load_springs(Path(__file__).parent / "data" / "ur5_springs_buildable.springs.toml")
-    assert len(springs) == len(spec.springs) == 3
-    region = check_region(robot, spec.region)
+    specs = [SpringSpec(name=n, to_link=s.link, from_link=s.from_link, max_offset=0.05, clearance=0.005,
+                        radius=0.01, min_length=0.05) for n, s in zip(("sh", "fa", "el"), springs)]
+    assert len(springs) == 3
+    region = np.array([[-np.pi, np.pi], [-np.pi, 0.0], [-2.5, 2.5], [-np.pi, np.pi], [-np.pi, np.pi],
+                       [-np.pi, np.pi]])
     Q = np.random.default_rng(7).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
-    for s, sp in zip(springs, spec.springs):
+    for s, sp in zip(springs, specs):
         i, j = s.from_link, s.link
         brute = _brute(robot, cm, i, j, s.point_prev, s.point, 0.01, Q)
         assert min(v for g, v in brute.items() if g >= 0) >= 0.005 - 1e-6, (i, j, brute)

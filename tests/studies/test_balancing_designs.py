@@ -126,22 +126,67 @@ def _payload_module():
     return pay
 
 
-@pytest.mark.parametrize("file", ["ur5_payload_buildable_adjustable.toml",
-                                  "ur5_payload_buildable_adjustable_force.toml"])
-def test_ur5_buildable_adjustable_files_are_refused_by_the_corrected_geometry(file, tmp_path, capsys):
-    """With brackets measured to the mesh surface (issue 28) the UR5 adjustable buildable files
-    are refused before solving: their fixed ``sh`` point on the shoulder is 50.7 mm from its
-    mesh, beyond max_offset = 50 mm (it was on the hull).  Exit 2, the last stderr line says so.  (Under
-    the old check they solved, short of 97 % at the levels where fa and el sit at max_force:
-    studies/designs/README.md keeps those numbers for the record.)"""
+FORMER_SH = """
+model = "ur5"
+name = "former_sh"
+[region]
+lower = ["-pi", "-pi", -2.5, "-pi", "-pi", "-pi"]
+upper = ["pi", 0.0, 2.5, "pi", "pi", "pi"]
+[[springs]]
+name = "sh"
+from = 1
+to = 2
+stiffness = [0, 5000]
+at_from = [-0.103170401, 0.031790384, 0.062613535]
+at_to = [0.073517015, -0.055414327, 0.088900437]
+max_force = 1000
+min_length = 0.05
+max_offset = 0.05
+clearance = 0.005
+radius = 0.01
+"""
+
+
+def test_former_ur5_adjustable_sh_point_is_refused_by_the_corrected_geometry(tmp_path, capsys):
+    """The fixed ``sh`` point of the former UR5 adjustable buildable files (before their
+    re-design) is 50.7 mm from the shoulder's mesh surface, beyond max_offset = 50 mm (it was on
+    the hull): refused before solving, exit 2, the last stderr line says so."""
     from linearity.cli.main import main
-    assert main(["optimize", str(DESIGNS / file), "--out", str(tmp_path / "o")]) == 2
+    f = tmp_path / "former_sh.toml"
+    f.write_text(FORMER_SH)
+    assert main(["optimize", str(f), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     last = err.strip().splitlines()[-1]
     assert "Traceback" not in err and last.startswith("linearity: error: springs[0] ('sh')")
     assert "shoulder_link" in last and "max_offset = 0.05 m" in last
     assert float(last.split(" lies ")[1].split(" m ")[0]) == pytest.approx(0.0507, abs=1e-4)
     assert not (tmp_path / "o" / "report.json").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("file, fixed_pct, worst_pct", [
+    ("ur5_payload_buildable_fixed.toml", 95.0, 88.0),           # study: −96.29 %, worst level −88.77 %
+    ("ur5_payload_buildable_adjustable.toml", 97.0, 95.0),      # −97.53 %, worst −95.49 % (el at 1 kN)
+    ("ur5_payload_buildable_adjustable_force.toml", 98.0, 97.0)])   # −98.35 %, worst −97.23 %
+def test_ur5_buildable_payload_designs_hold_and_meet_their_numbers(tmp_path, file, fixed_pct, worst_pct):
+    """The re-designed UR5 buildable payload files (issue 28): every geometry limit holds by the
+    dense final check (own links beyond the brackets, the other springs, mesh-surface brackets),
+    with a positive smallest margin, and the LE reductions are those of
+    studies/designs/README.md; the forces and rates stay within their limits at every level."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / file), out=tmp_path, plots=False)
+    rep = run.report
+    lim, pl = rep["limits_check"], rep["payload"]
+    assert lim["geometry_checked"] and lim["all_hold"] and not lim["violations"], lim["verdict"]
+    assert lim["smallest_margin"]["margin"] > 0.002
+    assert pl["reduction_pct"] >= fixed_pct
+    assert min(lv["reduction_pct"] for lv in pl["levels"]) >= worst_pct
+    force = 1200 if "force" in file else 1000
+    for lev in range(len(pl["levels"])):
+        for s in run.result.springs(lev):
+            assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9) and s["max_force"] <= force * (1 + 1e-6)
+    assert rep["added_mass"] <= 3.40
 
 
 def test_study_geometry_verdict_is_the_designs_own():
