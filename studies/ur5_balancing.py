@@ -24,10 +24,10 @@ import _payload as Pay  # noqa: E402
 
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
-#: the same over the rated payload, buildable: brackets ≤ 0.05 m, springs ≥ 0.05 m long, 5 mm from
-#: the links (docs/springs.md), and the adjustable one with a 1.2 kN force limit; only with
-#: --buildable.  With the corrected geometry (own links, other springs, mesh brackets) these files
-#: admit no design (studies/designs/README.md): --buildable ends with that error
+#: the same over the rated payload, buildable: brackets ≤ 0.05 m (fa's shoulder bracket 0.075 m),
+#: springs ≥ 0.05 m long, 5 mm from every link (their own links beyond the brackets included) and
+#: from each other (docs/springs.md), |q3| ≤ 2 rad, and the adjustable one with a 1.2 kN force
+#: limit; only with --buildable (the layout and its numbers: studies/designs/README.md)
 BUILDABLE_DESIGNS = [("buildable fixed", "ur5_payload_buildable_fixed.toml"),
                      ("buildable adjustable", "ur5_payload_buildable_adjustable.toml"),
                      ("adjustable 1.2 kN", "ur5_payload_buildable_adjustable_force.toml")]
@@ -90,8 +90,8 @@ def main() -> int:
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     p.add_argument("--buildable", action="store_true",
-                   help="also the buildable designs over the rated payload (geometry limits; with the "
-                        "corrected geometry they admit no design: studies/designs/README.md)")
+                   help="also the buildable designs over the rated payload (geometry limits, own links "
+                        "and spring pairs included: studies/designs/README.md)")
     args = p.parse_args()
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
