@@ -15,7 +15,7 @@ in the same run, the same pipeline on ``ur5_springs_nonadjacent.toml`` (no paylo
 ≤ 30 s each.
 
 Buildable designs (geometry limits, docs/springs.md): ``ur5_springs_buildable.toml`` and the
-buildable payload designs, fixed and adjustable, timed whole in the same way (all starts and
+buildable payload designs, fixed and adjustable (1 kN and 1.2 kN), timed whole in the same way (all starts and
 exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
 them: ``python benchmarks/design.py --buildable``.
 
@@ -120,7 +120,7 @@ def payload_table() -> None:
 
 
 BUILDABLE = ("ur5_springs_buildable.toml", "ur5_payload_buildable_fixed.toml",
-             "ur5_payload_buildable_adjustable.toml")
+             "ur5_payload_buildable_adjustable.toml", "ur5_payload_buildable_adjustable_force.toml")
 
 
 def buildable_table() -> None:
@@ -128,7 +128,7 @@ def buildable_table() -> None:
     index, every start and exchange round, the report and its checks — against the reference
     workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each."""
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
-    print(f"\n{'buildable design':38s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
+    print(f"\n{'buildable design':44s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
           f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
     from linearity._util.errors import InfeasibleDesignError
     for name in BUILDABLE:
@@ -136,7 +136,7 @@ def buildable_table() -> None:
         try:
             t, run = bench_whole(name)
         except InfeasibleDesignError as e:   # the corrected geometry (issue 28) may admit no design
-            print(f"{name:38s} {time.perf_counter() - t0:9.2f} {'':6s} {'':>7s} {'':6s}  no feasible design: "
+            print(f"{name:44s} {time.perf_counter() - t0:9.2f} {'':6s} {'':>7s} {'':6s}  no feasible design: "
                   f"{str(e).split(': ', 2)[-1][:160]}")
             continue
         rep = run.report
@@ -146,7 +146,7 @@ def buildable_table() -> None:
               f"{min(lv['reduction_pct'] for lv in pl['levels']):.2f} %)" if pl else
               f"LE {rep['LE_before']:.6g} -> {rep['LE_after']:.6g} ({rep['reduction_pct']:.2f} % lower)")
         ok = "ok" if t <= 30.0 else "SLOW"
-        print(f"{name:38s} {t:9.2f} {t / ref:6.2f} {ok:>7s} {lim['exchange'].get('rounds', 0):6d}  {le}; "
+        print(f"{name:44s} {t:9.2f} {t / ref:6.2f} {ok:>7s} {lim['exchange'].get('rounds', 0):6d}  {le}; "
               f"{'buildable' if lim['all_hold'] else 'NOT buildable'}")
 
 

@@ -24,7 +24,7 @@ import _payload as Pay  # noqa: E402
 
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payload_adjustable.toml")]
-#: the same over the rated payload, buildable: brackets ≤ 0.05 m (fa's shoulder bracket 0.075 m),
+#: the same over the rated payload, buildable: brackets ≤ 0.05 m (fa's 0.091 m, el's 0.057 m),
 #: springs ≥ 0.05 m long, 5 mm from every link (their own links beyond the brackets included) and
 #: from each other (docs/springs.md), |q3| ≤ 2 rad, and the adjustable one with a 1.2 kN force
 #: limit; only with --buildable (the layout and its numbers: studies/designs/README.md)

@@ -165,9 +165,9 @@ def test_former_ur5_adjustable_sh_point_is_refused_by_the_corrected_geometry(tmp
 
 @pytest.mark.slow
 @pytest.mark.parametrize("file, fixed_pct, worst_pct", [
-    ("ur5_payload_buildable_fixed.toml", 95.0, 88.0),           # study: −96.29 %, worst level −88.77 %
-    ("ur5_payload_buildable_adjustable.toml", 97.0, 95.0),      # −97.53 %, worst −95.49 % (el at 1 kN)
-    ("ur5_payload_buildable_adjustable_force.toml", 98.0, 97.0)])   # −98.35 %, worst −97.23 %
+    ("ur5_payload_buildable_fixed.toml", 95.0, 86.0),           # study: −96.44 %, worst level −86.60 %
+    ("ur5_payload_buildable_adjustable.toml", 98.0, 97.0),      # −98.45 %, worst −97.50 % (el at 1 kN)
+    ("ur5_payload_buildable_adjustable_force.toml", 98.0, 98.0)])   # −98.67 %, worst −98.25 %
 def test_ur5_buildable_payload_designs_hold_and_meet_their_numbers(tmp_path, file, fixed_pct, worst_pct):
     """The re-designed UR5 buildable payload files (issue 28): every geometry limit holds by the
     dense final check (own links beyond the brackets, the other springs, mesh-surface brackets),
@@ -179,7 +179,7 @@ def test_ur5_buildable_payload_designs_hold_and_meet_their_numbers(tmp_path, fil
     rep = run.report
     lim, pl = rep["limits_check"], rep["payload"]
     assert lim["geometry_checked"] and lim["all_hold"] and not lim["violations"], lim["verdict"]
-    assert lim["smallest_margin"]["margin"] > 0.002
+    assert lim["smallest_margin"]["margin"] > 0.004               # study: +4.5 mm
     assert pl["reduction_pct"] >= fixed_pct
     assert min(lv["reduction_pct"] for lv in pl["levels"]) >= worst_pct
     force = 1200 if "force" in file else 1000
