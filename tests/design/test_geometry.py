@@ -422,6 +422,45 @@ def test_final_check_agrees_with_a_dense_independent_check(ur5):
         assert chk["distance"] <= oracle + (1e-5 if oracle < 0.025 else 1e-3), (s1, s2, chk["distance"], oracle)
 
 
+@pytest.mark.slow
+def test_shipped_ur5_buildable_springs_hold_under_a_dense_independent_check(ur5):
+    """The re-designed studies/designs/ur5_springs_buildable.toml (its fixed points, the layout
+    of every UR5 buildable file): coal called directly at 20,000 random configurations plus the
+    region's 64 corners keeps every spring 5 mm from every link, from its own links beyond its
+    brackets and from the other springs, every bracket within its max_offset (to the mesh
+    surface) and every spring at least min_length long; and the final check finds each distance
+    at least as small as the oracle (studies/designs/README.md: smallest margin +4.5 mm, el to
+    its own upper arm)."""
+    from itertools import product
+
+    from _support import DESIGNS
+
+    from linearity.design.geometry import bracket_length
+    from linearity.design.spec import load_design
+    from linearity.index.le import check_region
+    from linearity.model.springs import Spring, spring_lengths
+    robot, cm = ur5
+    spec = load_design(DESIGNS / "ur5_springs_buildable.toml")
+    region = check_region(robot, spec.region)
+    corners = np.array(list(product(*region)))
+    Q = np.vstack([np.random.default_rng(2026).uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
+    ends = []
+    for sp in spec.springs:
+        i, j = int(sp.from_link), int(sp.to_link)
+        a, d = np.asarray(sp.at_from[1], float), np.asarray(sp.at_to[1], float)
+        ends.append((i, j, a, d))
+        oracle = _brute(robot, cm, i, j, a, d, sp.radius, Q, trim=sp.max_offset)
+        assert min(oracle.values()) >= sp.clearance + 0.004, (sp.name, oracle)    # +4.5 mm found
+        assert bracket_length(cm.hulls[i], a) <= sp.max_offset and bracket_length(cm.hulls[j], d) <= sp.max_offset
+        chk = spring_check(robot, cm, sp, i, j, a, d, region, final=True)
+        for g, v in chk["links"].items():
+            assert v["distance"] <= oracle[g] + (1e-5 if oracle[g] < 0.025 else 1e-3), (sp.name, g)
+        lengths = [spring_lengths(robot, [Spring(j, a, d, 1.0, from_link=i)], q)[0] for q in Q[::10]]
+        assert min(lengths) >= sp.min_length
+    for s1, s2 in ((0, 1), (0, 2), (1, 2)):
+        assert _brute_pair(robot, ends[s1], ends[s2], 0.01, 0.01, Q) >= 0.005 + 0.004, (s1, s2)
+
+
 def test_design_without_geometry_limits_says_geometry_not_checked():
     """Springs without min_length, max_offset or clearance: the verdict and the text say
     "geometry not checked", never that every limit holds."""
