@@ -162,27 +162,27 @@ def test_design_meets_limits_under_brute_force(planar):
 
 def test_former_ur5_buildable_springs_fail_the_corrected_check():
     """The springs that studies/designs/ur5_springs_buildable.toml gave before the own links,
-    the other springs and the mesh surfaces were checked (shipped in tests/design/data): every
-    one meets its other-link clearance under brute-force coal at 2,000 random configurations,
-    as reported then, but each passes through one of its own links beyond its bracket, and the
-    corrected check says so (its distance at most the brute force's, both below the limit)."""
+    the other springs and the mesh surfaces were checked (shipped in tests/design/data, with the
+    former file's limits and region here: brackets <= 0.05 m, 5 mm clearance, capsules of 0.01 m,
+    |q3| <= 2.5 rad): every one meets its other-link clearance under brute-force coal at 2,000
+    random configurations, as reported then, but each passes through one of its own links beyond
+    its bracket, and the corrected check says so (its distance at most the brute force's, both
+    below the limit).  (The file itself has since been re-designed, studies/designs/README.md.)"""
     from pathlib import Path
 
-    from _support import DESIGNS
-
-    from linearity.design.spec import load_design
-    from linearity.index.le import check_region
     from linearity.model.springs import load_springs
-    spec = load_design(DESIGNS / "ur5_springs_buildable.toml")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = load_robot(spec.model)
+        robot = load_robot("ur5")
         cm = load_collision(robot)
     springs = load_springs(Path(__file__).parent / "data" / "ur5_springs_buildable.springs.toml")
-    assert len(springs) == len(spec.springs) == 3
-    region = check_region(robot, spec.region)
+    specs = [SpringSpec(name=n, to_link=s.link, from_link=s.from_link, max_offset=0.05, clearance=0.005,
+                        radius=0.01, min_length=0.05) for n, s in zip(("sh", "fa", "el"), springs)]
+    assert len(springs) == 3
+    region = np.array([[-np.pi, np.pi], [-np.pi, 0.0], [-2.5, 2.5], [-np.pi, np.pi], [-np.pi, np.pi],
+                       [-np.pi, np.pi]])
     Q = np.random.default_rng(7).uniform(region[:, 0], region[:, 1], (N_BRUTE, robot.n))
-    for s, sp in zip(springs, spec.springs):
+    for s, sp in zip(springs, specs):
         i, j = s.from_link, s.link
         brute = _brute(robot, cm, i, j, s.point_prev, s.point, 0.01, Q)
         assert min(v for g, v in brute.items() if g >= 0) >= 0.005 - 1e-6, (i, j, brute)
@@ -420,6 +420,45 @@ def test_final_check_agrees_with_a_dense_independent_check(ur5):
         chk = pair_check(robot, cm, t1, t2, 0.01, 0.01, region, final=True, clearance=0.005)
         oracle = _brute_pair(robot, UR5_SPRINGS[s1], UR5_SPRINGS[s2], 0.01, 0.01, Q)
         assert chk["distance"] <= oracle + (1e-5 if oracle < 0.025 else 1e-3), (s1, s2, chk["distance"], oracle)
+
+
+@pytest.mark.slow
+def test_shipped_ur5_buildable_springs_hold_under_a_dense_independent_check(ur5):
+    """The re-designed studies/designs/ur5_springs_buildable.toml (its fixed points, the layout
+    of every UR5 buildable file): coal called directly at 20,000 random configurations plus the
+    region's 64 corners keeps every spring 5 mm from every link, from its own links beyond its
+    brackets and from the other springs, every bracket within its max_offset (to the mesh
+    surface) and every spring at least min_length long; and the final check finds each distance
+    at least as small as the oracle (studies/designs/README.md: smallest margin +4.5 mm, el to
+    its own upper arm)."""
+    from itertools import product
+
+    from _support import DESIGNS
+
+    from linearity.design.geometry import bracket_length
+    from linearity.design.spec import load_design
+    from linearity.index.le import check_region
+    from linearity.model.springs import Spring, spring_lengths
+    robot, cm = ur5
+    spec = load_design(DESIGNS / "ur5_springs_buildable.toml")
+    region = check_region(robot, spec.region)
+    corners = np.array(list(product(*region)))
+    Q = np.vstack([np.random.default_rng(2026).uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
+    ends = []
+    for sp in spec.springs:
+        i, j = int(sp.from_link), int(sp.to_link)
+        a, d = np.asarray(sp.at_from[1], float), np.asarray(sp.at_to[1], float)
+        ends.append((i, j, a, d))
+        oracle = _brute(robot, cm, i, j, a, d, sp.radius, Q, trim=sp.max_offset)
+        assert min(oracle.values()) >= sp.clearance + 0.004, (sp.name, oracle)    # +4.5 mm found
+        assert bracket_length(cm.hulls[i], a) <= sp.max_offset and bracket_length(cm.hulls[j], d) <= sp.max_offset
+        chk = spring_check(robot, cm, sp, i, j, a, d, region, final=True)
+        for g, v in chk["links"].items():
+            assert v["distance"] <= oracle[g] + (1e-5 if oracle[g] < 0.025 else 1e-3), (sp.name, g)
+        lengths = [spring_lengths(robot, [Spring(j, a, d, 1.0, from_link=i)], q)[0] for q in Q[::10]]
+        assert min(lengths) >= sp.min_length
+    for s1, s2 in ((0, 1), (0, 2), (1, 2)):
+        assert _brute_pair(robot, ends[s1], ends[s2], 0.01, 0.01, Q) >= 0.005 + 0.004, (s1, s2)
 
 
 def test_design_without_geometry_limits_says_geometry_not_checked():
