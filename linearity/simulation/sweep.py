@@ -172,7 +172,7 @@ class IndexLE:
         return float(max(p @ self.Qt @ p, 0.0))
 
 
-def default_le_fn(robot) -> Callable:
+def default_le_fn(robot) -> IndexLE:
     """``robot' ↦ LE(π')`` with the index built once for ``robot``'s kinematics and limits."""
     from ..index.le import LinearityIndex  # lazy: keeps the sweep's import light
     return IndexLE(LinearityIndex(robot))
@@ -369,26 +369,63 @@ def kinematic_difference(robot, base, tol: float = 1e-9) -> str | None:
 
 @dataclass
 class _DesignTask:
+    """What every design shares (sent once to each worker): the controller factory, the
+    reference, the simulation settings and the LE functions — ``le_fn``, or the quadratic forms
+    (:class:`IndexLE`) built here once per distinct index, so that no worker compiles one."""
+
     controller_factory: Callable
     reference: object
     le_fn: Callable | None
     sim_kwargs: dict
+    #: the distinct indexes of the designs (an item's third entry picks one), or an error text
+    le_fns: list = field(default_factory=list)
 
 
 def _raise_le(msg: str, robot):
     raise UserError(msg)
 
 
-def _design_row(task: _DesignTask, item: tuple[str, object]) -> dict:
-    label, robot = item
+def _design_row(task: _DesignTask, item: tuple) -> dict:
+    label, robot = item[0], item[1]
     fn = task.le_fn
     if fn is None:
-        try:
-            fn = default_le_fn(robot)
-        except UserError as e:
-            from functools import partial
-            fn = partial(_raise_le, str(e))
+        k = item[2] if len(item) > 2 else None
+        if k is not None:
+            fn = task.le_fns[k]
+            if isinstance(fn, str):
+                from functools import partial
+                fn = partial(_raise_le, fn)
+        else:
+            try:
+                fn = default_le_fn(robot)
+            except UserError as e:
+                from functools import partial
+                fn = partial(_raise_le, str(e))
     return _one(robot, str(label), None, task.controller_factory, task.reference, fn, task.sim_kwargs)
+
+
+def _shared_indexes(robots: Sequence) -> tuple[list, list[int]]:
+    """The index of every design as its quadratic form, each distinct one once: ``(forms,
+    which)`` with ``forms[which[i]]`` the :class:`IndexLE` of ``robots[i]`` (or the text of the
+    :class:`UserError` that building it raised).  The designs of one robot share one form, so
+    the workers get it once instead of compiling an index per design."""
+    forms: list = []
+    which: list[int] = []
+    for robot in robots:
+        try:
+            f: IndexLE | str = default_le_fn(robot)
+        except UserError as e:
+            f = str(e)
+        for k, g in enumerate(forms):
+            if (isinstance(f, str) and f == g) or (isinstance(f, IndexLE) and isinstance(g, IndexLE)
+                                                   and f.Qt.shape == g.Qt.shape
+                                                   and np.array_equal(f.Qt, g.Qt)):
+                which.append(k)
+                break
+        else:
+            which.append(len(forms))
+            forms.append(f)
+    return forms, which
 
 
 def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Callable, reference,
@@ -396,12 +433,14 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
                   progress: Callable[[int, int, str], None] | None = None, base=None, *,
                   jobs: int | None = 1, scheduler=None, force: bool = False,
                   **sim_kwargs) -> SweepResult:
-    """The same for a list of ``(label, Robot)`` designs (LE built per design unless ``le_fn``);
-    an entry may also be ``(label, π)`` with a report-order 10N vector applied to ``base``.
-    ``jobs``/``scheduler``/``force`` as for :func:`sweep_parameter`."""
+    """The same for a list of ``(label, Robot)`` designs; an entry may also be ``(label, π)``
+    with a report-order 10N vector applied to ``base``.
+    ``jobs``/``scheduler``/``force`` as for :func:`sweep_parameter`.  Without ``le_fn``, LE is
+    each design's Linearity Index, built here as its quadratic form (:class:`IndexLE`), once
+    for all the designs of one robot and sent once to each worker; a task is then a design."""
     from .._util.parallel import check_jobs, ordered_map
     jobs = check_jobs(jobs, scheduler)
-    items = []
+    items: list[tuple] = []
     for label, robot in designs:
         if not hasattr(robot, "model"):
             if base is None:
@@ -409,9 +448,12 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
             robot = base.with_pi(np.asarray(robot, dtype=float), name=str(label))
         items.append((str(label), robot))
     task = _DesignTask(controller_factory, reference, le_fn, dict(sim_kwargs, force=force))
+    if le_fn is None and items:   # LE is quadratic in π: one form per robot, not one index per design
+        task.le_fns, which = _shared_indexes([robot for _, robot in items])
+        items = [(label, robot, k) for (label, robot), k in zip(items, which)]
     if items:
         _check_count(len(items), lambda i: _design_row(task, items[i]), force, jobs, "designs")
-    bar, on_result = _progress_adapter(progress, [lab for lab, _ in items])
+    bar, on_result = _progress_adapter(progress, [it[0] for it in items])
     rows = ordered_map(_design_row, items, shared=task, jobs=jobs, scheduler=scheduler,
                        progress=bar, on_result=on_result)
     res = SweepResult(param=None, rows=rows, correlation={},

@@ -45,6 +45,15 @@ def test_designs_in_parallel_equal_serial(odtu):
     assert a.rows == b.rows and a.rows[0]["LE"] != a.rows[1]["LE"]
 
 
+def test_designs_share_one_quadratic_form(odtu, ur5):
+    from linearity.index.le import LinearityIndex
+    robots = [odtu.with_pi(odtu.pi * 1.5), ur5, odtu.with_pi(odtu.pi * 0.8), odtu]
+    forms, which = S._shared_indexes(robots)
+    assert len(forms) == 2 and which == [0, 1, 0, 0]   # one form per robot, not one per design
+    for r, k in zip(robots, which):
+        assert forms[k](r) == S.IndexLE(LinearityIndex(r))(r)
+
+
 def test_index_le_equals_the_index(odtu):
     from linearity.index.le import LinearityIndex
     idx = LinearityIndex(odtu)
