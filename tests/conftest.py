@@ -22,6 +22,10 @@ if os.environ.get("PYTHONDONTWRITEBYTECODE") and "PYTHONPYCACHEPREFIX" not in os
     del os.environ["PYTHONDONTWRITEBYTECODE"]
     sys.pycache_prefix, sys.dont_write_bytecode = str(_prefix), False
 
+# The suite's parallel runs are tiny on purpose; they must still go through the workers, not
+# the serial fallback for work too short to pay (tests/util/test_parallel.py tests that one).
+os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"
+
 import warnings
 
 import pytest

@@ -104,8 +104,26 @@ def ordered_map(fn: Callable, items: Sequence, *, shared: Any = _NO_SHARED, jobs
 #: A parallel task should run at least this long (s): Dask's own overhead is 0.2–1 ms a task and
 #: a process pool's about as much, so shorter items are sent in batches (docs/parallel.md).
 MIN_TASK_S = 0.1
+#: Below this much estimated work (s, the timed first items × the item count) a parallel map
+#: runs serially instead, with a note: starting processes or reaching a cluster and sending the
+#: shared data cost about this much (docs/parallel.md).  ``LINEARITY_MIN_PARALLEL_S`` overrides
+#: it (0: always use the workers).
+MIN_PARALLEL_S = 1.0
 #: One record per parallel map of this command (:func:`parallel_stats`).
 _STATS: list[dict] = []
+
+
+def min_parallel_s() -> float:
+    """:data:`MIN_PARALLEL_S`, or ``LINEARITY_MIN_PARALLEL_S`` when that is a number ≥ 0."""
+    text = os.environ.get("LINEARITY_MIN_PARALLEL_S", "").strip()
+    if text:
+        try:
+            v = float(text)
+        except ValueError:
+            v = -1.0
+        if math.isfinite(v) and v >= 0:
+            return v
+    return MIN_PARALLEL_S
 
 
 def batch_size(item_s: float, n: int, workers: int) -> int:
@@ -154,6 +172,16 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 progress(i + 1, len(items))
         rest = items[len(head):]
         workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
+        estimate = item_s * len(items)
+        if rest and estimate < min_parallel_s():   # the workers would cost more than they save
+            t1 = time.perf_counter()
+            tail = _serial_map(fn, rest, shared, progress, on_result, start=len(head), total=len(items))
+            work = time.perf_counter() - t1
+            _STATS.append({"mode": "serial", "workers": 1, "items": len(items), "tasks": len(rest),
+                           "batch": 1, "local_s": local_s + work, "wall_s": local_s + work,
+                           "work_s": local_s + work, "overhead_per_task_s": 0.0, "estimate_s": estimate,
+                           "asked": "dask" if client is not None else "processes"})
+            return head + tail
         size = batch_size(item_s, len(rest), workers)
         batches = [rest[k:k + size] for k in range(0, len(rest), size)]
         done = [len(head)]
@@ -190,18 +218,33 @@ def parallel_stats(reset: bool = False) -> dict | None:
     """The parallel maps of this command so far, summed: workers, items, tasks, batch size,
     wall and work seconds, ``speedup`` (work / wall: against the serial loop) and the
     overhead per task (worker-seconds not spent on the work, per task); None when none ran.
-    ``reset``: forget them (a new command)."""
+
+    Maps that ran serially because their estimated work was below :func:`min_parallel_s` are
+    counted apart: ``serial_maps`` and ``serial_items``, ``estimate_s`` (the largest estimate
+    among them) and ``asked`` (what was asked for: "processes" or "dask"); when every map ran
+    serially, ``mode`` is "serial".  ``reset``: forget them (a new command)."""
     if reset:
         _STATS.clear()
         return None
     if not _STATS:
         return None
-    tasks = sum(r["tasks"] for r in _STATS)
-    wall, work = sum(r["wall_s"] for r in _STATS), sum(r["work_s"] for r in _STATS)
-    return {"mode": _STATS[-1]["mode"], "workers": max(r["workers"] for r in _STATS),
-            "items": sum(r["items"] for r in _STATS), "tasks": tasks, "batch": max(r["batch"] for r in _STATS),
-            "wall_s": wall, "work_s": work, "speedup": work / wall if wall > 0 else None,
-            "overhead_per_task_s": sum(r["overhead_per_task_s"] * r["tasks"] for r in _STATS) / max(tasks, 1)}
+    par = [r for r in _STATS if r["mode"] != "serial"]
+    ser = [r for r in _STATS if r["mode"] == "serial"]
+    out: dict = {"serial_maps": len(ser), "serial_items": sum(r["items"] for r in ser),
+                 "estimate_s": max((r["estimate_s"] for r in ser), default=None),
+                 "asked": (par or ser)[-1].get("asked", (par or ser)[-1]["mode"])}
+    if not par:
+        work = sum(r["work_s"] for r in ser)
+        out.update(mode="serial", workers=1, items=out["serial_items"], tasks=0, batch=1, wall_s=work,
+                   work_s=work, speedup=None, overhead_per_task_s=None)
+        return out
+    tasks = sum(r["tasks"] for r in par)
+    wall, work = sum(r["wall_s"] for r in par), sum(r["work_s"] for r in par)
+    out.update(mode=par[-1]["mode"], workers=max(r["workers"] for r in par),
+               items=sum(r["items"] for r in par), tasks=tasks, batch=max(r["batch"] for r in par),
+               wall_s=wall, work_s=work, speedup=work / wall if wall > 0 else None,
+               overhead_per_task_s=sum(r["overhead_per_task_s"] * r["tasks"] for r in par) / max(tasks, 1))
+    return out
 
 
 # ------------------------------------------------------------------------------- serial
@@ -209,16 +252,18 @@ def _apply(fn: Callable, shared: Any, item: Any) -> Any:
     return fn(item) if shared is _NO_SHARED else fn(shared, item)
 
 
-def _serial_map(fn, items, shared, progress, on_result) -> list:
+def _serial_map(fn, items, shared, progress, on_result, *, start: int = 0, total: int | None = None) -> list:
+    """The loop; ``start``/``total``: these items are ``start…`` of ``total`` (for the callbacks)."""
     out = []
-    for i, item in enumerate(items):
+    total = len(items) if total is None else total
+    for i, item in enumerate(items, start):
         r = _apply(fn, shared, item)
         interrupts.check()   # a Ctrl-C swallowed inside the task (CasADi) stops here
         out.append(r)
         if on_result:
             on_result(i, r)
         if progress:
-            progress(i + 1, len(items))
+            progress(i + 1, total)
     return out
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from .._util.parallel import MIN_TASK_S
+
 
 def _positive_int(text: str) -> int:
     try:
@@ -31,13 +33,26 @@ def add_parallel_args(p: argparse.ArgumentParser, what: str) -> None:
 
 def parallel_text(stats: dict | None) -> str:
     """One line on a parallel run (docs/parallel.md): workers, tasks and batch size, the
-    speed-up against the serial loop and the overhead per task; empty for a serial run."""
+    speed-up against the serial loop and the overhead per task; empty for a serial run.  When
+    the work was too short to pay for the workers it ran serially, and the line says so."""
     if not stats:
         return ""
-    where = f"{stats['workers']} Dask worker threads" if stats["mode"] == "dask" else \
-        f"{stats['workers']} local processes"
-    sp = stats["speedup"]
-    return (f"parallel: {stats['items']} items on {where} in {stats['tasks']} tasks of up to "
-            f"{stats['batch']} (the first one or two in this process); {stats['work_s']:.3g} s of work in "
-            f"{stats['wall_s']:.3g} s: {sp:.2f}x the serial loop; overhead {1e3 * stats['overhead_per_task_s']:.3g} "
-            "ms per task" if sp is not None else "")
+    lines = []
+    if stats.get("serial_maps"):
+        asked = "the Dask cluster" if stats.get("asked") == "dask" else "the local processes"
+        lines.append(f"parallel: not used for {stats['serial_items']} items: about {stats['estimate_s']:.2g} s "
+                     f"of work in all, too little to pay for {asked} (docs/parallel.md), so they ran "
+                     "serially in this process")
+    sp = stats.get("speedup")
+    if stats["mode"] != "serial" and sp is not None:
+        where = f"{stats['workers']} Dask worker threads" if stats["mode"] == "dask" else \
+            f"{stats['workers']} local processes"
+        lines.append(f"parallel: {stats['items']} items on {where} in {stats['tasks']} tasks of up to "
+                     f"{stats['batch']} (the first one or two in this process); {stats['work_s']:.3g} s of work "
+                     f"in {stats['wall_s']:.3g} s: {sp:.2f}x the serial loop; overhead "
+                     f"{1e3 * stats['overhead_per_task_s']:.3g} ms per task")
+        if stats["tasks"] and sp < 1.2 and stats["work_s"] / stats["tasks"] < MIN_TASK_S:
+            lines.append(f"parallel: tasks of {1e3 * stats['work_s'] / stats['tasks']:.3g} ms on average, "
+                         f"under {1e3 * MIN_TASK_S:g} ms: the overhead eats the gain; fewer workers or "
+                         "a serial run will be as fast")
+    return "\n".join(lines)

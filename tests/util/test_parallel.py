@@ -3,13 +3,15 @@ errors as the serial loop raises them; Ctrl-C stops it."""
 from __future__ import annotations
 
 import builtins
+import os
 
 import _support.parallel_tasks as T
 import pytest
 
 from linearity._util import interrupts
 from linearity._util.errors import UserError
-from linearity._util.parallel import batch_size, check_jobs, dask_client, ordered_map, parallel_stats
+from linearity._util.parallel import batch_size, check_jobs, dask_client, min_parallel_s, ordered_map, parallel_stats
+from linearity.cli._parallel import parallel_text
 
 
 def test_serial_and_processes_equal_the_loop():
@@ -50,6 +52,38 @@ def test_fast_items_go_in_batches_with_the_same_results_and_callbacks():
     assert st is not None and st["items"] == 400 and st["workers"] == 2
     assert st["tasks"] == 4 and st["batch"] == 100   # 398 sent: at most 398 / (2 x 2) a task
     assert parallel_stats(reset=True) is None and parallel_stats() is None
+
+
+def test_work_too_short_to_pay_runs_serially_with_a_note(monkeypatch):
+    monkeypatch.delenv("LINEARITY_MIN_PARALLEL_S")   # the default: 1 s
+    assert min_parallel_s() == 1.0
+    seen, bar = {}, []
+    parallel_stats(reset=True)
+    out = ordered_map(T.affine, range(20), shared=(2.0, 1.0), jobs=2,
+                      on_result=lambda i, r: seen.__setitem__(i, r), progress=lambda d, n: bar.append((d, n)))
+    assert [v for _, v in out] == [2.0 * x + 1.0 for x in range(20)]
+    assert {pid for pid, _ in out} == {os.getpid()}            # no worker was started
+    assert sorted(seen) == list(range(20)) and bar == [(d, 20) for d in range(1, 21)]
+    st = parallel_stats()
+    assert st is not None and st["mode"] == "serial" and st["serial_items"] == 20 and st["asked"] == "processes"
+    assert 0 <= st["estimate_s"] < 1.0
+    line = parallel_text(st)
+    assert line.startswith("parallel: not used for 20 items") and "\n" not in line and "serially" in line
+    parallel_stats(reset=True)
+
+
+def test_min_parallel_s_from_the_environment(monkeypatch):
+    for text, want in (("0", 0.0), ("2.5", 2.5), ("-1", 1.0), ("nan", 1.0), ("x", 1.0), ("", 1.0)):
+        monkeypatch.setenv("LINEARITY_MIN_PARALLEL_S", text)
+        assert min_parallel_s() == want
+
+
+def test_short_tasks_that_do_not_pay_get_a_note():
+    st = {"mode": "processes", "workers": 2, "items": 40, "tasks": 20, "batch": 2, "wall_s": 0.5,
+          "work_s": 0.4, "speedup": 0.8, "overhead_per_task_s": 0.02, "serial_maps": 0}
+    lines = parallel_text(st).splitlines()
+    assert len(lines) == 2 and "0.8" in lines[0] and "20 ms on average" in lines[1]
+    assert len(parallel_text(dict(st, work_s=4.0, speedup=1.8)).splitlines()) == 1
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
