@@ -153,6 +153,11 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
     if shared is not _NO_SHARED:
         _dumps(shared, "the shared task data")
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)  # probed first
+    task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
+    n_head = 2 if len(items) > 3 else 1
+    # the local workers start (forkserver, imports, shared data) while the first items run here
+    pool = _start_pool(task, shared, min(jobs, len(items) - n_head)) if client is None and len(items) > n_head \
+        else None
     try:
         if not items:
             return []
@@ -160,7 +165,7 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
         # as a model's compilation, the second is the time an item takes) run here, timed
         head: list = []
         item_s = local_s = 0.0
-        for i in range(2 if len(items) > 3 else 1):
+        for i in range(n_head):
             t0 = time.perf_counter()
             head.append(_apply(fn, shared, items[i]))
             item_s = time.perf_counter() - t0
@@ -174,6 +179,9 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
         workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
         estimate = item_s * len(items)
         if rest and estimate < min_parallel_s():   # the workers would cost more than they save
+            if pool is not None:
+                _kill_pool(pool)
+                pool = None
             t1 = time.perf_counter()
             tail = _serial_map(fn, rest, shared, progress, on_result, start=len(head), total=len(items))
             work = time.perf_counter() - t1
@@ -193,16 +201,18 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 done[0] += 1
                 if progress:
                     progress(done[0], len(items))
-        task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
         t1 = time.perf_counter()
         if not batches:
             out: list = []
         elif client is not None:
             out = _dask_map(task, batches, shared, client, None, got)
         else:
-            out = _process_map(task, batches, shared, workers, None, got)
+            mine, pool = pool, None   # _process_map shuts it down, or kills it on a failure
+            out = _process_map(task, batches, shared, workers, None, got, pool=mine)
         wall = time.perf_counter() - t1
     finally:
+        if pool is not None:   # not handed over: an error or an interrupt in the first items
+            _kill_pool(pool)
         if client is not None and owned:
             with contextlib.suppress(Exception):
                 client.close(timeout=SCHEDULER_TIMEOUT)
@@ -287,28 +297,102 @@ def _worker_call(fn: Callable, item: Any) -> Any:
     return _apply(fn, _WORKER_SHARED, item)
 
 
-def _context(fn: Callable):
+def _modules(fn: Callable, blob: bytes | None) -> list[str]:
+    """The modules a worker will import to run ``fn`` on the pickled ``shared`` data: the module
+    of the task function (inside a :func:`functools.partial`: its function and its callable
+    arguments) and every module named in the pickle, those already imported here, and the
+    names in the ``WORKER_IMPORTS`` tuple of any of them (the imports their code does lazily)."""
+    import functools
+    import pickletools
+    import sys
+    names: set[str] = set()
+    todo: list = [fn]
+    while todo:
+        f = todo.pop()
+        if isinstance(f, functools.partial):
+            todo += [f.func, *(a for a in f.args if callable(a))]
+        elif isinstance(getattr(f, "__module__", None), str):
+            names.add(f.__module__)
+    if blob is not None:
+        strings: list = []
+        memo: dict = {}
+        with contextlib.suppress(Exception):   # only a list of imports to warm: best effort
+            for op, arg, _ in pickletools.genops(blob):   # the last values pushed: str or None
+                if op.name in ("SHORT_BINUNICODE", "BINUNICODE", "BINUNICODE8", "UNICODE"):
+                    strings.append(arg)
+                elif op.name == "MEMOIZE":
+                    memo[len(memo)] = strings[-1] if strings else None
+                elif op.name in ("BINGET", "LONG_BINGET", "GET"):
+                    strings.append(memo.get(arg))
+                elif op.name in ("FRAME", "PROTO"):
+                    pass
+                else:
+                    if op.name == "STACK_GLOBAL" and len(strings) >= 2:
+                        names.add(strings[-2])
+                    elif op.name == "GLOBAL":
+                        names.add(str(arg).split(" ")[0])
+                    strings.append(None)
+    found = sorted(n for n in names if isinstance(n, str) and n in sys.modules and n != "__main__"
+                   and not n.startswith(("builtins", "copyreg", "functools", "_")))
+    # what those modules import lazily, where the tasks will need it (e.g. SciPy's integrators)
+    extra = [m for n in found for m in getattr(sys.modules[n], "WORKER_IMPORTS", ()) if isinstance(m, str)]
+    return found + [m for m in dict.fromkeys(extra) if m not in found]
+
+
+def _context(fn: Callable, blob: bytes | None = None):
     """*forkserver* where there is one (POSIX): a clean server process that imports the task's
-    module once, then forks each worker from it, so workers start in milliseconds instead of
-    each importing SciPy, Pinocchio and CasADi again; *spawn* elsewhere.  Never plain *fork*
-    of this (possibly multi-threaded) process."""
+    modules (:func:`_modules`: the task function's, and those its shared data needs) once,
+    then forks each worker from it, so workers start in milliseconds instead of each importing
+    SciPy, Pinocchio and CasADi again; *spawn* elsewhere.  Never plain *fork* of this (possibly
+    multi-threaded) process."""
     import multiprocessing as mp
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        mod = getattr(fn, "__module__", None)
-        if mod and mod != "__main__":
-            ctx.set_forkserver_preload(["linearity._util.parallel", mod])
+        ctx.set_forkserver_preload(["linearity._util.parallel", *_modules(fn, blob)])
         return ctx
     return mp.get_context("spawn")
 
 
-def _process_map(fn, items, shared, jobs, progress, on_result) -> list:
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+def _warm() -> None:
+    """A task that does nothing: submitted once per worker, so the workers start at once."""
+
+
+def _start_pool(fn, shared, jobs: int):
+    """A process pool of ``jobs`` workers for ``fn`` on ``shared``, starting now: one
+    :func:`_warm` task per worker, so that they fork, import and unpickle ``shared`` while this
+    process does something else."""
+    from concurrent.futures import ProcessPoolExecutor
+    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
+    import threading
+    pool = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=_context(fn, blob),
+                               initializer=_init_worker, initargs=(blob,))
+
+    def warm() -> None:
+        with contextlib.suppress(Exception):   # a broken pool shows on the first real task
+            for _ in range(max(1, jobs)):
+                pool.submit(_warm)
+    # in a thread: the first worker waits for the forkserver's imports, this process need not
+    t = threading.Thread(target=warm, name="linearity-pool-start", daemon=True)
+    t.start()
+    pool._linearity_start = t   # type: ignore[attr-defined]  # joined before use or kill
+    return pool
+
+
+def _started(pool) -> None:
+    """Wait until :func:`_start_pool`'s thread has submitted its tasks (its workers exist)."""
+    t = getattr(pool, "_linearity_start", None)
+    if t is not None:
+        t.join()
+
+
+def _process_map(fn, items, shared, jobs, progress, on_result, pool=None) -> list:
+    """The tasks on ``pool`` (from :func:`_start_pool`, shut down here) or on a new one."""
+    from concurrent.futures import FIRST_COMPLETED, wait
 
     _dumps(fn, "the task function")
-    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(fn),
-                               initializer=_init_worker, initargs=(blob,))
+    if pool is None:
+        pool = _start_pool(fn, shared, jobs)
+    _started(pool)
     col = _Collector(len(items), on_result, progress)
     results, failed = col.results, col.failed
     clean = False
@@ -351,7 +435,8 @@ def _unpickled_error(err: BaseException) -> BaseException:
 def _kill_pool(pool) -> None:
     """Cancel what is queued, then kill the workers (they may be inside a long solve)."""
     with interrupts.deferred():
-        procs = list(getattr(pool, "_processes", {}) .values())
+        _started(pool)   # every worker it will start has started: none escapes the kill
+        procs = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             with contextlib.suppress(OSError, AttributeError):

@@ -32,6 +32,8 @@ MAX_STARTS = 1000
 #: Starts allowed at all.
 MAX_STARTS_FORCED = 1_000_000
 
+#: What a worker needs to rebuild the shared solver: imported before its first start.
+WORKER_IMPORTS = ("casadi",)
 _SOLVE_LOCK = threading.Lock()   # threads of one process (a threaded Dask worker) solve in turn
 
 

@@ -38,6 +38,9 @@ from ..model import params as P
 from .run import simulate
 
 RULES = ("scale", "com-inertia")
+#: Imported by the first simulation, lazily: worker processes import them before their first
+#: point (:func:`linearity._util.parallel.ordered_map`), while the first points run here.
+WORKER_IMPORTS = ("scipy.integrate", "linearity.simulation.friction", "linearity.model.actuators")
 #: Values a ``--values`` range may expand to at all (sweeps past :data:`MAX_POINTS` need force).
 MAX_VALUES = 1_000_000
 _PARAM = re.compile(r"^(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M|X|Y|Z)(\d+)$")
