@@ -11,6 +11,7 @@ overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
 * a ``dask scheduler`` and a ``dask worker --nworkers 2 --nthreads 1`` started here as
   separate processes and reached through their scheduler file, as on a real cluster.
 
+The design is ``ur5_balance_both`` (``--design`` for another): see :data:`DESIGN` for why.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
 machine shared with other work are inflated: the load average is printed with them.
@@ -35,13 +36,18 @@ import numpy as np
 from linearity._util.parallel import parallel_stats
 from linearity.design import load_design
 from linearity.design.solve import solve_design
+from linearity.design.spec import build_index
 from linearity.design.variables import build_problem
-from linearity.index.le import LinearityIndex
 from linearity.model.robot import load_robot
 from linearity.simulation import sweep as S
 from linearity.simulation.controllers import make_controller
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The design workload: a UR5 balanced by springs and counterweights together.  Its starts take
+#: 0.1-0.5 s each (150-800 IPOPT iterations), so 32 of them are 4-5 s of work serially.  The
+#: ODTÜ attachment design used before solves a start in ~7 ms: its 32 starts (0.2-0.3 s in
+#: all) cost less than starting the workers, so no parallel run could pay off there.
+DESIGN = "ur5_balance_both"
 
 
 @contextlib.contextmanager
@@ -89,7 +95,7 @@ def _timed(fn, **kw):
     return time.perf_counter() - t, out, parallel_stats()
 
 
-def workloads(points: int, duration: float, starts: int):
+def workloads(points: int, duration: float, starts: int, design_name: str = DESIGN):
     robot = load_robot("odtu_aselsan")
     make = functools.partial(make_controller, "pd", kp=[10.0] * 3, kv=[1.0] * 3)
     values = np.linspace(0.0, 10.0, points)
@@ -98,14 +104,15 @@ def workloads(points: int, duration: float, starts: int):
     def sweep(**kw):
         return S.sweep_parameter(robot, "M3", values, make, steps, t_final=duration, force=True, **kw).rows
 
-    spec = load_design(str(ROOT / "studies" / "designs" / "odtu_aselsan_attachment.toml"))
-    problem = build_problem(spec, robot, LinearityIndex(robot, **spec.index_options()))
+    spec = load_design(str(ROOT / "studies" / "designs" / f"{design_name}.toml"))
+    arm = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    problem = build_problem(spec, arm, build_index(spec, arm))
 
     def design(**kw):
         res = solve_design(problem, multistart=starts, seed=1, **kw)
         return [(o.le, o.status, o.iterations, o.x.tobytes()) for o in res.starts]
     return [(f"sweep: {points} points x {duration:g} s PD, odtu_aselsan", sweep),
-            (f"design: {starts} starts, odtu_aselsan_attachment", design)]
+            (f"design: {starts} starts, {design_name}", design)]
 
 
 def main(argv=None) -> int:
@@ -113,11 +120,13 @@ def main(argv=None) -> int:
     ap.add_argument("--points", type=int, default=200, help="sweep points (default 200)")
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per point (default 5)")
     ap.add_argument("--starts", type=int, default=32, help="design starts (default 32)")
+    ap.add_argument("--design", default=DESIGN, help=f"design of studies/designs/ (default {DESIGN})")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore")
+    os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"   # measure the workers even where they would not pay
     out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "cases": []}
-    cases = workloads(a.points, a.duration, a.starts)
+    cases = workloads(a.points, a.duration, a.starts, a.design)
     with local_cluster(2) as local, scheduler_and_worker(2) as sfile:
         for name, fn in cases:
             t1, r1, _ = _timed(fn)
@@ -128,11 +137,13 @@ def main(argv=None) -> int:
                 row["ways"][way] = {"s": t, "speedup": t1 / t, "equal": r == r1, "tasks": st and st["tasks"],
                                     "overhead_per_task_s": st and st["overhead_per_task_s"]}
             out["cases"].append(row)
+    out["load_average_after"] = os.getloadavg()[0]
     if a.json:
         json.dump(out, sys.stdout, indent=2)
         print()
     else:
-        print(f"{out['cores']} cores, load average {out['load_average']:.1f} (timings on a busy machine are inflated)")
+        print(f"{out['cores']} cores, load average {out['load_average']:.2f} before, "
+              f"{out['load_average_after']:.2f} after (timings on a busy machine are inflated)")
         print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8}  equal")
         for c in out["cases"]:
             print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
