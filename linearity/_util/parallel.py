@@ -163,13 +163,16 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
             return []
         # the first item (two when there are more than three: the first pays one-off costs such
         # as a model's compilation, the second is the time an item takes) run here, timed
+        # Sizes come from the item's CPU time (all of this process's threads): on a busy machine,
+        # or while the workers start, its wall time is longer than the work it is.
         head: list = []
         item_s = local_s = 0.0
         for i in range(n_head):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             head.append(_apply(fn, shared, items[i]))
-            item_s = time.perf_counter() - t0
-            local_s += item_s
+            wall_i, item_s = time.perf_counter() - t0, time.process_time() - c0
+            item_s = min(item_s, wall_i) if item_s > 0 else wall_i
+            local_s += wall_i
             interrupts.check()
             if on_result:
                 on_result(i, head[-1])
