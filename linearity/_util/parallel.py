@@ -229,8 +229,9 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
 
 def parallel_stats(reset: bool = False) -> dict | None:
     """The parallel maps of this command so far, summed: workers, items, tasks, batch size,
-    wall and work seconds, ``speedup`` (work / wall: against the serial loop) and the
-    overhead per task (worker-seconds not spent on the work, per task); None when none ran.
+    wall and work seconds (``local_s`` of them on the first items, run here), ``speedup``
+    (work / wall: against the serial loop) and the overhead per task (worker-seconds not spent
+    on the work, per task); None when none ran.
 
     Maps that ran serially because their estimated work was below :func:`min_parallel_s` are
     counted apart: ``serial_maps`` and ``serial_items``, ``estimate_s`` (the largest estimate
@@ -254,6 +255,7 @@ def parallel_stats(reset: bool = False) -> dict | None:
     tasks = sum(r["tasks"] for r in par)
     wall, work = sum(r["wall_s"] for r in par), sum(r["work_s"] for r in par)
     out.update(mode=par[-1]["mode"], workers=max(r["workers"] for r in par),
+               local_s=sum(r["local_s"] for r in par),
                items=sum(r["items"] for r in par), tasks=tasks, batch=max(r["batch"] for r in par),
                wall_s=wall, work_s=work, speedup=work / wall if wall > 0 else None,
                overhead_per_task_s=sum(r["overhead_per_task_s"] * r["tasks"] for r in par) / max(tasks, 1))
