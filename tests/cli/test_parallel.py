@@ -67,3 +67,17 @@ def test_bad_parallel_options(capsys, extra, words):
     with pytest.raises(SystemExit) as e:
         main(SWEEP + extra)
     assert e.value.code == 2 and words in capsys.readouterr().err
+
+
+def test_a_sweep_too_short_to_pay_runs_serially_and_says_so(capsys, monkeypatch):
+    monkeypatch.delenv("LINEARITY_MIN_PARALLEL_S")   # the default threshold, 1 s of work
+    serial = _run(capsys, SWEEP)
+    data = _run(capsys, SWEEP + ["--jobs", "2"])
+    assert data["rows"] == serial["rows"]
+    par = data["parallel"]
+    assert par["mode"] == "serial" and par["asked"] == "processes" and par["serial_items"] == 4
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert main([a for a in SWEEP if a != "--json"] + ["--jobs", "2"]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("parallel:")]
+    assert len(lines) == 1 and lines[0].startswith("parallel: not used for 4 items") and "serially" in lines[0]
