@@ -12,8 +12,8 @@ overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
   separate processes and reached through their scheduler file, as on a real cluster.
 
 The design is ``ur5_balance_both`` (``--design`` for another): see :data:`DESIGN` for why.
-Last, the machinery's own cost, apart from CPU contention: ``time.sleep`` tasks (8, then 32)
-give the overhead per task (the slope of the worker-seconds lost) and the fixed cost.
+Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
+(the slope of the wall time, in worker-seconds) and the fixed cost.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
 machine shared with other work are inflated: the load average is printed with them.
@@ -35,7 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from linearity._util.parallel import ordered_map, parallel_stats
+from linearity._util import parallel as P
+from linearity._util.parallel import parallel_stats
 from linearity.design import load_design
 from linearity.design.solve import solve_design
 from linearity.design.spec import build_index
@@ -117,22 +118,21 @@ def workloads(points: int, duration: float, starts: int, design_name: str = DESI
             (f"design: {starts} starts, {design_name}", design)]
 
 
-def overhead_probe(kw: dict, short: int = 8, long: int = 32, task_s: float = 0.1) -> dict:
-    """The cost of the parallel machinery itself, apart from CPU contention: ``time.sleep``
-    tasks of ``task_s`` (one item a task), ``short`` then ``long`` of them.  The worker-seconds
-    not spent sleeping grow with the task count: the slope is the overhead per task, what is
-    left at zero tasks the fixed cost (workers starting, shared data sent)."""
-    lost = []
-    tasks = []
+def overhead_probe(kw: dict, short: int = 50, long: int = 250) -> dict:
+    """The cost of the machinery itself: ``short`` then ``long`` tasks that do nothing
+    (``time.sleep(0)``, one a task, not batched) on the processes or the cluster.  The wall time
+    grows with the task count: the slope times the workers is the overhead per task in
+    worker-seconds, what is left at zero tasks the fixed cost (workers starting, a client)."""
+    walls = []
     for n in (short, long):
-        parallel_stats(reset=True)
-        ordered_map(time.sleep, [task_s] * n, **kw)
-        st = parallel_stats()
-        # the first items run here, the workers idle: not the machinery's cost
-        lost.append(st["wall_s"] * st["workers"] - st["work_s"] - (st["workers"] - 1) * st["local_s"])
-        tasks.append(st["tasks"])
-    per_task = (lost[1] - lost[0]) / max(tasks[1] - tasks[0], 1)
-    return {"per_task_s": per_task, "fixed_s": lost[0] - per_task * tasks[0]}
+        t = time.perf_counter()
+        if "jobs" in kw:
+            P._process_map(time.sleep, [0.0] * n, P._NO_SHARED, kw["jobs"], None, None)
+        else:
+            P._dask_map(time.sleep, [0.0] * n, P._NO_SHARED, kw["scheduler"], None, None)
+        walls.append(time.perf_counter() - t)
+    per_task = (walls[1] - walls[0]) / (long - short) * 2
+    return {"per_task_s": per_task, "fixed_s": walls[0] - per_task / 2 * short}
 
 
 def main(argv=None) -> int:
@@ -173,7 +173,7 @@ def main(argv=None) -> int:
             for way, w in c["ways"].items():
                 print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
                       f"{1e3 * w['overhead_per_task_s']:>8.1f}  {w['equal']}")
-        print("overhead of the machinery (time.sleep tasks of 0.1 s, 8 then 32 of them):")
+        print("overhead of the machinery (50, then 250 tasks that do nothing, on 2 workers):")
         for way, o in out["overhead"].items():
             print(f"  {way:<20} {1e3 * o['per_task_s']:6.1f} ms per task, {o['fixed_s']:5.2f} s fixed "
                   "(workers starting, shared data)")

@@ -630,10 +630,10 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
                 _dumps(shared, "the shared task data")
                 s = client.scatter(shared, broadcast=True, hash=False)
             tag = uuid.uuid4().hex[:12]
-            args = (lambda item: (_dask_call1, fn, item)) if s is _NO_SHARED else (
-                lambda item: (_dask_call, fn, s, item))   # the sentinel would not survive pickling
-            futures = [client.submit(*args(item), pure=False, key=f"linearity-{tag}-{i}")
-                       for i, item in enumerate(items)]
+            keys = [f"linearity-{tag}-{i}" for i in range(len(items))]
+            n = len(items)   # one message for all the tasks (client.map), not one per task
+            futures = (client.map(_dask_call1, [fn] * n, items, key=keys, pure=False) if s is _NO_SHARED
+                       else client.map(_dask_call, [fn] * n, [s] * n, items, key=keys, pure=False))
             index = {f.key: i for i, f in enumerate(futures)}
             col = _Collector(len(items), on_result, progress)
             results, failed = col.results, col.failed
