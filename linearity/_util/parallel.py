@@ -150,11 +150,13 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
     (index, done count), a record in :func:`parallel_stats`."""
     import functools
     _dumps(fn, "the task function")   # refused before any work, as the serial loop would not be
-    if shared is not _NO_SHARED:
-        _dumps(shared, "the shared task data")
+    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)  # probed first
     task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
     n_head = 2 if len(items) > 3 else 1
+    if client is not None and len(items) > n_head:   # the workers import while the first items run here
+        with contextlib.suppress(Exception):
+            client.run(_import_soon, _modules(task, blob), wait=False)
     # the local workers start (forkserver, imports, shared data) while the first items run here
     pool = _start_pool(task, shared, min(jobs, len(items) - n_head)) if client is None and len(items) > n_head \
         else None
@@ -356,6 +358,21 @@ def _context(fn: Callable, blob: bytes | None = None):
         ctx.set_forkserver_preload(["linearity._util.parallel", *_modules(fn, blob)])
         return ctx
     return mp.get_context("spawn")
+
+
+def _import_modules(names: list[str]) -> None:
+    """Import what the tasks will need (on a Dask worker, before its first task)."""
+    import importlib
+    for name in names:
+        with contextlib.suppress(Exception):
+            importlib.import_module(name)
+
+
+async def _import_soon(names: list[str]) -> None:
+    """:func:`_import_modules` in a thread of the worker, not in its event loop (Dask runs a
+    ``wait=False`` function only as a coroutine, in that loop)."""
+    import threading
+    threading.Thread(target=_import_modules, args=(names,), name="linearity-imports", daemon=True).start()
 
 
 def _warm() -> None:
