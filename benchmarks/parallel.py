@@ -3,7 +3,9 @@
 
 Each workload runs four ways, and each parallel way is reported in seconds, as its speed-up
 over the serial run (serial / parallel: 2 on two free cores is the ideal) and with the
-overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
+overhead per task that :func:`linearity._util.parallel.parallel_stats` measures, and the
+seconds the tasks took on the workers over the serial seconds ("work/serial": above 1, the
+same work ran slower there, because other work shared the cores):
 
 * serial (in this process);
 * ``jobs=2``: two local worker processes (the forkserver and its imports included);
@@ -155,7 +157,9 @@ def main(argv=None) -> int:
                             ("scheduler + worker", {"scheduler": sfile})):
                 t, r, st = _timed(fn, **kw)
                 row["ways"][way] = {"s": t, "speedup": t1 / t, "equal": r == r1, "tasks": st and st["tasks"],
-                                    "overhead_per_task_s": st and st["overhead_per_task_s"]}
+                                    "overhead_per_task_s": st and st["overhead_per_task_s"],
+                                    # > 1: the same work took longer on the workers (cores shared)
+                                    "work_over_serial": st and st["work_s"] / t1}
             out["cases"].append(row)
         out["overhead"] = {way: overhead_probe(kw) for way, kw in (
             ("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
@@ -167,12 +171,13 @@ def main(argv=None) -> int:
     else:
         print(f"{out['cores']} cores, load average {out['load_average']:.2f} before, "
               f"{out['load_average_after']:.2f} after (timings on a busy machine are inflated)")
-        print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8}  equal")
+        print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8} "
+              f"{'work/serial':>11}  equal")
         for c in out["cases"]:
             print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
             for way, w in c["ways"].items():
                 print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
-                      f"{1e3 * w['overhead_per_task_s']:>8.1f}  {w['equal']}")
+                      f"{1e3 * w['overhead_per_task_s']:>8.1f} {w['work_over_serial']:>11.2f}  {w['equal']}")
         print("overhead of the machinery (50, then 250 tasks that do nothing, on 2 workers):")
         for way, o in out["overhead"].items():
             print(f"  {way:<20} {1e3 * o['per_task_s']:6.1f} ms per task, {o['fixed_s']:5.2f} s fixed "
