@@ -16,6 +16,7 @@ same work ran slower there, because other work shared the cores):
 The design is ``ur5_balance_both`` (``--design`` for another): see :data:`DESIGN` for why.
 Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
 (the slope of the wall time, in worker-seconds) and the fixed cost.
+Before and after, :func:`capacity` measures what the machine gives two processes at all.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
 machine shared with other work are inflated: the load average is printed with them.
@@ -93,6 +94,20 @@ def scheduler_and_worker(n: int):
                     p.wait(20)
 
 
+_SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(8_000_000): x += i\nprint(time.perf_counter() - t)"
+
+
+def capacity() -> float:
+    """What the machine gives two processes now, in units of one: a pure-Python loop run alone,
+    then twice at once in two processes; 2 × alone / together (2.0 on two free cores, about 1.0
+    when other work leaves one core's worth).  No parallel run can beat it."""
+    def run(n: int) -> float:
+        procs = [subprocess.Popen([sys.executable, "-c", _SPIN], stdout=subprocess.PIPE, text=True)
+                 for _ in range(n)]
+        return max(float(p.communicate()[0]) for p in procs)
+    return 2 * run(1) / run(2)
+
+
 def _timed(fn, **kw):
     parallel_stats(reset=True)
     t = time.perf_counter()
@@ -147,7 +162,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore")
     os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"   # measure the workers even where they would not pay
-    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "cases": []}
+    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "capacity": capacity(), "cases": []}
     cases = workloads(a.points, a.duration, a.starts, a.design)
     with local_cluster(2) as local, scheduler_and_worker(2) as sfile:
         for name, fn in cases:
@@ -165,12 +180,15 @@ def main(argv=None) -> int:
             ("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
             ("scheduler + worker", {"scheduler": sfile}))}
     out["load_average_after"] = os.getloadavg()[0]
+    out["capacity_after"] = capacity()
     if a.json:
         json.dump(out, sys.stdout, indent=2)
         print()
     else:
         print(f"{out['cores']} cores, load average {out['load_average']:.2f} before, "
               f"{out['load_average_after']:.2f} after (timings on a busy machine are inflated)")
+        print(f"two processes get {out['capacity']:.2f}x one process's throughput before, "
+              f"{out['capacity_after']:.2f}x after (2 on two free cores): no speed-up can beat that")
         print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8} "
               f"{'work/serial':>11}  equal")
         for c in out["cases"]:
