@@ -340,7 +340,7 @@ def _modules(fn: Callable, blob: bytes | None) -> list[str]:
                         names.add(str(arg).split(" ")[0])
                     strings.append(None)
     found = sorted(n for n in names if isinstance(n, str) and n in sys.modules and n != "__main__"
-                   and not n.startswith(("builtins", "copyreg", "functools", "_")))
+                   and n not in sys.builtin_module_names and n not in ("copyreg", "functools"))
     # what those modules import lazily, where the tasks will need it (e.g. SciPy's integrators)
     extra = [m for n in found for m in getattr(sys.modules[n], "WORKER_IMPORTS", ()) if isinstance(m, str)]
     return found + [m for m in dict.fromkeys(extra) if m not in found]
@@ -355,7 +355,7 @@ def _context(fn: Callable, blob: bytes | None = None):
     import multiprocessing as mp
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["linearity._util.parallel", *_modules(fn, blob)])
+        ctx.set_forkserver_preload(list(dict.fromkeys(["linearity._util.parallel", *_modules(fn, blob)])))
         return ctx
     return mp.get_context("spawn")
 

@@ -147,3 +147,18 @@ def test_unreachable_scheduler_is_a_clear_error():
     pytest.importorskip("distributed")
     with pytest.raises(UserError, match="cannot reach"):
         dask_client("tcp://127.0.0.1:9", timeout=0.5)
+
+
+def test_workers_preload_the_task_module_and_what_its_shared_data_needs():
+    import functools
+    import pickle
+
+    import numpy as np
+
+    from linearity._util import parallel as P
+    from linearity.simulation import sweep as S
+    task = functools.partial(P._batch_shared, T.affine)          # the batching wrapper hides the task
+    mods = P._modules(task, pickle.dumps(np.zeros(3), protocol=pickle.HIGHEST_PROTOCOL))
+    assert "_support.parallel_tasks" in mods and "numpy" in mods and "functools" not in mods
+    mods = P._modules(functools.partial(P._batch_shared, S._point_row), None)
+    assert "linearity.simulation.sweep" in mods and "scipy.integrate" in mods   # its WORKER_IMPORTS
