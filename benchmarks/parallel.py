@@ -3,7 +3,9 @@
 
 Each workload runs four ways, and each parallel way is reported in seconds, as its speed-up
 over the serial run (serial / parallel: 2 on two free cores is the ideal) and with the
-overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
+overhead per task that :func:`linearity._util.parallel.parallel_stats` measures, and the
+seconds the tasks took on the workers over the serial seconds ("work/serial": above 1, the
+same work ran slower there, because other work shared the cores):
 
 * serial (in this process);
 * ``jobs=2``: two local worker processes (the forkserver and its imports included);
@@ -11,6 +13,10 @@ overhead per task that :func:`linearity._util.parallel.parallel_stats` measures:
 * a ``dask scheduler`` and a ``dask worker --nworkers 2 --nthreads 1`` started here as
   separate processes and reached through their scheduler file, as on a real cluster.
 
+The design is ``ur5_balance_both`` (``--design`` for another): see :data:`DESIGN` for why.
+Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
+(the slope of the wall time, in worker-seconds) and the fixed cost.
+Before and after, :func:`capacity` measures what the machine gives two processes at all.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
 machine shared with other work are inflated: the load average is printed with them.
@@ -32,16 +38,22 @@ from pathlib import Path
 
 import numpy as np
 
+from linearity._util import parallel as P
 from linearity._util.parallel import parallel_stats
 from linearity.design import load_design
 from linearity.design.solve import solve_design
+from linearity.design.spec import build_index
 from linearity.design.variables import build_problem
-from linearity.index.le import LinearityIndex
 from linearity.model.robot import load_robot
 from linearity.simulation import sweep as S
 from linearity.simulation.controllers import make_controller
 
 ROOT = Path(__file__).resolve().parents[1]
+#: The design workload: a UR5 balanced by springs and counterweights together.  Its starts take
+#: 0.1-0.5 s each (150-800 IPOPT iterations), so 32 of them are 4-5 s of work serially.  The
+#: ODTÜ attachment design used before solves a start in ~7 ms: its 32 starts (0.2-0.3 s in
+#: all) cost less than starting the workers, so no parallel run could pay off there.
+DESIGN = "ur5_balance_both"
 
 
 @contextlib.contextmanager
@@ -82,6 +94,20 @@ def scheduler_and_worker(n: int):
                     p.wait(20)
 
 
+_SPIN = "import time\nt = time.perf_counter()\nx = 0\nfor i in range(8_000_000): x += i\nprint(time.perf_counter() - t)"
+
+
+def capacity() -> float:
+    """What the machine gives two processes now, in units of one: a pure-Python loop run alone,
+    then twice at once in two processes; 2 × alone / together (2.0 on two free cores, about 1.0
+    when other work leaves one core's worth).  No parallel run can beat it."""
+    def run(n: int) -> float:
+        procs = [subprocess.Popen([sys.executable, "-c", _SPIN], stdout=subprocess.PIPE, text=True)
+                 for _ in range(n)]
+        return max(float(p.communicate()[0]) for p in procs)
+    return 2 * run(1) / run(2)
+
+
 def _timed(fn, **kw):
     parallel_stats(reset=True)
     t = time.perf_counter()
@@ -89,7 +115,7 @@ def _timed(fn, **kw):
     return time.perf_counter() - t, out, parallel_stats()
 
 
-def workloads(points: int, duration: float, starts: int):
+def workloads(points: int, duration: float, starts: int, design_name: str = DESIGN):
     robot = load_robot("odtu_aselsan")
     make = functools.partial(make_controller, "pd", kp=[10.0] * 3, kv=[1.0] * 3)
     values = np.linspace(0.0, 10.0, points)
@@ -98,14 +124,32 @@ def workloads(points: int, duration: float, starts: int):
     def sweep(**kw):
         return S.sweep_parameter(robot, "M3", values, make, steps, t_final=duration, force=True, **kw).rows
 
-    spec = load_design(str(ROOT / "studies" / "designs" / "odtu_aselsan_attachment.toml"))
-    problem = build_problem(spec, robot, LinearityIndex(robot, **spec.index_options()))
+    spec = load_design(str(ROOT / "studies" / "designs" / f"{design_name}.toml"))
+    arm = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+    problem = build_problem(spec, arm, build_index(spec, arm))
 
     def design(**kw):
         res = solve_design(problem, multistart=starts, seed=1, **kw)
         return [(o.le, o.status, o.iterations, o.x.tobytes()) for o in res.starts]
     return [(f"sweep: {points} points x {duration:g} s PD, odtu_aselsan", sweep),
-            (f"design: {starts} starts, odtu_aselsan_attachment", design)]
+            (f"design: {starts} starts, {design_name}", design)]
+
+
+def overhead_probe(kw: dict, short: int = 50, long: int = 250) -> dict:
+    """The cost of the machinery itself: ``short`` then ``long`` tasks that do nothing
+    (``time.sleep(0)``, one a task, not batched) on the processes or the cluster.  The wall time
+    grows with the task count: the slope times the workers is the overhead per task in
+    worker-seconds, what is left at zero tasks the fixed cost (workers starting, a client)."""
+    walls = []
+    for n in (short, long):
+        t = time.perf_counter()
+        if "jobs" in kw:
+            P._process_map(time.sleep, [0.0] * n, P._NO_SHARED, kw["jobs"], None, None)
+        else:
+            P._dask_map(time.sleep, [0.0] * n, P._NO_SHARED, kw["scheduler"], None, None)
+        walls.append(time.perf_counter() - t)
+    per_task = (walls[1] - walls[0]) / (long - short) * 2
+    return {"per_task_s": per_task, "fixed_s": walls[0] - per_task / 2 * short}
 
 
 def main(argv=None) -> int:
@@ -113,11 +157,13 @@ def main(argv=None) -> int:
     ap.add_argument("--points", type=int, default=200, help="sweep points (default 200)")
     ap.add_argument("--duration", type=float, default=5.0, help="simulated seconds per point (default 5)")
     ap.add_argument("--starts", type=int, default=32, help="design starts (default 32)")
+    ap.add_argument("--design", default=DESIGN, help=f"design of studies/designs/ (default {DESIGN})")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     warnings.simplefilter("ignore")
-    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "cases": []}
-    cases = workloads(a.points, a.duration, a.starts)
+    os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"   # measure the workers even where they would not pay
+    out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "capacity": capacity(), "cases": []}
+    cases = workloads(a.points, a.duration, a.starts, a.design)
     with local_cluster(2) as local, scheduler_and_worker(2) as sfile:
         for name, fn in cases:
             t1, r1, _ = _timed(fn)
@@ -126,19 +172,34 @@ def main(argv=None) -> int:
                             ("scheduler + worker", {"scheduler": sfile})):
                 t, r, st = _timed(fn, **kw)
                 row["ways"][way] = {"s": t, "speedup": t1 / t, "equal": r == r1, "tasks": st and st["tasks"],
-                                    "overhead_per_task_s": st and st["overhead_per_task_s"]}
+                                    "overhead_per_task_s": st and st["overhead_per_task_s"],
+                                    # > 1: the same work took longer on the workers (cores shared)
+                                    "work_over_serial": st and st["work_s"] / t1}
             out["cases"].append(row)
+        out["overhead"] = {way: overhead_probe(kw) for way, kw in (
+            ("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
+            ("scheduler + worker", {"scheduler": sfile}))}
+    out["load_average_after"] = os.getloadavg()[0]
+    out["capacity_after"] = capacity()
     if a.json:
         json.dump(out, sys.stdout, indent=2)
         print()
     else:
-        print(f"{out['cores']} cores, load average {out['load_average']:.1f} (timings on a busy machine are inflated)")
-        print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8}  equal")
+        print(f"{out['cores']} cores, load average {out['load_average']:.2f} before, "
+              f"{out['load_average_after']:.2f} after (timings on a busy machine are inflated)")
+        print(f"two processes get {out['capacity']:.2f}x one process's throughput before, "
+              f"{out['capacity_after']:.2f}x after (2 on two free cores): no speed-up can beat that")
+        print(f"{'case':<46} {'way':<20} {'seconds':>8} {'speed-up':>9} {'tasks':>6} {'ms/task':>8} "
+              f"{'work/serial':>11}  equal")
         for c in out["cases"]:
             print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
             for way, w in c["ways"].items():
                 print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
-                      f"{1e3 * w['overhead_per_task_s']:>8.1f}  {w['equal']}")
+                      f"{1e3 * w['overhead_per_task_s']:>8.1f} {w['work_over_serial']:>11.2f}  {w['equal']}")
+        print("overhead of the machinery (50, then 250 tasks that do nothing, on 2 workers):")
+        for way, o in out["overhead"].items():
+            print(f"  {way:<20} {1e3 * o['per_task_s']:6.1f} ms per task, {o['fixed_s']:5.2f} s fixed "
+                  "(workers starting, shared data)")
     return 0 if all(w["equal"] for c in out["cases"] for w in c["ways"].values()) else 1
 
 

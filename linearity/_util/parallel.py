@@ -104,8 +104,26 @@ def ordered_map(fn: Callable, items: Sequence, *, shared: Any = _NO_SHARED, jobs
 #: A parallel task should run at least this long (s): Dask's own overhead is 0.2–1 ms a task and
 #: a process pool's about as much, so shorter items are sent in batches (docs/parallel.md).
 MIN_TASK_S = 0.1
+#: Below this much estimated work (s, the timed first items × the item count) a parallel map
+#: runs serially instead, with a note: starting processes or reaching a cluster and sending the
+#: shared data cost about this much (docs/parallel.md).  ``LINEARITY_MIN_PARALLEL_S`` overrides
+#: it (0: always use the workers).
+MIN_PARALLEL_S = 1.0
 #: One record per parallel map of this command (:func:`parallel_stats`).
 _STATS: list[dict] = []
+
+
+def min_parallel_s() -> float:
+    """:data:`MIN_PARALLEL_S`, or ``LINEARITY_MIN_PARALLEL_S`` when that is a number ≥ 0."""
+    text = os.environ.get("LINEARITY_MIN_PARALLEL_S", "").strip()
+    if text:
+        try:
+            v = float(text)
+        except ValueError:
+            v = -1.0
+        if math.isfinite(v) and v >= 0:
+            return v
+    return MIN_PARALLEL_S
 
 
 def batch_size(item_s: float, n: int, workers: int) -> int:
@@ -132,21 +150,31 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
     (index, done count), a record in :func:`parallel_stats`."""
     import functools
     _dumps(fn, "the task function")   # refused before any work, as the serial loop would not be
-    if shared is not _NO_SHARED:
-        _dumps(shared, "the shared task data")
+    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)  # probed first
+    task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
+    n_head = 2 if len(items) > 3 else 1
+    if client is not None and len(items) > n_head:   # the workers import while the first items run here
+        with contextlib.suppress(Exception):
+            client.run(_import_soon, _modules(task, blob), wait=False)
+    # the local workers start (forkserver, imports, shared data) while the first items run here
+    pool = _start_pool(task, shared, min(jobs, len(items) - n_head)) if client is None and len(items) > n_head \
+        else None
     try:
         if not items:
             return []
         # the first item (two when there are more than three: the first pays one-off costs such
         # as a model's compilation, the second is the time an item takes) run here, timed
+        # Sizes come from the item's CPU time (all of this process's threads): on a busy machine,
+        # or while the workers start, its wall time is longer than the work it is.
         head: list = []
         item_s = local_s = 0.0
-        for i in range(2 if len(items) > 3 else 1):
-            t0 = time.perf_counter()
+        for i in range(n_head):
+            t0, c0 = time.perf_counter(), time.process_time()
             head.append(_apply(fn, shared, items[i]))
-            item_s = time.perf_counter() - t0
-            local_s += item_s
+            wall_i, item_s = time.perf_counter() - t0, time.process_time() - c0
+            item_s = min(item_s, wall_i) if item_s > 0 else wall_i
+            local_s += wall_i
             interrupts.check()
             if on_result:
                 on_result(i, head[-1])
@@ -154,6 +182,19 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 progress(i + 1, len(items))
         rest = items[len(head):]
         workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
+        estimate = item_s * len(items)
+        if rest and estimate < min_parallel_s():   # the workers would cost more than they save
+            if pool is not None:
+                _kill_pool(pool)
+                pool = None
+            t1 = time.perf_counter()
+            tail = _serial_map(fn, rest, shared, progress, on_result, start=len(head), total=len(items))
+            work = time.perf_counter() - t1
+            _STATS.append({"mode": "serial", "workers": 1, "items": len(items), "tasks": len(rest),
+                           "batch": 1, "local_s": local_s + work, "wall_s": local_s + work,
+                           "work_s": local_s + work, "overhead_per_task_s": 0.0, "estimate_s": estimate,
+                           "asked": "dask" if client is not None else "processes"})
+            return head + tail
         size = batch_size(item_s, len(rest), workers)
         batches = [rest[k:k + size] for k in range(0, len(rest), size)]
         done = [len(head)]
@@ -165,16 +206,18 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 done[0] += 1
                 if progress:
                     progress(done[0], len(items))
-        task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
         t1 = time.perf_counter()
         if not batches:
             out: list = []
         elif client is not None:
             out = _dask_map(task, batches, shared, client, None, got)
         else:
-            out = _process_map(task, batches, shared, workers, None, got)
+            mine, pool = pool, None   # _process_map shuts it down, or kills it on a failure
+            out = _process_map(task, batches, shared, workers, None, got, pool=mine)
         wall = time.perf_counter() - t1
     finally:
+        if pool is not None:   # not handed over: an error or an interrupt in the first items
+            _kill_pool(pool)
         if client is not None and owned:
             with contextlib.suppress(Exception):
                 client.close(timeout=SCHEDULER_TIMEOUT)
@@ -188,20 +231,37 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
 
 def parallel_stats(reset: bool = False) -> dict | None:
     """The parallel maps of this command so far, summed: workers, items, tasks, batch size,
-    wall and work seconds, ``speedup`` (work / wall: against the serial loop) and the
-    overhead per task (worker-seconds not spent on the work, per task); None when none ran.
-    ``reset``: forget them (a new command)."""
+    wall and work seconds (``local_s`` of them on the first items, run here), ``speedup``
+    (work / wall: against the serial loop) and the overhead per task (worker-seconds not spent
+    on the work, per task); None when none ran.
+
+    Maps that ran serially because their estimated work was below :func:`min_parallel_s` are
+    counted apart: ``serial_maps`` and ``serial_items``, ``estimate_s`` (the largest estimate
+    among them) and ``asked`` (what was asked for: "processes" or "dask"); when every map ran
+    serially, ``mode`` is "serial".  ``reset``: forget them (a new command)."""
     if reset:
         _STATS.clear()
         return None
     if not _STATS:
         return None
-    tasks = sum(r["tasks"] for r in _STATS)
-    wall, work = sum(r["wall_s"] for r in _STATS), sum(r["work_s"] for r in _STATS)
-    return {"mode": _STATS[-1]["mode"], "workers": max(r["workers"] for r in _STATS),
-            "items": sum(r["items"] for r in _STATS), "tasks": tasks, "batch": max(r["batch"] for r in _STATS),
-            "wall_s": wall, "work_s": work, "speedup": work / wall if wall > 0 else None,
-            "overhead_per_task_s": sum(r["overhead_per_task_s"] * r["tasks"] for r in _STATS) / max(tasks, 1)}
+    par = [r for r in _STATS if r["mode"] != "serial"]
+    ser = [r for r in _STATS if r["mode"] == "serial"]
+    out: dict = {"serial_maps": len(ser), "serial_items": sum(r["items"] for r in ser),
+                 "estimate_s": max((r["estimate_s"] for r in ser), default=None),
+                 "asked": (par or ser)[-1].get("asked", (par or ser)[-1]["mode"])}
+    if not par:
+        work = sum(r["work_s"] for r in ser)
+        out.update(mode="serial", workers=1, items=out["serial_items"], tasks=0, batch=1, wall_s=work,
+                   work_s=work, speedup=None, overhead_per_task_s=None)
+        return out
+    tasks = sum(r["tasks"] for r in par)
+    wall, work = sum(r["wall_s"] for r in par), sum(r["work_s"] for r in par)
+    out.update(mode=par[-1]["mode"], workers=max(r["workers"] for r in par),
+               local_s=sum(r["local_s"] for r in par),
+               items=sum(r["items"] for r in par), tasks=tasks, batch=max(r["batch"] for r in par),
+               wall_s=wall, work_s=work, speedup=work / wall if wall > 0 else None,
+               overhead_per_task_s=sum(r["overhead_per_task_s"] * r["tasks"] for r in par) / max(tasks, 1))
+    return out
 
 
 # ------------------------------------------------------------------------------- serial
@@ -209,16 +269,18 @@ def _apply(fn: Callable, shared: Any, item: Any) -> Any:
     return fn(item) if shared is _NO_SHARED else fn(shared, item)
 
 
-def _serial_map(fn, items, shared, progress, on_result) -> list:
+def _serial_map(fn, items, shared, progress, on_result, *, start: int = 0, total: int | None = None) -> list:
+    """The loop; ``start``/``total``: these items are ``start…`` of ``total`` (for the callbacks)."""
     out = []
-    for i, item in enumerate(items):
+    total = len(items) if total is None else total
+    for i, item in enumerate(items, start):
         r = _apply(fn, shared, item)
         interrupts.check()   # a Ctrl-C swallowed inside the task (CasADi) stops here
         out.append(r)
         if on_result:
             on_result(i, r)
         if progress:
-            progress(i + 1, len(items))
+            progress(i + 1, total)
     return out
 
 
@@ -242,28 +304,117 @@ def _worker_call(fn: Callable, item: Any) -> Any:
     return _apply(fn, _WORKER_SHARED, item)
 
 
-def _context(fn: Callable):
+def _modules(fn: Callable, blob: bytes | None) -> list[str]:
+    """The modules a worker will import to run ``fn`` on the pickled ``shared`` data: the module
+    of the task function (inside a :func:`functools.partial`: its function and its callable
+    arguments) and every module named in the pickle, those already imported here, and the
+    names in the ``WORKER_IMPORTS`` tuple of any of them (the imports their code does lazily)."""
+    import functools
+    import pickletools
+    import sys
+    names: set[str] = set()
+    todo: list = [fn]
+    while todo:
+        f = todo.pop()
+        if isinstance(f, functools.partial):
+            todo += [f.func, *(a for a in f.args if callable(a))]
+        elif isinstance(getattr(f, "__module__", None), str):
+            names.add(f.__module__)
+    if blob is not None:
+        strings: list = []
+        memo: dict = {}
+        with contextlib.suppress(Exception):   # only a list of imports to warm: best effort
+            for op, arg, _ in pickletools.genops(blob):   # the last values pushed: str or None
+                if op.name in ("SHORT_BINUNICODE", "BINUNICODE", "BINUNICODE8", "UNICODE"):
+                    strings.append(arg)
+                elif op.name == "MEMOIZE":
+                    memo[len(memo)] = strings[-1] if strings else None
+                elif op.name in ("BINGET", "LONG_BINGET", "GET"):
+                    strings.append(memo.get(arg))
+                elif op.name in ("FRAME", "PROTO"):
+                    pass
+                else:
+                    if op.name == "STACK_GLOBAL" and len(strings) >= 2:
+                        names.add(strings[-2])
+                    elif op.name == "GLOBAL":
+                        names.add(str(arg).split(" ")[0])
+                    strings.append(None)
+    found = sorted(n for n in names if isinstance(n, str) and n in sys.modules and n != "__main__"
+                   and n not in sys.builtin_module_names and n not in ("copyreg", "functools"))
+    # what those modules import lazily, where the tasks will need it (e.g. SciPy's integrators)
+    extra = [m for n in found for m in getattr(sys.modules[n], "WORKER_IMPORTS", ()) if isinstance(m, str)]
+    return found + [m for m in dict.fromkeys(extra) if m not in found]
+
+
+def _context(fn: Callable, blob: bytes | None = None):
     """*forkserver* where there is one (POSIX): a clean server process that imports the task's
-    module once, then forks each worker from it, so workers start in milliseconds instead of
-    each importing SciPy, Pinocchio and CasADi again; *spawn* elsewhere.  Never plain *fork*
-    of this (possibly multi-threaded) process."""
+    modules (:func:`_modules`: the task function's, and those its shared data needs) once,
+    then forks each worker from it, so workers start in milliseconds instead of each importing
+    SciPy, Pinocchio and CasADi again; *spawn* elsewhere.  Never plain *fork* of this (possibly
+    multi-threaded) process."""
     import multiprocessing as mp
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        mod = getattr(fn, "__module__", None)
-        if mod and mod != "__main__":
-            ctx.set_forkserver_preload(["linearity._util.parallel", mod])
+        ctx.set_forkserver_preload(list(dict.fromkeys(["linearity._util.parallel", *_modules(fn, blob)])))
         return ctx
     return mp.get_context("spawn")
 
 
-def _process_map(fn, items, shared, jobs, progress, on_result) -> list:
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+def _import_modules(names: list[str]) -> None:
+    """Import what the tasks will need (on a Dask worker, before its first task)."""
+    import importlib
+    for name in names:
+        with contextlib.suppress(Exception):
+            importlib.import_module(name)
+
+
+async def _import_soon(names: list[str]) -> None:
+    """:func:`_import_modules` in a thread of the worker, not in its event loop (Dask runs a
+    ``wait=False`` function only as a coroutine, in that loop)."""
+    import threading
+    threading.Thread(target=_import_modules, args=(names,), name="linearity-imports", daemon=True).start()
+
+
+def _warm() -> None:
+    """A task that does nothing: submitted once per worker, so the workers start at once."""
+
+
+def _start_pool(fn, shared, jobs: int):
+    """A process pool of ``jobs`` workers for ``fn`` on ``shared``, starting now: one
+    :func:`_warm` task per worker, so that they fork, import and unpickle ``shared`` while this
+    process does something else."""
+    from concurrent.futures import ProcessPoolExecutor
+    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
+    import threading
+    pool = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=_context(fn, blob),
+                               initializer=_init_worker, initargs=(blob,))
+
+    def warm() -> None:
+        with contextlib.suppress(Exception):   # a broken pool shows on the first real task
+            for _ in range(max(1, jobs)):
+                pool.submit(_warm)
+    # in a thread: the first worker waits for the forkserver's imports, this process need not
+    t = threading.Thread(target=warm, name="linearity-pool-start", daemon=True)
+    t.start()
+    pool._linearity_start = t   # type: ignore[attr-defined]  # joined before use or kill
+    return pool
+
+
+def _started(pool) -> None:
+    """Wait until :func:`_start_pool`'s thread has submitted its tasks (its workers exist)."""
+    t = getattr(pool, "_linearity_start", None)
+    if t is not None:
+        t.join()
+
+
+def _process_map(fn, items, shared, jobs, progress, on_result, pool=None) -> list:
+    """The tasks on ``pool`` (from :func:`_start_pool`, shut down here) or on a new one."""
+    from concurrent.futures import FIRST_COMPLETED, wait
 
     _dumps(fn, "the task function")
-    blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
-    pool = ProcessPoolExecutor(max_workers=jobs, mp_context=_context(fn),
-                               initializer=_init_worker, initargs=(blob,))
+    if pool is None:
+        pool = _start_pool(fn, shared, jobs)
+    _started(pool)
     col = _Collector(len(items), on_result, progress)
     results, failed = col.results, col.failed
     clean = False
@@ -306,7 +457,8 @@ def _unpickled_error(err: BaseException) -> BaseException:
 def _kill_pool(pool) -> None:
     """Cancel what is queued, then kill the workers (they may be inside a long solve)."""
     with interrupts.deferred():
-        procs = list(getattr(pool, "_processes", {}) .values())
+        _started(pool)   # every worker it will start has started: none escapes the kill
+        procs = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         for p in procs:
             with contextlib.suppress(OSError, AttributeError):
@@ -495,10 +647,10 @@ def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
                 _dumps(shared, "the shared task data")
                 s = client.scatter(shared, broadcast=True, hash=False)
             tag = uuid.uuid4().hex[:12]
-            args = (lambda item: (_dask_call1, fn, item)) if s is _NO_SHARED else (
-                lambda item: (_dask_call, fn, s, item))   # the sentinel would not survive pickling
-            futures = [client.submit(*args(item), pure=False, key=f"linearity-{tag}-{i}")
-                       for i, item in enumerate(items)]
+            keys = [f"linearity-{tag}-{i}" for i in range(len(items))]
+            n = len(items)   # one message for all the tasks (client.map), not one per task
+            futures = (client.map(_dask_call1, [fn] * n, items, key=keys, pure=False) if s is _NO_SHARED
+                       else client.map(_dask_call, [fn] * n, [s] * n, items, key=keys, pure=False))
             index = {f.key: i for i, f in enumerate(futures)}
             col = _Collector(len(items), on_result, progress)
             results, failed = col.results, col.failed
