@@ -77,8 +77,8 @@ def _target(summary: dict) -> str:
                  f"{100 * summary['original']['share'][2]:.1f} %); only counterweights can move that load, and "
                  f"the budget leaves {sum(b['mass_total'] for b in cw):.3g} kg of them "
                  f"({', '.join(b['name'] + ' ' + format(b['mass_total'], '.3g') + ' kg' for b in cw)}) at the "
-                 f"0.15 m limit — {elbow_counterweight_needed():.3g} kg would be needed at 0.15 m behind the elbow to put "
-                 "the forearm-and-wrist centre of mass on the elbow axis. Springs from link 1 "
+                 f"0.15 m limit — {elbow_counterweight_needed():.3g} kg would be needed at 0.15 m behind the "
+                 "elbow to put the forearm-and-wrist centre of mass on the elbow axis. Springs from link 1 "
                  "to link 3 reach the q2 + q3 terms without mass.")
     return "\n".join(lines)
 

@@ -97,10 +97,11 @@ def test_study_pd_pi_agrees_with_mujoco_with_payload_and_springs():
     import importlib.util
     import sys
 
-    from linearity.model.robot import load_robot
-    from linearity.model.payload import with_payload
-    from linearity.model.springs import Spring
     from _support import STUDIES
+
+    from linearity.model.payload import with_payload
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import Spring
     sys.path.insert(0, str(STUDIES))
     spec = importlib.util.spec_from_file_location("_payload", STUDIES / "_payload.py")
     mod = importlib.util.module_from_spec(spec)
