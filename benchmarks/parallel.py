@@ -13,7 +13,7 @@ same work ran slower there, because other work shared the cores):
 * a ``dask scheduler`` and a ``dask worker --nworkers 2 --nthreads 1`` started here as
   separate processes and reached through their scheduler file, as on a real cluster.
 
-The design is ``ur5_balance_both`` (``--design`` for another): see :data:`DESIGN` for why.
+The design is ``panda_springs_nonadjacent`` (``--design`` for another): see :data:`DESIGN` for why.
 Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
 (the slope of the wall time, in worker-seconds) and the fixed cost.
 Before and after, :func:`capacity` measures what the machine gives two processes at all.
@@ -49,11 +49,12 @@ from linearity.simulation import sweep as S
 from linearity.simulation.controllers import make_controller
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The design workload: a UR5 balanced by springs and counterweights together.  Its starts take
-#: 0.1-0.5 s each (150-800 IPOPT iterations), so 32 of them are 4-5 s of work serially.  The
-#: ODTÜ attachment design used before solves a start in ~7 ms: its 32 starts (0.2-0.3 s in
-#: all) cost less than starting the workers, so no parallel run could pay off there.
-DESIGN = "ur5_balance_both"
+#: The design workload: the Panda with three springs across non-adjacent joints.  Its starts
+#: take about 1.2 s each (32 starts: ~38 s serially, almost all of it in IPOPT), so the
+#: parallel part dominates.  ``ur5_balance_both`` (used before) spends ~1 s of its 3-7 s in the
+#: starts and the rest building the problem, so two workers cannot give it much (1.12x on a free
+#: machine); the ODTÜ attachment design solves a start in ~7 ms: no parallel run pays off there.
+DESIGN = "panda_springs_nonadjacent"
 
 
 @contextlib.contextmanager
