@@ -247,6 +247,7 @@ def _npz_bomb(path: Path, rows: int) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_an_npz_bomb_is_refused_from_its_headers(tmp_path, capsys, monkeypatch):
     from linearity.dynamics import guard
     from linearity.identification.data import read_table

@@ -11,7 +11,8 @@ import time
 import pytest
 from _support import DESIGNS, ROOT
 
-pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+#: end-to-end: each test runs a command in its own process and signals it (slow)
+pytestmark = [pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals"), pytest.mark.slow]
 
 
 def _run_and_signal(args: list[str], sig: int, after: float = 1.5, wait_for_workers: bool = False

@@ -160,6 +160,7 @@ def test_design_meets_limits_under_brute_force(planar):
         assert item["distance"] <= brute[item["link"]] + 1e-4
 
 
+@pytest.mark.slow
 def test_former_ur5_buildable_springs_fail_the_corrected_check():
     """The springs that studies/designs/ur5_springs_buildable.toml gave before the own links,
     the other springs and the mesh surfaces were checked (shipped in tests/design/data, with the
@@ -290,6 +291,7 @@ def test_clearance_rows_are_the_separating_planes():
     assert seen == set(rows)
 
 
+@pytest.mark.slow
 def test_verdict_names_the_violated_limit():
     """limits_check: every limit holds for the solved planar design; the same design judged
     against a clearance of 0.3 m is NOT buildable, with the spring, link, value, required value

@@ -6,6 +6,7 @@ import os
 import subprocess
 import sys
 
+import pytest
 from _support import DESIGNS
 
 SCRIPT = """
@@ -17,6 +18,7 @@ print(rc, ",".join(heavy) or "-")
 """
 
 
+@pytest.mark.slow
 def test_optimize_imports_only_what_it_uses(tmp_path):
     p = subprocess.run([sys.executable, "-c", SCRIPT, str(DESIGNS / "ur5_springs_nonadjacent.toml"),
                         str(tmp_path / "o")], capture_output=True, text=True, timeout=300,

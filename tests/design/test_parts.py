@@ -145,6 +145,7 @@ def test_report_html_has_the_bom_table(run):
     assert 'id="bom"' in page and r.report["bom"][0]["part"] in page and 'id="joint-loads"' in page
 
 
+@pytest.mark.slow
 def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, capsys):
     """The shoulder spring's anchor on link 1 slides on a rail per payload level: each level's bom
     has its own anchor, and each level's springs file reloads to the level's LE (the pipeline

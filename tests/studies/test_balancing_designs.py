@@ -68,6 +68,7 @@ def test_computed_torque_model_includes_springs():
     assert np.allclose(tau, expect, atol=1e-10)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("file, kind", [("ur5_payload_fixed.toml", "fixed"),
                                         ("ur5_payload_adjustable.toml", "adjustable")])
 def test_ur5_payload_designs_meet_their_targets(tmp_path, file, kind):
