@@ -351,15 +351,20 @@ def feature_vector(spring: Spring) -> np.ndarray:
     """``σ = k (1, a, d, vec(a dᵀ))`` (16,): the spring's features, with ``a`` = ``point_prev``
     (m, in ``B_i``), ``d`` = ``point`` (m, in ``B_j``); ``vec`` is row-major (``a_m d_n`` at
     ``7 + 3m + n``).  ``G_spring(q) = spring_features(…, q) @ σ``."""
-    a, d = spring.point_prev, spring.point
-    return spring.stiffness * np.concatenate([[1.0], a, d, np.outer(a, d).ravel()])
+    return spring.stiffness * np.array(feature_terms(spring.point_prev, spring.point), dtype=float)
+
+
+def feature_terms(a, d) -> list:
+    """``(1, a, d, vec(a dᵀ))`` (16 entries, row-major ``a_m d_n``) for any numbers or symbols
+    ``a``, ``d`` (3 each): the one formula behind :func:`feature_vector` (numpy) and
+    :func:`feature_vector_casadi`."""
+    return [1.0, *a, *d, *(a[m] * d[n] for m in range(3) for n in range(3))]
 
 
 def feature_vector_casadi(k, a, d):
     """:func:`feature_vector` for CasADi (or float) ``k`` and 3-lists ``a``, ``d``."""
     import casadi as ca
-    terms = [1] + list(a) + list(d) + [a[m] * d[n] for m in range(3) for n in range(3)]
-    return ca.vertcat(*[k * t for t in terms])
+    return ca.vertcat(*[k * t for t in feature_terms(a, d)])
 
 
 # ---------------------------------------------------------------------- input
