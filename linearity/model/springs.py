@@ -246,26 +246,40 @@ class Spring:
         return -r * (self.extension_offset + self.initial_tension / self.stiffness)
 
     def extension(self, l):
-        """The part's extension ``s − l0`` (m) at line length ``l`` (m), may be < 0 (slack)."""
+        """The part's extension ``s − l0`` (m) at line length ``l`` (m), may be < 0 (slack);
+        ``l`` an array, or a CasADi expression."""
         r = self.ratio if self.mount == "pulley" else 1.0
-        return self.extension_offset + np.asarray(l, float) / r
+        return self.extension_offset + (l if _symbolic(l) else np.asarray(l, float)) / r
 
     def tension(self, l):
         """The pull (N) along the line between the two points at its length ``l`` (m):
-        ideal ``k (l − l0)``; a real part ``count (F0 + k e) / ratio`` while ``e > 0``, else 0."""
-        l = np.asarray(l, float)
+        ideal ``k (l − l0)``; a real part ``count (F0 + k e) / ratio`` while ``e > 0``, else 0;
+        ``l`` an array, or a CasADi expression (the one formula for both)."""
+        if not _symbolic(l):
+            l = np.asarray(l, float)
         if self.mount is None:
             return self.stiffness * (l - self.free_length)
         e = self.extension(l)
         r = self.ratio if self.mount == "pulley" else 1.0
-        return np.where(e > 0, self.count * (self.initial_tension + self.stiffness * e) / r, 0.0)
+        pull = self.count * (self.initial_tension + self.stiffness * e) / r
+        if _symbolic(e):
+            import casadi as ca
+            return ca.if_else(e > 0, pull, 0)
+        return np.where(e > 0, pull, 0.0)
 
     def energy(self, l):
-        """The stored energy (J) at line length ``l`` (m): ``∫ tension dl``, 0 when slack."""
-        l = np.asarray(l, float)
+        """The stored energy (J) at line length ``l`` (m): ``∫ tension dl``, 0 when slack; ``l``
+        an array, or a CasADi expression (the one formula for both)."""
+        if not _symbolic(l):
+            l = np.asarray(l, float)
         if self.mount is None:
             return 0.5 * self.stiffness * (l - self.free_length) ** 2
-        e = np.maximum(self.extension(l), 0.0)
+        e = self.extension(l)
+        if _symbolic(e):
+            import casadi as ca
+            e = ca.fmax(e, 0)
+        else:
+            e = np.maximum(e, 0.0)
         return self.count * (self.initial_tension * e + 0.5 * self.stiffness * e * e)
 
     def ideal(self) -> Spring:
@@ -345,6 +359,11 @@ def _link_number(v, what: str, lowest: int) -> int:
             raise SpringError(f"{what} must be ≥ 1 (the distal link of the spring; 0 is the ground), got {v}")
         raise SpringError(f"{what} must be ≥ 0 (0 is the ground), got {v}")
     return v
+
+
+def _symbolic(x) -> bool:
+    """Whether ``x`` is a CasADi expression (SX, MX or DM), not numbers."""
+    return type(x).__module__.startswith("casadi")
 
 
 def feature_vector(spring: Spring) -> np.ndarray:
@@ -826,20 +845,9 @@ def spring_potential_casadi(robot, springs: Sequence[Spring] | None, q_sx):
     for s in springs:
         d, _ = _relative_point_casadi(robot, s, q_sx)
         l2 = ca.dot(d, d)
-        if s.polynomial:
-            u += 0.5 * s.stiffness * l2
-        elif s.mount is None:
-            u += 0.5 * s.stiffness * (ca.sqrt(l2) - s.free_length) ** 2
-        else:
-            e = ca.fmax(_extension_casadi(s, ca.sqrt(l2)), 0)
-            u += s.count * (s.initial_tension * e + 0.5 * s.stiffness * e * e)
+        # a zero-free-length spring stays polynomial in q (no square root of l²)
+        u += 0.5 * s.stiffness * l2 if s.polynomial else s.energy(ca.sqrt(l2))
     return u
-
-
-def _extension_casadi(s: Spring, l):
-    """:meth:`Spring.extension` of a CasADi length ``l``."""
-    r = s.ratio if s.mount == "pulley" else 1.0
-    return s.extension_offset + l / r
 
 
 def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
@@ -857,14 +865,9 @@ def spring_force_casadi(robot, springs: Sequence[Spring] | None, q_sx):
         d, dd = _relative_point_casadi(robot, s, q_sx)
         if s.polynomial:
             factor = s.stiffness
-        elif s.mount is None:
+        else:                       # the pull along the line over its length (Spring.tension)
             l = ca.sqrt(ca.dot(d, d))
-            factor = s.stiffness * (1 - s.free_length / l)
-        else:
-            l = ca.sqrt(ca.dot(d, d))
-            e = _extension_casadi(s, l)
-            r = s.ratio if s.mount == "pulley" else 1.0
-            factor = ca.if_else(e > 0, s.count * (s.initial_tension + s.stiffness * e) / (r * l), 0)
+            factor = s.tension(l) / l
         for iq, v in dd.items():
             terms[iq] = terms[iq] + factor * ca.dot(d, v)
     zero = q_sx[0] * 0 if robot.n else 0
