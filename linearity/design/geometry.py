@@ -84,12 +84,6 @@ def clearance_samples(region: np.ndarray, s_idx: int, extra) -> np.ndarray:
     return np.vstack([sobol(region, CLEARANCE_SAMPLES, seed=s_idx), extra])
 
 
-def _world(pose, p) -> list:
-    """A point ``p`` of a link (numbers or SX) at ``pose`` = (R, t), in the base frame."""
-    R, t = pose
-    return [t[m] + sum(R[m, c] * p[c] for c in range(3)) for m in range(3)]
-
-
 def _numeric(p) -> np.ndarray:
     return np.array([float(v) for v in p])
 

@@ -437,15 +437,6 @@ def _start_figures(plots, rep: dict, path_of: Callable[[str], Path]) -> Callable
     return lambda: figs
 
 
-def _plain(o):
-    """JSON fallback for numpy values."""
-    if hasattr(o, "tolist"):
-        return o.tolist()
-    if hasattr(o, "item"):
-        return o.item()
-    raise TypeError(f"not JSON-serialisable: {type(o).__name__}")
-
-
 def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     """Write the optimised URDF (and ``springs.toml``) into the staged ``folder``
     (:func:`linearity._util.files.output_folder`), reload them, recompute the design's index and

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 
@@ -143,14 +142,6 @@ class Factored:
         """Joints on the path (a, b] (a ancestor of b; a = −1 for the base)."""
         anc = self.ancestors[b]
         return anc[anc.index(a) + 1:] if a >= 0 else list(anc)
-
-    @cached_property
-    def subtree(self) -> list[list[int]]:
-        out: list[list[int]] = [[] for _ in range(self.n)]
-        for k in range(self.n):
-            for a in self.ancestors[k]:
-                out[a].append(k)
-        return out
 
     def add_factor(self, joint: int, W: np.ndarray, tag=None) -> int:
         if tag is not None and tag in self._fid:

@@ -217,11 +217,6 @@ def load_collision(robot, capsule_radius: float = DEFAULT_CAPSULE_RADIUS) -> Col
     return out
 
 
-def _tf(R: np.ndarray, p: np.ndarray):
-    import coal
-    return coal.Transform3s(np.asarray(R, float), np.asarray(p, float))
-
-
 _REQUEST: list = []   # one coal.DistanceRequest, reused (it holds only options)
 
 

@@ -53,7 +53,6 @@ if TYPE_CHECKING:
     from .actuators import Actuators
 
 
-
 def _models_dir() -> Path:
     """The shipped models: the repository's ``models/``, installed as the package data of
     ``linearity._models`` (a checkout's editable install maps it to the folder itself)."""
@@ -798,12 +797,6 @@ def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str
     mimic defaults).  Returns the rewritten XML text and the names of the continuous joints."""
     p = _prepare(text, source, lock)
     return p.text, p.continuous
-
-
-def mimic_closure(root, lock: Sequence[str]) -> list[str]:
-    """``lock`` plus every joint that mimics a locked joint (transitively): a mimic follower
-    of a locked joint is held too (at its reference position)."""
-    return list(_lock_values(lock, mimic_chains(root, "URDF")))
 
 
 def coupling_for(names: Sequence[str], mimics: Sequence[Mimic]) -> Coupling:
