@@ -15,7 +15,8 @@ in the same run, the same pipeline on ``ur5_springs_nonadjacent.toml`` (no paylo
 ≤ 30 s each.
 
 Buildable designs (geometry limits, docs/springs.md): ``ur5_springs_buildable.toml`` and the
-buildable payload designs, fixed and adjustable (1 kN and 1.2 kN), timed whole in the same way (all starts and
+buildable payload designs, fixed and adjustable (1 kN and 1.2 kN), and Panda's two buildable payload
+designs (``panda_payload_buildable_{fixed,adjustable}.toml``), timed whole in the same way (all starts and
 exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
 them: ``python benchmarks/design.py --buildable``.
 
@@ -120,11 +121,12 @@ def payload_table() -> None:
 
 
 BUILDABLE = ("ur5_springs_buildable.toml", "ur5_payload_buildable_fixed.toml",
-             "ur5_payload_buildable_adjustable.toml", "ur5_payload_buildable_adjustable_force.toml")
+             "ur5_payload_buildable_adjustable.toml", "ur5_payload_buildable_adjustable_force.toml",
+             "panda_payload_buildable_fixed.toml", "panda_payload_buildable_adjustable.toml")
 
 
 def buildable_table() -> None:
-    """The UR5 buildable designs (geometry limits: docs/springs.md), timed whole — loading, the
+    """The UR5 and Panda buildable designs (geometry limits: docs/springs.md), timed whole — loading, the
     index, every start and exchange round, the report and its checks — against the reference
     workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each."""
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml")

@@ -9,8 +9,8 @@ Then the rated payload, 0–3 kg at the last link (docs/payload.md), fixed and a
 
 With ``--buildable`` also buildable designs over the same payload, fixed and adjustable: brackets,
 minimum lengths and clearances from the links (studies/designs/panda_payload_buildable_*.toml).
-With the corrected geometry (issue 28) the fixed one ends NOT buildable (``sh`` inside the wrist at
-q4 = −2.5 rad) and the adjustable one has not been re-run (studies/designs/README.md).
+Re-designed for the corrected geometry (issue 28): fixed points beside the links (convex, seconds),
+the elbow at q4 ≥ −2.4 rad; both hold every limit (studies/designs/README.md).
 
 Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]``.
 """
@@ -28,8 +28,8 @@ import _payload as Pay  # noqa: E402
 #: designs over the rated payload (docs/payload.md): one for every payload, and re-set per payload
 PAYLOAD_DESIGNS = [("fixed", "panda_payload_fixed.toml"), ("adjustable", "panda_payload_adjustable.toml")]
 #: the same over the rated payload, buildable: brackets ≤ 0.05 m, springs ≥ 0.05 m long, 5 mm from
-#: the links (docs/springs.md); minutes each, so only with --buildable.  With the corrected
-#: geometry the fixed one ends NOT buildable (studies/designs/README.md); the verdict is printed
+#: the links (docs/springs.md); fixed points (convex), seconds each; only with --buildable.  The
+#: geometry verdict is printed (both hold every limit: studies/designs/README.md)
 BUILDABLE_DESIGNS = [("buildable fixed", "panda_payload_buildable_fixed.toml"),
                      ("buildable adjustable", "panda_payload_buildable_adjustable.toml")]
 DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
@@ -60,11 +60,11 @@ def main() -> int:
     p.add_argument("--no-sim", action="store_true", help="skip the PI simulations (fast)")
     p.add_argument("--no-payload", action="store_true", help="skip the designs over the rated payload")
     p.add_argument("--buildable", action="store_true",
-                   help="also the designs with geometry limits over the rated payload (minutes; with the "
-                        "corrected geometry the fixed one ends NOT buildable: studies/designs/README.md)")
+                   help="also the designs with geometry limits over the rated payload (seconds each; "
+                        "both hold every limit: studies/designs/README.md)")
     args = p.parse_args()
-    s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
-                      target={"text": _target}, simulate_runs=not args.no_sim)
+    s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0,
+                      args, target={"text": _target}, simulate_runs=not args.no_sim)
     text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"
     if not args.no_payload:
         pay = Pay.run_payload(PAYLOAD_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out), simulate_runs=not args.no_sim)

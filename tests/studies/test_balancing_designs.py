@@ -191,6 +191,33 @@ def test_ur5_buildable_payload_designs_hold_and_meet_their_numbers(tmp_path, fil
     assert rep["added_mass"] <= 3.40
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("file, pct, worst_pct", [
+    ("panda_payload_buildable_fixed.toml", 63.5, 60.5),        # README: −64.01 %, worst level −60.85 %
+    ("panda_payload_buildable_adjustable.toml", 64.0, 61.5)])  # mean −64.28 %, worst −61.86 %
+def test_panda_buildable_payload_designs_hold_and_meet_their_numbers(tmp_path, file, pct, worst_pct):
+    """The re-designed Panda buildable payload files (issue 28): fixed points (convex, certified),
+    every geometry limit holds by the dense final check with a positive smallest margin (README:
+    +9.4 mm, sh to its own link 1), the region keeps the elbow at q4 >= -2.4 rad, and the LE
+    reductions are those of studies/designs/README.md; rates and forces within their limits."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run = optimize(load_design(DESIGNS / file), out=tmp_path, plots=False)
+    rep = run.report
+    lim, pl = rep["limits_check"], rep["payload"]
+    assert rep["global_optimum"]
+    assert lim["geometry_checked"] and lim["all_hold"] and not lim["violations"], lim["verdict"]
+    assert lim["smallest_margin"]["margin"] > 0.008
+    assert rep["region"][3][0] == pytest.approx(-2.4)
+    assert pl["LE_expected_before"] == pytest.approx(2158.28, rel=1e-4)
+    assert pl["reduction_pct"] >= pct
+    assert min(lv["reduction_pct"] for lv in pl["levels"]) >= worst_pct
+    for lev in range(len(pl["levels"])):
+        for s in run.result.springs(lev):
+            assert 0 <= s["stiffness"] <= 5000 * (1 + 1e-9) and s["max_force"] <= 1000 * (1 + 1e-6)
+    assert rep["added_mass"] <= 3.36 * (1 + 1e-9)
+
+
 def test_study_geometry_verdict_is_the_designs_own():
     """The study's geometry line repeats the design's ``limits_check``: the spec sheets' link
     distances can all clear while the own links, the other springs or the brackets do not."""
