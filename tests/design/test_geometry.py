@@ -463,6 +463,47 @@ def test_shipped_ur5_buildable_springs_hold_under_a_dense_independent_check(ur5)
         assert _brute_pair(robot, ends[s1], ends[s2], 0.01, 0.01, Q) >= 0.005 + 0.004, (s1, s2)
 
 
+@pytest.mark.slow
+def test_shipped_panda_buildable_springs_hold_under_a_dense_independent_check():
+    """The re-designed studies/designs/panda_payload_buildable_fixed.toml (its fixed points, also
+    those of the adjustable file): coal called directly at 20,000 random configurations plus the
+    region's 128 corners keeps both springs 5 mm from every link, from their own links beyond
+    the brackets and from each other, every bracket within max_offset (to the mesh surface) and
+    every spring at least min_length long; and the final check finds each distance at least as
+    small as the oracle (studies/designs/README.md: smallest margin +9.4 mm, sh to its own link 1;
+    sh to the wrist, link 7, +12.4 mm at q4 = -2.4 rad)."""
+    from itertools import product
+
+    from _support import DESIGNS
+
+    from linearity.design.geometry import bracket_length
+    from linearity.design.spec import load_design
+    from linearity.index.le import check_region
+    from linearity.model.springs import Spring, spring_lengths
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot("panda")
+        cm = load_collision(robot)
+    spec = load_design(DESIGNS / "panda_payload_buildable_fixed.toml")
+    region = check_region(robot, spec.region)
+    corners = np.array(list(product(*region)))
+    Q = np.vstack([np.random.default_rng(2026).uniform(region[:, 0], region[:, 1], (20000, robot.n)), corners])
+    ends = []
+    for sp in spec.springs:
+        i, j = int(sp.from_link), int(sp.to_link)
+        a, d = np.asarray(sp.at_from[1], float), np.asarray(sp.at_to[1], float)
+        ends.append((i, j, a, d))
+        oracle = _brute(robot, cm, i, j, a, d, sp.radius, Q, trim=sp.max_offset)
+        assert min(oracle.values()) >= sp.clearance + 0.008, (sp.name, oracle)    # +9.4 mm found
+        assert bracket_length(cm.hulls[i], a) <= sp.max_offset and bracket_length(cm.hulls[j], d) <= sp.max_offset
+        chk = spring_check(robot, cm, sp, i, j, a, d, region, final=True)
+        for g, v in chk["links"].items():
+            assert v["distance"] <= oracle[g] + (1e-5 if oracle[g] < 0.025 else 1e-3), (sp.name, g)
+        lengths = [spring_lengths(robot, [Spring(j, a, d, 1.0, from_link=i)], q)[0] for q in Q[::10]]
+        assert min(lengths) >= sp.min_length
+    assert _brute_pair(robot, ends[0], ends[1], 0.01, 0.01, Q) >= 0.005 + 0.008    # +15.0 mm found
+
+
 def test_design_without_geometry_limits_says_geometry_not_checked():
     """Springs without min_length, max_offset or clearance: the verdict and the text say
     "geometry not checked", never that every limit holds."""
