@@ -154,9 +154,12 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
     client, owned = dask_client(scheduler) if scheduler is not None else (None, False)  # probed first
     task = functools.partial(_batch_plain if shared is _NO_SHARED else _batch_shared, fn)
     n_head = 2 if len(items) > 3 else 1
-    if client is not None and len(items) > n_head:   # the workers import while the first items run here
+    if client is not None and len(items) > n_head:
+        # the workers import what the tasks need, once, before anything is sent: importing in a
+        # background thread while the shared data is unpickled raced (KeyError from a half-
+        # imported package on the worker)
         with contextlib.suppress(Exception):
-            client.run(_import_soon, _modules(task, blob), wait=False)
+            client.run(_import_modules, _modules(task, blob))
     # the local workers start (forkserver, imports, shared data) while the first items run here
     pool = _start_pool(task, shared, min(jobs, len(items) - n_head)) if client is None and len(items) > n_head \
         else None
@@ -366,13 +369,6 @@ def _import_modules(names: list[str]) -> None:
     for name in names:
         with contextlib.suppress(Exception):
             importlib.import_module(name)
-
-
-async def _import_soon(names: list[str]) -> None:
-    """:func:`_import_modules` in a thread of the worker, not in its event loop (Dask runs a
-    ``wait=False`` function only as a coroutine, in that loop)."""
-    import threading
-    threading.Thread(target=_import_modules, args=(names,), name="linearity-imports", daemon=True).start()
 
 
 def _warm() -> None:
