@@ -109,6 +109,9 @@ MIN_TASK_S = 0.1
 #: shared data cost about this much (docs/parallel.md).  ``LINEARITY_MIN_PARALLEL_S`` overrides
 #: it (0: always use the workers).
 MIN_PARALLEL_S = 1.0
+#: A first item at least this long (s of CPU) is not timed again on a second one: even if most of
+#: it were one-off costs, an item would still fill a task of :data:`MIN_TASK_S`.
+LONG_ITEM_S = 10 * MIN_TASK_S
 #: One record per parallel map of this command (:func:`parallel_stats`).
 _STATS: list[dict] = []
 
@@ -145,9 +148,10 @@ def _batch_plain(fn: Callable, batch: list) -> tuple[list, float]:
 
 
 def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> list:
-    """The first item (two of more than three) here, timed; the rest in batches of
-    :func:`batch_size` on the processes or the cluster; the same results, callbacks per item
-    (index, done count), a record in :func:`parallel_stats`."""
+    """The first item (two of more than three, unless the first is :data:`LONG_ITEM_S`) here,
+    timed, while the workers take the last items one a task (:func:`_ahead`); the rest in
+    batches of :func:`batch_size` on the processes or the cluster; the same results, callbacks
+    per item (index, done count), a record in :func:`parallel_stats`."""
     import functools
     _dumps(fn, "the task function")   # refused before any work, as the serial loop would not be
     blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
@@ -160,10 +164,16 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
         # imported package on the worker)
         with contextlib.suppress(Exception):
             client.run(_import_modules, _modules(task, blob))
-    # the local workers start (forkserver, imports, shared data) while the first items run here
-    pool = _start_pool(task, shared, min(jobs, len(items) - n_head)) if client is None and len(items) > n_head \
-        else None
+    # the local workers start (forkserver, imports, shared data) while the first items run here,
+    # and take the last items, one a task, meanwhile: no core waits for the timing
+    # (on a cluster: the shared data scattered and the last items submitted before the timing)
+    early: tuple | None = None
+    ahead = _ahead(len(items), n_head, jobs if client is None else _dask_threads(client))
+    pool = _start_pool(task, shared, min(jobs, len(items) - n_head), first=[[items[k]] for k in ahead]) \
+        if client is None and len(items) > n_head else None
     try:
+        if client is not None and ahead:
+            early = _dask_early(client, task, shared, [[items[k]] for k in ahead])
         if not items:
             return []
         # the first item (two when there are more than three: the first pays one-off costs such
@@ -183,6 +193,8 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                 on_result(i, head[-1])
             if progress:
                 progress(i + 1, len(items))
+            if item_s >= LONG_ITEM_S:   # one task an item whatever the one-off costs: the
+                break                   # workers take the second too
         rest = items[len(head):]
         workers = max(1, sum(client.nthreads().values())) if client is not None else min(jobs, len(rest))
         estimate = item_s * len(items)
@@ -190,6 +202,9 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
             if pool is not None:
                 _kill_pool(pool)
                 pool = None
+            if early is not None:
+                _dask_cancel(client, early[2])
+                early = None
             t1 = time.perf_counter()
             tail = _serial_map(fn, rest, shared, progress, on_result, start=len(head), total=len(items))
             work = time.perf_counter() - t1
@@ -198,14 +213,16 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                            "work_s": local_s + work, "overhead_per_task_s": 0.0, "estimate_s": estimate,
                            "asked": "dask" if client is not None else "processes"})
             return head + tail
-        size = batch_size(item_s, len(rest), workers)
-        batches = [rest[k:k + size] for k in range(0, len(rest), size)]
+        middle = items[len(head):len(items) - len(ahead)]
+        size = batch_size(item_s, len(middle) or 1, workers)
+        firsts = [len(head) + k for k in range(0, len(middle), size)] + ahead   # each task's first item
+        batches = [middle[k:k + size] for k in range(0, len(middle), size)] + [[items[k]] for k in ahead]
         done = [len(head)]
 
         def got(b: int, r) -> None:
             for j, v in enumerate(r[0]):
                 if on_result:
-                    on_result(len(head) + b * size + j, v)
+                    on_result(firsts[b] + j, v)
                 done[0] += 1
                 if progress:
                     progress(done[0], len(items))
@@ -213,14 +230,18 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
         if not batches:
             out: list = []
         elif client is not None:
-            out = _dask_map(task, batches, shared, client, None, got)
+            mine_early, early = early, None   # _dask_map cancels them on a failure
+            out = _dask_map(task, batches, shared, client, None, got, early=mine_early)
         else:
             mine, pool = pool, None   # _process_map shuts it down, or kills it on a failure
-            out = _process_map(task, batches, shared, workers, None, got, pool=mine)
+            out = _process_map(task, batches, shared, workers, None, got, pool=mine,
+                               ahead=len(batches) - len(ahead))
         wall = time.perf_counter() - t1
     finally:
         if pool is not None:   # not handed over: an error or an interrupt in the first items
             _kill_pool(pool)
+        if early is not None:
+            _dask_cancel(client, early[2])
         if client is not None and owned:
             with contextlib.suppress(Exception):
                 client.close(timeout=SCHEDULER_TIMEOUT)
@@ -375,24 +396,36 @@ def _warm() -> None:
     """A task that does nothing: submitted once per worker, so the workers start at once."""
 
 
-def _start_pool(fn, shared, jobs: int):
+def _ahead(n: int, n_head: int, workers: int) -> list[int]:
+    """The items the workers take, one a task, while the first ``n_head`` run here to time
+    them: the last ones, ``n_head`` per worker (as long as the timing takes), in order."""
+    k = max(0, min(n_head * workers, n - n_head))
+    return list(range(n - k, n))
+
+
+def _start_pool(fn, shared, jobs: int, first: Sequence = ()):
     """A process pool of ``jobs`` workers for ``fn`` on ``shared``, starting now: one
     :func:`_warm` task per worker, so that they fork, import and unpickle ``shared`` while this
-    process does something else."""
+    process does something else, then the tasks ``first`` (their futures, in order, are
+    ``pool._linearity_first`` once :func:`_started`)."""
     from concurrent.futures import ProcessPoolExecutor
     blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
     import threading
     pool = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=_context(fn, blob),
                                initializer=_init_worker, initargs=(blob,))
+    submitted: list = []
 
     def warm() -> None:
         with contextlib.suppress(Exception):   # a broken pool shows on the first real task
             for _ in range(max(1, jobs)):
                 pool.submit(_warm)
+            for item in first:
+                submitted.append(pool.submit(_worker_call, fn, item))
     # in a thread: the first worker waits for the forkserver's imports, this process need not
     t = threading.Thread(target=warm, name="linearity-pool-start", daemon=True)
     t.start()
     pool._linearity_start = t   # type: ignore[attr-defined]  # joined before use or kill
+    pool._linearity_first = submitted   # type: ignore[attr-defined]
     return pool
 
 
@@ -403,8 +436,9 @@ def _started(pool) -> None:
         t.join()
 
 
-def _process_map(fn, items, shared, jobs, progress, on_result, pool=None) -> list:
-    """The tasks on ``pool`` (from :func:`_start_pool`, shut down here) or on a new one."""
+def _process_map(fn, items, shared, jobs, progress, on_result, pool=None, ahead: int | None = None) -> list:
+    """The tasks on ``pool`` (from :func:`_start_pool`, shut down here) or on a new one;
+    ``ahead``: the tasks from that index on were submitted by :func:`_start_pool` (``first``)."""
     from concurrent.futures import FIRST_COMPLETED, wait
 
     _dumps(fn, "the task function")
@@ -414,9 +448,14 @@ def _process_map(fn, items, shared, jobs, progress, on_result, pool=None) -> lis
     col = _Collector(len(items), on_result, progress)
     results, failed = col.results, col.failed
     clean = False
+    k = len(items) if ahead is None else ahead
     try:
         with interrupts.polling():   # a signal is checked between waits, never raised inside one
-            futures = {pool.submit(_worker_call, fn, item): i for i, item in enumerate(items)}
+            early = list(getattr(pool, "_linearity_first", []))
+            if len(early) != len(items) - k:   # the start thread failed to submit: submit them here
+                early = [pool.submit(_worker_call, fn, item) for item in items[k:]]
+            futures = {f: k + j for j, f in enumerate(early)}
+            futures.update({pool.submit(_worker_call, fn, item): i for i, item in enumerate(items[:k])})
             pending = set(futures)
             while pending:
                 interrupts.check()
@@ -628,25 +667,59 @@ def _dask_call1(fn: Callable, item: Any) -> Any:
     return fn(item)
 
 
-def _dask_map(fn, items, shared, scheduler, progress, on_result) -> list:
-    """The tasks on the cluster at ``scheduler`` (an address, or a ``Client``: not closed here)."""
+def _dask_threads(client) -> int:
+    """The cluster's worker threads now (at least 1)."""
+    try:
+        return max(1, sum(client.nthreads().values()))
+    except Exception:   # noqa: BLE001  (a vanished scheduler shows on the first task)
+        return 1
+
+
+def _dask_scatter(client, shared):
+    if shared is _NO_SHARED:
+        return _NO_SHARED
+    _dumps(shared, "the shared task data")
+    return client.scatter(shared, broadcast=True, hash=False)
+
+
+def _dask_submit(client, fn, s, items: list, tag: str, first: int = 0) -> list:
+    """Futures of ``fn`` on ``items`` (tasks ``first…`` of the map ``tag``), one message for
+    all of them (``client.map``), not one per task."""
+    keys = [f"linearity-{tag}-{first + i}" for i in range(len(items))]
+    n = len(items)
+    if s is _NO_SHARED:
+        return client.map(_dask_call1, [fn] * n, items, key=keys, pure=False)
+    return client.map(_dask_call, [fn] * n, [s] * n, items, key=keys, pure=False)
+
+
+def _dask_early(client, fn, shared, items: list) -> tuple:
+    """The shared data scattered and ``items`` submitted now, as the last tasks of a map:
+    ``(scattered, tag, futures)`` for :func:`_dask_map`'s ``early``."""
+    with interrupts.polling():
+        s = _dask_scatter(client, shared)
+        tag = uuid.uuid4().hex[:12]
+        return s, tag, _dask_submit(client, fn, s, items, tag, first=1_000_000)
+
+
+def _dask_cancel(client, futures: list) -> None:
+    with interrupts.deferred(), contextlib.suppress(Exception):   # best effort while stopping
+        client.cancel(futures, force=True)
+
+
+def _dask_map(fn, items, shared, scheduler, progress, on_result, early: tuple | None = None) -> list:
+    """The tasks on the cluster at ``scheduler`` (an address, or a ``Client``: not closed here);
+    ``early``: :func:`_dask_early`'s answer for the last tasks, already submitted."""
     from dask.distributed import as_completed
 
     client, owned = dask_client(scheduler)
     _dumps(fn, "the task function")
-    futures: list = []
+    futures: list = [] if early is None else list(early[2])
     clean = False
     try:
         with interrupts.polling():
-            s = _NO_SHARED
-            if shared is not _NO_SHARED:
-                _dumps(shared, "the shared task data")
-                s = client.scatter(shared, broadcast=True, hash=False)
-            tag = uuid.uuid4().hex[:12]
-            keys = [f"linearity-{tag}-{i}" for i in range(len(items))]
-            n = len(items)   # one message for all the tasks (client.map), not one per task
-            futures = (client.map(_dask_call1, [fn] * n, items, key=keys, pure=False) if s is _NO_SHARED
-                       else client.map(_dask_call, [fn] * n, [s] * n, items, key=keys, pure=False))
+            pre = [] if early is None else early[2]
+            s, tag = (_dask_scatter(client, shared), uuid.uuid4().hex[:12]) if early is None else early[:2]
+            futures = _dask_submit(client, fn, s, items[:len(items) - len(pre)], tag) + list(pre)
             index = {f.key: i for i, f in enumerate(futures)}
             col = _Collector(len(items), on_result, progress)
             results, failed = col.results, col.failed

@@ -34,3 +34,10 @@ def swallow_sigint(_: int) -> int:
     except KeyboardInterrupt:
         pass
     return 1
+
+
+def timed_sleep(seconds: float, x: int) -> tuple[int, float, float]:
+    """Sleeps ``seconds``; (pid, start, end) on the system's monotonic clock."""
+    t0 = time.monotonic()
+    time.sleep(seconds)
+    return os.getpid(), t0, time.monotonic()
