@@ -405,7 +405,7 @@ def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRu
 
     rep = report_dict(res)
     run = DesignRun(res, rep)
-    figures = _start_figures(plots, rep, folder.path)   # a worker draws them while the files are checked
+    figures = _start_figures(plots, rep, folder.path, res)   # a worker draws them while the files are checked
     try:
         run.files.update(write_design_files(res, rep, folder))
         rep["figures"] = [str(folder.final(p)) for p in figures()]
@@ -423,17 +423,20 @@ def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRu
     return run
 
 
-def _start_figures(plots, rep: dict, path_of: Callable[[str], Path]) -> Callable[[], list]:
-    """The design figures: none (``plots`` false), drawn now in this process (``True``: the
-    ``design.figures`` writer that :mod:`linearity.present` registers), or handed to a worker
-    with ``submit(rep, path_of)`` (:class:`linearity.present.plot_worker.FigureWorker`); returns
-    the function giving the paths written (it waits for a worker)."""
+def _start_figures(plots, rep: dict, path_of: Callable[[str], Path], res=None) -> Callable[[], list]:
+    """The design figures and (a design with catalogue parts) the mounting drawings, whose data
+    the ``design.drawings`` writer prepares from ``res`` (and names in ``rep["drawings"]``):
+    none (``plots`` false), drawn now in this process (``True``: the ``design.figures`` writer
+    that :mod:`linearity.present` registers), or handed to a worker with ``submit(rep, path_of,
+    drawings)`` (:class:`linearity.present.plot_worker.FigureWorker`); returns the function
+    giving the paths written (it waits for a worker)."""
     from .._util.result import writer
     if not plots:
         return list
+    drawings = writer("design.drawings")(res, rep) if res is not None and rep.get("bom") else []
     if hasattr(plots, "submit"):
-        return plots.submit(rep, path_of)
-    figs = writer("design.figures")(rep, path_of)
+        return plots.submit(rep, path_of, drawings)
+    figs = writer("design.figures")(rep, path_of, drawings)
     return lambda: figs
 
 

@@ -8,6 +8,9 @@ figures with the same function as the in-process path (the ``design.figures`` wr
 :mod:`linearity.present.text`, so the PNGs hold the same pixels) and the caller waits for it
 before its outputs are committed.
 
+* The mounting drawings of a design with catalogue parts (:mod:`linearity.present.drawings`)
+  travel with the job as data (:class:`~linearity.present.drawings.LinkDrawing`) and are
+  drawn after the figures, by the same function as in process.
 * Start method: ``fork`` where it is safe and cheap (Linux, one thread: the child shares the
   imports already done, numpy and the package), otherwise a fresh interpreter (``spawn``,
   :mod:`subprocess`: macOS, Windows, a caller with threads such as a notebook kernel);
@@ -34,7 +37,7 @@ import subprocess
 import sys
 import tempfile
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -132,16 +135,19 @@ class FigureWorker:
         self._pid = pid
         self._job, self._reply = os.fdopen(job_w, "wb"), os.fdopen(reply_r, "rb")
 
-    def submit(self, rep: dict, path_of: Callable[[str], Path]) -> Callable[[], list[Path]]:
-        """Send ``rep`` (pickled: the child sees what the in-process writer would) and the staged
-        paths; returns ``wait()``, which gives the paths written (as the in-process writer does)
-        or raises :class:`UserError`."""
+    def submit(self, rep: dict, path_of: Callable[[str], Path], drawings: Sequence[Any] = ()
+               ) -> Callable[[], list[Path]]:
+        """Send ``rep`` (pickled: the child sees what the in-process writer would), the
+        mounting ``drawings`` (:class:`linearity.present.drawings.LinkDrawing`, each drawn to
+        ``path_of(d.file)``) and the staged paths; returns ``wait()``, which gives the paths
+        written (as the in-process writer does) or raises :class:`UserError`."""
         self.start()
         job = self._job
         assert job is not None
         paths = {name: str(path_of(name)) for name in FIGURE_NAMES}
+        paths |= {d.file: str(path_of(d.file)) for d in drawings}
         try:
-            data = pickle.dumps((rep, paths), protocol=pickle.HIGHEST_PROTOCOL)
+            data = pickle.dumps((rep, paths, list(drawings)), protocol=pickle.HIGHEST_PROTOCOL)
         except Exception as e:   # noqa: BLE001  (a report that cannot be pickled is a bug: say so in one line)
             raise UserError(f"cannot hand the report to the process drawing the figures: {e}; "
                             "use --no-plots") from None
@@ -228,18 +234,20 @@ def _serve(job: IO[bytes], reply_to: IO[bytes], parallel: bool = False) -> None:
         _skip_set_docstrings()
         _warm_up()               # while the caller works: matplotlib, a font, the PNG writer
         from .design_plots import FIGURES
+        from .drawings import draw_link
     except Exception as e:      # noqa: BLE001  (e.g. no matplotlib: the caller's one-line error)
         failed = _one_line(e)
     try:
-        rep, paths = pickle.load(job)
+        rep, paths, drawings = pickle.load(job)
     except EOFError:             # the caller stopped before sending a job
         return
     reply: dict[str, Any]
     if failed is not None:
         reply = {"error": failed}
-    else:
-        forked = [_fork_draw(fn, rep, paths[name]) for fn, name in FIGURES[1:]] if parallel else []
-        done = [_draw(fn, rep, paths[name]) for fn, name in (FIGURES[:1] if parallel else FIGURES)]
+    else:   # the figures, then the mounting drawings: (function, its data, path) each
+        jobs = [(fn, rep, paths[name]) for fn, name in FIGURES] + [(draw_link, d, paths[d.file]) for d in drawings]
+        forked = [_fork_draw(*j) for j in jobs[1:]] if parallel else []
+        done = [_draw(*j) for j in (jobs[:1] if parallel else jobs)]
         done += [_collect(*k) for k in forked]
         errors = [msg for kind, msg in done if kind == "error"]
         reply = {"error": errors[0]} if errors else {"figures": [p for _, p in done if p is not None]}
@@ -266,8 +274,9 @@ def _warm_up() -> None:
     fig.savefig(io.BytesIO(), dpi=20, format="png")
 
 
-def _draw(fn: Callable[[dict, Path], Path | None], rep: dict, path: str) -> tuple[str, str | None]:
-    """``("ok", path written or None)`` or ``("error", one line)``: never a traceback."""
+def _draw(fn: Callable[[Any, Path], Path | None], rep: Any, path: str) -> tuple[str, str | None]:
+    """``("ok", path written or None)`` or ``("error", one line)``: never a traceback (``rep``:
+    the report, or a drawing's data)."""
     try:
         p = fn(rep, Path(path))
         return "ok", None if p is None else str(p)
@@ -281,7 +290,7 @@ def _one_line(e: Exception) -> str:
     return msg if isinstance(e, UserError) else f"{type(e).__name__}: {msg}"
 
 
-def _fork_draw(fn, rep: dict, path: str) -> tuple[int, int]:
+def _fork_draw(fn, rep: Any, path: str) -> tuple[int, int]:
     """Draw one figure in a fork of this process; ``(pid, read end of its reply pipe)``."""
     r, w = os.pipe()
     parent = os.getpid()

@@ -220,16 +220,27 @@ for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityInd
     register_text(f"linearity.{_key}", _render)
 
 
-def _design_figures(rep: dict, path_of) -> list:
-    """The two design figures (contributions, changed parameters) at ``path_of(name)``; the
-    paths written (:mod:`linearity.present.design_plots`)."""
+def _design_figures(rep: dict, path_of, drawings=()) -> list:
+    """The two design figures (contributions, changed parameters) at ``path_of(name)`` and the
+    mounting ``drawings`` at ``path_of(d.file)``; the paths written
+    (:mod:`linearity.present.design_plots`, :mod:`linearity.present.drawings`)."""
     from .design_plots import FIGURES
     out = []
     for fn, name in FIGURES:
         p = fn(rep, path_of(name))
         if p is not None:
             out.append(p)
+    if drawings:
+        from .drawings import write_drawings
+        out += write_drawings(drawings, path_of)
     return out
+
+
+def _design_drawings(res, rep: dict) -> list:
+    """The mounting drawings' data of a design with catalogue parts (none without); records
+    their file names in ``rep["drawings"]`` (:func:`linearity.present.drawings.design_drawings`)."""
+    from .drawings import design_drawings
+    return design_drawings(res, rep)
 
 
 def _design_html(rep: dict, robot, robot_after, path, spec=None):
@@ -239,4 +250,5 @@ def _design_html(rep: dict, robot, robot_after, path, spec=None):
 
 
 register_writer("design.figures", _design_figures)
+register_writer("design.drawings", _design_drawings)
 register_writer("design.html", _design_html)

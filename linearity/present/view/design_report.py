@@ -1,6 +1,7 @@
 """The design report as one self-contained HTML page (``linearity optimize … --html`` writes
 ``DIR/report.html``): summary, bodies, links, parameters, the LE contributions before/after
-(linear or log scale), the interactive 3D view, IPOPT and optimality notes.  Presentation only:
+(linear or log scale), the mounting drawings of a design with catalogue parts, the interactive
+3D view, IPOPT and optimality notes.  Presentation only:
 it reads the report dictionary of :func:`linearity.design.report.report_dict` (the content of
 ``report.json``) and the robots before and after; no network access is needed to open it.
 """
@@ -184,6 +185,29 @@ def _bom_html(rep: dict) -> list[str]:
             _wide(_table(["joint", "name", "force (N)", "tilting moment (N·m)"], loads, {2, 3}), "joint-loads")]
 
 
+def _drawings_html(rep: dict, folder: Path | None = None) -> list[str]:
+    """The mounting drawings (``report["drawings"]``, PNGs in the design folder; ``id="drawings"``):
+    each embedded (base64) when ``folder`` holds it, so that the page stays one file, else
+    linked by its relative path."""
+    import base64
+    names = rep.get("drawings") or []
+    if not names:
+        return []
+    out = ["<h2>Mounting drawings</h2><p class=\"muted\">per link that carries a hook, pulley or anchor: two "
+           "views of its collision geometry in its URDF frame with the brackets, pulleys, spring bodies (at their "
+           "longest) and cables; coordinates in mm from the link frame's origin (docs/springs.md)</p>"
+           "<div id=\"drawings\">"]
+    for name in names:
+        src = _e(name)
+        f = None if folder is None else Path(folder) / name
+        if f is not None and f.is_file():
+            src = "data:image/png;base64," + base64.b64encode(f.read_bytes()).decode("ascii")
+        out.append(f'<figure><img src="{src}" alt="{_e(name)}" style="max-width:100%">'
+                   f"<figcaption class=\"muted\">{_e(name)}</figcaption></figure>")
+    out.append("</div>")
+    return ["".join(out)]
+
+
 def _springs_html(rep: dict) -> list[str]:
     """The springs' spec sheet (level 1) and, for an adjustable design, per level and the envelope."""
     from ..spec_sheet import (
@@ -301,8 +325,9 @@ def _notes_html(rep: dict, ip: dict) -> list[str]:
     return parts
 
 
-def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
-    """The page (module docstring) as a string."""
+def report_html(rep: dict, robot_before, robot_after, spec=None, q=None, folder: Path | None = None) -> str:
+    """The page (module docstring) as a string; ``folder``: the design folder holding the
+    mounting drawings (embedded when found there)."""
     from .scene import build_scene
 
     ip = rep.get("ipopt") or {}
@@ -310,7 +335,8 @@ def report_html(rep: dict, robot_before, robot_after, spec=None, q=None) -> str:
     parts = _summary_html(rep, ip, title)
     if rep.get("payload"):
         parts.append("<h2>Payload levels</h2>" + payload_html(rep["payload"]))
-    parts += _springs_html(rep) + _bom_html(rep) + _tables_html(rep) + _contributions_html(rep)
+    parts += _springs_html(rep) + _bom_html(rep) + _drawings_html(rep, folder) + _tables_html(rep) \
+        + _contributions_html(rep)
     # 3D view
     view_script = ""
     if robot_after is not None:
@@ -335,4 +361,4 @@ def write_html_report(report: dict, robot_before, robot_after, path: str | Path,
     the bodies' shapes, rails and boxes in the 3D view (optional)."""
     from ..._util.files import atomic_write
 
-    return atomic_write(path, report_html(report, robot_before, robot_after, spec))
+    return atomic_write(path, report_html(report, robot_before, robot_after, spec, folder=Path(path).parent))
