@@ -375,7 +375,7 @@ def _view_box(d: LinkDrawing, view: tuple[int, int]) -> tuple[np.ndarray, np.nda
     lo, hi = np.minimum(ext.min(axis=0), 0.0), np.maximum(ext.max(axis=0), 0.0)
     size = float(max(hi - lo)) or 1.0
     gap = DIM_GAP * size
-    lo = lo - gap * np.array([len(_dimension_values(d, view, 1)), len(_dimension_values(d, view, 0))])
+    lo = lo - gap * np.array([len(_dimension_values(d, view, 1)), len(_dimension_values(d, view, 0))]) - 0.4 * gap
     return lo - 0.08 * size, hi + np.array([0.08, 0.14]) * size, size
 
 
@@ -489,12 +489,12 @@ def _dimensions(ax, d: LinkDrawing, view: tuple[int, int], lo: np.ndarray, size:
         for k, (c, tags) in enumerate(_dimension_values(d, view, axis)):
             pt = next(project(p.point, view) * 1000.0 for p in d.points if p.tag == tags[0])
             if axis == 0:
-                y = lo[1] - gap * (k + 0.6)
+                y = lo[1] - gap * (k + 1.0)
                 a, b = (0.0, y), (c, y)
                 ext = [((0.0, 0.0), (0.0, y)), ((c, pt[1]), (c, y))]
                 txt, rot = (0.5 * c, y), 0
             else:
-                x = lo[0] - gap * (k + 0.6)
+                x = lo[0] - gap * (k + 1.0)
                 a, b = (x, 0.0), (x, c)
                 ext = [((0.0, 0.0), (x, 0.0)), ((pt[0], c), (x, c))]
                 txt, rot = (x, 0.5 * c), 90
