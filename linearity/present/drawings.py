@@ -537,7 +537,7 @@ def draw_link(d: LinkDrawing, path: str | Path) -> Path:
     ``path`` (PNG, atomically); the path written."""
     from .figures import figure, save_figure
     rows = labels(d)
-    text_h = 0.45 + 0.15 * (len(rows) + len(d.bodies) + len(d.notes) + 1)
+    text_h = 0.45 + 0.15 * (len(rows) + len(d.bodies) + len(d.lines) + len(d.notes) + 1)
     side, heights = _arrangement(d)
     views_h = heights[0] if side else sum(heights) + 0.6
     fig = figure((13.0, views_h + text_h + 1.2))
@@ -552,12 +552,14 @@ def draw_link(d: LinkDrawing, path: str | Path) -> Path:
     for ax, view in zip(axes, d.views):
         _draw_view(ax, d, view)
     tx.axis("off")
-    lines = [f"{'point':<5} {'spring':<14} {'what':<8} {'x, y, z from the link frame origin (mm)':<42} bracket (mm)"]
+    lines = [f"{'point':<5} {'spring':<14} {'what':<12} {'x, y, z from the link frame origin (mm)':<42} bracket (mm)"]
     for r in rows:
         x, y, z = r["mm"]
-        lines.append(f"{r['tag']:<5} {r['spring'][:14]:<14} {r['kind']:<8} "
+        lines.append(f"{r['tag']:<5} {r['spring'][:14]:<14} {r['kind']:<12} "
                      f"{f'({x:.1f}, {y:.1f}, {z:.1f})':<42} {r['bracket_mm']:.1f}")
-    lines += [f"body {b.label}" for b in d.bodies] + [f"note: {n}" for n in d.notes]
+    lines += [f"body {b.label}" for b in d.bodies]
+    lines += [f"line {ln[3]} (dashed green, towards its other point at the region's centre)" for ln in d.lines]
+    lines += [f"note: {n}" for n in d.notes]
     tx.text(0.0, 1.0, "\n".join(lines), family="monospace", fontsize=8, va="top", ha="left", transform=tx.transAxes)
     fig.suptitle(f"Mounting drawing: link {d.link} ({d.name}){' of ' + d.title if d.title else ''}; in the link's "
                  "URDF frame, mm\ngrey: collision mesh; orange: spring body at its longest; blue: cable (at the "
@@ -573,7 +575,8 @@ def write_drawings(drawings: Sequence[LinkDrawing], path_of: Callable[[str], Pat
 
 def design_drawings(res, rep: dict) -> list[LinkDrawing]:
     """The drawings of a design with catalogue parts (``rep["bom"]``; none without): the bom's
-    pulley mounts and the other designed springs in use, at payload level 1.  Records the file
+    pulley mounts and the other designed springs in use, at payload level 1 (an adjustable
+    design's points may differ at the other levels: each level's bom gives them).  Records the file
     names in ``rep["drawings"]`` (relative to the design folder)."""
     from ..design.parts import realise_springs
     bom = rep.get("bom") or []
@@ -585,7 +588,7 @@ def design_drawings(res, rep: dict) -> list[LinkDrawing]:
               if d["used"] and i not in chosen]
     out = link_drawings(pr.robot, bom, others, region=np.asarray(pr.index.region, float),
                         title=f"{rep.get('model', pr.robot.name)}, design '{rep.get('design', '')}'")
-    if (rep.get("payload") or {}).get("levels"):
+    if getattr(pr, "adjusted", False):
         for d in out:
             d.notes.append("points at payload level 1 (an adjusted point moves between levels: see each level's bom)")
     rep["drawings"] = [d.file for d in out]
