@@ -55,11 +55,11 @@ def parse_table(text: str, source: str, what: str, *, json_format: bool = False,
 def read_table(path, what: str, *, json_format: bool | None = None,
                error: Callable[[str], Exception] = UserError) -> Any:
     """The TOML (or JSON: ``json_format``, default for a ``.json`` name) file at ``path`` as a dict: read as an input
-    of the run (:func:`linearity._util.files.read_input_text`: regular files, size and nesting
+    of the run (:func:`linearity._util.reading.read_input_text`: regular files, size and nesting
     caps), every problem one ``error(message)`` naming ``what`` and the file."""
     from pathlib import Path
 
-    from .files import read_input_text
+    from .reading import read_input_text
     p = Path(path)
     try:
         text = read_input_text(p, what)

@@ -1,13 +1,14 @@
 """Ctrl-C and SIGTERM: the first one stops whatever runs, cleanly.
 
-While :func:`catching` is active (the CLI wraps every command in it; the parallel map and
-the design multistart use it too), SIGINT raises :class:`KeyboardInterrupt` and SIGTERM
-raises :class:`Terminated` (a subclass, so every ``except KeyboardInterrupt`` and ``finally``
-cleanup runs for both: temporary files of :mod:`linearity._util.files` are removed, worker
-processes are killed).  The signal is also *recorded*: CasADi catches the exception raised
-inside an IPOPT solve and reports the start as ``NonIpopt_Exception_Thrown``, so code that
-calls a solver in a loop calls :func:`check` after each solve, and the CLI turns a recorded
-signal into exit status 130 (SIGINT) or 143 (SIGTERM) even when a library swallowed it.
+While :func:`catching` is active (the CLI wraps every command in it; the parallel map and the
+design multistart use it too), SIGINT raises :class:`KeyboardInterrupt` and SIGTERM raises
+:class:`Terminated` (a subclass, so every ``except KeyboardInterrupt`` and ``finally`` cleanup
+runs for both: temporary files of :mod:`linearity._util.atomic` and
+:mod:`linearity._util.outputs` are removed, worker processes are killed).  The signal is also
+*recorded*: CasADi catches the exception raised inside an IPOPT solve and reports the start as
+``NonIpopt_Exception_Thrown``, so code that calls a solver in a loop calls :func:`check` after
+each solve, and the CLI turns a recorded signal into exit status 130 (SIGINT) or 143 (SIGTERM)
+even when a library swallowed it.
 See ``docs/parallel.md``.
 """
 from __future__ import annotations

@@ -7,7 +7,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from .._util.errors import UserError
-from .._util.files import stdout_taken
+from .._util.run import stdout_taken
 from ..present import dumps, jsonable, matrix_text, table
 
 if TYPE_CHECKING:   # the model (Pinocchio) is imported when a command runs, not to parse its options

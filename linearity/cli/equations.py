@@ -40,14 +40,14 @@ def _model(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._util.files import outputs
+    from .._util.outputs import outputs
     with outputs("equations") as files:
         target = files.file(args.output, "--output", stdout=True)  # checked (and locked) before the derivation
         return _run(args, target, files)
 
 
 def _run(args: argparse.Namespace, target, files) -> int:
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     from ..dynamics.guard import check_equations
     from ..dynamics.ld.api import robot_equations
     model = _model(args)

@@ -189,7 +189,7 @@ def _validation_data(args: argparse.Namespace, robot, read: dict, first) -> list
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .._util.files import outputs
+    from .._util.outputs import outputs
     with outputs("identify") as files:  # all files or none, checked before the work
         if args.out:
             files.own_folder(args.out)   # --out DIR appears at once, swapped with an old one
@@ -337,7 +337,7 @@ def _finish(args: argparse.Namespace, robot, ident, paths: dict, outs, write_csv
             files.append(str(outs.final(plot_validation(robot, v, ident, paths[f"validate{k}"]))))
     result = ident.to_dict()
     if args.out:
-        from .._util.files import atomic_write
+        from .._util.atomic import atomic_write
         from ..identification.export import write_identified
         from ..present.jsonable import dumps
         files += [str(outs.final(p)) for p in write_identified(robot, ident, paths)]

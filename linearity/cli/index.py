@@ -138,7 +138,7 @@ def run_torque(args: argparse.Namespace, robot, plot_path=None) -> int:
 
 def run(args: argparse.Namespace) -> int:
     check_torque_args(args)
-    from .._util.files import outputs
+    from .._util.outputs import outputs
     with outputs("index") as files:
         return _run(args, files.file(args.plot, "--plot"))
 

@@ -279,7 +279,7 @@ def _silence_stdout() -> None:
 
 def _run(args: argparse.Namespace) -> int:
     """The command, with its exit status (see :func:`main`)."""
-    from .._util.files import note_input, run_scope
+    from .._util.run import note_input, run_scope
     rc: int | None = None
     try:
         with interrupts.catching(), run_scope(force=bool(getattr(args, "force", False)),

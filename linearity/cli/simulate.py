@@ -190,7 +190,7 @@ def summary_table(res, robot, steps, conv) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._util.files import outputs
+    from .._util.outputs import outputs
     with outputs("simulate") as files:  # all files or none; --csv and --plot must differ
         return _run(args, files.file(args.csv, "--csv", stdout=True), files.file(args.plot, "--plot"))
 

@@ -43,7 +43,7 @@ def _carry_payload(design, args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._util.files import outputs
+    from .._util.outputs import outputs
     with outputs("sweep") as files:
         return _run(args, files.file(args.plot, "--plot"))
 

@@ -96,7 +96,7 @@ def _before_source(rep: dict, folder: Path) -> tuple[str | None, str]:
     only with ``--trust-xacro``: a design folder someone sent is input, never code."""
     import stat
 
-    from .._util.files import trusted_xacro
+    from .._util.run import trusted_xacro
     from .._util.text import printable
     from ..model.robot import resolve
     src = rep.get("model_source") or rep.get("model")
@@ -137,7 +137,7 @@ def load_design_folder(path: str | Path, repair_inertia: bool = False) -> Design
     if not rp.is_file():
         raise DesignFolderError(f"{folder} is not a design folder: it has no report.json "
                                 f"(write one with linearity optimize DESIGN.toml --out {folder})")
-    from .._util.files import read_input_text
+    from .._util.reading import read_input_text
     try:
         rep = json.loads(read_input_text(rp, "design report"))
     except json.JSONDecodeError as e:

@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from .._util.errors import UserError
-from .._util.files import safe_name
 from .._util.numbers import MAX_STIFFNESS
+from .._util.paths import safe_name
 from ..model.params import PARAM_NAMES
 from .bodies import MIRRORS, SHAPES
 from .fields import DesignSpecError, _check_keys, _err, _interval, _link_ref, _num, _vec, _vec3

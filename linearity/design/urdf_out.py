@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._util.atomic import atomic_write
 from .._util.errors import UserError
-from .._util.files import atomic_write
 from ..model import params as P
 
 

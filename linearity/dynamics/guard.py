@@ -161,7 +161,7 @@ MAX_WORK_SECONDS = 3600.0
 def _forced(force: bool | None) -> bool:
     if force is not None:
         return force
-    from .._util.files import forced
+    from .._util.run import forced
     return forced()
 
 

@@ -448,7 +448,7 @@ def _read_text(path: Path, columns: list[str] | None = None,
     first line has a comma) or whitespace-separated.  Lines starting with ``#`` are comments
     (the last one before the numbers is the header when the file has no other and its field
     count fits); a file whose first row is numbers has no header: ``columns`` names them."""
-    from .._util.files import read_input_text
+    from .._util.reading import read_input_text
     from ..dynamics.guard import check_csv_read
     try:  # regular files only, size cap, a memory estimate before the bytes are read
         text = read_input_text(path, "data file", data=True, estimate=lambda size: check_csv_read(path, size))
@@ -493,7 +493,7 @@ def _read_npz(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, str]:
     import io
     import zipfile
 
-    from .._util.files import read_input
+    from .._util.reading import read_input
     try:
         raw = read_input(path, "data file", data=True)
     except UserError as e:
@@ -761,7 +761,7 @@ def read_csv(path, n: int, torque_constant=None, gear_ratio=None, shunt: float |
 
 def write_csv(m: Measurements, path) -> Path:
     """Write ``m`` as CSV (t, q*, dq*, ddq* when present, tau*), atomically."""
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     n = m.n_joints
     names = ["t"] + [f"q{k}" for k in range(1, n + 1)]
     blocks = [m.t[:, None], m.q]

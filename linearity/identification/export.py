@@ -70,7 +70,7 @@ def write_identified(robot, ident, paths: dict) -> list[Path]:
     """Write the ``--out`` set's model files (``identified.urdf``, ``actuators.toml``) to the
     staged ``paths`` (``out:NAME`` keys); returns them.  The command writes its figures
     (:mod:`linearity.present.identification_plots`) and ``report.json``."""
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     cons = ident.consistent
     if cons is None:
         raise UserError("--out writes the physically consistent estimate as a URDF: add --consistent")

@@ -116,8 +116,8 @@ def _leaves(x):
 
 
 def _read_table(path: Path) -> dict:
-    from .._util.files import read_input_text
     from .._util.inputs import parse_table
+    from .._util.reading import read_input_text
     text = read_input_text(path, "weights file")
     return parse_table(text, str(path), "weights file", json_format=path.suffix != ".toml")
 

@@ -212,8 +212,8 @@ def load_actuators(path, joint_names: Sequence[str]) -> Actuators:
 def from_srdf(model, srdf_path, joint_names: Sequence[str]) -> Actuators | None:
     """Rotor inertia and gear ratio from an SRDF's ``<rotor_params>`` (Pinocchio
     ``loadRotorParameters``, on a copy of ``model``); None when the file has none."""
-    from .._util.files import read_input
     from .._util.pin import pin
+    from .._util.reading import read_input
     text = read_input(srdf_path, "SRDF").decode("utf-8", errors="replace")
     if "rotor_params" not in text:
         return None

@@ -141,7 +141,7 @@ def expand_xacro(path: str | os.PathLike, args: dict[str, str] | None = None,
     ``trust``: run xacro's own Python evaluation (``--trust-xacro``); by default (``None``: the
     run's ``--trust-xacro``) the allow-list evaluator and the folder rule of
     :mod:`linearity.model.xacro_safe` apply.  Caps apply either way (``--force`` lifts them)."""
-    from .._util.files import forced, trusted_xacro
+    from .._util.run import forced, trusted_xacro
     from .xacro_safe import Guard, model_root
     xacro = _require_xacro()
     p = Path(path)

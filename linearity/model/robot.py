@@ -413,7 +413,7 @@ def _stem(p: Path) -> str:
 
 def _regular_file(p: Path, spec: str) -> None:
     """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
-    from .._util.files import check_input
+    from .._util.reading import check_input
     try:
         check_input(p, "URDF")
     except UserError as e:
@@ -698,7 +698,7 @@ def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str | None
     with a note; kept joints otherwise become independent with a warning), and turn
     ``continuous`` joints into revolute ones over [-π, π]."""
     refuse_entities(text, source)
-    from .._util.files import forced
+    from .._util.run import forced
     from .urdf_check import parse_urdf_xml
     try:
         root = parse_urdf_xml(text, source, force=forced())
@@ -930,7 +930,8 @@ def _read_description(path: Path, xacro_args: dict[str, str] | None,
                       package_path: Sequence[str | os.PathLike] | None) -> str:
     """The URDF text of ``path`` (a ``.xacro`` file is expanded first)."""
     if path.suffix.lower() == ".xacro":
-        from .._util.files import check_input, note_input
+        from .._util.reading import check_input
+        from .._util.run import note_input
         from .packages import expand_xacro
         try:
             check_input(path, "xacro file")  # a FIFO or device is refused, never read
@@ -940,7 +941,7 @@ def _read_description(path: Path, xacro_args: dict[str, str] | None,
         return expand_xacro(path, xacro_args, package_path)
     if xacro_args:
         raise ModelError(f"--xacro-arg applies to .xacro files; {path.name} is not one")
-    from .._util.files import read_input_text
+    from .._util.reading import read_input_text
     try:
         return read_input_text(path, "URDF")
     except UserError as e:

@@ -422,7 +422,7 @@ class Guard:
 
     def read(self, filename: str, what: str) -> str:
         """The text of a file xacro reads: a regular file under the roots (unless trusted)."""
-        from .._util.files import read_input_text
+        from .._util.reading import read_input_text
         real = Path(os.path.realpath(filename))
         if not self.trusted and not any(real == r or r in real.parents for r in self.roots):
             where = ", ".join(str(r) for r in self.roots[:3])

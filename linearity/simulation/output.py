@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._util.atomic import atomic_write
 from .._util.csvtext import numeric_csv
-from .._util.files import atomic_write
 
 
 def csv_columns(result) -> list[str]:

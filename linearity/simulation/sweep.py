@@ -303,7 +303,7 @@ def load_design_robot(path, base):
     from ..model.robot import load_robot
     path = Path(path)
     if path.suffix.lower() == ".json":
-        from .._util.files import read_input_text
+        from .._util.reading import read_input_text
         try:
             data = json.loads(read_input_text(path, "design"))
         except RecursionError:

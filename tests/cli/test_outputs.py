@@ -1,10 +1,11 @@
-"""Outputs of the commands through linearity._util.files: umask modes, kept modes, a locked folder,
+"""Outputs of the commands through linearity._util.outputs: umask modes, kept modes, a locked folder,
 no escape from the output folder."""
 from __future__ import annotations
 
 import os
 
-from linearity._util import files as F
+from linearity._util import atomic
+from linearity._util import outputs as O
 from linearity.cli.main import main
 
 
@@ -24,8 +25,8 @@ def test_equations_output_mode_follows_umask_and_is_kept(tmp_path, capsys):
 
 def test_a_run_into_a_locked_folder_is_refused(tmp_path, capsys):
     busy = tmp_path / "busy"
-    with F.output_folder(busy, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "{}")
+    with O.output_folder(busy, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "{}")
         rc = main(["simulate", "planar_3r", "--kp", "1,1,1", "--kv", "1,1,1", "--duration", "0.1",
                    "--csv", str(busy / "run.csv")])
         err = capsys.readouterr().err.strip().splitlines()

@@ -11,7 +11,8 @@ import subprocess
 
 import pytest
 
-from linearity._util import files as F
+from linearity._util import atomic, locks, paths
+from linearity._util import outputs as O
 from linearity._util.errors import UserError
 
 
@@ -36,12 +37,12 @@ def listing(d) -> list[str]:
 @pytest.mark.parametrize("mask, expected", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
 def test_new_files_get_the_umask_mode(tmp_path, mask, expected):
     with umask(mask):
-        assert F.new_file_mode() == expected
-        F.atomic_write(tmp_path / "a.txt", "x")
-        with F.outputs("test") as run:
-            F.atomic_write(run.file(tmp_path / "b.txt"), "y")
-        with F.output_folder(tmp_path / "out", "test") as run:
-            F.atomic_write(run.path("c.txt"), "z")
+        assert atomic.new_file_mode() == expected
+        atomic.atomic_write(tmp_path / "a.txt", "x")
+        with O.outputs("test") as run:
+            atomic.atomic_write(run.file(tmp_path / "b.txt"), "y")
+        with O.output_folder(tmp_path / "out", "test") as run:
+            atomic.atomic_write(run.path("c.txt"), "z")
     assert mode(tmp_path / "a.txt") == expected
     assert mode(tmp_path / "b.txt") == expected
     assert mode(tmp_path / "out" / "c.txt") == expected
@@ -56,7 +57,7 @@ def test_figures_get_the_umask_mode(tmp_path):
 
 
 def test_a_replaced_file_keeps_its_mode(tmp_path):
-    for i, write in enumerate((lambda p: F.atomic_write(p, "new"),
+    for i, write in enumerate((lambda p: atomic.atomic_write(p, "new"),
                                lambda p: _run_write(p))):
         p = tmp_path / f"keep{i}.txt"
         p.write_text("old")
@@ -67,42 +68,42 @@ def test_a_replaced_file_keeps_its_mode(tmp_path):
 
 
 def _run_write(p):
-    with F.outputs("test") as run:
-        F.atomic_write(run.file(p), "new")
+    with O.outputs("test") as run:
+        atomic.atomic_write(run.file(p), "new")
 
 
 # ---------------------------------------------------------------------- runs as units
 def test_output_folder_unit_manifest_and_leftovers(tmp_path):
     out = tmp_path / "out"
-    with F.output_folder(out, "optimize") as run:
+    with O.output_folder(out, "optimize") as run:
         for name in ("report.json", "a.urdf", "plot.png"):
-            F.atomic_write(run.path(name), name)
+            atomic.atomic_write(run.path(name), name)
         assert not (out / "report.json").exists()  # nothing in place before the end
         assert run.final(run.path("a.urdf")) == out / "a.urdf"
     assert listing(out) == [".linearity-optimize.json", "a.urdf", "plot.png", "report.json"]
     assert json.loads((out / ".linearity-optimize.json").read_text())["files"] == ["report.json", "a.urdf", "plot.png"]
     (out / "mine.txt").write_text("user file")
-    with F.output_folder(out, "optimize") as run:  # a rerun without the plot
-        F.atomic_write(run.path("report.json"), "second")
-        F.atomic_write(run.path("a.urdf"), "second")
+    with O.output_folder(out, "optimize") as run:  # a rerun without the plot
+        atomic.atomic_write(run.path("report.json"), "second")
+        atomic.atomic_write(run.path("a.urdf"), "second")
     assert listing(out) == [".linearity-optimize.json", "a.urdf", "mine.txt", "report.json"]
     assert (out / "report.json").read_text() == "second"
 
 
 def test_a_failed_run_changes_nothing(tmp_path):
     out = tmp_path / "out"
-    with F.output_folder(out, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "first")
-        F.atomic_write(run.path("plot.png"), "first")
+    with O.output_folder(out, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "first")
+        atomic.atomic_write(run.path("plot.png"), "first")
     before = listing(out)
     for exc in (UserError("bad"), KeyboardInterrupt()):
-        with pytest.raises(type(exc)), F.output_folder(out, "optimize") as run:
-            F.atomic_write(run.path("report.json"), "second")
+        with pytest.raises(type(exc)), O.output_folder(out, "optimize") as run:
+            atomic.atomic_write(run.path("report.json"), "second")
             raise exc
         assert listing(out) == before and (out / "report.json").read_text() == "first"
     fresh = tmp_path / "new" / "deeper"
-    with pytest.raises(UserError), F.outputs("simulate") as run:
-        F.atomic_write(run.file(fresh / "x.csv"), "data")
+    with pytest.raises(UserError), O.outputs("simulate") as run:
+        atomic.atomic_write(run.file(fresh / "x.csv"), "data")
         raise UserError("bad")
     assert not (tmp_path / "new").exists()  # folders the run created are gone again
 
@@ -121,9 +122,9 @@ def test_commit_failure_rolls_back(tmp_path, monkeypatch):
         return real(src, dst)
 
     with pytest.raises(UserError, match="No space left on device; nothing was changed"):
-        with F.outputs("simulate") as run:
+        with O.outputs("simulate") as run:
             for name in ("a.txt", "b.txt", "c.txt"):
-                F.atomic_write(run.file(tmp_path / name), "new " + name)
+                atomic.atomic_write(run.file(tmp_path / name), "new " + name)
             monkeypatch.setattr(os, "replace", flaky)
     monkeypatch.setattr(os, "replace", real)
     assert listing(tmp_path) == ["a.txt", "b.txt", "c.txt"]
@@ -132,28 +133,28 @@ def test_commit_failure_rolls_back(tmp_path, monkeypatch):
 
 def test_two_runs_into_one_folder_do_not_mix(tmp_path):
     out = tmp_path / "out"
-    with F.output_folder(out, "optimize") as first:
-        F.atomic_write(first.path("report.json"), "first")
+    with O.output_folder(out, "optimize") as first:
+        atomic.atomic_write(first.path("report.json"), "first")
         with pytest.raises(UserError, match="another linearity run is writing into"):
-            with F.output_folder(out, "optimize"):
+            with O.output_folder(out, "optimize"):
                 pass
-        with pytest.raises(UserError, match="another linearity run"), F.outputs("simulate") as other:
+        with pytest.raises(UserError, match="another linearity run"), O.outputs("simulate") as other:
             other.file(out / "x.csv")
-    with F.output_folder(out, "optimize") as third:  # free again
-        F.atomic_write(third.path("report.json"), "third")
-    assert (out / "report.json").read_text() == "third" and not (out / F.LOCK_NAME).exists()
+    with O.output_folder(out, "optimize") as third:  # free again
+        atomic.atomic_write(third.path("report.json"), "third")
+    assert (out / "report.json").read_text() == "third" and not (out / locks.LOCK_NAME).exists()
 
 
 def test_loose_files_lock_per_file(tmp_path):
-    with F.outputs("simulate") as a:
-        F.atomic_write(a.file(tmp_path / "a.csv"), "a")
-        with F.outputs("index") as b:  # another file in the same folder: fine
-            F.atomic_write(b.file(tmp_path / "b.png"), "b")
+    with O.outputs("simulate") as a:
+        atomic.atomic_write(a.file(tmp_path / "a.csv"), "a")
+        with O.outputs("index") as b:  # another file in the same folder: fine
+            atomic.atomic_write(b.file(tmp_path / "b.png"), "b")
         with pytest.raises(UserError, match="another linearity run is writing .*a.csv"):
-            with F.outputs("simulate") as c:
+            with O.outputs("simulate") as c:
                 c.file(tmp_path / "a.csv")
         with pytest.raises(UserError, match="another linearity run is writing into"):
-            with F.output_folder(tmp_path, "optimize"):  # a folder owner waits for the loose runs
+            with O.output_folder(tmp_path, "optimize"):  # a folder owner waits for the loose runs
                 pass
     assert sorted(os.listdir(tmp_path)) == ["a.csv", "b.png"]
 
@@ -161,46 +162,46 @@ def test_loose_files_lock_per_file(tmp_path):
 def test_a_second_process_is_refused(tmp_path):
     import sys
     out = tmp_path / "out"
-    code = ("import sys, time; from linearity._util import files as F\n"
-            "with F.output_folder(sys.argv[1], 'optimize') as r:\n"
+    code = ("import sys, time; from linearity._util import outputs as O\n"
+            "with O.output_folder(sys.argv[1], 'optimize') as r:\n"
             "    print('locked', flush=True); sys.stdin.readline()\n")
     env = {**os.environ, "PYTHONPATH": os.getcwd()}
     p = subprocess.Popen([sys.executable, "-c", code, str(out)], stdin=subprocess.PIPE,
                          stdout=subprocess.PIPE, text=True, env=env)
     try:
         assert p.stdout.readline().strip() == "locked"
-        with pytest.raises(UserError, match="another linearity run"), F.output_folder(out, "optimize"):
+        with pytest.raises(UserError, match="another linearity run"), O.output_folder(out, "optimize"):
             pass
     finally:
         p.communicate("\n", timeout=30)
-    with F.output_folder(out, "optimize") as r:
-        F.atomic_write(r.path("x"), "ok")
+    with O.output_folder(out, "optimize") as r:
+        atomic.atomic_write(r.path("x"), "ok")
 
 
 def test_same_path_twice_and_folders_as_files(tmp_path):
-    with pytest.raises(UserError, match="--plot and --csv both name"), F.outputs("simulate") as run:
+    with pytest.raises(UserError, match="--plot and --csv both name"), O.outputs("simulate") as run:
         run.file(tmp_path / "x.png", "--csv")
         run.file(tmp_path / "sub" / ".." / "x.png", "--plot")
     assert listing(tmp_path) == []
     (tmp_path / "d").mkdir()
     with pytest.raises(UserError, match="it is a folder"):
-        F.atomic_write(tmp_path / "d", "x")
-    with pytest.raises(UserError, match="--output: cannot write .* it is a folder"), F.outputs("equations") as run:
+        atomic.atomic_write(tmp_path / "d", "x")
+    with pytest.raises(UserError, match="--output: cannot write .* it is a folder"), O.outputs("equations") as run:
         run.file(tmp_path / "d", "--output")
     (tmp_path / "f").write_text("")
-    with pytest.raises(UserError, match="is a file, not a folder"), F.output_folder(tmp_path / "f", "optimize"):
+    with pytest.raises(UserError, match="is a file, not a folder"), O.output_folder(tmp_path / "f", "optimize"):
         pass
 
 
 @pytest.mark.parametrize("name", ["x/../../../ESCAPED", "..", ".", ".hidden", "a b", "", "a\\b", "é", "a/b"])
 def test_unsafe_names(name):
     with pytest.raises(UserError, match="not a usable name"):
-        F.safe_name(name, "name")
+        paths.safe_name(name, "name")
 
 
 def test_safe_names():
     for name in ("design", "ur5_counterweights", "v1.2-final"):
-        assert F.safe_name(name) == name
+        assert paths.safe_name(name) == name
 
 
 def test_read_only_folder(tmp_path):
@@ -211,7 +212,7 @@ def test_read_only_folder(tmp_path):
     os.chmod(d, 0o500)
     try:
         with pytest.raises(UserError, match="Permission denied"):
-            F.atomic_write(d / "x.txt", "x")
+            atomic.atomic_write(d / "x.txt", "x")
     finally:
         os.chmod(d, 0o700)
 
@@ -234,13 +235,13 @@ def tiny_disk(tmp_path):
 
 def test_full_disk_is_an_error_and_leaves_the_old_run(tiny_disk):
     out = tiny_disk / "out"
-    with F.output_folder(out, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "small")
-    with pytest.raises(UserError, match="No space left on device"), F.output_folder(out, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "x" * 10)
-        F.atomic_write(run.path("big.bin"), b"\0" * 200_000)
+    with O.output_folder(out, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "small")
+    with pytest.raises(UserError, match="No space left on device"), O.output_folder(out, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "x" * 10)
+        atomic.atomic_write(run.path("big.bin"), b"\0" * 200_000)
     assert listing(out) == [".linearity-optimize.json", "report.json"]
     assert (out / "report.json").read_text() == "small"
     with pytest.raises(UserError, match="No space left on device"):
-        F.atomic_write(tiny_disk / "big.bin", b"\0" * 200_000)
+        atomic.atomic_write(tiny_disk / "big.bin", b"\0" * 200_000)
     assert sorted(os.listdir(tiny_disk)) == ["out"]

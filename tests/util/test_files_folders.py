@@ -11,7 +11,10 @@ import threading
 
 import pytest
 
-from linearity._util import files as F
+from linearity._util import atomic, reading
+from linearity._util import folder_swap as FS
+from linearity._util import outputs as O
+from linearity._util import run as R
 from linearity._util.errors import UserError
 
 SET = ("report.json", "robot.urdf", "plot.png")
@@ -27,9 +30,9 @@ def umask(m: int):
 
 
 def write_run(out, tag: str, names=SET) -> None:
-    with F.output_folder(out, "optimize") as run:
+    with O.output_folder(out, "optimize") as run:
         for name in names:
-            F.atomic_write(run.path(name), tag)
+            atomic.atomic_write(run.path(name), tag)
 
 
 def siblings(parent) -> list[str]:
@@ -44,13 +47,13 @@ def swap(request, monkeypatch, tmp_path):
         a, b = tmp_path / ".probe-a", tmp_path / ".probe-b"
         a.mkdir()
         b.mkdir()
-        ok = F._exchange(a, b)
+        ok = FS.exchange(a, b)
         a.rmdir()
         b.rmdir()
         if not ok:
             pytest.skip("renameat2(RENAME_EXCHANGE) is not available here")
     else:
-        monkeypatch.setattr(F, "_exchange", lambda a, b: False)
+        monkeypatch.setattr(FS, "exchange", lambda a, b: False)
     return request.param
 
 
@@ -64,9 +67,9 @@ def test_a_new_folder_appears_in_one_rename(tmp_path, monkeypatch):
         return real(src, dst)
 
     monkeypatch.setattr(os, "rename", rename)
-    with F.output_folder(out, "optimize") as run:
+    with O.output_folder(out, "optimize") as run:
         for name in SET:
-            F.atomic_write(run.path(name), "1")
+            atomic.atomic_write(run.path(name), "1")
             assert not out.exists()   # nothing at DIR until the end
         staging = run.path("report.json").parent
         assert staging.parent == tmp_path and staging.name.startswith(".out.tmp-")
@@ -155,14 +158,14 @@ def test_a_failure_mid_run_leaves_the_old_folder(tmp_path, exc):
     out = tmp_path / "out"
     write_run(out, "first")
     ino = os.stat(out).st_ino
-    with pytest.raises(type(exc)), F.output_folder(out, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "second")
+    with pytest.raises(type(exc)), O.output_folder(out, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "second")
         raise exc
     assert os.stat(out).st_ino == ino and (out / "report.json").read_text() == "first"
     assert siblings(tmp_path) == []
     fresh = tmp_path / "a" / "b"
-    with pytest.raises(type(exc)), F.output_folder(fresh, "optimize") as run:
-        F.atomic_write(run.path("report.json"), "x")
+    with pytest.raises(type(exc)), O.output_folder(fresh, "optimize") as run:
+        atomic.atomic_write(run.path("report.json"), "x")
         raise exc
     assert sorted(os.listdir(tmp_path)) == ["out"]   # the folders it created are gone too
 
@@ -177,11 +180,11 @@ def test_a_failure_while_swapping_changes_nothing(tmp_path, monkeypatch, where):
         raise full
 
     if where == "fsync":
-        monkeypatch.setattr(F, "_fsync_tree", fail)
+        monkeypatch.setattr(FS, "fsync_tree", fail)
     elif where == "swap":
-        monkeypatch.setattr(F, "_exchange", fail)
+        monkeypatch.setattr(FS, "exchange", fail)
     else:   # the fallback: old folder set aside, then the new one fails to move in
-        monkeypatch.setattr(F, "_exchange", lambda a, b: False)
+        monkeypatch.setattr(FS, "exchange", lambda a, b: False)
         real = os.rename
 
         def rename(src, dst):
@@ -231,12 +234,12 @@ def test_inputs_and_the_current_folder_are_protected(tmp_path, monkeypatch):
     out = tmp_path / "out"
     write_run(out, "first")
     (out / "design.toml").write_text("model = 'planar_3r'")
-    with F.run_scope():
-        F.read_input(out / "design.toml", "design file")   # a file of the user's: carried over
+    with R.run_scope():
+        reading.read_input(out / "design.toml", "design file")   # a file of the user's: carried over
         write_run(out, "second")
     assert (out / "design.toml").read_text() == "model = 'planar_3r'"
-    with F.run_scope():
-        F.read_input(out / "robot.urdf", "model")   # written by the last run: would be lost
+    with R.run_scope():
+        reading.read_input(out / "robot.urdf", "model")   # written by the last run: would be lost
         with pytest.raises(UserError, match="holds an input of this run"):
             write_run(out, "third")
     assert (out / "report.json").read_text() == "second"
@@ -261,9 +264,9 @@ def test_leftovers_of_a_killed_run_are_removed(tmp_path):
 
 def test_a_single_file_into_a_folder_being_built_is_refused(tmp_path):
     out = tmp_path / "out"
-    with F.output_folder(out, "optimize") as run:   # out does not exist yet
-        F.atomic_write(run.path("report.json"), "x")
-        with pytest.raises(UserError, match="another linearity run is writing into"), F.outputs("simulate") as o:
+    with O.output_folder(out, "optimize") as run:   # out does not exist yet
+        atomic.atomic_write(run.path("report.json"), "x")
+        with pytest.raises(UserError, match="another linearity run is writing into"), O.outputs("simulate") as o:
             o.file(out / "run.csv")
     assert sorted(os.listdir(out)) == [".linearity-optimize.json", "report.json"]
 
@@ -272,9 +275,9 @@ def test_a_run_killed_between_the_two_renames_is_recovered(tmp_path):
     out = tmp_path / "out"
     write_run(out, "first")
     os.rename(out, tmp_path / ".out.old-dead")   # as the fallback leaves it when killed
-    with F.output_folder(out, "optimize") as run:
+    with O.output_folder(out, "optimize") as run:
         assert (out / "report.json").read_text() == "first"   # put back before anything else
-        F.atomic_write(run.path("report.json"), "second")
+        atomic.atomic_write(run.path("report.json"), "second")
     assert (out / "report.json").read_text() == "second" and siblings(tmp_path) == []
 
 
@@ -284,11 +287,11 @@ def test_a_run_of_loose_files_with_a_folder_of_its_own(tmp_path, monkeypatch):
     out, plot = tmp_path / "ident", tmp_path / "fit.png"
 
     def run(tag: str) -> None:
-        with F.outputs("identify") as r:
+        with O.outputs("identify") as r:
             r.own_folder(out)
-            F.atomic_write(r.file(plot, "--plot"), tag)
+            atomic.atomic_write(r.file(plot, "--plot"), tag)
             for name in ("report.json", "identified.urdf"):
-                F.atomic_write(r.file(out / name, "--out"), tag)
+                atomic.atomic_write(r.file(out / name, "--out"), tag)
             assert not out.exists() or (out / "report.json").read_text() != tag
 
     run("first")
@@ -298,7 +301,7 @@ def test_a_run_of_loose_files_with_a_folder_of_its_own(tmp_path, monkeypatch):
 
     def fail(*a, **kw):
         raise OSError(errno.EIO, "Input/output error")
-    monkeypatch.setattr(F, "_exchange", fail)
+    monkeypatch.setattr(FS, "exchange", fail)
     with pytest.raises(UserError, match="Input/output error; nothing was changed"):
         run("third")
     assert plot.read_text() == "second" and (out / "report.json").read_text() == "second"
@@ -319,13 +322,13 @@ def test_a_signal_during_the_swap_comes_after_it(tmp_path, monkeypatch, fallback
 
     out = tmp_path / "out"
     write_run(out, "first")
-    real = F._exchange
+    real = FS.exchange
 
     def exchange(a, b):
         os.kill(os.getpid(), signal.SIGINT)
         return False if fallback else real(a, b)
 
-    monkeypatch.setattr(F, "_exchange", exchange)
+    monkeypatch.setattr(FS, "exchange", exchange)
     old = signal.signal(signal.SIGINT, handler)
     try:
         with pytest.raises(Stop):

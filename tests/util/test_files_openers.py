@@ -1,6 +1,6 @@
-"""The output and input openers (:mod:`linearity._util.files`): special files are never
-replaced, inputs of a run are never overwritten, setuid/setgid bits are dropped, '-' is
-stdout, stale staging folders go, FIFOs never block, size caps."""
+"""The output and input openers (:mod:`linearity._util.outputs`, :mod:`linearity._util.reading`):
+special files are never replaced, inputs of a run are never overwritten, setuid/setgid bits
+are dropped, '-' is stdout, stale staging folders go, FIFOs never block, size caps."""
 from __future__ import annotations
 
 import os
@@ -9,7 +9,9 @@ import threading
 
 import pytest
 
-from linearity._util import files as F
+from linearity._util import atomic, reading
+from linearity._util import outputs as O
+from linearity._util import run as R
 from linearity._util.errors import UserError
 
 
@@ -17,13 +19,13 @@ def test_replaced_file_keeps_mode_without_setuid(tmp_path):
     p = tmp_path / "x.csv"
     p.write_text("old")
     os.chmod(p, 0o6755)
-    F.atomic_write(p, "new")
+    atomic.atomic_write(p, "new")
     assert stat.S_IMODE(os.stat(p).st_mode) == 0o755
-    with F.outputs("t") as run:
+    with O.outputs("t") as run:
         staged = run.file(p, "--csv")
         staged.write_text("newer")
     os.chmod(p, 0o4750)
-    with F.outputs("t") as run:
+    with O.outputs("t") as run:
         run.file(p, "--csv").write_text("newest")
     assert stat.S_IMODE(os.stat(p).st_mode) == 0o750 and p.read_text() == "newest"
 
@@ -40,7 +42,7 @@ def test_special_files_are_never_replaced(tmp_path, kind):
     else:
         p.mkdir()
     before = os.lstat(p)
-    for write in (lambda: F.atomic_write(p, "x"), lambda: F.outputs("t").__enter__().file(p, "--csv")):
+    for write in (lambda: atomic.atomic_write(p, "x"), lambda: O.outputs("t").__enter__().file(p, "--csv")):
         with pytest.raises(UserError, match="out: it is a"):
             write()
     after = os.lstat(p)
@@ -52,17 +54,17 @@ def test_inputs_of_the_run_are_never_outputs(tmp_path):
     src.write_text("<robot/>")
     link = tmp_path / "alias.csv"
     link.symlink_to(src)
-    with F.run_scope():
-        assert F.read_input_text(src, "URDF") == "<robot/>"
+    with R.run_scope():
+        assert reading.read_input_text(src, "URDF") == "<robot/>"
         for target in (src, link, tmp_path / "." / "r.urdf"):
             with pytest.raises(UserError, match="it is an input of this run"):
-                F.atomic_write(target, "x")
+                atomic.atomic_write(target, "x")
     # registered before the input was read: refused when the run commits, nothing written
-    with F.run_scope(), pytest.raises(UserError, match="input of this run"), F.outputs("t") as run:
+    with R.run_scope(), pytest.raises(UserError, match="input of this run"), O.outputs("t") as run:
         run.file(src, "--csv").write_text("overwritten")
-        F.read_input(src, "URDF")
+        reading.read_input(src, "URDF")
     assert src.read_text() == "<robot/>"
-    F.atomic_write(tmp_path / "other.csv", "x")  # outside a run scope nothing is remembered
+    atomic.atomic_write(tmp_path / "other.csv", "x")  # outside a run scope nothing is remembered
 
 
 def test_input_opener_messages_and_caps(tmp_path):
@@ -72,7 +74,7 @@ def test_input_opener_messages_and_caps(tmp_path):
 
     def read():
         with pytest.raises(UserError, match="is a FIFO"):
-            F.read_input(fifo, "springs file")
+            reading.read_input(fifo, "springs file")
         done.set()
     t = threading.Thread(target=read)
     t.start()
@@ -81,42 +83,42 @@ def test_input_opener_messages_and_caps(tmp_path):
     (tmp_path / "a").symlink_to(tmp_path / "b")
     (tmp_path / "b").symlink_to(tmp_path / "a")
     with pytest.raises(UserError, match="symbolic link loop"):
-        F.read_input(tmp_path / "a", "x")
+        reading.read_input(tmp_path / "a", "x")
     with pytest.raises(UserError, match="not found"):
-        F.read_input(tmp_path / "none", "x")
+        reading.read_input(tmp_path / "none", "x")
     with pytest.raises(UserError, match="is a device"):
-        F.read_input("/dev/zero", "x")
+        reading.read_input("/dev/zero", "x")
     with pytest.raises(UserError, match="is a folder"):
-        F.read_input(tmp_path, "x")
+        reading.read_input(tmp_path, "x")
     big = tmp_path / "big.toml"
     with open(big, "wb") as f:
-        f.truncate(F.MAX_TABLE_BYTES + 1)
+        f.truncate(reading.MAX_TABLE_BYTES + 1)
     with pytest.raises(UserError, match="over the cap of 50 MB.*--force"):
-        F.read_input(big, "design file")
-    with F.run_scope(force=True):
-        assert len(F.read_input(big, "design file")) == F.MAX_TABLE_BYTES + 1
+        reading.read_input(big, "design file")
+    with R.run_scope(force=True):
+        assert len(reading.read_input(big, "design file")) == reading.MAX_TABLE_BYTES + 1
     small = tmp_path / "s.csv"
     small.write_text("1")
     seen: list[int] = []
-    assert F.read_input(small, "data", data=True, estimate=seen.append) == b"1"
+    assert reading.read_input(small, "data", data=True, estimate=seen.append) == b"1"
     assert seen == [1]  # the estimate sees the size before the bytes are read
 
 
 def test_stdout_and_long_names(tmp_path, capsysbinary):
-    with F.run_scope():
-        with F.outputs("t") as run:
+    with R.run_scope():
+        with O.outputs("t") as run:
             staged = run.file("-", "--csv", stdout=True)
             staged.write_text("a,b\n1,2\n")
-            assert F.stdout_taken()
+            assert R.stdout_taken()
             with pytest.raises(UserError, match="both name standard output"):
                 run.file("-", "--other", stdout=True)
-        with pytest.raises(UserError, match="not possible"), F.outputs("t") as run:
+        with pytest.raises(UserError, match="not possible"), O.outputs("t") as run:
             run.file("-", "--plot")
     assert capsysbinary.readouterr().out == b"a,b\n1,2\n"
     with pytest.raises(UserError, match="too long"):
-        F.atomic_write(tmp_path / ("a" * 300), "x")
+        atomic.atomic_write(tmp_path / ("a" * 300), "x")
     name = "b" * 250  # legal, and its hidden staging and lock names stay legal too
-    with F.outputs("t") as run:
+    with O.outputs("t") as run:
         run.file(tmp_path / name, "--csv").write_text("ok")
     assert (tmp_path / name).read_text() == "ok"
     assert sorted(os.listdir(tmp_path)) == [name]
@@ -129,7 +131,7 @@ def test_stale_staging_folders_are_removed(tmp_path):
     (stale / "robot.urdf").write_text("half")
     other = out / ".staging-sweep-cafe"  # another command's: left alone
     other.mkdir()
-    with F.output_folder(out, "optimize") as run:
+    with O.output_folder(out, "optimize") as run:
         run.path("report.json").write_text("{}")
     assert not stale.exists() and other.exists()
     assert (out / "report.json").read_text() == "{}"
@@ -143,7 +145,7 @@ def test_a_full_disk_names_the_real_file(tmp_path, monkeypatch):
             raise OSError(28, "No space left on device")
         return real_replace(src, dst, *a, **kw)
     monkeypatch.setattr(os, "replace", full)
-    with pytest.raises(UserError) as e, F.outputs("t") as run:
-        F.atomic_write(run.file(tmp_path / "x.csv", "--csv"), "data")
+    with pytest.raises(UserError) as e, O.outputs("t") as run:
+        atomic.atomic_write(run.file(tmp_path / "x.csv", "--csv"), "data")
     assert "x.csv" in str(e.value) and ".part" not in str(e.value)
     assert os.listdir(tmp_path) == []

@@ -7,7 +7,7 @@ import signal
 import pytest
 
 from linearity._util import interrupts
-from linearity._util.files import atomic_write
+from linearity._util.atomic import atomic_write
 
 
 def test_sigint_and_sigterm_raise_inside_catching_and_handlers_are_restored():
@@ -59,8 +59,8 @@ def test_sigterm_during_an_atomic_write_leaves_no_temp_file(tmp_path):
                 pass
             return b"new"
     with pytest.raises(interrupts.Terminated), interrupts.catching():
-        from linearity._util import files
-        files._atomic(target, lambda tmp: (open(tmp, "wb").write(b"partial"), Stream().encode(0)))
+        from linearity._util import atomic
+        atomic._atomic(target, lambda tmp: (open(tmp, "wb").write(b"partial"), Stream().encode(0)))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.json"]
     assert target.read_text() == "old"
     atomic_write(target, "fine")

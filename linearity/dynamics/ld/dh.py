@@ -449,7 +449,7 @@ def load_dh_table(path: str) -> DHTable:
     :class:`DHError` naming the joint and the key."""
 
     from ..._util.errors import UserError
-    from ..._util.files import read_input_text
+    from ..._util.reading import read_input_text
     try:
         text = read_input_text(path, "DH table")
     except UserError as e:
