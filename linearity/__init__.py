@@ -53,8 +53,8 @@ from typing import Any as _Any
 from . import _compat  # noqa: F401  (old import paths, with a DeprecationWarning)
 from ._util import result as _result
 
-# the str() of the result classes and the design's writers, registered on first use by
-# present/text.py (so that ``import linearity`` loads no numpy)
+# the design's writers, registered on first use by present/text.py (so that ``import linearity``
+# loads no numpy); the str() of a result imports its renderer itself (Result.text_renderer)
 _result.set_loader(lambda: _importlib.import_module(".present.text", __name__))
 
 __version__ = "0.1.0"

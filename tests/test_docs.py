@@ -125,16 +125,15 @@ def test_all_is_the_catalogue():
     assert issubclass(linearity.SimResult, Result) and issubclass(linearity.RegionError, UserError)
 
 
-def test_every_result_class_has_to_dict_and_registered_text():
-    """Every Result subclass of the library gives its own to_dict() and has its str() rendered
-    by linearity.present.text (cheap: no result is computed)."""
+def test_every_result_class_has_to_dict_and_its_own_text():
+    """Every Result subclass of the library gives its own to_dict() and names a text renderer of
+    linearity.present that exists (cheap: no result is computed)."""
     import importlib
 
-    import linearity.present.text  # noqa: F401  (registers the renderers)
-    from linearity._util.result import _RENDERERS, Result, class_key
+    from linearity._util.result import Result, renderer
 
-    for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.real_springs", "index.conditions", "design.solve",
-                "simulation.run", "simulation.sweep", "identification.pipeline"):
+    for mod in ("model.robot", "dynamics.ld.dh", "index.le", "index.torque", "index.real_springs", "index.conditions",
+                "design.solve", "design.pipeline", "simulation.run", "simulation.sweep", "identification.pipeline"):
         importlib.import_module(f"linearity.{mod}")
     todo, seen = [Result], []
     while todo:
@@ -142,19 +141,34 @@ def test_every_result_class_has_to_dict_and_registered_text():
             todo.append(sub)
             seen.append(sub)
     names = {c.__name__ for c in seen}
-    assert {"Robot", "LinearityIndex", "TorqueIndex", "Conditions", "DesignResult", "SimResult", "SweepResult",
-            "Identification", "DHTable"} <= names
+    assert {"Robot", "LinearityIndex", "TorqueIndex", "Conditions", "DesignResult", "DesignRun", "SimResult",
+            "SweepResult", "Identification", "DHTable", "SpringIndex"} <= names
     for cls in seen:
         if cls.__name__ == "QuadraticIndex":
             continue
         assert cls.to_dict is not Result.to_dict, cls
         assert "summary" not in vars(cls), f"{cls.__name__}.summary: use to_dict()"
-        assert class_key(cls) in _RENDERERS, f"no text registered for {class_key(cls)}"
+        assert "text_renderer" in vars(cls), f"{cls.__qualname__} names no text_renderer"
+        assert cls.text_renderer.startswith("linearity.present."), cls.text_renderer
+        assert callable(renderer(cls.text_renderer)), cls.text_renderer
+
+
+def test_the_first_str_imports_its_renderer_only():
+    """str() of a robot imports present/text.py, not CasADi nor the other result classes."""
+    import subprocess
+    import sys
+
+    code = ("import sys, linearity as L; r = L.load_robot('planar_3r'); assert 'casadi' not in sys.modules;"
+            "s = str(r); assert s.startswith('model '), s;"
+            "bad = [m for m in ('casadi', 'linearity.design.solve', 'linearity.index.le') if m in sys.modules];"
+            "assert not bad, bad; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
 
 
 def test_results_to_dict_is_json_and_text_is_registered(odtu):
     """A simulation result and the index of the ODTÜ robot: to_dict() is strict JSON, str() the
-    registered text (a short run; the end-to-end variant is slow)."""
+    renderer its class names (a short run; the end-to-end variant is slow)."""
     import json
 
     import numpy as np

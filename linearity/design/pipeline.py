@@ -55,6 +55,8 @@ class DesignRun(Result):
     (JSON-ready, ``to_dict()``) and the files written (``{kind: path}``).  The result's figures a
     caller reads most are properties here; everything else is ``run.result``'s."""
 
+    text_renderer = "linearity.present.text:design_run_text"
+
     result: DesignResult
     report: dict
     files: dict[str, str] = field(default_factory=dict)

@@ -67,6 +67,8 @@ class StartOutcome:
 class DesignResult(Result):
     """The answer: LE before/after, parameters, bodies, active constraints, solver facts."""
 
+    text_renderer = "linearity.present.text:design_text"
+
     problem: DesignProblem
     x: np.ndarray
     pi_before: np.ndarray

@@ -26,6 +26,8 @@ class Identification(Result):
     """Result of :func:`identify`. ``reference_beta``: the model's own base parameters (the
     truth for simulated data, the CAD prior for measured data)."""
 
+    text_renderer = "linearity.present.text:identification_text"
+
     robot: str
     bp: BaseParameters
     estimate: S.Estimate

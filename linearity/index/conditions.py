@@ -34,6 +34,8 @@ RANK_RTOL = 1e-11
 class Conditions(Result):
     """``A π_free = b`` ⇔ LE = 0 (when ``linearisable``); else the least LE reachable."""
 
+    text_renderer = "linearity.present.text:conditions_text"
+
     parameters: list[str]
     A: np.ndarray
     b: np.ndarray

@@ -141,6 +141,8 @@ class LinearityIndex(QuadraticIndex):
     True
     """
 
+    text_renderer = "linearity.present.text:index_text"
+
     name = "LE"
     what = "the exact Linearity Index"
     coupled_ok = True

@@ -32,6 +32,8 @@ from .le import LinearityIndex
 class SpringIndex(Result):
     """LE (exact or with a numerical correction) of a robot with real springs."""
 
+    text_renderer = "linearity.present.text:spring_index_text"
+
     exact: LinearityIndex
     value: float
     error: float

@@ -173,6 +173,8 @@ class TorqueIndex(QuadraticIndex):
     :meth:`to_dict`; and :meth:`rms`, :meth:`row_values`, :meth:`parts`.
     """
 
+    text_renderer = "linearity.present.text:torque_index_text"
+
     measure = "torque"
     name = "LE_tau"
     what = "the exact torque index"

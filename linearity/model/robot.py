@@ -107,6 +107,8 @@ class Robot(Result):
     link_names: the URDF child link of each joint (its frame is ``B_j``).
     """
 
+    text_renderer = "linearity.present.text:robot_text"
+
     name: str
     model: pin.Model
     joint_names: list[str]

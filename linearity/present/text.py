@@ -1,8 +1,9 @@
 """Readable text of the library's objects (what ``str()`` of them and the CLI print).
 
 Each function takes the object (or its ``to_dict()``) and returns lines joined by newlines;
-units are SI and indices 1-based, as in the report.  Importing this module registers them as
-the ``str()`` of the result classes (:mod:`linearity._util.result`); :mod:`linearity` imports it.
+units are SI and indices 1-based, as in the report.  Each result class names its function here
+as its ``str()`` (``Result.text_renderer``, :mod:`linearity._util.result`); importing this module
+registers the design's writers.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._util.result import register_text, register_writer
+from .._util.result import register_writer
 from .labels import entry_label
 from .tables import display_zero_map, table
 
@@ -207,17 +208,6 @@ def design_text(res: DesignResult) -> str:
     from ..design.report import report_dict
     from .design_text import report_text
     return report_text(report_dict(res))
-
-
-for _key, _render in (("model.robot.Robot", robot_text), ("index.le.LinearityIndex", index_text),
-                      ("index.torque.TorqueIndex", torque_index_text),
-                      ("index.real_springs.SpringIndex", spring_index_text),
-                      ("index.conditions.Conditions", conditions_text), ("dynamics.ld.dh.DHTable", dh_text),
-                      ("simulation.run.SimResult", simulation_text), ("simulation.sweep.SweepResult", sweep_text),
-                      ("identification.pipeline.Identification", identification_text),
-                      ("design.solve.DesignResult", design_text),
-                      ("design.pipeline.DesignRun", design_run_text)):
-    register_text(f"linearity.{_key}", _render)
 
 
 def _design_figures(rep: dict, path_of) -> list:

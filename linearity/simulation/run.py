@@ -70,6 +70,8 @@ class _Budget(Exception):
 class SimResult(Result):
     """Outcome of :func:`simulate`. Arrays are sampled every ``dt`` (rows = times)."""
 
+    text_renderer = "linearity.present.text:simulation_text"
+
     robot: str
     joint_names: list[str]
     joint_types: list[str]

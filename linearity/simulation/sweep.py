@@ -137,6 +137,8 @@ class SweepResult(Result):
     """Rows of ``{label, value, LE, PI, final_error, limit_violations, error}`` and the
     Spearman correlation of LE and PI."""
 
+    text_renderer = "linearity.present.text:sweep_text"
+
     param: str | None
     rows: list[dict]
     correlation: dict

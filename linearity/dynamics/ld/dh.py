@@ -58,6 +58,8 @@ class DHJoint:
 class DHTable(Result):
     """A serial chain in modified DH, plus the placement of ``B_0`` in the base frame."""
 
+    text_renderer = "linearity.present.text:dh_text"
+
     joints: list[DHJoint]
     name: str = "chain"
     base_R: np.ndarray = field(default_factory=lambda: np.eye(3))
