@@ -12,7 +12,7 @@ Rules (all are errors):
 * numbers: decimal literals with ASCII digits only (``1``, ``-0.5``, ``1e-3``; not ``２``,
   ``0x10``, ``1_0``), finite; vectors (``xyz``, ``rpy``, box ``size``, mesh ``scale``) have
   exactly three;
-* plausible magnitudes (:mod:`linearity.numbers`): joint and inertial origins within
+* plausible magnitudes (:mod:`linearity._util.numbers`): joint and inertial origins within
   ±1e3 m, ``<mass value>`` present, ≥ 0 and ≤ 1e6 kg, all six ``<inertia>`` entries present
   and within ±1e6 kg·m² (joint limits are judged where they are used: as the default index
   region they obey the rules of ``--region``);
