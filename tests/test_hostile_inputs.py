@@ -250,7 +250,7 @@ def _npz_bomb(path: Path, rows: int) -> Path:
 @pytest.mark.slow
 def test_an_npz_bomb_is_refused_from_its_headers(tmp_path, capsys, monkeypatch):
     from linearity.dynamics import guard
-    from linearity.identification.data import read_table
+    from linearity.identification.logfiles import read_table
     f = _npz_bomb(tmp_path / "bomb.npz", 64 * 1024 * 1024)     # 3 × 512 MB inflated, about 1.5 MB on disk
     assert f.stat().st_size < 5e6
     raw = f.read_bytes()

@@ -167,7 +167,7 @@ def _validation_data(args: argparse.Namespace, robot, read: dict, first) -> list
     """The ``--validate`` experiments, each with the same used columns as the first --data
     file (a one-line error naming the file and the difference otherwise)."""
     from ..identification import read_csv
-    from ..identification.data import parse_columns, used_columns
+    from ..identification.logfiles import parse_columns, used_columns
     out = []
     cmap = None if args.columns is None else parse_columns(args.columns)
     for f in args.validate or []:

@@ -13,9 +13,10 @@ from .._util.errors import UserError
 from .._util.result import Result
 from ..dynamics.baseparams import BaseParameters, base_parameters
 from . import solve as S
-from .data import DEFAULT_MAX_GAP, Measurements, stack, synthetic
+from .data import DEFAULT_MAX_GAP, Measurements, stack
 from .excitation import ExcitationResult, constant_velocity, joint_limits, optimise_fourier
 from .regressor import TERM_PREFIX, FrictionShape, build_regression, check_terms, extended_base, reference_terms
+from .simulated import synthetic
 from .validation import validation_report
 
 EXCITATIONS = ("fourier", "constant-velocity")

@@ -30,7 +30,8 @@ def test_identify_from_data_imports_no_integrator(tmp_path):
     import numpy as np
 
     from linearity._util.pin import pin
-    from linearity.identification.data import Measurements, write_csv
+    from linearity.identification.data import Measurements
+    from linearity.identification.logfiles import write_csv
     from linearity.model.robot import load_robot
     model = load_robot("planar_3r").model
     t = np.arange(400) * 0.01

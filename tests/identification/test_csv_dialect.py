@@ -11,7 +11,7 @@ import pytest
 from linearity.cli import main as cli_main
 from linearity.identification import Measurements, read_csv
 from linearity.identification import write_csv as write_data
-from linearity.identification.data import canonical_column
+from linearity.identification.logfiles import canonical_column
 from linearity.model.robot import load_robot
 from linearity.simulation import PD, simulate
 from linearity.simulation.output import csv_text, write_csv

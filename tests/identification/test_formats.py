@@ -11,8 +11,9 @@ import pytest
 
 from linearity.cli import main
 from linearity.identification import FourierTrajectory, Measurements, joint_limits, read_csv
-from linearity.identification.data import DataError, parse_columns
+from linearity.identification.data import DataError
 from linearity.identification.excitation import _feasible_start, fourier_basis
+from linearity.identification.logfiles import parse_columns
 from linearity.model.robot import load_robot
 
 KT = np.array([2.0, 1.5, 1.0])
