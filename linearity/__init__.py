@@ -64,7 +64,7 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     # 1. model
     "load_robot": (".model.robot", "load_robot"),
     "Robot": (".model.robot", "Robot"),
-    "ModelError": (".model.robot", "ModelError"),
+    "ModelError": (".model.errors", "ModelError"),
     "PARAM_NAMES": (".model.params", "PARAM_NAMES"),
     "PhysicalConsistencyWarning": (".model.params", "PhysicalConsistencyWarning"),
     "InconsistentInertiaError": (".model.params", "InconsistentInertiaError"),
@@ -161,9 +161,10 @@ if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported ea
     from .index.fully_linear import fully_linear_design
     from .index.le import LinearityIndex, Weights, region_means
     from .index.torque import TorqueIndex
+    from .model.errors import ModelError
     from .model.params import PARAM_NAMES, InconsistentInertiaError, PhysicalConsistencyWarning
     from .model.payload import with_payload
-    from .model.robot import ModelError, Robot, load_robot
+    from .model.robot import Robot, load_robot
     from .model.springs import Spring, load_springs
     from .simulation.controllers import PD, PID, ComputedTorque, Controller, LinearModelControl
     from .simulation.references import JointStep, JointTrajectory, QuinticJoint

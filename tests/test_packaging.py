@@ -49,8 +49,8 @@ def test_a_wheel_installed_elsewhere_loads_the_builtin_models(tmp_path):
                    check=True, capture_output=True, timeout=300)
     env = {k: v for k, v in os.environ.items() if k != "LINEARITY_MODELS"}
     env["PYTHONPATH"] = str(target)
-    code = ("import linearity, linearity.model.robot as R; r = R.load_robot('planar_3r'); "
-            "print(linearity.__file__); print(R.MODELS_DIR); print(r.n, r.source)")
+    code = ("import linearity, linearity.model.names as N, linearity.model.robot as R; r = R.load_robot('planar_3r'); "
+            "print(linearity.__file__); print(N.MODELS_DIR); print(r.n, r.source)")
     run = subprocess.run([sys.executable, "-c", code], cwd=elsewhere, env=env, capture_output=True, text=True,
                          timeout=120)
     assert run.returncode == 0, run.stderr

@@ -18,7 +18,7 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..index.conditions import constant_equations, free_indices, linear_conditions
-    from ..model.robot import ModelError
+    from ..model.errors import ModelError
     from ..present.text import conditions_text
     robot = robot_from_args(args)
     links, names = [], []

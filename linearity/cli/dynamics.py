@@ -121,7 +121,8 @@ def run(args: argparse.Namespace) -> int:
 def _coupled(robot, args: argparse.Namespace):
     """H, C, G in the independent coordinates of ``--mimic couple`` (q = A q_r + b)."""
     from ..dynamics import build_dynamics
-    from ..model.robot import ModelError, parse_list
+    from ..model.errors import ModelError
+    from ..model.robot import parse_list
     cp = robot.coupling
     q = parse_list(args.q, "--q")
     if len(q) != cp.n:

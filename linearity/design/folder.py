@@ -98,7 +98,7 @@ def _before_source(rep: dict, folder: Path) -> tuple[str | None, str]:
 
     from .._util.run import trusted_xacro
     from .._util.text import printable
-    from ..model.robot import resolve
+    from ..model.names import resolve
     src = rep.get("model_source") or rep.get("model")
     if not src:
         return None, ""

@@ -1,6 +1,6 @@
 """The Linearity Index on coupled mimic coordinates (``--mimic couple``; docs/models.md).
 
-With ``q = A q_r + b`` (:class:`~linearity.model.robot.Coupling`) the reduced equations of
+With ``q = A q_r + b`` (:class:`~linearity.model.prepare.Coupling`) the reduced equations of
 motion are ``H_r = Aᵀ H A``, ``G_r = Aᵀ G`` and the velocity products ``Aᵀ c(q, A q̇_r)`` in
 the report's layout over pairs ``a ≤ b`` of independent joints.  Each entry is still linear
 in π: ``f(q_r) = Y_f(q_r) · π̃`` with ``π̃ = [π, 1]`` and π the parameters of *all* links
@@ -32,7 +32,8 @@ from ..dynamics import pairs
 from ..dynamics.integrate import exact_rule
 
 if TYPE_CHECKING:
-    from ..model.robot import Coupling, Robot
+    from ..model.prepare import Coupling
+    from ..model.robot import Robot
 
 #: largest tensor grid of the coupled index (nodes); each node costs a few regressor calls
 MAX_NODES = 200_000

@@ -181,7 +181,7 @@ def load_collision(robot, capsule_radius: float = DEFAULT_CAPSULE_RADIUS) -> Col
     link has none; one warning per such link).  Cached on the robot."""
     import pinocchio as pin
 
-    from .robot import _prepare_urdf
+    from .prepare import _prepare_urdf
     cached = robot.__dict__.get("_collision")
     if cached is not None and cached[0] == capsule_radius:
         return cached[1]

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from linearity._util.pin import pin
-from linearity.model.robot import _prepare_urdf, from_pinocchio
+from linearity.model.prepare import _prepare_urdf
+from linearity.model.robot import from_pinocchio
 from linearity.testing.reference import planar_3r_le
 
 

@@ -151,7 +151,7 @@ def test_talos_arm_ships_rotor_parameters():
     """example-robot-data's TALOS SRDF: rotor inertia 1e-5 kg·m², gear 100 → armature 0.1."""
     import xml.etree.ElementTree as ET
 
-    from linearity.model.robot import resolve
+    from linearity.model.names import resolve
     _, urdf = resolve("talos_arm")
     root = ET.parse(urdf).getroot()
     grip = [j.get("name") for j in root.findall("joint")

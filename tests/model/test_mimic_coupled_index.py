@@ -14,7 +14,8 @@ import linearity as L
 from linearity._util.pin import pin
 from linearity.cli.main import main
 from linearity.index.coupled import CoupledCoordinates, axis_rule
-from linearity.model.robot import ModelError, ModelNote, load_robot
+from linearity.model.errors import ModelError, ModelNote
+from linearity.model.robot import load_robot
 
 INERTIAL = ('<inertial><origin xyz="{c} 0.01 0.02" rpy="0.1 0.2 0"/><mass value="{m}"/>'
             '<inertia ixx="0.001" ixy="0.0001" ixz="0.00005" iyy="0.002" iyz="0" izz="0.0015"/></inertial>')

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import pytest
 
-from linearity.model.robot import ModelError, did_you_mean, load_robot
+from linearity.model.errors import ModelError
+from linearity.model.names import did_you_mean
+from linearity.model.robot import load_robot
 
 NAMES = ["odtu_aselsan", "planar_3r", "puma560", "panda", "panda_collision", "ur3", "ur5", "ur5_gripper"]
 

@@ -19,7 +19,8 @@ import pytest
 from _support import assert_same_numbers
 from linearity._util.pin import pin
 from linearity.model.params import InconsistentInertiaError, PhysicalConsistencyWarning
-from linearity.model.robot import MODELS_DIR, load_robot
+from linearity.model.names import MODELS_DIR
+from linearity.model.robot import load_robot
 from linearity.present.labels import entry_labels
 from linearity.testing import reference as ref
 
@@ -525,7 +526,7 @@ def test_puma_has_36_base_parameters():
 
 def test_mimic_grippers_are_locked_by_default():
     """baxter and talos_arm: the gripper's driving joint and its mimic followers are locked."""
-    from linearity.model.robot import ModelError
+    from linearity.model.errors import ModelError
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bax = load_robot("baxter")
@@ -533,7 +534,7 @@ def test_mimic_grippers_are_locked_by_default():
     assert bax.n == 15 and not any("gripper" in j for j in bax.joint_names)
     assert {"l_gripper_r_finger_joint", "r_gripper_r_finger_joint"} <= set(bax.locked)
     assert tal.n == 6 and "gripper_left_joint" in tal.locked
-    from linearity.model.robot import ModelNote
+    from linearity.model.errors import ModelNote
     with pytest.warns(ModelNote, match="kept as independent joints"):
         assert load_robot("baxter", lock=[]).n == 19    # --lock none keeps every joint
     with pytest.raises(ModelError, match="mimic"):
@@ -543,7 +544,7 @@ def test_mimic_grippers_are_locked_by_default():
 def test_known_robot_locks_apply_only_to_its_own_file(tmp_path):
     """An OEM baxter.urdf without example-robot-data's gripper joints loads with nothing
     locked; the known robot, by name or by the path of its own file, keeps its default."""
-    from linearity.model.robot import default_lock, resolve
+    from linearity.model.names import default_lock, resolve
     other = tmp_path / "baxter.urdf"
     other.write_text((MODELS_DIR / "planar_3r.urdf").read_text())
     r = load_robot(str(other))

@@ -165,7 +165,7 @@ def test_missing_effort_or_velocity_is_zero_with_a_warning(tmp_path, attr):
 
 
 def test_cpp_stderr_is_captured_at_the_descriptor(capfd):
-    from linearity.model.robot import _captured_stderr
+    from linearity.model.urdf_build import _captured_stderr
     with _captured_stderr() as got:
         os.write(2, b"Error: something from C++\n")
     assert got == ["Error: something from C++\n"]

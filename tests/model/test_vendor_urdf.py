@@ -12,7 +12,8 @@ import linearity as L
 from linearity._util.errors import UserError
 from linearity._util.pin import pin
 from linearity.cli.main import main
-from linearity.model.robot import ModelError, ModelNote, load_robot
+from linearity.model.errors import ModelError, ModelNote
+from linearity.model.robot import load_robot
 
 INERTIAL = ('<inertial><origin xyz="{c} 0.01 0.02" rpy="0 0 0"/><mass value="{m}"/>'
             '<inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.015"/></inertial>')

@@ -91,7 +91,7 @@ def test_cli_values_past_the_cap_is_one_line_with_estimate(capsys):
 
 
 def test_cli_designs_of_another_robot_with_as_many_joints_are_refused(tmp_path, capsys):
-    from linearity.model.robot import resolve
+    from linearity.model.names import resolve
     planar = str(resolve("planar_3r")[1])
     rc = main(["sweep", "odtu_aselsan", "--designs", planar, "--kp", "10,10,10", "--kv", "1,1,1",
                "--duration", "0.1"])
