@@ -383,9 +383,8 @@ class Outputs:
 
 
 @contextlib.contextmanager
-def outputs(command: str) -> Iterator[Outputs]:
-    """A run writing loose files (each named by an option): ``run.file(target, what)``."""
-    run = Outputs(command)
+def _committed(run: Outputs) -> Iterator[Outputs]:
+    """``run`` for the block: committed when it ends, aborted (nothing changed) if it raises."""
     try:
         yield run
     except BaseException:
@@ -395,13 +394,15 @@ def outputs(command: str) -> Iterator[Outputs]:
 
 
 @contextlib.contextmanager
+def outputs(command: str) -> Iterator[Outputs]:
+    """A run writing loose files (each named by an option): ``run.file(target, what)``."""
+    with _committed(Outputs(command)) as run:
+        yield run
+
+
+@contextlib.contextmanager
 def output_folder(folder: str | os.PathLike, command: str) -> Iterator[Outputs]:
     """A run writing a folder of its own: ``run.path(name)``; the folder is built beside
     ``folder`` and appears (or replaces the old one) at once, see the module docstring."""
-    run = Outputs(command, folder)
-    try:
+    with _committed(Outputs(command, folder)) as run:
         yield run
-    except BaseException:
-        run.abort()
-        raise
-    run.commit()

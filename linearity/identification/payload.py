@@ -65,6 +65,19 @@ def _com_inertia(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return c, np.array([Ic[0, 0], Ic[0, 1], Ic[0, 2], Ic[1, 1], Ic[1, 2], Ic[2, 2]])
 
 
+def _point_mass_fit(Y: np.ndarray, r: np.ndarray, phi: np.ndarray, rounds: int) -> tuple[np.ndarray, np.ndarray]:
+    """φ and its covariance with the payload taken as a point mass: ``rounds`` times, the
+    inertia of a point mass at the current centre of mass, then mass and first moments by least
+    squares on what it leaves of ``r`` (covariance zero outside them).  ``phi`` is updated."""
+    for _ in range(rounds):
+        phi[:6] = _point_inertia(phi[6:9], phi[9])
+        x4, cov4 = _lsq(Y[:, 6:10], r - Y[:, :6] @ phi[:6])
+        phi[6:10] = x4
+    cov = np.zeros((10, 10))
+    cov[6:, 6:] = cov4
+    return phi, cov
+
+
 def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: int = 0,
                      weights=None, rest_rate: float | None = None) -> dict:
     """The payload on ``link`` (name or 1-based number, :func:`linearity.model.payload.resolve_payload_link`)
@@ -95,13 +108,7 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
     if full:
         phi, cov = _lsq(Y, r)
     else:
-        phi = np.zeros(10)
-        for _ in range(3):
-            phi[:6] = _point_inertia(phi[6:9], phi[9])
-            x4, cov4 = _lsq(Y[:, 6:10], r - Y[:, :6] @ phi[:6])
-            phi[6:10] = x4
-        cov = np.zeros((10, 10))
-        cov[6:, 6:] = cov4
+        phi, cov = _point_mass_fit(Y, r, np.zeros(10), rounds=3)
     m = float(phi[9])
     if not m > 0:
         raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not positive): "
@@ -115,11 +122,7 @@ def estimate_payload(robot, data, link, base: np.ndarray | None = None, seed: in
             inertia_note = ("the estimated inertia is not that of a rigid body (principal moments "
                             + ", ".join(f"{x:.3g}" for x in lam) + " kg·m²): taken as a point mass")
             full = False
-            phi[:6] = _point_inertia(phi[6:9], phi[9])
-            x4, cov4 = _lsq(Y[:, 6:10], r - Y[:, :6] @ phi[:6])
-            phi[6:10] = x4
-            cov = np.zeros((10, 10))
-            cov[6:, 6:] = cov4
+            phi, cov = _point_mass_fit(Y, r, phi, rounds=1)
             m = float(phi[9])
             if not m > 0:
                 raise UserError(f"--payload-estimate {link}: the estimated mass is {m:.3g} kg (not "

@@ -28,7 +28,6 @@ identification.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -238,21 +237,9 @@ def from_srdf(model, srdf_path, joint_names: Sequence[str]) -> Actuators | None:
 
 def srdf_path(robot_name: str) -> Path | None:
     """The example-robot-data SRDF of a robot name, if it has one."""
-    try:
-        import example_robot_data as erd
-        from example_robot_data.utils import getModelPath
-    except ImportError:  # pragma: no cover - dependency
-        return None
-    loader = erd.ROBOTS.get(robot_name)
-    if loader is None or not getattr(loader, "srdf_filename", ""):
-        return None
-    sub = os.path.join(loader.path, loader.srdf_subpath, loader.srdf_filename)
-    try:
-        root = getModelPath(sub)
-    except OSError:
-        return None
-    p = Path(root) / sub
-    return p if p.is_file() else None
+    from .names import erd_file
+    p = erd_file(robot_name, "srdf")
+    return p if p is not None and p.is_file() else None
 
 
 def for_robot(robot) -> Actuators:

@@ -52,23 +52,25 @@ def default_lock(name: str, path: Path) -> tuple[str, ...]:
     if not joints:
         return ()
     shipped = MODELS_DIR / f"{name}.urdf"
-    own = shipped if shipped.is_file() else _erd_urdf_path(name)
+    own = shipped if shipped.is_file() else erd_file(name)
     try:
         return joints if own is not None and os.path.samefile(own, path) else ()
     except OSError:
         return ()
 
 
-def _erd_urdf_path(name: str) -> Path | None:
+def erd_file(name: str, kind: str = "urdf") -> Path | None:
+    """Where example-robot-data keeps the ``kind`` file (``"urdf"`` or ``"srdf"``) of the robot
+    ``name``; None for an unknown name, a robot without one, or without the package."""
     try:
         import example_robot_data as erd
         from example_robot_data.utils import getModelPath
     except ImportError:  # pragma: no cover - dependency
         return None
     loader = erd.ROBOTS.get(name)
-    if loader is None:
+    if loader is None or not getattr(loader, f"{kind}_filename", ""):
         return None
-    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    sub = os.path.join(loader.path, getattr(loader, f"{kind}_subpath"), getattr(loader, f"{kind}_filename"))
     try:
         root = getModelPath(sub)
     except OSError:
@@ -90,7 +92,7 @@ def resolve(spec: str) -> tuple[str, Path]:
     shipped = MODELS_DIR / f"{spec}.urdf"
     if shipped.is_file():
         return spec, shipped
-    erd_path = _erd_urdf_path(spec)
+    erd_path = erd_file(spec)
     if erd_path is not None and erd_path.is_file():
         return spec, erd_path
     if p.is_file():

@@ -42,7 +42,7 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 from typing import cast
 
 from .._util.errors import UserError
@@ -125,17 +125,24 @@ def _outside_comments(text: str) -> str:
     return " ".join(out)
 
 
+def _new_name(el: ET.Element, i: int, kind: str, seen: Collection[str], source: str) -> str:
+    """The name of the ``i``-th (0-based) ``<link>`` or ``<joint>`` (``kind``): present and not
+    among the names ``seen`` so far."""
+    name = el.get("name")
+    if not name or not name.strip():
+        raise URDFError(f"{source}: {kind} {i + 1} has no name")
+    if name in seen:
+        raise URDFError(f"{source}: two {kind}s are named '{name}'; {kind} names must be distinct")
+    return name
+
+
 def check_urdf(root: ET.Element, source: str) -> None:
     """Validate a parsed ``<robot>`` element; :class:`URDFError` on the first problem."""
     if not (root.get("name") or "").strip():
         raise URDFError(f"{source}: the <robot> element has no name (urdfdom needs <robot name=\"…\">)")
     links: dict[str, ET.Element] = {}
     for i, link in enumerate(root.findall("link")):
-        name = link.get("name")
-        if not name or not name.strip():
-            raise URDFError(f"{source}: link {i + 1} has no name")
-        if name in links:
-            raise URDFError(f"{source}: two links are named '{name}'; link names must be distinct")
+        name = _new_name(link, i, "link", links, source)
         links[name] = link
         _check_link(link, f"{source}: link '{name}'")
     if not links:
@@ -144,11 +151,7 @@ def check_urdf(root: ET.Element, source: str) -> None:
     parent_of: dict[str, str] = {}
     children: dict[str, list[str]] = {n: [] for n in links}
     for i, joint in enumerate(root.findall("joint")):
-        name = joint.get("name")
-        if not name or not name.strip():
-            raise URDFError(f"{source}: joint {i + 1} has no name")
-        if name in joints:
-            raise URDFError(f"{source}: two joints are named '{name}'; joint names must be distinct")
+        name = _new_name(joint, i, "joint", joints, source)
         joints.add(name)
         where = f"{source}: joint '{name}'"
         ends: dict[str, str] = {}
