@@ -11,8 +11,9 @@ from linearity._util.errors import UserError
 from linearity._util.pin import pin
 from linearity.cli.main import main
 from linearity.dynamics.baseparams import base_parameters, format_combination, report_regressor
+from linearity.model.names import shipped_models
 from linearity.model.regressor import random_regressor
-from linearity.model.robot import from_pinocchio, load_robot, shipped_models
+from linearity.model.robot import from_pinocchio, load_robot
 from linearity.testing.reference import PUMA560_BASE_PARAMETERS
 
 # Craig's modified DH table of the PUMA 560 (Introduction to Robotics, 3rd ed., Fig. 3.21):
