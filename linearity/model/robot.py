@@ -23,17 +23,17 @@ in with a warning.  ``.xacro`` files are expanded with the ``xacro`` package
 The parameter vector ``π`` of a :class:`Robot` is in the report's order and convention
 (:mod:`linearity.model.params`): per moving link, about the joint-frame origin, in the joint
 frame, links in Pinocchio's joint order.
+
+This module holds :class:`Robot` and :func:`load_robot`; the names are resolved in
+:mod:`linearity.model.names`, the URDF is prepared (locks, mimic joints, continuous joints) in
+:mod:`linearity.model.prepare` and built by Pinocchio in :mod:`linearity.model.urdf_build`.
 """
 from __future__ import annotations
 
-import contextlib
 import copy
 import math
 import os
-import sys
-import tempfile
 import warnings
-import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,36 +47,14 @@ from .._util.numbers import finite_array, parse_list, parse_number  # noqa: F401
 from .._util.pin import pin
 from .._util.result import Result
 from . import params as P
-from .urdf_check import check_urdf, fill_urdfdom_defaults, refuse_entities
+from .errors import ModelError, ModelNote  # noqa: F401  (ModelNote re-exported: the loader's notes)
+from .names import default_lock, resolve
+from .prepare import Coupling, _prepare, coupling_for
+from .urdf_build import _build_model
 
 if TYPE_CHECKING:
     from .actuators import Actuators
 
-
-def _models_dir() -> Path:
-    """The shipped models: the repository's ``models/``, installed as the package data of
-    ``linearity._models`` (a checkout's editable install maps it to the folder itself)."""
-    import importlib.util
-    spec = importlib.util.find_spec("linearity._models")
-    for where in (spec.submodule_search_locations or []) if spec is not None else []:
-        if Path(where, "planar_3r.urdf").is_file():
-            return Path(where)
-    return Path(__file__).resolve().parents[2] / "models"
-
-
-#: Where the shipped URDFs live (``models/``, package data); override with LINEARITY_MODELS.
-MODELS_DIR = Path(os.environ.get("LINEARITY_MODELS") or _models_dir())
-
-#: Joints locked by default for known robots, so that only the arm remains (``--lock none``
-#: keeps everything).
-DEFAULT_LOCK: dict[str, tuple[str, ...]] = {
-    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
-    "panda_collision": ("panda_finger_joint1", "panda_finger_joint2"),
-    "z1": ("jointGripper",),
-    # mimic grippers: locking the driving joint locks its mimic followers too
-    "baxter": ("l_gripper_l_finger_joint", "r_gripper_l_finger_joint"),
-    "talos_arm": ("gripper_left_joint",),
-}
 
 DEFAULT_GRAVITY = np.array([0.0, 0.0, -9.81])
 #: Largest accepted joint value (rad or m) in q and in Linearity-Index regions: beyond it a
@@ -87,10 +65,6 @@ MAX_GRAVITY = 1000.0
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-
-
-class ModelError(UserError):
-    """A model cannot be found, read, or used; the message names the problem and the fix."""
 
 
 @dataclass
@@ -106,6 +80,8 @@ class Robot(Result):
     lower, upper: joint limits (rad or m), the default Linearity-Index region.
     link_names: the URDF child link of each joint (its frame is ``B_j``).
     """
+
+    text_renderer = "linearity.present.text:robot_text"
 
     name: str
     model: pin.Model
@@ -315,506 +291,6 @@ def check_gravity(g, what: str = "gravity") -> np.ndarray:
     return g
 
 
-# ---------------------------------------------------------------------- resolving names
-def shipped_models() -> list[str]:
-    """Names of the URDFs in ``models/``."""
-    if not MODELS_DIR.is_dir():
-        return []
-    return sorted(p.stem for p in MODELS_DIR.glob("*.urdf"))
-
-
-def default_lock(name: str, path: Path) -> tuple[str, ...]:
-    """The joints :data:`DEFAULT_LOCK` locks for the known robot ``name``, if ``path`` is that
-    robot's own file (shipped or example-robot-data); nothing for another URDF that happens to
-    have the same name (an OEM ``baxter.urdf`` lacks example-robot-data's gripper joints)."""
-    joints = DEFAULT_LOCK.get(name, ())
-    if not joints:
-        return ()
-    shipped = MODELS_DIR / f"{name}.urdf"
-    own = shipped if shipped.is_file() else _erd_urdf_path(name)
-    try:
-        return joints if own is not None and os.path.samefile(own, path) else ()
-    except OSError:
-        return ()
-
-
-def _erd_urdf_path(name: str) -> Path | None:
-    try:
-        import example_robot_data as erd
-        from example_robot_data.utils import getModelPath
-    except ImportError:  # pragma: no cover - dependency
-        return None
-    loader = erd.ROBOTS.get(name)
-    if loader is None:
-        return None
-    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
-    try:
-        root = getModelPath(sub)
-    except OSError:
-        return None
-    return Path(root) / sub
-
-
-def resolve(spec: str) -> tuple[str, Path]:
-    """A model name or path → ``(name, URDF path)``; :class:`ModelError` if not found."""
-    spec = str(spec).strip()
-    if not spec:
-        raise ModelError("no model given: name one of models/ (" + ", ".join(shipped_models())
-                         + "), an example-robot-data name such as ur5, or a path to a URDF")
-    p = Path(spec).expanduser()
-    looks_like_path = spec.endswith((".urdf", ".xml", ".xacro")) or os.sep in spec
-    if looks_like_path:
-        _regular_file(p, spec)
-        return _stem(p), p
-    shipped = MODELS_DIR / f"{spec}.urdf"
-    if shipped.is_file():
-        return spec, shipped
-    erd_path = _erd_urdf_path(spec)
-    if erd_path is not None and erd_path.is_file():
-        return spec, erd_path
-    if p.is_file():
-        return p.stem, p
-    if p.exists() or p.is_symlink():
-        _regular_file(p, spec)
-    try:
-        import example_robot_data as erd
-        names = sorted(erd.ROBOTS)
-        known = ", ".join(names)
-    except ImportError:  # pragma: no cover
-        names, known = [], "(example-robot-data not installed)"
-    where = (f"not in models/ ({', '.join(shipped_models())})" if shipped_models() else
-             f"no shipped models found at {MODELS_DIR} (install from a checkout with pip install -e ., "
-             "or set LINEARITY_MODELS to the models/ folder)")
-    raise ModelError(f"unknown model '{spec}'{did_you_mean(spec, [*shipped_models(), *names])}: {where}, "
-                     f"not an example-robot-data name ({known}), and not a file")
-
-
-def did_you_mean(spec: str, names: Sequence[str]) -> str:
-    """`` (did you mean 'ur5'?)``: the known name equal to ``spec`` but for case, else the
-    nearest known names (case-insensitive); empty when none is near."""
-    import difflib
-    low = {n.lower(): n for n in names}
-    key = spec.strip().lower()
-    if key in low:
-        return f" (did you mean {low[key]!r}?)"
-    near = [low[m] for m in difflib.get_close_matches(key, list(low), n=3, cutoff=0.6)]
-    near += [n for n in names if len(key) >= 3 and n.lower().startswith(key) and n not in near]
-    return f" (did you mean {' or '.join(repr(n) for n in near[:3])}?)" if near else ""
-
-
-def _stem(p: Path) -> str:
-    """``arm.urdf.xacro`` → ``arm``; ``arm.urdf`` → ``arm``."""
-    name = p.name
-    for ext in (".xacro", ".urdf", ".xml"):
-        if name.lower().endswith(ext):
-            name = name[: -len(ext)]
-    return name or p.stem
-
-
-def _regular_file(p: Path, spec: str) -> None:
-    """Raise unless ``p`` is a regular file (a folder or FIFO is named as such, not 'not found')."""
-    from .._util.files import check_input
-    try:
-        check_input(p, "URDF")
-    except UserError as e:
-        raise ModelError(str(e)) from None
-
-
-@contextlib.contextmanager
-def _captured_stderr():
-    """Redirect file descriptor 2 (urdfdom's C++ messages) into a buffer; yields a list that
-    holds the captured text once the block ends."""
-    out: list[str] = []
-    try:
-        sys.stderr.flush()
-        saved = os.dup(2)
-    except (OSError, ValueError):  # no usable fd 2: nothing to capture
-        yield out
-        return
-    try:
-        buf = _capture_file()
-    except OSError:  # no memory file and no writable temporary folder: nothing is captured
-        os.close(saved)
-        yield out
-        return
-    with buf:
-        os.dup2(buf.fileno(), 2)
-        try:
-            yield out
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            buf.seek(0)
-            out.append(buf.read().decode("utf-8", "replace"))
-
-
-def _capture_file():
-    """A file for urdfdom's messages: an anonymous memory file (Linux, no temporary folder
-    needed), else a temporary file."""
-    if hasattr(os, "memfd_create"):
-        with contextlib.suppress(OSError):
-            return os.fdopen(os.memfd_create("linearity-urdfdom", getattr(os, "MFD_CLOEXEC", 0)), "w+b")
-    return tempfile.TemporaryFile()
-
-
-#: Above this many bytes of URDF, Pinocchio parses in a child process, so that Ctrl-C and
-#: SIGTERM stop it at once (its C++ parser does not return to Python until it is done).
-WORKER_BYTES = 2 * 1024 ** 2
-
-
-def _build_model_any(text: str):
-    """``(model, failure, captured stderr)``: Pinocchio's model of the URDF text (in a child
-    process above :data:`WORKER_BYTES`)."""
-    if len(text) > WORKER_BYTES and hasattr(os, "fork"):
-        return _build_in_child(text)
-    return _build_model_here(text)
-
-
-def _build_in_child(text: str):
-    """:func:`_build_model` in a forked child; the parent waits interruptibly and kills the
-    child on a signal."""
-    import multiprocessing as mp
-    import pickle
-    ctx = mp.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    proc = ctx.Process(target=_child_build, args=(text, send), daemon=True)
-    proc.start()
-    send.close()
-    try:
-        while not recv.poll(0.05):
-            if not proc.is_alive() and not recv.poll(0):
-                break
-        try:
-            payload, failure, cpp = recv.recv()
-        except EOFError:  # the child died: urdfdom recurses once per link and overflows its stack
-            proc.join(5)
-            raise ModelError(f"Pinocchio's URDF parser crashed (exit status {proc.exitcode}) on this "
-                             f"{len(text) / 1e6:.3g} MB description: the kinematic tree is too large or too "
-                             "deep for it; merge fixed links") from None
-        return (pickle.loads(payload) if payload is not None else None), failure, cpp
-    finally:
-        if proc.is_alive():
-            proc.kill()
-        proc.join(1)
-        recv.close()
-
-
-def _child_build(text: str, send) -> None:  # pragma: no cover - runs in the child process
-    import pickle
-    import signal
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    model, failure, cpp = _build_model_here(text)
-    try:
-        payload = pickle.dumps(model) if model is not None else None
-    except Exception as e:  # a model Pinocchio cannot serialise
-        payload, failure = None, f"the model cannot be passed back from the parser ({e})"
-    send.send((payload, failure, cpp))
-    send.close()
-
-
-def _build_model_here(text: str):
-    with _captured_stderr() as cpp:
-        try:
-            return pin.buildModelFromXML(text), None, cpp
-        except Exception as e:  # Pinocchio's parser raises RuntimeError/ValueError with its own text
-            return None, (str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__), cpp
-
-
-# ---------------------------------------------------------------------- URDF preprocessing
-class ModelNote(UserWarning):
-    """Something the loader did on the user's behalf (locked a mimic gripper, dropped a
-    coupling); the message names the joints and the option that undoes it."""
-
-
-@dataclass
-class Mimic:
-    """A mimic follower ``q_joint = multiplier · q_driver + offset``, with ``driver`` the root
-    of the mimic chain (a joint that mimics no other)."""
-
-    joint: str
-    driver: str
-    multiplier: float
-    offset: float
-
-
-@dataclass
-class Coupling:
-    """Coupled coordinates of ``--mimic couple``: the full joint vector (the Pinocchio
-    model's N joints) is ``q = A q_r + b`` in terms of the ``n_r`` independent joints
-    ``names`` (rad or m); velocities are ``q̇ = A q̇_r``.  Generalized forces reduce by ``Aᵀ``."""
-
-    A: np.ndarray
-    b: np.ndarray
-    names: list[str]
-    mimics: list[Mimic]
-
-    @property
-    def n(self) -> int:
-        """Number of independent joints n_r."""
-        return int(self.A.shape[1])
-
-    def full_q(self, q_r: ArrayLike) -> np.ndarray:
-        return self.A @ np.asarray(q_r, dtype=float) + self.b
-
-    def reduce_H(self, H: np.ndarray) -> np.ndarray:
-        """``Aᵀ H A`` (n_r × n_r)."""
-        return self.A.T @ np.asarray(H) @ self.A
-
-    def reduce_G(self, G: np.ndarray) -> np.ndarray:
-        """``Aᵀ G`` (n_r)."""
-        return self.A.T @ np.asarray(G)
-
-    def reduce_C(self, C: np.ndarray) -> np.ndarray:
-        """The report-layout velocity-product matrix (N × N(N+1)/2, pairs ``i ≤ j``) of the
-        reduced coordinates: ``Aᵀ c(q, A q̇_r)`` as n_r × n_r(n_r+1)/2 coefficients of
-        ``q̇_ra q̇_rb`` (a ≤ b)."""
-        N, n = self.A.shape
-        full = [(i, j) for i in range(N) for j in range(i, N)]
-        T = np.zeros((N, n, n))
-        for p, (i, j) in enumerate(full):
-            T += np.asarray(C)[:, p][:, None, None] * np.outer(self.A[i], self.A[j])[None]
-        S = T + np.transpose(T, (0, 2, 1))   # 2 × the symmetric part
-        cols = [S[:, a, a] / 2 if a == b else S[:, a, b] for a in range(n) for b in range(a, n)]
-        return self.A.T @ np.column_stack(cols)
-
-    def describe(self) -> list[str]:
-        return [f"{m.joint} = {m.multiplier:g}·{m.driver} + {m.offset:g}" for m in self.mimics]
-
-
-def mimic_chains(root, source: str) -> dict[str, Mimic]:
-    """Every ``<mimic>`` follower that can move, resolved to the root of its chain (``a``
-    mimics ``b`` mimics ``c`` → ``a`` in terms of ``c``); an unknown or circular target is an
-    error.  ``<mimic>`` on a fixed joint is ignored; the followers of a fixed joint are held at
-    their offset (:func:`_prepare`)."""
-    direct: dict[str, tuple[str, float, float]] = {}
-    names = {j.get("name", "?") for j in root.findall("joint")}
-    for j in root.findall("joint"):
-        m = j.find("mimic")
-        if m is None or j.get("type") == "fixed":   # a fixed joint does not move: its <mimic> is void
-            continue
-        name, target = j.get("name", "?"), m.get("joint")
-        if target not in names:
-            raise ModelError(f"joint '{name}' in {source} mimics '{target}', which is not a joint of the robot")
-        direct[name] = (str(target), float(m.get("multiplier", 1.0)), float(m.get("offset", 0.0)))
-    out: dict[str, Mimic] = {}
-    for name in direct:
-        mult, off, cur, seen = 1.0, 0.0, name, {name}
-        while cur in direct:
-            t, m_, o_ = direct[cur]
-            mult, off = mult * m_, mult * o_ + off
-            if t in seen:
-                raise ModelError(f"joint '{name}' in {source}: its <mimic> chain is circular; break it")
-            seen.add(t)
-            cur = t
-        out[name] = Mimic(name, cur, mult, off)
-    return out
-
-
-def _is_leaf_group(root, group: set[str]) -> bool:
-    """True when every moving joint below the joints of ``group`` belongs to it: the group
-    moves a leaf sub-tree of links (a gripper)."""
-    below: dict[str, list] = {}
-    for j in root.findall("joint"):
-        parent = j.find("parent")
-        below.setdefault(parent.get("link") if parent is not None else "", []).append(j)
-    joints = {j.get("name"): j for j in root.findall("joint")}
-    stack = [joints[g] for g in group if g in joints]
-    while stack:
-        j = stack.pop()
-        if j.get("name") not in group and j.get("type") != "fixed":
-            return False
-        child = j.find("child")
-        stack += below.get(child.get("link") if child is not None else "", [])
-    return True
-
-
-def _bake_joint_value(j, value: float) -> None:
-    """Make joint element ``j`` fixed at ``value`` (rad or m): its motion is folded into the
-    origin, ``T_origin · T_joint(value)``."""
-    if value != 0.0:
-        o = j.find("origin")
-        if o is None:
-            o = ET.SubElement(j, "origin")
-        xyz = np.array([float(x) for x in (o.get("xyz") or "0 0 0").split()])
-        R = pin.rpy.rpyToMatrix(*[float(x) for x in (o.get("rpy") or "0 0 0").split()])
-        ax_el = j.find("axis")
-        axis = np.array([float(x) for x in ((ax_el.get("xyz") if ax_el is not None else None) or "1 0 0").split()])
-        axis = axis / np.linalg.norm(axis)
-        if j.get("type") == "prismatic":
-            xyz = xyz + R @ axis * value
-        else:
-            R = R @ pin.AngleAxis(value, axis).matrix()
-        o.set("xyz", " ".join(repr(float(x)) for x in xyz))
-        o.set("rpy", " ".join(repr(float(x)) for x in pin.rpy.matrixToRpy(R)))
-    j.set("type", "fixed")
-    for tag in ("mimic", "limit", "axis"):
-        for el in j.findall(tag):
-            j.remove(el)
-
-
-def _lock_values(lock: Sequence[str], mimics: dict[str, Mimic]) -> dict[str, float]:
-    """Locked joint → its value: 0 for named joints, ``multiplier · 0 + offset`` for the
-    followers of a locked driver, named or not (the mimic's reference position)."""
-    values = {jn: 0.0 for jn in lock}
-    for m in mimics.values():
-        if m.driver in values:
-            values[m.joint] = m.multiplier * values[m.driver] + m.offset
-    return values
-
-
-@dataclass
-class _Prepared:
-    text: str
-    continuous: set[str]
-    locked: list[str]
-    mimics: list[Mimic]
-    #: locked joints that are mimic followers or drivers (named by the no-joint error)
-    mimic_locked: list[str] = field(default_factory=list)
-
-
-def _gripper_locks(root, source: str, mimics: dict[str, Mimic], lock: list[str]) -> list[str]:
-    """Drivers of mimic groups to lock by default: every group that moves a leaf sub-tree
-    (a gripper); a group inside the arm is an error naming the option to use."""
-    out: list[str] = []
-    for driver in dict.fromkeys(m.driver for m in mimics.values()):
-        group = {driver} | {m.joint for m in mimics.values() if m.driver == driver}
-        if group <= set(lock) or driver in lock:
-            continue
-        if not _is_leaf_group(root, group):
-            follower = next(m.joint for m in mimics.values() if m.driver == driver)
-            raise ModelError(f"joint '{follower}' in {source} mimics '{driver}', which moves more than a "
-                             f"gripper; lock them (--lock {driver}) or keep the coupling (--mimic couple)")
-        out.append(driver)
-    return out
-
-
-def _prepare(text: str, source: str, lock: Sequence[str] = (), mimic: str | None = "lock",
-             auto_lock: bool = False, name: str = "robot") -> _Prepared:
-    """Validate a URDF (urdfdom's requirements filled in with warnings), lock joints (named
-    ones at 0, mimic followers at their reference), handle the remaining mimic joints
-    (``mimic``: ``"lock"`` locks leaf mimic groups when ``auto_lock``, ``"couple"`` keeps them
-    as coupled coordinates, ``None`` locks them unless nothing else moves, then couples them,
-    with a note; kept joints otherwise become independent with a warning), and turn
-    ``continuous`` joints into revolute ones over [-π, π]."""
-    refuse_entities(text, source)
-    from .._util.files import forced
-    from .urdf_check import parse_urdf_xml
-    try:
-        root = parse_urdf_xml(text, source, force=forced())
-    except ET.ParseError as e:
-        raise ModelError(f"malformed URDF {source}: {e}") from None
-    if root.tag != "robot":
-        raise ModelError(f"malformed URDF {source}: the root element is <{root.tag}>, not <robot>")
-    fill_urdfdom_defaults(root, source, name)
-    check_urdf(root, source)
-    all_joints = [j.get("name", "?") for j in root.findall("joint")]
-    for jn in lock:
-        if jn not in all_joints:
-            raise ModelError(f"cannot lock joint '{jn}': {source} has joints " + ", ".join(all_joints))
-    mimics = mimic_chains(root, source)
-    lock = list(lock)
-    if mimic is None:   # the default: lock mimic grippers, unless that leaves nothing that moves
-        mimic = "lock"
-        if auto_lock and mimics:
-            extra = _gripper_locks(root, source, mimics, lock)
-            moving = {j.get("name", "?") for j in root.findall("joint") if j.get("type") != "fixed"}
-            if extra and moving <= set(_lock_values(lock + extra, mimics)):
-                mimic = "couple"
-                warnings.warn(f"{name}: only a mimic gripper moves: kept as coupled coordinates "
-                              f"({', '.join(extra)} independent; --mimic lock locks it and leaves no joint)",
-                              ModelNote, stacklevel=4)
-    if auto_lock and mimic == "lock" and mimics:
-        extra = _gripper_locks(root, source, mimics, lock)
-        if extra:
-            values = _lock_values(extra, mimics)
-            warnings.warn(f"{name}: locked mimic gripper joints at their reference position: "
-                          f"{', '.join(values)} (--lock none keeps them)", ModelNote, stacklevel=4)
-            lock += extra
-    fixed = [j.get("name", "?") for j in root.findall("joint") if j.get("type") == "fixed"]
-    values = _lock_values(lock + [d for d in dict.fromkeys(m.driver for m in mimics.values()) if d in fixed],
-                          mimics)
-    values = {jn: v for jn, v in values.items() if jn not in fixed}
-    kept = [m for jn, m in mimics.items() if jn not in values]
-    if kept and mimic != "couple":
-        warnings.warn(f"{name}: mimic joints {', '.join(m.joint for m in kept)} are kept as independent "
-                      "joints (--mimic couple keeps the coupling)", ModelNote, stacklevel=4)
-    continuous = _rewrite_joints(root, source, values)
-    in_groups = set(mimics) | {m.driver for m in mimics.values()}
-    return _Prepared(ET.tostring(root, encoding="unicode"), continuous, list(values),
-                     kept if mimic == "couple" else [], [jn for jn in values if jn in in_groups])
-
-
-def _rewrite_joints(root, source: str, values: dict[str, float]) -> set[str]:
-    """Lock the joints in ``values``, drop remaining ``<mimic>`` tags, refuse unsupported
-    joint types and closed loops; returns the names of the continuous joints (made revolute)."""
-    from .urdf_check import normalized_axis, vector
-    continuous: set[str] = set()
-    for j in root.findall("joint"):
-        name = j.get("name", "?")
-        if name in values:
-            _bake_joint_value(j, values[name])
-        for el in j.findall("mimic"):
-            j.remove(el)
-        jtype = j.get("type")
-        if jtype in ("floating", "planar"):
-            raise ModelError(f"joint '{name}' in {source} is {jtype}: only revolute, continuous, "
-                             "prismatic and fixed joints are supported; make it fixed or remove it")
-        if jtype not in ("revolute", "continuous", "prismatic", "fixed"):
-            raise ModelError(f"joint '{name}' in {source} has unsupported type '{jtype}'; "
-                             "use revolute, continuous, prismatic or fixed")
-        if j.find("parent") is None or j.find("child") is None:
-            raise ModelError(f"malformed URDF {source}: joint '{name}' lacks <parent> or <child>")
-        for ax in j.findall("axis"):  # urdfdom's own normalisation overflows for 1e200
-            v = vector(ax, "xyz", f"{source}: joint '{name}'")
-            if v is not None and any(v):
-                ax.set("xyz", " ".join(repr(x) for x in normalized_axis(v)))
-        if jtype == "continuous":
-            continuous.add(name)
-            j.set("type", "revolute")
-            lim = j.find("limit")
-            if lim is None:
-                lim = ET.SubElement(j, "limit", {"effort": "0", "velocity": "0"})
-            lim.set("lower", repr(-math.pi))
-            lim.set("upper", repr(math.pi))
-    # A link may be the child of at most one joint: anything else is a closed loop.
-    children: dict[str, str] = {}
-    for j in root.findall("joint"):
-        child = j.find("child")
-        c = child.get("link") if child is not None else None
-        if c is None:       # Pinocchio's parser reports a joint without a child link
-            continue
-        if c in children:
-            raise ModelError(f"link '{c}' in {source} is the child of joints '{children[c]}' and "
-                             f"'{j.get('name')}': closed kinematic loops are not supported")
-        children[c] = j.get("name", "")
-    return continuous
-
-
-def _prepare_urdf(text: str, source: str, lock: Sequence[str] = ()) -> tuple[str, set[str]]:
-    """Validate a URDF, lock the joints in ``lock`` at 0 (they become fixed), and turn
-    ``continuous`` joints into revolute ones over [-π, π] (:func:`_prepare` without the
-    mimic defaults).  Returns the rewritten XML text and the names of the continuous joints."""
-    p = _prepare(text, source, lock)
-    return p.text, p.continuous
-
-
-def coupling_for(names: Sequence[str], mimics: Sequence[Mimic]) -> Coupling:
-    """``q = A q_r + b`` for the model's joints ``names`` (Pinocchio order) given the kept mimics."""
-    follow = {m.joint: m for m in mimics}
-    free = [nm for nm in names if nm not in follow]
-    A = np.zeros((len(names), len(free)))
-    b = np.zeros(len(names))
-    for i, nm in enumerate(names):
-        if nm in follow:
-            m = follow[nm]
-            A[i, free.index(m.driver)] = m.multiplier
-            b[i] = m.offset
-        else:
-            A[i, free.index(nm)] = 1.0
-    return Coupling(A, b, free, list(mimics))
-
-
 def _joint_kind(jm) -> str | None:
     short = jm.shortname()
     if short in _REVOLUTE:
@@ -930,7 +406,8 @@ def _read_description(path: Path, xacro_args: dict[str, str] | None,
                       package_path: Sequence[str | os.PathLike] | None) -> str:
     """The URDF text of ``path`` (a ``.xacro`` file is expanded first)."""
     if path.suffix.lower() == ".xacro":
-        from .._util.files import check_input, note_input
+        from .._util.reading import check_input
+        from .._util.run import note_input
         from .packages import expand_xacro
         try:
             check_input(path, "xacro file")  # a FIFO or device is refused, never read
@@ -940,19 +417,8 @@ def _read_description(path: Path, xacro_args: dict[str, str] | None,
         return expand_xacro(path, xacro_args, package_path)
     if xacro_args:
         raise ModelError(f"--xacro-arg applies to .xacro files; {path.name} is not one")
-    from .._util.files import read_input_text
+    from .._util.reading import read_input_text
     try:
         return read_input_text(path, "URDF")
     except UserError as e:
         raise ModelError(str(e)) from None
-
-
-def _build_model(text: str, path: Path) -> pin.Model:
-    """Pinocchio's model of the prepared URDF text; urdfdom's own message on failure."""
-    model, failure, cpp = _build_model_any(text)
-    if failure is not None:
-        # urdfdom's own messages (if any) name the cause better than "not a valid URDF model"
-        cause = [ln.strip() for ln in "".join(cpp).splitlines() if ln.strip()]
-        raise ModelError(f"Pinocchio could not build {path}: "
-                         + (f"{cause[0]} ({failure})" if cause else failure))
-    return model

@@ -137,6 +137,8 @@ class SweepResult(Result):
     """Rows of ``{label, value, LE, PI, final_error, limit_violations, error}`` and the
     Spearman correlation of LE and PI."""
 
+    text_renderer = "linearity.present.text:sweep_text"
+
     param: str | None
     rows: list[dict]
     correlation: dict
@@ -303,7 +305,7 @@ def load_design_robot(path, base):
     from ..model.robot import load_robot
     path = Path(path)
     if path.suffix.lower() == ".json":
-        from .._util.files import read_input_text
+        from .._util.reading import read_input_text
         try:
             data = json.loads(read_input_text(path, "design"))
         except RecursionError:

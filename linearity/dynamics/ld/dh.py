@@ -58,6 +58,8 @@ class DHJoint:
 class DHTable(Result):
     """A serial chain in modified DH, plus the placement of ``B_0`` in the base frame."""
 
+    text_renderer = "linearity.present.text:dh_text"
+
     joints: list[DHJoint]
     name: str = "chain"
     base_R: np.ndarray = field(default_factory=lambda: np.eye(3))
@@ -449,7 +451,7 @@ def load_dh_table(path: str) -> DHTable:
     :class:`DHError` naming the joint and the key."""
 
     from ..._util.errors import UserError
-    from ..._util.files import read_input_text
+    from ..._util.reading import read_input_text
     try:
         text = read_input_text(path, "DH table")
     except UserError as e:
