@@ -12,7 +12,13 @@ minimum lengths and clearances from the links (studies/designs/panda_payload_bui
 Re-designed for the corrected geometry (issue 28): fixed points beside the links (convex, seconds),
 the elbow at q4 ≥ −2.4 rad; both hold every limit (studies/designs/README.md).
 
-Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]``.
+With ``--catalogue`` only the catalogue design (issue 29: built-in catalogue parts behind pulleys on the
+buildable fixed layout; studies/designs/panda_payload_catalogue_fixed.toml): per payload level, LE, the
+RMS gravity torque left on each joint and PD PI from MuJoCo, as in ur5_balancing.py (the torque target
+on joints 2 and 4, the joints the springs act across).
+
+Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]
+[--catalogue [--samples N]]``.
 """
 from __future__ import annotations
 
@@ -22,6 +28,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
+import _catalogue as Cat  # noqa: E402
 import _design_util as U  # noqa: E402
 import _payload as Pay  # noqa: E402
 
@@ -32,6 +39,11 @@ PAYLOAD_DESIGNS = [("fixed", "panda_payload_fixed.toml"), ("adjustable", "panda_
 #: geometry verdict is printed (both hold every limit: studies/designs/README.md)
 BUILDABLE_DESIGNS = [("buildable fixed", "panda_payload_buildable_fixed.toml"),
                      ("buildable adjustable", "panda_payload_buildable_adjustable.toml")]
+#: catalogue design over the rated payload (issue 29): built-in catalogue parts behind pulleys on the
+#: buildable fixed layout; only with --catalogue, which runs it alone (studies/_catalogue.py)
+CATALOGUE_DESIGNS = [("catalogue fixed", "panda_payload_catalogue_fixed.toml")]
+#: the joints the springs act across (sh across joint 2, el across joint 4): the torque target's joints
+CATALOGUE_TARGET_JOINTS = (2, 4)
 DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
            ("springs", "panda_balance_springs.toml"),
            ("springs + counterweights", "panda_balance_both.toml"),
@@ -62,7 +74,20 @@ def main() -> int:
     p.add_argument("--buildable", action="store_true",
                    help="also the designs with geometry limits over the rated payload (seconds each; "
                         "both hold every limit: studies/designs/README.md)")
+    p.add_argument("--catalogue", action="store_true",
+                   help="only the catalogue designs (parts behind pulleys, issue 29): per payload level LE, the RMS "
+                        "torque left per joint and PD PI from MuJoCo (minutes)")
+    p.add_argument("--samples", type=int, default=Cat.SAMPLES,
+                   help=f"configurations for the RMS torque of --catalogue (default {Cat.SAMPLES})")
     args = p.parse_args()
+    if args.samples < 2:
+        p.error(f"--samples {args.samples}: give at least 2 configurations")
+    if args.catalogue:
+        cat = Cat.run_catalogue(CATALOGUE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out),
+                                target_joints=CATALOGUE_TARGET_JOINTS, simulate_runs=not args.no_sim,
+                                samples=args.samples)
+        U.emit(args, {"catalogue": {k: v for k, v in cat.items() if k != "text"}}, cat["text"].lstrip("\n"))
+        return 0
     s = Bal.run_study("panda_balancing", "Panda (example-robot-data, fingers locked)", DESIGNS, GAINS, STEP_DEG, 3.0,
                       args, target={"text": _target}, simulate_runs=not args.no_sim)
     text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"

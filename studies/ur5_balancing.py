@@ -9,7 +9,13 @@ payload, its expected LE minimised) and an adjustable one (the shoulder springs'
 level), LE per level and its expectation next to the original arm's, and PD PI at 0, 2.5 and 5 kg
 in the toolkit's simulator and in MuJoCo from the exported MJCF (studies/designs/ur5_payload_*.toml).
 
-Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]``.
+With ``--catalogue`` only the catalogue designs (issue 29: built-in catalogue parts behind pulleys on
+the buildable layout, fixed and adjustable; studies/designs/ur5_payload_catalogue_*.toml): per payload
+level, LE, the RMS gravity torque left on each joint and PD PI, from MuJoCo with the springs as
+tendons over their pulleys (target: joints 2 and 3 ≥ 90 % below the original arm's).
+
+Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]
+[--catalogue [--samples N]]``.
 """
 from __future__ import annotations
 
@@ -19,6 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _balancing as Bal  # noqa: E402
+import _catalogue as Cat  # noqa: E402
 import _design_util as U  # noqa: E402
 import _payload as Pay  # noqa: E402
 
@@ -31,6 +38,13 @@ PAYLOAD_DESIGNS = [("fixed", "ur5_payload_fixed.toml"), ("adjustable", "ur5_payl
 BUILDABLE_DESIGNS = [("buildable fixed", "ur5_payload_buildable_fixed.toml"),
                      ("buildable adjustable", "ur5_payload_buildable_adjustable.toml"),
                      ("adjustable 1.2 kN", "ur5_payload_buildable_adjustable_force.toml")]
+#: catalogue designs over the rated payload (issue 29): built-in catalogue parts behind pulleys on the
+#: buildable layout, fixed and adjustable (one screw per spring: its anchor re-set per level on a rail);
+#: only with --catalogue, which runs them alone (the per-level table from MuJoCo: studies/_catalogue.py)
+CATALOGUE_DESIGNS = [("catalogue fixed", "ur5_payload_catalogue_fixed.toml"),
+                     ("catalogue adjustable", "ur5_payload_catalogue_adjustable.toml")]
+#: the joints whose RMS torque the target (≥ 90 % below the original's, issue 29) is on
+CATALOGUE_TARGET_JOINTS = (2, 3)
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
            ("springs", "ur5_balance_springs.toml"),
            ("springs + counterweights", "ur5_balance_both.toml"),
@@ -92,7 +106,20 @@ def main() -> int:
     p.add_argument("--buildable", action="store_true",
                    help="also the buildable designs over the rated payload (geometry limits, own links "
                         "and spring pairs included: studies/designs/README.md)")
+    p.add_argument("--catalogue", action="store_true",
+                   help="only the catalogue designs (parts behind pulleys, issue 29): per payload level LE, the RMS "
+                        "torque left per joint and PD PI from MuJoCo (minutes)")
+    p.add_argument("--samples", type=int, default=Cat.SAMPLES,
+                   help=f"configurations for the RMS torque of --catalogue (default {Cat.SAMPLES})")
     args = p.parse_args()
+    if args.samples < 2:
+        p.error(f"--samples {args.samples}: give at least 2 configurations")
+    if args.catalogue:
+        cat = Cat.run_catalogue(CATALOGUE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out),
+                                target_joints=CATALOGUE_TARGET_JOINTS, simulate_runs=not args.no_sim,
+                                samples=args.samples)
+        U.emit(args, {"catalogue": {k: v for k, v in cat.items() if k != "text"}}, cat["text"].lstrip("\n"))
+        return 0
     s = Bal.run_study("ur5_balancing", "UR5 (example-robot-data)", DESIGNS, GAINS, STEP_DEG, 3.0, args,
                       target={"text": _target}, simulate_runs=not args.no_sim)
     text = s["text"] + f"\nfigures: {', '.join(s['figures'])}"
