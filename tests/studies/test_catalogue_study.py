@@ -91,3 +91,48 @@ def test_ur5_catalogue_study_table_matches_its_reports(tmp_path):
             assert j2[2] == pytest.approx(100 * (1 - rms1[1] / rms0[1]), abs=0.06)
             verdict = row[-1]
             assert verdict == ("met" if min(j2[2], j3[2]) >= 90 else "NOT met")
+
+
+@pytest.mark.slow
+def test_panda_catalogue_study_json_matches_its_report(tmp_path):
+    """``panda_balancing.py --catalogue --json``: per level the LE of report.json, the original arm's
+    RMS torque from Pinocchio and the design's from MuJoCo on the written files."""
+    pytest.importorskip("mujoco")
+    from linearity._util.pin import pin
+    from linearity.model.payload import Payload, with_payload
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import load_springs
+    from linearity.present.export.mjcf_torque import mujoco_static_torques, sobol_configurations
+
+    env = dict(os.environ, MPLBACKEND="Agg")
+    p = subprocess.run([sys.executable, str(STUDIES / "panda_balancing.py"), "--catalogue", "--no-sim", "--json",
+                        "--samples", str(SAMPLES), "--out", str(tmp_path)], cwd=ROOT, env=env,
+                       capture_output=True, text=True, timeout=900)
+    assert p.returncode == 0, p.stderr[-2000:]
+    cat = json.loads(p.stdout)["catalogue"]
+    assert cat["samples"] == SAMPLES and cat["target_joints"] == [2, 4]
+    d = cat["designs"]["catalogue fixed"]
+    folder = tmp_path / "payload_catalogue_fixed"
+    rep = json.loads((folder / "report.json").read_text())
+    pl = rep["payload"]
+    assert d["reduction_pct"] == pytest.approx(pl["reduction_pct"], rel=1e-12)
+    q = sobol_configurations(np.asarray(rep["region"]), SAMPLES, 0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        urdf = load_robot(str(folder / "panda_payload_catalogue_fixed.urdf"), lock=rep["locked"])
+        panda = load_robot("panda")
+    assert len(d["levels"]) == len(pl["levels"]) == 7
+    for row, lv in zip(d["levels"], pl["levels"]):
+        assert row["LE_after"] == pytest.approx(lv["LE_after"], rel=1e-12)
+        assert row["LE_reduction_pct"] == pytest.approx(lv["reduction_pct"], rel=1e-12)
+        orig = with_payload(panda, Payload(lv["mass"], pl["link"], tuple(pl["point"])))
+        data = orig.model.createData()
+        g = np.array([pin.computeGeneralizedGravity(orig.model, data, qi) for qi in q])
+        np.testing.assert_allclose(row["rms_before"], np.sqrt(np.mean(g ** 2, axis=0)), rtol=1e-6, atol=1e-9)
+        built = with_payload(urdf, Payload(lv["mass"], pl["link"], tuple(pl["point"])))
+        built.springs = load_springs(folder / lv["springs"])
+        rms1 = np.sqrt(np.mean(mujoco_static_torques(built, q) ** 2, axis=0))
+        np.testing.assert_allclose(row["rms_after"], rms1, rtol=1e-6, atol=1e-9)
+        red = {j: 100 * (1 - row["rms_after"][j] / row["rms_before"][j]) for j in (1, 3)}   # joints 2 and 4
+        assert [row["rms_reduction_pct"][j] for j in (1, 3)] == pytest.approx([red[1], red[3]])
+        assert row["target_met"] == (min(red.values()) >= 90)
