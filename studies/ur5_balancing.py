@@ -15,7 +15,7 @@ level, LE, the RMS gravity torque left on each joint and PD PI, from MuJoCo with
 tendons over their pulleys (target: joints 2 and 3 ≥ 90 % below the original arm's).
 
 Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]
-[--catalogue [--samples N]]``.
+[--catalogue [--which fixed|adjustable] [--samples N]]``.
 """
 from __future__ import annotations
 
@@ -109,13 +109,16 @@ def main() -> int:
     p.add_argument("--catalogue", action="store_true",
                    help="only the catalogue designs (parts behind pulleys, issue 29): per payload level LE, the RMS "
                         "torque left per joint and PD PI from MuJoCo (minutes)")
+    p.add_argument("--which", choices=["fixed", "adjustable"], default=None,
+                   help="with --catalogue: only this catalogue design (the adjustable one takes minutes)")
     p.add_argument("--samples", type=int, default=Cat.SAMPLES,
                    help=f"configurations for the RMS torque of --catalogue (default {Cat.SAMPLES})")
     args = p.parse_args()
     if args.samples < 2:
         p.error(f"--samples {args.samples}: give at least 2 configurations")
     if args.catalogue:
-        cat = Cat.run_catalogue(CATALOGUE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out),
+        designs = [d for d in CATALOGUE_DESIGNS if args.which is None or d[0] == f"catalogue {args.which}"]
+        cat = Cat.run_catalogue(designs, GAINS, STEP_DEG, 3.0, Path(args.out),
                                 target_joints=CATALOGUE_TARGET_JOINTS, simulate_runs=not args.no_sim,
                                 samples=args.samples)
         U.emit(args, {"catalogue": {k: v for k, v in cat.items() if k != "text"}}, cat["text"].lstrip("\n"))

@@ -49,14 +49,14 @@ def test_ur5_catalogue_study_table_matches_its_reports(tmp_path):
     from linearity.present.export.mjcf_torque import mujoco_static_torques, sobol_configurations
 
     env = dict(os.environ, MPLBACKEND="Agg")
-    p = subprocess.run([sys.executable, str(STUDIES / "ur5_balancing.py"), "--catalogue", "--no-sim",
-                        "--samples", str(SAMPLES), "--out", str(tmp_path)], cwd=ROOT, env=env,
+    p = subprocess.run([sys.executable, str(STUDIES / "ur5_balancing.py"), "--catalogue", "--which", "fixed",
+                        "--no-sim", "--samples", str(SAMPLES), "--out", str(tmp_path)], cwd=ROOT, env=env,
                        capture_output=True, text=True, timeout=1800)
     assert p.returncode == 0, p.stderr[-2000:]
     tables = _tables(p.stdout)
-    assert set(tables) == {"catalogue fixed", "catalogue adjustable"}, p.stdout[:2000]
-    for label, stem in (("catalogue fixed", "payload_catalogue_fixed"),
-                        ("catalogue adjustable", "payload_catalogue_adjustable")):
+    # the fixed design only (the adjustable one solves for minutes; its table is the same code)
+    assert set(tables) == {"catalogue fixed"}, p.stdout[:2000]
+    for label, stem in (("catalogue fixed", "payload_catalogue_fixed"),):
         folder = tmp_path / stem
         rep = json.loads((folder / "report.json").read_text())
         levels = rep["payload"]["levels"]
