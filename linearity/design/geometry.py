@@ -35,6 +35,7 @@ the end by the final check, which does not by how much, and the smallest margin 
 """
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import casadi as ca
@@ -349,15 +350,17 @@ def _key_link(key: int, i: int, j: int) -> int:
 
 
 def screened_nearest(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q: np.ndarray,
-                     k: int = 1, trim: float = 0.0) -> dict[int, list[tuple[float, int]]]:
-    """Per distance key of :func:`_distances`: the ``k`` smallest distances (m) over the rows of
-    ``Q`` with their rows, ascending, equal to those of coal's distances at every row: the face
-    bound (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is
-    called until the bound passes the k-th smallest distance found."""
+                     k: int = 1, trim: float = 0.0, keys: list[int] | None = None
+                     ) -> dict[int, list[tuple[float, int]]]:
+    """Per distance key of :func:`_distances` (``keys``: only those): the ``k`` smallest
+    distances (m) over the rows of ``Q`` with their rows, ascending, equal to those of coal's
+    distances at every row: the face bound
+    (:func:`~linearity.model.collision.segment_lower_bound`) orders the rows, and coal is called
+    until the bound passes the k-th smallest distance found."""
     R, t = poses(robot, cm, Q)
     A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
     out: dict[int, list[tuple[float, int]]] = {}
-    for g in other_links(cm, i, j) + [-1, -2]:
+    for g in (other_links(cm, i, j) + [-1, -2] if keys is None else keys):
         h = _key_link(g, i, j)
         X, Y = key_segment(g, A, D, trim)
         rad = radius
@@ -732,6 +735,9 @@ def limits_verdict(res) -> dict | None:
                                        "planes moved): more exchange rounds, or wider attachment boxes"))
         pv, pm = _pair_level_violations(res, lev)
         out, margins = out + pv, margins + pm
+        if getattr(res, "parts", None):
+            bv, bm = _part_level_violations(res, lev)
+            out, margins = out + bv, margins + bm
     ok = not out
     geometric = any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs)
     small = min(margins, key=lambda m: m[0]) if margins else None
@@ -744,6 +750,182 @@ def limits_verdict(res) -> dict | None:
             "method": (f"numerical: {FINAL_POINTS} Sobol configurations and the region's corners, each distance "
                        f"polished locally from its {POLISH_STARTS} worst, and the clearance samples (not a "
                        "certificate; tested against 20,000 random configurations)")}
+
+
+# ---------------------------------------------------------------------------- spring bodies
+def own_body_segment(H, E, P, trim: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The part of a spring body ``H → E`` (its link's frame) that keeps clear of its own link:
+    all but the hook bracket's ``trim`` (m) next to H and the pulley bracket's ``trim`` next to
+    the pulley P, measured along the mount line (None: nothing left)."""
+    H, E, P = (np.asarray(v, float) for v in (H, E, P))
+    L = float(np.linalg.norm(P - H))
+    u = (P - H) / max(L, 1e-15)
+    t1 = min(float(np.linalg.norm(E - H)), L - trim)
+    if t1 <= trim:
+        return None
+    return H + trim * u, H + t1 * u
+
+
+def body_distances(robot, cm: CollisionModel, link: int, H, E, P, radius: float, trim: float, Q: np.ndarray,
+                   others: list[tuple]) -> list[tuple[str, float, list | None]]:
+    """The smallest distance (m) of a spring body (the capsule ``H → E`` of ``radius`` fixed on
+    ``link``, its frame) over the configurations ``Q``: to its own link beyond the brackets
+    (:func:`own_body_segment`; static), to every other link's hull (screened as the springs'
+    clearances, :func:`screened_minima`), and to each of ``others`` (``(from link, to link,
+    point, point, radius, name)``: the other springs' lines and bodies; closed form).  Returns
+    ``(what, distance, q)`` per item (q None for the static one)."""
+    from ..model.collision import segment_distance as seg_dist
+    out: list[tuple[str, float, list | None]] = []
+    own = own_body_segment(H, E, P, trim)
+    if own is not None:
+        d0 = seg_dist(cm.hulls[link], (np.eye(3), np.zeros(3)), own[0], own[1], radius)[0]
+        out.append((f"link {link} ({cm.hulls[link].name}, own link, beyond the brackets)", float(d0), None))
+    keys = [g for g in range(len(cm.hulls)) if g != link]
+    for g, (v, k) in {g: b[0] for g, b in screened_nearest(robot, cm, link, link, H, E, radius, Q,
+                                                             keys=keys).items()}.items():
+        out.append((f"link {g} ({cm.hulls[g].name})", float(v), Q[k].tolist()))
+    for fl, tl, a, d, r2, name in others:
+        pd = pair_distances(robot, cm, (link, link, _numeric(H), _numeric(E)), (fl, tl, _numeric(a), _numeric(d)),
+                            radius, r2, Q)
+        k = int(np.argmin(pd))
+        out.append((name, float(pd[k]), Q[k].tolist()))
+    return out
+
+
+def body_check(robot, cm: CollisionModel, link: int, H, E, P, radius: float, trim: float, region: np.ndarray,
+               others: list[tuple], clearance: float) -> list[dict]:
+    """:func:`body_distances` by the final check: :data:`FINAL_POINTS` Sobol configurations and
+    the region's corners, each distance polished locally from its :data:`POLISH_STARTS` worst
+    (as :func:`spring_check`); ``[{"against", "distance", "q"}]``."""
+    from ..model.collision import segment_distance as seg_dist
+    Q = search_set(region, FINAL_POINTS, True)
+    out = []
+    own = own_body_segment(H, E, P, trim)
+    if own is not None:
+        out.append({"against": f"link {link} ({cm.hulls[link].name}, own link, beyond the brackets)",
+                    "link": link, "distance": float(seg_dist(cm.hulls[link], (np.eye(3), np.zeros(3)), own[0],
+                                                             own[1], radius)[0]), "q": None})
+    a, d = _numeric(H), _numeric(E)
+    keys = [g for g in range(len(cm.hulls)) if g != link]
+    for g, best in screened_nearest(robot, cm, link, link, a, d, radius, Q, k=POLISH_STARTS, keys=keys).items():
+        def fun(qq, g=g):
+            return _distances(robot, cm, link, link, a, d, radius, qq, only=g)[g]
+        tight = best[0][0] < clearance + EXCHANGE_POLISH_MARGIN
+        val, q = min((_polish(fun, Q[kk], region, tight) for _, kk in best), key=lambda r: r[0])
+        out.append({"against": f"link {g} ({cm.hulls[g].name})", "link": g, "distance": val, "q": q.tolist()})
+    for fl, tl, pa, pd, r2, name in others:
+        chk = pair_check(robot, cm, (link, link, a, d), (fl, tl, _numeric(pa), _numeric(pd)), radius, r2, region,
+                         final=True, clearance=clearance)
+        out.append({"against": name, "link": None, **chk})
+    return out
+
+
+def part_checks(res, level: int = 0) -> list[dict]:
+    """The final check of every catalogue part behind a pulley at payload level ``level``
+    (0-based; cached on the result): the cable's wrap arc and fleet angle over
+    :data:`FINAL_POINTS` Sobol configurations and the region's corners, the wrap arc's extremes
+    polished locally (:func:`linearity.model.pulley.wrap_summary`); the body's fit on its mount
+    line, its hook bracket, and the body's clearance (:func:`body_check`) from its own link
+    beyond the brackets, every other link and the other springs' lines and bodies."""
+    key = f"_part_checks{level}"
+    if key in res.__dict__:
+        return res.__dict__[key]
+    from ..model.pulley import anchor_positions, body_link, bundle_radius, pulley_axis, wrap_angles, wrap_summary
+    from ..model.springs import length_max
+    from .parts import realise_springs
+    pr = res.problem
+    region = np.asarray(pr.index.region, float)
+    choices = getattr(res, "parts", None) or []
+    springs = realise_springs(res, level)
+    info = res.springs(level)
+    cm = load_collision(pr.robot) if any(pr.springs[c.index]["spec"].geometric for c in choices) else None
+    Q = search_set(region, FINAL_POINTS, True)
+    bodies = {}
+    for ch in choices:
+        s = springs[ch.index]
+        d_hi = float(length_max(pr.robot, s.from_link, s.link, s.point_prev, s.point, region)[0])
+        u = (s.pulley - s.hook) / np.linalg.norm(s.pulley - s.hook)
+        longest = s.free_length + float(s.extension(d_hi))
+        bodies[ch.index] = (body_link(pr.robot, s), s.hook, s.hook + longest * u,
+                            bundle_radius(s.outer_diameter or 0.0, s.count), longest)
+    out = []
+    for ch in choices:
+        s, sp = springs[ch.index], pr.springs[ch.index]["spec"]
+        link, H, E, radius, longest = bodies[ch.index]
+        wrap = wrap_summary(pr.robot, s, Q)
+        ax = pulley_axis(pr.robot, s)
+
+        def arc_at(qq, sign, s=s, ax=ax):
+            return sign * wrap_angles(s.hook - s.pulley, anchor_positions(pr.robot, s, qq), s.pulley_radius, ax)[0]
+        lo, hi = wrap["arc_range"]
+        arcs = arc_at(Q, 1.0)
+        for sign, k in ((1.0, int(np.argmin(arcs))), (-1.0, int(np.argmax(arcs)))):
+            val, _ = _polish(lambda qq, sign=sign: arc_at(qq, sign), Q[k], region)
+            lo, hi = (min(lo, val), hi) if sign > 0 else (lo, max(hi, -val))
+        from ..model.pulley import WRAP_MARGIN
+        wrap["arc_range"] = [lo, hi]
+        wrap["wrap_margin"] = float(min(lo - WRAP_MARGIN, math.pi - WRAP_MARGIN - hi))
+        item: dict[str, Any] = {"spring": ch.index, "name": sp.name, "wrap": wrap,
+                                "mount_line": float(np.linalg.norm(s.pulley - s.hook)), "body_longest": longest,
+                                "fit": float(np.linalg.norm(s.pulley - s.hook)) - s.pulley_radius - longest,
+                                "body_radius": radius, "body_link": link}
+        if cm is not None and sp.max_offset is not None:
+            item["hook_bracket"] = bracket_length(cm.hulls[link], H)
+        if cm is not None and sp.clearance is not None:
+            others = [(o.from_link, o.link, o.point_prev, o.point, pr.springs[k]["spec"].radius,
+                       f"spring {pr.springs[k]['spec'].name}")
+                      for k, (o, d) in enumerate(zip(springs, info)) if k != ch.index and d["used"]]
+            others += [(b[0], b[0], b[1], b[2], b[3], f"spring {pr.springs[k]['spec'].name}'s body")
+                       for k, b in bodies.items() if k != ch.index]
+            item["body"] = body_check(pr.robot, cm, link, H, E, s.pulley, radius, float(sp.max_offset or 0.0),
+                                      region, others, sp.clearance)
+        out.append(item)
+    res.__dict__[key] = out
+    return out
+
+
+def _part_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
+    """The limits of the catalogue parts behind pulleys (:func:`part_checks`) at one level:
+    violations and the bodies' clearance margins."""
+    from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN
+    pr = res.problem
+    out, margins = [], []
+    mass = pr.payload["levels"][lev] if pr.payload else None
+    for item in part_checks(res, lev):
+        rec = pr.springs[item["spring"]]
+        sp = rec["spec"]
+        if lev and not (_adjusts_points(sp) or sp.adjust):
+            continue
+        w = item["wrap"]
+        lo, hi = w["arc_range"]
+        ch = next(c for c in res.parts if c.index == item["spring"])
+        advice = (getattr(ch.hook_fit, "advice", None)
+                  or "move the hook (box_hook / rail_hook lets the design choose it)")
+        if w["wrap_margin"] < 0:
+            low = lo - WRAP_MARGIN < math.pi - WRAP_MARGIN - hi
+            value, req = (lo, WRAP_MARGIN) if low else (hi, math.pi - WRAP_MARGIN)
+            out.append(_violation(sp, rec, lev, mass, "wrap", value, req, what=(
+                f"cable wrap arc on its pulley ({lo:.3g}…{hi:.3g} rad; off the pulley in {w['cable_off_pulley']} of "
+                f"{w['samples']} configurations)"), hint=advice))
+        fl = max(w["fleet_angle"], w["hook_out_of_plane"])
+        if fl > FLEET_LIMIT + 1e-9:
+            out.append(_violation(sp, rec, lev, mass, "fleet_angle", fl, FLEET_LIMIT, what="cable or hook out of the "
+                                  "pulley's plane (rad)", hint="put the hook and the anchor in the pulley's plane"))
+        if item["fit"] < -GEOMETRY_TOL:
+            out.append(_violation(sp, rec, lev, mass, "body_fit", item["body_longest"],
+                                  item["mount_line"] - rec["spec"].pulley_radius, what="stretched body (m)",
+                                  hint="a longer mount line: move the hook farther from the pulley"))
+        if sp.max_offset is not None and item.get("hook_bracket", 0.0) > sp.max_offset + GEOMETRY_TOL:
+            out.append(_violation(sp, rec, lev, mass, "max_offset", item["hook_bracket"], sp.max_offset,
+                                  what="hook bracket", hint="move the hook (box) nearer its link"))
+        for b in item.get("body", []):
+            margins.append((b["distance"] - sp.clearance, sp.name + " body", b["against"], lev, b["q"]))
+            if b["distance"] < sp.clearance - GEOMETRY_TOL:
+                out.append(_violation(sp, rec, lev, mass, "clearance", b["distance"], sp.clearance,
+                                      what=f"spring body from {b['against']}",
+                                      q=b["q"], hint=f"it needs {sp.clearance - b['distance']:.4g} m more room: "
+                                                     "move the hook box, or a slimmer part"))
+    return out, margins
 
 
 # ---------------------------------------------------------------------------- spring ↔ spring

@@ -25,6 +25,8 @@ from .._util.errors import UserError
 RATE_WINDOW = 0.3
 #: alternatives listed per spring
 ALTERNATIVES = 4
+#: candidate parts (nearest rate first) whose hook is searched before the best one is kept
+HOOK_PART_TRIES = 6
 
 
 @dataclass
@@ -39,11 +41,13 @@ class Choice:
     hook: np.ndarray
     rate_continuous: float
     d_range: tuple[float, float]
+    axis: np.ndarray | None = None      # the pulley's axis (body link frame), chosen with the hook
+    hook_fit: Any = None                # linearity.design.hooks.HookFit
 
 
 def _hook_point(sp, pulley: np.ndarray) -> np.ndarray:
-    """H: the fixed hook, or the end of its rail / the corner of its box farthest from the pulley
-    (the longest mount line)."""
+    """The fixed hook, or the end of its rail / the corner of its box farthest from the pulley
+    (the longest mount line any hook can give: the room the part search allows)."""
     kind, where = sp.hook
     if kind == "at":
         return np.asarray(where, float)
@@ -75,6 +79,14 @@ def choose(res) -> list[Choice]:
     levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
     per_level = [res.spring_objects(lev) for lev in range(levels)]
     used = [d["used"] for d in res.springs()]
+    from ..model.pulley import bundle_radius
+    from .hooks import HookProblem, describe
+    cm = None
+    if any(rec["spec"].geometric and rec["spec"].catalogue for rec in pr.springs):
+        from ..model.collision import load_collision
+        cm = load_collision(pr.robot)
+    others = [(s.from_link, s.link, s.point_prev, s.point, rec["spec"].radius, f"spring {rec['spec'].name}")
+              for s, rec, u in zip(per_level[0], pr.springs, used) if u]
     out = []
     for i, rec in enumerate(pr.springs):
         sp = rec["spec"]
@@ -85,8 +97,8 @@ def choose(res) -> list[Choice]:
         parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
         pulleys = [lv[i].point_prev if sp.body == "from" else lv[i].point for lv in per_level]
-        hook = _hook_point(sp, pulleys[0])
-        room = min(float(np.linalg.norm(hook - p)) for p in pulleys) - sp.pulley_radius   # at every level
+        far = _hook_point(sp, pulleys[0])
+        room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
         shortest = min(parts, key=lambda p: p.free_length)
         if room < shortest.free_length:
             raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "
@@ -100,8 +112,25 @@ def choose(res) -> list[Choice]:
                    f"{near.breaks}") if near else f"no part within ±{RATE_WINDOW:.0%} of the rate"
             raise UserError(f"{sp.label}: no part of catalogue '{sp.catalogue}' fits {s0.stiffness:.4g} N/m over "
                             f"lines {d_lo:.3g}…{d_hi:.3g} m; {why}; widen count or ratio, or move the points")
-        out.append(Choice(i, sp.name, sp.catalogue, fits[0], fits[1:1 + ALTERNATIVES], hook, s0.stiffness,
-                          (d_lo, d_hi)))
+        mine = [o for o in others if o[5] != f"spring {sp.name}"]
+        best = None
+        for cand in fits[:HOOK_PART_TRIES]:      # a part that fits no hook gives way to the next
+            hp = HookProblem(pr.robot, sp, [lv[i] for lv in per_level], region, cand.body_length,
+                             bundle_radius(cand.part.outer_diameter or 0.0, cand.count), mine, cm)
+            fit = hp.search()
+            if best is None or fit.score > best[1].score:
+                best = (cand, fit, hp)
+            if fit.score >= 0:
+                break
+        assert best is not None
+        cand, fit, hp = best
+        fit.breaks = describe(fit, sp)
+        if fit.breaks:
+            fit.advice = hp.advice(fit)
+        alts = [c for c in fits if c is not cand][:ALTERNATIVES]
+        out.append(Choice(i, sp.name, sp.catalogue, cand, alts, fit.hook, s0.stiffness, (d_lo, d_hi), fit.axis, fit))
+        H, E = hp.body_ends(fit.hook)
+        others.append((hp.link, hp.link, H, E, hp.radius, f"spring {sp.name}'s body"))
     return out
 
 
@@ -167,7 +196,7 @@ def realise_springs(res, level: int = 0) -> list:
         out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
                                "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
                                p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part)
+                               p.tension_tolerance, p.part, ch.axis)
     return out
 
 

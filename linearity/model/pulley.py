@@ -29,6 +29,13 @@ import numpy as np
 
 from .springs import Spring, SpringError, _frame, _prepare, check_springs, proximal_link
 
+#: the cable's wrap arc on the pulley stays within [WRAP_MARGIN, π − WRAP_MARGIN] (rad) over the
+#: region: below it the anchor nears the line H P (the cable lifts off the pulley), above it the
+#: cable doubles back over the spring's body
+WRAP_MARGIN = 0.15
+#: the largest out-of-plane (fleet) angle of the cable, A → pulley, and of the hook (rad)
+FLEET_LIMIT = math.radians(3.0)
+
 
 @dataclass(frozen=True)
 class SpringBody:
@@ -98,6 +105,79 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
         L[straight] = np.linalg.norm(ha, axis=1)
         grad[straight] = ha / L[straight][:, None]
     return L, grad
+
+
+def wrap_angles(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis) -> tuple[np.ndarray, np.ndarray, float]:
+    """The cable's wrap arc (rad, (n,)) on the pulley (radius ``rho``, centre at the origin,
+    unit ``axis``; the cable wraps counter-clockwise about it, as in :func:`path_length`), the
+    fleet angle of the cable P → A out of the pulley's plane (rad, (n,)) and the hook's
+    out-of-plane angle (rad).  ``h_vec`` = H − P (3,), ``a_vec`` = A − P (n, 3).  The arc is
+    ``ψ_A − acos(ρ/d) − ψ_H − acos(ρ/h)`` in the plane (mod 2π, in (−π/2, 3π/2]; negative: the
+    cable has left the pulley); an anchor within ``rho`` of the axis gets ``−π/2``."""
+    a_vec = np.atleast_2d(np.asarray(a_vec, float))
+    n = np.asarray(axis, float) / np.linalg.norm(axis)
+    zh, za = float(h_vec @ n), a_vec @ n
+    hp, ap = h_vec - zh * n, a_vec - za[:, None] * n
+    h, d = float(np.linalg.norm(hp)), np.linalg.norm(ap, axis=1)
+    if h <= rho:
+        raise SpringError(f"the hook is within the pulley radius {rho:g} m of the pulley axis")
+    e1 = hp / h
+    e2 = np.cross(n, e1)
+    inside = d <= rho * (1 + 1e-9)
+    psi = np.arctan2(ap @ e2, ap @ e1)
+    arc = psi - np.arccos(np.minimum(rho / np.maximum(d, 1e-300), 1.0)) - math.acos(rho / h)
+    arc = np.mod(arc + 0.5 * math.pi, 2 * math.pi) - 0.5 * math.pi
+    arc = np.where(inside, -0.5 * math.pi, arc)
+    fleet = np.arcsin(np.minimum(np.abs(za) / np.maximum(np.linalg.norm(a_vec, axis=1), 1e-300), 1.0))
+    tilt = math.asin(min(abs(zh) / float(np.linalg.norm(h_vec)), 1.0))
+    return arc, fleet, tilt
+
+
+def wrap_margin(arc: np.ndarray) -> float:
+    """The smallest margin (rad) of the wrap arcs ``arc`` to [WRAP_MARGIN, π − WRAP_MARGIN]
+    (negative: broken)."""
+    arc = np.asarray(arc, float)
+    return float(min(arc.min() - WRAP_MARGIN, math.pi - WRAP_MARGIN - arc.max()))
+
+
+def natural_axis(robot, spring: Spring) -> np.ndarray | None:
+    """The pulley axis a spring's motion asks for (unit, body link frame): the common axis of
+    the revolute joints between its two links when they are all parallel (the anchor then moves
+    in planes normal to it), else None."""
+    from .._util.pin import pin
+    from .springs import joint_axis, path_joints
+    i, j = proximal_link(robot, spring), spring.link
+    bl = body_link(robot, spring)
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, np.zeros(model.nq))
+    Rb = np.eye(3) if bl == 0 else np.asarray(data.oMi[bl].rotation)
+    axes = []
+    for k in path_joints(robot, i, j):
+        kind, ax = joint_axis(model, k)
+        if kind != "revolute":
+            return None
+        axes.append(Rb.T @ np.asarray(data.oMi[k].rotation) @ ax)
+    if not axes:
+        return None
+    a0 = axes[0] / np.linalg.norm(axes[0])
+    if any(np.linalg.norm(np.cross(a0, a)) > 1e-9 for a in axes[1:]):
+        return None
+    return a0
+
+
+def wrap_summary(robot, spring: Spring, Q, axis=None) -> dict:
+    """The wrap arc's range (rad) over the configurations ``Q``, its margin (:func:`wrap_margin`),
+    the cable's largest fleet angle and the hook's out-of-plane angle (rad), and the number of
+    configurations where the cable is off its pulley (arc < 0) or doubles back (arc > π)."""
+    n = pulley_axis(robot, spring) if axis is None else np.asarray(axis, float)
+    A = anchor_positions(robot, spring, np.atleast_2d(Q))
+    arc, fleet, tilt = wrap_angles(spring.hook - spring.pulley, A, spring.pulley_radius, n)
+    return {"arc_range": [float(arc.min()), float(arc.max())], "wrap_margin": wrap_margin(arc),
+            "fleet_angle": float(fleet.max()), "hook_out_of_plane": tilt,
+            "fleet_margin": FLEET_LIMIT - max(float(fleet.max()), tilt),
+            "cable_off_pulley": int((arc < 0).sum()), "doubled_back": int((arc > math.pi).sum()),
+            "samples": int(len(A)), "limits": {"wrap_margin": WRAP_MARGIN, "fleet_limit": FLEET_LIMIT}}
 
 
 def _axis(h_vec: np.ndarray, a_vec: np.ndarray) -> np.ndarray:
@@ -186,7 +266,7 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     L, grad = path_length(H - P, A, spring.pulley_radius, pulley_axis(robot, spring))
     d = np.linalg.norm(A, axis=1)
     err = L - h - d
-    off = np.linalg.norm(A - (H - P), axis=1) == L      # the straight path: the cable left the pulley
+    wrap = wrap_summary(robot, spring, Q)
     w0 = 0.5 * float(err.max() + err.min())
     k = spring.effective_rate
     ideal = spring.tension(d)[:, None] * (A / d[:, None])
@@ -201,7 +281,8 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     return {"wrap_allowance": w0, "axis": pulley_axis(robot, spring).tolist(),
             "length_error": float(np.abs(err - w0).max()),
             "force_error": float(f_err.max()), "force_error_share": float(f_err.max() / max(k * d.max(), 1e-300)),
-            "generalized_force_error": g_err.tolist(), "samples": len(Q), "cable_off_pulley": int(off.sum()),
+            "generalized_force_error": g_err.tolist(), "samples": len(Q), "cable_off_pulley": wrap["cable_off_pulley"],
+            "wrap": wrap,
             "method": "largest over scrambled-Sobol configurations of the region (numerical, not a bound "
                       "certificate)"}
 
@@ -219,9 +300,21 @@ def spring_body(robot, spring: Spring, region, Q=None) -> SpringBody:
     u = (P - H) / np.linalg.norm(P - H)
     ends = np.array([H, H + float(s.max()) * u])
     centre = H + 0.25 * float(s.min() + s.max()) * u
-    return SpringBody(spring.label, body_link(robot, spring), ends, 0.5 * (spring.outer_diameter or 0.0),
-                      float(spring.mass or 0.0), centre)
+    return SpringBody(spring.label, body_link(robot, spring), ends,
+                      bundle_radius(spring.outer_diameter or 0.0, spring.count), float(spring.mass or 0.0), centre)
 
 
-__all__ = ["SpringBody", "anchor_link", "anchor_positions", "body_link", "path_length", "pulley_axis", "pulley_force",
-           "pulley_summary", "region_samples", "spring_body"]
+def bundle_radius(outer_diameter: float, count: int = 1) -> float:
+    """The radius (m) of the circle around ``count`` parallel bodies of ``outer_diameter``
+    packed side by side (1: OD/2; 2: OD; 3: OD (1/2 + 1/√3); 4: OD (1 + √2)/2; more: a ring)."""
+    r = 0.5 * outer_diameter
+    if count <= 1:
+        return r
+    if count == 2:
+        return 2 * r
+    return r * (1.0 + 1.0 / math.sin(math.pi / count))
+
+
+__all__ = ["FLEET_LIMIT", "WRAP_MARGIN", "SpringBody", "anchor_link", "anchor_positions", "body_link", "bundle_radius",
+           "natural_axis", "path_length", "pulley_axis", "pulley_force", "pulley_summary", "region_samples",
+           "spring_body", "wrap_angles", "wrap_margin", "wrap_summary"]
