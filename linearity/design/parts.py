@@ -326,6 +326,18 @@ def _le_swapped(res, ch: Choice, alt) -> float:
     return float(build_index(pr.spec, robot, lengths=False, region=pr.index.region, spring_groups=()).value())
 
 
+def _hook_report(ch: Choice) -> dict | None:
+    """The hook search's result (:mod:`linearity.design.hooks`) of one part, JSON-ready."""
+    f = ch.hook_fit
+    if f is None:
+        return None
+    return {"hook": f.hook.tolist(), "pulley_axis": f.axis.tolist(), "margins": dict(f.margins), "score": f.score,
+            "breaks": f.breaks, "advice": f.advice, "arc_range": f.where.get("arc_range"),
+            "cable_off_pulley": f.where.get("cable_off_pulley"), "fleet_angle": f.where.get("fleet_angle"),
+            "clearance_against": f.where.get("clearance_against"),
+            "method": "the hook search's configurations (the final check, limits_check, measures them densely)"}
+
+
 def parts_report(res) -> dict | None:
     """``parts`` (per spring: chosen part, alternatives with LE, mass and cost), ``bom`` and
     ``joint_loads`` of a design with catalogue parts (None without)."""
@@ -347,6 +359,7 @@ def parts_report(res) -> dict | None:
                       "line_range_continuous": list(ch.d_range), "chosen": row(ch.chosen, res.le_after),
                       "alternatives": alts,
                       "alternatives_note": "LE with only this spring's rate and body mass swapped (points kept)",
+                      "hook": _hook_report(ch),
                       "body_mass_at": "the body's centre at mid-travel, fixed on its link (it moves ±(s_max − "
                                       "s_min)/4 along the mount line)"})
     bom = [bom_entry(pr.robot, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]

@@ -1,0 +1,181 @@
+"""Pulley mounts: the wrap arc against an independent tangent construction, the bodies'
+clearance against brute-force coal, a fixed hook that lets the cable leave its pulley is
+flagged, and a hook chosen in a box keeps the cable on its pulley over an independent denser
+sample."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from linearity.design.pipeline import optimize
+from linearity.design.spec import loads_design
+from linearity.model.pulley import WRAP_MARGIN, wrap_angles
+
+DESIGN = Path(__file__).resolve().parents[2] / "studies" / "designs" / "planar_3r_catalogue.toml"
+
+
+def _frame(n):
+    n = np.asarray(n, float) / np.linalg.norm(n)
+    t = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(n, t)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(n, e1), n
+
+
+def construct_arc(h, a, rho, n) -> float:
+    """The counter-clockwise (about n) wrap from the tangent points, built explicitly: the
+    tangent point from H where the cable arrives moving counter-clockwise, the one towards A
+    where it leaves counter-clockwise, and the angle between them in [0, 2π)."""
+    e1, e2, n = _frame(n)
+    H = np.array([h @ e1, h @ e2])
+    A = np.array([a @ e1, a @ e2])
+
+    def tangents(X):
+        r, phi = np.linalg.norm(X), math.atan2(X[1], X[0])
+        c = math.acos(rho / r)
+        return [rho * np.array([math.cos(phi + s * c), math.sin(phi + s * c)]) for s in (1, -1)]
+
+    def cross(u, v):
+        return u[0] * v[1] - u[1] * v[0]
+    th = next(t for t in tangents(H) if cross(t, t - H) > 0)        # arriving: moving counter-clockwise
+    ta = next(t for t in tangents(A) if cross(t, A - t) > 0)        # leaving counter-clockwise
+    return (math.atan2(ta[1], ta[0]) - math.atan2(th[1], th[0])) % (2 * math.pi)
+
+
+def test_wrap_arc_against_an_explicit_tangent_construction():
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        n = rng.normal(size=3)
+        e1, e2, n = _frame(n)
+        rho = rng.uniform(0.005, 0.03)
+        h = rng.uniform(0.1, 0.8) * (math.cos(t := rng.uniform(0, 2 * math.pi)) * e1 + math.sin(t) * e2)
+        a = np.array([rng.uniform(0.05, 0.6) * (math.cos(s) * e1 + math.sin(s) * e2)
+                      for s in rng.uniform(0, 2 * math.pi, 5)])
+        arc, fleet, tilt = wrap_angles(h, a, rho, n)
+        for k in range(len(a)):
+            ref = construct_arc(h, a[k], rho, n)
+            assert (arc[k] - ref) % (2 * math.pi) == pytest.approx(0.0, abs=1e-9) or \
+                (arc[k] - ref) % (2 * math.pi) == pytest.approx(2 * math.pi, abs=1e-9)
+        assert fleet.max() < 1e-9 and tilt < 1e-9
+        # out of the plane: the fleet angle is the cable's elevation above the pulley's plane
+        z = rng.uniform(-0.05, 0.05)
+        _, fl, _ = wrap_angles(h, a + z * n, rho, n)
+        assert np.allclose(fl, np.arcsin(abs(z) / np.linalg.norm(a + z * n, axis=1)), atol=1e-12)
+
+
+def _design(text_edit=None):
+    text = DESIGN.read_text()
+    if text_edit:
+        text = text_edit(text)
+    return optimize(loads_design(text, source=str(DESIGN), base=DESIGN.parent), out=None, plots=False)
+
+
+def test_fixed_hook_that_lets_the_cable_leave_its_pulley_is_flagged():
+    run = _design(lambda t: t.replace("box_hook = [[-0.45, -0.45, 0.0], [0.1, 0.05, 0.0]]",
+                                      "hook = [-0.4, 0.05, 0.0]"))
+    rep = run.report
+    v = rep["limits_check"]
+    assert not v["all_hold"] and v["verdict"].startswith("NOT buildable")
+    wrap = [x for x in v["violations"] if x["limit"] == "wrap"]
+    assert len(wrap) == 1 and wrap[0]["spring"] == "elbow" and wrap[0]["value"] < 0
+    assert "a hook at [" in wrap[0]["hint"]                     # the point that would work
+    assert any("wrap arc" in w for w in rep["warnings"])
+    elbow = next(p for p in rep["parts"] if p["spring"] == "elbow")
+    assert elbow["hook"]["breaks"] and elbow["hook"]["margins"]["wrap"] < 0
+
+
+@pytest.fixture(scope="module")
+def box_run():
+    return _design()
+
+
+def test_hook_chosen_in_its_box_keeps_the_cable_on_the_pulley_over_20000_configurations(box_run):
+    """An independent check: 20,000 uniform random configurations (not the design's Sobol set),
+    the anchor placed by Pinocchio's forward kinematics, the arc built from the tangents."""
+    import pinocchio as pin
+
+    from linearity.design.parts import realise_springs
+    res = box_run.result
+    assert box_run.report["limits_check"]["all_hold"]
+    s = realise_springs(res)[1]                               # the elbow: body on link 1, anchor on 2
+    assert s.mount == "pulley" and s.body == "from" and s.from_link == 1
+    ch = next(c for c in res.parts if c.name == "elbow")
+    lo, hi = np.asarray(res.problem.index.region, float).T
+    Q = np.random.default_rng(20000).uniform(lo, hi, size=(20000, 3))
+    model = res.problem.robot.model
+    data = model.createData()
+    n = np.asarray(s.pulley_axis, float)
+    arcs = []
+    for q in Q:
+        pin.forwardKinematics(model, data, q)
+        M1, M2 = data.oMi[1], data.oMi[2]
+        a = M1.actInv(M2.act(np.asarray(s.point, float))) - s.pulley
+        arcs.append(construct_arc(s.hook - s.pulley, a - (a @ n) * n, s.pulley_radius, n))
+    arcs = np.array(arcs)
+    arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
+    assert int((arcs < 0).sum()) == 0                        # never off its pulley
+    assert arcs.min() >= WRAP_MARGIN - 1e-6 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-6
+    assert np.allclose(ch.hook, s.hook)
+    kind, (blo, bhi) = res.problem.springs[1]["spec"].hook
+    assert kind == "box" and np.all(s.hook >= np.array(blo) - 1e-12) and np.all(s.hook <= np.array(bhi) + 1e-12)
+    rep = next(p for p in box_run.report["parts"] if p["spring"] == "elbow")
+    assert rep["hook"]["breaks"] is None and rep["hook"]["cable_off_pulley"] == 0
+
+
+def test_body_clearance_against_brute_force_coal_at_2000_configurations():
+    """A body on the UR5's upper arm: the static own-link distance (beyond the brackets) and the
+    final check's smallest distance to every other link against coal at 2,000 random
+    configurations, the capsule and the hulls placed in the world frame."""
+    import coal
+
+    from linearity.design.geometry import body_check, own_body_segment
+    from linearity.model.collision import load_collision
+    from linearity.model.robot import load_robot
+    robot = load_robot("ur5")
+    cm = load_collision(robot)
+    P = np.array([0.0, -0.085, 0.205])
+    H = np.array([0.11, -0.085, -0.05])
+    u = (P - H) / np.linalg.norm(P - H)
+    E = H + 0.2 * u
+    radius, trim, c = 0.03, 0.06, 0.005
+    region = np.array([[-math.pi, math.pi], [-math.pi, 0.0], [-2.0, 2.0], [-math.pi, math.pi], [-math.pi, math.pi],
+                       [-math.pi, math.pi]])
+    chk = body_check(robot, cm, 2, H, E, P, radius, trim, region, [], c)
+    X, Y = own_body_segment(H, E, P, trim)
+    rng = np.random.default_rng(2000)
+    Q = rng.uniform(region[:, 0], region[:, 1], size=(2000, 6))
+    brute = {g: math.inf for g in range(len(cm.hulls))}
+    req = coal.DistanceRequest()
+    for q in Q:
+        pl = cm.placements(robot, q)
+        R2, p2 = pl[2]
+        for g, (Rg, pg) in enumerate(pl):
+            A_, D_ = (R2 @ X + p2, R2 @ Y + p2) if g == 2 else (R2 @ H + p2, R2 @ E + p2)
+            v = D_ - A_
+            L = float(np.linalg.norm(v))
+            z = v / L
+            t = np.cross([0.0, 0.0, 1.0], z)
+            ang = math.acos(max(-1.0, min(1.0, z[2])))
+            Rc = pin_rot(t, ang)
+            res = coal.DistanceResult()
+            d = coal.distance(coal.Capsule(radius, L), coal.Transform3s(Rc, 0.5 * (A_ + D_)), cm.hulls[g].shape,
+                              coal.Transform3s(Rg, pg), req, res)
+            brute[g] = min(brute[g], float(d))
+    by = {item["link"]: item["distance"] for item in chk}
+    assert by[2] == pytest.approx(brute[2], abs=1e-7)          # own link: static, the same at every pose
+    for g in range(len(cm.hulls)):
+        if g != 2:
+            assert by[g] <= brute[g] + 1e-7                       # the final check finds the smallest
+            assert by[g] >= brute[g] - 0.02                       # and it is near the sampled minimum
+
+
+def pin_rot(axis, angle):
+    n = float(np.linalg.norm(axis))
+    if n < 1e-12:
+        return np.eye(3) if angle < 1.0 else np.diag([1.0, -1.0, -1.0])
+    k = np.asarray(axis) / n
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
