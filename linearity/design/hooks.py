@@ -63,14 +63,16 @@ class HookFit:
 
 def score(m: dict, clearance: float | None, max_offset: float | None) -> float:
     """The smallest margin, each scaled by its limit: wrap / WRAP_MARGIN, fleet / FLEET_LIMIT,
-    fit / :data:`FIT_SCALE`, bracket / max_offset, clearance / clearance (≥ 0: all hold)."""
+    fit / :data:`FIT_SCALE`, bracket / max_offset, clearance / clearance (≥ 0: all hold); when
+    some are broken, the sum of the broken ones (< 0), so that a search reduces every one."""
     from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN
     vals = [m["wrap"] / WRAP_MARGIN, m["fleet"] / FLEET_LIMIT, m["fit"] / FIT_SCALE]
     if max_offset and "bracket" in m:
         vals.append(m["bracket"] / max_offset)
     if clearance is not None and "clearance" in m:
         vals.append(m["clearance"] / max(clearance, 1e-3))
-    return float(min(vals))
+    bad = [v for v in vals if v < 0]
+    return float(sum(bad)) if bad else float(min(vals))
 
 
 class HookProblem:

@@ -120,8 +120,8 @@ def choose(res) -> list[Choice]:
             fit = hp.search()
             if best is None or fit.score > best[1].score:
                 best = (cand, fit, hp)
-            if fit.score >= 0:
-                break
+            if fit.score >= 0 or fit.margins["wrap"] < 0 or fit.margins["fleet"] < 0:
+                break        # it fits, or what breaks (the cable's path) does not depend on the part
         assert best is not None
         cand, fit, hp = best
         fit.breaks = describe(fit, sp)
@@ -376,7 +376,38 @@ def parts_report(res) -> dict | None:
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
                                    "turnbuckle by the body length at a known pose (bom preset) removes it"}
     return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
+            "pulley_law": pulley_law_le(res),
             "added_mass_parts": float(sum(c.chosen.mass for c in choices))}
+
+
+def pulley_law_le(res, points: int = 256, scramblings: int = 4) -> dict:
+    """The design's LE with each pulley's tangent law (its radius; the wrap allowance centring
+    the length error) instead of the ideal ``k_eff |P − A|``, at every payload level and their
+    mean: numerical (:func:`linearity.index.real_springs.spring_index` with ``pulley_law``, its
+    error estimate), against the exact LE of the design."""
+    from ..index.real_springs import spring_index
+    pr = res.problem
+    spec = pr.spec
+    pl = pr.payload
+    masses = pl["levels"] if pl else [None]
+    pi = np.asarray(res.pi_after, float)
+    levels: list[dict[str, Any]] = []
+    les: list[float] = []
+    errs: list[float] = []
+    for lev, m in enumerate(masses):
+        robot = pr.robot.with_pi(pi if m is None else pi + m * np.asarray(pl["direction"], float))
+        springs = [s for s, d in zip(realise_springs(res, lev if pr.adjusted else 0), res.springs(lev)) if d["used"]]
+        robot.springs = list(pr.robot.springs) + springs
+        r = spring_index(robot, region=pr.index.region, weights=spec.weights, h_target=spec.h_target,
+                         c_target=spec.c_target, g_target=spec.g_target, points=points, scramblings=scramblings,
+                         pulley_law=True)
+        levels.append({"mass": m, "LE": r.value, "error_estimate": r.error})
+        les.append(float(r.value))
+        errs.append(float(r.error))
+    return {"levels": levels, "LE_expected": float(np.mean(les)),
+            "error_estimate": float(np.mean(errs)),   # the levels share their samples: not independent
+            "method": f"randomised quasi-Monte Carlo ({scramblings} × {points} configurations per level) of the "
+                      "pulley's tangent law; the rest in closed form (linearity index --springs' numerical path)"}
 
 
 def level_boms(res, levels: int) -> list[list[dict]]:
@@ -439,7 +470,7 @@ def tension_tolerance(res, springs: list) -> list[dict]:
                 real.append(s)
                 continue
             h = float(np.linalg.norm(s.hook - s.pulley))
-            cable = s.ratio * (h - s.free_length + s.initial_tension / s.stiffness)
+            cable = max(s.ratio * (h - s.free_length + s.initial_tension / s.stiffness), 0.0)   # < 0: no fit (flagged)
             real.append(dataclasses.replace(s, cable_length=cable,
                                             initial_tension=s.initial_tension * (1 + sign * s.tension_tolerance)))
         robot.springs = list(pr.robot.springs) + real

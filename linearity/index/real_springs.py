@@ -55,12 +55,19 @@ class SpringIndex(Result):
         return out
 
 
-def split_springs(robot, springs, region) -> tuple[list, list, list[str], list[str]]:
+def split_springs(robot, springs, region, pulley_law: bool = False) -> tuple[list, list, list[str], list[str]]:
     """``(exact, numeric, exact labels, notes)``: each spring as its ideal equivalent where its
-    pull is ``k_eff · l`` over the whole ``region``, else as it is (numerical)."""
+    pull is ``k_eff · l`` over the whole ``region``, else as it is (numerical).  ``pulley_law``:
+    a pulley mount of radius > 0 is numerical with the pulley's tangent law
+    (:func:`linearity.model.pulley.pulley_force`)."""
     from ..model.springs import length_min, proximal_link
     exact, numeric, labels, notes = [], [], [], []
     for s in springs:
+        if pulley_law and s.mount == "pulley" and s.pulley_radius > 0:
+            numeric.append(s)
+            notes.append(f"{s.label}: the pulley's tangent law (radius {s.pulley_radius:g} m, wrap allowance "
+                         "centring its length error): evaluated numerically")
+            continue
         if s.polynomial:
             exact.append(s)
             labels.append(s.label)
@@ -85,11 +92,12 @@ def split_springs(robot, springs, region) -> tuple[list, list, list[str], list[s
 
 def spring_index(robot, region=None, weights=None, h_target: str = "constant", c_target: str = "zero",
                  g_target: str = "constant", engine: str = "auto", progress=None, max_memory=None,
-                 points: int = 1024, scramblings: int = 8, seed: int = 0) -> SpringIndex:
-    """LE of ``robot`` with its springs, exact where it can be (see the module docstring)."""
+                 points: int = 1024, scramblings: int = 8, seed: int = 0, pulley_law: bool = False) -> SpringIndex:
+    """LE of ``robot`` with its springs, exact where it can be (see the module docstring);
+    ``pulley_law``: pulley mounts with the pulley's radius (:func:`split_springs`)."""
     from .region import check_region
     reg = check_region(robot, region)
-    exact, numeric, labels, notes = split_springs(robot, list(robot.springs), reg)
+    exact, numeric, labels, notes = split_springs(robot, list(robot.springs), reg, pulley_law)
     rex = copy.copy(robot)
     rex.springs = exact
     li = LinearityIndex(rex, region=reg, weights=weights, h_target=h_target, c_target=c_target,
@@ -105,6 +113,25 @@ def spring_index(robot, region=None, weights=None, h_target: str = "constant", c
                        [s.label for s in numeric], mean, notes)
 
 
+def _numeric_force(robot, numeric, region):
+    """The generalized force of the numerical springs at ``q``: the real law
+    (:func:`~linearity.model.springs.spring_force`), a pulley mount of radius > 0 with the
+    pulley's tangent law and the wrap allowance that centres its length error over ``region``
+    (:func:`~linearity.model.pulley.wrap_allowance`)."""
+    from ..model.pulley import pulley_force, wrap_allowance
+    from ..model.springs import spring_force
+    pul = [s for s in numeric if s.mount == "pulley" and s.pulley_radius > 0]
+    rest = [s for s in numeric if not (s.mount == "pulley" and s.pulley_radius > 0)]
+    w0 = [wrap_allowance(robot, s, region) for s in pul]
+
+    def force(q):
+        f = spring_force(robot, rest, q) if rest else np.zeros(robot.n)
+        for s, w in zip(pul, w0):
+            f = f + pulley_force(robot, s, q, w)
+        return f
+    return force
+
+
 def _correction(robot, exact, numeric, region, wG, centred: bool, points: int, scramblings: int,
                 seed: int) -> np.ndarray:
     """One estimate per scrambling of ``Σ_i w_i [E(G_i) − E(G_i^exact)] / V`` (see module)."""
@@ -115,6 +142,7 @@ def _correction(robot, exact, numeric, region, wG, centred: bool, points: int, s
     data = model.createData()
     m = int(2 ** math.ceil(math.log2(max(points, 2))))
     out = []
+    force = _numeric_force(robot, numeric, region)
     for r in range(scramblings):
         u = qmc.Sobol(robot.n, scramble=True, seed=seed + r).random(m)
         Q = region[:, 0] + u * (region[:, 1] - region[:, 0])
@@ -124,7 +152,7 @@ def _correction(robot, exact, numeric, region, wG, centred: bool, points: int, s
             Ge[t] = pin.computeGeneralizedGravity(model, data, q)
             if exact:
                 Ge[t] += spring_force(robot, exact, q)
-            Gn[t] = spring_force(robot, numeric, q)
+            Gn[t] = force(q)
         Gf = Ge + Gn
 
         def e(G):

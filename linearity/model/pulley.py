@@ -287,6 +287,17 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
                       "certificate)"}
 
 
+def wrap_allowance(robot, spring: Spring, region, Q=None) -> float:
+    """The wrap allowance ``w0`` (m) of :func:`pulley_summary` alone: the cable length that
+    centres the path's length error ``L − h − |A − P|`` over ``region``."""
+    Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
+    A = anchor_positions(robot, spring, Q)
+    h = float(np.linalg.norm(spring.hook - spring.pulley))
+    L, _ = path_length(spring.hook - spring.pulley, A, spring.pulley_radius, pulley_axis(robot, spring))
+    err = L - h - np.linalg.norm(A, axis=1)
+    return 0.5 * float(err.max() + err.min())
+
+
 def spring_body(robot, spring: Spring, region, Q=None) -> SpringBody:
     """The body of a pulley-mounted spring as a static capsule on its link: from H along
     the mount line to the body's far end at its longest over ``region``; the mass at the
@@ -317,4 +328,4 @@ def bundle_radius(outer_diameter: float, count: int = 1) -> float:
 
 __all__ = ["FLEET_LIMIT", "WRAP_MARGIN", "SpringBody", "anchor_link", "anchor_positions", "body_link", "bundle_radius",
            "natural_axis", "path_length", "pulley_axis", "pulley_force", "pulley_summary", "region_samples",
-           "spring_body", "wrap_angles", "wrap_margin", "wrap_summary"]
+           "spring_body", "wrap_allowance", "wrap_angles", "wrap_margin", "wrap_summary"]

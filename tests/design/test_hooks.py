@@ -179,3 +179,29 @@ def pin_rot(axis, angle):
     k = np.asarray(axis) / n
     K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+def test_pulley_law_le_is_numerical_and_tends_to_the_exact_le_with_a_small_pulley(box_run):
+    import dataclasses
+
+    from linearity.design.parts import realise_springs
+    from linearity.index.real_springs import spring_index
+    res = box_run.result
+    pr = res.problem
+    pl = box_run.report["pulley_law"]
+    assert len(pl["levels"]) == 1 and pl["LE_expected"] > 0 and pl["error_estimate"] >= 0
+    robot = pr.robot.with_pi(res.pi_after)
+    springs = realise_springs(res)
+    spec = pr.spec
+    kw = dict(region=pr.index.region, weights=spec.weights, h_target=spec.h_target, c_target=spec.c_target,
+              g_target=spec.g_target, points=128, scramblings=8)
+    robot.springs = springs
+    exact = spring_index(robot, **kw)
+    assert exact.is_exact and exact.value == pytest.approx(res.le_after, rel=1e-9)
+    robot.springs = [dataclasses.replace(s, pulley_radius=1e-7) for s in springs]
+    small = spring_index(robot, pulley_law=True, **kw)
+    assert small.numeric_springs and abs(small.value - exact.value) <= 3 * small.error + 1e-6 * exact.value
+    robot.springs = springs
+    real = spring_index(robot, pulley_law=True, **kw)
+    assert abs(real.value - exact.value) > 3 * real.error      # the 15 mm pulley is visible
+    assert pl["levels"][0]["LE"] == pytest.approx(real.value, abs=3 * (real.error + pl["error_estimate"]))
