@@ -901,7 +901,7 @@ def _part_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
         ch = next(c for c in res.parts if c.index == item["spring"])
         advice = (getattr(ch.hook_fit, "advice", None)
                   or "move the hook (box_hook / rail_hook lets the design choose it)")
-        if w["wrap_margin"] < 0:
+        if w["wrap_margin"] < -GEOMETRY_TOL:
             low = lo - WRAP_MARGIN < math.pi - WRAP_MARGIN - hi
             value, req = (lo, WRAP_MARGIN) if low else (hi, math.pi - WRAP_MARGIN)
             out.append(_violation(sp, rec, lev, mass, "wrap", value, req, what=(

@@ -157,7 +157,7 @@ class HookProblem:
 
     def evaluate(self, H: np.ndarray, with_clearance: bool = True) -> HookFit:
         m, n, where = self.cheap(H)
-        if with_clearance:
+        if with_clearance and self.sp.clearance is not None and self.cm is not None:
             m["clearance"], where["clearance_against"] = self.clearance(H)
         return HookFit(np.asarray(H, float), n, m, score(m, self.sp.clearance, self.sp.max_offset), where=where)
 
@@ -255,20 +255,21 @@ def describe(fit: HookFit, sp) -> str | None:
     """The first limit a hook breaks, a sentence with numbers (None: every limit holds)."""
     from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN
     m, w = fit.margins, fit.where
-    if m["wrap"] < 0:
+    tol = 1e-6
+    if m["wrap"] < -tol:
         lo, hi = w["arc_range"]
         return (f"the cable's wrap arc on the pulley runs {lo:.3g}…{hi:.3g} rad over the region, outside "
                 f"[{WRAP_MARGIN:g}, π − {WRAP_MARGIN:g}] (the cable leaves the pulley in {w['cable_off_pulley']} of "
                 "the search configurations)")
-    if m["fleet"] < 0:
+    if m["fleet"] < -tol:
         return (f"the cable or hook leaves the pulley's plane by {math.degrees(w['fleet_angle']):.2f}° "
                 f"(limit {math.degrees(FLEET_LIMIT):g}°)")
-    if m["fit"] < 0:
+    if m["fit"] < -tol:
         return f"the stretched body needs {-m['fit'] * 1e3:.3g} mm more mount line (hook farther from the pulley)"
-    if m.get("bracket", 0.0) < 0:
+    if m.get("bracket", 0.0) < -tol:
         return (f"the hook lies {sp.max_offset - m['bracket']:.4g} m from its link's surface, beyond max_offset "
                 f"= {sp.max_offset:g} m")
-    if m.get("clearance", 0.0) < 0:
+    if m.get("clearance", 0.0) < -tol:
         return (f"the spring body comes {sp.clearance + m['clearance']:.4g} m from {w.get('clearance_against')}, "
                 f"below clearance = {sp.clearance:g} m")
     return None
