@@ -148,14 +148,35 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
         -np.inf, sp.max_offset ** 2, hint, kind="geometry"))
 
 
+#: sample sets of at least this many configurations keep their poses (:func:`poses`)
+POSE_CACHE_ROWS = 64
+#: the number of sample sets whose poses are kept
+POSE_CACHE_SIZE = 6
+_POSES: dict[tuple, tuple] = {}
+
+
 def poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every link's pose at every row of ``Q``: ``R`` (N+1, S, 3, 3) and ``p`` (N+1, S, 3), base frame."""
+    """Every link's pose at every row of ``Q``: ``R`` (N+1, S, 3, 3) and ``p`` (N+1, S, 3), base
+    frame.  The poses of the last :data:`POSE_CACHE_SIZE` sample sets of at least
+    :data:`POSE_CACHE_ROWS` rows are kept (the searches measure many distances over one set);
+    the arrays returned are read-only."""
     Q = np.asarray(Q, float).reshape(-1, robot.n)
+    key = None
+    if len(Q) >= POSE_CACHE_ROWS:
+        key = (id(robot.model), Q.shape, hash(Q.tobytes()))
+        hit = _POSES.get(key)
+        if hit is not None and hit[2] is robot.model and np.array_equal(hit[3], Q):
+            return hit[0], hit[1]
     n = robot.model.njoints
     R, p = np.empty((n, len(Q), 3, 3)), np.empty((n, len(Q), 3))
     for s, q in enumerate(Q):
         for k, (Rk, pk) in enumerate(cm.placements(robot, q)):
             R[k, s], p[k, s] = Rk, pk
+    if key is not None:
+        R.flags.writeable = p.flags.writeable = False
+        while len(_POSES) >= POSE_CACHE_SIZE:
+            _POSES.pop(next(iter(_POSES)))
+        _POSES[key] = (R, p, robot.model, Q.copy())
     return R, p
 
 
