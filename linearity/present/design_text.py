@@ -100,10 +100,23 @@ def parts_text(rep: dict) -> list[str]:
                          + ("" if a["cost"] is None else f", {a['cost']:.2f}") for a in p["alternatives"]) or "none"
         lines.append(f"  {p['spring']}: continuous {p['rate_continuous']:.5g} N/m → {p['chosen']['part']} × "
                      f"{p['chosen']['count']} = {p['chosen']['effective_rate']:.5g} N/m; alternatives: {alts}")
+    for p in rep["parts"]:
+        h = p.get("hook")
+        if h:
+            state = "every hook limit holds" if not h["breaks"] else f"{h['breaks']}; {h['advice']}"
+            lines.append(f"  {p['spring']}: hook [{', '.join(f'{v:.4g}' for v in h['hook'])}], wrap arc "
+                         f"{h['arc_range'][0]:.3g}…{h['arc_range'][1]:.3g} rad, fleet {h['fleet_angle']:.3g} rad: "
+                         f"{state}")
     for e in rep["bom"]:
         pe = e["details"]["pulley"]
-        lines.append(f"  {e['spring']}: pulley force-law error ≤ {pe['force_error']:.3g} N "
-                     f"({100 * pe['force_error_share']:.3g} % of the largest pull; {pe['samples']} configurations)")
+        gen = ", ".join(f"{v:.3g}" for v in pe["generalized_force_error"])
+        lines.append(f"  {e['spring']}: pulley force-law error ≤ {pe['force_error']:.3g} N at the anchor "
+                     f"({100 * pe['force_error_share']:.3g} % of the largest pull; per joint ≤ {gen} N·m; cable off "
+                     f"the pulley in {pe['cable_off_pulley']} of {pe['samples']} configurations)")
+    pl = rep.get("pulley_law")
+    if pl:
+        lines.append(f"LE with the pulleys' tangent law (expected over the levels): {pl['LE_expected']:.6g} ± "
+                     f"{pl['error_estimate']:.2g} ({pl['method']})")
     lines += ["", "loads the springs add to the joints (largest over the region):",
               table(["joint", "name", "force (N)", "tilting moment (N·m)"],
                     [[j["joint"], j["name"], j["max_force"], j["max_tilting_moment"]] for j in rep["joint_loads"]])]
