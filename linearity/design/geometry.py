@@ -851,6 +851,8 @@ def part_checks(res, level: int = 0) -> list[dict]:
     key = f"_part_checks{level}"
     if key in res.__dict__:
         return res.__dict__[key]
+    if level and not any(_adjusts_points(rec["spec"]) for rec in res.problem.springs):
+        return part_checks(res, 0)        # the same points at every level
     from ..model.pulley import anchor_positions, body_link, bundle_radius, pulley_axis, wrap_angles, wrap_summary
     from ..model.springs import length_max
     from .parts import realise_springs

@@ -110,6 +110,7 @@ class HookProblem:
     def cheap(self, H: np.ndarray) -> tuple[dict, np.ndarray, dict]:
         """Wrap, fleet, fit and bracket margins of hook ``H`` (the better wrap direction)."""
         from ..model.pulley import FLEET_LIMIT, wrap_angles, wrap_margin
+        from ..model.springs import SpringError
         best = None
         for n in self.axes(H):
             wm, fl, arcs = math.inf, 0.0, []
@@ -119,7 +120,7 @@ class HookProblem:
                     wm = min(wm, wrap_margin(arc))
                     fl = max(fl, float(fleet.max()), tilt)
                     arcs.append((float(arc.min()), float(arc.max()), int((arc < 0).sum())))
-            except Exception:      # the hook inside the pulley's radius
+            except SpringError:    # the hook inside the pulley's radius
                 wm, fl, arcs = -math.pi, math.pi, [(-math.pi, math.pi, len(self.Q))]
             if best is None or wm > best[0]:
                 best = (wm, fl, n, arcs)
