@@ -383,27 +383,30 @@ def parts_report(res) -> dict | None:
 def pulley_law_le(res, points: int = 256, scramblings: int = 4) -> dict:
     """The design's LE with each pulley's tangent law (its radius; the wrap allowance centring
     the length error) instead of the ideal ``k_eff |P − A|``, at every payload level and their
-    mean: numerical (:func:`linearity.index.real_springs.spring_index` with ``pulley_law``, its
-    error estimate), against the exact LE of the design."""
-    from ..index.real_springs import spring_index
+    mean: numerical (:func:`linearity.index.real_springs.spring_index_levels` with
+    ``pulley_law``, its error estimate), against the exact LE of the design."""
+    from ..index.real_springs import spring_index_levels
     pr = res.problem
     spec = pr.spec
     pl = pr.payload
     masses = pl["levels"] if pl else [None]
     pi = np.asarray(res.pi_after, float)
-    levels: list[dict[str, Any]] = []
-    les: list[float] = []
-    errs: list[float] = []
-    for lev, m in enumerate(masses):
-        robot = pr.robot.with_pi(pi if m is None else pi + m * np.asarray(pl["direction"], float))
-        springs = [s for s, d in zip(realise_springs(res, lev if pr.adjusted else 0), res.springs(lev)) if d["used"]]
-        robot.springs = list(pr.robot.springs) + springs
-        r = spring_index(robot, region=pr.index.region, weights=spec.weights, h_target=spec.h_target,
-                         c_target=spec.c_target, g_target=spec.g_target, points=points, scramblings=scramblings,
-                         pulley_law=True)
-        levels.append({"mass": m, "LE": r.value, "error_estimate": r.error})
-        les.append(float(r.value))
-        errs.append(float(r.error))
+    pis = [pi if m is None else pi + m * np.asarray(pl["direction"], float) for m in masses]
+    groups = [[lev] for lev in range(len(masses))] if pr.adjusted else [list(range(len(masses)))]
+    vals: dict[int, tuple[float, float]] = {}
+    for group in groups:
+        robot = pr.robot.with_pi(pi)
+        built = zip(realise_springs(res, group[0]), res.springs(group[0]))
+        robot.springs = list(pr.robot.springs) + [s for s, d in built if d["used"]]
+        for lev, v in zip(group, spring_index_levels(robot, [pis[k] for k in group], region=pr.index.region,
+                                                     weights=spec.weights, h_target=spec.h_target,
+                                                     c_target=spec.c_target, g_target=spec.g_target, points=points,
+                                                     scramblings=scramblings, pulley_law=True)):
+            vals[lev] = v
+    levels: list[dict[str, Any]] = [{"mass": m, "LE": vals[k][0], "error_estimate": vals[k][1]}
+                                    for k, m in enumerate(masses)]
+    les = [vals[k][0] for k in range(len(masses))]
+    errs = [vals[k][1] for k in range(len(masses))]
     return {"levels": levels, "LE_expected": float(np.mean(les)),
             "error_estimate": float(np.mean(errs)),   # the levels share their samples: not independent
             "method": f"randomised quasi-Monte Carlo ({scramblings} × {points} configurations per level) of the "

@@ -113,6 +113,30 @@ def spring_index(robot, region=None, weights=None, h_target: str = "constant", c
                        [s.label for s in numeric], mean, notes)
 
 
+def spring_index_levels(robot, pis, region=None, weights=None, h_target: str = "constant", c_target: str = "zero",
+                        g_target: str = "constant", points: int = 1024, scramblings: int = 8, seed: int = 0,
+                        pulley_law: bool = False) -> list[tuple[float, float]]:
+    """:func:`spring_index` of ``robot`` (its springs) with each of the parameter vectors ``pis``
+    (e.g. payload levels): ``(LE, error estimate)`` each; the closed-form part is built once."""
+    from .region import check_region
+    reg = check_region(robot, region)
+    exact, numeric, _, _ = split_springs(robot, list(robot.springs), reg, pulley_law)
+    rex = copy.copy(robot)
+    rex.springs = exact
+    li = LinearityIndex(rex, region=reg, weights=weights, h_target=h_target, c_target=c_target, g_target=g_target)
+    out = []
+    for pi in pis:
+        v = float(li.value(np.asarray(pi, float)))
+        if not numeric:
+            out.append((v, 0.0))
+            continue
+        r = rex.with_pi(np.asarray(pi, float))
+        r.springs = exact
+        est = _correction(r, exact, numeric, reg, li.weights.G, g_target == "constant", points, scramblings, seed)
+        out.append((max(v + float(np.mean(est)), 0.0), 2.0 * float(np.std(est, ddof=1) / math.sqrt(len(est)))))
+    return out
+
+
 def _numeric_force(robot, numeric, region):
     """The generalized force of the numerical springs at ``q``: the real law
     (:func:`~linearity.model.springs.spring_force`), a pulley mount of radius > 0 with the
