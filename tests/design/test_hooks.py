@@ -205,3 +205,30 @@ def test_pulley_law_le_is_numerical_and_tends_to_the_exact_le_with_a_small_pulle
     real = spring_index(robot, pulley_law=True, **kw)
     assert abs(real.value - exact.value) > 3 * real.error      # the 15 mm pulley is visible
     assert pl["levels"][0]["LE"] == pytest.approx(real.value, abs=3 * (real.error + pl["error_estimate"]))
+
+
+def test_no_hook_can_hold_a_cable_whose_anchor_sweeps_more_than_a_half_turn():
+    """UR5 'sh' of ur5_payload_catalogue_fixed: the pulley at (x, z) = (0, 0.115) on the
+    shoulder link, the anchor on a circle of radius 0.17 about the shoulder-lift axis over
+    q2 ∈ [−π, 0] (the upper half): seen from the pulley it spans 180° + 2 atan(0.115/0.17)."""
+    from linearity.design.hooks import HookProblem, describe
+    from linearity.design.spec import SpringSpec
+    from linearity.model.pulley import bundle_radius, natural_axis
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import Spring
+    robot = load_robot("ur5")
+    s = Spring(2, [0.0, 0.05, 0.115], [0.0, -0.085, 0.17], 1000.0, from_link=1)
+    assert np.allclose(np.abs(natural_axis(robot, s)), [0.0, 1.0, 0.0])
+    assert natural_axis(robot, Spring(4, [0.0, 0.0, 0.1], [0.0, 0.0, 0.0], 1.0, from_link=1)) is not None
+    assert natural_axis(robot, Spring(5, [0.0, 0.0, 0.1], [0.0, 0.0, 0.0], 1.0, from_link=1)) is None   # q5 ⟂
+    sp = SpringSpec(name="sh", to_link=2, from_link=1, hook=("box", ((-0.3, 0.05, -0.6), (0.3, 0.05, 0.8))))
+    region = np.array([[-math.pi, math.pi], [-math.pi, 0.0], [-2.0, 2.0], [-math.pi, math.pi], [-math.pi, math.pi],
+                       [-math.pi, math.pi]])
+    hp = HookProblem(robot, sp, [s], region, 0.2, 0.02, [], None)
+    assert math.degrees(hp.direction_spread()) == pytest.approx(180 + 2 * math.degrees(math.atan(0.115 / 0.17)),
+                                                                abs=1.0)
+    fit = hp.search()
+    assert fit.margins["wrap"] < 0 and "wrap arc" in describe(fit, sp)
+    assert hp.advice(fit).startswith("no hook keeps the cable on its pulley") and "248°" in hp.advice(fit)
+    assert bundle_radius(0.03, 1) == 0.015 and bundle_radius(0.03, 2) == pytest.approx(0.03)
+    assert bundle_radius(0.03, 4) == pytest.approx(0.015 * (1 + math.sqrt(2)))
