@@ -707,13 +707,15 @@ def _pair_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
     return out, margins
 
 
-def _verdict_sentence(ok: bool, out: list[dict], geometric: bool) -> str:
-    """The verdict's one sentence."""
+def _verdict_sentence(ok: bool, out: list[dict], geometric: bool, pulleys: bool = False) -> str:
+    """The verdict's one sentence (``pulleys``: the design has parts behind pulleys, whose
+    cables, hooks and bodies were checked)."""
     if ok and geometric:
         return "buildable: every spring limit holds at every level (numerical check over the region)"
     if ok:
         return ("geometry not checked (no geometry limits given: min_length, max_offset, clearance); "
-                "the force and length limits hold")
+                "the force and length limits hold" + (", and every cable stays on its pulley with its body fitting "
+                                                      "its mount line" if pulleys else ""))
     w = max(out, key=lambda v: v["by"] / max(abs(v["required"]), 1e-9))
     where = f" from link {w['link']} ({w['link_name']})" if w["link"] is not None else ""
     lvl = f" at level {w['level']} ({w['mass']:g} kg)" if w["mass"] is not None else ""
@@ -762,7 +764,8 @@ def limits_verdict(res) -> dict | None:
     ok = not out
     geometric = any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs)
     small = min(margins, key=lambda m: m[0]) if margins else None
-    return {"all_hold": ok, "verdict": _verdict_sentence(ok, out, geometric), "violations": out,
+    return {"all_hold": ok, "verdict": _verdict_sentence(ok, out, geometric, bool(getattr(res, "parts", None))),
+            "violations": out,
             "geometry_checked": geometric,
             "smallest_clearance_margin": small[0] if small else None,
             "smallest_margin": {"margin": small[0], "spring": small[1], "against": small[2], "level": small[3] + 1,
