@@ -63,6 +63,24 @@ def _stats(tau: np.ndarray, Q: np.ndarray) -> dict:
             "q_peak": [Q[i].tolist() for i in k]}
 
 
+def _pulley_gap(res, level: int, Q: np.ndarray, region: np.ndarray) -> np.ndarray:
+    """At each row of ``Q`` ((S, N), N·m): the generalized force of the parts behind pulleys
+    with their pulley's tangent law (:func:`linearity.model.pulley.pulley_force`, the wrap
+    allowance centring its length error over ``Q``) less their ideal ``k_eff |P − A|`` force."""
+    from ..model.pulley import pulley_force, wrap_allowance
+    from ..model.springs import spring_force
+    from .parts import realise_springs
+    robot = res.robot_after
+    springs = realise_springs(res, level)
+    out = np.zeros((len(Q), robot.n))
+    for ch in res.parts:
+        s = springs[ch.index]
+        w0 = wrap_allowance(robot, s, region, Q=Q)
+        ideal = [s.ideal()]
+        out += np.array([pulley_force(robot, s, q, w0) - spring_force(robot, ideal, q) for q in Q])
+    return out
+
+
 def static_torques(res) -> dict:
     """``report["static_torque"]``: per payload level (one level, mass None, without a payload)
     the RMS and peak static torque per joint before and after (N·m), and the change of the
@@ -80,6 +98,7 @@ def static_torques(res) -> dict:
     pl = pr.payload
     masses = list(pl["levels"]) if pl else [None]
     levels = []
+    pulley_gap: dict[int, np.ndarray] = {}
     for lev, m in enumerate(masses):
         extra = (m * np.asarray(pl["direction"], float)) if m is not None else 0.0
         tb = Yb @ (res.pi_before + extra) + own
@@ -93,6 +112,14 @@ def static_torques(res) -> dict:
                        "peak_after": a["peak"], "q_peak_before": b["q_peak"], "q_peak_after": a["q_peak"],
                        "rms_all_before": tot_b, "rms_all_after": tot_a,
                        "rms_change_pct": 100.0 * (tot_a / tot_b - 1.0) if tot_b > 0 else 0.0})
+        if getattr(res, "parts", None):
+            key = lev if pr.adjusted else 0
+            if key not in pulley_gap:
+                pulley_gap[key] = _pulley_gap(res, key, Q, region)
+            tp = ta + pulley_gap[key]
+            levels[-1]["rms_after_pulley_law"] = _stats(tp, Q)["rms"]
+            levels[-1]["rms_all_after_pulley_law"] = float(np.sqrt(np.mean(tp ** 2)))
     return {"levels": levels, "configurations": len(Q),
             "method": (f"gravity + springs at q̇ = q̈ = 0 over {TORQUE_POINTS} seeded random configurations and the "
-                       "region's corners: RMS per joint and the largest |τ| (N·m; N for prismatic joints)")}
+                       "region's corners: RMS per joint and the largest |τ| (N·m; N for prismatic joints); "
+                       "rms_after_pulley_law: the parts behind pulleys with their pulley's tangent law")}

@@ -210,7 +210,9 @@ def torque_text(rep: dict) -> list[str]:
         tag = f"  {float(lv['mass']):g} kg: " if lv["mass"] is not None else "  "
         lines.append(f"{tag}RMS {_joints(lv['rms_before'])} -> {_joints(lv['rms_after'])} "
                      f"({lv['rms_change_pct']:+.3g} % overall); peak {_joints(lv['peak_before'])} -> "
-                     f"{_joints(lv['peak_after'])}")
+                     f"{_joints(lv['peak_after'])}"
+                     + (f"; RMS with the pulleys' tangent law {_joints(lv['rms_after_pulley_law'])}"
+                        if lv.get("rms_after_pulley_law") else ""))
     return lines
 
 

@@ -232,3 +232,24 @@ def test_no_hook_can_hold_a_cable_whose_anchor_sweeps_more_than_a_half_turn():
     assert hp.advice(fit).startswith("no hook keeps the cable on its pulley") and "248°" in hp.advice(fit)
     assert bundle_radius(0.03, 1) == 0.015 and bundle_radius(0.03, 2) == pytest.approx(0.03)
     assert bundle_radius(0.03, 4) == pytest.approx(0.015 * (1 + math.sqrt(2)))
+
+
+def test_static_torque_with_the_pulley_law_moves_by_at_most_the_pulley_error(box_run):
+    """|RMS(τ + d) − RMS(τ)| ≤ max |d| per joint, with d the pulleys' tangent law less the ideal
+    pull, computed here at the static-torque configurations."""
+    from linearity.design.parts import realise_springs
+    from linearity.design.torques import torque_configurations
+    from linearity.model.pulley import pulley_force, wrap_allowance
+    from linearity.model.springs import spring_force
+    res = box_run.result
+    lv = box_run.report["static_torque"]["levels"][0]
+    region = np.asarray(res.problem.index.region, float)
+    Q = torque_configurations(region)
+    robot = res.robot_after
+    d = np.zeros((len(Q), robot.n))
+    for s in realise_springs(res):
+        w0 = wrap_allowance(robot, s, region, Q=Q)
+        d += np.array([pulley_force(robot, s, q, w0) - spring_force(robot, [s.ideal()], q) for q in Q])
+    gap = np.abs(np.array(lv["rms_after_pulley_law"]) - np.array(lv["rms_after"]))
+    assert np.all(gap <= np.abs(d).max(axis=0) + 1e-12) and gap.max() > 0
+    assert lv["rms_all_after_pulley_law"] > 0 and np.all(np.isfinite(lv["rms_after_pulley_law"]))
