@@ -371,6 +371,10 @@ def parts_report(res) -> dict | None:
                       e["details"]["mount_line"] - e["pulley_radius"], pr.springs[ch.index]["spec"].slack_margin)
         if c.breaks:
             fits.append(f"spring '{ch.name}' after the re-solve: {c.breaks}")
+        f = ch.hook_fit
+        if f is not None and f.breaks:
+            fits.append(f"spring '{ch.name}': its hook [{', '.join(f'{v:.4g}' for v in f.hook)}]: {f.breaks}; "
+                        f"{f.advice}")
     loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, region)
     tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "

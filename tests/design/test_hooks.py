@@ -83,6 +83,8 @@ def test_fixed_hook_that_lets_the_cable_leave_its_pulley_is_flagged():
     assert len(wrap) == 1 and wrap[0]["spring"] == "elbow" and wrap[0]["value"] < 0
     assert "a hook at [" in wrap[0]["hint"]                     # the point that would work
     assert any("wrap arc" in w for w in rep["warnings"])
+    line = next(w for w in rep["warnings"] if w.startswith("spring 'elbow': its hook [-0.4, 0.05, 0]"))
+    assert "leaves the pulley in 125 of" in line and "a hook at [" in line and "\n" not in line
     elbow = next(p for p in rep["parts"] if p["spring"] == "elbow")
     assert elbow["hook"]["breaks"] and elbow["hook"]["margins"]["wrap"] < 0
 
