@@ -43,6 +43,8 @@ CLEARANCE_POINTS = 256
 CLEARANCE_CANDIDATES = 12
 #: the scale (m) of the body-fit margin in :func:`score`
 FIT_SCALE = 0.05
+#: weight of the mean margin in :func:`score` (a tie-break between hooks that hold)
+TIE_BREAK = 0.01
 
 
 @dataclass
@@ -63,8 +65,10 @@ class HookFit:
 
 def score(m: dict, clearance: float | None, max_offset: float | None) -> float:
     """The smallest margin, each scaled by its limit: wrap / WRAP_MARGIN, fleet / FLEET_LIMIT,
-    fit / :data:`FIT_SCALE`, bracket / max_offset, clearance / clearance (≥ 0: all hold); when
-    some are broken, the sum of the broken ones (< 0), so that a search reduces every one."""
+    fit / :data:`FIT_SCALE`, bracket / max_offset, clearance / clearance (≥ 0: all hold), each
+    counted up to 1 (the fleet and bracket margins cannot pass it), plus :data:`TIE_BREAK` times
+    their mean (each up to 10: the more central hook of those that hold); when some are broken,
+    the sum of the broken ones (< 0), so that a search reduces every one."""
     from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN
     vals = [m["wrap"] / WRAP_MARGIN, m["fleet"] / FLEET_LIMIT, m["fit"] / FIT_SCALE]
     if max_offset and "bracket" in m:
@@ -72,7 +76,9 @@ def score(m: dict, clearance: float | None, max_offset: float | None) -> float:
     if clearance is not None and "clearance" in m:
         vals.append(m["clearance"] / max(clearance, 1e-3))
     bad = [v for v in vals if v < 0]
-    return float(sum(bad)) if bad else float(min(vals))
+    if bad:
+        return float(sum(bad))
+    return float(min(min(v, 1.0) for v in vals) + TIE_BREAK * np.mean([min(v, 10.0) for v in vals]))
 
 
 class HookProblem:
