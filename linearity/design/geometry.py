@@ -858,7 +858,7 @@ def part_checks(res, level: int = 0) -> list[dict]:
         return part_checks(res, 0)        # the same points at every level
     from ..model.pulley import anchor_positions, body_link, bundle_radius, pulley_axis, wrap_angles, wrap_summary
     from ..model.springs import length_max
-    from .parts import realise_springs
+    from .realised import realise_springs
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     choices = getattr(res, "parts", None) or []

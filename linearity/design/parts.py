@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from .realised import realise_springs
 
 #: rate window of the candidates, relative to the continuous rate
 RATE_WINDOW = 0.3
@@ -181,23 +182,6 @@ def fixed_rate_spec(spec, res, choices: list[Choice]):
         new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
                                    position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
     return new
-
-
-def realise_springs(res, level: int = 0) -> list:
-    """The designed springs at ``level`` as built: a chosen part behind its pulley (the nulling
-    cable preset), the others as designed."""
-    from ..model.springs import Spring
-    out = list(res.spring_objects(level))
-    for ch in getattr(res, "parts", None) or []:
-        s = out[ch.index]
-        sp = res.problem.springs[ch.index]["spec"]
-        c = ch.chosen
-        p = c.part
-        out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
-                               "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
-                               p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part, ch.axis)
-    return out
 
 
 # ---------------------------------------------------------------------- bill of materials

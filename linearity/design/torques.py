@@ -69,7 +69,7 @@ def _pulley_gap(res, level: int, Q: np.ndarray, region: np.ndarray) -> np.ndarra
     allowance centring its length error over ``Q``) less their ideal ``k_eff |P − A|`` force."""
     from ..model.pulley import pulley_force, wrap_allowance
     from ..model.springs import spring_force
-    from .parts import realise_springs
+    from .realised import realise_springs
     robot = res.robot_after
     springs = realise_springs(res, level)
     out = np.zeros((len(Q), robot.n))
