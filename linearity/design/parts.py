@@ -20,11 +20,14 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from .realised import realise_springs
 
 #: rate window of the candidates, relative to the continuous rate
 RATE_WINDOW = 0.3
 #: alternatives listed per spring
 ALTERNATIVES = 4
+#: candidate parts (nearest rate first) whose hook is searched before the best one is kept
+HOOK_PART_TRIES = 6
 
 
 @dataclass
@@ -39,11 +42,13 @@ class Choice:
     hook: np.ndarray
     rate_continuous: float
     d_range: tuple[float, float]
+    axis: np.ndarray | None = None      # the pulley's axis (body link frame), chosen with the hook
+    hook_fit: Any = None                # linearity.design.hooks.HookFit
 
 
 def _hook_point(sp, pulley: np.ndarray) -> np.ndarray:
-    """H: the fixed hook, or the end of its rail / the corner of its box farthest from the pulley
-    (the longest mount line)."""
+    """The fixed hook, or the end of its rail / the corner of its box farthest from the pulley
+    (the longest mount line any hook can give: the room the part search allows)."""
     kind, where = sp.hook
     if kind == "at":
         return np.asarray(where, float)
@@ -75,6 +80,14 @@ def choose(res) -> list[Choice]:
     levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
     per_level = [res.spring_objects(lev) for lev in range(levels)]
     used = [d["used"] for d in res.springs()]
+    from ..model.pulley import bundle_radius
+    from .hooks import HookProblem, describe
+    cm = None
+    if any(rec["spec"].geometric and rec["spec"].catalogue for rec in pr.springs):
+        from ..model.collision import load_collision
+        cm = load_collision(pr.robot)
+    others = [(s.from_link, s.link, s.point_prev, s.point, rec["spec"].radius, f"spring {rec['spec'].name}")
+              for s, rec, u in zip(per_level[0], pr.springs, used) if u]
     out = []
     for i, rec in enumerate(pr.springs):
         sp = rec["spec"]
@@ -85,8 +98,8 @@ def choose(res) -> list[Choice]:
         parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
         pulleys = [lv[i].point_prev if sp.body == "from" else lv[i].point for lv in per_level]
-        hook = _hook_point(sp, pulleys[0])
-        room = min(float(np.linalg.norm(hook - p)) for p in pulleys) - sp.pulley_radius   # at every level
+        far = _hook_point(sp, pulleys[0])
+        room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
         shortest = min(parts, key=lambda p: p.free_length)
         if room < shortest.free_length:
             raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "
@@ -100,8 +113,25 @@ def choose(res) -> list[Choice]:
                    f"{near.breaks}") if near else f"no part within ±{RATE_WINDOW:.0%} of the rate"
             raise UserError(f"{sp.label}: no part of catalogue '{sp.catalogue}' fits {s0.stiffness:.4g} N/m over "
                             f"lines {d_lo:.3g}…{d_hi:.3g} m; {why}; widen count or ratio, or move the points")
-        out.append(Choice(i, sp.name, sp.catalogue, fits[0], fits[1:1 + ALTERNATIVES], hook, s0.stiffness,
-                          (d_lo, d_hi)))
+        mine = [o for o in others if o[5] != f"spring {sp.name}"]
+        best = None
+        for cand in fits[:HOOK_PART_TRIES]:      # a part that fits no hook gives way to the next
+            hp = HookProblem(pr.robot, sp, [lv[i] for lv in per_level], region, cand.body_length,
+                             bundle_radius(cand.part.outer_diameter or 0.0, cand.count), mine, cm)
+            fit = hp.search()
+            if best is None or fit.score > best[1].score:
+                best = (cand, fit, hp)
+            if fit.score >= 0 or fit.margins["wrap"] < 0 or fit.margins["fleet"] < 0:
+                break        # it fits, or what breaks (the cable's path) does not depend on the part
+        assert best is not None
+        cand, fit, hp = best
+        fit.breaks = describe(fit, sp)
+        if fit.breaks:
+            fit.advice = hp.advice(fit)
+        alts = [c for c in fits if c is not cand][:ALTERNATIVES]
+        out.append(Choice(i, sp.name, sp.catalogue, cand, alts, fit.hook, s0.stiffness, (d_lo, d_hi), fit.axis, fit))
+        H, E = hp.body_ends(fit.hook)
+        others.append((hp.link, hp.link, H, E, hp.radius, f"spring {sp.name}'s body"))
     return out
 
 
@@ -152,23 +182,6 @@ def fixed_rate_spec(spec, res, choices: list[Choice]):
         new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
                                    position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
     return new
-
-
-def realise_springs(res, level: int = 0) -> list:
-    """The designed springs at ``level`` as built: a chosen part behind its pulley (the nulling
-    cable preset), the others as designed."""
-    from ..model.springs import Spring
-    out = list(res.spring_objects(level))
-    for ch in getattr(res, "parts", None) or []:
-        s = out[ch.index]
-        sp = res.problem.springs[ch.index]["spec"]
-        c = ch.chosen
-        p = c.part
-        out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
-                               "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
-                               p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part)
-    return out
 
 
 # ---------------------------------------------------------------------- bill of materials
@@ -297,6 +310,18 @@ def _le_swapped(res, ch: Choice, alt) -> float:
     return float(build_index(pr.spec, robot, lengths=False, region=pr.index.region, spring_groups=()).value())
 
 
+def _hook_report(ch: Choice) -> dict | None:
+    """The hook search's result (:mod:`linearity.design.hooks`) of one part, JSON-ready."""
+    f = ch.hook_fit
+    if f is None:
+        return None
+    return {"hook": f.hook.tolist(), "pulley_axis": f.axis.tolist(), "margins": dict(f.margins), "score": f.score,
+            "breaks": f.breaks, "advice": f.advice, "arc_range": f.where.get("arc_range"),
+            "cable_off_pulley": f.where.get("cable_off_pulley"), "fleet_angle": f.where.get("fleet_angle"),
+            "clearance_against": f.where.get("clearance_against"),
+            "method": "the hook search's configurations (the final check, limits_check, measures them densely)"}
+
+
 def parts_report(res) -> dict | None:
     """``parts`` (per spring: chosen part, alternatives with LE, mass and cost), ``bom`` and
     ``joint_loads`` of a design with catalogue parts (None without)."""
@@ -318,6 +343,7 @@ def parts_report(res) -> dict | None:
                       "line_range_continuous": list(ch.d_range), "chosen": row(ch.chosen, res.le_after),
                       "alternatives": alts,
                       "alternatives_note": "LE with only this spring's rate and body mass swapped (points kept)",
+                      "hook": _hook_report(ch),
                       "body_mass_at": "the body's centre at mid-travel, fixed on its link (it moves ±(s_max − "
                                       "s_min)/4 along the mount line)"})
     bom = [bom_entry(pr.robot, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
@@ -329,12 +355,50 @@ def parts_report(res) -> dict | None:
                       e["details"]["mount_line"] - e["pulley_radius"], pr.springs[ch.index]["spec"].slack_margin)
         if c.breaks:
             fits.append(f"spring '{ch.name}' after the re-solve: {c.breaks}")
+        f = ch.hook_fit
+        if f is not None and f.breaks:
+            fits.append(f"spring '{ch.name}': its hook [{', '.join(f'{v:.4g}' for v in f.hook)}]: {f.breaks}; "
+                        f"{f.advice}")
     loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, region)
     tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
                                    "turnbuckle by the body length at a known pose (bom preset) removes it"}
     return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
+            "pulley_law": pulley_law_le(res),
             "added_mass_parts": float(sum(c.chosen.mass for c in choices))}
+
+
+def pulley_law_le(res, points: int = 256, scramblings: int = 4) -> dict:
+    """The design's LE with each pulley's tangent law (its radius; the wrap allowance centring
+    the length error) instead of the ideal ``k_eff |P − A|``, at every payload level and their
+    mean: numerical (:func:`linearity.index.real_springs.spring_index_levels` with
+    ``pulley_law``, its error estimate), against the exact LE of the design."""
+    from ..index.real_springs import spring_index_levels
+    pr = res.problem
+    spec = pr.spec
+    pl = pr.payload
+    masses = pl["levels"] if pl else [None]
+    pi = np.asarray(res.pi_after, float)
+    pis = [pi if m is None else pi + m * np.asarray(pl["direction"], float) for m in masses]
+    groups = [[lev] for lev in range(len(masses))] if pr.adjusted else [list(range(len(masses)))]
+    vals: dict[int, tuple[float, float]] = {}
+    for group in groups:
+        robot = pr.robot.with_pi(pi)
+        built = zip(realise_springs(res, group[0]), res.springs(group[0]))
+        robot.springs = list(pr.robot.springs) + [s for s, d in built if d["used"]]
+        for lev, v in zip(group, spring_index_levels(robot, [pis[k] for k in group], region=pr.index.region,
+                                                     weights=spec.weights, h_target=spec.h_target,
+                                                     c_target=spec.c_target, g_target=spec.g_target, points=points,
+                                                     scramblings=scramblings, pulley_law=True)):
+            vals[lev] = v
+    levels: list[dict[str, Any]] = [{"mass": m, "LE": vals[k][0], "error_estimate": vals[k][1]}
+                                    for k, m in enumerate(masses)]
+    les = [vals[k][0] for k in range(len(masses))]
+    errs = [vals[k][1] for k in range(len(masses))]
+    return {"levels": levels, "LE_expected": float(np.mean(les)),
+            "error_estimate": float(np.mean(errs)),   # the levels share their samples: not independent
+            "method": f"randomised quasi-Monte Carlo ({scramblings} × {points} configurations per level) of the "
+                      "pulley's tangent law; the rest in closed form (linearity index --springs' numerical path)"}
 
 
 def level_boms(res, levels: int) -> list[list[dict]]:
@@ -397,7 +461,7 @@ def tension_tolerance(res, springs: list) -> list[dict]:
                 real.append(s)
                 continue
             h = float(np.linalg.norm(s.hook - s.pulley))
-            cable = s.ratio * (h - s.free_length + s.initial_tension / s.stiffness)
+            cable = max(s.ratio * (h - s.free_length + s.initial_tension / s.stiffness), 0.0)   # < 0: no fit (flagged)
             real.append(dataclasses.replace(s, cable_length=cable,
                                             initial_tension=s.initial_tension * (1 + sign * s.tension_tolerance)))
         robot.springs = list(pr.robot.springs) + real
