@@ -12,8 +12,8 @@ follows the method (``docs/method.md``, sections in brackets), in the order data
 3. **Index** (§5.1–§5.3): :class:`LinearityIndex` (``LE = πᵀQπ + 2bᵀπ + c``), :class:`Weights`,
    :func:`region_means`; :class:`TorqueIndex` (LE_τ, the same question in N²·m²,
    ``docs/torque_index.md``).
-4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations`;
-   :func:`fully_linear_design` (the report's eq. 2.50 design, §5.7).
+4. **Conditions** (§5.4): :func:`linear_conditions`, :func:`constant_equations` (the report's
+   eq. 2.50 design of §5.7 is a study helper, ``studies/_fully_linear.py``).
 5. **Design** (§5.5, §8): :func:`load_design`, :func:`loads_design`, :func:`optimize`.
 6. **Simulation** (§6): :func:`simulate` with :class:`PD`, :class:`PID`,
    :class:`ComputedTorque`, :class:`LinearModelControl`; references :class:`JointStep`,
@@ -50,7 +50,6 @@ import importlib as _importlib
 from typing import TYPE_CHECKING as _TYPE_CHECKING
 from typing import Any as _Any
 
-from . import _compat  # noqa: F401  (old import paths, with a DeprecationWarning)
 from ._util import result as _result
 
 # the design's writers, registered on first use by present/text.py (so that ``import linearity``
@@ -84,7 +83,6 @@ _CATALOGUE: dict[str, tuple[str, str]] = {
     # 4. conditions
     "linear_conditions": (".index.conditions", "linear_conditions"),
     "constant_equations": (".index.conditions", "constant_equations"),
-    "fully_linear_design": (".index.fully_linear", "fully_linear_design"),
     # 5. design
     "load_design": (".design", "load_design"),
     "loads_design": (".design", "loads_design"),
@@ -122,7 +120,7 @@ __all__ = ["load_robot", "Robot", "ModelError", "PARAM_NAMES", "PhysicalConsiste
            "InconsistentInertiaError", "Spring", "load_springs", "with_payload",
            "build_dynamics", "Dynamics", "robot_equations", "base_parameters", "LinearityIndex",
            "Weights", "region_means", "TorqueIndex", "linear_conditions", "constant_equations",
-           "fully_linear_design", "load_design", "loads_design", "optimize", "simulate", "PD",
+           "load_design", "loads_design", "optimize", "simulate", "PD",
            "PID", "ComputedTorque", "LinearModelControl", "Controller", "JointStep",
            "QuinticJoint", "JointTrajectory", "sweep_parameter", "identify",
            "simulated_identification", "Result", "Conditions", "DesignResult", "DesignRun",
@@ -158,7 +156,6 @@ if _TYPE_CHECKING:  # for type checkers and editors: the same names, imported ea
     from .dynamics.ld.api import robot_equations
     from .identification.pipeline import Identification, identify, simulated_identification
     from .index.conditions import Conditions, constant_equations, linear_conditions
-    from .index.fully_linear import fully_linear_design
     from .index.le import LinearityIndex, Weights, region_means
     from .index.torque import TorqueIndex
     from .model.errors import ModelError

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linearity import PD, ComputedTorque, LinearModelControl, fully_linear_design, load_robot, simulate, sweep_parameter
+from linearity import PD, ComputedTorque, LinearModelControl, load_robot, simulate, sweep_parameter
 from linearity._util.errors import UserError
 from linearity._util.files import atomic_write
 from linearity._util.progress import is_tty
@@ -38,6 +38,9 @@ from linearity.model.robot import parse_list
 from linearity.present import jsonable, table
 from linearity.simulation.output import write_csv
 from linearity.present.simulation_plots import plot_pi_le, plot_response
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _fully_linear import fully_linear_design  # noqa: E402
 from linearity.simulation.sweep import load_design_robot, parse_values, sweep_designs
 from linearity.testing import reference as ref
 

@@ -3,8 +3,7 @@
 Every module of ``linearity/`` is parsed with ``ast``; every ``import`` and ``from … import``
 (at module level or inside a function, absolute or relative) is resolved to a dotted name and
 its layer compared with the importing module's.  Presentation reaches the lower layers only
-through :class:`linearity._util.result.Result` (renderers registered by ``present``), and the
-deprecated names reach :mod:`linearity._compat` only from a module's ``__getattr__``."""
+through :class:`linearity._util.result.Result` (renderers named by ``present``)."""
 from __future__ import annotations
 
 import ast
@@ -18,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1] / "linearity"
 LAYERS: list[tuple[str, ...]] = [("_util",), ("model",), ("dynamics",), ("index",), ("design",),
                                  ("simulation",), ("identification",), ("present",), ("testing",), ("cli",)]
 RANK = {name: k for k, names in enumerate(LAYERS) for name in names}
-TOP = len(LAYERS)          # linearity/__init__.py, __main__.py, _compat.py: the front door
+TOP = len(LAYERS)          # linearity/__init__.py, __main__.py: the front door
 
 #: imports that still break the rules; the list may only shrink (a test fails when an entry
 #: no longer occurs)
@@ -83,10 +82,8 @@ def violations(root: Path = ROOT) -> list[tuple[str, int, str]]:
     for path in sorted(root.rglob("*.py")):
         name, _ = module_name(path, root)
         mine = layer_of(name)
-        for line, target, func in imports(path, root):
+        for line, target, _ in imports(path, root):
             if not target.startswith("linearity"):
-                continue
-            if target == "linearity._compat" and (func == "__getattr__" or mine == TOP):
                 continue
             if layer_of(target) > mine:
                 bad.append((name, line, target))
@@ -106,7 +103,7 @@ def test_the_list_of_known_exceptions_only_shrinks():
 def test_every_package_is_a_layer():
     packages = {p.name for p in ROOT.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
     assert packages == set(RANK), packages ^ set(RANK)
-    assert {p.name for p in ROOT.glob("*.py")} <= {"__init__.py", "__main__.py", "_compat.py"}
+    assert {p.name for p in ROOT.glob("*.py")} <= {"__init__.py", "__main__.py"}
 
 
 @pytest.mark.parametrize("source, target, ok", [
@@ -114,8 +111,6 @@ def test_every_package_is_a_layer():
     ("def f():\n    from ...present.text import x\n", "linearity.dynamics.ld.dh", False),
     ("import linearity.cli.main\n", "linearity.model.robot", False),
     ("from .._util.errors import UserError\n", "linearity.index.le", True),
-    ("def __getattr__(name):\n    from .._compat import moved_attribute\n", "linearity.index.le", True),
-    ("def g():\n    from .._compat import moved_attribute\n", "linearity.index.le", False),
 ])
 def test_the_check_sees_relative_and_lazy_imports(tmp_path, source, target, ok):
     """The checker itself: a lazy or relative upward import is caught, a downward one is not."""
@@ -125,37 +120,6 @@ def test_the_check_sees_relative_and_lazy_imports(tmp_path, source, target, ok):
     path.parent.mkdir(parents=True)
     path.write_text(source, encoding="utf-8")
     assert (not violations(root)) == ok
-
-
-@pytest.mark.parametrize("old, new", [
-    ("linearity.index.basis", "linearity.dynamics.basis"),
-    ("linearity.index.integrate", "linearity.dynamics.integrate"),
-    ("linearity.index.guard", "linearity.dynamics.guard"),
-    ("linearity.torque_index", "linearity.index.torque"),
-    ("linearity.models", "linearity.model.robot"),
-])
-def test_old_module_paths_warn_and_are_the_new_modules(old, new):
-    import importlib
-    import sys
-    sys.modules.pop(old, None)
-    with pytest.warns(DeprecationWarning, match=new.replace(".", r"\.")):
-        mod = importlib.import_module(old)
-    assert mod is importlib.import_module(new)
-
-
-@pytest.mark.parametrize("module, name, new", [
-    ("linearity.index.le", "monte_carlo", "le_monte_carlo"),
-    ("linearity.index.torque", "monte_carlo", "torque_monte_carlo"),
-    ("linearity.simulation.sweep", "load_design", "load_design_robot"),
-])
-def test_moved_names_warn_and_are_the_new_functions(module, name, new):
-    import importlib
-    mod = importlib.import_module(module)
-    with pytest.warns(DeprecationWarning, match=new):
-        old = getattr(mod, name)
-    assert old.__name__ == new
-    with pytest.raises(AttributeError):
-        getattr(mod, "no_such_name")
 
 
 # ---------------------------------------------------------------- cycles inside a package

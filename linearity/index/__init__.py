@@ -7,19 +7,18 @@
 * :mod:`.gram` — exact joint-by-joint integration (the joint basis and its 1-D integrals are
   :mod:`linearity.dynamics.basis` and :mod:`linearity.dynamics.integrate`; memory and time
   estimates before a build, :mod:`linearity.dynamics.guard`);
-* :mod:`.conditions`, :mod:`.fully_linear`, :mod:`.balancing` — what the index implies.
+* :mod:`.conditions`, :mod:`.balancing` — what the index implies.
 
-``from linearity.index import X`` (the module of the old layout) keeps working: names are
-looked up in :mod:`.le` on first use, so importing a sibling such as :mod:`.gram` stays cheap;
-``linearity.index.basis``, ``.integrate`` and ``.guard`` (now in :mod:`linearity.dynamics`) and
-``monte_carlo`` (now :mod:`linearity.testing.oracles`) keep working with a DeprecationWarning.
+``from linearity.index import X``: names are looked up in :mod:`.le` (:class:`TorqueIndex` in
+:mod:`.torque`) on first use, so importing a sibling such as :mod:`.gram` stays cheap.
 """
 from __future__ import annotations
 
 import importlib
 from typing import Any
 
-_SUBMODULES = {"le", "torque", "gram", "integrate", "basis", "guard", "conditions", "fully_linear", "balancing"}
+_SUBMODULES = {"le", "torque", "quadratic", "gram", "region", "lengths", "conditions", "coupled", "balancing",
+               "real_springs"}
 __all__ = ["LinearityIndex", "Weights", "region_means", "check_region", "parse_region", "TorqueIndex"]
 
 

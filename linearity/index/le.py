@@ -411,9 +411,3 @@ def entry_inner(a: list, b: list, gram, centred: bool = False) -> np.ndarray:
         ma = gram.mean(a)
         M = M - np.outer(ma, ma if a is b else gram.mean(b))
     return M
-
-
-def __getattr__(name: str):
-    """``monte_carlo`` moved to :mod:`linearity.testing.oracles` (``le_monte_carlo``)."""
-    from .._compat import moved_attribute
-    return moved_attribute(__name__, name)

@@ -358,9 +358,3 @@ def before_after(index: TorqueIndex, pi_before, pi_after) -> dict:
 
 
 __all__ = ["EnvelopeError", "TorqueIndex", "before_after", "envelope", "velocity_limits"]
-
-
-def __getattr__(name: str):
-    """``monte_carlo`` moved to :mod:`linearity.testing.oracles` (``torque_monte_carlo``)."""
-    from .._compat import moved_attribute
-    return moved_attribute(__name__, name)

@@ -465,9 +465,3 @@ def sweep_designs(designs: Sequence[tuple[str, object]], controller_factory: Cal
                       settings={k: (v if np.isscalar(v) else None) for k, v in sim_kwargs.items()})
     res.correlation = spearman(res.le, res.pi)
     return res
-
-
-def __getattr__(name: str):
-    """``load_design`` (a Robot from a design file) is now :func:`load_design_robot`."""
-    from .._compat import moved_attribute
-    return moved_attribute(__name__, name)

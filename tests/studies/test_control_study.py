@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from _support import ROOT
 
-from linearity.index.fully_linear import fully_linear_design
 from linearity.simulation import PD, simulate
 from linearity.simulation.sweep import sweep_parameter
 
@@ -25,7 +24,7 @@ def _study():
 def linear(odtu):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return fully_linear_design(odtu)
+        return _study().fully_linear_design(odtu)
 
 
 def test_report_finding_pi_falls_as_le_falls(odtu):

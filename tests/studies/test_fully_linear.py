@@ -2,17 +2,30 @@
 equations of eq. 2.51."""
 from __future__ import annotations
 
+import importlib.util
 import warnings
 
 import numpy as np
 import pytest
+from _support import STUDIES
 
 from linearity._util.errors import UserError
 from linearity._util.pin import pin
-from linearity.index.fully_linear import fully_linear_design, odtu_link_length
 from linearity.model.params import consistency_problems
 from linearity.model.robot import load_robot
 from linearity.testing import reference as ref
+
+
+def _study_helper():
+    """``studies/_fully_linear.py`` (a study helper, not part of the library)."""
+    spec = importlib.util.spec_from_file_location("_fully_linear", STUDIES / "_fully_linear.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+_FL = _study_helper()
+fully_linear_design, odtu_link_length = _FL.fully_linear_design, _FL.odtu_link_length
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,6 @@
-"""The report's fully linear ODTÜ-ASELSAN parameter set (eq. 2.50), made physically consistent.
+"""The report's fully linear ODTÜ-ASELSAN parameter set (eq. 2.50), made physically consistent
+(a study helper of ``odtu_aselsan_control.py`` and ``pi_vs_le.py``: it holds for that one arm's
+kinematics, so it is not part of the library).
 
 With links 2 and 3 free, :func:`linearity.index.conditions.linear_conditions` finds that LE = 0
 exactly when (docs/method.md §5.7)
@@ -17,11 +19,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._util.errors import UserError
-from ..model import params as P
+from linearity._util.errors import UserError
+from linearity.model import params as P
 
 if TYPE_CHECKING:
-    from ..model.robot import Robot
+    from linearity.model.robot import Robot
 
 _TOL = 1e-12
 
