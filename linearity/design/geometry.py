@@ -147,9 +147,31 @@ def add_offset_limit(b, sp, end: str, point: list, link: int, cm: CollisionModel
         -np.inf, sp.max_offset ** 2, hint, kind="geometry"))
 
 
+#: sets of at least this many configurations keep their poses on the collision model (the
+#: region searches of every spring and pair run over the same set)
+POSE_CACHE_ROWS = 512
+#: sets whose poses are kept (the most recent)
+POSE_CACHE_SIZE = 4
+
+
 def poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every link's pose at every row of ``Q``: ``R`` (N+1, S, 3, 3) and ``p`` (N+1, S, 3), base frame."""
+    """Every link's pose at every row of ``Q``: ``R`` (N+1, S, 3, 3) and ``p`` (N+1, S, 3), base
+    frame.  A large set (:data:`POSE_CACHE_ROWS`) is kept on ``cm`` (read-only arrays)."""
     Q = np.asarray(Q, float).reshape(-1, robot.n)
+    if len(Q) < POSE_CACHE_ROWS:
+        return _poses(robot, cm, Q)
+    store = cm.__dict__.setdefault("_poses", {})
+    key = (id(robot.model), Q.shape, np.ascontiguousarray(Q).tobytes())
+    if key not in store:
+        R, p = _poses(robot, cm, Q)
+        R.flags.writeable = p.flags.writeable = False
+        while len(store) >= POSE_CACHE_SIZE:
+            store.pop(next(iter(store)))
+        store[key] = (R, p)
+    return store[key]
+
+
+def _poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n = robot.model.njoints
     R, p = np.empty((n, len(Q), 3, 3)), np.empty((n, len(Q), 3))
     for s, q in enumerate(Q):
@@ -410,6 +432,22 @@ def search_set(region: np.ndarray, points: int, final: bool = False) -> np.ndarr
     return np.vstack([Q, corners])
 
 
+def _memo(cm: CollisionModel, key: tuple, compute) -> Any:
+    """``compute()``, kept on the collision model under ``key`` (the check's every input, by
+    value): the same search of the same spring, as in the re-solve with catalogue rates (the
+    points and the region unchanged), is not repeated; a copy is returned, so that callers may
+    edit it."""
+    import copy
+    store = cm.__dict__.setdefault("_checks", {})
+    if key not in store:
+        store[key] = compute()
+    return copy.deepcopy(store[key])
+
+
+def _region_key(region: np.ndarray) -> bytes:
+    return np.ascontiguousarray(region, float).tobytes()
+
+
 def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np.ndarray,
                  points: int = SEARCH_POINTS, polish_margin: float | None = None,
                  final: bool = False) -> dict[str, Any]:
@@ -419,8 +457,16 @@ def spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a, d, region: np
     Numerical: Sobol points (:func:`screened_nearest`), then a local polish of the worst of each
     (with ``polish_margin``, m: only of those within that of the clearance, as in the exchange
     step); ``final``: :data:`FINAL_POINTS` points plus the corners, each distance polished from
-    its :data:`POLISH_STARTS` worst points."""
+    its :data:`POLISH_STARTS` worst points.  Kept on ``cm`` by its inputs (:func:`_memo`)."""
     a, d = _numeric(a), _numeric(d)
+    key = ("spring", id(robot.model), i, j, a.tobytes(), d.tobytes(), float(sp.radius), sp.clearance,
+           bracket_stretch(sp), _region_key(region), points, polish_margin, final, FINAL_POINTS, POLISH_STARTS)
+    return _memo(cm, key, lambda: _spring_check(robot, cm, sp, i, j, a, d, region, points, polish_margin, final))
+
+
+def _spring_check(robot, cm: CollisionModel, sp, i: int, j: int, a: np.ndarray, d: np.ndarray,
+                  region: np.ndarray, points: int, polish_margin: float | None, final: bool) -> dict[str, Any]:
+    """:func:`spring_check`, computed."""
     if final:
         points = max(points, FINAL_POINTS)
     Q = search_set(region, points, final)
@@ -472,7 +518,9 @@ def _levels(res) -> range:
 def geometry_checks(res, level: int = 0, full: bool = True) -> list[dict]:
     """:func:`spring_check` of every designed spring of a design result at payload level
     ``level`` (0-based) that has geometry limits, plus its shortest length; cached on the
-    result.  ``full = False``: polish only the distances near their limit (the exchange step)."""
+    result.  ``full = False``: polish only the distances near their limit (the exchange step,
+    which reads only the springs with free points: a spring with fixed points is not searched,
+    its item says so)."""
     key = f"_geometry_checks{level}"
     cached = res.__dict__.get(key) or (None if full else res.__dict__.get(key + "q"))
     if cached is not None:
@@ -486,6 +534,9 @@ def geometry_checks(res, level: int = 0, full: bool = True) -> list[dict]:
         sp = rec["spec"]
         if base is not None and not _adjusts_points(sp):   # the same points at every level
             out.append(base[s_idx])
+            continue
+        if not full and not rec["free_points"]:    # geometry_violations skips it: nothing to search
+            out.append({"not_searched": "fixed points (the exchange step moves only free points)"})
             continue
         lmin, qmin = length_min(pr.robot, s.from_link, s.link, s.point_prev, s.point, region)
         item: dict[str, Any] = {"min_length": lmin, "q_at_min_length": qmin.tolist()}
@@ -787,7 +838,18 @@ def pair_check(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, region
     """The smallest distance (m) between two springs' capsules over ``region`` and a
     configuration where it occurs: every search point (:func:`search_set`), then a local polish
     from the worst (``final``: :data:`POLISH_STARTS` of them, tight within
-    :data:`EXCHANGE_POLISH_MARGIN` of ``clearance``)."""
+    :data:`EXCHANGE_POLISH_MARGIN` of ``clearance``).  Kept on ``cm`` by its inputs (:func:`_memo`)."""
+    def tup(spring) -> tuple:
+        i, j, a, d = spring
+        return int(i), int(j), _numeric(a).tobytes(), _numeric(d).tobytes()
+    key = ("pair", id(robot.model), tup(sp1), tup(sp2), float(r1), float(r2), _region_key(region), points, final,
+           float(clearance), FINAL_POINTS, POLISH_STARTS)
+    return _memo(cm, key, lambda: _pair_check(robot, cm, sp1, sp2, r1, r2, region, points, final, clearance))
+
+
+def _pair_check(robot, cm: CollisionModel, sp1, sp2, r1: float, r2: float, region: np.ndarray,
+                points: int, final: bool, clearance: float) -> dict[str, Any]:
+    """:func:`pair_check`, computed."""
     Q = search_set(region, max(points, FINAL_POINTS) if final else points, final)
     v = pair_distances(robot, cm, sp1, sp2, r1, r2, Q)
     order = np.argsort(v)[:POLISH_STARTS if final else 1]

@@ -320,7 +320,7 @@ def parts_report(res) -> dict | None:
                       "alternatives_note": "LE with only this spring's rate and body mass swapped (points kept)",
                       "body_mass_at": "the body's centre at mid-travel, fixed on its link (it moves ±(s_max − "
                                       "s_min)/4 along the mount line)"})
-    bom = [bom_entry(pr.robot, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
+    bom = [_bom_entry(res, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
     fits = []
     for ch, e in zip(choices, bom):
         lo, hi = e["details"]["line_range"]
@@ -343,9 +343,26 @@ def level_boms(res, levels: int) -> list[list[dict]]:
     out = []
     for lev in range(levels):
         springs = realise_springs(res, lev)
-        out.append([bom_entry(res.problem.robot, springs[ch.index], ch.name, region, ch.chosen.cost)
-                    for ch in res.parts])
+        out.append([_bom_entry(res, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in res.parts])
     return out
+
+
+def _spring_key(s) -> tuple:
+    """A spring's every field, by value (arrays as bytes): equal keys, the same spring."""
+    import dataclasses
+    return tuple(np.asarray(v, float).tobytes() if isinstance(v, (np.ndarray, list, tuple)) else v
+                 for v in (getattr(s, f.name) for f in dataclasses.fields(s)))
+
+
+def _bom_entry(res, spring, name: str, region, cost) -> dict:
+    """:func:`bom_entry` of ``res``'s robot, kept on ``res`` by the spring's value: a spring the
+    same at every payload level (its points not adjusted) is searched once, not per level."""
+    import copy
+    store = res.__dict__.setdefault("_bom_entries", {})
+    key = (_spring_key(spring), name, np.asarray(region, float).tobytes(), cost)
+    if key not in store:
+        store[key] = bom_entry(res.problem.robot, spring, name, region, cost)
+    return copy.deepcopy(store[key])
 
 
 def rate_tolerance(res) -> dict | None:

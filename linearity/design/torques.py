@@ -67,7 +67,7 @@ def static_torques(res) -> dict:
     """``report["static_torque"]``: per payload level (one level, mass None, without a payload)
     the RMS and peak static torque per joint before and after (N·m), and the change of the
     RMS over all joints (%)."""
-    from ..model.springs import feature_vector, spring_features
+    from ..model.springs import feature_vector, spring_features_many
     pr = res.problem
     robot = pr.robot
     region = np.asarray(pr.index.region, float)
@@ -76,7 +76,7 @@ def static_torques(res) -> dict:
     Yb = _regressor(robot, Q)
     Ya = Yb if not pr.lengths else _regressor(after_robot, Q)
     own = _own_springs(robot, Q)
-    S = [np.array([spring_features(after_robot, rec["from"], rec["to"], q) for q in Q]) for rec in pr.springs]
+    S = spring_features_many(after_robot, [(rec["from"], rec["to"]) for rec in pr.springs], Q)
     pl = pr.payload
     masses = list(pl["levels"]) if pl else [None]
     levels = []

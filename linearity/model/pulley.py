@@ -192,18 +192,43 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     ideal = spring.tension(d)[:, None] * (A / d[:, None])
     real = spring.tension(L - h - w0)[:, None] * grad
     f_err = np.linalg.norm(real - ideal, axis=1)
-    ideal_spring = spring.ideal()
-    from .springs import spring_force
-    g_err = np.zeros(robot.n)
-    for q in Q:
-        diff = pulley_force(robot, spring, q, w0) - spring_force(robot, [ideal_spring], q)
-        g_err = np.maximum(g_err, np.abs(diff))
+    g_err = _generalized_force_error(robot, spring, Q, w0)
     return {"wrap_allowance": w0, "axis": pulley_axis(robot, spring).tolist(),
             "length_error": float(np.abs(err - w0).max()),
             "force_error": float(f_err.max()), "force_error_share": float(f_err.max() / max(k * d.max(), 1e-300)),
             "generalized_force_error": g_err.tolist(), "samples": len(Q), "cable_off_pulley": int(off.sum()),
             "method": "largest over scrambled-Sobol configurations of the region (numerical, not a bound "
                       "certificate)"}
+
+
+def _generalized_force_error(robot, spring: Spring, Q: np.ndarray, w0: float) -> np.ndarray:
+    """Per joint, the largest ``|pulley_force(q, w0) − spring_force(ideal, q)|`` over the rows of
+    ``Q``: one Pinocchio pass per configuration for A and its relative Jacobian, then the cable
+    law at every row at once (:func:`path_length`; the ideal force is ``k (A − P)·J``, the
+    gradient of ``½ k |A − P|²``)."""
+    import pinocchio as pin
+    check_springs(robot, [spring])
+    model = robot.model
+    data = model.createData()
+    bl, al = body_link(robot, spring), anchor_link(robot, spring)
+    anchor = _anchor(spring)
+    a = np.empty((len(Q), 3))
+    J = np.empty((len(Q), 3, model.nv))
+    for s, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, robot.check_q(q))
+        a[s], J[s] = _relative_jacobian(model, data, al, bl, anchor)
+    P, H = spring.pulley, spring.hook
+    L, grad = path_length(H - P, a - P, spring.pulley_radius, pulley_axis(robot, spring))
+    h = float(np.linalg.norm(H - P))
+    real = spring.tension(L - h - w0)[:, None] * grad
+    ideal_spring, u = spring.ideal(), a - P
+    if ideal_spring.polynomial:
+        ideal = ideal_spring.stiffness * u
+    else:
+        d = np.linalg.norm(u, axis=1)
+        ideal = np.where(d > 0, ideal_spring.tension(d) / np.where(d > 0, d, 1.0), 0.0)[:, None] * u
+    diff = np.einsum("si,sij->sj", real - ideal, J)
+    return np.max(np.abs(diff), axis=0) if len(Q) else np.zeros(model.nv)
 
 
 def spring_body(robot, spring: Spring, region, Q=None) -> SpringBody:

@@ -600,6 +600,35 @@ def spring_features(robot, from_link: int, link: int, q) -> np.ndarray:
     ``|a|²`` and ``|d|²`` do not depend on q."""
     path_joints(robot, from_link, link)
     model, data, q = _prepare(robot, q)
+    return _features(model, data, from_link, link)
+
+
+def spring_features_many(robot, pairs: Sequence[tuple[int, int]], Q) -> list[np.ndarray]:
+    """:func:`spring_features` of every ``(from_link, link)`` of ``pairs`` at every row of ``Q``:
+    one (S, N, 16) array per pair, from one Pinocchio pass per configuration."""
+    for i, j in pairs:
+        path_joints(robot, i, j)
+    Q = np.atleast_2d(np.asarray(Q, float))
+    model = robot.model
+    data = model.createData()
+    out = [np.empty((len(Q), model.nv, N_FEATURES)) for _ in pairs]
+    for s, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, robot.check_q(q))
+        for k, (i, j) in enumerate(pairs):
+            out[k][s] = _features(model, data, i, j)
+    return out
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of 3-vectors along the last axis (broadcast), the same operations without
+    its overhead (the same numbers, bit for bit)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def _features(model, data, from_link: int, link: int) -> np.ndarray:
+    """``S(q)`` of :func:`spring_features` from ``data`` (``computeJointJacobians`` done)."""
     Ri, pi_, Jvi, Jwi = _frame(model, data, from_link)
     Rj, pj, Jvj, Jwj = _frame(model, data, link)
     c0 = pi_ - pj
@@ -607,10 +636,10 @@ def spring_features(robot, from_link: int, link: int, q) -> np.ndarray:
     S = np.empty((model.nv, N_FEATURES))
     S[:, 0] = c0 @ V0
     r, sd = Ri.T, Rj.T                          # rows: R_i e_m, R_j e_n
-    S[:, 1:4] = (-np.cross(c0, r) @ Jwi + r @ V0).T
-    S[:, 4:7] = (np.cross(c0, sd) @ Jwj - sd @ V0).T
+    S[:, 1:4] = (-_cross(c0, r) @ Jwi + r @ V0).T
+    S[:, 4:7] = (_cross(c0, sd) @ Jwj - sd @ V0).T
     dW = Jwj - Jwi
-    S[:, 7:] = (np.cross(r[:, None, :], sd[None, :, :]).reshape(9, 3) @ dW).T
+    S[:, 7:] = (_cross(r[:, None, :], sd[None, :, :]).reshape(9, 3) @ dW).T
     return S
 
 
