@@ -191,10 +191,13 @@ class DesignResult(Result):
             used = not (hi > 0 and s.stiffness < UNUSED_SPRING * hi)
             if not used:
                 active.append(f"unused: k below {UNUSED_SPRING:g} of its upper bound (left out of springs.toml)")
-            if hi > lo and abs(s.stiffness - hi) <= 1e-7 * (1 + hi):
-                active.append(f"stiffness at its upper bound {hi:g} N/m")
-            if hi > lo and abs(s.stiffness - lo) <= 1e-7 * (1 + abs(lo)):
-                active.append(f"stiffness at its lower bound {lo:g} N/m")
+            if _pinned(lo, hi):
+                active.append(f"rate fixed by its catalogue part ({lo:g} N/m)")
+            else:
+                if hi > lo and abs(s.stiffness - hi) <= 1e-7 * (1 + hi):
+                    active.append(f"stiffness at its upper bound {hi:g} N/m")
+                if hi > lo and abs(s.stiffness - lo) <= 1e-7 * (1 + abs(lo)):
+                    active.append(f"stiffness at its lower bound {lo:g} N/m")
             if sp.max_force is not None and fmax >= sp.max_force * (1 - 1e-6):
                 active.append(f"max_force {sp.max_force:g} N")
             if sp.max_length is not None and lmax >= sp.max_length * (1 - 1e-6):
@@ -469,6 +472,9 @@ def _active_constraints(problem: DesignProblem, solver, x: np.ndarray, host_afte
     for k, nm in enumerate(problem.names):
         if problem.kinds[k] == "chol":
             continue
+        if _pinned(problem.lbx[k], problem.ubx[k]):   # a rate fixed by its catalogue part: not a limit
+            active.append(f"{nm} fixed at {problem.lbx[k]:g} (its catalogue part's rate)")
+            continue
         for bound, word in ((problem.lbx[k], "lower"), (problem.ubx[k], "upper")):
             if np.isfinite(bound) and abs(x[k] - bound) <= 1e-7 * (1 + abs(bound)):
                 active.append(f"{nm} at its {word} bound {bound:g}")
@@ -486,6 +492,12 @@ def _active_constraints(problem: DesignProblem, solver, x: np.ndarray, host_afte
         if V.min_eig_margin(host_after[j], problem.thickness) <= 1e-7 * scale:
             active.append(f"link {j + 1} physical validity (pseudo-inertia at its thickness margin)")
     return active
+
+
+def _pinned(lo: float, hi: float) -> bool:
+    """A variable whose bounds are one value but for rounding (``[k, k (1 + 1e-12)]``: the rate of
+    a catalogue part, :func:`linearity.design.parts.fixed_rate_spec`)."""
+    return bool(np.isfinite(lo) and np.isfinite(hi) and hi > lo and hi - lo <= 1e-9 * max(abs(hi), 1e-300))
 
 
 def _certificate(problem: DesignProblem, duals: dict, n_starts: int) -> dict:
