@@ -752,7 +752,8 @@ def _verdict_sentence(ok: bool, out: list[dict], geometric: bool) -> str:
 def limits_verdict(res) -> dict | None:
     """Whether every limit of the designed springs holds — min_length, max_offset, clearance
     (from the other links, from its own links beyond the brackets, and from the other springs),
-    max_force, max_length — at every payload level, by the final checks (numerical:
+    max_force, max_length, and ``max_joint_load`` (:mod:`linearity.design.loads`) — at every
+    payload level, by the final checks (numerical:
     :func:`spring_check` and :func:`pair_check` over the region, and the clearance samples
     themselves), and, when not, each violated limit: spring, level, link, value, required value,
     by how much, where, and what it would take; ``smallest_margin``: the smallest clearance
@@ -783,6 +784,8 @@ def limits_verdict(res) -> dict | None:
                                        "planes moved): more exchange rounds, or wider attachment boxes"))
         pv, pm = _pair_level_violations(res, lev)
         out, margins = out + pv, margins + pm
+    from .loads import joint_load_violations
+    out += joint_load_violations(res)      # [constraints] max_joint_load, by its own final check
     ok = not out
     geometric = any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs)
     small = min(margins, key=lambda m: m[0]) if margins else None

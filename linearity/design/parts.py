@@ -225,7 +225,11 @@ def _line_at(robot, s, q) -> float:
     return float(spring_lengths(robot, [s], q)[0])
 
 
-def joint_loads(robot, springs, region, samples: int = 256) -> list[dict]:
+#: configurations of :func:`joint_loads` (seeded random, plus the region's corners)
+JOINT_LOAD_SAMPLES = 256
+
+
+def joint_loads(robot, springs, region, samples: int = JOINT_LOAD_SAMPLES) -> list[dict]:
     """Per joint, the largest force (N) and tilting moment (N·m, about the joint origin, the
     part normal to its axis) the springs add to the joint over ``region`` (seeded random
     configurations and the region's corners, as the static torque figures; numerical, NumPy
@@ -428,8 +432,9 @@ def tension_tolerance(res, springs: list) -> list[dict]:
 
 def joint_load_check(res, loads: list[dict] | None = None) -> tuple[list[dict], list[str]]:
     """The joint loads of the design's springs (:func:`joint_loads`, computed unless given) and a
-    warning per joint above ``[constraints] max_joint_load`` (a check after the solve, not a
-    constraint of it)."""
+    warning per joint above ``[constraints] max_joint_load`` by this independent check (the
+    limit is a constraint of the design, :mod:`linearity.design.loads`, whose final check
+    decides the verdict)."""
     pr = res.problem
     if loads is None:
         springs = [s for s, d in zip(realise_springs(res), res.springs()) if d["used"]]
@@ -437,5 +442,6 @@ def joint_load_check(res, loads: list[dict] | None = None) -> tuple[list[dict], 
     lim = getattr(pr.spec, "max_joint_load", None)
     warn = [] if lim is None else [
         f"joint {j['joint']} ({j['name']}) carries up to {j['max_force']:.4g} N from the springs, above "
-        f"max_joint_load = {lim:g} N (checked after the solve)" for j in loads if j["max_force"] > lim]
+        f"max_joint_load = {lim:g} N (the independent check over {JOINT_LOAD_SAMPLES} configurations)"
+        for j in loads if j["max_force"] > lim * (1 + 1e-6)]
     return loads, warn

@@ -140,6 +140,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
     from .geometry import geometry_violations
+    from .loads import exchange_configurations, relaxed_cost
     from .spec import build_index
     from .variables import build_problem
 
@@ -166,9 +167,11 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
         gworst = (geometry_violations(res, full=False) or geometry_violations(res)) if geometric else []
-        if not worst and not gworst and not relinearise:
+        jworst = exchange_configurations(res)
+        if not worst and not gworst and not jworst and not relinearise:
             break
         relinearise = False
+        geo.setdefault("joint_loads", []).extend(jworst)
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
@@ -179,8 +182,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
                 geo["samples"].setdefault(key, []).append(qg)
         geo["lin"] = res.variables
         if progress:
-            progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
-                     "refreshed at the design found, solving again")
+            progress(f"spring limits: {len(worst) + len(gworst) + len(jworst)} configuration(s) added, clearance "
+                     "planes refreshed at the design found, solving again")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales,
@@ -195,7 +198,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         try:
             res = _solve_round(problem, starts, multistart, bar, solve_options)
         except InfeasibleDesignError as e:
-            if not gworst and not geo["samples"]:
+            if not gworst and not geo["samples"] and not jworst:
                 raise
             # the refreshed geometry planes admit no design: keep the last one (its check in the
             # report shows what is left)
@@ -205,12 +208,14 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             break
         res.starts = previous.starts + res.starts
     else:
-        if _limit_violations(res) or (geometric and geometry_violations(res)):
+        if _limit_violations(res) or (geometric and geometry_violations(res)) or exchange_configurations(res):
             stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
     out = _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options)
     _count_every_start(out, rounds if out is res else rounds + 1)
+    if getattr(spec, "max_joint_load", None) is not None:
+        out.joint_load = relaxed_cost(out, bar, **solve_options)
     return out
 
 
@@ -393,6 +398,8 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
         raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
     res2.parts = choices
     res2.continuous = {"LE_after": res.le_after, "reduction_pct": res.reduction_pct}
+    if getattr(res, "joint_load", None) is not None:   # what max_joint_load cost the continuous optimum
+        res2.joint_load_continuous = res.joint_load
     return res2
 
 

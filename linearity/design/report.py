@@ -95,6 +95,7 @@ def report_dict(res: DesignResult) -> dict:
     _robust_sections(res, rep)
     _limits_section(res, rep)
     _parts_section(res, rep)
+    _joint_load_section(res, rep)
     if getattr(pr.index, "measure", "le") == "torque":    # LE_τ was minimised: give LE_τ and LE
         from ..index.torque import before_after
         rep.update(before_after(cast("TorqueIndex", pr.index), res.pi_before, res.pi_after))
@@ -120,6 +121,19 @@ def _parts_section(res: DesignResult, rep: dict) -> None:
     if pl is not None:
         for lv, bom in zip(pl["levels"], level_boms(res, len(pl["levels"]))):
             lv["bom"] = bom
+
+
+def _joint_load_section(res: DesignResult, rep: dict) -> None:
+    """``joint_load_limit`` (:func:`linearity.design.loads.relaxed_cost`): the limit, the
+    largest load per joint by the final check, and the LE it costs (the continuous stage's too,
+    for catalogue parts)."""
+    jl = getattr(res, "joint_load", None)
+    if jl is None:
+        return
+    rep["joint_load_limit"] = dict(jl)
+    cont = getattr(res, "joint_load_continuous", None)
+    if cont is not None:
+        rep["joint_load_limit"]["continuous"] = cont
 
 
 def _robust_sections(res: DesignResult, rep: dict) -> None:

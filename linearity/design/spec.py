@@ -171,8 +171,8 @@ class DesignSpec:
     #: bounds (m) on the sum over [[lengths]] of the norms of the resulting origin vectors
     total_length: tuple[float, float] | None = None
     total_added_mass: tuple[float, float] | None = None
-    #: N: the largest force the springs may add to any joint over the region (checked after the
-    #: solve, docs/springs.md "Loads on the arm"; None: not checked)
+    #: N: the largest force the springs may add to any joint over the region (a constraint of the
+    #: design, :mod:`linearity.design.loads`, docs/springs.md "Loads on the arm"; None: no limit)
     max_joint_load: float | None = None
     link_mass: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: ``[payload]`` and ``[tolerance]`` (:mod:`linearity.design.robust`), None when absent

@@ -537,6 +537,15 @@ class _Builder:
                                                 f"raise {sp.key}.max_force or lower its stiffness bounds",
                                                 kind="spring"))
 
+    def joint_load_limits(self) -> None:
+        """``[constraints] max_joint_load``: the springs' pull on each joint they span, at sample
+        configurations and the exchange step's worst (:mod:`linearity.design.loads`)."""
+        lim = getattr(self.spec, "max_joint_load", None)
+        if lim is None or not self.springs:
+            return
+        from .loads import add_joint_load_rows
+        add_joint_load_rows(self, lim, self.geometry.get("joint_loads"))
+
     # ---------------------------------------------------------------- [payload]
     def payload_levels(self) -> None:
         """The payload's link and point (checked on the robot), its levels and direction f."""
@@ -671,5 +680,6 @@ def build_problem(spec: DesignSpec, robot, index, thickness: float = V.DEFAULT_T
     b.bolt_on_bodies()
     b.payload_levels()
     b.designed_springs(b.samples)
+    b.joint_load_limits()
     b.mass_constraints()
     return b.finish()

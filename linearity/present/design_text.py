@@ -117,6 +117,25 @@ def parts_text(rep: dict) -> list[str]:
     return lines
 
 
+def joint_load_text(rep: dict) -> list[str]:
+    """``[constraints] max_joint_load`` (a constraint of the design): the largest load per joint
+    by the final check and the LE the limit costs."""
+    jl = rep.get("joint_load_limit")
+    if not jl:
+        return []
+    worst = max(jl["largest"], key=lambda j: j["max_force"], default=None)
+    at = (f"; largest {worst['max_force']:.5g} N on joint {worst['joint']} ({worst['name']})" if worst else "")
+    what = "LE" if jl.get("of", "LE") == "LE" else "expected LE"
+    cost = (f"{what} {jl['LE_with_limit']:.10g} with it, {jl['LE_without_limit']:.10g} without "
+            f"({jl['cost_pct']:+.4g} %)" if jl["active"] else "not active (the design is the same without it)")
+    lines = [f"max_joint_load {jl['limit']:g} N (a constraint, {jl['rows']} rows){at}: {cost}"]
+    cont = jl.get("continuous")
+    if cont and cont["active"]:
+        lines.append(f"  continuous stage (before the parts): {what} {cont['LE_with_limit']:.10g} with it, "
+                     f"{cont['LE_without_limit']:.10g} without ({cont['cost_pct']:+.4g} %)")
+    return lines
+
+
 def limits_text(rep: dict) -> list[str]:
     """The verdict of ``limits_check``: one line when every spring limit holds; otherwise a
     banner and one line per violated limit (spring, level, link, value, required, by how much)."""
@@ -255,6 +274,7 @@ def report_text(rep: dict) -> str:
                   + (f" (bounds [{tl['bounds'][0]:g}, {tl['bounds'][1]:g}] m)" if tl["bounds"] else "")]
     lines += robust_text(rep)
     lines += parts_text(rep)
+    lines += joint_load_text(rep)
     lines += ["", "links:", table(["link", "mass before", "mass after", "com before (m)", "com after (m)",
                                     "min eig J"],
                                    [[f"{l['link']} {l['name']}", l["mass_before"], l["mass_after"],
