@@ -250,12 +250,37 @@ def segment_lower_bound(hull: LinkHull, R: np.ndarray, p: np.ndarray, A: np.ndar
     ``f_r`` the signed distance to face r's plane.  ``R`` (S, 3, 3), ``p`` (S, 3): the link's
     poses; ``A``, ``D`` (S, 3): the segment ends (base frame).  Valid for the signed distance:
     outside, a face's plane separates at most as far as the hull; inside (or overlapping), the
-    overlap along a face normal bounds the penetration depth."""
-    a_loc = np.einsum("sji,sj->si", R, A - p)     # R^T (A - p): the ends in B_link
-    d_loc = np.einsum("sji,sj->si", R, D - p)
-    fa = a_loc @ hull.A.T + hull.b
-    fd = d_loc @ hull.A.T + hull.b
-    return np.max(np.minimum(fa, fd), axis=1) - radius
+    overlap along a face normal bounds the penetration depth.
+
+    The same holds along any unit direction ``n``: ``min(n·A, n·D) − max_v n·v`` (``v`` the
+    hull's vertices); with ``n`` from the hull's centre to the nearest point of the segment,
+    this bounds a long segment passing beside the hull, whose ends straddle every face's
+    plane (there the faces alone give nothing).  The larger of the two (less 1e-12 m for
+    rounding) is returned; computed :data:`BOUND_ROWS` configurations at a time."""
+    out = np.empty(len(A))
+    V = np.asarray(hull.vertices, float)
+    c = V.mean(axis=0)
+    for s in range(0, len(A), BOUND_ROWS):
+        sl = slice(s, s + BOUND_ROWS)
+        a_loc = np.einsum("sji,sj->si", R[sl], A[sl] - p[sl])     # R^T (A - p): the ends in B_link
+        d_loc = np.einsum("sji,sj->si", R[sl], D[sl] - p[sl])
+        fa = a_loc @ hull.A.T + hull.b
+        fd = d_loc @ hull.A.T + hull.b
+        faces = np.max(np.minimum(fa, fd), axis=1)
+        u = d_loc - a_loc
+        uu = np.einsum("si,si->s", u, u)
+        t = np.clip(np.einsum("si,si->s", c - a_loc, u) / np.where(uu > 0, uu, 1.0), 0.0, 1.0)
+        n = a_loc + t[:, None] * u - c
+        nn = np.linalg.norm(n, axis=1)
+        ok = nn > 1e-9
+        n = n / np.where(ok, nn, 1.0)[:, None]
+        side = np.minimum(np.einsum("si,si->s", n, a_loc), np.einsum("si,si->s", n, d_loc)) - np.max(n @ V.T, axis=1)
+        out[sl] = np.where(ok, np.maximum(faces, side - 1e-12), faces) - radius
+    return out
+
+
+#: configurations per block of :func:`segment_lower_bound`
+BOUND_ROWS = 512
 
 
 def point_distance(hull: LinkHull, pose, P) -> tuple[float, np.ndarray, np.ndarray]:
