@@ -20,6 +20,10 @@ designs (``panda_payload_buildable_{fixed,adjustable}.toml``), timed whole in th
 exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
 them: ``python benchmarks/design.py --buildable``.
 
+Catalogue designs (``planar_3r_catalogue.toml``, ``ur5_payload_catalogue_fixed.toml``): the
+whole pipeline with the part search, wall and CPU seconds against the same reference; target
+≤ 15 s each (issue 29).  Run only them: ``python benchmarks/design.py --catalogue``.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -98,13 +102,16 @@ def main_lengths() -> None:
               f"{r['reference']['s']:7.2f} {r['ratio']:6.2f} {ok:>4s} ≤ {target:g} s   LE {r['lengths']['LE']:.6g}")
 
 
-def bench_whole(name: str) -> tuple[float, object]:
-    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts)."""
+def bench_whole(name: str, cpu: list | None = None) -> tuple[float, object]:
+    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts);
+    ``cpu``: a list that gets the CPU seconds of this process too (the machine may be shared)."""
     from linearity.design import optimize
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         run = optimize(load_design(DESIGNS / name), plots=False)
+    if cpu is not None:
+        cpu.append(time.process_time() - c0)
     return time.perf_counter() - t0, run
 
 
@@ -157,14 +164,39 @@ CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml")
 
 def catalogue_table() -> None:
     """The catalogue designs (docs/springs.md, "Catalogue parts"), timed whole: the continuous
-    solve, the part search, the re-solve with the rates fixed, the bom and the tolerances;
-    target ≤ 15 s each (issue 29)."""
-    print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'target':>7s}")
+    solve, the part search, the re-solve with the rates fixed, the bom and the tolerances, in
+    wall and CPU seconds and as a ratio to the reference workload (ur5_springs_nonadjacent.toml)
+    measured in the same run; target ≤ 15 s wall each (issue 29).
+
+    Recorded for ``ur5_payload_catalogue_fixed.toml`` on the 2-core machine shared with other
+    jobs (load 1.5–4.5, so each figure is a range over alternating runs; CPU seconds include
+    NumPy's second BLAS thread):
+
+    ==========================  ==================  ==================
+    run                         before (d2fc8ae)    after (issue 29)
+    ==========================  ==================  ==================
+    this table, in-process      14.9–19.2 s wall,   8.1–10.0 s wall,
+                                14.5–14.6 s CPU     7.4–7.7 s CPU
+    ``linearity optimize``,     13.2–20.4 s wall,   4.3–9.7 s wall,
+    figures (user + sys)        16.4–16.8 s CPU     5.4–9.1 s CPU
+    ==========================  ==================  ==================
+
+    The same report to the last digit but the intended wording: the region checks of a spring
+    (and of a pair) are kept by their inputs, so the re-solve with the parts' rates does not
+    search them again; the dense search set's poses are kept; fixed-point springs skip the
+    exchange step's quick search; coal is screened by a tighter bound; one bom entry serves
+    the payload levels that share the spring; pulley_summary's generalized-force error and the
+    static-torque features take one Pinocchio pass per configuration."""
+    ref_cpu: list = []
+    ref, _ = bench_whole("ur5_springs_nonadjacent.toml", ref_cpu)
+    print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'CPU (s)':>8s} {'ratio':>6s} {'target':>7s}  "
+          f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s wall, {ref_cpu[0]:.2f} s CPU)")
     from linearity._util.errors import InfeasibleDesignError
     for name in CATALOGUE:
         t0 = time.perf_counter()
+        cpu: list = []
         try:
-            t, run = bench_whole(name)
+            t, run = bench_whole(name, cpu)
         except InfeasibleDesignError as e:   # the corrected geometry (issue 28) may admit no design
             print(f"{name:38s} {time.perf_counter() - t0:9.2f} {'':>7s}  no feasible design: "
                   f"{str(e).split(': ', 2)[-1][:160]}")
@@ -175,8 +207,8 @@ def catalogue_table() -> None:
               f"({pl['reduction_pct']:.2f} % lower)" if pl else
               f"LE {rep['LE_before']:.6g} -> {rep['LE_after']:.6g} ({rep['reduction_pct']:.2f} % lower)")
         parts = ", ".join(f"{p['spring']} {p['chosen']['part']} × {p['chosen']['count']}" for p in rep["parts"])
-        print(f"{name:38s} {t:9.2f} {'ok' if t <= 15.0 else 'SLOW':>7s}  {le}; parts {parts}; "
-              f"{rep['added_mass_parts']:.3g} kg")
+        print(f"{name:38s} {t:9.2f} {cpu[0]:8.2f} {t / ref:6.2f} {'ok' if t <= 15.0 else 'SLOW':>7s}  {le}; "
+              f"parts {parts}; {rep['added_mass_parts']:.3g} kg")
 
 
 def main() -> None:
@@ -199,5 +231,7 @@ if __name__ == "__main__":
     import sys
     if "--buildable" in sys.argv[1:]:
         buildable_table()
+    elif "--catalogue" in sys.argv[1:]:
+        catalogue_table()
     else:
         main()
