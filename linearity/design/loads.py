@@ -108,6 +108,7 @@ def add_joint_load_rows(b, limit: float, extra) -> int:
     names = robot.joint_names
     for lev, ks in enumerate(levels):
         for m, idx in sorted(cross.items()):
+            over: list[tuple[float, int]] = []     # constant rows above the limit
             for s in range(len(Q)):
                 F: list[Any] = [0.0, 0.0, 0.0]
                 for o in own_cross.get(m, []):
@@ -125,14 +126,17 @@ def add_joint_load_rows(b, limit: float, extra) -> int:
                 if isinstance(expr, float) or (isinstance(expr, ca.SX) and expr.is_constant()):
                     val = math.sqrt(float(expr))
                     if val > limit * (1 + JOINT_LOAD_RTOL):
-                        raise InfeasibleDesignError(
-                            f"constraints.max_joint_load = {limit:g} N: joint {m} ({names[m - 1]}) carries "
-                            f"{val:.4g} N from the springs{lvl} at q = [{', '.join(f'{v:.3g}' for v in Q[s])}] "
-                            "with their fixed rates and points; " + hint)
+                        over.append((val, s))
                     continue
                 b.add(expr, Constraint(f"joint {m} ({names[m - 1]}) spring load |F|² ≤ ({limit:g} N)²{lvl} at "
                                        f"sample {s + 1}", -np.inf, bound, hint, kind=KIND))
                 count += 1
+            if over:
+                val, s = max(over)
+                raise InfeasibleDesignError(
+                    f"constraints.max_joint_load = {limit:g} N: joint {m} ({names[m - 1]}) carries up to {val:.4g} N "
+                    f"from the springs{lvl} (at q = [{', '.join(f'{v:.3g}' for v in Q[s])}]) with their fixed rates "
+                    "and points; " + hint)
         if not any(rec["levels"] for rec in recs):
             break
     if count:

@@ -84,6 +84,14 @@ def test_a_limit_that_cannot_be_met_is_a_clear_error():
         _run(50, lo=1000)
 
 
+def test_fixed_rates_and_points_above_the_limit_fail_before_the_solve():
+    text = DESIGN.format(lo=1000).replace("stiffness = [1000, 3000]", "stiffness = [1000, 1000]")
+    with pytest.raises(InfeasibleDesignError, match=r"joint 1 \(joint1\) carries up to 3[78]\d N from the "
+                                                     r"springs .*with their fixed rates and points") as e:
+        optimize(loads_design(text + "\n[constraints]\nmax_joint_load = 100\n"), plots=False)
+    assert float(str(e.value).split("carries up to ")[1].split(" N")[0]) <= 1000 * 0.38382   # k · l_max
+
+
 def test_a_violated_limit_is_a_violation_of_the_verdict(limited):
     from linearity.design.geometry import limits_verdict
     res = limited.result
