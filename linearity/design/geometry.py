@@ -171,12 +171,29 @@ def poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndar
     return store[key]
 
 
-def _poses(robot, cm: CollisionModel, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    n = robot.model.njoints
-    R, p = np.empty((n, len(Q), 3, 3)), np.empty((n, len(Q), 3))
+def _poses(robot, cm: CollisionModel, Q: np.ndarray, links=None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`poses`, computed; ``links``: only those links' rows are filled (the others are
+    left undefined: for a caller that reads no other, as the local polish of one distance)."""
+    if links is None:
+        n = robot.model.njoints
+        R, p = np.empty((n, len(Q), 3, 3)), np.empty((n, len(Q), 3))
+        for s, q in enumerate(Q):
+            for k, (Rk, pk) in enumerate(cm.placements(robot, q)):
+                R[k, s], p[k, s] = Rk, pk
+        return R, p
+    import pinocchio as pin
+    model = robot.model
+    data = cm.__dict__.get("_pose_data")
+    if data is None or cm.__dict__.get("_pose_model") is not model:
+        data = model.createData()
+        cm.__dict__["_pose_data"], cm.__dict__["_pose_model"] = data, model
+    R, p = np.empty((model.njoints, len(Q), 3, 3)), np.empty((model.njoints, len(Q), 3))
+    ks = sorted(set(links))
     for s, q in enumerate(Q):
-        for k, (Rk, pk) in enumerate(cm.placements(robot, q)):
-            R[k, s], p[k, s] = Rk, pk
+        pin.forwardKinematics(model, data, np.asarray(q, float))
+        for k in ks:
+            M = data.oMi[k]
+            R[k, s], p[k, s] = M.rotation, M.translation
     return R, p
 
 
@@ -344,7 +361,10 @@ def _distances(robot, cm: CollisionModel, i: int, j: int, a, d, radius: float, Q
     under keys ``-1``/``-2`` the capsule's distance to its own link j/i beyond the bracket
     stretch ``trim`` (m) next to that link's anchor (:func:`key_segment`; ``only``: that key)."""
     keys = other_links(cm, i, j) + [-1, -2] if only is None else [only]
-    R, t = poses(robot, cm, Q)
+    if only is None or len(Q) >= POSE_CACHE_ROWS:
+        R, t = poses(robot, cm, Q)
+    else:   # one distance (the local polish): the three links it reads
+        R, t = _poses(robot, cm, np.asarray(Q, float).reshape(-1, robot.n), (i, j, _key_link(only, i, j)))
     A, D = _world_many(R[i], t[i], a), _world_many(R[j], t[j], d)
     out: dict[int, np.ndarray] = {}
     for g in keys:

@@ -543,6 +543,9 @@ class _Builder:
         lim = getattr(self.spec, "max_joint_load", None)
         if lim is None or not self.springs:
             return
+        if self.lengths:
+            raise UserError("constraints.max_joint_load with [[lengths]] is not supported yet (the springs' "
+                            "lines would move with the joint origins); drop one of them")
         from .loads import add_joint_load_rows
         add_joint_load_rows(self, lim, self.geometry.get("joint_loads"))
 
