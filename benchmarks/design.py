@@ -169,16 +169,19 @@ def catalogue_table() -> None:
     measured in the same run; target ≤ 15 s wall each (issue 29).
 
     Recorded for ``ur5_payload_catalogue_fixed.toml`` on the 2-core machine shared with other
-    jobs (load 1.5–4.5, so each figure is a range over alternating runs; CPU seconds include
-    NumPy's second BLAS thread):
+    jobs (old and new code run alternately; ranges over runs; CPU seconds include NumPy's
+    second BLAS thread; the reference workload took 1.1–1.6 s before, 0.6 s after, as it
+    shares the static-torque speed-up):
 
     ==========================  ==================  ==================
     run                         before (d2fc8ae)    after (issue 29)
     ==========================  ==================  ==================
-    this table, in-process      14.9–19.2 s wall,   8.1–10.0 s wall,
+    this table, in-process,     16.5 s wall,        3.6 s wall,
+    load 0.9–1.6                15.8 s CPU          3.8 s CPU
+    the same, load 2–4.5        14.9–19.2 s wall,   8.1–10.0 s wall,
                                 14.5–14.6 s CPU     7.4–7.7 s CPU
-    ``linearity optimize``,     13.2–20.4 s wall,   4.3–9.7 s wall,
-    figures (user + sys)        16.4–16.8 s CPU     5.4–9.1 s CPU
+    ``linearity optimize``,     13.2–20.4 s wall,   3.8–9.7 s wall,
+    figures (user + sys)        16.1–16.8 s CPU     5.1–9.1 s CPU
     ==========================  ==================  ==================
 
     The same report to the last digit but the intended wording: the region checks of a spring
