@@ -135,7 +135,13 @@ BUILDABLE = ("ur5_springs_buildable.toml", "ur5_payload_buildable_fixed.toml",
 def buildable_table() -> None:
     """The UR5 and Panda buildable designs (geometry limits: docs/springs.md), timed whole — loading, the
     index, every start and exchange round, the report and its checks — against the reference
-    workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each."""
+    workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each.
+
+    Recorded on the shared 2-core machine (load 1.3–1.4), wall seconds before (d2fc8ae) → after
+    the speed-up of issue 29 (the same results): ur5_springs_buildable 5.05 → 3.12,
+    ur5_payload_buildable_fixed 4.65 → 2.20, …_adjustable 9.26 → 2.22, …_adjustable_force
+    11.40 → 2.28, panda_payload_buildable_fixed 4.40 → 1.67, …_adjustable 7.63 → 1.74; the
+    reference 1.07 → 0.55 s."""
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
     print(f"\n{'buildable design':44s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
           f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
