@@ -69,11 +69,13 @@ def _pulls(robot, springs: list, Q: np.ndarray) -> list[np.ndarray]:
 
 
 def sample_set(region: np.ndarray, extra) -> np.ndarray:
-    """The configurations of the rows: a seeded Sobol set over ``region`` and ``extra``."""
-    from .geometry import sobol
+    """The configurations of the rows: a seeded scrambled Sobol set over ``region`` and ``extra``."""
+    from scipy.stats import qmc
     region = np.asarray(region, float)
     extra = np.asarray(extra if extra is not None else [], float).reshape(-1, len(region))
-    return np.vstack([sobol(region, JOINT_LOAD_SAMPLES, seed=2929), extra])
+    m = int(np.ceil(np.log2(max(JOINT_LOAD_SAMPLES, 2))))
+    u = qmc.Sobol(len(region), scramble=True, seed=2929).random_base2(m)[:JOINT_LOAD_SAMPLES]
+    return np.vstack([region[:, 0] + u * (region[:, 1] - region[:, 0]), extra])
 
 
 def add_joint_load_rows(b, limit: float, extra) -> int:
@@ -235,50 +237,4 @@ def joint_load_violations(res) -> list[dict]:
                         "value": item["max_force"], "required": lim, "by": item["max_force"] - lim, "q": item["q"],
                         "hint": f"raise constraints.max_joint_load to {item['max_force']:.4g} N, or more exchange "
                                 "rounds (the rows hold at their samples)"})
-    return out
-
-
-def relaxed_cost(res, bar=None, **solve_options) -> dict | None:
-    """The LE the limit costs (the minimised value: LE, or the expected LE over the payload): with
-    a row of ``max_joint_load`` active at the design, the same problem without those rows is
-    solved once from the design found (a warm start: the global optimum of a convex problem, a
-    local one otherwise); None without the limit."""
-    import dataclasses
-
-    from .._util.errors import InfeasibleDesignError
-    from .solve import solve_design
-    pr = res.problem
-    lim = getattr(pr.spec, "max_joint_load", None)
-    rows = [k for k, c in enumerate(pr.constraints) if c.kind == KIND]
-    if lim is None:
-        return None
-
-    def value(r) -> float:   # the minimised value: LE, or the expected LE over the payload
-        return float(r.objective if r.objective is not None else r.le_after)
-    out: dict[str, Any] = {"limit": lim, "rows": len(rows), "samples": JOINT_LOAD_SAMPLES,
-                           "largest": [dict(item, level=lev + 1) for lev in _levels(res)
-                                       for item in level_maxima(res, lev)],
-                           "of": "LE" if res.objective is None else "the minimised objective (expected LE)",
-                           "LE_with_limit": value(res), "LE_without_limit": value(res), "cost": 0.0,
-                           "cost_pct": 0.0, "active": False,
-                           "method": (f"rows |F_joint(q)|² ≤ ((1 − {JOINT_ROW_MARGIN:g}) max_joint_load)² at "
-                                      f"{JOINT_LOAD_SAMPLES} Sobol configurations and the exchange step's worst; "
-                                      f"checked over {JOINT_LOAD_CHECK} random configurations and the corners, the "
-                                      "worst polished locally")}
-    if not rows:
-        return out
-    g = np.asarray(pr.functions()[2](res.x), float).reshape(-1)[rows]
-    ub = np.array([pr.constraints[k].ub for k in rows])
-    if not np.any(g >= ub * (1 - 1e-6)):
-        return out
-    relaxed = dataclasses.replace(pr, constraints=[dataclasses.replace(c, ub=np.inf) if c.kind == KIND else c
-                                                   for c in pr.constraints])
-    relaxed.x0 = np.asarray(res.x, float).copy()
-    try:
-        free = solve_design(relaxed, multistart=1, progress=bar, **solve_options)
-    except InfeasibleDesignError:   # pragma: no cover - the design found is feasible for it
-        return out
-    with_, without = value(res), value(free)
-    out.update({"active": True, "LE_without_limit": without, "cost": with_ - without,
-                "cost_pct": 100.0 * (with_ / without - 1.0) if without > 0 else 0.0})
     return out

@@ -140,7 +140,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
     from .geometry import geometry_violations
-    from .loads import exchange_configurations, relaxed_cost
+    from .loads import exchange_configurations
     from .spec import build_index
     from .variables import build_problem
 
@@ -215,7 +215,55 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     out = _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options)
     _count_every_start(out, rounds if out is res else rounds + 1)
     if getattr(spec, "max_joint_load", None) is not None:
-        out.joint_load = relaxed_cost(out, bar, **solve_options)
+        out.joint_load = joint_load_cost(out, bar, **solve_options)
+    return out
+
+
+def joint_load_cost(res, bar=None, **solve_options) -> dict | None:
+    """``[constraints] max_joint_load`` (:mod:`linearity.design.loads`): the LE the limit costs
+    (the minimised value: LE, or the expected LE over the payload).  With a row of the limit
+    active at the design, the same problem without those rows is solved once from the design
+    found (a warm start: the global optimum of a convex problem, a local one otherwise); None
+    without the limit."""
+    import dataclasses
+
+    from .loads import JOINT_LOAD_CHECK, JOINT_LOAD_SAMPLES, JOINT_ROW_MARGIN, KIND, level_maxima
+    from .solve import solve_design
+    pr = res.problem
+    lim = getattr(pr.spec, "max_joint_load", None)
+    rows = [k for k, c in enumerate(pr.constraints) if c.kind == KIND]
+    if lim is None:
+        return None
+
+    def value(r) -> float:   # the minimised value: LE, or the expected LE over the payload
+        return float(r.objective if r.objective is not None else r.le_after)
+    out: dict[str, Any] = {"limit": lim, "rows": len(rows), "samples": JOINT_LOAD_SAMPLES,
+                           "largest": [dict(item, level=lev + 1)
+                                       for lev in range(len(pr.level_sigma) if pr.adjusted else 1)
+                                       for item in level_maxima(res, lev)],
+                           "of": "LE" if res.objective is None else "the minimised objective (expected LE)",
+                           "LE_with_limit": value(res), "LE_without_limit": value(res), "cost": 0.0,
+                           "cost_pct": 0.0, "active": False,
+                           "method": (f"rows |F_joint(q)|² ≤ ((1 − {JOINT_ROW_MARGIN:g}) max_joint_load)² at "
+                                      f"{JOINT_LOAD_SAMPLES} Sobol configurations and the exchange step's worst; "
+                                      f"checked over {JOINT_LOAD_CHECK} random configurations and the corners, the "
+                                      "worst polished locally")}
+    if not rows:
+        return out
+    g = np.asarray(pr.functions()[2](res.x), float).reshape(-1)[rows]
+    ub = np.array([pr.constraints[k].ub for k in rows])
+    if not np.any(g >= ub * (1 - 1e-6)):
+        return out
+    relaxed = dataclasses.replace(pr, constraints=[dataclasses.replace(c, ub=np.inf) if c.kind == KIND else c
+                                                   for c in pr.constraints])
+    relaxed.x0 = np.asarray(res.x, float).copy()
+    try:
+        free = solve_design(relaxed, multistart=1, progress=bar, **solve_options)
+    except InfeasibleDesignError:   # pragma: no cover - the design found is feasible for it
+        return out
+    with_, without = value(res), value(free)
+    out.update({"active": True, "LE_without_limit": without, "cost": with_ - without,
+                "cost_pct": 100.0 * (with_ / without - 1.0) if without > 0 else 0.0})
     return out
 
 

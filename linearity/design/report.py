@@ -124,7 +124,7 @@ def _parts_section(res: DesignResult, rep: dict) -> None:
 
 
 def _joint_load_section(res: DesignResult, rep: dict) -> None:
-    """``joint_load_limit`` (:func:`linearity.design.loads.relaxed_cost`): the limit, the
+    """``joint_load_limit`` (:func:`linearity.design.pipeline.joint_load_cost`): the limit, the
     largest load per joint by the final check, and the LE it costs (the continuous stage's too,
     for catalogue parts)."""
     jl = getattr(res, "joint_load", None)
