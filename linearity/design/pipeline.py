@@ -437,18 +437,51 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     if progress:
         progress("catalogue parts: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count}" for c in choices)
                  + "; solving again with the rates fixed")
-    spec2 = fixed_rate_spec(spec, res, choices)
-    try:
-        res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart,
-                     progress=progress, **solve_options)
-    except UserError as e:
-        parts = ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} ({c.chosen.mass:.3g} kg)" for c in choices)
-        raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
+    note = None
+    while True:
+        spec2 = fixed_rate_spec(spec, res, choices)
+        try:
+            res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart,
+                         progress=progress, **solve_options)
+            break
+        except UserError as e:
+            softer = _softer_parts(choices) if isinstance(e, InfeasibleDesignError) and note is None and \
+                getattr(spec, "max_joint_load", None) is not None and "spring load" in str(e) else None
+            if softer is None:
+                parts = ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} ({c.chosen.mass:.3g} kg)"
+                                  for c in choices)
+                raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
+            note = ("the nearest parts' rates broke max_joint_load; softer parts (rate below the continuous one) "
+                    "instead: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} (ratio "
+                                            f"{c.chosen.ratio:g}, {c.chosen.rate:.5g} N/m)" for c in softer))
+            if progress:
+                progress(note)
+            choices = softer
+    if note:
+        res2.warnings.append(note)
     res2.parts = choices
     res2.continuous = {"LE_after": res.le_after, "reduction_pct": res.reduction_pct}
     if getattr(res, "joint_load", None) is not None:   # what max_joint_load cost the continuous optimum
         res2.joint_load_continuous = res.joint_load
     return res2
+
+
+def _softer_parts(choices: list) -> list | None:
+    """For ``max_joint_load``: each part stiffer than its spring's continuous rate replaced by
+    the nearest of its fitting alternatives that is not (a spring's pull is its rate times its
+    line, so a softer part pulls less on the joints of its path); None when none changes."""
+    import dataclasses
+    out, changed = [], False
+    for ch in choices:
+        pool = [ch.chosen, *ch.alternatives]
+        soft = [c for c in pool if c.rate <= ch.rate_continuous * (1 + 1e-12)]
+        if ch.chosen.rate <= ch.rate_continuous * (1 + 1e-12) or not soft:
+            out.append(ch)
+            continue
+        best = min(soft, key=lambda c: ch.rate_continuous - c.rate)
+        out.append(dataclasses.replace(ch, chosen=best, alternatives=[c for c in pool if c is not best]))
+        changed = True
+    return out if changed else None
 
 
 def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRun:

@@ -176,16 +176,18 @@ def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, cap
 
 def test_max_joint_load_is_a_constraint_of_both_stages(tmp_path):
     """200 N binds the continuous optimum (215 N without it): its cost is reported there, and
-    the parts chosen for the limited rates keep it; 50 N leaves no part that keeps it: a clear
-    error naming the joint and the limit."""
-    from linearity._util.errors import InfeasibleDesignError
+    the parts chosen for the limited rates keep it; at 50 N the nearest parts are stiffer than
+    the limited rates and break it: softer fitting parts are taken instead, and said so."""
     r = optimize(loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = 200\n"), plots=False)
     jl = r.report["joint_load_limit"]
     assert jl["continuous"]["active"] and jl["continuous"]["cost"] > 0
     assert all(j["max_force"] <= 200 * (1 + 1e-6) for j in jl["largest"] + r.report["joint_loads"])
     assert r.report["limits_check"]["all_hold"]
-    with pytest.raises(InfeasibleDesignError,
-                       match=r"catalogue parts .*joint 1 \(joint1\) spring load.*max_joint_load"):
-        optimize(loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = 50\n"), plots=False)
+    r = optimize(loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = 50\n"), plots=False)
+    rep = r.report
+    assert any(w.startswith("the nearest parts' rates broke max_joint_load; softer parts") for w in rep["warnings"])
+    p = rep["parts"][0]
+    assert p["chosen"]["effective_rate"] <= p["rate_continuous"] * (1 + 1e-12)
+    assert all(j["max_force"] <= 50 * (1 + 1e-6) for j in rep["joint_loads"]) and rep["limits_check"]["all_hold"]
     with pytest.raises(UserError, match="max_joint_load"):
         loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = -1\n")
