@@ -20,6 +20,10 @@ designs (``panda_payload_buildable_{fixed,adjustable}.toml``), timed whole in th
 exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
 them: ``python benchmarks/design.py --buildable``.
 
+Catalogue designs (``planar_3r_catalogue.toml``, ``ur5_payload_catalogue_fixed.toml``): the
+whole pipeline with the part search, wall and CPU seconds against the same reference; target
+≤ 15 s each (issue 29).  Run only them: ``python benchmarks/design.py --catalogue``.
+
 Run: ``python benchmarks/design.py``.
 """
 from __future__ import annotations
@@ -98,13 +102,16 @@ def main_lengths() -> None:
               f"{r['reference']['s']:7.2f} {r['ratio']:6.2f} {ok:>4s} ≤ {target:g} s   LE {r['lengths']['LE']:.6g}")
 
 
-def bench_whole(name: str) -> tuple[float, object]:
-    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts)."""
+def bench_whole(name: str, cpu: list | None = None) -> tuple[float, object]:
+    """Wall time (s) of the whole design pipeline for one file (robot, index, all starts);
+    ``cpu``: a list that gets the CPU seconds of this process too (the machine may be shared)."""
     from linearity.design import optimize
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         run = optimize(load_design(DESIGNS / name), plots=False)
+    if cpu is not None:
+        cpu.append(time.process_time() - c0)
     return time.perf_counter() - t0, run
 
 
@@ -128,7 +135,13 @@ BUILDABLE = ("ur5_springs_buildable.toml", "ur5_payload_buildable_fixed.toml",
 def buildable_table() -> None:
     """The UR5 and Panda buildable designs (geometry limits: docs/springs.md), timed whole — loading, the
     index, every start and exchange round, the report and its checks — against the reference
-    workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each."""
+    workload (ur5_springs_nonadjacent.toml) measured in the same run; target ≤ 30 s each.
+
+    Recorded on the shared 2-core machine (load 1.3–1.4), wall seconds before (d2fc8ae) → after
+    the speed-up of issue 29 (the same results): ur5_springs_buildable 5.05 → 3.12,
+    ur5_payload_buildable_fixed 4.65 → 2.20, …_adjustable 9.26 → 2.22, …_adjustable_force
+    11.40 → 2.28, panda_payload_buildable_fixed 4.40 → 1.67, …_adjustable 7.63 → 1.74; the
+    reference 1.07 → 0.55 s."""
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml")
     print(f"\n{'buildable design':44s} {'wall (s)':>9s} {'ratio':>6s} {'target':>7s} {'rounds':>6s}  "
           f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s)")
@@ -157,14 +170,42 @@ CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml")
 
 def catalogue_table() -> None:
     """The catalogue designs (docs/springs.md, "Catalogue parts"), timed whole: the continuous
-    solve, the part search, the re-solve with the rates fixed, the bom and the tolerances;
-    target ≤ 15 s each (issue 29)."""
-    print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'target':>7s}")
+    solve, the part search, the re-solve with the rates fixed, the bom and the tolerances, in
+    wall and CPU seconds and as a ratio to the reference workload (ur5_springs_nonadjacent.toml)
+    measured in the same run; target ≤ 15 s wall each (issue 29).
+
+    Recorded for ``ur5_payload_catalogue_fixed.toml`` on the 2-core machine shared with other
+    jobs (old and new code run alternately; ranges over runs; CPU seconds include NumPy's
+    second BLAS thread; the reference workload took 1.1–1.6 s before, 0.6 s after, as it
+    shares the static-torque speed-up):
+
+    ==========================  ==================  ==================
+    run                         before (d2fc8ae)    after (issue 29)
+    ==========================  ==================  ==================
+    this table, in-process,     16.5 s wall,        3.6 s wall,
+    load 0.9–1.6                15.8 s CPU          3.8 s CPU
+    the same, load 2–4.5        14.9–19.2 s wall,   8.1–10.0 s wall,
+                                14.5–14.6 s CPU     7.4–7.7 s CPU
+    ``linearity optimize``,     13.2–20.4 s wall,   3.8–9.7 s wall,
+    figures (user + sys)        16.1–16.8 s CPU     5.1–9.1 s CPU
+    ==========================  ==================  ==================
+
+    The same report to the last digit but the intended wording: the region checks of a spring
+    (and of a pair) are kept by their inputs, so the re-solve with the parts' rates does not
+    search them again; the dense search set's poses are kept; fixed-point springs skip the
+    exchange step's quick search; coal is screened by a tighter bound; one bom entry serves
+    the payload levels that share the spring; pulley_summary's generalized-force error and the
+    static-torque features take one Pinocchio pass per configuration."""
+    ref_cpu: list = []
+    ref, _ = bench_whole("ur5_springs_nonadjacent.toml", ref_cpu)
+    print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'CPU (s)':>8s} {'ratio':>6s} {'target':>7s}  "
+          f"(reference: ur5_springs_nonadjacent.toml, {ref:.2f} s wall, {ref_cpu[0]:.2f} s CPU)")
     from linearity._util.errors import InfeasibleDesignError
     for name in CATALOGUE:
         t0 = time.perf_counter()
+        cpu: list = []
         try:
-            t, run = bench_whole(name)
+            t, run = bench_whole(name, cpu)
         except InfeasibleDesignError as e:   # the corrected geometry (issue 28) may admit no design
             print(f"{name:38s} {time.perf_counter() - t0:9.2f} {'':>7s}  no feasible design: "
                   f"{str(e).split(': ', 2)[-1][:160]}")
@@ -175,8 +216,8 @@ def catalogue_table() -> None:
               f"({pl['reduction_pct']:.2f} % lower)" if pl else
               f"LE {rep['LE_before']:.6g} -> {rep['LE_after']:.6g} ({rep['reduction_pct']:.2f} % lower)")
         parts = ", ".join(f"{p['spring']} {p['chosen']['part']} × {p['chosen']['count']}" for p in rep["parts"])
-        print(f"{name:38s} {t:9.2f} {'ok' if t <= 15.0 else 'SLOW':>7s}  {le}; parts {parts}; "
-              f"{rep['added_mass_parts']:.3g} kg")
+        print(f"{name:38s} {t:9.2f} {cpu[0]:8.2f} {t / ref:6.2f} {'ok' if t <= 15.0 else 'SLOW':>7s}  {le}; "
+              f"parts {parts}; {rep['added_mass_parts']:.3g} kg")
 
 
 def main() -> None:
@@ -199,5 +240,7 @@ if __name__ == "__main__":
     import sys
     if "--buildable" in sys.argv[1:]:
         buildable_table()
+    elif "--catalogue" in sys.argv[1:]:
+        catalogue_table()
     else:
         main()

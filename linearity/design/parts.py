@@ -238,7 +238,11 @@ def _line_at(robot, s, q) -> float:
     return float(spring_lengths(robot, [s], q)[0])
 
 
-def joint_loads(robot, springs, region, samples: int = 256) -> list[dict]:
+#: configurations of :func:`joint_loads` (seeded random, plus the region's corners)
+JOINT_LOAD_SAMPLES = 256
+
+
+def joint_loads(robot, springs, region, samples: int = JOINT_LOAD_SAMPLES) -> list[dict]:
     """Per joint, the largest force (N) and tilting moment (N·m, about the joint origin, the
     part normal to its axis) the springs add to the joint over ``region`` (seeded random
     configurations and the region's corners, as the static torque figures; numerical, NumPy
@@ -346,7 +350,7 @@ def parts_report(res) -> dict | None:
                       "hook": _hook_report(ch),
                       "body_mass_at": "the body's centre at mid-travel, fixed on its link (it moves ±(s_max − "
                                       "s_min)/4 along the mount line)"})
-    bom = [bom_entry(pr.robot, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
+    bom = [_bom_entry(res, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in choices]
     fits = []
     for ch, e in zip(choices, bom):
         lo, hi = e["details"]["line_range"]
@@ -407,9 +411,26 @@ def level_boms(res, levels: int) -> list[list[dict]]:
     out = []
     for lev in range(levels):
         springs = realise_springs(res, lev)
-        out.append([bom_entry(res.problem.robot, springs[ch.index], ch.name, region, ch.chosen.cost)
-                    for ch in res.parts])
+        out.append([_bom_entry(res, springs[ch.index], ch.name, region, ch.chosen.cost) for ch in res.parts])
     return out
+
+
+def _spring_key(s) -> tuple:
+    """A spring's every field, by value (arrays as bytes): equal keys, the same spring."""
+    import dataclasses
+    return tuple(np.asarray(v, float).tobytes() if isinstance(v, (np.ndarray, list, tuple)) else v
+                 for v in (getattr(s, f.name) for f in dataclasses.fields(s)))
+
+
+def _bom_entry(res, spring, name: str, region, cost) -> dict:
+    """:func:`bom_entry` of ``res``'s robot, kept on ``res`` by the spring's value: a spring the
+    same at every payload level (its points not adjusted) is searched once, not per level."""
+    import copy
+    store = res.__dict__.setdefault("_bom_entries", {})
+    key = (_spring_key(spring), name, np.asarray(region, float).tobytes(), cost)
+    if key not in store:
+        store[key] = bom_entry(res.problem.robot, spring, name, region, cost)
+    return copy.deepcopy(store[key])
 
 
 def rate_tolerance(res) -> dict | None:
@@ -475,8 +496,9 @@ def tension_tolerance(res, springs: list) -> list[dict]:
 
 def joint_load_check(res, loads: list[dict] | None = None) -> tuple[list[dict], list[str]]:
     """The joint loads of the design's springs (:func:`joint_loads`, computed unless given) and a
-    warning per joint above ``[constraints] max_joint_load`` (a check after the solve, not a
-    constraint of it)."""
+    warning per joint above ``[constraints] max_joint_load`` by this independent check (the
+    limit is a constraint of the design, :mod:`linearity.design.loads`, whose final check
+    decides the verdict)."""
     pr = res.problem
     if loads is None:
         springs = [s for s, d in zip(realise_springs(res), res.springs()) if d["used"]]
@@ -484,5 +506,6 @@ def joint_load_check(res, loads: list[dict] | None = None) -> tuple[list[dict], 
     lim = getattr(pr.spec, "max_joint_load", None)
     warn = [] if lim is None else [
         f"joint {j['joint']} ({j['name']}) carries up to {j['max_force']:.4g} N from the springs, above "
-        f"max_joint_load = {lim:g} N (checked after the solve)" for j in loads if j["max_force"] > lim]
+        f"max_joint_load = {lim:g} N (the independent check over {JOINT_LOAD_SAMPLES} configurations)"
+        for j in loads if j["max_force"] > lim * (1 + 1e-6)]
     return loads, warn

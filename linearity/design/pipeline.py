@@ -142,6 +142,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
     from .geometry import geometry_violations
+    from .loads import exchange_configurations
     from .spec import build_index
     from .variables import build_problem
 
@@ -168,9 +169,11 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
         gworst = (geometry_violations(res, full=False) or geometry_violations(res)) if geometric else []
-        if not worst and not gworst and not relinearise:
+        jworst = exchange_configurations(res)
+        if not worst and not gworst and not jworst and not relinearise:
             break
         relinearise = False
+        geo.setdefault("joint_loads", []).extend(jworst)
         for s_idx, q, ratio in worst:
             samples.setdefault(s_idx, []).append(q)
             scales[s_idx] = scales.get(s_idx, 1.0) * ratio
@@ -181,8 +184,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
                 geo["samples"].setdefault(key, []).append(qg)
         geo["lin"] = res.variables
         if progress:
-            progress(f"spring limits: {len(worst) + len(gworst)} configuration(s) added, clearance planes "
-                     "refreshed at the design found, solving again")
+            progress(f"spring limits: {len(worst) + len(gworst) + len(jworst)} configuration(s) added, clearance "
+                     "planes refreshed at the design found, solving again")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             problem = build_problem(spec, robot, index, spring_samples=samples, spring_scales=scales,
@@ -197,7 +200,7 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
         try:
             res = _solve_round(problem, starts, multistart, bar, solve_options)
         except InfeasibleDesignError as e:
-            if not gworst and not geo["samples"]:
+            if not gworst and not geo["samples"] and not jworst:
                 raise
             # the refreshed geometry planes admit no design: keep the last one (its check in the
             # report shows what is left)
@@ -207,12 +210,62 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
             break
         res.starts = previous.starts + res.starts
     else:
-        if _limit_violations(res) or (geometric and geometry_violations(res)):
+        if _limit_violations(res) or (geometric and geometry_violations(res)) or exchange_configurations(res):
             stopped = f"geometry exchange stopped after {MAX_EXCHANGE} rounds with limits still violated"
             res.warnings.append(stopped)
     res.exchange = {"rounds": rounds, "max_rounds": MAX_EXCHANGE, "stopped": stopped}
     out = _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, solve_options)
     _count_every_start(out, rounds if out is res else rounds + 1)
+    if getattr(spec, "max_joint_load", None) is not None:
+        out.joint_load = joint_load_cost(out, bar, **solve_options)
+    return out
+
+
+def joint_load_cost(res, bar=None, **solve_options) -> dict | None:
+    """``[constraints] max_joint_load`` (:mod:`linearity.design.loads`): the LE the limit costs
+    (the minimised value: LE, or the expected LE over the payload).  With a row of the limit
+    active at the design, the same problem without those rows is solved once from the design
+    found (a warm start: the global optimum of a convex problem, a local one otherwise); None
+    without the limit."""
+    import dataclasses
+
+    from .loads import JOINT_LOAD_CHECK, JOINT_LOAD_SAMPLES, JOINT_ROW_MARGIN, KIND, level_maxima
+    from .solve import solve_design
+    pr = res.problem
+    lim = getattr(pr.spec, "max_joint_load", None)
+    rows = [k for k, c in enumerate(pr.constraints) if c.kind == KIND]
+    if lim is None:
+        return None
+
+    def value(r) -> float:   # the minimised value: LE, or the expected LE over the payload
+        return float(r.objective if r.objective is not None else r.le_after)
+    out: dict[str, Any] = {"limit": lim, "rows": len(rows), "samples": JOINT_LOAD_SAMPLES,
+                           "largest": [dict(item, level=lev + 1)
+                                       for lev in range(len(pr.level_sigma) if pr.adjusted else 1)
+                                       for item in level_maxima(res, lev)],
+                           "of": "LE" if res.objective is None else "the minimised objective (expected LE)",
+                           "LE_with_limit": value(res), "LE_without_limit": value(res), "cost": 0.0,
+                           "cost_pct": 0.0, "active": False,
+                           "method": (f"rows |F_joint(q)|² ≤ ((1 − {JOINT_ROW_MARGIN:g}) max_joint_load)² at "
+                                      f"{JOINT_LOAD_SAMPLES} Sobol configurations and the exchange step's worst; "
+                                      f"checked over {JOINT_LOAD_CHECK} random configurations and the corners, the "
+                                      "worst polished locally")}
+    if not rows:
+        return out
+    g = np.asarray(pr.functions()[2](res.x), float).reshape(-1)[rows]
+    ub = np.array([pr.constraints[k].ub for k in rows])
+    if not np.any(g >= ub * (1 - 1e-6)):
+        return out
+    relaxed = dataclasses.replace(pr, constraints=[dataclasses.replace(c, ub=np.inf) if c.kind == KIND else c
+                                                   for c in pr.constraints])
+    relaxed.x0 = np.asarray(res.x, float).copy()
+    try:
+        free = solve_design(relaxed, multistart=1, progress=bar, **solve_options)
+    except InfeasibleDesignError:   # pragma: no cover - the design found is feasible for it
+        return out
+    with_, without = value(res), value(free)
+    out.update({"active": True, "LE_without_limit": without, "cost": with_ - without,
+                "cost_pct": 100.0 * (with_ / without - 1.0) if without > 0 else 0.0})
     return out
 
 
@@ -386,16 +439,51 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     if progress:
         progress("catalogue parts: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count}" for c in choices)
                  + "; solving again with the rates fixed")
-    spec2 = fixed_rate_spec(spec, res, choices)
-    try:
-        res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart,
-                     progress=progress, **solve_options)
-    except UserError as e:
-        parts = ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} ({c.chosen.mass:.3g} kg)" for c in choices)
-        raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
+    note = None
+    while True:
+        spec2 = fixed_rate_spec(spec, res, choices)
+        try:
+            res2 = solve(spec2, robot=res.problem.robot, index=res.problem.index, multistart=multistart,
+                         progress=progress, **solve_options)
+            break
+        except UserError as e:
+            softer = _softer_parts(choices) if isinstance(e, InfeasibleDesignError) and note is None and \
+                getattr(spec, "max_joint_load", None) is not None and "spring load" in str(e) else None
+            if softer is None:
+                parts = ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} ({c.chosen.mass:.3g} kg)"
+                                  for c in choices)
+                raise type(e)(f"with the catalogue parts ({parts}; continuous LE {res.le_after:.6g}): {e}") from None
+            note = ("the nearest parts' rates broke max_joint_load; softer parts (rate below the continuous one) "
+                    "instead: " + ", ".join(f"{c.name} {c.chosen.part.part} × {c.chosen.count} (ratio "
+                                            f"{c.chosen.ratio:g}, {c.chosen.rate:.5g} N/m)" for c in softer))
+            if progress:
+                progress(note)
+            choices = softer
+    if note:
+        res2.warnings.append(note)
     res2.parts = choices
     res2.continuous = {"LE_after": res.le_after, "reduction_pct": res.reduction_pct}
+    if getattr(res, "joint_load", None) is not None:   # what max_joint_load cost the continuous optimum
+        res2.joint_load_continuous = res.joint_load
     return res2
+
+
+def _softer_parts(choices: list) -> list | None:
+    """For ``max_joint_load``: each part stiffer than its spring's continuous rate replaced by
+    the nearest of its fitting alternatives that is not (a spring's pull is its rate times its
+    line, so a softer part pulls less on the joints of its path); None when none changes."""
+    import dataclasses
+    out, changed = [], False
+    for ch in choices:
+        pool = [ch.chosen, *ch.alternatives]
+        soft = [c for c in pool if c.rate <= ch.rate_continuous * (1 + 1e-12)]
+        if ch.chosen.rate <= ch.rate_continuous * (1 + 1e-12) or not soft:
+            out.append(ch)
+            continue
+        best = min(soft, key=lambda c: ch.rate_continuous - c.rate)
+        out.append(dataclasses.replace(ch, chosen=best, alternatives=[c for c in pool if c is not best]))
+        changed = True
+    return out if changed else None
 
 
 def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRun:
