@@ -67,17 +67,14 @@ def _pulley_gap(res, level: int, Q: np.ndarray, region: np.ndarray) -> np.ndarra
     """At each row of ``Q`` ((S, N), N·m): the generalized force of the parts behind pulleys
     with their pulley's tangent law (:func:`linearity.model.pulley.pulley_force`, the wrap
     allowance centring its length error over ``Q``) less their ideal ``k_eff |P − A|`` force."""
-    from ..model.pulley import pulley_force, wrap_allowance
-    from ..model.springs import spring_force
+    from ..model.pulley import pulley_force_gaps, wrap_allowance
     from .realised import realise_springs
     robot = res.robot_after
     springs = realise_springs(res, level)
     out = np.zeros((len(Q), robot.n))
     for ch in res.parts:
         s = springs[ch.index]
-        w0 = wrap_allowance(robot, s, region, Q=Q)
-        ideal = [s.ideal()]
-        out += np.array([pulley_force(robot, s, q, w0) - spring_force(robot, ideal, q) for q in Q])
+        out += pulley_force_gaps(robot, s, Q, wrap_allowance(robot, s, region, Q=Q))
     return out
 
 

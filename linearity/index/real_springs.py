@@ -140,22 +140,23 @@ def spring_index_levels(robot, pis, region=None, weights=None, h_target: str = "
 
 
 def _numeric_force(robot, numeric, region):
-    """The generalized force of the numerical springs at ``q``: the real law
+    """The generalized force of the numerical springs at the rows of ``Q``: the real law
     (:func:`~linearity.model.springs.spring_force`), a pulley mount of radius > 0 with the
     pulley's tangent law and the wrap allowance that centres its length error over ``region``
     (:func:`~linearity.model.pulley.wrap_allowance`)."""
-    from ..model.pulley import pulley_force, wrap_allowance
+    from ..model.pulley import pulley_forces, wrap_allowance
     from ..model.springs import spring_force
     pul = [s for s in numeric if s.mount == "pulley" and s.pulley_radius > 0]
     rest = [s for s in numeric if not (s.mount == "pulley" and s.pulley_radius > 0)]
     w0 = [wrap_allowance(robot, s, region) for s in pul]
 
-    def force(q):
-        f = spring_force(robot, rest, q) if rest else np.zeros(robot.n)
+    def forces(Q: np.ndarray) -> np.ndarray:
+        """(S, N) at the rows of ``Q``: the pulleys' cable law at all rows at once."""
+        f = np.array([spring_force(robot, rest, q) for q in Q]) if rest else np.zeros((len(Q), robot.n))
         for s, w in zip(pul, w0):
-            f = f + pulley_force(robot, s, q, w)
+            f = f + pulley_forces(robot, s, Q, w)
         return f
-    return force
+    return forces
 
 
 def _correction(robot, exact, numeric, region, wG, centred: bool, points: int, scramblings: int,
@@ -173,12 +174,11 @@ def _correction(robot, exact, numeric, region, wG, centred: bool, points: int, s
         u = qmc.Sobol(robot.n, scramble=True, seed=seed + r).random(m)
         Q = region[:, 0] + u * (region[:, 1] - region[:, 0])
         Ge = np.empty((m, robot.n))
-        Gn = np.empty((m, robot.n))
         for t, q in enumerate(Q):
             Ge[t] = pin.computeGeneralizedGravity(model, data, q)
             if exact:
                 Ge[t] += spring_force(robot, exact, q)
-            Gn[t] = force(q)
+        Gn = force(Q)
         Gf = Ge + Gn
 
         def e(G):

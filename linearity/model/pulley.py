@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .springs import Spring, SpringError, _frame, _prepare, check_springs, proximal_link
+from .springs import Spring, SpringError, _frame, check_springs, proximal_link
 
 #: the cable's wrap arc on the pulley stays within [WRAP_MARGIN, π − WRAP_MARGIN] (rad) over the
 #: region: below it the anchor nears the line H P (the cable lifts off the pulley), above it the
@@ -219,17 +219,7 @@ def pulley_force(robot, spring: Spring, q, w0: float = 0.0) -> np.ndarray:
     ``effective_rate · (L − h − w0)`` (0 when slack) times ``∂L/∂q`` (see the module docstring).
     ``w0``: the wrap allowance in the cable (m).  With ``pulley_radius → 0`` and ``w0 = 0`` this
     is :func:`linearity.model.springs.spring_force` of the spring."""
-    if spring.mount != "pulley":
-        raise SpringError(f"{spring.label}: pulley_force needs mount = \"pulley\"")
-    check_springs(robot, [spring])
-    model, data, q = _prepare(robot, q)
-    bl, al = body_link(robot, spring), anchor_link(robot, spring)
-    a, J = _relative_jacobian(model, data, al, bl, _anchor(spring))
-    P, H = spring.pulley, spring.hook
-    L, grad = path_length(H - P, (a - P)[None], spring.pulley_radius, pulley_axis(robot, spring))
-    h = float(np.linalg.norm(H - P))
-    t = float(spring.tension(L[0] - h - w0))
-    return t * (grad[0] @ J)
+    return pulley_forces(robot, spring, np.asarray(q, float).reshape(1, -1), w0)[0]
 
 
 def region_samples(robot, region, n: int = 512, seed: int = 7) -> np.ndarray:
@@ -293,11 +283,9 @@ def wrap_allowance(robot, spring: Spring, region, Q=None) -> float:
     return 0.5 * float(err.max() + err.min())
 
 
-def _generalized_force_error(robot, spring: Spring, Q: np.ndarray, w0: float) -> np.ndarray:
-    """Per joint, the largest ``|pulley_force(q, w0) − spring_force(ideal, q)|`` over the rows of
-    ``Q``: one Pinocchio pass per configuration for A and its relative Jacobian, then the cable
-    law at every row at once (:func:`path_length`; the ideal force is ``k (A − P)·J``, the
-    gradient of ``½ k |A − P|²``)."""
+def _anchor_jacobians(robot, spring: Spring, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A in the body link's frame (S, 3) and the Jacobian of its velocity relative to that link
+    (S, 3, nv) at every row of ``Q``: one Pinocchio pass per configuration."""
     import pinocchio as pin
     check_springs(robot, [spring])
     model = robot.model
@@ -309,18 +297,52 @@ def _generalized_force_error(robot, spring: Spring, Q: np.ndarray, w0: float) ->
     for s, q in enumerate(Q):
         pin.computeJointJacobians(model, data, robot.check_q(q))
         a[s], J[s] = _relative_jacobian(model, data, al, bl, anchor)
+    return a, J
+
+
+def _cable_forces(robot, spring: Spring, Q, w0: float, ideal: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+    """At every row of ``Q``: the generalized force (S, nv) of the cable's tangent law with the
+    wrap allowance ``w0`` (:func:`pulley_force`), and (``ideal``; else None) of the ideal pull
+    ``k (A − P)`` (the gradient of ``½ k |A − P|²``, the spring without its pulley's radius)."""
+    if spring.mount != "pulley":
+        raise SpringError(f"{spring.label}: pulley_force needs mount = \"pulley\"")
+    Q = np.atleast_2d(np.asarray(Q, float))
+    a, J = _anchor_jacobians(robot, spring, Q)
     P, H = spring.pulley, spring.hook
     L, grad = path_length(H - P, a - P, spring.pulley_radius, pulley_axis(robot, spring))
     h = float(np.linalg.norm(H - P))
-    real = spring.tension(L - h - w0)[:, None] * grad
+    real = np.einsum("si,sij->sj", spring.tension(L - h - w0)[:, None] * grad, J)
+    if not ideal:
+        return real, None
     ideal_spring, u = spring.ideal(), a - P
     if ideal_spring.polynomial:
-        ideal = ideal_spring.stiffness * u
+        pull = ideal_spring.stiffness * u
     else:
         d = np.linalg.norm(u, axis=1)
-        ideal = np.where(d > 0, ideal_spring.tension(d) / np.where(d > 0, d, 1.0), 0.0)[:, None] * u
-    diff = np.einsum("si,sij->sj", real - ideal, J)
-    return np.max(np.abs(diff), axis=0) if len(Q) else np.zeros(model.nv)
+        pull = np.where(d > 0, ideal_spring.tension(d) / np.where(d > 0, d, 1.0), 0.0)[:, None] * u
+    return real, np.einsum("si,sij->sj", pull, J)
+
+
+def pulley_forces(robot, spring: Spring, Q, w0: float = 0.0) -> np.ndarray:
+    """:func:`pulley_force` at every row of ``Q`` ((S, N) → (S, N)), the cable law at all rows
+    at once."""
+    return _cable_forces(robot, spring, Q, w0)[0]
+
+
+def pulley_force_gaps(robot, spring: Spring, Q, w0: float = 0.0) -> np.ndarray:
+    """At every row of ``Q`` (S, N): :func:`pulley_force` less the ideal ``k |P − A|`` spring's
+    generalized force (what the pulley's radius changes)."""
+    real, ideal = _cable_forces(robot, spring, Q, w0, ideal=True)
+    assert ideal is not None
+    return real - ideal
+
+
+def _generalized_force_error(robot, spring: Spring, Q: np.ndarray, w0: float) -> np.ndarray:
+    """Per joint, the largest ``|pulley_force(q, w0) − spring_force(ideal, q)|`` over the rows of
+    ``Q`` (:func:`pulley_force_gaps`)."""
+    if not len(Q):
+        return np.zeros(robot.model.nv)
+    return np.max(np.abs(pulley_force_gaps(robot, spring, Q, w0)), axis=0)
 
 
 def spring_body(robot, spring: Spring, region, Q=None) -> SpringBody:
