@@ -214,8 +214,11 @@ def headline_text(rep: dict) -> list[str]:
             f"at level 1 ({float(pl['levels'][0]['mass']):g} kg): " + line]
 
 
-def _joints(v: list) -> str:
-    return " ".join(f"{x:.3g}" for x in v)
+def _joints(v: list, scale: float = 0.0) -> str:
+    """Per-joint values; those below :data:`~linearity.present.tables.DISPLAY_ZERO` × ``scale``
+    (the largest of their table) print as 0: rounding noise, not a value (docs/cli.md)."""
+    from .tables import DISPLAY_ZERO
+    return " ".join(f"{0.0 if abs(x) < DISPLAY_ZERO * scale else x:.3g}" for x in v)
 
 
 def torque_text(rep: dict) -> list[str]:
@@ -225,12 +228,16 @@ def torque_text(rep: dict) -> list[str]:
         return []
     lines = ["static torque (gravity + springs, N·m per joint 1…N; "
              f"{st['configurations']} configurations over the region): RMS and peak before -> after"]
+    keys = ("rms_before", "rms_after", "peak_before", "peak_after", "rms_after_pulley_law")
+    scale = max((abs(float(x)) for lv in st["levels"] for k in keys for x in (lv.get(k) or [])), default=0.0)
     for lv in st["levels"]:
         tag = f"  {float(lv['mass']):g} kg: " if lv["mass"] is not None else "  "
-        lines.append(f"{tag}RMS {_joints(lv['rms_before'])} -> {_joints(lv['rms_after'])} "
-                     f"({lv['rms_change_pct']:+.3g} % overall); peak {_joints(lv['peak_before'])} -> "
-                     f"{_joints(lv['peak_after'])}"
-                     + (f"; RMS with the pulleys' tangent law {_joints(lv['rms_after_pulley_law'])}"
+
+        def j(k: str, lv: dict = lv) -> str:
+            return _joints(lv[k], scale)
+        lines.append(f"{tag}RMS {j('rms_before')} -> {j('rms_after')} "
+                     f"({lv['rms_change_pct']:+.3g} % overall); peak {j('peak_before')} -> {j('peak_after')}"
+                     + (f"; RMS with the pulleys' tangent law {j('rms_after_pulley_law')}"
                         if lv.get("rms_after_pulley_law") else ""))
     return lines
 

@@ -23,3 +23,16 @@ def test_a_body_below_the_mass_floor_is_unused():
     assert _body_mass(rep["bodies"][0], rep) == 5.0
     assert _body_mass(rep["bodies"][1], rep) == "0 (unused)"
     assert _body_mass(rep["bodies"][2], rep) == 1e-7      # 7e-9 of the largest mass: a (small) body
+
+
+def test_static_torque_noise_prints_as_zero_and_small_true_values_do_not():
+    from linearity.present.design_text import torque_text
+    lv = {"mass": 0.0, "rms_before": [5.7e-16, 36.9, 1e-7], "rms_after": [7.8e-15, 10.3, 2e-6],
+          "peak_before": [2.7e-15, 59.2, 3e-7], "peak_after": [4.1e-14, 17.3, 4e-6], "rms_change_pct": -69.1}
+    line = torque_text({"static_torque": {"configurations": 256, "levels": [lv]}})[1]
+    assert "RMS 0 36.9 1e-07 -> 0 10.3 2e-06" in line        # 1e-7 of a 59 N·m table is a value, 1e-14 is not
+    assert "peak 0 59.2 3e-07 -> 0 17.3 4e-06" in line
+    small = dict(lv, rms_before=[1e-3, 1e-10], rms_after=[2e-4, 1e-13], peak_before=[1e-3, 1e-10],
+                 peak_after=[2e-4, 1e-13])
+    line = torque_text({"static_torque": {"configurations": 256, "levels": [small]}})[1]
+    assert "RMS 0.001 1e-10 -> 0.0002 0 " in line             # 1e-7 of a 1e-3 scale prints; 1e-10 of it is 0
