@@ -31,7 +31,7 @@ import numpy as np
 
 from linearity import PD, ComputedTorque, LinearModelControl, load_robot, simulate, sweep_parameter
 from linearity._util.errors import UserError
-from linearity._util.files import atomic_write
+from linearity._util.atomic import atomic_write
 from linearity._util.progress import is_tty
 from linearity.model import params as P
 from linearity.model.robot import parse_list

@@ -57,7 +57,7 @@ import numpy as np
 
 from linearity import base_parameters, load_robot
 from linearity._util.errors import UserError
-from linearity._util.files import atomic_write
+from linearity._util.atomic import atomic_write
 from linearity.present.figures import pyplot, save_figure
 from linearity.identification import (
     build_regression,

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from linearity._util.errors import UserError
-from linearity._util.files import atomic_write
+from linearity._util.atomic import atomic_write
 from linearity.cli._common import jsonable, table
 from linearity.index.le import LinearityIndex
 from linearity.index.torque import TorqueIndex

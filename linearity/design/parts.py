@@ -284,7 +284,7 @@ def write_bom_csv(path, entries: list[dict]):
     import csv
     import io
 
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow([*BOM_KEYS, "cost"])

@@ -393,7 +393,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     ``out``, write ``report.json``, ``<model>_<design>.urdf``, ``springs.toml`` (when the
     design has springs), the figures and (``html``) ``report.html``, reload the URDF
     (+ springs) and check that it gives the reported LE to 1e-9.  The folder appears at once
-    (:func:`linearity._util.files.output_folder`): built in a hidden sibling ``.OUT.tmp-*``,
+    (:func:`linearity._util.outputs.output_folder`): built in a hidden sibling ``.OUT.tmp-*``,
     locked against a concurrent run, then renamed to ``out`` or swapped with the previous
     run's folder in one step (the user's own files in it are carried over).  ``plots``:
     ``True`` draws the figures in this process, ``False`` skips them, a
@@ -406,7 +406,7 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
     >>> run.le_before, run.le_after, run.convex                    # doctest: +SKIP
     (192.46..., 1e-..., True)
     """
-    from .._util.files import output_folder
+    from .._util.outputs import output_folder
 
     spec = load_spec(spec)
     if multistart is not None and multistart < 1:
@@ -488,7 +488,7 @@ def _softer_parts(choices: list) -> list | None:
 
 def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRun:
     """The files of one run, staged in ``folder`` (paths reported as they will be in ``out``)."""
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     from .._util.jsonable import jsonable
     from .._util.result import writer
     from .report import report_dict
@@ -532,9 +532,9 @@ def _start_figures(plots, rep: dict, path_of: Callable[[str], Path], res=None) -
 
 def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     """Write the optimised URDF (and ``springs.toml``) into the staged ``folder``
-    (:func:`linearity._util.files.output_folder`), reload them, recompute the design's index and
+    (:func:`linearity._util.outputs.output_folder`), reload them, recompute the design's index and
     record the check in ``rep["urdf"]``; a mismatch above 1e-9 is an error (a bug)."""
-    from .._util.files import safe_name
+    from .._util.paths import safe_name
     from ..model.robot import load_robot
     from ..model.springs import write_springs
     from .spec import build_index

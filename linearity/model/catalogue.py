@@ -105,7 +105,7 @@ def read_catalogue(source: str | Path) -> list[Part]:
     """``"builtin"`` (the McMaster-Carr table) or the path of a CSV in the documented columns."""
     if str(source) == "builtin":
         return convert_virtual_counterweight(BUILTIN.read_text(encoding="utf-8"), "built-in catalogue")
-    from .._util.files import read_input_text
+    from .._util.reading import read_input_text
     path = Path(source).expanduser()
     try:
         text = read_input_text(path, "spring catalogue")

@@ -962,5 +962,5 @@ def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
 
 def write_springs(path: str | Path, springs: Iterable[Spring], header: str = "") -> Path:
     """Write a ``--springs`` file atomically; returns the path."""
-    from .._util.files import atomic_write
+    from .._util.atomic import atomic_write
     return atomic_write(Path(path), dumps_springs(springs, header))

@@ -6,8 +6,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from .._util.atomic import _atomic
 from .._util.errors import UserError
-from .._util.files import _atomic
 
 
 def save_figure(fig, path: str | os.PathLike, dpi: int = 130, tight: bool = True) -> Path:

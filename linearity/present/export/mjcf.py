@@ -351,7 +351,8 @@ def write_mjcf(robot, path: str | Path, name: str | None = None, check: bool = T
     (all or nothing).  With ``check`` (default) MuJoCo must be installed: the model is
     compiled and its H (armature included) and G compared with the toolkit's before anything
     is written.  Returns ``{"path", "meshes": [files], "check": {...}}``."""
-    from ..._util.files import outputs, write_output
+    from ..._util.atomic import write_output
+    from ..._util.outputs import outputs
 
     path = Path(path)
     if path.suffix.lower() not in (".xml", ".mjcf"):

@@ -359,6 +359,6 @@ def write_html_report(report: dict, robot_before, robot_after, path: str | Path,
     ``robot_before``/``robot_after``: the robot as loaded and with the optimised parameters
     (``DesignResult.robot_after``); ``spec``: the :class:`~linearity.design.DesignSpec`, for
     the bodies' shapes, rails and boxes in the 3D view (optional)."""
-    from ..._util.files import atomic_write
+    from ..._util.atomic import atomic_write
 
     return atomic_write(path, report_html(report, robot_before, robot_after, spec, folder=Path(path).parent))

@@ -131,6 +131,6 @@ def page_html(scene: Scene, title: str | None = None) -> str:
 
 def write_html(scene: Scene, path: str | Path, title: str | None = None) -> Path:
     """Write the page atomically (complete or not at all)."""
-    from ..._util.files import atomic_write
+    from ..._util.atomic import atomic_write
 
     return atomic_write(path, page_html(scene, title))

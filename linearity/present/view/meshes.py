@@ -374,7 +374,8 @@ def check_mesh_file(path: Path) -> None:
     """Refuse (:class:`~linearity._util.errors.UserError`) a mesh that is not a regular file (a
     FIFO is never opened) or is over :data:`MAX_MESH_BYTES` without ``--force``."""
     from ..._util.errors import UserError
-    from ..._util.files import check_input, forced
+    from ..._util.reading import check_input
+    from ..._util.run import forced
     check_input(path, "mesh file")
     size = path.stat().st_size
     if size > MAX_MESH_BYTES and not forced():

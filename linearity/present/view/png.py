@@ -191,6 +191,6 @@ def png_bytes(scene: Scene, q=None, dpi: int = 110, **kw) -> bytes:
 
 def write_png(scene: Scene, path: str | Path, q=None, dpi: int = 110, **kw) -> Path:
     """Render and write atomically (complete or not at all)."""
-    from ..._util.files import atomic_write
+    from ..._util.atomic import atomic_write
 
     return atomic_write(path, png_bytes(scene, q, dpi=dpi, **kw))
