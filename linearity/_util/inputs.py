@@ -6,7 +6,7 @@ option or key (``what``), what it needs and what it got.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -15,9 +15,11 @@ from .errors import UserError
 
 
 def per_joint(values, n: int, what: str, *, lower: float | None = None, strict: bool = False,
-              error: Callable[[str], Exception] = UserError) -> np.ndarray:
+              error: Callable[[str], Exception] = UserError, names: Sequence[str] | None = None,
+              units: Sequence[str] | None = None) -> np.ndarray:
     """``values`` (a number or ``n`` of them) as ``n`` finite floats, one per joint; with
-    ``lower``, each ``≥ lower`` (``> lower`` when ``strict``).  ``error(message)`` otherwise."""
+    ``lower``, each ``≥ lower`` (``> lower`` when ``strict``).  ``error(message)`` otherwise,
+    naming the joint (with its name from ``names`` and its unit from ``units`` when given)."""
     try:
         arr = np.asarray(values, dtype=float).reshape(-1)
     except (TypeError, ValueError):
@@ -26,13 +28,18 @@ def per_joint(values, n: int, what: str, *, lower: float | None = None, strict: 
         arr = np.full(n, float(arr[0]))
     if arr.size != n:
         raise error(f"{what} needs one number or {n} (one per joint), got {arr.size}")
+
+    def joint(k: int) -> str:
+        extra = ", ".join(x for x in ((names[k] if names else ""), (units[k] if units else "")) if x)
+        return f"joint {k + 1}" + (f" ({extra})" if extra else "")
     if not np.isfinite(arr).all():
-        raise error(f"{what} must be finite, got {arr.tolist()}")
+        k = int(np.argmax(~np.isfinite(arr)))
+        raise error(f"{what} must be finite, got {arr[k]:g} for {joint(k)}")
     if lower is not None:
         bad = arr <= lower if strict else arr < lower
         if bad.any():
             k = int(np.argmax(bad))
-            raise error(f"{what} must be {'>' if strict else '>='} {lower:g}, got {arr[k]:g} for joint {k + 1}")
+            raise error(f"{what} must be {'>' if strict else '>='} {lower:g}, got {arr[k]:g} for {joint(k)}")
     return arr
 
 

@@ -48,6 +48,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from ..dynamics import Dynamics, pairs
 from .gram import GramBuilder
 from .le import entry_inner, entry_mean
@@ -90,16 +91,8 @@ def _per_joint(values, robot, what: str, flag: str) -> np.ndarray:
         raise EnvelopeError(str(e)) from None
     except (TypeError, ValueError):
         raise EnvelopeError(f"{flag} must be numbers (one, or one per joint), got {values!r}") from None
-    if arr.size == 1:
-        arr = np.full(n, float(arr[0]))
-    if arr.size != n:
-        raise EnvelopeError(f"{flag} has {arr.size} values; give one, or one per joint ({n} for {robot.name})")
-    units = _units(robot, what)
-    for k, x in enumerate(arr):
-        if not (math.isfinite(x) and x > 0):
-            raise EnvelopeError(f"{flag} of joint {k + 1} ({robot.joint_names[k]}) must be a positive finite "
-                                f"number ({units[k]}), got {x:g}")
-    return arr.astype(float)
+    return per_joint(arr, n, flag, lower=0.0, strict=True, error=EnvelopeError, names=robot.joint_names,
+                     units=_units(robot, what))
 
 
 def envelope(robot, vmax=None, amax=None, flags: tuple[str, str] = ("vmax", "amax")) -> tuple[np.ndarray, np.ndarray]:

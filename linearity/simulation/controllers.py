@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .._util.errors import UserError
+from .._util.inputs import per_joint
 from .._util.pin import pin
 
 
@@ -47,23 +48,10 @@ def check_gains(values, n: int, option: str) -> np.ndarray:
         except UserError:
             bad = next(p for p in parts if not _is_number(p))
             raise GainError(f"{option}: '{bad}' is not a number; give {n} comma-separated gains") from None
-        if arr.size != n:
-            raise GainError(f"{option} has {arr.size} values; the robot has {n} joints, give {n}")
-    else:
-        try:
-            arr = np.asarray(values, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise GainError(f"{option}: {values!r} is not a list of numbers") from None
-        if arr.size == 1:
-            arr = np.full(n, float(arr[0]))
-        if arr.size != n:
-            raise GainError(f"{option} has {arr.size} values; the robot has {n} joints, give {n}")
-    if not np.isfinite(arr).all():
-        raise GainError(f"{option}: gains must be finite numbers, got {arr.tolist()}")
-    if (arr < 0).any():
-        k = int(np.argmax(arr < 0))
-        raise GainError(f"{option}: gain {k + 1} is negative ({arr[k]:g}); gains must be >= 0")
-    return arr
+        if arr.size != n:   # a string gives every gain: no broadcast
+            raise GainError(f"{option} needs {n} comma-separated gains (one per joint), got {arr.size}")
+        values = arr
+    return per_joint(values, n, option, lower=0.0, error=GainError)
 
 
 def _is_number(s: str) -> bool:

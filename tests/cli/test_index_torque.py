@@ -59,12 +59,12 @@ def test_missing_velocity_limit_and_vmax(capsys, tmp_path):
 
 @pytest.mark.parametrize("argv,needle", [
     (["--torque"], "needs --amax"),
-    (["--torque", "--amax", "-1"], "--amax of joint 1 (joint1) must be a positive"),
-    (["--torque", "--amax", "1", "--vmax", "1,0,1"], "--vmax of joint 2 (joint2)"),
+    (["--torque", "--amax", "-1"], "--amax must be > 0, got -1 for joint 1 (joint1, rad/s²)"),
+    (["--torque", "--amax", "1", "--vmax", "1,0,1"], "--vmax must be > 0, got 0 for joint 2 (joint2, rad/s)"),
     (["--torque", "--amax", "1", "--vmax", "1,1,nan"], "--vmax of joint 3 (joint3)"),
     (["--torque", "--amax", "1,1,1e999"], "--amax of joint 3 (joint3)"),
     (["--torque", "--amax", "1", "--vmax", "inf"], "--vmax"),
-    (["--torque", "--amax", "1,2"], "--amax has 2 values"),
+    (["--torque", "--amax", "1,2"], "--amax needs one number or 3 (one per joint), got 2"),
     (["--vmax", "1"], "--vmax applies only to the torque index"),
     (["--amax", "1"], "--amax applies only to the torque index"),
     (["--torque", "--amax", "1", "--weights", "w.json"], "--weights does not apply with --torque"),

@@ -31,7 +31,8 @@ TOOL = (0.3, 0.0, 0.0)   # an assumed tool point on link 3 of ODTÜ-ASELSAN (m, 
 
 
 # ------------------------------------------------------------------ gains
-@pytest.mark.parametrize("bad, words", [("10,10", "has 2 values"), ("10,-1,1", "negative"),
+@pytest.mark.parametrize("bad, words", [("10,10", "needs 3 comma-separated gains (one per joint), got 2"),
+                                        ("10,-1,1", "must be >= 0, got -1 for joint 2"),
                                         ("10,abc,1", "'abc' is not a number"), ("10,,1", "empty"),
                                         ("10,nan,1", "not")])
 def test_bad_gains_name_the_option(bad, words):

@@ -45,7 +45,7 @@ def test_bad_torque_spec_names_the_key(table, needle):
 
 def test_wrong_envelope_length_names_the_key():
     spec = loads_design(_with_index('measure = "torque"\namax = [1, 2]'))
-    with pytest.raises(UserError, match="index.amax has 2 values"):
+    with pytest.raises(UserError, match=r"index.amax needs one number or 3 \(one per joint\), got 2"):
         build_index(spec, load_robot("planar_3r"))
 
 

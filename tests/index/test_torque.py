@@ -230,12 +230,12 @@ def test_default_speeds_are_the_urdf_limits(odtu):
 
 @pytest.mark.parametrize("vmax,amax,needle", [
     (None, None, "needs amax"),
-    ([1, -1, 1], 1.0, "vmax of joint 2 (joint2) must be a positive"),
-    (0.0, 1.0, "vmax of joint 1 (joint1)"),
-    ([1, 1, float("nan")], 1.0, "vmax of joint 3 (joint3)"),
-    (1.0, [1, 1, float("inf")], "amax of joint 3 (joint3)"),
-    (1.0, [1, 0, 1], "amax of joint 2 (joint2)"),
-    ([1, 2], 1.0, "vmax has 2 values"),
+    ([1, -1, 1], 1.0, "vmax must be > 0, got -1 for joint 2 (joint2, rad/s)"),
+    (0.0, 1.0, "vmax must be > 0, got 0 for joint 1 (joint1, rad/s)"),
+    ([1, 1, float("nan")], 1.0, "vmax must be finite, got nan for joint 3 (joint3, rad/s)"),
+    (1.0, [1, 1, float("inf")], "amax must be finite, got inf for joint 3 (joint3, rad/s²)"),
+    (1.0, [1, 0, 1], "amax must be > 0, got 0 for joint 2 (joint2, rad/s²)"),
+    ([1, 2], 1.0, "vmax needs one number or 3 (one per joint), got 2"),
     (1.0, "1,x,2", "not a number"),
 ])
 def test_bad_envelope_is_a_user_error_naming_the_joint(odtu, vmax, amax, needle):
