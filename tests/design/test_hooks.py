@@ -255,3 +255,42 @@ def test_static_torque_with_the_pulley_law_moves_by_at_most_the_pulley_error(box
     gap = np.abs(np.array(lv["rms_after_pulley_law"]) - np.array(lv["rms_after"]))
     assert np.all(gap <= np.abs(d).max(axis=0) + 1e-12) and gap.max() > 0
     assert lv["rms_all_after_pulley_law"] > 0 and np.all(np.isfinite(lv["rms_after_pulley_law"]))
+
+
+UR5_LAYOUT = DESIGN.parent / "ur5_payload_catalogue_layout.toml"
+
+
+@pytest.mark.slow
+def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
+    """studies/designs/ur5_payload_catalogue_layout.toml (docs/springs.md): every limit holds at
+    every level, bodies included, LE ≥ 95 % below the original's over the payload, and the cable
+    of fa (the tightest wrap: its anchor across two joints) stays on its pulley over 20,000
+    uniform random configurations (an independent sample, the arc built from the tangents)."""
+    import pinocchio as pin
+
+    from linearity.design.realised import realise_springs
+    run = optimize(UR5_LAYOUT, out=None, plots=False)
+    rep, res = run.report, run.result
+    v = rep["limits_check"]
+    assert v["all_hold"] and v["geometry_checked"] and not v["violations"]
+    assert v["smallest_margin"]["margin"] > 0
+    assert rep["payload"]["reduction_pct"] >= 95.0
+    assert all(p["hook"]["breaks"] is None and p["hook"]["cable_off_pulley"] == 0 for p in rep["parts"])
+    assert sum(b["mass"] for b in rep["bom"]) <= 4.0                       # the bundles: 3.98 kg
+    names = [rec["spec"].name for rec in res.problem.springs]
+    s = realise_springs(res)[names.index("fa")]
+    assert s.mount == "pulley" and s.body == "to" and (s.from_link, s.link) == (1, 3)
+    lo, hi = np.asarray(res.problem.index.region, float).T
+    Q = np.random.default_rng(20000).uniform(lo, hi, size=(20000, len(lo)))
+    model = res.problem.robot.model
+    data = model.createData()
+    n = np.asarray(s.pulley_axis, float)
+    arcs = []
+    for q in Q:
+        pin.forwardKinematics(model, data, q)
+        M1, M3 = data.oMi[1], data.oMi[3]
+        a = M3.actInv(M1.act(np.asarray(s.point_prev, float))) - s.pulley
+        arcs.append(construct_arc(s.hook - s.pulley, a - (a @ n) * n, s.pulley_radius, n))
+    arcs = np.array(arcs)
+    arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
+    assert arcs.min() >= WRAP_MARGIN - 1e-6 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-6
