@@ -263,9 +263,10 @@ UR5_LAYOUT = DESIGN.parent / "ur5_payload_catalogue_layout.toml"
 @pytest.mark.slow
 def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     """studies/designs/ur5_payload_catalogue_layout.toml (docs/springs.md): every limit holds at
-    every level, bodies included, LE ≥ 95 % below the original's over the payload, and the cable
-    of fa (the tightest wrap: its anchor across two joints) stays on its pulley over 20,000
-    uniform random configurations (an independent sample, the arc built from the tangents)."""
+    every level, bodies included, LE ≥ 95 % below the original's over the payload, the parts
+    within 20 % of the arm's mass, and the cable of fa (the tightest wrap: its anchor across two
+    joints) stays on its pulley over 20,000 uniform random configurations (an independent
+    sample, the arc built from the tangents)."""
     import pinocchio as pin
 
     from linearity.design.realised import realise_springs
@@ -276,7 +277,7 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     assert v["smallest_margin"]["margin"] > 0
     assert rep["payload"]["reduction_pct"] >= 95.0
     assert all(p["hook"]["breaks"] is None and p["hook"]["cable_off_pulley"] == 0 for p in rep["parts"])
-    assert sum(b["mass"] for b in rep["bom"]) <= 4.0                       # the bundles: 3.98 kg
+    assert sum(b["mass"] for b in rep["bom"]) <= 0.2 * 18.4       # 3.63 kg: within 20 % of the UR5's 18.4 kg
     names = [rec["spec"].name for rec in res.problem.springs]
     s = realise_springs(res)[names.index("fa")]
     assert s.mount == "pulley" and s.body == "to" and (s.from_link, s.link) == (1, 3)
