@@ -15,7 +15,7 @@ level, LE, the RMS gravity torque left on each joint and PD PI, from MuJoCo with
 tendons over their pulleys (target: joints 2 and 3 ≥ 90 % below the original arm's).
 
 Run: ``python studies/ur5_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]
-[--catalogue [--which fixed|adjustable] [--samples N]]``.
+[--catalogue [--which fixed|adjustable|layout] [--samples N]]``.
 """
 from __future__ import annotations
 
@@ -42,7 +42,8 @@ BUILDABLE_DESIGNS = [("buildable fixed", "ur5_payload_buildable_fixed.toml"),
 #: buildable layout, fixed and adjustable (one screw per spring: its anchor re-set per level on a rail);
 #: only with --catalogue, which runs them alone (the per-level table from MuJoCo: studies/_catalogue.py)
 CATALOGUE_DESIGNS = [("catalogue fixed", "ur5_payload_catalogue_fixed.toml"),
-                     ("catalogue adjustable", "ur5_payload_catalogue_adjustable.toml")]
+                     ("catalogue adjustable", "ur5_payload_catalogue_adjustable.toml"),
+                     ("catalogue layout", "ur5_payload_catalogue_layout.toml")]
 #: the joints whose RMS torque the target (≥ 90 % below the original's, issue 29) is on
 CATALOGUE_TARGET_JOINTS = (2, 3)
 DESIGNS = [("counterweights", "ur5_balance_counterweights.toml"),
@@ -109,8 +110,8 @@ def main() -> int:
     p.add_argument("--catalogue", action="store_true",
                    help="only the catalogue designs (parts behind pulleys, issue 29): per payload level LE, the RMS "
                         "torque left per joint and PD PI from MuJoCo (minutes)")
-    p.add_argument("--which", choices=["fixed", "adjustable"], default=None,
-                   help="with --catalogue: only this catalogue design (the adjustable one takes minutes)")
+    p.add_argument("--which", choices=["fixed", "adjustable", "layout"], default=None,
+                   help="with --catalogue: only this catalogue design (the adjustable one takes minutes; layout: the buildable layout for fixed pulleys)")
     p.add_argument("--samples", type=int, default=Cat.SAMPLES,
                    help=f"configurations for the RMS torque of --catalogue (default {Cat.SAMPLES})")
     args = p.parse_args()

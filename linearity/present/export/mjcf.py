@@ -38,6 +38,7 @@ package (``pip install -e ".[mujoco]"``).  In MuJoCo, ``mj_fullM`` is ``H(q)``; 
 """
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Any
@@ -183,31 +184,47 @@ def _spring_tendons(robot, springs, bodies: dict[int, ET.Element], tendon: ET.El
 def _pulley_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[str, str], lam: float) -> None:
     """The tendon H → pulley cylinder at P → A of a pulley mount (see :func:`_spring_tendons`)."""
     from ...index.region import check_region
-    from ...model.pulley import anchor_positions, body_link, pulley_axis, pulley_summary
+    from ...model.pulley import body_link, pulley_axis, pulley_summary
     region = check_region(robot, None)
     summ = pulley_summary(robot, s, region)
     bl = body_link(robot, s)
-    lim = np.column_stack([np.clip(robot.lower, -np.pi, np.pi), np.clip(robot.upper, -np.pi, np.pi)])
-    av = anchor_positions(robot, s, (0.5 * (lim[:, 0] + lim[:, 1]))[None])[0]
     hv = s.hook - s.pulley
     n = pulley_axis(robot, s)
-    side = -(hv / np.linalg.norm(hv) + av / np.linalg.norm(av))
-    side -= (side @ n) * n
-    if np.linalg.norm(side) < 1e-9:
-        side = np.cross(n, hv)
-    side = side / np.linalg.norm(side)
-    hook, wrap, sidesite = f"spring{i + 1}_hook", f"spring{i + 1}_pulley", f"spring{i + 1}_side"
     rho = s.pulley_radius
+    touch, side = _contact_points(hv, n, rho)
+    hook, wrap, sidesite = f"spring{i + 1}_hook", f"spring{i + 1}_pulley", f"spring{i + 1}_side"
+    meet = f"spring{i + 1}_meets_pulley"
     ET.SubElement(bodies[bl], "site", name=hook, pos=_vec(s.hook), size="0.01")
-    ET.SubElement(bodies[bl], "site", name=sidesite, pos=_vec(s.pulley + 2.0 * rho * side), size="0.002")
+    ET.SubElement(bodies[bl], "site", name=meet, pos=_vec(s.pulley + touch), size="0.002")
+    ET.SubElement(bodies[bl], "site", name=sidesite, pos=_vec(s.pulley + side), size="0.002")
     ET.SubElement(bodies[bl], "geom", name=wrap, type="cylinder", size=_vec([rho, 0.5 * rho]),
                   pos=_vec(s.pulley), zaxis=_vec(n), rgba="0.3 0.3 0.3 1")
     length = float(np.linalg.norm(hv)) + summ["wrap_allowance"] + lam
     sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.effective_rate), springlength=_vec([0.0, length]), **attr)
     anchor = sites[1] if s.body == "from" else sites[0]
     ET.SubElement(sp, "site", site=hook)
+    ET.SubElement(sp, "site", site=meet)
     ET.SubElement(sp, "geom", geom=wrap, sidesite=sidesite)
     ET.SubElement(sp, "site", site=anchor)
+
+
+def _contact_points(hv: np.ndarray, n: np.ndarray, rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """A fixed pulley's cable in MuJoCo (relative to P, body link frame): the point where the
+    cable from the hook (``hv`` = H − P) meets the pulley, wrapping counter-clockwise about ``n``
+    (:func:`linearity.model.pulley.path_length`), just outside it, and the side site, a quarter
+    turn further on at twice the radius (the middle of the wraps the design allows,
+    ``[WRAP_MARGIN, π − WRAP_MARGIN]``).  The first does not move with the anchor: the tendon
+    H → it → the cylinder → A is then the cable at every configuration, where a tendon H →
+    cylinder → A with one side site goes straight past the pulley in a hairpin (MuJoCo wraps an
+    obstacle, not a pulley)."""
+    hp = hv - (hv @ n) * n
+    h = float(np.linalg.norm(hp))
+    e1 = hp / h
+    e2 = np.cross(n, e1)
+    ang = math.acos(min(1.0, rho / h))
+    touch = (1.0 + 1e-9) * rho * (math.cos(ang) * e1 + math.sin(ang) * e2)
+    side = 2.0 * rho * (math.cos(ang + 0.5 * math.pi) * e1 + math.sin(ang + 0.5 * math.pi) * e2)
+    return touch, side
 
 
 def _contacts_and_motors(robot, root: ET.Element, drive: dict[str, np.ndarray]) -> None:
