@@ -149,7 +149,7 @@ def _batch_plain(fn: Callable, batch: list) -> tuple[list, float]:
 
 def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> list:
     """The first item (two of more than three, unless the first is :data:`LONG_ITEM_S`) here,
-    timed, while the workers take the last items one a task (:func:`_ahead`); the rest in
+    timed, while the other workers take the last items (:func:`_ahead`); the rest in
     batches of :func:`batch_size` on the processes or the cluster; the same results, callbacks
     per item (index, done count), a record in :func:`parallel_stats`."""
     import functools
@@ -165,15 +165,17 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
         with contextlib.suppress(Exception):
             client.run(_import_modules, _modules(task, blob))
     # the local workers start (forkserver, imports, shared data) while the first items run here,
-    # and take the last items, one a task, meanwhile: no core waits for the timing
+    # and take the last items meanwhile: no core waits for the timing
     # (on a cluster: the shared data scattered and the last items submitted before the timing)
     early: tuple | None = None
-    ahead = _ahead(len(items), n_head, jobs if client is None else _dask_threads(client))
-    pool = _start_pool(task, shared, min(jobs, len(items) - n_head), first=[[items[k]] for k in ahead]) \
+    # (all workers but one: this process is the other while it times, so that no more processes
+    # compute than were asked for: three on two cores slowed every one of them)
+    ahead = _ahead(len(items), n_head, (jobs if client is None else _dask_threads(client)) - 1)
+    pool = _start_pool(task, shared, min(jobs, len(items) - n_head), first=[[items[k] for k in b] for b in ahead]) \
         if client is None and len(items) > n_head else None
     try:
         if client is not None and ahead:
-            early = _dask_early(client, task, shared, [[items[k]] for k in ahead])
+            early = _dask_early(client, task, shared, [[items[k] for k in b] for b in ahead])
         if not items:
             return []
         # the first item (two when there are more than three: the first pays one-off costs such
@@ -213,10 +215,10 @@ def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> lis
                            "work_s": local_s + work, "overhead_per_task_s": 0.0, "estimate_s": estimate,
                            "asked": "dask" if client is not None else "processes"})
             return head + tail
-        middle = items[len(head):len(items) - len(ahead)]
+        middle = items[len(head):len(items) - sum(len(b) for b in ahead)]
         size = batch_size(item_s, len(middle) or 1, workers)
-        firsts = [len(head) + k for k in range(0, len(middle), size)] + ahead   # each task's first item
-        batches = [middle[k:k + size] for k in range(0, len(middle), size)] + [[items[k]] for k in ahead]
+        firsts = [len(head) + k for k in range(0, len(middle), size)] + [b[0] for b in ahead]   # each task's first
+        batches = [middle[k:k + size] for k in range(0, len(middle), size)] + [[items[k] for k in b] for b in ahead]
         done = [len(head)]
 
         def got(b: int, r) -> None:
@@ -396,11 +398,13 @@ def _warm() -> None:
     """A task that does nothing: submitted once per worker, so the workers start at once."""
 
 
-def _ahead(n: int, n_head: int, workers: int) -> list[int]:
-    """The items the workers take, one a task, while the first ``n_head`` run here to time
-    them: the last ones, ``n_head`` per worker (as long as the timing takes), in order."""
+def _ahead(n: int, n_head: int, workers: int) -> list[list[int]]:
+    """The items ``workers`` workers take while the first ``n_head`` run here to time them: the
+    last ones, in order, one task of ``n_head`` items per worker (as long as the timing takes;
+    one task each, so that no other worker starts on them)."""
     k = max(0, min(n_head * workers, n - n_head))
-    return list(range(n - k, n))
+    idx = list(range(n - k, n))
+    return [idx[j:j + n_head] for j in range(0, len(idx), n_head)]
 
 
 def _start_pool(fn, shared, jobs: int, first: Sequence = ()):

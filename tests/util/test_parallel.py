@@ -50,23 +50,25 @@ def test_fast_items_go_in_batches_with_the_same_results_and_callbacks():
     assert out == [x * x for x in xs] and seen == {x: x * x for x in xs}
     st = parallel_stats()
     assert st is not None and st["items"] == 400 and st["workers"] == 2
-    # 2 timed here; the last 4 taken one a task by the workers meanwhile (2 per worker); the
-    # other 394 in batches of at most 394 / (2 x 2)
-    assert st["tasks"] == 4 + 4 and st["batch"] == 99
+    # 2 timed here; the last 2 taken as one task by one worker meanwhile (this process is the
+    # other); the other 396 in batches of at most 396 / (2 x 2)
+    assert st["tasks"] == 4 + 1 and st["batch"] == 99
     assert parallel_stats(reset=True) is None and parallel_stats() is None
 
 
 def test_workers_take_the_last_items_while_the_first_are_timed_here():
-    # 8 items of 0.4 s on 2 workers: items 0 and 1 are timed in this process; meanwhile the
-    # workers take 4, 5, 6 and 7 (2 each) instead of waiting for that timing
+    # 8 items of 0.4 s on 2 workers: items 0 and 1 are timed in this process; meanwhile one
+    # worker takes 6 and 7 instead of waiting for that timing (this process is the other: no
+    # more than 2 compute at once)
     out = ordered_map(T.timed_sleep, range(8), shared=0.4, jobs=2)
     here = os.getpid()
     assert [pid for pid, _, _ in out[:2]] == [here, here]
     assert all(pid != here for pid, _, _ in out[2:])
     head_end = out[1][2]
     early = [k for k in range(2, 8) if out[k][1] < head_end]
-    assert set(early) <= {4, 5, 6, 7} and len(early) >= 2, early
-    assert all(out[k][1] >= head_end - 0.05 for k in (2, 3))   # the middle ones wait for the timing
+    assert set(early) == {6, 7}, early
+    assert out[6][0] == out[7][0]                              # one worker took both
+    assert all(out[k][1] >= head_end - 0.05 for k in range(2, 6))   # the others wait for the timing
 
 
 def test_work_too_short_to_pay_runs_serially_with_a_note(monkeypatch):
@@ -162,8 +164,8 @@ def test_dask_workers_take_the_last_items_while_the_first_are_timed_here(cluster
     out = ordered_map(T.timed_sleep, range(8), shared=0.4, scheduler=cluster.scheduler_address)
     head_end = out[1][2]
     early = [k for k in range(2, 8) if out[k][1] < head_end]
-    assert set(early) <= {4, 5, 6, 7} and len(early) >= 2, early
-    assert all(out[k][1] >= head_end - 0.05 for k in (2, 3))
+    assert set(early) == {6, 7}, early                   # one thread of the two
+    assert all(out[k][1] >= head_end - 0.05 for k in range(2, 6))
 
 
 def test_unreachable_scheduler_is_a_clear_error():
