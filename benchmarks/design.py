@@ -20,7 +20,8 @@ designs (``panda_payload_buildable_{fixed,adjustable}.toml``), timed whole in th
 exchange rounds, the final checks) against the same reference; target ≤ 30 s each.  Run only
 them: ``python benchmarks/design.py --buildable``.
 
-Catalogue designs (``planar_3r_catalogue.toml``, ``ur5_payload_catalogue_fixed.toml``): the
+Catalogue designs (``planar_3r_catalogue.toml``, ``ur5_payload_catalogue_fixed.toml``,
+``ur5_payload_catalogue_layout.toml``): the
 whole pipeline with the part search, wall and CPU seconds against the same reference; target
 ≤ 15 s each (issue 29).  Run only them: ``python benchmarks/design.py --catalogue``.
 
@@ -165,7 +166,7 @@ def buildable_table() -> None:
               f"{'buildable' if lim['all_hold'] else 'NOT buildable'}")
 
 
-CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml")
+CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml", "ur5_payload_catalogue_layout.toml")
 
 
 def catalogue_table() -> None:
