@@ -66,9 +66,11 @@ def _anchor(spring: Spring) -> np.ndarray:
     return spring.point if spring.body == "from" else spring.point_prev
 
 
-def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> tuple[np.ndarray, np.ndarray]:
+def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None,
+                swivel: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Cable path length H → pulley (radius ``rho``, centre at the origin, unit ``axis``) → A
-    and its gradient with respect to A.
+    and its gradient with respect to A.  ``swivel``: a swivel pulley (no axis; the plane of H,
+    P and A at every row, :func:`swivel_path_length`).
 
     ``h_vec`` (3,) = H − P, ``a_vec`` (n, 3) = A − P, m.  The cable wraps the pulley
     counter-clockwise about ``axis`` (default ``â₀ × ĥ`` at the first row: round the outside of
@@ -77,6 +79,8 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
     negative arc means the cable misses the pulley (straight ``H → A``, as for an anchor inside
     the pulley's radius, a collision).  The axial offset adds
     as a helix: ``L = √(L_plane² + Δz²)`` (MuJoCo's cylinder wrap).  Returns ``(L (n,), dL/dA (n, 3))``."""
+    if swivel:
+        return swivel_path_length(h_vec, a_vec, rho)
     a_vec = np.atleast_2d(np.asarray(a_vec, float))
     n = _axis(h_vec, a_vec[0]) if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
     zh, za = float(h_vec @ n), a_vec @ n
@@ -105,6 +109,108 @@ def path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis=None) -> 
         L[straight] = np.linalg.norm(ha, axis=1)
         grad[straight] = ha / L[straight][:, None]
     return L, grad
+
+
+def swivel_path_length(h_vec: np.ndarray, a_vec: np.ndarray, rho: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`path_length` of a swivel pulley: the block turns about the incoming cable (the
+    mount line H → P), so at every row the cable runs in the plane of H, P and A, wraps round
+    the outside of the angle γ = ∠HPA and the path is the module docstring's closed form
+    ``L = √(h² − ρ²) + √(d² − ρ²) + ρ (2π − γ − acos(ρ/h) − acos(ρ/d))`` (no helix; the arc is
+    θ + asin(ρ/h) + asin(ρ/d) ≥ 0 with θ = π − γ the cable's deflection, so the cable never
+    misses the pulley).  Its gradient with respect to A is the unit direction of the last
+    tangent, ``(√(d² − ρ²) â + ρ ê⊥) / d`` with ê⊥ the unit part of ĥ normal to â.  An anchor
+    within ``rho`` of P: the straight ``H → A`` (a collision).  ``h_vec`` (3,) = H − P,
+    ``a_vec`` (n, 3) = A − P, m; returns ``(L (n,), dL/dA (n, 3))``."""
+    a_vec = np.atleast_2d(np.asarray(a_vec, float))
+    h_vec = np.asarray(h_vec, float)
+    h = float(np.linalg.norm(h_vec))
+    if h <= rho:
+        raise SpringError(f"the hook is within the pulley radius {rho:g} m of the pulley")
+    d = np.linalg.norm(a_vec, axis=1)
+    inside = d <= rho * (1 + 1e-9)
+    d = np.where(inside, 2 * rho, d)
+    hh = h_vec / h
+    au = np.where(inside[:, None], hh, a_vec / d[:, None])
+    cosg = np.clip(au @ hh, -1.0, 1.0)
+    arc = 2 * math.pi - np.arccos(cosg) - math.acos(rho / h) - np.arccos(rho / d)
+    sd = np.sqrt(d * d - rho * rho)
+    L = math.sqrt(h * h - rho * rho) + sd + rho * arc
+    perp = hh - cosg[:, None] * au
+    pn = np.linalg.norm(perp, axis=1)
+    flat = pn < 1e-12                        # H, P, A collinear: any plane through the line
+    if flat.any():
+        t = np.array([1.0, 0.0, 0.0]) if abs(hh[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        perp[flat] = np.cross(hh, t)
+        pn[flat] = np.linalg.norm(perp[flat], axis=1)
+    grad = (sd[:, None] * au + rho * perp / pn[:, None]) / d[:, None]
+    if inside.any():
+        ha = a_vec[inside] - h_vec
+        L[inside] = np.linalg.norm(ha, axis=1)
+        grad[inside] = ha / np.maximum(L[inside], 1e-300)[:, None]
+    return L, grad
+
+
+def deflection_angles(h_vec: np.ndarray, a_vec: np.ndarray) -> np.ndarray:
+    """θ (rad, (n,), in [0, π]): the angle between the incoming cable P − H and the outgoing
+    A − P (``h_vec`` = H − P (3,), ``a_vec`` = A − P (n, 3)); a swivel pulley holds its cable
+    while θ stays in [WRAP_MARGIN, π − WRAP_MARGIN] (near 0 the block must flip about the mount
+    line, near π the cable doubles back over the spring's body)."""
+    a_vec = np.atleast_2d(np.asarray(a_vec, float))
+    u = -np.asarray(h_vec, float) / np.linalg.norm(h_vec)
+    d = np.maximum(np.linalg.norm(a_vec, axis=1), 1e-300)
+    return np.arccos(np.clip((a_vec @ u) / d, -1.0, 1.0))
+
+
+def cable_angles(robot, spring: Spring, Q) -> np.ndarray:
+    """The angle (rad, (n,)) a design checks against [WRAP_MARGIN, π − WRAP_MARGIN] at the
+    configurations ``Q``, for either pulley: a fixed pulley's signed wrap arc in its plane
+    (:func:`wrap_angles` about :func:`pulley_axis`; negative: the cable is off the pulley), a
+    swivel pulley's deflection θ (:func:`deflection_angles`)."""
+    A = anchor_positions(robot, spring, np.atleast_2d(Q))
+    hv = spring.hook - spring.pulley
+    if getattr(spring, "swivel", False):
+        return deflection_angles(hv, A)
+    return wrap_angles(hv, A, spring.pulley_radius, pulley_axis(robot, spring))[0]
+
+
+def swivel_direction(D) -> tuple[np.ndarray, float]:
+    """The mount line's direction ``u`` = (P − H)/|P − H| (unit, (3,)) of a swivel pulley that
+    keeps the deflection θ(q) = ∠(u, D(q)) farthest from 0 and π for the anchor directions
+    ``D`` ((n, 3), A − P, normalised here), and that worst margin ``min_q min(θ, π − θ)`` (rad;
+    the cable holds when it is ≥ WRAP_MARGIN).  It minimises ``max_q |u · D(q)|`` (the thinnest
+    slab through P holding every D): a start at the normal of the best-fit plane through P of
+    the directions (the smallest right singular vector of D, and the other two), polished by
+    Nelder–Mead.  A planar sweep of any width gets its plane's normal, θ = π/2 everywhere.  The
+    sign: u · mean(D) ≥ 0 (the smaller mean deflection); −u holds the same margin.  A design puts
+    the hook at ``H = P − L u``."""
+    from scipy.optimize import minimize
+    D = np.atleast_2d(np.asarray(D, float))
+    D = D / np.maximum(np.linalg.norm(D, axis=1), 1e-300)[:, None]
+
+    def worst(u):
+        return float(np.abs(D @ u).max())
+    _, _, Vt = np.linalg.svd(D, full_matrices=True)
+    best = None
+    for u0 in Vt[::-1]:
+        e1 = np.cross(u0, [1.0, 0.0, 0.0] if abs(u0[0]) < 0.9 else [0.0, 1.0, 0.0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(u0, e1)
+
+        def point(x, u0=u0, e1=e1, e2=e2):     # the great circle from u0 towards (x0 e1 + x1 e2)
+            r = math.hypot(x[0], x[1])
+            if r < 1e-300:
+                return u0
+            return math.cos(r) * u0 + math.sin(r) * (x[0] * e1 + x[1] * e2) / r
+        r = minimize(lambda x, point=point: worst(point(x)), np.zeros(2), method="Nelder-Mead",
+                     options={"xatol": 1e-10, "fatol": 1e-13, "maxiter": 4000})
+        u = point(r.x)
+        if best is None or worst(u) < best[1]:
+            best = (u, worst(u))
+    assert best is not None
+    u = best[0]
+    if float(D.mean(axis=0) @ u) < 0:
+        u = -u
+    return u, float(0.5 * math.pi - math.asin(min(best[1], 1.0)))
 
 
 def wrap_angles(h_vec: np.ndarray, a_vec: np.ndarray, rho: float, axis) -> tuple[np.ndarray, np.ndarray, float]:
@@ -169,9 +275,20 @@ def natural_axis(robot, spring: Spring) -> np.ndarray | None:
 def wrap_summary(robot, spring: Spring, Q, axis=None) -> dict:
     """The wrap arc's range (rad) over the configurations ``Q``, its margin (:func:`wrap_margin`),
     the cable's largest fleet angle and the hook's out-of-plane angle (rad), and the number of
-    configurations where the cable is off its pulley (arc < 0) or doubles back (arc > π)."""
-    n = pulley_axis(robot, spring) if axis is None else np.asarray(axis, float)
+    configurations where the cable is off its pulley (arc < 0) or doubles back (arc > π).
+    A swivel pulley (``spring.swivel``): the same keys for its deflection θ
+    (:func:`deflection_angles`; no fleet angle: the block turns into the cable's plane), the
+    cable counted off where θ < WRAP_MARGIN (the block can no longer follow the plane's turn
+    about the mount line) and doubled back where θ > π − WRAP_MARGIN."""
     A = anchor_positions(robot, spring, np.atleast_2d(Q))
+    if getattr(spring, "swivel", False):
+        th = deflection_angles(spring.hook - spring.pulley, A)
+        return {"arc_range": [float(th.min()), float(th.max())], "wrap_margin": wrap_margin(th),
+                "fleet_angle": 0.0, "hook_out_of_plane": 0.0, "fleet_margin": FLEET_LIMIT,
+                "cable_off_pulley": int((th < WRAP_MARGIN).sum()),
+                "doubled_back": int((th > math.pi - WRAP_MARGIN).sum()), "samples": int(len(A)),
+                "angle": "deflection", "limits": {"wrap_margin": WRAP_MARGIN, "fleet_limit": FLEET_LIMIT}}
+    n = pulley_axis(robot, spring) if axis is None else np.asarray(axis, float)
     arc, fleet, tilt = wrap_angles(spring.hook - spring.pulley, A, spring.pulley_radius, n)
     return {"arc_range": [float(arc.min()), float(arc.max())], "wrap_margin": wrap_margin(arc),
             "fleet_angle": float(fleet.max()), "hook_out_of_plane": tilt,
@@ -189,16 +306,53 @@ def _axis(h_vec: np.ndarray, a_vec: np.ndarray) -> np.ndarray:
     return n / np.linalg.norm(n)
 
 
+#: |â × ĥ| below which H, P and A count as collinear at the region's centre (the plane of the
+#: anchor's motion then gives the pulley's axis)
+COLLINEAR = 0.1
+#: smallest / largest singular value of the anchor's positions below which it moves in a plane
+PLANAR = 1e-6
+_AXES: dict = {}
+
+
 def pulley_axis(robot, spring: Spring, region=None) -> np.ndarray:
-    """The pulley's axis (unit, body link frame): ``spring.pulley_axis`` if given, else
-    ``â × ĥ`` at the centre of ``region`` (default the joint limits)."""
+    """A fixed pulley's axis (unit, body link frame): ``spring.pulley_axis`` if given; else the
+    normal of the plane the anchor moves in (the least-variance direction of A − P over
+    :func:`region_samples` of ``region``, default the joint limits; SVD) when it moves in a
+    plane (:data:`PLANAR`) or when H, P and A are near collinear at the region's centre
+    (|â × ĥ| < :data:`COLLINEAR`), its sign that of ``â × ĥ`` there (or, collinear, the one
+    with the larger wrap margin); else ``â × ĥ`` at the centre.  A swivel pulley has none (a
+    one-line error)."""
     if spring.pulley_axis is not None:
         return np.asarray(spring.pulley_axis, float)
+    if getattr(spring, "swivel", False):
+        raise SpringError(f"{spring.label}: a swivel pulley turns with the cable and has no fixed axis")
     if region is None:
         region = np.column_stack([np.clip(robot.lower, -math.pi, math.pi), np.clip(robot.upper, -math.pi, math.pi)])
     region = np.asarray(region, float)
+    key = (id(robot.model), spring, region.tobytes())
+    hit = _AXES.get(key)
+    if hit is not None and hit[0] is robot.model:
+        return hit[1].copy()
+    hv = spring.hook - spring.pulley
     centre = 0.5 * (region[:, 0] + region[:, 1])
-    return _axis(spring.hook - spring.pulley, anchor_positions(robot, spring, centre[None])[0])
+    a0 = anchor_positions(robot, spring, centre[None])[0]
+    nc = np.cross(a0 / max(float(np.linalg.norm(a0)), 1e-300), hv / np.linalg.norm(hv))
+    A = anchor_positions(robot, spring, region_samples(robot, region, 64))
+    _, sv, Vt = np.linalg.svd(A - A.mean(axis=0))
+    planar = sv[2] <= PLANAR * max(float(sv[0]), 1e-300)
+    if planar or np.linalg.norm(nc) < COLLINEAR:
+        n = Vt[2] / np.linalg.norm(Vt[2])
+        if np.linalg.norm(nc) >= COLLINEAR:
+            n = n if float(n @ nc) >= 0 else -n
+        else:
+            rho = spring.pulley_radius
+            n = max((n, -n), key=lambda m: wrap_margin(wrap_angles(hv, A, rho, m)[0]))
+    else:
+        n = nc / np.linalg.norm(nc)
+    if len(_AXES) > 256:
+        _AXES.clear()
+    _AXES[key] = (robot.model, n)
+    return n.copy()
 
 
 def _relative_jacobian(model, data, on: int, rel: int, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -226,10 +380,19 @@ def pulley_force(robot, spring: Spring, q, w0: float = 0.0) -> np.ndarray:
     bl, al = body_link(robot, spring), anchor_link(robot, spring)
     a, J = _relative_jacobian(model, data, al, bl, _anchor(spring))
     P, H = spring.pulley, spring.hook
-    L, grad = path_length(H - P, (a - P)[None], spring.pulley_radius, pulley_axis(robot, spring))
+    L, grad = spring_path(robot, spring, (a - P)[None])
     h = float(np.linalg.norm(H - P))
     t = float(spring.tension(L[0] - h - w0))
     return t * (grad[0] @ J)
+
+
+def spring_path(robot, spring: Spring, a_vec) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`path_length` of ``spring``'s cable for the anchor positions ``a_vec`` = A − P
+    ((n, 3), body link frame): a swivel pulley's plane of H, P, A, or about :func:`pulley_axis`."""
+    hv = spring.hook - spring.pulley
+    if getattr(spring, "swivel", False):
+        return swivel_path_length(hv, a_vec, spring.pulley_radius)
+    return path_length(hv, a_vec, spring.pulley_radius, pulley_axis(robot, spring))
 
 
 def region_samples(robot, region, n: int = 512, seed: int = 7) -> np.ndarray:
@@ -258,12 +421,14 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     """The pulley's force-law error over ``region`` at the sample configurations ``Q``
     (default :func:`region_samples`): the wrap allowance ``w0`` (m) that centres the length
     error, the largest length error (m), force error ``|F − F_ideal|`` at A (N), and
-    generalized-force error per joint (N·m or N), each the largest over the samples."""
+    generalized-force error per joint (N·m or N), each the largest over the samples; ``wrap``
+    (:func:`wrap_summary`) and its ``cable_off_pulley`` count.  A swivel pulley: the path in the
+    plane of H, P and A (:func:`swivel_path_length`), ``axis`` None."""
     Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
     A = anchor_positions(robot, spring, Q)
     P, H = spring.pulley, spring.hook
     h = float(np.linalg.norm(H - P))
-    L, grad = path_length(H - P, A, spring.pulley_radius, pulley_axis(robot, spring))
+    L, grad = spring_path(robot, spring, A)
     d = np.linalg.norm(A, axis=1)
     err = L - h - d
     wrap = wrap_summary(robot, spring, Q)
@@ -278,7 +443,8 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     for q in Q:
         diff = pulley_force(robot, spring, q, w0) - spring_force(robot, [ideal_spring], q)
         g_err = np.maximum(g_err, np.abs(diff))
-    return {"wrap_allowance": w0, "axis": pulley_axis(robot, spring).tolist(),
+    swivel = bool(getattr(spring, "swivel", False))
+    return {"wrap_allowance": w0, "axis": None if swivel else pulley_axis(robot, spring).tolist(), "swivel": swivel,
             "length_error": float(np.abs(err - w0).max()),
             "force_error": float(f_err.max()), "force_error_share": float(f_err.max() / max(k * d.max(), 1e-300)),
             "generalized_force_error": g_err.tolist(), "samples": len(Q), "cable_off_pulley": wrap["cable_off_pulley"],
@@ -293,7 +459,7 @@ def wrap_allowance(robot, spring: Spring, region, Q=None) -> float:
     Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
     A = anchor_positions(robot, spring, Q)
     h = float(np.linalg.norm(spring.hook - spring.pulley))
-    L, _ = path_length(spring.hook - spring.pulley, A, spring.pulley_radius, pulley_axis(robot, spring))
+    L, _ = spring_path(robot, spring, A)
     err = L - h - np.linalg.norm(A, axis=1)
     return 0.5 * float(err.max() + err.min())
 
@@ -326,6 +492,7 @@ def bundle_radius(outer_diameter: float, count: int = 1) -> float:
     return r * (1.0 + 1.0 / math.sin(math.pi / count))
 
 
-__all__ = ["FLEET_LIMIT", "WRAP_MARGIN", "SpringBody", "anchor_link", "anchor_positions", "body_link", "bundle_radius",
-           "natural_axis", "path_length", "pulley_axis", "pulley_force", "pulley_summary", "region_samples",
-           "spring_body", "wrap_allowance", "wrap_angles", "wrap_margin", "wrap_summary"]
+__all__ = ["COLLINEAR", "FLEET_LIMIT", "PLANAR", "WRAP_MARGIN", "SpringBody", "anchor_link", "anchor_positions",
+           "body_link", "bundle_radius", "cable_angles", "deflection_angles", "natural_axis", "path_length",
+           "pulley_axis", "pulley_force", "pulley_summary", "region_samples", "spring_body", "spring_path",
+           "swivel_direction", "swivel_path_length", "wrap_allowance", "wrap_angles", "wrap_margin", "wrap_summary"]

@@ -47,7 +47,7 @@ class SpringError(UserError):
 _KEYS = {"link", "from", "point_prev", "point", "stiffness", "free_length", "initial_tension", "mount",
          "count", "ratio", "body", "hook", "pulley_radius", "cable_length", "max_load", "max_length",
          "outer_diameter", "wire_diameter", "mass", "rate_tolerance", "tension_tolerance", "part",
-         "pulley_axis"}
+         "pulley_axis", "swivel"}
 
 #: number of spring features σ = k (1, a, d, a ⊗ d)
 N_FEATURES = 16
@@ -93,6 +93,10 @@ class Spring:
     pulley_axis: the pulley's axis (3,), in the body link's frame, or None: normal to H, P and
         A at the centre of the joint limits (:func:`linearity.model.pulley.pulley_axis`); the
         cable wraps it counter-clockwise.
+    swivel: False (a fixed pulley: its axis fixed on the body link) or True (a swivel-eye
+        pulley block: it turns about the incoming cable, the mount line H → P, so that the
+        cable runs in the plane of H, P and A at every configuration; pulley mount only, no
+        ``pulley_axis``; docs/springs.md, "Real parts").
     """
 
     link: int
@@ -118,6 +122,7 @@ class Spring:
     tension_tolerance: float = 0.2
     part: str | None = None
     pulley_axis: Any = None
+    swivel: bool = False
 
     def __post_init__(self) -> None:
         link = _link_number(self.link, "spring link", 1)
@@ -174,6 +179,15 @@ class Spring:
         if self.mount == "pulley" and self.hook is None:
             raise SpringError(f"{label}: mount = \"pulley\" needs hook = [x, y, z], the spring body's far "
                               f"end on link '{self.body}' of the spring, in that link's frame")
+        if not isinstance(self.swivel, (bool, np.bool_)):
+            raise SpringError(f"{label}: swivel must be true or false (a swivel pulley block), got {self.swivel!r}")
+        object.__setattr__(self, "swivel", bool(self.swivel))
+        if self.swivel and self.mount != "pulley":
+            raise SpringError(f"{label}: swivel = true (a swivel pulley block) needs mount = \"pulley\"; "
+                              "drop swivel or set mount = \"pulley\" with a hook")
+        if self.swivel and self.pulley_axis is not None:
+            raise SpringError(f"{label}: a swivel pulley turns with the cable and has no fixed pulley_axis; "
+                              "drop pulley_axis or set swivel = false")
         if self.mount == "direct" and self.ratio != 1.0:
             raise SpringError(f"{label}: ratio (a block and tackle) needs mount = \"pulley\"")
         if self.mount is not None and self.stiffness <= 0:
@@ -308,6 +322,8 @@ class Spring:
                     "pulley_radius": self.pulley_radius}
             if self.pulley_axis is not None:
                 out["pulley_axis"] = self.pulley_axis.tolist()
+            if self.swivel:
+                out["swivel"] = True
         for name in ("cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass",
                      "part"):
             if getattr(self, name) is not None:
@@ -317,7 +333,7 @@ class Spring:
 
 _SCALARS = ("stiffness", "free_length", "initial_tension", "mount", "count", "ratio", "body", "pulley_radius",
             "cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass", "rate_tolerance",
-            "tension_tolerance", "part")
+            "tension_tolerance", "part", "swivel")
 
 
 def _point(v, name: str, label: str) -> np.ndarray:

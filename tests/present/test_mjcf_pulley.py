@@ -67,3 +67,98 @@ def test_direct_part_agrees_with_mujoco_while_stretched():
     assert seen >= 5
     err = check_against_toolkit(ur5, mjcf_text(ur5), samples=4)
     assert err["G"] < 1e-8 and err["H"] < 1e-8
+
+
+def _ur5_swivel():
+    """UR5, a swivel spring from the upper arm to the forearm: the pulley on link 2 away from the
+    elbow, the anchor near the elbow's axis (seen from the pulley it sweeps a narrow cone over the
+    joint limits), the mount line from :func:`swivel_direction`."""
+    from linearity.model.pulley import anchor_positions, region_samples, swivel_direction
+    ur5 = copy.copy(load_robot("ur5"))
+    kw = dict(link=3, point_prev=[0.12, 0.0, 0.05], point=[0.03, 0.0, 0.02], stiffness=900.0, free_length=0.1,
+              initial_tension=20.0, mount="pulley", pulley_radius=0.015, count=2)
+    region = np.column_stack([np.clip(ur5.lower, -np.pi, np.pi), np.clip(ur5.upper, -np.pi, np.pi)])
+    probe = Spring(**kw, hook=[0.5, 0.5, 0.5])
+    u, margin = swivel_direction(anchor_positions(ur5, probe, region_samples(ur5, region, 256)))
+    assert margin > 1.4
+    s = Spring(**kw, hook=(np.array(kw["point_prev"]) - 0.3 * u).tolist(), swivel=True)
+    ur5.springs = [s]
+    return ur5, s, region
+
+
+def test_swivel_pulley_is_a_sphere_wrap_with_the_swivel_length_and_force():
+    from linearity.model.pulley import anchor_positions, path_length
+    robot, s, region = _ur5_swivel()
+    text = mjcf_text(robot)
+    assert 'type="sphere"' in text and 'type="cylinder"' not in text and "half-turn" not in text
+    m, d = load_mjcf(text)
+    perm = joint_order(robot, m)
+    summ = pulley_summary(robot, s, region)
+    bound = np.array(summ["generalized_force_error"])
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        q = rng.uniform(region[:, 0], region[:, 1])
+        mujoco_dynamics(m, d, q[perm])
+        L = path_length(s.hook - s.pulley, anchor_positions(robot, s, q[None]), s.pulley_radius, swivel=True)[0][0]
+        assert d.ten_length[0] == pytest.approx(L, abs=1e-9)
+        g_mj = tendon_spring_forces(m, d)[0]
+        exact = pulley_force(robot, s, q, summ["wrap_allowance"])[perm]
+        np.testing.assert_allclose(g_mj, exact, atol=1e-8 * max(1.0, np.abs(exact).max()))
+        ideal = spring_force(robot, [s.ideal()], q)[perm]
+        assert np.all(np.abs(g_mj - ideal) <= 1.1 * bound[perm] + 1e-9)
+    assert summ["cable_off_pulley"] == 0 and 0 < summ["force_error_share"] < 0.06
+
+
+def test_mujoco_sphere_wrap_needs_the_sidesite_in_the_angle_opposite_HPA():
+    """The rule :func:`swivel_sidesite` relies on (measured on MuJoCo): a sphere wraps round the
+    outside of H P A iff the sidesite, projected into that plane, lies between P − H and P − A;
+    elsewhere the tendon runs straight."""
+    import mujoco
+
+    from linearity.model.pulley import path_length
+    rho, H = 0.02, np.array([-0.3, 0.0, 0.0])
+    xml = (f'<mujoco><worldbody><site name="H" pos="{H[0]} 0 0"/><site name="A" pos="0 0.2 0"/>'
+           f'<site name="S" pos="0.04 0 0"/><geom name="g" type="sphere" size="{rho}"/></worldbody>'
+           '<tendon><spatial><site site="H"/><geom geom="g" sidesite="S"/><site site="A"/></spatial></tendon></mujoco>')
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(1)
+    seen = {True: 0, False: 0}
+    for _ in range(600):
+        a = rng.normal(size=3)
+        a *= rng.uniform(0.05, 0.4) / np.linalg.norm(a)
+        sd = rng.normal(size=3)
+        sd *= rng.uniform(0.03, 0.3) / np.linalg.norm(sd)
+        m.site_pos[1], m.site_pos[2] = a, sd
+        mujoco.mj_forward(m, d)
+        x, y = np.linalg.lstsq(np.column_stack([-H / 0.3, -a / np.linalg.norm(a)]), sd, rcond=None)[0]
+        inside = x > 0 and y > 0
+        straight = np.linalg.norm(a - H)
+        if inside:
+            assert d.ten_length[0] == pytest.approx(path_length(H, a[None], rho, swivel=True)[0][0], abs=1e-9)
+        elif np.linalg.norm(np.cross(a - H, H)) / np.linalg.norm(a - H) > 2 * rho:   # H → A clears the sphere
+            assert d.ten_length[0] == pytest.approx(straight, abs=1e-12)
+        seen[bool(inside)] += 1
+    assert min(seen.values()) > 100
+
+
+def test_swivel_sidesite_margin_and_the_wide_sweep_comment():
+    """A planar sweep of 286° about the mount line: no fixed sidesite holds (margin < 0) and the
+    export says so; a narrow cone: a sidesite with a margin."""
+    from linearity.model.pulley import anchor_positions, region_samples
+    from linearity.present.export.mjcf import swivel_sidesite
+    t = np.linspace(0, np.radians(286.0), 200)
+    A = 0.3 * np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
+    _, margin = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A)
+    assert margin < 0
+    _, margin = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A[:100])        # 143°: one holds
+    assert margin > 0.05
+    robot, s, region = _ur5_swivel()
+    side, margin = swivel_sidesite(s.hook - s.pulley, anchor_positions(robot, s, region_samples(robot, region, 256)))
+    assert margin > 0.3
+    # planar_3r: the pulley 50 mm from joint 2 (at x = 0.4 on link 1), the anchor 0.2 m out on link 2,
+    # the mount line normal to the plane: the anchor circles the pulley over joint 2's ±π
+    planar = _planar([Spring(2, [0.45, 0.0, 0.0], [0.2, 0.0, 0.0], 800.0, 0.1, None, 20.0, "pulley", 2,
+                             hook=[0.45, 0.0, -0.4], pulley_radius=0.015, swivel=True)])
+    text = mjcf_text(planar)
+    assert 'type="sphere"' in text and "half-turn" in text

@@ -180,8 +180,75 @@ def _spring_tendons(robot, springs, bodies: dict[int, ET.Element], tendon: ET.El
         _pulley_tendon(robot, s, i, bodies, tendon, attr, (a, d), max(lam, 0.0))
 
 
+def swivel_sidesite(h_vec: np.ndarray, a_vec: np.ndarray) -> tuple[np.ndarray, float]:
+    """The sidesite direction (unit, body link frame, from P) of a swivel pulley's sphere wrap
+    and its worst margin (rad) over the anchor positions ``a_vec`` = A − P ((n, 3)); ``h_vec`` =
+    H − P.  MuJoCo wraps a sphere round the outside of the angle H P A only while the sidesite,
+    projected into the plane of H, P and A, lies in the opposite angle, between P − H and P − A
+    (measured: elsewhere the tendon runs straight from H to A); the direction kept maximises the
+    smallest angle to that angle's two sides over the samples (a Fibonacci sphere, polished by
+    Nelder–Mead).  A margin ≤ 0: no fixed sidesite holds everywhere (the anchor sweeps more than
+    a half-turn about the mount line)."""
+    from scipy.optimize import minimize
+    a_vec = np.atleast_2d(np.asarray(a_vec, float))
+    u = -np.asarray(h_vec, float) / np.linalg.norm(h_vec)
+    D = a_vec / np.linalg.norm(a_vec, axis=1)[:, None]
+    c = np.clip(D @ u, -1.0, 1.0)
+    V = D - c[:, None] * u
+    V /= np.maximum(np.linalg.norm(V, axis=1), 1e-300)[:, None]
+    theta = np.arccos(c)
+
+    def margin(x) -> float:
+        sv = np.asarray(x, float) / max(float(np.linalg.norm(x)), 1e-300)
+        phi = np.arctan2(-(V @ sv), np.full(len(V), float(sv @ u)))
+        return float(np.minimum(phi, np.pi - theta - phi).min())
+    k = np.arange(2000) + 0.5
+    z = 1 - 2 * k / 2000
+    r = np.sqrt(1 - z * z)
+    cand = np.column_stack([r * np.cos(np.pi * (1 + 5 ** 0.5) * k), r * np.sin(np.pi * (1 + 5 ** 0.5) * k), z])
+    best = max(cand, key=margin)
+    res = minimize(lambda x: -margin(x), best, method="Nelder-Mead", options={"xatol": 1e-8, "fatol": 1e-10})
+    x = res.x if -res.fun > margin(best) else best
+    return x / np.linalg.norm(x), margin(x)
+
+
+def _swivel_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[str, str], lam: float) -> None:
+    """The tendon H → pulley sphere at P → A of a swivel pulley (see :func:`_spring_tendons`):
+    MuJoCo's sphere wrap runs in the plane through the centre and both ends, the swivel's
+    geometry; the sidesite from :func:`swivel_sidesite` over the joint limits (an XML comment
+    says where it cannot hold)."""
+    from ...index.region import check_region
+    from ...model.pulley import anchor_positions, body_link, pulley_summary, region_samples
+    region = check_region(robot, None)
+    summ = pulley_summary(robot, s, region)
+    bl = body_link(robot, s)
+    hv = s.hook - s.pulley
+    side, margin = swivel_sidesite(hv, anchor_positions(robot, s, region_samples(robot, region, 256, seed=11)))
+    hook, wrap, sidesite = f"spring{i + 1}_hook", f"spring{i + 1}_pulley", f"spring{i + 1}_side"
+    rho = s.pulley_radius
+    ET.SubElement(bodies[bl], "site", name=hook, pos=_vec(s.hook), size="0.01")
+    ET.SubElement(bodies[bl], "site", name=sidesite, pos=_vec(s.pulley + 3.0 * rho * side), size="0.002")
+    ET.SubElement(bodies[bl], "geom", name=wrap, type="sphere", size=_f(rho), pos=_vec(s.pulley),
+                  rgba="0.3 0.3 0.3 1")
+    length = float(np.linalg.norm(hv)) + summ["wrap_allowance"] + lam
+    if margin <= 0:
+        tendon.append(ET.Comment(f" {s.label}: a swivel pulley whose anchor sweeps more than a half-turn about its "
+                                 "mount line; MuJoCo's sphere wrap needs its fixed sidesite in the angle opposite "
+                                 "H P A and runs the tendon straight where it is not (the toolkit's pulley_force "
+                                 "is the reference there) "))
+    sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.effective_rate), springlength=_vec([0.0, length]), **attr)
+    anchor = sites[1] if s.body == "from" else sites[0]
+    ET.SubElement(sp, "site", site=hook)
+    ET.SubElement(sp, "geom", geom=wrap, sidesite=sidesite)
+    ET.SubElement(sp, "site", site=anchor)
+
+
 def _pulley_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[str, str], lam: float) -> None:
-    """The tendon H → pulley cylinder at P → A of a pulley mount (see :func:`_spring_tendons`)."""
+    """The tendon H → pulley cylinder at P → A of a pulley mount (see :func:`_spring_tendons`);
+    a swivel pulley: :func:`_swivel_tendon`."""
+    if getattr(s, "swivel", False):
+        _swivel_tendon(robot, s, i, bodies, tendon, attr, sites, lam)
+        return
     from ...index.region import check_region
     from ...model.pulley import anchor_positions, body_link, pulley_axis, pulley_summary
     region = check_region(robot, None)
