@@ -853,7 +853,7 @@ def part_checks(res, level: int = 0) -> list[dict]:
         return res.__dict__[key]
     if level and not any(_adjusts_points(rec["spec"]) for rec in res.problem.springs):
         return part_checks(res, 0)        # the same points at every level
-    from ..model.pulley import anchor_positions, body_link, bundle_radius, pulley_axis, wrap_angles, wrap_summary
+    from ..model.pulley import body_link, bundle_radius, cable_angles, wrap_summary
     from ..model.springs import length_max
     from .parts import realise_springs
     pr = res.problem
@@ -876,10 +876,9 @@ def part_checks(res, level: int = 0) -> list[dict]:
         s, sp = springs[ch.index], pr.springs[ch.index]["spec"]
         link, H, E, radius, longest = bodies[ch.index]
         wrap = wrap_summary(pr.robot, s, Q)
-        ax = pulley_axis(pr.robot, s)
 
-        def arc_at(qq, sign, s=s, ax=ax):
-            return sign * wrap_angles(s.hook - s.pulley, anchor_positions(pr.robot, s, qq), s.pulley_radius, ax)[0]
+        def arc_at(qq, sign, s=s):        # the wrap arc (fixed) or the deflection θ (swivel)
+            return sign * cable_angles(pr.robot, s, qq)
         lo, hi = wrap["arc_range"]
         arcs = arc_at(Q, 1.0)
         for sign, k in ((1.0, int(np.argmin(arcs))), (-1.0, int(np.argmax(arcs)))):

@@ -43,6 +43,9 @@ CLEARANCE_POINTS = 256
 CLEARANCE_CANDIDATES = 12
 #: the scale (m) of the body-fit margin in :func:`score`
 FIT_SCALE = 0.05
+#: a swivel pulley's free hook: room (m) on the mount line beyond the longest body and the
+#: pulley radius (the end loops and the block)
+SWIVEL_ROOM = 0.02
 
 
 @dataclass
@@ -107,10 +110,42 @@ class HookProblem:
         n = _axis(H - self.P[0], self.A[0][0])
         return [n, -n]
 
+    def swivel_hooks(self) -> list[np.ndarray]:
+        """A swivel pulley's two best hooks ``P ∓ L u``: ``u`` from
+        :func:`~linearity.model.pulley.swivel_direction` over every level's anchor directions,
+        ``L`` the part's longest body + the pulley radius + :data:`SWIVEL_ROOM`."""
+        from ..model.pulley import swivel_direction
+        D = np.vstack([A / np.linalg.norm(A, axis=1)[:, None] for A in self.A])
+        u, _ = swivel_direction(D)
+        L = self.body_length + self.rho + SWIVEL_ROOM
+        return [self.P[0] - L * u, self.P[0] + L * u]
+
+    def _swivel_cheap(self, H: np.ndarray) -> tuple[dict, np.ndarray, dict]:
+        """:meth:`cheap` of a swivel pulley: the deflection θ's margin (no fleet angle: the block
+        turns into the cable's plane); the axis reported is the plane's normal at the centre."""
+        from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN, deflection_angles, wrap_margin
+        wm, arcs = math.inf, []
+        for P, A in zip(self.P, self.A):
+            th = deflection_angles(H - P, A)
+            wm = min(wm, wrap_margin(th))
+            arcs.append((float(th.min()), float(th.max()), int((th < WRAP_MARGIN).sum())))
+        n = np.cross(self.A[0][0], H - self.P[0])
+        n = n / np.linalg.norm(n) if np.linalg.norm(n) > 1e-12 else np.array([0.0, 0.0, 1.0])
+        fit = min(float(np.linalg.norm(H - P)) for P in self.P) - self.rho - self.body_length
+        m = {"wrap": wm, "fleet": FLEET_LIMIT, "fit": fit}
+        where = {"arc_range": [min(a[0] for a in arcs), max(a[1] for a in arcs)],
+                 "cable_off_pulley": sum(a[2] for a in arcs), "fleet_angle": 0.0, "swivel": True}
+        if self.sp.max_offset is not None and self.cm is not None:
+            from ..model.collision import surface_distance
+            m["bracket"] = self.sp.max_offset - surface_distance(self.cm.hulls[self.link], H)
+        return m, n, where
+
     def cheap(self, H: np.ndarray) -> tuple[dict, np.ndarray, dict]:
         """Wrap, fleet, fit and bracket margins of hook ``H`` (the better wrap direction)."""
         from ..model.pulley import FLEET_LIMIT, wrap_angles, wrap_margin
         from ..model.springs import SpringError
+        if getattr(self.sp, "swivel", False):
+            return self._swivel_cheap(H)
         best = None
         for n in self.axes(H):
             wm, fl, arcs = math.inf, 0.0, []
@@ -164,6 +199,25 @@ class HookProblem:
 
     # ---------------------------------------------------------------- the search
     def candidates(self) -> list[np.ndarray]:
+        if getattr(self.sp, "swivel", False):
+            ideal = self.swivel_hooks()
+            if self.sp.hook is None:
+                return ideal
+            return self._grid() + [self._into(H) for H in ideal]
+        return self._grid()
+
+    def _into(self, H: np.ndarray) -> np.ndarray:
+        """``H`` moved into the hook's box (clipped) or onto its rail (the nearest point)."""
+        kind, where = self.sp.hook
+        if kind == "at":
+            return np.asarray(where, float)
+        p0, p1 = (np.asarray(p, float) for p in where)
+        if kind == "rail":
+            t = float(np.clip((H - p0) @ (p1 - p0) / max(float((p1 - p0) @ (p1 - p0)), 1e-300), 0.0, 1.0))
+            return p0 + t * (p1 - p0)
+        return np.clip(H, p0, p1)
+
+    def _grid(self) -> list[np.ndarray]:
         kind, where = self.sp.hook
         if kind == "at":
             return [np.asarray(where, float)]
@@ -182,6 +236,8 @@ class HookProblem:
         cheap = sorted((self.evaluate(H, with_clearance=False) for H in cands), key=lambda f: -f.score)
         full = [self.evaluate(f.hook) for f in cheap[:CLEARANCE_CANDIDATES]]
         best = max(full, key=lambda f: f.score)
+        if self.sp.hook is None:          # a swivel's free hook: the two best mount lines, no box to polish in
+            return best
         return self.polish(best)
 
     def polish(self, start: HookFit) -> HookFit:
@@ -213,6 +269,16 @@ class HookProblem:
         plane, the same mount-line length) with the largest wrap margin, or why none exists."""
         from ..model.pulley import WRAP_MARGIN
         P = self.P[0]
+        if getattr(self.sp, "swivel", False):
+            from ..model.pulley import swivel_direction
+            u, worst = swivel_direction(np.vstack([A / np.linalg.norm(A, axis=1)[:, None] for A in self.A]))
+            L = float(np.linalg.norm(fit.hook - P))
+            if worst - WRAP_MARGIN < 0:
+                return (f"no mount line keeps the swivel's cable on: the best deflects it within {worst:.3g} rad of "
+                        f"0 or π, less than the {WRAP_MARGIN:g} rad margin; move the pulley or narrow the region")
+            H = P - L * u
+            return (f"a hook at [{', '.join(f'{v:.4g}' for v in H)}] (the same {L:.3g} m mount line along the "
+                    f"best swivel direction) keeps the deflection {worst - WRAP_MARGIN:.3g} rad inside its limits")
         n = fit.axis
         h = fit.hook - P
         L = float(np.linalg.norm(h))

@@ -97,8 +97,11 @@ def choose(res) -> list[Choice]:
         parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
         pulleys = [lv[i].point_prev if sp.body == "from" else lv[i].point for lv in per_level]
-        far = _hook_point(sp, pulleys[0])
-        room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
+        if sp.hook is None:          # a swivel's free hook: on the best mount line, as long as the part needs
+            room = math.inf
+        else:
+            far = _hook_point(sp, pulleys[0])
+            room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
         shortest = min(parts, key=lambda p: p.free_length)
         if room < shortest.free_length:
             raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "
@@ -196,7 +199,7 @@ def realise_springs(res, level: int = 0) -> list:
         out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
                                "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
                                p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part, ch.axis)
+                               p.tension_tolerance, p.part, None if sp.swivel else ch.axis, swivel=sp.swivel)
     return out
 
 

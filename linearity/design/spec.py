@@ -118,6 +118,9 @@ class SpringSpec:
     hook: tuple[str, Any] | None = None
     pulley_radius: float = 0.015
     slack_margin: float = 0.005
+    #: a swivel pulley block (docs/springs.md, "Real parts"): the hook may then be left out (the
+    #: design puts it on the mount line that keeps the cable's deflection farthest from 0 and π)
+    swivel: bool = False
 
     @property
     def label(self) -> str:
@@ -306,7 +309,7 @@ LENGTH_KEYS = ("name", "joint", "direction", "offset", "link_model", "density")
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
                "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "min_length",
                "max_offset", "clearance", "radius", "adjust", "catalogue", "count", "ratio", "mount", "body",
-               "hook", "rail_hook", "box_hook", "pulley_radius", "slack_margin")
+               "hook", "rail_hook", "box_hook", "pulley_radius", "slack_margin", "swivel")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -612,7 +615,7 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
 
 def _parse_spring_part(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
     """``catalogue``, ``count``, ``ratio``, ``mount``, ``body``, ``hook``/``rail_hook``/``box_hook``,
-    ``pulley_radius``, ``slack_margin`` (docs/springs.md, "Catalogue parts")."""
+    ``pulley_radius``, ``slack_margin``, ``swivel`` (docs/springs.md, "Catalogue parts")."""
     nm = sp.name
     if "catalogue" in sd:
         if not isinstance(sd["catalogue"], str) or not sd["catalogue"]:
@@ -648,9 +651,17 @@ def _parse_spring_part(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
                 raise _err(src, f"{key}.{k}", f"spring '{nm}': {k} must be {'> 0' if k == 'pulley_radius' else '≥ 0'}"
                            f" (m), got {v:g}")
             setattr(sp, k, v)
+    if "swivel" in sd:
+        if not isinstance(sd["swivel"], bool):
+            raise _err(src, f"{key}.swivel",
+                       f"spring '{nm}': true or false (a swivel pulley block), got {sd['swivel']!r}")
+        sp.swivel = sd["swivel"]
+        if sp.swivel and sp.mount != "pulley":
+            raise _err(src, f"{key}.swivel", f"spring '{nm}': swivel = true (a swivel pulley block) needs mount = "
+                       '"pulley" (or a catalogue)')
     if any(k in sd for k in ("hook", "rail_hook", "box_hook")):
         sp.hook = _parse_position(sd, ("hook", "rail_hook", "box_hook"), src, key, f"frame of the '{sp.body}' link")
-    if sp.mount == "pulley" and sp.hook is None:
+    if sp.mount == "pulley" and sp.hook is None and not sp.swivel:
         raise _err(src, f"{key}.hook", f"spring '{nm}': mount = \"pulley\" needs a place for the body: hook = "
                    f"[x, y, z], rail_hook or box_hook (m, frame of the '{sp.body}' link)")
     if sp.mount is not None and sp.catalogue is None:

@@ -936,7 +936,9 @@ def dumps_springs(springs: Iterable[Spring], header: str = "") -> str:
         d = s.to_dict()
         lines += ["", "[[spring]]"]
         for k, v in d.items():
-            if isinstance(v, list):
+            if isinstance(v, bool):
+                lines.append(f"{k} = {'true' if v else 'false'}")
+            elif isinstance(v, list):
                 lines.append(f"{k} = [{', '.join(repr(float(x)) for x in v)}]")
             elif isinstance(v, float):
                 lines.append(f"{k} = {v!r}")
