@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from .realised import realise_springs
 
 #: rate window of the candidates, relative to the continuous rate
 RATE_WINDOW = 0.3
@@ -184,23 +185,6 @@ def fixed_rate_spec(spec, res, choices: list[Choice]):
         new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
                                    position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
     return new
-
-
-def realise_springs(res, level: int = 0) -> list:
-    """The designed springs at ``level`` as built: a chosen part behind its pulley (the nulling
-    cable preset), the others as designed."""
-    from ..model.springs import Spring
-    out = list(res.spring_objects(level))
-    for ch in getattr(res, "parts", None) or []:
-        s = out[ch.index]
-        sp = res.problem.springs[ch.index]["spec"]
-        c = ch.chosen
-        p = c.part
-        out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
-                               "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
-                               p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part, None if sp.swivel else ch.axis, swivel=sp.swivel)
-    return out
 
 
 # ---------------------------------------------------------------------- bill of materials
@@ -374,6 +358,10 @@ def parts_report(res) -> dict | None:
                       e["details"]["mount_line"] - e["pulley_radius"], pr.springs[ch.index]["spec"].slack_margin)
         if c.breaks:
             fits.append(f"spring '{ch.name}' after the re-solve: {c.breaks}")
+        f = ch.hook_fit
+        if f is not None and f.breaks:
+            fits.append(f"spring '{ch.name}': its hook [{', '.join(f'{v:.4g}' for v in f.hook)}]: {f.breaks}; "
+                        f"{f.advice}")
     loads = joint_loads(pr.robot, list(pr.robot.springs) + springs, region)
     tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
@@ -386,27 +374,30 @@ def parts_report(res) -> dict | None:
 def pulley_law_le(res, points: int = 256, scramblings: int = 4) -> dict:
     """The design's LE with each pulley's tangent law (its radius; the wrap allowance centring
     the length error) instead of the ideal ``k_eff |P − A|``, at every payload level and their
-    mean: numerical (:func:`linearity.index.real_springs.spring_index` with ``pulley_law``, its
-    error estimate), against the exact LE of the design."""
-    from ..index.real_springs import spring_index
+    mean: numerical (:func:`linearity.index.real_springs.spring_index_levels` with
+    ``pulley_law``, its error estimate), against the exact LE of the design."""
+    from ..index.real_springs import spring_index_levels
     pr = res.problem
     spec = pr.spec
     pl = pr.payload
     masses = pl["levels"] if pl else [None]
     pi = np.asarray(res.pi_after, float)
-    levels: list[dict[str, Any]] = []
-    les: list[float] = []
-    errs: list[float] = []
-    for lev, m in enumerate(masses):
-        robot = pr.robot.with_pi(pi if m is None else pi + m * np.asarray(pl["direction"], float))
-        springs = [s for s, d in zip(realise_springs(res, lev if pr.adjusted else 0), res.springs(lev)) if d["used"]]
-        robot.springs = list(pr.robot.springs) + springs
-        r = spring_index(robot, region=pr.index.region, weights=spec.weights, h_target=spec.h_target,
-                         c_target=spec.c_target, g_target=spec.g_target, points=points, scramblings=scramblings,
-                         pulley_law=True)
-        levels.append({"mass": m, "LE": r.value, "error_estimate": r.error})
-        les.append(float(r.value))
-        errs.append(float(r.error))
+    pis = [pi if m is None else pi + m * np.asarray(pl["direction"], float) for m in masses]
+    groups = [[lev] for lev in range(len(masses))] if pr.adjusted else [list(range(len(masses)))]
+    vals: dict[int, tuple[float, float]] = {}
+    for group in groups:
+        robot = pr.robot.with_pi(pi)
+        built = zip(realise_springs(res, group[0]), res.springs(group[0]))
+        robot.springs = list(pr.robot.springs) + [s for s, d in built if d["used"]]
+        for lev, v in zip(group, spring_index_levels(robot, [pis[k] for k in group], region=pr.index.region,
+                                                     weights=spec.weights, h_target=spec.h_target,
+                                                     c_target=spec.c_target, g_target=spec.g_target, points=points,
+                                                     scramblings=scramblings, pulley_law=True)):
+            vals[lev] = v
+    levels: list[dict[str, Any]] = [{"mass": m, "LE": vals[k][0], "error_estimate": vals[k][1]}
+                                    for k, m in enumerate(masses)]
+    les = [vals[k][0] for k in range(len(masses))]
+    errs = [vals[k][1] for k in range(len(masses))]
     return {"levels": levels, "LE_expected": float(np.mean(les)),
             "error_estimate": float(np.mean(errs)),   # the levels share their samples: not independent
             "method": f"randomised quasi-Monte Carlo ({scramblings} × {points} configurations per level) of the "
