@@ -929,8 +929,10 @@ def _part_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
         if w["wrap_margin"] < -GEOMETRY_TOL:
             low = lo - WRAP_MARGIN < math.pi - WRAP_MARGIN - hi
             value, req = (lo, WRAP_MARGIN) if low else (hi, math.pi - WRAP_MARGIN)
+            angle = ("swivel pulley's cable deflection" if w.get("angle") == "deflection"
+                     else "cable wrap arc on its pulley")
             out.append(_violation(sp, rec, lev, mass, "wrap", value, req, what=(
-                f"cable wrap arc on its pulley ({lo:.3g}…{hi:.3g} rad; off the pulley in {w['cable_off_pulley']} of "
+                f"{angle} ({lo:.3g}…{hi:.3g} rad; off the pulley in {w['cable_off_pulley']} of "
                 f"{w['samples']} configurations)"), hint=advice))
         fl = max(w["fleet_angle"], w["hook_out_of_plane"])
         if fl > FLEET_LIMIT + 1e-9:

@@ -209,7 +209,8 @@ class HookProblem:
             ideal = self.swivel_hooks()
             if self.sp.hook is None:
                 return ideal
-            return self._grid() + [self._into(H) for H in ideal]
+            if self.sp.hook[0] != "at":           # a fixed hook is checked as it is
+                return self._grid() + [self._into(H) for H in ideal]
         return self._grid()
 
     def _into(self, H: np.ndarray) -> np.ndarray:
@@ -282,6 +283,10 @@ class HookProblem:
             if worst - WRAP_MARGIN < 0:
                 return (f"no mount line keeps the swivel's cable on: the best deflects it within {worst:.3g} rad of "
                         f"0 or π, less than the {WRAP_MARGIN:g} rad margin; move the pulley or narrow the region")
+            if fit.margins["wrap"] >= 0:
+                return (f"the swivel's mount line runs along [{', '.join(f'{v:.3g}' for v in u)}] (deflection margin "
+                        f"{worst - WRAP_MARGIN:.3g} rad); a box_hook or rail_hook near the link lets the design trade "
+                        "that margin for the other limits, or move the pulley")
             H = P - L * u
             return (f"a hook at [{', '.join(f'{v:.4g}' for v in H)}] (the same {L:.3g} m mount line along the "
                     f"best swivel direction) keeps the deflection {worst - WRAP_MARGIN:.3g} rad inside its limits")
@@ -329,6 +334,11 @@ def describe(fit: HookFit, sp) -> str | None:
     from ..model.pulley import FLEET_LIMIT, WRAP_MARGIN
     m, w = fit.margins, fit.where
     tol = 1e-6
+    if m["wrap"] < -tol and w.get("swivel"):
+        lo, hi = w["arc_range"]
+        return (f"the swivel pulley's cable deflection runs {lo:.3g}…{hi:.3g} rad over the region, outside "
+                f"[{WRAP_MARGIN:g}, π − {WRAP_MARGIN:g}] (below it in {w['cable_off_pulley']} of the search "
+                "configurations)")
     if m["wrap"] < -tol:
         lo, hi = w["arc_range"]
         return (f"the cable's wrap arc on the pulley runs {lo:.3g}…{hi:.3g} rad over the region, outside "

@@ -321,7 +321,7 @@ def _hook_report(ch: Choice) -> dict | None:
     return {"hook": f.hook.tolist(), "pulley_axis": f.axis.tolist(), "margins": dict(f.margins), "score": f.score,
             "breaks": f.breaks, "advice": f.advice, "arc_range": f.where.get("arc_range"),
             "cable_off_pulley": f.where.get("cable_off_pulley"), "fleet_angle": f.where.get("fleet_angle"),
-            "clearance_against": f.where.get("clearance_against"),
+            "clearance_against": f.where.get("clearance_against"), "swivel": bool(f.where.get("swivel", False)),
             "method": "the hook search's configurations (the final check, limits_check, measures them densely)"}
 
 

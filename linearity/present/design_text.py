@@ -104,7 +104,8 @@ def parts_text(rep: dict) -> list[str]:
         h = p.get("hook")
         if h:
             state = "every hook limit holds" if not h["breaks"] else f"{h['breaks']}; {h['advice']}"
-            lines.append(f"  {p['spring']}: hook [{', '.join(f'{v:.4g}' for v in h['hook'])}], wrap arc "
+            angle = "swivel deflection" if h.get("swivel") else "wrap arc"
+            lines.append(f"  {p['spring']}: hook [{', '.join(f'{v:.4g}' for v in h['hook'])}], {angle} "
                          f"{h['arc_range'][0]:.3g}…{h['arc_range'][1]:.3g} rad, fleet {h['fleet_angle']:.3g} rad: "
                          f"{state}")
     for e in rep["bom"]:

@@ -67,3 +67,34 @@ def test_swivel_without_a_pulley_mount_is_one_line():
     text = _text(lambda t: t.replace(BOX, 'swivel = "yes"'))
     with pytest.raises(UserError, match=r"'elbow'.*true or false"):
         loads_design(text, source=str(DESIGN), base=DESIGN.parent)
+
+
+def test_swivel_hook_along_the_anchor_sweep_is_flagged_with_the_mount_line_that_works():
+    """A fixed hook putting the mount line along the anchor's directions (θ near 0 at the region's
+    centre): the final check flags the swivel's deflection and says where the hook should go."""
+    text = _text(lambda t: t.replace(BOX, "hook = [-0.1, 0.05, 0.0]\nswivel = true"))
+    run = optimize(loads_design(text, source=str(DESIGN), base=DESIGN.parent), out=None, plots=False)
+    v = run.report["limits_check"]
+    assert not v["all_hold"]
+    wrap = [x for x in v["violations"] if x["limit"] == "wrap"]
+    assert len(wrap) == 1 and wrap[0]["spring"] == "elbow" and wrap[0]["value"] < WRAP_MARGIN
+    assert "swivel pulley's cable deflection" in wrap[0]["what"]
+    assert "along the best swivel direction" in wrap[0]["hint"]
+    elbow = next(p for p in run.report["parts"] if p["spring"] == "elbow")
+    assert elbow["hook"]["swivel"] and elbow["hook"]["margins"]["wrap"] < 0
+    assert "swivel pulley's cable deflection runs" in elbow["hook"]["breaks"]
+
+
+def test_swivel_hook_in_its_box_holds_the_cable():
+    """box_hook kept (in the arm's plane): the grid and the best mount line clipped into the box;
+    the hook stays in the box and the deflection keeps its margin."""
+    text = _text(lambda t: t.replace(BOX, BOX + "\nswivel = true"))
+    run = optimize(loads_design(text, source=str(DESIGN), base=DESIGN.parent), out=None, plots=False)
+    from linearity.design.parts import realise_springs
+    s = realise_springs(run.result)[1]
+    assert s.swivel
+    lo, hi = np.array([-0.45, -0.45, 0.0]), np.array([0.1, 0.05, 0.0])
+    assert np.all(s.hook >= lo - 1e-12) and np.all(s.hook <= hi + 1e-12)
+    elbow = next(p for p in run.report["parts"] if p["spring"] == "elbow")
+    assert elbow["hook"]["margins"]["wrap"] >= 0 and elbow["hook"]["cable_off_pulley"] == 0
+    assert not [x for x in run.report["limits_check"]["violations"] if x["limit"] == "wrap"]
