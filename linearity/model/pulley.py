@@ -19,6 +19,13 @@ An anchor that crosses the line H P to the side the cable wraps lifts the cable 
 (:func:`pulley_summary` counts those configurations).  :func:`pulley_force` gives the
 generalized force of that law exactly, :func:`pulley_summary` its largest difference from the
 ideal ``k d`` over a region.
+
+A swivel pulley (``Spring.swivel``, a swivel-eye block turning about the mount line H → P)
+keeps the cable in the plane of H, P and A at every configuration: no helix, and the cable holds
+while its deflection θ = ∠(P − H, A − P) stays in [WRAP_MARGIN, π − WRAP_MARGIN]
+(:func:`swivel_path_length`, :func:`deflection_angles`); :func:`cable_angles` gives the angle a
+check needs for either kind, :func:`swivel_direction` the mount line that keeps θ farthest from
+0 and π.
 """
 from __future__ import annotations
 
