@@ -149,12 +149,13 @@ def test_swivel_sidesite_margin_and_the_wide_sweep_comment():
     from linearity.present.export.mjcf import swivel_sidesite
     t = np.linspace(0, np.radians(286.0), 200)
     A = 0.3 * np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
-    _, margin = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A)
-    assert margin < 0
-    _, margin = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A[:100])        # 143°: one holds
-    assert margin > 0.05
+    _, margin, share = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A)
+    assert margin < 0 and 0.55 < share < 0.7                               # at most 180° of the 286°
+    _, margin, share = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A[:100])        # 143°: one holds
+    assert margin > 0.05 and share == 1.0
     robot, s, region = _ur5_swivel()
-    side, margin = swivel_sidesite(s.hook - s.pulley, anchor_positions(robot, s, region_samples(robot, region, 256)))
+    side, margin, _ = swivel_sidesite(s.hook - s.pulley,
+                                      anchor_positions(robot, s, region_samples(robot, region, 256)))
     assert margin > 0.3
     # planar_3r: the pulley 50 mm from joint 2 (at x = 0.4 on link 1), the anchor 0.2 m out on link 2,
     # the mount line normal to the plane: the anchor circles the pulley over joint 2's ±π
@@ -162,3 +163,40 @@ def test_swivel_sidesite_margin_and_the_wide_sweep_comment():
                              hook=[0.45, 0.0, -0.4], pulley_radius=0.015, swivel=True)])
     text = mjcf_text(planar)
     assert 'type="sphere"' in text and "half-turn" in text
+
+
+def test_wide_swivel_sweep_in_mujoco_is_the_swivel_path_where_the_sidesite_holds():
+    """The export's comment, checked: planar_3r's anchor circling its pulley; where the exported
+    sidesite lies in the angle opposite H P A MuJoCo's length is the swivel path, elsewhere the
+    straight H → A."""
+    from linearity.index.region import check_region
+    from linearity.model.pulley import anchor_positions, path_length, region_samples
+    from linearity.present.export.mjcf import swivel_sidesite
+    s = Spring(2, [0.45, 0.0, 0.0], [0.2, 0.0, 0.0], 800.0, 0.1, None, 20.0, "pulley", 2,
+               hook=[0.45, 0.0, -0.4], pulley_radius=0.015, swivel=True)
+    robot = _planar([s])
+    region = check_region(robot, None)
+    A = anchor_positions(robot, s, region_samples(robot, region, 256, seed=11))      # the export's samples
+    side, margin, share = swivel_sidesite(s.hook - s.pulley, A)
+    assert margin < 0 and 0.3 < share < 0.7
+    m, d = load_mjcf(mjcf_text(robot))
+    perm = joint_order(robot, m)
+    rng = np.random.default_rng(12)
+    seen = {True: 0, False: 0}
+    u = (s.pulley - s.hook) / np.linalg.norm(s.pulley - s.hook)
+    for _ in range(60):
+        q = rng.uniform(region[:, 0], region[:, 1])
+        mujoco_dynamics(m, d, q[perm])
+        a = anchor_positions(robot, s, q[None])[0]
+        D = a / np.linalg.norm(a)
+        x, y = np.linalg.lstsq(np.column_stack([u, -D]), side, rcond=None)[0]
+        holds = bool(x > 1e-3 and y > 1e-3)
+        if holds:
+            ref = path_length(s.hook - s.pulley, a[None], s.pulley_radius, swivel=True)[0][0]
+        elif x < -1e-3 or y < -1e-3:
+            ref = float(np.linalg.norm(a - (s.hook - s.pulley)))
+        else:
+            continue
+        assert d.ten_length[0] == pytest.approx(ref, abs=1e-9)
+        seen[holds] += 1
+    assert min(seen.values()) >= 10

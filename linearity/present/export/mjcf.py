@@ -181,15 +181,16 @@ def _spring_tendons(robot, springs, bodies: dict[int, ET.Element], tendon: ET.El
         _pulley_tendon(robot, s, i, bodies, tendon, attr, (a, d), max(lam, 0.0))
 
 
-def swivel_sidesite(h_vec: np.ndarray, a_vec: np.ndarray) -> tuple[np.ndarray, float]:
-    """The sidesite direction (unit, body link frame, from P) of a swivel pulley's sphere wrap
-    and its worst margin (rad) over the anchor positions ``a_vec`` = A − P ((n, 3)); ``h_vec`` =
-    H − P.  MuJoCo wraps a sphere round the outside of the angle H P A only while the sidesite,
-    projected into the plane of H, P and A, lies in the opposite angle, between P − H and P − A
-    (measured: elsewhere the tendon runs straight from H to A); the direction kept maximises the
-    smallest angle to that angle's two sides over the samples (a Fibonacci sphere, polished by
-    Nelder–Mead).  A margin ≤ 0: no fixed sidesite holds everywhere (the anchor sweeps more than
-    a half-turn about the mount line)."""
+def swivel_sidesite(h_vec: np.ndarray, a_vec: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """The sidesite direction (unit, body link frame, from P) of a swivel pulley's sphere wrap,
+    its worst margin (rad) and the share of the anchor positions ``a_vec`` = A − P ((n, 3)) where
+    it holds; ``h_vec`` = H − P.  MuJoCo wraps a sphere round the outside of the angle H P A only
+    while the sidesite, projected into the plane of H, P and A, lies in the opposite angle,
+    between P − H and P − A (measured: elsewhere the tendon runs straight from H to A).  The
+    direction kept maximises the smallest angle to that angle's two sides over the samples (a
+    Fibonacci sphere, polished by Nelder–Mead); when no direction holds at every sample (margin
+    ≤ 0: the anchor sweeps more than a half-turn about the mount line), the one that holds at
+    the most."""
     from scipy.optimize import minimize
     a_vec = np.atleast_2d(np.asarray(a_vec, float))
     u = -np.asarray(h_vec, float) / np.linalg.norm(h_vec)
@@ -199,18 +200,27 @@ def swivel_sidesite(h_vec: np.ndarray, a_vec: np.ndarray) -> tuple[np.ndarray, f
     V /= np.maximum(np.linalg.norm(V, axis=1), 1e-300)[:, None]
     theta = np.arccos(c)
 
-    def margin(x) -> float:
-        sv = np.asarray(x, float) / max(float(np.linalg.norm(x)), 1e-300)
-        phi = np.arctan2(-(V @ sv), np.full(len(V), float(sv @ u)))
-        return float(np.minimum(phi, np.pi - theta - phi).min())
+    def margins(S: np.ndarray) -> np.ndarray:        # (m, n): each direction's margin at each sample
+        S = np.atleast_2d(S) / np.linalg.norm(np.atleast_2d(S), axis=1)[:, None]
+        phi = np.arctan2(-(S @ V.T), np.repeat((S @ u)[:, None], len(V), axis=1))
+        return np.minimum(phi, np.pi - theta[None, :] - phi)
+
     k = np.arange(2000) + 0.5
     z = 1 - 2 * k / 2000
     r = np.sqrt(1 - z * z)
     cand = np.column_stack([r * np.cos(np.pi * (1 + 5 ** 0.5) * k), r * np.sin(np.pi * (1 + 5 ** 0.5) * k), z])
-    best = max(cand, key=margin)
-    res = minimize(lambda x: -margin(x), best, method="Nelder-Mead", options={"xatol": 1e-8, "fatol": 1e-10})
-    x = res.x if -res.fun > margin(best) else best
-    return x / np.linalg.norm(x), margin(x)
+    M = margins(cand)
+    worst = M.min(axis=1)
+    if worst.max() > 0:
+        best = cand[int(np.argmax(worst))]
+        res = minimize(lambda x: -float(margins(x).min()), best, method="Nelder-Mead",
+                       options={"xatol": 1e-8, "fatol": 1e-10})
+        x = res.x if -res.fun > worst.max() else best
+    else:
+        share = (M > 0).mean(axis=1)
+        x = cand[int(np.lexsort((worst, share))[-1])]
+    m = margins(x)[0]
+    return x / np.linalg.norm(x), float(m.min()), float((m > 0).mean())
 
 
 def _swivel_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[str, str], lam: float) -> None:
@@ -224,7 +234,7 @@ def _swivel_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[st
     summ = pulley_summary(robot, s, region)
     bl = body_link(robot, s)
     hv = s.hook - s.pulley
-    side, margin = swivel_sidesite(hv, anchor_positions(robot, s, region_samples(robot, region, 256, seed=11)))
+    side, margin, share = swivel_sidesite(hv, anchor_positions(robot, s, region_samples(robot, region, 256, seed=11)))
     hook, wrap, sidesite = f"spring{i + 1}_hook", f"spring{i + 1}_pulley", f"spring{i + 1}_side"
     rho = s.pulley_radius
     ET.SubElement(bodies[bl], "site", name=hook, pos=_vec(s.hook), size="0.01")
@@ -235,8 +245,9 @@ def _swivel_tendon(robot, s, i: int, bodies, tendon, attr: dict, sites: tuple[st
     if margin <= 0:
         tendon.append(ET.Comment(f" {s.label}: a swivel pulley whose anchor sweeps more than a half-turn about its "
                                  "mount line; MuJoCo's sphere wrap needs its fixed sidesite in the angle opposite "
-                                 "H P A and runs the tendon straight where it is not (the toolkit's pulley_force "
-                                 "is the reference there) "))
+                                 f"H P A (this one holds at {share:.0%} of the joint limits' samples) and runs the "
+                                 "tendon straight where it is not (the toolkit's pulley_force is the reference "
+                                 "there) "))
     sp = ET.SubElement(tendon, "spatial", stiffness=_f(s.effective_rate), springlength=_vec([0.0, length]), **attr)
     anchor = sites[1] if s.body == "from" else sites[0]
     ET.SubElement(sp, "site", site=hook)
