@@ -909,7 +909,7 @@ def part_checks(res, level: int = 0) -> list[dict]:
         return res.__dict__[key]
     if level and not any(_adjusts_points(rec["spec"]) for rec in res.problem.springs):
         return part_checks(res, 0)        # the same points at every level
-    from ..model.pulley import anchor_positions, body_link, bundle_radius, pulley_axis, wrap_angles, wrap_summary
+    from ..model.pulley import body_link, bundle_radius, cable_angles, wrap_summary
     from ..model.springs import length_max
     from .realised import realise_springs
     pr = res.problem
@@ -932,10 +932,9 @@ def part_checks(res, level: int = 0) -> list[dict]:
         s, sp = springs[ch.index], pr.springs[ch.index]["spec"]
         link, H, E, radius, longest = bodies[ch.index]
         wrap = wrap_summary(pr.robot, s, Q)
-        ax = pulley_axis(pr.robot, s)
 
-        def arc_at(qq, sign, s=s, ax=ax):
-            return sign * wrap_angles(s.hook - s.pulley, anchor_positions(pr.robot, s, qq), s.pulley_radius, ax)[0]
+        def arc_at(qq, sign, s=s):        # the wrap arc (fixed) or the deflection θ (swivel)
+            return sign * cable_angles(pr.robot, s, qq)
         lo, hi = wrap["arc_range"]
         arcs = arc_at(Q, 1.0)
         for sign, k in ((1.0, int(np.argmin(arcs))), (-1.0, int(np.argmax(arcs)))):
@@ -983,8 +982,10 @@ def _part_level_violations(res, lev: int) -> tuple[list[dict], list[tuple]]:
         if w["wrap_margin"] < -GEOMETRY_TOL:
             low = lo - WRAP_MARGIN < math.pi - WRAP_MARGIN - hi
             value, req = (lo, WRAP_MARGIN) if low else (hi, math.pi - WRAP_MARGIN)
+            angle = ("swivel pulley's cable deflection" if w.get("angle") == "deflection"
+                     else "cable wrap arc on its pulley")
             out.append(_violation(sp, rec, lev, mass, "wrap", value, req, what=(
-                f"cable wrap arc on its pulley ({lo:.3g}…{hi:.3g} rad; off the pulley in {w['cable_off_pulley']} of "
+                f"{angle} ({lo:.3g}…{hi:.3g} rad; off the pulley in {w['cable_off_pulley']} of "
                 f"{w['samples']} configurations)"), hint=advice))
         fl = max(w["fleet_angle"], w["hook_out_of_plane"])
         if fl > FLEET_LIMIT + 1e-9:

@@ -98,8 +98,11 @@ def choose(res) -> list[Choice]:
         parts = spring_catalogue(pr.spec, sp)
         s0 = per_level[0][i]
         pulleys = [lv[i].point_prev if sp.body == "from" else lv[i].point for lv in per_level]
-        far = _hook_point(sp, pulleys[0])
-        room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
+        if sp.hook is None:          # a swivel's free hook: on the best mount line, as long as the part needs
+            room = math.inf
+        else:
+            far = _hook_point(sp, pulleys[0])
+            room = min(float(np.linalg.norm(far - p)) for p in pulleys) - sp.pulley_radius   # at every level
         shortest = min(parts, key=lambda p: p.free_length)
         if room < shortest.free_length:
             raise UserError(f"{sp.label}: the mount line from the hook to the pulley leaves {room:.3g} m, shorter "
@@ -322,7 +325,7 @@ def _hook_report(ch: Choice) -> dict | None:
     return {"hook": f.hook.tolist(), "pulley_axis": f.axis.tolist(), "margins": dict(f.margins), "score": f.score,
             "breaks": f.breaks, "advice": f.advice, "arc_range": f.where.get("arc_range"),
             "cable_off_pulley": f.where.get("cable_off_pulley"), "fleet_angle": f.where.get("fleet_angle"),
-            "clearance_against": f.where.get("clearance_against"),
+            "clearance_against": f.where.get("clearance_against"), "swivel": bool(f.where.get("swivel", False)),
             "method": "the hook search's configurations (the final check, limits_check, measures them densely)"}
 
 

@@ -18,5 +18,5 @@ def realise_springs(res, level: int = 0) -> list:
         out[ch.index] = Spring(s.link, s.point_prev, s.point, p.rate, p.free_length, s.from_link, p.initial_tension,
                                "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
                                p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
-                               p.tension_tolerance, p.part, ch.axis)
+                               p.tension_tolerance, p.part, None if sp.swivel else ch.axis, swivel=sp.swivel)
     return out

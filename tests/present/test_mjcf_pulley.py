@@ -105,3 +105,136 @@ def test_a_hairpin_cable_stays_on_its_pulley_in_mujoco():
         mujoco.mj_forward(m, d)
         got.append(d.ten_length[0])
     np.testing.assert_allclose(got, L, atol=1e-6)
+
+
+def _ur5_swivel():
+    """UR5, a swivel spring from the upper arm to the forearm: the pulley on link 2 away from the
+    elbow, the anchor near the elbow's axis (seen from the pulley it sweeps a narrow cone over the
+    joint limits), the mount line from :func:`swivel_direction`."""
+    from linearity.model.pulley import anchor_positions, region_samples, swivel_direction
+    ur5 = copy.copy(load_robot("ur5"))
+    kw = dict(link=3, point_prev=[0.12, 0.0, 0.05], point=[0.03, 0.0, 0.02], stiffness=900.0, free_length=0.1,
+              initial_tension=20.0, mount="pulley", pulley_radius=0.015, count=2)
+    region = np.column_stack([np.clip(ur5.lower, -np.pi, np.pi), np.clip(ur5.upper, -np.pi, np.pi)])
+    probe = Spring(**kw, hook=[0.5, 0.5, 0.5])
+    u, margin = swivel_direction(anchor_positions(ur5, probe, region_samples(ur5, region, 256)))
+    assert margin > 1.4
+    s = Spring(**kw, hook=(np.array(kw["point_prev"]) - 0.3 * u).tolist(), swivel=True)
+    ur5.springs = [s]
+    return ur5, s, region
+
+
+def test_swivel_pulley_is_a_sphere_wrap_with_the_swivel_length_and_force():
+    from linearity.model.pulley import anchor_positions, path_length
+    robot, s, region = _ur5_swivel()
+    text = mjcf_text(robot)
+    assert 'type="sphere"' in text and 'type="cylinder"' not in text and "half-turn" not in text
+    m, d = load_mjcf(text)
+    perm = joint_order(robot, m)
+    summ = pulley_summary(robot, s, region)
+    bound = np.array(summ["generalized_force_error"])
+    rng = np.random.default_rng(8)
+    for _ in range(20):
+        q = rng.uniform(region[:, 0], region[:, 1])
+        mujoco_dynamics(m, d, q[perm])
+        L = path_length(s.hook - s.pulley, anchor_positions(robot, s, q[None]), s.pulley_radius, swivel=True)[0][0]
+        assert d.ten_length[0] == pytest.approx(L, abs=1e-9)
+        g_mj = tendon_spring_forces(m, d)[0]
+        exact = pulley_force(robot, s, q, summ["wrap_allowance"])[perm]
+        np.testing.assert_allclose(g_mj, exact, atol=1e-8 * max(1.0, np.abs(exact).max()))
+        ideal = spring_force(robot, [s.ideal()], q)[perm]
+        assert np.all(np.abs(g_mj - ideal) <= 1.1 * bound[perm] + 1e-9)
+    assert summ["cable_off_pulley"] == 0 and 0 < summ["force_error_share"] < 0.06
+
+
+def test_mujoco_sphere_wrap_needs_the_sidesite_in_the_angle_opposite_HPA():
+    """The rule :func:`swivel_sidesite` relies on (measured on MuJoCo): a sphere wraps round the
+    outside of H P A iff the sidesite, projected into that plane, lies between P − H and P − A;
+    elsewhere the tendon runs straight."""
+    import mujoco
+
+    from linearity.model.pulley import path_length
+    rho, H = 0.02, np.array([-0.3, 0.0, 0.0])
+    xml = (f'<mujoco><worldbody><site name="H" pos="{H[0]} 0 0"/><site name="A" pos="0 0.2 0"/>'
+           f'<site name="S" pos="0.04 0 0"/><geom name="g" type="sphere" size="{rho}"/></worldbody>'
+           '<tendon><spatial><site site="H"/><geom geom="g" sidesite="S"/><site site="A"/></spatial></tendon></mujoco>')
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(1)
+    seen = {True: 0, False: 0}
+    for _ in range(600):
+        a = rng.normal(size=3)
+        a *= rng.uniform(0.05, 0.4) / np.linalg.norm(a)
+        sd = rng.normal(size=3)
+        sd *= rng.uniform(0.03, 0.3) / np.linalg.norm(sd)
+        m.site_pos[1], m.site_pos[2] = a, sd
+        mujoco.mj_forward(m, d)
+        x, y = np.linalg.lstsq(np.column_stack([-H / 0.3, -a / np.linalg.norm(a)]), sd, rcond=None)[0]
+        inside = x > 0 and y > 0
+        straight = np.linalg.norm(a - H)
+        if inside:
+            assert d.ten_length[0] == pytest.approx(path_length(H, a[None], rho, swivel=True)[0][0], abs=1e-9)
+        elif np.linalg.norm(np.cross(a - H, H)) / np.linalg.norm(a - H) > 2 * rho:   # H → A clears the sphere
+            assert d.ten_length[0] == pytest.approx(straight, abs=1e-12)
+        seen[bool(inside)] += 1
+    assert min(seen.values()) > 100
+
+
+def test_swivel_sidesite_margin_and_the_wide_sweep_comment():
+    """A planar sweep of 286° about the mount line: no fixed sidesite holds (margin < 0) and the
+    export says so; a narrow cone: a sidesite with a margin."""
+    from linearity.model.pulley import anchor_positions, region_samples
+    from linearity.present.export.mjcf import swivel_sidesite
+    t = np.linspace(0, np.radians(286.0), 200)
+    A = 0.3 * np.column_stack([np.cos(t), np.sin(t), np.zeros_like(t)])
+    _, margin, share = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A)
+    assert margin < 0 and 0.55 < share < 0.7                               # at most 180° of the 286°
+    _, margin, share = swivel_sidesite(np.array([0.0, 0.0, 0.4]), A[:100])        # 143°: one holds
+    assert margin > 0.05 and share == 1.0
+    robot, s, region = _ur5_swivel()
+    side, margin, _ = swivel_sidesite(s.hook - s.pulley,
+                                      anchor_positions(robot, s, region_samples(robot, region, 256)))
+    assert margin > 0.3
+    # planar_3r: the pulley 50 mm from joint 2 (at x = 0.4 on link 1), the anchor 0.2 m out on link 2,
+    # the mount line normal to the plane: the anchor circles the pulley over joint 2's ±π
+    planar = _planar([Spring(2, [0.45, 0.0, 0.0], [0.2, 0.0, 0.0], 800.0, 0.1, None, 20.0, "pulley", 2,
+                             hook=[0.45, 0.0, -0.4], pulley_radius=0.015, swivel=True)])
+    text = mjcf_text(planar)
+    assert 'type="sphere"' in text and "half-turn" in text
+
+
+def test_wide_swivel_sweep_in_mujoco_is_the_swivel_path_where_the_sidesite_holds():
+    """The export's comment, checked: planar_3r's anchor circling its pulley; where the exported
+    sidesite lies in the angle opposite H P A MuJoCo's length is the swivel path, elsewhere the
+    straight H → A."""
+    from linearity.index.region import check_region
+    from linearity.model.pulley import anchor_positions, path_length, region_samples
+    from linearity.present.export.mjcf import swivel_sidesite
+    s = Spring(2, [0.45, 0.0, 0.0], [0.2, 0.0, 0.0], 800.0, 0.1, None, 20.0, "pulley", 2,
+               hook=[0.45, 0.0, -0.4], pulley_radius=0.015, swivel=True)
+    robot = _planar([s])
+    region = check_region(robot, None)
+    A = anchor_positions(robot, s, region_samples(robot, region, 256, seed=11))      # the export's samples
+    side, margin, share = swivel_sidesite(s.hook - s.pulley, A)
+    assert margin < 0 and 0.3 < share < 0.7
+    m, d = load_mjcf(mjcf_text(robot))
+    perm = joint_order(robot, m)
+    rng = np.random.default_rng(12)
+    seen = {True: 0, False: 0}
+    u = (s.pulley - s.hook) / np.linalg.norm(s.pulley - s.hook)
+    for _ in range(60):
+        q = rng.uniform(region[:, 0], region[:, 1])
+        mujoco_dynamics(m, d, q[perm])
+        a = anchor_positions(robot, s, q[None])[0]
+        D = a / np.linalg.norm(a)
+        x, y = np.linalg.lstsq(np.column_stack([u, -D]), side, rcond=None)[0]
+        holds = bool(x > 1e-3 and y > 1e-3)
+        if holds:
+            ref = path_length(s.hook - s.pulley, a[None], s.pulley_radius, swivel=True)[0][0]
+        elif x < -1e-3 or y < -1e-3:
+            ref = float(np.linalg.norm(a - (s.hook - s.pulley)))
+        else:
+            continue
+        assert d.ten_length[0] == pytest.approx(ref, abs=1e-9)
+        seen[holds] += 1
+    assert min(seen.values()) >= 10
