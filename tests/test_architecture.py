@@ -258,3 +258,18 @@ def test_import_linearity_loads_no_numpy():
     code = "import sys, linearity; print(sorted(m for m in ('numpy', 'pinocchio', 'casadi') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+# ---------------------------------------------------------------- design/ as a straight line
+def test_design_has_no_lazy_sibling_imports():
+    """design/ reads as a line (docs/architecture.md): its modules import their siblings at the
+    top, where the order is seen, never inside a function (a lazy sibling import hid the cycles
+    this package had)."""
+    lazy = []
+    for path in sorted((ROOT / "design").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lazy += [f"design/{path.name}:{sub.lineno} {node.name}" for sub in ast.walk(node)
+                         if isinstance(sub, ast.ImportFrom) and sub.level == 1]
+    assert not lazy, "lazy sibling imports in design/: " + ", ".join(lazy)

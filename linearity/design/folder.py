@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .._util.errors import UserError
+from .spec import load_design
 
 
 class DesignFolderError(UserError):
@@ -40,8 +41,6 @@ def is_design_folder(target: str) -> bool:
 
 
 def _find_spec(rep: dict, folder: Path):
-    from . import load_design
-
     src = rep.get("spec") or ""
     if src.startswith("<"):
         src = ""

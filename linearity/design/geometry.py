@@ -43,6 +43,8 @@ import numpy as np
 
 from ..model.collision import CollisionModel, load_collision, point_distance, segment_distance, segment_lower_bound
 from .constraints import Constraint
+from .loads import joint_load_violations
+from .realised import realise_springs
 
 #: Sobol sample configurations (whole region) where the clearance rows are imposed
 CLEARANCE_SAMPLES = 128
@@ -812,7 +814,6 @@ def limits_verdict(res) -> dict | None:
         if getattr(res, "parts", None):
             bv, bm = _part_level_violations(res, lev)
             out, margins = out + bv, margins + bm
-    from .loads import joint_load_violations
     out += joint_load_violations(res)      # [constraints] max_joint_load, by its own final check
     ok = not out
     geometric = any(rec["spec"].geometric or rec["spec"].min_length is not None for rec in pr.springs)
@@ -911,7 +912,6 @@ def part_checks(res, level: int = 0) -> list[dict]:
         return part_checks(res, 0)        # the same points at every level
     from ..model.pulley import body_link, bundle_radius, cable_angles, wrap_summary
     from ..model.springs import length_max
-    from .realised import realise_springs
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     choices = getattr(res, "parts", None) or []

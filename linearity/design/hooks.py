@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .geometry import body_distances, sobol
+
 #: grid points per edge of a ``box_hook``
 HOOK_GRID = 9
 #: grid points along a ``rail_hook``
@@ -94,7 +96,6 @@ class HookProblem:
         import dataclasses
 
         from ..model.pulley import anchor_positions, body_link, natural_axis
-        from .geometry import sobol
         self.robot, self.sp, self.region = robot, sp, np.asarray(region, float)
         self.s_lev = [dataclasses.replace(s, body=sp.body) for s in springs_by_level]
         self.link = body_link(robot, self.s_lev[0])
@@ -185,7 +186,6 @@ class HookProblem:
     def clearance(self, H: np.ndarray) -> tuple[float, str]:
         """The body's smallest clearance margin (m) at the search configurations and against
         what: own link beyond the brackets (static), other links, other springs."""
-        from .geometry import body_distances
         sp = self.sp
         if sp.clearance is None or self.cm is None:
             return math.inf, ""

@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from .geometry import geometry_checks
+
 #: relative difference below which a quantity is the same at two levels (the solver's tolerance)
 SAME = 1e-6
 #: quantities of a spec sheet and how the envelope over the levels takes them
@@ -53,7 +55,6 @@ def level_spec_sheets(res, first: list[dict]) -> list[list[dict]]:
     if cached is not None:
         return [[dict(sh) for sh in lv] for lv in cached]
     from ..model.springs import length_min
-    from .geometry import geometry_checks
     pr = res.problem
     region = np.asarray(pr.index.region, float)
     known = {_key(sh): sh for sh in first}        # geometry searches done, by spring and points

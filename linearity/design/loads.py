@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .constraints import Constraint
+from .torques import torque_configurations
 
 #: Sobol configurations of the region where the joint-load rows are imposed
 JOINT_LOAD_SAMPLES = 128
@@ -168,7 +169,6 @@ def joint_load_maxima(robot, springs: list, region, points: int = JOINT_LOAD_CHE
     ``polish`` worst (numerical, not a certificate)."""
     from scipy.optimize import minimize
 
-    from .torques import torque_configurations
     region = np.asarray(region, float)
     Q = torque_configurations(region, points)
     cross = crossing(robot, [(_proximal(robot, s), s.link) for s in springs])

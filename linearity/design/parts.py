@@ -20,7 +20,11 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from .bodies import body_params
+from .hooks import HookProblem, describe
 from .realised import realise_springs
+from .spec import BodySpec, build_index
+from .torques import torque_configurations
 
 #: rate window of the candidates, relative to the continuous rate
 RATE_WINDOW = 0.3
@@ -81,7 +85,6 @@ def choose(res) -> list[Choice]:
     per_level = [res.spring_objects(lev) for lev in range(levels)]
     used = [d["used"] for d in res.springs()]
     from ..model.pulley import bundle_radius
-    from .hooks import HookProblem, describe
     cm = None
     if any(rec["spec"].geometric and rec["spec"].catalogue for rec in pr.springs):
         from ..model.collision import load_collision
@@ -168,7 +171,6 @@ def body_centre(choice: Choice, spring, body: str = "from") -> np.ndarray:
 
 def fixed_rate_spec(spec, res, choices: list[Choice]):
     """``spec`` with each chosen spring's rate fixed and its body as a point mass on its link."""
-    from .spec import BodySpec
     new = copy.deepcopy(spec)
     springs = res.spring_objects(0)
     for ch in choices:
@@ -253,7 +255,6 @@ def joint_loads(robot, springs, region, samples: int = JOINT_LOAD_SAMPLES) -> li
     every joint of its path with its pull at its point on the distal side."""
     from .._util.pin import pin
     from ..model.springs import joint_axis, path_joints, proximal_link
-    from .torques import torque_configurations
     model = robot.model
     data = model.createData()
     Q = torque_configurations(region, samples)
@@ -299,8 +300,6 @@ def write_bom_csv(path, entries: list[dict]):
 
 def _le_swapped(res, ch: Choice, alt) -> float:
     """The exact LE of the design with spring ``ch`` as ``alt`` (rate and body mass swapped)."""
-    from .bodies import body_params
-    from .spec import build_index
     pr = res.problem
     springs = realise_springs(res, 0)
     s = springs[ch.index]

@@ -38,6 +38,14 @@ import numpy as np
 
 from .._util.errors import InfeasibleDesignError, UserError
 from .._util.result import Result
+from .geometry import geometry_violations
+from .loads import JOINT_LOAD_CHECK, JOINT_LOAD_SAMPLES, JOINT_ROW_MARGIN, KIND, exchange_configurations, level_maxima
+from .parts import choose, fixed_rate_spec, realise_springs, spring_catalogue, write_bom_csv
+from .report import report_dict
+from .solve import solve_design
+from .spec import DesignSpec, build_index, load_design, parse_design
+from .urdf_out import write_urdf
+from .variables import build_problem
 
 #: rounds of the exchange step for sampled spring limits
 MAX_EXCHANGE = 6
@@ -122,7 +130,6 @@ class DesignRun(Result):
 def load_spec(spec):
     """A :class:`~linearity.design.spec.DesignSpec` from itself, a path, or a dict holding the
     design file's tables; :class:`UserError` for anything else."""
-    from .spec import DesignSpec, load_design, parse_design
     if isinstance(spec, (str, Path)):
         return load_design(spec)
     if isinstance(spec, dict):
@@ -141,10 +148,6 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
     ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
     from ..model.robot import load_robot
-    from .geometry import geometry_violations
-    from .loads import exchange_configurations
-    from .spec import build_index
-    from .variables import build_problem
 
     spec = load_spec(spec)
     if robot is None:
@@ -229,8 +232,6 @@ def joint_load_cost(res, bar=None, **solve_options) -> dict | None:
     without the limit."""
     import dataclasses
 
-    from .loads import JOINT_LOAD_CHECK, JOINT_LOAD_SAMPLES, JOINT_ROW_MARGIN, KIND, level_maxima
-    from .solve import solve_design
     pr = res.problem
     lim = getattr(pr.spec, "max_joint_load", None)
     rows = [k for k, c in enumerate(pr.constraints) if c.kind == KIND]
@@ -274,7 +275,6 @@ def _without_unused_masses(res, spec, robot, index, samples, scales, geo, bar, s
     mass: the design is solved again without its mass (warm start from the design found)."""
     from dataclasses import replace
 
-    from .variables import build_problem
     pr = res.problem
     n_lev = len(pr.level_sigma) if pr.adjusted else 1
     unused = [k for k, rec in enumerate(pr.springs)
@@ -314,8 +314,6 @@ def _first_solve(problem, spec, robot, index, geo: dict, multistart, bar, solve_
     geometry rows (planes computed at the design file's starts), the planes are recomputed at
     IPOPT's least infeasible point and the design solved again from it (≤ :data:`REFINE_ROUNDS`
     times; the exchange state ``geo`` keeps that linearisation point) before giving up."""
-    from .solve import solve_design
-    from .variables import build_problem
     try:
         return solve_design(problem, multistart=multistart, progress=bar, **solve_options)
     except InfeasibleDesignError as e:
@@ -356,7 +354,6 @@ def _count_every_start(res, rounds: int) -> None:
 def _solve_round(problem, starts, multistart, bar, solve_options):
     """One exchange round: the warm start from the last design; when IPOPT finds that start's
     problem infeasible (a refreshed plane far from it), the design file's starts again."""
-    from .solve import solve_design
     try:
         return solve_design(problem, multistart=starts, progress=bar, **solve_options)
     except InfeasibleDesignError:
@@ -415,7 +412,6 @@ def optimize(spec, out: str | Path | None = None, robot=None, index=None, multis
         progress(f"loading {spec.model}")
     if out is None:
         res = solve_with_parts(spec, robot, index, multistart, progress, **solve_options)
-        from .report import report_dict
         return DesignRun(res, report_dict(res))
     out = Path(out)
     with output_folder(out, "optimize") as folder:
@@ -428,7 +424,6 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     continuous rates and the design solved again with those rates fixed and the parts' bodies
     on their links (:mod:`linearity.design.parts`); ``res.parts`` holds the choices and
     ``res.continuous`` the continuous optimum's LE."""
-    from .parts import choose, fixed_rate_spec, spring_catalogue
     for sp in spec.springs:
         if sp.catalogue:
             spring_catalogue(spec, sp)      # a bad catalogue fails before the solve
@@ -491,7 +486,6 @@ def _write_run(res, spec, out: Path, folder, plots: Any, html: bool) -> DesignRu
     from .._util.atomic import atomic_write
     from .._util.jsonable import jsonable
     from .._util.result import writer
-    from .report import report_dict
 
     rep = report_dict(res)
     run = DesignRun(res, rep)
@@ -537,8 +531,6 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     from .._util.paths import safe_name
     from ..model.robot import load_robot
     from ..model.springs import write_springs
-    from .spec import build_index
-    from .urdf_out import write_urdf
 
     pr = res.problem
     robot, spec, index = pr.robot, pr.spec, pr.index
@@ -547,7 +539,6 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     staged = write_urdf(robot, res.pi_after, folder.path(f"{stem}.urdf"), name=stem, shifts=shifts)
     urdf_path = folder.final(staged)
     files = {"urdf": str(urdf_path)}
-    from .parts import realise_springs
     designed = [sp for sp, d in zip(realise_springs(res), res.springs()) if d["used"]]
     dropped = len(res.problem.springs) - len(designed)
     springs = list(robot.springs) + designed
@@ -574,7 +565,6 @@ def write_design_files(res, rep: dict, folder) -> dict[str, str]:
     if rep.get("payload"):
         files.update(write_level_files(res, rep, folder, back, urdf_path.name))
     if rep.get("bom"):
-        from .parts import write_bom_csv
         files["bom"] = str(folder.final(write_bom_csv(folder.path("bom.csv"), rep["bom"])))
     return files
 
@@ -586,8 +576,6 @@ def write_level_files(res, rep: dict, folder, back, urdf_name: str) -> dict[str,
     reported LE to 1e-9; the file names go into ``rep["payload"]["levels"]``."""
     from ..model.payload import Payload, with_payload
     from ..model.springs import load_springs, write_springs
-    from .parts import realise_springs
-    from .spec import build_index
 
     pr = res.problem
     pl = rep["payload"]

@@ -7,6 +7,11 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from ..model import params as P
+from .geometry import limits_verdict, spec_sheets
+from .levels import adjusted_values, level_spec_sheets, spec_envelope
+from .parts import joint_load_check, level_boms, parts_report
+from .robust import payload_report, tolerance_report
+from .torques import static_torques
 
 if TYPE_CHECKING:
     from ..index.torque import TorqueIndex
@@ -23,12 +28,10 @@ def _contrib(index, pi, sigma=None) -> dict:
 def _spec_sheets(res: DesignResult) -> list[dict]:
     if not res.problem.springs:
         return []
-    from .geometry import spec_sheets
     return spec_sheets(res)
 
 
 def _static_torque(res: DesignResult) -> dict:
-    from .torques import static_torques
     return static_torques(res)
 
 
@@ -104,7 +107,6 @@ def report_dict(res: DesignResult) -> dict:
 
 def _parts_section(res: DesignResult, rep: dict) -> None:
     """``parts``, ``bom``, ``joint_loads`` (:mod:`linearity.design.parts`) and every payload level's bom."""
-    from .parts import joint_load_check, level_boms, parts_report
     pt = parts_report(res)
     if pt is None:
         if res.problem.springs:
@@ -138,7 +140,6 @@ def _joint_load_section(res: DesignResult, rep: dict) -> None:
 
 def _robust_sections(res: DesignResult, rep: dict) -> None:
     """``payload`` and ``tolerance`` (:mod:`linearity.design.robust`) and the minimised value."""
-    from .robust import payload_report, tolerance_report
     pl, tol = payload_report(res), tolerance_report(res)
     if pl is not None:
         rep["payload"] = pl
@@ -158,7 +159,6 @@ def _limits_section(res: DesignResult, rep: dict) -> None:
     limit holds; a design that is not buildable leads its warnings with the verdict."""
     if not res.problem.springs:
         return
-    from .geometry import limits_verdict
     v = limits_verdict(res)
     rep["limits_check"] = v
     if v is not None and not v["all_hold"]:
@@ -168,7 +168,6 @@ def _limits_section(res: DesignResult, rep: dict) -> None:
 def _level_sections(res: DesignResult, pl: dict, first: list[dict]) -> None:
     """Per payload level the adjusted springs' settings and, for an adjusted design, every
     level's spec sheets and their envelope (:mod:`linearity.design.levels`)."""
-    from .levels import adjusted_values, level_spec_sheets, spec_envelope
     for lev, lv in enumerate(pl["levels"]):
         lv["adjusted_values"] = adjusted_values(res, lev) if res.problem.adjusted else []
     if res.problem.adjusted and first:

@@ -32,8 +32,11 @@ from .._util.result import Result
 from ..model import params as P
 from ..model import validity as V
 from .bodies import mirror_matrix
+from .lengths import length_rows
 from .multistart import check_starts, run_starts
-from .variables import DesignProblem
+from .report import report_dict
+from .robust import needs_objective, objective
+from .variables import DesignProblem, build_problem
 
 if TYPE_CHECKING:
     from ..index.le import LinearityIndex
@@ -97,7 +100,6 @@ class DesignResult(Result):
 
     def lengths(self) -> list[dict]:
         """Each [[lengths]] table: offset, origin before/after (parent frame, m), mass change."""
-        from .lengths import length_rows
         pr = self.problem
         return length_rows(pr.lengths, [0.0] * len(pr.lengths), self.lengths_after)
 
@@ -114,7 +116,6 @@ class DesignResult(Result):
     def to_dict(self) -> dict:
         """The JSON-ready design report (:func:`linearity.design.report.report_dict`)."""
         from .._util.jsonable import jsonable
-        from .report import report_dict
         return jsonable(report_dict(self))
 
     @property
@@ -245,7 +246,6 @@ class Solver:
         self.problem = problem
         pr = problem
         pi = pr.pi_expr
-        from .robust import needs_objective, objective
         #: x → the objective when it is not the nominal LE (payload, tolerances), else None
         self.objective_fun = None
         if needs_objective(pr):
@@ -373,7 +373,6 @@ def _polish(problem: DesignProblem, solver: Solver, outcomes: list, options):
         return None
     import warnings
 
-    from .variables import build_problem
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         bp = build_problem(problem.spec, problem.robot, problem.index, problem.thickness, chol="bound",

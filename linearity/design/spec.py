@@ -19,7 +19,9 @@ from .._util.paths import safe_name
 from ..model.params import PARAM_NAMES
 from .bodies import MIRRORS, SHAPES
 from .fields import DesignSpecError, _check_keys, _err, _interval, _link_ref, _num, _vec, _vec3
+from .lengths import check_total_length, resolve_lengths
 from .links import spring_links
+from .robust import check_adjust, parse_payload_table, parse_tolerance_table
 
 #: Names accepted in ``free``: the report's parameter names and three groups.
 GROUPS = {"mass": ("M",), "com": ("MX", "MY", "MZ"),
@@ -220,7 +222,6 @@ def build_index(spec: DesignSpec, robot, lengths: bool = True, **overrides):
     opts = {**spec.index_options(robot), **overrides}
     if spec.lengths and lengths and spec.measure != "torque":
         from ..index.lengths import LengthIndex
-        from .lengths import check_total_length, resolve_lengths
         res = resolve_lengths(spec, robot)
         check_total_length(spec, res)
         opts.pop("dynamics", None)
@@ -689,7 +690,6 @@ def _parse_spring_geometry(sd: dict, sp: SpringSpec, key: str, src: str) -> None
 
 def _parse_robust(data: dict, spec: DesignSpec, src: str) -> None:
     """``[payload]``, ``[tolerance]`` and the springs' ``adjust`` (:mod:`linearity.design.robust`)."""
-    from .robust import check_adjust, parse_payload_table, parse_tolerance_table
     parse_payload_table(data, spec, src)
     parse_tolerance_table(data, spec, src)
     check_adjust(spec, src)

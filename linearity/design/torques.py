@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .realised import realise_springs
+
 #: random configurations of the static-torque figures (plus the region's corners)
 TORQUE_POINTS = 4096
 
@@ -68,7 +70,6 @@ def _pulley_gap(res, level: int, Q: np.ndarray, region: np.ndarray) -> np.ndarra
     with their pulley's tangent law (:func:`linearity.model.pulley.pulley_force`, the wrap
     allowance centring its length error over ``Q``) less their ideal ``k_eff |P − A|`` force."""
     from ..model.pulley import pulley_force_gaps, wrap_allowance
-    from .realised import realise_springs
     robot = res.robot_after
     springs = realise_springs(res, level)
     out = np.zeros((len(Q), robot.n))

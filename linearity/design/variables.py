@@ -34,7 +34,10 @@ from ..model import validity as V
 from ..model.params import InconsistentInertiaError, PhysicalConsistencyWarning
 from .bodies import pair_params, unit_inertia
 from .constraints import Constraint
+from .geometry import add_geometry_limits, add_pair_rows
+from .lengths import resolve_lengths, rod_params
 from .links import resolve_link, spring_links
+from .loads import add_joint_load_rows
 
 if TYPE_CHECKING:
     from ..index.le import LinearityIndex
@@ -293,7 +296,6 @@ class _Builder:
     def designed_lengths(self) -> None:
         """Joint-origin offsets (``<name>.offset``, m), rods on the parent links, ``total_length``."""
         from ..index.lengths import LengthIndex
-        from .lengths import resolve_lengths, rod_params
         if not self.spec.lengths:
             return
         if not isinstance(self.index, LengthIndex):
@@ -396,7 +398,6 @@ class _Builder:
                 self._geometry_limits(sp, rec, levels, s_idx)
             self.springs.append(rec)
         if sum(sp.clearance is not None for sp in self.spec.springs) and len(self.springs) > 1:
-            from .geometry import add_pair_rows
             add_pair_rows(self, self.springs, self.geometry)   # springs keep clear of each other
 
     def _spring_levels(self, sp, n_levels: int) -> list[tuple]:
@@ -454,7 +455,6 @@ class _Builder:
     def _geometry_limits(self, sp, rec: dict, levels: list[tuple], s_idx: int) -> None:
         """Geometry limits (:mod:`linearity.design.geometry`) at every distinct payload level's
         points: an adjusted point moves per level, and each position must be buildable."""
-        from .geometry import add_geometry_limits
         add_geometry_limits(self, sp, rec, s_idx, self.geometry)
         if sp.adjust in ("from", "to"):   # each level's own bracket feet: names tagged @level
             from dataclasses import replace
@@ -546,7 +546,6 @@ class _Builder:
         if self.lengths:
             raise UserError("constraints.max_joint_load with [[lengths]] is not supported yet (the springs' "
                             "lines would move with the joint origins); drop one of them")
-        from .loads import add_joint_load_rows
         add_joint_load_rows(self, lim, self.geometry.get("joint_loads"))
 
     # ---------------------------------------------------------------- [payload]
