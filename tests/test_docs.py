@@ -154,14 +154,15 @@ def test_every_result_class_has_to_dict_and_its_own_text():
 
 
 def test_the_first_str_imports_its_renderer_only():
-    """str() of a robot imports present/text.py, not CasADi nor the other result classes."""
+    """str() of a robot imports present/text.py, not CasADi nor the other result classes (CasADi
+    may be there already: Pinocchio built with its CasADi bindings imports it with itself)."""
     import subprocess
     import sys
 
-    code = ("import sys, linearity as L; r = L.load_robot('planar_3r'); assert 'casadi' not in sys.modules;"
-            "s = str(r); assert s.startswith('model '), s;"
-            "bad = [m for m in ('casadi', 'linearity.design.solve', 'linearity.index.le') if m in sys.modules];"
-            "assert not bad, bad; print('ok')")
+    code = ("import sys, linearity as L; r = L.load_robot('planar_3r'); before = set(sys.modules);"
+            "s = str(r); assert s.startswith('model '), s; new = set(sys.modules) - before;"
+            "bad = [m for m in ('casadi', 'linearity.design.solve', 'linearity.index.le') if m in new];"
+            "assert not bad, bad; assert 'linearity.present.text' in new; print('ok')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
 
