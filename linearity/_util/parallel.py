@@ -446,15 +446,17 @@ def _process_map(fn, items, shared, jobs, progress, on_result, pool=None, ahead:
     from concurrent.futures import FIRST_COMPLETED, wait
 
     _dumps(fn, "the task function")
-    if pool is None:
-        pool = _start_pool(fn, shared, jobs)
-    _started(pool)
     col = _Collector(len(items), on_result, progress)
     results, failed = col.results, col.failed
     clean = False
     k = len(items) if ahead is None else ahead
     try:
+        if pool is None:
+            pool = _start_pool(fn, shared, jobs)
         with interrupts.polling():   # a signal is checked between waits, never raised inside one
+            # inside the try: a signal while the workers start (the forkserver's imports) kills
+            # them in the finally (a worker started after this process had gone printed a traceback)
+            _started(pool)
             early = list(getattr(pool, "_linearity_first", []))
             if len(early) != len(items) - k:   # the start thread failed to submit: submit them here
                 early = [pool.submit(_worker_call, fn, item) for item in items[k:]]
@@ -478,7 +480,9 @@ def _process_map(fn, items, shared, jobs, progress, on_result, pool=None, ahead:
         clean = True
         return results
     finally:
-        if clean:
+        if pool is None:
+            pass
+        elif clean:
             pool.shutdown(wait=True)
         else:
             _kill_pool(pool)

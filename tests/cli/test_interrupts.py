@@ -111,12 +111,16 @@ def test_sigint_stops_optimize_even_inside_ipopt(tmp_path, jobs):
     assert _alive(kids) == []
 
 
-def test_sigterm_stops_a_sweep_and_cleans_up(tmp_path):
+@pytest.mark.parametrize("after", [0.2, 0.4, 0.7, 1.5])
+def test_sigterm_stops_a_sweep_and_cleans_up(tmp_path, after):
+    """0.2-0.7 s: while the forkserver still imports, before any worker exists (the workers it
+    then started, after this process had gone, printed tracebacks below the last line)."""
     rc, err, kids = _run_and_signal(["sweep", "odtu_aselsan", "--param", "M3", "--values", "0.5:10:0.001",
                                "--force", "--kp", "10,10,10", "--kv", "1,1,1", "--duration", "2",
-                               "--plot", str(tmp_path / "pi.png"), "--jobs", "2"], signal.SIGTERM)
+                               "--plot", str(tmp_path / "pi.png"), "--jobs", "2"], signal.SIGTERM, after=after)
     assert rc == 143, err[-5:]
-    assert err[-1] == "linearity: interrupted (SIGTERM)"
+    assert err[-1] == "linearity: interrupted (SIGTERM)", err[-8:]
+    assert not any("Traceback" in line for line in err), err
     assert _files(tmp_path) == []
     assert kids and _alive(kids) == []
 
