@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import interrupts
+from .blas import limit_solver_threads
 
 #: IPOPT prints nothing (no banner, no iterations, no timing table)
 QUIET: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
@@ -58,7 +59,9 @@ def nlp_solver(name: str, x: Any, f: Any, g: Any = None, options: dict | None = 
     :data:`QUIET` updated by ``options`` (``"ipopt.tol"`` and the like)."""
     import casadi as ca
     nlp = {"x": x, "f": f} if g is None else {"x": x, "f": f, "g": g}
-    return ca.nlpsol(name, "ipopt", nlp, {**QUIET, **(options or {})})
+    solver = ca.nlpsol(name, "ipopt", nlp, {**QUIET, **(options or {})})
+    limit_solver_threads()   # IPOPT is loaded now: its BLAS on one thread (see _util.blas)
+    return solver
 
 
 def run(solver: Any, **args: Any) -> tuple[dict, SolveInfo]:
