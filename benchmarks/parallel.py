@@ -16,7 +16,9 @@ same work ran slower there, because other work shared the cores):
 The design is ``panda_springs_nonadjacent`` (``--design`` for another): see :data:`DESIGN` for why.
 Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
 (the slope of the wall time, in worker-seconds) and the fixed cost.
-Before and after, :func:`capacity` measures what the machine gives two processes at all.
+Before and after, :func:`capacity` measures what the machine gives two processes at all, and
+:func:`design_ceiling` what it gives the design's own work: two independent processes solving
+every other start at once, no machinery between them.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
 machine shared with other work are inflated: the load average is printed with them.
@@ -109,6 +111,51 @@ def capacity() -> float:
     return 2 * run(1) / run(2)
 
 
+_HALF = """
+import sys, time, pathlib
+sys.path.insert(0, {root!r})
+from linearity.design import load_design
+from linearity.design.solve import Solver, _starts
+from linearity.design.spec import build_index
+from linearity.design.variables import build_problem
+from linearity.model.robot import load_robot
+spec = load_design({path!r})
+arm = load_robot(spec.model, lock=spec.lock, gravity=spec.gravity)
+problem = build_problem(spec, arm, build_index(spec, arm))
+solver = Solver(problem)
+mine = _starts(problem, {starts}, 1)[{k}::2]
+pathlib.Path({ready!r}).touch()
+while not pathlib.Path({go!r}).exists():
+    time.sleep(0.01)
+t = time.perf_counter()
+for x0 in mine:
+    solver.run(x0)
+print(time.perf_counter() - t)
+"""
+
+
+def design_ceiling(starts: int, design_name: str = DESIGN) -> float:
+    """What two processes do with the design's own work, with no machinery between them: two
+    independent processes (each builds the problem first, untimed), then each solves every
+    other start at the same moment; the seconds until both are done.  Serial over this is the
+    best speed-up the design can have on this machine now (two IPOPT processes at once may
+    each iterate slower than one alone: shared caches, memory, a host's other tenants)."""
+    path = str(ROOT / "studies" / "designs" / f"{design_name}.toml")
+    with tempfile.TemporaryDirectory() as d:
+        go = os.path.join(d, "go")
+        procs = []
+        for k in (0, 1):
+            code = _HALF.format(root=str(ROOT), path=path, starts=starts, k=k, ready=os.path.join(d, f"r{k}"), go=go)
+            procs.append(subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                                          stderr=subprocess.DEVNULL))
+        while not all(os.path.exists(os.path.join(d, f"r{k}")) for k in (0, 1)):
+            if any(p.poll() is not None for p in procs):
+                raise RuntimeError("a half of the design ceiling failed")
+            time.sleep(0.01)
+        open(go, "w").close()
+        return max(float(p.communicate()[0].split()[-1]) for p in procs)
+
+
 def _timed(fn, **kw):
     parallel_stats(reset=True)
     t = time.perf_counter()
@@ -165,21 +212,29 @@ def main(argv=None) -> int:
     os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"   # measure the workers even where they would not pay
     out = {"cores": os.cpu_count(), "load_average": os.getloadavg()[0], "capacity": capacity(), "cases": []}
     cases = workloads(a.points, a.duration, a.starts, a.design)
-    with local_cluster(2) as local, scheduler_and_worker(2) as sfile:
-        for name, fn in cases:
-            t1, r1, _ = _timed(fn)
-            row = {"case": name, "serial_s": t1, "ways": {}}
-            for way, kw in (("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
-                            ("scheduler + worker", {"scheduler": sfile})):
+    serial = []
+    for name, fn in cases:
+        t1, r1, _ = _timed(fn)
+        row = {"case": name, "serial_s": t1, "ways": {}}
+        if name.startswith("design"):
+            row["ceiling_s"] = design_ceiling(a.starts, a.design)
+        out["cases"].append(row)
+        serial.append(r1)
+    out["overhead"] = {}
+    # each way alone on the machine: an idle Dask cluster's processes (heartbeats, monitors)
+    # slowed the other ways' IPOPT starts by about a fifth when they ran beside it
+    for way, cluster in (("jobs 2", None), ("LocalCluster 2", local_cluster), ("scheduler + worker",
+                                                                           scheduler_and_worker)):
+        with contextlib.ExitStack() as stack:
+            kw = {"jobs": 2} if cluster is None else {"scheduler": stack.enter_context(cluster(2))}
+            for row, (_name, fn), r1 in zip(out["cases"], cases, serial):
                 t, r, st = _timed(fn, **kw)
-                row["ways"][way] = {"s": t, "speedup": t1 / t, "equal": r == r1, "tasks": st and st["tasks"],
+                row["ways"][way] = {"s": t, "speedup": row["serial_s"] / t, "equal": r == r1,
+                                    "tasks": st and st["tasks"],
                                     "overhead_per_task_s": st and st["overhead_per_task_s"],
                                     # > 1: the same work took longer on the workers (cores shared)
-                                    "work_over_serial": st and st["work_s"] / t1}
-            out["cases"].append(row)
-        out["overhead"] = {way: overhead_probe(kw) for way, kw in (
-            ("jobs 2", {"jobs": 2}), ("LocalCluster 2", {"scheduler": local}),
-            ("scheduler + worker", {"scheduler": sfile}))}
+                                    "work_over_serial": st and st["work_s"] / row["serial_s"]}
+            out["overhead"][way] = overhead_probe(kw)
     out["load_average_after"] = os.getloadavg()[0]
     out["capacity_after"] = capacity()
     if a.json:
@@ -194,6 +249,9 @@ def main(argv=None) -> int:
               f"{'work/serial':>11}  equal")
         for c in out["cases"]:
             print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
+            if "ceiling_s" in c:
+                print(f"{'':<46} {'two halves at once':<20} {c['ceiling_s']:>8.2f} "
+                      f"{c['serial_s'] / c['ceiling_s']:>9.2f}   (no machinery: the ceiling)")
             for way, w in c["ways"].items():
                 print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
                       f"{1e3 * w['overhead_per_task_s']:>8.1f} {w['work_over_serial']:>11.2f}  {w['equal']}")

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from . import interrupts
-from .blas import limit_solver_threads
+from .native import limit_solver_threads, solver_malloc
 
 #: IPOPT prints nothing (no banner, no iterations, no timing table)
 QUIET: dict[str, Any] = {"print_time": False, "ipopt.print_level": 0, "ipopt.sb": "yes"}
@@ -60,7 +60,7 @@ def nlp_solver(name: str, x: Any, f: Any, g: Any = None, options: dict | None = 
     import casadi as ca
     nlp = {"x": x, "f": f} if g is None else {"x": x, "f": f, "g": g}
     solver = ca.nlpsol(name, "ipopt", nlp, {**QUIET, **(options or {})})
-    limit_solver_threads()   # IPOPT is loaded now: its BLAS on one thread (see _util.blas)
+    limit_solver_threads()   # IPOPT is loaded now: its BLAS on one thread (see _util.native)
     return solver
 
 
@@ -69,7 +69,8 @@ def run(solver: Any, **args: Any) -> tuple[dict, SolveInfo]:
     its :class:`SolveInfo`).  A Ctrl-C during the solve raises here (CasADi reports it as a
     status)."""
     t0 = time.perf_counter()
-    sol = solver(**args)
+    with solver_malloc():
+        sol = solver(**args)
     seconds = time.perf_counter() - t0
     interrupts.check()
     return sol, SolveInfo.from_stats(solver.stats(), seconds)

@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from .._util import interrupts
-from .._util.blas import limit_solver_threads
 from .._util.errors import UserError
+from .._util.native import limit_solver_threads, solver_malloc
 from .._util.parallel import check_jobs, ordered_map
 
 #: Starts allowed without ``force`` (``--force`` on the command line).
@@ -52,7 +52,7 @@ class IpoptTask:
 def solve_start(task: IpoptTask, x0: np.ndarray) -> tuple[dict, dict, float]:
     """One IPOPT solve from ``x0``: (solution arrays, ``{return_status, iter_count}``, seconds)."""
     limit_solver_threads()   # in a worker: one BLAS thread, as in the parent (same iterates)
-    with _SOLVE_LOCK:
+    with _SOLVE_LOCK, solver_malloc():   # a Dask worker's fixed malloc threshold slowed IPOPT by a fifth
         t0 = time.perf_counter()
         sol = task.nlpsol(x0=x0, lbx=task.lbx, ubx=task.ubx, lbg=task.lbg, ubg=task.ubg)
         dt = time.perf_counter() - t0
