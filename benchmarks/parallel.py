@@ -17,7 +17,7 @@ The design is ``panda_springs_nonadjacent`` (``--design`` for another): see :dat
 Last, the machinery's own cost: 50, then 250 tasks that do nothing give the overhead per task
 (the slope of the wall time, in worker-seconds) and the fixed cost.
 Before and after, :func:`capacity` measures what the machine gives two processes at all, and
-:func:`design_ceiling` what it gives the design's own work: two independent processes solving
+:func:`design_halves` what it gives the design's own work: two independent processes solving
 every other start at once, no machinery between them.
 Sweep points and design starts are batched into tasks of at least about 0.1 s
 (``MIN_TASK_S``); every parallel result is checked to equal the serial one.  Timings on a
@@ -134,12 +134,13 @@ print(time.perf_counter() - t)
 """
 
 
-def design_ceiling(starts: int, design_name: str = DESIGN) -> float:
+def design_halves(starts: int, design_name: str = DESIGN) -> list[float]:
     """What two processes do with the design's own work, with no machinery between them: two
     independent processes (each builds the problem first, untimed), then each solves every
-    other start at the same moment; the seconds until both are done.  Serial over this is the
-    best speed-up the design can have on this machine now (two IPOPT processes at once may
-    each iterate slower than one alone: shared caches, memory, a host's other tenants)."""
+    other start at the same moment; each one's seconds.  Their mean is what a perfectly
+    balanced split would take on this machine now (two IPOPT processes at once may each iterate
+    slower than one alone: shared caches, memory, a host's other tenants); the larger is what
+    this static split took."""
     path = str(ROOT / "studies" / "designs" / f"{design_name}.toml")
     with tempfile.TemporaryDirectory() as d:
         go = os.path.join(d, "go")
@@ -150,10 +151,10 @@ def design_ceiling(starts: int, design_name: str = DESIGN) -> float:
                                           stderr=subprocess.DEVNULL))
         while not all(os.path.exists(os.path.join(d, f"r{k}")) for k in (0, 1)):
             if any(p.poll() is not None for p in procs):
-                raise RuntimeError("a half of the design ceiling failed")
+                raise RuntimeError("a half of the design split failed")
             time.sleep(0.01)
         open(go, "w").close()
-        return max(float(p.communicate()[0].split()[-1]) for p in procs)
+        return [float(p.communicate()[0].split()[-1]) for p in procs]
 
 
 def _timed(fn, **kw):
@@ -217,7 +218,7 @@ def main(argv=None) -> int:
         t1, r1, _ = _timed(fn)
         row = {"case": name, "serial_s": t1, "ways": {}}
         if name.startswith("design"):
-            row["ceiling_s"] = design_ceiling(a.starts, a.design)
+            row["halves_s"] = design_halves(a.starts, a.design)
         out["cases"].append(row)
         serial.append(r1)
     out["overhead"] = {}
@@ -249,9 +250,11 @@ def main(argv=None) -> int:
               f"{'work/serial':>11}  equal")
         for c in out["cases"]:
             print(f"{c['case']:<46} {'serial':<20} {c['serial_s']:>8.2f} {1.0:>9.2f}")
-            if "ceiling_s" in c:
-                print(f"{'':<46} {'two halves at once':<20} {c['ceiling_s']:>8.2f} "
-                      f"{c['serial_s'] / c['ceiling_s']:>9.2f}   (no machinery: the ceiling)")
+            if "halves_s" in c:
+                h = c["halves_s"]
+                print(f"{'':<46} {'two halves at once':<20} {max(h):>8.2f} {c['serial_s'] / max(h):>9.2f}   "
+                      f"(two processes, every other start, no machinery: {h[0]:.2f} s and {h[1]:.2f} s; "
+                      f"balanced {c['serial_s'] / (sum(h) / 2):.2f}x)")
             for way, w in c["ways"].items():
                 print(f"{'':<46} {way:<20} {w['s']:>8.2f} {w['speedup']:>9.2f} {w['tasks']:>6} "
                       f"{1e3 * w['overhead_per_task_s']:>8.1f} {w['work_over_serial']:>11.2f}  {w['equal']}")
