@@ -21,6 +21,7 @@ import numpy as np
 
 from .._util.errors import UserError
 from .bodies import body_params
+from .hardware import MODEL as HARDWARE_MODEL
 from .hooks import HookProblem, describe
 from .realised import realise_springs
 from .spec import BodySpec, build_index
@@ -170,9 +171,12 @@ def body_centre(choice: Choice, spring, body: str = "from") -> np.ndarray:
 
 
 def fixed_rate_spec(spec, res, choices: list[Choice]):
-    """``spec`` with each chosen spring's rate fixed and its body as a point mass on its link."""
+    """``spec`` with each chosen spring's rate fixed, its body as a point mass on its link, and
+    its mounting hardware (:mod:`linearity.design.hardware`: pulley blocks, brackets) as point
+    masses on theirs, all at the continuous optimum's points (``spec.hardware`` lists them)."""
     new = copy.deepcopy(spec)
     springs = res.spring_objects(0)
+    new.hardware = []
     for ch in choices:
         sp = new.springs[ch.index]
         # [k, k (1 + 1e-12)]: a variable still, so that a design with nothing else free is evaluated
@@ -181,12 +185,35 @@ def fixed_rate_spec(spec, res, choices: list[Choice]):
         sp.mass = 0.0
         s = springs[ch.index]
         link = s.from_link if sp.body == "from" else s.link
-        if link == 0:
-            continue       # a body on the ground does not move
         centre = body_centre(ch, s, sp.body)
-        new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
-                                   position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
+        if link != 0:      # a body on the ground does not move
+            new.bodies.append(BodySpec(name=f"{sp.name}_body", link=int(link), mass=(ch.chosen.mass, ch.chosen.mass),
+                                       position=("at", tuple(float(v) for v in centre)), key=f"{sp.key}.body"))
+        items = _hardware(res, ch, s, sp, centre)
+        new.hardware += items
+        for k, it in enumerate(items):
+            if it.link != 0 and it.mass > 0:
+                new.bodies.append(BodySpec(name=f"{sp.name}_hw{k + 1}", link=it.link, mass=(it.mass, it.mass),
+                                           position=("at", it.point), key=f"{sp.key}.{it.what}"))
     return new
+
+
+def _hardware(res, ch: Choice, s, sp, centre) -> list:
+    """The pulley blocks and brackets of spring ``ch`` (:func:`linearity.design.hardware.spring_hardware`)."""
+    from ..model.collision import load_collision
+    from .geometry import bracket_length
+    from .hardware import spring_hardware
+    robot = res.problem.robot
+    body_from = sp.body == "from"
+    body_link, anchor_link = (s.from_link, s.link) if body_from else (s.link, s.from_link)
+    pulley, anchor = (s.point_prev, s.point) if body_from else (s.point, s.point_prev)
+    cm = load_collision(robot)
+    lengths = {what: bracket_length(cm.hulls[link], p) for what, link, p in
+               (("pulley", body_link, pulley), ("hook", body_link, ch.hook), ("anchor", anchor_link, anchor))}
+    return spring_hardware(sp.name, body_link=int(body_link), anchor_link=int(anchor_link), pulley=pulley,
+                           hook=ch.hook, anchor=anchor, body_centre=centre, ratio=ch.chosen.ratio,
+                           tension_max=ch.chosen.rate * ch.d_range[1], pulley_radius=sp.pulley_radius,
+                           block_mass=sp.pulley_mass, lengths=lengths)
 
 
 # ---------------------------------------------------------------------- bill of materials
@@ -371,7 +398,11 @@ def parts_report(res) -> dict | None:
                                    "turnbuckle by the body length at a known pose (bom preset) removes it"}
     return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
             "pulley_law": pulley_law_le(res),
-            "added_mass_parts": float(sum(c.chosen.mass for c in choices))}
+            "added_mass_parts": float(sum(c.chosen.mass for c in choices)),
+            "added_mass_parts_on_arm": float(sum(e["mass"] for e in bom if e["body_link"] != 0)),
+            "hardware": [it.to_dict() for it in getattr(pr.spec, "hardware", [])],
+            "added_mass_hardware": float(sum(it.mass for it in getattr(pr.spec, "hardware", []) if it.link != 0)),
+            "hardware_model": HARDWARE_MODEL}
 
 
 def pulley_law_le(res, points: int = 256, scramblings: int = 4) -> dict:

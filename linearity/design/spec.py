@@ -120,6 +120,8 @@ class SpringSpec:
     hook: tuple[str, Any] | None = None
     pulley_radius: float = 0.015
     slack_margin: float = 0.005
+    #: the mass (kg) of one pulley block; None: estimated from the radius (design/hardware.py)
+    pulley_mass: float | None = None
     #: a swivel pulley block (docs/springs.md, "Real parts"): the hook may then be left out (the
     #: design puts it on the mount line that keeps the cable's deflection farthest from 0 and π)
     swivel: bool = False
@@ -171,6 +173,9 @@ class DesignSpec:
     amax: tuple[float, ...] | None = None
     links: list[LinkSpec] = field(default_factory=list)
     bodies: list[BodySpec] = field(default_factory=list)
+    #: the catalogue springs' mounting hardware carried as fixed bodies (linearity.design.hardware
+    #: Items, set by the part search's re-solve; empty otherwise)
+    hardware: list = field(default_factory=list)
     springs: list[SpringSpec] = field(default_factory=list)
     lengths: list[LengthSpec] = field(default_factory=list)
     #: bounds (m) on the sum over [[lengths]] of the norms of the resulting origin vectors
@@ -310,7 +315,7 @@ LENGTH_KEYS = ("name", "joint", "direction", "offset", "link_model", "density")
 SPRING_KEYS = ("name", "from", "to", "stiffness", "at_from", "rail_from", "box_from", "at_to", "rail_to",
                "box_to", "start_from", "start_to", "max_force", "max_length", "mass", "min_length",
                "max_offset", "clearance", "radius", "adjust", "catalogue", "count", "ratio", "mount", "body",
-               "hook", "rail_hook", "box_hook", "pulley_radius", "slack_margin", "swivel")
+               "hook", "rail_hook", "box_hook", "pulley_radius", "slack_margin", "swivel", "pulley_mass")
 
 
 def parse_design(data: dict, source: str = "<design>", base: Path | None = None) -> DesignSpec:
@@ -616,7 +621,7 @@ def _parse_spring(sd: dict, key: str, default_name: str, names: set[str], src: s
 
 def _parse_spring_part(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
     """``catalogue``, ``count``, ``ratio``, ``mount``, ``body``, ``hook``/``rail_hook``/``box_hook``,
-    ``pulley_radius``, ``slack_margin``, ``swivel`` (docs/springs.md, "Catalogue parts")."""
+    ``pulley_radius``, ``slack_margin``, ``swivel``, ``pulley_mass`` (docs/springs.md, "Catalogue parts")."""
     nm = sp.name
     if "catalogue" in sd:
         if not isinstance(sd["catalogue"], str) or not sd["catalogue"]:
@@ -652,6 +657,11 @@ def _parse_spring_part(sd: dict, sp: SpringSpec, key: str, src: str) -> None:
                 raise _err(src, f"{key}.{k}", f"spring '{nm}': {k} must be {'> 0' if k == 'pulley_radius' else '≥ 0'}"
                            f" (m), got {v:g}")
             setattr(sp, k, v)
+    if "pulley_mass" in sd:
+        v = _num(sd["pulley_mass"], src, f"{key}.pulley_mass")
+        if not 0 <= v <= 50:
+            raise _err(src, f"{key}.pulley_mass", f"spring '{nm}': the mass of one pulley block, 0-50 kg, got {v:g}")
+        sp.pulley_mass = v
     if "swivel" in sd:
         if not isinstance(sd["swivel"], bool):
             raise _err(src, f"{key}.swivel",

@@ -83,6 +83,35 @@ def bom_rows(bom: list[dict]) -> list[list]:
     return rows
 
 
+#: columns of the mounting-hardware table (text and report.html)
+HARDWARE_HEADERS = ["spring", "item", "link", "at (m)", "length (m)", "load (N)", "tube side (mm)", "mass (kg)"]
+
+
+def hardware_rows(items: list[dict]) -> list[list]:
+    """Rows of :data:`HARDWARE_HEADERS` from ``report["hardware"]``."""
+    return [[h["spring"], h["item"], h["link"] if h["on_arm"] else "0 (ground: not added)", _xyz(h["point"]),
+             "-" if h["length"] is None else h["length"], "-" if h["load"] is None else h["load"],
+             "-" if h["side"] is None else f"{1e3 * h['side']:.3g}", h["mass"]] for h in items]
+
+
+def hardware_text(rep: dict) -> list[str]:
+    """The pulley blocks and brackets, with the arm's added mass split into parts and hardware."""
+    items = rep.get("hardware") or []
+    if not items:
+        return []
+    return ["", f"mounting hardware, carried by the design as fixed masses ({rep.get('hardware_model', '')}):",
+            table(HARDWARE_HEADERS, hardware_rows(items)), mass_split(rep)]
+
+
+def mass_split(rep: dict) -> str:
+    """One line: the parts' and the hardware's mass on the arm, and what sits on the ground."""
+    ground = rep["added_mass_parts"] - rep["added_mass_parts_on_arm"] + sum(
+        h["mass"] for h in rep.get("hardware") or [] if not h["on_arm"])
+    return (f"added mass on the arm: spring parts {rep['added_mass_parts_on_arm']:.4g} kg + hardware "
+            f"{rep['added_mass_hardware']:.4g} kg = {rep['added_mass_parts_on_arm'] + rep['added_mass_hardware']:.4g}"
+            f" kg" + (f" (on the ground, not carried: {ground:.4g} kg)" if ground > 0 else ""))
+
+
 def parts_text(rep: dict) -> list[str]:
     """Catalogue parts: the bill of materials, each spring's alternatives, joint loads, tolerances."""
     if not rep.get("bom"):
@@ -95,6 +124,7 @@ def parts_text(rep: dict) -> list[str]:
         lines.append(f"continuous optimum LE {cont['LE_after']:.10g} ({cont['reduction_pct']:.4g} % lower); with the "
                      f"parts {rep['LE_after']:.10g} ({rep['reduction_pct']:.4g} % lower); parts' mass "
                      f"{rep['added_mass_parts']:.4g} kg")
+    lines += hardware_text(rep)
     for p in rep["parts"]:
         alts = "; ".join(f"{a['part']} × {a['count']} (ratio {a['ratio']:g}): LE {a['LE']:.6g}, {a['mass']:.3g} kg"
                          + ("" if a["cost"] is None else f", {a['cost']:.2f}") for a in p["alternatives"]) or "none"
