@@ -89,6 +89,7 @@ def test_joint_loads_against_the_shoulder_springs_pull(run):
     ('count = [1, 4]\nhook = [0.0, 0.0, 0.9]', ('count = [0, 4]\nhook = [0.0, 0.0, 0.9]', "count")),
     ('hook = [0.0, 0.0, 0.9]', ('pulley_radius = 0\nhook = [0.0, 0.0, 0.9]', "pulley_radius")),
     ('hook = [0.0, 0.0, 0.9]           # the body on the ground: 0.7 m of mount line', ('', "place for the body")),
+    ('hook = [0.0, 0.0, 0.9]', ('pulley_mass = -0.1\nhook = [0.0, 0.0, 0.9]', "pulley_mass")),
 ])
 def test_bad_part_keys_are_one_line_errors(edit, words):
     text = DESIGN.read_text().replace(edit, words[0], 1)
@@ -191,3 +192,34 @@ def test_max_joint_load_is_a_constraint_of_both_stages(tmp_path):
     assert all(j["max_force"] <= 50 * (1 + 1e-6) for j in rep["joint_loads"]) and rep["limits_check"]["all_hold"]
     with pytest.raises(UserError, match="max_joint_load"):
         loads_design(DESIGN.read_text() + "\n[constraints]\nmax_joint_load = -1\n")
+
+
+def test_mounting_hardware_is_in_the_designed_arm(run):
+    """The pulley blocks and brackets of the report are the design's fixed bodies: link 1 (the
+    elbow spring's body link) gains exactly the part's body and the hardware on it, in its mass
+    and first moment; what stands on the ground is listed but not added."""
+    from linearity.design.geometry import bracket_length
+    from linearity.design.hardware import bracket_mass, pulley_block_mass
+    from linearity.model.collision import load_collision
+    r, _ = run
+    rep, res = r.report, r.result
+    hw = rep["hardware"]
+    assert {h["spring"] for h in hw} == {"shoulder", "elbow"}
+    on1 = [h for h in hw if h["link"] == 1]
+    assert [h["item"] for h in on1][:2] == ["pulley block", "block and tackle (1 sheave)"]
+    assert on1[0]["mass"] == pytest.approx(pulley_block_mass(0.015))
+    cm = load_collision(res.problem.robot)
+    for h in hw:
+        if h["length"] is not None:
+            assert h["length"] == pytest.approx(bracket_length(cm.hulls[h["link"]], h["point"]), abs=1e-9)
+            assert h["mass"] == pytest.approx(bracket_mass(h["length"], h["load"]))
+    assert all(not h["on_arm"] for h in hw if h["spring"] == "shoulder")    # its pulley and hook on the ground
+    elbow = rep["bom"][1]
+    added = elbow["mass"] + sum(h["mass"] for h in on1)
+    before, after = np.asarray(res.pi_before, float), np.asarray(res.pi_after, float)
+    assert after[9] - before[9] == pytest.approx(added, rel=1e-9)             # link 1: π[0:10], M last
+    first = elbow["mass"] * np.asarray(res.problem.spec.bodies[0].position[1]) + sum(
+        h["mass"] * np.asarray(h["point"]) for h in on1)
+    assert after[6:9] - before[6:9] == pytest.approx(first, abs=1e-9)        # MX, MY, MZ
+    assert rep["added_mass_hardware"] == pytest.approx(sum(h["mass"] for h in on1))
+    assert rep["added_mass"] == pytest.approx(rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"])
