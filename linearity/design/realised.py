@@ -7,7 +7,19 @@ from __future__ import annotations
 
 def realise_springs(res, level: int = 0) -> list:
     """The designed springs at ``level`` as built: a chosen part behind its pulley (the nulling
-    cable preset), the others as designed."""
+    cable preset, and the wrap allowance that centres the pulley's length error over the
+    design's region: the cable as cut), the others as designed; cached on the result."""
+    key, parts = f"_realised{level}", getattr(res, "parts", None)
+    got = res.__dict__.get(key)
+    if got is None or got[0] is not parts:      # the parts are set on the result after its solve
+        got = res.__dict__[key] = (parts, _realise(res, level))
+    return list(got[1])
+
+
+def _realise(res, level: int) -> list:
+    import dataclasses
+
+    from ..model.pulley import wrap_allowance
     from ..model.springs import Spring
     out = list(res.spring_objects(level))
     for ch in getattr(res, "parts", None) or []:
@@ -19,4 +31,6 @@ def realise_springs(res, level: int = 0) -> list:
                                "pulley", c.count, c.ratio, sp.body, ch.hook, sp.pulley_radius, None, p.max_load,
                                p.max_length, p.outer_diameter, p.wire_diameter, c.mass, p.rate_tolerance,
                                p.tension_tolerance, p.part, None if sp.swivel else ch.axis, swivel=sp.swivel)
+        w0 = wrap_allowance(res.problem.robot, out[ch.index], res.problem.index.region)
+        out[ch.index] = dataclasses.replace(out[ch.index], wrap_allowance=w0)
     return out

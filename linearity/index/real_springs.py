@@ -67,8 +67,9 @@ def split_springs(robot, springs, region, pulley_law: bool = False) -> tuple[lis
     for s in springs:
         if pulley_law and s.mount == "pulley" and s.pulley_radius > 0:
             numeric.append(s)
+            w0 = "centring its length error" if s.wrap_allowance is None else f"{s.wrap_allowance:.4g} m, as built"
             notes.append(f"{s.label}: the pulley's tangent law (radius {s.pulley_radius:g} m, wrap allowance "
-                         "centring its length error): evaluated numerically")
+                         f"{w0}): evaluated numerically")
             continue
         if s.polynomial:
             exact.append(s)

@@ -416,8 +416,8 @@ def anchor_positions(robot, spring: Spring, Q) -> np.ndarray:
 
 def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     """The pulley's force-law error over ``region`` at the sample configurations ``Q``
-    (default :func:`region_samples`): the wrap allowance ``w0`` (m) that centres the length
-    error, the largest length error (m), force error ``|F − F_ideal|`` at A (N), and
+    (default :func:`region_samples`): the wrap allowance ``w0`` (m; the spring's own, else the
+    one that centres the length error), the largest length error (m), force error ``|F − F_ideal|`` at A (N), and
     generalized-force error per joint (N·m or N), each the largest over the samples; ``wrap``
     (:func:`wrap_summary`) and its ``cable_off_pulley`` count.  A swivel pulley: the path in the
     plane of H, P and A (:func:`swivel_path_length`), ``axis`` None."""
@@ -429,7 +429,7 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
     d = np.linalg.norm(A, axis=1)
     err = L - h - d
     wrap = wrap_summary(robot, spring, Q)
-    w0 = 0.5 * float(err.max() + err.min())
+    w0 = 0.5 * float(err.max() + err.min()) if spring.wrap_allowance is None else float(spring.wrap_allowance)
     k = spring.effective_rate
     ideal = spring.tension(d)[:, None] * (A / d[:, None])
     real = spring.tension(L - h - w0)[:, None] * grad
@@ -446,8 +446,11 @@ def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:
 
 
 def wrap_allowance(robot, spring: Spring, region, Q=None) -> float:
-    """The wrap allowance ``w0`` (m) of :func:`pulley_summary` alone: the cable length that
-    centres the path's length error ``L − h − |A − P|`` over ``region``."""
+    """The wrap allowance ``w0`` (m) of :func:`pulley_summary` alone: the spring's own
+    ``wrap_allowance`` (the cable as built), else the cable length that centres the path's
+    length error ``L − h − |A − P|`` over ``region``."""
+    if spring.wrap_allowance is not None:
+        return float(spring.wrap_allowance)
     Q = region_samples(robot, region) if Q is None else np.atleast_2d(Q)
     A = anchor_positions(robot, spring, Q)
     h = float(np.linalg.norm(spring.hook - spring.pulley))

@@ -47,7 +47,7 @@ class SpringError(UserError):
 _KEYS = {"link", "from", "point_prev", "point", "stiffness", "free_length", "initial_tension", "mount",
          "count", "ratio", "body", "hook", "pulley_radius", "cable_length", "max_load", "max_length",
          "outer_diameter", "wire_diameter", "mass", "rate_tolerance", "tension_tolerance", "part",
-         "pulley_axis", "swivel"}
+         "pulley_axis", "swivel", "wrap_allowance"}
 
 #: number of spring features σ = k (1, a, d, a ⊗ d)
 N_FEATURES = 16
@@ -97,6 +97,10 @@ class Spring:
         pulley block: it turns about the incoming cable, the mount line H → P, so that the
         cable runs in the plane of H, P and A at every configuration; pulley mount only, no
         ``pulley_axis``; docs/springs.md, "Real parts").
+    wrap_allowance: m, the cable length the pulley's wrap takes beyond the point-pulley preset
+        (pulley mount; the tangent law's ``w0``), as built, or None: the value that centres the
+        path's length error over the region evaluated (the joint limits in ``export``).  A
+        design writes the value over its own region.
     """
 
     link: int
@@ -123,6 +127,7 @@ class Spring:
     part: str | None = None
     pulley_axis: Any = None
     swivel: bool = False
+    wrap_allowance: float | None = None
 
     def __post_init__(self) -> None:
         link = _link_number(self.link, "spring link", 1)
@@ -188,6 +193,11 @@ class Spring:
         if self.swivel and self.pulley_axis is not None:
             raise SpringError(f"{label}: a swivel pulley turns with the cable and has no fixed pulley_axis; "
                               "drop pulley_axis or set swivel = false")
+        if self.wrap_allowance is not None:
+            w = _signed(self.wrap_allowance, "wrap_allowance", label, 1.0)
+            if self.mount != "pulley":
+                raise SpringError(f"{label}: wrap_allowance (the cable a pulley's wrap takes) needs mount = \"pulley\"")
+            object.__setattr__(self, "wrap_allowance", w)
         if self.mount == "direct" and self.ratio != 1.0:
             raise SpringError(f"{label}: ratio (a block and tackle) needs mount = \"pulley\"")
         if self.mount is not None and self.stiffness <= 0:
@@ -324,6 +334,8 @@ class Spring:
                 out["pulley_axis"] = self.pulley_axis.tolist()
             if self.swivel:
                 out["swivel"] = True
+            if self.wrap_allowance is not None:
+                out["wrap_allowance"] = self.wrap_allowance
         for name in ("cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass",
                      "part"):
             if getattr(self, name) is not None:
@@ -333,7 +345,7 @@ class Spring:
 
 _SCALARS = ("stiffness", "free_length", "initial_tension", "mount", "count", "ratio", "body", "pulley_radius",
             "cable_length", "max_load", "max_length", "outer_diameter", "wire_diameter", "mass", "rate_tolerance",
-            "tension_tolerance", "part", "swivel")
+            "tension_tolerance", "part", "swivel", "wrap_allowance")
 
 
 def _point(v, name: str, label: str) -> np.ndarray:
@@ -362,6 +374,17 @@ def _number(val, name: str, label: str, unit: str, bound: float) -> float:
     if f > bound:
         raise SpringError(f"{label}: {name} {f:g} is outside the plausible range 0…{bound:g}{u}; "
                           "check the units")
+    return f
+
+
+def _signed(val, name: str, label: str, bound: float) -> float:
+    """A finite number in [−bound, bound] (m)."""
+    try:
+        f = to_float(val, name)
+    except (TypeError, ValueError):
+        raise SpringError(f"{label}: {name} must be a number (m), got {val!r}") from None
+    if not math.isfinite(f) or abs(f) > bound:
+        raise SpringError(f"{label}: {name} must be finite and within ±{bound:g} m, got {val!r}; check the units")
     return f
 
 

@@ -200,12 +200,13 @@ def test_pulley_law_le_is_numerical_and_tends_to_the_exact_le_with_a_small_pulle
     robot.springs = springs
     exact = spring_index(robot, **kw)
     assert exact.is_exact and exact.value == pytest.approx(res.le_after, rel=1e-9)
-    robot.springs = [dataclasses.replace(s, pulley_radius=1e-7) for s in springs]
+    # another pulley is another cable: its wrap allowance is centred anew (None)
+    robot.springs = [dataclasses.replace(s, pulley_radius=1e-7, wrap_allowance=None) for s in springs]
     small = spring_index(robot, pulley_law=True, **kw)
     assert small.numeric_springs and abs(small.value - exact.value) <= 3 * small.error + 1e-6 * exact.value
     # a pulley is visible: at 50 mm by ~10 error estimates (the 15 mm of this design moves its LE by
     # ~1 %, under the estimate since its hardware masses are in the design)
-    robot.springs = [dataclasses.replace(s, pulley_radius=0.05) for s in springs]
+    robot.springs = [dataclasses.replace(s, pulley_radius=0.05, wrap_allowance=None) for s in springs]
     big = spring_index(robot, pulley_law=True, **kw)
     assert abs(big.value - exact.value) > 3 * big.error
     robot.springs = springs

@@ -223,3 +223,47 @@ def test_mounting_hardware_is_in_the_designed_arm(run):
     assert after[6:9] - before[6:9] == pytest.approx(first, abs=1e-9)        # MX, MY, MZ
     assert rep["added_mass_hardware"] == pytest.approx(sum(h["mass"] for h in on1))
     assert rep["added_mass"] == pytest.approx(rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"])
+
+
+def test_the_springs_file_carries_the_cable_as_cut_and_the_export_uses_it(run):
+    """The wrap allowance is the design's (centred over its region, ±1 rad here), written to
+    springs.toml, and MuJoCo's tendon is that cable: springlength = h + w0 + λ, not the value
+    centred over the joint limits."""
+    import dataclasses
+    import xml.etree.ElementTree as ET
+
+    from linearity.model.pulley import wrap_allowance
+    from linearity.present.export.mjcf import mjcf_text
+    r, out = run
+    res = r.result
+    robot = res.problem.robot
+    springs = load_springs(out / "springs.toml")
+    region = np.asarray(res.problem.index.region, float)
+    limits = [(-np.pi, np.pi)] * 3
+    for s in springs:
+        bare = dataclasses.replace(s, wrap_allowance=None)
+        assert s.wrap_allowance == pytest.approx(wrap_allowance(robot, bare, region), abs=1e-12)
+        assert abs(s.wrap_allowance - wrap_allowance(robot, bare, limits)) > 1e-4   # the region matters
+    built = robot.with_pi(res.pi_after)
+    built.springs = springs
+    xml = ET.fromstring(mjcf_text(built, check=False))
+    for i, s in enumerate(springs):
+        t = xml.find(f".//tendon/spatial[@name='spring{i + 1}']")
+        rest = float(t.get("springlength").split()[1])
+        h = float(np.linalg.norm(s.hook - s.pulley))
+        assert rest == pytest.approx(h + s.wrap_allowance + max(s.effective_free_length, 0.0), abs=1e-9)
+
+
+@pytest.mark.parametrize("value, words", [("inf", "wrap_allowance"), ("2.0", "±1 m"), ('"a"', "number")])
+def test_a_bad_wrap_allowance_is_a_one_line_error(tmp_path, value, words):
+    from linearity.model.springs import SpringError
+    text = ("[[spring]]\nlink = 2\nfrom = 1\npoint_prev = [0.2, 0.05, 0]\npoint = [0.15, 0, 0]\nstiffness = 30\n"
+            'mount = "pulley"\nhook = [-0.3, -0.45, 0]\n' f"wrap_allowance = {value}\n")
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    with pytest.raises(SpringError, match=words):
+        load_springs(p)
+    p.write_text(text.replace('mount = "pulley"\nhook = [-0.3, -0.45, 0]\n', 'mount = "direct"\n')
+                 .replace(value, "0.01"))
+    with pytest.raises(SpringError, match="needs mount"):
+        load_springs(p)
