@@ -154,7 +154,8 @@ def _spring_tendons(robot, springs, bodies: dict[int, ET.Element], tendon: ET.El
     mount: site H on the body link, a cylinder of the pulley's radius at P (axis normal to the
     plane H, P, A at the centre of the joint limits) wrapped on the outer side, site A;
     stiffness ``count k / ratio²``, ``springlength = 0 (h + w0 + λ)`` (h = |H − P|, w0 the
-    wrap allowance of :func:`linearity.model.pulley.pulley_summary` over the joint limits).  A
+    spring's ``wrap_allowance``, the cable as cut, which a design writes; without it the one of
+    :func:`linearity.model.pulley.pulley_summary` over the joint limits).  A
     swivel pulley: a sphere of the pulley's radius at P instead (:func:`_swivel_tendon`)."""
     for i, s in enumerate(springs):
         a, d = f"spring{i + 1}_a", f"spring{i + 1}_b"
