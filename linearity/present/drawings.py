@@ -575,8 +575,8 @@ def write_drawings(drawings: Sequence[LinkDrawing], path_of: Callable[[str], Pat
 
 def design_drawings(res, rep: dict) -> list[LinkDrawing]:
     """The drawings of a design with catalogue parts (``rep["bom"]``; none without): the bom's
-    pulley mounts and the other designed springs in use, at payload level 1 (an adjustable
-    design's points may differ at the other levels: each level's bom gives them).  Records the file
+    pulley mounts and the other designed springs in use, at payload level 1, and an adjustable
+    design's points of the other levels where they move (:func:`add_level_points`).  Records the file
     names in ``rep["drawings"]`` (relative to the design folder)."""
     from ..design.parts import realise_springs
     bom = rep.get("bom") or []
@@ -589,7 +589,38 @@ def design_drawings(res, rep: dict) -> list[LinkDrawing]:
     out = link_drawings(pr.robot, bom, others, region=np.asarray(pr.index.region, float),
                         title=f"{rep.get('model', pr.robot.name)}, design '{rep.get('design', '')}'")
     if getattr(pr, "adjusted", False):
+        moved = add_level_points(out, pr.robot, [lv.get("bom") or [] for lv in (rep.get("payload") or {}).get(
+            "levels", [])])
+        note = ("the cables and bodies at payload level 1; an adjusted point at level k is drawn and listed as "
+                "its tag with 'Lk'" if moved else "every level's points coincide with level 1's")
         for d in out:
-            d.notes.append("points at payload level 1 (an adjusted point moves between levels: see each level's bom)")
+            d.notes.append(note)
     rep["drawings"] = [d.file for d in out]
     return out
+
+
+def add_level_points(drawings: list[LinkDrawing], robot, level_boms: Sequence[Sequence[dict]],
+                     tol: float = 1e-4) -> int:
+    """Add to ``drawings`` (from :func:`link_drawings` on level 1's bom) every hook, pulley and
+    anchor of levels 2, 3, … (``level_boms[k]``, the bom of level k + 1) that lies more than
+    ``tol`` m from level 1's, tagged ``A1 L3`` and the like, with its bracket; the count added."""
+    from ..model.collision import load_collision
+    if len(level_boms) < 2:
+        return 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cm = load_collision(robot)
+    by_link = {d.link: d for d in drawings}
+    added = 0
+    for lev, bom in enumerate(level_boms[1:], start=2):
+        for i, (e, e1) in enumerate(zip(bom, level_boms[0]), start=1):
+            for tag, key, link in (("H", "hook", "body_link"), ("P", "pulley", "body_link"),
+                                   ("A", "anchor", "anchor_link")):
+                x = np.asarray(e[key], float)
+                d = by_link.get(int(e[link]))
+                if d is None or np.linalg.norm(x - np.asarray(e1[key], float)) <= tol:
+                    continue
+                foot, length = _bracket(cm.hulls[d.link], x)
+                d.points.append(MountPoint(f"{tag}{i} L{lev}", e["spring"], x, foot, length))
+                added += 1
+    return added

@@ -164,7 +164,7 @@ def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, cap
     assert anchors[0] != anchors[-1]
     assert all(set(BOM_KEYS) <= set(lv["bom"][0]) for lv in levels)
     urdf = next((tmp_path / "o").glob("*.urdf"))
-    for i, lv in enumerate(levels):
+    for lv in levels:
         springs = load_springs(tmp_path / "o" / lv["springs"])
         assert springs[0].mount == "pulley" and springs[0].point.tolist() == lv["bom"][0]["anchor"]
         pl = r.report["payload"]
@@ -173,6 +173,21 @@ def test_adjustable_design_gives_every_levels_bom_and_springs_file(tmp_path, cap
                      "--region=-1:1,-1:1,-1:1", "--json"]) == 0
         d = json.loads(capsys.readouterr().out)
         assert d["springs_evaluation"]["exact"] and d["LE"] == pytest.approx(lv["LE_after"], rel=1e-9)
+    # the drawings show every level's anchor where it moved, with its bracket
+    from linearity.model.collision import load_collision
+    from linearity.present.drawings import design_drawings
+    drawings = {dr.link: dr for dr in design_drawings(r.result, r.report)}
+    tags = {p.tag: p for p in drawings[1].points}
+    cm = load_collision(r.result.problem.robot)
+    for k, lv in enumerate(levels[1:], start=2):
+        a = np.asarray(lv["bom"][0]["anchor"], float)
+        if np.linalg.norm(a - np.asarray(anchors[0], float)) > 1e-4:
+            pt = tags[f"A1 L{k}"]
+            assert pt.point.tolist() == a.tolist()
+            from linearity.design.geometry import bracket_length
+            assert pt.bracket == pytest.approx(bracket_length(cm.hulls[1], a), abs=1e-9)
+    assert "A1 L3" in tags and "A1 L2" not in {p.tag for p in drawings[0].points}
+    assert any("Lk" in n for n in drawings[1].notes)
 
 
 def test_max_joint_load_is_a_constraint_of_both_stages(tmp_path):
