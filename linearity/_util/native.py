@@ -13,6 +13,13 @@ loaded (:func:`linearity._util.ipopt.nlp_solver` and each parallel worker call i
 who sets ``OPENBLAS_NUM_THREADS`` or ``OMP_NUM_THREADS`` keeps their choice.  NumPy's own
 OpenBLAS (``scipy_openblas``, other symbol names) is left alone.
 
+**NumPy's BLAS in the geometry checks.**  NumPy's own OpenBLAS also starts one thread per core,
+and switches to them at a size: the collision bound's products of 512 configurations by a
+hull's 200-440 faces (an inner dimension of 3) crossed it.  On a machine with other work those
+threads waited for each other: 512 rows took 250 ms where 256 took 8 ms, and the UR5 catalogue
+layout's checks 10.9 s where one thread took 2.5 s.  :func:`numpy_blas_threads` sets it for a
+block and sets it back.
+
 **malloc.**  Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (and a
 ``LocalCluster`` puts it into the environment of the process that made it, so every process
 started there after inherits it).  A fixed threshold turns off glibc's dynamic mmap threshold:
@@ -121,3 +128,51 @@ def solver_malloc() -> Iterator[None]:
     finally:
         mallopt(_M_MMAP_THRESHOLD, _env_bytes("MALLOC_MMAP_THRESHOLD_"))
         mallopt(_M_TRIM_THRESHOLD, _env_bytes("MALLOC_TRIM_THRESHOLD_"))
+
+
+_NUMPY_BLAS: list = []   # [(set, get)] of NumPy's OpenBLAS once looked up, or [None]
+_NUMPY_SYMBOLS = (("scipy_openblas_set_num_threads64_", "scipy_openblas_get_num_threads64_"),
+                  ("scipy_openblas_set_num_threads", "scipy_openblas_get_num_threads"),
+                  ("openblas_set_num_threads64_", "openblas_get_num_threads64_"))
+
+
+def _numpy_blas():
+    """(set, get) of NumPy's bundled OpenBLAS thread count, or None (another BLAS, no /proc)."""
+    if not _NUMPY_BLAS:
+        found = None
+        try:
+            with open("/proc/self/maps") as f:
+                paths = {ln.rsplit(" ", 1)[-1].strip() for ln in f if "openblas" in ln.lower()}
+        except OSError:
+            paths = set()
+        for p in sorted(x for x in paths if "numpy" in x.lower()):
+            with contextlib.suppress(OSError):
+                lib = ctypes.CDLL(p)
+                for set_name, get_name in _NUMPY_SYMBOLS:
+                    if hasattr(lib, set_name) and hasattr(lib, get_name):
+                        found = (getattr(lib, set_name), getattr(lib, get_name))
+                        break
+            if found:
+                break
+        _NUMPY_BLAS.append(found)
+    return _NUMPY_BLAS[0]
+
+
+@contextlib.contextmanager
+def numpy_blas_threads(n: int = 1) -> Iterator[None]:
+    """NumPy's OpenBLAS on ``n`` threads inside the block, its count before after it (a no-op
+    without NumPy's OpenBLAS)."""
+    fns = _numpy_blas()
+    if fns is None:
+        yield
+        return
+    set_n, get_n = fns
+    before = int(get_n())
+    if before == n:
+        yield
+        return
+    set_n(n)
+    try:
+        yield
+    finally:
+        set_n(before)

@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from .._util.native import numpy_blas_threads
+
 #: radius (m) of the capsules that stand in for a link without collision geometry
 DEFAULT_CAPSULE_RADIUS = 0.03
 #: points on a circle when a curved primitive is replaced by a polytope (circumscribed)
@@ -257,6 +259,12 @@ def segment_lower_bound(hull: LinkHull, R: np.ndarray, p: np.ndarray, A: np.ndar
     this bounds a long segment passing beside the hull, whose ends straddle every face's
     plane (there the faces alone give nothing).  The larger of the two (less 1e-12 m for
     rounding) is returned; computed :data:`BOUND_ROWS` configurations at a time."""
+    with numpy_blas_threads(1):   # the small products waited for NumPy's BLAS threads (see _util.native)
+        return _lower_bound(hull, R, p, A, D, radius)
+
+
+def _lower_bound(hull: LinkHull, R: np.ndarray, p: np.ndarray, A: np.ndarray, D: np.ndarray,
+                 radius: float) -> np.ndarray:
     out = np.empty(len(A))
     V = np.asarray(hull.vertices, float)
     c = V.mean(axis=0)

@@ -81,3 +81,26 @@ def test_solver_malloc_calls_glibc(monkeypatch):
     sol, info = run(nlp_solver("probe", x, ca.sumsqr(x - 1)), x0=[0, 0])
     assert info.success and abs(float(sol["x"][0]) - 1) < 1e-8
     assert got == [1, 1, 1, 1]
+
+
+def test_numpy_blas_threads_sets_and_restores():
+    from linearity._util import native
+    import numpy as np
+    np.ones((2, 2)) @ np.ones((2, 2))
+    fns = native._numpy_blas()
+    if fns is None:
+        pytest.skip("NumPy without its bundled OpenBLAS")
+    set_n, get_n = fns
+    before = int(get_n())
+    with native.numpy_blas_threads(1):
+        assert int(get_n()) == 1
+    assert int(get_n()) == before
+    set_n(2)
+    try:
+        if int(get_n()) != 2:       # capped (one core)
+            return
+        with native.numpy_blas_threads(1):
+            assert int(get_n()) == 1
+        assert int(get_n()) == 2
+    finally:
+        set_n(before)
