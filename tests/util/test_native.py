@@ -84,8 +84,9 @@ def test_solver_malloc_calls_glibc(monkeypatch):
 
 
 def test_numpy_blas_threads_sets_and_restores():
-    from linearity._util import native
     import numpy as np
+
+    from linearity._util import native
     np.ones((2, 2)) @ np.ones((2, 2))
     fns = native._numpy_blas()
     if fns is None:
