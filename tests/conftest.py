@@ -22,6 +22,12 @@ if os.environ.get("PYTHONDONTWRITEBYTECODE") and "PYTHONPYCACHEPREFIX" not in os
     del os.environ["PYTHONDONTWRITEBYTECODE"]
     sys.pycache_prefix, sys.dont_write_bytecode = str(_prefix), False
 
+# One BLAS thread in every process of the suite (this one, its workers, the commands it runs):
+# the suite runs two workers on two cores, and BLAS threads on top of them only wait for each
+# other (linearity/_util/native.py measured it: 30x slower blocks of small products on a busy
+# machine).  A value set outside is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 # The suite's parallel runs are tiny on purpose; they must still go through the workers, not
 # the serial fallback for work too short to pay (tests/util/test_parallel.py tests that one).
 os.environ["LINEARITY_MIN_PARALLEL_S"] = "0"

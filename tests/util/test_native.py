@@ -71,7 +71,8 @@ def test_solver_malloc_calls_glibc(monkeypatch):
     from linearity._util import native
     got: list[int] = []
     real = native._mallopt()
-    assert real is not None
+    if real is None:
+        pytest.skip("no glibc mallopt")
     monkeypatch.setattr(native, "_mallopt", lambda: (lambda p, v: got.append(real(p, v)) or 1))
     monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
     import casadi as ca
