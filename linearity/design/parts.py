@@ -20,8 +20,11 @@ from typing import Any
 import numpy as np
 
 from .._util.errors import UserError
+from ..model.collision import load_collision
 from .bodies import body_params
+from .geometry import bracket_length
 from .hardware import MODEL as HARDWARE_MODEL
+from .hardware import spring_hardware
 from .hooks import HookProblem, describe
 from .realised import realise_springs
 from .spec import BodySpec, build_index
@@ -200,9 +203,6 @@ def fixed_rate_spec(spec, res, choices: list[Choice]):
 
 def _hardware(res, ch: Choice, s, sp, centre) -> list:
     """The pulley blocks and brackets of spring ``ch`` (:func:`linearity.design.hardware.spring_hardware`)."""
-    from ..model.collision import load_collision
-    from .geometry import bracket_length
-    from .hardware import spring_hardware
     robot = res.problem.robot
     body_from = sp.body == "from"
     body_link, anchor_link = (s.from_link, s.link) if body_from else (s.link, s.from_link)
