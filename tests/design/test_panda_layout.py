@@ -41,7 +41,7 @@ def _tangent_arc(h: np.ndarray, a: np.ndarray, rho: float, n: np.ndarray) -> flo
 def test_panda_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     """Every limit holds at every payload level (bodies, own links, spring pairs); every hook
     holds with its cable on the pulley in every configuration of the final check; expected LE
-    2158.28 → 783.64 over 0-3 kg (−63.69 %); the parts and their hardware 2.185 kg on the arm,
+    2158.28 → 783.83 over 0-3 kg (−63.68 %); the parts and their hardware 1.856 kg on the arm,
     within 20 % of the arm's moving mass (from the model); sh's wrap arc within its limits and
     its cable in the pulley's plane over 20,000 uniform random configurations, the arc rebuilt
     here from the tangent points."""
@@ -55,12 +55,12 @@ def test_panda_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     assert v["smallest_margin"]["margin"] > 0
     assert all(p["hook"]["breaks"] is None and p["hook"]["cable_off_pulley"] == 0 for p in rep["parts"])
     assert [(b["spring"], b["part"], b["count"], b["ratio"]) for b in rep["bom"]] == \
-        [("sh", "9654K841", 4, 3.0), ("el", "9044K431", 4, 2.0)]
+        [("sh", "5108N91", 4, 2.0), ("el", "9044K431", 4, 2.0)]
     assert rep["payload"]["LE_expected_before"] == pytest.approx(2158.279, abs=1e-3)
-    assert rep["payload"]["reduction_pct"] == pytest.approx(63.691, abs=0.01)     # measured 63.6914
+    assert rep["payload"]["reduction_pct"] == pytest.approx(63.683, abs=0.01)     # measured 63.6827
     model = res.problem.robot.model
     arm = sum(model.inertias[k].mass for k in range(1, model.njoints))            # 16.82 kg
-    assert rep["added_mass"] == pytest.approx(2.185, abs=0.005)                   # measured 2.1849
+    assert rep["added_mass"] == pytest.approx(1.856, abs=0.005)                   # measured 1.8558
     assert rep["added_mass"] <= 0.2 * arm
 
     names = [rec["spec"].name for rec in res.problem.springs]
