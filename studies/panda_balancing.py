@@ -18,7 +18,7 @@ RMS gravity torque left on each joint and PD PI from MuJoCo, as in ur5_balancing
 on joints 2 and 4, the joints the springs act across).
 
 Run: ``python studies/panda_balancing.py [--out DIR] [--json] [--no-sim] [--no-payload] [--buildable]
-[--catalogue [--samples N]]``.
+[--catalogue [--which fixed|layout] [--samples N]]``.
 """
 from __future__ import annotations
 
@@ -41,7 +41,8 @@ BUILDABLE_DESIGNS = [("buildable fixed", "panda_payload_buildable_fixed.toml"),
                      ("buildable adjustable", "panda_payload_buildable_adjustable.toml")]
 #: catalogue design over the rated payload (issue 29): built-in catalogue parts behind pulleys on the
 #: buildable fixed layout; only with --catalogue, which runs it alone (studies/_catalogue.py)
-CATALOGUE_DESIGNS = [("catalogue fixed", "panda_payload_catalogue_fixed.toml")]
+CATALOGUE_DESIGNS = [("catalogue fixed", "panda_payload_catalogue_fixed.toml"),
+                     ("catalogue layout", "panda_payload_catalogue_layout.toml")]
 #: the joints the springs act across (sh across joint 2, el across joint 4): the torque target's joints
 CATALOGUE_TARGET_JOINTS = (2, 4)
 DESIGNS = [("counterweights", "panda_balance_counterweights.toml"),
@@ -77,13 +78,16 @@ def main() -> int:
     p.add_argument("--catalogue", action="store_true",
                    help="only the catalogue designs (parts behind pulleys, issue 29): per payload level LE, the RMS "
                         "torque left per joint and PD PI from MuJoCo (minutes)")
+    p.add_argument("--which", choices=["fixed", "layout"], default=None,
+                   help="with --catalogue: only this catalogue design (layout: the buildable layout for fixed pulleys)")
     p.add_argument("--samples", type=int, default=Cat.SAMPLES,
                    help=f"configurations for the RMS torque of --catalogue (default {Cat.SAMPLES})")
     args = p.parse_args()
     if args.samples < 2:
         p.error(f"--samples {args.samples}: give at least 2 configurations")
     if args.catalogue:
-        cat = Cat.run_catalogue(CATALOGUE_DESIGNS, GAINS, STEP_DEG, 3.0, Path(args.out),
+        designs = [d for d in CATALOGUE_DESIGNS if args.which is None or d[0] == f"catalogue {args.which}"]
+        cat = Cat.run_catalogue(designs, GAINS, STEP_DEG, 3.0, Path(args.out),
                                 target_joints=CATALOGUE_TARGET_JOINTS, simulate_runs=not args.no_sim,
                                 samples=args.samples)
         U.emit(args, {"catalogue": {k: v for k, v in cat.items() if k != "text"}}, cat["text"].lstrip("\n"))

@@ -95,7 +95,7 @@ def test_ur5_catalogue_study_table_matches_its_reports(tmp_path):
 
 @pytest.mark.slow
 def test_panda_catalogue_study_json_matches_its_report(tmp_path):
-    """``panda_balancing.py --catalogue --json``: per level the LE of report.json, the original arm's
+    """``panda_balancing.py --catalogue --which layout --json`` (the buildable layout): per level the LE of report.json, the original arm's
     RMS torque from Pinocchio and the design's from MuJoCo on the written files."""
     pytest.importorskip("mujoco")
     from linearity._util.pin import pin
@@ -105,21 +105,22 @@ def test_panda_catalogue_study_json_matches_its_report(tmp_path):
     from linearity.present.export.mjcf_torque import mujoco_static_torques, sobol_configurations
 
     env = dict(os.environ, MPLBACKEND="Agg")
-    p = subprocess.run([sys.executable, str(STUDIES / "panda_balancing.py"), "--catalogue", "--no-sim", "--json",
-                        "--samples", str(SAMPLES), "--out", str(tmp_path)], cwd=ROOT, env=env,
+    p = subprocess.run([sys.executable, str(STUDIES / "panda_balancing.py"), "--catalogue", "--which", "layout",
+                        "--no-sim", "--json", "--samples", str(SAMPLES), "--out", str(tmp_path)], cwd=ROOT, env=env,
                        capture_output=True, text=True, timeout=900)
     assert p.returncode == 0, p.stderr[-2000:]
     cat = json.loads(p.stdout)["catalogue"]
     assert cat["samples"] == SAMPLES and cat["target_joints"] == [2, 4]
-    d = cat["designs"]["catalogue fixed"]
-    folder = tmp_path / "payload_catalogue_fixed"
+    assert list(cat["designs"]) == ["catalogue layout"]
+    d = cat["designs"]["catalogue layout"]
+    folder = tmp_path / "payload_catalogue_layout"
     rep = json.loads((folder / "report.json").read_text())
     pl = rep["payload"]
     assert d["reduction_pct"] == pytest.approx(pl["reduction_pct"], rel=1e-12)
     q = sobol_configurations(np.asarray(rep["region"]), SAMPLES, 0)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        urdf = load_robot(str(folder / "panda_payload_catalogue_fixed.urdf"), lock=rep["locked"])
+        urdf = load_robot(str(folder / "panda_payload_catalogue_layout.urdf"), lock=rep["locked"])
         panda = load_robot("panda")
     assert len(d["levels"]) == len(pl["levels"]) == 7
     for row, lv in zip(d["levels"], pl["levels"]):
