@@ -268,13 +268,12 @@ UR5_LAYOUT = DESIGN.parent / "ur5_payload_catalogue_layout.toml"
 def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     """studies/designs/ur5_payload_catalogue_layout.toml (docs/springs.md), with each spring's
     mounting hardware (pulley blocks, brackets) carried as fixed masses in the re-solve: every
-    limit holds at every level, bodies included; the expected LE over the payload 93.97 % below
-    the original's (the 95 % target is MISSED: every anchor ends at its rail's end in the re-solve,
-    and a longer lever breaks a wrap or a body fit, the hooks being chosen before the re-solve);
-    the parts plus the hardware on the arm 4.58 kg, 24.9 % of the arm's 18.4 kg (the 20 % target,
-    3.68 kg, is MISSED by 0.90 kg); and the cable of fa (the tightest wrap: its anchor across
-    two joints) stays on its pulley over 20,000 uniform random configurations (an independent
-    sample, the arc built from the tangents)."""
+    limit holds at every level, bodies included; the expected LE over the payload ≥ 95 % below
+    the original's (95.09 % measured); the parts plus the hardware on the arm 4.74 kg, 25.8 % of
+    the arm's 18.4 kg (the 20 % target, 3.68 kg, is MISSED by 1.06 kg: fa's part and its 0.46 m
+    hook outrigger, the seven pulley blocks); and the cable of fa (the tightest wrap: its anchor
+    across two joints) stays on its pulley over 20,000 uniform random configurations (an
+    independent sample, the arc built from the tangents)."""
     import pinocchio as pin
 
     from linearity.design.realised import realise_springs
@@ -283,10 +282,10 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     v = rep["limits_check"]
     assert v["all_hold"] and v["geometry_checked"] and not v["violations"]
     assert v["smallest_margin"]["margin"] > 0
-    assert rep["payload"]["reduction_pct"] >= 93.9                # measured 93.97 % (target 95 %: missed)
+    assert rep["payload"]["reduction_pct"] >= 95.0                # measured 95.09 %
     assert all(p["hook"]["breaks"] is None and p["hook"]["cable_off_pulley"] == 0 for p in rep["parts"])
     on_arm = rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"]
-    assert on_arm <= 4.60      # measured 2.94 + 1.64 = 4.58 kg: 24.9 % of the UR5's 18.4 kg (target 20 %: missed)
+    assert on_arm <= 4.76      # measured 3.03 + 1.71 = 4.74 kg: 25.8 % of the UR5's 18.4 kg (target 20 %: missed)
     names = [rec["spec"].name for rec in res.problem.springs]
     s = realise_springs(res)[names.index("fa")]
     assert s.mount == "pulley" and s.body == "to" and (s.from_link, s.link) == (1, 3)
