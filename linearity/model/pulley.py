@@ -403,15 +403,12 @@ def region_samples(robot, region, n: int = 512, seed: int = 7) -> np.ndarray:
 
 def anchor_positions(robot, spring: Spring, Q) -> np.ndarray:
     """A − P (npts, 3) in the body link's frame at the configurations ``Q``."""
-    from .springs import points_in_from_frame, relative_transform
+    from .springs import points_in_from_frame, relative_transforms
     bl, al = body_link(robot, spring), anchor_link(robot, spring)
     if spring.body == "from":
         return points_in_from_frame(robot, bl, al, _anchor(spring), Q) - spring.pulley
-    out = []
-    for q in np.atleast_2d(Q):       # A on the proximal link, seen from the distal one
-        R, p = relative_transform(robot, al, bl, q)
-        out.append(R.T @ (_anchor(spring) - p) - spring.pulley)
-    return np.array(out)
+    R, p = relative_transforms(robot, al, bl, np.atleast_2d(Q))   # A on the proximal link, seen from the distal
+    return np.einsum("ski,sk->si", R, _anchor(spring) - p) - spring.pulley
 
 
 def pulley_summary(robot, spring: Spring, region, Q=None) -> dict:

@@ -694,6 +694,15 @@ def relative_transform(robot, from_link: int, link: int, q) -> tuple[np.ndarray,
     return np.array(Mij.rotation), np.array(Mij.translation)
 
 
+def relative_transforms(robot, from_link: int, link: int, Q) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`relative_transform` at every row of ``Q`` at once: ``R`` (S, 3, 3), ``p`` (S, 3),
+    composed along the path in numpy (the images of the origin and of the three unit vectors)."""
+    chain = _path_chain(robot, from_link, link)
+    p = _chain_points(chain, np.zeros(3), Q)
+    cols = [_chain_points(chain, e, Q) - p for e in np.eye(3)]
+    return np.stack(cols, axis=2), p
+
+
 def points_in_from_frame(robot, from_link: int, link: int, d, Q) -> np.ndarray:
     """Positions (npts, 3) in ``B_i`` (``from_link``; base for 0) of the point ``d`` of ``B_j``
     (``link``) at the configurations ``Q`` (npts × N), composed along the path in numpy."""

@@ -686,3 +686,23 @@ def test_one_stiffness_limit_in_both_file_formats(tmp_path):
     with pytest.raises(UserError, match=r"springs\[0\]\.stiffness.*above 1e\+09 N/m"):
         loads_design('model = "planar_3r"\n[[springs]]\nto = 2\nstiffness = [0, 2e9]\nat_from = [0, 0, 0]\n'
                      'at_to = [0, 0, 0]\n')
+
+
+@pytest.mark.parametrize("name, pairs", [("ur5", [(0, 2), (1, 3), (2, 3)]), ("panda", [(0, 4), (1, 2), (3, 4)])])
+def test_relative_transforms_at_many_configurations_equal_pinocchios(name, pairs):
+    """The numpy chain of relative_transforms against Pinocchio's forward kinematics one
+    configuration at a time (relative_transform)."""
+    import warnings
+
+    from linearity.model.robot import load_robot
+    from linearity.model.springs import relative_transform, relative_transforms
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        robot = load_robot(name)
+    Q = np.random.default_rng(7).uniform(robot.lower, robot.upper, size=(40, robot.n))
+    for a, b in pairs:
+        R, p = relative_transforms(robot, a, b, Q)
+        for k, q in enumerate(Q):
+            R1, p1 = relative_transform(robot, a, b, q)
+            np.testing.assert_allclose(R[k], R1, atol=1e-13)
+            np.testing.assert_allclose(p[k], p1, atol=1e-13)
