@@ -246,7 +246,7 @@ def test_static_torque_with_the_pulley_law_moves_by_at_most_the_pulley_error(box
     pull, computed here at the static-torque configurations."""
     from linearity.design.parts import realise_springs
     from linearity.design.torques import torque_configurations
-    from linearity.model.pulley import pulley_force, wrap_allowance
+    from linearity.model.pulley import pulley_forces, wrap_allowance
     from linearity.model.springs import spring_force
     res = box_run.result
     lv = box_run.report["static_torque"]["levels"][0]
@@ -256,7 +256,7 @@ def test_static_torque_with_the_pulley_law_moves_by_at_most_the_pulley_error(box
     d = np.zeros((len(Q), robot.n))
     for s in realise_springs(res):
         w0 = wrap_allowance(robot, s, region, Q=Q)
-        d += np.array([pulley_force(robot, s, q, w0) - spring_force(robot, [s.ideal()], q) for q in Q])
+        d += pulley_forces(robot, s, Q, w0) - np.array([spring_force(robot, [s.ideal()], q) for q in Q])
     gap = np.abs(np.array(lv["rms_after_pulley_law"]) - np.array(lv["rms_after"]))
     assert np.all(gap <= np.abs(d).max(axis=0) + 1e-12) and gap.max() > 0
     assert lv["rms_all_after_pulley_law"] > 0 and np.all(np.isfinite(lv["rms_after_pulley_law"]))
