@@ -25,9 +25,9 @@ block and sets it back.
 started there after inherits it).  A fixed threshold turns off glibc's dynamic mmap threshold:
 each of IPOPT's large temporary arrays is then mapped and unmapped afresh, and the same starts
 took 21-26 % longer (on Dask's workers, and on this toolkit's own after a ``LocalCluster``).
-:func:`solver_malloc` raises the thresholds while a solve runs, and sets the ones of the
-environment back afterwards; without such variables (glibc's own dynamic thresholds) it does
-nothing.
+:func:`solver_malloc` raises the thresholds while a solve (or a parallel task: the sweep's
+simulations lost as much) runs, and sets the ones of the environment back afterwards; without
+such variables (glibc's own dynamic thresholds) it does nothing.
 """
 from __future__ import annotations
 

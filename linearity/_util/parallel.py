@@ -36,6 +36,7 @@ from typing import Any
 
 from . import interrupts
 from .errors import UserError
+from .native import solver_malloc
 
 _NO_SHARED = object()
 _POLL_S = 0.1   # how often a waiting parent looks for Ctrl-C (s)
@@ -138,13 +139,19 @@ def batch_size(item_s: float, n: int, workers: int) -> int:
 
 
 def _batch_shared(fn: Callable, shared: Any, batch: list) -> tuple[list, float]:
-    t = time.perf_counter()
-    return [fn(shared, x) for x in batch], time.perf_counter() - t
+    """One task on a worker: ``fn(shared, x)`` for each item, and the seconds it took; glibc's
+    malloc on its own thresholds meanwhile (a Dask worker's fixed one slowed the work by a
+    fifth: :func:`linearity._util.native.solver_malloc`)."""
+    with solver_malloc():
+        t = time.perf_counter()
+        return [fn(shared, x) for x in batch], time.perf_counter() - t
 
 
 def _batch_plain(fn: Callable, batch: list) -> tuple[list, float]:
-    t = time.perf_counter()
-    return [fn(x) for x in batch], time.perf_counter() - t
+    """:func:`_batch_shared` without shared data."""
+    with solver_malloc():
+        t = time.perf_counter()
+        return [fn(x) for x in batch], time.perf_counter() - t
 
 
 def _batched_map(fn, items, shared, jobs, scheduler, progress, on_result) -> list:
