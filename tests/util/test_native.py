@@ -106,3 +106,20 @@ def test_numpy_blas_threads_sets_and_restores():
         assert int(get_n()) == 2
     finally:
         set_n(before)
+
+
+def test_a_parallel_task_runs_with_the_thresholds_raised(monkeypatch):
+    """A batch of sweep points or design starts on a worker (parallel._batch_plain/_shared)."""
+    from linearity._util import native, parallel
+    calls: list = []
+    monkeypatch.setattr(native, "_mallopt", lambda: (lambda p, v: calls.append((p, v)) or 1))
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "65536")
+    seen: list = []
+
+    def square(x):
+        seen.append(len(calls))
+        return x * x
+    out, _ = parallel._batch_plain(square, [2, 3])
+    assert out == [4, 9] and seen == [2, 2] and len(calls) == 4
+    out, _ = parallel._batch_shared(lambda k, x: k * x, 10, [1, 2])
+    assert out == [10, 20] and len(calls) == 8
