@@ -154,6 +154,65 @@ def spring_catalogue(spec, sp) -> list:
         raise CatalogueError(f"{sp.label}: {e}") from None
 
 
+#: rounds of :func:`refit_hooks` and the re-solve after the first one (a hook the re-solve broke
+#: is searched again on the re-solved design, which is then solved again with its hardware there)
+HOOK_ROUNDS = 2
+
+
+def _hook_others(res, choices: list[Choice], skip: int) -> list[tuple]:
+    """The lines of every used spring of ``res`` (level 0) and the bodies of ``choices`` but
+    spring ``skip``'s: what one spring's body keeps clear of."""
+    from ..model.pulley import bundle_radius
+    pr = res.problem
+    springs = res.spring_objects(0)
+    out = [(s.from_link, s.link, s.point_prev, s.point, rec["spec"].radius, f"spring {rec['spec'].name}")
+           for i, (s, rec, d) in enumerate(zip(springs, pr.springs, res.springs())) if d["used"] and i != skip]
+    for ch in choices:
+        if ch.index == skip:
+            continue
+        sp = pr.springs[ch.index]["spec"]
+        hp = HookProblem(pr.robot, sp, [springs[ch.index]], np.asarray(pr.index.region, float),
+                         ch.chosen.body_length, bundle_radius(ch.chosen.part.outer_diameter or 0.0, ch.chosen.count),
+                         [], None)
+        H, E = hp.body_ends(ch.hook)
+        out.append((hp.link, hp.link, H, E, hp.radius, f"spring {sp.name}'s body"))
+    return out
+
+
+def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[Choice], bool]:
+    """Every chosen part's hook measured again on ``res`` (the design solved with the parts'
+    rates fixed, whose points moved from the continuous optimum the hooks were chosen at): its
+    fit (``hook_fit``, the margins the report gives) and line range on the design as solved;
+    with ``search``, a hook the re-solve broke is searched again in its box or rail for the
+    same part, and kept when it scores better.  Returns the choices and whether a hook moved."""
+    import dataclasses
+
+    from ..model.collision import load_collision
+    from ..model.pulley import bundle_radius
+    pr = res.problem
+    region = np.asarray(pr.index.region, float)
+    levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
+    per_level = [res.spring_objects(lev) for lev in range(levels)]
+    cm = load_collision(pr.robot)
+    out, moved = list(choices), False
+    for k, ch in enumerate(choices):
+        sp = pr.springs[ch.index]["spec"]
+        lines = [lv[ch.index] for lv in per_level]
+        hp = HookProblem(pr.robot, sp, lines, region, ch.chosen.body_length,
+                         bundle_radius(ch.chosen.part.outer_diameter or 0.0, ch.chosen.count),
+                         _hook_others(res, out, ch.index), cm)
+        fit = hp.evaluate(ch.hook)
+        if search and fit.score < 0 and sp.hook is not None and sp.hook[0] != "at":
+            found = hp.search()
+            if found.score > fit.score:
+                fit, moved = found, True
+        fit.breaks = describe(fit, sp)
+        fit.advice = hp.advice(fit) if fit.breaks else None
+        out[k] = dataclasses.replace(ch, hook=fit.hook, axis=fit.axis, hook_fit=fit,
+                                     d_range=_line_range(pr.robot, lines, region))
+    return out, moved
+
+
 def _resolve(spec, path: str) -> str:
     from pathlib import Path
     p = Path(path).expanduser()

@@ -454,6 +454,7 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
             if progress:
                 progress(note)
             choices = softer
+    res2, choices = _refit_hooks(spec, res2, choices, multistart, progress, **solve_options)
     if note:
         res2.warnings.append(note)
     res2.parts = choices
@@ -461,6 +462,25 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     if getattr(res, "joint_load", None) is not None:   # what max_joint_load cost the continuous optimum
         res2.joint_load_continuous = res.joint_load
     return res2
+
+
+def _refit_hooks(spec, res, choices: list, multistart, progress, **solve_options):
+    """The hooks measured on the design solved with the parts' rates fixed; a hook whose fit
+    the re-solve broke is searched again and the design solved again with its hardware there,
+    up to :data:`linearity.design.parts.HOOK_ROUNDS` times (:func:`~linearity.design.parts.refit_hooks`)."""
+    from .parts import HOOK_ROUNDS, refit_hooks
+    rounds = 0
+    while True:
+        choices, moved = refit_hooks(res, choices, search=rounds < HOOK_ROUNDS)
+        if not moved:
+            return res, choices
+        rounds += 1
+        if progress:
+            progress("the re-solve broke a hook's fit: hooks searched again ("
+                     + ", ".join(f"{c.name} [{', '.join(f'{v:.3g}' for v in c.hook)}]" for c in choices)
+                     + "); solving again")
+        res = solve(fixed_rate_spec(spec, res, choices), robot=res.problem.robot, index=res.problem.index,
+                    multistart=multistart, progress=progress, **solve_options)
 
 
 def _softer_parts(choices: list) -> list | None:

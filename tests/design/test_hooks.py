@@ -127,6 +127,46 @@ def test_hook_chosen_in_its_box_keeps_the_cable_on_the_pulley_over_20000_configu
     assert rep["hook"]["breaks"] is None and rep["hook"]["cable_off_pulley"] == 0
 
 
+def test_a_hook_the_re_solve_broke_is_searched_again_and_then_holds(box_run):
+    """refit_hooks on the solved design: the elbow's hook moved to a point of its box where the
+    cable leaves its pulley is measured as broken (without search, it stays), and with search a
+    hook is found again in the box whose cable stays on over 2,000 independent random
+    configurations (the explicit tangent construction)."""
+    import dataclasses
+
+    import pinocchio as pin
+
+    from linearity.design.parts import refit_hooks
+    res = box_run.result
+    k = next(i for i, c in enumerate(res.parts) if c.name == "elbow")
+    bad = list(res.parts)
+    bad[k] = dataclasses.replace(bad[k], hook=np.array([-0.4, 0.05, 0.0]))
+    kept, moved = refit_hooks(res, bad, search=False)
+    assert not moved and kept[k].hook_fit.margins["wrap"] < 0 and "wrap arc" in kept[k].hook_fit.breaks
+    assert np.allclose(kept[k].hook, [-0.4, 0.05, 0.0])
+    found, moved = refit_hooks(res, bad)
+    fit = found[k].hook_fit
+    assert moved and fit.score >= 0 and fit.breaks is None
+    kind, (blo, bhi) = res.problem.springs[res.parts[k].index]["spec"].hook
+    assert np.all(fit.hook >= np.array(blo) - 1e-12) and np.all(fit.hook <= np.array(bhi) + 1e-12)
+    spring = res.spring_objects(0)[res.parts[k].index]
+    lo, hi = np.asarray(res.problem.index.region, float).T
+    model = res.problem.robot.model
+    data = model.createData()
+    n = np.asarray(fit.axis, float)
+    rho = res.problem.springs[res.parts[k].index]["spec"].pulley_radius
+    arcs = []
+    for q in np.random.default_rng(2000).uniform(lo, hi, size=(2000, 3)):
+        pin.forwardKinematics(model, data, q)
+        a = data.oMi[1].actInv(data.oMi[2].act(np.asarray(spring.point, float))) - spring.point_prev
+        arcs.append(construct_arc(fit.hook - spring.point_prev, a - (a @ n) * n, rho, n))
+    arcs = np.array(arcs)
+    arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
+    assert arcs.min() >= WRAP_MARGIN - 1e-3 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-3
+    same, moved = refit_hooks(res, res.parts)        # the design's own hooks hold: nothing moves
+    assert not moved and all(np.allclose(a.hook, b.hook) for a, b in zip(same, res.parts))
+
+
 def test_body_clearance_against_brute_force_coal_at_2000_configurations():
     """A body on the UR5's upper arm: the static own-link distance (beyond the brackets) and the
     final check's smallest distance to every other link against coal at 2,000 random
