@@ -455,7 +455,9 @@ def parts_report(res) -> dict | None:
     tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
                                    "turnbuckle by the body length at a known pose (bom preset) removes it"}
+    from .energy import energy_report
     return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
+            "energy": energy_report(res, springs, bom),
             "pulley_law": pulley_law_le(res),
             "added_mass_parts": float(sum(c.chosen.mass for c in choices)),
             "added_mass_parts_on_arm": float(sum(e["mass"] for e in bom if e["body_link"] != 0)),

@@ -112,6 +112,25 @@ def mass_split(rep: dict) -> str:
             f" kg" + (f" (on the ground, not carried: {ground:.4g} kg)" if ground > 0 else ""))
 
 
+def energy_text(en: dict | None) -> list[str]:
+    """What the parts store and the spring mass that takes (:mod:`linearity.design.energy`)."""
+    if not en:
+        return []
+    out = [f"energy (wire F²/2k): the springs store up to {en['energy_max']:.4g} J (swing {en['swing']:.4g} J); "
+           f"these lines need ≥ {en['parts_mass_floor']:.3g} kg of parts from the catalogue (chosen: "
+           f"{en['parts_mass']:.3g} kg)"]
+    for r in en["springs"]:
+        out.append(f"  {r['spring']}: {r['energy_min']:.3g}…{r['energy_max']:.3g} J ({100 * r['capacity_used']:.3g} % "
+                   f"of its parts' capacity at its longest line), {r['density']:.3g} J/kg; the catalogue's best for "
+                   f"its load {r['best_density']:.3g} J/kg ({r['best_part']}): ≥ {r['mass_floor']:.3g} kg")
+    grav = ", ".join(f"{g['swing']:.3g} J at {g['mass']:g} kg" for g in en["gravity_swing"])
+    floor = min(g["mass_floor"] for g in en["gravity_swing"])
+    out.append(f"  the gravity potential (the design's masses) swings by {grav} over the region: springs that balance "
+               f"it exactly store at least that, ≥ {floor:.3g} kg at the catalogue's best "
+               f"{en['catalogue_best_density']:.3g} J/kg")
+    return out
+
+
 def parts_text(rep: dict) -> list[str]:
     """Catalogue parts: the bill of materials, each spring's alternatives, joint loads, tolerances."""
     if not rep.get("bom"):
@@ -125,6 +144,7 @@ def parts_text(rep: dict) -> list[str]:
                      f"parts {rep['LE_after']:.10g} ({rep['reduction_pct']:.4g} % lower); parts' mass "
                      f"{rep['added_mass_parts']:.4g} kg")
     lines += hardware_text(rep)
+    lines += energy_text(rep.get("energy"))
     for p in rep["parts"]:
         alts = "; ".join(f"{a['part']} × {a['count']} (ratio {a['ratio']:g}): LE {a['LE']:.6g}, {a['mass']:.3g} kg"
                          + ("" if a["cost"] is None else f", {a['cost']:.2f}") for a in p["alternatives"]) or "none"

@@ -327,6 +327,10 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     assert all(p["hook"]["breaks"] is None and p["hook"]["cable_off_pulley"] == 0 for p in rep["parts"])
     on_arm = rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"]
     assert on_arm <= 4.76      # measured 3.03 + 1.71 = 4.74 kg: 25.8 % of the UR5's 18.4 kg (target 20 %: missed)
+    en = rep["energy"]          # why: the parts store 344 J (113-116 J/kg); these lines need >= 1.99 kg of parts
+    assert 320.0 < en["energy_max"] < 370.0 and en["parts_mass_floor"] <= en["parts_mass"]
+    assert all(r["capacity_used"] <= 1.0 + 1e-9 for r in en["springs"])
+    assert en["gravity_swing"][0]["swing"] < en["swing"]    # the springs swing by more than the gravity they balance
     names = [rec["spec"].name for rec in res.problem.springs]
     s = realise_springs(res)[names.index("fa")]
     assert s.mount == "pulley" and s.body == "to" and (s.from_link, s.link) == (1, 3)
