@@ -937,11 +937,14 @@ def part_checks(res, level: int = 0) -> list[dict]:
             return sign * cable_angles(pr.robot, s, qq)
         lo, hi = wrap["arc_range"]
         arcs = arc_at(Q, 1.0)
+        where = []
         for sign, k in ((1.0, int(np.argmin(arcs))), (-1.0, int(np.argmax(arcs)))):
-            val, _ = _polish(lambda qq, sign=sign: arc_at(qq, sign), Q[k], region)
+            val, qx = _polish(lambda qq, sign=sign: arc_at(qq, sign), Q[k], region)
             lo, hi = (min(lo, val), hi) if sign > 0 else (lo, max(hi, -val))
+            where.append(np.asarray(qx, float).tolist())
         from ..model.pulley import WRAP_MARGIN
         wrap["arc_range"] = [lo, hi]
+        wrap["q_extremes"] = where          # where the smallest and the largest arc were found
         wrap["wrap_margin"] = float(min(lo - WRAP_MARGIN, math.pi - WRAP_MARGIN - hi))
         item: dict[str, Any] = {"spring": ch.index, "name": sp.name, "wrap": wrap,
                                 "mount_line": float(np.linalg.norm(s.pulley - s.hook)), "body_longest": longest,

@@ -108,6 +108,17 @@ class HookProblem:
         self.cm = cm
         self.Qc = sobol(self.region, CLEARANCE_POINTS, seed=2929)
 
+    def add_configurations(self, Q: np.ndarray) -> None:
+        """Configurations (rows, rad) where the design's final check found a limit broken: the
+        search measures the wrap arc and the body's clearance there too."""
+        from ..model.pulley import anchor_positions
+        Q = np.atleast_2d(np.asarray(Q, float))
+        if not len(Q):
+            return
+        self.Q = np.vstack([self.Q, Q])
+        self.Qc = np.vstack([self.Qc, Q])
+        self.A = [anchor_positions(self.robot, s, self.Q) for s in self.s_lev]
+
     # ---------------------------------------------------------------- the limits of one hook
     def axes(self, H: np.ndarray) -> list[np.ndarray]:
         """The pulley axes tried: ± the natural axis, or ± ``â × ĥ`` at the region's centre."""

@@ -179,12 +179,36 @@ def _hook_others(res, choices: list[Choice], skip: int) -> list[tuple]:
     return out
 
 
-def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[Choice], bool]:
+def final_misses(res, choices: list[Choice], levels: int) -> dict[int, list[list[float]]]:
+    """Per chosen spring, the configurations where the design's final check
+    (:func:`linearity.design.geometry.part_checks`, cached on ``res`` for the verdict) finds its
+    cable off its wrap limits or its body nearer a link or spring than ``clearance``: the places
+    the hook search's sample missed.  Sets ``res.parts`` to ``choices`` (what is checked)."""
+    from ..model.pulley import WRAP_MARGIN
+    from .geometry import GEOMETRY_TOL, part_checks
+    res.parts = choices
+    out: dict[int, list[list[float]]] = {}
+    for lev in range(levels):
+        for item in part_checks(res, lev):
+            sp = res.problem.springs[item["spring"]]["spec"]
+            qs = out.setdefault(item["spring"], [])
+            w = item["wrap"]
+            lo, hi = w["arc_range"]
+            if w["wrap_margin"] < -GEOMETRY_TOL:
+                qs.append(w["q_extremes"][0 if lo - WRAP_MARGIN < math.pi - WRAP_MARGIN - hi else 1])
+            qs += [b["q"] for b in item.get("body", []) if b["q"] is not None and sp.clearance is not None
+                   and b["distance"] < sp.clearance - GEOMETRY_TOL]
+    return out
+
+
+def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[Choice], list[Choice], bool]:
     """Every chosen part's hook measured again on ``res`` (the design solved with the parts'
-    rates fixed, whose points moved from the continuous optimum the hooks were chosen at): its
-    fit (``hook_fit``, the margins the report gives) and line range on the design as solved;
-    with ``search``, a hook the re-solve broke is searched again in its box or rail for the
-    same part, and kept when it scores better.  Returns the choices and whether a hook moved."""
+    rates fixed, whose points moved from the continuous optimum the hooks were chosen at), on
+    the search's configurations and on those where the design's final check finds a limit
+    broken (:func:`final_misses`): ``current``, the choices with that fit (``hook_fit``, the
+    margins the report gives) and their line ranges on the design as solved.  With ``search``,
+    a hook that breaks a limit is searched again in its box or rail for the same part and
+    proposed when it scores better.  Returns ``(current, proposed, moved)``."""
     import dataclasses
 
     from ..model.collision import load_collision
@@ -194,23 +218,33 @@ def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[C
     levels = len(pr.level_sigma) if getattr(pr, "adjusted", False) else 1
     per_level = [res.spring_objects(lev) for lev in range(levels)]
     cm = load_collision(pr.robot)
-    out, moved = list(choices), False
+    misses = final_misses(res, choices, levels)
+    current, proposed, moved = list(choices), list(choices), False
     for k, ch in enumerate(choices):
         sp = pr.springs[ch.index]["spec"]
         lines = [lv[ch.index] for lv in per_level]
         hp = HookProblem(pr.robot, sp, lines, region, ch.chosen.body_length,
                          bundle_radius(ch.chosen.part.outer_diameter or 0.0, ch.chosen.count),
-                         _hook_others(res, out, ch.index), cm)
-        fit = hp.evaluate(ch.hook)
+                         _hook_others(res, choices, ch.index), cm)
+        hp.add_configurations(np.array(misses.get(ch.index, []), float).reshape(-1, len(region)))
+        d_range = _line_range(pr.robot, lines, region)
+        fit = _described(hp, hp.evaluate(ch.hook), sp)
+        current[k] = proposed[k] = dataclasses.replace(ch, hook_fit=fit, d_range=d_range)
         if search and fit.score < 0 and sp.hook is not None and sp.hook[0] != "at":
+            hp.others = _hook_others(res, proposed, ch.index)
             found = hp.search()
             if found.score > fit.score:
-                fit, moved = found, True
-        fit.breaks = describe(fit, sp)
-        fit.advice = hp.advice(fit) if fit.breaks else None
-        out[k] = dataclasses.replace(ch, hook=fit.hook, axis=fit.axis, hook_fit=fit,
-                                     d_range=_line_range(pr.robot, lines, region))
-    return out, moved
+                proposed[k] = dataclasses.replace(ch, hook=found.hook, axis=found.axis,
+                                                  hook_fit=_described(hp, found, sp), d_range=d_range)
+                moved = True
+    return current, proposed, moved
+
+
+def _described(hp: HookProblem, fit, sp):
+    """``fit`` with the limit it breaks and the advice (:func:`describe`)."""
+    fit.breaks = describe(fit, sp)
+    fit.advice = hp.advice(fit) if fit.breaks else None
+    return fit
 
 
 def _resolve(spec, path: str) -> str:

@@ -465,22 +465,30 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
 
 
 def _refit_hooks(spec, res, choices: list, multistart, progress, **solve_options):
-    """The hooks measured on the design solved with the parts' rates fixed; a hook whose fit
-    the re-solve broke is searched again and the design solved again with its hardware there,
-    up to :data:`linearity.design.parts.HOOK_ROUNDS` times (:func:`~linearity.design.parts.refit_hooks`)."""
+    """The hooks measured on the design solved with the parts' rates fixed; while a hook breaks
+    a limit and a better one is found, the design is solved again with its hardware there, up
+    to :data:`linearity.design.parts.HOOK_ROUNDS` times
+    (:func:`~linearity.design.parts.refit_hooks`); the round whose worst hook scores best is kept."""
     from .parts import HOOK_ROUNDS, refit_hooks
-    rounds = 0
-    while True:
-        choices, moved = refit_hooks(res, choices, search=rounds < HOOK_ROUNDS)
+    best = None
+    for rounds in range(HOOK_ROUNDS + 1):
+        current, proposed, moved = refit_hooks(res, choices, search=rounds < HOOK_ROUNDS)
+        worst = min((c.hook_fit.score for c in current), default=0.0)
+        if best is None or worst > best[0]:
+            best = (worst, res, current)
         if not moved:
-            return res, choices
-        rounds += 1
+            break
         if progress:
-            progress("the re-solve broke a hook's fit: hooks searched again ("
-                     + ", ".join(f"{c.name} [{', '.join(f'{v:.3g}' for v in c.hook)}]" for c in choices)
+            progress("a hook breaks a limit on the design solved with the parts: hooks searched again ("
+                     + ", ".join(f"{c.name} [{', '.join(f'{v:.3g}' for v in c.hook)}]" for c in proposed)
                      + "); solving again")
+        choices = proposed
         res = solve(fixed_rate_spec(spec, res, choices), robot=res.problem.robot, index=res.problem.index,
                     multistart=multistart, progress=progress, **solve_options)
+    assert best is not None
+    _, res, choices = best
+    res.parts = choices
+    return res, choices
 
 
 def _softer_parts(choices: list) -> list | None:

@@ -84,7 +84,8 @@ def test_fixed_hook_that_lets_the_cable_leave_its_pulley_is_flagged():
     assert "a hook at [" in wrap[0]["hint"]                     # the point that would work
     assert any("wrap arc" in w for w in rep["warnings"])
     line = next(w for w in rep["warnings"] if w.startswith("spring 'elbow': its hook [-0.4, 0.05, 0]"))
-    assert "leaves the pulley in 125 of" in line and "a hook at [" in line and "\n" not in line
+    # 125 of the 513 search configurations, and the final check's smallest arc (refit_hooks adds it)
+    assert "leaves the pulley in 126 of" in line and "a hook at [" in line and "\n" not in line
     elbow = next(p for p in rep["parts"] if p["spring"] == "elbow")
     assert elbow["hook"]["breaks"] and elbow["hook"]["margins"]["wrap"] < 0
 
@@ -129,24 +130,26 @@ def test_hook_chosen_in_its_box_keeps_the_cable_on_the_pulley_over_20000_configu
 
 def test_a_hook_the_re_solve_broke_is_searched_again_and_then_holds(box_run):
     """refit_hooks on the solved design: the elbow's hook moved to a point of its box where the
-    cable leaves its pulley is measured as broken (without search, it stays), and with search a
-    hook is found again in the box whose cable stays on over 2,000 independent random
-    configurations (the explicit tangent construction)."""
+    cable leaves its pulley is measured as broken (without search, nothing is proposed), and
+    with search a hook is proposed in the box whose cable stays on over 2,000 independent
+    random configurations (the explicit tangent construction); the design's own hooks hold."""
+    import copy
     import dataclasses
 
     import pinocchio as pin
 
     from linearity.design.parts import refit_hooks
-    res = box_run.result
+    res = copy.copy(box_run.result)          # refit_hooks caches the final check on the result it measures
     k = next(i for i, c in enumerate(res.parts) if c.name == "elbow")
     bad = list(res.parts)
     bad[k] = dataclasses.replace(bad[k], hook=np.array([-0.4, 0.05, 0.0]))
-    kept, moved = refit_hooks(res, bad, search=False)
-    assert not moved and kept[k].hook_fit.margins["wrap"] < 0 and "wrap arc" in kept[k].hook_fit.breaks
-    assert np.allclose(kept[k].hook, [-0.4, 0.05, 0.0])
-    found, moved = refit_hooks(res, bad)
-    fit = found[k].hook_fit
-    assert moved and fit.score >= 0 and fit.breaks is None
+    current, proposed, moved = refit_hooks(copy.copy(res), bad, search=False)
+    assert not moved and proposed == current
+    assert current[k].hook_fit.margins["wrap"] < 0 and "wrap arc" in current[k].hook_fit.breaks
+    assert np.allclose(current[k].hook, [-0.4, 0.05, 0.0])
+    current, proposed, moved = refit_hooks(copy.copy(res), bad)
+    fit = proposed[k].hook_fit
+    assert moved and fit.score >= 0 and fit.breaks is None and current[k].hook_fit.score < 0
     kind, (blo, bhi) = res.problem.springs[res.parts[k].index]["spec"].hook
     assert np.all(fit.hook >= np.array(blo) - 1e-12) and np.all(fit.hook <= np.array(bhi) + 1e-12)
     spring = res.spring_objects(0)[res.parts[k].index]
@@ -163,8 +166,9 @@ def test_a_hook_the_re_solve_broke_is_searched_again_and_then_holds(box_run):
     arcs = np.array(arcs)
     arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
     assert arcs.min() >= WRAP_MARGIN - 1e-3 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-3
-    same, moved = refit_hooks(res, res.parts)        # the design's own hooks hold: nothing moves
-    assert not moved and all(np.allclose(a.hook, b.hook) for a, b in zip(same, res.parts))
+    current, proposed, moved = refit_hooks(copy.copy(res), res.parts)   # the design's own hooks hold
+    assert not moved and all(np.allclose(a.hook, b.hook) for a, b in zip(current, res.parts))
+    assert all(c.hook_fit.score >= 0 for c in current)
 
 
 def test_body_clearance_against_brute_force_coal_at_2000_configurations():
