@@ -223,11 +223,12 @@ def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[C
     for k, ch in enumerate(choices):
         sp = pr.springs[ch.index]["spec"]
         lines = [lv[ch.index] for lv in per_level]
-        hp = HookProblem(pr.robot, sp, lines, region, ch.chosen.body_length,
-                         bundle_radius(ch.chosen.part.outer_diameter or 0.0, ch.chosen.count),
-                         _hook_others(res, choices, ch.index), cm)
-        hp.add_configurations(np.array(misses.get(ch.index, []), float).reshape(-1, len(region)))
         d_range = _line_range(pr.robot, lines, region)
+        c = ch.chosen          # its longest body over the lines of the design as solved
+        body = c.part.free_length + d_range[1] / c.ratio - c.part.initial_tension / c.part.rate
+        hp = HookProblem(pr.robot, sp, lines, region, max(body, c.body_length),
+                         bundle_radius(c.part.outer_diameter or 0.0, c.count), _hook_others(res, choices, ch.index), cm)
+        hp.add_configurations(np.array(misses.get(ch.index, []), float).reshape(-1, len(region)))
         fit = _described(hp, hp.evaluate(ch.hook), sp)
         current[k] = proposed[k] = dataclasses.replace(ch, hook_fit=fit, d_range=d_range)
         if search and fit.score < 0 and sp.hook is not None and sp.hook[0] != "at":
