@@ -112,23 +112,34 @@ def mass_split(rep: dict) -> str:
             f" kg" + (f" (on the ground, not carried: {ground:.4g} kg)" if ground > 0 else ""))
 
 
+ENERGY_HEADERS = ["spring", "energy min (J)", "energy max (J)", "capacity used (%)", "J/kg", "best J/kg",
+                  "best part", "mass (kg)", "mass floor (kg)"]
+
+
+def energy_rows(en: dict) -> list[list]:
+    """Rows of :data:`ENERGY_HEADERS` from ``report["energy"]``."""
+    def g3(v: float) -> float:        # three figures: the inputs (catalogue loads, masses) carry no more
+        return float(f"{v:.3g}")
+    return [[r["spring"], g3(r["energy_min"]), g3(r["energy_max"]), g3(100 * r["capacity_used"]), g3(r["density"]),
+             g3(r["best_density"]), r["best_part"] or "-", g3(r["mass"]), g3(r["mass_floor"])] for r in en["springs"]]
+
+
+def energy_summary(en: dict) -> str:
+    """One sentence: what the springs store, the parts' mass floor and the gravity potential's swing."""
+    grav = ", ".join(f"{g['swing']:.3g} J at {g['mass']:g} kg" for g in en["gravity_swing"])
+    floor = min(g["mass_floor"] for g in en["gravity_swing"])
+    return (f"the springs store up to {en['energy_max']:.4g} J (swing {en['swing']:.4g} J; wire energy F²/2k): these "
+            f"lines need ≥ {en['parts_mass_floor']:.3g} kg of parts from the catalogue (chosen: {en['parts_mass']:.3g}"
+            f" kg); the gravity potential (the design's masses) swings by {grav} over the region, so springs that "
+            f"balance it exactly weigh ≥ {floor:.3g} kg at the catalogue's best "
+            f"{en['catalogue_best_density']:.3g} J/kg")
+
+
 def energy_text(en: dict | None) -> list[str]:
     """What the parts store and the spring mass that takes (:mod:`linearity.design.energy`)."""
     if not en:
         return []
-    out = [f"energy (wire F²/2k): the springs store up to {en['energy_max']:.4g} J (swing {en['swing']:.4g} J); "
-           f"these lines need ≥ {en['parts_mass_floor']:.3g} kg of parts from the catalogue (chosen: "
-           f"{en['parts_mass']:.3g} kg)"]
-    for r in en["springs"]:
-        out.append(f"  {r['spring']}: {r['energy_min']:.3g}…{r['energy_max']:.3g} J ({100 * r['capacity_used']:.3g} % "
-                   f"of its parts' capacity at its longest line), {r['density']:.3g} J/kg; the catalogue's best for "
-                   f"its load {r['best_density']:.3g} J/kg ({r['best_part']}): ≥ {r['mass_floor']:.3g} kg")
-    grav = ", ".join(f"{g['swing']:.3g} J at {g['mass']:g} kg" for g in en["gravity_swing"])
-    floor = min(g["mass_floor"] for g in en["gravity_swing"])
-    out.append(f"  the gravity potential (the design's masses) swings by {grav} over the region: springs that balance "
-               f"it exactly store at least that, ≥ {floor:.3g} kg at the catalogue's best "
-               f"{en['catalogue_best_density']:.3g} J/kg")
-    return out
+    return ["", "energy: " + energy_summary(en), table(ENERGY_HEADERS, energy_rows(en))]
 
 
 def parts_text(rep: dict) -> list[str]:

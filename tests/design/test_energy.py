@@ -104,3 +104,16 @@ def test_the_floors_stay_below_the_parts_chosen(run):
         assert r["mass_floor"] <= r["mass"] + 1e-12 and r["best_density"] >= r["density"] - 1e-9
     floor = min(g["mass_floor"] for g in en["gravity_swing"])
     assert floor <= en["parts_mass_floor"] + 1e-12 or en["swing"] < min(g["swing"] for g in en["gravity_swing"])
+
+
+def test_the_energy_table_is_in_the_text_and_the_html(run, tmp_path):
+    from linearity.present.design_text import ENERGY_HEADERS, energy_rows, report_text
+    en = run.report["energy"]
+    text = report_text(run.report)
+    assert "energy: the springs store up to" in text and "mass floor (kg)" in text
+    rows = energy_rows(en)
+    assert len(rows) == len(en["springs"]) and len(rows[0]) == len(ENERGY_HEADERS)
+    assert rows[0][2] == pytest.approx(en["springs"][0]["energy_max"], rel=5e-3)     # three figures
+    out = optimize(DESIGN, out=tmp_path / "run", plots=False, html=True)
+    html = Path(out.files["html"]).read_text(encoding="utf-8")
+    assert 'id="energy"' in html and "Energy and spring mass" in html

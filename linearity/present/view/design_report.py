@@ -175,17 +175,31 @@ def _bom_html(rep: dict) -> list[str]:
     """The bill of materials of catalogue parts (``report["bom"]``, ``id="bom"``) and the joint loads."""
     if not rep.get("bom"):
         return []
-    from ..design_text import BOM_HEADERS, HARDWARE_HEADERS, bom_rows, hardware_rows, mass_split
+    from ..design_text import (
+        BOM_HEADERS,
+        ENERGY_HEADERS,
+        HARDWARE_HEADERS,
+        bom_rows,
+        energy_rows,
+        energy_summary,
+        hardware_rows,
+        mass_split,
+    )
     loads = [[j["joint"], j["name"], j["max_force"], j["max_tilting_moment"]] for j in rep.get("joint_loads") or []]
     hw = rep.get("hardware") or []
     hardware = [] if not hw else [
         "<h3>Mounting hardware</h3><p class=\"muted\">" + _e(rep.get("hardware_model", "")) + "; "
         + _e(mass_split(rep)) + "</p>",
         _wide(_table(HARDWARE_HEADERS, hardware_rows(hw), {4, 5, 6, 7}), "hardware")]
+    en = rep.get("energy")
+    energy = [] if not en else [
+        "<h3>Energy and spring mass</h3><p class=\"muted\">" + _e(energy_summary(en)) + "</p>",
+        _wide(_table(ENERGY_HEADERS, energy_rows(en), {1, 2, 3, 4, 5, 7, 8}), "energy")]
     return ["<h2>Bill of materials</h2><p class=\"muted\">catalogue parts behind pulleys; points in their link's "
             "URDF frame (m); load and extension per part at the longest line; set length: hook to hook at the "
             "region's centre, with the turnbuckle (docs/springs.md)</p>",
             _wide(_table(BOM_HEADERS, bom_rows(rep["bom"]), set(range(4, 11)) | {17, 18, 19}), "bom"), *hardware,
+            *energy,
             "<h3>Loads the springs add to the joints</h3>",
             _wide(_table(["joint", "name", "force (N)", "tilting moment (N·m)"], loads, {2, 3}), "joint-loads")]
 
