@@ -309,8 +309,13 @@ def test_static_torque_with_the_pulley_law_moves_by_at_most_the_pulley_error(box
 UR5_LAYOUT = DESIGN.parent / "ur5_payload_catalogue_layout.toml"
 
 
+@pytest.fixture(scope="module")
+def ur5_layout():
+    return optimize(UR5_LAYOUT, out=None, plots=False)
+
+
 @pytest.mark.slow
-def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
+def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley(ur5_layout):
     """studies/designs/ur5_payload_catalogue_layout.toml (docs/springs.md), with each spring's
     mounting hardware (pulley blocks, brackets) carried as fixed masses in the re-solve: every
     limit holds at every level, bodies included; the expected LE over the payload ≥ 95 % below
@@ -322,7 +327,7 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     import pinocchio as pin
 
     from linearity.design.realised import realise_springs
-    run = optimize(UR5_LAYOUT, out=None, plots=False)
+    run = ur5_layout
     rep, res = run.report, run.result
     v = rep["limits_check"]
     assert v["all_hold"] and v["geometry_checked"] and not v["violations"]
@@ -352,3 +357,17 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     arcs = np.array(arcs)
     arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
     assert arcs.min() >= WRAP_MARGIN - 1e-6 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-6
+
+
+@pytest.mark.slow
+def test_ur5_catalogue_layout_holds_under_an_independent_20000_configuration_check(ur5_layout):
+    """The issue's check of the verdict "buildable" (tests/_support/dense_catalogue.py): coal at
+    20,000 random configurations and the 64 corners, cables and bodies against every link
+    (their own beyond the brackets) and each other."""
+    from _support.dense_catalogue import dense_catalogue_check
+    worst, bad = dense_catalogue_check(ur5_layout.result)
+    assert not bad, bad
+    assert len(worst) >= 40                          # 3 cables and 3 bodies against 7 hulls, and 12 pairs
+    assert min(worst.values()) > 0.005               # measured: el's body to wrist 3, 16.0 mm
+    # the final check is at least as pessimistic as the oracle (its smallest margin +9.9 mm: 14.9 mm)
+    assert ur5_layout.report["limits_check"]["smallest_margin"]["margin"] <= min(worst.values()) - 0.005 + 1e-4

@@ -37,8 +37,25 @@ def _tangent_arc(h: np.ndarray, a: np.ndarray, rho: float, n: np.ndarray) -> flo
     return (t_a - t_h) % (2 * math.pi)
 
 
+@pytest.fixture(scope="module")
+def layout_run():
+    return optimize(LAYOUT, out=None, plots=False)
+
+
 @pytest.mark.slow
-def test_panda_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
+def test_panda_catalogue_layout_holds_under_an_independent_20000_configuration_check(layout_run):
+    """The verdict "buildable" against coal at 20,000 random configurations and the 128 corners
+    (tests/_support/dense_catalogue.py): cables and bodies against every link (their own beyond
+    the brackets) and each other; the final check at least as pessimistic as the oracle."""
+    from _support.dense_catalogue import dense_catalogue_check
+    worst, bad = dense_catalogue_check(layout_run.result)
+    assert not bad, bad
+    assert min(worst.values()) > 0.005
+    assert layout_run.report["limits_check"]["smallest_margin"]["margin"] <= min(worst.values()) - 0.005 + 1e-4
+
+
+@pytest.mark.slow
+def test_panda_catalogue_layout_is_buildable_with_every_cable_on_its_pulley(layout_run):
     """Every limit holds at every payload level (bodies, own links, spring pairs); every hook
     holds with its cable on the pulley in every configuration of the final check; expected LE
     2158.28 → 783.83 over 0-3 kg (−63.68 %); the parts and their hardware 1.856 kg on the arm,
@@ -48,7 +65,7 @@ def test_panda_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     import pinocchio as pin
 
     from linearity.design.realised import realise_springs
-    run = optimize(LAYOUT, out=None, plots=False)
+    run = layout_run
     rep, res = run.report, run.result
     v = rep["limits_check"]
     assert v["all_hold"] and v["geometry_checked"] and not v["violations"]
