@@ -83,6 +83,7 @@ def static_torques(res) -> dict:
     """``report["static_torque"]``: per payload level (one level, mass None, without a payload)
     the RMS and peak static torque per joint before and after (N·m), and the change of the
     RMS over all joints (%)."""
+    from ..index.balancing import reach_floor, spanned_joints
     from ..model.springs import feature_vector, spring_features_many
     pr = res.problem
     robot = pr.robot
@@ -97,6 +98,8 @@ def static_torques(res) -> dict:
     masses = list(pl["levels"]) if pl else [None]
     levels = []
     pulley_gap: dict[int, np.ndarray] = {}
+    used = [s for s, d in zip(res.spring_objects(0), res.springs()) if d["used"]]
+    span = spanned_joints(robot, used) if used and not pr.lengths else None
     for lev, m in enumerate(masses):
         extra = (m * np.asarray(pl["direction"], float)) if m is not None else 0.0
         tb = Yb @ (res.pi_before + extra) + own
@@ -110,6 +113,8 @@ def static_torques(res) -> dict:
                        "peak_after": a["peak"], "q_peak_before": b["q_peak"], "q_peak_after": a["q_peak"],
                        "rms_all_before": tot_b, "rms_all_after": tot_a,
                        "rms_change_pct": 100.0 * (tot_a / tot_b - 1.0) if tot_b > 0 else 0.0})
+        if span is not None:
+            levels[-1]["rms_floor"] = reach_floor(pr.index, span, res.pi_after + extra).tolist()
         if getattr(res, "parts", None):
             key = lev if pr.adjusted else 0
             if key not in pulley_gap:
@@ -117,7 +122,12 @@ def static_torques(res) -> dict:
             tp = ta + pulley_gap[key]
             levels[-1]["rms_after_pulley_law"] = _stats(tp, Q)["rms"]
             levels[-1]["rms_all_after_pulley_law"] = float(np.sqrt(np.mean(tp ** 2)))
-    return {"levels": levels, "configurations": len(Q),
+    floor = {} if span is None else {
+        "floor_joints": [j + 1 for j in span],
+        "floor_note": "rms_floor: the smallest RMS any springs across only the joints the designed springs span "
+                      "(floor_joints, 1-based) could leave, with the design's masses; exact "
+                      "(linearity.index.balancing.reach_floor)"}
+    return {"levels": levels, "configurations": len(Q), **floor,
             "method": (f"gravity + springs at q̇ = q̈ = 0 over {TORQUE_POINTS} seeded random configurations and the "
                        "region's corners: RMS per joint and the largest |τ| (N·m; N for prismatic joints); "
                        "rms_after_pulley_law: the parts behind pulleys with their pulley's tangent law")}

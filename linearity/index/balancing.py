@@ -8,9 +8,17 @@
   ``q_i`` alone (:mod:`linearity.model.springs`), so this share is an upper bound on the part of
   ``Var(G_i)`` — the G part of LE — that ideal adjacent springs can remove.
 
-Both are exact: the means and variances come from the closed-form coefficient tensors and
-the index (no sampling); the one-dimensional conditional mean is integrated by Gauss–Legendre
-quadrature of a degree-1 trigonometric polynomial, exact to rounding with 32 nodes.
+* :func:`reach_floor` — the smallest RMS of each ``G_i`` that any forces depending only on a
+  set of joints can leave, ``√(E[G_i²] − E[E[G_i | q_S]²])``: springs whose ends lie on links
+  whose relative placement depends only on the joints S (a spring from link a to link b on
+  joints a+1 … b ⊆ S) are such forces.  On the UR5, springs across joints 2 and 3 leave each of
+  them at least the RMS torque of joint 4: the wrist's own gravity torque acts on every parallel
+  joint below it and depends on q4.
+
+All are exact: the means and variances come from the closed-form coefficient tensors and
+the index (no sampling); the conditional means are integrated by Gauss–Legendre quadrature of
+trigonometric polynomials of degree 1 per joint (exact to rounding with 32 nodes in one
+dimension; :func:`reach_floor` uses a tensor rule of ``nodes`` per joint of S).
 """
 from __future__ import annotations
 
@@ -53,3 +61,48 @@ def single_joint_share(index, pi=None, nodes: int = 32) -> np.ndarray:
         vi = float(w @ (vals - m) ** 2) / 2
         out[i] = vi / var[i] if var[i] > 1e-300 else 0.0
     return out
+
+
+def spanned_joints(robot, springs) -> list[int]:
+    """The joints (0-based) whose angles a set of springs' forces depend on: a spring from link
+    a to link b (0 = the ground) depends on joints a+1 … b (its path, the links between)."""
+    from ..model.springs import path_joints, proximal_link
+    out: set[int] = set()
+    for s in springs:
+        out |= {k - 1 for k in path_joints(robot, proximal_link(robot, s), s.link)}
+    return sorted(out)
+
+
+def reach_floor(index, joints, pi=None, nodes: int = 12) -> np.ndarray:
+    """Per joint i, the smallest RMS of ``G_i`` (against 0; N·m or N) over the index's region that
+    any generalized force depending only on ``q_j, j ∈ joints`` (0-based) can leave:
+    ``√(E[G_i²] − E[E[G_i | q_joints]²])`` (the part of G_i's mean square that varies with the
+    other joints).  ``E[G_i | q_joints]`` is exact (:class:`linearity.index.gram.GramBuilder`
+    with those joints held), its mean square a Gauss–Legendre tensor rule of ``nodes`` per joint
+    (the conditional mean is of degree 1 per joint: 12 nodes are exact to about 1e-12 over a
+    full turn).  ``joints`` empty: the standard deviation (a constant cancels the mean); every
+    joint: 0."""
+    from .gram import GramBuilder
+    fa = index.dynamics.coefficients
+    robot = index.robot
+    p = robot.pi if pi is None else np.asarray(pi, float).reshape(-1)
+    pit = np.append(p, 1.0)
+    reg = np.asarray(index.region, float)
+    S = sorted({int(j) for j in joints})
+    if any(not 0 <= j < robot.n for j in S):
+        raise ValueError(f"joints {S}: each must be 0 … {robot.n - 1}")
+    if getattr(index, "g_target", "constant") != "constant":       # gravity_rms reads Var(G) from the index
+        from .le import LinearityIndex
+        index = LinearityIndex(robot, region=reg, dynamics=index.dynamics, gravity=index.gravity)
+    rms = gravity_rms(index, p)
+    if len(S) == robot.n:
+        return np.zeros(robot.n)
+    entries = [fa.g_entry(i, index.gravity) for i in range(robot.n)]
+    t, w = np.polynomial.legendre.leggauss(nodes)
+    grids = [reg[j, 0] + (reg[j, 1] - reg[j, 0]) * (t + 1) / 2 for j in S]
+    square = np.zeros(robot.n)
+    for idx in np.ndindex(*(nodes,) * len(S)):
+        gb = GramBuilder(fa, reg, at={j: float(grids[k][m]) for k, (j, m) in enumerate(zip(S, idx))})
+        weight = float(np.prod([w[m] / 2 for m in idx]))
+        square += weight * np.array([float(gb.mean(e) @ pit) for e in entries]) ** 2
+    return np.sqrt(np.maximum(rms ** 2 - square, 0.0))

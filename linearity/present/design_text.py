@@ -300,7 +300,12 @@ def torque_text(rep: dict) -> list[str]:
         lines.append(f"{tag}RMS {j('rms_before')} -> {j('rms_after')} "
                      f"({lv['rms_change_pct']:+.3g} % overall); peak {j('peak_before')} -> {j('peak_after')}"
                      + (f"; RMS with the pulleys' tangent law {j('rms_after_pulley_law')}"
-                        if lv.get("rms_after_pulley_law") else ""))
+                        if lv.get("rms_after_pulley_law") else "")
+                     + (f"; floor {j('rms_floor')}" if lv.get("rms_floor") else ""))
+    if st.get("floor_joints"):
+        lines.append(f"  floor: the smallest RMS that any springs across joints "
+                     f"{', '.join(str(k) for k in st['floor_joints'])} only could leave (exact; the torque that "
+                     "varies with the other joints)")
     return lines
 
 

@@ -70,3 +70,24 @@ def test_static_torque_matches_rnea_monte_carlo():
                                 list(pr.robot.springs) + res.spring_objects(lev), np.array([q]))[0]
                 assert abs(again[j]) == pytest.approx(lv[f"peak_{tag}"][j], rel=1e-9, abs=1e-12)
         assert lv["rms_all_after"] < lv["rms_all_before"]
+
+
+@pytest.mark.slow
+def test_springs_designed_for_the_torque_reach_the_floor_of_their_joints():
+    """UR5 with 5 kg, ideal springs across joints 2 and 3 designed with g_target = "zero"
+    (tests/design/data/ur5_layout_ideal_5kg.toml): the report's floor (exact) is joint 4's RMS
+    torque on joints 2 and 3, and the design's sampled RMS on them reaches it within the
+    sample's error (1.2 % here: 3.45 against 3.41 N·m), never far below it."""
+    from pathlib import Path
+
+    from linearity.design.pipeline import optimize
+    from linearity.present.design_text import report_text
+    run = optimize(Path(__file__).parent / "data" / "ur5_layout_ideal_5kg.toml", out=None, plots=False)
+    st = run.report["static_torque"]
+    assert st["floor_joints"] == [2, 3]
+    lv = st["levels"][0]
+    floor, after, before = (np.array(lv[k]) for k in ("rms_floor", "rms_after", "rms_before"))
+    assert np.allclose(floor[1:3], floor[3], rtol=1e-9) and 3.3 < floor[1] < 3.5
+    assert np.all(after[1:3] >= 0.97 * floor[1:3]) and np.all(after[1:3] <= 1.03 * floor[1:3])
+    assert after[2] / before[2] > 0.12            # joint 3 cannot get 90 % below: 3.45 of 24.8 N·m left
+    assert "floor 0 3.41 3.41 3.41 0 0" in report_text(run.report)
