@@ -62,6 +62,7 @@ def measure(run, gains: dict, step, t_final: float, samples: int = SAMPLES, seed
     ideal = [Pay.level_robot(res, i, lv["mass"]) for i, lv in enumerate(levels)]
     built = [built_level_robot(res, i, lv["mass"]) for i, lv in enumerate(levels)]
     tq = mujoco_torque_rms(orig + ideal + built, region, samples, seed)
+    caps = reach_caps(run)
     n = len(levels)
     rows = []
     for i, lv in enumerate(levels):
@@ -71,7 +72,7 @@ def measure(run, gains: dict, step, t_final: float, samples: int = SAMPLES, seed
                 "LE_reduction_pct": lv["reduction_pct"], "rms_before": before, "rms_ideal": id_,
                 "rms_after": after, "rms_reduction_pct": red,
                 "rms_ideal_reduction_pct": reduction_pct(before, id_),
-                "target_joints": list(target_joints),
+                "target_joints": list(target_joints), "rms_cap_pct": caps[i],
                 "target_met": all(red[j - 1] >= TORQUE_TARGET for j in target_joints)}
         if simulate_runs:
             pb = Pay.mujoco_pd_pi(orig[i], gains, step, t_final)
@@ -80,6 +81,24 @@ def measure(run, gains: dict, step, t_final: float, samples: int = SAMPLES, seed
                         PI_reduction_pct=None if pb is None or pa is None else 100 * (1 - pa / pb))
         rows.append(item)
     return {"levels": rows, "torque_method": tq["method"], "samples": tq["samples"], "seed": tq["seed"]}
+
+
+def reach_caps(run) -> list[list[float]]:
+    """Per level and joint, the most (%) that any springs across the joints the design's springs
+    span could take off the original arm's RMS torque: 1 − floor / RMS, the floor with the
+    design's masses (``report.json → static_torque.levels[i].rms_floor``, exact) and the RMS of
+    the original arm with the level's payload (exact, :func:`linearity.index.balancing.gravity_rms`)."""
+    from linearity.index.balancing import gravity_rms
+    res, rep = run.result, run.report
+    pr = res.problem
+    pl = pr.payload
+    out = []
+    for lv, st in zip(rep["payload"]["levels"], rep["static_torque"]["levels"]):
+        extra = lv["mass"] * np.asarray(pl["direction"], float)
+        before = gravity_rms(pr.index, np.asarray(res.pi_before, float) + extra)
+        floor = np.asarray(st.get("rms_floor") or np.zeros_like(before), float)
+        out.append([float(100 * (1 - f / b)) if b > 1e-9 else 0.0 for f, b in zip(floor, before)])
+    return out
 
 
 def _loaded(rows: list[dict]) -> list[int]:
@@ -152,6 +171,16 @@ def run_catalogue(designs: list[tuple[str, str]], gains: dict, step_deg, t_final
         lines.append("  ideal pulls k·|P − A| (the index's springs, no pulley), RMS −% per level: " + "; ".join(
             f"{r['mass']:g} kg " + "/".join(f"{r['rms_ideal_reduction_pct'][j]:.1f}" for j in js) for r in m["levels"])
             + f" (joints {', '.join(str(j + 1) for j in js)})")
+        lines.append("  the most any springs across the same joints could take off (exact: 1 − floor / RMS, the floor "
+                     "with the design's masses), % per level: " + "; ".join(
+                         f"{r['mass']:g} kg " + "/".join(f"{r['rms_cap_pct'][j]:.1f}" for j in js) for r in m["levels"])
+                     + (f" (joints {', '.join(str(j + 1) for j in js)})"))
+        out_of_reach = [r["mass"] for r in m["levels"]
+                        if any(r["rms_cap_pct"][j - 1] < TORQUE_TARGET for j in target_joints)]
+        if out_of_reach:
+            lines.append(f"  the target is out of reach for these springs' joints at {len(out_of_reach)} level(s) ("
+                         + ", ".join(f"{x:g}" for x in out_of_reach) + " kg): the torque that varies with the "
+                         "joints the springs do not span stays (on the UR5 the wrist's, joint 4's, on joints 2 and 3)")
         met = [r for r in m["levels"] if r["target_met"]]
         lines.append(f"  target: RMS torque on joints {', '.join(map(str, target_joints))} ≥ {TORQUE_TARGET:g} % below "
                      f"the original's at every level: {len(met)} of {len(m['levels'])} levels — "

@@ -32,10 +32,20 @@ def _g_variance(index, pi=None, sigma=None) -> np.ndarray:
     return np.where(w > 0, c["G"] / np.where(w > 0, w, 1.0), np.nan)
 
 
+def _constant_target(index):
+    """``index``, or the same one with ``g_target = "constant"`` (Var(G) is read from it)."""
+    if getattr(index, "g_target", "constant") == "constant":
+        return index
+    from .le import LinearityIndex
+    return LinearityIndex(index.robot, region=np.asarray(index.region, float), dynamics=index.dynamics,
+                          gravity=index.gravity)
+
+
 def gravity_rms(index, pi=None) -> np.ndarray:
     """RMS over the index's region of each ``G_i`` (gravity and the robot's springs), N·m/N:
     ``√(Var(G_i) + Ḡ_i²)``."""
     from .le import region_means
+    index = _constant_target(index)
     _, Gm = region_means(index.robot, index.region, pi=pi, gravity=index.gravity, dynamics=index.dynamics)
     return np.sqrt(np.maximum(_g_variance(index, pi) + Gm ** 2, 0.0))
 
@@ -91,9 +101,6 @@ def reach_floor(index, joints, pi=None, nodes: int = 12) -> np.ndarray:
     S = sorted({int(j) for j in joints})
     if any(not 0 <= j < robot.n for j in S):
         raise ValueError(f"joints {S}: each must be 0 … {robot.n - 1}")
-    if getattr(index, "g_target", "constant") != "constant":       # gravity_rms reads Var(G) from the index
-        from .le import LinearityIndex
-        index = LinearityIndex(robot, region=reg, dynamics=index.dynamics, gravity=index.gravity)
     rms = gravity_rms(index, p)
     if len(S) == robot.n:
         return np.zeros(robot.n)

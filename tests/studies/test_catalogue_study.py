@@ -124,6 +124,9 @@ def test_panda_catalogue_study_json_matches_its_report(tmp_path):
         panda = load_robot("panda")
     assert len(d["levels"]) == len(pl["levels"]) == 7
     for row, lv in zip(d["levels"], pl["levels"]):
+        for j in (1, 3):     # no springs across joints 2 and 4 only beat their exact floor (ideal pulls, sampled)
+            assert row["rms_ideal_reduction_pct"][j] <= row["rms_cap_pct"][j] + 3.0
+        assert 60 < row["rms_cap_pct"][1] < 75 and 40 < row["rms_cap_pct"][3] < 50      # 65.9-69.1, 44.4-44.8 %
         assert row["LE_after"] == pytest.approx(lv["LE_after"], rel=1e-12)
         assert row["LE_reduction_pct"] == pytest.approx(lv["reduction_pct"], rel=1e-12)
         orig = with_payload(panda, Payload(lv["mass"], pl["link"], tuple(pl["point"])))
