@@ -206,9 +206,10 @@ def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[C
     rates fixed, whose points moved from the continuous optimum the hooks were chosen at), on
     the search's configurations and on those where the design's final check finds a limit
     broken (:func:`final_misses`): ``current``, the choices with that fit (``hook_fit``, the
-    margins the report gives) and their line ranges on the design as solved.  With ``search``,
-    a hook that breaks a limit is searched again in its box or rail for the same part and
-    proposed when it scores better.  Returns ``(current, proposed, moved)``."""
+    margins the report gives).  With ``search``, a hook that breaks a limit is searched again in
+    its box or rail for the same part and proposed when it scores better, with the line range of
+    the design as solved (where the next solve puts the body's mass).  Returns ``(current,
+    proposed, moved)``."""
     import dataclasses
 
     from ..model.collision import load_collision
@@ -230,7 +231,7 @@ def refit_hooks(res, choices: list[Choice], search: bool = True) -> tuple[list[C
                          bundle_radius(c.part.outer_diameter or 0.0, c.count), _hook_others(res, choices, ch.index), cm)
         hp.add_configurations(np.array(misses.get(ch.index, []), float).reshape(-1, len(region)))
         fit = _described(hp, hp.evaluate(ch.hook), sp)
-        current[k] = proposed[k] = dataclasses.replace(ch, hook_fit=fit, d_range=d_range)
+        current[k] = proposed[k] = dataclasses.replace(ch, hook_fit=fit)   # d_range: the one res was solved with
         if search and fit.score < 0 and sp.hook is not None and sp.hook[0] != "at":
             hp.others = _hook_others(res, proposed, ch.index)
             found = hp.search()
