@@ -348,3 +348,31 @@ def test_ur5_catalogue_layout_is_buildable_with_every_cable_on_its_pulley():
     arcs = np.array(arcs)
     arcs = np.where(arcs > 1.5 * math.pi, arcs - 2 * math.pi, arcs)
     assert arcs.min() >= WRAP_MARGIN - 1e-6 and arcs.max() <= math.pi - WRAP_MARGIN + 1e-6
+
+
+UR5_ADJUSTABLE = DESIGN.parent / "ur5_payload_catalogue_adjustable.toml"
+
+
+@pytest.mark.slow
+def test_ur5_catalogue_adjustable_is_buildable_and_97_percent_below_at_every_level():
+    """studies/designs/ur5_payload_catalogue_adjustable.toml (docs/springs.md): the UR5 layout
+    with each spring's anchor re-set per payload level and the rates fixed to the parts': every
+    limit holds at every level, bodies included (smallest margin +9.1 mm measured); the expected
+    LE 97.37 % below the original's and every level >= 97 % below (issue 29's target; 97.03 % at
+    5 kg, where fa's anchor is at its box's top); fa's anchor moves with the payload, the hooks
+    and parts are one for every level; parts + hardware on the arm 5.08 kg (27.6 % of the arm's
+    18.4 kg: the 20 % target is missed)."""
+    run = optimize(UR5_ADJUSTABLE, out=None, plots=False)
+    rep = run.report
+    v, pl = rep["limits_check"], rep["payload"]
+    assert v["all_hold"] and v["geometry_checked"] and not v["violations"], v["verdict"]
+    assert v["smallest_margin"]["margin"] > 0.008                 # measured +9.1 mm
+    assert pl["reduction_pct"] >= 97.3                             # measured 97.37 %
+    assert min(lv["reduction_pct"] for lv in pl["levels"]) >= 97.0  # measured 97.03 % (5 kg)
+    assert all(p["hook"]["breaks"] is None for p in rep["parts"])
+    assert [(p["spring"], p["chosen"]["part"], p["chosen"]["count"]) for p in rep["parts"]] == [
+        ("sh", "5108N778", 3), ("fa", "9654K929", 3), ("el", "9654K772", 4)]
+    fa = [next(a["value"] for a in lv["adjusted_values"] if a["spring"] == "fa") for lv in pl["levels"]]
+    assert fa[-1][2] - fa[0][2] > 0.07                             # 0.136 m (0 kg) -> 0.215 m (5 kg)
+    on_arm = rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"]
+    assert on_arm <= 5.09                                          # measured 3.25 + 1.83 = 5.08 kg
