@@ -371,3 +371,46 @@ def test_ur5_catalogue_layout_holds_under_an_independent_20000_configuration_che
     assert min(worst.values()) > 0.005               # measured: el's body to wrist 3, 16.0 mm
     # the final check is at least as pessimistic as the oracle (its smallest margin +9.9 mm: 14.9 mm)
     assert ur5_layout.report["limits_check"]["smallest_margin"]["margin"] <= min(worst.values()) - 0.005 + 1e-4
+
+
+UR5_ADJUSTABLE = DESIGN.parent / "ur5_payload_catalogue_adjustable.toml"
+
+
+@pytest.fixture(scope="module")
+def ur5_adjustable():
+    return optimize(UR5_ADJUSTABLE, out=None, plots=False)
+
+
+@pytest.mark.slow
+def test_ur5_catalogue_adjustable_is_buildable_and_97_percent_below_at_every_level(ur5_adjustable):
+    """studies/designs/ur5_payload_catalogue_adjustable.toml (docs/springs.md): the UR5 layout
+    with each spring's anchor re-set per payload level and the rates fixed to the parts': every
+    limit holds at every level, bodies included (smallest margin +9.1 mm measured); the expected
+    LE 97.37 % below the original's and every level >= 97 % below (issue 29's target; 97.03 % at
+    5 kg, where fa's anchor is at its box's top); fa's anchor moves with the payload, the hooks
+    and parts are one for every level; parts + hardware on the arm 5.08 kg (27.6 % of the arm's
+    18.4 kg: the 20 % target is missed)."""
+    rep = ur5_adjustable.report
+    v, pl = rep["limits_check"], rep["payload"]
+    assert v["all_hold"] and v["geometry_checked"] and not v["violations"], v["verdict"]
+    assert v["smallest_margin"]["margin"] > 0.008                 # measured +9.1 mm
+    assert pl["reduction_pct"] >= 97.3                             # measured 97.37 %
+    assert min(lv["reduction_pct"] for lv in pl["levels"]) >= 97.0  # measured 97.03 % (5 kg)
+    assert all(p["hook"]["breaks"] is None for p in rep["parts"])
+    assert [(p["spring"], p["chosen"]["part"], p["chosen"]["count"]) for p in rep["parts"]] == [
+        ("sh", "5108N778", 3), ("fa", "9654K929", 3), ("el", "9654K772", 4)]
+    fa = [next(a["value"] for a in lv["adjusted_values"] if a["spring"] == "fa") for lv in pl["levels"]]
+    assert fa[-1][2] - fa[0][2] > 0.07                             # 0.136 m (0 kg) -> 0.215 m (5 kg)
+    on_arm = rep["added_mass_parts_on_arm"] + rep["added_mass_hardware"]
+    assert on_arm <= 5.09                                          # measured 3.25 + 1.83 = 5.08 kg
+
+
+@pytest.mark.slow
+def test_ur5_catalogue_adjustable_holds_under_an_independent_check_at_its_extreme_levels(ur5_adjustable):
+    """The dense coal check (tests/_support/dense_catalogue.py) at 0 and 5 kg, where fa's anchor
+    is at the ends of its travel: 20,000 random configurations and the corners each."""
+    from _support.dense_catalogue import dense_catalogue_check
+    for level in (0, 5):
+        worst, bad = dense_catalogue_check(ur5_adjustable.result, level=level)
+        assert not bad, (level, bad)
+        assert min(worst.values()) > 0.005
