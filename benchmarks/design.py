@@ -166,7 +166,8 @@ def buildable_table() -> None:
               f"{'buildable' if lim['all_hold'] else 'NOT buildable'}")
 
 
-CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml", "ur5_payload_catalogue_layout.toml")
+CATALOGUE = ("planar_3r_catalogue.toml", "ur5_payload_catalogue_fixed.toml", "ur5_payload_catalogue_layout.toml",
+             "ur5_payload_catalogue_adjustable.toml")
 
 
 def catalogue_table() -> None:

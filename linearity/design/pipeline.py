@@ -141,12 +141,15 @@ def load_spec(spec):
 
 
 def solve(spec, robot=None, index=None, multistart: int | None = None,
-          progress: Callable[[str], None] | None = None, *, bar=None, **solve_options):
+          progress: Callable[[str], None] | None = None, *, bar=None, final_check: bool = True, **solve_options):
     """Load the robot and index for ``spec`` (unless given), build, solve, and run the exchange
     step for sampled spring limits.  Returns the :class:`~linearity.design.solve.DesignResult`.
 
     ``solve_options`` go to :func:`~linearity.design.solve.solve_design` (``jobs``,
-    ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars)."""
+    ``scheduler``, ``force``); ``bar``: a per-start progress callback (TTY bars).
+    ``final_check = False``: the exchange step's quick search only, not the final dense check
+    of the geometry limits (the continuous stage of a design with catalogue parts, whose design
+    is solved again, and checked, with the parts)."""
     from ..model.robot import load_robot
 
     spec = load_spec(spec)
@@ -171,7 +174,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     rounds, stopped = 0, None
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
-        gworst = (geometry_violations(res, full=False) or geometry_violations(res)) if geometric else []
+        gworst = (geometry_violations(res, full=False) or (geometry_violations(res) if final_check else [])) \
+            if geometric else []
         jworst = exchange_configurations(res)
         if not worst and not gworst and not jworst and not relinearise:
             break
@@ -427,8 +431,10 @@ def solve_with_parts(spec, robot=None, index=None, multistart: int | None = None
     for sp in spec.springs:
         if sp.catalogue:
             spring_catalogue(spec, sp)      # a bad catalogue fails before the solve
-    res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress, **solve_options)
-    if not any(sp.catalogue for sp in spec.springs):
+    with_parts = any(sp.catalogue for sp in spec.springs)
+    res = solve(spec, robot=robot, index=index, multistart=multistart, progress=progress,
+                final_check=not with_parts, **solve_options)
+    if not with_parts:
         return res
     choices = choose(res)
     if progress:
