@@ -94,15 +94,14 @@ def spring_energy_rows(springs: list, boms: list[dict], catalogues: list[list], 
     return rows
 
 
-def energy_report(res, springs: list, boms: list[dict]) -> dict:
-    """``report.json → energy`` of a design with catalogue parts: the rows of
-    :func:`spring_energy_rows`, their sums, the gravity potential's swing at every payload
-    level (the design's parameters) and the floor ``ΔV / e*`` of an exact balance at each."""
-    from .parts import spring_catalogue
+def energy_report(res, springs: list, boms: list[dict], cats: list[list]) -> dict:
+    """``report.json → energy`` of a design with catalogue parts (``cats``: each chosen spring's
+    catalogue): the rows of :func:`spring_energy_rows`, their sums, the gravity potential's
+    swing at every payload level (the design's parameters) and the floor ``ΔV / e*`` of an
+    exact balance at each."""
     pr = res.problem
     choices = res.parts
     specs = [pr.springs[ch.index]["spec"] for ch in choices]
-    cats = [spring_catalogue(pr.spec, sp) for sp in specs]
     rows = spring_energy_rows([springs[ch.index] for ch in choices], boms, cats, specs, choices)
     pl = pr.payload
     pi = np.asarray(res.pi_after, float)

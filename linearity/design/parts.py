@@ -22,7 +22,8 @@ import numpy as np
 from .._util.errors import UserError
 from ..model.collision import load_collision
 from .bodies import body_params
-from .geometry import bracket_length
+from .energy import energy_report
+from .geometry import GEOMETRY_TOL, bracket_length, part_checks
 from .hardware import MODEL as HARDWARE_MODEL
 from .hardware import spring_hardware
 from .hooks import HookProblem, describe
@@ -185,7 +186,6 @@ def final_misses(res, choices: list[Choice], levels: int) -> dict[int, list[list
     cable off its wrap limits or its body nearer a link or spring than ``clearance``: the places
     the hook search's sample missed.  Sets ``res.parts`` to ``choices`` (what is checked)."""
     from ..model.pulley import WRAP_MARGIN
-    from .geometry import GEOMETRY_TOL, part_checks
     res.parts = choices
     out: dict[int, list[list[float]]] = {}
     for lev in range(levels):
@@ -491,9 +491,9 @@ def parts_report(res) -> dict | None:
     tol = {"rate": rate_tolerance(res), "initial_tension": tension_tolerance(res, springs),
            "initial_tension_note": "the cable keeps the preset computed from the nominal F0; setting the "
                                    "turnbuckle by the body length at a known pose (bom preset) removes it"}
-    from .energy import energy_report
+    cats = [spring_catalogue(pr.spec, pr.springs[ch.index]["spec"]) for ch in choices]
     return {"parts": parts, "bom": bom, "joint_loads": loads, "part_warnings": fits, "part_tolerance": tol,
-            "energy": energy_report(res, springs, bom),
+            "energy": energy_report(res, springs, bom, cats),
             "pulley_law": pulley_law_le(res),
             "added_mass_parts": float(sum(c.chosen.mass for c in choices)),
             "added_mass_parts_on_arm": float(sum(e["mass"] for e in bom if e["body_link"] != 0)),

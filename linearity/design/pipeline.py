@@ -40,7 +40,7 @@ from .._util.errors import InfeasibleDesignError, UserError
 from .._util.result import Result
 from .geometry import geometry_violations
 from .loads import JOINT_LOAD_CHECK, JOINT_LOAD_SAMPLES, JOINT_ROW_MARGIN, KIND, exchange_configurations, level_maxima
-from .parts import choose, fixed_rate_spec, realise_springs, spring_catalogue, write_bom_csv
+from .parts import HOOK_ROUNDS, choose, fixed_rate_spec, realise_springs, refit_hooks, spring_catalogue, write_bom_csv
 from .report import report_dict
 from .solve import solve_design
 from .spec import DesignSpec, build_index, load_design, parse_design
@@ -174,7 +174,8 @@ def solve(spec, robot=None, index=None, multistart: int | None = None,
     rounds, stopped = 0, None
     for _ in range(MAX_EXCHANGE):
         worst = _limit_violations(res)
-        gworst = (geometry_violations(res, full=False) or (geometry_violations(res) if final_check else [])) \
+        dense = final_check and not relinearise      # a round that re-solves anyway: its successor is checked
+        gworst = (geometry_violations(res, full=False) or (geometry_violations(res) if dense else [])) \
             if geometric else []
         jworst = exchange_configurations(res)
         if not worst and not gworst and not jworst and not relinearise:
@@ -475,7 +476,6 @@ def _refit_hooks(spec, res, choices: list, multistart, progress, **solve_options
     a limit and a better one is found, the design is solved again with its hardware there, up
     to :data:`linearity.design.parts.HOOK_ROUNDS` times
     (:func:`~linearity.design.parts.refit_hooks`); the round whose worst hook scores best is kept."""
-    from .parts import HOOK_ROUNDS, refit_hooks
     best = None
     for rounds in range(HOOK_ROUNDS + 1):
         current, proposed, moved = refit_hooks(res, choices, search=rounds < HOOK_ROUNDS)
