@@ -197,7 +197,20 @@ def catalogue_table() -> None:
     search them again; the dense search set's poses are kept; fixed-point springs skip the
     exchange step's quick search; coal is screened by a tighter bound; one bom entry serves
     the payload levels that share the spring; pulley_summary's generalized-force error and the
-    static-torque features take one Pinocchio pass per configuration."""
+    static-torque features take one Pinocchio pass per configuration.
+
+    The layout designs for the pulleys (the same machine, alone; reference 0.57 s):
+
+    ======================================  ==========  =================================
+    design                                  before      after (quick geometry search in
+                                                        the continuous stage and in the
+                                                        first exchange round)
+    ======================================  ==========  =================================
+    ``ur5_payload_catalogue_layout``        13.4 s      9.2 s
+    ``ur5_payload_catalogue_adjustable``    57.7 s      36.3 s (target 15 s: missed; the
+                                                        dense checks of 6 levels × 3
+                                                        moving anchors)
+    ======================================  ==========  ================================="""
     ref_cpu: list = []
     ref, _ = bench_whole("ur5_springs_nonadjacent.toml", ref_cpu)
     print(f"\n{'catalogue design':38s} {'wall (s)':>9s} {'CPU (s)':>8s} {'ratio':>6s} {'target':>7s}  "
