@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def _coal_capsule(radius, X, Y):
+def coal_capsule(radius, X, Y):
     """A coal capsule from X to Y (world) and its placement."""
     import coal
     u = Y - X
@@ -63,7 +63,7 @@ def dense_catalogue_check(res, samples: int = 20000, seed: int = 20000, level: i
         mid, half = 0.5 * (X + Y), 0.5 * float(np.linalg.norm(Y - X))
         if np.linalg.norm(mid - centre) - half - r - rad > need + 0.05:
             return
-        cap, ctf = _coal_capsule(r, X, Y)
+        cap, ctf = coal_capsule(r, X, Y)
         worst[key] = min(worst.get(key, np.inf), coal.distance(cap, ctf, shape, tf, req, res_))
     for name, kind, lx, X, _ly, Y, r, trim, _c in items:     # a body on its own link: static, beyond both brackets
         if kind == "body":
@@ -71,7 +71,7 @@ def dense_catalogue_check(res, samples: int = 20000, seed: int = 20000, level: i
             u = (P - X) / np.linalg.norm(P - X)
             t1 = min(float(np.linalg.norm(Y - X)), float(np.linalg.norm(P - X)) - trim)
             if t1 > trim:
-                cap, ctf = _coal_capsule(r, X + trim * u, X + t1 * u)
+                cap, ctf = coal_capsule(r, X + trim * u, X + t1 * u)
                 worst[(name, kind, lx)] = coal.distance(cap, ctf, cm.hulls[lx].shape, coal.Transform3s(), req, res_)
     for q in Q:
         pin.forwardKinematics(robot.model, data, q)
@@ -98,8 +98,8 @@ def dense_catalogue_check(res, samples: int = 20000, seed: int = 20000, level: i
                 if world[a][0] == world[b][0]:
                     continue                           # a spring's body meets its own cable at the pulley
                 (n1, k1, X1, Y1), (n2, k2, X2, Y2) = world[a][:4], world[b][:4]
-                c1, t1 = _coal_capsule(world[a][6], X1, Y1)
-                c2, t2 = _coal_capsule(world[b][6], X2, Y2)
+                c1, t1 = coal_capsule(world[a][6], X1, Y1)
+                c2, t2 = coal_capsule(world[b][6], X2, Y2)
                 key = (n1, k1, n2, k2)
                 worst[key] = min(worst.get(key, np.inf), coal.distance(c1, t1, c2, t2, req, res_))
     need = {it[0]: it[8] for it in items}

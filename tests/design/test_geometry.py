@@ -29,14 +29,8 @@ def planar():
 
 def _capsule(radius, A, D):
     """A coal capsule (or sphere at a point) from A to D and its placement."""
-    u = D - A
-    L = np.linalg.norm(u)
-    if L < 1e-12:
-        return coal.Sphere(radius), coal.Transform3s(np.eye(3), A)
-    z = u / L
-    x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
-    x /= np.linalg.norm(x)
-    return coal.Capsule(radius, L), coal.Transform3s(np.stack([x, np.cross(z, x), z], 1), 0.5 * (A + D))
+    from _support.dense_catalogue import coal_capsule
+    return coal_capsule(radius, np.asarray(A, float), np.asarray(D, float))
 
 
 def _brute(robot, cm, i, j, a, d, radius, Q, trim=0.05):

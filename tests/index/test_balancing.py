@@ -11,12 +11,13 @@ from linearity.index.le import LinearityIndex
 from linearity.model.springs import Spring, spring_force
 
 
-def test_share_and_rms_equal_quadrature():
+def _chain_on_a_grid(k: int = 14):
+    """A random 3-joint chain with a spring of its own, its index, and its gravity plus spring
+    force at the nodes of a k-point Gauss–Legendre tensor grid: ``(ix, G (k, k, k, 3), w)``."""
     robot = random_chain(5, 3, prismatic_prob=0.0)
     robot.springs = [Spring(3, [0.1, 0.0, 0.2], [0.0, 0.1, 0.0], 150.0, from_link=1)]
     region = np.array([[-1.0, 2.0], [-2.0, 0.5], [-0.5, 1.5]])
     ix = LinearityIndex(robot, region=region, engine="regressor")
-    k = 14
     t, w = np.polynomial.legendre.leggauss(k)
     axes = [lo + (hi - lo) * (t + 1) / 2 for lo, hi in region]
     data = robot.model.createData()
@@ -26,6 +27,12 @@ def test_share_and_rms_equal_quadrature():
             for c in range(k):
                 q = np.array([axes[0][a], axes[1][b], axes[2][c]])
                 G[a, b, c] = pin.computeGeneralizedGravity(robot.model, data, q) + spring_force(robot, None, q)
+    return ix, G, w
+
+
+def test_share_and_rms_equal_quadrature():
+    ix, G, w = _chain_on_a_grid()
+    k = len(w)
     W = np.einsum("a,b,c->abc", w, w, w) / 8
     mean = np.einsum("abc,abci->i", W, G)
     var = np.einsum("abc,abci->i", W, (G - mean) ** 2)
@@ -49,20 +56,8 @@ def test_reach_floor_equals_quadrature_of_the_conditional_mean():
     from itertools import combinations
 
     from linearity.index.balancing import reach_floor
-    robot = random_chain(5, 3, prismatic_prob=0.0)
-    robot.springs = [Spring(3, [0.1, 0.0, 0.2], [0.0, 0.1, 0.0], 150.0, from_link=1)]
-    region = np.array([[-1.0, 2.0], [-2.0, 0.5], [-0.5, 1.5]])
-    ix = LinearityIndex(robot, region=region, engine="regressor")
-    k = 14
-    t, w = np.polynomial.legendre.leggauss(k)
-    axes = [lo + (hi - lo) * (t + 1) / 2 for lo, hi in region]
-    data = robot.model.createData()
-    G = np.empty((k, k, k, 3))
-    for a in range(k):
-        for b in range(k):
-            for c in range(k):
-                q = np.array([axes[0][a], axes[1][b], axes[2][c]])
-                G[a, b, c] = pin.computeGeneralizedGravity(robot.model, data, q) + spring_force(robot, None, q)
+    ix, G, w = _chain_on_a_grid()
+    k = len(w)
     W1 = w / 2
     W = np.einsum("a,b,c->abc", W1, W1, W1)
     square = np.einsum("abc,abci->i", W, G ** 2)
