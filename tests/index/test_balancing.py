@@ -32,7 +32,6 @@ def _chain_on_a_grid(k: int = 14):
 
 def test_share_and_rms_equal_quadrature():
     ix, G, w = _chain_on_a_grid()
-    k = len(w)
     W = np.einsum("a,b,c->abc", w, w, w) / 8
     mean = np.einsum("abc,abci->i", W, G)
     var = np.einsum("abc,abci->i", W, (G - mean) ** 2)
@@ -57,7 +56,6 @@ def test_reach_floor_equals_quadrature_of_the_conditional_mean():
 
     from linearity.index.balancing import reach_floor
     ix, G, w = _chain_on_a_grid()
-    k = len(w)
     W1 = w / 2
     W = np.einsum("a,b,c->abc", W1, W1, W1)
     square = np.einsum("abc,abci->i", W, G ** 2)
