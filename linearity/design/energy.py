@@ -1,5 +1,5 @@
-"""The energy a spring balancer stores, and the spring mass it takes (docs/springs.md, "Why the
-parts weigh what they do").
+"""The energy a spring balancer stores, and the spring mass it takes (docs/springs.md, "Catalogue
+parts": "Energy and mass").
 
 A spring's wire stores ``F² / (2k)`` per part at pull ``F`` (torsion, linear elastic; the
 initial tension is part of it), so a part holds at most ``U = F_max² / (2k)``, and a catalogue

@@ -16,9 +16,10 @@
   joint below it and depends on q4.
 
 All are exact: the means and variances come from the closed-form coefficient tensors and
-the index (no sampling); the conditional means are integrated by Gauss–Legendre quadrature of
-trigonometric polynomials of degree 1 per joint (exact to rounding with 32 nodes in one
-dimension; :func:`reach_floor` uses a tensor rule of ``nodes`` per joint of S).
+the index (no sampling); the one-dimensional conditional mean of :func:`single_joint_share` is
+integrated by Gauss–Legendre quadrature of a degree-1 trigonometric polynomial (exact to
+rounding with 32 nodes); :func:`reach_floor` takes the conditional mean's coefficients from its
+values at the basis' nodes and their exact Gram form.
 """
 from __future__ import annotations
 
@@ -83,15 +84,18 @@ def spanned_joints(robot, springs) -> list[int]:
     return sorted(out)
 
 
-def reach_floor(index, joints, pi=None, nodes: int = 12) -> np.ndarray:
+def reach_floor(index, joints, pi=None) -> np.ndarray:
     """Per joint i, the smallest RMS of ``G_i`` (against 0; N·m or N) over the index's region that
     any generalized force depending only on ``q_j, j ∈ joints`` (0-based) can leave:
     ``√(E[G_i²] − E[E[G_i | q_joints]²])`` (the part of G_i's mean square that varies with the
-    other joints).  ``E[G_i | q_joints]`` is exact (:class:`linearity.index.gram.GramBuilder`
-    with those joints held), its mean square a Gauss–Legendre tensor rule of ``nodes`` per joint
-    (the conditional mean is of degree 1 per joint: 12 nodes are exact to about 1e-12 over a
-    full turn).  ``joints`` empty: the standard deviation (a constant cancels the mean); every
-    joint: 0."""
+    other joints).  Exact: ``E[G_i | q_joints]`` (:class:`linearity.index.gram.GramBuilder` with
+    those joints held) is of degree ≤ 2 in each held joint's basis (:mod:`linearity.dynamics.basis`),
+    so its values at that basis' nodes (5 angles, or 3 displacements, per joint) give its
+    coefficients, and its mean square is their quadratic form with each joint's exact Gram
+    matrix over its interval.  ``joints`` empty: the standard deviation (a constant cancels the
+    mean); every joint: 0.  Costs 5^len(joints) conditional means."""
+    from ..dynamics import basis as B
+    from ..dynamics.integrate import gram
     from .gram import GramBuilder
     fa = index.dynamics.coefficients
     robot = index.robot
@@ -105,11 +109,18 @@ def reach_floor(index, joints, pi=None, nodes: int = 12) -> np.ndarray:
     if len(S) == robot.n:
         return np.zeros(robot.n)
     entries = [fa.g_entry(i, index.gravity) for i in range(robot.n)]
-    t, w = np.polynomial.legendre.leggauss(nodes)
-    grids = [reg[j, 0] + (reg[j, 1] - reg[j, 0]) * (t + 1) / 2 for j in S]
-    square = np.zeros(robot.n)
-    for idx in np.ndindex(*(nodes,) * len(S)):
+    scales = [max(abs(reg[j, 0]), abs(reg[j, 1]), 1e-3) for j in S]
+    grids = [B.nodes(fa.kinds[j], 2, sc) for j, sc in zip(S, scales)]
+    vals = np.empty(tuple(len(g) for g in grids) + (robot.n,))
+    for idx in np.ndindex(*vals.shape[:-1]):
         gb = GramBuilder(fa, reg, at={j: float(grids[k][m]) for k, (j, m) in enumerate(zip(S, idx))})
-        weight = float(np.prod([w[m] / 2 for m in idx]))
-        square += weight * np.array([float(gb.mean(e) @ pit) for e in entries]) ** 2
+        vals[idx] = [float(gb.mean(e) @ pit) for e in entries]
+    coef, quad = vals, vals
+    for ax, (j, sc) in enumerate(zip(S, scales)):      # values -> coefficients, then the Gram form
+        W = B.interpolation_matrix(fa.kinds[j], 2, sc)
+        coef = np.moveaxis(np.tensordot(W, coef, axes=([1], [ax])), 0, ax)
+    quad = coef
+    for ax, j in enumerate(S):
+        quad = np.moveaxis(np.tensordot(gram(fa.kinds[j], *reg[j]), quad, axes=([1], [ax])), 0, ax)
+    square = np.sum(coef * quad, axis=tuple(range(len(S))))
     return np.sqrt(np.maximum(rms ** 2 - square, 0.0))

@@ -3,6 +3,7 @@ Pinocchio's gravity plus spring_force."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from _support.chains import random_chain
 
 from linearity._util.pin import pin
@@ -11,10 +12,10 @@ from linearity.index.le import LinearityIndex
 from linearity.model.springs import Spring, spring_force
 
 
-def _chain_on_a_grid(k: int = 14):
+def _chain_on_a_grid(k: int = 14, seed: int = 5, prismatic_prob: float = 0.0):
     """A random 3-joint chain with a spring of its own, its index, and its gravity plus spring
     force at the nodes of a k-point Gauss–Legendre tensor grid: ``(ix, G (k, k, k, 3), w)``."""
-    robot = random_chain(5, 3, prismatic_prob=0.0)
+    robot = random_chain(seed, 3, prismatic_prob=prismatic_prob)
     robot.springs = [Spring(3, [0.1, 0.0, 0.2], [0.0, 0.1, 0.0], 150.0, from_link=1)]
     region = np.array([[-1.0, 2.0], [-2.0, 0.5], [-0.5, 1.5]])
     ix = LinearityIndex(robot, region=region, engine="regressor")
@@ -48,14 +49,16 @@ def test_share_and_rms_equal_quadrature():
     assert min(share) > 0 and max(share) < 1
 
 
-def test_reach_floor_equals_quadrature_of_the_conditional_mean():
-    """A random 3-joint chain (with a spring of its own): reach_floor for each pair of joints and
-    each single joint against a 14-node tensor Gauss–Legendre rule of Pinocchio's gravity plus
+@pytest.mark.parametrize("seed,prismatic_prob", [(5, 0.0), (6, 0.5)])     # R R R, and P R P
+def test_reach_floor_equals_quadrature_of_the_conditional_mean(seed, prismatic_prob):
+    """Random 3-joint chains (with a spring of their own; revolute, and mixed with prismatic):
+    reach_floor for each pair of joints and each single joint against a 14-node tensor
+    Gauss–Legendre rule of Pinocchio's gravity plus
     spring_force (E[G_i | q_S] by summing over the other joints' nodes)."""
     from itertools import combinations
 
     from linearity.index.balancing import reach_floor
-    ix, G, w = _chain_on_a_grid()
+    ix, G, w = _chain_on_a_grid(seed=seed, prismatic_prob=prismatic_prob)
     W1 = w / 2
     W = np.einsum("a,b,c->abc", W1, W1, W1)
     square = np.einsum("abc,abci->i", W, G ** 2)
@@ -68,9 +71,9 @@ def test_reach_floor_equals_quadrature_of_the_conditional_mean():
                 cond = np.moveaxis(cond, -1, -1)
             ws = np.einsum(",".join("abc"[:size]) + "->" + "abc"[:size], *([W1] * size)) if size > 1 else W1
             mean_sq = np.tensordot(cond ** 2, ws, axes=(list(range(size)), list(range(size))))
-            want = np.sqrt(np.maximum(square - mean_sq, 0.0))
-            assert np.allclose(reach_floor(ix, S, nodes=14), want, rtol=1e-8, atol=1e-10), S
-    std = np.sqrt(square - np.einsum("abc,abci->i", W, G) ** 2)
+            want = square - mean_sq        # compare the squares: a floor near 0 is a root of rounding
+            assert np.allclose(reach_floor(ix, S) ** 2, want, rtol=1e-8, atol=1e-12 * square.max()), S
+    std = np.sqrt(np.maximum(square - np.einsum("abc,abci->i", W, G) ** 2, 0.0))
     assert np.allclose(reach_floor(ix, []), std, rtol=1e-8)     # no joints: a constant cancels the mean
     assert np.allclose(reach_floor(ix, [0, 1, 2]), 0.0)
 
