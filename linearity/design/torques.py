@@ -21,6 +21,9 @@ from .realised import realise_springs
 
 #: random configurations of the static-torque figures (plus the region's corners)
 TORQUE_POINTS = 4096
+#: the reach floor (:func:`linearity.index.balancing.reach_floor`) is reported for springs over
+#: at most this many joints (or all of them): it costs 5^joints conditional means per level
+FLOOR_MAX_JOINTS = 5
 
 
 def torque_configurations(region: np.ndarray, count: int = TORQUE_POINTS) -> np.ndarray:
@@ -100,6 +103,8 @@ def static_torques(res) -> dict:
     pulley_gap: dict[int, np.ndarray] = {}
     used = [s for s, d in zip(res.spring_objects(0), res.springs()) if d["used"]]
     span = spanned_joints(robot, used) if used and not pr.lengths else None
+    if span is not None and len(span) > FLOOR_MAX_JOINTS and len(span) < robot.n:
+        span = None                      # 5^|S| conditional means per level: left out beyond 5 joints
     for lev, m in enumerate(masses):
         extra = (m * np.asarray(pl["direction"], float)) if m is not None else 0.0
         tb = Yb @ (res.pi_before + extra) + own
