@@ -414,12 +414,28 @@ def _ahead(n: int, n_head: int, workers: int) -> list[list[int]]:
     return [idx[j:j + n_head] for j in range(0, len(idx), n_head)]
 
 
+#: the warnings filter given to multiprocessing's resource tracker (:func:`_quiet_resource_tracker`)
+TRACKER_FILTER = "ignore:resource_tracker:UserWarning"
+
+
+def _quiet_resource_tracker() -> None:
+    """After an interrupt the killed workers' queue semaphores are left to multiprocessing's
+    resource tracker: a process that outlives this one and warns as it unlinks them, below the
+    command's last line.  It reads ``PYTHONWARNINGS`` when it starts, so its own warnings (whose
+    messages begin "resource_tracker") are filtered there, before the first pool; it still
+    unlinks them."""
+    cur = os.environ.get("PYTHONWARNINGS", "")
+    if TRACKER_FILTER not in cur.split(","):
+        os.environ["PYTHONWARNINGS"] = ",".join(x for x in (cur, TRACKER_FILTER) if x)
+
+
 def _start_pool(fn, shared, jobs: int, first: Sequence = ()):
     """A process pool of ``jobs`` workers for ``fn`` on ``shared``, starting now: one
     :func:`_warm` task per worker, so that they fork, import and unpickle ``shared`` while this
     process does something else, then the tasks ``first`` (their futures, in order, are
     ``pool._linearity_first`` once :func:`_started`)."""
     from concurrent.futures import ProcessPoolExecutor
+    _quiet_resource_tracker()
     blob = None if shared is _NO_SHARED else _dumps(shared, "the shared task data")
     import threading
     pool = ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=_context(fn, blob),

@@ -187,3 +187,22 @@ def test_workers_preload_the_task_module_and_what_its_shared_data_needs():
     assert "_support.parallel_tasks" in mods and "numpy" in mods and "functools" not in mods
     mods = P._modules(functools.partial(P._batch_shared, S._point_row), None)
     assert "linearity.simulation.sweep" in mods and "scipy.integrate" in mods   # its WORKER_IMPORTS
+
+
+def test_the_resource_tracker_started_by_a_pool_keeps_its_warnings_to_itself():
+    """A pool puts the resource tracker's filter into PYTHONWARNINGS before the tracker starts
+    (after an interrupt it unlinks the killed workers' semaphores once this process is gone, and
+    warned below the command's last line); a Python started with that environment drops the
+    tracker's warnings and keeps every other."""
+    import subprocess
+    import sys
+
+    from linearity._util.parallel import TRACKER_FILTER
+    xs = [0.5 * k for k in range(8)]
+    assert ordered_map(T.square, xs, jobs=2) == [T.square(x) for x in xs]
+    assert TRACKER_FILTER in os.environ.get("PYTHONWARNINGS", "").split(",")
+    code = ("import warnings; warnings.warn(\"resource_tracker: '/mp-x': [Errno 2] No such file\"); "
+            "warnings.warn('another warning')")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ),
+                       timeout=60)
+    assert "resource_tracker" not in p.stderr and "another warning" in p.stderr
